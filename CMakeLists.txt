@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.20)
+project(ptmkit VERSION 0.1.0 DESCRIPTION "Reflectance-function textures: PTM fitting, I/O, relighting, synthesis"
+        LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
+include(PtmkitOptions)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(JPEG REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(core)
+
+# Optional glue layers: each switches itself off (with a message) when its framework is absent.
+find_package(OpenImageIO CONFIG QUIET)
+find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs)
+find_package(PNG QUIET)
+
+foreach(part oiio_plugin opencv_module tools samples viewer)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()
+
+if(PTMKIT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(PTMKIT_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+if(EXISTS ${PROJECT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+  add_subdirectory(fuzz)
+endif()
+
+include(PtmkitPackage)

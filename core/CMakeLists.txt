@@ -1,0 +1,14 @@
+# The core library: everything that knows what a PTM is. Depends on Eigen3 and libjpeg only.
+file(GLOB_RECURSE PTMKIT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(ptmkit_core ${PTMKIT_CORE_SOURCES})
+add_library(ptmkit::core ALIAS ptmkit_core)
+set_target_properties(ptmkit_core PROPERTIES EXPORT_NAME core OUTPUT_NAME ptmkit_core)
+target_include_directories(ptmkit_core
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_features(ptmkit_core PUBLIC cxx_std_20)
+target_link_libraries(ptmkit_core PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen> JPEG::JPEG Threads::Threads
+                      $<BUILD_INTERFACE:ptmkit_warnings> $<BUILD_INTERFACE:ptmkit_arch>)
+install(TARGETS ptmkit_core EXPORT ptmkitTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ptm DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

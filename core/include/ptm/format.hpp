@@ -1,0 +1,54 @@
+#pragma once
+/// @file format.hpp
+/// Reading and writing HP .ptm files (PTM_1.0/1.1/1.2; RGB, LRGB, JPEG_LRGB, JPEG_RGB, LUM).
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "ptm/model.hpp"
+
+namespace ptm {
+
+/// The text header of a .ptm file, as parsed (no payload decoded).
+struct PtmHeader {
+    FileInfo info;     ///< version, format, scale, bias, JPEG quality, header length
+    int width = 0, height = 0;
+    Kind kind = Kind::Lrgb;
+    /// JPEG variants: per-plane transform, motion vectors, rank, reference, sizes.
+    std::vector<int> transform, motionX, motionY, order, reference, compressedSize, sideSize;
+};
+
+/// Parses and validates the header; checks that the payload the header declares fits the
+/// file. Throws ptm::Error naming `name` and the problem.
+PtmHeader parsePtmHeader(std::span<const std::uint8_t> bytes, const std::string& name = "<memory>");
+PtmHeader readPtmHeader(const std::string& path);
+
+/// Decodes a whole .ptm held in memory. Never allocates more than the file can justify.
+Ptm decodePtm(std::span<const std::uint8_t> bytes, const std::string& name = "<memory>");
+/// Reads and decodes a .ptm file.
+Ptm readPtm(const std::string& path);
+
+/// How to write a PTM.
+struct WriteOptions {
+    /// Rgb, Lrgb or JpegLrgb. Unknown = Lrgb for LRGB PTMs, Rgb for RGB PTMs.
+    FileFormat format = FileFormat::Unknown;
+    int jpegQuality = 95;               ///< JPEG variants, 1..100
+    std::string version = "PTM_1.2";   ///< PTM_1.1 writes LRGB interleaved
+};
+
+/// Encodes to the bytes of a .ptm file. Scale and bias are chosen per coefficient from the
+/// data so that the 8-bit quantisation error is smallest (range widened to include 0 so the
+/// bias stays in 0..255).
+std::vector<std::uint8_t> encodePtm(const Ptm& ptm, const WriteOptions& options = {});
+/// Writes atomically: to a temporary file in the same folder, then rename. On failure
+/// nothing is left behind and ptm::Error is thrown.
+void writePtm(const std::string& path, const Ptm& ptm, const WriteOptions& options = {});
+
+/// Writes `bytes` to `path` atomically (temporary file + rename). Used by every writer.
+void writeFileAtomically(const std::string& path, std::span<const std::uint8_t> bytes);
+/// Reads a whole file; throws ptm::Error (naming the file) when it cannot.
+std::vector<std::uint8_t> readFileBytes(const std::string& path);
+
+}  // namespace ptm

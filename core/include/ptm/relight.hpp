@@ -1,0 +1,62 @@
+#pragma once
+/// @file relight.hpp
+/// Rendering a PTM for a light direction, RTIViewer's enhancement modes, normals.
+
+#include <cstddef>
+#include <cstdint>
+
+#include "ptm/exec.hpp"
+#include "ptm/model.hpp"
+
+namespace ptm {
+
+enum class RelightMode {
+    Default,      ///< colour * L(lu, lv)  (LRGB) or L_c(lu, lv) (RGB)
+    DiffuseGain,  ///< Malzbender 2001 diffuse gain, parameter `gain`
+    Specular,     ///< Blinn-Phong highlight from the normal: (kd*colour + ks*max(0,n.H)^e) * L
+    Normals,      ///< (n + 1) / 2 as RGB
+};
+
+struct RelightParams {
+    RelightMode mode = RelightMode::Default;
+    float gain = 2.0f;        ///< diffuse gain, useful 1..10
+    float kd = 0.4f;          ///< specular mode: diffuse weight
+    float ks = 0.7f;          ///< specular mode: specular weight
+    float exponent = 75.0f;   ///< specular mode: Blinn-Phong exponent
+};
+
+/// Where relit pixels go: interleaved 3-channel rows, top row first.
+template <class T>
+struct RgbBuffer {
+    T* data = nullptr;
+    std::ptrdiff_t rowStride = 0;  ///< in elements (T), >= 3 * width
+    bool bgr = false;              ///< write B,G,R instead of R,G,B (OpenCV)
+};
+
+/// The (lu, lv) a light direction maps to: normalised; below the horizon (z < 0) it follows
+/// the PTM paper's extrapolation (lu, lv) = normalise(x, y) * (1 - z).
+void lightToUV(Vec3 light, float& lu, float& lv);
+
+/// Relights into floats, clamped to [0, 1].
+void relight(const CoeffView& coeffs, Vec3 light, const RelightParams& params, RgbBuffer<float> out,
+             const Exec& exec = {});
+/// Relights into 8-bit: clamp(value) * 255 rounded half up, clamped after the multiply by colour.
+void relight(const CoeffView& coeffs, Vec3 light, const RelightParams& params, RgbBuffer<std::uint8_t> out,
+             const Exec& exec = {});
+
+/// Convenience: relit 8-bit RGB image of a Ptm, w*h*3 bytes, top row first.
+std::vector<std::uint8_t> relight8(const Ptm& ptm, Vec3 light, const RelightParams& params = {},
+                                   const Exec& exec = {});
+/// Convenience: relit float RGB image, w*h*3 floats.
+std::vector<float> relightFloat(const Ptm& ptm, Vec3 light, const RelightParams& params = {},
+                                const Exec& exec = {});
+
+/// Per-pixel surface normal from the maximum of L (for RGB PTMs, of the luminance
+/// 0.299 R + 0.587 G + 0.114 B polynomial). Writes x,y,z floats per pixel.
+void computeNormals(const CoeffView& coeffs, RgbBuffer<float> out, const Exec& exec = {});
+std::vector<float> computeNormals(const Ptm& ptm, const Exec& exec = {});
+
+/// The normal of one luminance polynomial a[0..5] (float units).
+Vec3 polynomialNormal(const float a[6]);
+
+}  // namespace ptm

@@ -1,0 +1,75 @@
+#include "ptm/model.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "ptm/error.hpp"
+
+namespace ptm {
+
+Vec3 normalized(Vec3 v) {
+    const double n = std::sqrt(double(v.x) * v.x + double(v.y) * v.y + double(v.z) * v.z);
+    if (!std::isfinite(n) || n == 0.0)
+        throw Error("light/normal vector must be finite and non-zero", {}, "direction");
+    return {float(v.x / n), float(v.y / n), float(v.z / n)};
+}
+
+const char* fileFormatName(FileFormat f) {
+    switch (f) {
+        case FileFormat::Rgb: return "PTM_FORMAT_RGB";
+        case FileFormat::Lrgb: return "PTM_FORMAT_LRGB";
+        case FileFormat::Lum: return "PTM_FORMAT_LUM";
+        case FileFormat::JpegRgb: return "PTM_FORMAT_JPEG_RGB";
+        case FileFormat::JpegLrgb: return "PTM_FORMAT_JPEG_LRGB";
+        case FileFormat::PtmLut: return "PTM_FORMAT_PTM_LUT";
+        case FileFormat::PtmCLut: return "PTM_FORMAT_PTM_C_LUT";
+        case FileFormat::JpegLsRgb: return "PTM_FORMAT_JPEGLS_RGB";
+        case FileFormat::JpegLsLrgb: return "PTM_FORMAT_JPEGLS_LRGB";
+        case FileFormat::Unknown: break;
+    }
+    return "unknown";
+}
+
+Ptm::Ptm(int width, int height, Kind kind) : width_(width), height_(height), kind_(kind) {
+    if (width < 1 || height < 1 || width > kMaxDimension || height > kMaxDimension)
+        throw Error("PTM size " + std::to_string(width) + "x" + std::to_string(height) + " is outside 1.." +
+                        std::to_string(kMaxDimension),
+                    {}, "size");
+    data_.assign(pixelCount() * std::size_t(planeCount(kind)), 0.0f);
+}
+
+CoeffView CoeffView::of(const Ptm& p) {
+    CoeffView v;
+    v.width = p.width();
+    v.height = p.height();
+    v.kind = p.kind();
+    v.pixelStride = 1;
+    v.rowStride = p.width();
+    for (int i = 0; i < p.planes(); ++i) v.base[i] = p.plane(i);
+    return v;
+}
+
+CoeffView CoeffView::interleaved(const float* data, int width, int height, Kind kind, int channels,
+                                 std::ptrdiff_t rowStride, const int* order) {
+    if (channels < planeCount(kind)) throw Error("interleaved buffer has too few channels", {}, "channels");
+    CoeffView v;
+    v.width = width;
+    v.height = height;
+    v.kind = kind;
+    v.pixelStride = channels;
+    v.rowStride = rowStride;
+    for (int i = 0; i < planeCount(kind); ++i) v.base[i] = data + (order ? order[i] : i);
+    return v;
+}
+
+Ptm toPtm(const CoeffView& v) {
+    Ptm p(v.width, v.height, v.kind);
+    for (int i = 0; i < p.planes(); ++i)
+        for (int y = 0; y < v.height; ++y) {
+            float* dst = p.plane(i) + std::size_t(y) * v.width;
+            for (int x = 0; x < v.width; ++x) dst[x] = v.at(i, x, y);
+        }
+    return p;
+}
+
+}  // namespace ptm

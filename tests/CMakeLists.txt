@@ -1,0 +1,36 @@
+# GoogleTest suites, one executable per core concept (tests/<concept>/*.cpp), discovered by CTest.
+# Labels: every core suite carries "core" (the sanitizer build runs those); slow suites add "long".
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(ptmkit_test_common INTERFACE)
+target_include_directories(ptmkit_test_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(ptmkit_test_common INTERFACE GTest::gtest_main ptmkit::core ptmkit_warnings Threads::Threads)
+target_compile_definitions(ptmkit_test_common INTERFACE
+  PTMKIT_TEST_DATA_DEFAULT="${PTMKIT_TEST_DATA}" PTMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# ptmkit_add_test_suite(<concept> [LABELS ...] [LIBS ...]): tests/<concept>/*.cpp -> test_<concept>.
+function(ptmkit_add_test_suite concept)
+  cmake_parse_arguments(ARG "" "" "LABELS;LIBS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${concept}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(test_${concept} ${sources})
+  target_link_libraries(test_${concept} PRIVATE ptmkit_test_common ${ARG_LIBS})
+  # Internal headers of core are visible to its own tests (fast paths vs references).
+  target_include_directories(test_${concept} PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+  gtest_discover_tests(test_${concept} DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "PTMKIT_TEST_DATA=${PTMKIT_TEST_DATA}")
+endfunction()
+
+foreach(concept model format relight fit basis synth search)
+  ptmkit_add_test_suite(${concept} LABELS core)
+endforeach()
+
+# Suites owned by other layers register themselves from their own folders.
+foreach(extra install cli)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${extra}/CMakeLists.txt)
+    add_subdirectory(${extra})
+  endif()
+endforeach()

@@ -1,0 +1,78 @@
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <numeric>
+#include <vector>
+
+#include "parallel/parallel.hpp"
+#include "ptm/error.hpp"
+#include "ptm/model.hpp"
+
+using namespace ptm;
+
+TEST(Model, ConstructsZeroedPlanes) {
+    Ptm p(5, 3, Kind::Rgb);
+    EXPECT_EQ(p.planes(), 18);
+    EXPECT_EQ(p.data().size(), 5u * 3u * 18u);
+    EXPECT_EQ(std::accumulate(p.data().begin(), p.data().end(), 0.0f), 0.0f);
+    p.at(17, 4, 2) = 1.5f;
+    EXPECT_EQ(p.plane(17)[2 * 5 + 4], 1.5f);
+}
+
+TEST(Model, RejectsBadSizes) {
+    EXPECT_THROW(Ptm(0, 3, Kind::Lrgb), Error);
+    EXPECT_THROW(Ptm(3, -1, Kind::Lrgb), Error);
+    EXPECT_THROW(Ptm(Ptm::kMaxDimension + 1, 1, Kind::Lrgb), Error);
+}
+
+TEST(Model, ErrorCarriesFileAndField) {
+    Error e("expected 6 numbers, found 5", "a.ptm", "scale");
+    EXPECT_STREQ(e.what(), "a.ptm: scale: expected 6 numbers, found 5");
+    EXPECT_EQ(e.file(), "a.ptm");
+    EXPECT_EQ(e.field(), "scale");
+    EXPECT_EQ(e.reason(), "expected 6 numbers, found 5");
+}
+
+TEST(Model, NormalizedRejectsZero) {
+    EXPECT_THROW(normalized({0, 0, 0}), Error);
+    Vec3 v = normalized({3, 0, 4});
+    EXPECT_FLOAT_EQ(v.x, 0.6f);
+    EXPECT_FLOAT_EQ(v.z, 0.8f);
+}
+
+TEST(Model, InterleavedViewRoundTripsThroughToPtm) {
+    const int w = 4, h = 3, ch = 9;
+    std::vector<float> buf(std::size_t(w) * h * ch);
+    for (std::size_t i = 0; i < buf.size(); ++i) buf[i] = float(i);
+    // colour stored B,G,R as OpenCV does: plane 6 (R) is channel 8.
+    const int order[9] = {0, 1, 2, 3, 4, 5, 8, 7, 6};
+    Ptm p = toPtm(CoeffView::interleaved(buf.data(), w, h, Kind::Lrgb, ch, w * ch, order));
+    EXPECT_EQ(p.at(0, 1, 2), buf[(2 * w + 1) * ch + 0]);
+    EXPECT_EQ(p.at(6, 1, 2), buf[(2 * w + 1) * ch + 8]);
+    EXPECT_EQ(p.at(8, 3, 0), buf[(0 * w + 3) * ch + 6]);
+    EXPECT_EQ(CoeffView::of(p).at(6, 1, 2), p.at(6, 1, 2));
+}
+
+TEST(Parallel, CoversEveryItemOnceForAnyThreadCount) {
+    for (int threads : {1, 2, 3, 8}) {
+        std::vector<std::atomic<int>> hits(1001);
+        Exec exec;
+        exec.threads = threads;
+        detail::parallelFor(1001, 17, exec, [&](std::int64_t b, std::int64_t e) {
+            for (auto i = b; i < e; ++i) hits[std::size_t(i)]++;
+        });
+        for (auto& h : hits) ASSERT_EQ(h.load(), 1) << threads;
+    }
+}
+
+TEST(Parallel, PropagatesExceptionsAndCancels) {
+    Exec exec;
+    exec.threads = 2;
+    EXPECT_THROW(detail::parallelFor(100, 1, exec,
+                                     [](std::int64_t b, std::int64_t) {
+                                         if (b == 50) throw Error("boom");
+                                     }),
+                 Error);
+    exec.progress = [](double f) { return f < 0.3; };
+    EXPECT_THROW(detail::parallelFor(100, 1, exec, [](std::int64_t, std::int64_t) {}), Cancelled);
+}
