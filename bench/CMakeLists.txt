@@ -1,0 +1,16 @@
+# Benchmarks: each bench/<name>.cpp becomes bench_<name>. Google Benchmark programs compare the
+# fast path with its reference in the same run; run them from a Release build.
+find_package(benchmark QUIET)
+if(NOT benchmark_FOUND)
+  message(STATUS "ptmkit: Google Benchmark not found, bench/ skipped")
+  return()
+endif()
+file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(src ${bench_sources})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(bench_${name} ${src})
+  target_link_libraries(bench_${name} PRIVATE ptmkit::core benchmark::benchmark ptmkit_warnings ptmkit_arch
+                        Threads::Threads JPEG::JPEG Eigen3::Eigen)
+  target_include_directories(bench_${name} PRIVATE ${PROJECT_SOURCE_DIR}/core/src ${PROJECT_SOURCE_DIR}/bench)
+  target_compile_definitions(bench_${name} PRIVATE PTMKIT_TEST_DATA_DEFAULT="${PTMKIT_TEST_DATA}")
+endforeach()
