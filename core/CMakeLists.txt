@@ -2,6 +2,10 @@
 file(GLOB_RECURSE PTMKIT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(ptmkit_core ${PTMKIT_CORE_SOURCES})
 add_library(ptmkit::core ALIAS ptmkit_core)
+# Relighting gives the same bytes on every machine and in every path (vector, scalar, reference):
+# no FMA contraction in its sources (the default loop is memory bound: FMA would gain little).
+file(GLOB PTMKIT_RELIGHT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/relight/*.cpp)
+set_source_files_properties(${PTMKIT_RELIGHT_SOURCES} PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 set_target_properties(ptmkit_core PROPERTIES EXPORT_NAME core OUTPUT_NAME ptmkit_core)
 target_include_directories(ptmkit_core
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>

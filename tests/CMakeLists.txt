@@ -24,9 +24,15 @@ function(ptmkit_add_test_suite concept)
     PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "PTMKIT_TEST_DATA=${PTMKIT_TEST_DATA}")
 endfunction()
 
-foreach(concept model format relight fit basis synth search)
+foreach(concept model format relight fit basis synth search render)
   ptmkit_add_test_suite(${concept} LABELS core)
 endforeach()
+
+# The fitting suite decodes the real PNG captures with libpng (core itself has no PNG).
+if(TARGET test_fit AND PNG_FOUND)
+  target_link_libraries(test_fit PRIVATE PNG::PNG)
+  target_compile_definitions(test_fit PRIVATE PTMKIT_TEST_HAVE_PNG=1)
+endif()
 
 # Suites owned by other layers register themselves from their own folders.
 foreach(extra install cli)

@@ -1,12 +1,32 @@
 # The ptmkit command-line tool. Each command is a cmd_<name>.cpp that registers itself.
-# Only core + libjpeg + libpng are linked: commands that need OpenImageIO load it on demand
-# (see oiio_bridge), so `ptmkit --version` and the common commands start fast.
+# Only core + libjpeg + libpng + libtiff are linked: OpenImageIO is loaded on demand for EXR/TIFF
+# coefficient and float images (oiio_module.cpp dlopen()s oiio_bridge/), so `ptmkit --version`
+# and the common commands start fast (docs/cli.md).
+if(NOT PNG_FOUND)
+  message(WARNING "ptmkit: libpng not found (Debian: libpng-dev): the ptmkit tool is not built")
+  return()
+endif()
 file(GLOB PTMKIT_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(ptmkit ${PTMKIT_TOOL_SOURCES})
-target_link_libraries(ptmkit PRIVATE ptmkit::core ptmkit_warnings Threads::Threads JPEG::JPEG)
-if(PNG_FOUND)
-  target_link_libraries(ptmkit PRIVATE PNG::PNG)
-  target_compile_definitions(ptmkit PRIVATE PTMKIT_HAVE_PNG=1)
-endif()
+target_link_libraries(ptmkit PRIVATE ptmkit::core ptmkit_warnings Threads::Threads JPEG::JPEG ${CMAKE_DL_LIBS})
+target_link_libraries(ptmkit PRIVATE PNG::PNG)
+target_compile_definitions(ptmkit PRIVATE PTMKIT_HAVE_PNG=1)
 target_compile_definitions(ptmkit PRIVATE PTMKIT_VERSION="${PROJECT_VERSION}")
 install(TARGETS ptmkit RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# Where the installed binary finds the bridge module: <bindir>/<this>/ptmkit/.
+file(RELATIVE_PATH _ptmkit_bin_to_lib "/${CMAKE_INSTALL_BINDIR}" "/${CMAKE_INSTALL_LIBDIR}")
+target_compile_definitions(ptmkit PRIVATE PTMKIT_BIN_TO_LIB="${_ptmkit_bin_to_lib}")
+
+set(PTMKIT_TOOL_OUTPUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
+if(TARGET OpenImageIO::OpenImageIO)
+  add_subdirectory(oiio_bridge)
+  add_dependencies(ptmkit ptmkit_oiio_bridge)  # building the tool builds the module it loads
+else()
+  message(STATUS "ptmkit: OpenImageIO not found: EXR/TIFF input and output disabled")
+endif()
+
+# Photos for `fit` / `lights` are decoded with their own libraries (image_load.cpp): TIFF too,
+# so OpenImageIO stays off the start-up path.
+find_package(TIFF REQUIRED)
+target_link_libraries(ptmkit PRIVATE TIFF::TIFF)

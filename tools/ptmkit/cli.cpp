@@ -177,6 +177,15 @@ void Args::expectPositionals(std::size_t n, const std::string& what) const {
                          " arguments; see: ptmkit help " + command_ + ")");
 }
 
+std::string fileExtension(const std::string& path) {
+    const auto slash = path.find_last_of('/');
+    const auto dot = path.find_last_of('.');
+    if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+    std::string ext = path.substr(dot + 1);
+    for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return ext;
+}
+
 void registerCommand(Command command) {
     command.options.push_back({"threads", true, "worker threads (default: all cores)", "N"});
     command.options.push_back({"quiet", false, "no progress output"});
@@ -193,6 +202,9 @@ Progress::~Progress() { done(); }
 
 bool Progress::update(double fraction) {
     if (quiet_ || finished_) return true;
+    // Steps that finish within a second stay silent: only long ones earn a bar.
+    if (!shown_ && nowSeconds() - start_ < 1.0) return true;
+    shown_ = true;
     const int percent = int(std::clamp(fraction, 0.0, 1.0) * 100.0);
     if (percent == lastPercent_) return true;
     if (tty_) {
@@ -214,6 +226,7 @@ ptm::ProgressFn Progress::callback() {
 void Progress::done() {
     if (quiet_ || finished_) return;
     finished_ = true;
+    if (!shown_) return;
     const double secs = nowSeconds() - start_;
     if (tty_) std::fprintf(stderr, "\r%-24s [##############################] 100%% %.2fs\n", label_.c_str(), secs);
     else std::fprintf(stderr, "%s: done in %.2fs\n", label_.c_str(), secs);

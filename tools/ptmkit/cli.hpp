@@ -66,6 +66,9 @@ private:
 /// Parses a comma-separated list of numbers ("0.5,-0.3,0.8"; decimal commas are not allowed here).
 std::vector<double> parseNumberList(const std::string& text, const std::string& what);
 
+/// The extension of a file name, lower case, without the dot ("" when there is none).
+std::string fileExtension(const std::string& path);
+
 /// A command: name, one-line summary, usage text, its options and the function that runs it.
 /// The options --threads, --quiet and --help are added to every command.
 struct Command {
@@ -80,7 +83,8 @@ struct Command {
 void registerCommand(Command command);
 const std::vector<Command>& commands();
 
-/// Progress reporting for long steps: a bar on a terminal, plain lines otherwise, nothing with --quiet.
+/// Progress reporting for long steps: a bar on a terminal, plain lines otherwise, nothing with
+/// --quiet. Nothing is shown during the first second, so quick steps stay silent.
 class Progress {
 public:
     Progress(std::string label, bool quiet);
@@ -96,7 +100,7 @@ public:
 
 private:
     std::string label_;
-    bool quiet_, tty_, finished_ = false;
+    bool quiet_, tty_, finished_ = false, shown_ = false;
     int lastPercent_ = -1;
     double start_;
 };

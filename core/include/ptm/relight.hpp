@@ -1,9 +1,11 @@
 #pragma once
 /// @file relight.hpp
 /// Rendering a PTM for a light direction, RTIViewer's enhancement modes, normals.
+/// Formulas and conventions: docs/relighting.md.
 
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "ptm/exec.hpp"
 #include "ptm/model.hpp"
@@ -14,12 +16,14 @@ enum class RelightMode {
     Default,      ///< colour * L(lu, lv)  (LRGB) or L_c(lu, lv) (RGB)
     DiffuseGain,  ///< Malzbender 2001 diffuse gain, parameter `gain`
     Specular,     ///< Blinn-Phong highlight from the normal: (kd*colour + ks*max(0,n.H)^e) * L
-    Normals,      ///< (n + 1) / 2 as RGB
+    Normals,      ///< (n + 1) / 2 as RGB (the light is validated but otherwise ignored)
 };
 
+/// Parameters of the enhancement modes; every value must be finite (else ptm::Error, field
+/// "gain", "kd", "ks" or "exponent"); the exponent must be >= 0.
 struct RelightParams {
     RelightMode mode = RelightMode::Default;
-    float gain = 2.0f;        ///< diffuse gain, useful 1..10
+    float gain = 2.0f;        ///< diffuse gain, useful 1..10 (1 = no change)
     float kd = 0.4f;          ///< specular mode: diffuse weight
     float ks = 0.7f;          ///< specular mode: specular weight
     float exponent = 75.0f;   ///< specular mode: Blinn-Phong exponent
@@ -33,14 +37,22 @@ struct RgbBuffer {
     bool bgr = false;              ///< write B,G,R instead of R,G,B (OpenCV)
 };
 
-/// The (lu, lv) a light direction maps to: normalised; below the horizon (z < 0) it follows
-/// the PTM paper's extrapolation (lu, lv) = normalise(x, y) * (1 - z).
+/// The (lu, lv) a light direction maps to: the normalised light's x and y; below the horizon
+/// (z < 0) the PTM paper's extrapolation (lu, lv) = normalise(x, y) * (1 - z), which leaves the
+/// unit disc continuously at z = 0. Straight down (x = y = 0, z < 0) has no azimuth; it is
+/// defined as the limit along +x: (lu, lv) = (2, 0). Throws ptm::Error (field "light") for a
+/// zero or non-finite light.
 void lightToUV(Vec3 light, float& lu, float& lv);
 
-/// Relights into floats, clamped to [0, 1].
+/// L(lu, lv) = a0 lu^2 + a1 lv^2 + a2 lu lv + a3 lu + a4 lv + a5.
+float evalPolynomial(const float a[6], float lu, float lv);
+
+/// Relights into floats, clamped to [0, 1]. Throws ptm::Error for a bad light, parameters,
+/// view (size < 1, missing plane) or output buffer (null, rowStride < 3 * width), and
+/// ptm::Cancelled when exec.progress asks to stop.
 void relight(const CoeffView& coeffs, Vec3 light, const RelightParams& params, RgbBuffer<float> out,
              const Exec& exec = {});
-/// Relights into 8-bit: clamp(value) * 255 rounded half up, clamped after the multiply by colour.
+/// Relights into 8-bit: floor(clamp01(value) * 255 + 0.5), clamped after the multiply by colour.
 void relight(const CoeffView& coeffs, Vec3 light, const RelightParams& params, RgbBuffer<std::uint8_t> out,
              const Exec& exec = {});
 
@@ -52,11 +64,14 @@ std::vector<float> relightFloat(const Ptm& ptm, Vec3 light, const RelightParams&
                                 const Exec& exec = {});
 
 /// Per-pixel surface normal from the maximum of L (for RGB PTMs, of the luminance
-/// 0.299 R + 0.587 G + 0.114 B polynomial). Writes x,y,z floats per pixel.
+/// 0.299 R + 0.587 G + 0.114 B polynomial). Writes x,y,z floats per pixel (z,y,x when bgr).
 void computeNormals(const CoeffView& coeffs, RgbBuffer<float> out, const Exec& exec = {});
 std::vector<float> computeNormals(const Ptm& ptm, const Exec& exec = {});
 
-/// The normal of one luminance polynomial a[0..5] (float units).
+/// The normal of one luminance polynomial a[0..5] (float units): n = (lu0, lv0, sqrt(1 - lu0^2 - lv0^2))
+/// where (lu0, lv0) maximises L over the unit disc. The stationary point is used when it is a
+/// maximum inside the disc; otherwise the maximum on the unit circle. A constant or non-finite
+/// polynomial gives (0, 0, 1).
 Vec3 polynomialNormal(const float a[6]);
 
 }  // namespace ptm

@@ -1,0 +1,236 @@
+// Fitting speed and memory.
+//   bench_fit                       Google Benchmark: fast fit vs the per-pixel reference loop,
+//                                   LRGB/RGB, trimmed, on 50 synthetic 8-bit photos of 1 MP.
+//   bench_fit --peak48mp            streams 50 generated photos of 8000×6000 through the
+//                                   band-by-band fitter and prints the peak RSS.
+//   bench_fit --make-jpegs DIR      writes 50 JPEG photos of 2048×2048 (a Lambertian relief
+//                                   under 50 lights) and lights.lp, for timing `ptmkit fit`.
+//   bench_fit --decode DIR          time to only decode DIR's JPEGs on 2 threads (the baseline).
+#include <benchmark/benchmark.h>
+#include <jpeglib.h>
+#include <malloc.h>
+#include <sys/resource.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "fit/fit_detail.hpp"
+#include "ptm/fit.hpp"
+#include "ptm/lights.hpp"
+
+namespace {
+
+std::vector<ptm::Vec3> lights50() {
+    std::vector<ptm::Vec3> out;
+    for (int i = 0; i < 50; ++i) {
+        const double elev = (25.0 + 60.0 * (i + 0.5) / 50) * M_PI / 180.0, az = i * 2.399963229728653;
+        out.push_back({float(std::cos(elev) * std::cos(az)), float(std::cos(elev) * std::sin(az)), float(std::sin(elev))});
+    }
+    return out;
+}
+
+// Rows [y0, y0+rows) of a w-wide RGB photo of a Lambertian relief under light l.
+void renderRows(std::uint8_t* dst, int w, int y0, int rows, const ptm::Vec3& l) {
+    for (int y = y0; y < y0 + rows; ++y)
+        for (int x = 0; x < w; ++x) {
+            const float nx = 0.6f * std::sin(x * 0.02f) * std::cos(y * 0.013f), ny = 0.5f * std::cos(x * 0.011f + y * 0.017f);
+            const float shade = std::max(0.0f, (nx * l.x + ny * l.y + l.z) / std::sqrt(nx * nx + ny * ny + 1));
+            auto* p = dst + (std::size_t(y - y0) * w + x) * 3;
+            p[0] = std::uint8_t(230 * shade), p[1] = std::uint8_t(180 * shade), p[2] = std::uint8_t(120 * shade);
+        }
+}
+
+struct Photos {
+    int w, h;
+    std::vector<ptm::Vec3> lights = lights50();
+    std::vector<std::vector<std::uint8_t>> data;
+    std::vector<ptm::ImageView> views;
+    Photos(int w_, int h_) : w(w_), h(h_) {
+        for (const auto& l : lights) {
+            data.emplace_back(std::size_t(w) * h * 3);
+            renderRows(data.back().data(), w, 0, h, l);
+            views.push_back(ptm::ImageView::packed(data.back().data(), w, h, 3, ptm::SampleType::U8));
+        }
+    }
+};
+
+const Photos& megapixel() {
+    static const Photos p(1024, 1024);
+    return p;
+}
+
+void setSamples(benchmark::State& s) {
+    s.SetItemsProcessed(std::int64_t(s.iterations()) * 50 * 1024 * 1024);  // pixel-samples (one photo pixel)
+}
+
+void BM_FitFast(benchmark::State& s) {
+    const auto& p = megapixel();
+    ptm::FitOptions o;
+    o.kind = s.range(0) ? ptm::Kind::Rgb : ptm::Kind::Lrgb;
+    o.exec.threads = 2;
+    for (auto _ : s) benchmark::DoNotOptimize(ptm::fitPtm(p.views, p.lights, o));
+    setSamples(s);
+}
+
+void BM_FitTrimmed(benchmark::State& s) {
+    const auto& p = megapixel();
+    ptm::FitOptions o;
+    o.kind = ptm::Kind::Lrgb;
+    o.trimDark = o.trimBright = int(s.range(0));
+    o.exec.threads = 2;
+    for (auto _ : s) benchmark::DoNotOptimize(ptm::fitPtm(p.views, p.lights, o));
+    setSamples(s);
+}
+
+// Reference: the plain per-pixel loop (one thread, double sums of pinv·samples, same LRGB solve).
+void BM_FitReference(benchmark::State& s) {
+    const auto& p = megapixel();
+    const auto d = ptm::detail::makeDesign(ptm::checkLights(p.lights));
+    float meanRow[6];
+    for (int k = 0; k < 6; ++k) meanRow[k] = float(d.meanRow[k]);
+    for (auto _ : s) {
+        ptm::Ptm out(p.w, p.h, s.range(0) ? ptm::Kind::Rgb : ptm::Kind::Lrgb);
+        for (std::size_t q = 0; q < out.pixelCount(); ++q) {
+            float f[3][6];
+            for (int c = 0; c < 3; ++c)
+                for (int k = 0; k < 6; ++k) {
+                    double sum = 0;
+                    for (int i = 0; i < 50; ++i) sum += d.pinv[std::size_t(k) * 50 + i] * p.data[std::size_t(i)][q * 3 + c] / 255.0;
+                    f[c][k] = float(sum);
+                }
+            if (s.range(0)) {
+                for (int c = 0; c < 3; ++c)
+                    for (int k = 0; k < 6; ++k) out.plane(6 * c + k)[q] = f[c][k];
+            } else {
+                float l[9];
+                ptm::detail::lrgbPixel(d.cholesky.data(), meanRow, f, l);
+                for (int k = 0; k < 9; ++k) out.plane(k)[q] = l[k];
+            }
+        }
+        benchmark::DoNotOptimize(out);
+    }
+    setSamples(s);
+}
+
+BENCHMARK(BM_FitFast)->Arg(0)->Arg(1)->ArgName("rgb")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FitReference)->Arg(0)->Arg(1)->ArgName("rgb")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FitTrimmed)->Arg(2)->ArgName("trim")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+int peak48mp() {
+    const int w = 8000, h = 6000;
+    const auto lights = lights50();
+    ptm::FitOptions o;
+    o.exec.threads = 2;
+    ptm::Fitter f(w, h, lights, o);
+    const int rows = 16;
+    std::vector<std::vector<std::uint8_t>> band(50, std::vector<std::uint8_t>(std::size_t(w) * rows * 3));
+    const double t0 = now();
+    for (int y = 0; y < h; y += rows) {
+        const int r = std::min(rows, h - y);
+        std::vector<ptm::ImageView> views;
+        for (int i = 0; i < 50; ++i) {
+            renderRows(band[std::size_t(i)].data(), w, y, r, lights[std::size_t(i)]);  // generated on the fly
+            views.push_back(ptm::ImageView::packed(band[std::size_t(i)].data(), w, r, 3, ptm::SampleType::U8));
+        }
+        f.addAll(views, y);
+    }
+    const ptm::Ptm p = f.finish();
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    std::printf("48 MP x 50 photos, LRGB, band-by-band: %.1f s (incl. rendering the photos), peak RSS %.0f MB "
+                "(output PTM alone: %.0f MB)\n",
+                now() - t0, ru.ru_maxrss / 1024.0, p.data().size() * 4.0 / 1e6);
+    return 0;
+}
+
+int makeJpegs(const std::string& dir) {
+    std::filesystem::create_directories(dir);
+    const int w = 2048, h = 2048;
+    const auto lights = lights50();
+    std::vector<std::uint8_t> img(std::size_t(w) * h * 3);
+    std::vector<ptm::LightEntry> entries;
+    for (int i = 0; i < 50; ++i) {
+        renderRows(img.data(), w, 0, h, lights[std::size_t(i)]);
+        const std::string name = "photo_" + std::to_string(i) + ".jpg";
+        FILE* f = std::fopen((std::filesystem::path(dir) / name).c_str(), "wb");
+        if (!f) return 1;
+        jpeg_compress_struct c{};
+        jpeg_error_mgr e{};
+        c.err = jpeg_std_error(&e);
+        jpeg_create_compress(&c);
+        jpeg_stdio_dest(&c, f);
+        c.image_width = w, c.image_height = h, c.input_components = 3, c.in_color_space = JCS_RGB;
+        jpeg_set_defaults(&c);
+        jpeg_set_quality(&c, 92, TRUE);
+        jpeg_start_compress(&c, TRUE);
+        for (int y = 0; y < h; ++y) {
+            JSAMPROW row = img.data() + std::size_t(y) * w * 3;
+            jpeg_write_scanlines(&c, &row, 1);
+        }
+        jpeg_finish_compress(&c);
+        jpeg_destroy_compress(&c);
+        std::fclose(f);
+        entries.push_back({name, "", lights[std::size_t(i)]});
+    }
+    ptm::writeLp((std::filesystem::path(dir) / "lights.lp").string(), entries);
+    std::printf("wrote 50 JPEGs of %dx%d and lights.lp to %s\n", w, h, dir.c_str());
+    return 0;
+}
+
+int decodeOnly(const std::string& dir) {
+    std::vector<std::string> files;
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+        if (e.path().extension() == ".jpg") files.push_back(e.path().string());
+    const double t0 = now();
+    std::atomic<std::size_t> next{0};
+    auto work = [&] {
+        std::vector<std::uint8_t> row;
+        for (std::size_t i; (i = next++) < files.size();) {
+            FILE* f = std::fopen(files[i].c_str(), "rb");
+            jpeg_decompress_struct c{};
+            jpeg_error_mgr e{};
+            c.err = jpeg_std_error(&e);
+            jpeg_create_decompress(&c);
+            jpeg_stdio_src(&c, f);
+            jpeg_read_header(&c, TRUE);
+            jpeg_start_decompress(&c);
+            row.resize(std::size_t(c.output_width) * c.output_components);
+            while (c.output_scanline < c.output_height) {
+                JSAMPROW r = row.data();
+                jpeg_read_scanlines(&c, &r, 1);
+            }
+            jpeg_finish_decompress(&c);
+            jpeg_destroy_decompress(&c);
+            std::fclose(f);
+        }
+    };
+    std::thread t(work);
+    work();
+    t.join();
+    std::printf("decoded %zu JPEGs on 2 threads in %.3f s\n", files.size(), now() - t0);
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc >= 2 && std::strcmp(argv[1], "--peak48mp") == 0) return peak48mp();
+    if (argc >= 3 && std::strcmp(argv[1], "--make-jpegs") == 0) return makeJpegs(argv[2]);
+    if (argc >= 3 && std::strcmp(argv[1], "--decode") == 0) return decodeOnly(argv[2]);
+    // Keep freed output buffers mapped so repeated fits measure the arithmetic, not the kernel
+    // zero-filling 72 MB of fresh pages per iteration (a one-off cost per process).
+    mallopt(M_MMAP_THRESHOLD, 1 << 30);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+    benchmark::Initialize(&argc, argv);
+    benchmark::RunSpecifiedBenchmarks();
+    return 0;
+}

@@ -1,0 +1,167 @@
+// Relighting speed: a 4096x4096 PTM in memory to 8-bit RGB, fast kernels (1 and 2 threads)
+// against the plain reference loop, in one run. Also the interleaved (OpenCV CV_32FC(9), BGR)
+// view and the RGB kind. Prints fast/reference ratios at the end.
+//
+//   bench_relight [--benchmark_filter=...]        (PTMKIT_BENCH_SIZE=1024 for a quick run)
+
+#include <benchmark/benchmark.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ptm/relight.hpp"
+#include "relight/reference.hpp"
+
+namespace {
+
+using namespace ptm;
+
+int benchSize() {
+    const char* s = std::getenv("PTMKIT_BENCH_SIZE");
+    const int n = s ? std::atoi(s) : 0;
+    return n > 0 ? n : 4096;
+}
+
+// Deterministic, cheap pseudo-random values in [lo, hi) (mt19937 would dominate setup time).
+struct Lcg {
+    std::uint64_t s = 0x9E3779B97F4A7C15ull;
+    float next(float lo, float hi) {
+        s = s * 6364136223846793005ull + 1442695040888963407ull;
+        return lo + (hi - lo) * float(s >> 40) * (1.0f / 16777216.0f);
+    }
+};
+
+// Coefficient p of a plausible pixel: peaked L around 1 (some pixels clamp), colours in [0,1].
+float coefficient(Lcg& g, Kind kind, int p) {
+    const int i = kind == Kind::Lrgb && p >= 6 ? -1 : p % 6;
+    switch (i) {
+        case 0: case 1: return g.next(-1.2f, 0.3f);
+        case 2: return g.next(-0.3f, 0.3f);
+        case 3: case 4: return g.next(-0.6f, 0.6f);
+        case 5: return g.next(0.2f, 1.4f);
+        default: return g.next(0.0f, 1.0f);
+    }
+}
+
+// One big input at a time (a 4096^2 RGB PTM is 1.2 GB): the current one is replaced on demand.
+struct Input {
+    std::string key;
+    std::unique_ptr<Ptm> planar;
+    std::vector<float> interleaved;  // OpenCV layout: 9 channels, colour B,G,R
+    CoeffView view;
+};
+
+const Input& input(Kind kind, bool interleaved) {
+    static Input cur;
+    const std::string key = std::to_string(int(kind)) + (interleaved ? "i" : "p");
+    if (cur.key == key) return cur;
+    cur = Input{};
+    const int n = benchSize(), planes = planeCount(kind);
+    Lcg g;
+    if (!interleaved) {
+        cur.planar = std::make_unique<Ptm>(n, n, kind);
+        for (int p = 0; p < planes; ++p) {
+            float* d = cur.planar->plane(p);
+            for (std::size_t i = 0; i < cur.planar->pixelCount(); ++i) d[i] = coefficient(g, kind, p);
+        }
+        cur.view = CoeffView::of(*cur.planar);
+    } else {
+        static const int order[9] = {0, 1, 2, 3, 4, 5, 8, 7, 6};  // plane -> channel
+        cur.interleaved.resize(std::size_t(n) * n * planes);
+        for (std::size_t i = 0; i < std::size_t(n) * n; ++i)
+            for (int p = 0; p < planes; ++p) cur.interleaved[i * planes + order[p]] = coefficient(g, kind, p);
+        cur.view = CoeffView::interleaved(cur.interleaved.data(), n, n, kind, planes, std::ptrdiff_t(n) * planes, order);
+    }
+    cur.key = key;
+    return cur;
+}
+
+void setCounters(benchmark::State& state, Kind kind) {
+    const double pixels = double(benchSize()) * benchSize();
+    const double bytesPerPixel = 4.0 * planeCount(kind) + 3.0;  // float planes read + 3 bytes written
+    state.SetItemsProcessed(std::int64_t(state.iterations() * pixels));
+    state.SetBytesProcessed(std::int64_t(state.iterations() * pixels * bytesPerPixel));
+    state.counters["Mpx/s"] = benchmark::Counter(state.iterations() * pixels / 1e6, benchmark::Counter::kIsRate);
+    state.counters["B/px"] = bytesPerPixel;
+}
+
+void runFast(benchmark::State& state, Kind kind, bool interleaved) {
+    const Input& in = input(kind, interleaved);
+    const int n = benchSize();
+    std::vector<std::uint8_t> out(std::size_t(n) * n * 3, 1);  // touched before timing
+    const RgbBuffer<std::uint8_t> buf{out.data(), std::ptrdiff_t(n) * 3, interleaved};
+    const Exec exec{int(state.range(0)), {}};
+    for (auto _ : state) {
+        relight(in.view, {0.3f, -0.2f, 0.9f}, {}, buf, exec);
+        benchmark::DoNotOptimize(out.data());
+        benchmark::ClobberMemory();
+    }
+    setCounters(state, kind);
+}
+
+void runReference(benchmark::State& state, Kind kind) {
+    const Input& in = input(kind, false);
+    const int n = benchSize();
+    std::vector<std::uint8_t> out(std::size_t(n) * n * 3, 1);
+    for (auto _ : state) {
+        detail::relightReference(in.view, {0.3f, -0.2f, 0.9f}, RgbBuffer<std::uint8_t>{out.data(), std::ptrdiff_t(n) * 3});
+        benchmark::DoNotOptimize(out.data());
+        benchmark::ClobberMemory();
+    }
+    setCounters(state, kind);
+}
+
+void BM_Reference_Lrgb8(benchmark::State& s) { runReference(s, Kind::Lrgb); }
+void BM_Relight_Lrgb8(benchmark::State& s) { runFast(s, Kind::Lrgb, false); }
+void BM_Relight_Lrgb8_Interleaved(benchmark::State& s) { runFast(s, Kind::Lrgb, true); }
+void BM_Reference_Rgb8(benchmark::State& s) { runReference(s, Kind::Rgb); }
+void BM_Relight_Rgb8(benchmark::State& s) { runFast(s, Kind::Rgb, false); }
+
+// Registration order groups the runs by input, so each big input is built once.
+BENCHMARK(BM_Reference_Lrgb8)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Relight_Lrgb8)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Relight_Lrgb8_Interleaved)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Reference_Rgb8)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Relight_Rgb8)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Console output plus the fast/reference throughput ratios.
+class RatioReporter : public benchmark::ConsoleReporter {
+public:
+    void ReportRuns(const std::vector<Run>& runs) override {
+        for (const Run& r : runs) {
+            // With --benchmark_repetitions, the median stands for the benchmark.
+            if (r.run_type == Run::RT_Aggregate && r.aggregate_name != "median") continue;
+            if (auto it = r.counters.find("Mpx/s"); it != r.counters.end()) mpx_[r.run_name.str()] = it->second;
+        }
+        ConsoleReporter::ReportRuns(runs);
+    }
+    void Finalize() override {
+        ConsoleReporter::Finalize();
+        std::printf("\nthroughput ratios (fast / plain reference loop, 1 thread):\n");
+        for (const auto& [name, v] : mpx_) {
+            const bool rgb = name.find("Rgb8") != std::string::npos && name.find("Lrgb8") == std::string::npos;
+            const char* ref = rgb ? "BM_Reference_Rgb8/real_time" : "BM_Reference_Lrgb8/real_time";
+            if (name.rfind("BM_Relight", 0) != 0 || !mpx_.count(ref)) continue;
+            std::printf("  %-44s %8.1f Mpx/s  = %5.2fx reference\n", name.c_str(), v, v / mpx_.at(ref));
+        }
+    }
+
+private:
+    std::map<std::string, double> mpx_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    benchmark::Initialize(&argc, argv);
+    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+    RatioReporter reporter;
+    benchmark::RunSpecifiedBenchmarks(&reporter);
+    benchmark::Shutdown();
+    return 0;
+}

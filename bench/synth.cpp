@@ -1,0 +1,119 @@
+// Synthesis speed: the exact fast search against the brute-force reference, same run.
+//   512x512 from a 256x256 example, B = 32, O = 6, ε = 0.1, LRGB (synthetic bumpy PTM, and a
+//   256² crop of tablet1.ptm when the shared data is present): fast <= 0.5 s, >= 30x brute.
+//   2048x2048 from a 512x512 example, B = 64: <= 10 s, peak memory reported.
+// Brute force runs a single iteration (it takes tens of seconds). The ratios are printed at the end.
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <string>
+
+#include "../tests/synth/bumpy_ptm.hpp"
+#include "ptm/format.hpp"
+#include "ptm/synth.hpp"
+
+namespace {
+
+std::string dataFile(const std::string& rel) {
+    const char* env = std::getenv("PTMKIT_TEST_DATA");
+    const std::string root = env && *env ? env : PTMKIT_TEST_DATA_DEFAULT;
+    if (root.empty()) return {};
+    const auto p = std::filesystem::path(root) / rel;
+    return std::filesystem::exists(p) ? p.string() : std::string{};
+}
+
+ptm::Ptm crop(const ptm::Ptm& src, int x0, int y0, int w, int h) {
+    ptm::Ptm out(w, h, src.kind());
+    for (int c = 0; c < src.planes(); ++c)
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) out.at(c, x, y) = src.at(c, x0 + x, y0 + y);
+    return out;
+}
+
+const ptm::Ptm& example(const std::string& name) {
+    static std::map<std::string, ptm::Ptm> cache;
+    auto it = cache.find(name);
+    if (it != cache.end()) return it->second;
+    ptm::Ptm p;
+    if (name == "synthetic256") p = ptm::test::bumpyPtm(256, 256, 1);
+    if (name == "synthetic512") p = ptm::test::bumpyPtm(512, 512, 2);
+    if (name == "tablet256") p = crop(ptm::readPtm(dataFile("ptm/tablet1.ptm")), 128, 128, 256, 256);
+    if (name == "tablet512") p = ptm::readPtm(dataFile("ptm/tablet1.ptm"));
+    return cache.emplace(name, std::move(p)).first->second;
+}
+
+std::map<std::string, double> g_seconds;  // "example/search" -> synthesis seconds
+
+double peakRssMiB() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return double(u.ru_maxrss) / 1024.0;
+}
+
+void BM_Synthesize(benchmark::State& state, std::string name, ptm::SearchMode search, int out, int block, int overlap) {
+    const ptm::Ptm& ex = example(name);
+    ptm::SynthesisParams p;
+    p.block = block;
+    p.overlap = overlap;
+    p.tolerance = 0.1;
+    p.search = search;
+    ptm::SynthesisResult r;
+    double seconds = 0;
+    for (auto _ : state) {
+        r = ptm::synthesize(ex, out, out, p);
+        seconds += r.stats.seconds;
+        benchmark::DoNotOptimize(r.ptm.data().data());
+    }
+    seconds /= double(state.iterations());
+    g_seconds[name + "/" + std::to_string(out) + (search == ptm::SearchMode::Fast ? "/fast" : "/brute")] = seconds;
+    state.counters["synth_s"] = seconds;
+    state.counters["blocks"] = r.stats.blocks;
+    state.counters["accepted"] = r.stats.meanAccepted;
+    state.counters["full_frac"] = r.stats.fullDistanceFraction;
+    state.counters["partial_rej"] = r.stats.rejectedByPartialDistance;
+    for (std::size_t k = 0; k < r.stats.rejectedAtLevel.size(); ++k)
+        state.counters["rej_L" + std::to_string(k)] = r.stats.rejectedAtLevel[k];
+    state.counters["peak_MiB"] = peakRssMiB();
+}
+
+void registerAll() {
+    std::vector<std::string> small{"synthetic256"}, large{"synthetic512"};
+    if (!dataFile("ptm/tablet1.ptm").empty()) small.push_back("tablet256"), large.push_back("tablet512");
+    for (const std::string& n : small) {
+        benchmark::RegisterBenchmark(("synth512/" + n + "/fast").c_str(), BM_Synthesize, n, ptm::SearchMode::Fast, 512,
+                                     32, 6)
+            ->Unit(benchmark::kMillisecond)
+            ->MinTime(2.0);
+        benchmark::RegisterBenchmark(("synth512/" + n + "/brute").c_str(), BM_Synthesize, n, ptm::SearchMode::Brute,
+                                     512, 32, 6)
+            ->Unit(benchmark::kMillisecond)
+            ->Iterations(1);
+    }
+    for (const std::string& n : large)
+        benchmark::RegisterBenchmark(("synth2048/" + n + "/fast").c_str(), BM_Synthesize, n, ptm::SearchMode::Fast,
+                                     2048, 64, 0)
+            ->Unit(benchmark::kMillisecond)
+            ->Iterations(1);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    benchmark::Initialize(&argc, argv);
+    registerAll();
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    for (const auto& [key, fast] : g_seconds) {
+        const auto slash = key.rfind('/');
+        if (key.substr(slash + 1) != "fast") continue;
+        const auto brute = g_seconds.find(key.substr(0, slash) + "/brute");
+        std::printf("%-24s fast %.3f s", key.substr(0, slash).c_str(), fast);
+        if (brute != g_seconds.end()) std::printf("  brute %.2f s  speed-up %.1fx", brute->second, brute->second / fast);
+        std::printf("\n");
+    }
+    return 0;
+}

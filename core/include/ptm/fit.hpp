@@ -1,0 +1,158 @@
+#pragma once
+/// @file fit.hpp
+/// Fitting PTMs from photographs taken under known light directions (see docs/fitting.md).
+///
+/// The core takes pixels, not files: photos are handed over as ImageView (8/16-bit or float,
+/// gray or colour, RGB or BGR, any row stride), whole or as bands of rows.
+///
+/// Model: per pixel the biquadratic L(lu,lv) = a0·lu² + a1·lv² + a2·lu·lv + a3·lu + a4·lv + a5.
+///  - RGB: one least-squares polynomial per channel (the pseudo-inverse of the N×6 design matrix,
+///    computed once, times the samples).
+///  - LRGB: colour C and polynomial a minimising Σ_i |I_i − C·L_i|² over the images (the exact
+///    bilinear optimum, computed from the RGB fit in closed form); C is scaled so the mean of L_i
+///    over the lights is 1, i.e. C is the pixel's mean colour when the model fits.
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "ptm/exec.hpp"
+#include "ptm/model.hpp"
+
+namespace ptm {
+
+/// Sample type of an image view.
+enum class SampleType { U8, U16, F32 };
+/// Channel order of 3-channel views (the OpenCV module passes BGR).
+enum class ChannelOrder { Rgb, Bgr };
+
+/// A read-only view of photo pixels. 8-bit samples map to [0,1] by /255, 16-bit by /65535,
+/// floats are taken as they are. Rows are top first, `rowStride` bytes apart.
+struct ImageView {
+    const void* data = nullptr;
+    int width = 0, height = 0;
+    int channels = 3;                  ///< 1 (gray) or 3
+    SampleType type = SampleType::U8;
+    std::ptrdiff_t rowStride = 0;      ///< bytes between rows; 0 = packed
+    ChannelOrder order = ChannelOrder::Rgb;
+
+    /// Packed view helper.
+    static ImageView packed(const void* data, int width, int height, int channels, SampleType type,
+                            ChannelOrder order = ChannelOrder::Rgb);
+    /// Bytes per sample / per packed row.
+    std::size_t sampleBytes() const noexcept { return type == SampleType::U8 ? 1 : type == SampleType::U16 ? 2 : 4; }
+    std::ptrdiff_t stride() const noexcept {
+        return rowStride ? rowStride : std::ptrdiff_t(width) * channels * std::ptrdiff_t(sampleBytes());
+    }
+    /// Rows [y0, y0+rows) as a view.
+    ImageView rows(int y0, int rows) const;
+};
+
+/// Fitting options.
+struct FitOptions {
+    Kind kind = Kind::Lrgb;
+    /// Leave out, per pixel, the `trimDark` darkest and `trimBright` brightest samples (by
+    /// luminance) — shadows and highlights — and fit the rest (weighted least squares, a 6×6
+    /// solve per pixel). Needs all N samples of a pixel at once: use Fitter::addAll.
+    int trimDark = 0, trimBright = 0;
+    /// Convert sRGB-encoded samples to linear light before fitting (default: fit the encoding).
+    bool linearize = false;
+    /// Optional per-image gain (size N or empty): sample i is multiplied by gain[i] (light
+    /// intensity normalisation, see whitePatchGains).
+    std::vector<float> gains;
+    Exec exec;
+};
+
+/// Checks that `lights` can determine a biquadratic: at least 6, finite, unit length after
+/// normalisation, z > 0, no duplicates, not on one line or one circle (rank-deficient design
+/// matrix) and a condition number below 1e5. Throws ptm::Error naming the offending light(s).
+/// Returns the normalised lights.
+std::vector<Vec3> checkLights(std::span<const Vec3> lights);
+
+/// Streaming fitter. Memory: the output PTM plus, for each band of rows that has been started
+/// but not completed by all N images, 6·channels floats per pixel (untrimmed) — so feeding the
+/// images band by band (all N images' rows y..y+bandRows, then the next band) keeps memory
+/// independent of N and of the image height; feeding whole images one after another needs
+/// 6·channels floats per pixel for the whole image.
+class Fitter {
+public:
+    /// Validates everything before any work (ptm::Error): size, lights (checkLights), trim
+    /// counts (N − trimDark − trimBright ≥ 6), gains size.
+    Fitter(int width, int height, std::span<const Vec3> lights, FitOptions options = {});
+    ~Fitter();
+    Fitter(Fitter&&) noexcept;
+    Fitter& operator=(Fitter&&) noexcept;
+
+    /// Rows per internal band (so callers can feed bands that align with it).
+    int bandRows() const noexcept;
+    int width() const noexcept;
+    int height() const noexcept;
+    int lightCount() const noexcept;
+
+    /// Adds rows [y0, y0 + rows.height) of image `index` (0..N−1). Any order; each row of each
+    /// image exactly once. Not available with trimming (throws).
+    void add(int index, const ImageView& rows, int y0 = 0);
+    /// Adds rows [y0, y0 + h) of all N images at once (views[i] = image i, all the same size).
+    /// The fast path: registers accumulate all N samples of a pixel; required for trimming.
+    void addAll(std::span<const ImageView> views, int y0 = 0);
+    /// The fitted PTM. Throws if some image rows were never added.
+    Ptm finish();
+
+private:
+    struct Impl;
+    Impl* impl_;
+};
+
+/// One call: all images in memory (views[i] under lights[i]).
+Ptm fitPtm(std::span<const ImageView> images, std::span<const Vec3> lights, const FitOptions& options = {});
+
+/// A pixel rectangle.
+struct Rect {
+    int x = 0, y = 0, width = 0, height = 0;
+};
+/// Mean sample value (all channels) of `region` in `image`. Throws when it is outside.
+double regionMean(const ImageView& image, const Rect& region, bool linearize = false);
+/// Per-image light-intensity gains from the means of a reference patch that is matte, flat and
+/// faces the camera (a white card): it reads E_i·ρ·lz_i under a light of intensity E_i, so
+/// gain_i = Ē / E_i with E_i = mean_i / lz_i and Ē their mean (overall level kept). Throws when
+/// the patch is black in some image. For linear-light fits, measure means with linearize = true.
+std::vector<float> gainsFromMeans(std::span<const double> regionMeans, std::span<const Vec3> lights);
+
+/// Fit quality: the PTM relit at each input light against the photo, in the fit's encoding
+/// (units: [0,1] samples; ×255 for 8-bit levels).
+struct FitReport {
+    std::vector<double> imageRmse;      ///< per image
+    std::vector<double> leaveOneOutRmse;///< per image: error of image i predicted by a fit without it
+    double rmse = 0;                    ///< over all images, pixels and channels
+    double leaveOneOutTotal = 0;
+    std::vector<float> errorImage;      ///< per pixel RMS over images and channels (if requested)
+    int width = 0, height = 0;
+};
+
+/// Streams the photos a second time (any order, whole or in bands) against a fitted PTM.
+/// Leave-one-out is in closed form with the hat matrix H = A·pinv(A): for the linear RGB fit the
+/// residual of image i without it is e_i / (1 − h_ii), exactly; for LRGB the colour is held fixed
+/// (it changes little when one of N images goes) and the luminance, then linear, gets the same
+/// correction. Needs N ≥ 7 and is not available for trimmed fits (their weights vary per pixel).
+class FitEvaluator {
+public:
+    FitEvaluator(const Ptm& ptm, std::span<const Vec3> lights, const FitOptions& options, bool leaveOneOut,
+                 bool errorImage);
+    ~FitEvaluator();
+    FitEvaluator(const FitEvaluator&) = delete;
+    FitEvaluator& operator=(const FitEvaluator&) = delete;
+    void add(int index, const ImageView& rows, int y0 = 0);
+    FitReport report() const;
+
+private:
+    struct Impl;
+    Impl* impl_;
+};
+
+/// One call over in-memory images.
+FitReport evaluateFit(const Ptm& ptm, std::span<const ImageView> images, std::span<const Vec3> lights,
+                      const FitOptions& options, bool leaveOneOut = false, bool errorImage = false);
+
+}  // namespace ptm

@@ -1,0 +1,101 @@
+#pragma once
+/// @file lights.hpp
+/// Light directions for fitting: `.lp` files, and estimation from a reflective (chrome) sphere
+/// photographed under the same lights (see docs/fitting.md).
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "ptm/fit.hpp"
+#include "ptm/model.hpp"
+
+namespace ptm {
+
+// ---------------------------------------------------------------------------------------------
+// .lp files: a count line N, then N lines `filename x y z`.
+
+/// One light of a .lp file.
+struct LightEntry {
+    std::string name;  ///< the file name as written (may contain spaces, a Windows path)
+    std::string path;  ///< resolved path of the photo (readLp), or empty
+    Vec3 direction;    ///< normalised
+};
+
+/// Parses .lp text. Accepts: names with spaces (the last three tokens are the numbers), tabs,
+/// CRLF, a UTF-8 BOM, blank lines, decimal commas ("0,5"). Throws ptm::Error naming `source`, the
+/// line and the problem for a missing/bad count, a count that does not match the lines, a bad
+/// or missing number, a zero vector.
+std::vector<LightEntry> parseLp(std::string_view text, const std::string& source = "<memory>");
+
+/// Reads a .lp file and resolves each name to a photo: relative names against the .lp file's
+/// folder ('\' read as '/'), then — for Windows or foreign absolute paths such as
+/// `C:\shoot\jpeg-exports\IMG_1.JPG` — the base name in that folder. With `requireFiles`, a
+/// name that resolves to no existing file is an error naming it and the paths tried.
+std::vector<LightEntry> readLp(const std::string& path, bool requireFiles = true);
+
+/// `.lp` text: N, then `name x y z` lines (6 decimals, '.' decimal point, LF).
+std::string formatLp(std::span<const LightEntry> entries);
+/// Writes formatLp atomically. Names must not contain line breaks (ptm::Error).
+void writeLp(const std::string& path, std::span<const LightEntry> entries);
+
+// ---------------------------------------------------------------------------------------------
+// Chrome sphere. Image coordinates: x right, y down, pixel centres at integer + 0.5.
+
+/// The sphere's outline in the photos, in pixels.
+struct Circle {
+    double x = 0, y = 0, r = 0;
+};
+
+/// The circle of a mask image (sphere pixels bright, others dark; threshold: half the maximum):
+/// centre = centroid, radius = sqrt(area/π). Throws when the mask is empty or is not round
+/// (fewer than 90% of the circle's pixels inside the mask).
+Circle circleFromMask(const ImageView& mask);
+
+/// How highlights are found and turned into directions.
+struct SphereOptions {
+    /// Focal length in pixels for the perspective model (principal point at the image centre);
+    /// 0 = orthographic (viewer along +z everywhere).
+    double focalLength = 0;
+    /// Smallest (peak − median) inside the sphere, in [0,1] sample units, for a highlight to count.
+    double minContrast = 0.2;
+    /// A highlight blob larger than this fraction of the sphere's area is rejected (not a point light).
+    double maxBlobFraction = 0.05;
+};
+
+/// What was found in one photo.
+struct Highlight {
+    bool found = false;
+    double x = 0, y = 0;   ///< centroid, pixels
+    double peak = 0;       ///< brightest sample in the sphere, [0,1]
+    double threshold = 0;  ///< adaptive threshold used
+    int area = 0;          ///< pixels of the chosen blob
+    Vec3 light;            ///< the light direction (when found)
+    std::string reason;    ///< why it was rejected (when not found)
+};
+
+/// Finds the specular highlight of a light in a photo of the sphere: luminance inside the circle
+/// (its outer 3% excluded), threshold = median + 0.75·(peak − median), 4-connected blobs above
+/// it, the blob with the largest summed excess wins, centroid weighted by the excess. Rejects
+/// (found = false, reason set) low-contrast photos, oversized blobs and directions below the
+/// horizon.
+Highlight findHighlight(const ImageView& photo, const Circle& sphere, const SphereOptions& options = {});
+
+/// Mirror reflection: the light direction whose highlight appears at pixel (hx, hy) of the
+/// sphere; `imageWidth/Height` locate the principal point for the perspective model.
+Vec3 reflectedLight(const Circle& sphere, double hx, double hy, const SphereOptions& options = {},
+                    int imageWidth = 0, int imageHeight = 0);
+
+/// An 8-bit RGB picture for checking: the per-pixel maximum of the photos (dimmed), the circle
+/// in green, each found highlight as a red cross labelled with its image index (yellow digits),
+/// rejected images listed nowhere (their indices are reported separately).
+struct RgbImage {
+    int width = 0, height = 0;
+    std::vector<std::uint8_t> pixels;  ///< width·height·3
+};
+RgbImage sphereDiagnostic(std::span<const ImageView> photos, const Circle& sphere,
+                          std::span<const Highlight> highlights);
+
+}  // namespace ptm

@@ -1,0 +1,35 @@
+#pragma once
+/// @file render.hpp
+/// CPU rendering of a PTM texture mapped onto a 3D object (the paper's Figure 1), the reference for
+/// the WebGL viewer and what `ptmkit demo` shows.
+
+#include <cstdint>
+#include <vector>
+
+#include "ptm/exec.hpp"
+#include "ptm/model.hpp"
+
+namespace ptm {
+
+struct SphereRender {
+    int size = 256;            ///< output is size x size pixels, the sphere fills it
+    float repeatU = 2.0f;      ///< texture repeats around the equator
+    float repeatV = 1.0f;      ///< texture repeats from pole to pole
+    Vec3 background{0.12f, 0.12f, 0.13f};  ///< RGB in [0,1]
+};
+
+/// A sphere (orthographic camera on +z, light `worldLight` in camera space: x right, y up, z toward the
+/// camera) textured with the PTM: every fragment is relit with the light expressed in its own tangent
+/// frame (tangent = direction of increasing texture x, bitangent = texture up, normal), so opposite
+/// sides of the sphere see opposite light directions. Fragments facing away from the light are black,
+/// and the shading fades to black smoothly as N.L goes from 0.2 to 0 (the terminator).
+/// Returns size*size*3 bytes, RGB, top row first. Texture lookups are bilinear and wrap around.
+std::vector<std::uint8_t> renderSpherePtm(const Ptm& texture, Vec3 worldLight, const SphereRender& opts = {},
+                                          const Exec& exec = {});
+
+/// The same sphere with a conventional texture: the PTM relit once at `bakedLight` (its lighting
+/// baked in, like a photograph), then shaded by the sphere's geometry, max(0, N.L) / bakedLight.z.
+std::vector<std::uint8_t> renderSphereConventional(const Ptm& texture, Vec3 bakedLight, Vec3 worldLight,
+                                                   const SphereRender& opts = {}, const Exec& exec = {});
+
+}  // namespace ptm

@@ -1,0 +1,51 @@
+#pragma once
+/// @file rti.hpp
+/// Reading and relighting HSH .rti files (Universal RTI, hemispherical harmonics).
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "ptm/exec.hpp"
+#include "ptm/model.hpp"
+
+namespace ptm {
+
+/// An HSH RTI image: per pixel, `bands` colour bands (3: R, G, B) of `terms` hemispherical
+/// harmonics coefficients (1, 4 or 9). Coefficients are floats, value = byte/255 * scale + bias;
+/// relit bands are in [0, 1]. Storage is planar, rows top-first.
+struct Rti {
+    int width = 0, height = 0, bands = 0, terms = 0;
+    /// Plane (band b, term t) holds width*height floats at coeffs[(b * terms + t) * width * height].
+    std::vector<float> coeffs;
+
+    std::size_t pixelCount() const noexcept { return std::size_t(width) * std::size_t(height); }
+    const float* plane(int band, int term) const noexcept {
+        return coeffs.data() + std::size_t(band * terms + term) * pixelCount();
+    }
+    /// Coefficient `term` of `band` at pixel (x, y), y = 0 the top row.
+    float at(int band, int term, int x, int y) const noexcept {
+        return plane(band, term)[std::size_t(y) * std::size_t(width) + std::size_t(x)];
+    }
+};
+
+/// Decodes an .rti held in memory: '#' comment lines, then "3" (HSH), "width height bands",
+/// "terms basis elementSize" (elementSize 1), terms float32 LE scales, terms biases, then per
+/// pixel per band per term one byte, rows top to bottom. Sizes are validated against the
+/// buffer before allocating; throws ptm::Error naming `name` and the problem.
+Rti decodeRti(std::span<const std::uint8_t> bytes, const std::string& name = "<memory>");
+/// Reads and decodes an .rti file.
+Rti readRti(const std::string& path);
+
+/// The 9 HSH basis functions H0..H8 for a light direction (normalised first; a light below
+/// the horizon is treated as on it, cos(theta) clamped to [0, 1]).
+std::array<float, 9> hshBasis(Vec3 light);
+
+/// Relit image, w*h*3 floats (R, G, B), each band clamp(sum_t value_t * H_t, 0, 1), top row first.
+std::vector<float> relightRtiFloat(const Rti& rti, Vec3 light, const Exec& exec = {});
+/// Relit 8-bit image, w*h*3 bytes: the float result * 255 rounded half up.
+std::vector<std::uint8_t> relightRti8(const Rti& rti, Vec3 light, const Exec& exec = {});
+
+}  // namespace ptm

@@ -1,0 +1,85 @@
+#pragma once
+// Internals shared by the .ptm readers and writers: payload layouts, byte <-> float
+// conversion (flipping the file's bottom-up rows to top-first), the JPEG plane codec.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "ptm/error.hpp"
+#include "ptm/exec.hpp"
+#include "ptm/format.hpp"
+
+namespace ptm::detail {
+
+bool isJpegFormat(FileFormat f);
+/// Number of JPEG streams of a JPEG format (9 or 18).
+int jpegStreamCount(FileFormat f);
+
+/// Where the bytes of one plane sit in a payload: pixel (x, fileRow) is at
+/// offset + (fileRow * width + x) * pixelStride; file row 0 is the image's bottom row.
+struct PlaneLayout {
+    std::size_t offset = 0;
+    std::size_t pixelStride = 1;
+};
+
+/// The uncompressed layout of every plane of `header`'s format and version (LRGB 1.2:
+/// a0..a5 block then RGB block; LRGB 1.0/1.1: 9 bytes interleaved; RGB: R, G, B blocks of a0..a5).
+std::vector<PlaneLayout> rawLayout(const PtmHeader& header);
+/// Payload bytes of an uncompressed format (9 or 18 bytes per pixel).
+std::uint64_t rawPayloadBytes(const PtmHeader& header);
+
+/// True when plane p of a PTM of this kind holds colour (LRGB planes 6..8) rather than a coefficient.
+inline bool isColourPlane(Kind kind, int p) { return kind == Kind::Lrgb && p >= 6; }
+/// The coefficient index a0..a5 of a coefficient plane p (its scale/bias slot); not for colour planes.
+inline int coefficientOf(Kind kind, int p) { return kind == Kind::Lrgb ? p : p % 6; }
+
+/// Converts the bytes of every plane (at payload + layout[p]) to float units in `out`,
+/// flipping rows, with the scale/bias of `info` for coefficient planes.
+void bytesToPlanes(const FileInfo& info, const std::uint8_t* payload, const std::vector<PlaneLayout>& layout,
+                   Ptm& out, const Exec& exec);
+
+/// Decodes the JPEG planes of a JPEG_LRGB / JPEG_RGB payload into `out`.
+void decodeJpegPayload(const PtmHeader& header, std::span<const std::uint8_t> payload, const std::string& name,
+                       Ptm& out, const Exec& exec);
+
+/// Decodes one grayscale JPEG stream to exactly width x height bytes in `out` (libjpeg's
+/// accurate integer IDCT). Throws ptm::Error "<name>: <what>: ..." for a corrupt stream,
+/// a libjpeg warning, more than one component, non-baseline coding or another size.
+void decodeGrayJpeg(std::span<const std::uint8_t> stream, int width, int height, std::uint8_t* out,
+                    const std::string& name, const std::string& what);
+/// Encodes width x height bytes (rows in the order given) as a baseline grayscale JPEG.
+std::vector<std::uint8_t> encodeGrayJpeg(const std::uint8_t* pixels, int width, int height, int quality);
+
+/// Everything a JPEG .ptm stores besides the header's first six lines, for building files
+/// (the writer, and tests/seeds that need prediction or side information).
+struct JpegPlaneSet {
+    int quality = 95;
+    std::vector<int> transform, motionX, motionY, order, reference;
+    std::vector<std::vector<std::uint8_t>> streams;  ///< compressed plane, per plane
+    std::vector<std::vector<std::uint8_t>> side;     ///< side information, per plane
+};
+/// The lines of a JPEG header after the bias line, then the planes with their side data.
+void appendJpegPayload(const JpegPlaneSet& set, std::vector<std::uint8_t>& out);
+
+/// The first six header lines (version, format, width, height, scale, bias), LF-terminated.
+void appendBaseHeader(const FileInfo& info, int width, int height, std::vector<std::uint8_t>& out);
+
+/// Per-coefficient scale and bias for values in [lo, hi] (file units, 0..255 luminance).
+/// The range is widened to include 0 so the bias lands in 0..255 without clamping; the
+/// integer bias and the float scale are chosen so every value in the range maps to a byte
+/// with error <= scale / 2. A zero range gives scale 1, bias 0.
+struct ScaleBias {
+    float scale = 1;
+    int bias = 0;
+};
+ScaleBias chooseScaleBias(double lo, double hi);
+
+/// Quantises plane `p` of `ptm` (float units, top row first) into dst + layout (rows
+/// bottom-up). Coefficient planes use `sb`; colour planes store round(clamp(c, 0, 1) * 255).
+void planeToBytes(const Ptm& ptm, int p, ScaleBias sb, std::uint8_t* dst, PlaneLayout layout);
+
+}  // namespace ptm::detail

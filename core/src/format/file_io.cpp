@@ -1,0 +1,83 @@
+// Whole-file reading and atomic writing (temporary file in the target folder + rename).
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "ptm/error.hpp"
+#include "ptm/format.hpp"
+
+namespace ptm {
+
+std::vector<std::uint8_t> readFileBytes(const std::string& path) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) throw Error("is a folder, not a file", path);
+    std::ifstream in(path, std::ios::binary | std::ios::ate);
+    if (!in) throw Error(std::string("cannot open: ") + std::strerror(errno), path);
+    const std::streamoff size = in.tellg();
+    if (size < 0) throw Error("cannot determine the file size", path);
+    std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
+    in.seekg(0);
+    if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size))
+        throw Error("read error", path);
+    return bytes;
+}
+
+namespace {
+// Closes and removes the temporary file unless it was renamed into place.
+struct TempFile {
+    std::string path;
+    int fd = -1;
+    bool keep = false;
+    ~TempFile() {
+        if (fd >= 0) ::close(fd);
+        if (!keep && !path.empty()) ::unlink(path.c_str());
+    }
+};
+}  // namespace
+
+void writeFileAtomically(const std::string& path, std::span<const std::uint8_t> bytes) {
+    namespace fs = std::filesystem;
+    const fs::path target(path);
+    if (target.filename().empty()) throw Error("not a file name", path);
+    const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+    // Same folder as the target, so the final rename never crosses file systems.
+    // O_EXCL on a fresh name instead of mkstemp: the kernel then applies the umask to 0666,
+    // so the result gets the permissions any other new file would.
+    static std::atomic<unsigned> counter{0};
+    TempFile tmp;
+    for (int attempt = 0; tmp.fd < 0; ++attempt) {
+        // Built piecewise: GCC 12 warns falsely (-Wrestrict) on "." + std::string.
+        std::string leaf = ".";
+        leaf += target.filename().string();
+        leaf += ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter.fetch_add(1));
+        tmp.path = (folder / leaf).string();
+        tmp.fd = ::open(tmp.path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+        if (tmp.fd < 0 && (errno != EEXIST || attempt > 100)) {
+            const int err = errno;
+            tmp.path.clear();
+            throw Error("cannot create a file in folder '" + folder.string() + "': " + std::strerror(err), path);
+        }
+    }
+
+    std::size_t done = 0;
+    while (done < bytes.size()) {
+        const ssize_t n = ::write(tmp.fd, bytes.data() + done, bytes.size() - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) throw Error(std::string("write failed: ") + std::strerror(errno), path);
+        done += std::size_t(n);
+    }
+    const int fd = tmp.fd;
+    tmp.fd = -1;
+    if (::close(fd) != 0) throw Error(std::string("write failed: ") + std::strerror(errno), path);
+    if (::rename(tmp.path.c_str(), path.c_str()) != 0)
+        throw Error(std::string("cannot replace the file: ") + std::strerror(errno), path);
+    tmp.keep = true;
+}
+
+}  // namespace ptm

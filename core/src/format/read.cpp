@@ -1,0 +1,19 @@
+#include "format/codec.hpp"
+
+namespace ptm {
+
+Ptm decodePtm(std::span<const std::uint8_t> bytes, const std::string& name, const Exec& exec) {
+    const PtmHeader h = parsePtmHeader(bytes, name);  // validates every size against the file
+    Ptm out(h.width, h.height, h.kind);
+    out.file = h.info;
+    const auto payload = bytes.subspan(h.info.headerBytes);
+    if (detail::isJpegFormat(h.info.format))
+        detail::decodeJpegPayload(h, payload, name, out, exec);
+    else
+        detail::bytesToPlanes(h.info, payload.data(), detail::rawLayout(h), out, exec);
+    return out;
+}
+
+Ptm readPtm(const std::string& path, const Exec& exec) { return decodePtm(readFileBytes(path), path, exec); }
+
+}  // namespace ptm

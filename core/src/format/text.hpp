@@ -1,0 +1,56 @@
+#pragma once
+// Line-oriented parsing of the ASCII headers of .ptm and .rti files. A header is read line by
+// line so the binary payload starts exactly after the '\n' that ends the last header line
+// (payload bytes such as 0x0A or 0x20 must never be skipped as whitespace).
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "ptm/error.hpp"
+
+namespace ptm::detail {
+
+/// Walks header lines of `bytes`. Tolerates CRLF, trailing blanks, tabs as separators and
+/// blank lines between header lines.
+class HeaderLines {
+public:
+    HeaderLines(std::span<const std::uint8_t> bytes, std::string name) : bytes_(bytes), name_(std::move(name)) {}
+
+    /// Skips a UTF-8 byte order mark at the current position (start of file).
+    void skipBom();
+    /// The next non-blank line split into tokens; throws (naming `field`) when the file ends first.
+    std::vector<std::string_view> next(const char* field);
+    /// True when the next line starts with `prefix` (used for '#' comment lines).
+    bool peekStartsWith(char prefix) const;
+    /// Position just after the last line returned by next().
+    std::size_t position() const { return pos_; }
+    /// Bytes of the file left after position().
+    std::size_t remaining() const { return bytes_.size() - pos_; }
+    const std::string& name() const { return name_; }
+
+    /// Throws ptm::Error("<name>: <field>: <message>").
+    [[noreturn]] void fail(const char* field, const std::string& message) const;
+
+    /// Requires exactly `count` tokens on a line.
+    void expectCount(const std::vector<std::string_view>& tokens, std::size_t count, const char* field,
+                     const char* what) const;
+
+    /// A decimal integer (optional sign; a '+' is tolerated) within [lo, hi].
+    std::int64_t integer(std::string_view token, const char* field, std::int64_t lo, std::int64_t hi) const;
+    /// A finite float.
+    float finiteFloat(std::string_view token, const char* field) const;
+
+private:
+    std::span<const std::uint8_t> bytes_;
+    std::string name_;
+    std::size_t pos_ = 0;
+};
+
+/// Quotes a token for messages, shortened to a readable length.
+std::string quoted(std::string_view token);
+
+}  // namespace ptm::detail

@@ -1,0 +1,270 @@
+#include "search/search.hpp"
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "parallel/parallel.hpp"
+#include "ptm/error.hpp"
+
+namespace ptm::detail {
+namespace {
+
+// Candidate rows per parallel chunk: fixed, so per-chunk results never depend on the thread count.
+constexpr std::int64_t kRowGrain = 8;
+// Relative slack for comparing a bound with a threshold: covers the rounding of the bound's
+// squares and divisions and of the double-accumulated full distance (both ~1e-13 relative).
+constexpr double kBoundSlack = 1e-9;
+
+bool rejects(double bound, double threshold) { return bound * (1.0 - kBoundSlack) > threshold; }
+
+// One box of a bound level: its place in the block and the target's per-channel sums.
+struct Box {
+    int x, y, w, h;
+    double invArea;
+    std::vector<double> targetSum;
+};
+
+// Splits each rectangle into up to 2^level boxes along its long side.
+std::vector<Box> makeBoxes(const SearchQuery& q, int channels, int level) {
+    std::vector<Box> boxes;
+    for (std::size_t r = 0; r < q.rects.size(); ++r) {
+        const Rect& rc = q.rects[r];
+        if (rc.area() == 0) continue;
+        const bool alongX = rc.w >= rc.h;
+        const int length = alongX ? rc.w : rc.h;
+        const int parts = std::min(1 << level, length);
+        for (int p = 0; p < parts; ++p) {
+            const int a = p * length / parts, b = (p + 1) * length / parts;
+            Box box{alongX ? rc.x + a : rc.x, alongX ? rc.y : rc.y + a, alongX ? b - a : rc.w, alongX ? rc.h : b - a,
+                    0.0, std::vector<double>(std::size_t(channels), 0.0)};
+            box.invArea = 1.0 / double(box.w * box.h);
+            const int lx = box.x - rc.x, ly = box.y - rc.y;
+            for (int c = 0; c < channels; ++c) {
+                const float* t = q.target[r].data() + std::size_t(c) * rc.area();
+                double s = 0;
+                for (int y = 0; y < box.h; ++y)
+                    for (int x = 0; x < box.w; ++x) s += t[(ly + y) * rc.w + lx + x];
+                box.targetSum[std::size_t(c)] = s;
+            }
+            boxes.push_back(std::move(box));
+        }
+    }
+    return boxes;
+}
+
+// Lower bound of the overlap distance of candidate (cx, cy) from one level's boxes.
+double boxBound(const SearchSource& src, const std::vector<Box>& boxes, int cx, int cy) {
+    double bound = 0;
+    const int channels = src.image().channels;
+    for (const Box& b : boxes)
+        for (int c = 0; c < channels; ++c) {
+            const double diff = std::abs(src.boxSum(c, cx + b.x, cy + b.y, b.w, b.h) - b.targetSum[std::size_t(c)]);
+            const double safe = std::max(0.0, diff - src.guard(c));
+            bound += safe * safe * b.invArea;
+        }
+    return bound;
+}
+
+// Level-0 bounds of a whole candidate row at once (the loop that sees every candidate: vectorised).
+void rowBounds(const SearchSource& src, const std::vector<Box>& boxes, int cy, double* out) {
+    const int n = src.candidatesX();
+    std::fill(out, out + n, 0.0);
+    const std::int64_t s = src.stride();
+    for (const Box& b : boxes)
+        for (int c = 0; c < src.image().channels; ++c) {
+            const double* p = src.prefix(c);
+            const double* p00 = p + (cy + b.y) * s + b.x;
+            const double* p01 = p00 + b.w;
+            const double* p10 = p + (cy + b.y + b.h) * s + b.x;
+            const double* p11 = p10 + b.w;
+            const double t = b.targetSum[std::size_t(c)], g = src.guard(c), inv = b.invArea;
+            for (int x = 0; x < n; ++x) {
+                const double diff = std::abs(p11[x] - p01[x] - p10[x] + p00[x] - t);
+                const double safe = std::max(0.0, diff - g);
+                out[x] += safe * safe * inv;
+            }
+        }
+}
+
+bool isExcluded(const SearchQuery& q, std::int64_t index) { return !q.excluded.empty() && q.excluded[std::size_t(index)]; }
+
+struct Chunk {
+    double best = std::numeric_limits<double>::infinity();
+    std::vector<std::pair<std::int32_t, double>> survivors;
+    SearchStats stats;
+};
+
+// The final set from per-chunk survivors: every survivor within the threshold of the overall best.
+SearchResult merge(const SearchQuery& q, std::vector<Chunk>& chunks, double best, SearchStats& stats) {
+    for (const Chunk& c : chunks) best = std::min(best, c.best);
+    if (!std::isfinite(best)) throw Error("internal: no candidate left to choose from", {}, "search");
+    SearchResult result;
+    result.best = best;
+    const double threshold = q.threshold(best);
+    for (const Chunk& c : chunks) {
+        for (const auto& [index, d] : c.survivors)
+            if (d <= threshold) result.accepted.push_back(index);
+        for (int k = 0; k < kBoundLevels; ++k) stats.rejectedAtLevel[std::size_t(k)] += c.stats.rejectedAtLevel[std::size_t(k)];
+        stats.fullDistances += c.stats.fullDistances;
+        stats.rejectedByPartialDistance += c.stats.rejectedByPartialDistance;
+    }
+    return result;
+}
+
+void checkQuery(const SearchSource& src, const SearchQuery& q) {
+    if (q.target.size() != q.rects.size()) throw Error("internal: query targets do not match its rectangles", {}, "search");
+    if (!q.excluded.empty() && std::int64_t(q.excluded.size()) != src.candidates())
+        throw Error("internal: exclusion mask has the wrong size", {}, "search");
+}
+
+}  // namespace
+
+SearchSource::SearchSource(FeatureImage image, int block, const Exec& exec) : image_(std::move(image)), block_(block) {
+    if (block < 1 || block > image_.width || block > image_.height)
+        throw Error("block " + std::to_string(block) + " does not fit the " + std::to_string(image_.width) + "x" +
+                        std::to_string(image_.height) + " search image",
+                    {}, "block");
+    const std::int64_t w = image_.width, h = image_.height, s = w + 1;
+    prefix_.assign(std::size_t(image_.channels) * std::size_t(s * (h + 1)), 0.0);
+    guard_.assign(std::size_t(image_.channels), 0.0);
+    parallelFor(image_.channels, 1, Exec{exec.threads, {}}, [&](std::int64_t c0, std::int64_t c1) {
+        for (std::int64_t c = c0; c < c1; ++c) {
+            const float* in = image_.plane(int(c));
+            double* p = prefix_.data() + std::size_t(c) * std::size_t(s * (h + 1));
+            double absTotal = 0;
+            for (std::int64_t y = 0; y < h; ++y) {
+                double row = 0;
+                for (std::int64_t x = 0; x < w; ++x) {
+                    row += in[y * w + x];
+                    absTotal += std::abs(in[y * w + x]);
+                    p[(y + 1) * s + x + 1] = p[y * s + x + 1] + row;
+                }
+            }
+            // Each prefix entry carries at most (x + y) roundings of magnitude <= eps·Σ|v|; a box
+            // combines four entries, the target sum adds <= block² more.
+            guard_[std::size_t(c)] = 4.0 * double(w + h + 2 + std::int64_t(block) * block) * DBL_EPSILON * absTotal;
+        }
+    });
+}
+
+double overlapDistance(const SearchSource& source, const SearchQuery& query, int cx, int cy, double limit) {
+    const FeatureImage& img = source.image();
+    double total = 0;
+    for (std::size_t r = 0; r < query.rects.size(); ++r) {
+        const Rect& rc = query.rects[r];
+        for (int c = 0; c < img.channels; ++c) {
+            const float* t = query.target[r].data() + std::size_t(c) * rc.area();
+            const float* plane = img.plane(c);
+            for (int y = 0; y < rc.h; ++y) {
+                const float* e = plane + std::size_t(cy + rc.y + y) * img.width + cx + rc.x;
+                const float* ty = t + y * rc.w;
+                double row = 0;
+                for (int x = 0; x < rc.w; ++x) {
+                    const double d = double(e[x]) - double(ty[x]);
+                    row += d * d;
+                }
+                total += row;
+            }
+            // Partial sums of non-negative terms only grow (rounding is monotone), so once past
+            // the limit the full distance is too: stop early.
+            if (total > limit) return total;
+        }
+    }
+    return total;
+}
+
+SearchResult searchBrute(const SearchSource& src, const SearchQuery& q, const Exec& exec, SearchStats& stats) {
+    checkQuery(src, q);
+    const int nx = src.candidatesX(), ny = src.candidatesY();
+    std::vector<Chunk> chunks(std::size_t(chunkCount(ny, kRowGrain)));
+    parallelFor(ny, kRowGrain, Exec{exec.threads, {}}, [&](std::int64_t y0, std::int64_t y1) {
+        Chunk& ch = chunks[std::size_t(y0 / kRowGrain)];
+        std::vector<std::pair<std::int32_t, double>> all;
+        for (std::int64_t cy = y0; cy < y1; ++cy)
+            for (int cx = 0; cx < nx; ++cx) {
+                const std::int64_t index = cy * nx + cx;
+                if (isExcluded(q, index)) continue;
+                const double d = overlapDistance(src, q, cx, int(cy));
+                ch.best = std::min(ch.best, d);
+                all.emplace_back(std::int32_t(index), d);
+            }
+        ch.stats.fullDistances = std::int64_t(all.size());
+        ch.survivors = std::move(all);
+    });
+    stats.candidates += src.candidates();
+    return merge(q, chunks, std::numeric_limits<double>::infinity(), stats);
+}
+
+SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exec& exec, SearchStats& stats) {
+    checkQuery(src, q);
+    const int nx = src.candidatesX(), ny = src.candidatesY();
+    const int channels = src.image().channels;
+    std::vector<std::vector<Box>> levels;
+    for (int k = 0; k < kBoundLevels; ++k) levels.push_back(makeBoxes(q, channels, k));
+
+    // Pass 1: level-0 bounds of every candidate.
+    std::vector<double> bound0(std::size_t(src.candidates()));
+    parallelFor(ny, kRowGrain, Exec{exec.threads, {}}, [&](std::int64_t y0, std::int64_t y1) {
+        for (std::int64_t cy = y0; cy < y1; ++cy) rowBounds(src, levels[0], int(cy), bound0.data() + cy * nx);
+    });
+
+    // Seed the threshold every chunk starts from with the best full distance among the
+    // candidates of smallest first bound: the true best is usually among them, so the cascade
+    // runs with a nearly final threshold from its first candidate on.
+    // One pass keeping the kSeedCandidates smallest (bound, index) pairs in a sorted array.
+    std::vector<std::pair<double, std::int32_t>> smallest;
+    smallest.reserve(kSeedCandidates + 1);
+    for (std::int64_t i = 0; i < src.candidates(); ++i) {
+        if (isExcluded(q, i)) continue;
+        const std::pair<double, std::int32_t> e{bound0[std::size_t(i)], std::int32_t(i)};
+        if (smallest.size() == kSeedCandidates && !(e < smallest.back())) continue;
+        smallest.insert(std::upper_bound(smallest.begin(), smallest.end(), e), e);
+        if (smallest.size() > kSeedCandidates) smallest.pop_back();
+    }
+    if (smallest.empty()) throw Error("internal: every candidate is excluded", {}, "search");
+    const std::size_t seeds = smallest.size();
+    double seedDistance = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < seeds; ++k)
+        seedDistance = std::min(seedDistance, overlapDistance(src, q, smallest[k].second % nx, smallest[k].second / nx));
+    const double seedThreshold = q.threshold(seedDistance);
+
+    // Pass 2: the cascade. Every rejection uses a threshold >= the final one (thresholds only
+    // fall as better candidates turn up), so no candidate of the final set is lost.
+    std::vector<Chunk> chunks(std::size_t(chunkCount(ny, kRowGrain)));
+    parallelFor(ny, kRowGrain, Exec{exec.threads, {}}, [&](std::int64_t y0, std::int64_t y1) {
+        Chunk& ch = chunks[std::size_t(y0 / kRowGrain)];
+        double threshold = seedThreshold;
+        for (std::int64_t cy = y0; cy < y1; ++cy)
+            for (int cx = 0; cx < nx; ++cx) {
+                const std::int64_t index = cy * nx + cx;
+                if (isExcluded(q, index)) continue;
+                int level = 0;
+                bool rejected = rejects(bound0[std::size_t(index)], threshold);
+                while (!rejected && ++level < kBoundLevels)
+                    rejected = rejects(boxBound(src, levels[std::size_t(level)], cx, int(cy)), threshold);
+                if (rejected) {
+                    ++ch.stats.rejectedAtLevel[std::size_t(level)];
+                    continue;
+                }
+                const double d = overlapDistance(src, q, cx, int(cy), threshold);
+                if (d > threshold) {
+                    ++ch.stats.rejectedByPartialDistance;
+                    continue;
+                }
+                ++ch.stats.fullDistances;
+                if (d < ch.best) {
+                    ch.best = d;
+                    threshold = std::min(threshold, q.threshold(d));
+                }
+                if (d <= threshold) ch.survivors.emplace_back(std::int32_t(index), d);
+            }
+    });
+    stats.candidates += src.candidates();
+    stats.fullDistances += std::int64_t(seeds);
+    return merge(q, chunks, seedDistance, stats);
+}
+
+}  // namespace ptm::detail

@@ -1,0 +1,104 @@
+#pragma once
+// Candidate search for block quilting: given what is already placed over a block's overlap,
+// find every example position whose overlap error is within the acceptance threshold.
+//
+// Both searches return the same set: brute force measures every candidate; the fast search
+// rejects candidates by hierarchical box-sum lower bounds (Cauchy-Schwarz: over a box of n
+// values, Σ(x−y)² >= (Σx − Σy)² / n; splitting a box only raises the bound) computed from
+// double prefix sums, and measures the survivors with the very same distance function.
+
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "ptm/basis.hpp"
+#include "ptm/exec.hpp"
+
+namespace ptm::detail {
+
+/// A rectangle in block-local coordinates.
+struct Rect {
+    int x = 0, y = 0, w = 0, h = 0;
+    int area() const { return w * h; }
+};
+
+/// Bound levels of the fast search: each overlap rectangle is split into 2^k boxes along its
+/// long side, k = 0 .. kBoundLevels-1.
+constexpr int kBoundLevels = 5;
+/// The fast search first measures this many candidates of smallest level-0 bound to seed its
+/// threshold (counted in fullDistances; they are measured again in the cascade).
+constexpr std::size_t kSeedCandidates = 16;
+
+/// The example's features prepared for searching: every candidate position (cx, cy) in
+/// [0, candidatesX) x [0, candidatesY) is the block whose top-left pixel is (cx, cy) of `image`.
+class SearchSource {
+public:
+    /// `image` is the example's feature image, already extended periodically by block-1 pixels
+    /// when candidates wrap around (so every candidate block is a plain sub-rectangle).
+    SearchSource(FeatureImage image, int block, const Exec& exec);
+
+    const FeatureImage& image() const { return image_; }
+    int block() const { return block_; }
+    int candidatesX() const { return image_.width - block_ + 1; }
+    int candidatesY() const { return image_.height - block_ + 1; }
+    std::int64_t candidates() const { return std::int64_t(candidatesX()) * candidatesY(); }
+
+    /// Sum of channel c over the box (x, y, w, h) of the image, from the prefix sums.
+    double boxSum(int c, int x, int y, int w, int h) const {
+        const double* p = prefix(c);
+        const std::int64_t s = stride();
+        return p[(y + h) * s + x + w] - p[y * s + x + w] - p[(y + h) * s + x] + p[y * s + x];
+    }
+    const double* prefix(int c) const { return prefix_.data() + std::size_t(c) * std::size_t(stride() * (image_.height + 1)); }
+    std::int64_t stride() const { return image_.width + 1; }
+    /// Largest possible rounding error of one boxSum of channel c, or of a direct double sum of
+    /// at most block² values of that channel: bounds are deflated by it so they stay safe.
+    double guard(int c) const { return guard_[std::size_t(c)]; }
+
+private:
+    FeatureImage image_;
+    int block_;
+    std::vector<double> prefix_, guard_;
+};
+
+/// What the new block must match: disjoint overlap rectangles and the values already placed
+/// there (per rectangle, per channel, row-major h x w).
+struct SearchQuery {
+    std::vector<Rect> rects;
+    std::vector<std::vector<float>> target;  ///< target[rect][channel * area + row * w + col]
+    /// Candidates to skip (verbatim rule): excluded[cy * candidatesX + cx] != 0. Empty = none.
+    std::vector<std::uint8_t> excluded;
+    double tolerance = 0;    ///< ε
+    double floor = 0;        ///< absolute acceptance floor
+    /// The acceptance threshold for a best distance d.
+    double threshold(double best) const { return std::max((1.0 + tolerance) * best, floor); }
+};
+
+struct SearchStats {
+    std::vector<std::int64_t> rejectedAtLevel = std::vector<std::int64_t>(kBoundLevels, 0);
+    std::int64_t rejectedByPartialDistance = 0;  ///< fast: stopped once a partial sum passed the threshold
+    std::int64_t fullDistances = 0;
+    std::int64_t candidates = 0;
+};
+
+struct SearchResult {
+    std::vector<std::int32_t> accepted;  ///< candidate indices cy * candidatesX + cx, increasing
+    double best = 0;
+};
+
+/// The overlap distance of candidate (cx, cy): Σ over rectangles, channels and pixels of
+/// (example − target)², accumulated in double in a fixed order. Both searches use it. With a
+/// finite `limit`, returns a partial sum > limit as soon as one is reached (the full distance
+/// is then > limit too); any value <= limit is the full distance, bit for bit.
+double overlapDistance(const SearchSource& source, const SearchQuery& query, int cx, int cy,
+                       double limit = std::numeric_limits<double>::infinity());
+
+/// Reference: the full distance of every candidate.
+SearchResult searchBrute(const SearchSource& source, const SearchQuery& query, const Exec& exec,
+                         SearchStats& stats);
+/// Exact fast search; returns exactly what searchBrute returns.
+SearchResult searchFast(const SearchSource& source, const SearchQuery& query, const Exec& exec,
+                        SearchStats& stats);
+
+}  // namespace ptm::detail

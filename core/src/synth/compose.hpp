@@ -1,0 +1,51 @@
+#pragma once
+// Composing placed blocks onto a canvas: the one merge routine used both while synthesizing
+// (on features) and when a map is applied to another image (PTM planes, normal maps, ...), so
+// both produce exactly the same arithmetic.
+
+#include <cstdint>
+#include <vector>
+
+#include "ptm/basis.hpp"
+#include "ptm/synth.hpp"
+
+namespace ptm::detail {
+
+/// A planar float canvas; coordinates wrap around (a tileable output is a torus; a plain one is
+/// large enough that they never do).
+struct Canvas {
+    int width = 0, height = 0, channels = 0;
+    std::vector<float> data;
+    Canvas(int w, int h, int c) : width(w), height(h), channels(c), data(std::size_t(w) * h * c, 0.0f) {}
+    float& at(int c, int x, int y) {
+        return data[(std::size_t(c) * height + std::size_t(y % height)) * width + std::size_t(x % width)];
+    }
+    float at(int c, int x, int y) const {
+        return data[(std::size_t(c) * height + std::size_t(y % height)) * width + std::size_t(x % width)];
+    }
+};
+
+/// Read-only planar view of the example-sized image blocks are copied from; reads wrap around.
+struct PlanarSource {
+    int width = 0, height = 0;
+    std::vector<const float*> planes;
+    static PlanarSource of(const FeatureImage& f);
+    static PlanarSource of(const Ptm& p);
+    float at(int c, int x, int y) const { return planes[std::size_t(c)][std::size_t(y % height) * width + x % width]; }
+};
+
+/// Which source dominates each canvas pixel (see SynthesisMap::sourceX).
+struct PrimaryMap {
+    std::vector<std::int32_t> x, y;
+    std::vector<float> weight;
+};
+
+/// Merges one block: canvas = w·source + (1 − w)·canvas per pixel (w = 1 copies, w = 0 keeps).
+void composeBlock(const BlockPlacement& p, int block, const std::vector<float>& weights, const PlanarSource& src,
+                  Canvas& canvas, PrimaryMap* primary);
+
+/// Applies a map's recipe to a PTM of the example's size (LRGB brought to the canonical split):
+/// composes every block and crops. When `pixels` is given, fills its sourceX/sourceY/weight.
+Ptm composeMap(const SynthesisMap& map, const Ptm& example, const Exec& exec, SynthesisMap* pixels);
+
+}  // namespace ptm::detail

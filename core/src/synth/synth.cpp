@@ -1,0 +1,297 @@
+// Block quilting of a PTM in function space (see docs/synthesis.md).
+#include "ptm/synth.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "parallel/parallel.hpp"
+#include "ptm/error.hpp"
+#include "search/search.hpp"
+#include "synth/compose.hpp"
+#include "synth/seams.hpp"
+
+namespace ptm {
+namespace {
+
+using detail::Canvas;
+using detail::Rect;
+
+// Output pixels above this are refused: the feature canvas alone would take gigabytes.
+constexpr std::int64_t kMaxOutputPixels = std::int64_t(1) << 26;
+constexpr int kMaxVerbatimRadius = 64;
+
+int effectiveOverlap(const SynthesisParams& p) {
+    return p.overlap == 0 ? std::max(1, int(std::lround(p.block / 6.0))) : p.overlap;
+}
+
+// Block origins along one axis. Plain: a fixed step, the canvas grows past the output and is
+// cropped. Tileable: the canvas is the output itself (a torus), and steps are spread evenly so
+// the last block overlaps the first by at least the overlap.
+std::vector<int> blockOrigins(int size, int block, int step, bool tile) {
+    std::vector<int> origins;
+    if (tile) {
+        const int n = (size + step - 1) / step;
+        for (int i = 0; i < n; ++i) origins.push_back(int(std::int64_t(i) * size / n));
+    } else {
+        const int n = size <= block ? 1 : 1 + (size - block + step - 1) / step;
+        for (int i = 0; i < n; ++i) origins.push_back(i * step);
+    }
+    return origins;
+}
+
+// Per-block random stream from (seed, block index): splitmix64.
+std::uint64_t blockRandom(std::uint64_t seed, std::uint64_t blockIndex) {
+    std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (blockIndex + 1);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+
+// Uniform index in [0, n) from 64 random bits (multiply-shift).
+std::size_t pickIndex(std::uint64_t random, std::size_t n) {
+    return std::size_t((static_cast<unsigned __int128>(random) * n) >> 64);
+}
+
+int wrapIndex(int v, int n) { return ((v % n) + n) % n; }
+
+// The example's features extended periodically by block-1 pixels (candidates that wrap).
+FeatureImage extendPeriodically(const FeatureImage& f, int block) {
+    FeatureImage e(f.width + block - 1, f.height + block - 1, f.channels);
+    for (int c = 0; c < f.channels; ++c)
+        for (int y = 0; y < e.height; ++y)
+            for (int x = 0; x < e.width; ++x)
+                e.plane(c)[std::size_t(y) * e.width + x] = f.plane(c)[std::size_t(y % f.height) * f.width + x % f.width];
+    return e;
+}
+
+// Σ over channels of the per-pixel variance of the features; throws on non-finite values.
+double featureVariance(const FeatureImage& f) {
+    const std::size_t n = std::size_t(f.width) * f.height;
+    double total = 0;
+    for (int c = 0; c < f.channels; ++c) {
+        const float* p = f.plane(c);
+        double s = 0, s2 = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+            if (!std::isfinite(p[i]))
+                throw Error("the example has a non-finite coefficient at pixel (" + std::to_string(i % f.width) + ", " +
+                                std::to_string(i / f.width) + ")",
+                            {}, "example");
+            s += p[i];
+            s2 += double(p[i]) * p[i];
+        }
+        total += std::max(0.0, s2 / double(n) - (s / double(n)) * (s / double(n)));
+    }
+    return total;
+}
+
+// Everything one synthesis run works on.
+struct Quilter {
+    const SynthesisParams& params;
+    int block, overlap, exampleW, exampleH;
+    FeatureImage features;            // the example's, unextended
+    detail::SearchSource source;      // extended when the example wraps
+    Canvas canvas;                    // features placed so far
+    std::vector<int> xs, ys;
+    double floorPerPixel = 0;         // errorFloor · σ²
+    detail::SearchStats stats;
+    double acceptedTotal = 0;
+    int matchedBlocks = 0;  // blocks with an overlap to match (all but the first)
+
+    Quilter(const SynthesisParams& p, FeatureImage f, int b, int o, std::vector<int> xo, std::vector<int> yo, int cw,
+            int ch)
+        : params(p), block(b), overlap(o), exampleW(f.width), exampleH(f.height),
+          source(p.wrapExample ? extendPeriodically(f, b) : f, b, p.exec),
+          canvas(cw, ch, f.channels), xs(std::move(xo)), ys(std::move(yo)) {
+        floorPerPixel = p.preventVerbatim ? p.errorFloor * featureVariance(f) : 0.0;
+        features = std::move(f);
+    }
+
+    int nx() const { return int(xs.size()); }
+    int ny() const { return int(ys.size()); }
+
+    BlockPlacement geometry(int i, int j) const {
+        BlockPlacement p;
+        p.outX = xs[std::size_t(i)];
+        p.outY = ys[std::size_t(j)];
+        if (i > 0) p.overlapLeft = xs[std::size_t(i - 1)] + block - p.outX;
+        if (j > 0) p.overlapTop = ys[std::size_t(j - 1)] + block - p.outY;
+        if (params.tileable && i == nx() - 1) p.overlapRight = p.outX + block - canvas.width;
+        if (params.tileable && j == ny() - 1) p.overlapBottom = p.outY + block - canvas.height;
+        return p;
+    }
+
+    detail::SearchQuery query(const BlockPlacement& p) const {
+        detail::SearchQuery q;
+        q.rects = detail::overlapRects(p, block);
+        std::int64_t pixels = 0;
+        for (const Rect& r : q.rects) {
+            std::vector<float> t(std::size_t(r.area()) * canvas.channels);
+            for (int c = 0; c < canvas.channels; ++c)
+                for (int y = 0; y < r.h; ++y)
+                    for (int x = 0; x < r.w; ++x)
+                        t[std::size_t(c) * r.area() + std::size_t(y) * r.w + x] =
+                            canvas.at(c, p.outX + r.x + x, p.outY + r.y + y);
+            q.target.push_back(std::move(t));
+            pixels += r.area();
+        }
+        q.tolerance = params.tolerance;
+        q.floor = floorPerPixel * double(pixels);
+        return q;
+    }
+
+    // Verbatim rule: exclude the candidates continuing an already placed neighbour's source offset.
+    void excludeContinuations(detail::SearchQuery& q, int i, int j, const std::vector<BlockPlacement>& placed) const {
+        if (!params.preventVerbatim) return;
+        const int cxn = source.candidatesX(), cyn = source.candidatesY(), r = params.verbatimRadius;
+        q.excluded.assign(std::size_t(source.candidates()), 0);
+        bool any = false;
+        for (int dj = -1; dj <= 1; ++dj)
+            for (int di = -1; di <= 1; ++di) {
+                int ni = i + di, nj = j + dj;
+                // Unwrapped position of the neighbour relative to this block (tileable outputs wrap).
+                int shiftX = 0, shiftY = 0;
+                if (params.tileable) {
+                    if (ni < 0) ni += nx(), shiftX = -canvas.width;
+                    if (ni >= nx()) ni -= nx(), shiftX = canvas.width;
+                    if (nj < 0) nj += ny(), shiftY = -canvas.height;
+                    if (nj >= ny()) nj -= ny(), shiftY = canvas.height;
+                }
+                if ((di == 0 && dj == 0) || ni < 0 || nj < 0 || ni >= nx() || nj >= ny()) continue;
+                const std::size_t n = std::size_t(nj) * nx() + ni;
+                if (n >= placed.size()) continue;  // not placed yet
+                const BlockPlacement& nb = placed[n];
+                const int cx0 = nb.srcX + (xs[std::size_t(i)] - (nb.outX + shiftX));
+                const int cy0 = nb.srcY + (ys[std::size_t(j)] - (nb.outY + shiftY));
+                for (int dy = -r; dy <= r; ++dy)
+                    for (int dx = -r; dx <= r; ++dx) {
+                        int cx = cx0 + dx, cy = cy0 + dy;
+                        if (params.wrapExample) cx = wrapIndex(cx, exampleW), cy = wrapIndex(cy, exampleH);
+                        if (cx < 0 || cy < 0 || cx >= cxn || cy >= cyn) continue;
+                        q.excluded[std::size_t(cy) * cxn + cx] = 1;
+                        any = true;
+                    }
+            }
+        // An example so small that everything is excluded: fall back to no exclusion.
+        if (!any || std::find(q.excluded.begin(), q.excluded.end(), std::uint8_t(0)) == q.excluded.end())
+            q.excluded.clear();
+    }
+
+    // Per-pixel cost (squared feature difference) of a candidate over the placement's overlaps.
+    std::vector<double> seamCost(const BlockPlacement& p, const std::vector<Rect>& rects) const {
+        std::vector<double> cost(std::size_t(block) * block, 0.0);
+        const FeatureImage& img = source.image();
+        for (const Rect& r : rects)
+            for (int c = 0; c < img.channels; ++c)
+                for (int y = r.y; y < r.y + r.h; ++y)
+                    for (int x = r.x; x < r.x + r.w; ++x) {
+                        const double d = double(img.plane(c)[std::size_t(p.srcY + y) * img.width + p.srcX + x]) -
+                                         double(canvas.at(c, p.outX + x, p.outY + y));
+                        cost[std::size_t(y) * block + x] += d * d;
+                    }
+        return cost;
+    }
+
+    BlockPlacement place(int i, int j, const std::vector<BlockPlacement>& placed) {
+        BlockPlacement p = geometry(i, j);
+        detail::SearchQuery q = query(p);
+        excludeContinuations(q, i, j, placed);
+        const Exec inner{params.exec.threads, {}};
+        const detail::SearchResult found = params.search == SearchMode::Fast
+                                               ? detail::searchFast(source, q, inner, stats)
+                                               : detail::searchBrute(source, q, inner, stats);
+        if (!q.rects.empty()) acceptedTotal += double(found.accepted.size()), ++matchedBlocks;
+        const std::uint64_t blockIndex = std::uint64_t(j) * std::uint64_t(nx()) + std::uint64_t(i);
+        const std::int32_t pick = found.accepted[pickIndex(blockRandom(params.seed, blockIndex), found.accepted.size())];
+        p.srcX = pick % source.candidatesX();
+        p.srcY = pick / source.candidatesX();
+        if (params.seam == SeamMode::Cut && !q.rects.empty())
+            p.boundary = detail::minimumErrorBoundary(p, block, seamCost(p, q.rects));
+        return p;
+    }
+};
+
+}  // namespace
+
+void validateSynthesisParams(int exampleW, int exampleH, int width, int height, const SynthesisParams& p) {
+    auto fail = [](const std::string& field, const std::string& what) { throw Error(what, {}, field); };
+    if (exampleW <= 0 || exampleH <= 0) fail("example", "the example PTM is empty");
+    if (p.block < 2) fail("block", "block size must be at least 2, got " + std::to_string(p.block));
+    if (p.block > exampleW || p.block > exampleH)
+        fail("block", "block size " + std::to_string(p.block) + " is larger than the " + std::to_string(exampleW) +
+                          "x" + std::to_string(exampleH) + " example");
+    if (p.block > 4096) fail("block", "block size " + std::to_string(p.block) + " is above the limit of 4096");
+    if (p.overlap < 0 || p.overlap >= p.block)
+        fail("overlap", "overlap must be in 1.." + std::to_string(p.block - 1) + " (or 0 = block/6), got " +
+                            std::to_string(p.overlap));
+    if (width < p.block || height < p.block)
+        fail("size", "output " + std::to_string(width) + "x" + std::to_string(height) +
+                         " is smaller than one block (" + std::to_string(p.block) + ")");
+    if (width > Ptm::kMaxDimension || height > Ptm::kMaxDimension ||
+        std::int64_t(width) * height > kMaxOutputPixels)
+        fail("size", "output " + std::to_string(width) + "x" + std::to_string(height) + " exceeds the limit of " +
+                         std::to_string(kMaxOutputPixels) + " pixels");
+    if (!std::isfinite(p.tolerance) || p.tolerance < 0)
+        fail("tolerance", "tolerance must be a finite number >= 0, got " + std::to_string(p.tolerance));
+    if (p.feather < 0 || p.feather > p.block)
+        fail("feather", "feather must be in 0.." + std::to_string(p.block) + ", got " + std::to_string(p.feather));
+    if (p.verbatimRadius < 0 || p.verbatimRadius > kMaxVerbatimRadius)
+        fail("verbatimRadius", "verbatim radius must be in 0.." + std::to_string(kMaxVerbatimRadius) + ", got " +
+                                   std::to_string(p.verbatimRadius));
+    if (!std::isfinite(p.errorFloor) || p.errorFloor < 0)
+        fail("errorFloor", "error floor must be a finite number >= 0, got " + std::to_string(p.errorFloor));
+    if (!std::isfinite(p.features.colourWeight) || p.features.colourWeight < 0)
+        fail("colourWeight", "colour weight must be a finite number >= 0, got " + std::to_string(p.features.colourWeight));
+}
+
+SynthesisResult synthesize(const Ptm& example, int width, int height, const SynthesisParams& params) {
+    const auto start = std::chrono::steady_clock::now();
+    validateSynthesisParams(example.width(), example.height(), width, height, params);
+    const int block = params.block, overlap = effectiveOverlap(params), step = block - overlap;
+
+    std::vector<int> xs = blockOrigins(width, block, step, params.tileable);
+    std::vector<int> ys = blockOrigins(height, block, step, params.tileable);
+    const int canvasW = params.tileable ? width : xs.back() + block;
+    const int canvasH = params.tileable ? height : ys.back() + block;
+    Quilter q(params, toFeatures(example, params.features, Exec{params.exec.threads, {}}), block, overlap, xs, ys,
+              canvasW, canvasH);
+
+    SynthesisMap map;
+    map.width = width;
+    map.height = height;
+    map.exampleWidth = example.width();
+    map.exampleHeight = example.height();
+    map.block = block;
+    map.canvasWidth = canvasW;
+    map.canvasHeight = canvasH;
+    map.wrapsOutput = params.tileable;
+    map.seam = params.seam;
+    map.feather = params.feather;
+
+    const std::size_t total = xs.size() * ys.size();
+    for (int j = 0; j < q.ny(); ++j)
+        for (int i = 0; i < q.nx(); ++i) {
+            BlockPlacement p = q.place(i, j, map.blocks);
+            detail::composeBlock(p, block, detail::blockWeights(p, block, params.seam, params.feather),
+                                 detail::PlanarSource::of(q.features), q.canvas, nullptr);
+            map.blocks.push_back(std::move(p));
+            if (params.exec.progress && !params.exec.progress(double(map.blocks.size()) / double(total)))
+                throw Cancelled();
+        }
+
+    SynthesisResult result;
+    result.ptm = detail::composeMap(map, example, Exec{params.exec.threads, {}}, &map);
+    result.map = std::move(map);
+    SynthesisStats& s = result.stats;
+    s.blocks = int(total);
+    s.candidates = q.stats.candidates;
+    if (params.search == SearchMode::Fast)
+        for (std::int64_t r : q.stats.rejectedAtLevel) s.rejectedAtLevel.push_back(double(r) / double(s.candidates));
+    s.rejectedByPartialDistance = double(q.stats.rejectedByPartialDistance) / double(s.candidates);
+    s.fullDistanceFraction = double(q.stats.fullDistances) / double(s.candidates);
+    s.meanAccepted = q.matchedBlocks ? q.acceptedTotal / double(q.matchedBlocks) : 0.0;
+    s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return result;
+}
+
+}  // namespace ptm

@@ -1,0 +1,287 @@
+// ImageInput for .ptm and HSH .rti: the whole file is decoded by the core at open() and kept
+// immutable, so read_native_scanlines can run from many threads at once (the ImageCache does)
+// without a lock. PTM reads relight just the requested rows, straight into the caller's buffer.
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <new>
+#include <string>
+#include <vector>
+
+#include <OpenImageIO/imageio.h>
+#include <OpenImageIO/strutil.h>
+
+#include "ptm/coeff_image.hpp"
+#include "ptm/error.hpp"
+#include "ptm/format.hpp"
+#include "ptm/relight.hpp"
+#include "ptm/rti.hpp"
+#include "ptm_imageio.hpp"
+#include "ptm_options.hpp"
+
+namespace ptmkit::oiio_ptm {
+namespace {
+
+enum class FileType { None, Ptm, Rti };
+
+/// A cheap look at the first bytes (valid_file() is called for every plugin when OIIO cannot
+/// tell the format from the extension, e.g. for names with a query part): a PTM starts with
+/// its version line "PTM_1.x", an HSH RTI with '#' comment lines and then the type line "3".
+FileType sniff(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::string head(4096, '\0');
+    in.read(head.data(), std::streamsize(head.size()));
+    head.resize(std::size_t(in.gcount()));
+    std::string_view s(head);
+    if (s.substr(0, 3) == "\xEF\xBB\xBF") s.remove_prefix(3);  // both formats tolerate a UTF-8 BOM
+    if (s.substr(0, 4) == "PTM_") return FileType::Ptm;  // the core names an unknown version precisely
+    while (!s.empty() && s.front() == '#') {
+        const std::size_t eol = s.find('\n');
+        if (eol == std::string_view::npos) return FileType::None;
+        s.remove_prefix(eol + 1);
+    }
+    const std::size_t eol = s.find('\n');
+    std::string_view line = s.substr(0, eol);
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.remove_suffix(1);
+    return eol != std::string_view::npos && line == "3" ? FileType::Rti : FileType::None;
+}
+
+int oiioThreads(int own) {
+    if (own > 0) return own;
+    int global = 0;
+    OIIO::getattribute("threads", global);
+    return global;  // 0 lets the core use every hardware thread
+}
+
+/// A decoded file and what the options make of it. Immutable once built.
+class Source {
+public:
+    virtual ~Source() = default;
+    /// Rows [y0, y1) in the spec's native layout, contiguous.
+    virtual void render(int y0, int y1, void* data, const ptm::Exec& exec) const = 0;
+};
+
+/// Attributes of a relit image: the light, the mode and its parameters.
+void describeRelit(const ReadOptions& o, OIIO::ImageSpec& spec) {
+    spec.attribute("ptm:output", "relit");
+    const ptm::Vec3 l = ptm::normalized(o.light);
+    const float light[3] = {l.x, l.y, l.z};
+    spec.attribute("ptm:light", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 3), light);
+    const ptm::RelightParams& r = o.params;
+    spec.attribute("ptm:mode", modeName(r.mode));
+    if (r.mode == ptm::RelightMode::DiffuseGain) spec.attribute("ptm:gain", r.gain);
+    if (r.mode == ptm::RelightMode::Specular) {
+        spec.attribute("ptm:kd", r.kd);
+        spec.attribute("ptm:ks", r.ks);
+        spec.attribute("ptm:exponent", r.exponent);
+    }
+    // Relit colours are the file's colours, scaled; normal maps are data.
+    if (r.mode != ptm::RelightMode::Normals) spec.attribute("oiio:ColorSpace", "sRGB");
+}
+
+OIIO::ImageSpec relitSpec(int width, int height, const ReadOptions& o) {
+    OIIO::ImageSpec spec(width, height, 3, o.floatOutput ? OIIO::TypeFloat : OIIO::TypeUInt8);
+    describeRelit(o, spec);
+    return spec;
+}
+
+class PtmSource final : public Source {
+public:
+    PtmSource(ptm::Ptm p, const ReadOptions& o) : ptm_(std::move(p)), options_(o) {}
+
+    OIIO::ImageSpec spec() const {
+        const ptm::Ptm& p = ptm_;
+        OIIO::ImageSpec spec;
+        if (options_.coefficients) {
+            spec = OIIO::ImageSpec(p.width(), p.height(), p.planes(), OIIO::TypeFloat);
+            spec.channelnames = ptm::coeffChannelNames(p.kind());
+            spec.attribute("ptm:output", "coefficients");
+        } else {
+            spec = relitSpec(p.width(), p.height(), options_);
+        }
+        for (const auto& [key, value] : p.attributes) spec.attribute(key, value);
+        const ptm::FileInfo& f = p.file;
+        spec.attribute("ptm:format", ptm::fileFormatName(f.format));
+        spec.attribute("ptm:version", f.version);
+        spec.attribute("ptm:kind", p.kind() == ptm::Kind::Lrgb ? "LRGB" : "RGB");
+        spec.attribute("ptm:scale", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 6), f.scale.data());
+        spec.attribute("ptm:bias", OIIO::TypeDesc(OIIO::TypeDesc::INT, 6), f.bias.data());
+        if (f.jpegQuality > 0) spec.attribute("ptm:jpegquality", f.jpegQuality);
+        return spec;
+    }
+
+    void render(int y0, int y1, void* data, const ptm::Exec& exec) const override {
+        const int w = ptm_.width();
+        if (options_.coefficients) {
+            ptm::interleaveRows(ptm_, y0, y1, static_cast<float*>(data), std::ptrdiff_t(w) * ptm_.planes());
+            return;
+        }
+        const ptm::CoeffView rows = ptm::sliceRows(ptm::CoeffView::of(ptm_), y0, y1);
+        const std::ptrdiff_t stride = std::ptrdiff_t(w) * 3;
+        if (options_.floatOutput)
+            ptm::relight(rows, options_.light, options_.params, ptm::RgbBuffer<float>{static_cast<float*>(data), stride},
+                         exec);
+        else
+            ptm::relight(rows, options_.light, options_.params,
+                         ptm::RgbBuffer<std::uint8_t>{static_cast<std::uint8_t*>(data), stride}, exec);
+    }
+
+private:
+    ptm::Ptm ptm_;
+    ReadOptions options_;
+};
+
+/// HSH RTIs relight a whole image at a time (ptm/rti.hpp), so the relit image is made once,
+/// at open, and reads copy rows of it.
+class RtiSource final : public Source {
+public:
+    RtiSource(ptm::Rti r, const ReadOptions& o, const std::string& path, const ptm::Exec& exec)
+        : rti_(std::move(r)), options_(o) {
+        if (options_.coefficients) return;
+        if (options_.params.mode != ptm::RelightMode::Default)
+            throw ptm::Error(std::string("mode '") + modeName(options_.params.mode) +
+                                 "' is not available for HSH .rti files (only 'default')",
+                             path, "ptm:mode");
+        if (options_.floatOutput)
+            relitFloat_ = ptm::relightRtiFloat(rti_, options_.light, exec);
+        else
+            relit8_ = ptm::relightRti8(rti_, options_.light, exec);
+    }
+
+    OIIO::ImageSpec spec() const {
+        OIIO::ImageSpec spec;
+        const int planes = rti_.bands * rti_.terms;
+        if (options_.coefficients) {
+            spec = OIIO::ImageSpec(rti_.width, rti_.height, planes, OIIO::TypeFloat);
+            spec.channelnames = ptm::rtiChannelNames(rti_.bands, rti_.terms);
+            spec.attribute("ptm:output", "coefficients");
+        } else {
+            spec = relitSpec(rti_.width, rti_.height, options_);
+        }
+        spec.attribute("ptm:format", "RTI_HSH");
+        spec.attribute("rti:bands", rti_.bands);
+        spec.attribute("rti:terms", rti_.terms);
+        return spec;
+    }
+
+    void render(int y0, int y1, void* data, const ptm::Exec&) const override {
+        const std::size_t rowValues = std::size_t(rti_.width) * 3;
+        if (options_.coefficients)
+            ptm::interleavePlanarRows(rti_.coeffs.data(), rti_.bands * rti_.terms, rti_.width, rti_.height, y0, y1,
+                                      static_cast<float*>(data), std::ptrdiff_t(rti_.width) * rti_.bands * rti_.terms);
+        else if (options_.floatOutput)
+            std::memcpy(data, relitFloat_.data() + std::size_t(y0) * rowValues,
+                        std::size_t(y1 - y0) * rowValues * sizeof(float));
+        else
+            std::memcpy(data, relit8_.data() + std::size_t(y0) * rowValues, std::size_t(y1 - y0) * rowValues);
+    }
+
+private:
+    ptm::Rti rti_;
+    ReadOptions options_;
+    std::vector<float> relitFloat_;
+    std::vector<std::uint8_t> relit8_;
+};
+
+class PtmInput final : public OIIO::ImageInput {
+public:
+    ~PtmInput() override { close(); }
+    const char* format_name() const override { return kFormatName; }
+    bool valid_file(const std::string& filename) const override {
+        return sniff(splitQueryName(filename).path) != FileType::None;
+    }
+    bool open(const std::string& name, OIIO::ImageSpec& newspec) override {
+        return open(name, newspec, OIIO::ImageSpec());
+    }
+    bool open(const std::string& name, OIIO::ImageSpec& newspec, const OIIO::ImageSpec& config) override;
+    bool close() override {
+        source_.reset();
+        path_.clear();
+        m_spec = OIIO::ImageSpec();
+        return true;
+    }
+    bool read_native_scanline(int subimage, int miplevel, int y, int z, void* data) override {
+        return read_native_scanlines(subimage, miplevel, y, y + 1, z, data);
+    }
+    bool read_native_scanlines(int subimage, int miplevel, int ybegin, int yend, int z, void* data) override;
+
+private:
+    ptm::Exec exec() const {
+        ptm::Exec e;
+        e.threads = oiioThreads(threads());
+        return e;
+    }
+
+    // Set by open() only: the reads share them without locking.
+    std::shared_ptr<const Source> source_;
+    std::string path_;  ///< the file name without its query
+};
+
+bool PtmInput::open(const std::string& name, OIIO::ImageSpec& newspec, const OIIO::ImageSpec& config) {
+    close();
+    const SplitName split = splitQueryName(name);
+    try {
+        // Query options override configuration hints: they are the more specific request.
+        ReadOptions options;
+        applyConfig(options, config);
+        applyQuery(options, split.query);
+        FileType type = sniff(split.path);
+        if (type == FileType::None)  // let the core's reader say what is wrong (empty, not a PTM, ...)
+            type = OIIO::Strutil::iends_with(split.path, ".rti") ? FileType::Rti : FileType::Ptm;
+        switch (type) {
+            case FileType::Ptm: {
+                auto src = std::make_shared<PtmSource>(ptm::readPtm(split.path, exec()), options);
+                m_spec = src->spec();
+                source_ = std::move(src);
+                break;
+            }
+            case FileType::Rti: {
+                auto src = std::make_shared<RtiSource>(ptm::readRti(split.path), options, split.path, exec());
+                m_spec = src->spec();
+                source_ = std::move(src);
+                break;
+            }
+            case FileType::None: break;
+        }
+        path_ = split.path;
+    } catch (const std::bad_alloc&) {
+        close();
+        errorfmt("{}: not enough memory to decode the file", split.path);
+        return false;
+    } catch (const std::exception& e) {
+        close();
+        errorfmt("{}", messageFor(e, split.path));
+        return false;
+    }
+    newspec = m_spec;
+    return true;
+}
+
+bool PtmInput::read_native_scanlines(int subimage, int miplevel, int ybegin, int yend, int z, void* data) {
+    if (!source_) {
+        errorfmt("ptm: no file is open");
+        return false;
+    }
+    if (subimage != 0 || miplevel != 0 || z != 0) {
+        errorfmt("{} has one subimage, one MIP level and one depth slice (asked for {}, {}, z = {})", path_,
+                 subimage, miplevel, z);
+        return false;
+    }
+    if (ybegin < 0 || yend > m_spec.height || ybegin >= yend) {
+        errorfmt("{}: scanlines {}..{} are outside 0..{}", path_, ybegin, yend, m_spec.height);
+        return false;
+    }
+    try {
+        source_->render(ybegin, yend, data, exec());
+    } catch (const std::exception& e) {
+        errorfmt("{}", messageFor(e, path_));
+        return false;
+    }
+    return true;
+}
+
+}  // namespace
+
+OIIO::ImageInput* createInput() { return new PtmInput; }
+
+}  // namespace ptmkit::oiio_ptm

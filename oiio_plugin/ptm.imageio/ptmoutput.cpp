@@ -1,0 +1,149 @@
+// ImageOutput for .ptm: takes a coefficient image (9 or 18 float channels, named as in
+// ptm/coeff_image.hpp or in that order), buffers the scanlines as they come, and encodes the
+// whole PTM in close() with the core's atomic writer (nothing is left behind on failure).
+#include <new>
+#include <string>
+#include <vector>
+
+#include <OpenImageIO/imageio.h>
+#include <OpenImageIO/strutil.h>
+
+#include "ptm/coeff_image.hpp"
+#include "ptm/error.hpp"
+#include "ptm/format.hpp"
+#include "ptm_imageio.hpp"
+
+namespace ptmkit::oiio_ptm {
+namespace {
+
+class PtmOutput final : public OIIO::ImageOutput {
+public:
+    ~PtmOutput() override { close(); }
+    const char* format_name() const override { return kFormatName; }
+    int supports(OIIO::string_view feature) const override {
+        // "nchannels" and "alpha": without them oiiotool silently keeps only R,G,B of a
+        // coefficient image. Scanlines are buffered, so any order is fine.
+        return feature == "nchannels" || feature == "alpha" || feature == "random_access";
+    }
+    bool open(const std::string& name, const OIIO::ImageSpec& spec, OpenMode mode) override;
+    bool write_scanline(int y, int z, OIIO::TypeDesc format, const void* data, OIIO::stride_t xstride) override;
+    bool close() override;
+
+private:
+    void reset() {
+        path_.clear();
+        rows_.clear();
+        m_spec = OIIO::ImageSpec();
+    }
+
+    std::string path_;
+    ptm::CoeffChannels channels_;
+    ptm::WriteOptions write_;
+    std::vector<std::vector<float>> rows_;  ///< one per scanline, filled as written (memory follows the data)
+    std::vector<unsigned char> scratch_;
+};
+
+/// "jpeg", "jpeg:90" -> JPEG_LRGB; anything else (absent, "none", or what another format's
+/// metadata carried along, such as an EXR's "zip") -> uncompressed.
+void chooseFormat(const OIIO::ImageSpec& spec, ptm::Kind kind, ptm::WriteOptions& w) {
+    const auto [compression, quality] = spec.decode_compression_metadata("none", 95);
+    if (OIIO::Strutil::iequals(compression, "jpeg")) {
+        if (kind != ptm::Kind::Lrgb)
+            throw ptm::Error("JPEG compression is only written for LRGB PTMs (9 channels); write RGB PTMs uncompressed",
+                             {}, "compression");
+        w.format = ptm::FileFormat::JpegLrgb;
+        w.jpegQuality = quality;
+    } else {
+        w.format = kind == ptm::Kind::Lrgb ? ptm::FileFormat::Lrgb : ptm::FileFormat::Rgb;
+    }
+    const std::string version = spec.get_string_attribute("ptm:version");
+    if (!version.empty()) w.version = version;
+}
+
+bool PtmOutput::open(const std::string& name, const OIIO::ImageSpec& spec, OpenMode mode) {
+    reset();
+    try {
+        if (mode != Create)
+            throw ptm::Error("a .ptm file holds a single image (no subimages or MIP levels)", name);
+        if (spec.depth > 1) throw ptm::Error("volume images cannot be written as PTMs", name);
+        if (spec.width < 1 || spec.height < 1 || spec.width > ptm::Ptm::kMaxDimension ||
+            spec.height > ptm::Ptm::kMaxDimension)
+            throw ptm::Error("image size " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+                                 " is outside 1.." + std::to_string(ptm::Ptm::kMaxDimension),
+                             name, "size");
+        if (spec.nchannels < ptm::planeCount(ptm::Kind::Lrgb))
+            throw ptm::Error("writing a PTM needs a coefficient image (9 channels a0..a5,R,G,B or 18 R.a0..B.a5, "
+                             "e.g. read with --iconfig ptm:output coefficients); this image has " +
+                                 std::to_string(spec.nchannels) + " channels (" +
+                                 OIIO::Strutil::join(spec.channelnames, ",") + ")",
+                             name, "channels");
+        channels_ = ptm::findCoeffChannels(spec.channelnames);
+        chooseFormat(spec, channels_.kind, write_);
+        m_spec = spec;
+        m_spec.set_format(OIIO::TypeFloat);  // write_scanline converts whatever it gets to float
+        m_spec.tile_width = m_spec.tile_height = m_spec.tile_depth = 0;
+        rows_.assign(std::size_t(spec.height), {});
+        path_ = name;
+    } catch (const std::exception& e) {
+        reset();
+        errorfmt("{}", messageFor(e, name));
+        return false;
+    }
+    return true;
+}
+
+bool PtmOutput::write_scanline(int y, int z, OIIO::TypeDesc format, const void* data, OIIO::stride_t xstride) {
+    if (path_.empty()) {
+        errorfmt("ptm: no file is open for writing");
+        return false;
+    }
+    const int row = y - m_spec.y;
+    if (row < 0 || row >= m_spec.height || z != 0) {
+        errorfmt("{}: scanline {} (z = {}) is outside the image", path_, y, z);
+        return false;
+    }
+    try {
+        const auto* native = static_cast<const float*>(to_native_scanline(format, data, xstride, scratch_));
+        rows_[std::size_t(row)].assign(native, native + std::size_t(m_spec.width) * std::size_t(m_spec.nchannels));
+    } catch (const std::bad_alloc&) {
+        errorfmt("{}: not enough memory to buffer the image", path_);
+        return false;
+    }
+    return true;
+}
+
+bool PtmOutput::close() {
+    if (path_.empty()) return true;
+    bool ok = true;
+    try {
+        std::size_t missing = 0;
+        for (const auto& r : rows_) missing += r.empty();
+        if (missing)
+            throw ptm::Error(std::to_string(missing) + " of " + std::to_string(rows_.size()) +
+                                 " scanlines were never written; no file was written",
+                             path_);
+        ptm::Ptm p(m_spec.width, m_spec.height, channels_.kind);
+        for (int y = 0; y < m_spec.height; ++y) {
+            std::vector<float>& r = rows_[std::size_t(y)];
+            ptm::copyRows(ptm::CoeffView::interleaved(r.data(), m_spec.width, 1, channels_.kind, m_spec.nchannels,
+                                                      std::ptrdiff_t(r.size()), channels_.order.data()),
+                          p, y);
+            std::vector<float>().swap(r);  // keep the peak near one copy of the image
+        }
+        ptm::writePtm(path_, p, write_);
+    } catch (const std::bad_alloc&) {
+        errorfmt("{}: not enough memory to encode the PTM", path_);
+        ok = false;
+    } catch (const std::exception& e) {
+        errorfmt("{}", messageFor(e, path_));
+        ok = false;
+    }
+    reset();
+    return ok;
+}
+
+}  // namespace
+
+OIIO::ImageOutput* createOutput() { return new PtmOutput; }
+
+}  // namespace ptmkit::oiio_ptm

@@ -1,0 +1,96 @@
+// This file is part of ptmkit's OpenCV module (cv::ptm).
+
+#ifndef OPENCV_PTM_SYNTHESIS_HPP
+#define OPENCV_PTM_SYNTHESIS_HPP
+
+#include "opencv2/ptm/types.hpp"
+
+namespace cv {
+namespace ptm {
+
+//! @addtogroup ptm
+//! @{
+
+/// How neighbouring blocks are merged.
+enum SynthesisSeam {
+    SEAM_CUT = 0,    ///< minimum-error boundary cut by dynamic programming @cite EfrosFreeman2001
+    SEAM_BLEND = 1,  ///< linear alpha blend across the overlap @cite HelOr2003
+};
+/// How candidate blocks are searched; both pick exactly the same blocks.
+enum SynthesisSearch {
+    SEARCH_FAST = 0,   ///< exact lower bounds (box sums) reject most candidates early
+    SEARCH_BRUTE = 1,  ///< the reference: full distance of every candidate
+};
+/// The space pixels are compared in.
+enum SynthesisFeatureSpace {
+    FEATURE_ORTHONORMAL = 0,  ///< polynomial in an orthonormal basis (+ weighted colour for LRGB)
+    FEATURE_RAW = 1,          ///< the raw a0..a5 (+ colour): the paper's counter-example
+    FEATURE_APPEARANCE = 2,   ///< per colour channel the function colour·L in the basis (18 values)
+};
+/// Orthonormal basis of the polynomial space.
+enum SynthesisBasis {
+    BASIS_LEGENDRE = 0,  ///< orthonormal over the square [-1,1]² (2D Legendre, @cite HelOr2003)
+    BASIS_DISK = 1,      ///< orthonormal over the unit disk, where light directions fall
+};
+
+/** @brief Parameters of synthesizePTM: every parameter of the ptmkit engine, with its defaults.
+
+The defaults work on examples of 64×64 pixels and up.
+*/
+struct CV_EXPORTS_W_SIMPLE SynthesisParams {
+    CV_WRAP SynthesisParams() {}
+    CV_PROP_RW int blockSize = 32;      ///< block size B (square blocks, pixels)
+    CV_PROP_RW int overlap = 0;         ///< overlap between blocks; 0 = round(blockSize / 6), at least 1
+    CV_PROP_RW double tolerance = 0.1;  ///< ε: pick at random among candidates with error <= (1+ε)·best
+    CV_PROP_RW int seam = SEAM_CUT;     ///< a #SynthesisSeam
+    CV_PROP_RW int feather = 0;         ///< SEAM_CUT: soften the cut over this many pixels (0 = hard)
+    CV_PROP_RW int search = SEARCH_FAST;  ///< a #SynthesisSearch
+    CV_PROP_RW int64 seed = 0;          ///< random seed (its 64 bits are used as unsigned)
+    CV_PROP_RW bool tileable = false;   ///< the output wraps around: copies of it tile without a seam
+    CV_PROP_RW bool wrapExample = false;  ///< candidate blocks may wrap around the example's edges
+    CV_PROP_RW int featureSpace = FEATURE_ORTHONORMAL;  ///< a #SynthesisFeatureSpace
+    CV_PROP_RW int basis = BASIS_DISK;  ///< a #SynthesisBasis
+    /// Weight of the colour part of LRGB features (1: a colour difference counts like the same
+    /// difference of appearance under a uniform unit light).
+    CV_PROP_RW double colorWeight = 1.0;
+    CV_PROP_RW bool canonicalSplit = true;  ///< normalise each LRGB pixel's (L, colour) split first
+    /// Exclude candidates that continue a neighbour's source position (within verbatimRadius
+    /// pixels), and accept errors up to errorFloor · overlap pixels · the example's variance, so
+    /// the output does not become long verbatim copies of the example.
+    CV_PROP_RW bool preventVerbatim = true;
+    CV_PROP_RW int verbatimRadius = 1;
+    CV_PROP_RW double errorFloor = 0.02;
+};
+
+/** @brief Synthesizes a PTM of any size from an example PTM, by block quilting of per-pixel
+functions @cite HelOr2003 @cite EfrosFreeman2001.
+
+The same inputs and seed give the same output on any number of threads.
+
+@param example `CV_32FC(9)` or `CV_32FC(18)` coefficients, at least blockSize in each dimension.
+@param size size of the result.
+@param result coefficients of the same type as `example`. LRGB pixels come out in the canonical
+(L, colour) split; they relight like the example's pixels they were copied from.
+@param params synthesis parameters.
+@param map optional: `CV_32FC2` of `size`, per output pixel the (x, y) of the example pixel it was
+taken from (for blended seams, the source with the largest weight).
+*/
+CV_EXPORTS_W void synthesizePTM(InputArray example, Size size, OutputArray result,
+                                const SynthesisParams& params = SynthesisParams(), OutputArray map = noArray());
+
+/** @brief Applies a synthesis map to another image of the example's size (a normal map, an albedo,
+a PTM of the same scene fitted differently): dst(y, x) = src(map(y, x)).
+
+@param map `CV_32FC2` source coordinates, as written by synthesizePTM: integral values inside `src`.
+@param src `CV_8U`, `CV_16U`, `CV_16S` or `CV_32F` (depths that float holds exactly), any number of
+channels, the size of the synthesis example.
+@param dst of the map's size, `src`'s type.
+*/
+CV_EXPORTS_W void applySynthesisMap(InputArray map, InputArray src, OutputArray dst);
+
+//! @}
+
+}  // namespace ptm
+}  // namespace cv
+
+#endif  // OPENCV_PTM_SYNTHESIS_HPP

@@ -1,0 +1,55 @@
+// Shared by the module's benchmarks: each compares a cv::ptm function with the core call it
+// wraps, on the same data in the same run (report: the ratio of the two times).
+#pragma once
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <limits>
+
+#include "opencv2/core.hpp"
+#include "opencv2/ptm.hpp"
+#include "ptm/model.hpp"
+#include "../misc/synthetic_ptm.hpp"
+
+namespace opencv_perf {
+
+/// The same PTM as a Mat (module input) and as a planar core Ptm (core input).
+struct PtmPair {
+    cv::Mat mat;
+    ::ptm::Ptm core;
+};
+
+/// A size×size synthetic LRGB PTM in both layouts (Mat channels B,G,R = core planes R,G,B).
+inline PtmPair makePtmPair(int size) {
+    PtmPair p;
+    p.mat = cv::ptm::synthetic::syntheticCoeffs(cv::Size(size, size), 9, 3);
+    p.core = ::ptm::Ptm(size, size, ::ptm::Kind::Lrgb);
+    for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x)
+            for (int c = 0; c < 9; ++c) p.core.at(c < 6 ? c : 14 - c, x, y) = p.mat.ptr<float>(y)[x * 9 + c];
+    return p;
+}
+
+/// Runs `core` and `module` alternately in each iteration (so machine load hits both alike) and
+/// reports the best time of each and their ratio module / core as counters.
+template <class Core, class Module>
+void compareAlternately(benchmark::State& state, Core&& core, Module&& module) {
+    using clock = std::chrono::steady_clock;
+    double bestCore = std::numeric_limits<double>::infinity(), bestModule = bestCore;
+    for (auto _ : state) {
+        const auto t0 = clock::now();
+        core();
+        const auto t1 = clock::now();
+        module();
+        const auto t2 = clock::now();
+        bestCore = std::min(bestCore, std::chrono::duration<double, std::milli>(t1 - t0).count());
+        bestModule = std::min(bestModule, std::chrono::duration<double, std::milli>(t2 - t1).count());
+    }
+    state.counters["core_ms"] = bestCore;
+    state.counters["module_ms"] = bestModule;
+    state.counters["ratio"] = bestModule / bestCore;
+}
+
+}  // namespace opencv_perf

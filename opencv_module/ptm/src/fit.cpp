@@ -1,0 +1,30 @@
+// fitPTM / estimateLightsFromSphere: the core's fitter over BGR Mats (no conversion of the
+// images: the core reads 8U/16U/32F BGR rows with any stride).
+
+#include "precomp.hpp"
+
+#include <string>
+
+namespace cv {
+namespace ptm {
+
+void fitPTM(InputArrayOfArrays images, InputArray lightDirs, OutputArray coeffs, int format) {
+    CV_Check(format, format == PTM_LRGB || format == PTM_RGB, "fitPTM: format must be PTM_LRGB or PTM_RGB");
+    const std::vector<Mat> list = detail::imageList(images, "fitPTM: images");
+    CV_CheckGE(int(list.size()), 6, "fitPTM needs at least 6 images (one biquadratic has 6 coefficients)");
+    const std::vector<core::Vec3> lights = detail::lightsFromMat(lightDirs, "fitPTM: lightDirs");
+    if (lights.size() != list.size())
+        CV_Error(Error::StsUnmatchedSizes, "fitPTM: " + std::to_string(list.size()) + " images but " +
+                                               std::to_string(lights.size()) + " light directions");
+    std::vector<core::ImageView> views;
+    views.reserve(list.size());
+    for (const Mat& m : list) views.push_back(detail::imageView(m, "fitPTM: images"));
+    core::FitOptions options;
+    options.kind = format == PTM_LRGB ? core::Kind::Lrgb : core::Kind::Rgb;
+    options.exec = detail::exec();
+    const core::Ptm ptm = detail::callCore(CV_PTM_HERE, [&] { return core::fitPtm(views, lights, options); });
+    detail::toMat(ptm, coeffs);
+}
+
+}  // namespace ptm
+}  // namespace cv

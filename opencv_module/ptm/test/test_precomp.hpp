@@ -1,0 +1,88 @@
+// Shared by the module's tests (contrib style: test_precomp.hpp + test_*.cpp).
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "opencv2/core.hpp"
+#include "opencv2/imgcodecs.hpp"
+#include "opencv2/imgproc.hpp"
+#include "opencv2/ptm.hpp"
+#include "../misc/synthetic_ptm.hpp"
+
+namespace opencv_test {
+
+using namespace cv;
+// Tests also include core headers (namespace ::ptm): "ptm::" means the module here.
+namespace ptm = cv::ptm;
+
+/// The shared real data folder: $PTMKIT_TEST_DATA, else the one CMake found.
+inline std::string ptmDataRoot() {
+    if (const char* env = std::getenv("PTMKIT_TEST_DATA"); env && *env) return env;
+#ifdef PTMKIT_TEST_DATA_DEFAULT
+    return PTMKIT_TEST_DATA_DEFAULT;
+#else
+    return {};
+#endif
+}
+
+/// Full path of a data file, or "" when absent.
+inline std::string ptmDataPath(const std::string& relative) {
+    const std::string root = ptmDataRoot();
+    if (root.empty()) return {};
+    const std::filesystem::path p = std::filesystem::path(root) / relative;
+    return std::filesystem::exists(p) ? p.string() : std::string();
+}
+
+/// Declares `var` = path of a data file, or skips the test visibly.
+#define PTM_REQUIRE_DATA(var, relative)                                                              \
+    const std::string var = ::opencv_test::ptmDataPath(relative);                                    \
+    if (var.empty())                                                                                 \
+    GTEST_SKIP() << "real test data '" << (relative)                                                 \
+                 << "' not found: set PTMKIT_TEST_DATA to the shared data folder (e.g. ../shared/data)"
+
+/// A fresh folder under the system temp dir, removed by the destructor.
+struct TempDir {
+    std::filesystem::path path;
+    explicit TempDir(const std::string& name) {
+        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+        path = std::filesystem::temp_directory_path() /
+               ("opencv-ptm-" + name + "-" + (info ? std::string(info->name()) : std::string()) + "-" +
+                std::to_string(std::random_device{}()));
+        std::filesystem::remove_all(path);
+        std::filesystem::create_directories(path);
+    }
+    ~TempDir() {
+        std::error_code ec;
+        std::filesystem::remove_all(path, ec);
+    }
+    std::string file(const std::string& name) const { return (path / name).string(); }
+};
+
+using ptm::synthetic::syntheticCoeffs;
+using ptm::synthetic::testLights;
+
+/// Expects `fn` to throw cv::Exception whose code is `code` and whose message contains `needle`.
+template <class F>
+void expectCvError(F&& fn, int code, const std::string& needle) {
+    try {
+        fn();
+        ADD_FAILURE() << "expected cv::Exception containing '" << needle << "'";
+    } catch (const cv::Exception& e) {
+        EXPECT_EQ(e.code, code) << e.what();
+        EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+}
+
+/// Largest absolute difference of two Mats of the same type (any channel count).
+inline double maxAbsDiff(const Mat& a, const Mat& b) {
+    CV_Assert(a.size() == b.size() && a.type() == b.type());
+    return norm(a.reshape(1), b.reshape(1), NORM_INF);
+}
+
+}  // namespace opencv_test

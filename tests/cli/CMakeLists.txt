@@ -1,0 +1,35 @@
+# End-to-end tests of the ptmkit tool: a Python unittest script runs the built binary on small
+# PTMs made by make_fixtures (and on the shared real data when PTMKIT_TEST_DATA is set).
+# Label "cli"; each test class is one CTest test (cli.info, cli.relight, ...).
+if(NOT TARGET ptmkit)
+  return()
+endif()
+find_package(Python3 COMPONENTS Interpreter)
+if(NOT Python3_Interpreter_FOUND)
+  message(STATUS "tests/cli: python3 not found: ptmkit end-to-end tests disabled")
+  return()
+endif()
+
+add_executable(ptmkit_cli_fixtures make_fixtures.cpp)
+target_link_libraries(ptmkit_cli_fixtures PRIVATE ptmkit::core ptmkit_warnings)
+
+set(_fixture_dir ${CMAKE_CURRENT_BINARY_DIR}/fixtures)
+file(MAKE_DIRECTORY ${_fixture_dir})
+add_test(NAME cli.fixtures COMMAND ptmkit_cli_fixtures ${_fixture_dir})
+set_tests_properties(cli.fixtures PROPERTIES FIXTURES_SETUP ptmkit_cli LABELS cli)
+
+# Where the install tree puts the bridge relative to the binary (tools/ptmkit/CMakeLists.txt).
+file(RELATIVE_PATH _bin_to_lib "/${CMAKE_INSTALL_BINDIR}" "/${CMAKE_INSTALL_LIBDIR}")
+set(_bridge "")
+if(TARGET ptmkit_oiio_bridge)
+  set(_bridge "$<TARGET_FILE:ptmkit_oiio_bridge>")
+endif()
+
+foreach(suite usage info relight normals albedo convert formats atomic startup realdata)
+  add_test(NAME cli.${suite}
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.py -v Test_${suite})
+  set_tests_properties(cli.${suite} PROPERTIES
+    FIXTURES_REQUIRED ptmkit_cli LABELS cli TIMEOUT 120
+    ENVIRONMENT "PTMKIT_BIN=$<TARGET_FILE:ptmkit>;PTMKIT_FIXTURES=${_fixture_dir};PTMKIT_TEST_DATA=${PTMKIT_TEST_DATA};PTMKIT_BRIDGE_MODULE=${_bridge};PTMKIT_BIN_TO_LIB=${_bin_to_lib}"
+    SKIP_REGULAR_EXPRESSION "skipped 'PTMKIT_TEST_DATA")
+endforeach()

@@ -1,0 +1,56 @@
+// Writes the small PTMs the ptmkit end-to-end tests run on, into the folder given as argv[1]:
+//   dome.ptm      LRGB 20x16: L = -0.5u² - 0.5v² + a3·u + a4·v + 0.8 (a3, a4 vary across the image,
+//                 so the peak of L sits at (a3, a4): a known normal and albedo), a colour ramp
+//   dome_rgb.ptm  RGB 20x16: per channel a scaled copy of the same polynomial
+//   odd.ptm       LRGB 18x10 (a width JPEG PTMs cannot have)
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "ptm/format.hpp"
+#include "ptm/model.hpp"
+
+namespace {
+
+void fillDome(ptm::Ptm& p) {
+    for (int y = 0; y < p.height(); ++y)
+        for (int x = 0; x < p.width(); ++x) {
+            const float a3 = 0.6f * (float(x) / float(p.width() - 1) - 0.5f);
+            const float a4 = 0.6f * (0.5f - float(y) / float(p.height() - 1));  // y up
+            const float coeffs[6] = {-0.5f, -0.5f, 0.0f, a3, a4, 0.8f};
+            const float colour[3] = {0.2f + 0.6f * float(x) / float(p.width() - 1), 0.5f,
+                                     0.9f - 0.6f * float(y) / float(p.height() - 1)};
+            if (p.kind() == ptm::Kind::Lrgb) {
+                for (int i = 0; i < 6; ++i) p.at(ptm::lrgbCoeffPlane(i), x, y) = coeffs[i];
+                for (int c = 0; c < 3; ++c) p.at(ptm::lrgbColourPlane(c), x, y) = colour[c];
+            } else {
+                for (int c = 0; c < 3; ++c)
+                    for (int i = 0; i < 6; ++i) p.at(ptm::rgbCoeffPlane(c, i), x, y) = colour[c] * coeffs[i];
+            }
+        }
+}
+
+void make(const std::string& path, int w, int h, ptm::Kind kind) {
+    ptm::Ptm p(w, h, kind);
+    fillDome(p);
+    ptm::writePtm(path, p);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc != 2) {
+        std::fprintf(stderr, "usage: make_fixtures DIR\n");
+        return 2;
+    }
+    const std::string dir = argv[1];
+    try {
+        make(dir + "/dome.ptm", 20, 16, ptm::Kind::Lrgb);
+        make(dir + "/dome_rgb.ptm", 20, 16, ptm::Kind::Rgb);
+        make(dir + "/odd.ptm", 18, 10, ptm::Kind::Lrgb);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "make_fixtures: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}

@@ -1,0 +1,221 @@
+// Real captures (../shared/data/captures): chrome-sphere lights, checked against the matte grey
+// sphere photographed under the same lights, and fits of the objects against the least-squares
+// optimum. Photos are PNG: decoded here with libpng's simplified API.
+#include <gtest/gtest.h>
+
+#ifdef PTMKIT_TEST_HAVE_PNG
+#include <png.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "fit/fit_detail.hpp"
+#include "ptm/error.hpp"
+#include "ptm/fit.hpp"
+#include "ptm/lights.hpp"
+#include "test_data.hpp"
+
+using namespace ptm;
+
+namespace {
+
+struct Photo {
+    int w = 0, h = 0;
+    std::vector<std::uint8_t> rgb;
+    ImageView view() const { return ImageView::packed(rgb.data(), w, h, 3, SampleType::U8); }
+};
+
+Photo readPng(const std::string& path) {
+    png_image img{};
+    img.version = PNG_IMAGE_VERSION;
+    if (!png_image_begin_read_from_file(&img, path.c_str())) throw Error("cannot read PNG", path);
+    img.format = PNG_FORMAT_RGB;
+    Photo p;
+    p.w = int(img.width), p.h = int(img.height);
+    p.rgb.resize(PNG_IMAGE_SIZE(img));
+    if (!png_image_finish_read(&img, nullptr, p.rgb.data(), 0, nullptr)) throw Error("cannot decode PNG", path);
+    return p;
+}
+
+std::vector<Photo> readSet(const std::string& dir, const std::string& name) {
+    std::vector<Photo> out;
+    for (int i = 0; i < 12; ++i) out.push_back(readPng(dir + "/" + name + "." + std::to_string(i) + ".png"));
+    return out;
+}
+
+double angleDeg(Vec3 a, Vec3 b) {
+    return std::acos(std::clamp(double(a.x) * b.x + double(a.y) * b.y + double(a.z) * b.z, -1.0, 1.0)) * 180 / M_PI;
+}
+
+struct ChromeLights {
+    std::vector<Vec3> lights;
+    std::vector<Highlight> highlights;
+};
+
+ChromeLights chromeLights(const std::string& root) {
+    const auto photos = readSet(root + "/chrome", "chrome");
+    const Circle c = circleFromMask(readPng(root + "/chrome/chrome.mask.png").view());
+    ChromeLights out;
+    for (const auto& p : photos) {
+        out.highlights.push_back(findHighlight(p.view(), c));
+        out.lights.push_back(out.highlights.back().light);
+    }
+    return out;
+}
+
+// Light directions from the matte sphere alone: with normals from its mask's circle, the lit
+// pixels obey I = n·s (s = albedo·intensity·l), a linear least-squares problem for s.
+std::vector<Vec3> lambertianLights(const std::string& root, const std::vector<Vec3>& initial) {
+    const auto photos = readSet(root + "/gray", "gray");
+    const Circle c = circleFromMask(readPng(root + "/gray/gray.mask.png").view());
+    std::vector<Vec3> out;
+    for (std::size_t i = 0; i < photos.size(); ++i) {
+        Vec3 l = initial[i];
+        for (int iter = 0; iter < 3; ++iter) {  // re-select the lit pixels with the new estimate
+            double m[3][3] = {}, b[3] = {};
+            const auto& p = photos[i];
+            for (int y = 0; y < p.h; ++y)
+                for (int x = 0; x < p.w; ++x) {
+                    const double nx = (x + 0.5 - c.x) / c.r, ny = -(y + 0.5 - c.y) / c.r, r2 = nx * nx + ny * ny;
+                    if (r2 > 0.9 * 0.9) continue;
+                    const double n[3] = {nx, ny, std::sqrt(1 - r2)};
+                    if (n[0] * l.x + n[1] * l.y + n[2] * l.z < 0.25) continue;  // away from the terminator
+                    const auto* px = &p.rgb[(std::size_t(y) * p.w + x) * 3];
+                    // The captures are linear (decoding them as sRGB moves the estimates ~12°).
+                    const double v = (px[0] + px[1] + px[2]) / (3.0 * 255);
+                    if (v > 0.98) continue;  // saturated
+                    for (int r = 0; r < 3; ++r) {
+                        b[r] += n[r] * v;
+                        for (int k = 0; k < 3; ++k) m[r][k] += n[r] * n[k];
+                    }
+                }
+            // 3×3 solve by Cramer's rule.
+            auto det = [](double q[3][3]) {
+                return q[0][0] * (q[1][1] * q[2][2] - q[1][2] * q[2][1]) - q[0][1] * (q[1][0] * q[2][2] - q[1][2] * q[2][0]) +
+                       q[0][2] * (q[1][0] * q[2][1] - q[1][1] * q[2][0]);
+            };
+            const double d = det(m);
+            double s[3];
+            for (int k = 0; k < 3; ++k) {
+                double q[3][3];
+                for (int r = 0; r < 3; ++r)
+                    for (int j = 0; j < 3; ++j) q[r][j] = j == k ? b[r] : m[r][j];
+                s[k] = det(q) / d;
+            }
+            l = normalized({float(s[0]), float(s[1]), float(s[2])});
+        }
+        out.push_back(l);
+    }
+    return out;
+}
+
+}  // namespace
+
+TEST(Captures, ChromeSphereLightsArePlausibleAndAgreeWithTheMatteSphere) {
+    PTMKIT_REQUIRE_DATA(root, "captures");
+    const auto chrome = chromeLights(root);
+    double maxPair = 0;
+    for (std::size_t i = 0; i < 12; ++i) {
+        ASSERT_TRUE(chrome.highlights[i].found) << "image " << i << ": " << chrome.highlights[i].reason;
+        const Vec3 l = chrome.lights[i];
+        EXPECT_NEAR(std::sqrt(l.x * l.x + l.y * l.y + l.z * l.z), 1.0, 1e-5);
+        const double elev = std::asin(double(l.z)) * 180 / M_PI;
+        EXPECT_GT(elev, 45.0) << i;
+        EXPECT_LT(elev, 84.0) << i;
+        for (std::size_t j = 0; j < i; ++j) maxPair = std::max(maxPair, angleDeg(l, chrome.lights[j]));
+    }
+    EXPECT_GT(maxPair, 30.0);  // a spread, not one cluster
+    EXPECT_NO_THROW(checkLights(chrome.lights));
+    const auto lambert = lambertianLights(root, chrome.lights);
+    double worst = 0, sum = 0;
+    for (std::size_t i = 0; i < 12; ++i) {
+        const double a = angleDeg(chrome.lights[i], lambert[i]);
+        worst = std::max(worst, a), sum += a;
+        std::printf("light %2zu chrome (%.3f %.3f %.3f) matte (%.3f %.3f %.3f) %.2f deg\n", i, double(chrome.lights[i].x),
+                    double(chrome.lights[i].y), double(chrome.lights[i].z), double(lambert[i].x), double(lambert[i].y),
+                    double(lambert[i].z), a);
+    }
+    std::printf("chrome vs matte sphere: mean %.2f deg, worst %.2f deg\n", sum / 12, worst);
+    // Measured: mean 2.04°, worst 5.7° (light 2, nearly overhead, where the matte estimate is
+    // least constrained). Bounds a little above, so a regression in either method shows.
+    EXPECT_LT(sum / 12, 2.2);
+    EXPECT_LT(worst, 6.0);
+}
+
+TEST(Captures, ObjectFitsReachTheLeastSquaresOptimum) {
+    PTMKIT_REQUIRE_DATA(root, "captures");
+    const auto lights = chromeLights(root).lights;
+    const auto design = detail::makeDesign(checkLights(lights));
+    for (const char* name : {"rock", "gray", "buddha"}) {
+        const auto photos = readSet(root + "/" + name, name);
+        std::vector<ImageView> views;
+        for (const auto& p : photos) views.push_back(p.view());
+        FitOptions o;
+        o.kind = Kind::Rgb;
+        const Ptm rgb = fitPtm(views, lights, o);
+        const FitReport rr = evaluateFit(rgb, views, lights, o);
+        o.kind = Kind::Lrgb;
+        const Ptm lrgb = fitPtm(views, lights, o);
+        const FitReport lr = evaluateFit(lrgb, views, lights, o);
+        // Reference RGB optimum: the residual of the projection, per pixel in double.
+        double sse = 0, alsSse = 0, oursSse = 0;
+        const std::size_t pixels = std::size_t(photos[0].w) * photos[0].h;
+        for (std::size_t q = 0; q < pixels; ++q)
+            for (int c = 0; c < 3; ++c) {
+                double a[6] = {};
+                for (int i = 0; i < 12; ++i)
+                    for (int k = 0; k < 6; ++k) a[k] += design.pinv[std::size_t(k) * 12 + i] * photos[std::size_t(i)].rgb[q * 3 + c] / 255.0;
+                for (int i = 0; i < 12; ++i) {
+                    double pred = 0;
+                    for (int k = 0; k < 6; ++k) pred += design.rows[std::size_t(i)][k] * a[k];
+                    const double e = photos[std::size_t(i)].rgb[q * 3 + c] / 255.0 - pred;
+                    sse += e * e;
+                }
+            }
+        const double optimum = std::sqrt(sse / (pixels * 36.0));
+        // LRGB optimum on every 37th pixel by alternating least squares.
+        for (std::size_t q = 0; q < pixels; q += 37) {
+            double col[3] = {0, 0, 0}, L[12] = {};
+            for (int i = 0; i < 12; ++i)
+                for (int c = 0; c < 3; ++c) col[c] += photos[std::size_t(i)].rgb[q * 3 + c] / (255.0 * 12);
+            for (int it = 0; it < 50; ++it) {
+                const double cc = col[0] * col[0] + col[1] * col[1] + col[2] * col[2];
+                if (cc == 0) break;
+                double a[6] = {}, ll = 0;
+                for (int i = 0; i < 12; ++i) {
+                    double y = 0;
+                    for (int c = 0; c < 3; ++c) y += photos[std::size_t(i)].rgb[q * 3 + c] / 255.0 * col[c] / cc;
+                    for (int k = 0; k < 6; ++k) a[k] += design.pinv[std::size_t(k) * 12 + i] * y;
+                }
+                for (int i = 0; i < 12; ++i) {
+                    L[i] = 0;
+                    for (int k = 0; k < 6; ++k) L[i] += design.rows[std::size_t(i)][k] * a[k];
+                    ll += L[i] * L[i];
+                }
+                for (int c = 0; c < 3; ++c) {
+                    double s = 0;
+                    for (int i = 0; i < 12; ++i) s += photos[std::size_t(i)].rgb[q * 3 + c] / 255.0 * L[i];
+                    col[c] = ll > 0 ? s / ll : 0;
+                }
+            }
+            for (int i = 0; i < 12; ++i) {
+                double lum = 0;
+                for (int k = 0; k < 6; ++k) lum += design.rows[std::size_t(i)][k] * lrgb.plane(k)[q];
+                for (int c = 0; c < 3; ++c) {
+                    const double v = photos[std::size_t(i)].rgb[q * 3 + c] / 255.0;
+                    const double e1 = v - col[c] * L[i], e2 = v - lrgb.plane(6 + c)[q] * lum;
+                    alsSse += e1 * e1, oursSse += e2 * e2;
+                }
+            }
+        }
+        std::printf("%-7s RMSE (8-bit levels): RGB %.3f (optimum %.3f), LRGB %.3f; LRGB sample SSE %.5g vs ALS %.5g\n", name,
+                    rr.rmse * 255, optimum * 255, lr.rmse * 255, oursSse, alsSse);
+        EXPECT_LE(rr.rmse, optimum * 1.01) << name;
+        EXPECT_LE(oursSse, alsSse * 1.03) << name;
+        for (float v : lrgb.data()) ASSERT_TRUE(std::isfinite(v));
+    }
+}
+
+#else
+TEST(Captures, NeedsLibpng) { GTEST_SKIP() << "built without libpng: the PNG captures cannot be decoded"; }
+#endif

@@ -1,0 +1,155 @@
+// HSH .rti: synthetic buffers (layout, units, validation), relighting formula, the real vase.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <numbers>
+
+#include "fixtures.hpp"
+#include "ptm/error.hpp"
+#include "ptm/rti.hpp"
+#include "test_data.hpp"
+
+using namespace ptm;
+using namespace ptm::test;
+
+namespace {
+
+void appendFloat(Bytes& b, float f) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &f, 4);
+    for (int k = 0; k < 4; ++k) b.push_back(std::uint8_t(bits >> (8 * k)));
+}
+
+// A w x h RTI with `terms` terms; byte of (pixel k, band b, term t) = (k*31 + b*7 + t*3) mod 256.
+Bytes rtiFile(int w, int h, int terms, const std::string& header = {}) {
+    Bytes b = bytesOf(header.empty() ? "#HSH1.2\r\n3\r\n" + std::to_string(w) + " " + std::to_string(h) + " 3\r\n" +
+                                           std::to_string(terms) + " 2 1\r\n"
+                                     : header);
+    for (int t = 0; t < terms; ++t) appendFloat(b, 1.0f + float(t));    // scales
+    for (int t = 0; t < terms; ++t) appendFloat(b, -0.5f * float(t));   // biases
+    for (int k = 0; k < w * h; ++k)
+        for (int band = 0; band < 3; ++band)
+            for (int t = 0; t < terms; ++t) b.push_back(std::uint8_t(k * 31 + band * 7 + t * 3));
+    return b;
+}
+
+float expectedValue(int k, int band, int t) {
+    return float(std::uint8_t(k * 31 + band * 7 + t * 3)) / 255.0f * (1.0f + float(t)) + -0.5f * float(t);
+}
+
+std::string errorOf(const Bytes& b) {
+    try {
+        decodeRti(b, "v.rti");
+    } catch (const Error& e) {
+        EXPECT_EQ(e.file(), "v.rti");
+        return e.what();
+    }
+    return "no error";
+}
+
+}  // namespace
+
+TEST(Rti, DecodesPixelBandTermOrderTopRowFirst) {
+    const Rti r = decodeRti(rtiFile(3, 2, 9));
+    ASSERT_EQ(r.width, 3);
+    ASSERT_EQ(r.height, 2);
+    ASSERT_EQ(r.bands, 3);
+    ASSERT_EQ(r.terms, 9);
+    for (int y = 0; y < 2; ++y)
+        for (int x = 0; x < 3; ++x)
+            for (int b = 0; b < 3; ++b)
+                for (int t = 0; t < 9; ++t)  // near: the compiler may fuse the multiply-add
+                    ASSERT_NEAR(r.at(b, t, x, y), expectedValue(y * 3 + x, b, t), 1e-6);
+}
+
+TEST(Rti, AcceptsLfHeadersWithoutCommentsAndFourTerms) {
+    const Rti r = decodeRti(rtiFile(2, 2, 4, "3\n2 2 3\n4 2 1\n"));
+    EXPECT_EQ(r.terms, 4);
+    EXPECT_NEAR(r.at(2, 3, 1, 1), expectedValue(3, 2, 3), 1e-6);
+}
+
+TEST(Rti, BasisMatchesTheFormulaAndRelightsByIt) {
+    const Vec3 light{0.3f, -0.4f, 0.8f};
+    const std::array<float, 9> h = hshBasis(light);
+    const Vec3 l = normalized(light);
+    const double pi = std::numbers::pi, c = l.z, s = std::sqrt(c - c * c);
+    double phi = std::atan2(l.y, l.x);
+    phi += 2 * pi;  // atan2 is negative here; the formula wraps to [0, 2pi)
+    EXPECT_NEAR(h[0], 1 / std::sqrt(2 * pi), 1e-6);
+    EXPECT_NEAR(h[1], std::sqrt(6 / pi) * std::cos(phi) * s, 1e-6);
+    EXPECT_NEAR(h[2], std::sqrt(3 / (2 * pi)) * (2 * c - 1), 1e-6);
+    EXPECT_NEAR(h[3], std::sqrt(6 / pi) * std::sin(phi) * s, 1e-6);
+    EXPECT_NEAR(h[4], std::sqrt(30 / pi) * std::cos(2 * phi) * (c * c - c), 1e-6);
+    EXPECT_NEAR(h[5], std::sqrt(30 / pi) * std::cos(phi) * (2 * c - 1) * s, 1e-6);
+    EXPECT_NEAR(h[6], std::sqrt(5 / (2 * pi)) * (1 - 6 * c + 6 * c * c), 1e-6);
+    EXPECT_NEAR(h[7], std::sqrt(30 / pi) * std::sin(phi) * (2 * c - 1) * s, 1e-6);
+    EXPECT_NEAR(h[8], std::sqrt(30 / pi) * std::sin(2 * phi) * (c * c - c), 1e-6);
+
+    const Rti r = decodeRti(rtiFile(4, 3, 9));
+    const std::vector<float> f = relightRtiFloat(r, light);
+    const std::vector<std::uint8_t> b8 = relightRti8(r, light);
+    for (int k = 0; k < 12; ++k)
+        for (int band = 0; band < 3; ++band) {
+            double sum = 0;
+            for (int t = 0; t < 9; ++t) sum += double(expectedValue(k, band, t)) * h[t];
+            const double clamped = std::clamp(sum, 0.0, 1.0);
+            EXPECT_NEAR(f[std::size_t(k) * 3 + band], clamped, 1e-5);
+            EXPECT_EQ(b8[std::size_t(k) * 3 + band], std::uint8_t(f[std::size_t(k) * 3 + band] * 255.0f + 0.5f));
+        }
+}
+
+TEST(Rti, LightsBelowTheHorizonAreClampedToIt) {
+    EXPECT_EQ(hshBasis({1, 0, -0.5f}), hshBasis({1, 0, 0}));
+    EXPECT_THROW(hshBasis({0, 0, 0}), Error);
+}
+
+TEST(RtiRejects, BadHeadersAndSizes) {
+    EXPECT_NE(errorOf({}).find("empty file"), std::string::npos);
+    EXPECT_NE(errorOf(rtiFile(2, 2, 9, "#c\n1\n2 2 3\n9 2 1\n")).find("type: RTI type '1' is not supported"),
+              std::string::npos);
+    EXPECT_NE(errorOf(rtiFile(2, 2, 9, "3\n2 0 3\n9 2 1\n")).find("height: '0' is outside 1..65536"),
+              std::string::npos);
+    EXPECT_NE(errorOf(rtiFile(2, 2, 9, "3\n2 2\n9 2 1\n")).find("size: expected 3 numbers"), std::string::npos);
+    EXPECT_NE(errorOf(rtiFile(2, 2, 9, "3\n2 2 4\n9 2 1\n")).find("bands: 4 colour bands are not supported"),
+              std::string::npos);
+    EXPECT_NE(errorOf(rtiFile(2, 2, 16, "3\n2 2 3\n16 2 1\n")).find("terms: 16 terms are not supported"),
+              std::string::npos);
+    EXPECT_NE(errorOf(rtiFile(2, 2, 9, "3\n2 2 3\n9 2 4\n")).find("element size: only 1-byte"), std::string::npos);
+    EXPECT_NE(errorOf(bytesOf("3\n2 2 3\n")).find("basis: missing"), std::string::npos);
+    const Bytes good = rtiFile(2, 2, 9);
+    EXPECT_NE(errorOf(Bytes(good.begin(), good.end() - 1)).find("payload: truncated"), std::string::npos);
+    EXPECT_NE(errorOf(rtiFile(2, 2, 9, "3\n65536 65536 3\n9 2 1\n")).find("payload: truncated"), std::string::npos);
+    Bytes nan = good;
+    const std::size_t header = std::string("#HSH1.2\r\n3\r\n2 2 3\r\n9 2 1\r\n").size();
+    appendFloat(nan, std::nanf(""));
+    std::copy(nan.end() - 4, nan.end(), nan.begin() + std::ptrdiff_t(header + 4));  // scale of term 1
+    nan.resize(good.size());
+    EXPECT_NE(errorOf(nan).find("term 1 has a non-finite scale or bias"), std::string::npos);
+}
+
+TEST(Vase, DecodesTheRealFile) {
+    PTMKIT_REQUIRE_DATA(path, "rti/vase.rti");
+    const Rti r = readRti(path);
+    EXPECT_EQ(r.width, 320);
+    EXPECT_EQ(r.height, 470);
+    EXPECT_EQ(r.bands, 3);
+    EXPECT_EQ(r.terms, 9);
+    Exec one;
+    one.threads = 1;
+    const std::vector<std::uint8_t> lit = relightRti8(r, {0, 0, 1}, one);
+    EXPECT_EQ(lit, relightRti8(r, {0, 0, 1}));  // any thread count
+    // The vase is a green glazed object on a black background: the centre column is lit and
+    // green dominates; the top-left corner is background.
+    double g = 0, rsum = 0, corner = 0;
+    for (int y = 100; y < 400; ++y) {
+        const std::size_t k = (std::size_t(y) * 320 + 160) * 3;
+        rsum += lit[k];
+        g += lit[k + 1];
+    }
+    for (int y = 0; y < 10; ++y)
+        for (int x = 0; x < 10; ++x) corner += lit[(std::size_t(y) * 320 + x) * 3 + 1];
+    EXPECT_GT(g / 300, 80.0);
+    EXPECT_GT(g, 1.15 * rsum);
+    EXPECT_LT(corner / 100, 30.0);
+}

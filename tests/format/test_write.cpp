@@ -1,0 +1,197 @@
+// Writing: scale/bias choice, round trips of every writable format, header layout, bad options.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "fixtures.hpp"
+#include "ptm/error.hpp"
+
+using namespace ptm;
+using namespace ptm::test;
+
+namespace {
+
+// Largest |a - b| of plane q, in units of that plane's quantisation step (scale/255 for
+// coefficients, 1/255 for colour).
+double maxErrorInSteps(const Ptm& a, const Ptm& b, int q) {
+    const bool colour = a.kind() == Kind::Lrgb && q >= 6;
+    const double step = colour ? 1.0 / 255 : double(b.file.scale[a.kind() == Kind::Lrgb ? q : q % 6]) / 255;
+    double worst = 0;
+    for (std::size_t k = 0; k < a.pixelCount(); ++k)
+        worst = std::max(worst, std::abs(double(a.plane(q)[k]) - double(b.plane(q)[k])) / step);
+    return worst;
+}
+
+std::string headerText(const Bytes& file, const PtmHeader& h) {
+    return std::string(file.begin(), file.begin() + std::ptrdiff_t(h.info.headerBytes));
+}
+
+}  // namespace
+
+TEST(ScaleBias, WidensTheRangeToIncludeZeroInsteadOfClampingTheBias) {
+    // All positive: bias 0, the whole byte range spans [0, hi].
+    auto sb = detail::chooseScaleBias(100.0, 200.0);
+    EXPECT_EQ(sb.bias, 0);
+    EXPECT_NEAR(sb.scale, 200.0 / 255, 1e-6);
+    // All negative: bias 255.
+    sb = detail::chooseScaleBias(-90.0, -10.0);
+    EXPECT_EQ(sb.bias, 255);
+    EXPECT_NEAR(sb.scale, 90.0 / 255, 1e-6);
+}
+
+TEST(ScaleBias, ConstantAndZeroPlanesNeedNoDivision) {
+    const auto zero = detail::chooseScaleBias(0.0, 0.0);
+    EXPECT_EQ(zero.scale, 1.0f);
+    EXPECT_EQ(zero.bias, 0);
+    const auto constant = detail::chooseScaleBias(-3.0, -3.0);
+    EXPECT_GT(constant.scale, 0.0f);
+    EXPECT_NEAR((0 - constant.bias) * double(constant.scale), -3.0, 1e-6);  // byte 0 is exactly the value
+}
+
+TEST(ScaleBias, EveryValueOfTheRangeFitsAndTheStepIsNearlyMinimal) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-300.0, 300.0);
+    for (int trial = 0; trial < 2000; ++trial) {
+        double lo = u(rng), hi = u(rng);
+        if (lo > hi) std::swap(lo, hi);
+        const auto sb = detail::chooseScaleBias(lo, hi);
+        ASSERT_GE(sb.bias, 0);
+        ASSERT_LE(sb.bias, 255);
+        const double span = std::max(hi, 0.0) - std::min(lo, 0.0);
+        // The ends map into 0..255 without clamping...
+        ASSERT_GE(std::min(lo, 0.0) / sb.scale + sb.bias, -1e-9);
+        ASSERT_LE(std::max(hi, 0.0) / sb.scale + sb.bias, 255 + 1e-9);
+        // ...with a step at most one byte level coarser than the ideal span / 255.
+        ASSERT_GE(sb.scale, span / 255 * (1 - 1e-6));
+        ASSERT_LE(sb.scale, span / 254 * (1 + 1e-6));
+    }
+}
+
+TEST(Write, RoundTripsRawFormatsWithinHalfAQuantisationStep) {
+    struct Case {
+        Kind kind;
+        FileFormat format;
+        const char* version;
+    };
+    for (const Case c : {Case{Kind::Lrgb, FileFormat::Lrgb, "PTM_1.2"}, Case{Kind::Lrgb, FileFormat::Lrgb, "PTM_1.1"},
+                         Case{Kind::Rgb, FileFormat::Rgb, "PTM_1.2"}}) {
+        SCOPED_TRACE(std::string(fileFormatName(c.format)) + " " + c.version);
+        const Ptm p = smoothPtm(37, 23, c.kind);
+        WriteOptions o;
+        o.format = c.format;
+        o.version = c.version;
+        const Bytes file = encodePtm(p, o);
+        const Ptm back = decodePtm(file);
+        ASSERT_EQ(back.kind(), c.kind);
+        EXPECT_EQ(back.file.version, c.version);
+        EXPECT_EQ(back.file.format, c.format);
+        for (int i = 0; i < 6; ++i) {
+            EXPECT_GE(back.file.bias[i], 0);
+            EXPECT_LE(back.file.bias[i], 255);
+        }
+        for (int q = 0; q < p.planes(); ++q) EXPECT_LE(maxErrorInSteps(p, back, q), 0.5 + 1e-3) << "plane " << q;
+    }
+}
+
+TEST(Write, RangeExcludingZeroKeepsBiasInRangeAndValuesExact) {
+    Ptm p = smoothPtm(16, 8, Kind::Lrgb);
+    for (std::size_t k = 0; k < p.pixelCount(); ++k) {
+        p.plane(5)[k] = 0.5f + 0.4f * float(k) / float(p.pixelCount());   // [0.5, 0.9]: excludes 0
+        p.plane(0)[k] = -0.9f + 0.4f * float(k) / float(p.pixelCount());  // [-0.9, -0.5]
+    }
+    const Ptm back = decodePtm(encodePtm(p));
+    EXPECT_EQ(back.file.bias[5], 0);
+    EXPECT_EQ(back.file.bias[0], 255);
+    EXPECT_LE(maxErrorInSteps(p, back, 5), 0.5 + 1e-3);
+    EXPECT_LE(maxErrorInSteps(p, back, 0), 0.5 + 1e-3);
+}
+
+TEST(Write, ConstantPlanesRoundTrip) {
+    Ptm p(8, 4, Kind::Lrgb);  // all zero
+    std::fill(p.plane(5), p.plane(5) + p.pixelCount(), 0.75f);
+    std::fill(p.plane(2), p.plane(2) + p.pixelCount(), -0.25f);
+    const Ptm back = decodePtm(encodePtm(p));
+    for (int q = 0; q < 9; ++q)
+        for (std::size_t k = 0; k < p.pixelCount(); ++k) ASSERT_NEAR(back.plane(q)[k], p.plane(q)[k], 1e-6);
+}
+
+TEST(Write, HeaderHasSeparateSizeLinesLfEndingsNoTrailingBlanksAndRowsBottomUp) {
+    Ptm p(4, 3, Kind::Lrgb);
+    p.at(6, 0, 0) = 1.0f;  // top-left red = 255: stored in the last file row
+    const Bytes file = encodePtm(p);
+    const PtmHeader h = parsePtmHeader(file);
+    const std::string text = headerText(file, h);
+    EXPECT_EQ(text.find('\r'), std::string::npos);
+    EXPECT_EQ(text.find(" \n"), std::string::npos);
+    EXPECT_EQ(text.rfind("PTM_1.2\nPTM_FORMAT_LRGB\n4\n3\n", 0), 0u) << text;
+    const std::size_t colourBlock = h.info.headerBytes + 6 * 12;
+    const std::size_t topLeft = colourBlock + (2 * 4 + 0) * 3;
+    for (std::size_t k = colourBlock; k < file.size(); ++k) EXPECT_EQ(file[k], k == topLeft ? 255 : 0) << k;
+}
+
+TEST(Write, ColoursAreClampedToTheByteRange) {
+    Ptm p(4, 1, Kind::Lrgb);
+    p.at(6, 0, 0) = 1.7f;
+    p.at(7, 0, 0) = -0.2f;
+    const Ptm back = decodePtm(encodePtm(p));
+    EXPECT_EQ(back.at(6, 0, 0), 1.0f);
+    EXPECT_EQ(back.at(7, 0, 0), 0.0f);
+}
+
+TEST(Write, JpegLrgbRoundTripsWithinAStatedTolerance) {
+    // Tolerance at quality 95 on smooth data: mean error under 0.75 step (rounding alone
+    // gives 0.25), worst under 3 steps.
+    const Ptm p = smoothPtm(64, 40, Kind::Lrgb, 3);
+    WriteOptions o;
+    o.format = FileFormat::JpegLrgb;
+    o.jpegQuality = 95;
+    const Bytes file = encodePtm(p, o);
+    const Ptm back = decodePtm(file);
+    EXPECT_EQ(back.file.format, FileFormat::JpegLrgb);
+    EXPECT_EQ(back.file.jpegQuality, 95);
+    const PtmHeader h = parsePtmHeader(file);
+    EXPECT_EQ(h.order, (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7, 8}));
+    EXPECT_EQ(h.reference, std::vector<int>(9, -1));
+    EXPECT_EQ(h.transform, std::vector<int>(9, 0));
+    EXPECT_EQ(h.sideSize, std::vector<int>(9, 0));
+    for (int q = 0; q < 9; ++q) {
+        const bool colour = q >= 6;
+        const double step = colour ? 1.0 / 255 : double(back.file.scale[q]) / 255;
+        double sum = 0;
+        for (std::size_t k = 0; k < p.pixelCount(); ++k) sum += std::abs(double(p.plane(q)[k]) - back.plane(q)[k]);
+        EXPECT_LT(sum / double(p.pixelCount()) / step, 0.75) << "plane " << q;
+        EXPECT_LT(maxErrorInSteps(p, back, q), 3.0) << "plane " << q;
+    }
+}
+
+TEST(WriteRejects, BadOptionsAndData) {
+    const Ptm lrgb = smoothPtm(8, 4, Kind::Lrgb), rgb = smoothPtm(8, 4, Kind::Rgb);
+    auto expectError = [](const Ptm& p, WriteOptions o, const std::string& field, const std::string& problem) {
+        try {
+            encodePtm(p, o);
+            ADD_FAILURE() << "no error for " << problem;
+        } catch (const Error& e) {
+            EXPECT_EQ(e.field(), field) << e.what();
+            EXPECT_NE(std::string(e.what()).find(problem), std::string::npos) << e.what();
+        }
+    };
+    WriteOptions o;
+    o.format = FileFormat::JpegLrgb;
+    expectError(rgb, o, "format", "cannot write an RGB PTM as PTM_FORMAT_JPEG_LRGB");
+    o.format = FileFormat::Rgb;
+    expectError(lrgb, o, "format", "cannot write an LRGB PTM as PTM_FORMAT_RGB");
+    o.format = FileFormat::JpegLrgb;
+    o.jpegQuality = 0;
+    expectError(lrgb, o, "JPEG quality", "outside 1..100");
+    o.jpegQuality = 90;
+    expectError(smoothPtm(10, 4, Kind::Lrgb), o, "width", "width 10 is not a multiple of 4");
+    o = {};
+    o.version = "PTM_2.0";
+    expectError(lrgb, o, "version", "'PTM_2.0' is not PTM_1.0, PTM_1.1 or PTM_1.2");
+    Ptm bad = lrgb;
+    bad.at(3, 1, 1) = std::nanf("");
+    expectError(bad, {}, "coefficients", "plane 3 holds NaN or infinite values");
+    expectError(Ptm(), {}, "size", "empty PTM");
+}

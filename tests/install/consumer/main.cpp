@@ -1,0 +1,49 @@
+// Consumer of an installed ptmkit: builds a PTM with the core, relights it, and (with the OpenCV
+// module) round-trips it through cv::ptm. Exit code 0 = everything matched.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <vector>
+
+#include "ptm/format.hpp"
+#include "ptm/model.hpp"
+#include "ptm/relight.hpp"
+#ifdef CONSUMER_WITH_OPENCV
+#include "opencv2/ptm.hpp"
+#endif
+
+int main() {
+    try {
+        // A flat grey LRGB PTM lit from the front: L = 1 everywhere -> colour 0.5 -> byte 128.
+        ptm::Ptm p(8, 4, ptm::Kind::Lrgb);
+        for (int y = 0; y < 4; ++y)
+            for (int x = 0; x < 8; ++x) {
+                p.at(5, x, y) = 1.0f;
+                for (int c = 0; c < 3; ++c) p.at(ptm::lrgbColourPlane(c), x, y) = 0.5f;
+            }
+        const std::vector<std::uint8_t> rgb = ptm::relight8(p, {0, 0, 1});
+        if (rgb.size() != 8 * 4 * 3 || rgb[0] != 128) {
+            std::fprintf(stderr, "core relight gave %d\n", rgb.empty() ? -1 : int(rgb[0]));
+            return 1;
+        }
+        const std::filesystem::path file = std::filesystem::temp_directory_path() / "ptmkit_consumer.ptm";
+        ptm::writePtm(file.string(), p);
+#ifdef CONSUMER_WITH_OPENCV
+        const cv::Mat coeffs = cv::ptm::readPTM(file.string());
+        cv::Mat img;
+        cv::ptm::relight(coeffs, cv::Vec3f(0, 0, 1), img);
+        if (coeffs.type() != CV_32FC(9) || img.size() != cv::Size(8, 4) || img.at<cv::Vec3b>(2, 3) != cv::Vec3b::all(128)) {
+            std::fprintf(stderr, "cv::ptm round trip mismatch\n");
+            return 1;
+        }
+        std::printf("ptmkit::core and ptmkit::opencv_ptm work from the install prefix\n");
+#else
+        std::printf("ptmkit::core works from the install prefix\n");
+#endif
+        std::filesystem::remove(file);
+        return 0;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "error: %s\n", e.what());
+        return 1;
+    }
+}

@@ -1,0 +1,24 @@
+# cmake -P script behind the install_consumer test (arguments: see CMakeLists.txt).
+function(run step)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${step} failed (${rc}):\n${out}\n${err}")
+  endif()
+  message(STATUS "${step}: ok")
+endfunction()
+
+file(REMOVE_RECURSE ${PREFIX} ${CONSUMER_BUILD})
+set(config_args)
+if(CONFIG)
+  set(config_args --config ${CONFIG})
+endif()
+run("install into ${PREFIX}" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${PREFIX} ${config_args})
+run("configure consumer" ${CMAKE_COMMAND} -S ${CONSUMER_SOURCE} -B ${CONSUMER_BUILD} -G ${GENERATOR}
+    -DCMAKE_CXX_COMPILER=${CXX_COMPILER} -DCMAKE_PREFIX_PATH=${PREFIX} -DCMAKE_BUILD_TYPE=Release
+    -DCONSUMER_WITH_OPENCV=${WITH_OPENCV})
+run("build consumer" ${CMAKE_COMMAND} --build ${CONSUMER_BUILD} ${config_args})
+find_program(consumer NAMES ptmkit_consumer PATHS ${CONSUMER_BUILD} ${CONSUMER_BUILD}/Release NO_DEFAULT_PATH)
+if(NOT consumer)
+  message(FATAL_ERROR "ptmkit_consumer was not built in ${CONSUMER_BUILD}")
+endif()
+run("run consumer" ${consumer})

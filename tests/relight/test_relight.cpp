@@ -1,0 +1,258 @@
+// Default relighting: light mapping, hand-computed pixels, clamping and rounding, the strided
+// path against the planar one, thread-count independence, the reference loop, bad input.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <tuple>
+#include <vector>
+
+#include "ptm/error.hpp"
+#include "ptm/relight.hpp"
+#include "relight/reference.hpp"
+#include "relight_test_util.hpp"
+
+using namespace ptm;
+using ptm::test::onePixel;
+
+namespace {
+
+// LRGB pixel with L(lu, lv) = 0.25 lu^2 + 0.5 lv^2 + 0.125 lu lv + 0.5 lu - 0.25 lv + 0.5: every
+// value below is exact in binary, so the expectations are exact.
+constexpr std::array<float, 9> kPixel{0.25f, 0.5f, 0.125f, 0.5f, -0.25f, 0.5f, 0.5f, 0.25f, 0.75f};
+
+std::vector<std::uint8_t> relightOne8(const Ptm& p, Vec3 light, const RelightParams& params = {}) {
+    return relight8(p, light, params);
+}
+
+}  // namespace
+
+TEST(LightToUV, NormalisesAboveTheHorizon) {
+    float lu = 0, lv = 0;
+    lightToUV({3, 0, 4}, lu, lv);
+    EXPECT_FLOAT_EQ(lu, 0.6f);
+    EXPECT_FLOAT_EQ(lv, 0.0f);
+    lightToUV({0, -2, 0}, lu, lv);  // on the horizon: the unit circle
+    EXPECT_FLOAT_EQ(lu, 0.0f);
+    EXPECT_FLOAT_EQ(lv, -1.0f);
+}
+
+TEST(LightToUV, ExtrapolatesBelowTheHorizon) {
+    float lu = 0, lv = 0;
+    lightToUV({3, 4, -5}, lu, lv);  // z = -1/sqrt(2): radius 1 + 1/sqrt(2) along (0.6, 0.8)
+    const float r = 1.0f + std::sqrt(0.5f);
+    EXPECT_NEAR(lu, 0.6f * r, 1e-6f);
+    EXPECT_NEAR(lv, 0.8f * r, 1e-6f);
+    // Continuous across z = 0.
+    float au = 0, av = 0, bu = 0, bv = 0;
+    lightToUV({1, 1, 1e-4f}, au, av);
+    lightToUV({1, 1, -1e-4f}, bu, bv);
+    EXPECT_NEAR(au, bu, 2e-4f);
+    EXPECT_NEAR(av, bv, 2e-4f);
+    // Straight down: the documented limit along +x.
+    lightToUV({0, 0, -7}, lu, lv);
+    EXPECT_FLOAT_EQ(lu, 2.0f);
+    EXPECT_FLOAT_EQ(lv, 0.0f);
+}
+
+TEST(LightToUV, RejectsZeroAndNonFinite) {
+    float lu = 0, lv = 0;
+    const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+    for (Vec3 bad : {Vec3{0, 0, 0}, Vec3{nan, 0, 1}, Vec3{0, inf, 1}, Vec3{0, 0, -inf}}) {
+        try {
+            lightToUV(bad, lu, lv);
+            ADD_FAILURE() << "accepted a bad light";
+        } catch (const Error& e) {
+            EXPECT_EQ(e.field(), "light");
+        }
+    }
+}
+
+TEST(Relight, LrgbHandComputedPixel) {
+    const Ptm p = onePixel(kPixel);
+    // Light +x: lu = 1, lv = 0, L = 0.25 + 0.5 + 0.5 = 1.25.
+    const auto f = relightFloat(p, {1, 0, 0});
+    EXPECT_EQ(f, (std::vector<float>{0.625f, 0.3125f, 0.9375f}));
+    // 159.375 -> 159, 79.6875 -> 80, 239.0625 -> 239.
+    EXPECT_EQ(relightOne8(p, {1, 0, 0}), (std::vector<std::uint8_t>{159, 80, 239}));
+    // Light +y: L = 0.5 - 0.25 + 0.5 = 0.75 -> 0.375, 0.1875, 0.5625.
+    EXPECT_EQ(relightFloat(p, {0, 5, 0}), (std::vector<float>{0.375f, 0.1875f, 0.5625f}));
+    // Straight on: L = a5 = 0.5.
+    EXPECT_EQ(relightOne8(p, {0, 0, 1}), (std::vector<std::uint8_t>{64, 32, 96}));
+}
+
+TEST(Relight, ClampsAfterTheMultiply) {
+    // L = 1.25 > 1 and colour 0.5 < 1: 0.625 (clamping L first would give 0.5 -> 128).
+    auto c = kPixel;
+    c[7] = 0.9f;  // 0.9 * 1.25 > 1 -> clamped to 1
+    const Ptm p = onePixel(c);
+    EXPECT_EQ(relightOne8(p, {1, 0, 0}), (std::vector<std::uint8_t>{159, 255, 239}));
+    EXPECT_EQ(relightFloat(p, {1, 0, 0})[1], 1.0f);
+    // Negative L clamps to 0.
+    const Ptm dark = onePixel(std::array<float, 9>{0, 0, 0, -1, 0, 0.5f, 1, 1, 1});
+    EXPECT_EQ(relightOne8(dark, {1, 0, 0}), (std::vector<std::uint8_t>{0, 0, 0}));
+}
+
+TEST(Relight, RoundsHalfUp) {
+    // colour * L = 0.5 exactly: 127.5 rounds up to 128; just below rounds down.
+    std::array<float, 9> c{0, 0, 0, 0, 0, 1.0f, 0.5f, std::nextafter(0.5f, 0.0f), 1.0f};
+    EXPECT_EQ(relightOne8(onePixel(c), {0, 0, 1}), (std::vector<std::uint8_t>{128, 127, 255}));
+    // Every float colour whose product with 255 is exactly k + 0.5 rounds to k + 1, including the
+    // even k that round-half-to-even would send down.
+    int evenChecked = 0;
+    for (int k = 0; k < 255; ++k) {
+        const float nearest = float((k + 0.5) / 255.0);
+        for (float v : {std::nextafter(nearest, 0.0f), nearest, std::nextafter(nearest, 1.0f)}) {
+            if (v * 255.0f != float(k) + 0.5f) continue;
+            c = {0, 0, 0, 0, 0, 1.0f, v, v, v};
+            EXPECT_EQ(relightOne8(onePixel(c), {0, 0, 1})[0], k + 1) << "k = " << k;
+            evenChecked += k % 2 == 0;
+        }
+    }
+    EXPECT_GT(evenChecked, 10);
+}
+
+TEST(Relight, BelowTheHorizonUsesTheExtrapolatedUV) {
+    const Ptm p = onePixel(kPixel);
+    // (1, 0, -1)/sqrt 2 maps to lu = 1 + 1/sqrt 2, lv = 0: the same as relighting at that (lu, lv).
+    const float lu = 1.0f + std::sqrt(0.5f);
+    const float L = 0.25f * lu * lu + 0.5f * lu + 0.5f;
+    const auto f = relightFloat(p, {1, 0, -1});
+    EXPECT_NEAR(f[0], std::min(1.0f, 0.5f * L), 1e-6f);
+    EXPECT_NEAR(f[1], std::min(1.0f, 0.25f * L), 1e-6f);
+    EXPECT_NEAR(f[2], std::min(1.0f, 0.75f * L), 1e-6f);
+}
+
+TEST(Relight, RgbKindHandComputedPixel) {
+    std::array<float, 18> c{};
+    c[rgbCoeffPlane(0, 5)] = 0.5f;   // R = 0.5
+    c[rgbCoeffPlane(1, 3)] = 0.5f;   // G = 0.5 lu
+    c[rgbCoeffPlane(2, 0)] = 0.25f;  // B = 0.25 lu^2 + 2 lv
+    c[rgbCoeffPlane(2, 4)] = 2.0f;
+    const Ptm p = onePixel(c);
+    EXPECT_EQ(relightOne8(p, {1, 0, 0}), (std::vector<std::uint8_t>{128, 128, 64}));
+    EXPECT_EQ(relightFloat(p, {0, 1, 0}), (std::vector<float>{0.5f, 0.0f, 1.0f}));  // B = 2 clamps
+}
+
+TEST(Relight, WritesBgrAndHonoursRowStride) {
+    const Ptm p = onePixel(kPixel);
+    std::uint8_t buf[5] = {1, 2, 3, 4, 5};
+    relight(CoeffView::of(p), {1, 0, 0}, {}, RgbBuffer<std::uint8_t>{buf, 5, true});
+    EXPECT_EQ(std::vector<std::uint8_t>(buf, buf + 5), (std::vector<std::uint8_t>{239, 80, 159, 4, 5}));
+}
+
+TEST(Relight, MatchesTheReferenceLoop) {
+    for (Kind kind : {Kind::Lrgb, Kind::Rgb}) {
+        const Ptm p = ptm::test::randomPtm(61, 17, kind, 7);
+        for (Vec3 light : {Vec3{0, 0, 1}, Vec3{0.3f, -0.5f, 0.8f}, Vec3{-1, 0.2f, 0.1f}, Vec3{0.5f, 0.5f, -0.4f}}) {
+            std::vector<std::uint8_t> ref(p.pixelCount() * 3);
+            std::vector<float> reff(p.pixelCount() * 3);
+            detail::relightReference(CoeffView::of(p), light, RgbBuffer<std::uint8_t>{ref.data(), 3 * 61});
+            detail::relightReference(CoeffView::of(p), light, RgbBuffer<float>{reff.data(), 3 * 61});
+            EXPECT_EQ(relight8(p, light), ref);
+            EXPECT_EQ(relightFloat(p, light), reff);
+        }
+    }
+}
+
+TEST(Relight, StridedInterleavedViewEqualsPlanar) {
+    // The OpenCV layout: 9 or 18 interleaved channels, colours in B,G,R order, padded rows, BGR out.
+    // 1100 columns span three gather tiles (512 pixels), the last one partial; extra channels
+    // make the pixel stride differ from the plane count.
+    for (auto [kind, w, h, extra] : {std::tuple{Kind::Lrgb, 37, 23, 0}, std::tuple{Kind::Rgb, 37, 23, 0},
+                                     std::tuple{Kind::Lrgb, 1100, 3, 0}, std::tuple{Kind::Rgb, 1100, 2, 0},
+                                     std::tuple{Kind::Lrgb, 600, 2, 3}, std::tuple{Kind::Rgb, 29, 5, 1}}) {
+        const Ptm p = ptm::test::randomPtm(w, h, kind, 11);
+        const auto il = ptm::test::interleaveBgr(p, extra);
+        for (RelightMode mode : {RelightMode::Default, RelightMode::DiffuseGain, RelightMode::Specular,
+                                 RelightMode::Normals}) {
+            RelightParams params;
+            params.mode = mode;
+            const Vec3 light{0.4f, 0.3f, 0.7f};
+            const auto planar = relight8(p, light, params);
+            std::vector<std::uint8_t> bgr(p.pixelCount() * 3 + 4, 0);
+            relight(il.view(p), light, params, RgbBuffer<std::uint8_t>{bgr.data() + 4, 3 * w, true});
+            for (std::size_t i = 0; i < p.pixelCount(); ++i)
+                for (int c = 0; c < 3; ++c)
+                    ASSERT_EQ(bgr[4 + 3 * i + c], planar[3 * i + 2 - c]) << "mode " << int(mode) << " pixel " << i;
+            std::vector<float> fbgr(p.pixelCount() * 3);
+            relight(il.view(p), light, params, RgbBuffer<float>{fbgr.data(), 3 * w, true});
+            const auto fplanar = relightFloat(p, light, params);
+            for (std::size_t i = 0; i < p.pixelCount(); ++i)
+                for (int c = 0; c < 3; ++c) ASSERT_EQ(fbgr[3 * i + c], fplanar[3 * i + 2 - c]);
+        }
+    }
+}
+
+TEST(Relight, ResultsIndependentOfThreadCount) {
+    // 300 x 200: rowGrain(300) = 55 rows, so 4 chunks shared out differently by 1, 2, 3 threads.
+    for (Kind kind : {Kind::Lrgb, Kind::Rgb}) {
+        const Ptm p = ptm::test::randomPtm(300, 200, kind, 3);
+        for (RelightMode mode : {RelightMode::Default, RelightMode::Specular}) {
+            RelightParams params;
+            params.mode = mode;
+            const auto one = relight8(p, {0.2f, 0.1f, 0.9f}, params, Exec{1, {}});
+            for (int t : {2, 3}) EXPECT_EQ(relight8(p, {0.2f, 0.1f, 0.9f}, params, Exec{t, {}}), one);
+        }
+    }
+}
+
+TEST(Relight, ReportsProgressAndCancels) {
+    // One thread: progress comes from the calling thread after each of the 4 chunks, so the
+    // calls are deterministic (with more threads a worker may take every chunk).
+    const Ptm p = ptm::test::randomPtm(300, 200, Kind::Lrgb, 5);
+    double last = 0;
+    int calls = 0;
+    relight8(p, {0, 0, 1}, {}, Exec{1, [&](double f) {
+                                       EXPECT_GE(f, last);
+                                       last = f;
+                                       ++calls;
+                                       return true;
+                                   }});
+    EXPECT_EQ(last, 1.0);
+    EXPECT_GE(calls, 4);
+    int stopAfter = 2;
+    EXPECT_THROW(relight8(p, {0, 0, 1}, {}, Exec{1, [&](double) { return --stopAfter > 0; }}), Cancelled);
+    EXPECT_EQ(stopAfter, 0);
+}
+
+TEST(Relight, NanCoefficientsGiveBlack) {
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const Ptm p = onePixel(std::array<float, 9>{0, 0, 0, 0, 0, nan, 1, 1, 1});
+    EXPECT_EQ(relight8(p, {0, 0, 1}), (std::vector<std::uint8_t>{0, 0, 0}));
+    EXPECT_EQ(relightFloat(p, {0, 0, 1}), (std::vector<float>{0, 0, 0}));
+}
+
+TEST(Relight, RejectsBadArguments) {
+    const Ptm p = onePixel(kPixel);
+    const CoeffView v = CoeffView::of(p);
+    std::uint8_t buf[3];
+    auto fieldOf = [](auto&& fn) -> std::string {
+        try {
+            fn();
+        } catch (const Error& e) {
+            return e.field();
+        }
+        return "<no error>";
+    };
+    EXPECT_EQ(fieldOf([&] { relight(v, {0, 0, 0}, {}, RgbBuffer<std::uint8_t>{buf, 3}); }), "light");
+    EXPECT_EQ(fieldOf([&] { relight(v, {0, 0, 1}, {}, RgbBuffer<std::uint8_t>{nullptr, 3}); }), "out");
+    EXPECT_EQ(fieldOf([&] { relight(v, {0, 0, 1}, {}, RgbBuffer<std::uint8_t>{buf, 2}); }), "out");
+    CoeffView missing = v;
+    missing.base[7] = nullptr;
+    EXPECT_EQ(fieldOf([&] { relight(missing, {0, 0, 1}, {}, RgbBuffer<std::uint8_t>{buf, 3}); }), "coeffs");
+    CoeffView empty = v;
+    empty.width = 0;
+    EXPECT_EQ(fieldOf([&] { relight(empty, {0, 0, 1}, {}, RgbBuffer<std::uint8_t>{buf, 3}); }), "coeffs");
+    EXPECT_EQ(fieldOf([&] { relight8(Ptm{}, {0, 0, 1}); }), "coeffs");
+    RelightParams bad;
+    bad.gain = std::numeric_limits<float>::infinity();
+    EXPECT_EQ(fieldOf([&] { relight8(p, {0, 0, 1}, bad); }), "gain");
+    bad = {};
+    bad.exponent = -1;
+    EXPECT_EQ(fieldOf([&] { relight8(p, {0, 0, 1}, bad); }), "exponent");
+    bad = {};
+    bad.mode = RelightMode(42);
+    EXPECT_EQ(fieldOf([&] { relight8(p, {0, 0, 1}, bad); }), "mode");
+}

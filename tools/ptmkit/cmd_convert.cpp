@@ -1,0 +1,124 @@
+// ptmkit convert IN OUT: between PTM variants, from HSH .rti, and to/from coefficient EXR/TIFF.
+#include "cli.hpp"
+#include "image_save.hpp"
+#include "inputs.hpp"
+#include "reflectance.hpp"
+#include "ptm/error.hpp"
+#include "ptm/format.hpp"
+
+namespace ptmkit {
+namespace {
+
+// LRGB -> RGB is exact: channel c's polynomial is colour_c times the luminance polynomial.
+ptm::Ptm lrgbToRgb(const ptm::Ptm& in) {
+    ptm::Ptm out(in.width(), in.height(), ptm::Kind::Rgb);
+    for (int c = 0; c < 3; ++c)
+        for (int k = 0; k < 6; ++k) {
+            const float* a = in.plane(ptm::lrgbCoeffPlane(k));
+            const float* colour = in.plane(ptm::lrgbColourPlane(c));
+            float* o = out.plane(ptm::rgbCoeffPlane(c, k));
+            for (std::size_t i = 0; i < in.pixelCount(); ++i) o[i] = colour[i] * a[i];
+        }
+    out.attributes = in.attributes;
+    return out;
+}
+
+struct Target {
+    bool ptmFile = false;
+    ptm::Kind kind = ptm::Kind::Lrgb;
+    ptm::WriteOptions write;
+};
+
+// Decides the output variant from the options and what the input was.
+Target decideTarget(const Args& args, const std::string& out, const ptm::FileInfo* inputFile, ptm::Kind inputKind,
+                    bool inputIsHsh) {
+    Target t;
+    t.ptmFile = fileExtension(out) == "ptm";
+    if (!t.ptmFile) imageTypeFor(out);  // UsageError for unknown types
+    if (!t.ptmFile && fileExtension(out) != "exr" && fileExtension(out) != "tif" && fileExtension(out) != "tiff")
+        throw UsageError("'" + out + "': convert writes .ptm or a coefficient .exr/.tif");
+    const auto format = args.get("format");
+    ptm::FileFormat f = ptm::FileFormat::Unknown;
+    if (format) {
+        if (*format == "lrgb") f = ptm::FileFormat::Lrgb;
+        else if (*format == "rgb") f = ptm::FileFormat::Rgb;
+        else if (*format == "jpeg-lrgb") f = ptm::FileFormat::JpegLrgb;
+        else throw UsageError("--format: lrgb, rgb or jpeg-lrgb, not '" + *format + "'");
+    } else if (args.has("jpeg")) {
+        f = ptm::FileFormat::JpegLrgb;
+    } else if (inputFile && t.ptmFile) {  // keep the input's variant where it is writable
+        f = inputFile->format == ptm::FileFormat::JpegRgb ? ptm::FileFormat::Rgb : inputFile->format;
+        if (f != ptm::FileFormat::Rgb && f != ptm::FileFormat::Lrgb && f != ptm::FileFormat::JpegLrgb)
+            f = ptm::FileFormat::Unknown;
+    }
+    if (args.has("jpeg") && f != ptm::FileFormat::JpegLrgb) throw UsageError("--jpeg needs --format jpeg-lrgb");
+    if (!t.ptmFile && (f == ptm::FileFormat::JpegLrgb || args.has("version")))
+        throw UsageError("--jpeg, --format jpeg-lrgb and --version apply to .ptm outputs");
+    // An HSH file has three independent colour functions: RGB keeps them unless asked otherwise.
+    t.kind = f == ptm::FileFormat::Unknown ? (inputIsHsh ? ptm::Kind::Rgb : inputKind)
+             : f == ptm::FileFormat::Rgb   ? ptm::Kind::Rgb
+                                           : ptm::Kind::Lrgb;
+    t.write.format = f;
+    t.write.jpegQuality = args.getInt("jpeg", inputFile && inputFile->jpegQuality > 0 ? inputFile->jpegQuality : 95);
+    if (t.write.jpegQuality < 1 || t.write.jpegQuality > 100) throw UsageError("--jpeg: quality in 1..100");
+    const std::string version = args.get("version", inputFile && inputFile->version == "PTM_1.1" ? "PTM_1.1" : "PTM_1.2");
+    if (version != "PTM_1.1" && version != "PTM_1.2") throw UsageError("--version: PTM_1.1 or PTM_1.2");
+    t.write.version = version;
+    return t;
+}
+
+int runConvert(const Args& args) {
+    args.expectPositionals(2, "IN and OUT");
+    const std::string in = args.positionals()[0], out = args.positionals()[1];
+    const int lights = args.getInt("lights", 100);
+    if (lights < 16 || lights > 10000) throw UsageError("--lights: 16..10000");
+    const bool hsh = inputTypeFor(in) == InputType::Rti;
+    checkOutputFolder(out);
+
+    ptm::Ptm result;
+    if (hsh) {
+        const Target t = decideTarget(args, out, nullptr, ptm::Kind::Rgb, true);
+        result = fitPtmTo(*loadReflectance(in, args), t.kind, lights, args);
+        if (t.ptmFile) ptm::writePtm(out, result, t.write);
+        else writeImage(out, toCoefficientImage(result));
+        return 0;
+    }
+    ptm::Ptm source = loadPtm(in, args);
+    const bool fromPtmFile = inputTypeFor(in) == InputType::Ptm;
+    const Target t = decideTarget(args, out, fromPtmFile ? &source.file : nullptr, source.kind(), false);
+    if (t.kind == source.kind()) {
+        result = std::move(source);
+    } else if (t.kind == ptm::Kind::Rgb) {
+        result = lrgbToRgb(source);
+    } else {
+        // RGB -> LRGB has no exact answer: fit colour x luminance to the three polynomials.
+        auto attributes = source.attributes;
+        result = fitPtmTo(*reflectanceOf(std::move(source)), ptm::Kind::Lrgb, lights, args);
+        result.attributes = attributes;
+    }
+    if (t.ptmFile) ptm::writePtm(out, result, t.write);
+    else writeImage(out, toCoefficientImage(result));
+    return 0;
+}
+
+Command makeConvertCommand() {
+    return {"convert",
+            "convert between PTM variants, HSH .rti and coefficient EXR/TIFF",
+            "ptmkit convert IN OUT [--format lrgb|rgb|jpeg-lrgb] [--jpeg Q] [--version PTM_1.1|PTM_1.2]\n\n"
+            "IN: .ptm (any readable variant), .rti (HSH), or a coefficient .exr/.tif (9 or 18 channels).\n"
+            "OUT: .ptm, or a coefficient .exr/.tif (float units: file value / 255).\n"
+            "A .ptm output keeps the input's variant, version and JPEG quality unless told otherwise.\n"
+            "LRGB -> RGB is exact. RGB -> LRGB and HSH -> PTM fit a PTM by least squares to the input's\n"
+            "function sampled under --lights directions spread over the hemisphere (HSH -> RGB by default).",
+            {{"format", true, "output variant: lrgb, rgb or jpeg-lrgb", "FMT"},
+             {"jpeg", true, "JPEG quality 1..100 (implies --format jpeg-lrgb)", "Q"},
+             {"version", true, "PTM_1.1 or PTM_1.2 (.ptm outputs)", "V"},
+             {"lights", true, "light directions of a least-squares fit (default 100)", "N"}},
+            runConvert};
+}
+
+}  // namespace
+
+PTMKIT_COMMAND(makeConvertCommand)
+
+}  // namespace ptmkit

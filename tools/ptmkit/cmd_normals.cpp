@@ -1,0 +1,54 @@
+// ptmkit normals FILE -o n.png|.exr [--convention gl|dx]: a tangent-space normal map for engines.
+#include "cli.hpp"
+#include "image_save.hpp"
+#include "inputs.hpp"
+#include "ptm/relight.hpp"
+
+namespace ptmkit {
+namespace {
+
+int runNormals(const Args& args) {
+    args.expectPositionals(1, "one FILE");
+    const std::string in = args.positionals()[0], out = args.require("out");
+    const std::string convention = args.get("convention", "gl");
+    if (convention != "gl" && convention != "dx") throw UsageError("--convention: 'gl' or 'dx', not '" + convention + "'");
+    const ImageType type = imageTypeFor(out);
+    const int depth = args.getInt("depth", 16);
+    if (depth != 8 && depth != 16) throw UsageError("--depth: 8 or 16");
+    checkOutputFolder(out);
+
+    const ptm::Ptm p = loadPtm(in, args);
+    FloatImage img{p.width(), p.height(), 3, ptm::computeNormals(p, makeExec(args)), {"R", "G", "B"}, {}};
+    // The core's y axis points up the image (OpenGL's tangent space); DirectX's points down.
+    const bool flipY = convention == "dx";
+    const bool encode = !isFloatType(type);  // integer images hold (n + 1) / 2
+    for (std::size_t i = 0; i < img.pixels.size(); i += 3)
+        for (int c = 0; c < 3; ++c) {
+            float v = img.pixels[i + c];
+            if (c == 1 && flipY) v = -v;
+            img.pixels[i + c] = encode ? (v + 1.0f) * 0.5f : v;
+        }
+    img.attributes["ptm:normals"] = std::string("tangent space, ") + (encode ? "(n+1)/2" : "n in [-1,1]") +
+                                    ", " + (flipY ? "DirectX (y down)" : "OpenGL (y up)");
+    writeImage(out, img, depth);
+    return 0;
+}
+
+Command makeNormalsCommand() {
+    return {"normals",
+            "tangent-space normal map of a PTM (16-bit PNG or float EXR)",
+            "ptmkit normals FILE -o OUT.png|.exr|.tif [--convention gl|dx] [--depth 8|16]\n\n"
+            "Normals from the maximum of each pixel's luminance polynomial. PNG/PPM store (n+1)/2\n"
+            "(16-bit by default); EXR/TIFF/PFM store n itself, components in [-1,1]. --convention dx\n"
+            "flips y (DirectX/Unreal); gl (default) is y up (OpenGL/Blender/Unity).",
+            {{"out", true, "output image", "OUT", 'o'},
+             {"convention", true, "gl (y up, default) or dx (y down)", "gl|dx"},
+             {"depth", true, "PNG/PPM bits per sample: 8 or 16 (default 16)", "BITS"}},
+            runNormals};
+}
+
+}  // namespace
+
+PTMKIT_COMMAND(makeNormalsCommand)
+
+}  // namespace ptmkit

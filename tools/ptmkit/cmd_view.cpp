@@ -1,0 +1,122 @@
+// ptmkit view FILE.ptm [--out DIR] [--serve PORT] [--inline]: writes a self-contained WebGL2
+// viewer folder for a PTM (index.html, the scripts, the coefficients as lossless PNGs) and
+// optionally serves it on 127.0.0.1. The web assets are embedded in this binary (viewer/).
+// viewer/CMakeLists.txt links ptmkit_viewer into the tool and defines PTMKIT_HAVE_VIEWER; a build
+// without viewer/ (-DPTMKIT_WITH_VIEWER=OFF) simply has no `view` command.
+#ifdef PTMKIT_HAVE_VIEWER
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "cli.hpp"
+#include "image_save.hpp"
+#include "ptm/error.hpp"
+#include "ptm/format.hpp"
+#include "viewer/static_server.hpp"
+#include "viewer/textures.hpp"
+
+namespace ptmkit {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::atomic<bool> gStop{false};  // lock-free, so the signal handler may set it
+void onSignal(int) { gStop.store(true); }
+
+void writeBytes(const fs::path& path, const std::vector<std::uint8_t>& bytes) {
+    ptm::writeFileAtomically(path.string(), bytes);
+}
+void writeText(const fs::path& path, const std::string& text) {
+    writeBytes(path, std::vector<std::uint8_t>(text.begin(), text.end()));
+}
+
+int runView(const Args& args) {
+    args.expectPositionals(1, "FILE.ptm");
+    const std::string input = args.positionals()[0];
+    const fs::path out = args.get("out", fs::path(input).stem().string() + "-viewer");
+    const bool inlineTextures = args.has("inline");
+    int port = -1;
+    if (args.has("serve")) {
+        port = args.getInt("serve", 0);
+        if (port < 0 || port > 65535) throw UsageError("--serve: port " + std::to_string(port) + " is outside 0..65535");
+    }
+
+    const ptm::Exec exec = makeExec(args);
+    const ptm::Ptm ptm = ptm::readPtm(input, exec);
+    const viewer::ViewerTextures textures = viewer::packTextures(ptm, exec);
+    if (textures.maxError > 0 && !args.quiet())
+        std::fprintf(stderr, "ptmkit view: note: coefficients quantised to 8 bits (largest error %.3g)\n",
+                     double(textures.maxError));
+
+    std::error_code ec;
+    fs::create_directories(out, ec);
+    if (ec) throw ptm::Error("cannot create the folder: " + ec.message(), out.string(), "out");
+    std::vector<std::string> layerUrls;
+    for (std::size_t l = 0; l < textures.layers.size(); ++l) {
+        const std::string name = "coeff" + std::to_string(l) + ".png";
+        auto png = encodePng(textures.width, textures.height, 3, 8, textures.layers[l].rgb.data());
+        if (inlineTextures) {
+            layerUrls.push_back(viewer::pngDataUrl(png));
+        } else {
+            writeBytes(out / name, png);
+            layerUrls.push_back(name);
+        }
+    }
+    auto normalsPng = encodePng(textures.width, textures.height, 3, 16, textures.normals.data());
+    std::string normalsUrl = "normals.png";
+    if (inlineTextures)
+        normalsUrl = viewer::pngDataUrl(normalsPng);
+    else
+        writeBytes(out / normalsUrl, normalsPng);
+    writeText(out / "ptm.js",
+              viewer::metadataScript(textures, fs::path(input).filename().string(), layerUrls, normalsUrl));
+    for (const viewer::Asset& a : viewer::webAssets())
+        writeBytes(out / a.name, std::vector<std::uint8_t>(a.data, a.data + a.size));
+    if (!args.quiet()) std::printf("wrote the viewer of %s to %s\n", input.c_str(), out.string().c_str());
+
+    if (port < 0) {
+        if (!args.quiet())
+            std::printf("open it through a web server (browsers block file:// reads unless exported with --inline), "
+                        "e.g. ptmkit view %s --out %s --serve 8080\n", input.c_str(), out.string().c_str());
+        return 0;
+    }
+    viewer::StaticServer server(out.string(), port);
+    struct sigaction sa {};
+    sa.sa_handler = onSignal;  // no SA_RESTART: poll() wakes up with EINTR
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+    std::printf("serving http://127.0.0.1:%d/ (Ctrl-C stops)\n", server.port());
+    std::fflush(stdout);
+    server.run(gStop);
+    if (!args.quiet()) std::printf("stopped\n");
+    return 0;
+}
+
+Command makeViewCommand() {
+    return Command{
+        "view",
+        "write (and serve) a WebGL2 viewer: relight the PTM on 3D objects in a browser",
+        "ptmkit view FILE.ptm [--out DIR] [--serve PORT] [--inline]\n\n"
+        "Writes DIR (default FILE-viewer) with index.html, the scripts and the coefficients as lossless\n"
+        "PNG textures; everything is local, nothing is fetched from the network. Page parameters:\n"
+        "?light=x,y,z&object=plane|sphere|cylinder|torus&mode=default|diffuse-gain|specular|normals\n"
+        "&repeat=N&split=F&view=flat (see viewer/README.md).",
+        {
+            {"out", true, "folder to write (created; our files in it are replaced)", "DIR", 'o'},
+            {"serve", true, "then serve DIR on 127.0.0.1:PORT until Ctrl-C (0 = any free port)", "PORT"},
+            {"inline", false, "put the textures inside ptm.js, so index.html also works from file://"},
+        },
+        runView,
+    };
+}
+
+}  // namespace
+
+PTMKIT_COMMAND(makeViewCommand)
+
+}  // namespace ptmkit
+
+#endif  // PTMKIT_HAVE_VIEWER

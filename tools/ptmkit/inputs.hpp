@@ -1,0 +1,43 @@
+#pragma once
+// Loading the reflectance inputs the commands accept, and the coefficient-image layout used for
+// EXR/TIFF (shared by `convert` in both directions).
+//
+// Coefficient images use the core's layout (ptm/coeff_image.hpp: float units, channels
+// a0..a5 R G B or R.a0..B.a5) plus the attribute "ptm:kind" = "LRGB" | "RGB" and the PTM's
+// own "ptm:*" attributes.
+
+#include <string>
+
+#include "cli.hpp"
+#include "image_save.hpp"
+#include "ptm/model.hpp"
+
+namespace ptmkit {
+
+/// What an input path is, from its extension: .ptm, .rti (HSH), .exr/.tif/.tiff (coefficients).
+enum class InputType { Ptm, Rti, Coefficients };
+/// UsageError naming the path for any other extension.
+InputType inputTypeFor(const std::string& path);
+
+/// A PTM as a coefficient image.
+FloatImage toCoefficientImage(const ptm::Ptm& ptm);
+/// A coefficient image as a PTM, channels found as ptm::findCoeffChannels does. ptm::Error naming
+/// `path` for another channel count or non-finite values.
+ptm::Ptm fromCoefficientImage(const FloatImage& image, const std::string& path);
+
+/// Reads a .ptm or a coefficient image as a PTM (HSH .rti files are not PTMs: callers that
+/// accept them handle them first). ptm::Error naming the file when it is unreadable or invalid.
+ptm::Ptm loadPtm(const std::string& path, const Args& args);
+
+/// The unclamped polynomial a0·u² + a1·v² + a2·uv + a3·u + a4·v + a5 whose a0 is plane `base`,
+/// at pixel index i (the core's relighting clamps; conversions and albedo need the raw value).
+inline float evalPolynomial(const ptm::Ptm& p, int base, std::size_t i, float u, float v) {
+    return p.plane(base + 0)[i] * u * u + p.plane(base + 1)[i] * v * v + p.plane(base + 2)[i] * u * v +
+           p.plane(base + 3)[i] * u + p.plane(base + 4)[i] * v + p.plane(base + 5)[i];
+}
+
+/// Throws ptm::Error naming `path` when its folder does not exist (checked before long work,
+/// so a typo in -o does not cost the whole computation).
+void checkOutputFolder(const std::string& path);
+
+}  // namespace ptmkit

@@ -1,0 +1,47 @@
+# The real-time relighting viewer: web assets (index.html, *.js) embedded into the ptmkit binary
+# for `ptmkit view`, the texture packing and the local static server (ptmkit_viewer), and the
+# tests: C++ unit tests (label viewer) and the browser tests in headless Chromium (label browser).
+if(NOT TARGET ptmkit)
+  message(STATUS "ptmkit viewer: the ptmkit tool is not built, so neither is `ptmkit view`")
+  return()
+endif()
+
+set(PTMKIT_VIEWER_ASSETS
+  ${CMAKE_CURRENT_SOURCE_DIR}/index.html
+  ${CMAKE_CURRENT_SOURCE_DIR}/viewer.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/meshes.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/png.js)
+set(_assets_cpp ${CMAKE_CURRENT_BINARY_DIR}/viewer_assets.cpp)
+add_custom_command(OUTPUT ${_assets_cpp}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${_assets_cpp} "-DASSETS=${PTMKIT_VIEWER_ASSETS}"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_assets.cmake
+  DEPENDS ${PTMKIT_VIEWER_ASSETS} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_assets.cmake
+  COMMENT "Embedding the viewer's web assets" VERBATIM)
+
+add_library(ptmkit_viewer STATIC src/viewer/textures.cpp src/viewer/static_server.cpp ${_assets_cpp})
+target_include_directories(ptmkit_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(ptmkit_viewer PUBLIC ptmkit::core PRIVATE ptmkit_warnings Threads::Threads)
+target_link_libraries(ptmkit PRIVATE ptmkit_viewer)
+target_compile_definitions(ptmkit PRIVATE PTMKIT_HAVE_VIEWER=1)  # enables tools/ptmkit/cmd_view.cpp
+
+if(NOT PTMKIT_BUILD_TESTS)
+  return()
+endif()
+enable_testing()
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Unit tests: texture packing (exact round trip), metadata, embedded assets, the HTTP server.
+add_executable(test_viewer tests/test_viewer.cpp)
+target_link_libraries(test_viewer PRIVATE ptmkit_viewer GTest::gtest_main ptmkit_warnings Threads::Threads)
+gtest_discover_tests(test_viewer DISCOVERY_TIMEOUT 60 PROPERTIES LABELS viewer)
+
+# Browser tests: synthetic PTMs and their CPU relighting come from this helper.
+add_executable(viewer_fixture tests/fixture.cpp)
+target_link_libraries(viewer_fixture PRIVATE ptmkit::core ptmkit_warnings)
+add_test(NAME viewer_browser
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_browser_tests.sh
+          $<TARGET_FILE:ptmkit> $<TARGET_FILE:viewer_fixture> ${CMAKE_CURRENT_BINARY_DIR}/browser)
+set_tests_properties(viewer_browser PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 600
+  ENVIRONMENT "PTMKIT_TEST_DATA=${PTMKIT_TEST_DATA}")

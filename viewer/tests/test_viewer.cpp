@@ -1,0 +1,215 @@
+// Unit tests of the viewer's C++ side: texture packing, metadata, embedded assets, HTTP server.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "ptm/error.hpp"
+#include "ptm/format.hpp"
+#include "ptm/relight.hpp"
+#include "viewer/static_server.hpp"
+#include "viewer/textures.hpp"
+
+namespace fs = std::filesystem;
+using namespace ptmkit::viewer;
+
+namespace {
+
+ptm::Ptm randomPtm(int w, int h, ptm::Kind kind, unsigned seed) {
+    ptm::Ptm p(w, h, kind);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> coeff(-0.8f, 1.2f), colour(0.0f, 1.0f);
+    for (int q = 0; q < p.planes(); ++q)
+        for (std::size_t k = 0; k < p.pixelCount(); ++k)
+            p.plane(q)[k] = (kind == ptm::Kind::Lrgb && q >= 6) ? colour(rng) : coeff(rng);
+    return p;
+}
+
+float decoded(const ViewerTextures& t, int plane, std::size_t pixel) {
+    const TextureLayer& l = t.layers[std::size_t(plane / 3)];
+    const int k = plane % 3;
+    return float(l.rgb[pixel * 3 + std::size_t(k)]) / 255.0f * l.mul[std::size_t(k)] + l.add[std::size_t(k)];
+}
+
+// The largest |decoded - original| over all planes and pixels.
+float worstDecodeError(const ptm::Ptm& p, const ViewerTextures& t) {
+    float worst = 0;
+    for (int q = 0; q < p.planes(); ++q)
+        for (std::size_t k = 0; k < p.pixelCount(); ++k) worst = std::max(worst, std::abs(decoded(t, q, k) - p.plane(q)[k]));
+    return worst;
+}
+
+struct TempDir {
+    fs::path path;
+    TempDir() {
+        path = fs::temp_directory_path() / ("ptmkit_viewer_test_" + std::to_string(getpid()) + "_" +
+                                            std::to_string(reinterpret_cast<std::uintptr_t>(this)));
+        fs::create_directories(path);
+        path = fs::canonical(path);
+    }
+    ~TempDir() { fs::remove_all(path); }
+    void write(const std::string& name, const std::string& text) const { std::ofstream(path / name) << text; }
+};
+
+}  // namespace
+
+TEST(ViewerTextures, FilePtmsRoundTripExactly) {
+    for (ptm::Kind kind : {ptm::Kind::Lrgb, ptm::Kind::Rgb}) {
+        // Through the file format: every plane then lies on the file's 8-bit lattice.
+        const ptm::Ptm p = ptm::decodePtm(ptm::encodePtm(randomPtm(19, 7, kind, 1)));
+        const ViewerTextures t = packTextures(p);
+        EXPECT_EQ(t.layers.size(), std::size_t(p.planes() / 3));
+        EXPECT_EQ(t.maxError, 0.0f);
+        // Only float rounding of (b/255)*mul + add versus (b - bias)*scale/255 remains.
+        EXPECT_LT(worstDecodeError(p, t), 2e-6f);
+    }
+}
+
+TEST(ViewerTextures, ComputedPtmsAreQuantisedWithinHalfAStep) {
+    const ptm::Ptm p = randomPtm(16, 16, ptm::Kind::Lrgb, 2);
+    const ViewerTextures t = packTextures(p);
+    EXPECT_GT(t.maxError, 0.0f);
+    EXPECT_LE(t.maxError, 2.0f / 510.0f + 1e-6f);  // plane ranges are at most 2 wide
+    EXPECT_LE(worstDecodeError(p, t), t.maxError + 1e-6f);
+}
+
+TEST(ViewerTextures, NormalsAreTheCpuNormalsIn16Bits) {
+    const ptm::Ptm p = ptm::decodePtm(ptm::encodePtm(randomPtm(9, 5, ptm::Kind::Lrgb, 3)));
+    const ViewerTextures t = packTextures(p);
+    const std::vector<float> n = ptm::computeNormals(p);
+    ASSERT_EQ(t.normals.size(), n.size());
+    for (std::size_t k = 0; k < n.size(); ++k) EXPECT_NEAR(t.normals[k] / 65535.0 * 2 - 1, n[k], 1.01 / 65535);  // half a step + float rounding
+}
+
+TEST(ViewerTextures, RejectsNonFiniteAndEmpty) {
+    ptm::Ptm p = randomPtm(4, 4, ptm::Kind::Lrgb, 4);
+    p.plane(2)[5] = std::nanf("");
+    EXPECT_THROW(packTextures(p), ptm::Error);
+    EXPECT_THROW(packTextures(ptm::Ptm{}), ptm::Error);
+}
+
+TEST(ViewerMetadata, DescribesLayersAndEscapesNames) {
+    const ViewerTextures t = packTextures(ptm::decodePtm(ptm::encodePtm(randomPtm(5, 3, ptm::Kind::Lrgb, 5))));
+    const std::string s = metadataScript(t, "a \"b\"\\c</script>.ptm", {"l0.png", "l1.png", "l2.png"}, "n.png");
+    EXPECT_NE(s.find("window.PTM_VIEWER_DATA = {"), std::string::npos);
+    EXPECT_NE(s.find("\"width\": 5, \"height\": 3"), std::string::npos);
+    EXPECT_NE(s.find("\"kind\": \"lrgb\""), std::string::npos);
+    EXPECT_NE(s.find("\"url\": \"l2.png\""), std::string::npos);
+    EXPECT_NE(s.find("\"a \\\"b\\\"\\\\c\\u003c/script>.ptm\""), std::string::npos);
+    EXPECT_THROW(metadataScript(t, "x", {"only-one.png"}, "n.png"), ptm::Error);
+}
+
+TEST(ViewerMetadata, DataUrlsAreBase64) {
+    EXPECT_EQ(pngDataUrl({'M', 'a', 'n'}), "data:image/png;base64,TWFu");
+    EXPECT_EQ(pngDataUrl({'M', 'a'}), "data:image/png;base64,TWE=");
+    EXPECT_EQ(pngDataUrl({'M'}), "data:image/png;base64,TQ==");
+    EXPECT_EQ(pngDataUrl({}), "data:image/png;base64,");
+}
+
+TEST(ViewerAssets, PageAndEveryScriptItLoadsAreEmbedded) {
+    std::map<std::string, std::string> files;
+    for (const Asset& a : webAssets()) files[a.name] = std::string(reinterpret_cast<const char*>(a.data), a.size);
+    ASSERT_TRUE(files.count("index.html"));
+    for (const char* script : {"png.js", "meshes.js", "shaders.js", "viewer.js"}) {
+        ASSERT_TRUE(files.count(script)) << script;
+        EXPECT_GT(files[script].size(), 500u) << script;
+        EXPECT_NE(files["index.html"].find(std::string("src=\"") + script + "\""), std::string::npos) << script;
+    }
+    EXPECT_NE(files["index.html"].find("src=\"ptm.js\""), std::string::npos);
+}
+
+TEST(ViewerServer, ResolvesOnlyPathsInsideTheFolder) {
+    TempDir dir;
+    dir.write("index.html", "<html>");
+    dir.write("a b.js", "x");
+    fs::create_directories(dir.path / "sub");
+    dir.write("sub/index.html", "sub");
+    const fs::path outside = dir.path.string() + "_outside.txt";  // a sibling of the served folder
+    std::ofstream(outside) << "secret";
+    fs::create_symlink(outside, dir.path / "link.txt");
+    const std::string root = dir.path.string();
+
+    EXPECT_EQ(resolveTarget(root, "/"), root + "/index.html");
+    EXPECT_EQ(resolveTarget(root, "/index.html?light=0,0,1#x"), root + "/index.html");
+    EXPECT_EQ(resolveTarget(root, "/a%20b.js"), root + "/a b.js");
+    EXPECT_EQ(resolveTarget(root, "/sub/"), root + "/sub/index.html");
+    for (const char* bad : {"index.html", "", "/../x", "/sub/../../x", "/%2e%2e/x", "/%2E%2E", "/a\\b", "/x%00y",
+                            "/%G0", "/%4", "/missing.js", "/link.txt"})
+        EXPECT_EQ(resolveTarget(root, bad), "") << bad;
+    fs::remove(outside);
+}
+
+TEST(ViewerServer, AnswersGetOnlyWithTheFile) {
+    TempDir dir;
+    dir.write("index.html", "<html>hello</html>");
+    fs::create_directories(dir.path / "sub");
+    const std::string root = dir.path.string();
+    auto text = [&](const std::string& head) {
+        const auto r = respond(root, head);
+        return std::string(r.begin(), r.end());
+    };
+    const std::string ok = text("GET /index.html HTTP/1.1\r\nHost: x\r\n\r\n");
+    EXPECT_EQ(ok.rfind("HTTP/1.1 200 OK\r\n", 0), 0u);
+    EXPECT_NE(ok.find("Content-Type: text/html"), std::string::npos);
+    EXPECT_NE(ok.find("Content-Length: 18\r\n"), std::string::npos);
+    EXPECT_EQ(ok.substr(ok.size() - 18), "<html>hello</html>");
+    EXPECT_EQ(text("POST /index.html HTTP/1.1\r\n\r\n").rfind("HTTP/1.1 405", 0), 0u);
+    EXPECT_EQ(text("HEAD / HTTP/1.1\r\n\r\n").rfind("HTTP/1.1 405", 0), 0u);
+    EXPECT_EQ(text("GET /sub HTTP/1.1\r\n\r\n").rfind("HTTP/1.1 404", 0), 0u);
+    EXPECT_EQ(text("GET /../../etc/passwd HTTP/1.1\r\n\r\n").rfind("HTTP/1.1 404", 0), 0u);
+    EXPECT_EQ(text("nonsense\r\n\r\n").rfind("HTTP/1.1 400", 0), 0u);
+    EXPECT_EQ(text("GET / SPDY/3\r\n\r\n").rfind("HTTP/1.1 400", 0), 0u);
+}
+
+namespace {
+
+std::string exchange(int port, const std::string& request) {
+    const int fd = socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    addr.sin_port = htons(std::uint16_t(port));
+    if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+        close(fd);
+        return "connect failed";
+    }
+    send(fd, request.data(), request.size(), MSG_NOSIGNAL);
+    std::string reply;
+    char buf[4096];
+    for (ssize_t n; (n = recv(fd, buf, sizeof buf, 0)) > 0;) reply.append(buf, std::size_t(n));
+    close(fd);
+    return reply;
+}
+
+}  // namespace
+
+TEST(ViewerServer, ServesOverTcpUntilStopped) {
+    TempDir dir;
+    dir.write("index.html", "page");
+    StaticServer server(dir.path.string(), 0);
+    ASSERT_GT(server.port(), 0);
+    std::atomic<bool> stop{false};
+    std::thread thread([&] { server.run(stop); });
+    const std::string reply = exchange(server.port(), "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n");
+    EXPECT_EQ(reply.rfind("HTTP/1.1 200 OK", 0), 0u) << reply;
+    EXPECT_EQ(reply.substr(reply.size() - 4), "page");
+    // A request head beyond the 8 KiB bound is refused, not buffered without end.
+    EXPECT_EQ(exchange(server.port(), "GET /" + std::string(9000, 'a') + " HTTP/1.1\r\n\r\n").rfind("HTTP/1.1 431", 0), 0u);
+    stop = true;
+    thread.join();  // returns within ~100 ms of the flag
+}
+
+TEST(ViewerServer, RejectsBadFoldersAndPorts) {
+    EXPECT_THROW(StaticServer("/nonexistent/folder", 0), ptm::Error);
+    TempDir dir;
+    EXPECT_THROW(StaticServer(dir.path.string(), 70000), ptm::Error);
+}
