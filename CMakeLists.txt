@@ -20,6 +20,9 @@ find_package(JPEG REQUIRED)
 find_package(Threads REQUIRED)
 
 add_subdirectory(core)
+if(PTMKIT_BUILD_TESTS)
+  enable_testing()  # before the parts: each registers its own tests
+endif()
 
 # Optional glue layers: each switches itself off (with a message) when its framework is absent.
 find_package(OpenImageIO CONFIG QUIET)
@@ -35,7 +38,6 @@ foreach(part oiio_plugin opencv_module tools samples viewer)
 endforeach()
 
 if(PTMKIT_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 if(PTMKIT_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)

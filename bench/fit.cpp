@@ -66,8 +66,24 @@ const Photos& megapixel() {
     return p;
 }
 
-void setSamples(benchmark::State& s) {
-    s.SetItemsProcessed(std::int64_t(s.iterations()) * 50 * 1024 * 1024);  // pixel-samples (one photo pixel)
+// Process CPU time (user + sys, all threads): wall time is meaningless on a loaded machine.
+double processCpu() {
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    return double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
+// Runs the timed loop; reports pixel-samples (one photo pixel) per wall second (items) and per
+// process CPU second, and the process CPU milliseconds per fit.
+template <typename Body>
+void timed(benchmark::State& s, Body&& body) {
+    const double c0 = processCpu();
+    for (auto _ : s) body();
+    const double cpu = processCpu() - c0;
+    const double samples = double(s.iterations()) * 50 * 1024 * 1024;
+    s.SetItemsProcessed(std::int64_t(samples));
+    s.counters["samples/cpu_s"] = samples / std::max(cpu, 1e-9);
+    s.counters["cpu_ms/fit"] = 1e3 * cpu / double(s.iterations());
 }
 
 void BM_FitFast(benchmark::State& s) {
@@ -75,8 +91,7 @@ void BM_FitFast(benchmark::State& s) {
     ptm::FitOptions o;
     o.kind = s.range(0) ? ptm::Kind::Rgb : ptm::Kind::Lrgb;
     o.exec.threads = 2;
-    for (auto _ : s) benchmark::DoNotOptimize(ptm::fitPtm(p.views, p.lights, o));
-    setSamples(s);
+    timed(s, [&] { benchmark::DoNotOptimize(ptm::fitPtm(p.views, p.lights, o)); });
 }
 
 void BM_FitTrimmed(benchmark::State& s) {
@@ -85,8 +100,7 @@ void BM_FitTrimmed(benchmark::State& s) {
     o.kind = ptm::Kind::Lrgb;
     o.trimDark = o.trimBright = int(s.range(0));
     o.exec.threads = 2;
-    for (auto _ : s) benchmark::DoNotOptimize(ptm::fitPtm(p.views, p.lights, o));
-    setSamples(s);
+    timed(s, [&] { benchmark::DoNotOptimize(ptm::fitPtm(p.views, p.lights, o)); });
 }
 
 // Reference: the plain per-pixel loop (one thread, double sums of pinv·samples, same LRGB solve).
@@ -95,7 +109,7 @@ void BM_FitReference(benchmark::State& s) {
     const auto d = ptm::detail::makeDesign(ptm::checkLights(p.lights));
     float meanRow[6];
     for (int k = 0; k < 6; ++k) meanRow[k] = float(d.meanRow[k]);
-    for (auto _ : s) {
+    timed(s, [&] {
         ptm::Ptm out(p.w, p.h, s.range(0) ? ptm::Kind::Rgb : ptm::Kind::Lrgb);
         for (std::size_t q = 0; q < out.pixelCount(); ++q) {
             float f[3][6];
@@ -115,8 +129,7 @@ void BM_FitReference(benchmark::State& s) {
             }
         }
         benchmark::DoNotOptimize(out);
-    }
-    setSamples(s);
+    });
 }
 
 BENCHMARK(BM_FitFast)->Arg(0)->Arg(1)->ArgName("rgb")->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -227,8 +240,10 @@ int main(int argc, char** argv) {
     if (argc >= 3 && std::strcmp(argv[1], "--make-jpegs") == 0) return makeJpegs(argv[2]);
     if (argc >= 3 && std::strcmp(argv[1], "--decode") == 0) return decodeOnly(argv[2]);
     // Keep freed output buffers mapped so repeated fits measure the arithmetic, not the kernel
-    // zero-filling 72 MB of fresh pages per iteration (a one-off cost per process).
-    mallopt(M_MMAP_THRESHOLD, 1 << 30);
+    // zero-filling 36-72 MB of fresh pages per iteration (a one-off cost per process). Large
+    // blocks must come from the heap for that (M_MMAP_THRESHOLD is capped at 32 MB, so mmap is
+    // switched off instead) and the heap must not be trimmed.
+    mallopt(M_MMAP_MAX, 0);
     mallopt(M_TRIM_THRESHOLD, 1 << 30);
     benchmark::Initialize(&argc, argv);
     benchmark::RunSpecifiedBenchmarks();

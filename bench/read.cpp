@@ -123,9 +123,11 @@ BENCHMARK(BM_ReadPtmFromDisk)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()
 class RatioReporter : public benchmark::ConsoleReporter {
 public:
     void ReportRuns(const std::vector<Run>& runs) override {
+        // Plain runs, or the median when repetitions are aggregated.
         for (const Run& r : runs)
-            if (!r.error_occurred && r.iterations > 0)
-                times_[r.benchmark_name()] = {r.GetAdjustedRealTime(), r.GetAdjustedCPUTime()};
+            if (!r.error_occurred && r.iterations > 0 &&
+                (r.run_type == Run::RT_Iteration || r.aggregate_name == "median"))
+                times_[r.run_name.str()] = {r.GetAdjustedRealTime(), r.GetAdjustedCPUTime()};
         ConsoleReporter::ReportRuns(runs);
     }
     // CPU time is the calling thread's: a fair measure single-threaded on a loaded machine,

@@ -7,32 +7,17 @@
 #include <sys/resource.h>
 
 #include <cstdio>
-#include <cstdlib>
-#include <filesystem>
 #include <map>
 #include <string>
 
 #include "../tests/synth/bumpy_ptm.hpp"
 #include "ptm/format.hpp"
+#include "synth_common.hpp"
 #include "ptm/synth.hpp"
 
 namespace {
 
-std::string dataFile(const std::string& rel) {
-    const char* env = std::getenv("PTMKIT_TEST_DATA");
-    const std::string root = env && *env ? env : PTMKIT_TEST_DATA_DEFAULT;
-    if (root.empty()) return {};
-    const auto p = std::filesystem::path(root) / rel;
-    return std::filesystem::exists(p) ? p.string() : std::string{};
-}
-
-ptm::Ptm crop(const ptm::Ptm& src, int x0, int y0, int w, int h) {
-    ptm::Ptm out(w, h, src.kind());
-    for (int c = 0; c < src.planes(); ++c)
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x) out.at(c, x, y) = src.at(c, x0 + x, y0 + y);
-    return out;
-}
+using ptm::bench::dataFile;
 
 const ptm::Ptm& example(const std::string& name) {
     static std::map<std::string, ptm::Ptm> cache;
@@ -41,7 +26,7 @@ const ptm::Ptm& example(const std::string& name) {
     ptm::Ptm p;
     if (name == "synthetic256") p = ptm::test::bumpyPtm(256, 256, 1);
     if (name == "synthetic512") p = ptm::test::bumpyPtm(512, 512, 2);
-    if (name == "tablet256") p = crop(ptm::readPtm(dataFile("ptm/tablet1.ptm")), 128, 128, 256, 256);
+    if (name == "tablet256") p = ptm::bench::crop(ptm::readPtm(dataFile("ptm/tablet1.ptm")), 128, 128, 256, 256);
     if (name == "tablet512") p = ptm::readPtm(dataFile("ptm/tablet1.ptm"));
     return cache.emplace(name, std::move(p)).first->second;
 }

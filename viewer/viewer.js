@@ -48,6 +48,11 @@
     return fallback;
   }
 
+  // Tilts that show each object's shape (the torus its hole) from the front camera.
+  function defaultRotation(object) {
+    return { torus: [0, 55], cylinder: [0, 15] }[object] || [0, 0];
+  }
+
   function readState() {
     const q = new URLSearchParams(location.search);
     const get = (name, parse) => (q.has(name) ? parse(q.get(name)) : undefined);
@@ -73,7 +78,7 @@
       if (rot.length === 2 && rot.every(Number.isFinite)) s.rotate = rot;
       else warn("rotate=" + q.get("rotate") + " is not yaw,pitch in degrees");
     } else {
-      s.rotate = { torus: [0, 55], cylinder: [0, 15] }[s.object] || [0, 0];
+      s.rotate = defaultRotation(s.object);
     }
     return s;
   }
@@ -205,22 +210,29 @@
   }
 
   function uploadMesh(gl, program, mesh) {
-    const vao = gl.createVertexArray();
+    const vao = gl.createVertexArray(), buffers = [];
     gl.bindVertexArray(vao);
     for (const [name, size] of [["position", 3], ["normal", 3], ["tangent", 3], ["bitangent", 3], ["texcoord", 2]]) {
       const loc = gl.getAttribLocation(program, "a_" + name);
       if (loc < 0) continue;
       const buf = gl.createBuffer();
+      buffers.push(buf);
       gl.bindBuffer(gl.ARRAY_BUFFER, buf);
       gl.bufferData(gl.ARRAY_BUFFER, mesh[name], gl.STATIC_DRAW);
       gl.enableVertexAttribArray(loc);
       gl.vertexAttribPointer(loc, size, gl.FLOAT, false, 0, 0);
     }
     const ibuf = gl.createBuffer();
+    buffers.push(ibuf);
     gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, ibuf);
     gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, mesh.index, gl.STATIC_DRAW);
     gl.bindVertexArray(null);
-    return { vao, count: mesh.index.length };
+    return { vao, buffers, count: mesh.index.length };
+  }
+
+  function deleteMesh(gl, mesh) {
+    gl.deleteVertexArray(mesh.vao);
+    mesh.buffers.forEach((b) => gl.deleteBuffer(b));
   }
 
   // Column-major 4x4 matrices.
@@ -293,6 +305,7 @@
     setObject(name, repeat) {
       this.state.object = name;
       this.state.repeat = repeat;
+      if (this.mesh) deleteMesh(this.gl, this.mesh);
       this.mesh = uploadMesh(this.gl, this.program.program, makeMesh(name, this.meta.width / this.meta.height, repeat));
       this.dirty = true;
     }
@@ -409,7 +422,8 @@
 
     function dragLight(element, event) {
       const rect = element.getBoundingClientRect();
-      const r = Math.min(rect.width, rect.height) / 2 * (element === widget ? (widget.width / 2 - 6) / (widget.width / 2) : 1);
+      // The widget's disc leaves a 6 px margin; on the canvas, half its shorter side is the horizon.
+      const r = element === widget ? rect.width / 2 - 6 : Math.min(rect.width, rect.height) / 2;
       const x = (event.clientX - rect.left - rect.width / 2) / r, y = -(event.clientY - rect.top - rect.height / 2) / r;
       viewer.setLight(...lightFromDisc(x, y));
     }
@@ -442,7 +456,10 @@
     repeat.value = s.repeat;
     split.value = Math.round(s.split * 100);
     animate.checked = s.animate;
-    object.onchange = () => viewer.setObject(object.value, s.repeat);
+    object.onchange = () => {
+      s.rotate = defaultRotation(object.value);
+      viewer.setObject(object.value, s.repeat);
+    };
     repeat.onchange = () => {
       const n = Math.round(Number(repeat.value));
       if (n >= 1 && n <= 64) viewer.setObject(s.object, n);

@@ -1,9 +1,10 @@
 // ImageInput for .ptm and HSH .rti: the whole file is decoded by the core at open() and kept
 // immutable, so read_native_scanlines can run from many threads at once (the ImageCache does)
-// without a lock. PTM reads relight just the requested rows, straight into the caller's buffer.
+// without a lock. The relit image is made once, by the first read (std::call_once).
 #include <cstring>
 #include <fstream>
 #include <memory>
+#include <mutex>
 #include <new>
 #include <string>
 #include <vector>
@@ -116,19 +117,29 @@ public:
             ptm::interleaveRows(ptm_, y0, y1, static_cast<float*>(data), std::ptrdiff_t(w) * ptm_.planes());
             return;
         }
-        const ptm::CoeffView rows = ptm::sliceRows(ptm::CoeffView::of(ptm_), y0, y1);
-        const std::ptrdiff_t stride = std::ptrdiff_t(w) * 3;
+        // OIIO reads in many small calls (and from many threads): relight the whole image once,
+        // on the first read, with all threads; every read then copies rows.
+        std::call_once(relitOnce_, [&] {
+            if (options_.floatOutput)
+                relitFloat_ = ptm::relightFloat(ptm_, options_.light, options_.params, exec);
+            else
+                relit8_ = ptm::relight8(ptm_, options_.light, options_.params, exec);
+        });
+        const std::size_t rowValues = std::size_t(w) * 3;
         if (options_.floatOutput)
-            ptm::relight(rows, options_.light, options_.params, ptm::RgbBuffer<float>{static_cast<float*>(data), stride},
-                         exec);
+            std::memcpy(data, relitFloat_.data() + std::size_t(y0) * rowValues,
+                        std::size_t(y1 - y0) * rowValues * sizeof(float));
         else
-            ptm::relight(rows, options_.light, options_.params,
-                         ptm::RgbBuffer<std::uint8_t>{static_cast<std::uint8_t*>(data), stride}, exec);
+            std::memcpy(data, relit8_.data() + std::size_t(y0) * rowValues, std::size_t(y1 - y0) * rowValues);
     }
 
 private:
     ptm::Ptm ptm_;
     ReadOptions options_;
+    // Filled once by the first read (call_once makes that safe from any thread), then read-only.
+    mutable std::once_flag relitOnce_;
+    mutable std::vector<float> relitFloat_;
+    mutable std::vector<std::uint8_t> relit8_;
 };
 
 /// HSH RTIs relight a whole image at a time (ptm/rti.hpp), so the relit image is made once,

@@ -46,16 +46,23 @@ if(NOT _oiio_python)
   message(STATUS "ptmkit: no python3 can import OpenImageIO (python3-openimageio), oiio.python will skip")
 endif()
 
-foreach(case info relight tablet query coefficients roundtrip roundtrip_tablet corrupt python)
+# Each case starts a handful of OIIO processes (~0.5 s of CPU each); the exhaustive ones are "long".
+set(_long_cases corrupt_all_tools)
+foreach(case info relight tablet query coefficients roundtrip roundtrip_tablet corrupt python corrupt_all_tools)
   add_test(NAME oiio.${case}
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/runtest.py ${case}
             --testtool $<TARGET_FILE:ptm_oiio_testtool> --plugin-dir ${PTMKIT_OIIO_PLUGIN_BUILD_DIR}
             --ref-dir ${CMAKE_CURRENT_SOURCE_DIR}/ref --work ${CMAKE_CURRENT_BINARY_DIR}/work/${case}
             --data "${PTMKIT_TEST_DATA}" --python "${_oiio_python}")
-  set_tests_properties(oiio.${case} PROPERTIES LABELS oiio SKIP_RETURN_CODE 77 TIMEOUT 300
+  set(_labels oiio)
+  if(case IN_LIST _long_cases)
+    list(APPEND _labels long)
+  endif()
+  set_tests_properties(oiio.${case} PROPERTIES LABELS "${_labels}" SKIP_RETURN_CODE 77 TIMEOUT 300
     ENVIRONMENT "OIIO_LIBRARY_PATH=${PTMKIT_OIIO_PLUGIN_BUILD_DIR}")
 endforeach()
 
 add_test(NAME oiio.iv COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/iv_screenshot.sh
          ${PTMKIT_OIIO_PLUGIN_BUILD_DIR} $<TARGET_FILE:ptm_oiio_testtool> ${CMAKE_CURRENT_BINARY_DIR}/work/iv)
-set_tests_properties(oiio.iv PROPERTIES LABELS oiio SKIP_RETURN_CODE 77 TIMEOUT 120)
+# iv takes several seconds to start under Xvfb (more on a loaded machine).
+set_tests_properties(oiio.iv PROPERTIES LABELS "oiio;long" SKIP_RETURN_CODE 77 TIMEOUT 240)

@@ -21,6 +21,7 @@ for tool in Xvfb iv oiiotool python3; do
 done
 
 mkdir -p "$work/fixtures"
+chmod 700 "$work"  # it is also iv's XDG_RUNTIME_DIR
 rm -f "$work/display" "$work/Xvfb_screen0" "$work/screenshot.ppm" "$work/screenshot.png"
 if [ $# -ge 4 ]; then
   image=$4
@@ -55,14 +56,14 @@ while [ ! -s "$work/display" ]; do
 done
 display=":$(cat "$work/display")"
 
-OIIO_LIBRARY_PATH=$plugins DISPLAY=$display XDG_RUNTIME_DIR=$work iv "$image" >"$work/iv.log" 2>&1 &
+OIIO_LIBRARY_PATH=$plugins DISPLAY=$display XDG_RUNTIME_DIR=$work iv -F "$image" >"$work/iv.log" 2>&1 &
 iv_pid=$!
 
 # iv needs a few seconds to start (longer on a loaded machine): poll the frame buffer.
 status=1
 i=0
-while [ $i -lt 60 ]; do
-  sleep 1
+while [ $i -lt 30 ]; do
+  sleep 2
   i=$((i + 1))
   if ! kill -0 "$iv_pid" 2>/dev/null; then
     echo "FAIL: iv exited early"; cat "$work/iv.log"; exit 1

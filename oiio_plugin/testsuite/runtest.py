@@ -74,17 +74,20 @@ class Suite:
         """The core's relighting of each (input, light, mode, output), in one testtool run."""
         self.run([self.args.testtool, "relight"] + [x for job in jobs for x in job])
 
-    def diff(self, pairs, pre=()):
+    def diff(self, pairs):
         """Compares image pairs in ONE oiiotool run (a process start costs ~0.5 s of CPU):
         each pair is (a, b) for exact equality or (a, b, tolerance) / (a, b, tolerance, percent).
-        `pre` goes before the first input (e.g. --iconfig hints, which apply to the inputs after)."""
-        cmd = ["oiiotool"] + list(pre)
+        An input may be a list: its hints and the name (oiiotool's --iconfig applies to the next
+        input only), e.g. ["--iconfig", "ptm:light", "0.5,0.3", "x.ptm"]."""
+        cmd = ["oiiotool"]
         for pair in pairs:
             a, b = pair[0], pair[1]
             tol = pair[2] if len(pair) > 2 else 1e-6
             pct = pair[3] if len(pair) > 3 else 0
-            cmd += ["--fail", str(tol), "--warn", str(tol), "--failpercent", str(pct), "--warnpercent", str(pct),
-                    a, b, "--diff"]
+            cmd += ["--fail", str(tol), "--warn", str(tol), "--failpercent", str(pct), "--warnpercent", str(pct)]
+            for image in (a, b):
+                cmd += list(image) if isinstance(image, (list, tuple)) else [image]
+            cmd += ["--diff"]
         _, out = self.run(cmd, expect_ok=None)
         blocks = out.split("Computing diff of ")[1:]
         if len(blocks) != len(pairs):
@@ -214,25 +217,25 @@ def case_query(s):
     s.run(["oiiotool", "--iconfig", "ptm:light", "0.5,0.3,0.8", "--iconfig", "ptm:mode", "specular",
            "--iconfig", "ptm:kd", "0.5", src, "-o", by_config])
     s.idiff(query, by_config)  # idiff reads the query name itself
-    # A query overrides a configuration hint; names without options keep the hints.
-    s.diff([(query, by_config), (src, by_config)], pre=["--iconfig", "ptm:light", "0.5,0.3,0.8",
-                                                         "--iconfig", "ptm:mode", "specular", "--iconfig", "ptm:kd",
-                                                         "0.5"])
-    s.diff([(query, by_config)], pre=["--iconfig", "ptm:light", "-1,0,0.1"])
+    # A query overrides a configuration hint.
+    s.diff([(query, by_config), (["--iconfig", "ptm:light", "-1,0,0.1", query], by_config)])
 
 
 def case_coefficients(s):
     """ptm:output=coefficients: 9 / 18 float channels in core units, equal to the core's planes."""
     outs = []
-    cmd = ["oiiotool", "--iconfig", "ptm:output", "coefficients"]
+    cmd = ["oiiotool"]
     for name in ["lrgb.ptm", "rgb.ptm", "jpeg.ptm"]:
-        cmd += [s.fixture(name), "-o", s.out(name + ".exr")]
+        cmd += ["--iconfig", "ptm:output", "coefficients", s.fixture(name), "-o", s.out(name + ".exr")]
         outs.append((s.fixture(name), s.out(name + ".exr"), s.out(name + "-ref.exr")))
     s.run(cmd)
     s.run([s.args.testtool, "coeffs"] + [x for src, _, ref in outs for x in (src, ref)])
     _, out = s.run(["iinfo", "-v", outs[0][1], outs[1][1]])
     s.contains(out, "9 channel, float openexr", "18 channel, float openexr", "a5", "G.a3")
-    s.diff([(ours, ref) for _, ours, ref in outs] + [(src + "?output=coefficients", ref) for src, _, ref in outs])
+    # EXR keeps channels sorted by name: --ch puts the reference back in plane order.
+    kinds = ["lrgb", "rgb", "lrgb"]
+    s.diff([(ours, ref) for _, ours, ref in outs] +
+           [(src + "?output=coefficients", [ref, "--ch", COEFF_NAMES[k]]) for (src, _, ref), k in zip(outs, kinds)])
 
 
 def case_roundtrip(s):
@@ -241,15 +244,16 @@ def case_roundtrip(s):
     # Requantisation moves a coefficient by at most half a step of the new scale (< 0.01 here)
     # and a relit pixel by a level or two.
     coeff_tol, relit_tol = 0.01, 2.5 / 255
-    cmd = ["oiiotool", "--iconfig", "ptm:output", "coefficients"]
+    cmd = ["oiiotool"]
+    coeffs = ["--iconfig", "ptm:output", "coefficients"]  # --iconfig applies to the next input only
     pairs = []
     for name in ["lrgb.ptm", "rgb.ptm", "jpeg.ptm", "v11.ptm"]:
         back = s.out("back-" + name)
-        cmd += [f(name), "-o", back]
+        cmd += coeffs + [f(name), "-o", back]
         pairs += [(back + "?output=coefficients", f(name) + "?output=coefficients", coeff_tol),
                   (back + "?light=0.6,-0.5", f(name) + "?light=0.6,-0.5", relit_tol)]
     jpeg = s.out("jpeg95.ptm")
-    cmd += [f("lrgb.ptm"), "--compression", "jpeg:95", "-o", jpeg]  # compression=jpeg:q writes JPEG_LRGB
+    cmd += coeffs + [f("lrgb.ptm"), "--compression", "jpeg:95", "-o", jpeg]  # compression=jpeg:q writes JPEG_LRGB
     s.run(cmd)
     pairs.append((jpeg, f("lrgb.ptm"), 8 / 255, 1))
     # iconvert takes options from the name only: PTM -> EXR -> PTM. (EXR sorts channels by name;
@@ -277,8 +281,8 @@ def case_roundtrip_tablet(s):
     """The real tablet through oiiotool's coefficient round trip, raw and JPEG."""
     tablet = s.data("ptm/tablet1.ptm")
     raw, jpeg = s.out("tablet-raw.ptm"), s.out("tablet-jpeg.ptm")
-    s.run(["oiiotool", "--iconfig", "ptm:output", "coefficients", tablet, "-o", raw, tablet, "--compression",
-           "jpeg:95", "-o", jpeg])
+    s.run(["oiiotool", "--iconfig", "ptm:output", "coefficients", tablet, "-o", raw,
+           "--iconfig", "ptm:output", "coefficients", tablet, "--compression", "jpeg:95", "-o", jpeg])
     s.diff([(raw + "?output=coefficients", tablet + "?output=coefficients", 0.01),
             (raw + "?light=0.5,0.3", tablet + "?light=0.5,0.3", 2.5 / 255),
             (jpeg + "?light=0.5,0.3", tablet + "?light=0.5,0.3", 10 / 255, 2)])

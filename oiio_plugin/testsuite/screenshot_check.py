@@ -3,8 +3,9 @@
 
     screenshot_check.py <Xvfb_screen0> <expected.ppm> <screenshot.ppm>
 
-Writes the screen as a PPM; exits 0 when the screen is not blank and contains every pixel of the
-expected image at some position (a viewer at 1:1 zoom shows the exact pixels), 1 otherwise.
+Writes the screen as a PPM; exits 0 when the screen is not blank and shows the expected image at
+1:1 zoom somewhere: every pixel within 3 levels, as stored or sRGB-decoded (iv samples sRGB-tagged
+images through sRGB textures, so on Mesa the screen holds the decoded values). 1 otherwise.
 Standard library only.
 """
 import struct
@@ -18,7 +19,7 @@ def read_xwd(path):
     header = struct.unpack(">25I", data[:100])
     header_size, width, height = header[0], header[4], header[5]
     byte_order, bits_per_pixel, bytes_per_line, ncolors = header[7], header[11], header[12], header[19]
-    red_mask, green_mask, blue_mask = header[13], header[14], header[15]
+    red_mask, green_mask, blue_mask = header[14], header[15], header[16]
     if bits_per_pixel != 32 or (red_mask, green_mask, blue_mask) != (0xFF0000, 0xFF00, 0xFF):
         raise ValueError("unsupported XWD layout: %d bpp, masks %x %x %x" % (bits_per_pixel, red_mask, green_mask,
                                                                                 blue_mask))
@@ -56,20 +57,33 @@ def read_ppm(path):
     return width, height, data[pos + 1:pos + 1 + 3 * width * height]
 
 
-def find(screen, image):
-    """Top-left (x, y) where `image` appears exactly in `screen`, or None."""
+def srgb_decoded(value):
+    """What a viewer shows for an sRGB-tagged 8-bit value when it samples it through an sRGB
+    texture into a linear frame buffer (iv does on Mesa): the sRGB decode, as 8 bits."""
+    c = value / 255.0
+    return round(255 * (c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4))
+
+
+def find(screen, image, tolerance=3):
+    """Top-left (x, y) where `image` is shown 1:1 in `screen` (each channel within `tolerance`,
+    as stored or sRGB-decoded), or None."""
     sw, sh, s = screen
     iw, ih, im = image
-    rows = [im[3 * iw * y:3 * iw * (y + 1)] for y in range(ih)]
-    for y in range(sh - ih + 1):
-        line = s[3 * sw * y:3 * sw * (y + 1)]
-        start = line.find(rows[0])
-        while start >= 0:
-            if start % 3 == 0:
-                x = start // 3
-                if all(s[3 * (sw * (y + r) + x):3 * (sw * (y + r) + x + iw)] == rows[r] for r in range(1, ih)):
+    for transform in (lambda v: v, srgb_decoded):
+        lut = bytes(transform(v) for v in range(256))
+        want = im.translate(lut)
+        # Candidates: screen pixels close to the image's brightest pixel; then check them all.
+        k = max(range(iw * ih), key=lambda i: sum(want[3 * i:3 * i + 3]))
+        kx, ky, key = k % iw, k // iw, want[3 * k:3 * k + 3]
+        for p in range(sw * sh):
+            if all(abs(s[3 * p + c] - key[c]) <= tolerance for c in range(3)):
+                x, y = p % sw - kx, p // sw - ky
+                if x < 0 or y < 0 or x + iw > sw or y + ih > sh:
+                    continue
+                if all(max(abs(a - b) for a, b in zip(s[3 * (sw * (y + r) + x):3 * (sw * (y + r) + x + iw)],
+                                                       want[3 * iw * r:3 * iw * (r + 1)])) <= tolerance
+                       for r in range(ih)):
                     return x, y
-            start = line.find(rows[0], start + 1)
     return None
 
 

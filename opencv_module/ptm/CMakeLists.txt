@@ -20,8 +20,11 @@ if(COMMAND ocv_define_module)
   ocv_target_link_libraries(${the_module} PRIVATE ptmkit::core)
   # The sources include core headers (C++20); the public headers stay C++11/17-clean.
   set_target_properties(${the_module} PROPERTIES CXX_STANDARD 20)
-  if(TARGET opencv_test_${name})
-    set_target_properties(opencv_test_${name} PROPERTIES CXX_STANDARD 17)
+  if(TARGET opencv_test_ptm)
+    # The tests compare against the core directly, so they include core (C++20) headers too.
+    ocv_target_link_libraries(opencv_test_ptm ptmkit::core)
+    set_target_properties(opencv_test_ptm PROPERTIES CXX_STANDARD 20)
+    target_compile_definitions(opencv_test_ptm PRIVATE CV_PTM_WITH_OPENCV_TS=1)
   endif()
   return()
 endif()

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 #include <random>
 
@@ -57,6 +58,19 @@ double lrgbSse(const Ptm& p, const fittest::Capture& c) {
                 const double e = c.images[i][q * 3 + ch] - p.plane(6 + ch)[q] * L;
                 sse += e * e;
             }
+        }
+    return sse;
+}
+
+// Sum of squared errors of an RGB PTM relit at light l against one photo.
+double rgbSse(const Ptm& p, const std::vector<float>& image, const Vec3& l) {
+    double sse = 0;
+    for (std::size_t q = 0; q < p.pixelCount(); ++q)
+        for (int c = 0; c < 3; ++c) {
+            float a[6];
+            for (int k = 0; k < 6; ++k) a[k] = p.plane(rgbCoeffPlane(c, k))[q];
+            const double e = image[q * 3 + c] - biquad(a, l);
+            sse += e * e;
         }
     return sse;
 }
@@ -184,6 +198,61 @@ TEST(Fit, StreamingMatchesInMemoryAndThreadsDoNotMatter) {
         double maxErr = 0;
         for (std::size_t q = 0; q < a.data().size(); ++q) maxErr = std::max(maxErr, double(std::fabs(a.data()[q] - s.data()[q])));
         EXPECT_LT(maxErr, 1e-4);
+    }
+}
+
+// Every sample path of the all-images kernel (8-bit RGB / gray read in place, 16-bit, and the
+// converted-scratch path taken for mixed channel orders) against the plain double-precision
+// product pinv·samples, at a width with full blocks and a ragged tail; and 1 vs 3 threads.
+TEST(Fit, KernelPathsMatchTheDoubleProductAndThreadsDoNotMatter) {
+    const int w = 150, h = 5, n = 11;  // 150 = 2 blocks of 64 pixels + 22
+    const auto cap = fittest::lambertCapture(w, h, n, 0.02, 3);
+    const auto design = detail::makeDesign(checkLights(cap.lights));
+    struct Case {
+        const char* name;
+        int channels;
+        SampleType type;
+        bool mixedOrder;
+    };
+    for (const Case& c : {Case{"u8 rgb", 3, SampleType::U8, false}, Case{"u8 gray", 1, SampleType::U8, false},
+                          Case{"u16 rgb", 3, SampleType::U16, false}, Case{"u8 mixed order", 3, SampleType::U8, true}}) {
+        const double scale = c.type == SampleType::U8 ? 255.0 : 65535.0;
+        std::vector<std::vector<std::uint16_t>> values;  // quantised samples, RGB order
+        std::vector<std::vector<std::uint8_t>> bytes;
+        std::vector<ImageView> views;
+        for (int i = 0; i < n; ++i) {
+            std::vector<std::uint16_t> q(std::size_t(w) * h * c.channels);
+            for (std::size_t p = 0; p < std::size_t(w) * h; ++p)
+                for (int ch = 0; ch < c.channels; ++ch)
+                    q[p * c.channels + ch] = std::uint16_t(std::lround(
+                        std::clamp(cap.images[std::size_t(i)][p * 3 + ch], 0.0f, 1.0f) * scale));
+            const bool bgr = c.mixedOrder && i % 2;
+            std::vector<std::uint8_t> b(q.size() * (c.type == SampleType::U8 ? 1 : 2));
+            for (std::size_t p = 0; p < std::size_t(w) * h; ++p)
+                for (int ch = 0; ch < c.channels; ++ch) {
+                    const std::size_t dst = p * c.channels + (bgr ? 2 - ch : ch);
+                    if (c.type == SampleType::U8) b[dst] = std::uint8_t(q[p * c.channels + ch]);
+                    else std::memcpy(b.data() + 2 * dst, &q[p * c.channels + ch], 2);
+                }
+            values.push_back(std::move(q));
+            bytes.push_back(std::move(b));
+            views.push_back(ImageView::packed(bytes.back().data(), w, h, c.channels, c.type,
+                                              bgr ? ChannelOrder::Bgr : ChannelOrder::Rgb));
+        }
+        const Ptm one = fitPtm(views, cap.lights, opts(Kind::Rgb, 1));
+        const Ptm three = fitPtm(views, cap.lights, opts(Kind::Rgb, 3));
+        EXPECT_EQ(one.data(), three.data()) << c.name << ": thread count changed the result";
+        double maxErr = 0;
+        for (std::size_t p = 0; p < std::size_t(w) * h; ++p)
+            for (int ch = 0; ch < 3; ++ch)
+                for (int k = 0; k < 6; ++k) {
+                    double s = 0;
+                    const int src = c.channels == 1 ? 0 : ch;
+                    for (int i = 0; i < n; ++i)
+                        s += design.pinv[std::size_t(k) * n + i] * values[std::size_t(i)][p * c.channels + src] / scale;
+                    maxErr = std::max(maxErr, std::fabs(s - one.plane(rgbCoeffPlane(ch, k))[p]));
+                }
+        EXPECT_LT(maxErr, 2e-5) << c.name;
     }
 }
 
@@ -373,14 +442,7 @@ TEST(FitQuality, ReportMatchesDirectComputationAndLeaveOneOutIsExactForRgb) {
     double total = 0;
     for (int i = 0; i < 10; ++i) {
         // Per-image RMSE computed directly.
-        double sse = 0;
-        for (std::size_t q = 0; q < 60; ++q)
-            for (int c = 0; c < 3; ++c) {
-                float a[6];
-                for (int k = 0; k < 6; ++k) a[k] = fit.plane(rgbCoeffPlane(c, k))[q];
-                const double e = cap.images[std::size_t(i)][q * 3 + c] - biquad(a, cap.lights[std::size_t(i)]);
-                sse += e * e;
-            }
+        const double sse = rgbSse(fit, cap.images[std::size_t(i)], cap.lights[std::size_t(i)]);
         EXPECT_NEAR(r.imageRmse[std::size_t(i)], std::sqrt(sse / 180), 1e-6);
         total += sse;
         // Leave-one-out: refit without image i, error at image i.
@@ -389,15 +451,7 @@ TEST(FitQuality, ReportMatchesDirectComputationAndLeaveOneOutIsExactForRgb) {
         for (int j = 0; j < 10; ++j)
             if (j != i) v.push_back(views[std::size_t(j)]), l.push_back(cap.lights[std::size_t(j)]);
         const Ptm without = fitPtm(v, l, opts(Kind::Rgb));
-        FitEvaluator one(without, std::vector<Vec3>{l.begin(), l.end()}, opts(Kind::Rgb), false, false);
-        double looSse = 0;
-        for (std::size_t q = 0; q < 60; ++q)
-            for (int c = 0; c < 3; ++c) {
-                float a[6];
-                for (int k = 0; k < 6; ++k) a[k] = without.plane(rgbCoeffPlane(c, k))[q];
-                const double e = cap.images[std::size_t(i)][q * 3 + c] - biquad(a, cap.lights[std::size_t(i)]);
-                looSse += e * e;
-            }
+        const double looSse = rgbSse(without, cap.images[std::size_t(i)], cap.lights[std::size_t(i)]);
         EXPECT_NEAR(r.leaveOneOutRmse[std::size_t(i)], std::sqrt(looSse / 180), 1e-4 * (1 + std::sqrt(looSse / 180)));
         EXPECT_GT(r.leaveOneOutRmse[std::size_t(i)], r.imageRmse[std::size_t(i)]);
     }

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
@@ -95,6 +96,26 @@ inline Bytes jpegFile(const JpegSpec& s) {
 
 /// Float value a byte stands for in files made by baseHeader (scale 1, bias 0).
 inline float unit(int byte) { return units::coeffFromByte(byte, 1.0f, 0); }
+
+inline void appendFloat(Bytes& b, float f) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &f, 4);
+    for (int k = 0; k < 4; ++k) b.push_back(std::uint8_t(bits >> (8 * k)));
+}
+
+/// A w x h HSH .rti with 3 bands and `terms` terms (default header: #HSH1.2 comment, CRLF);
+/// scale of term t = 1 + t, bias = -t/2; byte of (pixel k, band b, term t) = (k*31 + b*7 + t*3) mod 256.
+inline Bytes rtiFile(int w, int h, int terms, const std::string& header = {}) {
+    Bytes b = bytesOf(header.empty() ? "#HSH1.2\r\n3\r\n" + std::to_string(w) + " " + std::to_string(h) + " 3\r\n" +
+                                           std::to_string(terms) + " 2 1\r\n"
+                                     : header);
+    for (int t = 0; t < terms; ++t) appendFloat(b, 1.0f + float(t));   // scales
+    for (int t = 0; t < terms; ++t) appendFloat(b, -0.5f * float(t));  // biases
+    for (int k = 0; k < w * h; ++k)
+        for (int band = 0; band < 3; ++band)
+            for (int t = 0; t < terms; ++t) b.push_back(std::uint8_t(k * 31 + band * 7 + t * 3));
+    return b;
+}
 
 /// A small valid file of every variant the reader decodes (also the fuzzer's seed corpus).
 struct NamedFile {

@@ -6,6 +6,7 @@
 
 #include "fixtures.hpp"
 #include "ptm/error.hpp"
+#include "ptm/rti.hpp"
 
 using namespace ptm;
 using namespace ptm::test;
@@ -31,30 +32,46 @@ Bytes mutate(Bytes b, std::mt19937& rng) {
     return b;
 }
 
-}  // namespace
-
-TEST(Mutations, MutatedFilesDecodeOrThrowPtmError) {
-    std::vector<Bytes> seeds;
-    for (const NamedFile& f : sampleFiles()) {
-        ASSERT_NO_THROW(decodePtm(f.bytes)) << f.name;
-        seeds.push_back(f.bytes);
-    }
+// Decodes `trials` mutants of the seeds; every outcome must be a result or a ptm::Error.
+template <class Decode>
+void fuzzDecoder(const std::vector<Bytes>& seeds, int trials, Decode decode) {
     std::mt19937 rng(20261214);
     int accepted = 0, rejected = 0;
-    for (int trial = 0; trial < 400; ++trial) {
+    for (int trial = 0; trial < trials; ++trial) {
         const Bytes file = mutate(seeds[std::size_t(trial) % seeds.size()], rng);
         try {
-            const Ptm p = decodePtm(file, "mutant.ptm");
-            EXPECT_EQ(p.data().size(), p.pixelCount() * std::size_t(p.planes()));
+            decode(file);
             ++accepted;
         } catch (const Error& e) {
-            EXPECT_EQ(e.file(), "mutant.ptm");
+            EXPECT_EQ(e.file(), "mutant");
             ++rejected;
         } catch (const std::exception& e) {
             ADD_FAILURE() << "trial " << trial << ": unexpected exception " << e.what();
         }
     }
     // Both outcomes must occur, or the mutations were not exercising the reader.
-    EXPECT_GT(accepted, 20);
-    EXPECT_GT(rejected, 20);
+    EXPECT_GT(accepted, trials / 20);
+    EXPECT_GT(rejected, trials / 20);
+}
+
+}  // namespace
+
+TEST(Mutations, MutatedPtmFilesDecodeOrThrowPtmError) {
+    std::vector<Bytes> seeds;
+    for (const NamedFile& f : sampleFiles()) {
+        ASSERT_NO_THROW(decodePtm(f.bytes)) << f.name;
+        seeds.push_back(f.bytes);
+    }
+    fuzzDecoder(seeds, 400, [](const Bytes& b) {
+        const Ptm p = decodePtm(b, "mutant");
+        EXPECT_EQ(p.data().size(), p.pixelCount() * std::size_t(p.planes()));
+    });
+}
+
+TEST(Mutations, MutatedRtiFilesDecodeOrThrowPtmError) {
+    const std::vector<Bytes> seeds = {rtiFile(5, 4, 9), rtiFile(3, 3, 4, "3\n3 3 3\n4 2 1\n")};
+    fuzzDecoder(seeds, 200, [](const Bytes& b) {
+        const Rti r = decodeRti(b, "mutant");
+        EXPECT_EQ(r.coeffs.size(), r.pixelCount() * std::size_t(r.bands * r.terms));
+    });
 }

@@ -15,25 +15,7 @@ using namespace ptm::test;
 
 namespace {
 
-void appendFloat(Bytes& b, float f) {
-    std::uint32_t bits;
-    std::memcpy(&bits, &f, 4);
-    for (int k = 0; k < 4; ++k) b.push_back(std::uint8_t(bits >> (8 * k)));
-}
-
-// A w x h RTI with `terms` terms; byte of (pixel k, band b, term t) = (k*31 + b*7 + t*3) mod 256.
-Bytes rtiFile(int w, int h, int terms, const std::string& header = {}) {
-    Bytes b = bytesOf(header.empty() ? "#HSH1.2\r\n3\r\n" + std::to_string(w) + " " + std::to_string(h) + " 3\r\n" +
-                                           std::to_string(terms) + " 2 1\r\n"
-                                     : header);
-    for (int t = 0; t < terms; ++t) appendFloat(b, 1.0f + float(t));    // scales
-    for (int t = 0; t < terms; ++t) appendFloat(b, -0.5f * float(t));   // biases
-    for (int k = 0; k < w * h; ++k)
-        for (int band = 0; band < 3; ++band)
-            for (int t = 0; t < terms; ++t) b.push_back(std::uint8_t(k * 31 + band * 7 + t * 3));
-    return b;
-}
-
+// The value rtiFile stores for (pixel k, band, term t).
 float expectedValue(int k, int band, int t) {
     return float(std::uint8_t(k * 31 + band * 7 + t * 3)) / 255.0f * (1.0f + float(t)) + -0.5f * float(t);
 }

@@ -53,6 +53,22 @@ TEST(Model, InterleavedViewRoundTripsThroughToPtm) {
     EXPECT_EQ(CoeffView::of(p).at(6, 1, 2), p.at(6, 1, 2));
 }
 
+TEST(Model, CropCopiesTheRegionAndChecksBounds) {
+    Ptm p(6, 4, Kind::Lrgb);
+    for (std::size_t i = 0; i < p.data().size(); ++i) p.data()[i] = float(i);
+    p.attributes["ptm:colorspace"] = "sRGB";
+    const Ptm c = crop(p, 2, 1, 3, 2);
+    ASSERT_EQ(c.width(), 3);
+    ASSERT_EQ(c.height(), 2);
+    for (int plane = 0; plane < 9; ++plane)
+        for (int y = 0; y < 2; ++y)
+            for (int x = 0; x < 3; ++x) EXPECT_EQ(c.at(plane, x, y), p.at(plane, x + 2, y + 1));
+    EXPECT_EQ(c.attributes.at("ptm:colorspace"), "sRGB");
+    EXPECT_THROW(crop(p, 4, 0, 3, 1), Error);
+    EXPECT_THROW(crop(p, 0, 0, 0, 1), Error);
+    EXPECT_THROW(crop(p, -1, 0, 2, 2), Error);
+}
+
 TEST(Parallel, CoversEveryItemOnceForAnyThreadCount) {
     for (int threads : {1, 2, 3, 8}) {
         std::vector<std::atomic<int>> hits(1001);

@@ -28,5 +28,10 @@ endif()
 
 # Photos for `fit` / `lights` are decoded with their own libraries (image_load.cpp): TIFF too,
 # so OpenImageIO stays off the start-up path.
-find_package(TIFF REQUIRED)
-target_link_libraries(ptmkit PRIVATE TIFF::TIFF)
+find_package(TIFF QUIET)
+if(TIFF_FOUND)
+  target_link_libraries(ptmkit PRIVATE TIFF::TIFF)
+  target_compile_definitions(ptmkit PRIVATE PTMKIT_HAVE_TIFF=1)
+else()
+  message(STATUS "ptmkit: libtiff not found: TIFF photos are read through OpenImageIO")
+endif()

@@ -54,6 +54,12 @@ ptm::SynthesisMap readMap(const std::string& path, int exampleW, int exampleH) {
     const FloatImage img = readAnyImage(path, bits);
     if (bits != 0 || img.channels < 2)
         throw ptm::Error("a synthesis map is a float image with channels source.x, source.y (from ptmkit synth --map)", path);
+    // EXR stores channels sorted by name: find them by name when the file has names.
+    int cx = 0, cy = 1;
+    for (int c = 0; c < int(img.channelNames.size()); ++c) {
+        if (img.channelNames[std::size_t(c)] == "source.x") cx = c;
+        if (img.channelNames[std::size_t(c)] == "source.y") cy = c;
+    }
     ptm::SynthesisMap m;
     m.width = img.width;
     m.height = img.height;
@@ -64,7 +70,7 @@ ptm::SynthesisMap readMap(const std::string& path, int exampleW, int exampleH) {
     m.sourceY.resize(n);
     m.weight.assign(n, 1.0f);
     for (std::size_t i = 0; i < n; ++i) {
-        const float x = img.pixels[i * img.channels], y = img.pixels[i * img.channels + 1];
+        const float x = img.pixels[i * img.channels + cx], y = img.pixels[i * img.channels + cy];
         if (!(x >= 0 && y >= 0 && x < float(exampleW) && y < float(exampleH)) || x != float(int(x)) || y != float(int(y)))
             throw ptm::Error("pixel (" + std::to_string(i % img.width) + ", " + std::to_string(i / img.width) +
                                  ") holds source (" + std::to_string(x) + ", " + std::to_string(y) +

@@ -13,10 +13,12 @@
 
 #include "cli.hpp"
 #include "demo_scene.hpp"
+#include "image_load.hpp"
 #include "image_save.hpp"
 #include "ptm/error.hpp"
 #include "ptm/fit.hpp"
 #include "ptm/format.hpp"
+#include "ptm/lights.hpp"
 #include "ptm/relight.hpp"
 #include "ptm/render.hpp"
 #include "ptm/synth.hpp"
@@ -103,6 +105,57 @@ std::vector<std::uint8_t> sideBySide(const std::vector<std::uint8_t>& a, const s
     return out;
 }
 
+/// The photos a PTM is fitted from.
+struct Capture {
+    std::vector<ptm::Vec3> lights;
+    std::vector<ptm::ImageView> views;
+    std::vector<std::vector<std::uint8_t>> rendered;  ///< pixels of a procedural capture
+    std::vector<Image> loaded;                        ///< pixels of a real capture
+    std::string description;
+};
+
+Capture renderCapture(int size, int lightCount, std::uint64_t seed) {
+    Capture c;
+    const demo::Relief relief = demo::makePebbles(size, size, std::uint32_t(seed));
+    c.lights = demo::domeLights(lightCount);
+    std::vector<std::future<std::vector<std::uint8_t>>> shots;
+    for (const auto& l : c.lights)
+        shots.push_back(std::async(std::launch::async, [&relief, l] { return demo::photograph(relief, l); }));
+    for (auto& s : shots) c.rendered.push_back(s.get());
+    for (const auto& p : c.rendered) c.views.push_back(ptm::ImageView::packed(p.data(), size, size, 3, ptm::SampleType::U8));
+    c.description = "A procedural relief material (pebbles on grainy sand: a height field with albedo variation) "
+                    "photographed by a fixed camera under " + std::to_string(lightCount) +
+                    " lights spread over the hemisphere, with Lambertian shading and cast shadows.";
+    return c;
+}
+
+Capture loadCapture(const Args& args) {
+    const std::string dir = *args.get("capture");
+    const std::string lp = args.require("lp");
+    Capture c;
+    for (const ptm::LightEntry& e : ptm::readLp(lp)) {
+        c.lights.push_back(e.direction);
+        c.loaded.push_back(loadImage(e.path));
+    }
+    for (const auto& img : c.loaded) c.views.push_back(img.view());
+    c.description = "Real photographs: " + std::to_string(c.lights.size()) + " images listed in " + lp + " (" + dir +
+                    "), lights from the .lp file.";
+    return c;
+}
+
+/// The part of the fitted PTM that synthesis starts from: --crop x,y,w,h, or the whole PTM when it
+/// is small, else a centred square of `size` pixels.
+ptm::Ptm exampleRegion(const ptm::Ptm& fitted, const Args& args, int size) {
+    if (auto crop = args.get("crop")) {
+        const auto n = parseNumberList(*crop, "--crop");
+        if (n.size() != 4) throw UsageError("--crop: expected x,y,w,h");
+        return ptm::crop(fitted, int(n[0]), int(n[1]), int(n[2]), int(n[3]));
+    }
+    if (fitted.width() <= size && fitted.height() <= size) return fitted;
+    const int w = std::min(size, fitted.width()), h = std::min(size, fitted.height());
+    return ptm::crop(fitted, (fitted.width() - w) / 2, (fitted.height() - h) / 2, w, h);
+}
+
 int runDemo(const Args& args) {
     const fs::path out = args.get("out", "demo-out");
     const int exampleSize = args.getInt("example-size", 256);
@@ -121,50 +174,45 @@ int runDemo(const Args& args) {
         writeImage8((out / name).string(), w, h, 3, rgb.data());
     };
 
-    // 1. The capture: the material photographed under a dome of lights.
+    // 1. The capture: the procedural material photographed under a dome of lights, or real photos.
     if (!quiet) std::fprintf(stderr, "ptmkit demo: writing to %s\n", out.string().c_str());
     Timer t;
-    const demo::Relief relief = demo::makePebbles(exampleSize, exampleSize, std::uint32_t(seed));
-    const std::vector<ptm::Vec3> lights = demo::domeLights(lightCount);
-    std::vector<std::future<std::vector<std::uint8_t>>> shots;
-    for (const auto& l : lights)
-        shots.push_back(std::async(std::launch::async, [&relief, l] { return demo::photograph(relief, l); }));
-    std::vector<std::vector<std::uint8_t>> photos;
-    for (auto& s : shots) photos.push_back(s.get());
+    Capture capture = args.get("capture") ? loadCapture(args) : renderCapture(exampleSize, lightCount, seed);
+    const int lightsUsed = int(capture.lights.size());
     const double captureSeconds = t.seconds();
-    sheet.section("1. The capture",
-                  "A procedural relief material (pebbles on grainy sand: a height field with albedo variation) "
-                  "photographed by a fixed camera under " + std::to_string(lightCount) +
-                      " lights spread over the hemisphere, with Lambertian shading and cast shadows.");
-    for (int i : {0, lightCount / 4, lightCount / 2, lightCount - 1}) {
+    sheet.section("1. The capture", capture.description);
+    for (int i : {0, lightsUsed / 4, lightsUsed / 2, lightsUsed - 1}) {
         const std::string name = "capture_" + std::to_string(i) + ".png";
-        save(name, exampleSize, exampleSize, photos[std::size_t(i)]);
-        sheet.picture(name, "photo " + std::to_string(i) + ": " + lightLabel(lights[std::size_t(i)]), 256);
+        const ptm::ImageView v = capture.views[std::size_t(i)];
+        if (v.type == ptm::SampleType::U8 && v.channels == 3) {
+            writeImage8((out / name).string(), v.width, v.height, 3, static_cast<const std::uint8_t*>(v.data));
+            sheet.picture(name, "photo " + std::to_string(i) + ": " + lightLabel(capture.lights[std::size_t(i)]), 256);
+        }
     }
-    sheet.timing("render the capture (" + std::to_string(lightCount) + " photos)", captureSeconds);
+    sheet.timing(std::string(args.get("capture") ? "load" : "render") + " the capture (" +
+                     std::to_string(lightsUsed) + " photos)",
+                 captureSeconds);
 
     // 2. Fit a PTM.
     t = Timer();
-    std::vector<ptm::ImageView> views;
-    for (const auto& p : photos)
-        views.push_back(ptm::ImageView::packed(p.data(), exampleSize, exampleSize, 3, ptm::SampleType::U8));
     ptm::FitOptions fitOptions;
     fitOptions.kind = ptm::Kind::Lrgb;
     fitOptions.exec = exec;
-    const ptm::Ptm example = ptm::fitPtm(views, lights, fitOptions);
+    const ptm::Ptm fitted = ptm::fitPtm(capture.views, capture.lights, fitOptions);
     const double fitSeconds = t.seconds();
-    const ptm::FitReport report = ptm::evaluateFit(example, views, lights, fitOptions);
+    const ptm::FitReport report = ptm::evaluateFit(fitted, capture.views, capture.lights, fitOptions);
+    const ptm::Ptm example = exampleRegion(fitted, args, exampleSize);
     ptm::writePtm((out / "example.ptm").string(), example);
     char rmse[160];
     std::snprintf(rmse, sizeof rmse, "RMSE of the PTM relit at the %d capture lights: %.2f levels of 255 (the "
-                  "biquadratic cannot hold cast shadows, which is most of that error).", lightCount,
+                  "biquadratic cannot hold cast shadows, which is most of that error).", lightsUsed,
                   report.rmse * 255.0);
     sheet.section("2. The fitted PTM (example.ptm)", std::string("An LRGB PTM fitted by least squares. ") + rmse);
     const ptm::Vec3 showLights[4] = {lightFromAngles(150, 35), lightFromAngles(30, 35), lightFromAngles(-90, 30),
                                      lightFromAngles(0, 85)};
     for (int i = 0; i < 4; ++i) {
         const std::string name = "example_relit_" + std::to_string(i) + ".png";
-        save(name, exampleSize, exampleSize, ptm::relight8(example, showLights[i], {}, exec));
+        save(name, example.width(), example.height(), ptm::relight8(example, showLights[i], {}, exec));
         sheet.picture(name, "example relit: " + lightLabel(showLights[i]), 256);
     }
     sheet.timing("fit the PTM", fitSeconds);
@@ -174,7 +222,7 @@ int runDemo(const Args& args) {
     ptm::SynthesisParams params;
     params.seed = seed;
     params.tileable = true;
-    params.block = std::max(16, exampleSize / 8);
+    params.block = std::max(16, std::min(example.width(), example.height()) / 8);
     params.exec = exec;
     Progress progress("synthesizing", quiet);
     params.exec.progress = progress.callback();
@@ -242,14 +290,19 @@ Command makeDemoCommand() {
     Command c;
     c.name = "demo";
     c.summary = "the main job: capture, fit, synthesize, relight, compare on a sphere (no data needed)";
-    c.usage = "ptmkit demo [--out DIR] [--size WxH] [--example-size N] [--lights N] [--seed S]\n\n"
+    c.usage = "ptmkit demo [--out DIR] [--size WxH] [--example-size N] [--lights N] [--seed S]\n"
+              "       ptmkit demo --capture DIR --lp LIGHTS.lp [--crop x,y,w,h] [--out DIR] [--size WxH]\n\n"
               "Renders a procedural pebble material under N lights, fits a PTM, synthesizes a tileable PTM of\n"
-              "WxH, relights both and renders the paper's Figure-1 comparison. Writes DIR/index.html.";
+              "WxH, relights both and renders the paper's Figure-1 comparison. Writes DIR/index.html.\n"
+              "With --capture, the same pipeline runs on real photos and their .lp file.";
     c.options = {{"out", true, "output folder (default demo-out)", "DIR"},
                  {"size", true, "synthesized size (default 512x512)", "WxH"},
                  {"example-size", true, "size of the rendered capture (default 256)", "N"},
                  {"lights", true, "number of lights of the capture (default 40)", "N"},
-                 {"seed", true, "seed of the material and of the synthesis (default 1)", "S"}};
+                 {"seed", true, "seed of the material and of the synthesis (default 1)", "S"},
+                 {"capture", true, "run on real photos instead (with --lp)", "DIR"},
+                 {"lp", true, "light directions of the real photos", "FILE"},
+                 {"crop", true, "region of the fitted PTM used as the synthesis example", "x,y,w,h"}};
     c.run = runDemo;
     return c;
 }

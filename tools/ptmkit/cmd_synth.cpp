@@ -111,7 +111,7 @@ Command makeSynthCommand() {
     return {"synth",
             "synthesize a larger or tileable PTM from an example (block quilting of reflectance functions)",
             "ptmkit synth EXAMPLE --size WxH -o OUT.ptm [--block B] [--overlap O] [--tolerance E] [--seam cut|blend]\n"
-            "             [--feather F] [--tile] [--seed S] [--basis disk|legendre] [--search fast|brute] [--map MAP.exr]\n\n"
+            "             [--feather F] [--tile] [--seed S] [--basis legendre|disk] [--search fast|brute] [--map MAP.exr]\n\n"
             "Quilts B x B blocks of the example in raster order, comparing pixels as functions in an orthonormal\n"
             "basis, picking at random among candidates within (1+E) of the best overlap error, and joining them\n"
             "along minimum-error cuts. The same seed gives the same output on any thread count; --search brute\n"
@@ -128,7 +128,7 @@ Command makeSynthCommand() {
              {"tile", false, "make the output tileable (it wraps around)"},
              {"wrap-example", false, "let candidate blocks wrap around the example's edges"},
              {"seed", true, "random seed (default 0)", "S"},
-             {"basis", true, "orthonormal basis: disk (default) or legendre (the paper's square)", "disk|legendre"},
+             {"basis", true, "orthonormal basis: legendre (the paper's square, default) or disk", "disk|legendre"},
              {"space", true, "orthonormal (default), appearance (RGB·L) or raw (comparison only)", "SPACE"},
              {"colour-weight", true, "weight of colour against the function (default 1)", "W"},
              {"search", true, "fast (exact, default) or brute (reference)", "fast|brute"},

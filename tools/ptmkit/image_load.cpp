@@ -2,7 +2,9 @@
 
 #include <jpeglib.h>
 #include <png.h>
+#ifdef PTMKIT_HAVE_TIFF
 #include <tiffio.h>
+#endif
 
 #include <algorithm>
 #include <cctype>
@@ -172,6 +174,7 @@ private:
     int next_ = 0;
 };
 
+#ifdef PTMKIT_HAVE_TIFF
 // ---- TIFF ------------------------------------------------------------------------------------
 thread_local std::string tiffMessage;
 void tiffError(const char* module, const char* fmt, va_list ap) {
@@ -230,6 +233,8 @@ private:
     int fileSpp_ = 1, bytes_ = 1, next_ = 0;
     std::vector<std::uint8_t> scan_;
 };
+
+#endif  // PTMKIT_HAVE_TIFF
 
 // ---- PNM -------------------------------------------------------------------------------------
 class PnmReader : public ImageReader {
@@ -414,7 +419,9 @@ std::unique_ptr<ImageReader> openImage(const std::string& path) {
         if (r->interlaced()) return wholeImage(std::move(r), 1);
         return r;
     }
+#ifdef PTMKIT_HAVE_TIFF
     if (e == ".tif" || e == ".tiff") return std::make_unique<TiffReader>(path);
+#endif
     if (e == ".pgm" || e == ".ppm" || e == ".pnm") return std::make_unique<PnmReader>(path);
     // Anything else through OpenImageIO, loaded only now.
     FloatImage f = oiio::readImage(path);

@@ -103,8 +103,15 @@ async function compareFlat(base, ptm, tag, light, mode = "default", extra = "") 
   const cpu = readPpm(ref);
   const page = await open(base + "?view=flat&light=" + light.join(",") + "&mode=" + mode + extra,
                           { width: Math.max(cpu.width, 64), height: Math.max(cpu.height, 64) });
-  const size = await page.evaluate(() => [document.getElementById("canvas").width, document.getElementById("canvas").height]);
-  assert.deepEqual(size, [cpu.width, cpu.height], "flat canvas size");
+  const layout = await page.evaluate(() => {
+    const c = document.getElementById("canvas"), r = c.getBoundingClientRect();
+    return { size: [c.width, c.height], box: [r.left, r.top, r.width, r.height],
+             overlays: [...document.querySelectorAll("#overlay, #message")].some((e) => !e.hidden) };
+  });
+  // Exactly the PTM's size, at the top-left, one CSS pixel per PTM pixel, nothing drawn over it.
+  assert.deepEqual(layout.size, [cpu.width, cpu.height], "flat canvas size");
+  assert.deepEqual(layout.box, [0, 0, cpu.width, cpu.height], "flat canvas placement");
+  assert.equal(layout.overlays, false, "no overlays in the flat view");
   const gpu = await shot(page, tag + "-gpu", { x: 0, y: 0, width: cpu.width, height: cpu.height });
   const d = diff(gpu.data, cpu.data);
   console.log(`  ${tag}: light ${light.join(",")} ${mode}: max diff ${d.max}, mean ${d.mean.toFixed(4)} (levels of 255)`);

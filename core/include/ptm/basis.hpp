@@ -57,7 +57,7 @@ enum class FeatureSpace {
 
 struct FeatureOptions {
     FeatureSpace space = FeatureSpace::Orthonormal;
-    Basis basis = Basis::Disk;
+    Basis basis = Basis::Legendre;  // measured slightly better than Disk (docs/synthesis.md)
     /// Weight of the colour part of LRGB features. The squared distance of two pixels is
     /// ‖Δb‖² + colourWeight · A · ‖ΔRGB‖², A = basisDomainArea: with weight 1 a colour
     /// difference counts like the same difference of appearance under a uniform unit light

@@ -1,6 +1,8 @@
 #pragma once
 /// @file format.hpp
-/// Reading and writing HP .ptm files (PTM_1.0/1.1/1.2; RGB, LRGB, JPEG_LRGB, JPEG_RGB, LUM).
+/// Reading and writing HP .ptm files: reads PTM_1.0/1.1/1.2 RGB, LRGB, JPEG_LRGB, JPEG_RGB;
+/// writes RGB, LRGB, JPEG_LRGB. LUM, LUT, JPEG-LS and motion compensation are rejected as
+/// unsupported. See docs/format.md.
 
 #include <cstdint>
 #include <span>

@@ -120,6 +120,10 @@ struct CoeffView {
 /// Copies a view into a planar Ptm.
 Ptm toPtm(const CoeffView& v);
 
+/// The w x h region of `p` whose top-left pixel is (x, y), with the same kind, file info and
+/// attributes. Throws ptm::Error when the region is empty or not inside `p`.
+Ptm crop(const Ptm& p, int x, int y, int w, int h);
+
 /// Unit conversion between file bytes and float coefficients, in one place.
 namespace units {
 /// Float coefficient from a stored byte of coefficient i: (byte - bias) * scale / 255.

@@ -6,6 +6,11 @@
 #include <numeric>
 #include <optional>
 #include <string>
+#include <type_traits>
+
+#ifdef __AVX2__
+#include <immintrin.h>
+#endif
 
 #include "fit/fit_detail.hpp"
 #include "parallel/parallel.hpp"
@@ -24,6 +29,67 @@ v8 load8(const float* p) {
     v8 v;
     std::memcpy(&v, p, sizeof v);
     return v;
+}
+
+constexpr int kValues = 3 * kBlock;  // sample values (pixels × channels) per block
+
+// 8 consecutive samples as floats (integers converted as they are, unscaled).
+template <typename T>
+v8 load8As(const T* p) {
+    if constexpr (std::is_same_v<T, float>) {
+        return load8(p);
+#ifdef __AVX2__
+    } else if constexpr (std::is_same_v<T, std::uint8_t>) {
+        // GCC scalarises the generic u8 -> float conversion below; zero-extend + convert instead.
+        return v8(_mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)))));
+    } else if constexpr (std::is_same_v<T, std::uint16_t>) {
+        return v8(_mm256_cvtepi32_ps(_mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)))));
+#endif
+    } else {
+        // Through int32, which both convert to/from exactly (u8/u16 values fit).
+        typedef std::int32_t i8 __attribute__((vector_size(32)));
+        typedef T raw8 __attribute__((vector_size(8 * sizeof(T))));
+        raw8 r;
+        std::memcpy(&r, p, sizeof r);
+        return __builtin_convertvector(__builtin_convertvector(r, i8), v8);
+    }
+}
+
+// The hot loop. The weights of photo i do not depend on the channel, so the 6 sums
+// acc[k·kValues + j] = Σ_i w[6i + k]·src[i][j] run straight over the photos' samples as they are
+// stored (RGBRGB… or planar scratch), converting to float on the fly: 6 FMAs per sample value,
+// 16 values × 6 sums in registers while all N photos stream through. values ≤ kValues.
+// src[i] = the bytes of photo i's first sample of the block, holding samples of type T.
+template <typename T>
+void accumulate(const std::uint8_t* const* src, int n, const float* w, int values, float* acc) {
+    auto at = [src](int i) { return reinterpret_cast<const T*>(src[i]); };
+    auto step = [&](int j, auto load) {
+        v8 a[6][2] = {};
+        for (int i = 0; i < n; ++i) {
+            const v8 s0 = load(i, j), s1 = load(i, j + 8);
+            const float* wi = w + 6 * i;
+            for (int k = 0; k < 6; ++k) {
+                a[k][0] += wi[k] * s0;
+                a[k][1] += wi[k] * s1;
+            }
+        }
+        for (int k = 0; k < 6; ++k) {
+            std::memcpy(acc + k * kValues + j, &a[k][0], sizeof(v8));
+            std::memcpy(acc + k * kValues + j + 8, &a[k][1], sizeof(v8));
+        }
+    };
+    int j = 0;
+    for (; j + 16 <= values; j += 16) step(j, [&](int i, int q) { return load8As(at(i) + q); });
+    if (j < values) {
+        // Tail of a row: zero-padded copies (the stores stay inside acc: kValues is a multiple of 16).
+        const int left = values - j;
+        step(j, [&](int i, int q) {
+            T t[8] = {};
+            const int m = std::max(0, std::min(8, left - (q - j)));
+            std::memcpy(t, at(i) + q, std::size_t(m) * sizeof(T));
+            return load8As(t);
+        });
+    }
 }
 
 }  // namespace
@@ -90,25 +156,27 @@ struct Fitter::Impl {
         for (int q = 0; q < 9; ++q) o[plane * std::size_t(q)] = l[q];
     }
 
-    // Untrimmed block: F[c][k] = Σ_i w[k][i]·s[i][c] with the 6 sums of 8 pixels in registers,
-    // then the 8 pixels are solved together (lrgbSolve on vectors) and stored.
-    void solveBlock(const float* scratch, int count, float scale, int x0, int y) {
+    // Untrimmed block of `count` pixels at (x0, y) from its 6 sums per sample value (acc, see
+    // accumulate): value (p, c) sits at acc[k·kValues + p·pixelStride + c·channelStride]. The
+    // 8-pixel groups are de-interleaved once (not once per photo), solved together (lrgbSolve on
+    // vectors) and stored.
+    void solveBlock(const float* acc, int count, int pixelStride, int channelStride, bool bgr, int x0, int y) {
         const int nc = channels;
         float meanRow[6];
         for (int k = 0; k < 6; ++k) meanRow[k] = float(design.meanRow[k]);
         for (int p0 = 0; p0 < count; p0 += 8) {
-            v8 f[3][6];
+            const int lanesN = std::min(8, count - p0);
+            float g[3][6][8] = {};
             for (int c = 0; c < nc; ++c) {
-                v8 acc[6] = {};
-                for (int i = 0; i < n; ++i) {
-                    const v8 s = load8(scratch + (std::size_t(i) * nc + c) * kBlock + p0);
-                    for (int k = 0; k < 6; ++k) acc[k] += weights[std::size_t(k) * n + i] * s;
-                }
-                for (int k = 0; k < 6; ++k) f[c][k] = acc[k] * scale;
+                const int cc = nc == 3 && bgr ? 2 - c : c;
+                for (int k = 0; k < 6; ++k)
+                    for (int q = 0; q < lanesN; ++q)
+                        g[cc][k][q] = acc[std::size_t(k) * kValues + std::size_t(p0 + q) * pixelStride + std::size_t(c) * channelStride];
             }
-            if (nc == 1)
-                for (int k = 0; k < 6; ++k) f[1][k] = f[2][k] = f[0][k];
-            const std::size_t lanes = std::size_t(std::min(8, count - p0)) * sizeof(float);
+            v8 f[3][6];
+            for (int c = 0; c < 3; ++c)
+                for (int k = 0; k < 6; ++k) f[c][k] = load8(g[nc == 1 ? 0 : c][k]);
+            const std::size_t lanes = std::size_t(lanesN) * sizeof(float);
             float* o = out.data().data() + std::size_t(y) * width + x0 + p0;
             const std::size_t plane = out.pixelCount();
             if (opt.kind == Kind::Rgb) {
@@ -201,23 +269,78 @@ struct Fitter::Impl {
         }
         for (int i = 0; i < n; ++i) markRows(i, y0, rows);
         const auto& conv = converter(views[0].type);
+        const int nc = channels;
+        if (!trimmed()) {
+            addAllUntrimmed(views, y0, rows, conv);
+            return;
+        }
         const bool raw = !conv.usesLut() && views[0].type != SampleType::F32;
         const float scale = raw ? conv.rawScale() : 1.0f;
-        const int nc = channels;
         detail::parallelFor(rows, std::max(1, 4096 / width), opt.exec, [&](std::int64_t r0, std::int64_t r1) {
             std::vector<float> scratch(std::size_t(n) * nc * kBlock);
             for (std::int64_t r = r0; r < r1; ++r)
                 for (int x0 = 0; x0 < width; x0 += kBlock) {
                     const int count = std::min(kBlock, width - x0);
-                    for (int i = 0; i < n; ++i) {
-                        float* dst[3];
-                        for (int c = 0; c < nc; ++c) dst[c] = scratch.data() + (std::size_t(i) * nc + c) * kBlock;
-                        conv.load(views[std::size_t(i)], int(r), x0, count, dst, !raw);
-                        // Pad the block so the 8-wide loads never read stale values.
-                        for (int c = 0; c < nc; ++c) std::fill(dst[c] + count, dst[c] + kBlock, 0.0f);
+                    loadPlanar(views, int(r), x0, count, conv, !raw, scratch.data());
+                    solveTrimmed(scratch.data(), count, scale, x0, y0 + int(r));
+                }
+        });
+    }
+
+    // Block of every photo as planar floats: scratch[((i·nc + c)·kBlock + p], zero-padded.
+    void loadPlanar(std::span<const ImageView> views, int row, int x0, int count, const detail::SampleConverter& conv,
+                    bool scaled, float* scratch) const {
+        const int nc = channels;
+        for (int i = 0; i < n; ++i) {
+            float* dst[3];
+            for (int c = 0; c < nc; ++c) dst[c] = scratch + (std::size_t(i) * nc + c) * kBlock;
+            conv.load(views[std::size_t(i)], row, x0, count, dst, scaled);
+            // Pad the block so the 8-wide loads never read stale values.
+            for (int c = 0; c < nc; ++c) std::fill(dst[c] + count, dst[c] + kBlock, 0.0f);
+        }
+    }
+
+    // Untrimmed: integer or float samples are read in place when no conversion is needed
+    // (weights pre-scaled by 1/255 or 1/65535); sRGB linearisation or photos with different
+    // channel orders go through planar float scratch first.
+    void addAllUntrimmed(std::span<const ImageView> views, int y0, int rows, const detail::SampleConverter& conv) {
+        const int nc = channels;
+        const SampleType type = views[0].type;
+        const bool bgr = views[0].order == ChannelOrder::Bgr;
+        bool direct = !opt.linearize;
+        for (const auto& v : views) direct = direct && v.order == views[0].order;
+        const float scale = direct ? conv.rawScale() : 1.0f;
+        std::vector<float> w(std::size_t(6) * n);  // photo-major: w[6i + k]
+        for (int i = 0; i < n; ++i)
+            for (int k = 0; k < 6; ++k) w[std::size_t(6 * i + k)] = weights[std::size_t(k) * n + i] * scale;
+        detail::parallelFor(rows, std::max(1, 4096 / width), opt.exec, [&](std::int64_t r0, std::int64_t r1) {
+            std::vector<float> acc(std::size_t(6) * kValues);
+            std::vector<float> scratch(direct ? 0 : std::size_t(n) * nc * kBlock);
+            std::vector<const std::uint8_t*> src(std::size_t(n), nullptr);
+            for (std::int64_t r = r0; r < r1; ++r)
+                for (int x0 = 0; x0 < width; x0 += kBlock) {
+                    const int count = std::min(kBlock, width - x0);
+                    if (!direct) {
+                        loadPlanar(views, int(r), x0, count, conv, true, scratch.data());
+                        for (int i = 0; i < n; ++i)
+                            src[std::size_t(i)] = reinterpret_cast<const std::uint8_t*>(scratch.data() + std::size_t(i) * nc * kBlock);
+                        accumulate<float>(src.data(), n, w.data(), nc * kBlock, acc.data());
+                        solveBlock(acc.data(), count, 1, kBlock, false, x0, y0 + int(r));
+                        continue;
                     }
-                    if (trimmed()) solveTrimmed(scratch.data(), count, scale, x0, y0 + int(r));
-                    else solveBlock(scratch.data(), count, scale, x0, y0 + int(r));
+                    const std::ptrdiff_t blockBytes = std::ptrdiff_t(kBlock) * nc * std::ptrdiff_t(views[0].sampleBytes());
+                    for (int i = 0; i < n; ++i) {
+                        const auto& v = views[std::size_t(i)];
+                        src[std::size_t(i)] = static_cast<const std::uint8_t*>(v.data) + std::ptrdiff_t(r) * v.stride() +
+                                              std::ptrdiff_t(x0) * nc * std::ptrdiff_t(v.sampleBytes());
+                        // N photos are N streams, more than the hardware prefetcher follows: fetch
+                        // the block after next now (prefetches past the data are harmless).
+                        for (std::ptrdiff_t b = 0; b < blockBytes; b += 64) __builtin_prefetch(src[std::size_t(i)] + 2 * blockBytes + b);
+                    }
+                    if (type == SampleType::U8) accumulate<std::uint8_t>(src.data(), n, w.data(), count * nc, acc.data());
+                    else if (type == SampleType::U16) accumulate<std::uint16_t>(src.data(), n, w.data(), count * nc, acc.data());
+                    else accumulate<float>(src.data(), n, w.data(), count * nc, acc.data());
+                    solveBlock(acc.data(), count, nc, 1, bgr, x0, y0 + int(r));
                 }
         });
     }

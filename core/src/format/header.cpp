@@ -66,7 +66,9 @@ void parseJpegLines(HeaderLines& in, PtmHeader& h) {
     const std::size_t un = std::size_t(n);
     const auto quality = in.next("JPEG quality");
     in.expectCount(quality, 1, "JPEG quality", "number");
-    h.info.jpegQuality = int(in.integer(quality[0], "JPEG quality", 0, 100));
+    // Informational only (decoding does not need it), so any integer is accepted.
+    h.info.jpegQuality = int(in.integer(quality[0], "JPEG quality", std::numeric_limits<int>::min(),
+                                        std::numeric_limits<int>::max()));
 
     h.transform = intLine(in, "transform", un, -1000000, 1000000);
     for (int i = 0; i < n; ++i) {

@@ -1,5 +1,6 @@
 #include "ptm/model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -70,6 +71,21 @@ Ptm toPtm(const CoeffView& v) {
             for (int x = 0; x < v.width; ++x) dst[x] = v.at(i, x, y);
         }
     return p;
+}
+
+Ptm crop(const Ptm& p, int x, int y, int w, int h) {
+    if (w < 1 || h < 1 || x < 0 || y < 0 || x > p.width() - w || y > p.height() - h)
+        throw Error("region " + std::to_string(w) + "x" + std::to_string(h) + "+" + std::to_string(x) + "+" +
+                        std::to_string(y) + " is not inside the " + std::to_string(p.width()) + "x" +
+                        std::to_string(p.height()) + " PTM",
+                    {}, "crop");
+    Ptm out(w, h, p.kind());
+    for (int i = 0; i < p.planes(); ++i)
+        for (int row = 0; row < h; ++row)
+            std::copy_n(p.plane(i) + std::size_t(y + row) * p.width() + x, w, out.plane(i) + std::size_t(row) * w);
+    out.file = p.file;
+    out.attributes = p.attributes;
+    return out;
 }
 
 }  // namespace ptm

@@ -7,6 +7,7 @@
 
 #include "parallel/parallel.hpp"
 #include "ptm/error.hpp"
+#include "relight/deinterleave.hpp"
 #include "relight/relight_internal.hpp"
 
 namespace ptm {
@@ -114,21 +115,11 @@ void defaultRow(Kind kind, int n, const Monomials& m, const float* const* p, con
 // Strided views are gathered in tiles of kTile pixels, so the scratch planes stay in L1.
 constexpr int kTile = 512;
 
-// Pixel after pixel (one pass over an interleaved row), P planes of each into planar scratch.
-// S > 0 fixes the pixel stride at compile time (the common "stride = channel count" case).
-template <int P, int S>
-void gatherTile(const float* const* rows, std::ptrdiff_t pixelStride, int n, float* __restrict dst) {
-    const std::ptrdiff_t stride = S > 0 ? S : pixelStride;
-    for (int i = 0; i < n; ++i)
-        for (int q = 0; q < P; ++q) dst[q * kTile + i] = rows[q][std::ptrdiff_t(i) * stride];
-}
-
+// Any other strided view: pixel after pixel, P planes of each into planar scratch.
 template <int P>
-void gatherTile(const float* const* rows, std::ptrdiff_t pixelStride, int n, float* dst) {
-    if (pixelStride == P)
-        gatherTile<P, P>(rows, pixelStride, n, dst);
-    else
-        gatherTile<P, 0>(rows, pixelStride, n, dst);
+void gatherTile(const float* const* rows, std::ptrdiff_t pixelStride, int n, float* __restrict dst) {
+    for (int i = 0; i < n; ++i)
+        for (int q = 0; q < P; ++q) dst[q * kTile + i] = rows[q][std::ptrdiff_t(i) * pixelStride];
 }
 
 template <class T>
@@ -146,16 +137,29 @@ void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out
     }
     std::vector<float> scratch(std::size_t(planes) * kTile);
     for (int q = 0; q < planes; ++q) p[q] = scratch.data() + std::size_t(q) * kTile;
+    // Packed pixels (the OpenCV layout) are split whole with vector transposes; anything else
+    // (extra channels, planes from several arrays) is gathered plane by plane.
+    PackedPixels packed;
+    const bool isPacked = packedPixels(v, packed);
+    float* channelDst[18];
+    if (isPacked)
+        for (int q = 0; q < planes; ++q) channelDst[packed.channel[q]] = scratch.data() + std::size_t(q) * kTile;
     const float* rows[18];
     for (int y = y0; y < y1; ++y)
         for (int x0 = 0; x0 < v.width; x0 += kTile) {
             const int n = std::min(kTile, v.width - x0);
             const std::ptrdiff_t off = std::ptrdiff_t(y) * v.rowStride + std::ptrdiff_t(x0) * v.pixelStride;
-            for (int q = 0; q < planes; ++q) rows[q] = v.base[q] + off;
-            if (v.kind == Kind::Lrgb)
-                gatherTile<9>(rows, v.pixelStride, n, scratch.data());
-            else
-                gatherTile<18>(rows, v.pixelStride, n, scratch.data());
+            if (isPacked && v.kind == Kind::Lrgb) {
+                splitPixels<9>(packed.data + off, n, channelDst);
+            } else if (isPacked) {
+                splitPixels<18>(packed.data + off, n, channelDst);
+            } else {
+                for (int q = 0; q < planes; ++q) rows[q] = v.base[q] + off;
+                if (v.kind == Kind::Lrgb)
+                    gatherTile<9>(rows, v.pixelStride, n, scratch.data());
+                else
+                    gatherTile<18>(rows, v.pixelStride, n, scratch.data());
+            }
             defaultRow(v.kind, n, m, p, slot, out.data + std::ptrdiff_t(y) * out.rowStride + 3 * std::ptrdiff_t(x0));
         }
 }

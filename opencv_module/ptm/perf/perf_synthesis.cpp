@@ -1,5 +1,6 @@
-// synthesizePTM through the module (Mat in, Mat + map out) vs ptm::synthesize on the planar
-// core Ptm, same example, parameters and thread count. Target: module <= 1.2x core.
+// synthesizePTM through the module (Mat in, Mat + CV_32FC2 map out) vs ptm::synthesize on the
+// planar core Ptm, same example, parameters and thread count, alternating in one loop.
+// Target: module <= 1.2x core.
 
 #include "perf_precomp.hpp"
 
@@ -8,32 +9,9 @@
 namespace opencv_perf {
 namespace {
 
-constexpr int kExample = 128, kOutput = 256;
-
-void BM_Synthesis_Core(benchmark::State& state) {
-    const PtmPair p = makePtmPair(kExample);
-    ::ptm::SynthesisParams params;
-    params.seed = 1;
-    params.exec.threads = cv::getNumThreads();
-    for (auto _ : state) {
-        ::ptm::SynthesisResult r = ::ptm::synthesize(p.core, kOutput, kOutput, params);
-        benchmark::DoNotOptimize(r.ptm.data().data());
-    }
-}
-
-void BM_Synthesis_Module(benchmark::State& state) {
-    const PtmPair p = makePtmPair(kExample);
-    cv::ptm::SynthesisParams params;
-    params.seed = 1;
-    cv::Mat result, map;
-    for (auto _ : state) {
-        cv::ptm::synthesizePTM(p.mat, cv::Size(kOutput, kOutput), result, params, map);
-        benchmark::DoNotOptimize(result.data);
-    }
-}
-
-void BM_Synthesis_Ratio(benchmark::State& state) {
-    const PtmPair p = makePtmPair(kExample);
+void BM_Synthesis(benchmark::State& state) {
+    const int example = int(state.range(0)), output = int(state.range(1));
+    const PtmPair p = makePtmPair(example);
     ::ptm::SynthesisParams coreParams;
     coreParams.seed = 1;
     coreParams.exec.threads = cv::getNumThreads();
@@ -41,13 +19,11 @@ void BM_Synthesis_Ratio(benchmark::State& state) {
     params.seed = 1;
     cv::Mat result, map;
     compareAlternately(
-        state, [&] { benchmark::DoNotOptimize(::ptm::synthesize(p.core, kOutput, kOutput, coreParams)); },
-        [&] { cv::ptm::synthesizePTM(p.mat, cv::Size(kOutput, kOutput), result, params, map); });
+        state, [&] { benchmark::DoNotOptimize(::ptm::synthesize(p.core, output, output, coreParams)); },
+        [&] { cv::ptm::synthesizePTM(p.mat, cv::Size(output, output), result, params, map); });
 }
 
-BENCHMARK(BM_Synthesis_Ratio)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(8);
-BENCHMARK(BM_Synthesis_Core)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Synthesis_Module)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Synthesis)->Args({128, 256})->Args({256, 512})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 
 }  // namespace
 }  // namespace opencv_perf

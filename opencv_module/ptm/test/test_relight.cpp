@@ -18,30 +18,28 @@ Mat coreRelight8(const ::ptm::Ptm& p, const Vec3f& l, ::ptm::RelightMode mode) {
     return bgr;
 }
 
+/// The documented layout: the core plane held by Mat channel c of an n-channel coefficient Mat
+/// (LRGB: a0..a5, B, G, R; RGB: blocks B, G, R of a0..a5; core: R, G, B).
+int corePlane(int n, int c) { return n == 9 ? (c < 6 ? c : 14 - c) : 6 * (2 - c / 6) + c % 6; }
+
 /// The coefficient Mat of a core PTM, built channel by channel from the documented layout.
 Mat matOf(const ::ptm::Ptm& p) {
     const int n = p.planes();
     Mat m(p.height(), p.width(), CV_32FC(n));
     for (int y = 0; y < p.height(); ++y)
         for (int x = 0; x < p.width(); ++x)
-            for (int c = 0; c < n; ++c) {
-                // LRGB: a0..a5, B, G, R; RGB: blocks B, G, R of a0..a5.
-                const int plane = n == 9 ? (c < 6 ? c : 14 - c) : 6 * (2 - c / 6) + c % 6;
-                m.ptr<float>(y)[x * n + c] = p.at(plane, x, y);
-            }
+            for (int c = 0; c < n; ++c) m.ptr<float>(y)[x * n + c] = p.at(corePlane(n, c), x, y);
     return m;
 }
 
+/// A core PTM holding the synthetic coefficients.
 ::ptm::Ptm corePtm(Size size, ::ptm::Kind kind) {
     const Mat m = syntheticCoeffs(size, ::ptm::planeCount(kind));
     ::ptm::Ptm p(size.width, size.height, kind);
     const int n = p.planes();
     for (int y = 0; y < size.height; ++y)
         for (int x = 0; x < size.width; ++x)
-            for (int c = 0; c < n; ++c) {
-                const int plane = n == 9 ? (c < 6 ? c : 14 - c) : 6 * (2 - c / 6) + c % 6;
-                p.at(plane, x, y) = m.ptr<float>(y)[x * n + c];
-            }
+            for (int c = 0; c < n; ++c) p.at(corePlane(n, c), x, y) = m.ptr<float>(y)[x * n + c];
     return p;
 }
 

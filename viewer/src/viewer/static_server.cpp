@@ -5,6 +5,7 @@
 #include <poll.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/time.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -185,6 +186,9 @@ void StaticServer::run(const std::atomic<bool>& stop) {
         if (poll(&p, 1, 100) <= 0) continue;  // timeout or EINTR (Ctrl-C): re-check stop
         const int client = accept4(fd_, nullptr, nullptr, SOCK_CLOEXEC);
         if (client < 0) continue;
+        // A client that stops reading must not hold a connection (and the shutdown) forever.
+        timeval sendTimeout{kReadTimeoutMs / 1000, 0};
+        setsockopt(client, SOL_SOCKET, SO_SNDTIMEO, &sendTimeout, sizeof sendTimeout);
         ++active;
         std::thread([this, client, &active] {
             serveConnection(root_, client);

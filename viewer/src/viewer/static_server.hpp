@@ -1,7 +1,7 @@
 #pragma once
 // A minimal static HTTP/1.1 file server for the viewer folder, bound to 127.0.0.1 only.
-// GET only, one request per connection (Connection: close), request heads capped at 8 KiB and
-// a 5 s read timeout, at most 16 connections served at once, no path leaves the folder.
+// GET only, one request per connection (Connection: close), request heads capped at 8 KiB,
+// 5 s read and send timeouts, at most 16 connections served at once, no path leaves the folder.
 
 #include <atomic>
 #include <cstdint>

@@ -1,0 +1,13 @@
+# Small programs showing the core API (the OpenCV module has its own samples in opencv_module/ptm/samples).
+foreach(sample relight_ptm synthesize_ptm)
+  add_executable(sample_${sample} ${sample}.cpp)
+  target_link_libraries(sample_${sample} PRIVATE ptmkit::core ptmkit_warnings)
+endforeach()
+
+if(PTMKIT_BUILD_TESTS)
+  # Runs the samples on the real tablet when the shared data is present; skipped (exit 77) otherwise.
+  set(tablet "${PTMKIT_TEST_DATA}/ptm/tablet1.ptm")
+  add_test(NAME sample_relight_ptm COMMAND sample_relight_ptm "${tablet}" -0.5 0.5 0.7 ${CMAKE_CURRENT_BINARY_DIR}/relit.ppm)
+  add_test(NAME sample_synthesize_ptm COMMAND sample_synthesize_ptm "${tablet}" 320 320 ${CMAKE_CURRENT_BINARY_DIR}/synth.ptm 3)
+  set_tests_properties(sample_relight_ptm sample_synthesize_ptm PROPERTIES LABELS samples SKIP_RETURN_CODE 77)
+endif()
