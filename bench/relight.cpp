@@ -1,6 +1,6 @@
 // Relighting speed: a 4096x4096 PTM in memory to 8-bit RGB, fast kernels (1 and 2 threads)
 // against the plain reference loop, in one run. Also the interleaved (OpenCV CV_32FC(9), BGR)
-// view and the RGB kind. Prints fast/reference ratios at the end.
+// view and the RGB kind. Prints fast/reference ratios and interleaved/planar ratios at the end.
 //
 //   bench_relight [--benchmark_filter=...]        (PTMKIT_BENCH_SIZE=1024 for a quick run)
 
@@ -12,6 +12,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ptm/relight.hpp"
@@ -52,7 +53,7 @@ float coefficient(Lcg& g, Kind kind, int p) {
 struct Input {
     std::string key;
     std::unique_ptr<Ptm> planar;
-    std::vector<float> interleaved;  // OpenCV layout: 9 channels, colour B,G,R
+    std::vector<float> interleaved;  // OpenCV layout: 9 or 18 channels, colour B,G,R
     CoeffView view;
 };
 
@@ -71,7 +72,9 @@ const Input& input(Kind kind, bool interleaved) {
         }
         cur.view = CoeffView::of(*cur.planar);
     } else {
-        static const int order[9] = {0, 1, 2, 3, 4, 5, 8, 7, 6};  // plane -> channel
+        // plane -> channel; colours B,G,R: LRGB channels 6..8, RGB blocks of 6
+        int order[18];
+        for (int p = 0; p < planes; ++p) order[p] = kind == Kind::Lrgb ? (p < 6 ? p : 14 - p) : 6 * (2 - p / 6) + p % 6;
         cur.interleaved.resize(std::size_t(n) * n * planes);
         for (std::size_t i = 0; i < std::size_t(n) * n; ++i)
             for (int p = 0; p < planes; ++p) cur.interleaved[i * planes + order[p]] = coefficient(g, kind, p);
@@ -121,15 +124,19 @@ void BM_Relight_Lrgb8(benchmark::State& s) { runFast(s, Kind::Lrgb, false); }
 void BM_Relight_Lrgb8_Interleaved(benchmark::State& s) { runFast(s, Kind::Lrgb, true); }
 void BM_Reference_Rgb8(benchmark::State& s) { runReference(s, Kind::Rgb); }
 void BM_Relight_Rgb8(benchmark::State& s) { runFast(s, Kind::Rgb, false); }
+void BM_Relight_Rgb8_Interleaved(benchmark::State& s) { runFast(s, Kind::Rgb, true); }
 
 // Registration order groups the runs by input, so each big input is built once.
-BENCHMARK(BM_Reference_Lrgb8)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Relight_Lrgb8)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Relight_Lrgb8_Interleaved)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Reference_Rgb8)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Relight_Rgb8)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Reference_Lrgb8)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+BENCHMARK(BM_Relight_Lrgb8)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+BENCHMARK(BM_Relight_Lrgb8_Interleaved)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+BENCHMARK(BM_Reference_Rgb8)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+BENCHMARK(BM_Relight_Rgb8)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+BENCHMARK(BM_Relight_Rgb8_Interleaved)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
-// Console output plus the fast/reference throughput ratios.
+// Console output plus the fast/reference throughput ratios and the interleaved/planar time
+// ratios, by wall clock and by CPU time (the CPU column, all threads of the process: on a loaded
+// machine the wall clock also counts time spent waiting for a core).
 class RatioReporter : public benchmark::ConsoleReporter {
 public:
     void ReportRuns(const std::vector<Run>& runs) override {
@@ -137,6 +144,7 @@ public:
             // With --benchmark_repetitions, the median stands for the benchmark.
             if (r.run_type == Run::RT_Aggregate && r.aggregate_name != "median") continue;
             if (auto it = r.counters.find("Mpx/s"); it != r.counters.end()) mpx_[r.run_name.str()] = it->second;
+            times_[r.run_name.str()] = {r.GetAdjustedRealTime(), r.GetAdjustedCPUTime()};
         }
         ConsoleReporter::ReportRuns(runs);
     }
@@ -149,10 +157,20 @@ public:
             if (name.rfind("BM_Relight", 0) != 0 || !mpx_.count(ref)) continue;
             std::printf("  %-44s %8.1f Mpx/s  = %5.2fx reference\n", name.c_str(), v, v / mpx_.at(ref));
         }
+        std::printf("\ninterleaved (OpenCV layout, BGR out) / planar time, same threads:\n");
+        for (const auto& [name, t] : times_) {
+            const auto at = name.find("_Interleaved");
+            if (at == std::string::npos) continue;
+            const std::string planar = name.substr(0, at) + name.substr(at + 12);
+            if (!times_.count(planar)) continue;
+            const auto& p = times_.at(planar);
+            std::printf("  %-44s wall %5.2fx   cpu %5.2fx\n", name.c_str(), t.first / p.first, t.second / p.second);
+        }
     }
 
 private:
     std::map<std::string, double> mpx_;
+    std::map<std::string, std::pair<double, double>> times_;  // real, cpu per iteration
 };
 
 }  // namespace

@@ -2,6 +2,7 @@
 //   512x512 from a 256x256 example, B = 32, O = 6, ε = 0.1, LRGB (synthetic bumpy PTM, and a
 //   256² crop of tablet1.ptm when the shared data is present): fast <= 0.5 s, >= 30x brute.
 //   2048x2048 from a 512x512 example, B = 64: <= 10 s, peak memory reported.
+//   256x256 from a 128x128 synthetic example, one iteration each: the small case to profile.
 // Brute force runs a single iteration (it takes tens of seconds). The ratios are printed at the end.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
@@ -24,6 +25,7 @@ const ptm::Ptm& example(const std::string& name) {
     auto it = cache.find(name);
     if (it != cache.end()) return it->second;
     ptm::Ptm p;
+    if (name == "synthetic128") p = ptm::test::bumpyPtm(128, 128, 1);
     if (name == "synthetic256") p = ptm::test::bumpyPtm(256, 256, 1);
     if (name == "synthetic512") p = ptm::test::bumpyPtm(512, 512, 2);
     if (name == "tablet256") p = ptm::bench::crop(ptm::readPtm(dataFile("ptm/tablet1.ptm")), 128, 128, 256, 256);
@@ -72,16 +74,26 @@ void registerAll() {
         benchmark::RegisterBenchmark(("synth512/" + n + "/fast").c_str(), BM_Synthesize, n, ptm::SearchMode::Fast, 512,
                                      32, 6)
             ->Unit(benchmark::kMillisecond)
+            ->MeasureProcessCPUTime()
             ->MinTime(2.0);
         benchmark::RegisterBenchmark(("synth512/" + n + "/brute").c_str(), BM_Synthesize, n, ptm::SearchMode::Brute,
                                      512, 32, 6)
             ->Unit(benchmark::kMillisecond)
+            ->MeasureProcessCPUTime()
             ->Iterations(1);
     }
+    // The small fixed case for instruction counts (valgrind --tool=callgrind, load-independent).
+    for (ptm::SearchMode m : {ptm::SearchMode::Fast, ptm::SearchMode::Brute})
+        benchmark::RegisterBenchmark(m == ptm::SearchMode::Fast ? "synth256/synthetic128/fast" : "synth256/synthetic128/brute",
+                                     BM_Synthesize, "synthetic128", m, 256, 32, 6)
+            ->Unit(benchmark::kMillisecond)
+            ->MeasureProcessCPUTime()
+            ->Iterations(1);
     for (const std::string& n : large)
         benchmark::RegisterBenchmark(("synth2048/" + n + "/fast").c_str(), BM_Synthesize, n, ptm::SearchMode::Fast,
                                      2048, 64, 0)
             ->Unit(benchmark::kMillisecond)
+            ->MeasureProcessCPUTime()
             ->Iterations(1);
 }
 

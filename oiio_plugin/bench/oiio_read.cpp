@@ -1,76 +1,142 @@
 // Reading tablet1.ptm relit through OIIO's ImageInput (the plugin, registered in-process) against
 // the core's own readPtm + relight8 of the same file, in the same run. Target: ratio <= 1.1 (the
-// plugin only translates). Prints raw times and the ratio; the machine may be loaded.
-//   bench_oiio_read [file.ptm]     (default: $PTMKIT_TEST_DATA/ptm/tablet1.ptm)
+// plugin only translates). Both read the file each iteration (warm file cache) and use the same
+// thread count. The machine is shared, so run with interleaved repetitions, e.g.
+//   bench_oiio_read --benchmark_repetitions=10 --benchmark_enable_random_interleaving=true
+// and read the median ratios printed at the end (CPU time counts every thread of the process).
+// The file: $PTMKIT_TEST_DATA/ptm/tablet1.ptm, or the PTMKIT_BENCH_PTM environment variable.
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include <benchmark/benchmark.h>
 #include <OpenImageIO/imageio.h>
 
+#include "ptm/exec.hpp"
 #include "ptm/format.hpp"
 #include "ptm/relight.hpp"
 #include "register.hpp"
 
 namespace {
 
-template <class F>
-double bestOf(int runs, F&& f) {
-    double best = 1e30;
-    for (int i = 0; i < runs; ++i) {
-        const auto t0 = std::chrono::steady_clock::now();
-        f();
-        best = std::min(best, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    }
-    return best;
+const ptm::Vec3 kLight{0.5f, 0.3f, 0.8124038f};
+const char* const kLightText = "0.5,0.3,0.8124038";
+
+std::string benchFile() {
+    if (const char* f = std::getenv("PTMKIT_BENCH_PTM"); f && *f) return f;
+    const char* env = std::getenv("PTMKIT_TEST_DATA");
+    return std::string(env && *env ? env : PTMKIT_TEST_DATA_DEFAULT) + "/ptm/tablet1.ptm";
 }
+
+/// The same thread count for both paths: the core's Exec, and OIIO's global "threads" that the
+/// plugin passes on to the core.
+ptm::Exec benchExec() {
+    ptm::Exec e;
+    e.threads = ptm::resolveThreads(0);
+    return e;
+}
+
+std::vector<std::uint8_t> viaCore(const std::string& file, const ptm::Exec& exec) {
+    return ptm::relight8(ptm::readPtm(file, exec), kLight, {}, exec);
+}
+
+void viaPlugin(const std::string& file, std::vector<std::uint8_t>& pixels) {
+    OIIO::ImageSpec config;
+    config.attribute("ptm:light", kLightText);
+    auto in = OIIO::ImageInput::open(file, &config);
+    if (!in) throw std::runtime_error(OIIO::geterror());
+    pixels.resize(in->spec().image_bytes());
+    if (!in->read_image(0, 0, 0, in->spec().nchannels, OIIO::TypeUInt8, pixels.data()))
+        throw std::runtime_error(in->geterror());
+}
+
+void BM_CoreReadRelight(benchmark::State& state) {
+    const std::string file = benchFile();
+    const ptm::Exec exec = benchExec();
+    for (auto _ : state) benchmark::DoNotOptimize(viaCore(file, exec).data());
+}
+
+void BM_OiioImageInput(benchmark::State& state) {
+    const std::string file = benchFile();
+    std::vector<std::uint8_t> pixels;
+    for (auto _ : state) {
+        viaPlugin(file, pixels);
+        benchmark::DoNotOptimize(pixels.data());
+    }
+}
+
+// Worker threads do the decoding, so CPU time must be the whole process's.
+BENCHMARK(BM_CoreReadRelight)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+BENCHMARK(BM_OiioImageInput)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+
+/// The console output, plus each repetition's times kept to print the plugin/core ratios.
+class RatioReporter : public benchmark::ConsoleReporter {
+public:
+    void ReportRuns(const std::vector<Run>& runs) override {
+        for (const Run& r : runs)
+            if (r.run_type == Run::RT_Iteration && !r.error_occurred) {
+                auto& t = times_[r.run_name.function_name];
+                t.real.push_back(r.GetAdjustedRealTime());
+                t.cpu.push_back(r.GetAdjustedCPUTime());
+            }
+        ConsoleReporter::ReportRuns(runs);
+    }
+    void printRatios() const {
+        const auto core = times_.find("BM_CoreReadRelight"), plugin = times_.find("BM_OiioImageInput");
+        if (core == times_.end() || plugin == times_.end()) return;
+        std::printf("median over %zu/%zu repetitions, ms: core real %.2f cpu %.2f | plugin real %.2f cpu %.2f\n",
+                    core->second.real.size(), plugin->second.real.size(), median(core->second.real),
+                    median(core->second.cpu), median(plugin->second.real), median(plugin->second.cpu));
+        std::printf("ratio plugin/core: real %.3f, cpu %.3f (target <= 1.1)\n",
+                    median(plugin->second.real) / median(core->second.real),
+                    median(plugin->second.cpu) / median(core->second.cpu));
+    }
+
+private:
+    struct Times {
+        std::vector<double> real, cpu;
+    };
+    static double median(std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        const std::size_t n = v.size();
+        return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+    }
+    std::map<std::string, Times> times_;
+};
 
 }  // namespace
 
 int main(int argc, char** argv) {
-    std::string file = argc > 1 ? argv[1] : "";
-    if (file.empty()) {
-        const char* env = std::getenv("PTMKIT_TEST_DATA");
-        const std::string root = env && *env ? env : PTMKIT_TEST_DATA_DEFAULT;
-        file = root + "/ptm/tablet1.ptm";
-    }
+    const std::string file = benchFile();
     if (!std::filesystem::exists(file)) {
-        std::printf("SKIP: %s not found (set PTMKIT_TEST_DATA or pass a .ptm)\n", file.c_str());
+        std::printf("SKIP: %s not found (set PTMKIT_TEST_DATA or PTMKIT_BENCH_PTM)\n", file.c_str());
         return 0;
     }
     ptmkit::oiio_ptm::registerPtmFormat();
-    const ptm::Vec3 light{0.5f, 0.3f, 0.8124038f};
-    std::vector<std::uint8_t> core, plugin;
-    auto viaCore = [&] { core = ptm::relight8(ptm::readPtm(file), light); };
-    auto viaPlugin = [&] {
-        OIIO::ImageSpec config;
-        config.attribute("ptm:light", "0.5,0.3,0.8124038");
-        auto in = OIIO::ImageInput::open(file, &config);
-        if (!in) {
-            std::fprintf(stderr, "%s\n", OIIO::geterror().c_str());
-            std::exit(1);
-        }
-        plugin.resize(in->spec().image_bytes());
-        in->read_image(0, 0, 0, 3, OIIO::TypeUInt8, plugin.data());
-    };
-    viaCore();
-    viaPlugin();
-    if (core != plugin) {
+    OIIO::attribute("threads", benchExec().threads);
+    // Same pixels, or the comparison means nothing.
+    std::vector<std::uint8_t> plugin;
+    try {
+        viaPlugin(file, plugin);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s\n", e.what());
+        return 1;
+    }
+    if (viaCore(file, benchExec()) != plugin) {
         std::fprintf(stderr, "the plugin's pixels differ from the core's\n");
         return 1;
     }
-    const int runs = 15;
-    // Interleave the two so load changes hit both alike.
-    double tc = 1e30, tp = 1e30;
-    for (int r = 0; r < 3; ++r) {
-        tc = std::min(tc, bestOf(runs / 3, viaCore));
-        tp = std::min(tp, bestOf(runs / 3, viaPlugin));
-    }
-    std::printf("%s: core readPtm+relight8 %.2f ms, OIIO ImageInput %.2f ms, ratio %.3f (target <= 1.1; best of %d)\n",
-                file.c_str(), tc, tp, tp / tc, runs);
+    std::printf("%s, %d threads for both\n", file.c_str(), benchExec().threads);
+    benchmark::Initialize(&argc, argv);
+    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+    RatioReporter reporter;
+    benchmark::RunSpecifiedBenchmarks(&reporter);
+    reporter.printRatios();
+    benchmark::Shutdown();
     return 0;
 }

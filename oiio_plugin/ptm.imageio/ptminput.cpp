@@ -62,6 +62,17 @@ public:
     virtual void render(int y0, int y1, void* data, const ptm::Exec& exec) const = 0;
 };
 
+/// Rows [y0, y1) of a whole relit RGB image (float or 8-bit, whichever was made) into `data`.
+void copyRelitRows(bool floatOutput, const std::vector<float>& relitFloat, const std::vector<std::uint8_t>& relit8,
+                   int width, int y0, int y1, void* data) {
+    const std::size_t rowValues = std::size_t(width) * 3, first = std::size_t(y0) * rowValues,
+                      count = std::size_t(y1 - y0) * rowValues;
+    if (floatOutput)
+        std::memcpy(data, relitFloat.data() + first, count * sizeof(float));
+    else
+        std::memcpy(data, relit8.data() + first, count);
+}
+
 /// Attributes of a relit image: the light, the mode and its parameters.
 void describeRelit(const ReadOptions& o, OIIO::ImageSpec& spec) {
     spec.attribute("ptm:output", "relit");
@@ -125,12 +136,7 @@ public:
             else
                 relit8_ = ptm::relight8(ptm_, options_.light, options_.params, exec);
         });
-        const std::size_t rowValues = std::size_t(w) * 3;
-        if (options_.floatOutput)
-            std::memcpy(data, relitFloat_.data() + std::size_t(y0) * rowValues,
-                        std::size_t(y1 - y0) * rowValues * sizeof(float));
-        else
-            std::memcpy(data, relit8_.data() + std::size_t(y0) * rowValues, std::size_t(y1 - y0) * rowValues);
+        copyRelitRows(options_.floatOutput, relitFloat_, relit8_, w, y0, y1, data);
     }
 
 private:
@@ -176,15 +182,11 @@ public:
     }
 
     void render(int y0, int y1, void* data, const ptm::Exec&) const override {
-        const std::size_t rowValues = std::size_t(rti_.width) * 3;
         if (options_.coefficients)
             ptm::interleavePlanarRows(rti_.coeffs.data(), rti_.bands * rti_.terms, rti_.width, rti_.height, y0, y1,
                                       static_cast<float*>(data), std::ptrdiff_t(rti_.width) * rti_.bands * rti_.terms);
-        else if (options_.floatOutput)
-            std::memcpy(data, relitFloat_.data() + std::size_t(y0) * rowValues,
-                        std::size_t(y1 - y0) * rowValues * sizeof(float));
         else
-            std::memcpy(data, relit8_.data() + std::size_t(y0) * rowValues, std::size_t(y1 - y0) * rowValues);
+            copyRelitRows(options_.floatOutput, relitFloat_, relit8_, rti_.width, y0, y1, data);
     }
 
 private:
@@ -216,7 +218,38 @@ public:
     }
     bool read_native_scanlines(int subimage, int miplevel, int ybegin, int yend, int z, void* data) override;
 
+    // OIIO's generic read_image/read_scanlines cost ~10 ms per 512x512 image even when no
+    // conversion is needed (measured, OIIO 2.4), more than the relighting itself: a request for
+    // all channels in the native type and layout goes straight to read_native_scanlines.
+    using OIIO::ImageInput::read_image;
+    using OIIO::ImageInput::read_scanlines;
+    bool read_image(int subimage, int miplevel, int chbegin, int chend, OIIO::TypeDesc format, void* data,
+                    OIIO::stride_t xstride, OIIO::stride_t ystride, OIIO::stride_t zstride,
+                    OIIO::ProgressCallback progress, void* progressData) override {
+        if (!progress && isNativeLayout(chbegin, chend, format, xstride, ystride))
+            return read_native_scanlines(subimage, miplevel, 0, m_spec.height, 0, data);
+        return OIIO::ImageInput::read_image(subimage, miplevel, chbegin, chend, format, data, xstride, ystride,
+                                            zstride, progress, progressData);
+    }
+    bool read_scanlines(int subimage, int miplevel, int ybegin, int yend, int z, int chbegin, int chend,
+                        OIIO::TypeDesc format, void* data, OIIO::stride_t xstride, OIIO::stride_t ystride) override {
+        if (isNativeLayout(chbegin, chend, format, xstride, ystride))
+            return read_native_scanlines(subimage, miplevel, ybegin, yend, z, data);
+        return OIIO::ImageInput::read_scanlines(subimage, miplevel, ybegin, yend, z, chbegin, chend, format, data,
+                                                xstride, ystride);
+    }
+
 private:
+    /// Whether a request is for whole native rows, contiguous: nothing for OIIO to convert.
+    bool isNativeLayout(int chbegin, int chend, OIIO::TypeDesc format, OIIO::stride_t xstride,
+                        OIIO::stride_t ystride) const {
+        if (!source_ || chbegin != 0 || chend != m_spec.nchannels) return false;
+        if (format != OIIO::TypeUnknown && format != m_spec.format) return false;
+        const auto pixel = OIIO::stride_t(m_spec.pixel_bytes(true));
+        return (xstride == OIIO::AutoStride || xstride == pixel) &&
+               (ystride == OIIO::AutoStride || ystride == pixel * m_spec.width);
+    }
+
     ptm::Exec exec() const {
         ptm::Exec e;
         e.threads = oiioThreads(threads());

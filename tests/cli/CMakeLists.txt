@@ -25,9 +25,17 @@ if(TARGET ptmkit_oiio_bridge)
   set(_bridge "$<TARGET_FILE:ptmkit_oiio_bridge>")
 endif()
 
-foreach(suite usage info relight normals albedo convert formats atomic startup realdata)
+# test_cli.py: the commands that read PTMs; test_pipeline.py: the ones that make them (fit, lights,
+# synth, apply-map, demo, view) and the real-data pipeline.
+set(_suites usage info relight normals albedo convert formats atomic startup realdata)
+set(_pipeline_suites fit lights synth demo view pipeline_realdata)
+foreach(suite ${_suites} ${_pipeline_suites})
+  set(_script test_cli.py)
+  if(suite IN_LIST _pipeline_suites)
+    set(_script test_pipeline.py)
+  endif()
   add_test(NAME cli.${suite}
-    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.py -v Test_${suite})
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/${_script} -v Test_${suite})
   set_tests_properties(cli.${suite} PROPERTIES
     FIXTURES_REQUIRED ptmkit_cli LABELS cli TIMEOUT 120
     ENVIRONMENT "PTMKIT_BIN=$<TARGET_FILE:ptmkit>;PTMKIT_FIXTURES=${_fixture_dir};PTMKIT_TEST_DATA=${PTMKIT_TEST_DATA};PTMKIT_BRIDGE_MODULE=${_bridge};PTMKIT_BIN_TO_LIB=${_bin_to_lib}"

@@ -3,6 +3,9 @@
 //                 so the peak of L sits at (a3, a4): a known normal and albedo), a colour ramp
 //   dome_rgb.ptm  RGB 20x16: per channel a scaled copy of the same polynomial
 //   odd.ptm       LRGB 18x10 (a width JPEG PTMs cannot have)
+//   texture.ptm   LRGB 64x64: a field of bumps (tilted peaks a3, a4) with colour spots, aperiodic
+//                 enough that synthesis has real choices (example of the synth/apply-map tests)
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -30,6 +33,21 @@ void fillDome(ptm::Ptm& p) {
         }
 }
 
+// Deterministic pseudo-random bumps: sums of incommensurate sines, so no two blocks repeat.
+void fillTexture(ptm::Ptm& p) {
+    for (int y = 0; y < p.height(); ++y)
+        for (int x = 0; x < p.width(); ++x) {
+            const float fx = float(x), fy = float(y);
+            const float hx = 0.5f * std::sin(0.71f * fx + 1.3f * std::sin(0.23f * fy));
+            const float hy = 0.5f * std::cos(0.53f * fy + 1.7f * std::sin(0.31f * fx));
+            const float spot = 0.5f + 0.5f * std::sin(0.37f * fx * 0.9f + 0.41f * fy + std::sin(0.13f * fx * fy * 0.1f));
+            const float coeffs[6] = {-0.4f, -0.4f, 0.1f * hx * hy, 0.6f * hx, 0.6f * hy, 0.7f + 0.2f * spot};
+            const float colour[3] = {0.3f + 0.5f * spot, 0.5f, 0.8f - 0.4f * spot};
+            for (int i = 0; i < 6; ++i) p.at(ptm::lrgbCoeffPlane(i), x, y) = coeffs[i];
+            for (int c = 0; c < 3; ++c) p.at(ptm::lrgbColourPlane(c), x, y) = colour[c];
+        }
+}
+
 void make(const std::string& path, int w, int h, ptm::Kind kind) {
     ptm::Ptm p(w, h, kind);
     fillDome(p);
@@ -48,6 +66,9 @@ int main(int argc, char** argv) {
         make(dir + "/dome.ptm", 20, 16, ptm::Kind::Lrgb);
         make(dir + "/dome_rgb.ptm", 20, 16, ptm::Kind::Rgb);
         make(dir + "/odd.ptm", 18, 10, ptm::Kind::Lrgb);
+        ptm::Ptm texture(64, 64, ptm::Kind::Lrgb);
+        fillTexture(texture);
+        ptm::writePtm(dir + "/texture.ptm", texture);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "make_fixtures: %s\n", e.what());
         return 1;

@@ -568,13 +568,20 @@ class Test_startup(unittest.TestCase):
         self.assertNotIn("OpenImageIO", out)
 
 
-@unittest.skipUnless(DATA and os.path.isdir(DATA), "PTMKIT_TEST_DATA not set: real-data tests skipped")
-class Test_realdata(Tmp):
+class RealData(Tmp):
+    """Base of the tests on the shared real data (decorate subclasses with `needs_data`)."""
     def data(self, rel):
         p = os.path.join(DATA, rel)
         if not os.path.exists(p):
             self.skipTest(f"PTMKIT_TEST_DATA has no {rel}")
         return p
+
+
+needs_data = unittest.skipUnless(DATA and os.path.isdir(DATA), "PTMKIT_TEST_DATA not set: real-data tests skipped")
+
+
+@needs_data
+class Test_realdata(RealData):
 
     def test_tablet(self):
         tablet = self.data("ptm/tablet1.ptm")

@@ -14,6 +14,5 @@ add_test(NAME install_consumer
     -DCONSUMER_BUILD=${consumer_build} -DWITH_OPENCV=${with_opencv} -DCONFIG=$<CONFIG>
     -DGENERATOR=${CMAKE_GENERATOR} -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_install_test.cmake)
-# Configures and builds a project (~15 s) and needs the whole build done: labelled long
-# (run it with `ctest -L install`).
-set_tests_properties(install_consumer PROPERTIES LABELS "install;long" TIMEOUT 300)
+# Configures and builds a project (~15 s); it needs the whole build done.
+set_tests_properties(install_consumer PROPERTIES LABELS install TIMEOUT 300)

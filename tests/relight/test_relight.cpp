@@ -158,8 +158,9 @@ TEST(Relight, MatchesTheReferenceLoop) {
 
 TEST(Relight, StridedInterleavedViewEqualsPlanar) {
     // The OpenCV layout: 9 or 18 interleaved channels, colours in B,G,R order, padded rows, BGR out.
-    // 1100 columns span three gather tiles (512 pixels), the last one partial; extra channels
-    // make the pixel stride differ from the plane count.
+    // 1100 columns: 68 whole 16-pixel blocks and a 12-pixel tail on the packed path, several
+    // scratch tiles (256 pixels) the last one partial otherwise; extra channels make the pixel
+    // stride differ from the plane count (the generic gather).
     for (auto [kind, w, h, extra] : {std::tuple{Kind::Lrgb, 37, 23, 0}, std::tuple{Kind::Rgb, 37, 23, 0},
                                      std::tuple{Kind::Lrgb, 1100, 3, 0}, std::tuple{Kind::Rgb, 1100, 2, 0},
                                      std::tuple{Kind::Lrgb, 600, 2, 3}, std::tuple{Kind::Rgb, 29, 5, 1}}) {

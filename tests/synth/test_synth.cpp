@@ -10,6 +10,7 @@
 #include "ptm/error.hpp"
 #include "ptm/format.hpp"
 #include "ptm/synth.hpp"
+#include "search/search.hpp"
 #include "test_data.hpp"
 
 namespace {
@@ -61,7 +62,7 @@ TEST_P(FastVsBrute, IdenticalOutputBytes) {
     p.search = ptm::SearchMode::Fast;
     const ptm::SynthesisResult fast = ptm::synthesize(example(), c.w, c.h, p);
     expectIdentical(brute, fast);
-    ASSERT_EQ(fast.stats.rejectedAtLevel.size(), 5u);
+    ASSERT_EQ(fast.stats.rejectedAtLevel.size(), std::size_t(ptm::detail::kBoundLevels));
     double accounted = fast.stats.fullDistanceFraction + fast.stats.rejectedByPartialDistance;
     for (double r : fast.stats.rejectedAtLevel) accounted += r;
     // Excluded candidates are neither rejected nor measured; each block's seeds are measured twice.

@@ -202,6 +202,10 @@ public:
         TIFFGetFieldDefaulted(tif_, TIFFTAG_PLANARCONFIG, &planar);
         TIFFGetFieldDefaulted(tif_, TIFFTAG_SAMPLEFORMAT, &format);
         TIFFGetFieldDefaulted(tif_, TIFFTAG_PHOTOMETRIC, &photometric);
+        // TIFF and EXIF share the orientation codes (EXIF took them from TIFF).
+        std::uint16_t orientation = ORIENTATION_TOPLEFT;
+        TIFFGetFieldDefaulted(tif_, TIFFTAG_ORIENTATION, &orientation);
+        orientation_ = orientation >= 1 && orientation <= 8 ? orientation : 1;
         if (bits != 8 && bits != 16 && !(bits == 32 && format == SAMPLEFORMAT_IEEEFP))
             throw ptm::Error(std::to_string(bits) + "-bit TIFF samples are not supported (8, 16, 32-bit float)", path);
         if (planar != PLANARCONFIG_CONTIG || TIFFIsTiled(tif_))
@@ -217,6 +221,7 @@ public:
         scan_.resize(std::size_t(TIFFScanlineSize(tif_)));
     }
     ~TiffReader() override { TIFFClose(tif_); }
+    int orientation() const { return orientation_; }
     void readRows(void* dst, int rows) override {
         if (rows < 0 || next_ + rows > height_) throw ptm::Error("read past the last row", path_);
         for (int r = 0; r < rows; ++r, ++next_) {
@@ -230,7 +235,7 @@ public:
 
 private:
     TIFF* tif_ = nullptr;
-    int fileSpp_ = 1, bytes_ = 1, next_ = 0;
+    int fileSpp_ = 1, bytes_ = 1, next_ = 0, orientation_ = 1;
     std::vector<std::uint8_t> scan_;
 };
 
@@ -420,7 +425,12 @@ std::unique_ptr<ImageReader> openImage(const std::string& path) {
         return r;
     }
 #ifdef PTMKIT_HAVE_TIFF
-    if (e == ".tif" || e == ".tiff") return std::make_unique<TiffReader>(path);
+    if (e == ".tif" || e == ".tiff") {
+        auto r = std::make_unique<TiffReader>(path);
+        const int o = r->orientation();
+        if (o > 1) return wholeImage(std::move(r), o);
+        return r;
+    }
 #endif
     if (e == ".pgm" || e == ".ppm" || e == ".pnm") return std::make_unique<PnmReader>(path);
     // Anything else through OpenImageIO, loaded only now.

@@ -1,6 +1,7 @@
 #pragma once
 // Decoding photos for `fit` and `lights` without OpenImageIO on the start-up path: JPEG (libjpeg,
-// EXIF orientation applied), PNG 8/16-bit (libpng), TIFF 8/16-bit (libtiff), PNM (P5/P6).
+// EXIF orientation applied), PNG 8/16-bit (libpng), TIFF 8/16-bit (libtiff, orientation tag
+// applied), PNM (P5/P6).
 // Other formats fall back to the OpenImageIO bridge (loaded on demand) as float images.
 // Readers stream rows top-first so a fit can hold one band of each of N photos at a time.
 

@@ -71,7 +71,8 @@ struct FitOptions {
 /// Returns the normalised lights.
 std::vector<Vec3> checkLights(std::span<const Vec3> lights);
 
-/// Streaming fitter. Memory: the output PTM plus, for each band of rows that has been started
+/// Streaming fitter. Memory: the output PTM (allocated when the first rows arrive, so callers can
+/// overlap that with decoding) plus, for each band of rows that has been started
 /// but not completed by all N images, 6·channels floats per pixel (untrimmed) — so feeding the
 /// images band by band (all N images' rows y..y+bandRows, then the next band) keeps memory
 /// independent of N and of the image height; feeding whole images one after another needs

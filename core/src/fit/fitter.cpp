@@ -101,7 +101,8 @@ struct Fitter::Impl {
     detail::Design design;
     std::vector<float> weights;  // 6 × N: pinv · gain, k-major (weights[k*N + i])
     std::array<std::optional<detail::SampleConverter>, 3> converters;
-    Ptm out;
+    Ptm out;                          // allocated by the first add/addAll (see allocateOutput)
+    bool allocated = false;
     int bandRows = 1;
     int channels = 0;                 // fixed by the first image added
     std::vector<std::uint8_t> seen;   // N × height: row y of image i was added
@@ -115,6 +116,15 @@ struct Fitter::Impl {
     bool finished = false;
 
     bool trimmed() const { return opt.trimDark + opt.trimBright > 0; }
+
+    // The output (36-72 bytes per pixel, zero-filled and page-faulted in) is allocated when the
+    // first rows arrive rather than in the constructor, so a caller that decodes the next rows
+    // meanwhile (ptmkit fit) overlaps that cost with decoding.
+    void allocateOutput() {
+        if (allocated) return;
+        out = Ptm(width, height, opt.kind);
+        allocated = true;
+    }
 
     const detail::SampleConverter& converter(SampleType t) {
         auto& c = converters[std::size_t(t)];
@@ -267,6 +277,7 @@ struct Fitter::Impl {
             if (views[std::size_t(i)].type != views[0].type)
                 throw Error("image " + std::to_string(i) + " has another sample type than image 0");
         }
+        allocateOutput();
         for (int i = 0; i < n; ++i) markRows(i, y0, rows);
         const auto& conv = converter(views[0].type);
         const int nc = channels;
@@ -356,6 +367,7 @@ struct Fitter::Impl {
                         " outside the " + std::to_string(height) + "-row image");
         detail::checkView(v, width, v.height, what);
         checkChannels(v, index);
+        allocateOutput();
         markRows(index, y0, v.height);
         const int nc = channels;
         const std::size_t bandPixels = std::size_t(bandRows) * width;
@@ -453,7 +465,6 @@ Fitter::Fitter(int width, int height, std::span<const Vec3> lights, FitOptions o
     impl->bandRows = std::max(1, std::min(height, kBandPixels / width));
     impl->bands.resize(std::size_t((height + impl->bandRows - 1) / impl->bandRows));
     impl->seen.assign(std::size_t(n) * height, 0);
-    impl->out = Ptm(width, height, impl->opt.kind);
     impl_ = impl.release();
 }
 

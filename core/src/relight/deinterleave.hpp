@@ -50,50 +50,47 @@ inline bool packedPixels(const CoeffView& v, PackedPixels& out) {
 #if defined(__AVX512F__)
 namespace split512 {
 
-// Stride-3 split of 48 floats held in vectors a, b, c: lane k of output r is element e = 3k + r.
-// As 3 is coprime to 16, the lanes e mod 16 of one output are all distinct: two blends gather
-// them into one vector (blends are cheap, permutes are the bottleneck on AMD Zen 4), and one
-// single-source permute moves lane e mod 16 to lane k.
-struct Stride3Plan {
-    std::uint16_t fromB[3], fromC[3];  // blend masks: lanes taken from b, from c
-    std::int32_t lane[3][16];          // permute indices
+// 16 pixels of 9 channels, in[0..9) = 144 consecutive floats: channel c of pixel j is element
+// e = 9j + c, in vector e / 16 at lane e % 16. Permutes are the scarce resource (AMD Zen 4 runs
+// one 512-bit permute per cycle, blends two), so the split is two rounds of blends and one
+// permute per channel. It works because 3 and 9 are coprime to 16: the lanes a channel needs
+// are all distinct at every step, so lane-wise blends can collect them without collisions.
+//  Round 1: mix[r][m] takes, from vectors 3m..3m+2, the elements e = 48m + e' with e' = r mod 3
+//           (each lane l holds the one e' in 0..47 with e' = l mod 16 and e' = r mod 3).
+//  Round 2: channel c (= r mod 3) takes lane (9j + c) % 16 from mix[c % 3][(9j + c) / 48],
+//           which holds element 9j + c; a permute then moves that lane to lane j.
+struct Split9Plan {
+    std::uint16_t round1[3][2];  // blend masks: lanes taken from vector 3m+1, from vector 3m+2
+    std::uint16_t round2[9][2];  // blend masks: lanes taken from mix[r][1], from mix[r][2]
+    std::int32_t lane[9][16];    // final permute: lane j of channel c <- lane (9j + c) % 16
 };
-constexpr Stride3Plan makeStride3Plan() {
-    Stride3Plan s{};
+constexpr Split9Plan makeSplit9Plan() {
+    Split9Plan s{};
     for (int r = 0; r < 3; ++r)
-        for (int k = 0; k < 16; ++k) {
-            const int e = 3 * k + r;
-            s.lane[r][k] = e % 16;
-            if (e / 16 == 1) s.fromB[r] = std::uint16_t(s.fromB[r] | (1u << (e % 16)));
-            if (e / 16 == 2) s.fromC[r] = std::uint16_t(s.fromC[r] | (1u << (e % 16)));
+        for (int e = r; e < 48; e += 3)
+            if (e >= 16) s.round1[r][e / 16 - 1] = std::uint16_t(s.round1[r][e / 16 - 1] | (1u << (e % 16)));
+    for (int c = 0; c < 9; ++c)
+        for (int j = 0; j < 16; ++j) {
+            const int e = 9 * j + c;
+            if (e >= 48) s.round2[c][e / 48 - 1] = std::uint16_t(s.round2[c][e / 48 - 1] | (1u << (e % 16)));
+            s.lane[c][j] = e % 16;
         }
     return s;
 }
-inline constexpr Stride3Plan kStride3 = makeStride3Plan();
+inline constexpr Split9Plan kSplit9 = makeSplit9Plan();
 
-inline void split3(__m512 a, __m512 b, __m512 c, __m512 out[3]) {
-    for (int r = 0; r < 3; ++r) {
-        const __m512 ab = _mm512_mask_blend_ps(__mmask16(kStride3.fromB[r]), a, b);
-        const __m512 abc = _mm512_mask_blend_ps(__mmask16(kStride3.fromC[r]), ab, c);
-        // The masked form with a full mask: the plain one trips GCC 12's -Wmaybe-uninitialized.
-        out[r] = _mm512_mask_permutexvar_ps(abc, __mmask16(0xFFFF), _mm512_loadu_si512(kStride3.lane[r]), abc);
-    }
+inline __m512 blend3(__m512 a, __m512 b, __m512 c, const std::uint16_t masks[2]) {
+    return _mm512_mask_blend_ps(__mmask16(masks[1]), _mm512_mask_blend_ps(__mmask16(masks[0]), a, b), c);
 }
 
-// 16 pixels of 9 channels (in[0..9) = 144 consecutive floats) -> out[c] = channel c of each.
-// Stage 1 splits by element index mod 3 (stream r = elements 3k + r, 48 of them in 3 vectors);
-// channel 3a + r of pixel j is element 3j + a of stream r, so stage 2 splits each stream again.
 inline void split9(const __m512 in[9], __m512 out[9]) {
-    __m512 stream[3][3];  // [r][m]: vector m of stream r
-    for (int m = 0; m < 3; ++m) {
-        __m512 t[3];
-        split3(in[3 * m], in[3 * m + 1], in[3 * m + 2], t);
-        for (int r = 0; r < 3; ++r) stream[r][m] = t[r];
-    }
-    for (int r = 0; r < 3; ++r) {
-        __m512 t[3];
-        split3(stream[r][0], stream[r][1], stream[r][2], t);
-        for (int a = 0; a < 3; ++a) out[3 * a + r] = t[a];
+    __m512 mix[3][3];
+    for (int r = 0; r < 3; ++r)
+        for (int m = 0; m < 3; ++m) mix[r][m] = blend3(in[3 * m], in[3 * m + 1], in[3 * m + 2], kSplit9.round1[r]);
+    for (int c = 0; c < 9; ++c) {
+        const __m512 v = blend3(mix[c % 3][0], mix[c % 3][1], mix[c % 3][2], kSplit9.round2[c]);
+        // The masked form with a full mask: the plain one trips GCC 12's -Wmaybe-uninitialized.
+        out[c] = _mm512_mask_permutexvar_ps(v, __mmask16(0xFFFF), _mm512_loadu_si512(kSplit9.lane[c]), v);
     }
 }
 
@@ -116,8 +113,28 @@ inline void split18(const __m512 in[18], __m512 out[18]) {
 #endif
 
 #if defined(__AVX512F__)
-/// How far ahead splitPixels prefetches (best of 32..256 on the benchmark machine).
+namespace split512 {
+
+/// How far ahead blocks are prefetched (best of 32..256 on the benchmark machine).
 inline constexpr std::uintptr_t kPrefetchPixels = 128;
+
+/// The 16 pixels at `block` (P = 9 or 18 floats each) split into out[c] = channel c.
+template <int P>
+inline void loadBlock(const float* block, __m512 out[P]) {
+    // The transposes fill the out-of-order window, so the hardware prefetcher alone leaves
+    // memory idle (measured: ~1.5x slower streaming). Prefetch is a hint that never faults;
+    // the address is formed as an integer since it may lie past the buffer.
+    const std::uintptr_t ahead = reinterpret_cast<std::uintptr_t>(block) + kPrefetchPixels * P * sizeof(float);
+    for (int k = 0; k < P; ++k) _mm_prefetch(reinterpret_cast<const char*>(ahead + 64 * k), _MM_HINT_T0);
+    __m512 in[P];
+    for (int k = 0; k < P; ++k) in[k] = _mm512_loadu_ps(block + 16 * k);
+    if constexpr (P == 9)
+        split9(in, out);
+    else
+        split18(in, out);
+}
+
+}  // namespace split512
 #endif
 
 /// dst[c][i] = src[P * i + c] for the n pixels at src (P = 9 or 18 floats each), c < P.
@@ -127,19 +144,8 @@ void splitPixels(const float* src, int n, float* const* dst) {
     int i = 0;
 #if defined(__AVX512F__)
     for (; i + 16 <= n; i += 16) {
-        __m512 in[P], out[P];
-        const float* block = src + std::ptrdiff_t(P) * i;
-        // The transposes fill the out-of-order window, so the hardware prefetcher alone leaves
-        // memory idle (measured: ~1.5x slower streaming). Prefetch is a hint that never faults;
-        // the address is formed as an integer since it may lie past the buffer.
-        const std::uintptr_t ahead = reinterpret_cast<std::uintptr_t>(block) + kPrefetchPixels * P * sizeof(float);
-        for (int k = 0; k < P; ++k)
-            _mm_prefetch(reinterpret_cast<const char*>(ahead + 64 * k), _MM_HINT_T0);
-        for (int k = 0; k < P; ++k) in[k] = _mm512_loadu_ps(block + 16 * k);
-        if constexpr (P == 9)
-            split512::split9(in, out);
-        else
-            split512::split18(in, out);
+        __m512 out[P];
+        split512::loadBlock<P>(src + std::ptrdiff_t(P) * i, out);
         for (int c = 0; c < P; ++c) _mm512_storeu_ps(dst[c] + i, out[c]);
     }
 #endif

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "parallel/parallel.hpp"
@@ -74,8 +75,9 @@ namespace {
 
 // ---- Default mode: contiguous row kernels -------------------------------------------------
 // Every pointer is a __restrict parameter so GCC vectorises without runtime alias checks.
-// The strided path gathers rows into contiguous scratch and calls the same kernels, so both
-// paths run the same instructions on the same values: identical output by construction.
+// Strided views are split or gathered into contiguous scratch and run through the same kernels;
+// packed LRGB (the OpenCV layout) has a fused AVX-512 kernel doing the same operations in the
+// same order. With -ffp-contract=off every path rounds alike: identical output (tests check).
 
 template <class T>
 void lrgbRow(int n, const Monomials m, const float* __restrict a0, const float* __restrict a1,
@@ -113,7 +115,7 @@ void defaultRow(Kind kind, int n, const Monomials& m, const float* const* p, con
 }
 
 // Strided views are gathered in tiles of kTile pixels, so the scratch planes stay in L1.
-constexpr int kTile = 512;
+constexpr int kTile = 256;
 
 // Any other strided view: pixel after pixel, P planes of each into planar scratch.
 template <int P>
@@ -121,6 +123,77 @@ void gatherTile(const float* const* rows, std::ptrdiff_t pixelStride, int n, flo
     for (int i = 0; i < n; ++i)
         for (int q = 0; q < P; ++q) dst[q * kTile + i] = rows[q][std::ptrdiff_t(i) * pixelStride];
 }
+
+#if defined(__AVX512F__)
+// Packed LRGB pixels (the OpenCV layout), 16 at a time straight from registers: no scratch
+// round trip. The arithmetic is lrgbRow's, operation for operation (polyValue's products and
+// left-to-right sums, colour * L, then store()'s clamp and rounding; vmaxps/vminps return their
+// second operand for NaN, like clamp01's compares), so the bytes equal the planar path's.
+
+// GCC 12 warns (-Wmaybe-uninitialized) inside the unmasked intrinsics built on
+// _mm512_undefined_*; the zero-masking forms with a full mask are the same instructions.
+constexpr __mmask16 kAll = 0xFFFF;
+inline __m512 vmax(__m512 a, __m512 b) { return _mm512_maskz_max_ps(kAll, a, b); }
+inline __m512 vmin(__m512 a, __m512 b) { return _mm512_maskz_min_ps(kAll, a, b); }
+inline __m128i truncToBytes(__m512 a) { return _mm512_maskz_cvtepi32_epi8(kAll, _mm512_maskz_cvttps_epi32(kAll, a)); }
+
+// Interleaving three channel vectors o0..o2 into 48 consecutive values: element e = 3j + k.
+// Since 3 is coprime to 16, one permute per channel puts pixel j at lane (3j + k) % 16 with no
+// collisions, and output vector v takes lane l from channel (16v + l) % 3: two blends.
+struct Interleave3Plan {
+    std::int32_t lane[3][16];
+    std::uint16_t blend[3][2];  // output vector v: lanes from channel 1, from channel 2
+};
+constexpr Interleave3Plan makeInterleave3Plan() {
+    Interleave3Plan s{};
+    for (int k = 0; k < 3; ++k)
+        for (int j = 0; j < 16; ++j) s.lane[k][(3 * j + k) % 16] = j;
+    for (int v = 0; v < 3; ++v)
+        for (int l = 0; l < 16; ++l)
+            if (const int k = (16 * v + l) % 3; k > 0) s.blend[v][k - 1] = std::uint16_t(s.blend[v][k - 1] | (1u << l));
+    return s;
+}
+constexpr Interleave3Plan kInterleave3 = makeInterleave3Plan();
+
+void interleave3(const __m512 o[3], __m512 out[3]) {
+    __m512 moved[3];
+    for (int k = 0; k < 3; ++k)
+        moved[k] = _mm512_maskz_permutexvar_ps(kAll, _mm512_loadu_si512(kInterleave3.lane[k]), o[k]);
+    for (int v = 0; v < 3; ++v)
+        out[v] = split512::blend3(moved[0], moved[1], moved[2], kInterleave3.blend[v]);
+}
+
+// `blocks` x 16 pixels from src; chan[q] = channel of plane q; slot as in defaultRow.
+template <class T>
+void lrgbPackedBlocks(const float* src, int blocks, const Monomials& m, const int* chan, const int slot[3], T* out) {
+    const __m512 uu = _mm512_set1_ps(m.uu), vv = _mm512_set1_ps(m.vv), uv = _mm512_set1_ps(m.uv);
+    const __m512 u = _mm512_set1_ps(m.u), v = _mm512_set1_ps(m.v);
+    const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
+    const __m512 scale = _mm512_set1_ps(255.0f), half = _mm512_set1_ps(0.5f);
+    const int colour[3] = {chan[6 + slot[0]], chan[6 + slot[1]], chan[6 + slot[2]]};
+    for (int b = 0; b < blocks; ++b, src += 9 * 16, out += 3 * 16) {
+        __m512 c[9];
+        split512::loadBlock<9>(src, c);
+        __m512 L = _mm512_add_ps(_mm512_mul_ps(c[chan[0]], uu), _mm512_mul_ps(c[chan[1]], vv));
+        L = _mm512_add_ps(L, _mm512_mul_ps(c[chan[2]], uv));
+        L = _mm512_add_ps(L, _mm512_mul_ps(c[chan[3]], u));
+        L = _mm512_add_ps(L, _mm512_mul_ps(c[chan[4]], v));
+        L = _mm512_add_ps(L, c[chan[5]]);
+        __m512 o[3], w[3];
+        for (int k = 0; k < 3; ++k) {
+            o[k] = vmin(vmax(_mm512_mul_ps(c[colour[k]], L), zero), one);
+            if constexpr (std::is_same_v<T, std::uint8_t>) o[k] = _mm512_add_ps(_mm512_mul_ps(o[k], scale), half);
+        }
+        interleave3(o, w);
+        for (int k = 0; k < 3; ++k) {
+            if constexpr (std::is_same_v<T, std::uint8_t>)
+                _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 16 * k), truncToBytes(w[k]));
+            else
+                _mm512_storeu_ps(out + 16 * k, w[k]);
+        }
+    }
+}
+#endif
 
 template <class T>
 void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out, const int slot[3], int y0,
@@ -145,8 +218,17 @@ void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out
     if (isPacked)
         for (int q = 0; q < planes; ++q) channelDst[packed.channel[q]] = scratch.data() + std::size_t(q) * kTile;
     const float* rows[18];
-    for (int y = y0; y < y1; ++y)
-        for (int x0 = 0; x0 < v.width; x0 += kTile) {
+    for (int y = y0; y < y1; ++y) {
+        int done = 0;
+#if defined(__AVX512F__)
+        if (isPacked && v.kind == Kind::Lrgb) {  // whole blocks fused; the tail below
+            const int blocks = v.width / 16;
+            lrgbPackedBlocks(packed.data + std::ptrdiff_t(y) * v.rowStride, blocks, m, packed.channel.data(), slot,
+                             out.data + std::ptrdiff_t(y) * out.rowStride);
+            done = 16 * blocks;
+        }
+#endif
+        for (int x0 = done; x0 < v.width; x0 += kTile) {
             const int n = std::min(kTile, v.width - x0);
             const std::ptrdiff_t off = std::ptrdiff_t(y) * v.rowStride + std::ptrdiff_t(x0) * v.pixelStride;
             if (isPacked && v.kind == Kind::Lrgb) {
@@ -162,6 +244,7 @@ void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out
             }
             defaultRow(v.kind, n, m, p, slot, out.data + std::ptrdiff_t(y) * out.rowStride + 3 * std::ptrdiff_t(x0));
         }
+    }
 }
 
 // ---- Enhancement modes: per pixel, any view -------------------------------------------------

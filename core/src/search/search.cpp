@@ -14,6 +14,9 @@ namespace {
 
 // Candidate rows per parallel chunk: fixed, so per-chunk results never depend on the thread count.
 constexpr std::int64_t kRowGrain = 8;
+// A bound level is swept densely over a candidate row when at least 1/kDenseFraction of the
+// row is still alive (a dense sweep costs about 1/8 of a per-candidate bound per row position).
+constexpr std::size_t kDenseFraction = 8;
 // Relative slack for comparing a bound with a threshold: covers the rounding of the bound's
 // squares and divisions and of the double-accumulated full distance (both ~1e-13 relative).
 constexpr double kBoundSlack = 1e-9;
@@ -68,7 +71,7 @@ double boxBound(const SearchSource& src, const std::vector<Box>& boxes, int cx, 
     return bound;
 }
 
-// Level-0 bounds of a whole candidate row at once (the loop that sees every candidate: vectorised).
+// One level's bounds of a whole candidate row at once (vectorised over the row's candidates).
 void rowBounds(const SearchSource& src, const std::vector<Box>& boxes, int cy, double* out) {
     const int n = src.candidatesX();
     std::fill(out, out + n, 0.0);
@@ -130,9 +133,13 @@ SearchSource::SearchSource(FeatureImage image, int block, const Exec& exec) : im
     const std::int64_t w = image_.width, h = image_.height, s = w + 1;
     prefix_.assign(std::size_t(image_.channels) * std::size_t(s * (h + 1)), 0.0);
     guard_.assign(std::size_t(image_.channels), 0.0);
+    transposed_ = FeatureImage(image_.height, image_.width, image_.channels);
     parallelFor(image_.channels, 1, Exec{exec.threads, {}}, [&](std::int64_t c0, std::int64_t c1) {
         for (std::int64_t c = c0; c < c1; ++c) {
             const float* in = image_.plane(int(c));
+            float* tr = transposed_.plane(int(c));
+            for (std::int64_t y = 0; y < h; ++y)
+                for (std::int64_t x = 0; x < w; ++x) tr[x * h + y] = in[y * w + x];
             double* p = prefix_.data() + std::size_t(c) * std::size_t(s * (h + 1));
             double absTotal = 0;
             for (std::int64_t y = 0; y < h; ++y) {
@@ -150,24 +157,55 @@ SearchSource::SearchSource(FeatureImage image, int block, const Exec& exec) : im
     });
 }
 
-double overlapDistance(const SearchSource& source, const SearchQuery& query, int cx, int cy, double limit) {
-    const FeatureImage& img = source.image();
+QueryLayout::QueryLayout(const SearchQuery& q, int channels) {
+    for (std::size_t r = 0; r < q.rects.size(); ++r) {
+        const Rect& rc = q.rects[r];
+        const bool t = rc.w < kLanes && rc.h > rc.w;
+        transposed.push_back(t);
+        rects.push_back(t ? Rect{rc.y, rc.x, rc.h, rc.w} : rc);
+        if (!t) {
+            target.push_back(q.target[r]);
+            continue;
+        }
+        std::vector<float> tt(q.target[r].size());
+        const std::size_t area = std::size_t(rc.area());
+        for (int c = 0; c < channels; ++c)
+            for (int y = 0; y < rc.h; ++y)
+                for (int x = 0; x < rc.w; ++x)
+                    tt[c * area + std::size_t(x) * rc.h + y] = q.target[r][c * area + std::size_t(y) * rc.w + x];
+        target.push_back(std::move(tt));
+    }
+}
+
+double overlapDistance(const SearchSource& source, const QueryLayout& query, int cx, int cy, double limit) {
     double total = 0;
     for (std::size_t r = 0; r < query.rects.size(); ++r) {
         const Rect& rc = query.rects[r];
+        const bool t = query.transposed[r];
+        const FeatureImage& img = t ? source.transposed() : source.image();
+        const int ox = t ? cy : cx, oy = t ? cx : cy;
         for (int c = 0; c < img.channels; ++c) {
-            const float* t = query.target[r].data() + std::size_t(c) * rc.area();
+            const float* tc = query.target[r].data() + std::size_t(c) * rc.area();
             const float* plane = img.plane(c);
+            // kLanes independent partial sums (lane = column mod kLanes): a fixed order, so the
+            // value is the same bit for bit wherever it is computed, and the compiler can keep
+            // the lanes in one SIMD register instead of waiting on one long chain of additions.
+            double lane[kLanes] = {};
             for (int y = 0; y < rc.h; ++y) {
-                const float* e = plane + std::size_t(cy + rc.y + y) * img.width + cx + rc.x;
-                const float* ty = t + y * rc.w;
-                double row = 0;
-                for (int x = 0; x < rc.w; ++x) {
-                    const double d = double(e[x]) - double(ty[x]);
-                    row += d * d;
+                const float* e = plane + std::size_t(oy + rc.y + y) * img.width + ox + rc.x;
+                const float* ty = tc + y * rc.w;
+                int x = 0;
+                for (; x + kLanes <= rc.w; x += kLanes)
+                    for (int k = 0; k < kLanes; ++k) {
+                        const double d = double(e[x + k]) - double(ty[x + k]);
+                        lane[k] += d * d;
+                    }
+                for (int k = 0; x + k < rc.w; ++k) {
+                    const double d = double(e[x + k]) - double(ty[x + k]);
+                    lane[k] += d * d;
                 }
-                total += row;
             }
+            for (int k = 0; k < kLanes; ++k) total += lane[k];
             // Partial sums of non-negative terms only grow (rounding is monotone), so once past
             // the limit the full distance is too: stop early.
             if (total > limit) return total;
@@ -179,6 +217,7 @@ double overlapDistance(const SearchSource& source, const SearchQuery& query, int
 SearchResult searchBrute(const SearchSource& src, const SearchQuery& q, const Exec& exec, SearchStats& stats) {
     checkQuery(src, q);
     const int nx = src.candidatesX(), ny = src.candidatesY();
+    const QueryLayout layout(q, src.image().channels);
     std::vector<Chunk> chunks(std::size_t(chunkCount(ny, kRowGrain)));
     parallelFor(ny, kRowGrain, Exec{exec.threads, {}}, [&](std::int64_t y0, std::int64_t y1) {
         Chunk& ch = chunks[std::size_t(y0 / kRowGrain)];
@@ -187,7 +226,7 @@ SearchResult searchBrute(const SearchSource& src, const SearchQuery& q, const Ex
             for (int cx = 0; cx < nx; ++cx) {
                 const std::int64_t index = cy * nx + cx;
                 if (isExcluded(q, index)) continue;
-                const double d = overlapDistance(src, q, cx, int(cy));
+                const double d = overlapDistance(src, layout, cx, int(cy));
                 ch.best = std::min(ch.best, d);
                 all.emplace_back(std::int32_t(index), d);
             }
@@ -202,6 +241,7 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
     checkQuery(src, q);
     const int nx = src.candidatesX(), ny = src.candidatesY();
     const int channels = src.image().channels;
+    const QueryLayout layout(q, channels);
     std::vector<std::vector<Box>> levels;
     for (int k = 0; k < kBoundLevels; ++k) levels.push_back(makeBoxes(q, channels, k));
 
@@ -228,28 +268,44 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
     const std::size_t seeds = smallest.size();
     double seedDistance = std::numeric_limits<double>::infinity();
     for (std::size_t k = 0; k < seeds; ++k)
-        seedDistance = std::min(seedDistance, overlapDistance(src, q, smallest[k].second % nx, smallest[k].second / nx));
+        seedDistance =
+            std::min(seedDistance, overlapDistance(src, layout, smallest[k].second % nx, smallest[k].second / nx));
     const double seedThreshold = q.threshold(seedDistance);
 
-    // Pass 2: the cascade. Every rejection uses a threshold >= the final one (thresholds only
-    // fall as better candidates turn up), so no candidate of the final set is lost.
+    // Pass 2: the cascade, row by row. Every rejection uses a threshold >= the final one
+    // (thresholds only fall as better candidates turn up), so no candidate of the final set is lost.
     std::vector<Chunk> chunks(std::size_t(chunkCount(ny, kRowGrain)));
     parallelFor(ny, kRowGrain, Exec{exec.threads, {}}, [&](std::int64_t y0, std::int64_t y1) {
         Chunk& ch = chunks[std::size_t(y0 / kRowGrain)];
         double threshold = seedThreshold;
-        for (std::int64_t cy = y0; cy < y1; ++cy)
+        std::vector<int> alive, next;
+        std::vector<double> rowBound(std::size_t(nx), 0.0);
+        for (std::int64_t cy = y0; cy < y1; ++cy) {
+            const std::int64_t rowStart = cy * nx;
+            alive.clear();
             for (int cx = 0; cx < nx; ++cx) {
-                const std::int64_t index = cy * nx + cx;
-                if (isExcluded(q, index)) continue;
-                int level = 0;
-                bool rejected = rejects(bound0[std::size_t(index)], threshold);
-                while (!rejected && ++level < kBoundLevels)
-                    rejected = rejects(boxBound(src, levels[std::size_t(level)], cx, int(cy)), threshold);
-                if (rejected) {
-                    ++ch.stats.rejectedAtLevel[std::size_t(level)];
-                    continue;
-                }
-                const double d = overlapDistance(src, q, cx, int(cy), threshold);
+                if (isExcluded(q, rowStart + cx)) continue;
+                if (rejects(bound0[std::size_t(rowStart + cx)], threshold))
+                    ++ch.stats.rejectedAtLevel[0];
+                else
+                    alive.push_back(cx);
+            }
+            // Each finer level over the candidates still alive: one vectorised sweep of the whole
+            // row while enough of it is alive, else per candidate (the same arithmetic).
+            for (int level = 1; level < kBoundLevels && !alive.empty(); ++level) {
+                const std::vector<Box>& boxes = levels[std::size_t(level)];
+                const bool dense = alive.size() * kDenseFraction >= std::size_t(nx);
+                if (dense) rowBounds(src, boxes, int(cy), rowBound.data());
+                next.clear();
+                for (const int cx : alive)
+                    if (rejects(dense ? rowBound[std::size_t(cx)] : boxBound(src, boxes, cx, int(cy)), threshold))
+                        ++ch.stats.rejectedAtLevel[std::size_t(level)];
+                    else
+                        next.push_back(cx);
+                alive.swap(next);
+            }
+            for (const int cx : alive) {
+                const double d = overlapDistance(src, layout, cx, int(cy), threshold);
                 if (d > threshold) {
                     ++ch.stats.rejectedByPartialDistance;
                     continue;
@@ -259,8 +315,9 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
                     ch.best = d;
                     threshold = std::min(threshold, q.threshold(d));
                 }
-                if (d <= threshold) ch.survivors.emplace_back(std::int32_t(index), d);
+                if (d <= threshold) ch.survivors.emplace_back(std::int32_t(rowStart + cx), d);
             }
+        }
     });
     stats.candidates += src.candidates();
     stats.fullDistances += std::int64_t(seeds);

@@ -39,6 +39,9 @@ public:
     SearchSource(FeatureImage image, int block, const Exec& exec);
 
     const FeatureImage& image() const { return image_; }
+    /// The same image transposed (pixel (x, y) at row x, column y): narrow overlap strips are
+    /// read from it along their long side.
+    const FeatureImage& transposed() const { return transposed_; }
     int block() const { return block_; }
     int candidatesX() const { return image_.width - block_ + 1; }
     int candidatesY() const { return image_.height - block_ + 1; }
@@ -57,7 +60,7 @@ public:
     double guard(int c) const { return guard_[std::size_t(c)]; }
 
 private:
-    FeatureImage image_;
+    FeatureImage image_, transposed_;
     int block_;
     std::vector<double> prefix_, guard_;
 };
@@ -87,11 +90,25 @@ struct SearchResult {
     double best = 0;
 };
 
+/// Independent partial sums along a row in overlapDistance (one AVX-512 register of doubles).
+constexpr int kLanes = 8;
+
+/// A query's rectangles and targets as overlapDistance reads them: a rectangle narrower than
+/// kLanes and taller than wide is transposed (read from SearchSource::transposed()), so every
+/// inner loop runs along the long side.
+struct QueryLayout {
+    QueryLayout(const SearchQuery& query, int channels);
+    std::vector<Rect> rects;  ///< in read orientation
+    std::vector<bool> transposed;
+    std::vector<std::vector<float>> target;  ///< in read orientation, same layout as SearchQuery::target
+};
+
 /// The overlap distance of candidate (cx, cy): Σ over rectangles, channels and pixels of
-/// (example − target)², accumulated in double in a fixed order. Both searches use it. With a
-/// finite `limit`, returns a partial sum > limit as soon as one is reached (the full distance
-/// is then > limit too); any value <= limit is the full distance, bit for bit.
-double overlapDistance(const SearchSource& source, const SearchQuery& query, int cx, int cy,
+/// (example − target)², accumulated in double in a fixed order (per row in kLanes lanes). Both
+/// searches use it. With a finite `limit`, returns a partial sum > limit as soon as one is
+/// reached (the full distance is then > limit too); any value <= limit is the full distance, bit
+/// for bit.
+double overlapDistance(const SearchSource& source, const QueryLayout& query, int cx, int cy,
                        double limit = std::numeric_limits<double>::infinity());
 
 /// Reference: the full distance of every candidate.
