@@ -3,6 +3,7 @@
 #include <dlfcn.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
@@ -309,6 +310,39 @@ TEST_F(Plugin, RejectsReadsOutsideTheImage) {
     EXPECT_FALSE(in->seek_subimage(1, 0));
     (void)in->geterror();
     EXPECT_TRUE(in->read_scanline(15, 0, OIIO::TypeUInt8, row.data())) << in->geterror();
+}
+
+// Native whole-row requests skip OIIO's generic path (read_image/read_scanlines overrides);
+// every other request still goes through it: both must give the same pixels.
+TEST_F(Plugin, NativeFastPathAgreesWithConvertedAndStridedReads) {
+    const std::vector<std::uint8_t> expected = ptm::relight8(ptm::readPtm(path("lrgb.ptm")), {0, 0, 1});
+    auto in = OIIO::ImageInput::open(path("lrgb.ptm"));
+    ASSERT_TRUE(in);
+    const int w = 24, h = 16;
+    std::vector<std::uint8_t> native(expected.size());
+    ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeUnknown, native.data())) << in->geterror();
+    EXPECT_EQ(native, expected);
+    std::vector<std::uint8_t> rows(std::size_t(w) * 3 * 5);
+    ASSERT_TRUE(in->read_scanlines(0, 0, 4, 9, 0, 0, 3, OIIO::TypeUInt8, rows.data())) << in->geterror();
+    EXPECT_TRUE(std::equal(rows.begin(), rows.end(), expected.begin() + std::ptrdiff_t(w) * 3 * 4));
+    // Padded rows (ystride) and a channel subset: OIIO's generic path.
+    const OIIO::stride_t padded = w * 3 + 5;
+    std::vector<std::uint8_t> strided(std::size_t(padded) * h, 0);
+    ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeUInt8, strided.data(), 3, padded)) << in->geterror();
+    std::vector<std::uint8_t> greenBlue(std::size_t(w) * h * 2);
+    ASSERT_TRUE(in->read_image(0, 0, 1, 3, OIIO::TypeUInt8, greenBlue.data())) << in->geterror();
+    std::vector<float> asFloat(expected.size());
+    ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeFloat, asFloat.data())) << in->geterror();
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int c = 0; c < 3; ++c) {
+                const std::uint8_t v = expected[(std::size_t(y) * w + x) * 3 + c];
+                ASSERT_EQ(strided[std::size_t(y) * padded + x * 3 + c], v) << x << "," << y;
+                if (c > 0) {
+                    ASSERT_EQ(greenBlue[(std::size_t(y) * w + x) * 2 + c - 1], v) << x << "," << y;
+                }
+                ASSERT_FLOAT_EQ(asFloat[(std::size_t(y) * w + x) * 3 + c], v / 255.0f) << x << "," << y;
+            }
 }
 
 TEST_F(Plugin, ConcurrentReadsOfOneInputAgree) {

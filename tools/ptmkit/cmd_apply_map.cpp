@@ -24,7 +24,7 @@ std::string lowerExtension(const std::string& path) {
     return e;
 }
 
-// Any image as floats: EXR/TIFF through OpenImageIO (all channels kept), others through the photo
+// Any image as floats: EXR/TIFF through OpenImageIO (all channels kept), others (PNG, PFM, ...) through the photo
 // loader (8-bit /255, 16-bit /65535). `bits` gets the integer depth (0 for float sources).
 FloatImage readAnyImage(const std::string& path, int& bits) {
     const std::string e = lowerExtension(path);

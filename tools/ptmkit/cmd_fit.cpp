@@ -46,6 +46,12 @@ Photos gatherPhotos(const Args& a) {
     Photos p;
     const auto entries = ptm::readLp(lp, pos.empty());
     for (const auto& e : entries) p.lights.push_back(e.direction), p.paths.push_back(e.path);
+    // Degenerate light sets are reported against the .lp file, before any photo is opened.
+    try {
+        ptm::checkLights(p.lights);
+    } catch (const ptm::Error& e) {
+        throw ptm::Error(e.reason(), lp, "lights");
+    }
     if (!pos.empty()) {
         p.paths = listPhotos(pos[0]);
         if (p.paths.size() != entries.size())

@@ -1,5 +1,7 @@
 #include "image_load.hpp"
 
+#include "ptm/format.hpp"
+
 #include <jpeglib.h>
 #include <png.h>
 #ifdef PTMKIT_HAVE_TIFF
@@ -7,6 +9,7 @@
 #endif
 
 #include <algorithm>
+#include <bit>
 #include <cctype>
 #include <csetjmp>
 #include <cstdio>
@@ -295,6 +298,43 @@ private:
     int maxval_ = 255, next_ = 0;
 };
 
+// ---- PFM (what `ptmkit synth --map` and relight write for floats) --------------------------
+// "PF" (RGB) or "Pf" (gray), width height, scale (negative = little-endian), rows bottom-up.
+std::unique_ptr<ImageReader> readPfm(const std::string& path) {
+    const std::vector<std::uint8_t> file = ptm::readFileBytes(path);
+    std::size_t pos = 0;
+    auto token = [&]() {
+        while (pos < file.size() && std::isspace(file[pos])) ++pos;
+        const std::size_t start = pos;
+        while (pos < file.size() && !std::isspace(file[pos]) && pos - start < 32) ++pos;
+        return std::string(file.begin() + long(start), file.begin() + long(pos));
+    };
+    const std::string magic = token();
+    if (magic != "PF" && magic != "Pf") throw ptm::Error("not a PFM file (PF/Pf)", path);
+    const std::string ws = token(), hs = token(), scale = token();
+    char* end = nullptr;
+    const long w = std::strtol(ws.c_str(), &end, 10);
+    const bool wOk = *end == 0;
+    const long h = std::strtol(hs.c_str(), &end, 10);
+    const double sc = std::strtod(scale.c_str(), nullptr);
+    if (!wOk || *end != 0 || w < 1 || h < 1 || w > 65536 || h > 65536 || sc == 0.0)
+        throw ptm::Error("bad PFM header", path);
+    ++pos;  // the single whitespace before the samples
+    const int c = magic == "PF" ? 3 : 1;
+    const std::size_t rowBytes = std::size_t(w) * std::size_t(c) * 4;
+    if (pos > file.size() || (file.size() - pos) / rowBytes < std::size_t(h))
+        throw ptm::Error("truncated PFM data", path);
+    std::vector<std::uint8_t> bytes(rowBytes * std::size_t(h));
+    const bool swap = (sc < 0) != (std::endian::native == std::endian::little);
+    for (long y = 0; y < h; ++y) {
+        std::uint8_t* dst = bytes.data() + std::size_t(h - 1 - y) * rowBytes;  // stored bottom-up
+        std::memcpy(dst, file.data() + pos + std::size_t(y) * rowBytes, rowBytes);
+        if (swap)
+            for (std::size_t i = 0; i < rowBytes; i += 4) std::reverse(dst + i, dst + i + 4);
+    }
+    return std::make_unique<MemoryReader>(path, int(w), int(h), c, ptm::SampleType::F32, std::move(bytes));
+}
+
 std::unique_ptr<ImageReader> wholeImage(std::unique_ptr<ImageReader> r, int orientation) {
     std::vector<std::uint8_t> all(r->rowBytes() * std::size_t(r->height()));
     r->readRows(all.data(), r->height());
@@ -433,6 +473,7 @@ std::unique_ptr<ImageReader> openImage(const std::string& path) {
     }
 #endif
     if (e == ".pgm" || e == ".ppm" || e == ".pnm") return std::make_unique<PnmReader>(path);
+    if (e == ".pfm") return readPfm(path);
     // Anything else through OpenImageIO, loaded only now.
     FloatImage f = oiio::readImage(path);
     if (f.channels < 1) throw ptm::Error("image has no channels", path);

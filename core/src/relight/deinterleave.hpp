@@ -115,15 +115,16 @@ inline void split18(const __m512 in[18], __m512 out[18]) {
 #if defined(__AVX512F__)
 namespace split512 {
 
-/// How far ahead blocks are prefetched (best of 32..256 on the benchmark machine).
+/// How far ahead blocks are prefetched (best of 32..256 for the split-only loop).
 inline constexpr std::uintptr_t kPrefetchPixels = 128;
 
 /// The 16 pixels at `block` (P = 9 or 18 floats each) split into out[c] = channel c.
 template <int P>
 inline void loadBlock(const float* block, __m512 out[P]) {
-    // The transposes fill the out-of-order window, so the hardware prefetcher alone leaves
-    // memory idle (measured: ~1.5x slower streaming). Prefetch is a hint that never faults;
-    // the address is formed as an integer since it may lie past the buffer.
+    // The transposes fill the out-of-order window, so the hardware prefetcher alone left the
+    // split-only loop waiting on memory (3.0 -> 2.1 ns/px with this prefetch; inside the full
+    // relight the gain was within the noise of the loaded machine). Prefetch is a hint that
+    // never faults; the address is formed as an integer since it may lie past the buffer.
     const std::uintptr_t ahead = reinterpret_cast<std::uintptr_t>(block) + kPrefetchPixels * P * sizeof(float);
     for (int k = 0; k < P; ++k) _mm_prefetch(reinterpret_cast<const char*>(ahead + 64 * k), _MM_HINT_T0);
     __m512 in[P];

@@ -163,15 +163,21 @@ void interleave3(const __m512 o[3], __m512 out[3]) {
         out[v] = split512::blend3(moved[0], moved[1], moved[2], kInterleave3.blend[v]);
 }
 
-// `blocks` x 16 pixels from src; chan[q] = channel of plane q; slot as in defaultRow.
-template <class T>
-void lrgbPackedBlocks(const float* src, int blocks, const Monomials& m, const int* chan, const int slot[3], T* out) {
+// `blocks` x 16 pixels from each of R rows, src[r] -> out[r], the rows in lockstep: R input
+// streams keep more memory requests in flight than one. chan[q] = channel of plane q; slot as
+// in defaultRow.
+template <class T, int R>
+void lrgbPackedBlocks(const float* const* srcRows, int blocks, const Monomials& m, const int* chan, const int slot[3],
+                      T* const* outRows) {
     const __m512 uu = _mm512_set1_ps(m.uu), vv = _mm512_set1_ps(m.vv), uv = _mm512_set1_ps(m.uv);
     const __m512 u = _mm512_set1_ps(m.u), v = _mm512_set1_ps(m.v);
     const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
     const __m512 scale = _mm512_set1_ps(255.0f), half = _mm512_set1_ps(0.5f);
     const int colour[3] = {chan[6 + slot[0]], chan[6 + slot[1]], chan[6 + slot[2]]};
-    for (int b = 0; b < blocks; ++b, src += 9 * 16, out += 3 * 16) {
+    for (int b = 0; b < blocks; ++b)
+        for (int r = 0; r < R; ++r) {
+        const float* src = srcRows[r] + std::ptrdiff_t(b) * 9 * 16;
+        T* out = outRows[r] + std::ptrdiff_t(b) * 3 * 16;
         __m512 c[9];
         split512::loadBlock<9>(src, c);
         __m512 L = _mm512_add_ps(_mm512_mul_ps(c[chan[0]], uu), _mm512_mul_ps(c[chan[1]], vv));
@@ -218,17 +224,9 @@ void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out
     if (isPacked)
         for (int q = 0; q < planes; ++q) channelDst[packed.channel[q]] = scratch.data() + std::size_t(q) * kTile;
     const float* rows[18];
-    for (int y = y0; y < y1; ++y) {
-        int done = 0;
-#if defined(__AVX512F__)
-        if (isPacked && v.kind == Kind::Lrgb) {  // whole blocks fused; the tail below
-            const int blocks = v.width / 16;
-            lrgbPackedBlocks(packed.data + std::ptrdiff_t(y) * v.rowStride, blocks, m, packed.channel.data(), slot,
-                             out.data + std::ptrdiff_t(y) * out.rowStride);
-            done = 16 * blocks;
-        }
-#endif
-        for (int x0 = done; x0 < v.width; x0 += kTile) {
+    // Pixels [x0, width) of row y through scratch tiles.
+    auto tiles = [&](int y, int from) {
+        for (int x0 = from; x0 < v.width; x0 += kTile) {
             const int n = std::min(kTile, v.width - x0);
             const std::ptrdiff_t off = std::ptrdiff_t(y) * v.rowStride + std::ptrdiff_t(x0) * v.pixelStride;
             if (isPacked && v.kind == Kind::Lrgb) {
@@ -244,6 +242,29 @@ void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out
             }
             defaultRow(v.kind, n, m, p, slot, out.data + std::ptrdiff_t(y) * out.rowStride + 3 * std::ptrdiff_t(x0));
         }
+    };
+    for (int y = y0; y < y1; ++y) {
+#if defined(__AVX512F__)
+        // Whole blocks fused, two rows at a time (one stream left memory idle: 2 rows cut the time per
+        // pixel ~1.8x at 1024^2; 4 rows measured no better); row tails via tiles.
+        if (isPacked && v.kind == Kind::Lrgb) {
+            const int blocks = v.width / 16, pair = y + 1 < y1 ? 2 : 1;
+            const float* srcRows[2];
+            T* outRows[2];
+            for (int r = 0; r < pair; ++r) {
+                srcRows[r] = packed.data + std::ptrdiff_t(y + r) * v.rowStride;
+                outRows[r] = out.data + std::ptrdiff_t(y + r) * out.rowStride;
+            }
+            if (pair == 2)
+                lrgbPackedBlocks<T, 2>(srcRows, blocks, m, packed.channel.data(), slot, outRows);
+            else
+                lrgbPackedBlocks<T, 1>(srcRows, blocks, m, packed.channel.data(), slot, outRows);
+            for (int r = 0; r < pair; ++r) tiles(y + r, 16 * blocks);
+            y += pair - 1;
+            continue;
+        }
+#endif
+        tiles(y, 0);
     }
 }
 

@@ -14,8 +14,8 @@ namespace {
 
 // Candidate rows per parallel chunk: fixed, so per-chunk results never depend on the thread count.
 constexpr std::int64_t kRowGrain = 8;
-// A bound level is swept densely over a candidate row when at least 1/kDenseFraction of the
-// row is still alive (a dense sweep costs about 1/8 of a per-candidate bound per row position).
+// A bound level is swept over a candidate row while at least 1/kDenseFraction of the row is
+// still alive (a dense sweep costs about 1/8 of a per-candidate bound per row position).
 constexpr std::size_t kDenseFraction = 8;
 // Relative slack for comparing a bound with a threshold: covers the rounding of the bound's
 // squares and divisions and of the double-accumulated full distance (both ~1e-13 relative).
@@ -56,19 +56,6 @@ std::vector<Box> makeBoxes(const SearchQuery& q, int channels, int level) {
         }
     }
     return boxes;
-}
-
-// Lower bound of the overlap distance of candidate (cx, cy) from one level's boxes.
-double boxBound(const SearchSource& src, const std::vector<Box>& boxes, int cx, int cy) {
-    double bound = 0;
-    const int channels = src.image().channels;
-    for (const Box& b : boxes)
-        for (int c = 0; c < channels; ++c) {
-            const double diff = std::abs(src.boxSum(c, cx + b.x, cy + b.y, b.w, b.h) - b.targetSum[std::size_t(c)]);
-            const double safe = std::max(0.0, diff - src.guard(c));
-            bound += safe * safe * b.invArea;
-        }
-    return bound;
 }
 
 // One level's bounds of a whole candidate row at once (vectorised over the row's candidates).
@@ -291,14 +278,15 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
                     alive.push_back(cx);
             }
             // Each finer level over the candidates still alive: one vectorised sweep of the whole
-            // row while enough of it is alive, else per candidate (the same arithmetic).
+            // row while enough of it is alive. A sparse row goes straight to the distance: a
+            // per-candidate bound of >= 4 boxes x channels costs about as much as the vectorised
+            // distance with its early exit (measured: see docs/synthesis.md).
             for (int level = 1; level < kBoundLevels && !alive.empty(); ++level) {
-                const std::vector<Box>& boxes = levels[std::size_t(level)];
-                const bool dense = alive.size() * kDenseFraction >= std::size_t(nx);
-                if (dense) rowBounds(src, boxes, int(cy), rowBound.data());
+                if (alive.size() * kDenseFraction < std::size_t(nx)) break;
+                rowBounds(src, levels[std::size_t(level)], int(cy), rowBound.data());
                 next.clear();
                 for (const int cx : alive)
-                    if (rejects(dense ? rowBound[std::size_t(cx)] : boxBound(src, boxes, cx, int(cy)), threshold))
+                    if (rejects(rowBound[std::size_t(cx)], threshold))
                         ++ch.stats.rejectedAtLevel[std::size_t(level)];
                     else
                         next.push_back(cx);

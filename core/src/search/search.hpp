@@ -24,8 +24,9 @@ struct Rect {
 };
 
 /// Bound levels of the fast search: each overlap rectangle is split into 2^k boxes along its
-/// long side, k = 0 .. kBoundLevels-1.
-constexpr int kBoundLevels = 5;
+/// long side, k = 0 .. kBoundLevels-1. Finer levels cost more than the distances they save
+/// (measured: docs/synthesis.md).
+constexpr int kBoundLevels = 3;
 /// The fast search first measures this many candidates of smallest level-0 bound to seed its
 /// threshold (counted in fullDistances; they are measured again in the cascade).
 constexpr std::size_t kSeedCandidates = 16;
@@ -47,15 +48,10 @@ public:
     int candidatesY() const { return image_.height - block_ + 1; }
     std::int64_t candidates() const { return std::int64_t(candidatesX()) * candidatesY(); }
 
-    /// Sum of channel c over the box (x, y, w, h) of the image, from the prefix sums.
-    double boxSum(int c, int x, int y, int w, int h) const {
-        const double* p = prefix(c);
-        const std::int64_t s = stride();
-        return p[(y + h) * s + x + w] - p[y * s + x + w] - p[(y + h) * s + x] + p[y * s + x];
-    }
+    /// Prefix sums of channel c: entry (y, x) (row stride stride()) sums the pixels above and left of it.
     const double* prefix(int c) const { return prefix_.data() + std::size_t(c) * std::size_t(stride() * (image_.height + 1)); }
     std::int64_t stride() const { return image_.width + 1; }
-    /// Largest possible rounding error of one boxSum of channel c, or of a direct double sum of
+    /// Largest possible rounding error of one box sum of channel c from the prefix sums, or of a direct double sum of
     /// at most block² values of that channel: bounds are deflated by it so they stay safe.
     double guard(int c) const { return guard_[std::size_t(c)]; }
 

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "image_load.hpp"
@@ -201,4 +202,30 @@ TEST(ImageLoad, MissingAndUnsupportedFilesNameTheFile) {
     const fs::path notJpeg = tempDir() / "text.jpg";
     writeBytes(notJpeg, "this is not a JPEG", {});
     EXPECT_THROW(loadImage(notJpeg.string()), ptm::Error);
+}
+
+TEST(ImageLoad, PfmBothEndiannessesRowsBottomUp) {
+    // 2x2 gray floats, stored bottom row first: the picture's top row is {3, 4}.
+    const float stored[4] = {1.0f, 2.0f, 3.0f, 4.0f};
+    std::vector<std::uint8_t> little(16), big(16);
+    std::memcpy(little.data(), stored, 16);  // the host is little-endian (x86-64, arm64)
+    for (int i = 0; i < 4; ++i)
+        for (int b = 0; b < 4; ++b) big[std::size_t(4 * i + b)] = little[std::size_t(4 * i + 3 - b)];
+    for (const auto& [name, header, body] :
+         {std::tuple{"le.pfm", std::string("Pf\n2 2\n-1.0\n"), little}, std::tuple{"be.pfm", std::string("Pf\n2 2\n1.0\n"), big}}) {
+        const fs::path p = tempDir() / name;
+        writeBytes(p, header, body);
+        const ptmkit::Image img = loadImage(p.string());
+        ASSERT_EQ(img.type, ptm::SampleType::F32) << name;
+        ASSERT_EQ(img.channels, 1);
+        std::vector<float> v(4);
+        std::memcpy(v.data(), img.bytes.data(), 16);
+        EXPECT_EQ(v, (std::vector<float>{3, 4, 1, 2})) << name;
+    }
+    const fs::path truncated = tempDir() / "short.pfm";
+    writeBytes(truncated, "PF\n100 100\n-1.0\n", little);
+    EXPECT_THROW(loadImage(truncated.string()), ptm::Error);
+    const fs::path bad = tempDir() / "bad.pfm";
+    writeBytes(bad, "PF\n-3 2\n-1.0\n", little);
+    EXPECT_THROW(loadImage(bad.string()), ptm::Error);
 }

@@ -49,7 +49,7 @@ struct CV_EXPORTS_W_SIMPLE SynthesisParams {
     CV_PROP_RW bool tileable = false;   ///< the output wraps around: copies of it tile without a seam
     CV_PROP_RW bool wrapExample = false;  ///< candidate blocks may wrap around the example's edges
     CV_PROP_RW int featureSpace = FEATURE_ORTHONORMAL;  ///< a #SynthesisFeatureSpace
-    CV_PROP_RW int basis = BASIS_DISK;  ///< a #SynthesisBasis
+    CV_PROP_RW int basis = BASIS_LEGENDRE;  ///< a #SynthesisBasis (the engine's default, measured better)
     /// Weight of the colour part of LRGB features (1: a colour difference counts like the same
     /// difference of appearance under a uniform unit light).
     CV_PROP_RW double colorWeight = 1.0;
