@@ -89,6 +89,9 @@ TEST(Parallel, PropagatesExceptionsAndCancels) {
                                          if (b == 50) throw Error("boom");
                                      }),
                  Error);
+    // Progress is reported by the calling thread between its own chunks; with two threads the
+    // worker may take every chunk first, so cancellation is checked on one thread.
+    exec.threads = 1;
     exec.progress = [](double f) { return f < 0.3; };
     EXPECT_THROW(detail::parallelFor(100, 1, exec, [](std::int64_t, std::int64_t) {}), Cancelled);
 }
