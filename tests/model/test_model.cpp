@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <numeric>
+#include <thread>
 #include <vector>
 
 #include "parallel/parallel.hpp"
@@ -79,6 +81,25 @@ TEST(Parallel, CoversEveryItemOnceForAnyThreadCount) {
         });
         for (auto& h : hits) ASSERT_EQ(h.load(), 1) << threads;
     }
+}
+
+TEST(Parallel, ReportsTheErrorOfTheLowestFailingChunkForAnyThreadCount) {
+    // Error messages must not depend on timing: every chunk from 3 on fails, chunk 3 is reported
+    // even though it fails last (it sleeps first).
+    for (int threads : {1, 2, 4, 8})
+        for (int repeat = 0; repeat < 10; ++repeat) {
+            Exec exec;
+            exec.threads = threads;
+            try {
+                detail::parallelFor(64, 1, exec, [](std::int64_t b, std::int64_t) {
+                    if (b == 3) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+                    if (b >= 3) throw Error("chunk " + std::to_string(b));
+                });
+                FAIL() << "no error";
+            } catch (const Error& e) {
+                ASSERT_STREQ(e.what(), "chunk 3") << threads << " threads";
+            }
+        }
 }
 
 TEST(Parallel, PropagatesExceptionsAndCancels) {

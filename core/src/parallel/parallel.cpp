@@ -28,7 +28,11 @@ void parallelFor(std::int64_t n, std::int64_t grain, const Exec& exec,
 
     std::atomic<std::int64_t> next{0}, done{0};
     std::atomic<bool> stop{false};
+    // The error reported is the one of the lowest failing chunk: chunks are handed out in
+    // increasing order and every chunk below a failed one has already started, so that chunk
+    // (and its message) does not depend on the thread count or on timing.
     std::exception_ptr failure;
+    std::int64_t failureChunk = chunks;
     std::mutex failureMutex;
 
     auto work = [&](bool reportProgress) {
@@ -40,7 +44,10 @@ void parallelFor(std::int64_t n, std::int64_t grain, const Exec& exec,
                 fn(c * grain, std::min(n, (c + 1) * grain));
             } catch (...) {
                 std::lock_guard<std::mutex> lock(failureMutex);
-                if (!failure) failure = std::current_exception();
+                if (c < failureChunk) {
+                    failure = std::current_exception();
+                    failureChunk = c;
+                }
                 stop = true;
                 return;
             }
@@ -48,7 +55,8 @@ void parallelFor(std::int64_t n, std::int64_t grain, const Exec& exec,
             if (reportProgress && exec.progress && !exec.progress(double(finished) / double(chunks))) {
                 stop = true;
                 std::lock_guard<std::mutex> lock(failureMutex);
-                if (!failure) failure = std::make_exception_ptr(Cancelled());
+                failure = std::make_exception_ptr(Cancelled());  // a cancel outranks any error
+                failureChunk = -1;
                 return;
             }
         }

@@ -13,7 +13,8 @@ namespace ptm::detail {
 /// Calls fn(begin, end) for each chunk [begin, end) of [0, n), from up to exec.threads threads.
 /// Progress is reported (and cancellation honoured) from the calling thread between chunks;
 /// on cancel throws ptm::Cancelled after all workers stopped. An exception thrown by fn is
-/// rethrown in the caller (the first one; remaining chunks are skipped).
+/// rethrown in the caller: the one of the lowest failing chunk, whatever the thread count
+/// (chunks not yet started are skipped).
 void parallelFor(std::int64_t n, std::int64_t grain, const Exec& exec,
                  const std::function<void(std::int64_t begin, std::int64_t end)>& fn);
 
