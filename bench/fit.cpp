@@ -3,20 +3,25 @@
 //                                   LRGB/RGB, trimmed, on 50 synthetic 8-bit photos of 1 MP.
 //   bench_fit --peak48mp            streams 50 generated photos of 8000×6000 through the
 //                                   band-by-band fitter and prints the peak RSS.
-//   bench_fit --make-jpegs DIR      writes 50 JPEG photos of 2048×2048 (a Lambertian relief
-//                                   under 50 lights) and lights.lp, for timing `ptmkit fit`.
+//   bench_fit --make-jpegs DIR [--smooth]
+//                                   writes 50 JPEG photos of 2048×2048 under 50 lights and
+//                                   lights.lp, for timing `ptmkit fit`: camera-like photos (a
+//                                   rough, mottled relief with sensor noise, ~1 MB each) or, with
+//                                   --smooth, the smooth relief (~0.26 MB each, decodes ~3x faster).
 //   bench_fit --decode DIR          time to only decode DIR's JPEGs on 2 threads (the baseline).
 #include <benchmark/benchmark.h>
 #include <jpeglib.h>
 #include <malloc.h>
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <random>
 #include <string>
 #include <thread>
 #include <vector>
@@ -165,14 +170,65 @@ int peak48mp() {
     return 0;
 }
 
-int makeJpegs(const std::string& dir) {
+// Smooth value noise in [0, 1] with the given period in pixels (hash of the lattice corners).
+float valueNoise(float x, float y, float period, std::uint32_t seed) {
+    auto hash = [seed](std::int32_t i, std::int32_t j) {
+        std::uint32_t v = std::uint32_t(i) * 0x8da6b343u ^ std::uint32_t(j) * 0xd8163841u ^ seed * 0xcb1ab31fu;
+        v ^= v >> 13, v *= 0x5bd1e995u, v ^= v >> 15;
+        return float(v & 0xFFFFFF) / float(0xFFFFFF);
+    };
+    const float u = x / period, v = y / period;
+    const std::int32_t i = std::int32_t(std::floor(u)), j = std::int32_t(std::floor(v));
+    float fu = u - float(i), fv = v - float(j);
+    fu = fu * fu * (3 - 2 * fu), fv = fv * fv * (3 - 2 * fv);
+    const float a = hash(i, j) + fu * (hash(i + 1, j) - hash(i, j));
+    const float b = hash(i, j + 1) + fu * (hash(i + 1, j + 1) - hash(i, j + 1));
+    return a + fv * (b - a);
+}
+
+// A camera-like capture: a rough relief (5 octaves, 2..64 px) with a mottled albedo, shaded
+// Lambertian, plus Gaussian sensor noise of 1.5 levels. Fills `photos` (w·h·3 bytes each).
+void renderCameraPhotos(int w, int h, const std::vector<ptm::Vec3>& lights, std::vector<std::vector<std::uint8_t>>& photos) {
+    std::vector<float> height(std::size_t(w) * h), albedo(std::size_t(w) * h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            float z = 0, amp = 8.0f;
+            for (float period = 64; period >= 2; period /= 2, amp *= 0.5f) z += amp * valueNoise(float(x), float(y), period, 1);
+            height[std::size_t(y) * w + x] = z;
+            albedo[std::size_t(y) * w + x] = 0.55f + 0.45f * valueNoise(float(x), float(y), 24, 2);
+        }
+    std::mt19937 rng(7);
+    std::normal_distribution<float> noise(0.0f, 1.5f);
+    photos.assign(lights.size(), std::vector<std::uint8_t>(std::size_t(w) * h * 3));
+    for (std::size_t i = 0; i < lights.size(); ++i) {
+        const ptm::Vec3 l = lights[i];
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const auto at = [&](int xx, int yy) {
+                    return height[std::size_t(std::clamp(yy, 0, h - 1)) * w + std::size_t(std::clamp(xx, 0, w - 1))];
+                };
+                // Image y runs down, the light's y up.
+                const float nx = -(at(x + 1, y) - at(x - 1, y)) * 0.5f, ny = (at(x, y + 1) - at(x, y - 1)) * 0.5f;
+                const float shade = std::max(0.0f, (nx * l.x + ny * l.y + l.z) / std::sqrt(nx * nx + ny * ny + 1));
+                const float a = albedo[std::size_t(y) * w + x] * shade;
+                auto* p = photos[i].data() + (std::size_t(y) * w + x) * 3;
+                const float rgb[3] = {235 * a, 190 * a, 140 * a};
+                for (int c = 0; c < 3; ++c) p[c] = std::uint8_t(std::clamp(rgb[c] + noise(rng) + 0.5f, 0.0f, 255.0f));
+            }
+    }
+}
+
+int makeJpegs(const std::string& dir, bool smooth) {
     std::filesystem::create_directories(dir);
     const int w = 2048, h = 2048;
     const auto lights = lights50();
+    std::vector<std::vector<std::uint8_t>> camera;
+    if (!smooth) renderCameraPhotos(w, h, lights, camera);
     std::vector<std::uint8_t> img(std::size_t(w) * h * 3);
     std::vector<ptm::LightEntry> entries;
     for (int i = 0; i < 50; ++i) {
-        renderRows(img.data(), w, 0, h, lights[std::size_t(i)]);
+        if (smooth) renderRows(img.data(), w, 0, h, lights[std::size_t(i)]);
+        else img.swap(camera[std::size_t(i)]);
         const std::string name = "photo_" + std::to_string(i) + ".jpg";
         FILE* f = std::fopen((std::filesystem::path(dir) / name).c_str(), "wb");
         if (!f) return 1;
@@ -237,7 +293,8 @@ int decodeOnly(const std::string& dir) {
 
 int main(int argc, char** argv) {
     if (argc >= 2 && std::strcmp(argv[1], "--peak48mp") == 0) return peak48mp();
-    if (argc >= 3 && std::strcmp(argv[1], "--make-jpegs") == 0) return makeJpegs(argv[2]);
+    if (argc >= 3 && std::strcmp(argv[1], "--make-jpegs") == 0)
+        return makeJpegs(argv[2], argc >= 4 && std::strcmp(argv[3], "--smooth") == 0);
     if (argc >= 3 && std::strcmp(argv[1], "--decode") == 0) return decodeOnly(argv[2]);
     // Keep freed output buffers mapped so repeated fits measure the arithmetic, not the kernel
     // zero-filling 36-72 MB of fresh pages per iteration (a one-off cost per process). Large

@@ -30,7 +30,9 @@ SynthesisParams small(std::uint64_t seed) {
     return p;
 }
 
-bool sameBytes(const std::vector<float>& a, const std::vector<float>& b) {
+// Bitwise, so NaN payloads and -0 count too.
+template <typename FloatVector>
+bool sameBytes(const FloatVector& a, const FloatVector& b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
 }
 

@@ -58,11 +58,37 @@ struct FileInfo {
     std::size_t fileBytes = 0;               ///< size of the file read
 };
 
+namespace detail {
+/// Memory for coefficient planes. Blocks of a few MB and more are mapped on 2 MB boundaries and
+/// marked for transparent huge pages: a 2048² LRGB PTM is 151 MB, and faulting it in 4 KB pages
+/// cost more than fitting it (measured: docs/fitting.md). Throws std::bad_alloc.
+void* allocatePlanes(std::size_t bytes);
+void freePlanes(void* p, std::size_t bytes) noexcept;
+}  // namespace detail
+
+/// The allocator of Ptm::Storage (a std::vector with ordinary semantics otherwise).
+template <typename T>
+struct PlaneAllocator {
+    using value_type = T;
+    PlaneAllocator() noexcept = default;
+    template <typename U>
+    PlaneAllocator(const PlaneAllocator<U>&) noexcept {}
+    T* allocate(std::size_t n) { return static_cast<T*>(detail::allocatePlanes(n * sizeof(T))); }
+    void deallocate(T* p, std::size_t n) noexcept { detail::freePlanes(p, n * sizeof(T)); }
+    template <typename U>
+    bool operator==(const PlaneAllocator<U>&) const noexcept {
+        return true;
+    }
+};
+
 /// A PTM image: width x height pixels, each holding planeCount(kind) float coefficients
 /// in the project's float units. Storage is planar (one contiguous plane per coefficient,
 /// rows top-first), which is what the SIMD loops of relighting and synthesis want.
 class Ptm {
 public:
+    /// Plane storage: all planes, plane after plane.
+    using Storage = std::vector<float, PlaneAllocator<float>>;
+
     Ptm() = default;
     /// Zero-initialised PTM. Throws ptm::Error when width/height are not in 1..kMaxDimension.
     Ptm(int width, int height, Kind kind);
@@ -84,8 +110,8 @@ public:
     float at(int p, int x, int y) const noexcept { return plane(p)[std::size_t(y) * width_ + x]; }
 
     /// All planes, plane after plane.
-    std::vector<float>& data() noexcept { return data_; }
-    const std::vector<float>& data() const noexcept { return data_; }
+    Storage& data() noexcept { return data_; }
+    const Storage& data() const noexcept { return data_; }
 
     /// What the file said (for PTMs that were read), or what a writer should prefer.
     FileInfo file;
@@ -95,7 +121,7 @@ public:
 private:
     int width_ = 0, height_ = 0;
     Kind kind_ = Kind::Lrgb;
-    std::vector<float> data_;
+    Storage data_;
 };
 
 /// A read-only view of coefficient planes with arbitrary strides, so glue layers can hand

@@ -170,7 +170,11 @@ struct Fitter::Impl {
     // accumulate): value (p, c) sits at acc[k·kValues + p·pixelStride + c·channelStride]. The
     // 8-pixel groups are de-interleaved once (not once per photo), solved together (lrgbSolve on
     // vectors) and stored.
-    void solveBlock(const float* acc, int count, int pixelStride, int channelStride, bool bgr, int x0, int y) {
+    // The strides are template parameters so the de-interleaving gather compiles to fixed
+    // offsets (it was 5% of a whole `ptmkit fit` with runtime strides).
+    template <int PixelStride, int ChannelStride>
+    void solveBlock(const float* acc, int count, bool bgr, int x0, int y) {
+        constexpr int pixelStride = PixelStride, channelStride = ChannelStride;
         const int nc = channels;
         float meanRow[6];
         for (int k = 0; k < 6; ++k) meanRow[k] = float(design.meanRow[k]);
@@ -336,7 +340,7 @@ struct Fitter::Impl {
                         for (int i = 0; i < n; ++i)
                             src[std::size_t(i)] = reinterpret_cast<const std::uint8_t*>(scratch.data() + std::size_t(i) * nc * kBlock);
                         accumulate<float>(src.data(), n, w.data(), nc * kBlock, acc.data());
-                        solveBlock(acc.data(), count, 1, kBlock, false, x0, y0 + int(r));
+                        solveBlock<1, kBlock>(acc.data(), count, false, x0, y0 + int(r));
                         continue;
                     }
                     const std::ptrdiff_t blockBytes = std::ptrdiff_t(kBlock) * nc * std::ptrdiff_t(views[0].sampleBytes());
@@ -351,7 +355,8 @@ struct Fitter::Impl {
                     if (type == SampleType::U8) accumulate<std::uint8_t>(src.data(), n, w.data(), count * nc, acc.data());
                     else if (type == SampleType::U16) accumulate<std::uint16_t>(src.data(), n, w.data(), count * nc, acc.data());
                     else accumulate<float>(src.data(), n, w.data(), count * nc, acc.data());
-                    solveBlock(acc.data(), count, nc, 1, bgr, x0, y0 + int(r));
+                    if (nc == 3) solveBlock<3, 1>(acc.data(), count, bgr, x0, y0 + int(r));
+                    else solveBlock<1, 1>(acc.data(), count, bgr, x0, y0 + int(r));
                 }
         });
     }

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -81,5 +82,15 @@ ScaleBias chooseScaleBias(double lo, double hi);
 /// Quantises plane `p` of `ptm` (float units, top row first) into dst + layout (rows
 /// bottom-up). Coefficient planes use `sb`; colour planes store round(clamp(c, 0, 1) * 255).
 void planeToBytes(const Ptm& ptm, int p, ScaleBias sb, std::uint8_t* dst, PlaneLayout layout);
+/// Rows y0 .. y0+rows-1 of plane p as bytes, bottom-up (file order) from dst, pixelStride apart.
+void planeRowsToBytes(const Ptm& ptm, int p, ScaleBias sb, int y0, int rows, std::uint8_t* dst, std::size_t pixelStride);
+
+/// Receives consecutive pieces of a file's bytes.
+using ByteSink = std::function<void(std::span<const std::uint8_t>)>;
+/// Writes the bytes `produce` hands to its sink to `path` atomically (temporary file +
+/// rename); if `produce` or a write throws, nothing is left behind.
+void writeFileAtomically(const std::string& path, const std::function<void(const ByteSink&)>& produce);
+/// The raw (uncompressed) payload of `h`'s format, in pieces of about 1 MB, quantised with `sb`.
+void streamRawPayload(const Ptm& ptm, const PtmHeader& h, const std::array<ScaleBias, 6>& sb, const ByteSink& sink);
 
 }  // namespace ptm::detail

@@ -10,6 +10,7 @@
 #include <fstream>
 
 #include "ptm/error.hpp"
+#include "format/codec.hpp"
 #include "ptm/format.hpp"
 
 namespace ptm {
@@ -41,7 +42,9 @@ struct TempFile {
 };
 }  // namespace
 
-void writeFileAtomically(const std::string& path, std::span<const std::uint8_t> bytes) {
+namespace detail {
+
+void writeFileAtomically(const std::string& path, const std::function<void(const ByteSink&)>& produce) {
     namespace fs = std::filesystem;
     const fs::path target(path);
     if (target.filename().empty()) throw Error("not a file name", path);
@@ -65,19 +68,27 @@ void writeFileAtomically(const std::string& path, std::span<const std::uint8_t> 
         }
     }
 
-    std::size_t done = 0;
-    while (done < bytes.size()) {
-        const ssize_t n = ::write(tmp.fd, bytes.data() + done, bytes.size() - done);
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) throw Error(std::string("write failed: ") + std::strerror(errno), path);
-        done += std::size_t(n);
-    }
+    produce([&](std::span<const std::uint8_t> bytes) {
+        std::size_t done = 0;
+        while (done < bytes.size()) {
+            const ssize_t n = ::write(tmp.fd, bytes.data() + done, bytes.size() - done);
+            if (n < 0 && errno == EINTR) continue;
+            if (n <= 0) throw Error(std::string("write failed: ") + std::strerror(errno), path);
+            done += std::size_t(n);
+        }
+    });
     const int fd = tmp.fd;
     tmp.fd = -1;
     if (::close(fd) != 0) throw Error(std::string("write failed: ") + std::strerror(errno), path);
     if (::rename(tmp.path.c_str(), path.c_str()) != 0)
         throw Error(std::string("cannot replace the file: ") + std::strerror(errno), path);
     tmp.keep = true;
+}
+
+}  // namespace detail
+
+void writeFileAtomically(const std::string& path, std::span<const std::uint8_t> bytes) {
+    detail::writeFileAtomically(path, [&](const detail::ByteSink& sink) { sink(bytes); });
 }
 
 }  // namespace ptm

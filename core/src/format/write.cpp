@@ -1,6 +1,7 @@
 // .ptm writing: scale/bias choice, quantisation, LRGB / RGB / JPEG_LRGB payloads.
 #include <algorithm>
 #include <charconv>
+#include <functional>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -38,19 +39,26 @@ ScaleBias chooseScaleBias(double lo, double hi) {
     return {f, bias};
 }
 
-void planeToBytes(const Ptm& ptm, int p, ScaleBias sb, std::uint8_t* dst, PlaneLayout layout) {
-    const int w = ptm.width(), h = ptm.height();
+void planeRowsToBytes(const Ptm& ptm, int p, ScaleBias sb, int y0, int rows, std::uint8_t* dst, std::size_t pixelStride) {
+    const int w = ptm.width();
     const bool colour = isColourPlane(ptm.kind(), p);
     const double factor = colour ? 255.0 : 255.0 / double(sb.scale);
     const double offset = colour ? 0.0 : double(sb.bias);
-    for (int y = 0; y < h; ++y) {
+    // Quantised into a contiguous row first (a loop the compiler vectorises), then spread
+    // to the file's pixel stride.
+    std::vector<std::uint8_t> quantised(pixelStride == 1 ? 0 : std::size_t(w));
+    for (int y = y0; y < y0 + rows; ++y) {
         const float* src = ptm.plane(p) + std::size_t(y) * w;
-        std::uint8_t* row = dst + layout.offset + std::size_t(h - 1 - y) * w * layout.pixelStride;
-        for (int x = 0; x < w; ++x) {
-            const double q = std::clamp(double(src[x]) * factor + offset, 0.0, 255.0);
-            row[std::size_t(x) * layout.pixelStride] = std::uint8_t(q + 0.5);
-        }
+        std::uint8_t* row = dst + std::size_t(y0 + rows - 1 - y) * w * pixelStride;  // bottom-up
+        std::uint8_t* q = pixelStride == 1 ? row : quantised.data();
+        for (int x = 0; x < w; ++x) q[x] = std::uint8_t(int(std::clamp(double(src[x]) * factor + offset, 0.0, 255.0) + 0.5));
+        if (pixelStride != 1)
+            for (int x = 0; x < w; ++x) row[std::size_t(x) * pixelStride] = q[x];
     }
+}
+
+void planeToBytes(const Ptm& ptm, int p, ScaleBias sb, std::uint8_t* dst, PlaneLayout layout) {
+    planeRowsToBytes(ptm, p, sb, 0, ptm.height(), dst + layout.offset, layout.pixelStride);
 }
 
 void appendBaseHeader(const FileInfo& info, int width, int height, std::vector<std::uint8_t>& out) {
@@ -100,72 +108,146 @@ void checkOptions(const Ptm& ptm, FileFormat f, const WriteOptions& o) {
 }
 
 // Per-coefficient range over every plane holding that coefficient (RGB: all three channels
-// share the 6 scales and biases), in file units.
+// share the 6 scales and biases), in file units. One parallel pass over the planes that also
+// rejects non-finite values.
 std::array<ScaleBias, 6> chooseAll(const Ptm& ptm) {
+    struct Range {
+        float lo = 0, hi = 0;
+        bool finite = true;
+    };
+    std::vector<Range> ranges(std::size_t(ptm.planes()));
+    parallelFor(ptm.planes(), 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
+        for (std::int64_t p = begin; p < end; ++p) {
+            const float* d = ptm.plane(int(p));
+            float lo = d[0], hi = d[0];
+            bool finite = true;
+            for (std::size_t i = 0; i < ptm.pixelCount(); ++i) {
+                lo = std::min(lo, d[i]);
+                hi = std::max(hi, d[i]);
+                finite &= std::isfinite(d[i]);
+            }
+            ranges[std::size_t(p)] = {lo, hi, finite};
+        }
+    });
     std::array<double, 6> lo, hi;
     lo.fill(0.0);
     hi.fill(0.0);
     std::array<bool, 6> seen{};
     for (int p = 0; p < ptm.planes(); ++p) {
+        const Range& r = ranges[std::size_t(p)];
+        if (!r.finite) throw Error("plane " + std::to_string(p) + " holds NaN or infinite values", {}, "coefficients");
         if (isColourPlane(ptm.kind(), p)) continue;
         const int i = coefficientOf(ptm.kind(), p);
-        const auto [mn, mx] = std::minmax_element(ptm.plane(p), ptm.plane(p) + ptm.pixelCount());
-        if (!seen[i]) lo[i] = *mn, hi[i] = *mx, seen[i] = true;
-        lo[i] = std::min(lo[i], double(*mn));
-        hi[i] = std::max(hi[i], double(*mx));
+        if (!seen[i]) lo[i] = r.lo, hi[i] = r.hi, seen[i] = true;
+        lo[i] = std::min(lo[i], double(r.lo));
+        hi[i] = std::max(hi[i], double(r.hi));
     }
     std::array<ScaleBias, 6> sb;
     for (int i = 0; i < 6; ++i) sb[i] = chooseScaleBias(lo[i] * 255.0, hi[i] * 255.0);
     return sb;
 }
 
-void checkFinite(const Ptm& ptm) {
-    for (int p = 0; p < ptm.planes(); ++p) {
-        const float* d = ptm.plane(p);
-        if (!std::all_of(d, d + ptm.pixelCount(), [](float v) { return std::isfinite(v); }))
-            throw Error("plane " + std::to_string(p) + " holds NaN or infinite values", {}, "coefficients");
+// A run of the raw payload holding `stride` planes interleaved per pixel, rows bottom-up
+// (LRGB 1.2: the a0..a5 block and the RGB block; RGB: one block per colour; 1.0/1.1: one).
+struct Section {
+    std::size_t offset = 0, stride = 0;
+    std::vector<int> planes;  // planes[k] sits at byte k of each pixel
+};
+
+std::vector<Section> sectionsOf(const std::vector<PlaneLayout>& layout) {
+    std::vector<int> order(layout.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return layout[a].offset < layout[b].offset; });
+    std::vector<Section> sections;
+    for (const int p : order) {
+        if (sections.empty() || sections.back().planes.size() == sections.back().stride)
+            sections.push_back({layout[p].offset, layout[p].pixelStride, {}});
+        sections.back().planes.push_back(p);
     }
+    return sections;
 }
 
 }  // namespace
-}  // namespace detail
 
-std::vector<std::uint8_t> encodePtm(const Ptm& ptm, const WriteOptions& options) {
-    using namespace detail;
-    const FileFormat format = resolveFormat(ptm, options);
-    checkOptions(ptm, format, options);
-    checkFinite(ptm);
-
-    const std::array<ScaleBias, 6> sb = chooseAll(ptm);
-    PtmHeader h;
-    h.width = ptm.width();
-    h.height = ptm.height();
-    h.kind = ptm.kind();
-    h.info.version = options.version;
-    h.info.format = format;
-    for (int i = 0; i < 6; ++i) h.info.scale[i] = sb[i].scale, h.info.bias[i] = sb[i].bias;
-
-    std::vector<std::uint8_t> out;
-    appendBaseHeader(h.info, h.width, h.height, out);
-    const int planes = ptm.planes();
+// Streams the raw payload to `sink` in chunks of about 1 MB: the rows of the next chunk are
+// quantised in parallel while the calling thread hands the previous one to the sink, so
+// writing a file overlaps encoding it and no payload-sized buffer is ever allocated.
+void streamRawPayload(const Ptm& ptm, const PtmHeader& h, const std::array<ScaleBias, 6>& sb,
+                      const std::function<void(std::span<const std::uint8_t>)>& sink) {
+    const int w = ptm.width(), height = ptm.height();
     const auto scaleBiasOf = [&](int p) {
         return isColourPlane(ptm.kind(), p) ? ScaleBias{} : sb[coefficientOf(ptm.kind(), p)];
     };
-
-    if (format != FileFormat::JpegLrgb) {
-        const std::size_t header = out.size();
-        out.resize(header + rawPayloadBytes(h));
-        const std::vector<PlaneLayout> layout = rawLayout(h);
-        parallelFor(planes, 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
-            for (std::int64_t p = begin; p < end; ++p)
-                planeToBytes(ptm, int(p), scaleBiasOf(int(p)), out.data() + header, layout[p]);
-        });
-        return out;
+    struct Chunk {
+        const Section* section;
+        int firstFileRow, rows;
+    };
+    std::vector<Chunk> chunks;
+    const std::vector<Section> sections = sectionsOf(rawLayout(h));
+    for (const Section& sec : sections) {
+        const int rows = int(std::clamp<std::size_t>((std::size_t(1) << 20) / (std::size_t(w) * sec.stride), 1, std::size_t(height)));
+        for (int r = 0; r < height; r += rows) chunks.push_back({&sec, r, std::min(rows, height - r)});
     }
+    constexpr int kRowsPerTask = 8;
+    std::vector<std::uint8_t> buffers[2];
+    const auto chunkBytes = [&](const Chunk& c) { return std::size_t(c.rows) * w * c.section->stride; };
+    // Step k encodes chunk k (tasks 1..) and sinks chunk k-1 (task 0).
+    for (std::size_t k = 0; k <= chunks.size(); ++k) {
+        std::vector<std::uint8_t>& next = buffers[k % 2];
+        const std::vector<std::uint8_t>& previous = buffers[(k + 1) % 2];
+        const Chunk* c = k < chunks.size() ? &chunks[k] : nullptr;
+        if (c) next.resize(chunkBytes(*c));
+        const std::int64_t encodeTasks = c ? (c->rows + kRowsPerTask - 1) / kRowsPerTask : 0;
+        parallelFor(1 + encodeTasks, 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
+            for (std::int64_t t = begin; t < end; ++t) {
+                if (t == 0) {
+                    if (k > 0) sink(previous);
+                    continue;
+                }
+                const int r0 = int(t - 1) * kRowsPerTask, r1 = std::min(c->rows, r0 + kRowsPerTask);
+                const std::size_t stride = c->section->stride;
+                for (std::size_t q = 0; q < c->section->planes.size(); ++q) {
+                    const int p = c->section->planes[q];
+                    // Chunk rows are file rows (bottom-up): image row = height - 1 - file row.
+                    const int y = height - 1 - (c->firstFileRow + r1 - 1);
+                    planeRowsToBytes(ptm, p, scaleBiasOf(p), y, r1 - r0,
+                                     next.data() + std::size_t(r0) * w * stride + q, stride);
+                }
+            }
+        });
+    }
+}
 
-    // JPEG_LRGB: every plane stands alone (order 0..8, no reference, no transform).
+}  // namespace detail
+
+namespace {
+
+// The header of the file `ptm` is written as, with the scales and biases chosen from the data.
+struct Prepared {
+    PtmHeader header;
+    std::array<detail::ScaleBias, 6> sb;
+};
+
+Prepared prepare(const Ptm& ptm, const WriteOptions& options) {
+    using namespace detail;
+    const FileFormat format = resolveFormat(ptm, options);
+    checkOptions(ptm, format, options);
+    Prepared p;
+    p.sb = chooseAll(ptm);
+    p.header.width = ptm.width();
+    p.header.height = ptm.height();
+    p.header.kind = ptm.kind();
+    p.header.info.version = options.version;
+    p.header.info.format = format;
+    for (int i = 0; i < 6; ++i) p.header.info.scale[i] = p.sb[i].scale, p.header.info.bias[i] = p.sb[i].bias;
+    return p;
+}
+
+// JPEG_LRGB: every plane stands alone (order 0..8, no reference, no transform).
+void appendJpegPlanes(const Ptm& ptm, const Prepared& prep, int quality, std::vector<std::uint8_t>& out) {
+    using namespace detail;
     JpegPlaneSet set;
-    set.quality = options.jpegQuality;
+    set.quality = quality;
     set.transform.assign(9, 0);
     set.motionX.assign(9, 0);
     set.motionY.assign(9, 0);
@@ -174,25 +256,54 @@ std::vector<std::uint8_t> encodePtm(const Ptm& ptm, const WriteOptions& options)
     set.reference.assign(9, -1);
     set.streams.resize(9);
     set.side.resize(9);
-    parallelFor(planes, 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
+    parallelFor(ptm.planes(), 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
         std::vector<std::uint8_t> bytes(ptm.pixelCount());
         for (std::int64_t p = begin; p < end; ++p) {
-            planeToBytes(ptm, int(p), scaleBiasOf(int(p)), bytes.data(), {0, 1});
-            set.streams[p] = encodeGrayJpeg(bytes.data(), ptm.width(), ptm.height(), options.jpegQuality);
+            const ScaleBias sb = isColourPlane(ptm.kind(), int(p)) ? ScaleBias{} : prep.sb[coefficientOf(ptm.kind(), int(p))];
+            planeToBytes(ptm, int(p), sb, bytes.data(), {0, 1});
+            set.streams[p] = encodeGrayJpeg(bytes.data(), ptm.width(), ptm.height(), quality);
         }
     });
     appendJpegPayload(set, out);
+}
+
+std::vector<std::uint8_t> encodePrepared(const Ptm& ptm, const Prepared& prep, const WriteOptions& options) {
+    std::vector<std::uint8_t> out;
+    detail::appendBaseHeader(prep.header.info, prep.header.width, prep.header.height, out);
+    if (prep.header.info.format == FileFormat::JpegLrgb) {
+        appendJpegPlanes(ptm, prep, options.jpegQuality, out);
+        return out;
+    }
+    out.reserve(out.size() + detail::rawPayloadBytes(prep.header));
+    detail::streamRawPayload(ptm, prep.header, prep.sb,
+                             [&](std::span<const std::uint8_t> bytes) { out.insert(out.end(), bytes.begin(), bytes.end()); });
     return out;
 }
 
+}  // namespace
+
+std::vector<std::uint8_t> encodePtm(const Ptm& ptm, const WriteOptions& options) {
+    return encodePrepared(ptm, prepare(ptm, options), options);
+}
+
 void writePtm(const std::string& path, const Ptm& ptm, const WriteOptions& options) {
-    std::vector<std::uint8_t> bytes;
     try {
-        bytes = encodePtm(ptm, options);
+        const Prepared prep = prepare(ptm, options);
+        if (prep.header.info.format == FileFormat::JpegLrgb) {
+            writeFileAtomically(path, encodePrepared(ptm, prep, options));
+            return;
+        }
+        // Raw formats are streamed: no payload-sized buffer (37 MB for a 2048² LRGB) is filled first.
+        detail::writeFileAtomically(path, [&](const detail::ByteSink& sink) {
+            std::vector<std::uint8_t> header;
+            detail::appendBaseHeader(prep.header.info, prep.header.width, prep.header.height, header);
+            sink(header);
+            detail::streamRawPayload(ptm, prep.header, prep.sb, sink);
+        });
     } catch (const Error& e) {
+        if (!e.file().empty()) throw;
         throw Error(e.reason(), path, e.field());
     }
-    writeFileAtomically(path, bytes);
 }
 
 }  // namespace ptm

@@ -2,7 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <new>
 #include <string>
+
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
 
 #include "ptm/error.hpp"
 
@@ -30,6 +35,46 @@ const char* fileFormatName(FileFormat f) {
     }
     return "unknown";
 }
+
+namespace detail {
+namespace {
+constexpr std::size_t kHugePage = std::size_t(2) << 20;
+// Below this, the heap is as good (and a mapping per small PTM would waste address space).
+constexpr std::size_t kMapAtLeast = 2 * kHugePage;
+std::size_t mappedLength(std::size_t bytes) { return (bytes + kHugePage - 1) / kHugePage * kHugePage; }
+}  // namespace
+
+void* allocatePlanes(std::size_t bytes) {
+#ifdef __linux__
+    if (bytes >= kMapAtLeast) {
+        const std::size_t length = mappedLength(bytes);
+        if (length < bytes) throw std::bad_alloc();
+        // Over-map by one huge page and trim, so the block starts on a 2 MB boundary.
+        void* raw = mmap(nullptr, length + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        if (raw == MAP_FAILED) throw std::bad_alloc();
+        const auto start = reinterpret_cast<std::uintptr_t>(raw);
+        const std::uintptr_t aligned = (start + kHugePage - 1) / kHugePage * kHugePage;
+        if (aligned > start) munmap(raw, aligned - start);
+        if (const std::size_t tail = kHugePage - (aligned - start); tail > 0)
+            munmap(reinterpret_cast<void*>(aligned + length), tail);
+        madvise(reinterpret_cast<void*>(aligned), length, MADV_HUGEPAGE);  // a hint: failure is harmless
+        return reinterpret_cast<void*>(aligned);
+    }
+#endif
+    return ::operator new(bytes);
+}
+
+void freePlanes(void* p, std::size_t bytes) noexcept {
+#ifdef __linux__
+    if (bytes >= kMapAtLeast) {
+        munmap(p, mappedLength(bytes));
+        return;
+    }
+#endif
+    ::operator delete(p);
+}
+
+}  // namespace detail
 
 Ptm::Ptm(int width, int height, Kind kind) : width_(width), height_(height), kind_(kind) {
     if (width < 1 || height < 1 || width > kMaxDimension || height > kMaxDimension)
