@@ -298,6 +298,21 @@ class Test_lights(Tmp):
         self.check_lp(lp2, lights)
         self.assertUsage("lights", "--sphere", d, "--circle", "1,2", "-o", lp2, mention="--circle")
 
+    def test_sphere_searched_without_a_mask(self):
+        d, lights = self.make_sphere()
+        os.remove(os.path.join(d, "ball.mask.png"))
+        lp = self.path("s.lp")
+        _, _, err = run("lights", "--sphere", d, "-o", lp, check=0)
+        self.assertIn("sphere found", err)
+        self.check_lp(lp, lights)
+        run("lights", "--sphere", d, "--region", "5,0,90,80", "-o", lp, "--quiet", check=0)
+        self.check_lp(lp, lights)
+        self.assertUsage("lights", "--sphere", d, "--region", "0,0,40,40", "--circle", "46,41,34", "-o", lp,
+                         mention="--region")
+        self.assertFails("lights", "--sphere", d, "--region", "0,0,20,20", "-o", self.path("none.lp"),
+                         mention="no sphere outline")
+        self.assertFalse(os.path.exists(self.path("none.lp")))
+
     def test_photo_without_highlight(self):
         d, lights = self.make_sphere(dark=6)
         lp = self.path("l.lp")

@@ -142,6 +142,32 @@ TEST(Captures, ChromeSphereLightsArePlausibleAndAgreeWithTheMatteSphere) {
     EXPECT_LT(worst, 6.0);
 }
 
+TEST(Captures, SphereFoundWithoutTheMaskMatchesTheMask) {
+    PTMKIT_REQUIRE_DATA(root, "captures");
+    for (const std::string name : {"chrome", "gray"}) {
+        const auto photos = readSet(root + "/" + name, name);
+        std::vector<ImageView> views;
+        for (const auto& p : photos) views.push_back(p.view());
+        const Circle mask = circleFromMask(readPng(root + "/" + name + "/" + name + ".mask.png").view());
+        const Circle found = findSphere(views);
+        std::printf("%s: mask circle (%.2f, %.2f) r %.2f, found (%.2f, %.2f) r %.2f\n", name.c_str(), mask.x, mask.y,
+                    mask.r, found.x, found.y, found.r);
+        EXPECT_NEAR(found.x, mask.x, 2.0) << name;
+        EXPECT_NEAR(found.y, mask.y, 2.0) << name;
+        EXPECT_NEAR(found.r, mask.r, 2.0) << name;
+        if (name != "chrome") continue;
+        // What matters downstream: the lights from either circle.
+        double worst = 0;
+        for (const auto& p : photos) {
+            const Highlight a = findHighlight(p.view(), mask), b = findHighlight(p.view(), found);
+            ASSERT_TRUE(a.found && b.found);
+            worst = std::max(worst, angleDeg(a.light, b.light));
+        }
+        std::printf("chrome lights, found circle vs mask circle: worst %.2f deg\n", worst);
+        EXPECT_LT(worst, 1.5);
+    }
+}
+
 TEST(Captures, ObjectFitsReachTheLeastSquaresOptimum) {
     PTMKIT_REQUIRE_DATA(root, "captures");
     const auto lights = chromeLights(root).lights;

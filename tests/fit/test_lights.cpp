@@ -1,6 +1,8 @@
 // .lp reading/writing quirks and the chrome-sphere geometry on synthetic pictures.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include <cmath>
 #include <fstream>
 
@@ -110,6 +112,54 @@ TEST(Sphere, HighlightsGiveTheLightBack) {
     const RgbImage d = sphereDiagnostic(photos, c, hs);
     const int gx = int(c.x + c.r), gy = int(c.y);
     EXPECT_EQ(d.pixels[(std::size_t(gy) * 120 + gx) * 3 + 1], 255);
+}
+
+TEST(Sphere, FoundWithoutAMaskFromADimRimAmongHighlightsAndNoise) {
+    // A sphere whose rim is only a few levels above the black background (as on real captures),
+    // a bright highlight per photo, a small bright disc elsewhere (a distractor), sensor noise.
+    const int w = 200, h = 150;
+    const Circle c{112.4, 71.8, 46.3};
+    std::mt19937 rng(3);
+    std::normal_distribution<double> noise(0.0, 0.6);
+    std::vector<std::vector<std::uint8_t>> photos;
+    for (Vec3 l : {Vec3{0.5f, 0.4f, 0.768f}, Vec3{-0.3f, 0.6f, 0.742f}, Vec3{0, 0, 1}, Vec3{0.2f, -0.5f, 0.84f},
+                   Vec3{-0.6f, -0.2f, 0.77f}, Vec3{0.1f, 0.7f, 0.7f}}) {
+        auto im = spherePhoto(w, h, c, normalized(l));
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const double d = std::hypot(x + 0.5 - c.x, y + 0.5 - c.y);
+                double v = d < c.r ? im[(std::size_t(y) * w + x) * 3] - 37.0 : 0.0;  // dark sphere body
+                if (d < c.r && d > c.r - 4) v += 3;                                // the rim
+                if (std::hypot(x + 0.5 - 25, y + 0.5 - 30) < 9) v = 200;              // distractor
+                v = std::clamp(v + noise(rng), 0.0, 255.0);
+                for (int k = 0; k < 3; ++k) im[(std::size_t(y) * w + x) * 3 + k] = std::uint8_t(v + 0.5);
+            }
+        photos.push_back(std::move(im));
+    }
+    std::vector<ImageView> views;
+    for (const auto& p : photos) views.push_back(ImageView::packed(p.data(), w, h, 3, SampleType::U8));
+    const Circle found = findSphere(views);
+    EXPECT_NEAR(found.x, c.x, 1.0);
+    EXPECT_NEAR(found.y, c.y, 1.0);
+    EXPECT_NEAR(found.r, c.r, 1.5);
+    // The same inside a region (coordinates stay the photo's).
+    SphereSearch in;
+    in.region = {50, 10, 130, 125};
+    const Circle regional = findSphere(views, in);
+    EXPECT_NEAR(regional.x, c.x, 1.0);
+    EXPECT_NEAR(regional.y, c.y, 1.0);
+
+    // Nothing round: a clear error, as for a region outside the photos or an empty radius range.
+    std::vector<std::uint8_t> black(std::size_t(w) * h * 3, 0);
+    const std::vector<ImageView> blank(4, ImageView::packed(black.data(), w, h, 3, SampleType::U8));
+    EXPECT_THROW(findSphere(blank), Error);
+    SphereSearch outside;
+    outside.region = {150, 100, 100, 100};
+    EXPECT_THROW(findSphere(views, outside), Error);
+    SphereSearch empty;
+    empty.minRadius = 60, empty.maxRadius = 50;
+    EXPECT_THROW(findSphere(views, empty), Error);
+    EXPECT_THROW(findSphere({}), Error);
 }
 
 TEST(Sphere, PerspectiveTendsToOrthographicAndCorrectsOffAxisSpheres) {

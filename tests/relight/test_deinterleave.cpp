@@ -94,45 +94,74 @@ TEST(Deinterleave, FallbackViewsStillRelightLikePlanar) {
     EXPECT_EQ(out, relight8(p, {0.2f, 0.4f, 0.8f}));
 }
 
+namespace {
+
+// `p` packed into rows of `planes` channels in the given order (order[plane] = channel), rows
+// padded with poison; relit through the packed view for three lights, RGB and BGR, bytes and
+// floats, and compared with the planar Ptm's output.
+void expectPackedRelightEqualsPlanar(const Ptm& p, const std::vector<int>& order) {
+    const int w = p.width(), h = p.height(), planes = p.planes();
+    const std::ptrdiff_t rowStride = std::ptrdiff_t(w) * planes + 5;
+    std::vector<float> data(static_cast<std::size_t>(rowStride * h), -99.0f);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int q = 0; q < planes; ++q)
+                data[std::size_t(y * rowStride + x * planes + order[std::size_t(q)])] = p.at(q, x, y);
+    const CoeffView v = CoeffView::interleaved(data.data(), w, h, p.kind(), planes, rowStride, order.data());
+    PackedPixels pk;
+    ASSERT_TRUE(packedPixels(v, pk));
+    for (Vec3 light : {Vec3{0, 0, 1}, Vec3{-0.6f, 0.3f, 0.5f}, Vec3{0.2f, -0.1f, -0.7f}}) {
+        const auto want8 = relight8(p, light);
+        const auto wantF = relightFloat(p, light);
+        for (bool bgr : {false, true}) {
+            std::vector<std::uint8_t> got8(want8.size());
+            std::vector<float> gotF(wantF.size());
+            relight(v, light, {}, RgbBuffer<std::uint8_t>{got8.data(), 3 * w, bgr});
+            relight(v, light, {}, RgbBuffer<float>{gotF.data(), 3 * w, bgr});
+            for (std::size_t i = 0; i < p.pixelCount(); ++i)
+                for (int c = 0; c < 3; ++c) {
+                    const std::size_t from = 3 * i + std::size_t(bgr ? 2 - c : c);
+                    ASSERT_EQ(got8[3 * i + c], want8[from]) << w << "x" << h << " pixel " << i << " bgr " << bgr;
+                    ASSERT_EQ(gotF[3 * i + c], wantF[from]) << w << "x" << h << " pixel " << i << " bgr " << bgr;
+                }
+        }
+    }
+}
+
+// NaN and infinite coefficients among random ones (p has >= 3 rows and columns).
+void poison(Ptm& p) {
+    const int w = p.width();
+    p.plane(5)[3] = std::numeric_limits<float>::quiet_NaN();
+    p.plane(0)[w + 1] = std::numeric_limits<float>::infinity();
+    p.plane(p.planes() - 1)[2 * w + 2] = -std::numeric_limits<float>::infinity();
+}
+
+}  // namespace
+
 TEST(Deinterleave, PackedRelightEqualsPlanarForAnyOrderAndOutput) {
-    // Widths with only a tail, only whole 16-pixel blocks, and both; any channel order; RGB and
-    // BGR, bytes and floats; NaN and infinite coefficients among the values.
+    // Widths with only a tail, only whole 16-pixel blocks, and both; any channel order.
     std::mt19937 rng(21);
-    const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
     for (Kind kind : {Kind::Lrgb, Kind::Rgb})
         for (int w : {5, 32, 53}) {
             Ptm p = ptm::test::randomPtm(w, 4, kind, unsigned(w));
-            p.plane(5)[3] = nan;
-            p.plane(0)[w + 1] = inf;
-            p.plane(p.planes() - 1)[2 * w + 2] = -inf;
-            const int planes = p.planes();
-            std::vector<int> order(static_cast<std::size_t>(planes));
+            poison(p);
+            std::vector<int> order(static_cast<std::size_t>(p.planes()));
             std::iota(order.begin(), order.end(), 0);
             std::shuffle(order.begin(), order.end(), rng);
-            const std::ptrdiff_t rowStride = std::ptrdiff_t(w) * planes + 5;  // padded rows
-            std::vector<float> data(static_cast<std::size_t>(rowStride * 4), -99.0f);
-            for (int y = 0; y < 4; ++y)
-                for (int x = 0; x < w; ++x)
-                    for (int q = 0; q < planes; ++q)
-                        data[std::size_t(y * rowStride + x * planes + order[std::size_t(q)])] = p.at(q, x, y);
-            const CoeffView v = CoeffView::interleaved(data.data(), w, 4, kind, planes, rowStride, order.data());
-            PackedPixels pk;
-            ASSERT_TRUE(packedPixels(v, pk));
-            for (Vec3 light : {Vec3{0, 0, 1}, Vec3{-0.6f, 0.3f, 0.5f}, Vec3{0.2f, -0.1f, -0.7f}}) {
-                const auto want8 = relight8(p, light);
-                const auto wantF = relightFloat(p, light);
-                for (bool bgr : {false, true}) {
-                    std::vector<std::uint8_t> got8(want8.size());
-                    std::vector<float> gotF(wantF.size());
-                    relight(v, light, {}, RgbBuffer<std::uint8_t>{got8.data(), 3 * w, bgr});
-                    relight(v, light, {}, RgbBuffer<float>{gotF.data(), 3 * w, bgr});
-                    for (std::size_t i = 0; i < p.pixelCount(); ++i)
-                        for (int c = 0; c < 3; ++c) {
-                            const std::size_t from = 3 * i + std::size_t(bgr ? 2 - c : c);
-                            ASSERT_EQ(got8[3 * i + c], want8[from]) << "w " << w << " pixel " << i;
-                            ASSERT_EQ(gotF[3 * i + c], wantF[from]) << "w " << w << " pixel " << i;
-                        }
-                }
-            }
+            expectPackedRelightEqualsPlanar(p, order);
+        }
+}
+
+TEST(Deinterleave, FusedLrgbKernelEqualsPlanarForEveryColourOrder) {
+    // a0..a5 in channels 0..5 (the OpenCV layout) takes the fused AVX-512 kernel: every colour
+    // order, odd and even heights (rows go in pairs), widths with and without a tail.
+    for (int w : {16, 37, 64})
+        for (int h : {3, 4}) {
+            Ptm p = ptm::test::randomPtm(w, h, Kind::Lrgb, unsigned(w * h));
+            poison(p);
+            std::vector<int> order{0, 1, 2, 3, 4, 5, 6, 7, 8};
+            do {
+                expectPackedRelightEqualsPlanar(p, order);
+            } while (std::next_permutation(order.begin() + 6, order.end()));
         }
 }

@@ -13,7 +13,7 @@ namespace {
 void albedoOf(const ptm::Ptm& p, std::size_t i, bool peak, float u, float v, float* rgb) {
     // Mean of a0·u² + a1·v² + a2·uv + a3·u + a4·v + a5 over the unit disk: a0/4 + a1/4 + a5.
     auto value = [&](int base) {
-        return peak ? evalPolynomial(p, base, i, u, v)
+        return peak ? polynomialAt(p, base, i, u, v)
                     : 0.25f * (p.plane(base)[i] + p.plane(base + 1)[i]) + p.plane(base + 5)[i];
     };
     if (p.kind() == ptm::Kind::Lrgb) {

@@ -11,6 +11,7 @@
 #include "cli.hpp"
 #include "image_save.hpp"
 #include "ptm/model.hpp"
+#include "ptm/relight.hpp"
 
 namespace ptmkit {
 
@@ -29,11 +30,13 @@ ptm::Ptm fromCoefficientImage(const FloatImage& image, const std::string& path);
 /// accept them handle them first). ptm::Error naming the file when it is unreadable or invalid.
 ptm::Ptm loadPtm(const std::string& path, const Args& args);
 
-/// The unclamped polynomial a0·u² + a1·v² + a2·uv + a3·u + a4·v + a5 whose a0 is plane `base`,
-/// at pixel index i (the core's relighting clamps; conversions and albedo need the raw value).
-inline float evalPolynomial(const ptm::Ptm& p, int base, std::size_t i, float u, float v) {
-    return p.plane(base + 0)[i] * u * u + p.plane(base + 1)[i] * v * v + p.plane(base + 2)[i] * u * v +
-           p.plane(base + 3)[i] * u + p.plane(base + 4)[i] * v + p.plane(base + 5)[i];
+/// The unclamped polynomial (ptm::evalPolynomial, so it rounds as the core's relighting does)
+/// whose a0 is plane `base`, at pixel index i: the core's relighting clamps; conversions and
+/// albedo need the raw value.
+inline float polynomialAt(const ptm::Ptm& p, int base, std::size_t i, float u, float v) {
+    float a[6];
+    for (int k = 0; k < 6; ++k) a[k] = p.plane(base + k)[i];
+    return ptm::evalPolynomial(a, u, v);
 }
 
 /// Throws ptm::Error naming `path` when its folder does not exist (checked before long work,

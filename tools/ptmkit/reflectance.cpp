@@ -31,10 +31,10 @@ public:
         ptm::lightToUV(light, u, v);
         for (std::size_t i = std::size_t(y0) * w, k = 0; i < std::size_t(y1) * w; ++i, k += 3) {
             if (ptm_.kind() == ptm::Kind::Lrgb) {
-                const float lum = evalPolynomial(ptm_, 0, i, u, v);
+                const float lum = polynomialAt(ptm_, 0, i, u, v);
                 for (int c = 0; c < 3; ++c) o[k + c] = ptm_.plane(ptm::lrgbColourPlane(c))[i] * lum;
             } else {
-                for (int c = 0; c < 3; ++c) o[k + c] = evalPolynomial(ptm_, ptm::rgbCoeffPlane(c, 0), i, u, v);
+                for (int c = 0; c < 3; ++c) o[k + c] = polynomialAt(ptm_, ptm::rgbCoeffPlane(c, 0), i, u, v);
             }
         }
     }

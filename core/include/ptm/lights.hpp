@@ -54,6 +54,22 @@ struct Circle {
 /// (fewer than 90% of the circle's pixels inside the mask).
 Circle circleFromMask(const ImageView& mask);
 
+/// Where and how big the sphere may be when it is searched for (findSphere).
+struct SphereSearch {
+    Rect region;             ///< search region in pixels; empty (0x0) = the whole photo
+    double minRadius = 0;    ///< 0 = max(8, region's smaller side / 12)
+    double maxRadius = 0;    ///< 0 = half the region's smaller side
+    /// Smallest fraction of the outline (5° sectors holding a radial edge) to accept a circle.
+    double minCoverage = 0.3;
+};
+
+/// Finds the chrome sphere's circle in its photos without a mask: a gradient-directed circular
+/// Hough transform on the per-pixel 3rd-brightest value over the photos (the rim stays, each
+/// moving highlight drops out), on a log scale; the candidate whose outline shows in the most 5°
+/// sectors wins, refined by a least-squares circle through its rim's edges.
+/// Throws ptm::Error when no outline is supported well enough.
+Circle findSphere(std::span<const ImageView> photos, const SphereSearch& options = {});
+
 /// How highlights are found and turned into directions.
 struct SphereOptions {
     /// Focal length in pixels for the perspective model (principal point at the image centre);

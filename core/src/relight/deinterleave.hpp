@@ -52,17 +52,18 @@ namespace split512 {
 
 // 16 pixels of 9 channels, in[0..9) = 144 consecutive floats: channel c of pixel j is element
 // e = 9j + c, in vector e / 16 at lane e % 16. Permutes are the scarce resource (AMD Zen 4 runs
-// one 512-bit permute per cycle, blends two), so the split is two rounds of blends and one
-// permute per channel. It works because 3 and 9 are coprime to 16: the lanes a channel needs
+// one 512-bit permute per cycle, blends two), so the split is a round of blends, then two
+// permutes per channel. It works because 3 and 9 are coprime to 16: the lanes a channel needs
 // are all distinct at every step, so lane-wise blends can collect them without collisions.
 //  Round 1: mix[r][m] takes, from vectors 3m..3m+2, the elements e = 48m + e' with e' = r mod 3
 //           (each lane l holds the one e' in 0..47 with e' = l mod 16 and e' = r mod 3).
-//  Round 2: channel c (= r mod 3) takes lane (9j + c) % 16 from mix[c % 3][(9j + c) / 48],
-//           which holds element 9j + c; a permute then moves that lane to lane j.
+//  Round 2: lane j of channel c (r = c mod 3) is lane (9j + c) % 16 of mix[r][(9j + c) / 48]:
+//           a two-source permute takes the lanes of mix[r][0] and mix[r][1], a masked permute
+//           those of mix[r][2] (this replaced two blends and a permute: 18 fewer instructions).
 struct Split9Plan {
     std::uint16_t round1[3][2];  // blend masks: lanes taken from vector 3m+1, from vector 3m+2
-    std::uint16_t round2[9][2];  // blend masks: lanes taken from mix[r][1], from mix[r][2]
-    std::int32_t lane[9][16];    // final permute: lane j of channel c <- lane (9j + c) % 16
+    std::int32_t lane[9][16];    // round 2 indices: (9j + c) % 16, +16 when in mix[r][1]
+    std::uint16_t fromLast[9];   // round 2: the lanes j taken from mix[r][2]
 };
 constexpr Split9Plan makeSplit9Plan() {
     Split9Plan s{};
@@ -71,9 +72,9 @@ constexpr Split9Plan makeSplit9Plan() {
             if (e >= 16) s.round1[r][e / 16 - 1] = std::uint16_t(s.round1[r][e / 16 - 1] | (1u << (e % 16)));
     for (int c = 0; c < 9; ++c)
         for (int j = 0; j < 16; ++j) {
-            const int e = 9 * j + c;
-            if (e >= 48) s.round2[c][e / 48 - 1] = std::uint16_t(s.round2[c][e / 48 - 1] | (1u << (e % 16)));
-            s.lane[c][j] = e % 16;
+            const int e = 9 * j + c, m = e / 48;
+            s.lane[c][j] = e % 16 + (m == 1 ? 16 : 0);
+            if (m == 2) s.fromLast[c] = std::uint16_t(s.fromLast[c] | (1u << j));
         }
     return s;
 }
@@ -83,14 +84,19 @@ inline __m512 blend3(__m512 a, __m512 b, __m512 c, const std::uint16_t masks[2])
     return _mm512_mask_blend_ps(__mmask16(masks[1]), _mm512_mask_blend_ps(__mmask16(masks[0]), a, b), c);
 }
 
+/// Lane j of the result: lane idx[j] % 32 of (a, b) where fromC[j] is clear, else lane
+/// idx[j] % 16 of c (the masked permute reads only the low 4 index bits).
+inline __m512 permute3(__m512 a, __m512 b, __m512 c, __m512i idx, __mmask16 fromC) {
+    return _mm512_mask_permutexvar_ps(_mm512_permutex2var_ps(a, idx, b), fromC, idx, c);
+}
+
 inline void split9(const __m512 in[9], __m512 out[9]) {
     __m512 mix[3][3];
     for (int r = 0; r < 3; ++r)
         for (int m = 0; m < 3; ++m) mix[r][m] = blend3(in[3 * m], in[3 * m + 1], in[3 * m + 2], kSplit9.round1[r]);
     for (int c = 0; c < 9; ++c) {
-        const __m512 v = blend3(mix[c % 3][0], mix[c % 3][1], mix[c % 3][2], kSplit9.round2[c]);
-        // The masked form with a full mask: the plain one trips GCC 12's -Wmaybe-uninitialized.
-        out[c] = _mm512_mask_permutexvar_ps(v, __mmask16(0xFFFF), _mm512_loadu_si512(kSplit9.lane[c]), v);
+        const __m512* mr = mix[c % 3];
+        out[c] = permute3(mr[0], mr[1], mr[2], _mm512_loadu_si512(kSplit9.lane[c]), __mmask16(kSplit9.fromLast[c]));
     }
 }
 

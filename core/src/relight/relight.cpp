@@ -137,67 +137,73 @@ inline __m512 vmax(__m512 a, __m512 b) { return _mm512_maskz_max_ps(kAll, a, b);
 inline __m512 vmin(__m512 a, __m512 b) { return _mm512_maskz_min_ps(kAll, a, b); }
 inline __m128i truncToBytes(__m512 a) { return _mm512_maskz_cvtepi32_epi8(kAll, _mm512_maskz_cvttps_epi32(kAll, a)); }
 
-// Interleaving three channel vectors o0..o2 into 48 consecutive values: element e = 3j + k.
-// Since 3 is coprime to 16, one permute per channel puts pixel j at lane (3j + k) % 16 with no
-// collisions, and output vector v takes lane l from channel (16v + l) % 3: two blends.
+// Interleaving three channel vectors o[0..2] into 48 consecutive values: output element
+// e = 3j + k is pixel j of o[from[k]]. Output vector v is one permute3 of o[0], o[1], o[2]
+// (a two-source and a masked permute). The plan is data, so any colour order costs the same.
 struct Interleave3Plan {
-    std::int32_t lane[3][16];
-    std::uint16_t blend[3][2];  // output vector v: lanes from channel 1, from channel 2
+    __m512i lane[3];       // lane l of output v: pixel j, +16 when it comes from o[1]
+    __mmask16 fromLast[3];  // the lanes taken from o[2]
 };
-constexpr Interleave3Plan makeInterleave3Plan() {
+Interleave3Plan makeInterleave3Plan(const int from[3]) {
     Interleave3Plan s{};
-    for (int k = 0; k < 3; ++k)
-        for (int j = 0; j < 16; ++j) s.lane[k][(3 * j + k) % 16] = j;
-    for (int v = 0; v < 3; ++v)
-        for (int l = 0; l < 16; ++l)
-            if (const int k = (16 * v + l) % 3; k > 0) s.blend[v][k - 1] = std::uint16_t(s.blend[v][k - 1] | (1u << l));
+    for (int v = 0; v < 3; ++v) {
+        alignas(64) std::int32_t lane[16];
+        unsigned mask = 0;
+        for (int l = 0; l < 16; ++l) {
+            const int e = 16 * v + l, j = e / 3, src = from[e % 3];
+            lane[l] = j + (src == 1 ? 16 : 0);
+            if (src == 2) mask |= 1u << l;
+        }
+        s.lane[v] = _mm512_load_si512(lane);
+        s.fromLast[v] = __mmask16(mask);
+    }
     return s;
 }
-constexpr Interleave3Plan kInterleave3 = makeInterleave3Plan();
 
-void interleave3(const __m512 o[3], __m512 out[3]) {
-    __m512 moved[3];
-    for (int k = 0; k < 3; ++k)
-        moved[k] = _mm512_maskz_permutexvar_ps(kAll, _mm512_loadu_si512(kInterleave3.lane[k]), o[k]);
-    for (int v = 0; v < 3; ++v)
-        out[v] = split512::blend3(moved[0], moved[1], moved[2], kInterleave3.blend[v]);
-}
-
-// `blocks` x 16 pixels from each of R rows, src[r] -> out[r], the rows in lockstep: R input
-// streams keep more memory requests in flight than one. chan[q] = channel of plane q; slot as
-// in defaultRow.
+// Packed LRGB pixels whose channels 0..5 are a0..a5 (the OpenCV layout; the colours may be in
+// any order in 6..8): `blocks` x 16 pixels from each of R rows, src[r] -> out[r], the rows in
+// lockstep (R input streams keep more memory requests in flight than one). Every channel stays
+// in a register: the indices are compile-time constants, the colour order lives in `plan`.
+// Not inlined: inlined into defaultRows, GCC reloaded the constants every block (~1.25x the
+// time at 512^2). (Local copies of the row pointers, advanced per block, were slower still.)
 template <class T, int R>
-void lrgbPackedBlocks(const float* const* srcRows, int blocks, const Monomials& m, const int* chan, const int slot[3],
-                      T* const* outRows) {
+[[gnu::noinline]] void lrgbPackedBlocks(const float* const* srcRows, int blocks, const Monomials& m,
+                                        const Interleave3Plan& plan, T* const* outRows) {
     const __m512 uu = _mm512_set1_ps(m.uu), vv = _mm512_set1_ps(m.vv), uv = _mm512_set1_ps(m.uv);
     const __m512 u = _mm512_set1_ps(m.u), v = _mm512_set1_ps(m.v);
     const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
     const __m512 scale = _mm512_set1_ps(255.0f), half = _mm512_set1_ps(0.5f);
-    const int colour[3] = {chan[6 + slot[0]], chan[6 + slot[1]], chan[6 + slot[2]]};
     for (int b = 0; b < blocks; ++b)
         for (int r = 0; r < R; ++r) {
-        const float* src = srcRows[r] + std::ptrdiff_t(b) * 9 * 16;
-        T* out = outRows[r] + std::ptrdiff_t(b) * 3 * 16;
-        __m512 c[9];
-        split512::loadBlock<9>(src, c);
-        __m512 L = _mm512_add_ps(_mm512_mul_ps(c[chan[0]], uu), _mm512_mul_ps(c[chan[1]], vv));
-        L = _mm512_add_ps(L, _mm512_mul_ps(c[chan[2]], uv));
-        L = _mm512_add_ps(L, _mm512_mul_ps(c[chan[3]], u));
-        L = _mm512_add_ps(L, _mm512_mul_ps(c[chan[4]], v));
-        L = _mm512_add_ps(L, c[chan[5]]);
-        __m512 o[3], w[3];
-        for (int k = 0; k < 3; ++k) {
-            o[k] = vmin(vmax(_mm512_mul_ps(c[colour[k]], L), zero), one);
-            if constexpr (std::is_same_v<T, std::uint8_t>) o[k] = _mm512_add_ps(_mm512_mul_ps(o[k], scale), half);
+            const float* src = srcRows[r] + std::ptrdiff_t(b) * 9 * 16;
+            T* out = outRows[r] + std::ptrdiff_t(b) * 3 * 16;
+            __m512 c[9];
+            split512::loadBlock<9>(src, c);
+            __m512 L = _mm512_add_ps(_mm512_mul_ps(c[0], uu), _mm512_mul_ps(c[1], vv));
+            L = _mm512_add_ps(L, _mm512_mul_ps(c[2], uv));
+            L = _mm512_add_ps(L, _mm512_mul_ps(c[3], u));
+            L = _mm512_add_ps(L, _mm512_mul_ps(c[4], v));
+            L = _mm512_add_ps(L, c[5]);
+            __m512 o[3];
+            for (int k = 0; k < 3; ++k) {
+                o[k] = vmin(vmax(_mm512_mul_ps(c[6 + k], L), zero), one);
+                if constexpr (std::is_same_v<T, std::uint8_t>) o[k] = _mm512_add_ps(_mm512_mul_ps(o[k], scale), half);
+            }
+            for (int k = 0; k < 3; ++k) {
+                const __m512 w = split512::permute3(o[0], o[1], o[2], plan.lane[k], plan.fromLast[k]);
+                if constexpr (std::is_same_v<T, std::uint8_t>)
+                    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 16 * k), truncToBytes(w));
+                else
+                    _mm512_storeu_ps(out + 16 * k, w);
+            }
         }
-        interleave3(o, w);
-        for (int k = 0; k < 3; ++k) {
-            if constexpr (std::is_same_v<T, std::uint8_t>)
-                _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 16 * k), truncToBytes(w[k]));
-            else
-                _mm512_storeu_ps(out + 16 * k, w[k]);
-        }
-    }
+}
+
+// The fused kernel's precondition: a0..a5 in channels 0..5.
+bool coefficientsFirst(const PackedPixels& packed) {
+    for (int q = 0; q < 6; ++q)
+        if (packed.channel[q] != q) return false;
+    return true;
 }
 #endif
 
@@ -243,11 +249,20 @@ void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out
             defaultRow(v.kind, n, m, p, slot, out.data + std::ptrdiff_t(y) * out.rowStride + 3 * std::ptrdiff_t(x0));
         }
     };
+#if defined(__AVX512F__)
+    const bool fused = isPacked && v.kind == Kind::Lrgb && coefficientsFirst(packed);
+    Interleave3Plan plan{};
+    if (fused) {
+        int from[3];  // output channel k <- colour channel 6 + from[k]
+        for (int k = 0; k < 3; ++k) from[k] = packed.channel[6 + slot[k]] - 6;
+        plan = makeInterleave3Plan(from);
+    }
+#endif
     for (int y = y0; y < y1; ++y) {
 #if defined(__AVX512F__)
         // Whole blocks fused, two rows at a time (one stream left memory idle: 2 rows cut the time per
         // pixel ~1.8x at 1024^2; 4 rows measured no better); row tails via tiles.
-        if (isPacked && v.kind == Kind::Lrgb) {
+        if (fused) {
             const int blocks = v.width / 16, pair = y + 1 < y1 ? 2 : 1;
             const float* srcRows[2];
             T* outRows[2];
@@ -256,9 +271,9 @@ void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out
                 outRows[r] = out.data + std::ptrdiff_t(y + r) * out.rowStride;
             }
             if (pair == 2)
-                lrgbPackedBlocks<T, 2>(srcRows, blocks, m, packed.channel.data(), slot, outRows);
+                lrgbPackedBlocks<T, 2>(srcRows, blocks, m, plan, outRows);
             else
-                lrgbPackedBlocks<T, 1>(srcRows, blocks, m, packed.channel.data(), slot, outRows);
+                lrgbPackedBlocks<T, 1>(srcRows, blocks, m, plan, outRows);
             for (int r = 0; r < pair; ++r) tiles(y + r, 16 * blocks);
             y += pair - 1;
             continue;

@@ -3,7 +3,8 @@
 //  - Planar: the core on its own planar Ptm (its fastest input);
 //  - SameLayout: the core on the module's interleaved BGR buffer through CoeffView::interleaved,
 //    i.e. exactly the call the module makes: the difference is the module's own overhead.
-// Target: module <= 1.2x core.
+// Target: module <= 1.2x core. Arguments: size, threads (0 = OpenCV's default, both sides); on
+// a loaded 2-core machine the 1-thread runs are the steadier figures.
 
 #include "perf_precomp.hpp"
 
@@ -14,8 +15,23 @@ namespace {
 
 const cv::Vec3f kLight(0.3f, 0.4f, 0.866f);
 
+// Sets OpenCV's thread count for the module (and the core call) for one benchmark, then restores it.
+class ThreadScope {
+public:
+    explicit ThreadScope(int threads) : saved_(cv::getNumThreads()) {
+        if (threads > 0) cv::setNumThreads(threads);
+    }
+    ~ThreadScope() { cv::setNumThreads(saved_); }
+    ThreadScope(const ThreadScope&) = delete;
+    ThreadScope& operator=(const ThreadScope&) = delete;
+
+private:
+    int saved_;
+};
+
 template <class T>
 void relightRatio(benchmark::State& state, bool planar) {
+    const ThreadScope threads(int(state.range(1)));
     const PtmPair p = makePtmPair(int(state.range(0)));
     const int order[9] = {0, 1, 2, 3, 4, 5, 8, 7, 6};  // core plane -> Mat channel (B,G,R swapped)
     const ::ptm::CoeffView view =
@@ -41,10 +57,16 @@ void BM_Relight8_SameLayout(benchmark::State& state) { relightRatio<std::uint8_t
 void BM_RelightFloat_Planar(benchmark::State& state) { relightRatio<float>(state, true); }
 void BM_RelightFloat_SameLayout(benchmark::State& state) { relightRatio<float>(state, false); }
 
-BENCHMARK(BM_Relight8_Planar)->Arg(512)->Arg(1024)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Relight8_SameLayout)->Arg(512)->Arg(1024)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_RelightFloat_Planar)->Arg(512)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_RelightFloat_SameLayout)->Arg(512)->Unit(benchmark::kMillisecond)->UseRealTime();
+void sizesAndThreads(benchmark::internal::Benchmark* b) {
+    for (int size : {512, 1024})
+        for (int threads : {1, 0}) b->Args({size, threads});
+    b->Unit(benchmark::kMillisecond)->UseRealTime();
+}
+
+BENCHMARK(BM_Relight8_Planar)->Apply(sizesAndThreads);
+BENCHMARK(BM_Relight8_SameLayout)->Apply(sizesAndThreads);
+BENCHMARK(BM_RelightFloat_Planar)->Apply(sizesAndThreads);
+BENCHMARK(BM_RelightFloat_SameLayout)->Apply(sizesAndThreads);
 
 }  // namespace
 }  // namespace opencv_perf
