@@ -89,19 +89,8 @@ std::vector<Vec3> lambertianLights(const std::string& root, const std::vector<Ve
                         for (int k = 0; k < 3; ++k) m[r][k] += n[r] * n[k];
                     }
                 }
-            // 3×3 solve by Cramer's rule.
-            auto det = [](double q[3][3]) {
-                return q[0][0] * (q[1][1] * q[2][2] - q[1][2] * q[2][1]) - q[0][1] * (q[1][0] * q[2][2] - q[1][2] * q[2][0]) +
-                       q[0][2] * (q[1][0] * q[2][1] - q[1][1] * q[2][0]);
-            };
-            const double d = det(m);
             double s[3];
-            for (int k = 0; k < 3; ++k) {
-                double q[3][3];
-                for (int r = 0; r < 3; ++r)
-                    for (int j = 0; j < 3; ++j) q[r][j] = j == k ? b[r] : m[r][j];
-                s[k] = det(q) / d;
-            }
+            if (!detail::solve3(m, b, s, 0.0)) throw Error("matte sphere: singular system for light " + std::to_string(i));
             l = normalized({float(s[0]), float(s[1]), float(s[2])});
         }
         out.push_back(l);

@@ -133,6 +133,23 @@ void lrgbSolve(const float* r, const float* meanRow, const T f[3][6], T out[9]) 
 /// out = a0..a5, R, G, B.
 void lrgbPixel(const float* r, const float* meanRow, const float f[3][6], float out[9]);
 
+/// Solves the 3x3 system m·x = b (Cramer's rule); false when |det m| < minDet.
+inline bool solve3(const double m[3][3], const double b[3], double x[3], double minDet = 1e-12) {
+    const auto det = [](const double q[3][3]) {
+        return q[0][0] * (q[1][1] * q[2][2] - q[1][2] * q[2][1]) - q[0][1] * (q[1][0] * q[2][2] - q[1][2] * q[2][0]) +
+               q[0][2] * (q[1][0] * q[2][1] - q[1][1] * q[2][0]);
+    };
+    const double d = det(m);
+    if (!(std::abs(d) >= minDet)) return false;
+    for (int k = 0; k < 3; ++k) {
+        double q[3][3];
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) q[i][j] = j == k ? b[i] : m[i][j];
+        x[k] = det(q) / d;
+    }
+    return true;
+}
+
 /// Validates a view against the expected size / channel count; `what` names it in errors.
 void checkView(const ImageView& v, int width, int rows, const std::string& what);
 

@@ -161,20 +161,8 @@ Candidate refine(const std::vector<Edge>& edges, Candidate c) {
             ++used;
         }
         if (used < 12) break;
-        // 3x3 solve (Cramer).
-        const auto det = [](const double q[3][3]) {
-            return q[0][0] * (q[1][1] * q[2][2] - q[1][2] * q[2][1]) - q[0][1] * (q[1][0] * q[2][2] - q[1][2] * q[2][0]) +
-                   q[0][2] * (q[1][0] * q[2][1] - q[1][1] * q[2][0]);
-        };
-        const double d = det(m);
-        if (std::abs(d) < 1e-12) break;
         double s[3];
-        for (int k = 0; k < 3; ++k) {
-            double q[3][3];
-            for (int i = 0; i < 3; ++i)
-                for (int j = 0; j < 3; ++j) q[i][j] = j == k ? b[i] : m[i][j];
-            s[k] = det(q) / d;
-        }
+        if (!detail::solve3(m, b, s)) break;
         const double nx = c.x - s[0] / 2, ny = c.y - s[1] / 2, r2 = s[0] * s[0] / 4 + s[1] * s[1] / 4 - s[2];
         if (!(r2 > 0)) break;
         const double moved = std::hypot(nx - c.x, ny - c.y) + std::abs(std::sqrt(r2) - c.r);
