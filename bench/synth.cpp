@@ -3,11 +3,13 @@
 //   256² crop of tablet1.ptm when the shared data is present): fast <= 0.5 s, >= 30x brute.
 //   2048x2048 from a 512x512 example, B = 64: <= 10 s, peak memory reported.
 //   256x256 from a 128x128 synthetic example, one iteration each: the small case to profile.
-// Brute force runs a single iteration (it takes tens of seconds). The ratios are printed at the end.
+// Brute force runs a single iteration (it takes tens of seconds). The ratios (wall time, and
+// process CPU time, which the machine's other load disturbs less) are printed at the end.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
 #include <cstdio>
+#include <ctime>
 #include <map>
 #include <string>
 
@@ -33,7 +35,7 @@ const ptm::Ptm& example(const std::string& name) {
     return cache.emplace(name, std::move(p)).first->second;
 }
 
-std::map<std::string, double> g_seconds;  // "example/search" -> synthesis seconds
+std::map<std::string, double> g_seconds, g_cpu;  // "example/size/search" -> synthesis wall / CPU seconds
 
 double peakRssMiB() {
     rusage u{};
@@ -49,19 +51,25 @@ void BM_Synthesize(benchmark::State& state, std::string name, ptm::SearchMode se
     p.tolerance = 0.1;
     p.search = search;
     ptm::SynthesisResult r;
-    double seconds = 0;
+    double seconds = 0, cpu = 0;
     for (auto _ : state) {
+        const std::clock_t c0 = std::clock();  // process CPU time, all threads
         r = ptm::synthesize(ex, out, out, p);
+        cpu += double(std::clock() - c0) / CLOCKS_PER_SEC;
         seconds += r.stats.seconds;
         benchmark::DoNotOptimize(r.ptm.data().data());
     }
     seconds /= double(state.iterations());
-    g_seconds[name + "/" + std::to_string(out) + (search == ptm::SearchMode::Fast ? "/fast" : "/brute")] = seconds;
+    cpu /= double(state.iterations());
+    const std::string key = name + "/" + std::to_string(out) + (search == ptm::SearchMode::Fast ? "/fast" : "/brute");
+    g_seconds[key] = seconds;
+    g_cpu[key] = cpu;
     state.counters["synth_s"] = seconds;
     state.counters["blocks"] = r.stats.blocks;
     state.counters["accepted"] = r.stats.meanAccepted;
     state.counters["full_frac"] = r.stats.fullDistanceFraction;
     state.counters["partial_rej"] = r.stats.rejectedByPartialDistance;
+    state.counters["rej_spectral"] = r.stats.rejectedBySpectralBound;
     for (std::size_t k = 0; k < r.stats.rejectedAtLevel.size(); ++k)
         state.counters["rej_L" + std::to_string(k)] = r.stats.rejectedAtLevel[k];
     state.counters["peak_MiB"] = peakRssMiB();
@@ -108,8 +116,11 @@ int main(int argc, char** argv) {
         const auto slash = key.rfind('/');
         if (key.substr(slash + 1) != "fast") continue;
         const auto brute = g_seconds.find(key.substr(0, slash) + "/brute");
-        std::printf("%-24s fast %.3f s", key.substr(0, slash).c_str(), fast);
-        if (brute != g_seconds.end()) std::printf("  brute %.2f s  speed-up %.1fx", brute->second, brute->second / fast);
+        const std::string base = key.substr(0, slash);
+        std::printf("%-24s fast %.3f s (CPU %.3f s)", base.c_str(), fast, g_cpu[key]);
+        if (brute != g_seconds.end())
+            std::printf("  brute %.2f s (CPU %.2f s)  speed-up %.1fx wall, %.1fx CPU", brute->second,
+                        g_cpu[base + "/brute"], brute->second / fast, g_cpu[base + "/brute"] / g_cpu[key]);
         std::printf("\n");
     }
     return 0;

@@ -65,11 +65,12 @@ TEST_P(FastVsBrute, IdenticalOutputBytes) {
     const ptm::SynthesisResult fast = ptm::synthesize(example(), c.w, c.h, p);
     expectIdentical(brute, fast);
     ASSERT_EQ(fast.stats.rejectedAtLevel.size(), std::size_t(ptm::detail::kBoundLevels));
-    double accounted = fast.stats.fullDistanceFraction + fast.stats.rejectedByPartialDistance;
+    double accounted = fast.stats.fullDistanceFraction + fast.stats.rejectedByPartialDistance +
+                       fast.stats.rejectedBySpectralBound;
     for (double r : fast.stats.rejectedAtLevel) accounted += r;
     // Excluded candidates are neither rejected nor measured; each block's seeds are measured twice.
     EXPECT_LE(accounted, 1.0 + double(fast.stats.blocks * 16) / double(fast.stats.candidates));
-    EXPECT_GT(fast.stats.rejectedAtLevel[0] + fast.stats.rejectedAtLevel[1], 0.2);
+    EXPECT_GT(fast.stats.rejectedBySpectralBound, 0.2);  // the default bound on an example this small
     EXPECT_TRUE(brute.stats.rejectedAtLevel.empty());
     EXPECT_LT(fast.stats.fullDistanceFraction, 0.5 * brute.stats.fullDistanceFraction);
 }
@@ -91,6 +92,7 @@ TEST(Synth, ThreadCountDoesNotChangeTheResult) {
     const auto b = ptm::synthesize(example(), 64, 64, p);
     expectIdentical(a, b);
     EXPECT_EQ(a.stats.rejectedAtLevel, b.stats.rejectedAtLevel);
+    EXPECT_EQ(a.stats.rejectedBySpectralBound, b.stats.rejectedBySpectralBound);
 }
 
 TEST(Synth, SeedSelectsTheResult) {
@@ -345,7 +347,7 @@ TEST(Synth, RealTabletCropFastEqualsBrute) {
     p.search = ptm::SearchMode::Fast;
     const auto fast = ptm::synthesize(crop, 96, 96, p);
     expectIdentical(brute, fast);
-    EXPECT_GT(fast.stats.rejectedAtLevel[0], 0.2);
+    EXPECT_GT(fast.stats.rejectedBySpectralBound, 0.2);
     EXPECT_LT(fast.stats.fullDistanceFraction, 0.1);
 }
 

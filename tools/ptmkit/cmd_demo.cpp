@@ -237,7 +237,8 @@ int runDemo(const Args& args) {
                   "%d pixels, minimum-error cuts, exact fast search: %.1f%% of candidates rejected by the first "
                   "lower bound). Under every light it is the same material.",
                   W, H, params.block,
-                  synth.stats.rejectedAtLevel.empty() ? 0.0 : 100.0 * synth.stats.rejectedAtLevel[0]);
+                  100.0 * (synth.stats.rejectedBySpectralBound +
+                           (synth.stats.rejectedAtLevel.empty() ? 0.0 : synth.stats.rejectedAtLevel[0])));
     sheet.section("3. The synthesized PTM (synthesized.ptm)", synthText);
     for (int i = 0; i < 4; ++i) {
         const std::string name = "synth_relit_" + std::to_string(i) + ".png";

@@ -98,7 +98,7 @@ int runSynth(const Args& args) {
         std::printf("%s: %dx%d from %dx%d, %d blocks, %.2f s, mean candidate set %.1f\n", out.c_str(), size->first,
                     size->second, example.width(), example.height(), r.stats.blocks, r.stats.seconds, r.stats.meanAccepted);
         if (!r.stats.rejectedAtLevel.empty()) {
-            std::printf("fast search: rejected by 1/2/4/8/16 boxes:");
+            std::printf("fast search: rejected by the spectral bound %.2f%%, by 1/2/4 boxes:", 100 * r.stats.rejectedBySpectralBound);
             for (double f : r.stats.rejectedAtLevel) std::printf(" %.2f%%", 100 * f);
             std::printf(", by partial distance %.2f%%, measured %.2f%%\n", 100 * r.stats.rejectedByPartialDistance,
                         100 * r.stats.fullDistanceFraction);

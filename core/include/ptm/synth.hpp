@@ -28,7 +28,7 @@ enum class SeamMode {
     Blend,  ///< linear alpha blend across the overlap (the paper)
 };
 enum class SearchMode {
-    Fast,   ///< exact: hierarchical box-sum lower bounds reject candidates, survivors are measured
+    Fast,   ///< exact: lower bounds (spectral, or box sums) reject candidates, survivors are measured
     Brute,  ///< the reference: the full distance of every candidate
 };
 
@@ -92,9 +92,13 @@ struct SynthesisMap {
 struct SynthesisStats {
     int blocks = 0;
     std::int64_t candidates = 0;  ///< candidate evaluations (blocks x candidate positions)
-    /// Fast search: fraction of all candidate evaluations rejected by the lower bound at level k,
-    /// k = 0..4 (each overlap strip split into 1, 2, 4, 8, 16 boxes). Empty for brute force.
+    /// Fast search with box bounds (examples too large for the spectral bound): fraction of all
+    /// candidate evaluations rejected by the box bound at level k, k = 0..2 (each overlap strip
+    /// split into 1, 2, 4 boxes); zeros with the spectral bound, empty for brute force.
     std::vector<double> rejectedAtLevel;
+    /// Fast search: fraction rejected by the spectral bound (the exact distance over the
+    /// example's principal feature channels, by FFT correlation; docs/synthesis.md).
+    double rejectedBySpectralBound = 0;
     /// Fast search: fraction of survivors of every bound dropped while measuring, once the partial
     /// sum of their distance passed the threshold (the paper's partial-distance rejection).
     double rejectedByPartialDistance = 0;

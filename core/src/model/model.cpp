@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <new>
 #include <string>
 
@@ -61,7 +62,9 @@ void* allocatePlanes(std::size_t bytes) {
         return reinterpret_cast<void*>(aligned);
     }
 #endif
-    return ::operator new(bytes);
+    void* p = std::calloc(bytes == 0 ? 1 : bytes, 1);  // zeroed, as mappings are
+    if (!p) throw std::bad_alloc();
+    return p;
 }
 
 void freePlanes(void* p, std::size_t bytes) noexcept {
@@ -71,7 +74,7 @@ void freePlanes(void* p, std::size_t bytes) noexcept {
         return;
     }
 #endif
-    ::operator delete(p);
+    std::free(p);
 }
 
 }  // namespace detail
@@ -81,7 +84,8 @@ Ptm::Ptm(int width, int height, Kind kind) : width_(width), height_(height), kin
         throw Error("PTM size " + std::to_string(width) + "x" + std::to_string(height) + " is outside 1.." +
                         std::to_string(kMaxDimension),
                     {}, "size");
-    data_.assign(pixelCount() * std::size_t(planeCount(kind)), 0.0f);
+    // Zero from the allocator (see PlaneAllocator): the pages are touched when first written.
+    data_.resize(pixelCount() * std::size_t(planeCount(kind)));
 }
 
 CoeffView CoeffView::of(const Ptm& p) {

@@ -98,6 +98,7 @@ SearchResult merge(const SearchQuery& q, std::vector<Chunk>& chunks, double best
         for (const auto& [index, d] : c.survivors)
             if (d <= threshold) result.accepted.push_back(index);
         for (int k = 0; k < kBoundLevels; ++k) stats.rejectedAtLevel[std::size_t(k)] += c.stats.rejectedAtLevel[std::size_t(k)];
+        stats.rejectedBySpectralBound += c.stats.rejectedBySpectralBound;
         stats.fullDistances += c.stats.fullDistances;
         stats.rejectedByPartialDistance += c.stats.rejectedByPartialDistance;
     }
@@ -112,7 +113,8 @@ void checkQuery(const SearchSource& src, const SearchQuery& q) {
 
 }  // namespace
 
-SearchSource::SearchSource(FeatureImage image, int block, const Exec& exec) : image_(std::move(image)), block_(block) {
+SearchSource::SearchSource(FeatureImage image, int block, const Exec& exec, BoundKind bounds)
+    : image_(std::move(image)), block_(block) {
     if (block < 1 || block > image_.width || block > image_.height)
         throw Error("block " + std::to_string(block) + " does not fit the " + std::to_string(image_.width) + "x" +
                         std::to_string(image_.height) + " search image",
@@ -142,6 +144,11 @@ SearchSource::SearchSource(FeatureImage image, int block, const Exec& exec) : im
             guard_[std::size_t(c)] = 4.0 * double(w + h + 2 + std::int64_t(block) * block) * DBL_EPSILON * absTotal;
         }
     });
+    const bool fits = SpectralIndex::fits(image_.width, image_.height);
+    if (bounds == BoundKind::Spectral && !fits)
+        throw Error("internal: the search image is too large for the spectral bound", {}, "search");
+    if (bounds == BoundKind::Spectral || (bounds == BoundKind::Auto && fits))
+        spectral_ = std::make_shared<const SpectralIndex>(image_, block, exec);
 }
 
 QueryLayout::QueryLayout(const SearchQuery& q, int channels) {
@@ -229,14 +236,29 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
     const int nx = src.candidatesX(), ny = src.candidatesY();
     const int channels = src.image().channels;
     const QueryLayout layout(q, channels);
+    const SpectralIndex* spectral = src.spectral();
+    // Box levels only without the spectral bound: after it they would reject next to nothing.
     std::vector<std::vector<Box>> levels;
-    for (int k = 0; k < kBoundLevels; ++k) levels.push_back(makeBoxes(q, channels, k));
+    if (!spectral)
+        for (int k = 0; k < kBoundLevels; ++k) levels.push_back(makeBoxes(q, channels, k));
 
-    // Pass 1: level-0 bounds of every candidate.
-    std::vector<double> bound0(std::size_t(src.candidates()));
-    parallelFor(ny, kRowGrain, Exec{exec.threads, {}}, [&](std::int64_t y0, std::int64_t y1) {
-        for (std::int64_t cy = y0; cy < y1; ++cy) rowBounds(src, levels[0], int(cy), bound0.data() + cy * nx);
-    });
+    // Pass 1: the first bound of every candidate (spectral: raw values, ordered like the bounds
+    // and compared with a raw limit, see SpectralIndex). The buffer is reused across this
+    // thread's queries; the workers below reach it through the pointer (a thread_local is per thread).
+    thread_local std::vector<double> bound0Storage;
+    bound0Storage.resize(std::size_t(src.candidates()));
+    double* const bound0 = bound0Storage.data();
+    double shift = 0;
+    if (spectral) {
+        if (q.rects.empty())
+            std::fill(bound0, bound0 + src.candidates(), 0.0);
+        else
+            shift = spectral->rawBounds(q.rects, q.target, Exec{exec.threads, {}}, bound0);
+    } else {
+        parallelFor(ny, kRowGrain, Exec{exec.threads, {}}, [&](std::int64_t y0, std::int64_t y1) {
+            for (std::int64_t cy = y0; cy < y1; ++cy) rowBounds(src, levels[0], int(cy), bound0 + cy * nx);
+        });
+    }
 
     // Seed the threshold every chunk starts from with the best full distance among the
     // candidates of smallest first bound: the true best is usually among them, so the cascade
@@ -265,6 +287,8 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
     parallelFor(ny, kRowGrain, Exec{exec.threads, {}}, [&](std::int64_t y0, std::int64_t y1) {
         Chunk& ch = chunks[std::size_t(y0 / kRowGrain)];
         double threshold = seedThreshold;
+        double rawLimit = spectral ? spectral->rejectionLimit(threshold, shift) : 0.0;
+        const auto firstRejects = [&](double b) { return spectral ? b > rawLimit : rejects(b, threshold); };
         std::vector<int> alive, next;
         std::vector<double> rowBound(std::size_t(nx), 0.0);
         for (std::int64_t cy = y0; cy < y1; ++cy) {
@@ -272,8 +296,8 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
             alive.clear();
             for (int cx = 0; cx < nx; ++cx) {
                 if (isExcluded(q, rowStart + cx)) continue;
-                if (rejects(bound0[std::size_t(rowStart + cx)], threshold))
-                    ++ch.stats.rejectedAtLevel[0];
+                if (firstRejects(bound0[std::size_t(rowStart + cx)]))
+                    ++(spectral ? ch.stats.rejectedBySpectralBound : ch.stats.rejectedAtLevel[0]);
                 else
                     alive.push_back(cx);
             }
@@ -281,7 +305,7 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
             // row while enough of it is alive. A sparse row goes straight to the distance: a
             // per-candidate bound of >= 4 boxes x channels costs about as much as the vectorised
             // distance with its early exit (measured: see docs/synthesis.md).
-            for (int level = 1; level < kBoundLevels && !alive.empty(); ++level) {
+            for (int level = 1; level < int(levels.size()) && !alive.empty(); ++level) {
                 if (alive.size() * kDenseFraction < std::size_t(nx)) break;
                 rowBounds(src, levels[std::size_t(level)], int(cy), rowBound.data());
                 next.clear();
@@ -302,6 +326,7 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
                 if (d < ch.best) {
                     ch.best = d;
                     threshold = std::min(threshold, q.threshold(d));
+                    if (spectral) rawLimit = spectral->rejectionLimit(threshold, shift);
                 }
                 if (d <= threshold) ch.survivors.emplace_back(std::int32_t(rowStart + cx), d);
             }

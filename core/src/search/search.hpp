@@ -3,17 +3,21 @@
 // find every example position whose overlap error is within the acceptance threshold.
 //
 // Both searches return the same set: brute force measures every candidate; the fast search
-// rejects candidates by hierarchical box-sum lower bounds (Cauchy-Schwarz: over a box of n
-// values, Σ(x−y)² >= (Σx − Σy)² / n; splitting a box only raises the bound) computed from
-// double prefix sums, and measures the survivors with the very same distance function.
+// rejects candidates by a lower bound of their distance and measures the survivors with the
+// very same distance function. Two bounds: the spectral one (spectral.hpp: the exact distance
+// over the example's principal channels, by FFT correlation; the default) and hierarchical
+// box sums (Cauchy-Schwarz: over a box of n values, Σ(x−y)² >= (Σx − Σy)² / n; splitting a box
+// only raises the bound) from double prefix sums, for examples too large for the FFT grid.
 
 #include <algorithm>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "ptm/basis.hpp"
 #include "ptm/exec.hpp"
+#include "search/spectral.hpp"
 
 namespace ptm::detail {
 
@@ -27,9 +31,16 @@ struct Rect {
 /// long side, k = 0 .. kBoundLevels-1. Finer levels cost more than the distances they save
 /// (measured: docs/synthesis.md).
 constexpr int kBoundLevels = 3;
-/// The fast search first measures this many candidates of smallest level-0 bound to seed its
+/// The fast search first measures this many candidates of smallest first bound to seed its
 /// threshold (counted in fullDistances; they are measured again in the cascade).
 constexpr std::size_t kSeedCandidates = 16;
+
+/// Which lower bound the fast search uses.
+enum class BoundKind {
+    Auto,      ///< spectral when the FFT grid fits (SpectralIndex::fits), boxes otherwise
+    Boxes,     ///< hierarchical box sums only
+    Spectral,  ///< the spectral bound (throws when the grid does not fit)
+};
 
 /// The example's features prepared for searching: every candidate position (cx, cy) in
 /// [0, candidatesX) x [0, candidatesY) is the block whose top-left pixel is (cx, cy) of `image`.
@@ -37,7 +48,7 @@ class SearchSource {
 public:
     /// `image` is the example's feature image, already extended periodically by block-1 pixels
     /// when candidates wrap around (so every candidate block is a plain sub-rectangle).
-    SearchSource(FeatureImage image, int block, const Exec& exec);
+    SearchSource(FeatureImage image, int block, const Exec& exec, BoundKind bounds = BoundKind::Auto);
 
     const FeatureImage& image() const { return image_; }
     /// The same image transposed (pixel (x, y) at row x, column y): narrow overlap strips are
@@ -54,11 +65,14 @@ public:
     /// Largest possible rounding error of one box sum of channel c from the prefix sums, or of a direct double sum of
     /// at most block² values of that channel: bounds are deflated by it so they stay safe.
     double guard(int c) const { return guard_[std::size_t(c)]; }
+    /// The spectral index, or null when the fast search uses box bounds.
+    const SpectralIndex* spectral() const { return spectral_.get(); }
 
 private:
     FeatureImage image_, transposed_;
     int block_;
     std::vector<double> prefix_, guard_;
+    std::shared_ptr<const SpectralIndex> spectral_;
 };
 
 /// What the new block must match: disjoint overlap rectangles and the values already placed
@@ -75,7 +89,8 @@ struct SearchQuery {
 };
 
 struct SearchStats {
-    std::vector<std::int64_t> rejectedAtLevel = std::vector<std::int64_t>(kBoundLevels, 0);
+    std::int64_t rejectedBySpectralBound = 0;
+    std::vector<std::int64_t> rejectedAtLevel = std::vector<std::int64_t>(kBoundLevels, 0);  ///< box bounds
     std::int64_t rejectedByPartialDistance = 0;  ///< fast: stopped once a partial sum passed the threshold
     std::int64_t fullDistances = 0;
     std::int64_t candidates = 0;

@@ -285,8 +285,10 @@ SynthesisResult synthesize(const Ptm& example, int width, int height, const Synt
     SynthesisStats& s = result.stats;
     s.blocks = int(total);
     s.candidates = q.stats.candidates;
-    if (params.search == SearchMode::Fast)
+    if (params.search == SearchMode::Fast) {
         for (std::int64_t r : q.stats.rejectedAtLevel) s.rejectedAtLevel.push_back(double(r) / double(s.candidates));
+        s.rejectedBySpectralBound = double(q.stats.rejectedBySpectralBound) / double(s.candidates);
+    }
     s.rejectedByPartialDistance = double(q.stats.rejectedByPartialDistance) / double(s.candidates);
     s.fullDistanceFraction = double(q.stats.fullDistances) / double(s.candidates);
     s.meanAccepted = q.matchedBlocks ? q.acceptedTotal / double(q.matchedBlocks) : 0.0;

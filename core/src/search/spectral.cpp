@@ -1,0 +1,417 @@
+#include "search/spectral.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cfloat>
+#include <cmath>
+#include <memory>
+
+#include "parallel/parallel.hpp"
+#include "search/search.hpp"
+
+namespace ptm::detail {
+namespace {
+
+constexpr int L = kFftLanes;
+constexpr double kUnit = DBL_EPSILON / 2;  // unit roundoff u
+// FFT tiles per parallel chunk: fixed, so nothing depends on the thread count.
+constexpr std::int64_t kTileGrain = 8;
+
+double gamma(int n) { return double(n) * kUnit / (1 - double(n) * kUnit); }
+
+// Eigen-decomposition of a small symmetric matrix a (n x n, row-major) by cyclic Jacobi
+// rotations: returns the eigenvalues, and the eigenvectors as the columns of v.
+std::vector<double> symmetricEigen(std::vector<double> a, int n, std::vector<double>& v) {
+    v.assign(std::size_t(n) * n, 0.0);
+    for (int i = 0; i < n; ++i) v[std::size_t(i) * n + i] = 1.0;
+    auto at = [n](std::vector<double>& m, int r, int c) -> double& { return m[std::size_t(r) * n + c]; };
+    for (int sweep = 0; sweep < 100; ++sweep) {
+        double off = 0, diag = 0;
+        for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j) (i == j ? diag : off) += at(a, i, j) * at(a, i, j);
+        if (off <= 1e-30 * diag || off == 0) break;
+        for (int p = 0; p < n; ++p)
+            for (int q = p + 1; q < n; ++q) {
+                const double apq = at(a, p, q);
+                if (apq == 0) continue;
+                const double theta = (at(a, q, q) - at(a, p, p)) / (2 * apq);
+                const double t = (theta >= 0 ? 1 : -1) / (std::abs(theta) + std::sqrt(theta * theta + 1));
+                const double c = 1 / std::sqrt(t * t + 1), s = t * c;
+                for (int k = 0; k < n; ++k) {  // a <- Jᵀ a J, v <- v J
+                    const double akp = at(a, k, p), akq = at(a, k, q);
+                    at(a, k, p) = c * akp - s * akq;
+                    at(a, k, q) = s * akp + c * akq;
+                }
+                for (int k = 0; k < n; ++k) {
+                    const double apk = at(a, p, k), aqk = at(a, q, k);
+                    at(a, p, k) = c * apk - s * aqk;
+                    at(a, q, k) = s * apk + c * aqk;
+                }
+                for (int k = 0; k < n; ++k) {
+                    const double vkp = at(v, k, p), vkq = at(v, k, q);
+                    at(v, k, p) = c * vkp - s * vkq;
+                    at(v, k, q) = s * vkp + c * vkq;
+                }
+            }
+    }
+    std::vector<double> values(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) values[std::size_t(i)] = at(a, i, i);
+    return values;
+}
+
+int paddedLength(int n) { return std::max(L, int(std::bit_ceil(unsigned(n)))); }
+
+// Tile-local scratch: one complex tile of up to n kFftLanes-wide rows.
+// Left uninitialised: every user writes (or zeroes) all of it before reading.
+struct Tile {
+    std::unique_ptr<double[]> reData, imData;
+    double *re, *im;
+    explicit Tile(int n)
+        : reData(new double[std::size_t(n) * L]), imData(new double[std::size_t(n) * L]), re(reData.get()),
+          im(imData.get()) {}
+};
+
+// First half of a 2-D forward FFT: the columns x < w of the complex plane (re, im) (w x h at the
+// origin, row stride `stride`, zero elsewhere on the n1 x n2 grid), transformed along y.
+// Output out[x * n1 + k1] (re part, then im part at + w * n1).
+void forwardColumns(const FftTile& fft, const double* re, const double* im, int w, int h, int stride, double* out) {
+    const int n1 = fft.size();
+    Tile t(n1);
+    double* outIm = out + std::size_t(w) * n1;
+    for (int x0 = 0; x0 < w; x0 += L) {
+        const int lanes = std::min(L, w - x0);
+        const std::size_t zeroFrom = lanes == L ? std::size_t(h) * L : 0;  // rows below h are overwritten
+        std::fill(t.re + zeroFrom, t.re + std::size_t(n1) * L, 0.0);
+        std::fill(t.im + zeroFrom, t.im + std::size_t(n1) * L, 0.0);
+        for (int y = 0; y < h; ++y)
+            for (int l = 0; l < lanes; ++l) {
+                t.re[std::size_t(y) * L + l] = re[std::size_t(y) * stride + x0 + l];
+                t.im[std::size_t(y) * L + l] = im ? im[std::size_t(y) * stride + x0 + l] : 0.0;
+            }
+        fft.transform(t.re, t.im, false);
+        for (int l = 0; l < lanes; ++l)
+            for (int k = 0; k < n1; ++k) {
+                out[std::size_t(x0 + l) * n1 + k] = t.re[std::size_t(k) * L + l];
+                outIm[std::size_t(x0 + l) * n1 + k] = t.im[std::size_t(k) * L + l];
+            }
+    }
+}
+
+// Second half for the frequency rows k1 in [k0, k0 + L): transform along x of forwardColumns'
+// output (w columns, zero beyond), into tile t (row = k2, lane = k1 - k0). With `pruned` (an
+// FftTile of length m >= w, m < n2) only m rows are transformed fully (FftTile::forwardPruned);
+// `in` and `scratch` then hold m and 2·m rows.
+void forwardRowsTile(const FftTile& fft, const FftTile* pruned, const double* columns, int w, int n1, int k0, Tile& t,
+                     Tile& in, double* scratch) {
+    Tile& dst = pruned ? in : t;
+    const std::size_t rows = std::size_t(pruned ? pruned->size() : fft.size()) * L;
+    std::fill(dst.re + std::size_t(w) * L, dst.re + rows, 0.0);
+    std::fill(dst.im + std::size_t(w) * L, dst.im + rows, 0.0);
+    const double* colIm = columns + std::size_t(w) * n1;
+    for (int x = 0; x < w; ++x)
+        for (int l = 0; l < L; ++l) {
+            dst.re[std::size_t(x) * L + l] = columns[std::size_t(x) * n1 + k0 + l];
+            dst.im[std::size_t(x) * L + l] = colIm[std::size_t(x) * n1 + k0 + l];
+        }
+    if (pruned)
+        fft.forwardPruned(in.re, in.im, *pruned, t.re, t.im, scratch);
+    else
+        fft.transform(t.re, t.im, false);
+}
+
+}  // namespace
+
+bool SpectralIndex::fits(int width, int height) {
+    return std::int64_t(paddedLength(width)) * paddedLength(height) <= kSpectralMaxPoints;
+}
+
+SpectralIndex::SpectralIndex(const FeatureImage& image, int block, const Exec& exec)
+    : width_(image.width), height_(image.height), channels_(image.channels), block_(block),
+      n1_(paddedLength(image.height)), n2_(paddedLength(image.width)), used_(0), pairs_(0),
+      candidatesX_(image.width - block + 1), candidatesY_(image.height - block + 1), rowsFft_(n1_), colsFft_(n2_),
+      blockFft_(int(std::bit_ceil(unsigned(block)))) {
+    const int C = channels_;
+    const std::size_t pixels = std::size_t(width_) * height_;
+    // Principal channels: eigenvectors of the channel covariance, by decreasing variance.
+    std::vector<double>& mean = mean_;
+    mean.assign(std::size_t(C), 0.0);
+    std::vector<double> cov(std::size_t(C) * C, 0.0);
+    for (int c = 0; c < C; ++c) {
+        const float* pc = image.plane(c);
+        double s = 0;
+        for (std::size_t i = 0; i < pixels; ++i) s += pc[i];
+        mean[std::size_t(c)] = s / double(pixels);
+    }
+    for (int a = 0; a < C; ++a)
+        for (int b = 0; b <= a; ++b) {
+            const float* pa = image.plane(a);
+            const float* pb = image.plane(b);
+            const double ma = mean[std::size_t(a)], mb = mean[std::size_t(b)];
+            double s = 0;
+            for (std::size_t i = 0; i < pixels; ++i) s += (pa[i] - ma) * (pb[i] - mb);
+            cov[std::size_t(a) * C + b] = cov[std::size_t(b) * C + a] = s / double(pixels);
+        }
+    std::vector<double> vectors;
+    const std::vector<double> values = symmetricEigen(cov, C, vectors);
+    std::vector<int> order(static_cast<std::size_t>(C));
+    for (int c = 0; c < C; ++c) order[std::size_t(c)] = c;
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return values[std::size_t(a)] > values[std::size_t(b)]; });
+    double total = 0, carried = 0;
+    for (double e : values) total += std::max(0.0, e);
+    while (used_ < C && (used_ == 0 || carried < kSpectralEnergy * total))
+        carried += std::max(0.0, values[std::size_t(order[std::size_t(used_++)])]);
+    used_ = std::min(C, used_ + (used_ % 2));  // the other half of the last complex pair is free
+    // Fewer channels (a weaker bound, still valid) when the spectra would exceed their budget.
+    const std::int64_t maxPairs = std::max<std::int64_t>(1, kSpectralMaxBytes / (16 * std::int64_t(n1_) * n2_));
+    used_ = int(std::min<std::int64_t>(used_, 2 * maxPairs));
+    pairs_ = (used_ + 1) / 2;
+    rotation_.resize(std::size_t(C) * used_);
+    for (int c = 0; c < C; ++c)
+        for (int j = 0; j < used_; ++j)
+            rotation_[std::size_t(c) * used_ + j] = vectors[std::size_t(c) * C + order[std::size_t(j)]];
+    // ‖QᵀQ − I‖_F, plus the rounding of computing it.
+    double defect = 0;
+    for (int i = 0; i < used_; ++i)
+        for (int j = 0; j < used_; ++j) {
+            double d = i == j ? -1.0 : 0.0;
+            for (int c = 0; c < C; ++c) d += rotation_[std::size_t(c) * used_ + i] * rotation_[std::size_t(c) * used_ + j];
+            defect += d * d;
+        }
+    rotationDefect_ = std::sqrt(defect) + gamma(C + 2) * used_;
+
+    // Rotated example planes, their energy prefix sums and rounding bounds.
+    std::vector<double> rotated(std::size_t(used_) * pixels), energy(pixels);
+    double maxAbsRotation = 0, energyTotal = 0;
+    for (std::size_t i = 0; i < pixels; ++i) {
+        double e = 0;
+        for (int j = 0; j < used_; ++j) {
+            double s = 0, a = 0;
+            for (int c = 0; c < C; ++c) {
+                const double term = rotation_[std::size_t(c) * used_ + j] * (image.plane(c)[i] - mean_[std::size_t(c)]);
+                s += term;
+                a += std::abs(term);
+            }
+            rotated[std::size_t(j) * pixels + i] = s;
+            maxAbsRotation = std::max(maxAbsRotation, a);
+            e += s * s;
+        }
+        energy[i] = e;
+        energyTotal += e;
+    }
+    rotationError_ = gamma(C + 2) * maxAbsRotation;
+    const std::int64_t stride = prefixStride();
+    energyPrefix_.assign(std::size_t(stride) * (height_ + 1), 0.0);
+    for (int y = 0; y < height_; ++y) {
+        double row = 0;
+        for (int x = 0; x < width_; ++x) {
+            row += energy[std::size_t(y) * width_ + x];
+            energyPrefix_[std::size_t(y + 1) * stride + x + 1] = energyPrefix_[std::size_t(y) * stride + x + 1] + row;
+        }
+        // Padding columns repeat the last one: lanes past the last candidate read them.
+        for (std::int64_t x = width_ + 1; x < stride; ++x)
+            energyPrefix_[std::size_t(y + 1) * stride + x] = energyPrefix_[std::size_t(y + 1) * stride + width_];
+    }
+    // As SearchSource::guard: each prefix entry carries <= W + H roundings of size <= u·Σ, a box
+    // combines four; each energy value carries its own used_ + 1 roundings.
+    energyGuard_ = 4.0 * double(width_ + height_ + 2) * kUnit * energyTotal + gamma(used_ + 1) * energyTotal;
+
+    // The pairs' spectra.
+    spectrum_.assign(pairSize() * std::size_t(pairs_), 0.0);
+    for (int p = 0; p < pairs_; ++p) {
+        const double* re = rotated.data() + std::size_t(2 * p) * pixels;
+        const double* im = 2 * p + 1 < used_ ? rotated.data() + std::size_t(2 * p + 1) * pixels : nullptr;
+        double n1 = 0, n2 = 0;
+        for (std::size_t i = 0; i < pixels; ++i) {
+            const double a = re[i], b = im ? im[i] : 0.0;
+            n1 += std::hypot(a, b);
+            n2 += a * a + b * b;
+        }
+        pairNorm1_.push_back(n1 * (1 + gamma(int(std::min<std::size_t>(pixels, 1 << 30)) + 4)));
+        pairNorm2_.push_back(std::sqrt(n2) * (1 + gamma(int(std::min<std::size_t>(pixels, 1 << 30)) + 4)));
+        std::vector<double> columns(std::size_t(2) * width_ * n1_);
+        forwardColumns(rowsFft_, re, im, width_, height_, width_, columns.data());
+        double* out = spectrum_.data() + pairSize() * std::size_t(p);
+        parallelFor(n1_ / L, kTileGrain, Exec{exec.threads, {}}, [&](std::int64_t t0, std::int64_t t1) {
+            Tile t(n2_);
+            for (std::int64_t tile = t0; tile < t1; ++tile) {
+                forwardRowsTile(colsFft_, nullptr, columns.data(), width_, n1_, int(tile) * L, t, t, nullptr);
+                std::copy(t.re, t.re + std::size_t(n2_) * L, out + std::size_t(tile) * n2_ * L);
+                std::copy(t.im, t.im + std::size_t(n2_) * L, out + pairSize() / 2 + std::size_t(tile) * n2_ * L);
+            }
+        });
+    }
+}
+
+double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vector<std::vector<float>>& target,
+                                const Exec& exec, double* out) const {
+    const int C = channels_, B = block_, nx = candidatesX_, ny = candidatesY_;
+    const std::size_t blockArea = std::size_t(B) * B;
+    // The rotated target as pair planes on the block, zero outside the overlap.
+    // Per-query scratch is reused across queries of this thread (fresh blocks this large would
+    // be mapped, and faulted in, every time); workers reach it through pointers only.
+    thread_local std::vector<double> mask, columnsData, halfData;
+    mask.assign(std::size_t(used_) * blockArea, 0.0);
+    double t2 = 0, maxAbsRotation = 0;
+    std::int64_t pixels = 0;
+    for (std::size_t r = 0; r < rects.size(); ++r) {
+        const Rect& rc = rects[r];
+        const std::size_t area = std::size_t(rc.area());
+        pixels += rc.area();
+        for (int y = 0; y < rc.h; ++y)
+            for (int x = 0; x < rc.w; ++x)
+                for (int j = 0; j < used_; ++j) {
+                    double s = 0, a = 0;
+                    for (int c = 0; c < C; ++c) {
+                        const double term =
+                            rotation_[std::size_t(c) * used_ + j] *
+                            (target[r][std::size_t(c) * area + std::size_t(y) * rc.w + x] - mean_[std::size_t(c)]);
+                        s += term;
+                        a += std::abs(term);
+                    }
+                    mask[std::size_t(j) * blockArea + std::size_t(rc.y + y) * B + rc.x + x] = s;
+                    maxAbsRotation = std::max(maxAbsRotation, a);
+                    t2 += s * s;
+                }
+    }
+    const double t2Error = gamma(int(pixels) * used_ + 1) * t2;
+    const double shift = std::sqrt(double(pixels) * used_) * (gamma(C + 2) * maxAbsRotation + rotationError_);
+
+    // Cross-correlation error bound (see the header): FFT errors relative to 2-norms, products
+    // bounded with ‖M‖∞ <= ‖m‖₁, entries of the result by the 2-norm of its error.
+    const double points = double(n1_) * n2_, root = std::sqrt(points);
+    // The inverse along y transforms two Hermitian parts at once: its error is relative to
+    // ‖H_A‖ + ‖H_B‖ <= √2·‖(H_A, H_B)‖, and forming them adds a few roundings (≤ 8u relative).
+    const double delta = (1 + std::sqrt(2.0) * rowsFft_.relativeError() + 8 * kUnit) * (1 + colsFft_.relativeError()) - 1;
+    double productError = 0, productBound = 0, macTerms = 0;
+    const std::size_t columnsSize = std::size_t(2) * B * n1_;  // per pair: forwardColumns' output
+    columnsData.resize(columnsSize * std::size_t(pairs_));
+    double* const columns = columnsData.data();
+    for (int p = 0; p < pairs_; ++p) {
+        const double* re = mask.data() + std::size_t(2 * p) * blockArea;
+        const double* im = 2 * p + 1 < used_ ? re + blockArea : nullptr;
+        double m1 = 0, m2 = 0;
+        for (std::size_t i = 0; i < blockArea; ++i) {
+            const double b = im ? im[i] : 0.0;
+            m1 += std::hypot(re[i], b);
+            m2 += re[i] * re[i] + b * b;
+        }
+        m1 *= 1 + gamma(int(blockArea) + 4);
+        m2 = std::sqrt(m2) * (1 + gamma(int(blockArea) + 4));
+        const double e1 = pairNorm1_[std::size_t(p)], e2 = pairNorm2_[std::size_t(p)];
+        productError += delta * root * m2 * (e1 + delta * root * e2) + m1 * delta * root * e2;
+        productBound += m1 * root * e2;
+        macTerms += (m1 + delta * root * m2) * (1 + delta) * root * e2;
+        forwardColumns(rowsFft_, re, im, B, B, B, columns + columnsSize * std::size_t(p));
+    }
+    const double zError = productError + gamma(2 * pairs_ + 2) * std::sqrt(2.0) * macTerms;
+    const double crossError = 2.0 * (zError * (1 + delta) + delta * productBound) / root;  // x2: safety
+
+    // Per frequency-row tile: Σ_p conj(M_p)·E_p, then the inverse transform along x.
+    // [k1][x] re, then im, x < nxPad (a whole number of tiles, <= n2); every entry is written
+    // below, so left uninitialised.
+    const int nxPad = (nx + L - 1) / L * L;
+    halfData.resize(std::max(halfData.size(), std::size_t(2) * n1_ * nxPad));
+    double* half = halfData.data();
+    double* halfIm = half + std::size_t(n1_) * nxPad;
+    parallelFor(n1_ / L, kTileGrain, Exec{exec.threads, {}}, [&](std::int64_t t0, std::int64_t t1) {
+        Tile m(n2_), z(n2_), in(blockFft_.size());
+        const FftTile* pruned = blockFft_.size() < n2_ ? &blockFft_ : nullptr;
+        const std::unique_ptr<double[]> scratch(new double[std::size_t(2) * blockFft_.size() * L]);
+        for (std::int64_t tile = t0; tile < t1; ++tile) {
+            for (int p = 0; p < pairs_; ++p) {
+                forwardRowsTile(colsFft_, pruned, columns + columnsSize * std::size_t(p), B, n1_, int(tile) * L, m, in,
+                                scratch.get());
+                const double* __restrict er = spectrum_.data() + pairSize() * std::size_t(p) + std::size_t(tile) * n2_ * L;
+                const double* __restrict ei = er + pairSize() / 2;
+                const double* __restrict mr = m.re;
+                const double* __restrict mi = m.im;
+                double* __restrict zr = z.re;
+                double* __restrict zi = z.im;
+                const std::size_t n = std::size_t(n2_) * L;
+                if (p == 0) {
+                    for (std::size_t i = 0; i < n; ++i) {
+                        zr[i] = mr[i] * er[i] + mi[i] * ei[i];
+                        zi[i] = mr[i] * ei[i] - mi[i] * er[i];
+                    }
+                } else {
+                    for (std::size_t i = 0; i < n; ++i) {
+                        zr[i] += mr[i] * er[i] + mi[i] * ei[i];
+                        zi[i] += mr[i] * ei[i] - mi[i] * er[i];
+                    }
+                }
+            }
+            colsFft_.transform(z.re, z.im, true);
+            for (int l = 0; l < L; ++l)
+                for (int x = 0; x < nxPad; ++x) {
+                    half[std::size_t(tile * L + l) * nxPad + x] = z.re[std::size_t(x) * L + l];
+                    halfIm[std::size_t(tile * L + l) * nxPad + x] = z.im[std::size_t(x) * L + l];
+                }
+        }
+    });
+
+    // Per two candidate-column tiles A, B: the inverse transform along y, then the raw values.
+    // Only the real part of the result is wanted, which is the transform of the Hermitian part
+    // H(k1) = (Y(k1) + conj(Y(−k1))) / 2 of each column; a Hermitian sequence transforms to a
+    // real one, so H_A + i·H_B transforms to A's values (real part) and B's (imaginary part):
+    // one transform for two tiles.
+    const std::int64_t stride = prefixStride();
+    const double* prefix = energyPrefix_.data();
+    const double scale = 1.0 / points;  // a power of two: exact
+    const double fixedMargin = t2Error + double(rects.size()) * energyGuard_ + 2 * crossError;
+    const int tiles = nxPad / L;
+    parallelFor((tiles + 1) / 2, kTileGrain, Exec{exec.threads, {}}, [&, t2, scale, fixedMargin, stride,
+                                                                        prefix](std::int64_t t0, std::int64_t t1) {
+        Tile t(n1_);
+        // Raw values of the candidates x0 .. x0 + L - 1 of row y from their cross-correlations.
+        auto emit = [&](const double* cr, int x0, int y) {
+            const int lanes = std::min(L, nx - x0);
+            double e2[L] = {}, raw[L];
+            for (const Rect& rc : rects) {
+                const double* p0 = prefix + (y + rc.y) * stride + x0 + rc.x;
+                const double* p1 = prefix + (y + rc.y + rc.h) * stride + x0 + rc.x;
+                for (int l = 0; l < L; ++l) e2[l] += p1[l + rc.w] - p1[l] - p0[l + rc.w] + p0[l];
+            }
+            for (int l = 0; l < L; ++l) {
+                const double cross = cr[l] * scale;
+                const double margin = fixedMargin + 4 * kUnit * (t2 + std::abs(e2[l]) + 2 * std::abs(cross));
+                raw[l] = t2 + e2[l] - 2 * cross - margin;
+            }
+            std::copy(raw, raw + lanes, out + std::size_t(y) * nx + x0);
+        };
+        for (std::int64_t pair = t0; pair < t1; ++pair) {
+            const int xa = int(pair) * 2 * L, xb = xa + L;
+            const bool hasB = xb < nxPad;
+            for (int k = 0; k < n1_; ++k) {
+                const std::size_t row = std::size_t(k) * nxPad, mirror = std::size_t((n1_ - k) & (n1_ - 1)) * nxPad;
+                for (int l = 0; l < L; ++l) {
+                    const double ar = 0.5 * (half[row + xa + l] + half[mirror + xa + l]);
+                    const double ai = 0.5 * (halfIm[row + xa + l] - halfIm[mirror + xa + l]);
+                    const double br = hasB ? 0.5 * (half[row + xb + l] + half[mirror + xb + l]) : 0.0;
+                    const double bi = hasB ? 0.5 * (halfIm[row + xb + l] - halfIm[mirror + xb + l]) : 0.0;
+                    t.re[std::size_t(k) * L + l] = ar - bi;
+                    t.im[std::size_t(k) * L + l] = ai + br;
+                }
+            }
+            rowsFft_.transform(t.re, t.im, true);
+            for (int y = 0; y < ny; ++y) {
+                emit(t.re + std::size_t(y) * L, xa, y);
+                if (hasB && xb < nx) emit(t.im + std::size_t(y) * L, xb, y);
+            }
+        }
+    });
+    return shift;
+}
+
+double SpectralIndex::bound(double raw, double shift) const {
+    const double r = raw > 0 ? std::sqrt(raw) - shift : 0.0;
+    return r > 0 ? r * r / (1 + rotationDefect_) : 0.0;
+}
+
+double SpectralIndex::rejectionLimit(double threshold, double shift) const {
+    // bound(raw) > threshold exactly when raw > (√(threshold·(1 + defect)) + shift)²; the factor
+    // absorbs this formula's own few roundings.
+    const double r = std::sqrt(std::max(threshold, 0.0) * (1 + rotationDefect_)) + shift;
+    return r * r * (1 + 1e-9);
+}
+
+}  // namespace ptm::detail

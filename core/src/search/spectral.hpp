@@ -1,0 +1,72 @@
+#pragma once
+// The spectral lower bound of the fast search: the exact overlap distance restricted to the
+// example's few principal feature channels, for every candidate at once by FFT correlation.
+//
+// Q = the eigenvectors of the example's channel covariance (orthonormal), k = the leading ones
+// carrying kSpectralEnergy of the variance, μ = the channel means. For target t and candidate e
+// over the overlap mask (t' = Qᵀ(t − μ), e' = Qᵀ(e − μ): centring keeps the values small),
+//     d(t, e) = Σ_q ‖t(q) − e(q)‖² = Σ_q ‖Qᵀ(t(q) − e(q))‖² >= Σ_{j<k} Σ_q (t' − e')_j²
+//             = T2 + E2(candidate) − 2·X(candidate),
+// T2 the target's energy in those channels, E2 the candidate's (double prefix sums), X their
+// cross-correlation: channel pairs packed as complex planes, one 2-D FFT per pair and query,
+// one inverse FFT per query (the real part of IFFT(Σ conj(M_p)·E_p) sums the pairs'
+// correlations). Every rounding error (rotation, prefix sums, FFT by Higham's bound, the final
+// sum) is bounded and subtracted, so the bound never exceeds the true distance.
+
+#include <cstdint>
+#include <vector>
+
+#include "ptm/basis.hpp"
+#include "ptm/exec.hpp"
+#include "search/fft.hpp"
+
+namespace ptm::detail {
+
+struct Rect;
+
+/// Fraction of the example's feature variance the bound's channels must carry.
+constexpr double kSpectralEnergy = 0.97;
+/// Largest padded FFT area (points) the index is built for; beyond it the search uses box bounds.
+constexpr std::int64_t kSpectralMaxPoints = std::int64_t(1) << 22;
+/// Memory budget of the example's spectra (16 bytes per point and channel pair): above it the
+/// bound uses fewer channels.
+constexpr std::int64_t kSpectralMaxBytes = std::int64_t(1) << 28;
+
+class SpectralIndex {
+public:
+    /// `image` as in SearchSource; candidates are the top-left corners of block x block blocks.
+    SpectralIndex(const FeatureImage& image, int block, const Exec& exec);
+    /// Whether an index for this image fits kSpectralMaxPoints.
+    static bool fits(int width, int height);
+
+    int channelsUsed() const { return used_; }
+
+    /// Raw bound values of every candidate for the query (rects: disjoint, inside the block;
+    /// target[r][channel * area + row * w + col]): out[cy * candidatesX + cx]. Returns the
+    /// query's shift: bound(raw, shift) is then a lower bound of the candidate's distance, and
+    /// increases with raw (so raw values order candidates like their bounds).
+    double rawBounds(const std::vector<Rect>& rects, const std::vector<std::vector<float>>& target, const Exec& exec,
+                     double* out) const;
+    double bound(double raw, double shift) const;
+    /// A raw value above this has bound(raw, shift) > threshold.
+    double rejectionLimit(double threshold, double shift) const;
+
+private:
+    int width_, height_, channels_, block_, n1_, n2_, used_, pairs_;
+    int candidatesX_, candidatesY_;
+    FftTile rowsFft_, colsFft_;          // lengths n1 (along y) and n2 (along x)
+    FftTile blockFft_;                   // length bit_ceil(block): the query's pruned transform along x
+    std::vector<double> mean_;           // the example's channel means: values are rotated centred
+    std::vector<double> rotation_;       // rotation_[c * used_ + j] = Q(c, j)
+    double rotationDefect_ = 0;          // ‖QᵀQ − I‖_F over the used columns: σ_max(Q)² <= 1 + it
+    double rotationError_ = 0;           // largest rounding error of one rotated example value
+    std::vector<double> spectrum_;       // per pair: [k1 tile][k2][lane] re, then im
+    std::vector<double> pairNorm1_, pairNorm2_;  // per pair: ‖e_p‖₁ and ‖e_p‖₂ of the packed plane
+    std::vector<double> energyPrefix_;   // prefix sums of Σ_{j<used} (Qᵀe)_j², stride prefixStride()
+    double energyGuard_ = 0;             // bound on the rounding error of one box sum of energy
+
+    std::int64_t prefixStride() const { return width_ + 1 + kFftLanes; }  // padded for whole tiles
+    std::size_t pairSize() const { return std::size_t(2) * std::size_t(n1_) * std::size_t(n2_); }
+};
+
+}  // namespace ptm::detail
