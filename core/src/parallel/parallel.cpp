@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <condition_variable>
+#include <deque>
 #include <exception>
 #include <mutex>
 #include <thread>
@@ -18,6 +20,75 @@ int resolveThreads(int threads) {
 }
 
 namespace detail {
+namespace {
+
+// Worker threads kept for the process's lifetime: starting threads for every parallel region
+// cost ~33 µs a call, 10-15% of a 512² relight and of a synthesis (thousands of regions).
+// A region is a Job: the caller posts it, runs the work itself, then withdraws the job and waits
+// only for the helpers that actually joined, so a region never waits on a busy pool (nested and
+// concurrent regions make progress on their callers' threads).
+class Pool {
+public:
+    struct Job {
+        Job(const std::function<void()>* w, int helpers) : work(w), slots(helpers) {}
+        const std::function<void()>* work;
+        int slots;       // helpers that may still join
+        int active = 0;  // helpers running it
+        std::condition_variable finished;
+    };
+
+    // Runs `work` on the calling thread and on up to `helpers` pool threads.
+    void run(const std::function<void()>& work, int helpers) {
+        Job job(&work, helpers);
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            while (int(workers_.size()) < std::min(helpers, kMaxWorkers)) workers_.emplace_back([this] { serve(); });
+            queue_.push_back(&job);
+        }
+        wake_.notify_all();
+        // Even if the caller's share throws (a progress callback may), the job must be withdrawn
+        // and its helpers finished before it goes out of scope.
+        std::exception_ptr error;
+        try {
+            work();
+        } catch (...) {
+            error = std::current_exception();
+        }
+        std::unique_lock<std::mutex> lock(mutex_);
+        if (const auto it = std::find(queue_.begin(), queue_.end(), &job); it != queue_.end()) queue_.erase(it);
+        job.finished.wait(lock, [&] { return job.active == 0; });
+        if (error) std::rethrow_exception(error);
+    }
+
+    static Pool& instance() {
+        static Pool* pool = new Pool;  // never destroyed: workers may still wait at exit
+        return *pool;
+    }
+
+private:
+    static constexpr int kMaxWorkers = 256;
+
+    void serve() {
+        std::unique_lock<std::mutex> lock(mutex_);
+        for (;;) {
+            wake_.wait(lock, [&] { return !queue_.empty(); });
+            Job* job = queue_.front();
+            if (--job->slots == 0) queue_.pop_front();
+            ++job->active;
+            lock.unlock();
+            (*job->work)();
+            lock.lock();
+            if (--job->active == 0) job->finished.notify_all();
+        }
+    }
+
+    std::mutex mutex_;
+    std::condition_variable wake_;
+    std::deque<Job*> queue_;
+    std::vector<std::thread> workers_;
+};
+
+}  // namespace
 
 void parallelFor(std::int64_t n, std::int64_t grain, const Exec& exec,
                  const std::function<void(std::int64_t, std::int64_t)>& fn) {
@@ -62,11 +133,14 @@ void parallelFor(std::int64_t n, std::int64_t grain, const Exec& exec,
         }
     };
 
-    std::vector<std::thread> pool;
-    pool.reserve(std::size_t(threads > 0 ? threads - 1 : 0));
-    for (int t = 1; t < threads; ++t) pool.emplace_back(work, false);
-    work(true);
-    for (auto& t : pool) t.join();
+    if (threads <= 1) {
+        work(true);
+    } else {
+        // Helpers never report progress, so the caller's own loop is the one that does.
+        const std::thread::id caller = std::this_thread::get_id();
+        const std::function<void()> body = [&] { work(std::this_thread::get_id() == caller); };
+        Pool::instance().run(body, threads - 1);
+    }
     if (failure) std::rethrow_exception(failure);
     if (exec.progress && done.load() == chunks) exec.progress(1.0);
 }

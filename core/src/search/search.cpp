@@ -105,6 +105,31 @@ SearchResult merge(const SearchQuery& q, std::vector<Chunk>& chunks, double best
     return result;
 }
 
+// The kSeedCandidates smallest (bound, index) pairs of the candidates not excluded, in order:
+// each chunk keeps its own in a sorted array, then the chunks' are merged. (bound, index) is a
+// total order, so the result is the same for any thread count.
+std::vector<std::pair<double, std::int32_t>> smallestBounds(const SearchQuery& q, const double* bound, std::int64_t n,
+                                                            const Exec& exec) {
+    using Entry = std::pair<double, std::int32_t>;
+    const auto keep = [](std::vector<Entry>& list, const Entry& e) {
+        if (list.size() == kSeedCandidates && !(e < list.back())) return;
+        list.insert(std::upper_bound(list.begin(), list.end(), e), e);
+        if (list.size() > kSeedCandidates) list.pop_back();
+    };
+    constexpr std::int64_t kGrain = 1 << 14;
+    std::vector<std::vector<Entry>> chunks(std::size_t(chunkCount(n, kGrain)));
+    parallelFor(n, kGrain, Exec{exec.threads, {}}, [&](std::int64_t i0, std::int64_t i1) {
+        std::vector<Entry>& list = chunks[std::size_t(i0 / kGrain)];
+        list.reserve(kSeedCandidates + 1);
+        for (std::int64_t i = i0; i < i1; ++i)
+            if (!isExcluded(q, i)) keep(list, {bound[std::size_t(i)], std::int32_t(i)});
+    });
+    std::vector<Entry> smallest;
+    for (const auto& list : chunks)
+        for (const Entry& e : list) keep(smallest, e);
+    return smallest;
+}
+
 void checkQuery(const SearchSource& src, const SearchQuery& q) {
     if (q.target.size() != q.rects.size()) throw Error("internal: query targets do not match its rectangles", {}, "search");
     if (!q.excluded.empty() && std::int64_t(q.excluded.size()) != src.candidates())
@@ -263,16 +288,7 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
     // Seed the threshold every chunk starts from with the best full distance among the
     // candidates of smallest first bound: the true best is usually among them, so the cascade
     // runs with a nearly final threshold from its first candidate on.
-    // One pass keeping the kSeedCandidates smallest (bound, index) pairs in a sorted array.
-    std::vector<std::pair<double, std::int32_t>> smallest;
-    smallest.reserve(kSeedCandidates + 1);
-    for (std::int64_t i = 0; i < src.candidates(); ++i) {
-        if (isExcluded(q, i)) continue;
-        const std::pair<double, std::int32_t> e{bound0[std::size_t(i)], std::int32_t(i)};
-        if (smallest.size() == kSeedCandidates && !(e < smallest.back())) continue;
-        smallest.insert(std::upper_bound(smallest.begin(), smallest.end(), e), e);
-        if (smallest.size() > kSeedCandidates) smallest.pop_back();
-    }
+    const std::vector<std::pair<double, std::int32_t>> smallest = smallestBounds(q, bound0, src.candidates(), exec);
     if (smallest.empty()) throw Error("internal: every candidate is excluded", {}, "search");
     const std::size_t seeds = smallest.size();
     double seedDistance = std::numeric_limits<double>::infinity();
