@@ -6,6 +6,10 @@ add_library(ptmkit::core ALIAS ptmkit_core)
 # no FMA contraction in its sources (the default loop is memory bound: FMA would gain little).
 file(GLOB PTMKIT_RELIGHT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/relight/*.cpp)
 set_source_files_properties(${PTMKIT_RELIGHT_SOURCES} PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# The fitter's 8-float vector helpers are internal and inlined: no vector crosses an ABI
+# boundary, so GCC's note that returning one changes the ABI without AVX (builds without
+# -march, e.g. the sanitizer preset) does not apply. A pragma cannot silence it (emitted late).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/fit/fitter.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)
 set_target_properties(ptmkit_core PROPERTIES EXPORT_NAME core OUTPUT_NAME ptmkit_core)
 target_include_directories(ptmkit_core
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
