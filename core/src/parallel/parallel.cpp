@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <exception>
@@ -27,25 +28,31 @@ namespace {
 // A region is a Job: the caller posts it, runs the work itself, then withdraws the job and waits
 // only for the helpers that actually joined, so a region never waits on a busy pool (nested and
 // concurrent regions make progress on their callers' threads).
+// Idle workers spin for a short while before sleeping, and callers spin before blocking on
+// their helpers: waking a sleeping thread took longer on this VM than many regions last (the
+// caller had finished every chunk before its helper woke up).
 class Pool {
 public:
     struct Job {
         Job(const std::function<void()>* w, int helpers) : work(w), slots(helpers) {}
         const std::function<void()>* work;
-        int slots;       // helpers that may still join
-        int active = 0;  // helpers running it
+        int slots;                    // helpers that may still join (under the mutex)
+        std::atomic<int> active{0};   // helpers running it (changed under the mutex)
         std::condition_variable finished;
     };
 
     // Runs `work` on the calling thread and on up to `helpers` pool threads.
     void run(const std::function<void()>& work, int helpers) {
         Job job(&work, helpers);
+        bool wake = false;
         {
             std::lock_guard<std::mutex> lock(mutex_);
             while (int(workers_.size()) < std::min(helpers, kMaxWorkers)) workers_.emplace_back([this] { serve(); });
             queue_.push_back(&job);
+            queued_.fetch_add(1, std::memory_order_release);
+            wake = sleepers_ > 0;
         }
-        wake_.notify_all();
+        if (wake) wake_.notify_all();
         // Even if the caller's share throws (a progress callback may), the job must be withdrawn
         // and its helpers finished before it goes out of scope.
         std::exception_ptr error;
@@ -54,9 +61,17 @@ public:
         } catch (...) {
             error = std::current_exception();
         }
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            if (const auto it = std::find(queue_.begin(), queue_.end(), &job); it != queue_.end()) {
+                queue_.erase(it);
+                queued_.fetch_sub(1, std::memory_order_relaxed);
+            }
+        }
+        spinWhile([&] { return job.active.load(std::memory_order_acquire) != 0; });
+        // Taking the lock also waits out a helper still inside its final notify.
         std::unique_lock<std::mutex> lock(mutex_);
-        if (const auto it = std::find(queue_.begin(), queue_.end(), &job); it != queue_.end()) queue_.erase(it);
-        job.finished.wait(lock, [&] { return job.active == 0; });
+        job.finished.wait(lock, [&] { return job.active.load(std::memory_order_relaxed) == 0; });
         if (error) std::rethrow_exception(error);
     }
 
@@ -68,23 +83,43 @@ public:
 private:
     static constexpr int kMaxWorkers = 256;
 
+    // Spins while `busy()` for up to ~200 µs (checking the clock every 64 rounds).
+    template <typename Busy>
+    static void spinWhile(Busy&& busy) {
+        const auto start = std::chrono::steady_clock::now();
+        for (int round = 1; busy(); ++round) {
+#if defined(__x86_64__) || defined(__i386__)
+            __builtin_ia32_pause();
+#endif
+            if (round % 64 == 0 && std::chrono::steady_clock::now() - start > std::chrono::microseconds(200)) return;
+        }
+    }
+
     void serve() {
-        std::unique_lock<std::mutex> lock(mutex_);
         for (;;) {
+            spinWhile([&] { return queued_.load(std::memory_order_acquire) == 0; });
+            std::unique_lock<std::mutex> lock(mutex_);
+            ++sleepers_;
             wake_.wait(lock, [&] { return !queue_.empty(); });
+            --sleepers_;
             Job* job = queue_.front();
-            if (--job->slots == 0) queue_.pop_front();
-            ++job->active;
+            if (--job->slots == 0) {
+                queue_.pop_front();
+                queued_.fetch_sub(1, std::memory_order_relaxed);
+            }
+            job->active.fetch_add(1, std::memory_order_relaxed);
             lock.unlock();
             (*job->work)();
             lock.lock();
-            if (--job->active == 0) job->finished.notify_all();
+            if (job->active.fetch_sub(1, std::memory_order_release) == 1) job->finished.notify_all();
         }
     }
 
     std::mutex mutex_;
     std::condition_variable wake_;
     std::deque<Job*> queue_;
+    std::atomic<int> queued_{0};  // queue_.size(), readable without the mutex (for spinning)
+    int sleepers_ = 0;            // workers blocked on wake_
     std::vector<std::thread> workers_;
 };
 

@@ -15,7 +15,7 @@ namespace {
 constexpr int L = kFftLanes;
 constexpr double kUnit = DBL_EPSILON / 2;  // unit roundoff u
 // FFT tiles per parallel chunk: fixed, so nothing depends on the thread count.
-constexpr std::int64_t kTileGrain = 8;
+constexpr std::int64_t kTileGrain = 2;  // tiles per chunk: small regions need fine chunks to share
 
 double gamma(int n) { return double(n) * kUnit / (1 - double(n) * kUnit); }
 

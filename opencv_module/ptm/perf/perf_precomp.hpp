@@ -17,14 +17,20 @@ namespace opencv_perf {
 
 /// The same PTM as a Mat (module input) and as a planar core Ptm (core input).
 struct PtmPair {
+    ::ptm::Ptm::Storage matMemory;  ///< the Mat's pixels: the same kind of memory as the Ptm's
     cv::Mat mat;
     ::ptm::Ptm core;
 };
 
 /// A size×size synthetic LRGB PTM in both layouts (Mat channels B,G,R = core planes R,G,B).
+/// Both live in the core's plane memory (transparent huge pages from 4 MB on): with a plain
+/// heap Mat the comparison measured page sizes (TLB misses of 1024² inputs), not the module.
 inline PtmPair makePtmPair(int size) {
     PtmPair p;
-    p.mat = cv::ptm::synthetic::syntheticCoeffs(cv::Size(size, size), 9, 3);
+    const cv::Mat generated = cv::ptm::synthetic::syntheticCoeffs(cv::Size(size, size), 9, 3);
+    p.matMemory.resize(generated.total() * 9);
+    p.mat = cv::Mat(generated.size(), generated.type(), p.matMemory.data());
+    generated.copyTo(p.mat);
     p.core = ::ptm::Ptm(size, size, ::ptm::Kind::Lrgb);
     for (int y = 0; y < size; ++y)
         for (int x = 0; x < size; ++x)
