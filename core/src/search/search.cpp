@@ -291,10 +291,13 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
     const std::vector<std::pair<double, std::int32_t>> smallest = smallestBounds(q, bound0, src.candidates(), exec);
     if (smallest.empty()) throw Error("internal: every candidate is excluded", {}, "search");
     const std::size_t seeds = smallest.size();
-    double seedDistance = std::numeric_limits<double>::infinity();
-    for (std::size_t k = 0; k < seeds; ++k)
-        seedDistance =
-            std::min(seedDistance, overlapDistance(src, layout, smallest[k].second % nx, smallest[k].second / nx));
+    std::vector<double> seedDistances(seeds);
+    parallelFor(std::int64_t(seeds), 1, Exec{exec.threads, {}}, [&](std::int64_t k0, std::int64_t k1) {
+        for (std::int64_t k = k0; k < k1; ++k)
+            seedDistances[std::size_t(k)] =
+                overlapDistance(src, layout, smallest[std::size_t(k)].second % nx, smallest[std::size_t(k)].second / nx);
+    });
+    const double seedDistance = *std::min_element(seedDistances.begin(), seedDistances.end());
     const double seedThreshold = q.threshold(seedDistance);
 
     // Pass 2: the cascade, row by row. Every rejection uses a threshold >= the final one

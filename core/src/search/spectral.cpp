@@ -286,22 +286,31 @@ double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vecto
     const std::size_t columnsSize = std::size_t(2) * B * n1_;  // per pair: forwardColumns' output
     columnsData.resize(columnsSize * std::size_t(pairs_));
     double* const columns = columnsData.data();
-    for (int p = 0; p < pairs_; ++p) {
-        const double* re = mask.data() + std::size_t(2 * p) * blockArea;
-        const double* im = 2 * p + 1 < used_ ? re + blockArea : nullptr;
-        double m1 = 0, m2 = 0;
-        for (std::size_t i = 0; i < blockArea; ++i) {
-            const double b = im ? im[i] : 0.0;
-            m1 += std::hypot(re[i], b);
-            m2 += re[i] * re[i] + b * b;
+    // Per pair (in parallel): the norms of its mask plane and its column transforms; the error
+    // terms are then summed in pair order, so the bound does not depend on the thread count.
+    std::vector<double> m1s(static_cast<std::size_t>(pairs_)), m2s(static_cast<std::size_t>(pairs_));
+    const double* const maskPlanes = mask.data();  // the caller's thread_local, not the worker's
+    parallelFor(pairs_, 1, Exec{exec.threads, {}}, [&](std::int64_t p0, std::int64_t p1) {
+        for (std::int64_t p = p0; p < p1; ++p) {
+            const double* re = maskPlanes + std::size_t(2 * p) * blockArea;
+            const double* im = 2 * p + 1 < used_ ? re + blockArea : nullptr;
+            double m1 = 0, m2 = 0;
+            for (std::size_t i = 0; i < blockArea; ++i) {
+                const double b = im ? im[i] : 0.0;
+                m1 += std::hypot(re[i], b);
+                m2 += re[i] * re[i] + b * b;
+            }
+            m1s[std::size_t(p)] = m1 * (1 + gamma(int(blockArea) + 4));
+            m2s[std::size_t(p)] = std::sqrt(m2) * (1 + gamma(int(blockArea) + 4));
+            forwardColumns(rowsFft_, re, im, B, B, B, columns + columnsSize * std::size_t(p));
         }
-        m1 *= 1 + gamma(int(blockArea) + 4);
-        m2 = std::sqrt(m2) * (1 + gamma(int(blockArea) + 4));
+    });
+    for (int p = 0; p < pairs_; ++p) {
+        const double m1 = m1s[std::size_t(p)], m2 = m2s[std::size_t(p)];
         const double e1 = pairNorm1_[std::size_t(p)], e2 = pairNorm2_[std::size_t(p)];
         productError += delta * root * m2 * (e1 + delta * root * e2) + m1 * delta * root * e2;
         productBound += m1 * root * e2;
         macTerms += (m1 + delta * root * m2) * (1 + delta) * root * e2;
-        forwardColumns(rowsFft_, re, im, B, B, B, columns + columnsSize * std::size_t(p));
     }
     const double zError = productError + gamma(2 * pairs_ + 2) * std::sqrt(2.0) * macTerms;
     const double crossError = 2.0 * (zError * (1 + delta) + delta * productBound) / root;  // x2: safety
