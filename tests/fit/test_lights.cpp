@@ -114,11 +114,10 @@ TEST(Sphere, HighlightsGiveTheLightBack) {
     EXPECT_EQ(d.pixels[(std::size_t(gy) * 120 + gx) * 3 + 1], 255);
 }
 
-TEST(Sphere, FoundWithoutAMaskFromADimRimAmongHighlightsAndNoise) {
-    // A sphere whose rim is only a few levels above the black background (as on real captures),
-    // a bright highlight per photo, a small bright disc elsewhere (a distractor), sensor noise.
-    const int w = 200, h = 150;
-    const Circle c{112.4, 71.8, 46.3};
+namespace {
+// Photos of a sphere whose rim is only a few levels above the black background (as on real
+// captures), a bright highlight per photo, a small bright disc elsewhere (a distractor), noise.
+std::vector<std::vector<std::uint8_t>> dimRimPhotos(int w, int h, const Circle& c, double scale) {
     std::mt19937 rng(3);
     std::normal_distribution<double> noise(0.0, 0.6);
     std::vector<std::vector<std::uint8_t>> photos;
@@ -129,13 +128,21 @@ TEST(Sphere, FoundWithoutAMaskFromADimRimAmongHighlightsAndNoise) {
             for (int x = 0; x < w; ++x) {
                 const double d = std::hypot(x + 0.5 - c.x, y + 0.5 - c.y);
                 double v = d < c.r ? im[(std::size_t(y) * w + x) * 3] - 37.0 : 0.0;  // dark sphere body
-                if (d < c.r && d > c.r - 4) v += 3;                                // the rim
-                if (std::hypot(x + 0.5 - 25, y + 0.5 - 30) < 9) v = 200;              // distractor
+                if (d < c.r && d > c.r - 4 * scale) v += 3;                        // the rim
+                if (std::hypot(x + 0.5 - 25 * scale, y + 0.5 - 30 * scale) < 9 * scale) v = 200;  // distractor
                 v = std::clamp(v + noise(rng), 0.0, 255.0);
                 for (int k = 0; k < 3; ++k) im[(std::size_t(y) * w + x) * 3 + k] = std::uint8_t(v + 0.5);
             }
         photos.push_back(std::move(im));
     }
+    return photos;
+}
+}  // namespace
+
+TEST(Sphere, FoundWithoutAMaskFromADimRimAmongHighlightsAndNoise) {
+    const int w = 200, h = 150;
+    const Circle c{112.4, 71.8, 46.3};
+    const auto photos = dimRimPhotos(w, h, c, 1.0);
     std::vector<ImageView> views;
     for (const auto& p : photos) views.push_back(ImageView::packed(p.data(), w, h, 3, SampleType::U8));
     const Circle found = findSphere(views);
@@ -160,6 +167,19 @@ TEST(Sphere, FoundWithoutAMaskFromADimRimAmongHighlightsAndNoise) {
     empty.minRadius = 60, empty.maxRadius = 50;
     EXPECT_THROW(findSphere(views, empty), Error);
     EXPECT_THROW(findSphere({}), Error);
+}
+
+TEST(Sphere, LargePhotosAreSearchedAtAReducedScaleAndRefinedAtFullResolution) {
+    // 1.2 MP: searched at half scale (at most about a megapixel), refined on the full photos.
+    const int w = 1280, h = 960;
+    const Circle c{719.4, 459.5, 296.3};
+    const auto photos = dimRimPhotos(w, h, c, 6.0);
+    std::vector<ImageView> views;
+    for (const auto& p : photos) views.push_back(ImageView::packed(p.data(), w, h, 3, SampleType::U8));
+    const Circle found = findSphere(views);
+    EXPECT_NEAR(found.x, c.x, 1.5);
+    EXPECT_NEAR(found.y, c.y, 1.5);
+    EXPECT_NEAR(found.r, c.r, 2.5);
 }
 
 TEST(Sphere, PerspectiveTendsToOrthographicAndCorrectsOffAxisSpheres) {

@@ -5,6 +5,7 @@
 // absolute brightness.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -57,11 +58,26 @@ struct Edge {
     float weight;  // gradient magnitude
 };
 
-// Sobel edges whose magnitude is in the top 10% of the region (at least one tenth of the peak).
-std::vector<Edge> edgesOf(const Gray& g) {
+// A ring around a circle (all of the image when `outer` is infinite).
+struct Ring {
+    double x = 0, y = 0, inner = 0, outer = std::numeric_limits<double>::infinity();
+    bool contains(double px, double py) const {
+        const double d = std::hypot(px - x, py - y);
+        return d >= inner && d <= outer;
+    }
+};
+
+// Sobel edges (inside `ring`) whose magnitude is in the top 10% there (at least a tenth of the peak).
+std::vector<Edge> edgesOf(const Gray& g, const Ring& ring = {}) {
     std::vector<Edge> all;
-    for (int y = 1; y + 1 < g.h; ++y)
-        for (int x = 1; x + 1 < g.w; ++x) {
+    int x0 = 1, y0 = 1, x1 = g.w - 1, y1 = g.h - 1;
+    if (std::isfinite(ring.outer)) {
+        x0 = std::max(x0, int(ring.x - ring.outer) - 1), x1 = std::min(x1, int(ring.x + ring.outer) + 2);
+        y0 = std::max(y0, int(ring.y - ring.outer) - 1), y1 = std::min(y1, int(ring.y + ring.outer) + 2);
+    }
+    for (int y = y0; y < y1; ++y)
+        for (int x = x0; x < x1; ++x) {
+            if (!ring.contains(x + 0.5, y + 0.5)) continue;
             const float gx = (g.at(x + 1, y - 1) + 2 * g.at(x + 1, y) + g.at(x + 1, y + 1)) -
                              (g.at(x - 1, y - 1) + 2 * g.at(x - 1, y) + g.at(x - 1, y + 1));
             const float gy = (g.at(x - 1, y + 1) + 2 * g.at(x, y + 1) + g.at(x + 1, y + 1)) -
@@ -80,6 +96,16 @@ std::vector<Edge> edgesOf(const Gray& g) {
     for (const Edge& e : all)
         if (e.weight >= threshold) strong.push_back(e);
     return strong;
+}
+
+// Box average over f x f pixels (the remainder rows and columns are dropped).
+Gray shrink(const Gray& g, int f) {
+    Gray s{g.w / f, g.h / f, {}};
+    s.v.assign(std::size_t(s.w) * s.h, 0.0f);
+    for (int y = 0; y < s.h * f; ++y)
+        for (int x = 0; x < s.w * f; ++x) s.v[std::size_t(y / f) * s.w + x / f] += g.at(x, y);
+    for (float& v : s.v) v /= float(f * f);
+    return s;
 }
 
 struct Candidate {
@@ -142,16 +168,16 @@ Candidate houghSearch(const std::vector<Edge>& edges, int w, int h, int rMin, in
     return winner;
 }
 
-// Least-squares (algebraic) circle through the edges within 3 px of `c` whose gradient points
+// Least-squares (algebraic) circle through the edges within `band` px of `c` whose gradient points
 // along the radius, repeated while the inliers change.
-Candidate refine(const std::vector<Edge>& edges, Candidate c) {
+Candidate refine(const std::vector<Edge>& edges, Candidate c, double band) {
     for (int iter = 0; iter < 5; ++iter) {
         // x² + y² + D x + E y + F = 0, in coordinates relative to the current centre.
         double m[3][3] = {}, b[3] = {};
         int used = 0;
         for (const Edge& e : edges) {
             const double px = e.x - c.x, py = e.y - c.y, d = std::hypot(px, py);
-            if (d == 0 || std::abs(d - c.r) > 3) continue;
+            if (d == 0 || std::abs(d - c.r) > band) continue;
             if (std::abs((px * e.dx + py * e.dy) / d) < 0.8) continue;  // not radial
             const double row[3] = {px, py, 1.0}, rhs = -(px * px + py * py);
             for (int i = 0; i < 3; ++i) {
@@ -194,19 +220,30 @@ Circle findSphere(std::span<const ImageView> photos, const SphereSearch& options
         throw Error("radius range " + std::to_string(rMin) + ".." + std::to_string(rMax) + " is empty for a " +
                         std::to_string(r.width) + "x" + std::to_string(r.height) + " region",
                     {}, "radius");
-    // Bound the work: the vote loop costs (edges + area) per radius.
-    if (double(r.width) * r.height * (rMax - rMin + 1) > 4e9)
+    // Large photos are searched at a reduced scale (about a megapixel, f x f box averages) and the
+    // circle refined on the full-resolution rim: the vote loop costs (edges + area) per radius.
+    const int f = std::max(1, int(std::ceil(std::sqrt(double(r.width) * r.height / 1.0e6))));
+    const int sMin = std::max(2, rMin / f), sMax = rMax / f;
+    if (sMin > sMax || double(r.width / f) * (r.height / f) * (sMax - sMin + 1) > 4e9)
         throw Error("search region too large for the radius range: give --region or a narrower radius range", {},
                     "region");
 
     const Gray g = robustBrightest(photos, r);
-    const std::vector<Edge> edges = edgesOf(g);
-    const Candidate found = houghSearch(edges, r.width, r.height, rMin, rMax);
+    Candidate found;
+    if (f == 1) {
+        found = houghSearch(edgesOf(g), r.width, r.height, sMin, sMax);
+    } else {
+        const Gray small = shrink(g, f);
+        found = houghSearch(edgesOf(small), small.w, small.h, sMin, sMax);
+        found.x *= f, found.y *= f, found.r *= f;
+    }
     if (found.score < options.minCoverage)
         throw Error("no sphere outline found (the best circle shows " + std::to_string(int(100 * std::max(0.0, found.score))) +
                         "% of its outline); give a mask, a circle or a smaller search region",
                     {}, "sphere");
-    Candidate c = refine(edges, found);
+    const double band = std::max(3.0, 2.0 * f);
+    const std::vector<Edge> rim = edgesOf(g, Ring{found.x, found.y, found.r - 2 * band, found.r + 2 * band});
+    Candidate c = refine(rim, found, band);
     // The fit only polishes the Hough circle; if it wandered off, its inliers were something else.
     if (std::hypot(c.x - found.x, c.y - found.y) > 0.1 * found.r || std::abs(c.r - found.r) > 0.1 * found.r) c = found;
     return {c.x + r.x, c.y + r.y, c.r};
