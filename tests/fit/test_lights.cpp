@@ -137,14 +137,19 @@ std::vector<std::vector<std::uint8_t>> dimRimPhotos(int w, int h, const Circle& 
     }
     return photos;
 }
+
+std::vector<ImageView> viewsOf(const std::vector<std::vector<std::uint8_t>>& photos, int w, int h) {
+    std::vector<ImageView> views;
+    for (const auto& p : photos) views.push_back(ImageView::packed(p.data(), w, h, 3, SampleType::U8));
+    return views;
+}
 }  // namespace
 
 TEST(Sphere, FoundWithoutAMaskFromADimRimAmongHighlightsAndNoise) {
     const int w = 200, h = 150;
     const Circle c{112.4, 71.8, 46.3};
     const auto photos = dimRimPhotos(w, h, c, 1.0);
-    std::vector<ImageView> views;
-    for (const auto& p : photos) views.push_back(ImageView::packed(p.data(), w, h, 3, SampleType::U8));
+    const std::vector<ImageView> views = viewsOf(photos, w, h);
     const Circle found = findSphere(views);
     EXPECT_NEAR(found.x, c.x, 1.0);
     EXPECT_NEAR(found.y, c.y, 1.0);
@@ -174,8 +179,7 @@ TEST(Sphere, LargePhotosAreSearchedAtAReducedScaleAndRefinedAtFullResolution) {
     const int w = 1280, h = 960;
     const Circle c{719.4, 459.5, 296.3};
     const auto photos = dimRimPhotos(w, h, c, 6.0);
-    std::vector<ImageView> views;
-    for (const auto& p : photos) views.push_back(ImageView::packed(p.data(), w, h, 3, SampleType::U8));
+    const std::vector<ImageView> views = viewsOf(photos, w, h);
     const Circle found = findSphere(views);
     EXPECT_NEAR(found.x, c.x, 1.5);
     EXPECT_NEAR(found.y, c.y, 1.5);

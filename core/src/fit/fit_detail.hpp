@@ -150,6 +150,9 @@ inline bool solve3(const double m[3][3], const double b[3], double x[3], double 
     return true;
 }
 
+/// Luminance (channel mean, [0,1] units) of region `r` of `v`, row-major; `r` must lie inside `v`.
+std::vector<float> regionLuminance(const ImageView& v, const Rect& r);
+
 /// Validates a view against the expected size / channel count; `what` names it in errors.
 void checkView(const ImageView& v, int width, int rows, const std::string& what);
 

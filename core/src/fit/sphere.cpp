@@ -9,23 +9,26 @@
 #include "ptm/lights.hpp"
 
 namespace ptm {
-namespace {
 
-// Luminance (channel mean) of a whole image in [0,1], row-major.
-std::vector<float> luminance(const ImageView& v) {
-    const detail::SampleConverter conv(v.type, false);
-    std::vector<float> out(std::size_t(v.width) * v.height), buf(std::size_t(v.width) * 3);
-    float* dst[3] = {buf.data(), buf.data() + v.width, buf.data() + 2 * v.width};
-    for (int y = 0; y < v.height; ++y) {
-        conv.load(v, y, 0, v.width, dst, true);
-        for (int x = 0; x < v.width; ++x) {
+std::vector<float> detail::regionLuminance(const ImageView& v, const Rect& r) {
+    const SampleConverter conv(v.type, false);
+    std::vector<float> out(std::size_t(r.width) * r.height), buf(std::size_t(r.width) * 3);
+    float* dst[3] = {buf.data(), buf.data() + r.width, buf.data() + 2 * r.width};
+    for (int y = 0; y < r.height; ++y) {
+        conv.load(v, r.y + y, r.x, r.width, dst, true);
+        for (int x = 0; x < r.width; ++x) {
             float s = 0;
             for (int c = 0; c < v.channels; ++c) s += dst[c][x];
-            out[std::size_t(y) * v.width + x] = s / float(v.channels);
+            out[std::size_t(y) * r.width + x] = s / float(v.channels);
         }
     }
     return out;
 }
+
+namespace {
+
+// Luminance of a whole image.
+std::vector<float> luminance(const ImageView& v) { return detail::regionLuminance(v, {0, 0, v.width, v.height}); }
 
 void checkPhoto(const ImageView& v, const std::string& what) {
     if (v.width < 1 || v.height < 1) throw Error(what + ": empty image");

@@ -27,21 +27,15 @@ struct Gray {
 // lit by some light or other in most photos, stays.
 Gray robustBrightest(std::span<const ImageView> photos, const Rect& r) {
     const int k = int(std::clamp<std::size_t>(photos.size() / 2, 1, 3));
-    std::vector<float> top(std::size_t(r.width) * r.height * k, 0.0f);  // descending per pixel
-    std::vector<float> buf(std::size_t(r.width) * 3);
+    const std::size_t area = std::size_t(r.width) * r.height;
+    std::vector<float> top(area * k, 0.0f);  // descending per pixel
     for (const ImageView& p : photos) {
-        const detail::SampleConverter conv(p.type, false);
-        float* dst[3] = {buf.data(), buf.data() + r.width, buf.data() + 2 * r.width};
-        for (int y = 0; y < r.height; ++y) {
-            conv.load(p, r.y + y, r.x, r.width, dst, true);
-            for (int x = 0; x < r.width; ++x) {
-                float s = 0;
-                for (int c = 0; c < p.channels; ++c) s += dst[c][x];
-                s /= float(p.channels);
-                float* t = &top[(std::size_t(y) * r.width + x) * k];
-                for (int j = 0; j < k; ++j)
-                    if (s > t[j]) std::swap(s, t[j]);
-            }
+        const std::vector<float> lum = detail::regionLuminance(p, r);
+        for (std::size_t i = 0; i < area; ++i) {
+            float s = lum[i];
+            float* t = &top[i * k];
+            for (int j = 0; j < k; ++j)
+                if (s > t[j]) std::swap(s, t[j]);
         }
     }
     Gray g{r.width, r.height, std::vector<float>(std::size_t(r.width) * r.height)};
@@ -229,14 +223,10 @@ Circle findSphere(std::span<const ImageView> photos, const SphereSearch& options
                     "region");
 
     const Gray g = robustBrightest(photos, r);
-    Candidate found;
-    if (f == 1) {
-        found = houghSearch(edgesOf(g), r.width, r.height, sMin, sMax);
-    } else {
-        const Gray small = shrink(g, f);
-        found = houghSearch(edgesOf(small), small.w, small.h, sMin, sMax);
-        found.x *= f, found.y *= f, found.r *= f;
-    }
+    const Gray shrunk = f > 1 ? shrink(g, f) : Gray{};
+    const Gray& searched = f > 1 ? shrunk : g;
+    Candidate found = houghSearch(edgesOf(searched), searched.w, searched.h, sMin, sMax);
+    found.x *= f, found.y *= f, found.r *= f;
     if (found.score < options.minCoverage)
         throw Error("no sphere outline found (the best circle shows " + std::to_string(int(100 * std::max(0.0, found.score))) +
                         "% of its outline); give a mask, a circle or a smaller search region",

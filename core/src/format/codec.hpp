@@ -82,6 +82,10 @@ ScaleBias chooseScaleBias(double lo, double hi);
 /// Quantises plane `p` of `ptm` (float units, top row first) into dst + layout (rows
 /// bottom-up). Coefficient planes use `sb`; colour planes store round(clamp(c, 0, 1) * 255).
 void planeToBytes(const Ptm& ptm, int p, ScaleBias sb, std::uint8_t* dst, PlaneLayout layout);
+/// The scale and bias plane p is quantised with: its coefficient's, or none for colour planes.
+inline ScaleBias planeScaleBias(Kind kind, int p, const std::array<ScaleBias, 6>& sb) {
+    return isColourPlane(kind, p) ? ScaleBias{} : sb[std::size_t(coefficientOf(kind, p))];
+}
 /// Rows y0 .. y0+rows-1 of plane p as bytes, bottom-up (file order) from dst, pixelStride apart.
 void planeRowsToBytes(const Ptm& ptm, int p, ScaleBias sb, int y0, int rows, std::uint8_t* dst, std::size_t pixelStride);
 

@@ -175,9 +175,6 @@ std::vector<Section> sectionsOf(const std::vector<PlaneLayout>& layout) {
 void streamRawPayload(const Ptm& ptm, const PtmHeader& h, const std::array<ScaleBias, 6>& sb,
                       const std::function<void(std::span<const std::uint8_t>)>& sink) {
     const int w = ptm.width(), height = ptm.height();
-    const auto scaleBiasOf = [&](int p) {
-        return isColourPlane(ptm.kind(), p) ? ScaleBias{} : sb[coefficientOf(ptm.kind(), p)];
-    };
     struct Chunk {
         const Section* section;
         int firstFileRow, rows;
@@ -206,11 +203,11 @@ void streamRawPayload(const Ptm& ptm, const PtmHeader& h, const std::array<Scale
                 }
                 const int r0 = int(t - 1) * kRowsPerTask, r1 = std::min(c->rows, r0 + kRowsPerTask);
                 const std::size_t stride = c->section->stride;
+                // Chunk rows are file rows (bottom-up): image row = height - 1 - file row.
+                const int y = height - 1 - (c->firstFileRow + r1 - 1);
                 for (std::size_t q = 0; q < c->section->planes.size(); ++q) {
                     const int p = c->section->planes[q];
-                    // Chunk rows are file rows (bottom-up): image row = height - 1 - file row.
-                    const int y = height - 1 - (c->firstFileRow + r1 - 1);
-                    planeRowsToBytes(ptm, p, scaleBiasOf(p), y, r1 - r0,
+                    planeRowsToBytes(ptm, p, planeScaleBias(ptm.kind(), p, sb), y, r1 - r0,
                                      next.data() + std::size_t(r0) * w * stride + q, stride);
                 }
             }
@@ -259,8 +256,7 @@ void appendJpegPlanes(const Ptm& ptm, const Prepared& prep, int quality, std::ve
     parallelFor(ptm.planes(), 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
         std::vector<std::uint8_t> bytes(ptm.pixelCount());
         for (std::int64_t p = begin; p < end; ++p) {
-            const ScaleBias sb = isColourPlane(ptm.kind(), int(p)) ? ScaleBias{} : prep.sb[coefficientOf(ptm.kind(), int(p))];
-            planeToBytes(ptm, int(p), sb, bytes.data(), {0, 1});
+            planeToBytes(ptm, int(p), planeScaleBias(ptm.kind(), int(p), prep.sb), bytes.data(), {0, 1});
             set.streams[p] = encodeGrayJpeg(bytes.data(), ptm.width(), ptm.height(), quality);
         }
     });
