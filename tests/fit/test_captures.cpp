@@ -1,5 +1,6 @@
-// Real captures (../shared/data/captures): chrome-sphere lights, checked against the matte grey
-// sphere photographed under the same lights, and fits of the objects against the least-squares
+// Real captures (../shared/data/captures): chrome-sphere lights, checked against a textbook
+// calibration written independently here and against the matte grey sphere photographed under the
+// same lights, and fits of the objects against the least-squares
 // optimum. Photos are PNG: decoded here with libpng's simplified API.
 #include <gtest/gtest.h>
 
@@ -59,6 +60,40 @@ ChromeLights chromeLights(const std::string& root) {
     for (const auto& p : photos) {
         out.highlights.push_back(findHighlight(p.view(), c));
         out.lights.push_back(out.highlights.back().light);
+    }
+    return out;
+}
+
+// The textbook chrome-sphere calibration, deliberately sharing no code with the library: the
+// circle from the mask's bounding box, the highlight as the brightness-weighted centroid of the
+// sphere's pixels within 10% of the brightest one, and the mirror reflection written out.
+std::vector<Vec3> textbookChromeLights(const std::string& root) {
+    const Photo mask = readPng(root + "/chrome/chrome.mask.png");
+    int x0 = mask.w, x1 = -1, y0 = mask.h, y1 = -1;
+    for (int y = 0; y < mask.h; ++y)
+        for (int x = 0; x < mask.w; ++x)
+            if (mask.rgb[(std::size_t(y) * mask.w + x) * 3] >= 128)
+                x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+    if (x1 < 0) throw Error("chrome mask is empty");
+    const double cx = (x0 + x1) / 2.0 + 0.5, cy = (y0 + y1) / 2.0 + 0.5, r = (x1 - x0 + 1 + y1 - y0 + 1) / 4.0;
+    std::vector<Vec3> out;
+    for (const auto& p : readSet(root + "/chrome", "chrome")) {
+        const auto brightness = [&](int x, int y) {
+            const auto* px = &p.rgb[(std::size_t(y) * p.w + x) * 3];
+            return (px[0] + px[1] + px[2]) / 3.0;
+        };
+        const auto onSphere = [&](int x, int y) { return std::hypot(x + 0.5 - cx, y + 0.5 - cy) < r; };
+        double peak = 0;
+        for (int y = 0; y < p.h; ++y)
+            for (int x = 0; x < p.w; ++x)
+                if (onSphere(x, y)) peak = std::max(peak, brightness(x, y));
+        double sw = 0, sx = 0, sy = 0;
+        for (int y = 0; y < p.h; ++y)
+            for (int x = 0; x < p.w; ++x)
+                if (const double v = brightness(x, y); onSphere(x, y) && v >= 0.9 * peak)
+                    sw += v, sx += v * (x + 0.5), sy += v * (y + 0.5);
+        const double nx = (sx / sw - cx) / r, ny = -(sy / sw - cy) / r, nz = std::sqrt(1 - nx * nx - ny * ny);
+        out.push_back({float(2 * nz * nx), float(2 * nz * ny), float(2 * nz * nz - 1)});
     }
     return out;
 }
@@ -129,6 +164,21 @@ TEST(Captures, ChromeSphereLightsArePlausibleAndAgreeWithTheMatteSphere) {
     // least constrained). Bounds a little above, so a regression in either method shows.
     EXPECT_LT(sum / 12, 2.2);
     EXPECT_LT(worst, 6.0);
+}
+
+TEST(Captures, ChromeSphereLightsAgreeWithATextbookCalibration) {
+    PTMKIT_REQUIRE_DATA(root, "captures");
+    const auto chrome = chromeLights(root);
+    const auto textbook = textbookChromeLights(root);
+    double worst = 0, sum = 0;
+    for (std::size_t i = 0; i < 12; ++i) {
+        const double a = angleDeg(chrome.lights[i], textbook[i]);
+        worst = std::max(worst, a), sum += a;
+    }
+    std::printf("chrome lights vs the textbook calibration: mean %.2f deg, worst %.2f deg\n", sum / 12, worst);
+    // Measured: mean 0.33°, worst 0.43° (mostly the bounding box's half-pixel centre).
+    EXPECT_LT(sum / 12, 0.6);
+    EXPECT_LT(worst, 1.0);
 }
 
 TEST(Captures, SphereFoundWithoutTheMaskMatchesTheMask) {
