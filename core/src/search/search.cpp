@@ -118,11 +118,21 @@ std::vector<std::pair<double, std::int32_t>> smallestBounds(const SearchQuery& q
     };
     constexpr std::int64_t kGrain = 1 << 14;
     std::vector<std::vector<Entry>> chunks(std::size_t(chunkCount(n, kGrain)));
+    const std::uint8_t* excluded = q.excluded.empty() ? nullptr : q.excluded.data();
     parallelFor(n, kGrain, Exec{exec.threads, {}}, [&](std::int64_t i0, std::int64_t i1) {
         std::vector<Entry>& list = chunks[std::size_t(i0 / kGrain)];
         list.reserve(kSeedCandidates + 1);
-        for (std::int64_t i = i0; i < i1; ++i)
-            if (!isExcluded(q, i)) keep(list, {bound[std::size_t(i)], std::int32_t(i)});
+        // Indices only grow along the scan, so a later entry is smaller than the list's last
+        // exactly when its bound is: one compare per candidate against a register.
+        bool full = false;
+        double cutoff = 0;
+        for (std::int64_t i = i0; i < i1; ++i) {
+            const double b = bound[std::size_t(i)];
+            if ((full && !(b < cutoff)) || (excluded && excluded[i])) continue;
+            keep(list, {b, std::int32_t(i)});
+            full = list.size() == kSeedCandidates;
+            if (full) cutoff = list.back().first;
+        }
     });
     std::vector<Entry> smallest;
     for (const auto& list : chunks)
@@ -145,7 +155,7 @@ SearchSource::SearchSource(FeatureImage image, int block, const Exec& exec, Boun
                         std::to_string(image_.height) + " search image",
                     {}, "block");
     const std::int64_t w = image_.width, h = image_.height, s = w + 1;
-    prefix_.assign(std::size_t(image_.channels) * std::size_t(s * (h + 1)), 0.0);
+    prefix_.resize(std::size_t(image_.channels) * std::size_t(s * (h + 1)));  // zero: row 0 and column 0 stay so
     guard_.assign(std::size_t(image_.channels), 0.0);
     transposed_ = FeatureImage(image_.height, image_.width, image_.channels);
     parallelFor(image_.channels, 1, Exec{exec.threads, {}}, [&](std::int64_t c0, std::int64_t c1) {
@@ -307,19 +317,24 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
         Chunk& ch = chunks[std::size_t(y0 / kRowGrain)];
         double threshold = seedThreshold;
         double rawLimit = spectral ? spectral->rejectionLimit(threshold, shift) : 0.0;
-        const auto firstRejects = [&](double b) { return spectral ? b > rawLimit : rejects(b, threshold); };
         std::vector<int> alive, next;
         std::vector<double> rowBound(std::size_t(nx), 0.0);
         for (std::int64_t cy = y0; cy < y1; ++cy) {
             const std::int64_t rowStart = cy * nx;
             alive.clear();
+            // The hot loop of the cascade (every candidate, ~0.4% survive): locals only, and the
+            // rejections counted without a branch.
+            const double* rowBound0 = bound0 + rowStart;
+            const std::uint8_t* rowExcluded = q.excluded.empty() ? nullptr : q.excluded.data() + rowStart;
+            std::int64_t rejected = 0;
+            const double limit = rawLimit, rowThreshold = threshold;
             for (int cx = 0; cx < nx; ++cx) {
-                if (isExcluded(q, rowStart + cx)) continue;
-                if (firstRejects(bound0[std::size_t(rowStart + cx)]))
-                    ++(spectral ? ch.stats.rejectedBySpectralBound : ch.stats.rejectedAtLevel[0]);
-                else
-                    alive.push_back(cx);
+                const bool skip = rowExcluded && rowExcluded[cx];
+                const bool reject = spectral ? rowBound0[cx] > limit : rejects(rowBound0[cx], rowThreshold);
+                rejected += std::int64_t(reject & !skip);
+                if (!reject && !skip) alive.push_back(cx);
             }
+            (spectral ? ch.stats.rejectedBySpectralBound : ch.stats.rejectedAtLevel[0]) += rejected;
             // Each finer level over the candidates still alive: one vectorised sweep of the whole
             // row while enough of it is alive. A sparse row goes straight to the distance: a
             // per-candidate bound of >= 4 boxes x channels costs about as much as the vectorised

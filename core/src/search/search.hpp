@@ -71,7 +71,8 @@ public:
 private:
     FeatureImage image_, transposed_;
     int block_;
-    std::vector<double> prefix_, guard_;
+    std::vector<double, PlaneAllocator<double>> prefix_;  // plane memory: fresh and zero, huge pages
+    std::vector<double> guard_;
     std::shared_ptr<const SpectralIndex> spectral_;
 };
 

@@ -14,6 +14,7 @@ namespace {
 
 constexpr int L = kFftLanes;
 constexpr double kUnit = DBL_EPSILON / 2;  // unit roundoff u
+constexpr double kFloatUnit = FLT_EPSILON / 2;  // of the stored spectra
 // FFT tiles per parallel chunk: fixed, so nothing depends on the thread count.
 constexpr std::int64_t kTileGrain = 2;  // tiles per chunk: small regions need fine chunks to share
 
@@ -200,7 +201,7 @@ SpectralIndex::SpectralIndex(const FeatureImage& image, int block, const Exec& e
     }
     rotationError_ = gamma(C + 2) * maxAbsRotation;
     const std::int64_t stride = prefixStride();
-    energyPrefix_.assign(std::size_t(stride) * (height_ + 1), 0.0);
+    energyPrefix_.resize(std::size_t(stride) * (height_ + 1));  // zero: row 0 and column 0 stay so
     for (int y = 0; y < height_; ++y) {
         double row = 0;
         for (int x = 0; x < width_; ++x) {
@@ -216,7 +217,7 @@ SpectralIndex::SpectralIndex(const FeatureImage& image, int block, const Exec& e
     energyGuard_ = 4.0 * double(width_ + height_ + 2) * kUnit * energyTotal + gamma(used_ + 1) * energyTotal;
 
     // The pairs' spectra.
-    spectrum_.assign(pairSize() * std::size_t(pairs_), 0.0);
+    spectrum_.resize(pairSize() * std::size_t(pairs_));
     for (int p = 0; p < pairs_; ++p) {
         const double* re = rotated.data() + std::size_t(2 * p) * pixels;
         const double* im = 2 * p + 1 < used_ ? rotated.data() + std::size_t(2 * p + 1) * pixels : nullptr;
@@ -230,7 +231,7 @@ SpectralIndex::SpectralIndex(const FeatureImage& image, int block, const Exec& e
         pairNorm2_.push_back(std::sqrt(n2) * (1 + gamma(int(std::min<std::size_t>(pixels, 1 << 30)) + 4)));
         std::vector<double> columns(std::size_t(2) * width_ * n1_);
         forwardColumns(rowsFft_, re, im, width_, height_, width_, columns.data());
-        double* out = spectrum_.data() + pairSize() * std::size_t(p);
+        float* out = spectrum_.data() + pairSize() * std::size_t(p);
         parallelFor(n1_ / L, kTileGrain, Exec{exec.threads, {}}, [&](std::int64_t t0, std::int64_t t1) {
             Tile t(n2_);
             for (std::int64_t tile = t0; tile < t1; ++tile) {
@@ -308,9 +309,12 @@ double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vecto
     for (int p = 0; p < pairs_; ++p) {
         const double m1 = m1s[std::size_t(p)], m2 = m2s[std::size_t(p)];
         const double e1 = pairNorm1_[std::size_t(p)], e2 = pairNorm2_[std::size_t(p)];
-        productError += delta * root * m2 * (e1 + delta * root * e2) + m1 * delta * root * e2;
+        // The stored spectrum: the computed one (within δ·√N·‖e‖₂ of the exact one) rounded to
+        // float, each entry by at most u_float of its modulus.
+        const double storedError = (delta + kFloatUnit * (1 + delta)) * root * e2;
+        productError += delta * root * m2 * (e1 + storedError) + m1 * storedError;
         productBound += m1 * root * e2;
-        macTerms += (m1 + delta * root * m2) * (1 + delta) * root * e2;
+        macTerms += (m1 + delta * root * m2) * (1 + delta) * (1 + kFloatUnit) * root * e2;
     }
     const double zError = productError + gamma(2 * pairs_ + 2) * std::sqrt(2.0) * macTerms;
     const double crossError = 2.0 * (zError * (1 + delta) + delta * productBound) / root;  // x2: safety
@@ -330,8 +334,8 @@ double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vecto
             for (int p = 0; p < pairs_; ++p) {
                 forwardRowsTile(colsFft_, pruned, columns + columnsSize * std::size_t(p), B, n1_, int(tile) * L, m, in,
                                 scratch.get());
-                const double* __restrict er = spectrum_.data() + pairSize() * std::size_t(p) + std::size_t(tile) * n2_ * L;
-                const double* __restrict ei = er + pairSize() / 2;
+                const float* __restrict er = spectrum_.data() + pairSize() * std::size_t(p) + std::size_t(tile) * n2_ * L;
+                const float* __restrict ei = er + pairSize() / 2;
                 const double* __restrict mr = m.re;
                 const double* __restrict mi = m.im;
                 double* __restrict zr = z.re;

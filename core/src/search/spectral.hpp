@@ -11,7 +11,8 @@
 // cross-correlation: channel pairs packed as complex planes, one 2-D FFT per pair and query,
 // one inverse FFT per query (the real part of IFFT(Σ conj(M_p)·E_p) sums the pairs'
 // correlations). Every rounding error (rotation, prefix sums, FFT by Higham's bound, the final
-// sum) is bounded and subtracted, so the bound never exceeds the true distance.
+// sum, the example spectra's storage in float) is bounded and subtracted, so the bound never
+// exceeds the true distance.
 
 #include <cstdint>
 #include <vector>
@@ -60,9 +61,11 @@ private:
     std::vector<double> rotation_;       // rotation_[c * used_ + j] = Q(c, j)
     double rotationDefect_ = 0;          // ‖QᵀQ − I‖_F over the used columns: σ_max(Q)² <= 1 + it
     double rotationError_ = 0;           // largest rounding error of one rotated example value
-    std::vector<double> spectrum_;       // per pair: [k1 tile][k2][lane] re, then im
+    // Per pair: [k1 tile][k2][lane] re, then im. Stored in float: every query streams all of it,
+    // and the rounding adds only u_float·‖M‖·‖E‖ to the cross-correlation (in the bound's margin).
+    std::vector<float, PlaneAllocator<float>> spectrum_;
     std::vector<double> pairNorm1_, pairNorm2_;  // per pair: ‖e_p‖₁ and ‖e_p‖₂ of the packed plane
-    std::vector<double> energyPrefix_;   // prefix sums of Σ_{j<used} (Qᵀe)_j², stride prefixStride()
+    std::vector<double, PlaneAllocator<double>> energyPrefix_;  // prefix sums of Σ_{j<used} (Qᵀe)_j², stride prefixStride()
     double energyGuard_ = 0;             // bound on the rounding error of one box sum of energy
 
     std::int64_t prefixStride() const { return width_ + 1 + kFftLanes; }  // padded for whole tiles

@@ -1,7 +1,9 @@
 #include "synth/compose.hpp"
 
+#include <algorithm>
 #include <string>
 
+#include "parallel/parallel.hpp"
 #include "ptm/error.hpp"
 #include "synth/seams.hpp"
 
@@ -50,26 +52,41 @@ std::size_t sourcePixel(const SynthesisMap& m, std::size_t i) {
     return std::size_t(sy) * std::size_t(m.exampleWidth) + std::size_t(sx);
 }
 
-// Composes the whole recipe onto a canvas from `src`.
-Canvas composeAll(const SynthesisMap& m, const PlanarSource& src, PrimaryMap* primary) {
-    Canvas canvas(m.canvasWidth, m.canvasHeight, int(src.planes.size()));
+// Composes the whole recipe onto a canvas from `src`. Channels are independent, so they are
+// composed in parallel, each over every block in order; the primary map is one more task.
+Canvas composeAll(const SynthesisMap& m, const PlanarSource& src, PrimaryMap* primary, const Exec& exec) {
+    const int channels = int(src.planes.size());
+    Canvas canvas(m.canvasWidth, m.canvasHeight, channels);
     if (primary) {
         const std::size_t n = std::size_t(m.canvasWidth) * m.canvasHeight;
-        primary->x.assign(n, 0);
-        primary->y.assign(n, 0);
-        primary->weight.assign(n, 0.0f);
+        primary->x.resize(n);  // fresh plane memory: already zero
+        primary->y.resize(n);
+        primary->weight.resize(n);
     }
-    for (const BlockPlacement& p : m.blocks) composeBlock(p, m.block, blockWeights(p, m.block, m.seam, m.feather), src, canvas, primary);
+    std::vector<std::vector<float>> weights(m.blocks.size());
+    parallelFor(std::int64_t(m.blocks.size()), 16, Exec{exec.threads, {}}, [&](std::int64_t b0, std::int64_t b1) {
+        for (std::int64_t b = b0; b < b1; ++b)
+            weights[std::size_t(b)] = blockWeights(m.blocks[std::size_t(b)], m.block, m.seam, m.feather);
+    });
+    parallelFor(channels + (primary ? 1 : 0), 1, Exec{exec.threads, {}}, [&](std::int64_t t0, std::int64_t t1) {
+        for (std::int64_t t = t0; t < t1; ++t) {
+            const bool primaryTask = t == channels;
+            for (std::size_t b = 0; b < m.blocks.size(); ++b)
+                composeBlock(m.blocks[b], m.block, weights[b], src, canvas, primaryTask ? primary : nullptr,
+                             primaryTask ? 0 : int(t), primaryTask ? 0 : int(t) + 1);
+        }
+    });
     return canvas;
 }
 
-// Copies the top-left width x height of every canvas plane into `out` planes.
+// Copies the top-left width x height of every canvas plane into `out` planes (never wraps:
+// the canvas is at least the output's size).
 template <class PlaneFn>
 void crop(const Canvas& canvas, int width, int height, PlaneFn outPlane) {
     for (int c = 0; c < canvas.channels; ++c) {
         float* o = outPlane(c);
-        for (int y = 0; y < height; ++y)
-            for (int x = 0; x < width; ++x) o[std::size_t(y) * width + x] = canvas.at(c, x, y);
+        const float* plane = canvas.data.data() + std::size_t(c) * canvas.height * canvas.width;
+        for (int y = 0; y < height; ++y) std::copy_n(plane + std::size_t(y) * canvas.width, width, o + std::size_t(y) * width);
     }
 }
 
@@ -88,31 +105,42 @@ PlanarSource PlanarSource::of(const Ptm& p) {
 }
 
 void composeBlock(const BlockPlacement& p, int block, const std::vector<float>& weights, const PlanarSource& src,
-                  Canvas& canvas, PrimaryMap* primary) {
-    for (int r = 0; r < block; ++r)
-        for (int c = 0; c < block; ++c) {
-            const float w = weights[std::size_t(r) * block + c];
-            if (w <= 0.0f) continue;
-            const int cx = (p.outX + c) % canvas.width, cy = (p.outY + r) % canvas.height;
-            const int sx = (p.srcX + c) % src.width, sy = (p.srcY + r) % src.height;
-            for (int ch = 0; ch < canvas.channels; ++ch) {
-                float& v = canvas.at(ch, cx, cy);
-                const float s = src.at(ch, sx, sy);
-                v = w >= 1.0f ? s : w * s + (1.0f - w) * v;
-            }
-            if (primary) {
-                const std::size_t i = std::size_t(cy) * canvas.width + cx;
-                // The old dominant source keeps (1 − w) of its weight; the new one has w.
-                const float kept = (1.0f - w) * primary->weight[i];
-                if (w >= kept) {
-                    primary->x[i] = sx;
-                    primary->y[i] = sy;
-                    primary->weight[i] = w;
-                } else {
-                    primary->weight[i] = kept;
+                  Canvas& canvas, PrimaryMap* primary, int channelBegin, int channelEnd) {
+    if (channelEnd < 0) channelEnd = canvas.channels;
+    for (int r = 0; r < block; ++r) {
+        const int cy = (p.outY + r) % canvas.height, sy = (p.srcY + r) % src.height;
+        const float* w = weights.data() + std::size_t(r) * block;
+        // The row in runs along which neither the canvas nor the source wraps (one run unless
+        // the block crosses an edge): the wrapping index is computed once per run, not per pixel.
+        for (int c0 = 0; c0 < block;) {
+            const int cx = (p.outX + c0) % canvas.width, sx = (p.srcX + c0) % src.width;
+            const int run = std::min({block - c0, canvas.width - cx, src.width - sx});
+            for (int ch = channelBegin; ch < channelEnd; ++ch) {
+                float* v = &canvas.at(ch, cx, cy);
+                const float* s = src.planes[std::size_t(ch)] + std::size_t(sy) * src.width + sx;
+                for (int k = 0; k < run; ++k) {
+                    const float wk = w[c0 + k];
+                    if (wk > 0.0f) v[k] = wk >= 1.0f ? s[k] : wk * s[k] + (1.0f - wk) * v[k];
                 }
             }
+            if (primary)
+                for (int k = 0; k < run; ++k) {
+                    const float wk = w[c0 + k];
+                    if (wk <= 0.0f) continue;
+                    const std::size_t i = std::size_t(cy) * canvas.width + cx + k;
+                    // The old dominant source keeps (1 − w) of its weight; the new one has w.
+                    const float kept = (1.0f - wk) * primary->weight[i];
+                    if (wk >= kept) {
+                        primary->x[i] = sx + k;
+                        primary->y[i] = sy;
+                        primary->weight[i] = wk;
+                    } else {
+                        primary->weight[i] = kept;
+                    }
+                }
+            c0 += run;
         }
+    }
 }
 
 Ptm composeMap(const SynthesisMap& m, const Ptm& example, const Exec& exec, SynthesisMap* pixels) {
@@ -121,7 +149,7 @@ Ptm composeMap(const SynthesisMap& m, const Ptm& example, const Exec& exec, Synt
     Ptm out(m.width, m.height, example.kind());
     out.attributes = example.attributes;
     PrimaryMap primary;
-    const Canvas canvas = composeAll(m, PlanarSource::of(canonical), pixels ? &primary : nullptr);
+    const Canvas canvas = composeAll(m, PlanarSource::of(canonical), pixels ? &primary : nullptr, exec);
     crop(canvas, m.width, m.height, [&](int c) { return out.plane(c); });
     if (pixels) {
         const std::size_t n = std::size_t(m.width) * m.height;
@@ -142,7 +170,7 @@ Ptm composeMap(const SynthesisMap& m, const Ptm& example, const Exec& exec, Synt
 }  // namespace detail
 
 std::vector<float> applySynthesisMap(const SynthesisMap& m, std::span<const float> image, int width, int height,
-                                     int channels, const Exec&) {
+                                     int channels, const Exec& exec) {
     if (channels < 1 || channels > 1024) throw Error("channel count must be in 1..1024, got " + std::to_string(channels), {}, "channels");
     if (width <= 0 || height <= 0 || image.size() != std::size_t(width) * height * channels)
         throw Error("image of " + std::to_string(image.size()) + " floats is not " + std::to_string(width) + "x" +
@@ -161,7 +189,7 @@ std::vector<float> applySynthesisMap(const SynthesisMap& m, std::span<const floa
     FeatureImage planar(width, height, channels);
     for (std::size_t i = 0; i < std::size_t(width) * height; ++i)
         for (int c = 0; c < channels; ++c) planar.plane(c)[i] = image[i * channels + c];
-    const detail::Canvas canvas = detail::composeAll(m, detail::PlanarSource::of(planar), nullptr);
+    const detail::Canvas canvas = detail::composeAll(m, detail::PlanarSource::of(planar), nullptr, exec);
     for (int y = 0; y < m.height; ++y)
         for (int x = 0; x < m.width; ++x)
             for (int c = 0; c < channels; ++c)

@@ -15,8 +15,10 @@ namespace ptm::detail {
 /// large enough that they never do).
 struct Canvas {
     int width = 0, height = 0, channels = 0;
-    std::vector<float> data;
-    Canvas(int w, int h, int c) : width(w), height(h), channels(c), data(std::size_t(w) * h * c, 0.0f) {}
+    // Plane memory (huge pages, already zero): a fresh canvas of several MB is otherwise
+    // zeroed twice and faulted in 4 KB page by page, which cost ~10% of a synthesis.
+    std::vector<float, PlaneAllocator<float>> data;
+    Canvas(int w, int h, int c) : width(w), height(h), channels(c), data(std::size_t(w) * h * c) {}
     float& at(int c, int x, int y) {
         return data[(std::size_t(c) * height + std::size_t(y % height)) * width + std::size_t(x % width)];
     }
@@ -36,13 +38,14 @@ struct PlanarSource {
 
 /// Which source dominates each canvas pixel (see SynthesisMap::sourceX).
 struct PrimaryMap {
-    std::vector<std::int32_t> x, y;
-    std::vector<float> weight;
+    std::vector<std::int32_t, PlaneAllocator<std::int32_t>> x, y;
+    std::vector<float, PlaneAllocator<float>> weight;
 };
 
-/// Merges one block: canvas = w·source + (1 − w)·canvas per pixel (w = 1 copies, w = 0 keeps).
+/// Merges one block: canvas = w·source + (1 − w)·canvas per pixel (w = 1 copies, w = 0 keeps),
+/// in the channels [channelBegin, channelEnd) (end < 0: all), and updates `primary` when given.
 void composeBlock(const BlockPlacement& p, int block, const std::vector<float>& weights, const PlanarSource& src,
-                  Canvas& canvas, PrimaryMap* primary);
+                  Canvas& canvas, PrimaryMap* primary, int channelBegin = 0, int channelEnd = -1);
 
 /// Applies a map's recipe to a PTM of the example's size (LRGB brought to the canonical split):
 /// composes every block and crops. When `pixels` is given, fills its sourceX/sourceY/weight.
