@@ -243,8 +243,16 @@ SpectralIndex::SpectralIndex(const FeatureImage& image, int block, const Exec& e
     }
 }
 
+void SeedList::insert(const Entry& e) {
+    if (full_ && !(e < entries_.back())) return;
+    entries_.insert(std::upper_bound(entries_.begin(), entries_.end(), e), e);
+    if (entries_.size() > capacity_) entries_.pop_back();
+    full_ = entries_.size() == capacity_;
+    if (full_) cutoff_ = entries_.back().first;
+}
+
 double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vector<std::vector<float>>& target,
-                                const Exec& exec, double* out) const {
+                                const Exec& exec, double* out, const std::uint8_t* excluded, SeedList& seeds) const {
     const int C = channels_, B = block_, nx = candidatesX_, ny = candidatesY_;
     const std::size_t blockArea = std::size_t(B) * B;
     // The rotated target as pair planes on the block, zero outside the overlap.
@@ -372,9 +380,11 @@ double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vecto
     const double scale = 1.0 / points;  // a power of two: exact
     const double fixedMargin = t2Error + double(rects.size()) * energyGuard_ + 2 * crossError;
     const int tiles = nxPad / L;
+    std::vector<SeedList> chunkSeeds(std::size_t(chunkCount((tiles + 1) / 2, kTileGrain)), seeds);
     parallelFor((tiles + 1) / 2, kTileGrain, Exec{exec.threads, {}}, [&, t2, scale, fixedMargin, stride,
                                                                         prefix](std::int64_t t0, std::int64_t t1) {
         Tile t(n1_);
+        SeedList& chunk = chunkSeeds[std::size_t(t0 / kTileGrain)];
         // Raw values of the candidates x0 .. x0 + L - 1 of row y from their cross-correlations.
         auto emit = [&](const double* cr, int x0, int y) {
             const int lanes = std::min(L, nx - x0);
@@ -389,7 +399,10 @@ double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vecto
                 const double margin = fixedMargin + 4 * kUnit * (t2 + std::abs(e2[l]) + 2 * std::abs(cross));
                 raw[l] = t2 + e2[l] - 2 * cross - margin;
             }
-            std::copy(raw, raw + lanes, out + std::size_t(y) * nx + x0);
+            const std::size_t at = std::size_t(y) * nx + x0;
+            std::copy(raw, raw + lanes, out + at);
+            for (int l = 0; l < lanes; ++l)
+                if (!excluded || !excluded[at + l]) chunk.offer(raw[l], std::int32_t(at + l));
         };
         for (std::int64_t pair = t0; pair < t1; ++pair) {
             const int xa = int(pair) * 2 * L, xb = xa + L;
@@ -412,6 +425,7 @@ double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vecto
             }
         }
     });
+    for (const SeedList& c : chunkSeeds) seeds.merge(c);
     return shift;
 }
 
