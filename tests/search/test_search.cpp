@@ -269,17 +269,7 @@ TEST(Search, SpectralBoundIsBelowEveryDistanceAndTightOnCorrelatedChannels) {
         SearchQuery q = lQuery(*img, 12, 3, 7, 5, 0.05f, 3);
         const ptm::detail::QueryLayout layout(q, img->channels);
         std::vector<double> raw(std::size_t(src.candidates()));
-        // Every third candidate excluded: the seeds offered along the way must be the smallest of the rest.
-        std::vector<std::uint8_t> excluded(raw.size());
-        for (std::size_t i = 0; i < excluded.size(); i += 3) excluded[i] = 1;
-        ptm::detail::SeedList seeds(ptm::detail::kSeedCandidates);
-        const double shift = index.rawBounds(q.rects, q.target, {}, raw.data(), excluded.data(), seeds);
-        std::vector<ptm::detail::SeedList::Entry> expected;
-        for (std::size_t i = 0; i < raw.size(); ++i)
-            if (!excluded[i]) expected.emplace_back(raw[i], std::int32_t(i));
-        std::sort(expected.begin(), expected.end());
-        expected.resize(ptm::detail::kSeedCandidates);
-        EXPECT_EQ(seeds.entries(), expected);
+        const double shift = index.rawBounds(q.rects, q.target, {}, raw.data());
         double boundSum = 0, distanceSum = 0;
         for (int cy = 0; cy < src.candidatesY(); ++cy)
             for (int cx = 0; cx < src.candidatesX(); ++cx) {
@@ -296,29 +286,6 @@ TEST(Search, SpectralBoundIsBelowEveryDistanceAndTightOnCorrelatedChannels) {
         }
         EXPECT_GT(boundSum, 0.0);
     }
-}
-
-// The seed list keeps the smallest (bound, index) pairs whatever the order of the offers and
-// however they are split between lists: ties on the bound are broken by the index.
-TEST(Search, SeedListKeepsTheSmallestPairsInAnyOrder) {
-    std::vector<ptm::detail::SeedList::Entry> offers;
-    for (int i = 0; i < 200; ++i) offers.emplace_back(double((i * 37) % 23), i);  // many equal bounds
-    std::vector<ptm::detail::SeedList::Entry> expected = offers;
-    std::sort(expected.begin(), expected.end());
-    expected.resize(5);
-    std::mt19937 rng(3);
-    for (int round = 0; round < 10; ++round) {
-        std::shuffle(offers.begin(), offers.end(), rng);
-        ptm::detail::SeedList a(5), b(5), merged(5);
-        for (std::size_t i = 0; i < offers.size(); ++i) (i % 3 ? a : b).offer(offers[i].first, offers[i].second);
-        merged.merge(b);
-        merged.merge(a);
-        EXPECT_EQ(merged.entries(), expected) << "round " << round;
-    }
-    ptm::detail::SeedList few(5);
-    few.offer(2.0, 7);
-    few.offer(1.0, 9);
-    EXPECT_EQ(few.entries(), (std::vector<ptm::detail::SeedList::Entry>{{1.0, 9}, {2.0, 7}}));
 }
 
 TEST(Search, BlockLargerThanImageIsAnError) {

@@ -105,21 +105,39 @@ SearchResult merge(const SearchQuery& q, std::vector<Chunk>& chunks, double best
     return result;
 }
 
-// The kSeedCandidates smallest (bound, index) pairs of the candidates not excluded: each chunk
-// keeps its own, then the chunks' are merged.
-std::vector<SeedList::Entry> smallestBounds(const SearchQuery& q, const double* bound, std::int64_t n,
-                                            const Exec& exec) {
+// The kSeedCandidates smallest (bound, index) pairs of the candidates not excluded, in order:
+// each chunk keeps its own in a sorted array, then the chunks' are merged. (bound, index) is a
+// total order, so the result is the same for any thread count.
+std::vector<std::pair<double, std::int32_t>> smallestBounds(const SearchQuery& q, const double* bound, std::int64_t n,
+                                                            const Exec& exec) {
+    using Entry = std::pair<double, std::int32_t>;
+    const auto keep = [](std::vector<Entry>& list, const Entry& e) {
+        if (list.size() == kSeedCandidates && !(e < list.back())) return;
+        list.insert(std::upper_bound(list.begin(), list.end(), e), e);
+        if (list.size() > kSeedCandidates) list.pop_back();
+    };
     constexpr std::int64_t kGrain = 1 << 14;
-    std::vector<SeedList> chunks(std::size_t(chunkCount(n, kGrain)), SeedList(kSeedCandidates));
+    std::vector<std::vector<Entry>> chunks(std::size_t(chunkCount(n, kGrain)));
     const std::uint8_t* excluded = q.excluded.empty() ? nullptr : q.excluded.data();
     parallelFor(n, kGrain, Exec{exec.threads, {}}, [&](std::int64_t i0, std::int64_t i1) {
-        SeedList& list = chunks[std::size_t(i0 / kGrain)];
-        for (std::int64_t i = i0; i < i1; ++i)
-            if (!excluded || !excluded[i]) list.offer(bound[std::size_t(i)], std::int32_t(i));
+        std::vector<Entry>& list = chunks[std::size_t(i0 / kGrain)];
+        list.reserve(kSeedCandidates + 1);
+        // Indices only grow along the scan, so a later entry is smaller than the list's last
+        // exactly when its bound is: one compare per candidate against a register.
+        bool full = false;
+        double cutoff = 0;
+        for (std::int64_t i = i0; i < i1; ++i) {
+            const double b = bound[std::size_t(i)];
+            if ((full && !(b < cutoff)) || (excluded && excluded[i])) continue;
+            keep(list, {b, std::int32_t(i)});
+            full = list.size() == kSeedCandidates;
+            if (full) cutoff = list.back().first;
+        }
     });
-    SeedList smallest(kSeedCandidates);
-    for (const SeedList& list : chunks) smallest.merge(list);
-    return smallest.entries();
+    std::vector<Entry> smallest;
+    for (const auto& list : chunks)
+        for (const Entry& e : list) keep(smallest, e);
+    return smallest;
 }
 
 void checkQuery(const SearchSource& src, const SearchQuery& q) {
@@ -266,14 +284,11 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
     bound0Storage.resize(std::size_t(src.candidates()));
     double* const bound0 = bound0Storage.data();
     double shift = 0;
-    std::vector<SeedList::Entry> smallest;
-    if (spectral && !q.rects.empty()) {
-        SeedList seeds(kSeedCandidates);
-        shift = spectral->rawBounds(q.rects, q.target, Exec{exec.threads, {}}, bound0,
-                                    q.excluded.empty() ? nullptr : q.excluded.data(), seeds);
-        smallest = seeds.entries();
-    } else if (spectral) {
-        std::fill(bound0, bound0 + src.candidates(), 0.0);
+    if (spectral) {
+        if (q.rects.empty())
+            std::fill(bound0, bound0 + src.candidates(), 0.0);
+        else
+            shift = spectral->rawBounds(q.rects, q.target, Exec{exec.threads, {}}, bound0);
     } else {
         parallelFor(ny, kRowGrain, Exec{exec.threads, {}}, [&](std::int64_t y0, std::int64_t y1) {
             for (std::int64_t cy = y0; cy < y1; ++cy) rowBounds(src, levels[0], int(cy), bound0 + cy * nx);
@@ -283,7 +298,7 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
     // Seed the threshold every chunk starts from with the best full distance among the
     // candidates of smallest first bound: the true best is usually among them, so the cascade
     // runs with a nearly final threshold from its first candidate on.
-    if (!spectral || q.rects.empty()) smallest = smallestBounds(q, bound0, src.candidates(), exec);
+    const std::vector<std::pair<double, std::int32_t>> smallest = smallestBounds(q, bound0, src.candidates(), exec);
     if (smallest.empty()) throw Error("internal: every candidate is excluded", {}, "search");
     const std::size_t seeds = smallest.size();
     std::vector<double> seedDistances(seeds);

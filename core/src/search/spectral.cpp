@@ -62,6 +62,11 @@ std::vector<double> symmetricEigen(std::vector<double> a, int n, std::vector<dou
 
 int paddedLength(int n) { return std::max(L, int(std::bit_ceil(unsigned(n)))); }
 
+// |a + ib| as √(a² + b²): a few roundings (within the callers' γ(n + 4) per term) instead of
+// hypot's exact result, which cost as much as the rest of the norms. Feature values are O(1),
+// far from where the squares could overflow or underflow.
+double modulus(double a, double b) { return std::sqrt(a * a + b * b); }
+
 // Tile-local scratch: one complex tile of up to n kFftLanes-wide rows.
 // Left uninitialised: every user writes (or zeroes) all of it before reading.
 struct Tile {
@@ -224,7 +229,7 @@ SpectralIndex::SpectralIndex(const FeatureImage& image, int block, const Exec& e
         double n1 = 0, n2 = 0;
         for (std::size_t i = 0; i < pixels; ++i) {
             const double a = re[i], b = im ? im[i] : 0.0;
-            n1 += std::hypot(a, b);
+            n1 += modulus(a, b);
             n2 += a * a + b * b;
         }
         pairNorm1_.push_back(n1 * (1 + gamma(int(std::min<std::size_t>(pixels, 1 << 30)) + 4)));
@@ -243,16 +248,8 @@ SpectralIndex::SpectralIndex(const FeatureImage& image, int block, const Exec& e
     }
 }
 
-void SeedList::insert(const Entry& e) {
-    if (full_ && !(e < entries_.back())) return;
-    entries_.insert(std::upper_bound(entries_.begin(), entries_.end(), e), e);
-    if (entries_.size() > capacity_) entries_.pop_back();
-    full_ = entries_.size() == capacity_;
-    if (full_) cutoff_ = entries_.back().first;
-}
-
 double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vector<std::vector<float>>& target,
-                                const Exec& exec, double* out, const std::uint8_t* excluded, SeedList& seeds) const {
+                                const Exec& exec, double* out) const {
     const int C = channels_, B = block_, nx = candidatesX_, ny = candidatesY_;
     const std::size_t blockArea = std::size_t(B) * B;
     // The rotated target as pair planes on the block, zero outside the overlap.
@@ -306,7 +303,7 @@ double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vecto
             double m1 = 0, m2 = 0;
             for (std::size_t i = 0; i < blockArea; ++i) {
                 const double b = im ? im[i] : 0.0;
-                m1 += std::hypot(re[i], b);
+                m1 += modulus(re[i], b);
                 m2 += re[i] * re[i] + b * b;
             }
             m1s[std::size_t(p)] = m1 * (1 + gamma(int(blockArea) + 4));
@@ -380,11 +377,9 @@ double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vecto
     const double scale = 1.0 / points;  // a power of two: exact
     const double fixedMargin = t2Error + double(rects.size()) * energyGuard_ + 2 * crossError;
     const int tiles = nxPad / L;
-    std::vector<SeedList> chunkSeeds(std::size_t(chunkCount((tiles + 1) / 2, kTileGrain)), seeds);
     parallelFor((tiles + 1) / 2, kTileGrain, Exec{exec.threads, {}}, [&, t2, scale, fixedMargin, stride,
                                                                         prefix](std::int64_t t0, std::int64_t t1) {
         Tile t(n1_);
-        SeedList& chunk = chunkSeeds[std::size_t(t0 / kTileGrain)];
         // Raw values of the candidates x0 .. x0 + L - 1 of row y from their cross-correlations.
         auto emit = [&](const double* cr, int x0, int y) {
             const int lanes = std::min(L, nx - x0);
@@ -399,10 +394,7 @@ double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vecto
                 const double margin = fixedMargin + 4 * kUnit * (t2 + std::abs(e2[l]) + 2 * std::abs(cross));
                 raw[l] = t2 + e2[l] - 2 * cross - margin;
             }
-            const std::size_t at = std::size_t(y) * nx + x0;
-            std::copy(raw, raw + lanes, out + at);
-            for (int l = 0; l < lanes; ++l)
-                if (!excluded || !excluded[at + l]) chunk.offer(raw[l], std::int32_t(at + l));
+            std::copy(raw, raw + lanes, out + std::size_t(y) * nx + x0);
         };
         for (std::int64_t pair = t0; pair < t1; ++pair) {
             const int xa = int(pair) * 2 * L, xb = xa + L;
@@ -425,7 +417,6 @@ double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vecto
             }
         }
     });
-    for (const SeedList& c : chunkSeeds) seeds.merge(c);
     return shift;
 }
 

@@ -15,7 +15,6 @@
 // exceeds the true distance.
 
 #include <cstdint>
-#include <utility>
 #include <vector>
 
 #include "ptm/basis.hpp"
@@ -25,31 +24,6 @@
 namespace ptm::detail {
 
 struct Rect;
-
-/// The `capacity` smallest (bound, index) pairs offered, in increasing (bound, index) order: a
-/// total order, so the result does not depend on the order of the offers or on how they were
-/// split between lists and merged.
-class SeedList {
-public:
-    using Entry = std::pair<double, std::int32_t>;
-    explicit SeedList(std::size_t capacity) : capacity_(capacity) { entries_.reserve(capacity + 1); }
-    /// The common case, a bound above the current cutoff, is one compare.
-    void offer(double bound, std::int32_t index) {
-        if (full_ && !(bound <= cutoff_)) return;
-        insert({bound, index});
-    }
-    void merge(const SeedList& other) {
-        for (const Entry& e : other.entries_) offer(e.first, e.second);
-    }
-    const std::vector<Entry>& entries() const { return entries_; }
-
-private:
-    void insert(const Entry& e);
-    std::size_t capacity_;
-    std::vector<Entry> entries_;
-    bool full_ = false;
-    double cutoff_ = 0;  // the last entry's bound once full
-};
 
 /// Fraction of the example's feature variance the bound's channels must carry.
 constexpr double kSpectralEnergy = 0.97;
@@ -71,11 +45,9 @@ public:
     /// Raw bound values of every candidate for the query (rects: disjoint, inside the block;
     /// target[r][channel * area + row * w + col]): out[cy * candidatesX + cx]. Returns the
     /// query's shift: bound(raw, shift) is then a lower bound of the candidate's distance, and
-    /// increases with raw (so raw values order candidates like their bounds). The candidates not
-    /// `excluded` (null: none; else one flag per candidate) are offered to `seeds` as they are
-    /// computed, saving a pass over `out`.
+    /// increases with raw (so raw values order candidates like their bounds).
     double rawBounds(const std::vector<Rect>& rects, const std::vector<std::vector<float>>& target, const Exec& exec,
-                     double* out, const std::uint8_t* excluded, SeedList& seeds) const;
+                     double* out) const;
     double bound(double raw, double shift) const;
     /// A raw value above this has bound(raw, shift) > threshold.
     double rejectionLimit(double threshold, double shift) const;
