@@ -77,24 +77,43 @@ struct Tile {
           im(imData.get()) {}
 };
 
+int columnTiles(int w) { return (w + L - 1) / L; }
+
 // First half of a 2-D forward FFT: the columns x < w of the complex plane (re, im) (w x h at the
-// origin, row stride `stride`, zero elsewhere on the n1 x n2 grid), transformed along y.
-// Output out[x * n1 + k1] (re part, then im part at + w * n1).
-void forwardColumns(const FftTile& fft, const double* re, const double* im, int w, int h, int stride, double* out) {
+// origin, row stride `stride`, zero elsewhere on the n1 x n2 grid), transformed along y, in
+// tiles of L columns; this call does tiles [tile0, tile1). With `pruned` (an FftTile of length
+// m >= h, m < n1) the transform is FftTile::forwardPruned. Output out[x * n1 + k1] (re part,
+// then im part at + w * n1).
+void forwardColumns(const FftTile& fft, const FftTile* pruned, const double* re, const double* im, int w, int h,
+                    int stride, double* out, int tile0, int tile1) {
     const int n1 = fft.size();
     Tile t(n1);
+    const int m = pruned ? pruned->size() : n1;
+    Tile in(m);
+    const std::unique_ptr<double[]> scratch(pruned ? new double[std::size_t(2) * m * L] : nullptr);
+    Tile& dst = pruned ? in : t;
     double* outIm = out + std::size_t(w) * n1;
-    for (int x0 = 0; x0 < w; x0 += L) {
+    for (int x0 = tile0 * L; x0 < std::min(w, tile1 * L); x0 += L) {
         const int lanes = std::min(L, w - x0);
+        if (h == 0) {  // nothing of the overlap in these columns
+            for (int l = 0; l < lanes; ++l) {
+                std::fill_n(out + std::size_t(x0 + l) * n1, n1, 0.0);
+                std::fill_n(outIm + std::size_t(x0 + l) * n1, n1, 0.0);
+            }
+            continue;
+        }
         const std::size_t zeroFrom = lanes == L ? std::size_t(h) * L : 0;  // rows below h are overwritten
-        std::fill(t.re + zeroFrom, t.re + std::size_t(n1) * L, 0.0);
-        std::fill(t.im + zeroFrom, t.im + std::size_t(n1) * L, 0.0);
+        std::fill(dst.re + zeroFrom, dst.re + std::size_t(m) * L, 0.0);
+        std::fill(dst.im + zeroFrom, dst.im + std::size_t(m) * L, 0.0);
         for (int y = 0; y < h; ++y)
             for (int l = 0; l < lanes; ++l) {
-                t.re[std::size_t(y) * L + l] = re[std::size_t(y) * stride + x0 + l];
-                t.im[std::size_t(y) * L + l] = im ? im[std::size_t(y) * stride + x0 + l] : 0.0;
+                dst.re[std::size_t(y) * L + l] = re[std::size_t(y) * stride + x0 + l];
+                dst.im[std::size_t(y) * L + l] = im ? im[std::size_t(y) * stride + x0 + l] : 0.0;
             }
-        fft.transform(t.re, t.im, false);
+        if (pruned)
+            fft.forwardPruned(in.re, in.im, *pruned, t.re, t.im, scratch.get());
+        else
+            fft.transform(t.re, t.im, false);
         for (int l = 0; l < lanes; ++l)
             for (int k = 0; k < n1; ++k) {
                 out[std::size_t(x0 + l) * n1 + k] = t.re[std::size_t(k) * L + l];
@@ -136,6 +155,7 @@ SpectralIndex::SpectralIndex(const FeatureImage& image, int block, const Exec& e
       n1_(paddedLength(image.height)), n2_(paddedLength(image.width)), used_(0), pairs_(0),
       candidatesX_(image.width - block + 1), candidatesY_(image.height - block + 1), rowsFft_(n1_), colsFft_(n2_),
       blockFft_(int(std::bit_ceil(unsigned(block)))) {
+    for (int m = 1; m < n1_ && m <= blockFft_.size(); m *= 2) columnFfts_.emplace_back(m);
     const int C = channels_;
     const std::size_t pixels = std::size_t(width_) * height_;
     // Principal channels: eigenvectors of the channel covariance, by decreasing variance.
@@ -235,7 +255,7 @@ SpectralIndex::SpectralIndex(const FeatureImage& image, int block, const Exec& e
         pairNorm1_.push_back(n1 * (1 + gamma(int(std::min<std::size_t>(pixels, 1 << 30)) + 4)));
         pairNorm2_.push_back(std::sqrt(n2) * (1 + gamma(int(std::min<std::size_t>(pixels, 1 << 30)) + 4)));
         std::vector<double> columns(std::size_t(2) * width_ * n1_);
-        forwardColumns(rowsFft_, re, im, width_, height_, width_, columns.data());
+        forwardColumns(rowsFft_, nullptr, re, im, width_, height_, width_, columns.data(), 0, columnTiles(width_));
         float* out = spectrum_.data() + pairSize() * std::size_t(p);
         parallelFor(n1_ / L, kTileGrain, Exec{exec.threads, {}}, [&](std::int64_t t0, std::int64_t t1) {
             Tile t(n2_);
@@ -256,31 +276,9 @@ double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vecto
     // Per-query scratch is reused across queries of this thread (fresh blocks this large would
     // be mapped, and faulted in, every time); workers reach it through pointers only.
     thread_local std::vector<double> mask, columnsData, halfData;
-    mask.assign(std::size_t(used_) * blockArea, 0.0);
-    double t2 = 0, maxAbsRotation = 0;
+    mask.resize(std::size_t(used_) * blockArea);
     std::int64_t pixels = 0;
-    for (std::size_t r = 0; r < rects.size(); ++r) {
-        const Rect& rc = rects[r];
-        const std::size_t area = std::size_t(rc.area());
-        pixels += rc.area();
-        for (int y = 0; y < rc.h; ++y)
-            for (int x = 0; x < rc.w; ++x)
-                for (int j = 0; j < used_; ++j) {
-                    double s = 0, a = 0;
-                    for (int c = 0; c < C; ++c) {
-                        const double term =
-                            rotation_[std::size_t(c) * used_ + j] *
-                            (target[r][std::size_t(c) * area + std::size_t(y) * rc.w + x] - mean_[std::size_t(c)]);
-                        s += term;
-                        a += std::abs(term);
-                    }
-                    mask[std::size_t(j) * blockArea + std::size_t(rc.y + y) * B + rc.x + x] = s;
-                    maxAbsRotation = std::max(maxAbsRotation, a);
-                    t2 += s * s;
-                }
-    }
-    const double t2Error = gamma(int(pixels) * used_ + 1) * t2;
-    const double shift = std::sqrt(double(pixels) * used_) * (gamma(C + 2) * maxAbsRotation + rotationError_);
+    for (const Rect& rc : rects) pixels += rc.area();
 
     // Cross-correlation error bound (see the header): FFT errors relative to 2-norms, products
     // bounded with ‖M‖∞ <= ‖m‖₁, entries of the result by the 2-norm of its error.
@@ -292,25 +290,81 @@ double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vecto
     const std::size_t columnsSize = std::size_t(2) * B * n1_;  // per pair: forwardColumns' output
     columnsData.resize(columnsSize * std::size_t(pairs_));
     double* const columns = columnsData.data();
-    // Per pair (in parallel): the norms of its mask plane and its column transforms; the error
-    // terms are then summed in pair order, so the bound does not depend on the thread count.
-    std::vector<double> m1s(static_cast<std::size_t>(pairs_)), m2s(static_cast<std::size_t>(pairs_));
-    const double* const maskPlanes = mask.data();  // the caller's thread_local, not the worker's
-    parallelFor(pairs_, 1, Exec{exec.threads, {}}, [&](std::int64_t p0, std::int64_t p1) {
-        for (std::int64_t p = p0; p < p1; ++p) {
-            const double* re = maskPlanes + std::size_t(2 * p) * blockArea;
-            const double* im = 2 * p + 1 < used_ ? re + blockArea : nullptr;
-            double m1 = 0, m2 = 0;
-            for (std::size_t i = 0; i < blockArea; ++i) {
-                const double b = im ? im[i] : 0.0;
-                m1 += modulus(re[i], b);
-                m2 += re[i] * re[i] + b * b;
+    double* const maskPlanes = mask.data();  // the caller's thread_local, not the worker's
+
+    // One item per pair and tile of L block columns: rotate the target into the pair's two
+    // channels there, sum its norms, and transform those columns along y (pruned to the rows
+    // the overlap covers: most columns only cross the top strip). Per-item sums are combined in
+    // item order below, so nothing depends on the thread count. (Three items, one per pair,
+    // left one of two threads idle a third of the time, and the rotation was serial.)
+    const int tilesPerPair = columnTiles(B);
+    const std::int64_t items = std::int64_t(pairs_) * tilesPerPair;
+    struct ItemSums {
+        double t2 = 0, maxAbs = 0, m1 = 0, m2 = 0;
+    };
+    std::vector<ItemSums> sums(static_cast<std::size_t>(items));
+    parallelFor(items, 1, Exec{exec.threads, {}}, [&](std::int64_t i0, std::int64_t i1) {
+        for (std::int64_t item = i0; item < i1; ++item) {
+            const int p = int(item / tilesPerPair), tile = int(item % tilesPerPair);
+            const int x0 = tile * L, x1 = std::min(B, x0 + L);
+            const int j0 = 2 * p, j1 = std::min(used_, j0 + 2);
+            double* re = maskPlanes + std::size_t(j0) * blockArea;
+            double* im = j1 - j0 == 2 ? re + blockArea : nullptr;
+            for (int y = 0; y < B; ++y) {
+                std::fill(re + std::size_t(y) * B + x0, re + std::size_t(y) * B + x1, 0.0);
+                if (im) std::fill(im + std::size_t(y) * B + x0, im + std::size_t(y) * B + x1, 0.0);
             }
-            m1s[std::size_t(p)] = m1 * (1 + gamma(int(blockArea) + 4));
-            m2s[std::size_t(p)] = std::sqrt(m2) * (1 + gamma(int(blockArea) + 4));
-            forwardColumns(rowsFft_, re, im, B, B, B, columns + columnsSize * std::size_t(p));
+            ItemSums& sum = sums[std::size_t(item)];
+            int rows = 0;  // the columns' support along y
+            for (std::size_t r = 0; r < rects.size(); ++r) {
+                const Rect& rc = rects[r];
+                const int cx0 = std::max(x0, rc.x), cx1 = std::min(x1, rc.x + rc.w);
+                if (cx0 >= cx1 || rc.h == 0) continue;
+                rows = std::max(rows, rc.y + rc.h);
+                const std::size_t area = std::size_t(rc.area());
+                for (int y = 0; y < rc.h; ++y)
+                    for (int x = cx0; x < cx1; ++x) {
+                        double v[2] = {0.0, 0.0};
+                        for (int j = j0; j < j1; ++j) {
+                            double dot = 0, a = 0;
+                            for (int c = 0; c < C; ++c) {
+                                const double term = rotation_[std::size_t(c) * used_ + j] *
+                                                    (target[r][std::size_t(c) * area + std::size_t(y) * rc.w + (x - rc.x)] -
+                                                     mean_[std::size_t(c)]);
+                                dot += term;
+                                a += std::abs(term);
+                            }
+                            v[j - j0] = dot;
+                            sum.maxAbs = std::max(sum.maxAbs, a);
+                            sum.t2 += dot * dot;
+                        }
+                        const std::size_t at = std::size_t(rc.y + y) * B + x;
+                        re[at] = v[0];
+                        if (im) im[at] = v[1];
+                        sum.m1 += modulus(v[0], v[1]);
+                        sum.m2 += v[0] * v[0] + v[1] * v[1];
+                    }
+            }
+            forwardColumns(rowsFft_, prunedFft(rows), re, im, B, rows, B, columns + columnsSize * std::size_t(p), tile,
+                           tile + 1);
         }
     });
+    double t2 = 0, maxAbsRotation = 0;
+    std::vector<double> m1s(static_cast<std::size_t>(pairs_), 0.0), m2s(static_cast<std::size_t>(pairs_), 0.0);
+    for (std::int64_t item = 0; item < items; ++item) {
+        const ItemSums& sum = sums[std::size_t(item)];
+        t2 += sum.t2;
+        maxAbsRotation = std::max(maxAbsRotation, sum.maxAbs);
+        m1s[std::size_t(item / tilesPerPair)] += sum.m1;
+        m2s[std::size_t(item / tilesPerPair)] += sum.m2;
+    }
+    for (int p = 0; p < pairs_; ++p) {
+        m1s[std::size_t(p)] *= 1 + gamma(int(blockArea) + 4);
+        m2s[std::size_t(p)] = std::sqrt(m2s[std::size_t(p)]) * (1 + gamma(int(blockArea) + 4));
+    }
+    const double t2Error = gamma(int(pixels) * used_ + 1) * t2;
+    const double shift = std::sqrt(double(pixels) * used_) * (gamma(C + 2) * maxAbsRotation + rotationError_);
+
     for (int p = 0; p < pairs_; ++p) {
         const double m1 = m1s[std::size_t(p)], m2 = m2s[std::size_t(p)];
         const double e1 = pairNorm1_[std::size_t(p)], e2 = pairNorm2_[std::size_t(p)];
@@ -418,6 +472,11 @@ double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vecto
         }
     });
     return shift;
+}
+
+const FftTile* SpectralIndex::prunedFft(int rows) const {
+    const std::size_t k = std::size_t(std::countr_zero(std::bit_ceil(unsigned(std::max(rows, 1)))));
+    return k < columnFfts_.size() ? &columnFfts_[k] : nullptr;
 }
 
 double SpectralIndex::bound(double raw, double shift) const {

@@ -57,6 +57,10 @@ private:
     int candidatesX_, candidatesY_;
     FftTile rowsFft_, colsFft_;          // lengths n1 (along y) and n2 (along x)
     FftTile blockFft_;                   // length bit_ceil(block): the query's pruned transform along x
+    std::vector<FftTile> columnFfts_;    // lengths 1, 2, 4, ... below n1 and up to bit_ceil(block)
+    /// The pruned transform along y for columns whose first `rows` rows may be non-zero, or null
+    /// (the full transform) when none is shorter than n1.
+    const FftTile* prunedFft(int rows) const;
     std::vector<double> mean_;           // the example's channel means: values are rotated centred
     std::vector<double> rotation_;       // rotation_[c * used_ + j] = Q(c, j)
     double rotationDefect_ = 0;          // ‖QᵀQ − I‖_F over the used columns: σ_max(Q)² <= 1 + it
