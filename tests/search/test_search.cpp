@@ -269,14 +269,22 @@ TEST(Search, SpectralBoundIsBelowEveryDistanceAndTightOnCorrelatedChannels) {
         SearchQuery q = lQuery(*img, 12, 3, 7, 5, 0.05f, 3);
         const ptm::detail::QueryLayout layout(q, img->channels);
         std::vector<double> raw(std::size_t(src.candidates()));
-        const double shift = index.rawBounds(q.rects, q.target, {}, raw.data());
+        if (img == &independent) {
+            EXPECT_TRUE(index.refines()) << "noise needs more channels than the FFT pairs hold";
+        }
+        const ptm::detail::SpectralQuery sq = index.rawBounds(q.rects, q.target, {}, raw.data());
+        const double shift = sq.shift;
         double boundSum = 0, distanceSum = 0;
         for (int cy = 0; cy < src.candidatesY(); ++cy)
             for (int cx = 0; cx < src.candidatesX(); ++cx) {
                 const double d = ptm::detail::overlapDistance(src, layout, cx, cy);
-                const double b = index.bound(raw[std::size_t(cy) * src.candidatesX() + cx], shift);
+                const double r0 = raw[std::size_t(cy) * src.candidatesX() + cx];
+                // With the direct channels added (when the index has any): tighter, still below d.
+                const double r = index.refines() ? index.refine(sq, q.rects, r0, cx, cy) : r0;
+                ASSERT_GE(r, r0);
+                const double b = index.bound(r, shift);
                 ASSERT_LE(b, d) << "candidate " << cx << ", " << cy;
-                ASSERT_LE(raw[std::size_t(cy) * src.candidatesX() + cx], index.rejectionLimit(d, shift))
+                ASSERT_LE(r, index.rejectionLimit(d, shift))
                     << "the rejection limit rejects candidate " << cx << ", " << cy << " at its own distance";
                 boundSum += b;
                 distanceSum += d;

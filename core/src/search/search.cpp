@@ -283,12 +283,12 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
     thread_local std::vector<double> bound0Storage;
     bound0Storage.resize(std::size_t(src.candidates()));
     double* const bound0 = bound0Storage.data();
-    double shift = 0;
+    SpectralQuery spectralQuery;
     if (spectral) {
         if (q.rects.empty())
             std::fill(bound0, bound0 + src.candidates(), 0.0);
         else
-            shift = spectral->rawBounds(q.rects, q.target, Exec{exec.threads, {}}, bound0);
+            spectralQuery = spectral->rawBounds(q.rects, q.target, Exec{exec.threads, {}}, bound0);
     } else {
         parallelFor(ny, kRowGrain, Exec{exec.threads, {}}, [&](std::int64_t y0, std::int64_t y1) {
             for (std::int64_t cy = y0; cy < y1; ++cy) rowBounds(src, levels[0], int(cy), bound0 + cy * nx);
@@ -316,7 +316,10 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
     parallelFor(ny, kRowGrain, Exec{exec.threads, {}}, [&](std::int64_t y0, std::int64_t y1) {
         Chunk& ch = chunks[std::size_t(y0 / kRowGrain)];
         double threshold = seedThreshold;
+        const double shift = spectralQuery.shift;
         double rawLimit = spectral ? spectral->rejectionLimit(threshold, shift) : 0.0;
+        // The spectral bound's direct channels, for the candidates its FFT part leaves.
+        const bool refine = spectral && spectral->refines() && !q.rects.empty();
         std::vector<int> alive, next;
         std::vector<double> rowBound(std::size_t(nx), 0.0);
         for (std::int64_t cy = y0; cy < y1; ++cy) {
@@ -351,6 +354,11 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
                 alive.swap(next);
             }
             for (const int cx : alive) {
+                if (refine && spectral->refine(spectralQuery, q.rects, bound0[std::size_t(rowStart + cx)], cx, int(cy)) >
+                                  rawLimit) {
+                    ++ch.stats.rejectedBySpectralBound;
+                    continue;
+                }
                 const double d = overlapDistance(src, layout, cx, int(cy), threshold);
                 if (d > threshold) {
                     ++ch.stats.rejectedByPartialDistance;

@@ -191,6 +191,8 @@ SpectralIndex::SpectralIndex(const FeatureImage& image, int block, const Exec& e
     const std::int64_t maxPairs = std::max<std::int64_t>(1, kSpectralMaxBytes / (16 * std::int64_t(n1_) * n2_));
     used_ = int(std::min<std::int64_t>(used_, 2 * maxPairs));
     pairs_ = (used_ + 1) / 2;
+    fftPairs_ = std::min(pairs_, kFftPairs);
+    fftUsed_ = std::min(used_, 2 * fftPairs_);
     rotation_.resize(std::size_t(C) * used_);
     for (int c = 0; c < C; ++c)
         for (int j = 0; j < used_; ++j)
@@ -219,7 +221,7 @@ SpectralIndex::SpectralIndex(const FeatureImage& image, int block, const Exec& e
             }
             rotated[std::size_t(j) * pixels + i] = s;
             maxAbsRotation = std::max(maxAbsRotation, a);
-            e += s * s;
+            if (j < fftUsed_) e += s * s;
         }
         energy[i] = e;
         energyTotal += e;
@@ -238,12 +240,13 @@ SpectralIndex::SpectralIndex(const FeatureImage& image, int block, const Exec& e
             energyPrefix_[std::size_t(y + 1) * stride + x] = energyPrefix_[std::size_t(y + 1) * stride + width_];
     }
     // As SearchSource::guard: each prefix entry carries <= W + H roundings of size <= u·Σ, a box
-    // combines four; each energy value carries its own used_ + 1 roundings.
-    energyGuard_ = 4.0 * double(width_ + height_ + 2) * kUnit * energyTotal + gamma(used_ + 1) * energyTotal;
+    // combines four; each energy value carries its own fftUsed_ + 1 roundings.
+    energyGuard_ = 4.0 * double(width_ + height_ + 2) * kUnit * energyTotal + gamma(fftUsed_ + 1) * energyTotal;
+    direct_.assign(rotated.begin() + std::ptrdiff_t(std::size_t(fftUsed_) * pixels), rotated.end());
 
-    // The pairs' spectra.
-    spectrum_.resize(pairSize() * std::size_t(pairs_));
-    for (int p = 0; p < pairs_; ++p) {
+    // The FFT pairs' spectra.
+    spectrum_.resize(pairSize() * std::size_t(fftPairs_));
+    for (int p = 0; p < fftPairs_; ++p) {
         const double* re = rotated.data() + std::size_t(2 * p) * pixels;
         const double* im = 2 * p + 1 < used_ ? rotated.data() + std::size_t(2 * p + 1) * pixels : nullptr;
         double n1 = 0, n2 = 0;
@@ -268,8 +271,8 @@ SpectralIndex::SpectralIndex(const FeatureImage& image, int block, const Exec& e
     }
 }
 
-double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vector<std::vector<float>>& target,
-                                const Exec& exec, double* out) const {
+SpectralQuery SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vector<std::vector<float>>& target,
+                                       const Exec& exec, double* out) const {
     const int C = channels_, B = block_, nx = candidatesX_, ny = candidatesY_;
     const std::size_t blockArea = std::size_t(B) * B;
     // The rotated target as pair planes on the block, zero outside the overlap.
@@ -288,7 +291,7 @@ double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vecto
     const double delta = (1 + std::sqrt(2.0) * rowsFft_.relativeError() + 8 * kUnit) * (1 + colsFft_.relativeError()) - 1;
     double productError = 0, productBound = 0, macTerms = 0;
     const std::size_t columnsSize = std::size_t(2) * B * n1_;  // per pair: forwardColumns' output
-    columnsData.resize(columnsSize * std::size_t(pairs_));
+    columnsData.resize(columnsSize * std::size_t(fftPairs_));
     double* const columns = columnsData.data();
     double* const maskPlanes = mask.data();  // the caller's thread_local, not the worker's
 
@@ -296,7 +299,8 @@ double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vecto
     // channels there, sum its norms, and transform those columns along y (pruned to the rows
     // the overlap covers: most columns only cross the top strip). Per-item sums are combined in
     // item order below, so nothing depends on the thread count. (Three items, one per pair,
-    // left one of two threads idle a third of the time, and the rotation was serial.)
+    // left one of two threads idle a third of the time, and the rotation was serial.) The
+    // direct pairs are only rotated: refine() reads them.
     const int tilesPerPair = columnTiles(B);
     const std::int64_t items = std::int64_t(pairs_) * tilesPerPair;
     struct ItemSums {
@@ -315,6 +319,7 @@ double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vecto
                 if (im) std::fill(im + std::size_t(y) * B + x0, im + std::size_t(y) * B + x1, 0.0);
             }
             ItemSums& sum = sums[std::size_t(item)];
+            const bool byFft = p < fftPairs_;
             int rows = 0;  // the columns' support along y
             for (std::size_t r = 0; r < rects.size(); ++r) {
                 const Rect& rc = rects[r];
@@ -336,7 +341,7 @@ double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vecto
                             }
                             v[j - j0] = dot;
                             sum.maxAbs = std::max(sum.maxAbs, a);
-                            sum.t2 += dot * dot;
+                            if (byFft) sum.t2 += dot * dot;
                         }
                         const std::size_t at = std::size_t(rc.y + y) * B + x;
                         re[at] = v[0];
@@ -345,12 +350,13 @@ double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vecto
                         sum.m2 += v[0] * v[0] + v[1] * v[1];
                     }
             }
-            forwardColumns(rowsFft_, prunedFft(rows), re, im, B, rows, B, columns + columnsSize * std::size_t(p), tile,
-                           tile + 1);
+            if (byFft)
+                forwardColumns(rowsFft_, prunedFft(rows), re, im, B, rows, B, columns + columnsSize * std::size_t(p), tile,
+                               tile + 1);
         }
     });
     double t2 = 0, maxAbsRotation = 0;
-    std::vector<double> m1s(static_cast<std::size_t>(pairs_), 0.0), m2s(static_cast<std::size_t>(pairs_), 0.0);
+    std::vector<double> m1s(static_cast<std::size_t>(pairs_), 0.0), m2s(static_cast<std::size_t>(pairs_), 0.0);  // FFT pairs' used
     for (std::int64_t item = 0; item < items; ++item) {
         const ItemSums& sum = sums[std::size_t(item)];
         t2 += sum.t2;
@@ -362,10 +368,10 @@ double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vecto
         m1s[std::size_t(p)] *= 1 + gamma(int(blockArea) + 4);
         m2s[std::size_t(p)] = std::sqrt(m2s[std::size_t(p)]) * (1 + gamma(int(blockArea) + 4));
     }
-    const double t2Error = gamma(int(pixels) * used_ + 1) * t2;
+    const double t2Error = gamma(int(pixels) * fftUsed_ + 1) * t2;
     const double shift = std::sqrt(double(pixels) * used_) * (gamma(C + 2) * maxAbsRotation + rotationError_);
 
-    for (int p = 0; p < pairs_; ++p) {
+    for (int p = 0; p < fftPairs_; ++p) {
         const double m1 = m1s[std::size_t(p)], m2 = m2s[std::size_t(p)];
         const double e1 = pairNorm1_[std::size_t(p)], e2 = pairNorm2_[std::size_t(p)];
         // The stored spectrum: the computed one (within δ·√N·‖e‖₂ of the exact one) rounded to
@@ -375,7 +381,7 @@ double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vecto
         productBound += m1 * root * e2;
         macTerms += (m1 + delta * root * m2) * (1 + delta) * (1 + kFloatUnit) * root * e2;
     }
-    const double zError = productError + gamma(2 * pairs_ + 2) * std::sqrt(2.0) * macTerms;
+    const double zError = productError + gamma(2 * fftPairs_ + 2) * std::sqrt(2.0) * macTerms;
     const double crossError = 2.0 * (zError * (1 + delta) + delta * productBound) / root;  // x2: safety
 
     // Per frequency-row tile: Σ_p conj(M_p)·E_p, then the inverse transform along x.
@@ -390,7 +396,7 @@ double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vecto
         const FftTile* pruned = blockFft_.size() < n2_ ? &blockFft_ : nullptr;
         const std::unique_ptr<double[]> scratch(new double[std::size_t(2) * blockFft_.size() * L]);
         for (std::int64_t tile = t0; tile < t1; ++tile) {
-            for (int p = 0; p < pairs_; ++p) {
+            for (int p = 0; p < fftPairs_; ++p) {
                 forwardRowsTile(colsFft_, pruned, columns + columnsSize * std::size_t(p), B, n1_, int(tile) * L, m, in,
                                 scratch.get());
                 const float* __restrict er = spectrum_.data() + pairSize() * std::size_t(p) + std::size_t(tile) * n2_ * L;
@@ -471,7 +477,32 @@ double SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std::vecto
             }
         }
     });
-    return shift;
+    return {shift, maskPlanes + std::size_t(fftUsed_) * blockArea};
+}
+
+double SpectralIndex::refine(const SpectralQuery& query, const std::vector<Rect>& rects, double raw, int cx,
+                             int cy) const {
+    const int B = block_;
+    const std::size_t blockArea = std::size_t(B) * B, pixels = std::size_t(width_) * height_;
+    double sum = 0;
+    std::int64_t terms = 0;
+    for (const Rect& rc : rects)
+        for (int j = 0; j < used_ - fftUsed_; ++j) {
+            const double* t = query.directTarget + std::size_t(j) * blockArea;
+            const double* e = direct_.data() + std::size_t(j) * pixels;
+            for (int y = 0; y < rc.h; ++y) {
+                const double* ty = t + std::size_t(rc.y + y) * B + rc.x;
+                const double* ey = e + std::size_t(cy + rc.y + y) * width_ + cx + rc.x;
+                for (int x = 0; x < rc.w; ++x) {
+                    const double d = ty[x] - ey[x];
+                    sum += d * d;
+                }
+            }
+            terms += rc.area();
+        }
+    // Each term is one subtraction, one square and one addition away from exact (relative to the
+    // exact sum of squares of the computed values; their own rotation error is in the shift).
+    return raw + sum * (1 - 2 * gamma(int(std::min<std::int64_t>(terms, 1 << 30)) + 2));
 }
 
 const FftTile* SpectralIndex::prunedFft(int rows) const {

@@ -27,6 +27,18 @@ struct Rect;
 
 /// Fraction of the example's feature variance the bound's channels must carry.
 constexpr double kSpectralEnergy = 0.97;
+/// Channel pairs correlated by FFT for every candidate; the bound's further channels are added
+/// directly, only for the candidates the FFT part leaves (about 0.5% of them). On the tablet (6
+/// channels) a third FFT pair cost more than the direct sums: its transforms are per candidate,
+/// the direct sums only per survivor.
+constexpr int kFftPairs = 2;
+
+/// What SpectralIndex::rawBounds leaves for SpectralIndex::refine (valid until the same thread's
+/// next rawBounds call).
+struct SpectralQuery {
+    double shift = 0;                      ///< see SpectralIndex::bound
+    const double* directTarget = nullptr;  ///< the rotated target's direct channels, block x block each
+};
 /// Largest padded FFT area (points) the index is built for; beyond it the search uses box bounds.
 constexpr std::int64_t kSpectralMaxPoints = std::int64_t(1) << 22;
 /// Memory budget of the example's spectra (16 bytes per point and channel pair): above it the
@@ -41,19 +53,26 @@ public:
     static bool fits(int width, int height);
 
     int channelsUsed() const { return used_; }
+    /// Whether some of the bound's channels are added by refine() rather than by FFT.
+    bool refines() const { return used_ > fftUsed_; }
 
     /// Raw bound values of every candidate for the query (rects: disjoint, inside the block;
     /// target[r][channel * area + row * w + col]): out[cy * candidatesX + cx]. Returns the
     /// query's shift: bound(raw, shift) is then a lower bound of the candidate's distance, and
-    /// increases with raw (so raw values order candidates like their bounds).
-    double rawBounds(const std::vector<Rect>& rects, const std::vector<std::vector<float>>& target, const Exec& exec,
-                     double* out) const;
+    /// increases with raw (so raw values order candidates like their bounds). Without refine()
+    /// the raw values cover the FFT channels only (a weaker bound, still valid).
+    SpectralQuery rawBounds(const std::vector<Rect>& rects, const std::vector<std::vector<float>>& target,
+                            const Exec& exec, double* out) const;
+    /// A candidate's raw value with the direct channels added (>= raw, still a raw value for
+    /// bound() with the same shift): their exact rotated distance, less its rounding.
+    double refine(const SpectralQuery& query, const std::vector<Rect>& rects, double raw, int cx, int cy) const;
     double bound(double raw, double shift) const;
     /// A raw value above this has bound(raw, shift) > threshold.
     double rejectionLimit(double threshold, double shift) const;
 
 private:
     int width_, height_, channels_, block_, n1_, n2_, used_, pairs_;
+    int fftPairs_ = 0, fftUsed_ = 0;     // the pairs (channels) correlated by FFT: the first ones
     int candidatesX_, candidatesY_;
     FftTile rowsFft_, colsFft_;          // lengths n1 (along y) and n2 (along x)
     FftTile blockFft_;                   // length bit_ceil(block): the query's pruned transform along x
@@ -69,7 +88,8 @@ private:
     // and the rounding adds only u_float·‖M‖·‖E‖ to the cross-correlation (in the bound's margin).
     std::vector<float, PlaneAllocator<float>> spectrum_;
     std::vector<double> pairNorm1_, pairNorm2_;  // per pair: ‖e_p‖₁ and ‖e_p‖₂ of the packed plane
-    std::vector<double, PlaneAllocator<double>> energyPrefix_;  // prefix sums of Σ_{j<used} (Qᵀe)_j², stride prefixStride()
+    std::vector<double, PlaneAllocator<double>> direct_;  // the rotated example's channels fftUsed_ .. used_
+    std::vector<double, PlaneAllocator<double>> energyPrefix_;  // over the FFT channels: prefix sums of Σ_{j<used} (Qᵀe)_j², stride prefixStride()
     double energyGuard_ = 0;             // bound on the rounding error of one box sum of energy
 
     std::int64_t prefixStride() const { return width_ + 1 + kFftLanes; }  // padded for whole tiles
