@@ -1,6 +1,7 @@
 #include "search/search.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cfloat>
 #include <cmath>
 #include <limits>
@@ -122,16 +123,24 @@ std::vector<std::pair<double, std::int32_t>> smallestBounds(const SearchQuery& q
     parallelFor(n, kGrain, Exec{exec.threads, {}}, [&](std::int64_t i0, std::int64_t i1) {
         std::vector<Entry>& list = chunks[std::size_t(i0 / kGrain)];
         list.reserve(kSeedCandidates + 1);
-        // Indices only grow along the scan, so a later entry is smaller than the list's last
-        // exactly when its bound is: one compare per candidate against a register.
-        bool full = false;
-        double cutoff = 0;
+        // Pass 1 (vectorised): the smallest bound of each residue class of the index mod
+        // kSeedCandidates. At least kSeedCandidates bounds are <= the largest of those minima,
+        // so no bound above it can be among the smallest. (A running cutoff in raster order let
+        // ~8% of the tablet's bounds into the list: they fall along y.)
+        constexpr double kInf = std::numeric_limits<double>::infinity();
+        double lowest[kSeedCandidates];
+        std::fill(std::begin(lowest), std::end(lowest), kInf);
+        for (std::int64_t i = i0; i < i1; i += std::int64_t(kSeedCandidates))
+            for (std::size_t k = 0; k < kSeedCandidates && i + std::int64_t(k) < i1; ++k) {
+                const std::int64_t at = i + std::int64_t(k);
+                const double b = excluded && excluded[at] ? kInf : bound[std::size_t(at)];
+                lowest[k] = std::min(lowest[k], b);
+            }
+        const double cutoff = *std::max_element(std::begin(lowest), std::end(lowest));  // inf: offer all
+        // Pass 2: only the few bounds up to it are offered.
         for (std::int64_t i = i0; i < i1; ++i) {
             const double b = bound[std::size_t(i)];
-            if ((full && !(b < cutoff)) || (excluded && excluded[i])) continue;
-            keep(list, {b, std::int32_t(i)});
-            full = list.size() == kSeedCandidates;
-            if (full) cutoff = list.back().first;
+            if (b <= cutoff && !(excluded && excluded[i])) keep(list, {b, std::int32_t(i)});
         }
     });
     std::vector<Entry> smallest;
@@ -325,18 +334,26 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
         for (std::int64_t cy = y0; cy < y1; ++cy) {
             const std::int64_t rowStart = cy * nx;
             alive.clear();
-            // The hot loop of the cascade (every candidate, ~0.4% survive): locals only, and the
-            // rejections counted without a branch.
+            // The hot loop of the cascade (every candidate, ~0.4% survive): passes are gathered
+            // as a bit mask per 8 candidates (vectorised compares), and only set bits are visited.
             const double* rowBound0 = bound0 + rowStart;
             const std::uint8_t* rowExcluded = q.excluded.empty() ? nullptr : q.excluded.data() + rowStart;
-            std::int64_t rejected = 0;
             const double limit = rawLimit, rowThreshold = threshold;
-            for (int cx = 0; cx < nx; ++cx) {
-                const bool skip = rowExcluded && rowExcluded[cx];
-                const bool reject = spectral ? rowBound0[cx] > limit : rejects(rowBound0[cx], rowThreshold);
-                rejected += std::int64_t(reject & !skip);
-                if (!reject && !skip) alive.push_back(cx);
+            const std::size_t aliveBefore = alive.size();
+            int considered = 0;  // candidates not excluded
+            for (int cx0 = 0; cx0 < nx; cx0 += 8) {
+                const int n = std::min(8, nx - cx0);
+                unsigned pass = 0;
+                for (int k = 0; k < n; ++k) {
+                    const double b = rowBound0[cx0 + k];
+                    const bool skip = rowExcluded && rowExcluded[cx0 + k];
+                    const bool reject = spectral ? b > limit : rejects(b, rowThreshold);
+                    considered += !skip;
+                    pass |= unsigned(!reject && !skip) << k;
+                }
+                for (; pass; pass &= pass - 1) alive.push_back(cx0 + std::countr_zero(pass));
             }
+            const std::int64_t rejected = considered - std::int64_t(alive.size() - aliveBefore);
             (spectral ? ch.stats.rejectedBySpectralBound : ch.stats.rejectedAtLevel[0]) += rejected;
             // Each finer level over the candidates still alive: one vectorised sweep of the whole
             // row while enough of it is alive. A sparse row goes straight to the distance: a
