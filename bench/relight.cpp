@@ -1,6 +1,7 @@
 // Relighting speed: a 4096x4096 PTM in memory to 8-bit RGB, fast kernels (1 and 2 threads)
 // against the plain reference loop, in one run. Also the interleaved (OpenCV CV_32FC(9), BGR)
-// view and the RGB kind. Prints fast/reference ratios and interleaved/planar ratios at the end.
+// view, float output (LRGB) and the RGB kind. Prints fast/reference ratios and
+// interleaved/planar ratios at the end.
 //
 //   bench_relight [--benchmark_filter=...]        (PTMKIT_BENCH_SIZE=1024 for a quick run)
 
@@ -53,7 +54,9 @@ float coefficient(Lcg& g, Kind kind, int p) {
 struct Input {
     std::string key;
     std::unique_ptr<Ptm> planar;
-    std::vector<float> interleaved;  // OpenCV layout: 9 or 18 channels, colour B,G,R
+    // OpenCV layout: 9 or 18 channels, colour B,G,R. A plain heap buffer (4 KB pages, not 64-byte
+    // aligned), unlike the Ptm planes: opencv_perf_ptm gives both the same memory instead.
+    std::vector<float> interleaved;
     CoeffView view;
 };
 
@@ -84,27 +87,29 @@ const Input& input(Kind kind, bool interleaved) {
     return cur;
 }
 
+template <class T = std::uint8_t>
 void setCounters(benchmark::State& state, Kind kind) {
     const double pixels = double(benchSize()) * benchSize();
-    const double bytesPerPixel = 4.0 * planeCount(kind) + 3.0;  // float planes read + 3 bytes written
+    const double bytesPerPixel = 4.0 * planeCount(kind) + 3.0 * sizeof(T);  // float planes read + RGB written
     state.SetItemsProcessed(std::int64_t(state.iterations() * pixels));
     state.SetBytesProcessed(std::int64_t(state.iterations() * pixels * bytesPerPixel));
     state.counters["Mpx/s"] = benchmark::Counter(state.iterations() * pixels / 1e6, benchmark::Counter::kIsRate);
     state.counters["B/px"] = bytesPerPixel;
 }
 
+template <class T = std::uint8_t>
 void runFast(benchmark::State& state, Kind kind, bool interleaved) {
     const Input& in = input(kind, interleaved);
     const int n = benchSize();
-    std::vector<std::uint8_t> out(std::size_t(n) * n * 3, 1);  // touched before timing
-    const RgbBuffer<std::uint8_t> buf{out.data(), std::ptrdiff_t(n) * 3, interleaved};
+    std::vector<T> out(std::size_t(n) * n * 3, T(1));  // touched before timing
+    const RgbBuffer<T> buf{out.data(), std::ptrdiff_t(n) * 3, interleaved};
     const Exec exec{int(state.range(0)), {}};
     for (auto _ : state) {
         relight(in.view, {0.3f, -0.2f, 0.9f}, {}, buf, exec);
         benchmark::DoNotOptimize(out.data());
         benchmark::ClobberMemory();
     }
-    setCounters(state, kind);
+    setCounters<T>(state, kind);
 }
 
 void runReference(benchmark::State& state, Kind kind) {
@@ -122,6 +127,8 @@ void runReference(benchmark::State& state, Kind kind) {
 void BM_Reference_Lrgb8(benchmark::State& s) { runReference(s, Kind::Lrgb); }
 void BM_Relight_Lrgb8(benchmark::State& s) { runFast(s, Kind::Lrgb, false); }
 void BM_Relight_Lrgb8_Interleaved(benchmark::State& s) { runFast(s, Kind::Lrgb, true); }
+void BM_Relight_LrgbFloat(benchmark::State& s) { runFast<float>(s, Kind::Lrgb, false); }
+void BM_Relight_LrgbFloat_Interleaved(benchmark::State& s) { runFast<float>(s, Kind::Lrgb, true); }
 void BM_Reference_Rgb8(benchmark::State& s) { runReference(s, Kind::Rgb); }
 void BM_Relight_Rgb8(benchmark::State& s) { runFast(s, Kind::Rgb, false); }
 void BM_Relight_Rgb8_Interleaved(benchmark::State& s) { runFast(s, Kind::Rgb, true); }
@@ -129,7 +136,9 @@ void BM_Relight_Rgb8_Interleaved(benchmark::State& s) { runFast(s, Kind::Rgb, tr
 // Registration order groups the runs by input, so each big input is built once.
 BENCHMARK(BM_Reference_Lrgb8)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 BENCHMARK(BM_Relight_Lrgb8)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+BENCHMARK(BM_Relight_LrgbFloat)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 BENCHMARK(BM_Relight_Lrgb8_Interleaved)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+BENCHMARK(BM_Relight_LrgbFloat_Interleaved)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 BENCHMARK(BM_Reference_Rgb8)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 BENCHMARK(BM_Relight_Rgb8)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 BENCHMARK(BM_Relight_Rgb8_Interleaved)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
@@ -153,9 +162,14 @@ public:
         std::printf("\nthroughput ratios (fast / plain reference loop, 1 thread):\n");
         for (const auto& [name, v] : mpx_) {
             const bool rgb = name.find("Rgb8") != std::string::npos && name.find("Lrgb8") == std::string::npos;
-            const char* ref = rgb ? "BM_Reference_Rgb8/real_time" : "BM_Reference_Lrgb8/real_time";
-            if (name.rfind("BM_Relight", 0) != 0 || !mpx_.count(ref)) continue;
-            std::printf("  %-44s %8.1f Mpx/s  = %5.2fx reference\n", name.c_str(), v, v / mpx_.at(ref));
+            // Run names carry suffixes (/process_time/real_time): the reference is found by prefix.
+            const std::string refPrefix = rgb ? "BM_Reference_Rgb8/" : "BM_Reference_Lrgb8/";
+            const auto ref = mpx_.lower_bound(refPrefix);
+            const bool haveRef = ref != mpx_.end() && ref->first.rfind(refPrefix, 0) == 0;
+            // (the reference loop writes bytes: float output has no reference to compare with)
+            const bool bytes = name.find("Float") == std::string::npos;
+            if (name.rfind("BM_Relight", 0) != 0 || !bytes || !haveRef) continue;
+            std::printf("  %-44s %8.1f Mpx/s  = %5.2fx reference\n", name.c_str(), v, v / ref->second);
         }
         std::printf("\ninterleaved (OpenCV layout, BGR out) / planar time, same threads:\n");
         for (const auto& [name, t] : times_) {

@@ -165,3 +165,14 @@ TEST(Deinterleave, FusedLrgbKernelEqualsPlanarForEveryColourOrder) {
             } while (std::next_permutation(order.begin() + 6, order.end()));
         }
 }
+
+TEST(Deinterleave, FusedFloatRowsInPairsEqualPlanar) {
+    // Float output of a packed view bigger than kPairedRowsBytes relights two rows at a time:
+    // 1030 columns (a 6-pixel tail), and 461 rows so that the last chunk of rows (16 each)
+    // leaves one row on its own.
+    const int w = 1030, h = 461;
+    ASSERT_GT(std::size_t(w) * h * 9 * sizeof(float), ptm::detail::kPairedRowsBytes);
+    Ptm p = ptm::test::randomPtm(w, h, Kind::Lrgb, 77);
+    poison(p);
+    expectPackedRelightEqualsPlanar(p, {0, 1, 2, 3, 4, 5, 8, 7, 6});
+}

@@ -3,8 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <tuple>
 #include <vector>
 
@@ -256,4 +259,89 @@ TEST(Relight, RejectsBadArguments) {
     bad = {};
     bad.mode = RelightMode(42);
     EXPECT_EQ(fieldOf([&] { relight8(p, {0, 0, 1}, bad); }), "mode");
+}
+
+namespace {
+
+// `p` packed like an OpenCV CV_32FC(9) Mat whose colour channels 6..8 hold the colours in
+// `colourOrder` (colourOrder[c] = channel - 6 of colour c), rows padded with poison floats.
+struct PackedLrgb {
+    std::vector<float> data;
+    CoeffView view;
+};
+PackedLrgb packLrgb(const Ptm& p, const std::array<int, 3>& colourOrder) {
+    const int w = p.width(), h = p.height();
+    const std::ptrdiff_t rowStride = 9 * std::ptrdiff_t(w) + 3;
+    int order[9] = {0, 1, 2, 3, 4, 5, 0, 0, 0};
+    for (int c = 0; c < 3; ++c) order[lrgbColourPlane(c)] = 6 + colourOrder[std::size_t(c)];
+    PackedLrgb r;
+    r.data.assign(std::size_t(rowStride * h), -99.0f);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int q = 0; q < 9; ++q) r.data[std::size_t(y * rowStride + 9 * x + order[q])] = p.at(q, x, y);
+    r.view = CoeffView::interleaved(r.data.data(), w, h, Kind::Lrgb, 9, rowStride, order);
+    return r;
+}
+
+// relight() of the view equals the reference loop, byte for byte and float for float, RGB and BGR.
+void expectEqualsReference(const CoeffView& v, Vec3 light, const std::string& what) {
+    const std::size_t n = std::size_t(v.width) * std::size_t(v.height) * 3;
+    for (bool bgr : {false, true}) {
+        std::vector<std::uint8_t> got8(n), want8(n);
+        std::vector<float> gotF(n), wantF(n);
+        relight(v, light, {}, RgbBuffer<std::uint8_t>{got8.data(), 3 * v.width, bgr});
+        relight(v, light, {}, RgbBuffer<float>{gotF.data(), 3 * v.width, bgr});
+        detail::relightReference(v, light, RgbBuffer<std::uint8_t>{want8.data(), 3 * v.width, bgr});
+        detail::relightReference(v, light, RgbBuffer<float>{wantF.data(), 3 * v.width, bgr});
+        for (std::size_t i = 0; i < n; ++i) {
+            ASSERT_EQ(got8[i], want8[i]) << what << " bgr " << bgr << " element " << i;
+            ASSERT_EQ(gotF[i], wantF[i]) << what << " bgr " << bgr << " element " << i;
+        }
+    }
+}
+
+}  // namespace
+
+TEST(Relight, PackedViewEqualsTheReferenceLoopForEveryColourOrder) {
+    // a0..a5 in channels 0..5 takes the fused kernel (16-pixel blocks, the interleave plan of the
+    // colour order, bytes packed in registers); widths below, at and around one block, and with
+    // several blocks and a tail; an odd height. (Finite coefficients only: the reference loop
+    // lets NaN through where relight writes 0; Deinterleave.* checks NaN against planar.)
+    for (int w : {1, 15, 16, 17, 47, 100}) {
+        const Ptm p = ptm::test::randomPtm(w, 3, Kind::Lrgb, unsigned(100 + w));
+        std::array<int, 3> colourOrder{0, 1, 2};
+        do {
+            const PackedLrgb packed = packLrgb(p, colourOrder);
+            for (Vec3 light : {Vec3{0.3f, 0.4f, 0.866f}, Vec3{-0.7f, 0.1f, -0.2f}})
+                expectEqualsReference(packed.view, light,
+                                      "width " + std::to_string(w) + " order " + std::to_string(colourOrder[0]) +
+                                          std::to_string(colourOrder[1]) + std::to_string(colourOrder[2]));
+        } while (std::next_permutation(colourOrder.begin(), colourOrder.end()));
+    }
+}
+
+TEST(Relight, PackedViewRoundsEveryByteValueLikeTheReferenceLoop) {
+    // L = 1 (light straight on, a5 = 1), so each output is its colour: every byte value 0..255 at
+    // every output position of a block, from colours just below, at and just above the rounding
+    // boundaries (k + 0.5) / 255, plus values that clamp.
+    const int w = 16 * 17, h = 3;
+    Ptm p(w, h, Kind::Lrgb);
+    for (std::size_t i = 0; i < p.pixelCount(); ++i) {
+        p.plane(5)[i] = 1.0f;
+        for (int c = 0; c < 3; ++c) {
+            const std::size_t q = 3 * i + std::size_t(c);
+            const float boundary = float((double(q % 256) + 0.5) / 255.0);
+            const float below = std::nextafter(boundary, 0.0f), above = std::nextafter(boundary, 1.0f);
+            float v = q % 3 == 0 ? below : q % 3 == 1 ? boundary : above;
+            if (q % 97 == 0) v = q % 2 ? 1.5f : -0.25f;
+            p.plane(lrgbColourPlane(c))[i] = v;
+        }
+    }
+    const PackedLrgb packed = packLrgb(p, {2, 1, 0});
+    expectEqualsReference(packed.view, {0, 0, 1}, "byte values");
+    std::vector<std::uint8_t> out(p.pixelCount() * 3);
+    relight(packed.view, {0, 0, 1}, {}, RgbBuffer<std::uint8_t>{out.data(), 3 * w, true});
+    std::array<bool, 256> seen{};
+    for (std::uint8_t b : out) seen[b] = true;
+    EXPECT_EQ(std::count(seen.begin(), seen.end(), true), 256);
 }

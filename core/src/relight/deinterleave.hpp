@@ -60,6 +60,10 @@ namespace split512 {
 //  Round 2: lane j of channel c (r = c mod 3) is lane (9j + c) % 16 of mix[r][(9j + c) / 48]:
 //           a two-source permute takes the lanes of mix[r][0] and mix[r][1], a masked permute
 //           those of mix[r][2] (this replaced two blends and a permute: 18 fewer instructions).
+//           Gathering a lane's one element by two blends of mix[r][0..2] and then one permute
+//           into pixel order trades a permute for two blends; in the fused relight kernel on
+//           Zen 5 that measured the same for 1-4 of the 9 channels and slower for more (8% for
+//           all 9), so round 2 stays all permutes.
 struct Split9Plan {
     std::uint16_t round1[3][2];  // blend masks: lanes taken from vector 3m+1, from vector 3m+2
     std::int32_t lane[9][16];    // round 2 indices: (9j + c) % 16, +16 when in mix[r][1]
@@ -124,17 +128,24 @@ namespace split512 {
 /// How far ahead blocks are prefetched (best of 32..256 for the split-only loop).
 inline constexpr std::uintptr_t kPrefetchPixels = 128;
 
-/// The 16 pixels at `block` (P = 9 or 18 floats each) split into out[c] = channel c.
-template <int P>
+/// The 16 pixels at `block` (P = 9 or 18 floats each) split into out[c] = channel c; the
+/// pixels `Prefetch` ahead are prefetched.
+template <int P, std::uintptr_t Prefetch = kPrefetchPixels>
 inline void loadBlock(const float* block, __m512 out[P]) {
     // The transposes fill the out-of-order window, so the hardware prefetcher alone left the
     // split-only loop waiting on memory (3.0 -> 2.1 ns/px with this prefetch; inside the full
     // relight the gain was within the noise of the loaded machine). Prefetch is a hint that
     // never faults; the address is formed as an integer since it may lie past the buffer.
-    const std::uintptr_t ahead = reinterpret_cast<std::uintptr_t>(block) + kPrefetchPixels * P * sizeof(float);
+    const std::uintptr_t ahead = reinterpret_cast<std::uintptr_t>(block) + Prefetch * P * sizeof(float);
     for (int k = 0; k < P; ++k) _mm_prefetch(reinterpret_cast<const char*>(ahead + 64 * k), _MM_HINT_T0);
     __m512 in[P];
-    for (int k = 0; k < P; ++k) in[k] = _mm512_loadu_ps(block + 16 * k);
+    for (int k = 0; k < P; ++k) {
+        in[k] = _mm512_loadu_ps(block + 16 * k);
+        // Kept a plain load: GCC otherwise folds it into round 1's blends as masked loads, which
+        // on AMD Zen 5 are twice as slow when they cross cache lines (pixels not 64-byte
+        // aligned, e.g. a malloc'd buffer: 2.0 instead of 1.0 ns/px at 1024² from memory).
+        asm("" : "+v"(in[k]));
+    }
     if constexpr (P == 9)
         split9(in, out);
     else
@@ -143,6 +154,10 @@ inline void loadBlock(const float* block, __m512 out[P]) {
 
 }  // namespace split512
 #endif
+
+/// Packed LRGB views of more coefficient bytes than this relight to float two rows at a time
+/// with AVX-512 (see defaultRows in relight.cpp): about half the last-level cache of one Zen 5 CCD.
+inline constexpr std::size_t kPairedRowsBytes = std::size_t(16) << 20;
 
 /// dst[c][i] = src[P * i + c] for the n pixels at src (P = 9 or 18 floats each), c < P.
 template <int P>

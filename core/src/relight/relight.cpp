@@ -138,35 +138,86 @@ inline __m512 vmin(__m512 a, __m512 b) { return _mm512_maskz_min_ps(kAll, a, b);
 inline __m128i truncToBytes(__m512 a) { return _mm512_maskz_cvtepi32_epi8(kAll, _mm512_maskz_cvttps_epi32(kAll, a)); }
 
 // Interleaving three channel vectors o[0..2] into 48 consecutive values: output element
-// e = 3j + k is pixel j of o[from[k]]. Output vector v is one permute3 of o[0], o[1], o[2]
-// (a two-source and a masked permute). The plan is data, so any colour order costs the same.
+// e = 16v + l = 3j + k (vector v, lane l) is pixel j of o[from[k]]; its channel is k = (v + l) % 3.
+// As 3 is coprime to 16, one permute per channel puts each pixel j at lane (3j + k) % 16, its lane
+// in whichever output vector holds it (pixel 11 (l - k) mod 16 at lane l: 3 * 11 = 1 mod 16).
+// The three permuted vectors X[0..2] are then blended with fixed masks: W[u] takes lane l from
+// X[(u + l) % 3]. Storing W[u] as output vector (u - t) % 3 makes X[k'] the one output channel
+// k = (k' - t) % 3 needs; t is chosen so that X[0] is always o[0] (a one-source permute) and
+// X[1], X[2] two-source permutes of (o[1], o[2]). So any colour order is three permutes and six
+// blends whose masks are compile-time constants (kept in mask registers), the order being in
+// the permute indices and the store offsets. With AVX512_VBMI, bytes take a shorter way: see
+// storeInterleaved.
 struct Interleave3Plan {
-    __m512i lane[3];       // lane l of output v: pixel j, +16 when it comes from o[1]
-    __mmask16 fromLast[3];  // the lanes taken from o[2]
+    __m512i lane[3];           // X[k'] lane l <- pixel idx % 16 of o[0] (k' = 0), o[1] / o[2] (+16)
+    std::ptrdiff_t store[3];   // W[u] goes to output element store[u] = 16 ((u - t) mod 3)
+#if defined(__AVX512VBMI__)
+    __m512i bytes;             // byte e of the output <- byte bytes[e] of the packed [o0 o1 o2 o2]
+#endif
 };
 Interleave3Plan makeInterleave3Plan(const int from[3]) {
     Interleave3Plan s{};
-    for (int v = 0; v < 3; ++v) {
+    int to[3] = {};  // o[s] goes to output channel to[s]
+    for (int k = 0; k < 3; ++k) to[from[k]] = k;
+    const int t = (3 - to[0]) % 3;
+    for (int x = 0; x < 3; ++x) {
+        const int k = (x - t + 3) % 3, src = from[k];
         alignas(64) std::int32_t lane[16];
-        unsigned mask = 0;
-        for (int l = 0; l < 16; ++l) {
-            const int e = 16 * v + l, j = e / 3, src = from[e % 3];
-            lane[l] = j + (src == 1 ? 16 : 0);
-            if (src == 2) mask |= 1u << l;
-        }
-        s.lane[v] = _mm512_load_si512(lane);
-        s.fromLast[v] = __mmask16(mask);
+        for (int l = 0; l < 16; ++l) lane[l] = (11 * (l - k + 16)) % 16 + (src == 2 ? 16 : 0);
+        s.lane[x] = _mm512_load_si512(lane);
     }
+    for (int u = 0; u < 3; ++u) s.store[u] = 16 * ((u - t + 3) % 3);
+#if defined(__AVX512VBMI__)
+    alignas(64) std::uint8_t bytes[64] = {};
+    for (int e = 0; e < 48; ++e) {
+        const int j = e / 3;
+        bytes[e] = std::uint8_t(16 * (j / 4) + 4 * from[e % 3] + j % 4);
+    }
+    s.bytes = _mm512_load_si512(bytes);
+#endif
     return s;
+}
+
+// The three clamped channel vectors (for bytes: times 255, plus 0.5) interleaved into out[0..48).
+template <class T>
+inline void storeInterleaved(const __m512 o[3], const Interleave3Plan& plan, T* out) {
+#if defined(__AVX512VBMI__)
+    if constexpr (std::is_same_v<T, std::uint8_t>) {
+        // Truncated to int32, packed within 128-bit lanes to bytes [o0 o1 o2 o2] (4 pixels each
+        // per lane; the values are in [0.5, 255.5], so nothing saturates), then one byte permute
+        // into output order: 4 shuffles instead of 6 permutes and 3 two-uop narrowing stores.
+        constexpr __mmask64 kAllBytes = ~__mmask64(0), kOutBytes = (__mmask64(1) << 48) - 1;
+        __m512i i[3];
+        for (int s = 0; s < 3; ++s) i[s] = _mm512_maskz_cvttps_epi32(kAll, o[s]);
+        const __m512i packed =
+            _mm512_packus_epi16(_mm512_packus_epi32(i[0], i[1]), _mm512_packus_epi32(i[2], i[2]));
+        _mm512_mask_storeu_epi8(out, kOutBytes, _mm512_maskz_permutexvar_epi8(kAllBytes, plan.bytes, packed));
+        return;
+    }
+#endif
+    const __m512 x[3] = {_mm512_maskz_permutexvar_ps(kAll, plan.lane[0], o[0]),
+                         _mm512_maskz_permutex2var_ps(kAll, o[1], plan.lane[1], o[2]),
+                         _mm512_maskz_permutex2var_ps(kAll, o[1], plan.lane[2], o[2])};
+    // Lanes l % 3 == 0, 1, 2.
+    constexpr __mmask16 kThird[3] = {0x9249, 0x2492, 0x4924};
+    for (int u = 0; u < 3; ++u) {
+        // W[u] lane l from X[(u + l) % 3]: X[1] where l % 3 == (1 - u) % 3, X[2] where (2 - u) % 3.
+        const __m512 w = _mm512_mask_blend_ps(kThird[(5 - u) % 3],
+                                              _mm512_mask_blend_ps(kThird[(4 - u) % 3], x[0], x[1]), x[2]);
+        if constexpr (std::is_same_v<T, std::uint8_t>)
+            _mm_storeu_si128(reinterpret_cast<__m128i*>(out + plan.store[u]), truncToBytes(w));
+        else
+            _mm512_storeu_ps(out + plan.store[u], w);
+    }
 }
 
 // Packed LRGB pixels whose channels 0..5 are a0..a5 (the OpenCV layout; the colours may be in
 // any order in 6..8): `blocks` x 16 pixels from each of R rows, src[r] -> out[r], the rows in
-// lockstep (R input streams keep more memory requests in flight than one). Every channel stays
-// in a register: the indices are compile-time constants, the colour order lives in `plan`.
+// lockstep, prefetching `Prefetch` pixels ahead. Every channel stays in a register: the indices
+// are compile-time constants, the colour order lives in `plan`.
 // Not inlined: inlined into defaultRows, GCC reloaded the constants every block (~1.25x the
-// time at 512^2). (Local copies of the row pointers, advanced per block, were slower still.)
-template <class T, int R>
+// time at 512^2).
+template <class T, int R, std::uintptr_t Prefetch>
 [[gnu::noinline]] void lrgbPackedBlocks(const float* const* srcRows, int blocks, const Monomials& m,
                                         const Interleave3Plan& plan, T* const* outRows) {
     const __m512 uu = _mm512_set1_ps(m.uu), vv = _mm512_set1_ps(m.vv), uv = _mm512_set1_ps(m.uv);
@@ -178,7 +229,7 @@ template <class T, int R>
             const float* src = srcRows[r] + std::ptrdiff_t(b) * 9 * 16;
             T* out = outRows[r] + std::ptrdiff_t(b) * 3 * 16;
             __m512 c[9];
-            split512::loadBlock<9>(src, c);
+            split512::loadBlock<9, Prefetch>(src, c);
             __m512 L = _mm512_add_ps(_mm512_mul_ps(c[0], uu), _mm512_mul_ps(c[1], vv));
             L = _mm512_add_ps(L, _mm512_mul_ps(c[2], uv));
             L = _mm512_add_ps(L, _mm512_mul_ps(c[3], u));
@@ -189,13 +240,7 @@ template <class T, int R>
                 o[k] = vmin(vmax(_mm512_mul_ps(c[6 + k], L), zero), one);
                 if constexpr (std::is_same_v<T, std::uint8_t>) o[k] = _mm512_add_ps(_mm512_mul_ps(o[k], scale), half);
             }
-            for (int k = 0; k < 3; ++k) {
-                const __m512 w = split512::permute3(o[0], o[1], o[2], plan.lane[k], plan.fromLast[k]);
-                if constexpr (std::is_same_v<T, std::uint8_t>)
-                    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 16 * k), truncToBytes(w));
-                else
-                    _mm512_storeu_ps(out + 16 * k, w);
-            }
+            storeInterleaved(o, plan, out);
         }
 }
 
@@ -257,25 +302,31 @@ void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out
         for (int k = 0; k < 3; ++k) from[k] = packed.channel[6 + slot[k]] - 6;
         plan = makeInterleave3Plan(from);
     }
+    // One row at a time, prefetching 256 pixels ahead, measured best on this AMD Zen 5, except
+    // for float output of an image too big for the last-level cache, where two rows in lockstep
+    // (two streams keep more memory requests in flight) prefetching 128 ahead were better.
+    // opencv_perf_ptm (module / planar core, alternating), against two rows everywhere:
+    // float 512² 1.10-1.23x -> 0.97-1.12x; bytes 1024² 1.32x -> 1.13-1.20x; float 1024²
+    // 1.43-1.53x with one row against 1.20-1.40x with two.
+    const bool pairs = std::is_same_v<T, float> &&
+                       std::size_t(v.width) * std::size_t(v.height) * 9 * sizeof(float) > kPairedRowsBytes;
 #endif
     for (int y = y0; y < y1; ++y) {
 #if defined(__AVX512F__)
-        // Whole blocks fused, two rows at a time (one stream left memory idle: 2 rows cut the time per
-        // pixel ~1.8x at 1024^2; 4 rows measured no better); row tails via tiles.
-        if (fused) {
-            const int blocks = v.width / 16, pair = y + 1 < y1 ? 2 : 1;
+        if (fused) {  // whole blocks fused, the rows' tails via tiles
+            const int blocks = v.width / 16, rows = pairs && y + 1 < y1 ? 2 : 1;
             const float* srcRows[2];
             T* outRows[2];
-            for (int r = 0; r < pair; ++r) {
+            for (int r = 0; r < rows; ++r) {
                 srcRows[r] = packed.data + std::ptrdiff_t(y + r) * v.rowStride;
                 outRows[r] = out.data + std::ptrdiff_t(y + r) * out.rowStride;
             }
-            if (pair == 2)
-                lrgbPackedBlocks<T, 2>(srcRows, blocks, m, plan, outRows);
+            if (rows == 2)
+                lrgbPackedBlocks<T, 2, 128>(srcRows, blocks, m, plan, outRows);
             else
-                lrgbPackedBlocks<T, 1>(srcRows, blocks, m, plan, outRows);
-            for (int r = 0; r < pair; ++r) tiles(y + r, 16 * blocks);
-            y += pair - 1;
+                lrgbPackedBlocks<T, 1, 256>(srcRows, blocks, m, plan, outRows);
+            for (int r = 0; r < rows; ++r) tiles(y + r, 16 * blocks);
+            y += rows - 1;
             continue;
         }
 #endif
