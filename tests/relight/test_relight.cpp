@@ -345,3 +345,32 @@ TEST(Relight, PackedViewRoundsEveryByteValueLikeTheReferenceLoop) {
     for (std::uint8_t b : out) seen[b] = true;
     EXPECT_EQ(std::count(seen.begin(), seen.end(), true), 256);
 }
+
+TEST(Relight, PlanarLrgbEqualsTheReferenceLoopInBothColourOrders) {
+    // A Ptm's own layout takes the same 16-pixel block kernel as the packed one, tails by the row loop.
+    for (int w : {1, 15, 16, 17, 47, 100}) {
+        const Ptm p = ptm::test::randomPtm(w, 3, Kind::Lrgb, unsigned(300 + w));
+        for (Vec3 light : {Vec3{0.3f, 0.4f, 0.866f}, Vec3{-0.7f, 0.1f, -0.2f}})
+            expectEqualsReference(CoeffView::of(p), light, "planar width " + std::to_string(w));
+    }
+}
+
+TEST(Relight, StreamedFloatOutputEqualsTheReferenceLoop) {
+    // Float output of a view beyond 16 MB (coefficients and output) into 64-byte aligned rows is
+    // written with streaming stores, planar and packed alike; the values must not change.
+    const int w = 1024, h = 400;
+    const Ptm p = ptm::test::randomPtm(w, h, Kind::Lrgb, 17);
+    const PackedLrgb packed = packLrgb(p, {2, 1, 0});
+    const std::size_t n = std::size_t(w) * h * 3;
+    std::vector<float> storage(n + 16);
+    float* out = storage.data();
+    while (reinterpret_cast<std::uintptr_t>(out) % 64 != 0) ++out;
+    std::vector<float> want(n);
+    for (const CoeffView& v : {CoeffView::of(p), packed.view})
+        for (bool bgr : {false, true}) {
+            const Vec3 light{0.2f, -0.3f, 0.9f};
+            relight(v, light, {}, RgbBuffer<float>{out, 3 * w, bgr});
+            detail::relightReference(v, light, RgbBuffer<float>{want.data(), 3 * w, bgr});
+            for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(out[i], want[i]) << "bgr " << bgr << " element " << i;
+        }
+}

@@ -179,7 +179,9 @@ Interleave3Plan makeInterleave3Plan(const int from[3]) {
 }
 
 // The three clamped channel vectors (for bytes: times 255, plus 0.5) interleaved into out[0..48).
-template <class T>
+// With Stream (float only; out 64-byte aligned), non-temporal stores: an output larger than the
+// caches is then not read in before it is overwritten.
+template <class T, bool Stream = false>
 inline void storeInterleaved(const __m512 o[3], const Interleave3Plan& plan, T* out) {
 #if defined(__AVX512VBMI__)
     if constexpr (std::is_same_v<T, std::uint8_t>) {
@@ -206,6 +208,8 @@ inline void storeInterleaved(const __m512 o[3], const Interleave3Plan& plan, T* 
                                               _mm512_mask_blend_ps(kThird[(4 - u) % 3], x[0], x[1]), x[2]);
         if constexpr (std::is_same_v<T, std::uint8_t>)
             _mm_storeu_si128(reinterpret_cast<__m128i*>(out + plan.store[u]), truncToBytes(w));
+        else if constexpr (Stream)
+            _mm512_stream_ps(out + plan.store[u], w);
         else
             _mm512_storeu_ps(out + plan.store[u], w);
     }
@@ -217,19 +221,24 @@ inline void storeInterleaved(const __m512 o[3], const Interleave3Plan& plan, T* 
 // are compile-time constants, the colour order lives in `plan`.
 // Not inlined: inlined into defaultRows, GCC reloaded the constants every block (~1.25x the
 // time at 512^2).
-template <class T, int R, std::uintptr_t Prefetch>
+// With Planar, srcRows are instead the 9 planes' rows of one row (R = 1), a Ptm's own layout:
+// the same arithmetic and stores, so both layouts are rendered alike.
+template <class T, int R, std::uintptr_t Prefetch, bool Planar = false, bool Stream = false>
 [[gnu::noinline]] void lrgbPackedBlocks(const float* const* srcRows, int blocks, const Monomials& m,
                                         const Interleave3Plan& plan, T* const* outRows) {
+    static_assert(!Planar || R == 1);
     const __m512 uu = _mm512_set1_ps(m.uu), vv = _mm512_set1_ps(m.vv), uv = _mm512_set1_ps(m.uv);
     const __m512 u = _mm512_set1_ps(m.u), v = _mm512_set1_ps(m.v);
     const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
     const __m512 scale = _mm512_set1_ps(255.0f), half = _mm512_set1_ps(0.5f);
     for (int b = 0; b < blocks; ++b)
         for (int r = 0; r < R; ++r) {
-            const float* src = srcRows[r] + std::ptrdiff_t(b) * 9 * 16;
             T* out = outRows[r] + std::ptrdiff_t(b) * 3 * 16;
             __m512 c[9];
-            split512::loadBlock<9, Prefetch>(src, c);
+            if constexpr (Planar)
+                for (int k = 0; k < 9; ++k) c[k] = _mm512_loadu_ps(srcRows[k] + std::ptrdiff_t(b) * 16);
+            else
+                split512::loadBlock<9, Prefetch>(srcRows[r] + std::ptrdiff_t(b) * 9 * 16, c);
             __m512 L = _mm512_add_ps(_mm512_mul_ps(c[0], uu), _mm512_mul_ps(c[1], vv));
             L = _mm512_add_ps(L, _mm512_mul_ps(c[2], uv));
             L = _mm512_add_ps(L, _mm512_mul_ps(c[3], u));
@@ -240,8 +249,19 @@ template <class T, int R, std::uintptr_t Prefetch>
                 o[k] = vmin(vmax(_mm512_mul_ps(c[6 + k], L), zero), one);
                 if constexpr (std::is_same_v<T, std::uint8_t>) o[k] = _mm512_add_ps(_mm512_mul_ps(o[k], scale), half);
             }
-            storeInterleaved(o, plan, out);
+            storeInterleaved<T, Stream>(o, plan, out);
         }
+}
+
+// Streaming stores pay off only for outputs that cannot stay cached: float output of views
+// whose coefficients and output together exceed this (measured at 1024², module and core alike).
+constexpr std::size_t kStreamBytes = std::size_t(16) << 20;
+
+template <class T>
+bool streams(const CoeffView& v, const RgbBuffer<T>& out) {
+    const std::size_t pixels = std::size_t(v.width) * std::size_t(v.height);
+    return std::is_same_v<T, float> && pixels * (planeCount(v.kind) + 3) * sizeof(float) > kStreamBytes &&
+           reinterpret_cast<std::uintptr_t>(out.data) % 64 == 0 && (out.rowStride * sizeof(T)) % 64 == 0;
 }
 
 // The fused kernel's precondition: a0..a5 in channels 0..5.
@@ -258,6 +278,29 @@ void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out
     const int planes = planeCount(v.kind);
     const float* p[18];
     if (v.pixelStride == 1) {  // planar or contiguous: the kernels read the view directly
+#if defined(__AVX512F__)
+        if (v.kind == Kind::Lrgb) {  // whole blocks through the packed kernel's code, the tails by lrgbRow
+            const Interleave3Plan plan = makeInterleave3Plan(slot);
+            const bool stream = streams(v, out);
+            const int blocks = v.width / 16;
+            for (int y = y0; y < y1; ++y) {
+                const std::ptrdiff_t row = std::ptrdiff_t(y) * v.rowStride;
+                for (int q = 0; q < planes; ++q) p[q] = v.base[q] + row;
+                T* outRow = out.data + std::ptrdiff_t(y) * out.rowStride;
+                if (stream)
+                    lrgbPackedBlocks<T, 1, 0, true, true>(p, blocks, m, plan, &outRow);
+                else
+                    lrgbPackedBlocks<T, 1, 0, true, false>(p, blocks, m, plan, &outRow);
+                const int x0 = 16 * blocks;
+                if (x0 < v.width) {
+                    for (int q = 0; q < planes; ++q) p[q] += x0;
+                    defaultRow(v.kind, v.width - x0, m, p, slot, outRow + 3 * std::ptrdiff_t(x0));
+                }
+            }
+            if (stream) _mm_sfence();  // streamed stores are weakly ordered: visible before we return
+            return;
+        }
+#endif
         for (int y = y0; y < y1; ++y) {
             const std::ptrdiff_t row = std::ptrdiff_t(y) * v.rowStride;
             for (int q = 0; q < planes; ++q) p[q] = v.base[q] + row;
@@ -310,6 +353,7 @@ void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out
     // 1.43-1.53x with one row against 1.20-1.40x with two.
     const bool pairs = std::is_same_v<T, float> &&
                        std::size_t(v.width) * std::size_t(v.height) * 9 * sizeof(float) > kPairedRowsBytes;
+    const bool stream = fused && streams(v, out);
 #endif
     for (int y = y0; y < y1; ++y) {
 #if defined(__AVX512F__)
@@ -321,8 +365,12 @@ void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out
                 srcRows[r] = packed.data + std::ptrdiff_t(y + r) * v.rowStride;
                 outRows[r] = out.data + std::ptrdiff_t(y + r) * out.rowStride;
             }
-            if (rows == 2)
+            if (rows == 2 && stream)
+                lrgbPackedBlocks<T, 2, 128, false, true>(srcRows, blocks, m, plan, outRows);
+            else if (rows == 2)
                 lrgbPackedBlocks<T, 2, 128>(srcRows, blocks, m, plan, outRows);
+            else if (stream)
+                lrgbPackedBlocks<T, 1, 256, false, true>(srcRows, blocks, m, plan, outRows);
             else
                 lrgbPackedBlocks<T, 1, 256>(srcRows, blocks, m, plan, outRows);
             for (int r = 0; r < rows; ++r) tiles(y + r, 16 * blocks);
@@ -332,6 +380,9 @@ void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out
 #endif
         tiles(y, 0);
     }
+#if defined(__AVX512F__)
+    if (stream) _mm_sfence();  // streamed stores are weakly ordered: visible before we return
+#endif
 }
 
 // ---- Enhancement modes: per pixel, any view -------------------------------------------------
