@@ -89,7 +89,7 @@ void forwardColumns(const FftTile& fft, const FftTile* pruned, const double* re,
     const int n1 = fft.size();
     Tile t(n1);
     const int m = pruned ? pruned->size() : n1;
-    Tile in(m);
+    Tile in(pruned ? m : 0);  // the pruned transform's input; unused by the full one
     const std::unique_ptr<double[]> scratch(pruned ? new double[std::size_t(2) * m * L] : nullptr);
     Tile& dst = pruned ? in : t;
     double* outIm = out + std::size_t(w) * n1;
@@ -346,8 +346,10 @@ SpectralQuery SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std
                         const std::size_t at = std::size_t(rc.y + y) * B + x;
                         re[at] = v[0];
                         if (im) im[at] = v[1];
-                        sum.m1 += modulus(v[0], v[1]);
-                        sum.m2 += v[0] * v[0] + v[1] * v[1];
+                        if (byFft) {  // the norms enter only the FFT's error bound
+                            sum.m1 += modulus(v[0], v[1]);
+                            sum.m2 += v[0] * v[0] + v[1] * v[1];
+                        }
                     }
             }
             if (byFft)
@@ -356,15 +358,17 @@ SpectralQuery SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std
         }
     });
     double t2 = 0, maxAbsRotation = 0;
-    std::vector<double> m1s(static_cast<std::size_t>(pairs_), 0.0), m2s(static_cast<std::size_t>(pairs_), 0.0);  // FFT pairs' used
+    std::vector<double> m1s(static_cast<std::size_t>(fftPairs_), 0.0), m2s(static_cast<std::size_t>(fftPairs_), 0.0);
     for (std::int64_t item = 0; item < items; ++item) {
         const ItemSums& sum = sums[std::size_t(item)];
         t2 += sum.t2;
         maxAbsRotation = std::max(maxAbsRotation, sum.maxAbs);
-        m1s[std::size_t(item / tilesPerPair)] += sum.m1;
-        m2s[std::size_t(item / tilesPerPair)] += sum.m2;
+        if (item / tilesPerPair < fftPairs_) {
+            m1s[std::size_t(item / tilesPerPair)] += sum.m1;
+            m2s[std::size_t(item / tilesPerPair)] += sum.m2;
+        }
     }
-    for (int p = 0; p < pairs_; ++p) {
+    for (int p = 0; p < fftPairs_; ++p) {
         m1s[std::size_t(p)] *= 1 + gamma(int(blockArea) + 4);
         m2s[std::size_t(p)] = std::sqrt(m2s[std::size_t(p)]) * (1 + gamma(int(blockArea) + 4));
     }

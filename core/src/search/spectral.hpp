@@ -41,8 +41,9 @@ struct SpectralQuery {
 };
 /// Largest padded FFT area (points) the index is built for; beyond it the search uses box bounds.
 constexpr std::int64_t kSpectralMaxPoints = std::int64_t(1) << 22;
-/// Memory budget of the example's spectra (16 bytes per point and channel pair): above it the
-/// bound uses fewer channels.
+/// Memory budget of the example's spectra, counted at 16 bytes per point and channel pair (they
+/// are stored in float now, and only for the FFT pairs, so the budget is conservative): above it
+/// the bound uses fewer channels.
 constexpr std::int64_t kSpectralMaxBytes = std::int64_t(1) << 28;
 
 class SpectralIndex {
@@ -89,7 +90,7 @@ private:
     std::vector<float, PlaneAllocator<float>> spectrum_;
     std::vector<double> pairNorm1_, pairNorm2_;  // per pair: ‖e_p‖₁ and ‖e_p‖₂ of the packed plane
     std::vector<double, PlaneAllocator<double>> direct_;  // the rotated example's channels fftUsed_ .. used_
-    std::vector<double, PlaneAllocator<double>> energyPrefix_;  // over the FFT channels: prefix sums of Σ_{j<used} (Qᵀe)_j², stride prefixStride()
+    std::vector<double, PlaneAllocator<double>> energyPrefix_;  // prefix sums of Σ_{j<fftUsed} (Qᵀe)_j², stride prefixStride()
     double energyGuard_ = 0;             // bound on the rounding error of one box sum of energy
 
     std::int64_t prefixStride() const { return width_ + 1 + kFftLanes; }  // padded for whole tiles
