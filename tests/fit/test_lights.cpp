@@ -143,17 +143,24 @@ std::vector<ImageView> viewsOf(const std::vector<std::vector<std::uint8_t>>& pho
     for (const auto& p : photos) views.push_back(ImageView::packed(p.data(), w, h, 3, SampleType::U8));
     return views;
 }
+
+// Synthetic dim-rim photos of circle c, in which findSphere must find c; returns the photos.
+std::vector<std::vector<std::uint8_t>> expectSphereFound(int w, int h, const Circle& c, double scale,
+                                                         double centreTolerance, double radiusTolerance) {
+    auto photos = dimRimPhotos(w, h, c, scale);
+    const Circle found = findSphere(viewsOf(photos, w, h));
+    EXPECT_NEAR(found.x, c.x, centreTolerance);
+    EXPECT_NEAR(found.y, c.y, centreTolerance);
+    EXPECT_NEAR(found.r, c.r, radiusTolerance);
+    return photos;
+}
 }  // namespace
 
 TEST(Sphere, FoundWithoutAMaskFromADimRimAmongHighlightsAndNoise) {
     const int w = 200, h = 150;
     const Circle c{112.4, 71.8, 46.3};
-    const auto photos = dimRimPhotos(w, h, c, 1.0);
+    const auto photos = expectSphereFound(w, h, c, 1.0, 1.0, 1.5);
     const std::vector<ImageView> views = viewsOf(photos, w, h);
-    const Circle found = findSphere(views);
-    EXPECT_NEAR(found.x, c.x, 1.0);
-    EXPECT_NEAR(found.y, c.y, 1.0);
-    EXPECT_NEAR(found.r, c.r, 1.5);
     // The same inside a region (coordinates stay the photo's).
     SphereSearch in;
     in.region = {50, 10, 130, 125};
@@ -178,12 +185,7 @@ TEST(Sphere, LargePhotosAreSearchedAtAReducedScaleAndRefinedAtFullResolution) {
     // 1.2 MP: searched at half scale (at most about a megapixel), refined on the full photos.
     const int w = 1280, h = 960;
     const Circle c{719.4, 459.5, 296.3};
-    const auto photos = dimRimPhotos(w, h, c, 6.0);
-    const std::vector<ImageView> views = viewsOf(photos, w, h);
-    const Circle found = findSphere(views);
-    EXPECT_NEAR(found.x, c.x, 1.5);
-    EXPECT_NEAR(found.y, c.y, 1.5);
-    EXPECT_NEAR(found.r, c.r, 2.5);
+    expectSphereFound(w, h, c, 6.0, 1.5, 2.5);
 }
 
 TEST(Sphere, PerspectiveTendsToOrthographicAndCorrectsOffAxisSpheres) {
