@@ -94,7 +94,8 @@ inline __m512 permute3(__m512 a, __m512 b, __m512 c, __m512i idx, __mmask16 from
     return _mm512_mask_permutexvar_ps(_mm512_permutex2var_ps(a, idx, b), fromC, idx, c);
 }
 
-inline void split9(const __m512 in[9], __m512 out[9]) {
+// Always inlined: called out of line, its 9 results go through memory (2x the relight time).
+[[gnu::always_inline]] inline void split9(const __m512 in[9], __m512 out[9]) {
     __m512 mix[3][3];
     for (int r = 0; r < 3; ++r)
         for (int m = 0; m < 3; ++m) mix[r][m] = blend3(in[3 * m], in[3 * m + 1], in[3 * m + 2], kSplit9.round1[r]);
@@ -106,7 +107,7 @@ inline void split9(const __m512 in[9], __m512 out[9]) {
 
 // 16 pixels of 18 channels: split by element parity first (stream h = elements 2k + h, one
 // permute per vector); channel 2b + h of pixel j is element 9j + b of stream h.
-inline void split18(const __m512 in[18], __m512 out[18]) {
+[[gnu::always_inline]] inline void split18(const __m512 in[18], __m512 out[18]) {
     alignas(64) static constexpr std::int32_t parity[2][16] = {
         {0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30},
         {1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31}};
@@ -131,13 +132,14 @@ inline constexpr std::uintptr_t kPrefetchPixels = 128;
 /// The 16 pixels at `block` (P = 9 or 18 floats each) split into out[c] = channel c; the
 /// pixels `Prefetch` ahead are prefetched.
 template <int P, std::uintptr_t Prefetch = kPrefetchPixels>
-inline void loadBlock(const float* block, __m512 out[P]) {
+[[gnu::always_inline]] inline void loadBlock(const float* block, __m512 out[P]) {
     // The transposes fill the out-of-order window, so the hardware prefetcher alone left the
     // split-only loop waiting on memory (3.0 -> 2.1 ns/px with this prefetch; inside the full
     // relight the gain was within the noise of the loaded machine). Prefetch is a hint that
     // never faults; the address is formed as an integer since it may lie past the buffer.
     const std::uintptr_t ahead = reinterpret_cast<std::uintptr_t>(block) + Prefetch * P * sizeof(float);
-    for (int k = 0; k < P; ++k) _mm_prefetch(reinterpret_cast<const char*>(ahead + 64 * k), _MM_HINT_T0);
+    if constexpr (Prefetch > 0)
+        for (int k = 0; k < P; ++k) _mm_prefetch(reinterpret_cast<const char*>(ahead + 64 * k), _MM_HINT_T0);
     __m512 in[P];
     for (int k = 0; k < P; ++k) {
         in[k] = _mm512_loadu_ps(block + 16 * k);

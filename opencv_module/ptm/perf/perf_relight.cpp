@@ -3,6 +3,7 @@
 //  - Planar: the core on its own planar Ptm (its fastest input);
 //  - SameLayout: the core on the module's interleaved BGR buffer through CoeffView::interleaved,
 //    i.e. exactly the call the module makes: the difference is the module's own overhead.
+// Sizes: 128² fits the L2 cache (the arithmetic alone), 512² the L3, 1024² streams from memory.
 // Target: module <= 1.2x core. Arguments: size, threads (0 = OpenCV's default, both sides); on
 // a loaded 2-core machine the 1-thread runs are the steadier figures.
 
@@ -58,7 +59,7 @@ void BM_RelightFloat_Planar(benchmark::State& state) { relightRatio<float>(state
 void BM_RelightFloat_SameLayout(benchmark::State& state) { relightRatio<float>(state, false); }
 
 void sizesAndThreads(benchmark::internal::Benchmark* b) {
-    for (int size : {512, 1024})
+    for (int size : {128, 512, 1024})
         for (int threads : {1, 0}) b->Args({size, threads});
     b->Unit(benchmark::kMillisecond)->UseRealTime();
 }
