@@ -12,6 +12,7 @@
 
 #include "ptm/relight.hpp"
 #include "relight/deinterleave.hpp"
+#include "relight/relight_internal.hpp"
 #include "relight_test_util.hpp"
 
 using namespace ptm;
@@ -154,7 +155,7 @@ TEST(Deinterleave, PackedRelightEqualsPlanarForAnyOrderAndOutput) {
 
 TEST(Deinterleave, FusedLrgbKernelEqualsPlanarForEveryColourOrder) {
     // a0..a5 in channels 0..5 (the OpenCV layout) takes the fused AVX-512 kernel: every colour
-    // order, odd and even heights (rows go in pairs), widths with and without a tail.
+    // order, odd and even heights, widths with and without a tail.
     for (int w : {16, 37, 64})
         for (int h : {3, 4}) {
             Ptm p = ptm::test::randomPtm(w, h, Kind::Lrgb, unsigned(w * h));
@@ -166,13 +167,15 @@ TEST(Deinterleave, FusedLrgbKernelEqualsPlanarForEveryColourOrder) {
         }
 }
 
-TEST(Deinterleave, FusedFloatRowsInPairsEqualPlanar) {
-    // Float output of a packed view bigger than kPairedRowsBytes relights two rows at a time:
-    // 1030 columns (a 6-pixel tail), and 461 rows so that the last chunk of rows (16 each)
-    // leaves one row on its own.
-    const int w = 1030, h = 461;
-    ASSERT_GT(std::size_t(w) * h * 9 * sizeof(float), ptm::detail::kPairedRowsBytes);
-    Ptm p = ptm::test::randomPtm(w, h, Kind::Lrgb, 77);
-    poison(p);
-    expectPackedRelightEqualsPlanar(p, {0, 1, 2, 3, 4, 5, 8, 7, 6});
+TEST(Deinterleave, FusedBandedRowsEqualPlanar) {
+    // A packed view bigger than kBandedBytes relights kBands rows far apart in lockstep:
+    // 1030 columns (a 6-pixel tail); 461 and 463 rows leave 1 and 3 rows after the bands.
+    const int w = 1030;
+    for (int h : {461, 463}) {
+        ASSERT_GT(std::size_t(w) * h * 9 * sizeof(float), ptm::detail::kBandedBytes);
+        ASSERT_NE(h % ptm::detail::kBands, 0);
+        Ptm p = ptm::test::randomPtm(w, h, Kind::Lrgb, unsigned(h));
+        poison(p);
+        expectPackedRelightEqualsPlanar(p, {0, 1, 2, 3, 4, 5, 8, 7, 6});
+    }
 }

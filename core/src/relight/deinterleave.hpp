@@ -157,10 +157,6 @@ template <int P, std::uintptr_t Prefetch = kPrefetchPixels>
 }  // namespace split512
 #endif
 
-/// Packed LRGB views of more coefficient bytes than this relight to float two rows at a time
-/// with AVX-512 (see defaultRows in relight.cpp): about half the last-level cache of one Zen 5 CCD.
-inline constexpr std::size_t kPairedRowsBytes = std::size_t(16) << 20;
-
 /// dst[c][i] = src[P * i + c] for the n pixels at src (P = 9 or 18 floats each), c < P.
 template <int P>
 void splitPixels(const float* src, int n, float* const* dst) {

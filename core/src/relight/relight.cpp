@@ -272,9 +272,42 @@ bool coefficientsFirst(const PackedPixels& packed) {
 }
 #endif
 
+// Rows read in lockstep by the fused kernel when a packed view streams from memory.
+// A packed row is one input stream; the planar core reads nine (one per plane), each of which
+// the hardware prefetcher follows on its own. Four rows a quarter of the image apart give the
+// prefetchers four streams. opencv_perf_ptm, module / planar core at 1024², five runs each:
+// 8-bit 1 thread 1.16-1.33 -> 1.13-1.16, float 2 threads 0.95-1.21 -> 0.91-1.07. Rows taken a
+// quarter of the image apart, not of each thread's chunk: with chunk-local bands two threads
+// measured 1.3-1.5x (and adjacent rows, or stretches of one row, were slower still). Below
+// kBandedBytes (data the last-level cache holds) one row at a time was faster.
+// (kBands and kBandedBytes are in relight_internal.hpp, for the tests.)
+
+// How the rows of a relight are handed out: work row i < groups stands for the image rows
+// i + k * groups (k < bands), read in lockstep; the work rows after those are the image rows
+// bands * groups.. (the height's remainder), one each. bands == 1: work row i is image row i.
+struct RowSchedule {
+    int bands = 1, groups = 0;
+    static RowSchedule of(const CoeffView& v) {
+        RowSchedule s{1, v.height};
+#if defined(__AVX512F__)
+        PackedPixels packed;
+        const std::size_t bytes = std::size_t(v.width) * std::size_t(v.height) * 9 * sizeof(float);
+        if (v.pixelStride != 1 && v.kind == Kind::Lrgb && bytes > kBandedBytes && v.height >= kBands &&
+            packedPixels(v, packed) && coefficientsFirst(packed))
+            s = {kBands, v.height / kBands};
+#endif
+        return s;
+    }
+    int workRows(int height) const { return bands == 1 ? height : groups + height - bands * groups; }
+    // The image row of a single-row work row.
+    int imageRow(int work) const { return bands == 1 ? work : work - groups + bands * groups; }
+};
+
+// Work rows [w0, w1) of `schedule` (image rows for every view but banded packed ones).
 template <class T>
-void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out, const int slot[3], int y0,
-                 int y1) {
+void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out, const int slot[3],
+                 const RowSchedule& schedule, int w0, int w1) {
+    const int y0 = w0, y1 = w1;  // image rows unless banded, which only the fused packed path is
     const int planes = planeCount(v.kind);
     const float* p[18];
     if (v.pixelStride == 1) {  // planar or contiguous: the kernels read the view directly
@@ -345,40 +378,38 @@ void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out
         for (int k = 0; k < 3; ++k) from[k] = packed.channel[6 + slot[k]] - 6;
         plan = makeInterleave3Plan(from);
     }
-    // One row at a time, prefetching 256 pixels ahead, measured best on this AMD Zen 5, except
-    // for float output of an image too big for the last-level cache, where two rows in lockstep
-    // (two streams keep more memory requests in flight) prefetching 128 ahead were better.
-    // opencv_perf_ptm (module / planar core, alternating), against two rows everywhere:
-    // float 512² 1.10-1.23x -> 0.97-1.12x; bytes 1024² 1.32x -> 1.13-1.20x; float 1024²
-    // 1.43-1.53x with one row against 1.20-1.40x with two.
-    const bool pairs = std::is_same_v<T, float> &&
-                       std::size_t(v.width) * std::size_t(v.height) * 9 * sizeof(float) > kPairedRowsBytes;
+    // One row at a time, prefetching 256 pixels ahead, measured best on this AMD Zen 5 while the
+    // view fits the last-level cache; banded rows (RowSchedule) beyond, prefetching 64 ahead.
     const bool stream = fused && streams(v, out);
 #endif
-    for (int y = y0; y < y1; ++y) {
+    for (int w = w0; w < w1; ++w) {
 #if defined(__AVX512F__)
         if (fused) {  // whole blocks fused, the rows' tails via tiles
-            const int blocks = v.width / 16, rows = pairs && y + 1 < y1 ? 2 : 1;
-            const float* srcRows[2];
-            T* outRows[2];
-            for (int r = 0; r < rows; ++r) {
-                srcRows[r] = packed.data + std::ptrdiff_t(y + r) * v.rowStride;
-                outRows[r] = out.data + std::ptrdiff_t(y + r) * out.rowStride;
+            const int blocks = v.width / 16;
+            const float* srcRows[kBands];
+            T* outRows[kBands];
+            int rows[kBands], count = 0;
+            if (w < schedule.groups && schedule.bands > 1)
+                for (; count < schedule.bands; ++count) rows[count] = w + count * schedule.groups;
+            else
+                rows[count++] = schedule.imageRow(w);
+            for (int r = 0; r < count; ++r) {
+                srcRows[r] = packed.data + std::ptrdiff_t(rows[r]) * v.rowStride;
+                outRows[r] = out.data + std::ptrdiff_t(rows[r]) * out.rowStride;
             }
-            if (rows == 2 && stream)
-                lrgbPackedBlocks<T, 2, 128, false, true>(srcRows, blocks, m, plan, outRows);
-            else if (rows == 2)
-                lrgbPackedBlocks<T, 2, 128>(srcRows, blocks, m, plan, outRows);
+            if (count == kBands && stream)
+                lrgbPackedBlocks<T, kBands, 64, false, true>(srcRows, blocks, m, plan, outRows);
+            else if (count == kBands)
+                lrgbPackedBlocks<T, kBands, 64>(srcRows, blocks, m, plan, outRows);
             else if (stream)
                 lrgbPackedBlocks<T, 1, 256, false, true>(srcRows, blocks, m, plan, outRows);
             else
                 lrgbPackedBlocks<T, 1, 256>(srcRows, blocks, m, plan, outRows);
-            for (int r = 0; r < rows; ++r) tiles(y + r, 16 * blocks);
-            y += rows - 1;
+            for (int r = 0; r < count; ++r) tiles(rows[r], 16 * blocks);
             continue;
         }
 #endif
-        tiles(y, 0);
+        tiles(w, 0);  // unbanded here: work rows are image rows
     }
 #if defined(__AVX512F__)
     if (stream) _mm_sfence();  // streamed stores are weakly ordered: visible before we return
@@ -487,12 +518,15 @@ void relightAny(const CoeffView& v, Vec3 light, const RelightParams& params, con
     const int rgbSlots[3] = {0, 1, 2}, bgrSlots[3] = {2, 1, 0};
     const int* slot = out.bgr ? bgrSlots : rgbSlots;
     const Monomials m = Monomials::of(s.lu, s.lv);
-    parallelFor(v.height, rowGrain(v.width), exec, [&](std::int64_t y0, std::int64_t y1) {
-        if (params.mode == RelightMode::Default)
-            defaultRows(v, m, out, slot, int(y0), int(y1));
-        else
+    if (params.mode != RelightMode::Default) {
+        parallelFor(v.height, rowGrain(v.width), exec, [&](std::int64_t y0, std::int64_t y1) {
             enhancedRows(v, s, out, slot, int(y0), int(y1));
-    });
+        });
+        return;
+    }
+    const RowSchedule schedule = RowSchedule::of(v);
+    parallelFor(schedule.workRows(v.height), std::max<std::int64_t>(1, rowGrain(v.width) / schedule.bands), exec,
+                [&](std::int64_t w0, std::int64_t w1) { defaultRows(v, m, out, slot, schedule, int(w0), int(w1)); });
 }
 
 }  // namespace
