@@ -92,3 +92,47 @@ TEST(FileIo, ReadErrorsNameTheFile) {
     }
     fs::remove_all(dir);
 }
+
+TEST(FileIo, ReadPtmHeaderReadsOnlyTheHeader) {
+    // A 65536² LRGB file declares 38.6 GB of payload: created sparse, so only a reader that
+    // stops after the header (and checks the payload against the file size) can answer.
+    const fs::path dir = tempDir("header-only");
+    const std::string path = (dir / "huge.ptm").string();
+    const std::string header = "PTM_1.2\nPTM_FORMAT_LRGB\n65536\n65536\n1 1 1 1 1 1\n0 0 0 0 0 0\n";
+    const std::uint64_t total = header.size() + std::uint64_t(65536) * 65536 * 9;
+    writeFileAtomically(path, bytesOf(header));
+    std::error_code ec;
+    fs::resize_file(path, total, ec);
+    if (ec) {
+        fs::remove_all(dir);
+        GTEST_SKIP() << "the file system cannot hold a sparse file of " << total << " bytes: " << ec.message();
+    }
+    const PtmHeader h = readPtmHeader(path);
+    EXPECT_EQ(h.width, 65536);
+    EXPECT_EQ(h.height, 65536);
+    EXPECT_EQ(h.info.fileBytes, total);
+    EXPECT_EQ(h.info.headerBytes, header.size());
+    fs::resize_file(path, total - 1);
+    try {
+        readPtmHeader(path);
+        ADD_FAILURE() << "a payload one byte short was accepted";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+    }
+    fs::remove_all(dir);
+}
+
+TEST(FileIo, ReadPtmHeaderFollowsAHeaderLongerThanItsFirstRead) {
+    // Blank lines between header lines are allowed; 300000 of them put the header's end far
+    // past the first bytes read, so the reader has to read further.
+    const fs::path dir = tempDir("long-header");
+    const std::string path = (dir / "blank-lines.ptm").string();
+    const std::string header =
+        "PTM_1.2\n" + std::string(300000, '\n') + "PTM_FORMAT_LRGB\n1\n1\n1 1 1 1 1 1\n0 0 0 0 0 0\n";
+    writeFileAtomically(path, bytesOf(header + std::string(9, '\x7f')));
+    const PtmHeader h = readPtmHeader(path);
+    EXPECT_EQ(h.width, 1);
+    EXPECT_EQ(h.info.headerBytes, header.size());
+    EXPECT_EQ(readPtm(path).file.headerBytes, header.size());  // the whole-file reader agrees
+    fs::remove_all(dir);
+}

@@ -94,6 +94,13 @@ using ByteSink = std::function<void(std::span<const std::uint8_t>)>;
 /// Writes the bytes `produce` hands to its sink to `path` atomically (temporary file +
 /// rename); if `produce` or a write throws, nothing is left behind.
 void writeFileAtomically(const std::string& path, const std::function<void(const ByteSink&)>& produce);
+
+/// The first min(file size, maxBytes) bytes of `path`; `fileSize` receives the whole size.
+std::vector<std::uint8_t> readFilePrefix(const std::string& path, std::size_t maxBytes, std::uint64_t& fileSize);
+
+/// parsePtmHeader on the first bytes of a file of `fileSize` bytes: the payload sizes are
+/// checked against fileSize. Throws HeaderPrefixTooShort when the header runs past the prefix.
+PtmHeader parsePtmHeaderPrefix(std::span<const std::uint8_t> prefix, std::uint64_t fileSize, const std::string& name);
 /// The raw (uncompressed) payload of `h`'s format, in pieces of about 1 MB, quantised with `sb`.
 void streamRawPayload(const Ptm& ptm, const PtmHeader& h, const std::array<ScaleBias, 6>& sb, const ByteSink& sink);
 

@@ -2,12 +2,14 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "ptm/error.hpp"
 #include "format/codec.hpp"
@@ -16,18 +18,28 @@
 namespace ptm {
 
 std::vector<std::uint8_t> readFileBytes(const std::string& path) {
+    std::uint64_t size = 0;
+    return detail::readFilePrefix(path, std::numeric_limits<std::size_t>::max(), size);
+}
+
+namespace detail {
+
+std::vector<std::uint8_t> readFilePrefix(const std::string& path, std::size_t maxBytes, std::uint64_t& fileSize) {
     std::error_code ec;
     if (std::filesystem::is_directory(path, ec)) throw Error("is a folder, not a file", path);
     std::ifstream in(path, std::ios::binary | std::ios::ate);
     if (!in) throw Error(std::string("cannot open: ") + std::strerror(errno), path);
     const std::streamoff size = in.tellg();
     if (size < 0) throw Error("cannot determine the file size", path);
-    std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
+    fileSize = std::uint64_t(size);
+    const std::size_t n = std::size_t(std::min<std::uint64_t>(fileSize, maxBytes));
+    std::vector<std::uint8_t> bytes(n);
     in.seekg(0);
-    if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size))
-        throw Error("read error", path);
+    if (n > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(n))) throw Error("read error", path);
     return bytes;
 }
+
+}  // namespace detail
 
 namespace {
 // Closes and removes the temporary file unless it was renamed into place.

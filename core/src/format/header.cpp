@@ -131,9 +131,14 @@ void parseJpegLines(HeaderLines& in, PtmHeader& h) {
 }  // namespace detail
 
 PtmHeader parsePtmHeader(std::span<const std::uint8_t> bytes, const std::string& name) {
+    return detail::parsePtmHeaderPrefix(bytes, bytes.size(), name);
+}
+
+PtmHeader detail::parsePtmHeaderPrefix(std::span<const std::uint8_t> bytes, std::uint64_t fileSize,
+                                       const std::string& name) {
     using namespace detail;
-    if (bytes.empty()) throw Error("empty file", name);
-    HeaderLines in(bytes, name);
+    if (fileSize == 0) throw Error("empty file", name);
+    HeaderLines in(bytes, fileSize, name);
     in.skipBom();
     // Check the magic before looking for a newline, so binary files fail with a clear message.
     static constexpr char magic[] = "PTM_";
@@ -142,7 +147,7 @@ PtmHeader parsePtmHeader(std::span<const std::uint8_t> bytes, const std::string&
         throw Error("not a PTM file (it does not start with a PTM_1.x version line)", name);
 
     PtmHeader h;
-    h.info.fileBytes = bytes.size();
+    h.info.fileBytes = std::size_t(fileSize);
     const auto version = in.next("version");
     if (version.size() != 1 || (version[0] != "PTM_1.0" && version[0] != "PTM_1.1" && version[0] != "PTM_1.2"))
         in.fail("version", "unsupported version line " + quoted(version[0]) +
@@ -193,8 +198,18 @@ PtmHeader parsePtmHeader(std::span<const std::uint8_t> bytes, const std::string&
 }
 
 PtmHeader readPtmHeader(const std::string& path) {
-    const std::vector<std::uint8_t> bytes = readFileBytes(path);
-    return parsePtmHeader(bytes, path);
+    // Only the header is read (headers are a few hundred bytes; comment lines can make them
+    // longer, so the prefix grows until it holds the header); the payload's size is checked
+    // against the file's size.
+    for (std::size_t prefix = std::size_t(64) << 10;; prefix *= 4) {
+        std::uint64_t fileSize = 0;
+        const std::vector<std::uint8_t> bytes = detail::readFilePrefix(path, prefix, fileSize);
+        try {
+            return detail::parsePtmHeaderPrefix(bytes, fileSize, path);
+        } catch (const detail::HeaderPrefixTooShort&) {
+            // the file changed size between reads, or the header is longer: read more
+        }
+    }
 }
 
 }  // namespace ptm

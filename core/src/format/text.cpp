@@ -25,18 +25,25 @@ void HeaderLines::skipBom() {
     if (bytes_.size() - pos_ >= 3 && std::equal(bom, bom + 3, bytes_.begin() + std::ptrdiff_t(pos_))) pos_ += 3;
 }
 
+void HeaderLines::needBytesUpTo(std::size_t end) const {
+    if (end >= bytes_.size() && bytes_.size() < fileSize_) throw HeaderPrefixTooShort{};
+}
+
 bool HeaderLines::peekStartsWith(char prefix) const {
+    needBytesUpTo(pos_);
     return pos_ < bytes_.size() && char(bytes_[pos_]) == prefix;
 }
 
 std::vector<std::string_view> HeaderLines::next(const char* field) {
     const char* data = reinterpret_cast<const char*>(bytes_.data());
     for (;;) {
+        needBytesUpTo(pos_);
         if (pos_ >= bytes_.size()) fail(field, "missing: the header ends early");
         const std::size_t limit = std::min(bytes_.size(), pos_ + kMaxLineLength + 1);
         const char* begin = data + pos_;
         const char* nl = std::find(begin, data + limit, '\n');
         if (nl == data + limit) {
+            needBytesUpTo(limit);
             if (limit == bytes_.size()) fail(field, "missing: the header ends without a newline");
             fail(field, "header line longer than " + std::to_string(kMaxLineLength) + " characters");
         }

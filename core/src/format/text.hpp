@@ -14,11 +14,19 @@
 
 namespace ptm::detail {
 
-/// Walks header lines of `bytes`. Tolerates CRLF, trailing blanks, tabs as separators and
-/// blank lines between header lines.
+/// Thrown by HeaderLines when a header runs past the bytes it was given but the file has more:
+/// the caller reads a longer prefix and parses again.
+struct HeaderPrefixTooShort {};
+
+/// Walks header lines of `bytes`, the first bytes of a file of `fileSize` bytes (all of it by
+/// default). Tolerates CRLF, trailing blanks, tabs as separators and blank lines between
+/// header lines.
 class HeaderLines {
 public:
-    HeaderLines(std::span<const std::uint8_t> bytes, std::string name) : bytes_(bytes), name_(std::move(name)) {}
+    HeaderLines(std::span<const std::uint8_t> bytes, std::string name)
+        : HeaderLines(bytes, bytes.size(), std::move(name)) {}
+    HeaderLines(std::span<const std::uint8_t> bytes, std::uint64_t fileSize, std::string name)
+        : bytes_(bytes), fileSize_(fileSize), name_(std::move(name)) {}
 
     /// Skips a UTF-8 byte order mark at the current position (start of file).
     void skipBom();
@@ -29,7 +37,7 @@ public:
     /// Position just after the last line returned by next().
     std::size_t position() const { return pos_; }
     /// Bytes of the file left after position().
-    std::size_t remaining() const { return bytes_.size() - pos_; }
+    std::uint64_t remaining() const { return fileSize_ - pos_; }
     const std::string& name() const { return name_; }
 
     /// Throws ptm::Error("<name>: <field>: <message>").
@@ -45,7 +53,11 @@ public:
     float finiteFloat(std::string_view token, const char* field) const;
 
 private:
+    // Throws HeaderPrefixTooShort if the prefix ends at `end` before the file does.
+    void needBytesUpTo(std::size_t end) const;
+
     std::span<const std::uint8_t> bytes_;
+    std::uint64_t fileSize_;
     std::string name_;
     std::size_t pos_ = 0;
 };

@@ -306,7 +306,7 @@ struct RowSchedule {
 // Work rows [w0, w1) of `schedule` (image rows for every view but banded packed ones).
 template <class T>
 void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out, const int slot[3],
-                 const RowSchedule& schedule, int w0, int w1) {
+                 [[maybe_unused]] const RowSchedule& schedule, int w0, int w1) {
     const int y0 = w0, y1 = w1;  // image rows unless banded, which only the fused packed path is
     const int planes = planeCount(v.kind);
     const float* p[18];
