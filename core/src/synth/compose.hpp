@@ -11,6 +11,11 @@
 
 namespace ptm::detail {
 
+/// Offset of (x, y) (both >= 0) in a width x height plane whose coordinates wrap around.
+inline std::size_t wrappedOffset(int x, int y, int width, int height) {
+    return std::size_t(y % height) * std::size_t(width) + std::size_t(x % width);
+}
+
 /// A planar float canvas; coordinates wrap around (a tileable output is a torus; a plain one is
 /// large enough that they never do).
 struct Canvas {
@@ -19,12 +24,9 @@ struct Canvas {
     // zeroed twice and faulted in 4 KB page by page, which cost ~10% of a synthesis.
     std::vector<float, PlaneAllocator<float>> data;
     Canvas(int w, int h, int c) : width(w), height(h), channels(c), data(std::size_t(w) * h * c) {}
-    float& at(int c, int x, int y) {
-        return data[(std::size_t(c) * height + std::size_t(y % height)) * width + std::size_t(x % width)];
-    }
-    float at(int c, int x, int y) const {
-        return data[(std::size_t(c) * height + std::size_t(y % height)) * width + std::size_t(x % width)];
-    }
+    float& at(int c, int x, int y) { return data[planeOffset(c) + wrappedOffset(x, y, width, height)]; }
+    float at(int c, int x, int y) const { return data[planeOffset(c) + wrappedOffset(x, y, width, height)]; }
+    std::size_t planeOffset(int c) const { return std::size_t(c) * std::size_t(width) * std::size_t(height); }
 };
 
 /// Read-only planar view of the example-sized image blocks are copied from; reads wrap around.
@@ -33,7 +35,7 @@ struct PlanarSource {
     std::vector<const float*> planes;
     static PlanarSource of(const FeatureImage& f);
     static PlanarSource of(const Ptm& p);
-    float at(int c, int x, int y) const { return planes[std::size_t(c)][std::size_t(y % height) * width + x % width]; }
+    float at(int c, int x, int y) const { return planes[std::size_t(c)][wrappedOffset(x, y, width, height)]; }
 };
 
 /// Which source dominates each canvas pixel (see SynthesisMap::sourceX).
