@@ -184,11 +184,8 @@ TEST(Deinterleave, FusedBandedRowsDoNotDependOnTheThreadCount) {
     // The bands' work rows are chunked like image rows: 1, 2 and 3 threads write the same bytes.
     const int w = 1030, h = 463;
     const Ptm p = ptm::test::randomPtm(w, h, Kind::Lrgb, 5);
-    std::vector<float> packed(p.pixelCount() * 9);
-    for (std::size_t i = 0; i < p.pixelCount(); ++i)
-        for (int q = 0; q < 9; ++q) packed[9 * i + std::size_t(q)] = p.plane(q)[i];
-    const int order[9] = {0, 1, 2, 3, 4, 5, 6, 7, 8};
-    const CoeffView v = CoeffView::interleaved(packed.data(), w, h, Kind::Lrgb, 9, 9 * std::ptrdiff_t(w), order);
+    const ptm::test::Interleaved packed = ptm::test::interleaveBgr(p);
+    const CoeffView v = packed.view(p);
     ASSERT_GT(std::size_t(w) * h * 9 * sizeof(float), ptm::detail::kBandedBytes);
     std::vector<std::uint8_t> first;
     for (int threads : {1, 2, 3}) {

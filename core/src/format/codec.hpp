@@ -101,6 +101,7 @@ std::vector<std::uint8_t> readFilePrefix(const std::string& path, std::size_t ma
 /// parsePtmHeader on the first bytes of a file of `fileSize` bytes: the payload sizes are
 /// checked against fileSize. Throws HeaderPrefixTooShort when the header runs past the prefix.
 PtmHeader parsePtmHeaderPrefix(std::span<const std::uint8_t> prefix, std::uint64_t fileSize, const std::string& name);
+
 /// The raw (uncompressed) payload of `h`'s format, in pieces of about 1 MB, quantised with `sb`.
 void streamRawPayload(const Ptm& ptm, const PtmHeader& h, const std::array<ScaleBias, 6>& sb, const ByteSink& sink);
 

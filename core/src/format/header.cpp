@@ -198,9 +198,9 @@ PtmHeader detail::parsePtmHeaderPrefix(std::span<const std::uint8_t> bytes, std:
 }
 
 PtmHeader readPtmHeader(const std::string& path) {
-    // Only the header is read (headers are a few hundred bytes; comment lines can make them
-    // longer, so the prefix grows until it holds the header); the payload's size is checked
-    // against the file's size.
+    // Only the header is read (headers are a few hundred bytes; blank lines between header
+    // lines can make them longer, so the prefix grows until it holds the header); the payload's
+    // size is checked against the file's size.
     for (std::size_t prefix = std::size_t(64) << 10;; prefix *= 4) {
         std::uint64_t fileSize = 0;
         const std::vector<std::uint8_t> bytes = detail::readFilePrefix(path, prefix, fileSize);

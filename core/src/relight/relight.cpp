@@ -264,6 +264,16 @@ bool streams(const CoeffView& v, const RgbBuffer<T>& out) {
            reinterpret_cast<std::uintptr_t>(out.data) % 64 == 0 && (out.rowStride * sizeof(T)) % 64 == 0;
 }
 
+// lrgbPackedBlocks with the streaming-store choice made at run time.
+template <class T, int R, std::uintptr_t Prefetch, bool Planar = false>
+void lrgbBlocks(bool stream, const float* const* srcRows, int blocks, const Monomials& m,
+                const Interleave3Plan& plan, T* const* outRows) {
+    if (stream)
+        lrgbPackedBlocks<T, R, Prefetch, Planar, true>(srcRows, blocks, m, plan, outRows);
+    else
+        lrgbPackedBlocks<T, R, Prefetch, Planar, false>(srcRows, blocks, m, plan, outRows);
+}
+
 // The fused kernel's precondition: a0..a5 in channels 0..5.
 bool coefficientsFirst(const PackedPixels& packed) {
     for (int q = 0; q < 6; ++q)
@@ -320,10 +330,7 @@ void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out
                 const std::ptrdiff_t row = std::ptrdiff_t(y) * v.rowStride;
                 for (int q = 0; q < planes; ++q) p[q] = v.base[q] + row;
                 T* outRow = out.data + std::ptrdiff_t(y) * out.rowStride;
-                if (stream)
-                    lrgbPackedBlocks<T, 1, 0, true, true>(p, blocks, m, plan, &outRow);
-                else
-                    lrgbPackedBlocks<T, 1, 0, true, false>(p, blocks, m, plan, &outRow);
+                lrgbBlocks<T, 1, 0, true>(stream, p, blocks, m, plan, &outRow);
                 const int x0 = 16 * blocks;
                 if (x0 < v.width) {
                     for (int q = 0; q < planes; ++q) p[q] += x0;
@@ -397,14 +404,10 @@ void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out
                 srcRows[r] = packed.data + std::ptrdiff_t(rows[r]) * v.rowStride;
                 outRows[r] = out.data + std::ptrdiff_t(rows[r]) * out.rowStride;
             }
-            if (count == kBands && stream)
-                lrgbPackedBlocks<T, kBands, 64, false, true>(srcRows, blocks, m, plan, outRows);
-            else if (count == kBands)
-                lrgbPackedBlocks<T, kBands, 64>(srcRows, blocks, m, plan, outRows);
-            else if (stream)
-                lrgbPackedBlocks<T, 1, 256, false, true>(srcRows, blocks, m, plan, outRows);
+            if (count == kBands)
+                lrgbBlocks<T, kBands, 64>(stream, srcRows, blocks, m, plan, outRows);
             else
-                lrgbPackedBlocks<T, 1, 256>(srcRows, blocks, m, plan, outRows);
+                lrgbBlocks<T, 1, 256>(stream, srcRows, blocks, m, plan, outRows);
             for (int r = 0; r < count; ++r) tiles(rows[r], 16 * blocks);
             continue;
         }

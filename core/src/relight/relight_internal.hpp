@@ -50,13 +50,13 @@ void checkView(const CoeffView& v);
 template <class T>
 void checkOutput(const RgbBuffer<T>& out, int width);
 
-/// Rows per parallelFor chunk: about 16K pixels, depending only on the width (so the
-/// chunking, like everything else, is independent of the thread count).
 /// Packed LRGB views of more coefficient bytes than kBandedBytes relight kBands rows, a
 /// kBands-th of the image apart, in lockstep (AVX-512; see RowSchedule in relight.cpp).
 inline constexpr int kBands = 4;
 inline constexpr std::size_t kBandedBytes = std::size_t(16) << 20;
 
+/// Rows per parallelFor chunk: about 16K pixels, depending only on the width (so the
+/// chunking, like everything else, is independent of the thread count).
 inline std::int64_t rowGrain(int width) { return (16384 + width - 1) / width; }
 
 /// Coefficients of pixel (x, y) into c[0 .. planeCount(kind)).

@@ -85,7 +85,7 @@ template <class PlaneFn>
 void crop(const Canvas& canvas, int width, int height, PlaneFn outPlane) {
     for (int c = 0; c < canvas.channels; ++c) {
         float* o = outPlane(c);
-        const float* plane = canvas.data.data() + std::size_t(c) * canvas.height * canvas.width;
+        const float* plane = canvas.data.data() + canvas.planeOffset(c);
         for (int y = 0; y < height; ++y) std::copy_n(plane + std::size_t(y) * canvas.width, width, o + std::size_t(y) * width);
     }
 }
