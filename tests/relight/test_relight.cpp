@@ -346,6 +346,46 @@ TEST(Relight, PackedViewRoundsEveryByteValueLikeTheReferenceLoop) {
     EXPECT_EQ(std::count(seen.begin(), seen.end(), true), 256);
 }
 
+TEST(Relight, ExtremeProductsSaturateLikeTheReferenceLoop) {
+    // The 16-pixel kernel clamps two of the three colours only at 1 and lets the unsigned pack
+    // clamp at 0 (a NaN or a product beyond the int32 range truncates to INT_MIN, which packs to
+    // 0). L = 1 (light straight on, a5 = 1), so each output is its colour: infinities, values
+    // whose product with 255 leaves the int32 range, -0, denormals and values next to 0 and 1,
+    // at every output position of a block, in every colour order, planar and packed; NaN gives 0.
+    const float inf = std::numeric_limits<float>::infinity(), big = std::numeric_limits<float>::max();
+    const float denormal = std::numeric_limits<float>::denorm_min();
+    const std::vector<float> values{inf, -inf, big, -big, 1e30f, -1e30f, 8.5e6f, -8.5e6f, 65536.0f, 257.0f,
+                                    1.0f, std::nextafter(1.0f, 2.0f), std::nextafter(1.0f, 0.0f), 0.5f, -0.5f,
+                                    -1.0f, 0.0f, -0.0f, denormal, -denormal, std::nextafter(0.0f, 1.0f) * 4096,
+                                    1.0f / 510.0f, -1.0f / 510.0f};
+    ASSERT_NE(values.size() % 2, 0u);  // coprime to 48: every value visits every position
+    ASSERT_NE(values.size() % 3, 0u);
+    const int w = 16 * 7 + 5, h = 2;
+    Ptm p(w, h, Kind::Lrgb);
+    for (std::size_t i = 0; i < p.pixelCount(); ++i) {
+        p.plane(5)[i] = 1.0f;
+        for (int c = 0; c < 3; ++c) p.plane(lrgbColourPlane(c))[i] = values[(3 * i + std::size_t(c)) % values.size()];
+    }
+    for (Vec3 light : {Vec3{0, 0, 1}}) {
+        expectEqualsReference(CoeffView::of(p), light, "planar extremes");
+        std::array<int, 3> colourOrder{0, 1, 2};
+        do {
+            expectEqualsReference(packLrgb(p, colourOrder).view, light, "packed extremes");
+        } while (std::next_permutation(colourOrder.begin(), colourOrder.end()));
+    }
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (int c = 0; c < 3; ++c) p.plane(lrgbColourPlane(c))[std::size_t(17 + c)] = nan;
+    std::array<int, 3> colourOrder{0, 1, 2};
+    do {
+        const PackedLrgb packed = packLrgb(p, colourOrder);
+        for (const CoeffView& v : {CoeffView::of(p), packed.view}) {
+            std::vector<std::uint8_t> out(p.pixelCount() * 3);
+            relight(v, {0, 0, 1}, {}, RgbBuffer<std::uint8_t>{out.data(), 3 * w});
+            for (int c = 0; c < 3; ++c) EXPECT_EQ(out[3 * std::size_t(17 + c) + std::size_t(c)], 0) << "NaN, colour " << c;
+        }
+    } while (std::next_permutation(colourOrder.begin(), colourOrder.end()));
+}
+
 TEST(Relight, PlanarLrgbEqualsTheReferenceLoopInBothColourOrders) {
     // A Ptm's own layout takes the same 16-pixel block kernel as the packed one, tails by the row loop.
     for (int w : {1, 15, 16, 17, 47, 100}) {

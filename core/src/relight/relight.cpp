@@ -152,7 +152,7 @@ struct Interleave3Plan {
     __m512i lane[3];           // X[k'] lane l <- pixel idx % 16 of o[0] (k' = 0), o[1] / o[2] (+16)
     std::ptrdiff_t store[3];   // W[u] goes to output element store[u] = 16 ((u - t) mod 3)
 #if defined(__AVX512VBMI__)
-    __m512i bytes;             // byte e of the output <- byte bytes[e] of the packed [o0 o1 o2 o2]
+    __m512i bytes;             // byte e of the output <- byte bytes[e] of (o0 o1 as words, o2 as dwords)
 #endif
 };
 Interleave3Plan makeInterleave3Plan(const int from[3]) {
@@ -168,36 +168,50 @@ Interleave3Plan makeInterleave3Plan(const int from[3]) {
     }
     for (int u = 0; u < 3; ++u) s.store[u] = 16 * ((u - t + 3) % 3);
 #if defined(__AVX512VBMI__)
+    // Table 0 (bytes 0..63): o0 and o1 packed to words, per 128-bit lane q the words of pixels
+    // 4q..4q+3 of o0, then of o1; table 1 (64..127): o2's dwords. Each value is its low byte.
     alignas(64) std::uint8_t bytes[64] = {};
     for (int e = 0; e < 48; ++e) {
-        const int j = e / 3;
-        bytes[e] = std::uint8_t(16 * (j / 4) + 4 * from[e % 3] + j % 4);
+        const int j = e / 3, channel = from[e % 3];
+        bytes[e] = std::uint8_t(channel == 2 ? 64 + 4 * j : 16 * (j / 4) + 8 * channel + 2 * (j % 4));
     }
     s.bytes = _mm512_load_si512(bytes);
 #endif
     return s;
 }
 
-// The three clamped channel vectors (for bytes: times 255, plus 0.5) interleaved into out[0..48).
-// With Stream (float only; out 64-byte aligned), non-temporal stores: an output larger than the
-// caches is then not read in before it is overwritten.
+// The three products colour * L of 16 pixels, converted like store() (clamped; bytes times 255,
+// plus 0.5, truncated) and interleaved into out[0..48). With Stream (float only; out 64-byte
+// aligned), non-temporal stores: an output larger than the caches is then not read in before
+// it is overwritten.
 template <class T, bool Stream = false>
-inline void storeInterleaved(const __m512 o[3], const Interleave3Plan& plan, T* out) {
+[[gnu::always_inline]] inline void storeInterleaved(const __m512 x[3], const Interleave3Plan& plan, T* out) {
+    const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
+    const __m512 scale = _mm512_set1_ps(255.0f), half = _mm512_set1_ps(0.5f);
+    auto clamp01 = [&](__m512 v) { return vmin(vmax(v, zero), one); };
+    auto truncated = [&](__m512 v) {
+        return _mm512_maskz_cvttps_epi32(kAll, _mm512_add_ps(_mm512_mul_ps(v, scale), half));
+    };
 #if defined(__AVX512VBMI__)
     if constexpr (std::is_same_v<T, std::uint8_t>) {
-        // Truncated to int32, packed within 128-bit lanes to bytes [o0 o1 o2 o2] (4 pixels each
-        // per lane; the values are in [0.5, 255.5], so nothing saturates), then one byte permute
-        // into output order: 4 shuffles instead of 6 permutes and 3 two-uop narrowing stores.
-        constexpr __mmask64 kAllBytes = ~__mmask64(0), kOutBytes = (__mmask64(1) << 48) - 1;
-        __m512i i[3];
-        for (int s = 0; s < 3; ++s) i[s] = _mm512_maskz_cvttps_epi32(kAll, o[s]);
-        const __m512i packed =
-            _mm512_packus_epi16(_mm512_packus_epi32(i[0], i[1]), _mm512_packus_epi32(i[2], i[2]));
-        _mm512_mask_storeu_epi8(out, kOutBytes, _mm512_maskz_permutexvar_epi8(kAllBytes, plan.bytes, packed));
+        // o0 and o1 packed to words with unsigned saturation, which does the clamp at 0: so they
+        // are only clamped at 1. vmin(one, x) keeps a NaN, which truncates to INT_MIN and so
+        // saturates to 0 like clamp01's; x <= 0 gives at most 0.5, i.e. 0 or a negative int.
+        // o2's dwords are used as they are, so it is clamped both ways. One two-table byte
+        // permute then interleaves: 9 instructions where clamping all, three packs and a byte
+        // permute took 13 (the fused kernel is bound by its instruction count; -6% from L1).
+        constexpr __mmask64 kOutBytes = (__mmask64(1) << 48) - 1;
+        const __m512i words = _mm512_packus_epi32(truncated(vmin(one, x[0])), truncated(vmin(one, x[1])));
+        _mm512_mask_storeu_epi8(out, kOutBytes, _mm512_permutex2var_epi8(words, plan.bytes, truncated(clamp01(x[2]))));
         return;
     }
 #endif
-    const __m512 x[3] = {_mm512_maskz_permutexvar_ps(kAll, plan.lane[0], o[0]),
+    __m512 o[3];
+    for (int k = 0; k < 3; ++k) {
+        o[k] = clamp01(x[k]);
+        if constexpr (std::is_same_v<T, std::uint8_t>) o[k] = _mm512_add_ps(_mm512_mul_ps(o[k], scale), half);
+    }
+    const __m512 p[3] = {_mm512_maskz_permutexvar_ps(kAll, plan.lane[0], o[0]),
                          _mm512_maskz_permutex2var_ps(kAll, o[1], plan.lane[1], o[2]),
                          _mm512_maskz_permutex2var_ps(kAll, o[1], plan.lane[2], o[2])};
     // Lanes l % 3 == 0, 1, 2.
@@ -205,7 +219,7 @@ inline void storeInterleaved(const __m512 o[3], const Interleave3Plan& plan, T* 
     for (int u = 0; u < 3; ++u) {
         // W[u] lane l from X[(u + l) % 3]: X[1] where l % 3 == (1 - u) % 3, X[2] where (2 - u) % 3.
         const __m512 w = _mm512_mask_blend_ps(kThird[(5 - u) % 3],
-                                              _mm512_mask_blend_ps(kThird[(4 - u) % 3], x[0], x[1]), x[2]);
+                                              _mm512_mask_blend_ps(kThird[(4 - u) % 3], p[0], p[1]), p[2]);
         if constexpr (std::is_same_v<T, std::uint8_t>)
             _mm_storeu_si128(reinterpret_cast<__m128i*>(out + plan.store[u]), truncToBytes(w));
         else if constexpr (Stream)
@@ -229,28 +243,38 @@ template <class T, int R, std::uintptr_t Prefetch, bool Planar = false, bool Str
     static_assert(!Planar || R == 1);
     const __m512 uu = _mm512_set1_ps(m.uu), vv = _mm512_set1_ps(m.vv), uv = _mm512_set1_ps(m.uv);
     const __m512 u = _mm512_set1_ps(m.u), v = _mm512_set1_ps(m.v);
-    const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
-    const __m512 scale = _mm512_set1_ps(255.0f), half = _mm512_set1_ps(0.5f);
-    for (int b = 0; b < blocks; ++b)
-        for (int r = 0; r < R; ++r) {
-            T* out = outRows[r] + std::ptrdiff_t(b) * 3 * 16;
-            __m512 c[9];
+    // N blocks of row r from block b: all loaded and their L summed before any is stored. In
+    // this order the blocks' transposes and arithmetic overlap (GCC keeps the source order).
+    // Pairs, for single rows of bytes: 7.7 -> 7.2 ns per packed block from L1 on Zen 5, 8.6 ->
+    // 7.8 µs for a 128^2 relight through the module. Not for float output (its interleave needs
+    // more registers: the module's 128^2 and 512^2 relights were 6% slower) nor for banded rows,
+    // which stream from memory (module / planar core at 1024^2: 1.15 -> 1.26x).
+    constexpr int kPerStep = R == 1 && std::is_same_v<T, std::uint8_t> ? 2 : 1;
+    auto run = [&]<int N>(int r, int b) {
+        T* const out = outRows[r] + std::ptrdiff_t(b) * 3 * 16;  // read before the stores, which may alias it
+        __m512 c[N][9], L[N];
+        for (int n = 0; n < N; ++n) {
             if constexpr (Planar)
-                for (int k = 0; k < 9; ++k) c[k] = _mm512_loadu_ps(srcRows[k] + std::ptrdiff_t(b) * 16);
+                for (int k = 0; k < 9; ++k) c[n][k] = _mm512_loadu_ps(srcRows[k] + std::ptrdiff_t(b + n) * 16);
             else
-                split512::loadBlock<9, Prefetch>(srcRows[r] + std::ptrdiff_t(b) * 9 * 16, c);
-            __m512 L = _mm512_add_ps(_mm512_mul_ps(c[0], uu), _mm512_mul_ps(c[1], vv));
-            L = _mm512_add_ps(L, _mm512_mul_ps(c[2], uv));
-            L = _mm512_add_ps(L, _mm512_mul_ps(c[3], u));
-            L = _mm512_add_ps(L, _mm512_mul_ps(c[4], v));
-            L = _mm512_add_ps(L, c[5]);
-            __m512 o[3];
-            for (int k = 0; k < 3; ++k) {
-                o[k] = vmin(vmax(_mm512_mul_ps(c[6 + k], L), zero), one);
-                if constexpr (std::is_same_v<T, std::uint8_t>) o[k] = _mm512_add_ps(_mm512_mul_ps(o[k], scale), half);
-            }
-            storeInterleaved<T, Stream>(o, plan, out);
+                split512::loadBlock<9, Prefetch>(srcRows[r] + std::ptrdiff_t(b + n) * 9 * 16, c[n]);
+            L[n] = _mm512_add_ps(_mm512_mul_ps(c[n][0], uu), _mm512_mul_ps(c[n][1], vv));
+            L[n] = _mm512_add_ps(L[n], _mm512_mul_ps(c[n][2], uv));
+            L[n] = _mm512_add_ps(L[n], _mm512_mul_ps(c[n][3], u));
+            L[n] = _mm512_add_ps(L[n], _mm512_mul_ps(c[n][4], v));
+            L[n] = _mm512_add_ps(L[n], c[n][5]);
         }
+        for (int n = 0; n < N; ++n) {
+            const __m512 x[3] = {_mm512_mul_ps(c[n][6], L[n]), _mm512_mul_ps(c[n][7], L[n]),
+                                 _mm512_mul_ps(c[n][8], L[n])};
+            storeInterleaved<T, Stream>(x, plan, out + n * 3 * 16);
+        }
+    };
+    int b = 0;
+    for (; b + kPerStep <= blocks; b += kPerStep)
+        for (int r = 0; r < R; ++r) run.template operator()<kPerStep>(r, b);
+    if (b < blocks)  // the odd block of a pair
+        for (int r = 0; r < R; ++r) run.template operator()<1>(r, b);
 }
 
 // Streaming stores pay off only for outputs that cannot stay cached: float output of views
