@@ -180,36 +180,59 @@ Interleave3Plan makeInterleave3Plan(const int from[3]) {
     return s;
 }
 
+inline __m512 clamp01(__m512 v) { return vmin(vmax(v, _mm512_setzero_ps()), _mm512_set1_ps(1.0f)); }
+// trunc(v * 255 + 0.5) as int32.
+inline __m512i scaledToInt(__m512 v) {
+    return _mm512_maskz_cvttps_epi32(kAll, _mm512_add_ps(_mm512_mul_ps(v, _mm512_set1_ps(255.0f)), _mm512_set1_ps(0.5f)));
+}
+
+#if defined(__AVX512VBMI__)
+// The output bytes of 16 pixels (bytes 0..47, in order) from their products colour * L,
+// converted like store(). o0 and o1 are packed to words with unsigned saturation, which does the
+// clamp at 0: so they are only clamped at 1. vmin(one, x) keeps a NaN, which truncates to INT_MIN
+// and so saturates to 0 like clamp01's; x <= 0 gives at most 0.5, i.e. 0 or a negative int. o2's
+// dwords are used as they are, so it is clamped both ways. One two-table byte permute then
+// interleaves: 9 instructions where clamping all, three packs and a byte permute took 13 (the
+// fused kernel is bound by its instruction count; -6% from L1).
+[[gnu::always_inline]] inline __m512i interleavedBytes(const __m512 x[3], const Interleave3Plan& plan) {
+    const __m512 one = _mm512_set1_ps(1.0f);
+    const __m512i words = _mm512_packus_epi32(scaledToInt(vmin(one, x[0])), scaledToInt(vmin(one, x[1])));
+    return _mm512_permutex2var_epi8(words, plan.bytes, scaledToInt(clamp01(x[2])));
+}
+
+// Two blocks' bytes (48 each, from interleavedBytes) as one 64-byte and one 32-byte store:
+// the masked 48-byte stores they replace cost 7% of the kernel's time from L1 (every other one
+// crosses a cache line).
+inline void storeBytePair(__m512i first, __m512i second, std::uint8_t* out) {
+    alignas(64) static constexpr std::array<std::uint8_t, 64> kJoin = [] {
+        std::array<std::uint8_t, 64> join{};
+        for (int e = 0; e < 64; ++e) join[std::size_t(e)] = std::uint8_t(e < 48 ? e : 64 + e - 48);
+        return join;
+    }();
+    _mm512_storeu_si512(out, _mm512_permutex2var_epi8(first, _mm512_load_si512(kJoin.data()), second));
+    const __m512i rest = _mm512_maskz_alignr_epi32(kAll, second, second, 4);  // its bytes 16..47 first
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + 64), _mm512_maskz_extracti64x4_epi64(0xF, rest, 0));
+}
+#endif
+
 // The three products colour * L of 16 pixels, converted like store() (clamped; bytes times 255,
 // plus 0.5, truncated) and interleaved into out[0..48). With Stream (float only; out 64-byte
 // aligned), non-temporal stores: an output larger than the caches is then not read in before
 // it is overwritten.
 template <class T, bool Stream = false>
 [[gnu::always_inline]] inline void storeInterleaved(const __m512 x[3], const Interleave3Plan& plan, T* out) {
-    const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
-    const __m512 scale = _mm512_set1_ps(255.0f), half = _mm512_set1_ps(0.5f);
-    auto clamp01 = [&](__m512 v) { return vmin(vmax(v, zero), one); };
-    auto truncated = [&](__m512 v) {
-        return _mm512_maskz_cvttps_epi32(kAll, _mm512_add_ps(_mm512_mul_ps(v, scale), half));
-    };
 #if defined(__AVX512VBMI__)
     if constexpr (std::is_same_v<T, std::uint8_t>) {
-        // o0 and o1 packed to words with unsigned saturation, which does the clamp at 0: so they
-        // are only clamped at 1. vmin(one, x) keeps a NaN, which truncates to INT_MIN and so
-        // saturates to 0 like clamp01's; x <= 0 gives at most 0.5, i.e. 0 or a negative int.
-        // o2's dwords are used as they are, so it is clamped both ways. One two-table byte
-        // permute then interleaves: 9 instructions where clamping all, three packs and a byte
-        // permute took 13 (the fused kernel is bound by its instruction count; -6% from L1).
         constexpr __mmask64 kOutBytes = (__mmask64(1) << 48) - 1;
-        const __m512i words = _mm512_packus_epi32(truncated(vmin(one, x[0])), truncated(vmin(one, x[1])));
-        _mm512_mask_storeu_epi8(out, kOutBytes, _mm512_permutex2var_epi8(words, plan.bytes, truncated(clamp01(x[2]))));
+        _mm512_mask_storeu_epi8(out, kOutBytes, interleavedBytes(x, plan));
         return;
     }
 #endif
     __m512 o[3];
     for (int k = 0; k < 3; ++k) {
         o[k] = clamp01(x[k]);
-        if constexpr (std::is_same_v<T, std::uint8_t>) o[k] = _mm512_add_ps(_mm512_mul_ps(o[k], scale), half);
+        if constexpr (std::is_same_v<T, std::uint8_t>)
+            o[k] = _mm512_add_ps(_mm512_mul_ps(o[k], _mm512_set1_ps(255.0f)), _mm512_set1_ps(0.5f));
     }
     const __m512 p[3] = {_mm512_maskz_permutexvar_ps(kAll, plan.lane[0], o[0]),
                          _mm512_maskz_permutex2var_ps(kAll, o[1], plan.lane[1], o[2]),
@@ -264,11 +287,16 @@ template <class T, int R, std::uintptr_t Prefetch, bool Planar = false, bool Str
             L[n] = _mm512_add_ps(L[n], _mm512_mul_ps(c[n][4], v));
             L[n] = _mm512_add_ps(L[n], c[n][5]);
         }
-        for (int n = 0; n < N; ++n) {
-            const __m512 x[3] = {_mm512_mul_ps(c[n][6], L[n]), _mm512_mul_ps(c[n][7], L[n]),
-                                 _mm512_mul_ps(c[n][8], L[n])};
-            storeInterleaved<T, Stream>(x, plan, out + n * 3 * 16);
+        __m512 x[N][3];
+        for (int n = 0; n < N; ++n)
+            for (int k = 0; k < 3; ++k) x[n][k] = _mm512_mul_ps(c[n][6 + k], L[n]);
+#if defined(__AVX512VBMI__)
+        if constexpr (N == 2 && std::is_same_v<T, std::uint8_t>) {
+            storeBytePair(interleavedBytes(x[0], plan), interleavedBytes(x[1], plan), out);
+            return;
         }
+#endif
+        for (int n = 0; n < N; ++n) storeInterleaved<T, Stream>(x[n], plan, out + n * 3 * 16);
     };
     int b = 0;
     for (; b + kPerStep <= blocks; b += kPerStep)
