@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <limits>
 #include <numeric>
 #include <random>
@@ -167,35 +168,56 @@ TEST(Deinterleave, FusedLrgbKernelEqualsPlanarForEveryColourOrder) {
         }
 }
 
+TEST(Deinterleave, FusedRgbKernelEqualsPlanarForEveryGroupOrder) {
+    // Each colour's a0..a5 in one group of six channels (the OpenCV layout: groups B, G, R) takes
+    // the fused kernel too: every group order, widths with and without a tail.
+    for (int w : {16, 37, 64}) {
+        Ptm p = ptm::test::randomPtm(w, 3, Kind::Rgb, unsigned(w));
+        poison(p);
+        std::array<int, 3> groups{0, 1, 2};
+        do {
+            std::vector<int> order(18);
+            for (int q = 0; q < 18; ++q) order[std::size_t(q)] = 6 * groups[std::size_t(q / 6)] + q % 6;
+            expectPackedRelightEqualsPlanar(p, order);
+        } while (std::next_permutation(groups.begin(), groups.end()));
+    }
+}
+
 TEST(Deinterleave, FusedBandedRowsEqualPlanar) {
     // A packed view bigger than kBandedBytes relights kBands rows far apart in lockstep:
-    // 1030 columns (a 6-pixel tail); 461 and 463 rows leave 1 and 3 rows after the bands.
+    // 1030 columns (a 6-pixel tail); 461 and 463 rows (LRGB), 233 and 235 (RGB) leave 1 and 3
+    // rows after the bands. The OpenCV orders: colours (LRGB) or colour groups (RGB) as B, G, R.
     const int w = 1030;
-    for (int h : {461, 463}) {
-        ASSERT_GT(std::size_t(w) * h * 9 * sizeof(float), ptm::detail::kBandedBytes);
-        ASSERT_NE(h % ptm::detail::kBands, 0);
-        Ptm p = ptm::test::randomPtm(w, h, Kind::Lrgb, unsigned(h));
-        poison(p);
-        expectPackedRelightEqualsPlanar(p, {0, 1, 2, 3, 4, 5, 8, 7, 6});
-    }
+    for (Kind kind : {Kind::Lrgb, Kind::Rgb})
+        for (int h : kind == Kind::Lrgb ? std::vector<int>{461, 463} : std::vector<int>{233, 235}) {
+            Ptm p = ptm::test::randomPtm(w, h, kind, unsigned(h));
+            ASSERT_GT(std::size_t(w) * h * std::size_t(p.planes()) * sizeof(float), ptm::detail::kBandedBytes);
+            ASSERT_NE(h % ptm::detail::kBands, 0);
+            poison(p);
+            const std::array<int, 18> bgr = ptm::test::interleaveBgr(p).order;
+            expectPackedRelightEqualsPlanar(p, std::vector<int>(bgr.begin(), bgr.begin() + p.planes()));
+        }
 }
 
 TEST(Deinterleave, FusedBandedRowsDoNotDependOnTheThreadCount) {
     // The bands' work rows are chunked like image rows: 1, 2 and 3 threads write the same bytes.
-    const int w = 1030, h = 463;
-    const Ptm p = ptm::test::randomPtm(w, h, Kind::Lrgb, 5);
-    const ptm::test::Interleaved packed = ptm::test::interleaveBgr(p);
-    const CoeffView v = packed.view(p);
-    ASSERT_GT(std::size_t(w) * h * 9 * sizeof(float), ptm::detail::kBandedBytes);
-    std::vector<std::uint8_t> first;
-    for (int threads : {1, 2, 3}) {
-        std::vector<std::uint8_t> got(p.pixelCount() * 3);
-        Exec exec;
-        exec.threads = threads;
-        relight(v, {0.3f, -0.2f, 0.9f}, {}, RgbBuffer<std::uint8_t>{got.data(), 3 * w}, exec);
-        if (first.empty())
-            first = got;
-        else
-            EXPECT_EQ(got, first) << threads << " threads";
+    const int w = 1030;
+    for (Kind kind : {Kind::Lrgb, Kind::Rgb}) {
+        const int h = kind == Kind::Lrgb ? 463 : 235;
+        const Ptm p = ptm::test::randomPtm(w, h, kind, 5);
+        const ptm::test::Interleaved packed = ptm::test::interleaveBgr(p);
+        const CoeffView v = packed.view(p);
+        ASSERT_GT(std::size_t(w) * h * std::size_t(p.planes()) * sizeof(float), ptm::detail::kBandedBytes);
+        std::vector<std::uint8_t> first;
+        for (int threads : {1, 2, 3}) {
+            std::vector<std::uint8_t> got(p.pixelCount() * 3);
+            Exec exec;
+            exec.threads = threads;
+            relight(v, {0.3f, -0.2f, 0.9f}, {}, RgbBuffer<std::uint8_t>{got.data(), 3 * w}, exec);
+            if (first.empty())
+                first = got;
+            else
+                EXPECT_EQ(got, first) << threads << " threads";
+        }
     }
 }

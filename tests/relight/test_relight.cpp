@@ -263,23 +263,31 @@ TEST(Relight, RejectsBadArguments) {
 
 namespace {
 
-// `p` packed like an OpenCV CV_32FC(9) Mat whose colour channels 6..8 hold the colours in
-// `colourOrder` (colourOrder[c] = channel - 6 of colour c), rows padded with poison floats.
-struct PackedLrgb {
+// `p` packed like an OpenCV Mat, rows padded with poison floats. LRGB (CV_32FC(9)): a0..a5 in
+// channels 0..5, colour c in channel 6 + colourOrder[c]; RGB (CV_32FC(18)): colour c's a0..a5 in
+// channels 6 * colourOrder[c] ... + 5. Both are orders the fused kernel takes.
+struct PackedView {
     std::vector<float> data;
     CoeffView view;
 };
-PackedLrgb packLrgb(const Ptm& p, const std::array<int, 3>& colourOrder) {
-    const int w = p.width(), h = p.height();
-    const std::ptrdiff_t rowStride = 9 * std::ptrdiff_t(w) + 3;
-    int order[9] = {0, 1, 2, 3, 4, 5, 0, 0, 0};
-    for (int c = 0; c < 3; ++c) order[lrgbColourPlane(c)] = 6 + colourOrder[std::size_t(c)];
-    PackedLrgb r;
+PackedView packGrouped(const Ptm& p, const std::array<int, 3>& colourOrder) {
+    const int w = p.width(), h = p.height(), planes = p.planes();
+    const std::ptrdiff_t rowStride = planes * std::ptrdiff_t(w) + 3;
+    int order[18] = {0, 1, 2, 3, 4, 5};
+    for (int c = 0; c < 3; ++c) {
+        const int to = colourOrder[std::size_t(c)];
+        if (p.kind() == Kind::Lrgb)
+            order[lrgbColourPlane(c)] = 6 + to;
+        else
+            for (int i = 0; i < 6; ++i) order[rgbCoeffPlane(c, i)] = 6 * to + i;
+    }
+    PackedView r;
     r.data.assign(std::size_t(rowStride * h), -99.0f);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
-            for (int q = 0; q < 9; ++q) r.data[std::size_t(y * rowStride + 9 * x + order[q])] = p.at(q, x, y);
-    r.view = CoeffView::interleaved(r.data.data(), w, h, Kind::Lrgb, 9, rowStride, order);
+            for (int q = 0; q < planes; ++q)
+                r.data[std::size_t(y * rowStride + planes * x + order[q])] = p.at(q, x, y);
+    r.view = CoeffView::interleaved(r.data.data(), w, h, p.kind(), planes, rowStride, order);
     return r;
 }
 
@@ -303,21 +311,25 @@ void expectEqualsReference(const CoeffView& v, Vec3 light, const std::string& wh
 }  // namespace
 
 TEST(Relight, PackedViewEqualsTheReferenceLoopForEveryColourOrder) {
-    // a0..a5 in channels 0..5 takes the fused kernel (16-pixel blocks, the interleave plan of the
-    // colour order, bytes packed in registers); widths below, at and around one block, and with
-    // several blocks and a tail; an odd height. (Finite coefficients only: the reference loop
-    // lets NaN through where relight writes 0; Deinterleave.* checks NaN against planar.)
-    for (int w : {1, 15, 16, 17, 47, 100}) {
-        const Ptm p = ptm::test::randomPtm(w, 3, Kind::Lrgb, unsigned(100 + w));
-        std::array<int, 3> colourOrder{0, 1, 2};
-        do {
-            const PackedLrgb packed = packLrgb(p, colourOrder);
-            for (Vec3 light : {Vec3{0.3f, 0.4f, 0.866f}, Vec3{-0.7f, 0.1f, -0.2f}})
-                expectEqualsReference(packed.view, light,
-                                      "width " + std::to_string(w) + " order " + std::to_string(colourOrder[0]) +
-                                          std::to_string(colourOrder[1]) + std::to_string(colourOrder[2]));
-        } while (std::next_permutation(colourOrder.begin(), colourOrder.end()));
-    }
+    // Grouped coefficients (LRGB: a0..a5 in channels 0..5; RGB: each colour's a0..a5 in one
+    // group of six) take the fused kernel (16-pixel blocks, the interleave plan of the colour
+    // order, bytes packed in registers); widths below, at and around one block, and with several
+    // blocks (odd and even counts: bytes go out in pairs) and a tail; an odd height. (Finite
+    // coefficients only: the reference loop lets NaN through where relight writes 0;
+    // Deinterleave.* checks NaN against planar.)
+    for (Kind kind : {Kind::Lrgb, Kind::Rgb})
+        for (int w : {1, 15, 16, 17, 47, 100}) {
+            const Ptm p = ptm::test::randomPtm(w, 3, kind, unsigned(100 + w));
+            std::array<int, 3> colourOrder{0, 1, 2};
+            do {
+                const PackedView packed = packGrouped(p, colourOrder);
+                for (Vec3 light : {Vec3{0.3f, 0.4f, 0.866f}, Vec3{-0.7f, 0.1f, -0.2f}})
+                    expectEqualsReference(packed.view, light,
+                                          std::string(kind == Kind::Lrgb ? "LRGB" : "RGB") + " width " +
+                                              std::to_string(w) + " order " + std::to_string(colourOrder[0]) +
+                                              std::to_string(colourOrder[1]) + std::to_string(colourOrder[2]));
+            } while (std::next_permutation(colourOrder.begin(), colourOrder.end()));
+        }
 }
 
 TEST(Relight, PackedViewRoundsEveryByteValueLikeTheReferenceLoop) {
@@ -337,7 +349,7 @@ TEST(Relight, PackedViewRoundsEveryByteValueLikeTheReferenceLoop) {
             p.plane(lrgbColourPlane(c))[i] = v;
         }
     }
-    const PackedLrgb packed = packLrgb(p, {2, 1, 0});
+    const PackedView packed = packGrouped(p, {2, 1, 0});
     expectEqualsReference(packed.view, {0, 0, 1}, "byte values");
     std::vector<std::uint8_t> out(p.pixelCount() * 3);
     relight(packed.view, {0, 0, 1}, {}, RgbBuffer<std::uint8_t>{out.data(), 3 * w, true});
@@ -349,9 +361,10 @@ TEST(Relight, PackedViewRoundsEveryByteValueLikeTheReferenceLoop) {
 TEST(Relight, ExtremeProductsSaturateLikeTheReferenceLoop) {
     // The 16-pixel kernel clamps two of the three colours only at 1 and lets the unsigned pack
     // clamp at 0 (a NaN or a product beyond the int32 range truncates to INT_MIN, which packs to
-    // 0). L = 1 (light straight on, a5 = 1), so each output is its colour: infinities, values
-    // whose product with 255 leaves the int32 range, -0, denormals and values next to 0 and 1,
-    // at every output position of a block, in every colour order, planar and packed; NaN gives 0.
+    // 0). With the light straight on each output is one coefficient (LRGB: its colour, L = a5 = 1;
+    // RGB: a5): infinities, values whose product with 255 leaves the int32 range, -0, denormals and
+    // values next to 0 and 1, at every output position of a block, in every colour order, planar
+    // and packed, LRGB and RGB; NaN gives 0.
     const float inf = std::numeric_limits<float>::infinity(), big = std::numeric_limits<float>::max();
     const float denormal = std::numeric_limits<float>::denorm_min();
     const std::vector<float> values{inf, -inf, big, -big, 1e30f, -1e30f, 8.5e6f, -8.5e6f, 65536.0f, 257.0f,
@@ -361,38 +374,41 @@ TEST(Relight, ExtremeProductsSaturateLikeTheReferenceLoop) {
     ASSERT_NE(values.size() % 2, 0u);  // coprime to 48: every value visits every position
     ASSERT_NE(values.size() % 3, 0u);
     const int w = 16 * 7 + 5, h = 2;
-    Ptm p(w, h, Kind::Lrgb);
-    for (std::size_t i = 0; i < p.pixelCount(); ++i) {
-        p.plane(5)[i] = 1.0f;
-        for (int c = 0; c < 3; ++c) p.plane(lrgbColourPlane(c))[i] = values[(3 * i + std::size_t(c)) % values.size()];
-    }
-    for (Vec3 light : {Vec3{0, 0, 1}}) {
-        expectEqualsReference(CoeffView::of(p), light, "planar extremes");
+    for (Kind kind : {Kind::Lrgb, Kind::Rgb}) {
+        // The value of colour c: LRGB its colour times L = 1; RGB its polynomial, = a5.
+        auto valuePlane = [&](int c) { return kind == Kind::Lrgb ? lrgbColourPlane(c) : rgbCoeffPlane(c, 5); };
+        Ptm p(w, h, kind);
+        for (std::size_t i = 0; i < p.pixelCount(); ++i) {
+            if (kind == Kind::Lrgb) p.plane(5)[i] = 1.0f;
+            for (int c = 0; c < 3; ++c) p.plane(valuePlane(c))[i] = values[(3 * i + std::size_t(c)) % values.size()];
+        }
+        expectEqualsReference(CoeffView::of(p), {0, 0, 1}, "planar extremes");
         std::array<int, 3> colourOrder{0, 1, 2};
         do {
-            expectEqualsReference(packLrgb(p, colourOrder).view, light, "packed extremes");
+            expectEqualsReference(packGrouped(p, colourOrder).view, {0, 0, 1}, "packed extremes");
+        } while (std::next_permutation(colourOrder.begin(), colourOrder.end()));
+        const float nan = std::numeric_limits<float>::quiet_NaN();
+        for (int c = 0; c < 3; ++c) p.plane(valuePlane(c))[std::size_t(17 + c)] = nan;
+        do {
+            const PackedView packed = packGrouped(p, colourOrder);
+            for (const CoeffView& v : {CoeffView::of(p), packed.view}) {
+                std::vector<std::uint8_t> out(p.pixelCount() * 3);
+                relight(v, {0, 0, 1}, {}, RgbBuffer<std::uint8_t>{out.data(), 3 * w});
+                for (int c = 0; c < 3; ++c)
+                    EXPECT_EQ(out[3 * std::size_t(17 + c) + std::size_t(c)], 0) << "NaN, colour " << c;
+            }
         } while (std::next_permutation(colourOrder.begin(), colourOrder.end()));
     }
-    const float nan = std::numeric_limits<float>::quiet_NaN();
-    for (int c = 0; c < 3; ++c) p.plane(lrgbColourPlane(c))[std::size_t(17 + c)] = nan;
-    std::array<int, 3> colourOrder{0, 1, 2};
-    do {
-        const PackedLrgb packed = packLrgb(p, colourOrder);
-        for (const CoeffView& v : {CoeffView::of(p), packed.view}) {
-            std::vector<std::uint8_t> out(p.pixelCount() * 3);
-            relight(v, {0, 0, 1}, {}, RgbBuffer<std::uint8_t>{out.data(), 3 * w});
-            for (int c = 0; c < 3; ++c) EXPECT_EQ(out[3 * std::size_t(17 + c) + std::size_t(c)], 0) << "NaN, colour " << c;
-        }
-    } while (std::next_permutation(colourOrder.begin(), colourOrder.end()));
 }
 
-TEST(Relight, PlanarLrgbEqualsTheReferenceLoopInBothColourOrders) {
+TEST(Relight, PlanarPtmEqualsTheReferenceLoopInBothColourOrders) {
     // A Ptm's own layout takes the same 16-pixel block kernel as the packed one, tails by the row loop.
-    for (int w : {1, 15, 16, 17, 47, 100}) {
-        const Ptm p = ptm::test::randomPtm(w, 3, Kind::Lrgb, unsigned(300 + w));
-        for (Vec3 light : {Vec3{0.3f, 0.4f, 0.866f}, Vec3{-0.7f, 0.1f, -0.2f}})
-            expectEqualsReference(CoeffView::of(p), light, "planar width " + std::to_string(w));
-    }
+    for (Kind kind : {Kind::Lrgb, Kind::Rgb})
+        for (int w : {1, 15, 16, 17, 47, 100}) {
+            const Ptm p = ptm::test::randomPtm(w, 3, kind, unsigned(300 + w));
+            for (Vec3 light : {Vec3{0.3f, 0.4f, 0.866f}, Vec3{-0.7f, 0.1f, -0.2f}})
+                expectEqualsReference(CoeffView::of(p), light, "planar width " + std::to_string(w));
+        }
 }
 
 TEST(Relight, StreamedFloatOutputEqualsTheReferenceLoop) {
@@ -400,7 +416,7 @@ TEST(Relight, StreamedFloatOutputEqualsTheReferenceLoop) {
     // written with streaming stores, planar and packed alike; the values must not change.
     const int w = 1024, h = 400;
     const Ptm p = ptm::test::randomPtm(w, h, Kind::Lrgb, 17);
-    const PackedLrgb packed = packLrgb(p, {2, 1, 0});
+    const PackedView packed = packGrouped(p, {2, 1, 0});
     const std::size_t n = std::size_t(w) * h * 3;
     std::vector<float> storage(n + 16);
     float* out = storage.data();

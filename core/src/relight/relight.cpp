@@ -252,44 +252,54 @@ template <class T, bool Stream = false>
     }
 }
 
-// Packed LRGB pixels whose channels 0..5 are a0..a5 (the OpenCV layout; the colours may be in
-// any order in 6..8): `blocks` x 16 pixels from each of R rows, src[r] -> out[r], the rows in
-// lockstep, prefetching `Prefetch` pixels ahead. Every channel stays in a register: the indices
-// are compile-time constants, the colour order lives in `plan`.
+// Whole 16-pixel blocks of packed pixels whose coefficients are grouped: LRGB with a0..a5 in
+// channels 0..5 and the colours in any order in 6..8; RGB with each colour's a0..a5 in one of
+// the channel groups 0..5, 6..11, 12..17, in any order (the OpenCV layouts). `blocks` blocks from
+// each of R rows, src[r] -> out[r], the rows in lockstep, prefetching `Prefetch` pixels ahead.
+// Every channel stays in a register: the indices are compile-time constants, the colour order
+// (which group or colour channel each output channel takes) lives in `plan`.
 // Not inlined: inlined into defaultRows, GCC reloaded the constants every block (~1.25x the
 // time at 512^2).
-// With Planar, srcRows are instead the 9 planes' rows of one row (R = 1), a Ptm's own layout:
-// the same arithmetic and stores, so both layouts are rendered alike.
-template <class T, int R, std::uintptr_t Prefetch, bool Planar = false, bool Stream = false>
-[[gnu::noinline]] void lrgbPackedBlocks(const float* const* srcRows, int blocks, const Monomials& m,
-                                        const Interleave3Plan& plan, T* const* outRows) {
+// With Planar, srcRows are instead the rows of the planes of one row (R = 1), a Ptm's own
+// layout: the same arithmetic and stores, so both layouts are rendered alike.
+template <class T, Kind K, int R, std::uintptr_t Prefetch, bool Planar = false, bool Stream = false>
+[[gnu::noinline]] void fusedBlocks(const float* const* srcRows, int blocks, const Monomials& m,
+                                   const Interleave3Plan& plan, T* const* outRows) {
     static_assert(!Planar || R == 1);
+    constexpr int P = K == Kind::Lrgb ? 9 : 18;
     const __m512 uu = _mm512_set1_ps(m.uu), vv = _mm512_set1_ps(m.vv), uv = _mm512_set1_ps(m.uv);
     const __m512 u = _mm512_set1_ps(m.u), v = _mm512_set1_ps(m.v);
-    // N blocks of row r from block b: all loaded and their L summed before any is stored. In
-    // this order the blocks' transposes and arithmetic overlap (GCC keeps the source order).
-    // Pairs, for single rows of bytes: 7.7 -> 7.2 ns per packed block from L1 on Zen 5, 8.6 ->
-    // 7.8 µs for a 128^2 relight through the module. Not for float output (its interleave needs
-    // more registers: the module's 128^2 and 512^2 relights were 6% slower) nor for banded rows,
-    // which stream from memory (module / planar core at 1024^2: 1.15 -> 1.26x).
-    constexpr int kPerStep = R == 1 && std::is_same_v<T, std::uint8_t> ? 2 : 1;
+    // polyValue's operations in its order.
+    auto poly = [&](const __m512* a) {
+        __m512 L = _mm512_add_ps(_mm512_mul_ps(a[0], uu), _mm512_mul_ps(a[1], vv));
+        L = _mm512_add_ps(L, _mm512_mul_ps(a[2], uv));
+        L = _mm512_add_ps(L, _mm512_mul_ps(a[3], u));
+        L = _mm512_add_ps(L, _mm512_mul_ps(a[4], v));
+        return _mm512_add_ps(L, a[5]);
+    };
+    // N blocks of row r from block b, all computed before any is stored: in this order the
+    // blocks' transposes and arithmetic overlap (GCC keeps the source order). Pairs, for single
+    // LRGB rows of bytes: 7.7 -> 7.2 ns per packed block from L1 on Zen 5, 8.6 -> 7.8 µs for a
+    // 128^2 relight through the module. Not for float output (its interleave needs more
+    // registers: the module's 128^2 and 512^2 relights were 6% slower), nor for banded rows, which
+    // stream from memory (module / planar core at 1024^2: 1.15 -> 1.26x), nor for RGB's 18 channels.
+    constexpr int kPerStep = K == Kind::Lrgb && R == 1 && std::is_same_v<T, std::uint8_t> ? 2 : 1;
     auto run = [&]<int N>(int r, int b) {
         T* const out = outRows[r] + std::ptrdiff_t(b) * 3 * 16;  // read before the stores, which may alias it
-        __m512 c[N][9], L[N];
+        __m512 x[N][3];  // per block, the three values of its colour channels (or groups)
         for (int n = 0; n < N; ++n) {
+            __m512 c[P];
             if constexpr (Planar)
-                for (int k = 0; k < 9; ++k) c[n][k] = _mm512_loadu_ps(srcRows[k] + std::ptrdiff_t(b + n) * 16);
+                for (int k = 0; k < P; ++k) c[k] = _mm512_loadu_ps(srcRows[k] + std::ptrdiff_t(b + n) * 16);
             else
-                split512::loadBlock<9, Prefetch>(srcRows[r] + std::ptrdiff_t(b + n) * 9 * 16, c[n]);
-            L[n] = _mm512_add_ps(_mm512_mul_ps(c[n][0], uu), _mm512_mul_ps(c[n][1], vv));
-            L[n] = _mm512_add_ps(L[n], _mm512_mul_ps(c[n][2], uv));
-            L[n] = _mm512_add_ps(L[n], _mm512_mul_ps(c[n][3], u));
-            L[n] = _mm512_add_ps(L[n], _mm512_mul_ps(c[n][4], v));
-            L[n] = _mm512_add_ps(L[n], c[n][5]);
+                split512::loadBlock<P, Prefetch>(srcRows[r] + std::ptrdiff_t(b + n) * P * 16, c);
+            if constexpr (K == Kind::Lrgb) {
+                const __m512 L = poly(c);
+                for (int k = 0; k < 3; ++k) x[n][k] = _mm512_mul_ps(c[6 + k], L);
+            } else {
+                for (int k = 0; k < 3; ++k) x[n][k] = poly(c + 6 * k);
+            }
         }
-        __m512 x[N][3];
-        for (int n = 0; n < N; ++n)
-            for (int k = 0; k < 3; ++k) x[n][k] = _mm512_mul_ps(c[n][6 + k], L[n]);
 #if defined(__AVX512VBMI__)
         if constexpr (N == 2 && std::is_same_v<T, std::uint8_t>) {
             storeBytePair(interleavedBytes(x[0], plan), interleavedBytes(x[1], plan), out);
@@ -316,20 +326,39 @@ bool streams(const CoeffView& v, const RgbBuffer<T>& out) {
            reinterpret_cast<std::uintptr_t>(out.data) % 64 == 0 && (out.rowStride * sizeof(T)) % 64 == 0;
 }
 
-// lrgbPackedBlocks with the streaming-store choice made at run time.
+// fusedBlocks with the kind and the streaming-store choice made at run time.
 template <class T, int R, std::uintptr_t Prefetch, bool Planar = false>
-void lrgbBlocks(bool stream, const float* const* srcRows, int blocks, const Monomials& m,
-                const Interleave3Plan& plan, T* const* outRows) {
-    if (stream)
-        lrgbPackedBlocks<T, R, Prefetch, Planar, true>(srcRows, blocks, m, plan, outRows);
+void blocksOf(Kind kind, bool stream, const float* const* srcRows, int blocks, const Monomials& m,
+              const Interleave3Plan& plan, T* const* outRows) {
+    auto withKind = [&]<Kind K>() {
+        if (stream)
+            fusedBlocks<T, K, R, Prefetch, Planar, true>(srcRows, blocks, m, plan, outRows);
+        else
+            fusedBlocks<T, K, R, Prefetch, Planar, false>(srcRows, blocks, m, plan, outRows);
+    };
+    if (kind == Kind::Lrgb)
+        withKind.template operator()<Kind::Lrgb>();
     else
-        lrgbPackedBlocks<T, R, Prefetch, Planar, false>(srcRows, blocks, m, plan, outRows);
+        withKind.template operator()<Kind::Rgb>();
 }
 
-// The fused kernel's precondition: a0..a5 in channels 0..5.
-bool coefficientsFirst(const PackedPixels& packed) {
-    for (int q = 0; q < 6; ++q)
-        if (packed.channel[q] != q) return false;
+// Whether the fused kernel takes a packed view (its coefficients grouped, see fusedBlocks); if
+// so, from[k] = the colour channel (LRGB, 0..2 for channels 6..8) or channel group (RGB) that
+// output channel k (colour slot[k]) takes.
+bool fusedOrder(Kind kind, const PackedPixels& packed, const int slot[3], int from[3]) {
+    if (kind == Kind::Lrgb) {
+        for (int q = 0; q < 6; ++q)
+            if (packed.channel[q] != q) return false;
+        for (int k = 0; k < 3; ++k) from[k] = packed.channel[6 + slot[k]] - 6;
+        return true;
+    }
+    for (int colour = 0; colour < 3; ++colour) {
+        const int first = packed.channel[6 * colour];
+        if (first % 6 != 0) return false;
+        for (int i = 1; i < 6; ++i)
+            if (packed.channel[6 * colour + i] != first + i) return false;
+    }
+    for (int k = 0; k < 3; ++k) from[k] = packed.channel[6 * slot[k]] / 6;
     return true;
 }
 #endif
@@ -353,9 +382,12 @@ struct RowSchedule {
         RowSchedule s{1, v.height};
 #if defined(__AVX512F__)
         PackedPixels packed;
-        const std::size_t bytes = std::size_t(v.width) * std::size_t(v.height) * 9 * sizeof(float);
-        if (v.pixelStride != 1 && v.kind == Kind::Lrgb && bytes > kBandedBytes && v.height >= kBands &&
-            packedPixels(v, packed) && coefficientsFirst(packed))
+        const int anySlot[3] = {0, 1, 2};
+        int from[3];
+        const std::size_t bytes =
+            std::size_t(v.width) * std::size_t(v.height) * std::size_t(planeCount(v.kind)) * sizeof(float);
+        if (v.pixelStride != 1 && bytes > kBandedBytes && v.height >= kBands && packedPixels(v, packed) &&
+            fusedOrder(v.kind, packed, anySlot, from))
             s = {kBands, v.height / kBands};
 #endif
         return s;
@@ -374,15 +406,15 @@ void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out
     const float* p[18];
     if (v.pixelStride == 1) {  // planar or contiguous: the kernels read the view directly
 #if defined(__AVX512F__)
-        if (v.kind == Kind::Lrgb) {  // whole blocks through the packed kernel's code, the tails by lrgbRow
-            const Interleave3Plan plan = makeInterleave3Plan(slot);
+        {  // whole blocks through the packed kernel's code, the tails by the row kernels
+            const Interleave3Plan plan = makeInterleave3Plan(slot);  // plane groups are in colour order
             const bool stream = streams(v, out);
             const int blocks = v.width / 16;
             for (int y = y0; y < y1; ++y) {
                 const std::ptrdiff_t row = std::ptrdiff_t(y) * v.rowStride;
                 for (int q = 0; q < planes; ++q) p[q] = v.base[q] + row;
                 T* outRow = out.data + std::ptrdiff_t(y) * out.rowStride;
-                lrgbBlocks<T, 1, 0, true>(stream, p, blocks, m, plan, &outRow);
+                blocksOf<T, 1, 0, true>(v.kind, stream, p, blocks, m, plan, &outRow);
                 const int x0 = 16 * blocks;
                 if (x0 < v.width) {
                     for (int q = 0; q < planes; ++q) p[q] += x0;
@@ -430,13 +462,9 @@ void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out
         }
     };
 #if defined(__AVX512F__)
-    const bool fused = isPacked && v.kind == Kind::Lrgb && coefficientsFirst(packed);
-    Interleave3Plan plan{};
-    if (fused) {
-        int from[3];  // output channel k <- colour channel 6 + from[k]
-        for (int k = 0; k < 3; ++k) from[k] = packed.channel[6 + slot[k]] - 6;
-        plan = makeInterleave3Plan(from);
-    }
+    int from[3];
+    const bool fused = isPacked && fusedOrder(v.kind, packed, slot, from);
+    const Interleave3Plan plan = fused ? makeInterleave3Plan(from) : Interleave3Plan{};
     // One row at a time, prefetching 256 pixels ahead, measured best on this AMD Zen 5 while the
     // view fits the last-level cache; banded rows (RowSchedule) beyond, prefetching 64 ahead.
     const bool stream = fused && streams(v, out);
@@ -457,9 +485,9 @@ void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out
                 outRows[r] = out.data + std::ptrdiff_t(rows[r]) * out.rowStride;
             }
             if (count == kBands)
-                lrgbBlocks<T, kBands, 64>(stream, srcRows, blocks, m, plan, outRows);
+                blocksOf<T, kBands, 64>(v.kind, stream, srcRows, blocks, m, plan, outRows);
             else
-                lrgbBlocks<T, 1, 256>(stream, srcRows, blocks, m, plan, outRows);
+                blocksOf<T, 1, 256>(v.kind, stream, srcRows, blocks, m, plan, outRows);
             for (int r = 0; r < count; ++r) tiles(rows[r], 16 * blocks);
             continue;
         }

@@ -22,19 +22,27 @@ struct PtmPair {
     ::ptm::Ptm core;
 };
 
-/// A size×size synthetic LRGB PTM in both layouts (Mat channels B,G,R = core planes R,G,B).
-/// Both live in the core's plane memory (transparent huge pages from 4 MB on): with a plain
-/// heap Mat the comparison measured page sizes (TLB misses of 1024² inputs), not the module.
-inline PtmPair makePtmPair(int size) {
+/// Core plane -> Mat channel: LRGB a0..a5 then colours B,G,R; RGB the groups of B, G, R.
+inline int matChannel(::ptm::Kind kind, int plane) {
+    if (kind == ::ptm::Kind::Lrgb) return plane < 6 ? plane : 14 - plane;
+    return 6 * (2 - plane / 6) + plane % 6;
+}
+
+/// A size×size synthetic PTM (LRGB: 9 channels, RGB: 18) in both layouts. Both live in the
+/// core's plane memory (transparent huge pages from 4 MB on): with a plain heap Mat the
+/// comparison measured page sizes (TLB misses of 1024² inputs), not the module.
+inline PtmPair makePtmPair(int size, ::ptm::Kind kind = ::ptm::Kind::Lrgb) {
     PtmPair p;
-    const cv::Mat generated = cv::ptm::synthetic::syntheticCoeffs(cv::Size(size, size), 9, 3);
-    p.matMemory.resize(generated.total() * 9);
+    const int channels = ::ptm::planeCount(kind);
+    const cv::Mat generated = cv::ptm::synthetic::syntheticCoeffs(cv::Size(size, size), channels, 3);
+    p.matMemory.resize(generated.total() * std::size_t(channels));
     p.mat = cv::Mat(generated.size(), generated.type(), p.matMemory.data());
     generated.copyTo(p.mat);
-    p.core = ::ptm::Ptm(size, size, ::ptm::Kind::Lrgb);
+    p.core = ::ptm::Ptm(size, size, kind);
     for (int y = 0; y < size; ++y)
         for (int x = 0; x < size; ++x)
-            for (int c = 0; c < 9; ++c) p.core.at(c < 6 ? c : 14 - c, x, y) = p.mat.ptr<float>(y)[x * 9 + c];
+            for (int q = 0; q < channels; ++q)
+                p.core.at(q, x, y) = p.mat.ptr<float>(y)[x * channels + matChannel(kind, q)];
     return p;
 }
 

@@ -31,14 +31,16 @@ private:
 };
 
 template <class T>
-void relightRatio(benchmark::State& state, bool planar) {
+void relightRatio(benchmark::State& state, bool planar, ::ptm::Kind kind = ::ptm::Kind::Lrgb) {
     const ThreadScope threads(int(state.range(1)));
-    const PtmPair p = makePtmPair(int(state.range(0)));
-    const int order[9] = {0, 1, 2, 3, 4, 5, 8, 7, 6};  // core plane -> Mat channel (B,G,R swapped)
+    const PtmPair p = makePtmPair(int(state.range(0)), kind);
+    const int channels = ::ptm::planeCount(kind);
+    int order[18];  // core plane -> Mat channel
+    for (int q = 0; q < channels; ++q) order[q] = matChannel(kind, q);
     const ::ptm::CoeffView view =
         planar ? ::ptm::CoeffView::of(p.core)
-               : ::ptm::CoeffView::interleaved(p.mat.ptr<float>(), p.mat.cols, p.mat.rows, ::ptm::Kind::Lrgb, 9,
-                                               p.mat.cols * 9, order);
+               : ::ptm::CoeffView::interleaved(p.mat.ptr<float>(), p.mat.cols, p.mat.rows, kind, channels,
+                                               p.mat.cols * channels, order);
     const int depth = cv::DataType<T>::depth;
     cv::Mat coreOut(p.mat.size(), CV_MAKETYPE(depth, 3)), out;
     ::ptm::Exec exec;
@@ -57,6 +59,11 @@ void BM_Relight8_Planar(benchmark::State& state) { relightRatio<std::uint8_t>(st
 void BM_Relight8_SameLayout(benchmark::State& state) { relightRatio<std::uint8_t>(state, false); }
 void BM_RelightFloat_Planar(benchmark::State& state) { relightRatio<float>(state, true); }
 void BM_RelightFloat_SameLayout(benchmark::State& state) { relightRatio<float>(state, false); }
+// RGB PTMs (CV_32FC(18): a0..a5 of B, then of G, then of R), 8-bit output.
+void BM_Relight8Rgb_Planar(benchmark::State& state) { relightRatio<std::uint8_t>(state, true, ::ptm::Kind::Rgb); }
+void BM_Relight8Rgb_SameLayout(benchmark::State& state) {
+    relightRatio<std::uint8_t>(state, false, ::ptm::Kind::Rgb);
+}
 
 void sizesAndThreads(benchmark::internal::Benchmark* b) {
     for (int size : {128, 512, 1024})
@@ -68,6 +75,8 @@ BENCHMARK(BM_Relight8_Planar)->Apply(sizesAndThreads);
 BENCHMARK(BM_Relight8_SameLayout)->Apply(sizesAndThreads);
 BENCHMARK(BM_RelightFloat_Planar)->Apply(sizesAndThreads);
 BENCHMARK(BM_RelightFloat_SameLayout)->Apply(sizesAndThreads);
+BENCHMARK(BM_Relight8Rgb_Planar)->Apply(sizesAndThreads);
+BENCHMARK(BM_Relight8Rgb_SameLayout)->Apply(sizesAndThreads);
 
 }  // namespace
 }  // namespace opencv_perf
