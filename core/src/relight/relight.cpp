@@ -252,6 +252,19 @@ template <class T, bool Stream = false>
     }
 }
 
+// polyValue's operations in its order, on 16 pixels: c[First..First + 6) the coefficients.
+struct MonomialVectors {
+    __m512 uu, vv, uv, u, v;
+};
+template <int First, int P>
+[[gnu::always_inline]] inline __m512 polynomial(const __m512 (&c)[P], const MonomialVectors& m) {
+    __m512 L = _mm512_add_ps(_mm512_mul_ps(c[First], m.uu), _mm512_mul_ps(c[First + 1], m.vv));
+    L = _mm512_add_ps(L, _mm512_mul_ps(c[First + 2], m.uv));
+    L = _mm512_add_ps(L, _mm512_mul_ps(c[First + 3], m.u));
+    L = _mm512_add_ps(L, _mm512_mul_ps(c[First + 4], m.v));
+    return _mm512_add_ps(L, c[First + 5]);
+}
+
 // Whole 16-pixel blocks of packed pixels whose coefficients are grouped: LRGB with a0..a5 in
 // channels 0..5 and the colours in any order in 6..8; RGB with each colour's a0..a5 in one of
 // the channel groups 0..5, 6..11, 12..17, in any order (the OpenCV layouts). `blocks` blocks from
@@ -266,38 +279,33 @@ template <class T, Kind K, int R, std::uintptr_t Prefetch, bool Planar = false, 
 [[gnu::noinline]] void fusedBlocks(const float* const* srcRows, int blocks, const Monomials& m,
                                    const Interleave3Plan& plan, T* const* outRows) {
     static_assert(!Planar || R == 1);
-    constexpr int P = K == Kind::Lrgb ? 9 : 18;
-    const __m512 uu = _mm512_set1_ps(m.uu), vv = _mm512_set1_ps(m.vv), uv = _mm512_set1_ps(m.uv);
-    const __m512 u = _mm512_set1_ps(m.u), v = _mm512_set1_ps(m.v);
-    // polyValue's operations in its order.
-    auto poly = [&](const __m512* a) {
-        __m512 L = _mm512_add_ps(_mm512_mul_ps(a[0], uu), _mm512_mul_ps(a[1], vv));
-        L = _mm512_add_ps(L, _mm512_mul_ps(a[2], uv));
-        L = _mm512_add_ps(L, _mm512_mul_ps(a[3], u));
-        L = _mm512_add_ps(L, _mm512_mul_ps(a[4], v));
-        return _mm512_add_ps(L, a[5]);
-    };
+    // static: a plain constexpr local would be captured by the generic lambda below, making its
+    // arrays variable-length ones on the stack (1.25x the module's relight time at 512^2).
+    static constexpr int P = K == Kind::Lrgb ? 9 : 18;
+    const MonomialVectors mono{_mm512_set1_ps(m.uu), _mm512_set1_ps(m.vv), _mm512_set1_ps(m.uv),
+                               _mm512_set1_ps(m.u), _mm512_set1_ps(m.v)};
     // N blocks of row r from block b, all computed before any is stored: in this order the
     // blocks' transposes and arithmetic overlap (GCC keeps the source order). Pairs, for single
     // LRGB rows of bytes: 7.7 -> 7.2 ns per packed block from L1 on Zen 5, 8.6 -> 7.8 µs for a
     // 128^2 relight through the module. Not for float output (its interleave needs more
     // registers: the module's 128^2 and 512^2 relights were 6% slower), nor for banded rows, which
     // stream from memory (module / planar core at 1024^2: 1.15 -> 1.26x), nor for RGB's 18 channels.
-    constexpr int kPerStep = K == Kind::Lrgb && R == 1 && std::is_same_v<T, std::uint8_t> ? 2 : 1;
-    auto run = [&]<int N>(int r, int b) {
+    static constexpr int kPerStep = K == Kind::Lrgb && R == 1 && std::is_same_v<T, std::uint8_t> ? 2 : 1;
+    auto run = [&]<int N>(int r, int b) __attribute__((always_inline)) {
         T* const out = outRows[r] + std::ptrdiff_t(b) * 3 * 16;  // read before the stores, which may alias it
-        __m512 x[N][3];  // per block, the three values of its colour channels (or groups)
+        __m512 c[N][P], x[N][3];  // per block its channels, then the values of its three colours
         for (int n = 0; n < N; ++n) {
-            __m512 c[P];
             if constexpr (Planar)
-                for (int k = 0; k < P; ++k) c[k] = _mm512_loadu_ps(srcRows[k] + std::ptrdiff_t(b + n) * 16);
+                for (int k = 0; k < P; ++k) c[n][k] = _mm512_loadu_ps(srcRows[k] + std::ptrdiff_t(b + n) * 16);
             else
-                split512::loadBlock<P, Prefetch>(srcRows[r] + std::ptrdiff_t(b + n) * P * 16, c);
+                split512::loadBlock<P, Prefetch>(srcRows[r] + std::ptrdiff_t(b + n) * P * 16, c[n]);
             if constexpr (K == Kind::Lrgb) {
-                const __m512 L = poly(c);
-                for (int k = 0; k < 3; ++k) x[n][k] = _mm512_mul_ps(c[6 + k], L);
+                const __m512 L = polynomial<0>(c[n], mono);
+                for (int k = 0; k < 3; ++k) x[n][k] = _mm512_mul_ps(c[n][6 + k], L);
             } else {
-                for (int k = 0; k < 3; ++k) x[n][k] = poly(c + 6 * k);
+                x[n][0] = polynomial<0>(c[n], mono);
+                x[n][1] = polynomial<6>(c[n], mono);
+                x[n][2] = polynomial<12>(c[n], mono);
             }
         }
 #if defined(__AVX512VBMI__)
