@@ -181,17 +181,19 @@ Interleave3Plan makeInterleave3Plan(const int from[3]) {
 }
 
 inline __m512 clamp01(__m512 v) { return vmin(vmax(v, _mm512_setzero_ps()), _mm512_set1_ps(1.0f)); }
-// trunc(v * 255 + 0.5) as int32.
-inline __m512i scaledToInt(__m512 v) {
-    return _mm512_maskz_cvttps_epi32(kAll, _mm512_add_ps(_mm512_mul_ps(v, _mm512_set1_ps(255.0f)), _mm512_set1_ps(0.5f)));
+// v * 255 + 0.5: store()'s byte value before its truncation.
+inline __m512 scaledForBytes(__m512 v) {
+    return _mm512_add_ps(_mm512_mul_ps(v, _mm512_set1_ps(255.0f)), _mm512_set1_ps(0.5f));
 }
+// trunc(v * 255 + 0.5) as int32.
+inline __m512i scaledToInt(__m512 v) { return _mm512_maskz_cvttps_epi32(kAll, scaledForBytes(v)); }
 
 #if defined(__AVX512VBMI__)
 // The output bytes of 16 pixels (bytes 0..47, in order) from their products colour * L,
-// converted like store(). o0 and o1 are packed to words with unsigned saturation, which does the
-// clamp at 0: so they are only clamped at 1. vmin(one, x) keeps a NaN, which truncates to INT_MIN
-// and so saturates to 0 like clamp01's; x <= 0 gives at most 0.5, i.e. 0 or a negative int. o2's
-// dwords are used as they are, so it is clamped both ways. One two-table byte permute then
+// converted like store(). x[0] and x[1] (the plan's o0, o1) are packed to words with unsigned
+// saturation, which does the clamp at 0: so they are only clamped at 1. vmin(one, x) keeps a NaN,
+// which truncates to INT_MIN and so saturates to 0 like clamp01's; x <= 0 gives at most 0.5, i.e.
+// 0 or a negative int. x[2]'s dwords are used as they are, so it is clamped both ways. One two-table byte permute then
 // interleaves: 9 instructions where clamping all, three packs and a byte permute took 13 (the
 // fused kernel is bound by its instruction count; -6% from L1).
 [[gnu::always_inline]] inline __m512i interleavedBytes(const __m512 x[3], const Interleave3Plan& plan) {
@@ -231,8 +233,7 @@ template <class T, bool Stream = false>
     __m512 o[3];
     for (int k = 0; k < 3; ++k) {
         o[k] = clamp01(x[k]);
-        if constexpr (std::is_same_v<T, std::uint8_t>)
-            o[k] = _mm512_add_ps(_mm512_mul_ps(o[k], _mm512_set1_ps(255.0f)), _mm512_set1_ps(0.5f));
+        if constexpr (std::is_same_v<T, std::uint8_t>) o[k] = scaledForBytes(o[k]);
     }
     const __m512 p[3] = {_mm512_maskz_permutexvar_ps(kAll, plan.lane[0], o[0]),
                          _mm512_maskz_permutex2var_ps(kAll, o[1], plan.lane[1], o[2]),
@@ -350,14 +351,11 @@ void blocksOf(Kind kind, bool stream, const float* const* srcRows, int blocks, c
         withKind.template operator()<Kind::Rgb>();
 }
 
-// Whether the fused kernel takes a packed view (its coefficients grouped, see fusedBlocks); if
-// so, from[k] = the colour channel (LRGB, 0..2 for channels 6..8) or channel group (RGB) that
-// output channel k (colour slot[k]) takes.
-bool fusedOrder(Kind kind, const PackedPixels& packed, const int slot[3], int from[3]) {
+// Whether the fused kernel takes a packed view: its coefficients grouped (see fusedBlocks).
+bool fusedLayout(Kind kind, const PackedPixels& packed) {
     if (kind == Kind::Lrgb) {
         for (int q = 0; q < 6; ++q)
             if (packed.channel[q] != q) return false;
-        for (int k = 0; k < 3; ++k) from[k] = packed.channel[6 + slot[k]] - 6;
         return true;
     }
     for (int colour = 0; colour < 3; ++colour) {
@@ -366,8 +364,16 @@ bool fusedOrder(Kind kind, const PackedPixels& packed, const int slot[3], int fr
         for (int i = 1; i < 6; ++i)
             if (packed.channel[6 * colour + i] != first + i) return false;
     }
-    for (int k = 0; k < 3; ++k) from[k] = packed.channel[6 * slot[k]] / 6;
     return true;
+}
+
+// For a fused layout, the plan's order: from[k] = the colour channel (LRGB, 0..2 for channels
+// 6..8) or channel group (RGB) that output channel k (colour slot[k]) takes.
+Interleave3Plan fusedPlan(Kind kind, const PackedPixels& packed, const int slot[3]) {
+    int from[3];
+    for (int k = 0; k < 3; ++k)
+        from[k] = kind == Kind::Lrgb ? packed.channel[6 + slot[k]] - 6 : packed.channel[6 * slot[k]] / 6;
+    return makeInterleave3Plan(from);
 }
 #endif
 
@@ -390,12 +396,10 @@ struct RowSchedule {
         RowSchedule s{1, v.height};
 #if defined(__AVX512F__)
         PackedPixels packed;
-        const int anySlot[3] = {0, 1, 2};
-        int from[3];
         const std::size_t bytes =
             std::size_t(v.width) * std::size_t(v.height) * std::size_t(planeCount(v.kind)) * sizeof(float);
         if (v.pixelStride != 1 && bytes > kBandedBytes && v.height >= kBands && packedPixels(v, packed) &&
-            fusedOrder(v.kind, packed, anySlot, from))
+            fusedLayout(v.kind, packed))
             s = {kBands, v.height / kBands};
 #endif
         return s;
@@ -470,9 +474,8 @@ void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out
         }
     };
 #if defined(__AVX512F__)
-    int from[3];
-    const bool fused = isPacked && fusedOrder(v.kind, packed, slot, from);
-    const Interleave3Plan plan = fused ? makeInterleave3Plan(from) : Interleave3Plan{};
+    const bool fused = isPacked && fusedLayout(v.kind, packed);
+    const Interleave3Plan plan = fused ? fusedPlan(v.kind, packed, slot) : Interleave3Plan{};
     // One row at a time, prefetching 256 pixels ahead, measured best on this AMD Zen 5 while the
     // view fits the last-level cache; banded rows (RowSchedule) beyond, prefetching 64 ahead.
     const bool stream = fused && streams(v, out);

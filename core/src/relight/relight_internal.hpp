@@ -50,8 +50,9 @@ void checkView(const CoeffView& v);
 template <class T>
 void checkOutput(const RgbBuffer<T>& out, int width);
 
-/// Packed LRGB views of more coefficient bytes than kBandedBytes relight kBands rows, a
-/// kBands-th of the image apart, in lockstep (AVX-512; see RowSchedule in relight.cpp).
+/// Packed views that take the fused kernel (LRGB and RGB with grouped coefficients) of more
+/// coefficient bytes than kBandedBytes relight kBands rows, a kBands-th of the image apart, in
+/// lockstep (AVX-512; see RowSchedule in relight.cpp).
 inline constexpr int kBands = 4;
 inline constexpr std::size_t kBandedBytes = std::size_t(16) << 20;
 
