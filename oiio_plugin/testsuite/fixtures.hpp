@@ -52,7 +52,7 @@ inline void appendFloatLE(std::vector<std::uint8_t>& out, float f) {
     for (int i = 0; i < 4; ++i) out.push_back(std::uint8_t(bits >> (8 * i)));
 }
 
-/// A small HSH .rti (there is no RTI writer in core; the layout is in docs/ptm-format.md):
+/// A small HSH .rti (there is no RTI writer in core; the layout is in docs/format.md):
 /// comment, type 3, "w h 3", "9 2 1", 9 scales, 9 biases, then per pixel, per band, per term one byte.
 inline std::vector<std::uint8_t> syntheticRti(int w, int h) {
     const std::string header = "#HSH1.2\r\n3\r\n" + std::to_string(w) + " " + std::to_string(h) + " 3\r\n9 2 1\r\n";

@@ -1,5 +1,5 @@
 // The orthonormal bases: their defining property (coefficient distance = function L2 distance
-// over the domain, checked against an independent quadrature), inverses, the mission's table,
+// over the domain, checked against an independent quadrature), inverses, the table of docs/format.md,
 // the canonical LRGB split and the feature images.
 #include <gtest/gtest.h>
 
@@ -106,7 +106,7 @@ INSTANTIATE_TEST_SUITE_P(Both, BasisTest, ::testing::Values(Basis::Legendre, Bas
                          [](const auto& info) { return std::string(ptm::basisName(info.param)); });
 
 TEST(Basis, LegendreMatchesTheCorrectedTable) {
-    // mission.md: b = M⁻ᵀ·a.
+    // docs/format.md, "Orthonormal bases": b = M⁻ᵀ·a.
     const double r3 = std::sqrt(3.0), r45 = std::sqrt(45.0);
     std::mt19937 rng(3);
     for (int trial = 0; trial < 20; ++trial) {

@@ -1,4 +1,4 @@
-// Header quirks the reader accepts or tolerates, and every rejection rule of ptm-format.md.
+// Header quirks the reader accepts or tolerates, and every rejection rule of docs/format.md.
 #include <gtest/gtest.h>
 
 #include "fixtures.hpp"

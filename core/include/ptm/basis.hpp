@@ -8,7 +8,7 @@
 /// between functions; in an orthonormal basis they are: ‖b1 − b2‖² = ∫∫(L1 − L2)² over the
 /// basis' domain. Two bases (both Gram-Schmidt of 1, lu, lv, lu·lv, lu², lv² in this order):
 ///  - Basis::Legendre: orthonormal over the square [-1,1]² (the paper's 2D Legendre basis,
-///    with the corrected transform b = M⁻ᵀ·a of mission.md);
+///    with the corrected transform b = M⁻ᵀ·a, docs/format.md "Orthonormal bases");
 ///  - Basis::Disk: orthonormal over the unit disk lu² + lv² ≤ 1, where lights actually fall.
 /// Coefficient order of b: b0 ~ 1, b1 ~ lu, b2 ~ lv, b3 ~ lu·lv, b4 ~ lu², b5 ~ lv².
 

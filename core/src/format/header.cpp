@@ -1,4 +1,4 @@
-// Parsing and validation of the .ptm text header (ptm-format.md, "Validation").
+// Parsing and validation of the .ptm text header (docs/format.md, "Reading .ptm").
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>

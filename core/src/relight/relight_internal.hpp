@@ -75,7 +75,7 @@ inline void normalPolynomial(const float* c, Kind kind, float a[6]) {
 }
 
 /// Malzbender's diffuse gain: the polynomial g*L + (1-g)*T, T the tangent plane of L at the
-/// normal's projection (nu, nv); written with the coefficient formulas of ptm-format.md.
+/// normal's projection (nu, nv); written with the coefficient formulas of docs/relighting.md.
 void diffuseGainCoeffs(const float a[6], float nu, float nv, float gain, float out[6]);
 
 }  // namespace ptm::detail
