@@ -1,4 +1,4 @@
-cmake_minimum_required(VERSION 3.20)
+cmake_minimum_required(VERSION 3.21)  # PROJECT_IS_TOP_LEVEL
 project(ptmkit VERSION 0.1.0 DESCRIPTION "Reflectance-function textures: PTM fitting, I/O, relighting, synthesis"
         LANGUAGES C CXX)
 
@@ -43,7 +43,7 @@ endif()
 if(PTMKIT_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()
-if(EXISTS ${PROJECT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+if(PROJECT_IS_TOP_LEVEL AND EXISTS ${PROJECT_SOURCE_DIR}/fuzz/CMakeLists.txt)
   add_subdirectory(fuzz)
 endif()
 

@@ -12,5 +12,5 @@ foreach(src ${bench_sources})
   target_link_libraries(bench_${name} PRIVATE ptmkit::core benchmark::benchmark ptmkit_warnings ptmkit_arch
                         Threads::Threads JPEG::JPEG Eigen3::Eigen)
   target_include_directories(bench_${name} PRIVATE ${PROJECT_SOURCE_DIR}/core/src ${PROJECT_SOURCE_DIR}/bench)
-  target_compile_definitions(bench_${name} PRIVATE PTMKIT_TEST_DATA_DEFAULT="${PTMKIT_TEST_DATA}")
+  target_compile_definitions(bench_${name} PRIVATE PTMKIT_TEST_DATA_DEFAULT="${PTMKIT_TEST_DATA_DIR}")
 endforeach()

@@ -1,21 +1,28 @@
 # Build options shared by every part of ptmkit.
-option(PTMKIT_BUILD_TESTS "Build the GoogleTest suites" ON)
-option(PTMKIT_BUILD_BENCH "Build the benchmarks in bench/" ON)
+# Tests and benchmarks default to ON only when ptmkit is the top-level project: a project that
+# pulls ptmkit in with add_subdirectory/FetchContent gets the libraries, not our test suites.
+option(PTMKIT_BUILD_TESTS "Build the GoogleTest suites" ${PROJECT_IS_TOP_LEVEL})
+option(PTMKIT_BUILD_BENCH "Build the benchmarks in bench/" ${PROJECT_IS_TOP_LEVEL})
 option(PTMKIT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 set(PTMKIT_MARCH "native" CACHE STRING
     "Value for -march (the hot loops are vectorised for it). 'native' detects this CPU at configure time; \
 use e.g. x86-64-v2 for binaries that run on other machines, or empty for the compiler's default.")
 
-# Real test data lives outside the repository; tests find it through this one setting
-# (also read from the environment variable of the same name at test time).
-set(_ptmkit_default_data "")
-if(EXISTS "${PROJECT_SOURCE_DIR}/../shared/data")
-  get_filename_component(_ptmkit_default_data "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+# Real test data lives outside the repository. Tests look for it when they run, not when CMake
+# configures (data that appears later is then used without reconfiguring): the environment
+# variable PTMKIT_TEST_DATA, else this cache value, else ../shared/data beside the source tree.
+# PTMKIT_TEST_DATA_DIR is the compiled-in fallback; PTMKIT_TEST_ENV is the CTest ENVIRONMENT
+# entry that passes it to tests (it sets PTMKIT_TEST_DATA only when the cache value is given, so
+# an environment variable set at test time is not overridden by an empty one).
+set(PTMKIT_TEST_DATA "" CACHE PATH
+    "Folder of the shared real test data; empty: $PTMKIT_TEST_DATA at test time, else ../shared/data")
+if(PTMKIT_TEST_DATA)
+  set(PTMKIT_TEST_DATA_DIR "${PTMKIT_TEST_DATA}")
+  set(PTMKIT_TEST_ENV "PTMKIT_TEST_DATA=${PTMKIT_TEST_DATA}")
+else()
+  get_filename_component(PTMKIT_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+  set(PTMKIT_TEST_ENV "PTMKIT_TEST_DATA_FALLBACK=${PTMKIT_TEST_DATA_DIR}")
 endif()
-if(DEFINED ENV{PTMKIT_TEST_DATA})
-  set(_ptmkit_default_data "$ENV{PTMKIT_TEST_DATA}")
-endif()
-set(PTMKIT_TEST_DATA "${_ptmkit_default_data}" CACHE PATH "Folder of the shared real test data (may be empty)")
 
 add_library(ptmkit_warnings INTERFACE)
 target_compile_options(ptmkit_warnings INTERFACE -Wall -Wextra)

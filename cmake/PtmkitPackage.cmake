@@ -1,4 +1,5 @@
-# Installs a CMake package: find_package(ptmkit) gives ptmkit::core (and ptmkit::opencv_ptm when built).
+# Installs a CMake package: find_package(ptmkit) gives ptmkit::core (and ptmkit::opencv_ptm when built);
+# and a pkg-config file for the core (ptmkit.pc), for builds that do not use CMake.
 include(CMakePackageConfigHelpers)
 set(PTMKIT_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/ptmkit)
 install(EXPORT ptmkitTargets NAMESPACE ptmkit:: DESTINATION ${PTMKIT_CMAKE_DIR})
@@ -7,3 +8,21 @@ configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/ptmkitConfig.cmake.in
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/ptmkitConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/ptmkitConfig.cmake ${PROJECT_BINARY_DIR}/ptmkitConfigVersion.cmake
         DESTINATION ${PTMKIT_CMAKE_DIR})
+
+# ptmkit.pc: paths relative to the .pc file's own location (pcfiledir), so the installed tree can be
+# moved. A static core needs its dependencies on every link line; a shared one only when linking statically.
+file(RELATIVE_PATH _ptmkit_pc_to_prefix "/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/")
+string(REGEX REPLACE "/$" "" _ptmkit_pc_to_prefix "${_ptmkit_pc_to_prefix}")
+set(PTMKIT_PC_PREFIX "\${pcfiledir}/${_ptmkit_pc_to_prefix}")
+set(PTMKIT_PC_LIBDIR "\${prefix}/${CMAKE_INSTALL_LIBDIR}")
+set(PTMKIT_PC_INCLUDEDIR "\${prefix}/${CMAKE_INSTALL_INCLUDEDIR}")
+get_target_property(_ptmkit_core_type ptmkit_core TYPE)
+if(_ptmkit_core_type STREQUAL "STATIC_LIBRARY")
+  set(PTMKIT_PC_LIBS "-ljpeg -pthread")
+  set(PTMKIT_PC_LIBS_PRIVATE "")
+else()
+  set(PTMKIT_PC_LIBS "")
+  set(PTMKIT_PC_LIBS_PRIVATE "-ljpeg -pthread")
+endif()
+configure_file(${PROJECT_SOURCE_DIR}/cmake/ptmkit.pc.in ${PROJECT_BINARY_DIR}/ptmkit.pc @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/ptmkit.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

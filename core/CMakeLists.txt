@@ -11,8 +11,12 @@ set_source_files_properties(${PTMKIT_RELIGHT_SOURCES} PROPERTIES COMPILE_OPTIONS
 # -march, e.g. the sanitizer preset) does not apply. A pragma cannot silence it (emitted late).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/fit/fitter.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)
 set_target_properties(ptmkit_core PROPERTIES EXPORT_NAME core OUTPUT_NAME ptmkit_core)
+# ptm/version.hpp is generated from the project version, beside the other public headers once installed.
+set(PTMKIT_GENERATED_INCLUDE_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated/include)
+configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in ${PTMKIT_GENERATED_INCLUDE_DIR}/ptm/version.hpp @ONLY)
 target_include_directories(ptmkit_core
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${PTMKIT_GENERATED_INCLUDE_DIR}>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_features(ptmkit_core PUBLIC cxx_std_20)
 target_link_libraries(ptmkit_core PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen> JPEG::JPEG Threads::Threads
@@ -20,3 +24,4 @@ target_link_libraries(ptmkit_core PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen> JPEG:
 install(TARGETS ptmkit_core EXPORT ptmkitTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ptm DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${PTMKIT_GENERATED_INCLUDE_DIR}/ptm/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ptm)

@@ -28,7 +28,6 @@ add_library(ptmkit::oiio_ptm ALIAS ptmkit_oiio_ptm)
 target_include_directories(ptmkit_oiio_ptm PUBLIC $<BUILD_INTERFACE:${_ptm_dir}>)
 target_link_libraries(ptmkit_oiio_ptm PUBLIC OpenImageIO::OpenImageIO ptmkit::core
                       PRIVATE ptmkit_warnings)
-target_compile_definitions(ptmkit_oiio_ptm PRIVATE PTMKIT_VERSION="${PROJECT_VERSION}")
 set_target_properties(ptmkit_oiio_ptm PROPERTIES
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON POSITION_INDEPENDENT_CODE ON)
 

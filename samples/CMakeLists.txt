@@ -6,8 +6,11 @@ endforeach()
 
 if(PTMKIT_BUILD_TESTS)
   # Runs the samples on the real tablet when the shared data is present; skipped (exit 77) otherwise.
-  set(tablet "${PTMKIT_TEST_DATA}/ptm/tablet1.ptm")
-  add_test(NAME sample_relight_ptm COMMAND sample_relight_ptm "${tablet}" -0.5 0.5 0.7 ${CMAKE_CURRENT_BINARY_DIR}/relit.ppm)
-  add_test(NAME sample_synthesize_ptm COMMAND sample_synthesize_ptm "${tablet}" 320 320 ${CMAKE_CURRENT_BINARY_DIR}/synth.ptm 3)
+  # The folder is chosen when the test runs: $PTMKIT_TEST_DATA, else the configured one.
+  set(tablet "\${PTMKIT_TEST_DATA:-${PTMKIT_TEST_DATA_DIR}}/ptm/tablet1.ptm")
+  add_test(NAME sample_relight_ptm COMMAND sh -c "exec \"$0\" \"${tablet}\" -0.5 0.5 0.7 \"$1\""
+           $<TARGET_FILE:sample_relight_ptm> ${CMAKE_CURRENT_BINARY_DIR}/relit.ppm)
+  add_test(NAME sample_synthesize_ptm COMMAND sh -c "exec \"$0\" \"${tablet}\" 320 320 \"$1\" 3"
+           $<TARGET_FILE:sample_synthesize_ptm> ${CMAKE_CURRENT_BINARY_DIR}/synth.ptm)
   set_tests_properties(sample_relight_ptm sample_synthesize_ptm PROPERTIES LABELS samples SKIP_RETURN_CODE 77)
 endif()

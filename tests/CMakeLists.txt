@@ -7,7 +7,7 @@ add_library(ptmkit_test_common INTERFACE)
 target_include_directories(ptmkit_test_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(ptmkit_test_common INTERFACE GTest::gtest_main ptmkit::core ptmkit_warnings Threads::Threads)
 target_compile_definitions(ptmkit_test_common INTERFACE
-  PTMKIT_TEST_DATA_DEFAULT="${PTMKIT_TEST_DATA}" PTMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  PTMKIT_TEST_DATA_DEFAULT="${PTMKIT_TEST_DATA_DIR}" PTMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # ptmkit_add_test_suite(<concept> [LABELS ...] [LIBS ...]): tests/<concept>/*.cpp -> test_<concept>.
 function(ptmkit_add_test_suite concept)
@@ -21,7 +21,7 @@ function(ptmkit_add_test_suite concept)
   # Internal headers of core are visible to its own tests (fast paths vs references).
   target_include_directories(test_${concept} PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
   gtest_discover_tests(test_${concept} DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "PTMKIT_TEST_DATA=${PTMKIT_TEST_DATA}")
+    PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "${PTMKIT_TEST_ENV}")
 endfunction()
 
 foreach(concept model format relight fit basis synth search render)

@@ -44,4 +44,4 @@ add_test(NAME viewer_browser
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_browser_tests.sh
           $<TARGET_FILE:ptmkit> $<TARGET_FILE:viewer_fixture> ${CMAKE_CURRENT_BINARY_DIR}/browser)
 set_tests_properties(viewer_browser PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 600
-  ENVIRONMENT "PTMKIT_TEST_DATA=${PTMKIT_TEST_DATA}")
+  ENVIRONMENT "${PTMKIT_TEST_ENV}")

@@ -4,11 +4,12 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include "ptm/version.hpp"
 #include "ptm_imageio.hpp"
 
 namespace ptmkit::oiio_ptm {
 
-const char* libraryVersion() { return "ptmkit " PTMKIT_VERSION; }
+const char* libraryVersion() { return "ptmkit " PTMKIT_VERSION_STRING; }
 
 void registerPtmFormat() {
     static std::once_flag once;

@@ -19,12 +19,12 @@ add_executable(test_oiio_plugin plugin_test.cpp)
 target_link_libraries(test_oiio_plugin PRIVATE ptmkit_oiio_ptm GTest::gtest_main ptmkit_warnings ${CMAKE_DL_LIBS}
                       Threads::Threads)
 target_compile_definitions(test_oiio_plugin PRIVATE PTMKIT_OIIO_MODULE="$<TARGET_FILE:ptm_imageio>"
-                           PTMKIT_TEST_DATA_DEFAULT="${PTMKIT_TEST_DATA}")
+                           PTMKIT_TEST_DATA_DEFAULT="${PTMKIT_TEST_DATA_DIR}")
 target_include_directories(test_oiio_plugin PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
 add_dependencies(test_oiio_plugin ptm_imageio)
 # No OIIO_LIBRARY_PATH: the in-process tests rely on registerPtmFormat() (and dlopen the module by path).
 gtest_discover_tests(test_oiio_plugin DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS oiio ENVIRONMENT "PTMKIT_TEST_DATA=${PTMKIT_TEST_DATA}")
+  PROPERTIES LABELS oiio ENVIRONMENT "${PTMKIT_TEST_ENV}")
 
 find_package(Python3 COMPONENTS Interpreter)
 find_program(PTMKIT_OIIOTOOL oiiotool)
@@ -53,7 +53,7 @@ foreach(case info relight tablet query coefficients roundtrip roundtrip_tablet c
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/runtest.py ${case}
             --testtool $<TARGET_FILE:ptm_oiio_testtool> --plugin-dir ${PTMKIT_OIIO_PLUGIN_BUILD_DIR}
             --ref-dir ${CMAKE_CURRENT_SOURCE_DIR}/ref --work ${CMAKE_CURRENT_BINARY_DIR}/work/${case}
-            --data "${PTMKIT_TEST_DATA}" --python "${_oiio_python}")
+            --data "${PTMKIT_TEST_DATA_DIR}" --python "${_oiio_python}")
   set(_labels oiio)
   if(case IN_LIST _long_cases)
     list(APPEND _labels long)

@@ -60,7 +60,7 @@ class Suite:
         return os.path.join(self.fixtures, name)
 
     def data(self, relative):
-        root = self.args.data or ""
+        root = os.environ.get("PTMKIT_TEST_DATA") or self.args.data or ""
         path = os.path.join(root, relative)
         if not root or not os.path.exists(path):
             raise Skip("real test data '%s' not found: set PTMKIT_TEST_DATA to the shared data folder" % relative)

@@ -38,6 +38,6 @@ foreach(suite ${_suites} ${_pipeline_suites})
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/${_script} -v Test_${suite})
   set_tests_properties(cli.${suite} PROPERTIES
     FIXTURES_REQUIRED ptmkit_cli LABELS cli TIMEOUT 120
-    ENVIRONMENT "PTMKIT_BIN=$<TARGET_FILE:ptmkit>;PTMKIT_FIXTURES=${_fixture_dir};PTMKIT_TEST_DATA=${PTMKIT_TEST_DATA};PTMKIT_BRIDGE_MODULE=${_bridge};PTMKIT_BIN_TO_LIB=${_bin_to_lib}"
+    ENVIRONMENT "PTMKIT_BIN=$<TARGET_FILE:ptmkit>;PTMKIT_FIXTURES=${_fixture_dir};${PTMKIT_TEST_ENV};PTMKIT_BRIDGE_MODULE=${_bridge};PTMKIT_BIN_TO_LIB=${_bin_to_lib}"
     SKIP_REGULAR_EXPRESSION "skipped 'PTMKIT_TEST_DATA")
 endforeach()

@@ -18,7 +18,7 @@ import zlib
 
 BIN = os.environ.get("PTMKIT_BIN", "ptmkit")
 FIX = os.environ.get("PTMKIT_FIXTURES", ".")
-DATA = os.environ.get("PTMKIT_TEST_DATA", "")
+DATA = os.environ.get("PTMKIT_TEST_DATA") or os.environ.get("PTMKIT_TEST_DATA_FALLBACK", "")
 
 DOME = os.path.join(FIX, "dome.ptm")
 DOME_RGB = os.path.join(FIX, "dome_rgb.ptm")

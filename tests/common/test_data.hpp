@@ -10,7 +10,8 @@
 
 namespace ptm::test {
 
-/// The data folder: $PTMKIT_TEST_DATA, else the folder CMake found at configure time, else "".
+/// The data folder: $PTMKIT_TEST_DATA when the test runs, else the configured folder (the cache value,
+/// or ../shared/data beside the source tree). dataPath checks that it exists at run time.
 inline std::string dataRoot() {
     if (const char* env = std::getenv("PTMKIT_TEST_DATA"); env && *env) return env;
     return PTMKIT_TEST_DATA_DEFAULT;

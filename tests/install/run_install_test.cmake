@@ -22,3 +22,21 @@ if(NOT consumer)
   message(FATAL_ERROR "ptmkit_consumer was not built in ${CONSUMER_BUILD}")
 endif()
 run("run consumer" ${consumer})
+
+# The pkg-config file: a build without CMake compiles and links the same consumer from its flags alone.
+find_program(PKG_CONFIG_EXECUTABLE pkg-config)
+if(NOT PKG_CONFIG_EXECUTABLE)
+  message(STATUS "pkg-config not found: ptmkit.pc not checked")
+  return()
+endif()
+set(ENV{PKG_CONFIG_PATH} ${PREFIX}/${LIBDIR}/pkgconfig)
+execute_process(COMMAND ${PKG_CONFIG_EXECUTABLE} --cflags --libs ptmkit RESULT_VARIABLE rc
+                OUTPUT_VARIABLE pc_flags ERROR_VARIABLE pc_err OUTPUT_STRIP_TRAILING_WHITESPACE)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "pkg-config --cflags --libs ptmkit failed:\n${pc_err}")
+endif()
+message(STATUS "pkg-config --cflags --libs ptmkit: ${pc_flags}")
+separate_arguments(pc_flags UNIX_COMMAND "${pc_flags}")
+run("build consumer with pkg-config flags" ${CXX_COMPILER} -std=c++20 ${CONSUMER_SOURCE}/main.cpp
+    -DPTMKIT_EXPECTED_VERSION="${VERSION}" ${pc_flags} -o ${CONSUMER_BUILD}/ptmkit_pc_consumer)
+run("run pkg-config consumer" ${CONSUMER_BUILD}/ptmkit_pc_consumer)

@@ -11,7 +11,6 @@ add_executable(ptmkit ${PTMKIT_TOOL_SOURCES})
 target_link_libraries(ptmkit PRIVATE ptmkit::core ptmkit_warnings Threads::Threads JPEG::JPEG ${CMAKE_DL_LIBS})
 target_link_libraries(ptmkit PRIVATE PNG::PNG)
 target_compile_definitions(ptmkit PRIVATE PTMKIT_HAVE_PNG=1)
-target_compile_definitions(ptmkit PRIVATE PTMKIT_VERSION="${PROJECT_VERSION}")
 install(TARGETS ptmkit RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Where the installed binary finds the bridge module: <bindir>/<this>/ptmkit/.

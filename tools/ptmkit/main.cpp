@@ -7,10 +7,7 @@
 
 #include "cli.hpp"
 #include "ptm/error.hpp"
-
-#ifndef PTMKIT_VERSION
-#define PTMKIT_VERSION "unknown"
-#endif
+#include "ptm/version.hpp"
 
 namespace {
 
@@ -22,7 +19,7 @@ const ptmkit::Command* findCommand(const std::string& name) {
 
 void printOverview() {
     std::printf("ptmkit %s: reflectance-function textures (PTM): fit, read/write, relight, synthesize\n\n",
-                PTMKIT_VERSION);
+                PTMKIT_VERSION_STRING);
     std::printf("usage: ptmkit COMMAND [options]   (ptmkit help COMMAND for details)\n\ncommands:\n");
     std::vector<const ptmkit::Command*> sorted;
     for (const auto& c : ptmkit::commands()) sorted.push_back(&c);
@@ -50,7 +47,7 @@ int main(int argc, char** argv) {
     }
     const std::string name = args[0];
     if (name == "--version" || name == "version") {
-        std::printf("ptmkit %s\n", PTMKIT_VERSION);
+        std::printf("ptmkit %s\n", PTMKIT_VERSION_STRING);
         return 0;
     }
     if (name == "help" || name == "--help" || name == "-h") {

@@ -16,7 +16,8 @@ const { decodePng } = require("../png.js");
 const PTMKIT = process.env.PTMKIT, FIXTURE = process.env.VIEWER_FIXTURE;
 const WORK = process.env.VIEWER_WORKDIR, CHROMIUM = process.env.PTMKIT_CHROMIUM || "/usr/bin/chromium";
 const ARTIFACTS = path.join(WORK, "artifacts");
-const TABLET = process.env.PTMKIT_TEST_DATA ? path.join(process.env.PTMKIT_TEST_DATA, "ptm", "tablet1.ptm") : "";
+const DATA = process.env.PTMKIT_TEST_DATA || process.env.PTMKIT_TEST_DATA_FALLBACK || "";
+const TABLET = DATA ? path.join(DATA, "ptm", "tablet1.ptm") : "";
 
 // The flat view must match the CPU's 8-bit output within this many levels (of 255), per channel.
 // Both sides compute the same float expressions; what differs is float rounding (GPU vs CPU

@@ -1,6 +1,6 @@
 #pragma once
 /// @file error.hpp
-/// The one exception type thrown by the ptmkit core.
+/// The exception types thrown by the ptmkit core: Error, and Cancelled (a kind of Error).
 
 #include <stdexcept>
 #include <string>
@@ -26,7 +26,14 @@ private:
     std::string file_, field_, reason_;
 };
 
-/// Thrown when a progress callback asked to stop a long operation.
+/// Thrown when a progress callback (Exec::progress) asked to stop a long operation.
+///
+/// Cancelled derives from Error on purpose: a caller that only reports failures
+/// (`catch (const ptm::Error&)`, as the OpenCV module and the OIIO plugin do) also stops cleanly on a
+/// cancel, with the message "operation cancelled". A caller that must tell a cancel from a failure
+/// catches Cancelled *before* Error, as tools/ptmkit/main.cpp does. Code that catches an Error to add
+/// context and rethrow a new Error must let Cancelled through unchanged (`catch (const Cancelled&)
+/// { throw; }` first), or the cancel turns into an ordinary failure.
 class Cancelled : public Error {
 public:
     Cancelled() : Error("operation cancelled") {}

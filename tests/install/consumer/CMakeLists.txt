@@ -5,6 +5,8 @@ option(CONSUMER_WITH_OPENCV "Also use ptmkit::opencv_ptm" OFF)
 find_package(ptmkit 0.1 CONFIG REQUIRED)
 add_executable(ptmkit_consumer main.cpp)
 target_link_libraries(ptmkit_consumer PRIVATE ptmkit::core)
+# The version the CMake package reports must be the one its generated header says.
+target_compile_definitions(ptmkit_consumer PRIVATE PTMKIT_EXPECTED_VERSION="${ptmkit_VERSION}")
 if(CONSUMER_WITH_OPENCV)
   if(NOT TARGET ptmkit::opencv_ptm)
     message(FATAL_ERROR "the installed ptmkit has no ptmkit::opencv_ptm")

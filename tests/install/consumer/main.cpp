@@ -5,14 +5,20 @@
 #include <filesystem>
 #include <vector>
 
-#include "ptm/format.hpp"
-#include "ptm/model.hpp"
-#include "ptm/relight.hpp"
+#include <cstring>
+
+#include "ptm/ptm.hpp"  // the umbrella header, which includes the generated ptm/version.hpp
 #ifdef CONSUMER_WITH_OPENCV
 #include "opencv2/ptm.hpp"
 #endif
 
 int main() {
+    static_assert(PTMKIT_VERSION_NUMBER == PTMKIT_VERSION_MAJOR * 10000 + PTMKIT_VERSION_MINOR * 100 + PTMKIT_VERSION_PATCH);
+    if (std::strcmp(ptm::kVersionString, PTMKIT_EXPECTED_VERSION) != 0) {
+        std::fprintf(stderr, "installed ptm/version.hpp says %s, the package %s\n", ptm::kVersionString,
+                     PTMKIT_EXPECTED_VERSION);
+        return 1;
+    }
     try {
         // A flat grey LRGB PTM lit from the front: L = 1 everywhere -> colour 0.5 -> byte 128.
         ptm::Ptm p(8, 4, ptm::Kind::Lrgb);
