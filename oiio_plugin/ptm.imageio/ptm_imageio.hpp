@@ -5,6 +5,7 @@
 #include <exception>
 #include <string>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include "ptm/error.hpp"
@@ -22,6 +23,9 @@ inline constexpr const char* kFormatName = "ptm";
 const char* libraryVersion();
 
 OIIO::ImageInput* createInput();
+/// Whether a proxy open for reading holds a PTM or an HSH RTI, from its first bytes (what the reader's
+/// valid_file(IOProxy*) answers; OIIO 2.4's ImageInput has no such virtual to call it through).
+bool isPtmOrRti(OIIO::Filesystem::IOProxy* ioproxy);
 OIIO::ImageOutput* createOutput();
 
 /// The message to hand to errorfmt(): the error's text, naming `path` when the core did not

@@ -1,14 +1,19 @@
 // ImageInput for .ptm and HSH .rti: the whole file is decoded by the core at open() and kept
 // immutable, so read_native_scanlines can run from many threads at once (the ImageCache does)
 // without a lock. The relit image is made once, by the first read (std::call_once).
+// The bytes come from the file, or from an IOProxy the caller gives (ImageInput::open's proxy
+// argument, or the "oiio:ioproxy" configuration hint), e.g. an IOMemReader over a PTM in memory.
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <memory>
 #include <mutex>
 #include <new>
+#include <span>
 #include <string>
 #include <vector>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <OpenImageIO/strutil.h>
 
@@ -25,15 +30,13 @@ namespace {
 
 enum class FileType { None, Ptm, Rti };
 
+/// How many leading bytes sniff() looks at.
+constexpr std::size_t kSniffBytes = 4096;
+
 /// A cheap look at the first bytes (valid_file() is called for every plugin when OIIO cannot
 /// tell the format from the extension, e.g. for names with a query part): a PTM starts with
 /// its version line "PTM_1.x", an HSH RTI with '#' comment lines and then the type line "3".
-FileType sniff(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::string head(4096, '\0');
-    in.read(head.data(), std::streamsize(head.size()));
-    head.resize(std::size_t(in.gcount()));
-    std::string_view s(head);
+FileType sniff(std::string_view s) {
     if (s.substr(0, 3) == "\xEF\xBB\xBF") s.remove_prefix(3);  // both formats tolerate a UTF-8 BOM
     if (s.substr(0, 4) == "PTM_") return FileType::Ptm;  // the core names an unknown version precisely
     while (!s.empty() && s.front() == '#') {
@@ -45,6 +48,38 @@ FileType sniff(const std::string& path) {
     std::string_view line = s.substr(0, eol);
     while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.remove_suffix(1);
     return eol != std::string_view::npos && line == "3" ? FileType::Rti : FileType::None;
+}
+
+FileType sniffFile(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::string head(kSniffBytes, '\0');
+    in.read(head.data(), std::streamsize(head.size()));
+    head.resize(std::size_t(in.gcount()));
+    return sniff(head);
+}
+
+/// The proxy's first bytes, read with pread (it leaves the proxy's position alone).
+FileType sniffProxy(OIIO::Filesystem::IOProxy& io) {
+    std::string head(std::min<std::size_t>(kSniffBytes, io.size()), '\0');
+    head.resize(io.pread(head.data(), head.size(), 0));
+    return sniff(head);
+}
+
+/// The whole content of a proxy. A memory reader's buffer is used in place (no copy: `storage`
+/// stays empty); any other proxy is read into `storage`, which then holds the bytes.
+std::span<const std::uint8_t> proxyBytes(OIIO::Filesystem::IOProxy& io, std::vector<std::uint8_t>& storage,
+                                         const std::string& name) {
+    if (auto* mem = dynamic_cast<OIIO::Filesystem::IOMemReader*>(&io)) {
+        const auto buffer = mem->buffer();
+        return {buffer.data(), std::size_t(buffer.size())};
+    }
+    storage.resize(io.size());
+    const std::size_t got = io.pread(storage.data(), storage.size(), 0);
+    if (got != storage.size())
+        throw ptm::Error("could read only " + std::to_string(got) + " of " + std::to_string(storage.size()) +
+                             " bytes from the I/O proxy",
+                         name);
+    return storage;
 }
 
 int oiioThreads(int own) {
@@ -200,17 +235,26 @@ class PtmInput final : public OIIO::ImageInput {
 public:
     ~PtmInput() override { close(); }
     const char* format_name() const override { return kFormatName; }
+    int supports(OIIO::string_view feature) const override { return feature == "ioproxy"; }
     bool valid_file(const std::string& filename) const override {
-        return sniff(splitQueryName(filename).path) != FileType::None;
+        return sniffFile(splitQueryName(filename).path) != FileType::None;
+    }
+    /// The proxy's first bytes say whether it holds a PTM or an HSH RTI (OIIO 2.5 and later call
+    /// this when a proxy is given; with 2.4 it can be called directly).
+#if OIIO_VERSION >= OIIO_MAKE_VERSION(2, 5, 0)
+    bool valid_file(OIIO::Filesystem::IOProxy* ioproxy) const override {
+#else
+    bool valid_file(OIIO::Filesystem::IOProxy* ioproxy) const {
+#endif
+        return isPtmOrRti(ioproxy);
     }
     bool open(const std::string& name, OIIO::ImageSpec& newspec) override {
         return open(name, newspec, OIIO::ImageSpec());
     }
     bool open(const std::string& name, OIIO::ImageSpec& newspec, const OIIO::ImageSpec& config) override;
     bool close() override {
-        source_.reset();
-        path_.clear();
-        m_spec = OIIO::ImageSpec();
+        forgetFile();
+        ioproxy_clear();  // the caller's proxy is only forgotten; a proxy OIIO made is closed
         return true;
     }
     bool read_native_scanline(int subimage, int miplevel, int y, int z, void* data) override {
@@ -250,6 +294,13 @@ private:
                (ystride == OIIO::AutoStride || ystride == pixel * m_spec.width);
     }
 
+    /// Drops the decoded file but not the I/O proxy (set_ioproxy() comes before open()).
+    void forgetFile() {
+        source_.reset();
+        path_.clear();
+        m_spec = OIIO::ImageSpec();
+    }
+
     ptm::Exec exec() const {
         ptm::Exec e;
         e.threads = oiioThreads(threads());
@@ -262,25 +313,35 @@ private:
 };
 
 bool PtmInput::open(const std::string& name, OIIO::ImageSpec& newspec, const OIIO::ImageSpec& config) {
-    close();
+    forgetFile();
+    ioproxy_retrieve_from_config(config);
+    OIIO::Filesystem::IOProxy* const io = ioproxy();
+    // With a proxy the name only labels messages (and may carry a query); the bytes are the proxy's.
     const SplitName split = splitQueryName(name);
     try {
         // Query options override configuration hints: they are the more specific request.
         ReadOptions options;
         applyConfig(options, config);
         applyQuery(options, split.query);
-        FileType type = sniff(split.path);
+        if (io && io->mode() != OIIO::Filesystem::IOProxy::Read)
+            throw ptm::Error("the I/O proxy is not open for reading", split.path);
+        FileType type = io ? sniffProxy(*io) : sniffFile(split.path);
         if (type == FileType::None)  // let the core's reader say what is wrong (empty, not a PTM, ...)
             type = OIIO::Strutil::iends_with(split.path, ".rti") ? FileType::Rti : FileType::Ptm;
+        std::vector<std::uint8_t> storage;
+        const std::span<const std::uint8_t> bytes = io ? proxyBytes(*io, storage, split.path)
+                                                       : std::span<const std::uint8_t>();
         switch (type) {
             case FileType::Ptm: {
-                auto src = std::make_shared<PtmSource>(ptm::readPtm(split.path, exec()), options);
+                auto src = std::make_shared<PtmSource>(
+                    io ? ptm::decodePtm(bytes, split.path, exec()) : ptm::readPtm(split.path, exec()), options);
                 m_spec = src->spec();
                 source_ = std::move(src);
                 break;
             }
             case FileType::Rti: {
-                auto src = std::make_shared<RtiSource>(ptm::readRti(split.path), options, split.path, exec());
+                auto src = std::make_shared<RtiSource>(io ? ptm::decodeRti(bytes, split.path) : ptm::readRti(split.path),
+                                                       options, split.path, exec());
                 m_spec = src->spec();
                 source_ = std::move(src);
                 break;
@@ -327,5 +388,9 @@ bool PtmInput::read_native_scanlines(int subimage, int miplevel, int ybegin, int
 }  // namespace
 
 OIIO::ImageInput* createInput() { return new PtmInput; }
+
+bool isPtmOrRti(OIIO::Filesystem::IOProxy* ioproxy) {
+    return ioproxy && ioproxy->mode() == OIIO::Filesystem::IOProxy::Read && sniffProxy(*ioproxy) != FileType::None;
+}
 
 }  // namespace ptmkit::oiio_ptm

@@ -7,12 +7,15 @@
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagecache.h>
 #include <OpenImageIO/imageio.h>
@@ -23,6 +26,7 @@
 #include "ptm/format.hpp"
 #include "ptm/relight.hpp"
 #include "ptm/rti.hpp"
+#include "ptm_imageio.hpp"
 #include "ptm_options.hpp"
 #include "register.hpp"
 #include "test_data.hpp"
@@ -47,14 +51,21 @@ protected:
     }
     static std::string path(const std::string& name) { return (*dir_ / name).string(); }
 
-    /// Opens `name` (with `config`) and reads the whole image in its native type.
+    /// Opens `name` (with `config`; from `io` when given, passed as the "oiio:ioproxy" hint, as
+    /// OIIO 2.4's ImageInput::open drops its proxy argument when a config is given) and reads the
+    /// whole image in its native type.
     template <class T>
     static std::vector<T> readAll(const std::string& name, const OIIO::ImageSpec& config = {},
-                                  OIIO::ImageSpec* specOut = nullptr) {
-        auto in = OIIO::ImageInput::open(name, &config);
+                                  OIIO::ImageSpec* specOut = nullptr, OIIO::Filesystem::IOProxy* io = nullptr) {
+        OIIO::ImageSpec hints = config;
+        if (io) hints.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &io);
+        auto in = OIIO::ImageInput::open(name, &hints);
         if (!in) {
-            ADD_FAILURE() << "cannot open " << name << ": " << OIIO::geterror();
+            ADD_FAILURE() << "cannot open " << name << (io ? " from a proxy: " : ": ") << OIIO::geterror();
             return {};
+        }
+        if (io) {
+            EXPECT_TRUE(in->supports("ioproxy"));
         }
         const OIIO::ImageSpec& spec = in->spec();
         std::vector<T> pixels(spec.image_pixels() * std::size_t(spec.nchannels));
@@ -289,6 +300,86 @@ TEST_F(Plugin, ReadsHshRti) {
     // Enhancement modes need PTM polynomials.
     EXPECT_FALSE(OIIO::ImageInput::open(path("hsh.rti") + "?mode=specular"));
     EXPECT_NE(OIIO::geterror().find("only 'default'"), std::string::npos);
+}
+
+// --- reading from an IOProxy --------------------------------------------------------------------
+
+std::vector<std::uint8_t> fileBytes(const std::string& file) {
+    std::ifstream in(file, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST_F(Plugin, ReadsFromMemoryExactlyWhatItReadsFromTheFile) {
+    const OIIO::ImageSpec lit = config({{"ptm:light", "0.4,-0.3"}});
+    const OIIO::ImageSpec coefficients = config({{"ptm:output", "coefficients"}});
+    for (const char* name : {"lrgb.ptm", "rgb.ptm", "jpeg.ptm", "v11.ptm", "hsh.rti"}) {
+        SCOPED_TRACE(name);
+        const std::vector<std::uint8_t> bytes = fileBytes(path(name));
+        ASSERT_FALSE(bytes.empty());
+        OIIO::Filesystem::IOMemReader memory(bytes.data(), bytes.size());
+        OIIO::ImageSpec fromFile, fromMemory;
+        // The name only picks the plugin (by extension) and labels messages: no such file exists.
+        const std::string label = std::string("in-memory-") + name;
+        ASSERT_FALSE(fs::exists(label));
+        EXPECT_EQ(readAll<std::uint8_t>(label, lit, &fromMemory, &memory),
+                  readAll<std::uint8_t>(path(name), lit, &fromFile));
+        EXPECT_EQ(fromMemory.width, fromFile.width);
+        EXPECT_EQ(fromMemory.get_string_attribute("ptm:format"), fromFile.get_string_attribute("ptm:format"));
+        EXPECT_EQ(readAll<float>(label, coefficients, nullptr, &memory), readAll<float>(path(name), coefficients));
+    }
+}
+
+TEST_F(Plugin, TakesTheProxyAsTheOpenArgument) {
+    const std::vector<std::uint8_t> bytes = fileBytes(path("jpeg.ptm"));
+    OIIO::Filesystem::IOMemReader memory(bytes.data(), bytes.size());
+    auto in = OIIO::ImageInput::open("from-argument.ptm", nullptr, &memory);
+    ASSERT_TRUE(in) << OIIO::geterror();
+    const OIIO::ImageSpec spec = in->spec();
+    std::vector<std::uint8_t> pixels(spec.image_pixels() * 3);
+    ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeUInt8, pixels.data())) << in->geterror();
+    EXPECT_EQ(pixels, ptm::relight8(ptm::readPtm(path("jpeg.ptm")), {0, 0, 1}));
+    // Options in the name's query still apply: the name is not a file.
+    EXPECT_EQ(readAll<float>("from-argument.ptm?type=float&light=0.2,0.5", {}, nullptr, &memory),
+              ptm::relightFloat(ptm::readPtm(path("jpeg.ptm")), {0.2f, 0.5f, std::sqrt(1.0f - 0.29f)}));
+}
+
+/// The reader's valid_file(IOProxy*): through the ImageInput where OIIO declares it (2.5 and later).
+bool validProxy(OIIO::Filesystem::IOProxy* io) {
+#if OIIO_VERSION >= OIIO_MAKE_VERSION(2, 5, 0)
+    auto in = OIIO::ImageInput::create("x.ptm");
+    EXPECT_TRUE(in);
+    const bool viaInput = in && in->valid_file(io);
+    EXPECT_EQ(viaInput, isPtmOrRti(io));
+    return viaInput;
+#else
+    return isPtmOrRti(io);
+#endif
+}
+
+TEST_F(Plugin, RecognisesAProxyByItsFirstBytes) {
+    for (const char* name : {"lrgb.ptm", "jpeg.ptm", "hsh.rti"}) {
+        const std::vector<std::uint8_t> bytes = fileBytes(path(name));
+        OIIO::Filesystem::IOMemReader memory(bytes.data(), bytes.size());
+        EXPECT_TRUE(validProxy(&memory)) << name;
+    }
+    const std::string text = "P6\n2 2\n255\n";
+    OIIO::Filesystem::IOMemReader notPtm(text.data(), text.size());
+    EXPECT_FALSE(validProxy(&notPtm));
+    OIIO::Filesystem::IOMemReader empty(nullptr, 0);
+    EXPECT_FALSE(validProxy(&empty));
+    EXPECT_FALSE(validProxy(nullptr));
+}
+
+TEST_F(Plugin, DamagedBytesInMemoryFailWithAMessage) {
+    for (const char* name : {"empty.ptm", "truncated.ptm", "badversion.ptm", "huge.ptm", "badjpeg.ptm", "truncated.rti"}) {
+        const std::vector<std::uint8_t> bytes = fileBytes(path(name));
+        OIIO::Filesystem::IOMemReader memory(bytes.data(), bytes.size());
+        const std::string label = std::string("in-memory-") + name;
+        EXPECT_FALSE(OIIO::ImageInput::open(label, nullptr, &memory)) << name;
+        const std::string error = OIIO::geterror();
+        EXPECT_NE(error.find(label), std::string::npos) << name << ": " << error;
+        EXPECT_EQ(error.find("No such file"), std::string::npos) << name << ": read the file, not the proxy: " << error;
+    }
 }
 
 TEST_F(Plugin, DamagedFilesFailWithAMessageNamingThem) {
