@@ -29,6 +29,12 @@ find_package(OpenImageIO CONFIG QUIET)
 find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs)
 find_package(PNG QUIET)
 
+# Debian's interpreter, not a pyenv/venv python3 first on PATH: the Python module is built for it and
+# the Python tests need its python3-numpy / python3-opencv. -DPython3_EXECUTABLE=... chooses another.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter (module ptmkit, Python tests)")
+endif()
+
 foreach(part oiio_plugin opencv_module tools samples viewer)
   string(TOUPPER ${part} PART)
   option(PTMKIT_WITH_${PART} "Build ${part}/" ON)

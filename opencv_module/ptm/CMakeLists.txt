@@ -99,6 +99,9 @@ if(PTMKIT_BUILD_TESTS)
                        FIXTURES_REQUIRED "ptm_sample_inputs;ptm_sample_fitted" LABELS "opencv")
 endif()
 
+# The Python module ptmkit (pybind11) and its tests.
+add_subdirectory(python)
+
 # Benchmarks: the module against the core directly, in the same run (ratio reported).
 if(PTMKIT_BUILD_BENCH)
   find_package(benchmark QUIET)

@@ -6,6 +6,8 @@
 // Sizes: 128² fits the L2 cache (the arithmetic alone), 512² the L3, 1024² streams from memory.
 // Target: module <= 1.2x core. Arguments: size, threads (0 = OpenCV's default, both sides); on
 // a loaded 2-core machine the 1-thread runs are the steadier figures.
+// Relighter_*: the prepared cv::ptm::Relighter (planar copy made once, outside the loop) against the
+// planar core. Target: <= 1.05x at every size, 1 and 2 threads.
 
 #include "perf_precomp.hpp"
 
@@ -30,8 +32,12 @@ private:
     int saved_;
 };
 
+/// What the module side of a comparison calls.
+enum class ModuleCall { Function, Relighter };
+
 template <class T>
-void relightRatio(benchmark::State& state, bool planar, ::ptm::Kind kind = ::ptm::Kind::Lrgb) {
+void relightRatio(benchmark::State& state, bool planar, ::ptm::Kind kind = ::ptm::Kind::Lrgb,
+                  ModuleCall call = ModuleCall::Function) {
     const ThreadScope threads(int(state.range(1)));
     const PtmPair p = makePtmPair(int(state.range(0)), kind);
     const int channels = ::ptm::planeCount(kind);
@@ -45,13 +51,20 @@ void relightRatio(benchmark::State& state, bool planar, ::ptm::Kind kind = ::ptm
     cv::Mat coreOut(p.mat.size(), CV_MAKETYPE(depth, 3)), out;
     ::ptm::Exec exec;
     exec.threads = cv::getNumThreads();
+    const cv::Ptr<cv::ptm::Relighter> relighter =
+        call == ModuleCall::Relighter ? cv::ptm::createRelighter(p.mat) : cv::Ptr<cv::ptm::Relighter>();
     compareAlternately(
         state,
         [&] {
             ::ptm::relight(view, {kLight[0], kLight[1], kLight[2]}, {},
                            ::ptm::RgbBuffer<T>{coreOut.ptr<T>(), 3 * coreOut.cols, !planar}, exec);
         },
-        [&] { cv::ptm::relight(p.mat, kLight, out, cv::ptm::RELIGHT_DEFAULT, depth); });
+        [&] {
+            if (relighter)
+                relighter->relight(kLight, out, cv::ptm::RELIGHT_DEFAULT, depth);
+            else
+                cv::ptm::relight(p.mat, kLight, out, cv::ptm::RELIGHT_DEFAULT, depth);
+        });
     state.SetItemsProcessed(state.iterations() * std::int64_t(p.mat.total()) * 2);
 }
 
@@ -65,9 +78,26 @@ void BM_Relight8Rgb_SameLayout(benchmark::State& state) {
     relightRatio<std::uint8_t>(state, false, ::ptm::Kind::Rgb);
 }
 
+void BM_Relighter8_Planar(benchmark::State& state) {
+    relightRatio<std::uint8_t>(state, true, ::ptm::Kind::Lrgb, ModuleCall::Relighter);
+}
+void BM_RelighterFloat_Planar(benchmark::State& state) {
+    relightRatio<float>(state, true, ::ptm::Kind::Lrgb, ModuleCall::Relighter);
+}
+void BM_Relighter8Rgb_Planar(benchmark::State& state) {
+    relightRatio<std::uint8_t>(state, true, ::ptm::Kind::Rgb, ModuleCall::Relighter);
+}
+
 void sizesAndThreads(benchmark::internal::Benchmark* b) {
     for (int size : {128, 512, 1024})
         for (int threads : {1, 0}) b->Args({size, threads});
+    b->Unit(benchmark::kMillisecond)->UseRealTime();
+}
+
+// The Relighter's target names thread counts: 1 and 2 (this machine's cores), not "the default".
+void sizesAndOneTwoThreads(benchmark::internal::Benchmark* b) {
+    for (int size : {128, 512, 1024})
+        for (int threads : {1, 2}) b->Args({size, threads});
     b->Unit(benchmark::kMillisecond)->UseRealTime();
 }
 
@@ -77,6 +107,9 @@ BENCHMARK(BM_RelightFloat_Planar)->Apply(sizesAndThreads);
 BENCHMARK(BM_RelightFloat_SameLayout)->Apply(sizesAndThreads);
 BENCHMARK(BM_Relight8Rgb_Planar)->Apply(sizesAndThreads);
 BENCHMARK(BM_Relight8Rgb_SameLayout)->Apply(sizesAndThreads);
+BENCHMARK(BM_Relighter8_Planar)->Apply(sizesAndOneTwoThreads);
+BENCHMARK(BM_RelighterFloat_Planar)->Apply(sizesAndOneTwoThreads);
+BENCHMARK(BM_Relighter8Rgb_Planar)->Apply(sizesAndOneTwoThreads);
 
 }  // namespace
 }  // namespace opencv_perf

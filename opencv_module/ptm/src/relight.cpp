@@ -1,7 +1,10 @@
 // relight / computeNormals: the core's renderer over coefficient Mats, writing BGR rows in place
-// (no copy of the coefficients, no conversion of the output).
+// (no copy of the coefficients, no conversion of the output). Relighter: the same renderer over a
+// planar copy made once.
 
 #include "precomp.hpp"
+
+#include <utility>
 
 #include "ptm/relight.hpp"
 
@@ -29,11 +32,9 @@ core::RgbBuffer<T> bgrRows(Mat& dst) {
     return out;
 }
 
-}  // namespace
-
-void relight(InputArray coeffs, const Vec3f& light, OutputArray dst, int mode, int ddepth, const RelightParams& params) {
-    const Mat src = coeffs.getMat();
-    const core::CoeffView view = detail::coeffView(src, "coeffs");
+/// The body of relight and Relighter::relight: checks the options, renders `view` into dst.
+void renderInto(const core::CoeffView& view, Size size, const Vec3f& light, OutputArray dst, int mode, int ddepth,
+                const RelightParams& params) {
     CV_Check(ddepth, ddepth == CV_8U || ddepth == CV_32F, "relight: ddepth must be CV_8U or CV_32F");
     core::RelightParams p;
     p.mode = coreMode(mode);
@@ -41,9 +42,7 @@ void relight(InputArray coeffs, const Vec3f& light, OutputArray dst, int mode, i
     p.kd = params.kd;
     p.ks = params.ks;
     p.exponent = params.exponent;
-    // dst never has the coefficients' type, so create() reallocates even when dst is coeffs
-    // (src keeps the old buffer alive).
-    dst.create(src.size(), CV_MAKETYPE(ddepth, 3));
+    dst.create(size, CV_MAKETYPE(ddepth, 3));
     Mat out = dst.getMat();
     const core::Vec3 l{light[0], light[1], light[2]};
     detail::callCore(CV_PTM_HERE, [&] {
@@ -52,6 +51,37 @@ void relight(InputArray coeffs, const Vec3f& light, OutputArray dst, int mode, i
         else
             core::relight(view, l, p, bgrRows<float>(out), detail::exec());
     });
+}
+
+/// The coefficients in the core's planar layout, owned; rendering only reads them, so concurrent
+/// relight() calls share them without locking.
+class RelighterImpl final : public Relighter {
+public:
+    explicit RelighterImpl(core::Ptm ptm) : ptm_(std::move(ptm)) {}
+
+    void relight(const Vec3f& light, OutputArray dst, int mode, int ddepth, const RelightParams& params) const override {
+        renderInto(core::CoeffView::of(ptm_), Size(ptm_.width(), ptm_.height()), light, dst, mode, ddepth, params);
+    }
+    bool empty() const override { return ptm_.empty(); }
+    String getDefaultName() const override { return "PTM.Relighter"; }
+
+private:
+    const core::Ptm ptm_;
+};
+
+}  // namespace
+
+void relight(InputArray coeffs, const Vec3f& light, OutputArray dst, int mode, int ddepth, const RelightParams& params) {
+    const Mat src = coeffs.getMat();
+    // dst never has the coefficients' type, so create() reallocates even when dst is coeffs
+    // (src keeps the old buffer alive).
+    renderInto(detail::coeffView(src, "coeffs"), src.size(), light, dst, mode, ddepth, params);
+}
+
+Ptr<Relighter> createRelighter(InputArray coeffs) {
+    const Mat src = coeffs.getMat();
+    const core::CoeffView view = detail::coeffView(src, "createRelighter: coeffs");
+    return makePtr<RelighterImpl>(detail::callCore(CV_PTM_HERE, [&] { return core::toPtm(view); }));
 }
 
 void computeNormals(InputArray coeffs, OutputArray normals) {

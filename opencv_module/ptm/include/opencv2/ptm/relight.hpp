@@ -42,6 +42,27 @@ Lights below the horizon (z < 0) use the PTM paper's extrapolation.
 CV_EXPORTS_W void relight(InputArray coeffs, const Vec3f& light, OutputArray dst, int mode = RELIGHT_DEFAULT,
                           int ddepth = CV_8U, const RelightParams& params = RelightParams());
 
+/** @brief A PTM prepared for relighting many times (viewers, light sweeps, a GUI slider).
+
+createRelighter converts the coefficients once to the core's planar layout (one contiguous plane
+per coefficient, the renderer's fastest input), so each relight() costs what the core costs, without
+the interleaved Mat layout's overhead. relight() is `const` and may be called from several threads at
+once; it gives exactly cv::ptm::relight's bytes for the same arguments.
+*/
+class CV_EXPORTS_W Relighter : public Algorithm {
+public:
+    /** @brief Renders the prepared PTM under a light direction: the arguments and the result are
+    those of cv::ptm::relight (without `coeffs`). */
+    CV_WRAP virtual void relight(const Vec3f& light, OutputArray dst, int mode = RELIGHT_DEFAULT,
+                                 int ddepth = CV_8U, const RelightParams& params = RelightParams()) const = 0;
+};
+
+/** @brief Prepares `coeffs` for repeated relighting (a copy: later changes to `coeffs` are not seen).
+
+@param coeffs `CV_32FC(9)` or `CV_32FC(18)` coefficients (readPTM, fitPTM, synthesizePTM); any ROI.
+*/
+CV_EXPORTS_W Ptr<Relighter> createRelighter(InputArray coeffs);
+
 /** @brief Per-pixel surface normals: the direction of the maximum of each pixel's polynomial.
 
 For RGB PTMs the polynomial of the luminance 0.299 R + 0.587 G + 0.114 B is used. When the stationary
