@@ -6,8 +6,9 @@
 // Sizes: 128² fits the L2 cache (the arithmetic alone), 512² the L3, 1024² streams from memory.
 // Target: module <= 1.2x core. Arguments: size, threads (0 = OpenCV's default, both sides); on
 // a loaded 2-core machine the 1-thread runs are the steadier figures.
-// Relighter_*: the prepared cv::ptm::Relighter (planar copy made once, outside the loop) against the
-// planar core. Target: <= 1.05x at every size, 1 and 2 threads.
+// Relighter*_Planar: the prepared cv::ptm::Relighter (planar copy made once, outside the loop)
+// against the core on its planar Ptm writing the same BGR rows. Target: <= 1.05x at every size,
+// 1 and 2 threads.
 
 #include "perf_precomp.hpp"
 
@@ -51,13 +52,16 @@ void relightRatio(benchmark::State& state, bool planar, ::ptm::Kind kind = ::ptm
     cv::Mat coreOut(p.mat.size(), CV_MAKETYPE(depth, 3)), out;
     ::ptm::Exec exec;
     exec.threads = cv::getNumThreads();
+    // The core writes BGR like the module wherever the module's exact call is the reference; the
+    // planar reference of relight() writes the core's own RGB.
+    const bool bgrOut = !planar || call == ModuleCall::Relighter;
     const cv::Ptr<cv::ptm::Relighter> relighter =
         call == ModuleCall::Relighter ? cv::ptm::createRelighter(p.mat) : cv::Ptr<cv::ptm::Relighter>();
     compareAlternately(
         state,
         [&] {
             ::ptm::relight(view, {kLight[0], kLight[1], kLight[2]}, {},
-                           ::ptm::RgbBuffer<T>{coreOut.ptr<T>(), 3 * coreOut.cols, !planar}, exec);
+                           ::ptm::RgbBuffer<T>{coreOut.ptr<T>(), 3 * coreOut.cols, bgrOut}, exec);
         },
         [&] {
             if (relighter)

@@ -36,6 +36,10 @@ if(PTMKIT_BUILD_TESTS)
            COMMAND ${Python3_EXECUTABLE} -m unittest -v test_ptmkit
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test)
   set_tests_properties(python.ptmkit PROPERTIES ENVIRONMENT "${_env}" LABELS "opencv;python")
+  add_test(NAME python.ptmkit_data
+           COMMAND ${Python3_EXECUTABLE} test_ptmkit_data.py WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test)
+  set_tests_properties(python.ptmkit_data PROPERTIES ENVIRONMENT "${_env}" SKIP_RETURN_CODE 77
+                       LABELS "opencv;python")
 
   # What users get: the module as cmake --install lays it out, imported from there alone.
   set(_prefix ${CMAKE_CURRENT_BINARY_DIR}/install_test)

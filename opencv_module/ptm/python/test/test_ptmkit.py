@@ -1,13 +1,12 @@
-"""Tests of the Python module ptmkit (run by CTest with Debian's python3, numpy and cv2).
-
-Most tests use synthetic data so they always run; those on the shared real data read
-$PTMKIT_TEST_DATA and are skipped, visibly, without it.
+"""Tests of the Python module ptmkit (run by CTest with Debian's python3, numpy and cv2), on synthetic
+data so they always run; test_ptmkit_data.py has those on the shared real data.
 """
 
 import math
 import os
 import tempfile
 import threading
+import time
 import unittest
 
 import cv2
@@ -172,6 +171,30 @@ class Relight(unittest.TestCase):
                 np.testing.assert_array_equal(img, expected[k // 3])
 
 
+class Gil(unittest.TestCase):
+    def test_released_while_the_core_works(self):
+        """A Python thread keeps running while another waits in ptmkit (a held GIL would stall it)."""
+        example = synthetic_coeffs(64, 64, 9, seed=2)
+        p = ptmkit.SynthesisParams()
+        p.blockSize, p.search = 16, ptmkit.SEARCH_BRUTE
+        size = 128
+        while True:  # a call long enough to tell a stall from scheduling noise
+            t0 = time.perf_counter()
+            ptmkit.synthesizePTM(example, (size, size), params=p)
+            duration = time.perf_counter() - t0
+            if duration > 0.15 or size >= 1024:
+                break
+            size *= 2
+        worker = threading.Thread(target=ptmkit.synthesizePTM, args=(example, (size, size)), kwargs={"params": p})
+        longest_gap, last = 0.0, time.perf_counter()
+        worker.start()
+        while worker.is_alive():
+            now = time.perf_counter()
+            longest_gap, last = max(longest_gap, now - last), now
+        worker.join()
+        self.assertLess(longest_gap, duration / 2, "main thread stalled %.3f s of a %.3f s call" % (longest_gap, duration))
+
+
 class Errors(unittest.TestCase):
     def assertPtmError(self, fn, needle):
         with self.assertRaises(ptmkit.error) as ctx:
@@ -319,38 +342,6 @@ class Synthesis(unittest.TestCase):
         normals = ptmkit.applySynthesisMap(source, ptmkit.computeNormals(example))
         self.assertEqual(normals.shape, (70, 90, 3))
         self.assertEqual(ptmkit.applySynthesisMap(source, np.zeros((64, 64), np.uint16)).dtype, np.uint16)
-
-
-class RealData(unittest.TestCase):
-    def setUp(self):
-        root = os.environ.get("PTMKIT_TEST_DATA", "")
-        self.root = root
-        if not root or not os.path.isdir(root):
-            self.skipTest("real test data not found: set PTMKIT_TEST_DATA to the shared data folder")
-
-    def test_tablet_relights(self):
-        path = os.path.join(self.root, "ptm", "tablet1.ptm")
-        if not os.path.exists(path):
-            self.skipTest("ptm/tablet1.ptm not in PTMKIT_TEST_DATA")
-        coeffs = ptmkit.readPTM(path)
-        img = ptmkit.relight(coeffs, (0.4, 0.5, 0.77))
-        self.assertEqual(img.shape, coeffs.shape[:2] + (3,))
-        self.assertGreater(img[:, :, 1].std(), 10)
-        np.testing.assert_array_equal(ptmkit.createRelighter(coeffs).relight((0.4, 0.5, 0.77)), img)
-
-    def test_capture_with_chrome_sphere(self):
-        folder = os.path.join(self.root, "captures")
-        if not os.path.isdir(os.path.join(folder, "chrome")):
-            self.skipTest("captures/chrome not in PTMKIT_TEST_DATA")
-        chrome = [cv2.imread(os.path.join(folder, "chrome", "chrome.%d.png" % i)) for i in range(12)]
-        mask = cv2.imread(os.path.join(folder, "chrome", "chrome.mask.png"), cv2.IMREAD_GRAYSCALE)
-        lights = ptmkit.estimateLightsFromSphere(chrome, mask)
-        name = "rock" if os.path.isdir(os.path.join(folder, "rock")) else "gray"
-        images = [cv2.imread(os.path.join(folder, name, "%s.%d.png" % (name, i))) for i in range(12)]
-        coeffs = ptmkit.fitPTM(images, lights)
-        self.assertEqual(coeffs.shape[:2], images[0].shape[:2])
-        relit = ptmkit.relight(coeffs, lights[3])
-        self.assertLess(np.abs(relit.astype(int) - images[3]).mean(), 12)
 
 
 if __name__ == "__main__":
