@@ -41,6 +41,14 @@ if(PTMKIT_BUILD_TESTS)
   set_tests_properties(python.ptmkit_data PROPERTIES ENVIRONMENT "${_env}" SKIP_RETURN_CODE 77
                        LABELS "opencv;python")
 
+  # The OpenImageIO route: OIIO's Python binding reading PTMs through the plugin of this build.
+  if(TARGET ptm_imageio)
+    add_test(NAME python.oiio_route
+             COMMAND ${Python3_EXECUTABLE} test_oiio_route.py WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test)
+    set_tests_properties(python.oiio_route PROPERTIES SKIP_RETURN_CODE 77 LABELS "opencv;python;oiio"
+                         ENVIRONMENT "${_env};OIIO_LIBRARY_PATH=$<TARGET_FILE_DIR:ptm_imageio>")
+  endif()
+
   # What users get: the module as cmake --install lays it out, imported from there alone.
   set(_prefix ${CMAKE_CURRENT_BINARY_DIR}/install_test)
   add_test(NAME python.ptmkit_installed

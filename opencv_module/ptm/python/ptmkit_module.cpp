@@ -209,25 +209,28 @@ PYBIND11_MODULE(ptmkit, m) {
     });
 
     // ---- enum constants ----
-    m.attr("PTM_LRGB") = int(cv::ptm::PTM_LRGB);
-    m.attr("PTM_RGB") = int(cv::ptm::PTM_RGB);
-    m.attr("PTM_FILE_AUTO") = int(cv::ptm::PTM_FILE_AUTO);
-    m.attr("PTM_FILE_LRGB") = int(cv::ptm::PTM_FILE_LRGB);
-    m.attr("PTM_FILE_RGB") = int(cv::ptm::PTM_FILE_RGB);
-    m.attr("PTM_FILE_JPEG_LRGB") = int(cv::ptm::PTM_FILE_JPEG_LRGB);
-    m.attr("RELIGHT_DEFAULT") = int(cv::ptm::RELIGHT_DEFAULT);
-    m.attr("RELIGHT_DIFFUSE_GAIN") = int(cv::ptm::RELIGHT_DIFFUSE_GAIN);
-    m.attr("RELIGHT_SPECULAR") = int(cv::ptm::RELIGHT_SPECULAR);
-    m.attr("RELIGHT_NORMALS") = int(cv::ptm::RELIGHT_NORMALS);
-    m.attr("SEAM_CUT") = int(cv::ptm::SEAM_CUT);
-    m.attr("SEAM_BLEND") = int(cv::ptm::SEAM_BLEND);
-    m.attr("SEARCH_FAST") = int(cv::ptm::SEARCH_FAST);
-    m.attr("SEARCH_BRUTE") = int(cv::ptm::SEARCH_BRUTE);
-    m.attr("FEATURE_ORTHONORMAL") = int(cv::ptm::FEATURE_ORTHONORMAL);
-    m.attr("FEATURE_RAW") = int(cv::ptm::FEATURE_RAW);
-    m.attr("FEATURE_APPEARANCE") = int(cv::ptm::FEATURE_APPEARANCE);
-    m.attr("BASIS_LEGENDRE") = int(cv::ptm::BASIS_LEGENDRE);
-    m.attr("BASIS_DISK") = int(cv::ptm::BASIS_DISK);
+    // cv2 exports each constant of a namespace-level enum under its own name.
+#define PTMKIT_CONSTANT(name) m.attr(#name) = int(cv::ptm::name)
+    PTMKIT_CONSTANT(PTM_LRGB);
+    PTMKIT_CONSTANT(PTM_RGB);
+    PTMKIT_CONSTANT(PTM_FILE_AUTO);
+    PTMKIT_CONSTANT(PTM_FILE_LRGB);
+    PTMKIT_CONSTANT(PTM_FILE_RGB);
+    PTMKIT_CONSTANT(PTM_FILE_JPEG_LRGB);
+    PTMKIT_CONSTANT(RELIGHT_DEFAULT);
+    PTMKIT_CONSTANT(RELIGHT_DIFFUSE_GAIN);
+    PTMKIT_CONSTANT(RELIGHT_SPECULAR);
+    PTMKIT_CONSTANT(RELIGHT_NORMALS);
+    PTMKIT_CONSTANT(SEAM_CUT);
+    PTMKIT_CONSTANT(SEAM_BLEND);
+    PTMKIT_CONSTANT(SEARCH_FAST);
+    PTMKIT_CONSTANT(SEARCH_BRUTE);
+    PTMKIT_CONSTANT(FEATURE_ORTHONORMAL);
+    PTMKIT_CONSTANT(FEATURE_RAW);
+    PTMKIT_CONSTANT(FEATURE_APPEARANCE);
+    PTMKIT_CONSTANT(BASIS_LEGENDRE);
+    PTMKIT_CONSTANT(BASIS_DISK);
+#undef PTMKIT_CONSTANT
 
     // ---- parameter structs ----
     using cv::ptm::RelightParams;

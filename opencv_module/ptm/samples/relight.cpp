@@ -75,9 +75,11 @@ int main(int argc, char** argv) {
     try {
         const cv::Mat coeffs = cv::ptm::readPTM(input);
         std::filesystem::create_directories(output);
+        // A sweep relights the same coefficients many times: prepare them once.
+        const cv::Ptr<cv::ptm::Relighter> relighter = cv::ptm::createRelighter(coeffs);
         cv::Mat img;
         for (std::size_t i = 0; i < lights.size(); ++i) {
-            cv::ptm::relight(coeffs, lights[i], img, mode, CV_8U, params);
+            relighter->relight(lights[i], img, mode, CV_8U, params);
             char name[32];
             std::snprintf(name, sizeof name, "relit_%03zu.png", i);
             if (!cv::imwrite(output + "/" + name, img)) throw std::runtime_error("cannot write " + output + "/" + name);
