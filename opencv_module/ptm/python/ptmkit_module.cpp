@@ -163,8 +163,13 @@ cv::Vec3f toVec3f(const py::handle& obj) {
 }
 
 cv::Size toSize(const py::handle& obj) {
-    const auto v = py::cast<std::vector<int>>(obj);
-    if (v.size() != 2) throw py::value_error("size must be (width, height)");
+    std::vector<int> v;
+    try {
+        v = py::cast<std::vector<int>>(obj);
+    } catch (const py::cast_error&) {
+        throw py::type_error("size must be a (width, height) pair of integers");
+    }
+    if (v.size() != 2) throw py::value_error("size must be (width, height), got " + std::to_string(v.size()) + " values");
     return {v[0], v[1]};
 }
 

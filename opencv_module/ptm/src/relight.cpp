@@ -32,9 +32,10 @@ core::RgbBuffer<T> bgrRows(Mat& dst) {
     return out;
 }
 
-/// The body of relight and Relighter::relight: checks the options, renders `view` into dst.
-void renderInto(const core::CoeffView& view, Size size, const Vec3f& light, OutputArray dst, int mode, int ddepth,
-                const RelightParams& params) {
+/// The body of relight and Relighter::relight: checks the options, renders `view` into dst. Core
+/// errors name `where` (the public function), not this helper.
+void renderInto(const detail::Where& where, const core::CoeffView& view, Size size, const Vec3f& light, OutputArray dst,
+                int mode, int ddepth, const RelightParams& params) {
     CV_Check(ddepth, ddepth == CV_8U || ddepth == CV_32F, "relight: ddepth must be CV_8U or CV_32F");
     core::RelightParams p;
     p.mode = coreMode(mode);
@@ -45,7 +46,7 @@ void renderInto(const core::CoeffView& view, Size size, const Vec3f& light, Outp
     dst.create(size, CV_MAKETYPE(ddepth, 3));
     Mat out = dst.getMat();
     const core::Vec3 l{light[0], light[1], light[2]};
-    detail::callCore(CV_PTM_HERE, [&] {
+    detail::callCore(where, [&] {
         if (ddepth == CV_8U)
             core::relight(view, l, p, bgrRows<std::uint8_t>(out), detail::exec());
         else
@@ -60,7 +61,8 @@ public:
     explicit RelighterImpl(core::Ptm ptm) : ptm_(std::move(ptm)) {}
 
     void relight(const Vec3f& light, OutputArray dst, int mode, int ddepth, const RelightParams& params) const override {
-        renderInto(core::CoeffView::of(ptm_), Size(ptm_.width(), ptm_.height()), light, dst, mode, ddepth, params);
+        renderInto(CV_PTM_HERE, core::CoeffView::of(ptm_), Size(ptm_.width(), ptm_.height()), light, dst, mode, ddepth,
+                   params);
     }
     bool empty() const override { return ptm_.empty(); }
     String getDefaultName() const override { return "PTM.Relighter"; }
@@ -75,7 +77,7 @@ void relight(InputArray coeffs, const Vec3f& light, OutputArray dst, int mode, i
     const Mat src = coeffs.getMat();
     // dst never has the coefficients' type, so create() reallocates even when dst is coeffs
     // (src keeps the old buffer alive).
-    renderInto(detail::coeffView(src, "coeffs"), src.size(), light, dst, mode, ddepth, params);
+    renderInto(CV_PTM_HERE, detail::coeffView(src, "coeffs"), src.size(), light, dst, mode, ddepth, params);
 }
 
 Ptr<Relighter> createRelighter(InputArray coeffs) {

@@ -238,8 +238,16 @@ class Errors(unittest.TestCase):
         with self.assertRaises(TypeError):
             ptmkit.fitPTM(np.zeros((6, 8, 8), np.uint8), ring_lights()[:6])  # a stack, not a sequence
         self.assertPtmError(lambda: ptmkit.synthesizePTM(c, (0, 10)), "size")
-        with self.assertRaises((ValueError, TypeError)):
+        with self.assertRaises(ValueError):
             ptmkit.synthesizePTM(c, (10, 10, 3))
+        with self.assertRaises(TypeError):
+            ptmkit.synthesizePTM(c, (10.5, 10))
+        with self.assertRaises(TypeError):
+            ptmkit.relight(c, (0, 0, 1), params=ptmkit.SynthesisParams())
+        read_only = np.zeros((8, 8, 3), np.uint8)
+        read_only.setflags(write=False)
+        with self.assertRaises(TypeError):
+            ptmkit.relight(c, (0, 0, 1), read_only)  # an output array must be writable
 
     def test_missing_files(self):
         self.assertPtmError(lambda: ptmkit.readPTM("/nonexistent/tablet.ptm"), "/nonexistent/tablet.ptm")
