@@ -33,6 +33,7 @@ converts between cv::Mat and the core's types and reports every failure as a cv:
   (channels a0..a5, then B, G, R) or one `CV_32FC(18)` Mat for RGB PTMs (a0..a5 of B, then of G,
   then of R). Rows are top first (the .ptm file's bottom-up storage is handled when reading/writing).
 - **Threads**: the functions use `cv::getNumThreads()` threads; results never depend on the count.
+  A cv::ptm::Relighter (createRelighter) may be used from several threads at once.
 - **Errors**: wrong types, sizes or counts raise cv::Exception from `CV_Check*` / `CV_Assert` /
   `CV_Error` with a message naming the argument (e.g. "fitPTM needs at least 6 images");
   failures reported by the core (bad files, degenerate lights, bad parameters) raise cv::Exception

@@ -276,6 +276,8 @@ class FitAndFiles(unittest.TestCase):
         coeffs = ptmkit.fitPTM(images, lights)
         self.assertEqual((coeffs.shape, coeffs.dtype), ((40, 50, 9), np.float32))
         self.assertEqual(ptmkit.fitPTM(images, lights, format=ptmkit.PTM_RGB).shape, (40, 50, 18))
+        # cv2's positional order: the output array comes before format.
+        self.assertEqual(ptmkit.fitPTM(images, lights, None, ptmkit.PTM_RGB).shape, (40, 50, 18))
         # Views of larger images (an ROI, then every other pixel) fit like their copies.
         roi = [im[3:30, 4:44] for im in images]
         np.testing.assert_array_equal(ptmkit.fitPTM(roi, lights), ptmkit.fitPTM([r.copy() for r in roi], lights))
