@@ -158,7 +158,7 @@ class Test_usage(Tmp):
 
     def test_unknown_extensions(self):
         self.assertUsage("info", self.path("x.jpg"), mention="unsupported input")
-        self.assertUsage("relight", DOME, "--light", "0,0,1", "-o", self.path("x.gif"), mention="unsupported image")
+        self.assertUsage("relight", DOME, "--light", "0,0,1", "-o", self.path("x.gif"), mention="-o writes .png, .ppm, .pgm, .pfm, .exr, .tif or .tiff, not .gif")
 
     def test_missing_file(self):
         missing = self.path("missing.ptm")
@@ -440,7 +440,7 @@ class Test_convert(Tmp):
         self.assertUsage("convert", DOME, out, "--format", "lrgb", "--jpeg", "90", mention="--jpeg")
         self.assertUsage("convert", DOME, out, "--jpeg", "0")
         self.assertUsage("convert", DOME, out, "--version", "PTM_2.0")
-        self.assertUsage("convert", DOME, self.path("o.png"), mention="convert writes")
+        self.assertUsage("convert", DOME, self.path("o.png"), mention="OUT writes .ptm, .exr, .tif or .tiff")
         self.assertUsage("convert", DOME, out, "--lights", "3")
         self.assertFalse(os.listdir(self.dir))
 

@@ -83,16 +83,16 @@ Args::Args(const std::vector<std::string>& argv, const std::vector<OptionSpec>& 
             }
             spec = findSpec(specs, name);
         } else {
-            if (a.size() != 2) throw UsageError(command + ": unknown option '" + a + "' (see: ptmkit help " + command + ")");
+            if (a.size() != 2) throw UsageError("unknown option '" + a + "' (see: ptmkit help " + command + ")");
             spec = findShort(specs, a[1]);
             if (spec) name = spec->name;
         }
-        if (!spec) throw UsageError(command + ": unknown option '" + a + "' (see: ptmkit help " + command + ")");
+        if (!spec) throw UsageError("unknown option '" + a + "' (see: ptmkit help " + command + ")");
         if (spec->takesValue && !hasInlineValue) {
-            if (i + 1 >= argv.size()) throw UsageError(command + ": option --" + name + " needs a value");
+            if (i + 1 >= argv.size()) throw UsageError("option --" + name + " needs a value");
             value = argv[++i];
         } else if (!spec->takesValue && hasInlineValue) {
-            throw UsageError(command + ": option --" + name + " takes no value");
+            throw UsageError("option --" + name + " takes no value");
         }
         values_.emplace_back(name, value);
     }
@@ -125,7 +125,7 @@ std::string Args::get(const std::string& name, const std::string& fallback) cons
 
 std::string Args::require(const std::string& name) const {
     auto v = get(name);
-    if (!v) throw UsageError(command_ + ": missing required option --" + name + " (see: ptmkit help " + command_ + ")");
+    if (!v) throw UsageError("missing required option --" + name + " (see: ptmkit help " + command_ + ")");
     return *v;
 }
 
@@ -153,10 +153,17 @@ std::optional<ptm::Vec3> Args::getLight(const std::string& name) const {
         z = n[2];
     } else {
         const double r2 = x * x + y * y;
-        z = r2 < 1.0 ? std::sqrt(1.0 - r2) : 0.0;
+        if (!(r2 < 1.0))
+            throw UsageError("--" + name + ": x,y = '" + *v + "' lies on or outside the unit circle (give x,y,z)");
+        z = std::sqrt(1.0 - r2);
     }
+    // Scaled by the largest component first, so 1e300 does not overflow the length to inf.
+    const double scale = std::max({std::fabs(x), std::fabs(y), std::fabs(z)});
+    if (scale == 0.0) throw UsageError("--" + name + ": the light direction must not be zero");
+    x /= scale, y /= scale, z /= scale;
     const double len = std::sqrt(x * x + y * y + z * z);
-    if (len == 0.0) throw UsageError("--" + name + ": the light direction must not be zero");
+    // The same rule as a fit's .lp lights: a PTM describes lights above the surface only.
+    if (!(z / len > 0.0)) throw UsageError("--" + name + ": '" + *v + "' is not above the surface (z must be > 0)");
     return ptm::Vec3{float(x / len), float(y / len), float(z / len)};
 }
 
@@ -173,7 +180,7 @@ std::optional<std::pair<int, int>> Args::getSize(const std::string& name) const 
 
 void Args::expectPositionals(std::size_t n, const std::string& what) const {
     if (positionals_.size() != n)
-        throw UsageError(command_ + ": expected " + what + " (got " + std::to_string(positionals_.size()) +
+        throw UsageError("expected " + what + " (got " + std::to_string(positionals_.size()) +
                          " arguments; see: ptmkit help " + command_ + ")");
 }
 

@@ -2,6 +2,7 @@
 #include <algorithm>
 
 #include "cli.hpp"
+#include "file_plan.hpp"
 #include "image_save.hpp"
 #include "inputs.hpp"
 #include "ptm/relight.hpp"
@@ -33,8 +34,10 @@ int runAlbedo(const Args& args) {
         throw UsageError("--method: peak, mean or front, not '" + method + "'");
     const int depth = args.getInt("depth", 8);
     if (depth != 8 && depth != 16) throw UsageError("--depth: 8 or 16");
-    imageTypeFor(out);
-    checkOutputFolder(out);
+    FilePlan files;
+    files.input(in, "PTM");
+    files.output(out, "-o", kImageOutput);
+    files.check();
 
     const ptm::Ptm p = loadPtm(in, args);
     const ptm::Exec exec = makeExec(args);

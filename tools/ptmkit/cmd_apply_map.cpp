@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cli.hpp"
+#include "file_plan.hpp"
 #include "image_load.hpp"
 #include "image_save.hpp"
 #include "inputs.hpp"
@@ -54,6 +55,11 @@ ptm::SynthesisMap readMap(const std::string& path, int exampleW, int exampleH) {
     const FloatImage img = readAnyImage(path, bits);
     if (bits != 0 || img.channels < 2)
         throw ptm::Error("a synthesis map is a float image with channels source.x, source.y (from ptmkit synth --map)", path);
+    // synth records the example's size (EXR/TIFF keep it, PFM has no attributes): a map only
+    // rearranges images of that size.
+    const std::string inputSize = std::to_string(exampleW) + "x" + std::to_string(exampleH);
+    if (auto e = img.attributes.find("ptm:synth.example"); e != img.attributes.end() && e->second != inputSize)
+        throw UsageError("the map '" + path + "' was made from a " + e->second + " example; the input is " + inputSize);
     // EXR stores channels sorted by name: find them by name when the file has names.
     int cx = 0, cy = 1;
     for (int c = 0; c < int(img.channelNames.size()); ++c) {
@@ -85,16 +91,19 @@ ptm::SynthesisMap readMap(const std::string& path, int exampleW, int exampleH) {
 int runApplyMap(const Args& args) {
     args.expectPositionals(2, "a MAP and an INPUT");
     const std::string mapPath = args.positionals()[0], in = args.positionals()[1], out = args.require("out");
-    checkOutputFolder(out);
+    const bool ptmInput = lowerExtension(in) == ".ptm";
+    FilePlan files;
+    files.input(mapPath, "MAP");
+    files.input(in, "INPUT");
+    files.output(out, "-o", ptmInput ? kPtmOutput : kImageOutput);
+    files.check();
     const ptm::Exec exec = makeExec(args);
-    if (lowerExtension(in) == ".ptm") {
+    if (ptmInput) {
         const ptm::Ptm example = loadPtm(in, args);
         const ptm::Ptm result = ptm::applySynthesisMap(readMap(mapPath, example.width(), example.height()), example, exec);
-        if (inputTypeFor(out) == InputType::Ptm) ptm::writePtm(out, result);
-        else writeImage(out, toCoefficientImage(result));
+        savePtm(out, result);
         return 0;
     }
-    imageTypeFor(out);  // UsageError for an unsupported output before reading anything
     int bits = 0;
     const FloatImage img = readAnyImage(in, bits);
     const ptm::SynthesisMap m = readMap(mapPath, img.width, img.height);

@@ -1,5 +1,6 @@
 // ptmkit convert IN OUT: between PTM variants, from HSH .rti, and to/from coefficient EXR/TIFF.
 #include "cli.hpp"
+#include "file_plan.hpp"
 #include "image_save.hpp"
 #include "inputs.hpp"
 #include "reflectance.hpp"
@@ -33,10 +34,7 @@ struct Target {
 Target decideTarget(const Args& args, const std::string& out, const ptm::FileInfo* inputFile, ptm::Kind inputKind,
                     bool inputIsHsh) {
     Target t;
-    t.ptmFile = fileExtension(out) == "ptm";
-    if (!t.ptmFile) imageTypeFor(out);  // UsageError for unknown types
-    if (!t.ptmFile && fileExtension(out) != "exr" && fileExtension(out) != "tif" && fileExtension(out) != "tiff")
-        throw UsageError("'" + out + "': convert writes .ptm or a coefficient .exr/.tif");
+    t.ptmFile = fileExtension(out) == "ptm";  // else a coefficient .exr/.tif (FilePlan checked)
     const auto format = args.get("format");
     ptm::FileFormat f = ptm::FileFormat::Unknown;
     if (format) {
@@ -73,14 +71,16 @@ int runConvert(const Args& args) {
     const int lights = args.getInt("lights", 100);
     if (lights < 16 || lights > 10000) throw UsageError("--lights: 16..10000");
     const bool hsh = inputTypeFor(in) == InputType::Rti;
-    checkOutputFolder(out);
+    FilePlan files;
+    files.input(in, "IN");
+    files.output(out, "OUT", kPtmOutput);
+    files.check();
 
     ptm::Ptm result;
     if (hsh) {
         const Target t = decideTarget(args, out, nullptr, ptm::Kind::Rgb, true);
         result = fitPtmTo(*loadReflectance(in, args), t.kind, lights, args);
-        if (t.ptmFile) ptm::writePtm(out, result, t.write);
-        else writeImage(out, toCoefficientImage(result));
+        savePtm(out, result, t.write);
         return 0;
     }
     ptm::Ptm source = loadPtm(in, args);
@@ -96,8 +96,7 @@ int runConvert(const Args& args) {
         result = fitPtmTo(*reflectanceOf(std::move(source)), ptm::Kind::Lrgb, lights, args);
         result.attributes = attributes;
     }
-    if (t.ptmFile) ptm::writePtm(out, result, t.write);
-    else writeImage(out, toCoefficientImage(result));
+    savePtm(out, result, t.write);
     return 0;
 }
 

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "cli.hpp"
+#include "file_plan.hpp"
 #include "image_load.hpp"
 #include "image_save.hpp"
 #include "inputs.hpp"
@@ -24,6 +25,7 @@ namespace {
 constexpr int kDecodeRows = 16;  // rows decoded per photo and step (two such bands in flight)
 
 struct Photos {
+    std::string lp;
     std::vector<std::string> paths;
     std::vector<ptm::Vec3> lights;
 };
@@ -33,17 +35,18 @@ struct Photos {
 Photos gatherPhotos(const Args& a) {
     std::string lp = a.get("lp", "");
     const auto& pos = a.positionals();
-    if (pos.size() > 1) throw UsageError("fit: expected at most one folder of photos");
+    if (pos.size() > 1) throw UsageError("expected at most one folder of photos");
     if (lp.empty()) {
-        if (pos.empty()) throw UsageError("fit: missing --lp (or a folder holding exactly one .lp file)");
+        if (pos.empty()) throw UsageError("missing --lp (or a folder holding exactly one .lp file)");
         std::vector<std::string> found;
         for (const auto& e : std::filesystem::directory_iterator(pos[0]))
             if (e.path().extension() == ".lp") found.push_back(e.path().string());
         if (found.size() != 1)
-            throw UsageError("fit: " + pos[0] + " holds " + std::to_string(found.size()) + " .lp files; name one with --lp");
+            throw UsageError(pos[0] + " holds " + std::to_string(found.size()) + " .lp files; name one with --lp");
         lp = found[0];
     }
     Photos p;
+    p.lp = lp;
     const auto entries = ptm::readLp(lp, pos.empty());
     for (const auto& e : entries) p.lights.push_back(e.direction), p.paths.push_back(e.path);
     // Degenerate light sets are reported against the .lp file, before any photo is opened.
@@ -174,13 +177,15 @@ int runFit(const Args& a) {
     }
     const bool loo = a.has("leave-one-out"), report = a.has("report") || loo;
     const auto errorImage = a.get("error-image");
-    checkOutputFolder(out);
-    if (errorImage) {
-        imageTypeFor(*errorImage);
-        checkOutputFolder(*errorImage);
-    }
+    FilePlan files;
+    files.output(out, "-o", wopt.format == ptm::FileFormat::JpegLrgb ? kPtmFileOutput : kPtmOutput);
+    if (errorImage) files.output(*errorImage, "--error-image", kImageOutput);
+    if (auto patch = a.get("white-patch")) parseRect(*patch);
     // Everything is checked before decoding: lights, files, sizes.
     const Photos photos = gatherPhotos(a);
+    files.input(photos.lp, ".lp");
+    for (const auto& p : photos.paths) files.input(p, "photo");
+    files.check();
     opt.exec.threads = 1;  // the fit runs beside the decoders, which use the threads
     std::unique_ptr<Stack> stack = std::make_unique<Stack>(photos.paths);
     const int w = stack->width(), h = stack->height(), n = int(photos.paths.size());
@@ -208,7 +213,7 @@ int runFit(const Args& a) {
         ptm = fitter.finish();
     }
     stack.reset();
-    ptm::writePtm(out, ptm, wopt);
+    savePtm(out, ptm, wopt);
     if (!a.quiet())
         std::fprintf(stderr, "fit: %d photos %dx%d -> %s (%s, %s samples)\n", n, w, h, out.c_str(),
                      format == "rgb" ? "RGB" : "LRGB", ptm.attributes["ptm:colorspace"].c_str());

@@ -4,6 +4,7 @@
 #include <optional>
 
 #include "cli.hpp"
+#include "file_plan.hpp"
 #include "image_load.hpp"
 #include "image_save.hpp"
 #include "inputs.hpp"
@@ -17,11 +18,9 @@ int runLights(const Args& a) {
     const std::string dir = a.require("sphere");
     const std::string out = a.require("output");
     const auto diagnostic = a.get("diagnostic");
-    checkOutputFolder(out);
-    if (diagnostic) {
-        imageTypeFor(*diagnostic);
-        checkOutputFolder(*diagnostic);
-    }
+    FilePlan files;
+    files.output(out, "-o", kLpOutput);
+    if (diagnostic) files.output(*diagnostic, "--diagnostic", kImageOutput);
     ptm::SphereOptions opt;
     opt.focalLength = a.getDouble("focal", 0);
     if (opt.focalLength < 0) throw UsageError("--focal must be positive (pixels)");
@@ -29,6 +28,7 @@ int runLights(const Args& a) {
 
     // The sphere: --circle, else --mask or the folder's *mask* image, else searched for.
     std::optional<ptm::Circle> circle;
+    std::string maskPath;
     if (auto c = a.get("circle")) {
         const auto v = parseNumberList(*c, "--circle");
         if (v.size() != 3 || v[2] <= 0) throw UsageError("--circle: expected x,y,r in pixels, got '" + *c + "'");
@@ -40,11 +40,14 @@ int runLights(const Args& a) {
                 const std::string name = e.path().filename().string();
                 if (isPhotoFile(name) && name.find("mask") != std::string::npos) mask = e.path().string();
             }
-        if (!mask.empty()) circle = ptm::circleFromMask(loadImage(mask).view());
+        if (!mask.empty()) {
+            files.input(mask, "mask");
+            maskPath = mask;
+        }
     }
     ptm::SphereSearch search;
     if (auto r = a.get("region")) {
-        if (circle) throw UsageError("--region searches for the sphere: do not combine it with --circle or --mask");
+        if (circle || !maskPath.empty()) throw UsageError("--region searches for the sphere: do not combine it with --circle or --mask");
         const auto v = parseNumberList(*r, "--region");
         if (v.size() != 4 || v[2] < 1 || v[3] < 1)
             throw UsageError("--region: expected x,y,width,height in pixels, got '" + *r + "'");
@@ -53,6 +56,8 @@ int runLights(const Args& a) {
 
     const auto paths = listPhotos(dir);
     if (paths.empty()) throw ptm::Error("no photos found", dir);
+    for (const auto& p : paths) files.input(p, "photo");
+    files.check();
     std::vector<Image> photos;
     std::vector<ptm::ImageView> views;
     for (const auto& p : paths) {
@@ -60,6 +65,16 @@ int runLights(const Args& a) {
         views.push_back(photos.back().view());
         if (views.back().width != views[0].width || views.back().height != views[0].height)
             throw ptm::Error("size differs from " + paths[0], p);
+    }
+    if (!maskPath.empty()) {
+        const Image mask = loadImage(maskPath);
+        // One clear error instead of a "no highlight" line per photo.
+        if (mask.width != views[0].width || mask.height != views[0].height)
+            throw ptm::Error("the mask is " + std::to_string(mask.width) + "x" + std::to_string(mask.height) +
+                                 " but the photos are " + std::to_string(views[0].width) + "x" +
+                                 std::to_string(views[0].height),
+                             maskPath);
+        circle = ptm::circleFromMask(mask.view());
     }
     if (!circle) {
         try {

@@ -1,5 +1,6 @@
 // ptmkit normals FILE -o n.png|.exr [--convention gl|dx]: a tangent-space normal map for engines.
 #include "cli.hpp"
+#include "file_plan.hpp"
 #include "image_save.hpp"
 #include "inputs.hpp"
 #include "ptm/relight.hpp"
@@ -12,10 +13,13 @@ int runNormals(const Args& args) {
     const std::string in = args.positionals()[0], out = args.require("out");
     const std::string convention = args.get("convention", "gl");
     if (convention != "gl" && convention != "dx") throw UsageError("--convention: 'gl' or 'dx', not '" + convention + "'");
+    FilePlan files;
+    files.input(in, "PTM");
+    files.output(out, "-o", kImageOutput);
+    files.check();
     const ImageType type = imageTypeFor(out);
     const int depth = args.getInt("depth", 16);
     if (depth != 8 && depth != 16) throw UsageError("--depth: 8 or 16");
-    checkOutputFolder(out);
 
     const ptm::Ptm p = loadPtm(in, args);
     FloatImage img{p.width(), p.height(), 3, ptm::computeNormals(p, makeExec(args)), {"R", "G", "B"}, {}};

@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "cli.hpp"
+#include "file_plan.hpp"
 #include "image_save.hpp"
 #include "inputs.hpp"
 #include "reflectance.hpp"
@@ -74,7 +75,9 @@ void blit(const std::vector<T>& frame, std::vector<T>& strip, int w, int h, int 
 int runRelight(const Args& args) {
     args.expectPositionals(1, "one FILE");
     const std::string in = args.positionals()[0], out = args.require("out");
-    const bool asFloat = isFloatType(imageTypeFor(out));
+    FilePlan files;
+    files.input(in, "PTM");
+    files.output(out, "-o", kImageOutput);
     const ptm::RelightParams params = parseParams(args);
     const bool sweep = args.has("sweep");
     if (sweep == args.has("light")) throw UsageError("give either --light x,y[,z] or --sweep N");
@@ -83,8 +86,12 @@ int runRelight(const Args& args) {
     const int count = args.getInt("sweep", 1);
     if (count < 1 || count > 3600) throw UsageError("--sweep: N must be in 1..3600");
     const double elevation = args.getDouble("elevation", 45.0);
-    if (!(elevation >= 0.0 && elevation <= 90.0)) throw UsageError("--elevation: degrees in 0..90");
-    checkOutputFolder(out);
+    // Above the surface (z > 0), the rule --light and .lp files follow too.
+    if (!(elevation > 0.0 && elevation <= 90.0)) throw UsageError("--elevation: degrees above 0, at most 90");
+    if (sweep && !args.has("strip"))
+        for (int k = 0; k < count; ++k) files.output(framePath(out, k, count), "-o (frame " + std::to_string(k) + ")", kImageOutput);
+    files.check();
+    const bool asFloat = isFloatType(imageTypeFor(out));
 
     const auto source = loadReflectance(in, args);
     if (!source->supports(params.mode))

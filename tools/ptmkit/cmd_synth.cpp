@@ -3,8 +3,10 @@
 #include <string>
 
 #include "cli.hpp"
+#include "file_plan.hpp"
 #include "image_save.hpp"
 #include "inputs.hpp"
+#include "ptm/error.hpp"
 #include "ptm/format.hpp"
 #include "ptm/synth.hpp"
 
@@ -37,14 +39,17 @@ std::uint64_t parseSeed(const Args& args) {
     return s;
 }
 
-// A PTM goes to .ptm, or to a float coefficient image (.exr/.tif/.pfm is not enough channels).
-void savePtm(const std::string& path, const ptm::Ptm& p) {
-    if (inputTypeFor(path) == InputType::Ptm) ptm::writePtm(path, p);
-    else writeImage(path, toCoefficientImage(p));
+// The core's names of the synthesis parameters (ptm::Error::field) as the options spell them.
+std::string optionFor(const std::string& field) {
+    static const std::pair<const char*, const char*> names[] = {
+        {"block", "--block"},         {"overlap", "--overlap"}, {"size", "--size"},
+        {"tolerance", "--tolerance"}, {"feather", "--feather"}, {"colourWeight", "--colour-weight"}};
+    for (const auto& [core, option] : names)
+        if (field == core) return option;
+    return field;
 }
 
 void saveMap(const std::string& path, const ptm::SynthesisMap& m) {
-    if (!isFloatType(imageTypeFor(path))) throw UsageError("--map: " + path + ": the map needs a float image (.exr, .pfm, .tif)");
     FloatImage img{m.width, m.height, 3, std::vector<float>(std::size_t(m.width) * m.height * 3), {"source.x", "source.y", "weight"}, {}};
     for (std::size_t i = 0; i < std::size_t(m.width) * m.height; ++i) {
         img.pixels[3 * i] = float(m.sourceX[i]);
@@ -60,12 +65,11 @@ int runSynth(const Args& args) {
     const std::string in = args.positionals()[0], out = args.require("out");
     const auto size = args.getSize("size");
     if (!size) throw UsageError("--size WxH is required");
-    inputTypeFor(out);  // UsageError early for an unsupported output type
-    checkOutputFolder(out);
-    if (const auto m = args.get("map")) {
-        imageTypeFor(*m);
-        checkOutputFolder(*m);
-    }
+    FilePlan files;
+    files.input(in, "example");
+    files.output(out, "-o", kPtmOutput);
+    if (const auto m = args.get("map")) files.output(*m, "--map", kFloatImageOutput);
+    files.check();
 
     ptm::SynthesisParams p;
     p.block = args.getInt("block", p.block);
@@ -85,7 +89,11 @@ int runSynth(const Args& args) {
     p.preventVerbatim = !args.has("allow-verbatim");
 
     const ptm::Ptm example = loadPtm(in, args);
-    ptm::validateSynthesisParams(example.width(), example.height(), size->first, size->second, p);
+    try {
+        ptm::validateSynthesisParams(example.width(), example.height(), size->first, size->second, p);
+    } catch (const ptm::Error& e) {
+        throw UsageError(optionFor(e.field()) + ": " + e.reason());
+    }
     ptm::SynthesisResult r;
     {
         Progress bar("synthesizing", args.quiet());

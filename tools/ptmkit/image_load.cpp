@@ -3,6 +3,7 @@
 #include "ptm/format.hpp"
 
 #include <jpeglib.h>
+#include <jerror.h>
 #include <png.h>
 #ifdef PTMKIT_HAVE_TIFF
 #include <tiffio.h>
@@ -68,7 +69,15 @@ void jpegErrorExit(j_common_ptr cinfo) {
     (*cinfo->err->format_message)(cinfo, e->message);
     std::longjmp(e->jump, 1);
 }
-void jpegSilent(j_common_ptr, int) {}
+// Warnings (level -1) about the data — premature end, corrupt entropy data, bad markers — are
+// errors for a photo: libjpeg would grey-fill the rest and a fit would use it silently. Only
+// metadata oddities stay warnings; trace messages (level >= 0) are ignored.
+void jpegMessage(j_common_ptr cinfo, int level) {
+    if (level >= 0) return;
+    const int code = cinfo->err->msg_code;
+    if (code == JWRN_JFIF_MAJOR || code == JWRN_ADOBE_XFORM) return;
+    jpegErrorExit(cinfo);
+}
 
 class JpegReader : public ImageReader {
 public:
@@ -76,7 +85,7 @@ public:
         path_ = path;
         cinfo_.err = jpeg_std_error(&err_.mgr);
         err_.mgr.error_exit = jpegErrorExit;
-        err_.mgr.emit_message = jpegSilent;
+        err_.mgr.emit_message = jpegMessage;
         jpeg_create_decompress(&cinfo_);
         if (setjmp(err_.jump)) fail();
         jpeg_stdio_src(&cinfo_, file_.get());
@@ -104,6 +113,8 @@ public:
             for (int k = 0; k < n; ++k) row[k] = p + std::size_t(r + k) * rowBytes();
             r += int(jpeg_read_scanlines(&cinfo_, row, JDIMENSION(n)));
         }
+        // Up to the end marker, so damage after the last row's data is reported as well.
+        if (int(cinfo_.output_scanline) == height_) jpeg_finish_decompress(&cinfo_);
     }
 
 private:
@@ -134,6 +145,10 @@ public:
         info_ = png_ ? png_create_info_struct(png_) : nullptr;
         if (!info_) throw ptm::Error("out of memory", path);
         if (setjmp(png_jmpbuf(png_))) fail();
+        // A photo with a bad CRC or missing image data fails instead of being decoded partially
+        // (libpng's defaults only warn for ancillary chunks and for "benign" errors).
+        png_set_crc_action(png_, PNG_CRC_ERROR_QUIT, PNG_CRC_ERROR_QUIT);
+        png_set_benign_errors(png_, 0);
         png_init_io(png_, file_.get());
         png_set_sig_bytes(png_, 8);
         png_read_info(png_, info_);
@@ -161,10 +176,12 @@ public:
         if (interlaced_) {  // all passes at once: the caller asks for the whole image
             png_read_image(png_, ptrs.data());
             next_ = height_;
-            return;
+        } else {
+            for (int r = 0; r < rows; ++r) png_read_row(png_, static_cast<png_bytep>(dst) + std::size_t(r) * rowBytes(), nullptr);
+            next_ += rows;
         }
-        for (int r = 0; r < rows; ++r) png_read_row(png_, static_cast<png_bytep>(dst) + std::size_t(r) * rowBytes(), nullptr);
-        next_ += rows;
+        // The rest of the file: the last IDAT's CRC and the end chunk.
+        if (next_ == height_) png_read_end(png_, nullptr);
     }
 
 private:

@@ -78,6 +78,11 @@ ptm::Ptm loadPtm(const std::string& path, const Args& args) {
     throw UsageError("'" + path + "': an HSH .rti file is not a PTM (use: ptmkit convert " + path + " out.ptm)");
 }
 
+void savePtm(const std::string& path, const ptm::Ptm& p, const ptm::WriteOptions& options) {
+    if (fileExtension(path) == "ptm") ptm::writePtm(path, p, options);
+    else writeImage(path, toCoefficientImage(p));
+}
+
 void checkOutputFolder(const std::string& path) {
     const auto slash = path.find_last_of('/');
     if (slash == std::string::npos) return;

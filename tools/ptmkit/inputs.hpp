@@ -10,6 +10,7 @@
 
 #include "cli.hpp"
 #include "image_save.hpp"
+#include "ptm/format.hpp"
 #include "ptm/model.hpp"
 #include "ptm/relight.hpp"
 
@@ -29,6 +30,10 @@ ptm::Ptm fromCoefficientImage(const FloatImage& image, const std::string& path);
 /// Reads a .ptm or a coefficient image as a PTM (HSH .rti files are not PTMs: callers that
 /// accept them handle them first). ptm::Error naming the file when it is unreadable or invalid.
 ptm::Ptm loadPtm(const std::string& path, const Args& args);
+
+/// Writes a PTM by the output's extension: .ptm (with `options`), else a coefficient image
+/// (.exr/.tif; FilePlan has checked the extension).
+void savePtm(const std::string& path, const ptm::Ptm& ptm, const ptm::WriteOptions& options = {});
 
 /// The unclamped polynomial (ptm::evalPolynomial, so it rounds as the core's relighting does)
 /// whose a0 is plane `base`, at pixel index i: the core's relighting clamps; conversions and

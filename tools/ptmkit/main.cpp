@@ -1,4 +1,7 @@
 // ptmkit: the command-line tool. Dispatches to the commands registered by cmd_*.cpp.
+#include <signal.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
@@ -7,12 +10,32 @@
 
 #include "cli.hpp"
 #include "ptm/error.hpp"
+#include "ptm/format.hpp"
 
 #ifndef PTMKIT_VERSION
 #define PTMKIT_VERSION "unknown"
 #endif
 
 namespace {
+
+// SIGINT/SIGTERM/SIGHUP: remove the temporary file of a write in progress (the earlier file at
+// the output path stays as it was) and exit 128 + signal, as a shell reports a killed program.
+extern "C" void onTerminatingSignal(int signal) {
+    ptm::removePendingTemporaryFiles();
+    ::_exit(128 + signal);
+}
+
+void installSignalHandlers() {
+    for (const int signal : {SIGINT, SIGTERM, SIGHUP}) {
+        struct sigaction previous {};
+        if (::sigaction(signal, nullptr, &previous) == 0 && previous.sa_handler == SIG_IGN)
+            continue;  // e.g. SIGHUP under nohup: keep ignoring it
+        struct sigaction action {};
+        action.sa_handler = onTerminatingSignal;
+        sigemptyset(&action.sa_mask);
+        ::sigaction(signal, &action, nullptr);
+    }
+}
 
 const ptmkit::Command* findCommand(const std::string& name) {
     for (const auto& c : ptmkit::commands())
@@ -71,6 +94,7 @@ int main(int argc, char** argv) {
         return 2;
     }
     args.erase(args.begin());
+    installSignalHandlers();
     try {
         ptmkit::Args parsed(args, command->options, command->name);
         if (parsed.has("help")) {

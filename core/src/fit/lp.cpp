@@ -1,4 +1,5 @@
 // .lp light files: reading (with the quirks of files in circulation) and writing.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -74,12 +75,19 @@ std::vector<LightEntry> parseLp(std::string_view text, const std::string& source
             const std::string_view tok = rest.substr(start, end - start);
             if ((start == 0 && k > 0) || tok.empty())
                 throw Error(where + ": expected 'name x y z', got '" + std::string(line) + "'", source);
-            if (!parseNumber(tok, v[k]))
+            if (!parseNumber(tok, v[k])) {
+                if (start == 0)  // the line's first token: a name followed by fewer than three numbers
+                    throw Error(where + ": expected 'name x y z' (a name and three numbers), got '" + std::string(line) + "'",
+                                source);
                 throw Error(where + ": '" + std::string(tok) + "' is not a number", source, "xyz"[k] + std::string());
+            }
             rest = trim(rest.substr(0, start));
         }
         if (rest.empty()) throw Error(where + ": the file name is missing", source);
         if (v[0] == 0 && v[1] == 0 && v[2] == 0) throw Error(where + ": the light direction is zero", source);
+        // Scaled by the largest component first: 1e300 must not overflow the length to inf.
+        const double scale = std::max({std::fabs(v[0]), std::fabs(v[1]), std::fabs(v[2])});
+        for (double& c : v) c /= scale;
         const double len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
         out.push_back({std::string(rest), {}, {float(v[0] / len), float(v[1] / len), float(v[2] / len)}});
     }

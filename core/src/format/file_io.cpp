@@ -42,17 +42,53 @@ std::vector<std::uint8_t> readFilePrefix(const std::string& path, std::size_t ma
 }  // namespace detail
 
 namespace {
+// The temporary files being written, for removePendingTemporaryFiles(), which a signal handler
+// calls: fixed slots (no allocation), published through an atomic state. A write that finds no
+// free slot (more than kSlots at once) or a longer path still works, it is just not covered.
+constexpr int kSlots = 32;
+constexpr std::size_t kSlotPath = 4096;
+enum SlotState : int { kFree, kFilling, kPending };
+struct PendingSlot {
+    std::atomic<int> state{kFree};
+    char path[kSlotPath];
+};
+PendingSlot pendingSlots[kSlots];
+static_assert(std::atomic<int>::is_always_lock_free, "signal handlers need lock-free atomics");
+
+int registerPending(const std::string& path) {
+    if (path.size() >= kSlotPath) return -1;
+    for (int i = 0; i < kSlots; ++i) {
+        int expected = kFree;
+        if (!pendingSlots[i].state.compare_exchange_strong(expected, kFilling)) continue;
+        std::memcpy(pendingSlots[i].path, path.c_str(), path.size() + 1);
+        pendingSlots[i].state.store(kPending);
+        return i;
+    }
+    return -1;
+}
+
+void releasePending(int slot) {
+    if (slot >= 0) pendingSlots[slot].state.store(kFree);
+}
+
 // Closes and removes the temporary file unless it was renamed into place.
 struct TempFile {
     std::string path;
     int fd = -1;
+    int slot = -1;
     bool keep = false;
     ~TempFile() {
         if (fd >= 0) ::close(fd);
         if (!keep && !path.empty()) ::unlink(path.c_str());
+        releasePending(slot);
     }
 };
 }  // namespace
+
+void removePendingTemporaryFiles() noexcept {
+    for (auto& s : pendingSlots)
+        if (s.state.load() == kPending) ::unlink(s.path);
+}
 
 namespace detail {
 
@@ -72,9 +108,14 @@ void writeFileAtomically(const std::string& path, const std::function<void(const
         leaf += target.filename().string();
         leaf += ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter.fetch_add(1));
         tmp.path = (folder / leaf).string();
+        // Registered before it exists, so a signal between open() and here cannot miss it.
+        tmp.slot = registerPending(tmp.path);
         tmp.fd = ::open(tmp.path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-        if (tmp.fd < 0 && (errno != EEXIST || attempt > 100)) {
+        if (tmp.fd < 0) {
             const int err = errno;
+            releasePending(tmp.slot);  // a leftover of an earlier process with our pid: try the next name
+            tmp.slot = -1;
+            if (err == EEXIST && attempt <= 100) continue;
             tmp.path.clear();
             throw Error("cannot create a file in folder '" + folder.string() + "': " + std::strerror(err), path);
         }
