@@ -29,10 +29,14 @@ endif()
 # synth, apply-map, demo, view) and the real-data pipeline.
 set(_suites usage info relight normals albedo convert formats atomic startup realdata)
 set(_pipeline_suites fit lights synth demo view pipeline_realdata)
-foreach(suite ${_suites} ${_pipeline_suites})
+# test_safety.py: inputs are never outputs, corrupt photos, interrupted writes (docs/cli.md).
+set(_safety_suites safety interrupt interrupt_long)
+foreach(suite ${_suites} ${_pipeline_suites} ${_safety_suites})
   set(_script test_cli.py)
   if(suite IN_LIST _pipeline_suites)
     set(_script test_pipeline.py)
+  elseif(suite IN_LIST _safety_suites)
+    set(_script test_safety.py)
   endif()
   add_test(NAME cli.${suite}
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/${_script} -v Test_${suite})
@@ -41,3 +45,4 @@ foreach(suite ${_suites} ${_pipeline_suites})
     ENVIRONMENT "PTMKIT_BIN=$<TARGET_FILE:ptmkit>;PTMKIT_FIXTURES=${_fixture_dir};PTMKIT_TEST_DATA=${PTMKIT_TEST_DATA};PTMKIT_BRIDGE_MODULE=${_bridge};PTMKIT_BIN_TO_LIB=${_bin_to_lib}"
     SKIP_REGULAR_EXPRESSION "skipped 'PTMKIT_TEST_DATA")
 endforeach()
+set_tests_properties(cli.interrupt_long PROPERTIES LABELS "cli;long" TIMEOUT 600)

@@ -163,8 +163,9 @@ std::optional<ptm::Vec3> Args::getLight(const std::string& name) const {
     x /= scale, y /= scale, z /= scale;
     const double len = std::sqrt(x * x + y * y + z * z);
     // The same rule as a fit's .lp lights: a PTM describes lights above the surface only.
-    if (!(z / len > 0.0)) throw UsageError("--" + name + ": '" + *v + "' is not above the surface (z must be > 0)");
-    return ptm::Vec3{float(x / len), float(y / len), float(z / len)};
+    const ptm::Vec3 light{float(x / len), float(y / len), float(z / len)};
+    if (!(light.z > 0.0f)) throw UsageError("--" + name + ": '" + *v + "' is not above the surface (z must be > 0)");
+    return light;
 }
 
 std::optional<std::pair<int, int>> Args::getSize(const std::string& name) const {

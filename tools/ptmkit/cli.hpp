@@ -43,7 +43,8 @@ public:
     std::string require(const std::string& name) const;
     int getInt(const std::string& name, int fallback) const;
     double getDouble(const std::string& name, double fallback) const;
-    /// "x,y" (z = sqrt(1-x²-y²), clamped) or "x,y,z", normalised. UsageError when malformed.
+    /// "x,y" (z = sqrt(1-x²-y²), x²+y² < 1) or "x,y,z", normalised. UsageError when malformed or
+    /// not above the surface (z > 0: the rule a fit's .lp lights follow too).
     std::optional<ptm::Vec3> getLight(const std::string& name) const;
     /// "WxH".
     std::optional<std::pair<int, int>> getSize(const std::string& name) const;

@@ -45,11 +45,12 @@ public:
         html_ << "<figure><img src=\"" << file << "\" width=\"" << displayWidth << "\"><figcaption>" << caption
               << "</figcaption></figure>\n";
     }
+    explicit ContactSheet(bool quiet) : quiet_(quiet) {}
     void timing(const std::string& step, double seconds) {
         char buf[64];
         std::snprintf(buf, sizeof buf, "%.2f s", seconds);
         timings_ << "<tr><td>" << step << "</td><td>" << buf << "</td></tr>\n";
-        std::fprintf(stderr, "  %-44s %s\n", step.c_str(), buf);
+        if (!quiet_) std::fprintf(stderr, "  %-44s %s\n", step.c_str(), buf);
     }
     std::string page(const std::string& subtitle) const {
         std::ostringstream out;
@@ -66,6 +67,7 @@ public:
 
 private:
     std::ostringstream html_, timings_;
+    bool quiet_ = false;
 };
 
 std::string lightLabel(ptm::Vec3 l) {
@@ -169,7 +171,7 @@ int runDemo(const Args& args) {
     ptm::Exec exec;
     exec.threads = args.threads();
     Timer total;
-    ContactSheet sheet;
+    ContactSheet sheet(quiet);
     auto save = [&](const std::string& name, int w, int h, const std::vector<std::uint8_t>& rgb) {
         writeImage8((out / name).string(), w, h, 3, rgb.data());
     };
@@ -283,7 +285,7 @@ int runDemo(const Args& args) {
                                         "open the PTMs with <code>ptmkit view</code> to relight them interactively.");
     ptm::writeFileAtomically((out / "index.html").string(),
                              std::span(reinterpret_cast<const std::uint8_t*>(page.data()), page.size()));
-    std::printf("ptmkit demo: done in %.1f s. Open %s\n", total.seconds(), (out / "index.html").string().c_str());
+    if (!quiet) std::printf("ptmkit demo: done in %.1f s. Open %s\n", total.seconds(), (out / "index.html").string().c_str());
     return 0;
 }
 

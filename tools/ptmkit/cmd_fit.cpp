@@ -1,5 +1,7 @@
 // ptmkit fit: PTM from photos and their light directions (.lp), streamed band by band so memory
 // stays at the output PTM plus two bands of each photo (see docs/fitting.md).
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -70,14 +72,19 @@ public:
     explicit Stack(const std::vector<std::string>& paths) {
         for (const auto& p : paths) readers_.push_back(openImage(p));
         const auto& r0 = *readers_[0];
+        auto layout = [](const ImageReader& r) {
+            return std::to_string(r.width()) + "x" + std::to_string(r.height()) + ", " + std::to_string(r.channels()) +
+                   " channels, " + depthName(r.type());
+        };
         for (const auto& r : readers_)
             if (r->width() != r0.width() || r->height() != r0.height() || r->channels() != r0.channels() ||
                 r->type() != r0.type())
-                throw ptm::Error(std::to_string(r->width()) + "x" + std::to_string(r->height()) + ", " +
-                                     std::to_string(r->channels()) + " channels: differs from " + r0.path() + " (" +
-                                     std::to_string(r0.width()) + "x" + std::to_string(r0.height()) + ", " +
-                                     std::to_string(r0.channels()) + " channels, same sample depth required)",
+                throw ptm::Error(layout(*r) + ": differs from " + r0.path() + " (" + layout(r0) +
+                                     "; all photos need the same size, channels and sample depth)",
                                  r->path());
+    }
+    static std::string depthName(ptm::SampleType t) {
+        return t == ptm::SampleType::U8 ? "8-bit" : t == ptm::SampleType::U16 ? "16-bit" : "32-bit float";
     }
     int width() const { return readers_[0]->width(); }
     int height() const { return readers_[0]->height(); }
@@ -151,6 +158,27 @@ void streamBands(Stack& stack, int threads, Progress* progress, Consume&& consum
     }
 }
 
+// The fit holds the PTM as floats and then its encoding: a photo set too large for this machine
+// is refused naming the memory it needs, not with a bare std::bad_alloc (or the OOM killer).
+std::string fitMemoryMessage(int w, int h, ptm::Kind kind) {
+    const double planes = kind == ptm::Kind::Rgb ? 18 : 9;
+    const double gib = double(w) * h * planes * (sizeof(float) + 1) / double(1 << 30);
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "a %dx%d %s fit needs about %.1f GiB of memory", w, h,
+                  kind == ptm::Kind::Rgb ? "RGB" : "LRGB", gib);
+    return buf;
+}
+
+void checkFitMemory(int w, int h, ptm::Kind kind, const std::string& photo) {
+    const double planes = kind == ptm::Kind::Rgb ? 18 : 9;
+    const double need = double(w) * h * planes * (sizeof(float) + 1);
+    const double have = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE));
+    if (have > 0 && need > have)
+        throw ptm::Error(fitMemoryMessage(w, h, kind) + " (the size of this photo); this machine has " +
+                             std::to_string(int(have / double(1 << 30))) + " GiB",
+                         photo);
+}
+
 ptm::Rect parseRect(const std::string& text) {
     const auto v = parseNumberList(text, "--white-patch");
     if (v.size() != 4 || v[2] < 1 || v[3] < 1)
@@ -189,6 +217,7 @@ int runFit(const Args& a) {
     opt.exec.threads = 1;  // the fit runs beside the decoders, which use the threads
     std::unique_ptr<Stack> stack = std::make_unique<Stack>(photos.paths);
     const int w = stack->width(), h = stack->height(), n = int(photos.paths.size());
+    checkFitMemory(w, h, opt.kind, photos.paths[0]);
     if (auto patch = a.get("white-patch")) {
         const ptm::Rect r = parseRect(*patch);
         std::vector<double> means;
@@ -203,14 +232,16 @@ int runFit(const Args& a) {
         }
         opt.gains = ptm::gainsFromMeans(means, photos.lights);
     }
-    ptm::Fitter fitter(w, h, photos.lights, opt);
     ptm::Ptm ptm;
-    {
+    try {
+        ptm::Fitter fitter(w, h, photos.lights, opt);
         Progress progress("fitting " + std::to_string(n) + " photos", a.quiet());
         streamBands(*stack, a.threads(), &progress, [&](const std::vector<ptm::ImageView>& views, int y) {
             fitter.addAll(views, y);
         });
         ptm = fitter.finish();
+    } catch (const std::bad_alloc&) {
+        throw ptm::Error(fitMemoryMessage(w, h, opt.kind) + ": out of memory", photos.paths[0]);
     }
     stack.reset();
     savePtm(out, ptm, wopt);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,7 @@ void printHelp(const ptmkit::Command& c) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    installSignalHandlers();
     std::vector<std::string> args(argv + 1, argv + argc);
     if (args.empty()) {
         printOverview();
@@ -94,7 +96,6 @@ int main(int argc, char** argv) {
         return 2;
     }
     args.erase(args.begin());
-    installSignalHandlers();
     try {
         ptmkit::Args parsed(args, command->options, command->name);
         if (parsed.has("help")) {
@@ -107,6 +108,9 @@ int main(int argc, char** argv) {
         return 2;
     } catch (const ptm::Cancelled&) {
         std::fprintf(stderr, "ptmkit %s: cancelled\n", name.c_str());
+        return 1;
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "ptmkit %s: error: out of memory\n", name.c_str());
         return 1;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "ptmkit %s: error: %s\n", name.c_str(), e.what());
