@@ -40,7 +40,7 @@ endif()
 if(PTMKIT_BUILD_TESTS)
   find_package(GTest QUIET)
   if(GTest_FOUND)
-    add_executable(test_ptmkit_image_load tests/test_image_load.cpp image_load.cpp oiio_module.cpp)
+    add_executable(test_ptmkit_image_load tests/test_image_load.cpp image_load.cpp image_save.cpp cli.cpp oiio_module.cpp)
     target_include_directories(test_ptmkit_image_load PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_link_libraries(test_ptmkit_image_load PRIVATE GTest::gtest_main ptmkit::core ptmkit_warnings
                           Threads::Threads JPEG::JPEG PNG::PNG ${CMAKE_DL_LIBS})

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "image_load.hpp"
+#include "image_save.hpp"
 #include "ptm/error.hpp"
 
 namespace fs = std::filesystem;
@@ -106,40 +108,103 @@ TEST(ImageLoad, ExifOrientationParserAndTransform) {
     EXPECT_EQ(ptmkit::applyOrientation(positions(), w, h, 1, 2), (std::vector<std::uint8_t>{3, 2, 1, 13, 12, 11}));
 }
 
+namespace {
+// A baseline JPEG of gray (components 1) or RGB samples, with an optional APP1 payload.
+std::vector<std::uint8_t> encodeJpeg(int w, int h, int components, const std::vector<std::uint8_t>& samples,
+                                     const std::vector<std::uint8_t>& app1 = {}) {
+    unsigned char* buffer = nullptr;
+    unsigned long size = 0;
+    jpeg_compress_struct c{};
+    jpeg_error_mgr err{};
+    c.err = jpeg_std_error(&err);
+    jpeg_create_compress(&c);
+    jpeg_mem_dest(&c, &buffer, &size);
+    c.image_width = JDIMENSION(w), c.image_height = JDIMENSION(h), c.input_components = components;
+    c.in_color_space = components == 1 ? JCS_GRAYSCALE : JCS_RGB;
+    jpeg_set_defaults(&c);
+    jpeg_set_quality(&c, 100, TRUE);
+    jpeg_start_compress(&c, TRUE);
+    if (!app1.empty()) jpeg_write_marker(&c, JPEG_APP0 + 1, app1.data(), unsigned(app1.size()));
+    for (int y = 0; y < h; ++y) {
+        JSAMPROW r = const_cast<JSAMPLE*>(samples.data() + std::size_t(y) * w * components);
+        jpeg_write_scanlines(&c, &r, 1);
+    }
+    jpeg_finish_compress(&c);
+    jpeg_destroy_compress(&c);
+    std::vector<std::uint8_t> out(buffer, buffer + size);
+    std::free(buffer);
+    return out;
+}
+
+// The message of the ptm::Error loading `p` throws ("" when it loads).
+std::string loadError(const fs::path& p) {
+    try {
+        loadImage(p.string());
+    } catch (const ptm::Error& e) {
+        return e.what();
+    }
+    return "";
+}
+}  // namespace
+
 TEST(ImageLoad, JpegExifOrientationIsApplied) {
     // A 16×8 gray JPEG, left half black and right half white, stored with orientation 6.
     const fs::path p = tempDir() / "rot.jpg";
     const int w = 16, h = 8;
-    {
-        FILE* f = std::fopen(p.c_str(), "wb");
-        ASSERT_TRUE(f);
-        jpeg_compress_struct c{};
-        jpeg_error_mgr err{};
-        c.err = jpeg_std_error(&err);
-        jpeg_create_compress(&c);
-        jpeg_stdio_dest(&c, f);
-        c.image_width = w, c.image_height = h, c.input_components = 1, c.in_color_space = JCS_GRAYSCALE;
-        jpeg_set_defaults(&c);
-        jpeg_set_quality(&c, 100, TRUE);
-        jpeg_start_compress(&c, TRUE);
-        const auto exif = exifPayload(6);
-        jpeg_write_marker(&c, JPEG_APP0 + 1, exif.data(), unsigned(exif.size()));
-        std::vector<std::uint8_t> row(w);
-        for (int x = 0; x < w; ++x) row[std::size_t(x)] = x < w / 2 ? 0 : 255;
-        for (int y = 0; y < h; ++y) {
-            JSAMPROW r = row.data();
-            jpeg_write_scanlines(&c, &r, 1);
-        }
-        jpeg_finish_compress(&c);
-        jpeg_destroy_compress(&c);
-        std::fclose(f);
-    }
+    std::vector<std::uint8_t> samples(std::size_t(w) * h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) samples[std::size_t(y) * w + x] = x < w / 2 ? 0 : 255;
+    writeBytes(p, "", encodeJpeg(w, h, 1, samples, exifPayload(6)));
     const auto im = loadImage(p.string());
     ASSERT_EQ(im.width, h);
     ASSERT_EQ(im.height, w);
     // Turned clockwise, the stored left (black) half becomes the top.
     EXPECT_LT(im.bytes[std::size_t(1) * h + 4], 20);
     EXPECT_GT(im.bytes[std::size_t(w - 2) * h + 4], 235);
+}
+
+TEST(ImageLoad, CorruptJpegFailsNamingTheFile) {
+    // libjpeg only warns about these and grey-fills the rest: a photo must fail instead.
+    const int w = 64, h = 48;
+    std::vector<std::uint8_t> samples(std::size_t(w) * h * 3);
+    for (std::size_t i = 0; i < samples.size(); ++i) samples[i] = std::uint8_t((i * 2654435761u) >> 13);
+    const std::vector<std::uint8_t> good = encodeJpeg(w, h, 3, samples);
+    const fs::path p = tempDir() / "photo.jpg";
+    writeBytes(p, "", good);
+    EXPECT_EQ(loadError(p), "");
+
+    writeBytes(p, "", std::vector<std::uint8_t>(good.begin(), good.begin() + long(good.size() / 2)));
+    std::string e = loadError(p);
+    EXPECT_NE(e.find("photo.jpg"), std::string::npos) << e;
+    EXPECT_NE(e.find("Premature end of JPEG file"), std::string::npos) << e;
+
+    std::vector<std::uint8_t> garbled = good;
+    for (std::size_t i = good.size() / 2; i < good.size() / 2 + 64; ++i) garbled[i] = 0xff;  // marker-like bytes
+    writeBytes(p, "", garbled);
+    e = loadError(p);
+    EXPECT_NE(e.find("photo.jpg"), std::string::npos) << e;
+    EXPECT_NE(e.find("corrupt JPEG"), std::string::npos) << e;
+}
+
+TEST(ImageLoad, PngWithBadCrcOrMissingDataFails) {
+    // A PNG's last IDAT CRC is only checked at the end of the image: read to the end.
+    const int w = 8, h = 4;
+    std::vector<std::uint8_t> samples(std::size_t(w) * h * 3, 100);
+    const fs::path p = tempDir() / "photo.png";
+    std::vector<std::uint8_t> good = ptmkit::encodePng(w, h, 3, 8, samples.data());
+    writeBytes(p, "", good);
+    EXPECT_EQ(loadError(p), "");
+    std::vector<std::uint8_t> bad = good;
+    const std::string bytes(bad.begin(), bad.end());
+    const std::size_t idat = bytes.find("IDAT");
+    ASSERT_NE(idat, std::string::npos);
+    const std::size_t length = std::size_t(bad[idat - 4]) << 24 | std::size_t(bad[idat - 3]) << 16 |
+                               std::size_t(bad[idat - 2]) << 8 | bad[idat - 1];
+    bad[idat + 4 + length] ^= 0x55;  // the CRC
+    writeBytes(p, "", bad);
+    EXPECT_NE(loadError(p).find("CRC error"), std::string::npos) << loadError(p);
+    writeBytes(p, "", std::vector<std::uint8_t>(good.begin(), good.begin() + long(idat + 8)));
+    EXPECT_NE(loadError(p).find("photo.png"), std::string::npos) << loadError(p);
 }
 
 #ifdef PTMKIT_HAVE_TIFF
