@@ -297,7 +297,7 @@ Command makeFitCommand() {
         "--leave-one-out adds the error of each photo predicted by a fit without it.";
     c.options = {
         {"lp", true, "light file: N, then 'name x y z' lines", "FILE"},
-        {"output", true, "output .ptm", "FILE", 'o'},
+        {"output", true, "output .ptm (or a coefficient image .exr/.tif)", "FILE", 'o'},
         {"format", true, "lrgb (default) or rgb", "KIND"},
         {"jpeg", true, "write PTM_FORMAT_JPEG_LRGB at this quality (1..100)", "Q"},
         {"trim", true, "leave out the K darkest and K brightest samples of each pixel", "K"},
