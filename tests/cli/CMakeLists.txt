@@ -30,7 +30,7 @@ endif()
 set(_suites usage info relight normals albedo convert formats atomic startup realdata)
 set(_pipeline_suites fit lights synth demo view pipeline_realdata)
 # test_safety.py: inputs are never outputs, corrupt photos, interrupted writes (docs/cli.md).
-set(_safety_suites safety interrupt interrupt_long)
+set(_safety_suites safety safety_realdata interrupt interrupt_long)
 foreach(suite ${_suites} ${_pipeline_suites} ${_safety_suites})
   set(_script test_cli.py)
   if(suite IN_LIST _pipeline_suites)

@@ -10,6 +10,7 @@ label long). Photos are rendered here (test_pipeline's dome capture and chrome s
 import hashlib
 import os
 import random
+import shutil
 import signal
 import struct
 import subprocess
@@ -19,7 +20,7 @@ import unittest
 import zlib
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from test_cli import BIN, DOME, FIX, run  # noqa: E402
+from test_cli import BIN, DATA, DOME, run  # noqa: E402
 from test_pipeline import TEXTURE, Capture, hemisphere_lights, render_sphere, write_lp, write_png  # noqa: E402
 
 
@@ -370,6 +371,36 @@ class Test_safety(Guarded):
         self.assertEqual(code, 0, err)
         self.assertEqual((stdout, err), ("", ""))
         self.assertTrue(os.path.exists(os.path.join(out, "index.html")))
+
+
+class Test_safety_realdata(Guarded):
+    """The review's reproduction on the shared captures: a copy of rock/ fitted with lights from chrome/."""
+
+    def test_real_photos_are_never_outputs_and_a_truncated_one_fails(self):
+        if not DATA or not os.path.isdir(os.path.join(DATA, "captures", "rock")):
+            self.skipTest("PTMKIT_TEST_DATA not set: real-data safety case skipped")
+        r, c = self.path("R"), self.path("C")
+        shutil.copytree(os.path.join(DATA, "captures", "rock"), r)
+        shutil.copytree(os.path.join(DATA, "captures", "chrome"), c)
+        lp = self.path("L.lp")
+        run("lights", "--sphere", c, "-o", lp, "--quiet", check=0)
+        photos = sorted(os.path.join(r, f) for f in os.listdir(r))
+        chrome = sorted(os.path.join(c, f) for f in os.listdir(c))
+        out = self.path("rock.ptm")
+        self.refused(("fit", r, "--lp", lp, "-o", os.path.join(r, "rock.0.png")), photos + [lp],
+                     mention="is the same file as the input photo")
+        self.refused(("fit", r, "--lp", lp, "-o", lp), photos + [lp], mention="input .lp")
+        self.refused(("fit", r, "--lp", lp, "-o", out, "--error-image", os.path.join(r, "rock.5.png")),
+                     photos + [lp], mention="input photo", absent=[out])
+        self.refused(("lights", "--sphere", c, "-o", os.path.join(c, "chrome.3.png")), chrome,
+                     mention="input photo")
+        self.refused(("lights", "--sphere", c, "-o", self.path("x.lp"), "--diagnostic",
+                      os.path.join(c, "chrome.mask.png")), chrome, mention="input mask")
+        with open(photos[4], "rb") as f:
+            data = f.read()
+        with open(photos[4], "wb") as f:
+            f.write(data[:5000])
+        self.refused(("fit", r, "--lp", lp, "-o", out), photos + [lp], code=1, mention=photos[4], absent=[out])
 
 
 class Interrupts(Guarded):
