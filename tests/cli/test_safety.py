@@ -158,7 +158,7 @@ class Test_safety(Guarded):
         os.link(t, self.path("t2.ptm"))
         self.refused(("convert", t, self.path("t2.ptm")), [t], mention="same file")
         for cmd in (("relight", t, "--light", "0,0,1", "-o"), ("albedo", t, "-o")):
-            self.refused(cmd + (t,), [t], mention="is the same file as the input PTM")
+            self.refused(cmd + (t,), [t], mention="is the same file as the input FILE")
         # An output that merely shares the folder is fine.
         run("convert", t, self.path("t3.ptm"), check=0)
 

@@ -1,7 +1,10 @@
 // Files on disk: readPtm/writePtm, atomic replacement, nothing left behind on failure.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <cstdio>
 #include <filesystem>
+#include <thread>
 
 #include "fixtures.hpp"
 #include "ptm/error.hpp"
@@ -134,5 +137,39 @@ TEST(FileIo, ReadPtmHeaderFollowsAHeaderLongerThanItsFirstRead) {
     EXPECT_EQ(h.width, 1);
     EXPECT_EQ(h.info.headerBytes, header.size());
     EXPECT_EQ(readPtm(path).file.headerBytes, header.size());  // the whole-file reader agrees
+    fs::remove_all(dir);
+}
+
+// What a signal handler does (ptmkit's SIGINT/SIGTERM): removePendingTemporaryFiles() from another
+// thread at arbitrary moments of writes. Whatever moment it hits, no temporary file stays and the
+// target holds either its earlier bytes or the complete new ones.
+TEST(FileIo, PendingTemporaryFilesRemovedAtAnyMomentLeaveNothing) {
+    const fs::path dir = tempDir("pending");
+    const std::string path = (dir / "a.bin").string();
+    const std::vector<std::uint8_t> earlier = bytesOf("earlier"), next(std::size_t(1) << 20, 7);
+    std::atomic<bool> stop{false};
+    std::thread remover([&] {
+        while (!stop.load()) removePendingTemporaryFiles();
+    });
+    int interrupted = 0;
+    for (int i = 0; i < 50; ++i) {
+        try {
+            writeFileAtomically(path, earlier);  // may itself be interrupted: then the try is skipped
+        } catch (const Error&) {
+            continue;
+        }
+        try {
+            writeFileAtomically(path, next);
+        } catch (const Error& e) {
+            ++interrupted;
+            EXPECT_EQ(e.file(), path);
+        }
+        const auto now = readFileBytes(path);
+        EXPECT_TRUE(now == earlier || now == next) << "try " << i << ": " << now.size() << " bytes";
+    }
+    stop = true;
+    remover.join();
+    EXPECT_EQ(entriesIn(dir), 1u);  // the target only
+    std::printf("writes interrupted: %d of 50\n", interrupted);
     fs::remove_all(dir);
 }

@@ -35,7 +35,7 @@ int runAlbedo(const Args& args) {
     const int depth = args.getInt("depth", 8);
     if (depth != 8 && depth != 16) throw UsageError("--depth: 8 or 16");
     FilePlan files;
-    files.input(in, "PTM");
+    files.input(in, "FILE");
     files.output(out, "-o", kImageOutput);
     files.check();
 

@@ -14,7 +14,7 @@ int runNormals(const Args& args) {
     const std::string convention = args.get("convention", "gl");
     if (convention != "gl" && convention != "dx") throw UsageError("--convention: 'gl' or 'dx', not '" + convention + "'");
     FilePlan files;
-    files.input(in, "PTM");
+    files.input(in, "FILE");
     files.output(out, "-o", kImageOutput);
     files.check();
     const ImageType type = imageTypeFor(out);

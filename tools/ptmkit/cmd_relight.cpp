@@ -76,7 +76,7 @@ int runRelight(const Args& args) {
     args.expectPositionals(1, "one FILE");
     const std::string in = args.positionals()[0], out = args.require("out");
     FilePlan files;
-    files.input(in, "PTM");
+    files.input(in, "FILE");
     files.output(out, "-o", kImageOutput);
     const ptm::RelightParams params = parseParams(args);
     const bool sweep = args.has("sweep");
