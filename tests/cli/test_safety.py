@@ -297,6 +297,14 @@ class Test_safety(Guarded):
             self.assertNotIn("colourWeight", err)
         self.refused(("synth", TEXTURE, "--size", "8x8", "-o", out), [TEXTURE], mention="--size:")
 
+    def test_fit_and_lights_ranges_are_usage_errors(self):
+        d, lp, photos = self.capture()
+        self.refused(("fit", d, "--lp", lp, "--trim", "3", "-o", self.path("o.ptm")), photos + [lp],
+                     mention="--trim/--trim-dark/--trim-bright: leaving out 3 dark and 3 bright samples of 10")
+        s, files = self.sphere()
+        self.refused(("lights", "--sphere", s, "--min-contrast", "2", "-o", self.path("l.lp")), files,
+                     mention="--min-contrast")
+
     # ---- messages ----
     def test_mixed_sample_depths_are_named(self):
         d, lp, photos = self.capture()

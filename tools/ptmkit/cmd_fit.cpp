@@ -214,6 +214,12 @@ int runFit(const Args& a) {
     files.input(photos.lp, ".lp");
     for (const auto& p : photos.paths) files.input(p, "photo");
     files.check();
+    // The fitter checks this too, but as a usage error, before any photo is opened.
+    const int lightCount = int(photos.lights.size());
+    if (opt.trimDark < 0 || opt.trimBright < 0 || lightCount - opt.trimDark - opt.trimBright < 6)
+        throw UsageError("--trim/--trim-dark/--trim-bright: leaving out " + std::to_string(opt.trimDark) + " dark and " +
+                         std::to_string(opt.trimBright) + " bright samples of " + std::to_string(lightCount) +
+                         " leaves fewer than the 6 a PTM needs");
     opt.exec.threads = 1;  // the fit runs beside the decoders, which use the threads
     std::unique_ptr<Stack> stack = std::make_unique<Stack>(photos.paths);
     const int w = stack->width(), h = stack->height(), n = int(photos.paths.size());

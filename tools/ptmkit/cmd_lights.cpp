@@ -25,6 +25,7 @@ int runLights(const Args& a) {
     opt.focalLength = a.getDouble("focal", 0);
     if (opt.focalLength < 0) throw UsageError("--focal must be positive (pixels)");
     opt.minContrast = a.getDouble("min-contrast", opt.minContrast);
+    if (!(opt.minContrast >= 0 && opt.minContrast <= 1)) throw UsageError("--min-contrast: a fraction in 0..1");
 
     // The sphere: --circle, else --mask or the folder's *mask* image, else searched for.
     std::optional<ptm::Circle> circle;
