@@ -160,20 +160,20 @@ void streamBands(Stack& stack, int threads, Progress* progress, Consume&& consum
 
 // The fit holds the PTM as floats and then its encoding: a photo set too large for this machine
 // is refused naming the memory it needs, not with a bare std::bad_alloc (or the OOM killer).
+double fitBytes(int w, int h, ptm::Kind kind) {
+    return double(w) * h * (kind == ptm::Kind::Rgb ? 18 : 9) * (sizeof(float) + 1);
+}
+
 std::string fitMemoryMessage(int w, int h, ptm::Kind kind) {
-    const double planes = kind == ptm::Kind::Rgb ? 18 : 9;
-    const double gib = double(w) * h * planes * (sizeof(float) + 1) / double(1 << 30);
     char buf[160];
     std::snprintf(buf, sizeof buf, "a %dx%d %s fit needs about %.1f GiB of memory", w, h,
-                  kind == ptm::Kind::Rgb ? "RGB" : "LRGB", gib);
+                  kind == ptm::Kind::Rgb ? "RGB" : "LRGB", fitBytes(w, h, kind) / double(1 << 30));
     return buf;
 }
 
 void checkFitMemory(int w, int h, ptm::Kind kind, const std::string& photo) {
-    const double planes = kind == ptm::Kind::Rgb ? 18 : 9;
-    const double need = double(w) * h * planes * (sizeof(float) + 1);
     const double have = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE));
-    if (have > 0 && need > have)
+    if (have > 0 && fitBytes(w, h, kind) > have)
         throw ptm::Error(fitMemoryMessage(w, h, kind) + " (the size of this photo); this machine has " +
                              std::to_string(int(have / double(1 << 30))) + " GiB",
                          photo);

@@ -52,7 +52,7 @@ void printOverview() {
     for (const auto& c : ptmkit::commands()) sorted.push_back(&c);
     std::sort(sorted.begin(), sorted.end(), [](auto* a, auto* b) { return a->name < b->name; });
     for (auto* c : sorted) std::printf("  %-10s %s\n", c->name.c_str(), c->summary.c_str());
-    std::printf("\nexit codes: 0 ok, 1 runtime error, 2 usage error\n");
+    std::printf("\nexit codes: 0 ok, 1 runtime error, 2 usage error, 128+N stopped by signal N\n");
 }
 
 void printHelp(const ptmkit::Command& c) {
