@@ -185,7 +185,11 @@ public:
     }
 
 private:
-    [[noreturn]] void fail() { throw ptm::Error("corrupt PNG: " + message_, path_); }
+    [[noreturn]] void fail() {
+        // libpng's reader says only "Read Error" when the file ends early.
+        if (std::feof(file_.get())) throw ptm::Error("corrupt PNG: truncated (the file ends before the image does)", path_);
+        throw ptm::Error("corrupt PNG: " + message_, path_);
+    }
     File file_;
     std::string message_;
     png_structp png_ = nullptr;
