@@ -1,5 +1,7 @@
 // ptmkit fit: PTM from photos and their light directions (.lp), streamed band by band so memory
 // stays at the output PTM plus two bands of each photo (see docs/fitting.md).
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +12,7 @@
 #include <thread>
 
 #include "cli.hpp"
+#include "file_plan.hpp"
 #include "image_load.hpp"
 #include "image_save.hpp"
 #include "inputs.hpp"
@@ -24,6 +27,7 @@ namespace {
 constexpr int kDecodeRows = 16;  // rows decoded per photo and step (two such bands in flight)
 
 struct Photos {
+    std::string lp;
     std::vector<std::string> paths;
     std::vector<ptm::Vec3> lights;
 };
@@ -33,17 +37,18 @@ struct Photos {
 Photos gatherPhotos(const Args& a) {
     std::string lp = a.get("lp", "");
     const auto& pos = a.positionals();
-    if (pos.size() > 1) throw UsageError("fit: expected at most one folder of photos");
+    if (pos.size() > 1) throw UsageError("expected at most one folder of photos");
     if (lp.empty()) {
-        if (pos.empty()) throw UsageError("fit: missing --lp (or a folder holding exactly one .lp file)");
+        if (pos.empty()) throw UsageError("missing --lp (or a folder holding exactly one .lp file)");
         std::vector<std::string> found;
         for (const auto& e : std::filesystem::directory_iterator(pos[0]))
             if (e.path().extension() == ".lp") found.push_back(e.path().string());
         if (found.size() != 1)
-            throw UsageError("fit: " + pos[0] + " holds " + std::to_string(found.size()) + " .lp files; name one with --lp");
+            throw UsageError(pos[0] + " holds " + std::to_string(found.size()) + " .lp files; name one with --lp");
         lp = found[0];
     }
     Photos p;
+    p.lp = lp;
     const auto entries = ptm::readLp(lp, pos.empty());
     for (const auto& e : entries) p.lights.push_back(e.direction), p.paths.push_back(e.path);
     // Degenerate light sets are reported against the .lp file, before any photo is opened.
@@ -67,14 +72,19 @@ public:
     explicit Stack(const std::vector<std::string>& paths) {
         for (const auto& p : paths) readers_.push_back(openImage(p));
         const auto& r0 = *readers_[0];
+        auto layout = [](const ImageReader& r) {
+            return std::to_string(r.width()) + "x" + std::to_string(r.height()) + ", " + std::to_string(r.channels()) +
+                   " channels, " + depthName(r.type());
+        };
         for (const auto& r : readers_)
             if (r->width() != r0.width() || r->height() != r0.height() || r->channels() != r0.channels() ||
                 r->type() != r0.type())
-                throw ptm::Error(std::to_string(r->width()) + "x" + std::to_string(r->height()) + ", " +
-                                     std::to_string(r->channels()) + " channels: differs from " + r0.path() + " (" +
-                                     std::to_string(r0.width()) + "x" + std::to_string(r0.height()) + ", " +
-                                     std::to_string(r0.channels()) + " channels, same sample depth required)",
+                throw ptm::Error(layout(*r) + ": differs from " + r0.path() + " (" + layout(r0) +
+                                     "; all photos need the same size, channels and sample depth)",
                                  r->path());
+    }
+    static std::string depthName(ptm::SampleType t) {
+        return t == ptm::SampleType::U8 ? "8-bit" : t == ptm::SampleType::U16 ? "16-bit" : "32-bit float";
     }
     int width() const { return readers_[0]->width(); }
     int height() const { return readers_[0]->height(); }
@@ -148,6 +158,27 @@ void streamBands(Stack& stack, int threads, Progress* progress, Consume&& consum
     }
 }
 
+// The fit holds the PTM as floats and then its encoding: a photo set too large for this machine
+// is refused naming the memory it needs, not with a bare std::bad_alloc (or the OOM killer).
+double fitBytes(int w, int h, ptm::Kind kind) {
+    return double(w) * h * (kind == ptm::Kind::Rgb ? 18 : 9) * (sizeof(float) + 1);
+}
+
+std::string fitMemoryMessage(int w, int h, ptm::Kind kind) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "a %dx%d %s fit needs about %.1f GiB of memory", w, h,
+                  kind == ptm::Kind::Rgb ? "RGB" : "LRGB", fitBytes(w, h, kind) / double(1 << 30));
+    return buf;
+}
+
+void checkFitMemory(int w, int h, ptm::Kind kind, const std::string& photo) {
+    const double have = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE));
+    if (have > 0 && fitBytes(w, h, kind) > have)
+        throw ptm::Error(fitMemoryMessage(w, h, kind) + " (the size of this photo); this machine has " +
+                             std::to_string(int(have / double(1 << 30))) + " GiB",
+                         photo);
+}
+
 ptm::Rect parseRect(const std::string& text) {
     const auto v = parseNumberList(text, "--white-patch");
     if (v.size() != 4 || v[2] < 1 || v[3] < 1)
@@ -174,16 +205,25 @@ int runFit(const Args& a) {
     }
     const bool loo = a.has("leave-one-out"), report = a.has("report") || loo;
     const auto errorImage = a.get("error-image");
-    checkOutputFolder(out);
-    if (errorImage) {
-        imageTypeFor(*errorImage);
-        checkOutputFolder(*errorImage);
-    }
+    FilePlan files;
+    files.output(out, "-o", wopt.format == ptm::FileFormat::JpegLrgb ? kPtmFileOutput : kPtmOutput);
+    if (errorImage) files.output(*errorImage, "--error-image", kImageOutput);
+    if (auto patch = a.get("white-patch")) parseRect(*patch);
     // Everything is checked before decoding: lights, files, sizes.
     const Photos photos = gatherPhotos(a);
+    files.input(photos.lp, ".lp");
+    for (const auto& p : photos.paths) files.input(p, "photo");
+    files.check();
+    // The fitter checks this too, but as a usage error, before any photo is opened.
+    const int lightCount = int(photos.lights.size());
+    if (opt.trimDark < 0 || opt.trimBright < 0 || lightCount - opt.trimDark - opt.trimBright < 6)
+        throw UsageError("--trim/--trim-dark/--trim-bright: leaving out " + std::to_string(opt.trimDark) + " dark and " +
+                         std::to_string(opt.trimBright) + " bright samples of " + std::to_string(lightCount) +
+                         " leaves fewer than the 6 a PTM needs");
     opt.exec.threads = 1;  // the fit runs beside the decoders, which use the threads
     std::unique_ptr<Stack> stack = std::make_unique<Stack>(photos.paths);
     const int w = stack->width(), h = stack->height(), n = int(photos.paths.size());
+    checkFitMemory(w, h, opt.kind, photos.paths[0]);
     if (auto patch = a.get("white-patch")) {
         const ptm::Rect r = parseRect(*patch);
         std::vector<double> means;
@@ -198,17 +238,19 @@ int runFit(const Args& a) {
         }
         opt.gains = ptm::gainsFromMeans(means, photos.lights);
     }
-    ptm::Fitter fitter(w, h, photos.lights, opt);
     ptm::Ptm ptm;
-    {
+    try {
+        ptm::Fitter fitter(w, h, photos.lights, opt);
         Progress progress("fitting " + std::to_string(n) + " photos", a.quiet());
         streamBands(*stack, a.threads(), &progress, [&](const std::vector<ptm::ImageView>& views, int y) {
             fitter.addAll(views, y);
         });
         ptm = fitter.finish();
+    } catch (const std::bad_alloc&) {
+        throw ptm::Error(fitMemoryMessage(w, h, opt.kind) + ": out of memory", photos.paths[0]);
     }
     stack.reset();
-    ptm::writePtm(out, ptm, wopt);
+    savePtm(out, ptm, wopt);
     if (!a.quiet())
         std::fprintf(stderr, "fit: %d photos %dx%d -> %s (%s, %s samples)\n", n, w, h, out.c_str(),
                      format == "rgb" ? "RGB" : "LRGB", ptm.attributes["ptm:colorspace"].c_str());
@@ -261,7 +303,7 @@ Command makeFitCommand() {
         "--leave-one-out adds the error of each photo predicted by a fit without it.";
     c.options = {
         {"lp", true, "light file: N, then 'name x y z' lines", "FILE"},
-        {"output", true, "output .ptm", "FILE", 'o'},
+        {"output", true, "output .ptm (or a coefficient image .exr/.tif)", "FILE", 'o'},
         {"format", true, "lrgb (default) or rgb", "KIND"},
         {"jpeg", true, "write PTM_FORMAT_JPEG_LRGB at this quality (1..100)", "Q"},
         {"trim", true, "leave out the K darkest and K brightest samples of each pixel", "K"},

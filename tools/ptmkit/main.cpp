@@ -1,15 +1,39 @@
 // ptmkit: the command-line tool. Dispatches to the commands registered by cmd_*.cpp.
+#include <signal.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <new>
 #include <string>
 #include <vector>
 
 #include "cli.hpp"
 #include "ptm/error.hpp"
+#include "ptm/format.hpp"
 #include "ptm/version.hpp"
 
 namespace {
+
+// SIGINT/SIGTERM/SIGHUP: remove the temporary file of a write in progress (the earlier file at
+// the output path stays as it was) and exit 128 + signal, as a shell reports a killed program.
+extern "C" void onTerminatingSignal(int signal) {
+    ptm::removePendingTemporaryFiles();
+    ::_exit(128 + signal);
+}
+
+void installSignalHandlers() {
+    for (const int signal : {SIGINT, SIGTERM, SIGHUP}) {
+        struct sigaction previous {};
+        if (::sigaction(signal, nullptr, &previous) == 0 && previous.sa_handler == SIG_IGN)
+            continue;  // e.g. SIGHUP under nohup: keep ignoring it
+        struct sigaction action {};
+        action.sa_handler = onTerminatingSignal;
+        sigemptyset(&action.sa_mask);
+        ::sigaction(signal, &action, nullptr);
+    }
+}
 
 const ptmkit::Command* findCommand(const std::string& name) {
     for (const auto& c : ptmkit::commands())
@@ -25,7 +49,7 @@ void printOverview() {
     for (const auto& c : ptmkit::commands()) sorted.push_back(&c);
     std::sort(sorted.begin(), sorted.end(), [](auto* a, auto* b) { return a->name < b->name; });
     for (auto* c : sorted) std::printf("  %-10s %s\n", c->name.c_str(), c->summary.c_str());
-    std::printf("\nexit codes: 0 ok, 1 runtime error, 2 usage error\n");
+    std::printf("\nexit codes: 0 ok, 1 runtime error, 2 usage error, 128+N stopped by signal N\n");
 }
 
 void printHelp(const ptmkit::Command& c) {
@@ -40,6 +64,7 @@ void printHelp(const ptmkit::Command& c) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    installSignalHandlers();
     std::vector<std::string> args(argv + 1, argv + argc);
     if (args.empty()) {
         printOverview();
@@ -80,6 +105,9 @@ int main(int argc, char** argv) {
         return 2;
     } catch (const ptm::Cancelled&) {
         std::fprintf(stderr, "ptmkit %s: cancelled\n", name.c_str());
+        return 1;
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "ptmkit %s: error: out of memory\n", name.c_str());
         return 1;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "ptmkit %s: error: %s\n", name.c_str(), e.what());
