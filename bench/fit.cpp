@@ -29,6 +29,7 @@
 #include "fit/fit_detail.hpp"
 #include "ptm/fit.hpp"
 #include "ptm/lights.hpp"
+#include "ptm/simd.hpp"
 
 namespace {
 
@@ -292,6 +293,7 @@ int decodeOnly(const std::string& dir) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    if (argc >= 2 && std::strncmp(argv[1], "--benchmark", 11) != 0) std::printf("simd: %s\n", ptm::simdSummary().c_str());
     if (argc >= 2 && std::strcmp(argv[1], "--peak48mp") == 0) return peak48mp();
     if (argc >= 3 && std::strcmp(argv[1], "--make-jpegs") == 0)
         return makeJpegs(argv[2], argc >= 4 && std::strcmp(argv[3], "--smooth") == 0);
@@ -303,6 +305,7 @@ int main(int argc, char** argv) {
     mallopt(M_MMAP_MAX, 0);
     mallopt(M_TRIM_THRESHOLD, 1 << 30);
     benchmark::Initialize(&argc, argv);
+    benchmark::AddCustomContext("simd", ptm::simdSummary());  // the level the kernels run at
     benchmark::RunSpecifiedBenchmarks();
     return 0;
 }

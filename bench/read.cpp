@@ -16,6 +16,7 @@
 
 #include "ptm/error.hpp"
 #include "ptm/format.hpp"
+#include "ptm/simd.hpp"
 
 namespace {
 
@@ -159,6 +160,7 @@ private:
 
 int main(int argc, char** argv) {
     benchmark::Initialize(&argc, argv);
+    benchmark::AddCustomContext("simd", ptm::simdSummary());  // the level the kernels run at
     if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
     if (!tablet()) std::printf("bench_read: tablet1.ptm absent, benchmarks skipped\n");
     RatioReporter reporter;

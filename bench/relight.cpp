@@ -16,7 +16,9 @@
 #include <utility>
 #include <vector>
 
+#include "parallel/parallel.hpp"
 #include "ptm/relight.hpp"
+#include "ptm/simd.hpp"
 #include "relight/reference.hpp"
 
 namespace {
@@ -124,6 +126,34 @@ void runReference(benchmark::State& state, Kind kind) {
     setCounters(state, kind);
 }
 
+// The streaming-read bandwidth the relight is measured against: every float of the planar
+// LRGB input read once (an OR over its words: one cheap operation per load, so memory is the
+// limit), in the relight's chunks of rows, from the same threads. Counters as for a relight, so
+// the ratio of read rates is the ratio of Mpx/s; bytes/s counts reads only.
+void BM_ReadBandwidth_Lrgb(benchmark::State& state) {
+    const Input& in = input(Kind::Lrgb, false);
+    const int n = benchSize(), planes = planeCount(Kind::Lrgb);
+    const Exec exec{int(state.range(0)), {}};
+    std::vector<std::uint32_t> sink(std::size_t(planes) * n);
+    for (auto _ : state) {
+        detail::parallelFor(std::int64_t(planes) * n, 64, exec, [&](std::int64_t r0, std::int64_t r1) {
+            for (std::int64_t r = r0; r < r1; ++r) {
+                const float* row = in.view.base[r / n] + std::ptrdiff_t(r % n) * in.view.rowStride;
+                const auto* words = reinterpret_cast<const std::uint32_t*>(row);
+                std::uint32_t acc = 0;
+                for (int i = 0; i < n; ++i) acc |= words[i];
+                sink[std::size_t(r)] = acc;
+            }
+        });
+        benchmark::DoNotOptimize(sink.data());
+        benchmark::ClobberMemory();
+    }
+    const double pixels = double(n) * n;
+    state.SetItemsProcessed(std::int64_t(state.iterations() * pixels));
+    state.SetBytesProcessed(std::int64_t(state.iterations() * pixels * 4.0 * planes));
+    state.counters["Mpx/s"] = benchmark::Counter(state.iterations() * pixels / 1e6, benchmark::Counter::kIsRate);
+}
+
 void BM_Reference_Lrgb8(benchmark::State& s) { runReference(s, Kind::Lrgb); }
 void BM_Relight_Lrgb8(benchmark::State& s) { runFast(s, Kind::Lrgb, false); }
 void BM_Relight_Lrgb8_Interleaved(benchmark::State& s) { runFast(s, Kind::Lrgb, true); }
@@ -135,6 +165,7 @@ void BM_Relight_Rgb8_Interleaved(benchmark::State& s) { runFast(s, Kind::Rgb, tr
 
 // Registration order groups the runs by input, so each big input is built once.
 BENCHMARK(BM_Reference_Lrgb8)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+BENCHMARK(BM_ReadBandwidth_Lrgb)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 BENCHMARK(BM_Relight_Lrgb8)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 BENCHMARK(BM_Relight_LrgbFloat)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 BENCHMARK(BM_Relight_Lrgb8_Interleaved)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
@@ -171,6 +202,18 @@ public:
             if (name.rfind("BM_Relight", 0) != 0 || !bytes || !haveRef) continue;
             std::printf("  %-44s %8.1f Mpx/s  = %5.2fx reference\n", name.c_str(), v, v / ref->second);
         }
+        std::printf("\nplanar LRGB relight / streaming read of its coefficients (read rates, same threads):\n");
+        for (const char* threads : {"1", "2"}) {
+            const auto bw = mpx_.lower_bound(std::string("BM_ReadBandwidth_Lrgb/") + threads + "/");
+            for (const char* kind : {"BM_Relight_Lrgb8/", "BM_Relight_LrgbFloat/"}) {
+                const auto rl = mpx_.lower_bound(std::string(kind) + threads + "/");
+                if (bw == mpx_.end() || rl == mpx_.end() || bw->first.find("_Lrgb/" + std::string(threads) + "/") == std::string::npos ||
+                    rl->first.rfind(std::string(kind) + threads + "/", 0) != 0)
+                    continue;
+                std::printf("  %-44s %8.1f / %8.1f Mpx/s = %4.2f of the read bandwidth (%.1f GB/s)\n", rl->first.c_str(),
+                            rl->second, bw->second, rl->second / bw->second, bw->second * 36e-3);
+            }
+        }
         std::printf("\ninterleaved (OpenCV layout, BGR out) / planar time, same threads:\n");
         for (const auto& [name, t] : times_) {
             const auto at = name.find("_Interleaved");
@@ -191,6 +234,7 @@ private:
 
 int main(int argc, char** argv) {
     benchmark::Initialize(&argc, argv);
+    benchmark::AddCustomContext("simd", ptm::simdSummary());  // the level the kernels run at
     if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
     RatioReporter reporter;
     benchmark::RunSpecifiedBenchmarks(&reporter);

@@ -15,6 +15,7 @@
 
 #include "../tests/synth/bumpy_ptm.hpp"
 #include "ptm/format.hpp"
+#include "ptm/simd.hpp"
 #include "synth_common.hpp"
 #include "ptm/synth.hpp"
 
@@ -109,6 +110,7 @@ void registerAll() {
 
 int main(int argc, char** argv) {
     benchmark::Initialize(&argc, argv);
+    benchmark::AddCustomContext("simd", ptm::simdSummary());  // the level the kernels run at
     registerAll();
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();

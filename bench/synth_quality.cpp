@@ -24,6 +24,7 @@
 #include "../tests/synth/bumpy_ptm.hpp"
 #include "ptm/format.hpp"
 #include "ptm/relight.hpp"
+#include "ptm/simd.hpp"
 #include "ptm/synth.hpp"
 #include "search/search.hpp"
 #include "synth_common.hpp"
@@ -142,6 +143,7 @@ Row evaluate(const std::string& name, const ptm::Ptm& example, const ptm::Ptm& r
 }  // namespace
 
 int main(int argc, char** argv) {
+    std::printf("simd: %s\n", ptm::simdSummary().c_str());
     const int outSize = argc > 1 ? std::atoi(argv[1]) : 192;
     const std::string tablet = dataFile("ptm/tablet1.ptm");
     ptm::Ptm example;

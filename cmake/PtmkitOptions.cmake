@@ -2,9 +2,10 @@
 option(PTMKIT_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(PTMKIT_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(PTMKIT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
-set(PTMKIT_MARCH "native" CACHE STRING
-    "Value for -march (the hot loops are vectorised for it). 'native' detects this CPU at configure time; \
-use e.g. x86-64-v2 for binaries that run on other machines, or empty for the compiler's default.")
+set(PTMKIT_MARCH "" CACHE STRING
+    "Value for -march for all code. Empty (the default): the compiler's baseline, a binary that runs on any \
+CPU of the architecture, its hot kernels compiled per SIMD level and chosen at run time (cmake/PtmkitSimd.cmake). \
+'native' tunes everything for the build machine (the binary may then not run elsewhere).")
 
 # Real test data lives outside the repository; tests find it through this one setting
 # (also read from the environment variable of the same name at test time).

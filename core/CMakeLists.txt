@@ -1,5 +1,8 @@
 # The core library: everything that knows what a PTM is. Depends on Eigen3 and libjpeg only.
 file(GLOB_RECURSE PTMKIT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+# Kernel sources are compiled once per SIMD level instead (cmake/PtmkitSimd.cmake).
+file(GLOB_RECURSE PTMKIT_KERNEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*_kernels.cpp)
+list(REMOVE_ITEM PTMKIT_CORE_SOURCES ${PTMKIT_KERNEL_SOURCES})
 add_library(ptmkit_core ${PTMKIT_CORE_SOURCES})
 add_library(ptmkit::core ALIAS ptmkit_core)
 # Relighting gives the same bytes on every machine and in every path (vector, scalar, reference):
@@ -10,6 +13,9 @@ set_source_files_properties(${PTMKIT_RELIGHT_SOURCES} PROPERTIES COMPILE_OPTIONS
 # boundary, so GCC's note that returning one changes the ABI without AVX (builds without
 # -march, e.g. the sanitizer preset) does not apply. A pragma cannot silence it (emitted late).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/fit/fitter.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)
+# The fit's accumulation, like relighting, rounds alike at every level (no FMA contraction).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/fit/accumulate_kernels.cpp PROPERTIES COMPILE_OPTIONS
+                            "-ffp-contract=off;-Wno-psabi")
 set_target_properties(ptmkit_core PROPERTIES EXPORT_NAME core OUTPUT_NAME ptmkit_core)
 target_include_directories(ptmkit_core
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
@@ -17,6 +23,8 @@ target_include_directories(ptmkit_core
 target_compile_features(ptmkit_core PUBLIC cxx_std_20)
 target_link_libraries(ptmkit_core PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen> JPEG::JPEG Threads::Threads
                       $<BUILD_INTERFACE:ptmkit_warnings> $<BUILD_INTERFACE:ptmkit_arch>)
+include(PtmkitSimd)
+ptmkit_add_simd_kernels(ptmkit_core ${PTMKIT_KERNEL_SOURCES})
 install(TARGETS ptmkit_core EXPORT ptmkitTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ptm DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

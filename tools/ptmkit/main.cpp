@@ -7,6 +7,7 @@
 
 #include "cli.hpp"
 #include "ptm/error.hpp"
+#include "ptm/simd.hpp"
 
 #ifndef PTMKIT_VERSION
 #define PTMKIT_VERSION "unknown"
@@ -50,7 +51,7 @@ int main(int argc, char** argv) {
     }
     const std::string name = args[0];
     if (name == "--version" || name == "version") {
-        std::printf("ptmkit %s\n", PTMKIT_VERSION);
+        std::printf("ptmkit %s\nsimd: %s\n", PTMKIT_VERSION, ptm::simdSummary().c_str());
         return 0;
     }
     if (name == "help" || name == "--help" || name == "-h") {

@@ -8,10 +8,7 @@
 #include <string>
 #include <type_traits>
 
-#ifdef __AVX2__
-#include <immintrin.h>
-#endif
-
+#include "fit/accumulate.hpp"
 #include "fit/fit_detail.hpp"
 #include "parallel/parallel.hpp"
 #include "ptm/error.hpp"
@@ -19,77 +16,18 @@
 namespace ptm {
 namespace {
 
+using detail::kBlock;
+using detail::kValues;
+
 // 8 floats: the accumulators of the hot loop live in registers as these (GCC/Clang vector
 // extension; compiles to AVX/SSE/NEON or scalar code as the target allows).
 typedef float v8 __attribute__((vector_size(32)));
-constexpr int kBlock = 64;           // pixels per block of the all-images kernel (multiple of 8)
 constexpr int kBandPixels = 16384;   // pixels per band of the streaming accumulators
 
 v8 load8(const float* p) {
     v8 v;
     std::memcpy(&v, p, sizeof v);
     return v;
-}
-
-constexpr int kValues = 3 * kBlock;  // sample values (pixels × channels) per block
-
-// 8 consecutive samples as floats (integers converted as they are, unscaled).
-template <typename T>
-v8 load8As(const T* p) {
-    if constexpr (std::is_same_v<T, float>) {
-        return load8(p);
-#ifdef __AVX2__
-    } else if constexpr (std::is_same_v<T, std::uint8_t>) {
-        // GCC scalarises the generic u8 -> float conversion below; zero-extend + convert instead.
-        return v8(_mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)))));
-    } else if constexpr (std::is_same_v<T, std::uint16_t>) {
-        return v8(_mm256_cvtepi32_ps(_mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)))));
-#endif
-    } else {
-        // Through int32, which both convert to/from exactly (u8/u16 values fit).
-        typedef std::int32_t i8 __attribute__((vector_size(32)));
-        typedef T raw8 __attribute__((vector_size(8 * sizeof(T))));
-        raw8 r;
-        std::memcpy(&r, p, sizeof r);
-        return __builtin_convertvector(__builtin_convertvector(r, i8), v8);
-    }
-}
-
-// The hot loop. The weights of photo i do not depend on the channel, so the 6 sums
-// acc[k·kValues + j] = Σ_i w[6i + k]·src[i][j] run straight over the photos' samples as they are
-// stored (RGBRGB… or planar scratch), converting to float on the fly: 6 FMAs per sample value,
-// 16 values × 6 sums in registers while all N photos stream through. values ≤ kValues.
-// src[i] = the bytes of photo i's first sample of the block, holding samples of type T.
-template <typename T>
-void accumulate(const std::uint8_t* const* src, int n, const float* w, int values, float* acc) {
-    auto at = [src](int i) { return reinterpret_cast<const T*>(src[i]); };
-    auto step = [&](int j, auto load) {
-        v8 a[6][2] = {};
-        for (int i = 0; i < n; ++i) {
-            const v8 s0 = load(i, j), s1 = load(i, j + 8);
-            const float* wi = w + 6 * i;
-            for (int k = 0; k < 6; ++k) {
-                a[k][0] += wi[k] * s0;
-                a[k][1] += wi[k] * s1;
-            }
-        }
-        for (int k = 0; k < 6; ++k) {
-            std::memcpy(acc + k * kValues + j, &a[k][0], sizeof(v8));
-            std::memcpy(acc + k * kValues + j + 8, &a[k][1], sizeof(v8));
-        }
-    };
-    int j = 0;
-    for (; j + 16 <= values; j += 16) step(j, [&](int i, int q) { return load8As(at(i) + q); });
-    if (j < values) {
-        // Tail of a row: zero-padded copies (the stores stay inside acc: kValues is a multiple of 16).
-        const int left = values - j;
-        step(j, [&](int i, int q) {
-            T t[8] = {};
-            const int m = std::max(0, std::min(8, left - (q - j)));
-            std::memcpy(t, at(i) + q, std::size_t(m) * sizeof(T));
-            return load8As(t);
-        });
-    }
 }
 
 }  // namespace
@@ -328,6 +266,7 @@ struct Fitter::Impl {
         std::vector<float> w(std::size_t(6) * n);  // photo-major: w[6i + k]
         for (int i = 0; i < n; ++i)
             for (int k = 0; k < 6; ++k) w[std::size_t(6 * i + k)] = weights[std::size_t(k) * n + i] * scale;
+        const detail::AccumulateKernels& kernels = detail::accumulateKernels();
         detail::parallelFor(rows, std::max(1, 4096 / width), opt.exec, [&](std::int64_t r0, std::int64_t r1) {
             std::vector<float> acc(std::size_t(6) * kValues);
             std::vector<float> scratch(direct ? 0 : std::size_t(n) * nc * kBlock);
@@ -339,7 +278,7 @@ struct Fitter::Impl {
                         loadPlanar(views, int(r), x0, count, conv, true, scratch.data());
                         for (int i = 0; i < n; ++i)
                             src[std::size_t(i)] = reinterpret_cast<const std::uint8_t*>(scratch.data() + std::size_t(i) * nc * kBlock);
-                        accumulate<float>(src.data(), n, w.data(), nc * kBlock, acc.data());
+                        kernels.accumulateFloat(src.data(), n, w.data(), nc * kBlock, acc.data());
                         solveBlock<1, kBlock>(acc.data(), count, false, x0, y0 + int(r));
                         continue;
                     }
@@ -352,9 +291,9 @@ struct Fitter::Impl {
                         // the block after next now (prefetches past the data are harmless).
                         for (std::ptrdiff_t b = 0; b < blockBytes; b += 64) __builtin_prefetch(src[std::size_t(i)] + 2 * blockBytes + b);
                     }
-                    if (type == SampleType::U8) accumulate<std::uint8_t>(src.data(), n, w.data(), count * nc, acc.data());
-                    else if (type == SampleType::U16) accumulate<std::uint16_t>(src.data(), n, w.data(), count * nc, acc.data());
-                    else accumulate<float>(src.data(), n, w.data(), count * nc, acc.data());
+                    if (type == SampleType::U8) kernels.accumulateU8(src.data(), n, w.data(), count * nc, acc.data());
+                    else if (type == SampleType::U16) kernels.accumulateU16(src.data(), n, w.data(), count * nc, acc.data());
+                    else kernels.accumulateFloat(src.data(), n, w.data(), count * nc, acc.data());
                     if (nc == 3) solveBlock<3, 1>(acc.data(), count, bgr, x0, y0 + int(r));
                     else solveBlock<1, 1>(acc.data(), count, bgr, x0, y0 + int(r));
                 }

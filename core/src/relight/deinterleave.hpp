@@ -3,13 +3,14 @@
 // into planar rows, so the interleaved view feeds the same row kernels as a planar Ptm.
 // With AVX-512, 16 pixels are loaded as P contiguous vectors and transposed with two-source
 // permutes; the tail (and non-AVX-512 builds) copy element by element. Pure data movement:
-// the result is the same bytes either way.
+// the result is the same bytes either way. Compiled per SIMD level by rows_kernels.cpp.
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
 
 #include "ptm/model.hpp"
+#include "simd/simd.hpp"
 
 #if defined(__AVX512F__)
 #include <immintrin.h>
@@ -27,25 +28,10 @@ struct PackedPixels {
 /// True, with `out` filled, when `v` is packed. Only then may a pixel be read as one block:
 /// otherwise it may hold channels the view does not cover (alpha, padding), or its planes may
 /// live in different arrays. Addresses are compared as integers (the pointers may be unrelated).
-inline bool packedPixels(const CoeffView& v, PackedPixels& out) {
-    const int planes = planeCount(v.kind);
-    if (v.pixelStride != planes) return false;
-    int origin = 0;
-    for (int q = 1; q < planes; ++q)
-        if (reinterpret_cast<std::uintptr_t>(v.base[q]) < reinterpret_cast<std::uintptr_t>(v.base[origin]))
-            origin = q;
-    const std::uintptr_t lo = reinterpret_cast<std::uintptr_t>(v.base[origin]);
-    std::uint32_t seen = 0;
-    for (int q = 0; q < planes; ++q) {
-        const std::uintptr_t bytes = reinterpret_cast<std::uintptr_t>(v.base[q]) - lo;
-        if (bytes % sizeof(float) != 0 || bytes / sizeof(float) >= std::uintptr_t(planes)) return false;
-        out.channel[q] = int(bytes / sizeof(float));
-        seen |= 1u << out.channel[q];
-    }
-    if (seen != (1u << planes) - 1) return false;  // a channel twice means another one is not a plane
-    out.data = v.base[origin];
-    return true;
-}
+bool packedPixels(const CoeffView& v, PackedPixels& out);  // relight.cpp
+
+// The splits: one copy per SIMD level (see simd/simd.hpp).
+inline namespace PTMKIT_PER_LEVEL {
 
 #if defined(__AVX512F__)
 namespace split512 {
@@ -173,4 +159,5 @@ void splitPixels(const float* src, int n, float* const* dst) {
         for (int c = 0; c < P; ++c) dst[c][i] = src[std::ptrdiff_t(P) * i + c];
 }
 
+}  // namespace PTMKIT_PER_LEVEL
 }  // namespace ptm::detail
