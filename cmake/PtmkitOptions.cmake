@@ -34,3 +34,5 @@ if(PTMKIT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+
+include(PtmkitSimd)  # the SIMD levels kernel sources are compiled for

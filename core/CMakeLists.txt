@@ -23,7 +23,6 @@ target_include_directories(ptmkit_core
 target_compile_features(ptmkit_core PUBLIC cxx_std_20)
 target_link_libraries(ptmkit_core PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen> JPEG::JPEG Threads::Threads
                       $<BUILD_INTERFACE:ptmkit_warnings> $<BUILD_INTERFACE:ptmkit_arch>)
-include(PtmkitSimd)
 ptmkit_add_simd_kernels(ptmkit_core ${PTMKIT_KERNEL_SOURCES})
 install(TARGETS ptmkit_core EXPORT ptmkitTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

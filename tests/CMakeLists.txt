@@ -34,6 +34,16 @@ if(TARGET test_fit AND PNG_FOUND)
   target_compile_definitions(test_fit PRIVATE PTMKIT_TEST_HAVE_PNG=1)
 endif()
 
+# The kernels compiled per SIMD level define no mergeable symbol another level could pick up.
+if(CMAKE_NM)
+  foreach(level ${PTMKIT_SIMD_LEVELS})
+    add_test(NAME simd.kernel_symbols.${level}
+             COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLEVEL=${level}
+                     "-DOBJECTS=$<JOIN:$<TARGET_OBJECTS:ptmkit_core_kernels_${level}>,|>"
+                     -P ${PROJECT_SOURCE_DIR}/cmake/CheckKernelSymbols.cmake)
+  endforeach()
+endif()
+
 # Suites owned by other layers register themselves from their own folders.
 foreach(extra install cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${extra}/CMakeLists.txt)
