@@ -1,13 +1,15 @@
 // The default mode's row kernels, compiled once per SIMD level (simd/simd.hpp): the contiguous
 // row loops (auto-vectorised for the level), the gather of strided views, the split of packed
-// ones and, at the avx512 level, the fused kernel (fused_avx512.hpp). relight.cpp picks the
+// ones and the fused kernels of the avx2 (fused_avx2.hpp) and avx512 (fused_avx512.hpp) levels. relight.cpp picks the
 // level's table.
 
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "relight/deinterleave.hpp"
+#include "relight/fused_avx2.hpp"
 #include "relight/fused_avx512.hpp"
 #include "relight/relight_internal.hpp"
 
@@ -43,7 +45,7 @@ void rgbChannelRow(int n, const Monomials m, const float* __restrict a0, const f
 
 // p[0..planes) = the row's planes; `slot[k]` = which colour (0=R) goes to output channel k.
 template <class T>
-void defaultRow(Kind kind, int n, const Monomials& m, const float* const* p, const int slot[3], T* out) {
+void loopRow(Kind kind, int n, const Monomials& m, const float* const* p, const int slot[3], T* out) {
     if (kind == Kind::Lrgb) {
         lrgbRow(n, m, p[0], p[1], p[2], p[3], p[4], p[5], p[6 + slot[0]], p[6 + slot[1]], p[6 + slot[2]], out);
         return;
@@ -52,6 +54,28 @@ void defaultRow(Kind kind, int n, const Monomials& m, const float* const* p, con
         const float* const* q = p + 6 * slot[k];
         rgbChannelRow(n, m, q[0], q[1], q[2], q[3], q[4], q[5], out + k);
     }
+}
+
+// loopRow, except at the avx2 level for 8-bit output: whole 16-pixel blocks by avx2Blocks8.
+template <class T>
+void defaultRow(Kind kind, int n, const Monomials& m, const float* const* p, const int slot[3], T* out) {
+#if defined(__AVX2__) && !defined(__AVX512F__)
+    if constexpr (std::is_same_v<T, std::uint8_t>) {
+        const int done = n / 16 * 16;
+        if (done > 0) {
+            if (kind == Kind::Lrgb)
+                avx2Blocks8<Kind::Lrgb>(p, done / 16, m, slot, out);
+            else
+                avx2Blocks8<Kind::Rgb>(p, done / 16, m, slot, out);
+            if (done == n) return;
+            const float* rest[18];
+            for (int q = 0; q < planeCount(kind); ++q) rest[q] = p[q] + done;
+            loopRow(kind, n - done, m, rest, slot, out + 3 * std::ptrdiff_t(done));
+            return;
+        }
+    }
+#endif
+    loopRow(kind, n, m, p, slot, out);
 }
 
 // Strided views are gathered in tiles of kTile pixels, so the scratch planes stay in L1.
