@@ -1,5 +1,6 @@
 # ctest -R simd.kernel_symbols: the objects of a kernel source compiled for LEVEL may define
-# weak (mergeable) symbols only inside namespace ptm::detail::LEVEL. Anything else (an inline
+# weak (mergeable) symbols only inside namespace ptm::detail::LEVEL (or its headers' inline
+# namespace ptm::detail::per_level_LEVEL). Anything else (an inline
 # function of a shared header, a library template instantiated there) could be picked by the
 # linker for baseline code too, with the level's instructions in it.
 #   cmake -DNM=nm -DLEVEL=avx2 "-DOBJECTS=a.o|b.o" -P CheckKernelSymbols.cmake
@@ -12,7 +13,7 @@ foreach(obj ${objects})
   endif()
   string(REPLACE "\n" ";" lines "${out}")
   foreach(line ${lines})
-    if(line MATCHES "^[0-9a-f]* [WVu] (.*)$" AND NOT CMAKE_MATCH_1 MATCHES "ptm::detail::${LEVEL}::")
+    if(line MATCHES "^[0-9a-f]* [WVu] (.*)$" AND NOT CMAKE_MATCH_1 MATCHES "ptm::detail::(per_level_)?${LEVEL}::")
       string(APPEND bad "\n  ${obj}: ${CMAKE_MATCH_1}")
     endif()
   endforeach()

@@ -1,6 +1,6 @@
-// The fit's hot loop, compiled once per SIMD level (simd/simd.hpp; fit/accumulate.hpp). Built
-// without FMA contraction, so every level rounds alike: the sums, and the fit, are identical
-// at every level.
+// The fit's hot loops, compiled once per SIMD level (simd/simd.hpp; fit/accumulate.hpp): the
+// accumulation and the 8-pixel LRGB solve. Built without FMA contraction, so every level rounds
+// alike: the sums, and the fit, are identical at every level.
 
 #include <algorithm>
 #include <cstdint>
@@ -12,6 +12,7 @@
 #endif
 
 #include "fit/accumulate.hpp"
+#include "fit/fit_detail.hpp"
 
 namespace ptm::detail::PTMKIT_SIMD_NS {
 namespace {
@@ -85,9 +86,13 @@ void accumulate(const std::uint8_t* const* src, int n, const float* w, int value
     }
 }
 
+void lrgbSolve8(const float* r, const float* meanRow, const Floats8 f[3][6], Floats8 out[9]) {
+    lrgbSolve<Floats8>(r, meanRow, f, out);
+}
+
 }  // namespace
 
 extern const AccumulateKernels kAccumulateKernels{accumulate<std::uint8_t>, accumulate<std::uint16_t>,
-                                                  accumulate<float>};
+                                                  accumulate<float>, lrgbSolve8};
 
 }  // namespace ptm::detail::PTMKIT_SIMD_NS

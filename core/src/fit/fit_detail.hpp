@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "ptm/fit.hpp"
+#include "simd/simd.hpp"
 
 namespace ptm::detail {
 
@@ -59,6 +60,9 @@ private:
 inline float srgbToLinear(float v) {
     return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
 }
+
+// One copy per SIMD level: fit/accumulate_kernels.cpp instantiates lrgbSolve for 8 pixels.
+inline namespace PTMKIT_PER_LEVEL {
 
 /// Elementwise helpers that work for float and for GCC/Clang vector types alike.
 template <typename T>
@@ -126,6 +130,8 @@ void lrgbSolve(const float* r, const float* meanRow, const T f[3][6], T out[9]) 
     for (int k = 0; k < 6; ++k) out[k] = lit ? a[k] * iml : zero + (k == 5 ? 1.0f : 0.0f);
     for (int c = 0; c < 3; ++c) out[6 + c] = lit ? v[c] * meanL : zero;
 }
+
+}  // namespace PTMKIT_PER_LEVEL
 
 /// LRGB from the per-channel fit F (F[c][k], gray: all three the same) of one pixel: the exact
 /// bilinear least-squares optimum (top right singular vector of R·F), scaled so that

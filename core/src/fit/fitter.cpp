@@ -136,7 +136,7 @@ struct Fitter::Impl {
                     for (int k = 0; k < 6; ++k) std::memcpy(o + plane * std::size_t(rgbCoeffPlane(c, k)), &f[c][k], lanes);
             } else {
                 v8 l[9];
-                detail::lrgbSolve<v8>(design.cholesky.data(), meanRow, f, l);
+                detail::accumulateKernels().lrgbSolve8(design.cholesky.data(), meanRow, f, l);
                 for (int q = 0; q < 9; ++q) std::memcpy(o + plane * std::size_t(q), &l[q], lanes);
             }
         }

@@ -6,14 +6,17 @@
 // it defines lives in namespace ptm::detail::<level> and it exports one table of function
 // pointers per level. Callers pick the table with simd::select(). Only the kernel sources are
 // compiled above the baseline; inline helpers of headers they share with baseline sources sit in
-// the inline namespace PTMKIT_PER_LEVEL, so each level gets its own copy (no ODR mixing).
+// the inline namespace PTMKIT_PER_LEVEL (per_level_<level>, per_level_baseline elsewhere), so each
+// level gets its own copy (no ODR mixing).
 
 #include <array>
 
+#define PTMKIT_SIMD_CAT2(a, b) a##b
+#define PTMKIT_SIMD_CAT(a, b) PTMKIT_SIMD_CAT2(a, b)
 #if defined(PTMKIT_SIMD_NS)
-#define PTMKIT_PER_LEVEL PTMKIT_SIMD_NS
+#define PTMKIT_PER_LEVEL PTMKIT_SIMD_CAT(per_level_, PTMKIT_SIMD_NS)
 #else
-#define PTMKIT_PER_LEVEL baseline
+#define PTMKIT_PER_LEVEL per_level_baseline
 #endif
 
 namespace ptm::simd {
