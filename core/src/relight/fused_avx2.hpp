@@ -1,9 +1,9 @@
 #pragma once
-// The AVX2 kernel of the default mode for planar views to 8-bit RGB: 16 pixels at a time from
-// the planes, relit and interleaved into 48 bytes in registers (the auto-vectorised row loop
+// The AVX2 and SSE4 kernels of the default mode for planar rows to 8-bit RGB: 16 pixels at a time
+// from the planes, relit and interleaved into 48 bytes in registers (the auto-vectorised row loop
 // stores its stride-3 bytes one by one, which made it instruction bound). Included only by
-// rows_kernels.cpp, so it is compiled at the avx2 level alone (the avx512 level has the fused
-// AVX-512 kernel; empty elsewhere). The arithmetic is lrgbRow's / rgbChannelRow's, operation for
+// rows_kernels.cpp: avx2Blocks8 at the avx2 level, sse4Blocks8 at sse4 (the avx512 level has the
+// fused AVX-512 kernel; empty at scalar). PTMKIT_RELIGHT_BLOCKS8 names the one compiled. The arithmetic is lrgbRow's / rgbChannelRow's, operation for
 // operation (polyValue's products and left-to-right sums, colour * L, store()'s clamp and
 // rounding; vmaxps/vminps return their second operand for NaN, like clamp01's compares), so the
 // bytes equal the other paths'.
@@ -17,12 +17,30 @@
 #error "fused_avx2.hpp belongs to a kernel source (compiled per SIMD level)"
 #endif
 
-#if defined(__AVX2__) && !defined(__AVX512F__)
+#if defined(__SSE4_1__) && !defined(__AVX512F__)
 #include <immintrin.h>
 
 namespace ptm::detail::PTMKIT_SIMD_NS {
 namespace {
 
+// Per 8 pixels: xy = channel 0's 8 bytes then channel 1's, z = channel 2's; the 24 output bytes
+// are shuffle(xy) | shuffle(z) by these tables, 16 then 8 (-1 = a zero byte).
+struct ByteInterleave24 {
+    alignas(16) std::int8_t firstXY[16], firstZ[16], restXY[16], restZ[16];
+};
+constexpr ByteInterleave24 makeByteInterleave24() {
+    ByteInterleave24 t{};
+    for (int e = 0; e < 16; ++e) t.restXY[e] = t.restZ[e] = -1;
+    for (int e = 0; e < 24; ++e) {
+        const int pixel = e / 3, k = e % 3;
+        (e < 16 ? t.firstXY[e] : t.restXY[e - 16]) = std::int8_t(k < 2 ? 8 * k + pixel : -1);
+        (e < 16 ? t.firstZ[e] : t.restZ[e - 16]) = std::int8_t(k == 2 ? pixel : -1);
+    }
+    return t;
+}
+inline constexpr ByteInterleave24 kBytes24 = makeByteInterleave24();
+
+#if defined(__AVX2__)
 struct MonomialVectors8 {
     __m256 uu, vv, uv, u, v;
 };
@@ -53,24 +71,13 @@ template <Kind K>
 void avx2Blocks8(const float* const* p, int blocks, const Monomials& m, const int slot[3], std::uint8_t* out) {
     const MonomialVectors8 mono{_mm256_set1_ps(m.uu), _mm256_set1_ps(m.vv), _mm256_set1_ps(m.uv),
                                 _mm256_set1_ps(m.u), _mm256_set1_ps(m.v)};
-    // Per 128-bit lane (8 pixels): xy = channel 0's 8 bytes then channel 1's, z = channel 2's;
-    // the lane's 24 output bytes are shuffle(xy) | shuffle(z), 16 then 8 (-1 = zero byte).
-    alignas(32) std::int8_t first[2][32], rest[2][32];
-    for (int e = 0; e < 24; ++e) {
-        const int pixel = e / 3, k = e % 3;
-        for (int lane = 0; lane < 2; ++lane) {
-            std::int8_t* dst = e < 16 ? &first[0][16 * lane + e] : &rest[0][16 * lane + e - 16];
-            std::int8_t* dstZ = e < 16 ? &first[1][16 * lane + e] : &rest[1][16 * lane + e - 16];
-            *dst = std::int8_t(k < 2 ? 8 * k + pixel : -1);
-            *dstZ = std::int8_t(k == 2 ? pixel : -1);
-        }
-    }
-    for (int lane = 0; lane < 2; ++lane)
-        for (int e = 8; e < 16; ++e) rest[0][16 * lane + e] = rest[1][16 * lane + e] = -1;
-    const __m256i firstXY = _mm256_load_si256(reinterpret_cast<const __m256i*>(first[0]));
-    const __m256i firstZ = _mm256_load_si256(reinterpret_cast<const __m256i*>(first[1]));
-    const __m256i restXY = _mm256_load_si256(reinterpret_cast<const __m256i*>(rest[0]));
-    const __m256i restZ = _mm256_load_si256(reinterpret_cast<const __m256i*>(rest[1]));
+    // Each 128-bit lane holds 8 pixels (xy and z of kBytes24), so its tables twice.
+    auto both = [](const std::int8_t* t) {
+        const __m128i v = _mm_load_si128(reinterpret_cast<const __m128i*>(t));
+        return _mm256_inserti128_si256(_mm256_castsi128_si256(v), v, 1);
+    };
+    const __m256i firstXY = both(kBytes24.firstXY), firstZ = both(kBytes24.firstZ);
+    const __m256i restXY = both(kBytes24.restXY), restZ = both(kBytes24.restZ);
     const float* const* colour[3];
     for (int k = 0; k < 3; ++k) colour[k] = K == Kind::Lrgb ? p + 6 + slot[k] : p + 6 * slot[k];
     for (int b = 0; b < blocks; ++b) {
@@ -97,6 +104,51 @@ void avx2Blocks8(const float* const* p, int blocks, const Monomials& m, const in
         _mm_storel_epi64(reinterpret_cast<__m128i*>(o + 40), _mm256_extracti128_si256(tail, 1));
     }
 }
+#define PTMKIT_RELIGHT_BLOCKS8 avx2Blocks8
+#else
+// The same with 4-pixel vectors (the sse4 level): one 8-pixel group at a time.
+[[gnu::always_inline]] inline __m128 polynomial4(const float* const* a, std::ptrdiff_t i, const __m128 m[5]) {
+    __m128 L = _mm_add_ps(_mm_mul_ps(_mm_loadu_ps(a[0] + i), m[0]), _mm_mul_ps(_mm_loadu_ps(a[1] + i), m[1]));
+    L = _mm_add_ps(L, _mm_mul_ps(_mm_loadu_ps(a[2] + i), m[2]));
+    L = _mm_add_ps(L, _mm_mul_ps(_mm_loadu_ps(a[3] + i), m[3]));
+    L = _mm_add_ps(L, _mm_mul_ps(_mm_loadu_ps(a[4] + i), m[4]));
+    return _mm_add_ps(L, _mm_loadu_ps(a[5] + i));
+}
+
+[[gnu::always_inline]] inline __m128i byteValues4(__m128 v) {
+    v = _mm_min_ps(_mm_max_ps(v, _mm_setzero_ps()), _mm_set1_ps(1.0f));
+    return _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(v, _mm_set1_ps(255.0f)), _mm_set1_ps(0.5f)));
+}
+
+template <Kind K>
+void sse4Blocks8(const float* const* p, int blocks, const Monomials& m, const int slot[3], std::uint8_t* out) {
+    const __m128 mono[5] = {_mm_set1_ps(m.uu), _mm_set1_ps(m.vv), _mm_set1_ps(m.uv), _mm_set1_ps(m.u), _mm_set1_ps(m.v)};
+    auto load = [](const std::int8_t* t) { return _mm_load_si128(reinterpret_cast<const __m128i*>(t)); };
+    const __m128i firstXY = load(kBytes24.firstXY), firstZ = load(kBytes24.firstZ);
+    const __m128i restXY = load(kBytes24.restXY), restZ = load(kBytes24.restZ);
+    const float* const* colour[3];
+    for (int k = 0; k < 3; ++k) colour[k] = K == Kind::Lrgb ? p + 6 + slot[k] : p + 6 * slot[k];
+    for (int g = 0; g < 2 * blocks; ++g) {  // 8-pixel groups
+        __m128i v[2][3];
+        for (int half = 0; half < 2; ++half) {
+            const std::ptrdiff_t i = std::ptrdiff_t(g) * 8 + 4 * half;
+            if constexpr (K == Kind::Lrgb) {
+                const __m128 L = polynomial4(p, i, mono);
+                for (int k = 0; k < 3; ++k) v[half][k] = byteValues4(_mm_mul_ps(_mm_loadu_ps(*colour[k] + i), L));
+            } else {
+                for (int k = 0; k < 3; ++k) v[half][k] = byteValues4(polynomial4(colour[k], i, mono));
+            }
+        }
+        __m128i w[3];
+        for (int k = 0; k < 3; ++k) w[k] = _mm_packus_epi32(v[0][k], v[1][k]);
+        const __m128i xy = _mm_packus_epi16(w[0], w[1]), z = _mm_packus_epi16(w[2], w[2]);
+        std::uint8_t* o = out + std::ptrdiff_t(g) * 24;
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(o), _mm_or_si128(_mm_shuffle_epi8(xy, firstXY), _mm_shuffle_epi8(z, firstZ)));
+        _mm_storel_epi64(reinterpret_cast<__m128i*>(o + 16), _mm_or_si128(_mm_shuffle_epi8(xy, restXY), _mm_shuffle_epi8(z, restZ)));
+    }
+}
+#define PTMKIT_RELIGHT_BLOCKS8 sse4Blocks8
+#endif
 
 }  // namespace
 }  // namespace ptm::detail::PTMKIT_SIMD_NS

@@ -56,17 +56,18 @@ void loopRow(Kind kind, int n, const Monomials& m, const float* const* p, const 
     }
 }
 
-// loopRow, except at the avx2 level for 8-bit output: whole 16-pixel blocks by avx2Blocks8.
+// loopRow, except at the sse4 and avx2 levels for 8-bit output: whole 16-pixel blocks by
+// sse4Blocks8 / avx2Blocks8 (fused_avx2.hpp).
 template <class T>
 void defaultRow(Kind kind, int n, const Monomials& m, const float* const* p, const int slot[3], T* out) {
-#if defined(__AVX2__) && !defined(__AVX512F__)
+#if defined(PTMKIT_RELIGHT_BLOCKS8)
     if constexpr (std::is_same_v<T, std::uint8_t>) {
         const int done = n / 16 * 16;
         if (done > 0) {
             if (kind == Kind::Lrgb)
-                avx2Blocks8<Kind::Lrgb>(p, done / 16, m, slot, out);
+                PTMKIT_RELIGHT_BLOCKS8<Kind::Lrgb>(p, done / 16, m, slot, out);
             else
-                avx2Blocks8<Kind::Rgb>(p, done / 16, m, slot, out);
+                PTMKIT_RELIGHT_BLOCKS8<Kind::Rgb>(p, done / 16, m, slot, out);
             if (done == n) return;
             const float* rest[18];
             for (int q = 0; q < planeCount(kind); ++q) rest[q] = p[q] + done;
