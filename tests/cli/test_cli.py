@@ -8,6 +8,7 @@ Expected values are computed here from the fixtures' known polynomials, not copi
 import json
 import math
 import os
+import re
 import struct
 import subprocess
 import sys
@@ -549,6 +550,21 @@ class Test_atomic(Tmp):
 
 
 class Test_startup(unittest.TestCase):
+    def test_version_names_the_simd_level_and_honours_the_cap(self):
+        def version(level):
+            env = {**os.environ, "PTMKIT_SIMD": level}
+            return subprocess.run([BIN, "--version"], capture_output=True, text=True, env=env)
+        p = version("")
+        m = re.search(r"^simd: (scalar|sse4|avx2|avx512) \(available:((?: (?:scalar|sse4|avx2|avx512))+)\)$", p.stdout, re.M)
+        self.assertIsNotNone(m, p.stdout)
+        self.assertEqual(version("scalar").stdout.splitlines()[-1].split()[1], "scalar")
+        best = m.group(1)
+        self.assertEqual(version("avx512").stdout.splitlines()[-1].split()[1], best)  # a cap, never a raise
+        bad = version("avx9")
+        self.assertEqual(bad.returncode, 0)
+        self.assertIn("PTMKIT_SIMD=avx9", bad.stderr)
+        self.assertEqual(bad.stdout.splitlines()[-1].split()[1], best)
+
     def test_version_timing(self):
         code, out, _ = run("--version")
         self.assertEqual(code, 0)
