@@ -29,7 +29,9 @@ function(ptmkit_add_simd_kernels target)
     target_compile_definitions(${lib} PRIVATE PTMKIT_SIMD_NS=${level}
                                $<TARGET_PROPERTY:${target},COMPILE_DEFINITIONS>)
     target_link_libraries(${lib} PRIVATE Eigen3::Eigen ptmkit_warnings)  # not ptmkit_arch: the level decides
-    target_compile_options(${lib} PRIVATE ${PTMKIT_SIMD_FLAGS_${level}})
+    # Optimised in Debug builds too: at -O0 the inline functions of shared headers (planeCount,
+    # std::min, std::array's operator[]) would be emitted here, built for this level.
+    target_compile_options(${lib} PRIVATE ${PTMKIT_SIMD_FLAGS_${level}} $<$<CONFIG:Debug>:-O2>)
     set_target_properties(${lib} PROPERTIES POSITION_INDEPENDENT_CODE ON)
     target_sources(${target} PRIVATE $<TARGET_OBJECTS:${lib}>)
   endforeach()
