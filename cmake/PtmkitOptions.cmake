@@ -4,9 +4,10 @@
 option(PTMKIT_BUILD_TESTS "Build the GoogleTest suites" ${PROJECT_IS_TOP_LEVEL})
 option(PTMKIT_BUILD_BENCH "Build the benchmarks in bench/" ${PROJECT_IS_TOP_LEVEL})
 option(PTMKIT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
-set(PTMKIT_MARCH "native" CACHE STRING
-    "Value for -march (the hot loops are vectorised for it). 'native' detects this CPU at configure time; \
-use e.g. x86-64-v2 for binaries that run on other machines, or empty for the compiler's default.")
+set(PTMKIT_MARCH "" CACHE STRING
+    "Value for -march for all code. Empty (the default): the compiler's baseline, a binary that runs on any \
+CPU of the architecture, its hot kernels compiled per SIMD level and chosen at run time (cmake/PtmkitSimd.cmake). \
+'native' tunes everything for the build machine (the binary may then not run elsewhere).")
 
 # Real test data lives outside the repository. Tests look for it when they run, not when CMake
 # configures (data that appears later is then used without reconfiguring): the environment
@@ -40,3 +41,5 @@ if(PTMKIT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+
+include(PtmkitSimd)  # the SIMD levels kernel sources are compiled for

@@ -12,6 +12,7 @@
 #include "cli.hpp"
 #include "ptm/error.hpp"
 #include "ptm/format.hpp"
+#include "ptm/simd.hpp"
 #include "ptm/version.hpp"
 
 namespace {
@@ -72,7 +73,7 @@ int main(int argc, char** argv) {
     }
     const std::string name = args[0];
     if (name == "--version" || name == "version") {
-        std::printf("ptmkit %s\n", PTMKIT_VERSION_STRING);
+        std::printf("ptmkit %s\nsimd: %s\n", PTMKIT_VERSION_STRING, ptm::simdSummary().c_str());
         return 0;
     }
     if (name == "help" || name == "--help" || name == "-h") {
