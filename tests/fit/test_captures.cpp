@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #ifdef PTMKIT_TEST_HAVE_PNG
-#include <png.h>
 
 #include <cmath>
 #include <cstdio>
@@ -14,54 +13,16 @@
 #include "ptm/error.hpp"
 #include "ptm/fit.hpp"
 #include "ptm/lights.hpp"
+#include "capture_data.hpp"
 #include "test_data.hpp"
 
 using namespace ptm;
+using namespace capturetest;
 
 namespace {
 
-struct Photo {
-    int w = 0, h = 0;
-    std::vector<std::uint8_t> rgb;
-    ImageView view() const { return ImageView::packed(rgb.data(), w, h, 3, SampleType::U8); }
-};
-
-Photo readPng(const std::string& path) {
-    png_image img{};
-    img.version = PNG_IMAGE_VERSION;
-    if (!png_image_begin_read_from_file(&img, path.c_str())) throw Error("cannot read PNG", path);
-    img.format = PNG_FORMAT_RGB;
-    Photo p;
-    p.w = int(img.width), p.h = int(img.height);
-    p.rgb.resize(PNG_IMAGE_SIZE(img));
-    if (!png_image_finish_read(&img, nullptr, p.rgb.data(), 0, nullptr)) throw Error("cannot decode PNG", path);
-    return p;
-}
-
-std::vector<Photo> readSet(const std::string& dir, const std::string& name) {
-    std::vector<Photo> out;
-    for (int i = 0; i < 12; ++i) out.push_back(readPng(dir + "/" + name + "." + std::to_string(i) + ".png"));
-    return out;
-}
-
 double angleDeg(Vec3 a, Vec3 b) {
     return std::acos(std::clamp(double(a.x) * b.x + double(a.y) * b.y + double(a.z) * b.z, -1.0, 1.0)) * 180 / M_PI;
-}
-
-struct ChromeLights {
-    std::vector<Vec3> lights;
-    std::vector<Highlight> highlights;
-};
-
-ChromeLights chromeLights(const std::string& root) {
-    const auto photos = readSet(root + "/chrome", "chrome");
-    const Circle c = circleFromMask(readPng(root + "/chrome/chrome.mask.png").view());
-    ChromeLights out;
-    for (const auto& p : photos) {
-        out.highlights.push_back(findHighlight(p.view(), c));
-        out.lights.push_back(out.highlights.back().light);
-    }
-    return out;
 }
 
 // The textbook chrome-sphere calibration, deliberately sharing no code with the library: the

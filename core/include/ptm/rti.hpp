@@ -1,6 +1,7 @@
 #pragma once
 /// @file rti.hpp
-/// Reading and relighting HSH .rti files (Universal RTI, hemispherical harmonics).
+/// Reading, writing and relighting HSH .rti files (Universal RTI, hemispherical harmonics).
+/// Fitting them from photos: ptm/hsh_fit.hpp.
 
 #include <array>
 #include <cstdint>
@@ -20,6 +21,9 @@ struct Rti {
     int width = 0, height = 0, bands = 0, terms = 0;
     /// Plane (band b, term t) holds width*height floats at coeffs[(b * terms + t) * width * height].
     std::vector<float> coeffs;
+    /// Per term: the byte grid of the file (value = byte/255 * scale + bias), as read, or as
+    /// chosen by the HSH fitter. Empty: writeRti chooses each term's min/max range.
+    std::vector<float> scale, bias;
 
     std::size_t pixelCount() const noexcept { return std::size_t(width) * std::size_t(height); }
     const float* plane(int band, int term) const noexcept {
@@ -38,6 +42,16 @@ struct Rti {
 Rti decodeRti(std::span<const std::uint8_t> bytes, const std::string& name = "<memory>");
 /// Reads and decodes an .rti file.
 Rti readRti(const std::string& path);
+
+/// The file bytes of `rti`: "#HSH1.2", "3", "width height 3", "terms 2 1", the scales and biases
+/// (float32 LE), then per pixel per band per term one byte, rows top first — what decodeRti and
+/// RTIViewer read. Coefficients are rounded to the nearest step of rti.scale/rti.bias (or of
+/// each term's min/max range when those are empty). Throws ptm::Error for a malformed Rti
+/// (sizes, terms other than 1/4/9, bands other than 3, non-finite values); the bytes are decoded
+/// again and checked before they are returned.
+std::vector<std::uint8_t> encodeRti(const Rti& rti);
+/// encodeRti written atomically (temporary file + rename: never a half-written file).
+void writeRti(const std::string& path, const Rti& rti);
 
 /// The 9 HSH basis functions H0..H8 for a light direction (normalised first; a light below
 /// the horizon is treated as on it, cos(theta) clamped to [0, 1]).

@@ -71,6 +71,8 @@ Rti decodeRti(std::span<const std::uint8_t> bytes, const std::string& name) {
             in.fail("scale", "term " + std::to_string(t) + " has a non-finite scale or bias");
     }
 
+    r.scale = scale;
+    r.bias = bias;
     const std::uint8_t* src = bytes.data() + header + tableBytes;
     const std::size_t pixels = r.pixelCount(), perPixel = std::size_t(r.bands) * std::size_t(r.terms);
     r.coeffs.resize(pixels * perPixel);

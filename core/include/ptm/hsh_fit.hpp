@@ -1,0 +1,106 @@
+#pragma once
+/// @file hsh_fit.hpp
+/// Fitting HSH .rti images (hemispherical harmonics of order 2 or 3) from photographs taken
+/// under known light directions, beside the PTM fitter of fit.hpp (see docs/fitting.md, "HSH").
+///
+/// Model: per pixel and colour band, I(l) = Σ_t c_t·H_t(l) with the HSH basis of rti.hpp
+/// (hshBasis; 4 terms for order 2, 9 for order 3). Photos are ImageViews as for fitPtm.
+///
+/// The fit is a ridge-regularised least squares whose ridge strength and whose byte quantisation
+/// (each term's range) are chosen together by the error of the file as it will be written: the
+/// fitter keeps, per pixel, the normal-equation sums b = Aᵀ·I and s = |I|² from which the error
+/// of *any* coefficient vector c at the input lights is cᵀAᵀA·c − 2cᵀb + s, exactly, without the
+/// photos (the clamp of relighting can only lower it). A 9-term fit from 12–50 lights is
+/// ill-conditioned; plain least squares then has a few huge coefficients that stretch every
+/// term's byte range, and a small ridge keeps the written file close to the float optimum.
+
+#include <span>
+#include <vector>
+
+#include "ptm/fit.hpp"
+#include "ptm/rti.hpp"
+
+namespace ptm {
+
+/// HSH fitting options.
+struct HshFitOptions {
+    int order = 3;  ///< 2 (4 terms per band) or 3 (9 terms)
+    /// As FitOptions: leave out the darkest / brightest samples (by luminance) of each pixel.
+    /// Needs HshFitter::addAll.
+    int trimDark = 0, trimBright = 0;
+    bool linearize = false;     ///< sRGB-decode samples before fitting
+    std::vector<float> gains;   ///< per-image gain (size N or empty)
+    /// Candidate ridge strengths, relative to the mean diagonal of AᵀA (applied to every term
+    /// but the constant H0). Empty: a default ladder from 0 to 0.1. The one giving the smallest
+    /// written-file error is used.
+    std::vector<double> ridges;
+    Exec exec;
+};
+
+/// What the fitter chose and what it predicts for the written file (at the input lights,
+/// in [0,1] units, before the relighting clamp, over all pixels and bands).
+struct HshFitSummary {
+    double ridge = 0;           ///< the chosen relative ridge strength
+    double clip = 0;            ///< fraction of values clipped at each end of a term's byte range
+    double writtenRmse = 0;     ///< the quantised coefficients (the file)
+    double floatRmse = 0;       ///< the same ridge, unquantised
+    double leastSquaresRmse = 0;///< plain least squares (ridge 0), unquantised
+};
+
+/// The result: an Rti whose coefficients lie exactly on its scale/bias byte grid (writeRti writes
+/// it without loss; reading the file back gives these values), and the summary.
+struct HshFit {
+    Rti rti;
+    HshFitSummary summary;
+};
+
+/// Streaming HSH fitter, the same calling pattern as ptm::Fitter. Memory: 3·(terms + 1) floats
+/// per pixel (the normal-equation sums; plus N bits per pixel with trimming), independent of N,
+/// then the output.
+class HshFitter {
+public:
+    /// Validates everything before any work (ptm::Error): size, order, lights (checkLights),
+    /// trim counts (N − trimDark − trimBright ≥ terms), gains, ridges (finite, ≥ 0).
+    HshFitter(int width, int height, std::span<const Vec3> lights, HshFitOptions options = {});
+    ~HshFitter();
+    HshFitter(HshFitter&&) noexcept;
+    HshFitter& operator=(HshFitter&&) noexcept;
+
+    int width() const noexcept;
+    int height() const noexcept;
+    int terms() const noexcept;
+
+    /// Adds rows [y0, y0 + rows.height) of image `index`; each row of each image once, any order.
+    /// Not available with trimming.
+    void add(int index, const ImageView& rows, int y0 = 0);
+    /// Adds rows [y0, y0 + h) of all N images at once; required for trimming.
+    void addAll(std::span<const ImageView> views, int y0 = 0);
+    /// Chooses ridge and quantisation, returns the fit. Throws if some rows were never added.
+    HshFit finish();
+
+private:
+    struct Impl;
+    Impl* impl_;
+};
+
+/// One call: all images in memory.
+HshFit fitHsh(std::span<const ImageView> images, std::span<const Vec3> lights, const HshFitOptions& options = {});
+
+/// Streams the photos against an HSH image relit (clamped to [0,1], as relightRtiFloat) at each
+/// light: the error of the file as written, in the fit's encoding and gains.
+class HshEvaluator {
+public:
+    HshEvaluator(const Rti& rti, std::span<const Vec3> lights, const HshFitOptions& options, bool errorImage = false);
+    ~HshEvaluator();
+    HshEvaluator(const HshEvaluator&) = delete;
+    HshEvaluator& operator=(const HshEvaluator&) = delete;
+    void add(int index, const ImageView& rows, int y0 = 0);
+    /// imageRmse, rmse and (if asked) errorImage; no leave-one-out.
+    FitReport report() const;
+
+private:
+    struct Impl;
+    Impl* impl_;
+};
+
+}  // namespace ptm

@@ -1,0 +1,590 @@
+// The streaming HSH fitter and its evaluator (see hsh_fit.hpp and docs/fitting.md, "HSH").
+#include "ptm/hsh_fit.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <memory>
+#include <numeric>
+#include <optional>
+#include <string>
+
+#include "fit/fit_detail.hpp"
+#include "parallel/parallel.hpp"
+#include "ptm/error.hpp"
+
+namespace ptm {
+namespace {
+
+constexpr int kMaxTerms = 9;
+// A terms × terms matrix (row-major, terms ≤ 9) on the stack.
+struct MatK {
+    int size = 0;
+    std::array<double, kMaxTerms * kMaxTerms> a{};
+    double& operator()(int i, int j) { return a[std::size_t(i * size + j)]; }
+    double operator()(int i, int j) const { return a[std::size_t(i * size + j)]; }
+    double trace() const {
+        double t = 0;
+        for (int i = 0; i < size; ++i) t += (*this)(i, i);
+        return t;
+    }
+    void addOuter(const double* v) {
+        for (int i = 0; i < size; ++i)
+            for (int j = 0; j < size; ++j) (*this)(i, j) += v[i] * v[j];
+    }
+    // y = M·x
+    void apply(const double* x, double* y) const {
+        for (int i = 0; i < size; ++i) {
+            double s = 0;
+            for (int j = 0; j < size; ++j) s += (*this)(i, j) * x[j];
+            y[i] = s;
+        }
+    }
+    // Inverse of a symmetric positive definite matrix (Gauss-Jordan; the jitter of
+    // regularised() keeps every pivot positive).
+    MatK inverse() const {
+        MatK m = *this, inv;
+        inv.size = size;
+        for (int i = 0; i < size; ++i) inv(i, i) = 1;
+        for (int k = 0; k < size; ++k) {
+            const double d = 1 / m(k, k);
+            for (int j = 0; j < size; ++j) m(k, j) *= d, inv(k, j) *= d;
+            for (int i = 0; i < size; ++i) {
+                if (i == k) continue;
+                const double f = m(i, k);
+                for (int j = 0; j < size; ++j) m(i, j) -= f * m(k, j), inv(i, j) -= f * inv(k, j);
+            }
+        }
+        return inv;
+    }
+};
+
+// Ridge ladder (relative to the mean diagonal of AᵀA) and clip fractions tried by finish().
+const std::vector<double> kDefaultRidges = {0, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2, 0.1};
+constexpr double kClips[] = {0, 1e-5, 1e-4, 1e-3};
+// Ridge and clip are chosen on every k-th pixel, k chosen so about this many are used.
+constexpr std::size_t kSelectionPixels = 1 << 15;
+// Keeps a ridge-0 solve defined where the kept lights of a trimmed pixel are degenerate.
+constexpr double kJitter = 1e-9;
+
+int termsOfOrder(int order) {
+    if (order == 2) return 4;
+    if (order == 3) return 9;
+    throw Error("HSH order " + std::to_string(order) + ": expected 2 (4 terms) or 3 (9 terms)", {}, "order");
+}
+
+std::int64_t rowGrain(int width) { return std::max(1, 4096 / std::max(width, 1)); }
+
+// One row of a photo as three planar float rows in [0,1] (gray copied to all three), times `gain`.
+class RowReader {
+public:
+    explicit RowReader(bool linearize) : linearize_(linearize) {}
+    void load(const ImageView& v, int row, float gain, float* const* dst) {
+        auto& conv = converters_[std::size_t(v.type)];
+        if (!conv) conv.emplace(v.type, linearize_);
+        conv->load(v, row, 0, v.width, dst, true);
+        if (v.channels == 1) std::copy(dst[0], dst[0] + v.width, dst[1]), std::copy(dst[0], dst[0] + v.width, dst[2]);
+        if (gain != 1.0f)
+            for (int c = 0; c < 3; ++c)
+                for (int x = 0; x < v.width; ++x) dst[c][x] *= gain;
+    }
+
+private:
+    bool linearize_;
+    std::array<std::optional<detail::SampleConverter>, 3> converters_;
+};
+
+// The basis rows of the lights, N × terms, in double.
+std::vector<double> hshDesign(std::span<const Vec3> lights, int terms) {
+    std::vector<double> a(lights.size() * std::size_t(terms));
+    for (std::size_t i = 0; i < lights.size(); ++i) {
+        const auto h = hshBasis(lights[i]);
+        for (int t = 0; t < terms; ++t) a[i * std::size_t(terms) + std::size_t(t)] = h[std::size_t(t)];
+    }
+    return a;
+}
+
+void checkRows(int index, int n, int y0, int rows, int height) {
+    if (index < 0 || index >= n) throw Error("image index " + std::to_string(index) + " outside 0.." + std::to_string(n - 1));
+    if (y0 < 0 || y0 + rows > height)
+        throw Error("image " + std::to_string(index) + ": rows " + std::to_string(y0) + ".." + std::to_string(y0 + rows) +
+                    " outside the " + std::to_string(height) + "-row image");
+}
+
+double sumInOrder(const std::vector<double>& parts) { return std::accumulate(parts.begin(), parts.end(), 0.0); }
+
+}  // namespace
+
+struct HshFitter::Impl {
+    int width = 0, height = 0, n = 0, terms = 0;
+    HshFitOptions opt;
+    std::vector<double> design;       // N × terms
+    int channels = 0;                 // fixed by the first image
+    // Per pixel, per band c: b = Aᵀ·I at [c·(terms+1) + t], s = |I|² at [c·(terms+1) + terms].
+    std::vector<float> sums;
+    std::vector<std::uint64_t> kept;  // trimmed: bit i of pixel p = sample i was used
+    int words = 0;                    // 64-bit words of `kept` per pixel
+    std::vector<std::uint8_t> seen;   // N × height
+    bool finished = false;
+
+    int stride() const { return 3 * (terms + 1); }
+    bool trimmed() const { return opt.trimDark + opt.trimBright > 0; }
+    std::size_t pixels() const { return std::size_t(width) * std::size_t(height); }
+
+    void prepare(const ImageView& v, int index, int rows) {
+        detail::checkView(v, width, rows, "image " + std::to_string(index));
+        if (channels == 0) channels = v.channels;
+        if (v.channels != channels)
+            throw Error("image " + std::to_string(index) + " has " + std::to_string(v.channels) +
+                        " channels, the first image had " + std::to_string(channels));
+        if (sums.empty()) sums.assign(pixels() * std::size_t(stride()), 0.0f);
+        if (trimmed() && kept.empty()) kept.assign(pixels() * std::size_t(words), 0);
+    }
+
+    void markRows(int index, int y0, int rows) {
+        for (int y = y0; y < y0 + rows; ++y) {
+            auto& s = seen[std::size_t(index) * height + y];
+            if (s) throw Error("image " + std::to_string(index) + ": row " + std::to_string(y) + " added twice");
+            s = 1;
+        }
+    }
+
+    // Sample i of pixel p (three band values) into the pixel's sums.
+    void accumulate(std::size_t p, int i, float r, float g, float b) {
+        float* st = sums.data() + p * std::size_t(stride());
+        const double* a = design.data() + std::size_t(i) * terms;
+        const float v[3] = {r, g, b};
+        for (int c = 0; c < 3; ++c) {
+            float* sc = st + c * (terms + 1);
+            for (int t = 0; t < terms; ++t) sc[t] += float(a[t]) * v[c];
+            sc[terms] += v[c] * v[c];
+        }
+    }
+
+    void add(int index, const ImageView& v, int y0) {
+        if (trimmed()) throw Error("a trimmed fit needs all samples of a pixel at once: use HshFitter::addAll");
+        checkRows(index, n, y0, v.height, height);
+        prepare(v, index, v.height);
+        markRows(index, y0, v.height);
+        const float gain = opt.gains[std::size_t(index)];
+        detail::parallelFor(v.height, rowGrain(width), opt.exec, [&](std::int64_t r0, std::int64_t r1) {
+            RowReader reader(opt.linearize);
+            std::vector<float> buf(std::size_t(3) * width);
+            float* dst[3] = {buf.data(), buf.data() + width, buf.data() + 2 * width};
+            for (std::int64_t r = r0; r < r1; ++r) {
+                reader.load(v, int(r), gain, dst);
+                const std::size_t row = std::size_t(y0 + r) * width;
+                for (int x = 0; x < width; ++x) accumulate(row + x, index, dst[0][x], dst[1][x], dst[2][x]);
+            }
+        });
+    }
+
+    void addAll(std::span<const ImageView> views, int y0) {
+        if (int(views.size()) != n)
+            throw Error("addAll got " + std::to_string(views.size()) + " images for " + std::to_string(n) + " lights");
+        const int rows = views[0].height;
+        for (int i = 0; i < n; ++i) checkRows(i, n, y0, rows, height), prepare(views[std::size_t(i)], i, rows);
+        if (!trimmed()) {
+            // Each image's rows are independent sums: the per-image path, with the rows marked there.
+            for (int i = 0; i < n; ++i) add(i, views[std::size_t(i)], y0);
+            return;
+        }
+        for (int i = 0; i < n; ++i) markRows(i, y0, rows);
+        detail::parallelFor(rows, rowGrain(width), opt.exec, [&](std::int64_t r0, std::int64_t r1) {
+            RowReader reader(opt.linearize);
+            std::vector<float> buf(std::size_t(3) * n * width);  // [image][band][x]
+            std::vector<float> lum(static_cast<std::size_t>(n));
+            std::vector<int> order(static_cast<std::size_t>(n));
+            for (std::int64_t r = r0; r < r1; ++r) {
+                for (int i = 0; i < n; ++i) {
+                    float* base = buf.data() + std::size_t(3 * i) * width;
+                    float* dst[3] = {base, base + width, base + 2 * width};
+                    reader.load(views[std::size_t(i)], int(r), opt.gains[std::size_t(i)], dst);
+                }
+                const std::size_t row = std::size_t(y0 + r) * width;
+                for (int x = 0; x < width; ++x) {
+                    auto sample = [&](int i, int c) { return buf[(std::size_t(3 * i + c)) * width + x]; };
+                    for (int i = 0; i < n; ++i) lum[std::size_t(i)] = sample(i, 0) + sample(i, 1) + sample(i, 2);
+                    std::iota(order.begin(), order.end(), 0);
+                    // Stable by index on ties, so the kept set is deterministic.
+                    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return lum[std::size_t(a)] < lum[std::size_t(b)]; });
+                    std::uint64_t* bits = kept.data() + (row + x) * std::size_t(words);
+                    for (int j = opt.trimDark; j < n - opt.trimBright; ++j) {
+                        const int i = order[std::size_t(j)];
+                        bits[i / 64] |= std::uint64_t(1) << (i % 64);
+                        accumulate(row + x, i, sample(i, 0), sample(i, 1), sample(i, 2));
+                    }
+                }
+            }
+        });
+    }
+
+    // AᵀA over the samples pixel p used: `all` itself for untrimmed fits, else built in `local`.
+    const MatK& gramOf(std::size_t p, const MatK& all, MatK& local) const {
+        if (!trimmed()) return all;
+        MatK& g = local;
+        g = MatK{};
+        g.size = terms;
+        const std::uint64_t* bits = kept.data() + p * std::size_t(words);
+        for (int i = 0; i < n; ++i)
+            if (bits[i / 64] >> (i % 64) & 1) g.addOuter(design.data() + std::size_t(i) * terms);
+        return g;
+    }
+
+    // The regularised normal matrix AᵀA + ridge·mean(diag)·D, D = identity but for H0.
+    MatK regularised(const MatK& g, double ridge) const {
+        MatK m = g;
+        const double mu = g.trace() / terms;
+        for (int t = 0; t < terms; ++t) m(t, t) += mu * (kJitter + (t > 0 ? ridge : 0.0));
+        return m;
+    }
+
+    // Coefficients (3 bands × terms, band-major) of pixel p for each ridge (inverse per ridge for
+    // untrimmed fits, where the matrix is shared).
+    struct Solver {
+        const Impl& im;
+        MatK gram;
+        std::vector<MatK> inverses;  // untrimmed
+        Solver(const Impl& impl, const std::vector<double>& ridges) : im(impl) {
+            gram.size = im.terms;
+            for (int i = 0; i < im.n; ++i) gram.addOuter(im.design.data() + std::size_t(i) * im.terms);
+            if (!im.trimmed())
+                for (double r : ridges) inverses.push_back(im.regularised(gram, r).inverse());
+        }
+        void solve(std::size_t p, int ridgeIndex, double ridge, double* out) const {
+            const float* st = im.sums.data() + p * std::size_t(im.stride());
+            const int T = im.terms;
+            MatK own, scratch;
+            if (im.trimmed()) own = im.regularised(im.gramOf(p, gram, scratch), ridge).inverse();
+            const MatK& inv = im.trimmed() ? own : inverses[std::size_t(ridgeIndex)];
+            for (int c = 0; c < 3; ++c) {
+                double b[kMaxTerms];
+                for (int t = 0; t < T; ++t) b[t] = st[c * (T + 1) + t];
+                inv.apply(b, out + c * T);
+            }
+        }
+        // Squared error at the pixel's samples of coefficients c (3 × terms): cᵀGc − 2cᵀb + s per band.
+        double error(std::size_t p, const double* c) const {
+            const float* st = im.sums.data() + p * std::size_t(im.stride());
+            const int T = im.terms;
+            MatK local;
+            const MatK& g = im.gramOf(p, gram, local);
+            double e = 0;
+            for (int band = 0; band < 3; ++band) {
+                const double* x = c + band * T;
+                double gx[kMaxTerms], quad = 0, cb = 0;
+                g.apply(x, gx);
+                for (int t = 0; t < T; ++t) quad += x[t] * gx[t], cb += x[t] * st[band * (T + 1) + t];
+                e += quad - 2 * cb + st[band * (T + 1) + T];
+            }
+            return std::max(e, 0.0);
+        }
+    };
+
+    // Per term [lo, hi] of `values` (term-major blocks of `count` values each) with a fraction
+    // `clip` left out at each end.
+    static void ranges(std::vector<float> values, std::size_t count, int terms, double clip, std::vector<float>& scale,
+                       std::vector<float>& bias) {
+        scale.assign(std::size_t(terms), 0.0f), bias.assign(std::size_t(terms), 0.0f);
+        for (int t = 0; t < terms; ++t) {
+            const auto begin = values.begin() + std::ptrdiff_t(std::size_t(t) * count), end = begin + std::ptrdiff_t(count);
+            const std::size_t lo = std::size_t(std::floor(clip * double(count - 1)));
+            const std::size_t hi = std::size_t(std::ceil((1 - clip) * double(count - 1)));
+            std::nth_element(begin, begin + std::ptrdiff_t(lo), end);
+            const float vlo = begin[std::ptrdiff_t(lo)];
+            std::nth_element(begin, begin + std::ptrdiff_t(hi), end);
+            const float vhi = begin[std::ptrdiff_t(hi)];
+            bias[std::size_t(t)] = vlo;
+            scale[std::size_t(t)] = std::max(0.0f, vhi - vlo);
+        }
+    }
+
+    // The byte-grid values (3 × terms) written for the float coefficients c of pixel p: each
+    // rounded to the nearest step of its term's grid (scale, bias), then moved by at most one
+    // step where that lowers the pixel's error at the input lights (coordinate descent on
+    // cᵀGc − 2cᵀb, a few sweeps). Rounding alone ignores that the ill-conditioned terms' errors
+    // add up along AᵀA; the one-step bound keeps the result next to the regularised fit.
+    void quantise(const Solver& solver, std::size_t p, const double* c, const std::vector<float>& scale,
+                  const std::vector<float>& bias, double* out) const {
+        const int T = terms;
+        MatK local;
+        const MatK& g = gramOf(p, solver.gram, local);
+        const float* st = sums.data() + p * std::size_t(stride());
+        for (int band = 0; band < 3; ++band) {
+            int byte[kMaxTerms], rounded[kMaxTerms];
+            double x[kMaxTerms], r[kMaxTerms];
+            auto valueOf = [&](int t, int b) { return double(float(b) / 255.0f * scale[std::size_t(t)] + bias[std::size_t(t)]); };
+            for (int t = 0; t < T; ++t) {
+                const float sc = scale[std::size_t(t)];
+                const double v = sc > 0 ? std::nearbyint((c[band * T + t] - bias[std::size_t(t)]) * (255.0 / sc)) : 0.0;
+                rounded[t] = byte[t] = int(std::clamp(v, 0.0, 255.0));
+                x[t] = valueOf(t, byte[t]);
+            }
+            g.apply(x, r);  // r = G·x − b, the half-gradient
+            for (int t = 0; t < T; ++t) r[t] -= st[band * (T + 1) + t];
+            for (int sweep = 0; sweep < 4; ++sweep) {
+                bool moved = false;
+                for (int t = 0; t < T; ++t)
+                    for (int dir : {-1, 1}) {
+                        const int nb = byte[t] + dir;
+                        if (nb < 0 || nb > 255 || std::abs(nb - rounded[t]) > 1 || !(scale[std::size_t(t)] > 0)) continue;
+                        const double d = valueOf(t, nb) - x[t];
+                        if (2 * d * r[t] + d * d * g(t, t) >= 0) continue;
+                        byte[t] = nb, x[t] += d, moved = true;
+                        for (int k = 0; k < T; ++k) r[k] += d * g(k, t);
+                    }
+                if (!moved) break;
+            }
+            for (int t = 0; t < T; ++t) out[band * T + t] = x[t];
+        }
+    }
+
+    HshFit finish() {
+        for (int i = 0; i < n; ++i)
+            for (int y = 0; y < height; ++y)
+                if (!seen[std::size_t(i) * height + y])
+                    throw Error("image " + std::to_string(i) + ": row " + std::to_string(y) + " was never added");
+        finished = true;
+        const std::vector<double> ridges = opt.ridges.empty() ? kDefaultRidges : opt.ridges;
+        const Solver solver(*this, ridges);
+        const int T = terms, perPixel = 3 * T;
+        const std::size_t P = pixels(), step = std::max<std::size_t>(1, P / kSelectionPixels);
+        const std::size_t S = (P + step - 1) / step;
+        const std::int64_t grain = 1024;
+        const std::size_t chunks = std::size_t(detail::chunkCount(std::int64_t(S), grain));
+
+        // Selection: every candidate ridge × clip on the sample pixels, by the error as written.
+        std::size_t bestRidge = 0;
+        double bestClip = 0, bestError = INFINITY;
+        std::vector<double> coeffs(S * std::size_t(perPixel));
+        std::vector<float> termMajor(S * 3 * std::size_t(T));
+        for (std::size_t j = 0; j < ridges.size(); ++j) {
+            detail::parallelFor(std::int64_t(S), grain, opt.exec, [&](std::int64_t s0, std::int64_t s1) {
+                for (std::int64_t s = s0; s < s1; ++s) {
+                    double* c = coeffs.data() + std::size_t(s) * perPixel;
+                    solver.solve(std::size_t(s) * step, int(j), ridges[j], c);
+                    for (int band = 0; band < 3; ++band)
+                        for (int t = 0; t < T; ++t)
+                            termMajor[std::size_t(t) * 3 * S + std::size_t(band) * S + std::size_t(s)] = float(c[band * T + t]);
+                }
+            });
+            for (double clip : kClips) {
+                std::vector<float> scale, bias;
+                ranges(termMajor, 3 * S, T, clip, scale, bias);
+                std::vector<double> parts(chunks, 0.0);
+                detail::parallelFor(std::int64_t(S), grain, opt.exec, [&](std::int64_t s0, std::int64_t s1) {
+                    double e = 0, q[3 * kMaxTerms];
+                    for (std::int64_t s = s0; s < s1; ++s) {
+                        const double* c = coeffs.data() + std::size_t(s) * perPixel;
+                        quantise(solver, std::size_t(s) * step, c, scale, bias, q);
+                        e += solver.error(std::size_t(s) * step, q);
+                    }
+                    parts[std::size_t(s0 / grain)] = e;
+                });
+                const double e = sumInOrder(parts);
+                if (e < bestError) bestError = e, bestRidge = j, bestClip = clip;
+            }
+        }
+
+        // The chosen fit on every pixel, and the float errors of it and of plain least squares.
+        Rti rti;
+        rti.width = width, rti.height = height, rti.bands = 3, rti.terms = T;
+        rti.coeffs.assign(P * std::size_t(perPixel), 0.0f);
+        const std::size_t allChunks = std::size_t(detail::chunkCount(std::int64_t(P), grain));
+        std::vector<double> floatParts(allChunks, 0.0), lsParts(allChunks, 0.0);
+        const Solver lsSolver(*this, {0.0});
+        detail::parallelFor(std::int64_t(P), grain, opt.exec, [&](std::int64_t p0, std::int64_t p1) {
+            double c[3 * kMaxTerms], ls[3 * kMaxTerms], ef = 0, el = 0;
+            for (std::int64_t p = p0; p < p1; ++p) {
+                solver.solve(std::size_t(p), int(bestRidge), ridges[bestRidge], c);
+                lsSolver.solve(std::size_t(p), 0, 0.0, ls);
+                ef += solver.error(std::size_t(p), c), el += solver.error(std::size_t(p), ls);
+                for (int k = 0; k < perPixel; ++k) rti.coeffs[std::size_t(k) * P + std::size_t(p)] = float(c[k]);
+            }
+            floatParts[std::size_t(p0 / grain)] = ef, lsParts[std::size_t(p0 / grain)] = el;
+        });
+        // Terms are the inner index of the planes: plane (band, term) = band·T + term.
+        std::vector<float> byTerm(P * 3 * std::size_t(T));
+        for (int t = 0; t < T; ++t)
+            for (int band = 0; band < 3; ++band)
+                std::copy_n(rti.plane(band, t), P, byTerm.begin() + std::ptrdiff_t((std::size_t(t) * 3 + band) * P));
+        ranges(std::move(byTerm), 3 * P, T, bestClip, rti.scale, rti.bias);
+        // Each pixel onto the grid (quantise), then through the byte encoding and back: the
+        // coefficients are then exactly what the file holds.
+        detail::parallelFor(std::int64_t(P), grain, opt.exec, [&](std::int64_t p0, std::int64_t p1) {
+            double c[3 * kMaxTerms] = {}, q[3 * kMaxTerms] = {};
+            for (std::int64_t p = p0; p < p1; ++p) {
+                for (int k = 0; k < perPixel; ++k) c[k] = rti.coeffs[std::size_t(k) * P + std::size_t(p)];
+                quantise(solver, std::size_t(p), c, rti.scale, rti.bias, q);
+                for (int k = 0; k < perPixel; ++k) rti.coeffs[std::size_t(k) * P + std::size_t(p)] = float(q[k]);
+            }
+        });
+        rti = decodeRti(encodeRti(rti), "<fitted .rti>");
+        std::vector<double> writtenParts(allChunks, 0.0);
+        detail::parallelFor(std::int64_t(P), grain, opt.exec, [&](std::int64_t p0, std::int64_t p1) {
+            double c[3 * kMaxTerms], e = 0;
+            for (std::int64_t p = p0; p < p1; ++p) {
+                for (int k = 0; k < perPixel; ++k) c[k] = rti.coeffs[std::size_t(k) * P + std::size_t(p)];
+                e += solver.error(std::size_t(p), c);
+            }
+            writtenParts[std::size_t(p0 / grain)] = e;
+        });
+        const double samples = double(P) * 3 * (n - opt.trimDark - opt.trimBright);
+        HshFit out;
+        out.summary.ridge = ridges[bestRidge];
+        out.summary.clip = bestClip;
+        out.summary.writtenRmse = std::sqrt(sumInOrder(writtenParts) / samples);
+        out.summary.floatRmse = std::sqrt(sumInOrder(floatParts) / samples);
+        out.summary.leastSquaresRmse = std::sqrt(sumInOrder(lsParts) / samples);
+        out.rti = std::move(rti);
+        sums = {}, kept = {};
+        return out;
+    }
+};
+
+HshFitter::HshFitter(int width, int height, std::span<const Vec3> lights, HshFitOptions options) : impl_(nullptr) {
+    if (width < 1 || height < 1 || width > Ptm::kMaxDimension || height > Ptm::kMaxDimension)
+        throw Error("image size " + std::to_string(width) + "x" + std::to_string(height) + " is not in 1.." +
+                    std::to_string(Ptm::kMaxDimension));
+    auto impl = std::make_unique<Impl>();
+    impl->terms = termsOfOrder(options.order);
+    const std::vector<Vec3> checked = checkLights(lights);
+    impl->n = int(checked.size());
+    const int n = impl->n;
+    if (options.trimDark < 0 || options.trimBright < 0 || n - options.trimDark - options.trimBright < impl->terms)
+        throw Error("trimming " + std::to_string(options.trimDark) + " dark and " + std::to_string(options.trimBright) +
+                        " bright samples of " + std::to_string(n) + " leaves fewer than the " +
+                        std::to_string(impl->terms) + " HSH terms",
+                    {}, "trim");
+    if (options.gains.empty()) options.gains.assign(std::size_t(n), 1.0f);
+    if (int(options.gains.size()) != n)
+        throw Error(std::to_string(options.gains.size()) + " gains for " + std::to_string(n) + " images", {}, "gains");
+    for (float g : options.gains)
+        if (!(g > 0) || !std::isfinite(g)) throw Error("gains must be positive and finite", {}, "gains");
+    for (double r : options.ridges)
+        if (!(r >= 0) || !std::isfinite(r)) throw Error("ridge strengths must be finite and >= 0", {}, "ridge");
+    impl->width = width, impl->height = height;
+    impl->opt = std::move(options);
+    impl->design = hshDesign(checked, impl->terms);
+    impl->words = (n + 63) / 64;
+    impl->seen.assign(std::size_t(n) * height, 0);
+    impl_ = impl.release();
+}
+
+HshFitter::~HshFitter() { delete impl_; }
+HshFitter::HshFitter(HshFitter&& o) noexcept : impl_(o.impl_) { o.impl_ = nullptr; }
+HshFitter& HshFitter::operator=(HshFitter&& o) noexcept {
+    std::swap(impl_, o.impl_);
+    return *this;
+}
+int HshFitter::width() const noexcept { return impl_->width; }
+int HshFitter::height() const noexcept { return impl_->height; }
+int HshFitter::terms() const noexcept { return impl_->terms; }
+
+void HshFitter::add(int index, const ImageView& rows, int y0) {
+    if (!impl_ || impl_->finished) throw Error("HshFitter::add after finish()");
+    impl_->add(index, rows, y0);
+}
+void HshFitter::addAll(std::span<const ImageView> views, int y0) {
+    if (!impl_ || impl_->finished) throw Error("HshFitter::addAll after finish()");
+    impl_->addAll(views, y0);
+}
+HshFit HshFitter::finish() {
+    if (!impl_ || impl_->finished) throw Error("HshFitter::finish called twice");
+    return impl_->finish();
+}
+
+HshFit fitHsh(std::span<const ImageView> images, std::span<const Vec3> lights, const HshFitOptions& options) {
+    if (images.size() != lights.size())
+        throw Error(std::to_string(images.size()) + " images for " + std::to_string(lights.size()) + " lights");
+    if (images.empty()) throw Error("no images to fit");
+    HshFitter f(images[0].width, images[0].height, lights, options);
+    f.addAll(images, 0);
+    return f.finish();
+}
+
+struct HshEvaluator::Impl {
+    const Rti& rti;
+    HshFitOptions opt;
+    std::vector<std::array<float, 9>> basis;  // per light
+    std::vector<double> rowSse;               // N × height
+    std::vector<float> errorSum;              // per pixel, if asked
+    std::vector<std::uint8_t> seen;
+};
+
+HshEvaluator::HshEvaluator(const Rti& rti, std::span<const Vec3> lights, const HshFitOptions& options, bool errorImage)
+    : impl_(nullptr) {
+    if (rti.bands != 3 || rti.pixelCount() == 0 || rti.coeffs.size() != rti.pixelCount() * 3 * std::size_t(rti.terms))
+        throw Error("HshEvaluator: not a valid HSH image");
+    const std::vector<Vec3> checked = checkLights(lights);
+    if (!options.gains.empty() && options.gains.size() != checked.size())
+        throw Error(std::to_string(options.gains.size()) + " gains for " + std::to_string(checked.size()) + " images", {}, "gains");
+    auto impl = std::make_unique<Impl>(Impl{rti, options, {}, {}, {}, {}});
+    if (impl->opt.gains.empty()) impl->opt.gains.assign(checked.size(), 1.0f);
+    for (const auto& l : checked) impl->basis.push_back(hshBasis(l));
+    impl->rowSse.assign(checked.size() * std::size_t(rti.height), 0.0);
+    impl->seen.assign(checked.size() * std::size_t(rti.height), 0);
+    if (errorImage) impl->errorSum.assign(rti.pixelCount(), 0.0f);
+    impl_ = impl.release();
+}
+HshEvaluator::~HshEvaluator() { delete impl_; }
+
+void HshEvaluator::add(int index, const ImageView& v, int y0) {
+    auto& im = *impl_;
+    const Rti& rti = im.rti;
+    const int n = int(im.basis.size()), w = rti.width;
+    checkRows(index, n, y0, v.height, rti.height);
+    detail::checkView(v, w, v.height, "image " + std::to_string(index));
+    for (int y = y0; y < y0 + v.height; ++y) {
+        auto& s = im.seen[std::size_t(index) * rti.height + y];
+        if (s) throw Error("image " + std::to_string(index) + ": row " + std::to_string(y) + " added twice");
+        s = 1;
+    }
+    const auto& h = im.basis[std::size_t(index)];
+    detail::parallelFor(v.height, rowGrain(w), im.opt.exec, [&](std::int64_t r0, std::int64_t r1) {
+        RowReader reader(im.opt.linearize);
+        std::vector<float> buf(std::size_t(3) * w);
+        float* dst[3] = {buf.data(), buf.data() + w, buf.data() + 2 * w};
+        for (std::int64_t r = r0; r < r1; ++r) {
+            const int y = y0 + int(r);
+            reader.load(v, int(r), im.opt.gains[std::size_t(index)], dst);
+            double sse = 0;
+            for (int x = 0; x < w; ++x) {
+                const std::size_t p = std::size_t(y) * w + x;
+                double pixel = 0;
+                for (int b = 0; b < 3; ++b) {
+                    float relit = 0;
+                    for (int t = 0; t < rti.terms; ++t) relit += rti.plane(b, t)[p] * h[std::size_t(t)];
+                    const double e = double(std::clamp(relit, 0.0f, 1.0f)) - dst[b][x];
+                    pixel += e * e;
+                }
+                sse += pixel;
+                if (!im.errorSum.empty()) im.errorSum[p] += float(pixel);
+            }
+            im.rowSse[std::size_t(index) * rti.height + y] = sse;
+        }
+    });
+}
+
+FitReport HshEvaluator::report() const {
+    const auto& im = *impl_;
+    const int n = int(im.basis.size()), hgt = im.rti.height;
+    for (std::size_t k = 0; k < im.seen.size(); ++k)
+        if (!im.seen[k])
+            throw Error("image " + std::to_string(k / hgt) + ": row " + std::to_string(k % hgt) + " was never evaluated");
+    FitReport r;
+    r.width = im.rti.width, r.height = hgt;
+    const double perImage = double(im.rti.pixelCount()) * 3;
+    double total = 0;
+    for (int i = 0; i < n; ++i) {
+        double s = 0;
+        for (int y = 0; y < hgt; ++y) s += im.rowSse[std::size_t(i) * hgt + y];
+        r.imageRmse.push_back(std::sqrt(s / perImage));
+        total += s;
+    }
+    r.rmse = std::sqrt(total / (perImage * n));
+    for (float e : im.errorSum) r.errorImage.push_back(std::sqrt(e / float(3 * n)));
+    return r;
+}
+
+}  // namespace ptm

@@ -1,0 +1,95 @@
+// HSH .rti writing: the byte layout decodeRti (rti.cpp) and RTIViewer read.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "ptm/error.hpp"
+#include "ptm/format.hpp"
+#include "ptm/rti.hpp"
+
+namespace ptm {
+namespace {
+
+void checkRti(const Rti& rti) {
+    if (rti.width < 1 || rti.height < 1 || rti.width > Ptm::kMaxDimension || rti.height > Ptm::kMaxDimension)
+        throw Error("HSH image size " + std::to_string(rti.width) + "x" + std::to_string(rti.height) + " is not in 1.." +
+                    std::to_string(Ptm::kMaxDimension));
+    if (rti.bands != 3) throw Error("an HSH .rti has 3 colour bands, this one " + std::to_string(rti.bands));
+    if (rti.terms != 1 && rti.terms != 4 && rti.terms != 9)
+        throw Error(std::to_string(rti.terms) + " HSH terms: expected 1, 4 or 9 (order 1..3)");
+    const std::size_t expected = rti.pixelCount() * std::size_t(rti.bands) * std::size_t(rti.terms);
+    if (rti.coeffs.size() != expected)
+        throw Error("HSH coefficients: " + std::to_string(rti.coeffs.size()) + " values for " + std::to_string(expected));
+    if (!rti.scale.empty() || !rti.bias.empty()) {
+        if (rti.scale.size() != std::size_t(rti.terms) || rti.bias.size() != std::size_t(rti.terms))
+            throw Error("HSH scale/bias: expected " + std::to_string(rti.terms) + " of each");
+        for (int t = 0; t < rti.terms; ++t)
+            if (!std::isfinite(rti.scale[t]) || !std::isfinite(rti.bias[t]) || rti.scale[t] < 0)
+                throw Error("HSH term " + std::to_string(t) + ": scale must be finite and >= 0, bias finite");
+    }
+    for (float v : rti.coeffs)
+        if (!std::isfinite(v)) throw Error("HSH coefficients must be finite");
+}
+
+void putFloat(std::vector<std::uint8_t>& out, float f) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &f, sizeof bits);
+    for (int k = 0; k < 4; ++k) out.push_back(std::uint8_t(bits >> (8 * k)));
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> encodeRti(const Rti& rti) {
+    checkRti(rti);
+    const int terms = rti.terms;
+    const std::size_t pixels = rti.pixelCount();
+    std::vector<float> scale = rti.scale, bias = rti.bias;
+    if (scale.empty()) {
+        // No grid given: each term's range over all bands and pixels.
+        scale.assign(std::size_t(terms), 0.0f), bias.assign(std::size_t(terms), 0.0f);
+        for (int t = 0; t < terms; ++t) {
+            float lo = INFINITY, hi = -INFINITY;
+            for (int b = 0; b < rti.bands; ++b) {
+                const auto [mn, mx] = std::minmax_element(rti.plane(b, t), rti.plane(b, t) + pixels);
+                lo = std::min(lo, *mn), hi = std::max(hi, *mx);
+            }
+            bias[t] = lo, scale[t] = hi - lo;
+        }
+    }
+    const std::string header = "#HSH1.2\n3\n" + std::to_string(rti.width) + " " + std::to_string(rti.height) + " " +
+                               std::to_string(rti.bands) + "\n" + std::to_string(terms) + " 2 1\n";
+    std::vector<std::uint8_t> out(header.begin(), header.end());
+    for (float s : scale) putFloat(out, s);
+    for (float b : bias) putFloat(out, b);
+    const std::size_t perPixel = std::size_t(rti.bands) * std::size_t(terms);
+    const std::size_t start = out.size();
+    out.resize(start + pixels * perPixel);
+    std::uint8_t* dst = out.data() + start;
+    for (int b = 0; b < rti.bands; ++b)
+        for (int t = 0; t < terms; ++t) {
+            const float* p = rti.plane(b, t);
+            const float inv = scale[t] > 0 ? 255.0f / scale[t] : 0.0f;
+            const std::size_t j = std::size_t(b * terms + t);
+            for (std::size_t k = 0; k < pixels; ++k)
+                dst[k * perPixel + j] = std::uint8_t(std::clamp(std::nearbyint((p[k] - bias[t]) * inv), 0.0f, 255.0f));
+        }
+    // What we hand out must read back as the image it claims to be.
+    const Rti back = decodeRti(out, "<encoded .rti>");
+    if (back.width != rti.width || back.height != rti.height || back.terms != terms || back.bands != rti.bands)
+        throw Error("internal: the encoded .rti does not decode to its own size");
+    return out;
+}
+
+void writeRti(const std::string& path, const Rti& rti) {
+    const std::vector<std::uint8_t> bytes = [&] {
+        try {
+            return encodeRti(rti);
+        } catch (const Error& e) {
+            throw Error(e.reason(), path);
+        }
+    }();
+    writeFileAtomically(path, bytes);
+}
+
+}  // namespace ptm
