@@ -16,6 +16,7 @@
 #include "ptm/error.hpp"
 #include "ptm/fit.hpp"
 #include "ptm/format.hpp"
+#include "ptm/hsh_fit.hpp"
 #include "ptm/lights.hpp"
 
 namespace ptmkit {
@@ -155,10 +156,83 @@ ptm::Rect parseRect(const std::string& text) {
     return {int(v[0]), int(v[1]), int(v[2]), int(v[3])};
 }
 
+void printReport(const Photos& photos, const ptm::FitReport& r, bool loo) {
+    const int n = int(photos.paths.size());
+    std::printf("%-40s %12s%s\n", "photo", "RMSE/255", loo ? "  leave-one-out/255" : "");
+    for (int i = 0; i < n; ++i) {
+        std::printf("%-40s %12.3f", std::filesystem::path(photos.paths[std::size_t(i)]).filename().string().c_str(),
+                    r.imageRmse[std::size_t(i)] * 255);
+        if (loo) std::printf("  %18.3f", r.leaveOneOutRmse[std::size_t(i)] * 255);
+        std::printf("\n");
+    }
+    std::printf("%-40s %12.3f", "all", r.rmse * 255);
+    if (loo) std::printf("  %18.3f", r.leaveOneOutTotal * 255);
+    std::printf("\n");
+}
+
+void writeErrorImage(const std::string& path, const ptm::FitReport& r) {
+    FloatImage e;
+    e.width = r.width, e.height = r.height, e.channels = 1;
+    e.pixels = r.errorImage;
+    e.channelNames = {"Y"};
+    writeImage(path, e, 8);
+}
+
+// --format hsh: an HSH .rti from the same stream of photos; --report judges the file as
+// written (read back), relit at each light.
+int fitHshFile(const Args& a, const Photos& photos, std::unique_ptr<Stack> stack, const ptm::FitOptions& ptmOptions,
+               const std::string& out) {
+    ptm::HshFitOptions opt;
+    opt.order = a.getInt("order", 3);
+    opt.trimDark = ptmOptions.trimDark, opt.trimBright = ptmOptions.trimBright;
+    opt.linearize = ptmOptions.linearize;
+    opt.gains = ptmOptions.gains;
+    opt.exec.threads = a.threads();  // finish(), which chooses ridge and ranges, runs after the decoding
+    const int w = stack->width(), h = stack->height(), n = int(photos.paths.size());
+    ptm::HshFitter fitter(w, h, photos.lights, opt);
+    ptm::HshFit fit;
+    {
+        Progress progress("fitting HSH to " + std::to_string(n) + " photos", a.quiet());
+        streamBands(*stack, a.threads(), &progress, [&](const std::vector<ptm::ImageView>& views, int y) {
+            fitter.addAll(views, y);
+        });
+        fit = fitter.finish();
+    }
+    stack.reset();
+    ptm::writeRti(out, fit.rti);
+    if (!a.quiet())
+        std::fprintf(stderr, "fit: %d photos %dx%d -> %s (HSH order %d, ridge %g, %s samples)\n", n, w, h, out.c_str(),
+                     opt.order, fit.summary.ridge, opt.linearize ? "linear" : "sRGB");
+    const auto errorImage = a.get("error-image");
+    if (!a.has("report") && !errorImage) return 0;
+    const ptm::Rti written = ptm::readRti(out);
+    ptm::HshEvaluator evaluator(written, photos.lights, opt, bool(errorImage));
+    Stack again(photos.paths);
+    {
+        Progress progress("evaluating", a.quiet());
+        streamBands(again, a.threads(), &progress, [&](const std::vector<ptm::ImageView>& views, int y) {
+            for (int i = 0; i < n; ++i) evaluator.add(i, views[std::size_t(i)], y);
+        });
+    }
+    const ptm::FitReport r = evaluator.report();
+    if (a.has("report")) printReport(photos, r, false);
+    if (errorImage) writeErrorImage(*errorImage, r);
+    return 0;
+}
+
 int runFit(const Args& a) {
     const std::string out = a.require("output");
-    const std::string format = a.get("format", "lrgb");
-    if (format != "lrgb" && format != "rgb") throw UsageError("--format: expected lrgb or rgb, got '" + format + "'");
+    // An .rti output is HSH unless told otherwise.
+    const std::string format = a.get("format", fileExtension(out) == "rti" ? "hsh" : "lrgb");
+    if (format != "lrgb" && format != "rgb" && format != "hsh")
+        throw UsageError("--format: expected lrgb, rgb or hsh, got '" + format + "'");
+    const bool hsh = format == "hsh";
+    if (hsh && fileExtension(out) != "rti") throw UsageError("--format hsh writes an HSH .rti file: name the output *.rti");
+    if (!hsh && fileExtension(out) == "rti") throw UsageError("an .rti output is HSH: use --format hsh");
+    if (!hsh && a.has("order")) throw UsageError("--order applies to --format hsh");
+    if (hsh && (a.has("jpeg") || a.has("leave-one-out")))
+        throw UsageError("--jpeg and --leave-one-out apply to PTM fits, not --format hsh");
+    if (hsh && a.getInt("order", 3) != 2 && a.getInt("order", 3) != 3) throw UsageError("--order: 2 or 3");
     ptm::FitOptions opt;
     opt.kind = format == "rgb" ? ptm::Kind::Rgb : ptm::Kind::Lrgb;
     const int trim = a.getInt("trim", 0);
@@ -198,6 +272,7 @@ int runFit(const Args& a) {
         }
         opt.gains = ptm::gainsFromMeans(means, photos.lights);
     }
+    if (hsh) return fitHshFile(a, photos, std::move(stack), opt, out);
     ptm::Fitter fitter(w, h, photos.lights, opt);
     ptm::Ptm ptm;
     {
@@ -224,25 +299,8 @@ int runFit(const Args& a) {
         });
     }
     const ptm::FitReport r = evaluator.report();
-    if (report) {
-        std::printf("%-40s %12s%s\n", "photo", "RMSE/255", loo ? "  leave-one-out/255" : "");
-        for (int i = 0; i < n; ++i) {
-            std::printf("%-40s %12.3f", std::filesystem::path(photos.paths[std::size_t(i)]).filename().string().c_str(),
-                        r.imageRmse[std::size_t(i)] * 255);
-            if (loo) std::printf("  %18.3f", r.leaveOneOutRmse[std::size_t(i)] * 255);
-            std::printf("\n");
-        }
-        std::printf("%-40s %12.3f", "all", r.rmse * 255);
-        if (loo) std::printf("  %18.3f", r.leaveOneOutTotal * 255);
-        std::printf("\n");
-    }
-    if (errorImage) {
-        FloatImage e;
-        e.width = w, e.height = h, e.channels = 1;
-        e.pixels = r.errorImage;
-        e.channelNames = {"Y"};
-        writeImage(*errorImage, e, 8);
-    }
+    if (report) printReport(photos, r, loo);
+    if (errorImage) writeErrorImage(*errorImage, r);
     return 0;
 }
 
@@ -252,17 +310,21 @@ Command makeFitCommand() {
     c.summary = "fit a PTM to photos taken under known lights";
     c.usage =
         "ptmkit fit --lp lights.lp [options] -o out.ptm\n"
-        "       ptmkit fit DIR [--lp lights.lp] [options] -o out.ptm\n\n"
+        "       ptmkit fit DIR [--lp lights.lp] [options] -o out.ptm\n"
+        "       ptmkit fit --lp lights.lp --format hsh [--order 2|3] [options] -o out.rti\n\n"
         "With --lp only, the .lp names the photos (relative to its folder). With a folder DIR, its photos\n"
         "(natural order, files named *mask* left out) are paired in order with the .lp's lights, e.g.\n"
         "lights found on a chrome sphere applied to the object shot under the same lights.\n"
         "Photos: JPEG (EXIF orientation applied), PNG and TIFF 8/16-bit, PGM/PPM; others via OpenImageIO.\n"
         "--report prints the RMSE of the PTM relit at each light against its photo (in 8-bit levels);\n"
-        "--leave-one-out adds the error of each photo predicted by a fit without it.";
+        "--leave-one-out adds the error of each photo predicted by a fit without it (PTMs).\n"
+        "--format hsh fits hemispherical harmonics (RTIViewer's .rti), order 3 (9 terms per colour) by\n"
+        "default; the ridge and byte ranges are chosen by the error of the file as written.";
     c.options = {
         {"lp", true, "light file: N, then 'name x y z' lines", "FILE"},
-        {"output", true, "output .ptm", "FILE", 'o'},
-        {"format", true, "lrgb (default) or rgb", "KIND"},
+        {"output", true, "output .ptm (or .rti with --format hsh)", "FILE", 'o'},
+        {"format", true, "lrgb (default), rgb or hsh (default for an .rti output)", "KIND"},
+        {"order", true, "HSH order: 2 (4 terms) or 3 (9 terms, default)", "N"},
         {"jpeg", true, "write PTM_FORMAT_JPEG_LRGB at this quality (1..100)", "Q"},
         {"trim", true, "leave out the K darkest and K brightest samples of each pixel", "K"},
         {"trim-dark", true, "darkest samples left out (overrides --trim)", "K"},

@@ -304,12 +304,14 @@ struct HshFitter::Impl {
     // step where that lowers the pixel's error at the input lights (coordinate descent on
     // cᵀGc − 2cᵀb, a few sweeps). Rounding alone ignores that the ill-conditioned terms' errors
     // add up along AᵀA; the one-step bound keeps the result next to the regularised fit.
-    void quantise(const Solver& solver, std::size_t p, const double* c, const std::vector<float>& scale,
-                  const std::vector<float>& bias, double* out) const {
+    // Returns the pixel's squared error at the input lights with the values written.
+    double quantise(const Solver& solver, std::size_t p, const double* c, const std::vector<float>& scale,
+                    const std::vector<float>& bias, double* out) const {
         const int T = terms;
         MatK local;
         const MatK& g = gramOf(p, solver.gram, local);
         const float* st = sums.data() + p * std::size_t(stride());
+        double error = 0;
         for (int band = 0; band < 3; ++band) {
             int byte[kMaxTerms], rounded[kMaxTerms];
             double x[kMaxTerms], r[kMaxTerms];
@@ -335,8 +337,12 @@ struct HshFitter::Impl {
                     }
                 if (!moved) break;
             }
-            for (int t = 0; t < T; ++t) out[band * T + t] = x[t];
+            // xᵀGx − 2xᵀb + s with r = Gx − b.
+            double e = st[band * (T + 1) + T];
+            for (int t = 0; t < T; ++t) out[band * T + t] = x[t], e += x[t] * (r[t] - st[band * (T + 1) + t]);
+            error += std::max(e, 0.0);
         }
+        return error;
     }
 
     HshFit finish() {
@@ -353,38 +359,48 @@ struct HshFitter::Impl {
         const std::int64_t grain = 1024;
         const std::size_t chunks = std::size_t(detail::chunkCount(std::int64_t(S), grain));
 
-        // Selection: every candidate ridge × clip on the sample pixels, by the error as written.
-        std::size_t bestRidge = 0;
-        double bestClip = 0, bestError = INFINITY;
+        // Selection on the sample pixels, by the error as written: every ridge at a middle clip
+        // fraction, then every clip fraction at the best ridge, then that ridge's neighbours at
+        // the best clip (the two interact little; the full grid costs three times as much).
         std::vector<double> coeffs(S * std::size_t(perPixel));
         std::vector<float> termMajor(S * 3 * std::size_t(T));
-        for (std::size_t j = 0; j < ridges.size(); ++j) {
-            detail::parallelFor(std::int64_t(S), grain, opt.exec, [&](std::int64_t s0, std::int64_t s1) {
-                for (std::int64_t s = s0; s < s1; ++s) {
-                    double* c = coeffs.data() + std::size_t(s) * perPixel;
-                    solver.solve(std::size_t(s) * step, int(j), ridges[j], c);
-                    for (int band = 0; band < 3; ++band)
-                        for (int t = 0; t < T; ++t)
-                            termMajor[std::size_t(t) * 3 * S + std::size_t(band) * S + std::size_t(s)] = float(c[band * T + t]);
-                }
-            });
-            for (double clip : kClips) {
-                std::vector<float> scale, bias;
-                ranges(termMajor, 3 * S, T, clip, scale, bias);
-                std::vector<double> parts(chunks, 0.0);
+        std::size_t solvedRidge = ridges.size();
+        auto writtenError = [&](std::size_t j, double clip) {
+            if (solvedRidge != j) {
                 detail::parallelFor(std::int64_t(S), grain, opt.exec, [&](std::int64_t s0, std::int64_t s1) {
-                    double e = 0, q[3 * kMaxTerms];
                     for (std::int64_t s = s0; s < s1; ++s) {
-                        const double* c = coeffs.data() + std::size_t(s) * perPixel;
-                        quantise(solver, std::size_t(s) * step, c, scale, bias, q);
-                        e += solver.error(std::size_t(s) * step, q);
+                        double* c = coeffs.data() + std::size_t(s) * perPixel;
+                        solver.solve(std::size_t(s) * step, int(j), ridges[j], c);
+                        for (int band = 0; band < 3; ++band)
+                            for (int t = 0; t < T; ++t)
+                                termMajor[std::size_t(t) * 3 * S + std::size_t(band) * S + std::size_t(s)] = float(c[band * T + t]);
                     }
-                    parts[std::size_t(s0 / grain)] = e;
                 });
-                const double e = sumInOrder(parts);
-                if (e < bestError) bestError = e, bestRidge = j, bestClip = clip;
+                solvedRidge = j;
             }
-        }
+            std::vector<float> scale, bias;
+            ranges(termMajor, 3 * S, T, clip, scale, bias);
+            std::vector<double> parts(chunks, 0.0);
+            detail::parallelFor(std::int64_t(S), grain, opt.exec, [&](std::int64_t s0, std::int64_t s1) {
+                double e = 0, q[3 * kMaxTerms];
+                for (std::int64_t s = s0; s < s1; ++s)
+                    e += quantise(solver, std::size_t(s) * step, coeffs.data() + std::size_t(s) * perPixel, scale, bias, q);
+                parts[std::size_t(s0 / grain)] = e;
+            });
+            return sumInOrder(parts);
+        };
+        std::size_t bestRidge = 0;
+        double bestClip = kClips[2], bestError = INFINITY;
+        for (std::size_t j = 0; j < ridges.size(); ++j)
+            if (const double e = writtenError(j, bestClip); e < bestError) bestError = e, bestRidge = j;
+        for (double clip : kClips)
+            if (clip != kClips[2])
+                if (const double e = writtenError(bestRidge, clip); e < bestError) bestError = e, bestClip = clip;
+        // The ridges next to the best one again, at the clip chosen.
+        const std::size_t centre = bestRidge;
+        for (std::size_t j : {centre - 1, centre + 1})
+            if (j < ridges.size() && bestClip != kClips[2])
+                if (const double e = writtenError(j, bestClip); e < bestError) bestError = e, bestRidge = j;
 
         // The chosen fit on every pixel, and the float errors of it and of plain least squares.
         Rti rti;
