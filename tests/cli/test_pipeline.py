@@ -148,6 +148,48 @@ class Test_fit(Capture):
             run("relight", out, "--light", f"{l[0]},{l[1]},{l[2]}", "-o", relit, check=0)
             self.assertLessEqual(self.max_diff_png(relit, os.path.join(os.path.dirname(lp), "photo.3.png")), 3, fmt)
 
+    def test_hsh(self):
+        d, lp, lights = self.make_capture(n=14)
+        errors = {}
+        for order, terms in ((2, 4), (3, 9)):
+            out = self.path(f"h{order}.rti")
+            _, rep, _ = run("fit", "--lp", lp, "--format", "hsh", "--order", str(order), "--report", "-o", out,
+                            "--quiet", check=0)
+            rows = parse_report(rep)
+            self.assertEqual(len(rows), 14 + 1, rep)
+            errors[order] = rows["all"][0]
+            meta = info(out)
+            self.assertEqual((meta["format"], meta["width"], meta["height"], meta["terms"]),
+                             ("HSH RTI", self.PW, self.PH, terms))
+            self.assertEqual(len(meta["scale"]), terms)
+            relit = self.path(f"h{order}.png")
+            l = lights[3]
+            run("relight", out, "--light", f"{l[0]},{l[1]},{l[2]}", "-o", relit, check=0)
+            # The dome is a biquadratic, not an HSH function: order 3 follows it to a few levels.
+            self.assertLessEqual(self.max_diff_png(relit, os.path.join(d, "photo.3.png")), 12 if order == 3 else 40)
+        self.assertLess(errors[3], 2.5, errors)
+        self.assertLess(errors[3], errors[2], errors)
+        # Order 3 is the default for an .rti output, from a folder with --lp as well.
+        run("fit", d, "--lp", lp, "-o", self.path("default.rti"), "--quiet", check=0)
+        self.assertEqual(info(self.path("default.rti"))["terms"], 9)
+        # PTM -> HSH -> PTM.
+        ptm = self.path("src.ptm")
+        run("fit", "--lp", lp, "-o", ptm, "--quiet", check=0)
+        run("convert", ptm, self.path("conv.rti"), "--quiet", check=0)
+        self.assertEqual(info(self.path("conv.rti"))["terms"], 9)
+        run("convert", self.path("conv.rti"), self.path("back.ptm"), "--quiet", check=0)
+        for name in ("conv.rti", "back.ptm", "src.ptm"):
+            run("relight", self.path(name), "--light", "0.2,0.1,0.97", "-o", self.path(name + ".png"), check=0)
+        self.assertLessEqual(self.max_diff_png(self.path("conv.rti.png"), self.path("src.ptm.png")), 6)
+        self.assertUsage("fit", "--lp", lp, "--format", "hsh", "--order", "4", "-o", self.path("x.rti"), mention="--order")
+        self.assertUsage("fit", "--lp", lp, "--format", "hsh", "-o", self.path("x.ptm"), mention=".rti")
+        self.assertUsage("fit", "--lp", lp, "--format", "rgb", "-o", self.path("x.rti"), mention="hsh")
+        self.assertUsage("fit", "--lp", lp, "--order", "2", "-o", self.path("x.ptm"), mention="--order")
+        self.assertUsage("fit", "--lp", lp, "--format", "hsh", "--leave-one-out", "-o", self.path("x.rti"))
+        self.assertUsage("convert", ptm, self.path("x.rti"), "--format", "rgb", mention=".rti")
+        self.assertUsage("convert", ptm, self.path("x.ptm"), "--order", "2", mention="--order")
+        self.assertFalse(os.path.exists(self.path("x.rti")))
+
     def test_folder_with_lp_elsewhere(self):
         d, lp, _ = self.make_capture()
         # The .lp's names are not used in folder mode: photos pair with lights in natural order.

@@ -67,6 +67,16 @@ Target decideTarget(const Args& args, const std::string& out, const ptm::FileInf
     return t;
 }
 
+// Any input -> HSH .rti: a fit to the input's function sampled under `lights` directions.
+int convertToHsh(const Args& args, const std::string& in, const std::string& out, int lights) {
+    if (args.has("format") || args.has("jpeg") || args.has("version"))
+        throw UsageError("--format, --jpeg and --version apply to .ptm outputs, not .rti");
+    const int order = args.getInt("order", 3);
+    if (order != 2 && order != 3) throw UsageError("--order: 2 or 3");
+    ptm::writeRti(out, fitHshTo(*loadReflectance(in, args), order, lights, args));
+    return 0;
+}
+
 int runConvert(const Args& args) {
     args.expectPositionals(2, "IN and OUT");
     const std::string in = args.positionals()[0], out = args.positionals()[1];
@@ -74,6 +84,8 @@ int runConvert(const Args& args) {
     if (lights < 16 || lights > 10000) throw UsageError("--lights: 16..10000");
     const bool hsh = inputTypeFor(in) == InputType::Rti;
     checkOutputFolder(out);
+    if (fileExtension(out) == "rti") return convertToHsh(args, in, out, lights);
+    if (args.has("order")) throw UsageError("--order applies to .rti outputs");
 
     ptm::Ptm result;
     if (hsh) {
@@ -104,16 +116,19 @@ int runConvert(const Args& args) {
 Command makeConvertCommand() {
     return {"convert",
             "convert between PTM variants, HSH .rti and coefficient EXR/TIFF",
-            "ptmkit convert IN OUT [--format lrgb|rgb|jpeg-lrgb] [--jpeg Q] [--version PTM_1.1|PTM_1.2]\n\n"
+            "ptmkit convert IN OUT [--format lrgb|rgb|jpeg-lrgb] [--jpeg Q] [--version PTM_1.1|PTM_1.2]\n"
+            "       ptmkit convert IN OUT.rti [--order 2|3]\n\n"
             "IN: .ptm (any readable variant), .rti (HSH), or a coefficient .exr/.tif (9 or 18 channels).\n"
-            "OUT: .ptm, or a coefficient .exr/.tif (float units: file value / 255).\n"
+            "OUT: .ptm, an HSH .rti (order 3 by default), or a coefficient .exr/.tif (float units: file value / 255).\n"
             "A .ptm output keeps the input's variant, version and JPEG quality unless told otherwise.\n"
             "LRGB -> RGB is exact. RGB -> LRGB and HSH -> PTM fit a PTM by least squares to the input's\n"
-            "function sampled under --lights directions spread over the hemisphere (HSH -> RGB by default).",
+            "function sampled under --lights directions spread over the hemisphere (HSH -> RGB by default);\n"
+            "PTM -> HSH fits hemispherical harmonics to it the same way.",
             {{"format", true, "output variant: lrgb, rgb or jpeg-lrgb", "FMT"},
              {"jpeg", true, "JPEG quality 1..100 (implies --format jpeg-lrgb)", "Q"},
              {"version", true, "PTM_1.1 or PTM_1.2 (.ptm outputs)", "V"},
-             {"lights", true, "light directions of a least-squares fit (default 100)", "N"}},
+             {"lights", true, "light directions of a least-squares fit (default 100)", "N"},
+             {"order", true, "HSH order of an .rti output: 2 or 3 (default)", "N"}},
             runConvert};
 }
 

@@ -71,6 +71,9 @@ ReportValue describeRtiFile(const std::string& path, bool) {
     v.set("bands", r.bands);
     v.set("terms", r.terms);
     v.set("order", int(std::lround(std::sqrt(double(r.terms)))));
+    // Each term's byte grid: value = byte / 255 * scale + bias.
+    v.set("scale", ReportValue::arrayOf(r.scale));
+    v.set("bias", ReportValue::arrayOf(r.bias));
     v.set("decoded", true);
     ReportValue& planes = v.set("planes", ReportValue::object());
     for (int b = 0; b < r.bands; ++b)

@@ -7,6 +7,7 @@
 #include "inputs.hpp"
 #include "ptm/error.hpp"
 #include "ptm/fit.hpp"
+#include "ptm/hsh_fit.hpp"
 
 namespace ptmkit {
 namespace {
@@ -52,9 +53,11 @@ std::unique_ptr<Reflectance> loadReflectance(const std::string& path, const Args
     return reflectanceOf(loadPtm(path, args));
 }
 
-ptm::Ptm fitPtmTo(const Reflectance& source, ptm::Kind kind, int lightCount, const Args& args) {
-    // Sunflower spiral: evenly spread over the disk |(lu, lv)| <= 0.98 (the rim itself would be
-    // grazing light), so every region of the light hemisphere weighs the same.
+namespace {
+
+// Sunflower spiral: evenly spread over the disk |(lu, lv)| <= 0.98 (the rim itself would be
+// grazing light), so every region of the light hemisphere weighs the same.
+std::vector<ptm::Vec3> diskLights(int lightCount) {
     std::vector<ptm::Vec3> lights;
     const double golden = M_PI * (3.0 - std::sqrt(5.0));
     for (int k = 0; k < lightCount; ++k) {
@@ -62,14 +65,16 @@ ptm::Ptm fitPtmTo(const Reflectance& source, ptm::Kind kind, int lightCount, con
         const double x = r * std::cos(a), y = r * std::sin(a);
         lights.push_back({float(x), float(y), float(std::sqrt(1.0 - r * r))});
     }
-    Progress progress("fitting PTM", args.quiet());
-    ptm::FitOptions options;
-    options.kind = kind;
-    options.exec.threads = args.threads();
-    ptm::Fitter fitter(source.width(), source.height(), lights, options);
-    // Rows per step: the fitter's band, fewer when N lights' samples of it would pass ~64 MB.
+    return lights;
+}
+
+// Hands addAll(views, y0) the source's samples under every light, at most `maxBand` rows (and
+// ~64 MB of samples) at a time.
+template <typename AddAll>
+void streamSamples(const Reflectance& source, const std::vector<ptm::Vec3>& lights, int maxBand, const Args& args,
+                   Progress& progress, AddAll&& addAll) {
     const std::size_t perRow = lights.size() * std::size_t(source.width()) * 3;
-    const int band = int(std::clamp<std::size_t>((std::size_t(16) << 20) / perRow, 1, std::size_t(fitter.bandRows())));
+    const int band = int(std::clamp<std::size_t>((std::size_t(16) << 20) / perRow, 1, std::size_t(maxBand)));
     const std::size_t bandValues = std::size_t(band) * std::size_t(source.width()) * 3;
     std::vector<std::vector<float>> samples(lights.size(), std::vector<float>(bandValues));
     std::vector<ptm::ImageView> views(lights.size());
@@ -87,10 +92,35 @@ ptm::Ptm fitPtmTo(const Reflectance& source, ptm::Kind kind, int lightCount, con
         for (auto& th : pool) th.join();
         for (std::size_t l = 0; l < lights.size(); ++l)
             views[l] = ptm::ImageView::packed(samples[l].data(), source.width(), y1 - y0, 3, ptm::SampleType::F32);
-        fitter.addAll(views, y0);
+        addAll(views, y0);
         progress.update(double(y1) / source.height());
     }
+}
+
+}  // namespace
+
+ptm::Ptm fitPtmTo(const Reflectance& source, ptm::Kind kind, int lightCount, const Args& args) {
+    const std::vector<ptm::Vec3> lights = diskLights(lightCount);
+    Progress progress("fitting PTM", args.quiet());
+    ptm::FitOptions options;
+    options.kind = kind;
+    options.exec.threads = args.threads();
+    ptm::Fitter fitter(source.width(), source.height(), lights, options);
+    streamSamples(source, lights, fitter.bandRows(), args, progress,
+                  [&](const std::vector<ptm::ImageView>& views, int y0) { fitter.addAll(views, y0); });
     return fitter.finish();
+}
+
+ptm::Rti fitHshTo(const Reflectance& source, int order, int lightCount, const Args& args) {
+    const std::vector<ptm::Vec3> lights = diskLights(lightCount);
+    Progress progress("fitting HSH", args.quiet());
+    ptm::HshFitOptions options;
+    options.order = order;
+    options.exec.threads = args.threads();
+    ptm::HshFitter fitter(source.width(), source.height(), lights, options);
+    streamSamples(source, lights, 64, args, progress,
+                  [&](const std::vector<ptm::ImageView>& views, int y0) { fitter.addAll(views, y0); });
+    return fitter.finish().rti;
 }
 
 }  // namespace ptmkit

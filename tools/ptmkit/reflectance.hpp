@@ -12,6 +12,7 @@
 #include "report.hpp"
 #include "ptm/model.hpp"
 #include "ptm/relight.hpp"
+#include "ptm/rti.hpp"
 
 namespace ptmkit {
 
@@ -48,5 +49,9 @@ ReportValue describeRtiFile(const std::string& path, bool headerOnly);
 /// over the unit disk of (lu, lv) (so the fit weighs the whole hemisphere of lights alike).
 /// Exact when `source` is a PTM polynomial of that kind.
 ptm::Ptm fitPtmTo(const Reflectance& source, ptm::Kind kind, int lightCount, const Args& args);
+
+/// HSH of `order` (2 or 3) fitted to `source` over the same light directions (ptm::HshFitter:
+/// ridge and byte ranges chosen by the error of the file as written).
+ptm::Rti fitHshTo(const Reflectance& source, int order, int lightCount, const Args& args);
 
 }  // namespace ptmkit
