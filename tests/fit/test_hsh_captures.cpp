@@ -44,8 +44,9 @@ Object readObject(const std::string& root, const std::string& name) {
     return o;
 }
 
-// RMSE (8-bit levels) in the mask of the float least-squares fit with design rows `a` (N × cols).
-double leastSquaresRmse(const Object& o, const std::vector<double>& a, int cols) {
+// RMSE (8-bit levels) in the mask of the float least-squares fit with design rows `a` (N × cols);
+// its coefficients ([0,1] units) into `fit` when given (an Rti of the photos' size).
+double leastSquaresRmse(const Object& o, const std::vector<double>& a, int cols, ptm::Rti* fit = nullptr) {
     const int n = int(o.photos.size());
     const auto pinv = pseudoInverse(a, n, cols);
     double sse = 0;
@@ -54,6 +55,8 @@ double leastSquaresRmse(const Object& o, const std::vector<double>& a, int cols)
             std::vector<double> x(std::size_t(cols), 0.0);
             for (int k = 0; k < cols; ++k)
                 for (int i = 0; i < n; ++i) x[std::size_t(k)] += pinv[std::size_t(k) * n + i] * o.photos[std::size_t(i)].rgb[q * 3 + c];
+            if (fit)
+                for (int k = 0; k < cols; ++k) fit->coeffs[std::size_t(c * cols + k) * fit->pixelCount() + q] = float(x[std::size_t(k)] / 255);
             for (int i = 0; i < n; ++i) {
                 double pred = 0;
                 for (int k = 0; k < cols; ++k) pred += a[std::size_t(i) * cols + k] * x[std::size_t(k)];
@@ -97,7 +100,14 @@ TEST(HshCaptures, WrittenFilesMeetTheirTargets) {
         const Object o = readObject(root, name);
         std::vector<ptm::ImageView> views;
         for (const auto& p : o.photos) views.push_back(p.view());
-        const double optimum4 = leastSquaresRmse(o, hsh4, 4), optimum9 = leastSquaresRmse(o, hsh9, 9);
+        // Plain least squares written with each term's min/max range (what writers without a ridge do).
+        ptm::Rti plain;
+        plain.width = o.photos[0].w, plain.height = o.photos[0].h, plain.bands = 3, plain.terms = 9;
+        plain.coeffs.assign(plain.pixelCount() * 27, 0.0f);
+        const double optimum4 = leastSquaresRmse(o, hsh4, 4), optimum9 = leastSquaresRmse(o, hsh9, 9, &plain);
+        const std::string plainPath = (dir / (name + "-plain.rti")).string();
+        ptm::writeRti(plainPath, plain);
+        const double plainWritten = fileRmse(o, plainPath, lights);
         const double ptmRgb = leastSquaresRmse(o, biquad, 6);
         double written[2];
         for (int order : {2, 3}) {
@@ -115,7 +125,10 @@ TEST(HshCaptures, WrittenFilesMeetTheirTargets) {
                     "(float LS %.3f) / RGB PTM float LS %.3f = %.3f\n",
                     name.c_str(), written[0], optimum4, written[0] / optimum4, written[1], optimum9, ptmRgb,
                     written[1] / ptmRgb);
+        std::printf("%-7s plain least squares order 3 written with min/max ranges: %.3f (%.1fx its float fit)\n",
+                    name.c_str(), plainWritten, plainWritten / optimum9);
         EXPECT_LE(written[0], 1.05 * optimum4) << name;
+        EXPECT_LT(written[1], plainWritten) << name;
         EXPECT_LE(written[1], 0.95 * ptmRgb) << name;
     }
     std::filesystem::remove_all(dir);
