@@ -6,6 +6,7 @@
 #include "image_save.hpp"
 #include "inputs.hpp"
 #include "ptm/format.hpp"
+#include "ptm/rti.hpp"
 #include "ptm/synth.hpp"
 
 namespace ptmkit {
@@ -41,6 +42,17 @@ std::uint64_t parseSeed(const Args& args) {
 void savePtm(const std::string& path, const ptm::Ptm& p) {
     if (inputTypeFor(path) == InputType::Ptm) ptm::writePtm(path, p);
     else writeImage(path, toCoefficientImage(p));
+}
+
+void printStats(const std::string& out, int w, int h, int exampleW, int exampleH, const ptm::SynthesisStats& s) {
+    std::printf("%s: %dx%d from %dx%d, %d blocks, %.2f s, mean candidate set %.1f\n", out.c_str(), w, h, exampleW,
+                exampleH, s.blocks, s.seconds, s.meanAccepted);
+    if (!s.rejectedAtLevel.empty()) {
+        std::printf("fast search: rejected by the spectral bound %.2f%%, by 1/2/4 boxes:", 100 * s.rejectedBySpectralBound);
+        for (double f : s.rejectedAtLevel) std::printf(" %.2f%%", 100 * f);
+        std::printf(", by partial distance %.2f%%, measured %.2f%%\n", 100 * s.rejectedByPartialDistance,
+                    100 * s.fullDistanceFraction);
+    }
 }
 
 void saveMap(const std::string& path, const ptm::SynthesisMap& m) {
@@ -84,6 +96,25 @@ int runSynth(const Args& args) {
     p.search = choice(args, "search", p.search, {{"fast", ptm::SearchMode::Fast}, {"brute", ptm::SearchMode::Brute}});
     p.preventVerbatim = !args.has("allow-verbatim");
 
+    if (inputTypeFor(in) == InputType::Rti) {
+        // HSH: the coefficients are the features (an orthonormal basis already).
+        if (args.has("basis") || args.has("space") || args.has("colour-weight"))
+            throw UsageError("--basis, --space and --colour-weight apply to PTM examples; an .rti is compared in its own HSH basis");
+        if (fileExtension(out) != "rti") throw UsageError("an HSH example synthesizes an .rti: name the output *.rti");
+        const ptm::Rti example = ptm::readRti(in);
+        ptm::validateSynthesisParams(example.width, example.height, size->first, size->second, p);
+        ptm::RtiSynthesisResult r;
+        {
+            Progress bar("synthesizing", args.quiet());
+            p.exec = makeExec(args, &bar);
+            r = ptm::synthesize(example, size->first, size->second, p);
+        }
+        ptm::writeRti(out, r.rti);
+        if (const auto m = args.get("map")) saveMap(*m, r.map);
+        if (!args.quiet()) printStats(out, size->first, size->second, example.width, example.height, r.stats);
+        return 0;
+    }
+    if (fileExtension(out) == "rti") throw UsageError("a PTM example synthesizes a PTM: .rti outputs need an .rti example");
     const ptm::Ptm example = loadPtm(in, args);
     ptm::validateSynthesisParams(example.width(), example.height(), size->first, size->second, p);
     ptm::SynthesisResult r;
@@ -94,16 +125,7 @@ int runSynth(const Args& args) {
     }
     savePtm(out, r.ptm);
     if (const auto m = args.get("map")) saveMap(*m, r.map);
-    if (!args.quiet()) {
-        std::printf("%s: %dx%d from %dx%d, %d blocks, %.2f s, mean candidate set %.1f\n", out.c_str(), size->first,
-                    size->second, example.width(), example.height(), r.stats.blocks, r.stats.seconds, r.stats.meanAccepted);
-        if (!r.stats.rejectedAtLevel.empty()) {
-            std::printf("fast search: rejected by the spectral bound %.2f%%, by 1/2/4 boxes:", 100 * r.stats.rejectedBySpectralBound);
-            for (double f : r.stats.rejectedAtLevel) std::printf(" %.2f%%", 100 * f);
-            std::printf(", by partial distance %.2f%%, measured %.2f%%\n", 100 * r.stats.rejectedByPartialDistance,
-                        100 * r.stats.fullDistanceFraction);
-        }
-    }
+    if (!args.quiet()) printStats(out, size->first, size->second, example.width(), example.height(), r.stats);
     return 0;
 }
 
@@ -111,14 +133,16 @@ Command makeSynthCommand() {
     return {"synth",
             "synthesize a larger or tileable PTM from an example (block quilting of reflectance functions)",
             "ptmkit synth EXAMPLE --size WxH -o OUT.ptm [--block B] [--overlap O] [--tolerance E] [--seam cut|blend]\n"
-            "             [--feather F] [--tile] [--seed S] [--basis legendre|disk] [--search fast|brute] [--map MAP.exr]\n\n"
+            "             [--feather F] [--tile] [--seed S] [--basis legendre|disk] [--search fast|brute] [--map MAP.exr]\n"
+            "ptmkit synth EXAMPLE.rti --size WxH -o OUT.rti [the same options but --basis/--space/--colour-weight]\n\n"
             "Quilts B x B blocks of the example in raster order, comparing pixels as functions in an orthonormal\n"
             "basis, picking at random among candidates within (1+E) of the best overlap error, and joining them\n"
             "along minimum-error cuts. The same seed gives the same output on any thread count; --search brute\n"
             "(the reference) picks exactly what fast picks. --map writes, per output pixel, the example pixel\n"
             "it came from (channels source.x, source.y, weight): `ptmkit apply-map` applies it to other maps.\n"
+            "An HSH .rti example is quilted in its own (orthonormal) HSH coefficients into an .rti.\n"
             "See docs/synthesis.md.",
-            {{"out", true, "output PTM (.ptm, or a coefficient image .exr/.tif)", "OUT", 'o'},
+            {{"out", true, "output PTM (.ptm, or a coefficient image .exr/.tif), or .rti for an .rti example", "OUT", 'o'},
              {"size", true, "output size", "WxH"},
              {"block", true, "block size in pixels (default 32)", "B"},
              {"overlap", true, "overlap in pixels (default block/6)", "O"},

@@ -20,6 +20,7 @@
 #include "ptm/basis.hpp"
 #include "ptm/exec.hpp"
 #include "ptm/model.hpp"
+#include "ptm/rti.hpp"
 
 namespace ptm {
 
@@ -117,6 +118,19 @@ struct SynthesisResult {
 /// bad parameters (block larger than the example, overlap >= block, output smaller than a
 /// block, non-finite tolerance, ...), ptm::Cancelled when the progress callback says stop.
 SynthesisResult synthesize(const Ptm& example, int width, int height, const SynthesisParams& params = {});
+
+/// An HSH synthesis: the output .rti (the example's bands, terms and byte grid), its map, stats.
+struct RtiSynthesisResult {
+    Rti rti;
+    SynthesisMap map;
+    SynthesisStats stats;
+};
+
+/// Synthesizes a width x height HSH image from `example` with the same quilting, seams, search
+/// and guarantees as for PTMs. Pixels are compared as their coefficient vectors (bands x terms
+/// channels: 27 for order 3, 12 for order 2): the HSH basis is orthonormal over the hemisphere of
+/// lights, so that is the L2 distance of the reflectance functions. params.features is unused.
+RtiSynthesisResult synthesize(const Rti& example, int width, int height, const SynthesisParams& params = {});
 
 /// Checks parameters without synthesizing (what synthesize() throws, it throws).
 void validateSynthesisParams(int exampleWidth, int exampleHeight, int width, int height,

@@ -143,14 +143,12 @@ void composeBlock(const BlockPlacement& p, int block, const std::vector<float>& 
     }
 }
 
-Ptm composeMap(const SynthesisMap& m, const Ptm& example, const Exec& exec, SynthesisMap* pixels) {
-    checkMap(m, example.width(), example.height());
-    const Ptm canonical = canonicalSplit(example, exec);
-    Ptm out(m.width, m.height, example.kind());
-    out.attributes = example.attributes;
+void composePlanes(const SynthesisMap& m, const PlanarSource& src, const std::vector<float*>& out, const Exec& exec,
+                   SynthesisMap* pixels) {
+    checkMap(m, src.width, src.height);
     PrimaryMap primary;
-    const Canvas canvas = composeAll(m, PlanarSource::of(canonical), pixels ? &primary : nullptr, exec);
-    crop(canvas, m.width, m.height, [&](int c) { return out.plane(c); });
+    const Canvas canvas = composeAll(m, src, pixels ? &primary : nullptr, exec);
+    crop(canvas, m.width, m.height, [&](int c) { return out[std::size_t(c)]; });
     if (pixels) {
         const std::size_t n = std::size_t(m.width) * m.height;
         pixels->sourceX.resize(n);
@@ -164,6 +162,16 @@ Ptm composeMap(const SynthesisMap& m, const Ptm& example, const Exec& exec, Synt
                 pixels->weight[i] = primary.weight[j];
             }
     }
+}
+
+Ptm composeMap(const SynthesisMap& m, const Ptm& example, const Exec& exec, SynthesisMap* pixels) {
+    checkMap(m, example.width(), example.height());
+    const Ptm canonical = canonicalSplit(example, exec);
+    Ptm out(m.width, m.height, example.kind());
+    out.attributes = example.attributes;
+    std::vector<float*> planes;
+    for (int c = 0; c < out.planes(); ++c) planes.push_back(out.plane(c));
+    composePlanes(m, PlanarSource::of(canonical), planes, exec, pixels);
     return out;
 }
 

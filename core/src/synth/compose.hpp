@@ -49,6 +49,12 @@ struct PrimaryMap {
 void composeBlock(const BlockPlacement& p, int block, const std::vector<float>& weights, const PlanarSource& src,
                   Canvas& canvas, PrimaryMap* primary, int channelBegin = 0, int channelEnd = -1);
 
+/// Applies a map's recipe to planar `src` (the example's size): composes every block and crops
+/// into out[c] (map.width x map.height floats per plane). When `pixels` is given, fills its
+/// sourceX/sourceY/weight.
+void composePlanes(const SynthesisMap& m, const PlanarSource& src, const std::vector<float*>& out, const Exec& exec,
+                   SynthesisMap* pixels);
+
 /// Applies a map's recipe to a PTM of the example's size (LRGB brought to the canonical split):
 /// composes every block and crops. When `pixels` is given, fills its sourceX/sourceY/weight.
 Ptm composeMap(const SynthesisMap& map, const Ptm& example, const Exec& exec, SynthesisMap* pixels);

@@ -1,6 +1,7 @@
 // Block quilting of a PTM in function space (see docs/synthesis.md).
 #include "ptm/synth.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -244,23 +245,34 @@ void validateSynthesisParams(int exampleW, int exampleH, int width, int height, 
         fail("colourWeight", "colour weight must be a finite number >= 0, got " + std::to_string(p.features.colourWeight));
 }
 
-SynthesisResult synthesize(const Ptm& example, int width, int height, const SynthesisParams& params) {
+namespace {
+
+// A quilted recipe and what the search did.
+struct Quilt {
+    SynthesisMap map;
+    SynthesisStats stats;
+};
+
+// Quilts `features` (one pixel = one vector; any channel count) into a width x height recipe;
+// the output itself is composed by the caller from the example's own planes.
+Quilt quilt(FeatureImage features, int width, int height, const SynthesisParams& params) {
     const auto start = std::chrono::steady_clock::now();
-    validateSynthesisParams(example.width(), example.height(), width, height, params);
+    const int exampleW = features.width, exampleH = features.height;
+    validateSynthesisParams(exampleW, exampleH, width, height, params);
     const int block = params.block, overlap = effectiveOverlap(params), step = block - overlap;
 
     std::vector<int> xs = blockOrigins(width, block, step, params.tileable);
     std::vector<int> ys = blockOrigins(height, block, step, params.tileable);
     const int canvasW = params.tileable ? width : xs.back() + block;
     const int canvasH = params.tileable ? height : ys.back() + block;
-    Quilter q(params, toFeatures(example, params.features, Exec{params.exec.threads, {}}), block, overlap, xs, ys,
-              canvasW, canvasH);
+    Quilter q(params, std::move(features), block, overlap, xs, ys, canvasW, canvasH);
 
-    SynthesisMap map;
+    Quilt out;
+    SynthesisMap& map = out.map;
     map.width = width;
     map.height = height;
-    map.exampleWidth = example.width();
-    map.exampleHeight = example.height();
+    map.exampleWidth = exampleW;
+    map.exampleHeight = exampleH;
     map.block = block;
     map.canvasWidth = canvasW;
     map.canvasHeight = canvasH;
@@ -279,10 +291,7 @@ SynthesisResult synthesize(const Ptm& example, int width, int height, const Synt
                 throw Cancelled();
         }
 
-    SynthesisResult result;
-    result.ptm = detail::composeMap(map, example, Exec{params.exec.threads, {}}, &map);
-    result.map = std::move(map);
-    SynthesisStats& s = result.stats;
+    SynthesisStats& s = out.stats;
     s.blocks = int(total);
     s.candidates = q.stats.candidates;
     if (params.search == SearchMode::Fast) {
@@ -293,6 +302,51 @@ SynthesisResult synthesize(const Ptm& example, int width, int height, const Synt
     s.fullDistanceFraction = double(q.stats.fullDistances) / double(s.candidates);
     s.meanAccepted = q.matchedBlocks ? q.acceptedTotal / double(q.matchedBlocks) : 0.0;
     s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return out;
+}
+
+}  // namespace
+
+SynthesisResult synthesize(const Ptm& example, int width, int height, const SynthesisParams& params) {
+    const auto start = std::chrono::steady_clock::now();
+    validateSynthesisParams(example.width(), example.height(), width, height, params);
+    Quilt qu = quilt(toFeatures(example, params.features, Exec{params.exec.threads, {}}), width, height, params);
+    SynthesisResult result;
+    result.ptm = detail::composeMap(qu.map, example, Exec{params.exec.threads, {}}, &qu.map);
+    result.map = std::move(qu.map);
+    result.stats = std::move(qu.stats);
+    result.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return result;
+}
+
+RtiSynthesisResult synthesize(const Rti& example, int width, int height, const SynthesisParams& params) {
+    const auto start = std::chrono::steady_clock::now();
+    if (example.bands < 1 || example.terms < 1 || example.width < 1 || example.height < 1 ||
+        example.coeffs.size() != example.pixelCount() * std::size_t(example.bands) * std::size_t(example.terms))
+        throw Error("the example HSH image is empty or inconsistent", {}, "example");
+    validateSynthesisParams(example.width, example.height, width, height, params);
+    // The HSH basis is orthonormal over the hemisphere: the coefficient planes themselves are the
+    // features (bands x terms channels), their distance the L2 distance of the functions.
+    FeatureImage features(example.width, example.height, example.bands * example.terms);
+    std::copy(example.coeffs.begin(), example.coeffs.end(), features.data.begin());
+    Quilt qu = quilt(std::move(features), width, height, params);
+    RtiSynthesisResult result;
+    Rti& out = result.rti;
+    out.width = width, out.height = height, out.bands = example.bands, out.terms = example.terms;
+    // Cut seams copy example values and blends stay within each term's range: the example's byte
+    // grid holds the output too.
+    out.scale = example.scale, out.bias = example.bias;
+    out.coeffs.resize(std::size_t(width) * height * std::size_t(out.bands) * std::size_t(out.terms));
+    detail::PlanarSource src{example.width, example.height, {}};
+    std::vector<float*> planes;
+    for (int c = 0; c < out.bands * out.terms; ++c) {
+        src.planes.push_back(example.coeffs.data() + std::size_t(c) * example.pixelCount());
+        planes.push_back(out.coeffs.data() + std::size_t(c) * out.pixelCount());
+    }
+    detail::composePlanes(qu.map, src, planes, Exec{params.exec.threads, {}}, &qu.map);
+    result.map = std::move(qu.map);
+    result.stats = std::move(qu.stats);
+    result.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return result;
 }
 
