@@ -11,7 +11,8 @@
 // and from the source map: the largest region copied verbatim from one source offset (fraction
 // of the output) and the fraction of example pixels used. Nearest neighbours are found by the
 // exact fast search of the synthesizer. Uses a crop of tablet1.ptm when the shared data is
-// present, else the synthetic bumpy PTM.
+// present, else the synthetic bumpy PTM. With the shared vase.rti, a second table does the same
+// for an HSH example: quilting its HSH functions against quilting one baked relit image.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -24,6 +25,7 @@
 #include "../tests/synth/bumpy_ptm.hpp"
 #include "ptm/format.hpp"
 #include "ptm/relight.hpp"
+#include "ptm/rti.hpp"
 #include "ptm/synth.hpp"
 #include "search/search.hpp"
 #include "synth_common.hpp"
@@ -44,13 +46,18 @@ std::vector<ptm::Vec3> lights() {
     return l;
 }
 
-// The relit RGB image as a planar 3-channel feature image.
-ptm::FeatureImage relitPlanar(const ptm::Ptm& p, ptm::Vec3 light) {
-    const std::vector<float> rgb = ptm::relightFloat(p, light);
-    ptm::FeatureImage f(p.width(), p.height(), 3);
-    for (std::size_t i = 0; i < p.pixelCount(); ++i)
+// Relit RGB (interleaved) as a planar 3-channel feature image.
+ptm::FeatureImage planarRgb(const std::vector<float>& rgb, int w, int h) {
+    ptm::FeatureImage f(w, h, 3);
+    for (std::size_t i = 0; i < std::size_t(w) * h; ++i)
         for (int c = 0; c < 3; ++c) f.plane(c)[i] = rgb[3 * i + c];
     return f;
+}
+ptm::FeatureImage relitPlanar(const ptm::Ptm& p, ptm::Vec3 light) {
+    return planarRgb(ptm::relightFloat(p, light), p.width(), p.height());
+}
+ptm::FeatureImage relitPlanar(const ptm::Rti& r, ptm::Vec3 light) {
+    return planarRgb(ptm::relightRtiFloat(r, light), r.width, r.height);
 }
 
 // Per-pixel nearest-patch distances of patches of `from` (on a grid) among all patches of `in`.
@@ -117,7 +124,8 @@ struct Row {
     double cohMean = 0, cohP95 = 0, complMean = 0, verbatim = 0, used = 0, seconds = 0;
 };
 
-Row evaluate(const std::string& name, const ptm::Ptm& example, const ptm::Ptm& result, const ptm::SynthesisMap& map,
+template <class Image>
+Row evaluate(const std::string& name, const Image& example, const Image& result, const ptm::SynthesisMap& map,
              double seconds) {
     Row r{name};
     std::vector<double> all;
@@ -137,6 +145,53 @@ Row evaluate(const std::string& name, const ptm::Ptm& example, const ptm::Ptm& r
     r.used = exampleUsed(map);
     r.seconds = seconds;
     return r;
+}
+
+void printRows(const std::vector<Row>& rows) {
+    std::printf("\n%-32s %10s %10s %10s %10s %10s %8s\n", "method", "coh mean", "coh p95", "compl", "verbatim",
+                "used", "time s");
+    for (const Row& r : rows)
+        std::printf("%-32s %10.5f %10.5f %10.5f %9.1f%% %9.1f%% %8.2f\n", r.name.c_str(), r.cohMean, r.cohP95,
+                    r.complMean, 100 * r.verbatim, 100 * r.used, r.seconds);
+}
+
+// The HSH table: a 128x128 crop through the vase's frieze, (a) quilted in its HSH coefficients,
+// (c) quilted as one baked relit image with the HSH carried along by the map.
+void hshTable(const std::string& path, int outSize, const ptm::SynthesisParams& base) {
+    const ptm::Rti full = ptm::readRti(path);
+    ptm::Rti example = full;
+    example.width = example.height = 128;
+    example.coeffs.assign(std::size_t(128) * 128 * 27, 0.0f);
+    const int channels = full.bands * full.terms;
+    for (int c = 0; c < channels; ++c)
+        for (int y = 0; y < 128; ++y)
+            for (int x = 0; x < 128; ++x)
+                example.coeffs[std::size_t(c) * 128 * 128 + std::size_t(y) * 128 + x] =
+                    full.coeffs[std::size_t(c) * full.pixelCount() + std::size_t(y + 170) * full.width + std::size_t(x + 96)];
+    std::printf("\nHSH example: vase.rti crop 128x128 at (96,170), %d channels; same output, parameters and lights\n",
+                channels);
+    std::vector<Row> rows;
+    const ptm::RtiSynthesisResult a = ptm::synthesize(example, outSize, outSize, base);
+    rows.push_back(evaluate("(a) HSH coefficients", example, a.rti, a.map, a.stats.seconds));
+    const ptm::Vec3 baked = ptm::normalized({-0.5f, 0.5f, 0.7f});
+    const std::vector<float> rgb = ptm::relightRtiFloat(example, baked);
+    ptm::Ptm image(128, 128, ptm::Kind::Lrgb);
+    for (std::size_t i = 0; i < image.pixelCount(); ++i) {
+        image.plane(5)[i] = 1.0f;
+        for (int c = 0; c < 3; ++c) image.plane(6 + c)[i] = rgb[3 * i + c];
+    }
+    const ptm::SynthesisResult r = ptm::synthesize(image, outSize, outSize, base);
+    std::vector<float> interleaved(example.pixelCount() * std::size_t(channels));
+    for (std::size_t i = 0; i < example.pixelCount(); ++i)
+        for (int c = 0; c < channels; ++c) interleaved[i * channels + c] = example.coeffs[std::size_t(c) * example.pixelCount() + i];
+    const std::vector<float> out = ptm::applySynthesisMap(r.map, interleaved, 128, 128, channels);
+    ptm::Rti carried = example;
+    carried.width = carried.height = outSize;
+    carried.coeffs.assign(std::size_t(outSize) * outSize * channels, 0.0f);
+    for (std::size_t i = 0; i < carried.pixelCount(); ++i)
+        for (int c = 0; c < channels; ++c) carried.coeffs[std::size_t(c) * carried.pixelCount() + i] = out[i * channels + c];
+    rows.push_back(evaluate("(c) RGB quilting, baked light", example, carried, r.map, r.stats.seconds));
+    printRows(rows);
 }
 
 }  // namespace
@@ -196,11 +251,8 @@ int main(int argc, char** argv) {
         rows.push_back(evaluate("(c) RGB quilting, baked light", ptm::canonicalSplit(example), carried, r.map, r.stats.seconds));
     }
 
-    std::printf("\n%-32s %10s %10s %10s %10s %10s %8s\n", "method", "coh mean", "coh p95", "compl", "verbatim",
-                "used", "time s");
-    for (const Row& r : rows)
-        std::printf("%-32s %10.5f %10.5f %10.5f %9.1f%% %9.1f%% %8.2f\n", r.name.c_str(), r.cohMean, r.cohP95,
-                    r.complMean, 100 * r.verbatim, 100 * r.used, r.seconds);
+    printRows(rows);
+    if (const std::string vase = dataFile("rti/vase.rti"); !vase.empty()) hshTable(vase, outSize, base);
     std::printf("\ncoh/compl: mean squared RGB difference per pixel (0..1 units) to the nearest patch, over all lights;\n"
                 "lower is better. verbatim: largest region copied from one source offset (lower = more varied).\n");
     return 0;

@@ -395,6 +395,27 @@ class Test_synth(Capture):
         self.assertNotEqual(a, read_bytes(self.synth("c.ptm", "--seed", "4")))
         self.assertEqual(a, read_bytes(self.synth("d.ptm", "--seed", "3", "--search", "brute")))
 
+    def test_hsh(self):
+        # An HSH example (converted from the texture fixture) synthesizes an .rti, with the same options.
+        rti = self.path("tex.rti")
+        run("convert", TEXTURE, rti, "--quiet", check=0)
+        def synth(name, *extra):
+            out = self.path(name)
+            run("synth", rti, "--size", "80x72", "-o", out, "--block", "16", "--quiet", *extra, check=0)
+            return out
+        a = read_bytes(synth("a.rti", "--seed", "3", "--map", self.path("a.pfm")))
+        self.assertEqual(a, read_bytes(synth("b.rti", "--seed", "3", "--search", "brute", "--threads", "1")))
+        self.assertNotEqual(a, read_bytes(synth("c.rti", "--seed", "4")))
+        for extra in (("--tile",), ("--seam", "blend", "--overlap", "4", "--tolerance", "0")):
+            fast = read_bytes(synth("f.rti", "--seed", "5", *extra))
+            self.assertEqual(fast, read_bytes(synth("g.rti", "--seed", "5", "--search", "brute", *extra)), extra)
+        meta = info(self.path("a.rti"))
+        self.assertEqual((meta["format"], meta["width"], meta["height"], meta["terms"]), ("HSH RTI", 80, 72, 9))
+        self.assertTrue(os.path.getsize(self.path("a.pfm")) > 80 * 72 * 12)
+        self.assertUsage("synth", rti, "--size", "80x72", "-o", self.path("x.ptm"), mention=".rti")
+        self.assertUsage("synth", rti, "--size", "80x72", "--basis", "disk", "-o", self.path("x.rti"), mention="--basis")
+        self.assertUsage("synth", TEXTURE, "--size", "80x72", "-o", self.path("x.rti"), mention=".rti")
+
     def test_tile_and_blend(self):
         cut = read_bytes(self.synth("cut.ptm", "--seed", "1"))
         tiled = self.synth("tile.ptm", "--seed", "1", "--tile")
