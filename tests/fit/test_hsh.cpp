@@ -257,3 +257,40 @@ TEST(HshWrite, MalformedImagesAreRejectedAndLeaveNoFile) {
     EXPECT_EQ(back.coeffs, r.coeffs);
     std::filesystem::remove_all(dir);
 }
+
+TEST(HshNormals, LambertianSurfacesGiveTheirNormals) {
+    // A Lambertian relief (normals tilted up to 25°) under 30 lights, fitted, then rtiNormals.
+    const int w = 24, h = 16;
+    const auto lights = fittest::spreadLights(30);
+    std::vector<Vec3> truth;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const double tilt = 25.0 * M_PI / 180 * (x + 0.5) / w, az = 2 * M_PI * (y + 0.5) / h;
+            truth.push_back({float(std::sin(tilt) * std::cos(az)), float(std::sin(tilt) * std::sin(az)), float(std::cos(tilt))});
+        }
+    std::vector<std::vector<float>> images;
+    std::vector<ImageView> views;
+    for (const auto& l : lights) {
+        std::vector<float> im(std::size_t(w) * h * 3);
+        for (std::size_t p = 0; p < truth.size(); ++p) {
+            const double d = std::max(0.0, double(truth[p].x) * l.x + double(truth[p].y) * l.y + double(truth[p].z) * l.z);
+            for (int b = 0; b < 3; ++b) im[p * 3 + b] = float(0.8 * d * (0.6 + 0.2 * b));
+        }
+        images.push_back(std::move(im));
+    }
+    for (const auto& im : images) views.push_back(ImageView::packed(im.data(), w, h, 3, SampleType::F32));
+    const Rti rti = fitHsh(views, lights, orderOptions(3)).rti;
+    const std::vector<float> n = rtiNormals(rti);
+    double worst = 0;
+    for (std::size_t p = 0; p < truth.size(); ++p) {
+        const double dot = n[3 * p] * truth[p].x + n[3 * p + 1] * truth[p].y + n[3 * p + 2] * truth[p].z;
+        worst = std::max(worst, std::acos(std::min(1.0, dot)) * 180 / M_PI);
+    }
+    EXPECT_LT(worst, 3.0);
+    // Black pixels face the camera; a malformed image is refused.
+    Rti black = rti;
+    std::fill(black.coeffs.begin(), black.coeffs.end(), 0.0f);
+    EXPECT_EQ(rtiNormals(black)[2], 1.0f);
+    black.coeffs.pop_back();
+    EXPECT_THROW(rtiNormals(black), Error);
+}

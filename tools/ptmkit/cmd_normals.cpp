@@ -3,6 +3,7 @@
 #include "image_save.hpp"
 #include "inputs.hpp"
 #include "ptm/relight.hpp"
+#include "ptm/rti.hpp"
 
 namespace ptmkit {
 namespace {
@@ -17,8 +18,14 @@ int runNormals(const Args& args) {
     if (depth != 8 && depth != 16) throw UsageError("--depth: 8 or 16");
     checkOutputFolder(out);
 
-    const ptm::Ptm p = loadPtm(in, args);
-    FloatImage img{p.width(), p.height(), 3, ptm::computeNormals(p, makeExec(args)), {"R", "G", "B"}, {}};
+    FloatImage img;
+    if (inputTypeFor(in) == InputType::Rti) {
+        const ptm::Rti r = ptm::readRti(in);
+        img = FloatImage{r.width, r.height, 3, ptm::rtiNormals(r, makeExec(args)), {"R", "G", "B"}, {}};
+    } else {
+        const ptm::Ptm p = loadPtm(in, args);
+        img = FloatImage{p.width(), p.height(), 3, ptm::computeNormals(p, makeExec(args)), {"R", "G", "B"}, {}};
+    }
     // The core's y axis points up the image (OpenGL's tangent space); DirectX's points down.
     const bool flipY = convention == "dx";
     const bool encode = !isFloatType(type);  // integer images hold (n + 1) / 2
@@ -36,9 +43,10 @@ int runNormals(const Args& args) {
 
 Command makeNormalsCommand() {
     return {"normals",
-            "tangent-space normal map of a PTM (16-bit PNG or float EXR)",
+            "tangent-space normal map of a PTM or HSH .rti (16-bit PNG or float EXR)",
             "ptmkit normals FILE -o OUT.png|.exr|.tif [--convention gl|dx] [--depth 8|16]\n\n"
-            "Normals from the maximum of each pixel's luminance polynomial. PNG/PPM store (n+1)/2\n"
+            "Normals from the maximum of each pixel's luminance polynomial (an HSH .rti: the least-squares\n"
+            "Lambertian normal of its function over the hemisphere). PNG/PPM store (n+1)/2\n"
             "(16-bit by default); EXR/TIFF/PFM store n itself, components in [-1,1]. --convention dx\n"
             "flips y (DirectX/Unreal); gl (default) is y up (OpenGL/Blender/Unity).",
             {{"out", true, "output image", "OUT", 'o'},

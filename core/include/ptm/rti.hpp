@@ -57,6 +57,12 @@ void writeRti(const std::string& path, const Rti& rti);
 /// the horizon is treated as on it, cos(theta) clamped to [0, 1]).
 std::array<float, 9> hshBasis(Vec3 light);
 
+/// Per-pixel unit surface normals, w*h*3 floats (x right, y up the image, z towards the viewer),
+/// top row first: the least-squares Lambertian normal of the pixel's function (bands summed),
+/// sampled under 64 lights spread over the hemisphere — one 3 x terms matrix times the
+/// coefficients. Black pixels get (0, 0, 1).
+std::vector<float> rtiNormals(const Rti& rti, const Exec& exec = {});
+
 /// Relit image, w*h*3 floats (R, G, B), each band clamp(sum_t value_t * H_t, 0, 1), top row first.
 std::vector<float> relightRtiFloat(const Rti& rti, Vec3 light, const Exec& exec = {});
 /// Relit 8-bit image, w*h*3 bytes: the float result * 255 rounded half up.

@@ -4,9 +4,12 @@
 
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <string>
 #include <span>
 #include <vector>
 
+#include "ptm/error.hpp"
 #include "ptm/fit.hpp"
 
 namespace ptm::detail {
@@ -155,5 +158,32 @@ std::vector<float> regionLuminance(const ImageView& v, const Rect& r);
 
 /// Validates a view against the expected size / channel count; `what` names it in errors.
 void checkView(const ImageView& v, int width, int rows, const std::string& what);
+
+/// Fitters: the output size is within 1..Ptm::kMaxDimension (ptm::Error otherwise).
+inline void checkFitSize(int width, int height) {
+    if (width < 1 || height < 1 || width > Ptm::kMaxDimension || height > Ptm::kMaxDimension)
+        throw Error("image size " + std::to_string(width) + "x" + std::to_string(height) + " is not in 1.." +
+                    std::to_string(Ptm::kMaxDimension));
+}
+
+/// Fitters: per-image gains, N of them, positive and finite; empty = all 1.
+inline std::vector<float> checkedGains(std::vector<float> gains, int n) {
+    if (gains.empty()) gains.assign(std::size_t(n), 1.0f);
+    if (int(gains.size()) != n)
+        throw Error(std::to_string(gains.size()) + " gains for " + std::to_string(n) + " images", {}, "gains");
+    for (float g : gains)
+        if (!(g > 0) || !std::isfinite(g)) throw Error("gains must be positive and finite", {}, "gains");
+    return gains;
+}
+
+/// Fitters: records that rows [y0, y0 + rows) of image `index` arrived (`seen` is N × height);
+/// a row that arrives twice is an error.
+inline void markRows(std::vector<std::uint8_t>& seen, int height, int index, int y0, int rows) {
+    for (int y = y0; y < y0 + rows; ++y) {
+        auto& s = seen[std::size_t(index) * std::size_t(height) + std::size_t(y)];
+        if (s) throw Error("image " + std::to_string(index) + ": row " + std::to_string(y) + " added twice");
+        s = 1;
+    }
+}
 
 }  // namespace ptm::detail

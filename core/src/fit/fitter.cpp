@@ -139,13 +139,7 @@ struct Fitter::Impl {
                         " channels, the first image had " + std::to_string(channels));
     }
 
-    void markRows(int index, int y0, int rows) {
-        for (int y = y0; y < y0 + rows; ++y) {
-            auto& s = seen[std::size_t(index) * height + y];
-            if (s) throw Error("image " + std::to_string(index) + ": row " + std::to_string(y) + " added twice");
-            s = 1;
-        }
-    }
+    void markRows(int index, int y0, int rows) { detail::markRows(seen, height, index, y0, rows); }
 
     // Writes the coefficients of pixel (x, y) from its per-channel fit f (gray: f[0] only).
     void writePixel(float f[3][6], const float* r, int x, int y) {
@@ -435,9 +429,7 @@ struct Fitter::Impl {
 };
 
 Fitter::Fitter(int width, int height, std::span<const Vec3> lights, FitOptions options) : impl_(nullptr) {
-    if (width < 1 || height < 1 || width > Ptm::kMaxDimension || height > Ptm::kMaxDimension)
-        throw Error("image size " + std::to_string(width) + "x" + std::to_string(height) + " is not in 1.." +
-                    std::to_string(Ptm::kMaxDimension));
+    detail::checkFitSize(width, height);
     auto impl = std::make_unique<Impl>();
     impl->lights = checkLights(lights);
     impl->n = int(lights.size());
@@ -446,11 +438,7 @@ Fitter::Fitter(int width, int height, std::span<const Vec3> lights, FitOptions o
         throw Error("trimming " + std::to_string(options.trimDark) + " dark and " + std::to_string(options.trimBright) +
                         " bright samples of " + std::to_string(n) + " leaves fewer than 6",
                     {}, "trim");
-    if (options.gains.empty()) options.gains.assign(std::size_t(n), 1.0f);
-    if (int(options.gains.size()) != n)
-        throw Error(std::to_string(options.gains.size()) + " gains for " + std::to_string(n) + " images", {}, "gains");
-    for (float g : options.gains)
-        if (!(g > 0) || !std::isfinite(g)) throw Error("gains must be positive and finite", {}, "gains");
+    options.gains = detail::checkedGains(std::move(options.gains), n);
     impl->width = width;
     impl->height = height;
     impl->opt = std::move(options);

@@ -141,13 +141,7 @@ struct HshFitter::Impl {
         if (trimmed() && kept.empty()) kept.assign(pixels() * std::size_t(words), 0);
     }
 
-    void markRows(int index, int y0, int rows) {
-        for (int y = y0; y < y0 + rows; ++y) {
-            auto& s = seen[std::size_t(index) * height + y];
-            if (s) throw Error("image " + std::to_string(index) + ": row " + std::to_string(y) + " added twice");
-            s = 1;
-        }
-    }
+    void markRows(int index, int y0, int rows) { detail::markRows(seen, height, index, y0, rows); }
 
     // Sample i of pixel p (three band values) into the pixel's sums.
     void accumulate(std::size_t p, int i, float r, float g, float b) {
@@ -459,9 +453,7 @@ struct HshFitter::Impl {
 };
 
 HshFitter::HshFitter(int width, int height, std::span<const Vec3> lights, HshFitOptions options) : impl_(nullptr) {
-    if (width < 1 || height < 1 || width > Ptm::kMaxDimension || height > Ptm::kMaxDimension)
-        throw Error("image size " + std::to_string(width) + "x" + std::to_string(height) + " is not in 1.." +
-                    std::to_string(Ptm::kMaxDimension));
+    detail::checkFitSize(width, height);
     auto impl = std::make_unique<Impl>();
     impl->terms = termsOfOrder(options.order);
     const std::vector<Vec3> checked = checkLights(lights);
@@ -472,11 +464,7 @@ HshFitter::HshFitter(int width, int height, std::span<const Vec3> lights, HshFit
                         " bright samples of " + std::to_string(n) + " leaves fewer than the " +
                         std::to_string(impl->terms) + " HSH terms",
                     {}, "trim");
-    if (options.gains.empty()) options.gains.assign(std::size_t(n), 1.0f);
-    if (int(options.gains.size()) != n)
-        throw Error(std::to_string(options.gains.size()) + " gains for " + std::to_string(n) + " images", {}, "gains");
-    for (float g : options.gains)
-        if (!(g > 0) || !std::isfinite(g)) throw Error("gains must be positive and finite", {}, "gains");
+    options.gains = detail::checkedGains(std::move(options.gains), n);
     for (double r : options.ridges)
         if (!(r >= 0) || !std::isfinite(r)) throw Error("ridge strengths must be finite and >= 0", {}, "ridge");
     impl->width = width, impl->height = height;
@@ -551,11 +539,7 @@ void HshEvaluator::add(int index, const ImageView& v, int y0) {
     const int n = int(im.basis.size()), w = rti.width;
     checkRows(index, n, y0, v.height, rti.height);
     detail::checkView(v, w, v.height, "image " + std::to_string(index));
-    for (int y = y0; y < y0 + v.height; ++y) {
-        auto& s = im.seen[std::size_t(index) * rti.height + y];
-        if (s) throw Error("image " + std::to_string(index) + ": row " + std::to_string(y) + " added twice");
-        s = 1;
-    }
+    detail::markRows(im.seen, rti.height, index, y0, v.height);
     const auto& h = im.basis[std::size_t(index)];
     detail::parallelFor(v.height, rowGrain(w), im.opt.exec, [&](std::int64_t r0, std::int64_t r1) {
         RowReader reader(im.opt.linearize);
