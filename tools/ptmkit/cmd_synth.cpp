@@ -8,6 +8,7 @@
 #include "inputs.hpp"
 #include "ptm/error.hpp"
 #include "ptm/format.hpp"
+#include "ptm/rti.hpp"
 #include "ptm/synth.hpp"
 
 namespace ptmkit {
@@ -49,6 +50,17 @@ std::string optionFor(const std::string& field) {
     return field;
 }
 
+void printStats(const std::string& out, int w, int h, int exampleW, int exampleH, const ptm::SynthesisStats& s) {
+    std::printf("%s: %dx%d from %dx%d, %d blocks, %.2f s, mean candidate set %.1f\n", out.c_str(), w, h, exampleW,
+                exampleH, s.blocks, s.seconds, s.meanAccepted);
+    if (!s.rejectedAtLevel.empty()) {
+        std::printf("fast search: rejected by the spectral bound %.2f%%, by 1/2/4 boxes:", 100 * s.rejectedBySpectralBound);
+        for (double f : s.rejectedAtLevel) std::printf(" %.2f%%", 100 * f);
+        std::printf(", by partial distance %.2f%%, measured %.2f%%\n", 100 * s.rejectedByPartialDistance,
+                    100 * s.fullDistanceFraction);
+    }
+}
+
 void saveMap(const std::string& path, const ptm::SynthesisMap& m) {
     FloatImage img{m.width, m.height, 3, std::vector<float>(std::size_t(m.width) * m.height * 3), {"source.x", "source.y", "weight"}, {}};
     for (std::size_t i = 0; i < std::size_t(m.width) * m.height; ++i) {
@@ -60,14 +72,31 @@ void saveMap(const std::string& path, const ptm::SynthesisMap& m) {
     writeImage(path, img);
 }
 
+// The engine's range checks, as usage errors that name the option.
+void validateParams(int exampleWidth, int exampleHeight, std::pair<int, int> size, const ptm::SynthesisParams& p) {
+    try {
+        ptm::validateSynthesisParams(exampleWidth, exampleHeight, size.first, size.second, p);
+    } catch (const ptm::Error& e) {
+        throw UsageError(optionFor(e.field()) + ": " + e.reason());
+    }
+}
+
 int runSynth(const Args& args) {
     args.expectPositionals(1, "one example FILE");
     const std::string in = args.positionals()[0], out = args.require("out");
     const auto size = args.getSize("size");
     if (!size) throw UsageError("--size WxH is required");
+    // An HSH example synthesizes an .rti, a PTM example a PTM.
+    const bool hshExample = inputTypeFor(in) == InputType::Rti;
+    if (hshExample && fileExtension(out) != "rti")
+        throw UsageError("an HSH example synthesizes an .rti: name the output *.rti");
+    if (!hshExample && fileExtension(out) == "rti")
+        throw UsageError("a PTM example synthesizes a PTM: .rti outputs need an .rti example");
+    if (hshExample && (args.has("basis") || args.has("space") || args.has("colour-weight")))
+        throw UsageError("--basis, --space and --colour-weight apply to PTM examples; an .rti is compared in its own HSH basis");
     FilePlan files;
     files.input(in, "example");
-    files.output(out, "-o", kPtmOutput);
+    files.output(out, "-o", hshExample ? kRtiOutput : kPtmOutput);
     if (const auto m = args.get("map")) files.output(*m, "--map", kFloatImageOutput);
     files.check();
 
@@ -88,12 +117,23 @@ int runSynth(const Args& args) {
     p.search = choice(args, "search", p.search, {{"fast", ptm::SearchMode::Fast}, {"brute", ptm::SearchMode::Brute}});
     p.preventVerbatim = !args.has("allow-verbatim");
 
-    const ptm::Ptm example = loadPtm(in, args);
-    try {
-        ptm::validateSynthesisParams(example.width(), example.height(), size->first, size->second, p);
-    } catch (const ptm::Error& e) {
-        throw UsageError(optionFor(e.field()) + ": " + e.reason());
+    if (hshExample) {
+        // HSH: the coefficients are the features (an orthonormal basis already).
+        const ptm::Rti example = ptm::readRti(in);
+        validateParams(example.width, example.height, *size, p);
+        ptm::RtiSynthesisResult r;
+        {
+            Progress bar("synthesizing", args.quiet());
+            p.exec = makeExec(args, &bar);
+            r = ptm::synthesize(example, size->first, size->second, p);
+        }
+        ptm::writeRti(out, r.rti);
+        if (const auto m = args.get("map")) saveMap(*m, r.map);
+        if (!args.quiet()) printStats(out, size->first, size->second, example.width, example.height, r.stats);
+        return 0;
     }
+    const ptm::Ptm example = loadPtm(in, args);
+    validateParams(example.width(), example.height(), *size, p);
     ptm::SynthesisResult r;
     {
         Progress bar("synthesizing", args.quiet());
@@ -102,16 +142,7 @@ int runSynth(const Args& args) {
     }
     savePtm(out, r.ptm);
     if (const auto m = args.get("map")) saveMap(*m, r.map);
-    if (!args.quiet()) {
-        std::printf("%s: %dx%d from %dx%d, %d blocks, %.2f s, mean candidate set %.1f\n", out.c_str(), size->first,
-                    size->second, example.width(), example.height(), r.stats.blocks, r.stats.seconds, r.stats.meanAccepted);
-        if (!r.stats.rejectedAtLevel.empty()) {
-            std::printf("fast search: rejected by the spectral bound %.2f%%, by 1/2/4 boxes:", 100 * r.stats.rejectedBySpectralBound);
-            for (double f : r.stats.rejectedAtLevel) std::printf(" %.2f%%", 100 * f);
-            std::printf(", by partial distance %.2f%%, measured %.2f%%\n", 100 * r.stats.rejectedByPartialDistance,
-                        100 * r.stats.fullDistanceFraction);
-        }
-    }
+    if (!args.quiet()) printStats(out, size->first, size->second, example.width(), example.height(), r.stats);
     return 0;
 }
 
@@ -119,14 +150,16 @@ Command makeSynthCommand() {
     return {"synth",
             "synthesize a larger or tileable PTM from an example (block quilting of reflectance functions)",
             "ptmkit synth EXAMPLE --size WxH -o OUT.ptm [--block B] [--overlap O] [--tolerance E] [--seam cut|blend]\n"
-            "             [--feather F] [--tile] [--seed S] [--basis legendre|disk] [--search fast|brute] [--map MAP.exr]\n\n"
+            "             [--feather F] [--tile] [--seed S] [--basis legendre|disk] [--search fast|brute] [--map MAP.exr]\n"
+            "ptmkit synth EXAMPLE.rti --size WxH -o OUT.rti [the same options but --basis/--space/--colour-weight]\n\n"
             "Quilts B x B blocks of the example in raster order, comparing pixels as functions in an orthonormal\n"
             "basis, picking at random among candidates within (1+E) of the best overlap error, and joining them\n"
             "along minimum-error cuts. The same seed gives the same output on any thread count; --search brute\n"
             "(the reference) picks exactly what fast picks. --map writes, per output pixel, the example pixel\n"
             "it came from (channels source.x, source.y, weight): `ptmkit apply-map` applies it to other maps.\n"
+            "An HSH .rti example is quilted in its own (orthonormal) HSH coefficients into an .rti.\n"
             "See docs/synthesis.md.",
-            {{"out", true, "output PTM (.ptm, or a coefficient image .exr/.tif)", "OUT", 'o'},
+            {{"out", true, "output PTM (.ptm, or a coefficient image .exr/.tif), or .rti for an .rti example", "OUT", 'o'},
              {"size", true, "output size", "WxH"},
              {"block", true, "block size in pixels (default 32)", "B"},
              {"overlap", true, "overlap in pixels (default block/6)", "O"},

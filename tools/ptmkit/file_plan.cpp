@@ -12,6 +12,8 @@ namespace ptmkit {
 
 const OutputKind kPtmOutput{{"ptm", "exr", "tif", "tiff"}};
 const OutputKind kPtmFileOutput{{"ptm"}};
+const OutputKind kRtiOutput{{"rti"}};
+const OutputKind kReflectanceOutput{{"ptm", "rti", "exr", "tif", "tiff"}};
 const OutputKind kImageOutput{{"png", "ppm", "pgm", "pfm", "exr", "tif", "tiff"}};
 const OutputKind kFloatImageOutput{{"pfm", "exr", "tif", "tiff"}};
 const OutputKind kLpOutput{{"lp"}};

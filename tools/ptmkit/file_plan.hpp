@@ -18,6 +18,10 @@ struct OutputKind {
 extern const OutputKind kPtmOutput;
 /// A .ptm file only.
 extern const OutputKind kPtmFileOutput;
+/// An HSH .rti file.
+extern const OutputKind kRtiOutput;
+/// A PTM (as kPtmOutput) or an HSH .rti.
+extern const OutputKind kReflectanceOutput;
 /// A picture (image_save.hpp): .png .ppm .pgm .pfm .exr .tif .tiff.
 extern const OutputKind kImageOutput;
 /// A float picture: .pfm .exr .tif .tiff.
