@@ -441,7 +441,7 @@ class Test_convert(Tmp):
         self.assertUsage("convert", DOME, out, "--format", "lrgb", "--jpeg", "90", mention="--jpeg")
         self.assertUsage("convert", DOME, out, "--jpeg", "0")
         self.assertUsage("convert", DOME, out, "--version", "PTM_2.0")
-        self.assertUsage("convert", DOME, self.path("o.png"), mention="OUT writes .ptm, .exr, .tif or .tiff")
+        self.assertUsage("convert", DOME, self.path("o.png"), mention="OUT writes .ptm, .rti, .exr, .tif or .tiff")
         self.assertUsage("convert", DOME, out, "--lights", "3")
         self.assertFalse(os.listdir(self.dir))
 
@@ -620,7 +620,8 @@ class Test_realdata(RealData):
         out = self.path("v.png")
         run("relight", vase, "--light", "0.3,0.3", "-o", out, check=0)
         self.assertUsage("relight", vase, "--light", "0,0,1", "--mode", "specular", "-o", out, mention="needs a PTM")
-        self.assertUsage("normals", vase, "-o", self.path("n.png"), mention="not a PTM")
+        run("normals", vase, "-o", self.path("n.png"), check=0)  # HSH normals (rtiNormals)
+        self.assertEqual(read_png(self.path("n.png"))[:3], (320, 470, 3))
         self.assertEqual(read_png(out)[:3], (320, 470, 3))
         conv = self.path("v.ptm")
         run("convert", vase, conv, "--quiet", check=0)

@@ -182,7 +182,7 @@ class Test_safety(Guarded):
         cases = [(("relight", t, "--light", "0,0,1", "-o", "x.jpg"), "-o writes .png, .ppm, .pgm, .pfm, .exr, .tif or .tiff"),
                  (("normals", t, "-o", "x.ptm"), "-o writes .png"),
                  (("albedo", t, "-o", "x"), "(the name has no extension)"),
-                 (("convert", t, "x.png"), "OUT writes .ptm, .exr, .tif or .tiff"),
+                 (("convert", t, "x.png"), "OUT writes .ptm, .rti, .exr, .tif or .tiff"),
                  (("synth", TEXTURE, "--size", "80x80", "-o", "x.png"), "-o writes .ptm, .exr, .tif or .tiff"),
                  (("apply-map", "m.exr", t, "-o", "x.png"), "-o writes .ptm, .exr, .tif or .tiff"),
                  (("apply-map", "m.exr", "in.png", "-o", "x.ptm"), "-o writes .png")]
