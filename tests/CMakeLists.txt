@@ -30,7 +30,7 @@ endforeach()
 
 # The fitting suite decodes the real PNG captures with libpng (core itself has no PNG).
 if(TARGET test_fit AND PNG_FOUND)
-  target_link_libraries(test_fit PRIVATE PNG::PNG)
+  target_link_libraries(test_fit PRIVATE PNG::PNG Eigen3::Eigen)
   target_compile_definitions(test_fit PRIVATE PTMKIT_TEST_HAVE_PNG=1)
 endif()
 

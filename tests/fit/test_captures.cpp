@@ -7,12 +7,14 @@
 #ifdef PTMKIT_TEST_HAVE_PNG
 #include <png.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
 
 #include "fit/fit_detail.hpp"
 #include "ptm/error.hpp"
 #include "ptm/fit.hpp"
+#include "ptm/format.hpp"
 #include "ptm/lights.hpp"
 #include "test_data.hpp"
 
@@ -278,6 +280,127 @@ TEST(Captures, ObjectFitsReachTheLeastSquaresOptimum) {
         EXPECT_LE(rr.rmse, optimum * 1.01) << name;
         EXPECT_LE(oursSse, alsSse * 1.03) << name;
         for (float v : lrgb.data()) ASSERT_TRUE(std::isfinite(v));
+    }
+}
+
+namespace {
+
+// The optimal bilinear LRGB of every pixel, computed independently of the fitter: with A = QR
+// (Eigen's Householder QR of the 12×6 design), the best rank-1 a·cᵀ of Σ|I_i − c·(A_i·a)|² is
+// R⁻¹ times the top singular pair of QᵀI. `meanUnit` splits it with mean L = 1 over the lights
+// (C = the mean colour), otherwise with C's largest component 1.
+Ptm referenceLrgb(const std::vector<Photo>& photos, const std::vector<Vec3>& lights, bool meanUnit) {
+    const int n = int(photos.size()), w = photos[0].w, h = photos[0].h;
+    Eigen::MatrixXd A(n, 6);
+    for (int i = 0; i < n; ++i) {
+        const Vec3 l = normalized(lights[std::size_t(i)]);
+        A.row(i) << double(l.x) * l.x, double(l.y) * l.y, double(l.x) * l.y, l.x, l.y, 1.0;
+    }
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
+    const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(n, 6);
+    const Eigen::MatrixXd R = qr.matrixQR().topLeftCorner(6, 6).triangularView<Eigen::Upper>();
+    const Eigen::VectorXd meanRow = A.colwise().mean();
+    Ptm out(w, h, Kind::Lrgb);
+    Eigen::MatrixXd I(n, 3);
+    for (std::size_t q = 0; q < out.pixelCount(); ++q) {
+        for (int i = 0; i < n; ++i)
+            for (int c = 0; c < 3; ++c) I(i, c) = photos[std::size_t(i)].rgb[q * 3 + c] / 255.0;
+        const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Q.transpose() * I, Eigen::ComputeThinU | Eigen::ComputeThinV);
+        Eigen::Vector3d c = svd.matrixV().col(0);
+        Eigen::VectorXd a = R.triangularView<Eigen::Upper>().solve(svd.matrixU().col(0) * svd.singularValues()(0));
+        if (c.sum() < 0) c = -c, a = -a;
+        const double meanL = meanRow.dot(a), cmax = c.maxCoeff();
+        const bool lit = svd.singularValues()(0) > 1e-9 && meanL > 1e-9 && cmax > 0;
+        const double s = !lit ? 0.0 : meanUnit ? 1.0 / meanL : cmax;
+        for (int k = 0; k < 6; ++k) out.plane(k)[q] = lit ? float(a(k) * s) : (k == 5 ? 1.0f : 0.0f);
+        for (int k = 0; k < 3; ++k) out.plane(6 + k)[q] = lit ? float(std::max(0.0, c(k)) / s) : 0.0f;
+    }
+    return out;
+}
+
+// RMSE in 8-bit levels of `p` relit at each photo's light (clamped to [0, 1], as a viewer shows
+// it) against the photos, over the pixels where `mask` is set (every pixel when empty).
+double relitRmse(const Ptm& p, const std::vector<Photo>& photos, const std::vector<Vec3>& lights,
+                 const std::vector<bool>& mask) {
+    double sse = 0, count = 0;
+    for (std::size_t i = 0; i < photos.size(); ++i) {
+        const Vec3 l = normalized(lights[i]);
+        const double row[6] = {double(l.x) * l.x, double(l.y) * l.y, double(l.x) * l.y, l.x, l.y, 1.0};
+        for (std::size_t q = 0; q < p.pixelCount(); ++q) {
+            if (!mask.empty() && !mask[q]) continue;
+            for (int c = 0; c < 3; ++c) {
+                double v = 0;
+                if (p.kind() == Kind::Lrgb) {
+                    for (int k = 0; k < 6; ++k) v += row[k] * p.plane(k)[q];
+                    v *= p.plane(6 + c)[q];
+                } else {
+                    for (int k = 0; k < 6; ++k) v += row[k] * p.plane(rgbCoeffPlane(c, k))[q];
+                }
+                const double e = std::clamp(v, 0.0, 1.0) * 255.0 - photos[i].rgb[q * 3 + c];
+                sse += e * e, count += 1;
+            }
+        }
+    }
+    return std::sqrt(sse / count);
+}
+
+Ptm writtenAndReadBack(const Ptm& p, const WriteOptions& o = {}) { return decodePtm(encodePtm(p, o)); }
+
+std::string scales(const Ptm& p) {
+    const PtmHeader h = parsePtmHeader(encodePtm(p));
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%.3g %.3g %.3g %.3g %.3g %.3g", double(h.info.scale[0]), double(h.info.scale[1]),
+                  double(h.info.scale[2]), double(h.info.scale[3]), double(h.info.scale[4]), double(h.info.scale[5]));
+    return buf;
+}
+
+}  // namespace
+
+// The table of bench/RESULTS.md ("Fit fidelity"): what users keep is the file, so every figure
+// relights the file as written and read back; the reference is the optimal bilinear LRGB from
+// Eigen (the better of its two splits), written by the same writer.
+TEST(Captures, WrittenLrgbIsWithinThreePercentOfTheQuantisedOptimum) {
+    PTMKIT_REQUIRE_DATA(root, "captures");
+    const auto lights = chromeLights(root).lights;
+    std::printf("| capture | region | RGB written / optimum | LRGB written | optimal bilinear LRGB, quantised | ratio | "
+                "JPEG q90 bytes | JPEG q90 | JPEG / LRGB |\n|---|---|---|---|---|---|---|---|---|\n");
+    for (const char* name : {"rock", "gray", "buddha"}) {
+        const auto photos = readSet(root + "/" + name, name);
+        std::vector<ImageView> views;
+        for (const auto& p : photos) views.push_back(p.view());
+        const Photo maskPng = readPng(root + "/" + name + "/" + name + ".mask.png");
+        std::vector<bool> inside(maskPng.rgb.size() / 3);
+        for (std::size_t q = 0; q < inside.size(); ++q) inside[q] = maskPng.rgb[q * 3] >= 128;
+        FitOptions o;
+        o.kind = Kind::Rgb;
+        const Ptm rgb = fitPtm(views, lights, o);
+        o.kind = Kind::Lrgb;
+        const Ptm lrgb = fitPtm(views, lights, o);
+        const Ptm rgbFile = writtenAndReadBack(rgb), lrgbFile = writtenAndReadBack(lrgb);
+        const Ptm refMean = writtenAndReadBack(referenceLrgb(photos, lights, true));
+        const Ptm refMax = writtenAndReadBack(referenceLrgb(photos, lights, false));
+        WriteOptions jpeg;
+        jpeg.format = FileFormat::JpegLrgb;
+        jpeg.jpegQuality = 90;
+        const std::size_t jpegBytes = encodePtm(lrgb, jpeg).size();
+        const Ptm jpegFile = writtenAndReadBack(lrgb, jpeg);
+        std::printf("(%s: LRGB scales %s; reference scales, mean-L split %s)\n", name, scales(lrgb).c_str(),
+                    scales(referenceLrgb(photos, lights, true)).c_str());
+        for (const bool masked : {true, false}) {
+            const std::vector<bool> region = masked ? inside : std::vector<bool>{};
+            // The RGB optimum: the per-channel least-squares fit in float, unquantised.
+            const double rgbRatio = relitRmse(rgbFile, photos, lights, region) / relitRmse(rgb, photos, lights, region);
+            const double ours = relitRmse(lrgbFile, photos, lights, region);
+            const double ref = std::min(relitRmse(refMean, photos, lights, region), relitRmse(refMax, photos, lights, region));
+            const double jpegError = relitRmse(jpegFile, photos, lights, region);
+            std::printf("refs: mean-L %.3f max-C %.3f\n", relitRmse(refMean, photos, lights, region), relitRmse(refMax, photos, lights, region));
+            std::printf("| %s | %s | %.3f | %.2f | %.2f | %.3fx | %zu | %.2f | %.3fx |\n", name, masked ? "mask" : "frame",
+                        rgbRatio, ours, ref, ours / ref, jpegBytes, jpegError, jpegError / ours);
+            EXPECT_LE(ours, ref * 1.03) << name << (masked ? " inside the mask" : " whole frame");
+            // Measured 1.015-1.092 (the whole frame is mostly black, where the float error is
+            // small and the 8-bit step shows most): a guard against a coarser RGB writer.
+            EXPECT_LE(rgbRatio, 1.12) << name;
+        }
     }
 }
 

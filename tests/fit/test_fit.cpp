@@ -133,8 +133,8 @@ TEST(Fit, RgbRecoversThePtmThatMadeTheImages) {
     EXPECT_EQ(fit.attributes.at("ptm:colorspace"), "sRGB");
 }
 
-TEST(Fit, LrgbReproducesAnLrgbModelExactlyAndMeanColour) {
-    // Photos = colour · biquadratic: the LRGB fit must reproduce them and C = mean colour.
+TEST(Fit, LrgbReproducesAnLrgbModelExactlyAndItsColour) {
+    // Photos = colour · biquadratic: the LRGB fit must reproduce them and C ∝ the mean colour.
     const int w = 16, h = 8;
     fittest::Capture cap;
     cap.width = w, cap.height = h;
@@ -155,12 +155,14 @@ TEST(Fit, LrgbReproducesAnLrgbModelExactlyAndMeanColour) {
     }
     const Ptm fit = fitPtm(cap.views(), cap.lights, opts(Kind::Lrgb));
     EXPECT_LT(std::sqrt(lrgbSse(fit, cap) / (12.0 * w * h * 3)), 1e-5);
-    for (std::size_t q = 0; q < truth.size(); ++q)
-        for (int c = 0; c < 3; ++c) {
-            double mean = 0;
-            for (const auto& im : cap.images) mean += im[q * 3 + c] / 12.0;
-            EXPECT_NEAR(fit.plane(6 + c)[q], mean, 1e-4);
-        }
+    // The split: C is the mean colour scaled so its largest component is 1.
+    for (std::size_t q = 0; q < truth.size(); ++q) {
+        double mean[3] = {};
+        for (const auto& im : cap.images)
+            for (int c = 0; c < 3; ++c) mean[c] += im[q * 3 + c] / 12.0;
+        const double top = std::max({mean[0], mean[1], mean[2]});
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(fit.plane(6 + c)[q], mean[c] / top, 1e-4);
+    }
 }
 
 TEST(Fit, LrgbIsTheBilinearOptimum) {
@@ -377,11 +379,12 @@ TEST(Fit, GainsUndoPerImageIntensity) {
     auto o = opts(Kind::Lrgb);
     o.gains = gains;
     const Ptm g = fitPtm(cap.views(), cap.lights, o);
-    // Same up to the common level (mean flicker 0.9): colour scales, the polynomial does not.
+    // Same up to the common level (mean flicker 0.9): the polynomial scales (it carries the
+    // brightness), the colour does not.
     const float level = 0.9f;
     for (std::size_t q = 0; q < ref.pixelCount(); ++q) {
-        for (int k = 0; k < 6; ++k) ASSERT_NEAR(g.plane(k)[q], ref.plane(k)[q], 1e-4);
-        for (int c = 6; c < 9; ++c) ASSERT_NEAR(g.plane(c)[q], ref.plane(c)[q] * level, 1e-4);
+        for (int k = 0; k < 6; ++k) ASSERT_NEAR(g.plane(k)[q], ref.plane(k)[q] * level, 1e-4);
+        for (int c = 6; c < 9; ++c) ASSERT_NEAR(g.plane(c)[q], ref.plane(c)[q], 1e-4);
     }
     EXPECT_THROW(regionMean(cap.views()[0], Rect{8, 8, 4, 4}), Error);
 }

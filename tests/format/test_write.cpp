@@ -14,15 +14,20 @@ using namespace ptm::test;
 namespace {
 
 // Largest |a - b| of plane q, in units of that plane's quantisation step (scale/255 for
-// coefficients, 1/255 for colour).
+// coefficients, 1/255 for colour), over the values inside the range the file can hold (the
+// writer may clip a few outliers; see WriterClipsOnlyWhenThatLowersTheTotalError).
 double maxErrorInSteps(const Ptm& a, const Ptm& b, int q) {
     const bool colour = a.kind() == Kind::Lrgb && q >= 6;
-    const double step = colour ? 1.0 / 255 : double(b.file.scale[a.kind() == Kind::Lrgb ? q : q % 6]) / 255;
+    const int i = a.kind() == Kind::Lrgb ? q : q % 6;
+    const double step = colour ? 1.0 / 255 : double(b.file.scale[i]) / 255;
+    const double lo = colour ? 0.0 : -b.file.bias[i] * step, hi = colour ? 1.0 : (255 - b.file.bias[i]) * step;
     double worst = 0;
     for (std::size_t k = 0; k < a.pixelCount(); ++k)
-        worst = std::max(worst, std::abs(double(a.plane(q)[k]) - double(b.plane(q)[k])) / step);
+        if (a.plane(q)[k] >= lo - step / 2 && a.plane(q)[k] <= hi + step / 2)
+            worst = std::max(worst, std::abs(double(a.plane(q)[k]) - double(b.plane(q)[k])) / step);
     return worst;
 }
+
 
 std::string headerText(const Bytes& file, const PtmHeader& h) {
     return std::string(file.begin(), file.begin() + std::ptrdiff_t(h.info.headerBytes));
@@ -93,6 +98,48 @@ TEST(Write, RoundTripsRawFormatsWithinHalfAQuantisationStep) {
         }
         for (int q = 0; q < p.planes(); ++q) EXPECT_LE(maxErrorInSteps(p, back, q), 0.5 + 1e-3) << "plane " << q;
     }
+}
+
+TEST(Write, WriterClipsOnlyWhenThatLowersTheTotalError) {
+    // RGB, every value weighs the same: clipping one far outlier costs more than the coarser step
+    // of 64² pixels, so the full range is kept and every value is within half a step.
+    Ptm p = smoothPtm(64, 64, Kind::Rgb);
+    p.plane(rgbCoeffPlane(1, 2))[100] = 40.0f;
+    const Ptm back = decodePtm(encodePtm(p));
+    EXPECT_NEAR(double(back.plane(rgbCoeffPlane(1, 2))[100]), 40.0, back.file.scale[2] / 255 * 0.501);
+    for (int q = 0; q < p.planes(); ++q) EXPECT_LE(maxErrorInSteps(p, back, q), 0.5 + 1e-3) << "plane " << q;
+    // The chosen scales never give a larger total error than the full ranges.
+    for (int i = 0; i < 6; ++i) {
+        std::vector<float> xs;
+        double lo = 0, hi = 0;
+        for (int c = 0; c < 3; ++c)
+            for (std::size_t k = 0; k < p.pixelCount(); ++k) {
+                xs.push_back(p.plane(rgbCoeffPlane(c, i))[k] * 255);
+                lo = std::min(lo, double(xs.back())), hi = std::max(hi, double(xs.back()));
+            }
+        const std::vector<float> ones(xs.size(), 1.0f);
+        const double chosen = detail::quantisationError(xs, ones, {back.file.scale[i], back.file.bias[i]});
+        EXPECT_LE(chosen, detail::quantisationError(xs, ones, detail::chooseScaleBias(lo, hi))) << "coefficient " << i;
+    }
+}
+
+TEST(Write, RewritingAFileKeepsItsValuesExactly) {
+    const Ptm p = smoothPtm(40, 30, Kind::Lrgb);
+    const Ptm once = decodePtm(encodePtm(p));
+    EXPECT_EQ(decodePtm(encodePtm(once)).data(), once.data());
+}
+
+TEST(Write, LrgbCoefficientsOfBlackPixelsDoNotSetTheRange) {
+    // A black pixel (colour 0) with a huge luminance relights to black whatever is stored: its
+    // coefficients are clipped and the other pixels keep a fine step.
+    Ptm p = smoothPtm(32, 32, Kind::Lrgb);
+    for (int k = 0; k < 6; ++k) p.plane(k)[7] = 120.0f;
+    for (int c = 6; c < 9; ++c) p.plane(c)[7] = 0.0f;
+    const Ptm back = decodePtm(encodePtm(p));
+    for (int k = 0; k < 6; ++k) EXPECT_LT(back.file.scale[k], 10.0f) << "coefficient " << k;
+    for (int q = 0; q < p.planes(); ++q) EXPECT_LE(maxErrorInSteps(p, back, q), 0.5 + 1e-3) << "plane " << q;
+    // The black pixel still relights to black.
+    for (int c = 6; c < 9; ++c) EXPECT_EQ(back.plane(c)[7], 0.0f);
 }
 
 TEST(Write, RangeExcludingZeroKeepsBiasInRangeAndValuesExact) {

@@ -9,8 +9,9 @@
 ///  - RGB: one least-squares polynomial per channel (the pseudo-inverse of the N×6 design matrix,
 ///    computed once, times the samples).
 ///  - LRGB: colour C and polynomial a minimising Σ_i |I_i − C·L_i|² over the images (the exact
-///    bilinear optimum, computed from the RGB fit in closed form); C is scaled so the mean of L_i
-///    over the lights is 1, i.e. C is the pixel's mean colour when the model fits.
+///    bilinear optimum, computed from the RGB fit in closed form); C is scaled so its largest
+///    component is 1 and L carries the brightness, which keeps the coefficients of dark pixels
+///    small (see docs/fitting.md, "The LRGB split").
 
 #include <cstddef>
 #include <cstdint>

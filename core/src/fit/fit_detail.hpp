@@ -119,17 +119,21 @@ void lrgbSolve(const float* r, const float* meanRow, const T f[3][6], T out[9]) 
         a[k] = (f[0][k] * v[0] + f[1][k] * v[1] + f[2][k] * v[2]) * ivv;
         meanL += meanRow[k] * a[k];
     }
-    // Scale so that L averages 1 over the lights (C is then the mean colour). Black under every
-    // light (backgrounds): black colour, flat unit luminance.
+    // The split of the product a·vᵀ between L and C is free; it is bounded by the photos: C's
+    // brightest channel is 1 (the full byte range of the colour planes) and L carries the
+    // brightness, |a| <= |F| (a dark pixel gets a small L, never a large L times a tiny colour,
+    // which would set the file's coefficient ranges for every pixel). Black under every light
+    // (backgrounds): black colour, flat unit luminance.
     const auto lit = meanL > 1e-6f;
-    const T iml = 1.0f / (lit ? meanL : zero + 1.0f);
-    for (int k = 0; k < 6; ++k) out[k] = lit ? a[k] * iml : zero + (k == 5 ? 1.0f : 0.0f);
-    for (int c = 0; c < 3; ++c) out[6 + c] = lit ? v[c] * meanL : zero;
+    const T vmax = selectMax(selectMax(v[0], v[1]), v[2]);
+    const T ivmax = 1.0f / (lit ? vmax : zero + 1.0f);
+    for (int k = 0; k < 6; ++k) out[k] = lit ? a[k] * vmax : zero + (k == 5 ? 1.0f : 0.0f);
+    for (int c = 0; c < 3; ++c) out[6 + c] = lit ? v[c] * ivmax : zero;
 }
 
 /// LRGB from the per-channel fit F (F[c][k], gray: all three the same) of one pixel: the exact
-/// bilinear least-squares optimum (top right singular vector of R·F), scaled so that
-/// meanRow·a = 1. `r` = packed Cholesky factor of the (possibly weighted) Gram matrix.
+/// bilinear least-squares optimum (top right singular vector of R·F), split so that the
+/// colour's largest component is 1 (L carries the brightness). `r` = packed Cholesky factor of the (possibly weighted) Gram matrix.
 /// out = a0..a5, R, G, B.
 void lrgbPixel(const float* r, const float* meanRow, const float f[3][6], float out[9]);
 

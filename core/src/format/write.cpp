@@ -107,45 +107,153 @@ void checkOptions(const Ptm& ptm, FileFormat f, const WriteOptions& o) {
     }
 }
 
-// Per-coefficient range over every plane holding that coefficient (RGB: all three channels
-// share the 6 scales and biases), in file units. One parallel pass over the planes that also
-// rejects non-finite values.
+}  // namespace
+
+// Squared error, in file units², of writing the values xs (file units) with sb and reading them
+// back (the writer's rounding, the reader's decoding), weighted per value.
+double quantisationError(std::span<const float> xs, std::span<const float> weights, ScaleBias sb) {
+    const double factor = 1.0 / double(sb.scale), offset = double(sb.bias);
+    double sum = 0;
+    for (std::size_t i = 0; i < xs.size(); ++i) {
+        const int byte = int(std::clamp(double(xs[i]) * factor + offset, 0.0, 255.0) + 0.5);
+        const double e = double(xs[i]) - double(units::coeffFromByte(byte, sb.scale, sb.bias)) * 255.0;
+        sum += double(weights[i]) * e * e;
+    }
+    return sum;
+}
+
+namespace {
+
+// At most this many pixels judge the candidate ranges of a coefficient (a fixed stride, so the
+// choice does not depend on the thread count); the full range always stays a candidate.
+constexpr std::size_t kJudgedPixels = std::size_t(1) << 18;
+
+// The scale and bias of one coefficient that minimise the written file's error over the judged
+// values (file units, weighted by how much the coefficient's error shows when relit). Candidates:
+// the full range [lo, hi], the scale and bias the PTM was read with, and ranges that clip weighted quantiles of the values at either end; a
+// few outliers that would coarsen every pixel's step are clipped when that lowers the total.
+ScaleBias chooseMinimalError(std::vector<float> xs, std::vector<float> weights, double lo, double hi, ScaleBias previous) {
+    ScaleBias best = chooseScaleBias(lo, hi);
+    if (xs.empty()) return best;
+    double bestError = quantisationError(xs, weights, best);
+    // The scale and bias of the file the values were read from (convert, a read-modify-write)
+    // reproduce them exactly when they are still on its grid.
+    if (std::isfinite(previous.scale) && previous.scale > 0 && previous.bias >= 0 && previous.bias <= 255)
+        if (const double e = quantisationError(xs, weights, previous); e < bestError) best = previous, bestError = e;
+    std::vector<std::size_t> order(xs.size());
+    std::iota(order.begin(), order.end(), std::size_t(0));
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return xs[a] < xs[b] || (xs[a] == xs[b] && a < b); });
+    std::vector<double> cumulative(xs.size());
+    double total = 0;
+    for (std::size_t i = 0; i < order.size(); ++i) cumulative[i] = total += double(weights[order[i]]);
+    if (!(total > 0)) return best;
+    // The value below which `fraction` of the weight lies.
+    const auto quantile = [&](double fraction) {
+        const auto it = std::lower_bound(cumulative.begin(), cumulative.end(), fraction * total);
+        return double(xs[order[std::size_t(std::min<std::ptrdiff_t>(it - cumulative.begin(), std::ptrdiff_t(xs.size()) - 1))]]);
+    };
+    static constexpr double kTails[] = {0.0, 1e-6, 1e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2};
+    double bestLo = lo, bestHi = hi;
+    const auto consider = [&](double l, double h) {
+        if (!(h >= l)) return;
+        const ScaleBias sb = chooseScaleBias(l, h);
+        const double e = quantisationError(xs, weights, sb);
+        if (e < bestError) best = sb, bestError = e, bestLo = l, bestHi = h;
+    };
+    // Coordinate descent: the clipping at either end trades against the step almost separately.
+    for (int round = 0; round < 2; ++round) {
+        const double fixedLo = bestLo;
+        for (double t : kTails) consider(fixedLo, t == 0 ? hi : quantile(1 - t));
+        const double fixedHi = bestHi;
+        for (double t : kTails) consider(t == 0 ? lo : quantile(t), fixedHi);
+    }
+    return best;
+}
+
+}  // namespace
+
+// Per coefficient (RGB: all three channels share the 6 scales and biases), the scale and bias
+// that minimise the written file's error; rejects non-finite values and ranges whose scale a
+// float cannot hold, naming the plane and pixel.
 std::array<ScaleBias, 6> chooseAll(const Ptm& ptm) {
     struct Range {
         float lo = 0, hi = 0;
-        bool finite = true;
+        std::size_t bad = std::size_t(-1), extreme = 0;  // first non-finite pixel, largest |value|
     };
     std::vector<Range> ranges(std::size_t(ptm.planes()));
     parallelFor(ptm.planes(), 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
         for (std::int64_t p = begin; p < end; ++p) {
             const float* d = ptm.plane(int(p));
-            float lo = d[0], hi = d[0];
-            bool finite = true;
+            Range r{d[0], d[0]};
             for (std::size_t i = 0; i < ptm.pixelCount(); ++i) {
-                lo = std::min(lo, d[i]);
-                hi = std::max(hi, d[i]);
-                finite &= std::isfinite(d[i]);
+                if (!std::isfinite(d[i])) {
+                    r.bad = i;
+                    break;
+                }
+                r.lo = std::min(r.lo, d[i]);
+                r.hi = std::max(r.hi, d[i]);
+                if (std::fabs(d[i]) > std::fabs(d[r.extreme])) r.extreme = i;
             }
-            ranges[std::size_t(p)] = {lo, hi, finite};
+            ranges[std::size_t(p)] = r;
         }
     });
+    const auto pixelName = [&](std::size_t i) {
+        return "pixel (" + std::to_string(i % std::size_t(ptm.width())) + ", " + std::to_string(i / std::size_t(ptm.width())) + ")";
+    };
     std::array<double, 6> lo, hi;
     lo.fill(0.0);
     hi.fill(0.0);
-    std::array<bool, 6> seen{};
     for (int p = 0; p < ptm.planes(); ++p) {
         const Range& r = ranges[std::size_t(p)];
-        if (!r.finite) throw Error("plane " + std::to_string(p) + " holds NaN or infinite values", {}, "coefficients");
+        if (r.bad != std::size_t(-1))
+            throw Error("plane " + std::to_string(p) + " holds NaN or infinite values (first at " + pixelName(r.bad) + ")", {},
+                        "coefficients");
         if (isColourPlane(ptm.kind(), p)) continue;
         const int i = coefficientOf(ptm.kind(), p);
-        if (!seen[i]) lo[i] = r.lo, hi[i] = r.hi, seen[i] = true;
         lo[i] = std::min(lo[i], double(r.lo));
         hi[i] = std::max(hi[i], double(r.hi));
+        // The reader decodes (byte - bias) · scale / 255 in float: the scale must be a finite float
+        // and 255 · scale must not overflow.
+        const double needed = std::max(std::fabs(double(r.lo)), std::fabs(double(r.hi))) * 255.0;
+        if (!(needed * 255.0 < double(std::numeric_limits<float>::max())))
+            throw Error("plane " + std::to_string(p) + ": coefficient " + std::to_string(ptm.plane(p)[r.extreme]) + " at " +
+                            pixelName(r.extreme) + " is too large for a .ptm scale (|value| must stay below " +
+                            std::to_string(double(std::numeric_limits<float>::max()) / (255.0 * 255.0)) + ")",
+                        {}, "coefficients");
     }
+    // The judged pixels and their weights: an LRGB coefficient's error shows multiplied by the
+    // pixel's colour (as written), so a black pixel's coefficients may be clipped freely.
+    const std::size_t n = ptm.pixelCount(), stride = std::max<std::size_t>(1, (n + kJudgedPixels - 1) / kJudgedPixels);
+    std::vector<float> colourWeight;
+    if (ptm.kind() == Kind::Lrgb)
+        for (std::size_t q = 0; q < n; q += stride) {
+            double w = 0;
+            for (int c = 0; c < 3; ++c) {
+                const double v = std::clamp(double(ptm.plane(6 + c)[q]), 0.0, 1.0);
+                w += v * v;
+            }
+            colourWeight.push_back(float(w));
+        }
     std::array<ScaleBias, 6> sb;
-    for (int i = 0; i < 6; ++i) sb[i] = chooseScaleBias(lo[i] * 255.0, hi[i] * 255.0);
+    parallelFor(6, 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
+        for (std::int64_t i = begin; i < end; ++i) {
+            std::vector<float> xs, weights;
+            for (int p = 0; p < ptm.planes(); ++p) {
+                if (isColourPlane(ptm.kind(), p) || coefficientOf(ptm.kind(), p) != int(i)) continue;
+                for (std::size_t q = 0, j = 0; q < n; q += stride, ++j) {
+                    xs.push_back(ptm.plane(p)[q] * 255.0f);
+                    weights.push_back(colourWeight.empty() ? 1.0f : colourWeight[j]);
+                }
+            }
+            sb[std::size_t(i)] = chooseMinimalError(std::move(xs), std::move(weights), lo[std::size_t(i)] * 255.0,
+                                                     hi[std::size_t(i)] * 255.0,
+                                                     {ptm.file.scale[std::size_t(i)], ptm.file.bias[std::size_t(i)]});
+        }
+    });
     return sb;
 }
+
+namespace {
 
 // A run of the raw payload holding `stride` planes interleaved per pixel, rows bottom-up
 // (LRGB 1.2: the a0..a5 block and the RGB block; RGB: one block per colour; 1.0/1.1: one).
