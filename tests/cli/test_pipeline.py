@@ -95,7 +95,7 @@ def info(path):
 
 
 def parse_report(out):
-    """`fit --report` table -> {photo: [rmse, (loo)]}, including the 'all' line."""
+    """`fit --report` table -> {photo: [file rmse, model rmse, (loo file, loo model)]}, including 'all'."""
     rows = {}
     for line in out.splitlines()[1:]:
         parts = line.split()
@@ -140,6 +140,9 @@ class Test_fit(Capture):
                 # The photos are an exact biquadratic: only 8-bit rounding (and coefficient quantisation) remains.
                 self.assertLess(rows[f"photo.{i}.png"][0], 1.5, f"{fmt}: {rep}")
             self.assertLess(rows["all"][0], 1.0, f"{fmt}: {rep}")
+            # The file's figure is the written file's: quantisation only adds to the model's.
+            self.assertEqual(len(rows["all"]), 2, rep)
+            self.assertGreaterEqual(rows["all"][0] + 0.01, rows["all"][1], f"{fmt}: {rep}")
             meta = info(out)
             self.assertEqual((meta["width"], meta["height"], meta["kind"]), (self.PW, self.PH, kind))
             # Relit at a capture light, the PTM gives back that photo.
@@ -198,10 +201,11 @@ class Test_fit(Capture):
         self.assertIn("leave-one-out", rep.splitlines()[0])
         rows = parse_report(rep)
         for name, vals in rows.items():
-            self.assertEqual(len(vals), 2, rep)
+            self.assertEqual(len(vals), 4, rep)  # file, model, leave-one-out file, model
             # An exact biquadratic is predicted from the other 9 lights almost as well as fitted.
-            self.assertLess(vals[1], 3.0, f"{name}: {rep}")
-            self.assertGreaterEqual(vals[1] + 0.05, vals[0], f"{name}: {rep}")
+            self.assertLess(vals[2], 3.0, f"{name}: {rep}")
+            self.assertGreaterEqual(vals[2] + 0.05, vals[0], f"{name}: {rep}")
+            self.assertGreaterEqual(vals[3] + 0.05, vals[1], f"{name}: {rep}")
 
     def test_usage_errors(self):
         d, lp, _ = self.make_capture()

@@ -16,6 +16,7 @@
 #include "ptm/fit.hpp"
 #include "ptm/format.hpp"
 #include "ptm/lights.hpp"
+#include "ptm/relight.hpp"
 #include "test_data.hpp"
 
 using namespace ptm;
@@ -393,7 +394,8 @@ TEST(Captures, WrittenLrgbIsWithinThreePercentOfTheQuantisedOptimum) {
             const double ours = relitRmse(lrgbFile, photos, lights, region);
             const double ref = std::min(relitRmse(refMean, photos, lights, region), relitRmse(refMax, photos, lights, region));
             const double jpegError = relitRmse(jpegFile, photos, lights, region);
-            std::printf("refs: mean-L %.3f max-C %.3f\n", relitRmse(refMean, photos, lights, region), relitRmse(refMax, photos, lights, region));
+            std::printf("(reference split mean L = 1: %.2f, largest colour component 1: %.2f)\n",
+                        relitRmse(refMean, photos, lights, region), relitRmse(refMax, photos, lights, region));
             std::printf("| %s | %s | %.3f | %.2f | %.2f | %.3fx | %zu | %.2f | %.3fx |\n", name, masked ? "mask" : "frame",
                         rgbRatio, ours, ref, ours / ref, jpegBytes, jpegError, jpegError / ours);
             EXPECT_LE(ours, ref * 1.03) << name << (masked ? " inside the mask" : " whole frame");
@@ -402,6 +404,48 @@ TEST(Captures, WrittenLrgbIsWithinThreePercentOfTheQuantisedOptimum) {
             EXPECT_LE(rgbRatio, 1.12) << name;
         }
     }
+}
+
+// The matte grey sphere: the normals of its LRGB file as written against the sphere's geometric
+// normals from its mask's circle, and against the float model's. The file's normals are the
+// model's (the quantisation no longer tilts them); the model's own are far from the sphere's:
+// the 12 lights span elevations 47°-82° only, so the quadratic terms are weakly determined and
+// the biquadratic is often a saddle whose maximum lies on the unit circle (a horizontal normal).
+// Measured (r < 0.7): median 38.0°, 90th percentile 70.2°, the float model 37.8° / 70.3°.
+TEST(Captures, GraySphereNormalsOfTheFileAreTheModels) {
+    PTMKIT_REQUIRE_DATA(root, "captures");
+    const auto lights = chromeLights(root).lights;
+    const auto photos = readSet(root + "/gray", "gray");
+    std::vector<ImageView> views;
+    for (const auto& p : photos) views.push_back(p.view());
+    FitOptions o;
+    o.kind = Kind::Lrgb;
+    const Ptm model = fitPtm(views, lights, o), file = writtenAndReadBack(model);
+    const Circle c = circleFromMask(readPng(root + "/gray/gray.mask.png").view());
+    std::vector<double> medians;
+    for (const bool written : {false, true})
+    for (const double radius : {0.7, 0.9}) {
+        const std::vector<float> normals = computeNormals(written ? file : model);
+        std::vector<double> angles;
+        for (int y = 0; y < file.height(); ++y)
+            for (int x = 0; x < file.width(); ++x) {
+                const double nx = (x + 0.5 - c.x) / c.r, ny = -(y + 0.5 - c.y) / c.r, r2 = nx * nx + ny * ny;
+                if (r2 > radius * radius) continue;
+                const float* n = &normals[(std::size_t(y) * file.width() + x) * 3];
+                angles.push_back(angleDeg({n[0], n[1], n[2]}, {float(nx), float(ny), float(std::sqrt(1 - r2))}));
+            }
+        std::sort(angles.begin(), angles.end());
+        const double median = angles[angles.size() / 2], p90 = angles[angles.size() * 9 / 10];
+        std::printf("gray sphere normals of the %s within r < %.1f (%zu pixels): median %.2f deg, 90th percentile %.2f deg\n",
+                    written ? "file" : "float model", radius, angles.size(), median, p90);
+        if (radius == 0.7) {
+            EXPECT_LT(median, 40.0) << (written ? "file" : "model");
+            EXPECT_LT(p90, 72.0) << (written ? "file" : "model");
+            medians.push_back(median);
+        }
+    }
+    ASSERT_EQ(medians.size(), 2u);
+    EXPECT_NEAR(medians[1], medians[0], 1.0) << "the file's normals should be the float model's";
 }
 
 #else

@@ -214,27 +214,37 @@ int runFit(const Args& a) {
                      format == "rgb" ? "RGB" : "LRGB", ptm.attributes["ptm:colorspace"].c_str());
     if (!report && !errorImage) return 0;
 
-    // Second pass: the PTM relit at each light against its photo.
-    ptm::FitEvaluator evaluator(ptm, photos.lights, opt, loo, bool(errorImage));
+    // Second pass: the file as written (encoded and decoded by our reader, as any viewer reads
+    // it) relit at each light against its photo, beside the float model it was written from.
+    const ptm::Ptm written = ptm::decodePtm(ptm::encodePtm(ptm, wopt));
+    ptm::FitEvaluator fileEvaluator(written, photos.lights, opt, loo, bool(errorImage));
+    ptm::FitEvaluator modelEvaluator(ptm, photos.lights, opt, loo, false);
     Stack again(photos.paths);
     {
         Progress progress("evaluating", a.quiet());
         streamBands(again, a.threads(), &progress, [&](const std::vector<ptm::ImageView>& views, int y) {
-            for (int i = 0; i < n; ++i) evaluator.add(i, views[std::size_t(i)], y);
+            for (int i = 0; i < n; ++i) {
+                fileEvaluator.add(i, views[std::size_t(i)], y);
+                if (report) modelEvaluator.add(i, views[std::size_t(i)], y);
+            }
         });
     }
-    const ptm::FitReport r = evaluator.report();
+    const ptm::FitReport r = fileEvaluator.report();
     if (report) {
-        std::printf("%-40s %12s%s\n", "photo", "RMSE/255", loo ? "  leave-one-out/255" : "");
-        for (int i = 0; i < n; ++i) {
-            std::printf("%-40s %12.3f", std::filesystem::path(photos.paths[std::size_t(i)]).filename().string().c_str(),
-                        r.imageRmse[std::size_t(i)] * 255);
-            if (loo) std::printf("  %18.3f", r.leaveOneOutRmse[std::size_t(i)] * 255);
+        const ptm::FitReport m = modelEvaluator.report();
+        std::printf("%-40s %12s %12s%s\n", "photo", "file/255", "model/255",
+                    loo ? "  leave-one-out file/255  model/255" : "");
+        const auto row = [&](const std::string& name, double file, double model, double looFile, double looModel) {
+            std::printf("%-40s %12.3f %12.3f", name.c_str(), file * 255, model * 255);
+            if (loo) std::printf("  %22.3f %10.3f", looFile * 255, looModel * 255);
             std::printf("\n");
+        };
+        for (int i = 0; i < n; ++i) {
+            const std::size_t k = std::size_t(i);
+            row(std::filesystem::path(photos.paths[k]).filename().string(), r.imageRmse[k], m.imageRmse[k],
+                loo ? r.leaveOneOutRmse[k] : 0.0, loo ? m.leaveOneOutRmse[k] : 0.0);
         }
-        std::printf("%-40s %12.3f", "all", r.rmse * 255);
-        if (loo) std::printf("  %18.3f", r.leaveOneOutTotal * 255);
-        std::printf("\n");
+        row("all", r.rmse, m.rmse, r.leaveOneOutTotal, m.leaveOneOutTotal);
     }
     if (errorImage) {
         FloatImage e;
@@ -257,8 +267,9 @@ Command makeFitCommand() {
         "(natural order, files named *mask* left out) are paired in order with the .lp's lights, e.g.\n"
         "lights found on a chrome sphere applied to the object shot under the same lights.\n"
         "Photos: JPEG (EXIF orientation applied), PNG and TIFF 8/16-bit, PGM/PPM; others via OpenImageIO.\n"
-        "--report prints the RMSE of the PTM relit at each light against its photo (in 8-bit levels);\n"
-        "--leave-one-out adds the error of each photo predicted by a fit without it.";
+        "--report prints the RMSE of the file as written, relit at each light, against its photo (in 8-bit\n"
+        "levels), beside the float model's; --leave-one-out adds the error of each photo predicted by a fit\n"
+        "without it. --error-image shows the file's error.";
     c.options = {
         {"lp", true, "light file: N, then 'name x y z' lines", "FILE"},
         {"output", true, "output .ptm", "FILE", 'o'},
