@@ -130,6 +130,15 @@ bool PtmOutput::close() {
                           p, y);
             std::vector<float>().swap(r);  // keep the peak near one copy of the image
         }
+        // The grid of the file the image was read from: the writer keeps it when the values are
+        // still on it (a coefficient round trip stays exact).
+        const OIIO::ParamValue* scale = m_spec.find_attribute("ptm:scale", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 6));
+        const OIIO::ParamValue* bias = m_spec.find_attribute("ptm:bias", OIIO::TypeDesc(OIIO::TypeDesc::INT, 6));
+        if (scale && bias)
+            for (int i = 0; i < 6; ++i) {
+                p.file.scale[std::size_t(i)] = static_cast<const float*>(scale->data())[i];
+                p.file.bias[std::size_t(i)] = static_cast<const int*>(bias->data())[i];
+            }
         ptm::writePtm(path_, p, write_);
     } catch (const std::bad_alloc&) {
         errorfmt("{}: not enough memory to encode the PTM", path_);

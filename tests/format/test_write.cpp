@@ -202,7 +202,13 @@ TEST(Write, JpegLrgbRoundTripsWithinAStatedTolerance) {
     EXPECT_EQ(h.order, (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7, 8}));
     EXPECT_EQ(h.reference, std::vector<int>(9, -1));
     EXPECT_EQ(h.transform, std::vector<int>(9, 0));
-    EXPECT_EQ(h.sideSize, std::vector<int>(9, 0));
+    // Side information (5-byte records) only where it pays, only on coefficient planes.
+    for (int q = 0; q < 9; ++q) {
+        EXPECT_EQ(h.sideSize[std::size_t(q)] % 5, 0) << "plane " << q;
+        if (q >= 6) {
+            EXPECT_EQ(h.sideSize[std::size_t(q)], 0) << "plane " << q;
+        }
+    }
     for (int q = 0; q < 9; ++q) {
         const bool colour = q >= 6;
         const double step = colour ? 1.0 / 255 : double(back.file.scale[q]) / 255;

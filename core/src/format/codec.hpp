@@ -82,9 +82,10 @@ ScaleBias chooseScaleBias(double lo, double hi);
 /// back, each weighted by weights[i].
 double quantisationError(std::span<const float> xs, std::span<const float> weights, ScaleBias sb);
 /// The scale and bias of each coefficient a .ptm of `ptm` is written with: those minimising the
-/// written file's error (weighted by colour for LRGB), clipping outliers when that lowers it.
+/// written file's error (weighted by colour for LRGB), clipping outliers when that lowers it;
+/// jpegQuality > 0: for JPEG_LRGB planes of that quality, by measured round trips.
 /// Throws ptm::Error naming the plane and pixel for non-finite or unrepresentably large values.
-std::array<ScaleBias, 6> chooseAll(const Ptm& ptm);
+std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality = 0);
 
 /// Quantises plane `p` of `ptm` (float units, top row first) into dst + layout (rows
 /// bottom-up). Coefficient planes use `sb`; colour planes store round(clamp(c, 0, 1) * 255).

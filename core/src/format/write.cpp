@@ -132,14 +132,20 @@ constexpr std::size_t kJudgedPixels = std::size_t(1) << 18;
 // values (file units, weighted by how much the coefficient's error shows when relit). Candidates:
 // the full range [lo, hi], the scale and bias the PTM was read with, and ranges that clip weighted quantiles of the values at either end; a
 // few outliers that would coarsen every pixel's step are clipped when that lowers the total.
-ScaleBias chooseMinimalError(std::vector<float> xs, std::vector<float> weights, double lo, double hi, ScaleBias previous) {
+// `noise` adds a byte-level noise of that variance to every value (the JPEG model below; 0 for raw).
+ScaleBias chooseMinimalError(const std::vector<float>& xs, const std::vector<float>& weights, double lo, double hi,
+                             ScaleBias previous, double noise = 0) {
     ScaleBias best = chooseScaleBias(lo, hi);
     if (xs.empty()) return best;
-    double bestError = quantisationError(xs, weights, best);
+    const double totalWeight = std::accumulate(weights.begin(), weights.end(), 0.0);
+    const auto errorOf = [&](ScaleBias sb) {
+        return quantisationError(xs, weights, sb) + noise * double(sb.scale) * double(sb.scale) * totalWeight;
+    };
+    double bestError = errorOf(best);
     // The scale and bias of the file the values were read from (convert, a read-modify-write)
     // reproduce them exactly when they are still on its grid.
     if (std::isfinite(previous.scale) && previous.scale > 0 && previous.bias >= 0 && previous.bias <= 255)
-        if (const double e = quantisationError(xs, weights, previous); e < bestError) best = previous, bestError = e;
+        if (const double e = errorOf(previous); e < bestError) best = previous, bestError = e;
     std::vector<std::size_t> order(xs.size());
     std::iota(order.begin(), order.end(), std::size_t(0));
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return xs[a] < xs[b] || (xs[a] == xs[b] && a < b); });
@@ -157,7 +163,7 @@ ScaleBias chooseMinimalError(std::vector<float> xs, std::vector<float> weights, 
     const auto consider = [&](double l, double h) {
         if (!(h >= l)) return;
         const ScaleBias sb = chooseScaleBias(l, h);
-        const double e = quantisationError(xs, weights, sb);
+        const double e = errorOf(sb);
         if (e < bestError) best = sb, bestError = e, bestLo = l, bestHi = h;
     };
     // Coordinate descent: the clipping at either end trades against the step almost separately.
@@ -170,12 +176,58 @@ ScaleBias chooseMinimalError(std::vector<float> xs, std::vector<float> weights, 
     return best;
 }
 
+// |C|² per pixel as written (LRGB): how much a coefficient's error shows when relit.
+float colourWeightOf(const Ptm& ptm, std::size_t q) {
+    double w = 0;
+    for (int c = 0; c < 3; ++c) {
+        const double v = std::clamp(double(ptm.plane(6 + c)[q]), 0.0, 1.0);
+        w += v * v;
+    }
+    return float(w);
+}
+
+// Coefficient plane p written with sb as bytes (file order, rows bottom-up), its JPEG stream of
+// this quality and what our reader decodes from it.
+struct JpegRoundTrip {
+    std::vector<std::uint8_t> bytes, stream, decoded;
+};
+JpegRoundTrip jpegRoundTrip(const Ptm& ptm, int p, ScaleBias sb, int quality) {
+    JpegRoundTrip t;
+    t.bytes.resize(ptm.pixelCount());
+    t.decoded.resize(ptm.pixelCount());
+    planeToBytes(ptm, p, sb, t.bytes.data(), {0, 1});
+    t.stream = encodeGrayJpeg(t.bytes.data(), ptm.width(), ptm.height(), quality);
+    decodeGrayJpeg(t.stream, ptm.width(), ptm.height(), t.decoded.data(), "<memory>", "JPEG plane");
+    return t;
+}
+
+// Weighted squared error (file units²) of pixel q of plane p when the reader gets `byte` there.
+double byteError(const Ptm& ptm, int p, ScaleBias sb, std::size_t q, std::uint8_t byte, float weight) {
+    const double e = (double(ptm.plane(p)[q]) - double(units::coeffFromByte(byte, sb.scale, sb.bias))) * 255.0;
+    return double(weight) * e * e;
+}
+
+// Index in the file's raster (rows bottom-up) of the Ptm's pixel q.
+std::size_t fileIndexOf(const Ptm& ptm, std::size_t q) {
+    const std::size_t w = std::size_t(ptm.width());
+    return (std::size_t(ptm.height()) - 1 - q / w) * w + q % w;
+}
+
+// Weighted squared error (file units²) of coefficient plane p written with sb as a JPEG of this
+// quality and decoded by our reader.
+double jpegPlaneError(const Ptm& ptm, int p, ScaleBias sb, int quality, const std::vector<float>& weights) {
+    const JpegRoundTrip t = jpegRoundTrip(ptm, p, sb, quality);
+    double sum = 0;
+    for (std::size_t q = 0; q < ptm.pixelCount(); ++q) sum += byteError(ptm, p, sb, q, t.decoded[fileIndexOf(ptm, q)], weights[q]);
+    return sum;
+}
+
 }  // namespace
 
 // Per coefficient (RGB: all three channels share the 6 scales and biases), the scale and bias
 // that minimise the written file's error; rejects non-finite values and ranges whose scale a
 // float cannot hold, naming the plane and pixel.
-std::array<ScaleBias, 6> chooseAll(const Ptm& ptm) {
+std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality) {
     struct Range {
         float lo = 0, hi = 0;
         std::size_t bad = std::size_t(-1), extreme = 0;  // first non-finite pixel, largest |value|
@@ -224,16 +276,12 @@ std::array<ScaleBias, 6> chooseAll(const Ptm& ptm) {
     // The judged pixels and their weights: an LRGB coefficient's error shows multiplied by the
     // pixel's colour (as written), so a black pixel's coefficients may be clipped freely.
     const std::size_t n = ptm.pixelCount(), stride = std::max<std::size_t>(1, (n + kJudgedPixels - 1) / kJudgedPixels);
-    std::vector<float> colourWeight;
+    std::vector<float> colourWeight, everyWeight;
     if (ptm.kind() == Kind::Lrgb)
-        for (std::size_t q = 0; q < n; q += stride) {
-            double w = 0;
-            for (int c = 0; c < 3; ++c) {
-                const double v = std::clamp(double(ptm.plane(6 + c)[q]), 0.0, 1.0);
-                w += v * v;
-            }
-            colourWeight.push_back(float(w));
-        }
+        for (std::size_t q = 0; q < n; q += stride) colourWeight.push_back(colourWeightOf(ptm, q));
+    const bool jpeg = jpegQuality > 0 && ptm.kind() == Kind::Lrgb;
+    if (jpeg)
+        for (std::size_t q = 0; q < n; ++q) everyWeight.push_back(colourWeightOf(ptm, q));
     std::array<ScaleBias, 6> sb;
     parallelFor(6, 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
         for (std::int64_t i = begin; i < end; ++i) {
@@ -245,9 +293,25 @@ std::array<ScaleBias, 6> chooseAll(const Ptm& ptm) {
                     weights.push_back(colourWeight.empty() ? 1.0f : colourWeight[j]);
                 }
             }
-            sb[std::size_t(i)] = chooseMinimalError(std::move(xs), std::move(weights), lo[std::size_t(i)] * 255.0,
-                                                     hi[std::size_t(i)] * 255.0,
-                                                     {ptm.file.scale[std::size_t(i)], ptm.file.bias[std::size_t(i)]});
+            const ScaleBias previous{ptm.file.scale[std::size_t(i)], ptm.file.bias[std::size_t(i)]};
+            const double l = lo[std::size_t(i)] * 255.0, h = hi[std::size_t(i)] * 255.0;
+            ScaleBias best = chooseMinimalError(xs, weights, l, h, previous);
+            if (jpeg) {
+                // JPEG adds noise of roughly fixed variance in bytes, so its error grows with the
+                // step: a tighter range (more clipping) pays more than for raw bytes. The noise is
+                // measured by a round trip, the range re-chosen under that model, and the choice
+                // kept only when a round trip confirms it lowers the error.
+                double bestError = jpegPlaneError(ptm, int(i), best, jpegQuality, everyWeight);
+                const double allWeight = std::accumulate(everyWeight.begin(), everyWeight.end(), 0.0);
+                for (int round = 0; round < 2 && allWeight > 0; ++round) {
+                    const double noise = bestError / (allWeight * double(best.scale) * double(best.scale));
+                    const ScaleBias candidate = chooseMinimalError(xs, weights, l, h, previous, noise);
+                    const double e = jpegPlaneError(ptm, int(i), candidate, jpegQuality, everyWeight);
+                    if (!(e < bestError)) break;
+                    best = candidate, bestError = e;
+                }
+            }
+            sb[std::size_t(i)] = best;
         }
     });
     return sb;
@@ -338,7 +402,7 @@ Prepared prepare(const Ptm& ptm, const WriteOptions& options) {
     const FileFormat format = resolveFormat(ptm, options);
     checkOptions(ptm, format, options);
     Prepared p;
-    p.sb = chooseAll(ptm);
+    p.sb = chooseAll(ptm, format == FileFormat::JpegLrgb ? options.jpegQuality : 0);
     p.header.width = ptm.width();
     p.header.height = ptm.height();
     p.header.kind = ptm.kind();
@@ -348,7 +412,46 @@ Prepared prepare(const Ptm& ptm, const WriteOptions& options) {
     return p;
 }
 
-// JPEG_LRGB: every plane stands alone (order 0..8, no reference, no transform).
+// Side information for coefficient plane p: 5-byte records (big-endian index into the file's
+// raster, then the exact byte) for the pixels whose JPEG error is worst, as long as a record buys
+// more error reduction per byte than spending the bytes on the JPEG itself would: the measured
+// slope between this quality and a higher one.
+std::vector<std::uint8_t> sideInformation(const Ptm& ptm, int p, detail::ScaleBias sb, int quality,
+                                          const detail::JpegRoundTrip& t, const std::vector<float>& weights) {
+    using namespace detail;
+    std::vector<std::uint8_t> side;
+    if (quality >= 100) return side;
+    const JpegRoundTrip finer = jpegRoundTrip(ptm, p, sb, std::min(100, quality + 5));
+    struct Fix {
+        double gain;
+        std::size_t q;
+    };
+    std::vector<Fix> fixes;
+    double error = 0, finerError = 0;
+    for (std::size_t q = 0; q < ptm.pixelCount(); ++q) {
+        const std::size_t f = fileIndexOf(ptm, q);
+        const double e = byteError(ptm, p, sb, q, t.decoded[f], weights[q]);
+        error += e;
+        finerError += byteError(ptm, p, sb, q, finer.decoded[f], weights[q]);
+        const double gain = e - byteError(ptm, p, sb, q, t.bytes[f], weights[q]);
+        if (gain > 0) fixes.push_back({gain, q});
+    }
+    const double extraBytes = double(finer.stream.size()) - double(t.stream.size());
+    if (!(extraBytes > 0) || !(error > finerError)) return side;
+    const double perByte = (error - finerError) / extraBytes;
+    std::sort(fixes.begin(), fixes.end(), [](const Fix& a, const Fix& b) { return a.gain > b.gain || (a.gain == b.gain && a.q < b.q); });
+    for (const Fix& fix : fixes) {
+        if (!(fix.gain > 5 * perByte)) break;
+        const std::size_t f = fileIndexOf(ptm, fix.q);
+        const std::uint8_t record[5] = {std::uint8_t(f >> 24), std::uint8_t(f >> 16), std::uint8_t(f >> 8), std::uint8_t(f),
+                                        t.bytes[f]};
+        side.insert(side.end(), record, record + 5);
+    }
+    return side;
+}
+
+// JPEG_LRGB: every plane stands alone (order 0..8, no reference, no transform); coefficient planes
+// carry side information where it pays (see sideInformation).
 void appendJpegPlanes(const Ptm& ptm, const Prepared& prep, int quality, std::vector<std::uint8_t>& out) {
     using namespace detail;
     JpegPlaneSet set;
@@ -361,11 +464,14 @@ void appendJpegPlanes(const Ptm& ptm, const Prepared& prep, int quality, std::ve
     set.reference.assign(9, -1);
     set.streams.resize(9);
     set.side.resize(9);
+    std::vector<float> weights(ptm.pixelCount());
+    for (std::size_t q = 0; q < ptm.pixelCount(); ++q) weights[q] = colourWeightOf(ptm, q);
     parallelFor(ptm.planes(), 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
-        std::vector<std::uint8_t> bytes(ptm.pixelCount());
         for (std::int64_t p = begin; p < end; ++p) {
-            planeToBytes(ptm, int(p), planeScaleBias(ptm.kind(), int(p), prep.sb), bytes.data(), {0, 1});
-            set.streams[p] = encodeGrayJpeg(bytes.data(), ptm.width(), ptm.height(), quality);
+            const ScaleBias sb = planeScaleBias(ptm.kind(), int(p), prep.sb);
+            JpegRoundTrip t = jpegRoundTrip(ptm, int(p), sb, quality);
+            if (p < 6) set.side[std::size_t(p)] = sideInformation(ptm, int(p), sb, quality, t, weights);
+            set.streams[std::size_t(p)] = std::move(t.stream);
         }
     });
     appendJpegPayload(set, out);

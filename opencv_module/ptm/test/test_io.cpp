@@ -31,26 +31,30 @@ TEST_P(Ptm_WriteRead, round_trip_within_quantisation) {
     const Mat back = ptm::readPTM(dir.file("a.ptm"));
     ASSERT_EQ(back.type(), coeffs.type());
     ASSERT_EQ(back.size(), coeffs.size());
-    // 8-bit storage: each coefficient within half a step of its range (colour: 1/255), JPEG more.
-    // A coefficient's scale and bias are shared by the three colour blocks of an RGB file, so
-    // the range of coefficient i is taken over all channels holding an a_i.
-    double lo[6] = {0, 0, 0, 0, 0, 0}, hi[6] = {0, 0, 0, 0, 0, 0};  // ranges include 0 (file bias)
-    for (int c = 0; c < channels; ++c) {
-        if (channels == 9 && c >= 6) continue;
-        Mat ch;
-        extractChannel(coeffs, ch, c);
-        double l, h;
-        minMaxLoc(ch, &l, &h);
-        lo[c % 6] = std::min(lo[c % 6], l);
-        hi[c % 6] = std::max(hi[c % 6], h);
-    }
+    // 8-bit storage: each coefficient within half a step of the file's scale (colour: 1/255),
+    // JPEG more. The writer may clip a few outliers when that lowers the file's total error, so
+    // values outside the written range are only counted (a coefficient's scale and bias are
+    // shared by the three colour blocks of an RGB file).
+    const ::ptm::PtmHeader header = ::ptm::readPtmHeader(dir.file("a.ptm"));
     const double slack = fileFormat == ptm::PTM_FILE_JPEG_LRGB ? 4.0 : 0.51;
     for (int c = 0; c < channels; ++c) {
         Mat a, b;
         extractChannel(coeffs, a, c);
         extractChannel(back, b, c);
-        const double step = (channels == 9 && c >= 6) ? 1.0 / 255 : (hi[c % 6] - lo[c % 6]) / 255;
-        EXPECT_LE(norm(a, b, NORM_INF), slack * step + 1e-6) << "channel " << c;
+        const bool colour = channels == 9 && c >= 6;
+        const double step = colour ? 1.0 / 255 : double(header.info.scale[c % 6]) / 255;
+        const double lo = colour ? 0.0 : -header.info.bias[c % 6] * step, hi = colour ? 1.0 : (255 - header.info.bias[c % 6]) * step;
+        int clipped = 0;
+        for (int y = 0; y < a.rows; ++y)
+            for (int x = 0; x < a.cols; ++x) {
+                const float v = a.at<float>(y, x);
+                if (v < lo - step / 2 || v > hi + step / 2) {
+                    ++clipped;
+                    continue;
+                }
+                ASSERT_LE(std::abs(v - b.at<float>(y, x)), slack * step + 1e-6) << "channel " << c << " at " << Point(x, y);
+            }
+        EXPECT_LE(clipped, a.rows * a.cols / 50) << "channel " << c;
     }
 }
 
