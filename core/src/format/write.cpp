@@ -293,7 +293,10 @@ std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality) {
                     weights.push_back(colourWeight.empty() ? 1.0f : colourWeight[j]);
                 }
             }
-            const ScaleBias previous{ptm.file.scale[std::size_t(i)], ptm.file.bias[std::size_t(i)]};
+            // A PTM that was never read from a file carries the default scale 1, bias 0: no grid.
+            const bool fromFile = ptm.file.scale != FileInfo{}.scale || ptm.file.bias != FileInfo{}.bias;
+            const ScaleBias previous = fromFile ? ScaleBias{ptm.file.scale[std::size_t(i)], ptm.file.bias[std::size_t(i)]}
+                                                : ScaleBias{0.0f, 0};  // scale 0: not a candidate
             const double l = lo[std::size_t(i)] * 255.0, h = hi[std::size_t(i)] * 255.0;
             ScaleBias best = chooseMinimalError(xs, weights, l, h, previous);
             if (jpeg) {
