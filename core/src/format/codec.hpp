@@ -78,6 +78,8 @@ struct ScaleBias {
     int bias = 0;
 };
 ScaleBias chooseScaleBias(double lo, double hi);
+/// True when `ptm` carries the scales/biases of a file it was read from (not the defaults).
+bool readFromFile(const Ptm& ptm);
 /// Squared error (file units²) of writing the values xs (file units) with sb and reading them
 /// back, each weighted by weights[i].
 double quantisationError(std::span<const float> xs, std::span<const float> weights, ScaleBias sb);

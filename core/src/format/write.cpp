@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 
 #include "format/codec.hpp"
 #include "parallel/parallel.hpp"
@@ -108,6 +109,11 @@ void checkOptions(const Ptm& ptm, FileFormat f, const WriteOptions& o) {
 }
 
 }  // namespace
+
+bool readFromFile(const Ptm& ptm) {
+    // A PTM that was never read from a file carries the default scale 1, bias 0: no grid.
+    return ptm.file.scale != FileInfo{}.scale || ptm.file.bias != FileInfo{}.bias;
+}
 
 // Squared error, in file units², of writing the values xs (file units) with sb and reading them
 // back (the writer's rounding, the reader's decoding), weighted per value.
@@ -293,9 +299,7 @@ std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality) {
                     weights.push_back(colourWeight.empty() ? 1.0f : colourWeight[j]);
                 }
             }
-            // A PTM that was never read from a file carries the default scale 1, bias 0: no grid.
-            const bool fromFile = ptm.file.scale != FileInfo{}.scale || ptm.file.bias != FileInfo{}.bias;
-            const ScaleBias previous = fromFile ? ScaleBias{ptm.file.scale[std::size_t(i)], ptm.file.bias[std::size_t(i)]}
+            const ScaleBias previous = readFromFile(ptm) ? ScaleBias{ptm.file.scale[std::size_t(i)], ptm.file.bias[std::size_t(i)]}
                                                 : ScaleBias{0.0f, 0};  // scale 0: not a candidate
             const double l = lo[std::size_t(i)] * 255.0, h = hi[std::size_t(i)] * 255.0;
             ScaleBias best = chooseMinimalError(xs, weights, l, h, previous);
@@ -394,18 +398,46 @@ void streamRawPayload(const Ptm& ptm, const PtmHeader& h, const std::array<Scale
 
 namespace {
 
-// The header of the file `ptm` is written as, with the scales and biases chosen from the data.
+// The header of the file `ptm` is written as, with the scales and biases chosen from the data;
+// `resplit` holds the PTM actually written when some LRGB colours had to be brought into range.
 struct Prepared {
     PtmHeader header;
     std::array<detail::ScaleBias, 6> sb;
+    std::optional<Ptm> resplit;
+    const Ptm& source(const Ptm& given) const { return resplit ? *resplit : given; }
 };
 
-Prepared prepare(const Ptm& ptm, const WriteOptions& options) {
+// A colour byte holds [0, 1]: an LRGB pixel whose colour exceeds 1 (the canonical split of
+// synthesis, other fitters' files) is written in the fitter's bounded split instead, C / max(C)
+// and L · max(C), which relights the same; clamping the colour would not. Other pixels keep their
+// split, so their coefficients read back as given. nullopt when no pixel changes.
+std::optional<Ptm> boundedSplit(const Ptm& ptm) {
+    if (ptm.kind() != Kind::Lrgb) return std::nullopt;
+    const auto top = [&](std::size_t q) { return std::max({ptm.plane(6)[q], ptm.plane(7)[q], ptm.plane(8)[q]}); };
+    // Non-finite values are left for chooseAll to report.
+    const auto changes = [&](std::size_t q) { return std::isfinite(top(q)) && top(q) > 1.0f; };
+    std::size_t q = 0;
+    while (q < ptm.pixelCount() && !changes(q)) ++q;
+    if (q == ptm.pixelCount()) return std::nullopt;
+    Ptm out = ptm;
+    for (; q < ptm.pixelCount(); ++q) {
+        if (!changes(q)) continue;
+        const float m = top(q);
+        for (int k = 0; k < 6; ++k) out.plane(k)[q] *= m;
+        for (int c = 6; c < 9; ++c) out.plane(c)[q] /= m;
+    }
+    return out;
+}
+
+Prepared prepare(const Ptm& given, const WriteOptions& options) {
     using namespace detail;
-    const FileFormat format = resolveFormat(ptm, options);
-    checkOptions(ptm, format, options);
+    const FileFormat format = resolveFormat(given, options);
+    checkOptions(given, format, options);
     Prepared p;
-    p.sb = chooseAll(ptm, format == FileFormat::JpegLrgb ? options.jpegQuality : 0);
+    const int jpegQuality = format == FileFormat::JpegLrgb ? options.jpegQuality : 0;
+    p.resplit = boundedSplit(given);
+    const Ptm& ptm = p.source(given);
+    p.sb = chooseAll(ptm, jpegQuality);
     p.header.width = ptm.width();
     p.header.height = ptm.height();
     p.header.kind = ptm.kind();
@@ -496,12 +528,14 @@ std::vector<std::uint8_t> encodePrepared(const Ptm& ptm, const Prepared& prep, c
 }  // namespace
 
 std::vector<std::uint8_t> encodePtm(const Ptm& ptm, const WriteOptions& options) {
-    return encodePrepared(ptm, prepare(ptm, options), options);
+    const Prepared prep = prepare(ptm, options);
+    return encodePrepared(prep.source(ptm), prep, options);
 }
 
-void writePtm(const std::string& path, const Ptm& ptm, const WriteOptions& options) {
+void writePtm(const std::string& path, const Ptm& given, const WriteOptions& options) {
     try {
-        const Prepared prep = prepare(ptm, options);
+        const Prepared prep = prepare(given, options);
+        const Ptm& ptm = prep.source(given);
         if (prep.header.info.format == FileFormat::JpegLrgb) {
             writeFileAtomically(path, encodePrepared(ptm, prep, options));
             return;
