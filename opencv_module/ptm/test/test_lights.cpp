@@ -85,13 +85,8 @@ TEST(Ptm_Lights, read_lp_file) {
 TEST(Ptm_Lights, real_capture_with_lights_from_chrome_sphere) {
     PTM_REQUIRE_DATA(chromeMask, "captures/chrome/chrome.mask.png");
     PTM_REQUIRE_DATA(rockDir, "captures/rock");
-    std::vector<Mat> chrome, rock;
-    for (int i = 0; i < 12; ++i) {
-        const std::string n = std::to_string(i);
-        chrome.push_back(imread(ptmDataPath("captures/chrome/chrome." + n + ".png"), IMREAD_COLOR));
-        rock.push_back(imread(ptmDataPath("captures/rock/rock." + n + ".png"), IMREAD_COLOR));
-        ASSERT_FALSE(chrome.back().empty() || rock.back().empty()) << "image " << i;
-    }
+    const std::vector<Mat> chrome = readCapture("chrome"), rock = readCapture("rock");
+    for (int i = 0; i < 12; ++i) ASSERT_FALSE(chrome[std::size_t(i)].empty() || rock[std::size_t(i)].empty()) << "image " << i;
     const Mat mask = imread(chromeMask, IMREAD_GRAYSCALE);
     Mat lights;
     ptm::estimateLightsFromSphere(chrome, mask, lights);

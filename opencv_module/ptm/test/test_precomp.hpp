@@ -46,6 +46,14 @@ inline std::string ptmDataPath(const std::string& relative) {
     GTEST_SKIP() << "real test data '" << (relative)                                                 \
                  << "' not found: set PTMKIT_TEST_DATA to the shared data folder (e.g. ../shared/data)"
 
+/// The 12 photos <name>.0.png .. <name>.11.png of a shared capture (empty Mats where missing).
+inline std::vector<Mat> readCapture(const std::string& name) {
+    std::vector<Mat> photos;
+    for (int i = 0; i < 12; ++i)
+        photos.push_back(imread(ptmDataPath("captures/" + name + "/" + name + "." + std::to_string(i) + ".png"), IMREAD_COLOR));
+    return photos;
+}
+
 /// A fresh folder under the system temp dir, removed by the destructor.
 struct TempDir {
     std::filesystem::path path;
