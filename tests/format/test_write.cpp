@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "fixtures.hpp"
@@ -247,4 +248,41 @@ TEST(WriteRejects, BadOptionsAndData) {
     bad.at(3, 1, 1) = std::nanf("");
     expectError(bad, {}, "coefficients", "plane 3 holds NaN or infinite values");
     expectError(Ptm(), {}, "size", "empty PTM");
+}
+
+TEST(Write, RefusesUnrepresentableCoefficientsNamingPlaneAndPixel) {
+    // A coefficient whose scale a float cannot hold (the reader multiplies by it) and a NaN: both
+    // refused before any byte is written, the message naming the plane and the pixel.
+    for (const float bad : {1e30f, std::numeric_limits<float>::quiet_NaN(), -std::numeric_limits<float>::infinity()}) {
+        for (const Kind kind : {Kind::Lrgb, Kind::Rgb}) {
+            Ptm p = smoothPtm(8, 6, kind);
+            p.at(3, 5, 2) = bad;
+            try {
+                encodePtm(p);
+                ADD_FAILURE() << "accepted " << bad;
+            } catch (const Error& e) {
+                const std::string what = e.what();
+                EXPECT_NE(what.find("plane 3"), std::string::npos) << what;
+                EXPECT_NE(what.find("pixel (5, 2)"), std::string::npos) << what;
+            }
+        }
+    }
+}
+
+TEST(Write, RandomAndExtremeCoefficientsReadBackWithinTheStep) {
+    // Random arrays over many magnitudes (up to the largest a .ptm scale can hold): every value
+    // inside the written range reads back within half a step, the rest is clipped to the range.
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    for (const float magnitude : {1e-6f, 1e-2f, 1.0f, 1e3f, 1e8f, 1e25f}) {
+        for (const Kind kind : {Kind::Lrgb, Kind::Rgb}) {
+            Ptm p(16, 12, kind);
+            for (int q = 0; q < p.planes(); ++q)
+                for (std::size_t k = 0; k < p.pixelCount(); ++k)
+                    p.plane(q)[k] = kind == Kind::Lrgb && q >= 6 ? std::abs(u(rng)) : magnitude * u(rng);
+            const Ptm back = decodePtm(encodePtm(p));
+            for (const float v : back.data()) ASSERT_TRUE(std::isfinite(v)) << magnitude;
+            for (int q = 0; q < p.planes(); ++q) EXPECT_LE(maxErrorInSteps(p, back, q), 0.5 + 1e-3) << magnitude << " plane " << q;
+        }
+    }
 }

@@ -73,6 +73,9 @@ void appendBaseHeader(const FileInfo& info, int width, int height, std::vector<s
 /// The range is widened to include 0 so the bias lands in 0..255 without clamping; the
 /// integer bias and the float scale are chosen so every value in the range maps to a byte
 /// with error <= scale / 2. A zero range gives scale 1, bias 0.
+/// The largest coefficient magnitude (file units, scale · |byte - bias|) a .ptm may hold: the
+/// reader rejects scales beyond it, so the writer refuses to produce them.
+constexpr double kMaxFileCoefficient = 1e30;
 struct ScaleBias {
     float scale = 1;
     int bias = 0;

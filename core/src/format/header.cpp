@@ -183,7 +183,7 @@ PtmHeader detail::parsePtmHeaderPrefix(std::span<const std::uint8_t> bytes, std:
         h.info.bias[i] = int(in.integer(biases[i], "bias", -(1 << 24), 1 << 24));
         const double largest = double(std::abs(h.info.scale[i])) * std::max(std::abs(h.info.bias[i]),
                                                                              std::abs(255 - h.info.bias[i]));
-        if (largest > 1e30) in.fail("scale", "scale " + quoted(scales[i]) + " gives coefficients too large for a float");
+        if (largest > kMaxFileCoefficient) in.fail("scale", "scale " + quoted(scales[i]) + " gives coefficients too large for a float");
     }
 
     if (isJpegFormat(h.info.format)) {

@@ -270,13 +270,13 @@ std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality) {
         const int i = coefficientOf(ptm.kind(), p);
         lo[i] = std::min(lo[i], double(r.lo));
         hi[i] = std::max(hi[i], double(r.hi));
-        // The reader decodes (byte - bias) · scale / 255 in float: the scale must be a finite float
-        // and 255 · scale must not overflow.
-        const double needed = std::max(std::fabs(double(r.lo)), std::fabs(double(r.hi))) * 255.0;
-        if (!(needed * 255.0 < double(std::numeric_limits<float>::max())))
+        // The reader accepts a scale only while scale · max(|bias|, |255 - bias|) (the largest
+        // coefficient it can decode, file units) stays within kMaxFileCoefficient.
+        const ScaleBias full = chooseScaleBias(std::min(0.0, double(r.lo)) * 255.0, std::max(0.0, double(r.hi)) * 255.0);
+        if (!(double(full.scale) * std::max(full.bias, 255 - full.bias) <= kMaxFileCoefficient))
             throw Error("plane " + std::to_string(p) + ": coefficient " + std::to_string(ptm.plane(p)[r.extreme]) + " at " +
-                            pixelName(r.extreme) + " is too large for a .ptm scale (|value| must stay below " +
-                            std::to_string(double(std::numeric_limits<float>::max()) / (255.0 * 255.0)) + ")",
+                            pixelName(r.extreme) + " is too large for a .ptm scale (|value| must stay below about " +
+                            std::to_string(kMaxFileCoefficient / (2 * 255.0)) + ")",
                         {}, "coefficients");
     }
     // The judged pixels and their weights: an LRGB coefficient's error shows multiplied by the
