@@ -187,18 +187,22 @@ ptm::Rect parseRect(const std::string& text) {
     return {int(v[0]), int(v[1]), int(v[2]), int(v[3])};
 }
 
-void printReport(const Photos& photos, const ptm::FitReport& r, bool loo) {
-    const int n = int(photos.paths.size());
-    std::printf("%-40s %12s%s\n", "photo", "RMSE/255", loo ? "  leave-one-out/255" : "");
-    for (int i = 0; i < n; ++i) {
-        std::printf("%-40s %12.3f", std::filesystem::path(photos.paths[std::size_t(i)]).filename().string().c_str(),
-                    r.imageRmse[std::size_t(i)] * 255);
-        if (loo) std::printf("  %18.3f", r.leaveOneOutRmse[std::size_t(i)] * 255);
+// One row per photo and the total, in 8-bit levels: the file as written and, when given, the
+// float model it was written from.
+void printReport(const Photos& photos, const ptm::FitReport& file, const ptm::FitReport* model, bool loo) {
+    std::printf("%-40s %12s%s%s\n", "photo", "file/255", model ? "    model/255" : "",
+                loo ? (model ? "  leave-one-out file/255  model/255" : "  leave-one-out file/255") : "");
+    const auto row = [&](const std::string& name, double f, double m, double looFile, double looModel) {
+        std::printf("%-40s %12.3f", name.c_str(), f * 255);
+        if (model) std::printf(" %12.3f", m * 255);
+        if (loo) std::printf("  %22.3f", looFile * 255);
+        if (loo && model) std::printf(" %10.3f", looModel * 255);
         std::printf("\n");
-    }
-    std::printf("%-40s %12.3f", "all", r.rmse * 255);
-    if (loo) std::printf("  %18.3f", r.leaveOneOutTotal * 255);
-    std::printf("\n");
+    };
+    for (std::size_t k = 0; k < photos.paths.size(); ++k)
+        row(std::filesystem::path(photos.paths[k]).filename().string(), file.imageRmse[k], model ? model->imageRmse[k] : 0,
+            loo ? file.leaveOneOutRmse[k] : 0, loo && model ? model->leaveOneOutRmse[k] : 0);
+    row("all", file.rmse, model ? model->rmse : 0, file.leaveOneOutTotal, model ? model->leaveOneOutTotal : 0);
 }
 
 void writeErrorImage(const std::string& path, const ptm::FitReport& r) {
@@ -246,7 +250,7 @@ int fitHshFile(const Args& a, const Photos& photos, std::unique_ptr<Stack> stack
         });
     }
     const ptm::FitReport r = evaluator.report();
-    if (a.has("report")) printReport(photos, r, false);
+    if (a.has("report")) printReport(photos, r, nullptr, false);
     if (errorImage) writeErrorImage(*errorImage, r);
     return 0;
 }
@@ -331,17 +335,26 @@ int runFit(const Args& a) {
                      format == "rgb" ? "RGB" : "LRGB", ptm.attributes["ptm:colorspace"].c_str());
     if (!report && !errorImage) return 0;
 
-    // Second pass: the PTM relit at each light against its photo.
-    ptm::FitEvaluator evaluator(ptm, photos.lights, opt, loo, bool(errorImage));
+    // Second pass: the file as written (read back by our reader, as any viewer reads it), relit
+    // at each light against its photo, beside the float model it was written from.
+    const ptm::Ptm written = loadPtm(out, a);
+    ptm::FitEvaluator fileEvaluator(written, photos.lights, opt, loo, bool(errorImage));
+    ptm::FitEvaluator modelEvaluator(ptm, photos.lights, opt, loo, false);
     Stack again(photos.paths);
     {
         Progress progress("evaluating", a.quiet());
         streamBands(again, a.threads(), &progress, [&](const std::vector<ptm::ImageView>& views, int y) {
-            for (int i = 0; i < n; ++i) evaluator.add(i, views[std::size_t(i)], y);
+            for (int i = 0; i < n; ++i) {
+                fileEvaluator.add(i, views[std::size_t(i)], y);
+                if (report) modelEvaluator.add(i, views[std::size_t(i)], y);
+            }
         });
     }
-    const ptm::FitReport r = evaluator.report();
-    if (report) printReport(photos, r, loo);
+    const ptm::FitReport r = fileEvaluator.report();
+    if (report) {
+        const ptm::FitReport m = modelEvaluator.report();
+        printReport(photos, r, &m, loo);
+    }
     if (errorImage) writeErrorImage(*errorImage, r);
     return 0;
 }
@@ -358,8 +371,9 @@ Command makeFitCommand() {
         "(natural order, files named *mask* left out) are paired in order with the .lp's lights, e.g.\n"
         "lights found on a chrome sphere applied to the object shot under the same lights.\n"
         "Photos: JPEG (EXIF orientation applied), PNG and TIFF 8/16-bit, PGM/PPM; others via OpenImageIO.\n"
-        "--report prints the RMSE of the PTM relit at each light against its photo (in 8-bit levels);\n"
-        "--leave-one-out adds the error of each photo predicted by a fit without it (PTMs).\n"
+        "--report prints the RMSE of the file as written, relit at each light, against its photo (in 8-bit\n"
+        "levels), beside the float model's; --leave-one-out adds the error of each photo predicted by a fit\n"
+        "without it (PTMs); --error-image shows the file's error.\n"
         "--format hsh fits hemispherical harmonics (RTIViewer's .rti), order 3 (9 terms per colour) by\n"
         "default; the ridge and byte ranges are chosen by the error of the file as written.";
     c.options = {

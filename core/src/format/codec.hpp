@@ -73,11 +73,24 @@ void appendBaseHeader(const FileInfo& info, int width, int height, std::vector<s
 /// The range is widened to include 0 so the bias lands in 0..255 without clamping; the
 /// integer bias and the float scale are chosen so every value in the range maps to a byte
 /// with error <= scale / 2. A zero range gives scale 1, bias 0.
+/// The largest coefficient magnitude (file units, scale · |byte - bias|) a .ptm may hold: the
+/// reader rejects scales beyond it, so the writer refuses to produce them.
+constexpr double kMaxFileCoefficient = 1e30;
 struct ScaleBias {
     float scale = 1;
     int bias = 0;
 };
 ScaleBias chooseScaleBias(double lo, double hi);
+/// True when `ptm` carries the scales/biases of a file it was read from (not the defaults).
+bool readFromFile(const Ptm& ptm);
+/// Squared error (file units²) of writing the values xs (file units) with sb and reading them
+/// back, each weighted by weights[i].
+double quantisationError(std::span<const float> xs, std::span<const float> weights, ScaleBias sb);
+/// The scale and bias of each coefficient a .ptm of `ptm` is written with: those minimising the
+/// written file's error (weighted by colour for LRGB), clipping outliers when that lowers it;
+/// jpegQuality > 0: for JPEG_LRGB planes of that quality, by measured round trips.
+/// Throws ptm::Error naming the plane and pixel for non-finite or unrepresentably large values.
+std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality = 0);
 
 /// Quantises plane `p` of `ptm` (float units, top row first) into dst + layout (rows
 /// bottom-up). Coefficient planes use `sb`; colour planes store round(clamp(c, 0, 1) * 255).

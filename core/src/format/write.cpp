@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 
 #include "format/codec.hpp"
 #include "parallel/parallel.hpp"
@@ -107,45 +108,223 @@ void checkOptions(const Ptm& ptm, FileFormat f, const WriteOptions& o) {
     }
 }
 
-// Per-coefficient range over every plane holding that coefficient (RGB: all three channels
-// share the 6 scales and biases), in file units. One parallel pass over the planes that also
-// rejects non-finite values.
-std::array<ScaleBias, 6> chooseAll(const Ptm& ptm) {
+}  // namespace
+
+bool readFromFile(const Ptm& ptm) {
+    // A PTM that was never read from a file carries the default scale 1, bias 0: no grid.
+    return ptm.file.scale != FileInfo{}.scale || ptm.file.bias != FileInfo{}.bias;
+}
+
+// Squared error, in file units², of writing the values xs (file units) with sb and reading them
+// back (the writer's rounding, the reader's decoding), weighted per value.
+double quantisationError(std::span<const float> xs, std::span<const float> weights, ScaleBias sb) {
+    const double factor = 1.0 / double(sb.scale), offset = double(sb.bias);
+    double sum = 0;
+    for (std::size_t i = 0; i < xs.size(); ++i) {
+        const int byte = int(std::clamp(double(xs[i]) * factor + offset, 0.0, 255.0) + 0.5);
+        const double e = double(xs[i]) - double(units::coeffFromByte(byte, sb.scale, sb.bias)) * 255.0;
+        sum += double(weights[i]) * e * e;
+    }
+    return sum;
+}
+
+namespace {
+
+// At most this many pixels judge the candidate ranges of a coefficient (a fixed stride, so the
+// choice does not depend on the thread count); the full range always stays a candidate.
+constexpr std::size_t kJudgedPixels = std::size_t(1) << 18;
+
+// The scale and bias of one coefficient that minimise the written file's error over the judged
+// values (file units, weighted by how much the coefficient's error shows when relit). Candidates:
+// the full range [lo, hi], the scale and bias the PTM was read with, and ranges that clip weighted quantiles of the values at either end; a
+// few outliers that would coarsen every pixel's step are clipped when that lowers the total.
+// `noise` adds a byte-level noise of that variance to every value (the JPEG model below; 0 for raw).
+ScaleBias chooseMinimalError(const std::vector<float>& xs, const std::vector<float>& weights, double lo, double hi,
+                             ScaleBias previous, double noise = 0) {
+    ScaleBias best = chooseScaleBias(lo, hi);
+    if (xs.empty()) return best;
+    const double totalWeight = std::accumulate(weights.begin(), weights.end(), 0.0);
+    const auto errorOf = [&](ScaleBias sb) {
+        return quantisationError(xs, weights, sb) + noise * double(sb.scale) * double(sb.scale) * totalWeight;
+    };
+    double bestError = errorOf(best);
+    // The scale and bias of the file the values were read from (convert, a read-modify-write)
+    // reproduce them exactly when they are still on its grid.
+    if (std::isfinite(previous.scale) && previous.scale > 0 && previous.bias >= 0 && previous.bias <= 255)
+        if (const double e = errorOf(previous); e < bestError) best = previous, bestError = e;
+    std::vector<std::size_t> order(xs.size());
+    std::iota(order.begin(), order.end(), std::size_t(0));
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return xs[a] < xs[b] || (xs[a] == xs[b] && a < b); });
+    std::vector<double> cumulative(xs.size());
+    double total = 0;
+    for (std::size_t i = 0; i < order.size(); ++i) cumulative[i] = total += double(weights[order[i]]);
+    if (!(total > 0)) return best;
+    // The value below which `fraction` of the weight lies.
+    const auto quantile = [&](double fraction) {
+        const auto it = std::lower_bound(cumulative.begin(), cumulative.end(), fraction * total);
+        return double(xs[order[std::size_t(std::min<std::ptrdiff_t>(it - cumulative.begin(), std::ptrdiff_t(xs.size()) - 1))]]);
+    };
+    static constexpr double kTails[] = {0.0, 1e-6, 1e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2};
+    double bestLo = lo, bestHi = hi;
+    const auto consider = [&](double l, double h) {
+        if (!(h >= l)) return;
+        const ScaleBias sb = chooseScaleBias(l, h);
+        const double e = errorOf(sb);
+        if (e < bestError) best = sb, bestError = e, bestLo = l, bestHi = h;
+    };
+    // Coordinate descent: the clipping at either end trades against the step almost separately.
+    for (int round = 0; round < 2; ++round) {
+        const double fixedLo = bestLo;
+        for (double t : kTails) consider(fixedLo, t == 0 ? hi : quantile(1 - t));
+        const double fixedHi = bestHi;
+        for (double t : kTails) consider(t == 0 ? lo : quantile(t), fixedHi);
+    }
+    return best;
+}
+
+// |C|² per pixel as written (LRGB): how much a coefficient's error shows when relit.
+float colourWeightOf(const Ptm& ptm, std::size_t q) {
+    double w = 0;
+    for (int c = 0; c < 3; ++c) {
+        const double v = std::clamp(double(ptm.plane(6 + c)[q]), 0.0, 1.0);
+        w += v * v;
+    }
+    return float(w);
+}
+
+// Coefficient plane p written with sb as bytes (file order, rows bottom-up), its JPEG stream of
+// this quality and what our reader decodes from it.
+struct JpegRoundTrip {
+    std::vector<std::uint8_t> bytes, stream, decoded;
+};
+JpegRoundTrip jpegRoundTrip(const Ptm& ptm, int p, ScaleBias sb, int quality) {
+    JpegRoundTrip t;
+    t.bytes.resize(ptm.pixelCount());
+    t.decoded.resize(ptm.pixelCount());
+    planeToBytes(ptm, p, sb, t.bytes.data(), {0, 1});
+    t.stream = encodeGrayJpeg(t.bytes.data(), ptm.width(), ptm.height(), quality);
+    decodeGrayJpeg(t.stream, ptm.width(), ptm.height(), t.decoded.data(), "<memory>", "JPEG plane");
+    return t;
+}
+
+// Weighted squared error (file units²) of pixel q of plane p when the reader gets `byte` there.
+double byteError(const Ptm& ptm, int p, ScaleBias sb, std::size_t q, std::uint8_t byte, float weight) {
+    const double e = (double(ptm.plane(p)[q]) - double(units::coeffFromByte(byte, sb.scale, sb.bias))) * 255.0;
+    return double(weight) * e * e;
+}
+
+// Index in the file's raster (rows bottom-up) of the Ptm's pixel q.
+std::size_t fileIndexOf(const Ptm& ptm, std::size_t q) {
+    const std::size_t w = std::size_t(ptm.width());
+    return (std::size_t(ptm.height()) - 1 - q / w) * w + q % w;
+}
+
+// Weighted squared error (file units²) of coefficient plane p written with sb as a JPEG of this
+// quality and decoded by our reader.
+double jpegPlaneError(const Ptm& ptm, int p, ScaleBias sb, int quality, const std::vector<float>& weights) {
+    const JpegRoundTrip t = jpegRoundTrip(ptm, p, sb, quality);
+    double sum = 0;
+    for (std::size_t q = 0; q < ptm.pixelCount(); ++q) sum += byteError(ptm, p, sb, q, t.decoded[fileIndexOf(ptm, q)], weights[q]);
+    return sum;
+}
+
+}  // namespace
+
+// Per coefficient (RGB: all three channels share the 6 scales and biases), the scale and bias
+// that minimise the written file's error; rejects non-finite values and ranges whose scale a
+// float cannot hold, naming the plane and pixel.
+std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality) {
     struct Range {
         float lo = 0, hi = 0;
-        bool finite = true;
+        std::size_t bad = std::size_t(-1), extreme = 0;  // first non-finite pixel, largest |value|
     };
     std::vector<Range> ranges(std::size_t(ptm.planes()));
     parallelFor(ptm.planes(), 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
         for (std::int64_t p = begin; p < end; ++p) {
             const float* d = ptm.plane(int(p));
-            float lo = d[0], hi = d[0];
-            bool finite = true;
+            Range r{d[0], d[0]};
             for (std::size_t i = 0; i < ptm.pixelCount(); ++i) {
-                lo = std::min(lo, d[i]);
-                hi = std::max(hi, d[i]);
-                finite &= std::isfinite(d[i]);
+                if (!std::isfinite(d[i])) {
+                    r.bad = i;
+                    break;
+                }
+                r.lo = std::min(r.lo, d[i]);
+                r.hi = std::max(r.hi, d[i]);
+                if (std::fabs(d[i]) > std::fabs(d[r.extreme])) r.extreme = i;
             }
-            ranges[std::size_t(p)] = {lo, hi, finite};
+            ranges[std::size_t(p)] = r;
         }
     });
+    const auto pixelName = [&](std::size_t i) {
+        return "pixel (" + std::to_string(i % std::size_t(ptm.width())) + ", " + std::to_string(i / std::size_t(ptm.width())) + ")";
+    };
     std::array<double, 6> lo, hi;
     lo.fill(0.0);
     hi.fill(0.0);
-    std::array<bool, 6> seen{};
     for (int p = 0; p < ptm.planes(); ++p) {
         const Range& r = ranges[std::size_t(p)];
-        if (!r.finite) throw Error("plane " + std::to_string(p) + " holds NaN or infinite values", {}, "coefficients");
+        if (r.bad != std::size_t(-1))
+            throw Error("plane " + std::to_string(p) + " holds NaN or infinite values (first at " + pixelName(r.bad) + ")", {},
+                        "coefficients");
         if (isColourPlane(ptm.kind(), p)) continue;
         const int i = coefficientOf(ptm.kind(), p);
-        if (!seen[i]) lo[i] = r.lo, hi[i] = r.hi, seen[i] = true;
         lo[i] = std::min(lo[i], double(r.lo));
         hi[i] = std::max(hi[i], double(r.hi));
+        // The reader accepts a scale only while scale · max(|bias|, |255 - bias|) (the largest
+        // coefficient it can decode, file units) stays within kMaxFileCoefficient.
+        const ScaleBias full = chooseScaleBias(std::min(0.0, double(r.lo)) * 255.0, std::max(0.0, double(r.hi)) * 255.0);
+        if (!(double(full.scale) * std::max(full.bias, 255 - full.bias) <= kMaxFileCoefficient))
+            throw Error("plane " + std::to_string(p) + ": coefficient " + std::to_string(ptm.plane(p)[r.extreme]) + " at " +
+                            pixelName(r.extreme) + " is too large for a .ptm scale (|value| must stay below about " +
+                            std::to_string(kMaxFileCoefficient / (2 * 255.0)) + ")",
+                        {}, "coefficients");
     }
+    // The judged pixels and their weights: an LRGB coefficient's error shows multiplied by the
+    // pixel's colour (as written), so a black pixel's coefficients may be clipped freely.
+    const std::size_t n = ptm.pixelCount(), stride = std::max<std::size_t>(1, (n + kJudgedPixels - 1) / kJudgedPixels);
+    std::vector<float> colourWeight, everyWeight;
+    if (ptm.kind() == Kind::Lrgb)
+        for (std::size_t q = 0; q < n; q += stride) colourWeight.push_back(colourWeightOf(ptm, q));
+    const bool jpeg = jpegQuality > 0 && ptm.kind() == Kind::Lrgb;
+    if (jpeg)
+        for (std::size_t q = 0; q < n; ++q) everyWeight.push_back(colourWeightOf(ptm, q));
     std::array<ScaleBias, 6> sb;
-    for (int i = 0; i < 6; ++i) sb[i] = chooseScaleBias(lo[i] * 255.0, hi[i] * 255.0);
+    parallelFor(6, 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
+        for (std::int64_t i = begin; i < end; ++i) {
+            std::vector<float> xs, weights;
+            for (int p = 0; p < ptm.planes(); ++p) {
+                if (isColourPlane(ptm.kind(), p) || coefficientOf(ptm.kind(), p) != int(i)) continue;
+                for (std::size_t q = 0, j = 0; q < n; q += stride, ++j) {
+                    xs.push_back(ptm.plane(p)[q] * 255.0f);
+                    weights.push_back(colourWeight.empty() ? 1.0f : colourWeight[j]);
+                }
+            }
+            const ScaleBias previous = readFromFile(ptm) ? ScaleBias{ptm.file.scale[std::size_t(i)], ptm.file.bias[std::size_t(i)]}
+                                                : ScaleBias{0.0f, 0};  // scale 0: not a candidate
+            const double l = lo[std::size_t(i)] * 255.0, h = hi[std::size_t(i)] * 255.0;
+            ScaleBias best = chooseMinimalError(xs, weights, l, h, previous);
+            if (jpeg) {
+                // JPEG adds noise of roughly fixed variance in bytes, so its error grows with the
+                // step: a tighter range (more clipping) pays more than for raw bytes. The noise is
+                // measured by a round trip, the range re-chosen under that model, and the choice
+                // kept only when a round trip confirms it lowers the error.
+                double bestError = jpegPlaneError(ptm, int(i), best, jpegQuality, everyWeight);
+                const double allWeight = std::accumulate(everyWeight.begin(), everyWeight.end(), 0.0);
+                for (int round = 0; round < 2 && allWeight > 0; ++round) {
+                    const double noise = bestError / (allWeight * double(best.scale) * double(best.scale));
+                    const ScaleBias candidate = chooseMinimalError(xs, weights, l, h, previous, noise);
+                    const double e = jpegPlaneError(ptm, int(i), candidate, jpegQuality, everyWeight);
+                    if (!(e < bestError)) break;
+                    best = candidate, bestError = e;
+                }
+            }
+            sb[std::size_t(i)] = best;
+        }
+    });
     return sb;
 }
+
+namespace {
 
 // A run of the raw payload holding `stride` planes interleaved per pixel, rows bottom-up
 // (LRGB 1.2: the a0..a5 block and the RGB block; RGB: one block per colour; 1.0/1.1: one).
@@ -219,18 +398,46 @@ void streamRawPayload(const Ptm& ptm, const PtmHeader& h, const std::array<Scale
 
 namespace {
 
-// The header of the file `ptm` is written as, with the scales and biases chosen from the data.
+// The header of the file `ptm` is written as, with the scales and biases chosen from the data;
+// `resplit` holds the PTM actually written when some LRGB colours had to be brought into range.
 struct Prepared {
     PtmHeader header;
     std::array<detail::ScaleBias, 6> sb;
+    std::optional<Ptm> resplit;
+    const Ptm& source(const Ptm& given) const { return resplit ? *resplit : given; }
 };
 
-Prepared prepare(const Ptm& ptm, const WriteOptions& options) {
+// A colour byte holds [0, 1]: an LRGB pixel whose colour exceeds 1 (the canonical split of
+// synthesis, other fitters' files) is written in the fitter's bounded split instead, C / max(C)
+// and L · max(C), which relights the same; clamping the colour would not. Other pixels keep their
+// split, so their coefficients read back as given. nullopt when no pixel changes.
+std::optional<Ptm> boundedSplit(const Ptm& ptm) {
+    if (ptm.kind() != Kind::Lrgb) return std::nullopt;
+    const auto top = [&](std::size_t q) { return std::max({ptm.plane(6)[q], ptm.plane(7)[q], ptm.plane(8)[q]}); };
+    // Non-finite values are left for chooseAll to report.
+    const auto changes = [&](std::size_t q) { return std::isfinite(top(q)) && top(q) > 1.0f; };
+    std::size_t q = 0;
+    while (q < ptm.pixelCount() && !changes(q)) ++q;
+    if (q == ptm.pixelCount()) return std::nullopt;
+    Ptm out = ptm;
+    for (; q < ptm.pixelCount(); ++q) {
+        if (!changes(q)) continue;
+        const float m = top(q);
+        for (int k = 0; k < 6; ++k) out.plane(k)[q] *= m;
+        for (int c = 6; c < 9; ++c) out.plane(c)[q] /= m;
+    }
+    return out;
+}
+
+Prepared prepare(const Ptm& given, const WriteOptions& options) {
     using namespace detail;
-    const FileFormat format = resolveFormat(ptm, options);
-    checkOptions(ptm, format, options);
+    const FileFormat format = resolveFormat(given, options);
+    checkOptions(given, format, options);
     Prepared p;
-    p.sb = chooseAll(ptm);
+    const int jpegQuality = format == FileFormat::JpegLrgb ? options.jpegQuality : 0;
+    p.resplit = boundedSplit(given);
+    const Ptm& ptm = p.source(given);
+    p.sb = chooseAll(ptm, jpegQuality);
     p.header.width = ptm.width();
     p.header.height = ptm.height();
     p.header.kind = ptm.kind();
@@ -240,7 +447,46 @@ Prepared prepare(const Ptm& ptm, const WriteOptions& options) {
     return p;
 }
 
-// JPEG_LRGB: every plane stands alone (order 0..8, no reference, no transform).
+// Side information for coefficient plane p: 5-byte records (big-endian index into the file's
+// raster, then the exact byte) for the pixels whose JPEG error is worst, as long as a record buys
+// more error reduction per byte than spending the bytes on the JPEG itself would: the measured
+// slope between this quality and a higher one.
+std::vector<std::uint8_t> sideInformation(const Ptm& ptm, int p, detail::ScaleBias sb, int quality,
+                                          const detail::JpegRoundTrip& t, const std::vector<float>& weights) {
+    using namespace detail;
+    std::vector<std::uint8_t> side;
+    if (quality >= 100) return side;
+    const JpegRoundTrip finer = jpegRoundTrip(ptm, p, sb, std::min(100, quality + 5));
+    struct Fix {
+        double gain;
+        std::size_t q;
+    };
+    std::vector<Fix> fixes;
+    double error = 0, finerError = 0;
+    for (std::size_t q = 0; q < ptm.pixelCount(); ++q) {
+        const std::size_t f = fileIndexOf(ptm, q);
+        const double e = byteError(ptm, p, sb, q, t.decoded[f], weights[q]);
+        error += e;
+        finerError += byteError(ptm, p, sb, q, finer.decoded[f], weights[q]);
+        const double gain = e - byteError(ptm, p, sb, q, t.bytes[f], weights[q]);
+        if (gain > 0) fixes.push_back({gain, q});
+    }
+    const double extraBytes = double(finer.stream.size()) - double(t.stream.size());
+    if (!(extraBytes > 0) || !(error > finerError)) return side;
+    const double perByte = (error - finerError) / extraBytes;
+    std::sort(fixes.begin(), fixes.end(), [](const Fix& a, const Fix& b) { return a.gain > b.gain || (a.gain == b.gain && a.q < b.q); });
+    for (const Fix& fix : fixes) {
+        if (!(fix.gain > 5 * perByte)) break;
+        const std::size_t f = fileIndexOf(ptm, fix.q);
+        const std::uint8_t record[5] = {std::uint8_t(f >> 24), std::uint8_t(f >> 16), std::uint8_t(f >> 8), std::uint8_t(f),
+                                        t.bytes[f]};
+        side.insert(side.end(), record, record + 5);
+    }
+    return side;
+}
+
+// JPEG_LRGB: every plane stands alone (order 0..8, no reference, no transform); coefficient planes
+// carry side information where it pays (see sideInformation).
 void appendJpegPlanes(const Ptm& ptm, const Prepared& prep, int quality, std::vector<std::uint8_t>& out) {
     using namespace detail;
     JpegPlaneSet set;
@@ -253,11 +499,14 @@ void appendJpegPlanes(const Ptm& ptm, const Prepared& prep, int quality, std::ve
     set.reference.assign(9, -1);
     set.streams.resize(9);
     set.side.resize(9);
+    std::vector<float> weights(ptm.pixelCount());
+    for (std::size_t q = 0; q < ptm.pixelCount(); ++q) weights[q] = colourWeightOf(ptm, q);
     parallelFor(ptm.planes(), 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
-        std::vector<std::uint8_t> bytes(ptm.pixelCount());
         for (std::int64_t p = begin; p < end; ++p) {
-            planeToBytes(ptm, int(p), planeScaleBias(ptm.kind(), int(p), prep.sb), bytes.data(), {0, 1});
-            set.streams[p] = encodeGrayJpeg(bytes.data(), ptm.width(), ptm.height(), quality);
+            const ScaleBias sb = planeScaleBias(ptm.kind(), int(p), prep.sb);
+            JpegRoundTrip t = jpegRoundTrip(ptm, int(p), sb, quality);
+            if (p < 6) set.side[std::size_t(p)] = sideInformation(ptm, int(p), sb, quality, t, weights);
+            set.streams[std::size_t(p)] = std::move(t.stream);
         }
     });
     appendJpegPayload(set, out);
@@ -279,12 +528,14 @@ std::vector<std::uint8_t> encodePrepared(const Ptm& ptm, const Prepared& prep, c
 }  // namespace
 
 std::vector<std::uint8_t> encodePtm(const Ptm& ptm, const WriteOptions& options) {
-    return encodePrepared(ptm, prepare(ptm, options), options);
+    const Prepared prep = prepare(ptm, options);
+    return encodePrepared(prep.source(ptm), prep, options);
 }
 
-void writePtm(const std::string& path, const Ptm& ptm, const WriteOptions& options) {
+void writePtm(const std::string& path, const Ptm& given, const WriteOptions& options) {
     try {
-        const Prepared prep = prepare(ptm, options);
+        const Prepared prep = prepare(given, options);
+        const Ptm& ptm = prep.source(given);
         if (prep.header.info.format == FileFormat::JpegLrgb) {
             writeFileAtomically(path, encodePrepared(ptm, prep, options));
             return;
