@@ -3,6 +3,7 @@
 // rule and parameter errors behave as documented.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <set>
 
@@ -113,9 +114,10 @@ TEST(Synth, OutputHasTheRequestedSizeAndKind) {
     EXPECT_GE(r.stats.meanAccepted, 1.0);
 }
 
-TEST(Synth, CutOutputPixelsAreCanonicalExamplePixelsAtTheirSource) {
+// Composed in the canonical split, handed out in the bounded one (basis.hpp).
+TEST(Synth, CutOutputPixelsAreExamplePixelsAtTheirSourceInTheBoundedSplit) {
     const auto r = ptm::synthesize(example(), 64, 64, small(4));
-    const ptm::Ptm canonical = ptm::canonicalSplit(example());
+    const ptm::Ptm canonical = ptm::boundedSplit(ptm::canonicalSplit(example()));
     for (int y = 0; y < 64; ++y)
         for (int x = 0; x < 64; ++x) {
             const std::size_t i = std::size_t(y) * 64 + x;
@@ -123,6 +125,14 @@ TEST(Synth, CutOutputPixelsAreCanonicalExamplePixelsAtTheirSource) {
             for (int c = 0; c < 9; ++c)
                 ASSERT_EQ(r.ptm.at(c, x, y), canonical.at(c, r.map.sourceX[i], r.map.sourceY[i]));
         }
+}
+
+TEST(Synth, LrgbOutputColoursPeakAtOne) {
+    const auto r = ptm::synthesize(example(), 64, 64, small(4));
+    for (std::size_t i = 0; i < r.ptm.pixelCount(); ++i) {
+        const float top = std::max({r.ptm.plane(6)[i], r.ptm.plane(7)[i], r.ptm.plane(8)[i]});
+        if (top > 0) ASSERT_NEAR(top, 1.0f, 1e-6f) << "pixel " << i;
+    }
 }
 
 TEST(Synth, MapReproducesTheSynthesis) {

@@ -47,6 +47,12 @@ inline double diskMean(const float a[6]) { return double(a[5]) + 0.25 * (double(
 constexpr double kCanonicalMinMean = 1e-3;
 /// Returns a copy of an LRGB PTM in the canonical split (RGB PTMs are returned unchanged).
 Ptm canonicalSplit(const Ptm& ptm, const Exec& exec = {});
+/// Returns a copy of an LRGB PTM in the fitter's bounded split: each pixel's colour scaled so its
+/// largest component is 1, L carrying the brightness. This is how LRGB leaves the library (fits and
+/// synthesis): a dark pixel then holds a small L, not a large L times a colour below one byte step,
+/// so an 8-bit file quantises it well. Pixels without a positive finite colour, and RGB PTMs, are
+/// returned unchanged.
+Ptm boundedSplit(Ptm ptm, const Exec& exec = {});
 
 /// What the feature vector of a pixel is made of.
 enum class FeatureSpace {

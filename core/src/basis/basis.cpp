@@ -1,5 +1,6 @@
 #include "ptm/basis.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -114,6 +115,19 @@ Ptm canonicalSplit(const Ptm& ptm, const Exec& exec) {
         }
     });
     return out;
+}
+
+Ptm boundedSplit(Ptm ptm, const Exec& exec) {
+    if (ptm.kind() != Kind::Lrgb || ptm.empty()) return ptm;
+    detail::parallelFor(std::int64_t(ptm.pixelCount()), 1 << 14, Exec{exec.threads, {}}, [&](std::int64_t b, std::int64_t e) {
+        for (std::int64_t i = b; i < e; ++i) {
+            const float top = std::max({ptm.plane(6)[i], ptm.plane(7)[i], ptm.plane(8)[i]});
+            if (!(top > 0.0f) || !std::isfinite(top)) continue;
+            for (int k = 0; k < 6; ++k) ptm.plane(k)[i] *= top;
+            for (int c = 6; c < 9; ++c) ptm.plane(c)[i] /= top;
+        }
+    });
+    return ptm;
 }
 
 int featureChannels(Kind kind, const FeatureOptions& options) {

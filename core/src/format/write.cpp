@@ -411,7 +411,7 @@ struct Prepared {
 // synthesis, other fitters' files) is written in the fitter's bounded split instead, C / max(C)
 // and L · max(C), which relights the same; clamping the colour would not. Other pixels keep their
 // split, so their coefficients read back as given. nullopt when no pixel changes.
-std::optional<Ptm> boundedSplit(const Ptm& ptm) {
+std::optional<Ptm> coloursInRange(const Ptm& ptm) {
     if (ptm.kind() != Kind::Lrgb) return std::nullopt;
     const auto top = [&](std::size_t q) { return std::max({ptm.plane(6)[q], ptm.plane(7)[q], ptm.plane(8)[q]}); };
     // Non-finite values are left for chooseAll to report.
@@ -435,7 +435,7 @@ Prepared prepare(const Ptm& given, const WriteOptions& options) {
     checkOptions(given, format, options);
     Prepared p;
     const int jpegQuality = format == FileFormat::JpegLrgb ? options.jpegQuality : 0;
-    p.resplit = boundedSplit(given);
+    p.resplit = coloursInRange(given);
     const Ptm& ptm = p.source(given);
     p.sb = chooseAll(ptm, jpegQuality);
     p.header.width = ptm.width();

@@ -172,7 +172,8 @@ Ptm composeMap(const SynthesisMap& m, const Ptm& example, const Exec& exec, Synt
     std::vector<float*> planes;
     for (int c = 0; c < out.planes(); ++c) planes.push_back(out.plane(c));
     composePlanes(m, PlanarSource::of(canonical), planes, exec, pixels);
-    return out;
+    // Composed (and blended) in the canonical split, handed out in the bounded one (basis.hpp).
+    return boundedSplit(std::move(out), exec);
 }
 
 }  // namespace detail
@@ -216,7 +217,7 @@ Ptm applySynthesisMap(const SynthesisMap& m, const Ptm& example, const Exec& exe
         const std::size_t s = detail::sourcePixel(m, i);
         for (int c = 0; c < example.planes(); ++c) out.plane(c)[i] = canonical.plane(c)[s];
     }
-    return out;
+    return boundedSplit(std::move(out), exec);
 }
 
 }  // namespace ptm

@@ -192,12 +192,10 @@ TEST(Ptm_Synthesis, real_fit_roi_synthesis_file_relights_like_memory) {
     ASSERT_TRUE(ptm::writePTM(dir.file("synth.ptm"), synth));
     const Mat back = ptm::readPTM(dir.file("synth.ptm"));
     ASSERT_EQ(back.size(), synth.size());
-    // The goal is every value within 3 levels; not met. Measured: 11574 of 442368 values (2.6%) over
-    // 3 levels, worst 86: synthesis returns the canonical split (mean L = 1), whose dark pixels hold
-    // a large L with a colour below one byte step, which the file rounds to black. The writer
-    // re-splits only colours above 1 (coefficients of other input read back as given); writing
-    // every such pixel in the bounded split measured 14 values over 3 levels, worst 6. The bounds
-    // below guard the measured state.
+    // Synthesis hands LRGB out in the bounded split (colour peak 1, as fits are), so the file's
+    // steps are small for every pixel. Measured: 5 of 442368 values over 3 levels, worst 6 (pixels
+    // whose coefficients lie beyond the range the writer chose: it clips a few outliers when that
+    // lowers the file's total error). With the canonical split (mean L = 1) it was 2.6%, worst 86.
     double worst = 0;
     std::size_t over = 0, values = 0;
     for (int i : {0, 4, 9}) {
@@ -211,8 +209,8 @@ TEST(Ptm_Synthesis, real_fit_roi_synthesis_file_relights_like_memory) {
     }
     std::printf("synthesis from a real LRGB fit, file vs memory: %zu of %zu values over 3 levels, worst %.0f\n", over,
                 values, worst);
-    EXPECT_LE(over, values * 3 / 100);
-    EXPECT_LE(worst, 90.0);
+    EXPECT_LE(over, values / 20000);
+    EXPECT_LE(worst, 8.0);
 }
 
 }  // namespace
