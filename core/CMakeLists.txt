@@ -16,6 +16,12 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/fit/fitter.cpp PROPE
 # The fit's accumulation, like relighting, rounds alike at every level (no FMA contraction).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/fit/accumulate_kernels.cpp PROPERTIES COMPILE_OPTIONS
                             "-ffp-contract=off;-Wno-psabi")
+# So do synthesis's search and composition: the same bounds and distances (so the same
+# candidates) and the same blended values at every level.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/search/search_kernels.cpp PROPERTIES COMPILE_OPTIONS
+                            "-ffp-contract=off;-Wno-psabi")
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/synth/compose_kernels.cpp PROPERTIES COMPILE_OPTIONS
+                            -ffp-contract=off)
 set_target_properties(ptmkit_core PROPERTIES EXPORT_NAME core OUTPUT_NAME ptmkit_core)
 # ptm/version.hpp is generated from the project version, beside the other public headers once installed.
 set(PTMKIT_GENERATED_INCLUDE_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated/include)

@@ -10,6 +10,7 @@
 namespace ptm::detail {
 
 constexpr int kFftLanes = 8;
+struct FftPlan;
 
 class FftTile {
 public:
@@ -29,6 +30,8 @@ public:
     /// "Accuracy and Stability of Numerical Algorithms", Thm 24.2: t·η / (1 − t·η), t = log2 n,
     /// η = μ + γ4·(√2 + μ), μ = the twiddle factors' error).
     double relativeError() const { return relativeError_; }
+    /// The length and tables, as the SIMD kernels (search_kernels.hpp) read them.
+    FftPlan plan() const;
 
 private:
     int n_;

@@ -9,6 +9,7 @@
 
 #include "parallel/parallel.hpp"
 #include "ptm/error.hpp"
+#include "search/search_kernels.hpp"
 
 namespace ptm::detail {
 namespace {
@@ -216,6 +217,7 @@ QueryLayout::QueryLayout(const SearchQuery& q, int channels) {
 }
 
 double overlapDistance(const SearchSource& source, const QueryLayout& query, int cx, int cy, double limit) {
+    const SearchKernels& kernels = searchKernels();
     double total = 0;
     for (std::size_t r = 0; r < query.rects.size(); ++r) {
         const Rect& rc = query.rects[r];
@@ -229,20 +231,8 @@ double overlapDistance(const SearchSource& source, const QueryLayout& query, int
             // value is the same bit for bit wherever it is computed, and the compiler can keep
             // the lanes in one SIMD register instead of waiting on one long chain of additions.
             double lane[kLanes] = {};
-            for (int y = 0; y < rc.h; ++y) {
-                const float* e = plane + std::size_t(oy + rc.y + y) * img.width + ox + rc.x;
-                const float* ty = tc + y * rc.w;
-                int x = 0;
-                for (; x + kLanes <= rc.w; x += kLanes)
-                    for (int k = 0; k < kLanes; ++k) {
-                        const double d = double(e[x + k]) - double(ty[x + k]);
-                        lane[k] += d * d;
-                    }
-                for (int k = 0; x + k < rc.w; ++k) {
-                    const double d = double(e[x + k]) - double(ty[x + k]);
-                    lane[k] += d * d;
-                }
-            }
+            kernels.squaredDifferences(plane + std::size_t(oy + rc.y) * img.width + ox + rc.x, std::size_t(img.width), tc,
+                                       rc.w, rc.h, lane);
             for (int k = 0; k < kLanes; ++k) total += lane[k];
             // Partial sums of non-negative terms only grow (rounding is monotone), so once past
             // the limit the full distance is too: stop early.

@@ -8,6 +8,7 @@
 
 #include "parallel/parallel.hpp"
 #include "search/search.hpp"
+#include "search/search_kernels.hpp"
 
 namespace ptm::detail {
 namespace {
@@ -399,28 +400,14 @@ SpectralQuery SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std
         Tile m(n2_), z(n2_), in(blockFft_.size());
         const FftTile* pruned = blockFft_.size() < n2_ ? &blockFft_ : nullptr;
         const std::unique_ptr<double[]> scratch(new double[std::size_t(2) * blockFft_.size() * L]);
+        const SearchKernels& kernels = searchKernels();
         for (std::int64_t tile = t0; tile < t1; ++tile) {
             for (int p = 0; p < fftPairs_; ++p) {
                 forwardRowsTile(colsFft_, pruned, columns + columnsSize * std::size_t(p), B, n1_, int(tile) * L, m, in,
                                 scratch.get());
                 const float* __restrict er = spectrum_.data() + pairSize() * std::size_t(p) + std::size_t(tile) * n2_ * L;
                 const float* __restrict ei = er + pairSize() / 2;
-                const double* __restrict mr = m.re;
-                const double* __restrict mi = m.im;
-                double* __restrict zr = z.re;
-                double* __restrict zi = z.im;
-                const std::size_t n = std::size_t(n2_) * L;
-                if (p == 0) {
-                    for (std::size_t i = 0; i < n; ++i) {
-                        zr[i] = mr[i] * er[i] + mi[i] * ei[i];
-                        zi[i] = mr[i] * ei[i] - mi[i] * er[i];
-                    }
-                } else {
-                    for (std::size_t i = 0; i < n; ++i) {
-                        zr[i] += mr[i] * er[i] + mi[i] * ei[i];
-                        zi[i] += mr[i] * ei[i] - mi[i] * er[i];
-                    }
-                }
+                kernels.crossSpectrum(m.re, m.im, er, ei, z.re, z.im, std::size_t(n2_) * L, p > 0);
             }
             colsFft_.transform(z.re, z.im, true);
             for (int l = 0; l < L; ++l)

@@ -5,6 +5,7 @@
 
 #include "parallel/parallel.hpp"
 #include "ptm/error.hpp"
+#include "synth/compose_kernels.hpp"
 #include "synth/seams.hpp"
 
 namespace ptm {
@@ -107,6 +108,7 @@ PlanarSource PlanarSource::of(const Ptm& p) {
 void composeBlock(const BlockPlacement& p, int block, const std::vector<float>& weights, const PlanarSource& src,
                   Canvas& canvas, PrimaryMap* primary, int channelBegin, int channelEnd) {
     if (channelEnd < 0) channelEnd = canvas.channels;
+    const ComposeKernels& kernels = composeKernels();
     for (int r = 0; r < block; ++r) {
         const int cy = (p.outY + r) % canvas.height, sy = (p.srcY + r) % src.height;
         const float* w = weights.data() + std::size_t(r) * block;
@@ -118,10 +120,7 @@ void composeBlock(const BlockPlacement& p, int block, const std::vector<float>& 
             for (int ch = channelBegin; ch < channelEnd; ++ch) {
                 float* v = &canvas.at(ch, cx, cy);
                 const float* s = src.planes[std::size_t(ch)] + std::size_t(sy) * src.width + sx;
-                for (int k = 0; k < run; ++k) {
-                    const float wk = w[c0 + k];
-                    if (wk > 0.0f) v[k] = wk >= 1.0f ? s[k] : wk * s[k] + (1.0f - wk) * v[k];
-                }
+                kernels.blendRun(w + c0, s, v, run);
             }
             if (primary)
                 for (int k = 0; k < run; ++k) {

@@ -1,0 +1,196 @@
+// The synthesis search's hot loops, compiled once per SIMD level (simd/simd.hpp;
+// search/search_kernels.hpp). The same operations in the same order as the baseline code had
+// them, built without FMA contraction: every level computes the same values bit for bit.
+
+#include <cstring>
+
+#include "search/search.hpp"
+#include "search/search_kernels.hpp"
+
+// Lanes values only pass between functions of this file (internal linkage, inlined), so GCC's
+// note that their calling convention depends on the vector extensions enabled does not apply.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
+
+namespace ptm::detail::PTMKIT_SIMD_NS {
+namespace {
+
+// One row of a tile as a SIMD value (GCC/Clang vector extension; lowered to whatever vector
+// width the level has). Unaligned loads and stores through memcpy.
+using Lanes = double __attribute__((vector_size(kFftLanes * sizeof(double))));
+
+Lanes load(const double* p) {
+    Lanes v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+void store(double* p, const Lanes& v) { std::memcpy(p, &v, sizeof v); }
+Lanes broadcast(double x) {
+    Lanes v;
+    for (int l = 0; l < kFftLanes; ++l) v[l] = x;
+    return v;
+}
+
+void fftTransform(const FftPlan& plan, double* re, double* im, bool inverse) {
+    constexpr int L = kFftLanes;
+    const int n_ = plan.n;
+    for (int i = 0; i < n_; ++i) {
+        const int j = plan.bitReversed[i];
+        if (i >= j) continue;
+        const Lanes ri = load(re + i * L), ii = load(im + i * L);
+        store(re + i * L, load(re + j * L));
+        store(im + i * L, load(im + j * L));
+        store(re + j * L, ri);
+        store(im + j * L, ii);
+    }
+    // Iterative decimation in time: butterflies a ± w·b, each over the L lanes at once.
+    auto butterfly = [&](int a, int b, const Lanes& tr, const Lanes& ti) {
+        const Lanes ar = load(re + a * L), ai = load(im + a * L);
+        store(re + b * L, ar - tr);
+        store(im + b * L, ai - ti);
+        store(re + a * L, ar + tr);
+        store(im + a * L, ai + ti);
+    };
+    if (n_ == 2) butterfly(0, 1, load(re + L), load(im + L));
+    if (n_ >= 4)
+        for (int g = 0; g < n_; g += 4) {
+            // Stages 1 and 2 fused; their twiddles are exactly 1 and ∓i (no multiplications).
+            double* p = re + g * L;
+            double* q = im + g * L;
+            const Lanes ar = load(p), ai = load(q), br = load(p + L), bi = load(q + L);
+            const Lanes cr = load(p + 2 * L), ci = load(q + 2 * L), dr = load(p + 3 * L), di = load(q + 3 * L);
+            const Lanes s0r = ar + br, s0i = ai + bi, s1r = ar - br, s1i = ai - bi;
+            const Lanes s2r = cr + dr, s2i = ci + di, s3r = cr - dr, s3i = ci - di;
+            // (∓i)·s3: (s3i, −s3r) forward, (−s3i, s3r) inverse.
+            const Lanes tr = inverse ? -s3i : s3i, ti = inverse ? s3r : -s3r;
+            store(p, s0r + s2r);
+            store(q, s0i + s2i);
+            store(p + 2 * L, s0r - s2r);
+            store(q + 2 * L, s0i - s2i);
+            store(p + L, s1r + tr);
+            store(q + L, s1i + ti);
+            store(p + 3 * L, s1r - tr);
+            store(q + 3 * L, s1i - ti);
+        }
+    // Twiddle ω_{2h}^j = table entry j·n/(2h), conjugated for the inverse.
+    auto twiddle = [&](int j, int h, Lanes& wr, Lanes& wi) {
+        const std::size_t k = std::size_t(j) * std::size_t(n_ / (2 * h));
+        wr = broadcast(plan.cos[k]);
+        wi = broadcast(inverse ? -plan.sin[k] : plan.sin[k]);
+    };
+    auto times = [](const Lanes& wr, const Lanes& wi, Lanes& r, Lanes& i) {
+        const Lanes t = wr * r - wi * i;
+        i = wr * i + wi * r;
+        r = t;
+    };
+    int h = 4;
+    // Stages h and 2h fused: the same butterflies in the same order of operations (so the same
+    // values and error bound), one pass over the tile instead of two.
+    for (; 4 * h <= n_; h *= 4)
+        for (int j = 0; j < h; ++j) {
+            Lanes w1r, w1i, w2r, w2i, w3r, w3i;
+            twiddle(j, h, w1r, w1i);          // stage h: pairs (j, j+h) and (j+2h, j+3h)
+            twiddle(j, 2 * h, w2r, w2i);      // stage 2h: pair (j, j+2h)
+            twiddle(j + h, 2 * h, w3r, w3i);  // stage 2h: pair (j+h, j+3h)
+            for (int g = 0; g < n_; g += 4 * h) {
+                double* p0 = re + (g + j) * L;
+                double* q0 = im + (g + j) * L;
+                Lanes ar = load(p0), ai = load(q0);
+                Lanes br = load(p0 + h * L), bi = load(q0 + h * L);
+                Lanes cr = load(p0 + 2 * h * L), ci = load(q0 + 2 * h * L);
+                Lanes dr = load(p0 + 3 * h * L), di = load(q0 + 3 * h * L);
+                times(w1r, w1i, br, bi);
+                times(w1r, w1i, dr, di);
+                Lanes a2r = ar + br, a2i = ai + bi, b2r = ar - br, b2i = ai - bi;
+                Lanes c2r = cr + dr, c2i = ci + di, d2r = cr - dr, d2i = ci - di;
+                times(w2r, w2i, c2r, c2i);
+                times(w3r, w3i, d2r, d2i);
+                store(p0, a2r + c2r);
+                store(q0, a2i + c2i);
+                store(p0 + 2 * h * L, a2r - c2r);
+                store(q0 + 2 * h * L, a2i - c2i);
+                store(p0 + h * L, b2r + d2r);
+                store(q0 + h * L, b2i + d2i);
+                store(p0 + 3 * h * L, b2r - d2r);
+                store(q0 + 3 * h * L, b2i - d2i);
+            }
+        }
+    for (; h < n_; h *= 2)
+        for (int j = 0; j < h; ++j) {
+            Lanes wr, wi;
+            twiddle(j, h, wr, wi);
+            for (int g = 0; g < n_; g += 2 * h) {
+                Lanes br = load(re + (g + j + h) * L), bi = load(im + (g + j + h) * L);
+                times(wr, wi, br, bi);
+                butterfly(g + j, g + j + h, br, bi);
+            }
+        }
+}
+
+void fftForwardPruned(const FftPlan& plan, const double* inRe, const double* inIm, const FftPlan& small,
+                      double* outRe, double* outIm, double* scratch) {
+    constexpr int L = kFftLanes;
+    const int n_ = plan.n, m = small.n, r = n_ / m;
+    double* sr = scratch;
+    double* si = scratch + std::size_t(m) * L;
+    for (int j = 0; j < r; ++j) {
+        for (int i = 0; i < m; ++i) {
+            // ω_n^k, k = i·j < n: the table holds k < n/2, and ω_n^(k + n/2) = −ω_n^k.
+            const int k = i * j, half = n_ / 2;
+            const double sign = k < half ? 1.0 : -1.0;
+            const Lanes wr = broadcast(sign * plan.cos[k % half]);
+            const Lanes wi = broadcast(sign * plan.sin[k % half]);
+            const Lanes xr = load(inRe + i * L), xi = load(inIm + i * L);
+            store(sr + i * L, wr * xr - wi * xi);
+            store(si + i * L, wr * xi + wi * xr);
+        }
+        fftTransform(small, sr, si, false);
+        for (int k = 0; k < m; ++k) {
+            store(outRe + (r * k + j) * L, load(sr + k * L));
+            store(outIm + (r * k + j) * L, load(si + k * L));
+        }
+    }
+}
+
+void crossSpectrum(const double* __restrict mr, const double* __restrict mi, const float* __restrict er,
+                   const float* __restrict ei, double* __restrict zr, double* __restrict zi, std::size_t n,
+                   bool accumulate) {
+    if (!accumulate) {
+        for (std::size_t i = 0; i < n; ++i) {
+            zr[i] = mr[i] * er[i] + mi[i] * ei[i];
+            zi[i] = mr[i] * ei[i] - mi[i] * er[i];
+        }
+    } else {
+        for (std::size_t i = 0; i < n; ++i) {
+            zr[i] += mr[i] * er[i] + mi[i] * ei[i];
+            zi[i] += mr[i] * ei[i] - mi[i] * er[i];
+        }
+    }
+}
+
+void squaredDifferences(const float* plane, std::size_t stride, const float* target, int w, int h, double* sums) {
+    double lane[kLanes];
+    std::memcpy(lane, sums, sizeof lane);
+    for (int y = 0; y < h; ++y) {
+        const float* e = plane + std::size_t(y) * stride;
+        const float* ty = target + y * w;
+        int x = 0;
+        for (; x + kLanes <= w; x += kLanes)
+            for (int k = 0; k < kLanes; ++k) {
+                const double d = double(e[x + k]) - double(ty[x + k]);
+                lane[k] += d * d;
+            }
+        for (int k = 0; x + k < w; ++k) {
+            const double d = double(e[x + k]) - double(ty[x + k]);
+            lane[k] += d * d;
+        }
+    }
+    std::memcpy(sums, lane, sizeof lane);
+}
+
+}  // namespace
+
+extern const SearchKernels kSearchKernels{fftTransform, fftForwardPruned, crossSpectrum, squaredDifferences};
+
+}  // namespace ptm::detail::PTMKIT_SIMD_NS
