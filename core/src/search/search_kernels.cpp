@@ -136,11 +136,12 @@ void fftForwardPruned(const FftPlan& plan, const double* inRe, const double* inI
     double* si = scratch + std::size_t(m) * L;
     for (int j = 0; j < r; ++j) {
         for (int i = 0; i < m; ++i) {
-            // ω_n^k, k = i·j < n: the table holds k < n/2, and ω_n^(k + n/2) = −ω_n^k.
+            // ω_n^k, k = i·j < n: the table holds k < n/2, and ω_n^(k + n/2) = −ω_n^k. n/2 is a
+            // power of two: k mod n/2 by a mask (a division per element cost more than its butterfly).
             const int k = i * j, half = n_ / 2;
             const double sign = k < half ? 1.0 : -1.0;
-            const Lanes wr = broadcast(sign * plan.cos[k % half]);
-            const Lanes wi = broadcast(sign * plan.sin[k % half]);
+            const Lanes wr = broadcast(sign * plan.cos[k & (half - 1)]);
+            const Lanes wi = broadcast(sign * plan.sin[k & (half - 1)]);
             const Lanes xr = load(inRe + i * L), xi = load(inIm + i * L);
             store(sr + i * L, wr * xr - wi * xi);
             store(si + i * L, wr * xi + wi * xr);
