@@ -131,7 +131,9 @@ TEST(Synth, LrgbOutputColoursPeakAtOne) {
     const auto r = ptm::synthesize(example(), 64, 64, small(4));
     for (std::size_t i = 0; i < r.ptm.pixelCount(); ++i) {
         const float top = std::max({r.ptm.plane(6)[i], r.ptm.plane(7)[i], r.ptm.plane(8)[i]});
-        if (top > 0) ASSERT_NEAR(top, 1.0f, 1e-6f) << "pixel " << i;
+        if (top > 0) {
+            ASSERT_NEAR(top, 1.0f, 1e-6f) << "pixel " << i;
+        }
     }
 }
 
