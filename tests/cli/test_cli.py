@@ -291,6 +291,29 @@ class Test_relight(Tmp):
         self.assertAlmostEqual(rows[8][30] * 2 - 1, a[3], delta=0.03)
         self.assertAlmostEqual(rows[8][31] * 2 - 1, a[4], delta=0.03)
 
+    def test_modes_on_hsh(self):
+        rti = self.path("dome.rti")
+        run("convert", DOME, rti, "--quiet", check=0)  # PTM -> HSH (order 3)
+        def relit_png(*extra):
+            out = self.path("h.png")
+            run("relight", rti, "--light", "0.4,-0.3", "-o", out, *extra, check=0)
+            return read_png(out)[4]
+        base = relit_png()
+        self.assertEqual(relit_png("--mode", "diffuse-gain", "--gain", "1"), base)  # gain 1 = default
+        for mode, extra in (("diffuse-gain", ["--gain", "4"]), ("specular", ["--exponent", "20"]), ("normals", [])):
+            self.assertNotEqual(relit_png("--mode", mode, *extra), base, mode)
+        # Normals mode shows (n+1)/2 of the same normals as `ptmkit normals` (rtiNormals).
+        normals = self.path("n.png")
+        run("normals", rti, "-o", normals, check=0)
+        shown, (_, _, _, bits, want) = relit_png("--mode", "normals"), read_png(normals)
+        top = (1 << bits) - 1  # the normals command may write 16 bits
+        worst = max(abs(p / 255 - q / top) for r1, r2 in zip(shown, want) for p, q in zip(r1, r2))
+        self.assertLessEqual(worst, 0.5 / 255 + 0.5 / top + 1e-6)
+        out = self.path("x.png")
+        self.assertUsage("relight", rti, "--light", "0,0,1", "--mode", "specular", "--gain", "2", "-o", out,
+                         mention="--gain")
+        self.assertUsage("relight", rti, "--light", "0,0,1", "--mode", "specular", "--exponent", "-1", "-o", out)
+
     def test_mode_usage_errors(self):
         out = self.path("x.png")
         self.assertUsage("relight", DOME, "--light", "0,0,1", "--mode", "bogus", "-o", out, mention="bogus")
@@ -619,7 +642,9 @@ class Test_realdata(RealData):
         self.assertEqual((info["width"], info["height"]), (320, 470))
         out = self.path("v.png")
         run("relight", vase, "--light", "0.3,0.3", "-o", out, check=0)
-        self.assertUsage("relight", vase, "--light", "0,0,1", "--mode", "specular", "-o", out, mention="needs a PTM")
+        for mode in ("diffuse-gain", "specular", "normals"):  # every mode on HSH
+            run("relight", vase, "--light", "0.3,0.3", "--mode", mode, "-o", self.path(mode + ".png"), check=0)
+            self.assertEqual(read_png(self.path(mode + ".png"))[:3], (320, 470, 3))
         run("normals", vase, "-o", self.path("n.png"), check=0)  # HSH normals (rtiNormals)
         self.assertEqual(read_png(self.path("n.png"))[:3], (320, 470, 3))
         self.assertEqual(read_png(out)[:3], (320, 470, 3))

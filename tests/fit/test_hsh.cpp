@@ -258,28 +258,44 @@ TEST(HshWrite, MalformedImagesAreRejectedAndLeaveNoFile) {
     std::filesystem::remove_all(dir);
 }
 
-TEST(HshNormals, LambertianSurfacesGiveTheirNormals) {
-    // A Lambertian relief (normals tilted up to 25°) under 30 lights, fitted, then rtiNormals.
-    const int w = 24, h = 16;
+// A Lambertian relief (normals tilted up to 25°, band albedos 0.8·(0.6 + 0.2·b)) under 30
+// lights, fitted as HSH of order 3.
+struct LambertianRelief {
+    int width = 24, height = 16;
+    std::vector<Vec3> normals;
+    Rti rti;
+    static double albedo(int band) { return 0.8 * (0.6 + 0.2 * band); }
+};
+
+LambertianRelief fitLambertianRelief() {
+    LambertianRelief r;
+    const int w = r.width, h = r.height;
     const auto lights = fittest::spreadLights(30);
-    std::vector<Vec3> truth;
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const double tilt = 25.0 * M_PI / 180 * (x + 0.5) / w, az = 2 * M_PI * (y + 0.5) / h;
-            truth.push_back({float(std::sin(tilt) * std::cos(az)), float(std::sin(tilt) * std::sin(az)), float(std::cos(tilt))});
+            r.normals.push_back({float(std::sin(tilt) * std::cos(az)), float(std::sin(tilt) * std::sin(az)), float(std::cos(tilt))});
         }
     std::vector<std::vector<float>> images;
     std::vector<ImageView> views;
     for (const auto& l : lights) {
         std::vector<float> im(std::size_t(w) * h * 3);
-        for (std::size_t p = 0; p < truth.size(); ++p) {
-            const double d = std::max(0.0, double(truth[p].x) * l.x + double(truth[p].y) * l.y + double(truth[p].z) * l.z);
-            for (int b = 0; b < 3; ++b) im[p * 3 + b] = float(0.8 * d * (0.6 + 0.2 * b));
+        for (std::size_t p = 0; p < r.normals.size(); ++p) {
+            const Vec3& n = r.normals[p];
+            const double d = std::max(0.0, double(n.x) * l.x + double(n.y) * l.y + double(n.z) * l.z);
+            for (int b = 0; b < 3; ++b) im[p * 3 + b] = float(d * LambertianRelief::albedo(b));
         }
         images.push_back(std::move(im));
     }
     for (const auto& im : images) views.push_back(ImageView::packed(im.data(), w, h, 3, SampleType::F32));
-    const Rti rti = fitHsh(views, lights, orderOptions(3)).rti;
+    r.rti = fitHsh(views, lights, orderOptions(3)).rti;
+    return r;
+}
+
+TEST(HshNormals, LambertianSurfacesGiveTheirNormals) {
+    const LambertianRelief relief = fitLambertianRelief();
+    const Rti& rti = relief.rti;
+    const std::vector<Vec3>& truth = relief.normals;
     const std::vector<float> n = rtiNormals(rti);
     double worst = 0;
     for (std::size_t p = 0; p < truth.size(); ++p) {
@@ -293,4 +309,159 @@ TEST(HshNormals, LambertianSurfacesGiveTheirNormals) {
     EXPECT_EQ(rtiNormals(black)[2], 1.0f);
     black.coeffs.pop_back();
     EXPECT_THROW(rtiNormals(black), Error);
+}
+
+// --- relighting a fitted HSH in the enhancement modes --------------------------------------------
+
+namespace {
+RelightParams modeParams(RelightMode mode) {
+    RelightParams p;
+    p.mode = mode;
+    return p;
+}
+double luminance(const float* rgb) { return 0.299 * rgb[0] + 0.587 * rgb[1] + 0.114 * rgb[2]; }
+}  // namespace
+
+TEST(HshModes, DiffuseGainOneIsTheDefaultRendering) {
+    const Rti rti = fitLambertianRelief().rti;
+    RelightParams p = modeParams(RelightMode::DiffuseGain);
+    p.gain = 1;
+    for (const Vec3 light : {Vec3{0, 0, 1}, Vec3{0.5f, -0.3f, 0.8f}, Vec3{-0.9f, 0.1f, 0.2f}}) {
+        const std::vector<float> gained = relightRtiFloat(rti, light, p), plain = relightRtiFloat(rti, light);
+        ASSERT_EQ(gained.size(), plain.size());
+        for (std::size_t k = 0; k < plain.size(); ++k) ASSERT_NEAR(gained[k], plain[k], 1e-6f) << k;
+        EXPECT_EQ(relightRti8(rti, light, p), relightRti8(rti, light));
+    }
+}
+
+TEST(HshModes, DiffuseGainSteepensTheFalloffAwayFromTheNormal) {
+    // L' = g·L + (1−g)·T with T the tangent plane at the normal: under the normal's own light the
+    // rendering is unchanged; elsewhere a Lambertian pixel (its maximum at the normal, so T about
+    // constant, f(n) = albedo) gets g·f(l) + (1−g)·albedo, darker than the default.
+    const LambertianRelief relief = fitLambertianRelief();
+    RelightParams p = modeParams(RelightMode::DiffuseGain);
+    p.gain = 3;
+    const std::size_t px = std::size_t(8) * relief.width + 20;  // a pixel tilted ~21°
+    const Vec3 n = relief.normals[px];
+    const std::vector<float> atNormal = relightRtiFloat(relief.rti, n, p), plainAtNormal = relightRtiFloat(relief.rti, n);
+    const Vec3 oblique = normalized({n.x + 0.5f, n.y - 0.3f, n.z});
+    const std::vector<float> gained = relightRtiFloat(relief.rti, oblique, p),
+                             plain = relightRtiFloat(relief.rti, oblique);
+    const double cosine = n.x * oblique.x + n.y * oblique.y + n.z * oblique.z;
+    for (int b = 0; b < 3; ++b) {
+        const double albedo = LambertianRelief::albedo(b);
+        EXPECT_NEAR(atNormal[px * 3 + b], plainAtNormal[px * 3 + b], 0.01 * albedo) << b;
+        EXPECT_NEAR(plain[px * 3 + b], albedo * cosine, 0.02) << b;  // the fit itself
+        EXPECT_NEAR(gained[px * 3 + b], 3 * albedo * cosine - 2 * albedo, 0.06) << b;
+        EXPECT_LT(gained[px * 3 + b], plain[px * 3 + b] - 0.1 * albedo) << b;
+    }
+}
+
+TEST(HshModes, DiffuseGainKeepsTheTangentPlaneAtTheNormal) {
+    // (out − g·f) / (1 − g) is the tangent plane T of f at the normal: its change between two
+    // lights either side of the normal is f's own central difference there. A relief with a
+    // term added so that f's gradient at the normal is far from zero.
+    const LambertianRelief relief = fitLambertianRelief();
+    Rti rti = relief.rti;
+    for (std::size_t k = 0; k < rti.pixelCount(); ++k) rti.coeffs[5 * rti.pixelCount() + k] += 0.1f;  // R, H5
+    const std::vector<float> normals = rtiNormals(rti);
+    RelightParams p = modeParams(RelightMode::DiffuseGain);
+    p.gain = 2;
+    const std::size_t px = std::size_t(5) * relief.width + 12;
+    const float* n = &normals[px * 3];
+    const double d = 0.05;
+    auto above = [](double u, double v) { return Vec3{float(u), float(v), float(std::sqrt(1 - u * u - v * v))}; };
+    const Vec3 lo = above(n[0] - d, n[1]), hi = above(n[0] + d, n[1]);
+    const auto tangent = [&](Vec3 l, int b) {
+        const float out = relightRtiFloat(rti, l, p)[px * 3 + b], f = relightRtiFloat(rti, l)[px * 3 + b];
+        EXPECT_TRUE(out > 0 && out < 1 && f > 0 && f < 1) << "unclamped " << out << " " << f;
+        return (out - p.gain * f) / (1 - p.gain);
+    };
+    const double change = tangent(hi, 0) - tangent(lo, 0);
+    const double want = relightRtiFloat(rti, hi)[px * 3] - relightRtiFloat(rti, lo)[px * 3];
+    EXPECT_GT(std::abs(want), 0.015);  // 0.0197: the plane is far from flat
+    EXPECT_NEAR(change, want, 2e-3);
+}
+
+TEST(HshModes, SpecularHighlightWhereTheNormalReflectsTheLight) {
+    const LambertianRelief relief = fitLambertianRelief();
+    const std::vector<float> normals = rtiNormals(relief.rti);
+    RelightParams p = modeParams(RelightMode::Specular);
+    p.kd = 0;  // the highlight alone: ks·max(0, n·H)^e·Y
+    const std::size_t px = std::size_t(4) * relief.width + 18;
+    const float* n = &normals[px * 3];
+    // The viewer (0, 0, 1) mirrored about the HSH normal: H = n there.
+    const Vec3 light{2 * n[2] * n[0], 2 * n[2] * n[1], 2 * n[2] * n[2] - 1};
+    const std::vector<float> spec = relightRtiFloat(relief.rti, light, p), plain = relightRtiFloat(relief.rti, light);
+    for (int b = 0; b < 3; ++b) EXPECT_NEAR(spec[px * 3 + b], p.ks * luminance(&plain[px * 3]), 1e-4) << b;
+    // The highlight is sharpest there: the pixel with the largest highlight/luminance ratio has
+    // (within the fit's accuracy) the true normal that reflects the light.
+    std::size_t best = 0;
+    double bestRatio = -1;
+    for (std::size_t q = 0; q < relief.normals.size(); ++q) {
+        const double y = luminance(&plain[q * 3]);
+        if (y < 0.05) continue;
+        const double ratio = spec[q * 3] / (p.ks * y);
+        if (ratio > bestRatio) bestRatio = ratio, best = q;
+    }
+    const Vec3 t = relief.normals[best];
+    const double angle = std::acos(std::min(1.0, double(t.x * n[0] + t.y * n[1] + t.z * n[2]))) * 180 / M_PI;
+    EXPECT_LT(angle, 4.0) << "best pixel " << best << " ratio " << bestRatio;
+    // Far from the mirror direction the highlight vanishes; kd weighs the plain rendering.
+    const std::size_t flat = 0;  // tilted ~0.5°: n·H ≈ cos 19°, and 0.95^75 ≈ 0.015
+    EXPECT_LT(spec[flat * 3], 0.03 * p.ks * luminance(&plain[flat * 3]));
+    p.kd = 0.4f;
+    const std::vector<float> mixed = relightRtiFloat(relief.rti, light, p);
+    EXPECT_NEAR(mixed[flat * 3 + 1], 0.4 * plain[flat * 3 + 1] + spec[flat * 3 + 1], 1e-5);
+    // Straight down there is no half vector and no highlight.
+    p.kd = 0;
+    for (float v : relightRtiFloat(relief.rti, {0, 0, -1}, p)) ASSERT_EQ(v, 0.0f);
+}
+
+TEST(HshModes, NormalsModeShowsRtiNormals) {
+    const Rti rti = fitLambertianRelief().rti;
+    const std::vector<float> n = rtiNormals(rti);
+    const std::vector<float> shown = relightRtiFloat(rti, {0.3f, 0.2f, 0.9f}, modeParams(RelightMode::Normals));
+    ASSERT_EQ(shown.size(), n.size());
+    for (std::size_t k = 0; k < n.size(); ++k) ASSERT_EQ(shown[k], (n[k] + 1) * 0.5f) << k;
+    // The light is ignored.
+    EXPECT_EQ(relightRtiFloat(rti, {-0.7f, 0.1f, 0.2f}, modeParams(RelightMode::Normals)), shown);
+}
+
+TEST(HshModes, ResultsDoNotDependOnThreadsAndBytesRoundTheFloats) {
+    const Rti rti = fitLambertianRelief().rti;
+    Exec one, two;
+    one.threads = 1, two.threads = 2;
+    for (const RelightMode mode : {RelightMode::DiffuseGain, RelightMode::Specular, RelightMode::Normals}) {
+        const std::vector<float> f = relightRtiFloat(rti, {0.4f, -0.2f, 0.8f}, modeParams(mode), one);
+        EXPECT_EQ(f, relightRtiFloat(rti, {0.4f, -0.2f, 0.8f}, modeParams(mode), two));
+        const std::vector<std::uint8_t> b = relightRti8(rti, {0.4f, -0.2f, 0.8f}, modeParams(mode), two);
+        ASSERT_EQ(b.size(), f.size());
+        for (std::size_t k = 0; k < f.size(); ++k) ASSERT_EQ(b[k], std::uint8_t(f[k] * 255.0f + 0.5f)) << k;
+    }
+}
+
+TEST(HshModes, BadInputIsRefused) {
+    Rti rti = fitLambertianRelief().rti;
+    RelightParams p = modeParams(RelightMode::Specular);
+    p.exponent = -1;
+    EXPECT_THROW(relightRtiFloat(rti, {0, 0, 1}, p), Error);
+    p = modeParams(RelightMode::DiffuseGain);
+    p.gain = std::nanf("");
+    EXPECT_THROW(relightRtiFloat(rti, {0, 0, 1}, p), Error);
+    p = modeParams(RelightMode::Default);
+    p.ks = INFINITY;
+    EXPECT_THROW(relightRti8(rti, {0, 0, 1}, p), Error);  // checked in the default mode too
+    p = modeParams(RelightMode(42));
+    EXPECT_THROW(relightRtiFloat(rti, {0, 0, 1}, p), Error);
+    for (const RelightMode mode : {RelightMode::DiffuseGain, RelightMode::Specular, RelightMode::Normals}) {
+        EXPECT_THROW(relightRtiFloat(rti, {0, 0, 0}, modeParams(mode)), Error);
+        EXPECT_THROW(relightRtiFloat(rti, {NAN, 0, 1}, modeParams(mode)), Error);
+    }
+    Rti broken = rti;
+    broken.coeffs.pop_back();
+    EXPECT_THROW(relightRtiFloat(broken, {0, 0, 1}, modeParams(RelightMode::Specular)), Error);
+    broken = rti;
+    broken.bands = 2;
+    EXPECT_THROW(relightRtiFloat(broken, {0, 0, 1}, modeParams(RelightMode::Normals)), Error);
 }

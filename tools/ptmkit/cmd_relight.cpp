@@ -94,8 +94,6 @@ int runRelight(const Args& args) {
     const bool asFloat = isFloatType(imageTypeFor(out));
 
     const auto source = loadReflectance(in, args);
-    if (!source->supports(params.mode))
-        throw UsageError("--mode " + args.get("mode", "default") + " needs a PTM; '" + in + "' is not one");
     const int w = source->width(), h = source->height();
     if (sweep && args.has("strip") && std::size_t(w) * count > std::size_t(1) << 20)
         throw UsageError("--strip: " + std::to_string(count) + " frames of width " + std::to_string(w) +

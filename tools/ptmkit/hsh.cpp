@@ -25,14 +25,13 @@ public:
     }
     int width() const override { return rti_.width; }
     int height() const override { return rti_.height; }
-    bool supports(ptm::RelightMode mode) const override { return mode == ptm::RelightMode::Default; }
-    std::vector<std::uint8_t> relight8(ptm::Vec3 light, const ptm::RelightParams&,
+    std::vector<std::uint8_t> relight8(ptm::Vec3 light, const ptm::RelightParams& params,
                                        const ptm::Exec& exec) const override {
-        return ptm::relightRti8(rti_, light, exec);
+        return ptm::relightRti8(rti_, light, params, exec);
     }
-    std::vector<float> relightFloat(ptm::Vec3 light, const ptm::RelightParams&,
+    std::vector<float> relightFloat(ptm::Vec3 light, const ptm::RelightParams& params,
                                     const ptm::Exec& exec) const override {
-        return ptm::relightRtiFloat(rti_, light, exec);
+        return ptm::relightRtiFloat(rti_, light, params, exec);
     }
     // Unclamped band sums (the fit must see the function, not its clipped rendering); a gray
     // file repeats its band in R, G and B.

@@ -17,7 +17,6 @@ public:
     explicit PtmReflectance(ptm::Ptm p) : ptm_(std::move(p)) {}
     int width() const override { return ptm_.width(); }
     int height() const override { return ptm_.height(); }
-    bool supports(ptm::RelightMode) const override { return true; }
     std::vector<std::uint8_t> relight8(ptm::Vec3 light, const ptm::RelightParams& params,
                                        const ptm::Exec& exec) const override {
         return ptm::relight8(ptm_, light, params, exec);

@@ -21,8 +21,6 @@ public:
     virtual ~Reflectance() = default;
     virtual int width() const = 0;
     virtual int height() const = 0;
-    /// True when `params.mode` can be rendered (HSH: default mode only).
-    virtual bool supports(ptm::RelightMode mode) const = 0;
     /// w*h*3 RGB, top row first, clamped to [0,1] / rounded to bytes as the core does.
     virtual std::vector<std::uint8_t> relight8(ptm::Vec3 light, const ptm::RelightParams& params,
                                                const ptm::Exec& exec) const = 0;

@@ -11,6 +11,7 @@
 
 #include "ptm/exec.hpp"
 #include "ptm/model.hpp"
+#include "ptm/relight.hpp"
 
 namespace ptm {
 
@@ -67,5 +68,17 @@ std::vector<float> rtiNormals(const Rti& rti, const Exec& exec = {});
 std::vector<float> relightRtiFloat(const Rti& rti, Vec3 light, const Exec& exec = {});
 /// Relit 8-bit image, w*h*3 bytes: the float result * 255 rounded half up.
 std::vector<std::uint8_t> relightRti8(const Rti& rti, Vec3 light, const Exec& exec = {});
+
+/// Relit image in `params.mode` (docs/relighting.md, "HSH .rti images"), w*h*3 floats, top row
+/// first, clamped to [0, 1] after the mode's arithmetic (a 1-band file repeats its band in R, G, B).
+/// Default: as above. DiffuseGain: per band g*f(l) + (1-g)*T(l), T the tangent plane of f over
+/// (lu, lv) at the rtiNormals normal. Specular: kd*f_c(l) + ks*max(0, n.H)^e * Y(l), H the
+/// Blinn-Phong half vector of l and the viewer (0, 0, 1), Y the luminance of the bands.
+/// Normals: (n + 1) / 2. Throws ptm::Error for bad parameters, a zero or non-finite light or a
+/// malformed Rti.
+std::vector<float> relightRtiFloat(const Rti& rti, Vec3 light, const RelightParams& params, const Exec& exec = {});
+/// The 8-bit image of relightRtiFloat in `params.mode`: float * 255 rounded half up.
+std::vector<std::uint8_t> relightRti8(const Rti& rti, Vec3 light, const RelightParams& params,
+                                      const Exec& exec = {});
 
 }  // namespace ptm

@@ -92,8 +92,6 @@ void diffuseGainCoeffs(const float a[6], float nu, float nv, float g, float out[
              a[5];
 }
 
-namespace {
-
 void checkParams(const RelightParams& p) {
     auto finite = [](float v, const char* field) {
         if (!std::isfinite(v)) throw Error(std::string(field) + " must be finite", {}, field);
@@ -112,11 +110,7 @@ void checkParams(const RelightParams& p) {
     throw Error("unknown relight mode " + std::to_string(int(p.mode)), {}, "mode");
 }
 
-template <class T>
-void relightAny(const CoeffView& v, Vec3 light, const RelightParams& params, const RgbBuffer<T>& out,
-                const Exec& exec) {
-    checkView(v);
-    checkOutput(out, v.width);
+Shading makeShading(Vec3 light, const RelightParams& params) {
     checkParams(params);
     Shading s{};
     lightToUV(light, s.lu, s.lv);
@@ -125,6 +119,17 @@ void relightAny(const CoeffView& v, Vec3 light, const RelightParams& params, con
     const double hx = l.x, hy = l.y, hz = double(l.z) + 1.0, hn = std::sqrt(hx * hx + hy * hy + hz * hz);
     s.highlight = hn > 0;
     if (s.highlight) s.half = {float(hx / hn), float(hy / hn), float(hz / hn)};
+    return s;
+}
+
+namespace {
+
+template <class T>
+void relightAny(const CoeffView& v, Vec3 light, const RelightParams& params, const RgbBuffer<T>& out,
+                const Exec& exec) {
+    checkView(v);
+    checkOutput(out, v.width);
+    const Shading s = makeShading(light, params);
 
     const int rgbSlots[3] = {0, 1, 2}, bgrSlots[3] = {2, 1, 0};
     const int* slot = out.bgr ? bgrSlots : rgbSlots;

@@ -103,6 +103,9 @@ struct Shading {
     RelightParams params;
 };
 
+/// The shading of `light` in `params`' mode; throws ptm::Error for bad parameters or light.
+Shading makeShading(Vec3 light, const RelightParams& params);
+
 /// Rows [y0, y1) in an enhancement mode (enhance.cpp; per pixel, any view).
 template <class T>
 void enhancedRows(const CoeffView& v, const Shading& s, const RgbBuffer<T>& out, const int slot[3], int y0, int y1);
