@@ -187,17 +187,13 @@ private:
 /// at open, and reads copy rows of it.
 class RtiSource final : public Source {
 public:
-    RtiSource(ptm::Rti r, const ReadOptions& o, const std::string& path, const ptm::Exec& exec)
+    RtiSource(ptm::Rti r, const ReadOptions& o, const ptm::Exec& exec)
         : rti_(std::move(r)), options_(o) {
         if (options_.coefficients) return;
-        if (options_.params.mode != ptm::RelightMode::Default)
-            throw ptm::Error(std::string("mode '") + modeName(options_.params.mode) +
-                                 "' is not available for HSH .rti files (only 'default')",
-                             path, "ptm:mode");
         if (options_.floatOutput)
-            relitFloat_ = ptm::relightRtiFloat(rti_, options_.light, exec);
+            relitFloat_ = ptm::relightRtiFloat(rti_, options_.light, options_.params, exec);
         else
-            relit8_ = ptm::relightRti8(rti_, options_.light, exec);
+            relit8_ = ptm::relightRti8(rti_, options_.light, options_.params, exec);
     }
 
     OIIO::ImageSpec spec() const {
@@ -341,7 +337,7 @@ bool PtmInput::open(const std::string& name, OIIO::ImageSpec& newspec, const OII
             }
             case FileType::Rti: {
                 auto src = std::make_shared<RtiSource>(io ? ptm::decodeRti(bytes, split.path) : ptm::readRti(split.path),
-                                                       options, split.path, exec());
+                                                       options, exec());
                 m_spec = src->spec();
                 source_ = std::move(src);
                 break;

@@ -297,9 +297,17 @@ TEST_F(Plugin, ReadsHshRti) {
     ASSERT_EQ(spec.nchannels, 27);
     EXPECT_EQ(spec.channelnames[9], "G.h0");
     EXPECT_EQ(coeffs[(3 * 16 + 5) * 27 + 9 + 2], r.at(1, 2, 5, 3));
-    // Enhancement modes need PTM polynomials.
-    EXPECT_FALSE(OIIO::ImageInput::open(path("hsh.rti") + "?mode=specular"));
-    EXPECT_NE(OIIO::geterror().find("only 'default'"), std::string::npos);
+    // The enhancement modes pass through to the core's HSH relighting, parameters included.
+    ptm::RelightParams spec3;
+    spec3.mode = ptm::RelightMode::Specular;
+    spec3.exponent = 20;
+    EXPECT_EQ(readAll<std::uint8_t>(path("hsh.rti") + "?light=0.4,0.2,0.8&mode=specular&exponent=20", {}, &spec),
+              ptm::relightRti8(r, {0.4f, 0.2f, 0.8f}, spec3));
+    EXPECT_EQ(spec.get_string_attribute("ptm:mode"), "specular");
+    ptm::RelightParams normals;
+    normals.mode = ptm::RelightMode::Normals;
+    EXPECT_EQ(readAll<float>(path("hsh.rti") + "?mode=normals&type=float", {}, &spec),
+              ptm::relightRtiFloat(r, {0, 0, 1}, normals));
 }
 
 // --- reading from an IOProxy --------------------------------------------------------------------
