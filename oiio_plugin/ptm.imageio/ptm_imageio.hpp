@@ -12,7 +12,7 @@
 
 /// File extensions, as the nullptr-terminated lists OIIO wants.
 #define PTMKIT_PTM_INPUT_EXTENSIONS "ptm", "rti", nullptr
-#define PTMKIT_PTM_OUTPUT_EXTENSIONS "ptm", nullptr
+#define PTMKIT_PTM_OUTPUT_EXTENSIONS "ptm", "rti", nullptr
 
 namespace ptmkit::oiio_ptm {
 

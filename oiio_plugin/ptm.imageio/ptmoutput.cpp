@@ -1,16 +1,19 @@
-// ImageOutput for .ptm: takes a coefficient image (9 or 18 float channels, named as in
-// ptm/coeff_image.hpp or in that order), buffers the scanlines as they come, and encodes the
-// whole PTM in close() with the core's atomic writer (nothing is left behind on failure).
+// ImageOutput for .ptm and HSH .rti: takes a coefficient image (.ptm: 9 or 18 float channels;
+// .rti: 12 or 27, R.h0..B.h8; named as in ptm/coeff_image.hpp or in that order), buffers the
+// scanlines as they come, and encodes the whole file in close() with the core's atomic writers
+// (nothing is left behind on failure).
 #include <new>
 #include <string>
 #include <vector>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <OpenImageIO/strutil.h>
 
 #include "ptm/coeff_image.hpp"
 #include "ptm/error.hpp"
 #include "ptm/format.hpp"
+#include "ptm/rti.hpp"
 #include "ptm_imageio.hpp"
 
 namespace ptmkit::oiio_ptm {
@@ -32,11 +35,17 @@ public:
 private:
     void reset() {
         path_.clear();
+        rti_ = false;
         rows_.clear();
         m_spec = OIIO::ImageSpec();
     }
 
+    /// The buffered rows as an HSH image (planar, rtiChannels_' plane order).
+    ptm::Rti bufferedRti() const;
+
     std::string path_;
+    bool rti_ = false;  ///< writing an HSH .rti (by the name's extension), else a .ptm
+    ptm::RtiChannels rtiChannels_;
     ptm::CoeffChannels channels_;
     ptm::WriteOptions write_;
     std::vector<std::vector<float>> rows_;  ///< one per scanline, filled as written (memory follows the data)
@@ -71,14 +80,25 @@ bool PtmOutput::open(const std::string& name, const OIIO::ImageSpec& spec, OpenM
             throw ptm::Error("image size " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
                                  " is outside 1.." + std::to_string(ptm::Ptm::kMaxDimension),
                              name, "size");
-        if (spec.nchannels < ptm::planeCount(ptm::Kind::Lrgb))
+        rti_ = OIIO::Strutil::iequals(OIIO::Filesystem::extension(name), ".rti");
+        if (rti_) {
+            if (spec.nchannels != 12 && spec.nchannels != 27)
+                throw ptm::Error("writing an HSH .rti needs its coefficient image (27 channels R.h0..B.h8 or 12 "
+                                 "R.h0..B.h3, e.g. read with --iconfig ptm:output coefficients); this image has " +
+                                     std::to_string(spec.nchannels) + " channels (" +
+                                     OIIO::Strutil::join(spec.channelnames, ",") + ")",
+                                 name, "channels");
+            rtiChannels_ = ptm::findRtiChannels(spec.channelnames);
+        } else if (spec.nchannels < ptm::planeCount(ptm::Kind::Lrgb))
             throw ptm::Error("writing a PTM needs a coefficient image (9 channels a0..a5,R,G,B or 18 R.a0..B.a5, "
                              "e.g. read with --iconfig ptm:output coefficients); this image has " +
                                  std::to_string(spec.nchannels) + " channels (" +
                                  OIIO::Strutil::join(spec.channelnames, ",") + ")",
                              name, "channels");
-        channels_ = ptm::findCoeffChannels(spec.channelnames);
-        chooseFormat(spec, channels_.kind, write_);
+        if (!rti_) {
+            channels_ = ptm::findCoeffChannels(spec.channelnames);
+            chooseFormat(spec, channels_.kind, write_);
+        }
         m_spec = spec;
         m_spec.set_format(OIIO::TypeFloat);  // write_scanline converts whatever it gets to float
         m_spec.tile_width = m_spec.tile_height = m_spec.tile_depth = 0;
@@ -122,6 +142,11 @@ bool PtmOutput::close() {
             throw ptm::Error(std::to_string(missing) + " of " + std::to_string(rows_.size()) +
                                  " scanlines were never written; no file was written",
                              path_);
+        if (rti_) {
+            ptm::writeRti(path_, bufferedRti());
+            reset();
+            return true;
+        }
         ptm::Ptm p(m_spec.width, m_spec.height, channels_.kind);
         for (int y = 0; y < m_spec.height; ++y) {
             std::vector<float>& r = rows_[std::size_t(y)];
@@ -141,7 +166,7 @@ bool PtmOutput::close() {
             }
         ptm::writePtm(path_, p, write_);
     } catch (const std::bad_alloc&) {
-        errorfmt("{}: not enough memory to encode the PTM", path_);
+        errorfmt("{}: not enough memory to encode the {}", path_, rti_ ? "RTI" : "PTM");
         ok = false;
     } catch (const std::exception& e) {
         errorfmt("{}", messageFor(e, path_));
@@ -149,6 +174,22 @@ bool PtmOutput::close() {
     }
     reset();
     return ok;
+}
+
+ptm::Rti PtmOutput::bufferedRti() const {
+    ptm::Rti r;
+    r.width = m_spec.width, r.height = m_spec.height, r.bands = 3, r.terms = rtiChannels_.terms;
+    const std::size_t pixels = r.pixelCount(), channels = std::size_t(m_spec.nchannels);
+    r.coeffs.resize(pixels * channels);
+    for (std::size_t p = 0; p < channels; ++p) {
+        float* plane = r.coeffs.data() + p * pixels;
+        const std::size_t source = std::size_t(rtiChannels_.order[p]);
+        for (int y = 0; y < r.height; ++y) {
+            const std::vector<float>& row = rows_[std::size_t(y)];
+            for (int x = 0; x < r.width; ++x) plane[std::size_t(y) * r.width + x] = row[std::size_t(x) * channels + source];
+        }
+    }
+    return r;
 }
 
 }  // namespace

@@ -104,9 +104,7 @@ TEST(Module, ExportsEveryPluginSymbol) {
         std::set<std::string> names;
         for (const char* const* e = exts; *e; ++e) names.insert(*e);
         EXPECT_TRUE(names.count("ptm")) << sym;
-        if (std::string(sym) == "ptm_input_extensions") {
-            EXPECT_TRUE(names.count("rti"));
-        }
+        EXPECT_TRUE(names.count("rti")) << sym;
     }
     auto makeIn = reinterpret_cast<OIIO::ImageInput* (*)()>(dlsym(h, "ptm_input_imageio_create"));
     auto makeOut = reinterpret_cast<OIIO::ImageOutput* (*)()>(dlsym(h, "ptm_output_imageio_create"));
@@ -601,6 +599,70 @@ TEST(Writer, RejectsWhatIsNotACoefficientImageAndLeavesNoFile) {
     EXPECT_FALSE(out->write_scanline(8, 0, OIIO::TypeFloat, row.data()));
     EXPECT_FALSE(out->close());
     EXPECT_NE(out->geterror().find("7 of 8 scanlines"), std::string::npos);
+    EXPECT_FALSE(fs::exists(file));
+    fs::remove_all(dir);
+}
+
+/// Writes `r` as its coefficient image through the plugin, channels in reverse order (matched by
+/// name) or, with `names` false, unnamed in plane order.
+bool writeRtiThroughPlugin(const std::string& file, const ptm::Rti& r, bool names, std::string* error = nullptr) {
+    registerPtmFormat();
+    auto out = OIIO::ImageOutput::create(file);
+    if (!out) return false;
+    const int n = r.bands * r.terms;
+    OIIO::ImageSpec spec(r.width, r.height, n, OIIO::TypeFloat);
+    const std::vector<std::string> planeNames = ptm::rtiChannelNames(r.bands, r.terms);
+    for (int k = 0; k < n; ++k)
+        spec.channelnames[std::size_t(k)] = names ? planeNames[std::size_t(n - 1 - k)] : OIIO::Strutil::sprintf("c%d", k);
+    std::vector<float> pixels(r.pixelCount() * std::size_t(n));
+    for (std::size_t p = 0; p < r.pixelCount(); ++p)
+        for (int k = 0; k < n; ++k)
+            pixels[p * n + std::size_t(names ? n - 1 - k : k)] = r.coeffs[std::size_t(k) * r.pixelCount() + p];
+    const bool ok = out->open(file, spec) && out->write_image(OIIO::TypeFloat, pixels.data()) && out->close();
+    if (error) *error = out->geterror();
+    return ok;
+}
+
+TEST(Writer, WritesHshRtiThatTheCoreReadsBack) {
+    const fs::path dir = ptm::test::tempDir("writer-rti");
+    const ptm::Rti r = ptm::decodeRti(test::syntheticRti(16, 10));
+    for (const bool names : {true, false}) {
+        const std::string file = (dir / (names ? "named.rti" : "plain.rti")).string();
+        ASSERT_TRUE(writeRtiThroughPlugin(file, r, names));
+        // Exactly what the core writes from the same coefficients (each term's min/max range).
+        ptm::Rti free = r;
+        free.scale.clear(), free.bias.clear();
+        EXPECT_EQ(ptm::readFileBytes(file), ptm::encodeRti(free)) << file;
+        const ptm::Rti back = ptm::readRti(file);
+        ASSERT_EQ(back.coeffs.size(), r.coeffs.size());
+        for (int t = 0; t < r.terms; ++t)
+            for (int b = 0; b < r.bands; ++b)
+                for (std::size_t p = 0; p < r.pixelCount(); ++p)  // half a step of the written grid
+                    ASSERT_LE(std::abs(back.plane(b, t)[p] - r.plane(b, t)[p]), 0.5f * back.scale[t] / 255 + 1e-6f);
+    }
+    fs::remove_all(dir);
+}
+
+TEST(Writer, RejectsWhatIsNotAnHshCoefficientImageAndLeavesNoFile) {
+    registerPtmFormat();
+    const fs::path dir = ptm::test::tempDir("writer-rti-reject");
+    const std::string file = (dir / "bad.rti").string();
+    std::string error;
+    // A PTM's coefficients are not an HSH image.
+    EXPECT_FALSE(writeThroughPlugin(file, test::syntheticRgb(8, 4), "", false, &error));
+    EXPECT_NE(error.find("27 channels"), std::string::npos) << error;
+    // A partial match of the names.
+    auto out = OIIO::ImageOutput::create(file);
+    OIIO::ImageSpec spec(8, 4, 27, OIIO::TypeFloat);
+    spec.channelnames = ptm::rtiChannelNames(3, 9);
+    spec.channelnames[13] = "other";
+    EXPECT_FALSE(out->open(file, spec));
+    EXPECT_NE(out->geterror().find("'G.h4' is missing"), std::string::npos);
+    // Non-finite coefficients: the core's writer refuses them at close().
+    ptm::Rti r = ptm::decodeRti(test::syntheticRti(8, 4));
+    r.coeffs[5] = std::nanf("");
+    EXPECT_FALSE(writeRtiThroughPlugin(file, r, true, &error));
+    EXPECT_FALSE(error.empty());
     EXPECT_FALSE(fs::exists(file));
     fs::remove_all(dir);
 }

@@ -239,7 +239,8 @@ def case_coefficients(s):
 
 
 def case_roundtrip(s):
-    """PTM -> coefficients -> PTM through oiiotool and iconvert (via EXR), checked with idiff."""
+    """PTM -> coefficients -> PTM and HSH .rti -> coefficients -> .rti through oiiotool and iconvert
+    (via EXR), checked with idiff."""
     f = s.fixture
     # Requantisation moves a coefficient by at most half a step of the new scale (< 0.01 here)
     # and a relit pixel by a level or two.
@@ -267,6 +268,18 @@ def case_roundtrip(s):
            "--diff"])
     _, out = s.run(["iinfo", "-v", back, jpeg, f("lrgb.ptm")])
     s.contains(out, 'ptm:format: "PTM_FORMAT_RGB"', 'ptm:format: "PTM_FORMAT_JPEG_LRGB"', "ptm:jpegquality: 95")
+    # HSH: .rti -> coefficients -> .rti with oiiotool, and through EXR with iconvert (EXR sorts the
+    # channels by name; the writer matches R.h0..B.h8 by name).
+    hsh, hsh_back, hsh_exr, hsh_iconv = f("hsh.rti"), s.out("back-hsh.rti"), s.out("hsh.exr"), s.out("iconvert.rti")
+    s.run(["oiiotool", "--iconfig", "ptm:output", "coefficients", hsh, "-o", hsh_back])
+    s.run(["iconvert", hsh + "?output=coefficients", hsh_exr])
+    s.run(["iconvert", hsh_exr, hsh_iconv])
+    s.diff([(hsh_back + "?output=coefficients", hsh + "?output=coefficients", coeff_tol),
+            (hsh_back + "?light=0.6,-0.5", hsh + "?light=0.6,-0.5", relit_tol),
+            (hsh_iconv + "?light=0.6,-0.5&mode=specular", hsh + "?light=0.6,-0.5&mode=specular", relit_tol)])
+    _, out = s.run(["iinfo", "-v", hsh_back, hsh_iconv])
+    if out.count('ptm:format: "RTI_HSH"') != 2:
+        raise Failure("the written .rti files are not read as HSH:\n" + out)
     # A relit RGB image is not a PTM: a clear error, and no file is left behind. --iconfig applies
     # to the inputs that follow it (oiiotool's rule): after the input it is too late.
     flat = s.out("flat.ptm")

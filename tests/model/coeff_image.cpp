@@ -134,3 +134,25 @@ TEST(CoeffImage, RtiChannelNamesAreBandMajor) {
     EXPECT_EQ(names[11], "B.h3");
     EXPECT_THROW(rtiChannelNames(1, 9), Error);
 }
+
+TEST(CoeffImage, FindRtiChannelsMatchesNamesOrPositions) {
+    std::vector<std::string> names = rtiChannelNames(3, 9);
+    std::reverse(names.begin(), names.end());
+    RtiChannels c = findRtiChannels(names);
+    EXPECT_EQ(c.terms, 9);
+    ASSERT_EQ(c.order.size(), 27u);
+    for (int p = 0; p < 27; ++p) EXPECT_EQ(c.order[std::size_t(p)], 26 - p);
+    c = findRtiChannels(std::vector<std::string>(12, "Y"));  // no HSH names: by position
+    EXPECT_EQ(c.terms, 4);
+    for (int p = 0; p < 12; ++p) EXPECT_EQ(c.order[std::size_t(p)], p);
+    names = rtiChannelNames(3, 4);
+    names[5] = "alpha";
+    try {
+        findRtiChannels(names);
+        ADD_FAILURE() << "a partial match was accepted";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("'G.h1' is missing"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(findRtiChannels(std::vector<std::string>(18, "x")), Error);  // a PTM's count
+    EXPECT_THROW(findRtiChannels({"R", "G", "B"}), Error);
+}

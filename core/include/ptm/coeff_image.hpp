@@ -52,6 +52,16 @@ void interleavePlanarRows(const float* planar, int planes, int width, int height
 /// "R.h0" .. "R.h<terms-1>", "G.h0" .., "B.h0" ... Throws ptm::Error unless bands is 3.
 std::vector<std::string> rtiChannelNames(int bands, int terms);
 
+/// Where the planes of a 3-band HSH coefficient image are: terms = channels / 3 (4 or 9), and
+/// order[p] = the channel of plane p (Rti::coeffs order). Channels named as rtiChannelNames (any
+/// order) or, when none of those names is present, taken in that order. Throws ptm::Error (field
+/// "channels") for another channel count or a partial match (naming the first missing channel).
+struct RtiChannels {
+    int terms = 0;
+    std::vector<int> order;
+};
+RtiChannels findRtiChannels(const std::vector<std::string>& names);
+
 /// Copies every row of `src` into `dst` starting at row y0 (the inverse of interleaveRows when
 /// `src` is an interleaved view). Throws ptm::Error unless src has dst's kind and width and
 /// its rows fit.

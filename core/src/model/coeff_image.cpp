@@ -110,6 +110,32 @@ std::vector<std::string> rtiChannelNames(int bands, int terms) {
     return names;
 }
 
+RtiChannels findRtiChannels(const std::vector<std::string>& names) {
+    const int n = int(names.size());
+    if (n != 12 && n != 27)
+        throw Error("an HSH coefficient image has 12 channels (R.h0..B.h3) or 27 (R.h0..B.h8), not " + std::to_string(n),
+                    {}, "channels");
+    RtiChannels c{n / 3, std::vector<int>(std::size_t(n), -1)};
+    const std::vector<std::string> want = rtiChannelNames(3, c.terms);
+    std::string missing;
+    int found = 0;
+    for (int p = 0; p < n; ++p) {
+        const auto it = std::find(names.begin(), names.end(), want[std::size_t(p)]);
+        if (it == names.end()) {
+            if (missing.empty()) missing = want[std::size_t(p)];
+            continue;
+        }
+        c.order[std::size_t(p)] = int(it - names.begin());
+        ++found;
+    }
+    if (found == n) return c;
+    if (found > 0)
+        throw Error("coefficient channel '" + missing + "' is missing (other R.h*/G.h*/B.h* channels are present)", {},
+                    "channels");
+    for (int p = 0; p < n; ++p) c.order[std::size_t(p)] = p;
+    return c;
+}
+
 void copyRows(const CoeffView& src, Ptm& dst, int y0) {
     if (src.kind != dst.kind() || src.width != dst.width())
         throw Error("source rows do not match the PTM's kind and width", {}, "rows");
