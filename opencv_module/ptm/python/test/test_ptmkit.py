@@ -187,12 +187,17 @@ class Gil(unittest.TestCase):
             size *= 2
         worker = threading.Thread(target=ptmkit.synthesizePTM, args=(example, (size, size)), kwargs={"params": p})
         longest_gap, last = 0.0, time.perf_counter()
+        start = last
         worker.start()
         while worker.is_alive():
             now = time.perf_counter()
             longest_gap, last = max(longest_gap, now - last), now
         worker.join()
-        self.assertLess(longest_gap, duration / 2, "main thread stalled %.3f s of a %.3f s call" % (longest_gap, duration))
+        # Judged against this call's own duration: a held GIL stalls the main thread for all of it,
+        # while a loaded machine stretches the call and the scheduling gaps alike.
+        call = time.perf_counter() - start
+        self.assertGreater(call, duration / 4)
+        self.assertLess(longest_gap, call / 2, "main thread stalled %.3f s of a %.3f s call" % (longest_gap, call))
 
 
 class Errors(unittest.TestCase):
