@@ -110,6 +110,44 @@ TEST(RtiRejects, BadHeadersAndSizes) {
     EXPECT_NE(errorOf(nan).find("term 1 has a non-finite scale or bias"), std::string::npos);
 }
 
+TEST(RtiRejects, GridsWhoseValuesAFloatCannotHold) {
+    // A finite scale of 3e38 with a bias of 3e38 decodes to infinity at byte 255: refused,
+    // naming the field and the term, instead of handing out inf coefficients.
+    const std::size_t header = std::string("#HSH1.2\r\n3\r\n2 2 3\r\n9 2 1\r\n").size();
+    Bytes big = rtiFile(2, 2, 9);
+    Bytes value;
+    appendFloat(value, 3e38f);
+    std::copy(value.begin(), value.end(), big.begin() + std::ptrdiff_t(header + 4 * 2));      // scale of term 2
+    std::copy(value.begin(), value.end(), big.begin() + std::ptrdiff_t(header + 4 * 9 + 4 * 2));  // bias of term 2
+    const std::string what = errorOf(big);
+    EXPECT_NE(what.find("scale: term 2: scale 3e+38 and bias 3e+38 give coefficients too large for a float"),
+              std::string::npos)
+        << what;
+    // The largest grid the reader accepts decodes to finite values.
+    Bytes edge = rtiFile(2, 2, 9);
+    value.clear();
+    appendFloat(value, 1e30f * 0.99f);
+    std::copy(value.begin(), value.end(), edge.begin() + std::ptrdiff_t(header + 4 * 2));
+    for (const float v : decodeRti(edge).coeffs) EXPECT_TRUE(std::isfinite(v));
+}
+
+TEST(RtiWrite, RefusesUnrepresentableCoefficientsNamingPlaneAndPixel) {
+    for (const float bad : {3e38f, std::nanf(""), -INFINITY}) {
+        Rti r = decodeRti(rtiFile(3, 2, 4));
+        r.scale.clear(), r.bias.clear();
+        r.coeffs[std::size_t(1 * 4 + 2) * r.pixelCount() + 1 * 3 + 2] = bad;  // band G, term 2, pixel (2, 1)
+        try {
+            encodeRti(r);
+            ADD_FAILURE() << "accepted " << bad;
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find("HSH plane G.h2 at pixel (2, 1)"), std::string::npos) << e.what();
+        }
+    }
+    Rti r = decodeRti(rtiFile(3, 2, 4));
+    r.scale[1] = 3e38f, r.bias[1] = 3e38f;
+    EXPECT_THROW(encodeRti(r), Error);
+}
+
 TEST(Vase, DecodesTheRealFile) {
     PTMKIT_REQUIRE_DATA(path, "rti/vase.rti");
     const Rti r = readRti(path);

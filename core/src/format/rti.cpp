@@ -6,6 +6,7 @@
 #include <cstring>
 #include <numbers>
 
+#include "format/codec.hpp"
 #include "format/text.hpp"
 #include "parallel/parallel.hpp"
 #include "ptm/format.hpp"
@@ -69,6 +70,13 @@ Rti decodeRti(std::span<const std::uint8_t> bytes, const std::string& name) {
         bias[t] = littleEndianFloat(bytes.data() + header + 4 * std::size_t(r.terms + t));
         if (!std::isfinite(scale[t]) || !std::isfinite(bias[t]))
             in.fail("scale", "term " + std::to_string(t) + " has a non-finite scale or bias");
+        // Decoded values span bias .. bias + scale: refuse a grid whose values a float cannot hold
+        // (or that our writer would never produce) rather than hand out infinities.
+        const double largest = std::max(std::abs(double(bias[t])), std::abs(double(bias[t]) + double(scale[t])));
+        if (largest > detail::kMaxFileCoefficient)
+            in.fail("scale", "term " + std::to_string(t) + ": scale " + detail::shortNumber(scale[t]) + " and bias " +
+                                 detail::shortNumber(bias[t]) + " give coefficients too large for a float (beyond " +
+                                 detail::shortNumber(detail::kMaxFileCoefficient) + ")");
     }
 
     r.scale = scale;

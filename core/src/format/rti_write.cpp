@@ -4,6 +4,8 @@
 #include <cstring>
 #include <string>
 
+#include "format/codec.hpp"
+#include "format/text.hpp"
 #include "ptm/error.hpp"
 #include "ptm/format.hpp"
 #include "ptm/rti.hpp"
@@ -27,9 +29,25 @@ void checkRti(const Rti& rti) {
         for (int t = 0; t < rti.terms; ++t)
             if (!std::isfinite(rti.scale[t]) || !std::isfinite(rti.bias[t]) || rti.scale[t] < 0)
                 throw Error("HSH term " + std::to_string(t) + ": scale must be finite and >= 0, bias finite");
+            else if (std::max(std::abs(double(rti.bias[t])), std::abs(double(rti.bias[t]) + rti.scale[t])) >
+                     detail::kMaxFileCoefficient)
+                throw Error("HSH term " + std::to_string(t) + ": scale " + detail::shortNumber(rti.scale[t]) +
+                            " and bias " + detail::shortNumber(rti.bias[t]) + " give coefficients too large for a float");
     }
-    for (float v : rti.coeffs)
-        if (!std::isfinite(v)) throw Error("HSH coefficients must be finite");
+    // The same bound decodeRti enforces on a file's grid: what we write must read back.
+    static const char* bandNames[] = {"R", "G", "B"};
+    for (int b = 0; b < rti.bands; ++b)
+        for (int t = 0; t < rti.terms; ++t) {
+            const float* p = rti.plane(b, t);
+            for (std::size_t k = 0; k < rti.pixelCount(); ++k)
+                if (!(std::abs(double(p[k])) <= detail::kMaxFileCoefficient))
+                    throw Error("HSH plane " + std::string(bandNames[b]) + ".h" + std::to_string(t) + " at pixel (" +
+                                std::to_string(k % std::size_t(rti.width)) + ", " +
+                                std::to_string(k / std::size_t(rti.width)) + ") holds " +
+                                (std::isfinite(p[k]) ? "a coefficient too large for the file (" + detail::shortNumber(p[k]) +
+                                                           ", beyond " + detail::shortNumber(detail::kMaxFileCoefficient) + ")"
+                                                     : std::string("a non-finite value")));
+        }
 }
 
 void putFloat(std::vector<std::uint8_t>& out, float f) {

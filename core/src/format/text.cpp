@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 
 namespace ptm::detail {
 namespace {
@@ -18,6 +19,12 @@ std::string quoted(std::string_view token) {
     for (char c : token.substr(0, kShown)) s += (c >= 0x20 && c < 0x7f) ? c : '?';
     if (token.size() > kShown) s += "...";
     return s + "'";
+}
+
+std::string shortNumber(double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", v);
+    return text;
 }
 
 void HeaderLines::skipBom() {

@@ -64,5 +64,7 @@ private:
 
 /// Quotes a token for messages, shortened to a readable length.
 std::string quoted(std::string_view token);
+/// A number for messages, in %g form (1e+30, not thirty digits).
+std::string shortNumber(double v);
 
 }  // namespace ptm::detail

@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "format/codec.hpp"
+#include "format/text.hpp"
 #include "parallel/parallel.hpp"
 
 namespace ptm {
@@ -423,7 +424,18 @@ std::optional<Ptm> coloursInRange(const Ptm& ptm) {
     for (; q < ptm.pixelCount(); ++q) {
         if (!changes(q)) continue;
         const float m = top(q);
-        for (int k = 0; k < 6; ++k) out.plane(k)[q] *= m;
+        for (int k = 0; k < 6; ++k) {
+            out.plane(k)[q] *= m;
+            // A huge colour times the luminance overflows: name the colour, not the product.
+            if (!std::isfinite(out.plane(k)[q]) && std::isfinite(ptm.plane(k)[q])) {
+                const int c = ptm.plane(6)[q] == m ? 6 : ptm.plane(7)[q] == m ? 7 : 8;
+                throw Error("plane " + std::to_string(c) + ": colour " + detail::shortNumber(m) + " at pixel (" +
+                                std::to_string(q % std::size_t(ptm.width())) + ", " +
+                                std::to_string(q / std::size_t(ptm.width())) +
+                                ") times its luminance is too large for a float",
+                            {}, "coefficients");
+            }
+        }
         for (int c = 6; c < 9; ++c) out.plane(c)[q] /= m;
     }
     return out;
