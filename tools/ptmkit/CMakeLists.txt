@@ -50,5 +50,16 @@ if(PTMKIT_BUILD_TESTS)
     endif()
     add_test(NAME ptmkit_image_load COMMAND test_ptmkit_image_load)
     set_tests_properties(ptmkit_image_load PROPERTIES LABELS cli)
+    # Coefficient EXR/TIFF writers against their reader and `ptmkit info`.
+    add_executable(test_ptmkit_coefficient_files tests/test_coefficient_files.cpp inputs.cpp image_save.cpp cli.cpp
+                                                 oiio_module.cpp)
+    target_include_directories(test_ptmkit_coefficient_files PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_link_libraries(test_ptmkit_coefficient_files PRIVATE GTest::gtest_main ptmkit::core ptmkit_warnings
+                          Threads::Threads PNG::PNG ${CMAKE_DL_LIBS})
+    target_compile_definitions(test_ptmkit_coefficient_files PRIVATE PTMKIT_BIN_TO_LIB="${_ptmkit_bin_to_lib}"
+                               PTMKIT_TOOL="$<TARGET_FILE:ptmkit>")
+    add_dependencies(test_ptmkit_coefficient_files ptmkit)
+    add_test(NAME ptmkit_coefficient_files COMMAND test_ptmkit_coefficient_files)
+    set_tests_properties(ptmkit_coefficient_files PROPERTIES LABELS cli)
   endif()
 endif()

@@ -58,7 +58,7 @@ ptm::Ptm fromCoefficientImage(const FloatImage& img, const std::string& path) {
         for (std::size_t i = 0; i < out.pixelCount(); ++i) {
             const float v = img.pixels[i * img.channels + source[p]];
             if (!std::isfinite(v))
-                throw ptm::Error("channel " + std::to_string(source[p]) + " holds a non-finite value at pixel (" +
+                throw ptm::Error("channel " + img.channelNames[std::size_t(source[p])] + " holds a non-finite value at pixel (" +
                                      std::to_string(i % img.width) + ", " + std::to_string(i / img.width) + ")",
                                  path);
             plane[i] = v;
@@ -78,9 +78,27 @@ ptm::Ptm loadPtm(const std::string& path, const Args& args) {
     throw UsageError("'" + path + "': an HSH .rti file is not a PTM (use: ptmkit convert " + path + " out.ptm)");
 }
 
+namespace {
+// A coefficient image must read back (fromCoefficientImage refuses non-finite values): check
+// before anything reaches the disk, naming the channel and the first bad pixel.
+void checkFiniteCoefficients(const ptm::Ptm& p, const std::string& path) {
+    const auto names = ptm::coeffChannelNames(p.kind());
+    for (int c = 0; c < p.planes(); ++c) {
+        const float* plane = p.plane(c);
+        for (std::size_t i = 0; i < p.pixelCount(); ++i)
+            if (!std::isfinite(plane[i]))
+                throw ptm::Error("plane " + std::to_string(c) + " (channel " + names[std::size_t(c)] +
+                                     ") holds a non-finite value at pixel (" + std::to_string(i % p.width()) + ", " +
+                                     std::to_string(i / p.width()) + "): nothing written",
+                                 path);
+    }
+}
+}  // namespace
+
 void savePtm(const std::string& path, const ptm::Ptm& p, const ptm::WriteOptions& options) {
-    if (fileExtension(path) == "ptm") ptm::writePtm(path, p, options);
-    else writeImage(path, toCoefficientImage(p));
+    if (fileExtension(path) == "ptm") return ptm::writePtm(path, p, options);
+    checkFiniteCoefficients(p, path);
+    writeImage(path, toCoefficientImage(p));
 }
 
 void checkOutputFolder(const std::string& path) {
