@@ -16,19 +16,11 @@
 #include "oiio_module.hpp"
 #include "ptm/coeff_image.hpp"
 #include "ptm/error.hpp"
+#include "temp_dir.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
-
-struct TempDir {
-    fs::path path = fs::temp_directory_path() / ("ptmkit_coefficient_files_" + std::to_string(::getpid()));
-    TempDir() { fs::create_directories(path); }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-};
 
 // Runs the built tool; returns its exit status and its output.
 int runTool(const std::string& arguments, std::string& output) {
@@ -50,7 +42,7 @@ TEST(CoefficientFiles, RefuseOrReadBackExactlyAndInfoHasFiniteStatistics) {
     } catch (const std::exception& e) {
         if (std::string(e.what()).find("bridge") != std::string::npos) GTEST_SKIP() << e.what();
     }
-    const TempDir dir;
+    const ptmkit::test::TempDir dir("ptmkit_coefficient_files_");
     const float bad[] = {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
                          -std::numeric_limits<float>::infinity()};
     int cases = 0, refused = 0, written = 0, infoRuns = 0;

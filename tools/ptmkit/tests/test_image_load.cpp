@@ -20,6 +20,7 @@
 #include "image_load.hpp"
 #include "image_save.hpp"
 #include "ptm/error.hpp"
+#include "temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using ptmkit::loadImage;
@@ -27,17 +28,8 @@ using ptmkit::loadImage;
 namespace {
 
 // A per-process scratch folder, removed at exit.
-struct TempDir {
-    fs::path path = fs::temp_directory_path() / ("ptmkit_image_load_" + std::to_string(::getpid()));
-    TempDir() { fs::create_directories(path); }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-};
-
 fs::path tempDir() {
-    static const TempDir d;
+    static const ptmkit::test::TempDir d("ptmkit_image_load_");
     return d.path;
 }
 
