@@ -31,7 +31,7 @@ if(PTMKIT_BUILD_TESTS)
     message(STATUS "ptmkit: ${Python3_EXECUTABLE} lacks numpy or cv2: the Python tests are skipped")
     return()
   endif()
-  set(_env "PYTHONPATH=${ptmkit_python_dir}" "PTMKIT_TEST_DATA=${PTMKIT_TEST_DATA}")
+  set(_env "PYTHONPATH=${ptmkit_python_dir}" "${PTMKIT_TEST_ENV}")
   add_test(NAME python.ptmkit
            COMMAND ${Python3_EXECUTABLE} -m unittest -v test_ptmkit
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test)

@@ -11,7 +11,7 @@ import numpy as np
 
 import ptmkit
 
-DATA = os.environ.get("PTMKIT_TEST_DATA", "")
+DATA = os.environ.get("PTMKIT_TEST_DATA") or os.environ.get("PTMKIT_TEST_DATA_FALLBACK", "")
 
 
 class RealData(unittest.TestCase):
