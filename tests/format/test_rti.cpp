@@ -86,6 +86,52 @@ TEST(Rti, LightsBelowTheHorizonAreClampedToIt) {
     EXPECT_THROW(hshBasis({0, 0, 0}), Error);
 }
 
+TEST(Rti, GrayImagesRepeatTheirBandInRgbInEveryModeAndRoundTrip) {
+    // A 1-band image relights as the 3-band image with that band in R, G and B: in the default
+    // mode too (which once filled only R).
+    Rti gray;
+    gray.width = 5, gray.height = 3, gray.bands = 1, gray.terms = 9;
+    for (int t = 0; t < 9; ++t)
+        for (int k = 0; k < 15; ++k) gray.coeffs.push_back(expectedValue(k, 0, t) * 0.4f);
+    Rti rgb = gray;
+    rgb.bands = 3;
+    rgb.coeffs.clear();
+    for (int b = 0; b < 3; ++b) rgb.coeffs.insert(rgb.coeffs.end(), gray.coeffs.begin(), gray.coeffs.end());
+    for (const RelightMode mode :
+         {RelightMode::Default, RelightMode::DiffuseGain, RelightMode::Specular, RelightMode::Normals}) {
+        RelightParams p;
+        p.mode = mode;
+        const std::vector<float> g = relightRtiFloat(gray, {0.3f, -0.2f, 0.9f}, p),
+                                 c = relightRtiFloat(rgb, {0.3f, -0.2f, 0.9f}, p);
+        ASSERT_EQ(g.size(), c.size());
+        double lit = 0;
+        for (std::size_t k = 0; k < g.size(); ++k) {
+            ASSERT_NEAR(g[k], c[k], 2e-6) << "mode " << int(mode) << " value " << k;
+            if (mode != RelightMode::Normals) {
+                ASSERT_EQ(g[k], g[k - k % 3]) << "mode " << int(mode) << ": channels differ at " << k;
+            }
+            lit += g[k];
+        }
+        EXPECT_GT(lit / double(g.size()), 0.005) << "mode " << int(mode);  // not all black
+    }
+    EXPECT_EQ(relightRti8(gray, {0, 0, 1}), relightRti8(rgb, {0, 0, 1}));
+    // Written and read back as a 1-band file ("width height 1").
+    const std::vector<std::uint8_t> bytes = encodeRti(gray);
+    EXPECT_NE(std::string(bytes.begin(), bytes.begin() + 20).find("\n5 3 1\n"), std::string::npos);
+    const Rti back = decodeRti(bytes);
+    EXPECT_EQ(back.bands, 1);
+    ASSERT_EQ(back.coeffs.size(), gray.coeffs.size());
+    for (std::size_t k = 0; k < back.coeffs.size(); ++k)
+        EXPECT_NEAR(back.coeffs[k], gray.coeffs[k], back.scale[k / 15] / 510 + 1e-6) << k;
+    // Malformed images are refused in the default mode as in the others.
+    Rti broken = gray;
+    broken.coeffs.pop_back();
+    EXPECT_THROW(relightRtiFloat(broken, {0, 0, 1}), Error);
+    broken = rgb;
+    broken.bands = 2;
+    EXPECT_THROW(relightRti8(broken, {0, 0, 1}), Error);
+}
+
 TEST(RtiRejects, BadHeadersAndSizes) {
     EXPECT_NE(errorOf({}).find("empty file"), std::string::npos);
     EXPECT_NE(errorOf(rtiFile(2, 2, 9, "#c\n1\n2 2 3\n9 2 1\n")).find("type: RTI type '1' is not supported"),

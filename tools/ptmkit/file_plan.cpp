@@ -17,6 +17,7 @@ const OutputKind kReflectanceOutput{{"ptm", "rti", "exr", "tif", "tiff"}};
 const OutputKind kImageOutput{{"png", "ppm", "pgm", "pfm", "exr", "tif", "tiff"}};
 const OutputKind kFloatImageOutput{{"pfm", "exr", "tif", "tiff"}};
 const OutputKind kLpOutput{{"lp"}};
+const OutputKind kFolderFileOutput{{"png", "ptm", "js", "html"}};
 
 namespace {
 
@@ -56,6 +57,11 @@ void FilePlan::output(const std::string& path, const std::string& option, const 
     outputs_.push_back({path, option, &kind});
 }
 
+void FilePlan::outputInFolder(const std::string& folder, const std::string& name, const std::string& option,
+                              const OutputKind& kind) {
+    outputs_.push_back({(std::filesystem::path(folder) / name).string(), option, &kind, true});
+}
+
 namespace {
 void checkExtension(const std::string& path, const std::string& option, const OutputKind& kind) {
     const std::string ext = fileExtension(path);
@@ -82,7 +88,8 @@ void FilePlan::check() const {
                                  outputs_[p].path + "' are the same file: each output needs its own name");
     }
     for (const auto& o : outputs_) checkExtension(o.path, o.label, *o.kind);
-    for (const auto& o : outputs_) checkOutputFolder(o.path);
+    for (const auto& o : outputs_)
+        if (!o.folderMade) checkOutputFolder(o.path);
 }
 
 }  // namespace ptmkit

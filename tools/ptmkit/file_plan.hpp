@@ -28,6 +28,8 @@ extern const OutputKind kImageOutput;
 extern const OutputKind kFloatImageOutput;
 /// A light file: .lp.
 extern const OutputKind kLpOutput;
+/// The fixed names `view` and `demo` write into their folder: .png .ptm .js .html.
+extern const OutputKind kFolderFileOutput;
 
 class FilePlan {
 public:
@@ -36,6 +38,10 @@ public:
     /// A file the command writes through option `option` (as the user spells it: "-o",
     /// "--map", "OUT"), of one of the types `kind` lists.
     void output(const std::string& path, const std::string& option, const OutputKind& kind);
+    /// A file of a fixed name the command writes into `folder`, a folder it creates itself
+    /// (`view --out`, `demo --out`): checked like output() except that the folder need not exist.
+    void outputInFolder(const std::string& folder, const std::string& name, const std::string& option,
+                        const OutputKind& kind);
     /// Called before any work. UsageError naming both paths when an output is the same file as
     /// an input or another output: the same path (after resolving symlinks and '..') or the
     /// same device and inode (hard links). Then UsageError when an output's extension is not
@@ -46,6 +52,7 @@ private:
     struct Entry {
         std::string path, label;
         const OutputKind* kind = nullptr;
+        bool folderMade = false;  // the command creates the file's folder
     };
     std::vector<Entry> inputs_, outputs_;
 };

@@ -15,7 +15,7 @@
 
 namespace ptm {
 
-/// An HSH RTI image: per pixel, `bands` colour bands (3: R, G, B) of `terms` hemispherical
+/// An HSH RTI image: per pixel, `bands` colour bands (3: R, G, B; 1: gray) of `terms` hemispherical
 /// harmonics coefficients (1, 4 or 9). Coefficients are floats, value = byte/255 * scale + bias;
 /// relit bands are in [0, 1]. Storage is planar, rows top-first.
 struct Rti {
@@ -44,11 +44,11 @@ Rti decodeRti(std::span<const std::uint8_t> bytes, const std::string& name = "<m
 /// Reads and decodes an .rti file.
 Rti readRti(const std::string& path);
 
-/// The file bytes of `rti`: "#HSH1.2", "3", "width height 3", "terms 2 1", the scales and biases
+/// The file bytes of `rti`: "#HSH1.2", "3", "width height bands", "terms 2 1", the scales and biases
 /// (float32 LE), then per pixel per band per term one byte, rows top first — what decodeRti and
 /// RTIViewer read. Coefficients are rounded to the nearest step of rti.scale/rti.bias (or of
 /// each term's min/max range when those are empty). Throws ptm::Error for a malformed Rti
-/// (sizes, terms other than 1/4/9, bands other than 3, non-finite values); the bytes are decoded
+/// (sizes, terms other than 1/4/9, bands other than 1 or 3, non-finite values); the bytes are decoded
 /// again and checked before they are returned.
 std::vector<std::uint8_t> encodeRti(const Rti& rti);
 /// encodeRti written atomically (temporary file + rename: never a half-written file).

@@ -10,6 +10,7 @@
 #include "format/text.hpp"
 #include "parallel/parallel.hpp"
 #include "ptm/format.hpp"
+#include "relight/relight_internal.hpp"
 
 namespace ptm {
 namespace {
@@ -44,7 +45,8 @@ Rti decodeRti(std::span<const std::uint8_t> bytes, const std::string& name) {
     r.width = int(in.integer(size[0], "width", 1, Ptm::kMaxDimension));
     r.height = int(in.integer(size[1], "height", 1, Ptm::kMaxDimension));
     r.bands = int(in.integer(size[2], "bands", 1, 1000000));
-    if (r.bands != 3) in.fail("bands", std::to_string(r.bands) + " colour bands are not supported (only 3)");
+    if (r.bands != 1 && r.bands != 3)
+        in.fail("bands", std::to_string(r.bands) + " colour bands are not supported (only 1, gray, or 3, R G B)");
 
     const auto basis = in.next("basis");
     in.expectCount(basis, 3, "basis", "numbers (terms basis-type element-size)");
@@ -116,6 +118,7 @@ std::array<float, 9> hshBasis(Vec3 light) {
 }
 
 std::vector<float> relightRtiFloat(const Rti& rti, Vec3 light, const Exec& exec) {
+    detail::checkRelightableRti(rti);
     const std::array<float, 9> h = hshBasis(light);
     const std::size_t pixels = rti.pixelCount();
     std::vector<float> out(pixels * 3);
@@ -130,6 +133,9 @@ std::vector<float> relightRtiFloat(const Rti& rti, Vec3 light, const Exec& exec)
             }
             for (std::size_t k = k0; k < k1; ++k) out[k * 3 + b] = std::clamp(out[k * 3 + b], 0.0f, 1.0f);
         }
+        // A gray (1-band) image repeats its band in G and B, as in the enhancement modes.
+        for (int b = rti.bands; b < 3; ++b)
+            for (std::size_t k = k0; k < k1; ++k) out[k * 3 + b] = out[k * 3];
     });
     return out;
 }

@@ -17,7 +17,8 @@ void checkRti(const Rti& rti) {
     if (rti.width < 1 || rti.height < 1 || rti.width > Ptm::kMaxDimension || rti.height > Ptm::kMaxDimension)
         throw Error("HSH image size " + std::to_string(rti.width) + "x" + std::to_string(rti.height) + " is not in 1.." +
                     std::to_string(Ptm::kMaxDimension));
-    if (rti.bands != 3) throw Error("an HSH .rti has 3 colour bands, this one " + std::to_string(rti.bands));
+    if (rti.bands != 1 && rti.bands != 3)
+        throw Error("an HSH .rti has 1 (gray) or 3 (R, G, B) colour bands, this one " + std::to_string(rti.bands));
     if (rti.terms != 1 && rti.terms != 4 && rti.terms != 9)
         throw Error(std::to_string(rti.terms) + " HSH terms: expected 1, 4 or 9 (order 1..3)");
     const std::size_t expected = rti.pixelCount() * std::size_t(rti.bands) * std::size_t(rti.terms);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "ptm/error.hpp"
 #include "ptm/relight.hpp"
@@ -10,27 +11,41 @@
 namespace ptmkit::viewer {
 namespace {
 
-// The 8-bit lattice a plane of a PTM read from a file lies on: value = coeffFromByte(b, scale, bias).
+// The 8-bit lattice a plane read from a file lies on: byte b stands for value[b], which the
+// viewer computes as b/255 * mul + add.
 struct Lattice {
-    float scale;
-    int bias;
+    float mul = 0, add = 0;
+    float value[256];
 };
 
-Lattice fileLattice(const ptm::Ptm& p, int plane) {
-    if (p.kind() == ptm::Kind::Lrgb && plane >= 6) return {1.0f, 0};  // colour: byte / 255
-    const int i = plane % 6;
-    return {p.file.scale[i], p.file.bias[i]};
+Lattice ptmLattice(const ptm::Ptm& p, int plane) {
+    // The colour planes of an LRGB PTM are byte / 255; the others (byte - bias) * scale / 255.
+    const bool colour = p.kind() == ptm::Kind::Lrgb && plane >= 6;
+    const float scale = colour ? 1.0f : p.file.scale[plane % 6];
+    const int bias = colour ? 0 : p.file.bias[plane % 6];
+    Lattice lat;
+    lat.mul = scale;  // (b/255)*scale - bias*scale/255 == (b - bias)*scale/255
+    lat.add = -float(bias) * scale / 255.0f;
+    for (int b = 0; b < 256; ++b) lat.value[b] = ptm::units::coeffFromByte(b, scale, bias);
+    return lat;
 }
 
-// Bytes of `plane` on the file's lattice, or false when some value is not on it (a PTM that
-// was computed rather than read, or edited since).
-bool packOnLattice(const float* values, std::size_t n, Lattice lat, std::uint8_t* out, std::size_t stride) {
-    if (!std::isfinite(lat.scale) || lat.scale == 0) return false;
-    float lut[256];
-    for (int b = 0; b < 256; ++b) lut[b] = ptm::units::coeffFromByte(b, lat.scale, lat.bias);
+Lattice rtiLattice(float scale, float bias) {
+    Lattice lat;
+    lat.mul = scale, lat.add = bias;
+    for (int b = 0; b < 256; ++b) lat.value[b] = float(b) / 255.0f * scale + bias;  // as decodeRti
+    return lat;
+}
+
+// Bytes of `values` on the lattice, or false when some value is not on it (an image that was
+// computed rather than read, or edited since). "On it" allows one float rounding: the reader
+// may have fused the multiply-add that the lattice's table did not.
+bool packOnLattice(const float* values, std::size_t n, const Lattice& lat, std::uint8_t* out, std::size_t stride) {
+    if (!std::isfinite(lat.mul) || lat.mul == 0 || !std::isfinite(lat.add)) return false;
+    const float slack = 2 * std::numeric_limits<float>::epsilon() * (std::abs(lat.mul) + std::abs(lat.add));
     for (std::size_t k = 0; k < n; ++k) {
-        const double guess = std::round(double(values[k]) * 255.0 / lat.scale + lat.bias);
-        if (!(guess >= 0 && guess <= 255) || lut[int(guess)] != values[k]) return false;
+        const double guess = std::round((double(values[k]) - lat.add) * 255.0 / lat.mul);
+        if (!(guess >= 0 && guess <= 255) || !(std::abs(lat.value[int(guess)] - values[k]) <= slack)) return false;
         out[k * stride] = std::uint8_t(guess);
     }
     return true;
@@ -48,6 +63,24 @@ float packByRange(const float* values, std::size_t n, std::uint8_t* out, std::si
         worst = std::max(worst, std::abs(float(b) / 255.0f * mul + add - values[k]));
     }
     return worst;
+}
+
+// Channel k of `layer`: the plane on its lattice when it lies on it, else over its range.
+void packPlane(const float* values, std::size_t n, const Lattice& lat, TextureLayer& layer, int k, float& maxError) {
+    if (packOnLattice(values, n, lat, layer.rgb.data() + k, 3)) {
+        layer.mul[std::size_t(k)] = lat.mul;
+        layer.add[std::size_t(k)] = lat.add;
+    } else {
+        maxError = std::max(maxError, packByRange(values, n, layer.rgb.data() + k, 3, layer.mul[std::size_t(k)],
+                                                  layer.add[std::size_t(k)]));
+    }
+}
+
+std::vector<std::uint16_t> packNormals(const std::vector<float>& normals) {
+    std::vector<std::uint16_t> out(normals.size());
+    for (std::size_t k = 0; k < normals.size(); ++k)
+        out[k] = std::uint16_t(std::lround(std::clamp((normals[k] + 1.0f) * 0.5f, 0.0f, 1.0f) * 65535.0f));
+    return out;
 }
 
 }  // namespace
@@ -68,23 +101,46 @@ ViewerTextures packTextures(const ptm::Ptm& p, const ptm::Exec& exec) {
         layer.rgb.resize(n * 3);
         for (int k = 0; k < 3; ++k) {
             const int plane = int(l) * 3 + k;
-            const Lattice lat = fileLattice(p, plane);
-            if (packOnLattice(p.plane(plane), n, lat, layer.rgb.data() + k, 3)) {
-                // (b/255)*scale - bias*scale/255 == (b - bias)*scale/255
-                layer.mul[k] = lat.scale;
-                layer.add[k] = -float(lat.bias) * lat.scale / 255.0f;
-            } else {
-                t.maxError = std::max(t.maxError, packByRange(p.plane(plane), n, layer.rgb.data() + k, 3,
-                                                              layer.mul[k], layer.add[k]));
-            }
+            packPlane(p.plane(plane), n, ptmLattice(p, plane), layer, k, t.maxError);
         }
     }
-
-    const std::vector<float> normals = ptm::computeNormals(p, exec);
-    t.normals.resize(normals.size());
-    for (std::size_t k = 0; k < normals.size(); ++k)
-        t.normals[k] = std::uint16_t(std::lround(std::clamp((normals[k] + 1.0f) * 0.5f, 0.0f, 1.0f) * 65535.0f));
+    t.normals = packNormals(ptm::computeNormals(p, exec));
     return t;
+}
+
+ViewerTextures packTextures(const ptm::Rti& r, const ptm::Exec& exec) {
+    if ((r.bands != 1 && r.bands != 3) || (r.terms != 1 && r.terms != 4 && r.terms != 9) || r.pixelCount() == 0 ||
+        r.coeffs.size() != r.pixelCount() * std::size_t(r.bands) * std::size_t(r.terms))
+        throw ptm::Error("cannot view this HSH image: expected 1 or 3 bands of 1, 4 or 9 terms and every coefficient",
+                         {}, "rti");
+    for (float v : r.coeffs)
+        if (!std::isfinite(v)) throw ptm::Error("the HSH image has non-finite coefficients", {}, "coefficients");
+    const bool onGrid = r.scale.size() == std::size_t(r.terms) && r.bias.size() == std::size_t(r.terms);
+
+    ViewerTextures t;
+    t.width = r.width;
+    t.height = r.height;
+    t.hshBands = r.bands;
+    t.hshTerms = r.terms;
+    const std::size_t n = r.pixelCount();
+    const int planes = r.bands * r.terms;
+    t.layers.resize(std::size_t((planes + 2) / 3));
+    for (std::size_t l = 0; l < t.layers.size(); ++l) {
+        TextureLayer& layer = t.layers[l];
+        layer.rgb.assign(n * 3, 0);  // padding planes stay 0 with mul = add = 0
+        for (int k = 0; k < 3 && int(l) * 3 + k < planes; ++k) {
+            const int plane = int(l) * 3 + k, band = plane / r.terms, term = plane % r.terms;
+            const Lattice lat = onGrid ? rtiLattice(r.scale[std::size_t(term)], r.bias[std::size_t(term)]) : Lattice{};
+            packPlane(r.plane(band, term), n, lat, layer, k, t.maxError);
+        }
+    }
+    t.normals = packNormals(ptm::rtiNormals(r, exec));
+    return t;
+}
+
+std::string ViewerTextures::kindName() const {
+    if (hshTerms > 0) return "hsh";
+    return kind == ptm::Kind::Lrgb ? "lrgb" : "rgb";
 }
 
 namespace {
@@ -128,7 +184,9 @@ std::string metadataScript(const ViewerTextures& t, const std::string& sourceNam
     s += "window.PTM_VIEWER_DATA = {\n";
     s += "  \"source\": " + jsonString(sourceName) + ",\n";
     s += "  \"width\": " + std::to_string(t.width) + ", \"height\": " + std::to_string(t.height) + ",\n";
-    s += std::string("  \"kind\": \"") + (t.kind == ptm::Kind::Lrgb ? "lrgb" : "rgb") + "\",\n";
+    s += "  \"kind\": \"" + t.kindName() + "\",\n";
+    if (t.hshTerms > 0)
+        s += "  \"bands\": " + std::to_string(t.hshBands) + ", \"terms\": " + std::to_string(t.hshTerms) + ",\n";
     char err[64];
     std::snprintf(err, sizeof err, "%.9g", double(t.maxError));
     s += std::string("  \"maxCoefficientError\": ") + err + ",\n";

@@ -1,7 +1,7 @@
 #pragma once
-// What `ptmkit view` ships to the browser: the PTM's coefficient planes packed three by three
-// into 8-bit RGB texture layers, the CPU's normals as 16-bit RGB, and the metadata script
-// (ptm.js) that tells the viewer how to turn texels back into coefficients.
+// What `ptmkit view` ships to the browser: the coefficient planes of a PTM or of an HSH .rti
+// packed three by three into 8-bit RGB texture layers, the CPU's normals as 16-bit RGB, and the
+// metadata script (ptm.js) that tells the viewer how to turn texels back into coefficients.
 
 #include <array>
 #include <cstdint>
@@ -10,10 +10,12 @@
 
 #include "ptm/exec.hpp"
 #include "ptm/model.hpp"
+#include "ptm/rti.hpp"
 
 namespace ptmkit::viewer {
 
-/// One RGB texture layer holding three consecutive coefficient planes. The viewer decodes a
+/// One RGB texture layer holding three consecutive coefficient planes (an HSH image's last
+/// layer is padded with zero planes, mul = add = 0). The viewer decodes a
 /// sample byte b of channel k as coefficient = (b / 255) * mul[k] + add[k] (float units).
 struct TextureLayer {
     std::vector<std::uint8_t> rgb;  ///< width * height * 3 bytes, top row first
@@ -23,18 +25,28 @@ struct TextureLayer {
 /// Everything the viewer needs, before PNG encoding.
 struct ViewerTextures {
     int width = 0, height = 0;
-    ptm::Kind kind = ptm::Kind::Lrgb;
-    std::vector<TextureLayer> layers;    ///< 3 (LRGB) or 6 (RGB)
+    ptm::Kind kind = ptm::Kind::Lrgb;  ///< for a PTM (hshTerms == 0)
+    /// An HSH image: its bands (1 or 3) and terms (1, 4 or 9); planes in ptm::Rti order (band
+    /// major), so layer l holds planes 3l, 3l+1, 3l+2. 0 for a PTM.
+    int hshBands = 0, hshTerms = 0;
+    std::vector<TextureLayer> layers;    ///< 3 (LRGB), 6 (RGB), ceil(bands * terms / 3) (HSH)
     std::vector<std::uint16_t> normals;  ///< width * height * 3: round((n + 1) / 2 * 65535)
     /// Largest |decoded - original| over all coefficients, in float units. 0 for every PTM read
-    /// from a .ptm file: its planes are 8-bit lattices (the file's own scale and bias), which the
-    /// layers reproduce byte for byte. Other PTMs are quantised per plane over [min, max].
+    /// from a .ptm or .rti file: its planes are 8-bit lattices (the file's own scale and bias),
+    /// which the layers reproduce byte for byte. Others are quantised per plane over [min, max].
     float maxError = 0;
+
+    /// "lrgb", "rgb" or "hsh": the shader variant the page compiles.
+    std::string kindName() const;
 };
 
 /// Packs a PTM (normals from ptm::computeNormals on exec's threads). Throws ptm::Error for an
 /// empty PTM or non-finite coefficients.
 ViewerTextures packTextures(const ptm::Ptm& ptm, const ptm::Exec& exec = {});
+/// Packs an HSH image (normals from ptm::rtiNormals, what the core's enhancement modes use).
+/// Throws ptm::Error for a malformed image (1 or 3 bands of 1, 4 or 9 terms) or non-finite
+/// coefficients.
+ViewerTextures packTextures(const ptm::Rti& rti, const ptm::Exec& exec = {});
 
 /// The metadata script ptm.js: `window.PTM_VIEWER_DATA = {...};`. `layerUrls` (one per layer)
 /// and `normalsUrl` are where the viewer fetches the PNGs: file names, or data: URLs.
