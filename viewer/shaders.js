@@ -1,8 +1,11 @@
 // GLSL ES 3.00 sources of the viewer (WebGL2). One fragment source, specialised by #defines:
 //   RGB_PTM  the PTM has one polynomial per colour (6 texture layers) instead of LRGB (3 layers)
+//   HSH      an HSH .rti: BANDS (1 or 3) x TERMS (1, 4 or 9) coefficients in LAYERS layers
 //   FLAT     view=flat: texelFetch of level 0, one fragment per PTM pixel, light given directly
-// The relighting mirrors ptm::relight (core/src/relight/relight.cpp) operation by operation, in
-// float math, so the flat view reproduces the CPU's 8-bit output (see README: precision).
+// The relighting mirrors the core operation by operation, in float math — ptm::relight
+// (core/src/relight/relight.cpp) for PTMs, ptm::hshBasis and relightRtiFloat
+// (core/src/format/rti.cpp, core/src/relight/rti_enhance.cpp) for HSH — so the flat view
+// reproduces the CPU's 8-bit output (see README: precision).
 (function (root) {
   "use strict";
 
@@ -42,13 +45,16 @@ precision highp int;
 precision highp sampler2D;
 precision highp sampler2DArray;
 
-#ifdef RGB_PTM
+#if defined(HSH)
+// LAYERS, BANDS and TERMS are defined by fragmentSource
+#elif defined(RGB_PTM)
 #define LAYERS 6
 #else
 #define LAYERS 3
 #endif
 
-uniform sampler2DArray u_coeffs;   // RGB8 layers: LRGB a0a1a2, a3a4a5, RGB; RGB PTM: R(a0a1a2, a3a4a5), G.., B..
+uniform sampler2DArray u_coeffs;   // RGB8 layers: LRGB a0a1a2, a3a4a5, RGB; RGB PTM: R(a0a1a2, a3a4a5), G.., B..;
+                                   // HSH: the planes (band b, term t) at b * TERMS + t, three per layer
 uniform sampler2D u_normals;       // float RGB, the CPU's per-pixel normals (ptm::computeNormals)
 uniform vec3 u_mul[LAYERS];        // coefficient = sample * mul + add, per layer and channel
 uniform vec3 u_add[LAYERS];
@@ -69,10 +75,90 @@ in vec2 v_texcoord;
 out vec4 outColor;
 
 struct Pixel {
-  float c[18];   // coefficients in core's plane order (float units)
-  vec3 n;        // normal
+  float c[3 * LAYERS];  // coefficients in core's plane order (float units)
+  vec3 n;               // normal
 };
 
+#ifdef HSH
+// ptm::hshBasis: H0..H8 of the light (normalised; below the horizon on it, cos(theta) clamped to
+// [0, 1]). cos(phi), sin(phi) as x/r, y/r: where r = 0, s = 0 and c*c - c = 0 silence them.
+void hshBasis(vec3 light, out float h[9]) {
+  const float PI = 3.14159265358979;
+  vec3 l = normalize(light);
+  float r = length(l.xy);
+  float cp = r > 0.0 ? l.x / r : 1.0, sp = r > 0.0 ? l.y / r : 0.0;
+  float c = clamp(l.z, 0.0, 1.0);
+  float s = sqrt(max(0.0, c - c * c));  // as Universal RTI viewers evaluate it
+  float c2p = cp * cp - sp * sp, s2p = 2.0 * sp * cp;
+  h[0] = 1.0 / sqrt(2.0 * PI);
+  h[1] = sqrt(6.0 / PI) * cp * s;
+  h[2] = sqrt(3.0 / (2.0 * PI)) * (2.0 * c - 1.0);
+  h[3] = sqrt(6.0 / PI) * sp * s;
+  h[4] = sqrt(30.0 / PI) * c2p * (c * c - c);
+  h[5] = sqrt(30.0 / PI) * cp * (2.0 * c - 1.0) * s;
+  h[6] = sqrt(5.0 / (2.0 * PI)) * (1.0 - 6.0 * c + 6.0 * c * c);
+  h[7] = sqrt(30.0 / PI) * sp * (2.0 * c - 1.0) * s;
+  h[8] = sqrt(30.0 / PI) * s2p * (c * c - c);
+}
+
+// The unclamped value of band b under the basis h.
+float bandValue(Pixel p, int b, float h[9]) {
+  float sum = 0.0;
+  for (int t = 0; t < TERMS; ++t) sum += p.c[b * TERMS + t] * h[t];
+  return sum;
+}
+
+// The light above (lu, lv), kept a little inside the unit disc (rti_enhance.cpp: lightAbove).
+vec3 lightAbove(float lu, float lv) {
+  float r = sqrt(lu * lu + lv * lv), rMax = 1.0 - 2e-3;
+  if (r > rMax) { lu *= rMax / r; lv *= rMax / r; }
+  return vec3(lu, lv, sqrt(max(0.0, 1.0 - lu * lu - lv * lv)));
+}
+
+// Diffuse gain of band b: g*f(l) + (1-g)*T(l), T the tangent plane of f over (lu, lv) at the
+// normal, its gradient by central differences of the basis (rti_enhance.cpp: tangentAt).
+float gainBand(Pixel p, int b, float value, vec3 l) {
+  const float d = 1e-3;
+  vec3 n = lightAbove(p.n.x, p.n.y);
+  float h0[9], hu1[9], hu0[9], hv1[9], hv0[9];
+  hshBasis(n, h0);
+  hshBasis(lightAbove(n.x + d, n.y), hu1);
+  hshBasis(lightAbove(n.x - d, n.y), hu0);
+  hshBasis(lightAbove(n.x, n.y + d), hv1);
+  hshBasis(lightAbove(n.x, n.y - d), hv0);
+  float v = 0.0, du = 0.0, dv = 0.0;
+  for (int t = 0; t < TERMS; ++t) {
+    float c = p.c[b * TERMS + t];
+    v += c * h0[t];
+    du += c * (hu1[t] - hu0[t]);
+    dv += c * (hv1[t] - hv0[t]);
+  }
+  float plane = v + du / (2.0 * d) * (l.x - p.n.x) + dv / (2.0 * d) * (l.y - p.n.y);
+  return u_gain * value + (1.0 - u_gain) * plane;
+}
+
+// The unclamped colour of one pixel (as for PTMs below), a 1-band image repeating its band.
+vec3 shade(Pixel p, vec3 light, vec3 v, int mode) {
+  if (mode == 3) return (p.n + 1.0) * 0.5;
+  vec3 l = normalize(light);
+  float h[9];
+  hshBasis(l, h);
+  vec3 band;
+  for (int k = 0; k < 3; ++k) band[k] = bandValue(p, min(k, BANDS - 1), h);
+  if (mode == 1) {
+    vec3 rgb;
+    for (int k = 0; k < 3; ++k) rgb[k] = gainBand(p, min(k, BANDS - 1), band[k], l);
+    return rgb;
+  }
+  if (mode != 2) return band;
+  // Specular, as for RGB PTMs: kd*f_c + ks*max(0, n.H)^e * Y.
+  vec3 hv = l + v;
+  float spec = 0.0;
+  if (dot(hv, hv) > 0.0) spec = u_ks * pow(max(0.0, dot(p.n, normalize(hv))), u_exponent);
+  float Y = 0.299 * band.r + 0.587 * band.g + 0.114 * band.b;
+  return u_kd * band + spec * Y;
+}
+#else
 // ptm::lightToUV: (x, y) of the unit light; below the horizon the paper's extrapolation.
 vec2 lightToUV(vec3 l) {
   if (l.z >= 0.0) return l.xy;
@@ -127,6 +213,8 @@ vec3 shade(Pixel p, vec3 l, vec3 v, int mode) {
 #endif
 }
 
+#endif
+
 void unpack(inout Pixel p, int layer, vec3 texel) {
   vec3 v = texel * u_mul[layer] + u_add[layer];
   p.c[3 * layer] = v.x;
@@ -179,10 +267,15 @@ void main() {
 #endif
 `;
 
-  /** Fragment source for a PTM kind ("lrgb" | "rgb") and view (flat or not). */
-  function fragmentSource(kind, flat) {
-    return "#version 300 es\n" + (kind === "rgb" ? "#define RGB_PTM\n" : "") + (flat ? "#define FLAT\n" : "") +
-           fragment;
+  /** Fragment source for the metadata of ptm.js (kind "lrgb" | "rgb" | "hsh"; an HSH image's
+   *  bands, terms and layers) and the view (flat or not). */
+  function fragmentSource(meta, flat) {
+    let defines = flat ? "#define FLAT\n" : "";
+    if (meta.kind === "rgb") defines += "#define RGB_PTM\n";
+    if (meta.kind === "hsh")
+      defines += "#define HSH\n#define BANDS " + meta.bands + "\n#define TERMS " + meta.terms + "\n#define LAYERS " +
+                 meta.layers.length + "\n";
+    return "#version 300 es\n" + defines + fragment;
   }
 
   const api = { vertex3d, vertexFlat, fragmentSource };

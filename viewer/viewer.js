@@ -1,5 +1,5 @@
-// The PTM viewer: loads the coefficient textures written by `ptmkit view`, relights them in a
-// WebGL2 fragment shader and maps them on a plane, sphere, cylinder or torus. Plain WebGL2, no
+// The PTM viewer: loads the coefficient textures written by `ptmkit view` (a PTM or an HSH .rti),
+// relights them in a WebGL2 fragment shader and maps them on a plane, sphere, cylinder or torus. Plain WebGL2, no
 // framework, no network: everything comes from this folder. URL parameters (all optional):
 //   light=x,y,z  object=plane|sphere|cylinder|torus  mode=default|diffuse-gain|specular|normals
 //   repeat=N  view=flat  split=F (0..1, the PTM's share of the canvas; the rest shows the
@@ -291,7 +291,7 @@
       const n = uploadNormals(gl, normals);
       this.normals = n.tex;
       this.exactNormals = n.exact;
-      const fs = shaders.fragmentSource(meta.kind, state.flat);
+      const fs = shaders.fragmentSource(meta, state.flat);
       this.program = link(gl, state.flat ? shaders.vertexFlat : shaders.vertex3d, fs);
       if (state.flat) {
         this.emptyVao = gl.createVertexArray();
@@ -476,8 +476,11 @@
       };
     }
     $("bake").onclick = () => ((s.bake = s.light.slice()), (viewer.dirty = true));
-    $("info").textContent = viewer.meta.source + ": " + viewer.meta.width + "x" + viewer.meta.height + " " +
-      viewer.meta.kind.toUpperCase() + (viewer.exactNormals ? "" : " (half-float normals)");
+    const m = viewer.meta;
+    const kind = m.kind === "hsh" ? "HSH order " + Math.sqrt(m.terms) + ", " + m.bands + (m.bands === 1 ? " band" : " bands")
+                                  : m.kind.toUpperCase();
+    $("info").textContent = m.source + ": " + m.width + "x" + m.height + " " + kind +
+      (viewer.exactNormals ? "" : " (half-float normals)");
     return { drawWidget, divider: $("divider") };
   }
 

@@ -13,6 +13,7 @@
 
 #include "cli.hpp"
 #include "demo_scene.hpp"
+#include "file_plan.hpp"
 #include "image_load.hpp"
 #include "image_save.hpp"
 #include "ptm/error.hpp"
@@ -131,11 +132,11 @@ Capture renderCapture(int size, int lightCount, std::uint64_t seed) {
     return c;
 }
 
-Capture loadCapture(const Args& args) {
+Capture loadCapture(const Args& args, const std::vector<ptm::LightEntry>& entries) {
     const std::string dir = *args.get("capture");
     const std::string lp = args.require("lp");
     Capture c;
-    for (const ptm::LightEntry& e : ptm::readLp(lp)) {
+    for (const ptm::LightEntry& e : entries) {
         c.lights.push_back(e.direction);
         c.loaded.push_back(loadImage(e.path));
     }
@@ -158,6 +159,18 @@ ptm::Ptm exampleRegion(const ptm::Ptm& fitted, const Args& args, int size) {
     return ptm::crop(fitted, (fitted.width() - w) / 2, (fitted.height() - h) / 2, w, h);
 }
 
+// The photos of an n-photo capture the contact sheet shows.
+std::vector<int> shownPhotos(int n) { return {0, n / 4, n / 2, n - 1}; }
+
+// Every name the demo writes into its folder (FilePlan checks none of them is an input).
+std::vector<std::string> demoOutputNames(int photos) {
+    std::vector<std::string> names{"example.ptm", "synthesized.ptm", "synth_tiled.png", "figure1.png", "index.html"};
+    for (int i : shownPhotos(photos)) names.push_back("capture_" + std::to_string(i) + ".png");
+    for (const char* stem : {"example_relit_", "synth_relit_", "sphere_"})
+        for (int i = 0; i < 4; ++i) names.push_back(stem + std::to_string(i) + ".png");
+    return names;
+}
+
 int runDemo(const Args& args) {
     const fs::path out = args.get("out", "demo-out");
     const int exampleSize = args.getInt("example-size", 256);
@@ -166,6 +179,17 @@ int runDemo(const Args& args) {
     const auto seed = std::uint64_t(args.getInt("seed", 1));
     if (exampleSize < 64 || exampleSize > 2048) throw UsageError("--example-size must be 64..2048");
     if (lightCount < 6 || lightCount > 1000) throw UsageError("--lights must be 6..1000");
+    FilePlan files;
+    std::vector<ptm::LightEntry> photos;  // with --capture: the .lp's photos
+    if (args.get("capture")) {
+        const std::string lp = args.require("lp");
+        files.input(lp, "--lp");
+        photos = ptm::readLp(lp);
+        for (const ptm::LightEntry& e : photos) files.input(e.path, "photo");
+    }
+    for (const std::string& name : demoOutputNames(args.get("capture") ? int(photos.size()) : lightCount))
+        files.outputInFolder(out.string(), name, "--out", kFolderFileOutput);
+    files.check();
     fs::create_directories(out);
     const bool quiet = args.quiet();
     ptm::Exec exec;
@@ -179,11 +203,11 @@ int runDemo(const Args& args) {
     // 1. The capture: the procedural material photographed under a dome of lights, or real photos.
     if (!quiet) std::fprintf(stderr, "ptmkit demo: writing to %s\n", out.string().c_str());
     Timer t;
-    Capture capture = args.get("capture") ? loadCapture(args) : renderCapture(exampleSize, lightCount, seed);
+    Capture capture = args.get("capture") ? loadCapture(args, photos) : renderCapture(exampleSize, lightCount, seed);
     const int lightsUsed = int(capture.lights.size());
     const double captureSeconds = t.seconds();
     sheet.section("1. The capture", capture.description);
-    for (int i : {0, lightsUsed / 4, lightsUsed / 2, lightsUsed - 1}) {
+    for (int i : shownPhotos(lightsUsed)) {
         const std::string name = "capture_" + std::to_string(i) + ".png";
         const ptm::ImageView v = capture.views[std::size_t(i)];
         if (v.type == ptm::SampleType::U8 && v.channels == 3) {

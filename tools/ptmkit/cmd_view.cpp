@@ -1,6 +1,6 @@
-// ptmkit view FILE.ptm [--out DIR] [--serve PORT] [--inline]: writes a self-contained WebGL2
-// viewer folder for a PTM (index.html, the scripts, the coefficients as lossless PNGs) and
-// optionally serves it on 127.0.0.1. The web assets are embedded in this binary (viewer/).
+// ptmkit view FILE [--out DIR] [--serve PORT] [--inline]: writes a self-contained WebGL2 viewer
+// folder for a PTM or an HSH .rti (index.html, the scripts, the coefficients as lossless PNGs)
+// and optionally serves it on 127.0.0.1. The web assets are embedded in this binary (viewer/).
 // viewer/CMakeLists.txt links ptmkit_viewer into the tool and defines PTMKIT_HAVE_VIEWER; a build
 // without viewer/ (-DPTMKIT_WITH_VIEWER=OFF) simply has no `view` command.
 #ifdef PTMKIT_HAVE_VIEWER
@@ -12,9 +12,12 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "file_plan.hpp"
+#include "inputs.hpp"
 #include "image_save.hpp"
 #include "ptm/error.hpp"
 #include "ptm/format.hpp"
+#include "ptm/rti.hpp"
 #include "viewer/static_server.hpp"
 #include "viewer/textures.hpp"
 
@@ -34,7 +37,7 @@ void writeText(const fs::path& path, const std::string& text) {
 }
 
 int runView(const Args& args) {
-    args.expectPositionals(1, "FILE.ptm");
+    args.expectPositionals(1, "FILE");
     const std::string input = args.positionals()[0];
     const fs::path out = args.get("out", fs::path(input).stem().string() + "-viewer");
     const bool inlineTextures = args.has("inline");
@@ -45,18 +48,32 @@ int runView(const Args& args) {
     }
 
     const ptm::Exec exec = makeExec(args);
-    const ptm::Ptm ptm = ptm::readPtm(input, exec);
-    const viewer::ViewerTextures textures = viewer::packTextures(ptm, exec);
+    const viewer::ViewerTextures textures = inputTypeFor(input) == InputType::Rti
+                                                ? viewer::packTextures(ptm::readRti(input), exec)
+                                                : viewer::packTextures(loadPtm(input, args), exec);
     if (textures.maxError > 0 && !args.quiet())
         std::fprintf(stderr, "ptmkit view: note: coefficients quantised to 8 bits (largest error %.3g)\n",
                      double(textures.maxError));
+
+    // The fixed names written into DIR: none of them may be the input.
+    FilePlan files;
+    files.input(input, "input");
+    auto layerName = [](std::size_t l) { return "coeff" + std::to_string(l) + ".png"; };
+    std::vector<std::string> written{"ptm.js"};
+    if (!inlineTextures) {
+        for (std::size_t l = 0; l < textures.layers.size(); ++l) written.push_back(layerName(l));
+        written.push_back("normals.png");
+    }
+    for (const viewer::Asset& a : viewer::webAssets()) written.push_back(a.name);
+    for (const std::string& name : written) files.outputInFolder(out.string(), name, "--out", kFolderFileOutput);
+    files.check();
 
     std::error_code ec;
     fs::create_directories(out, ec);
     if (ec) throw ptm::Error("cannot create the folder: " + ec.message(), out.string(), "out");
     std::vector<std::string> layerUrls;
     for (std::size_t l = 0; l < textures.layers.size(); ++l) {
-        const std::string name = "coeff" + std::to_string(l) + ".png";
+        const std::string name = layerName(l);
         auto png = encodePng(textures.width, textures.height, 3, 8, textures.layers[l].rgb.data());
         if (inlineTextures) {
             layerUrls.push_back(viewer::pngDataUrl(png));
@@ -98,8 +115,8 @@ int runView(const Args& args) {
 Command makeViewCommand() {
     return Command{
         "view",
-        "write (and serve) a WebGL2 viewer: relight the PTM on 3D objects in a browser",
-        "ptmkit view FILE.ptm [--out DIR] [--serve PORT] [--inline]\n\n"
+        "write (and serve) a WebGL2 viewer: relight the PTM or HSH .rti on 3D objects in a browser",
+        "ptmkit view FILE.ptm|FILE.rti [--out DIR] [--serve PORT] [--inline]\n\n"
         "Writes DIR (default FILE-viewer) with index.html, the scripts and the coefficients as lossless\n"
         "PNG textures; everything is local, nothing is fetched from the network. Page parameters:\n"
         "?light=x,y,z&object=plane|sphere|cylinder|torus&mode=default|diffuse-gain|specular|normals\n"

@@ -18,6 +18,7 @@ const WORK = process.env.VIEWER_WORKDIR, CHROMIUM = process.env.PTMKIT_CHROMIUM 
 const ARTIFACTS = path.join(WORK, "artifacts");
 const DATA = process.env.PTMKIT_TEST_DATA || process.env.PTMKIT_TEST_DATA_FALLBACK || "";
 const TABLET = DATA ? path.join(DATA, "ptm", "tablet1.ptm") : "";
+const VASE = DATA ? path.join(DATA, "rti", "vase.rti") : "";
 
 // The flat view must match the CPU's 8-bit output within this many levels (of 255), per channel.
 // Both sides compute the same float expressions; what differs is float rounding (GPU vs CPU
@@ -98,9 +99,14 @@ async function shot(page, name, clip) {
 }
 
 // Flat view at `light` in `mode` against the CPU relighting of the same file.
-async function compareFlat(base, ptm, tag, light, mode = "default", extra = "") {
+// With `cli` (an array of further options, possibly empty), the reference is
+// `ptmkit relight FILE --light ... --mode ... <cli>` itself.
+async function compareFlat(base, ptm, tag, light, mode = "default", extra = "", cli = null) {
   const ref = path.join(ARTIFACTS, tag + "-cpu.ppm");
-  execFileSync(FIXTURE, ["relight", ptm, light.join(","), mode, ref]);
+  if (cli)
+    execFileSync(PTMKIT, ["relight", ptm, "--light", light.join(","), "--mode", mode, "-o", ref, "--quiet", ...cli]);
+  else
+    execFileSync(FIXTURE, ["relight", ptm, light.join(","), mode, ref]);
   const cpu = readPpm(ref);
   const page = await open(base + "?view=flat&light=" + light.join(",") + "&mode=" + mode + extra,
                           { width: Math.max(cpu.width, 64), height: Math.max(cpu.height, 64) });
@@ -134,9 +140,17 @@ before(async () => {
   execFileSync(FIXTURE, ["make", files.bumpy, "160", "120", "lrgb"]);
   execFileSync(FIXTURE, ["make", files.rgb, "96", "64", "rgb"]);
   if (!fs.existsSync(files.big)) execFileSync(FIXTURE, ["make", files.big, "1024", "1024", "lrgb"]);
+  // HSH .rti: 3 bands of order 3 (9 terms) and 2 (4 terms), and 1-band (gray) images.
+  for (const [name, w, h] of [["hsh-3x9", 96, 64], ["hsh-3x4", 80, 56], ["hsh-1x9", 72, 48], ["hsh-1x4", 64, 40]]) {
+    files[name] = path.join(WORK, name + ".rti");
+    execFileSync(FIXTURE, ["make", files[name], String(w), String(h), name]);
+  }
   urls.bumpy = await serve(files.bumpy, path.join(WORK, "view-bumpy"));
   urls.rgb = await serve(files.rgb, path.join(WORK, "view-rgb"));
   if (TABLET && fs.existsSync(TABLET)) urls.tablet = await serve(TABLET, path.join(WORK, "view-tablet"));
+  for (const name of ["hsh-3x9", "hsh-3x4", "hsh-1x9", "hsh-1x4"])
+    urls[name] = await serve(files[name], path.join(WORK, "view-" + name));
+  if (VASE && fs.existsSync(VASE)) urls.vase = await serve(VASE, path.join(WORK, "view-vase"));
   browser = await chromium.launch({
     executablePath: CHROMIUM, headless: true,
     args: ["--no-sandbox", "--disable-gpu", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
@@ -187,6 +201,73 @@ test("flat view matches the CPU on the real tablet (JPEG_LRGB)", { skip: !(TABLE
   await shot(page, "tablet-sphere-split");
   assert.deepEqual(page.errors, []);
   await page.close();
+});
+
+// HSH .rti: the shader's basis and light mapping are the core's (ptm::hshBasis), per-term
+// scale and bias come from the file, so the flat view equals the CPU's relighting.
+const HSH_LIGHTS = [[0, 0, 1], [0.5, 0.3, 0.81], [-0.6, 0.5, 0.62], [0.3, -0.9, 0.2], [0.7, -0.7, -0.14], [-1, 0, 0]];
+
+test("flat view matches the CPU for HSH .rti (3 bands, order 3 and 2)", async () => {
+  for (const [i, l] of HSH_LIGHTS.entries()) await compareFlat(urls["hsh-3x9"], files["hsh-3x9"], "flat-hsh9-" + i, l);
+  for (const [i, l] of HSH_LIGHTS.slice(1, 4).entries())
+    await compareFlat(urls["hsh-3x4"], files["hsh-3x4"], "flat-hsh4-" + i, l);
+});
+
+test("flat view matches the CPU for 1-band (gray) HSH, its band in R, G and B", async () => {
+  for (const name of ["hsh-1x9", "hsh-1x4"]) {
+    for (const [i, l] of HSH_LIGHTS.slice(0, 3).entries()) {
+      await compareFlat(urls[name], files[name], "flat-" + name + "-" + i, l);
+      const img = readPpm(path.join(ARTIFACTS, "flat-" + name + "-" + i + "-cpu.ppm"));
+      for (let k = 0; k < img.data.length; k += 3)
+        assert.ok(img.data[k] === img.data[k + 1] && img.data[k] === img.data[k + 2], name + ": gray reference");
+    }
+  }
+});
+
+test("flat view matches the CPU in the HSH enhancement modes", async () => {
+  for (const name of ["hsh-3x9", "hsh-1x4"]) {
+    await compareFlat(urls[name], files[name], "flat-" + name + "-gain", [0.4, 0.4, 0.82], "diffuse-gain");
+    await compareFlat(urls[name], files[name], "flat-" + name + "-gain3", [-0.5, 0.2, 0.84], "diffuse-gain", "&gain=3",
+                      ["--gain", "3"]);
+    await compareFlat(urls[name], files[name], "flat-" + name + "-specular-params", [0.2, -0.3, 0.93], "specular",
+                      "&kd=0.6&ks=0.5&exp=20", ["--kd", "0.6", "--ks", "0.5", "--exponent", "20"]);
+    await compareFlat(urls[name], files[name], "flat-" + name + "-specular", [-0.3, 0.2, 0.93], "specular");
+    await compareFlat(urls[name], files[name], "flat-" + name + "-normals", [0, 0, 1], "normals");
+  }
+});
+
+test("flat view matches `ptmkit relight` on the real vase.rti", { skip: !(VASE && fs.existsSync(VASE)) && "vase.rti not present" }, async () => {
+  for (const [i, l] of [[0, 0, 1], [-0.5, 0.5, 0.707], [0.8, -0.2, 0.56]].entries())
+    await compareFlat(urls.vase, VASE, "flat-vase-" + i, l, "default", "", []);
+  await compareFlat(urls.vase, VASE, "flat-vase-specular", [0.3, 0.4, 0.87], "specular", "", []);
+  await compareFlat(urls.vase, VASE, "flat-vase-gain", [0.3, 0.4, 0.87], "diffuse-gain", "", []);
+  const page = await open(urls.vase + "?object=cylinder&light=-0.5,0.5,0.707&split=0.5", { width: 640, height: 480 });
+  await shot(page, "vase-cylinder-split");
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test("HSH renders on every object, with repeat and each mode", async () => {
+  const cases = [];
+  for (const object of ["plane", "sphere", "cylinder", "torus"]) cases.push(["hsh-3x9", object, "default"]);
+  for (const mode of ["diffuse-gain", "specular", "normals"]) cases.push(["hsh-3x9", "torus", mode]);
+  cases.push(["hsh-1x4", "sphere", "specular"], ["hsh-1x4", "cylinder", "default"]);
+  for (const [name, object, mode] of cases) {
+    const page = await open(urls[name] + `?object=${object}&repeat=2&mode=${mode}&light=0.4,0.5,0.77&split=0.7`,
+                            { width: 320, height: 240 });
+    const img = await shot(page, `${name}-${object}-${mode}`);
+    const mean = bandMean(img, 0.4, 0.6);
+    assert.ok(mean > 10, `${name} on the ${object} in ${mode} is drawn (mean ${mean})`);
+    assert.deepEqual(page.errors, []);
+    await page.close();
+  }
+  // The light moves the relief on a curved object: two lights give different pictures.
+  const a = await open(urls["hsh-3x9"] + "?object=sphere&light=0.8,0,0.6", { width: 400, height: 400 });
+  const b = await open(urls["hsh-3x9"] + "?object=sphere&light=-0.8,0,0.6", { width: 400, height: 400 });
+  const d = diff((await shot(a, "hsh-sphere-right")).data, (await shot(b, "hsh-sphere-left")).data);
+  assert.ok(d.mean > 2, "the HSH sphere answers the light (mean change " + d.mean + ")");
+  await a.close();
+  await b.close();
 });
 
 test("dragging moves the light and changes the image", async () => {

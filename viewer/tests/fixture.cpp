@@ -1,8 +1,11 @@
-// Test helper of the browser tests: makes synthetic bumpy PTMs and renders the CPU reference.
+// Test helper of the browser tests: makes synthetic bumpy PTMs and HSH .rti files and renders the
+// CPU reference.
 //   viewer_fixture make OUT.ptm WIDTH HEIGHT lrgb|rgb
-//   viewer_fixture relight IN.ptm x,y,z default|diffuse-gain|specular|normals OUT.ppm
-// The reference is core's ptm::relight8 on the PTM as read back from the file: the very path
-// `ptmkit relight` uses, written as binary PPM so the test needs no image library.
+//   viewer_fixture make OUT.rti WIDTH HEIGHT hsh-BANDSxTERMS   (hsh-3x9, hsh-3x4, hsh-1x9, hsh-1x4)
+//   viewer_fixture relight IN.ptm|IN.rti x,y,z default|diffuse-gain|specular|normals OUT.ppm
+// The reference is core's ptm::relight8 / ptm::relightRti8 on the image as read back from the
+// file: the very path `ptmkit relight` uses, written as binary PPM so the test needs no image
+// library.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -14,6 +17,7 @@
 #include "ptm/error.hpp"
 #include "ptm/format.hpp"
 #include "ptm/relight.hpp"
+#include "ptm/rti.hpp"
 
 namespace {
 
@@ -51,6 +55,35 @@ ptm::Ptm makeBumpy(int w, int h, ptm::Kind kind) {
     return p;
 }
 
+// An HSH image of the same relief: each band a smooth function of the normal with every term
+// used (tilt in H1/H3, its cross terms in H4..H8), a per-band tint and tilt, bright enough in
+// places to clamp. Written on the writer's own per-term byte ranges.
+ptm::Rti makeBumpyHsh(int w, int h, int bands, int terms) {
+    ptm::Rti r;
+    r.width = w, r.height = h, r.bands = bands, r.terms = terms;
+    r.coeffs.assign(r.pixelCount() * std::size_t(bands) * std::size_t(terms), 0.0f);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const double gx = (height(x + 0.5, y) - height(x - 0.5, y)) * 0.35;
+            const double gy = -(height(x, y + 0.5) - height(x, y - 0.5)) * 0.35;
+            const double len = std::sqrt(gx * gx + gy * gy + 1);
+            const double nu = -gx / len, nv = -gy / len, nw = 1 / len;
+            for (int b = 0; b < bands; ++b) {
+                const double tint = bands == 1 ? 0.8 : (b == 0 ? 0.3 + 0.7 * x / w : b == 1 ? 0.3 + 0.7 * y / h : 0.6);
+                const double c[9] = {2.2 * tint, 1.1 * nu + 0.1 * (b - 1), 0.5 * nw * tint, 1.1 * nv,
+                                     0.4 * (nu * nu - nv * nv), 0.6 * nu * nw, -0.15 * tint,
+                                     0.6 * nv * nw, 0.8 * nu * nv};
+                for (int t = 0; t < terms; ++t)
+                    r.coeffs[std::size_t(b * terms + t) * r.pixelCount() + std::size_t(y) * w + x] = float(c[t]);
+            }
+        }
+    return r;
+}
+
+bool endsWith(const std::string& s, const std::string& tail) {
+    return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
 ptm::Vec3 parseLight(const std::string& s) {
     ptm::Vec3 v;
     if (std::sscanf(s.c_str(), "%f,%f,%f", &v.x, &v.y, &v.z) != 3) throw ptm::Error("light must be x,y,z: " + s);
@@ -74,7 +107,8 @@ void writePpm(const std::string& path, int w, int h, const std::vector<std::uint
 
 int usage() {
     std::fprintf(stderr, "usage: viewer_fixture make OUT.ptm W H lrgb|rgb\n"
-                         "       viewer_fixture relight IN.ptm x,y,z MODE OUT.ppm\n");
+                         "       viewer_fixture make OUT.rti W H hsh-3x9|hsh-3x4|hsh-1x9|hsh-1x4\n"
+                         "       viewer_fixture relight IN.ptm|IN.rti x,y,z MODE OUT.ppm\n");
     return 2;
 }
 
@@ -85,15 +119,25 @@ int main(int argc, char** argv) {
         const std::vector<std::string> a(argv + 1, argv + argc);
         if (a.size() == 5 && a[0] == "make") {
             const std::string kind = a[4];
+            int bands = 0, terms = 0;
+            if (std::sscanf(kind.c_str(), "hsh-%dx%d", &bands, &terms) == 2) {
+                ptm::writeRti(a[1], makeBumpyHsh(std::atoi(a[2].c_str()), std::atoi(a[3].c_str()), bands, terms));
+                return 0;
+            }
             if (kind != "lrgb" && kind != "rgb") return usage();
             ptm::writePtm(a[1], makeBumpy(std::atoi(a[2].c_str()), std::atoi(a[3].c_str()),
                                           kind == "lrgb" ? ptm::Kind::Lrgb : ptm::Kind::Rgb));
             return 0;
         }
         if (a.size() == 5 && a[0] == "relight") {
-            const ptm::Ptm p = ptm::readPtm(a[1]);
             ptm::RelightParams params;
             params.mode = parseMode(a[3]);
+            if (endsWith(a[1], ".rti")) {
+                const ptm::Rti r = ptm::readRti(a[1]);
+                writePpm(a[4], r.width, r.height, ptm::relightRti8(r, parseLight(a[2]), params));
+                return 0;
+            }
+            const ptm::Ptm p = ptm::readPtm(a[1]);
             writePpm(a[4], p.width(), p.height(), ptm::relight8(p, parseLight(a[2]), params));
             return 0;
         }

@@ -16,6 +16,7 @@
 #include "ptm/error.hpp"
 #include "ptm/format.hpp"
 #include "ptm/relight.hpp"
+#include "ptm/rti.hpp"
 #include "viewer/static_server.hpp"
 #include "viewer/textures.hpp"
 
@@ -95,6 +96,91 @@ TEST(ViewerTextures, RejectsNonFiniteAndEmpty) {
     p.plane(2)[5] = std::nanf("");
     EXPECT_THROW(packTextures(p), ptm::Error);
     EXPECT_THROW(packTextures(ptm::Ptm{}), ptm::Error);
+}
+
+namespace {
+
+// An HSH image with random coefficients, read back from its file (so on the file's byte grid).
+ptm::Rti randomRti(int w, int h, int bands, int terms, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> coeff(-1.5f, 1.5f);
+    ptm::Rti r;
+    r.width = w, r.height = h, r.bands = bands, r.terms = terms;
+    r.coeffs.resize(r.pixelCount() * std::size_t(bands * terms));
+    for (float& c : r.coeffs) c = coeff(rng);
+    return ptm::decodeRti(ptm::encodeRti(r));
+}
+
+// Largest |texel/255 * mul + add - coefficient| over an HSH image's planes, as the shader decodes.
+float worstHshDecodeError(const ptm::Rti& r, const ViewerTextures& t) {
+    float worst = 0;
+    for (int q = 0; q < r.bands * r.terms; ++q) {
+        const TextureLayer& layer = t.layers[std::size_t(q / 3)];
+        const int k = q % 3;
+        for (std::size_t i = 0; i < r.pixelCount(); ++i) {
+            const float decoded = float(layer.rgb[i * 3 + std::size_t(k)]) / 255.0f * layer.mul[std::size_t(k)] +
+                                  layer.add[std::size_t(k)];
+            worst = std::max(worst, std::abs(decoded - r.plane(q / r.terms, q % r.terms)[i]));
+        }
+    }
+    return worst;
+}
+
+}  // namespace
+
+TEST(ViewerTextures, HshFilesRoundTripOnTheirPerTermScaleAndBias) {
+    for (const auto& [bands, terms] : {std::pair{3, 9}, std::pair{3, 4}, std::pair{1, 9}, std::pair{1, 4}, std::pair{1, 1}}) {
+        const ptm::Rti r = randomRti(11, 6, bands, terms, unsigned(bands * 10 + terms));
+        const ViewerTextures t = packTextures(r);
+        EXPECT_EQ(t.hshBands, bands);
+        EXPECT_EQ(t.hshTerms, terms);
+        EXPECT_EQ(t.kindName(), "hsh");
+        ASSERT_EQ(t.layers.size(), std::size_t((bands * terms + 2) / 3)) << bands << "x" << terms;
+        EXPECT_EQ(t.maxError, 0.0f) << bands << "x" << terms;
+        EXPECT_LT(worstHshDecodeError(r, t), 4e-7f) << bands << "x" << terms;  // one float rounding
+        // Each plane's layer channel carries its term's scale and bias; padding channels are zero.
+        for (int q = 0; q < 3 * int(t.layers.size()); ++q) {
+            const TextureLayer& layer = t.layers[std::size_t(q / 3)];
+            if (q < bands * terms) {
+                EXPECT_EQ(layer.mul[std::size_t(q % 3)], r.scale[std::size_t(q % terms)]);
+                EXPECT_EQ(layer.add[std::size_t(q % 3)], r.bias[std::size_t(q % terms)]);
+            } else {
+                EXPECT_EQ(layer.mul[std::size_t(q % 3)], 0.0f);
+                for (std::size_t i = 0; i < r.pixelCount(); ++i) ASSERT_EQ(layer.rgb[i * 3 + std::size_t(q % 3)], 0);
+            }
+        }
+        // The normals are the core's (rtiNormals, what the enhancement modes use).
+        const std::vector<float> n = ptm::rtiNormals(r);
+        ASSERT_EQ(t.normals.size(), n.size());
+        for (std::size_t k = 0; k < n.size(); ++k) ASSERT_NEAR(t.normals[k] / 65535.0 * 2 - 1, n[k], 1.01 / 65535);
+    }
+}
+
+TEST(ViewerTextures, ComputedHshIsQuantisedWithinHalfAStepAndBadImagesAreRefused) {
+    ptm::Rti r = randomRti(8, 5, 3, 9, 7);
+    r.scale.clear(), r.bias.clear();  // no byte grid: each plane over its own range
+    r.coeffs[3] += 1e-3f;
+    const ViewerTextures t = packTextures(r);
+    EXPECT_GT(t.maxError, 0.0f);
+    EXPECT_LE(t.maxError, 3.0f / 510.0f + 1e-6f);  // ranges at most 3 wide
+    EXPECT_LE(worstHshDecodeError(r, t), t.maxError + 1e-6f);
+    ptm::Rti bad = r;
+    bad.coeffs[5] = INFINITY;
+    EXPECT_THROW(packTextures(bad), ptm::Error);
+    bad = r;
+    bad.bands = 2;
+    EXPECT_THROW(packTextures(bad), ptm::Error);
+    bad = r;
+    bad.coeffs.pop_back();
+    EXPECT_THROW(packTextures(bad), ptm::Error);
+}
+
+TEST(ViewerMetadata, DescribesHshBandsAndTerms) {
+    const ViewerTextures t = packTextures(randomRti(4, 3, 1, 4, 9));
+    const std::string s = metadataScript(t, "gray.rti", {"l0.png", "l1.png"}, "n.png");
+    EXPECT_NE(s.find("\"kind\": \"hsh\""), std::string::npos) << s;
+    EXPECT_NE(s.find("\"bands\": 1, \"terms\": 4"), std::string::npos) << s;
+    EXPECT_NE(s.find("\"url\": \"l1.png\""), std::string::npos) << s;
 }
 
 TEST(ViewerMetadata, DescribesLayersAndEscapesNames) {
