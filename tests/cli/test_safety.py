@@ -373,6 +373,39 @@ class Test_safety(Guarded):
         self.refused(("fit", d, "--lp", below, "-o", self.path("o.ptm")), photos + [below], code=1,
                      mention="is not above the surface")
 
+    def test_view_and_demo_never_write_over_an_input(self):
+        # `view` and `demo` write fixed names into their --out folder: FilePlan refuses when one of
+        # them is an input (here through a symlink and a hard link, and a photo of the demo's own name).
+        t = self.path("t.ptm")
+        shutil.copyfile(DOME, t)
+        out = self.path("t-viewer")
+        os.makedirs(out)
+        os.symlink(t, os.path.join(out, "normals.png"))
+        self.refused(("view", t, "--out", out), [t],
+                     mention=["--out '" + os.path.join(out, "normals.png") + "' is the same file as the input"],
+                     absent=[os.path.join(out, "index.html")])
+        os.remove(os.path.join(out, "normals.png"))
+        os.link(t, os.path.join(out, "ptm.js"))
+        self.refused(("view", t, "--out", out, "--inline"), [t], mention="is the same file as the input",
+                     absent=[os.path.join(out, "index.html")])
+        os.remove(os.path.join(out, "ptm.js"))
+        run("view", t, "--out", out, "--quiet", check=0)  # no clash: written
+        self.assertTrue(os.path.exists(os.path.join(out, "index.html")))
+
+        d, lp, photos = self.capture()
+        named = []
+        for i, p in enumerate(photos):  # the demo shows capture_0.png, ... of a --capture
+            q = os.path.join(d, f"capture_{i}.png")
+            os.rename(p, q)
+            named.append(q)
+        own = os.path.join(d, "own.lp")
+        write_lp(own, [(os.path.basename(q), l) for q, l in zip(named, hemisphere_lights(len(named)))])
+        self.refused(("demo", "--capture", d, "--lp", own, "--out", d), named + [own],
+                     mention=["--out '" + os.path.join(d, "capture_0.png") + "' is the same file as the input photo"],
+                     absent=[os.path.join(d, "index.html")])
+        self.refused(("demo", "--capture", d, "--lp", own, "--out", self.path("demo-x"), "--size", "96x96", "--quiet"),
+                     named + [own], code=0)  # another folder: no clash
+
     def test_demo_quiet_is_quiet(self):
         out = self.path("demo")
         code, stdout, err = run("demo", "--quiet", "--example-size", "64", "--lights", "6", "--out", out)
