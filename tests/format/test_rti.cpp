@@ -205,14 +205,18 @@ TEST(Vase, DecodesTheRealFile) {
     one.threads = 1;
     const std::vector<std::uint8_t> lit = relightRti8(r, {0, 0, 1}, one);
     EXPECT_EQ(lit, relightRti8(r, {0, 0, 1}));  // any thread count
-    // The vase is a green glazed object on a black background: the centre column is lit and
-    // green dominates; the top-left corner is background.
-    double g = 0, rsum = 0, corner = 0;
+    // The vase is a turquoise glazed object on a black background: the centre column is lit,
+    // G > B > R (hue about 160 degrees); the top-left corner is background. That is the file's
+    // own colour: band 0 is red in every reader of the format we know (docs/format.md).
+    double g = 0, rsum = 0, bsum = 0, corner = 0;
     for (int y = 100; y < 400; ++y) {
         const std::size_t k = (std::size_t(y) * 320 + 160) * 3;
         rsum += lit[k];
         g += lit[k + 1];
+        bsum += lit[k + 2];
     }
+    EXPECT_GT(bsum, 1.1 * rsum);
+    EXPECT_GT(g, 1.05 * bsum);
     for (int y = 0; y < 10; ++y)
         for (int x = 0; x < 10; ++x) corner += lit[(std::size_t(y) * 320 + x) * 3 + 1];
     EXPECT_GT(g / 300, 80.0);
