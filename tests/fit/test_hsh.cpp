@@ -227,7 +227,7 @@ TEST(HshWrite, MalformedImagesAreRejectedAndLeaveNoFile) {
     Rti bad = r;
     bad.terms = 6;
     EXPECT_THROW(encodeRti(bad), Error);
-    bad = r, bad.bands = 1;
+    bad = r, bad.bands = 2;  // 1 (gray) and 3 are the band counts a file holds
     EXPECT_THROW(encodeRti(bad), Error);
     bad = r, bad.coeffs.pop_back();
     EXPECT_THROW(encodeRti(bad), Error);

@@ -29,15 +29,22 @@ double height(double x, double y) {
            1.2 * std::sin(k * (x + 2 * y) / 9);
 }
 
+// The relief's unit normal at pixel (x, y). Image y grows upward: the row index grows downward.
+struct Normal {
+    double u, v, w;
+};
+Normal reliefNormal(int x, int y) {
+    const double gx = (height(x + 0.5, y) - height(x - 0.5, y)) * 0.35;
+    const double gy = -(height(x, y + 0.5) - height(x, y - 0.5)) * 0.35;
+    const double len = std::sqrt(gx * gx + gy * gy + 1);
+    return {-gx / len, -gy / len, 1 / len};
+}
+
 ptm::Ptm makeBumpy(int w, int h, ptm::Kind kind) {
     ptm::Ptm p(w, h, kind);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
-            // Image y grows upward: the row index grows downward.
-            const double gx = (height(x + 0.5, y) - height(x - 0.5, y)) * 0.35;
-            const double gy = -(height(x, y + 0.5) - height(x, y - 0.5)) * 0.35;
-            const double len = std::sqrt(gx * gx + gy * gy + 1);
-            const double nu = -gx / len, nv = -gy / len, nw = 1 / len;
+            const auto [nu, nv, nw] = reliefNormal(x, y);
             // Lambert n.l with sqrt(1 - r^2) ~ 1 - r^2/2, a little brighter than 1 so clamping shows.
             const float a[6] = {float(-0.55 * nw), float(-0.45 * nw), float(0.3 * nu * nv), float(nu), float(nv),
                                 float(1.15 * nw)};
@@ -64,10 +71,7 @@ ptm::Rti makeBumpyHsh(int w, int h, int bands, int terms) {
     r.coeffs.assign(r.pixelCount() * std::size_t(bands) * std::size_t(terms), 0.0f);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
-            const double gx = (height(x + 0.5, y) - height(x - 0.5, y)) * 0.35;
-            const double gy = -(height(x, y + 0.5) - height(x, y - 0.5)) * 0.35;
-            const double len = std::sqrt(gx * gx + gy * gy + 1);
-            const double nu = -gx / len, nv = -gy / len, nw = 1 / len;
+            const auto [nu, nv, nw] = reliefNormal(x, y);
             for (int b = 0; b < bands; ++b) {
                 const double tint = bands == 1 ? 0.8 : (b == 0 ? 0.3 + 0.7 * x / w : b == 1 ? 0.3 + 0.7 * y / h : 0.6);
                 const double c[9] = {2.2 * tint, 1.1 * nu + 0.1 * (b - 1), 0.5 * nw * tint, 1.1 * nv,
