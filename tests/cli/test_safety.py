@@ -382,7 +382,7 @@ class Test_safety(Guarded):
         os.makedirs(out)
         os.symlink(t, os.path.join(out, "normals.png"))
         self.refused(("view", t, "--out", out), [t],
-                     mention=["--out '" + os.path.join(out, "normals.png") + "' is the same file as the input"],
+                     mention=["--out '" + os.path.join(out, "normals.png") + "' is the same file as the input FILE"],
                      absent=[os.path.join(out, "index.html")])
         os.remove(os.path.join(out, "normals.png"))
         os.link(t, os.path.join(out, "ptm.js"))

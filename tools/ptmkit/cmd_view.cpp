@@ -57,7 +57,7 @@ int runView(const Args& args) {
 
     // The fixed names written into DIR: none of them may be the input.
     FilePlan files;
-    files.input(input, "input");
+    files.input(input, "FILE");
     auto layerName = [](std::size_t l) { return "coeff" + std::to_string(l) + ".png"; };
     std::vector<std::string> written{"ptm.js"};
     if (!inlineTextures) {

@@ -141,14 +141,15 @@ before(async () => {
   execFileSync(FIXTURE, ["make", files.rgb, "96", "64", "rgb"]);
   if (!fs.existsSync(files.big)) execFileSync(FIXTURE, ["make", files.big, "1024", "1024", "lrgb"]);
   // HSH .rti: 3 bands of order 3 (9 terms) and 2 (4 terms), and 1-band (gray) images.
-  for (const [name, w, h] of [["hsh-3x9", 96, 64], ["hsh-3x4", 80, 56], ["hsh-1x9", 72, 48], ["hsh-1x4", 64, 40]]) {
+  for (const [name, w, h] of [["hsh-3x9", 96, 64], ["hsh-3x4", 80, 56], ["hsh-3x1", 40, 32], ["hsh-1x9", 72, 48],
+                              ["hsh-1x4", 64, 40]]) {
     files[name] = path.join(WORK, name + ".rti");
     execFileSync(FIXTURE, ["make", files[name], String(w), String(h), name]);
   }
   urls.bumpy = await serve(files.bumpy, path.join(WORK, "view-bumpy"));
   urls.rgb = await serve(files.rgb, path.join(WORK, "view-rgb"));
   if (TABLET && fs.existsSync(TABLET)) urls.tablet = await serve(TABLET, path.join(WORK, "view-tablet"));
-  for (const name of ["hsh-3x9", "hsh-3x4", "hsh-1x9", "hsh-1x4"])
+  for (const name of ["hsh-3x9", "hsh-3x4", "hsh-3x1", "hsh-1x9", "hsh-1x4"])
     urls[name] = await serve(files[name], path.join(WORK, "view-" + name));
   if (VASE && fs.existsSync(VASE)) urls.vase = await serve(VASE, path.join(WORK, "view-vase"));
   browser = await chromium.launch({
@@ -207,10 +208,11 @@ test("flat view matches the CPU on the real tablet (JPEG_LRGB)", { skip: !(TABLE
 // scale and bias come from the file, so the flat view equals the CPU's relighting.
 const HSH_LIGHTS = [[0, 0, 1], [0.5, 0.3, 0.81], [-0.6, 0.5, 0.62], [0.3, -0.9, 0.2], [0.7, -0.7, -0.14], [-1, 0, 0]];
 
-test("flat view matches the CPU for HSH .rti (3 bands, order 3 and 2)", async () => {
+test("flat view matches the CPU for HSH .rti (3 bands, order 3, 2 and 1)", async () => {
   for (const [i, l] of HSH_LIGHTS.entries()) await compareFlat(urls["hsh-3x9"], files["hsh-3x9"], "flat-hsh9-" + i, l);
   for (const [i, l] of HSH_LIGHTS.slice(1, 4).entries())
     await compareFlat(urls["hsh-3x4"], files["hsh-3x4"], "flat-hsh4-" + i, l);
+  await compareFlat(urls["hsh-3x1"], files["hsh-3x1"], "flat-hsh1", HSH_LIGHTS[2]);
 });
 
 test("flat view matches the CPU for 1-band (gray) HSH, its band in R, G and B", async () => {

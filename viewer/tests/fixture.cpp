@@ -1,7 +1,7 @@
 // Test helper of the browser tests: makes synthetic bumpy PTMs and HSH .rti files and renders the
 // CPU reference.
 //   viewer_fixture make OUT.ptm WIDTH HEIGHT lrgb|rgb
-//   viewer_fixture make OUT.rti WIDTH HEIGHT hsh-BANDSxTERMS   (hsh-3x9, hsh-3x4, hsh-1x9, hsh-1x4)
+//   viewer_fixture make OUT.rti WIDTH HEIGHT hsh-BANDSxTERMS   (bands 1 or 3, terms 1, 4 or 9)
 //   viewer_fixture relight IN.ptm|IN.rti x,y,z default|diffuse-gain|specular|normals OUT.ppm
 // The reference is core's ptm::relight8 / ptm::relightRti8 on the image as read back from the
 // file: the very path `ptmkit relight` uses, written as binary PPM so the test needs no image
@@ -111,7 +111,7 @@ void writePpm(const std::string& path, int w, int h, const std::vector<std::uint
 
 int usage() {
     std::fprintf(stderr, "usage: viewer_fixture make OUT.ptm W H lrgb|rgb\n"
-                         "       viewer_fixture make OUT.rti W H hsh-3x9|hsh-3x4|hsh-1x9|hsh-1x4\n"
+                         "       viewer_fixture make OUT.rti W H hsh-BANDSxTERMS (e.g. hsh-3x9, hsh-1x4)\n"
                          "       viewer_fixture relight IN.ptm|IN.rti x,y,z MODE OUT.ppm\n");
     return 2;
 }
