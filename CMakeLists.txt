@@ -35,6 +35,11 @@ if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter (module ptmkit, Python tests)")
 endif()
 
+# The synthetic PTMs of every test suite and benchmark (ptm_test/synthetic.hpp).
+if(PTMKIT_BUILD_TESTS OR PTMKIT_BUILD_BENCH)
+  add_subdirectory(tests/support)
+endif()
+
 foreach(part oiio_plugin opencv_module tools samples viewer)
   string(TOUPPER ${part} PART)
   option(PTMKIT_WITH_${PART} "Build ${part}/" ON)

@@ -9,7 +9,7 @@ file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 foreach(src ${bench_sources})
   get_filename_component(name ${src} NAME_WE)
   add_executable(bench_${name} ${src})
-  target_link_libraries(bench_${name} PRIVATE ptmkit::core benchmark::benchmark ptmkit_warnings ptmkit_arch
+  target_link_libraries(bench_${name} PRIVATE ptmkit::core ptmkit_test_support benchmark::benchmark ptmkit_warnings ptmkit_arch
                         Threads::Threads JPEG::JPEG Eigen3::Eigen)
   target_include_directories(bench_${name} PRIVATE ${PROJECT_SOURCE_DIR}/core/src ${PROJECT_SOURCE_DIR}/bench)
   target_compile_definitions(bench_${name} PRIVATE PTMKIT_TEST_DATA_DEFAULT="${PTMKIT_TEST_DATA_DIR}")

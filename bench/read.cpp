@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "ptm/error.hpp"
+#include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
 #include "ptm/simd.hpp"
 

@@ -19,6 +19,7 @@
 #include "parallel/parallel.hpp"
 #include "ptm/relight.hpp"
 #include "ptm/simd.hpp"
+#include "ptm_test/synthetic.hpp"
 #include "relight/reference.hpp"
 
 namespace {
@@ -29,27 +30,6 @@ int benchSize() {
     const char* s = std::getenv("PTMKIT_BENCH_SIZE");
     const int n = s ? std::atoi(s) : 0;
     return n > 0 ? n : 4096;
-}
-
-// Deterministic, cheap pseudo-random values in [lo, hi) (mt19937 would dominate setup time).
-struct Lcg {
-    std::uint64_t s = 0x9E3779B97F4A7C15ull;
-    float next(float lo, float hi) {
-        s = s * 6364136223846793005ull + 1442695040888963407ull;
-        return lo + (hi - lo) * float(s >> 40) * (1.0f / 16777216.0f);
-    }
-};
-
-// Coefficient p of a plausible pixel: peaked L around 1 (some pixels clamp), colours in [0,1].
-float coefficient(Lcg& g, Kind kind, int p) {
-    const int i = kind == Kind::Lrgb && p >= 6 ? -1 : p % 6;
-    switch (i) {
-        case 0: case 1: return g.next(-1.2f, 0.3f);
-        case 2: return g.next(-0.3f, 0.3f);
-        case 3: case 4: return g.next(-0.6f, 0.6f);
-        case 5: return g.next(0.2f, 1.4f);
-        default: return g.next(0.0f, 1.0f);
-    }
 }
 
 // One big input at a time (a 4096^2 RGB PTM is 1.2 GB): the current one is replaced on demand.
@@ -68,22 +48,16 @@ const Input& input(Kind kind, bool interleaved) {
     if (cur.key == key) return cur;
     cur = Input{};
     const int n = benchSize(), planes = planeCount(kind);
-    Lcg g;
+    // Plausible random pixels (some clamp) from the test-support library's cheap generator.
+    cur.planar = std::make_unique<Ptm>(ptm_test::cheapRandomPtm(n, n, kind));
     if (!interleaved) {
-        cur.planar = std::make_unique<Ptm>(n, n, kind);
-        for (int p = 0; p < planes; ++p) {
-            float* d = cur.planar->plane(p);
-            for (std::size_t i = 0; i < cur.planar->pixelCount(); ++i) d[i] = coefficient(g, kind, p);
-        }
         cur.view = CoeffView::of(*cur.planar);
     } else {
-        // plane -> channel; colours B,G,R: LRGB channels 6..8, RGB blocks of 6
-        int order[18];
-        for (int p = 0; p < planes; ++p) order[p] = kind == Kind::Lrgb ? (p < 6 ? p : 14 - p) : 6 * (2 - p / 6) + p % 6;
-        cur.interleaved.resize(std::size_t(n) * n * planes);
-        for (std::size_t i = 0; i < std::size_t(n) * n; ++i)
-            for (int p = 0; p < planes; ++p) cur.interleaved[i * planes + order[p]] = coefficient(g, kind, p);
-        cur.view = CoeffView::interleaved(cur.interleaved.data(), n, n, kind, planes, std::ptrdiff_t(n) * planes, order);
+        // OpenCV layout (colours B,G,R), rows packed; the planar copy is dropped.
+        ptm_test::Interleaved bgr = ptm_test::interleaveBgr(*cur.planar, 0, 0);
+        cur.planar.reset();
+        cur.interleaved = std::move(bgr.data);
+        cur.view = CoeffView::interleaved(cur.interleaved.data(), n, n, kind, planes, bgr.rowStride, bgr.order.data());
     }
     cur.key = key;
     return cur;

@@ -22,7 +22,7 @@
 #include <numbers>
 #include <string>
 
-#include "../tests/synth/bumpy_ptm.hpp"
+#include "ptm_test/synthetic.hpp"
 #include "ptm/format.hpp"
 #include "ptm/relight.hpp"
 #include "ptm/rti.hpp"
@@ -207,7 +207,7 @@ int main(int argc, char** argv) {
         example = ptm::bench::crop(ptm::readPtm(tablet), 192, 192, 128, 128);
         source = "tablet1.ptm crop 128x128 at (192,192)";
     } else {
-        example = ptm::test::bumpyPtm(128, 128, 4);
+        example = ptm_test::bumpyPtm(128, 128, 4);
         source = "synthetic bumpy PTM 128x128";
     }
     ptm::SynthesisParams base;

@@ -47,6 +47,8 @@ target_link_libraries(fuzz_read_ptm PRIVATE ptmkit_fuzz_reader)
 target_compile_options(fuzz_read_ptm PRIVATE -fsanitize=fuzzer)
 target_link_options(fuzz_read_ptm PRIVATE -fsanitize=fuzzer)
 
-add_executable(fuzz_make_seeds make_seeds.cpp)
+# The seeds are the format tests' sample files, built on the test-support library's PTMs.
+add_executable(fuzz_make_seeds make_seeds.cpp ${CMAKE_CURRENT_SOURCE_DIR}/../tests/support/src/synthetic.cpp)
 target_link_libraries(fuzz_make_seeds PRIVATE ptmkit_fuzz_reader)
-target_include_directories(fuzz_make_seeds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../tests/format)
+target_include_directories(fuzz_make_seeds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../tests/format
+                           ${CMAKE_CURRENT_SOURCE_DIR}/../tests/support/include)

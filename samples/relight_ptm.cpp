@@ -6,6 +6,7 @@
 #include <string>
 
 #include "ptm/error.hpp"
+#include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
 #include "ptm/relight.hpp"
 
@@ -22,7 +23,7 @@ int main(int argc, char** argv) {
         const ptm::Ptm p = ptm::readPtm(argv[1]);
         const ptm::Vec3 light{std::strtof(argv[2], nullptr), std::strtof(argv[3], nullptr),
                               std::strtof(argv[4], nullptr)};
-        const std::vector<std::uint8_t> rgb = ptm::relight8(p, light);  // normalised by the core
+        const std::vector<std::uint8_t> rgb = ptm::relight8(p, light).pixels;  // normalised by the core
         std::string ppm = "P6\n" + std::to_string(p.width()) + " " + std::to_string(p.height()) + "\n255\n";
         ppm.append(reinterpret_cast<const char*>(rgb.data()), rgb.size());
         ptm::writeFileAtomically(argv[5], std::span(reinterpret_cast<const std::uint8_t*>(ppm.data()), ppm.size()));

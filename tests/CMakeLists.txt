@@ -5,7 +5,8 @@ include(GoogleTest)
 
 add_library(ptmkit_test_common INTERFACE)
 target_include_directories(ptmkit_test_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common)
-target_link_libraries(ptmkit_test_common INTERFACE GTest::gtest_main ptmkit::core ptmkit_warnings Threads::Threads)
+target_link_libraries(ptmkit_test_common INTERFACE GTest::gtest_main ptmkit::core ptmkit_test_support ptmkit_warnings
+                      Threads::Threads)
 target_compile_definitions(ptmkit_test_common INTERFACE
   PTMKIT_TEST_DATA_DEFAULT="${PTMKIT_TEST_DATA_DIR}" PTMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -42,7 +42,7 @@ ptm::Exec benchExec() {
 }
 
 std::vector<std::uint8_t> viaCore(const std::string& file, const ptm::Exec& exec) {
-    return ptm::relight8(ptm::readPtm(file, exec), kLight, {}, exec);
+    return ptm::relight8(ptm::readPtm(file, exec), kLight, {}, exec).pixels;
 }
 
 void viaPlugin(const std::string& file, std::vector<std::uint8_t>& pixels) {

@@ -20,49 +20,30 @@
 #include "ptm/coeff_image.hpp"
 #include "ptm/error.hpp"
 #include "ptm/format.hpp"
-#include "ptm/relight.hpp"
-#include "ptm/rti.hpp"
+#include "ptm/reflectance.hpp"
 #include "ptm_imageio.hpp"
 #include "ptm_options.hpp"
 
 namespace ptmkit::oiio_ptm {
 namespace {
 
-enum class FileType { None, Ptm, Rti };
-
-/// How many leading bytes sniff() looks at.
+/// How many leading bytes the sniffing looks at (valid_file() is called for every plugin when
+/// OIIO cannot tell the format from the extension, e.g. for names with a query part).
 constexpr std::size_t kSniffBytes = 4096;
 
-/// A cheap look at the first bytes (valid_file() is called for every plugin when OIIO cannot
-/// tell the format from the extension, e.g. for names with a query part): a PTM starts with
-/// its version line "PTM_1.x", an HSH RTI with '#' comment lines and then the type line "3".
-FileType sniff(std::string_view s) {
-    if (s.substr(0, 3) == "\xEF\xBB\xBF") s.remove_prefix(3);  // both formats tolerate a UTF-8 BOM
-    if (s.substr(0, 4) == "PTM_") return FileType::Ptm;  // the core names an unknown version precisely
-    while (!s.empty() && s.front() == '#') {
-        const std::size_t eol = s.find('\n');
-        if (eol == std::string_view::npos) return FileType::None;
-        s.remove_prefix(eol + 1);
-    }
-    const std::size_t eol = s.find('\n');
-    std::string_view line = s.substr(0, eol);
-    while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.remove_suffix(1);
-    return eol != std::string_view::npos && line == "3" ? FileType::Rti : FileType::None;
-}
-
-FileType sniffFile(const std::string& path) {
+ptm::ReflectanceFormat sniffFile(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     std::string head(kSniffBytes, '\0');
     in.read(head.data(), std::streamsize(head.size()));
     head.resize(std::size_t(in.gcount()));
-    return sniff(head);
+    return ptm::sniffReflectance(head);
 }
 
 /// The proxy's first bytes, read with pread (it leaves the proxy's position alone).
-FileType sniffProxy(OIIO::Filesystem::IOProxy& io) {
+ptm::ReflectanceFormat sniffProxy(OIIO::Filesystem::IOProxy& io) {
     std::string head(std::min<std::size_t>(kSniffBytes, io.size()), '\0');
     head.resize(io.pread(head.data(), head.size(), 0));
-    return sniff(head);
+    return ptm::sniffReflectance(head);
 }
 
 /// The whole content of a proxy. A memory reader's buffer is used in place (no copy: `storage`
@@ -89,25 +70,6 @@ int oiioThreads(int own) {
     return global;  // 0 lets the core use every hardware thread
 }
 
-/// A decoded file and what the options make of it. Immutable once built.
-class Source {
-public:
-    virtual ~Source() = default;
-    /// Rows [y0, y1) in the spec's native layout, contiguous.
-    virtual void render(int y0, int y1, void* data, const ptm::Exec& exec) const = 0;
-};
-
-/// Rows [y0, y1) of a whole relit RGB image (float or 8-bit, whichever was made) into `data`.
-void copyRelitRows(bool floatOutput, const std::vector<float>& relitFloat, const std::vector<std::uint8_t>& relit8,
-                   int width, int y0, int y1, void* data) {
-    const std::size_t rowValues = std::size_t(width) * 3, first = std::size_t(y0) * rowValues,
-                      count = std::size_t(y1 - y0) * rowValues;
-    if (floatOutput)
-        std::memcpy(data, relitFloat.data() + first, count * sizeof(float));
-    else
-        std::memcpy(data, relit8.data() + first, count);
-}
-
 /// Attributes of a relit image: the light, the mode and its parameters.
 void describeRelit(const ReadOptions& o, OIIO::ImageSpec& spec) {
     spec.attribute("ptm:output", "relit");
@@ -126,105 +88,70 @@ void describeRelit(const ReadOptions& o, OIIO::ImageSpec& spec) {
     if (r.mode != ptm::RelightMode::Normals) spec.attribute("oiio:ColorSpace", "sRGB");
 }
 
-OIIO::ImageSpec relitSpec(int width, int height, const ReadOptions& o) {
-    OIIO::ImageSpec spec(width, height, 3, o.floatOutput ? OIIO::TypeFloat : OIIO::TypeUInt8);
-    describeRelit(o, spec);
-    return spec;
-}
 
-class PtmSource final : public Source {
+/// A decoded file (the core's Reflectance: a PTM or an HSH RTI) and what the options make of
+/// it. Immutable once built, except for the relit image made by the first read.
+class Source {
 public:
-    PtmSource(ptm::Ptm p, const ReadOptions& o) : ptm_(std::move(p)), options_(o) {}
+    Source(ptm::Reflectance r, const ReadOptions& o) : texture_(std::move(r)), options_(o) {}
 
     OIIO::ImageSpec spec() const {
-        const ptm::Ptm& p = ptm_;
         OIIO::ImageSpec spec;
         if (options_.coefficients) {
-            spec = OIIO::ImageSpec(p.width(), p.height(), p.planes(), OIIO::TypeFloat);
-            spec.channelnames = ptm::coeffChannelNames(p.kind());
+            spec = OIIO::ImageSpec(texture_.width(), texture_.height(), texture_.coefficientChannels(),
+                                   OIIO::TypeFloat);
+            spec.channelnames = texture_.coefficientChannelNames();
             spec.attribute("ptm:output", "coefficients");
         } else {
-            spec = relitSpec(p.width(), p.height(), options_);
+            spec = OIIO::ImageSpec(texture_.width(), texture_.height(), 3,
+                                   options_.floatOutput ? OIIO::TypeFloat : OIIO::TypeUInt8);
+            describeRelit(options_, spec);
         }
-        for (const auto& [key, value] : p.attributes) spec.attribute(key, value);
-        const ptm::FileInfo& f = p.file;
-        spec.attribute("ptm:format", ptm::fileFormatName(f.format));
-        spec.attribute("ptm:version", f.version);
-        spec.attribute("ptm:kind", p.kind() == ptm::Kind::Lrgb ? "LRGB" : "RGB");
-        spec.attribute("ptm:scale", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 6), f.scale.data());
-        spec.attribute("ptm:bias", OIIO::TypeDesc(OIIO::TypeDesc::INT, 6), f.bias.data());
-        if (f.jpegQuality > 0) spec.attribute("ptm:jpegquality", f.jpegQuality);
+        if (const ptm::Ptm* p = texture_.ptm()) {
+            for (const auto& [key, value] : p->attributes) spec.attribute(key, value);
+            const ptm::FileInfo& f = p->file;
+            spec.attribute("ptm:format", ptm::fileFormatName(f.format));
+            spec.attribute("ptm:version", f.version);
+            spec.attribute("ptm:kind", p->kind() == ptm::Kind::Lrgb ? "LRGB" : "RGB");
+            spec.attribute("ptm:scale", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 6), f.scale.data());
+            spec.attribute("ptm:bias", OIIO::TypeDesc(OIIO::TypeDesc::INT, 6), f.bias.data());
+            if (f.jpegQuality > 0) spec.attribute("ptm:jpegquality", f.jpegQuality);
+        } else {
+            const ptm::Rti& r = *texture_.rti();
+            spec.attribute("ptm:format", "RTI_HSH");
+            spec.attribute("rti:bands", r.bands);
+            spec.attribute("rti:terms", r.terms);
+        }
         return spec;
     }
 
-    void render(int y0, int y1, void* data, const ptm::Exec& exec) const override {
-        const int w = ptm_.width();
+    /// Rows [y0, y1) in the spec's native layout, contiguous.
+    void render(int y0, int y1, void* data, const ptm::Exec& exec) const {
+        const int w = texture_.width();
         if (options_.coefficients) {
-            ptm::interleaveRows(ptm_, y0, y1, static_cast<float*>(data), std::ptrdiff_t(w) * ptm_.planes());
+            texture_.coefficientRows(y0, y1, static_cast<float*>(data),
+                                     std::ptrdiff_t(w) * texture_.coefficientChannels());
             return;
         }
         // OIIO reads in many small calls (and from many threads): relight the whole image once,
         // on the first read, with all threads; every read then copies rows.
         std::call_once(relitOnce_, [&] {
-            if (options_.floatOutput)
-                relitFloat_ = ptm::relightFloat(ptm_, options_.light, options_.params, exec);
-            else
-                relit8_ = ptm::relight8(ptm_, options_.light, options_.params, exec);
+            if (options_.floatOutput) relitFloat_ = texture_.relightFloat(options_.light, options_.params, exec);
+            else relit8_ = texture_.relight8(options_.light, options_.params, exec).pixels;
         });
-        copyRelitRows(options_.floatOutput, relitFloat_, relit8_, w, y0, y1, data);
+        const std::size_t rowValues = std::size_t(w) * 3, first = std::size_t(y0) * rowValues,
+                          count = std::size_t(y1 - y0) * rowValues;
+        if (options_.floatOutput) std::memcpy(data, relitFloat_.data() + first, count * sizeof(float));
+        else std::memcpy(data, relit8_.data() + first, count);
     }
 
 private:
-    ptm::Ptm ptm_;
+    ptm::Reflectance texture_;
     ReadOptions options_;
     // Filled once by the first read (call_once makes that safe from any thread), then read-only.
     mutable std::once_flag relitOnce_;
     mutable std::vector<float> relitFloat_;
     mutable std::vector<std::uint8_t> relit8_;
-};
-
-/// HSH RTIs relight a whole image at a time (ptm/rti.hpp), so the relit image is made once,
-/// at open, and reads copy rows of it.
-class RtiSource final : public Source {
-public:
-    RtiSource(ptm::Rti r, const ReadOptions& o, const ptm::Exec& exec)
-        : rti_(std::move(r)), options_(o) {
-        if (options_.coefficients) return;
-        if (options_.floatOutput)
-            relitFloat_ = ptm::relightRtiFloat(rti_, options_.light, options_.params, exec);
-        else
-            relit8_ = ptm::relightRti8(rti_, options_.light, options_.params, exec);
-    }
-
-    OIIO::ImageSpec spec() const {
-        OIIO::ImageSpec spec;
-        const int planes = rti_.bands * rti_.terms;
-        if (options_.coefficients) {
-            spec = OIIO::ImageSpec(rti_.width, rti_.height, planes, OIIO::TypeFloat);
-            spec.channelnames = ptm::rtiChannelNames(rti_.bands, rti_.terms);
-            spec.attribute("ptm:output", "coefficients");
-        } else {
-            spec = relitSpec(rti_.width, rti_.height, options_);
-        }
-        spec.attribute("ptm:format", "RTI_HSH");
-        spec.attribute("rti:bands", rti_.bands);
-        spec.attribute("rti:terms", rti_.terms);
-        return spec;
-    }
-
-    void render(int y0, int y1, void* data, const ptm::Exec&) const override {
-        if (options_.coefficients)
-            ptm::interleavePlanarRows(rti_.coeffs.data(), rti_.bands * rti_.terms, rti_.width, rti_.height, y0, y1,
-                                      static_cast<float*>(data), std::ptrdiff_t(rti_.width) * rti_.bands * rti_.terms);
-        else
-            copyRelitRows(options_.floatOutput, relitFloat_, relit8_, rti_.width, y0, y1, data);
-    }
-
-private:
-    ptm::Rti rti_;
-    ReadOptions options_;
-    std::vector<float> relitFloat_;
-    std::vector<std::uint8_t> relit8_;
 };
 
 class PtmInput final : public OIIO::ImageInput {
@@ -233,7 +160,7 @@ public:
     const char* format_name() const override { return kFormatName; }
     int supports(OIIO::string_view feature) const override { return feature == "ioproxy"; }
     bool valid_file(const std::string& filename) const override {
-        return sniffFile(splitQueryName(filename).path) != FileType::None;
+        return sniffFile(splitQueryName(filename).path) != ptm::ReflectanceFormat::Unknown;
     }
     /// The proxy's first bytes say whether it holds a PTM or an HSH RTI (OIIO 2.5 and later call
     /// this when a proxy is given; with 2.4 it can be called directly).
@@ -321,29 +248,16 @@ bool PtmInput::open(const std::string& name, OIIO::ImageSpec& newspec, const OII
         applyQuery(options, split.query);
         if (io && io->mode() != OIIO::Filesystem::IOProxy::Read)
             throw ptm::Error("the I/O proxy is not open for reading", split.path);
-        FileType type = io ? sniffProxy(*io) : sniffFile(split.path);
-        if (type == FileType::None)  // let the core's reader say what is wrong (empty, not a PTM, ...)
-            type = OIIO::Strutil::iends_with(split.path, ".rti") ? FileType::Rti : FileType::Ptm;
-        std::vector<std::uint8_t> storage;
-        const std::span<const std::uint8_t> bytes = io ? proxyBytes(*io, storage, split.path)
-                                                       : std::span<const std::uint8_t>();
-        switch (type) {
-            case FileType::Ptm: {
-                auto src = std::make_shared<PtmSource>(
-                    io ? ptm::decodePtm(bytes, split.path, exec()) : ptm::readPtm(split.path, exec()), options);
-                m_spec = src->spec();
-                source_ = std::move(src);
-                break;
-            }
-            case FileType::Rti: {
-                auto src = std::make_shared<RtiSource>(io ? ptm::decodeRti(bytes, split.path) : ptm::readRti(split.path),
-                                                       options, exec());
-                m_spec = src->spec();
-                source_ = std::move(src);
-                break;
-            }
-            case FileType::None: break;
+        // The core sniffs the bytes (and falls back on the name's extension, so its readers say
+        // what is wrong with an empty or foreign file).
+        if (io) {
+            std::vector<std::uint8_t> storage;
+            source_ = std::make_shared<const Source>(
+                ptm::Reflectance::decode(proxyBytes(*io, storage, split.path), split.path, exec()), options);
+        } else {
+            source_ = std::make_shared<const Source>(ptm::Reflectance::read(split.path, exec()), options);
         }
+        m_spec = source_->spec();
         path_ = split.path;
     } catch (const std::bad_alloc&) {
         close();
@@ -386,7 +300,8 @@ bool PtmInput::read_native_scanlines(int subimage, int miplevel, int ybegin, int
 OIIO::ImageInput* createInput() { return new PtmInput; }
 
 bool isPtmOrRti(OIIO::Filesystem::IOProxy* ioproxy) {
-    return ioproxy && ioproxy->mode() == OIIO::Filesystem::IOProxy::Read && sniffProxy(*ioproxy) != FileType::None;
+    return ioproxy && ioproxy->mode() == OIIO::Filesystem::IOProxy::Read &&
+           sniffProxy(*ioproxy) != ptm::ReflectanceFormat::Unknown;
 }
 
 }  // namespace ptmkit::oiio_ptm

@@ -7,7 +7,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_executable(ptm_oiio_testtool ptm_oiio_testtool.cpp)
-target_link_libraries(ptm_oiio_testtool PRIVATE ptmkit::core OpenImageIO::OpenImageIO ptmkit_warnings)
+target_link_libraries(ptm_oiio_testtool PRIVATE ptmkit::core ptmkit_test_support OpenImageIO::OpenImageIO ptmkit_warnings)
 
 if(PTMKIT_SANITIZE)
   # The stock OIIO tools are not instrumented: they cannot load a sanitized module.
@@ -16,7 +16,7 @@ if(PTMKIT_SANITIZE)
 endif()
 
 add_executable(test_oiio_plugin plugin_test.cpp)
-target_link_libraries(test_oiio_plugin PRIVATE ptmkit_oiio_ptm GTest::gtest_main ptmkit_warnings ${CMAKE_DL_LIBS}
+target_link_libraries(test_oiio_plugin PRIVATE ptmkit_oiio_ptm ptmkit_test_support GTest::gtest_main ptmkit_warnings ${CMAKE_DL_LIBS}
                       Threads::Threads)
 target_compile_definitions(test_oiio_plugin PRIVATE PTMKIT_OIIO_MODULE="$<TARGET_FILE:ptm_imageio>"
                            PTMKIT_TEST_DATA_DEFAULT="${PTMKIT_TEST_DATA_DIR}")

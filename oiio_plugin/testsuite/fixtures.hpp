@@ -1,7 +1,7 @@
 #pragma once
 // Synthetic fixtures shared by the plugin's tests (ptm_oiio_testtool for the tool runs, and
-// test_oiio_plugin in-process): small PTMs written by the core's writer, a hand-made HSH .rti
-// (core reads RTIs but does not write them) and damaged variants of them.
+// test_oiio_plugin in-process): small PTMs from the test-support library written by the core's
+// writer, a hand-made HSH .rti and damaged variants of them.
 
 #include <algorithm>
 #include <cmath>
@@ -12,61 +12,30 @@
 #include <vector>
 
 #include "ptm/error.hpp"
+#include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
 #include "ptm/model.hpp"
+#include "ptm_test/synthetic.hpp"
 
 namespace ptmkit::oiio_ptm::test {
 
 namespace fs = std::filesystem;
 
-/// A smooth LRGB PTM whose relit images change visibly with the light: a dome-shaped L with a
-/// tilt that varies across the image, and a colour ramp.
-inline ptm::Ptm syntheticLrgb(int w, int h) {
-    ptm::Ptm p(w, h, ptm::Kind::Lrgb);
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            const float u = (float(x) + 0.5f) / float(w), v = (float(y) + 0.5f) / float(h);
-            const float a[9] = {-0.35f + 0.1f * u, -0.3f - 0.1f * v, 0.15f * (u - v), 0.5f * (u - 0.5f),
-                                0.5f * (0.5f - v), 0.75f + 0.2f * u * v, u, v, 0.3f + 0.4f * u * v};
-            for (int k = 0; k < 9; ++k) p.at(k, x, y) = a[k];
-        }
-    return p;
-}
+/// A smooth LRGB PTM whose relit images change visibly with the light (ptm_test::domeLrgb).
+inline ptm::Ptm syntheticLrgb(int w, int h) { return ptm_test::domeLrgb(w, h); }
+/// An RGB PTM: the LRGB polynomial scaled per channel by the colour ramp (ptm_test::domeRgb).
+inline ptm::Ptm syntheticRgb(int w, int h) { return ptm_test::domeRgb(w, h); }
 
-/// An RGB PTM: the LRGB polynomial scaled per channel by the colour ramp.
-inline ptm::Ptm syntheticRgb(int w, int h) {
-    const ptm::Ptm l = syntheticLrgb(w, h);
-    ptm::Ptm p(w, h, ptm::Kind::Rgb);
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x)
-            for (int c = 0; c < 3; ++c)
-                for (int i = 0; i < 6; ++i)
-                    p.at(ptm::rgbCoeffPlane(c, i), x, y) =
-                        l.at(i, x, y) * l.at(ptm::lrgbColourPlane(c), x, y) * 1.2f;
-    return p;
-}
-
-inline void appendFloatLE(std::vector<std::uint8_t>& out, float f) {
-    std::uint32_t bits;
-    std::memcpy(&bits, &f, sizeof bits);
-    for (int i = 0; i < 4; ++i) out.push_back(std::uint8_t(bits >> (8 * i)));
-}
-
-/// A small HSH .rti (there is no RTI writer in core; the layout is in docs/format.md):
-/// comment, type 3, "w h 3", "9 2 1", 9 scales, 9 biases, then per pixel, per band, per term one byte.
+/// A small HSH .rti written by hand (independent of the core's writer, which the plugin's own
+/// writing tests check against it): comment, type 3, "w h 3", "9 2 1", 9 scales, 9 biases, then
+/// per pixel, per band, per term one byte.
 inline std::vector<std::uint8_t> syntheticRti(int w, int h) {
-    const std::string header = "#HSH1.2\r\n3\r\n" + std::to_string(w) + " " + std::to_string(h) + " 3\r\n9 2 1\r\n";
-    std::vector<std::uint8_t> out(header.begin(), header.end());
-    for (int t = 0; t < 9; ++t) appendFloatLE(out, t == 0 ? 3.0f : 1.0f);     // scales
-    for (int t = 0; t < 9; ++t) appendFloatLE(out, t == 0 ? 0.0f : -0.5f);    // biases
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x)
-            for (int b = 0; b < 3; ++b)
-                for (int t = 0; t < 9; ++t) {
-                    const int base = t == 0 ? 60 + 40 * b : 128 + (t % 2 ? 1 : -1) * (x * 90 / w - y * 50 / h);
-                    out.push_back(std::uint8_t(std::clamp(base, 0, 255)));
-                }
-    return out;
+    ptm_test::RtiLayout l;
+    l.width = w, l.height = h;
+    for (int t = 0; t < 9; ++t) l.scale.push_back(t == 0 ? 3.0f : 1.0f), l.bias.push_back(t == 0 ? 0.0f : -0.5f);
+    return ptm_test::rtiBytes(l, [&](int x, int y, int b, int t) {
+        return std::clamp(t == 0 ? 60 + 40 * b : 128 + (t % 2 ? 1 : -1) * (x * 90 / w - y * 50 / h), 0, 255);
+    });
 }
 
 inline void writeBytes(const fs::path& path, const std::vector<std::uint8_t>& bytes) {

@@ -23,6 +23,7 @@
 #include "fixtures.hpp"
 #include "ptm/coeff_image.hpp"
 #include "ptm/error.hpp"
+#include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
 #include "ptm/relight.hpp"
 #include "ptm/rti.hpp"
@@ -225,7 +226,7 @@ TEST_F(Plugin, DefaultReadIsTheCoreRelightingAtZenith) {
     EXPECT_EQ(spec.get_string_attribute("ptm:mode"), "default");
     EXPECT_EQ(spec.get_string_attribute("oiio:ColorSpace"), "sRGB");
     const ptm::Ptm p = ptm::readPtm(path("lrgb.ptm"));
-    EXPECT_EQ(pixels, ptm::relight8(p, {0, 0, 1}));
+    EXPECT_EQ(pixels, ptm::relight8(p, {0, 0, 1}).pixels);
     const OIIO::ParamValue* scale = spec.find_attribute("ptm:scale");
     ASSERT_NE(scale, nullptr);
     EXPECT_EQ(scale->type(), OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 6));
@@ -237,7 +238,7 @@ TEST_F(Plugin, ConfigHintsAndQueryGiveTheCoreResult) {
     ptm::RelightParams specular;
     specular.mode = ptm::RelightMode::Specular;
     specular.exponent = 20;
-    const auto want = ptm::relight8(p, {-0.4f, 0.2f, 0.9f}, specular);
+    const auto want = ptm::relight8(p, {-0.4f, 0.2f, 0.9f}, specular).pixels;
     EXPECT_EQ(readAll<std::uint8_t>(path("rgb.ptm"),
                                     config({{"ptm:light", "-0.4,0.2,0.9"}, {"ptm:mode", "specular"},
                                             {"ptm:exponent", "20"}})),
@@ -288,7 +289,7 @@ TEST_F(Plugin, ReadsHshRti) {
     const ptm::Rti r = ptm::readRti(path("hsh.rti"));
     OIIO::ImageSpec spec;
     EXPECT_EQ(readAll<std::uint8_t>(path("hsh.rti") + "?light=0.4,0.2,0.8", {}, &spec),
-              ptm::relightRti8(r, {0.4f, 0.2f, 0.8f}));
+              ptm::relightRti8(r, {0.4f, 0.2f, 0.8f}).pixels);
     EXPECT_EQ(spec.get_string_attribute("ptm:format"), "RTI_HSH");
     EXPECT_EQ(spec.get_int_attribute("rti:terms"), 9);
     const auto coeffs = readAll<float>(path("hsh.rti") + "?output=coefficients", {}, &spec);
@@ -300,7 +301,7 @@ TEST_F(Plugin, ReadsHshRti) {
     spec3.mode = ptm::RelightMode::Specular;
     spec3.exponent = 20;
     EXPECT_EQ(readAll<std::uint8_t>(path("hsh.rti") + "?light=0.4,0.2,0.8&mode=specular&exponent=20", {}, &spec),
-              ptm::relightRti8(r, {0.4f, 0.2f, 0.8f}, spec3));
+              ptm::relightRti8(r, {0.4f, 0.2f, 0.8f}, spec3).pixels);
     EXPECT_EQ(spec.get_string_attribute("ptm:mode"), "specular");
     ptm::RelightParams normals;
     normals.mode = ptm::RelightMode::Normals;
@@ -343,7 +344,7 @@ TEST_F(Plugin, TakesTheProxyAsTheOpenArgument) {
     const OIIO::ImageSpec spec = in->spec();
     std::vector<std::uint8_t> pixels(spec.image_pixels() * 3);
     ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeUInt8, pixels.data())) << in->geterror();
-    EXPECT_EQ(pixels, ptm::relight8(ptm::readPtm(path("jpeg.ptm")), {0, 0, 1}));
+    EXPECT_EQ(pixels, ptm::relight8(ptm::readPtm(path("jpeg.ptm")), {0, 0, 1}).pixels);
     // Options in the name's query still apply: the name is not a file.
     EXPECT_EQ(readAll<float>("from-argument.ptm?type=float&light=0.2,0.5", {}, nullptr, &memory),
               ptm::relightFloat(ptm::readPtm(path("jpeg.ptm")), {0.2f, 0.5f, std::sqrt(1.0f - 0.29f)}));
@@ -412,7 +413,7 @@ TEST_F(Plugin, RejectsReadsOutsideTheImage) {
 // Native whole-row requests skip OIIO's generic path (read_image/read_scanlines overrides);
 // every other request still goes through it: both must give the same pixels.
 TEST_F(Plugin, NativeFastPathAgreesWithConvertedAndStridedReads) {
-    const std::vector<std::uint8_t> expected = ptm::relight8(ptm::readPtm(path("lrgb.ptm")), {0, 0, 1});
+    const std::vector<std::uint8_t> expected = ptm::relight8(ptm::readPtm(path("lrgb.ptm")), {0, 0, 1}).pixels;
     auto in = OIIO::ImageInput::open(path("lrgb.ptm"));
     ASSERT_TRUE(in);
     const int w = 24, h = 16;
@@ -505,7 +506,7 @@ TEST_F(Plugin, ReadsTheRealTablet) {
     const auto pixels = readAll<std::uint8_t>(tablet, config({{"ptm:light", "0.5,0.3"}}), &spec);
     EXPECT_EQ(spec.get_string_attribute("ptm:format"), "PTM_FORMAT_JPEG_LRGB");
     EXPECT_EQ(spec.get_int_attribute("ptm:jpegquality"), 95);
-    EXPECT_EQ(pixels, ptm::relight8(ptm::readPtm(tablet), {0.5f, 0.3f, std::sqrt(1.0f - 0.34f)}));
+    EXPECT_EQ(pixels, ptm::relight8(ptm::readPtm(tablet), {0.5f, 0.3f, std::sqrt(1.0f - 0.34f)}).pixels);
 }
 
 // --- writing -----------------------------------------------------------------------------------

@@ -69,7 +69,7 @@ void relight(const std::string& in, const std::string& lightText, const std::str
         if (asFloat)
             floats = ptm::relightRtiFloat(r, light);
         else
-            bytes = ptm::relightRti8(r, light);
+            bytes = ptm::relightRti8(r, light).pixels;
     } else {
         const ptm::Ptm p = ptm::readPtm(in);
         w = p.width();
@@ -79,7 +79,7 @@ void relight(const std::string& in, const std::string& lightText, const std::str
         if (asFloat)
             floats = ptm::relightFloat(p, light, params);
         else
-            bytes = ptm::relight8(p, light, params);
+            bytes = ptm::relight8(p, light, params).pixels;
     }
     if (asFloat)
         writeImage(out, w, h, 3, OIIO::TypeFloat, floats.data());

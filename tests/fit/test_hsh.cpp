@@ -10,6 +10,7 @@
 #include "fit_helpers.hpp"
 #include "hsh_reference.hpp"
 #include "ptm/error.hpp"
+#include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
 #include "ptm/hsh_fit.hpp"
 #include "test_data.hpp"
@@ -330,7 +331,7 @@ TEST(HshModes, DiffuseGainOneIsTheDefaultRendering) {
         const std::vector<float> gained = relightRtiFloat(rti, light, p), plain = relightRtiFloat(rti, light);
         ASSERT_EQ(gained.size(), plain.size());
         for (std::size_t k = 0; k < plain.size(); ++k) ASSERT_NEAR(gained[k], plain[k], 1e-6f) << k;
-        EXPECT_EQ(relightRti8(rti, light, p), relightRti8(rti, light));
+        EXPECT_EQ(relightRti8(rti, light, p).pixels, relightRti8(rti, light).pixels);
     }
 }
 
@@ -435,7 +436,7 @@ TEST(HshModes, ResultsDoNotDependOnThreadsAndBytesRoundTheFloats) {
     for (const RelightMode mode : {RelightMode::DiffuseGain, RelightMode::Specular, RelightMode::Normals}) {
         const std::vector<float> f = relightRtiFloat(rti, {0.4f, -0.2f, 0.8f}, modeParams(mode), one);
         EXPECT_EQ(f, relightRtiFloat(rti, {0.4f, -0.2f, 0.8f}, modeParams(mode), two));
-        const std::vector<std::uint8_t> b = relightRti8(rti, {0.4f, -0.2f, 0.8f}, modeParams(mode), two);
+        const std::vector<std::uint8_t> b = relightRti8(rti, {0.4f, -0.2f, 0.8f}, modeParams(mode), two).pixels;
         ASSERT_EQ(b.size(), f.size());
         for (std::size_t k = 0; k < f.size(); ++k) ASSERT_EQ(b[k], std::uint8_t(f[k] * 255.0f + 0.5f)) << k;
     }

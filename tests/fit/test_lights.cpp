@@ -109,7 +109,7 @@ TEST(Sphere, HighlightsGiveTheLightBack) {
     const auto im = spherePhoto(120, 100, c, {0, 0, 1});
     const std::vector<ImageView> photos = {ImageView::packed(im.data(), 120, 100, 3, SampleType::U8)};
     const std::vector<Highlight> hs = {findHighlight(photos[0], c)};
-    const RgbImage d = sphereDiagnostic(photos, c, hs);
+    const Image8 d = sphereDiagnostic(photos, c, hs);
     const int gx = int(c.x + c.r), gy = int(c.y);
     EXPECT_EQ(d.pixels[(std::size_t(gy) * 120 + gx) * 3 + 1], 255);
 }

@@ -1,16 +1,16 @@
 #pragma once
-// Small synthetic .ptm files and PTMs for the format tests (no binary fixtures in the repo).
+// Small hand-made .ptm and .rti files for the format tests (no binary fixtures in the repo); the
+// synthetic PTMs themselves come from the test-support library (ptm_test/synthetic.hpp).
 
-#include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <random>
 #include <string>
 #include <vector>
 
 #include "format/codec.hpp"
 #include "ptm/format.hpp"
 #include "ptm/model.hpp"
+#include "ptm_test/synthetic.hpp"
 
 namespace ptm::test {
 
@@ -22,25 +22,7 @@ inline Bytes concat(Bytes a, const Bytes& b) {
     return a;
 }
 
-/// A smooth, non-trivial PTM: every plane a different low-frequency pattern within
-/// realistic ranges (a0..a2 mostly negative, a5 around 0.5, colour in [0, 1]).
-inline Ptm smoothPtm(int w, int h, Kind kind, unsigned seed = 1) {
-    Ptm p(w, h, kind);
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<float> phase(0.0f, 6.28f);
-    for (int q = 0; q < p.planes(); ++q) {
-        const float ph = phase(rng), fx = 2.0f + float(q % 3), fy = 1.0f + float(q % 4);
-        const bool colour = kind == Kind::Lrgb && q >= 6;
-        const int i = kind == Kind::Lrgb ? q : q % 6;
-        const float centre = colour ? 0.5f : (i < 3 ? -0.3f : (i == 5 ? 0.5f : 0.0f));
-        const float amp = colour ? 0.45f : 0.25f;
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x)
-                p.at(q, x, y) = centre + amp * std::sin(ph + fx * float(x) / float(w) * 3.0f) *
-                                             std::cos(fy * float(y) / float(h) * 3.0f);
-    }
-    return p;
-}
+using ptm_test::smoothPtm;
 
 /// The six header lines of a .ptm with scale 1 and bias 0 (byte b -> coefficient b/255).
 inline std::string baseHeader(const std::string& format, int w, int h, const std::string& version = "PTM_1.2") {
@@ -97,24 +79,15 @@ inline Bytes jpegFile(const JpegSpec& s) {
 /// Float value a byte stands for in files made by baseHeader (scale 1, bias 0).
 inline float unit(int byte) { return units::coeffFromByte(byte, 1.0f, 0); }
 
-inline void appendFloat(Bytes& b, float f) {
-    std::uint32_t bits;
-    std::memcpy(&bits, &f, 4);
-    for (int k = 0; k < 4; ++k) b.push_back(std::uint8_t(bits >> (8 * k)));
-}
+inline void appendFloat(Bytes& b, float f) { ptm_test::appendFloatLE(b, f); }
 
 /// A w x h HSH .rti with 3 bands and `terms` terms (default header: #HSH1.2 comment, CRLF);
 /// scale of term t = 1 + t, bias = -t/2; byte of (pixel k, band b, term t) = (k*31 + b*7 + t*3) mod 256.
 inline Bytes rtiFile(int w, int h, int terms, const std::string& header = {}) {
-    Bytes b = bytesOf(header.empty() ? "#HSH1.2\r\n3\r\n" + std::to_string(w) + " " + std::to_string(h) + " 3\r\n" +
-                                           std::to_string(terms) + " 2 1\r\n"
-                                     : header);
-    for (int t = 0; t < terms; ++t) appendFloat(b, 1.0f + float(t));   // scales
-    for (int t = 0; t < terms; ++t) appendFloat(b, -0.5f * float(t));  // biases
-    for (int k = 0; k < w * h; ++k)
-        for (int band = 0; band < 3; ++band)
-            for (int t = 0; t < terms; ++t) b.push_back(std::uint8_t(k * 31 + band * 7 + t * 3));
-    return b;
+    ptm_test::RtiLayout l;
+    l.width = w, l.height = h, l.terms = terms, l.header = header;
+    for (int t = 0; t < terms; ++t) l.scale.push_back(1.0f + float(t)), l.bias.push_back(-0.5f * float(t));
+    return ptm_test::rtiBytes(l, [&](int x, int y, int band, int t) { return (y * w + x) * 31 + band * 7 + t * 3; });
 }
 
 /// A small valid file of every variant the reader decodes (also the fuzzer's seed corpus).

@@ -70,7 +70,7 @@ TEST(Rti, BasisMatchesTheFormulaAndRelightsByIt) {
 
     const Rti r = decodeRti(rtiFile(4, 3, 9));
     const std::vector<float> f = relightRtiFloat(r, light);
-    const std::vector<std::uint8_t> b8 = relightRti8(r, light);
+    const std::vector<std::uint8_t> b8 = relightRti8(r, light).pixels;
     for (int k = 0; k < 12; ++k)
         for (int band = 0; band < 3; ++band) {
             double sum = 0;
@@ -157,8 +157,8 @@ TEST(Vase, DecodesTheRealFile) {
     EXPECT_EQ(r.terms, 9);
     Exec one;
     one.threads = 1;
-    const std::vector<std::uint8_t> lit = relightRti8(r, {0, 0, 1}, one);
-    EXPECT_EQ(lit, relightRti8(r, {0, 0, 1}));  // any thread count
+    const std::vector<std::uint8_t> lit = relightRti8(r, {0, 0, 1}, one).pixels;
+    EXPECT_EQ(lit, relightRti8(r, {0, 0, 1}).pixels);  // any thread count
     // The vase is a green glazed object on a black background: the centre column is lit and
     // green dominates; the top-left corner is background.
     double g = 0, rsum = 0, corner = 0;

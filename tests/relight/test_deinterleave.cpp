@@ -93,7 +93,7 @@ TEST(Deinterleave, FallbackViewsStillRelightLikePlanar) {
     ASSERT_FALSE(packedPixels(v, pk));
     std::vector<std::uint8_t> out(p.pixelCount() * 3);
     relight(v, {0.2f, 0.4f, 0.8f}, {}, RgbBuffer<std::uint8_t>{out.data(), 3 * 70});
-    EXPECT_EQ(out, relight8(p, {0.2f, 0.4f, 0.8f}));
+    EXPECT_EQ(out, relight8(p, {0.2f, 0.4f, 0.8f}).pixels);
 }
 
 namespace {
@@ -113,7 +113,7 @@ void expectPackedRelightEqualsPlanar(const Ptm& p, const std::vector<int>& order
     PackedPixels pk;
     ASSERT_TRUE(packedPixels(v, pk));
     for (Vec3 light : {Vec3{0, 0, 1}, Vec3{-0.6f, 0.3f, 0.5f}, Vec3{0.2f, -0.1f, -0.7f}}) {
-        const auto want8 = relight8(p, light);
+        const auto want8 = relight8(p, light).pixels;
         const auto wantF = relightFloat(p, light);
         for (bool bgr : {false, true}) {
             std::vector<std::uint8_t> got8(want8.size());

@@ -153,7 +153,7 @@ TEST(Enhance, DiffuseGainHandComputedPixel) {
     EXPECT_NEAR(f[1], 0.28f, 1e-5f);
     EXPECT_NEAR(f[2], 0.14f, 1e-5f);
     p.gain = 1;  // gain 1 is the default rendering
-    EXPECT_EQ(relight8(px, {0.3f, 0.2f, 0.9f}, p), relight8(px, {0.3f, 0.2f, 0.9f}));
+    EXPECT_EQ(relight8(px, {0.3f, 0.2f, 0.9f}, p).pixels, relight8(px, {0.3f, 0.2f, 0.9f}).pixels);
 }
 
 TEST(Enhance, SpecularHandComputedPixel) {
@@ -175,7 +175,7 @@ TEST(Enhance, SpecularHandComputedPixel) {
     EXPECT_NEAR(f[0], (0.4f * 0.5f + spec) * 0.25f, 1e-5f);
     EXPECT_NEAR(f[2], spec * 0.25f, 1e-5f);
     // Straight down: no half vector, no highlight; L at (2, 0) is negative -> black.
-    EXPECT_EQ(relight8(px, {0, 0, -1}, p), (std::vector<std::uint8_t>{0, 0, 0}));
+    EXPECT_EQ(relight8(px, {0, 0, -1}, p).pixels, (std::vector<std::uint8_t>{0, 0, 0}));
 }
 
 TEST(Enhance, SpecularRgbKind) {
@@ -218,7 +218,7 @@ TEST(Normals, RealTabletIsPlausible) {
     auto rimNx = [&](bool left) {
         double sum = 0;
         int count = 0;
-        const auto lit = relight8(p, {0, 0, 1});
+        const auto lit = relight8(p, {0, 0, 1}).pixels;
         for (int y = h / 3; y < 2 * h / 3; ++y) {
             int x = left ? 0 : w - 1;
             while (x >= 0 && x < w && lit[3 * (std::size_t(y) * w + x) + 1] < 60) x += left ? 1 : -1;

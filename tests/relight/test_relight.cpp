@@ -26,7 +26,7 @@ namespace {
 constexpr std::array<float, 9> kPixel{0.25f, 0.5f, 0.125f, 0.5f, -0.25f, 0.5f, 0.5f, 0.25f, 0.75f};
 
 std::vector<std::uint8_t> relightOne8(const Ptm& p, Vec3 light, const RelightParams& params = {}) {
-    return relight8(p, light, params);
+    return relight8(p, light, params).pixels;
 }
 
 }  // namespace
@@ -153,7 +153,7 @@ TEST(Relight, MatchesTheReferenceLoop) {
             std::vector<float> reff(p.pixelCount() * 3);
             detail::relightReference(CoeffView::of(p), light, RgbBuffer<std::uint8_t>{ref.data(), 3 * 61});
             detail::relightReference(CoeffView::of(p), light, RgbBuffer<float>{reff.data(), 3 * 61});
-            EXPECT_EQ(relight8(p, light), ref);
+            EXPECT_EQ(relight8(p, light).pixels, ref);
             EXPECT_EQ(relightFloat(p, light), reff);
         }
     }
@@ -174,7 +174,7 @@ TEST(Relight, StridedInterleavedViewEqualsPlanar) {
             RelightParams params;
             params.mode = mode;
             const Vec3 light{0.4f, 0.3f, 0.7f};
-            const auto planar = relight8(p, light, params);
+            const auto planar = relight8(p, light, params).pixels;
             std::vector<std::uint8_t> bgr(p.pixelCount() * 3 + 4, 0);
             relight(il.view(p), light, params, RgbBuffer<std::uint8_t>{bgr.data() + 4, 3 * w, true});
             for (std::size_t i = 0; i < p.pixelCount(); ++i)
@@ -196,8 +196,8 @@ TEST(Relight, ResultsIndependentOfThreadCount) {
         for (RelightMode mode : {RelightMode::Default, RelightMode::Specular}) {
             RelightParams params;
             params.mode = mode;
-            const auto one = relight8(p, {0.2f, 0.1f, 0.9f}, params, Exec{1, {}});
-            for (int t : {2, 3}) EXPECT_EQ(relight8(p, {0.2f, 0.1f, 0.9f}, params, Exec{t, {}}), one);
+            const auto one = relight8(p, {0.2f, 0.1f, 0.9f}, params, Exec{1, {}}).pixels;
+            for (int t : {2, 3}) EXPECT_EQ(relight8(p, {0.2f, 0.1f, 0.9f}, params, Exec{t, {}}).pixels, one);
         }
     }
 }
@@ -224,7 +224,7 @@ TEST(Relight, ReportsProgressAndCancels) {
 TEST(Relight, NanCoefficientsGiveBlack) {
     const float nan = std::numeric_limits<float>::quiet_NaN();
     const Ptm p = onePixel(std::array<float, 9>{0, 0, 0, 0, 0, nan, 1, 1, 1});
-    EXPECT_EQ(relight8(p, {0, 0, 1}), (std::vector<std::uint8_t>{0, 0, 0}));
+    EXPECT_EQ(relight8(p, {0, 0, 1}).pixels, (std::vector<std::uint8_t>{0, 0, 0}));
     EXPECT_EQ(relightFloat(p, {0, 0, 1}), (std::vector<float>{0, 0, 0}));
 }
 

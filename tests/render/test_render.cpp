@@ -29,7 +29,7 @@ TEST(RenderSphere, MattePtmShadesLikeLambert) {
     const float matte[6] = {-0.5f, -0.5f, 0, 0, 0, 1.0f};
     SphereRender opts;
     opts.size = 64;
-    const auto img = renderSpherePtm(uniformPtm(matte), {1, 0, 0.2f}, opts);
+    const auto img = renderSpherePtm(uniformPtm(matte), {1, 0, 0.2f}, opts).pixels;
     EXPECT_GT(pixel(img, 64, 60, 32), 150);  // right limb faces the light
     EXPECT_EQ(pixel(img, 64, 4, 32), 0);     // left limb faces away
     EXPECT_EQ(pixel(img, 64, 0, 0), int(std::lround(opts.background.x * 255)));  // outside the disc
@@ -43,9 +43,9 @@ TEST(RenderSphere, OppositeSidesSeeOppositeLights) {
     const Ptm t = uniformPtm(tilted);
     SphereRender opts;
     opts.size = 64;
-    const auto ptmImg = renderSpherePtm(t, {0, 0, 1}, opts);
+    const auto ptmImg = renderSpherePtm(t, {0, 0, 1}, opts).pixels;
     EXPECT_GT(pixel(ptmImg, 64, 8, 32), pixel(ptmImg, 64, 55, 32) + 40);
-    const auto conventional = renderSphereConventional(t, {0, 0, 1}, {0, 0, 1}, opts);
+    const auto conventional = renderSphereConventional(t, {0, 0, 1}, {0, 0, 1}, opts).pixels;
     EXPECT_NEAR(pixel(conventional, 64, 8, 32), pixel(conventional, 64, 55, 32), 1);
 }
 

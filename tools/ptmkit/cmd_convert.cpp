@@ -71,7 +71,7 @@ int convertToHsh(const Args& args, const std::string& in, const std::string& out
         throw UsageError("--format, --jpeg and --version apply to .ptm outputs, not .rti");
     const int order = args.getInt("order", 3);
     if (order != 2 && order != 3) throw UsageError("--order: 2 or 3");
-    ptm::writeRti(out, fitHshTo(*loadReflectance(in, args), order, lights, args));
+    ptm::writeRti(out, fitHshTo(loadReflectance(in, args), order, lights, args));
     return 0;
 }
 
@@ -91,7 +91,7 @@ int runConvert(const Args& args) {
     ptm::Ptm result;
     if (hsh) {
         const Target t = decideTarget(args, out, nullptr, ptm::Kind::Rgb, true);
-        result = fitPtmTo(*loadReflectance(in, args), t.kind, lights, args);
+        result = fitPtmTo(loadReflectance(in, args), t.kind, lights, args);
         savePtm(out, result, t.write);
         return 0;
     }
@@ -105,7 +105,7 @@ int runConvert(const Args& args) {
     } else {
         // RGB -> LRGB has no exact answer: fit colour x luminance to the three polynomials.
         auto attributes = source.attributes;
-        result = fitPtmTo(*reflectanceOf(std::move(source)), ptm::Kind::Lrgb, lights, args);
+        result = fitPtmTo(ptm::Reflectance(std::move(source)), ptm::Kind::Lrgb, lights, args);
         result.attributes = attributes;
     }
     savePtm(out, result, t.write);

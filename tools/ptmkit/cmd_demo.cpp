@@ -17,6 +17,7 @@
 #include "image_save.hpp"
 #include "ptm/error.hpp"
 #include "ptm/fit.hpp"
+#include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
 #include "ptm/lights.hpp"
 #include "ptm/relight.hpp"
@@ -214,7 +215,7 @@ int runDemo(const Args& args) {
                                      lightFromAngles(0, 85)};
     for (int i = 0; i < 4; ++i) {
         const std::string name = "example_relit_" + std::to_string(i) + ".png";
-        save(name, example.width(), example.height(), ptm::relight8(example, showLights[i], {}, exec));
+        save(name, example.width(), example.height(), ptm::relight8(example, showLights[i], {}, exec).pixels);
         sheet.picture(name, "example relit: " + lightLabel(showLights[i]), 256);
     }
     sheet.timing("fit the PTM", fitSeconds);
@@ -244,11 +245,11 @@ int runDemo(const Args& args) {
     sheet.section("3. The synthesized PTM (synthesized.ptm)", synthText);
     for (int i = 0; i < 4; ++i) {
         const std::string name = "synth_relit_" + std::to_string(i) + ".png";
-        save(name, W, H, ptm::relight8(synth.ptm, showLights[i], {}, exec));
+        save(name, W, H, ptm::relight8(synth.ptm, showLights[i], {}, exec).pixels);
         sheet.picture(name, "synthesized, relit: " + lightLabel(showLights[i]), 320);
     }
     {
-        const auto relit = ptm::relight8(synth.ptm, showLights[0], {}, exec);
+        const auto relit = ptm::relight8(synth.ptm, showLights[0], {}, exec).pixels;
         save("synth_tiled.png", 2 * W, 2 * H, tile(relit, W, H, 2, 2));
         sheet.picture("synth_tiled.png", "2x2 copies of the synthesized PTM: no seams where they meet", 640);
     }
@@ -269,8 +270,8 @@ int runDemo(const Args& args) {
     const ptm::Vec3 sphereLights[4] = {lightFromAngles(0, 10), lightFromAngles(180, 10), lightFromAngles(90, 40),
                                        lightFromAngles(-45, 60)};
     for (int i = 0; i < 4; ++i) {
-        const auto a = ptm::renderSpherePtm(synth.ptm, sphereLights[i], sphere, exec);
-        const auto b = ptm::renderSphereConventional(synth.ptm, baked, sphereLights[i], sphere, exec);
+        const auto a = ptm::renderSpherePtm(synth.ptm, sphereLights[i], sphere, exec).pixels;
+        const auto b = ptm::renderSphereConventional(synth.ptm, baked, sphereLights[i], sphere, exec).pixels;
         int w = 0;
         const auto pair = sideBySide(a, b, sphere.size, sphere.size, 8, w);
         const std::string name = "sphere_" + std::to_string(i) + ".png";

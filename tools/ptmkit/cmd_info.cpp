@@ -8,6 +8,7 @@
 #include "report.hpp"
 #include "ptm/coeff_image.hpp"
 #include "ptm/error.hpp"
+#include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
 
 namespace ptmkit {

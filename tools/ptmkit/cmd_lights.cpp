@@ -105,7 +105,7 @@ int runLights(const Args& a) {
                          double(h.light.x), double(h.light.y), double(h.light.z));
     }
     if (diagnostic) {
-        const ptm::RgbImage d = ptm::sphereDiagnostic(views, *circle, highlights);
+        const ptm::Image8 d = ptm::sphereDiagnostic(views, *circle, highlights);
         writeImage8(*diagnostic, d.width, d.height, 3, d.pixels.data());
     }
     if (entries.size() < 6)

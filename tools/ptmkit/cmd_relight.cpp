@@ -50,11 +50,11 @@ struct Frame {
     std::vector<float> floats;
 };
 
-Frame render(const Reflectance& r, ptm::Vec3 light, const ptm::RelightParams& p, bool asFloat,
+Frame render(const ptm::Reflectance& r, ptm::Vec3 light, const ptm::RelightParams& p, bool asFloat,
              const ptm::Exec& exec) {
     Frame f;
     if (asFloat) f.floats = r.relightFloat(light, p, exec);
-    else f.bytes = r.relight8(light, p, exec);
+    else f.bytes = r.relight8(light, p, exec).pixels;
     return f;
 }
 
@@ -93,13 +93,13 @@ int runRelight(const Args& args) {
     files.check();
     const bool asFloat = isFloatType(imageTypeFor(out));
 
-    const auto source = loadReflectance(in, args);
-    const int w = source->width(), h = source->height();
+    const ptm::Reflectance source = loadReflectance(in, args);
+    const int w = source.width(), h = source.height();
     if (sweep && args.has("strip") && std::size_t(w) * count > std::size_t(1) << 20)
         throw UsageError("--strip: " + std::to_string(count) + " frames of width " + std::to_string(w) +
                          " make a strip wider than 1048576 pixels");
     if (!sweep) {
-        save(out, w, h, render(*source, *args.getLight("light"), params, asFloat, makeExec(args)));
+        save(out, w, h, render(source, *args.getLight("light"), params, asFloat, makeExec(args)));
         return 0;
     }
     // Lights on a cone of the given elevation, starting at the image's right, counter-clockwise.
@@ -111,7 +111,7 @@ int runRelight(const Args& args) {
         const double az = 2.0 * M_PI * k / count;
         const ptm::Vec3 light{float(std::cos(el) * std::cos(az)), float(std::cos(el) * std::sin(az)),
                               float(std::sin(el))};
-        Frame f = render(*source, light, params, asFloat, exec);
+        Frame f = render(source, light, params, asFloat, exec);
         if (args.has("strip")) {
             if (asFloat) blit(f.floats, strip.floats, w, h, k, count);
             else blit(f.bytes, strip.bytes, w, h, k, count);

@@ -14,6 +14,7 @@
 #include "cli.hpp"
 #include "image_save.hpp"
 #include "ptm/error.hpp"
+#include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
 #include "viewer/static_server.hpp"
 #include "viewer/textures.hpp"

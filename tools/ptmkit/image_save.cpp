@@ -13,6 +13,7 @@
 #include "cli.hpp"
 #include "oiio_module.hpp"
 #include "ptm/error.hpp"
+#include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
 
 namespace ptmkit {

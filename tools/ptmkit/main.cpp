@@ -11,6 +11,7 @@
 
 #include "cli.hpp"
 #include "ptm/error.hpp"
+#include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
 #include "ptm/simd.hpp"
 #include "ptm/version.hpp"

@@ -10,6 +10,7 @@
 
 #include "oiio_bridge/ptmkit_oiio_bridge.h"
 #include "ptm/error.hpp"
+#include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
 #include "ptm/model.hpp"
 

@@ -10,46 +10,10 @@
 #include "ptm/hsh_fit.hpp"
 
 namespace ptmkit {
-namespace {
 
-class PtmReflectance final : public Reflectance {
-public:
-    explicit PtmReflectance(ptm::Ptm p) : ptm_(std::move(p)) {}
-    int width() const override { return ptm_.width(); }
-    int height() const override { return ptm_.height(); }
-    std::vector<std::uint8_t> relight8(ptm::Vec3 light, const ptm::RelightParams& params,
-                                       const ptm::Exec& exec) const override {
-        return ptm::relight8(ptm_, light, params, exec);
-    }
-    std::vector<float> relightFloat(ptm::Vec3 light, const ptm::RelightParams& params,
-                                    const ptm::Exec& exec) const override {
-        return ptm::relightFloat(ptm_, light, params, exec);
-    }
-    void sample(ptm::Vec3 light, int y0, int y1, float* o) const override {
-        const std::size_t w = std::size_t(ptm_.width());
-        float u, v;
-        ptm::lightToUV(light, u, v);
-        for (std::size_t i = std::size_t(y0) * w, k = 0; i < std::size_t(y1) * w; ++i, k += 3) {
-            if (ptm_.kind() == ptm::Kind::Lrgb) {
-                const float lum = polynomialAt(ptm_, 0, i, u, v);
-                for (int c = 0; c < 3; ++c) o[k + c] = ptm_.plane(ptm::lrgbColourPlane(c))[i] * lum;
-            } else {
-                for (int c = 0; c < 3; ++c) o[k + c] = polynomialAt(ptm_, ptm::rgbCoeffPlane(c, 0), i, u, v);
-            }
-        }
-    }
-
-private:
-    ptm::Ptm ptm_;
-};
-
-}  // namespace
-
-std::unique_ptr<Reflectance> reflectanceOf(ptm::Ptm ptm) { return std::make_unique<PtmReflectance>(std::move(ptm)); }
-
-std::unique_ptr<Reflectance> loadReflectance(const std::string& path, const Args& args) {
-    if (inputTypeFor(path) == InputType::Rti) return loadHshReflectance(path, args);
-    return reflectanceOf(loadPtm(path, args));
+ptm::Reflectance loadReflectance(const std::string& path, const Args& args) {
+    if (inputTypeFor(path) == InputType::Rti) return ptm::Reflectance(ptm::readRti(path), path);
+    return ptm::Reflectance(loadPtm(path, args), path);
 }
 
 namespace {
@@ -70,7 +34,7 @@ std::vector<ptm::Vec3> diskLights(int lightCount) {
 // Hands addAll(views, y0) the source's samples under every light, at most `maxBand` rows (and
 // ~64 MB of samples) at a time.
 template <typename AddAll>
-void streamSamples(const Reflectance& source, const std::vector<ptm::Vec3>& lights, int maxBand, const Args& args,
+void streamSamples(const ptm::Reflectance& source, const std::vector<ptm::Vec3>& lights, int maxBand, const Args& args,
                    Progress& progress, AddAll&& addAll) {
     const std::size_t perRow = lights.size() * std::size_t(source.width()) * 3;
     const int band = int(std::clamp<std::size_t>((std::size_t(16) << 20) / perRow, 1, std::size_t(maxBand)));
@@ -96,30 +60,34 @@ void streamSamples(const Reflectance& source, const std::vector<ptm::Vec3>& ligh
     }
 }
 
-}  // namespace
-
-ptm::Ptm fitPtmTo(const Reflectance& source, ptm::Kind kind, int lightCount, const Args& args) {
+// A fitter of `Options` fed with the source's samples under diskLights(lightCount): the setup
+// fitPtmTo and fitHshTo share. `configure` sets the options particular to the fit.
+template <typename Fitter, typename Options, typename Configure>
+auto fitTo(const ptm::Reflectance& source, int lightCount, const Args& args, const char* what, Configure&& configure) {
     const std::vector<ptm::Vec3> lights = diskLights(lightCount);
-    Progress progress("fitting PTM", args.quiet());
-    ptm::FitOptions options;
-    options.kind = kind;
+    Progress progress(what, args.quiet());
+    Options options;
+    configure(options);
     options.exec.threads = args.threads();
-    ptm::Fitter fitter(source.width(), source.height(), lights, options);
-    streamSamples(source, lights, fitter.bandRows(), args, progress,
+    Fitter fitter(source.width(), source.height(), lights, options);
+    int band = 64;  // rows per batch of samples; a PTM fitter says which bands it accumulates
+    if constexpr (requires { fitter.bandRows(); }) band = fitter.bandRows();
+    streamSamples(source, lights, band, args, progress,
                   [&](const std::vector<ptm::ImageView>& views, int y0) { fitter.addAll(views, y0); });
     return fitter.finish();
 }
 
-ptm::Rti fitHshTo(const Reflectance& source, int order, int lightCount, const Args& args) {
-    const std::vector<ptm::Vec3> lights = diskLights(lightCount);
-    Progress progress("fitting HSH", args.quiet());
-    ptm::HshFitOptions options;
-    options.order = order;
-    options.exec.threads = args.threads();
-    ptm::HshFitter fitter(source.width(), source.height(), lights, options);
-    streamSamples(source, lights, 64, args, progress,
-                  [&](const std::vector<ptm::ImageView>& views, int y0) { fitter.addAll(views, y0); });
-    return fitter.finish().rti;
+}  // namespace
+
+ptm::Ptm fitPtmTo(const ptm::Reflectance& source, ptm::Kind kind, int lightCount, const Args& args) {
+    return fitTo<ptm::Fitter, ptm::FitOptions>(source, lightCount, args, "fitting PTM",
+                                               [&](ptm::FitOptions& o) { o.kind = kind; });
+}
+
+ptm::Rti fitHshTo(const ptm::Reflectance& source, int order, int lightCount, const Args& args) {
+    return fitTo<ptm::HshFitter, ptm::HshFitOptions>(source, lightCount, args, "fitting HSH",
+                                                     [&](ptm::HshFitOptions& o) { o.order = order; })
+        .rti;
 }
 
 }  // namespace ptmkit

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "ptm/error.hpp"
+#include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
 #include "ptm/relight.hpp"
 
@@ -94,7 +95,7 @@ int main(int argc, char** argv) {
             const ptm::Ptm p = ptm::readPtm(a[1]);
             ptm::RelightParams params;
             params.mode = parseMode(a[3]);
-            writePpm(a[4], p.width(), p.height(), ptm::relight8(p, parseLight(a[2]), params));
+            writePpm(a[4], p.width(), p.height(), ptm::relight8(p, parseLight(a[2]), params).pixels);
             return 0;
         }
         return usage();

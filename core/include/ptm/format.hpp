@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "ptm/exec.hpp"
+// The file helpers used to be declared here; included so code written against that still builds.
+#include "ptm/file_io.hpp"
 #include "ptm/model.hpp"
 
 namespace ptm {
@@ -55,14 +57,4 @@ std::vector<std::uint8_t> encodePtm(const Ptm& ptm, const WriteOptions& options 
 /// Writes atomically: to a temporary file in the same folder, then rename. On failure
 /// nothing is left behind and ptm::Error is thrown.
 void writePtm(const std::string& path, const Ptm& ptm, const WriteOptions& options = {});
-
-/// Writes `bytes` to `path` atomically (temporary file + rename). Used by every writer.
-void writeFileAtomically(const std::string& path, std::span<const std::uint8_t> bytes);
-/// Removes the temporary files of the atomic writes in progress, in any thread. Async-signal-safe
-/// (only atomics and unlink): a program calls it from its SIGINT/SIGTERM handler so that an
-/// interrupted write leaves nothing behind (the earlier file at the target path is untouched).
-void removePendingTemporaryFiles() noexcept;
-/// Reads a whole file; throws ptm::Error (naming the file) when it cannot.
-std::vector<std::uint8_t> readFileBytes(const std::string& path);
-
 }  // namespace ptm

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "ptm/fit.hpp"
+#include "ptm/image.hpp"
 #include "ptm/model.hpp"
 
 namespace ptm {
@@ -107,11 +108,7 @@ Vec3 reflectedLight(const Circle& sphere, double hx, double hy, const SphereOpti
 /// An 8-bit RGB picture for checking: the per-pixel maximum of the photos (dimmed), the circle
 /// in green, each found highlight as a red cross labelled with its image index (yellow digits),
 /// rejected images listed nowhere (their indices are reported separately).
-struct RgbImage {
-    int width = 0, height = 0;
-    std::vector<std::uint8_t> pixels;  ///< width·height·3
-};
-RgbImage sphereDiagnostic(std::span<const ImageView> photos, const Circle& sphere,
-                          std::span<const Highlight> highlights);
+Image8 sphereDiagnostic(std::span<const ImageView> photos, const Circle& sphere,
+                        std::span<const Highlight> highlights);
 
 }  // namespace ptm

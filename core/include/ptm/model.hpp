@@ -13,10 +13,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <map>
-#include <new>
 #include <string>
-#include <type_traits>
-#include <utility>
 #include <vector>
 
 namespace ptm {
@@ -61,41 +58,36 @@ struct FileInfo {
     std::size_t fileBytes = 0;               ///< size of the file read
 };
 
-namespace detail {
-/// Zeroed memory for coefficient planes. Blocks of a few MB and more are mapped on 2 MB
-/// boundaries and marked for transparent huge pages: a 2048² LRGB PTM is 151 MB, and faulting it
-/// in 4 KB pages cost more than fitting it (measured: docs/fitting.md). Throws std::bad_alloc.
-void* allocatePlanes(std::size_t bytes);
-void freePlanes(void* p, std::size_t bytes) noexcept;
-}  // namespace detail
+/// Zeroed float memory for coefficient planes, owned (copyable and movable like a vector of
+/// that size). Large blocks are aligned for huge pages and first touched by whoever fills them,
+/// not by the constructor (core/src/model/plane_memory.hpp says why).
+class PlaneStorage {
+public:
+    PlaneStorage() noexcept = default;
+    /// `count` zero floats. Throws std::bad_alloc.
+    explicit PlaneStorage(std::size_t count);
+    PlaneStorage(const PlaneStorage& other);
+    PlaneStorage& operator=(const PlaneStorage& other);
+    PlaneStorage(PlaneStorage&& other) noexcept;
+    PlaneStorage& operator=(PlaneStorage&& other) noexcept;
+    ~PlaneStorage();
 
-/// The allocator of Ptm::Storage. Its memory comes zeroed, so value-initialised floats are not
-/// written again: the pages of a large PTM are first touched by whoever fills them (the fitter,
-/// band by band, beside the decoders), not all at once by the constructor. The one difference
-/// from std::allocator: resize() within the capacity leaves the new elements as the capacity
-/// held them, which is zero unless they were erased before; Ptm never shrinks its storage.
-template <typename T>
-struct PlaneAllocator {
-    using value_type = T;
-    PlaneAllocator() noexcept = default;
-    template <typename U>
-    PlaneAllocator(const PlaneAllocator<U>&) noexcept {}
-    T* allocate(std::size_t n) { return static_cast<T*>(detail::allocatePlanes(n * sizeof(T))); }
-    void deallocate(T* p, std::size_t n) noexcept { detail::freePlanes(p, n * sizeof(T)); }
-    /// Value-initialisation of a trivial type on zeroed memory: nothing to write.
-    template <typename U>
-    void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
-        if constexpr (std::is_trivially_default_constructible_v<U>) ::new (static_cast<void*>(p)) U;
-        else ::new (static_cast<void*>(p)) U();
-    }
-    template <typename U, typename... Args>
-    void construct(U* p, Args&&... args) {
-        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-    }
-    template <typename U>
-    bool operator==(const PlaneAllocator<U>&) const noexcept {
-        return true;
-    }
+    std::size_t size() const noexcept { return size_; }
+    bool empty() const noexcept { return size_ == 0; }
+    float* data() noexcept { return data_; }
+    const float* data() const noexcept { return data_; }
+    float& operator[](std::size_t i) noexcept { return data_[i]; }
+    float operator[](std::size_t i) const noexcept { return data_[i]; }
+    float* begin() noexcept { return data_; }
+    float* end() noexcept { return data_ + size_; }
+    const float* begin() const noexcept { return data_; }
+    const float* end() const noexcept { return data_ + size_; }
+    /// Same size and the same values.
+    bool operator==(const PlaneStorage& other) const noexcept;
+
+private:
+    float* data_ = nullptr;
+    std::size_t size_ = 0;
 };
 
 /// A PTM image: width x height pixels, each holding planeCount(kind) float coefficients
@@ -104,7 +96,7 @@ struct PlaneAllocator {
 class Ptm {
 public:
     /// Plane storage: all planes, plane after plane.
-    using Storage = std::vector<float, PlaneAllocator<float>>;
+    using Storage = PlaneStorage;
 
     Ptm() = default;
     /// Zero-initialised PTM. Throws ptm::Error when width/height are not in 1..kMaxDimension.

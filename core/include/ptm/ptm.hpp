@@ -10,13 +10,16 @@
 #include "ptm/model.hpp"
 
 #include "ptm/coeff_image.hpp"
+#include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
+#include "ptm/image.hpp"
 #include "ptm/rti.hpp"
 
 #include "ptm/fit.hpp"
 #include "ptm/lights.hpp"
 
 #include "ptm/relight.hpp"
+#include "ptm/reflectance.hpp"
 #include "ptm/render.hpp"
 
 #include "ptm/basis.hpp"

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "ptm/exec.hpp"
+#include "ptm/image.hpp"
 #include "ptm/model.hpp"
 
 namespace ptm {
@@ -56,8 +57,8 @@ void relight(const CoeffView& coeffs, Vec3 light, const RelightParams& params, R
 void relight(const CoeffView& coeffs, Vec3 light, const RelightParams& params, RgbBuffer<std::uint8_t> out,
              const Exec& exec = {});
 
-/// Convenience: relit 8-bit RGB image of a Ptm, w*h*3 bytes, top row first.
-std::vector<std::uint8_t> relight8(const Ptm& ptm, Vec3 light, const RelightParams& params = {},
+/// Convenience: relit 8-bit RGB image of a Ptm, the size of the Ptm.
+Image8 relight8(const Ptm& ptm, Vec3 light, const RelightParams& params = {},
                                    const Exec& exec = {});
 /// Convenience: relit float RGB image, w*h*3 floats.
 std::vector<float> relightFloat(const Ptm& ptm, Vec3 light, const RelightParams& params = {},

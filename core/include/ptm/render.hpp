@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "ptm/exec.hpp"
+#include "ptm/image.hpp"
 #include "ptm/model.hpp"
 
 namespace ptm {
@@ -23,13 +24,12 @@ struct SphereRender {
 /// frame (tangent = direction of increasing texture x, bitangent = texture up, normal), so opposite
 /// sides of the sphere see opposite light directions. Fragments facing away from the light are black,
 /// and the shading fades to black smoothly as N.L goes from 0.2 to 0 (the terminator).
-/// Returns size*size*3 bytes, RGB, top row first. Texture lookups are bilinear and wrap around.
-std::vector<std::uint8_t> renderSpherePtm(const Ptm& texture, Vec3 worldLight, const SphereRender& opts = {},
-                                          const Exec& exec = {});
+/// Returns a size x size image. Texture lookups are bilinear and wrap around.
+Image8 renderSpherePtm(const Ptm& texture, Vec3 worldLight, const SphereRender& opts = {}, const Exec& exec = {});
 
 /// The same sphere with a conventional texture: the PTM relit once at `bakedLight` (its lighting
 /// baked in, like a photograph), then shaded by the sphere's geometry, max(0, N.L) / bakedLight.z.
-std::vector<std::uint8_t> renderSphereConventional(const Ptm& texture, Vec3 bakedLight, Vec3 worldLight,
-                                                   const SphereRender& opts = {}, const Exec& exec = {});
+Image8 renderSphereConventional(const Ptm& texture, Vec3 bakedLight, Vec3 worldLight, const SphereRender& opts = {},
+                                const Exec& exec = {});
 
 }  // namespace ptm

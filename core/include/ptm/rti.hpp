@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "ptm/exec.hpp"
+#include "ptm/image.hpp"
 #include "ptm/model.hpp"
 #include "ptm/relight.hpp"
 
@@ -66,8 +67,8 @@ std::vector<float> rtiNormals(const Rti& rti, const Exec& exec = {});
 
 /// Relit image, w*h*3 floats (R, G, B), each band clamp(sum_t value_t * H_t, 0, 1), top row first.
 std::vector<float> relightRtiFloat(const Rti& rti, Vec3 light, const Exec& exec = {});
-/// Relit 8-bit image, w*h*3 bytes: the float result * 255 rounded half up.
-std::vector<std::uint8_t> relightRti8(const Rti& rti, Vec3 light, const Exec& exec = {});
+/// Relit 8-bit image: the float result * 255 rounded half up.
+Image8 relightRti8(const Rti& rti, Vec3 light, const Exec& exec = {});
 
 /// Relit image in `params.mode` (docs/relighting.md, "HSH .rti images"), w*h*3 floats, top row
 /// first, clamped to [0, 1] after the mode's arithmetic (a 1-band file repeats its band in R, G, B).
@@ -78,7 +79,7 @@ std::vector<std::uint8_t> relightRti8(const Rti& rti, Vec3 light, const Exec& ex
 /// malformed Rti.
 std::vector<float> relightRtiFloat(const Rti& rti, Vec3 light, const RelightParams& params, const Exec& exec = {});
 /// The 8-bit image of relightRtiFloat in `params.mode`: float * 255 rounded half up.
-std::vector<std::uint8_t> relightRti8(const Rti& rti, Vec3 light, const RelightParams& params,
+Image8 relightRti8(const Rti& rti, Vec3 light, const RelightParams& params,
                                       const Exec& exec = {});
 
 }  // namespace ptm

@@ -53,10 +53,10 @@ FitEvaluator::FitEvaluator(const Ptm& ptm, std::span<const Vec3> lights, const F
     im->looSse.assign(std::size_t(im->n) * im->h, 0.0);
     im->seen.assign(std::size_t(im->n) * im->h, 0);
     if (errorImage) im->errorSum.assign(ptm.pixelCount(), 0.0f);
-    impl_ = im.release();
+    impl_ = std::move(im);
 }
 
-FitEvaluator::~FitEvaluator() { delete impl_; }
+FitEvaluator::~FitEvaluator() = default;
 
 void FitEvaluator::add(int index, const ImageView& v, int y0) {
     auto& im = *impl_;

@@ -397,15 +397,12 @@ Fitter::Fitter(int width, int height, std::span<const Vec3> lights, FitOptions o
     impl->bandRows = std::max(1, std::min(height, kBandPixels / width));
     impl->bands.resize(std::size_t((height + impl->bandRows - 1) / impl->bandRows));
     impl->seen.assign(std::size_t(n) * height, 0);
-    impl_ = impl.release();
+    impl_ = std::move(impl);
 }
 
-Fitter::~Fitter() { delete impl_; }
-Fitter::Fitter(Fitter&& o) noexcept : impl_(o.impl_) { o.impl_ = nullptr; }
-Fitter& Fitter::operator=(Fitter&& o) noexcept {
-    std::swap(impl_, o.impl_);
-    return *this;
-}
+Fitter::~Fitter() = default;
+Fitter::Fitter(Fitter&&) noexcept = default;
+Fitter& Fitter::operator=(Fitter&&) noexcept = default;
 
 int Fitter::bandRows() const noexcept { return impl_->bandRows; }
 int Fitter::width() const noexcept { return impl_->width; }

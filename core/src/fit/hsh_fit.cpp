@@ -472,15 +472,12 @@ HshFitter::HshFitter(int width, int height, std::span<const Vec3> lights, HshFit
     impl->design = hshDesign(checked, impl->terms);
     impl->words = (n + 63) / 64;
     impl->seen.assign(std::size_t(n) * height, 0);
-    impl_ = impl.release();
+    impl_ = std::move(impl);
 }
 
-HshFitter::~HshFitter() { delete impl_; }
-HshFitter::HshFitter(HshFitter&& o) noexcept : impl_(o.impl_) { o.impl_ = nullptr; }
-HshFitter& HshFitter::operator=(HshFitter&& o) noexcept {
-    std::swap(impl_, o.impl_);
-    return *this;
-}
+HshFitter::~HshFitter() = default;
+HshFitter::HshFitter(HshFitter&&) noexcept = default;
+HshFitter& HshFitter::operator=(HshFitter&&) noexcept = default;
 int HshFitter::width() const noexcept { return impl_->width; }
 int HshFitter::height() const noexcept { return impl_->height; }
 int HshFitter::terms() const noexcept { return impl_->terms; }
@@ -529,9 +526,9 @@ HshEvaluator::HshEvaluator(const Rti& rti, std::span<const Vec3> lights, const H
     impl->rowSse.assign(checked.size() * std::size_t(rti.height), 0.0);
     impl->seen.assign(checked.size() * std::size_t(rti.height), 0);
     if (errorImage) impl->errorSum.assign(rti.pixelCount(), 0.0f);
-    impl_ = impl.release();
+    impl_ = std::move(impl);
 }
-HshEvaluator::~HshEvaluator() { delete impl_; }
+HshEvaluator::~HshEvaluator() = default;
 
 void HshEvaluator::add(int index, const ImageView& v, int y0) {
     auto& im = *impl_;

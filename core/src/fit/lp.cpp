@@ -7,6 +7,7 @@
 #include <string>
 
 #include "ptm/error.hpp"
+#include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
 #include "ptm/lights.hpp"
 

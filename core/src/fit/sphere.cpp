@@ -177,13 +177,13 @@ namespace {
 // 3×5 digit glyphs, one row per 3-bit group (top row first).
 constexpr std::uint16_t kDigits[10] = {075557, 026227, 071747, 071717, 055711, 074717, 074757, 071111, 075757, 075717};
 
-void putPixel(RgbImage& im, int x, int y, std::uint8_t r, std::uint8_t g, std::uint8_t b) {
+void putPixel(Image8& im, int x, int y, std::uint8_t r, std::uint8_t g, std::uint8_t b) {
     if (x < 0 || y < 0 || x >= im.width || y >= im.height) return;
     auto* p = im.pixels.data() + (std::size_t(y) * im.width + x) * 3;
     p[0] = r, p[1] = g, p[2] = b;
 }
 
-void drawNumber(RgbImage& im, int x, int y, int value, int scale) {
+void drawNumber(Image8& im, int x, int y, int value, int scale) {
     const std::string s = std::to_string(value);
     for (std::size_t d = 0; d < s.size(); ++d) {
         const std::uint16_t glyph = kDigits[s[d] - '0'];
@@ -198,9 +198,9 @@ void drawNumber(RgbImage& im, int x, int y, int value, int scale) {
 
 }  // namespace
 
-RgbImage sphereDiagnostic(std::span<const ImageView> photos, const Circle& s, std::span<const Highlight> highlights) {
+Image8 sphereDiagnostic(std::span<const ImageView> photos, const Circle& s, std::span<const Highlight> highlights) {
     if (photos.empty()) throw Error("no photos for the diagnostic picture");
-    RgbImage im;
+    Image8 im;
     im.width = photos[0].width, im.height = photos[0].height;
     im.pixels.assign(std::size_t(im.width) * im.height * 3, 0);
     std::vector<float> rgb(std::size_t(im.width) * 3);

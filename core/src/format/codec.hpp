@@ -12,6 +12,7 @@
 
 #include "ptm/error.hpp"
 #include "ptm/exec.hpp"
+#include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
 
 namespace ptm::detail {

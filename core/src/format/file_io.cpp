@@ -13,6 +13,7 @@
 
 #include "ptm/error.hpp"
 #include "format/codec.hpp"
+#include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
 
 namespace ptm {

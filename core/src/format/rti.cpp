@@ -9,6 +9,7 @@
 #include "format/codec.hpp"
 #include "format/text.hpp"
 #include "parallel/parallel.hpp"
+#include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
 
 namespace ptm {
@@ -134,11 +135,11 @@ std::vector<float> relightRtiFloat(const Rti& rti, Vec3 light, const Exec& exec)
     return out;
 }
 
-std::vector<std::uint8_t> relightRti8(const Rti& rti, Vec3 light, const Exec& exec) {
+Image8 relightRti8(const Rti& rti, Vec3 light, const Exec& exec) {
     const std::vector<float> f = relightRtiFloat(rti, light, exec);
-    std::vector<std::uint8_t> out(f.size());
+    Image8 out(rti.width, rti.height);
     detail::parallelFor(std::int64_t(f.size()), 1 << 16, exec, [&](std::int64_t begin, std::int64_t end) {
-        for (std::int64_t k = begin; k < end; ++k) out[k] = std::uint8_t(f[k] * 255.0f + 0.5f);
+        for (std::int64_t k = begin; k < end; ++k) out.pixels[k] = std::uint8_t(f[k] * 255.0f + 0.5f);
     });
     return out;
 }

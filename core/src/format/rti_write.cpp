@@ -7,6 +7,7 @@
 #include "format/codec.hpp"
 #include "format/text.hpp"
 #include "ptm/error.hpp"
+#include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
 #include "ptm/rti.hpp"
 

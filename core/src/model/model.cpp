@@ -5,11 +5,13 @@
 #include <cstdlib>
 #include <new>
 #include <string>
+#include <utility>
 
 #ifdef __linux__
 #include <sys/mman.h>
 #endif
 
+#include "model/plane_memory.hpp"
 #include "ptm/error.hpp"
 
 namespace ptm {
@@ -79,13 +81,45 @@ void freePlanes(void* p, std::size_t bytes) noexcept {
 
 }  // namespace detail
 
+PlaneStorage::PlaneStorage(std::size_t count)
+    : data_(count ? static_cast<float*>(detail::allocatePlanes(count * sizeof(float))) : nullptr), size_(count) {}
+
+PlaneStorage::PlaneStorage(const PlaneStorage& other) : PlaneStorage(other.size_) {
+    std::copy_n(other.data_, size_, data_);
+}
+
+PlaneStorage& PlaneStorage::operator=(const PlaneStorage& other) {
+    if (this != &other) *this = PlaneStorage(other);
+    return *this;
+}
+
+PlaneStorage::PlaneStorage(PlaneStorage&& other) noexcept
+    : data_(std::exchange(other.data_, nullptr)), size_(std::exchange(other.size_, 0)) {}
+
+PlaneStorage& PlaneStorage::operator=(PlaneStorage&& other) noexcept {
+    if (this != &other) {
+        if (data_) detail::freePlanes(data_, size_ * sizeof(float));
+        data_ = std::exchange(other.data_, nullptr);
+        size_ = std::exchange(other.size_, 0);
+    }
+    return *this;
+}
+
+PlaneStorage::~PlaneStorage() {
+    if (data_) detail::freePlanes(data_, size_ * sizeof(float));
+}
+
+bool PlaneStorage::operator==(const PlaneStorage& other) const noexcept {
+    return size_ == other.size_ && std::equal(begin(), end(), other.begin());
+}
+
 Ptm::Ptm(int width, int height, Kind kind) : width_(width), height_(height), kind_(kind) {
     if (width < 1 || height < 1 || width > kMaxDimension || height > kMaxDimension)
         throw Error("PTM size " + std::to_string(width) + "x" + std::to_string(height) + " is outside 1.." +
                         std::to_string(kMaxDimension),
                     {}, "size");
-    // Zero from the allocator (see PlaneAllocator): the pages are touched when first written.
-    data_.resize(pixelCount() * std::size_t(planeCount(kind)));
+    // Zero from the allocator (see plane_memory.hpp): the pages are touched when first written.
+    data_ = PlaneStorage(pixelCount() * std::size_t(planeCount(kind)));
 }
 
 CoeffView CoeffView::of(const Ptm& p) {

@@ -167,10 +167,9 @@ void relight(const CoeffView& coeffs, Vec3 light, const RelightParams& params, R
     detail::relightAny(coeffs, light, params, out, exec);
 }
 
-std::vector<std::uint8_t> relight8(const Ptm& ptm, Vec3 light, const RelightParams& params, const Exec& exec) {
-    std::vector<std::uint8_t> out(ptm.pixelCount() * 3);
-    relight(CoeffView::of(ptm), light, params, RgbBuffer<std::uint8_t>{out.data(), std::ptrdiff_t(ptm.width()) * 3},
-            exec);
+Image8 relight8(const Ptm& ptm, Vec3 light, const RelightParams& params, const Exec& exec) {
+    Image8 out(ptm.width(), ptm.height());
+    relight(CoeffView::of(ptm), light, params, RgbBuffer<std::uint8_t>{out.pixels.data(), out.rowStride()}, exec);
     return out;
 }
 

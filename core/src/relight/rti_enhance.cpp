@@ -95,10 +95,10 @@ std::vector<float> relightRtiFloat(const Rti& rti, Vec3 light, const RelightPara
     return out;
 }
 
-std::vector<std::uint8_t> relightRti8(const Rti& rti, Vec3 light, const RelightParams& params, const Exec& exec) {
+Image8 relightRti8(const Rti& rti, Vec3 light, const RelightParams& params, const Exec& exec) {
     const std::vector<float> f = relightRtiFloat(rti, light, params, exec);
-    std::vector<std::uint8_t> out(f.size());
-    for (std::size_t k = 0; k < f.size(); ++k) out[k] = std::uint8_t(f[k] * 255.0f + 0.5f);
+    Image8 out(rti.width, rti.height);
+    for (std::size_t k = 0; k < f.size(); ++k) out.pixels[k] = std::uint8_t(f[k] * 255.0f + 0.5f);
     return out;
 }
 

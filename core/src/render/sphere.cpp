@@ -67,15 +67,15 @@ bool fragmentAt(int px, int py, const Ptm& t, const SphereRender& o, SphereFragm
 }
 
 template <class Shade>
-std::vector<std::uint8_t> renderSphere(const Ptm& t, const SphereRender& o, const Exec& exec, Shade shade) {
+Image8 renderSphere(const Ptm& t, const SphereRender& o, const Exec& exec, Shade shade) {
     if (t.empty()) throw Error("cannot render an empty PTM", {}, "texture");
     if (o.size < 1 || o.size > 16384) throw Error("sphere size must be 1..16384", {}, "size");
-    std::vector<std::uint8_t> img(std::size_t(o.size) * o.size * 3);
+    Image8 img(o.size, o.size);
     detail::parallelFor(o.size, 16, exec, [&](std::int64_t y0, std::int64_t y1) {
         std::vector<float> coeffs(std::size_t(t.planes()));
         for (int py = int(y0); py < int(y1); ++py)
             for (int px = 0; px < o.size; ++px) {
-                std::uint8_t* out = &img[(std::size_t(py) * o.size + px) * 3];
+                std::uint8_t* out = &img.pixels[(std::size_t(py) * o.size + px) * 3];
                 SphereFragment f;
                 float rgb[3] = {o.background.x, o.background.y, o.background.z};
                 if (fragmentAt(px, py, t, o, f)) {
@@ -90,8 +90,7 @@ std::vector<std::uint8_t> renderSphere(const Ptm& t, const SphereRender& o, cons
 
 }  // namespace
 
-std::vector<std::uint8_t> renderSpherePtm(const Ptm& texture, Vec3 worldLight, const SphereRender& opts,
-                                          const Exec& exec) {
+Image8 renderSpherePtm(const Ptm& texture, Vec3 worldLight, const SphereRender& opts, const Exec& exec) {
     const Vec3 l = normalized(worldLight);
     return renderSphere(texture, opts, exec, [&](const SphereFragment& f, const float* c, float rgb[3]) {
         const float facing = dot(l, f.n);
@@ -107,8 +106,8 @@ std::vector<std::uint8_t> renderSpherePtm(const Ptm& texture, Vec3 worldLight, c
     });
 }
 
-std::vector<std::uint8_t> renderSphereConventional(const Ptm& texture, Vec3 bakedLight, Vec3 worldLight,
-                                                   const SphereRender& opts, const Exec& exec) {
+Image8 renderSphereConventional(const Ptm& texture, Vec3 bakedLight, Vec3 worldLight, const SphereRender& opts,
+                                const Exec& exec) {
     const Vec3 l = normalized(worldLight), baked = normalized(bakedLight);
     if (baked.z <= 0.05f) throw Error("the baked light must be above the surface (z > 0.05)", {}, "bakedLight");
     return renderSphere(texture, opts, exec, [&](const SphereFragment& f, const float* c, float rgb[3]) {

@@ -15,6 +15,7 @@
 #include <memory>
 #include <vector>
 
+#include "model/plane_memory.hpp"
 #include "ptm/basis.hpp"
 #include "ptm/exec.hpp"
 #include "search/spectral.hpp"

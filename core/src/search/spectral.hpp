@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "model/plane_memory.hpp"
 #include "ptm/basis.hpp"
 #include "ptm/exec.hpp"
 #include "search/fft.hpp"

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "model/plane_memory.hpp"
 #include "ptm/basis.hpp"
 #include "ptm/synth.hpp"
 

@@ -1,6 +1,8 @@
 // Synthetic inputs shared by the module's tests and the generator of the samples' inputs
 // (misc/make_sample_inputs.cpp): a smooth PTM with a colour pattern, a 12-light rig, and a
-// rendered chrome sphere.
+// rendered chrome sphere. Kept in the module, not in ptmkit_test_support (tests/support): the
+// module also builds inside an OpenCV source tree without ptmkit's tests/, and its sample-input
+// generator ships with it; these makers speak cv::Mat and cv::RNG, the library speaks ptm::Ptm.
 #pragma once
 
 #include <cmath>

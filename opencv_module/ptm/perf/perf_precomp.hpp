@@ -35,7 +35,7 @@ inline PtmPair makePtmPair(int size, ::ptm::Kind kind = ::ptm::Kind::Lrgb) {
     PtmPair p;
     const int channels = ::ptm::planeCount(kind);
     const cv::Mat generated = cv::ptm::synthetic::syntheticCoeffs(cv::Size(size, size), channels, 3);
-    p.matMemory.resize(generated.total() * std::size_t(channels));
+    p.matMemory = ::ptm::Ptm::Storage(generated.total() * std::size_t(channels));
     p.mat = cv::Mat(generated.size(), generated.type(), p.matMemory.data());
     generated.copyTo(p.mat);
     p.core = ::ptm::Ptm(size, size, kind);

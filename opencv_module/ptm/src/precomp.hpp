@@ -43,7 +43,7 @@ auto callCore(const Where& where, F&& f) -> decltype(f()) {
 core::Kind coeffKind(const Mat& coeffs, const char* name);
 /// A no-copy view of a coefficient Mat (any ROI): Mat channel c holds core plane planeOfChannel(c).
 core::CoeffView coeffView(const Mat& coeffs, const char* name);
-/// The core plane held by Mat channel c (the colour parts are BGR in Mats, RGB in core). The
+/// The core plane held by Mat channel c (the color parts are BGR in Mats, RGB in core). The
 /// permutation is its own inverse: it also gives the Mat channel of core plane c.
 int planeOfChannel(core::Kind kind, int c);
 /// Copies a core PTM into dst as CV_32FC(9) / CV_32FC(18) with the Mat channel order.

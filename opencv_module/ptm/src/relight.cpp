@@ -92,7 +92,7 @@ void computeNormals(InputArray coeffs, OutputArray normals) {
     normals.create(src.size(), CV_32FC3);
     Mat out = normals.getMat();
     core::RgbBuffer<float> rows = bgrRows<float>(out);
-    rows.bgr = false;  // normals are vectors (x, y, z), not colours
+    rows.bgr = false;  // normals are vectors (x, y, z), not colors
     detail::callCore(CV_PTM_HERE, [&] { core::computeNormals(view, rows, detail::exec()); });
 }
 

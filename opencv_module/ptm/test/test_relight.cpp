@@ -12,7 +12,7 @@ namespace {
 Mat coreRelight8(const ::ptm::Ptm& p, const Vec3f& l, ::ptm::RelightMode mode) {
     ::ptm::RelightParams params;
     params.mode = mode;
-    const std::vector<std::uint8_t> rgb = ::ptm::relight8(p, {l[0], l[1], l[2]}, params);
+    const std::vector<std::uint8_t> rgb = ::ptm::relight8(p, {l[0], l[1], l[2]}, params).pixels;
     Mat m(p.height(), p.width(), CV_8UC3, const_cast<std::uint8_t*>(rgb.data())), bgr;
     cvtColor(m, bgr, COLOR_RGB2BGR);
     return bgr;

@@ -27,7 +27,7 @@ int main() {
                 p.at(5, x, y) = 1.0f;
                 for (int c = 0; c < 3; ++c) p.at(ptm::lrgbColourPlane(c), x, y) = 0.5f;
             }
-        const std::vector<std::uint8_t> rgb = ptm::relight8(p, {0, 0, 1});
+        const std::vector<std::uint8_t> rgb = ptm::relight8(p, {0, 0, 1}).pixels;
         if (rgb.size() != 8 * 4 * 3 || rgb[0] != 128) {
             std::fprintf(stderr, "core relight gave %d\n", rgb.empty() ? -1 : int(rgb[0]));
             return 1;

@@ -28,7 +28,7 @@ converts between cv::Mat and the core's types and reports every failure as a cv:
   N lights is an N×3 (or N×1 3-channel) `CV_32F` matrix; every function normalises the rows itself.
 - **Images** are 8U, 16U or 32F with 1 or 3 channels, **BGR** like the rest of OpenCV. 8-bit samples
   map to [0,1] by /255, 16-bit by /65535, float samples are taken as they are.
-- **Coefficients** are in the core's float units (the .ptm file's value / 255: colour in [0,1], and
+- **Coefficients** are in the core's float units (the .ptm file's value / 255: color in [0,1], and
   L ≈ 1 for a fully lit matte pixel). A PTM is one `CV_32FC(9)` Mat for LRGB PTMs
   (channels a0..a5, then B, G, R) or one `CV_32FC(18)` Mat for RGB PTMs (a0..a5 of B, then of G,
   then of R). Rows are top first (the .ptm file's bottom-up storage is handled when reading/writing).

@@ -14,8 +14,8 @@ namespace ptm {
 /** @brief Fits a PTM to photographs of a scene taken under known lights @cite Malzbender2001.
 
 Per pixel, the biquadratic is fitted by linear least squares (the design matrix depends only on the
-lights, so its pseudo-inverse is computed once). For LRGB, colour and polynomial are the exact
-optimum of the product model, the colour scaled so that the mean of L over the lights is 1.
+lights, so its pseudo-inverse is computed once). For LRGB, color and polynomial are the exact
+optimum of the product model, the color scaled so that the mean of L over the lights is 1.
 
 @param images N >= 6 images of the same size and type: 8U, 16U or 32F, 1 or 3 channels (BGR).
 @param lightDirs N×3 (or N×1 3-channel) `CV_32F`: row i is the light of image i (x right, y up,

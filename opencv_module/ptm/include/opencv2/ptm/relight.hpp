@@ -13,10 +13,10 @@ namespace ptm {
 
 /// Rendering modes of relight (those of RTIViewer).
 enum RelightMode {
-    RELIGHT_DEFAULT = 0,    ///< colour · L(lu, lv) for LRGB, L_c(lu, lv) per channel for RGB
+    RELIGHT_DEFAULT = 0,    ///< color · L(lu, lv) for LRGB, L_c(lu, lv) per channel for RGB
     RELIGHT_DIFFUSE_GAIN,   ///< Malzbender's diffuse gain @cite Malzbender2001 (RelightParams::gain)
     RELIGHT_SPECULAR,       ///< Blinn-Phong highlight from the per-pixel normal (kd, ks, exponent)
-    RELIGHT_NORMALS,        ///< the normal map as a colour image: B, G, R = (z + 1)/2, (y + 1)/2, (x + 1)/2
+    RELIGHT_NORMALS,        ///< the normal map as a color image: B, G, R = (z + 1)/2, (y + 1)/2, (x + 1)/2
 };
 
 /// Parameters of the enhancement modes; every value must be finite, the exponent >= 0.

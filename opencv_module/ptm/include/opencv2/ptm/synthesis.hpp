@@ -23,9 +23,9 @@ enum SynthesisSearch {
 };
 /// The space pixels are compared in.
 enum SynthesisFeatureSpace {
-    FEATURE_ORTHONORMAL = 0,  ///< polynomial in an orthonormal basis (+ weighted colour for LRGB)
-    FEATURE_RAW = 1,          ///< the raw a0..a5 (+ colour): the paper's counter-example
-    FEATURE_APPEARANCE = 2,   ///< per colour channel the function colour·L in the basis (18 values)
+    FEATURE_ORTHONORMAL = 0,  ///< polynomial in an orthonormal basis (+ weighted color for LRGB)
+    FEATURE_RAW = 1,          ///< the raw a0..a5 (+ color): the paper's counter-example
+    FEATURE_APPEARANCE = 2,   ///< per color channel the function color·L in the basis (18 values)
 };
 /// Orthonormal basis of the polynomial space.
 enum SynthesisBasis {
@@ -50,10 +50,10 @@ struct CV_EXPORTS_W_SIMPLE SynthesisParams {
     CV_PROP_RW bool wrapExample = false;  ///< candidate blocks may wrap around the example's edges
     CV_PROP_RW int featureSpace = FEATURE_ORTHONORMAL;  ///< a #SynthesisFeatureSpace
     CV_PROP_RW int basis = BASIS_LEGENDRE;  ///< a #SynthesisBasis (the engine's default, measured better)
-    /// Weight of the colour part of LRGB features (1: a colour difference counts like the same
+    /// Weight of the color part of LRGB features (1: a color difference counts like the same
     /// difference of appearance under a uniform unit light).
     CV_PROP_RW double colorWeight = 1.0;
-    CV_PROP_RW bool canonicalSplit = true;  ///< normalise each LRGB pixel's (L, colour) split first
+    CV_PROP_RW bool canonicalSplit = true;  ///< normalise each LRGB pixel's (L, color) split first
     /// Exclude candidates that continue a neighbour's source position (within verbatimRadius
     /// pixels), and accept errors up to errorFloor · overlap pixels · the example's variance, so
     /// the output does not become long verbatim copies of the example.
@@ -70,7 +70,7 @@ The same inputs and seed give the same output on any number of threads.
 @param example `CV_32FC(9)` or `CV_32FC(18)` coefficients, at least blockSize in each dimension.
 @param size size of the result.
 @param result coefficients of the same type as `example`. LRGB pixels come out in the canonical
-(L, colour) split; they relight like the example's pixels they were copied from.
+(L, color) split; they relight like the example's pixels they were copied from.
 @param params synthesis parameters.
 @param map optional: `CV_32FC2` of `size`, per output pixel the (x, y) of the example pixel it was
 taken from (for blended seams, the source with the largest weight).

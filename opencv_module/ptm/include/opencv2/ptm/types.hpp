@@ -13,8 +13,8 @@ namespace ptm {
 
 /// What each pixel of a PTM holds (the coefficient Mat's channel count follows from it).
 enum PtmFormat {
-    PTM_LRGB = 0,  ///< one luminance polynomial + an unscaled colour: CV_32FC(9), a0..a5, B, G, R
-    PTM_RGB = 1,   ///< one polynomial per colour channel: CV_32FC(18), a0..a5 of B, of G, of R
+    PTM_LRGB = 0,  ///< one luminance polynomial + an unscaled color: CV_32FC(9), a0..a5, B, G, R
+    PTM_RGB = 1,   ///< one polynomial per color channel: CV_32FC(18), a0..a5 of B, of G, of R
 };
 
 //! @}

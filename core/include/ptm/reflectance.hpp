@@ -1,0 +1,80 @@
+#pragma once
+/// @file reflectance.hpp
+/// A reflectance texture that is either a PTM or an HSH RTI, behind one interface: what a
+/// program that only relights, samples or passes coefficients on needs, whatever the file.
+/// The OIIO plugin and the ptmkit tool open every `.ptm`/`.rti` through it.
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "ptm/exec.hpp"
+#include "ptm/image.hpp"
+#include "ptm/model.hpp"
+#include "ptm/relight.hpp"
+#include "ptm/rti.hpp"
+
+namespace ptm {
+
+/// Which reflectance file a buffer holds.
+enum class ReflectanceFormat { Unknown, Ptm, Rti };
+
+/// A cheap look at a file's first bytes (a few KB are enough): a PTM starts with its version
+/// line "PTM_1.x", an HSH RTI with '#' comment lines and then the type line "3" (a UTF-8 BOM is
+/// skipped). Unknown when neither; the readers then say what is wrong.
+ReflectanceFormat sniffReflectance(std::string_view head);
+
+/// A PTM or an HSH RTI. Immutable once made, so const members may be called from many threads.
+class Reflectance {
+public:
+    /// Takes the PTM; throws ptm::Error (naming `name`, the file it came from) for an empty one.
+    explicit Reflectance(Ptm ptm, const std::string& name = {});
+    /// Takes the RTI; throws ptm::Error (naming `name`) unless it has 1 or 3 bands of 1, 4 or 9
+    /// terms and its sizes agree.
+    explicit Reflectance(Rti rti, const std::string& name = {});
+
+    /// Decodes a `.ptm` or `.rti` held in memory, sniffed from its first bytes (`name` ending in
+    /// ".rti" decides when they say neither). Throws ptm::Error naming `name`.
+    static Reflectance decode(std::span<const std::uint8_t> bytes, const std::string& name = "<memory>",
+                              const Exec& exec = {});
+    /// Reads a `.ptm` or `.rti` file, sniffed like decode().
+    static Reflectance read(const std::string& path, const Exec& exec = {});
+
+    bool isPtm() const noexcept { return ptm_ != nullptr; }
+    bool isRti() const noexcept { return rti_ != nullptr; }
+    /// The PTM or the RTI held (nullptr for the other kind).
+    const Ptm* ptm() const noexcept { return ptm_.get(); }
+    const Rti* rti() const noexcept { return rti_.get(); }
+
+    int width() const noexcept;
+    int height() const noexcept;
+
+    /// The relit image, as relight8 / relightRti8 give it.
+    Image8 relight8(Vec3 light, const RelightParams& params = {}, const Exec& exec = {}) const;
+    /// The relit float RGB image, w*h*3 in [0, 1], as relightFloat / relightRtiFloat give it.
+    std::vector<float> relightFloat(Vec3 light, const RelightParams& params = {}, const Exec& exec = {}) const;
+    /// The unclamped RGB function of rows [y0, y1) under `light` into out[(y1 - y0) * width * 3]
+    /// (what a fit to this texture must see, not its clipped rendering); a 1-band RTI repeats its
+    /// band. Throws ptm::Error for rows outside 0..height.
+    void sample(Vec3 light, int y0, int y1, float* out) const;
+    /// Per-pixel unit normals, w*h*3 floats: computeNormals or rtiNormals.
+    std::vector<float> normals(const Exec& exec = {}) const;
+
+    /// The coefficient image (ptm/coeff_image.hpp): one float channel per plane, named
+    /// coeffChannelNames(kind) for a PTM, rtiChannelNames(bands, terms) for a 3-band RTI.
+    int coefficientChannels() const noexcept;
+    std::vector<std::string> coefficientChannelNames() const;
+    /// Rows [y0, y1) of the coefficient image, interleaved: out[r * rowStride + x * channels + c].
+    void coefficientRows(int y0, int y1, float* out, std::ptrdiff_t rowStride) const;
+
+private:
+    // Shared, not copied: the texture never changes, so copies of a Reflectance may share it.
+    std::shared_ptr<const Ptm> ptm_;
+    std::shared_ptr<const Rti> rti_;
+};
+
+}  // namespace ptm
