@@ -21,6 +21,39 @@ TEST(Model, ConstructsZeroedPlanes) {
     EXPECT_EQ(p.plane(17)[2 * 5 + 4], 1.5f);
 }
 
+// PlaneStorage behaves like a vector of its size: copies are deep, moves leave the source empty,
+// and blocks large enough for huge pages come zeroed as small ones do.
+TEST(Model, PlaneStorageCopiesDeeplyAndMovesOut) {
+    for (std::size_t n : {std::size_t(0), std::size_t(7), std::size_t(3) << 20}) {
+        PlaneStorage a(n);
+        EXPECT_EQ(a.size(), n);
+        EXPECT_EQ(a.empty(), n == 0);
+        EXPECT_EQ(std::accumulate(a.begin(), a.end(), 0.0f), 0.0f);
+        if (n) a[n - 1] = 5.0f;
+        PlaneStorage b = a;
+        EXPECT_TRUE(b == a);
+        if (n) {
+            EXPECT_NE(b.data(), a.data());
+            b[0] = 1.0f;
+            EXPECT_FALSE(b == a);
+            EXPECT_EQ(a[0], 0.0f);
+        }
+        PlaneStorage c = std::move(a);
+        EXPECT_EQ(c.size(), n);
+        EXPECT_EQ(a.size(), 0u);  // NOLINT(bugprone-use-after-move): moved-from is empty by contract
+        EXPECT_EQ(a.data(), nullptr);
+        a = c;
+        EXPECT_TRUE(a == c);
+        c = std::move(b);
+        EXPECT_EQ(c.size(), n);
+    }
+    Ptm p(3, 2, Kind::Lrgb);
+    p.at(4, 1, 1) = 2.0f;
+    const Ptm q = p;
+    EXPECT_EQ(q.at(4, 1, 1), 2.0f);
+    EXPECT_NE(q.plane(0), p.plane(0));
+}
+
 TEST(Model, RejectsBadSizes) {
     EXPECT_THROW(Ptm(0, 3, Kind::Lrgb), Error);
     EXPECT_THROW(Ptm(3, -1, Kind::Lrgb), Error);
