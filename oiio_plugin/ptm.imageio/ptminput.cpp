@@ -88,7 +88,6 @@ void describeRelit(const ReadOptions& o, OIIO::ImageSpec& spec) {
     if (r.mode != ptm::RelightMode::Normals) spec.attribute("oiio:ColorSpace", "sRGB");
 }
 
-
 /// A decoded file (the core's Reflectance: a PTM or an HSH RTI) and what the options make of
 /// it. Immutable once built, except for the relit image made by the first read.
 class Source {
