@@ -16,6 +16,7 @@
 #include "inputs.hpp"
 #include "image_save.hpp"
 #include "ptm/error.hpp"
+#include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
 #include "ptm/rti.hpp"
 #include "viewer/static_server.hpp"

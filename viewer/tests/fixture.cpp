@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "ptm/error.hpp"
+#include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
 #include "ptm/relight.hpp"
 #include "ptm/rti.hpp"
@@ -138,11 +139,11 @@ int main(int argc, char** argv) {
             params.mode = parseMode(a[3]);
             if (endsWith(a[1], ".rti")) {
                 const ptm::Rti r = ptm::readRti(a[1]);
-                writePpm(a[4], r.width, r.height, ptm::relightRti8(r, parseLight(a[2]), params));
+                writePpm(a[4], r.width, r.height, ptm::relightRti8(r, parseLight(a[2]), params).pixels);
                 return 0;
             }
             const ptm::Ptm p = ptm::readPtm(a[1]);
-            writePpm(a[4], p.width(), p.height(), ptm::relight8(p, parseLight(a[2]), params));
+            writePpm(a[4], p.width(), p.height(), ptm::relight8(p, parseLight(a[2]), params).pixels);
             return 0;
         }
         return usage();
