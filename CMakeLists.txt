@@ -35,7 +35,9 @@ if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter (module ptmkit, Python tests)")
 endif()
 
-foreach(part oiio_plugin opencv_module tools samples viewer)
+# photo_io first: the tool, the samples and the fit tests use it.
+set(PTMKIT_EXPORTS_PHOTO_IO OFF CACHE INTERNAL "ptmkit::photo_io is exported")
+foreach(part photo_io oiio_plugin opencv_module tools samples viewer)
   string(TOUPPER ${part} PART)
   option(PTMKIT_WITH_${PART} "Build ${part}/" ON)
   if(PTMKIT_WITH_${PART} AND EXISTS ${PROJECT_SOURCE_DIR}/${part}/CMakeLists.txt)

@@ -1,4 +1,5 @@
-# Installs a CMake package: find_package(ptmkit) gives ptmkit::core (and ptmkit::opencv_ptm when built);
+# Installs a CMake package: find_package(ptmkit) gives ptmkit::core (and ptmkit::photo_io and
+# ptmkit::opencv_ptm when built);
 # and a pkg-config file for the core (ptmkit.pc), for builds that do not use CMake.
 include(CMakePackageConfigHelpers)
 set(PTMKIT_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/ptmkit)

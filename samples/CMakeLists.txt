@@ -3,6 +3,12 @@ foreach(sample relight_ptm synthesize_ptm)
   add_executable(sample_${sample} ${sample}.cpp)
   target_link_libraries(sample_${sample} PRIVATE ptmkit::core ptmkit_warnings)
 endforeach()
+# Fitting from photos needs ptmkit::photo_io; its test (cli.sample_fit_ptm, tests/cli/) runs it on
+# the capture tests/cli's fixtures photograph.
+if(TARGET ptmkit::photo_io)
+  add_executable(sample_fit_ptm fit_ptm.cpp)
+  target_link_libraries(sample_fit_ptm PRIVATE ptmkit::core ptmkit::photo_io ptmkit_warnings)
+endif()
 
 if(PTMKIT_BUILD_TESTS)
   # Runs the samples on the real tablet when the shared data is present; skipped (exit 77) otherwise.

@@ -28,10 +28,20 @@ foreach(concept model format relight fit basis synth search render)
   ptmkit_add_test_suite(${concept} LABELS core)
 endforeach()
 
-# The fitting suite decodes the real PNG captures with libpng (core itself has no PNG).
-if(TARGET test_fit AND PNG_FOUND)
-  target_link_libraries(test_fit PRIVATE PNG::PNG Eigen3::Eigen)
-  target_compile_definitions(test_fit PRIVATE PTMKIT_TEST_HAVE_PNG=1)
+# The fitting suite decodes the real PNG captures with ptmkit::photo_io (core itself has no PNG).
+if(TARGET test_fit AND TARGET ptmkit::photo_io)
+  target_link_libraries(test_fit PRIVATE ptmkit::photo_io Eigen3::Eigen)
+  target_compile_definitions(test_fit PRIVATE PTMKIT_TEST_HAVE_PHOTO_IO=1)
+endif()
+
+# ptmkit::photo_io's decoders (label photo_io); the tests encode their files with the codec libraries.
+if(TARGET ptmkit::photo_io)
+  find_package(TIFF QUIET)
+  ptmkit_add_test_suite(photo_io LABELS photo_io LIBS ptmkit::photo_io JPEG::JPEG PNG::PNG)
+  if(TIFF_FOUND)
+    target_link_libraries(test_photo_io PRIVATE TIFF::TIFF)
+    target_compile_definitions(test_photo_io PRIVATE PTMKIT_HAVE_TIFF=1)
+  endif()
 endif()
 
 # The kernels compiled per SIMD level define no mergeable symbol another level could pick up.

@@ -18,11 +18,36 @@ file(MAKE_DIRECTORY ${_fixture_dir})
 add_test(NAME cli.fixtures COMMAND ptmkit_cli_fixtures ${_fixture_dir})
 set_tests_properties(cli.fixtures PROPERTIES FIXTURES_SETUP ptmkit_cli LABELS cli)
 
+# samples/fit_ptm on the fixtures' capture (texture.ptm relit at 16 lights): the .lp names the
+# photos. Fitting photos made from a PTM recovers it within the 8-bit rounding: under one level.
+if(TARGET sample_fit_ptm)
+  add_test(NAME cli.sample_fit_ptm
+           COMMAND sample_fit_ptm ${_fixture_dir}/capture/lights.lp ${CMAKE_CURRENT_BINARY_DIR}/sample_fit.ptm)
+  set_tests_properties(cli.sample_fit_ptm PROPERTIES FIXTURES_REQUIRED ptmkit_cli LABELS "cli;samples"
+                       PASS_REGULAR_EXPRESSION "file RMSE: 0\\.[0-9]+ levels")
+endif()
+
 # Where the install tree puts the bridge relative to the binary (tools/ptmkit/CMakeLists.txt).
 file(RELATIVE_PATH _bin_to_lib "/${CMAKE_INSTALL_BINDIR}" "/${CMAKE_INSTALL_LIBDIR}")
 set(_bridge "")
 if(TARGET ptmkit_oiio_bridge)
   set(_bridge "$<TARGET_FILE:ptmkit_oiio_bridge>")
+endif()
+
+# Coefficient EXR/TIFF writers against their reader and `ptmkit info` (a C++ suite built from the
+# tool's own sources: the tool has no library of its own).
+set(_tool_dir ${PROJECT_SOURCE_DIR}/tools/ptmkit)
+add_executable(test_ptmkit_coefficient_files test_coefficient_files.cpp ${_tool_dir}/inputs.cpp
+               ${_tool_dir}/image_save.cpp ${_tool_dir}/cli.cpp ${_tool_dir}/oiio_module.cpp)
+target_include_directories(test_ptmkit_coefficient_files PRIVATE ${_tool_dir})
+target_link_libraries(test_ptmkit_coefficient_files PRIVATE ptmkit_test_common PNG::PNG ${CMAKE_DL_LIBS})
+target_compile_definitions(test_ptmkit_coefficient_files PRIVATE PTMKIT_BIN_TO_LIB="${_bin_to_lib}"
+                           PTMKIT_TOOL="$<TARGET_FILE:ptmkit>")
+add_dependencies(test_ptmkit_coefficient_files ptmkit)
+add_test(NAME cli.coefficient_files COMMAND test_ptmkit_coefficient_files)
+set_tests_properties(cli.coefficient_files PROPERTIES LABELS cli)
+if(TARGET ptmkit_oiio_bridge)  # the module is not beside this test's executable: name it
+  set_tests_properties(cli.coefficient_files PROPERTIES ENVIRONMENT "PTMKIT_OIIO_BRIDGE=$<TARGET_FILE:ptmkit_oiio_bridge>")
 endif()
 
 # test_cli.py: the commands that read PTMs; test_pipeline.py: the ones that make them (fit, lights,

@@ -5,13 +5,20 @@
 //   odd.ptm       LRGB 18x10 (a width JPEG PTMs cannot have)
 //   texture.ptm   LRGB 64x64: a field of bumps (tilted peaks a3, a4) with colour spots, aperiodic
 //                 enough that synthesis has real choices (example of the synth/apply-map tests)
+//   capture/      texture.ptm photographed: photo_<i>.ppm (P6) relit at 16 lights, and lights.lp
+//                 naming them (what samples/fit_ptm fits back)
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <string>
+#include <vector>
 
+#include "ptm/error.hpp"
 #include "ptm/format.hpp"
+#include "ptm/lights.hpp"
 #include "ptm/model.hpp"
+#include "ptm/relight.hpp"
 
 namespace {
 
@@ -54,6 +61,25 @@ void make(const std::string& path, int w, int h, ptm::Kind kind) {
     ptm::writePtm(path, p);
 }
 
+// 16 lights on three rings (elevations 30°, 50°, 70°), each photo the PTM relit to 8 bits.
+void photograph(const ptm::Ptm& p, const std::string& dir) {
+    std::filesystem::create_directories(dir);
+    std::vector<ptm::LightEntry> entries;
+    for (int i = 0; i < 16; ++i) {
+        const double elev = (30.0 + 20.0 * (i % 3)) * M_PI / 180, az = i * 2.399963229728653;
+        const ptm::Vec3 l{float(std::cos(elev) * std::cos(az)), float(std::cos(elev) * std::sin(az)), float(std::sin(elev))};
+        const std::vector<std::uint8_t> rgb = ptm::relight8(p, l);
+        const std::string name = "photo_" + std::to_string(i) + ".ppm";
+        std::FILE* f = std::fopen((dir + "/" + name).c_str(), "wb");
+        if (!f) throw ptm::Error("cannot write", dir + "/" + name);
+        std::fprintf(f, "P6\n%d %d\n255\n", p.width(), p.height());
+        const bool ok = std::fwrite(rgb.data(), 1, rgb.size(), f) == rgb.size();
+        if (std::fclose(f) != 0 || !ok) throw ptm::Error("cannot write", dir + "/" + name);
+        entries.push_back({name, "", l});
+    }
+    ptm::writeLp(dir + "/lights.lp", entries);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -69,6 +95,7 @@ int main(int argc, char** argv) {
         ptm::Ptm texture(64, 64, ptm::Kind::Lrgb);
         fillTexture(texture);
         ptm::writePtm(dir + "/texture.ptm", texture);
+        photograph(texture, dir + "/capture");
     } catch (const std::exception& e) {
         std::fprintf(stderr, "make_fixtures: %s\n", e.what());
         return 1;

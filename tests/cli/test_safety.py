@@ -255,7 +255,7 @@ class Test_safety(Guarded):
             import cv2  # noqa: F401  (only to write JPEG photos; the decoder tests cover JPEG without it)
             import numpy
         except ImportError:
-            self.skipTest("python cv2 not available: corrupt JPEG photos covered by test_ptmkit_image_load")
+            self.skipTest("python cv2 not available: corrupt JPEG photos covered by test_photo_io (tests/photo_io)")
         d = self.path("jpg")
         os.makedirs(d)
         rng = numpy.random.RandomState(3)

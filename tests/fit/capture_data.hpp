@@ -1,15 +1,15 @@
 #pragma once
 // The shared real captures (../shared/data/captures) for the fitting suites: PNG photos decoded
-// with libpng's simplified API, and the 12 lights found on the chrome sphere.
-#ifdef PTMKIT_TEST_HAVE_PNG
-#include <png.h>
-
+// with ptmkit::photo_io, and the 12 lights found on the chrome sphere.
+#ifdef PTMKIT_TEST_HAVE_PHOTO_IO
+#include <cstring>
 #include <string>
 #include <vector>
 
 #include "ptm/error.hpp"
 #include "ptm/fit.hpp"
 #include "ptm/lights.hpp"
+#include "ptm/photo_io/reader.hpp"
 
 namespace capturetest {
 
@@ -19,15 +19,15 @@ struct Photo {
     ptm::ImageView view() const { return ptm::ImageView::packed(rgb.data(), w, h, 3, ptm::SampleType::U8); }
 };
 
+/// An 8-bit photo as packed RGB (gray expanded), as every capture photo and mask is.
 inline Photo readPng(const std::string& path) {
-    png_image img{};
-    img.version = PNG_IMAGE_VERSION;
-    if (!png_image_begin_read_from_file(&img, path.c_str())) throw ptm::Error("cannot read PNG", path);
-    img.format = PNG_FORMAT_RGB;
+    const ptm::photo_io::Image img = ptm::photo_io::loadImage(path);
+    if (img.type != ptm::SampleType::U8) throw ptm::Error("expected an 8-bit photo", path);
     Photo p;
-    p.w = int(img.width), p.h = int(img.height);
-    p.rgb.resize(PNG_IMAGE_SIZE(img));
-    if (!png_image_finish_read(&img, nullptr, p.rgb.data(), 0, nullptr)) throw ptm::Error("cannot decode PNG", path);
+    p.w = img.width, p.h = img.height;
+    p.rgb.resize(std::size_t(p.w) * p.h * 3);
+    for (std::size_t q = 0; q < std::size_t(p.w) * p.h; ++q)
+        for (int k = 0; k < 3; ++k) p.rgb[q * 3 + k] = img.bytes[q * img.channels + (img.channels == 3 ? k : 0)];
     return p;
 }
 

@@ -1,10 +1,10 @@
 // Real captures (../shared/data/captures): chrome-sphere lights, checked against a textbook
 // calibration written independently here and against the matte grey sphere photographed under the
 // same lights, and fits of the objects against the least-squares
-// optimum. Photos are PNG: decoded here with libpng's simplified API.
+// optimum. Photos are PNG, decoded with ptmkit::photo_io (capture_data.hpp).
 #include <gtest/gtest.h>
 
-#ifdef PTMKIT_TEST_HAVE_PNG
+#ifdef PTMKIT_TEST_HAVE_PHOTO_IO
 
 #include <Eigen/Dense>
 #include <cmath>
@@ -410,5 +410,5 @@ TEST(Captures, GraySphereNormalsOfTheFileAreTheModels) {
 }
 
 #else
-TEST(Captures, NeedsLibpng) { GTEST_SKIP() << "built without libpng: the PNG captures cannot be decoded"; }
+TEST(Captures, NeedsPhotoIo) { GTEST_SKIP() << "built without ptmkit::photo_io: the PNG captures cannot be decoded"; }
 #endif

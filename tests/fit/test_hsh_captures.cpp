@@ -3,7 +3,7 @@
 // inside each object's mask, against the float least-squares optima computed here.
 #include <gtest/gtest.h>
 
-#ifdef PTMKIT_TEST_HAVE_PNG
+#ifdef PTMKIT_TEST_HAVE_PHOTO_IO
 
 #include <cmath>
 #include <cstdio>
@@ -135,5 +135,5 @@ TEST(HshCaptures, WrittenFilesMeetTheirTargets) {
 }
 
 #else
-TEST(HshCaptures, NeedsLibpng) { GTEST_SKIP() << "built without libpng: the PNG captures cannot be decoded"; }
+TEST(HshCaptures, NeedsPhotoIo) { GTEST_SKIP() << "built without ptmkit::photo_io: the PNG captures cannot be decoded"; }
 #endif

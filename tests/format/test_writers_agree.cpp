@@ -2,7 +2,7 @@
 // (.ptm RGB, LRGB, JPEG_LRGB; HSH .rti). Each either refuses, naming the plane and the pixel, or
 // writes a file our reader decodes to finite values within the format's step of what was given
 // (clipped values: within the written range). The coefficient EXR/TIFF writers of the tool are
-// held to the same rule in tools/ptmkit/tests/test_coefficient_files.cpp.
+// held to the same rule in tests/cli/test_coefficient_files.cpp.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -15,7 +15,7 @@ endif()
 run("install into ${PREFIX}" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${PREFIX} ${config_args})
 run("configure consumer" ${CMAKE_COMMAND} -S ${CONSUMER_SOURCE} -B ${CONSUMER_BUILD} -G ${GENERATOR}
     -DCMAKE_CXX_COMPILER=${CXX_COMPILER} -DCMAKE_PREFIX_PATH=${PREFIX} -DCMAKE_BUILD_TYPE=Release
-    -DCONSUMER_WITH_OPENCV=${WITH_OPENCV})
+    -DCONSUMER_WITH_OPENCV=${WITH_OPENCV} -DCONSUMER_WITH_PHOTO_IO=${WITH_PHOTO_IO})
 run("build consumer" ${CMAKE_COMMAND} --build ${CONSUMER_BUILD} ${config_args})
 find_program(consumer NAMES ptmkit_consumer PATHS ${CONSUMER_BUILD} ${CONSUMER_BUILD}/Release NO_DEFAULT_PATH)
 if(NOT consumer)

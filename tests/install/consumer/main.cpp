@@ -11,6 +11,11 @@
 #ifdef CONSUMER_WITH_OPENCV
 #include "opencv2/ptm.hpp"
 #endif
+#ifdef CONSUMER_WITH_PHOTO_IO
+#include <fstream>
+
+#include "ptm/photo_io.hpp"
+#endif
 
 int main() {
     static_assert(PTMKIT_VERSION_NUMBER == PTMKIT_VERSION_MAJOR * 10000 + PTMKIT_VERSION_MINOR * 100 + PTMKIT_VERSION_PATCH);
@@ -45,6 +50,18 @@ int main() {
         std::printf("ptmkit::core and ptmkit::opencv_ptm work from the install prefix\n");
 #else
         std::printf("ptmkit::core works from the install prefix\n");
+#endif
+#ifdef CONSUMER_WITH_PHOTO_IO
+        // ptmkit::photo_io: a 2x1 PGM decoded back.
+        const std::filesystem::path pgm = std::filesystem::temp_directory_path() / "ptmkit_consumer.pgm";
+        std::ofstream(pgm, std::ios::binary) << "P5\n2 1\n255\n" << char(7) << char(200);
+        const ptm::photo_io::Image im = ptm::photo_io::loadImage(pgm.string());
+        std::filesystem::remove(pgm);
+        if (im.width != 2 || im.channels != 1 || im.bytes != std::vector<std::uint8_t>{7, 200}) {
+            std::fprintf(stderr, "ptmkit::photo_io decoded a different PGM\n");
+            return 1;
+        }
+        std::printf("ptmkit::photo_io works from the install prefix\n");
 #endif
         std::filesystem::remove(file);
         return 0;

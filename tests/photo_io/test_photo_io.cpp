@@ -1,8 +1,10 @@
-// The photo decoders of image_load (used by `fit` and `lights`): PNM 8/16-bit and maxval scaling,
-// TIFF 8/16-bit with the orientation tag, JPEG with an EXIF orientation marker, and the EXIF
-// parser / orientation transform themselves. Files are written to a temporary folder.
+// ptmkit::photo_io's decoders (used by `fit`, `lights` and samples/fit_ptm): PNM 8/16-bit and
+// maxval scaling, TIFF 8/16-bit with the orientation tag, JPEG with an EXIF orientation marker,
+// corrupt JPEG/PNG data, PFM, the EXIF parser / orientation transform themselves, the fallback
+// opener and the folder listing. Files are written to a temporary folder.
 #include <gtest/gtest.h>
 #include <jpeglib.h>
+#include <png.h>
 #ifdef PTMKIT_HAVE_TIFF
 #include <tiffio.h>
 #endif
@@ -17,19 +19,18 @@
 #include <tuple>
 #include <vector>
 
-#include "image_load.hpp"
-#include "image_save.hpp"
 #include "ptm/error.hpp"
+#include "ptm/photo_io.hpp"
 #include "temp_dir.hpp"
 
 namespace fs = std::filesystem;
-using ptmkit::loadImage;
+using ptm::photo_io::loadImage;
 
 namespace {
 
 // A per-process scratch folder, removed at exit.
 fs::path tempDir() {
-    static const ptmkit::test::TempDir d("ptmkit_image_load_");
+    static const ptmkit::test::TempDir d("ptmkit_photo_io_");
     return d.path;
 }
 
@@ -54,7 +55,7 @@ std::vector<std::uint8_t> exifPayload(int orientation) {
 
 }  // namespace
 
-TEST(ImageLoad, PnmEightAndSixteenBitAndMaxvalScaling) {
+TEST(PhotoIo, PnmEightAndSixteenBitAndMaxvalScaling) {
     const fs::path p8 = tempDir() / "a.pgm";
     writeBytes(p8, "P5\n# comment\n3 2\n255\n", positions());
     const auto a = loadImage(p8.string());
@@ -81,23 +82,23 @@ TEST(ImageLoad, PnmEightAndSixteenBitAndMaxvalScaling) {
     EXPECT_THROW(loadImage(bad.string()), ptm::Error);
 }
 
-TEST(ImageLoad, ExifOrientationParserAndTransform) {
+TEST(PhotoIo, ExifOrientationParserAndTransform) {
     const auto e6 = exifPayload(6);
-    EXPECT_EQ(ptmkit::exifOrientation(e6.data(), e6.size()), 6);
-    EXPECT_EQ(ptmkit::exifOrientation(e6.data(), 10), 1) << "truncated payload: no orientation";
+    EXPECT_EQ(ptm::photo_io::exifOrientation(e6.data(), e6.size()), 6);
+    EXPECT_EQ(ptm::photo_io::exifOrientation(e6.data(), 10), 1) << "truncated payload: no orientation";
     const std::uint8_t notExif[] = {'J', 'F', 'I', 'F', 0, 0};
-    EXPECT_EQ(ptmkit::exifOrientation(notExif, sizeof notExif), 1);
+    EXPECT_EQ(ptm::photo_io::exifOrientation(notExif, sizeof notExif), 1);
 
     // Orientation 6: the stored picture must be turned 90° clockwise to display.
     int w = 3, h = 2;
-    const auto r6 = ptmkit::applyOrientation(positions(), w, h, 1, 6);
+    const auto r6 = ptm::photo_io::applyOrientation(positions(), w, h, 1, 6);
     EXPECT_EQ(w, 2);
     EXPECT_EQ(h, 3);
     EXPECT_EQ(r6, (std::vector<std::uint8_t>{11, 1, 12, 2, 13, 3}));
     w = 3, h = 2;
-    EXPECT_EQ(ptmkit::applyOrientation(positions(), w, h, 1, 3), (std::vector<std::uint8_t>{13, 12, 11, 3, 2, 1}));
+    EXPECT_EQ(ptm::photo_io::applyOrientation(positions(), w, h, 1, 3), (std::vector<std::uint8_t>{13, 12, 11, 3, 2, 1}));
     w = 3, h = 2;
-    EXPECT_EQ(ptmkit::applyOrientation(positions(), w, h, 1, 2), (std::vector<std::uint8_t>{3, 2, 1, 13, 12, 11}));
+    EXPECT_EQ(ptm::photo_io::applyOrientation(positions(), w, h, 1, 2), (std::vector<std::uint8_t>{3, 2, 1, 13, 12, 11}));
 }
 
 namespace {
@@ -128,6 +129,19 @@ std::vector<std::uint8_t> encodeJpeg(int w, int h, int components, const std::ve
     return out;
 }
 
+// An 8-bit RGB PNG (libpng's simplified writer).
+std::vector<std::uint8_t> encodePng(int w, int h, const std::vector<std::uint8_t>& rgb) {
+    png_image img{};
+    img.version = PNG_IMAGE_VERSION;
+    img.width = png_uint_32(w), img.height = png_uint_32(h), img.format = PNG_FORMAT_RGB;
+    png_alloc_size_t size = 0;
+    EXPECT_TRUE(png_image_write_to_memory(&img, nullptr, &size, 0, rgb.data(), 0, nullptr));
+    std::vector<std::uint8_t> out(size);
+    EXPECT_TRUE(png_image_write_to_memory(&img, out.data(), &size, 0, rgb.data(), 0, nullptr));
+    out.resize(size);
+    return out;
+}
+
 // The message of the ptm::Error loading `p` throws ("" when it loads).
 std::string loadError(const fs::path& p) {
     try {
@@ -139,7 +153,7 @@ std::string loadError(const fs::path& p) {
 }
 }  // namespace
 
-TEST(ImageLoad, JpegExifOrientationIsApplied) {
+TEST(PhotoIo, JpegExifOrientationIsApplied) {
     // A 16×8 gray JPEG, left half black and right half white, stored with orientation 6.
     const fs::path p = tempDir() / "rot.jpg";
     const int w = 16, h = 8;
@@ -155,7 +169,7 @@ TEST(ImageLoad, JpegExifOrientationIsApplied) {
     EXPECT_GT(im.bytes[std::size_t(w - 2) * h + 4], 235);
 }
 
-TEST(ImageLoad, CorruptJpegFailsNamingTheFile) {
+TEST(PhotoIo, CorruptJpegFailsNamingTheFile) {
     // libjpeg only warns about these and grey-fills the rest: a photo must fail instead.
     const int w = 64, h = 48;
     std::vector<std::uint8_t> samples(std::size_t(w) * h * 3);
@@ -178,12 +192,12 @@ TEST(ImageLoad, CorruptJpegFailsNamingTheFile) {
     EXPECT_NE(e.find("corrupt JPEG"), std::string::npos) << e;
 }
 
-TEST(ImageLoad, PngWithBadCrcOrMissingDataFails) {
+TEST(PhotoIo, PngWithBadCrcOrMissingDataFails) {
     // A PNG's last IDAT CRC is only checked at the end of the image: read to the end.
     const int w = 8, h = 4;
     std::vector<std::uint8_t> samples(std::size_t(w) * h * 3, 100);
     const fs::path p = tempDir() / "photo.png";
-    std::vector<std::uint8_t> good = ptmkit::encodePng(w, h, 3, 8, samples.data());
+    std::vector<std::uint8_t> good = encodePng(w, h, samples);
     writeBytes(p, "", good);
     EXPECT_EQ(loadError(p), "");
     std::vector<std::uint8_t> bad = good;
@@ -224,7 +238,7 @@ void writeTiff(const fs::path& p, int bits, int orientation, const std::vector<s
 }
 }  // namespace
 
-TEST(ImageLoad, TiffSixteenBitAndOrientationTag) {
+TEST(PhotoIo, TiffSixteenBitAndOrientationTag) {
     const fs::path p16 = tempDir() / "a.tif";
     writeTiff(p16, 16, ORIENTATION_TOPLEFT, {100, 200, 300, 40000, 50000, 65535});
     const auto a = loadImage(p16.string());
@@ -241,14 +255,14 @@ TEST(ImageLoad, TiffSixteenBitAndOrientationTag) {
     ASSERT_EQ(b.width, 3);
     EXPECT_EQ(b.bytes, (std::vector<std::uint8_t>{11, 12, 13, 1, 2, 3}));
     // And streamed row by row the same way (what `fit` does).
-    auto r = ptmkit::openImage(p8.string());
+    auto r = ptm::photo_io::openImage(p8.string());
     std::vector<std::uint8_t> row(3);
     r->readRows(row.data(), 1);
     EXPECT_EQ(row, (std::vector<std::uint8_t>{11, 12, 13}));
 }
 #endif
 
-TEST(ImageLoad, MissingAndUnsupportedFilesNameTheFile) {
+TEST(PhotoIo, MissingAndUnsupportedFilesNameTheFile) {
     const std::string missing = (tempDir() / "none.png").string();
     try {
         loadImage(missing);
@@ -261,7 +275,7 @@ TEST(ImageLoad, MissingAndUnsupportedFilesNameTheFile) {
     EXPECT_THROW(loadImage(notJpeg.string()), ptm::Error);
 }
 
-TEST(ImageLoad, PfmBothEndiannessesRowsBottomUp) {
+TEST(PhotoIo, PfmBothEndiannessesRowsBottomUp) {
     // 2x2 gray floats, stored bottom row first: the picture's top row is {3, 4}.
     const float stored[4] = {1.0f, 2.0f, 3.0f, 4.0f};
     std::vector<std::uint8_t> little(16), big(16);
@@ -272,7 +286,7 @@ TEST(ImageLoad, PfmBothEndiannessesRowsBottomUp) {
          {std::tuple{"le.pfm", std::string("Pf\n2 2\n-1.0\n"), little}, std::tuple{"be.pfm", std::string("Pf\n2 2\n1.0\n"), big}}) {
         const fs::path p = tempDir() / name;
         writeBytes(p, header, body);
-        const ptmkit::Image img = loadImage(p.string());
+        const ptm::photo_io::Image img = loadImage(p.string());
         ASSERT_EQ(img.type, ptm::SampleType::F32) << name;
         ASSERT_EQ(img.channels, 1);
         std::vector<float> v(4);
@@ -285,4 +299,36 @@ TEST(ImageLoad, PfmBothEndiannessesRowsBottomUp) {
     const fs::path bad = tempDir() / "bad.pfm";
     writeBytes(bad, "PF\n-3 2\n-1.0\n", little);
     EXPECT_THROW(loadImage(bad.string()), ptm::Error);
+}
+
+namespace {
+std::unique_ptr<ptm::photo_io::ImageReader> twoByOneFallback(const std::string& path) {
+    if (fs::path(path).extension() != ".raw2x1") return nullptr;
+    return ptm::photo_io::memoryReader(path, 2, 1, 1, ptm::SampleType::U8, {7, 9});
+}
+}  // namespace
+
+TEST(PhotoIo, OtherFormatsGoToTheFallbackOpener) {
+    const fs::path p = tempDir() / "a.raw2x1";
+    writeBytes(p, "anything", {});
+    const std::string none = loadError(p);
+    EXPECT_NE(none.find("unsupported photo format"), std::string::npos) << none;
+    EXPECT_NE(none.find("a.raw2x1"), std::string::npos) << none;
+    ptm::photo_io::setFallbackOpener(twoByOneFallback);
+    const auto img = loadImage(p.string());
+    ptm::photo_io::setFallbackOpener(nullptr);
+    EXPECT_EQ(img.width, 2);
+    EXPECT_EQ(img.bytes, (std::vector<std::uint8_t>{7, 9}));
+}
+
+TEST(PhotoIo, FolderListsPhotosInNaturalOrderWithoutMasks) {
+    const fs::path dir = tempDir() / "capture";
+    fs::create_directories(dir);
+    for (const char* name : {"s.10.png", "s.2.JPG", "s.1.tif", "s.mask.png", "lights.lp", "notes.txt"})
+        writeBytes(dir / name, "", {});
+    const auto photos = ptm::photo_io::listPhotos(dir.string());
+    std::vector<std::string> names;
+    for (const auto& p : photos) names.push_back(fs::path(p).filename().string());
+    EXPECT_EQ(names, (std::vector<std::string>{"s.1.tif", "s.2.JPG", "s.10.png"}));
+    EXPECT_THROW(ptm::photo_io::listPhotos((dir / "none").string()), ptm::Error);
 }

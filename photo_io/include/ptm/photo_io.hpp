@@ -1,0 +1,5 @@
+#pragma once
+// ptmkit::photo_io (optional library, PTMKIT_WITH_PHOTO_IO): photos decoded for fitting.
+#include "ptm/photo_io/exif.hpp"
+#include "ptm/photo_io/folder.hpp"
+#include "ptm/photo_io/reader.hpp"

@@ -1,0 +1,98 @@
+// TIFF photos through libtiff: contiguous strips of 8/16-bit or 32-bit float gray/RGB samples,
+// the orientation tag applied; a short or damaged strip is an error naming its row.
+#include "codecs.hpp"
+
+#ifdef PTMKIT_HAVE_TIFF
+#include <tiffio.h>
+
+#include <cstdarg>
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include "ptm/error.hpp"
+
+namespace ptm::photo_io::detail {
+namespace {
+
+thread_local std::string tiffMessage;
+void tiffError(const char* module, const char* fmt, va_list ap) {
+    char buf[512];
+    std::vsnprintf(buf, sizeof buf, fmt, ap);
+    tiffMessage = (module ? std::string(module) + ": " : std::string()) + buf;
+}
+void tiffWarning(const char*, const char*, va_list) {}
+
+class TiffReader : public ImageReader {
+public:
+    explicit TiffReader(const std::string& path) {
+        path_ = path;
+        TIFFSetErrorHandler(tiffError);
+        TIFFSetWarningHandler(tiffWarning);
+        tiffMessage.clear();
+        tif_ = TIFFOpen(path.c_str(), "r");
+        if (!tif_) throw ptm::Error("cannot read TIFF: " + tiffMessage, path);
+        std::uint32_t w = 0, h = 0;
+        std::uint16_t bits = 8, spp = 1, planar = PLANARCONFIG_CONTIG, format = SAMPLEFORMAT_UINT, photometric = 0;
+        TIFFGetField(tif_, TIFFTAG_IMAGEWIDTH, &w);
+        TIFFGetField(tif_, TIFFTAG_IMAGELENGTH, &h);
+        TIFFGetFieldDefaulted(tif_, TIFFTAG_BITSPERSAMPLE, &bits);
+        TIFFGetFieldDefaulted(tif_, TIFFTAG_SAMPLESPERPIXEL, &spp);
+        TIFFGetFieldDefaulted(tif_, TIFFTAG_PLANARCONFIG, &planar);
+        TIFFGetFieldDefaulted(tif_, TIFFTAG_SAMPLEFORMAT, &format);
+        TIFFGetFieldDefaulted(tif_, TIFFTAG_PHOTOMETRIC, &photometric);
+        // TIFF and EXIF share the orientation codes (EXIF took them from TIFF).
+        std::uint16_t orientation = ORIENTATION_TOPLEFT;
+        TIFFGetFieldDefaulted(tif_, TIFFTAG_ORIENTATION, &orientation);
+        orientation_ = orientation >= 1 && orientation <= 8 ? orientation : 1;
+        if (bits != 8 && bits != 16 && !(bits == 32 && format == SAMPLEFORMAT_IEEEFP))
+            throw ptm::Error(std::to_string(bits) + "-bit TIFF samples are not supported (8, 16, 32-bit float)", path);
+        if (planar != PLANARCONFIG_CONTIG || TIFFIsTiled(tif_))
+            throw ptm::Error("tiled or planar TIFF files are not supported (save as contiguous strips)", path);
+        if (photometric != PHOTOMETRIC_MINISBLACK && photometric != PHOTOMETRIC_RGB)
+            throw ptm::Error("only grayscale and RGB TIFF photos are supported", path);
+        if (w == 0 || h == 0 || w > 65536 || h > 65536) throw ptm::Error("bad TIFF size", path);
+        width_ = int(w), height_ = int(h), fileSpp_ = spp;
+        channels_ = photometric == PHOTOMETRIC_RGB ? 3 : 1;
+        if (spp < channels_) throw ptm::Error("TIFF has fewer samples per pixel than its colour model needs", path);
+        type_ = bits == 8 ? ptm::SampleType::U8 : bits == 16 ? ptm::SampleType::U16 : ptm::SampleType::F32;
+        bytes_ = bits / 8;
+        scan_.resize(std::size_t(TIFFScanlineSize(tif_)));
+    }
+    ~TiffReader() override { TIFFClose(tif_); }
+    int orientation() const { return orientation_; }
+    void readRows(void* dst, int rows) override {
+        if (rows < 0 || next_ + rows > height_) throw ptm::Error("read past the last row", path_);
+        for (int r = 0; r < rows; ++r, ++next_) {
+            if (TIFFReadScanline(tif_, scan_.data(), std::uint32_t(next_), 0) < 0)
+                throw ptm::Error("corrupt TIFF at row " + std::to_string(next_) + ": " + tiffMessage, path_);
+            auto* out = static_cast<std::uint8_t*>(dst) + std::size_t(r) * rowBytes();
+            const std::size_t px = std::size_t(channels_) * bytes_, stride = std::size_t(fileSpp_) * bytes_;
+            for (int x = 0; x < width_; ++x) std::memcpy(out + x * px, scan_.data() + x * stride, px);  // drops extra samples
+        }
+    }
+
+private:
+    TIFF* tif_ = nullptr;
+    int fileSpp_ = 1, bytes_ = 1, next_ = 0, orientation_ = 1;
+    std::vector<std::uint8_t> scan_;
+};
+
+}  // namespace
+
+std::unique_ptr<ImageReader> openTiff(const std::string& path) {
+    auto r = std::make_unique<TiffReader>(path);
+    const int o = r->orientation();
+    if (o > 1) return wholeImage(std::move(r), o);
+    return r;
+}
+
+}  // namespace ptm::photo_io::detail
+
+#else
+
+namespace ptm::photo_io::detail {
+std::unique_ptr<ImageReader> openTiff(const std::string&) { return nullptr; }  // left to the fallback opener
+}  // namespace ptm::photo_io::detail
+
+#endif  // PTMKIT_HAVE_TIFF
