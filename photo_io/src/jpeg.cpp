@@ -34,16 +34,56 @@ void jpegMessage(j_common_ptr cinfo, int level) {
     jpegErrorExit(cinfo);
 }
 
+// The file read 64 KB at a time (jpeg_stdio_src reads 4 KB: 16 times the read calls, which
+// cost when 50 photos of 1 MB are decoded). At the end of the file it does what
+// jpeg_stdio_src does: an empty file is an error, a truncated one the JWRN_JPEG_EOF warning
+// (an error here, jpegMessage) with an EOI marker inserted.
+struct FileSource {
+    jpeg_source_mgr pub;
+    std::FILE* file;
+    bool startOfFile;
+    JOCTET buffer[64 * 1024];
+
+    static FileSource& of(j_decompress_ptr cinfo) { return *reinterpret_cast<FileSource*>(cinfo->src); }
+    static void init(j_decompress_ptr cinfo) { of(cinfo).startOfFile = true; }
+    static boolean fill(j_decompress_ptr cinfo) {
+        FileSource& s = of(cinfo);
+        std::size_t n = std::fread(s.buffer, 1, sizeof s.buffer, s.file);
+        if (n == 0) {
+            if (s.startOfFile) ERREXIT(cinfo, JERR_INPUT_EMPTY);
+            WARNMS(cinfo, JWRN_JPEG_EOF);
+            s.buffer[0] = JOCTET(0xFF), s.buffer[1] = JOCTET(JPEG_EOI), n = 2;
+        }
+        s.pub.next_input_byte = s.buffer, s.pub.bytes_in_buffer = n, s.startOfFile = false;
+        return TRUE;
+    }
+    static void skip(j_decompress_ptr cinfo, long count) {
+        FileSource& s = of(cinfo);
+        if (count <= 0) return;
+        while (count > long(s.pub.bytes_in_buffer)) {
+            count -= long(s.pub.bytes_in_buffer);
+            fill(cinfo);
+        }
+        s.pub.next_input_byte += count, s.pub.bytes_in_buffer -= std::size_t(count);
+    }
+    static void term(j_decompress_ptr) {}
+
+    explicit FileSource(std::FILE* f) : pub{}, file(f), startOfFile(true) {
+        pub.init_source = init, pub.fill_input_buffer = fill, pub.skip_input_data = skip;
+        pub.resync_to_restart = jpeg_resync_to_restart, pub.term_source = term;
+    }
+};
+
 class JpegReader : public ImageReader {
 public:
-    explicit JpegReader(const std::string& path) : file_(openFile(path)) {
+    explicit JpegReader(const std::string& path) : file_(openFile(path)), source_(std::make_unique<FileSource>(file_.get())) {
         path_ = path;
         cinfo_.err = jpeg_std_error(&err_.mgr);
         err_.mgr.error_exit = jpegErrorExit;
         err_.mgr.emit_message = jpegMessage;
         jpeg_create_decompress(&cinfo_);
         if (setjmp(err_.jump)) fail();
-        jpeg_stdio_src(&cinfo_, file_.get());
+        cinfo_.src = &source_->pub;
         jpeg_save_markers(&cinfo_, JPEG_APP0 + 1, 0xffff);
         jpeg_read_header(&cinfo_, TRUE);
         for (auto* m = cinfo_.marker_list; m; m = m->next)
@@ -76,6 +116,7 @@ public:
 private:
     [[noreturn]] void fail() { throw ptm::Error(std::string("corrupt JPEG: ") + err_.message, path_); }
     File file_;
+    std::unique_ptr<FileSource> source_;
     jpeg_decompress_struct cinfo_{};
     JpegError err_{};
     int orientation_ = 1;

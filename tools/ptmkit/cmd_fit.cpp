@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <atomic>
+#include <barrier>
 #include <exception>
 #include <memory>
 #include <mutex>
@@ -100,13 +101,13 @@ public:
     Band makeBand() const {
         Band b;
         for (const auto& r : readers_) b.data.emplace_back(r->rowBytes() * kDecodeRows);
+        b.views.resize(readers_.size());  // here, not in decode(), which runs on several threads
         return b;
     }
     // Decodes the next `rows` rows of photo i into band b.
     void decode(Band& b, std::size_t i, int rows) {
         auto& r = *readers_[i];
         r.readRows(b.data[i].data(), rows);
-        if (b.views.size() != readers_.size()) b.views.resize(readers_.size());
         b.views[i] = ptm::ImageView::packed(b.data[i].data(), r.width(), rows, r.channels(), r.type());
     }
 
@@ -114,22 +115,46 @@ private:
     std::vector<std::unique_ptr<ImageReader>> readers_;
 };
 
-// Runs task(i) for i in [0, n) on `threads` threads (0 = all cores); rethrows the first error.
-template <typename Task>
-void runTasks(int n, int threads, Task&& task) {
-    const int t = std::max(1, std::min(n, threads > 0 ? threads : int(std::thread::hardware_concurrency())));
-    std::atomic<int> next{0};
+// Runs over all bands: decoding band k+1 (one task per photo) overlaps consuming band k. Step k
+// holds task 0, consuming band k-1, and tasks 1..n, decoding band k; the `threads` workers take
+// tasks in order (so the consumer starts first) and meet at a barrier between steps. The workers
+// live for the whole stream: no thread is started per band.
+template <typename Consume>
+void streamBands(Stack& stack, int threads, Progress* progress, Consume&& consume) {
+    Stack::Band bands[2] = {stack.makeBand(), stack.makeBand()};
+    const int h = stack.height(), n = int(stack.size());
+    const int bandCount = (h + kDecodeRows - 1) / kDecodeRows;
+    const int t = std::max(1, std::min(n + 1, threads > 0 ? threads : int(std::thread::hardware_concurrency())));
+    auto rowsOf = [&](int band) { return std::min(kDecodeRows, h - band * kDecodeRows); };
+    int step = 0;
+    bool stop = false;  // written by the barrier's completion only, so every worker sees the same value
+    std::atomic<int> nextTask{0};
+    std::atomic<bool> failed{false};
     std::exception_ptr error;
-    std::mutex m;
+    std::mutex errorLock;
+    std::barrier stepDone(t, [&]() noexcept {
+        ++step;
+        stop = step > bandCount || failed;
+        nextTask.store(0, std::memory_order_relaxed);
+        if (progress && !failed) progress->update(double(std::min(h, step * kDecodeRows)) / h);
+    });
     auto work = [&] {
-        for (int i; (i = next.fetch_add(1)) < n;) {
-            try {
-                task(i);
-            } catch (...) {
-                std::lock_guard<std::mutex> lock(m);
-                if (!error) error = std::current_exception();
-                next = n;
+        while (!stop) {
+            const int k = step;
+            for (int i; (i = nextTask.fetch_add(1, std::memory_order_relaxed)) <= n && !failed;) {
+                try {
+                    if (i == 0) {
+                        if (k > 0) consume(bands[(k - 1) % 2].views, (k - 1) * kDecodeRows);
+                    } else if (k < bandCount) {
+                        stack.decode(bands[k % 2], std::size_t(i - 1), rowsOf(k));
+                    }
+                } catch (...) {
+                    std::lock_guard<std::mutex> lock(errorLock);
+                    if (!error) error = std::current_exception();
+                    failed = true;
+                }
             }
+            stepDone.arrive_and_wait();
         }
     };
     std::vector<std::thread> pool;
@@ -137,26 +162,6 @@ void runTasks(int n, int threads, Task&& task) {
     work();
     for (auto& th : pool) th.join();
     if (error) std::rethrow_exception(error);
-}
-
-// Runs over all bands: decoding band k+1 (one task per photo) overlaps consuming band k.
-template <typename Consume>
-void streamBands(Stack& stack, int threads, Progress* progress, Consume&& consume) {
-    Stack::Band bands[2] = {stack.makeBand(), stack.makeBand()};
-    const int h = stack.height(), n = int(stack.size());
-    auto rowsAt = [&](int y) { return std::min(kDecodeRows, h - y); };
-    runTasks(n, threads, [&](int i) { stack.decode(bands[0], std::size_t(i), rowsAt(0)); });
-    for (int y = 0, k = 0; y < h; y += kDecodeRows, ++k) {
-        const int next = y + kDecodeRows;
-        Stack::Band& cur = bands[k % 2];
-        Stack::Band& nxt = bands[(k + 1) % 2];
-        // Task 0 consumes the current band (single-threaded inside), tasks 1..n decode the next.
-        runTasks(n + 1, threads, [&](int i) {
-            if (i == 0) consume(cur.views, y);  // first, so it overlaps the decoding
-            else if (next < h) stack.decode(nxt, std::size_t(i - 1), rowsAt(next));
-        });
-        if (progress) progress->update(double(std::min(h, next)) / h);
-    }
 }
 
 // The fit holds the PTM as floats and then its encoding: a photo set too large for this machine
