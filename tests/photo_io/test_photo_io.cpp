@@ -104,7 +104,7 @@ TEST(PhotoIo, ExifOrientationParserAndTransform) {
 namespace {
 // A baseline JPEG of gray (components 1) or RGB samples, with an optional APP1 payload.
 std::vector<std::uint8_t> encodeJpeg(int w, int h, int components, const std::vector<std::uint8_t>& samples,
-                                     const std::vector<std::uint8_t>& app1 = {}) {
+                                     const std::vector<std::uint8_t>& app1 = {}, int marker = JPEG_APP0 + 1) {
     unsigned char* buffer = nullptr;
     unsigned long size = 0;
     jpeg_compress_struct c{};
@@ -117,7 +117,7 @@ std::vector<std::uint8_t> encodeJpeg(int w, int h, int components, const std::ve
     jpeg_set_defaults(&c);
     jpeg_set_quality(&c, 100, TRUE);
     jpeg_start_compress(&c, TRUE);
-    if (!app1.empty()) jpeg_write_marker(&c, JPEG_APP0 + 1, app1.data(), unsigned(app1.size()));
+    if (!app1.empty()) jpeg_write_marker(&c, marker, app1.data(), unsigned(app1.size()));
     for (int y = 0; y < h; ++y) {
         JSAMPROW r = const_cast<JSAMPLE*>(samples.data() + std::size_t(y) * w * components);
         jpeg_write_scanlines(&c, &r, 1);
@@ -190,6 +190,25 @@ TEST(PhotoIo, CorruptJpegFailsNamingTheFile) {
     e = loadError(p);
     EXPECT_NE(e.find("photo.jpg"), std::string::npos) << e;
     EXPECT_NE(e.find("corrupt JPEG"), std::string::npos) << e;
+}
+
+TEST(PhotoIo, JpegReadAcrossInputBufferBoundaries) {
+    // The reader's 64 KB input buffer: a 65533-byte APP2 marker (skipped, not saved) runs across its
+    // first boundary, and the image data follows; an empty file is an error.
+    const int w = 96, h = 64;
+    std::vector<std::uint8_t> samples(std::size_t(w) * h * 3);
+    for (std::size_t i = 0; i < samples.size(); ++i) samples[i] = std::uint8_t((i * 2654435761u) >> 11);
+    const fs::path plain = tempDir() / "plain.jpg", padded = tempDir() / "padded.jpg";
+    writeBytes(plain, "", encodeJpeg(w, h, 3, samples));
+    writeBytes(padded, "", encodeJpeg(w, h, 3, samples, std::vector<std::uint8_t>(65533, 0x5a), JPEG_APP0 + 2));
+    ASSERT_GT(fs::file_size(padded), 64u * 1024u);
+    const auto a = loadImage(plain.string()), b = loadImage(padded.string());
+    EXPECT_EQ(b.width, w);
+    EXPECT_EQ(a.bytes, b.bytes);
+    const fs::path empty = tempDir() / "empty.jpg";
+    writeBytes(empty, "", {});
+    const std::string e = loadError(empty);
+    EXPECT_NE(e.find("empty.jpg"), std::string::npos) << e;
 }
 
 TEST(PhotoIo, PngWithBadCrcOrMissingDataFails) {
