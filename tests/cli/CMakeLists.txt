@@ -1,15 +1,9 @@
-# End-to-end tests of the ptmkit tool: a Python unittest script runs the built binary on small
-# PTMs made by make_fixtures (and on the shared real data when PTMKIT_TEST_DATA is set).
-# Label "cli"; each test class is one CTest test (cli.info, cli.relight, ...).
+# Tests of the ptmkit tool: Python unittest scripts run the built binary on small PTMs and a capture
+# made by make_fixtures (and on the shared real data when PTMKIT_TEST_DATA is set), each test class
+# one CTest test (cli.info, cli.relight, ...); and the tool's C++ tests. Label "cli".
 if(NOT TARGET ptmkit)
   return()
 endif()
-find_package(Python3 COMPONENTS Interpreter)
-if(NOT Python3_Interpreter_FOUND)
-  message(STATUS "tests/cli: python3 not found: ptmkit end-to-end tests disabled")
-  return()
-endif()
-
 add_executable(ptmkit_cli_fixtures make_fixtures.cpp)
 target_link_libraries(ptmkit_cli_fixtures PRIVATE ptmkit::core ptmkit_warnings)
 
@@ -48,6 +42,12 @@ add_test(NAME cli.coefficient_files COMMAND test_ptmkit_coefficient_files)
 set_tests_properties(cli.coefficient_files PROPERTIES LABELS cli)
 if(TARGET ptmkit_oiio_bridge)  # the module is not beside this test's executable: name it
   set_tests_properties(cli.coefficient_files PROPERTIES ENVIRONMENT "PTMKIT_OIIO_BRIDGE=$<TARGET_FILE:ptmkit_oiio_bridge>")
+endif()
+
+find_package(Python3 COMPONENTS Interpreter)
+if(NOT Python3_Interpreter_FOUND)
+  message(STATUS "tests/cli: python3 not found: the ptmkit end-to-end (Python) tests are disabled")
+  return()
 endif()
 
 # test_cli.py: the commands that read PTMs; test_pipeline.py: the ones that make them (fit, lights,
