@@ -40,7 +40,9 @@ if(PTMKIT_BUILD_TESTS OR PTMKIT_BUILD_BENCH)
   add_subdirectory(tests/support)
 endif()
 
-foreach(part oiio_plugin opencv_module tools samples viewer)
+# photo_io first: the tool, the samples and the fit tests use it.
+set(PTMKIT_EXPORTS_PHOTO_IO OFF CACHE INTERNAL "ptmkit::photo_io is exported")
+foreach(part photo_io oiio_plugin opencv_module tools samples viewer)
   string(TOUPPER ${part} PART)
   option(PTMKIT_WITH_${PART} "Build ${part}/" ON)
   if(PTMKIT_WITH_${PART} AND EXISTS ${PROJECT_SOURCE_DIR}/${part}/CMakeLists.txt)
