@@ -2,9 +2,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <string>
 
 #include "format/codec.hpp"
+#include "format/quantise_kernels.hpp"
 #include "format/text.hpp"
 #include "ptm/error.hpp"
 #include "ptm/format.hpp"
@@ -69,8 +71,13 @@ std::vector<std::uint8_t> encodeRti(const Rti& rti) {
         for (int t = 0; t < terms; ++t) {
             float lo = INFINITY, hi = -INFINITY;
             for (int b = 0; b < rti.bands; ++b) {
-                const auto [mn, mx] = std::minmax_element(rti.plane(b, t), rti.plane(b, t) + pixels);
-                lo = std::min(lo, *mn), hi = std::max(hi, *mx);
+                const float* p = rti.plane(b, t);
+                const detail::PlaneRange r = detail::quantiseKernels().range(p, pixels);
+                // A zero extreme keeps the sign std::minmax_element gives it (the first smallest,
+                // the last largest value): the bias goes to the file as a float.
+                const float mn = r.lo == 0 ? *std::find(p, p + pixels, 0.0f) : r.lo;
+                const float mx = r.hi == 0 ? *std::find(std::make_reverse_iterator(p + pixels), std::make_reverse_iterator(p), 0.0f) : r.hi;
+                lo = std::min(lo, mn), hi = std::max(hi, mx);
             }
             bias[t] = lo, scale[t] = hi - lo;
         }
@@ -88,9 +95,7 @@ std::vector<std::uint8_t> encodeRti(const Rti& rti) {
         for (int t = 0; t < terms; ++t) {
             const float* p = rti.plane(b, t);
             const float inv = scale[t] > 0 ? 255.0f / scale[t] : 0.0f;
-            const std::size_t j = std::size_t(b * terms + t);
-            for (std::size_t k = 0; k < pixels; ++k)
-                dst[k * perPixel + j] = std::uint8_t(std::clamp(std::nearbyint((p[k] - bias[t]) * inv), 0.0f, 255.0f));
+            detail::quantiseKernels().rtiToBytes(p, pixels, bias[t], inv, dst + std::size_t(b * terms + t), perPixel);
         }
     // What we hand out must read back as the image it claims to be.
     const Rti back = decodeRti(out, "<encoded .rti>");

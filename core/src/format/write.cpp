@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "format/codec.hpp"
+#include "format/quantise_kernels.hpp"
 #include "format/text.hpp"
 #include "parallel/parallel.hpp"
 
@@ -46,16 +47,11 @@ void planeRowsToBytes(const Ptm& ptm, int p, ScaleBias sb, int y0, int rows, std
     const bool colour = isColourPlane(ptm.kind(), p);
     const double factor = colour ? 255.0 : 255.0 / double(sb.scale);
     const double offset = colour ? 0.0 : double(sb.bias);
-    // Quantised into a contiguous row first (a loop the compiler vectorises), then spread
-    // to the file's pixel stride.
-    std::vector<std::uint8_t> quantised(pixelStride == 1 ? 0 : std::size_t(w));
+    const QuantiseKernels& kernels = quantiseKernels();
     for (int y = y0; y < y0 + rows; ++y) {
         const float* src = ptm.plane(p) + std::size_t(y) * w;
         std::uint8_t* row = dst + std::size_t(y0 + rows - 1 - y) * w * pixelStride;  // bottom-up
-        std::uint8_t* q = pixelStride == 1 ? row : quantised.data();
-        for (int x = 0; x < w; ++x) q[x] = std::uint8_t(int(std::clamp(double(src[x]) * factor + offset, 0.0, 255.0) + 0.5));
-        if (pixelStride != 1)
-            for (int x = 0; x < w; ++x) row[std::size_t(x) * pixelStride] = q[x];
+        kernels.toBytes(src, std::size_t(w), factor, offset, row, pixelStride);
     }
 }
 
@@ -119,14 +115,7 @@ bool readFromFile(const Ptm& ptm) {
 // Squared error, in file units², of writing the values xs (file units) with sb and reading them
 // back (the writer's rounding, the reader's decoding), weighted per value.
 double quantisationError(std::span<const float> xs, std::span<const float> weights, ScaleBias sb) {
-    const double factor = 1.0 / double(sb.scale), offset = double(sb.bias);
-    double sum = 0;
-    for (std::size_t i = 0; i < xs.size(); ++i) {
-        const int byte = int(std::clamp(double(xs[i]) * factor + offset, 0.0, 255.0) + 0.5);
-        const double e = double(xs[i]) - double(units::coeffFromByte(byte, sb.scale, sb.bias)) * 255.0;
-        sum += double(weights[i]) * e * e;
-    }
-    return sum;
+    return quantiseKernels().quantisationError(xs.data(), weights.data(), xs.size(), sb.scale, sb.bias);
 }
 
 namespace {
@@ -185,12 +174,14 @@ ScaleBias chooseMinimalError(const std::vector<float>& xs, const std::vector<flo
 
 // |C|² per pixel as written (LRGB): how much a coefficient's error shows when relit.
 float colourWeightOf(const Ptm& ptm, std::size_t q) {
-    double w = 0;
-    for (int c = 0; c < 3; ++c) {
-        const double v = std::clamp(double(ptm.plane(6 + c)[q]), 0.0, 1.0);
-        w += v * v;
-    }
-    return float(w);
+    float w;
+    quantiseKernels().colourWeights(ptm.plane(6) + q, ptm.plane(7) + q, ptm.plane(8) + q, 1, &w);
+    return w;
+}
+std::vector<float> colourWeightsOf(const Ptm& ptm) {
+    std::vector<float> w(ptm.pixelCount());
+    quantiseKernels().colourWeights(ptm.plane(6), ptm.plane(7), ptm.plane(8), w.size(), w.data());
+    return w;
 }
 
 // Coefficient plane p written with sb as bytes (file order, rows bottom-up), its JPEG stream of
@@ -224,8 +215,11 @@ std::size_t fileIndexOf(const Ptm& ptm, std::size_t q) {
 // quality and decoded by our reader.
 double jpegPlaneError(const Ptm& ptm, int p, ScaleBias sb, int quality, const std::vector<float>& weights) {
     const JpegRoundTrip t = jpegRoundTrip(ptm, p, sb, quality);
+    const std::size_t w = std::size_t(ptm.width()), h = std::size_t(ptm.height());
     double sum = 0;
-    for (std::size_t q = 0; q < ptm.pixelCount(); ++q) sum += byteError(ptm, p, sb, q, t.decoded[fileIndexOf(ptm, q)], weights[q]);
+    for (std::size_t y = 0; y < h; ++y)  // the file's rows run bottom-up
+        sum += quantiseKernels().byteError(ptm.plane(p) + y * w, t.decoded.data() + (h - 1 - y) * w, weights.data() + y * w, w,
+                                           sb.scale, sb.bias);
     return sum;
 }
 
@@ -235,27 +229,12 @@ double jpegPlaneError(const Ptm& ptm, int p, ScaleBias sb, int quality, const st
 // that minimise the written file's error; rejects non-finite values and ranges whose scale a
 // float cannot hold, naming the plane and pixel.
 std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality) {
-    struct Range {
-        float lo = 0, hi = 0;
-        std::size_t bad = std::size_t(-1), extreme = 0;  // first non-finite pixel, largest |value|
-    };
-    std::vector<Range> ranges(std::size_t(ptm.planes()));
+    std::vector<PlaneRange> ranges(std::size_t(ptm.planes()));
     parallelFor(ptm.planes(), 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
-        for (std::int64_t p = begin; p < end; ++p) {
-            const float* d = ptm.plane(int(p));
-            Range r{d[0], d[0]};
-            for (std::size_t i = 0; i < ptm.pixelCount(); ++i) {
-                if (!std::isfinite(d[i])) {
-                    r.bad = i;
-                    break;
-                }
-                r.lo = std::min(r.lo, d[i]);
-                r.hi = std::max(r.hi, d[i]);
-                if (std::fabs(d[i]) > std::fabs(d[r.extreme])) r.extreme = i;
-            }
-            ranges[std::size_t(p)] = r;
-        }
+        for (std::int64_t p = begin; p < end; ++p) ranges[std::size_t(p)] = quantiseKernels().range(ptm.plane(int(p)), ptm.pixelCount());
     });
+    // The first pixel of plane p whose value fails `is`, for the messages.
+    const auto firstPixel = [&](int p, auto is) { return std::size_t(std::find_if(ptm.plane(p), ptm.plane(p) + ptm.pixelCount(), is) - ptm.plane(p)); };
     const auto pixelName = [&](std::size_t i) {
         return "pixel (" + std::to_string(i % std::size_t(ptm.width())) + ", " + std::to_string(i / std::size_t(ptm.width())) + ")";
     };
@@ -263,10 +242,11 @@ std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality) {
     lo.fill(0.0);
     hi.fill(0.0);
     for (int p = 0; p < ptm.planes(); ++p) {
-        const Range& r = ranges[std::size_t(p)];
-        if (r.bad != std::size_t(-1))
-            throw Error("plane " + std::to_string(p) + " holds NaN or infinite values (first at " + pixelName(r.bad) + ")", {},
-                        "coefficients");
+        const PlaneRange& r = ranges[std::size_t(p)];
+        if (!r.finite)
+            throw Error("plane " + std::to_string(p) + " holds NaN or infinite values (first at " +
+                            pixelName(firstPixel(p, [](float v) { return !std::isfinite(v); })) + ")",
+                        {}, "coefficients");
         if (isColourPlane(ptm.kind(), p)) continue;
         const int i = coefficientOf(ptm.kind(), p);
         lo[i] = std::min(lo[i], double(r.lo));
@@ -274,11 +254,13 @@ std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality) {
         // The reader accepts a scale only while scale · max(|bias|, |255 - bias|) (the largest
         // coefficient it can decode, file units) stays within kMaxFileCoefficient.
         const ScaleBias full = chooseScaleBias(std::min(0.0, double(r.lo)) * 255.0, std::max(0.0, double(r.hi)) * 255.0);
-        if (!(double(full.scale) * std::max(full.bias, 255 - full.bias) <= kMaxFileCoefficient))
-            throw Error("plane " + std::to_string(p) + ": coefficient " + std::to_string(ptm.plane(p)[r.extreme]) + " at " +
-                            pixelName(r.extreme) + " is too large for a .ptm scale (|value| must stay below about " +
+        if (!(double(full.scale) * std::max(full.bias, 255 - full.bias) <= kMaxFileCoefficient)) {
+            const std::size_t extreme = firstPixel(p, [&](float v) { return std::fabs(v) == r.maxAbs; });  // the first largest |value|
+            throw Error("plane " + std::to_string(p) + ": coefficient " + std::to_string(ptm.plane(p)[extreme]) + " at " +
+                            pixelName(extreme) + " is too large for a .ptm scale (|value| must stay below about " +
                             std::to_string(kMaxFileCoefficient / (2 * 255.0)) + ")",
                         {}, "coefficients");
+        }
     }
     // The judged pixels and their weights: an LRGB coefficient's error shows multiplied by the
     // pixel's colour (as written), so a black pixel's coefficients may be clipped freely.
@@ -287,8 +269,7 @@ std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality) {
     if (ptm.kind() == Kind::Lrgb)
         for (std::size_t q = 0; q < n; q += stride) colourWeight.push_back(colourWeightOf(ptm, q));
     const bool jpeg = jpegQuality > 0 && ptm.kind() == Kind::Lrgb;
-    if (jpeg)
-        for (std::size_t q = 0; q < n; ++q) everyWeight.push_back(colourWeightOf(ptm, q));
+    if (jpeg) everyWeight = colourWeightsOf(ptm);
     std::array<ScaleBias, 6> sb;
     parallelFor(6, 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
         for (std::int64_t i = begin; i < end; ++i) {
@@ -511,8 +492,7 @@ void appendJpegPlanes(const Ptm& ptm, const Prepared& prep, int quality, std::ve
     set.reference.assign(9, -1);
     set.streams.resize(9);
     set.side.resize(9);
-    std::vector<float> weights(ptm.pixelCount());
-    for (std::size_t q = 0; q < ptm.pixelCount(); ++q) weights[q] = colourWeightOf(ptm, q);
+    const std::vector<float> weights = colourWeightsOf(ptm);
     parallelFor(ptm.planes(), 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
         for (std::int64_t p = begin; p < end; ++p) {
             const ScaleBias sb = planeScaleBias(ptm.kind(), int(p), prep.sb);
