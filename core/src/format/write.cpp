@@ -3,6 +3,7 @@
 #include <charconv>
 #include <functional>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <optional>
@@ -124,6 +125,25 @@ namespace {
 // choice does not depend on the thread count); the full range always stays a candidate.
 constexpr std::size_t kJudgedPixels = std::size_t(1) << 18;
 
+// The indices of xs (finite) in ascending order of value, equal values by index. Sorted as 64-bit
+// keys (the value's bits made to order as unsigned integers, then the index): several times
+// faster than sorting indices through a comparison that reads xs at random.
+std::vector<std::size_t> ascendingOrder(const std::vector<float>& xs) {
+    static_assert(3 * kJudgedPixels < (std::uint64_t(1) << 32), "an index must fit the key's low half");
+    std::vector<std::uint64_t> keys(xs.size());
+    for (std::size_t i = 0; i < xs.size(); ++i) {
+        const float x = xs[i] == 0 ? 0.0f : xs[i];  // -0 and +0 are equal: ordered by index alone
+        std::uint32_t bits;
+        std::memcpy(&bits, &x, sizeof bits);
+        bits = bits & 0x80000000u ? ~bits : bits | 0x80000000u;
+        keys[i] = std::uint64_t(bits) << 32 | std::uint64_t(i);
+    }
+    std::sort(keys.begin(), keys.end());
+    std::vector<std::size_t> order(xs.size());
+    for (std::size_t i = 0; i < xs.size(); ++i) order[i] = std::size_t(keys[i] & 0xFFFFFFFFu);
+    return order;
+}
+
 // The scale and bias of one coefficient that minimise the written file's error over the judged
 // values (file units, weighted by how much the coefficient's error shows when relit). Candidates:
 // the full range [lo, hi], the scale and bias the PTM was read with, and ranges that clip weighted quantiles of the values at either end; a
@@ -142,9 +162,7 @@ ScaleBias chooseMinimalError(const std::vector<float>& xs, const std::vector<flo
     // reproduce them exactly when they are still on its grid.
     if (std::isfinite(previous.scale) && previous.scale > 0 && previous.bias >= 0 && previous.bias <= 255)
         if (const double e = errorOf(previous); e < bestError) best = previous, bestError = e;
-    std::vector<std::size_t> order(xs.size());
-    std::iota(order.begin(), order.end(), std::size_t(0));
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return xs[a] < xs[b] || (xs[a] == xs[b] && a < b); });
+    const std::vector<std::size_t> order = ascendingOrder(xs);
     std::vector<double> cumulative(xs.size());
     double total = 0;
     for (std::size_t i = 0; i < order.size(); ++i) cumulative[i] = total += double(weights[order[i]]);
