@@ -16,10 +16,12 @@ using namespace ptm;
 namespace {
 
 std::vector<float> fitAt(simd::Level level, const std::vector<ImageView>& views, const std::vector<Vec3>& lights,
-                         Kind kind) {
+                         Kind kind, int trim = 0, int threads = 0) {
     simd::ForceLevel force(level);
     FitOptions opt;
     opt.kind = kind;
+    opt.trimDark = opt.trimBright = trim;
+    if (threads > 0) opt.exec.threads = threads;
     const Ptm p = fitPtm(views, lights, opt);
     std::vector<float> all;
     for (int q = 0; q < p.planes(); ++q) all.insert(all.end(), p.plane(q), p.plane(q) + p.pixelCount());
@@ -53,6 +55,24 @@ TEST(SimdLevels, FitIsIdenticalAtEveryLevel) {
             for (int l = 1; l < simd::kLevels; ++l) {
                 if (!simd::supported(simd::Level(l))) continue;
                 EXPECT_EQ(fitAt(simd::Level(l), *views, c.lights, kind), scalar)
+                    << simd::name(simd::Level(l)) << " kind " << int(kind) << " type " << int((*views)[0].type);
+            }
+        }
+}
+
+TEST(SimdLevels, TrimmedFitIsIdenticalAtEveryLevelAndThreadCount) {
+    // 17 lights: the photos kept differ from pixel to pixel (noise), including ties of 8-bit samples.
+    const fittest::Capture c = fittest::lambertCapture(83, 5, 17, 0.02, 4);
+    const auto u8 = convert<std::uint8_t>(c, 255.0f);
+    std::vector<ImageView> u8v, f32v = c.views();
+    for (const auto& im : u8) u8v.push_back(ImageView::packed(im.data(), c.width, c.height, 3, SampleType::U8));
+    for (Kind kind : {Kind::Lrgb, Kind::Rgb})
+        for (const auto* views : {&u8v, &f32v}) {
+            const std::vector<float> scalar = fitAt(simd::Level::Scalar, *views, c.lights, kind, 2);
+            EXPECT_EQ(fitAt(simd::best(), *views, c.lights, kind, 2, 1), fitAt(simd::best(), *views, c.lights, kind, 2, 3));
+            for (int l = 1; l < simd::kLevels; ++l) {
+                if (!simd::supported(simd::Level(l))) continue;
+                EXPECT_EQ(fitAt(simd::Level(l), *views, c.lights, kind, 2), scalar)
                     << simd::name(simd::Level(l)) << " kind " << int(kind) << " type " << int((*views)[0].type);
             }
         }

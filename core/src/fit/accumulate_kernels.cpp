@@ -1,5 +1,5 @@
 // The fit's hot loops, compiled once per SIMD level (simd/simd.hpp; fit/accumulate.hpp): the
-// accumulation and the 8-pixel LRGB solve. Built without FMA contraction, so every level rounds
+// accumulation, the 8-pixel LRGB solve and the trimmed fit's normal equations. Built without FMA contraction, so every level rounds
 // alike: the sums, and the fit, are identical at every level.
 
 #include <algorithm>
@@ -90,9 +90,54 @@ void lrgbSolve8(const float* r, const float* meanRow, const Floats8 f[3][6], Flo
     lrgbSolve<Floats8>(r, meanRow, f, out);
 }
 
+void trimmedNormalEquations(const TrimmedBlock& block, int p, std::uint64_t* keys, double g[36], double b[3][6]) {
+    const int n = block.n, nc = block.channels;
+    const auto sample = [&](int i, int c) { return block.samples[(std::size_t(i) * nc + c) * kBlock + p]; };
+    // The photos in order of luminance, equal ones by index, sorted as 64-bit keys (the
+    // luminance's bits made to order as unsigned integers, then the index). keys come in the
+    // previous pixel's order, which a neighbour mostly shares: insertion sort from there is
+    // nearly linear.
+    for (int j = 0; j < n; ++j) {
+        const int i = int(keys[j] & 0xFFFFFFFFu);
+        float s = 0;
+        for (int c = 0; c < nc; ++c) s += sample(i, c);
+        float lum = s * block.gains[i];
+        if (lum == 0) lum = 0;  // -0 and +0 are equal: ordered by index alone
+        std::uint32_t bits;
+        std::memcpy(&bits, &lum, sizeof bits);
+        bits = bits & 0x80000000u ? ~bits : bits | 0x80000000u;
+        keys[j] = std::uint64_t(bits) << 32 | std::uint32_t(i);
+    }
+    if (n > 128) {
+        std::sort(keys, keys + n);
+    } else {
+        for (int j = 1; j < n; ++j) {
+            const std::uint64_t key = keys[j];
+            int k = j;
+            for (; k > 0 && keys[k - 1] > key; --k) keys[k] = keys[k - 1];
+            keys[k] = key;
+        }
+    }
+    // Summed in locals (registers; the outputs may alias nothing, but the compiler cannot know).
+    double packed[21] = {}, sums[3][6] = {};
+    for (int j = block.trimDark; j < n - block.trimBright; ++j) {
+        const int i = int(keys[j] & 0xFFFFFFFFu);
+        const double* o = block.outer + 21 * std::size_t(i);
+        for (int q = 0; q < 21; ++q) packed[q] += o[q];
+        const double* row = block.rows + 6 * std::size_t(i);
+        for (int c = 0; c < nc; ++c) {
+            const double s = double(sample(i, c)) * block.scale * block.gains[i];
+            for (int k = 0; k < 6; ++k) sums[c][k] += row[k] * s;
+        }
+    }
+    for (int r = 0, q = 0; r < 6; ++r)
+        for (int c = r; c < 6; ++c, ++q) g[r * 6 + c] = g[c * 6 + r] = packed[q];
+    std::memcpy(b, sums, sizeof sums);
+}
+
 }  // namespace
 
 extern const AccumulateKernels kAccumulateKernels{accumulate<std::uint8_t>, accumulate<std::uint16_t>,
-                                                  accumulate<float>, lrgbSolve8};
+                                                  accumulate<float>, lrgbSolve8, trimmedNormalEquations};
 
 }  // namespace ptm::detail::PTMKIT_SIMD_NS

@@ -139,34 +139,14 @@ struct Fitter::Impl {
     // Trimmed pixel: drop the darkest/brightest samples, weighted least squares (6×6 solve).
     void solveTrimmed(const float* scratch, int count, float scale, int x0, int y) {
         const int nc = channels;
-        std::vector<float> lum(static_cast<std::size_t>(n));
-        std::vector<int> order(static_cast<std::size_t>(n));
+        std::vector<std::uint64_t> keys(static_cast<std::size_t>(n));
+        std::iota(keys.begin(), keys.end(), std::uint64_t(0));
+        const detail::TrimmedBlock block{scratch, n, nc, opt.gains.data(), scale, opt.trimDark, opt.trimBright,
+                                         outer[0].data(), design.rows[0].data()};
+        const detail::AccumulateKernels& kernels = detail::accumulateKernels();
         for (int p = 0; p < count; ++p) {
-            for (int i = 0; i < n; ++i) {
-                float s = 0;
-                for (int c = 0; c < nc; ++c) s += scratch[(std::size_t(i) * nc + c) * kBlock + p];
-                lum[std::size_t(i)] = s * opt.gains[std::size_t(i)];
-            }
-            std::iota(order.begin(), order.end(), 0);
-            // Ties broken by index so the choice is deterministic.
-            std::sort(order.begin(), order.end(), [&](int a, int b) {
-                return lum[std::size_t(a)] < lum[std::size_t(b)] || (lum[std::size_t(a)] == lum[std::size_t(b)] && a < b);
-            });
-            double g[36] = {};
-            double b[3][6] = {};
-            for (int j = opt.trimDark; j < n - opt.trimBright; ++j) {
-                const int i = order[std::size_t(j)];
-                const auto& o = outer[std::size_t(i)];
-                for (int r = 0, q = 0; r < 6; ++r)
-                    for (int c = r; c < 6; ++c, ++q) g[r * 6 + c] += o[std::size_t(q)];
-                const auto& row = design.rows[std::size_t(i)];
-                for (int c = 0; c < nc; ++c) {
-                    const double s = double(scratch[(std::size_t(i) * nc + c) * kBlock + p]) * scale * opt.gains[std::size_t(i)];
-                    for (int k = 0; k < 6; ++k) b[c][k] += row[k] * s;
-                }
-            }
-            for (int r = 0; r < 6; ++r)
-                for (int c = 0; c < r; ++c) g[r * 6 + c] = g[c * 6 + r];
+            double g[36], b[3][6];
+            kernels.trimmedNormalEquations(block, p, keys.data(), g, b);
             float rr[21];
             float f[3][6];
             if (!detail::cholesky6(g, rr, 1e-7)) {
