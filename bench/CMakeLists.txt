@@ -13,4 +13,7 @@ foreach(src ${bench_sources})
                         Threads::Threads JPEG::JPEG Eigen3::Eigen)
   target_include_directories(bench_${name} PRIVATE ${PROJECT_SOURCE_DIR}/core/src ${PROJECT_SOURCE_DIR}/bench)
   target_compile_definitions(bench_${name} PRIVATE PTMKIT_TEST_DATA_DEFAULT="${PTMKIT_TEST_DATA_DIR}")
+  if(PTMKIT_HAVE_X86_LEVELS)
+    target_compile_definitions(bench_${name} PRIVATE PTMKIT_SIMD_X86)  # every level's kernel table, as core sees them
+  endif()
 endforeach()

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -20,6 +21,8 @@
 #include "ptm/relight.hpp"
 #include "ptm/simd.hpp"
 #include "relight/reference.hpp"
+#include "relight/relight_internal.hpp"
+#include "simd/simd.hpp"
 
 namespace {
 
@@ -174,6 +177,25 @@ BENCHMARK(BM_Reference_Rgb8)->Unit(benchmark::kMillisecond)->UseRealTime()->Meas
 BENCHMARK(BM_Relight_Rgb8)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 BENCHMARK(BM_Relight_Rgb8_Interleaved)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
+// The split of packed 9-channel pixels (the OpenCV CV_32FC(9) layout) into planar rows of 4096,
+// as the interleaved relight runs it, from cache (16384 pixels: the kernel, not the memory);
+// range(0) = 1 forces the scalar level (the element copy).
+void BM_SplitPixels9(benchmark::State& state) {
+    std::optional<simd::ForceLevel> force;
+    if (state.range(0) == 1) force.emplace(simd::Level::Scalar);
+    const int n = 1 << 14, row = 4096;
+    std::vector<float> src(std::size_t(9) * n, 0.5f), dst(std::size_t(9) * row);
+    float* rows[9];
+    for (int c = 0; c < 9; ++c) rows[c] = dst.data() + std::size_t(c) * row;
+    const auto& k = detail::relightKernels();
+    for (auto _ : state) {
+        for (int i = 0; i < n; i += row) k.split9(src.data() + std::size_t(9) * i, row, rows);
+        benchmark::DoNotOptimize(dst.data());
+    }
+    state.SetItemsProcessed(state.iterations() * n);
+}
+BENCHMARK(BM_SplitPixels9)->ArgName("scalar")->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
+
 // Console output plus the fast/reference throughput ratios and the interleaved/planar time
 // ratios, by wall clock and by CPU time (the CPU column, all threads of the process: on a loaded
 // machine the wall clock also counts time spent waiting for a core).
@@ -214,6 +236,9 @@ public:
                             rl->second, bw->second, rl->second / bw->second, bw->second * 36e-3);
             }
         }
+        if (times_.count("BM_SplitPixels9/scalar:1") && times_.count("BM_SplitPixels9/scalar:0"))
+            std::printf("\nsplit of packed 9-channel pixels at %s: %.2fx the scalar level (CPU time)\n", simdLevel(),
+                        times_["BM_SplitPixels9/scalar:1"].second / times_["BM_SplitPixels9/scalar:0"].second);
         std::printf("\ninterleaved (OpenCV layout, BGR out) / planar time, same threads:\n");
         for (const auto& [name, t] : times_) {
             const auto at = name.find("_Interleaved");

@@ -8,6 +8,10 @@ target_include_directories(ptmkit_test_common INTERFACE ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(ptmkit_test_common INTERFACE GTest::gtest_main ptmkit::core ptmkit_warnings Threads::Threads)
 target_compile_definitions(ptmkit_test_common INTERFACE
   PTMKIT_TEST_DATA_DEFAULT="${PTMKIT_TEST_DATA_DIR}" PTMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Tests that call kernels through core/src's tables must see every level's table, as core does.
+if(PTMKIT_HAVE_X86_LEVELS)
+  target_compile_definitions(ptmkit_test_common INTERFACE PTMKIT_SIMD_X86)
+endif()
 
 # ptmkit_add_test_suite(<concept> [LABELS ...] [LIBS ...]): tests/<concept>/*.cpp -> test_<concept>.
 function(ptmkit_add_test_suite concept)

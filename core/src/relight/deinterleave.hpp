@@ -2,7 +2,8 @@
 // Splitting packed interleaved pixels (an OpenCV CV_32FC(9) Mat, an 18-channel RGB PTM buffer)
 // into planar rows, so the interleaved view feeds the same row kernels as a planar Ptm.
 // With AVX-512, 16 pixels are loaded as P contiguous vectors and transposed with two-source
-// permutes; the tail (and non-AVX-512 builds) copy element by element. Pure data movement:
+// permutes; with AVX2, 8 pixels of 9 channels by blends and one permute per channel; the tail
+// (18 channels at AVX2, and lower levels) copy element by element. Pure data movement:
 // the result is the same bytes either way. Compiled per SIMD level by rows_kernels.cpp.
 
 #include <array>
@@ -12,8 +13,10 @@
 #include "ptm/model.hpp"
 #include "simd/simd.hpp"
 
-#if defined(__AVX512F__)
+#if defined(__AVX2__)
 #include <immintrin.h>
+
+#include <utility>
 #endif
 
 namespace ptm::detail {
@@ -143,6 +146,45 @@ template <int P, std::uintptr_t Prefetch = kPrefetchPixels>
 }  // namespace split512
 #endif
 
+#if defined(__AVX2__) && !defined(__AVX512F__)
+namespace split256 {
+
+// 8 pixels of 9 channels, in[0..9) = 72 consecutive floats: channel c of pixel j is element
+// e = 9j + c, in vector j + (j + c) / 8 at lane (j + c) % 8 (9 = 1 mod 8). So for each channel
+// every lane is wanted from one vector: blends (one per source vector, immediate masks) collect
+// the 8 lanes, one permute puts them in pixel order (2.2 -> 1.1x the planar relight, see
+// bench/RESULTS.md "SIMD levels").
+constexpr int sourceVector(int c, int lane) {
+    const int j = (lane - c) & 7;
+    return j + ((j + c) >> 3);
+}
+constexpr int blendMask(int c, int v) {
+    int m = 0;
+    for (int lane = 0; lane < 8; ++lane)
+        if (sourceVector(c, lane) == v) m |= 1 << lane;
+    return m;
+}
+
+template <int C, int... V>
+[[gnu::always_inline]] inline __m256 channel9(const __m256 in[9], std::integer_sequence<int, V...>) {
+    __m256 lanes = _mm256_setzero_ps();
+    ((lanes = blendMask(C, V) ? _mm256_blend_ps(lanes, in[V], blendMask(C, V)) : lanes), ...);
+    // Lane j of the channel is lane (j + C) % 8 of `lanes`.
+    const __m256i order = _mm256_setr_epi32(C & 7, (1 + C) & 7, (2 + C) & 7, (3 + C) & 7, (4 + C) & 7, (5 + C) & 7,
+                                            (6 + C) & 7, (7 + C) & 7);
+    return _mm256_permutevar8x32_ps(lanes, order);
+}
+
+template <int... C>
+[[gnu::always_inline]] inline void split9(const float* block, float* const* dst, int i, std::integer_sequence<int, C...>) {
+    __m256 in[9];
+    for (int k = 0; k < 9; ++k) in[k] = _mm256_loadu_ps(block + 8 * k);
+    (_mm256_storeu_ps(dst[C] + i, channel9<C>(in, std::make_integer_sequence<int, 9>{})), ...);
+}
+
+}  // namespace split256
+#endif
+
 /// dst[c][i] = src[P * i + c] for the n pixels at src (P = 9 or 18 floats each), c < P.
 template <int P>
 void splitPixels(const float* src, int n, float* const* dst) {
@@ -154,6 +196,9 @@ void splitPixels(const float* src, int n, float* const* dst) {
         split512::loadBlock<P>(src + std::ptrdiff_t(P) * i, out);
         for (int c = 0; c < P; ++c) _mm512_storeu_ps(dst[c] + i, out[c]);
     }
+#elif defined(__AVX2__)
+    if constexpr (P == 9)
+        for (; i + 8 <= n; i += 8) split256::split9(src + std::ptrdiff_t(P) * i, dst, i, std::make_integer_sequence<int, 9>{});
 #endif
     for (; i < n; ++i)
         for (int c = 0; c < P; ++c) dst[c][i] = src[std::ptrdiff_t(P) * i + c];
