@@ -9,6 +9,10 @@
 #include <cstring>
 #include <initializer_list>
 
+#if defined(__SSE4_1__)
+#include <immintrin.h>
+#endif
+
 #include "format/quantise_kernels.hpp"
 #include "ptm/model.hpp"
 
@@ -57,10 +61,26 @@ Doubles decodedLanes(Ints bytes, float scale, int bias) {
     return __builtin_convertvector(decoded, Doubles);
 }
 
+// 8 values 0..255 narrowed to bytes. GCC narrows the generic vector lane by lane below AVX-512;
+// two saturating packs do it at once (the values are in range, so saturation never acts).
+Bytes narrow(Ints v) {
+#if defined(__SSE4_1__) && !defined(__AVX512F__)
+    __m128i half[2];
+    std::memcpy(half, &v, sizeof v);
+    const __m128i words = _mm_packus_epi32(half[0], half[1]);
+    const __m128i bytes = _mm_packus_epi16(words, words);
+    Bytes b;
+    std::memcpy(&b, &bytes, sizeof b);
+    return b;
+#else
+    return __builtin_convertvector(v, Bytes);
+#endif
+}
+
 void toBytes(const float* src, std::size_t n, double factor, double offset, std::uint8_t* dst, std::size_t stride) {
     std::size_t k = 0;
     for (; k + kLanes <= n; k += kLanes) {
-        const Bytes b = __builtin_convertvector(bytesOf(src + k, factor, offset), Bytes);
+        const Bytes b = narrow(bytesOf(src + k, factor, offset));
         if (stride == 1) {
             std::memcpy(dst + k, &b, sizeof b);
         } else {
@@ -165,7 +185,7 @@ void rtiToBytes(const float* src, std::size_t n, float bias, float inverseScale,
         Floats v = roundToNearest((loadFloats(src + k) - bias) * inverseScale);
         v = v < zero ? zero : v;
         v = top < v ? top : v;
-        const Bytes b = __builtin_convertvector(__builtin_convertvector(v, Ints), Bytes);
+        const Bytes b = narrow(__builtin_convertvector(v, Ints));
         for (std::size_t j = 0; j < kLanes; ++j) dst[(k + j) * stride] = b[j];
     }
     for (; k < n; ++k) dst[k * stride] = std::uint8_t(std::clamp(std::nearbyint((src[k] - bias) * inverseScale), 0.0f, 255.0f));
