@@ -16,6 +16,7 @@
 
 #include "ptm/error.hpp"
 #include "ptm/format.hpp"
+#include "bench_times.hpp"
 #include "ptm/simd.hpp"
 
 namespace {
@@ -121,16 +122,8 @@ BENCHMARK(BM_DecodePtm)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit
 BENCHMARK(BM_ReadPtmFromDisk)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 // Prints the usual table, then each reader's time as a ratio of libjpeg alone.
-class RatioReporter : public benchmark::ConsoleReporter {
+class RatioReporter : public ptm::bench::TimesReporter {
 public:
-    void ReportRuns(const std::vector<Run>& runs) override {
-        // Plain runs, or the median when repetitions are aggregated.
-        for (const Run& r : runs)
-            if (!r.error_occurred && r.iterations > 0 &&
-                (r.run_type == Run::RT_Iteration || r.aggregate_name == "median"))
-                times_[r.run_name.str()] = {r.GetAdjustedRealTime(), r.GetAdjustedCPUTime()};
-        ConsoleReporter::ReportRuns(runs);
-    }
     // CPU time is the calling thread's: a fair measure single-threaded on a loaded machine,
     // meaningless for the 2-thread runs, so only real time is compared there.
     void Finalize() override {
@@ -148,23 +141,13 @@ public:
             }
         }
     }
-
-private:
-    struct Times {
-        double real, cpu;
-    };
-    std::map<std::string, Times> times_;
 };
 
 }  // namespace
 
 int main(int argc, char** argv) {
-    benchmark::Initialize(&argc, argv);
-    benchmark::AddCustomContext("simd", ptm::simdSummary());  // the level the kernels run at
-    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-    if (!tablet()) std::printf("bench_read: tablet1.ptm absent, benchmarks skipped\n");
     RatioReporter reporter;
-    benchmark::RunSpecifiedBenchmarks(&reporter);
-    benchmark::Shutdown();
-    return 0;
+    return ptm::bench::runBenchmarks(argc, argv, reporter, [] {
+        if (!tablet()) std::printf("bench_read: tablet1.ptm absent, benchmarks skipped\n");
+    });
 }

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_times.hpp"
 #include "format/quantise_kernels.hpp"
 #include "ptm/format.hpp"
 #include "ptm/model.hpp"
@@ -172,14 +173,8 @@ BENCHMARK(BM_WriteLrgb)->ArgName("scalar")->Arg(1)->Arg(0)->UseRealTime()->Unit(
 BENCHMARK(BM_WriteRgb)->ArgName("scalar")->Arg(1)->Arg(0)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 // Prints the usual table, then each dispatched pass as a speed-up over its reference.
-class RatioReporter : public benchmark::ConsoleReporter {
+class RatioReporter : public ptm::bench::TimesReporter {
 public:
-    void ReportRuns(const std::vector<Run>& runs) override {
-        for (const Run& r : runs)
-            if (!r.error_occurred && r.iterations > 0 && (r.run_type == Run::RT_Iteration || r.aggregate_name == "median"))
-                times_[r.run_name.str()] = {r.GetAdjustedRealTime(), r.GetAdjustedCPUTime()};
-        ConsoleReporter::ReportRuns(runs);
-    }
     void Finalize() override {
         ConsoleReporter::Finalize();
         const auto ratio = [&](const std::string& ref, const std::string& fast, const char* what) {
@@ -194,22 +189,11 @@ public:
         ratio("BM_WriteLrgb/scalar:1/real_time", "BM_WriteLrgb/scalar:0/real_time", "encodePtm LRGB 2048² vs scalar level:");
         ratio("BM_WriteRgb/scalar:1/real_time", "BM_WriteRgb/scalar:0/real_time", "encodePtm RGB 2048² vs scalar level:");
     }
-
-private:
-    struct Times {
-        double real, cpu;
-    };
-    std::map<std::string, Times> times_;
 };
 
 }  // namespace
 
 int main(int argc, char** argv) {
-    benchmark::Initialize(&argc, argv);
-    benchmark::AddCustomContext("simd", ptm::simdSummary());  // the level the kernels run at
-    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
     RatioReporter reporter;
-    benchmark::RunSpecifiedBenchmarks(&reporter);
-    benchmark::Shutdown();
-    return 0;
+    return ptm::bench::runBenchmarks(argc, argv, reporter, [] {});
 }

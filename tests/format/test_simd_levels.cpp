@@ -17,18 +17,12 @@
 #include "ptm/format.hpp"
 #include "ptm/rti.hpp"
 #include "simd/simd.hpp"
+#include "simd_levels.hpp"
 
 using namespace ptm;
 using namespace ptm::test;
 
 namespace {
-
-std::vector<simd::Level> supportedLevels() {
-    std::vector<simd::Level> out;
-    for (int l = 0; l < simd::kLevels; ++l)
-        if (simd::supported(simd::Level(l))) out.push_back(simd::Level(l));
-    return out;
-}
 
 const detail::QuantiseKernels& kernelsAt(simd::Level level) {
     simd::ForceLevel force(level);

@@ -14,17 +14,12 @@
 #include "relight/relight_internal.hpp"
 #include "relight_test_util.hpp"
 #include "simd/simd.hpp"
+#include "simd_levels.hpp"
 
 using namespace ptm;
+using ptm::test::supportedLevels;
 
 namespace {
-
-std::vector<simd::Level> supportedLevels() {
-    std::vector<simd::Level> out;
-    for (int l = 0; l < simd::kLevels; ++l)
-        if (simd::supported(simd::Level(l))) out.push_back(simd::Level(l));
-    return out;
-}
 
 template <class T>
 std::vector<T> relightAt(simd::Level level, const CoeffView& v, bool bgr, Vec3 light) {
