@@ -118,7 +118,7 @@ std::vector<std::pair<double, std::int32_t>> smallestBounds(const SearchQuery& q
         list.insert(std::upper_bound(list.begin(), list.end(), e), e);
         if (list.size() > kSeedCandidates) list.pop_back();
     };
-    constexpr std::int64_t kGrain = 1 << 14;
+    constexpr std::int64_t kGrain = 1 << 12;  // ~13 chunks for a 256² example: both threads get a share
     std::vector<std::vector<Entry>> chunks(std::size_t(chunkCount(n, kGrain)));
     const std::uint8_t* excluded = q.excluded.empty() ? nullptr : q.excluded.data();
     parallelFor(n, kGrain, Exec{exec.threads, {}}, [&](std::int64_t i0, std::int64_t i1) {
@@ -131,12 +131,7 @@ std::vector<std::pair<double, std::int32_t>> smallestBounds(const SearchQuery& q
         constexpr double kInf = std::numeric_limits<double>::infinity();
         double lowest[kSeedCandidates];
         std::fill(std::begin(lowest), std::end(lowest), kInf);
-        for (std::int64_t i = i0; i < i1; i += std::int64_t(kSeedCandidates))
-            for (std::size_t k = 0; k < kSeedCandidates && i + std::int64_t(k) < i1; ++k) {
-                const std::int64_t at = i + std::int64_t(k);
-                const double b = excluded && excluded[at] ? kInf : bound[std::size_t(at)];
-                lowest[k] = std::min(lowest[k], b);
-            }
+        searchKernels().residueMinima(bound + i0, excluded ? excluded + i0 : nullptr, i1 - i0, lowest);
         const double cutoff = *std::max_element(std::begin(lowest), std::end(lowest));  // inf: offer all
         // Pass 2: only the few bounds up to it are offered.
         for (std::int64_t i = i0; i < i1; ++i) {
@@ -321,29 +316,16 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
         const bool refine = spectral && spectral->refines() && !q.rects.empty();
         std::vector<int> alive, next;
         std::vector<double> rowBound(std::size_t(nx), 0.0);
+        const SearchKernels& kernels = searchKernels();
         for (std::int64_t cy = y0; cy < y1; ++cy) {
             const std::int64_t rowStart = cy * nx;
-            alive.clear();
-            // The hot loop of the cascade (every candidate, ~0.4% survive): passes are gathered
-            // as a bit mask per 8 candidates (vectorised compares), and only set bits are visited.
-            const double* rowBound0 = bound0 + rowStart;
+            // The hot loop of the cascade: every candidate, ~0.4% survive.
             const std::uint8_t* rowExcluded = q.excluded.empty() ? nullptr : q.excluded.data() + rowStart;
-            const double limit = rawLimit, rowThreshold = threshold;
-            const std::size_t aliveBefore = alive.size();
             int considered = 0;  // candidates not excluded
-            for (int cx0 = 0; cx0 < nx; cx0 += 8) {
-                const int n = std::min(8, nx - cx0);
-                unsigned pass = 0;
-                for (int k = 0; k < n; ++k) {
-                    const double b = rowBound0[cx0 + k];
-                    const bool skip = rowExcluded && rowExcluded[cx0 + k];
-                    const bool reject = spectral ? b > limit : rejects(b, rowThreshold);
-                    considered += !skip;
-                    pass |= unsigned(!reject && !skip) << k;
-                }
-                for (; pass; pass &= pass - 1) alive.push_back(cx0 + std::countr_zero(pass));
-            }
-            const std::int64_t rejected = considered - std::int64_t(alive.size() - aliveBefore);
+            alive.resize(std::size_t(nx));
+            alive.resize(std::size_t(kernels.firstPass(bound0 + rowStart, rowExcluded, nx, spectral ? 1.0 : 1.0 - kBoundSlack,
+                                                       spectral ? rawLimit : threshold, alive.data(), considered)));
+            const std::int64_t rejected = considered - std::int64_t(alive.size());
             (spectral ? ch.stats.rejectedBySpectralBound : ch.stats.rejectedAtLevel[0]) += rejected;
             // Each finer level over the candidates still alive: one vectorised sweep of the whole
             // row while enough of it is alive. A sparse row goes straight to the distance: a

@@ -2,7 +2,11 @@
 // search/search_kernels.hpp). The same operations in the same order as the baseline code had
 // them, built without FMA contraction: every level computes the same values bit for bit.
 
+#include <bit>
+#include <cfloat>
+#include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "search/search.hpp"
 #include "search/search_kernels.hpp"
@@ -190,8 +194,77 @@ void squaredDifferences(const float* plane, std::size_t stride, const float* tar
     std::memcpy(sums, lane, sizeof lane);
 }
 
+void hermitianPair(const double* half, const double* halfIm, std::size_t stride, int n1, int xa, int xb, double* re,
+                   double* im) {
+    constexpr int L = kFftLanes;
+    for (int k = 0; k < n1; ++k) {
+        const std::size_t row = std::size_t(k) * stride, mirror = std::size_t((n1 - k) & (n1 - 1)) * stride;
+        for (int l = 0; l < L; ++l) {
+            const double ar = 0.5 * (half[row + xa + l] + half[mirror + xa + l]);
+            const double ai = 0.5 * (halfIm[row + xa + l] - halfIm[mirror + xa + l]);
+            const double br = xb >= 0 ? 0.5 * (half[row + xb + l] + half[mirror + xb + l]) : 0.0;
+            const double bi = xb >= 0 ? 0.5 * (halfIm[row + xb + l] - halfIm[mirror + xb + l]) : 0.0;
+            re[std::size_t(k) * L + l] = ar - bi;
+            im[std::size_t(k) * L + l] = ai + br;
+        }
+    }
+}
+
+void rawValues(const double* cross, int rows, int lanes, const double* energy, std::size_t energyStride, double t2,
+               double scale, double margin, double* out, std::size_t outStride) {
+    constexpr int L = kFftLanes;
+    constexpr double kUnit = DBL_EPSILON / 2;
+    for (int y = 0; y < rows; ++y) {
+        const double* cr = cross + std::size_t(y) * L;
+        const double* e2 = energy + std::size_t(y) * energyStride;
+        double raw[L];
+        for (int l = 0; l < L; ++l) {
+            const double c = cr[l] * scale;
+            const double m = margin + 4 * kUnit * (t2 + std::abs(e2[l]) + 2 * std::abs(c));
+            raw[l] = t2 + e2[l] - 2 * c - m;
+        }
+        std::memcpy(out + std::size_t(y) * outStride, raw, std::size_t(lanes) * sizeof(double));
+    }
+}
+
+void residueMinima(const double* bound, const std::uint8_t* excluded, std::int64_t n, double* lowest) {
+    constexpr std::int64_t K = std::int64_t(kSeedCandidates);
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    double low[K];
+    std::memcpy(low, lowest, sizeof low);
+    std::int64_t i = 0;
+    if (!excluded)
+        for (; i + K <= n; i += K)
+            for (std::int64_t k = 0; k < K; ++k) low[k] = std::min(low[k], bound[i + k]);
+    for (; i < n; i += K)
+        for (std::int64_t k = 0; k < K && i + k < n; ++k) {
+            const double b = excluded && excluded[i + k] ? kInf : bound[i + k];
+            low[k] = std::min(low[k], b);
+        }
+    std::memcpy(lowest, low, sizeof low);
+}
+
+int firstPass(const double* bound, const std::uint8_t* excluded, int n, double factor, double limit, int* alive,
+              int& considered) {
+    // Passes gathered as a bit mask per 8 candidates (vectorised compares); only set bits are visited.
+    int count = 0, kept = 0;
+    for (int x0 = 0; x0 < n; x0 += 8) {
+        const int m = std::min(8, n - x0);
+        unsigned pass = 0;
+        for (int k = 0; k < m; ++k) {
+            const bool skip = excluded && excluded[x0 + k];
+            kept += !skip;
+            pass |= unsigned(!(bound[x0 + k] * factor > limit) && !skip) << k;
+        }
+        for (; pass; pass &= pass - 1) alive[count++] = x0 + std::countr_zero(pass);
+    }
+    considered = kept;
+    return count;
+}
+
 }  // namespace
 
-extern const SearchKernels kSearchKernels{fftTransform, fftForwardPruned, crossSpectrum, squaredDifferences};
+extern const SearchKernels kSearchKernels{fftTransform,  fftForwardPruned, crossSpectrum, squaredDifferences,
+                                          hermitianPair, rawValues,        residueMinima, firstPass};
 
 }  // namespace ptm::detail::PTMKIT_SIMD_NS

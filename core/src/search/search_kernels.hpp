@@ -5,6 +5,7 @@
 // bit: the search accepts the same candidates, and synthesis gives the same bytes, at every level.
 
 #include <cstddef>
+#include <cstdint>
 
 #include "simd/simd.hpp"
 
@@ -30,6 +31,24 @@ struct SearchKernels {
     /// lane[x mod kLanes] += (e[y·stride + x] − t[y·w + x])² for x < w, y < h, in double, row by
     /// row (overlapDistance's sum over one rectangle and channel).
     void (*squaredDifferences)(const float* e, std::size_t stride, const float* t, int w, int h, double* lane);
+    /// The spectral bound's inverse transform along y takes two candidate-column tiles at once:
+    /// re + i·im = H_a + i·H_b over k < n1, H the Hermitian part (Y(k) + conj(Y(−k))) / 2 of the
+    /// column tiles at xa and xb (xb < 0: zero) of the half-transformed rows (row k at k·stride).
+    void (*hermitianPair)(const double* half, const double* halfIm, std::size_t stride, int n1, int xa, int xb,
+                          double* re, double* im);
+    /// The spectral bound's raw values of one candidate-column tile, y < rows, l < lanes:
+    /// out[y·outStride + l] = t2 + e − 2·c − (margin + 4u·(t2 + |e| + 2·|c|)), c = cross[y·kFftLanes + l]·scale,
+    /// e = energy[y·energyStride + l] (SpectralIndex::rawBounds).
+    void (*rawValues)(const double* cross, int rows, int lanes, const double* energy, std::size_t energyStride,
+                      double t2, double scale, double margin, double* out, std::size_t outStride);
+    /// lowest[k] = min(lowest[k], bound[i]) over i < n, i ≡ k mod kSeedCandidates, skipping
+    /// excluded[i] != 0 (excluded may be null): the fast search's seed cutoff.
+    void (*residueMinima)(const double* bound, const std::uint8_t* excluded, std::int64_t n, double* lowest);
+    /// The cascade's first pass over one candidate row: writes the x < n with !(bound[x]·factor >
+    /// limit) and not excluded to alive (room for n), returns their count; `considered` gets the
+    /// count of those not excluded.
+    int (*firstPass)(const double* bound, const std::uint8_t* excluded, int n, double factor, double limit, int* alive,
+                     int& considered);
 };
 PTMKIT_SIMD_TABLES(SearchKernels, kSearchKernels)
 

@@ -5,6 +5,7 @@
 #include <cfloat>
 #include <cmath>
 #include <memory>
+#include <mutex>
 
 #include "parallel/parallel.hpp"
 #include "search/search.hpp"
@@ -423,52 +424,62 @@ SpectralQuery SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std
     // H(k1) = (Y(k1) + conj(Y(−k1))) / 2 of each column; a Hermitian sequence transforms to a
     // real one, so H_A + i·H_B transforms to A's values (real part) and B's (imaginary part):
     // one transform for two tiles.
-    const std::int64_t stride = prefixStride();
-    const double* prefix = energyPrefix_.data();
+    const std::shared_ptr<const std::vector<double>> energy = candidateEnergy(rects, exec);
+    const double* e2 = energy->data();
     const double scale = 1.0 / points;  // a power of two: exact
     const double fixedMargin = t2Error + double(rects.size()) * energyGuard_ + 2 * crossError;
     const int tiles = nxPad / L;
-    parallelFor((tiles + 1) / 2, kTileGrain, Exec{exec.threads, {}}, [&, t2, scale, fixedMargin, stride,
-                                                                        prefix](std::int64_t t0, std::int64_t t1) {
+    parallelFor((tiles + 1) / 2, kTileGrain, Exec{exec.threads, {}}, [&, t2, scale, fixedMargin, e2](std::int64_t t0,
+                                                                                                   std::int64_t t1) {
         Tile t(n1_);
-        // Raw values of the candidates x0 .. x0 + L - 1 of row y from their cross-correlations.
-        auto emit = [&](const double* cr, int x0, int y) {
-            const int lanes = std::min(L, nx - x0);
-            double e2[L] = {}, raw[L];
-            for (const Rect& rc : rects) {
-                const double* p0 = prefix + (y + rc.y) * stride + x0 + rc.x;
-                const double* p1 = prefix + (y + rc.y + rc.h) * stride + x0 + rc.x;
-                for (int l = 0; l < L; ++l) e2[l] += p1[l + rc.w] - p1[l] - p0[l + rc.w] + p0[l];
-            }
-            for (int l = 0; l < L; ++l) {
-                const double cross = cr[l] * scale;
-                const double margin = fixedMargin + 4 * kUnit * (t2 + std::abs(e2[l]) + 2 * std::abs(cross));
-                raw[l] = t2 + e2[l] - 2 * cross - margin;
-            }
-            std::copy(raw, raw + lanes, out + std::size_t(y) * nx + x0);
-        };
+        const SearchKernels& kernels = searchKernels();
         for (std::int64_t pair = t0; pair < t1; ++pair) {
             const int xa = int(pair) * 2 * L, xb = xa + L;
             const bool hasB = xb < nxPad;
-            for (int k = 0; k < n1_; ++k) {
-                const std::size_t row = std::size_t(k) * nxPad, mirror = std::size_t((n1_ - k) & (n1_ - 1)) * nxPad;
-                for (int l = 0; l < L; ++l) {
-                    const double ar = 0.5 * (half[row + xa + l] + half[mirror + xa + l]);
-                    const double ai = 0.5 * (halfIm[row + xa + l] - halfIm[mirror + xa + l]);
-                    const double br = hasB ? 0.5 * (half[row + xb + l] + half[mirror + xb + l]) : 0.0;
-                    const double bi = hasB ? 0.5 * (halfIm[row + xb + l] - halfIm[mirror + xb + l]) : 0.0;
-                    t.re[std::size_t(k) * L + l] = ar - bi;
-                    t.im[std::size_t(k) * L + l] = ai + br;
-                }
-            }
+            kernels.hermitianPair(half, halfIm, std::size_t(nxPad), n1_, xa, hasB ? xb : -1, t.re, t.im);
             rowsFft_.transform(t.re, t.im, true);
-            for (int y = 0; y < ny; ++y) {
-                emit(t.re + std::size_t(y) * L, xa, y);
-                if (hasB && xb < nx) emit(t.im + std::size_t(y) * L, xb, y);
-            }
+            kernels.rawValues(t.re, ny, std::min(L, nx - xa), e2 + xa, std::size_t(nxPad), t2, scale, fixedMargin,
+                              out + xa, std::size_t(nx));
+            if (hasB && xb < nx)
+                kernels.rawValues(t.im, ny, std::min(L, nx - xb), e2 + xb, std::size_t(nxPad), t2, scale, fixedMargin,
+                                  out + xb, std::size_t(nx));
         }
     });
     return {shift, maskPlanes + std::size_t(fftUsed_) * blockArea};
+}
+
+std::shared_ptr<const std::vector<double>> SpectralIndex::candidateEnergy(const std::vector<Rect>& rects,
+                                                                          const Exec& exec) const {
+    std::vector<int> layout;
+    for (const Rect& rc : rects) layout.insert(layout.end(), {rc.x, rc.y, rc.w, rc.h});
+    {
+        const std::lock_guard<std::mutex> lock(energyMutex_);
+        for (const auto& [cached, energy] : energyCache_)
+            if (cached == layout) return energy;
+    }
+    // e2 of candidate (x, y) = Σ over the rects, in their order, of its box sum of the prefix
+    // image, for x < nxPad (whole tiles: the prefix rows are padded for them).
+    const int nx = candidatesX_, ny = candidatesY_, nxPad = (nx + L - 1) / L * L;
+    const std::int64_t stride = prefixStride();
+    const double* prefix = energyPrefix_.data();
+    auto energy = std::make_shared<std::vector<double>>(std::size_t(ny) * std::size_t(nxPad), 0.0);
+    double* e2 = energy->data();
+    parallelFor(ny, kTileGrain * L, Exec{exec.threads, {}}, [&](std::int64_t y0, std::int64_t y1) {
+        for (std::int64_t y = y0; y < y1; ++y)
+            for (const Rect& rc : rects) {
+                const double* p0 = prefix + (y + rc.y) * stride + rc.x;
+                const double* p1 = prefix + (y + rc.y + rc.h) * stride + rc.x;
+                double* row = e2 + std::size_t(y) * std::size_t(nxPad);
+                for (int x = 0; x < nxPad; ++x) row[x] += p1[x + rc.w] - p1[x] - p0[x + rc.w] + p0[x];
+            }
+    });
+    const std::lock_guard<std::mutex> lock(energyMutex_);
+    // Keep the layouts of one output's blocks (a handful) within a memory budget; the oldest goes first.
+    const std::size_t keep = std::clamp<std::size_t>(kEnergyCacheBytes / (energy->size() * sizeof(double) + 1), 1,
+                                                     kEnergyCacheLayouts);
+    while (energyCache_.size() >= keep) energyCache_.erase(energyCache_.begin());
+    energyCache_.emplace_back(std::move(layout), energy);
+    return energy;
 }
 
 double SpectralIndex::refine(const SpectralQuery& query, const std::vector<Rect>& rects, double raw, int cx,

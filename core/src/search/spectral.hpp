@@ -15,6 +15,9 @@
 // exceeds the true distance.
 
 #include <cstdint>
+#include <memory>
+#include <mutex>
+#include <utility>
 #include <vector>
 
 #include "ptm/basis.hpp"
@@ -45,6 +48,11 @@ constexpr std::int64_t kSpectralMaxPoints = std::int64_t(1) << 22;
 /// are stored in float now, and only for the FFT pairs, so the budget is conservative): above it
 /// the bound uses fewer channels.
 constexpr std::int64_t kSpectralMaxBytes = std::int64_t(1) << 28;
+/// Candidate energies kept per index (SpectralIndex::candidateEnergy): at most this many overlap
+/// layouts (an output's blocks have a handful: first row, first column, the rest, the wrapped
+/// edges) and this many bytes, though always the latest one.
+constexpr std::size_t kEnergyCacheLayouts = 8;
+constexpr std::size_t kEnergyCacheBytes = std::size_t(1) << 26;
 
 class SpectralIndex {
 public:
@@ -92,6 +100,12 @@ private:
     std::vector<double, PlaneAllocator<double>> direct_;  // the rotated example's channels fftUsed_ .. used_
     std::vector<double, PlaneAllocator<double>> energyPrefix_;  // prefix sums of Σ_{j<fftUsed} (Qᵀe)_j², stride prefixStride()
     double energyGuard_ = 0;             // bound on the rounding error of one box sum of energy
+    /// Every candidate's Σ over `rects` of its box sums of energyPrefix_ ([y][x], x < whole tiles):
+    /// it depends on the overlap's layout only, which repeats from block to block, so it is summed
+    /// once per layout and cached (thread-safe; the same values as summing it per query).
+    std::shared_ptr<const std::vector<double>> candidateEnergy(const std::vector<Rect>& rects, const Exec& exec) const;
+    mutable std::mutex energyMutex_;
+    mutable std::vector<std::pair<std::vector<int>, std::shared_ptr<const std::vector<double>>>> energyCache_;  // (x, y, w, h per rect, energies)
 
     std::int64_t prefixStride() const { return width_ + 1 + kFftLanes; }  // padded for whole tiles
     std::size_t pairSize() const { return std::size_t(2) * std::size_t(n1_) * std::size_t(n2_); }
