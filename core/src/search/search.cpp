@@ -134,9 +134,13 @@ std::vector<std::pair<double, std::int32_t>> smallestBounds(const SearchQuery& q
         searchKernels().residueMinima(bound + i0, excluded ? excluded + i0 : nullptr, i1 - i0, lowest);
         const double cutoff = *std::max_element(std::begin(lowest), std::end(lowest));  // inf: offer all
         // Pass 2: only the few bounds up to it are offered.
-        for (std::int64_t i = i0; i < i1; ++i) {
-            const double b = bound[std::size_t(i)];
-            if (b <= cutoff && !(excluded && excluded[i])) keep(list, {b, std::int32_t(i)});
+        thread_local std::vector<int> offered;
+        offered.resize(std::size_t(i1 - i0));
+        const int count = searchKernels().atMost(bound + i0, excluded ? excluded + i0 : nullptr, int(i1 - i0), cutoff,
+                                                 offered.data());
+        for (int k = 0; k < count; ++k) {
+            const std::int64_t i = i0 + offered[std::size_t(k)];
+            keep(list, {bound[std::size_t(i)], std::int32_t(i)});
         }
     });
     std::vector<Entry> smallest;

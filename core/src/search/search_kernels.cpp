@@ -8,6 +8,10 @@
 #include <cstring>
 #include <limits>
 
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
+
 #include "search/search.hpp"
 #include "search/search_kernels.hpp"
 
@@ -197,16 +201,15 @@ void squaredDifferences(const float* plane, std::size_t stride, const float* tar
 void hermitianPair(const double* half, const double* halfIm, std::size_t stride, int n1, int xa, int xb, double* re,
                    double* im) {
     constexpr int L = kFftLanes;
+    const Lanes h = broadcast(0.5), zero = broadcast(0.0);
     for (int k = 0; k < n1; ++k) {
         const std::size_t row = std::size_t(k) * stride, mirror = std::size_t((n1 - k) & (n1 - 1)) * stride;
-        for (int l = 0; l < L; ++l) {
-            const double ar = 0.5 * (half[row + xa + l] + half[mirror + xa + l]);
-            const double ai = 0.5 * (halfIm[row + xa + l] - halfIm[mirror + xa + l]);
-            const double br = xb >= 0 ? 0.5 * (half[row + xb + l] + half[mirror + xb + l]) : 0.0;
-            const double bi = xb >= 0 ? 0.5 * (halfIm[row + xb + l] - halfIm[mirror + xb + l]) : 0.0;
-            re[std::size_t(k) * L + l] = ar - bi;
-            im[std::size_t(k) * L + l] = ai + br;
-        }
+        const Lanes ar = h * (load(half + row + xa) + load(half + mirror + xa));
+        const Lanes ai = h * (load(halfIm + row + xa) - load(halfIm + mirror + xa));
+        const Lanes br = xb >= 0 ? h * (load(half + row + xb) + load(half + mirror + xb)) : zero;
+        const Lanes bi = xb >= 0 ? h * (load(halfIm + row + xb) - load(halfIm + mirror + xb)) : zero;
+        store(re + std::size_t(k) * L, ar - bi);
+        store(im + std::size_t(k) * L, ai + br);
     }
 }
 
@@ -233,38 +236,114 @@ void residueMinima(const double* bound, const std::uint8_t* excluded, std::int64
     double low[K];
     std::memcpy(low, lowest, sizeof low);
     std::int64_t i = 0;
-    if (!excluded)
+    // Whole groups of K with a fixed trip count (vectorised); the exclusion as a select.
+    if (excluded)
+        for (; i + K <= n; i += K)
+            for (std::int64_t k = 0; k < K; ++k) low[k] = std::min(low[k], excluded[i + k] ? kInf : bound[i + k]);
+    else
         for (; i + K <= n; i += K)
             for (std::int64_t k = 0; k < K; ++k) low[k] = std::min(low[k], bound[i + k]);
-    for (; i < n; i += K)
-        for (std::int64_t k = 0; k < K && i + k < n; ++k) {
-            const double b = excluded && excluded[i + k] ? kInf : bound[i + k];
-            low[k] = std::min(low[k], b);
-        }
+    for (std::int64_t k = 0; i + k < n; ++k) low[k] = std::min(low[k], excluded && excluded[i + k] ? kInf : bound[i + k]);
     std::memcpy(lowest, low, sizeof low);
+}
+
+// Bit k set where excluded[x0 + k] == 0, k < 8 (excluded not null).
+unsigned notExcluded8(const std::uint8_t* excluded, int x0) {
+#if defined(__SSE2__)
+    const __m128i bytes = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(excluded + x0));
+    return unsigned(_mm_movemask_epi8(_mm_cmpeq_epi8(bytes, _mm_setzero_si128()))) & 0xffu;
+#else
+    unsigned bits = 0;
+    for (int k = 0; k < 8; ++k) bits |= unsigned(excluded[x0 + k] == 0) << k;
+    return bits;
+#endif
+}
+
+// The comparisons of gather(): bit k of the result for bound[x0 + k], k < 8.
+enum class Test { NotAbove, AtMost };  // !(b > limit) (NaN passes), b <= limit (NaN fails)
+template <Test T>
+unsigned compare8(const double* bound, int x0, double limit) {
+#if defined(__AVX__)
+    constexpr int kPredicate = T == Test::NotAbove ? _CMP_NGT_UQ : _CMP_LE_OQ;
+    const __m256d l = _mm256_set1_pd(limit);
+    const unsigned lo = unsigned(_mm256_movemask_pd(_mm256_cmp_pd(_mm256_loadu_pd(bound + x0), l, kPredicate)));
+    const unsigned hi = unsigned(_mm256_movemask_pd(_mm256_cmp_pd(_mm256_loadu_pd(bound + x0 + 4), l, kPredicate)));
+    return lo | hi << 4;
+#elif defined(__SSE2__)
+    const __m128d l = _mm_set1_pd(limit);
+    unsigned bits = 0;
+    for (int k = 0; k < 8; k += 2) {
+        const __m128d b = _mm_loadu_pd(bound + x0 + k);
+        const __m128d pass = T == Test::NotAbove ? _mm_cmpngt_pd(b, l) : _mm_cmple_pd(b, l);
+        bits |= unsigned(_mm_movemask_pd(pass)) << k;
+    }
+    return bits;
+#else
+    unsigned bits = 0;
+    for (int k = 0; k < 8; ++k) {
+        const double b = bound[x0 + k];
+        bits |= unsigned(T == Test::NotAbove ? !(b > limit) : b <= limit) << k;
+    }
+    return bits;
+#endif
+}
+
+// The x < n whose bound passes test T against `limit` and that are not excluded (may be null),
+// in order, to `out`; returns their count and counts the candidates not excluded. Decisions
+// are gathered as a bit mask per 8 candidates (vector compares), and only set bits are visited.
+template <Test T>
+int gather(const double* bound, const std::uint8_t* excluded, int n, double limit, int* out, int& considered) {
+    int count = 0, kept = 0;
+    auto emit = [&](int x0, unsigned pass) {
+        for (; pass; pass &= pass - 1) out[count++] = x0 + std::countr_zero(pass);
+    };
+    int x0 = 0;
+    for (; x0 + 8 <= n; x0 += 8) {
+        const unsigned keep = excluded ? notExcluded8(excluded, x0) : 0xffu;
+        kept += std::popcount(keep);
+        emit(x0, compare8<T>(bound, x0, limit) & keep);
+    }
+    unsigned pass = 0;
+    for (int k = 0; x0 + k < n; ++k) {
+        const double b = bound[x0 + k];
+        const bool skip = excluded && excluded[x0 + k];
+        kept += !skip;
+        pass |= unsigned((T == Test::NotAbove ? !(b > limit) : b <= limit) && !skip) << k;
+    }
+    emit(x0, pass);
+    considered = kept;
+    return count;
 }
 
 int firstPass(const double* bound, const std::uint8_t* excluded, int n, double factor, double limit, int* alive,
               int& considered) {
-    // Passes gathered as a bit mask per 8 candidates (vectorised compares); only set bits are visited.
-    int count = 0, kept = 0;
-    for (int x0 = 0; x0 < n; x0 += 8) {
-        const int m = std::min(8, n - x0);
-        unsigned pass = 0;
-        for (int k = 0; k < m; ++k) {
-            const bool skip = excluded && excluded[x0 + k];
-            kept += !skip;
-            pass |= unsigned(!(bound[x0 + k] * factor > limit) && !skip) << k;
-        }
-        for (; pass; pass &= pass - 1) alive[count++] = x0 + std::countr_zero(pass);
+    if (factor == 1.0) return gather<Test::NotAbove>(bound, excluded, n, limit, alive, considered);
+    // b·factor > limit as b > limit / factor would round differently: scale in chunks.
+    constexpr int kChunk = 256;
+    int count = 0;
+    considered = 0;
+    for (int x0 = 0; x0 < n; x0 += kChunk) {
+        const int m = std::min(kChunk, n - x0);
+        double scaled[kChunk];
+        for (int k = 0; k < m; ++k) scaled[k] = bound[x0 + k] * factor;
+        int kept = 0;
+        const int passed = gather<Test::NotAbove>(scaled, excluded ? excluded + x0 : nullptr, m, limit, alive + count, kept);
+        for (int k = 0; k < passed; ++k) alive[count + k] += x0;
+        count += passed;
+        considered += kept;
     }
-    considered = kept;
     return count;
+}
+
+int atMost(const double* bound, const std::uint8_t* excluded, int n, double cutoff, int* out) {
+    int considered = 0;
+    return gather<Test::AtMost>(bound, excluded, n, cutoff, out, considered);
 }
 
 }  // namespace
 
 extern const SearchKernels kSearchKernels{fftTransform,  fftForwardPruned, crossSpectrum, squaredDifferences,
-                                          hermitianPair, rawValues,        residueMinima, firstPass};
+                                          hermitianPair, rawValues,        residueMinima, firstPass,
+                                          atMost};
 
 }  // namespace ptm::detail::PTMKIT_SIMD_NS

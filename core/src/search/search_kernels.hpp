@@ -49,6 +49,9 @@ struct SearchKernels {
     /// count of those not excluded.
     int (*firstPass)(const double* bound, const std::uint8_t* excluded, int n, double factor, double limit, int* alive,
                      int& considered);
+    /// The x < n with bound[x] <= cutoff and not excluded (may be null), in order, to out (room
+    /// for n); returns their count (the seed candidates' second pass).
+    int (*atMost)(const double* bound, const std::uint8_t* excluded, int n, double cutoff, int* out);
 };
 PTMKIT_SIMD_TABLES(SearchKernels, kSearchKernels)
 
