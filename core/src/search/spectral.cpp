@@ -170,8 +170,12 @@ SpectralIndex::SpectralIndex(const FeatureImage& image, int block, const Exec& e
         for (std::size_t i = 0; i < pixels; ++i) s += pc[i];
         mean[std::size_t(c)] = s / double(pixels);
     }
-    for (int a = 0; a < C; ++a)
-        for (int b = 0; b <= a; ++b) {
+    // One task per channel pair (b <= a), each summed in pixel order: the same for any thread count.
+    parallelFor(std::int64_t(C) * (C + 1) / 2, 1, Exec{exec.threads, {}}, [&](std::int64_t k0, std::int64_t k1) {
+        for (std::int64_t k = k0; k < k1; ++k) {
+            int a = 0;
+            while (std::int64_t(a + 1) * (a + 2) / 2 <= k) ++a;
+            const int b = int(k - std::int64_t(a) * (a + 1) / 2);
             const float* pa = image.plane(a);
             const float* pb = image.plane(b);
             const double ma = mean[std::size_t(a)], mb = mean[std::size_t(b)];
@@ -179,6 +183,7 @@ SpectralIndex::SpectralIndex(const FeatureImage& image, int block, const Exec& e
             for (std::size_t i = 0; i < pixels; ++i) s += (pa[i] - ma) * (pb[i] - mb);
             cov[std::size_t(a) * C + b] = cov[std::size_t(b) * C + a] = s / double(pixels);
         }
+    });
     std::vector<double> vectors;
     const std::vector<double> values = symmetricEigen(cov, C, vectors);
     std::vector<int> order(static_cast<std::size_t>(C));
@@ -211,23 +216,30 @@ SpectralIndex::SpectralIndex(const FeatureImage& image, int block, const Exec& e
 
     // Rotated example planes, their energy prefix sums and rounding bounds.
     std::vector<double> rotated(std::size_t(used_) * pixels), energy(pixels);
-    double maxAbsRotation = 0, energyTotal = 0;
-    for (std::size_t i = 0; i < pixels; ++i) {
-        double e = 0;
-        for (int j = 0; j < used_; ++j) {
-            double s = 0, a = 0;
-            for (int c = 0; c < C; ++c) {
-                const double term = rotation_[std::size_t(c) * used_ + j] * (image.plane(c)[i] - mean_[std::size_t(c)]);
-                s += term;
-                a += std::abs(term);
+    // Pixels in parallel chunks (a maximum per chunk); the energy total in pixel order after.
+    constexpr std::int64_t kPixelGrain = 1 << 12;
+    std::vector<double> chunkMax(std::size_t(chunkCount(std::int64_t(pixels), kPixelGrain)), 0.0);
+    parallelFor(std::int64_t(pixels), kPixelGrain, Exec{exec.threads, {}}, [&](std::int64_t i0, std::int64_t i1) {
+        double& maxAbs = chunkMax[std::size_t(i0 / kPixelGrain)];
+        for (std::size_t i = std::size_t(i0); i < std::size_t(i1); ++i) {
+            double e = 0;
+            for (int j = 0; j < used_; ++j) {
+                double s = 0, a = 0;
+                for (int c = 0; c < C; ++c) {
+                    const double term = rotation_[std::size_t(c) * used_ + j] * (image.plane(c)[i] - mean_[std::size_t(c)]);
+                    s += term;
+                    a += std::abs(term);
+                }
+                rotated[std::size_t(j) * pixels + i] = s;
+                maxAbs = std::max(maxAbs, a);
+                if (j < fftUsed_) e += s * s;
             }
-            rotated[std::size_t(j) * pixels + i] = s;
-            maxAbsRotation = std::max(maxAbsRotation, a);
-            if (j < fftUsed_) e += s * s;
+            energy[i] = e;
         }
-        energy[i] = e;
-        energyTotal += e;
-    }
+    });
+    const double maxAbsRotation = *std::max_element(chunkMax.begin(), chunkMax.end());
+    double energyTotal = 0;
+    for (std::size_t i = 0; i < pixels; ++i) energyTotal += energy[i];
     rotationError_ = gamma(C + 2) * maxAbsRotation;
     const std::int64_t stride = prefixStride();
     energyPrefix_.resize(std::size_t(stride) * (height_ + 1));  // zero: row 0 and column 0 stay so
