@@ -28,6 +28,11 @@ foreach(concept model format relight fit basis synth search render)
   ptmkit_add_test_suite(${concept} LABELS core)
 endforeach()
 
+# The synthesis suite reads the search's kernel tables of every level (search_kernels.hpp), as core does.
+if(PTMKIT_HAVE_X86_LEVELS)
+  target_compile_definitions(test_synth PRIVATE PTMKIT_SIMD_X86)
+endif()
+
 # The fitting suite decodes the real PNG captures with libpng (core itself has no PNG).
 if(TARGET test_fit AND PNG_FOUND)
   target_link_libraries(test_fit PRIVATE PNG::PNG Eigen3::Eigen)

@@ -1,15 +1,21 @@
 // Synthesis at every SIMD level this CPU runs (simd::ForceLevel), in one process: the search's
-// kernels (FFT, cross spectrum, overlap distance) and the composition are built without FMA
-// contraction, so the fast search at every level writes the same file as at the scalar level
-// and as brute force.
+// kernels (FFT, cross spectrum, overlap distance, the spectral bound's raw values, the cascade's
+// bookkeeping) and the composition are built without FMA contraction, so the fast search at
+// every level writes the same file as at the scalar level and as brute force.
 #include <gtest/gtest.h>
 
+#include <cfloat>
+#include <cmath>
 #include <cstdint>
+#include <limits>
+#include <string>
 #include <vector>
 
 #include "bumpy_ptm.hpp"
 #include "ptm/format.hpp"
 #include "ptm/synth.hpp"
+#include "search/search.hpp"
+#include "search/search_kernels.hpp"
 #include "simd/simd.hpp"
 
 using namespace ptm;
@@ -61,5 +67,141 @@ TEST(SimdLevels, SynthesisIsIdenticalAtEveryLevelAndToBruteForce) {
             expectSame(synthesizeAt(simd::Level(l), example, SearchMode::Brute, tileable), brute, "brute vs scalar");
         }
         if (levels == 0) GTEST_LOG_(INFO) << "only the scalar level is available: nothing to compare it with";
+    }
+}
+
+// The search's bookkeeping kernels at every level against the scalar table and against the plain
+// definitions of their header, on rows that are not a whole number of vectors, with exclusions,
+// ties, infinities and NaN (which !(b > limit) lets through and b <= limit does not).
+namespace {
+
+std::vector<double> testBounds(std::size_t n, unsigned seed) {
+    std::vector<double> b(n);
+    unsigned s = seed;
+    for (std::size_t i = 0; i < n; ++i) {
+        s = s * 1664525u + 1013904223u;
+        b[i] = double(s >> 8) / double(1u << 24) * 4.0 - 1.0;
+        if (i % 37 == 5) b[i] = 0.5;  // ties with the limit below
+        if (i % 53 == 7) b[i] = std::numeric_limits<double>::infinity();
+        if (i % 61 == 11) b[i] = std::numeric_limits<double>::quiet_NaN();
+    }
+    return b;
+}
+
+std::vector<std::uint8_t> testExcluded(std::size_t n) {
+    std::vector<std::uint8_t> e(n);
+    for (std::size_t i = 0; i < n; ++i) e[i] = (i * 7 + i / 5) % 9 == 0 ? 1 : 0;
+    return e;
+}
+
+}  // namespace
+
+TEST(SimdLevels, SearchBookkeepingKernelsAgreeWithTheirDefinitionAtEveryLevel) {
+    const auto tables = detail::kSearchKernelsLevels();
+    constexpr double kLimit = 0.5;
+    for (const int n : {1, 7, 8, 9, 61, 225}) {
+        const std::vector<double> bound = testBounds(std::size_t(n), unsigned(n));
+        const std::vector<std::uint8_t> excluded = testExcluded(std::size_t(n));
+        for (const bool exclude : {false, true}) {
+            const std::uint8_t* ex = exclude ? excluded.data() : nullptr;
+            std::vector<int> notAbove, atMost;
+            int considered = 0;
+            for (int x = 0; x < n; ++x) {
+                if (ex && ex[x]) continue;
+                ++considered;
+                if (!(bound[std::size_t(x)] > kLimit)) notAbove.push_back(x);
+                if (bound[std::size_t(x)] <= kLimit) atMost.push_back(x);
+            }
+            std::vector<int> scaledPass;
+            const double factor = 1.0 - 1e-9;
+            for (int x = 0; x < n; ++x)
+                if (!(ex && ex[x]) && !(bound[std::size_t(x)] * factor > kLimit)) scaledPass.push_back(x);
+            // residue minima, as smallestBounds' first pass defines them
+            std::vector<double> lowest(detail::kSeedCandidates, std::numeric_limits<double>::infinity());
+            for (int x = 0; x < n; ++x)
+                lowest[std::size_t(x) % detail::kSeedCandidates] =
+                    std::min(lowest[std::size_t(x) % detail::kSeedCandidates],
+                             ex && ex[x] ? std::numeric_limits<double>::infinity() : bound[std::size_t(x)]);
+            for (int l = 0; l < simd::kLevels; ++l) {
+                if (!simd::supported(simd::Level(l))) continue;
+                ASSERT_NE(tables[std::size_t(l)], nullptr) << "level " << l << " is supported but its table is not declared";
+                SCOPED_TRACE(std::string(simd::name(simd::Level(l))) + " n=" + std::to_string(n) +
+                             (exclude ? " excluded" : ""));
+                const detail::SearchKernels& k = *tables[std::size_t(l)];
+                std::vector<int> out(static_cast<std::size_t>(n));
+                int kept = -1;
+                out.resize(std::size_t(k.firstPass(bound.data(), ex, n, 1.0, kLimit, out.data(), kept)));
+                EXPECT_EQ(out, notAbove);
+                EXPECT_EQ(kept, considered);
+                out.assign(std::size_t(n), 0);
+                out.resize(std::size_t(k.firstPass(bound.data(), ex, n, factor, kLimit, out.data(), kept)));
+                EXPECT_EQ(out, scaledPass);
+                EXPECT_EQ(kept, considered);
+                out.assign(std::size_t(n), 0);
+                out.resize(std::size_t(k.atMost(bound.data(), ex, n, kLimit, out.data())));
+                EXPECT_EQ(out, atMost);
+                std::vector<double> low(detail::kSeedCandidates, std::numeric_limits<double>::infinity());
+                k.residueMinima(bound.data(), ex, n, low.data());
+                for (std::size_t r = 0; r < low.size(); ++r)  // NaN never wins a std::min against a number
+                    EXPECT_TRUE(low[r] == lowest[r] || (std::isnan(low[r]) && std::isnan(lowest[r]))) << r;
+            }
+        }
+    }
+}
+
+TEST(SimdLevels, SpectralRawValueKernelsAreIdenticalAtEveryLevel) {
+    const auto tables = detail::kSearchKernelsLevels();
+    constexpr int L = detail::kFftLanes, n1 = 32, stride = 4 * L, rows = 29;
+    std::vector<double> half(std::size_t(n1) * stride), halfIm(half.size()), energy(std::size_t(rows) * stride);
+    for (std::size_t i = 0; i < half.size(); ++i) {
+        half[i] = std::sin(0.37 * double(i)) * 3.0;
+        halfIm[i] = std::cos(0.11 * double(i)) - 0.25;
+    }
+    for (std::size_t i = 0; i < energy.size(); ++i) energy[i] = 2.0 + std::sin(0.7 * double(i));
+    struct Result {
+        std::vector<double> re, im, raw;
+    };
+    auto run = [&](const detail::SearchKernels& k, int xb) {
+        Result r{std::vector<double>(std::size_t(n1) * L), std::vector<double>(std::size_t(n1) * L),
+                 std::vector<double>(std::size_t(rows) * 13, -7.0)};
+        k.hermitianPair(half.data(), halfIm.data(), stride, n1, L, xb, r.re.data(), r.im.data());
+        // 5 lanes of a tile into rows of 13: the other entries stay as they were
+        k.rawValues(r.re.data(), rows, 5, energy.data() + 3, stride, 1.75, 1.0 / 1024, 1e-6, r.raw.data() + 2, 13);
+        return r;
+    };
+    for (const int xb : {-1, 2 * L}) {
+        const Result scalar = run(*tables[0], xb);
+        // the definitions, at the baseline
+        for (int k = 0; k < n1; ++k) {
+            const std::size_t row = std::size_t(k) * stride, mirror = std::size_t((n1 - k) % n1) * stride;
+            for (int l = 0; l < L; ++l) {
+                const double ar = 0.5 * (half[row + L + l] + half[mirror + L + l]);
+                const double ai = 0.5 * (halfIm[row + L + l] - halfIm[mirror + L + l]);
+                const double br = xb < 0 ? 0.0 : 0.5 * (half[row + xb + l] + half[mirror + xb + l]);
+                const double bi = xb < 0 ? 0.0 : 0.5 * (halfIm[row + xb + l] - halfIm[mirror + xb + l]);
+                EXPECT_EQ(scalar.re[std::size_t(k) * L + l], ar - bi);
+                EXPECT_EQ(scalar.im[std::size_t(k) * L + l], ai + br);
+            }
+        }
+        for (int y = 0; y < rows; ++y)
+            for (int x = 0; x < 13; ++x) {
+                const double got = scalar.raw[std::size_t(y) * 13 + x];
+                if (x < 2 || x >= 7) {
+                    EXPECT_EQ(got, -7.0);
+                    continue;
+                }
+                const double c = scalar.re[std::size_t(y) * L + x - 2] / 1024, e = energy[std::size_t(y) * stride + 3 + x - 2];
+                const double margin = 1e-6 + 4 * (DBL_EPSILON / 2) * (1.75 + std::abs(e) + 2 * std::abs(c));
+                EXPECT_EQ(got, 1.75 + e - 2 * c - margin);
+            }
+        for (int l = 1; l < simd::kLevels; ++l) {
+            if (!simd::supported(simd::Level(l))) continue;
+            SCOPED_TRACE(simd::name(simd::Level(l)));
+            ASSERT_NE(tables[std::size_t(l)], nullptr);
+            const Result r = run(*tables[std::size_t(l)], xb);
+            EXPECT_EQ(r.re, scalar.re);
+            EXPECT_EQ(r.im, scalar.im);
+            EXPECT_EQ(r.raw, scalar.raw);
+        }
     }
 }
