@@ -566,8 +566,8 @@ class Test_pipeline_realdata(RealData):
         w, h, _, _, rows_px = read_png(out)
         self.assertEqual((w, h), (160, 128))
         # The synthesis is made of the crop's blocks: its relit brightness is the crop's, within the
-        # spread of the crop's own 24x24 block means (quilting picks blocks by their overlaps, not by their
-        # brightness, so the mean follows the blocks it happens to pick: 8-18 levels above here by seed).
+        # spread of the crop's own 24x24 block means (quilting draws more from the crop's interior, which is
+        # brighter here than its border: 8-18 levels above by seed; docs/synthesis.md).
         _, _, _, _, crop_px = read_png(relit)
         crop = [row[3 * ox:3 * (ox + 96)] for row in crop_px[oy:oy + 96]]
         mean = lambda vals: sum(vals) / len(vals)
