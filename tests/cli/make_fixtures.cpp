@@ -68,7 +68,7 @@ void photograph(const ptm::Ptm& p, const std::string& dir) {
     for (int i = 0; i < 16; ++i) {
         const double elev = (30.0 + 20.0 * (i % 3)) * M_PI / 180, az = i * 2.399963229728653;
         const ptm::Vec3 l{float(std::cos(elev) * std::cos(az)), float(std::cos(elev) * std::sin(az)), float(std::sin(elev))};
-        const std::vector<std::uint8_t> rgb = ptm::relight8(p, l);
+        const std::vector<std::uint8_t> rgb = ptm::relight8(p, l).pixels;
         const std::string name = "photo_" + std::to_string(i) + ".ppm";
         std::FILE* f = std::fopen((dir + "/" + name).c_str(), "wb");
         if (!f) throw ptm::Error("cannot write", dir + "/" + name);
