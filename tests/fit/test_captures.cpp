@@ -7,6 +7,7 @@
 #ifdef PTMKIT_TEST_HAVE_PNG
 
 #include <Eigen/Dense>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 
@@ -324,8 +325,8 @@ std::string scales(const Ptm& p) {
 TEST(Captures, WrittenLrgbIsWithinThreePercentOfTheQuantisedOptimum) {
     PTMKIT_REQUIRE_DATA(root, "captures");
     const auto lights = chromeLights(root).lights;
-    std::printf("| capture | region | RGB written / optimum | LRGB written | optimal bilinear LRGB, quantised | ratio | "
-                "JPEG q90 bytes | JPEG q90 | JPEG / LRGB |\n|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("| capture | region | RGB written / optimum | LRGB written | optimal bilinear LRGB, quantised | ratio |\n"
+                "|---|---|---|---|---|---|\n");
     for (const char* name : {"rock", "gray", "buddha"}) {
         const auto photos = readSet(root + "/" + name, name);
         std::vector<ImageView> views;
@@ -341,11 +342,6 @@ TEST(Captures, WrittenLrgbIsWithinThreePercentOfTheQuantisedOptimum) {
         const Ptm rgbFile = writtenAndReadBack(rgb), lrgbFile = writtenAndReadBack(lrgb);
         const Ptm refMean = writtenAndReadBack(referenceLrgb(photos, lights, true));
         const Ptm refMax = writtenAndReadBack(referenceLrgb(photos, lights, false));
-        WriteOptions jpeg;
-        jpeg.format = FileFormat::JpegLrgb;
-        jpeg.jpegQuality = 90;
-        const std::size_t jpegBytes = encodePtm(lrgb, jpeg).size();
-        const Ptm jpegFile = writtenAndReadBack(lrgb, jpeg);
         std::printf("(%s: LRGB scales %s; reference scales, mean-L split %s)\n", name, scales(lrgb).c_str(),
                     scales(referenceLrgb(photos, lights, true)).c_str());
         for (const bool masked : {true, false}) {
@@ -354,15 +350,48 @@ TEST(Captures, WrittenLrgbIsWithinThreePercentOfTheQuantisedOptimum) {
             const double rgbRatio = relitRmse(rgbFile, photos, lights, region) / relitRmse(rgb, photos, lights, region);
             const double ours = relitRmse(lrgbFile, photos, lights, region);
             const double ref = std::min(relitRmse(refMean, photos, lights, region), relitRmse(refMax, photos, lights, region));
-            const double jpegError = relitRmse(jpegFile, photos, lights, region);
             std::printf("(reference split mean L = 1: %.2f, largest colour component 1: %.2f)\n",
                         relitRmse(refMean, photos, lights, region), relitRmse(refMax, photos, lights, region));
-            std::printf("| %s | %s | %.3f | %.2f | %.2f | %.3fx | %zu | %.2f | %.3fx |\n", name, masked ? "mask" : "frame",
-                        rgbRatio, ours, ref, ours / ref, jpegBytes, jpegError, jpegError / ours);
+            std::printf("| %s | %s | %.3f | %.2f | %.2f | %.3fx |\n", name, masked ? "mask" : "frame", rgbRatio, ours, ref,
+                        ours / ref);
             EXPECT_LE(ours, ref * 1.03) << name << (masked ? " inside the mask" : " whole frame");
             // Measured 1.015-1.092 (the whole frame is mostly black, where the float error is
             // small and the 8-bit step shows most): a guard against a coarser RGB writer.
             EXPECT_LE(rgbRatio, 1.12) << name;
+        }
+    }
+}
+
+// JPEG_LRGB at quality 90 (the file as written and read back) against the raw LRGB file of the
+// same fit, inside the masks and over the whole frame; prints the table of bench/RESULTS.md
+// ("Fit fidelity", JPEG rows) with the file sizes and the encoder's time.
+TEST(Captures, JpegLrgbAtQuality90IsWithinAQuarterOfTheRawFilesError) {
+    PTMKIT_REQUIRE_DATA(root, "captures");
+    const auto lights = chromeLights(root).lights;
+    std::printf("| capture | region | JPEG q90 | raw LRGB | ratio | JPEG bytes | encode s |\n|---|---|---|---|---|---|---|\n");
+    for (const char* name : {"rock", "gray", "buddha"}) {
+        const auto photos = readSet(root + "/" + name, name);
+        std::vector<ImageView> views;
+        for (const auto& p : photos) views.push_back(p.view());
+        const Photo maskPng = readPng(root + "/" + name + "/" + name + ".mask.png");
+        std::vector<bool> inside(maskPng.rgb.size() / 3);
+        for (std::size_t q = 0; q < inside.size(); ++q) inside[q] = maskPng.rgb[q * 3] >= 128;
+        FitOptions o;
+        o.kind = Kind::Lrgb;
+        const Ptm lrgb = fitPtm(views, lights, o);
+        WriteOptions jpeg;
+        jpeg.format = FileFormat::JpegLrgb;
+        jpeg.jpegQuality = 90;
+        const auto start = std::chrono::steady_clock::now();
+        const std::vector<std::uint8_t> bytes = encodePtm(lrgb, jpeg);
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const Ptm jpegFile = decodePtm(bytes), rawFile = writtenAndReadBack(lrgb);
+        for (const bool masked : {true, false}) {
+            const std::vector<bool> region = masked ? inside : std::vector<bool>{};
+            const double ours = relitRmse(jpegFile, photos, lights, region), raw = relitRmse(rawFile, photos, lights, region);
+            std::printf("| %s | %s | %.3f | %.3f | %.3fx | %zu | %.2f |\n", name, masked ? "mask" : "frame", ours, raw, ours / raw,
+                        bytes.size(), seconds);
+            EXPECT_LE(ours, raw * 1.25) << name << (masked ? " inside the mask" : " whole frame");
         }
     }
 }

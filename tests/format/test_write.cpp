@@ -188,36 +188,51 @@ TEST(Write, ColoursAreClampedToTheByteRange) {
     EXPECT_EQ(back.at(7, 0, 0), 0.0f);
 }
 
+// RMS difference in 8-bit levels between two LRGB PTMs relit (unclamped) at lights spread over
+// the upper hemisphere: what a viewer shows of a writer's error.
+double relitDifference(const Ptm& a, const Ptm& b) {
+    double sum = 0, count = 0;
+    for (const double elevation : {30.0, 50.0, 70.0, 90.0})
+        for (const double azimuth : {0.0, 60.0, 120.0, 180.0, 240.0, 300.0}) {
+            const double e = elevation * M_PI / 180, z = azimuth * M_PI / 180;
+            const double u = std::cos(e) * std::cos(z), v = std::cos(e) * std::sin(z);
+            const double row[6] = {u * u, v * v, u * v, u, v, 1};
+            for (std::size_t k = 0; k < a.pixelCount(); ++k) {
+                double la = 0, lb = 0;
+                for (int j = 0; j < 6; ++j) la += row[j] * a.plane(j)[k], lb += row[j] * b.plane(j)[k];
+                for (int c = 6; c < 9; ++c) {
+                    const double d = (la * a.plane(c)[k] - lb * b.plane(c)[k]) * 255;
+                    sum += d * d, count += 1;
+                }
+            }
+        }
+    return std::sqrt(sum / count);
+}
+
 TEST(Write, JpegLrgbRoundTripsWithinAStatedTolerance) {
-    // Tolerance at quality 95 on smooth data: mean error under 0.75 step (rounding alone
-    // gives 0.25), worst under 3 steps.
+    // The writer spends each plane's bytes where the relit error shows (per-plane quantisation),
+    // so the tolerance is stated on the relit image: at quality 95 on smooth data, within 2x of
+    // the raw LRGB file's own quantisation error, and every plane within 8 of its steps.
     const Ptm p = smoothPtm(64, 40, Kind::Lrgb, 3);
     WriteOptions o;
     o.format = FileFormat::JpegLrgb;
     o.jpegQuality = 95;
     const Bytes file = encodePtm(p, o);
-    const Ptm back = decodePtm(file);
+    const Ptm back = decodePtm(file), raw = decodePtm(encodePtm(p));
     EXPECT_EQ(back.file.format, FileFormat::JpegLrgb);
     EXPECT_EQ(back.file.jpegQuality, 95);
     const PtmHeader h = parsePtmHeader(file);
-    EXPECT_EQ(h.order, (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7, 8}));
-    EXPECT_EQ(h.reference, std::vector<int>(9, -1));
-    EXPECT_EQ(h.transform, std::vector<int>(9, 0));
-    // Side information (5-byte records) only where it pays, only on coefficient planes.
     for (int q = 0; q < 9; ++q) {
-        EXPECT_EQ(h.sideSize[std::size_t(q)] % 5, 0) << "plane " << q;
-        if (q >= 6) {
-            EXPECT_EQ(h.sideSize[std::size_t(q)], 0) << "plane " << q;
-        }
+        EXPECT_EQ(h.sideSize[std::size_t(q)] % 5, 0) << "plane " << q;  // 5-byte records
+        // Inversion only of a reference; never the plane itself.
+        EXPECT_TRUE(h.transform[std::size_t(q)] == 0 || (h.transform[std::size_t(q)] == 1 && h.reference[std::size_t(q)] >= 0));
+        EXPECT_NE(h.reference[std::size_t(q)], q);
     }
-    for (int q = 0; q < 9; ++q) {
-        const bool colour = q >= 6;
-        const double step = colour ? 1.0 / 255 : double(back.file.scale[q]) / 255;
-        double sum = 0;
-        for (std::size_t k = 0; k < p.pixelCount(); ++k) sum += std::abs(double(p.plane(q)[k]) - back.plane(q)[k]);
-        EXPECT_LT(sum / double(p.pixelCount()) / step, 0.75) << "plane " << q;
-        EXPECT_LT(maxErrorInSteps(p, back, q), 3.0) << "plane " << q;
-    }
+    const double jpegError = relitDifference(p, back), rawError = relitDifference(p, raw);
+    std::printf("relit RMS vs the float PTM: JPEG q95 %.3f levels, raw LRGB %.3f levels, %zu bytes\n", jpegError, rawError,
+                file.size());
+    EXPECT_LE(jpegError, 2 * rawError);
+    for (int q = 0; q < 9; ++q) EXPECT_LT(maxErrorInSteps(p, back, q), 8.0) << "plane " << q;
 }
 
 TEST(WriteRejects, BadOptionsAndData) {

@@ -52,8 +52,9 @@ void decodeJpegPayload(const PtmHeader& header, std::span<const std::uint8_t> pa
 /// a libjpeg warning, more than one component, non-baseline coding or another size.
 void decodeGrayJpeg(std::span<const std::uint8_t> stream, int width, int height, std::uint8_t* out,
                     const std::string& name, const std::string& what);
-/// Encodes width x height bytes (rows in the order given) as a baseline grayscale JPEG.
-std::vector<std::uint8_t> encodeGrayJpeg(const std::uint8_t* pixels, int width, int height, int quality);
+/// Encodes width x height bytes (rows in the order given) as a baseline grayscale JPEG, with the
+/// standard table scaled to `quality`, or with one quantisation step `flatStep` > 0 for every frequency.
+std::vector<std::uint8_t> encodeGrayJpeg(const std::uint8_t* pixels, int width, int height, int quality, int flatStep = 0);
 
 /// Everything a JPEG .ptm stores besides the header's first six lines, for building files
 /// (the writer, and tests/seeds that need prediction or side information).
@@ -63,6 +64,9 @@ struct JpegPlaneSet {
     std::vector<std::vector<std::uint8_t>> streams;  ///< compressed plane, per plane
     std::vector<std::vector<std::uint8_t>> side;     ///< side information, per plane
 };
+/// Applies side information (5-byte records: a big-endian pixel index into the plane's raster,
+/// then the byte that replaces the value there; indices beyond the plane are ignored).
+void applySideInformation(std::uint8_t* plane, std::size_t n, const std::uint8_t* side, std::size_t bytes);
 /// The lines of a JPEG header after the bias line, then the planes with their side data.
 void appendJpegPayload(const JpegPlaneSet& set, std::vector<std::uint8_t>& out);
 
@@ -101,6 +105,27 @@ inline ScaleBias planeScaleBias(Kind kind, int p, const std::array<ScaleBias, 6>
 }
 /// Rows y0 .. y0+rows-1 of plane p as bytes, bottom-up (file order) from dst, pixelStride apart.
 void planeRowsToBytes(const Ptm& ptm, int p, ScaleBias sb, int y0, int rows, std::uint8_t* dst, std::size_t pixelStride);
+
+/// |C|² of LRGB pixel q as written (colours clamped to [0, 1]): how much an error in one of its
+/// coefficients shows when relit.
+float colourWeightOf(const Ptm& ptm, std::size_t q);
+/// Index in the file's raster (rows bottom-up) of the Ptm's pixel q.
+std::size_t fileIndexOf(const Ptm& ptm, std::size_t q);
+/// Weighted squared error (file units²) of pixel q of plane p when the reader gets `byte` there.
+double byteError(const Ptm& ptm, int p, ScaleBias sb, std::size_t q, std::uint8_t byte, float weight);
+
+/// A plane's bytes (file raster), its JPEG stream of some quality and what our reader decodes from it.
+struct JpegRoundTrip {
+    std::vector<std::uint8_t> bytes, stream, decoded;
+};
+JpegRoundTrip jpegRoundTrip(std::vector<std::uint8_t> bytes, int width, int height, int quality, int flatStep = 0);
+/// Plane p of `ptm` written with sb, then round-tripped.
+JpegRoundTrip jpegRoundTrip(const Ptm& ptm, int p, ScaleBias sb, int quality);
+
+/// The planes of a JPEG_LRGB file of `ptm` written with the scales/biases `sb` at nominal quality
+/// `quality` (jpeg_write.cpp): per-plane qualities, prediction and side information chosen by
+/// measured error per byte within the bytes of a file of uniform quality `quality`.
+JpegPlaneSet encodeJpegPlanes(const Ptm& ptm, const std::array<ScaleBias, 6>& sb, int quality);
 
 /// Receives consecutive pieces of a file's bytes.
 using ByteSink = std::function<void(std::span<const std::uint8_t>)>;

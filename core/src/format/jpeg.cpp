@@ -18,15 +18,6 @@ void predict(std::uint8_t* plane, const std::uint8_t* ref, bool invert, std::siz
         for (std::size_t k = 0; k < n; ++k) plane[k] = std::uint8_t(plane[k] + ref[k] - 128);
 }
 
-// 5-byte records: big-endian pixel index into the plane's raster, then the replacement value.
-void applySideInformation(std::uint8_t* plane, std::size_t n, const std::uint8_t* side, std::size_t bytes) {
-    for (std::size_t r = 0; r + 5 <= bytes; r += 5) {
-        const std::uint32_t index = (std::uint32_t(side[r]) << 24) | (std::uint32_t(side[r + 1]) << 16) |
-                                    (std::uint32_t(side[r + 2]) << 8) | std::uint32_t(side[r + 3]);
-        if (index < n) plane[index] = side[r + 4];  // an index beyond the plane is ignored
-    }
-}
-
 void appendLine(std::vector<std::uint8_t>& out, const std::vector<int>& values) {
     std::string line;
     for (std::size_t i = 0; i < values.size(); ++i) {
@@ -38,6 +29,14 @@ void appendLine(std::vector<std::uint8_t>& out, const std::vector<int>& values) 
 }
 
 }  // namespace
+
+void applySideInformation(std::uint8_t* plane, std::size_t n, const std::uint8_t* side, std::size_t bytes) {
+    for (std::size_t r = 0; r + 5 <= bytes; r += 5) {
+        const std::uint32_t index = (std::uint32_t(side[r]) << 24) | (std::uint32_t(side[r + 1]) << 16) |
+                                    (std::uint32_t(side[r + 2]) << 8) | std::uint32_t(side[r + 3]);
+        if (index < n) plane[index] = side[r + 4];  // an index beyond the plane is ignored
+    }
+}
 
 void decodeJpegPayload(const PtmHeader& h, std::span<const std::uint8_t> payload, const std::string& name,
                        Ptm& out, const Exec& exec) {

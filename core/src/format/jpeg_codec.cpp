@@ -86,7 +86,7 @@ bool decodeImpl(const std::uint8_t* data, std::size_t size, int width, int heigh
     return false;
 }
 
-bool encodeImpl(const std::uint8_t* pixels, int width, int height, int quality, unsigned char** buffer,
+bool encodeImpl(const std::uint8_t* pixels, int width, int height, int quality, int flatStep, unsigned char** buffer,
                 unsigned long* size, char* message) {
     jpeg_compress_struct cinfo;
     ErrorManager err;
@@ -104,7 +104,15 @@ bool encodeImpl(const std::uint8_t* pixels, int width, int height, int quality, 
     cinfo.input_components = 1;
     cinfo.in_color_space = JCS_GRAYSCALE;
     jpeg_set_defaults(&cinfo);
-    jpeg_set_quality(&cinfo, quality, TRUE);
+    if (flatStep > 0) {
+        // One step for every frequency: the least squared error per byte (the standard tables
+        // quantise high frequencies coarsely for the eye, which a coefficient plane does not have).
+        unsigned int table[DCTSIZE2];
+        for (unsigned int& t : table) t = unsigned(flatStep);
+        jpeg_add_quant_table(&cinfo, 0, table, 100, TRUE);
+    } else {
+        jpeg_set_quality(&cinfo, quality, TRUE);
+    }
     cinfo.optimize_coding = TRUE;  // still baseline; smaller files
     cinfo.dct_method = JDCT_ISLOW;
     jpeg_start_compress(&cinfo, TRUE);
@@ -125,11 +133,11 @@ void decodeGrayJpeg(std::span<const std::uint8_t> stream, int width, int height,
     if (!decodeImpl(stream.data(), stream.size(), width, height, out, message)) throw Error(message, name, what);
 }
 
-std::vector<std::uint8_t> encodeGrayJpeg(const std::uint8_t* pixels, int width, int height, int quality) {
+std::vector<std::uint8_t> encodeGrayJpeg(const std::uint8_t* pixels, int width, int height, int quality, int flatStep) {
     unsigned char* buffer = nullptr;
     unsigned long size = 0;
     char message[kMessageSize];
-    const bool ok = encodeImpl(pixels, width, height, quality, &buffer, &size, message);
+    const bool ok = encodeImpl(pixels, width, height, quality, flatStep, &buffer, &size, message);
     // jpeg_mem_dest allocates with malloc, also when encoding failed half-way.
     const std::unique_ptr<unsigned char, decltype(&std::free)> owner(buffer, &std::free);
     if (!ok) throw Error(message, {}, "JPEG plane");

@@ -129,6 +129,43 @@ double quantisationError(std::span<const float> xs, std::span<const float> weigh
     return sum;
 }
 
+// |C|² per pixel as written (LRGB): how much a coefficient's error shows when relit.
+float colourWeightOf(const Ptm& ptm, std::size_t q) {
+    double w = 0;
+    for (int c = 0; c < 3; ++c) {
+        const double v = std::clamp(double(ptm.plane(6 + c)[q]), 0.0, 1.0);
+        w += v * v;
+    }
+    return float(w);
+}
+
+JpegRoundTrip jpegRoundTrip(std::vector<std::uint8_t> bytes, int width, int height, int quality, int flatStep) {
+    JpegRoundTrip t;
+    t.bytes = std::move(bytes);
+    t.decoded.resize(t.bytes.size());
+    t.stream = encodeGrayJpeg(t.bytes.data(), width, height, quality, flatStep);
+    decodeGrayJpeg(t.stream, width, height, t.decoded.data(), "<memory>", "JPEG plane");
+    return t;
+}
+
+JpegRoundTrip jpegRoundTrip(const Ptm& ptm, int p, ScaleBias sb, int quality) {
+    std::vector<std::uint8_t> bytes(ptm.pixelCount());
+    planeToBytes(ptm, p, sb, bytes.data(), {0, 1});
+    return jpegRoundTrip(std::move(bytes), ptm.width(), ptm.height(), quality);
+}
+
+// Weighted squared error (file units²) of pixel q of plane p when the reader gets `byte` there.
+double byteError(const Ptm& ptm, int p, ScaleBias sb, std::size_t q, std::uint8_t byte, float weight) {
+    const double e = (double(ptm.plane(p)[q]) - double(units::coeffFromByte(byte, sb.scale, sb.bias))) * 255.0;
+    return double(weight) * e * e;
+}
+
+// Index in the file's raster (rows bottom-up) of the Ptm's pixel q.
+std::size_t fileIndexOf(const Ptm& ptm, std::size_t q) {
+    const std::size_t w = std::size_t(ptm.width());
+    return (std::size_t(ptm.height()) - 1 - q / w) * w + q % w;
+}
+
 namespace {
 
 // At most this many pixels judge the candidate ranges of a coefficient (a fixed stride, so the
@@ -181,43 +218,6 @@ ScaleBias chooseMinimalError(const std::vector<float>& xs, const std::vector<flo
         for (double t : kTails) consider(t == 0 ? lo : quantile(t), fixedHi);
     }
     return best;
-}
-
-// |C|² per pixel as written (LRGB): how much a coefficient's error shows when relit.
-float colourWeightOf(const Ptm& ptm, std::size_t q) {
-    double w = 0;
-    for (int c = 0; c < 3; ++c) {
-        const double v = std::clamp(double(ptm.plane(6 + c)[q]), 0.0, 1.0);
-        w += v * v;
-    }
-    return float(w);
-}
-
-// Coefficient plane p written with sb as bytes (file order, rows bottom-up), its JPEG stream of
-// this quality and what our reader decodes from it.
-struct JpegRoundTrip {
-    std::vector<std::uint8_t> bytes, stream, decoded;
-};
-JpegRoundTrip jpegRoundTrip(const Ptm& ptm, int p, ScaleBias sb, int quality) {
-    JpegRoundTrip t;
-    t.bytes.resize(ptm.pixelCount());
-    t.decoded.resize(ptm.pixelCount());
-    planeToBytes(ptm, p, sb, t.bytes.data(), {0, 1});
-    t.stream = encodeGrayJpeg(t.bytes.data(), ptm.width(), ptm.height(), quality);
-    decodeGrayJpeg(t.stream, ptm.width(), ptm.height(), t.decoded.data(), "<memory>", "JPEG plane");
-    return t;
-}
-
-// Weighted squared error (file units²) of pixel q of plane p when the reader gets `byte` there.
-double byteError(const Ptm& ptm, int p, ScaleBias sb, std::size_t q, std::uint8_t byte, float weight) {
-    const double e = (double(ptm.plane(p)[q]) - double(units::coeffFromByte(byte, sb.scale, sb.bias))) * 255.0;
-    return double(weight) * e * e;
-}
-
-// Index in the file's raster (rows bottom-up) of the Ptm's pixel q.
-std::size_t fileIndexOf(const Ptm& ptm, std::size_t q) {
-    const std::size_t w = std::size_t(ptm.width());
-    return (std::size_t(ptm.height()) - 1 - q / w) * w + q % w;
 }
 
 // Weighted squared error (file units²) of coefficient plane p written with sb as a JPEG of this
@@ -459,76 +459,11 @@ Prepared prepare(const Ptm& given, const WriteOptions& options) {
     return p;
 }
 
-// Side information for coefficient plane p: 5-byte records (big-endian index into the file's
-// raster, then the exact byte) for the pixels whose JPEG error is worst, as long as a record buys
-// more error reduction per byte than spending the bytes on the JPEG itself would: the measured
-// slope between this quality and a higher one.
-std::vector<std::uint8_t> sideInformation(const Ptm& ptm, int p, detail::ScaleBias sb, int quality,
-                                          const detail::JpegRoundTrip& t, const std::vector<float>& weights) {
-    using namespace detail;
-    std::vector<std::uint8_t> side;
-    if (quality >= 100) return side;
-    const JpegRoundTrip finer = jpegRoundTrip(ptm, p, sb, std::min(100, quality + 5));
-    struct Fix {
-        double gain;
-        std::size_t q;
-    };
-    std::vector<Fix> fixes;
-    double error = 0, finerError = 0;
-    for (std::size_t q = 0; q < ptm.pixelCount(); ++q) {
-        const std::size_t f = fileIndexOf(ptm, q);
-        const double e = byteError(ptm, p, sb, q, t.decoded[f], weights[q]);
-        error += e;
-        finerError += byteError(ptm, p, sb, q, finer.decoded[f], weights[q]);
-        const double gain = e - byteError(ptm, p, sb, q, t.bytes[f], weights[q]);
-        if (gain > 0) fixes.push_back({gain, q});
-    }
-    const double extraBytes = double(finer.stream.size()) - double(t.stream.size());
-    if (!(extraBytes > 0) || !(error > finerError)) return side;
-    const double perByte = (error - finerError) / extraBytes;
-    std::sort(fixes.begin(), fixes.end(), [](const Fix& a, const Fix& b) { return a.gain > b.gain || (a.gain == b.gain && a.q < b.q); });
-    for (const Fix& fix : fixes) {
-        if (!(fix.gain > 5 * perByte)) break;
-        const std::size_t f = fileIndexOf(ptm, fix.q);
-        const std::uint8_t record[5] = {std::uint8_t(f >> 24), std::uint8_t(f >> 16), std::uint8_t(f >> 8), std::uint8_t(f),
-                                        t.bytes[f]};
-        side.insert(side.end(), record, record + 5);
-    }
-    return side;
-}
-
-// JPEG_LRGB: every plane stands alone (order 0..8, no reference, no transform); coefficient planes
-// carry side information where it pays (see sideInformation).
-void appendJpegPlanes(const Ptm& ptm, const Prepared& prep, int quality, std::vector<std::uint8_t>& out) {
-    using namespace detail;
-    JpegPlaneSet set;
-    set.quality = quality;
-    set.transform.assign(9, 0);
-    set.motionX.assign(9, 0);
-    set.motionY.assign(9, 0);
-    set.order.resize(9);
-    std::iota(set.order.begin(), set.order.end(), 0);
-    set.reference.assign(9, -1);
-    set.streams.resize(9);
-    set.side.resize(9);
-    std::vector<float> weights(ptm.pixelCount());
-    for (std::size_t q = 0; q < ptm.pixelCount(); ++q) weights[q] = colourWeightOf(ptm, q);
-    parallelFor(ptm.planes(), 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
-        for (std::int64_t p = begin; p < end; ++p) {
-            const ScaleBias sb = planeScaleBias(ptm.kind(), int(p), prep.sb);
-            JpegRoundTrip t = jpegRoundTrip(ptm, int(p), sb, quality);
-            if (p < 6) set.side[std::size_t(p)] = sideInformation(ptm, int(p), sb, quality, t, weights);
-            set.streams[std::size_t(p)] = std::move(t.stream);
-        }
-    });
-    appendJpegPayload(set, out);
-}
-
 std::vector<std::uint8_t> encodePrepared(const Ptm& ptm, const Prepared& prep, const WriteOptions& options) {
     std::vector<std::uint8_t> out;
     detail::appendBaseHeader(prep.header.info, prep.header.width, prep.header.height, out);
     if (prep.header.info.format == FileFormat::JpegLrgb) {
-        appendJpegPlanes(ptm, prep, options.jpegQuality, out);
+        detail::appendJpegPayload(detail::encodeJpegPlanes(ptm, prep.sb, options.jpegQuality), out);
         return out;
     }
     out.reserve(out.size() + detail::rawPayloadBytes(prep.header));

@@ -1,0 +1,345 @@
+// JPEG_LRGB planes: how each of the nine planes is coded. Every choice is made by the error the
+// reader will see (each plane's decoded bytes weighted by how much they move the relit colour)
+// against the bytes it costs, at one exchange rate (a Lagrange multiplier) found so that the file
+// is no larger than one whose planes are all coded alone at the nominal quality:
+//  - a quality per plane (each JPEG stream carries its own quantisation tables, so this is
+//    plain baseline JPEG to every reader): the constant term a5 and the linear terms carry most
+//    of the relit error, the colours much less;
+//  - prediction: a plane may be stored as its difference from another plane (optionally that
+//    plane inverted), which the format decodes as stored + ref - 128;
+//  - side information: exact bytes for the pixels whose error is worth more than 5 bytes.
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "format/codec.hpp"
+#include "parallel/parallel.hpp"
+
+namespace ptm::detail {
+namespace {
+
+constexpr int kPlanes = 9;
+
+// Mean over light directions uniform on the upper hemisphere of b_j · b_k for the PTM basis
+// b = (lu², lv², lu·lv, lu, lv, 1): a viewer may relight from anywhere above the surface, and the
+// writer does not know the capture's lights. Odd moments vanish.
+constexpr double kHemisphereMoments[6][6] = {
+    {1.0 / 5, 1.0 / 15, 0, 0, 0, 1.0 / 3}, {1.0 / 15, 1.0 / 5, 0, 0, 0, 1.0 / 3}, {0, 0, 1.0 / 15, 0, 0, 0},
+    {0, 0, 0, 1.0 / 3, 0, 0},             {0, 0, 0, 0, 1.0 / 3, 0},             {1.0 / 3, 1.0 / 3, 0, 0, 0, 1}};
+
+// One plane in the file's raster: the bytes a raw file holds, the exact value in byte units
+// (unrounded, unclipped) and how much a byte of error there shows relit (squared 8-bit levels,
+// averaged over the hemisphere's lights, summed over the colour channels).
+struct PlaneTarget {
+    std::vector<std::uint8_t> bytes;
+    std::vector<float> value, weight;
+};
+
+std::vector<PlaneTarget> planeTargets(const Ptm& ptm, const std::array<ScaleBias, 6>& sb) {
+    std::vector<PlaneTarget> targets(kPlanes);
+    const std::size_t n = ptm.pixelCount();
+    parallelFor(kPlanes, 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
+        for (std::int64_t p = begin; p < end; ++p) {
+            PlaneTarget& t = targets[std::size_t(p)];
+            const ScaleBias s = planeScaleBias(ptm.kind(), int(p), sb);
+            t.bytes.resize(n);
+            t.value.resize(n);
+            t.weight.resize(n);
+            planeToBytes(ptm, int(p), s, t.bytes.data(), {0, 1});
+            for (std::size_t q = 0; q < n; ++q) {
+                const std::size_t f = fileIndexOf(ptm, q);
+                double weight;
+                if (isColourPlane(ptm.kind(), int(p))) {
+                    // A colour byte's error shows times the luminance: its mean square over the lights.
+                    double l2 = 0;
+                    for (int j = 0; j < 6; ++j)
+                        for (int k = 0; k < 6; ++k)
+                            l2 += kHemisphereMoments[j][k] * double(ptm.plane(j)[q]) * double(ptm.plane(k)[q]);
+                    weight = l2;
+                    t.value[f] = ptm.plane(int(p))[q] * 255.0f;
+                } else {
+                    // A coefficient byte is `scale` file units, shown times the colour and its basis term.
+                    weight = double(colourWeightOf(ptm, q)) * kHemisphereMoments[p][p] * double(s.scale) * double(s.scale);
+                    t.value[f] = float(double(ptm.plane(int(p))[q]) * 255.0 / double(s.scale) + s.bias);
+                }
+                t.weight[f] = float(weight);
+            }
+        }
+    });
+    return targets;
+}
+
+double errorOf(const PlaneTarget& t, const std::uint8_t* decoded) {
+    double sum = 0;
+    for (std::size_t f = 0; f < t.bytes.size(); ++f) {
+        const double e = double(t.value[f]) - double(decoded[f]);
+        sum += double(t.weight[f]) * e * e;
+    }
+    return sum;
+}
+
+// How a plane is stored: alone, or as its difference from the decoded plane `reference`
+// (inverted to 255 - ref when `invert`), at a quality.
+struct Coding {
+    int reference = -1;
+    bool invert = false;
+};
+
+// The plane's predictor as the reader forms it from the decoded reference.
+int predictorAt(const std::vector<std::uint8_t>* ref, bool invert, std::size_t f) {
+    if (!ref) return 128;
+    return invert ? 255 - int((*ref)[f]) : int((*ref)[f]);
+}
+
+// A JPEG quantisation: the standard table at a quality, or one step for every frequency.
+struct Quantiser {
+    int quality = 0, flatStep = 0;
+    bool operator==(const Quantiser&) const = default;
+};
+
+struct Trial {
+    Quantiser quantiser;
+    std::size_t bytes = 0;
+    double error = 0;
+    // Kept only for the chosen coding (a trial per candidate would hold the image many times over):
+    std::vector<std::uint8_t> stream;   // the JPEG of the stored (residual) bytes
+    std::vector<std::uint8_t> decoded;  // the plane the reader gets (before side information)
+};
+
+// Stores target t under `coding` (ref: the reference plane as the reader decodes it) at `quality`.
+Trial codePlane(const PlaneTarget& t, const std::vector<std::uint8_t>* ref, bool invert, Quantiser quantiser, int width,
+                int height, bool keep = false) {
+    const std::size_t n = t.bytes.size();
+    std::vector<std::uint8_t> stored(n);
+    // The reader adds ref - 128 (or 127 - ref) with 8-bit wrap-around; the residual is clipped
+    // to a byte rather than wrapped, since a wrapped residual would jump by 256 and cost a JPEG dearly.
+    for (std::size_t f = 0; f < n; ++f)
+        stored[f] = std::uint8_t(std::clamp(int(t.bytes[f]) - predictorAt(ref, invert, f) + 128, 0, 255));
+    Trial trial;
+    trial.quantiser = quantiser;
+    JpegRoundTrip trip = jpegRoundTrip(std::move(stored), width, height, quantiser.quality, quantiser.flatStep);
+    trial.bytes = trip.stream.size();
+    std::vector<std::uint8_t>& decoded = trip.bytes;  // reused: the stored bytes are no longer needed
+    for (std::size_t f = 0; f < n; ++f) decoded[f] = std::uint8_t(int(trip.decoded[f]) + predictorAt(ref, invert, f) - 128);
+    trial.error = errorOf(t, decoded.data());
+    if (keep) trial.stream = std::move(trip.stream), trial.decoded = std::move(decoded);
+    return trial;
+}
+
+// The qualities each plane may take around the nominal one.
+std::vector<Quantiser> candidateQuantisers(int quality) {
+    std::vector<int> qs;
+    // The standard table at the nominal quality (what the budget is measured with), then flat steps:
+    // measured on the shared captures, flat tables beat the standard ones at every size (the
+    // standard tables keep low frequencies sharp for the eye; relit error is plain squared error).
+    std::vector<Quantiser> out{{quality, 0}};
+    for (const int step : {1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20, 24}) out.push_back({quality, step});
+    return out;
+}
+
+// Per plane the trial minimising error + lambda · bytes, for the smallest lambda whose total fits
+// `budget` bytes (the largest lambda's choice when none does).
+std::vector<std::size_t> allocate(const std::vector<std::vector<Trial>>& trials, double budget, double& lambda) {
+    const auto choose = [&](double l, std::vector<std::size_t>& pick) {
+        double total = 0;
+        for (std::size_t p = 0; p < trials.size(); ++p) {
+            std::size_t best = 0;
+            for (std::size_t i = 1; i < trials[p].size(); ++i)
+                if (trials[p][i].error + l * double(trials[p][i].bytes) <
+                    trials[p][best].error + l * double(trials[p][best].bytes))
+                    best = i;
+            pick[p] = best;
+            total += double(trials[p][best].bytes);
+        }
+        return total;
+    };
+    std::vector<std::size_t> pick(trials.size());
+    double lo = 1e-12, hi = 1e12;
+    for (int it = 0; it < 100; ++it) {
+        const double mid = std::sqrt(lo * hi);
+        (choose(mid, pick) > budget ? lo : hi) = mid;
+    }
+    lambda = hi;
+    choose(hi, pick);
+    return pick;
+}
+
+// Side information for a plane: 5-byte records (big-endian index into the file's raster, then the
+// exact byte) for the pixels where fixing the byte lowers the error by more than 5 bytes' worth.
+std::vector<std::uint8_t> sideInformation(const PlaneTarget& t, const std::vector<std::uint8_t>& decoded, double lambda) {
+    struct Fix {
+        double gain;
+        std::size_t f;
+    };
+    std::vector<Fix> fixes;
+    for (std::size_t f = 0; f < t.bytes.size(); ++f) {
+        const double now = double(t.value[f]) - double(decoded[f]), fixed = double(t.value[f]) - double(t.bytes[f]);
+        const double gain = double(t.weight[f]) * (now * now - fixed * fixed);
+        if (gain > 5 * lambda) fixes.push_back({gain, f});
+    }
+    std::sort(fixes.begin(), fixes.end(), [](const Fix& a, const Fix& b) { return a.gain > b.gain || (a.gain == b.gain && a.f < b.f); });
+    std::vector<std::uint8_t> side;
+    for (const Fix& fix : fixes) {
+        const std::size_t f = fix.f;
+        const std::uint8_t record[5] = {std::uint8_t(f >> 24), std::uint8_t(f >> 16), std::uint8_t(f >> 8), std::uint8_t(f),
+                                        t.bytes[f]};
+        side.insert(side.end(), record, record + 5);
+    }
+    return side;
+}
+
+// Sum of squared differences between neighbours: what a JPEG spends its bytes on.
+double roughness(const std::vector<std::uint8_t>& bytes, int width) {
+    double sum = 0;
+    for (std::size_t f = 1; f < bytes.size(); ++f) {
+        const double dx = double(bytes[f]) - double(bytes[f - 1]);
+        const double dy = f >= std::size_t(width) ? double(bytes[f]) - double(bytes[f - std::size_t(width)]) : 0.0;
+        sum += dx * dx + dy * dy;
+    }
+    return sum;
+}
+
+bool sameGroup(const Ptm& ptm, int a, int b) { return isColourPlane(ptm.kind(), a) == isColourPlane(ptm.kind(), b); }
+
+}  // namespace
+
+JpegPlaneSet encodeJpegPlanes(const Ptm& ptm, const std::array<ScaleBias, 6>& sb, int quality) {
+    const int w = ptm.width(), h = ptm.height();
+    const std::vector<PlaneTarget> targets = planeTargets(ptm, sb);
+    const std::vector<Quantiser> qualities = candidateQuantisers(quality);
+
+    // 1. Every plane alone at every candidate quality; the budget is the nominal quality's total.
+    std::vector<std::vector<Trial>> alone(kPlanes, std::vector<Trial>(qualities.size()));
+    parallelFor(kPlanes * std::int64_t(qualities.size()), 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
+        for (std::int64_t k = begin; k < end; ++k) {
+            const std::size_t p = std::size_t(k) / qualities.size(), i = std::size_t(k) % qualities.size();
+            alone[p][i] = codePlane(targets[p], nullptr, false, qualities[i], w, h);
+        }
+    });
+    const std::size_t nominal = std::size_t(std::find(qualities.begin(), qualities.end(), Quantiser{quality, 0}) - qualities.begin());
+    double budget = 0, uniformError = 0;
+    for (const auto& a : alone) budget += double(a[nominal].bytes), uniformError += a[nominal].error;
+    double lambda = 0;
+    const std::vector<std::size_t> pick = allocate(alone, budget, lambda);
+    std::vector<Trial> chosen(kPlanes);
+    parallelFor(kPlanes, 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
+        for (std::int64_t p = begin; p < end; ++p)
+            chosen[std::size_t(p)] = codePlane(targets[std::size_t(p)], nullptr, false, alone[std::size_t(p)][pick[std::size_t(p)]].quantiser, w, h, true);
+    });
+    std::vector<double> smoothness(kPlanes);
+    for (int p = 0; p < kPlanes; ++p) smoothness[std::size_t(p)] = roughness(targets[std::size_t(p)].bytes, w);
+
+    // 2. Prediction: each plane may be stored against another plane of its group (coefficients or
+    // colours), decoded at that plane's chosen quality; a link is kept when it lowers
+    // error + lambda · bytes. References are never predicted themselves (no chains, no cycles).
+    struct Link {
+        double gain;
+        int plane, reference;
+        bool invert;
+    };
+    std::vector<Link> links(kPlanes * kPlanes * 2, Link{0, -1, -1, false});
+    parallelFor(kPlanes * kPlanes * 2, 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
+        for (std::int64_t k = begin; k < end; ++k) {
+            const int p = int(k / (kPlanes * 2)), r = int(k / 2 % kPlanes);
+            const bool invert = k % 2 == 1;
+            if (p == r || !sameGroup(ptm, p, r)) continue;
+            const std::vector<std::uint8_t>& ref = chosen[std::size_t(r)].decoded;
+            // Only residuals smoother than the plane can pay: skip the JPEG trial of the others.
+            std::vector<std::uint8_t> residual(ref.size());
+            for (std::size_t f = 0; f < ref.size(); ++f)
+                residual[f] = std::uint8_t(std::clamp(int(targets[std::size_t(p)].bytes[f]) - predictorAt(&ref, invert, f) + 128, 0, 255));
+            if (!(roughness(residual, w) < smoothness[std::size_t(p)])) continue;
+            const Trial& base = chosen[std::size_t(p)];
+            const Trial t = codePlane(targets[std::size_t(p)], &ref, invert, base.quantiser, w, h);
+            const double gain = (base.error + lambda * double(base.bytes)) - (t.error + lambda * double(t.bytes));
+            if (gain > 0) links[std::size_t(k)] = {gain, p, r, invert};
+        }
+    });
+    std::sort(links.begin(), links.end(), [](const Link& a, const Link& b) {
+        return a.gain > b.gain || (a.gain == b.gain && (a.plane < b.plane || (a.plane == b.plane && a.reference < b.reference)));
+    });
+    std::vector<Coding> coding(kPlanes);
+    std::vector<bool> isReference(kPlanes, false);
+    for (const Link& l : links) {
+        if (l.plane < 0 || coding[std::size_t(l.plane)].reference >= 0 || isReference[std::size_t(l.plane)] ||
+            coding[std::size_t(l.reference)].reference >= 0)
+            continue;
+        coding[std::size_t(l.plane)] = {l.reference, l.invert};
+        isReference[std::size_t(l.reference)] = true;
+    }
+
+    // 3. The final planes: references (and unpredicted planes) first, as chosen; then each
+    // predicted plane re-measured at every quality against its reference as decoded, and the
+    // qualities of the predicted planes re-allocated within what is left of the budget.
+    JpegPlaneSet set;
+    set.quality = quality;
+    set.transform.assign(kPlanes, 0);
+    set.motionX.assign(kPlanes, 0);
+    set.motionY.assign(kPlanes, 0);
+    set.order.assign(kPlanes, 0);
+    set.reference.assign(kPlanes, -1);
+    set.streams.resize(kPlanes);
+    set.side.resize(kPlanes);
+    std::vector<int> predicted;
+    std::vector<Trial> final(kPlanes);
+    double spent = 0;
+    for (int p = 0; p < kPlanes; ++p) {
+        if (coding[std::size_t(p)].reference >= 0) {
+            predicted.push_back(p);
+            continue;
+        }
+        Trial& t = final[std::size_t(p)] = std::move(chosen[std::size_t(p)]);
+        spent += double(t.bytes);
+        // The reader predicts from a reference after its side information is applied.
+        set.side[std::size_t(p)] = sideInformation(targets[std::size_t(p)], t.decoded, lambda);
+        applySideInformation(t.decoded.data(), t.decoded.size(), set.side[std::size_t(p)].data(), set.side[std::size_t(p)].size());
+    }
+    if (!predicted.empty()) {
+        std::vector<std::vector<Trial>> trials(predicted.size(), std::vector<Trial>(qualities.size()));
+        const auto code = [&](std::size_t j, Quantiser quantiser, bool keep) {
+            const Coding c = coding[std::size_t(predicted[j])];
+            return codePlane(targets[std::size_t(predicted[j])], &final[std::size_t(c.reference)].decoded, c.invert, quantiser, w,
+                             h, keep);
+        };
+        parallelFor(std::int64_t(predicted.size() * qualities.size()), 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
+            for (std::int64_t k = begin; k < end; ++k)
+                trials[std::size_t(k) / qualities.size()][std::size_t(k) % qualities.size()] =
+                    code(std::size_t(k) / qualities.size(), qualities[std::size_t(k) % qualities.size()], false);
+        });
+        double restLambda = 0;
+        const std::vector<std::size_t> restPick = allocate(trials, budget - spent, restLambda);
+        parallelFor(std::int64_t(predicted.size()), 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
+            for (std::int64_t j = begin; j < end; ++j)
+                final[std::size_t(predicted[std::size_t(j)])] = code(std::size_t(j), qualities[restPick[std::size_t(j)]], true);
+        });
+    }
+
+    // Never worse than every plane alone at the nominal quality (the allocation is a convex-hull
+    // choice and could in principle land above it).
+    double total = 0;
+    for (const Trial& t : final) total += t.error;
+    if (!(total <= uniformError)) {
+        parallelFor(kPlanes, 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
+            for (std::int64_t p = begin; p < end; ++p)
+                final[std::size_t(p)] = codePlane(targets[std::size_t(p)], nullptr, false, Quantiser{quality, 0}, w, h, true);
+        });
+        for (int p = 0; p < kPlanes; ++p) coding[std::size_t(p)] = {}, set.side[std::size_t(p)].clear();
+        predicted.assign(std::size_t(kPlanes), 0);
+        std::iota(predicted.begin(), predicted.end(), 0);
+    }
+
+    int rank = 0;
+    for (const bool references : {true, false})
+        for (int p = 0; p < kPlanes; ++p)
+            if ((coding[std::size_t(p)].reference < 0) == references) set.order[std::size_t(p)] = rank++;
+    for (int p = 0; p < kPlanes; ++p) {
+        Trial& t = final[std::size_t(p)];
+        set.reference[std::size_t(p)] = coding[std::size_t(p)].reference;
+        set.transform[std::size_t(p)] = coding[std::size_t(p)].invert ? 1 : 0;
+        set.streams[std::size_t(p)] = std::move(t.stream);
+    }
+    for (const int p : predicted) set.side[std::size_t(p)] = sideInformation(targets[std::size_t(p)], final[std::size_t(p)].decoded, lambda);
+    return set;
+}
+
+}  // namespace ptm::detail
