@@ -204,9 +204,24 @@ ScaleBias chooseMinimalError(const std::vector<float>& xs, const std::vector<flo
     };
     static constexpr double kTails[] = {0.0, 1e-6, 1e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2};
     double bestLo = lo, bestHi = hi;
+    // Clipping may lower the total, but never by more than one step where it shows: a pixel's
+    // clipped value, times sqrt(weight) (its colour, for LRGB), stays within one step of the value.
+    // Otherwise a few bright outliers would relight far off (a raw file keeps every pixel within
+    // its quantisation promise, not only the average). JPEG noise (noise > 0) makes no per-pixel
+    // promise: there the total alone decides.
+    const auto keepsEveryPixel = [&](ScaleBias sb) {
+        if (noise > 0) return true;
+        const double step = double(sb.scale), below = -double(sb.bias) * step, above = (255.0 - double(sb.bias)) * step;
+        for (auto it = order.rbegin(); it != order.rend() && double(xs[*it]) > above; ++it)
+            if (std::sqrt(double(weights[*it])) * (double(xs[*it]) - above) > step) return false;
+        for (auto it = order.begin(); it != order.end() && double(xs[*it]) < below; ++it)
+            if (std::sqrt(double(weights[*it])) * (below - double(xs[*it])) > step) return false;
+        return true;
+    };
     const auto consider = [&](double l, double h) {
         if (!(h >= l)) return;
         const ScaleBias sb = chooseScaleBias(l, h);
+        if (!keepsEveryPixel(sb)) return;
         const double e = errorOf(sb);
         if (e < bestError) best = sb, bestError = e, bestLo = l, bestHi = h;
     };

@@ -193,9 +193,10 @@ TEST(Ptm_Synthesis, real_fit_roi_synthesis_file_relights_like_memory) {
     const Mat back = ptm::readPTM(dir.file("synth.ptm"));
     ASSERT_EQ(back.size(), synth.size());
     // Synthesis hands LRGB out in the bounded split (colour peak 1, as fits are), so the file's
-    // steps are small for every pixel. Measured: 5 of 442368 values over 3 levels, worst 6 (pixels
-    // whose coefficients lie beyond the range the writer chose: it clips a few outliers when that
-    // lowers the file's total error). With the canonical split (mean L = 1) it was 2.6%, worst 86.
+    // steps are small for every pixel, and the raw writer clips a coefficient only where the
+    // clipped amount times the pixel's colour stays within one step: every value within 3 levels.
+    // (When the range choice judged the total alone, a few bright outliers were clipped: 5 of
+    // 442368 values over 3 levels, worst 6; with the canonical split, 2.6%, worst 86.)
     double worst = 0;
     std::size_t over = 0, values = 0;
     for (int i : {0, 4, 9}) {
@@ -209,8 +210,8 @@ TEST(Ptm_Synthesis, real_fit_roi_synthesis_file_relights_like_memory) {
     }
     std::printf("synthesis from a real LRGB fit, file vs memory: %zu of %zu values over 3 levels, worst %.0f\n", over,
                 values, worst);
-    EXPECT_LE(over, values / 20000);
-    EXPECT_LE(worst, 8.0);
+    EXPECT_EQ(over, 0u);
+    EXPECT_LE(worst, 3.0);
 }
 
 }  // namespace
