@@ -5,6 +5,7 @@
 #include <numbers>
 #include <string>
 
+#include "basis/split.hpp"
 #include "parallel/parallel.hpp"
 #include "ptm/error.hpp"
 
@@ -121,10 +122,8 @@ Ptm boundedSplit(Ptm ptm, const Exec& exec) {
     if (ptm.kind() != Kind::Lrgb || ptm.empty()) return ptm;
     detail::parallelFor(std::int64_t(ptm.pixelCount()), 1 << 14, Exec{exec.threads, {}}, [&](std::int64_t b, std::int64_t e) {
         for (std::int64_t i = b; i < e; ++i) {
-            const float top = std::max({ptm.plane(6)[i], ptm.plane(7)[i], ptm.plane(8)[i]});
-            if (!(top > 0.0f) || !std::isfinite(top)) continue;
-            for (int k = 0; k < 6; ++k) ptm.plane(k)[i] *= top;
-            for (int c = 6; c < 9; ++c) ptm.plane(c)[i] /= top;
+            const float top = detail::colourPeak(ptm, std::size_t(i));
+            if (top > 0.0f && std::isfinite(top)) detail::splitAtColourPeak(ptm, std::size_t(i), top);
         }
     });
     return ptm;

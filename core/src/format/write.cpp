@@ -7,6 +7,7 @@
 #include <numeric>
 #include <optional>
 
+#include "basis/split.hpp"
 #include "format/codec.hpp"
 #include "format/text.hpp"
 #include "parallel/parallel.hpp"
@@ -429,18 +430,20 @@ struct Prepared {
 // split, so their coefficients read back as given. nullopt when no pixel changes.
 std::optional<Ptm> coloursInRange(const Ptm& ptm) {
     if (ptm.kind() != Kind::Lrgb) return std::nullopt;
-    const auto top = [&](std::size_t q) { return std::max({ptm.plane(6)[q], ptm.plane(7)[q], ptm.plane(8)[q]}); };
     // Non-finite values are left for chooseAll to report.
-    const auto changes = [&](std::size_t q) { return std::isfinite(top(q)) && top(q) > 1.0f; };
+    const auto changes = [&](std::size_t q) {
+        const float top = detail::colourPeak(ptm, q);
+        return std::isfinite(top) && top > 1.0f;
+    };
     std::size_t q = 0;
     while (q < ptm.pixelCount() && !changes(q)) ++q;
     if (q == ptm.pixelCount()) return std::nullopt;
     Ptm out = ptm;
     for (; q < ptm.pixelCount(); ++q) {
         if (!changes(q)) continue;
-        const float m = top(q);
-        for (int k = 0; k < 6; ++k) {
-            out.plane(k)[q] *= m;
+        const float m = detail::colourPeak(ptm, q);
+        detail::splitAtColourPeak(out, q, m);
+        for (int k = 0; k < 6; ++k)
             // A huge colour times the luminance overflows: name the colour, not the product.
             if (!std::isfinite(out.plane(k)[q]) && std::isfinite(ptm.plane(k)[q])) {
                 const int c = ptm.plane(6)[q] == m ? 6 : ptm.plane(7)[q] == m ? 7 : 8;
@@ -450,8 +453,6 @@ std::optional<Ptm> coloursInRange(const Ptm& ptm) {
                                 ") times its luminance is too large for a float",
                             {}, "coefficients");
             }
-        }
-        for (int c = 6; c < 9; ++c) out.plane(c)[q] /= m;
     }
     return out;
 }
