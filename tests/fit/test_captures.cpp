@@ -307,6 +307,22 @@ double relitRmse(const Ptm& p, const std::vector<Photo>& photos, const std::vect
     return std::sqrt(sse / count);
 }
 
+// A capture's photos, views of them for fitPtm, and its mask (pixels inside the object).
+struct Capture {
+    std::vector<Photo> photos;
+    std::vector<ImageView> views;
+    std::vector<bool> inside;
+};
+Capture readCapture(const std::string& root, const std::string& name) {
+    Capture c;
+    c.photos = readSet(root + "/" + name, name);
+    for (const auto& p : c.photos) c.views.push_back(p.view());
+    const Photo maskPng = readPng(root + "/" + name + "/" + name + ".mask.png");
+    c.inside.resize(maskPng.rgb.size() / 3);
+    for (std::size_t q = 0; q < c.inside.size(); ++q) c.inside[q] = maskPng.rgb[q * 3] >= 128;
+    return c;
+}
+
 Ptm writtenAndReadBack(const Ptm& p, const WriteOptions& o = {}) { return decodePtm(encodePtm(p, o)); }
 
 std::string scales(const Ptm& p) {
@@ -328,12 +344,10 @@ TEST(Captures, WrittenLrgbIsWithinThreePercentOfTheQuantisedOptimum) {
     std::printf("| capture | region | RGB written / optimum | LRGB written | optimal bilinear LRGB, quantised | ratio |\n"
                 "|---|---|---|---|---|---|\n");
     for (const char* name : {"rock", "gray", "buddha"}) {
-        const auto photos = readSet(root + "/" + name, name);
-        std::vector<ImageView> views;
-        for (const auto& p : photos) views.push_back(p.view());
-        const Photo maskPng = readPng(root + "/" + name + "/" + name + ".mask.png");
-        std::vector<bool> inside(maskPng.rgb.size() / 3);
-        for (std::size_t q = 0; q < inside.size(); ++q) inside[q] = maskPng.rgb[q * 3] >= 128;
+        const Capture capture = readCapture(root, name);
+        const auto& photos = capture.photos;
+        const auto& views = capture.views;
+        const auto& inside = capture.inside;
         FitOptions o;
         o.kind = Kind::Rgb;
         const Ptm rgb = fitPtm(views, lights, o);
@@ -370,15 +384,10 @@ TEST(Captures, JpegLrgbAtQuality90IsWithinAQuarterOfTheRawFilesError) {
     const auto lights = chromeLights(root).lights;
     std::printf("| capture | region | JPEG q90 | raw LRGB | ratio | JPEG bytes | encode s |\n|---|---|---|---|---|---|---|\n");
     for (const char* name : {"rock", "gray", "buddha"}) {
-        const auto photos = readSet(root + "/" + name, name);
-        std::vector<ImageView> views;
-        for (const auto& p : photos) views.push_back(p.view());
-        const Photo maskPng = readPng(root + "/" + name + "/" + name + ".mask.png");
-        std::vector<bool> inside(maskPng.rgb.size() / 3);
-        for (std::size_t q = 0; q < inside.size(); ++q) inside[q] = maskPng.rgb[q * 3] >= 128;
-        FitOptions o;
-        o.kind = Kind::Lrgb;
-        const Ptm lrgb = fitPtm(views, lights, o);
+        const Capture c = readCapture(root, name);
+        FitOptions lrgbFit;
+        lrgbFit.kind = Kind::Lrgb;
+        const Ptm lrgb = fitPtm(c.views, lights, lrgbFit);
         WriteOptions jpeg;
         jpeg.format = FileFormat::JpegLrgb;
         jpeg.jpegQuality = 90;
@@ -387,8 +396,8 @@ TEST(Captures, JpegLrgbAtQuality90IsWithinAQuarterOfTheRawFilesError) {
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         const Ptm jpegFile = decodePtm(bytes), rawFile = writtenAndReadBack(lrgb);
         for (const bool masked : {true, false}) {
-            const std::vector<bool> region = masked ? inside : std::vector<bool>{};
-            const double ours = relitRmse(jpegFile, photos, lights, region), raw = relitRmse(rawFile, photos, lights, region);
+            const std::vector<bool> region = masked ? c.inside : std::vector<bool>{};
+            const double ours = relitRmse(jpegFile, c.photos, lights, region), raw = relitRmse(rawFile, c.photos, lights, region);
             std::printf("| %s | %s | %.3f | %.3f | %.3fx | %zu | %.2f |\n", name, masked ? "mask" : "frame", ours, raw, ours / raw,
                         bytes.size(), seconds);
             EXPECT_LE(ours, raw * 1.25) << name << (masked ? " inside the mask" : " whole frame");
