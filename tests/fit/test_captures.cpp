@@ -407,10 +407,11 @@ TEST(Captures, JpegLrgbAtQuality90IsWithinAQuarterOfTheRawFilesError) {
 
 // The matte grey sphere: the normals of its LRGB file as written against the sphere's geometric
 // normals from its mask's circle, and against the float model's. The file's normals are the
-// model's (the quantisation no longer tilts them); the model's own are far from the sphere's:
-// the 12 lights span elevations 47°-82° only, so the quadratic terms are weakly determined and
-// the biquadratic is often a saddle whose maximum lies on the unit circle (a horizontal normal).
-// Measured (r < 0.7): median 38.0°, 90th percentile 70.2°, the float model 37.8° / 70.3°.
+// model's (the quantisation no longer tilts them). The 12 lights span elevations 47°-82° only, so
+// the quadratic terms are weakly determined and the biquadratic is often a saddle: its maximum
+// over the disc lies on the rim (a horizontal normal), which gave median 38.0°, 90th percentile
+// 70.2° (r < 0.7). Outside a concave peak the normal now comes from the linear terms
+// (polynomialNormal). Measured (r < 0.7): median 18.9°, 90th percentile 38.5° (the file).
 TEST(Captures, GraySphereNormalsOfTheFileAreTheModels) {
     PTMKIT_REQUIRE_DATA(root, "captures");
     const auto lights = chromeLights(root).lights;
@@ -438,8 +439,8 @@ TEST(Captures, GraySphereNormalsOfTheFileAreTheModels) {
         std::printf("gray sphere normals of the %s within r < %.1f (%zu pixels): median %.2f deg, 90th percentile %.2f deg\n",
                     written ? "file" : "float model", radius, angles.size(), median, p90);
         if (radius == 0.7) {
-            EXPECT_LT(median, 40.0) << (written ? "file" : "model");
-            EXPECT_LT(p90, 72.0) << (written ? "file" : "model");
+            EXPECT_LT(median, 21.0) << (written ? "file" : "model");
+            EXPECT_LT(p90, 41.0) << (written ? "file" : "model");
             medians.push_back(median);
         }
     }

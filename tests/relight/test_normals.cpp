@@ -49,13 +49,20 @@ TEST(Normals, StationaryPointInsideTheDisc) {
     expectNormal(peakAt(0, 0), {0, 0, 1});
 }
 
-TEST(Normals, FallsBackToTheUnitCircle) {
-    expectNormal(roundPeakAt(2, 0), {1, 0, 0});                        // peak outside: nearest rim point
+TEST(Normals, ElsewhereThePeakOfTheLinearTerms) {
+    // Not a concave peak inside the disc: the normal of the Lambertian part, (a3, a4, max(a5, 0)).
+    expectNormal(roundPeakAt(2, 0), {1, 0, 0});                        // peak outside, a5 = -3
     expectNormal(roundPeakAt(-1.2, 1.6), {-0.6f, 0.8f, 0});
-    expectNormal({0, 0, 0, std::cos(1.0f), std::sin(1.0f), 0.2f},      // a plane: steepest rim point,
-                 {std::cos(1.0f), std::sin(1.0f), 0});                 // between the search samples
-    expectNormal({1, -1, 0, 0.5f, 0, 0}, {1, 0, 0});                   // saddle: cos 2t + 0.5 cos t
-    expectNormal({1, 1, 0, -0.1f, 0, 0}, {-1, 0, 0});                  // bowl (minimum): the rim
+    const float n = std::sqrt(1 + 0.04f);
+    expectNormal({0, 0, 0, std::cos(1.0f), std::sin(1.0f), 0.2f},      // a plane: exactly n·l
+                 {std::cos(1.0f) / n, std::sin(1.0f) / n, 0.2f / n});
+    expectNormal({1, -1, 0, 0.5f, 0, 0}, {1, 0, 0});                   // saddle
+    expectNormal({1, 1, 0, -0.1f, 0, 0}, {-1, 0, 0});                  // bowl (minimum)
+    expectNormal({1, -1, 0, 0.3f, 0.4f, 1.2f}, {0.3f / 1.3f, 0.4f / 1.3f, 1.2f / 1.3f});
+    // No linear part and no positive constant: the rim's maximum (cos 2t is largest at t = 0, pi).
+    const Vec3 rim = polynomialNormal(std::array<float, 6>{1, -1, 0, 0, 0, -0.5f}.data());
+    EXPECT_NEAR(std::abs(rim.x), 1.0f, 1e-5f);
+    EXPECT_NEAR(rim.z, 0.0f, 1e-6f);
 }
 
 TEST(Normals, DegeneratePolynomialsPointUp) {
@@ -65,12 +72,14 @@ TEST(Normals, DegeneratePolynomialsPointUp) {
     expectNormal({nan, 0, 0, 0, 0, 1}, {0, 0, 1});
 }
 
-TEST(Normals, AreTheMaximumOverTheDisc) {
-    // Property check against a dense grid: L at the normal's projection is never below the
-    // grid's best value (up to the grid's resolution).
+TEST(Normals, AreTheConcavePeakOrTheLinearTermsPeak) {
+    // Property check on random polynomials: a concave L whose peak lies inside the disc gives its
+    // maximum over the disc (against a dense grid, up to its resolution); any other gives the
+    // direction (a3, a4, max(a5, 0)).
     std::mt19937 rng(1);
     std::uniform_real_distribution<float> d(-1, 1);
-    for (int trial = 0; trial < 200; ++trial) {
+    int concave = 0;
+    for (int trial = 0; trial < 400; ++trial) {
         std::array<float, 6> a;
         for (float& v : a) v = d(rng);
         const Vec3 n = polynomialNormal(a.data());
@@ -82,8 +91,19 @@ TEST(Normals, AreTheMaximumOverTheDisc) {
                 const float u = -1 + i / 100.0f, v = -1 + j / 100.0f;
                 if (u * u + v * v <= 1) best = std::max(best, evalPolynomial(a.data(), u, v));
             }
-        EXPECT_GE(evalPolynomial(a.data(), n.x, n.y), best - 1e-5f) << "trial " << trial;
+        const double det = 4.0 * a[0] * a[1] - double(a[2]) * a[2];
+        const double pu = (double(a[2]) * a[4] - 2.0 * a[1] * a[3]) / det, pv = (double(a[2]) * a[3] - 2.0 * a[0] * a[4]) / det;
+        if (det > 0 && a[0] < 0 && pu * pu + pv * pv <= 1) {
+            ++concave;
+            EXPECT_GE(evalPolynomial(a.data(), n.x, n.y), best - 1e-5f) << "trial " << trial;
+        } else {
+            const double z = std::max(0.0f, a[5]), norm = std::sqrt(double(a[3]) * a[3] + double(a[4]) * a[4] + z * z);
+            EXPECT_NEAR(n.x, a[3] / norm, 1e-5) << "trial " << trial;
+            EXPECT_NEAR(n.y, a[4] / norm, 1e-5) << "trial " << trial;
+            EXPECT_NEAR(n.z, z / norm, 1e-5) << "trial " << trial;
+        }
     }
+    EXPECT_GT(concave, 10);  // both cases are exercised
 }
 
 TEST(Normals, ComputeNormalsOverAView) {

@@ -70,19 +70,27 @@ Vec3 polynomialNormal(const float af[6]) {
     }
     if (constant) return {0, 0, 1};  // every direction is a maximum: call the surface flat
 
-    double lu = 0, lv = 0;
+    // The PTM paper's normal is the maximum of L over the disc. Where L is concave with its peak
+    // inside the disc, that is its stationary point. Elsewhere (a saddle, a bowl, or a peak beyond
+    // the rim) the disc's maximum lies on the rim and is decided by the quadratic terms, which
+    // lights from the upper hemisphere determine poorly (on a matte sphere lit from 47-82 degrees,
+    // the rim maximum is a median 38 degrees off the geometry). There the normal is the peak of L's
+    // Lambertian part a3·lu + a4·lv + a5·lz over the hemisphere, the direction (a3, a4, a5):
+    // the linear terms are well determined by any spread of lights.
     const double det = 4 * a[0] * a[1] - a[2] * a[2];
-    bool inside = false;
     if (det > 0 && a[0] < 0) {  // negative-definite Hessian: the stationary point is the maximum
-        lu = (a[2] * a[4] - 2 * a[1] * a[3]) / det;
-        lv = (a[2] * a[3] - 2 * a[0] * a[4]) / det;
-        inside = std::isfinite(lu) && std::isfinite(lv) && lu * lu + lv * lv <= 1.0;
+        const double lu = (a[2] * a[4] - 2 * a[1] * a[3]) / det, lv = (a[2] * a[3] - 2 * a[0] * a[4]) / det;
+        if (std::isfinite(lu) && std::isfinite(lv) && lu * lu + lv * lv <= 1.0)
+            return {float(lu), float(lv), float(std::sqrt(std::max(0.0, 1.0 - lu * lu - lv * lv)))};
     }
-    // Otherwise the disc's maximum lies on its boundary (L concave with its peak outside, or
-    // not concave at all).
-    if (!inside) circleMaximum(a, lu, lv);
-    const double z = std::sqrt(std::max(0.0, 1.0 - lu * lu - lv * lv));
-    return {float(lu), float(lv), float(z)};
+    const double z = std::max(0.0, a[5]), norm = std::sqrt(a[3] * a[3] + a[4] * a[4] + z * z);
+    if (!(norm > 0) || !std::isfinite(norm)) {
+        // No linear part pointing up (L flat but for its quadratic terms): the disc's maximum.
+        double lu = 0, lv = 0;
+        circleMaximum(a, lu, lv);
+        return {float(lu), float(lv), 0.0f};
+    }
+    return {float(a[3] / norm), float(a[4] / norm), float(z / norm)};
 }
 
 void computeNormals(const CoeffView& coeffs, RgbBuffer<float> out, const Exec& exec) {
