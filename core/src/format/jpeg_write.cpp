@@ -2,9 +2,9 @@
 // reader will see (each plane's decoded bytes weighted by how much they move the relit colour)
 // against the bytes it costs, at one exchange rate (a Lagrange multiplier) found so that the file
 // is no larger than one whose planes are all coded alone at the nominal quality:
-//  - a quality per plane (each JPEG stream carries its own quantisation tables, so this is
-//    plain baseline JPEG to every reader): the constant term a5 and the linear terms carry most
-//    of the relit error, the colours much less;
+//  - a quantisation per plane (each JPEG stream carries its own table, so this is plain baseline
+//    JPEG to every reader; flat tables, one step for all frequencies): the constant term a5 and the
+//    linear terms carry most of the relit error, the colours much less;
 //  - prediction: a plane may be stored as its difference from another plane (optionally that
 //    plane inverted), which the format decodes as stored + ref - 128;
 //  - side information: exact bytes for the pixels whose error is worth more than 5 bytes.
@@ -79,7 +79,7 @@ double errorOf(const PlaneTarget& t, const std::uint8_t* decoded) {
 }
 
 // How a plane is stored: alone, or as its difference from the decoded plane `reference`
-// (inverted to 255 - ref when `invert`), at a quality.
+// (inverted to 255 - ref when `invert`).
 struct Coding {
     int reference = -1;
     bool invert = false;
@@ -106,7 +106,8 @@ struct Trial {
     std::vector<std::uint8_t> decoded;  // the plane the reader gets (before side information)
 };
 
-// Stores target t under `coding` (ref: the reference plane as the reader decodes it) at `quality`.
+// Stores target t predicted from ref (the reference plane as the reader decodes it; nullptr: alone)
+// with `quantiser`; `keep` keeps the stream and the decoded plane.
 Trial codePlane(const PlaneTarget& t, const std::vector<std::uint8_t>* ref, bool invert, Quantiser quantiser, int width,
                 int height, bool keep = false) {
     const std::size_t n = t.bytes.size();
@@ -126,12 +127,11 @@ Trial codePlane(const PlaneTarget& t, const std::vector<std::uint8_t>* ref, bool
     return trial;
 }
 
-// The qualities each plane may take around the nominal one.
+// The quantisations each plane may take.
 std::vector<Quantiser> candidateQuantisers(int quality) {
-    std::vector<int> qs;
     // The standard table at the nominal quality (what the budget is measured with), then flat steps:
     // measured on the shared captures, flat tables beat the standard ones at every size (the
-    // standard tables keep low frequencies sharp for the eye; relit error is plain squared error).
+    // standard tables quantise high frequencies coarsely for the eye; relit error is plain squared error).
     std::vector<Quantiser> out{{quality, 0}};
     for (const int step : {1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20, 24}) out.push_back({quality, step});
     return out;
