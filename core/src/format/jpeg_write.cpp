@@ -27,42 +27,59 @@ constexpr double kHemisphereMoments[6][6] = {
     {1.0 / 5, 1.0 / 15, 0, 0, 0, 1.0 / 3}, {1.0 / 15, 1.0 / 5, 0, 0, 0, 1.0 / 3}, {0, 0, 1.0 / 15, 0, 0, 0},
     {0, 0, 0, 1.0 / 3, 0, 0},             {0, 0, 0, 0, 1.0 / 3, 0},             {1.0 / 3, 1.0 / 3, 0, 0, 0, 1}};
 
-// One plane in the file's raster: the bytes a raw file holds, the exact value in byte units
-// (unrounded, unclipped) and how much a byte of error there shows relit (squared 8-bit levels,
-// averaged over the hemisphere's lights, summed over the colour channels).
-struct PlaneTarget {
-    std::vector<std::uint8_t> bytes;
-    std::vector<float> value, weight;
+// How much a byte of error shows relit (squared 8-bit levels, averaged over the hemisphere's
+// lights, summed over the colour channels), per pixel in the file's raster, before the plane's own
+// factor: |C|² for the coefficient planes, E[L²] for the colour planes.
+struct PixelWeights {
+    std::vector<float> colour, luminance;
 };
 
-std::vector<PlaneTarget> planeTargets(const Ptm& ptm, const std::array<ScaleBias, 6>& sb) {
-    std::vector<PlaneTarget> targets(kPlanes);
+PixelWeights pixelWeights(const Ptm& ptm) {
     const std::size_t n = ptm.pixelCount();
+    PixelWeights w{std::vector<float>(n), std::vector<float>(n)};
+    parallelFor(std::int64_t(n), 1 << 14, Exec{}, [&](std::int64_t begin, std::int64_t end) {
+        for (std::int64_t q = begin; q < end; ++q) {
+            const std::size_t f = fileIndexOf(ptm, std::size_t(q));
+            w.colour[f] = colourWeightOf(ptm, std::size_t(q));
+            // A colour byte's error shows times the luminance: its mean square over the lights.
+            double l2 = 0;
+            for (int j = 0; j < 6; ++j)
+                for (int k = 0; k < 6; ++k) l2 += kHemisphereMoments[j][k] * double(ptm.plane(j)[q]) * double(ptm.plane(k)[q]);
+            w.luminance[f] = float(l2);
+        }
+    });
+    return w;
+}
+
+// One plane in the file's raster: the bytes a raw file holds, and (from the PTM, not stored) the
+// exact value in byte units (unrounded, unclipped) and the weight of a byte's error there.
+struct PlaneTarget {
+    std::vector<std::uint8_t> bytes;
+    const Ptm* ptm = nullptr;
+    int plane = 0;
+    double factor = 0, offset = 0, weightFactor = 0;  // value = x · factor + offset; weight = pixel weight · weightFactor
+    const std::vector<float>* weights = nullptr;
+    double value(std::size_t f) const { return double(ptm->plane(plane)[fileIndexOf(*ptm, f)]) * factor + offset; }
+    double weight(std::size_t f) const { return double((*weights)[f]) * weightFactor; }
+};
+
+std::vector<PlaneTarget> planeTargets(const Ptm& ptm, const std::array<ScaleBias, 6>& sb, const PixelWeights& weights) {
+    std::vector<PlaneTarget> targets(kPlanes);
     parallelFor(kPlanes, 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
         for (std::int64_t p = begin; p < end; ++p) {
             PlaneTarget& t = targets[std::size_t(p)];
             const ScaleBias s = planeScaleBias(ptm.kind(), int(p), sb);
-            t.bytes.resize(n);
-            t.value.resize(n);
-            t.weight.resize(n);
+            t.bytes.resize(ptm.pixelCount());
             planeToBytes(ptm, int(p), s, t.bytes.data(), {0, 1});
-            for (std::size_t q = 0; q < n; ++q) {
-                const std::size_t f = fileIndexOf(ptm, q);
-                double weight;
-                if (isColourPlane(ptm.kind(), int(p))) {
-                    // A colour byte's error shows times the luminance: its mean square over the lights.
-                    double l2 = 0;
-                    for (int j = 0; j < 6; ++j)
-                        for (int k = 0; k < 6; ++k)
-                            l2 += kHemisphereMoments[j][k] * double(ptm.plane(j)[q]) * double(ptm.plane(k)[q]);
-                    weight = l2;
-                    t.value[f] = ptm.plane(int(p))[q] * 255.0f;
-                } else {
-                    // A coefficient byte is `scale` file units, shown times the colour and its basis term.
-                    weight = double(colourWeightOf(ptm, q)) * kHemisphereMoments[p][p] * double(s.scale) * double(s.scale);
-                    t.value[f] = float(double(ptm.plane(int(p))[q]) * 255.0 / double(s.scale) + s.bias);
-                }
-                t.weight[f] = float(weight);
+            t.ptm = &ptm;
+            t.plane = int(p);
+            if (isColourPlane(ptm.kind(), int(p))) {
+                t.factor = 255.0, t.offset = 0, t.weightFactor = 1, t.weights = &weights.luminance;
+            } else {
+                // A coefficient byte is `scale` file units, shown times the colour and its basis term.
+                t.factor = 255.0 / double(s.scale), t.offset = s.bias;
+                t.weightFactor = kHemisphereMoments[p][p] * double(s.scale) * double(s.scale);
+                t.weights = &weights.colour;
             }
         }
     });
@@ -70,12 +87,22 @@ std::vector<PlaneTarget> planeTargets(const Ptm& ptm, const std::array<ScaleBias
 }
 
 double errorOf(const PlaneTarget& t, const std::uint8_t* decoded) {
+    const Ptm& ptm = *t.ptm;
+    const std::size_t w = std::size_t(ptm.width()), h = std::size_t(ptm.height());
+    const float* src = ptm.plane(t.plane);
+    const float* weights = t.weights->data();
     double sum = 0;
-    for (std::size_t f = 0; f < t.bytes.size(); ++f) {
-        const double e = double(t.value[f]) - double(decoded[f]);
-        sum += double(t.weight[f]) * e * e;
+    for (std::size_t row = 0; row < h; ++row) {  // file row `row` is image row h - 1 - row
+        const float* x = src + (h - 1 - row) * w;
+        const std::size_t f0 = row * w;
+        double rowSum = 0;
+        for (std::size_t i = 0; i < w; ++i) {
+            const double e = double(x[i]) * t.factor + t.offset - double(decoded[f0 + i]);
+            rowSum += double(weights[f0 + i]) * e * e;
+        }
+        sum += rowSum;
     }
-    return sum;
+    return sum * t.weightFactor;
 }
 
 // How a plane is stored: alone, or as its difference from the decoded plane `reference`
@@ -173,8 +200,8 @@ std::vector<std::uint8_t> sideInformation(const PlaneTarget& t, const std::vecto
     };
     std::vector<Fix> fixes;
     for (std::size_t f = 0; f < t.bytes.size(); ++f) {
-        const double now = double(t.value[f]) - double(decoded[f]), fixed = double(t.value[f]) - double(t.bytes[f]);
-        const double gain = double(t.weight[f]) * (now * now - fixed * fixed);
+        const double value = t.value(f), now = value - double(decoded[f]), fixed = value - double(t.bytes[f]);
+        const double gain = t.weight(f) * (now * now - fixed * fixed);
         if (gain > 5 * lambda) fixes.push_back({gain, f});
     }
     std::sort(fixes.begin(), fixes.end(), [](const Fix& a, const Fix& b) { return a.gain > b.gain || (a.gain == b.gain && a.f < b.f); });
@@ -205,7 +232,8 @@ bool sameGroup(const Ptm& ptm, int a, int b) { return isColourPlane(ptm.kind(), 
 
 JpegPlaneSet encodeJpegPlanes(const Ptm& ptm, const std::array<ScaleBias, 6>& sb, int quality) {
     const int w = ptm.width(), h = ptm.height();
-    const std::vector<PlaneTarget> targets = planeTargets(ptm, sb);
+    const PixelWeights weights = pixelWeights(ptm);
+    const std::vector<PlaneTarget> targets = planeTargets(ptm, sb, weights);
     const std::vector<Quantiser> qualities = candidateQuantisers(quality);
 
     // 1. Every plane alone at every candidate quality; the budget is the nominal quality's total.
