@@ -7,6 +7,7 @@
 #ifdef PTMKIT_TEST_HAVE_PHOTO_IO
 
 #include <Eigen/Dense>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 
@@ -306,6 +307,22 @@ double relitRmse(const Ptm& p, const std::vector<Photo>& photos, const std::vect
     return std::sqrt(sse / count);
 }
 
+// A capture's photos, views of them for fitPtm, and its mask (pixels inside the object).
+struct Capture {
+    std::vector<Photo> photos;
+    std::vector<ImageView> views;
+    std::vector<bool> inside;
+};
+Capture readCapture(const std::string& root, const std::string& name) {
+    Capture c;
+    c.photos = readSet(root + "/" + name, name);
+    for (const auto& p : c.photos) c.views.push_back(p.view());
+    const Photo maskPng = readPng(root + "/" + name + "/" + name + ".mask.png");
+    c.inside.resize(maskPng.rgb.size() / 3);
+    for (std::size_t q = 0; q < c.inside.size(); ++q) c.inside[q] = maskPng.rgb[q * 3] >= 128;
+    return c;
+}
+
 Ptm writtenAndReadBack(const Ptm& p, const WriteOptions& o = {}) { return decodePtm(encodePtm(p, o)); }
 
 std::string scales(const Ptm& p) {
@@ -324,15 +341,13 @@ std::string scales(const Ptm& p) {
 TEST(Captures, WrittenLrgbIsWithinThreePercentOfTheQuantisedOptimum) {
     PTMKIT_REQUIRE_DATA(root, "captures");
     const auto lights = chromeLights(root).lights;
-    std::printf("| capture | region | RGB written / optimum | LRGB written | optimal bilinear LRGB, quantised | ratio | "
-                "JPEG q90 bytes | JPEG q90 | JPEG / LRGB |\n|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("| capture | region | RGB written / optimum | LRGB written | optimal bilinear LRGB, quantised | ratio |\n"
+                "|---|---|---|---|---|---|\n");
     for (const char* name : {"rock", "gray", "buddha"}) {
-        const auto photos = readSet(root + "/" + name, name);
-        std::vector<ImageView> views;
-        for (const auto& p : photos) views.push_back(p.view());
-        const Photo maskPng = readPng(root + "/" + name + "/" + name + ".mask.png");
-        std::vector<bool> inside(maskPng.rgb.size() / 3);
-        for (std::size_t q = 0; q < inside.size(); ++q) inside[q] = maskPng.rgb[q * 3] >= 128;
+        const Capture capture = readCapture(root, name);
+        const auto& photos = capture.photos;
+        const auto& views = capture.views;
+        const auto& inside = capture.inside;
         FitOptions o;
         o.kind = Kind::Rgb;
         const Ptm rgb = fitPtm(views, lights, o);
@@ -341,11 +356,6 @@ TEST(Captures, WrittenLrgbIsWithinThreePercentOfTheQuantisedOptimum) {
         const Ptm rgbFile = writtenAndReadBack(rgb), lrgbFile = writtenAndReadBack(lrgb);
         const Ptm refMean = writtenAndReadBack(referenceLrgb(photos, lights, true));
         const Ptm refMax = writtenAndReadBack(referenceLrgb(photos, lights, false));
-        WriteOptions jpeg;
-        jpeg.format = FileFormat::JpegLrgb;
-        jpeg.jpegQuality = 90;
-        const std::size_t jpegBytes = encodePtm(lrgb, jpeg).size();
-        const Ptm jpegFile = writtenAndReadBack(lrgb, jpeg);
         std::printf("(%s: LRGB scales %s; reference scales, mean-L split %s)\n", name, scales(lrgb).c_str(),
                     scales(referenceLrgb(photos, lights, true)).c_str());
         for (const bool masked : {true, false}) {
@@ -354,11 +364,10 @@ TEST(Captures, WrittenLrgbIsWithinThreePercentOfTheQuantisedOptimum) {
             const double rgbRatio = relitRmse(rgbFile, photos, lights, region) / relitRmse(rgb, photos, lights, region);
             const double ours = relitRmse(lrgbFile, photos, lights, region);
             const double ref = std::min(relitRmse(refMean, photos, lights, region), relitRmse(refMax, photos, lights, region));
-            const double jpegError = relitRmse(jpegFile, photos, lights, region);
             std::printf("(reference split mean L = 1: %.2f, largest colour component 1: %.2f)\n",
                         relitRmse(refMean, photos, lights, region), relitRmse(refMax, photos, lights, region));
-            std::printf("| %s | %s | %.3f | %.2f | %.2f | %.3fx | %zu | %.2f | %.3fx |\n", name, masked ? "mask" : "frame",
-                        rgbRatio, ours, ref, ours / ref, jpegBytes, jpegError, jpegError / ours);
+            std::printf("| %s | %s | %.3f | %.2f | %.2f | %.3fx |\n", name, masked ? "mask" : "frame", rgbRatio, ours, ref,
+                        ours / ref);
             EXPECT_LE(ours, ref * 1.03) << name << (masked ? " inside the mask" : " whole frame");
             // Measured 1.015-1.092 (the whole frame is mostly black, where the float error is
             // small and the 8-bit step shows most): a guard against a coarser RGB writer.
@@ -367,12 +376,42 @@ TEST(Captures, WrittenLrgbIsWithinThreePercentOfTheQuantisedOptimum) {
     }
 }
 
+// JPEG_LRGB at quality 90 (the file as written and read back) against the raw LRGB file of the
+// same fit, inside the masks and over the whole frame; prints the table of bench/RESULTS.md
+// ("Fit fidelity", JPEG rows) with the file sizes and the encoder's time.
+TEST(Captures, JpegLrgbAtQuality90IsWithinAQuarterOfTheRawFilesError) {
+    PTMKIT_REQUIRE_DATA(root, "captures");
+    const auto lights = chromeLights(root).lights;
+    std::printf("| capture | region | JPEG q90 | raw LRGB | ratio | JPEG bytes | encode s |\n|---|---|---|---|---|---|---|\n");
+    for (const char* name : {"rock", "gray", "buddha"}) {
+        const Capture c = readCapture(root, name);
+        FitOptions lrgbFit;
+        lrgbFit.kind = Kind::Lrgb;
+        const Ptm lrgb = fitPtm(c.views, lights, lrgbFit);
+        WriteOptions jpeg;
+        jpeg.format = FileFormat::JpegLrgb;
+        jpeg.jpegQuality = 90;
+        const auto start = std::chrono::steady_clock::now();
+        const std::vector<std::uint8_t> bytes = encodePtm(lrgb, jpeg);
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const Ptm jpegFile = decodePtm(bytes), rawFile = writtenAndReadBack(lrgb);
+        for (const bool masked : {true, false}) {
+            const std::vector<bool> region = masked ? c.inside : std::vector<bool>{};
+            const double ours = relitRmse(jpegFile, c.photos, lights, region), raw = relitRmse(rawFile, c.photos, lights, region);
+            std::printf("| %s | %s | %.3f | %.3f | %.3fx | %zu | %.2f |\n", name, masked ? "mask" : "frame", ours, raw, ours / raw,
+                        bytes.size(), seconds);
+            EXPECT_LE(ours, raw * 1.25) << name << (masked ? " inside the mask" : " whole frame");
+        }
+    }
+}
+
 // The matte grey sphere: the normals of its LRGB file as written against the sphere's geometric
 // normals from its mask's circle, and against the float model's. The file's normals are the
-// model's (the quantisation no longer tilts them); the model's own are far from the sphere's:
-// the 12 lights span elevations 47°-82° only, so the quadratic terms are weakly determined and
-// the biquadratic is often a saddle whose maximum lies on the unit circle (a horizontal normal).
-// Measured (r < 0.7): median 38.0°, 90th percentile 70.2°, the float model 37.8° / 70.3°.
+// model's (the quantisation no longer tilts them). The 12 lights span elevations 47°-82° only, so
+// the quadratic terms are weakly determined and the biquadratic is often a saddle: its maximum
+// over the disc lies on the rim (a horizontal normal), which gave median 38.0°, 90th percentile
+// 70.2° (r < 0.7). Outside a concave peak the normal now comes from the linear terms
+// (polynomialNormal). Measured (r < 0.7): median 18.9°, 90th percentile 38.5° (the file).
 TEST(Captures, GraySphereNormalsOfTheFileAreTheModels) {
     PTMKIT_REQUIRE_DATA(root, "captures");
     const auto lights = chromeLights(root).lights;
@@ -400,8 +439,8 @@ TEST(Captures, GraySphereNormalsOfTheFileAreTheModels) {
         std::printf("gray sphere normals of the %s within r < %.1f (%zu pixels): median %.2f deg, 90th percentile %.2f deg\n",
                     written ? "file" : "float model", radius, angles.size(), median, p90);
         if (radius == 0.7) {
-            EXPECT_LT(median, 40.0) << (written ? "file" : "model");
-            EXPECT_LT(p90, 72.0) << (written ? "file" : "model");
+            EXPECT_LT(median, 21.0) << (written ? "file" : "model");
+            EXPECT_LT(p90, 41.0) << (written ? "file" : "model");
             medians.push_back(median);
         }
     }
