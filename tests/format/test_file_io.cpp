@@ -147,6 +147,9 @@ TEST(FileIo, PendingTemporaryFilesRemovedAtAnyMomentLeaveNothing) {
     const fs::path dir = tempDir("pending");
     const std::string path = (dir / "a.bin").string();
     const std::vector<std::uint8_t> earlier = bytesOf("earlier"), next(std::size_t(1) << 20, 7);
+    // The target exists before the remover starts: with the remover spinning on the other core,
+    // every rewrite below may be interrupted, and the target must still be there, whole.
+    writeFileAtomically(path, earlier);
     std::atomic<bool> stop{false};
     std::thread remover([&] {
         while (!stop.load()) removePendingTemporaryFiles();
