@@ -33,7 +33,12 @@ endif()
 set(_core ${CMAKE_CURRENT_SOURCE_DIR}/../core)
 file(GLOB _reader_sources CONFIGURE_DEPENDS ${_core}/src/format/*.cpp)
 list(APPEND _reader_sources ${_core}/src/model/error.cpp ${_core}/src/model/model.cpp
-     ${_core}/src/parallel/parallel.cpp)
+     ${_core}/src/parallel/parallel.cpp ${_core}/src/simd/simd.cpp)
+# The writers' kernels (format/*_kernels.cpp) at the scalar level only: the core builds one copy per
+# SIMD level (cmake/PtmkitSimd.cmake); the fuzzer needs one, and no level flags.
+file(GLOB _kernel_sources CONFIGURE_DEPENDS ${_core}/src/format/*_kernels.cpp)
+set_source_files_properties(${_kernel_sources} PROPERTIES COMPILE_DEFINITIONS PTMKIT_SIMD_NS=scalar
+                            COMPILE_OPTIONS -Wno-psabi)  # 8-lane vectors passed without AVX: one copy, no ABI boundary
 set(_sanitize -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 
 add_library(ptmkit_fuzz_reader OBJECT ${_reader_sources})

@@ -29,6 +29,14 @@ std::int64_t rowGrain(int width) { return std::max<std::int64_t>(1, (1 << 16) / 
 
 }  // namespace
 
+// Here beside the reader rather than with the relighting modes: the default-mode relight in this
+// file needs it, and the reader-only builds (fuzz/) compile format/ without the relight folder.
+void detail::checkRelightableRti(const Rti& rti) {
+    if ((rti.bands != 1 && rti.bands != 3) || rti.terms < 1 || rti.terms > 9 || rti.pixelCount() == 0 ||
+        rti.coeffs.size() != rti.pixelCount() * std::size_t(rti.bands) * std::size_t(rti.terms))
+        throw Error("relightRti: not a valid HSH image (1 or 3 bands of 1..9 terms)");
+}
+
 Rti decodeRti(std::span<const std::uint8_t> bytes, const std::string& name) {
     if (bytes.empty()) throw Error("empty file", name);
     detail::HeaderLines in(bytes, name);

@@ -46,12 +46,6 @@ Tangent tangentAt(const Rti& rti, int band, std::size_t p, double nu, double nv)
 
 }  // namespace
 
-void detail::checkRelightableRti(const Rti& rti) {
-    if ((rti.bands != 1 && rti.bands != 3) || rti.terms < 1 || rti.terms > 9 || rti.pixelCount() == 0 ||
-        rti.coeffs.size() != rti.pixelCount() * std::size_t(rti.bands) * std::size_t(rti.terms))
-        throw Error("relightRti: not a valid HSH image (1 or 3 bands of 1..9 terms)");
-}
-
 std::vector<float> relightRtiFloat(const Rti& rti, Vec3 light, const RelightParams& params, const Exec& exec) {
     const detail::Shading sh = detail::makeShading(light, params);  // validates params and light
     if (params.mode == RelightMode::Default) return relightRtiFloat(rti, light, exec);
