@@ -29,9 +29,13 @@ function(ptmkit_add_test_suite concept)
     PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "${PTMKIT_TEST_ENV}")
 endfunction()
 
-foreach(concept model format relight fit basis synth search render)
+foreach(concept model format relight fit basis synth search render material)
   ptmkit_add_test_suite(${concept} LABELS core)
 endforeach()
+
+if(TARGET test_material)
+  target_link_libraries(test_material PRIVATE Eigen3::Eigen)
+endif()
 
 # The fitting suite decodes the real PNG captures with ptmkit::photo_io (core itself has no PNG).
 if(TARGET test_fit AND TARGET ptmkit::photo_io)

@@ -107,20 +107,57 @@ TEST(Normals, AreTheConcavePeakOrTheLinearTermsPeak) {
 }
 
 TEST(Normals, ComputeNormalsOverAView) {
+    // computeNormals gives lambertianNormal per pixel (its accuracy: tests/material, relief tests).
     Ptm p(2, 1, Kind::Lrgb);
     const auto a = peakAt(0.3, -0.4), b = roundPeakAt(2, 0);
     for (int i = 0; i < 6; ++i) p.at(i, 0, 0) = a[i], p.at(i, 1, 0) = b[i];
     const auto n = computeNormals(p);
     ASSERT_EQ(n.size(), 6u);
-    EXPECT_NEAR(n[0], 0.3f, 1e-5f);
-    EXPECT_NEAR(n[1], -0.4f, 1e-5f);
-    EXPECT_NEAR(n[2], std::sqrt(0.75f), 1e-5f);
-    EXPECT_NEAR(n[3], 1.0f, 1e-5f);
-    EXPECT_NEAR(n[5], 0.0f, 1e-5f);
+    const Vec3 na = lambertianNormal(a.data()), nb = lambertianNormal(b.data());
+    EXPECT_EQ(n[0], na.x);
+    EXPECT_EQ(n[1], na.y);
+    EXPECT_EQ(n[2], na.z);
+    EXPECT_EQ(n[3], nb.x);
+    EXPECT_EQ(n[5], nb.z);
+    EXPECT_GT(na.x, 0.3f);  // a tilted peak: the Lambertian normal leans the same way, further
+    EXPECT_LT(na.y, -0.4f);
+    EXPECT_GT(nb.x, 0.9f);
     std::vector<float> bgr(6);
     computeNormals(CoeffView::of(p), RgbBuffer<float>{bgr.data(), 6, true});
     EXPECT_EQ(bgr[0], n[2]);
     EXPECT_EQ(bgr[2], n[0]);
+}
+
+TEST(Normals, LambertianNormalOfALambertianPolynomial) {
+    // The polynomial a Lambertian pixel fits to over the dome's lights: its peak is too flat, the
+    // Lambertian normal is the pixel's normal (within 2 degrees).
+    for (const Vec3 truth : {Vec3{0.0f, 0.0f, 1.0f}, Vec3{0.5f, 0.0f, 0.866f}, Vec3{-0.3f, 0.4f, 0.866f}}) {
+        // Least squares of n.l over 300 lights at elevations 25..75 degrees.
+        double ata[6][6] = {}, atb[6] = {};
+        for (int k = 0; k < 300; ++k) {
+            const double e = (25 + 50.0 * (k + 0.5) / 300) * std::numbers::pi / 180, az = k * 2.399963229728653;
+            const double l[3] = {std::cos(e) * std::cos(az), std::cos(e) * std::sin(az), std::sin(e)};
+            const double m[6] = {l[0] * l[0], l[1] * l[1], l[0] * l[1], l[0], l[1], 1};
+            const double v = std::max(0.0, truth.x * l[0] + truth.y * l[1] + truth.z * l[2]);
+            for (int i = 0; i < 6; ++i) {
+                atb[i] += m[i] * v;
+                for (int j = 0; j < 6; ++j) ata[i][j] += m[i] * m[j];
+            }
+        }
+        for (int i = 0; i < 6; ++i)  // Gauss-Jordan (symmetric positive definite)
+            for (int r = 0; r < 6; ++r) {
+                if (r == i) continue;
+                const double f = ata[r][i] / ata[i][i];
+                for (int j = 0; j < 6; ++j) ata[r][j] -= f * ata[i][j];
+                atb[r] -= f * atb[i];
+            }
+        float a[6];
+        for (int i = 0; i < 6; ++i) a[i] = float(atb[i] / ata[i][i]);
+        const Vec3 n = lambertianNormal(a), peak = polynomialNormal(a);
+        const double cosErr = n.x * truth.x + n.y * truth.y + n.z * truth.z;
+        EXPECT_GT(cosErr, std::cos(2 * std::numbers::pi / 180)) << truth.x << "," << truth.y;
+        if (truth.x != 0) EXPECT_LT(std::abs(peak.x), std::abs(n.x) - 0.02f);  // the peak is flatter
+    }
 }
 
 TEST(Normals, RgbKindUsesTheLuminancePolynomial) {
@@ -131,17 +168,24 @@ TEST(Normals, RgbKindUsesTheLuminancePolynomial) {
     c[rgbCoeffPlane(1, 5)] = 0.8f;
     c[rgbCoeffPlane(2, 5)] = 0.3f;
     const auto n = computeNormals(onePixel(c));
-    EXPECT_NEAR(n[0], 0.5f, 1e-5f);
-    EXPECT_NEAR(n[1], 0.0f, 1e-5f);
+    std::array<float, 6> luminance{};
+    for (int i = 0; i < 6; ++i) luminance[i] = 0.299f * r[i];
+    luminance[5] += 0.587f * 0.8f + 0.114f * 0.3f;
+    const Vec3 want = lambertianNormal(luminance.data());
+    EXPECT_NEAR(n[0], want.x, 1e-5f);
+    EXPECT_NEAR(n[1], want.y, 1e-5f);
+    EXPECT_GT(n[0], 0.5f);
 }
 
 TEST(Enhance, NormalsVisualisation) {
     RelightParams p;
     p.mode = RelightMode::Normals;
-    const auto f = relightFloat(onePixel(lrgb(peakAt(0.3, -0.4), 1, 1, 1)), {1, 2, 3}, p);
-    EXPECT_NEAR(f[0], 0.65f, 1e-5f);
-    EXPECT_NEAR(f[1], 0.3f, 1e-5f);
-    EXPECT_NEAR(f[2], (std::sqrt(0.75f) + 1) / 2, 1e-5f);
+    const auto a = peakAt(0.3, -0.4);
+    const auto f = relightFloat(onePixel(lrgb(a, 1, 1, 1)), {1, 2, 3}, p);
+    const Vec3 n = lambertianNormal(a.data());
+    EXPECT_NEAR(f[0], (n.x + 1) / 2, 1e-5f);
+    EXPECT_NEAR(f[1], (n.y + 1) / 2, 1e-5f);
+    EXPECT_NEAR(f[2], (n.z + 1) / 2, 1e-5f);
 }
 
 TEST(Enhance, DiffuseGainCoefficientsAreGainTimesLPlusTangentPlane) {
@@ -163,15 +207,20 @@ TEST(Enhance, DiffuseGainCoefficientsAreGainTimesLPlusTangentPlane) {
 }
 
 TEST(Enhance, DiffuseGainHandComputedPixel) {
-    // Peak 1 at n = (0.3, -0.4): the tangent plane is 1, so L' = 2 L - 1; at (0,0)
-    // L = a5 = 1 - 0.18 + 0.12 - 0.16 = 0.78 -> 0.56.
+    // L' = 2 L - T at (0, 0), T the tangent plane of L at the normal's (nu, nv); times the colour.
     RelightParams p;
     p.mode = RelightMode::DiffuseGain;
-    const Ptm px = onePixel(lrgb(peakAt(0.3, -0.4), 1, 0.5f, 0.25f));
+    const auto a = roundPeakAt(0.2, -0.1);
+    const Ptm px = onePixel(lrgb(a, 1, 0.5f, 0.25f));
+    const Vec3 n = lambertianNormal(a.data());
+    const float du = 2 * a[0] * n.x + a[2] * n.y + a[3], dv = 2 * a[1] * n.y + a[2] * n.x + a[4];
+    const float tangent = evalPolynomial(a.data(), n.x, n.y) - du * n.x - dv * n.y;
+    const float want = 2 * a[5] - tangent;
+    ASSERT_GT(want, 0.1f);
     const auto f = relightFloat(px, {0, 0, 1}, p);
-    EXPECT_NEAR(f[0], 0.56f, 1e-5f);
-    EXPECT_NEAR(f[1], 0.28f, 1e-5f);
-    EXPECT_NEAR(f[2], 0.14f, 1e-5f);
+    EXPECT_NEAR(f[0], want, 1e-5f);
+    EXPECT_NEAR(f[1], want * 0.5f, 1e-5f);
+    EXPECT_NEAR(f[2], want * 0.25f, 1e-5f);
     p.gain = 1;  // gain 1 is the default rendering
     EXPECT_EQ(relight8(px, {0.3f, 0.2f, 0.9f}, p).pixels, relight8(px, {0.3f, 0.2f, 0.9f}).pixels);
 }

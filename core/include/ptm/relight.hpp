@@ -64,7 +64,7 @@ Image8 relight8(const Ptm& ptm, Vec3 light, const RelightParams& params = {},
 std::vector<float> relightFloat(const Ptm& ptm, Vec3 light, const RelightParams& params = {},
                                 const Exec& exec = {});
 
-/// Per-pixel surface normal from the maximum of L (for RGB PTMs, of the luminance
+/// Per-pixel surface normal, lambertianNormal of L (for RGB PTMs, of the luminance
 /// 0.299 R + 0.587 G + 0.114 B polynomial). Writes x,y,z floats per pixel (z,y,x when bgr).
 void computeNormals(const CoeffView& coeffs, RgbBuffer<float> out, const Exec& exec = {});
 std::vector<float> computeNormals(const Ptm& ptm, const Exec& exec = {});
@@ -74,5 +74,12 @@ std::vector<float> computeNormals(const Ptm& ptm, const Exec& exec = {});
 /// maximum inside the disc; otherwise the maximum on the unit circle. A constant or non-finite
 /// polynomial gives (0, 0, 1).
 Vec3 polynomialNormal(const float a[6]);
+
+/// The surface normal of one luminance polynomial, as computeNormals and the enhancement modes
+/// use it: the least-squares Lambertian normal of L over the lights of a dome (400 directions,
+/// elevations 20°..80°) that face it, iterated from polynomialNormal (at most 5 times, until the
+/// facing set stops changing). The polynomial's peak is systematically too flat on Lambertian
+/// reliefs (the biquadratic cannot follow cos θ); this fit is not (docs/relighting.md).
+Vec3 lambertianNormal(const float a[6]);
 
 }  // namespace ptm

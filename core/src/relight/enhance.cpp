@@ -1,5 +1,5 @@
 // Relighting in the enhancement modes (diffuse gain, specular, normals): per pixel, any view.
-// Not dispatched: per-pixel code around polynomialNormal and pow, which the compiler does not
+// Not dispatched: per-pixel code around lambertianNormal and pow, which the compiler does not
 // vectorise at any level.
 
 #include <algorithm>
@@ -14,7 +14,7 @@ namespace {
 void shadePixel(const float* c, Kind kind, const Shading& s, float rgb[3]) {
     float a[6];
     normalPolynomial(c, kind, a);
-    const Vec3 n = polynomialNormal(a);
+    const Vec3 n = lambertianNormal(a);
     switch (s.params.mode) {
         case RelightMode::Normals:
             rgb[0] = (n.x + 1) * 0.5f;

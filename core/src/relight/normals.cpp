@@ -1,8 +1,10 @@
-// Surface normals from the maximum of the luminance polynomial.
+// Surface normals: the maximum of the luminance polynomial, refined by a Lambertian fit over the
+// lights facing it (docs/relighting.md, "Normal").
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "parallel/parallel.hpp"
 #include "relight/relight_internal.hpp"
@@ -93,6 +95,93 @@ Vec3 polynomialNormal(const float af[6]) {
     return {float(a[3] / norm), float(a[4] / norm), float(z / norm)};
 }
 
+namespace {
+
+// The Lambertian fit over the lights facing a normal: g = M(n) a with M(n) = (sum l l^T)^-1 sum l p(l)^T
+// over the dome's lights l with n.l >= 0 (p(l) = the six monomials). M depends only on which
+// lights face n, so it is tabulated on a grid over the disc of (nx, ny).
+// The dome: 100 golden-spiral directions at elevations 20..80 degrees and their mirror images in
+// x and y, so a polynomial symmetric about the axes gets a normal on them. An odd grid puts one
+// cell's centre on (0, 0) for the same reason.
+constexpr int kSpiralLights = 100, kDomeLights = 4 * kSpiralLights;
+constexpr int kGrid = 65;                // cells per side over [-1, 1]^2
+constexpr int kLambertIterations = 5;
+
+struct FacingTable {
+    std::vector<float> m;  // kGrid * kGrid cells of 3 x 6, row-major
+    FacingTable() : m(std::size_t(kGrid) * kGrid * 18, 0.0f) {
+        double lights[kDomeLights][3];
+        for (int k = 0; k < kSpiralLights; ++k) {
+            const double elev = (20.0 + 60.0 * (k + 0.5) / kSpiralLights) * std::numbers::pi / 180, az = k * 2.399963229728653;
+            for (int mirror = 0; mirror < 4; ++mirror) {
+                double* l = lights[4 * k + mirror];
+                l[0] = (mirror & 1 ? -1 : 1) * std::cos(elev) * std::cos(az);
+                l[1] = (mirror & 2 ? -1 : 1) * std::cos(elev) * std::sin(az);
+                l[2] = std::sin(elev);
+            }
+        }
+        for (int cy = 0; cy < kGrid; ++cy)
+            for (int cx = 0; cx < kGrid; ++cx) {
+                double nx = -1 + (cx + 0.5) * 2.0 / kGrid, ny = -1 + (cy + 0.5) * 2.0 / kGrid;
+                const double r2 = nx * nx + ny * ny;
+                if (r2 > 1) nx /= std::sqrt(r2), ny /= std::sqrt(r2);
+                const double nz = std::sqrt(std::max(0.0, 1 - nx * nx - ny * ny));
+                double A[3][3] = {}, B[3][6] = {};
+                for (const auto& l : lights) {
+                    if (nx * l[0] + ny * l[1] + nz * l[2] < 0) continue;
+                    const double p[6] = {l[0] * l[0], l[1] * l[1], l[0] * l[1], l[0], l[1], 1.0};
+                    for (int i = 0; i < 3; ++i) {
+                        for (int j = 0; j < 3; ++j) A[i][j] += l[i] * l[j];
+                        for (int j = 0; j < 6; ++j) B[i][j] += l[i] * p[j];
+                    }
+                }
+                // Invert A (3x3, symmetric positive definite: at least half the dome faces any normal).
+                const double det = A[0][0] * (A[1][1] * A[2][2] - A[1][2] * A[2][1]) -
+                                   A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0]) +
+                                   A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0]);
+                if (!(std::abs(det) > 1e-9)) continue;  // leaves M = 0: the caller keeps its normal
+                double inv[3][3];
+                for (int i = 0; i < 3; ++i)
+                    for (int j = 0; j < 3; ++j) {
+                        const int i1 = (j + 1) % 3, i2 = (j + 2) % 3, j1 = (i + 1) % 3, j2 = (i + 2) % 3;
+                        inv[i][j] = (A[i1][j1] * A[i2][j2] - A[i1][j2] * A[i2][j1]) / det;
+                    }
+                float* cell = &m[(std::size_t(cy) * kGrid + cx) * 18];
+                for (int i = 0; i < 3; ++i)
+                    for (int j = 0; j < 6; ++j)
+                        cell[i * 6 + j] = float(inv[i][0] * B[0][j] + inv[i][1] * B[1][j] + inv[i][2] * B[2][j]);
+            }
+    }
+    const float* cell(float nx, float ny) const {
+        const int cx = std::clamp(int((nx + 1) * 0.5f * kGrid), 0, kGrid - 1);
+        const int cy = std::clamp(int((ny + 1) * 0.5f * kGrid), 0, kGrid - 1);
+        return &m[(std::size_t(cy) * kGrid + cx) * 18];
+    }
+};
+
+}  // namespace
+
+Vec3 lambertianNormal(const float a[6]) {
+    static const FacingTable table;
+    Vec3 n = polynomialNormal(a);
+    const float* previous = nullptr;
+    for (int it = 0; it < kLambertIterations; ++it) {
+        const float* m = table.cell(n.x, n.y);
+        if (m == previous) break;  // the same lights face the new normal: converged
+        previous = m;
+        double g[3];
+        for (int i = 0; i < 3; ++i) {
+            g[i] = 0;
+            for (int j = 0; j < 6; ++j) g[i] += double(m[i * 6 + j]) * a[j];
+        }
+        g[2] = std::max(g[2], 0.0);
+        const double norm = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+        if (!(norm > 0) || !std::isfinite(norm)) break;  // no Lambertian part: keep the peak
+        n = {float(g[0] / norm), float(g[1] / norm), float(g[2] / norm)};
+    }
+    return n;
+}
+
 void computeNormals(const CoeffView& coeffs, RgbBuffer<float> out, const Exec& exec) {
     detail::checkView(coeffs);
     detail::checkOutput(out, coeffs.width);
@@ -103,7 +192,7 @@ void computeNormals(const CoeffView& coeffs, RgbBuffer<float> out, const Exec& e
             for (int x = 0; x < coeffs.width; ++x) {
                 detail::loadPixel(coeffs, x, y, c);
                 detail::normalPolynomial(c, coeffs.kind, a);
-                const Vec3 n = polynomialNormal(a);
+                const Vec3 n = lambertianNormal(a);
                 row[3 * x + 0] = out.bgr ? n.z : n.x;
                 row[3 * x + 1] = n.y;
                 row[3 * x + 2] = out.bgr ? n.x : n.z;
