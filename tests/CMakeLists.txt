@@ -64,7 +64,7 @@ if(CMAKE_NM)
 endif()
 
 # Suites owned by other layers register themselves from their own folders.
-foreach(extra install cli)
+foreach(extra install cli gltf)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${extra}/CMakeLists.txt)
     add_subdirectory(${extra})
   endif()

@@ -6,6 +6,7 @@
 #include "file_plan.hpp"
 #include "image_save.hpp"
 #include "inputs.hpp"
+#include "material_files.hpp"
 #include "ptm/error.hpp"
 #include "ptm/format.hpp"
 #include "ptm/rti.hpp"
@@ -98,6 +99,10 @@ int runSynth(const Args& args) {
     files.input(in, "example");
     files.output(out, "-o", hshExample ? kRtiOutput : kPtmOutput);
     if (const auto m = args.get("map")) files.output(*m, "--map", kFloatImageOutput);
+    if (const auto m = args.get("material")) {
+        if (hshExample) throw UsageError("--material: a PTM example only (the material is made from a PTM)");
+        files.output(*m, "--material", kMaterialOutput);
+    }
     files.check();
 
     ptm::SynthesisParams p;
@@ -142,6 +147,7 @@ int runSynth(const Args& args) {
     }
     savePtm(out, r.ptm);
     if (const auto m = args.get("map")) saveMap(*m, r.map);
+    if (const auto m = args.get("material")) materialToFiles(out, r.ptm, *m, args);
     if (!args.quiet()) printStats(out, size->first, size->second, example.width(), example.height(), r.stats);
     return 0;
 }
@@ -151,6 +157,7 @@ Command makeSynthCommand() {
             "synthesize a larger or tileable PTM from an example (block quilting of reflectance functions)",
             "ptmkit synth EXAMPLE --size WxH -o OUT.ptm [--block B] [--overlap O] [--tolerance E] [--seam cut|blend]\n"
             "             [--feather F] [--tile] [--seed S] [--basis legendre|disk] [--search fast|brute] [--map MAP.exr]\n"
+            "             [--material OUT.gltf|OUT.glb]\n"
             "ptmkit synth EXAMPLE.rti --size WxH -o OUT.rti [the same options but --basis/--space/--colour-weight]\n\n"
             "Quilts B x B blocks of the example in raster order, comparing pixels as functions in an orthonormal\n"
             "basis, picking at random among candidates within (1+E) of the best overlap error, and joining them\n"
@@ -174,7 +181,8 @@ Command makeSynthCommand() {
              {"colour-weight", true, "weight of colour against the function (default 1)", "W"},
              {"search", true, "fast (exact, default) or brute (reference)", "fast|brute"},
              {"allow-verbatim", false, "do not exclude continuations of a neighbour's source (verbatim runs)"},
-             {"map", true, "also write the source-coordinate map (.exr/.pfm/.tif)", "MAP"}},
+             {"map", true, "also write the source-coordinate map (.exr/.pfm/.tif)", "MAP"},
+             {"material", true, "also write the output's PBR material (.gltf/.glb, as ptmkit material)", "OUT.gltf"}},
             runSynth};
 }
 

@@ -125,7 +125,8 @@ ImageType imageTypeFor(const std::string& path) {
 
 bool isFloatType(ImageType type) { return type == ImageType::Pfm || type == ImageType::Exr || type == ImageType::Tiff; }
 
-std::vector<std::uint8_t> encodePng(int width, int height, int channels, int bits, const void* samples) {
+std::vector<std::uint8_t> encodePng(int width, int height, int channels, int bits, const void* samples,
+                                    const std::map<std::string, std::string>& text) {
     if (channels < 1 || channels > 4 || (bits != 8 && bits != 16) || width < 1 || height < 1)
         throw ptm::Error("PNG: unsupported layout (" + std::to_string(channels) + " channels, " +
                          std::to_string(bits) + " bits)");
@@ -148,6 +149,16 @@ std::vector<std::uint8_t> encodePng(int width, int height, int channels, int bit
     for (int y = 0; y < height; ++y) rowPointers[y] = rows.data() + std::size_t(y) * rowBytes;
     std::vector<std::uint8_t> out;
     out.reserve(rows.size() / 2 + 1024);
+    std::vector<png_text> chunks;  // point into `text`, which outlives the encoder
+    for (const auto& [key, value] : text) {
+        if (key.empty() || key.size() > 79) throw ptm::Error("PNG: tEXt keyword '" + key + "' must have 1..79 characters");
+        png_text t{};
+        t.compression = PNG_TEXT_COMPRESSION_NONE;
+        t.key = const_cast<char*>(key.c_str());
+        t.text = const_cast<char*>(value.c_str());
+        t.text_length = value.size();
+        chunks.push_back(t);
+    }
 
     PngWriteState state{&out, {0}};
     png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &state, pngError, pngWarning);
@@ -161,6 +172,7 @@ std::vector<std::uint8_t> encodePng(int width, int height, int channels, int bit
     png_set_compression_level(png, 6);
     png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), bits, colourTypes[channels - 1],
                  PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    if (!chunks.empty()) png_set_text(png, info, chunks.data(), int(chunks.size()));
     png_write_info(png, info);
     png_write_image(png, rowPointers.data());
     png_write_end(png, info);

@@ -36,7 +36,9 @@ void writeImage8(const std::string& path, int width, int height, int channels, c
 void writeImage(const std::string& path, const FloatImage& image, int integerBits = 8);
 
 /// PNG bytes of 8- or 16-bit samples (1..4 channels: gray, gray+alpha, RGB, RGBA).
-/// 16-bit samples are given host-endian.
-std::vector<std::uint8_t> encodePng(int width, int height, int channels, int bits, const void* samples);
+/// 16-bit samples are given host-endian. `text` becomes tEXt chunks (keyword -> Latin-1 text;
+/// keywords of 1..79 characters).
+std::vector<std::uint8_t> encodePng(int width, int height, int channels, int bits, const void* samples,
+                                    const std::map<std::string, std::string>& text = {});
 
 }  // namespace ptmkit

@@ -24,3 +24,5 @@
 
 #include "ptm/basis.hpp"
 #include "ptm/synth.hpp"
+#include "ptm/height.hpp"
+#include "ptm/material.hpp"

@@ -27,9 +27,11 @@ constexpr double kMaxSlope = 10.0;
 // Edges touching a pixel outside the mask: a weak pull towards a flat fill, so the system stays
 // connected (one solution up to a constant) without those pixels' normals counting.
 constexpr double kOutsideWeight = 1e-3;
-constexpr int kMaxIterations = 400;
-constexpr double kTolerance = 1e-7;  // relative residual norm that ends the iterations
-constexpr int kRobustRounds = 6;
+// Each iteration costs two transforms (O(w·h·(w + h))): the caps bound the masked and robust solves.
+constexpr int kMaxIterations = 100;
+constexpr double kTolerance = 1e-5;  // relative residual norm that ends the iterations
+constexpr int kRobustRounds = 3;
+constexpr int kRobustIterations = 15;  // per round, warm-started from the previous round
 constexpr int kMaxSide = 16384;      // the transforms are dense n x n matrices
 
 // An orthonormal basis diagonalising the path (or cycle) Laplacian of n nodes, one vector per row,
@@ -126,13 +128,14 @@ private:
 
 // Preconditioned conjugate gradients on the weighted Laplacian, from `z`.
 void solveWeighted(const Integrator& in, const std::vector<double>& wh, const std::vector<double>& wv,
-                   const Eigen::VectorXd& b, Eigen::VectorXd& z, const Exec& exec, double progress0, double progress1) {
+                   const Eigen::VectorXd& b, Eigen::VectorXd& z, int maxIterations, const Exec& exec, double progress0,
+                   double progress1) {
     Eigen::VectorXd r = b - in.apply(z, wh, wv);
     const double bNorm = std::max(b.norm(), 1e-300);
     Eigen::VectorXd s = in.unitSolve(r), p = s;
     double rs = r.dot(s);
-    for (int it = 0; it < kMaxIterations && r.norm() > kTolerance * bNorm; ++it) {
-        if (exec.progress && !exec.progress(progress0 + (progress1 - progress0) * it / kMaxIterations))
+    for (int it = 0; it < maxIterations && r.norm() > kTolerance * bNorm; ++it) {
+        if (exec.progress && !exec.progress(progress0 + (progress1 - progress0) * it / maxIterations))
             throw Cancelled();
         const Eigen::VectorXd ap = in.apply(p, wh, wv);
         const double pap = p.dot(ap);
@@ -215,7 +218,7 @@ std::vector<float> integrateNormals(int width, int height, std::span<const float
     std::vector<double> wh = base_h, wv = base_v;
     Eigen::VectorXd z = in.unitSolve(rightHandSide(wh, wv));  // exact when every weight is 1
     const bool uniform = usedCount == n;
-    if (!uniform) solveWeighted(in, wh, wv, rightHandSide(wh, wv), z, exec, 0.0, params.robust ? 0.3 : 1.0);
+    if (!uniform) solveWeighted(in, wh, wv, rightHandSide(wh, wv), z, kMaxIterations, exec, 0.0, params.robust ? 0.3 : 1.0);
 
     if (params.robust) {
         // IRLS with Cauchy weights: an edge whose slope disagrees with the relief by c·sigma gets
@@ -240,7 +243,7 @@ std::vector<float> integrateNormals(int width, int height, std::span<const float
                 if (e < wh.size()) wh[e] = base_h[e] * weight;
                 else wv[e - wh.size()] = base_v[e - wh.size()] * weight;
             }
-            solveWeighted(in, wh, wv, rightHandSide(wh, wv), z, exec, 0.3 + 0.7 * round / kRobustRounds,
+            solveWeighted(in, wh, wv, rightHandSide(wh, wv), z, kRobustIterations, exec, 0.3 + 0.7 * round / kRobustRounds,
                           0.3 + 0.7 * (round + 1) / kRobustRounds);
         }
     }

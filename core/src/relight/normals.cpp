@@ -159,10 +159,24 @@ struct FacingTable {
     }
 };
 
+const FacingTable& facingTable() {
+    static const FacingTable table;
+    return table;
+}
+
+void applyCell(const float* m, const float a[6], double g[3]) {
+    for (int i = 0; i < 3; ++i) {
+        g[i] = 0;
+        for (int j = 0; j < 6; ++j) g[i] += double(m[i * 6 + j]) * a[j];
+    }
+}
+
 }  // namespace
 
+void detail::lambertianVector(const float a[6], Vec3 n, double g[3]) { applyCell(facingTable().cell(n.x, n.y), a, g); }
+
 Vec3 lambertianNormal(const float a[6]) {
-    static const FacingTable table;
+    const FacingTable& table = facingTable();
     Vec3 n = polynomialNormal(a);
     const float* previous = nullptr;
     for (int it = 0; it < kLambertIterations; ++it) {
@@ -170,10 +184,7 @@ Vec3 lambertianNormal(const float a[6]) {
         if (m == previous) break;  // the same lights face the new normal: converged
         previous = m;
         double g[3];
-        for (int i = 0; i < 3; ++i) {
-            g[i] = 0;
-            for (int j = 0; j < 6; ++j) g[i] += double(m[i * 6 + j]) * a[j];
-        }
+        applyCell(m, a, g);
         g[2] = std::max(g[2], 0.0);
         const double norm = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
         if (!(norm > 0) || !std::isfinite(norm)) break;  // no Lambertian part: keep the peak

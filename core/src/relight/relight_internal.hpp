@@ -88,6 +88,10 @@ inline void normalPolynomial(const float* c, Kind kind, float a[6]) {
 
 }  // namespace PTMKIT_PER_LEVEL
 
+/// The least-squares Lambertian vector (albedo times normal) of polynomial a over the dome's
+/// lights that face n (lambertianNormal's fit, one step): g = M(n) a.
+void lambertianVector(const float a[6], Vec3 n, double g[3]);
+
 /// Malzbender's diffuse gain: the polynomial g*L + (1-g)*T, T the tangent plane of L at the
 /// normal's projection (nu, nv); written with the coefficient formulas of docs/relighting.md.
 void diffuseGainCoeffs(const float a[6], float nu, float nv, float gain, float out[6]);
