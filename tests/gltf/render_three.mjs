@@ -12,7 +12,7 @@ import { createRequire } from "node:module";
 
 const require = createRequire(path.join(process.env.NODE_PATH, "x.js"));
 const { chromium } = require("playwright-core");
-const THREE_DIR = path.dirname(require.resolve("three/package.json"));
+const THREE_DIR = path.join(process.env.NODE_PATH, "three");
 const MATERIALS = process.env.MATERIALS;
 
 const page_html = `<!doctype html><html><body style="margin:0">
@@ -37,6 +37,7 @@ window.check = async (file, maps, tiled, W, H) => {
   const gltf = await new GLTFLoader().loadAsync(file);
   const renderer = new THREE.WebGLRenderer({ preserveDrawingBuffer: true, antialias: false });
   renderer.setSize(W, H, false); renderer.setPixelRatio(1);
+  renderer.setClearColor(0xff00ff);  // magenta: no material pixel of ours is exactly that
   document.body.appendChild(renderer.domElement);
   const box = new THREE.Box3().setFromObject(gltf.scene);
   const x1 = tiled ? 0 : box.max.x, z1 = tiled ? 0 : box.max.z;  // tiled: the first of 2 x 2 repeats
@@ -53,26 +54,26 @@ window.check = async (file, maps, tiled, W, H) => {
     const gl = renderer.getContext(), buf = new Uint8Array(W * H * 4);
     gl.readPixels(0, 0, W, H, gl.RGBA, gl.UNSIGNED_BYTE, buf);
     const out = new Float64Array(W * H);  // linear luminance, rows top first
+    let background = 0;
     for (let y = 0; y < H; ++y) for (let x = 0; x < W; ++x) {
       const i = ((H - 1 - y) * W + x) * 4;
+      if (buf[i] === 255 && buf[i + 1] === 0 && buf[i + 2] === 255) ++background;
       out[y * W + x] = 0.2126 * lin(buf[i]) + 0.7152 * lin(buf[i + 1]) + 0.0722 * lin(buf[i + 2]);
     }
-    return { out, url: renderer.domElement.toDataURL("image/png") };
+    return { out, covered: 1 - background / (W * H), url: renderer.domElement.toDataURL("image/png") };
   };
   const sun = (x) => { const d = new THREE.DirectionalLight(0xffffff, 2); d.position.set(x, 0.6, 0); return d; };
   const ambient = render([new THREE.AmbientLight(0xffffff, 1)]);
   const right = render([sun(1)]), left = render([sun(-1)]);
   const base = await pixels(maps.base, W, H), normal = await pixels(maps.normal, W, H), orm = await pixels(maps.orm, W, H);
   const wantAmbient = new Float64Array(W * H), wantDiff = new Float64Array(W * H), diff = new Float64Array(W * H);
-  let lit = 0;
   for (let i = 0; i < W * H; ++i) {
     const b = 0.2126 * lin(base[4 * i]) + 0.7152 * lin(base[4 * i + 1]) + 0.0722 * lin(base[4 * i + 2]);
     wantAmbient[i] = b * orm[4 * i] / 255;
     wantDiff[i] = b * (normal[4 * i] / 255 * 2 - 1);
     diff[i] = right.out[i] - left.out[i];
-    if (ambient.out[i] > 0.01) ++lit;
   }
-  return { ambient: corr(ambient.out, wantAmbient), normals: corr(diff, wantDiff), covered: lit / (W * H),
+  return { ambient: corr(ambient.out, wantAmbient), normals: corr(diff, wantDiff), covered: Math.min(ambient.covered, right.covered, left.covered),
            shots: { ambient: ambient.url, right: right.url, left: left.url } };
 };
 window.ready = true;
@@ -81,6 +82,7 @@ window.ready = true;
 const server = http.createServer((req, res) => {
   const url = decodeURIComponent(req.url.split("?")[0]);
   let file = null;
+  if (url === "/favicon.ico") { res.writeHead(204); res.end(); return; }
   if (url === "/") { res.writeHead(200, { "content-type": "text/html" }); res.end(page_html); return; }
   if (url.startsWith("/three/")) file = path.join(THREE_DIR, url.slice(7));
   if (url.startsWith("/m/")) file = path.join(MATERIALS, url.slice(3));
