@@ -52,7 +52,7 @@ endif()
 
 # test_cli.py: the commands that read PTMs; test_pipeline.py: the ones that make them (fit, lights,
 # synth, apply-map, demo, view) and the real-data pipeline.
-set(_suites usage info relight normals albedo convert formats atomic startup realdata)
+set(_suites usage info relight normals albedo convert formats atomic startup realdata height material)
 set(_pipeline_suites fit lights synth demo view pipeline_realdata)
 # test_safety.py: inputs are never outputs, corrupt photos, interrupted writes (docs/cli.md).
 set(_safety_suites safety safety_realdata interrupt interrupt_long)

@@ -99,6 +99,42 @@ def dome(x, y, w=W, h=H):
 def poly(a, u, v):
     return a[0] * u * u + a[1] * v * v + a[2] * u * v + a[3] * u + a[4] * v + a[5]
 
+def dome_lights():
+    """The dome lambertianNormal fits over: 100 golden-spiral lights at 20..80 degrees, mirrored in x and y."""
+    out = []
+    for k in range(100):
+        e, az = math.radians(20 + 60 * (k + 0.5) / 100), k * 2.399963229728653
+        for sx in (1, -1):
+            for sy in (1, -1):
+                out.append((sx * math.cos(e) * math.cos(az), sy * math.cos(e) * math.sin(az), math.sin(e)))
+    return out
+
+
+def surface_normal(a):
+    """The core's normal, computed independently: the least-squares Lambertian vector of the polynomial
+    over the dome's lights that face the normal, iterated from the polynomial's peak (a concave dome here)."""
+    det = 4 * a[0] * a[1] - a[2] ** 2
+    u, v = (a[2] * a[4] - 2 * a[1] * a[3]) / det, (a[2] * a[3] - 2 * a[0] * a[4]) / det
+    n = (u, v, math.sqrt(max(0.0, 1 - u * u - v * v)))
+    for _ in range(5):
+        m = [[0.0] * 3 for _ in range(3)]
+        b = [0.0] * 3
+        for l in dome_lights():
+            if n[0] * l[0] + n[1] * l[1] + n[2] * l[2] < 0:
+                continue
+            value = poly(a, l[0], l[1])
+            for i in range(3):
+                b[i] += l[i] * value
+                for j in range(3):
+                    m[i][j] += l[i] * l[j]
+        d = lambda q: (q[0][0] * (q[1][1] * q[2][2] - q[1][2] * q[2][1]) - q[0][1] * (q[1][0] * q[2][2] - q[1][2] * q[2][0])
+                       + q[0][2] * (q[1][0] * q[2][1] - q[1][1] * q[2][0]))
+        g = [d([[b[r] if c == k else m[r][c] for c in range(3)] for r in range(3)]) / d(m) for k in range(3)]
+        length = math.sqrt(sum(x * x for x in g))
+        n = tuple(x / length for x in g)
+    return n
+
+
 
 class Tmp(unittest.TestCase):
     def setUp(self):
@@ -285,11 +321,12 @@ class Test_relight(Tmp):
                             ("normals", [])):
             rows = self.relit("0.2,0.1", "--mode", mode, *extra)[3]
             self.assertNotEqual(rows, base, mode)
-        # Normals mode shows (n+1)/2; at the centre the dome's normal is ~(a3, a4, ...).
+        # Normals mode shows (n+1)/2 of the surface normal.
         rows = self.relit("0,0,1", "--mode", "normals")[3]
         a, _ = dome(10, 8)
-        self.assertAlmostEqual(rows[8][30] * 2 - 1, a[3], delta=0.03)
-        self.assertAlmostEqual(rows[8][31] * 2 - 1, a[4], delta=0.03)
+        n = surface_normal(a)
+        self.assertAlmostEqual(rows[8][30] * 2 - 1, n[0], delta=0.03)
+        self.assertAlmostEqual(rows[8][31] * 2 - 1, n[1], delta=0.03)
 
     def test_modes_on_hsh(self):
         rti = self.path("dome.rti")
@@ -364,11 +401,10 @@ class Test_normals(Tmp):
         for y in range(H):
             for x in range(W):
                 a, _ = dome(x, y)
-                # The peak of -0.5u² - 0.5v² + a3u + a4v + 0.8 is at (a3, a4).
+                want = surface_normal(a)
                 n = [rows[y][3 * x + k] / 65535 * 2 - 1 for k in range(3)]
-                self.assertAlmostEqual(n[0], a[3], delta=0.02)
-                self.assertAlmostEqual(n[1], a[4], delta=0.02)
-                self.assertAlmostEqual(n[2], math.sqrt(max(0, 1 - a[3] ** 2 - a[4] ** 2)), delta=0.02)
+                for k in range(3):
+                    self.assertAlmostEqual(n[k], want[k], delta=0.02)
                 self.assertEqual(drows[y][3 * x], rows[y][3 * x])
                 self.assertLessEqual(abs(drows[y][3 * x + 1] - (65535 - rows[y][3 * x + 1])), 1)
 
@@ -376,13 +412,130 @@ class Test_normals(Tmp):
         out = self.path("n.pfm")
         run("normals", DOME, "-o", out, check=0)
         rows = read_pfm(out)[3]
-        a, _ = dome(3, 12)
-        self.assertAlmostEqual(rows[12][9], a[3], delta=0.02)
-        self.assertAlmostEqual(rows[12][10], a[4], delta=0.02)
+        want = surface_normal(dome(3, 12)[0])
+        self.assertAlmostEqual(rows[12][9], want[0], delta=0.02)
+        self.assertAlmostEqual(rows[12][10], want[1], delta=0.02)
 
     def test_usage(self):
         self.assertUsage("normals", DOME, "-o", self.path("n.png"), "--convention", "vulkan", mention="vulkan")
         self.assertUsage("normals", DOME, "-o", self.path("n.png"), "--depth", "12")
+
+
+def write_black_ptm(path, w=4, h=3):
+    """An uncompressed LRGB PTM whose coefficients and colours are all zero."""
+    with open(path, "wb") as f:
+        f.write(f"PTM_1.2\nPTM_FORMAT_LRGB\n{w}\n{h}\n1 1 1 1 1 1\n0 0 0 0 0 0\n".encode())
+        f.write(bytes(w * h * 9))
+
+
+def png_text(path):
+    """The tEXt chunks of a PNG as a dict."""
+    with open(path, "rb") as f:
+        data = f.read()
+    pos, out = 8, {}
+    while pos < len(data):
+        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        if kind == b"tEXt":
+            key, _, value = data[pos + 8:pos + 8 + n].partition(b"\0")
+            out[key.decode("latin-1")] = value.decode("latin-1")
+        pos += 12 + n
+    return out
+
+
+class Test_height(Tmp):
+    def test_float_png_and_mesh(self):
+        pfm, png, ply = self.path("h.pfm"), self.path("h.png"), self.path("h.ply")
+        run("height", DOME, "-o", pfm, check=0)
+        w, h, c, rows = read_pfm(pfm)
+        self.assertEqual((w, h, c), (W, H, 1))
+        z = [v for row in rows for v in row]
+        self.assertAlmostEqual(sum(z) / len(z), 0, delta=1e-3)
+        # The dome's normals lean away from its centre: the relief is highest there.
+        self.assertGreater(rows[H // 2][W // 2], max(rows[0][0], rows[0][W - 1], rows[H - 1][0], rows[H - 1][W - 1]) + 1)
+        run("height", DOME, "-o", png, check=0)
+        pw, ph, pc, bits, prow = read_png(png)
+        self.assertEqual((pw, ph, pc, bits), (W, H, 1, 16))
+        text = png_text(png)
+        lo, hi = float(text["ptm:height_min"]), float(text["ptm:height_max"])
+        self.assertAlmostEqual(lo, min(z), delta=1e-3)
+        self.assertAlmostEqual(hi, max(z), delta=1e-3)
+        centre = lo + prow[H // 2][W // 2] / 65535 * (hi - lo)
+        self.assertAlmostEqual(centre, rows[H // 2][W // 2], delta=1e-3 * (hi - lo) + 1e-4)
+        run("height", DOME, "-o", ply, "--step", "4", check=0)
+        with open(ply, "rb") as f:
+            head = f.read(300).decode("latin-1")
+        # Columns 0,4,8,12,16,19 and rows 0,4,8,12,15: 30 vertices, 5 x 4 cells of 2 triangles.
+        self.assertIn("format binary_little_endian 1.0", head)
+        self.assertIn("element vertex 30\n", head)
+        self.assertIn("element face 40\n", head)
+
+    def test_tile_on_a_texture_that_does_not_tile(self):
+        code, _, err = run("height", DOME, "--tile", "-o", self.path("h.pfm"))
+        self.assertEqual(code, 0, err)
+        self.assertIn("does not tile", err)
+
+    def test_bad_masks_and_usage(self):
+        empty = self.path("m.pgm")
+        with open(empty, "wb") as f:
+            f.write(f"P5\n{W} {H}\n255\n".encode() + bytes(W * H))
+        out = self.path("h.pfm")
+        self.assertFails("height", DOME, "--mask", empty, "-o", out, mention="mask leaves no pixel")
+        small = self.path("s.pgm")
+        with open(small, "wb") as f:
+            f.write(b"P5\n3 3\n255\n" + bytes([255] * 9))
+        self.assertFails("height", DOME, "--mask", small, "-o", out, mention="s.pgm")
+        self.assertFalse(os.path.exists(out))
+        self.assertUsage("height", DOME, "-o", self.path("h.ply"), "--step", "0")
+        self.assertUsage("height", DOME, "-o", self.path("h.obj"))
+
+
+class Test_material(Tmp):
+    def test_gltf_and_glb(self):
+        out = self.path("m.gltf")
+        run("material", DOME, "-o", out, check=0)
+        with open(out) as f:
+            doc = json.load(f)
+        self.assertEqual(doc["asset"]["version"], "2.0")
+        uris = [img["uri"] for img in doc["images"]]
+        self.assertEqual(uris, ["m_basecolor.png", "m_normal.png", "m_orm.png"])
+        for uri in uris + [doc["materials"][0]["extras"]["heightTexture"]]:
+            self.assertEqual(read_png(self.path(uri))[:2], (W, H), uri)
+        self.assertEqual(doc["materials"][0]["pbrMetallicRoughness"]["metallicFactor"], 0)
+        glb = self.path("m.glb")
+        run("material", DOME, "-o", glb, check=0)
+        with open(glb, "rb") as f:
+            magic, version, length = struct.unpack("<4sII", f.read(12))
+        self.assertEqual((magic, version, length), (b"glTF", 2, os.path.getsize(glb)))
+
+    def test_folder_of_maps_and_refusals(self):
+        folder = self.path("maps")
+        run("material", DOME, "-o", folder + "/", check=0)
+        names = sorted(os.listdir(folder))
+        self.assertEqual(names, ["ao.png", "basecolor.png", "height.png", "normal.png", "roughness.png"])
+        run("material", DOME, "-o", folder, check=0)  # its own maps are replaced
+        other = os.path.join(folder, "notes.txt")
+        with open(other, "w") as f:
+            f.write("mine")
+        before = {n: os.path.getmtime(os.path.join(folder, n)) for n in names}
+        self.assertFails("material", DOME, "-o", folder, mention="other files")
+        self.assertEqual({n: os.path.getmtime(os.path.join(folder, n)) for n in names}, before)
+        with open(other) as f:
+            self.assertEqual(f.read(), "mine")
+
+    def test_bad_input(self):
+        black = self.path("black.ptm")
+        write_black_ptm(black)
+        out = self.path("b.gltf")
+        self.assertFails("material", black, "-o", out, mention="no pixel reflects light")
+        self.assertFalse(os.path.exists(out))
+        self.assertUsage("material", DOME, "-o", self.path("m.gltf"), "--convention", "dx", mention="gl")
+        self.assertUsage("material", DOME, "-o", self.path("m.fbx"))
+
+    def test_synth_material_in_one_step(self):
+        out, mat = self.path("t.ptm"), self.path("t.glb")
+        run("synth", DOME, "--size", "32x32", "--block", "8", "--tile", "-o", out, "--material", mat, "--quiet", check=0)
+        self.assertTrue(os.path.getsize(mat) > 0)
+        self.assertTrue(os.path.exists(self.path("t_height.png")))
 
 
 class Test_albedo(Tmp):

@@ -46,9 +46,20 @@ int runAlbedo(const Args& args) {
         img.pixels = ptm::relightFloat(p, {0, 0, 1}, {}, exec);
     } else {
         img.pixels.resize(p.pixelCount() * 3);
-        const std::vector<float> normals = method == "peak" ? ptm::computeNormals(p, exec) : std::vector<float>();
+        // peak: the maximum of the luminance polynomial, where polynomialNormal puts it (the
+        // surface normal, lambertianNormal, lies beyond it on tilted facets).
         for (std::size_t i = 0; i < p.pixelCount(); ++i) {
-            const float u = normals.empty() ? 0 : normals[3 * i], v = normals.empty() ? 0 : normals[3 * i + 1];
+            float u = 0, v = 0;
+            if (method == "peak") {
+                float a[6];  // the luminance polynomial (RGB: 0.299 R + 0.587 G + 0.114 B, as the core's)
+                for (int k = 0; k < 6; ++k)
+                    a[k] = p.kind() == ptm::Kind::Lrgb
+                               ? p.plane(k)[i]
+                               : 0.299f * p.plane(ptm::rgbCoeffPlane(0, k))[i] + 0.587f * p.plane(ptm::rgbCoeffPlane(1, k))[i] +
+                                     0.114f * p.plane(ptm::rgbCoeffPlane(2, k))[i];
+                const ptm::Vec3 n = ptm::polynomialNormal(a);
+                u = n.x, v = n.y;
+            }
             albedoOf(p, i, method == "peak", u, v, &img.pixels[3 * i]);
         }
     }
