@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Whole `ptmkit fit` of 50 JPEGs of 2048x2048 (4 MP) against `djpeg` decoding the same photos in 2
-# processes, measured alternately in one run (the #16 target: fit <= 1.5x djpeg, at PTMKIT_SIMD=avx2,
+# processes, measured alternately in one run (the target: fit <= 1.5x djpeg, at PTMKIT_SIMD=avx2,
 # 2 threads). Makes the photos with `bench_fit --make-jpegs` when they are missing.
 #   bench/fit_vs_djpeg.sh [BUILD_DIR [PHOTO_DIR [RUNS]]]
 # Defaults: build/release, /tmp/ptmkit_fit_jpegs, 5 runs; PTMKIT_SIMD defaults to avx2 here.

@@ -63,7 +63,9 @@ class Suite:
         root = os.environ.get("PTMKIT_TEST_DATA") or self.args.data or ""
         path = os.path.join(root, relative)
         if not root or not os.path.exists(path):
-            raise Skip("real test data '%s' not found: set PTMKIT_TEST_DATA to the shared data folder" % relative)
+            message = "real test data '%s' not found: set PTMKIT_TEST_DATA to the shared data folder" % relative
+            # CI sets PTMKIT_REQUIRE_DATA=1: missing data is then a failure, not a skip.
+            raise (Failure if os.environ.get("PTMKIT_REQUIRE_DATA") == "1" else Skip)(message)
         return path
 
     def out(self, name):

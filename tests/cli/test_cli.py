@@ -2,7 +2,8 @@
 """End-to-end tests of the ptmkit command-line tool (run by CTest, see CMakeLists.txt).
 
 Environment: PTMKIT_BIN (the binary), PTMKIT_FIXTURES (folder written by make_fixtures),
-PTMKIT_TEST_DATA (the shared real data; tests that need it skip when it is absent).
+PTMKIT_TEST_DATA (the shared real data; tests that need it skip when it is absent, and fail instead
+when PTMKIT_REQUIRE_DATA=1).
 Expected values are computed here from the fixtures' known polynomials, not copied from runs.
 """
 import json
@@ -20,6 +21,8 @@ import zlib
 BIN = os.environ.get("PTMKIT_BIN", "ptmkit")
 FIX = os.environ.get("PTMKIT_FIXTURES", ".")
 DATA = os.environ.get("PTMKIT_TEST_DATA") or os.environ.get("PTMKIT_TEST_DATA_FALLBACK", "")
+# CI sets it: a data test that cannot find its data fails instead of skipping.
+REQUIRE_DATA = os.environ.get("PTMKIT_REQUIRE_DATA") == "1"
 
 DOME = os.path.join(FIX, "dome.ptm")
 DOME_RGB = os.path.join(FIX, "dome_rgb.ptm")
@@ -184,7 +187,7 @@ class Test_info(Tmp):
 
     def test_json_parses_and_matches_fixture(self):
         _, out, _ = run("info", DOME, "--json", check=0)
-        # The brief asks for python3 -m json.tool as the judge of validity.
+        # python3 -m json.tool is the judge of validity: a strict parser independent of ours.
         subprocess.run([sys.executable, "-m", "json.tool"], input=out, text=True, check=True, capture_output=True)
         info = json.loads(out)
         self.assertEqual((info["width"], info["height"], info["kind"]), (W, H, "LRGB"))
@@ -612,11 +615,20 @@ class RealData(Tmp):
     def data(self, rel):
         p = os.path.join(DATA, rel)
         if not os.path.exists(p):
-            self.skipTest(f"PTMKIT_TEST_DATA has no {rel}")
+            missing_data(self, f"PTMKIT_TEST_DATA has no {rel}")
         return p
 
 
-needs_data = unittest.skipUnless(DATA and os.path.isdir(DATA), "PTMKIT_TEST_DATA not set: real-data tests skipped")
+def missing_data(test, message):
+    """Skips `test` for missing real data, or fails it under PTMKIT_REQUIRE_DATA=1."""
+    if REQUIRE_DATA:
+        test.fail(message + " (PTMKIT_REQUIRE_DATA=1)")
+    test.skipTest(message)
+
+
+# Under PTMKIT_REQUIRE_DATA=1 the decorated tests run and fail on the first missing file.
+needs_data = unittest.skipUnless(REQUIRE_DATA or (DATA and os.path.isdir(DATA)),
+                                 "PTMKIT_TEST_DATA not set: real-data tests skipped")
 
 
 @needs_data

@@ -20,7 +20,7 @@ import unittest
 import zlib
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from test_cli import BIN, DATA, DOME, run  # noqa: E402
+from test_cli import BIN, DATA, DOME, missing_data, run  # noqa: E402
 from test_pipeline import TEXTURE, Capture, hemisphere_lights, render_sphere, write_lp, write_png  # noqa: E402
 
 
@@ -415,11 +415,12 @@ class Test_safety(Guarded):
 
 
 class Test_safety_realdata(Guarded):
-    """The review's reproduction on the shared captures: a copy of rock/ fitted with lights from chrome/."""
+    """On the shared captures: a copy of rock/ fitted with lights from chrome/; real photos are never
+    outputs, and a truncated one fails the fit."""
 
     def test_real_photos_are_never_outputs_and_a_truncated_one_fails(self):
         if not DATA or not os.path.isdir(os.path.join(DATA, "captures", "rock")):
-            self.skipTest("PTMKIT_TEST_DATA not set: real-data safety case skipped")
+            missing_data(self, "PTMKIT_TEST_DATA has no captures/rock: real-data safety case skipped")
         r, c = self.path("R"), self.path("C")
         shutil.copytree(os.path.join(DATA, "captures", "rock"), r)
         shutil.copytree(os.path.join(DATA, "captures", "chrome"), c)

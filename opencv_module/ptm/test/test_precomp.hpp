@@ -39,12 +39,23 @@ inline std::string ptmDataPath(const std::string& relative) {
     return std::filesystem::exists(p) ? p.string() : std::string();
 }
 
-/// Declares `var` = path of a data file, or skips the test visibly.
+/// True when PTMKIT_REQUIRE_DATA=1 (CI): missing data fails a test instead of skipping it.
+inline bool ptmDataRequired() {
+    const char* env = std::getenv("PTMKIT_REQUIRE_DATA");
+    return env && std::string(env) == "1";
+}
+
+#define PTM_MISSING_DATA_MESSAGE(relative) \
+    "real test data '" << (relative) << "' not found: set PTMKIT_TEST_DATA to the shared data folder (e.g. ../shared/data)"
+
+/// Declares `var` = path of a data file, or skips the test visibly (fails it under PTMKIT_REQUIRE_DATA=1).
 #define PTM_REQUIRE_DATA(var, relative)                                                              \
     const std::string var = ::opencv_test::ptmDataPath(relative);                                    \
-    if (var.empty())                                                                                 \
-    GTEST_SKIP() << "real test data '" << (relative)                                                 \
-                 << "' not found: set PTMKIT_TEST_DATA to the shared data folder (e.g. ../shared/data)"
+    if (!var.empty()) {                                                                              \
+    } else if (::opencv_test::ptmDataRequired())                                                     \
+        FAIL() << PTM_MISSING_DATA_MESSAGE(relative) << " (PTMKIT_REQUIRE_DATA=1)";                  \
+    else                                                                                             \
+        GTEST_SKIP() << PTM_MISSING_DATA_MESSAGE(relative)
 
 /// The 12 photos <name>.0.png .. <name>.11.png of a shared capture (empty Mats where missing).
 inline std::vector<Mat> readCapture(const std::string& name) {

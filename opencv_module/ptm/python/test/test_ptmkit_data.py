@@ -12,15 +12,22 @@ import numpy as np
 import ptmkit
 
 DATA = os.environ.get("PTMKIT_TEST_DATA") or os.environ.get("PTMKIT_TEST_DATA_FALLBACK", "")
+# CI sets it: missing data fails the suite instead of skipping it.
+REQUIRE_DATA = os.environ.get("PTMKIT_REQUIRE_DATA") == "1"
 
 
 class RealData(unittest.TestCase):
     root = DATA
 
+    def missing(self, message):
+        if REQUIRE_DATA:
+            self.fail(message + " (PTMKIT_REQUIRE_DATA=1)")
+        self.skipTest(message)
+
     def test_tablet_relights(self):
         path = os.path.join(self.root, "ptm", "tablet1.ptm")
         if not os.path.exists(path):
-            self.skipTest("ptm/tablet1.ptm not in PTMKIT_TEST_DATA")
+            self.missing("ptm/tablet1.ptm not in PTMKIT_TEST_DATA")
         coeffs = ptmkit.readPTM(path)
         img = ptmkit.relight(coeffs, (0.4, 0.5, 0.77))
         self.assertEqual(img.shape, coeffs.shape[:2] + (3,))
@@ -30,7 +37,7 @@ class RealData(unittest.TestCase):
     def test_capture_with_chrome_sphere(self):
         folder = os.path.join(self.root, "captures")
         if not os.path.isdir(os.path.join(folder, "chrome")):
-            self.skipTest("captures/chrome not in PTMKIT_TEST_DATA")
+            self.missing("captures/chrome not in PTMKIT_TEST_DATA")
         chrome = [cv2.imread(os.path.join(folder, "chrome", "chrome.%d.png" % i)) for i in range(12)]
         mask = cv2.imread(os.path.join(folder, "chrome", "chrome.mask.png"), cv2.IMREAD_GRAYSCALE)
         lights = ptmkit.estimateLightsFromSphere(chrome, mask)
@@ -45,5 +52,5 @@ class RealData(unittest.TestCase):
 if __name__ == "__main__":
     if not DATA or not os.path.isdir(DATA):
         print("real test data not found: set PTMKIT_TEST_DATA to the shared data folder (e.g. ../shared/data)")
-        sys.exit(77)
+        sys.exit(1 if REQUIRE_DATA else 77)
     unittest.main(verbosity=2)
