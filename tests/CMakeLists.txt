@@ -65,3 +65,11 @@ foreach(extra install cli)
     add_subdirectory(${extra})
   endif()
 endforeach()
+
+# The maintainer's guide against the tree (docs/architecture.md: headers, folders, named paths).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME house.guide COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/house/check_guide.py
+                                    ${PROJECT_SOURCE_DIR})
+  set_tests_properties(house.guide PROPERTIES LABELS house)
+endif()

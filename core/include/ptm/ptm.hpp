@@ -8,6 +8,7 @@
 #include "ptm/error.hpp"
 #include "ptm/exec.hpp"
 #include "ptm/model.hpp"
+#include "ptm/simd.hpp"
 
 #include "ptm/coeff_image.hpp"
 #include "ptm/file_io.hpp"
@@ -16,6 +17,7 @@
 #include "ptm/rti.hpp"
 
 #include "ptm/fit.hpp"
+#include "ptm/hsh_fit.hpp"
 #include "ptm/lights.hpp"
 
 #include "ptm/relight.hpp"

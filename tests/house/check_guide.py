@@ -1,0 +1,49 @@
+#!/usr/bin/env python3
+"""Checks docs/architecture.md against the tree, so the maintainer's guide cannot drift:
+- ptm/ptm.hpp (the umbrella header) includes every public header of core/include/ptm/;
+- every public header has a row in the guide's table of public headers;
+- every folder of core/src/ is named in that table;
+- every path the guide names (core/src/..., src/<folder>/<file>, photo_io/src/...) exists.
+Usage: check_guide.py SOURCE_DIR. Exit 0 when the guide agrees with the tree, 1 with the list of
+disagreements otherwise."""
+import os
+import re
+import sys
+
+root = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "..", "..")
+guide_path = os.path.join(root, "docs", "architecture.md")
+guide = open(guide_path, encoding="utf-8").read()
+include_dir = os.path.join(root, "core", "include", "ptm")
+src_dir = os.path.join(root, "core", "src")
+problems = []
+
+headers = sorted(f for f in os.listdir(include_dir) if f.endswith(".hpp"))
+umbrella = open(os.path.join(include_dir, "ptm.hpp"), encoding="utf-8").read()
+included = set(re.findall(r'#include "ptm/([^"]+)"', umbrella))
+# version.hpp is generated into the build tree, so it is not in core/include/ptm/ but is included.
+for h in headers:
+    if h != "ptm.hpp" and h not in included:
+        problems.append(f"ptm/ptm.hpp does not include ptm/{h}")
+
+table = guide.split("## Public headers", 1)[-1].split("\n## ", 1)[0]
+for h in headers:
+    if h != "ptm.hpp" and f"| `{h}` |" not in table:
+        problems.append(f"docs/architecture.md: no row for the public header {h}")
+for folder in sorted(os.listdir(src_dir)):
+    if os.path.isdir(os.path.join(src_dir, folder)) and not re.search(rf"src/{re.escape(folder)}\b", table):
+        problems.append(f"docs/architecture.md: the table of public headers never names core/src/{folder}/")
+
+for path in sorted(set(re.findall(r"`((?:core/|photo_io/)?src/[A-Za-z0-9_./-]+)`", guide))):
+    if "<" in path:
+        continue
+    candidates = [os.path.join(root, path)] if path.startswith(("core/", "photo_io/")) else []
+    if path.startswith("src/"):
+        candidates += [os.path.join(root, "core", path), os.path.join(root, "photo_io", path),
+                       os.path.join(root, "opencv_module", "ptm", path), os.path.join(root, "viewer", path)]
+    if not any(os.path.exists(c.rstrip("/")) for c in candidates):
+        problems.append(f"docs/architecture.md names `{path}`, which is not in the tree")
+
+for p in problems:
+    print(p)
+print(f"guide check: {len(problems)} disagreement(s) over {len(headers)} public headers")
+sys.exit(1 if problems else 0)
