@@ -6,7 +6,8 @@
 # three:    three.js's GLTFLoader renders them in headless Chromium; the screenshots are checked
 #           against the maps (validate_three.mjs).
 # Node packages come from npm into WORKDIR/npm (cached). Skips (77) without node, npm, Chromium
-# (three) or the test data — unless PTMKIT_WITH_BROWSER=1 (CI), where a missing tool fails.
+# (three) or the test data — unless PTMKIT_WITH_BROWSER=1 (CI), where a missing tool fails
+# (and PTMKIT_REQUIRE_DATA=1, where missing data fails).
 set -euo pipefail
 MODE=$1 PTMKIT=$2 WORKDIR=$3
 HERE=$(cd "$(dirname "$0")" && pwd)
@@ -22,6 +23,7 @@ if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
 fi
 if [[ ! -f "$TABLET" ]]; then
   echo "SKIPPED: no test data at $TABLET (set PTMKIT_TEST_DATA)"
+  [[ "${PTMKIT_REQUIRE_DATA:-}" == 1 ]] && exit 1  # CI: a data test must not quietly skip
   exit 77
 fi
 if [[ $MODE == three && ! -x "$CHROMIUM" ]]; then
