@@ -19,7 +19,20 @@ add_custom_command(OUTPUT ${_assets_cpp}
   DEPENDS ${PTMKIT_VIEWER_ASSETS} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_assets.cmake
   COMMENT "Embedding the viewer's web assets" VERBATIM)
 
-add_library(ptmkit_viewer STATIC src/viewer/textures.cpp src/viewer/static_server.cpp ${_assets_cpp})
+# The 2D page of published web RTI folders (index.html with its scripts inlined; web_page.cpp).
+set(PTMKIT_VIEWER2D_ASSETS
+  ${CMAKE_CURRENT_SOURCE_DIR}/viewer2d.html
+  ${CMAKE_CURRENT_SOURCE_DIR}/webrti.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/viewer2d.js)
+set(_assets2d_cpp ${CMAKE_CURRENT_BINARY_DIR}/viewer2d_assets.cpp)
+add_custom_command(OUTPUT ${_assets2d_cpp}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${_assets2d_cpp} "-DASSETS=${PTMKIT_VIEWER2D_ASSETS}" -DFUNCTION=webAssets2d
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_assets.cmake
+  DEPENDS ${PTMKIT_VIEWER2D_ASSETS} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_assets.cmake
+  COMMENT "Embedding the 2D viewer's web assets" VERBATIM)
+
+add_library(ptmkit_viewer STATIC src/viewer/textures.cpp src/viewer/static_server.cpp src/viewer/web_page.cpp
+            ${_assets_cpp} ${_assets2d_cpp})
 target_include_directories(ptmkit_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(ptmkit_viewer PUBLIC ptmkit::core PRIVATE ptmkit_warnings Threads::Threads)
 target_link_libraries(ptmkit PRIVATE ptmkit_viewer)
@@ -40,8 +53,12 @@ gtest_discover_tests(test_viewer DISCOVERY_TIMEOUT 60 PROPERTIES LABELS viewer)
 # Browser tests: synthetic PTMs and their CPU relighting come from this helper.
 add_executable(viewer_fixture tests/fixture.cpp)
 target_link_libraries(viewer_fixture PRIVATE ptmkit::core ptmkit_warnings)
+# The 2D mode's tests: synthetic web RTI folders in every layout, of any size.
+add_executable(viewer_web_fixture tests/web_fixture.cpp)
+target_link_libraries(viewer_web_fixture PRIVATE JPEG::JPEG ptmkit_warnings)
 add_test(NAME viewer_browser
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_browser_tests.sh
-          $<TARGET_FILE:ptmkit> $<TARGET_FILE:viewer_fixture> ${CMAKE_CURRENT_BINARY_DIR}/browser)
+          $<TARGET_FILE:ptmkit> $<TARGET_FILE:viewer_fixture> ${CMAKE_CURRENT_BINARY_DIR}/browser
+          $<TARGET_FILE:viewer_web_fixture>)
 set_tests_properties(viewer_browser PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 600
   ENVIRONMENT "${PTMKIT_TEST_ENV}")

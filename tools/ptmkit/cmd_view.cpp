@@ -21,6 +21,7 @@
 #include "ptm/rti.hpp"
 #include "viewer/static_server.hpp"
 #include "viewer/textures.hpp"
+#include "viewer/web_page.hpp"
 
 namespace ptmkit {
 namespace {
@@ -37,16 +38,68 @@ void writeText(const fs::path& path, const std::string& text) {
     writeBytes(path, std::vector<std::uint8_t>(text.begin(), text.end()));
 }
 
+int servePort(const Args& args) {
+    if (!args.has("serve")) return -1;
+    const int port = args.getInt("serve", 0);
+    if (port < 0 || port > 65535) throw UsageError("--serve: port " + std::to_string(port) + " is outside 0..65535");
+    return port;
+}
+
+// Serves `folder` on 127.0.0.1:port until Ctrl-C, with `overrides` answered from memory.
+int serveFolder(const Args& args, const std::string& folder, int port, viewer::Overrides overrides = {}) {
+    viewer::StaticServer server(folder, port, std::move(overrides));
+    struct sigaction sa {};
+    sa.sa_handler = onSignal;  // no SA_RESTART: poll() wakes up with EINTR
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+    std::printf("serving http://127.0.0.1:%d/ (Ctrl-C stops)\n", server.port());
+    std::fflush(stdout);
+    server.run(gStop);
+    if (!args.quiet()) std::printf("stopped\n");
+    return 0;
+}
+
+// A published web RTI folder (DIR or DIR/info.json): the 2D page. Served from memory with
+// --serve (the folder is not touched); otherwise written as DIR/index.html, replacing only a
+// page of ours.
+int viewWebFolder(const Args& args, const fs::path& folder) {
+    if (args.has("out") || args.has("inline"))
+        throw UsageError("--out and --inline are for .ptm/.rti files; a web folder is viewed in place");
+    std::error_code ec;
+    if (!fs::is_regular_file(folder / "info.json", ec))
+        throw ptm::Error("not a web RTI folder: no info.json", folder.string(), "info.json");
+    const std::string layout = viewer::webLayoutOf(folder.string());
+    const int port = servePort(args);
+    if (port >= 0) {
+        const std::string page = viewer::webViewerPage(layout);
+        return serveFolder(args, folder.string(), port, {{"/index.html", {page.begin(), page.end()}}});
+    }
+    const fs::path index = folder / "index.html";
+    if (fs::exists(index, ec)) {
+        const std::vector<std::uint8_t> head = ptm::readFileBytes(index.string());
+        if (!viewer::isWebViewerPage(std::string(head.begin(), head.end())))
+            throw ptm::Error("holds a page that ptmkit did not write; not replaced (use --serve, which writes nothing)",
+                             index.string(), "index.html");
+    }
+    viewer::writeWebViewerPage(folder.string(), layout);
+    if (!args.quiet())
+        std::printf("wrote %s (%s layout); open it through a web server, e.g. ptmkit view %s --serve 8080\n",
+                    index.string().c_str(), layout.c_str(), folder.string().c_str());
+    return 0;
+}
+
 int runView(const Args& args) {
     args.expectPositionals(1, "FILE");
     const std::string input = args.positionals()[0];
+    std::error_code ec;
+    if (fs::is_directory(input, ec)) return viewWebFolder(args, fs::path(input));
+    if (fs::path(input).filename() == "info.json") {
+        const fs::path parent = fs::path(input).parent_path();
+        return viewWebFolder(args, parent.empty() ? fs::path(".") : parent);
+    }
     const fs::path out = args.get("out", fs::path(input).stem().string() + "-viewer");
     const bool inlineTextures = args.has("inline");
-    int port = -1;
-    if (args.has("serve")) {
-        port = args.getInt("serve", 0);
-        if (port < 0 || port > 65535) throw UsageError("--serve: port " + std::to_string(port) + " is outside 0..65535");
-    }
+    const int port = servePort(args);
 
     const ptm::Exec exec = makeExec(args);
     const viewer::ViewerTextures textures = inputTypeFor(input) == InputType::Rti
@@ -69,7 +122,6 @@ int runView(const Args& args) {
     for (const std::string& name : written) files.outputInFolder(out.string(), name, "--out", kFolderFileOutput);
     files.check();
 
-    std::error_code ec;
     fs::create_directories(out, ec);
     if (ec) throw ptm::Error("cannot create the folder: " + ec.message(), out.string(), "out");
     std::vector<std::string> layerUrls;
@@ -101,23 +153,19 @@ int runView(const Args& args) {
                         "e.g. ptmkit view %s --out %s --serve 8080\n", input.c_str(), out.string().c_str());
         return 0;
     }
-    viewer::StaticServer server(out.string(), port);
-    struct sigaction sa {};
-    sa.sa_handler = onSignal;  // no SA_RESTART: poll() wakes up with EINTR
-    sigaction(SIGINT, &sa, nullptr);
-    sigaction(SIGTERM, &sa, nullptr);
-    std::printf("serving http://127.0.0.1:%d/ (Ctrl-C stops)\n", server.port());
-    std::fflush(stdout);
-    server.run(gStop);
-    if (!args.quiet()) std::printf("stopped\n");
-    return 0;
+    return serveFolder(args, out.string(), port);
 }
 
 Command makeViewCommand() {
     return Command{
         "view",
-        "write (and serve) a WebGL2 viewer: relight the PTM or HSH .rti on 3D objects in a browser",
-        "ptmkit view FILE.ptm|FILE.rti [--out DIR] [--serve PORT] [--inline]\n\n"
+        "write (and serve) a WebGL2 viewer: a PTM or HSH .rti on 3D objects, a web RTI folder in 2D",
+        "ptmkit view FILE.ptm|FILE.rti [--out DIR] [--serve PORT] [--inline]\n"
+        "ptmkit view DIR|DIR/info.json [--serve PORT]\n\n"
+        "A web RTI folder (info.json + JPEG planes, image/deepzoom/tarzoom/itarzoom, as ptmkit publish\n"
+        "and relight write it) opens in the 2D viewer: pan, zoom, tiles fetched on demand, the light.\n"
+        "With --serve its page is served from memory (the folder is not written); without, it is\n"
+        "written as DIR/index.html (only replacing a page of ours). For a texture file:\n"
         "Writes DIR (default FILE-viewer) with index.html, the scripts and the coefficients as lossless\n"
         "PNG textures; everything is local, nothing is fetched from the network. Page parameters:\n"
         "?light=x,y,z&object=plane|sphere|cylinder|torus&mode=default|diffuse-gain|specular|normals\n"

@@ -15,6 +15,8 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <algorithm>
+#include <cctype>
 #include <thread>
 
 #include "ptm/error.hpp"
@@ -49,6 +51,9 @@ const char* contentType(const std::string& path) {
     if (ext == "png") return "image/png";
     if (ext == "json") return "application/json";
     if (ext == "css") return "text/css; charset=utf-8";
+    if (ext == "jpg" || ext == "jpeg") return "image/jpeg";
+    if (ext == "dzi" || ext == "xml") return "application/xml";
+    if (ext == "tzi") return "application/json";
     return "application/octet-stream";
 }
 
@@ -95,7 +100,57 @@ std::string resolveTarget(const std::string& root, const std::string& target) {
     return file;
 }
 
-std::vector<std::uint8_t> respond(const std::string& root, const std::string& head) {
+namespace {
+
+// The value of header `name` (case-insensitive) in a request head, or "" when absent.
+std::string headerValue(const std::string& head, const std::string& name) {
+    for (std::size_t at = head.find("\r\n"); at != std::string::npos && at + 2 < head.size();) {
+        const std::size_t start = at + 2, end = head.find("\r\n", start);
+        const std::string line = head.substr(start, end - start);
+        const std::size_t colon = line.find(':');
+        if (colon == name.size() && std::equal(name.begin(), name.end(), line.begin(), [](char a, char b) {
+                return std::tolower(static_cast<unsigned char>(a)) == std::tolower(static_cast<unsigned char>(b));
+            })) {
+            const std::size_t v = line.find_first_not_of(" \t", colon + 1);
+            return v == std::string::npos ? std::string() : line.substr(v);
+        }
+        at = end;
+    }
+    return {};
+}
+
+// Parses a single range "bytes=A-B", "bytes=A-" or "bytes=-N" against a file of `size` bytes
+// into [first, last]. false when the header is not such a range (the whole file is served);
+// `satisfiable` false when it is one but lies outside the file (416).
+bool parseRange(const std::string& value, std::uint64_t size, std::uint64_t& first, std::uint64_t& last,
+                bool& satisfiable) {
+    satisfiable = true;
+    if (value.compare(0, 6, "bytes=") != 0 || value.find(',') != std::string::npos) return false;
+    const std::string spec = value.substr(6);
+    const std::size_t dash = spec.find('-');
+    if (dash == std::string::npos) return false;
+    const std::string a = spec.substr(0, dash), b = spec.substr(dash + 1);
+    auto number = [](const std::string& t, std::uint64_t& out) {
+        if (t.empty() || t.size() > 18 || t.find_first_not_of("0123456789") != std::string::npos) return false;
+        out = std::stoull(t);
+        return true;
+    };
+    std::uint64_t x = 0, y = 0;
+    if (a.empty()) {  // the last N bytes
+        if (!number(b, y)) return false;
+        if (y == 0 || size == 0) return satisfiable = false, true;
+        first = size - std::min(y, size), last = size - 1;
+        return true;
+    }
+    if (!number(a, x) || (!b.empty() && !number(b, y)) || (!b.empty() && y < x)) return false;
+    if (x >= size) return satisfiable = false, true;
+    first = x, last = b.empty() ? size - 1 : std::min(y, size - 1);
+    return true;
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> respond(const std::string& root, const std::string& head, const Overrides& overrides) {
     const std::size_t lineEnd = head.find("\r\n");
     const std::string line = head.substr(0, lineEnd);
     const std::size_t sp1 = line.find(' '), sp2 = sp1 == std::string::npos ? sp1 : line.find(' ', sp1 + 1);
@@ -103,16 +158,37 @@ std::vector<std::uint8_t> respond(const std::string& root, const std::string& he
         return message(400, "Bad Request");
     const std::string method = line.substr(0, sp1), target = line.substr(sp1 + 1, sp2 - sp1 - 1);
     if (method != "GET") return message(405, "Method Not Allowed", "Allow: GET\r\n");
+    std::string bare = target.substr(0, target.find_first_of("?#"));
+    if (bare == "/") bare = "/index.html";
+    if (const auto it = overrides.find(bare); it != overrides.end())
+        return message(200, "OK", {}, contentType(bare), it->second);
     const std::string file = resolveTarget(root, target);
     struct stat st {};
     if (file.empty() || stat(file.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return message(404, "Not Found");
+    const std::uint64_t size = std::uint64_t(st.st_size);
+    std::uint64_t first = 0, last = size ? size - 1 : 0;
+    bool satisfiable = true;
+    // Byte ranges: the tarzoom layouts fetch each tile as a range of one big file.
+    const bool ranged = parseRange(headerValue(head, "Range"), size, first, last, satisfiable);
+    if (ranged && !satisfiable)
+        return message(416, "Range Not Satisfiable", "Content-Range: bytes */" + std::to_string(size) + "\r\n");
     std::ifstream in(file, std::ios::binary);
-    std::vector<std::uint8_t> body((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (!in.good() && !in.eof()) return message(500, "Internal Server Error");
-    return message(200, "OK", {}, contentType(file), std::move(body));
+    std::vector<std::uint8_t> body(size ? std::size_t(last - first + 1) : 0);
+    if (!body.empty()) {
+        in.seekg(std::streamoff(first));
+        in.read(reinterpret_cast<char*>(body.data()), std::streamsize(body.size()));
+    }
+    if (!in.good() && !(in.eof() && body.empty())) return message(500, "Internal Server Error");
+    if (ranged)
+        return message(206, "Partial Content",
+                       "Content-Range: bytes " + std::to_string(first) + "-" + std::to_string(last) + "/" +
+                           std::to_string(size) + "\r\nAccept-Ranges: bytes\r\n",
+                       contentType(file), std::move(body));
+    return message(200, "OK", "Accept-Ranges: bytes\r\n", contentType(file), std::move(body));
 }
 
-StaticServer::StaticServer(const std::string& folder, int port) : root_(canonical(folder)) {
+StaticServer::StaticServer(const std::string& folder, int port, Overrides overrides)
+    : root_(canonical(folder)), overrides_(std::move(overrides)) {
     struct stat st {};
     if (root_.empty() || stat(root_.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
         throw ptm::Error("not a folder", folder, "serve");
@@ -141,7 +217,7 @@ StaticServer::~StaticServer() {
 
 namespace {
 
-void serveConnection(const std::string& root, int fd) {
+void serveConnection(const std::string& root, const Overrides& overrides, int fd) {
     std::string head;
     char buf[2048];
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(kReadTimeoutMs);
@@ -154,7 +230,7 @@ void serveConnection(const std::string& root, int fd) {
         head.append(buf, std::size_t(got));
     }
     const bool tooLarge = head.size() > kMaxHead;
-    const std::vector<std::uint8_t> out = tooLarge ? message(431, "Request Header Fields Too Large") : respond(root, head);
+    const std::vector<std::uint8_t> out = tooLarge ? message(431, "Request Header Fields Too Large") : respond(root, head, overrides);
     for (std::size_t sent = 0; sent < out.size();) {
         const ssize_t n = send(fd, out.data() + sent, out.size() - sent, MSG_NOSIGNAL);
         if (n <= 0) {
@@ -191,7 +267,7 @@ void StaticServer::run(const std::atomic<bool>& stop) {
         setsockopt(client, SOL_SOCKET, SO_SNDTIMEO, &sendTimeout, sizeof sendTimeout);
         ++active;
         std::thread([this, client, &active] {
-            serveConnection(root_, client);
+            serveConnection(root_, overrides_, client);
             close(client);
             --active;
         }).detach();

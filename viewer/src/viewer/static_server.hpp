@@ -5,15 +5,22 @@
 
 #include <atomic>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
 namespace ptmkit::viewer {
 
+/// Files answered from memory instead of the folder, by request path ("/index.html"; "/" means
+/// it): `ptmkit view DIR` serves its page beside a published folder without writing into it.
+using Overrides = std::map<std::string, std::vector<std::uint8_t>>;
+
 /// The complete response (status line, headers, body) to one raw request head for the files
-/// under `root` (a canonical absolute folder). Pure apart from reading files: the socket loop
-/// and the tests share it.
-std::vector<std::uint8_t> respond(const std::string& root, const std::string& requestHead);
+/// under `root` (a canonical absolute folder). A single byte range ("Range: bytes=A-B", "A-",
+/// "-N") is answered 206 with only those bytes read (416 outside the file). Pure apart from
+/// reading files: the socket loop and the tests share it.
+std::vector<std::uint8_t> respond(const std::string& root, const std::string& requestHead,
+                                  const Overrides& overrides = {});
 
 /// The file under `root` a request target ("/a/b.js?x") names, or "" when it must not be
 /// served: not starting with '/', bad %-escapes, NUL or backslash, a ".." segment, or a path
@@ -24,7 +31,7 @@ class StaticServer {
 public:
     /// Binds 127.0.0.1:port (0 = any free port). Throws ptm::Error when `folder` is not a
     /// folder or the port cannot be bound.
-    StaticServer(const std::string& folder, int port);
+    StaticServer(const std::string& folder, int port, Overrides overrides = {});
     ~StaticServer();
     StaticServer(const StaticServer&) = delete;
     StaticServer& operator=(const StaticServer&) = delete;
@@ -36,6 +43,7 @@ public:
 
 private:
     std::string root_;
+    Overrides overrides_;
     int fd_ = -1, port_ = 0;
 };
 
