@@ -99,7 +99,8 @@
         throw new Error(url + ": width/height " + j.width + "x" + j.height + " are not info.json's");
       const pyramid = W.pyramid(j.width, j.height, j.tilesize, j.nlevels);
       const stride = layout === "itarzoom" ? j.stride : 1;
-      if (stride !== names.length) throw new Error(url + ": stride " + j.stride + " is not the " + names.length + " planes");
+      if (layout === "itarzoom" && stride !== names.length)
+        throw new Error(url + ": stride " + j.stride + " is not the " + names.length + " planes");
       const offsets = j.offsets;
       if (!Array.isArray(offsets) || offsets.length !== pyramid.tileCount * stride + 1)
         throw new Error(url + ": offsets: " + (offsets && offsets.length) + " entries, expected " + (pyramid.tileCount * stride + 1));

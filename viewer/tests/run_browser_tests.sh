@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # CTest entry of the browser tests (label "browser"):
-#   run_browser_tests.sh PTMKIT VIEWER_FIXTURE WORKDIR
+#   run_browser_tests.sh PTMKIT VIEWER_FIXTURE WORKDIR WEB_FIXTURE [TEST.js ...]
+# (default tests: browser.test.js, the 3D mode, and browser2d.test.js, the 2D mode)
 # Skips (exit 77, CTest SKIP_RETURN_CODE) when Chromium, Node or the npm registry is missing.
 # playwright-core is installed from npm into WORKDIR/npm (cached there); it drives the system's
 # Chromium and never downloads a browser.
 set -euo pipefail
 SKIP=77
-PTMKIT=$1 FIXTURE=$2 WORKDIR=$3
+PTMKIT=$1 FIXTURE=$2 WORKDIR=$3 WEB_FIXTURE=$4
+shift 4
 HERE=$(cd "$(dirname "$0")" && pwd)
 CHROMIUM=${PTMKIT_CHROMIUM:-/usr/bin/chromium}
 
@@ -35,6 +37,8 @@ if [[ ! -f "$WORKDIR/npm/node_modules/playwright-core/package.json" ]]; then
   fi
 fi
 
-export PTMKIT="$PTMKIT" VIEWER_FIXTURE="$FIXTURE" VIEWER_WORKDIR="$WORKDIR" PTMKIT_CHROMIUM="$CHROMIUM"
-export NODE_PATH="$WORKDIR/npm/node_modules"
-exec node --test --test-reporter=spec "$HERE/browser.test.js"
+export PTMKIT="$PTMKIT" VIEWER_FIXTURE="$FIXTURE" VIEWER_WEB_FIXTURE="$WEB_FIXTURE" VIEWER_WORKDIR="$WORKDIR"
+export PTMKIT_CHROMIUM="$CHROMIUM" NODE_PATH="$WORKDIR/npm/node_modules"
+TESTS=("$@")
+[[ ${#TESTS[@]} -gt 0 ]] || TESTS=(browser.test.js browser2d.test.js)
+exec node --test --test-reporter=spec "${TESTS[@]/#/$HERE/}"
