@@ -59,6 +59,19 @@ target_link_libraries(viewer_web_fixture PRIVATE JPEG::JPEG ptmkit_warnings)
 add_test(NAME viewer_browser
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_browser_tests.sh
           $<TARGET_FILE:ptmkit> $<TARGET_FILE:viewer_fixture> ${CMAKE_CURRENT_BINARY_DIR}/browser
-          $<TARGET_FILE:viewer_web_fixture>)
+          $<TARGET_FILE:viewer_web_fixture> browser.test.js)
 set_tests_properties(viewer_browser PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 600
   ENVIRONMENT "${PTMKIT_TEST_ENV}")
+add_test(NAME viewer_browser2d
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_browser_tests.sh
+          $<TARGET_FILE:ptmkit> $<TARGET_FILE:viewer_fixture> ${CMAKE_CURRENT_BINARY_DIR}/browser
+          $<TARGET_FILE:viewer_web_fixture> browser2d.test.js)
+set_tests_properties(viewer_browser2d PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 600
+  ENVIRONMENT "${PTMKIT_TEST_ENV}")
+# The 8192 x 8192 published folder (its making dominates): label long as well.
+add_test(NAME viewer_browser_long
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_browser_tests.sh
+          $<TARGET_FILE:ptmkit> $<TARGET_FILE:viewer_fixture> ${CMAKE_CURRENT_BINARY_DIR}/browser
+          $<TARGET_FILE:viewer_web_fixture> browser2d.test.js)
+set_tests_properties(viewer_browser_long PROPERTIES LABELS "browser;long" SKIP_RETURN_CODE 77 TIMEOUT 900
+  ENVIRONMENT "${PTMKIT_TEST_ENV};VIEWER_LONG=1;VIEWER_TEST_PATTERN=8192")

@@ -184,6 +184,7 @@ void main() {
       this.inFlight = 0;
       this.requests = 0;        // tile fetches started (each fetches every plane of a tile)
       this.dirty = true;
+      this.idleWaiters = [];
       this.setMode(state.mode);
       this.resize();
       if (!state.center) state.center = [info.width / 2, info.height / 2];
@@ -227,6 +228,17 @@ void main() {
     }
     minZoom() {
       return Math.min(1, 0.25 * Math.min(this.canvas.width / this.info.width, this.canvas.height / this.info.height));
+    }
+    // Shows image point `center` at the canvas centre at `zoom` (canvas pixels per image pixel).
+    setView(zoom, center) {
+      if (!(zoom > 0 && zoom <= MAX_ZOOM)) throw new Error("setView: zoom " + zoom + " is outside (0, " + MAX_ZOOM + "]");
+      this.state.zoom = zoom, this.state.center = [center[0], center[1]];
+      this.dirty = true;
+    }
+    // Resolves after the next frame that drew every tile of the view (for scripts and tests).
+    idle() {
+      this.dirty = true;
+      return new Promise((resolve) => this.idleWaiters.push(resolve));
     }
     pan(dx, dy) {
       const s = this.state;
@@ -454,11 +466,12 @@ void main() {
         if (viewer.onFrame) viewer.onFrame();
         const pending = needed.filter((t) => { const e = viewer.tiles.get(t.index); return !e || e.state === "loading"; }).length;
         document.body.dataset.pending = String(pending);
-        if (!ready && pending === 0) {
+        if (pending === 0 && !ready) {
           ready = true;
           document.body.dataset.loadMs = (performance.now() - t0).toFixed(1);
           document.body.dataset.ready = "1";
         }
+        if (pending === 0) viewer.idleWaiters.splice(0).forEach((resolve) => resolve());
       }
       requestAnimationFrame(frame);
     }

@@ -47,7 +47,8 @@ async function open(url, viewport = VIEWPORT) {
   page.on("pageerror", (e) => page.errors.push(String(e)));
   page.on("request", (r) => page.requests.push({ url: r.url(), range: r.headers().range || "" }));
   await page.goto(url);
-  await page.waitForFunction(() => document.body.dataset.ready === "1" || document.body.dataset.error, null, { timeout: 120000 });
+  await page.waitForFunction(() => document.body.dataset.ready === "1" || document.body.dataset.error, null,
+                             { timeout: 120000, polling: 50 });
   const error = await page.evaluate(() => document.body.dataset.error);
   assert.equal(error, undefined, "the page reported: " + error);
   return page;
@@ -76,9 +77,9 @@ function expectedTiles(info, layout, pyr, view) {
     }
   return urls.sort();
 }
-function tileRequests(page, base, offsets) {
+function tileRequests(requests, base, offsets) {
   const out = [];
-  for (const r of page.requests) {
+  for (const r of requests) {
     const rel = r.url.slice(base.length);
     if (/_files\/|^plane_\d+\.jpg$/.test(rel)) out.push(rel);
     else if (/\.tzb$/.test(rel)) {
@@ -180,7 +181,7 @@ function cliRelight(dir, light, tag) {
 
 const LIGHT = [0.3, 0.4, Math.sqrt(1 - 0.25)];
 
-async function checkFolder(dir, layout, tag, { center, viewport = VIEWPORT, lights = [LIGHT] } = {}) {
+async function checkFolder(dir, layout, tag, { center, viewport = VIEWPORT, lights = [LIGHT], modes = [] } = {}) {
   const base = await serve(dir);
   const info = W.parseInfo(JSON.parse(fs.readFileSync(path.join(dir, "info.json"), "utf8")));
   // The .tzi offsets, to name each range request by its tile.
@@ -191,31 +192,35 @@ async function checkFolder(dir, layout, tag, { center, viewport = VIEWPORT, ligh
     const tzi = JSON.parse(fs.readFileSync(path.join(dir, "planes.tzi")));
     offsets["planes.tzb"] = tzi.offsets, offsets.stride = tzi.stride;
   }
-  const pyramidOf = async (page) => page.evaluate(() => window.ptmViewer2d.source.pyramid);
   // First view, fitted: exactly the tiles in view at its level.
-  let page = await open(base + "?ui=0", viewport);
+  const page = await open(base + "?ui=0", viewport);
   const fitted = await page.evaluate(() => window.ptmViewer2d.view());
-  const pyr = await pyramidOf(page);
-  const want = expectedTiles(info, layout, pyr, fitted), got = tileRequests(page, base, offsets);
+  const pyr = await page.evaluate(() => window.ptmViewer2d.source.pyramid);
+  const want = expectedTiles(info, layout, pyr, fitted), got = tileRequests(page.requests, base, offsets);
   console.log(`  ${tag}: fitted view (zoom ${fitted.zoom.toFixed(4)}, level ${W.levelForZoom(pyr, fitted.zoom)} of ${pyr.nlevels}): ` +
               `${got.length} tile requests, expected ${want.length}`);
   assert.deepEqual(got, want, tag + ": the fitted view's tile requests");
-  assert.deepEqual(page.errors, []);
-  await page.screenshot({ path: path.join(ARTIFACTS, tag + "-fit.png") });
-  await page.close();
-  // 1:1 views at each light, same request check, and the pixels.
+  // Then 1:1: the new tiles in view, no others; the pixels at each light.
+  const c = center || [info.width / 2, info.height / 2], mark = page.requests.length;
+  await page.evaluate(async (c) => { window.ptmViewer2d.setView(1, c); await window.ptmViewer2d.idle(); }, c);
+  const view = await page.evaluate(() => window.ptmViewer2d.view());
+  const already = new Set(got);  // cached tiles are not fetched again
+  const got1 = tileRequests(page.requests.slice(mark), base, offsets);
+  const want1 = expectedTiles(info, layout, pyr, view).filter((u) => !already.has(u));
+  assert.deepEqual(got1, want1, tag + ": the 1:1 view's tile requests");
   for (const light of lights) {
-    const c = center || [info.width / 2, info.height / 2];
-    page = await open(base + `?ui=0&zoom=1&center=${c.join(",")}&light=${light.join(",")}`, viewport);
-    const view = await page.evaluate(() => window.ptmViewer2d.view());
-    const got1 = tileRequests(page, base, offsets), want1 = expectedTiles(info, layout, pyr, view);
-    assert.deepEqual(got1, want1, tag + ": the 1:1 view's tile requests");
+    await page.evaluate(async (l) => { window.ptmViewer2d.setLight(...l); await window.ptmViewer2d.idle(); }, light);
     const lt = light.map((x) => +x.toFixed(4)).join(",");
     await compareOneToOne(page, `${tag} 1:1 light ${lt}`, cliRelight(dir, light, tag));
-    await page.screenshot({ path: path.join(ARTIFACTS, `${tag}-1to1-${lt}.png`) });
-    assert.deepEqual(page.errors, []);
-    await page.close();
   }
+  await page.screenshot({ path: path.join(ARTIFACTS, tag + "-1to1.png") });
+  // Every mode draws.
+  for (const mode of modes) {
+    await page.evaluate(async (m) => { window.ptmViewer2d.setMode(m); await window.ptmViewer2d.idle(); }, mode);
+    if (mode !== "default") await page.screenshot({ path: path.join(ARTIFACTS, `${tag}-${mode}.png`) });
+  }
+  assert.deepEqual(page.errors, []);
+  await page.close();
   return base;
 }
 
@@ -273,11 +278,17 @@ test("deepzoom, tarzoom, itarzoom and image folders: first view's tiles, 1:1 pix
     const small = layout === "image";
     const dir = makeFolder("small-" + layout, small ? 640 : 1500, small ? 480 : 1100, layout);
     await checkFolder(dir, layout, "small-" + layout, { center: small ? undefined : [700.5, 420],
-                                                      lights: layout === "tarzoom" ? [LIGHT, [-0.5, 0.1, 0.86]] : [LIGHT] });
+                                                      lights: layout === "tarzoom" ? [LIGHT, [-0.5, 0.1, 0.86]] : [LIGHT],
+                                                      modes: layout === "deepzoom" ? W.MODES : [] });
   }
 });
 
-test("8192 x 8192 tarzoom: opens, fetches only the tiles in view, 1:1 pixels", async () => {
+// Long (CTest viewer_browser_long, label long): making the folder takes most of the time.
+test("8192 x 8192 tarzoom: opens, fetches only the tiles in view, 1:1 pixels", async (t) => {
+  if (!process.env.VIEWER_LONG) {
+    t.skip("long: run with VIEWER_LONG=1 (CTest viewer_browser_long)");
+    return;
+  }
   const dir = makeFolder("big-tarzoom", 8192, 8192, "tarzoom");
   await checkFolder(dir, "tarzoom", "big-tarzoom", { center: [5000, 3000] });
 });
@@ -290,15 +301,8 @@ test("real relight folders (coin PTM and HSH, image layout)", async (t) => {
   }
   for (const name of ["coin_ptm", "coin_hsh"]) {
     const dir = path.join(web, name);
-    const base = await checkFolder(dir, "image", name, { viewport: { width: 512, height: 512 },
-                                                          lights: [LIGHT, [-0.6, -0.3, 0.7416], [0, 0, 1]] });
-    // Every mode draws without error.
-    for (const mode of W.MODES) {
-      const page = await open(base + "?ui=0&mode=" + mode, { width: 512, height: 512 });
-      await page.screenshot({ path: path.join(ARTIFACTS, `${name}-${mode}.png`) });
-      assert.deepEqual(page.errors, [], name + " " + mode);
-      await page.close();
-    }
+    await checkFolder(dir, "image", name, { viewport: { width: 512, height: 512 }, modes: W.MODES,
+                                            lights: [LIGHT, [-0.6, -0.3, 0.7416], [0, 0, 1]] });
   }
 });
 
@@ -309,7 +313,7 @@ test("interaction: drag pans and fetches the new tiles, wheel zooms, shift-drag 
   const before = await page.evaluate(() => ({ view: window.ptmViewer2d.view(), light: window.ptmViewer2d.state.light }));
   const count = page.requests.length;
   await page.mouse.move(400, 300), await page.mouse.down(), await page.mouse.move(100, 200, { steps: 5 }), await page.mouse.up();
-  await page.waitForFunction(() => document.body.dataset.pending === "0");
+  await page.evaluate(() => window.ptmViewer2d.idle());
   const panned = await page.evaluate(() => window.ptmViewer2d.view());
   assert.deepEqual([panned.left - before.view.left, panned.top - before.view.top], [-300, -100]);
   assert.ok(page.requests.length > count, "panning right fetched the tiles that came into view");
@@ -320,7 +324,7 @@ test("interaction: drag pans and fetches the new tiles, wheel zooms, shift-drag 
   // Right and up, beyond the disc: pulled onto the horizon.
   assert.ok(light[0] > 0.85 && light[1] > 0.4 && light[2] < 1e-6, "light " + light);
   await page.mouse.wheel(0, 300);
-  await page.waitForFunction(() => document.body.dataset.pending === "0");
+  await page.evaluate(() => window.ptmViewer2d.idle());
   const zoomed = await page.evaluate(() => window.ptmViewer2d.state.zoom);
   assert.ok(Math.abs(zoomed - 0.5) < 1e-9, "wheel 300 halves the zoom: " + zoomed);
   assert.deepEqual(page.errors, []);

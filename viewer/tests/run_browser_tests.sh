@@ -41,4 +41,5 @@ export PTMKIT="$PTMKIT" VIEWER_FIXTURE="$FIXTURE" VIEWER_WEB_FIXTURE="$WEB_FIXTU
 export PTMKIT_CHROMIUM="$CHROMIUM" NODE_PATH="$WORKDIR/npm/node_modules"
 TESTS=("$@")
 [[ ${#TESTS[@]} -gt 0 ]] || TESTS=(browser.test.js browser2d.test.js)
-exec node --test --test-reporter=spec "${TESTS[@]/#/$HERE/}"
+# VIEWER_TEST_PATTERN: only the tests whose names match (the long CTest entry).
+exec node --test --test-reporter=spec ${VIEWER_TEST_PATTERN:+--test-name-pattern="$VIEWER_TEST_PATTERN"} "${TESTS[@]/#/$HERE/}"
