@@ -19,6 +19,7 @@
 #include "ptm/rti.hpp"
 #include "viewer/static_server.hpp"
 #include "viewer/textures.hpp"
+#include "viewer/web_page.hpp"
 
 namespace fs = std::filesystem;
 using namespace ptmkit::viewer;
@@ -254,6 +255,85 @@ TEST(ViewerServer, AnswersGetOnlyWithTheFile) {
     EXPECT_EQ(text("GET /../../etc/passwd HTTP/1.1\r\n\r\n").rfind("HTTP/1.1 404", 0), 0u);
     EXPECT_EQ(text("nonsense\r\n\r\n").rfind("HTTP/1.1 400", 0), 0u);
     EXPECT_EQ(text("GET / SPDY/3\r\n\r\n").rfind("HTTP/1.1 400", 0), 0u);
+}
+
+TEST(ViewerServer, AnswersByteRanges) {
+    TempDir dir;
+    dir.write("tiles.tzb", "0123456789");
+    const std::string root = dir.path.string();
+    auto get = [&](const std::string& range) {
+        const auto r = respond(root, "GET /tiles.tzb HTTP/1.1\r\nHost: x\r\nrange:  " + range + "\r\n\r\n");
+        return std::string(r.begin(), r.end());
+    };
+    const std::string mid = get("bytes=2-5");
+    EXPECT_EQ(mid.rfind("HTTP/1.1 206 Partial Content\r\n", 0), 0u) << mid;
+    EXPECT_NE(mid.find("Content-Range: bytes 2-5/10\r\n"), std::string::npos);
+    EXPECT_NE(mid.find("Content-Length: 4\r\n"), std::string::npos);
+    EXPECT_EQ(mid.substr(mid.size() - 4), "2345");
+    EXPECT_EQ(get("bytes=7-").substr(get("bytes=7-").size() - 3), "789");
+    EXPECT_EQ(get("bytes=-2").substr(get("bytes=-2").size() - 2), "89");
+    EXPECT_NE(get("bytes=8-100").find("Content-Range: bytes 8-9/10"), std::string::npos);  // clipped to the file
+    EXPECT_EQ(get("bytes=10-12").rfind("HTTP/1.1 416", 0), 0u);                               // beyond it
+    EXPECT_NE(get("bytes=10-12").find("Content-Range: bytes */10"), std::string::npos);
+    // Not a single well-formed range: the whole file.
+    for (const char* odd : {"bytes=5-2", "bytes=1-2,4-5", "items=0-1", "bytes=x-1", "bytes=-", "bytes=99999999999999999999-"}) {
+        const std::string r = get(odd);
+        EXPECT_EQ(r.rfind("HTTP/1.1 200 OK", 0), 0u) << odd;
+        EXPECT_EQ(r.substr(r.size() - 10), "0123456789") << odd;
+    }
+}
+
+TEST(ViewerServer, AnswersOverridesFromMemory) {
+    TempDir dir;
+    dir.write("index.html", "on disk");
+    dir.write("a.jpg", "jpeg");
+    const std::string root = dir.path.string();
+    const Overrides page{{"/index.html", {'m', 'e', 'm'}}};
+    for (const char* target : {"/", "/index.html", "/?zoom=1", "/index.html#x"}) {
+        const auto r = respond(root, std::string("GET ") + target + " HTTP/1.1\r\n\r\n", page);
+        const std::string text(r.begin(), r.end());
+        EXPECT_EQ(text.substr(text.size() - 3), "mem") << target;
+        EXPECT_NE(text.find("text/html"), std::string::npos);
+    }
+    const auto r = respond(root, "GET /a.jpg HTTP/1.1\r\n\r\n", page);
+    EXPECT_NE(std::string(r.begin(), r.end()).find("Content-Type: image/jpeg"), std::string::npos);
+}
+
+TEST(WebPage, InlinesItsScriptsAndNamesTheLayout) {
+    for (const char* layout : {"image", "deepzoom", "tarzoom", "itarzoom"}) {
+        const std::string html = webViewerPage(layout);
+        EXPECT_EQ(html.find("<script src="), std::string::npos) << "self-contained";
+        EXPECT_EQ(html.find("http://"), std::string::npos);
+        EXPECT_EQ(html.find("https://"), std::string::npos);
+        EXPECT_NE(html.find("window.PTM_WEB_LAYOUT = \"" + std::string(layout) + "\""), std::string::npos);
+        EXPECT_NE(html.find("PtmWebRti"), std::string::npos);  // webrti.js is in
+        EXPECT_NE(html.find("class Viewer2d"), std::string::npos);  // and viewer2d.js
+        EXPECT_TRUE(isWebViewerPage(html));
+        // The layout script comes before the viewer's scripts, which read it.
+        EXPECT_LT(html.find("PTM_WEB_LAYOUT"), html.find("PtmWebRti"));
+    }
+    EXPECT_THROW(webViewerPage("zoomify"), ptm::Error);
+    EXPECT_FALSE(isWebViewerPage("<html>someone else's</html>"));
+}
+
+TEST(WebPage, DetectsTheLayoutAndWritesIndexHtml) {
+    TempDir dir;
+    EXPECT_EQ(webLayoutOf(dir.path.string()), "image");
+    dir.write("plane_0.dzi", "x");
+    EXPECT_EQ(webLayoutOf(dir.path.string()), "deepzoom");
+    dir.write("plane_0.tzi", "x");
+    EXPECT_EQ(webLayoutOf(dir.path.string()), "tarzoom");
+    dir.write("planes.tzi", "x");
+    EXPECT_EQ(webLayoutOf(dir.path.string()), "itarzoom");
+    const std::string written = writeWebViewerPage(dir.path.string());
+    EXPECT_EQ(written, (dir.path / "index.html").string());
+    std::ifstream in(written, std::ios::binary);
+    const std::string html((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(html, webViewerPage("itarzoom"));
+    EXPECT_EQ(writeWebViewerPage(dir.path.string(), "image"), written);  // an explicit layout wins
+    std::ifstream again(written, std::ios::binary);
+    EXPECT_NE(std::string((std::istreambuf_iterator<char>(again)), std::istreambuf_iterator<char>()).find("\"image\""),
+              std::string::npos);
 }
 
 namespace {
