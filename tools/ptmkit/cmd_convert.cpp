@@ -1,4 +1,6 @@
 // ptmkit convert IN OUT: between PTM variants, from HSH .rti, and to/from coefficient EXR/TIFF.
+#include <cstdio>
+
 #include "cli.hpp"
 #include "file_plan.hpp"
 #include "image_save.hpp"
@@ -6,6 +8,7 @@
 #include "reflectance.hpp"
 #include "ptm/error.hpp"
 #include "ptm/format.hpp"
+#include "ptm/web_rti.hpp"
 
 namespace ptmkit {
 namespace {
@@ -65,13 +68,23 @@ Target decideTarget(const Args& args, const std::string& out, const ptm::FileInf
     return t;
 }
 
+// A web RTI in a basis of its own reaches .ptm/.rti only by a refit: say what it loses.
+void reportRefit(const Args& args, const ptm::Reflectance& source, const ptm::Reflectance& fit, int lights) {
+    if (!args.quiet())
+        std::fprintf(stderr, "least-squares refit: RMS error %.3f (of 255) over %d lights\n",
+                     refitRmsError(source, fit, lights), lights);
+}
+
 // Any input -> HSH .rti: a fit to the input's function sampled under `lights` directions.
 int convertToHsh(const Args& args, const std::string& in, const std::string& out, int lights) {
     if (args.has("format") || args.has("jpeg") || args.has("version"))
         throw UsageError("--format, --jpeg and --version apply to .ptm outputs, not .rti");
     const int order = args.getInt("order", 3);
     if (order != 2 && order != 3) throw UsageError("--order: 2 or 3");
-    ptm::writeRti(out, fitHshTo(loadReflectance(in, args), order, lights, args));
+    const ptm::Reflectance source = loadReflectance(in, args);
+    ptm::Rti fit = fitHshTo(source, order, lights, args);
+    if (source.isWeb()) reportRefit(args, source, ptm::Reflectance(fit), lights);
+    ptm::writeRti(out, fit);
     return 0;
 }
 
@@ -80,7 +93,9 @@ int runConvert(const Args& args) {
     const std::string in = args.positionals()[0], out = args.positionals()[1];
     const int lights = args.getInt("lights", 100);
     if (lights < 16 || lights > 10000) throw UsageError("--lights: 16..10000");
-    const bool hsh = inputTypeFor(in) == InputType::Rti;
+    // HSH inputs, and web RTIs that are no PTM, reach a .ptm by a least-squares fit.
+    const bool hsh = isHshInput(in) ||
+                     (inputTypeFor(in) == InputType::Web && !ptm::webIsPtm(ptm::readWebRtiInfo(in)));
     FilePlan files;
     files.input(in, "IN");
     files.output(out, "OUT", kReflectanceOutput);
@@ -91,7 +106,9 @@ int runConvert(const Args& args) {
     ptm::Ptm result;
     if (hsh) {
         const Target t = decideTarget(args, out, nullptr, ptm::Kind::Rgb, true);
-        result = fitPtmTo(loadReflectance(in, args), t.kind, lights, args);
+        const ptm::Reflectance source = loadReflectance(in, args);
+        result = fitPtmTo(source, t.kind, lights, args);
+        if (source.isWeb()) reportRefit(args, source, ptm::Reflectance(result), lights);
         savePtm(out, result, t.write);
         return 0;
     }
@@ -117,7 +134,8 @@ Command makeConvertCommand() {
             "convert between PTM variants, HSH .rti and coefficient EXR/TIFF",
             "ptmkit convert IN OUT [--format lrgb|rgb|jpeg-lrgb] [--jpeg Q] [--version PTM_1.1|PTM_1.2]\n"
             "       ptmkit convert IN OUT.rti [--order 2|3]\n\n"
-            "IN: .ptm (any readable variant), .rti (HSH), or a coefficient .exr/.tif (9 or 18 channels).\n"
+            "IN: .ptm (any readable variant), .rti (HSH), a coefficient .exr/.tif (9 or 18 channels), or a\n"
+            "web RTI folder (a ptm type converts exactly; other types by the fit below, its error reported).\n"
             "OUT: .ptm, an HSH .rti (order 3 by default), or a coefficient .exr/.tif (float units: file value / 255).\n"
             "A .ptm output keeps the input's variant, version and JPEG quality unless told otherwise.\n"
             "LRGB -> RGB is exact. RGB -> LRGB and HSH -> PTM fit a PTM by least squares to the input's\n"

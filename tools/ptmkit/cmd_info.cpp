@@ -71,7 +71,7 @@ ReportValue describePtmFile(const std::string& path, bool headerOnly, const Args
 }
 
 ReportValue describeCoefficientImage(const std::string& path, bool headerOnly, const Args& args) {
-    if (headerOnly) throw UsageError("--header-only applies to .ptm and .rti files, not '" + path + "'");
+    if (headerOnly) throw UsageError("--header-only applies to .ptm, .rti and web RTI inputs, not '" + path + "'");
     const ptm::Ptm p = loadPtm(path, args);
     ReportValue r = ReportValue::object();
     r.set("file", path);
@@ -94,6 +94,7 @@ int runInfo(const Args& args) {
     case InputType::Ptm: r = describePtmFile(path, headerOnly, args); break;
     case InputType::Rti: r = describeRtiFile(path, headerOnly); break;
     case InputType::Coefficients: r = describeCoefficientImage(path, headerOnly, args); break;
+    case InputType::Web: r = describeWebRti(path, headerOnly, args); break;
     }
     if (args.has("json")) std::printf("%s\n", r.json().c_str());
     else std::printf("%s", r.text().c_str());
@@ -102,7 +103,7 @@ int runInfo(const Args& args) {
 
 Command makeInfoCommand() {
     return {"info",
-            "describe a .ptm, HSH .rti or coefficient image (decodes it all: exit 1 if anything is invalid)",
+            "describe a .ptm, HSH .rti, coefficient image or web RTI folder (decodes it all: exit 1 if anything is invalid)",
             "ptmkit info FILE [--json] [--header-only]\n\n"
             "Prints version, format, size, kind, scale/bias, JPEG quality and plane ranks, attributes, and\n"
             "the range of every coefficient plane. --header-only reads the header alone (fast).",

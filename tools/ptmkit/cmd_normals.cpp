@@ -3,6 +3,7 @@
 #include "file_plan.hpp"
 #include "image_save.hpp"
 #include "inputs.hpp"
+#include "reflectance.hpp"
 #include "ptm/relight.hpp"
 #include "ptm/rti.hpp"
 
@@ -23,8 +24,12 @@ int runNormals(const Args& args) {
     if (depth != 8 && depth != 16) throw UsageError("--depth: 8 or 16");
 
     FloatImage img;
-    if (inputTypeFor(in) == InputType::Rti) {
-        const ptm::Rti r = ptm::readRti(in);
+    if (inputTypeFor(in) == InputType::Web && !isHshInput(in)) {
+        // A web RTI that is neither PTM nor HSH (sh, the PCA bases): its normals as OpenLIME estimates them.
+        const ptm::Reflectance r = loadReflectance(in, args);
+        img = FloatImage{r.width(), r.height(), 3, r.normals(makeExec(args)), {"R", "G", "B"}, {}};
+    } else if (isHshInput(in)) {
+        const ptm::Rti r = loadRti(in, args);
         img = FloatImage{r.width, r.height, 3, ptm::rtiNormals(r, makeExec(args)), {"R", "G", "B"}, {}};
     } else {
         const ptm::Ptm p = loadPtm(in, args);

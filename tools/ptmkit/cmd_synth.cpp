@@ -87,7 +87,7 @@ int runSynth(const Args& args) {
     const auto size = args.getSize("size");
     if (!size) throw UsageError("--size WxH is required");
     // An HSH example synthesizes an .rti, a PTM example a PTM.
-    const bool hshExample = inputTypeFor(in) == InputType::Rti;
+    const bool hshExample = isHshInput(in);
     if (hshExample && fileExtension(out) != "rti")
         throw UsageError("an HSH example synthesizes an .rti: name the output *.rti");
     if (!hshExample && fileExtension(out) == "rti")
@@ -119,7 +119,7 @@ int runSynth(const Args& args) {
 
     if (hshExample) {
         // HSH: the coefficients are the features (an orthonormal basis already).
-        const ptm::Rti example = ptm::readRti(in);
+        const ptm::Rti example = loadRti(in, args);
         validateParams(example.width, example.height, *size, p);
         ptm::RtiSynthesisResult r;
         {

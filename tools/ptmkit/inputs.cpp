@@ -11,15 +11,17 @@
 #include "ptm/error.hpp"
 #include "ptm/coeff_image.hpp"
 #include "ptm/format.hpp"
+#include "ptm/web_rti.hpp"
 
 namespace ptmkit {
 
 InputType inputTypeFor(const std::string& path) {
+    if (ptm::isWebRtiPath(path)) return InputType::Web;
     const std::string ext = fileExtension(path);
     if (ext == "ptm") return InputType::Ptm;
     if (ext == "rti") return InputType::Rti;
     if (ext == "exr" || ext == "tif" || ext == "tiff") return InputType::Coefficients;
-    throw UsageError("'" + path + "': unsupported input type (use .ptm, .rti, or a coefficient .exr/.tif)");
+    throw UsageError("'" + path + "': unsupported input type (use .ptm, .rti, a coefficient .exr/.tif, or a web RTI folder)");
 }
 
 FloatImage toCoefficientImage(const ptm::Ptm& p) {
@@ -73,9 +75,26 @@ ptm::Ptm loadPtm(const std::string& path, const Args& args) {
     switch (inputTypeFor(path)) {
     case InputType::Ptm: return ptm::readPtm(path, makeExec(args));
     case InputType::Coefficients: return fromCoefficientImage(oiio::readImage(path), path);
+    case InputType::Web: {
+        ptm::WebRti web = ptm::readWebRti(path, makeExec(args));
+        if (ptm::webIsPtm(web)) return ptm::webToPtm(web);
+        throw UsageError("'" + path + "': this " + ptm::webTypeName(web.type) + " " +
+                         ptm::webColourspaceName(web.colourspace) +
+                         " web RTI is not a PTM (use: ptmkit convert " + path + " out.ptm, a least-squares refit)");
+    }
     case InputType::Rti: break;
     }
     throw UsageError("'" + path + "': an HSH .rti file is not a PTM (use: ptmkit convert " + path + " out.ptm)");
+}
+
+bool isHshInput(const std::string& path) {
+    const InputType t = inputTypeFor(path);
+    return t == InputType::Rti || (t == InputType::Web && ptm::webIsRti(ptm::readWebRtiInfo(path)));
+}
+
+ptm::Rti loadRti(const std::string& path, const Args& args) {
+    if (inputTypeFor(path) == InputType::Web) return ptm::webToRti(ptm::readWebRti(path, makeExec(args)));
+    return ptm::readRti(path);
 }
 
 namespace {

@@ -13,11 +13,13 @@
 #include "ptm/format.hpp"
 #include "ptm/model.hpp"
 #include "ptm/relight.hpp"
+#include "ptm/rti.hpp"
 
 namespace ptmkit {
 
-/// What an input path is, from its extension: .ptm, .rti (HSH), .exr/.tif/.tiff (coefficients).
-enum class InputType { Ptm, Rti, Coefficients };
+/// What an input path is: a web RTI folder (the folder or its info.json), else by extension:
+/// .ptm, .rti (HSH), .exr/.tif/.tiff (coefficients).
+enum class InputType { Ptm, Rti, Coefficients, Web };
 /// UsageError naming the path for any other extension.
 InputType inputTypeFor(const std::string& path);
 
@@ -27,9 +29,15 @@ FloatImage toCoefficientImage(const ptm::Ptm& ptm);
 /// `path` for another channel count or non-finite values.
 ptm::Ptm fromCoefficientImage(const FloatImage& image, const std::string& path);
 
-/// Reads a .ptm or a coefficient image as a PTM (HSH .rti files are not PTMs: callers that
-/// accept them handle them first). ptm::Error naming the file when it is unreadable or invalid.
+/// Reads a .ptm, a coefficient image or a web RTI that stores a PTM (type ptm, rgb/lrgb) as a PTM
+/// (HSH .rti files are not PTMs: callers that accept them handle them first). ptm::Error naming
+/// the file when it is unreadable or invalid.
 ptm::Ptm loadPtm(const std::string& path, const Args& args);
+
+/// True for an HSH input: an .rti file, or a web RTI that stores one (type hsh, rgb).
+bool isHshInput(const std::string& path);
+/// Reads an HSH input (isHshInput) as an Rti.
+ptm::Rti loadRti(const std::string& path, const Args& args);
 
 /// Writes a PTM by the output's extension: .ptm (with `options`), else a coefficient image
 /// (.exr/.tif; FilePlan has checked the extension).

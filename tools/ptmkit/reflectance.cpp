@@ -13,6 +13,7 @@ namespace ptmkit {
 
 ptm::Reflectance loadReflectance(const std::string& path, const Args& args) {
     if (inputTypeFor(path) == InputType::Rti) return ptm::Reflectance(ptm::readRti(path), path);
+    if (inputTypeFor(path) == InputType::Web) return ptm::Reflectance(ptm::readWebRti(path, makeExec(args)), path);
     return ptm::Reflectance(loadPtm(path, args), path);
 }
 
@@ -88,6 +89,19 @@ ptm::Rti fitHshTo(const ptm::Reflectance& source, int order, int lightCount, con
     return fitTo<ptm::HshFitter, ptm::HshFitOptions>(source, lightCount, args, "fitting HSH",
                                                      [&](ptm::HshFitOptions& o) { o.order = order; })
         .rti;
+}
+
+double refitRmsError(const ptm::Reflectance& source, const ptm::Reflectance& fit, int lightCount) {
+    const std::vector<ptm::Vec3> lights = diskLights(lightCount);
+    const std::size_t n = std::size_t(source.width()) * std::size_t(source.height()) * 3;
+    std::vector<float> a(n), b(n);
+    double sum = 0;
+    for (const ptm::Vec3& l : lights) {
+        source.sample(l, 0, source.height(), a.data());
+        fit.sample(l, 0, fit.height(), b.data());
+        for (std::size_t k = 0; k < n; ++k) sum += double(a[k] - b[k]) * double(a[k] - b[k]);
+    }
+    return 255.0 * std::sqrt(sum / (double(n) * double(lights.size())));
 }
 
 }  // namespace ptmkit

@@ -14,6 +14,7 @@
 #include "ptm/format.hpp"
 #include "ptm/image.hpp"
 #include "ptm/rti.hpp"
+#include "ptm/web_rti.hpp"
 
 #include "ptm/fit.hpp"
 #include "ptm/lights.hpp"

@@ -1,8 +1,8 @@
 #pragma once
 /// @file reflectance.hpp
-/// A reflectance texture that is either a PTM or an HSH RTI, behind one interface: what a
-/// program that only relights, samples or passes coefficients on needs, whatever the file.
-/// The OIIO plugin and the ptmkit tool open every `.ptm`/`.rti` through it.
+/// A reflectance texture that is a PTM, an HSH RTI or a web RTI folder (web_rti.hpp), behind one
+/// interface: what a program that only relights, samples or passes coefficients on needs,
+/// whatever the file. The OIIO plugin and the ptmkit tool open every `.ptm`/`.rti` through it.
 
 #include <cstddef>
 #include <cstdint>
@@ -17,6 +17,7 @@
 #include "ptm/model.hpp"
 #include "ptm/relight.hpp"
 #include "ptm/rti.hpp"
+#include "ptm/web_rti.hpp"
 
 namespace ptm {
 
@@ -28,7 +29,9 @@ enum class ReflectanceFormat { Unknown, Ptm, Rti };
 /// skipped). Unknown when neither; the readers then say what is wrong.
 ReflectanceFormat sniffReflectance(std::string_view head);
 
-/// A PTM or an HSH RTI. Immutable once made, so const members may be called from many threads.
+/// A PTM, an HSH RTI or a web RTI. Immutable once made, so const members may be called from many
+/// threads. A web RTI that stores a PTM or an HSH RTI exactly (webIsPtm, webIsRti) also holds that
+/// Ptm or Rti, so code written for them works on it; its default relighting stays OpenLIME's.
 class Reflectance {
 public:
     /// Takes the PTM; throws ptm::Error (naming `name`, the file it came from) for an empty one.
@@ -37,11 +40,15 @@ public:
     /// terms and its sizes agree.
     explicit Reflectance(Rti rti, const std::string& name = {});
 
+    /// Takes the web RTI (and the Ptm or Rti it stores exactly, if any).
+    explicit Reflectance(WebRti web, const std::string& name = {});
+
     /// Decodes a `.ptm` or `.rti` held in memory, sniffed from its first bytes (`name` ending in
     /// ".rti" decides when they say neither). Throws ptm::Error naming `name`.
     static Reflectance decode(std::span<const std::uint8_t> bytes, const std::string& name = "<memory>",
                               const Exec& exec = {});
-    /// Reads a `.ptm` or `.rti` file, sniffed like decode().
+    /// Reads a `.ptm` or `.rti` file, sniffed like decode(), or a web RTI folder (the folder or
+    /// its info.json: isWebRtiPath).
     static Reflectance read(const std::string& path, const Exec& exec = {});
 
     bool isPtm() const noexcept { return ptm_ != nullptr; }
@@ -49,11 +56,16 @@ public:
     /// The PTM or the RTI held (nullptr for the other kind).
     const Ptm* ptm() const noexcept { return ptm_.get(); }
     const Rti* rti() const noexcept { return rti_.get(); }
+    bool isWeb() const noexcept { return web_ != nullptr; }
+    /// The web RTI held, or nullptr.
+    const WebRti* web() const noexcept { return web_.get(); }
 
     int width() const noexcept;
     int height() const noexcept;
 
-    /// The relit image, as relight8 / relightRti8 give it.
+    /// The relit image, as relight8 / relightRti8 give it; for a web RTI in the default mode,
+    /// as OpenLIME shows it (relightWeb8). The enhancement modes need a PTM or an HSH RTI
+    /// (a PCA web RTI has only the default mode and Normals); otherwise ptm::Error.
     Image8 relight8(Vec3 light, const RelightParams& params = {}, const Exec& exec = {}) const;
     /// The relit float RGB image, w*h*3 in [0, 1], as relightFloat / relightRtiFloat give it.
     std::vector<float> relightFloat(Vec3 light, const RelightParams& params = {}, const Exec& exec = {}) const;
@@ -75,6 +87,7 @@ private:
     // Shared, not copied: the texture never changes, so copies of a Reflectance may share it.
     std::shared_ptr<const Ptm> ptm_;
     std::shared_ptr<const Rti> rti_;
+    std::shared_ptr<const WebRti> web_;
 };
 
 }  // namespace ptm

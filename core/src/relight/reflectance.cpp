@@ -39,6 +39,14 @@ Reflectance::Reflectance(Rti r, const std::string& name) {
     rti_ = std::make_shared<const Rti>(std::move(r));
 }
 
+Reflectance::Reflectance(WebRti w, const std::string& name) {
+    if (w.width < 1 || w.height < 1 || w.planes.size() != std::size_t(w.nplanes) * w.pixelCount())
+        throw Error("not a valid web RTI (sizes)", name, "planes");
+    if (webIsPtm(w)) ptm_ = std::make_shared<const Ptm>(webToPtm(w));
+    if (webIsRti(w)) rti_ = std::make_shared<const Rti>(webToRti(w));
+    web_ = std::make_shared<const WebRti>(std::move(w));
+}
+
 namespace {
 bool endsWithRti(const std::string& name) {
     return name.size() >= 4 && std::equal(name.end() - 4, name.end(), ".rti", [](char a, char b) {
@@ -56,22 +64,59 @@ Reflectance Reflectance::decode(std::span<const std::uint8_t> bytes, const std::
 }
 
 Reflectance Reflectance::read(const std::string& path, const Exec& exec) {
+    if (isWebRtiPath(path)) return Reflectance(readWebRti(path, exec), path);
     return decode(readFileBytes(path), path, exec);
 }
 
-int Reflectance::width() const noexcept { return ptm_ ? ptm_->width() : rti_->width; }
-int Reflectance::height() const noexcept { return ptm_ ? ptm_->height() : rti_->height; }
+int Reflectance::width() const noexcept { return web_ ? web_->width : ptm_ ? ptm_->width() : rti_->width; }
+int Reflectance::height() const noexcept { return web_ ? web_->height : ptm_ ? ptm_->height() : rti_->height; }
+
+namespace {
+// The web RTI's own rendering: OpenLIME's default mode, or its normals as (n + 1) / 2.
+std::vector<float> webRelightFloat(const WebRti& w, Vec3 light, const RelightParams& params, const Exec& exec) {
+    if (params.mode == RelightMode::Normals) {
+        webLightWeights(w, light);  // validates the light, as the other formats do
+        std::vector<float> n = webNormals(w, exec);
+        for (float& v : n) v = (v + 1) * 0.5f;
+        return n;
+    }
+    if (params.mode != RelightMode::Default)
+        throw Error(std::string("this mode needs a PTM or an HSH RTI; a ") + webTypeName(w.type) + " " +
+                        webColourspaceName(w.colourspace) + " web RTI has the default mode and normals",
+                    {}, "mode");
+    std::vector<float> out(w.pixelCount() * 3);
+    relightWebRows(w, light, 0, w.height, out.data());
+    for (float& v : out) v = std::clamp(v, 0.0f, 1.0f);
+    return out;
+}
+bool webRenders(const std::shared_ptr<const WebRti>& w, const std::shared_ptr<const Ptm>& p,
+                const std::shared_ptr<const Rti>& r, const RelightParams& params) {
+    return w && (params.mode == RelightMode::Default || (!p && !r));
+}
+}  // namespace
 
 Image8 Reflectance::relight8(Vec3 light, const RelightParams& params, const Exec& exec) const {
+    if (webRenders(web_, ptm_, rti_, params)) {
+        if (params.mode == RelightMode::Default) return relightWeb8(*web_, light, exec);
+        const std::vector<float> f = webRelightFloat(*web_, light, params, exec);
+        Image8 img(width(), height());
+        for (std::size_t k = 0; k < f.size(); ++k) img.pixels[k] = std::uint8_t(f[k] * 255.0f + 0.5f);
+        return img;
+    }
     return ptm_ ? ptm::relight8(*ptm_, light, params, exec) : relightRti8(*rti_, light, params, exec);
 }
 
 std::vector<float> Reflectance::relightFloat(Vec3 light, const RelightParams& params, const Exec& exec) const {
+    if (webRenders(web_, ptm_, rti_, params)) return webRelightFloat(*web_, light, params, exec);
     return ptm_ ? ptm::relightFloat(*ptm_, light, params, exec) : relightRtiFloat(*rti_, light, params, exec);
 }
 
 void Reflectance::sample(Vec3 light, int y0, int y1, float* o) const {
     if (y0 < 0 || y1 > height() || y0 >= y1) throw Error("sample rows outside the image", {}, "rows");
+    if (web_) {
+        relightWebRows(*web_, light, y0, y1, o);
+        return;
+    }
     const std::size_t w = std::size_t(width());
     if (ptm_) {
         const Ptm& p = *ptm_;
@@ -105,17 +150,26 @@ void Reflectance::sample(Vec3 light, int y0, int y1, float* o) const {
 }
 
 std::vector<float> Reflectance::normals(const Exec& exec) const {
+    if (web_ && !ptm_ && !rti_) return webNormals(*web_, exec);
     return ptm_ ? computeNormals(*ptm_, exec) : rtiNormals(*rti_, exec);
 }
 
-int Reflectance::coefficientChannels() const noexcept { return ptm_ ? ptm_->planes() : rti_->bands * rti_->terms; }
+int Reflectance::coefficientChannels() const noexcept {
+    return ptm_ ? ptm_->planes() : rti_ ? rti_->bands * rti_->terms : web_->nplanes;
+}
 
 std::vector<std::string> Reflectance::coefficientChannelNames() const {
+    if (!ptm_ && !rti_) {
+        std::vector<std::string> names;
+        for (int p = 0; p < web_->nplanes; ++p) names.push_back("plane" + std::to_string(p));
+        return names;
+    }
     return ptm_ ? coeffChannelNames(ptm_->kind()) : rtiChannelNames(rti_->bands, rti_->terms);
 }
 
 void Reflectance::coefficientRows(int y0, int y1, float* out, std::ptrdiff_t rowStride) const {
     if (ptm_) interleaveRows(*ptm_, y0, y1, out, rowStride);
+    else if (!rti_) interleavePlanarRows(web_->planes.data(), web_->nplanes, web_->width, web_->height, y0, y1, out, rowStride);
     else interleavePlanarRows(rti_->coeffs.data(), coefficientChannels(), rti_->width, rti_->height, y0, y1, out, rowStride);
 }
 

@@ -1,0 +1,338 @@
+// Publishing a web RTI folder: per-plane quantisation, the tile pyramids, the JPEGs (encoded on
+// ptm::Exec's threads), info.json, and the staged folder renamed into place.
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "parallel/parallel.hpp"
+#include "ptm/error.hpp"
+#include "ptm/web_rti.hpp"
+#include "web/web_jpeg.hpp"
+#include "web/web_layout.hpp"
+
+namespace fs = std::filesystem;
+
+namespace ptm {
+namespace {
+
+std::string num(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    return buf;
+}
+
+void writeText(const fs::path& p, const std::string& text) {
+    std::ofstream out(p, std::ios::binary);
+    out.write(text.data(), std::streamsize(text.size()));
+    out.close();
+    if (!out) throw Error("cannot write", p.string());
+}
+
+void writeBytes(std::ofstream& out, const std::vector<std::uint8_t>& b, const fs::path& p) {
+    out.write(reinterpret_cast<const char*>(b.data()), std::streamsize(b.size()));
+    if (!out) throw Error("cannot write", p.string());
+}
+
+// Scale and bias of each plane: the plane's [min, max] onto bytes 0..255, so no value clips.
+void chooseQuantisation(const WebRti& in, std::vector<float>& scale, std::vector<float>& bias) {
+    const std::size_t n = in.pixelCount();
+    scale.resize(std::size_t(in.nplanes));
+    bias.resize(std::size_t(in.nplanes));
+    for (int p = 0; p < in.nplanes; ++p) {
+        const float* v = in.plane(p);
+        float lo = v[0], hi = v[0];
+        for (std::size_t k = 0; k < n; ++k) {
+            if (!std::isfinite(v[k]))
+                throw Error("plane " + std::to_string(p) + " holds a non-finite value at pixel " + std::to_string(k),
+                            {}, "planes");
+            lo = std::min(lo, v[k]);
+            hi = std::max(hi, v[k]);
+        }
+        const float s = hi > lo ? hi - lo : 1.0f;
+        scale[std::size_t(p)] = s;
+        bias[std::size_t(p)] = -lo / s;
+    }
+}
+
+std::string infoJson(const WebRti& w, const std::vector<float>& scale, const std::vector<float>& bias, int quality,
+                     bool normals) {
+    auto list = [](const std::vector<float>& v) {
+        std::string s = "[";
+        for (std::size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + num(v[i]);
+        return s + "]";
+    };
+    std::string s = "{\n\"width\": " + std::to_string(w.width) + ", \"height\": " + std::to_string(w.height) +
+                    ",\n\"format\": \"jpg\",\n\"type\":\"" + webTypeName(w.type) + "\",\n\"colorspace\":\"" +
+                    webColourspaceName(w.colourspace) + "\",\n";
+    if (w.type == WebType::Bilinear) s += "\"resolution\": " + std::to_string(w.resolution) + ",\n";
+    if (w.sigma > 0) s += "\"sigma\": " + num(w.sigma) + ",\n";
+    if (!w.lights.empty()) s += "\"lights\": " + list(w.lights) + ",\n";
+    if (w.colourspace == WebColourspace::Mycc)
+        s += "\"yccplanes\": [" + std::to_string(w.yccPlanes[0]) + "," + std::to_string(w.yccPlanes[1]) + "," +
+             std::to_string(w.yccPlanes[2]) + "],\n";
+    s += "\"nplanes\": " + std::to_string(w.nplanes) + ",\n\"quality\": " + std::to_string(quality) + ",\n";
+    if (w.pixelSizeInMM > 0) s += "\"pixelSizeInMM\": " + num(w.pixelSizeInMM) + ",\n";
+    if (normals) s += "\"normals\": true,\n";
+    s += "\"materials\": [\n{\n \"scale\": " + list(scale) + ",\n \"bias\": " + list(bias);
+    if (!w.range.empty()) s += ",\n \"range\": " + list(w.range);
+    s += "\n}\n]";
+    if (!w.basis.empty()) {
+        // Back to the bytes OpenLIME dequantises: the mean * 255, the components * range + 127.
+        const std::size_t per = std::size_t(w.dimensions()) * 3;
+        s += ",\n\"basis\": [";
+        for (std::size_t o = 0; o < w.basis.size(); ++o) {
+            const std::size_t p = o / per;
+            const double b = p == 0 ? w.basis[o] * 255.0 : w.basis[o] * w.range[p - 1] + 127.0;
+            s += (o ? "," : "") + std::to_string(int(std::clamp(std::lround(b), 0L, 255L)));
+        }
+        s += "]";
+    }
+    return s + "\n}\n";
+}
+
+// The float RGB image of one JPEG: planes 3j..3j+2 (or the normals as (n + 1) / 2), interleaved.
+struct LevelImage {
+    int width = 0, height = 0;
+    std::vector<float> px;  // width * height * 3
+};
+
+LevelImage halve(const LevelImage& f, const Exec& exec) {
+    LevelImage c;
+    c.width = std::max(1, f.width >> 1);
+    c.height = std::max(1, f.height >> 1);
+    c.px.resize(std::size_t(c.width) * c.height * 3);
+    detail::parallelFor(c.height, 32, exec, [&](std::int64_t y0, std::int64_t y1) {
+        for (int y = int(y0); y < int(y1); ++y) {
+            const int ya = std::min(2 * y, f.height - 1), yb = std::min(2 * y + 1, f.height - 1);
+            for (int x = 0; x < c.width; ++x) {
+                const int xa = std::min(2 * x, f.width - 1), xb = std::min(2 * x + 1, f.width - 1);
+                for (int k = 0; k < 3; ++k) {
+                    auto at = [&](int xx, int yy) { return f.px[(std::size_t(yy) * f.width + xx) * 3 + k]; };
+                    c.px[(std::size_t(y) * c.width + x) * 3 + k] =
+                        0.25f * (at(xa, ya) + at(xb, ya) + at(xa, yb) + at(xb, yb));
+                }
+            }
+        }
+    });
+    return c;
+}
+
+// Bytes of a level: value v of channel k stored as round((v / scale + bias) * 255), clamped.
+std::vector<std::uint8_t> quantise(const LevelImage& img, const float s[3], const float b[3], const Exec& exec) {
+    std::vector<std::uint8_t> out(img.px.size());
+    const std::int64_t n = std::int64_t(img.width) * img.height;
+    detail::parallelFor(n, 1 << 16, exec, [&](std::int64_t k0, std::int64_t k1) {
+        for (std::int64_t k = k0; k < k1; ++k)
+            for (int c = 0; c < 3; ++c) {
+                const float q = (img.px[std::size_t(k) * 3 + c] / s[c] + b[c]) * 255.0f;
+                out[std::size_t(k) * 3 + c] = std::uint8_t(std::clamp(q, 0.0f, 255.0f) + 0.5f);
+            }
+    });
+    return out;
+}
+
+// The tiles of one level (row-major), each a JPEG, encoded on exec's threads.
+std::vector<std::vector<std::uint8_t>> encodeTiles(const std::vector<std::uint8_t>& bytes, const detail::PyramidLevel& L,
+                                                   int tileSize, int quality, const Exec& exec) {
+    std::vector<std::vector<std::uint8_t>> tiles(std::size_t(L.tilesX) * L.tilesY);
+    detail::parallelFor(std::int64_t(tiles.size()), 1, exec, [&](std::int64_t t0, std::int64_t t1) {
+        for (std::int64_t t = t0; t < t1; ++t) {
+            const int tx = int(t % L.tilesX), ty = int(t / L.tilesX);
+            const int x0 = tx * tileSize, y0 = ty * tileSize;
+            const int w = std::min(tileSize, L.width - x0), h = std::min(tileSize, L.height - y0);
+            tiles[std::size_t(t)] = detail::encodeRgbJpeg(bytes.data() + (std::size_t(y0) * L.width + x0) * 3, w, h,
+                                                          std::size_t(L.width) * 3, quality);
+        }
+    });
+    return tiles;
+}
+
+// Refuses a destination holding anything but a previous publication.
+void checkDestination(const fs::path& dest, const PublishOptions& o) {
+    std::error_code ec;
+    if (!fs::exists(dest, ec)) return;
+    if (!fs::is_directory(dest, ec)) throw Error("exists and is not a folder; refusing to replace it", dest.string());
+    for (const fs::directory_entry& e : fs::directory_iterator(dest)) {
+        const std::string name = e.path().filename().string();
+        if (!detail::isWebPublicationName(name, o.extraNames))
+            throw Error("holds '" + name + "', which is not part of a web RTI publication; refusing to replace it",
+                        dest.string());
+    }
+}
+
+class Staging {
+public:
+    explicit Staging(const fs::path& dest) : dest_(dest) {
+        const std::string tag = "." + dest.filename().string() + ".publishing." + std::to_string(::getpid());
+        path_ = (dest.parent_path().empty() ? fs::path(".") : dest.parent_path()) / tag;
+        fs::remove_all(path_);
+        fs::create_directories(path_);
+    }
+    ~Staging() {
+        std::error_code ec;
+        if (!committed_) fs::remove_all(path_, ec);
+    }
+    const fs::path& path() const { return path_; }
+    void commit() {
+        std::error_code ec;
+        fs::path old;
+        if (fs::exists(dest_, ec)) {
+            old = path_;
+            old += ".old";
+            fs::remove_all(old, ec);
+            fs::rename(dest_, old);
+        }
+        try {
+            fs::rename(path_, dest_);
+        } catch (...) {
+            if (!old.empty()) fs::rename(old, dest_, ec);  // put the previous publication back
+            throw;
+        }
+        committed_ = true;
+        if (!old.empty()) fs::remove_all(old, ec);
+    }
+
+private:
+    fs::path dest_, path_;
+    bool committed_ = false;
+};
+
+}  // namespace
+
+void publishWebRti(const WebRti& web, const std::string& dir, const PublishOptions& o, const Exec& exec) {
+    if (o.quality < 1 || o.quality > 100) throw Error("JPEG quality must be in 1..100", {}, "quality");
+    if (o.tileSize < 16 || o.tileSize > 8192) throw Error("tile size must be in 16..8192", {}, "tileSize");
+    if (web.width < 1 || web.height < 1 || web.nplanes < 1 ||
+        web.planes.size() != std::size_t(web.nplanes) * web.pixelCount() ||
+        web.scale.size() != std::size_t(web.nplanes))
+        throw Error("malformed web RTI (sizes disagree)", dir, "planes");
+    const bool tiled = o.layout != WebLayout::Image;
+    if (tiled && 2 * std::max(web.width, web.height) <= o.tileSize)
+        throw Error("the image fits in half a tile: OpenLIME counts no level; use --layout image or a smaller tile size",
+                    dir, "tileSize");
+    const fs::path dest(dir);
+    checkDestination(dest, o);
+
+    std::vector<float> scale, bias;
+    chooseQuantisation(web, scale, bias);
+    const int jpegs = web.jpegCount();
+    const int images = jpegs + (o.normals ? 1 : 0);
+    const std::vector<float> normals = o.normals ? webNormals(web, exec) : std::vector<float>();
+    const int levels = tiled ? detail::webLevelCount(web.width, web.height, o.tileSize) : 1;
+    const std::vector<detail::PyramidLevel> pyramid =
+        detail::webPyramid(web.width, web.height, tiled ? o.tileSize : std::max(web.width, web.height), levels);
+
+    Staging staging(dest);
+    const fs::path& out = staging.path();
+    // Per image, per tile (level-major): the JPEG bytes.
+    std::vector<std::vector<std::vector<std::uint8_t>>> tiles(static_cast<std::size_t>(images));
+    for (int j = 0; j < images; ++j) {
+        const bool isNormals = j == jpegs;
+        const std::string name = isNormals ? "normals" : "plane_" + std::to_string(j);
+        LevelImage img;
+        img.width = web.width;
+        img.height = web.height;
+        img.px.assign(web.pixelCount() * 3, 0.0f);
+        float s[3] = {1, 1, 1}, b[3] = {0, 0, 0};
+        for (int c = 0; c < 3; ++c) {
+            const int p = 3 * j + c;
+            if (isNormals) {
+                s[c] = 2.0f, b[c] = 0.5f;  // (n + 1) / 2 onto 0..255
+                for (std::size_t k = 0; k < web.pixelCount(); ++k) img.px[k * 3 + c] = normals[k * 3 + c];
+            } else if (p < web.nplanes) {
+                s[c] = scale[std::size_t(p)], b[c] = bias[std::size_t(p)];
+                const float* v = web.plane(p);
+                for (std::size_t k = 0; k < web.pixelCount(); ++k) img.px[k * 3 + c] = v[k];
+            }
+        }
+        std::vector<std::vector<std::vector<std::uint8_t>>> byLevel(static_cast<std::size_t>(levels));
+        for (int l = levels - 1; l >= 0; --l) {
+            const std::vector<std::uint8_t> bytes = quantise(img, s, b, exec);
+            if (!tiled) {
+                byLevel[0].push_back(detail::encodeRgbJpeg(bytes.data(), img.width, img.height,
+                                                           std::size_t(img.width) * 3, o.quality));
+            } else {
+                byLevel[std::size_t(l)] = encodeTiles(bytes, pyramid[std::size_t(l)], o.tileSize, o.quality, exec);
+                if (l > 0) img = halve(img, exec);
+            }
+        }
+        for (auto& lv : byLevel)
+            for (auto& t : lv) tiles[std::size_t(j)].push_back(std::move(t));
+
+        switch (o.layout) {
+        case WebLayout::Image: {
+            const fs::path p = out / (name + ".jpg");
+            std::ofstream f(p, std::ios::binary);
+            writeBytes(f, tiles[std::size_t(j)][0], p);
+            break;
+        }
+        case WebLayout::DeepZoom: {
+            writeText(out / (name + ".dzi"),
+                      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<Image xmlns=\"http://schemas.microsoft.com/deepzoom/2008\"\n"
+                      "  Format=\"jpg\"\n  Overlap=\"0\"\n  TileSize=\"" + std::to_string(o.tileSize) + "\">\n  <Size Width=\"" +
+                          std::to_string(web.width) + "\" Height=\"" + std::to_string(web.height) + "\"/>\n</Image>\n");
+            for (int l = 0; l < levels; ++l) {
+                const detail::PyramidLevel& L = pyramid[std::size_t(l)];
+                const fs::path ld = out / (name + "_files") / std::to_string(l);
+                fs::create_directories(ld);
+                for (int y = 0; y < L.tilesY; ++y)
+                    for (int x = 0; x < L.tilesX; ++x) {
+                        const fs::path p = ld / (std::to_string(x) + "_" + std::to_string(y) + ".jpg");
+                        std::ofstream f(p, std::ios::binary);
+                        writeBytes(f, tiles[std::size_t(j)][L.firstTile + std::size_t(y) * L.tilesX + x], p);
+                    }
+            }
+            break;
+        }
+        case WebLayout::TarZoom: {
+            const fs::path p = out / (name + ".tzb");
+            std::ofstream f(p, std::ios::binary);
+            std::string offsets = "0";
+            std::uint64_t at = 0;
+            for (const auto& t : tiles[std::size_t(j)]) {
+                writeBytes(f, t, p);
+                at += t.size();
+                offsets += "," + std::to_string(at);
+            }
+            f.close();
+            if (!f) throw Error("cannot write", p.string());
+            writeText(out / (name + ".tzi"), "{\"tilesize\": " + std::to_string(o.tileSize) +
+                                                 ", \"overlap\": 0, \"format\": \"jpg\", \"offsets\": [" + offsets +
+                                                 "], \"width\": " + std::to_string(web.width) + ", \"height\": " +
+                                                 std::to_string(web.height) + ", \"nlevels\": " + std::to_string(levels) + "}\n");
+            break;
+        }
+        case WebLayout::ITarZoom: break;  // written once every image is encoded
+        }
+        if (o.layout != WebLayout::ITarZoom) tiles[std::size_t(j)].clear();
+    }
+    if (o.layout == WebLayout::ITarZoom) {
+        const fs::path p = out / "planes.tzb";
+        std::ofstream f(p, std::ios::binary);
+        std::string offsets = "0";
+        std::uint64_t at = 0;
+        const std::size_t count = detail::webTileCount(pyramid);
+        for (std::size_t t = 0; t < count; ++t)
+            for (int j = 0; j < images; ++j) {
+                writeBytes(f, tiles[std::size_t(j)][t], p);
+                at += tiles[std::size_t(j)][t].size();
+                offsets += "," + std::to_string(at);
+            }
+        f.close();
+        if (!f) throw Error("cannot write", p.string());
+        writeText(out / "planes.tzi", "{\"tilesize\": " + std::to_string(o.tileSize) +
+                                          ", \"overlap\": 0, \"format\": \"jpg\", \"mode\": \"interleaved\", \"stride\": " +
+                                          std::to_string(images) + ", \"offsets\": [" + offsets + "], \"width\": " +
+                                          std::to_string(web.width) + ", \"height\": " + std::to_string(web.height) +
+                                          ", \"nlevels\": " + std::to_string(levels) + "}\n");
+    }
+    writeText(out / "info.json", infoJson(web, scale, bias, o.quality, o.normals));
+    if (o.addFiles) o.addFiles(out.string());
+    staging.commit();
+}
+
+}  // namespace ptm
