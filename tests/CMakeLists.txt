@@ -33,6 +33,9 @@ foreach(concept model format relight fit basis synth search render)
   ptmkit_add_test_suite(${concept} LABELS core)
 endforeach()
 
+# The web RTI suite's OpenLIME reference decodes the plane JPEGs itself (libjpeg).
+ptmkit_add_test_suite(web LABELS core LIBS JPEG::JPEG)
+
 # The fitting suite decodes the real PNG captures with ptmkit::photo_io (core itself has no PNG).
 if(TARGET test_fit AND TARGET ptmkit::photo_io)
   target_link_libraries(test_fit PRIVATE ptmkit::photo_io Eigen3::Eigen)

@@ -99,9 +99,13 @@ bool encodeImpl(const std::uint8_t* pixels, int width, int height, std::size_t r
     cinfo.in_color_space = JCS_RGB;
     jpeg_set_defaults(&cinfo);
     jpeg_set_quality(&cinfo, quality, TRUE);
-    for (int c = 0; c < 3; ++c) {  // 4:4:4: each channel is a plane of its own
+    // Each channel is a plane of its own: no chroma subsampling (4:4:4), and the luminance
+    // table for all three components (the chroma table is coarser, made for the eye, and the
+    // colour transform spreads each plane's error over the three).
+    for (int c = 0; c < 3; ++c) {
         cinfo.comp_info[c].h_samp_factor = 1;
         cinfo.comp_info[c].v_samp_factor = 1;
+        cinfo.comp_info[c].quant_tbl_no = 0;
     }
     cinfo.dct_method = JDCT_ISLOW;
     jpeg_start_compress(&cinfo, TRUE);

@@ -16,7 +16,8 @@ void decodeRgbJpeg(std::span<const std::uint8_t> stream, int width, int height, 
 /// Reads the size of a JPEG from its header only. Throws ptm::Error naming `file`.
 void rgbJpegSize(std::span<const std::uint8_t> stream, int& width, int& height, const std::string& file);
 /// Encodes width x height RGB pixels (rowStride bytes apart) as a baseline YCbCr 4:4:4 JPEG
-/// (no chroma subsampling: the channels are independent planes) of `quality`.
+/// of `quality`, every component quantised with the luminance table (the channels are
+/// independent planes, not a photo's colour).
 std::vector<std::uint8_t> encodeRgbJpeg(const std::uint8_t* pixels, int width, int height, std::size_t rowStride,
                                         int quality);
 
