@@ -56,9 +56,13 @@ set(_suites usage info relight normals albedo convert formats atomic startup rea
 set(_pipeline_suites fit lights synth demo view pipeline_realdata)
 # test_safety.py: inputs are never outputs, corrupt photos, interrupted writes (docs/cli.md).
 set(_safety_suites safety safety_realdata interrupt interrupt_long)
-foreach(suite ${_suites} ${_pipeline_suites} ${_safety_suites})
+# test_web.py: ptmkit publish and the commands on web RTI folders.
+set(_web_suites web web_realdata)
+foreach(suite ${_suites} ${_pipeline_suites} ${_safety_suites} ${_web_suites})
   set(_script test_cli.py)
-  if(suite IN_LIST _pipeline_suites)
+  if(suite IN_LIST _web_suites)
+    set(_script test_web.py)
+  elseif(suite IN_LIST _pipeline_suites)
     set(_script test_pipeline.py)
   elseif(suite IN_LIST _safety_suites)
     set(_script test_safety.py)
