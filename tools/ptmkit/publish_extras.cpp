@@ -1,10 +1,21 @@
 // What the ptmkit tool adds to every web RTI publication besides the core's files. The viewer
-// adds its index.html here (ptm::PublishOptions::addFiles and extraNames).
+// adds its index.html here (ptm::PublishOptions::addFiles and extraNames): the 2D page, which
+// finds the layout from the planes written beside it.
 #include "cli.hpp"
 #include "ptm/web_rti.hpp"
+#ifdef PTMKIT_HAVE_VIEWER
+#include "viewer/web_page.hpp"
+#endif
 
 namespace ptmkit {
 
-ptm::PublishOptions publicationExtras(const Args&) { return {}; }
+ptm::PublishOptions publicationExtras(const Args&) {
+    ptm::PublishOptions o;
+#ifdef PTMKIT_HAVE_VIEWER
+    o.addFiles = [](const std::string& stagingDir) { viewer::writeWebViewerPage(stagingDir); };
+    o.extraNames = {"index.html"};
+#endif
+    return o;
+}
 
 }  // namespace ptmkit
