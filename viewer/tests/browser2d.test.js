@@ -1,8 +1,9 @@
 // Browser tests of the viewer's 2D mode: web RTI folders (info.json + JPEG planes) served by
-// `ptmkit view DIR --serve 0` (the page from memory, the planes from the folder), rendered by
-// headless Chromium (SwiftShader WebGL2) and driven by playwright-core. Folders: synthetic ones
-// from viewer_web_fixture in every layout (one 8192 x 8192), and the real relight folders of
-// $PTMKIT_TEST_DATA/web when present. Checked: the first view fetches exactly the tiles it
+// `ptmkit view DIR --serve 0` (the page from memory, the planes from the folder) or, for
+// publications, their own index.html from a plain static server; rendered by headless Chromium
+// (SwiftShader WebGL2) and driven by playwright-core. Folders: `ptmkit publish` of a synthetic PTM
+// in every layout, synthetic tarzoom folders from viewer_web_fixture (one 8192 x 8192), and the
+// real relight folders of $PTMKIT_TEST_DATA/web when present. Checked: the first view fetches exactly the tiles it
 // shows, and at 1:1 the canvas equals the CPU relighting of the decoded planes with OpenLIME's
 // formulas (computed here in float64 from the same JPEG bytes) and, where `ptmkit relight`
 // reads web folders, `ptmkit relight` of the folder.
@@ -11,11 +12,12 @@ const { test, before, after } = require("node:test");
 const assert = require("node:assert/strict");
 const { execFileSync, spawn, spawnSync } = require("node:child_process");
 const fs = require("node:fs");
+const http = require("node:http");
 const path = require("node:path");
 const { chromium } = require("playwright-core");
 const W = require("../webrti.js");
 
-const PTMKIT = process.env.PTMKIT, WEB_FIXTURE = process.env.VIEWER_WEB_FIXTURE;
+const PTMKIT = process.env.PTMKIT, FIXTURE = process.env.VIEWER_FIXTURE, WEB_FIXTURE = process.env.VIEWER_WEB_FIXTURE;
 const WORK = path.join(process.env.VIEWER_WORKDIR, "web"), CHROMIUM = process.env.PTMKIT_CHROMIUM || "/usr/bin/chromium";
 const ARTIFACTS = path.join(WORK, "artifacts");
 const DATA = process.env.PTMKIT_TEST_DATA || process.env.PTMKIT_TEST_DATA_FALLBACK || "";
@@ -36,6 +38,26 @@ function serve(dir) {
     });
     proc.on("exit", (code) => reject(new Error("ptmkit view --serve exited with " + code + ": " + text)));
     servers.push(proc);
+  });
+}
+
+// A plain static file server with byte ranges, as common servers have: a publication's own
+// index.html must work from any of them (not only from ptmkit view).
+function serveStatic(dir) {
+  return new Promise((resolve) => {
+    const server = http.createServer((req, res) => {
+      let file = path.join(dir, decodeURIComponent(new URL(req.url, "http://x").pathname));
+      if (file.endsWith("/")) file += "index.html";
+      if (!file.startsWith(dir) || !fs.existsSync(file) || !fs.statSync(file).isFile()) return res.writeHead(404).end();
+      const size = fs.statSync(file).size, m = /^bytes=(\d+)-(\d*)$/.exec(req.headers.range || "");
+      const type = { ".html": "text/html", ".json": "application/json", ".jpg": "image/jpeg" }[path.extname(file)] || "application/octet-stream";
+      if (!m) return res.writeHead(200, { "Content-Type": type, "Content-Length": size }), fs.createReadStream(file).pipe(res);
+      const start = +m[1], end = m[2] ? Math.min(+m[2], size - 1) : size - 1;
+      res.writeHead(206, { "Content-Type": type, "Content-Length": end - start + 1, "Content-Range": `bytes ${start}-${end}/${size}` });
+      fs.createReadStream(file, { start, end }).pipe(res);
+    });
+    server.listen(0, "127.0.0.1", () => resolve("http://127.0.0.1:" + server.address().port + "/"));
+    servers.push({ kill: () => server.close() });
   });
 }
 
@@ -181,8 +203,8 @@ function cliRelight(dir, light, tag) {
 
 const LIGHT = [0.3, 0.4, Math.sqrt(1 - 0.25)];
 
-async function checkFolder(dir, layout, tag, { center, viewport = VIEWPORT, lights = [LIGHT], modes = [] } = {}) {
-  const base = await serve(dir);
+async function checkFolder(dir, layout, tag, { center, viewport = VIEWPORT, lights = [LIGHT], modes = [], own = false } = {}) {
+  const base = own ? await serveStatic(dir) : await serve(dir);
   const info = W.parseInfo(JSON.parse(fs.readFileSync(path.join(dir, "info.json"), "utf8")));
   // The .tzi offsets, to name each range request by its tile.
   const offsets = {};
@@ -273,14 +295,33 @@ test("info.json: bad fields are refused by name", () => {
   assert.throws(() => W.pyramid(100, 100, 0), /tile size/);
 });
 
-test("deepzoom, tarzoom, itarzoom and image folders: first view's tiles, 1:1 pixels", async () => {
+// `ptmkit publish` of a synthetic bumpy PTM in LAYOUT, kept between runs.
+function publish(name, w, h, layout) {
+  const dir = path.join(WORK, name), stamp = path.join(WORK, name + ".complete");
+  if (!fs.existsSync(stamp)) {
+    const ptm = path.join(WORK, `bumpy-${w}x${h}.ptm`);
+    if (!fs.existsSync(ptm)) execFileSync(FIXTURE, ["make", ptm, String(w), String(h), "lrgb"]);
+    fs.rmSync(dir, { recursive: true, force: true });
+    execFileSync(PTMKIT, ["publish", ptm, "-o", dir, "--layout", layout, "--quiet"]);
+    fs.writeFileSync(stamp, "");
+  }
+  return dir;
+}
+
+test("ptmkit publish in every layout: its own index.html from a plain server, first view's tiles, 1:1 pixels", async () => {
   for (const layout of ["deepzoom", "tarzoom", "itarzoom", "image"]) {
     const small = layout === "image";
-    const dir = makeFolder("small-" + layout, small ? 640 : 1500, small ? 480 : 1100, layout);
-    await checkFolder(dir, layout, "small-" + layout, { center: small ? undefined : [700.5, 420],
-                                                      lights: layout === "tarzoom" ? [LIGHT, [-0.5, 0.1, 0.86]] : [LIGHT],
-                                                      modes: layout === "deepzoom" ? W.MODES : [] });
+    const dir = publish("published-" + layout, small ? 640 : 1500, small ? 480 : 1100, layout);
+    assert.ok(fs.existsSync(path.join(dir, "index.html")), "publish wrote index.html");
+    await checkFolder(dir, layout, "published-" + layout, {
+      own: true, center: small ? undefined : [700.5, 420],
+      lights: layout === "tarzoom" ? [LIGHT, [-0.5, 0.1, 0.86]] : [LIGHT], modes: layout === "deepzoom" ? W.MODES : [] });
   }
+});
+
+test("synthetic tarzoom folder (an independent writer of OpenLIME's layout)", async () => {
+  const dir = makeFolder("small-tarzoom", 1500, 1100, "tarzoom");
+  await checkFolder(dir, "tarzoom", "fixture-tarzoom", { center: [700.5, 420] });
 });
 
 // Long (CTest viewer_browser_long, label long): making the folder takes most of the time.
@@ -307,7 +348,7 @@ test("real relight folders (coin PTM and HSH, image layout)", async (t) => {
 });
 
 test("interaction: drag pans and fetches the new tiles, wheel zooms, shift-drag moves the light", async () => {
-  const dir = makeFolder("small-deepzoom", 1500, 1100, "deepzoom");
+  const dir = publish("published-deepzoom", 1500, 1100, "deepzoom");
   const base = await serve(dir);
   const page = await open(base + "?zoom=1&center=700,500");
   const before = await page.evaluate(() => ({ view: window.ptmViewer2d.view(), light: window.ptmViewer2d.state.light }));
@@ -334,6 +375,9 @@ test("interaction: drag pans and fetches the new tiles, wheel zooms, shift-drag 
 test("ptmkit view DIR writes the same page it serves, and refuses to replace a foreign index.html", async () => {
   const dir = makeFolder("small-itarzoom", 1500, 1100, "itarzoom");
   execFileSync(PTMKIT, ["view", dir, "--quiet"]);
+  // The page publish writes is this very page.
+  const published = publish("published-itarzoom", 1500, 1100, "itarzoom");
+  assert.equal(fs.readFileSync(path.join(published, "index.html"), "utf8"), fs.readFileSync(path.join(dir, "index.html"), "utf8"));
   const written = fs.readFileSync(path.join(dir, "index.html"), "utf8");
   assert.match(written, /window\.PTM_WEB_LAYOUT = "itarzoom"/);
   assert.doesNotMatch(written, /<script src=|https?:\/\//, "self-contained: no external scripts or URLs");
