@@ -55,7 +55,7 @@ add_executable(viewer_fixture tests/fixture.cpp)
 target_link_libraries(viewer_fixture PRIVATE ptmkit::core ptmkit_warnings)
 # The 2D mode's tests: synthetic web RTI folders in every layout, of any size.
 add_executable(viewer_web_fixture tests/web_fixture.cpp)
-target_link_libraries(viewer_web_fixture PRIVATE JPEG::JPEG ptmkit_warnings)
+target_link_libraries(viewer_web_fixture PRIVATE ptmkit::core JPEG::JPEG ptmkit_warnings)
 add_test(NAME viewer_browser
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_browser_tests.sh
           $<TARGET_FILE:ptmkit> $<TARGET_FILE:viewer_fixture> ${CMAKE_CURRENT_BINARY_DIR}/browser

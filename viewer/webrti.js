@@ -56,16 +56,17 @@
       info.nplanes = json.nplanes;
     }
     positiveInt(info.nplanes, "nplanes", MAX_PLANES);
-    if (info.nplanes % 3) fail("nplanes", info.nplanes + " is not a multiple of 3 (three planes per JPEG)");
-    info.njpegs = info.nplanes / 3;
+    info.njpegs = Math.ceil(info.nplanes / 3);  // three planes per JPEG, the last one's unused channels zero
     const material = Array.isArray(json.materials) ? json.materials[0] : undefined;
     if (!material || typeof material !== "object") fail("materials[0]", "missing");
-    info.scale = finiteArray(material.scale, "materials[0].scale", info.nplanes);
-    info.bias = finiteArray(material.bias, "materials[0].bias", info.nplanes);
+    // Padded to whole JPEGs: a channel without a plane dequantises to 0.
+    const padded = (a) => a.concat(Array(3 * info.njpegs - a.length).fill(0));
+    info.scale = padded(finiteArray(material.scale, "materials[0].scale", info.nplanes));
+    info.bias = padded(finiteArray(material.bias, "materials[0].bias", info.nplanes));
     info.normals = !!json.normals;
     info.pixelSizeInMM = typeof json.pixelSizeInMM === "number" ? json.pixelSizeInMM : 0;
 
-    const planesPerColour = info.colorspace === "lrgb" ? info.nplanes - 3 : info.nplanes / 3;
+    const planesPerColour = info.colorspace === "lrgb" ? info.nplanes - 3 : info.nplanes / 3;  // rgb: whole terms
     if (info.type === "ptm" || info.type === "hsh" || info.type === "sh") {
       if (!["rgb", "lrgb"].includes(info.colorspace))
         fail("colorspace", info.type + " folders are rgb or lrgb, not " + info.colorspace);
@@ -170,12 +171,12 @@
   // three), or per PCA plane + 1 (rbf/bilinear: the basis combined over the light's weights).
   function lightWeights(info, v) {
     if (info.type === "ptm" || info.type === "hsh" || info.type === "sh") {
-      const b = termWeights(info.type, v), out = new Float32Array(3 * (info.nplanes + 1));
+      const b = termWeights(info.type, v), out = new Float32Array(3 * (3 * info.njpegs + 1));
       for (let t = 0; t < info.terms; ++t) out[3 * t] = out[3 * t + 1] = out[3 * t + 2] = b[t];
       return out;
     }
     const w = info.type === "rbf" ? rbfWeights(info, v) : bilinearWeights(info, v);
-    const out = new Float32Array(3 * (info.nplanes + 1));
+    const out = new Float32Array(3 * (3 * info.njpegs + 1));  // padded planes weigh 0
     for (let p = 0; p <= info.nplanes; ++p)
       for (let k = 0; k < 3; ++k) {
         let sum = 0;
@@ -225,7 +226,7 @@
   function fragmentSource(info, mode) {
     let s = "#version 300 es\nprecision highp float;\nprecision highp int;\n";
     const estimated = mode !== "default" && !info.normals;  // normals from three relit images
-    s += `#define NP1 ${info.nplanes + 1}\n#define NJ ${info.njpegs}\n`;
+    s += `#define NP1 ${3 * info.njpegs + 1}\n#define NJ ${info.njpegs}\n`;
     s += "in vec2 v_texcoord;\nout vec4 outColor;\n";
     for (let j = 0; j < info.njpegs; ++j) s += `uniform sampler2D plane${j};\n`;
     if (mode !== "default" && info.normals) s += "uniform sampler2D normals;\n";

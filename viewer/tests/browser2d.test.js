@@ -119,7 +119,8 @@ async function compareOneToOne(page, tag, cliReference) {
     const v = window.ptmViewer2d, view = v.view(), info = v.info, gl = v.gl;
     const out = new Uint8Array(view.width * view.height * 3), mask = new Uint8Array(view.width * view.height);
     const w = window.PtmWebRti.lightWeights(info, v.state.light);
-    for (const tile of v.neededTiles()) {
+    const cpu = info.colorspace === "rgb" || info.colorspace === "lrgb";  // the PCA ones: ptmkit relight only
+    for (const tile of cpu ? v.neededTiles() : []) {
       const blobs = await v.source.fetchTile(tile);
       const planes = [];
       for (const blob of blobs.slice(0, info.njpegs)) {
@@ -172,11 +173,13 @@ async function compareOneToOne(page, tag, cliReference) {
       for (let x = 0; x < view.width; ++x)
         for (let k = 0; k < 3; ++k) canvasRgb[(y * view.width + x) * 3 + k] = pixels[((view.height - 1 - y) * view.width + x) * 4 + k];
     for (let i = 0; i < canvasRgb.length; i += 0x8000) b64 += String.fromCharCode(...canvasRgb.subarray(i, i + 0x8000));
-    return { max, mean: sum / Math.max(1, n), covered: n / 3, view, canvas: btoa(b64) };
+    return { cpu, max, mean: sum / Math.max(1, n), covered: n / 3, view, canvas: btoa(b64) };
   });
-  console.log(`  ${tag}: canvas vs CPU (OpenLIME formulas): max ${result.max}, mean ${result.mean.toFixed(4)} over ${result.covered} pixels`);
-  assert.ok(result.covered > 0, tag + ": the image covers no canvas pixel");
-  assert.ok(result.max <= MAX_LEVELS, `${tag}: canvas vs CPU max ${result.max} > ${MAX_LEVELS}`);
+  if (result.cpu) {
+    console.log(`  ${tag}: canvas vs CPU (OpenLIME formulas): max ${result.max}, mean ${result.mean.toFixed(4)} over ${result.covered} pixels`);
+    assert.ok(result.covered > 0, tag + ": the image covers no canvas pixel");
+    assert.ok(result.max <= MAX_LEVELS, `${tag}: canvas vs CPU max ${result.max} > ${MAX_LEVELS}`);
+  } else assert.ok(cliReference, tag + ": a PCA folder needs the ptmkit relight reference");
   if (cliReference) {
     const ref = readPpm(cliReference), v = result.view, canvas = Buffer.from(result.canvas, "base64");
     let max = 0, n = 0;
@@ -185,6 +188,7 @@ async function compareOneToOne(page, tag, cliReference) {
         for (let k = 0; k < 3; ++k, ++n)
           max = Math.max(max, Math.abs(canvas[(y * v.width + x) * 3 + k] - ref.data[((y - v.top) * ref.width + x - v.left) * 3 + k]));
     console.log(`  ${tag}: canvas vs ptmkit relight: max ${max} over ${n / 3} pixels`);
+    assert.ok(n > 0, tag + ": the image covers no canvas pixel");
     assert.ok(max <= MAX_LEVELS, `${tag}: canvas vs ptmkit relight max ${max} > ${MAX_LEVELS}`);
   }
   return result;
@@ -322,6 +326,16 @@ test("ptmkit publish in every layout: its own index.html from a plain server, fi
 test("synthetic tarzoom folder (an independent writer of OpenLIME's layout)", async () => {
   const dir = makeFolder("small-tarzoom", 1500, 1100, "tarzoom");
   await checkFolder(dir, "tarzoom", "fixture-tarzoom", { center: [700.5, 420] });
+});
+
+test("every type and colorspace (ptm rgb, hsh lrgb, sh rgb, rbf and bilinear in mrgb and mycc) against ptmkit relight", async () => {
+  const root = path.join(WORK, "types");
+  if (!fs.existsSync(path.join(root, "rbf_mycc", "info.json"))) execFileSync(WEB_FIXTURE, ["types", root]);
+  for (const name of fs.readdirSync(root).sort()) {
+    const dir = path.join(root, name);
+    await checkFolder(dir, "image", name, { viewport: { width: 200, height: 150 }, modes: W.MODES,
+                                            lights: [LIGHT, [-0.55, -0.2, Math.sqrt(1 - 0.55 * 0.55 - 0.04)]] });
+  }
 });
 
 // Long (CTest viewer_browser_long, label long): making the folder takes most of the time.

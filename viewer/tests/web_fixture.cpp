@@ -2,6 +2,8 @@
 // in relight's plane order, 3 JPEGs per pixel) in any layout and size, so the tests can open
 // large tiled publications without the source image they would need otherwise.
 //   viewer_web_fixture OUTDIR WIDTH HEIGHT image|deepzoom|tarzoom|itarzoom TILESIZE
+//   viewer_web_fixture types OUTROOT   (OUTROOT/TYPE_COLORSPACE, published by ptm::publishWebRti:
+//                                       every type and colorspace, PCA bases included)
 // The coefficients are an analytic relief sampled at each level's pixel centres (coarser levels
 // are the relief sampled coarser, which suffices for a viewer test). Layout rules as OpenLIME
 // reads them: level 0 one tile, each coarser level floor-halved, tiles numbered level by level
@@ -19,6 +21,8 @@
 #include <vector>
 
 #include <jpeglib.h>  // after <cstdio>: it uses size_t and FILE without including them
+
+#include "ptm/web_rti.hpp"
 
 namespace {
 
@@ -172,11 +176,67 @@ void writeFolder(const fs::path& dir, int W, int H, const std::string& layout, i
     }
 }
 
+// A web RTI of `type` in `cs`: planes of soft stripes, and for the PCA types capture lights on
+// two rings and a basis of bytes from a fixed-seed generator (mean bytes near mid-grey).
+ptm::WebRti typedWeb(ptm::WebType type, ptm::WebColourspace cs, int nplanes, int w, int h) {
+    ptm::WebRti web;
+    web.width = w, web.height = h, web.type = type, web.colourspace = cs, web.nplanes = nplanes;
+    web.scale.assign(std::size_t(nplanes), 1.0f);
+    web.bias.assign(std::size_t(nplanes), 0.0f);
+    web.planes.resize(std::size_t(nplanes) * web.pixelCount());
+    for (int p = 0; p < nplanes; ++p)
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const double base = p < 3 ? 0.55 : 0.15 * std::cos(0.7 * p);
+                web.plane(p)[std::size_t(y) * std::size_t(w) + std::size_t(x)] =
+                    float(base + 0.18 * std::sin(0.09 * (p + 1) * x + 0.05 * (p + 2) * y + p));
+            }
+    for (int i = 0; i < 16; ++i) {
+        const double r = i < 8 ? 0.35 : 0.75, phi = i * std::numbers::pi / 4 + (i < 8 ? 0 : 0.4);
+        web.lights.insert(web.lights.end(), {float(r * std::cos(phi)), float(r * std::sin(phi)), float(std::sqrt(1 - r * r))});
+    }
+    if (cs == ptm::WebColourspace::Mrgb || cs == ptm::WebColourspace::Mycc) {
+        if (type == ptm::WebType::Bilinear) web.resolution = 6;
+        web.range.assign(std::size_t(nplanes), 250.0f);
+        const std::size_t dims = std::size_t(web.dimensions());
+        unsigned state = 12345;
+        for (std::size_t o = 0; o < (std::size_t(nplanes) + 1) * dims * 3; ++o) {
+            state = state * 1103515245u + 12345u;
+            const int byte = int((state >> 16) & 255u);
+            const bool mean = o < dims * 3;
+            web.basis.push_back(mean ? float(110 + byte % 40) / 255.0f : (float(byte) - 127.0f) / web.range[o / (dims * 3) - 1]);
+        }
+    }
+    if (cs == ptm::WebColourspace::Mycc) web.yccPlanes = {2, 2, nplanes - 4};
+    return web;
+}
+
+void writeTypes(const fs::path& root) {
+    struct Case {
+        ptm::WebType type;
+        ptm::WebColourspace cs;
+        int nplanes;
+    };
+    const Case cases[] = {{ptm::WebType::Ptm, ptm::WebColourspace::Rgb, 18},     {ptm::WebType::Hsh, ptm::WebColourspace::Lrgb, 12},
+                          {ptm::WebType::Sh, ptm::WebColourspace::Rgb, 27},      {ptm::WebType::Rbf, ptm::WebColourspace::Mrgb, 9},
+                          {ptm::WebType::Bilinear, ptm::WebColourspace::Mrgb, 8}, {ptm::WebType::Rbf, ptm::WebColourspace::Mycc, 10},
+                          {ptm::WebType::Bilinear, ptm::WebColourspace::Mycc, 9}};
+    for (const Case& c : cases) {
+        const fs::path dir = root / (std::string(ptm::webTypeName(c.type)) + "_" + ptm::webColourspaceName(c.cs));
+        fs::remove_all(dir);
+        ptm::publishWebRti(typedWeb(c.type, c.cs, c.nplanes, 160, 120), dir.string());
+    }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
     try {
         const std::vector<std::string> a(argv + 1, argv + argc);
+        if (a.size() == 2 && a[0] == "types") {
+            writeTypes(a[1]);
+            return 0;
+        }
         const bool known = a.size() == 5 && (a[3] == "image" || a[3] == "deepzoom" || a[3] == "tarzoom" || a[3] == "itarzoom");
         if (!known) {
             std::fprintf(stderr, "usage: viewer_web_fixture OUTDIR WIDTH HEIGHT image|deepzoom|tarzoom|itarzoom TILESIZE\n");
