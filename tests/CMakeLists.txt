@@ -33,6 +33,9 @@ foreach(concept model format relight fit basis synth search render material)
   ptmkit_add_test_suite(${concept} LABELS core)
 endforeach()
 
+# The web RTI suite's OpenLIME reference decodes the plane JPEGs itself (libjpeg).
+ptmkit_add_test_suite(web LABELS core LIBS JPEG::JPEG)
+
 if(TARGET test_material)
   target_link_libraries(test_material PRIVATE Eigen3::Eigen)
 endif()
