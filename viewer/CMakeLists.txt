@@ -10,6 +10,7 @@ set(PTMKIT_VIEWER_ASSETS
   ${CMAKE_CURRENT_SOURCE_DIR}/index.html
   ${CMAKE_CURRENT_SOURCE_DIR}/viewer.js
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/material.js
   ${CMAKE_CURRENT_SOURCE_DIR}/meshes.js
   ${CMAKE_CURRENT_SOURCE_DIR}/png.js)
 set(_assets_cpp ${CMAKE_CURRENT_BINARY_DIR}/viewer_assets.cpp)

@@ -5,6 +5,8 @@
 //   repeat=N  view=flat  split=F (0..1, the PTM's share of the canvas; the rest shows the
 //   conventional texture)  bake=x,y,z (the conventional texture's light)  rotate=yaw,pitch
 //   (degrees)  animate=1  gain= kd= ks= exp= (mode parameters)  maxtex=N (cap the texture size)
+//   compare=material (right of the split: the PTM's PBR maps shaded by material.js, not the
+//   conventional texture)
 // The page sets document.body.dataset.ready = "1" after its first frame (dataset.error on failure).
 (function () {
   "use strict";
@@ -67,6 +69,8 @@
     s.repeat = get("repeat", (t) => parseNumber(t, "repeat", 1, 1, 64, true)) ?? s.repeat;
     s.flat = get("view", (t) => parseChoice(t, "view", ["flat", "3d"], "3d") === "flat") ?? false;
     s.split = get("split", (t) => parseNumber(t, "split", 1, 0, 1, false)) ?? s.split;
+    s.compare = get("compare", (t) => parseChoice(t, "compare", ["conventional", "material"], "conventional")) ??
+                "conventional";
     s.animate = get("animate", (t) => t === "1" || t === "true") ?? false;
     s.gain = get("gain", (t) => parseNumber(t, "gain", 2, 0, 100, false)) ?? s.gain;
     s.kd = get("kd", (t) => parseNumber(t, "kd", 0.4, 0, 10, false)) ?? s.kd;
@@ -133,6 +137,10 @@
   async function loadTextures(meta) {
     const images = await Promise.all([...meta.layers.map((l) => fetchPng(l.url)), fetchPng(meta.normals.url)]);
     const normalsPng = images.pop();
+    const material = meta.material ? await fetchPng(meta.material.url) : null;
+    if (material && (material.width !== meta.width || material.height !== meta.height || material.channels !== 4 ||
+                     material.bitDepth !== 8))
+      throw new Error(meta.material.url + ": expected an 8-bit RGBA " + meta.width + "x" + meta.height + " image");
     images.forEach((img, i) => {
       if (img.width !== meta.width || img.height !== meta.height || img.channels !== 3 || img.bitDepth !== 8)
         throw new Error(meta.layers[i].url + ": expected an 8-bit RGB " + meta.width + "x" + meta.height + " image");
@@ -142,7 +150,7 @@
       throw new Error(meta.normals.url + ": expected a 16-bit RGB " + meta.width + "x" + meta.height + " image");
     const n = new Float32Array(normalsPng.data.length);
     for (let i = 0; i < n.length; ++i) n[i] = normalsPng.data[i] / 65535 * 2 - 1;
-    return { layers: images, normals: { width: meta.width, height: meta.height, channels: 3, data: n } };
+    return { layers: images, normals: { width: meta.width, height: meta.height, channels: 3, data: n }, material };
   }
 
   // ---- WebGL -------------------------------------------------------------------------------
@@ -276,10 +284,11 @@
 
       // Respect the GPU's texture size limit: halve until it fits (with a message).
       const limit = Math.min(gl.getParameter(gl.MAX_TEXTURE_SIZE), state.maxTexture);
-      let { layers, normals } = textures;
+      let { layers, normals, material } = textures;
       while (layers[0].width > limit || layers[0].height > limit) {
         layers = layers.map(halve);
         normals = renormalise(halve(normals));
+        if (material) material = halve(material);
       }
       this.width = layers[0].width;
       this.height = layers[0].height;
@@ -293,6 +302,13 @@
       this.exactNormals = n.exact;
       const fs = shaders.fragmentSource(meta, state.flat);
       this.program = link(gl, state.flat ? shaders.vertexFlat : shaders.vertex3d, fs);
+      // The material view (material.js): the PBR maps shaded on the same object, right of the split.
+      if (material && !state.flat) {
+        this.materialTex = PtmMaterial.upload(gl, material);
+        this.materialProgram = link(gl, shaders.vertex3d, PtmMaterial.fragment);
+      } else if (state.compare === "material") {
+        warn("compare=material: this file has no material maps (an HSH .rti, or a PTM that reflects no light)");
+      }
       if (state.flat) {
         this.emptyVao = gl.createVertexArray();
       } else {
@@ -306,7 +322,10 @@
       this.state.object = name;
       this.state.repeat = repeat;
       if (this.mesh) deleteMesh(this.gl, this.mesh);
-      this.mesh = uploadMesh(this.gl, this.program.program, makeMesh(name, this.meta.width / this.meta.height, repeat));
+      const mesh = makeMesh(name, this.meta.width / this.meta.height, repeat);
+      this.mesh = uploadMesh(this.gl, this.program.program, mesh);
+      if (this.materialMesh) deleteMesh(this.gl, this.materialMesh);
+      if (this.materialProgram) this.materialMesh = uploadMesh(this.gl, this.materialProgram.program, mesh);
       this.dirty = true;
     }
 
@@ -366,10 +385,34 @@
         gl.enable(gl.CULL_FACE);
         gl.bindVertexArray(this.mesh.vao);
         gl.drawElements(gl.TRIANGLES, this.mesh.count, gl.UNSIGNED_INT, 0);
+        if (s.compare === "material" && this.materialProgram && s.split < 1) this.renderMaterial(viewProj);
       }
       gl.bindVertexArray(null);
       this.frames++;
       this.dirty = false;
+    }
+
+    /** The material view over the canvas right of the split (the PTM's fragments stay left of it). */
+    renderMaterial(viewProj) {
+      const gl = this.gl, s = this.state, u = this.materialProgram.uniforms;
+      const x0 = Math.round(s.split * this.canvas.width);
+      gl.enable(gl.SCISSOR_TEST);
+      gl.scissor(x0, 0, this.canvas.width - x0, this.canvas.height);
+      gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
+      gl.useProgram(this.materialProgram.program);
+      gl.activeTexture(gl.TEXTURE1);
+      gl.bindTexture(gl.TEXTURE_2D, this.normals);
+      gl.activeTexture(gl.TEXTURE2);
+      gl.bindTexture(gl.TEXTURE_2D, this.materialTex);
+      gl.uniform1i(u.u_normals, 1);
+      gl.uniform1i(u.u_material, 2);
+      gl.uniform3fv(u.u_light, s.light);
+      gl.uniform3fv(u.u_camera, CAMERA);
+      gl.uniformMatrix4fv(u.u_model, false, rotation(s.rotate[0], s.rotate[1]));
+      gl.uniformMatrix4fv(u.u_viewProj, false, viewProj);
+      gl.bindVertexArray(this.materialMesh.vao);
+      gl.drawElements(gl.TRIANGLES, this.materialMesh.count, gl.UNSIGNED_INT, 0);
+      gl.disable(gl.SCISSOR_TEST);
     }
 
     /** Renders `count` frames back to back, waiting for each; returns milliseconds per frame. */

@@ -117,6 +117,7 @@ int runView(const Args& args) {
     if (!inlineTextures) {
         for (std::size_t l = 0; l < textures.layers.size(); ++l) written.push_back(layerName(l));
         written.push_back("normals.png");
+        if (!textures.material.empty()) written.push_back("material.png");
     }
     for (const viewer::Asset& a : viewer::webAssets()) written.push_back(a.name);
     for (const std::string& name : written) files.outputInFolder(out.string(), name, "--out", kFolderFileOutput);
@@ -141,8 +142,14 @@ int runView(const Args& args) {
         normalsUrl = viewer::pngDataUrl(normalsPng);
     else
         writeBytes(out / normalsUrl, normalsPng);
-    writeText(out / "ptm.js",
-              viewer::metadataScript(textures, fs::path(input).filename().string(), layerUrls, normalsUrl));
+    std::string materialUrl;  // base colour + roughness (RGBA), for the page's material view
+    if (!textures.material.empty()) {
+        auto materialPng = encodePng(textures.width, textures.height, 4, 8, textures.material.data());
+        materialUrl = inlineTextures ? viewer::pngDataUrl(materialPng) : "material.png";
+        if (!inlineTextures) writeBytes(out / materialUrl, materialPng);
+    }
+    writeText(out / "ptm.js", viewer::metadataScript(textures, fs::path(input).filename().string(), layerUrls,
+                                                     normalsUrl, materialUrl));
     for (const viewer::Asset& a : viewer::webAssets())
         writeBytes(out / a.name, std::vector<std::uint8_t>(a.data, a.data + a.size));
     if (!args.quiet()) std::printf("wrote the viewer of %s to %s\n", input.c_str(), out.string().c_str());
@@ -169,7 +176,8 @@ Command makeViewCommand() {
         "Writes DIR (default FILE-viewer) with index.html, the scripts and the coefficients as lossless\n"
         "PNG textures; everything is local, nothing is fetched from the network. Page parameters:\n"
         "?light=x,y,z&object=plane|sphere|cylinder|torus&mode=default|diffuse-gain|specular|normals\n"
-        "&repeat=N&split=F&view=flat (see viewer/README.md).",
+        "&repeat=N&split=F&compare=material&view=flat (see viewer/README.md; compare=material shows the\n"
+        "PTM's PBR maps, as ptmkit material makes them, right of the split).",
         {
             {"out", true, "folder to write (created; our files in it are replaced)", "DIR", 'o'},
             {"serve", true, "then serve DIR on 127.0.0.1:PORT until Ctrl-C (0 = any free port)", "PORT"},

@@ -338,6 +338,32 @@ test("the sphere differs from the conventional texture, and the split view shows
   for (const p of [ptmPage, conventional, split]) assert.deepEqual(p.errors, []), await p.close();
 });
 
+test("compare=material shades the PTM's PBR maps right of the split", async () => {
+  // material.js: base colour, roughness (material.png) and the normals on the same sphere. Left of
+  // the divider the PTM, right of it the material, each exactly as in its own full view; the
+  // material is lit in each fragment's tangent frame like the PTM.
+  const q = "?object=sphere&compare=material";
+  const ptmPage = await open(urls.bumpy + q + "&light=-0.6,0.5,0.62&split=1", { width: 640, height: 480 });
+  const matPage = await open(urls.bumpy + q + "&light=-0.6,0.5,0.62&split=0", { width: 640, height: 480 });
+  const split = await open(urls.bumpy + q + "&light=-0.6,0.5,0.62&split=0.5", { width: 640, height: 480 });
+  const a = await shot(ptmPage, "material-ptm"), m = await shot(matPage, "material-pbr");
+  const s = await shot(split, "material-split");
+  const row = (img, y, x0, x1) => img.data.subarray((y * img.width + x0) * 3, (y * img.width + x1) * 3);
+  assert.equal(diff(row(s, 240, 0, 318), row(a, 240, 0, 318)).max, 0);
+  assert.equal(diff(row(s, 240, 322, 640), row(m, 240, 322, 640)).max, 0);
+  const d = diff(a.data, m.data);
+  console.log(`  sphere PTM vs its material: mean diff ${d.mean.toFixed(2)}, max ${d.max}`);
+  assert.ok(d.mean > 0.5, "the material has its own shading");
+  const right = await open(urls.bumpy + q + "&light=0.8,0,0.6&split=0", { width: 600, height: 600 });
+  const left = await open(urls.bumpy + q + "&light=-0.8,0,0.6&split=0", { width: 600, height: 600 });
+  const imgR = await shot(right, "material-light-right"), imgL = await shot(left, "material-light-left");
+  const bands = (img) => [bandMean(img, 0.2, 0.35), bandMean(img, 0.65, 0.8)];
+  const r = bands(imgR), l = bands(imgL);
+  console.log(`  material bands (left, right): light right ${r.map((v) => v.toFixed(1))}, light left ${l.map((v) => v.toFixed(1))}`);
+  assert.ok(r[1] > 1.2 * l[1] && l[0] > 1.2 * r[0], "each side is brighter when the light faces it");
+  for (const p of [ptmPage, matPage, split, right, left]) assert.deepEqual(p.errors, []), await p.close();
+});
+
 test("every object renders, with repeat and each mode", async () => {
   for (const object of ["plane", "cylinder", "torus"]) {
     for (const mode of ["default", "specular"]) {

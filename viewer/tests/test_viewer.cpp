@@ -15,6 +15,7 @@
 
 #include "ptm/error.hpp"
 #include "ptm/format.hpp"
+#include "ptm/material.hpp"
 #include "ptm/relight.hpp"
 #include "ptm/rti.hpp"
 #include "viewer/static_server.hpp"
@@ -90,6 +91,23 @@ TEST(ViewerTextures, NormalsAreTheCpuNormalsIn16Bits) {
     const std::vector<float> n = ptm::computeNormals(p);
     ASSERT_EQ(t.normals.size(), n.size());
     for (std::size_t k = 0; k < n.size(); ++k) EXPECT_NEAR(t.normals[k] / 65535.0 * 2 - 1, n[k], 1.01 / 65535);  // half a step + float rounding
+}
+
+TEST(ViewerTextures, MaterialIsTheCoresSurfaceMapsIn8Bits) {
+    // material.png: base colour RGB and roughness A of ptm::computeSurfaceMaps; an HSH image has none,
+    // nor does a PTM that reflects no light; the metadata names it only when there is one.
+    const ptm::Ptm p = ptm::decodePtm(ptm::encodePtm(randomPtm(9, 5, ptm::Kind::Lrgb, 3)));
+    const ViewerTextures t = packTextures(p);
+    const ptm::MaterialMaps m = ptm::computeSurfaceMaps(p);
+    ASSERT_EQ(t.material.size(), 4u * 9 * 5);
+    for (std::size_t i = 0; i < 9 * 5; ++i) {
+        for (int k = 0; k < 3; ++k) EXPECT_NEAR(t.material[4 * i + k] / 255.0, m.baseColour[3 * i + k], 0.5 / 255 + 1e-6);
+        EXPECT_NEAR(t.material[4 * i + 3] / 255.0, m.roughness[i], 0.5 / 255 + 1e-6);
+    }
+    EXPECT_NE(metadataScript(t, "x.ptm", {"a", "b", "c"}, "n.png", "material.png").find("\"material\": {\"url\": \"material.png\"}"),
+              std::string::npos);
+    EXPECT_EQ(metadataScript(t, "x.ptm", {"a", "b", "c"}, "n.png").find("material"), std::string::npos);
+    EXPECT_TRUE(packTextures(ptm::Ptm(4, 4, ptm::Kind::Lrgb)).material.empty());
 }
 
 TEST(ViewerTextures, RejectsNonFiniteAndEmpty) {

@@ -30,6 +30,10 @@ struct MaterialMaps {
     std::vector<float> heights;     ///< pixel units, zero mean over the mask
 };
 
+/// The per-pixel maps only (base colour, normals, roughness; heights and occlusion left empty):
+/// what needs no integration (the viewer's material view). Throws as computeMaterial.
+MaterialMaps computeSurfaceMaps(const Ptm& ptm, const Exec& exec = {});
+
 /// The maps of a PTM. Throws ptm::Error (naming field "coefficients") when no pixel reflects
 /// light (an all-black PTM has no usable normals), and as integrateNormals for the mask.
 MaterialMaps computeMaterial(const Ptm& ptm, const MaterialParams& params = {}, const Exec& exec = {});

@@ -75,7 +75,7 @@ std::vector<float> reliefOcclusion(int width, int height, std::span<const float>
     return out;
 }
 
-MaterialMaps computeMaterial(const Ptm& ptm, const MaterialParams& params, const Exec& exec) {
+MaterialMaps computeSurfaceMaps(const Ptm& ptm, const Exec& exec) {
     const int w = ptm.width(), h = ptm.height();
     const std::size_t n = ptm.pixelCount();
     MaterialMaps maps;
@@ -112,6 +112,12 @@ MaterialMaps computeMaterial(const Ptm& ptm, const MaterialParams& params, const
             maps.roughness[i] = float(std::clamp(1 / std::sqrt(std::max(e, 1.0)), 0.05, 1.0));
         }
     if (!anyLight) throw Error("material: no pixel reflects light (an all-black PTM has no usable normals)", {}, "coefficients");
+    return maps;
+}
+
+MaterialMaps computeMaterial(const Ptm& ptm, const MaterialParams& params, const Exec& exec) {
+    const int w = ptm.width(), h = ptm.height();
+    MaterialMaps maps = computeSurfaceMaps(ptm, exec);
     HeightParams hp;
     hp.periodic = params.periodic;
     hp.robust = params.robust;

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "ptm/error.hpp"
+#include "ptm/material.hpp"
 #include "ptm/relight.hpp"
 
 namespace ptmkit::viewer {
@@ -105,6 +106,17 @@ ViewerTextures packTextures(const ptm::Ptm& p, const ptm::Exec& exec) {
         }
     }
     t.normals = packNormals(ptm::computeNormals(p, exec));
+    try {
+        const ptm::MaterialMaps m = ptm::computeSurfaceMaps(p, exec);
+        t.material.resize(n * 4);
+        auto byte = [](float v) { return std::uint8_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f)); };
+        for (std::size_t i = 0; i < n; ++i) {
+            for (int k = 0; k < 3; ++k) t.material[4 * i + k] = byte(m.baseColour[3 * i + k]);
+            t.material[4 * i + 3] = byte(m.roughness[i]);
+        }
+    } catch (const ptm::Error&) {
+        t.material.clear();  // no pixel reflects light: nothing to show as a material
+    }
     return t;
 }
 
@@ -175,7 +187,8 @@ std::string jsonFloats(const std::array<float, 3>& v) {
 }  // namespace
 
 std::string metadataScript(const ViewerTextures& t, const std::string& sourceName,
-                           const std::vector<std::string>& layerUrls, const std::string& normalsUrl) {
+                           const std::vector<std::string>& layerUrls, const std::string& normalsUrl,
+                           const std::string& materialUrl) {
     if (layerUrls.size() != t.layers.size())
         throw ptm::Error("expected " + std::to_string(t.layers.size()) + " layer URLs, got " +
                              std::to_string(layerUrls.size()),
@@ -195,7 +208,8 @@ std::string metadataScript(const ViewerTextures& t, const std::string& sourceNam
         s += "    {\"url\": " + jsonString(layerUrls[l]) + ", \"mul\": " + jsonFloats(t.layers[l].mul) +
              ", \"add\": " + jsonFloats(t.layers[l].add) + "}" + (l + 1 < t.layers.size() ? ",\n" : "\n");
     s += "  ],\n";
-    s += "  \"normals\": {\"url\": " + jsonString(normalsUrl) + "}\n";
+    s += "  \"normals\": {\"url\": " + jsonString(normalsUrl) + "}" + (materialUrl.empty() ? "\n" : ",\n");
+    if (!materialUrl.empty()) s += "  \"material\": {\"url\": " + jsonString(materialUrl) + "}\n";
     s += "};\n";
     return s;
 }

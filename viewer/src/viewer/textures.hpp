@@ -31,6 +31,9 @@ struct ViewerTextures {
     int hshBands = 0, hshTerms = 0;
     std::vector<TextureLayer> layers;    ///< 3 (LRGB), 6 (RGB), ceil(bands * terms / 3) (HSH)
     std::vector<std::uint16_t> normals;  ///< width * height * 3: round((n + 1) / 2 * 65535)
+    /// A PTM's material (ptm::computeSurfaceMaps), width * height * 4 bytes: base colour RGB and
+    /// roughness, for the page's material view. Empty for HSH images and PTMs without light.
+    std::vector<std::uint8_t> material;
     /// Largest |decoded - original| over all coefficients, in float units. 0 for every PTM read
     /// from a .ptm or .rti file: its planes are 8-bit lattices (the file's own scale and bias),
     /// which the layers reproduce byte for byte. Others are quantised per plane over [min, max].
@@ -50,8 +53,10 @@ ViewerTextures packTextures(const ptm::Rti& rti, const ptm::Exec& exec = {});
 
 /// The metadata script ptm.js: `window.PTM_VIEWER_DATA = {...};`. `layerUrls` (one per layer)
 /// and `normalsUrl` are where the viewer fetches the PNGs: file names, or data: URLs.
+/// `materialUrl` (the RGBA material texture) is left out of the metadata when empty.
 std::string metadataScript(const ViewerTextures& textures, const std::string& sourceName,
-                           const std::vector<std::string>& layerUrls, const std::string& normalsUrl);
+                           const std::vector<std::string>& layerUrls, const std::string& normalsUrl,
+                           const std::string& materialUrl = {});
 
 /// `data:image/png;base64,...` for PNG bytes (the --inline export, which works from file://).
 std::string pngDataUrl(const std::vector<std::uint8_t>& png);
