@@ -12,6 +12,7 @@
 #include "fit_helpers.hpp"
 #include "ptm/error.hpp"
 #include "ptm/fit.hpp"
+#include "ptm/format.hpp"
 
 using namespace ptm;
 using fittest::biquad;
@@ -186,8 +187,11 @@ TEST(Fit, StreamingMatchesInMemoryAndThreadsDoNotMatter) {
     const auto views = cap.views();
     for (Kind k : {Kind::Lrgb, Kind::Rgb}) {
         const Ptm a = fitPtm(views, cap.lights, opts(k, 1));
-        const Ptm b = fitPtm(views, cap.lights, opts(k, 2));
-        EXPECT_EQ(a.data(), b.data()) << "thread count changed the result";
+        for (const int threads : {2, 16}) {
+            const Ptm b = fitPtm(views, cap.lights, opts(k, threads));
+            EXPECT_EQ(a.data(), b.data()) << "thread count changed the result: " << threads;
+            EXPECT_EQ(encodePtm(a), encodePtm(b)) << threads << " threads";
+        }
         Fitter f(70, 300, cap.lights, opts(k));
         // Images in reverse order, in uneven bands that straddle the fitter's own bands.
         for (int i = 7; i >= 0; --i)

@@ -105,7 +105,7 @@ TEST(Model, CropCopiesTheRegionAndChecksBounds) {
 }
 
 TEST(Parallel, CoversEveryItemOnceForAnyThreadCount) {
-    for (int threads : {1, 2, 3, 8}) {
+    for (int threads : {1, 2, 3, 8, 16}) {
         std::vector<std::atomic<int>> hits(1001);
         Exec exec;
         exec.threads = threads;
@@ -114,6 +114,30 @@ TEST(Parallel, CoversEveryItemOnceForAnyThreadCount) {
         });
         for (auto& h : hits) ASSERT_EQ(h.load(), 1) << threads;
     }
+}
+
+// The pool's workers sleep between regions: thousands of short regions, nested and started
+// from several threads at once, must all finish (no lost wake-up, no waiting on a busy pool).
+TEST(Parallel, ManyShortNestedAndConcurrentRegionsFinish) {
+    std::vector<std::thread> callers;
+    std::vector<std::int64_t> sums(4, 0);
+    for (std::size_t c = 0; c < sums.size(); ++c)
+        callers.emplace_back([&, c] {
+            Exec exec;
+            exec.threads = 16;
+            for (int region = 0; region < 500; ++region) {
+                std::atomic<std::int64_t> sum{0};
+                detail::parallelFor(8, 1, exec, [&](std::int64_t b, std::int64_t e) {
+                    for (auto i = b; i < e; ++i)
+                        detail::parallelFor(4, 1, exec, [&](std::int64_t b2, std::int64_t e2) {
+                            for (auto j = b2; j < e2; ++j) sum += i * 4 + j;
+                        });
+                });
+                sums[c] += sum.load();
+            }
+        });
+    for (std::thread& t : callers) t.join();
+    for (const std::int64_t s : sums) EXPECT_EQ(s, 500 * (31 * 32 / 2));
 }
 
 TEST(Parallel, ReportsTheErrorOfTheLowestFailingChunkForAnyThreadCount) {

@@ -197,7 +197,7 @@ TEST(Relight, ResultsIndependentOfThreadCount) {
             RelightParams params;
             params.mode = mode;
             const auto one = relight8(p, {0.2f, 0.1f, 0.9f}, params, Exec{1, {}}).pixels;
-            for (int t : {2, 3}) EXPECT_EQ(relight8(p, {0.2f, 0.1f, 0.9f}, params, Exec{t, {}}).pixels, one);
+            for (int t : {2, 3, 16}) EXPECT_EQ(relight8(p, {0.2f, 0.1f, 0.9f}, params, Exec{t, {}}).pixels, one);
         }
     }
 }

@@ -90,11 +90,14 @@ TEST(Synth, ThreadCountDoesNotChangeTheResult) {
     SynthesisParams p = small(9);
     p.exec.threads = 1;
     const auto a = ptm::synthesize(example(), 64, 64, p);
-    p.exec.threads = 3;
-    const auto b = ptm::synthesize(example(), 64, 64, p);
-    expectIdentical(a, b);
-    EXPECT_EQ(a.stats.rejectedAtLevel, b.stats.rejectedAtLevel);
-    EXPECT_EQ(a.stats.rejectedBySpectralBound, b.stats.rejectedBySpectralBound);
+    for (const int threads : {3, 16}) {  // 16: more threads than cores and than most regions' chunks
+        p.exec.threads = threads;
+        const auto b = ptm::synthesize(example(), 64, 64, p);
+        expectIdentical(a, b);
+        EXPECT_EQ(ptm::encodePtm(a.ptm), ptm::encodePtm(b.ptm)) << threads << " threads";
+        EXPECT_EQ(a.stats.rejectedAtLevel, b.stats.rejectedAtLevel);
+        EXPECT_EQ(a.stats.rejectedBySpectralBound, b.stats.rejectedBySpectralBound);
+    }
 }
 
 TEST(Synth, SeedSelectsTheResult) {

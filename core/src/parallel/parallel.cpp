@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <exception>
@@ -28,31 +27,33 @@ namespace {
 // A region is a Job: the caller posts it, runs the work itself, then withdraws the job and waits
 // only for the helpers that actually joined, so a region never waits on a busy pool (nested and
 // concurrent regions make progress on their callers' threads).
-// Idle workers spin for a short while before sleeping, and callers spin before blocking on
-// their helpers: waking a sleeping thread took longer on this VM than many regions last (the
-// caller had finished every chunk before its helper woke up).
+// Nobody spins: idle workers sleep on a condition variable, and a caller blocks only while a
+// helper that joined is still running its share. On a machine shared with other processes a
+// spinning thread takes the core a waiting thread needs (spin-waiting was ~19 % of a
+// synthesis's CPU under load); a helper woken too late for a short region finds the job
+// withdrawn and sleeps again, and the caller has done the work alone meanwhile.
 class Pool {
 public:
     struct Job {
         Job(const std::function<void()>* w, int helpers) : work(w), slots(helpers) {}
         const std::function<void()>* work;
-        int slots;                    // helpers that may still join (under the mutex)
-        std::atomic<int> active{0};   // helpers running it (changed under the mutex)
+        int slots;       // helpers that may still join (under the mutex)
+        int active = 0;  // helpers running it (under the mutex)
         std::condition_variable finished;
     };
 
     // Runs `work` on the calling thread and on up to `helpers` pool threads.
     void run(const std::function<void()>& work, int helpers) {
         Job job(&work, helpers);
-        bool wake = false;
+        int wake = 0;
         {
             std::lock_guard<std::mutex> lock(mutex_);
             while (int(workers_.size()) < std::min(helpers, kMaxWorkers)) workers_.emplace_back([this] { serve(); });
             queue_.push_back(&job);
-            queued_.fetch_add(1, std::memory_order_release);
-            wake = sleepers_ > 0;
+            wake = std::min(sleepers_, helpers);
         }
-        if (wake) wake_.notify_all();
+        // One wake-up per helper wanted (not notify_all: a 2-helper region must not wake 15 workers).
+        for (int i = 0; i < wake; ++i) wake_.notify_one();
         // Even if the caller's share throws (a progress callback may), the job must be withdrawn
         // and its helpers finished before it goes out of scope.
         std::exception_ptr error;
@@ -62,16 +63,10 @@ public:
             error = std::current_exception();
         }
         {
-            std::lock_guard<std::mutex> lock(mutex_);
-            if (const auto it = std::find(queue_.begin(), queue_.end(), &job); it != queue_.end()) {
-                queue_.erase(it);
-                queued_.fetch_sub(1, std::memory_order_relaxed);
-            }
+            std::unique_lock<std::mutex> lock(mutex_);
+            if (const auto it = std::find(queue_.begin(), queue_.end(), &job); it != queue_.end()) queue_.erase(it);
+            job.finished.wait(lock, [&] { return job.active == 0; });
         }
-        spinWhile([&] { return job.active.load(std::memory_order_acquire) != 0; });
-        // Taking the lock also waits out a helper still inside its final notify.
-        std::unique_lock<std::mutex> lock(mutex_);
-        job.finished.wait(lock, [&] { return job.active.load(std::memory_order_relaxed) == 0; });
         if (error) std::rethrow_exception(error);
     }
 
@@ -83,43 +78,28 @@ public:
 private:
     static constexpr int kMaxWorkers = 256;
 
-    // Spins while `busy()` for up to ~200 µs (checking the clock every 64 rounds).
-    template <typename Busy>
-    static void spinWhile(Busy&& busy) {
-        const auto start = std::chrono::steady_clock::now();
-        for (int round = 1; busy(); ++round) {
-#if defined(__x86_64__) || defined(__i386__)
-            __builtin_ia32_pause();
-#endif
-            if (round % 64 == 0 && std::chrono::steady_clock::now() - start > std::chrono::microseconds(200)) return;
-        }
-    }
-
     void serve() {
+        std::unique_lock<std::mutex> lock(mutex_);
         for (;;) {
-            spinWhile([&] { return queued_.load(std::memory_order_acquire) == 0; });
-            std::unique_lock<std::mutex> lock(mutex_);
             ++sleepers_;
             wake_.wait(lock, [&] { return !queue_.empty(); });
             --sleepers_;
             Job* job = queue_.front();
-            if (--job->slots == 0) {
-                queue_.pop_front();
-                queued_.fetch_sub(1, std::memory_order_relaxed);
-            }
-            job->active.fetch_add(1, std::memory_order_relaxed);
+            if (--job->slots == 0) queue_.pop_front();
+            ++job->active;
             lock.unlock();
             (*job->work)();
             lock.lock();
-            if (job->active.fetch_sub(1, std::memory_order_release) == 1) job->finished.notify_all();
+            // Notified under the mutex: the caller cannot see active == 0 and destroy the job
+            // before this call has returned.
+            if (--job->active == 0) job->finished.notify_all();
         }
     }
 
     std::mutex mutex_;
     std::condition_variable wake_;
     std::deque<Job*> queue_;
-    std::atomic<int> queued_{0};  // queue_.size(), readable without the mutex (for spinning)
-    int sleepers_ = 0;            // workers blocked on wake_
+    int sleepers_ = 0;  // workers blocked on wake_
     std::vector<std::thread> workers_;
 };
 
