@@ -123,6 +123,23 @@ JpegRoundTrip jpegRoundTrip(std::vector<std::uint8_t> bytes, int width, int heig
 /// Plane p of `ptm` written with sb, then round-tripped.
 JpegRoundTrip jpegRoundTrip(const Ptm& ptm, int p, ScaleBias sb, int quality);
 
+/// The file rows (bottom-up raster) on which the JPEG writers estimate a plane's cost and error
+/// without coding the whole plane: whole 8-row block strips spread evenly (a JPEG codes a strip's
+/// blocks in raster order, so a strip costs about what it costs inside the plane), about
+/// 1/kJpegSampleFraction of the pixels and at least kJpegMinSamplePixels; every row when the plane
+/// is that small (jpeg_write.cpp).
+struct JpegSample {
+    std::vector<int> rows;  ///< file rows, increasing
+    double scale = 1;       ///< the plane's rows per sampled row
+    bool whole = true;      ///< every row, in order: estimates are the plane's own figures
+};
+JpegSample jpegSample(int width, int height);
+/// The sampled rows of a plane in the file's raster, one after the other.
+std::vector<std::uint8_t> sampleRows(const std::uint8_t* plane, int width, const JpegSample& sample);
+/// The bytes a plane's JPEG takes, estimated from `stream`, the JPEG of its sampled rows: the
+/// headers once, the entropy-coded data scaled to the whole plane.
+double estimatedJpegBytes(const std::vector<std::uint8_t>& stream, const JpegSample& sample);
+
 /// The planes of a JPEG_LRGB file of `ptm` written with the scales/biases `sb` at nominal quality
 /// `quality` (jpeg_write.cpp): per-plane qualities, prediction and side information chosen by
 /// measured error per byte within the bytes of a file of uniform quality `quality`.

@@ -8,6 +8,10 @@
 //  - prediction: a plane may be stored as its difference from another plane (optionally that
 //    plane inverted), which the format decodes as stored + ref - 128;
 //  - side information: exact bytes for the pixels whose error is worth more than 5 bytes.
+// The choices are measured on a sample of block strips (jpegSample), not by coding whole planes:
+// each plane is coded whole once, with what was chosen (and decoded once, for its side
+// information and for the planes predicted from it), so writing costs about one encode and one
+// decode per plane whatever the number of candidates.
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -19,6 +23,11 @@ namespace ptm::detail {
 namespace {
 
 constexpr int kPlanes = 9;
+// About 1/64 of the pixels, at least 2^15: a 512² plane is judged on 64 rows, a capture of
+// 512×340 on 64 rows; trials then cost ~13·9 sample round trips, less than coding the planes once.
+constexpr int kJpegSampleFraction = 64;
+constexpr std::size_t kJpegMinSamplePixels = std::size_t(1) << 15;
+constexpr double kSampledBudgetMargin = 0.02;
 
 // Mean over light directions uniform on the upper hemisphere of b_j · b_k for the PTM basis
 // b = (lu², lv², lu·lv, lu, lv, 1): a viewer may relight from anywhere above the surface, and the
@@ -59,11 +68,14 @@ struct PlaneTarget {
     int plane = 0;
     double factor = 0, offset = 0, weightFactor = 0;  // value = x · factor + offset; weight = pixel weight · weightFactor
     const std::vector<float>* weights = nullptr;
-    double value(std::size_t f) const { return double(ptm->plane(plane)[fileIndexOf(*ptm, f)]) * factor + offset; }
-    double weight(std::size_t f) const { return double((*weights)[f]) * weightFactor; }
+    // The sampled rows, one after the other: the bytes, the exact values and the pixel weights.
+    std::vector<std::uint8_t> sampleBytes;
+    std::vector<double> sampleValues;
+    std::vector<float> sampleWeights;
 };
 
-std::vector<PlaneTarget> planeTargets(const Ptm& ptm, const std::array<ScaleBias, 6>& sb, const PixelWeights& weights) {
+std::vector<PlaneTarget> planeTargets(const Ptm& ptm, const std::array<ScaleBias, 6>& sb, const PixelWeights& weights,
+                                      const JpegSample& sample) {
     std::vector<PlaneTarget> targets(kPlanes);
     parallelFor(kPlanes, 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
         for (std::int64_t p = begin; p < end; ++p) {
@@ -81,28 +93,34 @@ std::vector<PlaneTarget> planeTargets(const Ptm& ptm, const std::array<ScaleBias
                 t.weightFactor = kHemisphereMoments[p][p] * double(s.scale) * double(s.scale);
                 t.weights = &weights.colour;
             }
+            const std::size_t w = std::size_t(ptm.width()), h = std::size_t(ptm.height());
+            t.sampleBytes = sampleRows(t.bytes.data(), ptm.width(), sample);
+            t.sampleValues.reserve(t.sampleBytes.size());
+            t.sampleWeights.reserve(t.sampleBytes.size());
+            for (const int row : sample.rows) {  // file row `row` is image row h - 1 - row
+                const float* x = ptm.plane(t.plane) + (h - 1 - std::size_t(row)) * w;
+                const float* wt = t.weights->data() + std::size_t(row) * w;
+                for (std::size_t i = 0; i < w; ++i) t.sampleValues.push_back(double(x[i]) * t.factor + t.offset);
+                t.sampleWeights.insert(t.sampleWeights.end(), wt, wt + w);
+            }
         }
     });
     return targets;
 }
 
-double errorOf(const PlaneTarget& t, const std::uint8_t* decoded) {
-    const Ptm& ptm = *t.ptm;
-    const std::size_t w = std::size_t(ptm.width()), h = std::size_t(ptm.height());
-    const float* src = ptm.plane(t.plane);
-    const float* weights = t.weights->data();
+// The weighted error of the sampled rows decoded as `decoded`, scaled to the whole plane.
+double sampleErrorOf(const PlaneTarget& t, const std::uint8_t* decoded, const JpegSample& sample) {
+    const std::size_t w = std::size_t(t.ptm->width());
     double sum = 0;
-    for (std::size_t row = 0; row < h; ++row) {  // file row `row` is image row h - 1 - row
-        const float* x = src + (h - 1 - row) * w;
-        const std::size_t f0 = row * w;
+    for (std::size_t r = 0, f0 = 0; r < sample.rows.size(); ++r, f0 += w) {
         double rowSum = 0;
-        for (std::size_t i = 0; i < w; ++i) {
-            const double e = double(x[i]) * t.factor + t.offset - double(decoded[f0 + i]);
-            rowSum += double(weights[f0 + i]) * e * e;
+        for (std::size_t i = f0; i < f0 + w; ++i) {
+            const double e = t.sampleValues[i] - double(decoded[i]);
+            rowSum += double(t.sampleWeights[i]) * e * e;
         }
         sum += rowSum;
     }
-    return sum * t.weightFactor;
+    return sum * t.weightFactor * sample.scale;
 }
 
 // How a plane is stored: alone, or as its difference from the decoded plane `reference`
@@ -124,34 +142,43 @@ struct Quantiser {
     bool operator==(const Quantiser&) const = default;
 };
 
+// A quantisation measured on the sample: the estimated bytes and error of the whole plane.
 struct Trial {
     Quantiser quantiser;
-    std::size_t bytes = 0;
-    double error = 0;
-    // Kept only for the chosen coding (a trial per candidate would hold the image many times over):
-    std::vector<std::uint8_t> stream;   // the JPEG of the stored (residual) bytes
-    std::vector<std::uint8_t> decoded;  // the plane the reader gets (before side information)
+    double bytes = 0, error = 0;
 };
 
-// Stores target t predicted from ref (the reference plane as the reader decodes it; nullptr: alone)
-// with `quantiser`; `keep` keeps the stream and the decoded plane.
-Trial codePlane(const PlaneTarget& t, const std::vector<std::uint8_t>* ref, bool invert, Quantiser quantiser, int width,
-                int height, bool keep = false) {
-    const std::size_t n = t.bytes.size();
+// The JPEG of `target` stored against `predictor` (per pixel, what the reader adds back),
+// and the plane the reader decodes from it (before side information).
+struct Coded {
+    std::vector<std::uint8_t> stream, decoded;
+};
+Coded codeBytes(const std::vector<std::uint8_t>& target, const std::vector<std::uint8_t>* ref, bool invert, Quantiser quantiser,
+                int width, int height) {
+    const std::size_t n = target.size();
     std::vector<std::uint8_t> stored(n);
     // The reader adds ref - 128 (or 127 - ref) with 8-bit wrap-around; the residual is clipped
     // to a byte rather than wrapped, since a wrapped residual would jump by 256 and cost a JPEG dearly.
     for (std::size_t f = 0; f < n; ++f)
-        stored[f] = std::uint8_t(std::clamp(int(t.bytes[f]) - predictorAt(ref, invert, f) + 128, 0, 255));
-    Trial trial;
-    trial.quantiser = quantiser;
+        stored[f] = std::uint8_t(std::clamp(int(target[f]) - predictorAt(ref, invert, f) + 128, 0, 255));
     JpegRoundTrip trip = jpegRoundTrip(std::move(stored), width, height, quantiser.quality, quantiser.flatStep);
-    trial.bytes = trip.stream.size();
     std::vector<std::uint8_t>& decoded = trip.bytes;  // reused: the stored bytes are no longer needed
     for (std::size_t f = 0; f < n; ++f) decoded[f] = std::uint8_t(int(trip.decoded[f]) + predictorAt(ref, invert, f) - 128);
-    trial.error = errorOf(t, decoded.data());
-    if (keep) trial.stream = std::move(trip.stream), trial.decoded = std::move(decoded);
-    return trial;
+    return {std::move(trip.stream), std::move(decoded)};
+}
+
+// Target t's sampled rows predicted from refSample (the reference's sampled rows as the reader
+// decodes them; nullptr: alone) with `quantiser`.
+Trial trialOf(const PlaneTarget& t, const std::vector<std::uint8_t>* refSample, bool invert, Quantiser quantiser,
+              const JpegSample& sample) {
+    const int width = t.ptm->width();
+    const Coded c = codeBytes(t.sampleBytes, refSample, invert, quantiser, width, int(sample.rows.size()));
+    return {quantiser, estimatedJpegBytes(c.stream, sample), sampleErrorOf(t, c.decoded.data(), sample)};
+}
+
+// The whole plane coded with `quantiser` (ref: the reference as the reader decodes it).
+Coded codePlane(const PlaneTarget& t, const std::vector<std::uint8_t>* ref, bool invert, Quantiser quantiser) {
+    return codeBytes(t.bytes, ref, invert, quantiser, t.ptm->width(), t.ptm->height());
 }
 
 // The quantisations each plane may take.
@@ -198,14 +225,22 @@ std::vector<std::uint8_t> sideInformation(const PlaneTarget& t, const std::vecto
         double gain;
         std::size_t f;
     };
+    const Ptm& ptm = *t.ptm;
+    const std::size_t w = std::size_t(ptm.width()), h = std::size_t(ptm.height());
+    const float* weights = t.weights->data();
     std::vector<Fix> fixes;
-    for (std::size_t f = 0; f < t.bytes.size(); ++f) {
-        const double value = t.value(f), now = value - double(decoded[f]), fixed = value - double(t.bytes[f]);
-        const double gain = t.weight(f) * (now * now - fixed * fixed);
-        if (gain > 5 * lambda) fixes.push_back({gain, f});
+    for (std::size_t row = 0; row < h; ++row) {  // file row `row` is image row h - 1 - row
+        const float* x = ptm.plane(t.plane) + (h - 1 - row) * w;
+        for (std::size_t i = 0, f = row * w; i < w; ++i, ++f) {
+            const double value = double(x[i]) * t.factor + t.offset, now = value - double(decoded[f]),
+                         fixed = value - double(t.bytes[f]);
+            const double gain = double(weights[f]) * t.weightFactor * (now * now - fixed * fixed);
+            if (gain > 5 * lambda) fixes.push_back({gain, f});
+        }
     }
     std::sort(fixes.begin(), fixes.end(), [](const Fix& a, const Fix& b) { return a.gain > b.gain || (a.gain == b.gain && a.f < b.f); });
     std::vector<std::uint8_t> side;
+    side.reserve(fixes.size() * 5);
     for (const Fix& fix : fixes) {
         const std::size_t f = fix.f;
         const std::uint8_t record[5] = {std::uint8_t(f >> 24), std::uint8_t(f >> 16), std::uint8_t(f >> 8), std::uint8_t(f),
@@ -230,32 +265,81 @@ bool sameGroup(const Ptm& ptm, int a, int b) { return isColourPlane(ptm.kind(), 
 
 }  // namespace
 
+JpegSample jpegSample(int width, int height) {
+    JpegSample s;
+    const std::size_t w = std::size_t(std::max(width, 1)), n = w * std::size_t(std::max(height, 0));
+    const int strips = height / 8;  // whole strips (a partial last one is padded by the codec)
+    const std::size_t wanted = std::max(n / kJpegSampleFraction, kJpegMinSamplePixels);
+    const int count = int(std::min<std::size_t>(std::size_t(strips), (wanted + 8 * w - 1) / (8 * w)));
+    if (n <= wanted || count >= strips) {
+        s.rows.resize(std::size_t(std::max(height, 0)));
+        std::iota(s.rows.begin(), s.rows.end(), 0);
+        return s;
+    }
+    for (int i = 0; i < count; ++i) {
+        const int strip = int((2 * std::int64_t(i) + 1) * strips / (2 * std::int64_t(count)));  // centred in its share
+        for (int r = 0; r < 8; ++r) s.rows.push_back(8 * strip + r);
+    }
+    s.scale = double(height) / double(s.rows.size());
+    s.whole = false;
+    return s;
+}
+
+std::vector<std::uint8_t> sampleRows(const std::uint8_t* plane, int width, const JpegSample& sample) {
+    std::vector<std::uint8_t> out(sample.rows.size() * std::size_t(width));
+    for (std::size_t r = 0; r < sample.rows.size(); ++r)
+        std::copy_n(plane + std::size_t(sample.rows[r]) * std::size_t(width), std::size_t(width), out.data() + r * std::size_t(width));
+    return out;
+}
+
+double estimatedJpegBytes(const std::vector<std::uint8_t>& stream, const JpegSample& sample) {
+    if (sample.whole) return double(stream.size());
+    // The entropy-coded data runs from the end of the start-of-scan segment to the end marker.
+    std::size_t pos = 2;  // after SOI
+    while (pos + 4 <= stream.size() && stream[pos] == 0xFF) {
+        const std::size_t length = std::size_t(stream[pos + 2]) << 8 | stream[pos + 3];
+        const bool scan = stream[pos + 1] == 0xDA;
+        pos += 2 + length;
+        if (scan) break;
+    }
+    const double headers = double(std::min(pos, stream.size())) + 2;
+    return headers + std::max(0.0, double(stream.size()) - headers) * sample.scale;
+}
+
 JpegPlaneSet encodeJpegPlanes(const Ptm& ptm, const std::array<ScaleBias, 6>& sb, int quality) {
-    const int w = ptm.width(), h = ptm.height();
+    const int w = ptm.width();
+    const JpegSample sample = jpegSample(w, ptm.height());
     const PixelWeights weights = pixelWeights(ptm);
-    const std::vector<PlaneTarget> targets = planeTargets(ptm, sb, weights);
+    const std::vector<PlaneTarget> targets = planeTargets(ptm, sb, weights, sample);
     const std::vector<Quantiser> qualities = candidateQuantisers(quality);
+    const auto sampled = [&](const std::vector<std::uint8_t>& plane) { return sampleRows(plane.data(), w, sample); };
 
     // 1. Every plane alone at every candidate quality; the budget is the nominal quality's total.
     std::vector<std::vector<Trial>> alone(kPlanes, std::vector<Trial>(qualities.size()));
     parallelFor(kPlanes * std::int64_t(qualities.size()), 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
         for (std::int64_t k = begin; k < end; ++k) {
             const std::size_t p = std::size_t(k) / qualities.size(), i = std::size_t(k) % qualities.size();
-            alone[p][i] = codePlane(targets[p], nullptr, false, qualities[i], w, h);
+            alone[p][i] = trialOf(targets[p], nullptr, false, qualities[i], sample);
         }
     });
     const std::size_t nominal = std::size_t(std::find(qualities.begin(), qualities.end(), Quantiser{quality, 0}) - qualities.begin());
     double budget = 0, uniformError = 0;
-    for (const auto& a : alone) budget += double(a[nominal].bytes), uniformError += a[nominal].error;
+    for (const auto& a : alone) budget += a[nominal].bytes, uniformError += a[nominal].error;
+    // A sampled plane's bytes are estimated within ~1.5 % (measured on the shared captures and
+    // tablet1.ptm): aim that much lower, so the file stays within the nominal quality's size.
+    if (!sample.whole) budget *= 1 - kSampledBudgetMargin;
     double lambda = 0;
     const std::vector<std::size_t> pick = allocate(alone, budget, lambda);
-    std::vector<Trial> chosen(kPlanes);
+    std::vector<Trial> chosenTrial(kPlanes);
+    std::vector<Coded> chosen(kPlanes);
     parallelFor(kPlanes, 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
-        for (std::int64_t p = begin; p < end; ++p)
-            chosen[std::size_t(p)] = codePlane(targets[std::size_t(p)], nullptr, false, alone[std::size_t(p)][pick[std::size_t(p)]].quantiser, w, h, true);
+        for (std::int64_t p = begin; p < end; ++p) {
+            chosenTrial[std::size_t(p)] = alone[std::size_t(p)][pick[std::size_t(p)]];
+            chosen[std::size_t(p)] = codePlane(targets[std::size_t(p)], nullptr, false, chosenTrial[std::size_t(p)].quantiser);
+        }
     });
     std::vector<double> smoothness(kPlanes);
-    for (int p = 0; p < kPlanes; ++p) smoothness[std::size_t(p)] = roughness(targets[std::size_t(p)].bytes, w);
+    for (int p = 0; p < kPlanes; ++p) smoothness[std::size_t(p)] = roughness(targets[std::size_t(p)].sampleBytes, w);
 
     // 2. Prediction: each plane may be stored against another plane of its group (coefficients or
     // colours), decoded at that plane's chosen quality; a link is kept when it lowers
@@ -265,21 +349,24 @@ JpegPlaneSet encodeJpegPlanes(const Ptm& ptm, const std::array<ScaleBias, 6>& sb
         int plane, reference;
         bool invert;
     };
+    std::vector<std::vector<std::uint8_t>> chosenSample(kPlanes);
+    for (int p = 0; p < kPlanes; ++p) chosenSample[std::size_t(p)] = sampled(chosen[std::size_t(p)].decoded);
     std::vector<Link> links(kPlanes * kPlanes * 2, Link{0, -1, -1, false});
     parallelFor(kPlanes * kPlanes * 2, 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
         for (std::int64_t k = begin; k < end; ++k) {
             const int p = int(k / (kPlanes * 2)), r = int(k / 2 % kPlanes);
             const bool invert = k % 2 == 1;
             if (p == r || !sameGroup(ptm, p, r)) continue;
-            const std::vector<std::uint8_t>& ref = chosen[std::size_t(r)].decoded;
+            const std::vector<std::uint8_t>& ref = chosenSample[std::size_t(r)];
             // Only residuals smoother than the plane can pay: skip the JPEG trial of the others.
+            const std::vector<std::uint8_t>& bytes = targets[std::size_t(p)].sampleBytes;
             std::vector<std::uint8_t> residual(ref.size());
             for (std::size_t f = 0; f < ref.size(); ++f)
-                residual[f] = std::uint8_t(std::clamp(int(targets[std::size_t(p)].bytes[f]) - predictorAt(&ref, invert, f) + 128, 0, 255));
+                residual[f] = std::uint8_t(std::clamp(int(bytes[f]) - predictorAt(&ref, invert, f) + 128, 0, 255));
             if (!(roughness(residual, w) < smoothness[std::size_t(p)])) continue;
-            const Trial& base = chosen[std::size_t(p)];
-            const Trial t = codePlane(targets[std::size_t(p)], &ref, invert, base.quantiser, w, h);
-            const double gain = (base.error + lambda * double(base.bytes)) - (t.error + lambda * double(t.bytes));
+            const Trial& base = chosenTrial[std::size_t(p)];
+            const Trial t = trialOf(targets[std::size_t(p)], &ref, invert, base.quantiser, sample);
+            const double gain = (base.error + lambda * base.bytes) - (t.error + lambda * t.bytes);
             if (gain > 0) links[std::size_t(k)] = {gain, p, r, invert};
         }
     });
@@ -308,48 +395,59 @@ JpegPlaneSet encodeJpegPlanes(const Ptm& ptm, const std::array<ScaleBias, 6>& sb
     set.reference.assign(kPlanes, -1);
     set.streams.resize(kPlanes);
     set.side.resize(kPlanes);
-    std::vector<int> predicted;
-    std::vector<Trial> final(kPlanes);
-    double spent = 0;
+    std::vector<int> predicted, alonePlanes;
+    std::vector<Coded> final(kPlanes);
+    double spent = 0, total = 0;
     for (int p = 0; p < kPlanes; ++p) {
         if (coding[std::size_t(p)].reference >= 0) {
             predicted.push_back(p);
             continue;
         }
-        Trial& t = final[std::size_t(p)] = std::move(chosen[std::size_t(p)]);
-        spent += double(t.bytes);
-        // The reader predicts from a reference after its side information is applied.
-        set.side[std::size_t(p)] = sideInformation(targets[std::size_t(p)], t.decoded, lambda);
-        applySideInformation(t.decoded.data(), t.decoded.size(), set.side[std::size_t(p)].data(), set.side[std::size_t(p)].size());
+        alonePlanes.push_back(p);
+        final[std::size_t(p)] = std::move(chosen[std::size_t(p)]);
+        spent += chosenTrial[std::size_t(p)].bytes, total += chosenTrial[std::size_t(p)].error;
     }
+    // The reader predicts from a reference after its side information is applied.
+    parallelFor(std::int64_t(alonePlanes.size()), 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
+        for (std::int64_t j = begin; j < end; ++j) {
+            const std::size_t p = std::size_t(alonePlanes[std::size_t(j)]);
+            set.side[p] = sideInformation(targets[p], final[p].decoded, lambda);
+            if (isReference[p]) applySideInformation(final[p].decoded.data(), final[p].decoded.size(), set.side[p].data(), set.side[p].size());
+        }
+    });
     if (!predicted.empty()) {
+        std::vector<std::vector<std::uint8_t>> refSample(kPlanes);
+        for (const int p : predicted) {
+            const int r = coding[std::size_t(p)].reference;
+            if (refSample[std::size_t(r)].empty()) refSample[std::size_t(r)] = sampled(final[std::size_t(r)].decoded);
+        }
         std::vector<std::vector<Trial>> trials(predicted.size(), std::vector<Trial>(qualities.size()));
-        const auto code = [&](std::size_t j, Quantiser quantiser, bool keep) {
-            const Coding c = coding[std::size_t(predicted[j])];
-            return codePlane(targets[std::size_t(predicted[j])], &final[std::size_t(c.reference)].decoded, c.invert, quantiser, w,
-                             h, keep);
-        };
         parallelFor(std::int64_t(predicted.size() * qualities.size()), 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
-            for (std::int64_t k = begin; k < end; ++k)
-                trials[std::size_t(k) / qualities.size()][std::size_t(k) % qualities.size()] =
-                    code(std::size_t(k) / qualities.size(), qualities[std::size_t(k) % qualities.size()], false);
+            for (std::int64_t k = begin; k < end; ++k) {
+                const std::size_t j = std::size_t(k) / qualities.size(), i = std::size_t(k) % qualities.size();
+                const Coding c = coding[std::size_t(predicted[j])];
+                trials[j][i] = trialOf(targets[std::size_t(predicted[j])], &refSample[std::size_t(c.reference)], c.invert, qualities[i], sample);
+            }
         });
         double restLambda = 0;
         const std::vector<std::size_t> restPick = allocate(trials, budget - spent, restLambda);
+        for (std::size_t j = 0; j < predicted.size(); ++j) total += trials[j][restPick[j]].error;
         parallelFor(std::int64_t(predicted.size()), 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
-            for (std::int64_t j = begin; j < end; ++j)
-                final[std::size_t(predicted[std::size_t(j)])] = code(std::size_t(j), qualities[restPick[std::size_t(j)]], true);
+            for (std::int64_t j = begin; j < end; ++j) {
+                const int p = predicted[std::size_t(j)];
+                const Coding c = coding[std::size_t(p)];
+                final[std::size_t(p)] = codePlane(targets[std::size_t(p)], &final[std::size_t(c.reference)].decoded, c.invert,
+                                                  qualities[restPick[std::size_t(j)]]);
+            }
         });
     }
 
     // Never worse than every plane alone at the nominal quality (the allocation is a convex-hull
     // choice and could in principle land above it).
-    double total = 0;
-    for (const Trial& t : final) total += t.error;
     if (!(total <= uniformError)) {
         parallelFor(kPlanes, 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
             for (std::int64_t p = begin; p < end; ++p)
-                final[std::size_t(p)] = codePlane(targets[std::size_t(p)], nullptr, false, Quantiser{quality, 0}, w, h, true);
+                final[std::size_t(p)] = codePlane(targets[std::size_t(p)], nullptr, false, Quantiser{quality, 0});
         });
         for (int p = 0; p < kPlanes; ++p) coding[std::size_t(p)] = {}, set.side[std::size_t(p)].clear();
         predicted.assign(std::size_t(kPlanes), 0);
@@ -361,12 +459,16 @@ JpegPlaneSet encodeJpegPlanes(const Ptm& ptm, const std::array<ScaleBias, 6>& sb
         for (int p = 0; p < kPlanes; ++p)
             if ((coding[std::size_t(p)].reference < 0) == references) set.order[std::size_t(p)] = rank++;
     for (int p = 0; p < kPlanes; ++p) {
-        Trial& t = final[std::size_t(p)];
         set.reference[std::size_t(p)] = coding[std::size_t(p)].reference;
         set.transform[std::size_t(p)] = coding[std::size_t(p)].invert ? 1 : 0;
-        set.streams[std::size_t(p)] = std::move(t.stream);
+        set.streams[std::size_t(p)] = std::move(final[std::size_t(p)].stream);
     }
-    for (const int p : predicted) set.side[std::size_t(p)] = sideInformation(targets[std::size_t(p)], final[std::size_t(p)].decoded, lambda);
+    parallelFor(std::int64_t(predicted.size()), 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
+        for (std::int64_t j = begin; j < end; ++j) {
+            const std::size_t p = std::size_t(predicted[std::size_t(j)]);
+            set.side[p] = sideInformation(targets[p], final[p].decoded, lambda);
+        }
+    });
     return set;
 }
 

@@ -165,23 +165,31 @@ namespace {
 // choice does not depend on the thread count); the full range always stays a candidate.
 constexpr std::size_t kJudgedPixels = std::size_t(1) << 18;
 
-// The indices of xs (finite) in ascending order of value, equal values by index. Sorted as 64-bit
-// keys (the value's bits made to order as unsigned integers, then the index): several times
-// faster than sorting indices through a comparison that reads xs at random.
+// The indices of xs (finite) in ascending order of value, equal values by index: a stable radix
+// sort (4 passes of 8 bits) of the value's bits made to order as unsigned integers, several times
+// faster than the comparison sort of 64-bit (value, index) keys it replaced, with the same order.
 std::vector<std::size_t> ascendingOrder(const std::vector<float>& xs) {
-    static_assert(3 * kJudgedPixels < (std::uint64_t(1) << 32), "an index must fit the key's low half");
-    std::vector<std::uint64_t> keys(xs.size());
-    for (std::size_t i = 0; i < xs.size(); ++i) {
+    static_assert(3 * kJudgedPixels < (std::uint64_t(1) << 32), "an index must fit 32 bits");
+    const std::size_t n = xs.size();
+    std::vector<std::uint32_t> keys(n), index(n), keys2(n), index2(n);
+    for (std::size_t i = 0; i < n; ++i) {
         const float x = xs[i] == 0 ? 0.0f : xs[i];  // -0 and +0 are equal: ordered by index alone
         std::uint32_t bits;
         std::memcpy(&bits, &x, sizeof bits);
-        bits = bits & 0x80000000u ? ~bits : bits | 0x80000000u;
-        keys[i] = std::uint64_t(bits) << 32 | std::uint64_t(i);
+        keys[i] = bits & 0x80000000u ? ~bits : bits | 0x80000000u;
+        index[i] = std::uint32_t(i);
     }
-    std::sort(keys.begin(), keys.end());
-    std::vector<std::size_t> order(xs.size());
-    for (std::size_t i = 0; i < xs.size(); ++i) order[i] = std::size_t(keys[i] & 0xFFFFFFFFu);
-    return order;
+    for (int shift = 0; shift < 32; shift += 8) {
+        std::size_t start[257] = {};
+        for (std::size_t i = 0; i < n; ++i) ++start[(keys[i] >> shift & 0xFFu) + 1];
+        for (int b = 0; b < 256; ++b) start[b + 1] += start[b];
+        for (std::size_t i = 0; i < n; ++i) {
+            const std::size_t to = start[keys[i] >> shift & 0xFFu]++;
+            keys2[to] = keys[i], index2[to] = index[i];
+        }
+        keys.swap(keys2), index.swap(index2);
+    }
+    return std::vector<std::size_t>(index.begin(), index.end());
 }
 
 // The scale and bias of one coefficient that minimise the written file's error over the judged
@@ -189,8 +197,9 @@ std::vector<std::size_t> ascendingOrder(const std::vector<float>& xs) {
 // the full range [lo, hi], the scale and bias the PTM was read with, and ranges that clip weighted quantiles of the values at either end; a
 // few outliers that would coarsen every pixel's step are clipped when that lowers the total.
 // `noise` adds a byte-level noise of that variance to every value (the JPEG model below; 0 for raw).
-ScaleBias chooseMinimalError(const std::vector<float>& xs, const std::vector<float>& weights, double lo, double hi,
-                             ScaleBias previous, double noise = 0) {
+// `order` is ascendingOrder(xs).
+ScaleBias chooseMinimalError(const std::vector<float>& xs, const std::vector<float>& weights, const std::vector<std::size_t>& order,
+                             double lo, double hi, ScaleBias previous, double noise = 0) {
     ScaleBias best = chooseScaleBias(lo, hi);
     if (xs.empty()) return best;
     const double totalWeight = std::accumulate(weights.begin(), weights.end(), 0.0);
@@ -202,7 +211,6 @@ ScaleBias chooseMinimalError(const std::vector<float>& xs, const std::vector<flo
     // reproduce them exactly when they are still on its grid.
     if (std::isfinite(previous.scale) && previous.scale > 0 && previous.bias >= 0 && previous.bias <= 255)
         if (const double e = errorOf(previous); e < bestError) best = previous, bestError = e;
-    const std::vector<std::size_t> order = ascendingOrder(xs);
     std::vector<double> cumulative(xs.size());
     double total = 0;
     for (std::size_t i = 0; i < order.size(); ++i) cumulative[i] = total += double(weights[order[i]]);
@@ -246,15 +254,19 @@ ScaleBias chooseMinimalError(const std::vector<float>& xs, const std::vector<flo
 }
 
 // Weighted squared error (file units²) of coefficient plane p written with sb as a JPEG of this
-// quality and decoded by our reader.
+// quality and decoded by our reader, estimated on the sampled rows (jpegSample).
 double jpegPlaneError(const Ptm& ptm, int p, ScaleBias sb, int quality, const std::vector<float>& weights) {
-    const JpegRoundTrip t = jpegRoundTrip(ptm, p, sb, quality);
+    const JpegSample sample = jpegSample(ptm.width(), ptm.height());
+    std::vector<std::uint8_t> bytes(ptm.pixelCount());
+    planeToBytes(ptm, p, sb, bytes.data(), {0, 1});
+    const JpegRoundTrip t = jpegRoundTrip(sampleRows(bytes.data(), ptm.width(), sample), ptm.width(), int(sample.rows.size()), quality);
     const std::size_t w = std::size_t(ptm.width()), h = std::size_t(ptm.height());
     double sum = 0;
-    for (std::size_t y = 0; y < h; ++y)  // the file's rows run bottom-up
-        sum += quantiseKernels().byteError(ptm.plane(p) + y * w, t.decoded.data() + (h - 1 - y) * w, weights.data() + y * w, w,
-                                           sb.scale, sb.bias);
-    return sum;
+    for (std::size_t r = 0; r < sample.rows.size(); ++r) {  // file row `row` is image row h - 1 - row
+        const std::size_t y = h - 1 - std::size_t(sample.rows[r]);
+        sum += quantiseKernels().byteError(ptm.plane(p) + y * w, t.decoded.data() + r * w, weights.data() + y * w, w, sb.scale, sb.bias);
+    }
+    return sum * sample.scale;
 }
 
 }  // namespace
@@ -318,7 +330,8 @@ std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality) {
             const ScaleBias previous = readFromFile(ptm) ? ScaleBias{ptm.file.scale[std::size_t(i)], ptm.file.bias[std::size_t(i)]}
                                                 : ScaleBias{0.0f, 0};  // scale 0: not a candidate
             const double l = lo[std::size_t(i)] * 255.0, h = hi[std::size_t(i)] * 255.0;
-            ScaleBias best = chooseMinimalError(xs, weights, l, h, previous);
+            const std::vector<std::size_t> order = ascendingOrder(xs);
+            ScaleBias best = chooseMinimalError(xs, weights, order, l, h, previous);
             if (jpeg) {
                 // JPEG adds noise of roughly fixed variance in bytes, so its error grows with the
                 // step: a tighter range (more clipping) pays more than for raw bytes. The noise is
@@ -328,7 +341,7 @@ std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality) {
                 const double allWeight = std::accumulate(everyWeight.begin(), everyWeight.end(), 0.0);
                 for (int round = 0; round < 2 && allWeight > 0; ++round) {
                     const double noise = bestError / (allWeight * double(best.scale) * double(best.scale));
-                    const ScaleBias candidate = chooseMinimalError(xs, weights, l, h, previous, noise);
+                    const ScaleBias candidate = chooseMinimalError(xs, weights, order, l, h, previous, noise);
                     const double e = jpegPlaneError(ptm, int(i), candidate, jpegQuality, everyWeight);
                     if (!(e < bestError)) break;
                     best = candidate, bestError = e;
