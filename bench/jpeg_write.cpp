@@ -6,6 +6,7 @@
 // The PTM is tablet1.ptm mirrored out to the size ($PTMKIT_TEST_DATA), else a synthetic bumpy PTM.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -21,6 +22,7 @@
 namespace {
 
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+double cpuNow() { return double(std::clock()) / CLOCKS_PER_SEC; }  // process CPU time, all threads
 
 ptm::Ptm mirrored(const ptm::Ptm& src, int side) {
     ptm::Ptm out(side, side, src.kind());
@@ -63,7 +65,8 @@ int main(int argc, char** argv) {
     const ptm::Ptm base = tablet.empty() ? ptm_test::bumpyPtm(512, 512, 2) : ptm::readPtm(tablet);
     std::printf("simd %s, threads %d, source %s\n", ptm::simdSummary().c_str(), ptm::resolveThreads(0),
                 tablet.empty() ? "synthetic bumpy 512²" : "tablet1.ptm mirrored");
-    std::printf("%6s %12s %12s %7s %12s %10s\n", "size", "writer s", "libjpeg s", "ratio", "file bytes", "planes");
+    std::printf("%6s %10s %10s %7s %10s %10s %7s %12s %10s\n", "size", "writer s", "libjpeg s", "ratio", "writer cpu", "jpeg cpu",
+                "ratio", "file bytes", "planes");
     for (const int side : sizes) {
         const ptm::Ptm p = mirrored(base, side);
         ptm::WriteOptions o;
@@ -78,24 +81,25 @@ int main(int argc, char** argv) {
             ptm::detail::decodeGrayJpeg(set.streams[k], side, side, stored[k].data(), "bench", "plane");
             steps[k] = flatStepOf(set.streams[k]);
         }
-        double writer = 1e30, reference = 1e30;
+        double writer = 1e30, reference = 1e30, writerCpu = 1e30, referenceCpu = 1e30;
         std::size_t fileBytes = 0, planeBytes = 0;
         for (int r = 0; r < repeat; ++r) {  // interleaved: the machine's load hits both alike
-            double t0 = now();
+            double t0 = now(), c0 = cpuNow();
             const std::vector<std::uint8_t> file = ptm::encodePtm(p, o);
-            writer = std::min(writer, now() - t0);
+            writer = std::min(writer, now() - t0), writerCpu = std::min(writerCpu, cpuNow() - c0);
             fileBytes = file.size();
-            t0 = now();
+            t0 = now(), c0 = cpuNow();
             std::vector<std::size_t> bytes(stored.size());
             ptm::detail::parallelFor(std::int64_t(stored.size()), 1, ptm::Exec{}, [&](std::int64_t b, std::int64_t e) {
                 for (std::int64_t k = b; k < e; ++k)
                     bytes[std::size_t(k)] = ptm::detail::encodeGrayJpeg(stored[std::size_t(k)].data(), side, side, 90, steps[std::size_t(k)]).size();
             });
-            reference = std::min(reference, now() - t0);
+            reference = std::min(reference, now() - t0), referenceCpu = std::min(referenceCpu, cpuNow() - c0);
             planeBytes = 0;
             for (const std::size_t b : bytes) planeBytes += b;
         }
-        std::printf("%6d %12.4f %12.4f %7.2f %12zu %10zu\n", side, writer, reference, writer / reference, fileBytes, planeBytes);
+        std::printf("%6d %10.4f %10.4f %7.2f %10.4f %10.4f %7.2f %12zu %10zu\n", side, writer, reference, writer / reference, writerCpu,
+                    referenceCpu, writerCpu / referenceCpu, fileBytes, planeBytes);
         std::fflush(stdout);
     }
     return 0;

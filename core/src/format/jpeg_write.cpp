@@ -17,6 +17,7 @@
 #include <numeric>
 
 #include "format/codec.hpp"
+#include "format/quantise_kernels.hpp"
 #include "parallel/parallel.hpp"
 
 namespace ptm::detail {
@@ -44,20 +45,25 @@ struct PixelWeights {
 };
 
 PixelWeights pixelWeights(const Ptm& ptm) {
-    const std::size_t n = ptm.pixelCount();
-    PixelWeights w{std::vector<float>(n), std::vector<float>(n)};
-    parallelFor(std::int64_t(n), 1 << 14, Exec{}, [&](std::int64_t begin, std::int64_t end) {
-        for (std::int64_t q = begin; q < end; ++q) {
-            const std::size_t f = fileIndexOf(ptm, std::size_t(q));
-            w.colour[f] = colourWeightOf(ptm, std::size_t(q));
-            // A colour byte's error shows times the luminance: its mean square over the lights.
-            double l2 = 0;
-            for (int j = 0; j < 6; ++j)
-                for (int k = 0; k < 6; ++k) l2 += kHemisphereMoments[j][k] * double(ptm.plane(j)[q]) * double(ptm.plane(k)[q]);
-            w.luminance[f] = float(l2);
+    const std::size_t w = std::size_t(ptm.width()), h = std::size_t(ptm.height());
+    PixelWeights out{std::vector<float>(w * h), std::vector<float>(w * h)};
+    parallelFor(std::int64_t(h), std::max<std::int64_t>(1, (1 << 14) / std::int64_t(w)), Exec{}, [&](std::int64_t begin, std::int64_t end) {
+        for (std::int64_t y = begin; y < end; ++y) {
+            const std::size_t q0 = std::size_t(y) * w, f0 = (h - 1 - std::size_t(y)) * w;  // the file's rows run bottom-up
+            quantiseKernels().colourWeights(ptm.plane(6) + q0, ptm.plane(7) + q0, ptm.plane(8) + q0, w, out.colour.data() + f0);
+            const float *a0 = ptm.plane(0) + q0, *a1 = ptm.plane(1) + q0, *a2 = ptm.plane(2) + q0, *a3 = ptm.plane(3) + q0,
+                        *a4 = ptm.plane(4) + q0, *a5 = ptm.plane(5) + q0;
+            for (std::size_t i = 0; i < w; ++i) {
+                // A colour byte's error shows times the luminance: its mean square over the
+                // lights, Σ_jk moments[j][k]·a_j·a_k with the moments' non-zero entries.
+                const double b0 = a0[i], b1 = a1[i], b2 = a2[i], b3 = a3[i], b4 = a4[i], b5 = a5[i];
+                const double l2 = (b0 * b0 + b1 * b1) / 5 + 2 * b0 * b1 / 15 + b2 * b2 / 15 + (b3 * b3 + b4 * b4) / 3 +
+                                  2 * (b0 + b1) * b5 / 3 + b5 * b5;
+                out.luminance[f0 + i] = float(l2);
+            }
         }
     });
-    return w;
+    return out;
 }
 
 // One plane in the file's raster: the bytes a raw file holds, and (from the PTM, not stored) the

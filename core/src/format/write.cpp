@@ -257,12 +257,13 @@ ScaleBias chooseMinimalError(const std::vector<float>& xs, const std::vector<flo
 // quality and decoded by our reader, estimated on the sampled rows (jpegSample).
 double jpegPlaneError(const Ptm& ptm, int p, ScaleBias sb, int quality, const std::vector<float>& weights) {
     const JpegSample sample = jpegSample(ptm.width(), ptm.height());
-    std::vector<std::uint8_t> bytes(ptm.pixelCount());
-    planeToBytes(ptm, p, sb, bytes.data(), {0, 1});
-    const JpegRoundTrip t = jpegRoundTrip(sampleRows(bytes.data(), ptm.width(), sample), ptm.width(), int(sample.rows.size()), quality);
     const std::size_t w = std::size_t(ptm.width()), h = std::size_t(ptm.height());
+    std::vector<std::uint8_t> bytes(sample.rows.size() * w);
+    for (std::size_t r = 0; r < sample.rows.size(); ++r)  // file row `row` is image row h - 1 - row
+        planeRowsToBytes(ptm, p, sb, int(h - 1 - std::size_t(sample.rows[r])), 1, bytes.data() + r * w, 1);
+    const JpegRoundTrip t = jpegRoundTrip(std::move(bytes), ptm.width(), int(sample.rows.size()), quality);
     double sum = 0;
-    for (std::size_t r = 0; r < sample.rows.size(); ++r) {  // file row `row` is image row h - 1 - row
+    for (std::size_t r = 0; r < sample.rows.size(); ++r) {
         const std::size_t y = h - 1 - std::size_t(sample.rows[r]);
         sum += quantiseKernels().byteError(ptm.plane(p) + y * w, t.decoded.data() + r * w, weights.data() + y * w, w, sb.scale, sb.bias);
     }
@@ -337,11 +338,18 @@ std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality) {
                 // step: a tighter range (more clipping) pays more than for raw bytes. The noise is
                 // measured by a round trip, the range re-chosen under that model, and the choice
                 // kept only when a round trip confirms it lowers the error.
+                // The re-choices judge every 4th judged value: they only propose candidates,
+                // which a round trip then accepts or rejects.
+                std::vector<float> someXs, someWeights;
+                std::vector<std::size_t> someOrder;
+                for (std::size_t k = 0; k < xs.size(); k += 4) someXs.push_back(xs[k]), someWeights.push_back(weights[k]);
+                for (const std::size_t k : order)
+                    if (k % 4 == 0) someOrder.push_back(k / 4);
                 double bestError = jpegPlaneError(ptm, int(i), best, jpegQuality, everyWeight);
                 const double allWeight = std::accumulate(everyWeight.begin(), everyWeight.end(), 0.0);
                 for (int round = 0; round < 2 && allWeight > 0; ++round) {
                     const double noise = bestError / (allWeight * double(best.scale) * double(best.scale));
-                    const ScaleBias candidate = chooseMinimalError(xs, weights, order, l, h, previous, noise);
+                    const ScaleBias candidate = chooseMinimalError(someXs, someWeights, someOrder, l, h, previous, noise);
                     const double e = jpegPlaneError(ptm, int(i), candidate, jpegQuality, everyWeight);
                     if (!(e < bestError)) break;
                     best = candidate, bestError = e;
