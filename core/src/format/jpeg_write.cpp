@@ -235,14 +235,18 @@ std::vector<std::uint8_t> sideInformation(const PlaneTarget& t, const std::vecto
     const std::size_t w = std::size_t(ptm.width()), h = std::size_t(ptm.height());
     const float* weights = t.weights->data();
     std::vector<Fix> fixes;
+    std::vector<double> gains(w);
     for (std::size_t row = 0; row < h; ++row) {  // file row `row` is image row h - 1 - row
         const float* x = ptm.plane(t.plane) + (h - 1 - row) * w;
-        for (std::size_t i = 0, f = row * w; i < w; ++i, ++f) {
-            const double value = double(x[i]) * t.factor + t.offset, now = value - double(decoded[f]),
-                         fixed = value - double(t.bytes[f]);
-            const double gain = double(weights[f]) * t.weightFactor * (now * now - fixed * fixed);
-            if (gain > 5 * lambda) fixes.push_back({gain, f});
+        const std::size_t f0 = row * w;
+        // The gains of a row first (a loop the compiler vectorises), then the few that pay.
+        for (std::size_t i = 0; i < w; ++i) {
+            const double value = double(x[i]) * t.factor + t.offset, now = value - double(decoded[f0 + i]),
+                         fixed = value - double(t.bytes[f0 + i]);
+            gains[i] = double(weights[f0 + i]) * t.weightFactor * (now * now - fixed * fixed);
         }
+        for (std::size_t i = 0; i < w; ++i)
+            if (gains[i] > 5 * lambda) fixes.push_back({gains[i], f0 + i});
     }
     std::sort(fixes.begin(), fixes.end(), [](const Fix& a, const Fix& b) { return a.gain > b.gain || (a.gain == b.gain && a.f < b.f); });
     std::vector<std::uint8_t> side;
