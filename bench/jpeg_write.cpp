@@ -57,16 +57,18 @@ int main(int argc, char** argv) {
     int repeat = 3;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
-        if (a == "--repeat" && i + 1 < argc) repeat = std::atoi(argv[++i]);
-        else sizes.push_back(std::atoi(a.c_str()));
+        if (a == "--repeat" && i + 1 < argc)
+            repeat = std::atoi(argv[++i]);
+        else
+            sizes.push_back(std::atoi(a.c_str()));
     }
     if (sizes.empty()) sizes = {512, 1024, 2048, 4096, 8192};
     const std::string tablet = ptm::bench::dataFile("ptm/tablet1.ptm");
     const ptm::Ptm base = tablet.empty() ? ptm_test::bumpyPtm(512, 512, 2) : ptm::readPtm(tablet);
     std::printf("simd %s, threads %d, source %s\n", ptm::simdSummary().c_str(), ptm::resolveThreads(0),
                 tablet.empty() ? "synthetic bumpy 512²" : "tablet1.ptm mirrored");
-    std::printf("%6s %10s %10s %7s %10s %10s %7s %12s %10s\n", "size", "writer s", "libjpeg s", "ratio", "writer cpu", "jpeg cpu",
-                "ratio", "file bytes", "planes");
+    std::printf("%6s %10s %10s %7s %10s %10s %7s %12s %10s\n", "size", "writer s", "libjpeg s", "ratio", "writer cpu",
+                "jpeg cpu", "ratio", "file bytes", "planes");
     for (const int side : sizes) {
         const ptm::Ptm p = mirrored(base, side);
         ptm::WriteOptions o;
@@ -92,14 +94,16 @@ int main(int argc, char** argv) {
             std::vector<std::size_t> bytes(stored.size());
             ptm::detail::parallelFor(std::int64_t(stored.size()), 1, ptm::Exec{}, [&](std::int64_t b, std::int64_t e) {
                 for (std::int64_t k = b; k < e; ++k)
-                    bytes[std::size_t(k)] = ptm::detail::encodeGrayJpeg(stored[std::size_t(k)].data(), side, side, 90, steps[std::size_t(k)]).size();
+                    bytes[std::size_t(k)] = ptm::detail::encodeGrayJpeg(stored[std::size_t(k)].data(), side, side, 90,
+                                                                        steps[std::size_t(k)])
+                                                .size();
             });
             reference = std::min(reference, now() - t0), referenceCpu = std::min(referenceCpu, cpuNow() - c0);
             planeBytes = 0;
             for (const std::size_t b : bytes) planeBytes += b;
         }
-        std::printf("%6d %10.4f %10.4f %7.2f %10.4f %10.4f %7.2f %12zu %10zu\n", side, writer, reference, writer / reference, writerCpu,
-                    referenceCpu, writerCpu / referenceCpu, fileBytes, planeBytes);
+        std::printf("%6d %10.4f %10.4f %7.2f %10.4f %10.4f %7.2f %12zu %10zu\n", side, writer, reference,
+                    writer / reference, writerCpu, referenceCpu, writerCpu / referenceCpu, fileBytes, planeBytes);
         std::fflush(stdout);
     }
     return 0;

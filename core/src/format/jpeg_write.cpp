@@ -47,22 +47,25 @@ struct PixelWeights {
 PixelWeights pixelWeights(const Ptm& ptm) {
     const std::size_t w = std::size_t(ptm.width()), h = std::size_t(ptm.height());
     PixelWeights out{std::vector<float>(w * h), std::vector<float>(w * h)};
-    parallelFor(std::int64_t(h), std::max<std::int64_t>(1, (1 << 14) / std::int64_t(w)), Exec{}, [&](std::int64_t begin, std::int64_t end) {
-        for (std::int64_t y = begin; y < end; ++y) {
-            const std::size_t q0 = std::size_t(y) * w, f0 = (h - 1 - std::size_t(y)) * w;  // the file's rows run bottom-up
-            quantiseKernels().colourWeights(ptm.plane(6) + q0, ptm.plane(7) + q0, ptm.plane(8) + q0, w, out.colour.data() + f0);
-            const float *a0 = ptm.plane(0) + q0, *a1 = ptm.plane(1) + q0, *a2 = ptm.plane(2) + q0, *a3 = ptm.plane(3) + q0,
-                        *a4 = ptm.plane(4) + q0, *a5 = ptm.plane(5) + q0;
-            for (std::size_t i = 0; i < w; ++i) {
-                // A colour byte's error shows times the luminance: its mean square over the
-                // lights, Σ_jk moments[j][k]·a_j·a_k with the moments' non-zero entries.
-                const double b0 = a0[i], b1 = a1[i], b2 = a2[i], b3 = a3[i], b4 = a4[i], b5 = a5[i];
-                const double l2 = (b0 * b0 + b1 * b1) / 5 + 2 * b0 * b1 / 15 + b2 * b2 / 15 + (b3 * b3 + b4 * b4) / 3 +
-                                  2 * (b0 + b1) * b5 / 3 + b5 * b5;
-                out.luminance[f0 + i] = float(l2);
-            }
-        }
-    });
+    parallelFor(std::int64_t(h), std::max<std::int64_t>(1, (1 << 14) / std::int64_t(w)), Exec{},
+                [&](std::int64_t begin, std::int64_t end) {
+                    for (std::int64_t y = begin; y < end; ++y) {
+                        const std::size_t q0 = std::size_t(y) * w,
+                                          f0 = (h - 1 - std::size_t(y)) * w;  // the file's rows run bottom-up
+                        quantiseKernels().colourWeights(ptm.plane(6) + q0, ptm.plane(7) + q0, ptm.plane(8) + q0, w,
+                                                        out.colour.data() + f0);
+                        const float *a0 = ptm.plane(0) + q0, *a1 = ptm.plane(1) + q0, *a2 = ptm.plane(2) + q0,
+                                    *a3 = ptm.plane(3) + q0, *a4 = ptm.plane(4) + q0, *a5 = ptm.plane(5) + q0;
+                        for (std::size_t i = 0; i < w; ++i) {
+                            // A colour byte's error shows times the luminance: its mean square over the
+                            // lights, Σ_jk moments[j][k]·a_j·a_k with the moments' non-zero entries.
+                            const double b0 = a0[i], b1 = a1[i], b2 = a2[i], b3 = a3[i], b4 = a4[i], b5 = a5[i];
+                            const double l2 = (b0 * b0 + b1 * b1) / 5 + 2 * b0 * b1 / 15 + b2 * b2 / 15 +
+                                              (b3 * b3 + b4 * b4) / 3 + 2 * (b0 + b1) * b5 / 3 + b5 * b5;
+                            out.luminance[f0 + i] = float(l2);
+                        }
+                    }
+                });
     return out;
 }
 
@@ -159,8 +162,8 @@ struct Trial {
 struct Coded {
     std::vector<std::uint8_t> stream, decoded;
 };
-Coded codeBytes(const std::vector<std::uint8_t>& target, const std::vector<std::uint8_t>* ref, bool invert, Quantiser quantiser,
-                int width, int height) {
+Coded codeBytes(const std::vector<std::uint8_t>& target, const std::vector<std::uint8_t>* ref, bool invert,
+                Quantiser quantiser, int width, int height) {
     const std::size_t n = target.size();
     std::vector<std::uint8_t> stored(n);
     // The reader adds ref - 128 (or 127 - ref) with 8-bit wrap-around; the residual is clipped
@@ -298,7 +301,8 @@ JpegSample jpegSample(int width, int height) {
 std::vector<std::uint8_t> sampleRows(const std::uint8_t* plane, int width, const JpegSample& sample) {
     std::vector<std::uint8_t> out(sample.rows.size() * std::size_t(width));
     for (std::size_t r = 0; r < sample.rows.size(); ++r)
-        std::copy_n(plane + std::size_t(sample.rows[r]) * std::size_t(width), std::size_t(width), out.data() + r * std::size_t(width));
+        std::copy_n(plane + std::size_t(sample.rows[r]) * std::size_t(width), std::size_t(width),
+                    out.data() + r * std::size_t(width));
     return out;
 }
 
@@ -345,7 +349,8 @@ JpegPlaneSet encodeJpegPlanes(const Ptm& ptm, const std::array<ScaleBias, 6>& sb
     parallelFor(kPlanes, 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
         for (std::int64_t p = begin; p < end; ++p) {
             chosenTrial[std::size_t(p)] = alone[std::size_t(p)][pick[std::size_t(p)]];
-            chosen[std::size_t(p)] = codePlane(targets[std::size_t(p)], nullptr, false, chosenTrial[std::size_t(p)].quantiser);
+            chosen[std::size_t(p)] =
+                codePlane(targets[std::size_t(p)], nullptr, false, chosenTrial[std::size_t(p)].quantiser);
         }
     });
     std::vector<double> smoothness(kPlanes);
@@ -422,7 +427,9 @@ JpegPlaneSet encodeJpegPlanes(const Ptm& ptm, const std::array<ScaleBias, 6>& sb
         for (std::int64_t j = begin; j < end; ++j) {
             const std::size_t p = std::size_t(alonePlanes[std::size_t(j)]);
             set.side[p] = sideInformation(targets[p], final[p].decoded, lambda);
-            if (isReference[p]) applySideInformation(final[p].decoded.data(), final[p].decoded.size(), set.side[p].data(), set.side[p].size());
+            if (isReference[p])
+                applySideInformation(final[p].decoded.data(), final[p].decoded.size(), set.side[p].data(),
+                                     set.side[p].size());
         }
     });
     if (!predicted.empty()) {
@@ -432,13 +439,15 @@ JpegPlaneSet encodeJpegPlanes(const Ptm& ptm, const std::array<ScaleBias, 6>& sb
             if (refSample[std::size_t(r)].empty()) refSample[std::size_t(r)] = sampled(final[std::size_t(r)].decoded);
         }
         std::vector<std::vector<Trial>> trials(predicted.size(), std::vector<Trial>(qualities.size()));
-        parallelFor(std::int64_t(predicted.size() * qualities.size()), 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
-            for (std::int64_t k = begin; k < end; ++k) {
-                const std::size_t j = std::size_t(k) / qualities.size(), i = std::size_t(k) % qualities.size();
-                const Coding c = coding[std::size_t(predicted[j])];
-                trials[j][i] = trialOf(targets[std::size_t(predicted[j])], &refSample[std::size_t(c.reference)], c.invert, qualities[i], sample);
-            }
-        });
+        parallelFor(
+            std::int64_t(predicted.size() * qualities.size()), 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
+                for (std::int64_t k = begin; k < end; ++k) {
+                    const std::size_t j = std::size_t(k) / qualities.size(), i = std::size_t(k) % qualities.size();
+                    const Coding c = coding[std::size_t(predicted[j])];
+                    trials[j][i] = trialOf(targets[std::size_t(predicted[j])], &refSample[std::size_t(c.reference)],
+                                           c.invert, qualities[i], sample);
+                }
+            });
         double restLambda = 0;
         const std::vector<std::size_t> restPick = allocate(trials, budget - spent, restLambda);
         for (std::size_t j = 0; j < predicted.size(); ++j) total += trials[j][restPick[j]].error;
@@ -446,8 +455,8 @@ JpegPlaneSet encodeJpegPlanes(const Ptm& ptm, const std::array<ScaleBias, 6>& sb
             for (std::int64_t j = begin; j < end; ++j) {
                 const int p = predicted[std::size_t(j)];
                 const Coding c = coding[std::size_t(p)];
-                final[std::size_t(p)] = codePlane(targets[std::size_t(p)], &final[std::size_t(c.reference)].decoded, c.invert,
-                                                  qualities[restPick[std::size_t(j)]]);
+                final[std::size_t(p)] = codePlane(targets[std::size_t(p)], &final[std::size_t(c.reference)].decoded,
+                                                  c.invert, qualities[restPick[std::size_t(j)]]);
             }
         });
     }

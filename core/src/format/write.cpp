@@ -194,12 +194,13 @@ std::vector<std::size_t> ascendingOrder(const std::vector<float>& xs) {
 
 // The scale and bias of one coefficient that minimise the written file's error over the judged
 // values (file units, weighted by how much the coefficient's error shows when relit). Candidates:
-// the full range [lo, hi], the scale and bias the PTM was read with, and ranges that clip weighted quantiles of the values at either end; a
-// few outliers that would coarsen every pixel's step are clipped when that lowers the total.
+// the full range [lo, hi], the scale and bias the PTM was read with, and ranges that clip weighted quantiles of the
+// values at either end; a few outliers that would coarsen every pixel's step are clipped when that lowers the total.
 // `noise` adds a byte-level noise of that variance to every value (the JPEG model below; 0 for raw).
 // `order` is ascendingOrder(xs).
-ScaleBias chooseMinimalError(const std::vector<float>& xs, const std::vector<float>& weights, const std::vector<std::size_t>& order,
-                             double lo, double hi, ScaleBias previous, double noise = 0) {
+ScaleBias chooseMinimalError(const std::vector<float>& xs, const std::vector<float>& weights,
+                             const std::vector<std::size_t>& order, double lo, double hi, ScaleBias previous,
+                             double noise = 0) {
     ScaleBias best = chooseScaleBias(lo, hi);
     if (xs.empty()) return best;
     const double totalWeight = std::accumulate(weights.begin(), weights.end(), 0.0);
@@ -265,7 +266,8 @@ double jpegPlaneError(const Ptm& ptm, int p, ScaleBias sb, int quality, const st
     double sum = 0;
     for (std::size_t r = 0; r < sample.rows.size(); ++r) {
         const std::size_t y = h - 1 - std::size_t(sample.rows[r]);
-        sum += quantiseKernels().byteError(ptm.plane(p) + y * w, t.decoded.data() + r * w, weights.data() + y * w, w, sb.scale, sb.bias);
+        sum += quantiseKernels().byteError(ptm.plane(p) + y * w, t.decoded.data() + r * w, weights.data() + y * w, w,
+                                           sb.scale, sb.bias);
     }
     return sum * sample.scale;
 }
@@ -342,14 +344,16 @@ std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality) {
                 // which a round trip then accepts or rejects.
                 std::vector<float> someXs, someWeights;
                 std::vector<std::size_t> someOrder;
-                for (std::size_t k = 0; k < xs.size(); k += 4) someXs.push_back(xs[k]), someWeights.push_back(weights[k]);
+                for (std::size_t k = 0; k < xs.size(); k += 4)
+                    someXs.push_back(xs[k]), someWeights.push_back(weights[k]);
                 for (const std::size_t k : order)
                     if (k % 4 == 0) someOrder.push_back(k / 4);
                 double bestError = jpegPlaneError(ptm, int(i), best, jpegQuality, everyWeight);
                 const double allWeight = std::accumulate(everyWeight.begin(), everyWeight.end(), 0.0);
                 for (int round = 0; round < 2 && allWeight > 0; ++round) {
                     const double noise = bestError / (allWeight * double(best.scale) * double(best.scale));
-                    const ScaleBias candidate = chooseMinimalError(someXs, someWeights, someOrder, l, h, previous, noise);
+                    const ScaleBias candidate =
+                        chooseMinimalError(someXs, someWeights, someOrder, l, h, previous, noise);
                     const double e = jpegPlaneError(ptm, int(i), candidate, jpegQuality, everyWeight);
                     if (!(e < bestError)) break;
                     best = candidate, bestError = e;
