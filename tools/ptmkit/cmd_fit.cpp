@@ -230,16 +230,17 @@ int fitHshFile(const Args& a, const Photos& photos, std::unique_ptr<Stack> stack
     opt.exec.threads = a.threads();  // finish(), which chooses ridge and ranges, runs after the decoding
     const int w = stack->width(), h = stack->height(), n = int(photos.paths.size());
     ptm::HshFitter fitter(w, h, photos.lights, opt);
-    ptm::HshFit fit;
+    ptm::HshFitFile fit;  // the file's bytes: the coefficients are never held as floats
     {
         Progress progress("fitting HSH to " + std::to_string(n) + " photos", a.quiet());
         streamBands(*stack, a.threads(), &progress, [&](const std::vector<ptm::ImageView>& views, int y) {
             fitter.addAll(views, y);
         });
-        fit = fitter.finish();
+        stack.reset();
+        fit = fitter.finishFile();
     }
-    stack.reset();
-    ptm::writeRti(out, fit.rti);
+    ptm::writeFileAtomically(out, fit.bytes);
+    fit.bytes = {};
     if (!a.quiet())
         std::fprintf(stderr, "fit: %d photos %dx%d -> %s (HSH order %d, ridge %g, %s samples)\n", n, w, h, out.c_str(),
                      opt.order, fit.summary.ridge, opt.linearize ? "linear" : "sRGB");

@@ -14,6 +14,7 @@
 /// ill-conditioned; plain least squares then has a few huge coefficients that stretch every
 /// term's byte range, and a small ridge keeps the written file close to the float optimum.
 
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -54,9 +55,17 @@ struct HshFit {
     HshFitSummary summary;
 };
 
-/// Streaming HSH fitter, the same calling pattern as ptm::Fitter. Memory: 3·(terms + 1) floats
-/// per pixel (the normal-equation sums; plus N bits per pixel with trimming), independent of N,
-/// then the output.
+/// The fit as the bytes of its .rti file (what writeRti writes for HshFit::rti), and the summary.
+struct HshFitFile {
+    std::vector<std::uint8_t> bytes;
+    HshFitSummary summary;
+};
+
+/// Streaming HSH fitter, the same calling pattern as ptm::Fitter. Memory: 3·terms floats per
+/// pixel (the normal-equation sums Aᵀ·I; plus N bits per pixel with trimming), independent of N,
+/// then the output: finishFile() writes the file's bytes (3·terms per pixel) straight from the
+/// sums, finish() decodes them into an Rti as well. The ridge and the byte ranges are chosen on
+/// a sample of the pixels; the ranges are then taken over every pixel at the chosen ridge.
 class HshFitter {
 public:
     /// Validates everything before any work (ptm::Error): size, order, lights (checkLights),
@@ -77,6 +86,9 @@ public:
     void addAll(std::span<const ImageView> views, int y0 = 0);
     /// Chooses ridge and quantisation, returns the fit. Throws if some rows were never added.
     HshFit finish();
+    /// As finish(), but returns the .rti file's bytes rather than the decoded coefficients (a
+    /// quarter of their memory): write them with writeFileAtomically.
+    HshFitFile finishFile();
 
 private:
     struct Impl;

@@ -1,22 +1,43 @@
 // The streaming HSH fitter and its evaluator (see hsh_fit.hpp and docs/fitting.md, "HSH").
+//
+// The fitter runs in three steps, each its own part below:
+//   design       the basis row of each light (hshDesign) and the normal matrix AᵀA of a pixel
+//                (Impl::gramOf: shared by all pixels, or rebuilt from the samples a trimmed pixel
+//                kept); a per-pixel light direction would supply its rows here;
+//   accumulation the photos' samples into the per-pixel sums b = Aᵀ·I (planar, one plane per
+//                band and term) through the PTM fitter's SIMD kernels, and Σ|I|² per photo row;
+//   finish       ridge and clip chosen on a sample of pixels by the error of the bytes as
+//                written; then one pass over every pixel for the term ranges at that ridge
+//                (bounded heaps of the clipped tails, exact) and one that writes each pixel's
+//                bytes of the file.
 #include "ptm/hsh_fit.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <memory>
+#include <mutex>
 #include <numeric>
 #include <optional>
 #include <string>
 
+#include "fit/accumulate.hpp"
 #include "fit/fit_detail.hpp"
+#include "format/rti_encode.hpp"
+#include "model/plane_memory.hpp"
 #include "parallel/parallel.hpp"
 #include "ptm/error.hpp"
 
 namespace ptm {
 namespace {
 
+using detail::kBlock;
+using detail::kValues;
+
 constexpr int kMaxTerms = 9;
+// Terms the accumulation kernel sums per call (the PTM fitter's 6 polynomial terms).
+constexpr int kKernelTerms = 6;
 // A terms × terms matrix (row-major, terms ≤ 9) on the stack.
 struct MatK {
     int size = 0;
@@ -66,6 +87,9 @@ constexpr double kClips[] = {0, 1e-5, 1e-4, 1e-3};
 constexpr std::size_t kSelectionPixels = 1 << 15;
 // Keeps a ridge-0 solve defined where the kept lights of a trimmed pixel are degenerate.
 constexpr double kJitter = 1e-9;
+// Pixels per chunk of the passes over every pixel in finish() (fixed: results per chunk are
+// summed in chunk order, whatever the thread count).
+constexpr std::int64_t kPassGrain = 1 << 14;
 
 int termsOfOrder(int order) {
     if (order == 2) return 4;
@@ -94,7 +118,7 @@ private:
     std::array<std::optional<detail::SampleConverter>, 3> converters_;
 };
 
-// The basis rows of the lights, N × terms, in double.
+// The design step: the basis rows of the lights, N × terms, in double.
 std::vector<double> hshDesign(std::span<const Vec3> lights, int terms) {
     std::vector<double> a(lights.size() * std::size_t(terms));
     for (std::size_t i = 0; i < lights.size(); ++i) {
@@ -113,6 +137,64 @@ void checkRows(int index, int n, int y0, int rows, int height) {
 
 double sumInOrder(const std::vector<double>& parts) { return std::accumulate(parts.begin(), parts.end(), 0.0); }
 
+// Σ v² of `count` samples of one type (integers unscaled).
+double sumOfSquares(const std::uint8_t* src, SampleType type, int count) {
+    if (type == SampleType::U8) {
+        std::uint32_t s = 0;  // count ≤ kValues: no overflow
+        for (int k = 0; k < count; ++k) s += std::uint32_t(src[k]) * src[k];
+        return double(s);
+    }
+    if (type == SampleType::U16) {
+        std::uint64_t s = 0;
+        for (int k = 0; k < count; ++k) {
+            std::uint16_t v;
+            std::memcpy(&v, src + 2 * k, 2);
+            s += std::uint64_t(v) * v;
+        }
+        return double(s);
+    }
+    double s = 0;
+    for (int k = 0; k < count; ++k) {
+        float v;
+        std::memcpy(&v, src + 4 * k, 4);
+        s += double(v) * v;
+    }
+    return s;
+}
+
+// The `low` smallest and `high` largest values of a stream (bounded heaps): a term's clipped
+// range, exact, in memory proportional to the clip rather than to the pixels.
+class Tails {
+public:
+    Tails(std::size_t low, std::size_t high) : low_(low), high_(high) {}
+    void add(float v) { addLow(v), addHigh(v); }
+    void merge(const Tails& o) {
+        for (float v : o.lo_) addLow(v);
+        for (float v : o.hi_) addHigh(v);
+    }
+    float lowest() const { return lo_.front(); }   // the low-th smallest
+    float highest() const { return hi_.front(); }  // the high-th largest
+
+private:
+    void addLow(float v) {
+        if (lo_.size() < low_) lo_.push_back(v), std::push_heap(lo_.begin(), lo_.end());
+        else if (v < lo_.front()) std::pop_heap(lo_.begin(), lo_.end()), lo_.back() = v, std::push_heap(lo_.begin(), lo_.end());
+    }
+    void addHigh(float v) {
+        if (hi_.size() < high_) hi_.push_back(v), std::push_heap(hi_.begin(), hi_.end(), std::greater<>());
+        else if (v > hi_.front())
+            std::pop_heap(hi_.begin(), hi_.end(), std::greater<>()), hi_.back() = v,
+                std::push_heap(hi_.begin(), hi_.end(), std::greater<>());
+    }
+    std::size_t low_, high_;
+    std::vector<float> lo_, hi_;  // max-heap of the smallest, min-heap of the largest
+};
+
+// Which sorted positions of `count` values bound the range when a fraction `clip` is left out
+// at each end (the same positions for the sample and for every pixel).
+std::size_t lowPosition(double clip, std::size_t count) { return std::size_t(std::floor(clip * double(count - 1))); }
+std::size_t highPosition(double clip, std::size_t count) { return std::size_t(std::ceil((1 - clip) * double(count - 1))); }
+
 }  // namespace
 
 struct HshFitter::Impl {
@@ -120,16 +202,27 @@ struct HshFitter::Impl {
     HshFitOptions opt;
     std::vector<double> design;       // N × terms
     int channels = 0;                 // fixed by the first image
-    // Per pixel, per band c: b = Aᵀ·I at [c·(terms+1) + t], s = |I|² at [c·(terms+1) + terms].
-    std::vector<float> sums;
+    // b = Aᵀ·I: plane (band·terms + t) of pixels() floats.
+    std::vector<float, PlaneAllocator<float>> sums;
+    // Σ|I|² of the samples each photo row contributed, N × height (trimmed fits: each row's
+    // kept samples of all photos, in image 0's entries). Only the reported errors need it.
+    std::vector<double> squares;
     std::vector<std::uint64_t> kept;  // trimmed: bit i of pixel p = sample i was used
     int words = 0;                    // 64-bit words of `kept` per pixel
     std::vector<std::uint8_t> seen;   // N × height
+    std::array<std::optional<detail::SampleConverter>, 3> converters;
     bool finished = false;
 
-    int stride() const { return 3 * (terms + 1); }
     bool trimmed() const { return opt.trimDark + opt.trimBright > 0; }
     std::size_t pixels() const { return std::size_t(width) * std::size_t(height); }
+    float& sum(std::size_t p, int band, int t) { return sums[std::size_t(band * terms + t) * pixels() + p]; }
+    float sum(std::size_t p, int band, int t) const { return sums[std::size_t(band * terms + t) * pixels() + p]; }
+
+    const detail::SampleConverter& converter(SampleType t) {
+        auto& c = converters[std::size_t(t)];
+        if (!c) c.emplace(t, opt.linearize);
+        return *c;
+    }
 
     void prepare(const ImageView& v, int index, int rows) {
         detail::checkView(v, width, rows, "image " + std::to_string(index));
@@ -137,22 +230,101 @@ struct HshFitter::Impl {
         if (v.channels != channels)
             throw Error("image " + std::to_string(index) + " has " + std::to_string(v.channels) +
                         " channels, the first image had " + std::to_string(channels));
-        if (sums.empty()) sums.assign(pixels() * std::size_t(stride()), 0.0f);
+        if (sums.empty()) sums.resize(pixels() * 3 * std::size_t(terms));
         if (trimmed() && kept.empty()) kept.assign(pixels() * std::size_t(words), 0);
     }
 
     void markRows(int index, int y0, int rows) { detail::markRows(seen, height, index, y0, rows); }
 
-    // Sample i of pixel p (three band values) into the pixel's sums.
-    void accumulate(std::size_t p, int i, float r, float g, float b) {
-        float* st = sums.data() + p * std::size_t(stride());
-        const double* a = design.data() + std::size_t(i) * terms;
-        const float v[3] = {r, g, b};
-        for (int c = 0; c < 3; ++c) {
-            float* sc = st + c * (terms + 1);
-            for (int t = 0; t < terms; ++t) sc[t] += float(a[t]) * v[c];
-            sc[terms] += v[c] * v[c];
+    // ---- accumulation ----
+
+    // Rows [y0, y0 + rows) of the photos `images` (views[j] is photo images[j]) into the sums,
+    // through the PTM fitter's kernels: kKernelTerms sums of every sample value per call, so a
+    // 9-term fit takes two. Samples are read in place when no conversion is needed (weights
+    // pre-scaled by 1/255 or 1/65535), else through planar float scratch.
+    void accumulate(std::span<const ImageView> views, std::span<const int> images, int y0) {
+        const int m = int(views.size()), nc = channels, rows = views[0].height;
+        const SampleType type = views[0].type;
+        const bool bgr = views[0].order == ChannelOrder::Bgr;
+        bool direct = !opt.linearize;
+        for (const auto& v : views) direct = direct && v.order == views[0].order && v.type == type;
+        const float scale = direct ? converter(type).rawScale() : 1.0f;
+        for (const auto& v : views) converter(v.type);  // created here, read by the workers
+        const int groups = (terms + kKernelTerms - 1) / kKernelTerms;
+        // Group g's weights, photo-major: w[(g·m + j)·6 + k] = H_{6g+k}(light of photo j) · gain · scale.
+        std::vector<float> w(std::size_t(groups) * m * kKernelTerms, 0.0f);
+        std::vector<double> squareScale(static_cast<std::size_t>(m));
+        for (int j = 0; j < m; ++j) {
+            const int i = images[std::size_t(j)];
+            const float gain = opt.gains[std::size_t(i)];
+            for (int t = 0; t < terms; ++t)
+                w[(std::size_t(t / kKernelTerms) * m + j) * kKernelTerms + std::size_t(t % kKernelTerms)] =
+                    float(design[std::size_t(i) * terms + t]) * gain * scale;
+            // A gray sample stands for three equal bands.
+            squareScale[std::size_t(j)] = double(gain) * gain * double(scale) * scale * (nc == 1 ? 3 : 1);
         }
+        const detail::AccumulateKernels& kernels = detail::accumulateKernels();
+        const std::size_t P = pixels();
+        detail::parallelFor(rows, rowGrain(width), opt.exec, [&](std::int64_t r0, std::int64_t r1) {
+            std::vector<float> acc(std::size_t(kKernelTerms) * kValues);
+            std::vector<float> scratch(direct ? 0 : std::size_t(m) * nc * kBlock);
+            std::vector<const std::uint8_t*> src(std::size_t(m), nullptr);
+            std::vector<double> rowSquares(static_cast<std::size_t>(m));
+            for (std::int64_t r = r0; r < r1; ++r) {
+                std::fill(rowSquares.begin(), rowSquares.end(), 0.0);
+                for (int x0 = 0; x0 < width; x0 += kBlock) {
+                    const int count = std::min(kBlock, width - x0);
+                    int values, pixelStride, channelStride;
+                    SampleType srcType = type;
+                    if (direct) {
+                        const std::ptrdiff_t blockBytes = std::ptrdiff_t(kBlock) * nc * std::ptrdiff_t(views[0].sampleBytes());
+                        for (int j = 0; j < m; ++j) {
+                            const auto& v = views[std::size_t(j)];
+                            src[std::size_t(j)] = static_cast<const std::uint8_t*>(v.data) + std::ptrdiff_t(r) * v.stride() +
+                                                  std::ptrdiff_t(x0) * nc * std::ptrdiff_t(v.sampleBytes());
+                            // N photos are N streams, more than the hardware prefetcher follows.
+                            for (std::ptrdiff_t b = 0; b < blockBytes; b += 64) __builtin_prefetch(src[std::size_t(j)] + 2 * blockBytes + b);
+                        }
+                        values = count * nc, pixelStride = nc, channelStride = 1;
+                    } else {
+                        for (int j = 0; j < m; ++j) {
+                            float* base = scratch.data() + std::size_t(j) * nc * kBlock;
+                            float* dst[3];
+                            for (int c = 0; c < nc; ++c) dst[c] = base + std::size_t(c) * kBlock;
+                            converter(views[std::size_t(j)].type).load(views[std::size_t(j)], int(r), x0, count, dst, true);
+                            for (int c = 0; c < nc; ++c) std::fill(dst[c] + count, dst[c] + kBlock, 0.0f);
+                            src[std::size_t(j)] = reinterpret_cast<const std::uint8_t*>(base);
+                        }
+                        values = nc * kBlock, pixelStride = 1, channelStride = kBlock, srcType = SampleType::F32;
+                    }
+                    for (int j = 0; j < m; ++j) rowSquares[std::size_t(j)] += sumOfSquares(src[std::size_t(j)], srcType, values);
+                    const std::size_t p0 = std::size_t(y0 + r) * width + std::size_t(x0);
+                    for (int g = 0; g < groups; ++g) {
+                        const float* wg = w.data() + std::size_t(g) * m * kKernelTerms;
+                        if (srcType == SampleType::U8) kernels.accumulateU8(src.data(), m, wg, values, acc.data());
+                        else if (srcType == SampleType::U16) kernels.accumulateU16(src.data(), m, wg, values, acc.data());
+                        else kernels.accumulateFloat(src.data(), m, wg, values, acc.data());
+                        for (int k = 0; k < kKernelTerms && g * kKernelTerms + k < terms; ++k) {
+                            const int t = g * kKernelTerms + k;
+                            const float* a = acc.data() + std::size_t(k) * kValues;
+                            for (int c = 0; c < nc; ++c) {
+                                const int band = nc == 3 && bgr && direct ? 2 - c : c;
+                                float* dst = sums.data() + std::size_t(band * terms + t) * P + p0;
+                                for (int q = 0; q < count; ++q) dst[q] += a[q * pixelStride + c * channelStride];
+                            }
+                            if (nc == 1)
+                                for (int band = 1; band < 3; ++band) {
+                                    float* dst = sums.data() + std::size_t(band * terms + t) * P + p0;
+                                    for (int q = 0; q < count; ++q) dst[q] += a[q * pixelStride];
+                                }
+                        }
+                    }
+                }
+                for (int j = 0; j < m; ++j)
+                    squares[std::size_t(images[std::size_t(j)]) * height + std::size_t(y0 + r)] =
+                        rowSquares[std::size_t(j)] * squareScale[std::size_t(j)];
+            }
+        });
     }
 
     void add(int index, const ImageView& v, int y0) {
@@ -160,17 +332,7 @@ struct HshFitter::Impl {
         checkRows(index, n, y0, v.height, height);
         prepare(v, index, v.height);
         markRows(index, y0, v.height);
-        const float gain = opt.gains[std::size_t(index)];
-        detail::parallelFor(v.height, rowGrain(width), opt.exec, [&](std::int64_t r0, std::int64_t r1) {
-            RowReader reader(opt.linearize);
-            std::vector<float> buf(std::size_t(3) * width);
-            float* dst[3] = {buf.data(), buf.data() + width, buf.data() + 2 * width};
-            for (std::int64_t r = r0; r < r1; ++r) {
-                reader.load(v, int(r), gain, dst);
-                const std::size_t row = std::size_t(y0 + r) * width;
-                for (int x = 0; x < width; ++x) accumulate(row + x, index, dst[0][x], dst[1][x], dst[2][x]);
-            }
-        });
+        if (v.height > 0) accumulate({&v, 1}, {&index, 1}, y0);
     }
 
     void addAll(std::span<const ImageView> views, int y0) {
@@ -178,12 +340,14 @@ struct HshFitter::Impl {
             throw Error("addAll got " + std::to_string(views.size()) + " images for " + std::to_string(n) + " lights");
         const int rows = views[0].height;
         for (int i = 0; i < n; ++i) checkRows(i, n, y0, rows, height), prepare(views[std::size_t(i)], i, rows);
+        for (int i = 0; i < n; ++i) markRows(i, y0, rows);
+        if (rows == 0) return;
         if (!trimmed()) {
-            // Each image's rows are independent sums: the per-image path, with the rows marked there.
-            for (int i = 0; i < n; ++i) add(i, views[std::size_t(i)], y0);
+            std::vector<int> images(static_cast<std::size_t>(n));
+            std::iota(images.begin(), images.end(), 0);
+            accumulate(views, images, y0);
             return;
         }
-        for (int i = 0; i < n; ++i) markRows(i, y0, rows);
         detail::parallelFor(rows, rowGrain(width), opt.exec, [&](std::int64_t r0, std::int64_t r1) {
             RowReader reader(opt.linearize);
             std::vector<float> buf(std::size_t(3) * n * width);  // [image][band][x]
@@ -196,6 +360,7 @@ struct HshFitter::Impl {
                     reader.load(views[std::size_t(i)], int(r), opt.gains[std::size_t(i)], dst);
                 }
                 const std::size_t row = std::size_t(y0 + r) * width;
+                double rowSquares = 0;
                 for (int x = 0; x < width; ++x) {
                     auto sample = [&](int i, int c) { return buf[(std::size_t(3 * i + c)) * width + x]; };
                     for (int i = 0; i < n; ++i) lum[std::size_t(i)] = sample(i, 0) + sample(i, 1) + sample(i, 2);
@@ -206,12 +371,20 @@ struct HshFitter::Impl {
                     for (int j = opt.trimDark; j < n - opt.trimBright; ++j) {
                         const int i = order[std::size_t(j)];
                         bits[i / 64] |= std::uint64_t(1) << (i % 64);
-                        accumulate(row + x, i, sample(i, 0), sample(i, 1), sample(i, 2));
+                        const double* a = design.data() + std::size_t(i) * terms;
+                        for (int c = 0; c < 3; ++c) {
+                            const float v = sample(i, c);
+                            for (int t = 0; t < terms; ++t) sum(row + x, c, t) += float(a[t]) * v;
+                            rowSquares += double(v) * v;
+                        }
                     }
                 }
+                squares[std::size_t(y0 + r)] = rowSquares;
             }
         });
     }
+
+    // ---- design: the normal matrix of a pixel ----
 
     // AᵀA over the samples pixel p used: `all` itself for untrimmed fits, else built in `local`.
     const MatK& gramOf(std::size_t p, const MatK& all, MatK& local) const {
@@ -233,7 +406,19 @@ struct HshFitter::Impl {
         return m;
     }
 
-    // Coefficients (3 bands × terms, band-major) of pixel p for each ridge (inverse per ridge for
+    // One pixel's statistics: b (3 bands × terms, band-major) and its normal matrix.
+    struct Pixel {
+        double b[3 * kMaxTerms];
+        const MatK* gram;
+        MatK own;  // trimmed fits
+    };
+    void load(std::size_t p, const MatK& shared, Pixel& px) const {
+        for (int band = 0; band < 3; ++band)
+            for (int t = 0; t < terms; ++t) px.b[band * terms + t] = sum(p, band, t);
+        px.gram = &gramOf(p, shared, px.own);
+    }
+
+    // Coefficients (3 bands × terms, band-major) of a pixel for each ridge (inverse per ridge for
     // untrimmed fits, where the matrix is shared).
     struct Solver {
         const Impl& im;
@@ -245,35 +430,26 @@ struct HshFitter::Impl {
             if (!im.trimmed())
                 for (double r : ridges) inverses.push_back(im.regularised(gram, r).inverse());
         }
-        void solve(std::size_t p, int ridgeIndex, double ridge, double* out) const {
-            const float* st = im.sums.data() + p * std::size_t(im.stride());
-            const int T = im.terms;
-            MatK own, scratch;
-            if (im.trimmed()) own = im.regularised(im.gramOf(p, gram, scratch), ridge).inverse();
+        void solve(const Pixel& px, int ridgeIndex, double ridge, double* out) const {
+            const MatK own = im.trimmed() ? im.regularised(*px.gram, ridge).inverse() : MatK{};
             const MatK& inv = im.trimmed() ? own : inverses[std::size_t(ridgeIndex)];
-            for (int c = 0; c < 3; ++c) {
-                double b[kMaxTerms];
-                for (int t = 0; t < T; ++t) b[t] = st[c * (T + 1) + t];
-                inv.apply(b, out + c * T);
-            }
-        }
-        // Squared error at the pixel's samples of coefficients c (3 × terms): cᵀGc − 2cᵀb + s per band.
-        double error(std::size_t p, const double* c) const {
-            const float* st = im.sums.data() + p * std::size_t(im.stride());
-            const int T = im.terms;
-            MatK local;
-            const MatK& g = im.gramOf(p, gram, local);
-            double e = 0;
-            for (int band = 0; band < 3; ++band) {
-                const double* x = c + band * T;
-                double gx[kMaxTerms], quad = 0, cb = 0;
-                g.apply(x, gx);
-                for (int t = 0; t < T; ++t) quad += x[t] * gx[t], cb += x[t] * st[band * (T + 1) + t];
-                e += quad - 2 * cb + st[band * (T + 1) + T];
-            }
-            return std::max(e, 0.0);
+            for (int c = 0; c < 3; ++c) inv.apply(px.b + c * im.terms, out + c * im.terms);
         }
     };
+
+    // Squared error at the pixel's samples of coefficients c (3 × terms) but for Σ|I|²:
+    // cᵀGc − 2cᵀb per band.
+    double error(const Pixel& px, const double* c) const {
+        double e = 0;
+        for (int band = 0; band < 3; ++band) {
+            const double* x = c + band * terms;
+            double gx[kMaxTerms], quad = 0, cb = 0;
+            px.gram->apply(x, gx);
+            for (int t = 0; t < terms; ++t) quad += x[t] * gx[t], cb += x[t] * px.b[band * terms + t];
+            e += quad - 2 * cb;
+        }
+        return e;
+    }
 
     // Per term [lo, hi] of `values` (term-major blocks of `count` values each) with a fraction
     // `clip` left out at each end.
@@ -282,8 +458,7 @@ struct HshFitter::Impl {
         scale.assign(std::size_t(terms), 0.0f), bias.assign(std::size_t(terms), 0.0f);
         for (int t = 0; t < terms; ++t) {
             const auto begin = values.begin() + std::ptrdiff_t(std::size_t(t) * count), end = begin + std::ptrdiff_t(count);
-            const std::size_t lo = std::size_t(std::floor(clip * double(count - 1)));
-            const std::size_t hi = std::size_t(std::ceil((1 - clip) * double(count - 1)));
+            const std::size_t lo = lowPosition(clip, count), hi = highPosition(clip, count);
             std::nth_element(begin, begin + std::ptrdiff_t(lo), end);
             const float vlo = begin[std::ptrdiff_t(lo)];
             std::nth_element(begin, begin + std::ptrdiff_t(hi), end);
@@ -293,23 +468,23 @@ struct HshFitter::Impl {
         }
     }
 
-    // The byte-grid values (3 × terms) written for the float coefficients c of pixel p: each
+    // The byte-grid values (3 × terms) written for the float coefficients c of a pixel: each
     // rounded to the nearest step of its term's grid (scale, bias), then moved by at most one
     // step where that lowers the pixel's error at the input lights (coordinate descent on
     // cᵀGc − 2cᵀb, a few sweeps). Rounding alone ignores that the ill-conditioned terms' errors
     // add up along AᵀA; the one-step bound keeps the result next to the regularised fit.
-    // Returns the pixel's squared error at the input lights with the values written.
-    double quantise(const Solver& solver, std::size_t p, const double* c, const std::vector<float>& scale,
-                    const std::vector<float>& bias, double* out) const {
+    // Returns the pixel's squared error at the input lights with the values written, but for
+    // Σ|I|²; the bytes go to `bytes` (3 × terms, band-major as the file) unless null.
+    double quantise(const Pixel& px, const double* c, const std::vector<float>& scale, const std::vector<float>& bias,
+                    std::uint8_t* bytes) const {
         const int T = terms;
-        MatK local;
-        const MatK& g = gramOf(p, solver.gram, local);
-        const float* st = sums.data() + p * std::size_t(stride());
+        const MatK& g = *px.gram;
         double error = 0;
         for (int band = 0; band < 3; ++band) {
+            const double* b = px.b + band * T;
             int byte[kMaxTerms], rounded[kMaxTerms];
             double x[kMaxTerms], r[kMaxTerms];
-            auto valueOf = [&](int t, int b) { return double(float(b) / 255.0f * scale[std::size_t(t)] + bias[std::size_t(t)]); };
+            auto valueOf = [&](int t, int v) { return double(float(v) / 255.0f * scale[std::size_t(t)] + bias[std::size_t(t)]); };
             for (int t = 0; t < T; ++t) {
                 const float sc = scale[std::size_t(t)];
                 const double v = sc > 0 ? std::nearbyint((c[band * T + t] - bias[std::size_t(t)]) * (255.0 / sc)) : 0.0;
@@ -317,7 +492,7 @@ struct HshFitter::Impl {
                 x[t] = valueOf(t, byte[t]);
             }
             g.apply(x, r);  // r = G·x − b, the half-gradient
-            for (int t = 0; t < T; ++t) r[t] -= st[band * (T + 1) + t];
+            for (int t = 0; t < T; ++t) r[t] -= b[t];
             for (int sweep = 0; sweep < 4; ++sweep) {
                 bool moved = false;
                 for (int t = 0; t < T; ++t)
@@ -331,15 +506,17 @@ struct HshFitter::Impl {
                     }
                 if (!moved) break;
             }
-            // xᵀGx − 2xᵀb + s with r = Gx − b.
-            double e = st[band * (T + 1) + T];
-            for (int t = 0; t < T; ++t) out[band * T + t] = x[t], e += x[t] * (r[t] - st[band * (T + 1) + t]);
-            error += std::max(e, 0.0);
+            // xᵀGx − 2xᵀb with r = Gx − b.
+            for (int t = 0; t < T; ++t) error += x[t] * (r[t] - b[t]);
+            if (bytes)
+                for (int t = 0; t < T; ++t) bytes[band * T + t] = std::uint8_t(byte[t]);
         }
         return error;
     }
 
-    HshFit finish() {
+    // ---- finish ----
+
+    HshFitFile finishFile() {
         for (int i = 0; i < n; ++i)
             for (int y = 0; y < height; ++y)
                 if (!seen[std::size_t(i) * height + y])
@@ -356,6 +533,10 @@ struct HshFitter::Impl {
         // Selection on the sample pixels, by the error as written: every ridge at a middle clip
         // fraction, then every clip fraction at the best ridge, then that ridge's neighbours at
         // the best clip (the two interact little; the full grid costs three times as much).
+        std::vector<Pixel> sample(S);
+        detail::parallelFor(std::int64_t(S), grain, opt.exec, [&](std::int64_t s0, std::int64_t s1) {
+            for (std::int64_t s = s0; s < s1; ++s) load(std::size_t(s) * step, solver.gram, sample[std::size_t(s)]);
+        });
         std::vector<double> coeffs(S * std::size_t(perPixel));
         std::vector<float> termMajor(S * 3 * std::size_t(T));
         std::size_t solvedRidge = ridges.size();
@@ -364,7 +545,7 @@ struct HshFitter::Impl {
                 detail::parallelFor(std::int64_t(S), grain, opt.exec, [&](std::int64_t s0, std::int64_t s1) {
                     for (std::int64_t s = s0; s < s1; ++s) {
                         double* c = coeffs.data() + std::size_t(s) * perPixel;
-                        solver.solve(std::size_t(s) * step, int(j), ridges[j], c);
+                        solver.solve(sample[std::size_t(s)], int(j), ridges[j], c);
                         for (int band = 0; band < 3; ++band)
                             for (int t = 0; t < T; ++t)
                                 termMajor[std::size_t(t) * 3 * S + std::size_t(band) * S + std::size_t(s)] = float(c[band * T + t]);
@@ -376,9 +557,9 @@ struct HshFitter::Impl {
             ranges(termMajor, 3 * S, T, clip, scale, bias);
             std::vector<double> parts(chunks, 0.0);
             detail::parallelFor(std::int64_t(S), grain, opt.exec, [&](std::int64_t s0, std::int64_t s1) {
-                double e = 0, q[3 * kMaxTerms];
+                double e = 0;
                 for (std::int64_t s = s0; s < s1; ++s)
-                    e += quantise(solver, std::size_t(s) * step, coeffs.data() + std::size_t(s) * perPixel, scale, bias, q);
+                    e += quantise(sample[std::size_t(s)], coeffs.data() + std::size_t(s) * perPixel, scale, bias, nullptr);
                 parts[std::size_t(s0 / grain)] = e;
             });
             return sumInOrder(parts);
@@ -395,58 +576,62 @@ struct HshFitter::Impl {
         for (std::size_t j : {centre - 1, centre + 1})
             if (j < ridges.size() && bestClip != kClips[2])
                 if (const double e = writtenError(j, bestClip); e < bestError) bestError = e, bestRidge = j;
+        sample = {}, coeffs = {}, termMajor = {};
 
-        // The chosen fit on every pixel, and the float errors of it and of plain least squares.
-        Rti rti;
-        rti.width = width, rti.height = height, rti.bands = 3, rti.terms = T;
-        rti.coeffs.assign(P * std::size_t(perPixel), 0.0f);
-        const std::size_t allChunks = std::size_t(detail::chunkCount(std::int64_t(P), grain));
-        std::vector<double> floatParts(allChunks, 0.0), lsParts(allChunks, 0.0);
+        // Every pixel at the chosen ridge: each term's range over all pixels and bands (its
+        // clipped tails), and the float errors of that fit and of plain least squares.
         const Solver lsSolver(*this, {0.0});
-        detail::parallelFor(std::int64_t(P), grain, opt.exec, [&](std::int64_t p0, std::int64_t p1) {
+        const std::size_t count = 3 * P;
+        const std::size_t low = lowPosition(bestClip, count) + 1, high = count - highPosition(bestClip, count);
+        std::vector<Tails> tails(std::size_t(T), Tails(low, high));
+        std::mutex tailsMutex;
+        const std::size_t passChunks = std::size_t(detail::chunkCount(std::int64_t(P), kPassGrain));
+        std::vector<double> floatParts(passChunks, 0.0), lsParts(passChunks, 0.0);
+        detail::parallelFor(std::int64_t(P), kPassGrain, opt.exec, [&](std::int64_t p0, std::int64_t p1) {
+            std::vector<Tails> local(std::size_t(T), Tails(low, high));
+            Pixel px;
             double c[3 * kMaxTerms], ls[3 * kMaxTerms], ef = 0, el = 0;
             for (std::int64_t p = p0; p < p1; ++p) {
-                solver.solve(std::size_t(p), int(bestRidge), ridges[bestRidge], c);
-                lsSolver.solve(std::size_t(p), 0, 0.0, ls);
-                ef += solver.error(std::size_t(p), c), el += solver.error(std::size_t(p), ls);
-                for (int k = 0; k < perPixel; ++k) rti.coeffs[std::size_t(k) * P + std::size_t(p)] = float(c[k]);
+                load(std::size_t(p), solver.gram, px);
+                solver.solve(px, int(bestRidge), ridges[bestRidge], c);
+                lsSolver.solve(px, 0, 0.0, ls);
+                ef += error(px, c), el += error(px, ls);
+                for (int band = 0; band < 3; ++band)
+                    for (int t = 0; t < T; ++t) local[std::size_t(t)].add(float(c[band * T + t]));
             }
-            floatParts[std::size_t(p0 / grain)] = ef, lsParts[std::size_t(p0 / grain)] = el;
+            floatParts[std::size_t(p0 / kPassGrain)] = ef, lsParts[std::size_t(p0 / kPassGrain)] = el;
+            const std::lock_guard lock(tailsMutex);
+            for (int t = 0; t < T; ++t) tails[std::size_t(t)].merge(local[std::size_t(t)]);
         });
-        // Terms are the inner index of the planes: plane (band, term) = band·T + term.
-        std::vector<float> byTerm(P * 3 * std::size_t(T));
+        std::vector<float> scale(static_cast<std::size_t>(T)), bias(static_cast<std::size_t>(T));
         for (int t = 0; t < T; ++t)
-            for (int band = 0; band < 3; ++band)
-                std::copy_n(rti.plane(band, t), P, byTerm.begin() + std::ptrdiff_t((std::size_t(t) * 3 + band) * P));
-        ranges(std::move(byTerm), 3 * P, T, bestClip, rti.scale, rti.bias);
-        // Each pixel onto the grid (quantise), then through the byte encoding and back: the
-        // coefficients are then exactly what the file holds.
-        detail::parallelFor(std::int64_t(P), grain, opt.exec, [&](std::int64_t p0, std::int64_t p1) {
-            double c[3 * kMaxTerms] = {}, q[3 * kMaxTerms] = {};
-            for (std::int64_t p = p0; p < p1; ++p) {
-                for (int k = 0; k < perPixel; ++k) c[k] = rti.coeffs[std::size_t(k) * P + std::size_t(p)];
-                quantise(solver, std::size_t(p), c, rti.scale, rti.bias, q);
-                for (int k = 0; k < perPixel; ++k) rti.coeffs[std::size_t(k) * P + std::size_t(p)] = float(q[k]);
-            }
-        });
-        rti = decodeRti(encodeRti(rti), "<fitted .rti>");
-        std::vector<double> writtenParts(allChunks, 0.0);
-        detail::parallelFor(std::int64_t(P), grain, opt.exec, [&](std::int64_t p0, std::int64_t p1) {
+            bias[std::size_t(t)] = tails[std::size_t(t)].lowest(),
+            scale[std::size_t(t)] = std::max(0.0f, tails[std::size_t(t)].highest() - bias[std::size_t(t)]);
+
+        // Each pixel onto the grid (quantise), its bytes straight into the file.
+        HshFitFile out;
+        out.bytes = detail::rtiPrefix(width, height, 3, T, scale, bias);
+        const std::size_t start = out.bytes.size();
+        out.bytes.resize(start + P * std::size_t(perPixel));
+        std::vector<double> writtenParts(passChunks, 0.0);
+        detail::parallelFor(std::int64_t(P), kPassGrain, opt.exec, [&](std::int64_t p0, std::int64_t p1) {
+            Pixel px;
             double c[3 * kMaxTerms], e = 0;
             for (std::int64_t p = p0; p < p1; ++p) {
-                for (int k = 0; k < perPixel; ++k) c[k] = rti.coeffs[std::size_t(k) * P + std::size_t(p)];
-                e += solver.error(std::size_t(p), c);
+                load(std::size_t(p), solver.gram, px);
+                solver.solve(px, int(bestRidge), ridges[bestRidge], c);
+                e += quantise(px, c, scale, bias, out.bytes.data() + start + std::size_t(p) * perPixel);
             }
-            writtenParts[std::size_t(p0 / grain)] = e;
+            writtenParts[std::size_t(p0 / kPassGrain)] = e;
         });
+        const double squareSum = sumInOrder(squares);
         const double samples = double(P) * 3 * (n - opt.trimDark - opt.trimBright);
-        HshFit out;
+        auto rmse = [&](const std::vector<double>& parts) { return std::sqrt(std::max(0.0, sumInOrder(parts) + squareSum) / samples); };
         out.summary.ridge = ridges[bestRidge];
         out.summary.clip = bestClip;
-        out.summary.writtenRmse = std::sqrt(sumInOrder(writtenParts) / samples);
-        out.summary.floatRmse = std::sqrt(sumInOrder(floatParts) / samples);
-        out.summary.leastSquaresRmse = std::sqrt(sumInOrder(lsParts) / samples);
-        out.rti = std::move(rti);
+        out.summary.writtenRmse = rmse(writtenParts);
+        out.summary.floatRmse = rmse(floatParts);
+        out.summary.leastSquaresRmse = rmse(lsParts);
         sums = {}, kept = {};
         return out;
     }
@@ -472,6 +657,7 @@ HshFitter::HshFitter(int width, int height, std::span<const Vec3> lights, HshFit
     impl->design = hshDesign(checked, impl->terms);
     impl->words = (n + 63) / 64;
     impl->seen.assign(std::size_t(n) * height, 0);
+    impl->squares.assign(std::size_t(n) * height, 0.0);
     impl_ = std::move(impl);
 }
 
@@ -490,9 +676,16 @@ void HshFitter::addAll(std::span<const ImageView> views, int y0) {
     if (!impl_ || impl_->finished) throw Error("HshFitter::addAll after finish()");
     impl_->addAll(views, y0);
 }
-HshFit HshFitter::finish() {
+HshFitFile HshFitter::finishFile() {
     if (!impl_ || impl_->finished) throw Error("HshFitter::finish called twice");
-    return impl_->finish();
+    return impl_->finishFile();
+}
+HshFit HshFitter::finish() {
+    HshFitFile file = finishFile();
+    HshFit out;
+    out.rti = decodeRti(file.bytes, "<fitted .rti>");
+    out.summary = file.summary;
+    return out;
 }
 
 HshFit fitHsh(std::span<const ImageView> images, std::span<const Vec3> lights, const HshFitOptions& options) {

@@ -3,9 +3,11 @@
 #include <cmath>
 #include <cstring>
 #include <iterator>
+#include <span>
 #include <string>
 
 #include "format/codec.hpp"
+#include "format/rti_encode.hpp"
 #include "format/quantise_kernels.hpp"
 #include "format/text.hpp"
 #include "ptm/error.hpp"
@@ -15,6 +17,17 @@
 
 namespace ptm {
 namespace {
+
+void checkGrid(int terms, std::span<const float> scale, std::span<const float> bias) {
+    if (scale.size() != std::size_t(terms) || bias.size() != std::size_t(terms))
+        throw Error("HSH scale/bias: expected " + std::to_string(terms) + " of each");
+    for (int t = 0; t < terms; ++t)
+        if (!std::isfinite(scale[t]) || !std::isfinite(bias[t]) || scale[t] < 0)
+            throw Error("HSH term " + std::to_string(t) + ": scale must be finite and >= 0, bias finite");
+        else if (std::max(std::abs(double(bias[t])), std::abs(double(bias[t]) + scale[t])) > detail::kMaxFileCoefficient)
+            throw Error("HSH term " + std::to_string(t) + ": scale " + detail::shortNumber(scale[t]) + " and bias " +
+                        detail::shortNumber(bias[t]) + " give coefficients too large for a float");
+}
 
 void checkRti(const Rti& rti) {
     if (rti.width < 1 || rti.height < 1 || rti.width > Ptm::kMaxDimension || rti.height > Ptm::kMaxDimension)
@@ -27,17 +40,7 @@ void checkRti(const Rti& rti) {
     const std::size_t expected = rti.pixelCount() * std::size_t(rti.bands) * std::size_t(rti.terms);
     if (rti.coeffs.size() != expected)
         throw Error("HSH coefficients: " + std::to_string(rti.coeffs.size()) + " values for " + std::to_string(expected));
-    if (!rti.scale.empty() || !rti.bias.empty()) {
-        if (rti.scale.size() != std::size_t(rti.terms) || rti.bias.size() != std::size_t(rti.terms))
-            throw Error("HSH scale/bias: expected " + std::to_string(rti.terms) + " of each");
-        for (int t = 0; t < rti.terms; ++t)
-            if (!std::isfinite(rti.scale[t]) || !std::isfinite(rti.bias[t]) || rti.scale[t] < 0)
-                throw Error("HSH term " + std::to_string(t) + ": scale must be finite and >= 0, bias finite");
-            else if (std::max(std::abs(double(rti.bias[t])), std::abs(double(rti.bias[t]) + rti.scale[t])) >
-                     detail::kMaxFileCoefficient)
-                throw Error("HSH term " + std::to_string(t) + ": scale " + detail::shortNumber(rti.scale[t]) +
-                            " and bias " + detail::shortNumber(rti.bias[t]) + " give coefficients too large for a float");
-    }
+    if (!rti.scale.empty() || !rti.bias.empty()) checkGrid(rti.terms, rti.scale, rti.bias);
     // The same bound decodeRti enforces on a file's grid: what we write must read back.
     static const char* bandNames[] = {"R", "G", "B"};
     for (int b = 0; b < rti.bands; ++b)
@@ -62,6 +65,17 @@ void putFloat(std::vector<std::uint8_t>& out, float f) {
 
 }  // namespace
 
+std::vector<std::uint8_t> detail::rtiPrefix(int width, int height, int bands, int terms, std::span<const float> scale,
+                                            std::span<const float> bias) {
+    checkGrid(terms, scale, bias);
+    const std::string header = "#HSH1.2\n3\n" + std::to_string(width) + " " + std::to_string(height) + " " +
+                               std::to_string(bands) + "\n" + std::to_string(terms) + " 2 1\n";
+    std::vector<std::uint8_t> out(header.begin(), header.end());
+    for (float s : scale) putFloat(out, s);
+    for (float b : bias) putFloat(out, b);
+    return out;
+}
+
 std::vector<std::uint8_t> encodeRti(const Rti& rti) {
     checkRti(rti);
     const int terms = rti.terms;
@@ -84,11 +98,7 @@ std::vector<std::uint8_t> encodeRti(const Rti& rti) {
             bias[t] = lo, scale[t] = hi - lo;
         }
     }
-    const std::string header = "#HSH1.2\n3\n" + std::to_string(rti.width) + " " + std::to_string(rti.height) + " " +
-                               std::to_string(rti.bands) + "\n" + std::to_string(terms) + " 2 1\n";
-    std::vector<std::uint8_t> out(header.begin(), header.end());
-    for (float s : scale) putFloat(out, s);
-    for (float b : bias) putFloat(out, b);
+    std::vector<std::uint8_t> out = detail::rtiPrefix(rti.width, rti.height, rti.bands, terms, scale, bias);
     const std::size_t perPixel = std::size_t(rti.bands) * std::size_t(terms);
     const std::size_t start = out.size();
     out.resize(start + pixels * perPixel);
