@@ -25,6 +25,9 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/synth/compose_kernel
 # And the writers' passes: the same bytes and error sums, so the same scales and biases, at every level.
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/format/quantise_kernels.cpp PROPERTIES COMPILE_OPTIONS
                             "-ffp-contract=off;-Wno-psabi")
+# The HSH fitter's quantisation: the same bytes at every level.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/fit/hsh_kernels.cpp PROPERTIES COMPILE_OPTIONS
+                            "-ffp-contract=off;-Wno-psabi")
 set_target_properties(ptmkit_core PROPERTIES EXPORT_NAME core OUTPUT_NAME ptmkit_core)
 # ptm/version.hpp is generated from the project version, beside the other public headers once installed.
 set(PTMKIT_GENERATED_INCLUDE_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated/include)

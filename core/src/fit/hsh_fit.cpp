@@ -8,8 +8,8 @@
 //                band and term) through the PTM fitter's SIMD kernels, and Σ|I|² per photo row;
 //   finish       ridge and clip chosen on a sample of pixels by the error of the bytes as
 //                written; then one pass over every pixel for the term ranges at that ridge
-//                (bounded heaps of the clipped tails, exact) and one that writes each pixel's
-//                bytes of the file.
+//                (the clipped tails, exact, among the values beyond thresholds the sample gives)
+//                and one that writes each pixel's bytes of the file.
 #include "ptm/hsh_fit.hpp"
 
 #include <algorithm>
@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <functional>
 #include <mutex>
 #include <numeric>
 #include <optional>
@@ -24,6 +25,7 @@
 
 #include "fit/accumulate.hpp"
 #include "fit/fit_detail.hpp"
+#include "fit/hsh_kernels.hpp"
 #include "format/rti_encode.hpp"
 #include "model/plane_memory.hpp"
 #include "parallel/parallel.hpp"
@@ -53,13 +55,23 @@ struct MatK {
         for (int i = 0; i < size; ++i)
             for (int j = 0; j < size; ++j) (*this)(i, j) += v[i] * v[j];
     }
-    // y = M·x
+    // y = M·x; the HSH sizes unrolled (the passes over every pixel are mostly these products).
     void apply(const double* x, double* y) const {
+        if (size == 9) return applyFixed<9>(x, y);
+        if (size == 4) return applyFixed<4>(x, y);
         for (int i = 0; i < size; ++i) {
             double s = 0;
             for (int j = 0; j < size; ++j) s += (*this)(i, j) * x[j];
             y[i] = s;
         }
+    }
+    // Column by column: N independent sums rather than one chain of N dependent additions.
+    template <int N>
+    void applyFixed(const double* x, double* y) const {
+        double s[N] = {};
+        for (int j = 0; j < N; ++j)
+            for (int i = 0; i < N; ++i) s[i] += a[std::size_t(i * N + j)] * x[j];
+        for (int i = 0; i < N; ++i) y[i] = s[i];
     }
     // Inverse of a symmetric positive definite matrix (Gauss-Jordan; the jitter of
     // regularised() keeps every pivot positive).
@@ -161,34 +173,6 @@ double sumOfSquares(const std::uint8_t* src, SampleType type, int count) {
     }
     return s;
 }
-
-// The `low` smallest and `high` largest values of a stream (bounded heaps): a term's clipped
-// range, exact, in memory proportional to the clip rather than to the pixels.
-class Tails {
-public:
-    Tails(std::size_t low, std::size_t high) : low_(low), high_(high) {}
-    void add(float v) { addLow(v), addHigh(v); }
-    void merge(const Tails& o) {
-        for (float v : o.lo_) addLow(v);
-        for (float v : o.hi_) addHigh(v);
-    }
-    float lowest() const { return lo_.front(); }   // the low-th smallest
-    float highest() const { return hi_.front(); }  // the high-th largest
-
-private:
-    void addLow(float v) {
-        if (lo_.size() < low_) lo_.push_back(v), std::push_heap(lo_.begin(), lo_.end());
-        else if (v < lo_.front()) std::pop_heap(lo_.begin(), lo_.end()), lo_.back() = v, std::push_heap(lo_.begin(), lo_.end());
-    }
-    void addHigh(float v) {
-        if (hi_.size() < high_) hi_.push_back(v), std::push_heap(hi_.begin(), hi_.end(), std::greater<>());
-        else if (v > hi_.front())
-            std::pop_heap(hi_.begin(), hi_.end(), std::greater<>()), hi_.back() = v,
-                std::push_heap(hi_.begin(), hi_.end(), std::greater<>());
-    }
-    std::size_t low_, high_;
-    std::vector<float> lo_, hi_;  // max-heap of the smallest, min-heap of the largest
-};
 
 // Which sorted positions of `count` values bound the range when a fraction `clip` is left out
 // at each end (the same positions for the sample and for every pixel).
@@ -431,9 +415,33 @@ struct HshFitter::Impl {
                 for (double r : ridges) inverses.push_back(im.regularised(gram, r).inverse());
         }
         void solve(const Pixel& px, int ridgeIndex, double ridge, double* out) const {
-            const MatK own = im.trimmed() ? im.regularised(*px.gram, ridge).inverse() : MatK{};
-            const MatK& inv = im.trimmed() ? own : inverses[std::size_t(ridgeIndex)];
+            if (!im.trimmed()) return solveWith(inverses[std::size_t(ridgeIndex)], px, out);
+            solveWith(im.regularised(*px.gram, ridge).inverse(), px, out);
+        }
+        void solveWith(const MatK& inv, const Pixel& px, double* out) const {
             for (int c = 0; c < 3; ++c) inv.apply(px.b + c * im.terms, out + c * im.terms);
+        }
+        // For a shared normal matrix: the error of the ridge fit c = M·b is bᵀ(MGM − 2M)b
+        // (but for Σ|I|²), so the error summed over pixels is this matrix's inner product with
+        // Σ b·bᵀ, the second moment of the sums.
+        MatK errorForm(int ridgeIndex) const {
+            const MatK& m = inverses[std::size_t(ridgeIndex)];
+            const int T = im.terms;
+            MatK gm, form;
+            gm.size = form.size = T;
+            for (int i = 0; i < T; ++i)
+                for (int j = 0; j < T; ++j) {
+                    double s = 0;
+                    for (int k = 0; k < T; ++k) s += gram(i, k) * m(k, j);
+                    gm(i, j) = s;
+                }
+            for (int i = 0; i < T; ++i)
+                for (int j = 0; j < T; ++j) {
+                    double s = 0;
+                    for (int k = 0; k < T; ++k) s += m(i, k) * gm(k, j);
+                    form(i, j) = s - 2 * m(i, j);
+                }
+            return form;
         }
     };
 
@@ -475,35 +483,53 @@ struct HshFitter::Impl {
     // add up along AᵀA; the one-step bound keeps the result next to the regularised fit.
     // Returns the pixel's squared error at the input lights with the values written, but for
     // Σ|I|²; the bytes go to `bytes` (3 × terms, band-major as the file) unless null.
-    double quantise(const Pixel& px, const double* c, const std::vector<float>& scale, const std::vector<float>& bias,
-                    std::uint8_t* bytes) const {
-        const int T = terms;
+    // A term grid's 256 values as the file's reader computes them (float), and the factor from
+    // a coefficient to its byte position.
+    struct Grid {
+        std::vector<float> scale, bias;
+        std::vector<std::array<double, 256>> value;
+        std::vector<double> perUnit;     // 255 / scale, 0 for an empty range
+        std::vector<double> biasValues;  // bias in double, for the kernel
+        Grid(std::vector<float> s, std::vector<float> b) : scale(std::move(s)), bias(std::move(b)) {
+            for (std::size_t t = 0; t < scale.size(); ++t) {
+                auto& v = value.emplace_back();
+                for (int k = 0; k < 256; ++k) v[std::size_t(k)] = double(float(k) / 255.0f * scale[t] + bias[t]);
+                perUnit.push_back(scale[t] > 0 ? 255.0 / scale[t] : 0.0);
+                biasValues.push_back(bias[t]);
+            }
+        }
+    };
+
+    double quantise(const Pixel& px, const double* c, const Grid& grid, std::uint8_t* bytes) const {
+        return terms == 9 ? quantiseFixed<9>(px, c, grid, bytes) : quantiseFixed<4>(px, c, grid, bytes);
+    }
+    template <int T>
+    double quantiseFixed(const Pixel& px, const double* c, const Grid& grid, std::uint8_t* bytes) const {
         const MatK& g = *px.gram;
         double error = 0;
         for (int band = 0; band < 3; ++band) {
             const double* b = px.b + band * T;
             int byte[kMaxTerms], rounded[kMaxTerms];
             double x[kMaxTerms], r[kMaxTerms];
-            auto valueOf = [&](int t, int v) { return double(float(v) / 255.0f * scale[std::size_t(t)] + bias[std::size_t(t)]); };
             for (int t = 0; t < T; ++t) {
-                const float sc = scale[std::size_t(t)];
-                const double v = sc > 0 ? std::nearbyint((c[band * T + t] - bias[std::size_t(t)]) * (255.0 / sc)) : 0.0;
-                rounded[t] = byte[t] = int(std::clamp(v, 0.0, 255.0));
-                x[t] = valueOf(t, byte[t]);
+                // The nearest byte, halves up (std::nearbyint is a library call on the portable build).
+                const double v = std::clamp((c[band * T + t] - grid.bias[std::size_t(t)]) * grid.perUnit[std::size_t(t)], 0.0, 255.0);
+                rounded[t] = byte[t] = int(v + 0.5);
+                x[t] = grid.value[std::size_t(t)][std::size_t(byte[t])];
             }
-            g.apply(x, r);  // r = G·x − b, the half-gradient
+            g.applyFixed<T>(x, r);  // r = G·x − b, the half-gradient
             for (int t = 0; t < T; ++t) r[t] -= b[t];
             for (int sweep = 0; sweep < 4; ++sweep) {
                 bool moved = false;
-                for (int t = 0; t < T; ++t)
-                    for (int dir : {-1, 1}) {
-                        const int nb = byte[t] + dir;
-                        if (nb < 0 || nb > 255 || std::abs(nb - rounded[t]) > 1 || !(scale[std::size_t(t)] > 0)) continue;
-                        const double d = valueOf(t, nb) - x[t];
-                        if (2 * d * r[t] + d * d * g(t, t) >= 0) continue;
-                        byte[t] = nb, x[t] += d, moved = true;
-                        for (int k = 0; k < T; ++k) r[k] += d * g(k, t);
-                    }
+                for (int t = 0; t < T; ++t) {
+                    // Only the step against the gradient can lower the error (G's diagonal is ≥ 0).
+                    const int nb = byte[t] + (r[t] > 0 ? -1 : 1);
+                    if (nb < 0 || nb > 255 || std::abs(nb - rounded[t]) > 1 || !(grid.perUnit[std::size_t(t)] > 0)) continue;
+                    const double d = grid.value[std::size_t(t)][std::size_t(nb)] - x[t];
+                    if (2 * d * r[t] + d * d * g.a[std::size_t(t * T + t)] >= 0) continue;
+                    byte[t] = nb, x[t] += d, moved = true;
+                    for (int k = 0; k < T; ++k) r[k] += d * g.a[std::size_t(k * T + t)];
+                }
                 if (!moved) break;
             }
             // xᵀGx − 2xᵀb with r = Gx − b.
@@ -512,6 +538,31 @@ struct HshFitter::Impl {
                 for (int t = 0; t < T; ++t) bytes[band * T + t] = std::uint8_t(byte[t]);
         }
         return error;
+    }
+
+    // The written-file error of pixels [begin, end) of `pixels` (their coefficients c), summed in
+    // order; bytes of pixel k to bytes(k) unless null. Four at a time where the matrix is shared.
+    template <typename PixelAt, typename CoeffsAt, typename BytesAt>
+    double quantiseRun(std::int64_t begin, std::int64_t end, const Grid& grid, PixelAt pixelAt, CoeffsAt coeffsAt,
+                       BytesAt bytesAt) const {
+        double e = 0;
+        std::int64_t k = begin;
+        if (!trimmed()) {
+            const detail::HshGrid shared{terms, pixelAt(begin).gram->a.data(), grid.value[0].data(), grid.biasValues.data(),
+                                         grid.perUnit.data()};
+            const detail::HshKernels& kernels = detail::hshKernels();
+            for (; k + 4 <= end; k += 4) {
+                const double* b[4];
+                const double* c[4];
+                std::uint8_t* bytes[4];
+                for (int q = 0; q < 4; ++q) b[q] = pixelAt(k + q).b, c[q] = coeffsAt(k + q), bytes[q] = bytesAt(k + q);
+                double errors[4];
+                kernels.quantise4(shared, b, c, bytes, errors);
+                for (double err : errors) e += err;
+            }
+        }
+        for (; k < end; ++k) e += quantise(pixelAt(k), coeffsAt(k), grid, bytesAt(k));
+        return e;
     }
 
     // ---- finish ----
@@ -555,12 +606,13 @@ struct HshFitter::Impl {
             }
             std::vector<float> scale, bias;
             ranges(termMajor, 3 * S, T, clip, scale, bias);
+            const Grid grid(std::move(scale), std::move(bias));
             std::vector<double> parts(chunks, 0.0);
             detail::parallelFor(std::int64_t(S), grain, opt.exec, [&](std::int64_t s0, std::int64_t s1) {
-                double e = 0;
-                for (std::int64_t s = s0; s < s1; ++s)
-                    e += quantise(sample[std::size_t(s)], coeffs.data() + std::size_t(s) * perPixel, scale, bias, nullptr);
-                parts[std::size_t(s0 / grain)] = e;
+                parts[std::size_t(s0 / grain)] = quantiseRun(
+                    s0, s1, grid, [&](std::int64_t k) -> const Pixel& { return sample[std::size_t(k)]; },
+                    [&](std::int64_t k) { return coeffs.data() + std::size_t(k) * perPixel; },
+                    [](std::int64_t) -> std::uint8_t* { return nullptr; });
             });
             return sumInOrder(parts);
         };
@@ -579,48 +631,130 @@ struct HshFitter::Impl {
         sample = {}, coeffs = {}, termMajor = {};
 
         // Every pixel at the chosen ridge: each term's range over all pixels and bands (its
-        // clipped tails), and the float errors of that fit and of plain least squares.
+        // clipped tails, exact), and the float errors of that fit and of plain least squares.
+        // The tails are found among the values beyond thresholds read off the sample at the
+        // chosen ridge, at a position where the whole image holds about twice the values the
+        // clip needs: the sample's values are the whole image's, so at least as many as the
+        // sample has lie beyond; a pass that finds too few (never seen) retries looser.
         const Solver lsSolver(*this, {0.0});
-        const std::size_t count = 3 * P;
+        const std::size_t count = 3 * P, sampleCount = 3 * S;
         const std::size_t low = lowPosition(bestClip, count) + 1, high = count - highPosition(bestClip, count);
-        std::vector<Tails> tails(std::size_t(T), Tails(low, high));
-        std::mutex tailsMutex;
+        std::vector<std::vector<float>> sampleValues(static_cast<std::size_t>(T));
+        {
+            Pixel px;
+            double c[3 * kMaxTerms];
+            for (std::size_t k = 0; k < S; ++k) {
+                load(k * step, solver.gram, px);
+                solver.solve(px, int(bestRidge), ridges[bestRidge], c);
+                for (int band = 0; band < 3; ++band)
+                    for (int t = 0; t < T; ++t) sampleValues[std::size_t(t)].push_back(float(c[band * T + t]));
+            }
+            for (auto& v : sampleValues) std::sort(v.begin(), v.end());
+        }
         const std::size_t passChunks = std::size_t(detail::chunkCount(std::int64_t(P), kPassGrain));
         std::vector<double> floatParts(passChunks, 0.0), lsParts(passChunks, 0.0);
-        detail::parallelFor(std::int64_t(P), kPassGrain, opt.exec, [&](std::int64_t p0, std::int64_t p1) {
-            std::vector<Tails> local(std::size_t(T), Tails(low, high));
-            Pixel px;
-            double c[3 * kMaxTerms], ls[3 * kMaxTerms], ef = 0, el = 0;
-            for (std::int64_t p = p0; p < p1; ++p) {
-                load(std::size_t(p), solver.gram, px);
-                solver.solve(px, int(bestRidge), ridges[bestRidge], c);
-                lsSolver.solve(px, 0, 0.0, ls);
-                ef += error(px, c), el += error(px, ls);
-                for (int band = 0; band < 3; ++band)
-                    for (int t = 0; t < T; ++t) local[std::size_t(t)].add(float(c[band * T + t]));
-            }
-            floatParts[std::size_t(p0 / kPassGrain)] = ef, lsParts[std::size_t(p0 / kPassGrain)] = el;
-            const std::lock_guard lock(tailsMutex);
-            for (int t = 0; t < T; ++t) tails[std::size_t(t)].merge(local[std::size_t(t)]);
-        });
+        std::vector<MatK> moments(trimmed() ? 0 : passChunks);  // Σ b·bᵀ per chunk
         std::vector<float> scale(static_cast<std::size_t>(T)), bias(static_cast<std::size_t>(T));
-        for (int t = 0; t < T; ++t)
-            bias[std::size_t(t)] = tails[std::size_t(t)].lowest(),
-            scale[std::size_t(t)] = std::max(0.0f, tails[std::size_t(t)].highest() - bias[std::size_t(t)]);
+        for (double margin = 2;; margin *= 8) {
+            const bool last = margin > 1e6;
+            auto position = [&](std::size_t needed) {
+                return std::min(sampleCount - 1, std::size_t(std::ceil(margin * double(needed) * double(S) / double(P))) + 32);
+            };
+            std::vector<float> below(static_cast<std::size_t>(T)), above(static_cast<std::size_t>(T));
+            for (int t = 0; t < T; ++t) {
+                const auto& v = sampleValues[std::size_t(t)];
+                below[std::size_t(t)] = last ? INFINITY : v[position(low)];
+                above[std::size_t(t)] = last ? -INFINITY : v[sampleCount - 1 - position(high)];
+            }
+            std::vector<std::vector<float>> lows(static_cast<std::size_t>(T)), highs(static_cast<std::size_t>(T));
+            std::mutex tailsMutex;
+            const bool firstPass = margin == 2;
+            detail::parallelFor(std::int64_t(P), kPassGrain, opt.exec, [&](std::int64_t p0, std::int64_t p1) {
+                std::vector<std::vector<float>> localLows(static_cast<std::size_t>(T)), localHighs(static_cast<std::size_t>(T));
+                Pixel px;
+                MatK moment;
+                moment.size = T;
+                double c[3 * kMaxTerms], ls[3 * kMaxTerms], ef = 0, el = 0;
+                for (std::int64_t p = p0; p < p1; ++p) {
+                    load(std::size_t(p), solver.gram, px);
+                    solver.solve(px, int(bestRidge), ridges[bestRidge], c);
+                    if (firstPass && trimmed()) {
+                        lsSolver.solve(px, 0, 0.0, ls);
+                        ef += error(px, c), el += error(px, ls);
+                    } else if (firstPass) {
+                        for (int band = 0; band < 3; ++band) {
+                            const double* b = px.b + band * T;
+                            for (int i = 0; i < T; ++i)
+                                for (int j = i; j < T; ++j) moment(i, j) += b[i] * b[j];
+                        }
+                    }
+                    for (int band = 0; band < 3; ++band)
+                        for (int t = 0; t < T; ++t) {
+                            const float v = float(c[band * T + t]);
+                            if (v <= below[std::size_t(t)]) localLows[std::size_t(t)].push_back(v);
+                            if (v >= above[std::size_t(t)]) localHighs[std::size_t(t)].push_back(v);
+                        }
+                }
+                if (firstPass) {
+                    if (!trimmed()) moments[std::size_t(p0 / kPassGrain)] = moment;
+                    floatParts[std::size_t(p0 / kPassGrain)] = ef, lsParts[std::size_t(p0 / kPassGrain)] = el;
+                }
+                const std::lock_guard lock(tailsMutex);
+                for (int t = 0; t < T; ++t) {
+                    lows[std::size_t(t)].insert(lows[std::size_t(t)].end(), localLows[std::size_t(t)].begin(), localLows[std::size_t(t)].end());
+                    highs[std::size_t(t)].insert(highs[std::size_t(t)].end(), localHighs[std::size_t(t)].begin(), localHighs[std::size_t(t)].end());
+                }
+            });
+            bool enough = true;
+            for (int t = 0; t < T; ++t) enough = enough && lows[std::size_t(t)].size() >= low && highs[std::size_t(t)].size() >= high;
+            if (!enough && !last) continue;
+            // The low-th smallest and high-th largest: the same values whatever order the chunks came in.
+            for (int t = 0; t < T; ++t) {
+                auto& lo = lows[std::size_t(t)];
+                auto& hi = highs[std::size_t(t)];
+                std::nth_element(lo.begin(), lo.begin() + std::ptrdiff_t(low - 1), lo.end());
+                std::nth_element(hi.begin(), hi.begin() + std::ptrdiff_t(high - 1), hi.end(), std::greater<>());
+                bias[std::size_t(t)] = lo[low - 1];
+                scale[std::size_t(t)] = std::max(0.0f, hi[high - 1] - bias[std::size_t(t)]);
+            }
+            break;
+        }
+        if (!trimmed()) {
+            const MatK floatForm = solver.errorForm(int(bestRidge)), lsForm = lsSolver.errorForm(0);
+            for (std::size_t k = 0; k < passChunks; ++k) {
+                double ef = 0, el = 0;
+                for (int i = 0; i < T; ++i)
+                    for (int j = i; j < T; ++j) {
+                        const double w = (i == j ? 1 : 2) * moments[k](i, j);
+                        ef += w * floatForm(i, j), el += w * lsForm(i, j);
+                    }
+                floatParts[k] = ef, lsParts[k] = el;
+            }
+        }
 
         // Each pixel onto the grid (quantise), its bytes straight into the file.
         HshFitFile out;
         out.bytes = detail::rtiPrefix(width, height, 3, T, scale, bias);
+        const Grid grid(std::move(scale), std::move(bias));
         const std::size_t start = out.bytes.size();
         out.bytes.resize(start + P * std::size_t(perPixel));
         std::vector<double> writtenParts(passChunks, 0.0);
+        constexpr std::int64_t kRun = 64;  // pixels loaded and solved before they are quantised
         detail::parallelFor(std::int64_t(P), kPassGrain, opt.exec, [&](std::int64_t p0, std::int64_t p1) {
-            Pixel px;
-            double c[3 * kMaxTerms], e = 0;
-            for (std::int64_t p = p0; p < p1; ++p) {
-                load(std::size_t(p), solver.gram, px);
-                solver.solve(px, int(bestRidge), ridges[bestRidge], c);
-                e += quantise(px, c, scale, bias, out.bytes.data() + start + std::size_t(p) * perPixel);
+            std::vector<Pixel> px(kRun);
+            std::vector<double> c(std::size_t(kRun) * perPixel);
+            double e = 0;
+            for (std::int64_t r0 = p0; r0 < p1; r0 += kRun) {
+                const std::int64_t r1 = std::min(p1, r0 + kRun);
+                for (std::int64_t p = r0; p < r1; ++p) {
+                    Pixel& x = px[std::size_t(p - r0)];
+                    load(std::size_t(p), solver.gram, x);
+                    solver.solve(x, int(bestRidge), ridges[bestRidge], c.data() + std::size_t(p - r0) * perPixel);
+                }
+                e += quantiseRun(
+                    r0, r1, grid, [&](std::int64_t k) -> const Pixel& { return px[std::size_t(k - r0)]; },
+                    [&](std::int64_t k) { return c.data() + std::size_t(k - r0) * perPixel; },
+                    [&](std::int64_t k) { return out.bytes.data() + start + std::size_t(k) * perPixel; });
             }
             writtenParts[std::size_t(p0 / kPassGrain)] = e;
         });
