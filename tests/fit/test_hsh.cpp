@@ -13,6 +13,7 @@
 #include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
 #include "ptm/hsh_fit.hpp"
+#include "simd/simd.hpp"
 #include "test_data.hpp"
 
 using namespace ptm;
@@ -151,6 +152,34 @@ TEST(HshFit, StreamingAndThreadCountGiveIdenticalBytes) {
     // Trimmed fits too.
     one.trimBright = two.trimBright = 1;
     EXPECT_EQ(encodeRti(fitHsh(views, c.lights, one).rti), encodeRti(fitHsh(views, c.lights, two).rti));
+}
+
+// finishFile writes the bytes finish() decodes, and the same at every SIMD level (the
+// quantisation kernel, fit/hsh_kernels.cpp, is built without FMA contraction) and thread count,
+// on an image of two chunks of every pass.
+TEST(HshFit, FinishFileGivesTheSameBytesAtEverySimdLevel) {
+    const HshCapture c = makeCapture(180, 100, 16, 9, 0.02, 7);
+    const auto views = c.views();
+    for (int order : {2, 3}) {
+        auto fileAt = [&](simd::Level level, int threads) {
+            simd::ForceLevel force(level);
+            HshFitOptions opt = orderOptions(order);
+            opt.exec.threads = threads;
+            HshFitter f(180, 100, c.lights, opt);
+            f.addAll(views, 0);
+            return f.finishFile();
+        };
+        const HshFitFile scalar = fileAt(simd::Level::Scalar, 1);
+        const HshFit decoded = fitHsh(views, c.lights, orderOptions(order));
+        EXPECT_EQ(scalar.bytes, encodeRti(decoded.rti)) << order;
+        EXPECT_EQ(scalar.summary.writtenRmse, decoded.summary.writtenRmse) << order;
+        EXPECT_GT(scalar.summary.writtenRmse, scalar.summary.floatRmse * 0.999) << order;
+        EXPECT_GE(scalar.summary.floatRmse, scalar.summary.leastSquaresRmse * 0.999) << order;
+        for (int l = 1; l < simd::kLevels; ++l) {
+            if (!simd::supported(simd::Level(l))) continue;
+            EXPECT_EQ(fileAt(simd::Level(l), 2).bytes, scalar.bytes) << simd::name(simd::Level(l)) << " order " << order;
+        }
+    }
 }
 
 TEST(HshFit, TrimmingRemovesHighlights) {

@@ -65,12 +65,14 @@ struct MatK {
             y[i] = s;
         }
     }
-    // Column by column: N independent sums rather than one chain of N dependent additions.
+    // Column by column, reading row j as column j (every matrix applied is symmetric: AᵀA and
+    // the inverses of its regularised forms): N independent sums over contiguous memory rather
+    // than one chain of N dependent additions.
     template <int N>
     void applyFixed(const double* x, double* y) const {
         double s[N] = {};
         for (int j = 0; j < N; ++j)
-            for (int i = 0; i < N; ++i) s[i] += a[std::size_t(i * N + j)] * x[j];
+            for (int i = 0; i < N; ++i) s[i] += a[std::size_t(j * N + i)] * x[j];
         for (int i = 0; i < N; ++i) y[i] = s[i];
     }
     // Inverse of a symmetric positive definite matrix (Gauss-Jordan; the jitter of
@@ -445,6 +447,14 @@ struct HshFitter::Impl {
         }
     };
 
+    // moment += b·bᵀ over the three bands (the upper triangle).
+    template <int N>
+    static void addMoment(const double* b, MatK& moment) {
+        for (int band = 0; band < 3; ++band)
+            for (int i = 0; i < N; ++i)
+                for (int j = i; j < N; ++j) moment.a[std::size_t(i * N + j)] += b[band * N + i] * b[band * N + j];
+    }
+
     // Squared error at the pixel's samples of coefficients c (3 × terms) but for Σ|I|²:
     // cᵀGc − 2cᵀb per band.
     double error(const Pixel& px, const double* c) const {
@@ -519,7 +529,7 @@ struct HshFitter::Impl {
             }
             g.applyFixed<T>(x, r);  // r = G·x − b, the half-gradient
             for (int t = 0; t < T; ++t) r[t] -= b[t];
-            for (int sweep = 0; sweep < 4; ++sweep) {
+            for (int sweep = 0; sweep < 2; ++sweep) {
                 bool moved = false;
                 for (int t = 0; t < T; ++t) {
                     // Only the step against the gradient can lower the error (G's diagonal is ≥ 0).
@@ -682,11 +692,8 @@ struct HshFitter::Impl {
                         lsSolver.solve(px, 0, 0.0, ls);
                         ef += error(px, c), el += error(px, ls);
                     } else if (firstPass) {
-                        for (int band = 0; band < 3; ++band) {
-                            const double* b = px.b + band * T;
-                            for (int i = 0; i < T; ++i)
-                                for (int j = i; j < T; ++j) moment(i, j) += b[i] * b[j];
-                        }
+                        if (T == 9) addMoment<9>(px.b, moment);
+                        else addMoment<4>(px.b, moment);
                     }
                     for (int band = 0; band < 3; ++band)
                         for (int t = 0; t < T; ++t) {

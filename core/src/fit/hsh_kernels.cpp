@@ -37,7 +37,7 @@ void quantise4Fixed(const HshGrid& grid, const double* const* b, const double* c
             for (int j = 0; j < T; ++j) s += g[i * T + j] * x[j];
             r[i] = s - bb[i];
         }
-        for (int sweep = 0; sweep < 4; ++sweep) {
+        for (int sweep = 0; sweep < 2; ++sweep) {
             m4 moved = {0, 0, 0, 0};
             for (int t = 0; t < T; ++t) {
                 if (!(grid.perUnit[t] > 0)) continue;
@@ -45,9 +45,12 @@ void quantise4Fixed(const HshGrid& grid, const double* const* b, const double* c
                 const v4 nb = byte[t] + (r[t] > 0 ? -one : one);
                 const m4 valid = (nb >= 0) & (nb <= 255) & (nb - rounded[t] <= 1) & (rounded[t] - nb <= 1);
                 const double* value = grid.value + 256 * t;
+                const v4 index = nb < 0 ? zero : nb > 255 ? zero + 255 : nb;  // in the table, used where valid
                 v4 d;
-                for (int q = 0; q < 4; ++q) d[q] = valid[q] ? value[int(nb[q])] - x[t][q] : 0.0;
+                for (int q = 0; q < 4; ++q) d[q] = value[int(index[q])];
+                d -= x[t];
                 const m4 take = valid & (2 * d * r[t] + d * d * g[t * T + t] < 0);
+                if (!(take[0] | take[1] | take[2] | take[3])) continue;
                 d = take ? d : zero;
                 byte[t] = take ? nb : byte[t];
                 x[t] += d;
