@@ -71,7 +71,7 @@ int convertToHsh(const Args& args, const std::string& in, const std::string& out
         throw UsageError("--format, --jpeg and --version apply to .ptm outputs, not .rti");
     const int order = args.getInt("order", 3);
     if (order != 2 && order != 3) throw UsageError("--order: 2 or 3");
-    ptm::writeRti(out, fitHshTo(loadReflectance(in, args), order, lights, args));
+    ptm::writeFileAtomically(out, fitHshTo(loadReflectance(in, args), order, lights, args));
     return 0;
 }
 

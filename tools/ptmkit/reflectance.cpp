@@ -62,8 +62,9 @@ void streamSamples(const ptm::Reflectance& source, const std::vector<ptm::Vec3>&
 
 // A fitter of `Options` fed with the source's samples under diskLights(lightCount): the setup
 // fitPtmTo and fitHshTo share. `configure` sets the options particular to the fit.
-template <typename Fitter, typename Options, typename Configure>
-auto fitTo(const ptm::Reflectance& source, int lightCount, const Args& args, const char* what, Configure&& configure) {
+template <typename Fitter, typename Options, typename Configure, typename Finish>
+auto fitTo(const ptm::Reflectance& source, int lightCount, const Args& args, const char* what, Configure&& configure,
+           Finish&& finish) {
     const std::vector<ptm::Vec3> lights = diskLights(lightCount);
     Progress progress(what, args.quiet());
     Options options;
@@ -74,20 +75,22 @@ auto fitTo(const ptm::Reflectance& source, int lightCount, const Args& args, con
     if constexpr (requires { fitter.bandRows(); }) band = fitter.bandRows();
     streamSamples(source, lights, band, args, progress,
                   [&](const std::vector<ptm::ImageView>& views, int y0) { fitter.addAll(views, y0); });
-    return fitter.finish();
+    return finish(fitter);
 }
 
 }  // namespace
 
 ptm::Ptm fitPtmTo(const ptm::Reflectance& source, ptm::Kind kind, int lightCount, const Args& args) {
-    return fitTo<ptm::Fitter, ptm::FitOptions>(source, lightCount, args, "fitting PTM",
-                                               [&](ptm::FitOptions& o) { o.kind = kind; });
+    return fitTo<ptm::Fitter, ptm::FitOptions>(
+        source, lightCount, args, "fitting PTM", [&](ptm::FitOptions& o) { o.kind = kind; },
+        [](ptm::Fitter& f) { return f.finish(); });
 }
 
-ptm::Rti fitHshTo(const ptm::Reflectance& source, int order, int lightCount, const Args& args) {
-    return fitTo<ptm::HshFitter, ptm::HshFitOptions>(source, lightCount, args, "fitting HSH",
-                                                     [&](ptm::HshFitOptions& o) { o.order = order; })
-        .rti;
+std::vector<std::uint8_t> fitHshTo(const ptm::Reflectance& source, int order, int lightCount, const Args& args) {
+    return fitTo<ptm::HshFitter, ptm::HshFitOptions>(
+               source, lightCount, args, "fitting HSH", [&](ptm::HshFitOptions& o) { o.order = order; },
+               [](ptm::HshFitter& f) { return f.finishFile(); })
+        .bytes;
 }
 
 }  // namespace ptmkit

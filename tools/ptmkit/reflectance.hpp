@@ -3,7 +3,9 @@
 // ptm::Reflectance. Commands that only render (relight, info, convert's fitting) go through this
 // so .rti works wherever it can; commands that need PTM coefficients (normals, albedo) use loadPtm().
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "cli.hpp"
 #include "report.hpp"
@@ -26,7 +28,7 @@ ReportValue describeRtiFile(const std::string& path, bool headerOnly);
 ptm::Ptm fitPtmTo(const ptm::Reflectance& source, ptm::Kind kind, int lightCount, const Args& args);
 
 /// HSH of `order` (2 or 3) fitted to `source` over the same light directions (ptm::HshFitter:
-/// ridge and byte ranges chosen by the error of the file as written).
-ptm::Rti fitHshTo(const ptm::Reflectance& source, int order, int lightCount, const Args& args);
+/// ridge and byte ranges chosen by the error of the file as written): the .rti file's bytes.
+std::vector<std::uint8_t> fitHshTo(const ptm::Reflectance& source, int order, int lightCount, const Args& args);
 
 }  // namespace ptmkit
