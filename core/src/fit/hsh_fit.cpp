@@ -676,11 +676,15 @@ struct HshFitter::Impl {
                 below[std::size_t(t)] = last ? INFINITY : v[position(low)];
                 above[std::size_t(t)] = last ? -INFINITY : v[sampleCount - 1 - position(high)];
             }
+            // Values strictly beyond each threshold, and how many equal it (a flat background
+            // puts many pixels on one value: counted, not collected).
             std::vector<std::vector<float>> lows(static_cast<std::size_t>(T)), highs(static_cast<std::size_t>(T));
+            std::vector<std::size_t> atLow(static_cast<std::size_t>(T), 0), atHigh(static_cast<std::size_t>(T), 0);
             std::mutex tailsMutex;
             const bool firstPass = margin == 2;
             detail::parallelFor(std::int64_t(P), kPassGrain, opt.exec, [&](std::int64_t p0, std::int64_t p1) {
                 std::vector<std::vector<float>> localLows(static_cast<std::size_t>(T)), localHighs(static_cast<std::size_t>(T));
+                std::vector<std::size_t> localAtLow(static_cast<std::size_t>(T), 0), localAtHigh(static_cast<std::size_t>(T), 0);
                 Pixel px;
                 MatK moment;
                 moment.size = T;
@@ -698,8 +702,10 @@ struct HshFitter::Impl {
                     for (int band = 0; band < 3; ++band)
                         for (int t = 0; t < T; ++t) {
                             const float v = float(c[band * T + t]);
-                            if (v <= below[std::size_t(t)]) localLows[std::size_t(t)].push_back(v);
-                            if (v >= above[std::size_t(t)]) localHighs[std::size_t(t)].push_back(v);
+                            if (v < below[std::size_t(t)]) localLows[std::size_t(t)].push_back(v);
+                            else if (v == below[std::size_t(t)]) ++localAtLow[std::size_t(t)];
+                            if (v > above[std::size_t(t)]) localHighs[std::size_t(t)].push_back(v);
+                            else if (v == above[std::size_t(t)]) ++localAtHigh[std::size_t(t)];
                         }
                 }
                 if (firstPass) {
@@ -708,21 +714,27 @@ struct HshFitter::Impl {
                 }
                 const std::lock_guard lock(tailsMutex);
                 for (int t = 0; t < T; ++t) {
+                    atLow[std::size_t(t)] += localAtLow[std::size_t(t)], atHigh[std::size_t(t)] += localAtHigh[std::size_t(t)];
                     lows[std::size_t(t)].insert(lows[std::size_t(t)].end(), localLows[std::size_t(t)].begin(), localLows[std::size_t(t)].end());
                     highs[std::size_t(t)].insert(highs[std::size_t(t)].end(), localHighs[std::size_t(t)].begin(), localHighs[std::size_t(t)].end());
                 }
             });
             bool enough = true;
-            for (int t = 0; t < T; ++t) enough = enough && lows[std::size_t(t)].size() >= low && highs[std::size_t(t)].size() >= high;
+            for (int t = 0; t < T; ++t)
+                enough = enough && lows[std::size_t(t)].size() + atLow[std::size_t(t)] >= low &&
+                         highs[std::size_t(t)].size() + atHigh[std::size_t(t)] >= high;
             if (!enough && !last) continue;
-            // The low-th smallest and high-th largest: the same values whatever order the chunks came in.
+            // The low-th smallest and high-th largest (the threshold itself when the values
+            // strictly beyond are fewer): the same whatever order the chunks came in.
             for (int t = 0; t < T; ++t) {
                 auto& lo = lows[std::size_t(t)];
                 auto& hi = highs[std::size_t(t)];
-                std::nth_element(lo.begin(), lo.begin() + std::ptrdiff_t(low - 1), lo.end());
-                std::nth_element(hi.begin(), hi.begin() + std::ptrdiff_t(high - 1), hi.end(), std::greater<>());
-                bias[std::size_t(t)] = lo[low - 1];
-                scale[std::size_t(t)] = std::max(0.0f, hi[high - 1] - bias[std::size_t(t)]);
+                float vlo = below[std::size_t(t)], vhi = above[std::size_t(t)];
+                if (lo.size() >= low) std::nth_element(lo.begin(), lo.begin() + std::ptrdiff_t(low - 1), lo.end()), vlo = lo[low - 1];
+                if (hi.size() >= high)
+                    std::nth_element(hi.begin(), hi.begin() + std::ptrdiff_t(high - 1), hi.end(), std::greater<>()), vhi = hi[high - 1];
+                bias[std::size_t(t)] = vlo;
+                scale[std::size_t(t)] = std::max(0.0f, vhi - vlo);
             }
             break;
         }
