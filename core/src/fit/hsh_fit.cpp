@@ -200,6 +200,11 @@ struct HshFitter::Impl {
     bool finished = false;
 
     bool trimmed() const { return opt.trimDark + opt.trimBright > 0; }
+    // Every pixel has the same normal matrix AᵀA (one set of lights, all samples kept): the
+    // solves share inverses, the errors come from moments, four pixels quantise at once. A fit
+    // whose design differs per pixel (trimming; a per-pixel light direction) says false here and
+    // supplies its matrix through gramOf.
+    bool sharedGram() const { return !trimmed(); }
     std::size_t pixels() const { return std::size_t(width) * std::size_t(height); }
     float& sum(std::size_t p, int band, int t) { return sums[std::size_t(band * terms + t) * pixels() + p]; }
     float sum(std::size_t p, int band, int t) const { return sums[std::size_t(band * terms + t) * pixels() + p]; }
@@ -374,7 +379,7 @@ struct HshFitter::Impl {
 
     // AᵀA over the samples pixel p used: `all` itself for untrimmed fits, else built in `local`.
     const MatK& gramOf(std::size_t p, const MatK& all, MatK& local) const {
-        if (!trimmed()) return all;
+        if (sharedGram()) return all;
         MatK& g = local;
         g = MatK{};
         g.size = terms;
@@ -413,11 +418,11 @@ struct HshFitter::Impl {
         Solver(const Impl& impl, const std::vector<double>& ridges) : im(impl) {
             gram.size = im.terms;
             for (int i = 0; i < im.n; ++i) gram.addOuter(im.design.data() + std::size_t(i) * im.terms);
-            if (!im.trimmed())
+            if (im.sharedGram())
                 for (double r : ridges) inverses.push_back(im.regularised(gram, r).inverse());
         }
         void solve(const Pixel& px, int ridgeIndex, double ridge, double* out) const {
-            if (!im.trimmed()) return solveWith(inverses[std::size_t(ridgeIndex)], px, out);
+            if (im.sharedGram()) return solveWith(inverses[std::size_t(ridgeIndex)], px, out);
             solveWith(im.regularised(*px.gram, ridge).inverse(), px, out);
         }
         void solveWith(const MatK& inv, const Pixel& px, double* out) const {
@@ -557,7 +562,7 @@ struct HshFitter::Impl {
                        BytesAt bytesAt) const {
         double e = 0;
         std::int64_t k = begin;
-        if (!trimmed()) {
+        if (sharedGram()) {
             const detail::HshGrid shared{terms, pixelAt(begin).gram->a.data(), grid.value[0].data(), grid.biasValues.data(),
                                          grid.perUnit.data()};
             const detail::HshKernels& kernels = detail::hshKernels();
@@ -663,7 +668,7 @@ struct HshFitter::Impl {
         }
         const std::size_t passChunks = std::size_t(detail::chunkCount(std::int64_t(P), kPassGrain));
         std::vector<double> floatParts(passChunks, 0.0), lsParts(passChunks, 0.0);
-        std::vector<MatK> moments(trimmed() ? 0 : passChunks);  // Σ b·bᵀ per chunk
+        std::vector<MatK> moments(sharedGram() ? passChunks : 0);  // Σ b·bᵀ per chunk
         std::vector<float> scale(static_cast<std::size_t>(T)), bias(static_cast<std::size_t>(T));
         for (double margin = 2;; margin *= 8) {
             const bool last = margin > 1e6;
@@ -692,7 +697,7 @@ struct HshFitter::Impl {
                 for (std::int64_t p = p0; p < p1; ++p) {
                     load(std::size_t(p), solver.gram, px);
                     solver.solve(px, int(bestRidge), ridges[bestRidge], c);
-                    if (firstPass && trimmed()) {
+                    if (firstPass && !sharedGram()) {
                         lsSolver.solve(px, 0, 0.0, ls);
                         ef += error(px, c), el += error(px, ls);
                     } else if (firstPass) {
@@ -709,7 +714,7 @@ struct HshFitter::Impl {
                         }
                 }
                 if (firstPass) {
-                    if (!trimmed()) moments[std::size_t(p0 / kPassGrain)] = moment;
+                    if (sharedGram()) moments[std::size_t(p0 / kPassGrain)] = moment;
                     floatParts[std::size_t(p0 / kPassGrain)] = ef, lsParts[std::size_t(p0 / kPassGrain)] = el;
                 }
                 const std::lock_guard lock(tailsMutex);
@@ -738,7 +743,7 @@ struct HshFitter::Impl {
             }
             break;
         }
-        if (!trimmed()) {
+        if (sharedGram()) {
             const MatK floatForm = solver.errorForm(int(bestRidge)), lsForm = lsSolver.errorForm(0);
             for (std::size_t k = 0; k < passChunks; ++k) {
                 double ef = 0, el = 0;
