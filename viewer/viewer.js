@@ -524,6 +524,8 @@
                                   : m.kind.toUpperCase();
     $("info").textContent = m.source + ": " + m.width + "x" + m.height + " " + kind +
       (viewer.exactNormals ? "" : " (half-float normals)");
+    // The material view (compare=material) replaces the conventional texture right of the divider.
+    if (s.compare === "material" && viewer.materialProgram) $("divider").lastElementChild.textContent = "material";
     return { drawWidget, divider: $("divider") };
   }
 
