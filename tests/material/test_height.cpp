@@ -95,6 +95,16 @@ TEST(Height, TinyImagesAndDeterminism) {
     p.robust = true;
     EXPECT_EQ(integrateNormals(33, 17, cap.normals, p, ptm::Exec{1, {}}),
               integrateNormals(33, 17, cap.normals, p, ptm::Exec{3, {}}));
+    // A periodic side of 2 pixels: a constant slope along x cannot wrap, so the least-squares relief
+    // has both columns level; with real borders it is the ramp.
+    std::vector<float> tilted;
+    for (int i = 0; i < 2 * 17; ++i) tilted.insert(tilted.end(), {-0.6f, 0.0f, 0.8f});  // dz/dx = 0.75
+    HeightParams wrap;
+    wrap.periodic = true;
+    const auto cycle = integrateNormals(2, 17, tilted, wrap);
+    for (int y = 0; y < 17; ++y) EXPECT_NEAR(cycle[y * 2], cycle[y * 2 + 1], 1e-5);
+    const auto ramp = integrateNormals(2, 17, tilted);
+    for (int y = 0; y < 17; ++y) EXPECT_NEAR(ramp[y * 2 + 1] - ramp[y * 2], 0.75, 1e-4);
 }
 
 TEST(Height, BadInput) {

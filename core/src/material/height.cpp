@@ -72,8 +72,8 @@ public:
     Integrator(int width, int height, bool periodic)
         : w_(width), h_(height), periodic_(periodic), rows_(pathBasis(height, periodic)),
           cols_(pathBasis(width, periodic)) {
-        // Without wrap-around a side of 1 has no edges along it: its only eigenvalue is 0, as it should be.
-        if (periodic_ && w_ < 3) periodic_ = false;  // a cycle of 1 or 2 pixels repeats its edges
+        // Short periodic sides stay consistent with the Fourier basis: a cycle of 2 pixels has its edge
+        // twice (eigenvalue 4), a cycle of 1 a self-loop that cancels out (eigenvalue 0).
     }
 
     int width() const { return w_; }
