@@ -15,7 +15,9 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <array>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -52,6 +54,30 @@ struct ImageView {
     ImageView rows(int y0, int rows) const;
 };
 
+/// Lamps near the object (a dome, a hand-held lamp): each photo's light is a point, so every pixel
+/// sees it from its own direction and at its own distance d. Coordinates: the object plane's
+/// origin at the image centre, x to the image's right, y to its top, z toward the camera; any
+/// unit, the same for all fields (relight's .dome files use mm). Per pixel and photo the fit
+/// uses the direction from the pixel to the lamp and multiplies the sample by (d/d₀)², i.e.
+/// divides out the irradiance falloff (d₀/d)², with d₀² the mean over the lamps of the squared
+/// distance from the image centre (so the overall level stays that of the photos).
+struct NearLights {
+    std::vector<Vec3> positions;  ///< one lamp per photo, in the photos' order
+    double imageWidth = 0;        ///< physical width of the photos (the distance between their left and right edges)
+    double planeHeight = 0;       ///< z of the object plane (the pixels lie on it)
+    /// Optional per-photo RGB gains (relight's ledAdjust): sample channel c of photo i is
+    /// multiplied by colourGains[i][c]. Empty = 1.
+    std::vector<std::array<float, 3>> colourGains;
+};
+
+/// Checks near lights for `count` photos: that many positions, a positive finite image width,
+/// every lamp finite and above the object plane, gains positive and finite, and the directions
+/// seen from the image's centre and corners a usable light set (checkLights). Throws ptm::Error
+/// naming the light.
+void checkNearLights(const NearLights& lights, std::size_t count, int width, int height);
+/// The direction of each lamp seen from the image centre (what a distant-light fit would use).
+std::vector<Vec3> nearLightDirections(const NearLights& lights);
+
 /// Fitting options.
 struct FitOptions {
     Kind kind = Kind::Lrgb;
@@ -64,6 +90,9 @@ struct FitOptions {
     /// Optional per-image gain (size N or empty): sample i is multiplied by gain[i] (light
     /// intensity normalisation, see whitePatchGains).
     std::vector<float> gains;
+    /// Lamps at finite distance (see NearLights); empty = distant lights, the Fitter's `lights`
+    /// directions for every pixel. With near lights, Fitter's `lights` only give the count.
+    std::optional<NearLights> nearLights;
     Exec exec;
 };
 

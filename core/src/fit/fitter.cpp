@@ -10,6 +10,7 @@
 
 #include "fit/accumulate.hpp"
 #include "fit/fit_detail.hpp"
+#include "fit/near_lights.hpp"
 #include "parallel/parallel.hpp"
 #include "ptm/error.hpp"
 
@@ -52,6 +53,8 @@ struct Fitter::Impl {
     std::vector<std::array<double, 21>> outer;  // per image: packed AᵢᵀAᵢ (trimmed fits)
     std::atomic<std::int64_t> trimFallbacks{0};
     bool finished = false;
+    std::optional<detail::NearGeometry> near;  // lamps at finite distance (FitOptions::nearLights)
+    std::array<float, 6> meanRowF{};           // design.meanRow as floats
 
     bool trimmed() const { return opt.trimDark + opt.trimBright > 0; }
 
@@ -104,12 +107,12 @@ struct Fitter::Impl {
     // vectors) and stored.
     // The strides are template parameters so the de-interleaving gather compiles to fixed
     // offsets (it was 5% of a whole `ptmkit fit` with runtime strides).
+    // `r` and `meanRow` are the packed Cholesky factor of the design's Gram matrix and its mean
+    // row (the LRGB solve's), the design's own or, with near lights, those of this stretch of row.
     template <int PixelStride, int ChannelStride>
-    void solveBlock(const float* acc, int count, bool bgr, int x0, int y) {
+    void solveBlock(const float* acc, int count, bool bgr, int x0, int y, const float* r, const float* meanRow) {
         constexpr int pixelStride = PixelStride, channelStride = ChannelStride;
         const int nc = channels;
-        float meanRow[6];
-        for (int k = 0; k < 6; ++k) meanRow[k] = float(design.meanRow[k]);
         for (int p0 = 0; p0 < count; p0 += 8) {
             const int lanesN = std::min(8, count - p0);
             float g[3][6][8] = {};
@@ -130,7 +133,7 @@ struct Fitter::Impl {
                     for (int k = 0; k < 6; ++k) std::memcpy(o + plane * std::size_t(rgbCoeffPlane(c, k)), &f[c][k], lanes);
             } else {
                 v8 l[9];
-                detail::accumulateKernels().lrgbSolve8(design.cholesky.data(), meanRow, f, l);
+                detail::accumulateKernels().lrgbSolve8(r, meanRow, f, l);
                 for (int q = 0; q < 9; ++q) std::memcpy(o + plane * std::size_t(q), &l[q], lanes);
             }
         }
@@ -197,6 +200,10 @@ struct Fitter::Impl {
         for (int i = 0; i < n; ++i) markRows(i, y0, rows);
         const auto& conv = converter(views[0].type);
         const int nc = channels;
+        if (near) {
+            addAllNear(views, y0, rows, conv);
+            return;
+        }
         if (!trimmed()) {
             addAllUntrimmed(views, y0, rows, conv);
             return;
@@ -253,7 +260,7 @@ struct Fitter::Impl {
                         for (int i = 0; i < n; ++i)
                             src[std::size_t(i)] = reinterpret_cast<const std::uint8_t*>(scratch.data() + std::size_t(i) * nc * kBlock);
                         kernels.accumulateFloat(src.data(), n, w.data(), nc * kBlock, acc.data());
-                        solveBlock<1, kBlock>(acc.data(), count, false, x0, y0 + int(r));
+                        solveBlock<1, kBlock>(acc.data(), count, false, x0, y0 + int(r), design.cholesky.data(), meanRowF.data());
                         continue;
                     }
                     const std::ptrdiff_t blockBytes = std::ptrdiff_t(kBlock) * nc * std::ptrdiff_t(views[0].sampleBytes());
@@ -268,13 +275,110 @@ struct Fitter::Impl {
                     if (type == SampleType::U8) kernels.accumulateU8(src.data(), n, w.data(), count * nc, acc.data());
                     else if (type == SampleType::U16) kernels.accumulateU16(src.data(), n, w.data(), count * nc, acc.data());
                     else kernels.accumulateFloat(src.data(), n, w.data(), count * nc, acc.data());
-                    if (nc == 3) solveBlock<3, 1>(acc.data(), count, bgr, x0, y0 + int(r));
-                    else solveBlock<1, 1>(acc.data(), count, bgr, x0, y0 + int(r));
+                    if (nc == 3) solveBlock<3, 1>(acc.data(), count, bgr, x0, y0 + int(r), design.cholesky.data(), meanRowF.data());
+                    else solveBlock<1, 1>(acc.data(), count, bgr, x0, y0 + int(r), design.cholesky.data(), meanRowF.data());
                 }
         });
     }
 
+    // Near lights: every pixel has its own weights (its own directions and corrections). They are
+    // computed exactly every segment() pixels along each row and are linear in between, so a
+    // stretch of row needs the kernel's sums under its two end weights, S_a and S_b, and a pixel
+    // at fraction t of it gets (1 − t)·S_a + t·S_b: twice the distant-light accumulation, with
+    // the same kernel (see NearGeometry::segment for the interpolation error).
+    void addAllNear(std::span<const ImageView> views, int y0, int rows, const detail::SampleConverter& conv) {
+        const int nc = channels, seg = near->segment();
+        const SampleType type = views[0].type;
+        const bool bgr = views[0].order == ChannelOrder::Bgr;
+        const bool colourGains = !opt.nearLights->colourGains.empty();
+        bool direct = !opt.linearize && !(colourGains && nc == 3);
+        for (const auto& v : views) direct = direct && v.order == views[0].order;
+        const float scale = direct ? conv.rawScale() : 1.0f;
+        const int segments = (width + seg - 1) / seg;
+        const std::size_t sampleBytes = views[0].sampleBytes();
+        const detail::AccumulateKernels& kernels = detail::accumulateKernels();
+        detail::parallelFor(rows, std::max(1, 4096 / width), opt.exec, [&](std::int64_t r0, std::int64_t r1) {
+            // Per end point e (pixel position e·seg, the last at the right edge): weights, Gram, mean row.
+            std::vector<float> w(std::size_t(segments + 1) * 6 * n);
+            std::vector<double> gram(std::size_t(segments + 1) * 21), meanRows(std::size_t(segments + 1) * 6);
+            std::vector<float> accA(std::size_t(6) * kValues), accB(std::size_t(6) * kValues), acc(std::size_t(6) * kValues);
+            std::vector<float> scratch(direct ? 0 : std::size_t(n) * nc * seg);
+            std::vector<const std::uint8_t*> src(std::size_t(n), nullptr);
+            for (std::int64_t r = r0; r < r1; ++r) {
+                const int y = y0 + int(r);
+                for (int e = 0; e <= segments; ++e)
+                    near->weights(std::min(double(e) * seg, double(width)), y + 0.5, opt.gains, scale,
+                                  w.data() + std::size_t(e) * 6 * n, gram.data() + std::size_t(e) * 21,
+                                  meanRows.data() + std::size_t(e) * 6);
+                for (int s = 0; s < segments; ++s) {
+                    const int xa = s * seg, count = std::min(seg, width - xa);
+                    const int values = count * nc;
+                    const float* wa = w.data() + std::size_t(s) * 6 * n;
+                    const float* wb = wa + std::size_t(6) * n;
+                    // The sums' layout: value (p, c) at p·pixelStride + c·channelStride.
+                    int pixelStride = nc, channelStride = 1;
+                    if (direct) {
+                        for (int i = 0; i < n; ++i) {
+                            const auto& v = views[std::size_t(i)];
+                            src[std::size_t(i)] = static_cast<const std::uint8_t*>(v.data) + std::ptrdiff_t(r) * v.stride() +
+                                                  std::ptrdiff_t(xa) * nc * std::ptrdiff_t(sampleBytes);
+                            for (std::size_t b = 0; b < std::size_t(values) * sampleBytes; b += 64)
+                                __builtin_prefetch(src[std::size_t(i)] + std::size_t(values) * sampleBytes + b);
+                        }
+                        const auto accumulate = type == SampleType::U8    ? kernels.accumulateU8
+                                                : type == SampleType::U16 ? kernels.accumulateU16
+                                                                          : kernels.accumulateFloat;
+                        accumulate(src.data(), n, wa, values, accA.data());
+                        accumulate(src.data(), n, wb, values, accB.data());
+                    } else {
+                        // Planar [0,1] floats, scratch[(i·nc + c)·seg + p], with the lamps' colour gains.
+                        for (int i = 0; i < n; ++i) {
+                            float* dst[3];
+                            for (int c = 0; c < nc; ++c) dst[c] = scratch.data() + (std::size_t(i) * nc + c) * seg;
+                            conv.load(views[std::size_t(i)], int(r), xa, count, dst, true);
+                            for (int c = 0; c < nc; ++c) {
+                                const float g = colourGains ? opt.nearLights->colourGains[std::size_t(i)][std::size_t(c)] : 1.0f;
+                                for (int p = 0; p < count; ++p) dst[c][p] *= g;
+                                std::fill(dst[c] + count, dst[c] + seg, 0.0f);
+                            }
+                            src[std::size_t(i)] = reinterpret_cast<const std::uint8_t*>(scratch.data() + std::size_t(i) * nc * seg);
+                        }
+                        kernels.accumulateFloat(src.data(), n, wa, nc * seg, accA.data());
+                        kernels.accumulateFloat(src.data(), n, wb, nc * seg, accB.data());
+                        pixelStride = 1, channelStride = seg;
+                    }
+                    // Interpolated sums in the interleaved layout solveBlock<nc, 1> reads.
+                    const double span = std::min(double(width), double(xa + seg)) - xa;
+                    for (int p = 0; p < count; ++p) {
+                        const float t = float((p + 0.5) / span);
+                        for (int c = 0; c < nc; ++c) {
+                            const std::size_t from = std::size_t(p) * pixelStride + std::size_t(c) * channelStride;
+                            for (int k = 0; k < 6; ++k) {
+                                const float a = accA[std::size_t(k) * kValues + from], b = accB[std::size_t(k) * kValues + from];
+                                acc[std::size_t(k) * kValues + std::size_t(p) * nc + c] = a + t * (b - a);
+                            }
+                        }
+                    }
+                    // The LRGB solve's metric: the Gram matrix at the stretch's middle.
+                    double g[36];
+                    const double* ga = gram.data() + std::size_t(s) * 21;
+                    for (int i = 0, q = 0; i < 6; ++i)
+                        for (int j = i; j < 6; ++j, ++q) g[i * 6 + j] = g[j * 6 + i] = 0.5 * (ga[q] + ga[q + 21]);
+                    float rr[21], meanRow[6];
+                    if (!detail::cholesky6(g, rr, 1e-14)) std::copy(design.cholesky.begin(), design.cholesky.end(), rr);
+                    for (int k = 0; k < 6; ++k)
+                        meanRow[k] = float(0.5 * (meanRows[std::size_t(s) * 6 + k] + meanRows[std::size_t(s + 1) * 6 + k]));
+                    const bool swap = direct && bgr;
+                    if (nc == 3) solveBlock<3, 1>(acc.data(), count, swap, xa, y, rr, meanRow);
+                    else solveBlock<1, 1>(acc.data(), count, swap, xa, y, rr, meanRow);
+                }
+            }
+        });
+    }
+
     void add(int index, const ImageView& v, int y0) {
+        if (near)
+            throw Error("a fit with near lights needs all samples of a pixel at once: use Fitter::addAll");
         if (trimmed())
             throw Error("a trimmed fit needs all samples of a pixel at once: use Fitter::addAll");
         if (index < 0 || index >= n)
@@ -361,7 +465,14 @@ Fitter::Fitter(int width, int height, std::span<const Vec3> lights, FitOptions o
     impl->width = width;
     impl->height = height;
     impl->opt = std::move(options);
+    if (impl->opt.nearLights) {
+        if (impl->trimmed()) throw Error("trimmed fits with near lights are not available", {}, "trim");
+        checkNearLights(*impl->opt.nearLights, std::size_t(n), width, height);
+        impl->near.emplace(*impl->opt.nearLights, width, height);
+        impl->lights = checkLights(nearLightDirections(*impl->opt.nearLights));
+    }
     impl->design = detail::makeDesign(impl->lights);
+    for (int k = 0; k < 6; ++k) impl->meanRowF[std::size_t(k)] = float(impl->design.meanRow[std::size_t(k)]);
     impl->weights.resize(std::size_t(6) * n);
     for (int k = 0; k < 6; ++k)
         for (int i = 0; i < n; ++i)

@@ -1,0 +1,227 @@
+// Near lights: the fit with each pixel's own light direction and (d/d₀)² correction against a
+// per-pixel least-squares reference, distant lamps against the directional fit, the rendered
+// dome capture's targets, thread independence and bad input.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "fit/near_lights.hpp"
+#include "near_capture.hpp"
+#include "ptm/error.hpp"
+#include "ptm/fit.hpp"
+#include "ptm/relight.hpp"
+
+using namespace ptm;
+
+namespace {
+
+FitOptions nearOptions(const fittest::NearCapture& c, Kind kind) {
+    FitOptions o;
+    o.kind = kind;
+    o.nearLights = c.lamps;
+    return o;
+}
+
+double angleDeg(const Vec3& a, const Vec3& b) {
+    const double d = std::clamp(double(a.x) * b.x + double(a.y) * b.y + double(a.z) * b.z, -1.0, 1.0);
+    return std::acos(d) * 180 / M_PI;
+}
+
+double medianNormalError(const Ptm& p, const fittest::NearCapture& c) {
+    const auto n = computeNormals(p);
+    std::vector<double> err;
+    for (std::size_t q = 0; q < c.normals.size(); ++q)
+        err.push_back(angleDeg({n[3 * q], n[3 * q + 1], n[3 * q + 2]}, c.normals[q]));
+    std::nth_element(err.begin(), err.begin() + std::ptrdiff_t(err.size() / 2), err.end());
+    return err[err.size() / 2];
+}
+
+// Relit from (0,0,1) against the truth (albedo · n_z · exposure): the RMSE in 8-bit levels and
+// the brightness of the outer ring (beyond 0.4 widths from the centre) relative to the centre
+// (within 0.1 widths), each as the mean of relit / truth.
+struct Overhead {
+    double rmse, ringOverCentre;
+};
+Overhead overhead(const Ptm& p, const fittest::NearCapture& c, double exposure = 0.62) {
+    const auto img = relightFloat(p, {0, 0, 1});
+    double se = 0, ring = 0, centre = 0;
+    int ringN = 0, centreN = 0;
+    for (int y = 0; y < c.height; ++y)
+        for (int x = 0; x < c.width; ++x) {
+            const std::size_t q = std::size_t(y) * c.width + x;
+            const double r = std::hypot(x + 0.5 - 0.5 * c.width, y + 0.5 - 0.5 * c.height) / c.width;
+            double got = 0, want = 0;
+            for (int ch = 0; ch < 3; ++ch) {
+                const double t = exposure * c.albedo[q * 3 + ch] * c.normals[q].z;
+                const double g = std::clamp(double(img[q * 3 + ch]), 0.0, 1.0);
+                se += (g - t) * (g - t) * 255 * 255;
+                got += g, want += t;
+            }
+            if (r > 0.4) ring += got / want, ++ringN;
+            if (r < 0.1) centre += got / want, ++centreN;
+        }
+    return {std::sqrt(se / (3.0 * c.normals.size())), (ring / ringN) / (centre / centreN)};
+}
+
+// The per-pixel least-squares fit with the exact directions and corrections (Eigen, double).
+std::vector<double> referenceRgb(const fittest::NearCapture& c, int x, int y) {
+    const detail::NearGeometry g(c.lamps, c.width, c.height);
+    const int n = g.lightCount();
+    Eigen::MatrixXd a(n, 6), b(n, 3);
+    for (int i = 0; i < n; ++i) {
+        Vec3 l;
+        double corr;
+        g.light(i, x + 0.5, y + 0.5, l, corr);
+        a.row(i) << double(l.x) * l.x, double(l.y) * l.y, double(l.x) * l.y, l.x, l.y, 1;
+        for (int ch = 0; ch < 3; ++ch)
+            b(i, ch) = c.photos[std::size_t(i)][(std::size_t(y) * c.width + x) * 3 + ch] / 255.0 * corr;
+    }
+    const Eigen::MatrixXd f = (a.transpose() * a).ldlt().solve(a.transpose() * b);
+    std::vector<double> out;
+    for (int ch = 0; ch < 3; ++ch)
+        for (int k = 0; k < 6; ++k) out.push_back(f(k, ch));
+    return out;
+}
+
+TEST(NearLights, RgbFitIsThePerPixelLeastSquaresFit) {
+    // 200 px: stretches of 16 px at this lamp distance (the coarsest interpolation the fitter does
+    // relative to the image), 45 lamps at 1.5 image widths.
+    const auto c = fittest::renderNearCapture(200, 120, fittest::spreadLights(45), 1.5);
+    const Ptm p = fitPtm(c.views(), c.centreDirections, nearOptions(c, Kind::Rgb));
+    double worst = 0;
+    for (int y = 0; y < c.height; y += 7)
+        for (int x = 0; x < c.width; ++x) {
+            const auto ref = referenceRgb(c, x, y);
+            for (int ch = 0; ch < 3; ++ch)
+                for (int k = 0; k < 6; ++k)
+                    worst = std::max(worst, std::abs(ref[std::size_t(ch * 6 + k)] - p.at(rgbCoeffPlane(ch, k), x, y)));
+        }
+    // Coefficients are of order 1; 1e-3 is a quarter of an 8-bit level.
+    EXPECT_LT(worst, 1e-3);
+}
+
+TEST(NearLights, DistantLampsGiveTheDirectionalFit) {
+    const auto c = fittest::renderNearCapture(96, 64, fittest::spreadLights(30), 1.5);
+    fittest::NearCapture far = c;
+    for (auto& pos : far.lamps.positions) pos = {pos.x * 1e4f, pos.y * 1e4f, pos.z * 1e4f};
+    for (Kind kind : {Kind::Rgb, Kind::Lrgb}) {
+        FitOptions distant;
+        distant.kind = kind;
+        const Ptm d = fitPtm(c.views(), c.centreDirections, distant);
+        const Ptm n = fitPtm(c.views(), c.centreDirections, nearOptions(far, kind));
+        double worst = 0;
+        for (std::size_t q = 0; q < d.data().size(); ++q) worst = std::max(worst, double(std::abs(d.data()[q] - n.data()[q])));
+        EXPECT_LT(worst, 2e-4) << (kind == Kind::Rgb ? "RGB" : "LRGB");
+    }
+}
+
+TEST(NearLights, ResultsDoNotDependOnThreadsOrBands) {
+    const auto c = fittest::renderNearCapture(150, 70, fittest::spreadLights(20), 1.2);
+    FitOptions one = nearOptions(c, Kind::Lrgb), two = one;
+    one.exec.threads = 1, two.exec.threads = 2;
+    const Ptm a = fitPtm(c.views(), c.centreDirections, one);
+    Fitter f(c.width, c.height, c.centreDirections, two);
+    for (int y0 = 0; y0 < c.height; y0 += 16) {
+        std::vector<ImageView> band;
+        for (const auto& v : c.views()) band.push_back(v.rows(y0, std::min(16, c.height - y0)));
+        f.addAll(band, y0);
+    }
+    const Ptm b = f.finish();
+    ASSERT_EQ(a.data().size(), b.data().size());
+    EXPECT_TRUE(std::equal(a.data().begin(), a.data().end(), b.data().begin()));
+}
+
+// The rendered stand-in for the held-out dome capture (issue 26): 45 lamps on a dome of radius
+// 1.5 image widths. Fitted with the directions from the image centre it shows the "spotlight";
+// with each pixel's own light it reaches the targets, and with exact positions it is as good as
+// the same surface under distant lights.
+TEST(NearLights, DomeCaptureTargets) {
+    const int w = 192, h = 192;
+    const auto dirs = fittest::spreadLights(45);
+    const auto c = fittest::renderNearCapture(w, h, dirs, 1.5);
+    const auto distant = fittest::renderNearCapture(w, h, dirs, 0);
+    FitOptions plain;
+    plain.kind = Kind::Rgb;
+    const Ptm asDirectional = fitPtm(c.views(), c.centreDirections, plain);
+    const Ptm nearFit = fitPtm(c.views(), c.centreDirections, nearOptions(c, Kind::Rgb));
+    const Ptm distantFit = fitPtm(distant.views(), distant.centreDirections, plain);
+    const double eDirectional = medianNormalError(asDirectional, c), eNear = medianNormalError(nearFit, c),
+                 eDistant = medianNormalError(distantFit, distant);
+    const Overhead oDirectional = overhead(asDirectional, c), oNear = overhead(nearFit, c),
+                   oDistant = overhead(distantFit, distant);
+    std::printf("normals median: directions from the centre %.2f°, near lights %.2f°, distant lights %.2f°\n",
+                eDirectional, eNear, eDistant);
+    std::printf("relit (0,0,1): ring/centre %.4f / %.4f / %.4f, RMSE %.2f / %.2f / %.2f levels\n",
+                oDirectional.ringOverCentre, oNear.ringOverCentre, oDistant.ringOverCentre, oDirectional.rmse, oNear.rmse,
+                oDistant.rmse);
+    EXPECT_GT(eDirectional, 5.0);  // the problem is there
+    EXPECT_LE(eNear, 3.0);
+    EXPECT_LE(std::abs(eNear - eDistant), 0.3);
+    EXPECT_GE(oNear.ringOverCentre, 0.97);
+    EXPECT_LE(oNear.ringOverCentre, 1.03);
+    EXPECT_LE(oNear.rmse, 5.0);
+    // LRGB reaches them too.
+    const Ptm lrgb = fitPtm(c.views(), c.centreDirections, nearOptions(c, Kind::Lrgb));
+    EXPECT_LE(medianNormalError(lrgb, c), 3.0);
+    EXPECT_LE(overhead(lrgb, c).rmse, 5.0);
+}
+
+TEST(NearLights, ColourGainsMultiplyTheSamples) {
+    const auto c = fittest::renderNearCapture(64, 48, fittest::spreadLights(12), 1.5);
+    // Photo i tinted by 1/g_i per channel, with gains g_i that undo it.
+    fittest::NearCapture tinted = c;
+    tinted.lamps.colourGains.clear();
+    for (std::size_t i = 0; i < c.photos.size(); ++i) {
+        const std::array<float, 3> g = {1.0f + 0.02f * float(i % 5), 1.0f, 1.25f - 0.03f * float(i % 4)};
+        for (std::size_t q = 0; q < c.photos[i].size(); ++q)
+            tinted.photos[i][q] = std::uint8_t(std::lround(c.photos[i][q] / g[q % 3]));
+        tinted.lamps.colourGains.push_back(g);
+    }
+    const Ptm a = fitPtm(c.views(), c.centreDirections, nearOptions(c, Kind::Rgb));
+    const Ptm b = fitPtm(tinted.views(), c.centreDirections, nearOptions(tinted, Kind::Rgb));
+    double worst = 0;
+    for (std::size_t q = 0; q < a.data().size(); ++q) worst = std::max(worst, double(std::abs(a.data()[q] - b.data()[q])));
+    EXPECT_LT(worst, 0.03);  // the rounding of the tinted photos
+    EXPECT_GT(worst, 0.0);
+}
+
+TEST(NearLights, BadInputIsAnErrorNamingTheLight) {
+    const auto c = fittest::renderNearCapture(32, 32, fittest::spreadLights(10), 1.5);
+    auto expectError = [&](NearLights lamps, const std::string& part) {
+        FitOptions o;
+        o.nearLights = lamps;
+        try {
+            Fitter f(32, 32, c.centreDirections, o);
+            FAIL() << "accepted: " << part;
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+        }
+    };
+    NearLights below = c.lamps;
+    below.positions[3].z = 0;
+    expectError(below, "light 3");
+    NearLights noWidth = c.lamps;
+    noWidth.imageWidth = 0;
+    expectError(noWidth, "image width");
+    NearLights fewer = c.lamps;
+    fewer.positions.pop_back();
+    expectError(fewer, "9 lamp positions for 10");
+    NearLights badGain = c.lamps;
+    badGain.colourGains.assign(10, {1, 1, 1});
+    badGain.colourGains[7][1] = -1;
+    expectError(badGain, "light 7");
+    // A lamp right above the image: seen from everywhere in it the set stays usable.
+    NearLights trimmed = c.lamps;
+    FitOptions o;
+    o.nearLights = trimmed;
+    o.trimDark = 1;
+    EXPECT_THROW(Fitter(32, 32, c.centreDirections, o), Error);
+    o.trimDark = 0;
+    Fitter f(32, 32, c.centreDirections, o);
+    EXPECT_THROW(f.add(0, c.views()[0]), Error);
+}
+
+}  // namespace
