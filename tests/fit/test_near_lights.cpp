@@ -173,19 +173,33 @@ TEST(NearLights, ColourGainsMultiplyTheSamples) {
     const auto c = fittest::renderNearCapture(64, 48, fittest::spreadLights(12), 1.5);
     // Photo i tinted by 1/g_i per channel, with gains g_i that undo it.
     fittest::NearCapture tinted = c;
-    tinted.lamps.colourGains.clear();
+    std::vector<std::array<float, 3>> gains;
     for (std::size_t i = 0; i < c.photos.size(); ++i) {
         const std::array<float, 3> g = {1.0f + 0.02f * float(i % 5), 1.0f, 1.25f - 0.03f * float(i % 4)};
         for (std::size_t q = 0; q < c.photos[i].size(); ++q)
             tinted.photos[i][q] = std::uint8_t(std::lround(c.photos[i][q] / g[q % 3]));
-        tinted.lamps.colourGains.push_back(g);
+        gains.push_back(g);
     }
     const Ptm a = fitPtm(c.views(), c.centreDirections, nearOptions(c, Kind::Rgb));
-    const Ptm b = fitPtm(tinted.views(), c.centreDirections, nearOptions(tinted, Kind::Rgb));
+    FitOptions withGains = nearOptions(tinted, Kind::Rgb);
+    withGains.colourGains = gains;
+    const Ptm b = fitPtm(tinted.views(), c.centreDirections, withGains);
     double worst = 0;
     for (std::size_t q = 0; q < a.data().size(); ++q) worst = std::max(worst, double(std::abs(a.data()[q] - b.data()[q])));
     EXPECT_LT(worst, 0.03);  // the rounding of the tinted photos
     EXPECT_GT(worst, 0.0);
+    // The same with distant lights, streamed one photo at a time (Fitter::add) and all at once.
+    FitOptions plain, plainGains;
+    plain.kind = plainGains.kind = Kind::Rgb;
+    plainGains.colourGains = gains;
+    const Ptm d = fitPtm(c.views(), c.centreDirections, plain);
+    Fitter one(c.width, c.height, c.centreDirections, plainGains);
+    for (int i = 0; i < int(c.photos.size()); ++i) one.add(i, tinted.views()[std::size_t(i)]);
+    for (const Ptm& e : {fitPtm(tinted.views(), c.centreDirections, plainGains), one.finish()}) {
+        double w2 = 0;
+        for (std::size_t q = 0; q < d.data().size(); ++q) w2 = std::max(w2, double(std::abs(d.data()[q] - e.data()[q])));
+        EXPECT_LT(w2, 0.03);
+    }
 }
 
 TEST(NearLights, BadInputIsAnErrorNamingTheLight) {
@@ -209,10 +223,17 @@ TEST(NearLights, BadInputIsAnErrorNamingTheLight) {
     NearLights fewer = c.lamps;
     fewer.positions.pop_back();
     expectError(fewer, "9 lamp positions for 10");
-    NearLights badGain = c.lamps;
-    badGain.colourGains.assign(10, {1, 1, 1});
-    badGain.colourGains[7][1] = -1;
-    expectError(badGain, "light 7");
+    {
+        FitOptions o;
+        o.colourGains.assign(10, {1, 1, 1});
+        o.colourGains[7][1] = -1;
+        try {
+            Fitter f(32, 32, c.centreDirections, o);
+            FAIL() << "accepted a negative colour gain";
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find("light 7"), std::string::npos) << e.what();
+        }
+    }
     // A lamp right above the image: seen from everywhere in it the set stays usable.
     NearLights trimmed = c.lamps;
     FitOptions o;

@@ -65,13 +65,10 @@ struct NearLights {
     std::vector<Vec3> positions;  ///< one lamp per photo, in the photos' order
     double imageWidth = 0;        ///< physical width of the photos (the distance between their left and right edges)
     double planeHeight = 0;       ///< z of the object plane (the pixels lie on it)
-    /// Optional per-photo RGB gains (relight's ledAdjust): sample channel c of photo i is
-    /// multiplied by colourGains[i][c]. Empty = 1.
-    std::vector<std::array<float, 3>> colourGains;
 };
 
 /// Checks near lights for `count` photos: that many positions, a positive finite image width,
-/// every lamp finite and above the object plane, gains positive and finite, and the directions
+/// every lamp finite and above the object plane, and the directions
 /// seen from the image's centre and corners a usable light set (checkLights). Throws ptm::Error
 /// naming the light.
 void checkNearLights(const NearLights& lights, std::size_t count, int width, int height);
@@ -90,6 +87,10 @@ struct FitOptions {
     /// Optional per-image gain (size N or empty): sample i is multiplied by gain[i] (light
     /// intensity normalisation, see whitePatchGains).
     std::vector<float> gains;
+    /// Optional per-image RGB gains (size N or empty; relight's ledAdjust: lamps of different
+    /// colours): channel c of colour image i is multiplied by colourGains[i][c]. Gray images
+    /// ignore them.
+    std::vector<std::array<float, 3>> colourGains;
     /// Lamps at finite distance (see NearLights); empty = distant lights, the Fitter's `lights`
     /// directions for every pixel. With near lights, Fitter's `lights` only give the count.
     std::optional<NearLights> nearLights;

@@ -186,6 +186,17 @@ inline std::vector<float> checkedGains(std::vector<float> gains, int n) {
     return gains;
 }
 
+/// Fitters: per-image RGB gains, N of them or none, positive and finite.
+inline void checkColourGains(std::span<const std::array<float, 3>> gains, int n) {
+    if (!gains.empty() && int(gains.size()) != n)
+        throw Error(std::to_string(gains.size()) + " colour gains for " + std::to_string(n) + " images", {},
+                    "colourGains");
+    for (std::size_t i = 0; i < gains.size(); ++i)
+        for (float g : gains[i])
+            if (!(g > 0) || !std::isfinite(g))
+                throw Error("light " + std::to_string(i) + ": colour gains must be positive and finite", {}, "colourGains");
+}
+
 /// Fitters: records that rows [y0, y0 + rows) of image `index` arrived (`seen` is N × height);
 /// a row that arrives twice is an error.
 inline void markRows(std::vector<std::uint8_t>& seen, int height, int index, int y0, int rows) {

@@ -57,6 +57,16 @@ struct Fitter::Impl {
     std::array<float, 6> meanRowF{};           // design.meanRow as floats
 
     bool trimmed() const { return opt.trimDark + opt.trimBright > 0; }
+    // Colour gains apply to colour photos; they make the weights differ per channel, so such
+    // samples go through planar scratch.
+    bool colourGains() const { return !opt.colourGains.empty() && channels == 3; }
+    void applyColourGains(int i, float* const* planes, int count) const {
+        if (!colourGains()) return;
+        for (int c = 0; c < 3; ++c) {
+            const float g = opt.colourGains[std::size_t(i)][std::size_t(c)];
+            for (int p = 0; p < count; ++p) planes[c][p] *= g;
+        }
+    }
 
     // The output (36-72 bytes per pixel, zero-filled and page-faulted in) is allocated when the
     // first rows arrive rather than in the constructor, so a caller that decodes the next rows
@@ -229,6 +239,7 @@ struct Fitter::Impl {
             float* dst[3];
             for (int c = 0; c < nc; ++c) dst[c] = scratch + (std::size_t(i) * nc + c) * kBlock;
             conv.load(views[std::size_t(i)], row, x0, count, dst, scaled);
+            applyColourGains(i, dst, count);
             // Pad the block so the 8-wide loads never read stale values.
             for (int c = 0; c < nc; ++c) std::fill(dst[c] + count, dst[c] + kBlock, 0.0f);
         }
@@ -241,7 +252,7 @@ struct Fitter::Impl {
         const int nc = channels;
         const SampleType type = views[0].type;
         const bool bgr = views[0].order == ChannelOrder::Bgr;
-        bool direct = !opt.linearize;
+        bool direct = !opt.linearize && !colourGains();
         for (const auto& v : views) direct = direct && v.order == views[0].order;
         const float scale = direct ? conv.rawScale() : 1.0f;
         std::vector<float> w(std::size_t(6) * n);  // photo-major: w[6i + k]
@@ -290,8 +301,7 @@ struct Fitter::Impl {
         const int nc = channels, seg = near->segment();
         const SampleType type = views[0].type;
         const bool bgr = views[0].order == ChannelOrder::Bgr;
-        const bool colourGains = !opt.nearLights->colourGains.empty();
-        bool direct = !opt.linearize && !(colourGains && nc == 3);
+        bool direct = !opt.linearize && !colourGains();
         for (const auto& v : views) direct = direct && v.order == views[0].order;
         const float scale = direct ? conv.rawScale() : 1.0f;
         const int segments = (width + seg - 1) / seg;
@@ -336,11 +346,8 @@ struct Fitter::Impl {
                             float* dst[3];
                             for (int c = 0; c < nc; ++c) dst[c] = scratch.data() + (std::size_t(i) * nc + c) * seg;
                             conv.load(views[std::size_t(i)], int(r), xa, count, dst, true);
-                            for (int c = 0; c < nc; ++c) {
-                                const float g = colourGains ? opt.nearLights->colourGains[std::size_t(i)][std::size_t(c)] : 1.0f;
-                                for (int p = 0; p < count; ++p) dst[c][p] *= g;
-                                std::fill(dst[c] + count, dst[c] + seg, 0.0f);
-                            }
+                            applyColourGains(i, dst, count);
+                            for (int c = 0; c < nc; ++c) std::fill(dst[c] + count, dst[c] + seg, 0.0f);
                             src[std::size_t(i)] = reinterpret_cast<const std::uint8_t*>(scratch.data() + std::size_t(i) * nc * seg);
                         }
                         kernels.accumulateFloat(src.data(), n, wa, nc * seg, accA.data());
@@ -415,6 +422,7 @@ struct Fitter::Impl {
                     const int count = std::min(kBlock, width - x0);
                     float* dst[3] = {s.data(), s.data() + kBlock, s.data() + 2 * kBlock};
                     conv.load(v, int(r), x0, count, dst, !raw);
+                    applyColourGains(index, dst, count);
                     for (int c = 0; c < nc; ++c)
                         for (int k = 0; k < 6; ++k) {
                             float* a = band.acc.data() + std::size_t(c * 6 + k) * bandPixels + rowOff + x0;
@@ -462,6 +470,7 @@ Fitter::Fitter(int width, int height, std::span<const Vec3> lights, FitOptions o
                         " bright samples of " + std::to_string(n) + " leaves fewer than 6",
                     {}, "trim");
     options.gains = detail::checkedGains(std::move(options.gains), n);
+    detail::checkColourGains(options.colourGains, n);
     impl->width = width;
     impl->height = height;
     impl->opt = std::move(options);

@@ -40,13 +40,6 @@ void checkNearLights(const NearLights& lights, std::size_t count, int width, int
                             ")",
                         {}, "positions");
     }
-    if (!lights.colourGains.empty() && lights.colourGains.size() != count)
-        throw Error(std::to_string(lights.colourGains.size()) + " colour gains for " + std::to_string(count) + " photos",
-                    {}, "ledAdjust");
-    for (std::size_t i = 0; i < lights.colourGains.size(); ++i)
-        for (float g : lights.colourGains[i])
-            if (!(g > 0) || !std::isfinite(g))
-                throw Error("light " + std::to_string(i) + ": colour gains must be positive and finite", {}, "ledAdjust");
     if (width < 1 || height < 1) return;
     // The design must be usable everywhere; the directions change smoothly, so checking the
     // centre and the four corners catches a set that degenerates somewhere in the image.
