@@ -3,7 +3,9 @@
 /// Light directions for fitting: `.lp` files, and estimation from a reflective (chrome) sphere
 /// photographed under the same lights (see docs/fitting.md).
 
+#include <array>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -41,6 +43,51 @@ std::vector<LightEntry> readLp(const std::string& path, bool requireFiles = true
 std::string formatLp(std::span<const LightEntry> entries);
 /// Writes formatLp atomically. Names must not contain line breaks (ptm::Error).
 void writeLp(const std::string& path, std::span<const LightEntry> entries);
+
+// ---------------------------------------------------------------------------------------------
+// relight's .dome files (JSON): the geometry of a light dome or a set of lamps. Lengths in mm;
+// origin at the image centre on the object plane, x to the image's right, y to its top, z up
+// (toward the camera). The lights are in the photos' order (the .lp's, which names them).
+
+/// How a .dome gives its lights.
+enum class DomeLights {
+    Directional,  ///< `directions` only: lamps at infinity
+    Spherical,    ///< lamps on the dome's sphere: `directions` · domeDiameter/2 + (0, 0, verticalOffset)
+    Lights3d,     ///< `positions3d`
+};
+
+/// The fields of a .dome file that the fit uses (others are kept out; `label` and `notes` are text).
+struct Dome {
+    std::string label, notes;
+    double imageWidth = 0;      ///< width of the photos on the object plane, mm
+    double domeDiameter = 0;    ///< mm
+    double verticalOffset = 0;  ///< height of the dome's centre above the object plane, mm
+    DomeLights lightConfiguration = DomeLights::Directional;
+    std::vector<Vec3> directions;   ///< unit vectors (from the dome's centre for Spherical)
+    std::vector<Vec3> positions3d;  ///< mm
+    std::vector<std::array<float, 3>> ledAdjust;  ///< per-light RGB gains (empty = none)
+};
+
+/// Parses .dome JSON (strict JSON; unknown members are ignored, as relight writes more, e.g.
+/// `positionsSphere`). Throws ptm::Error naming `source`, the member (`positions3d[4].z`) and
+/// the problem: bad JSON, a wrong type, an unknown lightConfiguration, a non-finite or zero
+/// direction, a non-positive gain, a negative or non-finite length.
+Dome parseDome(std::string_view text, const std::string& source = "<memory>");
+/// Reads a .dome file (at most 64 MB).
+Dome readDome(const std::string& path);
+/// .dome JSON as relight writes it (every field; `positionsSphere` too when it can be computed).
+std::string formatDome(const Dome& dome);
+/// Writes formatDome atomically.
+void writeDome(const std::string& path, const Dome& dome);
+
+/// The lamps of a dome for the fit (FitOptions::nearLights), or nullopt for a directional dome.
+/// `count` is the number of photos (the .lp's lights): a dome with another count, a missing or
+/// zero imageWidth or domeDiameter where they are needed, or a lamp at or below the object plane
+/// is a ptm::Error naming `source` and the light.
+std::optional<NearLights> domeNearLights(const Dome& dome, std::size_t count, const std::string& source = "<memory>");
+/// A dome of lamps on a sphere of `radius` image widths around the image centre (relight-cli's
+/// `-3 radius[:offset]`): Spherical, imageWidth 1, the given directions and vertical offset.
+Dome sphericalDome(std::span<const Vec3> directions, double radius, double verticalOffset = 0);
 
 // ---------------------------------------------------------------------------------------------
 // Chrome sphere. Image coordinates: x right, y down, pixel centres at integer + 0.5.

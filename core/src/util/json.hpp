@@ -1,0 +1,34 @@
+#pragma once
+// A small strict JSON reader and writer (RFC 8259) for the core's own small files (.dome): no
+// comments, no trailing commas, no duplicate keys, depth and size bounded, numbers as doubles.
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace ptm::detail::json {
+
+struct Value {
+    enum class Type { Null, Bool, Number, String, Array, Object };
+    Type type = Type::Null;
+    bool boolean = false;
+    double number = 0;
+    std::string string;
+    std::vector<Value> array;
+    /// Members in the file's order (keys unique).
+    std::vector<std::pair<std::string, Value>> object;
+
+    /// The member named `key` of an object, or nullptr.
+    const Value* find(std::string_view key) const;
+};
+
+/// Parses one JSON text. Throws ptm::Error naming `source`, the line and column and the problem.
+Value parse(std::string_view text, const std::string& source);
+
+/// A JSON string literal (quotes and escapes) of UTF-8 text.
+std::string quote(std::string_view text);
+/// A number as JSON: the shortest decimal that reads back as the same double (finite only).
+std::string number(double v);
+
+}  // namespace ptm::detail::json
