@@ -57,3 +57,9 @@ add_executable(fuzz_make_seeds make_seeds.cpp ${CMAKE_CURRENT_SOURCE_DIR}/../tes
 target_link_libraries(fuzz_make_seeds PRIVATE ptmkit_fuzz_reader)
 target_include_directories(fuzz_make_seeds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../tests/format
                            ${CMAKE_CURRENT_SOURCE_DIR}/../tests/support/include)
+
+# relight's .dome files: the strict JSON reader and the dome's fields (fuzz_dome).
+add_executable(fuzz_dome fuzz_dome.cpp ${_core}/src/fit/dome.cpp ${_core}/src/util/json.cpp)
+target_link_libraries(fuzz_dome PRIVATE ptmkit_fuzz_reader)
+target_compile_options(fuzz_dome PRIVATE -fsanitize=fuzzer)
+target_link_options(fuzz_dome PRIVATE -fsanitize=fuzzer)

@@ -151,6 +151,92 @@ class Test_fit(Capture):
             run("relight", out, "--light", f"{l[0]},{l[1]},{l[2]}", "-o", relit, check=0)
             self.assertLessEqual(self.max_diff_png(relit, os.path.join(os.path.dirname(lp), "photo.3.png")), 3, fmt)
 
+    def make_near_capture(self, radius=1.5, w=40, h=30, n=14):
+        """A flat matte white-ish plane under lamps on a dome of `radius` image widths: each pixel
+        sees its own direction and the 1/d² falloff (d0² = the lamps' mean squared distance)."""
+        d = self.path("near")
+        os.makedirs(d, exist_ok=True)
+        lights = hemisphere_lights(n)
+        d0sq = radius * radius
+        entries = []
+        for i, l in enumerate(lights):
+            px = []
+            for y in range(h):
+                for x in range(w):
+                    u, v = (x + 0.5 - w / 2) / w, (h / 2 - y - 0.5) / w
+                    dx, dy, dz = l[0] * radius - u, l[1] * radius - v, l[2] * radius
+                    d2 = dx * dx + dy * dy + dz * dz
+                    shade = 0.6 * dz / math.sqrt(d2) * d0sq / d2
+                    px += [min(255, round(255 * shade * c)) for c in (1.0, 0.8, 0.6)]
+            name = f"photo.{i}.png"
+            write_png(os.path.join(d, name), w, h, 3, px)
+            entries.append((name, l))
+        lp = os.path.join(d, "lights.lp")
+        write_lp(lp, entries)
+        return d, lp, lights
+
+    def overhead_spread(self, ptm):
+        png = self.path("overhead.png")
+        run("relight", ptm, "--light", "0,0,1", "-o", png, check=0)
+        _, _, _, _, rows = read_png(png)
+        reds = [r[x] for r in rows for x in range(0, len(r), 3)]
+        return max(reds) - min(reds)
+
+    def test_near_lights_from_a_dome(self):
+        _, lp, lights = self.make_near_capture()
+        plain, near, domed = self.path("plain.ptm"), self.path("near.ptm"), self.path("domed.ptm")
+        run("fit", "--lp", lp, "-o", plain, "--quiet", check=0)
+        run("fit", "--lp", lp, "--dome-radius", "1.5", "-o", near, "--quiet", check=0)
+        # Relit from above, the flat plane is flat again with each pixel's own light (the
+        # directions from the centre leave the "spotlight").
+        self.assertGreater(self.overhead_spread(plain), 8)
+        self.assertLessEqual(self.overhead_spread(near), 3)
+        # The same geometry as a .dome in mm (spherical: directions on the dome's sphere) gives the same file.
+        dome = self.path("d.dome")
+        with open(dome, "w") as f:
+            json.dump({"imageWidth": 200.0, "domeDiameter": 600.0, "verticalOffset": 0, "lightConfiguration": "spherical",
+                       "directions": [{"x": l[0], "y": l[1], "z": l[2]} for l in lights]}, f)
+        run("fit", "--lp", lp, "--dome", dome, "-o", domed, "--quiet", check=0)
+        self.assertLessEqual(self.max_diff_png(self.relit(near), self.relit(domed)), 1)
+        # A directional dome changes nothing: the same bytes as the .lp alone.
+        with open(dome, "w") as f:
+            json.dump({"lightConfiguration": "directional"}, f)
+        run("fit", "--lp", lp, "--dome", dome, "-o", domed, "--quiet", check=0)
+        with open(plain, "rb") as a, open(domed, "rb") as b:
+            self.assertEqual(a.read(), b.read())
+
+    def relit(self, ptm):
+        png = ptm + ".png"
+        run("relight", ptm, "--light", "0.3,0.2", "-o", png, check=0)
+        return png
+
+    def test_bad_domes_name_the_file_and_the_light(self):
+        _, lp, lights = self.make_near_capture(n=8, w=16, h=12)
+        out = self.path("o.ptm")
+        dome = self.path("bad.dome")
+
+        def expect(doc, *parts, code=1):
+            with open(dome, "w") as f:
+                f.write(doc if isinstance(doc, str) else json.dumps(doc))
+            _, _, err = run("fit", "--lp", lp, "--dome", dome, "-o", out, check=code)
+            for p in parts:
+                self.assertIn(p, err)
+            self.assertFalse(os.path.exists(out), err)
+
+        pos = [{"x": l[0] * 300, "y": l[1] * 300, "z": l[2] * 300} for l in lights]
+        expect({"imageWidth": 100, "lightConfiguration": "lights3d", "positions3d": pos[:7]}, dome, "7 lights", "8 lights in")
+        expect({"lightConfiguration": "lights3d", "positions3d": pos}, dome, "image width")
+        low = [dict(p) for p in pos]
+        low[5]["z"] = -3
+        expect({"imageWidth": 100, "lightConfiguration": "lights3d", "positions3d": low}, dome, "light 5")
+        expect('{"imageWidth": 100,}', dome, "JSON line 1")
+        expect({"imageWidth": 100, "lightConfiguration": "spherical", "directions": [{"x": 0, "y": 0, "z": 1}] * 8},
+               dome, "domeDiameter")
+        _, _, err = run("fit", "--lp", lp, "--dome-radius", "0", "-o", out, check=2)
+        self.assertIn("--dome-radius", err)
+        _, _, err = run("fit", "--lp", lp, "--dome-radius", "1.5", "--report", "-o", out, check=2)
+        self.assertIn("near lights", err)
+
     def test_hsh(self):
         d, lp, lights = self.make_capture(n=14)
         errors = {}

@@ -5,11 +5,13 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <algorithm>
 #include <atomic>
 #include <barrier>
 #include <exception>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "cli.hpp"
@@ -32,7 +34,37 @@ struct Photos {
     std::string lp;
     std::vector<std::string> paths;
     std::vector<ptm::Vec3> lights;
+    std::string dome;  // the .dome file giving the geometry, if any
+    /// Lamps at finite distance (--dome with positions, --dome-radius); none = distant lights.
+    std::optional<ptm::NearLights> nearLights;
+    std::vector<std::array<float, 3>> colourGains;  // the dome's ledAdjust
 };
+
+// --dome FILE or --dome-radius R[:OFFSET]: the geometry of the .lp's lights (same count, same
+// order). A directional dome's directions replace the .lp's; its ledAdjust become colour gains.
+void applyDome(const Args& a, Photos& p) {
+    if (a.has("dome") && a.has("dome-radius")) throw UsageError("--dome and --dome-radius: give one of them");
+    if (auto path = a.get("dome")) {
+        p.dome = *path;
+        const ptm::Dome dome = ptm::readDome(*path);
+        try {
+            p.nearLights = ptm::domeNearLights(dome, p.lights.size(), *path);
+        } catch (const ptm::Error& e) {
+            throw ptm::Error(e.reason() + " (" + std::to_string(p.lights.size()) + " lights in " + p.lp + ")", *path,
+                             e.field());
+        }
+        p.colourGains = dome.ledAdjust;
+        if (!p.nearLights && !dome.directions.empty()) p.lights = dome.directions;
+    } else if (auto r = a.get("dome-radius")) {
+        std::string list = *r;
+        std::replace(list.begin(), list.end(), ':', ',');
+        const auto v = parseNumberList(list, "--dome-radius");
+        if (v.empty() || v.size() > 2 || !(v[0] > 0))
+            throw UsageError("--dome-radius: expected R or R:OFFSET in image widths, R > 0, got '" + *r + "'");
+        p.nearLights = ptm::domeNearLights(ptm::sphericalDome(p.lights, v[0], v.size() > 1 ? v[1] : 0.0),
+                                           p.lights.size(), p.lp);
+    }
+}
 
 // The photos and lights: the .lp's own names, or (with a folder) the folder's photos in natural
 // order paired with the .lp's lights in order.
@@ -65,6 +97,7 @@ Photos gatherPhotos(const Args& a) {
             throw ptm::Error(pos[0] + " holds " + std::to_string(p.paths.size()) + " photos but " + lp + " has " +
                              std::to_string(entries.size()) + " lights");
     }
+    applyDome(a, p);
     return p;
 }
 
@@ -295,6 +328,12 @@ int runFit(const Args& a) {
     // Everything is checked before decoding: lights, files, sizes.
     const Photos photos = gatherPhotos(a);
     files.input(photos.lp, ".lp");
+    if (!photos.dome.empty()) files.input(photos.dome, ".dome");
+    const bool near = bool(photos.nearLights);
+    if (near && (hsh || report || errorImage || opt.trimDark > 0 || opt.trimBright > 0 || a.has("white-patch")))
+        throw UsageError("--format hsh, --report, --leave-one-out, --error-image, --trim and --white-patch are not "
+                         "available with near lights (--dome with positions, --dome-radius)");
+    opt.colourGains = photos.colourGains;
     for (const auto& p : photos.paths) files.input(p, "photo");
     files.check();
     // The fitter checks this too, but as a usage error, before any photo is opened.
@@ -307,6 +346,15 @@ int runFit(const Args& a) {
     std::unique_ptr<Stack> stack = std::make_unique<Stack>(photos.paths);
     const int w = stack->width(), h = stack->height(), n = int(photos.paths.size());
     checkFitMemory(w, h, opt.kind, photos.paths[0]);
+    if (near) {
+        // Seen from every part of these photos the lamps must still determine a biquadratic.
+        try {
+            ptm::checkNearLights(*photos.nearLights, photos.lights.size(), w, h);
+        } catch (const ptm::Error& e) {
+            throw ptm::Error(e.reason(), photos.dome.empty() ? photos.lp : photos.dome, e.field());
+        }
+        opt.nearLights = photos.nearLights;
+    }
     if (auto patch = a.get("white-patch")) {
         const ptm::Rect r = parseRect(*patch);
         std::vector<double> means;
@@ -336,8 +384,9 @@ int runFit(const Args& a) {
     stack.reset();
     savePtm(out, ptm, wopt);
     if (!a.quiet())
-        std::fprintf(stderr, "fit: %d photos %dx%d -> %s (%s, %s samples)\n", n, w, h, out.c_str(),
-                     format == "rgb" ? "RGB" : "LRGB", ptm.attributes["ptm:colorspace"].c_str());
+        std::fprintf(stderr, "fit: %d photos %dx%d -> %s (%s, %s samples%s)\n", n, w, h, out.c_str(),
+                     format == "rgb" ? "RGB" : "LRGB", ptm.attributes["ptm:colorspace"].c_str(),
+                     near ? ", near lights" : "");
     if (!report && !errorImage) return 0;
 
     // Second pass: the file as written (read back by our reader, as any viewer reads it), relit
@@ -371,7 +420,8 @@ Command makeFitCommand() {
     c.usage =
         "ptmkit fit --lp lights.lp [options] -o out.ptm\n"
         "       ptmkit fit DIR [--lp lights.lp] [options] -o out.ptm\n"
-        "       ptmkit fit --lp lights.lp --format hsh [--order 2|3] [options] -o out.rti\n\n"
+        "       ptmkit fit --lp lights.lp --format hsh [--order 2|3] [options] -o out.rti\n"
+        "       ptmkit fit [DIR] --lp lights.lp --dome dome.dome | --dome-radius R[:OFFSET] [options] -o out.ptm\n\n"
         "With --lp only, the .lp names the photos (relative to its folder). With a folder DIR, its photos\n"
         "(natural order, files named *mask* left out) are paired in order with the .lp's lights, e.g.\n"
         "lights found on a chrome sphere applied to the object shot under the same lights.\n"
@@ -380,9 +430,16 @@ Command makeFitCommand() {
         "levels), beside the float model's; --leave-one-out adds the error of each photo predicted by a fit\n"
         "without it (PTMs); --error-image shows the file's error.\n"
         "--format hsh fits hemispherical harmonics (RTIViewer's .rti), order 3 (9 terms per colour) by\n"
-        "default; the ridge and byte ranges are chosen by the error of the file as written.";
+        "default; the ridge and byte ranges are chosen by the error of the file as written.\n"
+        "--dome (relight's .dome JSON) gives the lights' geometry, in the .lp's order: with lamp positions\n"
+        "(lights3d, or spherical: the directions on the dome's sphere) every pixel is fitted with its own\n"
+        "light direction and the lamp's 1/d² falloff divided out; ledAdjust gains multiply each photo's\n"
+        "channels. --dome-radius R puts the .lp's lights on a dome of radius R image widths around the\n"
+        "image centre (OFFSET: the dome's centre above the object, in image widths), as relight-cli -3.";
     c.options = {
         {"lp", true, "light file: N, then 'name x y z' lines", "FILE"},
+        {"dome", true, "relight .dome file: the lights' geometry (positions, gains) in the .lp's order", "FILE"},
+        {"dome-radius", true, "lamps on a dome of radius R image widths (OFFSET: its centre's height)", "R[:OFFSET]"},
         {"output", true, "output .ptm, a coefficient image .exr/.tif, or .rti with --format hsh", "FILE", 'o'},
         {"format", true, "lrgb (default), rgb or hsh (default for an .rti output)", "KIND"},
         {"order", true, "HSH order: 2 (4 terms) or 3 (9 terms, default)", "N"},

@@ -73,7 +73,7 @@ struct Dome {
 /// the problem: bad JSON, a wrong type, an unknown lightConfiguration, a non-finite or zero
 /// direction, a non-positive gain, a negative or non-finite length.
 Dome parseDome(std::string_view text, const std::string& source = "<memory>");
-/// Reads a .dome file (at most 64 MB).
+/// Reads a .dome file. Texts above 1 MB are refused (thousands of lights take a few hundred kB).
 Dome readDome(const std::string& path);
 /// .dome JSON as relight writes it (every field; `positionsSphere` too when it can be computed).
 std::string formatDome(const Dome& dome);

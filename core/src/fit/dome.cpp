@@ -68,7 +68,12 @@ std::string lightField(const char* array, std::size_t i) { return std::string(ar
 
 }  // namespace
 
+// A dome of thousands of lights is a few hundred kB; the limit bounds the parsed tree.
+constexpr std::size_t kMaxDomeBytes = std::size_t(1) << 20;
+
 Dome parseDome(std::string_view text, const std::string& source) {
+    if (text.size() > kMaxDomeBytes)
+        throw Error(std::to_string(text.size()) + " bytes is too large for a .dome (at most 1 MB)", source);
     const Value root = json::parse(text, source);
     const Reader r{source};
     if (root.type != Value::Type::Object) r.fail({}, "a .dome file holds one JSON object");
@@ -112,8 +117,8 @@ Dome parseDome(std::string_view text, const std::string& source) {
 Dome readDome(const std::string& path) {
     std::error_code ec;
     const auto size = std::filesystem::file_size(path, ec);
-    if (!ec && size > (std::uintmax_t(64) << 20))
-        throw Error("a .dome file of " + std::to_string(size) + " bytes is not a dome (at most 64 MB)", path);
+    if (!ec && size > kMaxDomeBytes)
+        throw Error(std::to_string(size) + " bytes is too large for a .dome (at most 1 MB)", path);
     const auto bytes = readFileBytes(path);
     return parseDome(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), path);
 }

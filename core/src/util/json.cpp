@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <set>
 
 #include "ptm/error.hpp"
 
@@ -76,6 +77,7 @@ private:
 
     void object(Value& v, int depth) {
         v.type = Value::Type::Object;
+        std::set<std::string> seen;
         expect('{');
         skipSpace();
         if (peek() == '}') {
@@ -86,13 +88,13 @@ private:
             skipSpace();
             if (peek() != '"') fail("expected a member name in quotes");
             std::string key = string();
-            for (const auto& m : v.object)
-                if (m.first == key) fail("duplicate member \"" + key + "\"");
+            if (!seen.insert(key).second) fail("duplicate member \"" + key + "\"");
             skipSpace();
             expect(':');
             skipSpace();
             Value member = value(depth + 1);
-            v.object.emplace_back(std::move(key), std::move(member));
+            v.keys.push_back(std::move(key));
+            v.members.push_back(std::move(member));
             skipSpace();
             if (peek() == ',') {
                 ++pos_;
@@ -225,8 +227,8 @@ private:
 }  // namespace
 
 const Value* Value::find(std::string_view key) const {
-    for (const auto& m : object)
-        if (m.first == key) return &m.second;
+    for (std::size_t i = 0; i < keys.size(); ++i)
+        if (keys[i] == key) return &members[i];
     return nullptr;
 }
 

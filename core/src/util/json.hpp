@@ -16,8 +16,10 @@ struct Value {
     double number = 0;
     std::string string;
     std::vector<Value> array;
-    /// Members in the file's order (keys unique).
-    std::vector<std::pair<std::string, Value>> object;
+    /// Members in the file's order (keys unique): keys[i] names members[i]. (Two vectors: a
+    /// vector of pairs would hold the incomplete Value.)
+    std::vector<std::string> keys;
+    std::vector<Value> members;
 
     /// The member named `key` of an object, or nullptr.
     const Value* find(std::string_view key) const;
