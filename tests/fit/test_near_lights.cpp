@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <vector>
 
@@ -12,6 +13,7 @@
 #include "near_capture.hpp"
 #include "ptm/error.hpp"
 #include "ptm/fit.hpp"
+#include "ptm/lights.hpp"
 #include "ptm/relight.hpp"
 
 using namespace ptm;
@@ -243,6 +245,125 @@ TEST(NearLights, BadInputIsAnErrorNamingTheLight) {
     o.trimDark = 0;
     Fitter f(32, 32, c.centreDirections, o);
     EXPECT_THROW(f.add(0, c.views()[0]), Error);
+}
+
+}  // namespace
+
+namespace {
+
+// A mirror sphere resting on the object plane, photographed from above (orthographic), under a
+// point lamp: the highlight is where the sphere's normal halves the view and the direction to
+// the lamp from that point (found by fixed-point iteration), drawn as a small Gaussian on a
+// dim disc. Lengths in image widths.
+void drawChromeSphere(std::vector<std::uint8_t>& im, int w, int h, const Circle& s, const Vec3& lamp) {
+    const double px = 1.0 / w, rho = s.r * px;
+    const double c[3] = {(s.x - 0.5 * w) * px, (0.5 * h - s.y) * px, rho};
+    double n[3] = {0, 0, 1};
+    for (int it = 0; it < 50; ++it) {
+        double l[3], len = 0;
+        for (int k = 0; k < 3; ++k) l[k] = double((&lamp.x)[k]) - (c[k] + rho * n[k]), len += l[k] * l[k];
+        len = std::sqrt(len);
+        double m[3] = {l[0] / len, l[1] / len, l[2] / len + 1}, ml = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+        for (int k = 0; k < 3; ++k) n[k] = m[k] / ml;
+    }
+    const double hx = s.x + s.r * n[0], hy = s.y - s.r * n[1];
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const double dx = x + 0.5 - s.x, dy = y + 0.5 - s.y;
+            if (dx * dx + dy * dy > s.r * s.r) continue;
+            const double d2 = (x + 0.5 - hx) * (x + 0.5 - hx) + (y + 0.5 - hy) * (y + 0.5 - hy);
+            const double v = 40 + 215 * std::exp(-d2 / (2 * 3.0 * 3.0));  // a lamp of some size: a few pixels
+            auto& o = im[std::size_t(y) * w + x];
+            o = std::uint8_t(std::max<long>(o, std::lround(std::min(255.0, v))));
+        }
+}
+
+TEST(NearLights, PositionsFromTwoSpheres) {
+    const int w = 600, h = 400;
+    const Circle a{110, 200, 90}, b{490, 210, 90};
+    const auto dirs = fittest::spreadLights(24);
+    const double radius = 1.5;
+    std::vector<std::vector<std::uint8_t>> photos;
+    std::vector<Vec3> lamps;
+    for (const auto& d : dirs) {
+        const Vec3 u = normalized(d);
+        lamps.push_back({float(u.x * radius), float(u.y * radius), float(u.z * radius)});
+        std::vector<std::uint8_t> im(std::size_t(w) * h, 0);
+        drawChromeSphere(im, w, h, a, lamps.back());
+        drawChromeSphere(im, w, h, b, lamps.back());
+        photos.push_back(std::move(im));
+    }
+    std::vector<SphereHighlights> spheres(2);
+    spheres[0].circle = a, spheres[1].circle = b;
+    for (const auto& p : photos) {
+        const auto v = ImageView::packed(p.data(), w, h, 1, SampleType::U8);
+        spheres[0].highlights.push_back(findHighlight(v, a));
+        spheres[1].highlights.push_back(findHighlight(v, b));
+    }
+    const auto found = lampsFromSpheres(spheres, w, h, 1.0);
+    double worstDistance = 0, worstAngle = 0;
+    for (std::size_t i = 0; i < lamps.size(); ++i) {
+        ASSERT_TRUE(found[i].found) << i << ": " << found[i].reason;
+        const Vec3 p = found[i].position, t = lamps[i];
+        worstDistance = std::max(worstDistance, std::hypot(p.x - t.x, p.y - t.y, p.z - t.z) / radius);
+        worstAngle = std::max(worstAngle, angleDeg(normalized(p), normalized(t)));
+        if (std::getenv("NEAR_DEBUG"))
+            std::printf("%zu: elev %.1f err %.4f miss %.5f\n", i, std::asin(normalized(t).z) * 180 / M_PI,
+                        std::hypot(p.x - t.x, p.y - t.y, p.z - t.z) / radius, found[i].missDistance);
+    }
+    std::printf("positions from two spheres: worst %.3f%% of the dome radius, %.3f°\n", 100 * worstDistance, worstAngle);
+    EXPECT_LE(worstDistance, 0.01);
+    EXPECT_LE(worstAngle, 0.5);
+    // Fitting a capture with the positions found is as good as with the exact ones.
+    const auto c = fittest::renderNearCapture(128, 96, dirs, radius);
+    fittest::NearCapture estimated = c;
+    for (std::size_t i = 0; i < lamps.size(); ++i) estimated.lamps.positions[i] = found[i].position;
+    const double eExact = medianNormalError(fitPtm(c.views(), c.centreDirections, nearOptions(c, Kind::Rgb)), c);
+    const double eFound =
+        medianNormalError(fitPtm(c.views(), c.centreDirections, nearOptions(estimated, Kind::Rgb)), c);
+    EXPECT_LE(std::abs(eFound - eExact), 0.3) << eFound << " vs " << eExact;
+    // The diagnostic shows both spheres and the rays.
+    std::vector<ImageView> views;
+    for (const auto& p : photos) views.push_back(ImageView::packed(p.data(), w, h, 1, SampleType::U8));
+    const Image8 d = spheresDiagnostic(views, spheres, found, 1.0);
+    int cyan = 0, green = 0;
+    for (std::size_t q = 0; q < d.pixels.size(); q += 3) {
+        cyan += d.pixels[q] == 0 && d.pixels[q + 1] == 220 && d.pixels[q + 2] == 255;
+        green += d.pixels[q] == 0 && d.pixels[q + 1] == 255 && d.pixels[q + 2] == 0;
+    }
+    EXPECT_GT(cyan, 24 * 2 * 20);
+    EXPECT_GT(green, 2 * 400);
+}
+
+TEST(NearLights, RaysThatDoNotMeetAreReportedPerLight) {
+    const int w = 600, h = 400;
+    const Circle a{110, 200, 90}, b{490, 210, 90};
+    const auto dirs = fittest::spreadLights(8);
+    std::vector<SphereHighlights> spheres(2);
+    spheres[0].circle = a, spheres[1].circle = b;
+    for (std::size_t i = 0; i < dirs.size(); ++i) {
+        // Sphere b sees light i's lamp, sphere a light i+1's: the rays belong to different lamps.
+        const Vec3 u = normalized(dirs[i]), v = normalized(dirs[(i + 1) % dirs.size()]);
+        std::vector<std::uint8_t> im(std::size_t(w) * h, 0);
+        drawChromeSphere(im, w, h, a, {v.x * 1.5f, v.y * 1.5f, v.z * 1.5f});
+        drawChromeSphere(im, w, h, b, {u.x * 1.5f, u.y * 1.5f, u.z * 1.5f});
+        const auto view = ImageView::packed(im.data(), w, h, 1, SampleType::U8);
+        spheres[0].highlights.push_back(findHighlight(view, a));
+        spheres[1].highlights.push_back(findHighlight(view, b));
+    }
+    const auto found = lampsFromSpheres(spheres, w, h, 1.0);
+    int misses = 0;
+    for (const auto& l : found) {
+        if (l.found) continue;
+        ++misses;
+        EXPECT_TRUE(l.reason.find("do not meet") != std::string::npos || l.reason.find("behind") != std::string::npos ||
+                    l.reason.find("parallel") != std::string::npos)
+            << l.reason;
+    }
+    EXPECT_GE(misses, 6);
+    spheres[1].highlights[2].found = false;
+    EXPECT_NE(lampsFromSpheres(spheres, w, h, 1.0)[2].reason.find("found on 1 sphere"), std::string::npos);
+    EXPECT_THROW(lampsFromSpheres(std::span(spheres).first(1), w, h, 1.0), Error);
 }
 
 }  // namespace

@@ -158,4 +158,48 @@ Vec3 reflectedLight(const Circle& sphere, double hx, double hy, const SphereOpti
 Image8 sphereDiagnostic(std::span<const ImageView> photos, const Circle& sphere,
                         std::span<const Highlight> highlights);
 
+// ---------------------------------------------------------------------------------------------
+// Lamp positions from two or more chrome spheres: each sphere reflects each lamp from another
+// point, so the reflected rays meet at the lamp (orthographic camera, viewer +z). Coordinates
+// as in .dome files (origin at the image centre on the object plane, y up, z toward the camera),
+// in units of `imageWidth`; each sphere rests on the object plane (its centre at height r).
+
+/// One sphere's circle and its highlight in each photo (photo i = light i).
+struct SphereHighlights {
+    Circle circle;
+    std::vector<Highlight> highlights;
+};
+
+/// The ray of a highlight: from the point of the sphere that reflects the lamp toward the
+/// camera, along the reflected direction (unit).
+struct LightRay {
+    double origin[3] = {0, 0, 0}, direction[3] = {0, 0, 1};
+};
+/// The ray of highlight (hx, hy) on `sphere` in photos of width × height pixels that span
+/// `imageWidth` on the object plane.
+LightRay highlightRay(const Circle& sphere, double hx, double hy, int width, int height, double imageWidth);
+
+/// A lamp from the rays of its highlights.
+struct LampFromRays {
+    bool found = false;
+    Vec3 position;             ///< the least-squares point nearest to every ray
+    double missDistance = 0;   ///< largest distance from `position` to a ray, same units
+    int rays = 0;              ///< spheres that showed the highlight
+    std::string reason;        ///< why not found
+};
+
+/// Per light i: the point nearest (least squares) to the rays of its highlights on every sphere
+/// (those where it was found). Not found, with the reason: fewer than 2 rays, rays so nearly
+/// parallel that the point is undetermined (they meet at more than 1000 image widths), a point
+/// behind a sphere or at or below the object plane, or rays that miss the point by more than
+/// `maxMiss` × its distance from the image centre ("the rays do not meet").
+std::vector<LampFromRays> lampsFromSpheres(std::span<const SphereHighlights> spheres, int width, int height,
+                                           double imageWidth, double maxMiss = 0.02);
+
+/// An 8-bit RGB picture for checking several spheres: the per-pixel maximum of all photos
+/// (dimmed), each circle in green, each found highlight as a red cross labelled with its light
+/// index, and each highlight's ray drawn (cyan) in the image plane toward the lamp found.
+Image8 spheresDiagnostic(std::span<const ImageView> photos, std::span<const SphereHighlights> spheres,
+                         std::span<const LampFromRays> lamps, double imageWidth);
+
 }  // namespace ptm

@@ -7,6 +7,7 @@
 #include "fit/fit_detail.hpp"
 #include "ptm/error.hpp"
 #include "ptm/lights.hpp"
+#include "fit/sphere_draw.hpp"
 
 namespace ptm {
 
@@ -219,6 +220,13 @@ Image8 sphereDiagnostic(std::span<const ImageView> photos, const Circle& s, std:
                 }
         }
     }
+    detail::drawSphere(im, s, highlights);
+    return im;
+}
+
+namespace detail {
+
+void drawSphere(Image8& im, const Circle& s, std::span<const Highlight> highlights) {
     const int steps = std::max(64, int(8 * s.r));
     for (int k = 0; k < steps; ++k) {
         const double a = 2 * M_PI * k / steps;
@@ -232,7 +240,8 @@ Image8 sphereDiagnostic(std::span<const ImageView> photos, const Circle& s, std:
         for (int d = -arm; d <= arm; ++d) putPixel(im, cx + d, cy, 255, 0, 0), putPixel(im, cx, cy + d, 255, 0, 0);
         drawNumber(im, cx + arm + 1, cy - arm - 1, int(i), scale);
     }
-    return im;
 }
+
+}  // namespace detail
 
 }  // namespace ptm
