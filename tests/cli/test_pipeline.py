@@ -388,6 +388,78 @@ class Test_lights(Tmp):
     W, H, CX, CY, R = 96, 80, 46.0, 41.0, 34.0
     N = 12
 
+    def make_two_spheres(self, shuffle=False):
+        """Two mirror spheres resting on the object plane in one frame under point lamps on a dome
+        of radius 1.5 image widths (orthographic camera); `shuffle` lights sphere B with another lamp."""
+        w, h, n = 160, 100, 8
+        spheres = ((40.0, 50.0, 30.0), (120.0, 52.0, 30.0))
+        d = self.path("two")
+        os.makedirs(d)
+        lamps = [tuple(1.5 * c for c in l) for l in hemisphere_lights(n)]
+        for i in range(n):
+            px = [0] * (w * h)
+            for k, (cx, cy, r) in enumerate(spheres):
+                lamp = lamps[(i + 3) % n if shuffle and k == 1 else i]
+                rho, c = r / w, ((cx - w / 2) / w, (h / 2 - cy) / w, r / w)
+                nrm = (0.0, 0.0, 1.0)
+                for _ in range(40):  # the normal halving the view (+z) and the direction to the lamp
+                    l = [lamp[j] - (c[j] + rho * nrm[j]) for j in range(3)]
+                    ln = math.sqrt(sum(v * v for v in l))
+                    m = (l[0] / ln, l[1] / ln, l[2] / ln + 1)
+                    mn = math.sqrt(sum(v * v for v in m))
+                    nrm = tuple(v / mn for v in m)
+                hx, hy = cx + r * nrm[0], cy - r * nrm[1]
+                for y in range(int(cy - r), int(cy + r) + 1):
+                    for x in range(int(cx - r), int(cx + r) + 1):
+                        if (x + 0.5 - cx) ** 2 + (y + 0.5 - cy) ** 2 <= r * r:
+                            d2 = (x + 0.5 - hx) ** 2 + (y + 0.5 - hy) ** 2
+                            px[y * w + x] = max(px[y * w + x], min(255, round(40 + 215 * math.exp(-d2 / 8.0))))
+            write_png(os.path.join(d, f"ball.{i}.png"), w, h, 1, px)
+        return d, spheres, lamps
+
+    def test_positions_from_two_spheres(self):
+        d, spheres, lamps = self.make_two_spheres()
+        out, lp, diag = self.path("l.dome"), self.path("l.lp"), self.path("d.png")
+        circles = [f"{cx},{cy},{r}" for cx, cy, r in spheres]
+        _, _, err = run("lights", "--sphere", d, "--circle", circles[0], "--sphere", d, "--circle", circles[1],
+                        "-o", out, "--lp", lp, "--diagnostic", diag, check=0)
+        self.assertIn("miss", err)
+        with open(out) as f:
+            dome = json.load(f)
+        self.assertEqual(dome["lightConfiguration"], "lights3d")
+        self.assertEqual(dome["imageWidth"], 1)
+        got = [(p["x"], p["y"], p["z"]) for p in dome["positions3d"]]
+        self.assertEqual(len(got), len(lamps))
+        for g, t in zip(got, lamps):
+            self.assertLess(math.dist(g, t) / 1.5, 0.05, f"{g} vs {t}")
+            self.assertLess(angle_deg(g, t), 2.0)
+        self.assertEqual(len(read_lp(lp)), len(lamps))
+        w, h, c, _, _ = read_png(diag)
+        self.assertEqual((w, h, c), (160, 100, 3))
+        # The .lp names the photos and the .dome gives their lamps, in the same order: they fit together.
+        run("fit", "--lp", lp, "--dome", out, "-o", self.path("x.ptm"), "--quiet", check=0)
+        # Rays of different lamps do not meet: an error naming the light, nothing written.
+        shuffled, _, _ = self.make_two_spheres_in("shuf")
+        out2 = self.path("bad.dome")
+        _, _, err = run("lights", "--sphere", shuffled, "--circle", circles[0], "--sphere", shuffled, "--circle", circles[1],
+                        "-o", out2, check=1)
+        self.assertIn("light ", err)
+        self.assertIn("nothing written", err)
+        self.assertFalse(os.path.exists(out2))
+        # One sphere into a .dome: its directions.
+        out3 = self.path("one.dome")
+        run("lights", "--sphere", d, "--circle", circles[0], "-o", out3, check=0)
+        with open(out3) as f:
+            self.assertEqual(json.load(f)["lightConfiguration"], "directional")
+
+    def make_two_spheres_in(self, folder):
+        real = self.path
+        try:
+            self.path = lambda name: real(folder if name == "two" else name)
+            return self.make_two_spheres(shuffle=True)
+        finally:
+            self.path = real
+
     def make_sphere(self, dark=None):
         d = self.path("chrome")
         os.makedirs(d)

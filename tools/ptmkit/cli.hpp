@@ -38,6 +38,9 @@ public:
     /// The (last) value of an option, or nothing.
     std::optional<std::string> get(const std::string& name) const;
     std::vector<std::string> getAll(const std::string& name) const;
+    /// Every option given, in the order given (name, value): for options that apply to the one
+    /// before them (`--sphere A --mask MA --sphere B`).
+    const std::vector<std::pair<std::string, std::string>>& inOrder() const { return values_; }
     std::string get(const std::string& name, const std::string& fallback) const;
     /// Required option: UsageError naming it when absent.
     std::string require(const std::string& name) const;
