@@ -293,7 +293,7 @@ struct Fitter::Impl {
     }
 
     // Near lights: every pixel has its own weights (its own directions and corrections). They are
-    // computed exactly every segment() pixels along each row and are linear in between, so a
+    // computed exactly on a grid of segment() pixels and are bilinear in between, so a
     // stretch of row needs the kernel's sums under its two end weights, S_a and S_b, and a pixel
     // at fraction t of it gets (1 − t)·S_a + t·S_b: twice the distant-light accumulation, with
     // the same kernel (see NearGeometry::segment for the interpolation error).
@@ -308,18 +308,45 @@ struct Fitter::Impl {
         const std::size_t sampleBytes = views[0].sampleBytes();
         const detail::AccumulateKernels& kernels = detail::accumulateKernels();
         detail::parallelFor(rows, std::max(1, 4096 / width), opt.exec, [&](std::int64_t r0, std::int64_t r1) {
-            // Per end point e (pixel position e·seg, the last at the right edge): weights, Gram, mean row.
-            std::vector<float> w(std::size_t(segments + 1) * 6 * n);
-            std::vector<double> gram(std::size_t(segments + 1) * 21), meanRows(std::size_t(segments + 1) * 6);
+            // Per end point e (pixel position e·seg, the last at the right edge): weights, Gram, mean
+            // row. Computed exactly on grid rows every max(8, seg/2) pixels (the last at the bottom
+            // edge; closer than the columns, since a row costs only these points, not kernel
+            // passes), the two around this row kept, and interpolated linearly for the rows between.
+            const int rowStep = std::max(8, seg / 2);
+            const std::size_t ends = std::size_t(segments + 1);
+            struct GridRow {
+                int index = -1;
+                std::vector<float> w;
+                std::vector<double> gram, meanRows;
+            };
+            GridRow grid[2];
+            const auto gridY = [&](int g) { return std::min(double(g) * rowStep, double(height)); };
+            const auto computeGridRow = [&](GridRow& row, int g) {
+                row.index = g;
+                row.w.resize(ends * 6 * n), row.gram.resize(ends * 21), row.meanRows.resize(ends * 6);
+                for (std::size_t e = 0; e < ends; ++e)
+                    near->weights(std::min(double(e) * seg, double(width)), gridY(g), opt.gains, scale,
+                                  row.w.data() + e * 6 * n, row.gram.data() + e * 21, row.meanRows.data() + e * 6);
+            };
+            std::vector<float> w(ends * 6 * n);
+            std::vector<double> gram(ends * 21), meanRows(ends * 6);
             std::vector<float> accA(std::size_t(6) * kValues), accB(std::size_t(6) * kValues), acc(std::size_t(6) * kValues);
             std::vector<float> scratch(direct ? 0 : std::size_t(n) * nc * seg);
             std::vector<const std::uint8_t*> src(std::size_t(n), nullptr);
             for (std::int64_t r = r0; r < r1; ++r) {
                 const int y = y0 + int(r);
-                for (int e = 0; e <= segments; ++e)
-                    near->weights(std::min(double(e) * seg, double(width)), y + 0.5, opt.gains, scale,
-                                  w.data() + std::size_t(e) * 6 * n, gram.data() + std::size_t(e) * 21,
-                                  meanRows.data() + std::size_t(e) * 6);
+                const int g = std::min(y / rowStep, (height - 1) / rowStep);
+                if (grid[0].index != g) {
+                    if (grid[1].index == g) std::swap(grid[0], grid[1]);
+                    else computeGridRow(grid[0], g);
+                }
+                if (grid[1].index != g + 1) computeGridRow(grid[1], g + 1);
+                const double ty = (y + 0.5 - gridY(g)) / (gridY(g + 1) - gridY(g));
+                const float tf = float(ty);
+                for (std::size_t q = 0; q < w.size(); ++q) w[q] = grid[0].w[q] + tf * (grid[1].w[q] - grid[0].w[q]);
+                for (std::size_t q = 0; q < gram.size(); ++q) gram[q] = grid[0].gram[q] + ty * (grid[1].gram[q] - grid[0].gram[q]);
+                for (std::size_t q = 0; q < meanRows.size(); ++q)
+                    meanRows[q] = grid[0].meanRows[q] + ty * (grid[1].meanRows[q] - grid[0].meanRows[q]);
                 for (int s = 0; s < segments; ++s) {
                     const int xa = s * seg, count = std::min(seg, width - xa);
                     const int values = count * nc;

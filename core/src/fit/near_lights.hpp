@@ -25,8 +25,8 @@ public:
     /// design rows there (packed upper, 21) and the mean design row.
     void weights(double x, double y, std::span<const float> gains, float scale, float* w, double gram[21],
                  double meanRow[6]) const;
-    /// Pixels between the points where weights are computed exactly; in between they are
-    /// interpolated linearly, with a relative error of about (segment / distance)² / 8 for the
+    /// Pixels between the grid points where weights are computed exactly; in between they are
+    /// interpolated bilinearly, with a relative error of about (segment / distance)² / 8 for the
     /// nearest lamp's distance: 64, 32 or 16 so that it stays below 3e-4 (16 at least, the
     /// accumulation kernel's step).
     int segment() const noexcept { return segment_; }
