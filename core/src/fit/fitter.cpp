@@ -331,6 +331,7 @@ struct Fitter::Impl {
             std::vector<float> w(ends * 6 * n);
             std::vector<double> gram(ends * 21), meanRows(ends * 6);
             std::vector<float> accA(std::size_t(6) * kValues), accB(std::size_t(6) * kValues), acc(std::size_t(6) * kValues);
+            std::vector<float> tValue(kValues);  // per sample value: its pixel's place in the stretch
             std::vector<float> scratch(direct ? 0 : std::size_t(n) * nc * seg);
             std::vector<const std::uint8_t*> src(std::size_t(n), nullptr);
             for (std::int64_t r = r0; r < r1; ++r) {
@@ -359,8 +360,9 @@ struct Fitter::Impl {
                             const auto& v = views[std::size_t(i)];
                             src[std::size_t(i)] = static_cast<const std::uint8_t*>(v.data) + std::ptrdiff_t(r) * v.stride() +
                                                   std::ptrdiff_t(xa) * nc * std::ptrdiff_t(sampleBytes);
+                            // As in addAllUntrimmed: the stretch after next of every photo.
                             for (std::size_t b = 0; b < std::size_t(values) * sampleBytes; b += 64)
-                                __builtin_prefetch(src[std::size_t(i)] + std::size_t(values) * sampleBytes + b);
+                                __builtin_prefetch(src[std::size_t(i)] + 2 * std::size_t(values) * sampleBytes + b);
                         }
                         const auto accumulate = type == SampleType::U8    ? kernels.accumulateU8
                                                 : type == SampleType::U16 ? kernels.accumulateU16
@@ -381,17 +383,31 @@ struct Fitter::Impl {
                         kernels.accumulateFloat(src.data(), n, wb, nc * seg, accB.data());
                         pixelStride = 1, channelStride = seg;
                     }
-                    // Interpolated sums in the interleaved layout solveBlock<nc, 1> reads.
+                    // Interpolated sums in the interleaved layout solveBlock<nc, 1> reads (in place in
+                    // accA when the kernel wrote that layout already).
                     const double span = std::min(double(width), double(xa + seg)) - xa;
                     for (int p = 0; p < count; ++p) {
                         const float t = float((p + 0.5) / span);
-                        for (int c = 0; c < nc; ++c) {
-                            const std::size_t from = std::size_t(p) * pixelStride + std::size_t(c) * channelStride;
-                            for (int k = 0; k < 6; ++k) {
-                                const float a = accA[std::size_t(k) * kValues + from], b = accB[std::size_t(k) * kValues + from];
-                                acc[std::size_t(k) * kValues + std::size_t(p) * nc + c] = a + t * (b - a);
-                            }
+                        for (int c = 0; c < nc; ++c) tValue[std::size_t(p * nc + c)] = t;
+                    }
+                    float* sums = accA.data();
+                    if (direct) {
+                        for (int k = 0; k < 6; ++k) {
+                            float* a = accA.data() + std::size_t(k) * kValues;
+                            const float* b = accB.data() + std::size_t(k) * kValues;
+                            for (int j = 0; j < values; ++j) a[j] += tValue[std::size_t(j)] * (b[j] - a[j]);
                         }
+                    } else {
+                        sums = acc.data();
+                        for (int p = 0; p < count; ++p)
+                            for (int c = 0; c < nc; ++c) {
+                                const std::size_t from = std::size_t(p) * pixelStride + std::size_t(c) * channelStride;
+                                const float t = tValue[std::size_t(p * nc + c)];
+                                for (int k = 0; k < 6; ++k) {
+                                    const float a = accA[std::size_t(k) * kValues + from], b = accB[std::size_t(k) * kValues + from];
+                                    acc[std::size_t(k) * kValues + std::size_t(p) * nc + c] = a + t * (b - a);
+                                }
+                            }
                     }
                     // The LRGB solve's metric: the Gram matrix at the stretch's middle.
                     double g[36];
@@ -403,8 +419,8 @@ struct Fitter::Impl {
                     for (int k = 0; k < 6; ++k)
                         meanRow[k] = float(0.5 * (meanRows[std::size_t(s) * 6 + k] + meanRows[std::size_t(s + 1) * 6 + k]));
                     const bool swap = direct && bgr;
-                    if (nc == 3) solveBlock<3, 1>(acc.data(), count, swap, xa, y, rr, meanRow);
-                    else solveBlock<1, 1>(acc.data(), count, swap, xa, y, rr, meanRow);
+                    if (nc == 3) solveBlock<3, 1>(sums, count, swap, xa, y, rr, meanRow);
+                    else solveBlock<1, 1>(sums, count, swap, xa, y, rr, meanRow);
                 }
             }
         });
