@@ -333,6 +333,8 @@ int runFit(const Args& a) {
     if (near && (hsh || report || errorImage || opt.trimDark > 0 || opt.trimBright > 0 || a.has("white-patch")))
         throw UsageError("--format hsh, --report, --leave-one-out, --error-image, --trim and --white-patch are not "
                          "available with near lights (--dome with positions, --dome-radius)");
+    if (hsh && !photos.colourGains.empty())
+        throw UsageError("--format hsh does not take the dome's ledAdjust gains yet: fit a PTM, or remove them");
     opt.colourGains = photos.colourGains;
     for (const auto& p : photos.paths) files.input(p, "photo");
     files.check();

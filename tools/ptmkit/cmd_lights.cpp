@@ -25,9 +25,12 @@ struct SphereSpec {
 
 std::vector<SphereSpec> sphereSpecs(const Args& a) {
     std::vector<SphereSpec> specs;
+    // With one sphere the options may come in any order (as before several were possible).
+    const bool one = a.getAll("sphere").size() == 1;
+    if (one) specs.push_back({*a.get("sphere"), {}, {}});
     for (const auto& [name, value] : a.inOrder()) {
         if (name == "sphere") {
-            specs.push_back({value, {}, {}});
+            if (!one) specs.push_back({value, {}, {}});
         } else if (name == "mask" || name == "circle") {
             if (specs.empty()) throw UsageError("--" + name + " applies to the --sphere before it: give --sphere first");
             if (specs.back().circle || !specs.back().mask.empty())
@@ -161,8 +164,7 @@ int runSpheres(const Args& a, const std::vector<SphereSpec>& specs) {
 }
 
 int runLights(const Args& a) {
-    const auto specs = sphereSpecs(a);
-    if (specs.size() > 1 || fileExtension(a.get("output", "")) == "dome") return runSpheres(a, specs);
+    if (a.getAll("sphere").size() > 1 || fileExtension(a.get("output", "")) == "dome") return runSpheres(a, sphereSpecs(a));
     const std::string dir = a.require("sphere");
     const std::string out = a.require("output");
     const auto diagnostic = a.get("diagnostic");
