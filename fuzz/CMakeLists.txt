@@ -1,4 +1,4 @@
-# libFuzzer target for the .ptm reader: fuzz_read_ptm, plus fuzz_make_seeds (seed corpus).
+# libFuzzer targets: fuzz_read_ptm (the .ptm reader), fuzz_web (the web RTI parsers), plus fuzz_make_seeds (seed corpus).
 # Needs clang with -fsanitize=fuzzer; with any other compiler (the default GCC build) this
 # folder switches itself off. fuzz/run configures it standalone (cmake -S fuzz) with clang,
 # building only the reader's sources with ASan+UBSan+coverage, which keeps the build quick.
@@ -32,7 +32,9 @@ endif()
 
 set(_core ${CMAKE_CURRENT_SOURCE_DIR}/../core)
 file(GLOB _reader_sources CONFIGURE_DEPENDS ${_core}/src/format/*.cpp)
-list(APPEND _reader_sources ${_core}/src/model/error.cpp ${_core}/src/model/model.cpp
+# The web RTI parsers (fuzz_web) beside the .ptm reader.
+file(GLOB _web_sources CONFIGURE_DEPENDS ${_core}/src/web/*.cpp)
+list(APPEND _reader_sources ${_web_sources} ${_core}/src/model/error.cpp ${_core}/src/model/model.cpp
      ${_core}/src/parallel/parallel.cpp ${_core}/src/simd/simd.cpp)
 # The writers' kernels (format/*_kernels.cpp) at the scalar level only: the core builds one copy per
 # SIMD level (cmake/PtmkitSimd.cmake); the fuzzer needs one, and no level flags.
@@ -51,6 +53,12 @@ add_executable(fuzz_read_ptm fuzz_read_ptm.cpp)
 target_link_libraries(fuzz_read_ptm PRIVATE ptmkit_fuzz_reader)
 target_compile_options(fuzz_read_ptm PRIVATE -fsanitize=fuzzer)
 target_link_options(fuzz_read_ptm PRIVATE -fsanitize=fuzzer)
+
+# The web format's info.json / .dzi / .tzi parsers; seeds in seeds/fuzz_web/ (first byte: the parser).
+add_executable(fuzz_web fuzz_web.cpp)
+target_link_libraries(fuzz_web PRIVATE ptmkit_fuzz_reader)
+target_compile_options(fuzz_web PRIVATE -fsanitize=fuzzer)
+target_link_options(fuzz_web PRIVATE -fsanitize=fuzzer)
 
 # The seeds are the format tests' sample files, built on the test-support library's PTMs.
 add_executable(fuzz_make_seeds make_seeds.cpp ${CMAKE_CURRENT_SOURCE_DIR}/../tests/support/src/synthetic.cpp)

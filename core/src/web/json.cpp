@@ -9,8 +9,8 @@ namespace ptm::detail::json {
 
 const Value* Value::find(std::string_view key) const {
     if (type != Type::Object) return nullptr;
-    for (const auto& [k, v] : members)
-        if (k == key) return &v;
+    for (std::size_t i = 0; i < keys.size(); ++i)
+        if (keys[i] == key) return &items[i];
     return nullptr;
 }
 
@@ -70,7 +70,8 @@ private:
                 skipSpace();
                 expect(':');
                 skipSpace();
-                v.members.emplace_back(std::move(key), value(depth + 1));
+                v.keys.push_back(std::move(key));
+                v.items.push_back(value(depth + 1));
                 skipSpace();
             } while (eat(','));
             expect('}');

@@ -7,7 +7,6 @@
 #include <memory>
 #include <string>
 #include <string_view>
-#include <utility>
 #include <vector>
 
 namespace ptm::detail::json {
@@ -18,8 +17,8 @@ struct Value {
     bool boolean = false;
     double number = 0;
     std::string string;
-    std::vector<Value> items;                          ///< Array
-    std::vector<std::pair<std::string, Value>> members;  ///< Object, in source order
+    std::vector<Value> items;      ///< Array elements, or an Object's member values
+    std::vector<std::string> keys; ///< Object: the member names, in source order (items[i] is keys[i]'s)
 
     /// The member named `key` of an object, or nullptr (also for non-objects).
     const Value* find(std::string_view key) const;

@@ -10,6 +10,7 @@
 #include "ptm/file_io.hpp"
 #include "ptm/web_rti.hpp"
 #include "web/json.hpp"
+#include "web/web_index.hpp"
 #include "web/web_jpeg.hpp"
 #include "web/web_layout.hpp"
 
@@ -112,8 +113,30 @@ std::string stringField(const Value& v, const std::string& file, const std::stri
 // The number of light weights a basis type gives the rgb/lrgb shaders.
 int weightCount(WebType t) { return t == WebType::Ptm ? 6 : 9; }
 
-void parseInfo(const std::string& file, WebRti& w) {
-    const Value doc = detail::json::parse(readText(file, 64u << 20), file);
+int xmlAttribute(const std::string& text, const std::string& key, const std::string& file) {
+    const std::string k = key + "=\"";
+    std::size_t at = 0;
+    while ((at = text.find(k, at)) != std::string::npos) {
+        if (at == 0 || text[at - 1] == ' ' || text[at - 1] == '\n' || text[at - 1] == '\t' || text[at - 1] == '\r') break;
+        ++at;
+    }
+    if (at == std::string::npos) throw Error("missing attribute", file, key);
+    const std::size_t start = at + k.size(), end = text.find('"', start);
+    if (end == std::string::npos || end == start || end - start > 9) throw Error("malformed attribute", file, key);
+    int v = 0;
+    for (std::size_t i = start; i < end; ++i) {
+        if (text[i] < '0' || text[i] > '9') throw Error("must be a non-negative integer", file, key);
+        v = v * 10 + (text[i] - '0');
+    }
+    return v;
+}
+
+}  // namespace
+
+namespace detail {
+
+void parseWebInfo(std::string_view text, const std::string& file, WebRti& w) {
+    const Value doc = json::parse(text, file);
     if (!doc.isObject()) throw Error("info.json must hold an object", file);
     w.width = integer(member(doc, "width", file), file, "width", 1, kMaxSide);
     w.height = integer(member(doc, "height", file), file, "height", 1, kMaxSide);
@@ -200,6 +223,65 @@ void parseInfo(const std::string& file, WebRti& w) {
             }
     }
 }
+
+DziIndex parseDzi(std::string_view view, const std::string& file) {
+    const std::string text(view);
+    DziIndex d;
+    const std::size_t fmt = text.find("Format=\"");
+    if (fmt == std::string::npos) throw Error("missing attribute", file, "Format");
+    const std::size_t end = text.find('"', fmt + 8);
+    if (end == std::string::npos) throw Error("malformed attribute", file, "Format");
+    d.format = text.substr(fmt + 8, end - fmt - 8);
+    if (d.format != "jpg" && d.format != "jpeg") throw Error("unsupported tile format '" + d.format + "'", file, "Format");
+    d.tileSize = xmlAttribute(text, "TileSize", file);
+    d.overlap = xmlAttribute(text, "Overlap", file);
+    d.width = xmlAttribute(text, "Width", file);
+    d.height = xmlAttribute(text, "Height", file);
+    if (d.tileSize < 1 || d.tileSize > 1 << 14) throw Error("out of range", file, "TileSize");
+    if (d.overlap > d.tileSize) throw Error("out of range", file, "Overlap");
+    if (d.width < 1 || d.width > kMaxSide || d.height < 1 || d.height > kMaxSide) throw Error("out of range", file, "Width");
+    return d;
+}
+
+TziIndex parseTzi(std::string_view text, const std::string& file, std::uint64_t size, bool interleaved, int minStride) {
+    const Value doc = json::parse(text, file);
+    if (!doc.isObject()) throw Error("must hold an object", file);
+    TziIndex t;
+    t.tileSize = integer(member(doc, "tilesize", file), file, "tilesize", 1, 1 << 14);
+    t.overlap = doc.find("overlap") ? integer(*doc.find("overlap"), file, "overlap", 0, t.tileSize) : 0;
+    t.width = integer(member(doc, "width", file), file, "width", 1, kMaxSide);
+    t.height = integer(member(doc, "height", file), file, "height", 1, kMaxSide);
+    t.levels = integer(member(doc, "nlevels", file), file, "nlevels", 1, 40);
+    const std::vector<PyramidLevel> levels = webPyramid(t.width, t.height, t.tileSize, t.levels);
+    if (levels.front().tilesX != 1 || levels.front().tilesY != 1)
+        throw Error("level 0 is not a single tile", file, "nlevels");
+    if (interleaved) t.stride = integer(member(doc, "stride", file), file, "stride", 1, kMaxPlanes);
+    if (t.stride < minStride)
+        throw Error("stride " + std::to_string(t.stride) + " holds fewer than the " + std::to_string(minStride) +
+                        " JPEGs of nplanes", file, "stride");
+    const std::size_t expected = webTileCount(levels) * std::size_t(t.stride) + 1;
+    const Value& off = member(doc, "offsets", file);
+    if (!off.isArray() || off.items.size() != expected)
+        throw Error("must hold " + std::to_string(expected) + " offsets (tiles + 1)", file, "offsets");
+    t.offsets.reserve(expected);
+    for (const Value& v : off.items) {
+        if (!v.isNumber() || v.number < 0 || v.number != std::floor(v.number) || v.number > 1e18)
+            throw Error("holds a non-offset", file, "offsets");
+        const std::uint64_t o = std::uint64_t(v.number);
+        if (!t.offsets.empty() && o < t.offsets.back()) throw Error("not in increasing order", file, "offsets");
+        if (o > size)
+            throw Error("offset " + std::to_string(o) + " is beyond the end of the .tzb (" + std::to_string(size) +
+                            " bytes)", file, "offsets");
+        t.offsets.push_back(o);
+    }
+    return t;
+}
+
+}  // namespace detail
+
+namespace {
+
+void parseInfo(const std::string& file, WebRti& w) { detail::parseWebInfo(readText(file, 64u << 20), file, w); }
 
 // One JPEG's RGB pixels at full resolution, whatever the layout.
 class PlaneSource {
@@ -290,24 +372,6 @@ protected:
     std::vector<detail::PyramidLevel> levels_;
 };
 
-int xmlAttribute(const std::string& text, const std::string& key, const std::string& file) {
-    const std::string k = key + "=\"";
-    std::size_t at = 0;
-    while ((at = text.find(k, at)) != std::string::npos) {
-        if (at == 0 || text[at - 1] == ' ' || text[at - 1] == '\n' || text[at - 1] == '\t' || text[at - 1] == '\r') break;
-        ++at;
-    }
-    if (at == std::string::npos) throw Error("missing attribute", file, key);
-    const std::size_t start = at + k.size(), end = text.find('"', start);
-    if (end == std::string::npos || end == start || end - start > 9) throw Error("malformed attribute", file, key);
-    int v = 0;
-    for (std::size_t i = start; i < end; ++i) {
-        if (text[i] < '0' || text[i] > '9') throw Error("must be a non-negative integer", file, key);
-        v = v * 10 + (text[i] - '0');
-    }
-    return v;
-}
-
 class DeepZoomSource : public TiledSource {
 public:
     explicit DeepZoomSource(fs::path dir) : dir_(std::move(dir)) {}
@@ -315,20 +379,13 @@ public:
         for (int j = 0; j < w.jpegCount(); ++j) {
             const fs::path p = dir_ / (planeName(j) + ".dzi");
             requireFile(p, "deepzoom plane");
-            const std::string text = readText(p, 1 << 16);
             const std::string file = p.string();
-            const std::size_t fmt = text.find("Format=\"");
-            if (fmt == std::string::npos) throw Error("missing attribute", file, "Format");
-            const std::string f = text.substr(fmt + 8, text.find('"', fmt + 8) - fmt - 8);
-            if (f != "jpg" && f != "jpeg") throw Error("unsupported tile format '" + f + "'", file, "Format");
-            if (j == 0) suffix_ = f;
-            else if (f != suffix_) throw Error("differs between planes", file, "Format");
-            const int ts = xmlAttribute(text, "TileSize", file), ov = xmlAttribute(text, "Overlap", file);
-            if (j == 0) checkGeometry(file, ts, ov);
-            else if (ts != tileSize_ || ov != overlap_) throw Error("differs between planes", file, "TileSize");
-            const int dw = xmlAttribute(text, "Width", file), dh = xmlAttribute(text, "Height", file);
-            if (dw != w.width || dh != w.height)
-                throw Error("is " + std::to_string(dw) + "x" + std::to_string(dh) + ", info.json says " +
+            const detail::DziIndex d = detail::parseDzi(readText(p, 1 << 16), file);
+            if (j == 0) suffix_ = d.format, checkGeometry(file, d.tileSize, d.overlap);
+            else if (d.format != suffix_ || d.tileSize != tileSize_ || d.overlap != overlap_)
+                throw Error("differs between planes", file, "TileSize");
+            if (d.width != w.width || d.height != w.height)
+                throw Error("is " + std::to_string(d.width) + "x" + std::to_string(d.height) + ", info.json says " +
                                 std::to_string(w.width) + "x" + std::to_string(w.height), file, "Width");
         }
         levels_ = detail::webPyramid(w.width, w.height, tileSize_, detail::webLevelCount(w.width, w.height, tileSize_));
@@ -370,48 +427,20 @@ public:
             const fs::path tzi = dir_ / (base + ".tzi");
             requireFile(tzi, interleaved_ ? "itarzoom index" : "tarzoom plane");
             const std::string file = tzi.string();
-            const Value doc = detail::json::parse(readText(tzi, 256u << 20), file);
-            if (!doc.isObject()) throw Error("must hold an object", file);
-            const int ts = integer(member(doc, "tilesize", file), file, "tilesize", 1, 1 << 14);
-            const int ov = doc.find("overlap") ? integer(*doc.find("overlap"), file, "overlap", 0, ts) : 0;
-            if (j == 0) checkGeometry(file, ts, ov);
-            else if (ts != tileSize_ || ov != overlap_) throw Error("differs between planes", file, "tilesize");
-            const int tw = integer(member(doc, "width", file), file, "width", 1, kMaxSide);
-            const int th = integer(member(doc, "height", file), file, "height", 1, kMaxSide);
-            if (tw != w.width || th != w.height)
-                throw Error("is " + std::to_string(tw) + "x" + std::to_string(th) + ", info.json says " +
-                                std::to_string(w.width) + "x" + std::to_string(w.height), file, "width");
-            const int nl = integer(member(doc, "nlevels", file), file, "nlevels", 1, 40);
-            levels_ = detail::webPyramid(w.width, w.height, ts, nl);
-            if (levels_.front().tilesX != 1 || levels_.front().tilesY != 1)
-                throw Error("level 0 is not a single tile", file, "nlevels");
-            stride_ = 1;
-            if (interleaved_) {
-                stride_ = integer(member(doc, "stride", file), file, "stride", 1, kMaxPlanes);
-                if (stride_ < w.jpegCount())
-                    throw Error("stride " + std::to_string(stride_) + " holds fewer than the " +
-                                    std::to_string(w.jpegCount()) + " JPEGs of nplanes", file, "stride");
-            }
-            const std::size_t expected = detail::webTileCount(levels_) * std::size_t(stride_) + 1;
-            const Value& off = member(doc, "offsets", file);
-            if (!off.isArray() || off.items.size() != expected)
-                throw Error("must hold " + std::to_string(expected) + " offsets (tiles + 1)", file, "offsets");
             TarIndex index;
             index.tzb = dir_ / (base + ".tzb");
             requireFile(index.tzb, "tiles of " + file);
-            const std::uint64_t size = fs::file_size(index.tzb);
-            index.offsets.reserve(expected);
-            for (const Value& v : off.items) {
-                if (!v.isNumber() || v.number < 0 || v.number != std::floor(v.number))
-                    throw Error("holds a non-offset", file, "offsets");
-                const std::uint64_t o = std::uint64_t(v.number);
-                if (!index.offsets.empty() && o < index.offsets.back())
-                    throw Error("not in increasing order", file, "offsets");
-                if (o > size)
-                    throw Error("offset " + std::to_string(o) + " is beyond the end of " + index.tzb.string() + " (" +
-                                    std::to_string(size) + " bytes)", file, "offsets");
-                index.offsets.push_back(o);
-            }
+            detail::TziIndex t = detail::parseTzi(readText(tzi, 256u << 20), file, fs::file_size(index.tzb), interleaved_,
+                                                   interleaved_ ? w.jpegCount() : 1);
+            if (j == 0) checkGeometry(file, t.tileSize, t.overlap);
+            else if (t.tileSize != tileSize_ || t.overlap != overlap_) throw Error("differs between planes", file, "tilesize");
+            if (t.width != w.width || t.height != w.height)
+                throw Error("is " + std::to_string(t.width) + "x" + std::to_string(t.height) + ", info.json says " +
+                                std::to_string(w.width) + "x" + std::to_string(w.height), file, "width");
+            if (j > 0 && t.levels != int(levels_.size())) throw Error("differs between planes", file, "nlevels");
+            levels_ = detail::webPyramid(w.width, w.height, t.tileSize, t.levels);
+            stride_ = t.stride;
+            index.offsets = std::move(t.offsets);
             indexes_.push_back(std::move(index));
         }
     }
