@@ -49,7 +49,7 @@ TEST(WebPublish, EveryLayoutReadsBackTheSamePlanes) {
         EXPECT_GE(psnr(ptm::relight8(src, lightOf(x, y)).pixels, ptm::relightWeb8(image, lightOf(x, y)).pixels), 40.0);
     for (ptm::WebLayout l : kTiled) {
         const fs::path dir = f.root / ptm::webLayoutName(l);
-        ptm::publishWebRti(web, dir.string(), layout(l));
+        ptm::publishWebRti(src, dir.string(), layout(l));  // from the PTM's own planes: the same folder
         const ptm::WebRti tiled = ptm::readWebRti(dir.string());
         EXPECT_EQ(tiled.layout, l);
         EXPECT_EQ(tiled.planes, image.planes) << ptm::webLayoutName(l);
@@ -173,7 +173,7 @@ TEST(WebPublish, FidelityOnRealPtm) {
     PTMKIT_REQUIRE_DATA(path, "ptm/tablet1.ptm");
     Folder f;
     const ptm::Ptm src = ptm::readPtm(path);
-    ptm::publishWebRti(ptm::webFromPtm(src), (f.root / "tablet").string());
+    ptm::publishWebRti(src, (f.root / "tablet").string());
     const ReferenceFolder ref = loadReference(f.root / "tablet");
     double worst = 99;
     for (auto [x, y] : sixteenLights())

@@ -16,14 +16,15 @@ ptm::PublishOptions publicationExtras(const Args& args);
 
 namespace {
 
-ptm::WebRti sourceFor(const std::string& in, const Args& args) {
+void publish(const std::string& in, const std::string& out, const ptm::PublishOptions& o, const Args& args) {
+    const ptm::Exec exec = makeExec(args);
     switch (inputTypeFor(in)) {
-    case InputType::Web: return ptm::readWebRti(in, makeExec(args));
-    case InputType::Rti: return ptm::webFromRti(ptm::readRti(in));
+    case InputType::Web: return ptm::publishWebRti(ptm::readWebRti(in, exec), out, o, exec);
+    case InputType::Rti: return ptm::publishWebRti(ptm::webFromRti(ptm::readRti(in)), out, o, exec);
     case InputType::Ptm:
     case InputType::Coefficients: break;
     }
-    return ptm::webFromPtm(loadPtm(in, args));
+    ptm::publishWebRti(loadPtm(in, args), out, o, exec);
 }
 
 int runPublish(const Args& args) {
@@ -42,8 +43,7 @@ int runPublish(const Args& args) {
     if (o.quality < 1 || o.quality > 100) throw UsageError("--quality: 1..100");
     o.normals = args.has("normals");
     checkOutputFolder(out);
-    const ptm::WebRti web = sourceFor(in, args);
-    ptm::publishWebRti(web, out, o, makeExec(args));
+    publish(in, out, o, args);
     return 0;
 }
 

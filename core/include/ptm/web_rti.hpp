@@ -89,6 +89,8 @@ bool webIsRti(const WebRti& web);
 Rti webToRti(const WebRti& web);
 /// A web RTI holding `ptm` (type ptm, colourspace lrgb or rgb) or `rti` (type hsh, rgb; 3 bands).
 WebRti webFromPtm(const Ptm& ptm);
+/// The plane of a Ptm of `kind` that web plane p of webFromPtm holds.
+int webPlaneSource(Kind kind, int p);
 WebRti webFromRti(const Rti& rti);
 
 /// What publishWebRti writes.
@@ -110,5 +112,7 @@ struct PublishOptions {
 /// a `dir` holding anything but a previous publication (its own names).
 void publishWebRti(const WebRti& web, const std::string& dir, const PublishOptions& options = {},
                    const Exec& exec = {});
+/// publishWebRti(webFromPtm(ptm), ...) without copying the PTM's planes.
+void publishWebRti(const Ptm& ptm, const std::string& dir, const PublishOptions& options = {}, const Exec& exec = {});
 
 }  // namespace ptm

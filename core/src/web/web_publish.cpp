@@ -38,12 +38,12 @@ void writeBytes(std::ofstream& out, const std::vector<std::uint8_t>& b, const fs
 }
 
 // Scale and bias of each plane: the plane's [min, max] onto bytes 0..255, so no value clips.
-void chooseQuantisation(const WebRti& in, std::vector<float>& scale, std::vector<float>& bias) {
-    const std::size_t n = in.pixelCount();
-    scale.resize(std::size_t(in.nplanes));
-    bias.resize(std::size_t(in.nplanes));
-    for (int p = 0; p < in.nplanes; ++p) {
-        const float* v = in.plane(p);
+void chooseQuantisation(const std::vector<const float*>& planes, std::size_t n, std::vector<float>& scale,
+                        std::vector<float>& bias) {
+    scale.resize(planes.size());
+    bias.resize(planes.size());
+    for (std::size_t p = 0; p < planes.size(); ++p) {
+        const float* v = planes[p];
         float lo = v[0], hi = v[0];
         for (std::size_t k = 0; k < n; ++k) {
             if (!std::isfinite(v[k]))
@@ -53,8 +53,8 @@ void chooseQuantisation(const WebRti& in, std::vector<float>& scale, std::vector
             hi = std::max(hi, v[k]);
         }
         const float s = hi > lo ? hi - lo : 1.0f;
-        scale[std::size_t(p)] = s;
-        bias[std::size_t(p)] = -lo / s;
+        scale[p] = s;
+        bias[p] = -lo / s;
     }
 }
 
@@ -94,45 +94,59 @@ std::string infoJson(const WebRti& w, const std::vector<float>& scale, const std
     return s + "\n}\n";
 }
 
-// The float RGB image of one JPEG: planes 3j..3j+2 (or the normals as (n + 1) / 2), interleaved.
-struct LevelImage {
+// The three channels of one JPEG at one level: planar floats (a missing channel is nullptr, stored as 0).
+struct LevelPlanes {
     int width = 0, height = 0;
-    std::vector<float> px;  // width * height * 3
+    const float* channel[3] = {nullptr, nullptr, nullptr};
 };
 
-LevelImage halve(const LevelImage& f, const Exec& exec) {
-    LevelImage c;
+// The next coarser level: each pixel the mean of its 2x2 block (clamped at odd edges) into `out`
+// (3 planes of the coarse size), which `coarse` then points at.
+LevelPlanes halve(const LevelPlanes& f, std::vector<float>& out, const Exec& exec) {
+    LevelPlanes c;
     c.width = std::max(1, f.width >> 1);
     c.height = std::max(1, f.height >> 1);
-    c.px.resize(std::size_t(c.width) * c.height * 3);
+    const std::size_t n = std::size_t(c.width) * c.height;
+    out.resize(3 * n);
     detail::parallelFor(c.height, 32, exec, [&](std::int64_t y0, std::int64_t y1) {
-        for (int y = int(y0); y < int(y1); ++y) {
-            const int ya = std::min(2 * y, f.height - 1), yb = std::min(2 * y + 1, f.height - 1);
-            for (int x = 0; x < c.width; ++x) {
-                const int xa = std::min(2 * x, f.width - 1), xb = std::min(2 * x + 1, f.width - 1);
-                for (int k = 0; k < 3; ++k) {
-                    auto at = [&](int xx, int yy) { return f.px[(std::size_t(yy) * f.width + xx) * 3 + k]; };
-                    c.px[(std::size_t(y) * c.width + x) * 3 + k] =
-                        0.25f * (at(xa, ya) + at(xb, ya) + at(xa, yb) + at(xb, yb));
+        for (int k = 0; k < 3; ++k) {
+            const float* src = f.channel[k];
+            if (!src) continue;
+            float* dst = out.data() + std::size_t(k) * n;
+            for (int y = int(y0); y < int(y1); ++y) {
+                const float* ra = src + std::size_t(std::min(2 * y, f.height - 1)) * f.width;
+                const float* rb = src + std::size_t(std::min(2 * y + 1, f.height - 1)) * f.width;
+                for (int x = 0; x < c.width; ++x) {
+                    const int xa = std::min(2 * x, f.width - 1), xb = std::min(2 * x + 1, f.width - 1);
+                    dst[std::size_t(y) * c.width + x] = 0.25f * (ra[xa] + ra[xb] + rb[xa] + rb[xb]);
                 }
             }
         }
     });
+    for (int k = 0; k < 3; ++k) c.channel[k] = f.channel[k] ? out.data() + std::size_t(k) * n : nullptr;
     return c;
 }
 
-// Bytes of a level: value v of channel k stored as round((v / scale + bias) * 255), clamped.
-std::vector<std::uint8_t> quantise(const LevelImage& img, const float s[3], const float b[3], const Exec& exec) {
-    std::vector<std::uint8_t> out(img.px.size());
+// Bytes of a level, RGB interleaved into `out`: value v of channel k stored as
+// round((v / scale + bias) * 255), clamped.
+void quantise(const LevelPlanes& img, const float s[3], const float b[3], std::vector<std::uint8_t>& out,
+              const Exec& exec) {
     const std::int64_t n = std::int64_t(img.width) * img.height;
+    out.resize(std::size_t(n) * 3);
+    float mul[3], add[3];
+    for (int c = 0; c < 3; ++c) mul[c] = 255.0f / s[c], add[c] = b[c] * 255.0f + 0.5f;
     detail::parallelFor(n, 1 << 16, exec, [&](std::int64_t k0, std::int64_t k1) {
-        for (std::int64_t k = k0; k < k1; ++k)
-            for (int c = 0; c < 3; ++c) {
-                const float q = (img.px[std::size_t(k) * 3 + c] / s[c] + b[c]) * 255.0f;
-                out[std::size_t(k) * 3 + c] = std::uint8_t(std::clamp(q, 0.0f, 255.0f) + 0.5f);
+        for (int c = 0; c < 3; ++c) {
+            const float* v = img.channel[c];
+            std::uint8_t* o = out.data() + c;
+            if (!v) {
+                for (std::int64_t k = k0; k < k1; ++k) o[k * 3] = 0;
+                continue;
             }
+            for (std::int64_t k = k0; k < k1; ++k)
+                o[k * 3] = std::uint8_t(std::clamp(v[k] * mul[c] + add[c], 0.0f, 255.0f));
+        }
     });
-    return out;
 }
 
 // The tiles of one level (row-major), each a JPEG, encoded on exec's threads.
@@ -203,12 +217,14 @@ private:
 
 }  // namespace
 
-void publishWebRti(const WebRti& web, const std::string& dir, const PublishOptions& o, const Exec& exec) {
+namespace {
+
+// The publisher's body: `web`'s facts, its planes at `planes` (web.nplanes of them, full size).
+void publish(const WebRti& web, const std::vector<const float*>& planes, const std::string& dir,
+             const PublishOptions& o, const Exec& exec) {
     if (o.quality < 1 || o.quality > 100) throw Error("JPEG quality must be in 1..100", {}, "quality");
     if (o.tileSize < 16 || o.tileSize > 8192) throw Error("tile size must be in 16..8192", {}, "tileSize");
-    if (web.width < 1 || web.height < 1 || web.nplanes < 1 ||
-        web.planes.size() != std::size_t(web.nplanes) * web.pixelCount() ||
-        web.scale.size() != std::size_t(web.nplanes))
+    if (web.width < 1 || web.height < 1 || web.nplanes < 1 || planes.size() != std::size_t(web.nplanes))
         throw Error("malformed web RTI (sizes disagree)", dir, "planes");
     const bool tiled = o.layout != WebLayout::Image;
     if (tiled && 2 * std::max(web.width, web.height) <= o.tileSize)
@@ -218,10 +234,21 @@ void publishWebRti(const WebRti& web, const std::string& dir, const PublishOptio
     checkDestination(dest, o);
 
     std::vector<float> scale, bias;
-    chooseQuantisation(web, scale, bias);
+    chooseQuantisation(planes, web.pixelCount(), scale, bias);
     const int jpegs = web.jpegCount();
     const int images = jpegs + (o.normals ? 1 : 0);
-    const std::vector<float> normals = o.normals ? webNormals(web, exec) : std::vector<float>();
+    std::vector<float> normals;
+    if (o.normals) {
+        WebRti copy = web;  // webNormals relights whole planes
+        copy.planes.resize(std::size_t(web.nplanes) * web.pixelCount());
+        for (int p = 0; p < web.nplanes; ++p) std::copy_n(planes[std::size_t(p)], web.pixelCount(), copy.plane(p));
+        normals = webNormals(copy, exec);
+        // Planar, as the levels are: x, y, z planes.
+        std::vector<float> planar(normals.size());
+        for (std::size_t k = 0; k < web.pixelCount(); ++k)
+            for (int c = 0; c < 3; ++c) planar[std::size_t(c) * web.pixelCount() + k] = normals[k * 3 + std::size_t(c)];
+        normals.swap(planar);
+    }
     const int levels = tiled ? detail::webLevelCount(web.width, web.height, o.tileSize) : 1;
     const std::vector<detail::PyramidLevel> pyramid =
         detail::webPyramid(web.width, web.height, tiled ? o.tileSize : std::max(web.width, web.height), levels);
@@ -230,34 +257,35 @@ void publishWebRti(const WebRti& web, const std::string& dir, const PublishOptio
     const fs::path& out = staging.path();
     // Per image, per tile (level-major): the JPEG bytes.
     std::vector<std::vector<std::vector<std::uint8_t>>> tiles(static_cast<std::size_t>(images));
+    // Reused by every image: the bytes of a level and the float planes of each coarser level.
+    std::vector<std::uint8_t> bytes;
+    std::vector<std::vector<float>> coarse(static_cast<std::size_t>(levels));
     for (int j = 0; j < images; ++j) {
         const bool isNormals = j == jpegs;
         const std::string name = isNormals ? "normals" : "plane_" + std::to_string(j);
-        LevelImage img;
+        LevelPlanes img;
         img.width = web.width;
         img.height = web.height;
-        img.px.assign(web.pixelCount() * 3, 0.0f);
         float s[3] = {1, 1, 1}, b[3] = {0, 0, 0};
         for (int c = 0; c < 3; ++c) {
             const int p = 3 * j + c;
             if (isNormals) {
                 s[c] = 2.0f, b[c] = 0.5f;  // (n + 1) / 2 onto 0..255
-                for (std::size_t k = 0; k < web.pixelCount(); ++k) img.px[k * 3 + c] = normals[k * 3 + c];
+                img.channel[c] = normals.data() + std::size_t(c) * web.pixelCount();
             } else if (p < web.nplanes) {
                 s[c] = scale[std::size_t(p)], b[c] = bias[std::size_t(p)];
-                const float* v = web.plane(p);
-                for (std::size_t k = 0; k < web.pixelCount(); ++k) img.px[k * 3 + c] = v[k];
+                img.channel[c] = planes[std::size_t(p)];
             }
         }
         std::vector<std::vector<std::vector<std::uint8_t>>> byLevel(static_cast<std::size_t>(levels));
         for (int l = levels - 1; l >= 0; --l) {
-            const std::vector<std::uint8_t> bytes = quantise(img, s, b, exec);
+            quantise(img, s, b, bytes, exec);
             if (!tiled) {
                 byLevel[0].push_back(detail::encodeRgbJpeg(bytes.data(), img.width, img.height,
                                                            std::size_t(img.width) * 3, o.quality));
             } else {
                 byLevel[std::size_t(l)] = encodeTiles(bytes, pyramid[std::size_t(l)], o.tileSize, o.quality, exec);
-                if (l > 0) img = halve(img, exec);
+                if (l > 0) img = halve(img, coarse[std::size_t(l - 1)], exec);
             }
         }
         for (auto& lv : byLevel)
@@ -333,6 +361,27 @@ void publishWebRti(const WebRti& web, const std::string& dir, const PublishOptio
     writeText(out / "info.json", infoJson(web, scale, bias, o.quality, o.normals));
     if (o.addFiles) o.addFiles(out.string());
     staging.commit();
+}
+
+}  // namespace
+
+void publishWebRti(const WebRti& web, const std::string& dir, const PublishOptions& o, const Exec& exec) {
+    if (web.planes.size() != std::size_t(web.nplanes) * web.pixelCount() || web.scale.size() != std::size_t(web.nplanes))
+        throw Error("malformed web RTI (sizes disagree)", dir, "planes");
+    std::vector<const float*> planes;
+    for (int p = 0; p < web.nplanes; ++p) planes.push_back(web.plane(p));
+    publish(web, planes, dir, o, exec);
+}
+
+void publishWebRti(const Ptm& ptm, const std::string& dir, const PublishOptions& o, const Exec& exec) {
+    // The facts of webFromPtm, with the PTM's own planes (no copy).
+    WebRti meta = webFromPtm(Ptm(1, 1, ptm.kind()));
+    meta.width = ptm.width();
+    meta.height = ptm.height();
+    meta.planes.clear();
+    std::vector<const float*> planes(std::size_t(meta.nplanes));
+    for (int p = 0; p < meta.nplanes; ++p) planes[std::size_t(p)] = ptm.plane(webPlaneSource(ptm.kind(), p));
+    publish(meta, planes, dir, o, exec);
 }
 
 }  // namespace ptm

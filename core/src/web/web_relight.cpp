@@ -299,18 +299,16 @@ WebRti emptyWeb(int width, int height, WebType type, WebColourspace cs, int npla
 }
 }  // namespace
 
+int webPlaneSource(Kind kind, int p) {
+    if (kind == Kind::Lrgb) return p < 3 ? 6 + p : kOurTerm[p - 3];
+    return (p % 3) * 6 + kOurTerm[p / 3];
+}
+
 WebRti webFromPtm(const Ptm& ptm) {
     const bool lrgb = ptm.kind() == Kind::Lrgb;
     WebRti w = emptyWeb(ptm.width(), ptm.height(), WebType::Ptm, lrgb ? WebColourspace::Lrgb : WebColourspace::Rgb,
                         lrgb ? 9 : 18);
-    const std::size_t n = w.pixelCount();
-    for (int i = 0; i < 6; ++i) {
-        if (lrgb) std::copy_n(ptm.plane(kOurTerm[i]), n, w.plane(3 + i));
-        else
-            for (int c = 0; c < 3; ++c) std::copy_n(ptm.plane(c * 6 + kOurTerm[i]), n, w.plane(3 * i + c));
-    }
-    if (lrgb)
-        for (int c = 0; c < 3; ++c) std::copy_n(ptm.plane(6 + c), n, w.plane(c));
+    for (int p = 0; p < w.nplanes; ++p) std::copy_n(ptm.plane(webPlaneSource(ptm.kind(), p)), w.pixelCount(), w.plane(p));
     return w;
 }
 
