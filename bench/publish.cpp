@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include "ptm/model.hpp"
@@ -44,6 +45,13 @@ ptm::Ptm makePtm(int w, int h) {
             for (int x = 0; x < w; ++x) d[std::size_t(y) * w + x] = centre + 0.3f * sx[std::size_t(x)] * cy[std::size_t(y)] + noise();
     }
     return p;
+}
+
+// CPU seconds of the process (all threads): what the machine's other load does not inflate as much.
+double cpuSeconds() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 double loadAverage() {
@@ -87,15 +95,18 @@ int main(int argc, char** argv) {
     }
 
     const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("bench-publish-" + std::to_string(::getpid()));
-    double bestRef = 1e30, bestPub = 1e30;
+    double bestRef = 1e30, bestPub = 1e30, cpuRef = 0, cpuPub = 0;
     std::size_t refBytes = 0;
     for (int r = 0; r < reps; ++r) {
         auto t0 = Clock::now();
+        double c0 = cpuSeconds();
         refBytes = 0;
         for (const auto& img : images) refBytes += ptm::detail::encodeRgbJpeg(img.data(), w, h, std::size_t(w) * 3, kQuality).size();
         bestRef = std::min(bestRef, std::chrono::duration<double>(Clock::now() - t0).count());
+        cpuRef += cpuSeconds() - c0;
 
         t0 = Clock::now();
+        c0 = cpuSeconds();
         ptm::PublishOptions o;
         o.layout = ptm::WebLayout::TarZoom;
         o.tileSize = 256;
@@ -104,6 +115,7 @@ int main(int argc, char** argv) {
         exec.threads = 2;
         ptm::publishWebRti(ptm, dir.string(), o, exec);
         bestPub = std::min(bestPub, std::chrono::duration<double>(Clock::now() - t0).count());
+        cpuPub += cpuSeconds() - c0;
     }
     std::uintmax_t pubBytes = 0;
     for (const auto& e : std::filesystem::directory_iterator(dir)) pubBytes += e.file_size();
@@ -111,6 +123,8 @@ int main(int argc, char** argv) {
     std::printf("libjpeg-turbo alone, finest level's 3 plane images, 1 thread: %.3f s (%zu bytes)\n", bestRef, refBytes);
     std::printf("publishWebRti tarzoom, whole pyramid, 2 threads:             %.3f s (%ju bytes)\n", bestPub, pubBytes);
     std::printf("ratio publish / reference: %.2f (target <= 2)\n", bestPub / bestRef);
+    std::printf("CPU seconds per run: reference %.3f, publish %.3f (all threads; ratio %.2f)\n", cpuRef / reps,
+                cpuPub / reps, cpuPub / cpuRef);
     std::printf("load average after: %.2f\n", loadAverage());
     return 0;
 }

@@ -135,8 +135,10 @@ void rgbJpegSize(std::span<const std::uint8_t> stream, int& width, int& height, 
 
 std::vector<std::uint8_t> encodeRgbJpeg(const std::uint8_t* pixels, int width, int height, std::size_t rowStride,
                                         int quality) {
-    unsigned char* buffer = nullptr;
-    unsigned long size = 0;
+    // A first buffer of the raw size (libjpeg grows it if ever needed): no regrowth and copies per image.
+    unsigned long size = static_cast<unsigned long>(std::size_t(width) * std::size_t(height) * 3 + 4096);
+    unsigned char* buffer = static_cast<unsigned char*>(std::malloc(size));
+    if (!buffer) throw Error("out of memory", {}, "web plane JPEG");
     char message[kMessage];
     const bool ok = encodeImpl(pixels, width, height, rowStride, quality, &buffer, &size, message);
     const std::unique_ptr<unsigned char, decltype(&std::free)> owner(buffer, &std::free);

@@ -39,23 +39,29 @@ void writeBytes(std::ofstream& out, const std::vector<std::uint8_t>& b, const fs
 
 // Scale and bias of each plane: the plane's [min, max] onto bytes 0..255, so no value clips.
 void chooseQuantisation(const std::vector<const float*>& planes, std::size_t n, std::vector<float>& scale,
-                        std::vector<float>& bias) {
+                        std::vector<float>& bias, const Exec& exec) {
     scale.resize(planes.size());
     bias.resize(planes.size());
-    for (std::size_t p = 0; p < planes.size(); ++p) {
-        const float* v = planes[p];
-        float lo = v[0], hi = v[0];
-        for (std::size_t k = 0; k < n; ++k) {
-            if (!std::isfinite(v[k]))
-                throw Error("plane " + std::to_string(p) + " holds a non-finite value at pixel " + std::to_string(k),
-                            {}, "planes");
-            lo = std::min(lo, v[k]);
-            hi = std::max(hi, v[k]);
+    detail::parallelFor(std::int64_t(planes.size()), 1, exec, [&](std::int64_t p0, std::int64_t p1) {
+        for (std::size_t p = std::size_t(p0); p < std::size_t(p1); ++p) {
+            const float* v = planes[p];
+            float lo = v[0], hi = v[0];
+            bool nan = false;
+            for (std::size_t k = 0; k < n; ++k) {
+                lo = std::min(lo, v[k]);
+                hi = std::max(hi, v[k]);
+                nan |= v[k] != v[k];
+            }
+            if (nan || !std::isfinite(lo) || !std::isfinite(hi))  // name the first bad pixel
+                for (std::size_t k = 0; k < n; ++k)
+                    if (!std::isfinite(v[k]))
+                        throw Error("plane " + std::to_string(p) + " holds a non-finite value at pixel " +
+                                        std::to_string(k), {}, "planes");
+            const float s = hi > lo ? hi - lo : 1.0f;
+            scale[p] = s;
+            bias[p] = -lo / s;
         }
-        const float s = hi > lo ? hi - lo : 1.0f;
-        scale[p] = s;
-        bias[p] = -lo / s;
-    }
+    });
 }
 
 std::string infoJson(const WebRti& w, const std::vector<float>& scale, const std::vector<float>& bias, int quality,
@@ -136,15 +142,21 @@ void quantise(const LevelPlanes& img, const float s[3], const float b[3], std::v
     float mul[3], add[3];
     for (int c = 0; c < 3; ++c) mul[c] = 255.0f / s[c], add[c] = b[c] * 255.0f + 0.5f;
     detail::parallelFor(n, 1 << 16, exec, [&](std::int64_t k0, std::int64_t k1) {
+        const std::size_t begin = std::size_t(k0), end = std::size_t(k1);
+        std::uint8_t* o = out.data();
+        if (img.channel[0] && img.channel[1] && img.channel[2]) {  // the common case, one pass
+            const float *r = img.channel[0], *g = img.channel[1], *b = img.channel[2];
+            for (std::size_t k = begin; k < end; ++k) {
+                o[3 * k] = std::uint8_t(std::clamp(r[k] * mul[0] + add[0], 0.0f, 255.0f));
+                o[3 * k + 1] = std::uint8_t(std::clamp(g[k] * mul[1] + add[1], 0.0f, 255.0f));
+                o[3 * k + 2] = std::uint8_t(std::clamp(b[k] * mul[2] + add[2], 0.0f, 255.0f));
+            }
+            return;
+        }
         for (int c = 0; c < 3; ++c) {
             const float* v = img.channel[c];
-            std::uint8_t* o = out.data() + c;
-            if (!v) {
-                for (std::int64_t k = k0; k < k1; ++k) o[k * 3] = 0;
-                continue;
-            }
-            for (std::int64_t k = k0; k < k1; ++k)
-                o[k * 3] = std::uint8_t(std::clamp(v[k] * mul[c] + add[c], 0.0f, 255.0f));
+            for (std::size_t k = begin; k < end; ++k)
+                o[3 * k + std::size_t(c)] = v ? std::uint8_t(std::clamp(v[k] * mul[c] + add[c], 0.0f, 255.0f)) : 0;
         }
     });
 }
@@ -234,7 +246,7 @@ void publish(const WebRti& web, const std::vector<const float*>& planes, const s
     checkDestination(dest, o);
 
     std::vector<float> scale, bias;
-    chooseQuantisation(planes, web.pixelCount(), scale, bias);
+    chooseQuantisation(planes, web.pixelCount(), scale, bias, exec);
     const int jpegs = web.jpegCount();
     const int images = jpegs + (o.normals ? 1 : 0);
     std::vector<float> normals;
