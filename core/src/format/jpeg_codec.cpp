@@ -1,6 +1,5 @@
-// libjpeg wrappers for the grayscale planes of JPEG PTMs. libjpeg reports errors through
-// error_exit, which must not return: it longjmps back here (never exits the process, never
-// throws through C frames). Warnings (corrupt data that libjpeg would patch over) are errors too.
+// libjpeg wrappers for the grayscale planes of JPEG PTMs, and the error manager every JPEG codec
+// of the core installs (format/jpeg_errors.hpp: errors longjmp back, warnings are errors).
 #include <csetjmp>
 #include <cstdio>
 #include <cstdlib>
@@ -10,44 +9,41 @@
 #include <jpeglib.h>
 
 #include "format/codec.hpp"
+#include "format/jpeg_errors.hpp"
 #include "ptm/error.hpp"
 
 namespace ptm::detail {
-namespace {
 
-constexpr std::size_t kMessageSize = JMSG_LENGTH_MAX + 64;
-
-struct ErrorManager {
-    jpeg_error_mgr pub;
-    std::jmp_buf jump;
-    char message[JMSG_LENGTH_MAX];
-};
-
-extern "C" void onJpegError(j_common_ptr cinfo) {
-    auto* err = reinterpret_cast<ErrorManager*>(cinfo->err);
+extern "C" {
+static void onJpegError(j_common_ptr cinfo) {
+    auto* err = reinterpret_cast<JpegErrorManager*>(cinfo->err);
     (*cinfo->err->format_message)(cinfo, err->message);
     std::longjmp(err->jump, 1);
 }
-
-extern "C" void onJpegMessage(j_common_ptr cinfo, int level) {
+static void onJpegMessage(j_common_ptr cinfo, int level) {
     if (level < 0) onJpegError(cinfo);  // a warning: the data is corrupt
     // trace messages (level >= 0) are dropped: nothing is printed
 }
+}
 
-void installErrorManager(ErrorManager& err, j_common_ptr cinfo) {
+void installJpegErrorManager(JpegErrorManager& err, j_common_ptr cinfo) {
     cinfo->err = jpeg_std_error(&err.pub);
     err.pub.error_exit = onJpegError;
     err.pub.emit_message = onJpegMessage;
     err.message[0] = '\0';
 }
 
+namespace {
+
+constexpr std::size_t kMessageSize = JMSG_LENGTH_MAX + 64;
+
 // Only POD locals here: a longjmp out of libjpeg must not skip C++ destructors.
 bool decodeImpl(const std::uint8_t* data, std::size_t size, int width, int height, std::uint8_t* out,
                 char* message) {
     jpeg_decompress_struct cinfo;
-    ErrorManager err;
+    JpegErrorManager err;
     std::memset(&cinfo, 0, sizeof cinfo);
-    installErrorManager(err, reinterpret_cast<j_common_ptr>(&cinfo));
+    installJpegErrorManager(err, reinterpret_cast<j_common_ptr>(&cinfo));
     if (setjmp(err.jump)) {
         std::snprintf(message, kMessageSize, "corrupt JPEG stream: %s", err.message);
         jpeg_destroy_decompress(&cinfo);
@@ -89,9 +85,9 @@ bool decodeImpl(const std::uint8_t* data, std::size_t size, int width, int heigh
 bool encodeImpl(const std::uint8_t* pixels, int width, int height, int quality, int flatStep, unsigned char** buffer,
                 unsigned long* size, char* message) {
     jpeg_compress_struct cinfo;
-    ErrorManager err;
+    JpegErrorManager err;
     std::memset(&cinfo, 0, sizeof cinfo);
-    installErrorManager(err, reinterpret_cast<j_common_ptr>(&cinfo));
+    installJpegErrorManager(err, reinterpret_cast<j_common_ptr>(&cinfo));
     if (setjmp(err.jump)) {
         std::snprintf(message, kMessageSize, "JPEG encoding failed: %s", err.message);
         jpeg_destroy_compress(&cinfo);

@@ -1,6 +1,5 @@
-// libjpeg reports errors through error_exit, which must not return: it longjmps back here.
-// Warnings (corrupt data libjpeg would patch over) are errors too. Only POD locals live in
-// the functions that call setjmp, so the longjmp skips no destructor.
+// The web format's RGB plane JPEGs. Errors come back by longjmp (format/jpeg_errors.hpp): only
+// POD locals live in the functions that call setjmp, so the longjmp skips no destructor.
 #include "web/web_jpeg.hpp"
 
 #include <csetjmp>
@@ -11,31 +10,11 @@
 
 #include <jpeglib.h>
 
+#include "format/jpeg_errors.hpp"
 #include "ptm/error.hpp"
 
 namespace ptm::detail {
 namespace {
-
-struct WebJpegError {
-    jpeg_error_mgr pub;
-    std::jmp_buf jump;
-    char message[JMSG_LENGTH_MAX];
-};
-
-extern "C" void webJpegErrorExit(j_common_ptr cinfo) {
-    auto* err = reinterpret_cast<WebJpegError*>(cinfo->err);
-    (*cinfo->err->format_message)(cinfo, err->message);
-    std::longjmp(err->jump, 1);
-}
-extern "C" void webJpegMessage(j_common_ptr cinfo, int level) {
-    if (level < 0) webJpegErrorExit(cinfo);
-}
-void install(WebJpegError& err, j_common_ptr cinfo) {
-    cinfo->err = jpeg_std_error(&err.pub);
-    err.pub.error_exit = webJpegErrorExit;
-    err.pub.emit_message = webJpegMessage;
-    err.message[0] = '\0';
-}
 
 constexpr std::size_t kMessage = JMSG_LENGTH_MAX + 96;
 
@@ -43,9 +22,9 @@ constexpr std::size_t kMessage = JMSG_LENGTH_MAX + 96;
 bool decodeImpl(const std::uint8_t* data, std::size_t size, int width, int height, std::uint8_t* out, int* gotW,
                 int* gotH, char* message) {
     jpeg_decompress_struct cinfo;
-    WebJpegError err;
+    JpegErrorManager err;
     std::memset(&cinfo, 0, sizeof cinfo);
-    install(err, reinterpret_cast<j_common_ptr>(&cinfo));
+    installJpegErrorManager(err, reinterpret_cast<j_common_ptr>(&cinfo));
     if (setjmp(err.jump)) {
         std::snprintf(message, kMessage, "corrupt JPEG: %s", err.message);
         jpeg_destroy_decompress(&cinfo);
@@ -83,9 +62,9 @@ bool decodeImpl(const std::uint8_t* data, std::size_t size, int width, int heigh
 bool encodeImpl(const std::uint8_t* pixels, int width, int height, std::size_t rowStride, int quality,
                 unsigned char** buffer, unsigned long* size, char* message) {
     jpeg_compress_struct cinfo;
-    WebJpegError err;
+    JpegErrorManager err;
     std::memset(&cinfo, 0, sizeof cinfo);
-    install(err, reinterpret_cast<j_common_ptr>(&cinfo));
+    installJpegErrorManager(err, reinterpret_cast<j_common_ptr>(&cinfo));
     if (setjmp(err.jump)) {
         std::snprintf(message, kMessage, "JPEG encoding failed: %s", err.message);
         jpeg_destroy_compress(&cinfo);

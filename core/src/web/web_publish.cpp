@@ -68,7 +68,10 @@ std::string infoJson(const WebRti& w, const std::vector<float>& scale, const std
                      bool normals) {
     auto list = [](const std::vector<float>& v) {
         std::string s = "[";
-        for (std::size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + num(v[i]);
+        for (std::size_t i = 0; i < v.size(); ++i) {
+            if (i) s += ',';
+            s += num(v[i]);
+        }
         return s + "]";
     };
     std::string s = "{\n\"width\": " + std::to_string(w.width) + ", \"height\": " + std::to_string(w.height) +
@@ -93,7 +96,8 @@ std::string infoJson(const WebRti& w, const std::vector<float>& scale, const std
         for (std::size_t o = 0; o < w.basis.size(); ++o) {
             const std::size_t p = o / per;
             const double b = p == 0 ? w.basis[o] * 255.0 : w.basis[o] * w.range[p - 1] + 127.0;
-            s += (o ? "," : "") + std::to_string(int(std::clamp(std::lround(b), 0L, 255L)));
+            if (o) s += ',';
+            s += std::to_string(int(std::clamp(std::lround(b), 0L, 255L)));
         }
         s += "]";
     }
@@ -193,7 +197,10 @@ void checkDestination(const fs::path& dest, const PublishOptions& o) {
 class Staging {
 public:
     explicit Staging(const fs::path& dest) : dest_(dest) {
-        const std::string tag = "." + dest.filename().string() + ".publishing." + std::to_string(::getpid());
+        std::string tag = ".";  // appended piecewise: GCC 12 warns falsely (-Wrestrict) on a chain of +
+        tag += dest.filename().string();
+        tag += ".publishing.";
+        tag += std::to_string(::getpid());
         path_ = (dest.parent_path().empty() ? fs::path(".") : dest.parent_path()) / tag;
         fs::remove_all(path_);
         fs::create_directories(path_);
@@ -336,7 +343,8 @@ void publish(const WebRti& web, const std::vector<const float*>& planes, const s
             for (const auto& t : tiles[std::size_t(j)]) {
                 writeBytes(f, t, p);
                 at += t.size();
-                offsets += "," + std::to_string(at);
+                offsets += ',';
+                offsets += std::to_string(at);
             }
             f.close();
             if (!f) throw Error("cannot write", p.string());
@@ -360,7 +368,8 @@ void publish(const WebRti& web, const std::vector<const float*>& planes, const s
             for (int j = 0; j < images; ++j) {
                 writeBytes(f, tiles[std::size_t(j)][t], p);
                 at += tiles[std::size_t(j)][t].size();
-                offsets += "," + std::to_string(at);
+                offsets += ',';
+                offsets += std::to_string(at);
             }
         f.close();
         if (!f) throw Error("cannot write", p.string());
