@@ -9,6 +9,7 @@
 #include "openlime_reference.hpp"
 #include "ptm/error.hpp"
 #include "ptm/format.hpp"
+#include "ptm/reflectance.hpp"
 #include "ptm/relight.hpp"
 #include "ptm/web_rti.hpp"
 #include "ptm_test/synthetic.hpp"
@@ -312,4 +313,32 @@ TEST(WebPublish, BadTiledFolders) {
         fs::resize_file(t, fs::file_size(t) / 2);
         expectReadError(d, "1_1.jpg");
     }
+}
+
+// A PCA web RTI through Reflectance: the default mode and normals; the PTM/HSH modes are refused.
+TEST(WebPublish, PcaReflectanceModes) {
+    const ptm::WebRti w = syntheticWeb(ptm::WebType::Rbf, ptm::WebColourspace::Mrgb, 9, 7);
+    const ptm::Reflectance r(w, "pca");
+    EXPECT_TRUE(r.isWeb());
+    EXPECT_FALSE(r.isPtm() || r.isRti());
+    EXPECT_EQ(r.coefficientChannels(), 9);
+    EXPECT_EQ(r.relight8({0.2f, 0.1f, 0.97f}).pixels, ptm::relightWeb8(w, {0.2f, 0.1f, 0.97f}).pixels);
+    ptm::RelightParams p;
+    p.mode = ptm::RelightMode::Normals;
+    const ptm::Image8 n = r.relight8({0, 0, 1}, p);
+    const std::vector<float> normals = ptm::webNormals(w);
+    for (std::size_t k = 0; k < normals.size(); ++k)
+        ASSERT_NEAR(n.pixels[k], (normals[k] + 1) * 0.5f * 255, 0.51);
+    p.mode = ptm::RelightMode::Specular;
+    try {
+        r.relight8({0, 0, 1}, p);
+        ADD_FAILURE() << "specular on a PCA web RTI";
+    } catch (const ptm::Error& e) {
+        EXPECT_EQ(e.field(), "mode");
+    }
+    std::vector<float> row(std::size_t(w.width) * 3), direct(row.size());
+    r.sample({0.3f, 0.3f, 0.9f}, 5, 6, row.data());
+    ptm::relightWebRows(w, {0.3f, 0.3f, 0.9f}, 5, 6, direct.data());
+    EXPECT_EQ(row, direct);
+    EXPECT_THROW(ptm::relightWebRows(w, {0, 0, 0}, 0, 1, direct.data()), ptm::Error);
 }
