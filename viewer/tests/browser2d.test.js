@@ -221,10 +221,11 @@ async function checkFolder(dir, layout, tag, { center, viewport = VIEWPORT, ligh
   // First view, fitted: exactly the tiles in view at its level.
   const page = await open(base + "?ui=0", viewport);
   const fitted = await page.evaluate(() => window.ptmViewer2d.view());
+  const loadMs = await page.evaluate(() => document.body.dataset.loadMs);
   const pyr = await page.evaluate(() => window.ptmViewer2d.source.pyramid);
   const want = expectedTiles(info, layout, pyr, fitted), got = tileRequests(page.requests, base, offsets);
   console.log(`  ${tag}: fitted view (zoom ${fitted.zoom.toFixed(4)}, level ${W.levelForZoom(pyr, fitted.zoom)} of ${pyr.nlevels}): ` +
-              `${got.length} tile requests, expected ${want.length}`);
+              `${got.length} tile requests, expected ${want.length}; drawn ${loadMs} ms after the page's script started`);
   assert.deepEqual(got, want, tag + ": the fitted view's tile requests");
   // Then 1:1: the new tiles in view, no others; the pixels at each light.
   const c = center || [info.width / 2, info.height / 2], mark = page.requests.length;
@@ -276,13 +277,13 @@ function makeFolder(name, w, h, layout, tile = 256) {
 }
 
 test("light weights: OpenLIME's PTM and HSH terms", () => {
-  const ptm = W.lightWeights({ type: "ptm", terms: 6, nplanes: 18 }, [0.3, 0.4, 0.866]);
+  const ptm = W.lightWeights({ type: "ptm", terms: 6, nplanes: 18, njpegs: 6 }, [0.3, 0.4, 0.866]);
   assert.deepEqual([...ptm.slice(0, 18)].filter((_, i) => i % 3 === 0).map((x) => +x.toFixed(6)), [1, 0.3, 0.4, 0.09, 0.12, 0.16]);
   // HSH at the zenith: only the terms without phi survive; theta is clamped to pi/2 - 0.15.
-  const hsh = W.lightWeights({ type: "hsh", terms: 9, nplanes: 27 }, [0, 0, 1]);
+  const hsh = W.lightWeights({ type: "hsh", terms: 9, nplanes: 27, njpegs: 9 }, [0, 0, 1]);
   assert.ok(Math.abs(hsh[0] - 1 / Math.sqrt(2 * 3.1415)) < 1e-6 && Math.abs(hsh[6] - Math.sqrt(3 / (2 * 3.1415))) < 1e-6);
   assert.ok(Math.abs(hsh[3]) < 1e-7 && Math.abs(hsh[9]) < 1e-7);
-  const grazing = W.lightWeights({ type: "hsh", terms: 9, nplanes: 27 }, [1, 0, 0]);
+  const grazing = W.lightWeights({ type: "hsh", terms: 9, nplanes: 27, njpegs: 9 }, [1, 0, 0]);
   const cosT = Math.cos(3.1415 / 2 - 0.15);
   assert.ok(Math.abs(grazing[6] - Math.sqrt(3 / (2 * 3.1415)) * (2 * cosT - 1)) < 1e-6);
 });
@@ -291,7 +292,9 @@ test("info.json: bad fields are refused by name", () => {
   const good = { width: 10, height: 10, format: "jpg", type: "ptm", colorspace: "lrgb", nplanes: 9,
                  materials: [{ scale: Array(9).fill(1), bias: Array(9).fill(0) }] };
   assert.equal(W.parseInfo(good).njpegs, 3);
-  const bad = [[{ width: 1e9 }, /width/], [{ type: "x" }, /type/], [{ nplanes: 10 }, /nplanes/],
+  const twelve = { scale: Array(12).fill(1), bias: Array(12).fill(0) };
+  const bad = [[{ width: 1e9 }, /width/], [{ type: "x" }, /type/], [{ nplanes: 0 }, /nplanes/],
+               [{ nplanes: 12, materials: [twelve] }, /nplanes: 12 planes do not make a ptm lrgb image/],
                [{ materials: [{ scale: [1], bias: Array(9).fill(0) }] }, /scale/],
                [{ materials: [{ scale: Array(9).fill(NaN), bias: Array(9).fill(0) }] }, /scale/],
                [{ colorspace: "mrgb" }, /colorspace/], [{ type: "rbf" }, /colorspace/]];
@@ -299,15 +302,17 @@ test("info.json: bad fields are refused by name", () => {
   assert.throws(() => W.pyramid(100, 100, 0), /tile size/);
 });
 
-// `ptmkit publish` of a synthetic bumpy PTM in LAYOUT, kept between runs.
+// `ptmkit publish` of a synthetic bumpy PTM in LAYOUT (published once per run: the page in it
+// is this build's; the PTM is kept between runs).
+const publishedThisRun = new Set();
 function publish(name, w, h, layout) {
-  const dir = path.join(WORK, name), stamp = path.join(WORK, name + ".complete");
-  if (!fs.existsSync(stamp)) {
+  const dir = path.join(WORK, name);
+  if (!publishedThisRun.has(name)) {
     const ptm = path.join(WORK, `bumpy-${w}x${h}.ptm`);
     if (!fs.existsSync(ptm)) execFileSync(FIXTURE, ["make", ptm, String(w), String(h), "lrgb"]);
     fs.rmSync(dir, { recursive: true, force: true });
     execFileSync(PTMKIT, ["publish", ptm, "-o", dir, "--layout", layout, "--quiet"]);
-    fs.writeFileSync(stamp, "");
+    publishedThisRun.add(name);
   }
   return dir;
 }
@@ -333,7 +338,9 @@ test("every type and colorspace (ptm rgb, hsh lrgb, sh rgb, rbf and bilinear in 
   if (!fs.existsSync(path.join(root, "rbf_mycc", "info.json"))) execFileSync(WEB_FIXTURE, ["types", root]);
   for (const name of fs.readdirSync(root).sort()) {
     const dir = path.join(root, name);
-    await checkFolder(dir, "image", name, { viewport: { width: 200, height: 150 }, modes: W.MODES,
+    // The modes on one folder of each shader family (term bases, PCA bases).
+    const modes = name === "hsh_lrgb" || name === "rbf_mycc" ? W.MODES : [];
+    await checkFolder(dir, "image", name, { viewport: { width: 200, height: 150 }, modes,
                                             lights: [LIGHT, [-0.55, -0.2, Math.sqrt(1 - 0.55 * 0.55 - 0.04)]] });
   }
 });
@@ -351,6 +358,8 @@ test("8192 x 8192 tarzoom: opens, fetches only the tiles in view, 1:1 pixels", a
 test("real relight folders (coin PTM and HSH, image layout)", async (t) => {
   const web = DATA && path.join(DATA, "web");
   if (!web || !fs.existsSync(path.join(web, "coin_ptm", "info.json"))) {
+    // CI sets PTMKIT_REQUIRE_DATA=1: there a missing data folder is a failure, not a skip.
+    assert.notEqual(process.env.PTMKIT_REQUIRE_DATA, "1", "PTMKIT_REQUIRE_DATA=1 but no $PTMKIT_TEST_DATA/web/coin_ptm");
     t.skip("SKIPPED: no $PTMKIT_TEST_DATA/web/coin_ptm");
     return;
   }
