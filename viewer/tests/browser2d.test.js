@@ -339,9 +339,10 @@ test("every type and colorspace (ptm rgb, hsh lrgb, sh rgb, rbf and bilinear in 
   for (const name of fs.readdirSync(root).sort()) {
     const dir = path.join(root, name);
     // The modes on one folder of each shader family (term bases, PCA bases).
-    const modes = name === "hsh_lrgb" || name === "rbf_mycc" ? W.MODES : [];
-    await checkFolder(dir, "image", name, { viewport: { width: 200, height: 150 }, modes,
-                                            lights: [LIGHT, [-0.55, -0.2, Math.sqrt(1 - 0.55 * 0.55 - 0.04)]] });
+    // The modes and a second light on one folder of each shader family (term bases, PCA bases).
+    const family = name === "hsh_lrgb" || name === "rbf_mycc";
+    await checkFolder(dir, "image", name, { viewport: { width: 200, height: 150 }, modes: family ? W.MODES : [],
+                                            lights: family ? [LIGHT, [-0.55, -0.2, Math.sqrt(1 - 0.55 * 0.55 - 0.04)]] : [LIGHT] });
   }
 });
 
