@@ -56,22 +56,16 @@ target_link_libraries(viewer_fixture PRIVATE ptmkit::core ptmkit_warnings)
 # The 2D mode's tests: synthetic web RTI folders in every layout, of any size.
 add_executable(viewer_web_fixture tests/web_fixture.cpp)
 target_link_libraries(viewer_web_fixture PRIVATE ptmkit::core JPEG::JPEG ptmkit_warnings)
-add_test(NAME viewer_browser
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_browser_tests.sh
-          $<TARGET_FILE:ptmkit> $<TARGET_FILE:viewer_fixture> ${CMAKE_CURRENT_BINARY_DIR}/browser
-          $<TARGET_FILE:viewer_web_fixture> browser.test.js)
-set_tests_properties(viewer_browser PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 600
-  ENVIRONMENT "${PTMKIT_TEST_ENV}")
-add_test(NAME viewer_browser2d
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_browser_tests.sh
-          $<TARGET_FILE:ptmkit> $<TARGET_FILE:viewer_fixture> ${CMAKE_CURRENT_BINARY_DIR}/browser
-          $<TARGET_FILE:viewer_web_fixture> browser2d.test.js)
-set_tests_properties(viewer_browser2d PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 600
-  ENVIRONMENT "${PTMKIT_TEST_ENV}")
+# One CTest entry per browser suite (run_browser_tests.sh skips with 77 without Chromium or Node).
+function(ptmkit_browser_test name script labels timeout extra_env)
+  add_test(NAME ${name}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_browser_tests.sh
+            $<TARGET_FILE:ptmkit> $<TARGET_FILE:viewer_fixture> ${CMAKE_CURRENT_BINARY_DIR}/browser
+            $<TARGET_FILE:viewer_web_fixture> ${script})
+  set_tests_properties(${name} PROPERTIES LABELS "${labels}" SKIP_RETURN_CODE 77 TIMEOUT ${timeout}
+    ENVIRONMENT "${PTMKIT_TEST_ENV}${extra_env}")
+endfunction()
+ptmkit_browser_test(viewer_browser browser.test.js browser 600 "")
+ptmkit_browser_test(viewer_browser2d browser2d.test.js browser 600 "")
 # The 8192 x 8192 published folder (its making dominates): label long as well.
-add_test(NAME viewer_browser_long
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_browser_tests.sh
-          $<TARGET_FILE:ptmkit> $<TARGET_FILE:viewer_fixture> ${CMAKE_CURRENT_BINARY_DIR}/browser
-          $<TARGET_FILE:viewer_web_fixture> browser2d.test.js)
-set_tests_properties(viewer_browser_long PROPERTIES LABELS "browser;long" SKIP_RETURN_CODE 77 TIMEOUT 900
-  ENVIRONMENT "${PTMKIT_TEST_ENV};VIEWER_LONG=1;VIEWER_TEST_PATTERN=8192")
+ptmkit_browser_test(viewer_browser_long browser2d.test.js "browser;long" 900 ";VIEWER_LONG=1;VIEWER_TEST_PATTERN=8192")

@@ -3,6 +3,7 @@
 web RTI folders). Run by CTest like test_cli.py, whose helpers it uses."""
 import json
 import os
+import re
 import unittest
 
 from test_cli import DOME, DOME_RGB, RealData, Tmp, needs_data, read_png, run
@@ -11,6 +12,18 @@ from test_cli import DOME, DOME_RGB, RealData, Tmp, needs_data, read_png, run
 def pixels(path):
     w, h, c, _, rows = read_png(path)
     return w, h, [v for row in rows for v in row]
+
+
+def published(folder):
+    """The files of a publication; a tool built with the viewer adds its page, index.html."""
+    files = sorted(os.listdir(folder))
+    if HAS_VIEWER:
+        assert "index.html" in files, folder + " has no index.html"
+        files.remove("index.html")
+    return files
+
+
+HAS_VIEWER = re.search(r"^\s+view\b", run("--help", check=0)[1], re.M) is not None
 
 
 def mean_abs_diff(a, b):
@@ -36,8 +49,7 @@ class Test_web(Tmp):
             relit = self.path(layout + ".png")
             run("relight", os.path.join(out, "info.json"), "--light", "0.3,0.2", "-o", relit, check=0)
             self.assertLess(mean_abs_diff(ref, relit), 2.0, layout)
-        files = sorted(os.listdir(self.path("pub_itarzoom")))
-        self.assertEqual(files, ["info.json", "planes.tzb", "planes.tzi"])
+        self.assertEqual(published(self.path("pub_itarzoom")), ["info.json", "planes.tzb", "planes.tzi"])
 
     def test_rgb_ptm_converts_back_exactly_shaped(self):
         out = self.path("rgb")
@@ -63,7 +75,7 @@ class Test_web(Tmp):
         out = self.path("pub")
         run("publish", DOME, "-o", out, "--layout", "tarzoom", "--tile-size", "16", check=0)
         run("publish", DOME, "-o", out, check=0)
-        self.assertEqual(sorted(os.listdir(out)), ["info.json", "plane_0.jpg", "plane_1.jpg", "plane_2.jpg"])
+        self.assertEqual(published(out), ["info.json", "plane_0.jpg", "plane_1.jpg", "plane_2.jpg"])
         self.assertEqual(sorted(n for n in os.listdir(self.dir) if n.startswith(".")), [])
 
     def test_usage(self):

@@ -26,6 +26,9 @@ if ! node -e 'process.exit(parseInt(process.versions.node) >= 18 ? 0 : 1)'; then
 fi
 
 mkdir -p "$WORKDIR/npm"
+# The browser suites share WORKDIR: one installs at a time (ctest -j).
+exec 9>"$WORKDIR/npm/.lock"
+flock 9
 cp "$HERE/package.json" "$WORKDIR/npm/package.json"
 if [[ ! -f "$WORKDIR/npm/node_modules/playwright-core/package.json" ]]; then
   echo "installing playwright-core into $WORKDIR/npm (once)"
@@ -37,6 +40,7 @@ if [[ ! -f "$WORKDIR/npm/node_modules/playwright-core/package.json" ]]; then
   fi
 fi
 
+flock -u 9
 export PTMKIT="$PTMKIT" VIEWER_FIXTURE="$FIXTURE" VIEWER_WEB_FIXTURE="$WEB_FIXTURE" VIEWER_WORKDIR="$WORKDIR"
 export PTMKIT_CHROMIUM="$CHROMIUM" NODE_PATH="$WORKDIR/npm/node_modules"
 TESTS=("$@")
