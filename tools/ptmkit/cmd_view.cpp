@@ -19,6 +19,7 @@
 #include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
 #include "ptm/rti.hpp"
+#include "ptm/web_rti.hpp"
 #include "viewer/static_server.hpp"
 #include "viewer/textures.hpp"
 #include "viewer/web_page.hpp"
@@ -65,10 +66,9 @@ int serveFolder(const Args& args, const std::string& folder, int port, viewer::O
 int viewWebFolder(const Args& args, const fs::path& folder) {
     if (args.has("out") || args.has("inline"))
         throw UsageError("--out and --inline are for .ptm/.rti files; a web folder is viewed in place");
+    // The core's checks of info.json and the layout's index files: a clear error here, not in the page.
+    const std::string layout = ptm::webLayoutName(ptm::readWebRtiInfo(folder.string()).layout);
     std::error_code ec;
-    if (!fs::is_regular_file(folder / "info.json", ec))
-        throw ptm::Error("not a web RTI folder: no info.json", folder.string(), "info.json");
-    const std::string layout = viewer::webLayoutOf(folder.string());
     const int port = servePort(args);
     if (port >= 0) {
         const std::string page = viewer::webViewerPage(layout);

@@ -415,4 +415,12 @@ test("ptmkit view DIR writes the same page it serves, and refuses to replace a f
   assert.notEqual(r.status, 0);
   assert.match(r.stderr, /index\.html/);
   assert.equal(fs.readFileSync(path.join(foreign, "index.html"), "utf8"), "<html>someone's page</html>");
+  // Not a web RTI folder: the core's reader names the file and field.
+  const empty = path.join(WORK, "not-a-folder");
+  fs.rmSync(empty, { recursive: true, force: true });
+  fs.mkdirSync(empty);
+  fs.writeFileSync(path.join(empty, "info.json"), '{"width": 5}');
+  const bad = spawnSync(PTMKIT, ["view", empty, "--serve", "0"], { encoding: "utf8", timeout: 20000 });
+  assert.notEqual(bad.status, 0);
+  assert.match(bad.stderr, /info\.json: height/);
 });
