@@ -449,7 +449,8 @@ void main() {
     const info = W.parseInfo(await (await fetchOk(infoUrl)).json());
     const names = [];
     for (let j = 0; j < info.njpegs; ++j) names.push("plane_" + j);
-    if (info.normals && state.mode !== "default") names.push("normals");
+    // A folder's normals plane is a raster like the others (itarzoom interleaves it in every tile).
+    if (info.normals) names.push("normals");
     const source = await openLayout(state.layout, base, names, info);
     const canvas = document.getElementById("canvas");
     const viewer = new Viewer2d(canvas, info, source, names, state);

@@ -89,13 +89,15 @@ function expectedTiles(info, layout, pyr, view) {
   const level = W.levelForZoom(pyr, view.zoom);
   const tiles = W.tilesInRect(pyr, level, -view.left / view.zoom, -view.top / view.zoom,
                               (view.width - view.left) / view.zoom, (view.height - view.top) / view.zoom);
-  const urls = [];
+  const urls = [], names = [];
+  for (let j = 0; j < info.njpegs; ++j) names.push("plane_" + j);
+  if (info.normals) names.push("normals");
   for (const t of tiles)
-    for (let j = 0; j < info.njpegs; ++j) {
-      if (layout === "deepzoom") urls.push(`plane_${j}_files/${t.level}/${t.x}_${t.y}.jpg`);
-      else if (layout === "tarzoom") urls.push(`plane_${j}.tzb#${t.index}`);
-      else if (layout === "image") urls.push(`plane_${j}.jpg`);
-      else if (j === 0) urls.push(`planes.tzb#${t.index}`);
+    for (const n of names) {
+      if (layout === "deepzoom") urls.push(`${n}_files/${t.level}/${t.x}_${t.y}.jpg`);
+      else if (layout === "tarzoom") urls.push(`${n}.tzb#${t.index}`);
+      else if (layout === "image") urls.push(`${n}.jpg`);
+      else if (n === names[0]) urls.push(`planes.tzb#${t.index}`);
     }
   return urls.sort();
 }
@@ -103,7 +105,7 @@ function tileRequests(requests, base, offsets) {
   const out = [];
   for (const r of requests) {
     const rel = r.url.slice(base.length);
-    if (/_files\/|^plane_\d+\.jpg$/.test(rel)) out.push(rel);
+    if (/_files\/|^(plane_\d+|normals)\.jpg$/.test(rel)) out.push(rel);
     else if (/\.tzb$/.test(rel)) {
       const start = Number(r.range.match(/^bytes=(\d+)-/)[1]);
       out.push(rel + "#" + offsets[rel].indexOf(start) / (rel === "planes.tzb" ? offsets.stride : 1));
@@ -213,7 +215,8 @@ async function checkFolder(dir, layout, tag, { center, viewport = VIEWPORT, ligh
   // The .tzi offsets, to name each range request by its tile.
   const offsets = {};
   if (layout === "tarzoom")
-    for (let j = 0; j < info.njpegs; ++j) offsets[`plane_${j}.tzb`] = JSON.parse(fs.readFileSync(path.join(dir, `plane_${j}.tzi`))).offsets;
+    for (const n of [...Array(info.njpegs).keys()].map((j) => "plane_" + j).concat(info.normals ? ["normals"] : []))
+      offsets[`${n}.tzb`] = JSON.parse(fs.readFileSync(path.join(dir, `${n}.tzi`))).offsets;
   if (layout === "itarzoom") {
     const tzi = JSON.parse(fs.readFileSync(path.join(dir, "planes.tzi")));
     offsets["planes.tzb"] = tzi.offsets, offsets.stride = tzi.stride;
@@ -305,13 +308,13 @@ test("info.json: bad fields are refused by name", () => {
 // `ptmkit publish` of a synthetic bumpy PTM in LAYOUT (published once per run: the page in it
 // is this build's; the PTM is kept between runs).
 const publishedThisRun = new Set();
-function publish(name, w, h, layout) {
+function publish(name, w, h, layout, extra = []) {
   const dir = path.join(WORK, name);
   if (!publishedThisRun.has(name)) {
     const ptm = path.join(WORK, `bumpy-${w}x${h}.ptm`);
     if (!fs.existsSync(ptm)) execFileSync(FIXTURE, ["make", ptm, String(w), String(h), "lrgb"]);
     fs.rmSync(dir, { recursive: true, force: true });
-    execFileSync(PTMKIT, ["publish", ptm, "-o", dir, "--layout", layout, "--quiet"]);
+    execFileSync(PTMKIT, ["publish", ptm, "-o", dir, "--layout", layout, "--quiet", ...extra]);
     publishedThisRun.add(name);
   }
   return dir;
@@ -320,11 +323,13 @@ function publish(name, w, h, layout) {
 test("ptmkit publish in every layout: its own index.html from a plain server, first view's tiles, 1:1 pixels", async () => {
   for (const layout of ["deepzoom", "tarzoom", "itarzoom", "image"]) {
     const small = layout === "image";
-    const dir = publish("published-" + layout, small ? 640 : 1500, small ? 480 : 1100, layout);
+    // The itarzoom and tarzoom ones with normals (a plane more per tile, interleaved in itarzoom).
+    const dir = publish("published-" + layout, small ? 640 : 1500, small ? 480 : 1100, layout,
+                        layout.includes("tarzoom") ? ["--normals"] : []);
     assert.ok(fs.existsSync(path.join(dir, "index.html")), "publish wrote index.html");
     await checkFolder(dir, layout, "published-" + layout, {
       own: true, center: small ? undefined : [700.5, 420],
-      lights: layout === "tarzoom" ? [LIGHT, [-0.5, 0.1, 0.86]] : [LIGHT], modes: layout === "deepzoom" ? W.MODES : [] });
+      lights: layout === "tarzoom" ? [LIGHT, [-0.5, 0.1, 0.86]] : [LIGHT], modes: layout === "deepzoom" || layout === "itarzoom" ? W.MODES : [] });
   }
 });
 
