@@ -37,11 +37,18 @@ void writeBytes(std::ofstream& out, const std::vector<std::uint8_t>& b, const fs
     if (!out) throw Error("cannot write", p.string());
 }
 
-// Scale and bias of each plane: the plane's [min, max] onto bytes 0..255, so no value clips.
-void chooseQuantisation(const std::vector<const float*>& planes, std::size_t n, std::vector<float>& scale,
+// Scale and bias of each plane: the [lo, hi] mapped onto bytes 0..255 that minimises the plane's
+// written error as it shows when relit, estimated on a fixed sample of pixels: values outside are
+// clipped (squared distance), values inside cost the byte step² · (1/12 + 1) (rounding, and about
+// one level of JPEG error). Candidates trim the sorted sample at both ends by up to 1 %; pixel
+// weights are those of the relit error (an lrgb luminance plane's error shows times the colour).
+void chooseQuantisation(const WebRti& web, const std::vector<const float*>& planes, std::vector<float>& scale,
                         std::vector<float>& bias, const Exec& exec) {
+    const std::size_t n = web.pixelCount();
     scale.resize(planes.size());
     bias.resize(planes.size());
+    const std::size_t stride = std::max<std::size_t>(1, n / (1 << 18));
+    const bool lrgb = web.colourspace == WebColourspace::Lrgb;
     detail::parallelFor(std::int64_t(planes.size()), 1, exec, [&](std::int64_t p0, std::int64_t p1) {
         for (std::size_t p = std::size_t(p0); p < std::size_t(p1); ++p) {
             const float* v = planes[p];
@@ -57,9 +64,40 @@ void chooseQuantisation(const std::vector<const float*>& planes, std::size_t n, 
                     if (!std::isfinite(v[k]))
                         throw Error("plane " + std::to_string(p) + " holds a non-finite value at pixel " +
                                         std::to_string(k), {}, "planes");
-            const float s = hi > lo ? hi - lo : 1.0f;
+            std::vector<std::pair<float, float>> sample;  // (value, weight), sorted by value
+            for (std::size_t k = 0; k < n; k += stride) {
+                float w = 1;
+                if (lrgb && p >= 3) {
+                    w = 0;
+                    for (int c = 0; c < 3; ++c) w += planes[std::size_t(c)][k] * planes[std::size_t(c)][k] / 3;
+                }
+                sample.emplace_back(v[k], w);
+            }
+            std::sort(sample.begin(), sample.end());
+            double totalWeight = 0;
+            for (const auto& [x, w] : sample) totalWeight += w;
+            const std::size_t m = sample.size();
+            auto cost = [&](float a, float b) {
+                const double step = double(b - a) / 255;
+                double e = step * step * (1.0 / 12 + 1) * totalWeight;
+                for (const auto& [x, w] : sample) {
+                    const double d = x < a ? double(a - x) : x > b ? double(x - b) : 0.0;
+                    e += w * d * d;
+                }
+                return e;
+            };
+            float bestLo = lo, bestHi = hi;
+            double best = cost(lo, hi);
+            for (double q : {1e-5, 1e-4, 1e-3, 3e-3, 1e-2}) {
+                const std::size_t t = std::size_t(q * double(m));
+                if (t == 0 || 2 * t >= m) continue;
+                const float a = sample[t].first, b = sample[m - 1 - t].first;
+                if (!(b > a)) continue;
+                if (const double e = cost(a, b); e < best) best = e, bestLo = a, bestHi = b;
+            }
+            const float s = bestHi > bestLo ? bestHi - bestLo : 1.0f;
             scale[p] = s;
-            bias[p] = -lo / s;
+            bias[p] = -bestLo / s;
         }
     });
 }
@@ -253,7 +291,7 @@ void publish(const WebRti& web, const std::vector<const float*>& planes, const s
     checkDestination(dest, o);
 
     std::vector<float> scale, bias;
-    chooseQuantisation(planes, web.pixelCount(), scale, bias, exec);
+    chooseQuantisation(web, planes, scale, bias, exec);
     const int jpegs = web.jpegCount();
     const int images = jpegs + (o.normals ? 1 : 0);
     std::vector<float> normals;
