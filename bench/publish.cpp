@@ -83,18 +83,25 @@ int main(int argc, char** argv) {
     std::printf("load average before: %.2f\n", loadAverage());
     const ptm::Ptm ptm = makePtm(w, h);
 
-    // The reference's input: the finest level's three plane images as the publisher quantises
-    // them (each plane's [min, max] onto 0..255), made before timing.
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("bench-publish-" + std::to_string(::getpid()));
+    ptm::PublishOptions o;
+    o.layout = ptm::WebLayout::TarZoom;
+    o.tileSize = 256;
+    o.quality = kQuality;
+    ptm::Exec exec;
+    exec.threads = 2;
+    // The reference's input: the finest level's three plane images as the publisher quantises them
+    // (the scale and bias of a first, untimed publication), made before timing.
+    ptm::publishWebRti(ptm, dir.string(), o, exec);
+    const ptm::WebRti published = ptm::readWebRtiInfo(dir.string());
     std::vector<std::vector<std::uint8_t>> images(3, std::vector<std::uint8_t>(std::size_t(w) * h * 3));
     for (int p = 0; p < 9; ++p) {
         const float* v = ptm.plane(ptm::webPlaneSource(ptm.kind(), p));
-        const auto [lo, hi] = std::minmax_element(v, v + ptm.pixelCount());
-        const float mul = 255.0f / (*hi - *lo), base = *lo;
+        const float mul = 255.0f / published.scale[std::size_t(p)], add = published.bias[std::size_t(p)] * 255.0f + 0.5f;
         for (std::size_t k = 0; k < ptm.pixelCount(); ++k)
-            images[std::size_t(p / 3)][k * 3 + std::size_t(p % 3)] = std::uint8_t((v[k] - base) * mul + 0.5f);
+            images[std::size_t(p / 3)][k * 3 + std::size_t(p % 3)] = std::uint8_t(std::clamp(v[k] * mul + add, 0.0f, 255.0f));
     }
 
-    const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("bench-publish-" + std::to_string(::getpid()));
     double bestRef = 1e30, bestPub = 1e30, cpuRef = 0, cpuPub = 0;
     std::size_t refBytes = 0;
     for (int r = 0; r < reps; ++r) {
@@ -107,12 +114,6 @@ int main(int argc, char** argv) {
 
         t0 = Clock::now();
         c0 = cpuSeconds();
-        ptm::PublishOptions o;
-        o.layout = ptm::WebLayout::TarZoom;
-        o.tileSize = 256;
-        o.quality = kQuality;
-        ptm::Exec exec;
-        exec.threads = 2;
         ptm::publishWebRti(ptm, dir.string(), o, exec);
         bestPub = std::min(bestPub, std::chrono::duration<double>(Clock::now() - t0).count());
         cpuPub += cpuSeconds() - c0;

@@ -47,7 +47,7 @@ void chooseQuantisation(const WebRti& web, const std::vector<const float*>& plan
     const std::size_t n = web.pixelCount();
     scale.resize(planes.size());
     bias.resize(planes.size());
-    const std::size_t stride = std::max<std::size_t>(1, n / (1 << 18));
+    const std::size_t stride = std::max<std::size_t>(1, n / (1 << 16));
     const bool lrgb = web.colourspace == WebColourspace::Lrgb;
     detail::parallelFor(std::int64_t(planes.size()), 1, exec, [&](std::int64_t p0, std::int64_t p1) {
         for (std::size_t p = std::size_t(p0); p < std::size_t(p1); ++p) {
