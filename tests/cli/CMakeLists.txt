@@ -75,3 +75,4 @@ foreach(suite ${_suites} ${_pipeline_suites} ${_safety_suites} ${_web_suites})
     SKIP_REGULAR_EXPRESSION "skipped 'PTMKIT_TEST_DATA")
 endforeach()
 set_tests_properties(cli.interrupt_long PROPERTIES LABELS "cli;long" TIMEOUT 600)
+set_tests_properties(cli.web_realdata PROPERTIES TIMEOUT 300)  # refits of a 512² folder

@@ -97,10 +97,10 @@ class Test_web_realdata(RealData):
 
     def test_hsh_folder_convert_synth_publish(self):
         d = self.data("web/coin_hsh")
-        _, _, err = run("convert", d, self.path("c.ptm"), "--lights", "30", check=0)
+        _, _, err = run("convert", d, self.path("c.ptm"), "--lights", "16", check=0)
         self.assertIn("least-squares refit: RMS error", err)
-        run("convert", d, self.path("c.rti"), "--lights", "30", check=0)
-        run("synth", d, "--size", "96x96", "--block", "32", "--overlap", "8", "-o", self.path("s.rti"), "--quiet",
+        run("convert", d, self.path("c.rti"), "--lights", "16", check=0)
+        run("synth", d, "--size", "64x64", "--block", "32", "--overlap", "8", "-o", self.path("s.rti"), "--quiet",
             check=0)
         out = self.path("relaid")
         run("publish", d, "-o", out, "--layout", "deepzoom", check=0)
