@@ -82,9 +82,9 @@ int convertToHsh(const Args& args, const std::string& in, const std::string& out
     const int order = args.getInt("order", 3);
     if (order != 2 && order != 3) throw UsageError("--order: 2 or 3");
     const ptm::Reflectance source = loadReflectance(in, args);
-    ptm::Rti fit = fitHshTo(source, order, lights, args);
-    if (source.isWeb()) reportRefit(args, source, ptm::Reflectance(fit), lights);
-    ptm::writeRti(out, fit);
+    const std::vector<std::uint8_t> bytes = fitHshTo(source, order, lights, args);
+    if (source.isWeb()) reportRefit(args, source, ptm::Reflectance::decode(bytes, out), lights);
+    ptm::writeFileAtomically(out, bytes);
     return 0;
 }
 
