@@ -1,7 +1,7 @@
 #include "web/web_layout.hpp"
 
 #include <algorithm>
-#include <regex>
+#include <string_view>
 
 namespace ptm::detail {
 
@@ -37,10 +37,22 @@ std::size_t webTileCount(const std::vector<PyramidLevel>& levels) {
 }
 
 bool isWebPublicationName(const std::string& name, const std::vector<std::string>& extraNames) {
-    static const std::regex names(
-        R"(info\.json|planes\.tz[ib]|(plane_[0-9]+|normals)(\.jpg|\.dzi|\.tzi|\.tzb|_files))");
-    if (std::regex_match(name, names)) return true;
-    return std::find(extraNames.begin(), extraNames.end(), name) != extraNames.end();
+    if (name == "info.json" || name == "planes.tzi" || name == "planes.tzb") return true;
+    if (std::find(extraNames.begin(), extraNames.end(), name) != extraNames.end()) return true;
+    // plane_<N> or normals, then .jpg, .dzi, .tzi, .tzb or _files.
+    std::string_view rest(name);
+    if (rest.substr(0, 7) == "normals") {
+        rest.remove_prefix(7);
+    } else if (rest.substr(0, 6) == "plane_") {
+        rest.remove_prefix(6);
+        std::size_t digits = 0;
+        while (digits < rest.size() && rest[digits] >= '0' && rest[digits] <= '9') ++digits;
+        if (digits == 0) return false;
+        rest.remove_prefix(digits);
+    } else {
+        return false;
+    }
+    return rest == ".jpg" || rest == ".dzi" || rest == ".tzi" || rest == ".tzb" || rest == "_files";
 }
 
 }  // namespace ptm::detail
