@@ -90,7 +90,7 @@ TEST(WebRead, ModesAndNormalsOfRealFolders) {
 }
 
 TEST(WebJson, StrictGrammar) {
-    using ptm::detail::json::parse;
+    using ptm::detail::webjson::parse;
     const auto v = parse(R"( {"a": [1, -2.5e3, true, null, "x\u00e9\n"], "b": {}} )", "t");
     ASSERT_TRUE(v.isObject());
     EXPECT_EQ(v.find("a")->items.size(), 5u);

@@ -5,7 +5,7 @@
 
 #include "ptm/error.hpp"
 
-namespace ptm::detail::json {
+namespace ptm::detail::webjson {
 
 const Value* Value::find(std::string_view key) const {
     if (type != Type::Object) return nullptr;
@@ -203,4 +203,4 @@ private:
 
 Value parse(std::string_view text, const std::string& file) { return Parser(text, file).document(); }
 
-}  // namespace ptm::detail::json
+}  // namespace ptm::detail::webjson

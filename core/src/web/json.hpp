@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-namespace ptm::detail::json {
+namespace ptm::detail::webjson {
 
 struct Value {
     enum class Type { Null, Bool, Number, String, Array, Object };
@@ -32,4 +32,4 @@ struct Value {
 /// and the byte offset of the first problem.
 Value parse(std::string_view text, const std::string& file);
 
-}  // namespace ptm::detail::json
+}  // namespace ptm::detail::webjson

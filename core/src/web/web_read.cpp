@@ -60,7 +60,7 @@ int WebRti::dimensions() const noexcept {
 
 namespace {
 
-using detail::json::Value;
+using detail::webjson::Value;
 
 // The largest image the reader accepts (per side, and in pixels): beyond any published RTI,
 // and small enough that the planes' size cannot overflow.
@@ -136,7 +136,7 @@ int xmlAttribute(const std::string& text, const std::string& key, const std::str
 namespace detail {
 
 void parseWebInfo(std::string_view text, const std::string& file, WebRti& w) {
-    const Value doc = json::parse(text, file);
+    const Value doc = detail::webjson::parse(text, file);
     if (!doc.isObject()) throw Error("info.json must hold an object", file);
     w.width = integer(member(doc, "width", file), file, "width", 1, kMaxSide);
     w.height = integer(member(doc, "height", file), file, "height", 1, kMaxSide);
@@ -244,7 +244,7 @@ DziIndex parseDzi(std::string_view view, const std::string& file) {
 }
 
 TziIndex parseTzi(std::string_view text, const std::string& file, std::uint64_t size, bool interleaved, int minStride) {
-    const Value doc = json::parse(text, file);
+    const Value doc = detail::webjson::parse(text, file);
     if (!doc.isObject()) throw Error("must hold an object", file);
     TziIndex t;
     t.tileSize = integer(member(doc, "tilesize", file), file, "tilesize", 1, 1 << 14);
