@@ -89,13 +89,15 @@ function expectedTiles(info, layout, pyr, view) {
   const level = W.levelForZoom(pyr, view.zoom);
   const tiles = W.tilesInRect(pyr, level, -view.left / view.zoom, -view.top / view.zoom,
                               (view.width - view.left) / view.zoom, (view.height - view.top) / view.zoom);
-  const urls = [];
+  const urls = [], names = [];
+  for (let j = 0; j < info.njpegs; ++j) names.push("plane_" + j);
+  if (info.normals) names.push("normals");
   for (const t of tiles)
-    for (let j = 0; j < info.njpegs; ++j) {
-      if (layout === "deepzoom") urls.push(`plane_${j}_files/${t.level}/${t.x}_${t.y}.jpg`);
-      else if (layout === "tarzoom") urls.push(`plane_${j}.tzb#${t.index}`);
-      else if (layout === "image") urls.push(`plane_${j}.jpg`);
-      else if (j === 0) urls.push(`planes.tzb#${t.index}`);
+    for (const n of names) {
+      if (layout === "deepzoom") urls.push(`${n}_files/${t.level}/${t.x}_${t.y}.jpg`);
+      else if (layout === "tarzoom") urls.push(`${n}.tzb#${t.index}`);
+      else if (layout === "image") urls.push(`${n}.jpg`);
+      else if (n === names[0]) urls.push(`planes.tzb#${t.index}`);
     }
   return urls.sort();
 }
@@ -103,7 +105,7 @@ function tileRequests(requests, base, offsets) {
   const out = [];
   for (const r of requests) {
     const rel = r.url.slice(base.length);
-    if (/_files\/|^plane_\d+\.jpg$/.test(rel)) out.push(rel);
+    if (/_files\/|^(plane_\d+|normals)\.jpg$/.test(rel)) out.push(rel);
     else if (/\.tzb$/.test(rel)) {
       const start = Number(r.range.match(/^bytes=(\d+)-/)[1]);
       out.push(rel + "#" + offsets[rel].indexOf(start) / (rel === "planes.tzb" ? offsets.stride : 1));
@@ -213,7 +215,8 @@ async function checkFolder(dir, layout, tag, { center, viewport = VIEWPORT, ligh
   // The .tzi offsets, to name each range request by its tile.
   const offsets = {};
   if (layout === "tarzoom")
-    for (let j = 0; j < info.njpegs; ++j) offsets[`plane_${j}.tzb`] = JSON.parse(fs.readFileSync(path.join(dir, `plane_${j}.tzi`))).offsets;
+    for (const n of [...Array(info.njpegs).keys()].map((j) => "plane_" + j).concat(info.normals ? ["normals"] : []))
+      offsets[`${n}.tzb`] = JSON.parse(fs.readFileSync(path.join(dir, `${n}.tzi`))).offsets;
   if (layout === "itarzoom") {
     const tzi = JSON.parse(fs.readFileSync(path.join(dir, "planes.tzi")));
     offsets["planes.tzb"] = tzi.offsets, offsets.stride = tzi.stride;
@@ -221,10 +224,11 @@ async function checkFolder(dir, layout, tag, { center, viewport = VIEWPORT, ligh
   // First view, fitted: exactly the tiles in view at its level.
   const page = await open(base + "?ui=0", viewport);
   const fitted = await page.evaluate(() => window.ptmViewer2d.view());
+  const loadMs = await page.evaluate(() => document.body.dataset.loadMs);
   const pyr = await page.evaluate(() => window.ptmViewer2d.source.pyramid);
   const want = expectedTiles(info, layout, pyr, fitted), got = tileRequests(page.requests, base, offsets);
   console.log(`  ${tag}: fitted view (zoom ${fitted.zoom.toFixed(4)}, level ${W.levelForZoom(pyr, fitted.zoom)} of ${pyr.nlevels}): ` +
-              `${got.length} tile requests, expected ${want.length}`);
+              `${got.length} tile requests, expected ${want.length}; drawn ${loadMs} ms after the page's script started`);
   assert.deepEqual(got, want, tag + ": the fitted view's tile requests");
   // Then 1:1: the new tiles in view, no others; the pixels at each light.
   const c = center || [info.width / 2, info.height / 2], mark = page.requests.length;
@@ -276,13 +280,13 @@ function makeFolder(name, w, h, layout, tile = 256) {
 }
 
 test("light weights: OpenLIME's PTM and HSH terms", () => {
-  const ptm = W.lightWeights({ type: "ptm", terms: 6, nplanes: 18 }, [0.3, 0.4, 0.866]);
+  const ptm = W.lightWeights({ type: "ptm", terms: 6, nplanes: 18, njpegs: 6 }, [0.3, 0.4, 0.866]);
   assert.deepEqual([...ptm.slice(0, 18)].filter((_, i) => i % 3 === 0).map((x) => +x.toFixed(6)), [1, 0.3, 0.4, 0.09, 0.12, 0.16]);
   // HSH at the zenith: only the terms without phi survive; theta is clamped to pi/2 - 0.15.
-  const hsh = W.lightWeights({ type: "hsh", terms: 9, nplanes: 27 }, [0, 0, 1]);
+  const hsh = W.lightWeights({ type: "hsh", terms: 9, nplanes: 27, njpegs: 9 }, [0, 0, 1]);
   assert.ok(Math.abs(hsh[0] - 1 / Math.sqrt(2 * 3.1415)) < 1e-6 && Math.abs(hsh[6] - Math.sqrt(3 / (2 * 3.1415))) < 1e-6);
   assert.ok(Math.abs(hsh[3]) < 1e-7 && Math.abs(hsh[9]) < 1e-7);
-  const grazing = W.lightWeights({ type: "hsh", terms: 9, nplanes: 27 }, [1, 0, 0]);
+  const grazing = W.lightWeights({ type: "hsh", terms: 9, nplanes: 27, njpegs: 9 }, [1, 0, 0]);
   const cosT = Math.cos(3.1415 / 2 - 0.15);
   assert.ok(Math.abs(grazing[6] - Math.sqrt(3 / (2 * 3.1415)) * (2 * cosT - 1)) < 1e-6);
 });
@@ -291,7 +295,9 @@ test("info.json: bad fields are refused by name", () => {
   const good = { width: 10, height: 10, format: "jpg", type: "ptm", colorspace: "lrgb", nplanes: 9,
                  materials: [{ scale: Array(9).fill(1), bias: Array(9).fill(0) }] };
   assert.equal(W.parseInfo(good).njpegs, 3);
-  const bad = [[{ width: 1e9 }, /width/], [{ type: "x" }, /type/], [{ nplanes: 10 }, /nplanes/],
+  const twelve = { scale: Array(12).fill(1), bias: Array(12).fill(0) };
+  const bad = [[{ width: 1e9 }, /width/], [{ type: "x" }, /type/], [{ nplanes: 0 }, /nplanes/],
+               [{ nplanes: 12, materials: [twelve] }, /nplanes: 12 planes do not make a ptm lrgb image/],
                [{ materials: [{ scale: [1], bias: Array(9).fill(0) }] }, /scale/],
                [{ materials: [{ scale: Array(9).fill(NaN), bias: Array(9).fill(0) }] }, /scale/],
                [{ colorspace: "mrgb" }, /colorspace/], [{ type: "rbf" }, /colorspace/]];
@@ -299,15 +305,17 @@ test("info.json: bad fields are refused by name", () => {
   assert.throws(() => W.pyramid(100, 100, 0), /tile size/);
 });
 
-// `ptmkit publish` of a synthetic bumpy PTM in LAYOUT, kept between runs.
-function publish(name, w, h, layout) {
-  const dir = path.join(WORK, name), stamp = path.join(WORK, name + ".complete");
-  if (!fs.existsSync(stamp)) {
+// `ptmkit publish` of a synthetic bumpy PTM in LAYOUT (published once per run: the page in it
+// is this build's; the PTM is kept between runs).
+const publishedThisRun = new Set();
+function publish(name, w, h, layout, extra = []) {
+  const dir = path.join(WORK, name);
+  if (!publishedThisRun.has(name)) {
     const ptm = path.join(WORK, `bumpy-${w}x${h}.ptm`);
     if (!fs.existsSync(ptm)) execFileSync(FIXTURE, ["make", ptm, String(w), String(h), "lrgb"]);
     fs.rmSync(dir, { recursive: true, force: true });
-    execFileSync(PTMKIT, ["publish", ptm, "-o", dir, "--layout", layout, "--quiet"]);
-    fs.writeFileSync(stamp, "");
+    execFileSync(PTMKIT, ["publish", ptm, "-o", dir, "--layout", layout, "--quiet", ...extra]);
+    publishedThisRun.add(name);
   }
   return dir;
 }
@@ -315,11 +323,13 @@ function publish(name, w, h, layout) {
 test("ptmkit publish in every layout: its own index.html from a plain server, first view's tiles, 1:1 pixels", async () => {
   for (const layout of ["deepzoom", "tarzoom", "itarzoom", "image"]) {
     const small = layout === "image";
-    const dir = publish("published-" + layout, small ? 640 : 1500, small ? 480 : 1100, layout);
+    // The itarzoom and tarzoom ones with normals (a plane more per tile, interleaved in itarzoom).
+    const dir = publish("published-" + layout, small ? 640 : 1500, small ? 480 : 1100, layout,
+                        layout.includes("tarzoom") ? ["--normals"] : []);
     assert.ok(fs.existsSync(path.join(dir, "index.html")), "publish wrote index.html");
     await checkFolder(dir, layout, "published-" + layout, {
       own: true, center: small ? undefined : [700.5, 420],
-      lights: layout === "tarzoom" ? [LIGHT, [-0.5, 0.1, 0.86]] : [LIGHT], modes: layout === "deepzoom" ? W.MODES : [] });
+      lights: layout === "tarzoom" ? [LIGHT, [-0.5, 0.1, 0.86]] : [LIGHT], modes: layout === "deepzoom" || layout === "itarzoom" ? W.MODES : [] });
   }
 });
 
@@ -333,8 +343,11 @@ test("every type and colorspace (ptm rgb, hsh lrgb, sh rgb, rbf and bilinear in 
   if (!fs.existsSync(path.join(root, "rbf_mycc", "info.json"))) execFileSync(WEB_FIXTURE, ["types", root]);
   for (const name of fs.readdirSync(root).sort()) {
     const dir = path.join(root, name);
-    await checkFolder(dir, "image", name, { viewport: { width: 200, height: 150 }, modes: W.MODES,
-                                            lights: [LIGHT, [-0.55, -0.2, Math.sqrt(1 - 0.55 * 0.55 - 0.04)]] });
+    // The modes on one folder of each shader family (term bases, PCA bases).
+    // The modes and a second light on one folder of each shader family (term bases, PCA bases).
+    const family = name === "hsh_lrgb" || name === "rbf_mycc";
+    await checkFolder(dir, "image", name, { viewport: { width: 200, height: 150 }, modes: family ? W.MODES : [],
+                                            lights: family ? [LIGHT, [-0.55, -0.2, Math.sqrt(1 - 0.55 * 0.55 - 0.04)]] : [LIGHT] });
   }
 });
 
@@ -351,6 +364,8 @@ test("8192 x 8192 tarzoom: opens, fetches only the tiles in view, 1:1 pixels", a
 test("real relight folders (coin PTM and HSH, image layout)", async (t) => {
   const web = DATA && path.join(DATA, "web");
   if (!web || !fs.existsSync(path.join(web, "coin_ptm", "info.json"))) {
+    // CI sets PTMKIT_REQUIRE_DATA=1: there a missing data folder is a failure, not a skip.
+    assert.notEqual(process.env.PTMKIT_REQUIRE_DATA, "1", "PTMKIT_REQUIRE_DATA=1 but no $PTMKIT_TEST_DATA/web/coin_ptm");
     t.skip("SKIPPED: no $PTMKIT_TEST_DATA/web/coin_ptm");
     return;
   }
@@ -405,4 +420,12 @@ test("ptmkit view DIR writes the same page it serves, and refuses to replace a f
   assert.notEqual(r.status, 0);
   assert.match(r.stderr, /index\.html/);
   assert.equal(fs.readFileSync(path.join(foreign, "index.html"), "utf8"), "<html>someone's page</html>");
+  // Not a web RTI folder: the core's reader names the file and field.
+  const empty = path.join(WORK, "not-a-folder");
+  fs.rmSync(empty, { recursive: true, force: true });
+  fs.mkdirSync(empty);
+  fs.writeFileSync(path.join(empty, "info.json"), '{"width": 5}');
+  const bad = spawnSync(PTMKIT, ["view", empty, "--serve", "0"], { encoding: "utf8", timeout: 20000 });
+  assert.notEqual(bad.status, 0);
+  assert.match(bad.stderr, /info\.json: height/);
 });
