@@ -21,7 +21,7 @@ int exifOrientation(const std::uint8_t* d, std::size_t n) {
     const bool le = t[0] == 'I' && t[1] == 'I';
     if (!le && !(t[0] == 'M' && t[1] == 'M')) return 1;
     const std::uint32_t ifd = readU(t + 4, 4, le);
-    if (ifd + 2 > tn) return 1;
+    if (std::size_t(ifd) + 2 > tn) return 1;  // in size_t: an offset near 2^32 must not wrap
     const std::uint32_t count = readU(t + ifd, 2, le);
     for (std::uint32_t i = 0; i < count; ++i) {
         const std::size_t e = ifd + 2 + std::size_t(i) * 12;

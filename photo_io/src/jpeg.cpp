@@ -1,5 +1,7 @@
 // JPEG photos through libjpeg: RGB or gray, EXIF orientation applied, data warnings are errors.
 #include <algorithm>
+#include <climits>
+#include <cstdint>
 #include <csetjmp>
 #include <cstddef>
 #include <cstdio>  // before jpeglib.h, which uses size_t and FILE
@@ -74,58 +76,85 @@ struct FileSource {
     }
 };
 
+// libjpeg's decompressor, destroyed however the reader's constructor or life ends.
+struct JpegDecompress {
+    jpeg_decompress_struct cinfo{};
+    bool created = false;
+    JpegDecompress() = default;
+    JpegDecompress(const JpegDecompress&) = delete;
+    JpegDecompress& operator=(const JpegDecompress&) = delete;
+    ~JpegDecompress() {
+        if (created) jpeg_destroy_decompress(&cinfo);
+    }
+};
+
+// The memory libjpeg may take for a multi-scan (progressive) picture's coefficients, which it
+// holds whole before the first row: a bound scaled by the file, so a tiny file cannot ask for
+// gigabytes (a photo's coefficients rarely take more than ~20 times its compressed bytes).
+std::uint64_t jpegMemoryLimit(std::uint64_t fileBytes) { return (std::uint64_t(256) << 20) + 64 * fileBytes; }
+
 class JpegReader : public ImageReader {
 public:
-    explicit JpegReader(const std::string& path) : file_(openFile(path)), source_(std::make_unique<FileSource>(file_.get())) {
+    explicit JpegReader(Input in) : in_(std::move(in)), source_(std::make_unique<FileSource>(in_.file.get())) {
+        const std::string& path = in_.path;
         path_ = path;
-        cinfo_.err = jpeg_std_error(&err_.mgr);
+        jpeg_decompress_struct& cinfo = state_.cinfo;
+        cinfo.err = jpeg_std_error(&err_.mgr);
         err_.mgr.error_exit = jpegErrorExit;
         err_.mgr.emit_message = jpegMessage;
-        jpeg_create_decompress(&cinfo_);
         if (setjmp(err_.jump)) fail();
-        cinfo_.src = &source_->pub;
-        jpeg_save_markers(&cinfo_, JPEG_APP0 + 1, 0xffff);
-        jpeg_read_header(&cinfo_, TRUE);
-        for (auto* m = cinfo_.marker_list; m; m = m->next)
+        jpeg_create_decompress(&cinfo);
+        state_.created = true;
+        cinfo.mem->max_memory_to_use = long(std::min<std::uint64_t>(jpegMemoryLimit(in_.size), std::uint64_t(LONG_MAX)));
+        cinfo.src = &source_->pub;
+        jpeg_save_markers(&cinfo, JPEG_APP0 + 1, 0xffff);
+        jpeg_read_header(&cinfo, TRUE);
+        for (auto* m = cinfo.marker_list; m; m = m->next)
             if (m->marker == JPEG_APP0 + 1) orientation_ = std::max(orientation_, exifOrientation(m->data, m->data_length));
-        if (cinfo_.jpeg_color_space == JCS_CMYK || cinfo_.jpeg_color_space == JCS_YCCK)
+        if (cinfo.jpeg_color_space == JCS_CMYK || cinfo.jpeg_color_space == JCS_YCCK)
             throw ptm::Error("CMYK JPEG photos are not supported", path);
-        cinfo_.out_color_space = cinfo_.num_components == 1 ? JCS_GRAYSCALE : JCS_RGB;
+        cinfo.out_color_space = cinfo.num_components == 1 ? JCS_GRAYSCALE : JCS_RGB;
         // The accurate integer IDCT and libjpeg's default (fancy) upsampling: the samples djpeg
         // gives, whatever the library's speed defaults.
-        cinfo_.dct_method = JDCT_ISLOW;
-        jpeg_start_decompress(&cinfo_);
-        width_ = int(cinfo_.output_width), height_ = int(cinfo_.output_height), channels_ = cinfo_.output_components;
+        cinfo.dct_method = JDCT_ISLOW;
+        jpeg_start_decompress(&cinfo);
+        width_ = int(cinfo.output_width), height_ = int(cinfo.output_height), channels_ = cinfo.output_components;
     }
-    ~JpegReader() override { jpeg_destroy_decompress(&cinfo_); }
     int orientation() const { return orientation_; }
     void readRows(void* dst, int rows) override {
-        if (rows < 0 || int(cinfo_.output_scanline) + rows > height_) throw ptm::Error("read past the last row", path_);
+        if (rows < 0 || int(state_.cinfo.output_scanline) + rows > height_) throw ptm::Error("read past the last row", path_);
         if (setjmp(err_.jump)) fail();
         auto* p = static_cast<JSAMPLE*>(dst);
         for (int r = 0; r < rows;) {
             JSAMPROW row[4];
             const int n = std::min(4, rows - r);
             for (int k = 0; k < n; ++k) row[k] = p + std::size_t(r + k) * rowBytes();
-            r += int(jpeg_read_scanlines(&cinfo_, row, JDIMENSION(n)));
+            r += int(jpeg_read_scanlines(&state_.cinfo, row, JDIMENSION(n)));
         }
         // Up to the end marker, so damage after the last row's data is reported as well.
-        if (int(cinfo_.output_scanline) == height_) jpeg_finish_decompress(&cinfo_);
+        if (int(state_.cinfo.output_scanline) == height_) jpeg_finish_decompress(&state_.cinfo);
     }
 
 private:
-    [[noreturn]] void fail() { throw ptm::Error(std::string("corrupt JPEG: ") + err_.message, path_); }
-    File file_;
+    [[noreturn]] void fail() {
+        if (err_.mgr.msg_code == JERR_NO_BACKING_STORE)  // jpegMemoryLimit reached
+            throw ptm::Error("corrupt JPEG: a " + std::to_string(state_.cinfo.image_width) + " x " +
+                                 std::to_string(state_.cinfo.image_height) + " multi-scan picture needs more memory than its " +
+                                 std::to_string(in_.size) + " bytes justify",
+                             path_);
+        throw ptm::Error(std::string("corrupt JPEG: ") + err_.message, path_);
+    }
+    Input in_;
     std::unique_ptr<FileSource> source_;
-    jpeg_decompress_struct cinfo_{};
     JpegError err_{};
+    JpegDecompress state_;  // after err_ and source_, which it uses until destroyed
     int orientation_ = 1;
 };
 
 }  // namespace
 
-std::unique_ptr<ImageReader> openJpeg(const std::string& path) {
-    auto r = std::make_unique<JpegReader>(path);
+std::unique_ptr<ImageReader> openJpeg(Input in) {
+    auto r = std::make_unique<JpegReader>(std::move(in));
     const int o = r->orientation();
     if (o > 1) return wholeImage(std::move(r), o);  // rotation needs the whole picture
     return r;

@@ -9,12 +9,13 @@
 
 #include "codecs.hpp"
 #include "ptm/error.hpp"
-#include "ptm/format.hpp"
 
 namespace ptm::photo_io::detail {
 
-std::unique_ptr<ImageReader> openPfm(const std::string& path) {
-    const std::vector<std::uint8_t> file = ptm::readFileBytes(path);
+std::unique_ptr<ImageReader> openPfm(Input in) {
+    const std::string& path = in.path;
+    std::vector<std::uint8_t> file(std::size_t(in.size));  // the input's own size: what it holds
+    if (std::fread(file.data(), 1, file.size(), in.file.get()) != file.size()) throw ptm::Error("cannot read the PFM file", path);
     std::size_t pos = 0;
     auto token = [&]() {
         while (pos < file.size() && std::isspace(file[pos])) ++pos;

@@ -8,13 +8,19 @@
 #ifdef PTMKIT_HAVE_TIFF
 #include <tiffio.h>
 #endif
+#include <malloc.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <iterator>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -351,3 +357,307 @@ TEST(PhotoIo, FolderListsPhotosInNaturalOrderWithoutMasks) {
     EXPECT_EQ(names, (std::vector<std::string>{"s.1.tif", "s.2.JPG", "s.10.png"}));
     EXPECT_THROW(ptm::photo_io::listPhotos((dir / "none").string()), ptm::Error);
 }
+
+// ---- Bad input: the EXIF offset overflow, leaks on refusal, memory bounded by the file (issue #25).
+namespace {
+
+// What a forked child did: the ptm::Error message it caught (or why it has none) and its peak
+// resident memory. The child measures one open alone, whatever earlier tests left in this process.
+struct ChildRun {
+    std::string message;
+    bool threw = false, crashed = false;
+    long peakKb = 0;
+};
+ChildRun inChild(const std::function<void()>& f, rlim_t addressLimit = 0) {
+    int fds[2];
+    if (pipe(fds) != 0) return {"pipe failed", false, true, 0};
+    const pid_t pid = fork();
+    if (pid == 0) {
+        close(fds[0]);
+        if (addressLimit) {
+            const rlimit lim{addressLimit, addressLimit};
+            setrlimit(RLIMIT_AS, &lim);
+        }
+        int code = 2;
+        std::string msg = "no error";
+        try {
+            f();
+        } catch (const ptm::Error& e) {
+            msg = e.what(), code = 0;
+        } catch (const std::exception& e) {
+            msg = std::string("not a ptm::Error: ") + e.what(), code = 3;
+        }
+        if (write(fds[1], msg.data(), msg.size()) < 0) code = 4;
+        _exit(code);
+    }
+    close(fds[1]);
+    ChildRun run;
+    char buf[512];
+    for (ssize_t n; (n = read(fds[0], buf, sizeof buf)) > 0;) run.message.append(buf, std::size_t(n));
+    close(fds[0]);
+    int status = 0;
+    rusage usage{};
+    wait4(pid, &status, 0, &usage);
+    run.crashed = !WIFEXITED(status);
+    run.threw = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    run.peakKb = usage.ru_maxrss;
+    return run;
+}
+
+// A file declaring a huge picture is refused with an error naming it, taking little more memory
+// than a child that does nothing (before the fix: gigabytes, zero-filled before the first row).
+void expectRefusedCheaply(const fs::path& p, const std::string& expected) {
+    const ChildRun idle = inChild([] { throw ptm::Error("idle"); });
+    const ChildRun run = inChild([&] { loadImage(p.string()); });
+    ASSERT_FALSE(run.crashed) << p;
+    EXPECT_TRUE(run.threw) << p << ": " << run.message;
+    EXPECT_NE(run.message.find(p.filename().string()), std::string::npos) << run.message;
+    EXPECT_NE(run.message.find(expected), std::string::npos) << run.message;
+    EXPECT_LT(run.peakKb - idle.peakKb, 64 * 1024) << p << ": peak " << run.peakKb << " KB, idle child " << idle.peakKb << " KB";
+}
+
+void putU32(std::vector<std::uint8_t>& v, std::size_t at, std::uint32_t x) {
+    for (int i = 0; i < 4; ++i) v[at + std::size_t(i)] = std::uint8_t(x >> (24 - 8 * i));
+}
+// A PNG chunk (length, type, data, CRC) appended to v.
+void pngChunk(std::vector<std::uint8_t>& v, const char* type, const std::vector<std::uint8_t>& data) {
+    std::vector<std::uint8_t> c(8 + data.size() + 4);
+    putU32(c, 0, std::uint32_t(data.size()));
+    std::memcpy(c.data() + 4, type, 4);
+    std::copy(data.begin(), data.end(), c.begin() + 8);
+    putU32(c, 8 + data.size(), std::uint32_t(crc32(0, c.data() + 4, uInt(4 + data.size()))));
+    v.insert(v.end(), c.begin(), c.end());
+}
+// Signature, IHDR and a one-byte IDAT: a picture of w × h declared, its data missing.
+std::vector<std::uint8_t> pngHeaderOnly(std::uint32_t w, std::uint32_t h, int colourType, int interlace) {
+    std::vector<std::uint8_t> v = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    std::vector<std::uint8_t> ihdr(13);
+    putU32(ihdr, 0, w), putU32(ihdr, 4, h);
+    ihdr[8] = 8, ihdr[9] = std::uint8_t(colourType), ihdr[12] = std::uint8_t(interlace);
+    pngChunk(v, "IHDR", ihdr);
+    pngChunk(v, "IDAT", {0x78});
+    return v;
+}
+
+// SOF dimensions of an encoded JPEG replaced: its data then ends long before the picture does.
+std::vector<std::uint8_t> withJpegSize(std::vector<std::uint8_t> jpeg, std::uint16_t w, std::uint16_t h) {
+    for (std::size_t i = 2; i + 9 < jpeg.size(); ++i)
+        if (jpeg[i] == 0xFF && (jpeg[i + 1] == 0xC0 || jpeg[i + 1] == 0xC2)) {
+            jpeg[i + 5] = std::uint8_t(h >> 8), jpeg[i + 6] = std::uint8_t(h);
+            jpeg[i + 7] = std::uint8_t(w >> 8), jpeg[i + 8] = std::uint8_t(w);
+            return jpeg;
+        }
+    ADD_FAILURE() << "no SOF marker";
+    return jpeg;
+}
+
+std::vector<std::uint8_t> progressiveJpeg(int w, int h) {
+    unsigned char* buffer = nullptr;
+    unsigned long size = 0;
+    jpeg_compress_struct c{};
+    jpeg_error_mgr err{};
+    c.err = jpeg_std_error(&err);
+    jpeg_create_compress(&c);
+    jpeg_mem_dest(&c, &buffer, &size);
+    c.image_width = JDIMENSION(w), c.image_height = JDIMENSION(h), c.input_components = 3, c.in_color_space = JCS_RGB;
+    jpeg_set_defaults(&c);
+    jpeg_simple_progression(&c);
+    jpeg_start_compress(&c, TRUE);
+    std::vector<JSAMPLE> row(std::size_t(w) * 3, 90);
+    for (int y = 0; y < h; ++y) {
+        JSAMPROW r = row.data();
+        jpeg_write_scanlines(&c, &r, 1);
+    }
+    jpeg_finish_compress(&c);
+    jpeg_destroy_compress(&c);
+    std::vector<std::uint8_t> out(buffer, buffer + size);
+    std::free(buffer);
+    return out;
+}
+
+// Bytes the allocator holds now (0 where it cannot say, as under ASan).
+std::size_t heapInUse() {
+#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
+    return mallinfo2().uordblks;
+#else
+    return 0;
+#endif
+}
+std::size_t openFileDescriptors() {
+    return std::size_t(std::distance(fs::directory_iterator("/proc/self/fd"), fs::directory_iterator()));
+}
+
+}  // namespace
+
+TEST(PhotoIoBadInput, ExifIfdOffsetNearTwoToThe32IsIgnored) {
+    // The IFD0 offset 0xFFFFFFFE passed the old 32-bit bound check (ifd + 2 wrapped to 0) and
+    // read 4 GB past the payload: a 663-byte JPEG crashed `fit` and `lights`.
+    for (const std::uint32_t ifd : {0xFFFFFFFEu, 0xFFFFFFFFu, 0xFFFFFFF0u}) {
+        std::vector<std::uint8_t> e = exifPayload(6);
+        for (int i = 0; i < 4; ++i) e[10 + std::size_t(i)] = std::uint8_t(ifd >> (8 * i));
+        EXPECT_EQ(ptm::photo_io::exifOrientation(e.data(), e.size()), 1) << ifd;
+        const fs::path p = tempDir() / "exif_overflow.jpg";
+        writeBytes(p, "", encodeJpeg(8, 8, 1, std::vector<std::uint8_t>(64, 128), e));
+        const auto im = loadImage(p.string());
+        EXPECT_EQ(im.width, 8);
+    }
+}
+
+TEST(PhotoIoBadInput, RefusedPhotosLeakNothing) {
+    // Each reader's constructor refuses these after the codec library's state exists; the state
+    // (and the TIFF's file) used to be left behind: 8.7 MB per refused TIFF.
+    const std::vector<std::uint8_t> jpeg = encodeJpeg(8, 8, 1, std::vector<std::uint8_t>(64, 1));
+    std::vector<std::uint8_t> badIhdr = pngHeaderOnly(8, 8, 2, 0);
+    badIhdr[8 + 8 + 12] ^= 0x01;  // the IHDR CRC
+    std::vector<std::pair<fs::path, std::vector<std::uint8_t>>> files = {
+        {tempDir() / "refused.png", badIhdr},
+        {tempDir() / "refused.jpg", std::vector<std::uint8_t>(jpeg.begin(), jpeg.begin() + 40)},
+    };
+#ifdef PTMKIT_HAVE_TIFF
+    {
+        const fs::path p = tempDir() / "refused.tif";
+        TIFF* t = TIFFOpen(p.c_str(), "w");
+        ASSERT_TRUE(t);
+        TIFFSetField(t, TIFFTAG_IMAGEWIDTH, 8);
+        TIFFSetField(t, TIFFTAG_IMAGELENGTH, 1);
+        TIFFSetField(t, TIFFTAG_BITSPERSAMPLE, 1);  // refused: 1-bit samples
+        TIFFSetField(t, TIFFTAG_SAMPLESPERPIXEL, 1);
+        TIFFSetField(t, TIFFTAG_PHOTOMETRIC, PHOTOMETRIC_MINISBLACK);
+        std::uint8_t row = 0x55;
+        TIFFWriteScanline(t, &row, 0, 0);
+        TIFFClose(t);
+        std::ifstream f(p, std::ios::binary);
+        files.emplace_back(p, std::vector<std::uint8_t>(std::istreambuf_iterator<char>(f), {}));
+    }
+#endif
+    for (const auto& [p, bytes] : files) {
+        writeBytes(p, "", bytes);
+        ASSERT_NE(loadError(p), "") << p;
+        const std::size_t heap = heapInUse(), fds = openFileDescriptors();
+        for (int i = 0; i < 200; ++i) {
+            EXPECT_NE(loadError(p).find(p.filename().string()), std::string::npos) << p;
+            EXPECT_THROW(ptm::photo_io::openImageBytes(bytes, p.filename().string()), ptm::Error);
+        }
+        EXPECT_EQ(openFileDescriptors(), fds) << p;
+        // A few KB of slack for the allocator's own bookkeeping; a leak is 400 library states.
+        EXPECT_LT(heapInUse(), heap + 64 * 1024) << p;
+    }
+}
+
+TEST(PhotoIoBadInput, TinyPngDeclaringAHugePictureIsRefusedCheaply) {
+    // 4096 × 527106 interlaced RGB in 58 bytes: the whole picture (6.5 GB) was allocated first.
+    const fs::path p = tempDir() / "huge_interlaced.png";
+    writeBytes(p, "", pngHeaderOnly(4096, 527106, 2, 1));
+    expectRefusedCheaply(p, "cannot be held");
+    const fs::path q = tempDir() / "huge_plain.png";
+    writeBytes(q, "", pngHeaderOnly(20000, 20000, 0, 0));
+    expectRefusedCheaply(q, "cannot be held");
+}
+
+TEST(PhotoIoBadInput, TinyJpegDeclaringAHugeRotatedPictureIsRefusedCheaply) {
+    // 20000² with an EXIF rotation: the rotated whole was allocated (1.2 GB) before the first row.
+    const fs::path p = tempDir() / "huge_rotated.jpg";
+    writeBytes(p, "", withJpegSize(encodeJpeg(16, 16, 3, std::vector<std::uint8_t>(16 * 16 * 3, 7), exifPayload(6)), 20000, 20000));
+    expectRefusedCheaply(p, "corrupt JPEG");
+    // Progressive: libjpeg holds every coefficient (2.4 GB here) before the first row.
+    const fs::path q = tempDir() / "huge_progressive.jpg";
+    writeBytes(q, "", withJpegSize(progressiveJpeg(16, 16), 20000, 20000));
+    expectRefusedCheaply(q, "corrupt JPEG");
+}
+
+#ifdef PTMKIT_HAVE_TIFF
+TEST(PhotoIoBadInput, TinyTiffDeclaringAHugeOrientedPictureIsRefusedCheaply) {
+    const fs::path p = tempDir() / "huge_oriented.tif";
+    TIFF* t = TIFFOpen(p.c_str(), "w");
+    ASSERT_TRUE(t);
+    TIFFSetField(t, TIFFTAG_IMAGEWIDTH, 20000);
+    TIFFSetField(t, TIFFTAG_IMAGELENGTH, 20000);
+    TIFFSetField(t, TIFFTAG_BITSPERSAMPLE, 8);
+    TIFFSetField(t, TIFFTAG_SAMPLESPERPIXEL, 3);
+    TIFFSetField(t, TIFFTAG_PHOTOMETRIC, PHOTOMETRIC_RGB);
+    TIFFSetField(t, TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG);
+    TIFFSetField(t, TIFFTAG_ROWSPERSTRIP, 20000);
+    TIFFSetField(t, TIFFTAG_ORIENTATION, ORIENTATION_RIGHTTOP);
+    std::vector<std::uint8_t> row(20000 * 3, 5);
+    TIFFWriteScanline(t, row.data(), 0, 0);  // one row of 20000 written
+    TIFFClose(t);
+    ASSERT_LT(fs::file_size(p), 100000u);
+    expectRefusedCheaply(p, "corrupt TIFF");
+}
+#endif
+
+TEST(PhotoIoBadInput, PnmAndPfmHeadersAreCheckedAgainstTheFile) {
+    // `ptmkit lights` allocated a whole 20000² PPM from this 19-byte header.
+    const fs::path p = tempDir() / "huge.ppm";
+    writeBytes(p, "P6 20000 20000 255\n", {});
+    expectRefusedCheaply(p, "truncated PNM data");
+    const fs::path q = tempDir() / "huge.pfm";
+    writeBytes(q, "PF\n20000 20000\n-1.0\n", {});
+    expectRefusedCheaply(q, "truncated PFM data");
+}
+
+TEST(PhotoIoBadInput, FromMemoryAsFromAFile) {
+    const std::vector<std::uint8_t> rgb = {10, 20, 30, 40, 50, 60};
+    const auto r = ptm::photo_io::openImageBytes(encodePng(2, 1, rgb), "mem.png");
+    std::vector<std::uint8_t> row(6);
+    r->readRows(row.data(), 1);
+    EXPECT_EQ(row, rgb);
+    const auto j = ptm::photo_io::openImageBytes(encodeJpeg(8, 8, 1, std::vector<std::uint8_t>(64, 128)), "mem.JPG");
+    EXPECT_EQ(j->width(), 8);
+    EXPECT_THROW(ptm::photo_io::openImageBytes({}, "empty.png"), ptm::Error);
+    EXPECT_THROW(ptm::photo_io::openImageBytes({1, 2, 3}, "x.jpg"), ptm::Error);
+}
+
+TEST(PhotoIoBadInput, PaletteWithTransparencyIsReadWithoutItsAlpha) {
+    const fs::path p = tempDir() / "palette_trns.png";
+    std::FILE* f = std::fopen(p.c_str(), "wb");
+    ASSERT_TRUE(f);
+    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+    png_infop info = png_create_info_struct(png);
+    png_init_io(png, f);
+    png_set_IHDR(png, info, 2, 1, 8, PNG_COLOR_TYPE_PALETTE, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    png_color palette[2] = {{200, 100, 50}, {1, 2, 3}};
+    png_set_PLTE(png, info, palette, 2);
+    png_byte alpha[2] = {0, 128};
+    png_set_tRNS(png, info, alpha, 2, nullptr);
+    png_write_info(png, info);
+    png_byte indices[2] = {1, 0};
+    png_write_row(png, indices);
+    png_write_end(png, info);
+    png_destroy_write_struct(&png, &info);
+    std::fclose(f);
+    const auto im = loadImage(p.string());
+    EXPECT_EQ(im.channels, 3);
+    EXPECT_EQ(im.bytes, (std::vector<std::uint8_t>{1, 2, 3, 200, 100, 50}));
+}
+
+#if !defined(__SANITIZE_ADDRESS__)
+TEST(PhotoIoBadInput, AnHonestPictureTooLargeForMemoryNamesTheFile) {
+    // 8000² gray (64 MB decoded, a 64 KB file) read where only 32 MB more can be mapped.
+    const fs::path p = tempDir() / "large_honest.png";
+    {
+        std::FILE* f = std::fopen(p.c_str(), "wb");
+        ASSERT_TRUE(f);
+        png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+        png_infop info = png_create_info_struct(png);
+        png_init_io(png, f);
+        png_set_compression_level(png, 1);
+        png_set_filter(png, 0, PNG_FILTER_NONE);
+        png_set_IHDR(png, info, 8000, 8000, 8, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+        png_write_info(png, info);
+        std::vector<png_byte> row(8000, 0);
+        for (int y = 0; y < 8000; ++y) png_write_row(png, row.data());
+        png_write_end(png, info);
+        png_destroy_write_struct(&png, &info);
+        std::fclose(f);
+    }
+    long pages = 0;
+    std::ifstream("/proc/self/statm") >> pages;
+    const rlim_t limit = rlim_t(pages) * rlim_t(sysconf(_SC_PAGESIZE)) + (rlim_t(32) << 20);
+    const ChildRun run = inChild([&] { loadImage(p.string()); }, limit);
+    ASSERT_FALSE(run.crashed);
+    EXPECT_TRUE(run.threw) << run.message;
+    EXPECT_NE(run.message.find("large_honest.png"), std::string::npos) << run.message;
+    EXPECT_NE(run.message.find("does not fit in memory"), std::string::npos) << run.message;
+}
+#endif

@@ -41,6 +41,10 @@ protected:
 /// unsupported file.
 std::unique_ptr<ImageReader> openImage(const std::string& path);
 
+/// Decodes a photo held in memory (the codec chosen by `name`'s extension; `name` appears in
+/// messages), as openImage does a file; no fallback opener. The reader keeps the bytes.
+std::unique_ptr<ImageReader> openImageBytes(std::vector<std::uint8_t> bytes, const std::string& name);
+
 /// Opens a photo in a format this library does not decode; null to leave it unsupported.
 using FallbackOpener = std::unique_ptr<ImageReader> (*)(const std::string& path);
 /// Installs the opener openImage uses for other extensions (none by default). Set it once,
