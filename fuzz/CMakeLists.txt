@@ -1,13 +1,17 @@
-# libFuzzer target for the .ptm reader: fuzz_read_ptm, plus fuzz_make_seeds (seed corpus).
-# Needs clang with -fsanitize=fuzzer; with any other compiler (the default GCC build) this
-# folder switches itself off. fuzz/run configures it standalone (cmake -S fuzz) with clang,
-# building only the reader's sources with ASan+UBSan+coverage, which keeps the build quick.
+# libFuzzer targets, one per parser family (PTMKIT_FUZZ_TARGETS below, the one list fuzz/run reads),
+# plus fuzz_make_seeds (their seed corpora). Needs clang with -fsanitize=fuzzer; with any other
+# compiler (the default GCC build) this folder switches itself off. fuzz/run configures it
+# standalone (cmake -S fuzz) with clang, building only the parsers' sources (named object libraries
+# of explicit source lists) with ASan+UBSan+coverage, which keeps the build quick.
 cmake_minimum_required(VERSION 3.20)
 if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
   project(ptmkit_fuzz LANGUAGES C CXX)
   set(CMAKE_CXX_STANDARD 20)
   set(CMAKE_CXX_STANDARD_REQUIRED ON)
   find_package(JPEG REQUIRED)
+  find_package(PNG REQUIRED)
+  find_package(TIFF REQUIRED)
+  find_package(ZLIB REQUIRED)
   find_package(Threads REQUIRED)
 endif()
 
@@ -30,30 +34,79 @@ if(NOT PTMKIT_HAVE_LIBFUZZER)
   return()
 endif()
 
-set(_core ${CMAKE_CURRENT_SOURCE_DIR}/../core)
-file(GLOB _reader_sources CONFIGURE_DEPENDS ${_core}/src/format/*.cpp)
-list(APPEND _reader_sources ${_core}/src/model/error.cpp ${_core}/src/model/model.cpp
-     ${_core}/src/parallel/parallel.cpp ${_core}/src/simd/simd.cpp)
-# The writers' kernels (format/*_kernels.cpp) at the scalar level only: the core builds one copy per
-# SIMD level (cmake/PtmkitSimd.cmake); the fuzzer needs one, and no level flags.
-file(GLOB _kernel_sources CONFIGURE_DEPENDS ${_core}/src/format/*_kernels.cpp)
-set_source_files_properties(${_kernel_sources} PROPERTIES COMPILE_DEFINITIONS PTMKIT_SIMD_NS=scalar
-                            COMPILE_OPTIONS -Wno-psabi)  # 8-lane vectors passed without AVX: one copy, no ABI boundary
+set(_root ${CMAKE_CURRENT_SOURCE_DIR}/..)
+set(_core ${_root}/core/src)
 set(_sanitize -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 
-add_library(ptmkit_fuzz_reader OBJECT ${_reader_sources})
-target_include_directories(ptmkit_fuzz_reader PUBLIC ${_core}/include ${_core}/src)
-target_compile_options(ptmkit_fuzz_reader PUBLIC ${_sanitize} -g PRIVATE -fsanitize=fuzzer-no-link)
-target_link_libraries(ptmkit_fuzz_reader PUBLIC JPEG::JPEG Threads::Threads)
-target_link_options(ptmkit_fuzz_reader PUBLIC ${_sanitize})
+# An object library of sources built for fuzzing: sanitizers, coverage, no SIMD level flags.
+function(ptmkit_fuzz_objects name)
+  add_library(${name} OBJECT ${ARGN})
+  target_include_directories(${name} PUBLIC ${_root}/core/include ${_core} ${_root}/photo_io/include)
+  target_compile_options(${name} PUBLIC ${_sanitize} -g PRIVATE -fsanitize=fuzzer-no-link)
+  target_link_options(${name} PUBLIC ${_sanitize})
+endfunction()
 
-add_executable(fuzz_read_ptm fuzz_read_ptm.cpp)
-target_link_libraries(fuzz_read_ptm PRIVATE ptmkit_fuzz_reader)
-target_compile_options(fuzz_read_ptm PRIVATE -fsanitize=fuzzer)
-target_link_options(fuzz_read_ptm PRIVATE -fsanitize=fuzzer)
+# The readers: .ptm (text header, raw and JPEG payloads), .rti, and what they build on.
+ptmkit_fuzz_objects(ptmkit_fuzz_format
+  ${_core}/format/file_io.cpp ${_core}/format/header.cpp ${_core}/format/jpeg.cpp ${_core}/format/jpeg_codec.cpp
+  ${_core}/format/jpeg_write.cpp ${_core}/format/raw.cpp ${_core}/format/read.cpp ${_core}/format/rti.cpp
+  ${_core}/format/rti_normals.cpp ${_core}/format/rti_write.cpp ${_core}/format/text.cpp ${_core}/format/write.cpp
+  ${_core}/format/quantise_kernels.cpp
+  ${_core}/model/coeff_image.cpp ${_core}/model/error.cpp ${_core}/model/model.cpp
+  ${_core}/parallel/parallel.cpp ${_core}/simd/simd.cpp ${_core}/fit/lp.cpp)
+target_link_libraries(ptmkit_fuzz_format PUBLIC JPEG::JPEG Threads::Threads)
+# What follows a parse: relighting in every mode, normals (for PTMs and .rti files).
+ptmkit_fuzz_objects(ptmkit_fuzz_relight
+  ${_core}/relight/enhance.cpp ${_core}/relight/normals.cpp ${_core}/relight/reflectance.cpp
+  ${_core}/relight/relight.cpp ${_core}/relight/rti_enhance.cpp ${_core}/relight/rows_kernels.cpp)
+# The photo codecs of photo_io.
+ptmkit_fuzz_objects(ptmkit_fuzz_photo_io
+  ${_root}/photo_io/src/exif.cpp ${_root}/photo_io/src/folder.cpp ${_root}/photo_io/src/jpeg.cpp
+  ${_root}/photo_io/src/pfm.cpp ${_root}/photo_io/src/png.cpp ${_root}/photo_io/src/pnm.cpp
+  ${_root}/photo_io/src/reader.cpp ${_root}/photo_io/src/tiff.cpp
+  ${_core}/fit/design.cpp)  # ImageView, which photo_io::Image returns
+target_compile_definitions(ptmkit_fuzz_photo_io PRIVATE PTMKIT_HAVE_TIFF=1)
+target_include_directories(ptmkit_fuzz_photo_io PRIVATE ${_root}/photo_io/src)
+target_link_libraries(ptmkit_fuzz_photo_io PUBLIC JPEG::JPEG PNG::PNG TIFF::TIFF ZLIB::ZLIB)
 
-# The seeds are the format tests' sample files, built on the test-support library's PTMs.
-add_executable(fuzz_make_seeds make_seeds.cpp ${CMAKE_CURRENT_SOURCE_DIR}/../tests/support/src/synthetic.cpp)
-target_link_libraries(fuzz_make_seeds PRIVATE ptmkit_fuzz_reader)
-target_include_directories(fuzz_make_seeds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../tests/format
-                           ${CMAKE_CURRENT_SOURCE_DIR}/../tests/support/include)
+# The kernels (*_kernels.cpp) at the scalar level only: the core builds one copy per SIMD level
+# (cmake/PtmkitSimd.cmake); the fuzzer needs one, and no level flags.
+set_source_files_properties(${_core}/format/quantise_kernels.cpp ${_core}/relight/rows_kernels.cpp PROPERTIES
+                            COMPILE_DEFINITIONS PTMKIT_SIMD_NS=scalar
+                            COMPILE_OPTIONS -Wno-psabi)  # 8-lane vectors passed without AVX: one copy, no ABI boundary
+set_source_files_properties(${_core}/relight/enhance.cpp ${_core}/relight/normals.cpp ${_core}/relight/reflectance.cpp
+                            ${_core}/relight/relight.cpp ${_core}/relight/rti_enhance.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+
+# Every fuzz target: ptmkit_fuzz_target(NAME SOURCE [OBJECT_LIBRARY...] [DEFINE name=value]).
+# fuzz/run runs each one listed in build/fuzz/targets.txt, with seeds from fuzz_make_seeds
+# (build/fuzz/seeds/NAME) and the committed reproducers (fuzz/corpus/NAME).
+set(PTMKIT_FUZZ_TARGETS "")
+function(ptmkit_fuzz_target name source)
+  cmake_parse_arguments(F "" "" "DEFINE" ${ARGN})
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${F_UNPARSED_ARGUMENTS})
+  target_compile_definitions(${name} PRIVATE ${F_DEFINE})
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  set(PTMKIT_FUZZ_TARGETS ${PTMKIT_FUZZ_TARGETS} ${name} PARENT_SCOPE)
+endfunction()
+
+ptmkit_fuzz_target(fuzz_read_ptm fuzz_read_ptm.cpp ptmkit_fuzz_format ptmkit_fuzz_relight)
+ptmkit_fuzz_target(fuzz_read_rti fuzz_read_rti.cpp ptmkit_fuzz_format ptmkit_fuzz_relight)
+ptmkit_fuzz_target(fuzz_parse_lp fuzz_parse_lp.cpp ptmkit_fuzz_format)
+ptmkit_fuzz_target(fuzz_photo_png fuzz_photo.cpp ptmkit_fuzz_photo_io ptmkit_fuzz_format DEFINE PTMKIT_FUZZ_PHOTO_EXT=".png")
+ptmkit_fuzz_target(fuzz_photo_jpeg fuzz_photo.cpp ptmkit_fuzz_photo_io ptmkit_fuzz_format DEFINE PTMKIT_FUZZ_PHOTO_EXT=".jpg")
+ptmkit_fuzz_target(fuzz_photo_tiff fuzz_photo.cpp ptmkit_fuzz_photo_io ptmkit_fuzz_format DEFINE PTMKIT_FUZZ_PHOTO_EXT=".tif")
+ptmkit_fuzz_target(fuzz_photo_pnm fuzz_photo.cpp ptmkit_fuzz_photo_io ptmkit_fuzz_format DEFINE PTMKIT_FUZZ_PHOTO_EXT=".ppm")
+ptmkit_fuzz_target(fuzz_photo_pfm fuzz_photo.cpp ptmkit_fuzz_photo_io ptmkit_fuzz_format DEFINE PTMKIT_FUZZ_PHOTO_EXT=".pfm")
+
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/targets.txt "")
+foreach(t ${PTMKIT_FUZZ_TARGETS})
+  file(APPEND ${CMAKE_CURRENT_BINARY_DIR}/targets.txt "${t}\n")
+endforeach()
+
+# The seeds: the format tests' sample files (on the test-support library's PTMs), generated
+# photos, and crops of the real test data.
+add_executable(fuzz_make_seeds make_seeds.cpp ${_root}/tests/support/src/synthetic.cpp)
+target_link_libraries(fuzz_make_seeds PRIVATE ptmkit_fuzz_photo_io ptmkit_fuzz_format ptmkit_fuzz_relight)
+target_include_directories(fuzz_make_seeds PRIVATE ${_root}/tests/format ${_root}/tests/support/include)
