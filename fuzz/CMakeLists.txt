@@ -100,6 +100,19 @@ ptmkit_fuzz_target(fuzz_photo_tiff fuzz_photo.cpp ptmkit_fuzz_photo_io ptmkit_fu
 ptmkit_fuzz_target(fuzz_photo_pnm fuzz_photo.cpp ptmkit_fuzz_photo_io ptmkit_fuzz_format DEFINE PTMKIT_FUZZ_PHOTO_EXT=".ppm")
 ptmkit_fuzz_target(fuzz_photo_pfm fuzz_photo.cpp ptmkit_fuzz_photo_io ptmkit_fuzz_format DEFINE PTMKIT_FUZZ_PHOTO_EXT=".pfm")
 
+# The OIIO plugin's reader through an IOProxy: its sources built for fuzzing, OpenImageIO itself as
+# the system library (uninstrumented). Without OpenImageIO the target is left out.
+find_package(OpenImageIO CONFIG QUIET)
+if(OpenImageIO_FOUND)
+  set(_plugin ${_root}/oiio_plugin/ptm.imageio)
+  ptmkit_fuzz_objects(ptmkit_fuzz_oiio_plugin ${_plugin}/ptminput.cpp ${_plugin}/ptmoutput.cpp ${_plugin}/ptm_options.cpp)
+  target_include_directories(ptmkit_fuzz_oiio_plugin PUBLIC ${_plugin})
+  target_link_libraries(ptmkit_fuzz_oiio_plugin PUBLIC OpenImageIO::OpenImageIO)
+  ptmkit_fuzz_target(fuzz_oiio_plugin fuzz_oiio_plugin.cpp ptmkit_fuzz_oiio_plugin ptmkit_fuzz_format ptmkit_fuzz_relight)
+else()
+  message(STATUS "ptmkit: OpenImageIO not found: fuzz_oiio_plugin left out")
+endif()
+
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/targets.txt "")
 foreach(t ${PTMKIT_FUZZ_TARGETS})
   file(APPEND ${CMAKE_CURRENT_BINARY_DIR}/targets.txt "${t}\n")

@@ -32,6 +32,7 @@ fs::path out;
 void put(const std::string& target, const std::string& name, const Bytes& bytes) {
     fs::create_directories(out / target);
     ptm::writeFileAtomically((out / target / name).string(), bytes);
+    if (target == "fuzz_read_ptm" || target == "fuzz_read_rti") put("fuzz_oiio_plugin", name, bytes);  // the plugin reads both
 }
 Bytes text(const std::string& s) { return Bytes(s.begin(), s.end()); }
 

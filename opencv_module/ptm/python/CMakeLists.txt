@@ -49,6 +49,14 @@ if(PTMKIT_BUILD_TESTS)
                          ENVIRONMENT "${_env};OIIO_LIBRARY_PATH=$<TARGET_FILE_DIR:ptm_imageio>")
   endif()
 
+  # Corrupt files never crash a host or let an exception escape into it (fuzz/test_hosts.py: stock
+  # oiiotool and OIIO's binding through the plugin, this module's readers, on the fuzz corpus).
+  if(TARGET ptm_imageio)
+    add_test(NAME python.hosts_corrupt_files COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/fuzz/test_hosts.py)
+    set_tests_properties(python.hosts_corrupt_files PROPERTIES SKIP_RETURN_CODE 77 LABELS "python;oiio;fuzz"
+                         ENVIRONMENT "${_env};OIIO_LIBRARY_PATH=$<TARGET_FILE_DIR:ptm_imageio>")
+  endif()
+
   # What users get: the module as cmake --install lays it out, imported from there alone.
   set(_prefix ${CMAKE_CURRENT_BINARY_DIR}/install_test)
   add_test(NAME python.ptmkit_installed
