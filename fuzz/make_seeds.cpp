@@ -22,6 +22,10 @@
 #include "ptm/lights.hpp"
 #include "ptm/photo_io/reader.hpp"
 #include "ptm/rti.hpp"
+#ifdef PTMKIT_FUZZ_WITH_OIIO
+#include "ptm/coeff_image.hpp"
+#include "ptmkit_oiio_bridge.h"
+#endif
 
 namespace fs = std::filesystem;
 using Bytes = std::vector<std::uint8_t>;
@@ -278,6 +282,40 @@ void photoSeeds(const fs::path& data) {
     put("fuzz_photo_pfm", "gray_be.pfm", pfm(p, false, false));
 }
 
+#ifdef PTMKIT_FUZZ_WITH_OIIO
+// ---- coefficient images, encoded by the tool's own OpenImageIO bridge
+void coeffImage(const std::string& name, int w, int h, std::vector<std::string> names, std::vector<float> pixels) {
+    std::vector<char*> cnames;
+    for (auto& n : names) cnames.push_back(n.data());
+    ptmkit_oiio_image img{w, h, int(names.size()), pixels.data(), cnames.data(), 0, nullptr, nullptr};
+    unsigned char* bytes = nullptr;
+    std::size_t size = 0;
+    char error[512];
+    if (ptmkit_oiio_encode(name.c_str(), &img, &bytes, &size, error, sizeof error) != 0) throw ptm::Error(error, name);
+    put("fuzz_coeff_image", name, Bytes(bytes, bytes + size));
+    ptmkit_oiio_free_bytes(bytes);
+}
+
+// A PTM as a coefficient image: its planes interleaved, named as the plugin and the tool name them.
+void ptmCoeffImage(const std::string& name, const ptm::Ptm& p) {
+    std::vector<float> px(p.pixelCount() * std::size_t(p.planes()));
+    ptm::interleaveRows(p, 0, p.height(), px.data(), std::ptrdiff_t(p.width()) * p.planes());
+    coeffImage(name, p.width(), p.height(), ptm::coeffChannelNames(p.kind()), px);
+}
+
+void coeffSeeds(const fs::path& data) {
+    ptmCoeffImage("smooth_lrgb.exr", ptm::test::smoothPtm(8, 6, ptm::Kind::Lrgb));
+    ptmCoeffImage("smooth_rgb.tif", ptm::test::smoothPtm(6, 4, ptm::Kind::Rgb));
+    const fs::path tablet = data / "ptm" / "tablet1.ptm";
+    if (fs::exists(tablet)) ptmCoeffImage("tablet1_crop.exr", ptm::crop(ptm::readPtm(tablet.string()), 240, 240, 12, 8));
+    const ptm::Rti rti = ptm::decodeRti(ptm::test::rtiFile(4, 3, 4));
+    std::vector<float> px(rti.coeffs.size());
+    ptm::interleavePlanarRows(rti.coeffs.data(), rti.bands * rti.terms, rti.width, rti.height, 0, rti.height, px.data(),
+                              std::ptrdiff_t(rti.width) * rti.bands * rti.terms);
+    coeffImage("hsh4.exr", rti.width, rti.height, ptm::rtiChannelNames(rti.bands, rti.terms), px);
+}
+#endif
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -293,6 +331,9 @@ int main(int argc, char** argv) {
         rtiSeeds(data);
         lpSeeds();
         photoSeeds(data);
+#ifdef PTMKIT_FUZZ_WITH_OIIO
+        coeffSeeds(data);
+#endif
     } catch (const ptm::Error& e) {
         std::fprintf(stderr, "%s\n", e.what());
         return 1;
