@@ -5,6 +5,7 @@
 #ifdef PTMKIT_HAVE_TIFF
 #include <tiffio.h>
 
+#include <algorithm>
 #include <cstdarg>
 #include <cstdint>
 #include <cstring>
@@ -50,7 +51,20 @@ public:
         TIFFSetErrorHandler(tiffError);
         TIFFSetWarningHandler(tiffWarning);
         tiffMessage.clear();
+#if TIFFLIB_VERSION >= 20221213  // libtiff 4.5: a cap on each of its own allocations
+        // A directory entry may declare millions of values in a 160-byte file (found by fuzzing):
+        // libtiff allocates what the file could hold, with room for its strip buffers.
+        struct OptionsFree {
+            void operator()(TIFFOpenOptions* o) const { TIFFOpenOptionsFree(o); }
+        };
+        const std::unique_ptr<TIFFOpenOptions, OptionsFree> options(TIFFOpenOptionsAlloc());
+        TIFFOpenOptionsSetMaxSingleMemAlloc(options.get(), tmsize_t(std::min<std::uint64_t>((std::uint64_t(64) << 20) + 16 * in_->size,
+                                                                                       std::uint64_t(std::numeric_limits<tmsize_t>::max()))));
+        tiff_.reset(TIFFClientOpenExt(path.c_str(), "rm", in_.get(), tiffRead, tiffWrite, tiffSeek, tiffClose, tiffSize, tiffMap,
+                                      tiffUnmap, options.get()));
+#else
         tiff_.reset(TIFFClientOpen(path.c_str(), "rm", in_.get(), tiffRead, tiffWrite, tiffSeek, tiffClose, tiffSize, tiffMap, tiffUnmap));
+#endif
         TIFF* tif = tiff_.get();
         if (!tif) throw ptm::Error("cannot read TIFF: " + tiffMessage, path);
         std::uint32_t w = 0, h = 0;

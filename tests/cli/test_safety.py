@@ -312,12 +312,13 @@ class Test_safety(Guarded):
         self.refused(("fit", d, "--lp", lp, "-o", self.path("o.ptm")), photos + [lp], code=1,
                      mention=["8-bit", "16-bit", photos[6]])
 
-    def test_huge_photo_headers_say_how_much_memory(self):
+    def test_huge_photo_headers_are_refused_against_the_file(self):
+        # photo_io checks a PNG's declared size against what its bytes can inflate to (issue #25).
         d, lp, photos = self.capture()
         for p in photos:
             write_png_header_only(p, 65000, 65000)
         err = self.refused(("fit", d, "--lp", lp, "-o", self.path("o.ptm")), photos + [lp], code=1,
-                           mention=["65000x65000", "GiB of memory", photos[0]])
+                           mention=["65000 x 65000", "cannot be held", photos[0]])
         self.assertNotIn("bad_alloc", err)
 
     def test_wrong_size_mask_is_one_error(self):
