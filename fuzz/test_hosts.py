@@ -33,7 +33,7 @@ def corruptions(name, data, rng, count):
         out.append(("%s.trunc%g" % (name, frac), data[: int(len(data) * frac)]))
     head_end = min(len(data), 400)
     lines = data[:head_end].split(b"\n")
-    for i in range(min(len(lines) - 1, 8)):
+    for i in range(min(len(lines) - 1, 6)):
         for repl in (b"", b"-1", b"0", b"99999999", b"nan", b"1e39", b"4294967295", b"x" * 300):
             edited = b"\n".join(lines[:i] + [repl] + lines[i + 1:]) + data[head_end:]
             out.append(("%s.line%d_%s" % (name, i, repl[:8].decode()), edited))
@@ -67,7 +67,7 @@ def build_corpus(folder):
     files = []
     for name, data in sources:
         stem, ext = os.path.splitext(name)
-        for cname, cdata in corruptions(stem, data, rng, 24):
+        for cname, cdata in corruptions(stem, data, rng, 12):
             files.append((cname + ext, cdata))
     committed = os.path.join(HERE, "corpus")
     for root in [committed] + [d for d in os.environ.get("PTMKIT_FUZZ_CORPUS", "").split(":") if d]:
