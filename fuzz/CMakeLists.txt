@@ -118,6 +118,10 @@ else()
   message(STATUS "ptmkit: OpenImageIO not found: fuzz_oiio_plugin left out")
 endif()
 
+# relight's .dome files: the strict JSON reader and the dome's fields.
+ptmkit_fuzz_objects(ptmkit_fuzz_dome ${_core}/fit/dome.cpp ${_core}/util/json.cpp)
+ptmkit_fuzz_target(fuzz_dome fuzz_dome.cpp ptmkit_fuzz_dome ptmkit_fuzz_format)
+
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/targets.txt "")
 foreach(t ${PTMKIT_FUZZ_TARGETS})
   file(APPEND ${CMAKE_CURRENT_BINARY_DIR}/targets.txt "${t}\n")

@@ -3,7 +3,9 @@
 /// Light directions for fitting: `.lp` files, and estimation from a reflective (chrome) sphere
 /// photographed under the same lights (see docs/fitting.md).
 
+#include <array>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -41,6 +43,51 @@ std::vector<LightEntry> readLp(const std::string& path, bool requireFiles = true
 std::string formatLp(std::span<const LightEntry> entries);
 /// Writes formatLp atomically. Names must not contain line breaks (ptm::Error).
 void writeLp(const std::string& path, std::span<const LightEntry> entries);
+
+// ---------------------------------------------------------------------------------------------
+// relight's .dome files (JSON): the geometry of a light dome or a set of lamps. Lengths in mm;
+// origin at the image centre on the object plane, x to the image's right, y to its top, z up
+// (toward the camera). The lights are in the photos' order (the .lp's, which names them).
+
+/// How a .dome gives its lights.
+enum class DomeLights {
+    Directional,  ///< `directions` only: lamps at infinity
+    Spherical,    ///< lamps on the dome's sphere: `directions` · domeDiameter/2 + (0, 0, verticalOffset)
+    Lights3d,     ///< `positions3d`
+};
+
+/// The fields of a .dome file that the fit uses (others are kept out; `label` and `notes` are text).
+struct Dome {
+    std::string label, notes;
+    double imageWidth = 0;      ///< width of the photos on the object plane, mm
+    double domeDiameter = 0;    ///< mm
+    double verticalOffset = 0;  ///< height of the dome's centre above the object plane, mm
+    DomeLights lightConfiguration = DomeLights::Directional;
+    std::vector<Vec3> directions;   ///< unit vectors (from the dome's centre for Spherical)
+    std::vector<Vec3> positions3d;  ///< mm
+    std::vector<std::array<float, 3>> ledAdjust;  ///< per-light RGB gains (empty = none)
+};
+
+/// Parses .dome JSON (strict JSON; unknown members are ignored, as relight writes more, e.g.
+/// `positionsSphere`). Throws ptm::Error naming `source`, the member (`positions3d[4].z`) and
+/// the problem: bad JSON, a wrong type, an unknown lightConfiguration, a non-finite or zero
+/// direction, a non-positive gain, a negative or non-finite length.
+Dome parseDome(std::string_view text, const std::string& source = "<memory>");
+/// Reads a .dome file. Texts above 1 MB are refused (thousands of lights take a few hundred kB).
+Dome readDome(const std::string& path);
+/// .dome JSON as relight writes it (every field; `positionsSphere` too when it can be computed).
+std::string formatDome(const Dome& dome);
+/// Writes formatDome atomically.
+void writeDome(const std::string& path, const Dome& dome);
+
+/// The lamps of a dome for the fit (FitOptions::nearLights), or nullopt for a directional dome.
+/// `count` is the number of photos (the .lp's lights): a dome with another count, a missing or
+/// zero imageWidth or domeDiameter where they are needed, or a lamp at or below the object plane
+/// is a ptm::Error naming `source` and the light.
+std::optional<NearLights> domeNearLights(const Dome& dome, std::size_t count, const std::string& source = "<memory>");
+/// A dome of lamps on a sphere of `radius` image widths around the image centre (relight-cli's
+/// `-3 radius[:offset]`): Spherical, imageWidth 1, the given directions and vertical offset.
+Dome sphericalDome(std::span<const Vec3> directions, double radius, double verticalOffset = 0);
 
 // ---------------------------------------------------------------------------------------------
 // Chrome sphere. Image coordinates: x right, y down, pixel centres at integer + 0.5.
@@ -110,5 +157,49 @@ Vec3 reflectedLight(const Circle& sphere, double hx, double hy, const SphereOpti
 /// rejected images listed nowhere (their indices are reported separately).
 Image8 sphereDiagnostic(std::span<const ImageView> photos, const Circle& sphere,
                         std::span<const Highlight> highlights);
+
+// ---------------------------------------------------------------------------------------------
+// Lamp positions from two or more chrome spheres: each sphere reflects each lamp from another
+// point, so the reflected rays meet at the lamp (orthographic camera, viewer +z). Coordinates
+// as in .dome files (origin at the image centre on the object plane, y up, z toward the camera),
+// in units of `imageWidth`; each sphere rests on the object plane (its centre at height r).
+
+/// One sphere's circle and its highlight in each photo (photo i = light i).
+struct SphereHighlights {
+    Circle circle;
+    std::vector<Highlight> highlights;
+};
+
+/// The ray of a highlight: from the point of the sphere that reflects the lamp toward the
+/// camera, along the reflected direction (unit).
+struct LightRay {
+    double origin[3] = {0, 0, 0}, direction[3] = {0, 0, 1};
+};
+/// The ray of highlight (hx, hy) on `sphere` in photos of width × height pixels that span
+/// `imageWidth` on the object plane.
+LightRay highlightRay(const Circle& sphere, double hx, double hy, int width, int height, double imageWidth);
+
+/// A lamp from the rays of its highlights.
+struct LampFromRays {
+    bool found = false;
+    Vec3 position;             ///< the least-squares point nearest to every ray
+    double missDistance = 0;   ///< largest distance from `position` to a ray, same units
+    int rays = 0;              ///< spheres that showed the highlight
+    std::string reason;        ///< why not found
+};
+
+/// Per light i: the point nearest (least squares) to the rays of its highlights on every sphere
+/// (those where it was found). Not found, with the reason: fewer than 2 rays, rays so nearly
+/// parallel that the point is undetermined (they meet at more than 1000 image widths), a point
+/// behind a sphere or at or below the object plane, or rays that miss the point by more than
+/// `maxMiss` × its distance from the image centre ("the rays do not meet").
+std::vector<LampFromRays> lampsFromSpheres(std::span<const SphereHighlights> spheres, int width, int height,
+                                           double imageWidth, double maxMiss = 0.02);
+
+/// An 8-bit RGB picture for checking several spheres: the per-pixel maximum of all photos
+/// (dimmed), each circle in green, each found highlight as a red cross labelled with its light
+/// index, and each highlight's ray drawn (cyan) in the image plane toward the lamp found.
+Image8 spheresDiagnostic(std::span<const ImageView> photos, std::span<const SphereHighlights> spheres,
+                         std::span<const LampFromRays> lamps, double imageWidth);
 
 }  // namespace ptm
