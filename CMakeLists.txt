@@ -20,6 +20,10 @@ find_package(JPEG REQUIRED)
 find_package(Threads REQUIRED)
 
 add_subdirectory(core)
+# The OpenCV module builds the core alone inside an OpenCV source tree (opencv_module/ptm/CMakeLists.txt).
+if(PTMKIT_CORE_ONLY)
+  return()
+endif()
 if(PTMKIT_BUILD_TESTS)
   enable_testing()  # before the parts: each registers its own tests
 endif()
@@ -42,11 +46,13 @@ endif()
 
 # photo_io first: the tool, the samples and the fit tests use it.
 set(PTMKIT_EXPORTS_PHOTO_IO OFF CACHE INTERNAL "ptmkit::photo_io is exported")
-foreach(part photo_io oiio_plugin opencv_module tools samples viewer)
+# opencv_module/ is a folder of OpenCV module folders (OpenCV's OPENCV_EXTRA_MODULES_PATH convention).
+foreach(dir photo_io oiio_plugin opencv_module/ptm tools samples viewer)
+  string(REGEX REPLACE "/.*" "" part ${dir})
   string(TOUPPER ${part} PART)
   option(PTMKIT_WITH_${PART} "Build ${part}/" ON)
-  if(PTMKIT_WITH_${PART} AND EXISTS ${PROJECT_SOURCE_DIR}/${part}/CMakeLists.txt)
-    add_subdirectory(${part})
+  if(PTMKIT_WITH_${PART} AND EXISTS ${PROJECT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
   endif()
 endforeach()
 

@@ -3,6 +3,8 @@
 # pulls ptmkit in with add_subdirectory/FetchContent gets the libraries, not our test suites.
 option(PTMKIT_BUILD_TESTS "Build the GoogleTest suites" ${PROJECT_IS_TOP_LEVEL})
 option(PTMKIT_BUILD_BENCH "Build the benchmarks in bench/" ${PROJECT_IS_TOP_LEVEL})
+option(PTMKIT_CORE_ONLY "Only the core library, without glue, tests, benchmarks or install rules \
+(how opencv_module/ptm builds the core inside an OpenCV source tree)" OFF)
 option(PTMKIT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 set(PTMKIT_MARCH "" CACHE STRING
     "Value for -march for all code. Empty (the default): the compiler's baseline, a binary that runs on any \

@@ -1,9 +1,20 @@
 # Installs a CMake package: find_package(ptmkit) gives ptmkit::core (and ptmkit::photo_io and
-# ptmkit::opencv_ptm when built);
-# and a pkg-config file for the core (ptmkit.pc), for builds that do not use CMake.
+# ptmkit::opencv_ptm when built); each is a component with its own export set, so
+# find_package(ptmkit COMPONENTS core) loads only the core and its dependencies (no OpenCV: how the
+# OpenCV module finds an installed core inside OpenCV's own build).
+# And a pkg-config file for the core (ptmkit.pc), for builds that do not use CMake.
 include(CMakePackageConfigHelpers)
 set(PTMKIT_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/ptmkit)
-install(EXPORT ptmkitTargets NAMESPACE ptmkit:: DESTINATION ${PTMKIT_CMAKE_DIR})
+set(PTMKIT_PACKAGE_COMPONENTS core)
+install(EXPORT ptmkitCoreTargets NAMESPACE ptmkit:: DESTINATION ${PTMKIT_CMAKE_DIR})
+if(PTMKIT_EXPORTS_PHOTO_IO)
+  list(APPEND PTMKIT_PACKAGE_COMPONENTS photo_io)
+  install(EXPORT ptmkitPhotoIoTargets NAMESPACE ptmkit:: DESTINATION ${PTMKIT_CMAKE_DIR})
+endif()
+if(PTMKIT_EXPORTS_OPENCV)
+  list(APPEND PTMKIT_PACKAGE_COMPONENTS opencv_ptm)
+  install(EXPORT ptmkitOpenCVTargets NAMESPACE ptmkit:: DESTINATION ${PTMKIT_CMAKE_DIR})
+endif()
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/ptmkitConfig.cmake.in
   ${PROJECT_BINARY_DIR}/ptmkitConfig.cmake INSTALL_DESTINATION ${PTMKIT_CMAKE_DIR})
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/ptmkitConfigVersion.cmake COMPATIBILITY SameMinorVersion)

@@ -37,7 +37,11 @@ target_compile_features(ptmkit_core PUBLIC cxx_std_20)
 target_link_libraries(ptmkit_core PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen> JPEG::JPEG Threads::Threads
                       $<BUILD_INTERFACE:ptmkit_warnings> $<BUILD_INTERFACE:ptmkit_arch>)
 ptmkit_add_simd_kernels(ptmkit_core ${PTMKIT_KERNEL_SOURCES})
-install(TARGETS ptmkit_core EXPORT ptmkitTargets
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/ptm DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(FILES ${PTMKIT_GENERATED_INCLUDE_DIR}/ptm/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ptm)
+# The package component "core" (cmake/PtmkitPackage.cmake): its own export set, so
+# find_package(ptmkit COMPONENTS core) loads no other part's dependencies.
+if(NOT PTMKIT_CORE_ONLY)
+  install(TARGETS ptmkit_core EXPORT ptmkitCoreTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY include/ptm DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(FILES ${PTMKIT_GENERATED_INCLUDE_DIR}/ptm/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ptm)
+endif()

@@ -26,6 +26,6 @@ endif()
 # ptmkitConfig.cmake finds what a static photo_io links against.
 set(PTMKIT_EXPORTS_PHOTO_IO ON CACHE INTERNAL "ptmkit::photo_io is exported")
 set(PTMKIT_EXPORTS_PHOTO_IO_TIFF ${PTMKIT_PHOTO_IO_TIFF} CACHE INTERNAL "ptmkit::photo_io links libtiff")
-install(TARGETS ptmkit_photo_io EXPORT ptmkitTargets
+install(TARGETS ptmkit_photo_io EXPORT ptmkitPhotoIoTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ptm DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

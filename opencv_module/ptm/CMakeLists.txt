@@ -1,35 +1,67 @@
 # cv::ptm — Polynomial Texture Maps over cv::Mat. One CMakeLists for two builds (README.md):
-#  1. inside an OpenCV source build (OPENCV_EXTRA_MODULES_PATH=<ptmkit>/opencv_module): ocv_define_module;
+#  1. inside an OpenCV source build (OPENCV_EXTRA_MODULES_PATH=<ptmkit>/opencv_module, a folder of
+#     module folders like opencv_contrib/modules): ocv_define_module, tests on OpenCV's ts, cv2.ptm;
 #  2. standalone inside the ptmkit build, against an installed OpenCV (Debian's 4.6): target opencv_ptm,
 #     alias ptmkit::opencv_ptm, installed and exported with the rest of ptmkit.
 # The module only converts between cv::Mat and core types; everything else is done by ptmkit::core.
 set(the_description "Polynomial Texture Maps: fitting, relighting, .ptm files, reflectance texture synthesis")
 
 if(COMMAND ocv_define_module)
-  # ---- 1. OpenCV source build (untested here; see README.md) ----
-  if(NOT TARGET ptmkit::core)
-    find_package(ptmkit CONFIG QUIET)   # an installed ptmkit: -Dptmkit_DIR=<prefix>/lib/cmake/ptmkit
+  # ---- 1. OpenCV source build ----
+  # OpenCV reads this file twice: a first pass that only registers the module (ocv_define_module
+  # returns there) and a second that creates the targets. ptmkit's core comes from the ptmkit checkout
+  # the module sits in (built from source, static, inside opencv_ptm), or, with -Dptmkit_DIR=..., from an
+  # installed ptmkit's package component "core" — which does not load an installed OpenCV.
+  get_filename_component(_ptm_checkout "${CMAKE_CURRENT_LIST_DIR}/../.." ABSOLUTE)
+  set(_ptm_core_from_source OFF)
+  if(NOT DEFINED ptmkit_DIR AND EXISTS "${_ptm_checkout}/core/CMakeLists.txt")
+    set(_ptm_core_from_source ON)
+  elseif(NOT TARGET ptmkit::core)
+    find_package(ptmkit 0.1 CONFIG COMPONENTS core QUIET)
+    if(NOT ptmkit_FOUND)
+      message(STATUS "opencv_ptm: ptmkit's core not found (ptmkit_DIR=${ptmkit_DIR}): module disabled")
+      ocv_module_disable(ptm)
+    endif()
   endif()
-  if(NOT TARGET ptmkit::core)
-    message(STATUS "opencv_ptm: ptmkit (ptmkit::core) not found, set ptmkit_DIR; module disabled")
+  if(NOT BUILD_SHARED_LIBS)
+    # A static opencv_ptm would export its link to ptmkit's core into OpenCVModules.cmake.
+    message(STATUS "opencv_ptm: needs BUILD_SHARED_LIBS=ON (the core is linked into libopencv_ptm): module disabled")
     ocv_module_disable(ptm)
   endif()
   # perf/ uses Google Benchmark, not OpenCV's ts perf framework: keep ocv_add_perf_tests away from it.
   set(BUILD_PERF_TESTS OFF)
   ocv_define_module(ptm opencv_core WRAP python)
+  # Only the second pass gets here. The core from the checkout: static and position-independent
+  # (inside libopencv_ptm, so nothing of ptmkit is installed), without ptmkit's glue, tests or
+  # install rules (PTMKIT_CORE_ONLY). A function, so the two settings stay out of this module's scope.
+  function(ptm_add_core_from_source checkout)
+    set(BUILD_SHARED_LIBS OFF)
+    set(PTMKIT_CORE_ONLY ON)
+    add_subdirectory("${checkout}" "${CMAKE_BINARY_DIR}/ptmkit" EXCLUDE_FROM_ALL)
+  endfunction()
+  if(_ptm_core_from_source AND NOT TARGET ptmkit::core)
+    ptm_add_core_from_source("${_ptm_checkout}")
+  endif()
   ocv_target_link_libraries(${the_module} PRIVATE ptmkit::core)
   # The sources include core headers (C++20); the public headers stay C++11/17-clean.
   set_target_properties(${the_module} PROPERTIES CXX_STANDARD 20)
   if(TARGET opencv_test_ptm)
     # The tests compare against the core directly, so they include core (C++20) headers too.
-    ocv_target_link_libraries(opencv_test_ptm ptmkit::core)
+    ocv_target_link_libraries(opencv_test_ptm PRIVATE ptmkit::core)
     set_target_properties(opencv_test_ptm PROPERTIES CXX_STANDARD 20)
-    target_compile_definitions(opencv_test_ptm PRIVATE CV_PTM_WITH_OPENCV_TS=1)
+    target_compile_definitions(opencv_test_ptm PRIVATE CV_PTM_WITH_OPENCV_TS=1
+                               PTMKIT_TEST_DATA_DEFAULT="${_ptm_checkout}/../shared/data")
   endif()
   return()
 endif()
 
 # ---- 2. Standalone, inside the ptmkit build ----
+# Reset first, so a reconfigure without OpenCV does not keep exporting the module's dependency.
+set(PTMKIT_EXPORTS_OPENCV OFF CACHE INTERNAL "ptmkit::opencv_ptm is exported (the package's opencv_ptm component)")
+if(NOT OpenCV_FOUND)
+  message(STATUS "ptmkit: OpenCV (core, imgproc, imgcodecs) not found, opencv_module/ skipped")
+  return()
+endif()
 file(GLOB ptm_module_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(opencv_ptm ${ptm_module_sources})
 add_library(ptmkit::opencv_ptm ALIAS opencv_ptm)
@@ -40,11 +72,11 @@ target_include_directories(opencv_ptm
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(opencv_ptm PUBLIC opencv_core PRIVATE ptmkit::core
                       $<BUILD_INTERFACE:ptmkit_warnings> $<BUILD_INTERFACE:ptmkit_arch>)
-install(TARGETS opencv_ptm EXPORT ptmkitTargets
+install(TARGETS opencv_ptm EXPORT ptmkitOpenCVTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/opencv2 DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-# Read by cmake/ptmkitConfig.cmake.in: the installed package must find_dependency(OpenCV).
-set(PTMKIT_EXPORTS_OPENCV ON CACHE INTERNAL "ptmkitConfig.cmake must find OpenCV (opencv_ptm is exported)")
+# Read by cmake/PtmkitPackage.cmake: the package has the component opencv_ptm (which finds OpenCV).
+set(PTMKIT_EXPORTS_OPENCV ON CACHE INTERNAL "ptmkit::opencv_ptm is exported (the package's opencv_ptm component)")
 
 # Samples: headless command-line programs using only the public API (+ imgcodecs).
 file(GLOB ptm_module_samples CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/samples/*.cpp)
@@ -63,7 +95,9 @@ if(PTMKIT_BUILD_TESTS)
   add_library(opencv_ptm_test_cxx17 OBJECT test/test_cxx17.cpp)
   set_target_properties(opencv_ptm_test_cxx17 PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS OFF)
   target_compile_definitions(opencv_ptm_test_cxx17 PRIVATE PTM_EXPECT_CPLUSPLUS=201703L)
-  target_link_libraries(opencv_ptm_test_cxx17 PRIVATE opencv_ptm GTest::gtest ptmkit_warnings)
+  target_include_directories(opencv_ptm_test_cxx17 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test)
+  target_link_libraries(opencv_ptm_test_cxx17 PRIVATE opencv_ptm opencv_imgcodecs opencv_imgproc GTest::gtest
+                        ptmkit_warnings)
 
   add_executable(opencv_test_ptm ${ptm_module_tests} $<TARGET_OBJECTS:opencv_ptm_test_cxx17>)
   target_include_directories(opencv_test_ptm PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test)

@@ -41,6 +41,17 @@ if(PTMKIT_BUILD_TESTS)
   set_tests_properties(python.ptmkit_data PROPERTIES ENVIRONMENT "${_env}" SKIP_RETURN_CODE 77
                        LABELS "opencv;python")
 
+  # OpenCV's own Python generator on the module's headers, compared with this module (no drift from
+  # cv2.ptm). The generator comes from Debian's OpenCV source (scripts/deps); without it: skipped.
+  set(PTMKIT_OPENCV_PYTHON_GENERATOR "/usr/local/share/ptmkit-deps/opencv-python-generator" CACHE PATH
+      "OpenCV's modules/python/src2 (gen2.py, hdr_parser.py, cv2_convert.*), of the OpenCV built against")
+  find_file(PTMKIT_OPENCV_CORE_HPP opencv2/core.hpp HINTS ${OpenCV_INCLUDE_DIRS} NO_DEFAULT_PATH)
+  add_test(NAME python.cv2_generator
+           COMMAND ${Python3_EXECUTABLE} test_cv2_generator.py ${PTMKIT_OPENCV_PYTHON_GENERATOR} ${PTMKIT_OPENCV_CORE_HPP}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/test)
+  set_tests_properties(python.cv2_generator PROPERTIES ENVIRONMENT "${_env}" SKIP_RETURN_CODE 77
+                       LABELS "opencv;python")
+
   # The OpenImageIO route: OIIO's Python binding reading PTMs through the plugin of this build.
   if(TARGET ptm_imageio)
     add_test(NAME python.oiio_route

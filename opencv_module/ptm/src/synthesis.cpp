@@ -36,7 +36,7 @@ core::SynthesisParams coreParams(const SynthesisParams& p) {
     c.seam = enumValue<core::SeamMode>(p.seam, 2, "seam");
     c.feather = p.feather;
     c.search = enumValue<core::SearchMode>(p.search, 2, "search");
-    c.seed = std::uint64_t(p.seed);
+    c.seed = std::uint64_t(std::int64_t(p.seed));  // negative seeds: their 64-bit two's complement
     c.tileable = p.tileable;
     c.wrapExample = p.wrapExample;
     c.features.space = enumValue<core::FeatureSpace>(p.featureSpace, 3, "featureSpace");

@@ -1,9 +1,7 @@
 // The public headers compile as C++17 (OpenCV users build with either 17 or 20): CMake builds
 // this file alone with CXX_STANDARD 17 and checks the standard it got.
 
-#include <gtest/gtest.h>
-
-#include "opencv2/ptm.hpp"
+#include "test_precomp.hpp"  // opencv2/ptm.hpp and the test framework, no core headers
 
 #ifdef PTM_EXPECT_CPLUSPLUS
 static_assert(__cplusplus == PTM_EXPECT_CPLUSPLUS, "this file must be compiled as the standard CMake asked for");

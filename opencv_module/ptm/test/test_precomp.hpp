@@ -1,7 +1,12 @@
-// Shared by the module's tests (contrib style: test_precomp.hpp + test_*.cpp).
+// Shared by the module's tests (contrib style: test_precomp.hpp + test_*.cpp). Inside an OpenCV
+// source build they run on OpenCV's ts (its own GoogleTest copy); standalone on GoogleTest.
 #pragma once
 
+#ifdef CV_PTM_WITH_OPENCV_TS
+#include "opencv2/ts.hpp"
+#else
 #include <gtest/gtest.h>
+#endif
 
 #include <cstdlib>
 #include <filesystem>
@@ -39,12 +44,21 @@ inline std::string ptmDataPath(const std::string& relative) {
     return std::filesystem::exists(p) ? p.string() : std::string();
 }
 
-/// Declares `var` = path of a data file, or skips the test visibly.
+inline std::string ptmMissingDataMessage(const std::string& relative) {
+    return "real test data '" + relative + "' not found: set PTMKIT_TEST_DATA to the shared data folder (e.g. ../shared/data)";
+}
+
+/// Declares `var` = path of a data file, or skips the test visibly (ts has no GTEST_SKIP: it
+/// reports a thrown SkipTestException as a skipped test).
+#ifdef CV_PTM_WITH_OPENCV_TS
 #define PTM_REQUIRE_DATA(var, relative)                                                              \
     const std::string var = ::opencv_test::ptmDataPath(relative);                                    \
-    if (var.empty())                                                                                 \
-    GTEST_SKIP() << "real test data '" << (relative)                                                 \
-                 << "' not found: set PTMKIT_TEST_DATA to the shared data folder (e.g. ../shared/data)"
+    if (var.empty()) throw ::cvtest::SkipTestException(::opencv_test::ptmMissingDataMessage(relative))
+#else
+#define PTM_REQUIRE_DATA(var, relative)                                                              \
+    const std::string var = ::opencv_test::ptmDataPath(relative);                                    \
+    if (var.empty()) GTEST_SKIP() << ::opencv_test::ptmMissingDataMessage(relative)
+#endif
 
 /// The 12 photos <name>.0.png .. <name>.11.png of a shared capture (empty Mats where missing).
 inline std::vector<Mat> readCapture(const std::string& name) {

@@ -1,5 +1,6 @@
 """Tests of the Python module ptmkit (run by CTest with Debian's python3, numpy and cv2), on synthetic
-data so they always run; test_ptmkit_data.py has those on the shared real data.
+data so they always run; test_ptmkit_data.py has those on the shared real data. With
+PTMKIT_PYTHON_MODULE=cv2.ptm the same tests run against OpenCV's generated cv2.ptm (binding.py).
 """
 
 import math
@@ -12,7 +13,7 @@ import unittest
 import cv2
 import numpy as np
 
-import ptmkit
+from binding import BAD_TYPE, BAD_VALUE, error, ptmkit
 
 
 def synthetic_coeffs(h, w, channels=9, seed=1):
@@ -74,8 +75,10 @@ class Api(unittest.TestCase):
                           s.preventVerbatim, s.verbatimRadius, s.errorFloor),
                          (32, 0, 0.1, ptmkit.SEAM_CUT, 0, ptmkit.SEARCH_FAST, 0, False, False,
                           ptmkit.FEATURE_ORTHONORMAL, ptmkit.BASIS_LEGENDRE, 1.0, True, True, 1, 0.02))
-        s.seed = 2**40
-        self.assertEqual(s.seed, 2**40)
+        s.seed = -123456789
+        self.assertEqual(s.seed, -123456789)
+        with self.assertRaises(BAD_TYPE):
+            s.seed = 2**40  # an int in C++: OpenCV 4.6's converters have no wider integer property
 
     def test_docstrings_are_gen2_prototypes(self):
         self.assertIn("relight(coeffs, light[, dst[, mode[, ddepth[, params]]]]) -> dst", ptmkit.relight.__doc__)
@@ -202,7 +205,7 @@ class Gil(unittest.TestCase):
 
 class Errors(unittest.TestCase):
     def assertPtmError(self, fn, needle):
-        with self.assertRaises(ptmkit.error) as ctx:
+        with self.assertRaises(error) as ctx:
             fn()
         self.assertIn(needle, str(ctx.exception))
         self.assertIn(needle, ctx.exception.msg)
@@ -212,11 +215,11 @@ class Errors(unittest.TestCase):
         c = synthetic_coeffs(8, 8)
         self.assertPtmError(lambda: ptmkit.relight(c.astype(np.float64), (0, 0, 1)), "CV_32F")
         self.assertPtmError(lambda: ptmkit.relight(c.astype(np.uint16), (0, 0, 1)), "CV_32F")
-        with self.assertRaises(TypeError):
+        with self.assertRaises(BAD_TYPE):
             ptmkit.relight(c.astype(np.int64), (0, 0, 1))
-        with self.assertRaises(TypeError):
+        with self.assertRaises(BAD_TYPE):
             ptmkit.relight(c.astype(np.complex64), (0, 0, 1))
-        with self.assertRaises(TypeError):
+        with self.assertRaises(BAD_TYPE):
             ptmkit.relight([[1.0, 2.0]], (0, 0, 1))
         images = [np.zeros((8, 8, 3), np.float64) for _ in range(6)]
         self.assertPtmError(lambda: ptmkit.fitPTM(images, ring_lights()[:6]), "depth")
@@ -227,9 +230,9 @@ class Errors(unittest.TestCase):
         self.assertPtmError(lambda: ptmkit.relight(c[:, :, :6], (0, 0, 1)), "channels")
         self.assertPtmError(lambda: ptmkit.relight(c[:, :, 0], (0, 0, 1)), "channels")
         self.assertPtmError(lambda: ptmkit.relight(np.zeros((0, 4, 9), np.float32), (0, 0, 1)), "empty")
-        with self.assertRaises(ValueError):
+        with self.assertRaises(BAD_VALUE):
             ptmkit.relight(np.zeros((2, 2, 2, 9), np.float32), (0, 0, 1))
-        with self.assertRaises(ValueError):
+        with self.assertRaises(BAD_VALUE):
             ptmkit.relight(c, (0, 1))
         self.assertPtmError(lambda: ptmkit.relight(c, (0, 0, 0)), "light")
         self.assertPtmError(lambda: ptmkit.relight(c, (0, 0, 1), mode=9), "mode")
@@ -240,18 +243,18 @@ class Errors(unittest.TestCase):
         images = [np.zeros((8, 8), np.uint8)] * 5 + [np.zeros((8, 9), np.uint8)]
         self.assertPtmError(lambda: ptmkit.fitPTM(images, ring_lights()[:6]), "images[5]")
         self.assertPtmError(lambda: ptmkit.fitPTM([np.zeros((8, 8), np.uint8)] * 6, np.zeros((6, 2))), "N×3")
-        with self.assertRaises(TypeError):
+        with self.assertRaises(BAD_TYPE):
             ptmkit.fitPTM(np.zeros((6, 8, 8), np.uint8), ring_lights()[:6])  # a stack, not a sequence
         self.assertPtmError(lambda: ptmkit.synthesizePTM(c, (0, 10)), "size")
-        with self.assertRaises(ValueError):
+        with self.assertRaises(BAD_VALUE):
             ptmkit.synthesizePTM(c, (10, 10, 3))
-        with self.assertRaises(TypeError):
+        with self.assertRaises(BAD_TYPE):
             ptmkit.synthesizePTM(c, (10.5, 10))
-        with self.assertRaises(TypeError):
+        with self.assertRaises(BAD_TYPE):
             ptmkit.relight(c, (0, 0, 1), params=ptmkit.SynthesisParams())
         read_only = np.zeros((8, 8, 3), np.uint8)
         read_only.setflags(write=False)
-        with self.assertRaises(TypeError):
+        with self.assertRaises(BAD_TYPE):
             ptmkit.relight(c, (0, 0, 1), read_only)  # an output array must be writable
 
     def test_missing_files(self):

@@ -20,12 +20,13 @@ enum RelightMode {
 };
 
 /// Parameters of the enhancement modes; every value must be finite, the exponent >= 0.
+/// The constructor sets the defaults (OpenCV's Python generator cannot read member initialisers).
 struct CV_EXPORTS_W_SIMPLE RelightParams {
-    CV_WRAP RelightParams() {}
-    CV_PROP_RW float gain = 2.0f;       ///< RELIGHT_DIFFUSE_GAIN: useful 1..10 (1 = no change)
-    CV_PROP_RW float kd = 0.4f;         ///< RELIGHT_SPECULAR: diffuse weight
-    CV_PROP_RW float ks = 0.7f;         ///< RELIGHT_SPECULAR: specular weight
-    CV_PROP_RW float exponent = 75.0f;  ///< RELIGHT_SPECULAR: Blinn-Phong exponent
+    CV_WRAP RelightParams() : gain(2.0f), kd(0.4f), ks(0.7f), exponent(75.0f) {}
+    CV_PROP_RW float gain;      ///< RELIGHT_DIFFUSE_GAIN: useful 1..10 (1 = no change); default 2
+    CV_PROP_RW float kd;        ///< RELIGHT_SPECULAR: diffuse weight; default 0.4
+    CV_PROP_RW float ks;        ///< RELIGHT_SPECULAR: specular weight; default 0.7
+    CV_PROP_RW float exponent;  ///< RELIGHT_SPECULAR: Blinn-Phong exponent; default 75
 };
 
 /** @brief Renders a PTM under a light direction.

@@ -35,31 +35,37 @@ enum SynthesisBasis {
 
 /** @brief Parameters of synthesizePTM: every parameter of the ptmkit engine, with its defaults.
 
-The defaults work on examples of 64×64 pixels and up.
+The defaults work on examples of 64×64 pixels and up. The constructor sets them (OpenCV's Python
+generator cannot read member initialisers).
 */
 struct CV_EXPORTS_W_SIMPLE SynthesisParams {
-    CV_WRAP SynthesisParams() {}
-    CV_PROP_RW int blockSize = 32;      ///< block size B (square blocks, pixels)
-    CV_PROP_RW int overlap = 0;         ///< overlap between blocks; 0 = round(blockSize / 6), at least 1
-    CV_PROP_RW double tolerance = 0.1;  ///< ε: pick at random among candidates with error <= (1+ε)·best
-    CV_PROP_RW int seam = SEAM_CUT;     ///< a #SynthesisSeam
-    CV_PROP_RW int feather = 0;         ///< SEAM_CUT: soften the cut over this many pixels (0 = hard)
-    CV_PROP_RW int search = SEARCH_FAST;  ///< a #SynthesisSearch
-    CV_PROP_RW int64 seed = 0;          ///< random seed (its 64 bits are used as unsigned)
-    CV_PROP_RW bool tileable = false;   ///< the output wraps around: copies of it tile without a seam
-    CV_PROP_RW bool wrapExample = false;  ///< candidate blocks may wrap around the example's edges
-    CV_PROP_RW int featureSpace = FEATURE_ORTHONORMAL;  ///< a #SynthesisFeatureSpace
-    CV_PROP_RW int basis = BASIS_LEGENDRE;  ///< a #SynthesisBasis (the engine's default, measured better)
-    /// Weight of the color part of LRGB features (1: a color difference counts like the same
-    /// difference of appearance under a uniform unit light).
-    CV_PROP_RW double colorWeight = 1.0;
-    CV_PROP_RW bool canonicalSplit = true;  ///< normalise each LRGB pixel's (L, color) split first
+    CV_WRAP SynthesisParams()
+        : blockSize(32), overlap(0), tolerance(0.1), seam(SEAM_CUT), feather(0), search(SEARCH_FAST), seed(0),
+          tileable(false), wrapExample(false), featureSpace(FEATURE_ORTHONORMAL), basis(BASIS_LEGENDRE),
+          colorWeight(1.0), canonicalSplit(true), preventVerbatim(true), verbatimRadius(1), errorFloor(0.02) {}
+    CV_PROP_RW int blockSize;      ///< block size B (square blocks, pixels); default 32
+    CV_PROP_RW int overlap;        ///< overlap between blocks; 0 (default) = round(blockSize / 6), at least 1
+    CV_PROP_RW double tolerance;   ///< ε: pick at random among candidates with error <= (1+ε)·best; default 0.1
+    CV_PROP_RW int seam;           ///< a #SynthesisSeam; default SEAM_CUT
+    CV_PROP_RW int feather;        ///< SEAM_CUT: soften the cut over this many pixels (0, the default: hard)
+    CV_PROP_RW int search;         ///< a #SynthesisSearch; default SEARCH_FAST
+    /// Random seed; default 0. An `int`, the widest integer property OpenCV 4.6's Python converters
+    /// read; negative values are used as their 64-bit two's complement.
+    CV_PROP_RW int seed;
+    CV_PROP_RW bool tileable;      ///< the output wraps around: copies of it tile without a seam; default false
+    CV_PROP_RW bool wrapExample;   ///< candidate blocks may wrap around the example's edges; default false
+    CV_PROP_RW int featureSpace;   ///< a #SynthesisFeatureSpace; default FEATURE_ORTHONORMAL
+    CV_PROP_RW int basis;          ///< a #SynthesisBasis; default BASIS_LEGENDRE (the engine's, measured better)
+    /// Weight of the color part of LRGB features (1, the default: a color difference counts like the
+    /// same difference of appearance under a uniform unit light).
+    CV_PROP_RW double colorWeight;
+    CV_PROP_RW bool canonicalSplit;  ///< normalise each LRGB pixel's (L, color) split first; default true
     /// Exclude candidates that continue a neighbour's source position (within verbatimRadius
     /// pixels), and accept errors up to errorFloor · overlap pixels · the example's variance, so
-    /// the output does not become long verbatim copies of the example.
-    CV_PROP_RW bool preventVerbatim = true;
-    CV_PROP_RW int verbatimRadius = 1;
-    CV_PROP_RW double errorFloor = 0.02;
+    /// the output does not become long verbatim copies of the example. Defaults: true, 1, 0.02.
+    CV_PROP_RW bool preventVerbatim;
+    CV_PROP_RW int verbatimRadius;
+    CV_PROP_RW double errorFloor;
 };
 
 /** @brief Synthesizes a PTM of any size from an example PTM, by block quilting of per-pixel
