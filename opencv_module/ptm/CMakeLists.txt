@@ -133,6 +133,14 @@ if(PTMKIT_BUILD_TESTS)
                        FIXTURES_REQUIRED "ptm_sample_inputs;ptm_sample_fitted" LABELS "opencv")
 endif()
 
+# The in-tree route, built and tested for real: OpenCV's source (Debian's) with this module added,
+# opencv_test_ptm on ts and the Python tests on cv2.ptm. Tens of minutes and root (apt): label long.
+if(PTMKIT_BUILD_TESTS)
+  add_test(NAME opencv.contrib_check
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/opencv-contrib-check --work ${CMAKE_BINARY_DIR}/opencv-contrib-check)
+  set_tests_properties(opencv.contrib_check PROPERTIES LABELS "opencv;long" TIMEOUT 10800 RUN_SERIAL ON)
+endif()
+
 # The Python module ptmkit (pybind11) and its tests.
 add_subdirectory(python)
 

@@ -7,7 +7,7 @@ function(run step)
   message(STATUS "${step}: ok")
 endfunction()
 
-file(REMOVE_RECURSE ${PREFIX} ${CONSUMER_BUILD})
+file(REMOVE_RECURSE ${PREFIX} ${CONSUMER_BUILD} ${CONSUMER_BUILD}-core)
 set(config_args)
 if(CONFIG)
   set(config_args --config ${CONFIG})
@@ -22,6 +22,12 @@ if(NOT consumer)
   message(FATAL_ERROR "ptmkit_consumer was not built in ${CONSUMER_BUILD}")
 endif()
 run("run consumer" ${consumer})
+
+# The core component alone, with OpenCV and libpng made unfindable: the package must not need them.
+run("configure core-only consumer" ${CMAKE_COMMAND} -S ${CONSUMER_SOURCE} -B ${CONSUMER_BUILD}-core -G ${GENERATOR}
+    -DCMAKE_CXX_COMPILER=${CXX_COMPILER} -DCMAKE_PREFIX_PATH=${PREFIX} -DCMAKE_BUILD_TYPE=Release
+    -DCONSUMER_COMPONENTS=core -DCMAKE_DISABLE_FIND_PACKAGE_OpenCV=ON -DCMAKE_DISABLE_FIND_PACKAGE_PNG=ON)
+run("build core-only consumer" ${CMAKE_COMMAND} --build ${CONSUMER_BUILD}-core ${config_args})
 
 # The pkg-config file: a build without CMake compiles and links the same consumer from its flags alone.
 find_program(PKG_CONFIG_EXECUTABLE pkg-config)
