@@ -44,21 +44,32 @@ inline std::string ptmDataPath(const std::string& relative) {
     return std::filesystem::exists(p) ? p.string() : std::string();
 }
 
+/// True when PTMKIT_REQUIRE_DATA=1 (CI): missing data fails a test instead of skipping it.
+inline bool ptmDataRequired() {
+    const char* env = std::getenv("PTMKIT_REQUIRE_DATA");
+    return env && std::string(env) == "1";
+}
+
 inline std::string ptmMissingDataMessage(const std::string& relative) {
     return "real test data '" + relative + "' not found: set PTMKIT_TEST_DATA to the shared data folder (e.g. ../shared/data)";
 }
 
-/// Declares `var` = path of a data file, or skips the test visibly (ts has no GTEST_SKIP: it
-/// reports a thrown SkipTestException as a skipped test).
+/// Skips the running test with `message` (OpenCV's ts has no GTEST_SKIP: it reports a thrown
+/// SkipTestException as a skipped test).
 #ifdef CV_PTM_WITH_OPENCV_TS
-#define PTM_REQUIRE_DATA(var, relative)                                                              \
-    const std::string var = ::opencv_test::ptmDataPath(relative);                                    \
-    if (var.empty()) throw ::cvtest::SkipTestException(::opencv_test::ptmMissingDataMessage(relative))
+#define PTM_SKIP_TEST(message) throw ::cvtest::SkipTestException(message)
 #else
+#define PTM_SKIP_TEST(message) GTEST_SKIP() << (message)
+#endif
+
+/// Declares `var` = path of a data file, or skips the test visibly (fails it under PTMKIT_REQUIRE_DATA=1).
 #define PTM_REQUIRE_DATA(var, relative)                                                              \
     const std::string var = ::opencv_test::ptmDataPath(relative);                                    \
-    if (var.empty()) GTEST_SKIP() << ::opencv_test::ptmMissingDataMessage(relative)
-#endif
+    if (!var.empty()) {                                                                              \
+    } else if (::opencv_test::ptmDataRequired())                                                     \
+        FAIL() << ::opencv_test::ptmMissingDataMessage(relative) << " (PTMKIT_REQUIRE_DATA=1)";      \
+    else                                                                                             \
+        PTM_SKIP_TEST(::opencv_test::ptmMissingDataMessage(relative))
 
 /// The 12 photos <name>.0.png .. <name>.11.png of a shared capture (empty Mats where missing).
 inline std::vector<Mat> readCapture(const std::string& name) {
