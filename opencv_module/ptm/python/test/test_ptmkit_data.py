@@ -1,5 +1,5 @@
-"""Tests of the Python module ptmkit (or cv2.ptm: binding.py) on the shared real data ($PTMKIT_TEST_DATA). Without it the
-script says so and exits with 77, which CTest reports as a skipped test.
+"""Tests of the Python module ptmkit (or cv2.ptm: binding.py) on the shared real data ($PTMKIT_TEST_DATA).
+Without it the script says so and exits with 77, which CTest reports as a skipped test.
 """
 
 import os
