@@ -143,18 +143,6 @@ std::vector<cv::Mat> toMatList(const py::handle& obj, const char* name, std::vec
     return mats;
 }
 
-/// N light directions: any (N, 3) float array (float64 from numpy's defaults included) as the
-/// N×3 CV_32F the module takes.
-cv::Mat toLights(const py::handle& obj, const char* name, py::object& keep) {
-    cv::Mat m = toMat(obj, name, keep);
-    if (m.depth() == CV_64F) {
-        cv::Mat f;
-        m.convertTo(f, CV_32F);
-        return f;
-    }
-    return m;
-}
-
 cv::Vec3f toVec3f(const py::handle& obj) {
     const py::object values = py::module_::import("numpy").attr("asarray")(obj, "float32").attr("ravel")();
     const auto v = py::cast<std::vector<float>>(values.attr("tolist")());
@@ -277,7 +265,7 @@ PYBIND11_MODULE(ptmkit, m) {
             std::vector<py::object> keepImages;
             py::object keepLights;
             const std::vector<cv::Mat> list = toMatList(images, "images", keepImages);
-            const cv::Mat lights = toLights(lightDirs, "lightDirs", keepLights);
+            const cv::Mat lights = toMat(lightDirs, "lightDirs", keepLights);  // CV_32F or CV_64F
             OutArg out(coeffs, "coeffs");
             withoutGil([&] { cv::ptm::fitPTM(list, lights, out.mat, format); });
             return out.result();

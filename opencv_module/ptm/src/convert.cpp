@@ -45,9 +45,11 @@ void toMat(const core::Ptm& ptm, OutputArray dst) {
 std::vector<core::Vec3> lightsFromMat(InputArray lightDirs, const char* name) {
     Mat l = lightDirs.getMat();
     if (l.empty()) CV_Error(Error::StsBadArg, std::string(name) + " is empty");
+    // CV_64F too: numpy's default float, which cv2 passes on as it is.
+    if (l.depth() == CV_64F) l.convertTo(l, CV_32F);
     if (l.type() == CV_32FC3 && (l.cols == 1 || l.rows == 1)) l = l.reshape(1, int(l.total()));
     if (l.type() != CV_32FC1 || l.dims != 2 || l.cols != 3)
-        CV_Error(Error::StsBadArg, std::string(name) + " must be an N×3 CV_32F matrix (or N×1 CV_32FC3), got " +
+        CV_Error(Error::StsBadArg, std::string(name) + " must be an N×3 CV_32F or CV_64F matrix (or N×1 3-channel), got " +
                                        typeToString(l.type()) + " of " + std::to_string(l.rows) + "×" +
                                        std::to_string(l.cols));
     std::vector<core::Vec3> lights(std::size_t(l.rows));

@@ -90,6 +90,11 @@ TEST(Ptm_Fit, bgr_order_and_normalised_lights) {
     Mat fit3;
     ptm::fitPTM(images, lights.reshape(3, lights.rows), fit3);
     EXPECT_EQ(maxAbsDiff(fit, fit3), 0.0);
+    // And CV_64F (numpy's default float, as cv2 passes it): the same fit (the lights are floats).
+    Mat lights64, fit64;
+    lights.convertTo(lights64, CV_64F);
+    ptm::fitPTM(images, lights64, fit64);
+    EXPECT_EQ(maxAbsDiff(fit, fit64), 0.0);
 }
 
 TEST(Ptm_Fit, roi_images_equal_copies) {
@@ -127,7 +132,7 @@ TEST(Ptm_Fit, rejects_bad_arguments) {
     for (const Mat& m : images) wrongDepth.push_back(Mat(m.size(), CV_64FC3, Scalar::all(0.5)));
     expectCvError([&] { ptm::fitPTM(wrongDepth, lights, out); }, Error::StsUnsupportedFormat, "depth");
     expectCvError([&] { ptm::fitPTM(images, Mat(12, 2, CV_32F, Scalar::all(1)), out); }, Error::StsBadArg, "N×3");
-    expectCvError([&] { ptm::fitPTM(images, Mat(12, 3, CV_64F, Scalar::all(1)), out); }, Error::StsBadArg, "N×3");
+    expectCvError([&] { ptm::fitPTM(images, Mat(12, 3, CV_32S, Scalar::all(1)), out); }, Error::StsBadArg, "N×3");
     expectCvError([&] { ptm::fitPTM(images, lights, out, 7); }, Error::StsError, "format");
     // Degenerate lights (all the same): the core's diagnosis, as StsError.
     Mat same(12, 3, CV_32F);

@@ -25,7 +25,7 @@ converts between cv::Mat and the core's types and reports every failure as a cv:
 
 ### Conventions
 - **Light directions**: x to the image's right, y to the image's **top**, z toward the camera. A set of
-  N lights is an N×3 (or N×1 3-channel) `CV_32F` matrix; every function normalises the rows itself.
+  N lights is an N×3 (or N×1 3-channel) `CV_32F` or `CV_64F` matrix; every function normalises the rows itself.
 - **Images** are 8U, 16U or 32F with 1 or 3 channels, **BGR** like the rest of OpenCV. 8-bit samples
   map to [0,1] by /255, 16-bit by /65535, float samples are taken as they are.
 - **Coefficients** are in the core's float units (the .ptm file's value / 255: color in [0,1], and

@@ -13,7 +13,7 @@ import unittest
 import cv2
 import numpy as np
 
-from binding import BAD_TYPE, BAD_VALUE, error, ptmkit
+from binding import BAD_TYPE, BAD_VALUE, NAME, error, ptmkit
 
 
 def synthetic_coeffs(h, w, channels=9, seed=1):
@@ -104,7 +104,10 @@ class Relight(unittest.TestCase):
         coeffs = synthetic_coeffs(23, 37)
         img = ptmkit.relight(coeffs, (0.3, 0.2, 0.9))
         self.assertEqual((img.shape, img.dtype), ((23, 37, 3), np.uint8))
-        for light in ([0.3, 0.2, 0.9], np.array([0.3, 0.2, 0.9]), np.array([[0.3], [0.2], [0.9]], np.float32)):
+        forms = [np.array([0.3, 0.2, 0.9]), np.array([[0.3], [0.2], [0.9]], np.float32)]
+        if NAME == "ptmkit":
+            forms.append([0.3, 0.2, 0.9])  # a list too (OpenCV 4.6's cv2 takes tuples and arrays only)
+        for light in forms:
             np.testing.assert_array_equal(ptmkit.relight(coeffs, light), img)
         f = ptmkit.relight(coeffs, (0.3, 0.2, 0.9), ddepth=cv2.CV_32F)
         self.assertEqual(f.dtype, np.float32)

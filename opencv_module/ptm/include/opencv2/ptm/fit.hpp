@@ -18,7 +18,7 @@ lights, so its pseudo-inverse is computed once). For LRGB, color and polynomial 
 optimum of the product model, the color scaled so that the mean of L over the lights is 1.
 
 @param images N >= 6 images of the same size and type: 8U, 16U or 32F, 1 or 3 channels (BGR).
-@param lightDirs N×3 (or N×1 3-channel) `CV_32F`: row i is the light of image i (x right, y up,
+@param lightDirs N×3 (or N×1 3-channel) `CV_32F` or `CV_64F`: row i is the light of image i (x right, y up,
 z toward the camera, z > 0), normalised here. The lights must be well spread: not on one line or
 circle, no duplicates (else cv::Exception with the core's diagnosis).
 @param coeffs output `CV_32FC(9)` (#PTM_LRGB) or `CV_32FC(18)` (#PTM_RGB) coefficients.
