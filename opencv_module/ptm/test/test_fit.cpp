@@ -27,7 +27,7 @@ double relightRms(const Mat& a, const Mat& b, const Mat& lights) {
         Mat ia, ib;
         ptm::relight(a, Vec3f(lights.ptr<float>(i)), ia, ptm::RELIGHT_DEFAULT, CV_32F);
         ptm::relight(b, Vec3f(lights.ptr<float>(i)), ib, ptm::RELIGHT_DEFAULT, CV_32F);
-        const double n = norm(ia, ib, NORM_L2);
+        const double n = cv::norm(ia, ib, NORM_L2);
         sum += n * n / double(ia.total() * 3);
     }
     return std::sqrt(sum / lights.rows);
@@ -63,7 +63,7 @@ TEST_P(Ptm_Fit, recovers_rendered_ptm) {
                                                          : CV_MAT_DEPTH(type) == CV_16U ? 1.0 / 65535
                                                                                         : 1.0);
         if (gray != 0) cvtColor(input, input, COLOR_GRAY2BGR);
-        EXPECT_LT(norm(relit, input, NORM_INF), 2 * quant + 1e-4) << "light " << i;
+        EXPECT_LT(cv::norm(relit, input, NORM_INF), 2 * quant + 1e-4) << "light " << i;
     }
 }
 
@@ -83,9 +83,9 @@ TEST(Ptm_Fit, bgr_order_and_normalised_lights) {
     extractChannel(fit, b, 6);
     extractChannel(fit, g, 7);
     extractChannel(fit, r, 8);
-    EXPECT_GT(norm(b, NORM_INF), 0.1);
-    EXPECT_LT(norm(g, NORM_INF), 1e-5);
-    EXPECT_LT(norm(r, NORM_INF), 1e-5);
+    EXPECT_GT(cv::norm(b, NORM_INF), 0.1);
+    EXPECT_LT(cv::norm(g, NORM_INF), 1e-5);
+    EXPECT_LT(cv::norm(r, NORM_INF), 1e-5);
     // lights as N×1 CV_32FC3 are accepted too.
     Mat fit3;
     ptm::fitPTM(images, lights.reshape(3, lights.rows), fit3);

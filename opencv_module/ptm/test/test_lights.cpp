@@ -12,7 +12,7 @@ using ptm::synthetic::chromeSphere;
 using ptm::synthetic::chromeSphereMask;
 
 double angleDegrees(const Vec3f& a, const Vec3f& b) {
-    return std::acos(std::min(1.0, double(a.dot(b)) / (norm(a) * norm(b)))) * 180 / CV_PI;
+    return std::acos(std::min(1.0, double(a.dot(b)) / (cv::norm(a) * cv::norm(b)))) * 180 / CV_PI;
 }
 
 TEST(Ptm_Lights, rendered_sphere_gives_back_its_lights) {
@@ -94,7 +94,7 @@ TEST(Ptm_Lights, real_capture_with_lights_from_chrome_sphere) {
     ASSERT_EQ(lights.size(), Size(3, 12));
     for (int i = 0; i < 12; ++i) {
         const Vec3f l(lights.ptr<float>(i));
-        EXPECT_NEAR(norm(l), 1.0, 1e-4);
+        EXPECT_NEAR(cv::norm(l), 1.0, 1e-4);
         // The README: elevations roughly 47°–82°.
         const double elevation = std::asin(double(l[2])) * 180 / CV_PI;
         EXPECT_GT(elevation, 40.0) << "light " << i;
@@ -106,7 +106,7 @@ TEST(Ptm_Lights, real_capture_with_lights_from_chrome_sphere) {
     // The fit explains the photos: relit at each light, close to the photo (8-bit levels).
     Mat relit;
     ptm::relight(coeffs, Vec3f(lights.ptr<float>(4)), relit);
-    const double rms = norm(relit, rock[4], NORM_L2) / std::sqrt(double(relit.total() * 3));
+    const double rms = cv::norm(relit, rock[4], NORM_L2) / std::sqrt(double(relit.total() * 3));
     EXPECT_LT(rms, 12.0);
     EXPECT_TRUE(checkRange(coeffs));  // dark background: no NaN or infinity
 }

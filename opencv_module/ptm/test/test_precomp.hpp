@@ -115,7 +115,7 @@ void expectCvError(F&& fn, int code, const std::string& needle) {
 /// Largest absolute difference of two Mats of the same type (any channel count).
 inline double maxAbsDiff(const Mat& a, const Mat& b) {
     CV_Assert(a.size() == b.size() && a.type() == b.type());
-    return norm(a.reshape(1), b.reshape(1), NORM_INF);
+    return cv::norm(a.reshape(1), b.reshape(1), NORM_INF);
 }
 
 }  // namespace opencv_test

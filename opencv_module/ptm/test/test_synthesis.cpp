@@ -106,9 +106,9 @@ TEST(Ptm_Synthesis, tablet_tileable) {
     // column step inside the result.
     Mat img;
     ptm::relight(result, Vec3f(0.3f, 0.4f, 0.87f), img, ptm::RELIGHT_DEFAULT, CV_32F);
-    const double wrap = norm(img.col(159), img.col(0), NORM_L2);
+    const double wrap = cv::norm(img.col(159), img.col(0), NORM_L2);
     double inside = 0;
-    for (int x = 0; x + 1 < 160; ++x) inside += norm(img.col(x), img.col(x + 1), NORM_L2);
+    for (int x = 0; x + 1 < 160; ++x) inside += cv::norm(img.col(x), img.col(x + 1), NORM_L2);
     EXPECT_LT(wrap, 3.0 * inside / 159);
 }
 
@@ -204,7 +204,7 @@ TEST(Ptm_Synthesis, real_fit_roi_synthesis_file_relights_like_memory) {
         ptm::relight(synth, Vec3f(lights.ptr<float>(i)), a);
         ptm::relight(back, Vec3f(lights.ptr<float>(i)), b);
         absdiff(a, b, d);
-        worst = std::max(worst, norm(d, NORM_INF));
+        worst = std::max(worst, cv::norm(d, NORM_INF));
         over += std::size_t(countNonZero(d.reshape(1) > 3));
         values += d.total() * 3;
     }
