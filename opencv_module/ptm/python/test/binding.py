@@ -6,7 +6,9 @@
 
 Both must pass the same tests: same functions, arguments, defaults and results. They differ only in
 what their converters raise for arguments that are not arrays/numbers of the right kind (cv2's
-overloaded wrappers report every conversion failure as cv2.error) and in the exception class.
+overloaded wrappers report every conversion failure as cv2.error; OpenCV 4.6's cv2 takes no list for
+a light, reads a 3-D array as a sequence of images, does not check that an output array is writable)
+and in the exception class.
 """
 
 import os

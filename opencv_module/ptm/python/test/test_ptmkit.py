@@ -246,8 +246,13 @@ class Errors(unittest.TestCase):
         images = [np.zeros((8, 8), np.uint8)] * 5 + [np.zeros((8, 9), np.uint8)]
         self.assertPtmError(lambda: ptmkit.fitPTM(images, ring_lights()[:6]), "images[5]")
         self.assertPtmError(lambda: ptmkit.fitPTM([np.zeros((8, 8), np.uint8)] * 6, np.zeros((6, 2))), "N×3")
-        with self.assertRaises(BAD_TYPE):
-            ptmkit.fitPTM(np.zeros((6, 8, 8), np.uint8), ring_lights()[:6])  # a stack, not a sequence
+        stack = np.zeros((6, 8, 8), np.uint8)
+        if NAME == "ptmkit":
+            with self.assertRaises(TypeError):
+                ptmkit.fitPTM(stack, ring_lights()[:6])  # a stack, not a sequence
+        else:  # cv2's converter reads an array as the sequence along its first axis
+            np.testing.assert_array_equal(ptmkit.fitPTM(stack, ring_lights()[:6]),
+                                          ptmkit.fitPTM(list(stack), ring_lights()[:6]))
         self.assertPtmError(lambda: ptmkit.synthesizePTM(c, (0, 10)), "size")
         with self.assertRaises(BAD_VALUE):
             ptmkit.synthesizePTM(c, (10, 10, 3))
@@ -255,10 +260,11 @@ class Errors(unittest.TestCase):
             ptmkit.synthesizePTM(c, (10.5, 10))
         with self.assertRaises(BAD_TYPE):
             ptmkit.relight(c, (0, 0, 1), params=ptmkit.SynthesisParams())
-        read_only = np.zeros((8, 8, 3), np.uint8)
-        read_only.setflags(write=False)
-        with self.assertRaises(BAD_TYPE):
-            ptmkit.relight(c, (0, 0, 1), read_only)  # an output array must be writable
+        if NAME == "ptmkit":  # OpenCV 4.6's cv2 does not check that an output array is writable
+            read_only = np.zeros((8, 8, 3), np.uint8)
+            read_only.setflags(write=False)
+            with self.assertRaises(TypeError):
+                ptmkit.relight(c, (0, 0, 1), read_only)  # an output array must be writable
 
     def test_missing_files(self):
         self.assertPtmError(lambda: ptmkit.readPTM("/nonexistent/tablet.ptm"), "/nonexistent/tablet.ptm")
