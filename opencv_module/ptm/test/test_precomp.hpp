@@ -1,7 +1,12 @@
-// Shared by the module's tests (contrib style: test_precomp.hpp + test_*.cpp).
+// Shared by the module's tests (contrib style: test_precomp.hpp + test_*.cpp). Inside an OpenCV
+// source build they run on OpenCV's ts (its own GoogleTest copy); standalone on GoogleTest.
 #pragma once
 
+#ifdef CV_PTM_WITH_OPENCV_TS
+#include "opencv2/ts.hpp"
+#else
 #include <gtest/gtest.h>
+#endif
 
 #include <cstdlib>
 #include <filesystem>
@@ -45,17 +50,26 @@ inline bool ptmDataRequired() {
     return env && std::string(env) == "1";
 }
 
-#define PTM_MISSING_DATA_MESSAGE(relative) \
-    "real test data '" << (relative) << "' not found: set PTMKIT_TEST_DATA to the shared data folder (e.g. ../shared/data)"
+inline std::string ptmMissingDataMessage(const std::string& relative) {
+    return "real test data '" + relative + "' not found: set PTMKIT_TEST_DATA to the shared data folder (e.g. ../shared/data)";
+}
+
+/// Skips the running test with `message` (OpenCV's ts has no GTEST_SKIP: it reports a thrown
+/// SkipTestException as a skipped test).
+#ifdef CV_PTM_WITH_OPENCV_TS
+#define PTM_SKIP_TEST(message) throw ::cvtest::SkipTestException(message)
+#else
+#define PTM_SKIP_TEST(message) GTEST_SKIP() << (message)
+#endif
 
 /// Declares `var` = path of a data file, or skips the test visibly (fails it under PTMKIT_REQUIRE_DATA=1).
 #define PTM_REQUIRE_DATA(var, relative)                                                              \
     const std::string var = ::opencv_test::ptmDataPath(relative);                                    \
     if (!var.empty()) {                                                                              \
     } else if (::opencv_test::ptmDataRequired())                                                     \
-        FAIL() << PTM_MISSING_DATA_MESSAGE(relative) << " (PTMKIT_REQUIRE_DATA=1)";                  \
+        FAIL() << ::opencv_test::ptmMissingDataMessage(relative) << " (PTMKIT_REQUIRE_DATA=1)";      \
     else                                                                                             \
-        GTEST_SKIP() << PTM_MISSING_DATA_MESSAGE(relative)
+        PTM_SKIP_TEST(::opencv_test::ptmMissingDataMessage(relative))
 
 /// The 12 photos <name>.0.png .. <name>.11.png of a shared capture (empty Mats where missing).
 inline std::vector<Mat> readCapture(const std::string& name) {
@@ -101,7 +115,7 @@ void expectCvError(F&& fn, int code, const std::string& needle) {
 /// Largest absolute difference of two Mats of the same type (any channel count).
 inline double maxAbsDiff(const Mat& a, const Mat& b) {
     CV_Assert(a.size() == b.size() && a.type() == b.type());
-    return norm(a.reshape(1), b.reshape(1), NORM_INF);
+    return cv::norm(a.reshape(1), b.reshape(1), NORM_INF);
 }
 
 }  // namespace opencv_test

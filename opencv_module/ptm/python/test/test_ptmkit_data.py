@@ -1,5 +1,5 @@
-"""Tests of the Python module ptmkit on the shared real data ($PTMKIT_TEST_DATA). Without it the
-script says so and exits with 77, which CTest reports as a skipped test.
+"""Tests of the Python module ptmkit (or cv2.ptm: binding.py) on the shared real data ($PTMKIT_TEST_DATA).
+Without it the script says so and exits with 77, which CTest reports as a skipped test.
 """
 
 import os
@@ -9,7 +9,7 @@ import unittest
 import cv2
 import numpy as np
 
-import ptmkit
+from binding import ptmkit
 
 DATA = os.environ.get("PTMKIT_TEST_DATA") or os.environ.get("PTMKIT_TEST_DATA_FALLBACK", "")
 # CI sets it: missing data fails the suite instead of skipping it.
