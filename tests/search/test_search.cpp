@@ -252,6 +252,37 @@ TEST(Fft, PrunedTransformOfZeroPaddedSequencesMatchesTheFullOne) {
     }
 }
 
+// The bit-reversed paths the spectral bound uses are the same arithmetic as the plain ones, only
+// stored in another order: identical values, not just close ones.
+TEST(Fft, BitReversedPathsGiveIdenticalValues) {
+    constexpr int L = ptm::detail::kFftLanes;
+    for (const auto& [n, m] : std::vector<std::pair<int, int>>{{8, 4}, {64, 16}, {256, 32}}) {
+        const ptm::detail::FftTile full(n), small(m);
+        std::mt19937 rng(static_cast<std::uint32_t>(3 * n + m));
+        std::normal_distribution<double> g(0.0, 1.0);
+        std::vector<double> re(std::size_t(n) * L), im(re.size());
+        for (double& v : re) v = g(rng);
+        for (double& v : im) v = g(rng);
+        for (bool inverse : {false, true}) {
+            std::vector<double> plainRe = re, plainIm = im, revRe = re, revIm = im;
+            full.transform(plainRe.data(), plainIm.data(), inverse);
+            full.bitReverse(revRe.data(), revIm.data());
+            EXPECT_NE(revRe, re);  // a real permutation
+            full.transformBitReversed(revRe.data(), revIm.data(), inverse);
+            EXPECT_EQ(revRe, plainRe) << n;
+            EXPECT_EQ(revIm, plainIm) << n;
+        }
+        const std::vector<double> inRe(re.begin(), re.begin() + m * L), inIm(im.begin(), im.begin() + m * L);
+        std::vector<double> outRe(re.size()), outIm(re.size()), revRe(re.size()), revIm(re.size());
+        std::vector<double> scratch(std::size_t(2) * m * L);
+        full.forwardPruned(inRe.data(), inIm.data(), small, outRe.data(), outIm.data(), scratch.data());
+        full.forwardPruned(inRe.data(), inIm.data(), small, revRe.data(), revIm.data(), scratch.data(), true);
+        full.bitReverse(revRe.data(), revIm.data());
+        EXPECT_EQ(revRe, outRe) << n << " from " << m;
+        EXPECT_EQ(revIm, outIm) << n << " from " << m;
+    }
+}
+
 // Every candidate's spectral bound against its true distance, on textures of both kinds:
 // channels carrying independent noise (weak bound) and channels that are mostly one signal
 // (the principal channels carry almost everything: the bound must be close to the distance).

@@ -39,11 +39,17 @@ void FftTile::transform(double* re, double* im, bool inverse) const {
     searchKernels().fftTransform(plan(), re, im, inverse);
 }
 
-void FftTile::forwardPruned(const double* inRe, const double* inIm, const FftTile& small, double* outRe,
-                            double* outIm, double* scratch) const {
+void FftTile::transformBitReversed(double* re, double* im, bool inverse) const {
+    searchKernels().fftStages(plan(), re, im, inverse);
+}
+
+void FftTile::bitReverse(double* re, double* im) const { searchKernels().fftBitReverse(plan(), re, im); }
+
+void FftTile::forwardPruned(const double* inRe, const double* inIm, const FftTile& small, double* outRe, double* outIm,
+                            double* scratch, bool bitReversedOutput) const {
     const int m = small.size(), r = n_ / m;
     if (m >= n_ || r * m != n_) throw Error("internal: pruned FFT length must divide the full length", {}, "search");
-    searchKernels().fftForwardPruned(plan(), inRe, inIm, small.plan(), outRe, outIm, scratch);
+    searchKernels().fftForwardPruned(plan(), inRe, inIm, small.plan(), outRe, outIm, scratch, bitReversedOutput);
 }
 
 }  // namespace ptm::detail

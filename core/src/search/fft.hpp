@@ -19,13 +19,21 @@ public:
     int size() const { return n_; }
     /// In place, unnormalised: X[k] = Σ x[i]·exp(∓2πi·ik/n) (− forward, + inverse).
     void transform(double* re, double* im, bool inverse) const;
+    /// transform() of a sequence stored in bit-reversed order (row i holds element rev(i)), as
+    /// bitReverse() or forwardPruned(..., true) leave it: the same values without the
+    /// permutation pass.
+    void transformBitReversed(double* re, double* im, bool inverse) const;
+    /// Rows i and rev(i) exchanged (rev reverses the log2 n bits of i; its own inverse).
+    void bitReverse(double* re, double* im) const;
     /// The forward transform of sequences that are zero from element m on, m = small.size() a
     /// power of two < n: out (n rows) from in (m rows; in is overwritten). Costs n·(log2 m + 1)
     /// butterflies instead of n·log2 n: X[r·k + j] = Σ_{i<m} (x[i]·ω_n^{ij})·ω_m^{ik}, r = n / m,
     /// one twiddle multiplication and an m-point transform per j (log2 m + 1 <= log2 n stages,
-    /// so relativeError() holds). `scratch` holds 2·m·kFftLanes doubles.
+    /// so relativeError() holds). `scratch` holds 2·m·kFftLanes doubles. With bitReversedOutput,
+    /// X[k] goes to row rev(k) instead (for a product with a spectrum stored so, then
+    /// transformBitReversed).
     void forwardPruned(const double* inRe, const double* inIm, const FftTile& small, double* outRe, double* outIm,
-                       double* scratch) const;
+                       double* scratch, bool bitReversedOutput = false) const;
     /// Bound on ‖computed − exact‖₂ / ‖exact‖₂ of one transform of a sequence (Higham,
     /// "Accuracy and Stability of Numerical Algorithms", Thm 24.2: t·η / (1 − t·η), t = log2 n,
     /// η = μ + γ4·(√2 + μ), μ = the twiddle factors' error).

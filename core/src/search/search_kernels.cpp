@@ -40,10 +40,9 @@ Lanes broadcast(double x) {
     return v;
 }
 
-void fftTransform(const FftPlan& plan, double* re, double* im, bool inverse) {
+void fftBitReverse(const FftPlan& plan, double* re, double* im) {
     constexpr int L = kFftLanes;
-    const int n_ = plan.n;
-    for (int i = 0; i < n_; ++i) {
+    for (int i = 0; i < plan.n; ++i) {
         const int j = plan.bitReversed[i];
         if (i >= j) continue;
         const Lanes ri = load(re + i * L), ii = load(im + i * L);
@@ -52,6 +51,11 @@ void fftTransform(const FftPlan& plan, double* re, double* im, bool inverse) {
         store(re + j * L, ri);
         store(im + j * L, ii);
     }
+}
+
+void fftStages(const FftPlan& plan, double* re, double* im, bool inverse) {
+    constexpr int L = kFftLanes;
+    const int n_ = plan.n;
     // Iterative decimation in time: butterflies a ± w·b, each over the L lanes at once.
     auto butterfly = [&](int a, int b, const Lanes& tr, const Lanes& ti) {
         const Lanes ar = load(re + a * L), ai = load(im + a * L);
@@ -136,28 +140,42 @@ void fftTransform(const FftPlan& plan, double* re, double* im, bool inverse) {
         }
 }
 
-void fftForwardPruned(const FftPlan& plan, const double* inRe, const double* inIm, const FftPlan& small,
-                      double* outRe, double* outIm, double* scratch) {
+void fftTransform(const FftPlan& plan, double* re, double* im, bool inverse) {
+    fftBitReverse(plan, re, im);
+    fftStages(plan, re, im, inverse);
+}
+
+void fftForwardPruned(const FftPlan& plan, const double* inRe, const double* inIm, const FftPlan& small, double* outRe,
+                      double* outIm, double* scratch, bool bitReversedOutput) {
     constexpr int L = kFftLanes;
     const int n_ = plan.n, m = small.n, r = n_ / m;
     double* sr = scratch;
     double* si = scratch + std::size_t(m) * L;
     for (int j = 0; j < r; ++j) {
+        // The twiddled inputs go straight to their bit-reversed rows: the m-point transform then
+        // needs no permutation pass (the same values as permuting after).
         for (int i = 0; i < m; ++i) {
+            const std::size_t at = std::size_t(small.bitReversed[i]) * L;
+            const Lanes xr = load(inRe + i * L), xi = load(inIm + i * L);
+            if (j == 0) {  // ω^0 = 1: the product would be x itself
+                store(sr + at, xr);
+                store(si + at, xi);
+                continue;
+            }
             // ω_n^k, k = i·j < n: the table holds k < n/2, and ω_n^(k + n/2) = −ω_n^k. n/2 is a
             // power of two: k mod n/2 by a mask (a division per element cost more than its butterfly).
             const int k = i * j, half = n_ / 2;
             const double sign = k < half ? 1.0 : -1.0;
             const Lanes wr = broadcast(sign * plan.cos[k & (half - 1)]);
             const Lanes wi = broadcast(sign * plan.sin[k & (half - 1)]);
-            const Lanes xr = load(inRe + i * L), xi = load(inIm + i * L);
-            store(sr + i * L, wr * xr - wi * xi);
-            store(si + i * L, wr * xi + wi * xr);
+            store(sr + at, wr * xr - wi * xi);
+            store(si + at, wr * xi + wi * xr);
         }
-        fftTransform(small, sr, si, false);
+        fftStages(small, sr, si, false);
         for (int k = 0; k < m; ++k) {
-            store(outRe + (r * k + j) * L, load(sr + k * L));
-            store(outIm + (r * k + j) * L, load(si + k * L));
+            const std::size_t to = std::size_t(bitReversedOutput ? plan.bitReversed[r * k + j] : r * k + j) * L;
+            store(outRe + to, load(sr + k * L));
+            store(outIm + to, load(si + k * L));
         }
     }
 }
@@ -342,8 +360,8 @@ int atMost(const double* bound, const std::uint8_t* excluded, int n, double cuto
 
 }  // namespace
 
-extern const SearchKernels kSearchKernels{fftTransform,  fftForwardPruned, crossSpectrum, squaredDifferences,
-                                          hermitianPair, rawValues,        residueMinima, firstPass,
-                                          atMost};
+extern const SearchKernels kSearchKernels{fftTransform,  fftStages,          fftBitReverse, fftForwardPruned,
+                                          crossSpectrum, squaredDifferences, hermitianPair, rawValues,
+                                          residueMinima, firstPass,          atMost};
 
 }  // namespace ptm::detail::PTMKIT_SIMD_NS

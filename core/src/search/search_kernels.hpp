@@ -22,9 +22,13 @@ struct FftPlan {
 struct SearchKernels {
     /// FftTile::transform.
     void (*fftTransform)(const FftPlan& plan, double* re, double* im, bool inverse);
+    /// FftTile::transformBitReversed: fftTransform without its first step, fftBitReverse.
+    void (*fftStages)(const FftPlan& plan, double* re, double* im, bool inverse);
+    /// FftTile::bitReverse.
+    void (*fftBitReverse)(const FftPlan& plan, double* re, double* im);
     /// FftTile::forwardPruned (`small` the m-point plan).
     void (*fftForwardPruned)(const FftPlan& plan, const double* inRe, const double* inIm, const FftPlan& small,
-                             double* outRe, double* outIm, double* scratch);
+                             double* outRe, double* outIm, double* scratch, bool bitReversedOutput);
     /// z = conj(m)·e over n entries (split complex; e stored in float), or z += it with `accumulate`.
     void (*crossSpectrum)(const double* mr, const double* mi, const float* er, const float* ei, double* zr, double* zi,
                           std::size_t n, bool accumulate);

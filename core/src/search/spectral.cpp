@@ -125,9 +125,10 @@ void forwardColumns(const FftTile& fft, const FftTile* pruned, const double* re,
 }
 
 // Second half for the frequency rows k1 in [k0, k0 + L): transform along x of forwardColumns'
-// output (w columns, zero beyond), into tile t (row = k2, lane = k1 - k0). With `pruned` (an
-// FftTile of length m >= w, m < n2) only m rows are transformed fully (FftTile::forwardPruned);
-// `in` and `scratch` then hold m and 2·m rows.
+// output (w columns, zero beyond), into tile t (row = rev(k2), the bit-reversed order the
+// inverse transform along x starts from; lane = k1 - k0). With `pruned` (an FftTile of length
+// m >= w, m < n2) only m rows are transformed fully (FftTile::forwardPruned); `in` and
+// `scratch` then hold m and 2·m rows.
 void forwardRowsTile(const FftTile& fft, const FftTile* pruned, const double* columns, int w, int n1, int k0, Tile& t,
                      Tile& in, double* scratch) {
     Tile& dst = pruned ? in : t;
@@ -140,10 +141,12 @@ void forwardRowsTile(const FftTile& fft, const FftTile* pruned, const double* co
             dst.re[std::size_t(x) * L + l] = columns[std::size_t(x) * n1 + k0 + l];
             dst.im[std::size_t(x) * L + l] = colIm[std::size_t(x) * n1 + k0 + l];
         }
-    if (pruned)
-        fft.forwardPruned(in.re, in.im, *pruned, t.re, t.im, scratch);
-    else
+    if (pruned) {
+        fft.forwardPruned(in.re, in.im, *pruned, t.re, t.im, scratch, true);
+    } else {
         fft.transform(t.re, t.im, false);
+        fft.bitReverse(t.re, t.im);
+    }
 }
 
 }  // namespace
@@ -422,7 +425,7 @@ SpectralQuery SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std
                 const float* __restrict ei = er + pairSize() / 2;
                 kernels.crossSpectrum(m.re, m.im, er, ei, z.re, z.im, std::size_t(n2_) * L, p > 0);
             }
-            colsFft_.transform(z.re, z.im, true);
+            colsFft_.transformBitReversed(z.re, z.im, true);  // z's rows are in bit-reversed order
             for (int l = 0; l < L; ++l)
                 for (int x = 0; x < nxPad; ++x) {
                     half[std::size_t(tile * L + l) * nxPad + x] = z.re[std::size_t(x) * L + l];

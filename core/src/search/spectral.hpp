@@ -94,8 +94,9 @@ private:
     std::vector<double> rotation_;       // rotation_[c * used_ + j] = Q(c, j)
     double rotationDefect_ = 0;          // ‖QᵀQ − I‖_F over the used columns: σ_max(Q)² <= 1 + it
     double rotationError_ = 0;           // largest rounding error of one rotated example value
-    // Per pair: [k1 tile][k2][lane] re, then im. Stored in float: every query streams all of it,
-    // and the rounding adds only u_float·‖M‖·‖E‖ to the cross-correlation (in the bound's margin).
+    // Per pair: [k1 tile][rev(k2)][lane] re, then im (k2 bit-reversed, as forwardRowsTile leaves
+    // the query's spectra: the inverse along x then skips its permutation). Stored in float: every query streams all of
+    // it, and the rounding adds only u_float·‖M‖·‖E‖ to the cross-correlation (in the bound's margin).
     std::vector<float, PlaneAllocator<float>> spectrum_;
     std::vector<double> pairNorm1_, pairNorm2_;  // per pair: ‖e_p‖₁ and ‖e_p‖₂ of the packed plane
     std::vector<double, PlaneAllocator<double>> direct_;  // the rotated example's channels fftUsed_ .. used_
