@@ -164,7 +164,7 @@ TEST(SimdLevels, SpectralRawValueKernelsAreIdenticalAtEveryLevel) {
     auto run = [&](const detail::SearchKernels& k, int xb) {
         Result r{std::vector<double>(std::size_t(n1) * L), std::vector<double>(std::size_t(n1) * L),
                  std::vector<double>(std::size_t(rows) * 13, -7.0)};
-        k.hermitianPair(half.data(), halfIm.data(), stride, n1, L, xb, r.re.data(), r.im.data());
+        k.hermitianPair(half.data(), halfIm.data(), stride, n1, L, xb, nullptr, r.re.data(), r.im.data());
         // 5 lanes of a tile into rows of 13: the other entries stay as they were
         k.rawValues(r.re.data(), rows, 5, energy.data() + 3, stride, 1.75, 1.0 / 1024, 1e-6, r.raw.data() + 2, 13);
         return r;
@@ -202,6 +202,20 @@ TEST(SimdLevels, SpectralRawValueKernelsAreIdenticalAtEveryLevel) {
             EXPECT_EQ(r.re, scalar.re);
             EXPECT_EQ(r.im, scalar.im);
             EXPECT_EQ(r.raw, scalar.raw);
+        }
+        // With an order table (the bound passes the bit-reversal one) element k lands on row order[k].
+        std::vector<int> order(static_cast<std::size_t>(n1));
+        for (int k = 0; k < n1; ++k) order[std::size_t(k)] = (k * 7 + 3) % n1;
+        for (int l = 0; l < simd::kLevels; ++l) {
+            if (!simd::supported(simd::Level(l))) continue;
+            std::vector<double> re(std::size_t(n1) * L), im(re.size());
+            tables[std::size_t(l)]->hermitianPair(half.data(), halfIm.data(), stride, n1, L, xb, order.data(), re.data(),
+                                                  im.data());
+            for (int k = 0; k < n1; ++k)
+                for (int j = 0; j < L; ++j) {
+                    EXPECT_EQ(re[std::size_t(order[std::size_t(k)]) * L + j], scalar.re[std::size_t(k) * L + j]);
+                    EXPECT_EQ(im[std::size_t(order[std::size_t(k)]) * L + j], scalar.im[std::size_t(k) * L + j]);
+                }
         }
     }
 }

@@ -216,8 +216,8 @@ void squaredDifferences(const float* plane, std::size_t stride, const float* tar
     std::memcpy(sums, lane, sizeof lane);
 }
 
-void hermitianPair(const double* half, const double* halfIm, std::size_t stride, int n1, int xa, int xb, double* re,
-                   double* im) {
+void hermitianPair(const double* half, const double* halfIm, std::size_t stride, int n1, int xa, int xb,
+                   const int* order, double* re, double* im) {
     constexpr int L = kFftLanes;
     const Lanes h = broadcast(0.5), zero = broadcast(0.0);
     for (int k = 0; k < n1; ++k) {
@@ -226,8 +226,9 @@ void hermitianPair(const double* half, const double* halfIm, std::size_t stride,
         const Lanes ai = h * (load(halfIm + row + xa) - load(halfIm + mirror + xa));
         const Lanes br = xb >= 0 ? h * (load(half + row + xb) + load(half + mirror + xb)) : zero;
         const Lanes bi = xb >= 0 ? h * (load(halfIm + row + xb) - load(halfIm + mirror + xb)) : zero;
-        store(re + std::size_t(k) * L, ar - bi);
-        store(im + std::size_t(k) * L, ai + br);
+        const std::size_t to = std::size_t(order ? order[k] : k) * L;
+        store(re + to, ar - bi);
+        store(im + to, ai + br);
     }
 }
 

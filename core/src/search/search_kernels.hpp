@@ -37,9 +37,10 @@ struct SearchKernels {
     void (*squaredDifferences)(const float* e, std::size_t stride, const float* t, int w, int h, double* lane);
     /// The spectral bound's inverse transform along y takes two candidate-column tiles at once:
     /// re + i·im = H_a + i·H_b over k < n1, H the Hermitian part (Y(k) + conj(Y(−k))) / 2 of the
-    /// column tiles at xa and xb (xb < 0: zero) of the half-transformed rows (row k at k·stride).
+    /// column tiles at xa and xb (xb < 0: zero) of the half-transformed rows (row k at k·stride),
+    /// element k at row order[k] (the transform's bit-reversal table; null: row k).
     void (*hermitianPair)(const double* half, const double* halfIm, std::size_t stride, int n1, int xa, int xb,
-                          double* re, double* im);
+                          const int* order, double* re, double* im);
     /// The spectral bound's raw values of one candidate-column tile, y < rows, l < lanes:
     /// out[y·outStride + l] = t2 + e − 2·c − (margin + 4u·(t2 + |e| + 2·|c|)), c = cross[y·kFftLanes + l]·scale,
     /// e = energy[y·energyStride + l] (SpectralIndex::rawBounds).
