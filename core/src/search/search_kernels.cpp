@@ -24,19 +24,56 @@
 namespace ptm::detail::PTMKIT_SIMD_NS {
 namespace {
 
-// One row of a tile as a SIMD value (GCC/Clang vector extension; lowered to whatever vector
-// width the level has). Unaligned loads and stores through memcpy.
-using Lanes = double __attribute__((vector_size(kFftLanes * sizeof(double))));
+// One row of a tile as a SIMD value: kFftLanes doubles as a few vectors of the level's native
+// width (GCC/Clang vector extension). A single 64-byte vector would be lowered to the same
+// instructions below avx512, but its loads and stores went through the stack (measured: a third
+// of the FFT's instructions at avx2). Elementwise operations: the same values at every width.
+// Unaligned loads and stores through memcpy.
+#if defined(__AVX512F__)
+constexpr int kNativeLanes = 8;
+#elif defined(__AVX__)
+constexpr int kNativeLanes = 4;
+#else
+constexpr int kNativeLanes = 2;
+#endif
+constexpr int kParts = kFftLanes / kNativeLanes;
+using Native = double __attribute__((vector_size(kNativeLanes * sizeof(double))));
+struct Lanes {
+    Native part[kParts];
+};
+template <class Op>
+Lanes elementwise(const Lanes& a, const Lanes& b, Op op) {
+    Lanes r;
+    for (int k = 0; k < kParts; ++k) r.part[k] = op(a.part[k], b.part[k]);
+    return r;
+}
+Lanes operator+(const Lanes& a, const Lanes& b) {
+    return elementwise(a, b, [](const Native& x, const Native& y) { return x + y; });
+}
+Lanes operator-(const Lanes& a, const Lanes& b) {
+    return elementwise(a, b, [](const Native& x, const Native& y) { return x - y; });
+}
+Lanes operator*(const Lanes& a, const Lanes& b) {
+    return elementwise(a, b, [](const Native& x, const Native& y) { return x * y; });
+}
+Lanes operator-(const Lanes& a) {
+    Lanes r;
+    for (int k = 0; k < kParts; ++k) r.part[k] = -a.part[k];
+    return r;
+}
 
 Lanes load(const double* p) {
     Lanes v;
-    std::memcpy(&v, p, sizeof v);
+    for (int k = 0; k < kParts; ++k) std::memcpy(&v.part[k], p + k * kNativeLanes, sizeof(Native));
     return v;
 }
-void store(double* p, const Lanes& v) { std::memcpy(p, &v, sizeof v); }
+void store(double* p, const Lanes& v) {
+    for (int k = 0; k < kParts; ++k) std::memcpy(p + k * kNativeLanes, &v.part[k], sizeof(Native));
+}
 Lanes broadcast(double x) {
     Lanes v;
-    for (int l = 0; l < kFftLanes; ++l) v[l] = x;
+    for (int k = 0; k < kParts; ++k)
+        for (int l = 0; l < kNativeLanes; ++l) v.part[k][l] = x;
     return v;
 }
 
