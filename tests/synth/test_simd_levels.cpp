@@ -209,8 +209,8 @@ TEST(SimdLevels, SpectralRawValueKernelsAreIdenticalAtEveryLevel) {
         for (int l = 0; l < simd::kLevels; ++l) {
             if (!simd::supported(simd::Level(l))) continue;
             std::vector<double> re(std::size_t(n1) * L), im(re.size());
-            tables[std::size_t(l)]->hermitianPair(half.data(), halfIm.data(), stride, n1, L, xb, order.data(), re.data(),
-                                                  im.data());
+            tables[std::size_t(l)]->hermitianPair(half.data(), halfIm.data(), stride, n1, L, xb, order.data(),
+                                                  re.data(), im.data());
             for (int k = 0; k < n1; ++k)
                 for (int j = 0; j < L; ++j) {
                     EXPECT_EQ(re[std::size_t(order[std::size_t(k)]) * L + j], scalar.re[std::size_t(k) * L + j]);

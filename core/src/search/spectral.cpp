@@ -452,8 +452,8 @@ SpectralQuery SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std
             const int xa = int(pair) * 2 * L, xb = xa + L;
             const bool hasB = xb < nxPad;
             // Written in bit-reversed order: the inverse then skips its permutation.
-            kernels.hermitianPair(half, halfIm, std::size_t(nxPad), n1_, xa, hasB ? xb : -1, rowsFft_.plan().bitReversed,
-                                  t.re, t.im);
+            kernels.hermitianPair(half, halfIm, std::size_t(nxPad), n1_, xa, hasB ? xb : -1,
+                                  rowsFft_.plan().bitReversed, t.re, t.im);
             rowsFft_.transformBitReversed(t.re, t.im, true);
             kernels.rawValues(t.re, ny, std::min(L, nx - xa), e2 + xa, std::size_t(nxPad), t2, scale, fixedMargin,
                               out + xa, std::size_t(nx));
