@@ -52,13 +52,17 @@ endif()
 
 # test_cli.py: the commands that read PTMs; test_pipeline.py: the ones that make them (fit, lights,
 # synth, apply-map, demo, view) and the real-data pipeline.
-set(_suites usage info relight normals albedo convert formats atomic startup realdata)
+set(_suites usage info relight normals albedo convert formats atomic startup realdata height material)
 set(_pipeline_suites fit lights synth demo view pipeline_realdata)
 # test_safety.py: inputs are never outputs, corrupt photos, interrupted writes (docs/cli.md).
 set(_safety_suites safety safety_realdata interrupt interrupt_long)
-foreach(suite ${_suites} ${_pipeline_suites} ${_safety_suites})
+# test_web.py: ptmkit publish and the commands on web RTI folders.
+set(_web_suites web web_realdata)
+foreach(suite ${_suites} ${_pipeline_suites} ${_safety_suites} ${_web_suites})
   set(_script test_cli.py)
-  if(suite IN_LIST _pipeline_suites)
+  if(suite IN_LIST _web_suites)
+    set(_script test_web.py)
+  elseif(suite IN_LIST _pipeline_suites)
     set(_script test_pipeline.py)
   elseif(suite IN_LIST _safety_suites)
     set(_script test_safety.py)
@@ -71,3 +75,4 @@ foreach(suite ${_suites} ${_pipeline_suites} ${_safety_suites})
     SKIP_REGULAR_EXPRESSION "skipped 'PTMKIT_TEST_DATA")
 endforeach()
 set_tests_properties(cli.interrupt_long PROPERTIES LABELS "cli;long" TIMEOUT 600)
+set_tests_properties(cli.web_realdata PROPERTIES TIMEOUT 300)  # refits of a 512² folder
