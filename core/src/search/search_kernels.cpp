@@ -24,26 +24,62 @@
 namespace ptm::detail::PTMKIT_SIMD_NS {
 namespace {
 
-// One row of a tile as a SIMD value (GCC/Clang vector extension; lowered to whatever vector
-// width the level has). Unaligned loads and stores through memcpy.
-using Lanes = double __attribute__((vector_size(kFftLanes * sizeof(double))));
+// One row of a tile as a SIMD value: kFftLanes doubles as a few vectors of the level's native
+// width (GCC/Clang vector extension). A single 64-byte vector would be lowered to the same
+// instructions below avx512, but its loads and stores went through the stack (measured: a third
+// of the FFT's instructions at avx2). Elementwise operations: the same values at every width.
+// Unaligned loads and stores through memcpy.
+#if defined(__AVX512F__)
+constexpr int kNativeLanes = 8;
+#elif defined(__AVX__)
+constexpr int kNativeLanes = 4;
+#else
+constexpr int kNativeLanes = 2;
+#endif
+constexpr int kParts = kFftLanes / kNativeLanes;
+using Native = double __attribute__((vector_size(kNativeLanes * sizeof(double))));
+struct Lanes {
+    Native part[kParts];
+};
+template <class Op>
+Lanes elementwise(const Lanes& a, const Lanes& b, Op op) {
+    Lanes r;
+    for (int k = 0; k < kParts; ++k) r.part[k] = op(a.part[k], b.part[k]);
+    return r;
+}
+Lanes operator+(const Lanes& a, const Lanes& b) {
+    return elementwise(a, b, [](const Native& x, const Native& y) { return x + y; });
+}
+Lanes operator-(const Lanes& a, const Lanes& b) {
+    return elementwise(a, b, [](const Native& x, const Native& y) { return x - y; });
+}
+Lanes operator*(const Lanes& a, const Lanes& b) {
+    return elementwise(a, b, [](const Native& x, const Native& y) { return x * y; });
+}
+Lanes operator-(const Lanes& a) {
+    Lanes r;
+    for (int k = 0; k < kParts; ++k) r.part[k] = -a.part[k];
+    return r;
+}
 
 Lanes load(const double* p) {
     Lanes v;
-    std::memcpy(&v, p, sizeof v);
+    for (int k = 0; k < kParts; ++k) std::memcpy(&v.part[k], p + k * kNativeLanes, sizeof(Native));
     return v;
 }
-void store(double* p, const Lanes& v) { std::memcpy(p, &v, sizeof v); }
+void store(double* p, const Lanes& v) {
+    for (int k = 0; k < kParts; ++k) std::memcpy(p + k * kNativeLanes, &v.part[k], sizeof(Native));
+}
 Lanes broadcast(double x) {
     Lanes v;
-    for (int l = 0; l < kFftLanes; ++l) v[l] = x;
+    for (int k = 0; k < kParts; ++k)
+        for (int l = 0; l < kNativeLanes; ++l) v.part[k][l] = x;
     return v;
 }
 
-void fftTransform(const FftPlan& plan, double* re, double* im, bool inverse) {
+void fftBitReverse(const FftPlan& plan, double* re, double* im) {
     constexpr int L = kFftLanes;
-    const int n_ = plan.n;
-    for (int i = 0; i < n_; ++i) {
+    for (int i = 0; i < plan.n; ++i) {
         const int j = plan.bitReversed[i];
         if (i >= j) continue;
         const Lanes ri = load(re + i * L), ii = load(im + i * L);
@@ -52,6 +88,11 @@ void fftTransform(const FftPlan& plan, double* re, double* im, bool inverse) {
         store(re + j * L, ri);
         store(im + j * L, ii);
     }
+}
+
+void fftStages(const FftPlan& plan, double* re, double* im, bool inverse) {
+    constexpr int L = kFftLanes;
+    const int n_ = plan.n;
     // Iterative decimation in time: butterflies a ± w·b, each over the L lanes at once.
     auto butterfly = [&](int a, int b, const Lanes& tr, const Lanes& ti) {
         const Lanes ar = load(re + a * L), ai = load(im + a * L);
@@ -136,28 +177,42 @@ void fftTransform(const FftPlan& plan, double* re, double* im, bool inverse) {
         }
 }
 
-void fftForwardPruned(const FftPlan& plan, const double* inRe, const double* inIm, const FftPlan& small,
-                      double* outRe, double* outIm, double* scratch) {
+void fftTransform(const FftPlan& plan, double* re, double* im, bool inverse) {
+    fftBitReverse(plan, re, im);
+    fftStages(plan, re, im, inverse);
+}
+
+void fftForwardPruned(const FftPlan& plan, const double* inRe, const double* inIm, const FftPlan& small, double* outRe,
+                      double* outIm, double* scratch, bool bitReversedOutput) {
     constexpr int L = kFftLanes;
     const int n_ = plan.n, m = small.n, r = n_ / m;
     double* sr = scratch;
     double* si = scratch + std::size_t(m) * L;
     for (int j = 0; j < r; ++j) {
+        // The twiddled inputs go straight to their bit-reversed rows: the m-point transform then
+        // needs no permutation pass (the same values as permuting after).
         for (int i = 0; i < m; ++i) {
+            const std::size_t at = std::size_t(small.bitReversed[i]) * L;
+            const Lanes xr = load(inRe + i * L), xi = load(inIm + i * L);
+            if (j == 0) {  // ω^0 = 1: the product would be x itself
+                store(sr + at, xr);
+                store(si + at, xi);
+                continue;
+            }
             // ω_n^k, k = i·j < n: the table holds k < n/2, and ω_n^(k + n/2) = −ω_n^k. n/2 is a
             // power of two: k mod n/2 by a mask (a division per element cost more than its butterfly).
             const int k = i * j, half = n_ / 2;
             const double sign = k < half ? 1.0 : -1.0;
             const Lanes wr = broadcast(sign * plan.cos[k & (half - 1)]);
             const Lanes wi = broadcast(sign * plan.sin[k & (half - 1)]);
-            const Lanes xr = load(inRe + i * L), xi = load(inIm + i * L);
-            store(sr + i * L, wr * xr - wi * xi);
-            store(si + i * L, wr * xi + wi * xr);
+            store(sr + at, wr * xr - wi * xi);
+            store(si + at, wr * xi + wi * xr);
         }
-        fftTransform(small, sr, si, false);
+        fftStages(small, sr, si, false);
         for (int k = 0; k < m; ++k) {
-            store(outRe + (r * k + j) * L, load(sr + k * L));
-            store(outIm + (r * k + j) * L, load(si + k * L));
+            const std::size_t to = std::size_t(bitReversedOutput ? plan.bitReversed[r * k + j] : r * k + j) * L;
+            store(outRe + to, load(sr + k * L));
+            store(outIm + to, load(si + k * L));
         }
     }
 }
@@ -198,8 +253,8 @@ void squaredDifferences(const float* plane, std::size_t stride, const float* tar
     std::memcpy(sums, lane, sizeof lane);
 }
 
-void hermitianPair(const double* half, const double* halfIm, std::size_t stride, int n1, int xa, int xb, double* re,
-                   double* im) {
+void hermitianPair(const double* half, const double* halfIm, std::size_t stride, int n1, int xa, int xb,
+                   const int* order, double* re, double* im) {
     constexpr int L = kFftLanes;
     const Lanes h = broadcast(0.5), zero = broadcast(0.0);
     for (int k = 0; k < n1; ++k) {
@@ -208,8 +263,9 @@ void hermitianPair(const double* half, const double* halfIm, std::size_t stride,
         const Lanes ai = h * (load(halfIm + row + xa) - load(halfIm + mirror + xa));
         const Lanes br = xb >= 0 ? h * (load(half + row + xb) + load(half + mirror + xb)) : zero;
         const Lanes bi = xb >= 0 ? h * (load(halfIm + row + xb) - load(halfIm + mirror + xb)) : zero;
-        store(re + std::size_t(k) * L, ar - bi);
-        store(im + std::size_t(k) * L, ai + br);
+        const std::size_t to = std::size_t(order ? order[k] : k) * L;
+        store(re + to, ar - bi);
+        store(im + to, ai + br);
     }
 }
 
@@ -342,8 +398,8 @@ int atMost(const double* bound, const std::uint8_t* excluded, int n, double cuto
 
 }  // namespace
 
-extern const SearchKernels kSearchKernels{fftTransform,  fftForwardPruned, crossSpectrum, squaredDifferences,
-                                          hermitianPair, rawValues,        residueMinima, firstPass,
-                                          atMost};
+extern const SearchKernels kSearchKernels{fftTransform,  fftStages,          fftBitReverse, fftForwardPruned,
+                                          crossSpectrum, squaredDifferences, hermitianPair, rawValues,
+                                          residueMinima, firstPass,          atMost};
 
 }  // namespace ptm::detail::PTMKIT_SIMD_NS
