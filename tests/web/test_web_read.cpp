@@ -129,7 +129,9 @@ void expectError(const fs::path& dir, const std::string& field, const std::strin
         ADD_FAILURE() << "no error for field " << field;
     } catch (const ptm::Error& e) {
         EXPECT_NE(std::string(e.what()).find(fileHint), std::string::npos) << e.what();
-        if (!field.empty()) EXPECT_EQ(e.field(), field) << e.what();
+        if (!field.empty()) {
+            EXPECT_EQ(e.field(), field) << e.what();
+        }
     }
 }
 
