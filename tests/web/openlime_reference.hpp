@@ -207,15 +207,15 @@ inline std::vector<std::uint8_t> referenceRelight(const ReferenceFolder& f, doub
         } else if (f.colorspace == "mrgb") {
             for (int c = 0; c < 3; ++c) rgb[c] = base[c];
             for (int j = 0; j < njpegs; ++j)
-                for (int m = 0; m < 3; ++m)
+                for (int m = 0; m < 3 && 3 * j + m < f.nplanes; ++m)  // a last JPEG's unused channels weigh nothing
                     for (int c = 0; c < 3; ++c) rgb[c] += base[3 * (j * 3 + 1 + m) + c] * r3(j, m);
         } else if (f.colorspace == "mycc") {
             double ycc[3] = {base[0], base[1], base[2]};
             for (int j = 0; j < njpegs; ++j) {
-                if (j < f.ny0)
-                    for (int m = 0; m < 3; ++m) ycc[m] += base[3 * (j * 3 + 1 + m) + m] * r3(j, m);
-                else
-                    for (int m = 0; m < 3; ++m) ycc[0] += base[3 * (j * 3 + 1 + m)] * r3(j, m);
+                for (int m = 0; m < 3 && 3 * j + m < f.nplanes; ++m) {
+                    if (j < f.ny0) ycc[m] += base[3 * (j * 3 + 1 + m) + m] * r3(j, m);
+                    else ycc[0] += base[3 * (j * 3 + 1 + m)] * r3(j, m);
+                }
             }
             rgb[1] = ycc[0] + ycc[2] / 2;
             rgb[2] = ycc[0] - ycc[2] / 2 - ycc[1] / 2;
