@@ -10,6 +10,7 @@
 
 #include "fit/accumulate.hpp"
 #include "fit/fit_detail.hpp"
+#include "fit/near_lights.hpp"
 #include "parallel/parallel.hpp"
 #include "ptm/error.hpp"
 
@@ -52,8 +53,20 @@ struct Fitter::Impl {
     std::vector<std::array<double, 21>> outer;  // per image: packed AᵢᵀAᵢ (trimmed fits)
     std::atomic<std::int64_t> trimFallbacks{0};
     bool finished = false;
+    std::optional<detail::NearGeometry> near;  // lamps at finite distance (FitOptions::nearLights)
+    std::array<float, 6> meanRowF{};           // design.meanRow as floats
 
     bool trimmed() const { return opt.trimDark + opt.trimBright > 0; }
+    // Colour gains apply to colour photos; they make the weights differ per channel, so such
+    // samples go through planar scratch.
+    bool colourGains() const { return !opt.colourGains.empty() && channels == 3; }
+    void applyColourGains(int i, float* const* planes, int count) const {
+        if (!colourGains()) return;
+        for (int c = 0; c < 3; ++c) {
+            const float g = opt.colourGains[std::size_t(i)][std::size_t(c)];
+            for (int p = 0; p < count; ++p) planes[c][p] *= g;
+        }
+    }
 
     // The output (36-72 bytes per pixel, zero-filled and page-faulted in) is allocated when the
     // first rows arrive rather than in the constructor, so a caller that decodes the next rows
@@ -104,12 +117,12 @@ struct Fitter::Impl {
     // vectors) and stored.
     // The strides are template parameters so the de-interleaving gather compiles to fixed
     // offsets (it was 5% of a whole `ptmkit fit` with runtime strides).
+    // `r` and `meanRow` are the packed Cholesky factor of the design's Gram matrix and its mean
+    // row (the LRGB solve's), the design's own or, with near lights, those of this stretch of row.
     template <int PixelStride, int ChannelStride>
-    void solveBlock(const float* acc, int count, bool bgr, int x0, int y) {
+    void solveBlock(const float* acc, int count, bool bgr, int x0, int y, const float* r, const float* meanRow) {
         constexpr int pixelStride = PixelStride, channelStride = ChannelStride;
         const int nc = channels;
-        float meanRow[6];
-        for (int k = 0; k < 6; ++k) meanRow[k] = float(design.meanRow[k]);
         for (int p0 = 0; p0 < count; p0 += 8) {
             const int lanesN = std::min(8, count - p0);
             float g[3][6][8] = {};
@@ -130,7 +143,7 @@ struct Fitter::Impl {
                     for (int k = 0; k < 6; ++k) std::memcpy(o + plane * std::size_t(rgbCoeffPlane(c, k)), &f[c][k], lanes);
             } else {
                 v8 l[9];
-                detail::accumulateKernels().lrgbSolve8(design.cholesky.data(), meanRow, f, l);
+                detail::accumulateKernels().lrgbSolve8(r, meanRow, f, l);
                 for (int q = 0; q < 9; ++q) std::memcpy(o + plane * std::size_t(q), &l[q], lanes);
             }
         }
@@ -197,6 +210,10 @@ struct Fitter::Impl {
         for (int i = 0; i < n; ++i) markRows(i, y0, rows);
         const auto& conv = converter(views[0].type);
         const int nc = channels;
+        if (near) {
+            addAllNear(views, y0, rows, conv);
+            return;
+        }
         if (!trimmed()) {
             addAllUntrimmed(views, y0, rows, conv);
             return;
@@ -222,6 +239,7 @@ struct Fitter::Impl {
             float* dst[3];
             for (int c = 0; c < nc; ++c) dst[c] = scratch + (std::size_t(i) * nc + c) * kBlock;
             conv.load(views[std::size_t(i)], row, x0, count, dst, scaled);
+            applyColourGains(i, dst, count);
             // Pad the block so the 8-wide loads never read stale values.
             for (int c = 0; c < nc; ++c) std::fill(dst[c] + count, dst[c] + kBlock, 0.0f);
         }
@@ -234,7 +252,7 @@ struct Fitter::Impl {
         const int nc = channels;
         const SampleType type = views[0].type;
         const bool bgr = views[0].order == ChannelOrder::Bgr;
-        bool direct = !opt.linearize;
+        bool direct = !opt.linearize && !colourGains();
         for (const auto& v : views) direct = direct && v.order == views[0].order;
         const float scale = direct ? conv.rawScale() : 1.0f;
         std::vector<float> w(std::size_t(6) * n);  // photo-major: w[6i + k]
@@ -253,7 +271,7 @@ struct Fitter::Impl {
                         for (int i = 0; i < n; ++i)
                             src[std::size_t(i)] = reinterpret_cast<const std::uint8_t*>(scratch.data() + std::size_t(i) * nc * kBlock);
                         kernels.accumulateFloat(src.data(), n, w.data(), nc * kBlock, acc.data());
-                        solveBlock<1, kBlock>(acc.data(), count, false, x0, y0 + int(r));
+                        solveBlock<1, kBlock>(acc.data(), count, false, x0, y0 + int(r), design.cholesky.data(), meanRowF.data());
                         continue;
                     }
                     const std::ptrdiff_t blockBytes = std::ptrdiff_t(kBlock) * nc * std::ptrdiff_t(views[0].sampleBytes());
@@ -268,13 +286,149 @@ struct Fitter::Impl {
                     if (type == SampleType::U8) kernels.accumulateU8(src.data(), n, w.data(), count * nc, acc.data());
                     else if (type == SampleType::U16) kernels.accumulateU16(src.data(), n, w.data(), count * nc, acc.data());
                     else kernels.accumulateFloat(src.data(), n, w.data(), count * nc, acc.data());
-                    if (nc == 3) solveBlock<3, 1>(acc.data(), count, bgr, x0, y0 + int(r));
-                    else solveBlock<1, 1>(acc.data(), count, bgr, x0, y0 + int(r));
+                    if (nc == 3) solveBlock<3, 1>(acc.data(), count, bgr, x0, y0 + int(r), design.cholesky.data(), meanRowF.data());
+                    else solveBlock<1, 1>(acc.data(), count, bgr, x0, y0 + int(r), design.cholesky.data(), meanRowF.data());
                 }
         });
     }
 
+    // Near lights: every pixel has its own weights (its own directions and corrections). They are
+    // computed exactly on a grid of segment() pixels and are bilinear in between, so a
+    // stretch of row needs the kernel's sums under its two end weights, S_a and S_b, and a pixel
+    // at fraction t of it gets (1 − t)·S_a + t·S_b: twice the distant-light accumulation, with
+    // the same kernel (see NearGeometry::segment for the interpolation error).
+    void addAllNear(std::span<const ImageView> views, int y0, int rows, const detail::SampleConverter& conv) {
+        const int nc = channels, seg = near->segment();
+        const SampleType type = views[0].type;
+        const bool bgr = views[0].order == ChannelOrder::Bgr;
+        bool direct = !opt.linearize && !colourGains();
+        for (const auto& v : views) direct = direct && v.order == views[0].order;
+        const float scale = direct ? conv.rawScale() : 1.0f;
+        const int segments = (width + seg - 1) / seg;
+        const std::size_t sampleBytes = views[0].sampleBytes();
+        const detail::AccumulateKernels& kernels = detail::accumulateKernels();
+        detail::parallelFor(rows, std::max(1, 4096 / width), opt.exec, [&](std::int64_t r0, std::int64_t r1) {
+            // Per end point e (pixel position e·seg, the last at the right edge): weights, Gram, mean
+            // row. Computed exactly on grid rows every max(8, seg/2) pixels (the last at the bottom
+            // edge; closer than the columns, since a row costs only these points, not kernel
+            // passes), the two around this row kept, and interpolated linearly for the rows between.
+            const int rowStep = std::max(8, seg / 2);
+            const std::size_t ends = std::size_t(segments + 1);
+            struct GridRow {
+                int index = -1;
+                std::vector<float> w;
+                std::vector<double> gram, meanRows;
+            };
+            GridRow grid[2];
+            const auto gridY = [&](int g) { return std::min(double(g) * rowStep, double(height)); };
+            const auto computeGridRow = [&](GridRow& row, int g) {
+                row.index = g;
+                row.w.resize(ends * 6 * n), row.gram.resize(ends * 21), row.meanRows.resize(ends * 6);
+                for (std::size_t e = 0; e < ends; ++e)
+                    near->weights(std::min(double(e) * seg, double(width)), gridY(g), opt.gains, scale,
+                                  row.w.data() + e * 6 * n, row.gram.data() + e * 21, row.meanRows.data() + e * 6);
+            };
+            std::vector<float> w(ends * 6 * n);
+            std::vector<double> gram(ends * 21), meanRows(ends * 6);
+            std::vector<float> accA(std::size_t(6) * kValues), accB(std::size_t(6) * kValues), acc(std::size_t(6) * kValues);
+            std::vector<float> tValue(kValues);  // per sample value: its pixel's place in the stretch
+            std::vector<float> scratch(direct ? 0 : std::size_t(n) * nc * seg);
+            std::vector<const std::uint8_t*> src(std::size_t(n), nullptr);
+            for (std::int64_t r = r0; r < r1; ++r) {
+                const int y = y0 + int(r);
+                const int g = std::min(y / rowStep, (height - 1) / rowStep);
+                if (grid[0].index != g) {
+                    if (grid[1].index == g) std::swap(grid[0], grid[1]);
+                    else computeGridRow(grid[0], g);
+                }
+                if (grid[1].index != g + 1) computeGridRow(grid[1], g + 1);
+                const double ty = (y + 0.5 - gridY(g)) / (gridY(g + 1) - gridY(g));
+                const float tf = float(ty);
+                for (std::size_t q = 0; q < w.size(); ++q) w[q] = grid[0].w[q] + tf * (grid[1].w[q] - grid[0].w[q]);
+                for (std::size_t q = 0; q < gram.size(); ++q) gram[q] = grid[0].gram[q] + ty * (grid[1].gram[q] - grid[0].gram[q]);
+                for (std::size_t q = 0; q < meanRows.size(); ++q)
+                    meanRows[q] = grid[0].meanRows[q] + ty * (grid[1].meanRows[q] - grid[0].meanRows[q]);
+                for (int s = 0; s < segments; ++s) {
+                    const int xa = s * seg, count = std::min(seg, width - xa);
+                    const int values = count * nc;
+                    const float* wa = w.data() + std::size_t(s) * 6 * n;
+                    const float* wb = wa + std::size_t(6) * n;
+                    // The sums' layout: value (p, c) at p·pixelStride + c·channelStride.
+                    int pixelStride = nc, channelStride = 1;
+                    if (direct) {
+                        for (int i = 0; i < n; ++i) {
+                            const auto& v = views[std::size_t(i)];
+                            src[std::size_t(i)] = static_cast<const std::uint8_t*>(v.data) + std::ptrdiff_t(r) * v.stride() +
+                                                  std::ptrdiff_t(xa) * nc * std::ptrdiff_t(sampleBytes);
+                            // As in addAllUntrimmed: the stretch after next of every photo.
+                            for (std::size_t b = 0; b < std::size_t(values) * sampleBytes; b += 64)
+                                __builtin_prefetch(src[std::size_t(i)] + 2 * std::size_t(values) * sampleBytes + b);
+                        }
+                        const auto accumulate = type == SampleType::U8    ? kernels.accumulateU8
+                                                : type == SampleType::U16 ? kernels.accumulateU16
+                                                                          : kernels.accumulateFloat;
+                        accumulate(src.data(), n, wa, values, accA.data());
+                        accumulate(src.data(), n, wb, values, accB.data());
+                    } else {
+                        // Planar [0,1] floats, scratch[(i·nc + c)·seg + p], with the lamps' colour gains.
+                        for (int i = 0; i < n; ++i) {
+                            float* dst[3];
+                            for (int c = 0; c < nc; ++c) dst[c] = scratch.data() + (std::size_t(i) * nc + c) * seg;
+                            conv.load(views[std::size_t(i)], int(r), xa, count, dst, true);
+                            applyColourGains(i, dst, count);
+                            for (int c = 0; c < nc; ++c) std::fill(dst[c] + count, dst[c] + seg, 0.0f);
+                            src[std::size_t(i)] = reinterpret_cast<const std::uint8_t*>(scratch.data() + std::size_t(i) * nc * seg);
+                        }
+                        kernels.accumulateFloat(src.data(), n, wa, nc * seg, accA.data());
+                        kernels.accumulateFloat(src.data(), n, wb, nc * seg, accB.data());
+                        pixelStride = 1, channelStride = seg;
+                    }
+                    // Interpolated sums in the interleaved layout solveBlock<nc, 1> reads (in place in
+                    // accA when the kernel wrote that layout already).
+                    const double span = std::min(double(width), double(xa + seg)) - xa;
+                    for (int p = 0; p < count; ++p) {
+                        const float t = float((p + 0.5) / span);
+                        for (int c = 0; c < nc; ++c) tValue[std::size_t(p * nc + c)] = t;
+                    }
+                    float* sums = accA.data();
+                    if (direct) {
+                        for (int k = 0; k < 6; ++k) {
+                            float* a = accA.data() + std::size_t(k) * kValues;
+                            const float* b = accB.data() + std::size_t(k) * kValues;
+                            for (int j = 0; j < values; ++j) a[j] += tValue[std::size_t(j)] * (b[j] - a[j]);
+                        }
+                    } else {
+                        sums = acc.data();
+                        for (int p = 0; p < count; ++p)
+                            for (int c = 0; c < nc; ++c) {
+                                const std::size_t from = std::size_t(p) * pixelStride + std::size_t(c) * channelStride;
+                                const float t = tValue[std::size_t(p * nc + c)];
+                                for (int k = 0; k < 6; ++k) {
+                                    const float a = accA[std::size_t(k) * kValues + from], b = accB[std::size_t(k) * kValues + from];
+                                    acc[std::size_t(k) * kValues + std::size_t(p) * nc + c] = a + t * (b - a);
+                                }
+                            }
+                    }
+                    // The LRGB solve's metric: the Gram matrix at the stretch's middle.
+                    double g[36];
+                    const double* ga = gram.data() + std::size_t(s) * 21;
+                    for (int i = 0, q = 0; i < 6; ++i)
+                        for (int j = i; j < 6; ++j, ++q) g[i * 6 + j] = g[j * 6 + i] = 0.5 * (ga[q] + ga[q + 21]);
+                    float rr[21], meanRow[6];
+                    if (!detail::cholesky6(g, rr, 1e-14)) std::copy(design.cholesky.begin(), design.cholesky.end(), rr);
+                    for (int k = 0; k < 6; ++k)
+                        meanRow[k] = float(0.5 * (meanRows[std::size_t(s) * 6 + k] + meanRows[std::size_t(s + 1) * 6 + k]));
+                    const bool swap = direct && bgr;
+                    if (nc == 3) solveBlock<3, 1>(sums, count, swap, xa, y, rr, meanRow);
+                    else solveBlock<1, 1>(sums, count, swap, xa, y, rr, meanRow);
+                }
+            }
+        });
+    }
+
     void add(int index, const ImageView& v, int y0) {
+        if (near)
+            throw Error("a fit with near lights needs all samples of a pixel at once: use Fitter::addAll");
         if (trimmed())
             throw Error("a trimmed fit needs all samples of a pixel at once: use Fitter::addAll");
         if (index < 0 || index >= n)
@@ -311,6 +465,7 @@ struct Fitter::Impl {
                     const int count = std::min(kBlock, width - x0);
                     float* dst[3] = {s.data(), s.data() + kBlock, s.data() + 2 * kBlock};
                     conv.load(v, int(r), x0, count, dst, !raw);
+                    applyColourGains(index, dst, count);
                     for (int c = 0; c < nc; ++c)
                         for (int k = 0; k < 6; ++k) {
                             float* a = band.acc.data() + std::size_t(c * 6 + k) * bandPixels + rowOff + x0;
@@ -358,10 +513,18 @@ Fitter::Fitter(int width, int height, std::span<const Vec3> lights, FitOptions o
                         " bright samples of " + std::to_string(n) + " leaves fewer than 6",
                     {}, "trim");
     options.gains = detail::checkedGains(std::move(options.gains), n);
+    detail::checkColourGains(options.colourGains, n);
     impl->width = width;
     impl->height = height;
     impl->opt = std::move(options);
+    if (impl->opt.nearLights) {
+        if (impl->trimmed()) throw Error("trimmed fits with near lights are not available", {}, "trim");
+        checkNearLights(*impl->opt.nearLights, std::size_t(n), width, height);
+        impl->near.emplace(*impl->opt.nearLights, width, height);
+        impl->lights = checkLights(nearLightDirections(*impl->opt.nearLights));
+    }
     impl->design = detail::makeDesign(impl->lights);
+    for (int k = 0; k < 6; ++k) impl->meanRowF[std::size_t(k)] = float(impl->design.meanRow[std::size_t(k)]);
     impl->weights.resize(std::size_t(6) * n);
     for (int k = 0; k < 6; ++k)
         for (int i = 0; i < n; ++i)
