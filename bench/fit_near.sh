@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Whole `ptmkit fit` of 50 JPEGs of 2048x2048 (4 MP) with near lights (--dome-radius 1.5: every
 # pixel its own direction and 1/d² correction) against the directional fit of the same photos,
-# measured alternately in one run (issue 26's target: near <= 1.3x directional, at
+# measured alternately in one run (the target: near <= 1.3x directional, at
 # PTMKIT_SIMD=avx2, 2 threads). Makes the photos with `bench_fit --make-jpegs` when missing.
 #   bench/fit_near.sh [BUILD_DIR [PHOTO_DIR [RUNS]]]
 # Defaults: build/release, /tmp/ptmkit_fit_jpegs, 5 runs; PTMKIT_SIMD defaults to avx2 here.

@@ -53,7 +53,7 @@ ptmkit_fuzz_objects(ptmkit_fuzz_format
   ${_core}/format/rti_normals.cpp ${_core}/format/rti_write.cpp ${_core}/format/text.cpp ${_core}/format/write.cpp
   ${_core}/format/quantise_kernels.cpp
   ${_core}/model/coeff_image.cpp ${_core}/model/error.cpp ${_core}/model/model.cpp
-  ${_core}/parallel/parallel.cpp ${_core}/simd/simd.cpp ${_core}/fit/lp.cpp)
+  ${_core}/parallel/parallel.cpp ${_core}/simd/simd.cpp ${_core}/fit/lp.cpp ${_core}/util/json.cpp)
 target_link_libraries(ptmkit_fuzz_format PUBLIC JPEG::JPEG Threads::Threads)
 # What follows a parse: relighting in every mode, normals (for PTMs and .rti files).
 ptmkit_fuzz_objects(ptmkit_fuzz_relight
@@ -62,7 +62,7 @@ ptmkit_fuzz_objects(ptmkit_fuzz_relight
 # The web RTI folders (info.json, .dzi, .tzi/.tzb, the planes): the reflectance reader opens them,
 # so every target that relights links them too.
 ptmkit_fuzz_objects(ptmkit_fuzz_web
-  ${_core}/web/json.cpp ${_core}/web/web_jpeg.cpp ${_core}/web/web_layout.cpp ${_core}/web/web_publish.cpp
+  ${_core}/web/web_jpeg.cpp ${_core}/web/web_layout.cpp ${_core}/web/web_publish.cpp
   ${_core}/web/web_read.cpp ${_core}/web/web_relight.cpp)
 target_link_libraries(ptmkit_fuzz_web PUBLIC JPEG::JPEG)
 # The photo codecs of photo_io.
@@ -125,7 +125,7 @@ else()
 endif()
 
 # relight's .dome files: the strict JSON reader and the dome's fields.
-ptmkit_fuzz_objects(ptmkit_fuzz_dome ${_core}/fit/dome.cpp ${_core}/util/json.cpp)
+ptmkit_fuzz_objects(ptmkit_fuzz_dome ${_core}/fit/dome.cpp)
 ptmkit_fuzz_target(fuzz_dome fuzz_dome.cpp ptmkit_fuzz_dome ptmkit_fuzz_format)
 
 # The web format's info.json / .dzi / .tzi parsers (first byte of an input chooses the parser).

@@ -105,7 +105,7 @@ class Guarded(Capture):
 
 
 class Test_safety(Guarded):
-    # ---- inputs are never outputs (one case per row of the review) ----
+    # ---- inputs are never outputs: one case per way an input could be overwritten ----
     def test_fit_output_is_a_photo(self):
         d, lp, photos = self.capture()
         self.refused(("fit", d, "--lp", lp, "-o", photos[0]), photos + [lp],
@@ -313,7 +313,7 @@ class Test_safety(Guarded):
                      mention=["8-bit", "16-bit", photos[6]])
 
     def test_huge_photo_headers_are_refused_against_the_file(self):
-        # photo_io checks a PNG's declared size against what its bytes can inflate to (issue #25).
+        # photo_io checks a PNG's declared size against what its bytes can inflate to.
         d, lp, photos = self.capture()
         for p in photos:
             write_png_header_only(p, 65000, 65000)

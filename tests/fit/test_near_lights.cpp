@@ -136,7 +136,7 @@ TEST(NearLights, ResultsDoNotDependOnThreadsOrBands) {
     EXPECT_TRUE(std::equal(a.data().begin(), a.data().end(), b.data().begin()));
 }
 
-// The rendered stand-in for the held-out dome capture (issue 26): 45 lamps on a dome of radius
+// A rendered dome capture like the held-out one the targets were set on: 45 lamps on a dome of radius
 // 1.5 image widths. Fitted with the directions from the image centre it shows the "spotlight";
 // with each pixel's own light it reaches the targets, and with exact positions it is as good as
 // the same surface under distant lights.

@@ -358,7 +358,7 @@ TEST(PhotoIo, FolderListsPhotosInNaturalOrderWithoutMasks) {
     EXPECT_THROW(ptm::photo_io::listPhotos((dir / "none").string()), ptm::Error);
 }
 
-// ---- Bad input: the EXIF offset overflow, leaks on refusal, memory bounded by the file (issue #25).
+// ---- Bad input: the EXIF offset overflow, leaks on refusal, memory bounded by the file.
 namespace {
 
 // What a forked child did: the ptm::Error message it caught (or why it has none) and its peak

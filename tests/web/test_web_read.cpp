@@ -10,7 +10,7 @@
 #include "ptm/relight.hpp"
 #include "ptm/web_rti.hpp"
 #include "test_data.hpp"
-#include "web/json.hpp"
+#include "util/json.hpp"
 #include "web_helpers.hpp"
 
 namespace fs = std::filesystem;
@@ -90,12 +90,12 @@ TEST(WebRead, ModesAndNormalsOfRealFolders) {
 }
 
 TEST(WebJson, StrictGrammar) {
-    using ptm::detail::webjson::parse;
+    using ptm::detail::json::parse;
     const auto v = parse(R"( {"a": [1, -2.5e3, true, null, "x\u00e9\n"], "b": {}} )", "t");
     ASSERT_TRUE(v.isObject());
-    EXPECT_EQ(v.find("a")->items.size(), 5u);
-    EXPECT_EQ(v.find("a")->items[1].number, -2500);
-    EXPECT_EQ(v.find("a")->items[4].string, "x\xc3\xa9\n");
+    EXPECT_EQ(v.find("a")->array.size(), 5u);
+    EXPECT_EQ(v.find("a")->array[1].number, -2500);
+    EXPECT_EQ(v.find("a")->array[4].string, "x\xc3\xa9\n");
     for (const char* bad : {"", "{", "[1,]", "{\"a\":1,}", "NaN", "[Infinity]", "01", "1.", "\"\\x\"", "[1] 2",
                             "{'a':1}", "\"\x01\"", "1e999", "[\"\\ud800\"]", "tru"})
         EXPECT_THROW(parse(bad, "t"), ptm::Error) << bad;

@@ -1,6 +1,7 @@
 #pragma once
-// A small strict JSON reader and writer (RFC 8259) for the core's own small files (.dome): no
-// comments, no trailing commas, no duplicate keys, depth and size bounded, numbers as doubles.
+// A small strict JSON reader and writer (RFC 8259) for the small JSON files the core reads and
+// writes (relight's .dome, the web format's info.json and .tzi indexes): no comments, no trailing
+// commas, no NaN/Infinity, no duplicate keys, depth and size bounded, numbers as doubles.
 
 #include <cstddef>
 #include <string>
@@ -21,8 +22,12 @@ struct Value {
     std::vector<std::string> keys;
     std::vector<Value> members;
 
-    /// The member named `key` of an object, or nullptr.
+    /// The member named `key` of an object, or nullptr (also for non-objects).
     const Value* find(std::string_view key) const;
+    bool isNumber() const { return type == Type::Number; }
+    bool isArray() const { return type == Type::Array; }
+    bool isObject() const { return type == Type::Object; }
+    bool isString() const { return type == Type::String; }
 };
 
 /// Parses one JSON text. Throws ptm::Error naming `source`, the line and column and the problem.

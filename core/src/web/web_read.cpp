@@ -9,7 +9,7 @@
 #include "ptm/error.hpp"
 #include "ptm/file_io.hpp"
 #include "ptm/web_rti.hpp"
-#include "web/json.hpp"
+#include "util/json.hpp"
 #include "web/web_index.hpp"
 #include "web/web_jpeg.hpp"
 #include "web/web_layout.hpp"
@@ -60,7 +60,7 @@ int WebRti::dimensions() const noexcept {
 
 namespace {
 
-using detail::webjson::Value;
+using detail::json::Value;
 
 // The largest image the reader accepts (per side, and in pixels): beyond any published RTI,
 // and small enough that the planes' size cannot overflow.
@@ -93,12 +93,12 @@ int integer(const Value& v, const std::string& file, const std::string& field, i
 
 std::vector<float> numbers(const Value& v, const std::string& file, const std::string& field, std::size_t count) {
     if (!v.isArray()) throw Error("must be an array of numbers", file, field);
-    if (count != std::size_t(-1) && v.items.size() != count)
-        throw Error("has " + std::to_string(v.items.size()) + " values, expected " + std::to_string(count), file,
+    if (count != std::size_t(-1) && v.array.size() != count)
+        throw Error("has " + std::to_string(v.array.size()) + " values, expected " + std::to_string(count), file,
                     field);
     std::vector<float> out;
-    out.reserve(v.items.size());
-    for (const Value& x : v.items) {
+    out.reserve(v.array.size());
+    for (const Value& x : v.array) {
         if (!x.isNumber() || !std::isfinite(float(x.number))) throw Error("holds a non-number", file, field);
         out.push_back(float(x.number));
     }
@@ -136,7 +136,7 @@ int xmlAttribute(const std::string& text, const std::string& key, const std::str
 namespace detail {
 
 void parseWebInfo(std::string_view text, const std::string& file, WebRti& w) {
-    const Value doc = detail::webjson::parse(text, file);
+    const Value doc = detail::json::parse(text, file);
     if (!doc.isObject()) throw Error("info.json must hold an object", file);
     w.width = integer(member(doc, "width", file), file, "width", 1, kMaxSide);
     w.height = integer(member(doc, "height", file), file, "height", 1, kMaxSide);
@@ -201,9 +201,9 @@ void parseWebInfo(std::string_view text, const std::string& file, WebRti& w) {
     if (w.type == WebType::Bilinear) w.resolution = integer(member(doc, "resolution", file), file, "resolution", 2, 64);
 
     const Value& mats = member(doc, "materials", file);
-    if (!mats.isArray() || mats.items.empty() || !mats.items[0].isObject())
+    if (!mats.isArray() || mats.array.empty() || !mats.array[0].isObject())
         throw Error("must be an array holding one material", file, "materials");
-    const Value& m = mats.items[0];
+    const Value& m = mats.array[0];
     w.scale = numbers(member(m, "scale", file), file, "materials[0].scale", std::size_t(np));
     w.bias = numbers(member(m, "bias", file), file, "materials[0].bias", std::size_t(np));
     if (pca) {
@@ -244,7 +244,7 @@ DziIndex parseDzi(std::string_view view, const std::string& file) {
 }
 
 TziIndex parseTzi(std::string_view text, const std::string& file, std::uint64_t size, bool interleaved, int minStride) {
-    const Value doc = detail::webjson::parse(text, file);
+    const Value doc = detail::json::parse(text, file);
     if (!doc.isObject()) throw Error("must hold an object", file);
     TziIndex t;
     t.tileSize = integer(member(doc, "tilesize", file), file, "tilesize", 1, 1 << 14);
@@ -261,10 +261,10 @@ TziIndex parseTzi(std::string_view text, const std::string& file, std::uint64_t 
                         " JPEGs of nplanes", file, "stride");
     const std::size_t expected = webTileCount(levels) * std::size_t(t.stride) + 1;
     const Value& off = member(doc, "offsets", file);
-    if (!off.isArray() || off.items.size() != expected)
+    if (!off.isArray() || off.array.size() != expected)
         throw Error("must hold " + std::to_string(expected) + " offsets (tiles + 1)", file, "offsets");
     t.offsets.reserve(expected);
-    for (const Value& v : off.items) {
+    for (const Value& v : off.array) {
         if (!v.isNumber() || v.number < 0 || v.number != std::floor(v.number) || v.number > 1e18)
             throw Error("holds a non-offset", file, "offsets");
         const std::uint64_t o = std::uint64_t(v.number);
