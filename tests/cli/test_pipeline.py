@@ -205,6 +205,22 @@ class Test_fit(Capture):
         with open(plain, "rb") as a, open(domed, "rb") as b:
             self.assertEqual(a.read(), b.read())
 
+    def test_hsh_with_near_lights(self):
+        # 30 lamps: 14 leave the 9-term fit ill-conditioned enough to vary from pixel to pixel.
+        _, lp, _ = self.make_near_capture(n=30)
+        plain, near, domed = self.path("plain.rti"), self.path("near.rti"), self.path("domed.rti")
+        run("fit", "--lp", lp, "-o", plain, "--quiet", check=0)
+        run("fit", "--lp", lp, "--dome-radius", "1.5", "-o", near, "--quiet", check=0)
+        self.assertGreater(self.overhead_spread(plain), 8)
+        self.assertLessEqual(self.overhead_spread(near), 3)
+        # A directional dome: the same bytes as the .lp alone.
+        dome = self.path("dir.dome")
+        with open(dome, "w") as f:
+            json.dump({"lightConfiguration": "directional"}, f)
+        run("fit", "--lp", lp, "--dome", dome, "-o", domed, "--quiet", check=0)
+        with open(plain, "rb") as a, open(domed, "rb") as b:
+            self.assertEqual(a.read(), b.read())
+
     def relit(self, ptm):
         png = ptm + ".png"
         run("relight", ptm, "--light", "0.3,0.2", "-o", png, check=0)

@@ -260,6 +260,7 @@ int fitHshFile(const Args& a, const Photos& photos, std::unique_ptr<Stack> stack
     opt.trimDark = ptmOptions.trimDark, opt.trimBright = ptmOptions.trimBright;
     opt.linearize = ptmOptions.linearize;
     opt.gains = ptmOptions.gains;
+    opt.nearLights = ptmOptions.nearLights;
     opt.exec.threads = a.threads();  // finish(), which chooses ridge and ranges, runs after the decoding
     const int w = stack->width(), h = stack->height(), n = int(photos.paths.size());
     ptm::HshFitter fitter(w, h, photos.lights, opt);
@@ -331,8 +332,8 @@ int runFit(const Args& a) {
     files.input(photos.lp, ".lp");
     if (!photos.dome.empty()) files.input(photos.dome, ".dome");
     const bool near = bool(photos.nearLights);
-    if (near && (hsh || report || errorImage || opt.trimDark > 0 || opt.trimBright > 0 || a.has("white-patch")))
-        throw UsageError("--format hsh, --report, --leave-one-out, --error-image, --trim and --white-patch are not "
+    if (near && (report || errorImage || opt.trimDark > 0 || opt.trimBright > 0 || a.has("white-patch")))
+        throw UsageError("--report, --leave-one-out, --error-image, --trim and --white-patch are not "
                          "available with near lights (--dome with positions, --dome-radius)");
     if (hsh && !photos.colourGains.empty())
         throw UsageError("--format hsh does not take the dome's ledAdjust gains yet: fit a PTM, or remove them");

@@ -35,6 +35,10 @@ struct HshFitOptions {
     /// but the constant H0). Empty: a default ladder from 0 to 0.1. The one giving the smallest
     /// written-file error is used.
     std::vector<double> ridges;
+    /// Lamps at finite distance (see NearLights in fit.hpp): each pixel is fitted with its own
+    /// light directions and (d/d₀)² intensity corrections. Empty = distant lights, the fitter's
+    /// `lights` for every pixel; with near lights those only give the count. Not with trimming.
+    std::optional<NearLights> nearLights;
     Exec exec;
 };
 
@@ -69,7 +73,7 @@ struct HshFitFile {
 class HshFitter {
 public:
     /// Validates everything before any work (ptm::Error): size, order, lights (checkLights),
-    /// trim counts (N − trimDark − trimBright ≥ terms), gains, ridges (finite, ≥ 0).
+    /// near lights (checkNearLights), trim counts (N − trimDark − trimBright ≥ terms), gains, ridges (finite, ≥ 0).
     HshFitter(int width, int height, std::span<const Vec3> lights, HshFitOptions options = {});
     ~HshFitter();
     HshFitter(HshFitter&&) noexcept;

@@ -3,7 +3,7 @@
 // The fitter runs in three steps, each its own part below:
 //   design       the basis row of each light (hshDesign) and the normal matrix AᵀA of a pixel
 //                (Impl::gramOf: shared by all pixels, or rebuilt from the samples a trimmed pixel
-//                kept); a per-pixel light direction would supply its rows here;
+//                kept, or, with near lights, from the pixel's own light directions);
 //   accumulation the photos' samples into the per-pixel sums b = Aᵀ·I (planar, one plane per
 //                band and term) through the PTM fitter's SIMD kernels, and Σ|I|² per photo row;
 //   finish       ridge and clip chosen on a sample of pixels by the error of the bytes as
@@ -26,6 +26,7 @@
 #include "fit/accumulate.hpp"
 #include "fit/fit_detail.hpp"
 #include "fit/hsh_kernels.hpp"
+#include "fit/near_lights.hpp"
 #include "format/rti_encode.hpp"
 #include "model/plane_memory.hpp"
 #include "parallel/parallel.hpp"
@@ -197,14 +198,15 @@ struct HshFitter::Impl {
     int words = 0;                    // 64-bit words of `kept` per pixel
     std::vector<std::uint8_t> seen;   // N × height
     std::array<std::optional<detail::SampleConverter>, 3> converters;
+    std::optional<detail::NearGeometry> near;  // lamps at finite distance (HshFitOptions::nearLights)
     bool finished = false;
 
     bool trimmed() const { return opt.trimDark + opt.trimBright > 0; }
     // Every pixel has the same normal matrix AᵀA (one set of lights, all samples kept): the
     // solves share inverses, the errors come from moments, four pixels quantise at once. A fit
-    // whose design differs per pixel (trimming; a per-pixel light direction) says false here and
-    // supplies its matrix through gramOf.
-    bool sharedGram() const { return !trimmed(); }
+    // whose design differs per pixel (trimming; near lights) says false here and supplies its
+    // matrix through gramOf.
+    bool sharedGram() const { return !trimmed() && !near; }
     std::size_t pixels() const { return std::size_t(width) * std::size_t(height); }
     float& sum(std::size_t p, int band, int t) { return sums[std::size_t(band * terms + t) * pixels() + p]; }
     float sum(std::size_t p, int band, int t) const { return sums[std::size_t(band * terms + t) * pixels() + p]; }
@@ -318,12 +320,43 @@ struct HshFitter::Impl {
         });
     }
 
+    // Near lights: photo `index`'s lamp has its own direction and (d/d₀)² correction at every
+    // pixel (NearGeometry, as in the PTM fitter), so each corrected sample enters b with its own
+    // basis row, and Σ|I|² counts the corrected samples (the values the fit approximates).
+    void accumulateNear(const ImageView& v, int index, int y0) {
+        const float gain = opt.gains[std::size_t(index)];
+        detail::parallelFor(v.height, rowGrain(width), opt.exec, [&](std::int64_t r0, std::int64_t r1) {
+            RowReader reader(opt.linearize);
+            std::vector<float> buf(std::size_t(3) * width);
+            float* dst[3] = {buf.data(), buf.data() + width, buf.data() + 2 * width};
+            for (std::int64_t r = r0; r < r1; ++r) {
+                const int y = y0 + int(r);
+                reader.load(v, int(r), gain, dst);
+                double rowSquares = 0;
+                for (int x = 0; x < width; ++x) {
+                    Vec3 l;
+                    double correction;
+                    near->light(index, x + 0.5, y + 0.5, l, correction);
+                    const auto h = hshBasis(l);
+                    const std::size_t p = std::size_t(y) * width + std::size_t(x);
+                    for (int c = 0; c < 3; ++c) {
+                        const double s = double(dst[c][x]) * correction;
+                        rowSquares += s * s;
+                        for (int t = 0; t < terms; ++t) sum(p, c, t) += float(double(h[std::size_t(t)]) * s);
+                    }
+                }
+                squares[std::size_t(index) * height + std::size_t(y)] = rowSquares;
+            }
+        });
+    }
+
     void add(int index, const ImageView& v, int y0) {
         if (trimmed()) throw Error("a trimmed fit needs all samples of a pixel at once: use HshFitter::addAll");
         checkRows(index, n, y0, v.height, height);
         prepare(v, index, v.height);
         markRows(index, y0, v.height);
-        if (v.height > 0) accumulate({&v, 1}, {&index, 1}, y0);
+        if (v.height > 0 && near) accumulateNear(v, index, y0);
+        else if (v.height > 0) accumulate({&v, 1}, {&index, 1}, y0);
     }
 
     void addAll(std::span<const ImageView> views, int y0) {
@@ -333,6 +366,10 @@ struct HshFitter::Impl {
         for (int i = 0; i < n; ++i) checkRows(i, n, y0, rows, height), prepare(views[std::size_t(i)], i, rows);
         for (int i = 0; i < n; ++i) markRows(i, y0, rows);
         if (rows == 0) return;
+        if (near) {
+            for (int i = 0; i < n; ++i) accumulateNear(views[std::size_t(i)], i, y0);
+            return;
+        }
         if (!trimmed()) {
             std::vector<int> images(static_cast<std::size_t>(n));
             std::iota(images.begin(), images.end(), 0);
@@ -377,12 +414,26 @@ struct HshFitter::Impl {
 
     // ---- design: the normal matrix of a pixel ----
 
-    // AᵀA over the samples pixel p used: `all` itself for untrimmed fits, else built in `local`.
+    // AᵀA over the samples pixel p used: `all` itself for untrimmed fits, else built in `local`
+    // (near lights: from the basis rows of the directions seen from the pixel's centre).
     const MatK& gramOf(std::size_t p, const MatK& all, MatK& local) const {
         if (sharedGram()) return all;
         MatK& g = local;
         g = MatK{};
         g.size = terms;
+        if (near) {
+            const double x = double(p % std::size_t(width)) + 0.5, y = double(p / std::size_t(width)) + 0.5;
+            for (int i = 0; i < n; ++i) {
+                Vec3 l;
+                double correction;
+                near->light(i, x, y, l, correction);
+                const auto h = hshBasis(l);
+                double row[kMaxTerms];
+                for (int t = 0; t < terms; ++t) row[t] = h[std::size_t(t)];
+                g.addOuter(row);
+            }
+            return g;
+        }
         const std::uint64_t* bits = kept.data() + p * std::size_t(words);
         for (int i = 0; i < n; ++i)
             if (bits[i / 64] >> (i % 64) & 1) g.addOuter(design.data() + std::size_t(i) * terms);
@@ -812,7 +863,14 @@ HshFitter::HshFitter(int width, int height, std::span<const Vec3> lights, HshFit
         if (!(r >= 0) || !std::isfinite(r)) throw Error("ridge strengths must be finite and >= 0", {}, "ridge");
     impl->width = width, impl->height = height;
     impl->opt = std::move(options);
-    impl->design = hshDesign(checked, impl->terms);
+    std::vector<Vec3> directions = checked;
+    if (impl->opt.nearLights) {
+        if (impl->trimmed()) throw Error("trimmed fits with near lights are not available", {}, "trim");
+        checkNearLights(*impl->opt.nearLights, std::size_t(n), width, height);
+        impl->near.emplace(*impl->opt.nearLights, width, height);
+        directions = checkLights(nearLightDirections(*impl->opt.nearLights));
+    }
+    impl->design = hshDesign(directions, impl->terms);
     impl->words = (n + 63) / 64;
     impl->seen.assign(std::size_t(n) * height, 0);
     impl->squares.assign(std::size_t(n) * height, 0.0);
