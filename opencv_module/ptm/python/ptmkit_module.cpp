@@ -238,6 +238,16 @@ PYBIND11_MODULE(ptmkit, m) {
                    ", ks=" + std::to_string(p.ks) + ", exponent=" + std::to_string(p.exponent) + ")";
         });
 
+    using cv::ptm::FitParams;
+    py::class_<FitParams>(m, "FitParams")
+        .def(py::init<>())
+        .def_readwrite("imageWidth", &FitParams::imageWidth)
+        .def_readwrite("planeHeight", &FitParams::planeHeight)
+        .def("__repr__", [](const FitParams& p) {
+            return "ptmkit.FitParams(imageWidth=" + std::to_string(p.imageWidth) +
+                   ", planeHeight=" + std::to_string(p.planeHeight) + ")";
+        });
+
     using cv::ptm::SynthesisParams;
     py::class_<SynthesisParams>(m, "SynthesisParams")
         .def(py::init<>())
@@ -261,17 +271,18 @@ PYBIND11_MODULE(ptmkit, m) {
     // ---- functions (signatures as gen2.py writes them in cv2's docstrings) ----
     m.def(
         "fitPTM",
-        [](const py::object& images, const py::object& lightDirs, const py::object& coeffs, int format) {
+        [](const py::object& images, const py::object& lightDirs, const py::object& coeffs, int format,
+           const FitParams& params) {
             std::vector<py::object> keepImages;
             py::object keepLights;
             const std::vector<cv::Mat> list = toMatList(images, "images", keepImages);
             const cv::Mat lights = toMat(lightDirs, "lightDirs", keepLights);  // CV_32F or CV_64F
             OutArg out(coeffs, "coeffs");
-            withoutGil([&] { cv::ptm::fitPTM(list, lights, out.mat, format); });
+            withoutGil([&] { cv::ptm::fitPTM(list, lights, out.mat, format, params); });
             return out.result();
         },
         py::arg("images"), py::arg("lightDirs"), py::arg("coeffs") = py::none(), py::arg("format") = int(cv::ptm::PTM_LRGB),
-        "fitPTM(images, lightDirs[, coeffs[, format]]) -> coeffs");
+        py::arg("params") = FitParams(), "fitPTM(images, lightDirs[, coeffs[, format[, params]]]) -> coeffs");
 
     m.def(
         "relight",

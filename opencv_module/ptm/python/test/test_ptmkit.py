@@ -80,10 +80,17 @@ class Api(unittest.TestCase):
         with self.assertRaises(BAD_TYPE):
             s.seed = 2**40  # an int in C++: OpenCV 4.6's converters have no wider integer property
 
+    def test_fit_params_defaults(self):
+        f = ptmkit.FitParams()
+        self.assertEqual((f.imageWidth, f.planeHeight), (0.0, 0.0))
+        f.imageWidth = 200
+        self.assertEqual(type(f.imageWidth), float)
+
     def test_docstrings_are_gen2_prototypes(self):
         self.assertIn("relight(coeffs, light[, dst[, mode[, ddepth[, params]]]]) -> dst", ptmkit.relight.__doc__)
         self.assertIn("synthesizePTM(example, size[, result[, params[, map]]]) -> result, map",
                       ptmkit.synthesizePTM.__doc__)
+        self.assertIn("fitPTM(images, lightDirs[, coeffs[, format[, params]]]) -> coeffs", ptmkit.fitPTM.__doc__)
         self.assertIn("readLightPositions(path[, lightDirs]) -> imageFiles, lightDirs",
                       ptmkit.readLightPositions.__doc__)
 
@@ -343,6 +350,70 @@ class FitAndFiles(unittest.TestCase):
         self.assertLess(angles.max(), 4.0)
         self.assertPtmError = Errors.assertPtmError.__get__(self)
         self.assertPtmError(lambda: ptmkit.estimateLightsFromSphere([np.zeros_like(spheres[0])], mask), "")
+
+
+def dome_capture(width_mm=200.0, w=48, h=36, radius=1.5):
+    """A flat matte plane (BGR albedo 0.6, 0.8, 1.0) under 30 lamps on a dome of `radius` image widths:
+    every pixel sees its own direction and the 1/d² falloff (radius 0: distant lamps). Returns the
+    8-bit BGR photos, the lamp positions in mm (origin at the image centre, z up) and the directions
+    from the centre."""
+    rng = np.random.default_rng(4)
+    dirs = []
+    while len(dirs) < 30:
+        v = rng.normal(size=3)
+        v /= np.linalg.norm(v)
+        if v[2] > 0.35:
+            dirs.append(v)
+    dirs = np.array(dirs)
+    pos = dirs * radius * width_mm
+    y, x = np.mgrid[0:h, 0:w].astype(np.float64)
+    u, v = (x + 0.5 - w / 2) / w * width_mm, (h / 2 - y - 0.5) / w * width_mm
+    d0sq = (radius * width_mm) ** 2
+    photos = []
+    for p, l in zip(pos, dirs):
+        dx, dy, dz = p[0] - u, p[1] - v, p[2]
+        d2 = dx * dx + dy * dy + dz * dz
+        shade = 0.6 * dz / np.sqrt(d2) * d0sq / d2 if radius > 0 else np.full_like(u, 0.6 * l[2])
+        photos.append(np.clip(np.round(np.stack([shade * 0.6, shade * 0.8, shade], -1) * 255), 0, 255).astype(np.uint8))
+    return photos, pos, dirs
+
+
+class NearLights(unittest.TestCase):
+    def test_positions_flatten_the_spotlight(self):
+        photos, pos, dirs = dome_capture()
+        params = ptmkit.FitParams()
+        params.imageWidth = 200.0
+        distant_photos, _, _ = dome_capture(radius=0)
+        # Relit from above, the plane is uniform (0.6 · albedo): RMS error in 8-bit levels.
+        flat = np.array([0.6 * 0.6, 0.6 * 0.8, 0.6]) * 255
+        err = lambda c: np.sqrt(np.mean((ptmkit.relight(c, (0, 0, 1), None, ptmkit.RELIGHT_DEFAULT, cv2.CV_32F) * 255
+                                         - flat) ** 2))
+        for fmt in (ptmkit.PTM_RGB, ptmkit.PTM_LRGB):
+            directional = ptmkit.fitPTM(photos, dirs, format=fmt)
+            near = ptmkit.fitPTM(photos, pos, None, fmt, params)
+            distant = ptmkit.fitPTM(distant_photos, dirs, format=fmt)
+            self.assertEqual(near.shape, directional.shape)
+            # With the positions as good as the same plane under distant lamps (the biquadratic's
+            # own error on a Lambertian plane); with the directions from the centre, the spotlight.
+            self.assertLess(err(near), err(distant) + 0.5, fmt)
+            self.assertGreater(err(directional), 2 * err(distant), fmt)
+        # Keywords as in cv2; positions as float32 give the same fit.
+        np.testing.assert_allclose(ptmkit.fitPTM(photos, pos.astype(np.float32), params=params),
+                                   ptmkit.fitPTM(photos, pos, params=params), atol=1e-4)
+
+    def test_bad_geometry_names_the_light(self):
+        photos, pos, _ = dome_capture(w=16, h=12)
+        params = ptmkit.FitParams()
+        params.imageWidth = 200.0
+        low = pos.copy()
+        low[4, 2] = -10
+        with self.assertRaises(error) as ctx:
+            ptmkit.fitPTM(photos, low, params=params)
+        self.assertIn("light 4", str(ctx.exception))
+        params.imageWidth = -1
+        with self.assertRaises(error) as ctx:
+            ptmkit.fitPTM(photos, pos, params=params)
+        self.assertIn("imageWidth", str(ctx.exception))
 
 
 class Synthesis(unittest.TestCase):
