@@ -29,9 +29,16 @@ function(ptmkit_add_test_suite concept)
     PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "${PTMKIT_TEST_ENV}")
 endfunction()
 
-foreach(concept model format relight fit basis synth search render)
+foreach(concept model format relight fit basis synth search render material)
   ptmkit_add_test_suite(${concept} LABELS core)
 endforeach()
+
+# The web RTI suite's OpenLIME reference decodes the plane JPEGs itself (libjpeg).
+ptmkit_add_test_suite(web LABELS core LIBS JPEG::JPEG)
+
+if(TARGET test_material)
+  target_link_libraries(test_material PRIVATE Eigen3::Eigen)
+endif()
 
 # The fitting suite decodes the real PNG captures with ptmkit::photo_io (core itself has no PNG).
 if(TARGET test_fit AND TARGET ptmkit::photo_io)
@@ -60,7 +67,7 @@ if(CMAKE_NM)
 endif()
 
 # Suites owned by other layers register themselves from their own folders.
-foreach(extra install cli)
+foreach(extra install cli gltf)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${extra}/CMakeLists.txt)
     add_subdirectory(${extra})
   endif()
