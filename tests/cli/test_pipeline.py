@@ -245,7 +245,7 @@ class Test_fit(Capture):
         low = [dict(p) for p in pos]
         low[5]["z"] = -3
         expect({"imageWidth": 100, "lightConfiguration": "lights3d", "positions3d": low}, dome, "light 5")
-        expect('{"imageWidth": 100,}', dome, "JSON line 1")
+        expect('{"imageWidth": 100,}', dome, "JSON syntax error at line 1")
         expect({"imageWidth": 100, "lightConfiguration": "spherical", "directions": [{"x": 0, "y": 0, "z": 1}] * 8},
                dome, "domeDiameter")
         _, _, err = run("fit", "--lp", lp, "--dome-radius", "0", "-o", out, check=2)

@@ -106,7 +106,7 @@ TEST(Dome, SphericalDomeIsRelightCliThreeOption) {
 }
 
 TEST(Dome, StrictJson) {
-    EXPECT_NE(errorOf("{\"imageWidth\": 1,}").find("JSON line 1"), std::string::npos);  // trailing comma
+    EXPECT_NE(errorOf("{\"imageWidth\": 1,}").find("JSON syntax error at line 1"), std::string::npos);  // trailing comma
     EXPECT_NE(errorOf("{\"a\": 1, \"a\": 2}").find("duplicate"), std::string::npos);
     EXPECT_NE(errorOf("{\"imageWidth\": 01}").find("JSON"), std::string::npos);
     EXPECT_NE(errorOf("{} x").find("after the JSON value"), std::string::npos);

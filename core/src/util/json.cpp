@@ -39,7 +39,8 @@ private:
             if (t_[i] == '\n') ++line, column = 1;
             else ++column;
         }
-        throw Error("JSON line " + std::to_string(line) + ", column " + std::to_string(column) + ": " + what, source_);
+        throw Error("JSON syntax error at line " + std::to_string(line) + ", column " + std::to_string(column) + ": " + what,
+                    source_);
     }
     void skipBom() {
         if (t_.substr(0, 3) == "\xEF\xBB\xBF") pos_ = 3;
