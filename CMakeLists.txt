@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 cmake_minimum_required(VERSION 3.21)  # PROJECT_IS_TOP_LEVEL
 project(ptmkit VERSION 0.1.0 DESCRIPTION "Reflectance-function textures: PTM fitting, I/O, relighting, synthesis"
         LANGUAGES C CXX)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Benchmarks: each bench/<name>.cpp becomes bench_<name>. Google Benchmark programs compare the
 # fast path with its reference in the same run; run them from a Release build.
 find_package(benchmark QUIET)

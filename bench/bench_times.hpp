@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Shared by benchmarks that print same-run ratios: a console reporter that also keeps each
 // run's real and CPU time per iteration by run name (the median when repetitions are
@@ -20,7 +21,8 @@ public:
     };
     void ReportRuns(const std::vector<Run>& runs) override {
         for (const Run& r : runs)
-            if (!r.error_occurred && r.iterations > 0 && (r.run_type == Run::RT_Iteration || r.aggregate_name == "median"))
+            if (!r.error_occurred && r.iterations > 0 &&
+                (r.run_type == Run::RT_Iteration || r.aggregate_name == "median"))
                 times_[r.run_name.str()] = {r.GetAdjustedRealTime(), r.GetAdjustedCPUTime()};
         ConsoleReporter::ReportRuns(runs);
     }

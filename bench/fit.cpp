@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Fitting speed and memory.
 //   bench_fit                       Google Benchmark: fast fit vs the per-pixel reference loop,
 //                                   LRGB/RGB, trimmed, on 50 synthetic 8-bit photos of 1 MP.
@@ -37,7 +38,8 @@ std::vector<ptm::Vec3> lights50() {
     std::vector<ptm::Vec3> out;
     for (int i = 0; i < 50; ++i) {
         const double elev = (25.0 + 60.0 * (i + 0.5) / 50) * M_PI / 180.0, az = i * 2.399963229728653;
-        out.push_back({float(std::cos(elev) * std::cos(az)), float(std::cos(elev) * std::sin(az)), float(std::sin(elev))});
+        out.push_back(
+            {float(std::cos(elev) * std::cos(az)), float(std::cos(elev) * std::sin(az)), float(std::sin(elev))});
     }
     return out;
 }
@@ -46,7 +48,8 @@ std::vector<ptm::Vec3> lights50() {
 void renderRows(std::uint8_t* dst, int w, int y0, int rows, const ptm::Vec3& l) {
     for (int y = y0; y < y0 + rows; ++y)
         for (int x = 0; x < w; ++x) {
-            const float nx = 0.6f * std::sin(x * 0.02f) * std::cos(y * 0.013f), ny = 0.5f * std::cos(x * 0.011f + y * 0.017f);
+            const float nx = 0.6f * std::sin(x * 0.02f) * std::cos(y * 0.013f),
+                        ny = 0.5f * std::cos(x * 0.011f + y * 0.017f);
             const float shade = std::max(0.0f, (nx * l.x + ny * l.y + l.z) / std::sqrt(nx * nx + ny * ny + 1));
             auto* p = dst + (std::size_t(y - y0) * w + x) * 3;
             p[0] = std::uint8_t(230 * shade), p[1] = std::uint8_t(180 * shade), p[2] = std::uint8_t(120 * shade);
@@ -122,7 +125,8 @@ void BM_FitReference(benchmark::State& s) {
             for (int c = 0; c < 3; ++c)
                 for (int k = 0; k < 6; ++k) {
                     double sum = 0;
-                    for (int i = 0; i < 50; ++i) sum += d.pinv[std::size_t(k) * 50 + i] * p.data[std::size_t(i)][q * 3 + c] / 255.0;
+                    for (int i = 0; i < 50; ++i)
+                        sum += d.pinv[std::size_t(k) * 50 + i] * p.data[std::size_t(i)][q * 3 + c] / 255.0;
                     f[c][k] = float(sum);
                 }
             if (s.range(0)) {
@@ -165,9 +169,10 @@ int peak48mp() {
     const ptm::Ptm p = f.finish();
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
-    std::printf("48 MP x 50 photos, LRGB, band-by-band: %.1f s (incl. rendering the photos), peak RSS %.0f MB "
-                "(output PTM alone: %.0f MB)\n",
-                now() - t0, ru.ru_maxrss / 1024.0, p.data().size() * 4.0 / 1e6);
+    std::printf(
+        "48 MP x 50 photos, LRGB, band-by-band: %.1f s (incl. rendering the photos), peak RSS %.0f MB "
+        "(output PTM alone: %.0f MB)\n",
+        now() - t0, ru.ru_maxrss / 1024.0, p.data().size() * 4.0 / 1e6);
     return 0;
 }
 
@@ -189,12 +194,14 @@ float valueNoise(float x, float y, float period, std::uint32_t seed) {
 
 // A camera-like capture: a rough relief (5 octaves, 2..64 px) with a mottled albedo, shaded
 // Lambertian, plus Gaussian sensor noise of 1.5 levels. Fills `photos` (w·h·3 bytes each).
-void renderCameraPhotos(int w, int h, const std::vector<ptm::Vec3>& lights, std::vector<std::vector<std::uint8_t>>& photos) {
+void renderCameraPhotos(int w, int h, const std::vector<ptm::Vec3>& lights,
+                        std::vector<std::vector<std::uint8_t>>& photos) {
     std::vector<float> height(std::size_t(w) * h), albedo(std::size_t(w) * h);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             float z = 0, amp = 8.0f;
-            for (float period = 64; period >= 2; period /= 2, amp *= 0.5f) z += amp * valueNoise(float(x), float(y), period, 1);
+            for (float period = 64; period >= 2; period /= 2, amp *= 0.5f)
+                z += amp * valueNoise(float(x), float(y), period, 1);
             height[std::size_t(y) * w + x] = z;
             albedo[std::size_t(y) * w + x] = 0.55f + 0.45f * valueNoise(float(x), float(y), 24, 2);
         }
@@ -228,8 +235,10 @@ int makeJpegs(const std::string& dir, bool smooth) {
     std::vector<std::uint8_t> img(std::size_t(w) * h * 3);
     std::vector<ptm::LightEntry> entries;
     for (int i = 0; i < 50; ++i) {
-        if (smooth) renderRows(img.data(), w, 0, h, lights[std::size_t(i)]);
-        else img.swap(camera[std::size_t(i)]);
+        if (smooth)
+            renderRows(img.data(), w, 0, h, lights[std::size_t(i)]);
+        else
+            img.swap(camera[std::size_t(i)]);
         const std::string name = "photo_" + std::to_string(i) + ".jpg";
         FILE* f = std::fopen((std::filesystem::path(dir) / name).c_str(), "wb");
         if (!f) return 1;
@@ -293,7 +302,8 @@ int decodeOnly(const std::string& dir) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    if (argc >= 2 && std::strncmp(argv[1], "--benchmark", 11) != 0) std::printf("simd: %s\n", ptm::simdSummary().c_str());
+    if (argc >= 2 && std::strncmp(argv[1], "--benchmark", 11) != 0)
+        std::printf("simd: %s\n", ptm::simdSummary().c_str());
     if (argc >= 2 && std::strcmp(argv[1], "--peak48mp") == 0) return peak48mp();
     if (argc >= 3 && std::strcmp(argv[1], "--make-jpegs") == 0)
         return makeJpegs(argv[2], argc >= 4 && std::strcmp(argv[3], "--smooth") == 0);

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Whole `ptmkit fit` of 50 JPEGs of 2048x2048 (4 MP) with near lights (--dome-radius 1.5: every
 # pixel its own direction and 1/d² correction) against the directional fit of the same photos,
 # measured alternately in one run (the target: near <= 1.3x directional, at

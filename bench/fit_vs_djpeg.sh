@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Whole `ptmkit fit` of 50 JPEGs of 2048x2048 (4 MP) against `djpeg` decoding the same photos in 2
 # processes, measured alternately in one run (the target: fit <= 1.5x djpeg, at PTMKIT_SIMD=avx2,
 # 2 threads). Makes the photos with `bench_fit --make-jpegs` when they are missing.

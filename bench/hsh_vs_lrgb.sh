@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Whole `ptmkit fit --format hsh` (order 2 and 3) of 50 JPEGs of 2048x2048 (4 MP) against the LRGB
 # PTM fit of the same photos, measured alternately in one run, at each SIMD level asked for (the
 # #30 targets: HSH wall <= 2.5x LRGB and <= 900 MB peak, 2 threads, at avx2 and at the best level).

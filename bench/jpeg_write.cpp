@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // JPEG_LRGB writing against libjpeg alone, same run: for each size, the whole writer
 // (encodePtm with WriteOptions{JpegLrgb, 90}: scale choice, plane choices, final planes, side
 // information) against libjpeg encoding the very planes the writer stored, with the tables it

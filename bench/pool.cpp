@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The thread pool's cost per parallel region: 20000 regions of 8 short chunks (~2000 dependent
 // adds each) at 1 and 2 threads, wall and process CPU time per region. The CPU time above the
 // 1-thread figure is what the pool spends waking, waiting or (before it blocked) spinning.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Publishing speed: `ptm::publishWebRti` of an LRGB PTM as tarzoom (tiles of 256, quality 95,
 // 2 threads, from the PTM in memory to the folder on disk) against libjpeg-turbo alone encoding
 // the finest level's three plane images (whole, one thread, same quality and settings), in one run.
@@ -42,7 +43,8 @@ ptm::Ptm makePtm(int w, int h) {
         for (int y = 0; y < h; ++y) cy[std::size_t(y)] = std::cos(0.004f * float(y));
         float* d = p.plane(q);
         for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x) d[std::size_t(y) * w + x] = centre + 0.3f * sx[std::size_t(x)] * cy[std::size_t(y)] + noise();
+            for (int x = 0; x < w; ++x)
+                d[std::size_t(y) * w + x] = centre + 0.3f * sx[std::size_t(x)] * cy[std::size_t(y)] + noise();
     }
     return p;
 }
@@ -83,7 +85,8 @@ int main(int argc, char** argv) {
     std::printf("load average before: %.2f\n", loadAverage());
     const ptm::Ptm ptm = makePtm(w, h);
 
-    const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("bench-publish-" + std::to_string(::getpid()));
+    const std::filesystem::path dir =
+        std::filesystem::temp_directory_path() / ("bench-publish-" + std::to_string(::getpid()));
     ptm::PublishOptions o;
     o.layout = ptm::WebLayout::TarZoom;
     o.tileSize = 256;
@@ -97,9 +100,11 @@ int main(int argc, char** argv) {
     std::vector<std::vector<std::uint8_t>> images(3, std::vector<std::uint8_t>(std::size_t(w) * h * 3));
     for (int p = 0; p < 9; ++p) {
         const float* v = ptm.plane(ptm::webPlaneSource(ptm.kind(), p));
-        const float mul = 255.0f / published.scale[std::size_t(p)], add = published.bias[std::size_t(p)] * 255.0f + 0.5f;
+        const float mul = 255.0f / published.scale[std::size_t(p)],
+                    add = published.bias[std::size_t(p)] * 255.0f + 0.5f;
         for (std::size_t k = 0; k < ptm.pixelCount(); ++k)
-            images[std::size_t(p / 3)][k * 3 + std::size_t(p % 3)] = std::uint8_t(std::clamp(v[k] * mul + add, 0.0f, 255.0f));
+            images[std::size_t(p / 3)][k * 3 + std::size_t(p % 3)] =
+                std::uint8_t(std::clamp(v[k] * mul + add, 0.0f, 255.0f));
     }
 
     double bestRef = 1e30, bestPub = 1e30, cpuRef = 0, cpuPub = 0;
@@ -108,7 +113,8 @@ int main(int argc, char** argv) {
         auto t0 = Clock::now();
         double c0 = cpuSeconds();
         refBytes = 0;
-        for (const auto& img : images) refBytes += ptm::detail::encodeRgbJpeg(img.data(), w, h, std::size_t(w) * 3, kQuality).size();
+        for (const auto& img : images)
+            refBytes += ptm::detail::encodeRgbJpeg(img.data(), w, h, std::size_t(w) * 3, kQuality).size();
         bestRef = std::min(bestRef, std::chrono::duration<double>(Clock::now() - t0).count());
         cpuRef += cpuSeconds() - c0;
 
@@ -121,7 +127,8 @@ int main(int argc, char** argv) {
     std::uintmax_t pubBytes = 0;
     for (const auto& e : std::filesystem::directory_iterator(dir)) pubBytes += e.file_size();
     std::filesystem::remove_all(dir);
-    std::printf("libjpeg-turbo alone, finest level's 3 plane images, 1 thread: %.3f s (%zu bytes)\n", bestRef, refBytes);
+    std::printf("libjpeg-turbo alone, finest level's 3 plane images, 1 thread: %.3f s (%zu bytes)\n", bestRef,
+                refBytes);
     std::printf("publishWebRti tarzoom, whole pyramid, 2 threads:             %.3f s (%ju bytes)\n", bestPub, pubBytes);
     std::printf("ratio publish / reference: %.2f (target <= 2)\n", bestPub / bestRef);
     std::printf("CPU seconds per run: reference %.3f, publish %.3f (all threads; ratio %.2f)\n", cpuRef / reps,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Reading tablet1.ptm (JPEG_LRGB 512x512) against decoding its nine JPEG planes with libjpeg
 // alone, in the same run. Target: decodePtm <= 1.3x the libjpeg-only time. Both sides are
 // measured single-threaded and on 2 threads (planes split across threads in both).
@@ -91,7 +92,8 @@ void BM_LibjpegPlanes(benchmark::State& state) {
         } else {
             std::vector<std::thread> pool;
             for (int k = 0; k < threads; ++k)
-                pool.emplace_back([&, k] { libjpegPlanes(*tablet(), 9 * k / threads, 9 * (k + 1) / threads, buffers[k]); });
+                pool.emplace_back(
+                    [&, k] { libjpegPlanes(*tablet(), 9 * k / threads, 9 * (k + 1) / threads, buffers[k]); });
             for (auto& th : pool) th.join();
         }
         benchmark::DoNotOptimize(buffers[0].data());
@@ -136,7 +138,8 @@ public:
             for (const char* name : {"BM_DecodePtm", "BM_ReadPtmFromDisk"}) {
                 const auto it = times_.find(name + suffix);
                 if (it == times_.end()) continue;
-                std::printf("%s threads=%s: real time %.2fx libjpeg alone", name, t, it->second.real / ref->second.real);
+                std::printf("%s threads=%s: real time %.2fx libjpeg alone", name, t,
+                            it->second.real / ref->second.real);
                 if (std::string(t) == "1") std::printf(", CPU time %.2fx", it->second.cpu / ref->second.cpu);
                 std::printf(" (target <= 1.3x)\n");
             }

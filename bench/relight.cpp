@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Relighting speed: a 4096x4096 PTM in memory to 8-bit RGB, fast kernels (1 and 2 threads)
 // against the plain reference loop, in one run. Also the interleaved (OpenCV CV_32FC(9), BGR)
 // view, float output (LRGB) and the RGB kind. Prints fast/reference ratios and
@@ -96,7 +97,8 @@ void runReference(benchmark::State& state, Kind kind) {
     const int n = benchSize();
     std::vector<std::uint8_t> out(std::size_t(n) * n * 3, 1);
     for (auto _ : state) {
-        detail::relightReference(in.view, {0.3f, -0.2f, 0.9f}, RgbBuffer<std::uint8_t>{out.data(), std::ptrdiff_t(n) * 3});
+        detail::relightReference(in.view, {0.3f, -0.2f, 0.9f},
+                                 RgbBuffer<std::uint8_t>{out.data(), std::ptrdiff_t(n) * 3});
         benchmark::DoNotOptimize(out.data());
         benchmark::ClobberMemory();
     }
@@ -145,11 +147,26 @@ BENCHMARK(BM_Reference_Lrgb8)->Unit(benchmark::kMillisecond)->UseRealTime()->Mea
 BENCHMARK(BM_ReadBandwidth_Lrgb)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 BENCHMARK(BM_Relight_Lrgb8)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 BENCHMARK(BM_Relight_LrgbFloat)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
-BENCHMARK(BM_Relight_Lrgb8_Interleaved)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
-BENCHMARK(BM_Relight_LrgbFloat_Interleaved)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+BENCHMARK(BM_Relight_Lrgb8_Interleaved)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime();
+BENCHMARK(BM_Relight_LrgbFloat_Interleaved)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime();
 BENCHMARK(BM_Reference_Rgb8)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 BENCHMARK(BM_Relight_Rgb8)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
-BENCHMARK(BM_Relight_Rgb8_Interleaved)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+BENCHMARK(BM_Relight_Rgb8_Interleaved)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime();
 
 // The split of packed 9-channel pixels (the OpenCV CV_32FC(9) layout) into planar rows of 4096,
 // as the interleaved relight runs it, from cache (16384 pixels: the kernel, not the memory);
@@ -203,11 +220,12 @@ public:
             const auto bw = mpx_.lower_bound(std::string("BM_ReadBandwidth_Lrgb/") + threads + "/");
             for (const char* kind : {"BM_Relight_Lrgb8/", "BM_Relight_LrgbFloat/"}) {
                 const auto rl = mpx_.lower_bound(std::string(kind) + threads + "/");
-                if (bw == mpx_.end() || rl == mpx_.end() || bw->first.find("_Lrgb/" + std::string(threads) + "/") == std::string::npos ||
+                if (bw == mpx_.end() || rl == mpx_.end() ||
+                    bw->first.find("_Lrgb/" + std::string(threads) + "/") == std::string::npos ||
                     rl->first.rfind(std::string(kind) + threads + "/", 0) != 0)
                     continue;
-                std::printf("  %-44s %8.1f / %8.1f Mpx/s = %4.2f of the read bandwidth (%.1f GB/s)\n", rl->first.c_str(),
-                            rl->second, bw->second, rl->second / bw->second, bw->second * 36e-3);
+                std::printf("  %-44s %8.1f / %8.1f Mpx/s = %4.2f of the read bandwidth (%.1f GB/s)\n",
+                            rl->first.c_str(), rl->second, bw->second, rl->second / bw->second, bw->second * 36e-3);
             }
         }
         if (times_.count("BM_SplitPixels9/scalar:1") && times_.count("BM_SplitPixels9/scalar:0"))

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Synthesis speed: the exact fast search against the brute-force reference, same run.
 //   512x512 from a 256x256 example, B = 32, O = 6, ε = 0.1, LRGB (synthetic bumpy PTM, and a
 //   256² crop of tablet1.ptm when the shared data is present): fast <= 0.5 s, >= 30x brute.
@@ -93,8 +94,9 @@ void registerAll() {
     }
     // The small fixed case for instruction counts (valgrind --tool=callgrind, load-independent).
     for (ptm::SearchMode m : {ptm::SearchMode::Fast, ptm::SearchMode::Brute})
-        benchmark::RegisterBenchmark(m == ptm::SearchMode::Fast ? "synth256/synthetic128/fast" : "synth256/synthetic128/brute",
-                                     BM_Synthesize, "synthetic128", m, 256, 32, 6)
+        benchmark::RegisterBenchmark(
+            m == ptm::SearchMode::Fast ? "synth256/synthetic128/fast" : "synth256/synthetic128/brute", BM_Synthesize,
+            "synthetic128", m, 256, 32, 6)
             ->Unit(benchmark::kMillisecond)
             ->MeasureProcessCPUTime()
             ->Iterations(1);

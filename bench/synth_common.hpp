@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Shared by bench/synth.cpp and bench/synth_quality.cpp: the shared data and example crops.
 #include <cstdlib>

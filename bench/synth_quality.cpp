@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Synthesis quality report: does quilting the reflectance *functions* keep the texture right
 // under every light? Prints a table comparing
 //   (a) the orthonormal disk basis (default)      (d) the paper's square Legendre basis
@@ -116,7 +117,8 @@ double largestVerbatimRegion(const ptm::SynthesisMap& m) {
 
 double exampleUsed(const ptm::SynthesisMap& m) {
     std::vector<char> used(std::size_t(m.exampleWidth) * m.exampleHeight, 0);
-    for (std::size_t i = 0; i < m.sourceX.size(); ++i) used[std::size_t(m.sourceY[i]) * m.exampleWidth + m.sourceX[i]] = 1;
+    for (std::size_t i = 0; i < m.sourceX.size(); ++i)
+        used[std::size_t(m.sourceY[i]) * m.exampleWidth + m.sourceX[i]] = 1;
     return double(std::count(used.begin(), used.end(), 1)) / double(used.size());
 }
 
@@ -149,8 +151,8 @@ Row evaluate(const std::string& name, const Image& example, const Image& result,
 }
 
 void printRows(const std::vector<Row>& rows) {
-    std::printf("\n%-32s %10s %10s %10s %10s %10s %8s\n", "method", "coh mean", "coh p95", "compl", "verbatim",
-                "used", "time s");
+    std::printf("\n%-32s %10s %10s %10s %10s %10s %8s\n", "method", "coh mean", "coh p95", "compl", "verbatim", "used",
+                "time s");
     for (const Row& r : rows)
         std::printf("%-32s %10.5f %10.5f %10.5f %9.1f%% %9.1f%% %8.2f\n", r.name.c_str(), r.cohMean, r.cohP95,
                     r.complMean, 100 * r.verbatim, 100 * r.used, r.seconds);
@@ -168,7 +170,8 @@ void hshTable(const std::string& path, int outSize, const ptm::SynthesisParams& 
         for (int y = 0; y < 128; ++y)
             for (int x = 0; x < 128; ++x)
                 example.coeffs[std::size_t(c) * 128 * 128 + std::size_t(y) * 128 + x] =
-                    full.coeffs[std::size_t(c) * full.pixelCount() + std::size_t(y + 170) * full.width + std::size_t(x + 96)];
+                    full.coeffs[std::size_t(c) * full.pixelCount() + std::size_t(y + 170) * full.width +
+                                std::size_t(x + 96)];
     std::printf("\nHSH example: vase.rti crop 128x128 at (96,170), %d channels; same output, parameters and lights\n",
                 channels);
     std::vector<Row> rows;
@@ -184,13 +187,15 @@ void hshTable(const std::string& path, int outSize, const ptm::SynthesisParams& 
     const ptm::SynthesisResult r = ptm::synthesize(image, outSize, outSize, base);
     std::vector<float> interleaved(example.pixelCount() * std::size_t(channels));
     for (std::size_t i = 0; i < example.pixelCount(); ++i)
-        for (int c = 0; c < channels; ++c) interleaved[i * channels + c] = example.coeffs[std::size_t(c) * example.pixelCount() + i];
+        for (int c = 0; c < channels; ++c)
+            interleaved[i * channels + c] = example.coeffs[std::size_t(c) * example.pixelCount() + i];
     const std::vector<float> out = ptm::applySynthesisMap(r.map, interleaved, 128, 128, channels);
     ptm::Rti carried = example;
     carried.width = carried.height = outSize;
     carried.coeffs.assign(std::size_t(outSize) * outSize * channels, 0.0f);
     for (std::size_t i = 0; i < carried.pixelCount(); ++i)
-        for (int c = 0; c < channels; ++c) carried.coeffs[std::size_t(c) * carried.pixelCount() + i] = out[i * channels + c];
+        for (int c = 0; c < channels; ++c)
+            carried.coeffs[std::size_t(c) * carried.pixelCount() + i] = out[i * channels + c];
     rows.push_back(evaluate("(c) RGB quilting, baked light", example, carried, r.map, r.stats.seconds));
     printRows(rows);
 }
@@ -250,12 +255,14 @@ int main(int argc, char** argv) {
         }
         const ptm::SynthesisResult r = ptm::synthesize(image, outSize, outSize, base);
         const ptm::Ptm carried = ptm::applySynthesisMap(r.map, example);
-        rows.push_back(evaluate("(c) RGB quilting, baked light", ptm::canonicalSplit(example), carried, r.map, r.stats.seconds));
+        rows.push_back(
+            evaluate("(c) RGB quilting, baked light", ptm::canonicalSplit(example), carried, r.map, r.stats.seconds));
     }
 
     printRows(rows);
     if (const std::string vase = dataFile("rti/vase.rti"); !vase.empty()) hshTable(vase, outSize, base);
-    std::printf("\ncoh/compl: mean squared RGB difference per pixel (0..1 units) to the nearest patch, over all lights;\n"
-                "lower is better. verbatim: largest region copied from one source offset (lower = more varied).\n");
+    std::printf(
+        "\ncoh/compl: mean squared RGB difference per pixel (0..1 units) to the nearest patch, over all lights;\n"
+        "lower is better. verbatim: largest region copied from one source offset (lower = more varied).\n");
     return 0;
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Writing speed: the writers' dispatched passes (format/quantise_kernels.hpp) against the plain
 // scalar loops they replace, and whole encodes at the active level against the scalar level, in
 // one run, on a 2048² LRGB PTM with fit-like coefficients (smooth, noisy, a few outliers).
@@ -34,7 +35,9 @@ const ptm::Ptm& lrgb() {
             const float centre = q >= 6 ? 0.5f : (q < 3 ? -0.3f : (q == 5 ? 0.5f : 0.0f));
             for (int y = 0; y < kSide; ++y)
                 for (int x = 0; x < kSide; ++x)
-                    out.at(q, x, y) = centre + 0.3f * std::sin(0.01f * float(x) + float(q)) * std::cos(0.013f * float(y)) + noise(rng);
+                    out.at(q, x, y) = centre +
+                                      0.3f * std::sin(0.01f * float(x) + float(q)) * std::cos(0.013f * float(y)) +
+                                      noise(rng);
             out.at(q, 7 * q, 11 * q) = q < 6 ? 4.0f : 1.0f;  // an outlier the writer may clip
         }
         return out;
@@ -72,7 +75,8 @@ const Judged& judged() {
 // ---- the plain scalar loops the kernels replaced (format/write.cpp) ----
 
 void plainToBytes(const float* src, std::size_t n, double factor, double offset, std::uint8_t* dst) {
-    for (std::size_t x = 0; x < n; ++x) dst[x] = std::uint8_t(int(std::clamp(double(src[x]) * factor + offset, 0.0, 255.0) + 0.5));
+    for (std::size_t x = 0; x < n; ++x)
+        dst[x] = std::uint8_t(int(std::clamp(double(src[x]) * factor + offset, 0.0, 255.0) + 0.5));
 }
 
 double plainQuantisationError(const float* xs, const float* weights, std::size_t n, float scale, int bias) {
@@ -140,13 +144,15 @@ void BM_Range(benchmark::State& state) {
 
 void BM_QuantisationErrorPlain(benchmark::State& state) {
     const Judged& j = judged();
-    for (auto _ : state) benchmark::DoNotOptimize(plainQuantisationError(j.xs.data(), j.weights.data(), j.xs.size(), 0.9f, 120));
+    for (auto _ : state)
+        benchmark::DoNotOptimize(plainQuantisationError(j.xs.data(), j.weights.data(), j.xs.size(), 0.9f, 120));
     state.SetItemsProcessed(state.iterations() * std::int64_t(j.xs.size()));
 }
 void BM_QuantisationError(benchmark::State& state) {
     const Judged& j = judged();
     const auto& k = ptm::detail::quantiseKernels();
-    for (auto _ : state) benchmark::DoNotOptimize(k.quantisationError(j.xs.data(), j.weights.data(), j.xs.size(), 0.9f, 120));
+    for (auto _ : state)
+        benchmark::DoNotOptimize(k.quantisationError(j.xs.data(), j.weights.data(), j.xs.size(), 0.9f, 120));
     state.SetItemsProcessed(state.iterations() * std::int64_t(j.xs.size()));
 }
 
@@ -180,14 +186,16 @@ public:
         const auto ratio = [&](const std::string& ref, const std::string& fast, const char* what) {
             const auto a = times_.find(ref), b = times_.find(fast);
             if (a == times_.end() || b == times_.end()) return;
-            std::printf("%-40s %.2fx faster (real time), %.2fx (CPU time) at %s\n", what, a->second.real / b->second.real,
-                        a->second.cpu / b->second.cpu, ptm::simdLevel());
+            std::printf("%-40s %.2fx faster (real time), %.2fx (CPU time) at %s\n", what,
+                        a->second.real / b->second.real, a->second.cpu / b->second.cpu, ptm::simdLevel());
         };
         ratio("BM_QuantisePlain", "BM_Quantise", "quantise vs the plain loop:");
         ratio("BM_RangePlain", "BM_Range", "range scan vs the plain loop:");
         ratio("BM_QuantisationErrorPlain", "BM_QuantisationError", "quantisation error vs the plain loop:");
-        ratio("BM_WriteLrgb/scalar:1/real_time", "BM_WriteLrgb/scalar:0/real_time", "encodePtm LRGB 2048² vs scalar level:");
-        ratio("BM_WriteRgb/scalar:1/real_time", "BM_WriteRgb/scalar:0/real_time", "encodePtm RGB 2048² vs scalar level:");
+        ratio("BM_WriteLrgb/scalar:1/real_time", "BM_WriteLrgb/scalar:0/real_time",
+              "encodePtm LRGB 2048² vs scalar level:");
+        ratio("BM_WriteRgb/scalar:1/real_time", "BM_WriteRgb/scalar:0/real_time",
+              "encodePtm RGB 2048² vs scalar level:");
     }
 };
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # ctest -R simd.kernel_symbols: the objects of a kernel source compiled for LEVEL may define
 # weak (mergeable) symbols only inside namespace ptm::detail::LEVEL (or its headers' inline
 # namespace ptm::detail::per_level_LEVEL). Anything else (an inline

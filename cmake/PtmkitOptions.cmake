@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Build options shared by every part of ptmkit.
 # Tests and benchmarks default to ON only when ptmkit is the top-level project: a project that
 # pulls ptmkit in with add_subdirectory/FetchContent gets the libraries, not our test suites.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Installs a CMake package: find_package(ptmkit) gives ptmkit::core (and ptmkit::photo_io and
 # ptmkit::opencv_ptm when built); each is a component with its own export set, so
 # find_package(ptmkit COMPONENTS core) loads only the core and its dependencies (no OpenCV: how the

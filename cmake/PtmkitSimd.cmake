@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Run-time SIMD dispatch (core/src/simd/simd.hpp): the levels this build compiles its kernel
 # sources (*_kernels.cpp) for, and the flags of each. x86-64: scalar (the baseline), sse4
 # (x86-64-v2), avx2 (x86-64-v3: AVX2 + FMA), avx512 (x86-64-v4 + AVX512_VBMI, which the relight

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The core library: everything that knows what a PTM is. Depends on Eigen3 and libjpeg only.
 file(GLOB_RECURSE PTMKIT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 # Kernel sources are compiled once per SIMD level instead (cmake/PtmkitSimd.cmake).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # libFuzzer targets, one per parser family (PTMKIT_FUZZ_TARGETS below, the one list fuzz/run reads),
 # plus fuzz_make_seeds (their seed corpora). Needs clang with -fsanitize=fuzzer; with any other
 # compiler (the default GCC build) this folder switches itself off. fuzz/run configures it

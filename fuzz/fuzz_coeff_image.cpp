@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target for coefficient images (EXR or TIFF; the input's magic picks the extension) read
 // as the ptmkit tool reads them: OpenImageIO through the tool's own bridge (tools/ptmkit/oiio_bridge,
 // from a temporary file: the bridge reads paths), then the core's channel matching (findCoeffChannels,
@@ -23,8 +24,9 @@
 namespace {
 
 void relightOneRow(const ptmkit_oiio_image& img, const ptm::CoeffChannels& found) {
-    const ptm::CoeffView all = ptm::CoeffView::interleaved(img.pixels, img.width, img.height, found.kind, img.channels,
-                                                           std::ptrdiff_t(img.width) * img.channels, found.order.data());
+    const ptm::CoeffView all =
+        ptm::CoeffView::interleaved(img.pixels, img.width, img.height, found.kind, img.channels,
+                                    std::ptrdiff_t(img.width) * img.channels, found.order.data());
     const ptm::CoeffView row = ptm::sliceRows(all, img.height / 2, img.height / 2 + 1);
     std::vector<float> out(std::size_t(img.width) * 3);
     const ptm::RgbBuffer<float> buf{out.data(), std::ptrdiff_t(out.size())};

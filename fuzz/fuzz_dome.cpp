@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: any input must parse as a .dome (and give the fit its lamps, formatted and
 // parsed again to the same fields) or throw ptm::Error; anything else is a finding.
 #include <cstddef>

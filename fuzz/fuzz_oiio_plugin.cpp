@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target for the OIIO plugin's reader, fed through an IOProxy as a host program (oiiotool,
 // iv, OIIO's Python binding) hands it bytes: open, then the middle scanline read — relit on read
 // (the default), as the raw coefficients, in specular mode and as normals. Must return false with an error message,

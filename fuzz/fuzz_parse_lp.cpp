@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target for the .lp light-file parser: parses or throws ptm::Error; what parses is
 // written back (formatLp) and parsed again, which must give the same lights.
 #include <cstddef>

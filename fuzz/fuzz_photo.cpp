@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target for one photo codec of photo_io (PTMKIT_FUZZ_PHOTO_EXT: ".png", ".jpg", ".tif",
 // ".ppm", ".pfm"), decoded from memory as `fit` decodes a file: opened, then every row streamed
 // (up to 64 MB of samples). Must decode or throw ptm::Error; LeakSanitizer checks that a refused
@@ -26,7 +27,8 @@ void fixPngCrcs(std::vector<std::uint8_t>& b) {
         if (at + 12 + length > b.size()) break;
         const std::uint32_t crc = std::uint32_t(crc32(0, &b[at + 4], uInt(4 + length)));
         std::uint8_t* c = &b[at + 8 + length];
-        c[0] = std::uint8_t(crc >> 24), c[1] = std::uint8_t(crc >> 16), c[2] = std::uint8_t(crc >> 8), c[3] = std::uint8_t(crc);
+        c[0] = std::uint8_t(crc >> 24), c[1] = std::uint8_t(crc >> 16), c[2] = std::uint8_t(crc >> 8),
+        c[3] = std::uint8_t(crc);
         at += 12 + length;
     }
 }
@@ -40,7 +42,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     try {
         auto r = ptm::photo_io::openImageBytes(std::move(bytes), "fuzz" + ext);
         const std::size_t rowBytes = r->rowBytes();
-        const int band = int(std::clamp<std::size_t>((std::size_t(1) << 20) / std::max<std::size_t>(rowBytes, 1), 1, 64));
+        const int band =
+            int(std::clamp<std::size_t>((std::size_t(1) << 20) / std::max<std::size_t>(rowBytes, 1), 1, 64));
         std::vector<std::uint8_t> rows(rowBytes * std::size_t(band));
         std::size_t decoded = 0;
         for (int y = 0; y < r->height() && decoded < (std::size_t(64) << 20); y += band) {

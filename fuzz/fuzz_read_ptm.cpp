@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: any input must decode or throw ptm::Error (anything else is a finding;
 // ASan/UBSan report memory and undefined-behaviour errors). A file that decodes is relit, one
 // pixel row in every mode, and that row's normals computed: what a viewer does next.

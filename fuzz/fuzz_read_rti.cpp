@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target for the HSH .rti reader: decodes or throws ptm::Error; a file that decodes is
 // relit, its middle pixel row in every mode, and that row's normals computed.
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Writes the fuzzers' seed corpora into OUT/<target>/: small valid files of every variant each
 // reader decodes, generated here, and small files made from the real test data (DATA, i.e.
 // $PTMKIT_TEST_DATA: tablet1.ptm and vase.rti cropped, a capture photo cropped and re-encoded in
@@ -36,7 +37,8 @@ fs::path out;
 void put(const std::string& target, const std::string& name, const Bytes& bytes) {
     fs::create_directories(out / target);
     ptm::writeFileAtomically((out / target / name).string(), bytes);
-    if (target == "fuzz_read_ptm" || target == "fuzz_read_rti") put("fuzz_oiio_plugin", name, bytes);  // the plugin reads both
+    if (target == "fuzz_read_ptm" || target == "fuzz_read_rti")
+        put("fuzz_oiio_plugin", name, bytes);  // the plugin reads both
 }
 Bytes text(const std::string& s) { return Bytes(s.begin(), s.end()); }
 
@@ -54,7 +56,8 @@ void ptmSeeds(const fs::path& data) {
 }
 
 void rtiSeeds(const fs::path& data) {
-    for (const int terms : {1, 4, 9}) put("fuzz_read_rti", "generated_" + std::to_string(terms) + ".rti", ptm::test::rtiFile(5, 3, terms));
+    for (const int terms : {1, 4, 9})
+        put("fuzz_read_rti", "generated_" + std::to_string(terms) + ".rti", ptm::test::rtiFile(5, 3, terms));
     put("fuzz_read_rti", "comments_crlf.rti", ptm::test::rtiFile(4, 2, 4, "#HSH1.2\r\n# a comment\r\n"));
     const fs::path vase = data / "rti" / "vase.rti";
     if (fs::exists(vase)) {  // the real vase, a 12 x 8 crop of its middle
@@ -65,7 +68,8 @@ void rtiSeeds(const fs::path& data) {
         for (int b = 0; b < rti.bands; ++b)
             for (int t = 0; t < rti.terms; ++t)
                 for (int y = 0; y < crop.height; ++y)
-                    for (int x = 0; x < crop.width; ++x) crop.coeffs.push_back(rti.at(b, t, rti.width / 2 + x, rti.height / 2 + y));
+                    for (int x = 0; x < crop.width; ++x)
+                        crop.coeffs.push_back(rti.at(b, t, rti.width / 2 + x, rti.height / 2 + y));
         put("fuzz_read_rti", "vase_crop.rti", ptm::encodeRti(crop));
         ptm::Rti gray = crop;  // one band
         gray.bands = 1;
@@ -78,10 +82,12 @@ void rtiSeeds(const fs::path& data) {
 void lpSeeds() {
     std::vector<ptm::LightEntry> lights;
     for (int i = 0; i < 6; ++i)
-        lights.push_back({"IMG_" + std::to_string(i) + ".jpg", "", ptm::normalized({0.1f * float(i) - 0.3f, 0.2f, 0.8f})});
+        lights.push_back(
+            {"IMG_" + std::to_string(i) + ".jpg", "", ptm::normalized({0.1f * float(i) - 0.3f, 0.2f, 0.8f})});
     put("fuzz_parse_lp", "formatted.lp", text(ptm::formatLp(lights)));
     put("fuzz_parse_lp", "windows.lp",
-        text("\xEF\xBB\xBF" "3\r\nC:\\shoot\\jpeg exports\\IMG 1.JPG\t0,5 0,1 0,86\r\n\r\nIMG_2.JPG -0.5 0.1 0.86\r\n"
+        text("\xEF\xBB\xBF"
+             "3\r\nC:\\shoot\\jpeg exports\\IMG 1.JPG\t0,5 0,1 0,86\r\n\r\nIMG_2.JPG -0.5 0.1 0.86\r\n"
              "IMG_3.JPG 0 0 1\r\n"));
     put("fuzz_parse_lp", "exponents.lp", text("2\na.png 1e-1 -2.5E-1 9.6e-01\nb.png 0 .5 .866\n"));
 }
@@ -114,7 +120,8 @@ Picture picture(const fs::path& data) {
 
 Bytes gray8(const Picture& p) {
     Bytes g;
-    for (std::size_t i = 0; i < p.rgb8.size(); i += 3) g.push_back(std::uint8_t((p.rgb8[i] * 3 + p.rgb8[i + 1] * 6 + p.rgb8[i + 2]) / 10));
+    for (std::size_t i = 0; i < p.rgb8.size(); i += 3)
+        g.push_back(std::uint8_t((p.rgb8[i] * 3 + p.rgb8[i + 1] * 6 + p.rgb8[i + 2]) / 10));
     return g;
 }
 
@@ -125,17 +132,25 @@ Bytes png(const Picture& p, int colour, int depth, bool interlace) {
     png_structp w = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
     png_infop info = png_create_info_struct(w);
     if (setjmp(png_jmpbuf(w))) throw ptm::Error("PNG seed encoder failed");
-    png_set_write_fn(w, &outBytes, [](png_structp s, png_bytep d, png_size_t n) {
-        auto* v = static_cast<Bytes*>(png_get_io_ptr(s));
-        v->insert(v->end(), d, d + n);
-    }, nullptr);
-    png_set_IHDR(w, info, png_uint_32(p.w), png_uint_32(p.h), depth, colour, interlace ? PNG_INTERLACE_ADAM7 : PNG_INTERLACE_NONE,
-                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-    const int channels = colour == PNG_COLOR_TYPE_RGB ? 3 : colour == PNG_COLOR_TYPE_RGB_ALPHA ? 4 : colour == PNG_COLOR_TYPE_GRAY_ALPHA ? 2 : 1;
+    png_set_write_fn(
+        w, &outBytes,
+        [](png_structp s, png_bytep d, png_size_t n) {
+            auto* v = static_cast<Bytes*>(png_get_io_ptr(s));
+            v->insert(v->end(), d, d + n);
+        },
+        nullptr);
+    png_set_IHDR(w, info, png_uint_32(p.w), png_uint_32(p.h), depth, colour,
+                 interlace ? PNG_INTERLACE_ADAM7 : PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+                 PNG_FILTER_TYPE_DEFAULT);
+    const int channels = colour == PNG_COLOR_TYPE_RGB          ? 3
+                         : colour == PNG_COLOR_TYPE_RGB_ALPHA  ? 4
+                         : colour == PNG_COLOR_TYPE_GRAY_ALPHA ? 2
+                                                               : 1;
     if (colour == PNG_COLOR_TYPE_PALETTE) {
         png_color palette[16];
         png_byte alpha[16];
-        for (int i = 0; i < 16; ++i) palette[i] = {png_byte(i * 16), png_byte(255 - i * 16), png_byte(i * 8)}, alpha[i] = png_byte(i * 17);
+        for (int i = 0; i < 16; ++i)
+            palette[i] = {png_byte(i * 16), png_byte(255 - i * 16), png_byte(i * 8)}, alpha[i] = png_byte(i * 17);
         png_set_PLTE(w, info, palette, 16);
         png_set_tRNS(w, info, alpha, 16, nullptr);
     }
@@ -163,8 +178,13 @@ Bytes png(const Picture& p, int colour, int depth, bool interlace) {
 }
 
 Bytes exifApp1(int orientation) {
-    return {'E', 'x', 'i', 'f', 0, 0, 'I', 'I', 42, 0, 8, 0, 0, 0, 1, 0, 0x12, 0x01, 3, 0, 1, 0, 0, 0,
-            std::uint8_t(orientation), 0, 0, 0, 0, 0, 0, 0};
+    return {'E', 'x',  'i',  'f', 0,
+            0,   'I',  'I',  42,  0,
+            8,   0,    0,    0,   1,
+            0,   0x12, 0x01, 3,   0,
+            1,   0,    0,    0,   std::uint8_t(orientation),
+            0,   0,    0,    0,   0,
+            0,   0};
 }
 
 Bytes jpeg(const Picture& p, bool gray, bool progressive, int orientation) {
@@ -187,7 +207,8 @@ Bytes jpeg(const Picture& p, bool gray, bool progressive, int orientation) {
     }
     const Bytes g = gray8(p);
     for (int y = 0; y < p.h; ++y) {
-        JSAMPROW r = const_cast<JSAMPLE*>(gray ? g.data() + std::size_t(y) * p.w : p.rgb8.data() + std::size_t(y) * p.w * 3);
+        JSAMPROW r =
+            const_cast<JSAMPLE*>(gray ? g.data() + std::size_t(y) * p.w : p.rgb8.data() + std::size_t(y) * p.w * 3);
         jpeg_write_scanlines(&c, &r, 1);
     }
     jpeg_finish_compress(&c);
@@ -219,9 +240,12 @@ void tiff(const Picture& p, const std::string& name, int bits, bool rgb, int ori
         Bytes row;
         for (int x = 0; x < p.w; ++x)
             for (int k = 0; k < spp; ++k) {
-                const std::uint8_t v = rgb ? p.rgb8[(std::size_t(y) * p.w + x) * 3 + std::size_t(k)] : g[std::size_t(y) * p.w + x];
-                if (bits == 8) row.push_back(v);
-                else if (bits == 16) row.push_back(v), row.push_back(v);
+                const std::uint8_t v =
+                    rgb ? p.rgb8[(std::size_t(y) * p.w + x) * 3 + std::size_t(k)] : g[std::size_t(y) * p.w + x];
+                if (bits == 8)
+                    row.push_back(v);
+                else if (bits == 16)
+                    row.push_back(v), row.push_back(v);
                 else {
                     const float f = float(v) / 255.0f;
                     std::uint8_t b[4];
@@ -235,8 +259,8 @@ void tiff(const Picture& p, const std::string& name, int bits, bool rgb, int ori
 }
 
 Bytes pnm(const Picture& p, bool rgb, int maxval) {
-    std::string header = std::string(rgb ? "P6" : "P5") + "\n# seed\n" + std::to_string(p.w) + " " + std::to_string(p.h) + "\n" +
-                         std::to_string(maxval) + "\n";
+    std::string header = std::string(rgb ? "P6" : "P5") + "\n# seed\n" + std::to_string(p.w) + " " +
+                         std::to_string(p.h) + "\n" + std::to_string(maxval) + "\n";
     Bytes b = text(header);
     const Bytes g = gray8(p);
     for (const std::uint8_t v : rgb ? p.rgb8 : g) {
@@ -248,7 +272,8 @@ Bytes pnm(const Picture& p, bool rgb, int maxval) {
 }
 
 Bytes pfm(const Picture& p, bool rgb, bool littleEndian) {
-    Bytes b = text(std::string(rgb ? "PF" : "Pf") + "\n" + std::to_string(p.w) + " " + std::to_string(p.h) + "\n" + (littleEndian ? "-1.0" : "1.0") + "\n");
+    Bytes b = text(std::string(rgb ? "PF" : "Pf") + "\n" + std::to_string(p.w) + " " + std::to_string(p.h) + "\n" +
+                   (littleEndian ? "-1.0" : "1.0") + "\n");
     const Bytes g = gray8(p);
     for (const std::uint8_t v : rgb ? p.rgb8 : g) {
         const float f = float(v) / 255.0f;
@@ -307,7 +332,8 @@ void coeffSeeds(const fs::path& data) {
     ptmCoeffImage("smooth_lrgb.exr", ptm::test::smoothPtm(8, 6, ptm::Kind::Lrgb));
     ptmCoeffImage("smooth_rgb.tif", ptm::test::smoothPtm(6, 4, ptm::Kind::Rgb));
     const fs::path tablet = data / "ptm" / "tablet1.ptm";
-    if (fs::exists(tablet)) ptmCoeffImage("tablet1_crop.exr", ptm::crop(ptm::readPtm(tablet.string()), 240, 240, 12, 8));
+    if (fs::exists(tablet))
+        ptmCoeffImage("tablet1_crop.exr", ptm::crop(ptm::readPtm(tablet.string()), 240, 240, 12, 8));
     const ptm::Rti rti = ptm::decodeRti(ptm::test::rtiFile(4, 3, 4));
     std::vector<float> px(rti.coeffs.size());
     ptm::interleavePlanarRows(rti.coeffs.data(), rti.bands * rti.terms, rti.width, rti.height, 0, rti.height, px.data(),
@@ -320,7 +346,9 @@ void coeffSeeds(const fs::path& data) {
 
 int main(int argc, char** argv) {
     if (argc != 3) {
-        std::fprintf(stderr, "usage: %s OUT DATA   (writes OUT/<target>/ seeds; DATA: the real test data, may be absent)\n", argv[0]);
+        std::fprintf(stderr,
+                     "usage: %s OUT DATA   (writes OUT/<target>/ seeds; DATA: the real test data, may be absent)\n",
+                     argv[0]);
         return 2;
     }
     out = argv[1];

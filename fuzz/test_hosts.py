@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Host programs never see a crash or an escaped C++ exception on a corrupt file: stock `oiiotool --info`
 with ptmkit's plugin (OIIO_LIBRARY_PATH), OpenImageIO's Python binding through the same plugin, and the
 ptmkit Python module (ptmkit.readPTM on .ptm/.rti, ptmkit.readLightPositions on .lp) each read every file

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # OpenImageIO plugin: .ptm (and HSH .rti) files as ordinary images for oiiotool, iinfo, idiff,
 # iv, maketx and every program using OIIO. See README.md beside this file.
 #

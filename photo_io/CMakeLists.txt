@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # ptmkit::photo_io: photos decoded for fitting (JPEG, PNG, TIFF, PGM/PPM, PFM), EXIF orientation,
 # capture-folder listing. One source file per codec (src/<codec>.cpp), libvips-style. Depends on the
 # core, libjpeg, libpng and (when found) libtiff; never on OpenCV or OpenImageIO: applications add

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Small programs showing the core API (the OpenCV module has its own samples in opencv_module/ptm/samples).
 foreach(sample relight_ptm synthesize_ptm)
   add_executable(sample_${sample} ${sample}.cpp)

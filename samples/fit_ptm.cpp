@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Fits a PTM to photos taken under known lights and writes it, with the core and ptmkit::photo_io:
 //   sample_fit_ptm LIGHTS.lp [PHOTO_DIR] OUT.ptm
 // Without PHOTO_DIR the .lp names the photos; with it, the folder's photos (natural order) take the
@@ -55,14 +56,14 @@ int main(int argc, char** argv) {
         for (const auto& e : entries) lights.push_back(e.direction), paths.push_back(e.path);
         if (argc == 4) paths = ptm::photo_io::listPhotos(argv[2]);
         if (paths.size() != lights.size())
-            throw ptm::Error(std::to_string(paths.size()) + " photos for " + std::to_string(lights.size()) + " lights", lp);
+            throw ptm::Error(std::to_string(paths.size()) + " photos for " + std::to_string(lights.size()) + " lights",
+                             lp);
 
         const auto probe = ptm::photo_io::openImage(paths[0]);
         ptm::FitOptions options;  // LRGB, 8-bit samples fitted as they are encoded
         ptm::Fitter fitter(probe->width(), probe->height(), lights, options);
-        streamPhotos(paths, fitter.bandRows(), [&](const std::vector<ptm::ImageView>& views, int y) {
-            fitter.addAll(views, y);
-        });
+        streamPhotos(paths, fitter.bandRows(),
+                     [&](const std::vector<ptm::ImageView>& views, int y) { fitter.addAll(views, y); });
         ptm::writePtm(out, fitter.finish());
 
         // The file as a viewer reads it, relit at each light against its photo.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Relights a .ptm for one light direction and writes a binary PPM, with the core API only.
 //   sample_relight_ptm IN.ptm X Y Z OUT.ppm
 #include <cstdio>
@@ -27,8 +28,8 @@ int main(int argc, char** argv) {
         std::string ppm = "P6\n" + std::to_string(p.width()) + " " + std::to_string(p.height()) + "\n255\n";
         ppm.append(reinterpret_cast<const char*>(rgb.data()), rgb.size());
         ptm::writeFileAtomically(argv[5], std::span(reinterpret_cast<const std::uint8_t*>(ppm.data()), ppm.size()));
-        std::printf("%s: %dx%d %s relit -> %s\n", argv[1], p.width(), p.height(),
-                    ptm::fileFormatName(p.file.format), argv[5]);
+        std::printf("%s: %dx%d %s relit -> %s\n", argv[1], p.width(), p.height(), ptm::fileFormatName(p.file.format),
+                    argv[5]);
         return 0;
     } catch (const ptm::Error& e) {
         std::fprintf(stderr, "error: %s\n", e.what());

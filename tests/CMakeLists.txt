@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # GoogleTest suites, one executable per core concept (tests/<concept>/*.cpp), discovered by CTest.
 # Labels: every core suite carries "core" (the sanitizer build runs those); slow suites add "long".
 find_package(GTest REQUIRED)

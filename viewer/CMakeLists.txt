@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The real-time relighting viewer: web assets (index.html, *.js) embedded into the ptmkit binary
 # for `ptmkit view`, the texture packing and the local static server (ptmkit_viewer), and the
 # tests: C++ unit tests (label viewer) and the browser tests in headless Chromium (label browser).

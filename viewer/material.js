@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The material view: the PTM's PBR maps (ptm::computeSurfaceMaps, material.png: base colour RGB and
 // roughness A; the normals are the viewer's normals.png) shaded on the same object by a
 // metallic-roughness model (Lambert diffuse + GGX specular, F0 = 0.04, metallic 0), beside the PTM

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The objects a PTM can be mapped on: plane, sphere, cylinder, torus. Each is a parametric
 // surface sampled on a grid; every vertex carries its position, normal, the surface directions
 // of the image's x axis (tangent) and up axis (bitangent), and texture coordinates (s, t) with

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A small PNG decoder (non-interlaced greyscale / RGB / RGBA, 8 or 16 bits per sample).
 // The viewer decodes its coefficient textures itself instead of through <img>, because browsers
 // may colour-manage, gamma-correct or premultiply decoded images and round 16-bit samples to

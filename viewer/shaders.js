@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // GLSL ES 3.00 sources of the viewer (WebGL2). One fragment source, specialised by #defines:
 //   RGB_PTM  the PTM has one polynomial per colour (6 texture layers) instead of LRGB (3 layers)
 //   HSH      an HSH .rti: BANDS (1 or 3) x TERMS (1, 4 or 9) coefficients in LAYERS layers

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The PTM viewer: loads the coefficient textures written by `ptmkit view` (a PTM or an HSH .rti),
 // relights them in a WebGL2 fragment shader and maps them on a plane, sphere, cylinder or torus. Plain WebGL2, no
 // framework, no network: everything comes from this folder. URL parameters (all optional):

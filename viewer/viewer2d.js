@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The 2D mode of the ptmkit viewer: a published web RTI folder (info.json + JPEG planes in the
 // image, deepzoom, tarzoom or itarzoom layout) shown flat, with pan, zoom and the light, tiles
 // fetched on demand (only the tiles of the current level that are in view). Shading, tile

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The web RTI format (info.json + JPEG coefficient planes, as relight writes and OpenLIME shows
 // them), without DOM or WebGL: the info.json checks, the light weights of every type (ptm, hsh,
 // sh, rbf, bilinear), the fragment shader of every colorspace (rgb, lrgb, mrgb, mycc) and mode,

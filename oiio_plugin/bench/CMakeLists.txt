@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # bench_oiio_read: the plugin's read of a PTM vs the core's own read + relight (target ratio <= 1.1).
 find_package(benchmark QUIET)
 if(NOT benchmark_FOUND)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Reading tablet1.ptm relit through OIIO's ImageInput (the plugin, registered in-process) against
 // the core's own readPtm + relight8 of the same file, in the same run. Target: ratio <= 1.1 (the
 // plugin only translates). Both read the file each iteration (warm file cache) and use the same

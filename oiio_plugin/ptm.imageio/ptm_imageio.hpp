@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Internal interface between the plugin's translation units: the reader and writer classes
 // are created through these functions (the module's exported symbols and register.cpp).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "ptm_options.hpp"
 
 #include <charconv>
@@ -60,8 +61,7 @@ ptm::Vec3 parseLight(std::string_view key, std::string_view text) {
     ptm::Vec3 light;
     if (v.size() == 2) {
         const float r2 = v[0] * v[0] + v[1] * v[1];
-        if (r2 > 1.0f)
-            fail(key, "light x,y =", text, "lies outside the unit disc (give x,y,z instead)");
+        if (r2 > 1.0f) fail(key, "light x,y =", text, "lies outside the unit disc (give x,y,z instead)");
         light = {v[0], v[1], std::sqrt(1.0f - r2)};
     } else if (v.size() == 3) {
         light = {v[0], v[1], v[2]};
@@ -83,10 +83,14 @@ ptm::RelightMode parseMode(std::string_view key, std::string_view text) {
 
 const char* modeName(ptm::RelightMode mode) {
     switch (mode) {
-        case ptm::RelightMode::Default: return "default";
-        case ptm::RelightMode::DiffuseGain: return "diffuse-gain";
-        case ptm::RelightMode::Specular: return "specular";
-        case ptm::RelightMode::Normals: return "normals";
+        case ptm::RelightMode::Default:
+            return "default";
+        case ptm::RelightMode::DiffuseGain:
+            return "diffuse-gain";
+        case ptm::RelightMode::Specular:
+            return "specular";
+        case ptm::RelightMode::Normals:
+            return "normals";
     }
     return "default";
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Reading options of the ptm plugin: configuration hints ("ptm:light", ...) and the query
 // part of a file name ("tablet.ptm?light=0.5,0.3,0.8&mode=specular"). The table of options is
@@ -16,10 +17,10 @@ namespace ptmkit::oiio_ptm {
 
 /// What the reader produces.
 struct ReadOptions {
-    ptm::Vec3 light{0, 0, 1};    ///< light direction, finite and non-zero (not normalised)
-    ptm::RelightParams params;   ///< mode and its parameters
-    bool coefficients = false;   ///< output the coefficient planes instead of a relit image
-    bool floatOutput = false;    ///< relit pixels as float instead of uint8
+    ptm::Vec3 light{0, 0, 1};   ///< light direction, finite and non-zero (not normalised)
+    ptm::RelightParams params;  ///< mode and its parameters
+    bool coefficients = false;  ///< output the coefficient planes instead of a relit image
+    bool floatOutput = false;   ///< relit pixels as float instead of uint8
 };
 
 /// Applies one option; `key` without the "ptm:" prefix ("light", "mode", "gain", "kd", "ks",

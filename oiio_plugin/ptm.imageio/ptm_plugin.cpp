@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The symbols OIIO looks up in ptm.imageio.so. Everything else in the module is hidden.
 // OIIO silently ignores the module unless ptm_imageio_version equals its OIIO_PLUGIN_VERSION.
 #include <OpenImageIO/export.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ImageInput for .ptm and HSH .rti: the whole file is decoded by the core at open() and kept
 // immutable, so read_native_scanlines can run from many threads at once (the ImageCache does)
 // without a lock. The relit image is made once, by the first read (std::call_once).
@@ -97,8 +98,8 @@ public:
     OIIO::ImageSpec spec() const {
         OIIO::ImageSpec spec;
         if (options_.coefficients) {
-            spec = OIIO::ImageSpec(texture_.width(), texture_.height(), texture_.coefficientChannels(),
-                                   OIIO::TypeFloat);
+            spec =
+                OIIO::ImageSpec(texture_.width(), texture_.height(), texture_.coefficientChannels(), OIIO::TypeFloat);
             spec.channelnames = texture_.coefficientChannelNames();
             spec.attribute("ptm:output", "coefficients");
         } else {
@@ -135,13 +136,17 @@ public:
         // OIIO reads in many small calls (and from many threads): relight the whole image once,
         // on the first read, with all threads; every read then copies rows.
         std::call_once(relitOnce_, [&] {
-            if (options_.floatOutput) relitFloat_ = texture_.relightFloat(options_.light, options_.params, exec);
-            else relit8_ = texture_.relight8(options_.light, options_.params, exec).pixels;
+            if (options_.floatOutput)
+                relitFloat_ = texture_.relightFloat(options_.light, options_.params, exec);
+            else
+                relit8_ = texture_.relight8(options_.light, options_.params, exec).pixels;
         });
         const std::size_t rowValues = std::size_t(w) * 3, first = std::size_t(y0) * rowValues,
                           count = std::size_t(y1 - y0) * rowValues;
-        if (options_.floatOutput) std::memcpy(data, relitFloat_.data() + first, count * sizeof(float));
-        else std::memcpy(data, relit8_.data() + first, count);
+        if (options_.floatOutput)
+            std::memcpy(data, relitFloat_.data() + first, count * sizeof(float));
+        else
+            std::memcpy(data, relit8_.data() + first, count);
     }
 
 private:
@@ -194,8 +199,8 @@ public:
                     OIIO::ProgressCallback progress, void* progressData) override {
         if (!progress && isNativeLayout(chbegin, chend, format, xstride, ystride))
             return read_native_scanlines(subimage, miplevel, 0, m_spec.height, 0, data);
-        return OIIO::ImageInput::read_image(subimage, miplevel, chbegin, chend, format, data, xstride, ystride,
-                                            zstride, progress, progressData);
+        return OIIO::ImageInput::read_image(subimage, miplevel, chbegin, chend, format, data, xstride, ystride, zstride,
+                                            progress, progressData);
     }
     bool read_scanlines(int subimage, int miplevel, int ybegin, int yend, int z, int chbegin, int chend,
                         OIIO::TypeDesc format, void* data, OIIO::stride_t xstride, OIIO::stride_t ystride) override {
@@ -277,8 +282,8 @@ bool PtmInput::read_native_scanlines(int subimage, int miplevel, int ybegin, int
         return false;
     }
     if (subimage != 0 || miplevel != 0 || z != 0) {
-        errorfmt("{} has one subimage, one MIP level and one depth slice (asked for {}, {}, z = {})", path_,
-                 subimage, miplevel, z);
+        errorfmt("{} has one subimage, one MIP level and one depth slice (asked for {}, {}, z = {})", path_, subimage,
+                 miplevel, z);
         return false;
     }
     if (ybegin < 0 || yend > m_spec.height || ybegin >= yend) {

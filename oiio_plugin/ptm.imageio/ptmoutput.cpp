@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ImageOutput for .ptm and HSH .rti: takes a coefficient image (.ptm: 9 or 18 float channels;
 // .rti: 12 or 27, R.h0..B.h8; named as in ptm/coeff_image.hpp or in that order), buffers the
 // scanlines as they come, and encodes the whole file in close() with the core's atomic writers
@@ -72,8 +73,7 @@ void chooseFormat(const OIIO::ImageSpec& spec, ptm::Kind kind, ptm::WriteOptions
 bool PtmOutput::open(const std::string& name, const OIIO::ImageSpec& spec, OpenMode mode) {
     reset();
     try {
-        if (mode != Create)
-            throw ptm::Error("a .ptm file holds a single image (no subimages or MIP levels)", name);
+        if (mode != Create) throw ptm::Error("a .ptm file holds a single image (no subimages or MIP levels)", name);
         if (spec.depth > 1) throw ptm::Error("volume images cannot be written as PTMs", name);
         if (spec.width < 1 || spec.height < 1 || spec.width > ptm::Ptm::kMaxDimension ||
             spec.height > ptm::Ptm::kMaxDimension)
@@ -83,18 +83,19 @@ bool PtmOutput::open(const std::string& name, const OIIO::ImageSpec& spec, OpenM
         rti_ = OIIO::Strutil::iequals(OIIO::Filesystem::extension(name), ".rti");
         if (rti_) {
             if (spec.nchannels != 12 && spec.nchannels != 27)
-                throw ptm::Error("writing an HSH .rti needs its coefficient image (27 channels R.h0..B.h8 or 12 "
-                                 "R.h0..B.h3, e.g. read with --iconfig ptm:output coefficients); this image has " +
-                                     std::to_string(spec.nchannels) + " channels (" +
-                                     OIIO::Strutil::join(spec.channelnames, ",") + ")",
-                                 name, "channels");
+                throw ptm::Error(
+                    "writing an HSH .rti needs its coefficient image (27 channels R.h0..B.h8 or 12 "
+                    "R.h0..B.h3, e.g. read with --iconfig ptm:output coefficients); this image has " +
+                        std::to_string(spec.nchannels) + " channels (" + OIIO::Strutil::join(spec.channelnames, ",") +
+                        ")",
+                    name, "channels");
             rtiChannels_ = ptm::findRtiChannels(spec.channelnames);
         } else if (spec.nchannels < ptm::planeCount(ptm::Kind::Lrgb))
-            throw ptm::Error("writing a PTM needs a coefficient image (9 channels a0..a5,R,G,B or 18 R.a0..B.a5, "
-                             "e.g. read with --iconfig ptm:output coefficients); this image has " +
-                                 std::to_string(spec.nchannels) + " channels (" +
-                                 OIIO::Strutil::join(spec.channelnames, ",") + ")",
-                             name, "channels");
+            throw ptm::Error(
+                "writing a PTM needs a coefficient image (9 channels a0..a5,R,G,B or 18 R.a0..B.a5, "
+                "e.g. read with --iconfig ptm:output coefficients); this image has " +
+                    std::to_string(spec.nchannels) + " channels (" + OIIO::Strutil::join(spec.channelnames, ",") + ")",
+                name, "channels");
         if (!rti_) {
             channels_ = ptm::findCoeffChannels(spec.channelnames);
             chooseFormat(spec, channels_.kind, write_);
@@ -186,7 +187,8 @@ ptm::Rti PtmOutput::bufferedRti() const {
         const std::size_t source = std::size_t(rtiChannels_.order[p]);
         for (int y = 0; y < r.height; ++y) {
             const std::vector<float>& row = rows_[std::size_t(y)];
-            for (int x = 0; x < r.width; ++x) plane[std::size_t(y) * r.width + x] = row[std::size_t(x) * channels + source];
+            for (int x = 0; x < r.width; ++x)
+                plane[std::size_t(y) * r.width + x] = row[std::size_t(x) * channels + source];
         }
     }
     return r;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file register.hpp
 /// For programs that link the plugin code (target ptmkit::oiio_ptm) instead of loading

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Tests of the plugin, label "oiio":
 #   test_oiio_plugin    in-process GoogleTest suite (dlopen of the module, registration, reads from
 #                       many threads, the writer, option parsing)

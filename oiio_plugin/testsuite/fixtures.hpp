@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Synthetic fixtures shared by the plugin's tests (ptm_oiio_testtool for the tool runs, and
 // test_oiio_plugin in-process): small PTMs from the test-support library written by the core's
@@ -43,7 +44,7 @@ inline void writeBytes(const fs::path& path, const std::vector<std::uint8_t>& by
 }
 
 inline std::vector<std::uint8_t> withReplaced(std::vector<std::uint8_t> bytes, const std::string& from,
-                                       const std::string& to) {
+                                              const std::string& to) {
     const std::string s(bytes.begin(), bytes.end());
     const std::size_t at = s.find(from);
     if (at == std::string::npos) throw ptm::Error("fixture: '" + from + "' not found in the header");

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Apache-2.0
 # Opens a PTM in OpenImageIO's viewer `iv` on a virtual X screen (Xvfb), takes a screenshot and
 # checks that it shows the relit image, pixel for pixel, as the core renders it.
 #

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // In-process tests of the ptm plugin: the module's exports, one-call registration, reading
 // (relit, coefficients, options, query names, errors, many threads at once) and writing.
 #include <dlfcn.h>
@@ -134,9 +135,9 @@ TEST(Module, ExportsNothingElse) {
         exported.insert(s);
     }
     if (exported.empty()) GTEST_SKIP() << "nm (binutils) not available";
-    EXPECT_EQ(exported, (std::set<std::string>{"ptm_imageio_version", "ptm_imageio_library_version",
-                                               "ptm_input_imageio_create", "ptm_input_extensions",
-                                               "ptm_output_imageio_create", "ptm_output_extensions"}));
+    EXPECT_EQ(exported,
+              (std::set<std::string>{"ptm_imageio_version", "ptm_imageio_library_version", "ptm_input_imageio_create",
+                                     "ptm_input_extensions", "ptm_output_imageio_create", "ptm_output_extensions"}));
 }
 
 // --- options -----------------------------------------------------------------------------------
@@ -167,10 +168,9 @@ TEST(Options, ParsesEveryOption) {
 
 TEST(Options, RejectsBadValuesNamingTheOption) {
     const std::vector<std::pair<std::string, std::string>> bad = {
-        {"light", "0.9,0.9"}, {"light", "0,0,0"},    {"light", "1"},        {"light", "1,2,3,4"},
-        {"light", "nan,0,1"}, {"light", "0.5,x"},    {"mode", "glossy"},    {"gain", ""},
-        {"gain", "1 2"},      {"exponent", "-1"},    {"output", "normals"}, {"type", "half"},
-        {"colour", "red"},
+        {"light", "0.9,0.9"},  {"light", "0,0,0"}, {"light", "1"},    {"light", "1,2,3,4"}, {"light", "nan,0,1"},
+        {"light", "0.5,x"},    {"mode", "glossy"}, {"gain", ""},      {"gain", "1 2"},      {"exponent", "-1"},
+        {"output", "normals"}, {"type", "half"},   {"colour", "red"},
     };
     for (const auto& [key, value] : bad) {
         ReadOptions o;
@@ -239,10 +239,10 @@ TEST_F(Plugin, ConfigHintsAndQueryGiveTheCoreResult) {
     specular.mode = ptm::RelightMode::Specular;
     specular.exponent = 20;
     const auto want = ptm::relight8(p, {-0.4f, 0.2f, 0.9f}, specular).pixels;
-    EXPECT_EQ(readAll<std::uint8_t>(path("rgb.ptm"),
-                                    config({{"ptm:light", "-0.4,0.2,0.9"}, {"ptm:mode", "specular"},
-                                            {"ptm:exponent", "20"}})),
-              want);
+    EXPECT_EQ(
+        readAll<std::uint8_t>(
+            path("rgb.ptm"), config({{"ptm:light", "-0.4,0.2,0.9"}, {"ptm:mode", "specular"}, {"ptm:exponent", "20"}})),
+        want);
     EXPECT_EQ(readAll<std::uint8_t>(path("rgb.ptm") + "?light=-0.4,0.2,0.9&mode=specular&exponent=20"), want);
     // The query overrides a hint.
     EXPECT_EQ(readAll<std::uint8_t>(path("rgb.ptm") + "?light=-0.4,0.2,0.9&exponent=20",
@@ -262,8 +262,8 @@ TEST_F(Plugin, FloatOutputIsTheCoreFloatRelighting) {
     gain.mode = ptm::RelightMode::DiffuseGain;
     gain.gain = 3;
     OIIO::ImageSpec spec;
-    const auto pixels = readAll<float>(path("jpeg.ptm") + "?type=float&light=0.3,0.3&mode=diffuse-gain&gain=3", {},
-                                       &spec);
+    const auto pixels =
+        readAll<float>(path("jpeg.ptm") + "?type=float&light=0.3,0.3&mode=diffuse-gain&gain=3", {}, &spec);
     EXPECT_EQ(spec.format, OIIO::TypeFloat);
     EXPECT_EQ(pixels, ptm::relightFloat(p, {0.3f, 0.3f, std::sqrt(1.0f - 0.18f)}, gain));
 }
@@ -378,7 +378,8 @@ TEST_F(Plugin, RecognisesAProxyByItsFirstBytes) {
 }
 
 TEST_F(Plugin, DamagedBytesInMemoryFailWithAMessage) {
-    for (const char* name : {"empty.ptm", "truncated.ptm", "badversion.ptm", "huge.ptm", "badjpeg.ptm", "truncated.rti"}) {
+    for (const char* name :
+         {"empty.ptm", "truncated.ptm", "badversion.ptm", "huge.ptm", "badjpeg.ptm", "truncated.rti"}) {
         const std::vector<std::uint8_t> bytes = fileBytes(path(name));
         OIIO::Filesystem::IOMemReader memory(bytes.data(), bytes.size());
         const std::string label = std::string("in-memory-") + name;
@@ -614,7 +615,8 @@ bool writeRtiThroughPlugin(const std::string& file, const ptm::Rti& r, bool name
     OIIO::ImageSpec spec(r.width, r.height, n, OIIO::TypeFloat);
     const std::vector<std::string> planeNames = ptm::rtiChannelNames(r.bands, r.terms);
     for (int k = 0; k < n; ++k)
-        spec.channelnames[std::size_t(k)] = names ? planeNames[std::size_t(n - 1 - k)] : OIIO::Strutil::sprintf("c%d", k);
+        spec.channelnames[std::size_t(k)] =
+            names ? planeNames[std::size_t(n - 1 - k)] : OIIO::Strutil::sprintf("c%d", k);
     std::vector<float> pixels(r.pixelCount() * std::size_t(n));
     for (std::size_t p = 0; p < r.pixelCount(); ++p)
         for (int k = 0; k < n; ++k)

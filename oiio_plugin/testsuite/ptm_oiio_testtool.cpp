@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Helper of the plugin's black-box tests: makes the synthetic fixtures with the core's writer and
 // renders the core's own results (the references the OIIO tools' output is compared with). It
 // never goes through the plugin: references come straight from core, written by OIIO's PNG/EXR.
@@ -41,8 +42,10 @@ ptm::RelightMode parseMode(const std::string& s) {
 ptm::Vec3 parseLight(const std::string& s) {
     ptm::Vec3 l;
     const int n = std::sscanf(s.c_str(), "%f,%f,%f", &l.x, &l.y, &l.z);
-    if (n == 2) l.z = std::sqrt(1.0f - (l.x * l.x + l.y * l.y));
-    else if (n != 3) throw ptm::Error("light must be x,y or x,y,z: " + s);
+    if (n == 2)
+        l.z = std::sqrt(1.0f - (l.x * l.x + l.y * l.y));
+    else if (n != 3)
+        throw ptm::Error("light must be x,y or x,y,z: " + s);
     return l;
 }
 

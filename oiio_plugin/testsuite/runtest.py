@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Black-box tests of ptm.imageio.so with Debian's stock OpenImageIO tools, in the style of
 OpenImageIO's own testsuite: run iinfo / oiiotool / iconvert / idiff, compare text output with a
 committed reference and images with idiff. One CTest test per case:

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Checks an Xvfb screen (its -fbdir XWD frame buffer) for an expected image shown 1:1.
 
     screenshot_check.py <Xvfb_screen0> <expected.ppm> <screenshot.ppm>

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # cv::ptm — Polynomial Texture Maps over cv::Mat. One CMakeLists for two builds (README.md):
 #  1. inside an OpenCV source build (OPENCV_EXTRA_MODULES_PATH=<ptmkit>/opencv_module, a folder of
 #     module folders like opencv_contrib/modules): ocv_define_module, tests on OpenCV's ts, cv2.ptm;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Internal: one opener per codec (jpeg.cpp, png.cpp, tiff.cpp, pnm.cpp, pfm.cpp), chosen by
 // extension in reader.cpp, and what they share: the input (a file or a buffer, both read through a
@@ -23,9 +24,9 @@ File openFile(const std::string& path);
 /// FILE*-based path. `size` (the bytes it holds) bounds what a header may claim before any
 /// allocation is made for it.
 struct Input {
-    std::string path;                                // names the input in messages
+    std::string path;                                  // names the input in messages
     std::unique_ptr<std::vector<std::uint8_t>> bytes;  // the buffer `file` reads, when from memory
-    File file;                                       // declared after `bytes`: closed before it is freed
+    File file;                                         // declared after `bytes`: closed before it is freed
     std::uint64_t size = 0;
 };
 Input fileInput(const std::string& path);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The EXIF orientation tag (0x0112) in IFD0 of an APP1 payload, and the transform it names.
 #include "ptm/photo_io/exif.hpp"
 
@@ -45,14 +46,29 @@ std::vector<std::uint8_t> applyOrientation(const std::vector<std::uint8_t>& src,
         for (int x = 0; x < ow; ++x) {
             int sx = x, sy = y;
             switch (o) {
-            case 2: sx = w - 1 - x; break;
-            case 3: sx = w - 1 - x, sy = h - 1 - y; break;
-            case 4: sy = h - 1 - y; break;
-            case 5: sx = y, sy = x; break;
-            case 6: sx = y, sy = h - 1 - x; break;
-            case 7: sx = w - 1 - y, sy = h - 1 - x; break;
-            case 8: sx = w - 1 - y, sy = x; break;
-            default: break;
+                case 2:
+                    sx = w - 1 - x;
+                    break;
+                case 3:
+                    sx = w - 1 - x, sy = h - 1 - y;
+                    break;
+                case 4:
+                    sy = h - 1 - y;
+                    break;
+                case 5:
+                    sx = y, sy = x;
+                    break;
+                case 6:
+                    sx = y, sy = h - 1 - x;
+                    break;
+                case 7:
+                    sx = w - 1 - y, sy = h - 1 - x;
+                    break;
+                case 8:
+                    sx = w - 1 - y, sy = x;
+                    break;
+                default:
+                    break;
             }
             std::memcpy(out.data() + (std::size_t(y) * ow + x) * pb, src.data() + (std::size_t(sy) * w + sx) * pb, pb);
         }

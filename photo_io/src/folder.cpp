@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Listing a capture folder's photos in natural order.
 #include "ptm/photo_io/folder.hpp"
 
@@ -26,7 +27,8 @@ bool naturalLess(const std::string& a, const std::string& b) {
             while (je < b.size() && std::isdigit(static_cast<unsigned char>(b[je]))) ++je;
             const std::string da = a.substr(i, ie - i), db = b.substr(j, je - j);
             const std::size_t za = da.find_first_not_of('0'), zb = db.find_first_not_of('0');
-            const std::string na = za == std::string::npos ? "" : da.substr(za), nb = zb == std::string::npos ? "" : db.substr(zb);
+            const std::string na = za == std::string::npos ? "" : da.substr(za),
+                              nb = zb == std::string::npos ? "" : db.substr(zb);
             if (na.size() != nb.size()) return na.size() < nb.size();
             if (na != nb) return na < nb;
             i = ie, j = je;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // JPEG photos through libjpeg: RGB or gray, EXIF orientation applied, data warnings are errors.
 #include <algorithm>
 #include <climits>
@@ -105,12 +106,14 @@ public:
         if (setjmp(err_.jump)) fail();
         jpeg_create_decompress(&cinfo);
         state_.created = true;
-        cinfo.mem->max_memory_to_use = long(std::min<std::uint64_t>(jpegMemoryLimit(in_.size), std::uint64_t(LONG_MAX)));
+        cinfo.mem->max_memory_to_use =
+            long(std::min<std::uint64_t>(jpegMemoryLimit(in_.size), std::uint64_t(LONG_MAX)));
         cinfo.src = &source_->pub;
         jpeg_save_markers(&cinfo, JPEG_APP0 + 1, 0xffff);
         jpeg_read_header(&cinfo, TRUE);
         for (auto* m = cinfo.marker_list; m; m = m->next)
-            if (m->marker == JPEG_APP0 + 1) orientation_ = std::max(orientation_, exifOrientation(m->data, m->data_length));
+            if (m->marker == JPEG_APP0 + 1)
+                orientation_ = std::max(orientation_, exifOrientation(m->data, m->data_length));
         if (cinfo.jpeg_color_space == JCS_CMYK || cinfo.jpeg_color_space == JCS_YCCK)
             throw ptm::Error("CMYK JPEG photos are not supported", path);
         cinfo.out_color_space = cinfo.num_components == 1 ? JCS_GRAYSCALE : JCS_RGB;
@@ -122,7 +125,8 @@ public:
     }
     int orientation() const { return orientation_; }
     void readRows(void* dst, int rows) override {
-        if (rows < 0 || int(state_.cinfo.output_scanline) + rows > height_) throw ptm::Error("read past the last row", path_);
+        if (rows < 0 || int(state_.cinfo.output_scanline) + rows > height_)
+            throw ptm::Error("read past the last row", path_);
         if (setjmp(err_.jump)) fail();
         auto* p = static_cast<JSAMPLE*>(dst);
         for (int r = 0; r < rows;) {
@@ -139,8 +143,9 @@ private:
     [[noreturn]] void fail() {
         if (err_.mgr.msg_code == JERR_NO_BACKING_STORE)  // jpegMemoryLimit reached
             throw ptm::Error("corrupt JPEG: a " + std::to_string(state_.cinfo.image_width) + " x " +
-                                 std::to_string(state_.cinfo.image_height) + " multi-scan picture needs more memory than its " +
-                                 std::to_string(in_.size) + " bytes justify",
+                                 std::to_string(state_.cinfo.image_height) +
+                                 " multi-scan picture needs more memory than its " + std::to_string(in_.size) +
+                                 " bytes justify",
                              path_);
         throw ptm::Error(std::string("corrupt JPEG: ") + err_.message, path_);
     }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // PFM float images (what `ptmkit synth --map` and relight write for floats): "PF" (RGB) or "Pf"
 // (gray), width height, scale (negative = little-endian), rows stored bottom-up.
 #include <algorithm>
@@ -15,7 +16,8 @@ namespace ptm::photo_io::detail {
 std::unique_ptr<ImageReader> openPfm(Input in) {
     const std::string& path = in.path;
     std::vector<std::uint8_t> file(std::size_t(in.size));  // the input's own size: what it holds
-    if (std::fread(file.data(), 1, file.size(), in.file.get()) != file.size()) throw ptm::Error("cannot read the PFM file", path);
+    if (std::fread(file.data(), 1, file.size(), in.file.get()) != file.size())
+        throw ptm::Error("cannot read the PFM file", path);
     std::size_t pos = 0;
     auto token = [&]() {
         while (pos < file.size() && std::isspace(file[pos])) ++pos;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // PNG photos through libpng: 8/16-bit gray or RGB (palettes expanded, alpha dropped), read to the
 // end chunk with CRC errors and missing data fatal.
 #include <png.h>
@@ -38,8 +39,7 @@ public:
         const std::string& path = in_.path;
         path_ = path;
         std::uint8_t sig[8] = {};
-        if (std::fread(sig, 1, 8, file_) != 8 || png_sig_cmp(sig, 0, 8))
-            throw ptm::Error("not a PNG file", path);
+        if (std::fread(sig, 1, 8, file_) != 8 || png_sig_cmp(sig, 0, 8)) throw ptm::Error("not a PNG file", path);
         state_.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &message_, pngError, pngWarning);
         state_.info = state_.png ? png_create_info_struct(state_.png) : nullptr;
         if (!state_.info) throw ptm::Error("not enough memory to start the PNG decoder", path);
@@ -54,12 +54,14 @@ public:
         png_set_sig_bytes(png, 8);
         png_read_info(png, info);
         // The filtered rows the compressed data must inflate to (before any expansion).
-        const std::uint64_t filtered = std::uint64_t(png_get_image_height(png, info)) * (1 + png_get_rowbytes(png, info));
+        const std::uint64_t filtered =
+            std::uint64_t(png_get_image_height(png, info)) * (1 + png_get_rowbytes(png, info));
         const int colour = png_get_color_type(png, info), depth = png_get_bit_depth(png, info);
         if (colour == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
         if (colour == PNG_COLOR_TYPE_GRAY && depth < 8) png_set_expand_gray_1_2_4_to_8(png);
         // Alpha dropped, including a palette's transparency (tRNS), which the expansion turns into alpha.
-        if ((colour & PNG_COLOR_MASK_ALPHA) || (colour == PNG_COLOR_TYPE_PALETTE && png_get_valid(png, info, PNG_INFO_tRNS)))
+        if ((colour & PNG_COLOR_MASK_ALPHA) ||
+            (colour == PNG_COLOR_TYPE_PALETTE && png_get_valid(png, info, PNG_INFO_tRNS)))
             png_set_strip_alpha(png);
         if (depth == 16) png_set_swap(png);  // PNG is big-endian; the samples are used in host (little-endian) order
         interlaced_ = png_get_interlace_type(png, info) != PNG_INTERLACE_NONE;
@@ -88,7 +90,8 @@ public:
             png_read_image(png, ptrs.data());
             next_ = height_;
         } else {
-            for (int r = 0; r < rows; ++r) png_read_row(png, static_cast<png_bytep>(dst) + std::size_t(r) * rowBytes(), nullptr);
+            for (int r = 0; r < rows; ++r)
+                png_read_row(png, static_cast<png_bytep>(dst) + std::size_t(r) * rowBytes(), nullptr);
             next_ += rows;
         }
         // The rest of the file: the last IDAT's CRC and the end chunk.

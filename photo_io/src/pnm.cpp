@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Binary PGM/PPM (P5/P6) photos, any maxval scaled to the full 8- or 16-bit range.
 #include <algorithm>
 #include <cctype>
@@ -31,7 +32,8 @@ public:
         const std::uint64_t left = at < 0 || std::uint64_t(at) > in_.size ? 0 : in_.size - std::uint64_t(at);
         if (left / rowBytes() < std::uint64_t(height_))
             throw ptm::Error("truncated PNM data: " + std::to_string(w) + " x " + std::to_string(h) + " needs " +
-                                 std::to_string(rowBytes() * std::uint64_t(h)) + " bytes, the file holds " + std::to_string(left),
+                                 std::to_string(rowBytes() * std::uint64_t(h)) + " bytes, the file holds " +
+                                 std::to_string(left),
                              path);
     }
     void readRows(void* dst, int rows) override {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // openImage: the codec chosen by extension; what the codecs share (files, whole-image readers).
 #include "ptm/photo_io/reader.hpp"
 
@@ -76,7 +77,9 @@ Input memoryInput(std::vector<std::uint8_t> bytes, std::string name) {
 std::vector<std::uint8_t> readAllRows(ImageReader& r, int band) {
     const std::size_t rowBytes = r.rowBytes();
     const int h = r.height();
-    if (band <= 0) band = int(std::clamp<std::size_t>((std::size_t(4) << 20) / std::max<std::size_t>(rowBytes, 1), 1, std::size_t(h)));
+    if (band <= 0)
+        band = int(
+            std::clamp<std::size_t>((std::size_t(4) << 20) / std::max<std::size_t>(rowBytes, 1), 1, std::size_t(h)));
     std::vector<std::uint8_t> all;
     try {
         for (int y = 0; y < h; y += band) {
@@ -100,7 +103,9 @@ std::unique_ptr<ImageReader> wholeImage(std::unique_ptr<ImageReader> r, int orie
         try {
             all = applyOrientation(all, w, h, px, orientation);
         } catch (const std::bad_alloc&) {
-            throw ptm::Error("not enough memory to turn the " + std::to_string(w) + " x " + std::to_string(h) + " photo upright", r->path());
+            throw ptm::Error(
+                "not enough memory to turn the " + std::to_string(w) + " x " + std::to_string(h) + " photo upright",
+                r->path());
         }
     }
     return memoryReader(r->path(), w, h, r->channels(), r->type(), std::move(all));
@@ -109,7 +114,10 @@ std::unique_ptr<ImageReader> wholeImage(std::unique_ptr<ImageReader> r, int orie
 }  // namespace detail
 
 std::size_t ImageReader::rowBytes() const {
-    return std::size_t(width_) * std::size_t(channels_) * (type_ == ptm::SampleType::U8 ? 1 : type_ == ptm::SampleType::U16 ? 2 : 4);
+    return std::size_t(width_) * std::size_t(channels_) *
+           (type_ == ptm::SampleType::U8    ? 1
+            : type_ == ptm::SampleType::U16 ? 2
+                                            : 4);
 }
 
 std::unique_ptr<ImageReader> memoryReader(std::string path, int w, int h, int c, ptm::SampleType t,

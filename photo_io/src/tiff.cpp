@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // TIFF photos through libtiff: contiguous strips of 8/16-bit or 32-bit float gray/RGB samples,
 // the orientation tag applied; a short or damaged strip is an error naming its row.
 #include "codecs.hpp"
@@ -27,7 +28,9 @@ void tiffError(const char* module, const char* fmt, va_list ap) {
 void tiffWarning(const char*, const char*, va_list) {}
 
 // libtiff reads the input's FILE* (a file or a buffer alike); the Input owns and closes it.
-tsize_t tiffRead(thandle_t h, tdata_t buf, tsize_t n) { return tsize_t(std::fread(buf, 1, std::size_t(n), static_cast<Input*>(h)->file.get())); }
+tsize_t tiffRead(thandle_t h, tdata_t buf, tsize_t n) {
+    return tsize_t(std::fread(buf, 1, std::size_t(n), static_cast<Input*>(h)->file.get()));
+}
 tsize_t tiffWrite(thandle_t, tdata_t, tsize_t) { return 0; }
 toff_t tiffSeek(thandle_t h, toff_t off, int whence) {
     std::FILE* f = static_cast<Input*>(h)->file.get();
@@ -58,12 +61,14 @@ public:
             void operator()(TIFFOpenOptions* o) const { TIFFOpenOptionsFree(o); }
         };
         const std::unique_ptr<TIFFOpenOptions, OptionsFree> options(TIFFOpenOptionsAlloc());
-        TIFFOpenOptionsSetMaxSingleMemAlloc(options.get(), tmsize_t(std::min<std::uint64_t>((std::uint64_t(64) << 20) + 16 * in_->size,
-                                                                                       std::uint64_t(std::numeric_limits<tmsize_t>::max()))));
-        tiff_.reset(TIFFClientOpenExt(path.c_str(), "rm", in_.get(), tiffRead, tiffWrite, tiffSeek, tiffClose, tiffSize, tiffMap,
-                                      tiffUnmap, options.get()));
+        TIFFOpenOptionsSetMaxSingleMemAlloc(
+            options.get(), tmsize_t(std::min<std::uint64_t>((std::uint64_t(64) << 20) + 16 * in_->size,
+                                                            std::uint64_t(std::numeric_limits<tmsize_t>::max()))));
+        tiff_.reset(TIFFClientOpenExt(path.c_str(), "rm", in_.get(), tiffRead, tiffWrite, tiffSeek, tiffClose, tiffSize,
+                                      tiffMap, tiffUnmap, options.get()));
 #else
-        tiff_.reset(TIFFClientOpen(path.c_str(), "rm", in_.get(), tiffRead, tiffWrite, tiffSeek, tiffClose, tiffSize, tiffMap, tiffUnmap));
+        tiff_.reset(TIFFClientOpen(path.c_str(), "rm", in_.get(), tiffRead, tiffWrite, tiffSeek, tiffClose, tiffSize,
+                                   tiffMap, tiffUnmap));
 #endif
         TIFF* tif = tiff_.get();
         if (!tif) throw ptm::Error("cannot read TIFF: " + tiffMessage, path);
@@ -103,12 +108,13 @@ public:
                 throw ptm::Error("corrupt TIFF at row " + std::to_string(next_) + ": " + tiffMessage, path_);
             auto* out = static_cast<std::uint8_t*>(dst) + std::size_t(r) * rowBytes();
             const std::size_t px = std::size_t(channels_) * bytes_, stride = std::size_t(fileSpp_) * bytes_;
-            for (int x = 0; x < width_; ++x) std::memcpy(out + x * px, scan_.data() + x * stride, px);  // drops extra samples
+            for (int x = 0; x < width_; ++x)
+                std::memcpy(out + x * px, scan_.data() + x * stride, px);  // drops extra samples
         }
     }
 
 private:
-    std::unique_ptr<Input> in_;  // on the heap: libtiff keeps its address
+    std::unique_ptr<Input> in_;               // on the heap: libtiff keeps its address
     std::unique_ptr<TIFF, TiffCloser> tiff_;  // after in_, which it reads until closed
     int fileSpp_ = 1, bytes_ = 1, next_ = 0, orientation_ = 1;
     std::vector<std::uint8_t> scan_;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The orthonormal bases: their defining property (coefficient distance = function L2 distance
 // over the domain, checked against an independent quadrature), inverses, the table of docs/format.md,
 // the canonical LRGB split and the feature images.
@@ -86,7 +87,8 @@ TEST_P(BasisTest, BasisFunctionsAreOrthonormal) {
             bi[i] = 1;
             bj[j] = 1;
             const Coeffs fi = ptm::fromBasis(GetParam(), bi), fj = ptm::fromBasis(GetParam(), bj);
-            const double ip = integrate(GetParam(), [&](double u, double v) { return poly(fi, u, v) * poly(fj, u, v); });
+            const double ip =
+                integrate(GetParam(), [&](double u, double v) { return poly(fi, u, v) * poly(fj, u, v); });
             EXPECT_NEAR(ip, i == j ? 1.0 : 0.0, 1e-12) << i << "," << j;
         }
 }

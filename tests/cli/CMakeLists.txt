@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Tests of the ptmkit tool: Python unittest scripts run the built binary on small PTMs and a capture
 # made by make_fixtures (and on the shared real data when PTMKIT_TEST_DATA is set), each test class
 # one CTest test (cli.info, cli.relight, ...); and the tool's C++ tests. Label "cli".

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Writes the small PTMs the ptmkit end-to-end tests run on, into the folder given as argv[1]:
 //   dome.ptm      LRGB 20x16: L = -0.5u² - 0.5v² + a3·u + a4·v + 0.8 (a3, a4 vary across the image,
 //                 so the peak of L sits at (a3, a4): a known normal and albedo), a colour ramp
@@ -47,7 +48,8 @@ void fillTexture(ptm::Ptm& p) {
             const float fx = float(x), fy = float(y);
             const float hx = 0.5f * std::sin(0.71f * fx + 1.3f * std::sin(0.23f * fy));
             const float hy = 0.5f * std::cos(0.53f * fy + 1.7f * std::sin(0.31f * fx));
-            const float spot = 0.5f + 0.5f * std::sin(0.37f * fx * 0.9f + 0.41f * fy + std::sin(0.13f * fx * fy * 0.1f));
+            const float spot =
+                0.5f + 0.5f * std::sin(0.37f * fx * 0.9f + 0.41f * fy + std::sin(0.13f * fx * fy * 0.1f));
             const float coeffs[6] = {-0.4f, -0.4f, 0.1f * hx * hy, 0.6f * hx, 0.6f * hy, 0.7f + 0.2f * spot};
             const float colour[3] = {0.3f + 0.5f * spot, 0.5f, 0.8f - 0.4f * spot};
             for (int i = 0; i < 6; ++i) p.at(ptm::lrgbCoeffPlane(i), x, y) = coeffs[i];
@@ -67,7 +69,8 @@ void photograph(const ptm::Ptm& p, const std::string& dir) {
     std::vector<ptm::LightEntry> entries;
     for (int i = 0; i < 16; ++i) {
         const double elev = (30.0 + 20.0 * (i % 3)) * M_PI / 180, az = i * 2.399963229728653;
-        const ptm::Vec3 l{float(std::cos(elev) * std::cos(az)), float(std::cos(elev) * std::sin(az)), float(std::sin(elev))};
+        const ptm::Vec3 l{float(std::cos(elev) * std::cos(az)), float(std::cos(elev) * std::sin(az)),
+                          float(std::sin(elev))};
         const std::vector<std::uint8_t> rgb = ptm::relight8(p, l).pixels;
         const std::string name = "photo_" + std::to_string(i) + ".ppm";
         std::FILE* f = std::fopen((dir + "/" + name).c_str(), "wb");

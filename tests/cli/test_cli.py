@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """End-to-end tests of the ptmkit command-line tool (run by CTest, see CMakeLists.txt).
 
 Environment: PTMKIT_BIN (the binary), PTMKIT_FIXTURES (folder written by make_fixtures),

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Coefficient EXR/TIFF writers and readers agree: random and extreme coefficient arrays through
 // savePtm either are refused (naming plane, channel and pixel, leaving no file) or read back
 // exactly (float channels), and `ptmkit info` on the file succeeds with finite statistics.
@@ -71,8 +72,9 @@ TEST(CoefficientFiles, RefuseOrReadBackExactlyAndInfoHasFiniteStatistics) {
                                             ptm::coeffChannelNames(kind)[std::size_t(plane)] + ")"),
                                   std::string::npos)
                             << what;
-                        EXPECT_NE(what.find("pixel (" + std::to_string(pixel % 5) + ", " + std::to_string(pixel / 5) + ")"),
-                                  std::string::npos)
+                        EXPECT_NE(
+                            what.find("pixel (" + std::to_string(pixel % 5) + ", " + std::to_string(pixel / 5) + ")"),
+                            std::string::npos)
                             << what;
                         EXPECT_FALSE(fs::exists(path));
                         ++refused;
@@ -80,7 +82,8 @@ TEST(CoefficientFiles, RefuseOrReadBackExactlyAndInfoHasFiniteStatistics) {
                     }
                     ASSERT_LT(plane, 0) << "a non-finite value was written";
                     ++written;
-                    const ptm::Ptm back = ptmkit::fromCoefficientImage(ptmkit::oiio::readImage(path.string()), path.string());
+                    const ptm::Ptm back =
+                        ptmkit::fromCoefficientImage(ptmkit::oiio::readImage(path.string()), path.string());
                     ASSERT_EQ(back.kind(), kind);
                     ASSERT_EQ(back.data().size(), p.data().size());
                     for (std::size_t k = 0; k < p.data().size(); ++k) EXPECT_EQ(back.data()[k], p.data()[k]) << k;

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """End-to-end tests of the ptmkit commands that make PTMs: fit, lights, synth, apply-map, demo, view,
 and the whole real-data pipeline (lights on the chrome sphere -> fit of the rock -> synth -> relight).
 

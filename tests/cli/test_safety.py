@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """The ptmkit commands never lose a user's data (docs/cli.md, "Inputs are never outputs"): one case per
 failing case of the safety review, each asserting the exit code, the message and that every input's
 bytes are unchanged (hashed before and after); corrupt photos fail naming the file; writers killed at

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """End-to-end tests of the web RTI commands (ptmkit publish; info/relight/convert/normals/synth on
 web RTI folders). Run by CTest like test_cli.py, whose helpers it uses."""
 import json

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: Apache-2.0
 # Usage: require_data.sh FILE COMMAND [ARGS...]
 # Runs COMMAND when the real-data FILE exists; otherwise exits 77 (CTest's SKIP_RETURN_CODE), or 1
 # when PTMKIT_REQUIRE_DATA=1 (CI: a data test must not quietly skip).

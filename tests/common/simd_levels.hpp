@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The SIMD levels this CPU and build run, scalar first: what the per-level tests iterate over.
 

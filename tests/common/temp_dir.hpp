@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A per-process scratch folder for the tool's tests, removed when the object goes.
 #include <unistd.h>

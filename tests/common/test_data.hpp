@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Access to the shared real test data (../shared/data). Tests that need it call
 // PTMKIT_REQUIRE_DATA(path) and are skipped with a visible message when it is absent, or fail when
@@ -35,8 +36,8 @@ inline std::string dataPath(const std::string& relative) {
 /// A fresh temporary folder for one test.
 inline std::filesystem::path tempDir(const std::string& name) {
     auto p = std::filesystem::temp_directory_path() /
-             ("ptmkit-test-" + name + "-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-              "-" + std::to_string(reinterpret_cast<std::uintptr_t>(&name) & 0xffff));
+             ("ptmkit-test-" + name + "-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "-" +
+              std::to_string(reinterpret_cast<std::uintptr_t>(&name) & 0xffff));
     std::filesystem::remove_all(p);
     std::filesystem::create_directories(p);
     return p;
@@ -46,13 +47,14 @@ inline std::filesystem::path tempDir(const std::string& name) {
 
 /// Declares `const std::string var` = path of the data file, or skips the test visibly (fails it
 /// under PTMKIT_REQUIRE_DATA=1).
-#define PTMKIT_REQUIRE_DATA(var, relative)                                                          \
-    const std::string var = ::ptm::test::dataPath(relative);                                        \
-    if (!var.empty()) {                                                                             \
-    } else if (::ptm::test::dataRequired())                                                         \
-        FAIL() << PTMKIT_MISSING_DATA_MESSAGE(relative) << " (PTMKIT_REQUIRE_DATA=1)";              \
-    else                                                                                            \
+#define PTMKIT_REQUIRE_DATA(var, relative)                                             \
+    const std::string var = ::ptm::test::dataPath(relative);                           \
+    if (!var.empty()) {                                                                \
+    } else if (::ptm::test::dataRequired())                                            \
+        FAIL() << PTMKIT_MISSING_DATA_MESSAGE(relative) << " (PTMKIT_REQUIRE_DATA=1)"; \
+    else                                                                               \
         GTEST_SKIP() << PTMKIT_MISSING_DATA_MESSAGE(relative)
 
 #define PTMKIT_MISSING_DATA_MESSAGE(relative) \
-    "real test data '" << (relative) << "' not found: set PTMKIT_TEST_DATA to the shared data folder (e.g. ../shared/data)"
+    "real test data '" << (relative)          \
+                       << "' not found: set PTMKIT_TEST_DATA to the shared data folder (e.g. ../shared/data)"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The shared real captures (../shared/data/captures) for the fitting suites: PNG photos decoded
 // with ptmkit::photo_io, and the 12 lights found on the chrome sphere.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Synthetic captures for the fitting tests: lights, images rendered from known PTMs.
 #include <cmath>
@@ -15,7 +16,8 @@ inline std::vector<ptm::Vec3> spreadLights(int n) {
     for (int i = 0; i < n; ++i) {
         const double elev = (25.0 + 60.0 * (i + 0.5) / n) * M_PI / 180.0;
         const double az = i * 2.399963229728653;
-        out.push_back({float(std::cos(elev) * std::cos(az)), float(std::cos(elev) * std::sin(az)), float(std::sin(elev))});
+        out.push_back(
+            {float(std::cos(elev) * std::cos(az)), float(std::cos(elev) * std::sin(az)), float(std::sin(elev))});
     }
     return out;
 }
@@ -31,7 +33,8 @@ struct Capture {
     std::vector<std::vector<float>> images;  // per light, w*h*3
     std::vector<ptm::ImageView> views() const {
         std::vector<ptm::ImageView> v;
-        for (const auto& im : images) v.push_back(ptm::ImageView::packed(im.data(), width, height, 3, ptm::SampleType::F32));
+        for (const auto& im : images)
+            v.push_back(ptm::ImageView::packed(im.data(), width, height, 3, ptm::SampleType::F32));
         return v;
     }
 };
@@ -62,7 +65,8 @@ inline Capture lambertCapture(int w, int h, int n, double noise, unsigned seed) 
 /// Quantises float images to 8 bits.
 inline std::vector<std::uint8_t> toU8(const std::vector<float>& f) {
     std::vector<std::uint8_t> out(f.size());
-    for (std::size_t i = 0; i < f.size(); ++i) out[i] = std::uint8_t(std::lround(std::clamp(f[i], 0.0f, 1.0f) * 255.0f));
+    for (std::size_t i = 0; i < f.size(); ++i)
+        out[i] = std::uint8_t(std::lround(std::clamp(f[i], 0.0f, 1.0f) * 255.0f));
     return out;
 }
 

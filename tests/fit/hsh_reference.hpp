@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // An HSH implementation written for the tests from the format's description, sharing no code
 // with the library: the .rti parsed from its bytes and the basis written out from the spherical
@@ -82,26 +83,32 @@ inline double relight(const File& f, int x, int y, int band, const std::vector<d
 
 /// Least squares x minimising |A·x − b| through the normal equations (Gaussian elimination with
 /// partial pivoting), A row-major rows × cols.
-inline std::vector<double> leastSquares(const std::vector<double>& a, int rows, int cols, const std::vector<double>& b) {
+inline std::vector<double> leastSquares(const std::vector<double>& a, int rows, int cols,
+                                        const std::vector<double>& b) {
     std::vector<double> m(std::size_t(cols) * (cols + 1), 0.0);
     for (int i = 0; i < rows; ++i)
         for (int j = 0; j < cols; ++j) {
-            for (int k = 0; k < cols; ++k) m[std::size_t(j) * (cols + 1) + k] += a[std::size_t(i) * cols + j] * a[std::size_t(i) * cols + k];
+            for (int k = 0; k < cols; ++k)
+                m[std::size_t(j) * (cols + 1) + k] += a[std::size_t(i) * cols + j] * a[std::size_t(i) * cols + k];
             m[std::size_t(j) * (cols + 1) + cols] += a[std::size_t(i) * cols + j] * b[std::size_t(i)];
         }
     for (int k = 0; k < cols; ++k) {
         int piv = k;
         for (int i = k + 1; i < cols; ++i)
-            if (std::fabs(m[std::size_t(i) * (cols + 1) + k]) > std::fabs(m[std::size_t(piv) * (cols + 1) + k])) piv = i;
-        for (int j = 0; j <= cols; ++j) std::swap(m[std::size_t(k) * (cols + 1) + j], m[std::size_t(piv) * (cols + 1) + j]);
+            if (std::fabs(m[std::size_t(i) * (cols + 1) + k]) > std::fabs(m[std::size_t(piv) * (cols + 1) + k]))
+                piv = i;
+        for (int j = 0; j <= cols; ++j)
+            std::swap(m[std::size_t(k) * (cols + 1) + j], m[std::size_t(piv) * (cols + 1) + j]);
         for (int i = 0; i < cols; ++i) {
             if (i == k) continue;
             const double f = m[std::size_t(i) * (cols + 1) + k] / m[std::size_t(k) * (cols + 1) + k];
-            for (int j = k; j <= cols; ++j) m[std::size_t(i) * (cols + 1) + j] -= f * m[std::size_t(k) * (cols + 1) + j];
+            for (int j = k; j <= cols; ++j)
+                m[std::size_t(i) * (cols + 1) + j] -= f * m[std::size_t(k) * (cols + 1) + j];
         }
     }
     std::vector<double> x(static_cast<std::size_t>(cols));
-    for (int k = 0; k < cols; ++k) x[std::size_t(k)] = m[std::size_t(k) * (cols + 1) + cols] / m[std::size_t(k) * (cols + 1) + k];
+    for (int k = 0; k < cols; ++k)
+        x[std::size_t(k)] = m[std::size_t(k) * (cols + 1) + cols] / m[std::size_t(k) * (cols + 1) + k];
     return x;
 }
 

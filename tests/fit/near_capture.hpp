@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A rendered near-light capture: a gently bumpy Lambertian plane under point lamps on a dome,
 // photographed from straight above (orthographic), with the 1/d² falloff of each lamp.
@@ -13,14 +14,15 @@ namespace fittest {
 
 struct NearCapture {
     int width = 0, height = 0;
-    ptm::NearLights lamps;                      // positions in image widths (imageWidth = 1)
-    std::vector<ptm::Vec3> centreDirections;    // the lamps seen from the image centre
+    ptm::NearLights lamps;                          // positions in image widths (imageWidth = 1)
+    std::vector<ptm::Vec3> centreDirections;        // the lamps seen from the image centre
     std::vector<std::vector<std::uint8_t>> photos;  // 8-bit RGB
-    std::vector<ptm::Vec3> normals;             // true normal per pixel
-    std::vector<float> albedo;                  // per pixel RGB
+    std::vector<ptm::Vec3> normals;                 // true normal per pixel
+    std::vector<float> albedo;                      // per pixel RGB
     std::vector<ptm::ImageView> views() const {
         std::vector<ptm::ImageView> v;
-        for (const auto& p : photos) v.push_back(ptm::ImageView::packed(p.data(), width, height, 3, ptm::SampleType::U8));
+        for (const auto& p : photos)
+            v.push_back(ptm::ImageView::packed(p.data(), width, height, 3, ptm::SampleType::U8));
         return v;
     }
 };
@@ -30,7 +32,8 @@ inline ptm::Vec3 bumpNormal(double u, double v) {
     // u, v in image widths from the centre.
     const double k1 = 2 * M_PI * 3.1, k2 = 2 * M_PI * 2.3, a1 = 0.012, a2 = 0.010;
     const double zx = a1 * k1 * std::cos(k1 * u + 0.4) + a2 * k2 * 0.6 * std::cos(k2 * (0.6 * u + 0.8 * v));
-    const double zy = a1 * k1 * 0.0 + a2 * k2 * 0.8 * std::cos(k2 * (0.6 * u + 0.8 * v)) - 0.008 * 2 * M_PI * 2.7 * std::sin(2 * M_PI * 2.7 * v);
+    const double zy = a1 * k1 * 0.0 + a2 * k2 * 0.8 * std::cos(k2 * (0.6 * u + 0.8 * v)) -
+                      0.008 * 2 * M_PI * 2.7 * std::sin(2 * M_PI * 2.7 * v);
     const double len = std::sqrt(zx * zx + zy * zy + 1);
     return {float(-zx / len), float(-zy / len), float(1 / len)};
 }
@@ -80,7 +83,8 @@ inline NearCapture renderNearCapture(int w, int h, const std::vector<ptm::Vec3>&
                 const auto& n = c.normals[q];
                 const double shade = std::max(0.0, n.x * lx + n.y * ly + n.z * lz) * irradiance * exposure;
                 for (int ch = 0; ch < 3; ++ch)
-                    im[q * 3 + ch] = std::uint8_t(std::lround(std::clamp(shade * c.albedo[q * 3 + ch], 0.0, 1.0) * 255));
+                    im[q * 3 + ch] =
+                        std::uint8_t(std::lround(std::clamp(shade * c.albedo[q * 3 + ch], 0.0, 1.0) * 255));
             }
         c.photos.push_back(std::move(im));
     }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Real captures (../shared/data/captures): chrome-sphere lights, checked against a textbook
 // calibration written independently here and against the matte grey sphere photographed under the
 // same lights, and fits of the objects against the least-squares
@@ -90,7 +91,8 @@ std::vector<Vec3> lambertianLights(const std::string& root, const std::vector<Ve
                     }
                 }
             double s[3];
-            if (!detail::solve3(m, b, s, 0.0)) throw Error("matte sphere: singular system for light " + std::to_string(i));
+            if (!detail::solve3(m, b, s, 0.0))
+                throw Error("matte sphere: singular system for light " + std::to_string(i));
             l = normalized({float(s[0]), float(s[1]), float(s[2])});
         }
         out.push_back(l);
@@ -120,9 +122,9 @@ TEST(Captures, ChromeSphereLightsArePlausibleAndAgreeWithTheMatteSphere) {
     for (std::size_t i = 0; i < 12; ++i) {
         const double a = angleDeg(chrome.lights[i], lambert[i]);
         worst = std::max(worst, a), sum += a;
-        std::printf("light %2zu chrome (%.3f %.3f %.3f) matte (%.3f %.3f %.3f) %.2f deg\n", i, double(chrome.lights[i].x),
-                    double(chrome.lights[i].y), double(chrome.lights[i].z), double(lambert[i].x), double(lambert[i].y),
-                    double(lambert[i].z), a);
+        std::printf("light %2zu chrome (%.3f %.3f %.3f) matte (%.3f %.3f %.3f) %.2f deg\n", i,
+                    double(chrome.lights[i].x), double(chrome.lights[i].y), double(chrome.lights[i].z),
+                    double(lambert[i].x), double(lambert[i].y), double(lambert[i].z), a);
     }
     std::printf("chrome vs matte sphere: mean %.2f deg, worst %.2f deg\n", sum / 12, worst);
     // Measured: mean 2.04°, worst 5.7° (light 2, nearly overhead, where the matte estimate is
@@ -194,7 +196,8 @@ TEST(Captures, ObjectFitsReachTheLeastSquaresOptimum) {
             for (int c = 0; c < 3; ++c) {
                 double a[6] = {};
                 for (int i = 0; i < 12; ++i)
-                    for (int k = 0; k < 6; ++k) a[k] += design.pinv[std::size_t(k) * 12 + i] * photos[std::size_t(i)].rgb[q * 3 + c] / 255.0;
+                    for (int k = 0; k < 6; ++k)
+                        a[k] += design.pinv[std::size_t(k) * 12 + i] * photos[std::size_t(i)].rgb[q * 3 + c] / 255.0;
                 for (int i = 0; i < 12; ++i) {
                     double pred = 0;
                     for (int k = 0; k < 6; ++k) pred += design.rows[std::size_t(i)][k] * a[k];
@@ -238,8 +241,8 @@ TEST(Captures, ObjectFitsReachTheLeastSquaresOptimum) {
                 }
             }
         }
-        std::printf("%-7s RMSE (8-bit levels): RGB %.3f (optimum %.3f), LRGB %.3f; LRGB sample SSE %.5g vs ALS %.5g\n", name,
-                    rr.rmse * 255, optimum * 255, lr.rmse * 255, oursSse, alsSse);
+        std::printf("%-7s RMSE (8-bit levels): RGB %.3f (optimum %.3f), LRGB %.3f; LRGB sample SSE %.5g vs ALS %.5g\n",
+                    name, rr.rmse * 255, optimum * 255, lr.rmse * 255, oursSse, alsSse);
         EXPECT_LE(rr.rmse, optimum * 1.01) << name;
         EXPECT_LE(oursSse, alsSse * 1.03) << name;
         for (float v : lrgb.data()) ASSERT_TRUE(std::isfinite(v));
@@ -341,8 +344,9 @@ std::string scales(const Ptm& p) {
 TEST(Captures, WrittenLrgbIsWithinThreePercentOfTheQuantisedOptimum) {
     PTMKIT_REQUIRE_DATA(root, "captures");
     const auto lights = chromeLights(root).lights;
-    std::printf("| capture | region | RGB written / optimum | LRGB written | optimal bilinear LRGB, quantised | ratio |\n"
-                "|---|---|---|---|---|---|\n");
+    std::printf(
+        "| capture | region | RGB written / optimum | LRGB written | optimal bilinear LRGB, quantised | ratio |\n"
+        "|---|---|---|---|---|---|\n");
     for (const char* name : {"rock", "gray", "buddha"}) {
         const Capture capture = readCapture(root, name);
         const auto& photos = capture.photos;
@@ -363,11 +367,12 @@ TEST(Captures, WrittenLrgbIsWithinThreePercentOfTheQuantisedOptimum) {
             // The RGB optimum: the per-channel least-squares fit in float, unquantised.
             const double rgbRatio = relitRmse(rgbFile, photos, lights, region) / relitRmse(rgb, photos, lights, region);
             const double ours = relitRmse(lrgbFile, photos, lights, region);
-            const double ref = std::min(relitRmse(refMean, photos, lights, region), relitRmse(refMax, photos, lights, region));
+            const double ref =
+                std::min(relitRmse(refMean, photos, lights, region), relitRmse(refMax, photos, lights, region));
             std::printf("(reference split mean L = 1: %.2f, largest colour component 1: %.2f)\n",
                         relitRmse(refMean, photos, lights, region), relitRmse(refMax, photos, lights, region));
-            std::printf("| %s | %s | %.3f | %.2f | %.2f | %.3fx |\n", name, masked ? "mask" : "frame", rgbRatio, ours, ref,
-                        ours / ref);
+            std::printf("| %s | %s | %.3f | %.2f | %.2f | %.3fx |\n", name, masked ? "mask" : "frame", rgbRatio, ours,
+                        ref, ours / ref);
             EXPECT_LE(ours, ref * 1.03) << name << (masked ? " inside the mask" : " whole frame");
             // Measured 1.015-1.092 (the whole frame is mostly black, where the float error is
             // small and the 8-bit step shows most): a guard against a coarser RGB writer.
@@ -382,7 +387,8 @@ TEST(Captures, WrittenLrgbIsWithinThreePercentOfTheQuantisedOptimum) {
 TEST(Captures, JpegLrgbAtQuality90IsWithinAQuarterOfTheRawFilesError) {
     PTMKIT_REQUIRE_DATA(root, "captures");
     const auto lights = chromeLights(root).lights;
-    std::printf("| capture | region | JPEG q90 | raw LRGB | ratio | JPEG bytes | encode s |\n|---|---|---|---|---|---|---|\n");
+    std::printf(
+        "| capture | region | JPEG q90 | raw LRGB | ratio | JPEG bytes | encode s |\n|---|---|---|---|---|---|---|\n");
     for (const char* name : {"rock", "gray", "buddha"}) {
         const Capture c = readCapture(root, name);
         FitOptions lrgbFit;
@@ -397,9 +403,10 @@ TEST(Captures, JpegLrgbAtQuality90IsWithinAQuarterOfTheRawFilesError) {
         const Ptm jpegFile = decodePtm(bytes), rawFile = writtenAndReadBack(lrgb);
         for (const bool masked : {true, false}) {
             const std::vector<bool> region = masked ? c.inside : std::vector<bool>{};
-            const double ours = relitRmse(jpegFile, c.photos, lights, region), raw = relitRmse(rawFile, c.photos, lights, region);
-            std::printf("| %s | %s | %.3f | %.3f | %.3fx | %zu | %.2f |\n", name, masked ? "mask" : "frame", ours, raw, ours / raw,
-                        bytes.size(), seconds);
+            const double ours = relitRmse(jpegFile, c.photos, lights, region),
+                         raw = relitRmse(rawFile, c.photos, lights, region);
+            std::printf("| %s | %s | %.3f | %.3f | %.3fx | %zu | %.2f |\n", name, masked ? "mask" : "frame", ours, raw,
+                        ours / raw, bytes.size(), seconds);
             EXPECT_LE(ours, raw * 1.25) << name << (masked ? " inside the mask" : " whole frame");
         }
     }
@@ -424,26 +431,28 @@ TEST(Captures, GraySphereNormalsOfTheFileAreTheModels) {
     const Circle c = circleFromMask(readPng(root + "/gray/gray.mask.png").view());
     std::vector<double> medians;
     for (const bool written : {false, true})
-    for (const double radius : {0.7, 0.9}) {
-        const std::vector<float> normals = computeNormals(written ? file : model);
-        std::vector<double> angles;
-        for (int y = 0; y < file.height(); ++y)
-            for (int x = 0; x < file.width(); ++x) {
-                const double nx = (x + 0.5 - c.x) / c.r, ny = -(y + 0.5 - c.y) / c.r, r2 = nx * nx + ny * ny;
-                if (r2 > radius * radius) continue;
-                const float* n = &normals[(std::size_t(y) * file.width() + x) * 3];
-                angles.push_back(angleDeg({n[0], n[1], n[2]}, {float(nx), float(ny), float(std::sqrt(1 - r2))}));
+        for (const double radius : {0.7, 0.9}) {
+            const std::vector<float> normals = computeNormals(written ? file : model);
+            std::vector<double> angles;
+            for (int y = 0; y < file.height(); ++y)
+                for (int x = 0; x < file.width(); ++x) {
+                    const double nx = (x + 0.5 - c.x) / c.r, ny = -(y + 0.5 - c.y) / c.r, r2 = nx * nx + ny * ny;
+                    if (r2 > radius * radius) continue;
+                    const float* n = &normals[(std::size_t(y) * file.width() + x) * 3];
+                    angles.push_back(angleDeg({n[0], n[1], n[2]}, {float(nx), float(ny), float(std::sqrt(1 - r2))}));
+                }
+            std::sort(angles.begin(), angles.end());
+            const double median = angles[angles.size() / 2], p90 = angles[angles.size() * 9 / 10];
+            std::printf(
+                "gray sphere normals of the %s within r < %.1f (%zu pixels): median %.2f deg, 90th percentile %.2f "
+                "deg\n",
+                written ? "file" : "float model", radius, angles.size(), median, p90);
+            if (radius == 0.7) {
+                EXPECT_LT(median, 21.0) << (written ? "file" : "model");
+                EXPECT_LT(p90, 41.0) << (written ? "file" : "model");
+                medians.push_back(median);
             }
-        std::sort(angles.begin(), angles.end());
-        const double median = angles[angles.size() / 2], p90 = angles[angles.size() * 9 / 10];
-        std::printf("gray sphere normals of the %s within r < %.1f (%zu pixels): median %.2f deg, 90th percentile %.2f deg\n",
-                    written ? "file" : "float model", radius, angles.size(), median, p90);
-        if (radius == 0.7) {
-            EXPECT_LT(median, 21.0) << (written ? "file" : "model");
-            EXPECT_LT(p90, 41.0) << (written ? "file" : "model");
-            medians.push_back(median);
         }
-    }
     ASSERT_EQ(medians.size(), 2u);
     EXPECT_NEAR(medians[1], medians[0], 1.0) << "the file's normals should be the float model's";
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // relight's .dome files: reading what relight writes, writing and reading back, strict JSON,
 // bad input naming the member and the light, and the lamps they give the fit.
 #include <gtest/gtest.h>
@@ -106,7 +107,8 @@ TEST(Dome, SphericalDomeIsRelightCliThreeOption) {
 }
 
 TEST(Dome, StrictJson) {
-    EXPECT_NE(errorOf("{\"imageWidth\": 1,}").find("JSON syntax error at line 1"), std::string::npos);  // trailing comma
+    EXPECT_NE(errorOf("{\"imageWidth\": 1,}").find("JSON syntax error at line 1"),
+              std::string::npos);  // trailing comma
     EXPECT_NE(errorOf("{\"a\": 1, \"a\": 2}").find("duplicate"), std::string::npos);
     EXPECT_NE(errorOf("{\"imageWidth\": 01}").find("JSON"), std::string::npos);
     EXPECT_NE(errorOf("{} x").find("after the JSON value"), std::string::npos);
@@ -123,7 +125,8 @@ TEST(Dome, BadFieldsNameTheMemberAndTheLight) {
     EXPECT_NE(errorOf("{\"imageWidth\": \"150\"}").find("imageWidth: expected a number"), std::string::npos);
     EXPECT_NE(errorOf("{\"imageWidth\": -1}").find("imageWidth: must not be negative"), std::string::npos);
     EXPECT_NE(errorOf("{\"lightConfiguration\": \"conical\"}").find("lightConfiguration"), std::string::npos);
-    EXPECT_NE(errorOf("{\"positions3d\": [{\"x\": 1, \"y\": 2, \"z\": 3}, {\"x\": 1, \"y\": 2}]}").find("positions3d[1].z: missing"),
+    EXPECT_NE(errorOf("{\"positions3d\": [{\"x\": 1, \"y\": 2, \"z\": 3}, {\"x\": 1, \"y\": 2}]}")
+                  .find("positions3d[1].z: missing"),
               std::string::npos);
     EXPECT_NE(errorOf("{\"directions\": [{\"x\": 0, \"y\": 0, \"z\": 0}]}").find("light 0"), std::string::npos);
     EXPECT_NE(errorOf("{\"ledAdjust\": [{\"r\": 1, \"g\": 0, \"b\": 1}]}").find("ledAdjust[0]"), std::string::npos);

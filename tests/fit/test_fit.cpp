@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Fitting: exactness on PTM-generated data, LRGB optimality against alternating least squares,
 // streaming == in-memory, thread independence, trimming, sample types, errors before work.
 #include <gtest/gtest.h>
@@ -151,7 +152,8 @@ TEST(Fit, LrgbReproducesAnLrgbModelExactlyAndItsColour) {
     for (const auto& l : cap.lights) {
         std::vector<float> im(truth.size() * 3);
         for (std::size_t q = 0; q < truth.size(); ++q)
-            for (int c = 0; c < 3; ++c) im[q * 3 + c] = truth[q][std::size_t(6 + c)] * float(biquad(truth[q].data(), l));
+            for (int c = 0; c < 3; ++c)
+                im[q * 3 + c] = truth[q][std::size_t(6 + c)] * float(biquad(truth[q].data(), l));
         cap.images.push_back(std::move(im));
     }
     const Ptm fit = fitPtm(cap.views(), cap.lights, opts(Kind::Lrgb));
@@ -202,7 +204,8 @@ TEST(Fit, StreamingMatchesInMemoryAndThreadsDoNotMatter) {
             }
         const Ptm s = f.finish();
         double maxErr = 0;
-        for (std::size_t q = 0; q < a.data().size(); ++q) maxErr = std::max(maxErr, double(std::fabs(a.data()[q] - s.data()[q])));
+        for (std::size_t q = 0; q < a.data().size(); ++q)
+            maxErr = std::max(maxErr, double(std::fabs(a.data()[q] - s.data()[q])));
         EXPECT_LT(maxErr, 1e-4);
     }
 }
@@ -220,8 +223,9 @@ TEST(Fit, KernelPathsMatchTheDoubleProductAndThreadsDoNotMatter) {
         SampleType type;
         bool mixedOrder;
     };
-    for (const Case& c : {Case{"u8 rgb", 3, SampleType::U8, false}, Case{"u8 gray", 1, SampleType::U8, false},
-                          Case{"u16 rgb", 3, SampleType::U16, false}, Case{"u8 mixed order", 3, SampleType::U8, true}}) {
+    for (const Case& c :
+         {Case{"u8 rgb", 3, SampleType::U8, false}, Case{"u8 gray", 1, SampleType::U8, false},
+          Case{"u16 rgb", 3, SampleType::U16, false}, Case{"u8 mixed order", 3, SampleType::U8, true}}) {
         const double scale = c.type == SampleType::U8 ? 255.0 : 65535.0;
         std::vector<std::vector<std::uint16_t>> values;  // quantised samples, RGB order
         std::vector<std::vector<std::uint8_t>> bytes;
@@ -230,15 +234,17 @@ TEST(Fit, KernelPathsMatchTheDoubleProductAndThreadsDoNotMatter) {
             std::vector<std::uint16_t> q(std::size_t(w) * h * c.channels);
             for (std::size_t p = 0; p < std::size_t(w) * h; ++p)
                 for (int ch = 0; ch < c.channels; ++ch)
-                    q[p * c.channels + ch] = std::uint16_t(std::lround(
-                        std::clamp(cap.images[std::size_t(i)][p * 3 + ch], 0.0f, 1.0f) * scale));
+                    q[p * c.channels + ch] = std::uint16_t(
+                        std::lround(std::clamp(cap.images[std::size_t(i)][p * 3 + ch], 0.0f, 1.0f) * scale));
             const bool bgr = c.mixedOrder && i % 2;
             std::vector<std::uint8_t> b(q.size() * (c.type == SampleType::U8 ? 1 : 2));
             for (std::size_t p = 0; p < std::size_t(w) * h; ++p)
                 for (int ch = 0; ch < c.channels; ++ch) {
                     const std::size_t dst = p * c.channels + (bgr ? 2 - ch : ch);
-                    if (c.type == SampleType::U8) b[dst] = std::uint8_t(q[p * c.channels + ch]);
-                    else std::memcpy(b.data() + 2 * dst, &q[p * c.channels + ch], 2);
+                    if (c.type == SampleType::U8)
+                        b[dst] = std::uint8_t(q[p * c.channels + ch]);
+                    else
+                        std::memcpy(b.data() + 2 * dst, &q[p * c.channels + ch], 2);
                 }
             values.push_back(std::move(q));
             bytes.push_back(std::move(b));
@@ -283,7 +289,8 @@ TEST(Fit, SampleTypesStrideAndChannelOrder) {
     const int stride = 20 * 3 + 5;  // padded rows
     for (const auto& im : cap.images) {
         std::vector<std::uint16_t> a(im.size());
-        for (std::size_t i = 0; i < im.size(); ++i) a[i] = std::uint16_t(std::lround(std::clamp(im[i], 0.0f, 1.0f) * 65535));
+        for (std::size_t i = 0; i < im.size(); ++i)
+            a[i] = std::uint16_t(std::lround(std::clamp(im[i], 0.0f, 1.0f) * 65535));
         u16.push_back(std::move(a));
         std::vector<std::uint8_t> b(std::size_t(stride) * 10);
         for (int y = 0; y < 10; ++y)

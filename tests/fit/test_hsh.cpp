@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // HSH fitting and writing on synthetic captures: recovery of known coefficients, the file as
 // written read back by the library and by the reference implementation, streaming and thread
 // independence, trimming, and bad input.
@@ -46,7 +47,8 @@ HshCapture makeCapture(int w, int h, int n, int terms, double noise, unsigned se
             for (int b = 0; b < 3; ++b)
                 for (int t = 0; t < terms; ++t)
                     c.truth[((std::size_t(y) * w + x) * 3 + b) * terms + t] =
-                        t == 0 ? 0.9 + 0.3 * std::sin(0.2 * x + b) : 0.3 * std::sin(0.13 * x * (t + 1) + 0.17 * y + b + t) / (1 + t / 3.0);
+                        t == 0 ? 0.9 + 0.3 * std::sin(0.2 * x + b)
+                               : 0.3 * std::sin(0.13 * x * (t + 1) + 0.17 * y + b + t) / (1 + t / 3.0);
     for (const auto& l : c.lights) {
         const auto hb = hshref::basis(l);
         std::vector<float> im(std::size_t(w) * h * 3);
@@ -84,7 +86,8 @@ TEST(HshFit, RecoversKnownCoefficientsToTheByteGrid) {
                 for (int b = 0; b < 3; ++b)
                     for (int t = 0; t < terms; ++t) {
                         const double step = fit.rti.scale[std::size_t(t)] / 255;
-                        const double e = std::fabs(fit.rti.at(b, t, x, y) - c.truth[((std::size_t(y) * c.width + x) * 3 + b) * terms + t]);
+                        const double e = std::fabs(fit.rti.at(b, t, x, y) -
+                                                   c.truth[((std::size_t(y) * c.width + x) * 3 + b) * terms + t]);
                         worst = std::max(worst, e / step);
                     }
         EXPECT_LE(worst, 2.5) << order;
@@ -117,7 +120,8 @@ TEST(HshFit, TheFileAsWrittenIsTheFitAndTheReferenceAgrees) {
     for (int y = 0; y < 21; ++y)
         for (int x = 0; x < 33; ++x)
             for (int b = 0; b < 3; ++b)
-                worst = std::max(worst, std::fabs(hshref::relight(ref, x, y, b, h) - relit[(std::size_t(y) * 33 + x) * 3 + b]));
+                worst = std::max(
+                    worst, std::fabs(hshref::relight(ref, x, y, b, h) - relit[(std::size_t(y) * 33 + x) * 3 + b]));
     EXPECT_LT(worst, 1e-5);
     // The evaluator's error of the file against the photos matches the reference's.
     HshEvaluator ev(back, c.lights, orderOptions(3));
@@ -129,7 +133,8 @@ TEST(HshFit, TheFileAsWrittenIsTheFitAndTheReferenceAgrees) {
         for (int y = 0; y < 21; ++y)
             for (int x = 0; x < 33; ++x)
                 for (int b = 0; b < 3; ++b) {
-                    const double e = hshref::relight(ref, x, y, b, hi) - c.images[std::size_t(i)][(std::size_t(y) * 33 + x) * 3 + b];
+                    const double e =
+                        hshref::relight(ref, x, y, b, hi) - c.images[std::size_t(i)][(std::size_t(y) * 33 + x) * 3 + b];
                     sse += e * e;
                 }
     }
@@ -177,7 +182,8 @@ TEST(HshFit, FinishFileGivesTheSameBytesAtEverySimdLevel) {
         EXPECT_GE(scalar.summary.floatRmse, scalar.summary.leastSquaresRmse * 0.999) << order;
         for (int l = 1; l < simd::kLevels; ++l) {
             if (!simd::supported(simd::Level(l))) continue;
-            EXPECT_EQ(fileAt(simd::Level(l), 2).bytes, scalar.bytes) << simd::name(simd::Level(l)) << " order " << order;
+            EXPECT_EQ(fileAt(simd::Level(l), 2).bytes, scalar.bytes)
+                << simd::name(simd::Level(l)) << " order " << order;
         }
     }
 }
@@ -243,7 +249,7 @@ TEST(HshFit, BadInputIsRejectedClearly) {
     EXPECT_THROW(f.add(0, v, 1), Error);  // past the bottom
     f.add(0, v);
     EXPECT_THROW(f.add(0, v), Error);  // twice
-    EXPECT_THROW(f.finish(), Error);    // images 1..11 missing
+    EXPECT_THROW(f.finish(), Error);   // images 1..11 missing
     HshFitter t(8, 8, lights, trim);
     EXPECT_THROW(t.add(0, v), Error);  // trimmed: addAll only
     EXPECT_THROW(fitHsh(std::vector<ImageView>(3, v), lights, orderOptions(3)), Error);
@@ -304,7 +310,8 @@ LambertianRelief fitLambertianRelief() {
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const double tilt = 25.0 * M_PI / 180 * (x + 0.5) / w, az = 2 * M_PI * (y + 0.5) / h;
-            r.normals.push_back({float(std::sin(tilt) * std::cos(az)), float(std::sin(tilt) * std::sin(az)), float(std::cos(tilt))});
+            r.normals.push_back(
+                {float(std::sin(tilt) * std::cos(az)), float(std::sin(tilt) * std::sin(az)), float(std::cos(tilt))});
         }
     std::vector<std::vector<float>> images;
     std::vector<ImageView> views;
@@ -373,7 +380,8 @@ TEST(HshModes, DiffuseGainSteepensTheFalloffAwayFromTheNormal) {
     p.gain = 3;
     const std::size_t px = std::size_t(8) * relief.width + 20;  // a pixel tilted ~21°
     const Vec3 n = relief.normals[px];
-    const std::vector<float> atNormal = relightRtiFloat(relief.rti, n, p), plainAtNormal = relightRtiFloat(relief.rti, n);
+    const std::vector<float> atNormal = relightRtiFloat(relief.rti, n, p),
+                             plainAtNormal = relightRtiFloat(relief.rti, n);
     const Vec3 oblique = normalized({n.x + 0.5f, n.y - 0.3f, n.z});
     const std::vector<float> gained = relightRtiFloat(relief.rti, oblique, p),
                              plain = relightRtiFloat(relief.rti, oblique);

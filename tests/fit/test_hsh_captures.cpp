@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // HSH fits of the real captures (../shared/data/captures, 12 chrome-sphere lights), judged as
 // written: the .rti file is read and relit by the independent implementation of hsh_reference.hpp,
 // inside each object's mask, against the float least-squares optima computed here.
@@ -54,9 +55,11 @@ double leastSquaresRmse(const Object& o, const std::vector<double>& a, int cols,
         for (int c = 0; c < 3; ++c) {
             std::vector<double> x(std::size_t(cols), 0.0);
             for (int k = 0; k < cols; ++k)
-                for (int i = 0; i < n; ++i) x[std::size_t(k)] += pinv[std::size_t(k) * n + i] * o.photos[std::size_t(i)].rgb[q * 3 + c];
+                for (int i = 0; i < n; ++i)
+                    x[std::size_t(k)] += pinv[std::size_t(k) * n + i] * o.photos[std::size_t(i)].rgb[q * 3 + c];
             if (fit)
-                for (int k = 0; k < cols; ++k) fit->coeffs[std::size_t(c * cols + k) * fit->pixelCount() + q] = float(x[std::size_t(k)] / 255);
+                for (int k = 0; k < cols; ++k)
+                    fit->coeffs[std::size_t(c * cols + k) * fit->pixelCount() + q] = float(x[std::size_t(k)] / 255);
             for (int i = 0; i < n; ++i) {
                 double pred = 0;
                 for (int k = 0; k < cols; ++k) pred += a[std::size_t(i) * cols + k] * x[std::size_t(k)];
@@ -75,7 +78,8 @@ double fileRmse(const Object& o, const std::string& path, const std::vector<ptm:
         const auto h = hshref::basis(lights[i]);
         for (std::size_t q : o.inside)
             for (int c = 0; c < 3; ++c) {
-                const double e = hshref::relight(f, int(q % f.width), int(q / f.width), c, h) * 255 - o.photos[i].rgb[q * 3 + c];
+                const double e =
+                    hshref::relight(f, int(q % f.width), int(q / f.width), c, h) * 255 - o.photos[i].rgb[q * 3 + c];
                 sse += e * e;
             }
     }
@@ -117,14 +121,16 @@ TEST(HshCaptures, WrittenFilesMeetTheirTargets) {
             const std::string path = (dir / (name + std::to_string(order) + ".rti")).string();
             ptm::writeRti(path, fit.rti);
             written[order - 2] = fileRmse(o, path, lights);
-            std::printf("%-7s order %d: written %.3f (ridge %g, clip %g; whole image: written %.3f, float %.3f, LS %.3f)\n",
-                        name.c_str(), order, written[order - 2], fit.summary.ridge, fit.summary.clip,
-                        fit.summary.writtenRmse * 255, fit.summary.floatRmse * 255, fit.summary.leastSquaresRmse * 255);
+            std::printf(
+                "%-7s order %d: written %.3f (ridge %g, clip %g; whole image: written %.3f, float %.3f, LS %.3f)\n",
+                name.c_str(), order, written[order - 2], fit.summary.ridge, fit.summary.clip,
+                fit.summary.writtenRmse * 255, fit.summary.floatRmse * 255, fit.summary.leastSquaresRmse * 255);
         }
-        std::printf("%-7s in the mask, RMSE in 8-bit levels: HSH2 file %.3f / float LS %.3f = %.3f; HSH3 file %.3f "
-                    "(float LS %.3f) / RGB PTM float LS %.3f = %.3f\n",
-                    name.c_str(), written[0], optimum4, written[0] / optimum4, written[1], optimum9, ptmRgb,
-                    written[1] / ptmRgb);
+        std::printf(
+            "%-7s in the mask, RMSE in 8-bit levels: HSH2 file %.3f / float LS %.3f = %.3f; HSH3 file %.3f "
+            "(float LS %.3f) / RGB PTM float LS %.3f = %.3f\n",
+            name.c_str(), written[0], optimum4, written[0] / optimum4, written[1], optimum9, ptmRgb,
+            written[1] / ptmRgb);
         std::printf("%-7s plain least squares order 3 written with min/max ranges: %.3f (%.1fx its float fit)\n",
                     name.c_str(), plainWritten, plainWritten / optimum9);
         EXPECT_LE(written[0], 1.05 * optimum4) << name;
@@ -135,5 +141,7 @@ TEST(HshCaptures, WrittenFilesMeetTheirTargets) {
 }
 
 #else
-TEST(HshCaptures, NeedsPhotoIo) { GTEST_SKIP() << "built without ptmkit::photo_io: the PNG captures cannot be decoded"; }
+TEST(HshCaptures, NeedsPhotoIo) {
+    GTEST_SKIP() << "built without ptmkit::photo_io: the PNG captures cannot be decoded";
+}
 #endif

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // HSH fits with near lights: on the rendered dome capture (near_capture.hpp) the fit with each
 // pixel's own light reaches what the same surface gives under distant lights; far lamps give the
 // directional fit; streaming and thread independence; bad input.
@@ -75,10 +76,11 @@ TEST(HshNearLights, DomeCaptureAsGoodAsDistantLights) {
     for (const Vec3& l : tests) {
         const Relit d = relitAgainstTruth(asDirectional, c, l), nr = relitAgainstTruth(nearFit, c, l),
                     far = relitAgainstTruth(distantFit, distant, l);
-        std::printf("HSH relit (%.2f,%.2f,%.2f): RMSE directions from the centre %.2f, near lights %.2f, distant "
-                    "lights %.2f levels; ring/centre %.4f / %.4f / %.4f\n",
-                    double(l.x), double(l.y), double(l.z), d.rmse, nr.rmse, far.rmse, d.ringOverCentre,
-                    nr.ringOverCentre, far.ringOverCentre);
+        std::printf(
+            "HSH relit (%.2f,%.2f,%.2f): RMSE directions from the centre %.2f, near lights %.2f, distant "
+            "lights %.2f levels; ring/centre %.4f / %.4f / %.4f\n",
+            double(l.x), double(l.y), double(l.z), d.rmse, nr.rmse, far.rmse, d.ringOverCentre, nr.ringOverCentre,
+            far.ringOverCentre);
         EXPECT_LE(nr.rmse, far.rmse + 0.5);
         EXPECT_LT(nr.rmse, 0.6 * d.rmse);  // the spotlight was there and is gone
         EXPECT_NEAR(nr.ringOverCentre, far.ringOverCentre, 0.01);
@@ -99,7 +101,8 @@ TEST(HshNearLights, DistantLampsGiveTheDirectionalFit) {
         ASSERT_EQ(d.coeffs.size(), n.coeffs.size());
         // The same ridge and ranges up to rounding: coefficients within a byte step of each other.
         double worst = 0, step = 0;
-        for (std::size_t q = 0; q < d.coeffs.size(); ++q) worst = std::max(worst, double(std::abs(d.coeffs[q] - n.coeffs[q])));
+        for (std::size_t q = 0; q < d.coeffs.size(); ++q)
+            worst = std::max(worst, double(std::abs(d.coeffs[q] - n.coeffs[q])));
         for (float s : d.scale) step = std::max(step, double(s) / 255);
         EXPECT_LE(worst, 1.01 * step) << "order " << order;
         // Relit, the two files agree to a fraction of a level.
@@ -119,7 +122,8 @@ TEST(HshNearLights, StreamingAndThreadsGiveTheSameBytes) {
     HshFitter f(c.width, c.height, c.centreDirections, two);
     const auto views = c.views();
     for (int y0 = 0; y0 < c.height; y0 += 16)
-        for (int i = 0; i < int(views.size()); ++i) f.add(i, views[std::size_t(i)].rows(y0, std::min(16, c.height - y0)), y0);
+        for (int i = 0; i < int(views.size()); ++i)
+            f.add(i, views[std::size_t(i)].rows(y0, std::min(16, c.height - y0)), y0);
     const auto b = f.finishFile().bytes;
     EXPECT_TRUE(a == b);
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // .lp reading/writing quirks and the chrome-sphere geometry on synthetic pictures.
 #include <gtest/gtest.h>
 
@@ -26,7 +27,10 @@ std::string errorOf(const std::function<void()>& fn) {
 }  // namespace
 
 TEST(Lp, ParsesNamesWithSpacesDecimalCommasAndCrlf) {
-    const auto e = parseLp("\xEF\xBB\xBF" "3\r\nmy photo 1.jpg 0,5 0,5 0,7071\r\n\r\nb.png\t0 0 2\n  c d.tif -0.5 0.0 0.8660  \n", "x.lp");
+    const auto e = parseLp(
+        "\xEF\xBB\xBF"
+        "3\r\nmy photo 1.jpg 0,5 0,5 0,7071\r\n\r\nb.png\t0 0 2\n  c d.tif -0.5 0.0 0.8660  \n",
+        "x.lp");
     ASSERT_EQ(e.size(), 3u);
     EXPECT_EQ(e[0].name, "my photo 1.jpg");
     EXPECT_NEAR(e[0].direction.x, 0.5, 1e-4);
@@ -35,8 +39,10 @@ TEST(Lp, ParsesNamesWithSpacesDecimalCommasAndCrlf) {
 }
 
 TEST(Lp, ErrorsNameTheLineAndProblem) {
-    EXPECT_NE(errorOf([] { parseLp("3\na 0 0 1\nb 0 0 1\n", "x.lp"); }).find("declares 3 lights but has 2"), std::string::npos);
-    EXPECT_NE(errorOf([] { parseLp("1\na 0 zz 1\n", "x.lp"); }).find("line 2: 'zz' is not a number"), std::string::npos);
+    EXPECT_NE(errorOf([] { parseLp("3\na 0 0 1\nb 0 0 1\n", "x.lp"); }).find("declares 3 lights but has 2"),
+              std::string::npos);
+    EXPECT_NE(errorOf([] { parseLp("1\na 0 zz 1\n", "x.lp"); }).find("line 2: 'zz' is not a number"),
+              std::string::npos);
     EXPECT_NE(errorOf([] { parseLp("1\n0 0 1\n", "x.lp"); }).find("line 2"), std::string::npos);
     EXPECT_NE(errorOf([] { parseLp("two\n", "x.lp"); }).find("not a light count"), std::string::npos);
     EXPECT_NE(errorOf([] { parseLp("1\na 0 0 0\n", "x.lp"); }).find("zero"), std::string::npos);
@@ -76,7 +82,8 @@ std::vector<std::uint8_t> spherePhoto(int w, int h, const Circle& c, Vec3 l) {
         for (int x = 0; x < w; ++x) {
             const double d = std::hypot(x + 0.5 - hx, y + 0.5 - hy);
             if (std::hypot(x + 0.5 - c.x, y + 0.5 - c.y) < c.r)
-                for (int k = 0; k < 3; ++k) im[(std::size_t(y) * w + x) * 3 + k] = std::uint8_t(40 + 215 * std::exp(-d * d / 4));
+                for (int k = 0; k < 3; ++k)
+                    im[(std::size_t(y) * w + x) * 3 + k] = std::uint8_t(40 + 215 * std::exp(-d * d / 4));
         }
     return im;
 }
@@ -127,8 +134,8 @@ std::vector<std::vector<std::uint8_t>> dimRimPhotos(int w, int h, const Circle& 
         for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x) {
                 const double d = std::hypot(x + 0.5 - c.x, y + 0.5 - c.y);
-                double v = d < c.r ? im[(std::size_t(y) * w + x) * 3] - 37.0 : 0.0;  // dark sphere body
-                if (d < c.r && d > c.r - 4 * scale) v += 3;                        // the rim
+                double v = d < c.r ? im[(std::size_t(y) * w + x) * 3] - 37.0 : 0.0;               // dark sphere body
+                if (d < c.r && d > c.r - 4 * scale) v += 3;                                       // the rim
                 if (std::hypot(x + 0.5 - 25 * scale, y + 0.5 - 30 * scale) < 9 * scale) v = 200;  // distractor
                 v = std::clamp(v + noise(rng), 0.0, 255.0);
                 for (int k = 0; k < 3; ++k) im[(std::size_t(y) * w + x) * 3 + k] = std::uint8_t(v + 0.5);

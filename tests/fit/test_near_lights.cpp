@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Near lights: the fit with each pixel's own light direction and (d/d₀)² correction against a
 // per-pixel least-squares reference, distant lamps against the directional fit, the rendered
 // dome capture's targets, thread independence and bad input.
@@ -115,7 +116,8 @@ TEST(NearLights, DistantLampsGiveTheDirectionalFit) {
         const Ptm d = fitPtm(c.views(), c.centreDirections, distant);
         const Ptm n = fitPtm(c.views(), c.centreDirections, nearOptions(far, kind));
         double worst = 0;
-        for (std::size_t q = 0; q < d.data().size(); ++q) worst = std::max(worst, double(std::abs(d.data()[q] - n.data()[q])));
+        for (std::size_t q = 0; q < d.data().size(); ++q)
+            worst = std::max(worst, double(std::abs(d.data()[q] - n.data()[q])));
         EXPECT_LT(worst, 2e-4) << (kind == Kind::Rgb ? "RGB" : "LRGB");
     }
 }
@@ -157,8 +159,8 @@ TEST(NearLights, DomeCaptureTargets) {
     std::printf("normals median: directions from the centre %.2f°, near lights %.2f°, distant lights %.2f°\n",
                 eDirectional, eNear, eDistant);
     std::printf("relit (0,0,1): ring/centre %.4f / %.4f / %.4f, RMSE %.2f / %.2f / %.2f levels\n",
-                oDirectional.ringOverCentre, oNear.ringOverCentre, oDistant.ringOverCentre, oDirectional.rmse, oNear.rmse,
-                oDistant.rmse);
+                oDirectional.ringOverCentre, oNear.ringOverCentre, oDistant.ringOverCentre, oDirectional.rmse,
+                oNear.rmse, oDistant.rmse);
     EXPECT_GT(eDirectional, 5.0);  // the problem is there
     EXPECT_LE(eNear, 3.0);
     EXPECT_LE(std::abs(eNear - eDistant), 0.3);
@@ -187,7 +189,8 @@ TEST(NearLights, ColourGainsMultiplyTheSamples) {
     withGains.colourGains = gains;
     const Ptm b = fitPtm(tinted.views(), c.centreDirections, withGains);
     double worst = 0;
-    for (std::size_t q = 0; q < a.data().size(); ++q) worst = std::max(worst, double(std::abs(a.data()[q] - b.data()[q])));
+    for (std::size_t q = 0; q < a.data().size(); ++q)
+        worst = std::max(worst, double(std::abs(a.data()[q] - b.data()[q])));
     EXPECT_LT(worst, 0.03);  // the rounding of the tinted photos
     EXPECT_GT(worst, 0.0);
     // The same with distant lights, streamed one photo at a time (Fitter::add) and all at once.
@@ -199,7 +202,8 @@ TEST(NearLights, ColourGainsMultiplyTheSamples) {
     for (int i = 0; i < int(c.photos.size()); ++i) one.add(i, tinted.views()[std::size_t(i)]);
     for (const Ptm& e : {fitPtm(tinted.views(), c.centreDirections, plainGains), one.finish()}) {
         double w2 = 0;
-        for (std::size_t q = 0; q < d.data().size(); ++q) w2 = std::max(w2, double(std::abs(d.data()[q] - e.data()[q])));
+        for (std::size_t q = 0; q < d.data().size(); ++q)
+            w2 = std::max(w2, double(std::abs(d.data()[q] - e.data()[q])));
         EXPECT_LT(w2, 0.03);
     }
 }
@@ -311,7 +315,8 @@ TEST(NearLights, PositionsFromTwoSpheres) {
             std::printf("%zu: elev %.1f err %.4f miss %.5f\n", i, std::asin(normalized(t).z) * 180 / M_PI,
                         std::hypot(p.x - t.x, p.y - t.y, p.z - t.z) / radius, found[i].missDistance);
     }
-    std::printf("positions from two spheres: worst %.3f%% of the dome radius, %.3f°\n", 100 * worstDistance, worstAngle);
+    std::printf("positions from two spheres: worst %.3f%% of the dome radius, %.3f°\n", 100 * worstDistance,
+                worstAngle);
     EXPECT_LE(worstDistance, 0.01);
     EXPECT_LE(worstAngle, 0.5);
     // Fitting a capture with the positions found is as good as with the exact ones.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The fit at every SIMD level this CPU runs (simd::ForceLevel), in one process: the dispatched
 // accumulation is built without FMA contraction, so every level gives the same PTM, bit for bit,
 // for each sample type.
@@ -69,7 +70,8 @@ TEST(SimdLevels, TrimmedFitIsIdenticalAtEveryLevelAndThreadCount) {
     for (Kind kind : {Kind::Lrgb, Kind::Rgb})
         for (const auto* views : {&u8v, &f32v}) {
             const std::vector<float> scalar = fitAt(simd::Level::Scalar, *views, c.lights, kind, 2);
-            EXPECT_EQ(fitAt(simd::best(), *views, c.lights, kind, 2, 1), fitAt(simd::best(), *views, c.lights, kind, 2, 3));
+            EXPECT_EQ(fitAt(simd::best(), *views, c.lights, kind, 2, 1),
+                      fitAt(simd::best(), *views, c.lights, kind, 2, 3));
             for (int l = 1; l < simd::kLevels; ++l) {
                 if (!simd::supported(simd::Level(l))) continue;
                 EXPECT_EQ(fitAt(simd::Level(l), *views, c.lights, kind, 2), scalar)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Small hand-made .ptm and .rti files for the format tests (no binary fixtures in the repo); the
 // synthetic PTMs themselves come from the test-support library (ptm_test/synthetic.hpp).
@@ -31,7 +32,8 @@ inline std::string baseHeader(const std::string& format, int w, int h, const std
 }
 
 /// A raw LRGB / RGB file whose payload byte k is (k * 7 + 3) mod 256 (every byte distinct per position).
-inline Bytes rawFile(const std::string& format, int w, int h, int bytesPerPixel, const std::string& version = "PTM_1.2") {
+inline Bytes rawFile(const std::string& format, int w, int h, int bytesPerPixel,
+                     const std::string& version = "PTM_1.2") {
     Bytes payload(std::size_t(w) * h * bytesPerPixel);
     for (std::size_t k = 0; k < payload.size(); ++k) payload[k] = std::uint8_t(k * 7 + 3);
     return concat(bytesOf(baseHeader(format, w, h, version)), payload);
@@ -42,7 +44,8 @@ inline Bytes rawFile(const std::string& format, int w, int h, int bytesPerPixel,
 inline Bytes blockPlane(int w, int h, int salt) {
     Bytes plane(std::size_t(w) * h);
     for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) plane[std::size_t(y) * w + x] = std::uint8_t((x / 8) * 37 + (y / 8) * 91 + salt * 53);
+        for (int x = 0; x < w; ++x)
+            plane[std::size_t(y) * w + x] = std::uint8_t((x / 8) * 37 + (y / 8) * 91 + salt * 53);
     return plane;
 }
 
@@ -69,7 +72,8 @@ inline Bytes jpegFile(const JpegSpec& s) {
     set.reference = s.reference.empty() ? std::vector<int>(n, -1) : s.reference;
     set.streams = s.streams;
     if (set.streams.empty())
-        for (const Bytes& plane : s.stored) set.streams.push_back(detail::encodeGrayJpeg(plane.data(), s.w, s.h, s.quality));
+        for (const Bytes& plane : s.stored)
+            set.streams.push_back(detail::encodeGrayJpeg(plane.data(), s.w, s.h, s.quality));
     set.side = s.side.empty() ? std::vector<Bytes>(n) : s.side;
     Bytes out = bytesOf(baseHeader(s.format, s.w, s.h));
     detail::appendJpegPayload(set, out);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Files on disk: readPtm/writePtm, atomic replacement, nothing left behind on failure.
 #include <gtest/gtest.h>
 

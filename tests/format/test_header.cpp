@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Header quirks the reader accepts or tolerates, and every rejection rule of docs/format.md.
 #include <gtest/gtest.h>
 
@@ -38,8 +39,7 @@ const std::string kPlain = "PTM_1.2\nPTM_FORMAT_LRGB\n2\n1\n1 1 1 1 1 1\n0 0 0 0
 
 TEST(Header, ParsesFieldsAndRecordsWhatTheFileSaid) {
     const Bytes file = concat(
-        bytesOf("PTM_1.2\nPTM_FORMAT_LRGB\n3\n2\n2.000000 2.0 1.5 0.5 -1 0\n160 160 160 127 127 0\n"),
-        Bytes(54, 0));
+        bytesOf("PTM_1.2\nPTM_FORMAT_LRGB\n3\n2\n2.000000 2.0 1.5 0.5 -1 0\n160 160 160 127 127 0\n"), Bytes(54, 0));
     const PtmHeader h = parsePtmHeader(file, "a.ptm");
     EXPECT_EQ(h.width, 3);
     EXPECT_EQ(h.height, 2);
@@ -154,6 +154,5 @@ TEST(HeaderRejects, TruncatedRawPayloads) {
     expectRejected(Bytes(full.begin(), full.end() - 1), "payload", "truncated");
     expectRejected(bytesOf(kPlain), "payload", "needs 18 bytes after the header, the file has 0");
     // A huge declared size with a tiny file fails before anything is allocated.
-    expectRejected("PTM_1.2\nPTM_FORMAT_RGB\n65536\n65536\n1 1 1 1 1 1\n0 0 0 0 0 0\nxx", "payload",
-                   "truncated");
+    expectRejected("PTM_1.2\nPTM_FORMAT_RGB\n65536\n65536\n1 1 1 1 1 1\n0 0 0 0 0 0\nxx", "payload", "truncated");
 }

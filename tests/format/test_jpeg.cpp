@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // JPEG_LRGB / JPEG_RGB reading on synthetic files: ranks, prediction with and without
 // inversion, 8-bit wrap, side information, stream order, and every JPEG rejection rule.
 #include <gtest/gtest.h>
@@ -69,7 +70,7 @@ TEST(Jpeg, PredictionFollowsRanksWithAndWithoutInversionAndWraps) {
     std::vector<Bytes> target;
     for (int i = 0; i < 9; ++i) target.push_back(blockPlane(W, H, i));
     JpegSpec s;
-    s.order = {1, 5, 8, 0, 4, 2, 3, 7, 6};       // plane i decoded at rank order[i]
+    s.order = {1, 5, 8, 0, 4, 2, 3, 7, 6};  // plane i decoded at rank order[i]
     s.reference = {-1, -1, 7, -1, 0, -1, -1, 4, -1};
     s.transform = {0, 0, 1, 0, 1, 0, 0, 0, 0};
     bool wrapped = false;
@@ -177,8 +178,9 @@ TEST(JpegRejects, BadSizes) {
     EXPECT_NE(errorOf(withJpegLine(6, "0 1 1 1 1 1 1 1 1")).find("plane 0 has size 0 (must be positive)"),
               std::string::npos);
     EXPECT_NE(errorOf(withJpegLine(6, "-5 1 1 1 1 1 1 1 1")).find("plane 0 has size -5"), std::string::npos);
-    EXPECT_NE(errorOf(withJpegLine(7, "0 0 7 0 0 0 0 0 0")).find("plane 2 has 7 bytes (must be a non-negative "
-                                                                 "multiple of 5)"),
+    EXPECT_NE(errorOf(withJpegLine(7, "0 0 7 0 0 0 0 0 0"))
+                  .find("plane 2 has 7 bytes (must be a non-negative "
+                        "multiple of 5)"),
               std::string::npos);
     EXPECT_NE(errorOf(withJpegLine(7, "0 0 -5 0 0 0 0 0 0")).find("plane 2 has -5 bytes"), std::string::npos);
     EXPECT_NE(errorOf(withJpegLine(6, sizesLine(+1))).find("truncated payload"), std::string::npos);
@@ -211,7 +213,7 @@ TEST(JpegRejects, StreamsWithMoreThanOneComponent) {
     std::size_t sof = 0;
     while (!(st[sof] == 0xFF && st[sof + 1] == 0xC0)) ++sof;
     ASSERT_EQ(st[sof + 9], 1);  // Nf
-    st[sof + 3] = 8 + 3 * 3;     // segment length
+    st[sof + 3] = 8 + 3 * 3;    // segment length
     st[sof + 9] = 3;
     const Bytes more = {2, 0x11, 0, 3, 0x11, 0};
     st.insert(st.begin() + std::ptrdiff_t(sof + 13), more.begin(), more.end());

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Regression companion of the fuzzer: a few hundred mutated / truncated valid files (fixed
 // seed) must each decode or throw ptm::Error -- never crash, hang or throw anything else.
 #include <gtest/gtest.h>
@@ -21,12 +22,24 @@ Bytes mutate(Bytes b, std::mt19937& rng) {
     const int edits = 1 + int(pick(4));
     for (int e = 0; e < edits && !b.empty(); ++e) {
         switch (pick(6)) {
-            case 0: b[position()] ^= std::uint8_t(1u << pick(8)); break;
-            case 1: b[position()] = interesting[pick(sizeof interesting)]; break;
-            case 2: b.resize(pick(b.size())); break;  // truncate
-            case 3: b.erase(b.begin() + std::ptrdiff_t(position())); break;
-            case 4: b.insert(b.begin() + std::ptrdiff_t(position()), interesting[pick(sizeof interesting)]); break;
-            default: b[position()] = std::uint8_t(pick(256)); break;
+            case 0:
+                b[position()] ^= std::uint8_t(1u << pick(8));
+                break;
+            case 1:
+                b[position()] = interesting[pick(sizeof interesting)];
+                break;
+            case 2:
+                b.resize(pick(b.size()));
+                break;  // truncate
+            case 3:
+                b.erase(b.begin() + std::ptrdiff_t(position()));
+                break;
+            case 4:
+                b.insert(b.begin() + std::ptrdiff_t(position()), interesting[pick(sizeof interesting)]);
+                break;
+            default:
+                b[position()] = std::uint8_t(pick(256));
+                break;
         }
     }
     return b;

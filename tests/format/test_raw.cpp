@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Uncompressed layouts (LRGB 1.2 blocks, 1.0/1.1 interleaved, RGB blocks), row flipping, float units.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // HSH .rti: synthetic buffers (layout, units, validation), relighting formula, the real vase.
 #include <gtest/gtest.h>
 
@@ -163,7 +164,7 @@ TEST(RtiRejects, GridsWhoseValuesAFloatCannotHold) {
     Bytes big = rtiFile(2, 2, 9);
     Bytes value;
     appendFloat(value, 3e38f);
-    std::copy(value.begin(), value.end(), big.begin() + std::ptrdiff_t(header + 4 * 2));      // scale of term 2
+    std::copy(value.begin(), value.end(), big.begin() + std::ptrdiff_t(header + 4 * 2));          // scale of term 2
     std::copy(value.begin(), value.end(), big.begin() + std::ptrdiff_t(header + 4 * 9 + 4 * 2));  // bias of term 2
     const std::string what = errorOf(big);
     EXPECT_NE(what.find("scale: term 2: scale 3e+38 and bias 3e+38 give coefficients too large for a float"),

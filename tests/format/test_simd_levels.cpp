@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The writers' kernels (format/quantise_kernels.hpp) at every SIMD level this CPU runs
 // (simd::ForceLevel), in one process: each kernel gives the plain loop's bytes (and its sums, to
 // the last bit at every level, to rounding against a sequential sum), and every writer gives the
@@ -90,8 +91,10 @@ TEST(SimdLevels, RangeIsThePlainLoopsAtEveryLevel) {
         const detail::QuantiseKernels& k = kernelsAt(level);
         for (std::size_t n : {std::size_t(1), std::size_t(7), std::size_t(8), v.size()}) {
             const detail::PlaneRange r = k.range(v.data(), n);
-            EXPECT_EQ(r.lo, *std::min_element(v.begin(), v.begin() + std::ptrdiff_t(n))) << simd::name(level) << " n " << n;
-            EXPECT_EQ(r.hi, *std::max_element(v.begin(), v.begin() + std::ptrdiff_t(n))) << simd::name(level) << " n " << n;
+            EXPECT_EQ(r.lo, *std::min_element(v.begin(), v.begin() + std::ptrdiff_t(n)))
+                << simd::name(level) << " n " << n;
+            EXPECT_EQ(r.hi, *std::max_element(v.begin(), v.begin() + std::ptrdiff_t(n)))
+                << simd::name(level) << " n " << n;
             float mag = 0;
             for (std::size_t i = 0; i < n; ++i) mag = std::max(mag, std::fabs(v[i]));
             EXPECT_EQ(r.maxAbs, mag) << simd::name(level) << " n " << n;
@@ -103,7 +106,8 @@ TEST(SimdLevels, RangeIsThePlainLoopsAtEveryLevel) {
             for (const std::size_t at : {std::size_t(0), std::size_t(13), v.size() - 1}) {
                 std::vector<float> w = v;
                 w[at] = bad;
-                EXPECT_FALSE(k.range(w.data(), w.size()).finite) << simd::name(level) << " at " << at << " value " << bad;
+                EXPECT_FALSE(k.range(w.data(), w.size()).finite)
+                    << simd::name(level) << " at " << at << " value " << bad;
             }
     }
 }
@@ -136,7 +140,8 @@ TEST(SimdLevels, ErrorSumsAreTheSameAtEveryLevelAndMatchTheSequentialSum) {
     for (const simd::Level level : supportedLevels()) {
         const detail::QuantiseKernels& k = kernelsAt(level);
         EXPECT_EQ(k.quantisationError(xs.data(), weights.data(), xs.size(), scale, bias), q0) << simd::name(level);
-        EXPECT_EQ(k.byteError(values.data(), bytes.data(), weights.data(), xs.size(), scale, bias), b0) << simd::name(level);
+        EXPECT_EQ(k.byteError(values.data(), bytes.data(), weights.data(), xs.size(), scale, bias), b0)
+            << simd::name(level);
     }
 }
 
@@ -181,9 +186,10 @@ TEST(SimdLevels, WrittenFilesAreIdenticalAtEveryLevel) {
         jpeg.format = FileFormat::JpegLrgb;
         WriteOptions v11;
         v11.version = "PTM_1.1";
-        const std::vector<std::vector<std::uint8_t>> files = {encodePtm(lrgb), encodePtm(lrgb, v11), encodePtm(lrgb, jpeg),
-                                                              encodePtm(rgb), encodeRti(rti)};
+        const std::vector<std::vector<std::uint8_t>> files = {encodePtm(lrgb), encodePtm(lrgb, v11),
+                                                              encodePtm(lrgb, jpeg), encodePtm(rgb), encodeRti(rti)};
         if (reference.empty()) reference = files;
-        for (std::size_t f = 0; f < files.size(); ++f) EXPECT_EQ(files[f], reference[f]) << simd::name(level) << " file " << f;
+        for (std::size_t f = 0; f < files.size(); ++f)
+            EXPECT_EQ(files[f], reference[f]) << simd::name(level) << " file " << f;
     }
 }

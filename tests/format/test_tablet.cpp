@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The real HP file tablet1.ptm (JPEG_LRGB 512x512 with ranks, prediction and inversion).
 #include <gtest/gtest.h>
 

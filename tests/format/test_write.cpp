@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Writing: scale/bias choice, round trips of every writable format, header layout, bad options.
 #include <gtest/gtest.h>
 
@@ -28,7 +29,6 @@ double maxErrorInSteps(const Ptm& a, const Ptm& b, int q) {
             worst = std::max(worst, std::abs(double(a.plane(q)[k]) - double(b.plane(q)[k])) / step);
     return worst;
 }
-
 
 std::string headerText(const Bytes& file, const PtmHeader& h) {
     return std::string(file.begin(), file.begin() + std::ptrdiff_t(h.info.headerBytes));
@@ -225,12 +225,13 @@ TEST(Write, JpegLrgbRoundTripsWithinAStatedTolerance) {
     for (int q = 0; q < 9; ++q) {
         EXPECT_EQ(h.sideSize[std::size_t(q)] % 5, 0) << "plane " << q;  // 5-byte records
         // Inversion only of a reference; never the plane itself.
-        EXPECT_TRUE(h.transform[std::size_t(q)] == 0 || (h.transform[std::size_t(q)] == 1 && h.reference[std::size_t(q)] >= 0));
+        EXPECT_TRUE(h.transform[std::size_t(q)] == 0 ||
+                    (h.transform[std::size_t(q)] == 1 && h.reference[std::size_t(q)] >= 0));
         EXPECT_NE(h.reference[std::size_t(q)], q);
     }
     const double jpegError = relitDifference(p, back), rawError = relitDifference(p, raw);
-    std::printf("relit RMS vs the float PTM: JPEG q95 %.3f levels, raw LRGB %.3f levels, %zu bytes\n", jpegError, rawError,
-                file.size());
+    std::printf("relit RMS vs the float PTM: JPEG q95 %.3f levels, raw LRGB %.3f levels, %zu bytes\n", jpegError,
+                rawError, file.size());
     EXPECT_LE(jpegError, 2 * rawError);
     for (int q = 0; q < 9; ++q) EXPECT_LT(maxErrorInSteps(p, back, q), 8.0) << "plane " << q;
 }
@@ -297,7 +298,8 @@ TEST(Write, RandomAndExtremeCoefficientsReadBackWithinTheStep) {
                     p.plane(q)[k] = kind == Kind::Lrgb && q >= 6 ? std::abs(u(rng)) : magnitude * u(rng);
             const Ptm back = decodePtm(encodePtm(p));
             for (const float v : back.data()) ASSERT_TRUE(std::isfinite(v)) << magnitude;
-            for (int q = 0; q < p.planes(); ++q) EXPECT_LE(maxErrorInSteps(p, back, q), 0.5 + 1e-3) << magnitude << " plane " << q;
+            for (int q = 0; q < p.planes(); ++q)
+                EXPECT_LE(maxErrorInSteps(p, back, q), 0.5 + 1e-3) << magnitude << " plane " << q;
         }
     }
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Writers and readers agree: random and extreme coefficient arrays through every core writer
 // (.ptm RGB, LRGB, JPEG_LRGB; HSH .rti). Each either refuses, naming the plane and the pixel, or
 // writes a file our reader decodes to finite values within the format's step of what was given
@@ -63,11 +64,11 @@ TEST(WritersAgree, PtmVariantsRefuseOrReadBackWithinTheStep) {
                 const Kind kind = format == FileFormat::Rgb ? Kind::Rgb : Kind::Lrgb;
                 Ptm p(16, 8, kind);
                 const bool lrgb = kind == Kind::Lrgb;
-                const Planted planted = fillRandom(rng, p.planes(), p.pixelCount(), magnitude,
-                                                   [&](int q, std::size_t k, float v) {
-                                                       // LRGB colours are [0, 1] by definition (the writer clamps them).
-                                                       p.plane(q)[k] = lrgb && q >= 6 && !isBad(v) ? std::abs(v) / magnitude : v;
-                                                   });
+                const Planted planted =
+                    fillRandom(rng, p.planes(), p.pixelCount(), magnitude, [&](int q, std::size_t k, float v) {
+                        // LRGB colours are [0, 1] by definition (the writer clamps them).
+                        p.plane(q)[k] = lrgb && q >= 6 && !isBad(v) ? std::abs(v) / magnitude : v;
+                    });
                 const bool bad = planted.plane >= 0 && isBad(p.plane(planted.plane)[planted.pixel]);
                 WriteOptions o;
                 o.format = format;
@@ -81,7 +82,8 @@ TEST(WritersAgree, PtmVariantsRefuseOrReadBackWithinTheStep) {
                     EXPECT_TRUE(bad) << what;
                     // A huge finite colour is moved into L (the writer keeps L·C): the refusal may
                     // name the luminance plane it overflows, still at the planted pixel.
-                    const bool colourMoved = lrgb && planted.plane >= 6 && std::isfinite(p.plane(planted.plane)[planted.pixel]);
+                    const bool colourMoved =
+                        lrgb && planted.plane >= 6 && std::isfinite(p.plane(planted.plane)[planted.pixel]);
                     if (!colourMoved) {
                         EXPECT_NE(what.find("plane " + std::to_string(planted.plane)), std::string::npos) << what;
                     }
@@ -97,8 +99,10 @@ TEST(WritersAgree, PtmVariantsRefuseOrReadBackWithinTheStep) {
                     const bool colour = lrgb && q >= 6;
                     const int i = lrgb ? q : q % 6;
                     const double step = colour ? 1.0 / 255 : double(back.file.scale[i]) / 255;
-                    const double lo = colour ? 0 : -back.file.bias[i] * step, hi = colour ? 1 : (255 - back.file.bias[i]) * step;
-                    // Raw formats: half a step of the value clipped to the range; JPEG is lossy, its values stay in the range.
+                    const double lo = colour ? 0 : -back.file.bias[i] * step,
+                                 hi = colour ? 1 : (255 - back.file.bias[i]) * step;
+                    // Raw formats: half a step of the value clipped to the range; JPEG is lossy, its values stay in the
+                    // range.
                     const double tolerance = format == FileFormat::JpegLrgb ? hi - lo : step / 2 * (1 + 1e-3);
                     for (std::size_t k = 0; k < p.pixelCount(); ++k) {
                         const float v = back.plane(q)[k];
@@ -123,10 +127,11 @@ TEST(WritersAgree, RtiRefusesOrReadsBackWithinTheStep) {
                 Rti r;
                 r.width = 8, r.height = 6, r.bands = 3, r.terms = terms;
                 r.coeffs.resize(r.pixelCount() * 3 * std::size_t(terms));
-                const Planted planted =
-                    fillRandom(rng, 3 * terms, r.pixelCount(), magnitude,
-                               [&](int q, std::size_t k, float v) { r.coeffs[std::size_t(q) * r.pixelCount() + k] = v; });
-                const bool bad = planted.plane >= 0 && isBad(r.coeffs[std::size_t(planted.plane) * r.pixelCount() + planted.pixel]);
+                const Planted planted = fillRandom(
+                    rng, 3 * terms, r.pixelCount(), magnitude,
+                    [&](int q, std::size_t k, float v) { r.coeffs[std::size_t(q) * r.pixelCount() + k] = v; });
+                const bool bad =
+                    planted.plane >= 0 && isBad(r.coeffs[std::size_t(planted.plane) * r.pixelCount() + planted.pixel]);
                 SCOPED_TRACE("seed " + std::to_string(seed) + " magnitude " + std::to_string(magnitude));
                 Bytes file;
                 try {
@@ -134,7 +139,8 @@ TEST(WritersAgree, RtiRefusesOrReadsBackWithinTheStep) {
                 } catch (const Error& e) {
                     const std::string what = e.what();
                     EXPECT_TRUE(bad) << what;
-                    const std::string plane = std::string(bands[planted.plane / terms]) + ".h" + std::to_string(planted.plane % terms);
+                    const std::string plane =
+                        std::string(bands[planted.plane / terms]) + ".h" + std::to_string(planted.plane % terms);
                     EXPECT_NE(what.find("plane " + plane), std::string::npos) << what;
                     expectNamesPixel(what, planted.pixel, r.width);
                     continue;
@@ -149,7 +155,8 @@ TEST(WritersAgree, RtiRefusesOrReadsBackWithinTheStep) {
                         ASSERT_TRUE(std::isfinite(v));
                         const double given = r.coeffs[std::size_t(q) * r.pixelCount() + k];
                         // Half a step, plus float rounding of byte/255*scale + bias.
-                        EXPECT_LE(std::abs(double(v) - given), step / 2 + 1e-6 * (std::abs(given) + step)) << "plane " << q;
+                        EXPECT_LE(std::abs(double(v) - given), step / 2 + 1e-6 * (std::abs(given) + step))
+                            << "plane " << q;
                     }
                 }
             }

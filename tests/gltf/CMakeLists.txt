@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # glTF checks of `ptmkit material` (run_gltf_tests.sh): the Khronos glTF-Validator (label cli),
 # and three.js in headless Chromium with screenshots checked against the maps (labels browser, long).
 if(NOT TARGET ptmkit)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // One real client: three.js's GLTFLoader loads each material in headless Chromium and renders the
 // plane from above (orthographic, one texture repeat filling the view). Each screenshot is checked
 // against the maps the files were made from:

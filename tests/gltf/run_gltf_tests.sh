@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # CTest entry of the glTF checks of `ptmkit material`:
 #   run_gltf_tests.sh validate|three PTMKIT WORKDIR
 # validate: the Khronos glTF-Validator on the material of $PTMKIT_TEST_DATA/ptm/tablet1.ptm and of a

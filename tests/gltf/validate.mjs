@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The Khronos glTF-Validator on each file given: fails on any error or warning, printing them.
 import { createRequire } from "node:module";
 import fs from "node:fs";

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Checks docs/architecture.md against the tree, so the maintainer's guide cannot drift:
 - ptm/ptm.hpp (the umbrella header) includes every public header of core/include/ptm/;
 - every public header has a row in the guide's table of public headers;

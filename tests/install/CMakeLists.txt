@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Installs the build into a temporary prefix, then configures, builds and runs a small consumer
 # project that uses find_package(ptmkit) — ptmkit::core, and ptmkit::photo_io and ptmkit::opencv_ptm
 # when they are part of this build; then the same program built from `pkg-config --cflags --libs ptmkit`. It checks what users get from `cmake --install`, not the build tree.

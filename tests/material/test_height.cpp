@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Height from normals: least squares with real or periodic borders, masks, the robust variant,
 // the seam measure, the PLY mesh; and the normals' relief targets on rendered captures.
 #include <gtest/gtest.h>
@@ -168,7 +169,8 @@ TEST_P(NormalsRelief, IntegratedNormalsMeetTheTargets) {
     const ReliefCase c = GetParam();
     const auto cap = ptm_test::reliefCapture(96, 96, 45, 7, false, c.castShadows, c.minElevation, c.maxElevation);
     std::vector<ptm::ImageView> views;
-    for (const auto& photo : cap.photos) views.push_back(ptm::ImageView::packed(photo.data(), 96, 96, 3, ptm::SampleType::U8));
+    for (const auto& photo : cap.photos)
+        views.push_back(ptm::ImageView::packed(photo.data(), 96, 96, 3, ptm::SampleType::U8));
     const ptm::Ptm p = ptm::fitPtm(views, cap.lights);
     const auto e = ptm_test::reliefError(96, 96, cap.heights, integrateNormals(96, 96, ptm::computeNormals(p)));
     EXPECT_GE(e.correlation, 0.98);
@@ -187,7 +189,7 @@ TEST_P(NormalsRelief, IntegratedNormalsMeetTheTargets) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Captures, NormalsRelief,
-                         ::testing::Values(ReliefCase{false, 20, 80}, ReliefCase{true, 20, 80}, ReliefCase{true, 10, 65},
-                                           ReliefCase{false, 35, 88}));
+                         ::testing::Values(ReliefCase{false, 20, 80}, ReliefCase{true, 20, 80},
+                                           ReliefCase{true, 10, 65}, ReliefCase{false, 35, 88}));
 
 }  // namespace

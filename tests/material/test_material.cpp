@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The material maps of a PTM and the glTF encoders.
 #include <gtest/gtest.h>
 
@@ -36,7 +37,7 @@ TEST(Material, MapsOfARenderedLambertianRelief) {
     }
     colourError /= double(m.baseColour.size());
     shadedError /= double(m.baseColour.size());
-    EXPECT_LT(colourError, 0.03);              // the shading is divided out...
+    EXPECT_LT(colourError, 0.03);               // the shading is divided out...
     EXPECT_LT(colourError, 0.5 * shadedError);  // ...unlike in the head-on rendering
     EXPECT_EQ(m.normals, ptm::computeNormals(p));
     double roughness = 0;
@@ -62,7 +63,8 @@ TEST(Material, OcclusionOfAPit) {
     std::vector<float> z(21 * 21, 0.0f);
     EXPECT_EQ(ptm::reliefOcclusion(21, 21, z, false), std::vector<float>(z.size(), 1.0f));
     for (int y = 0; y < 21; ++y)
-        for (int x = 0; x < 21; ++x) z[y * 21 + x] = float(-8 * std::exp(-((x - 10) * (x - 10) + (y - 10) * (y - 10)) / 18.0));
+        for (int x = 0; x < 21; ++x)
+            z[y * 21 + x] = float(-8 * std::exp(-((x - 10) * (x - 10) + (y - 10) * (y - 10)) / 18.0));
     const auto ao = ptm::reliefOcclusion(21, 21, z, false);
     EXPECT_LT(ao[10 * 21 + 10], 0.8f);
     EXPECT_GT(ao[0], ao[10 * 21 + 10]);
@@ -99,9 +101,10 @@ TEST(Gltf, JsonNamesTheTexturesAndTheGeometry) {
     g.width = 300, g.height = 100;
     g.baseColourUri = "a.png", g.normalUri = "n.png", g.ormUri = "o.png", g.heightUri = "h.png";
     const std::string json = ptm::encodeMaterialGltf(g);
-    for (const char* part : {"\"version\":\"2.0\"", "\"uri\":\"a.png\"", "\"uri\":\"n.png\"", "\"uri\":\"o.png\"",
-                             "\"heightTexture\":\"h.png\"", "\"name\":\"stone \\\"1\\\"\"", "\"TANGENT\":2",
-                             "\"min\":[-0.5,0,-0.1669921875]", "\"metallicFactor\":0", "data:application/octet-stream;base64,"})
+    for (const char* part :
+         {"\"version\":\"2.0\"", "\"uri\":\"a.png\"", "\"uri\":\"n.png\"", "\"uri\":\"o.png\"",
+          "\"heightTexture\":\"h.png\"", "\"name\":\"stone \\\"1\\\"\"", "\"TANGENT\":2",
+          "\"min\":[-0.5,0,-0.1669921875]", "\"metallicFactor\":0", "data:application/octet-stream;base64,"})
         EXPECT_NE(json.find(part), std::string::npos) << part;
     g.tiled = true;
     EXPECT_NE(ptm::encodeMaterialGltf(g).find("\"max\":[1,0,0.3330078125]"), std::string::npos);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Coefficient images: channel names, channel matching, interleaving (ptm/coeff_image.hpp).
 #include <gtest/gtest.h>
 
@@ -48,7 +49,7 @@ TEST(CoeffImage, FallsBackToPositionWithoutNames) {
 }
 
 TEST(CoeffImage, RejectsWhatIsNotACoefficientImage) {
-    EXPECT_THROW(findCoeffChannels({"R", "G", "B"}), Error);            // an ordinary image
+    EXPECT_THROW(findCoeffChannels({"R", "G", "B"}), Error);  // an ordinary image
     EXPECT_THROW(findCoeffChannels({"R", "G", "B", "A"}), Error);
     EXPECT_THROW(findCoeffChannels(std::vector<std::string>(10, "x")), Error);  // wrong count
 }
@@ -91,8 +92,7 @@ TEST(CoeffImage, InterleaveRowsCopiesEveryPlane) {
     interleaveRows(p, 1, 3, out.data(), stride);
     for (int r = 0; r < 2; ++r)
         for (int x = 0; x < 3; ++x)
-            for (int k = 0; k < 18; ++k)
-                EXPECT_EQ(out[std::size_t(r * stride + x * 18 + k)], p.at(k, x, r + 1));
+            for (int k = 0; k < 18; ++k) EXPECT_EQ(out[std::size_t(r * stride + x * 18 + k)], p.at(k, x, r + 1));
     EXPECT_EQ(out[std::size_t(stride - 1)], -1.0f);  // padding untouched
     EXPECT_THROW(interleaveRows(p, 2, 5, out.data(), stride), Error);
     EXPECT_THROW(interleaveRows(p, 0, 1, out.data(), 10), Error);
@@ -110,7 +110,7 @@ TEST(CoeffImage, InterleaveThenCopyRowsRoundTrips) {
     for (int y = 0; y < 3; ++y)  // row by row, as scanlines arrive
         copyRows(CoeffView::interleaved(buf.data() + y * 4 * 9, 4, 1, Kind::Lrgb, 9, 4 * 9, c.order.data()), back, y);
     EXPECT_EQ(back.data(), p.data());
-    EXPECT_THROW(copyRows(CoeffView::of(p), back, 1), Error);              // rows do not fit
+    EXPECT_THROW(copyRows(CoeffView::of(p), back, 1), Error);                     // rows do not fit
     EXPECT_THROW(copyRows(CoeffView::of(Ptm(4, 1, Kind::Rgb)), back, 0), Error);  // other kind
 }
 

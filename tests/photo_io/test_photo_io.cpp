@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ptmkit::photo_io's decoders (used by `fit`, `lights` and samples/fit_ptm): PNM 8/16-bit and
 // maxval scaling, TIFF 8/16-bit with the orientation tag, JPEG with an EXIF orientation marker,
 // corrupt JPEG/PNG data, PFM, the EXIF parser / orientation transform themselves, the fallback
@@ -51,11 +52,38 @@ std::vector<std::uint8_t> positions() { return {1, 2, 3, 11, 12, 13}; }
 
 // The EXIF APP1 payload "Exif\0\0" + a little-endian TIFF header with one Orientation entry.
 std::vector<std::uint8_t> exifPayload(int orientation) {
-    std::vector<std::uint8_t> e = {'E', 'x', 'i', 'f', 0, 0, 'I', 'I', 42, 0, 8, 0, 0, 0,  // IFD0 at offset 8
-                                   1, 0,                                                 // one entry
-                                   0x12, 0x01, 3, 0, 1, 0, 0, 0,                         // 0x0112 SHORT ×1
-                                   std::uint8_t(orientation), 0, 0, 0,                   // value
-                                   0, 0, 0, 0};                                          // no next IFD
+    std::vector<std::uint8_t> e = {'E',
+                                   'x',
+                                   'i',
+                                   'f',
+                                   0,
+                                   0,
+                                   'I',
+                                   'I',
+                                   42,
+                                   0,
+                                   8,
+                                   0,
+                                   0,
+                                   0,  // IFD0 at offset 8
+                                   1,
+                                   0,  // one entry
+                                   0x12,
+                                   0x01,
+                                   3,
+                                   0,
+                                   1,
+                                   0,
+                                   0,
+                                   0,  // 0x0112 SHORT ×1
+                                   std::uint8_t(orientation),
+                                   0,
+                                   0,
+                                   0,  // value
+                                   0,
+                                   0,
+                                   0,
+                                   0};  // no next IFD
     return e;
 }
 
@@ -102,9 +130,11 @@ TEST(PhotoIo, ExifOrientationParserAndTransform) {
     EXPECT_EQ(h, 3);
     EXPECT_EQ(r6, (std::vector<std::uint8_t>{11, 1, 12, 2, 13, 3}));
     w = 3, h = 2;
-    EXPECT_EQ(ptm::photo_io::applyOrientation(positions(), w, h, 1, 3), (std::vector<std::uint8_t>{13, 12, 11, 3, 2, 1}));
+    EXPECT_EQ(ptm::photo_io::applyOrientation(positions(), w, h, 1, 3),
+              (std::vector<std::uint8_t>{13, 12, 11, 3, 2, 1}));
     w = 3, h = 2;
-    EXPECT_EQ(ptm::photo_io::applyOrientation(positions(), w, h, 1, 2), (std::vector<std::uint8_t>{3, 2, 1, 13, 12, 11}));
+    EXPECT_EQ(ptm::photo_io::applyOrientation(positions(), w, h, 1, 2),
+              (std::vector<std::uint8_t>{3, 2, 1, 13, 12, 11}));
 }
 
 namespace {
@@ -254,8 +284,10 @@ void writeTiff(const fs::path& p, int bits, int orientation, const std::vector<s
         std::vector<std::uint8_t> row(std::size_t(3) * (bits / 8));
         for (int x = 0; x < 3; ++x) {
             const std::uint16_t v = values[std::size_t(y) * 3 + x];
-            if (bits == 8) row[std::size_t(x)] = std::uint8_t(v);
-            else std::memcpy(row.data() + 2 * x, &v, 2);
+            if (bits == 8)
+                row[std::size_t(x)] = std::uint8_t(v);
+            else
+                std::memcpy(row.data() + 2 * x, &v, 2);
         }
         TIFFWriteScanline(t, row.data(), std::uint32_t(y), 0);
     }
@@ -307,8 +339,8 @@ TEST(PhotoIo, PfmBothEndiannessesRowsBottomUp) {
     std::memcpy(little.data(), stored, 16);  // the host is little-endian (x86-64, arm64)
     for (int i = 0; i < 4; ++i)
         for (int b = 0; b < 4; ++b) big[std::size_t(4 * i + b)] = little[std::size_t(4 * i + 3 - b)];
-    for (const auto& [name, header, body] :
-         {std::tuple{"le.pfm", std::string("Pf\n2 2\n-1.0\n"), little}, std::tuple{"be.pfm", std::string("Pf\n2 2\n1.0\n"), big}}) {
+    for (const auto& [name, header, body] : {std::tuple{"le.pfm", std::string("Pf\n2 2\n-1.0\n"), little},
+                                             std::tuple{"be.pfm", std::string("Pf\n2 2\n1.0\n"), big}}) {
         const fs::path p = tempDir() / name;
         writeBytes(p, header, body);
         const ptm::photo_io::Image img = loadImage(p.string());
@@ -413,7 +445,8 @@ void expectRefusedCheaply(const fs::path& p, const std::string& expected) {
     EXPECT_TRUE(run.threw) << p << ": " << run.message;
     EXPECT_NE(run.message.find(p.filename().string()), std::string::npos) << run.message;
     EXPECT_NE(run.message.find(expected), std::string::npos) << run.message;
-    EXPECT_LT(run.peakKb - idle.peakKb, 64 * 1024) << p << ": peak " << run.peakKb << " KB, idle child " << idle.peakKb << " KB";
+    EXPECT_LT(run.peakKb - idle.peakKb, 64 * 1024)
+        << p << ": peak " << run.peakKb << " KB, idle child " << idle.peakKb << " KB";
 }
 
 void putU32(std::vector<std::uint8_t>& v, std::size_t at, std::uint32_t x) {
@@ -557,7 +590,9 @@ TEST(PhotoIoBadInput, TinyPngDeclaringAHugePictureIsRefusedCheaply) {
 TEST(PhotoIoBadInput, TinyJpegDeclaringAHugeRotatedPictureIsRefusedCheaply) {
     // 20000² with an EXIF rotation: the rotated whole was allocated (1.2 GB) before the first row.
     const fs::path p = tempDir() / "huge_rotated.jpg";
-    writeBytes(p, "", withJpegSize(encodeJpeg(16, 16, 3, std::vector<std::uint8_t>(16 * 16 * 3, 7), exifPayload(6)), 20000, 20000));
+    writeBytes(
+        p, "",
+        withJpegSize(encodeJpeg(16, 16, 3, std::vector<std::uint8_t>(16 * 16 * 3, 7), exifPayload(6)), 20000, 20000));
     expectRefusedCheaply(p, "corrupt JPEG");
     // Progressive: libjpeg holds every coefficient (2.4 GB here) before the first row.
     const fs::path q = tempDir() / "huge_progressive.jpg";
@@ -615,7 +650,8 @@ TEST(PhotoIoBadInput, PaletteWithTransparencyIsReadWithoutItsAlpha) {
     png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
     png_infop info = png_create_info_struct(png);
     png_init_io(png, f);
-    png_set_IHDR(png, info, 2, 1, 8, PNG_COLOR_TYPE_PALETTE, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    png_set_IHDR(png, info, 2, 1, 8, PNG_COLOR_TYPE_PALETTE, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+                 PNG_FILTER_TYPE_DEFAULT);
     png_color palette[2] = {{200, 100, 50}, {1, 2, 3}};
     png_set_PLTE(png, info, palette, 2);
     png_byte alpha[2] = {0, 128};
@@ -643,7 +679,8 @@ TEST(PhotoIoBadInput, AnHonestPictureTooLargeForMemoryNamesTheFile) {
         png_init_io(png, f);
         png_set_compression_level(png, 1);
         png_set_filter(png, 0, PNG_FILTER_NONE);
-        png_set_IHDR(png, info, 8000, 8000, 8, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+        png_set_IHDR(png, info, 8000, 8000, 8, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+                     PNG_FILTER_TYPE_DEFAULT);
         png_write_info(png, info);
         std::vector<png_byte> row(8000, 0);
         for (int y = 0; y < 8000; ++y) png_write_row(png, row.data());

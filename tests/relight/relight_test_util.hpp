@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Fixtures of the relight suites, from the test-support library: PTMs built from explicit or
 // seeded random coefficients, and their OpenCV-like interleaved copies.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The packed-pixel split behind fast interleaved relighting: layout detection (only views whose
 // pixels are exactly a permutation of their planes qualify) and the vector transposes against
 // the plain definition, for block counts with and without a scalar tail.

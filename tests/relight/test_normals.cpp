@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Normals and the enhancement modes: polynomials with known maxima, the diffuse-gain identity,
 // hand-computed specular pixels, and the normal map of the real tablet.
 
@@ -51,13 +52,13 @@ TEST(Normals, StationaryPointInsideTheDisc) {
 
 TEST(Normals, ElsewhereThePeakOfTheLinearTerms) {
     // Not a concave peak inside the disc: the normal of the Lambertian part, (a3, a4, max(a5, 0)).
-    expectNormal(roundPeakAt(2, 0), {1, 0, 0});                        // peak outside, a5 = -3
+    expectNormal(roundPeakAt(2, 0), {1, 0, 0});  // peak outside, a5 = -3
     expectNormal(roundPeakAt(-1.2, 1.6), {-0.6f, 0.8f, 0});
     const float n = std::sqrt(1 + 0.04f);
-    expectNormal({0, 0, 0, std::cos(1.0f), std::sin(1.0f), 0.2f},      // a plane: exactly n·l
+    expectNormal({0, 0, 0, std::cos(1.0f), std::sin(1.0f), 0.2f},  // a plane: exactly n·l
                  {std::cos(1.0f) / n, std::sin(1.0f) / n, 0.2f / n});
-    expectNormal({1, -1, 0, 0.5f, 0, 0}, {1, 0, 0});                   // saddle
-    expectNormal({1, 1, 0, -0.1f, 0, 0}, {-1, 0, 0});                  // bowl (minimum)
+    expectNormal({1, -1, 0, 0.5f, 0, 0}, {1, 0, 0});   // saddle
+    expectNormal({1, 1, 0, -0.1f, 0, 0}, {-1, 0, 0});  // bowl (minimum)
     expectNormal({1, -1, 0, 0.3f, 0.4f, 1.2f}, {0.3f / 1.3f, 0.4f / 1.3f, 1.2f / 1.3f});
     // No linear part and no positive constant: the rim's maximum (cos 2t is largest at t = 0, pi).
     const Vec3 rim = polynomialNormal(std::array<float, 6>{1, -1, 0, 0, 0, -0.5f}.data());
@@ -92,7 +93,8 @@ TEST(Normals, AreTheConcavePeakOrTheLinearTermsPeak) {
                 if (u * u + v * v <= 1) best = std::max(best, evalPolynomial(a.data(), u, v));
             }
         const double det = 4.0 * a[0] * a[1] - double(a[2]) * a[2];
-        const double pu = (double(a[2]) * a[4] - 2.0 * a[1] * a[3]) / det, pv = (double(a[2]) * a[3] - 2.0 * a[0] * a[4]) / det;
+        const double pu = (double(a[2]) * a[4] - 2.0 * a[1] * a[3]) / det,
+                     pv = (double(a[2]) * a[3] - 2.0 * a[0] * a[4]) / det;
         if (det > 0 && a[0] < 0 && pu * pu + pv * pv <= 1) {
             ++concave;
             EXPECT_GE(evalPolynomial(a.data(), n.x, n.y), best - 1e-5f) << "trial " << trial;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ptm::Reflectance: one interface over PTMs and HSH RTIs that gives exactly what the
 // type-specific functions give, and tells the files apart by their bytes.
 #include <gtest/gtest.h>

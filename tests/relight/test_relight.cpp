@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Default relighting: light mapping, hand-computed pixels, clamping and rounding, the strided
 // path against the planar one, thread-count independence, the reference loop, bad input.
 
@@ -164,13 +165,13 @@ TEST(Relight, StridedInterleavedViewEqualsPlanar) {
     // 1100 columns: 68 whole 16-pixel blocks and a 12-pixel tail on the packed path, several
     // scratch tiles (256 pixels) the last one partial otherwise; extra channels make the pixel
     // stride differ from the plane count (the generic gather).
-    for (auto [kind, w, h, extra] : {std::tuple{Kind::Lrgb, 37, 23, 0}, std::tuple{Kind::Rgb, 37, 23, 0},
-                                     std::tuple{Kind::Lrgb, 1100, 3, 0}, std::tuple{Kind::Rgb, 1100, 2, 0},
-                                     std::tuple{Kind::Lrgb, 600, 2, 3}, std::tuple{Kind::Rgb, 29, 5, 1}}) {
+    for (auto [kind, w, h, extra] :
+         {std::tuple{Kind::Lrgb, 37, 23, 0}, std::tuple{Kind::Rgb, 37, 23, 0}, std::tuple{Kind::Lrgb, 1100, 3, 0},
+          std::tuple{Kind::Rgb, 1100, 2, 0}, std::tuple{Kind::Lrgb, 600, 2, 3}, std::tuple{Kind::Rgb, 29, 5, 1}}) {
         const Ptm p = ptm::test::randomPtm(w, h, kind, 11);
         const auto il = ptm::test::interleaveBgr(p, extra);
-        for (RelightMode mode : {RelightMode::Default, RelightMode::DiffuseGain, RelightMode::Specular,
-                                 RelightMode::Normals}) {
+        for (RelightMode mode :
+             {RelightMode::Default, RelightMode::DiffuseGain, RelightMode::Specular, RelightMode::Normals}) {
             RelightParams params;
             params.mode = mode;
             const Vec3 light{0.4f, 0.3f, 0.7f};
@@ -209,11 +210,11 @@ TEST(Relight, ReportsProgressAndCancels) {
     double last = 0;
     int calls = 0;
     relight8(p, {0, 0, 1}, {}, Exec{1, [&](double f) {
-                                       EXPECT_GE(f, last);
-                                       last = f;
-                                       ++calls;
-                                       return true;
-                                   }});
+                                        EXPECT_GE(f, last);
+                                        last = f;
+                                        ++calls;
+                                        return true;
+                                    }});
     EXPECT_EQ(last, 1.0);
     EXPECT_GE(calls, 4);
     int stopAfter = 2;
@@ -285,8 +286,7 @@ PackedView packGrouped(const Ptm& p, const std::array<int, 3>& colourOrder) {
     r.data.assign(std::size_t(rowStride * h), -99.0f);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
-            for (int q = 0; q < planes; ++q)
-                r.data[std::size_t(y * rowStride + planes * x + order[q])] = p.at(q, x, y);
+            for (int q = 0; q < planes; ++q) r.data[std::size_t(y * rowStride + planes * x + order[q])] = p.at(q, x, y);
     r.view = CoeffView::interleaved(r.data.data(), w, h, p.kind(), planes, rowStride, order);
     return r;
 }
@@ -367,10 +367,29 @@ TEST(Relight, ExtremeProductsSaturateLikeTheReferenceLoop) {
     // and packed, LRGB and RGB; NaN gives 0.
     const float inf = std::numeric_limits<float>::infinity(), big = std::numeric_limits<float>::max();
     const float denormal = std::numeric_limits<float>::denorm_min();
-    const std::vector<float> values{inf, -inf, big, -big, 1e30f, -1e30f, 8.5e6f, -8.5e6f, 65536.0f, 257.0f,
-                                    1.0f, std::nextafter(1.0f, 2.0f), std::nextafter(1.0f, 0.0f), 0.5f, -0.5f,
-                                    -1.0f, 0.0f, -0.0f, denormal, -denormal, std::nextafter(0.0f, 1.0f) * 4096,
-                                    1.0f / 510.0f, -1.0f / 510.0f};
+    const std::vector<float> values{inf,
+                                    -inf,
+                                    big,
+                                    -big,
+                                    1e30f,
+                                    -1e30f,
+                                    8.5e6f,
+                                    -8.5e6f,
+                                    65536.0f,
+                                    257.0f,
+                                    1.0f,
+                                    std::nextafter(1.0f, 2.0f),
+                                    std::nextafter(1.0f, 0.0f),
+                                    0.5f,
+                                    -0.5f,
+                                    -1.0f,
+                                    0.0f,
+                                    -0.0f,
+                                    denormal,
+                                    -denormal,
+                                    std::nextafter(0.0f, 1.0f) * 4096,
+                                    1.0f / 510.0f,
+                                    -1.0f / 510.0f};
     ASSERT_NE(values.size() % 2, 0u);  // coprime to 48: every value visits every position
     ASSERT_NE(values.size() % 3, 0u);
     const int w = 16 * 7 + 5, h = 2;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The relight kernels at every SIMD level this CPU runs (simd::ForceLevel), in one process:
 // each path (planar, packed in lockstep bands, strided gather, streamed float, row tails) gives
 // the bytes of the scalar level and of the plain reference loop.
@@ -75,7 +76,8 @@ TEST(SimdLevels, PlanarEqualsTheReferenceAtEveryLevel) {
         for (int width : {1, 15, 16, 37, 250})
             for (bool bgr : {false, true}) {
                 const Ptm p = test::randomPtm(width, 9, kind, unsigned(width));
-                expectEveryLevelEqualsReference(CoeffView::of(p), bgr, kind == Kind::Lrgb ? "planar lrgb" : "planar rgb");
+                expectEveryLevelEqualsReference(CoeffView::of(p), bgr,
+                                                kind == Kind::Lrgb ? "planar lrgb" : "planar rgb");
             }
 }
 
@@ -111,7 +113,8 @@ TEST(SimdLevels, SplitsPixelsAtEveryLevel) {
                 (P == 9 ? k.split9 : k.split18)(src.data(), n, rows.data());
                 for (int c = 0; c < P; ++c)
                     for (int i = 0; i < n; ++i)
-                        ASSERT_EQ(rows[std::size_t(c)][i], float(P * i + c)) << simd::name(level) << " P " << P << " n " << n;
+                        ASSERT_EQ(rows[std::size_t(c)][i], float(P * i + c))
+                            << simd::name(level) << " P " << P << " n " << n;
             }
     }
 }

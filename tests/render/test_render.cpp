@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -30,8 +31,8 @@ TEST(RenderSphere, MattePtmShadesLikeLambert) {
     SphereRender opts;
     opts.size = 64;
     const auto img = renderSpherePtm(uniformPtm(matte), {1, 0, 0.2f}, opts).pixels;
-    EXPECT_GT(pixel(img, 64, 60, 32), 150);  // right limb faces the light
-    EXPECT_EQ(pixel(img, 64, 4, 32), 0);     // left limb faces away
+    EXPECT_GT(pixel(img, 64, 60, 32), 150);                                      // right limb faces the light
+    EXPECT_EQ(pixel(img, 64, 4, 32), 0);                                         // left limb faces away
     EXPECT_EQ(pixel(img, 64, 0, 0), int(std::lround(opts.background.x * 255)));  // outside the disc
 }
 

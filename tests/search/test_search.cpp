@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The exact fast search against the brute-force reference, with either lower bound (spectral,
 // box sums): same candidate set, same best, on random and adversarial inputs (constant images
 // where every bound is tight, large offsets where prefix sums cancel), with tolerances, floors
@@ -38,7 +39,8 @@ ptm::FeatureImage randomImage(int w, int h, int channels, std::uint32_t seed, fl
 }
 
 // An L-shaped query whose target is the example at (tx, ty) plus noise.
-SearchQuery lQuery(const ptm::FeatureImage& img, int block, int overlap, int tx, int ty, float noise, std::uint32_t seed) {
+SearchQuery lQuery(const ptm::FeatureImage& img, int block, int overlap, int tx, int ty, float noise,
+                   std::uint32_t seed) {
     SearchQuery q;
     q.rects = {Rect{0, 0, overlap, block}, Rect{overlap, 0, block - overlap, overlap}};
     std::mt19937 rng(seed);
@@ -327,8 +329,6 @@ TEST(Search, SpectralBoundIsBelowEveryDistanceAndTightOnCorrelatedChannels) {
     }
 }
 
-TEST(Search, BlockLargerThanImageIsAnError) {
-    EXPECT_THROW(SearchSource(randomImage(8, 8, 1, 1), 9, {}), ptm::Error);
-}
+TEST(Search, BlockLargerThanImageIsAnError) { EXPECT_THROW(SearchSource(randomImage(8, 8, 1, 1), 9, {}), ptm::Error); }
 
 }  // namespace

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Synthesis at every SIMD level this CPU runs (simd::ForceLevel), in one process: the search's
 // kernels (FFT, cross spectrum, overlap distance, the spectral bound's raw values, the cascade's
 // bookkeeping) and the composition are built without FMA contraction, so the fast search at
@@ -38,8 +39,8 @@ Output synthesizeAt(simd::Level level, const Ptm& example, SearchMode search, bo
     p.tileable = tileable;
     p.seam = SeamMode::Blend;  // the composition blends, not only copies
     const SynthesisResult r = synthesize(example, 90, 75, p);
-    return {encodePtm(r.ptm), std::vector<float>(r.ptm.data().begin(), r.ptm.data().end()),
-            r.map.sourceX, r.map.sourceY};
+    return {encodePtm(r.ptm), std::vector<float>(r.ptm.data().begin(), r.ptm.data().end()), r.map.sourceX,
+            r.map.sourceY};
 }
 
 void expectSame(const Output& a, const Output& b, const char* what) {
@@ -124,7 +125,8 @@ TEST(SimdLevels, SearchBookkeepingKernelsAgreeWithTheirDefinitionAtEveryLevel) {
                              ex && ex[x] ? std::numeric_limits<double>::infinity() : bound[std::size_t(x)]);
             for (int l = 0; l < simd::kLevels; ++l) {
                 if (!simd::supported(simd::Level(l))) continue;
-                ASSERT_NE(tables[std::size_t(l)], nullptr) << "level " << l << " is supported but its table is not declared";
+                ASSERT_NE(tables[std::size_t(l)], nullptr)
+                    << "level " << l << " is supported but its table is not declared";
                 SCOPED_TRACE(std::string(simd::name(simd::Level(l))) + " n=" + std::to_string(n) +
                              (exclude ? " excluded" : ""));
                 const detail::SearchKernels& k = *tables[std::size_t(l)];
@@ -190,7 +192,8 @@ TEST(SimdLevels, SpectralRawValueKernelsAreIdenticalAtEveryLevel) {
                     EXPECT_EQ(got, -7.0);
                     continue;
                 }
-                const double c = scalar.re[std::size_t(y) * L + x - 2] / 1024, e = energy[std::size_t(y) * stride + 3 + x - 2];
+                const double c = scalar.re[std::size_t(y) * L + x - 2] / 1024,
+                             e = energy[std::size_t(y) * stride + 3 + x - 2];
                 const double margin = 1e-6 + 4 * (DBL_EPSILON / 2) * (1.75 + std::abs(e) + 2 * std::abs(c));
                 EXPECT_EQ(got, 1.75 + e - 2 * c - margin);
             }

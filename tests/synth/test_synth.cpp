@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Quilting: fast and brute-force searches give byte-identical outputs; results depend only on
 // the seed (not the thread count); the map reproduces the output; seams, tiling, the verbatim
 // rule and parameter errors behave as documented.
@@ -67,8 +68,8 @@ TEST_P(FastVsBrute, IdenticalOutputBytes) {
     const ptm::SynthesisResult fast = ptm::synthesize(example(), c.w, c.h, p);
     expectIdentical(brute, fast);
     ASSERT_EQ(fast.stats.rejectedAtLevel.size(), std::size_t(ptm::detail::kBoundLevels));
-    double accounted = fast.stats.fullDistanceFraction + fast.stats.rejectedByPartialDistance +
-                       fast.stats.rejectedBySpectralBound;
+    double accounted =
+        fast.stats.fullDistanceFraction + fast.stats.rejectedByPartialDistance + fast.stats.rejectedBySpectralBound;
     for (double r : fast.stats.rejectedAtLevel) accounted += r;
     // Excluded candidates are neither rejected nor measured; each block's seeds are measured twice.
     EXPECT_LE(accounted, 1.0 + double(fast.stats.blocks * 16) / double(fast.stats.candidates));
@@ -199,7 +200,8 @@ double columnJump(const ptm::FeatureImage& f, int x) {
     double s = 0;
     for (int c = 0; c < f.channels; ++c)
         for (int y = 0; y < f.height; ++y) {
-            const double d = f.plane(c)[std::size_t(y) * f.width + x] - f.plane(c)[std::size_t(y) * f.width + (x + 1) % f.width];
+            const double d =
+                f.plane(c)[std::size_t(y) * f.width + x] - f.plane(c)[std::size_t(y) * f.width + (x + 1) % f.width];
             s += d * d;
         }
     return s / f.height;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // HSH synthesis: the engine on 27- and 12-channel examples, exactness of the fast search,
 // thread independence, the map, the byte grid of the output, and bad input.
 #include <gtest/gtest.h>
@@ -24,9 +25,11 @@ Rti makeExample(int w, int h, int terms) {
         for (int t = 0; t < terms; ++t)
             for (int y = 0; y < h; ++y)
                 for (int x = 0; x < w; ++x) {
-                    const double v = 0.5 + 0.45 * std::sin(0.37 * x + 0.11 * y * (t + 1) + b) * std::cos(0.23 * y - 0.05 * x * t);
+                    const double v =
+                        0.5 + 0.45 * std::sin(0.37 * x + 0.11 * y * (t + 1) + b) * std::cos(0.23 * y - 0.05 * x * t);
                     const int byte = int(std::lround(std::clamp(v, 0.0, 1.0) * 255));
-                    r.coeffs[std::size_t(b * terms + t) * w * h + std::size_t(y) * w + x] = float(byte) / 255.0f * 2.0f - 1.0f;
+                    r.coeffs[std::size_t(b * terms + t) * w * h + std::size_t(y) * w + x] =
+                        float(byte) / 255.0f * 2.0f - 1.0f;
                 }
     return r;
 }
@@ -79,7 +82,8 @@ TEST(SynthRti, CutSeamsCopyExamplePixelsAndTheFileIsLossless) {
     for (std::size_t i = 0; i < n; ++i) {
         ASSERT_EQ(r.map.weight[i], 1.0f);
         const std::size_t s = std::size_t(r.map.sourceY[i]) * 40 + std::size_t(r.map.sourceX[i]);
-        for (int c = 0; c < 27; ++c) ASSERT_EQ(r.rti.coeffs[std::size_t(c) * n + i], ex.coeffs[std::size_t(c) * 1600 + s]);
+        for (int c = 0; c < 27; ++c)
+            ASSERT_EQ(r.rti.coeffs[std::size_t(c) * n + i], ex.coeffs[std::size_t(c) * 1600 + s]);
     }
     // The map applied to the coefficients (interleaved) repeats the synthesis.
     std::vector<float> interleaved(1600 * 27);

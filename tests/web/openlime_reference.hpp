@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // An independent reference of what OpenLIME shows for a web RTI folder, written from its
 // ShaderRTI.js (light weights per type, the colourspaces' render functions) and LayerRTI.js
@@ -23,7 +24,7 @@ struct ReferenceFolder {
     int width = 0, height = 0, nplanes = 0, resolution = 0, ny0 = 0;
     std::string type, colorspace;
     std::vector<double> scale, bias, range, lights, basis;  // basis as OpenLIME dequantises it
-    std::vector<std::vector<std::uint8_t>> jpegs;             // RGB bytes per plane image
+    std::vector<std::vector<std::uint8_t>> jpegs;           // RGB bytes per plane image
 };
 
 inline std::string slurp(const std::filesystem::path& p) {
@@ -70,7 +71,8 @@ inline std::vector<std::uint8_t> decodeJpeg(const std::filesystem::path& p, int&
     jpeg_error_mgr jerr;
     cinfo.err = jpeg_std_error(&jerr);
     jpeg_create_decompress(&cinfo);
-    jpeg_mem_src(&cinfo, reinterpret_cast<const unsigned char*>(bytes.data()), static_cast<unsigned long>(bytes.size()));
+    jpeg_mem_src(&cinfo, reinterpret_cast<const unsigned char*>(bytes.data()),
+                 static_cast<unsigned long>(bytes.size()));
     jpeg_read_header(&cinfo, TRUE);
     cinfo.out_color_space = JCS_RGB;
     jpeg_start_decompress(&cinfo);
@@ -124,7 +126,8 @@ inline ReferenceFolder loadReference(const std::filesystem::path& dir) {
 inline std::vector<double> referenceWeights(const ReferenceFolder& f, const double v[3]) {
     std::vector<double> base(std::size_t(f.nplanes + 1) * 3, 0.0);
     auto fill = [&](const std::vector<double>& b) {
-        for (std::size_t i = 0; i < b.size() && 3 * i + 2 < base.size(); ++i) base[3 * i] = base[3 * i + 1] = base[3 * i + 2] = b[i];
+        for (std::size_t i = 0; i < b.size() && 3 * i + 2 < base.size(); ++i)
+            base[3 * i] = base[3 * i + 1] = base[3 * i + 2] = b[i];
     };
     const double PI = 3.1415;
     if (f.type == "ptm") {
@@ -168,9 +171,12 @@ inline std::vector<double> referenceWeights(const ReferenceFolder& f, const doub
         double x = (v[0] + v[1]) / s, y = (v[1] - v[0]) / s;
         x = (x + 1) / 2 * (r - 1.0);
         y = (y + 1) / 2 * (r - 1.0);
-        const int sx = std::min(r - 2, std::max(0, int(std::floor(x)))), sy = std::min(r - 2, std::max(0, int(std::floor(y))));
+        const int sx = std::min(r - 2, std::max(0, int(std::floor(x)))),
+                  sy = std::min(r - 2, std::max(0, int(std::floor(y))));
         const double dx = x - sx, dy = y - sy;
-        auto at = [&](int p, int gx, int gy, int k) { return f.basis[(std::size_t(p) * r * r + (gx + gy * r)) * 3 + k]; };
+        auto at = [&](int p, int gx, int gy, int k) {
+            return f.basis[(std::size_t(p) * r * r + (gx + gy * r)) * 3 + k];
+        };
         for (int p = 0; p < f.nplanes + 1; ++p)
             for (int k = 0; k < 3; ++k)
                 base[3 * p + k] = (1 - dx) * (1 - dy) * at(p, sx, sy, k) + dx * (1 - dy) * at(p, sx + 1, sy, k) +
@@ -213,8 +219,10 @@ inline std::vector<std::uint8_t> referenceRelight(const ReferenceFolder& f, doub
             double ycc[3] = {base[0], base[1], base[2]};
             for (int j = 0; j < njpegs; ++j) {
                 for (int m = 0; m < 3 && 3 * j + m < f.nplanes; ++m) {
-                    if (j < f.ny0) ycc[m] += base[3 * (j * 3 + 1 + m) + m] * r3(j, m);
-                    else ycc[0] += base[3 * (j * 3 + 1 + m)] * r3(j, m);
+                    if (j < f.ny0)
+                        ycc[m] += base[3 * (j * 3 + 1 + m) + m] * r3(j, m);
+                    else
+                        ycc[0] += base[3 * (j * 3 + 1 + m)] * r3(j, m);
                 }
             }
             rgb[1] = ycc[0] + ycc[2] / 2;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Publishing: round trips through every layout, every colourspace against the independent
 // OpenLIME reference, the fidelity target on a real PTM, safe replacement, bad tiled folders.
 #include <gtest/gtest.h>
@@ -141,9 +142,9 @@ TEST(WebPublish, EveryTypeAndColourspaceRelightsAsOpenLime) {
         int nplanes;
     };
     const Case cases[] = {
-        {ptm::WebType::Ptm, ptm::WebColourspace::Lrgb, 9},  {ptm::WebType::Ptm, ptm::WebColourspace::Rgb, 18},
-        {ptm::WebType::Hsh, ptm::WebColourspace::Rgb, 27},  {ptm::WebType::Hsh, ptm::WebColourspace::Lrgb, 12},
-        {ptm::WebType::Sh, ptm::WebColourspace::Rgb, 27},   {ptm::WebType::Rbf, ptm::WebColourspace::Mrgb, 9},
+        {ptm::WebType::Ptm, ptm::WebColourspace::Lrgb, 9},      {ptm::WebType::Ptm, ptm::WebColourspace::Rgb, 18},
+        {ptm::WebType::Hsh, ptm::WebColourspace::Rgb, 27},      {ptm::WebType::Hsh, ptm::WebColourspace::Lrgb, 12},
+        {ptm::WebType::Sh, ptm::WebColourspace::Rgb, 27},       {ptm::WebType::Rbf, ptm::WebColourspace::Mrgb, 9},
         {ptm::WebType::Bilinear, ptm::WebColourspace::Mrgb, 8}, {ptm::WebType::Rbf, ptm::WebColourspace::Mycc, 6},
         {ptm::WebType::Bilinear, ptm::WebColourspace::Mycc, 9},
     };
@@ -163,7 +164,9 @@ TEST(WebPublish, EveryTypeAndColourspaceRelightsAsOpenLime) {
         const ptm::WebRti relaid = ptm::readWebRti(dir.string() + "_tz");
         EXPECT_EQ(relaid.basis.size(), back.basis.size());
         for (auto [x, y] : sixteenLights())
-            EXPECT_GE(psnr(ptm::relightWeb8(relaid, lightOf(x, y)).pixels, ptm::relightWeb8(back, lightOf(x, y)).pixels), 40.0)
+            EXPECT_GE(
+                psnr(ptm::relightWeb8(relaid, lightOf(x, y)).pixels, ptm::relightWeb8(back, lightOf(x, y)).pixels),
+                40.0)
                 << dir;
     }
 }
@@ -186,8 +189,9 @@ TEST(WebPublish, FidelityOnRealPtm) {
     o.format = ptm::FileFormat::JpegLrgb;
     o.jpegQuality = 95;
     const std::size_t ptmBytes = ptm::encodePtm(src, o).size();
-    std::printf("tablet1 published (image, q95): worst PSNR %.2f dB over 16 lights, %ju bytes; JPEG_LRGB .ptm q95: %zu bytes\n",
-                worst, bytes, ptmBytes);
+    std::printf(
+        "tablet1 published (image, q95): worst PSNR %.2f dB over 16 lights, %ju bytes; JPEG_LRGB .ptm q95: %zu bytes\n",
+        worst, bytes, ptmBytes);
     RecordProperty("worst_psnr_db", std::to_string(worst));
     RecordProperty("web_bytes", std::to_string(bytes));
     RecordProperty("ptm_jpeg_lrgb_bytes", std::to_string(ptmBytes));
@@ -303,7 +307,8 @@ TEST(WebPublish, BadTiledFolders) {
     }
     {  // deepzoom: .dzi and info.json agree on a size the tiles do not have
         const fs::path d = fresh(ptm::WebLayout::DeepZoom);
-        for (int j = 0; j < 3; ++j) replaceIn(d / ("plane_" + std::to_string(j) + ".dzi"), "Width=\"100\"", "Width=\"90\"");
+        for (int j = 0; j < 3; ++j)
+            replaceIn(d / ("plane_" + std::to_string(j) + ".dzi"), "Width=\"100\"", "Width=\"90\"");
         replaceIn(d / "info.json", "\"width\": 100", "\"width\": 90");
         expectReadError(d, "expected 26x32");
     }
@@ -327,8 +332,7 @@ TEST(WebPublish, PcaReflectanceModes) {
     p.mode = ptm::RelightMode::Normals;
     const ptm::Image8 n = r.relight8({0, 0, 1}, p);
     const std::vector<float> normals = ptm::webNormals(w);
-    for (std::size_t k = 0; k < normals.size(); ++k)
-        ASSERT_NEAR(n.pixels[k], (normals[k] + 1) * 0.5f * 255, 0.51);
+    for (std::size_t k = 0; k < normals.size(); ++k) ASSERT_NEAR(n.pixels[k], (normals[k] + 1) * 0.5f * 255, 0.51);
     p.mode = ptm::RelightMode::Specular;
     try {
         r.relight8({0, 0, 1}, p);

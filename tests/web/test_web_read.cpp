@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The core's web RTI reader and relighting on the real relight folders, against the
 // independent OpenLIME reference; the JSON parser; bad folders.
 #include <gtest/gtest.h>
@@ -68,7 +69,8 @@ TEST(WebRead, HshFolderMapsOntoRti) {
     const ptm::WebRti w = ptm::readWebRti(dir);
     const ptm::Rti r = ptm::webToRti(w);
     for (auto [x, y] : sixteenLights())
-        EXPECT_LE(maxDifference(ptm::relightRti8(r, lightOf(x, y)).pixels, ptm::relightWeb8(w, lightOf(x, y)).pixels), 1);
+        EXPECT_LE(maxDifference(ptm::relightRti8(r, lightOf(x, y)).pixels, ptm::relightWeb8(w, lightOf(x, y)).pixels),
+                  1);
 }
 
 TEST(WebRead, ModesAndNormalsOfRealFolders) {
@@ -111,7 +113,8 @@ struct BadFolder {
     explicit BadFolder(const std::string& from, const std::string& name) : dir(ptm::test::tempDir(name)) {
         for (const auto& e : fs::directory_iterator(from)) fs::copy_file(e.path(), dir / e.path().filename());
         fs::permissions(dir, fs::perms::owner_all, fs::perm_options::add);
-        for (const auto& e : fs::directory_iterator(dir)) fs::permissions(e.path(), fs::perms::owner_write, fs::perm_options::add);
+        for (const auto& e : fs::directory_iterator(dir))
+            fs::permissions(e.path(), fs::perms::owner_write, fs::perm_options::add);
     }
     ~BadFolder() { fs::remove_all(dir); }
     void edit(const std::string& from, const std::string& to) {

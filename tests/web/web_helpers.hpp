@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Shared by the web suites: image comparison and small folder edits.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The ptmkit command-line tool. Each command is a cmd_<name>.cpp that registers itself.
 # Only core + photo_io (libjpeg, libpng, libtiff) are linked: OpenImageIO is loaded on demand for
 # EXR/TIFF coefficient and float images (oiio_module.cpp dlopen()s oiio_bridge/), so `ptmkit --version`

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "cli.hpp"
 
 #include <unistd.h>
@@ -146,8 +147,7 @@ std::optional<ptm::Vec3> Args::getLight(const std::string& name) const {
     auto v = get(name);
     if (!v) return std::nullopt;
     const auto n = parseNumberList(*v, "--" + name);
-    if (n.size() != 2 && n.size() != 3)
-        throw UsageError("--" + name + ": expected x,y or x,y,z, got '" + *v + "'");
+    if (n.size() != 2 && n.size() != 3) throw UsageError("--" + name + ": expected x,y or x,y,z, got '" + *v + "'");
     double x = n[0], y = n[1], z;
     if (n.size() == 3) {
         z = n[2];
@@ -236,8 +236,10 @@ void Progress::done() {
     finished_ = true;
     if (!shown_) return;
     const double secs = nowSeconds() - start_;
-    if (tty_) std::fprintf(stderr, "\r%-24s [##############################] 100%% %.2fs\n", label_.c_str(), secs);
-    else std::fprintf(stderr, "%s: done in %.2fs\n", label_.c_str(), secs);
+    if (tty_)
+        std::fprintf(stderr, "\r%-24s [##############################] 100%% %.2fs\n", label_.c_str(), secs);
+    else
+        std::fprintf(stderr, "%s: done in %.2fs\n", label_.c_str(), secs);
 }
 
 ptm::Exec makeExec(const Args& args, Progress* progress) {

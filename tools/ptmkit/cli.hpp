@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The ptmkit command-line framework: a command registry, an argument parser and a progress bar.
 // Each command lives in its own cmd_<name>.cpp and registers itself with PTMKIT_COMMAND.
@@ -21,11 +22,11 @@ struct UsageError : std::runtime_error {
 /// One option a command accepts. Options that take a value consume the next argument whatever it
 /// looks like (so `--light -0.5,-0.5,0.7` works), or take it after '=' (`--light=...`).
 struct OptionSpec {
-    std::string name;         ///< without the leading dashes, e.g. "light"
+    std::string name;  ///< without the leading dashes, e.g. "light"
     bool takesValue = true;
-    std::string help;         ///< one line, shown by `ptmkit help CMD`
+    std::string help;  ///< one line, shown by `ptmkit help CMD`
     std::string valueName = "VALUE";
-    char shortName = 0;       ///< e.g. 'o' for -o
+    char shortName = 0;  ///< e.g. 'o' for -o
     bool repeatable = false;
 };
 
@@ -116,7 +117,7 @@ ptm::Exec makeExec(const Args& args, Progress* progress = nullptr);
 
 /// Registers a command at static-initialisation time: PTMKIT_COMMAND(makeFitCommand) where
 /// makeFitCommand() returns a ptmkit::Command.
-#define PTMKIT_COMMAND(factory)                                              \
-    namespace {                                                              \
+#define PTMKIT_COMMAND(factory)                                                            \
+    namespace {                                                                            \
     const bool ptmkit_registered_##factory = (::ptmkit::registerCommand(factory()), true); \
     }

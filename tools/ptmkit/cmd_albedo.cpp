@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ptmkit albedo FILE -o a.png: a light-independent colour map (the "base colour" of engines).
 #include <algorithm>
 
@@ -53,10 +54,10 @@ int runAlbedo(const Args& args) {
             if (method == "peak") {
                 float a[6];  // the luminance polynomial (RGB: 0.299 R + 0.587 G + 0.114 B, as the core's)
                 for (int k = 0; k < 6; ++k)
-                    a[k] = p.kind() == ptm::Kind::Lrgb
-                               ? p.plane(k)[i]
-                               : 0.299f * p.plane(ptm::rgbCoeffPlane(0, k))[i] + 0.587f * p.plane(ptm::rgbCoeffPlane(1, k))[i] +
-                                     0.114f * p.plane(ptm::rgbCoeffPlane(2, k))[i];
+                    a[k] = p.kind() == ptm::Kind::Lrgb ? p.plane(k)[i]
+                                                       : 0.299f * p.plane(ptm::rgbCoeffPlane(0, k))[i] +
+                                                             0.587f * p.plane(ptm::rgbCoeffPlane(1, k))[i] +
+                                                             0.114f * p.plane(ptm::rgbCoeffPlane(2, k))[i];
                 const ptm::Vec3 n = ptm::polynomialNormal(a);
                 u = n.x, v = n.y;
             }

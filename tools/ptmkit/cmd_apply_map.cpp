@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ptmkit apply-map MAP INPUT -o OUT: applies a synthesis map (from `ptmkit synth --map`) to another
 // image of the example's size (normal map, albedo photo, coefficient image) or to a PTM.
 #include <algorithm>
@@ -34,9 +35,12 @@ FloatImage readAnyImage(const std::string& path, int& bits) {
         return oiio::readImage(path);
     }
     const Image img = loadImage(path);
-    FloatImage f{img.width, img.height, img.channels, std::vector<float>(std::size_t(img.width) * img.height * img.channels), {}, {}};
+    FloatImage f{img.width,    img.height,
+                 img.channels, std::vector<float>(std::size_t(img.width) * img.height * img.channels),
+                 {},           {}};
     for (std::size_t i = 0; i < f.pixels.size(); ++i) {
-        if (img.type == ptm::SampleType::U8) f.pixels[i] = img.bytes[i] / 255.0f;
+        if (img.type == ptm::SampleType::U8)
+            f.pixels[i] = img.bytes[i] / 255.0f;
         else if (img.type == ptm::SampleType::U16) {
             std::uint16_t v;
             std::memcpy(&v, img.bytes.data() + 2 * i, 2);
@@ -54,7 +58,8 @@ ptm::SynthesisMap readMap(const std::string& path, int exampleW, int exampleH) {
     int bits = 0;
     const FloatImage img = readAnyImage(path, bits);
     if (bits != 0 || img.channels < 2)
-        throw ptm::Error("a synthesis map is a float image with channels source.x, source.y (from ptmkit synth --map)", path);
+        throw ptm::Error("a synthesis map is a float image with channels source.x, source.y (from ptmkit synth --map)",
+                         path);
     // synth records the example's size (EXR/TIFF keep it, PFM has no attributes): a map only
     // rearranges images of that size.
     const std::string inputSize = std::to_string(exampleW) + "x" + std::to_string(exampleH);
@@ -77,10 +82,12 @@ ptm::SynthesisMap readMap(const std::string& path, int exampleW, int exampleH) {
     m.weight.assign(n, 1.0f);
     for (std::size_t i = 0; i < n; ++i) {
         const float x = img.pixels[i * img.channels + cx], y = img.pixels[i * img.channels + cy];
-        if (!(x >= 0 && y >= 0 && x < float(exampleW) && y < float(exampleH)) || x != float(int(x)) || y != float(int(y)))
+        if (!(x >= 0 && y >= 0 && x < float(exampleW) && y < float(exampleH)) || x != float(int(x)) ||
+            y != float(int(y)))
             throw ptm::Error("pixel (" + std::to_string(i % img.width) + ", " + std::to_string(i / img.width) +
                                  ") holds source (" + std::to_string(x) + ", " + std::to_string(y) +
-                                 "), not a pixel of the " + std::to_string(exampleW) + "x" + std::to_string(exampleH) + " input",
+                                 "), not a pixel of the " + std::to_string(exampleW) + "x" + std::to_string(exampleH) +
+                                 " input",
                              path);
         m.sourceX[i] = int(x);
         m.sourceY[i] = int(y);
@@ -100,16 +107,18 @@ int runApplyMap(const Args& args) {
     const ptm::Exec exec = makeExec(args);
     if (ptmInput) {
         const ptm::Ptm example = loadPtm(in, args);
-        const ptm::Ptm result = ptm::applySynthesisMap(readMap(mapPath, example.width(), example.height()), example, exec);
+        const ptm::Ptm result =
+            ptm::applySynthesisMap(readMap(mapPath, example.width(), example.height()), example, exec);
         savePtm(out, result);
         return 0;
     }
     int bits = 0;
     const FloatImage img = readAnyImage(in, bits);
     const ptm::SynthesisMap m = readMap(mapPath, img.width, img.height);
-    FloatImage result{m.width, m.height, img.channels,
-                      ptm::applySynthesisMap(m, img.pixels, img.width, img.height, img.channels, exec), img.channelNames,
-                      img.attributes};
+    FloatImage result{
+        m.width,          m.height,
+        img.channels,     ptm::applySynthesisMap(m, img.pixels, img.width, img.height, img.channels, exec),
+        img.channelNames, img.attributes};
     writeImage(out, result, bits == 16 ? 16 : 8);
     return 0;
 }

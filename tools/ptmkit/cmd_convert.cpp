@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ptmkit convert IN OUT: between PTM variants, from HSH .rti, and to/from coefficient EXR/TIFF.
 #include <cstdio>
 
@@ -41,10 +42,14 @@ Target decideTarget(const Args& args, const std::string& out, const ptm::FileInf
     const auto format = args.get("format");
     ptm::FileFormat f = ptm::FileFormat::Unknown;
     if (format) {
-        if (*format == "lrgb") f = ptm::FileFormat::Lrgb;
-        else if (*format == "rgb") f = ptm::FileFormat::Rgb;
-        else if (*format == "jpeg-lrgb") f = ptm::FileFormat::JpegLrgb;
-        else throw UsageError("--format: lrgb, rgb or jpeg-lrgb, not '" + *format + "'");
+        if (*format == "lrgb")
+            f = ptm::FileFormat::Lrgb;
+        else if (*format == "rgb")
+            f = ptm::FileFormat::Rgb;
+        else if (*format == "jpeg-lrgb")
+            f = ptm::FileFormat::JpegLrgb;
+        else
+            throw UsageError("--format: lrgb, rgb or jpeg-lrgb, not '" + *format + "'");
     } else if (args.has("jpeg")) {
         f = ptm::FileFormat::JpegLrgb;
     } else if (inputFile && t.ptmFile) {  // keep the input's variant where it is writable
@@ -62,7 +67,8 @@ Target decideTarget(const Args& args, const std::string& out, const ptm::FileInf
     t.write.format = f;
     t.write.jpegQuality = args.getInt("jpeg", inputFile && inputFile->jpegQuality > 0 ? inputFile->jpegQuality : 95);
     if (t.write.jpegQuality < 1 || t.write.jpegQuality > 100) throw UsageError("--jpeg: quality in 1..100");
-    const std::string version = args.get("version", inputFile && inputFile->version == "PTM_1.1" ? "PTM_1.1" : "PTM_1.2");
+    const std::string version =
+        args.get("version", inputFile && inputFile->version == "PTM_1.1" ? "PTM_1.1" : "PTM_1.2");
     if (version != "PTM_1.1" && version != "PTM_1.2") throw UsageError("--version: PTM_1.1 or PTM_1.2");
     t.write.version = version;
     return t;
@@ -94,8 +100,7 @@ int runConvert(const Args& args) {
     const int lights = args.getInt("lights", 100);
     if (lights < 16 || lights > 10000) throw UsageError("--lights: 16..10000");
     // HSH inputs, and web RTIs that are no PTM, reach a .ptm by a least-squares fit.
-    const bool hsh = isHshInput(in) ||
-                     (inputTypeFor(in) == InputType::Web && !ptm::webIsPtm(ptm::readWebRtiInfo(in)));
+    const bool hsh = isHshInput(in) || (inputTypeFor(in) == InputType::Web && !ptm::webIsPtm(ptm::readWebRtiInfo(in)));
     FilePlan files;
     files.input(in, "IN");
     files.output(out, "OUT", kReflectanceOutput);

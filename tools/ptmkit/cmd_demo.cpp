@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `ptmkit demo`: the main job. Makes its own capture (a procedural pebble material photographed
 // under 40 lights with shadows), fits a PTM, synthesizes a larger tileable PTM from it, relights
 // both, and renders the paper's Figure-1 comparison (the synthesized PTM on a sphere vs the same
@@ -32,9 +33,7 @@ namespace fs = std::filesystem;
 
 struct Timer {
     std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
-    double seconds() const {
-        return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    }
+    double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); }
 };
 
 /// The contact sheet: sections of captioned pictures, and a table of timings.
@@ -126,10 +125,12 @@ Capture renderCapture(int size, int lightCount, std::uint64_t seed) {
     for (const auto& l : c.lights)
         shots.push_back(std::async(std::launch::async, [&relief, l] { return demo::photograph(relief, l); }));
     for (auto& s : shots) c.rendered.push_back(s.get());
-    for (const auto& p : c.rendered) c.views.push_back(ptm::ImageView::packed(p.data(), size, size, 3, ptm::SampleType::U8));
-    c.description = "A procedural relief material (pebbles on grainy sand: a height field with albedo variation) "
-                    "photographed by a fixed camera under " + std::to_string(lightCount) +
-                    " lights spread over the hemisphere, with Lambertian shading and cast shadows.";
+    for (const auto& p : c.rendered)
+        c.views.push_back(ptm::ImageView::packed(p.data(), size, size, 3, ptm::SampleType::U8));
+    c.description =
+        "A procedural relief material (pebbles on grainy sand: a height field with albedo variation) "
+        "photographed by a fixed camera under " +
+        std::to_string(lightCount) + " lights spread over the hemisphere, with Lambertian shading and cast shadows.";
     return c;
 }
 
@@ -216,8 +217,8 @@ int runDemo(const Args& args) {
             sheet.picture(name, "photo " + std::to_string(i) + ": " + lightLabel(capture.lights[std::size_t(i)]), 256);
         }
     }
-    sheet.timing(std::string(args.get("capture") ? "load" : "render") + " the capture (" +
-                     std::to_string(lightsUsed) + " photos)",
+    sheet.timing(std::string(args.get("capture") ? "load" : "render") + " the capture (" + std::to_string(lightsUsed) +
+                     " photos)",
                  captureSeconds);
 
     // 2. Fit a PTM.
@@ -231,9 +232,10 @@ int runDemo(const Args& args) {
     const ptm::Ptm example = exampleRegion(fitted, args, exampleSize);
     ptm::writePtm((out / "example.ptm").string(), example);
     char rmse[160];
-    std::snprintf(rmse, sizeof rmse, "RMSE of the PTM relit at the %d capture lights: %.2f levels of 255 (the "
-                  "biquadratic cannot hold cast shadows, which is most of that error).", lightsUsed,
-                  report.rmse * 255.0);
+    std::snprintf(rmse, sizeof rmse,
+                  "RMSE of the PTM relit at the %d capture lights: %.2f levels of 255 (the "
+                  "biquadratic cannot hold cast shadows, which is most of that error).",
+                  lightsUsed, report.rmse * 255.0);
     sheet.section("2. The fitted PTM (example.ptm)", std::string("An LRGB PTM fitted by least squares. ") + rmse);
     const ptm::Vec3 showLights[4] = {lightFromAngles(150, 35), lightFromAngles(30, 35), lightFromAngles(-90, 30),
                                      lightFromAngles(0, 85)};
@@ -288,7 +290,8 @@ int runDemo(const Args& args) {
     const ptm::Vec3 baked = lightFromAngles(135, 45);  // the lighting a photograph would bake in
     sheet.section("4. On a sphere: reflectance texture vs conventional texture (the paper's Figure 1)",
                   "Left of each pair: the synthesized PTM, every point relit with the light in its own tangent "
-                  "frame. Right: a conventional texture, the same PTM relit once (" + lightLabel(baked) +
+                  "frame. Right: a conventional texture, the same PTM relit once (" +
+                      lightLabel(baked) +
                       ") and shaded by the sphere. The conventional texture shows its baked highlights and shadows "
                       "on the side facing away from the light; the PTM's shading follows the light.");
     const ptm::Vec3 sphereLights[4] = {lightFromAngles(0, 10), lightFromAngles(180, 10), lightFromAngles(90, 40),
@@ -306,11 +309,13 @@ int runDemo(const Args& args) {
     sheet.timing("render 8 spheres", t.seconds());
     sheet.timing("total", total.seconds());
 
-    const std::string page = sheet.page("Everything here was made by <code>ptmkit demo</code> from nothing but code: "
-                                        "open the PTMs with <code>ptmkit view</code> to relight them interactively.");
+    const std::string page = sheet.page(
+        "Everything here was made by <code>ptmkit demo</code> from nothing but code: "
+        "open the PTMs with <code>ptmkit view</code> to relight them interactively.");
     ptm::writeFileAtomically((out / "index.html").string(),
                              std::span(reinterpret_cast<const std::uint8_t*>(page.data()), page.size()));
-    if (!quiet) std::printf("ptmkit demo: done in %.1f s. Open %s\n", total.seconds(), (out / "index.html").string().c_str());
+    if (!quiet)
+        std::printf("ptmkit demo: done in %.1f s. Open %s\n", total.seconds(), (out / "index.html").string().c_str());
     return 0;
 }
 
@@ -318,11 +323,12 @@ Command makeDemoCommand() {
     Command c;
     c.name = "demo";
     c.summary = "the main job: capture, fit, synthesize, relight, compare on a sphere (no data needed)";
-    c.usage = "ptmkit demo [--out DIR] [--size WxH] [--example-size N] [--lights N] [--seed S]\n"
-              "       ptmkit demo --capture DIR --lp LIGHTS.lp [--crop x,y,w,h] [--out DIR] [--size WxH]\n\n"
-              "Renders a procedural pebble material under N lights, fits a PTM, synthesizes a tileable PTM of\n"
-              "WxH, relights both and renders the paper's Figure-1 comparison. Writes DIR/index.html.\n"
-              "With --capture, the same pipeline runs on real photos and their .lp file.";
+    c.usage =
+        "ptmkit demo [--out DIR] [--size WxH] [--example-size N] [--lights N] [--seed S]\n"
+        "       ptmkit demo --capture DIR --lp LIGHTS.lp [--crop x,y,w,h] [--out DIR] [--size WxH]\n\n"
+        "Renders a procedural pebble material under N lights, fits a PTM, synthesizes a tileable PTM of\n"
+        "WxH, relights both and renders the paper's Figure-1 comparison. Writes DIR/index.html.\n"
+        "With --capture, the same pipeline runs on real photos and their .lp file.";
     c.options = {{"out", true, "output folder (default demo-out)", "DIR"},
                  {"size", true, "synthesized size (default 512x512)", "WxH"},
                  {"example-size", true, "size of the rendered capture (default 256)", "N"},

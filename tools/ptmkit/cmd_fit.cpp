@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ptmkit fit: PTM from photos and their light directions (.lp), streamed band by band so memory
 // stays at the output PTM plus two bands of each photo (see docs/fitting.md).
 #include <unistd.h>
@@ -61,8 +62,8 @@ void applyDome(const Args& a, Photos& p) {
         const auto v = parseNumberList(list, "--dome-radius");
         if (v.empty() || v.size() > 2 || !(v[0] > 0))
             throw UsageError("--dome-radius: expected R or R:OFFSET in image widths, R > 0, got '" + *r + "'");
-        p.nearLights = ptm::domeNearLights(ptm::sphericalDome(p.lights, v[0], v.size() > 1 ? v[1] : 0.0),
-                                           p.lights.size(), p.lp);
+        p.nearLights =
+            ptm::domeNearLights(ptm::sphericalDome(p.lights, v[0], v.size() > 1 ? v[1] : 0.0), p.lights.size(), p.lp);
     }
 }
 
@@ -238,8 +239,9 @@ void printReport(const Photos& photos, const ptm::FitReport& file, const ptm::Fi
         std::printf("\n");
     };
     for (std::size_t k = 0; k < photos.paths.size(); ++k)
-        row(std::filesystem::path(photos.paths[k]).filename().string(), file.imageRmse[k], model ? model->imageRmse[k] : 0,
-            loo ? file.leaveOneOutRmse[k] : 0, loo && model ? model->leaveOneOutRmse[k] : 0);
+        row(std::filesystem::path(photos.paths[k]).filename().string(), file.imageRmse[k],
+            model ? model->imageRmse[k] : 0, loo ? file.leaveOneOutRmse[k] : 0,
+            loo && model ? model->leaveOneOutRmse[k] : 0);
     row("all", file.rmse, model ? model->rmse : 0, file.leaveOneOutTotal, model ? model->leaveOneOutTotal : 0);
 }
 
@@ -267,9 +269,8 @@ int fitHshFile(const Args& a, const Photos& photos, std::unique_ptr<Stack> stack
     ptm::HshFitFile fit;  // the file's bytes: the coefficients are never held as floats
     {
         Progress progress("fitting HSH to " + std::to_string(n) + " photos", a.quiet());
-        streamBands(*stack, a.threads(), &progress, [&](const std::vector<ptm::ImageView>& views, int y) {
-            fitter.addAll(views, y);
-        });
+        streamBands(*stack, a.threads(), &progress,
+                    [&](const std::vector<ptm::ImageView>& views, int y) { fitter.addAll(views, y); });
         stack.reset();
         fit = fitter.finishFile();
     }
@@ -302,7 +303,8 @@ int runFit(const Args& a) {
     if (format != "lrgb" && format != "rgb" && format != "hsh")
         throw UsageError("--format: expected lrgb, rgb or hsh, got '" + format + "'");
     const bool hsh = format == "hsh";
-    if (hsh && fileExtension(out) != "rti") throw UsageError("--format hsh writes an HSH .rti file: name the output *.rti");
+    if (hsh && fileExtension(out) != "rti")
+        throw UsageError("--format hsh writes an HSH .rti file: name the output *.rti");
     if (!hsh && fileExtension(out) == "rti") throw UsageError("an .rti output is HSH: use --format hsh");
     if (!hsh && a.has("order")) throw UsageError("--order applies to --format hsh");
     if (hsh && (a.has("jpeg") || a.has("leave-one-out")))
@@ -316,7 +318,8 @@ int runFit(const Args& a) {
     opt.linearize = a.has("linear");
     ptm::WriteOptions wopt;
     if (a.has("jpeg")) {
-        if (opt.kind != ptm::Kind::Lrgb) throw UsageError("--jpeg writes PTM_FORMAT_JPEG_LRGB: use it with --format lrgb");
+        if (opt.kind != ptm::Kind::Lrgb)
+            throw UsageError("--jpeg writes PTM_FORMAT_JPEG_LRGB: use it with --format lrgb");
         wopt.format = ptm::FileFormat::JpegLrgb;
         wopt.jpegQuality = a.getInt("jpeg", 95);
         if (wopt.jpegQuality < 1 || wopt.jpegQuality > 100) throw UsageError("--jpeg: quality must be 1..100");
@@ -333,8 +336,9 @@ int runFit(const Args& a) {
     if (!photos.dome.empty()) files.input(photos.dome, ".dome");
     const bool near = bool(photos.nearLights);
     if (near && (report || errorImage || opt.trimDark > 0 || opt.trimBright > 0 || a.has("white-patch")))
-        throw UsageError("--report, --leave-one-out, --error-image, --trim and --white-patch are not "
-                         "available with near lights (--dome with positions, --dome-radius)");
+        throw UsageError(
+            "--report, --leave-one-out, --error-image, --trim and --white-patch are not "
+            "available with near lights (--dome with positions, --dome-radius)");
     if (hsh && !photos.colourGains.empty())
         throw UsageError("--format hsh does not take the dome's ledAdjust gains yet: fit a PTM, or remove them");
     opt.colourGains = photos.colourGains;
@@ -343,9 +347,9 @@ int runFit(const Args& a) {
     // The fitter checks this too, but as a usage error, before any photo is opened.
     const int lightCount = int(photos.lights.size());
     if (opt.trimDark < 0 || opt.trimBright < 0 || lightCount - opt.trimDark - opt.trimBright < 6)
-        throw UsageError("--trim/--trim-dark/--trim-bright: leaving out " + std::to_string(opt.trimDark) + " dark and " +
-                         std::to_string(opt.trimBright) + " bright samples of " + std::to_string(lightCount) +
-                         " leaves fewer than the 6 a PTM needs");
+        throw UsageError("--trim/--trim-dark/--trim-bright: leaving out " + std::to_string(opt.trimDark) +
+                         " dark and " + std::to_string(opt.trimBright) + " bright samples of " +
+                         std::to_string(lightCount) + " leaves fewer than the 6 a PTM needs");
     opt.exec.threads = 1;  // the fit runs beside the decoders, which use the threads
     std::unique_ptr<Stack> stack = std::make_unique<Stack>(photos.paths);
     const int w = stack->width(), h = stack->height(), n = int(photos.paths.size());
@@ -365,7 +369,8 @@ int runFit(const Args& a) {
         for (const auto& p : photos.paths) {
             auto rd = openImage(p);
             if (r.x < 0 || r.y < 0 || r.x + r.width > w || r.y + r.height > h)
-                throw UsageError("--white-patch lies outside the " + std::to_string(w) + "x" + std::to_string(h) + " photos");
+                throw UsageError("--white-patch lies outside the " + std::to_string(w) + "x" + std::to_string(h) +
+                                 " photos");
             std::vector<std::uint8_t> rows(rd->rowBytes() * std::size_t(r.y + r.height));
             rd->readRows(rows.data(), r.y + r.height);  // only down to the patch
             means.push_back(ptm::regionMean(
@@ -378,9 +383,8 @@ int runFit(const Args& a) {
     try {
         ptm::Fitter fitter(w, h, photos.lights, opt);
         Progress progress("fitting " + std::to_string(n) + " photos", a.quiet());
-        streamBands(*stack, a.threads(), &progress, [&](const std::vector<ptm::ImageView>& views, int y) {
-            fitter.addAll(views, y);
-        });
+        streamBands(*stack, a.threads(), &progress,
+                    [&](const std::vector<ptm::ImageView>& views, int y) { fitter.addAll(views, y); });
         ptm = fitter.finish();
     } catch (const std::bad_alloc&) {
         throw ptm::Error(fitMemoryMessage(w, h, opt.kind) + ": out of memory", photos.paths[0]);

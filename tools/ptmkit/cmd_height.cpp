@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ptmkit height FILE -o OUT.pfm|.exr|.tif|.png|.ply [--mask M] [--tile] [--robust] [--step N]:
 // the relief integrated from the file's normals (ptm/height.hpp).
 #include "cli.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ptmkit info FILE [--json] [--header-only]: what a reflectance file holds, after decoding all of it.
 #include <cstdio>
 #include <limits>
@@ -91,19 +92,30 @@ int runInfo(const Args& args) {
     const bool headerOnly = args.has("header-only");
     ReportValue r;
     switch (inputTypeFor(path)) {
-    case InputType::Ptm: r = describePtmFile(path, headerOnly, args); break;
-    case InputType::Rti: r = describeRtiFile(path, headerOnly); break;
-    case InputType::Coefficients: r = describeCoefficientImage(path, headerOnly, args); break;
-    case InputType::Web: r = describeWebRti(path, headerOnly, args); break;
+        case InputType::Ptm:
+            r = describePtmFile(path, headerOnly, args);
+            break;
+        case InputType::Rti:
+            r = describeRtiFile(path, headerOnly);
+            break;
+        case InputType::Coefficients:
+            r = describeCoefficientImage(path, headerOnly, args);
+            break;
+        case InputType::Web:
+            r = describeWebRti(path, headerOnly, args);
+            break;
     }
-    if (args.has("json")) std::printf("%s\n", r.json().c_str());
-    else std::printf("%s", r.text().c_str());
+    if (args.has("json"))
+        std::printf("%s\n", r.json().c_str());
+    else
+        std::printf("%s", r.text().c_str());
     return 0;
 }
 
 Command makeInfoCommand() {
     return {"info",
-            "describe a .ptm, HSH .rti, coefficient image or web RTI folder (decodes it all: exit 1 if anything is invalid)",
+            "describe a .ptm, HSH .rti, coefficient image or web RTI folder (decodes it all: exit 1 if anything is "
+            "invalid)",
             "ptmkit info FILE [--json] [--header-only]\n\n"
             "Prints version, format, size, kind, scale/bias, JPEG quality and plane ranks, attributes, and\n"
             "the range of every coefficient plane. --header-only reads the header alone (fast).",

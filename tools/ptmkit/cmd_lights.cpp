@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ptmkit lights: light directions from photos of a chrome sphere -> .lp (+ a diagnostic picture).
 #include <cstdio>
 #include <filesystem>
@@ -32,14 +33,16 @@ std::vector<SphereSpec> sphereSpecs(const Args& a) {
         if (name == "sphere") {
             if (!one) specs.push_back({value, {}, {}});
         } else if (name == "mask" || name == "circle") {
-            if (specs.empty()) throw UsageError("--" + name + " applies to the --sphere before it: give --sphere first");
+            if (specs.empty())
+                throw UsageError("--" + name + " applies to the --sphere before it: give --sphere first");
             if (specs.back().circle || !specs.back().mask.empty())
                 throw UsageError("--sphere " + specs.back().dir + ": give one --mask or --circle");
             if (name == "mask") {
                 specs.back().mask = value;
             } else {
                 const auto v = parseNumberList(value, "--circle");
-                if (v.size() != 3 || v[2] <= 0) throw UsageError("--circle: expected x,y,r in pixels, got '" + value + "'");
+                if (v.size() != 3 || v[2] <= 0)
+                    throw UsageError("--circle: expected x,y,r in pixels, got '" + value + "'");
                 specs.back().circle = ptm::Circle{v[0], v[1], v[2]};
             }
         }
@@ -53,7 +56,8 @@ std::vector<SphereSpec> sphereSpecs(const Args& a) {
 // written). With one sphere, a directional .dome.
 int runSpheres(const Args& a, const std::vector<SphereSpec>& specs) {
     const std::string out = a.require("output");
-    if (fileExtension(out) != "dome") throw UsageError("positions from several spheres are written to a .dome (-o lights.dome)");
+    if (fileExtension(out) != "dome")
+        throw UsageError("positions from several spheres are written to a .dome (-o lights.dome)");
     if (a.has("focal")) throw UsageError("--focal: positions from several spheres use the orthographic model");
     if (a.has("region")) throw UsageError("--region: with several spheres give each a --mask or a --circle");
     const auto diagnostic = a.get("diagnostic"), lpOut = a.get("lp");
@@ -73,8 +77,9 @@ int runSpheres(const Args& a, const std::vector<SphereSpec>& specs) {
         paths.push_back(listPhotos(s.dir));
         if (paths.back().empty()) throw ptm::Error("no photos found", s.dir);
         if (paths.back().size() != paths[0].size())
-            throw ptm::Error("holds " + std::to_string(paths.back().size()) + " photos but " + specs[0].dir + " holds " +
-                                 std::to_string(paths[0].size()) + ": every sphere needs a photo of every light",
+            throw ptm::Error("holds " + std::to_string(paths.back().size()) + " photos but " + specs[0].dir +
+                                 " holds " + std::to_string(paths[0].size()) +
+                                 ": every sphere needs a photo of every light",
                              s.dir);
         for (const auto& p : paths.back()) files.input(p, "photo");
         if (!s.mask.empty()) files.input(s.mask, "mask");
@@ -101,7 +106,8 @@ int runSpheres(const Args& a, const std::vector<SphereSpec>& specs) {
             s.circle = *specs[k].circle;
         } else if (!specs[k].mask.empty()) {
             const Image mask = loadImage(specs[k].mask);
-            if (mask.width != w || mask.height != h) throw ptm::Error("the mask's size differs from the photos'", specs[k].mask);
+            if (mask.width != w || mask.height != h)
+                throw ptm::Error("the mask's size differs from the photos'", specs[k].mask);
             s.circle = ptm::circleFromMask(mask.view());
         } else {
             std::vector<ptm::ImageView> views;
@@ -155,8 +161,8 @@ int runSpheres(const Args& a, const std::vector<SphereSpec>& specs) {
         std::vector<ptm::LightEntry> entries;
         const std::filesystem::path lpDir = std::filesystem::absolute(*lpOut).parent_path();
         for (std::size_t i = 0; i < n; ++i)
-            entries.push_back({std::filesystem::relative(std::filesystem::absolute(paths[0][i]), lpDir).string(), paths[0][i],
-                               dome.directions[i]});
+            entries.push_back({std::filesystem::relative(std::filesystem::absolute(paths[0][i]), lpDir).string(),
+                               paths[0][i], dome.directions[i]});
         ptm::writeLp(*lpOut, entries);
     }
     if (!a.quiet()) std::fprintf(stderr, "lights: %zu lights from %zu sphere(s) -> %s\n", n, specs.size(), out.c_str());
@@ -164,7 +170,8 @@ int runSpheres(const Args& a, const std::vector<SphereSpec>& specs) {
 }
 
 int runLights(const Args& a) {
-    if (a.getAll("sphere").size() > 1 || fileExtension(a.get("output", "")) == "dome") return runSpheres(a, sphereSpecs(a));
+    if (a.getAll("sphere").size() > 1 || fileExtension(a.get("output", "")) == "dome")
+        return runSpheres(a, sphereSpecs(a));
     const std::string dir = a.require("sphere");
     const std::string out = a.require("output");
     const auto diagnostic = a.get("diagnostic");
@@ -198,7 +205,8 @@ int runLights(const Args& a) {
     }
     ptm::SphereSearch search;
     if (auto r = a.get("region")) {
-        if (circle || !maskPath.empty()) throw UsageError("--region searches for the sphere: do not combine it with --circle or --mask");
+        if (circle || !maskPath.empty())
+            throw UsageError("--region searches for the sphere: do not combine it with --circle or --mask");
         const auto v = parseNumberList(*r, "--region");
         if (v.size() != 4 || v[2] < 1 || v[3] < 1)
             throw UsageError("--region: expected x,y,width,height in pixels, got '" + *r + "'");
@@ -234,7 +242,8 @@ int runLights(const Args& a) {
             throw ptm::Error(e.reason(), dir, "sphere");
         }
         if (!a.quiet())
-            std::fprintf(stderr, "lights: no mask: sphere found at (%.1f, %.1f), r %.1f (check the --diagnostic picture)\n",
+            std::fprintf(stderr,
+                         "lights: no mask: sphere found at (%.1f, %.1f), r %.1f (check the --diagnostic picture)\n",
                          circle->x, circle->y, circle->r);
     }
     std::vector<ptm::Highlight> highlights;
@@ -264,8 +273,8 @@ int runLights(const Args& a) {
                          dir);
     ptm::writeLp(out, entries);
     if (!a.quiet())
-        std::fprintf(stderr, "lights: %zu lights (circle %.1f, %.1f, r %.1f) -> %s\n", entries.size(), circle->x, circle->y,
-                     circle->r, out.c_str());
+        std::fprintf(stderr, "lights: %zu lights (circle %.1f, %.1f, r %.1f) -> %s\n", entries.size(), circle->x,
+                     circle->y, circle->r, out.c_str());
     return entries.size() == paths.size() ? 0 : 1;
 }
 

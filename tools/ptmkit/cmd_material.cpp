@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ptmkit material FILE -o OUT.gltf|OUT.glb|FOLDER [--tile] [--convention gl|dx] [--mask M]:
 // the PTM as a PBR material (ptm/material.hpp), written as glTF 2.0 or loose maps.
 #include <cstdio>
@@ -16,16 +17,20 @@ int runMaterial(const Args& args) {
     args.expectPositionals(1, "one FILE");
     const std::string in = args.positionals()[0], out = args.require("out");
     const std::string convention = args.get("convention", "gl");
-    if (convention != "gl" && convention != "dx") throw UsageError("--convention: 'gl' or 'dx', not '" + convention + "'");
+    if (convention != "gl" && convention != "dx")
+        throw UsageError("--convention: 'gl' or 'dx', not '" + convention + "'");
     const MaterialLayout layout = materialLayoutFor(out);
     if (convention == "dx" && layout != MaterialLayout::Folder)
         throw UsageError("--convention dx: glTF normal textures are +y up (gl); dx applies to a folder of maps");
-    if (inputTypeFor(in) == InputType::Rti) throw UsageError("material: FILE must be a PTM (.ptm or coefficient image)");
+    if (inputTypeFor(in) == InputType::Rti)
+        throw UsageError("material: FILE must be a PTM (.ptm or coefficient image)");
     FilePlan files;
     files.input(in, "FILE");
     if (const auto mask = args.get("mask")) files.input(*mask, "--mask");
-    if (layout != MaterialLayout::Folder) files.output(out, "-o", kMaterialOutput);
-    else checkOutputFolder(out.back() == '/' ? out.substr(0, out.size() - 1) : out);  // its parent must exist
+    if (layout != MaterialLayout::Folder)
+        files.output(out, "-o", kMaterialOutput);
+    else
+        checkOutputFolder(out.back() == '/' ? out.substr(0, out.size() - 1) : out);  // its parent must exist
     files.check();
 
     const ptm::Ptm p = loadPtm(in, args);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ptmkit normals FILE -o n.png|.exr [--convention gl|dx]: a tangent-space normal map for engines.
 #include "cli.hpp"
 #include "file_plan.hpp"
@@ -14,7 +15,8 @@ int runNormals(const Args& args) {
     args.expectPositionals(1, "one FILE");
     const std::string in = args.positionals()[0], out = args.require("out");
     const std::string convention = args.get("convention", "gl");
-    if (convention != "gl" && convention != "dx") throw UsageError("--convention: 'gl' or 'dx', not '" + convention + "'");
+    if (convention != "gl" && convention != "dx")
+        throw UsageError("--convention: 'gl' or 'dx', not '" + convention + "'");
     FilePlan files;
     files.input(in, "FILE");
     files.output(out, "-o", kImageOutput);
@@ -44,8 +46,8 @@ int runNormals(const Args& args) {
             if (c == 1 && flipY) v = -v;
             img.pixels[i + c] = encode ? (v + 1.0f) * 0.5f : v;
         }
-    img.attributes["ptm:normals"] = std::string("tangent space, ") + (encode ? "(n+1)/2" : "n in [-1,1]") +
-                                    ", " + (flipY ? "DirectX (y down)" : "OpenGL (y up)");
+    img.attributes["ptm:normals"] = std::string("tangent space, ") + (encode ? "(n+1)/2" : "n in [-1,1]") + ", " +
+                                    (flipY ? "DirectX (y down)" : "OpenGL (y up)");
     writeImage(out, img, depth);
     return 0;
 }

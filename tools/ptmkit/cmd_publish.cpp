@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ptmkit publish IN -o DIR: a web RTI folder (relight / OpenLIME) from a PTM, an HSH .rti or
 // another web RTI folder. The core's publishWebRti does the work; this file translates.
 #include <string>
@@ -19,10 +20,13 @@ namespace {
 void publish(const std::string& in, const std::string& out, const ptm::PublishOptions& o, const Args& args) {
     const ptm::Exec exec = makeExec(args);
     switch (inputTypeFor(in)) {
-    case InputType::Web: return ptm::publishWebRti(ptm::readWebRti(in, exec), out, o, exec);
-    case InputType::Rti: return ptm::publishWebRti(ptm::webFromRti(ptm::readRti(in)), out, o, exec);
-    case InputType::Ptm:
-    case InputType::Coefficients: break;
+        case InputType::Web:
+            return ptm::publishWebRti(ptm::readWebRti(in, exec), out, o, exec);
+        case InputType::Rti:
+            return ptm::publishWebRti(ptm::webFromRti(ptm::readRti(in)), out, o, exec);
+        case InputType::Ptm:
+        case InputType::Coefficients:
+            break;
     }
     ptm::publishWebRti(loadPtm(in, args), out, o, exec);
 }
@@ -38,7 +42,8 @@ int runPublish(const Args& args) {
     }
     o.tileSize = args.getInt("tile-size", o.tileSize);
     if (o.tileSize < 16 || o.tileSize > 8192) throw UsageError("--tile-size: 16..8192");
-    if (args.has("tile-size") && o.layout == ptm::WebLayout::Image) throw UsageError("--tile-size applies to tiled layouts");
+    if (args.has("tile-size") && o.layout == ptm::WebLayout::Image)
+        throw UsageError("--tile-size applies to tiled layouts");
     o.quality = args.getInt("quality", o.quality);
     if (o.quality < 1 || o.quality > 100) throw UsageError("--quality: 1..100");
     o.normals = args.has("normals");

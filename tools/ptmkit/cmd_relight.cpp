@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ptmkit relight FILE --light x,y[,z] -o OUT, or a sweep of lights around the hemisphere.
 #include <cmath>
 #include <cstdio>
@@ -16,11 +17,16 @@ namespace {
 ptm::RelightParams parseParams(const Args& args) {
     ptm::RelightParams p;
     const std::string mode = args.get("mode", "default");
-    if (mode == "default") p.mode = ptm::RelightMode::Default;
-    else if (mode == "diffuse-gain") p.mode = ptm::RelightMode::DiffuseGain;
-    else if (mode == "specular") p.mode = ptm::RelightMode::Specular;
-    else if (mode == "normals") p.mode = ptm::RelightMode::Normals;
-    else throw UsageError("--mode: '" + mode + "' is not one of default, diffuse-gain, specular, normals");
+    if (mode == "default")
+        p.mode = ptm::RelightMode::Default;
+    else if (mode == "diffuse-gain")
+        p.mode = ptm::RelightMode::DiffuseGain;
+    else if (mode == "specular")
+        p.mode = ptm::RelightMode::Specular;
+    else if (mode == "normals")
+        p.mode = ptm::RelightMode::Normals;
+    else
+        throw UsageError("--mode: '" + mode + "' is not one of default, diffuse-gain, specular, normals");
     p.gain = float(args.getDouble("gain", p.gain));
     p.kd = float(args.getDouble("kd", p.kd));
     p.ks = float(args.getDouble("ks", p.ks));
@@ -53,14 +59,18 @@ struct Frame {
 Frame render(const ptm::Reflectance& r, ptm::Vec3 light, const ptm::RelightParams& p, bool asFloat,
              const ptm::Exec& exec) {
     Frame f;
-    if (asFloat) f.floats = r.relightFloat(light, p, exec);
-    else f.bytes = r.relight8(light, p, exec).pixels;
+    if (asFloat)
+        f.floats = r.relightFloat(light, p, exec);
+    else
+        f.bytes = r.relight8(light, p, exec).pixels;
     return f;
 }
 
 void save(const std::string& path, int w, int h, const Frame& f) {
-    if (!f.floats.empty()) writeImage(path, FloatImage{w, h, 3, f.floats, {"R", "G", "B"}, {}});
-    else writeImage8(path, w, h, 3, f.bytes.data());
+    if (!f.floats.empty())
+        writeImage(path, FloatImage{w, h, 3, f.floats, {"R", "G", "B"}, {}});
+    else
+        writeImage8(path, w, h, 3, f.bytes.data());
 }
 
 // Copies frame `index` of `count` into a strip w*count wide.
@@ -89,7 +99,8 @@ int runRelight(const Args& args) {
     // Above the surface (z > 0), the rule --light and .lp files follow too.
     if (!(elevation > 0.0 && elevation <= 90.0)) throw UsageError("--elevation: degrees above 0, at most 90");
     if (sweep && !args.has("strip"))
-        for (int k = 0; k < count; ++k) files.output(framePath(out, k, count), "-o (frame " + std::to_string(k) + ")", kImageOutput);
+        for (int k = 0; k < count; ++k)
+            files.output(framePath(out, k, count), "-o (frame " + std::to_string(k) + ")", kImageOutput);
     files.check();
     const bool asFloat = isFloatType(imageTypeFor(out));
 
@@ -113,8 +124,10 @@ int runRelight(const Args& args) {
                               float(std::sin(el))};
         Frame f = render(source, light, params, asFloat, exec);
         if (args.has("strip")) {
-            if (asFloat) blit(f.floats, strip.floats, w, h, k, count);
-            else blit(f.bytes, strip.bytes, w, h, k, count);
+            if (asFloat)
+                blit(f.floats, strip.floats, w, h, k, count);
+            else
+                blit(f.bytes, strip.bytes, w, h, k, count);
         } else {
             save(framePath(out, k, count), w, h, f);
         }

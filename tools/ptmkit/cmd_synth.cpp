@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ptmkit synth EXAMPLE --size WxH --block B ... -o OUT [--map MAP]: reflectance texture synthesis.
 #include <cstdio>
 #include <string>
@@ -16,7 +17,8 @@ namespace ptmkit {
 namespace {
 
 template <class E>
-E choice(const Args& args, const std::string& name, E fallback, std::initializer_list<std::pair<const char*, E>> values) {
+E choice(const Args& args, const std::string& name, E fallback,
+         std::initializer_list<std::pair<const char*, E>> values) {
     const auto v = args.get(name);
     if (!v) return fallback;
     std::string allowed;
@@ -37,7 +39,8 @@ std::uint64_t parseSeed(const Args& args) {
     } catch (const std::exception&) {
         used = 0;
     }
-    if (used != v->size() || v->empty() || (*v)[0] == '-') throw UsageError("--seed: expected a non-negative integer, not '" + *v + "'");
+    if (used != v->size() || v->empty() || (*v)[0] == '-')
+        throw UsageError("--seed: expected a non-negative integer, not '" + *v + "'");
     return s;
 }
 
@@ -55,7 +58,8 @@ void printStats(const std::string& out, int w, int h, int exampleW, int exampleH
     std::printf("%s: %dx%d from %dx%d, %d blocks, %.2f s, mean candidate set %.1f\n", out.c_str(), w, h, exampleW,
                 exampleH, s.blocks, s.seconds, s.meanAccepted);
     if (!s.rejectedAtLevel.empty()) {
-        std::printf("fast search: rejected by the spectral bound %.2f%%, by 1/2/4 boxes:", 100 * s.rejectedBySpectralBound);
+        std::printf("fast search: rejected by the spectral bound %.2f%%, by 1/2/4 boxes:",
+                    100 * s.rejectedBySpectralBound);
         for (double f : s.rejectedAtLevel) std::printf(" %.2f%%", 100 * f);
         std::printf(", by partial distance %.2f%%, measured %.2f%%\n", 100 * s.rejectedByPartialDistance,
                     100 * s.fullDistanceFraction);
@@ -63,7 +67,12 @@ void printStats(const std::string& out, int w, int h, int exampleW, int exampleH
 }
 
 void saveMap(const std::string& path, const ptm::SynthesisMap& m) {
-    FloatImage img{m.width, m.height, 3, std::vector<float>(std::size_t(m.width) * m.height * 3), {"source.x", "source.y", "weight"}, {}};
+    FloatImage img{m.width,
+                   m.height,
+                   3,
+                   std::vector<float>(std::size_t(m.width) * m.height * 3),
+                   {"source.x", "source.y", "weight"},
+                   {}};
     for (std::size_t i = 0; i < std::size_t(m.width) * m.height; ++i) {
         img.pixels[3 * i] = float(m.sourceX[i]);
         img.pixels[3 * i + 1] = float(m.sourceY[i]);
@@ -94,7 +103,8 @@ int runSynth(const Args& args) {
     if (!hshExample && fileExtension(out) == "rti")
         throw UsageError("a PTM example synthesizes a PTM: .rti outputs need an .rti example");
     if (hshExample && (args.has("basis") || args.has("space") || args.has("colour-weight")))
-        throw UsageError("--basis, --space and --colour-weight apply to PTM examples; an .rti is compared in its own HSH basis");
+        throw UsageError(
+            "--basis, --space and --colour-weight apply to PTM examples; an .rti is compared in its own HSH basis");
     FilePlan files;
     files.input(in, "example");
     files.output(out, "-o", hshExample ? kRtiOutput : kPtmOutput);
@@ -114,9 +124,11 @@ int runSynth(const Args& args) {
     p.tileable = args.has("tile");
     p.wrapExample = args.has("wrap-example");
     p.seed = parseSeed(args);
-    p.features.basis = choice(args, "basis", p.features.basis, {{"disk", ptm::Basis::Disk}, {"legendre", ptm::Basis::Legendre}});
+    p.features.basis =
+        choice(args, "basis", p.features.basis, {{"disk", ptm::Basis::Disk}, {"legendre", ptm::Basis::Legendre}});
     p.features.space = choice(args, "space", p.features.space,
-                              {{"orthonormal", ptm::FeatureSpace::Orthonormal}, {"appearance", ptm::FeatureSpace::Appearance},
+                              {{"orthonormal", ptm::FeatureSpace::Orthonormal},
+                               {"appearance", ptm::FeatureSpace::Appearance},
                                {"raw", ptm::FeatureSpace::Raw}});
     p.features.colourWeight = args.getDouble("colour-weight", p.features.colourWeight);
     p.search = choice(args, "search", p.search, {{"fast", ptm::SearchMode::Fast}, {"brute", ptm::SearchMode::Brute}});
@@ -153,37 +165,38 @@ int runSynth(const Args& args) {
 }
 
 Command makeSynthCommand() {
-    return {"synth",
-            "synthesize a larger or tileable PTM from an example (block quilting of reflectance functions)",
-            "ptmkit synth EXAMPLE --size WxH -o OUT.ptm [--block B] [--overlap O] [--tolerance E] [--seam cut|blend]\n"
-            "             [--feather F] [--tile] [--seed S] [--basis legendre|disk] [--search fast|brute] [--map MAP.exr]\n"
-            "             [--material OUT.gltf|OUT.glb]\n"
-            "ptmkit synth EXAMPLE.rti --size WxH -o OUT.rti [the same options but --basis/--space/--colour-weight]\n\n"
-            "Quilts B x B blocks of the example in raster order, comparing pixels as functions in an orthonormal\n"
-            "basis, picking at random among candidates within (1+E) of the best overlap error, and joining them\n"
-            "along minimum-error cuts. The same seed gives the same output on any thread count; --search brute\n"
-            "(the reference) picks exactly what fast picks. --map writes, per output pixel, the example pixel\n"
-            "it came from (channels source.x, source.y, weight): `ptmkit apply-map` applies it to other maps.\n"
-            "An HSH .rti example is quilted in its own (orthonormal) HSH coefficients into an .rti.\n"
-            "See docs/synthesis.md.",
-            {{"out", true, "output PTM (.ptm, or a coefficient image .exr/.tif), or .rti for an .rti example", "OUT", 'o'},
-             {"size", true, "output size", "WxH"},
-             {"block", true, "block size in pixels (default 32)", "B"},
-             {"overlap", true, "overlap in pixels (default block/6)", "O"},
-             {"tolerance", true, "accept candidates within (1+E) of the best (default 0.1)", "E"},
-             {"seam", true, "cut (minimum-error boundary, default) or blend", "cut|blend"},
-             {"feather", true, "soften cut seams over F pixels (default 0)", "F"},
-             {"tile", false, "make the output tileable (it wraps around)"},
-             {"wrap-example", false, "let candidate blocks wrap around the example's edges"},
-             {"seed", true, "random seed (default 0)", "S"},
-             {"basis", true, "orthonormal basis: legendre (the paper's square, default) or disk", "disk|legendre"},
-             {"space", true, "orthonormal (default), appearance (RGB·L) or raw (comparison only)", "SPACE"},
-             {"colour-weight", true, "weight of colour against the function (default 1)", "W"},
-             {"search", true, "fast (exact, default) or brute (reference)", "fast|brute"},
-             {"allow-verbatim", false, "do not exclude continuations of a neighbour's source (verbatim runs)"},
-             {"map", true, "also write the source-coordinate map (.exr/.pfm/.tif)", "MAP"},
-             {"material", true, "also write the output's PBR material (.gltf/.glb, as ptmkit material)", "OUT.gltf"}},
-            runSynth};
+    return {
+        "synth",
+        "synthesize a larger or tileable PTM from an example (block quilting of reflectance functions)",
+        "ptmkit synth EXAMPLE --size WxH -o OUT.ptm [--block B] [--overlap O] [--tolerance E] [--seam cut|blend]\n"
+        "             [--feather F] [--tile] [--seed S] [--basis legendre|disk] [--search fast|brute] [--map MAP.exr]\n"
+        "             [--material OUT.gltf|OUT.glb]\n"
+        "ptmkit synth EXAMPLE.rti --size WxH -o OUT.rti [the same options but --basis/--space/--colour-weight]\n\n"
+        "Quilts B x B blocks of the example in raster order, comparing pixels as functions in an orthonormal\n"
+        "basis, picking at random among candidates within (1+E) of the best overlap error, and joining them\n"
+        "along minimum-error cuts. The same seed gives the same output on any thread count; --search brute\n"
+        "(the reference) picks exactly what fast picks. --map writes, per output pixel, the example pixel\n"
+        "it came from (channels source.x, source.y, weight): `ptmkit apply-map` applies it to other maps.\n"
+        "An HSH .rti example is quilted in its own (orthonormal) HSH coefficients into an .rti.\n"
+        "See docs/synthesis.md.",
+        {{"out", true, "output PTM (.ptm, or a coefficient image .exr/.tif), or .rti for an .rti example", "OUT", 'o'},
+         {"size", true, "output size", "WxH"},
+         {"block", true, "block size in pixels (default 32)", "B"},
+         {"overlap", true, "overlap in pixels (default block/6)", "O"},
+         {"tolerance", true, "accept candidates within (1+E) of the best (default 0.1)", "E"},
+         {"seam", true, "cut (minimum-error boundary, default) or blend", "cut|blend"},
+         {"feather", true, "soften cut seams over F pixels (default 0)", "F"},
+         {"tile", false, "make the output tileable (it wraps around)"},
+         {"wrap-example", false, "let candidate blocks wrap around the example's edges"},
+         {"seed", true, "random seed (default 0)", "S"},
+         {"basis", true, "orthonormal basis: legendre (the paper's square, default) or disk", "disk|legendre"},
+         {"space", true, "orthonormal (default), appearance (RGB·L) or raw (comparison only)", "SPACE"},
+         {"colour-weight", true, "weight of colour against the function (default 1)", "W"},
+         {"search", true, "fast (exact, default) or brute (reference)", "fast|brute"},
+         {"allow-verbatim", false, "do not exclude continuations of a neighbour's source (verbatim runs)"},
+         {"map", true, "also write the source-coordinate map (.exr/.pfm/.tif)", "MAP"},
+         {"material", true, "also write the output's PBR material (.gltf/.glb, as ptmkit material)", "OUT.gltf"}},
+        runSynth};
 }
 
 }  // namespace

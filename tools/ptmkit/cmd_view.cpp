@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ptmkit view FILE [--out DIR] [--serve PORT] [--inline]: writes a self-contained WebGL2 viewer
 // folder for a PTM or an HSH .rti (index.html, the scripts, the coefficients as lossless PNGs)
 // and optionally serves it on 127.0.0.1. The web assets are embedded in this binary (viewer/).
@@ -156,8 +157,10 @@ int runView(const Args& args) {
 
     if (port < 0) {
         if (!args.quiet())
-            std::printf("open it through a web server (browsers block file:// reads unless exported with --inline), "
-                        "e.g. ptmkit view %s --out %s --serve 8080\n", input.c_str(), out.string().c_str());
+            std::printf(
+                "open it through a web server (browsers block file:// reads unless exported with --inline), "
+                "e.g. ptmkit view %s --out %s --serve 8080\n",
+                input.c_str(), out.string().c_str());
         return 0;
     }
     return serveFolder(args, out.string(), port);

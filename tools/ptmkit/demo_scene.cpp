@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "demo_scene.hpp"
 
 #include <algorithm>
@@ -105,8 +106,8 @@ std::vector<ptm::Vec3> domeLights(int count) {
         const float t = (float(i) + 0.5f) / float(count);
         const float elevation = (20.0f + 60.0f * t) * deg;
         const float azimuth = golden * float(i);
-        lights.push_back({std::cos(elevation) * std::cos(azimuth), std::cos(elevation) * std::sin(azimuth),
-                          std::sin(elevation)});
+        lights.push_back(
+            {std::cos(elevation) * std::cos(azimuth), std::cos(elevation) * std::sin(azimuth), std::sin(elevation)});
     }
     return lights;
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The demo's own capture: a procedural relief material (pebbles in grainy sand) rendered under
 // many lights with Lambertian shading and cast shadows, like photos from a light dome.

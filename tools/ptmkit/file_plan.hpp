@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Every command names all the files it reads and writes in a FilePlan before doing any work:
 // outputs are checked for an extension their option writes and an existing folder, and no

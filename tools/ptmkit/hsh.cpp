@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `ptmkit info` of HSH .rti inputs (Universal RTI hemispherical harmonics), read by the core (ptm/rti.hpp).
 #include <algorithm>
 #include <cmath>

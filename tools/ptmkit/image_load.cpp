@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // photo_io's fallback for formats it does not decode: any image OpenImageIO reads, as floats
 // (1 or 3 channels), through the bridge module dlopen()ed on first use.
 #include "image_load.hpp"

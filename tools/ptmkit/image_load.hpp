@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The tool's photos: ptmkit::photo_io (photo_io/), with other formats (EXR, HDR, and TIFF when
 // photo_io is built without libtiff) read through the OpenImageIO bridge, loaded on demand

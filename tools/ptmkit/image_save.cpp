@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "image_save.hpp"
 
 #include <png.h>
@@ -128,8 +129,8 @@ bool isFloatType(ImageType type) { return type == ImageType::Pfm || type == Imag
 std::vector<std::uint8_t> encodePng(int width, int height, int channels, int bits, const void* samples,
                                     const std::map<std::string, std::string>& text) {
     if (channels < 1 || channels > 4 || (bits != 8 && bits != 16) || width < 1 || height < 1)
-        throw ptm::Error("PNG: unsupported layout (" + std::to_string(channels) + " channels, " +
-                         std::to_string(bits) + " bits)");
+        throw ptm::Error("PNG: unsupported layout (" + std::to_string(channels) + " channels, " + std::to_string(bits) +
+                         " bits)");
     static const int colourTypes[] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB,
                                       PNG_COLOR_TYPE_RGB_ALPHA};
     const std::size_t rowBytes = std::size_t(width) * channels * (bits / 8);
@@ -151,7 +152,8 @@ std::vector<std::uint8_t> encodePng(int width, int height, int channels, int bit
     out.reserve(rows.size() / 2 + 1024);
     std::vector<png_text> chunks;  // point into `text`, which outlives the encoder
     for (const auto& [key, value] : text) {
-        if (key.empty() || key.size() > 79) throw ptm::Error("PNG: tEXt keyword '" + key + "' must have 1..79 characters");
+        if (key.empty() || key.size() > 79)
+            throw ptm::Error("PNG: tEXt keyword '" + key + "' must have 1..79 characters");
         png_text t{};
         t.compression = PNG_TEXT_COMPRESSION_NONE;
         t.key = const_cast<char*>(key.c_str());
@@ -195,18 +197,19 @@ void writePng(const std::string& path, int width, int height, int channels, int 
 
 void writeImage8(const std::string& path, int width, int height, int channels, const std::uint8_t* data) {
     switch (imageTypeFor(path)) {
-    case ImageType::Png:
-        writePng(path, width, height, channels, 8, data);
-        return;
-    case ImageType::Ppm:
-        writePnm(path, width, height, channels, 8, nullptr, data);
-        return;
-    default: {
-        FloatImage img{width, height, channels, {}, {}, {}};
-        img.pixels.resize(std::size_t(width) * height * channels);
-        std::transform(data, data + img.pixels.size(), img.pixels.begin(), [](std::uint8_t b) { return b / 255.0f; });
-        writeImage(path, img);
-    }
+        case ImageType::Png:
+            writePng(path, width, height, channels, 8, data);
+            return;
+        case ImageType::Ppm:
+            writePnm(path, width, height, channels, 8, nullptr, data);
+            return;
+        default: {
+            FloatImage img{width, height, channels, {}, {}, {}};
+            img.pixels.resize(std::size_t(width) * height * channels);
+            std::transform(data, data + img.pixels.size(), img.pixels.begin(),
+                           [](std::uint8_t b) { return b / 255.0f; });
+            writeImage(path, img);
+        }
     }
 }
 

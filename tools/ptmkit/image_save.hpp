@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Writing result images (relit frames, normal maps, albedo, coefficient images) from the tool.
 // PNG / PPM / PFM are encoded here (libpng); EXR and TIFF go through the OpenImageIO bridge,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "inputs.hpp"
 
 #include <sys/stat.h>
@@ -21,7 +22,8 @@ InputType inputTypeFor(const std::string& path) {
     if (ext == "ptm") return InputType::Ptm;
     if (ext == "rti") return InputType::Rti;
     if (ext == "exr" || ext == "tif" || ext == "tiff") return InputType::Coefficients;
-    throw UsageError("'" + path + "': unsupported input type (use .ptm, .rti, a coefficient .exr/.tif, or a web RTI folder)");
+    throw UsageError("'" + path +
+                     "': unsupported input type (use .ptm, .rti, a coefficient .exr/.tif, or a web RTI folder)");
 }
 
 FloatImage toCoefficientImage(const ptm::Ptm& p) {
@@ -60,8 +62,9 @@ ptm::Ptm fromCoefficientImage(const FloatImage& img, const std::string& path) {
         for (std::size_t i = 0; i < out.pixelCount(); ++i) {
             const float v = img.pixels[i * img.channels + source[p]];
             if (!std::isfinite(v))
-                throw ptm::Error("channel " + img.channelNames[std::size_t(source[p])] + " holds a non-finite value at pixel (" +
-                                     std::to_string(i % img.width) + ", " + std::to_string(i / img.width) + ")",
+                throw ptm::Error("channel " + img.channelNames[std::size_t(source[p])] +
+                                     " holds a non-finite value at pixel (" + std::to_string(i % img.width) + ", " +
+                                     std::to_string(i / img.width) + ")",
                                  path);
             plane[i] = v;
         }
@@ -73,16 +76,19 @@ ptm::Ptm fromCoefficientImage(const FloatImage& img, const std::string& path) {
 
 ptm::Ptm loadPtm(const std::string& path, const Args& args) {
     switch (inputTypeFor(path)) {
-    case InputType::Ptm: return ptm::readPtm(path, makeExec(args));
-    case InputType::Coefficients: return fromCoefficientImage(oiio::readImage(path), path);
-    case InputType::Web: {
-        ptm::WebRti web = ptm::readWebRti(path, makeExec(args));
-        if (ptm::webIsPtm(web)) return ptm::webToPtm(web);
-        throw UsageError("'" + path + "': this " + ptm::webTypeName(web.type) + " " +
-                         ptm::webColourspaceName(web.colourspace) +
-                         " web RTI is not a PTM (use: ptmkit convert " + path + " out.ptm, a least-squares refit)");
-    }
-    case InputType::Rti: break;
+        case InputType::Ptm:
+            return ptm::readPtm(path, makeExec(args));
+        case InputType::Coefficients:
+            return fromCoefficientImage(oiio::readImage(path), path);
+        case InputType::Web: {
+            ptm::WebRti web = ptm::readWebRti(path, makeExec(args));
+            if (ptm::webIsPtm(web)) return ptm::webToPtm(web);
+            throw UsageError("'" + path + "': this " + ptm::webTypeName(web.type) + " " +
+                             ptm::webColourspaceName(web.colourspace) + " web RTI is not a PTM (use: ptmkit convert " +
+                             path + " out.ptm, a least-squares refit)");
+        }
+        case InputType::Rti:
+            break;
     }
     throw UsageError("'" + path + "': an HSH .rti file is not a PTM (use: ptmkit convert " + path + " out.ptm)");
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Loading the reflectance inputs the commands accept, and the coefficient-image layout used for
 // EXR/TIFF (shared by `convert` in both directions).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ptmkit: the command-line tool. Dispatches to the commands registered by cmd_*.cpp.
 #include <signal.h>
 #include <unistd.h>

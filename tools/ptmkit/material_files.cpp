@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "material_files.hpp"
 
 #include <algorithm>
@@ -21,7 +22,8 @@ std::vector<std::uint8_t> loadMask(const std::string& path, int width, int heigh
     const Image img = loadImage(path);
     if (img.width != width || img.height != height)
         throw ptm::Error("mask is " + std::to_string(img.width) + "x" + std::to_string(img.height) + ", the input " +
-                             std::to_string(width) + "x" + std::to_string(height), path, "size");
+                             std::to_string(width) + "x" + std::to_string(height),
+                         path, "size");
     std::vector<std::uint8_t> mask(std::size_t(width) * height);
     const std::size_t sample = img.type == ptm::SampleType::U8 ? 1 : img.type == ptm::SampleType::U16 ? 2 : 4;
     for (std::size_t i = 0; i < mask.size(); ++i) {
@@ -42,8 +44,9 @@ std::vector<std::uint8_t> loadMask(const std::string& path, int width, int heigh
 bool tileableOrSay(const std::string& input, int width, int height, const std::vector<float>& normals) {
     const double ratio = ptm::seamStepRatio(width, height, 3, normals);
     if (ratio <= 2.0) return true;
-    std::fprintf(stderr, "ptmkit: %s does not tile (its normals step %.1fx more across the wrap-around seam than "
-                         "between neighbours): --tile ignored, integrating with real borders\n",
+    std::fprintf(stderr,
+                 "ptmkit: %s does not tile (its normals step %.1fx more across the wrap-around seam than "
+                 "between neighbours): --tile ignored, integrating with real borders\n",
                  input.c_str(), ratio);
     return false;
 }
@@ -59,10 +62,11 @@ std::vector<std::uint8_t> heightPng(int width, int height, const std::vector<flo
         std::snprintf(text, sizeof text, "%.9g", v);
         return std::string(text);
     };
-    return encodePng(width, height, 1, 16, samples.data(),
-                     {{"ptm:height_min", number(min)},
-                      {"ptm:height_max", number(min + range)},
-                      {"Description", "relief in pixels: z = ptm:height_min + v / 65535 * (ptm:height_max - ptm:height_min)"}});
+    return encodePng(
+        width, height, 1, 16, samples.data(),
+        {{"ptm:height_min", number(min)},
+         {"ptm:height_max", number(min + range)},
+         {"Description", "relief in pixels: z = ptm:height_min + v / 65535 * (ptm:height_max - ptm:height_min)"}});
 }
 
 const OutputKind kMaterialOutput{{"gltf", "glb"}};
@@ -93,7 +97,8 @@ std::vector<std::string> writeMaterial(const std::string& out, const ptm::Materi
     auto identity = [](float v, std::size_t) { return v; };
     const auto base = png8(w, h, 3, maps.baseColour, identity);
     const float ySign = dxNormals && layout == MaterialLayout::Folder ? -1.0f : 1.0f;
-    const auto normal = png8(w, h, 3, maps.normals, [&](float v, std::size_t c) { return ((c == 1 ? ySign : 1) * v + 1) / 2; });
+    const auto normal =
+        png8(w, h, 3, maps.normals, [&](float v, std::size_t c) { return ((c == 1 ? ySign : 1) * v + 1) / 2; });
     const auto height = heightPng(w, h, maps.heights);
 
     std::vector<std::pair<std::string, std::vector<std::uint8_t>>> files;  // path, bytes
@@ -119,7 +124,8 @@ std::vector<std::string> writeMaterial(const std::string& out, const ptm::Materi
     } else {
         // Occlusion in R, roughness in G, metallic (0) in B: glTF's occlusion and metallicRoughness textures.
         std::vector<float> orm(3 * std::size_t(w) * h, 0.0f);
-        for (std::size_t i = 0; i < maps.roughness.size(); ++i) orm[3 * i] = maps.occlusion[i], orm[3 * i + 1] = maps.roughness[i];
+        for (std::size_t i = 0; i < maps.roughness.size(); ++i)
+            orm[3 * i] = maps.occlusion[i], orm[3 * i + 1] = maps.roughness[i];
         const fs::path path(out);
         const std::string stem = path.stem().string();
         const fs::path folder = path.parent_path();
@@ -156,7 +162,8 @@ void materialToFiles(const std::string& input, const ptm::Ptm& ptm, const std::s
     if (const auto m = args.get("mask")) mask = loadMask(*m, ptm.width(), ptm.height());
     ptm::MaterialParams params;
     params.mask = mask;
-    if (args.has("tile")) params.periodic = tileableOrSay(input, ptm.width(), ptm.height(), ptm::computeNormals(ptm, exec));
+    if (args.has("tile"))
+        params.periodic = tileableOrSay(input, ptm.width(), ptm.height(), ptm::computeNormals(ptm, exec));
     const ptm::MaterialMaps maps = ptm::computeMaterial(ptm, params, exec);
     progress.done();
     writeMaterial(out, maps, params.periodic, args.get("convention", "gl") == "dx");

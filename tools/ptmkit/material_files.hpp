@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The files of `height`, `material` and `synth --material`: masks read, reliefs and material maps
 // encoded (PNG with libpng, PLY and glTF by the core) and written. The maps themselves come from

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // EXR/TIFF through the OpenImageIO bridge module, dlopen()ed on first use (never at start-up).
 // Where the module is looked for, in order:

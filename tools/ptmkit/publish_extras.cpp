@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What the ptmkit tool adds to every web RTI publication besides the core's files. The viewer
 // adds its index.html here (ptm::PublishOptions::addFiles and extraNames): the 2D page, which
 // finds the layout from the planes written beside it.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "reflectance.hpp"
 
 #include <algorithm>
@@ -48,7 +49,8 @@ void streamSamples(const ptm::Reflectance& source, const std::vector<ptm::Vec3>&
     for (int y0 = 0; y0 < source.height(); y0 += band) {
         const int y1 = std::min(source.height(), y0 + band);
         auto work = [&](std::size_t t) {
-            for (std::size_t l = t; l < lights.size(); l += threads) source.sample(lights[l], y0, y1, samples[l].data());
+            for (std::size_t l = t; l < lights.size(); l += threads)
+                source.sample(lights[l], y0, y1, samples[l].data());
         };
         std::vector<std::thread> pool;
         for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(work, t);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Relightable inputs of the tool: a PTM (.ptm or coefficient image) or an HSH .rti, as the core's
 // ptm::Reflectance. Commands that only render (relight, info, convert's fitting) go through this

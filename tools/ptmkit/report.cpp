@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "report.hpp"
 
 #include <algorithm>
@@ -10,19 +11,29 @@ std::string quote(const std::string& s) {
     std::string out = "\"";
     for (unsigned char c : s) {
         switch (c) {
-        case '"': out += "\\\""; break;
-        case '\\': out += "\\\\"; break;
-        case '\n': out += "\\n"; break;
-        case '\r': out += "\\r"; break;
-        case '\t': out += "\\t"; break;
-        default:
-            if (c < 0x20) {
-                char buf[8];
-                std::snprintf(buf, sizeof buf, "\\u%04x", c);
-                out += buf;
-            } else {
-                out += char(c);  // UTF-8 passes through
-            }
+            case '"':
+                out += "\\\"";
+                break;
+            case '\\':
+                out += "\\\\";
+                break;
+            case '\n':
+                out += "\\n";
+                break;
+            case '\r':
+                out += "\\r";
+                break;
+            case '\t':
+                out += "\\t";
+                break;
+            default:
+                if (c < 0x20) {
+                    char buf[8];
+                    std::snprintf(buf, sizeof buf, "\\u%04x", c);
+                    out += buf;
+                } else {
+                    out += char(c);  // UTF-8 passes through
+                }
         }
     }
     return out + "\"";
@@ -49,12 +60,18 @@ ReportValue& ReportValue::set(const std::string& key, ReportValue v) {
 
 std::string ReportValue::scalarText() const {
     switch (type_) {
-    case Type::Null: return "null";
-    case Type::Bool: return integer_ ? "true" : "false";
-    case Type::Integer: return std::to_string(integer_);
-    case Type::Number: return number(number_);
-    case Type::String: return quote(string_);
-    default: return "";
+        case Type::Null:
+            return "null";
+        case Type::Bool:
+            return integer_ ? "true" : "false";
+        case Type::Integer:
+            return std::to_string(integer_);
+        case Type::Number:
+            return number(number_);
+        case Type::String:
+            return quote(string_);
+        default:
+            return "";
     }
 }
 
@@ -103,8 +120,10 @@ std::string ReportValue::text(int indent) const {
         std::string label = key;
         if (type_ == Type::Array) label.append("[").append(std::to_string(i)).append("]");
         const std::string body = value.text(indent + 2);
-        if (body.find('\n') == std::string::npos) out += pad + label + ": " + body + "\n";
-        else out += pad + label + ":\n" + body;
+        if (body.find('\n') == std::string::npos)
+            out += pad + label + ": " + body + "\n";
+        else
+            out += pad + label + ":\n" + body;
     }
     return out;
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A small ordered key/value tree printed either for people ("key: value" lines) or as JSON,
 // so `ptmkit info` builds its answer once and renders it both ways.

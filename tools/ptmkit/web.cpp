@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `ptmkit info` of web RTI folders (relight / OpenLIME), read by the core (ptm/web_rti.hpp).
 #include <filesystem>
 
@@ -32,7 +33,8 @@ ReportValue describeWebRti(const std::string& path, bool headerOnly, const Args&
     v.set("decoded", !headerOnly);
     if (!headerOnly) {
         ReportValue& planes = v.set("planes", ReportValue::object());
-        for (int p = 0; p < w.nplanes; ++p) planes.set("plane" + std::to_string(p), planeStats(w.plane(p), w.pixelCount()));
+        for (int p = 0; p < w.nplanes; ++p)
+            planes.set("plane" + std::to_string(p), planeStats(w.plane(p), w.pixelCount()));
     }
     return v;
 }

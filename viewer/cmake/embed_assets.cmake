@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Writes a C++ source holding the viewer's web assets as byte arrays (run with cmake -P):
 #   -DOUTPUT=<file.cpp> -DASSETS=<file1;file2;...> [-DFUNCTION=<name>, default webAssets]
 # Plain CMake, so the plain build needs no extra tool and `ptmkit view` works once installed.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Browser tests of the viewer: the folder `ptmkit view` writes, served by `ptmkit view --serve`,
 // rendered by the system's headless Chromium (software WebGL2 through SwiftShader) and driven by
 // playwright-core. The flat view is compared with core's CPU relighting (viewer_fixture, which

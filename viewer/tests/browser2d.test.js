@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Browser tests of the viewer's 2D mode: web RTI folders (info.json + JPEG planes) served by
 // `ptmkit view DIR --serve 0` (the page from memory, the planes from the folder) or, for
 // publications, their own index.html from a plain static server; rendered by headless Chromium

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Test helper of the browser tests: makes synthetic bumpy PTMs and HSH .rti files and renders the
 // CPU reference.
 //   viewer_fixture make OUT.ptm WIDTH HEIGHT lrgb|rgb
@@ -26,8 +27,8 @@ namespace {
 // maximum leaves the unit disc (exercising the normals' circle fallback).
 double height(double x, double y) {
     constexpr double k = 2 * std::numbers::pi;
-    return 2.5 * std::sin(k * x / 23) * std::sin(k * y / 17) + 6 * std::exp(-((x - 40) * (x - 40) + (y - 30) * (y - 30)) / 90) +
-           1.2 * std::sin(k * (x + 2 * y) / 9);
+    return 2.5 * std::sin(k * x / 23) * std::sin(k * y / 17) +
+           6 * std::exp(-((x - 40) * (x - 40) + (y - 30) * (y - 30)) / 90) + 1.2 * std::sin(k * (x + 2 * y) / 9);
 }
 
 // The relief's unit normal at pixel (x, y). Image y grows upward: the row index grows downward.
@@ -47,8 +48,8 @@ ptm::Ptm makeBumpy(int w, int h, ptm::Kind kind) {
         for (int x = 0; x < w; ++x) {
             const auto [nu, nv, nw] = reliefNormal(x, y);
             // Lambert n.l with sqrt(1 - r^2) ~ 1 - r^2/2, a little brighter than 1 so clamping shows.
-            const float a[6] = {float(-0.55 * nw), float(-0.45 * nw), float(0.3 * nu * nv), float(nu), float(nv),
-                                float(1.15 * nw)};
+            const float a[6] = {float(-0.55 * nw), float(-0.45 * nw), float(0.3 * nu * nv),
+                                float(nu),         float(nv),         float(1.15 * nw)};
             const float colour[3] = {float(0.25 + 0.7 * x / w), float(0.25 + 0.7 * y / h),
                                      float(0.5 + 0.3 * std::sin(x * 0.2))};
             if (kind == ptm::Kind::Lrgb) {
@@ -75,9 +76,15 @@ ptm::Rti makeBumpyHsh(int w, int h, int bands, int terms) {
             const auto [nu, nv, nw] = reliefNormal(x, y);
             for (int b = 0; b < bands; ++b) {
                 const double tint = bands == 1 ? 0.8 : (b == 0 ? 0.3 + 0.7 * x / w : b == 1 ? 0.3 + 0.7 * y / h : 0.6);
-                const double c[9] = {2.2 * tint, 1.1 * nu + 0.1 * (b - 1), 0.5 * nw * tint, 1.1 * nv,
-                                     0.4 * (nu * nu - nv * nv), 0.6 * nu * nw, -0.15 * tint,
-                                     0.6 * nv * nw, 0.8 * nu * nv};
+                const double c[9] = {2.2 * tint,
+                                     1.1 * nu + 0.1 * (b - 1),
+                                     0.5 * nw * tint,
+                                     1.1 * nv,
+                                     0.4 * (nu * nu - nv * nv),
+                                     0.6 * nu * nw,
+                                     -0.15 * tint,
+                                     0.6 * nv * nw,
+                                     0.8 * nu * nv};
                 for (int t = 0; t < terms; ++t)
                     r.coeffs[std::size_t(b * terms + t) * r.pixelCount() + std::size_t(y) * w + x] = float(c[t]);
             }
@@ -111,9 +118,10 @@ void writePpm(const std::string& path, int w, int h, const std::vector<std::uint
 }
 
 int usage() {
-    std::fprintf(stderr, "usage: viewer_fixture make OUT.ptm W H lrgb|rgb\n"
-                         "       viewer_fixture make OUT.rti W H hsh-BANDSxTERMS (e.g. hsh-3x9, hsh-1x4)\n"
-                         "       viewer_fixture relight IN.ptm|IN.rti x,y,z MODE OUT.ppm\n");
+    std::fprintf(stderr,
+                 "usage: viewer_fixture make OUT.ptm W H lrgb|rgb\n"
+                 "       viewer_fixture make OUT.rti W H hsh-BANDSxTERMS (e.g. hsh-3x9, hsh-1x4)\n"
+                 "       viewer_fixture relight IN.ptm|IN.rti x,y,z MODE OUT.ppm\n");
     return 2;
 }
 

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # CTest entry of the browser tests (label "browser"):
 #   run_browser_tests.sh PTMKIT VIEWER_FIXTURE WORKDIR WEB_FIXTURE [TEST.js ...]
 # (default tests: browser.test.js, the 3D mode, and browser2d.test.js, the 2D mode)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Unit tests of the viewer's C++ side: texture packing, metadata, embedded assets, HTTP server.
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -47,7 +48,8 @@ float decoded(const ViewerTextures& t, int plane, std::size_t pixel) {
 float worstDecodeError(const ptm::Ptm& p, const ViewerTextures& t) {
     float worst = 0;
     for (int q = 0; q < p.planes(); ++q)
-        for (std::size_t k = 0; k < p.pixelCount(); ++k) worst = std::max(worst, std::abs(decoded(t, q, k) - p.plane(q)[k]));
+        for (std::size_t k = 0; k < p.pixelCount(); ++k)
+            worst = std::max(worst, std::abs(decoded(t, q, k) - p.plane(q)[k]));
     return worst;
 }
 
@@ -90,7 +92,8 @@ TEST(ViewerTextures, NormalsAreTheCpuNormalsIn16Bits) {
     const ViewerTextures t = packTextures(p);
     const std::vector<float> n = ptm::computeNormals(p);
     ASSERT_EQ(t.normals.size(), n.size());
-    for (std::size_t k = 0; k < n.size(); ++k) EXPECT_NEAR(t.normals[k] / 65535.0 * 2 - 1, n[k], 1.01 / 65535);  // half a step + float rounding
+    for (std::size_t k = 0; k < n.size(); ++k)
+        EXPECT_NEAR(t.normals[k] / 65535.0 * 2 - 1, n[k], 1.01 / 65535);  // half a step + float rounding
 }
 
 TEST(ViewerTextures, MaterialIsTheCoresSurfaceMapsIn8Bits) {
@@ -101,10 +104,12 @@ TEST(ViewerTextures, MaterialIsTheCoresSurfaceMapsIn8Bits) {
     const ptm::MaterialMaps m = ptm::computeSurfaceMaps(p);
     ASSERT_EQ(t.material.size(), 4u * 9 * 5);
     for (std::size_t i = 0; i < 9 * 5; ++i) {
-        for (int k = 0; k < 3; ++k) EXPECT_NEAR(t.material[4 * i + k] / 255.0, m.baseColour[3 * i + k], 0.5 / 255 + 1e-6);
+        for (int k = 0; k < 3; ++k)
+            EXPECT_NEAR(t.material[4 * i + k] / 255.0, m.baseColour[3 * i + k], 0.5 / 255 + 1e-6);
         EXPECT_NEAR(t.material[4 * i + 3] / 255.0, m.roughness[i], 0.5 / 255 + 1e-6);
     }
-    EXPECT_NE(metadataScript(t, "x.ptm", {"a", "b", "c"}, "n.png", "material.png").find("\"material\": {\"url\": \"material.png\"}"),
+    EXPECT_NE(metadataScript(t, "x.ptm", {"a", "b", "c"}, "n.png", "material.png")
+                  .find("\"material\": {\"url\": \"material.png\"}"),
               std::string::npos);
     EXPECT_EQ(metadataScript(t, "x.ptm", {"a", "b", "c"}, "n.png").find("material"), std::string::npos);
     EXPECT_TRUE(packTextures(ptm::Ptm(4, 4, ptm::Kind::Lrgb)).material.empty());
@@ -148,7 +153,8 @@ float worstHshDecodeError(const ptm::Rti& r, const ViewerTextures& t) {
 }  // namespace
 
 TEST(ViewerTextures, HshFilesRoundTripOnTheirPerTermScaleAndBias) {
-    for (const auto& [bands, terms] : {std::pair{3, 9}, std::pair{3, 4}, std::pair{1, 9}, std::pair{1, 4}, std::pair{1, 1}}) {
+    for (const auto& [bands, terms] :
+         {std::pair{3, 9}, std::pair{3, 4}, std::pair{1, 9}, std::pair{1, 4}, std::pair{1, 1}}) {
         const ptm::Rti r = randomRti(11, 6, bands, terms, unsigned(bands * 10 + terms));
         const ViewerTextures t = packTextures(r);
         EXPECT_EQ(t.hshBands, bands);
@@ -291,10 +297,11 @@ TEST(ViewerServer, AnswersByteRanges) {
     EXPECT_EQ(get("bytes=7-").substr(get("bytes=7-").size() - 3), "789");
     EXPECT_EQ(get("bytes=-2").substr(get("bytes=-2").size() - 2), "89");
     EXPECT_NE(get("bytes=8-100").find("Content-Range: bytes 8-9/10"), std::string::npos);  // clipped to the file
-    EXPECT_EQ(get("bytes=10-12").rfind("HTTP/1.1 416", 0), 0u);                               // beyond it
+    EXPECT_EQ(get("bytes=10-12").rfind("HTTP/1.1 416", 0), 0u);                            // beyond it
     EXPECT_NE(get("bytes=10-12").find("Content-Range: bytes */10"), std::string::npos);
     // Not a single well-formed range: the whole file.
-    for (const char* odd : {"bytes=5-2", "bytes=1-2,4-5", "items=0-1", "bytes=x-1", "bytes=-", "bytes=99999999999999999999-"}) {
+    for (const char* odd :
+         {"bytes=5-2", "bytes=1-2,4-5", "items=0-1", "bytes=x-1", "bytes=-", "bytes=99999999999999999999-"}) {
         const std::string r = get(odd);
         EXPECT_EQ(r.rfind("HTTP/1.1 200 OK", 0), 0u) << odd;
         EXPECT_EQ(r.substr(r.size() - 10), "0123456789") << odd;
@@ -324,7 +331,7 @@ TEST(WebPage, InlinesItsScriptsAndNamesTheLayout) {
         EXPECT_EQ(html.find("http://"), std::string::npos);
         EXPECT_EQ(html.find("https://"), std::string::npos);
         EXPECT_NE(html.find("window.PTM_WEB_LAYOUT = \"" + std::string(layout) + "\""), std::string::npos);
-        EXPECT_NE(html.find("PtmWebRti"), std::string::npos);  // webrti.js is in
+        EXPECT_NE(html.find("PtmWebRti"), std::string::npos);       // webrti.js is in
         EXPECT_NE(html.find("class Viewer2d"), std::string::npos);  // and viewer2d.js
         EXPECT_TRUE(isWebViewerPage(html));
         // The layout script comes before the viewer's scripts, which read it.
@@ -387,7 +394,8 @@ TEST(ViewerServer, ServesOverTcpUntilStopped) {
     EXPECT_EQ(reply.rfind("HTTP/1.1 200 OK", 0), 0u) << reply;
     EXPECT_EQ(reply.substr(reply.size() - 4), "page");
     // A request head beyond the 8 KiB bound is refused, not buffered without end.
-    EXPECT_EQ(exchange(server.port(), "GET /" + std::string(9000, 'a') + " HTTP/1.1\r\n\r\n").rfind("HTTP/1.1 431", 0), 0u);
+    EXPECT_EQ(exchange(server.port(), "GET /" + std::string(9000, 'a') + " HTTP/1.1\r\n\r\n").rfind("HTTP/1.1 431", 0),
+              0u);
     stop = true;
     thread.join();  // returns within ~100 ms of the flag
 }

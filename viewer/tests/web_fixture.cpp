@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Test helper of the 2D viewer's browser tests: writes a synthetic web RTI folder (an LRGB PTM
 // in relight's plane order, 3 JPEGs per pixel) in any layout and size, so the tests can open
 // large tiled publications without the source image they would need otherwise.
@@ -90,7 +91,8 @@ std::vector<std::vector<std::uint8_t>> encodeRegion(int x0, int y0, int w, int h
             planesAt((x0 + x + 0.5) * step - 0.5, (y0 + y + 0.5) * step - 0.5, v);
             const std::size_t o = (std::size_t(y) * std::size_t(w) + std::size_t(x)) * 3;
             for (int c = 0; c < 3; ++c) rgb[0][o + std::size_t(c)] = quantise(v[c], 1, 0);
-            for (int i = 0; i < 6; ++i) rgb[std::size_t(1 + i / 3)][o + std::size_t(i % 3)] = quantise(v[3 + i], kCoeffScale, kCoeffBias);
+            for (int i = 0; i < 6; ++i)
+                rgb[std::size_t(1 + i / 3)][o + std::size_t(i % 3)] = quantise(v[3 + i], kCoeffScale, kCoeffBias);
         }
     std::vector<std::vector<std::uint8_t>> jpegs;
     for (const auto& plane : rgb) jpegs.push_back(encodeJpeg(w, h, plane));
@@ -115,8 +117,9 @@ void writeInfo(const fs::path& dir, int w, int h) {
     }
     writeText(dir / "info.json", "{\n\"width\": " + std::to_string(w) + ", \"height\": " + std::to_string(h) +
                                      ",\n\"format\": \"jpg\",\n\"type\": \"ptm\",\n\"colorspace\": \"lrgb\",\n"
-                                     "\"nplanes\": 9,\n\"quality\": " + std::to_string(kQuality) +
-                                     ",\n\"materials\": [{\"scale\": [" + scale + "], \"bias\": [" + bias + "]}]\n}\n");
+                                     "\"nplanes\": 9,\n\"quality\": " +
+                                     std::to_string(kQuality) + ",\n\"materials\": [{\"scale\": [" + scale +
+                                     "], \"bias\": [" + bias + "]}]\n}\n");
 }
 
 void writeFolder(const fs::path& dir, int W, int H, const std::string& layout, int tile) {
@@ -124,12 +127,14 @@ void writeFolder(const fs::path& dir, int W, int H, const std::string& layout, i
     writeInfo(dir, W, H);
     if (layout == "image") {
         const auto jpegs = encodeRegion(0, 0, W, H, 1);
-        for (int j = 0; j < kJpegs; ++j) writeFile(dir / ("plane_" + std::to_string(j) + ".jpg"), jpegs[std::size_t(j)].data(), jpegs[std::size_t(j)].size());
+        for (int j = 0; j < kJpegs; ++j)
+            writeFile(dir / ("plane_" + std::to_string(j) + ".jpg"), jpegs[std::size_t(j)].data(),
+                      jpegs[std::size_t(j)].size());
         return;
     }
     int nlevels = 1;
     while ((tile << (nlevels - 1)) < std::max(W, H)) ++nlevels;  // ceil(log2(max / tile)) + 1
-    std::vector<std::vector<std::uint8_t>> blobs(kJpegs);       // tarzoom: one .tzb per plane
+    std::vector<std::vector<std::uint8_t>> blobs(kJpegs);        // tarzoom: one .tzb per plane
     std::vector<std::vector<std::size_t>> offsets(kJpegs, std::vector<std::size_t>{0});
     std::vector<std::uint8_t> interleaved;
     std::vector<std::size_t> interleavedOffsets{0};
@@ -156,17 +161,22 @@ void writeFolder(const fs::path& dir, int W, int H, const std::string& layout, i
                 }
             }
     }
-    const std::string common = "\"tilesize\": " + std::to_string(tile) + ", \"overlap\": 0, \"format\": \"jpg\", \"width\": " +
-                               std::to_string(W) + ", \"height\": " + std::to_string(H) + ", \"nlevels\": " + std::to_string(nlevels);
+    const std::string common = "\"tilesize\": " + std::to_string(tile) +
+                               ", \"overlap\": 0, \"format\": \"jpg\", \"width\": " + std::to_string(W) +
+                               ", \"height\": " + std::to_string(H) + ", \"nlevels\": " + std::to_string(nlevels);
     for (int j = 0; j < kJpegs; ++j) {
         const std::string name = "plane_" + std::to_string(j);
         if (layout == "deepzoom")
-            writeText(dir / (name + ".dzi"), "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-                      "<Image xmlns=\"http://schemas.microsoft.com/deepzoom/2008\" Format=\"jpg\" Overlap=\"0\" TileSize=\"" +
-                      std::to_string(tile) + "\"><Size Height=\"" + std::to_string(H) + "\" Width=\"" + std::to_string(W) + "\"/></Image>\n");
+            writeText(
+                dir / (name + ".dzi"),
+                "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+                "<Image xmlns=\"http://schemas.microsoft.com/deepzoom/2008\" Format=\"jpg\" Overlap=\"0\" TileSize=\"" +
+                    std::to_string(tile) + "\"><Size Height=\"" + std::to_string(H) + "\" Width=\"" +
+                    std::to_string(W) + "\"/></Image>\n");
         if (layout == "tarzoom") {
             writeFile(dir / (name + ".tzb"), blobs[std::size_t(j)].data(), blobs[std::size_t(j)].size());
-            writeText(dir / (name + ".tzi"), "{" + common + ", \"offsets\": " + offsetsJson(offsets[std::size_t(j)]) + "}\n");
+            writeText(dir / (name + ".tzi"),
+                      "{" + common + ", \"offsets\": " + offsetsJson(offsets[std::size_t(j)]) + "}\n");
         }
     }
     if (layout == "itarzoom") {
@@ -193,7 +203,8 @@ ptm::WebRti typedWeb(ptm::WebType type, ptm::WebColourspace cs, int nplanes, int
             }
     for (int i = 0; i < 16; ++i) {
         const double r = i < 8 ? 0.35 : 0.75, phi = i * std::numbers::pi / 4 + (i < 8 ? 0 : 0.4);
-        web.lights.insert(web.lights.end(), {float(r * std::cos(phi)), float(r * std::sin(phi)), float(std::sqrt(1 - r * r))});
+        web.lights.insert(web.lights.end(),
+                          {float(r * std::cos(phi)), float(r * std::sin(phi)), float(std::sqrt(1 - r * r))});
     }
     if (cs == ptm::WebColourspace::Mrgb || cs == ptm::WebColourspace::Mycc) {
         if (type == ptm::WebType::Bilinear) web.resolution = 6;
@@ -204,7 +215,8 @@ ptm::WebRti typedWeb(ptm::WebType type, ptm::WebColourspace cs, int nplanes, int
             state = state * 1103515245u + 12345u;
             const int byte = int((state >> 16) & 255u);
             const bool mean = o < dims * 3;
-            web.basis.push_back(mean ? float(110 + byte % 40) / 255.0f : (float(byte) - 127.0f) / web.range[o / (dims * 3) - 1]);
+            web.basis.push_back(mean ? float(110 + byte % 40) / 255.0f
+                                     : (float(byte) - 127.0f) / web.range[o / (dims * 3) - 1]);
         }
     }
     if (cs == ptm::WebColourspace::Mycc) web.yccPlanes = {2, 2, nplanes - 4};
@@ -217,10 +229,11 @@ void writeTypes(const fs::path& root) {
         ptm::WebColourspace cs;
         int nplanes;
     };
-    const Case cases[] = {{ptm::WebType::Ptm, ptm::WebColourspace::Rgb, 18},     {ptm::WebType::Hsh, ptm::WebColourspace::Lrgb, 12},
-                          {ptm::WebType::Sh, ptm::WebColourspace::Rgb, 27},      {ptm::WebType::Rbf, ptm::WebColourspace::Mrgb, 9},
-                          {ptm::WebType::Bilinear, ptm::WebColourspace::Mrgb, 8}, {ptm::WebType::Rbf, ptm::WebColourspace::Mycc, 10},
-                          {ptm::WebType::Bilinear, ptm::WebColourspace::Mycc, 9}};
+    const Case cases[] = {
+        {ptm::WebType::Ptm, ptm::WebColourspace::Rgb, 18},      {ptm::WebType::Hsh, ptm::WebColourspace::Lrgb, 12},
+        {ptm::WebType::Sh, ptm::WebColourspace::Rgb, 27},       {ptm::WebType::Rbf, ptm::WebColourspace::Mrgb, 9},
+        {ptm::WebType::Bilinear, ptm::WebColourspace::Mrgb, 8}, {ptm::WebType::Rbf, ptm::WebColourspace::Mycc, 10},
+        {ptm::WebType::Bilinear, ptm::WebColourspace::Mycc, 9}};
     for (const Case& c : cases) {
         const fs::path dir = root / (std::string(ptm::webTypeName(c.type)) + "_" + ptm::webColourspaceName(c.cs));
         fs::remove_all(dir);
@@ -237,13 +250,16 @@ int main(int argc, char** argv) {
             writeTypes(a[1]);
             return 0;
         }
-        const bool known = a.size() == 5 && (a[3] == "image" || a[3] == "deepzoom" || a[3] == "tarzoom" || a[3] == "itarzoom");
+        const bool known =
+            a.size() == 5 && (a[3] == "image" || a[3] == "deepzoom" || a[3] == "tarzoom" || a[3] == "itarzoom");
         if (!known) {
-            std::fprintf(stderr, "usage: viewer_web_fixture OUTDIR WIDTH HEIGHT image|deepzoom|tarzoom|itarzoom TILESIZE\n");
+            std::fprintf(stderr,
+                         "usage: viewer_web_fixture OUTDIR WIDTH HEIGHT image|deepzoom|tarzoom|itarzoom TILESIZE\n");
             return 2;
         }
         const int w = std::atoi(a[1].c_str()), h = std::atoi(a[2].c_str()), tile = std::atoi(a[4].c_str());
-        if (w < 1 || h < 1 || w > 65536 || h > 65536 || tile < 16 || tile > 4096) throw std::runtime_error("bad size or tile size");
+        if (w < 1 || h < 1 || w > 65536 || h > 65536 || tile < 16 || tile > 4096)
+            throw std::runtime_error("bad size or tile size");
         writeFolder(a[0], w, h, a[3], tile);
         return 0;
     } catch (const std::exception& e) {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file basis.hpp
 /// Orthonormal bases for the biquadratic PTM polynomial, and the "feature image" synthesis

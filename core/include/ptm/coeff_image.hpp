@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file coeff_image.hpp
 /// Coefficient images: a PTM seen as an ordinary float image with one named channel per

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file error.hpp
 /// The exception types thrown by the ptmkit core: Error, and Cancelled (a kind of Error).

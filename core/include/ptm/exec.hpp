@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file exec.hpp
 /// How long-running core operations are executed: threads and progress.
@@ -14,8 +15,8 @@ using ProgressFn = std::function<bool(double fraction)>;
 /// Results never depend on `threads`: work is split into fixed chunks whose
 /// boundaries depend only on the problem size.
 struct Exec {
-    int threads = 0;        ///< worker threads; 0 = all hardware threads
-    ProgressFn progress;    ///< optional progress / cancel callback
+    int threads = 0;      ///< worker threads; 0 = all hardware threads
+    ProgressFn progress;  ///< optional progress / cancel callback
 };
 
 /// The number of threads `threads` resolves to (0 -> hardware concurrency, at least 1).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file file_io.hpp
 /// Whole-file reads and atomic writes: what every reader and writer of the core uses, and what

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file fit.hpp
 /// Fitting PTMs from photographs taken under known light directions (see docs/fitting.md).
@@ -37,9 +38,9 @@ enum class ChannelOrder { Rgb, Bgr };
 struct ImageView {
     const void* data = nullptr;
     int width = 0, height = 0;
-    int channels = 3;                  ///< 1 (gray) or 3
+    int channels = 3;  ///< 1 (gray) or 3
     SampleType type = SampleType::U8;
-    std::ptrdiff_t rowStride = 0;      ///< bytes between rows; 0 = packed
+    std::ptrdiff_t rowStride = 0;  ///< bytes between rows; 0 = packed
     ChannelOrder order = ChannelOrder::Rgb;
 
     /// Packed view helper.
@@ -156,11 +157,11 @@ std::vector<float> gainsFromMeans(std::span<const double> regionMeans, std::span
 /// Fit quality: the PTM relit at each input light against the photo, in the fit's encoding
 /// (units: [0,1] samples; ×255 for 8-bit levels).
 struct FitReport {
-    std::vector<double> imageRmse;      ///< per image
-    std::vector<double> leaveOneOutRmse;///< per image: error of image i predicted by a fit without it
-    double rmse = 0;                    ///< over all images, pixels and channels
+    std::vector<double> imageRmse;        ///< per image
+    std::vector<double> leaveOneOutRmse;  ///< per image: error of image i predicted by a fit without it
+    double rmse = 0;                      ///< over all images, pixels and channels
     double leaveOneOutTotal = 0;
-    std::vector<float> errorImage;      ///< per pixel RMS over images and channels (if requested)
+    std::vector<float> errorImage;  ///< per pixel RMS over images and channels (if requested)
     int width = 0, height = 0;
 };
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file format.hpp
 /// Reading and writing HP .ptm files: reads PTM_1.0/1.1/1.2 RGB, LRGB, JPEG_LRGB, JPEG_RGB;
@@ -18,7 +19,7 @@ namespace ptm {
 
 /// The text header of a .ptm file, as parsed (no payload decoded).
 struct PtmHeader {
-    FileInfo info;     ///< version, format, scale, bias, JPEG quality, header length
+    FileInfo info;  ///< version, format, scale, bias, JPEG quality, header length
     int width = 0, height = 0;
     Kind kind = Kind::Lrgb;
     /// JPEG variants: per-plane transform, motion vectors, rank, reference, sizes.
@@ -45,8 +46,8 @@ struct WriteOptions {
     /// Unknown = Lrgb for LRGB PTMs, Rgb for RGB PTMs. JpegLrgb requires a width that is a
     /// multiple of 4 (what JPEG PTM viewers accept); other widths are rejected.
     FileFormat format = FileFormat::Unknown;
-    int jpegQuality = 95;               ///< JPEG variants, 1..100
-    std::string version = "PTM_1.2";   ///< PTM_1.1 writes LRGB interleaved
+    int jpegQuality = 95;             ///< JPEG variants, 1..100
+    std::string version = "PTM_1.2";  ///< PTM_1.1 writes LRGB interleaved
 };
 
 /// Encodes to the bytes of a .ptm file. Scale and bias are chosen per coefficient from the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file height.hpp
 /// Relief from normals: least-squares integration (real or periodic borders, a mask, a robust

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file hsh_fit.hpp
 /// Fitting HSH .rti images (hemispherical harmonics of order 2 or 3) from photographs taken
@@ -29,8 +30,8 @@ struct HshFitOptions {
     /// As FitOptions: leave out the darkest / brightest samples (by luminance) of each pixel.
     /// Needs HshFitter::addAll.
     int trimDark = 0, trimBright = 0;
-    bool linearize = false;     ///< sRGB-decode samples before fitting
-    std::vector<float> gains;   ///< per-image gain (size N or empty)
+    bool linearize = false;    ///< sRGB-decode samples before fitting
+    std::vector<float> gains;  ///< per-image gain (size N or empty)
     /// Candidate ridge strengths, relative to the mean diagonal of AᵀA (applied to every term
     /// but the constant H0). Empty: a default ladder from 0 to 0.1. The one giving the smallest
     /// written-file error is used.
@@ -45,11 +46,11 @@ struct HshFitOptions {
 /// What the fitter chose and what it predicts for the written file (at the input lights,
 /// in [0,1] units, before the relighting clamp, over all pixels and bands).
 struct HshFitSummary {
-    double ridge = 0;           ///< the chosen relative ridge strength
-    double clip = 0;            ///< fraction of values clipped at each end of a term's byte range
-    double writtenRmse = 0;     ///< the quantised coefficients (the file)
-    double floatRmse = 0;       ///< the same ridge, unquantised
-    double leastSquaresRmse = 0;///< plain least squares (ridge 0), unquantised
+    double ridge = 0;             ///< the chosen relative ridge strength
+    double clip = 0;              ///< fraction of values clipped at each end of a term's byte range
+    double writtenRmse = 0;       ///< the quantised coefficients (the file)
+    double floatRmse = 0;         ///< the same ridge, unquantised
+    double leastSquaresRmse = 0;  ///< plain least squares (ridge 0), unquantised
 };
 
 /// The result: an Rti whose coefficients lie exactly on its scale/bias byte grid (writeRti writes

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file image.hpp
 /// The one 8-bit picture type of the core: what relight8, relightRti8, renderSphere* and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file lights.hpp
 /// Light directions for fitting: `.lp` files, and estimation from a reflective (chrome) sphere
@@ -63,8 +64,8 @@ struct Dome {
     double domeDiameter = 0;    ///< mm
     double verticalOffset = 0;  ///< height of the dome's centre above the object plane, mm
     DomeLights lightConfiguration = DomeLights::Directional;
-    std::vector<Vec3> directions;   ///< unit vectors (from the dome's centre for Spherical)
-    std::vector<Vec3> positions3d;  ///< mm
+    std::vector<Vec3> directions;                 ///< unit vectors (from the dome's centre for Spherical)
+    std::vector<Vec3> positions3d;                ///< mm
     std::vector<std::array<float, 3>> ledAdjust;  ///< per-light RGB gains (empty = none)
 };
 
@@ -104,9 +105,9 @@ Circle circleFromMask(const ImageView& mask);
 
 /// Where and how big the sphere may be when it is searched for (findSphere).
 struct SphereSearch {
-    Rect region;             ///< search region in pixels; empty (0x0) = the whole photo
-    double minRadius = 0;    ///< 0 = max(8, region's smaller side / 12)
-    double maxRadius = 0;    ///< 0 = half the region's smaller side
+    Rect region;           ///< search region in pixels; empty (0x0) = the whole photo
+    double minRadius = 0;  ///< 0 = max(8, region's smaller side / 12)
+    double maxRadius = 0;  ///< 0 = half the region's smaller side
     /// Smallest fraction of the outline (5° sectors holding a radial edge) to accept a circle.
     double minCoverage = 0.3;
 };
@@ -149,14 +150,13 @@ Highlight findHighlight(const ImageView& photo, const Circle& sphere, const Sphe
 
 /// Mirror reflection: the light direction whose highlight appears at pixel (hx, hy) of the
 /// sphere; `imageWidth/Height` locate the principal point for the perspective model.
-Vec3 reflectedLight(const Circle& sphere, double hx, double hy, const SphereOptions& options = {},
-                    int imageWidth = 0, int imageHeight = 0);
+Vec3 reflectedLight(const Circle& sphere, double hx, double hy, const SphereOptions& options = {}, int imageWidth = 0,
+                    int imageHeight = 0);
 
 /// An 8-bit RGB picture for checking: the per-pixel maximum of the photos (dimmed), the circle
 /// in green, each found highlight as a red cross labelled with its image index (yellow digits),
 /// rejected images listed nowhere (their indices are reported separately).
-Image8 sphereDiagnostic(std::span<const ImageView> photos, const Circle& sphere,
-                        std::span<const Highlight> highlights);
+Image8 sphereDiagnostic(std::span<const ImageView> photos, const Circle& sphere, std::span<const Highlight> highlights);
 
 // ---------------------------------------------------------------------------------------------
 // Lamp positions from two or more chrome spheres: each sphere reflects each lamp from another
@@ -182,10 +182,10 @@ LightRay highlightRay(const Circle& sphere, double hx, double hy, int width, int
 /// A lamp from the rays of its highlights.
 struct LampFromRays {
     bool found = false;
-    Vec3 position;             ///< the least-squares point nearest to every ray
-    double missDistance = 0;   ///< largest distance from `position` to a ray, same units
-    int rays = 0;              ///< spheres that showed the highlight
-    std::string reason;        ///< why not found
+    Vec3 position;            ///< the least-squares point nearest to every ray
+    double missDistance = 0;  ///< largest distance from `position` to a ray, same units
+    int rays = 0;             ///< spheres that showed the highlight
+    std::string reason;       ///< why not found
 };
 
 /// Per light i: the point nearest (least squares) to the rays of its highlights on every sphere

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file material.hpp
 /// A PTM as a physically based material: the maps engines load (base colour, tangent-space
@@ -15,8 +16,8 @@
 namespace ptm {
 
 struct MaterialParams {
-    bool periodic = false;  ///< the texture tiles: height and occlusion wrap around its borders
-    bool robust = true;     ///< the height's robust variant (HeightParams::robust)
+    bool periodic = false;               ///< the texture tiles: height and occlusion wrap around its borders
+    bool robust = true;                  ///< the height's robust variant (HeightParams::robust)
     std::span<const std::uint8_t> mask;  ///< width*height, nonzero = use (HeightParams::mask)
 };
 

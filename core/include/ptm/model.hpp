@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file model.hpp
 /// The PTM value type and the project's coefficient units.
@@ -49,13 +50,13 @@ const char* fileFormatName(FileFormat f);
 
 /// What a file said about itself, kept so a round trip can preserve it.
 struct FileInfo {
-    std::string version = "PTM_1.2";        ///< version line
-    FileFormat format = FileFormat::Unknown; ///< format line
+    std::string version = "PTM_1.2";          ///< version line
+    FileFormat format = FileFormat::Unknown;  ///< format line
     std::array<float, 6> scale{1, 1, 1, 1, 1, 1};
     std::array<int, 6> bias{0, 0, 0, 0, 0, 0};
-    int jpegQuality = 0;                     ///< JPEG variants only
-    std::size_t headerBytes = 0;             ///< length of the text header
-    std::size_t fileBytes = 0;               ///< size of the file read
+    int jpegQuality = 0;          ///< JPEG variants only
+    std::size_t headerBytes = 0;  ///< length of the text header
+    std::size_t fileBytes = 0;    ///< size of the file read
 };
 
 /// Zeroed float memory for coefficient planes, owned (copyable and movable like a vector of

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file ptm.hpp
 /// Umbrella header: the whole public API of the ptmkit core (namespace ptm). Including the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file reflectance.hpp
 /// A reflectance texture that is a PTM, an HSH RTI or a web RTI folder (web_rti.hpp), behind one

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file relight.hpp
 /// Rendering a PTM for a light direction, RTIViewer's enhancement modes, normals.
@@ -24,10 +25,10 @@ enum class RelightMode {
 /// "gain", "kd", "ks" or "exponent"); the exponent must be >= 0.
 struct RelightParams {
     RelightMode mode = RelightMode::Default;
-    float gain = 2.0f;        ///< diffuse gain, useful 1..10 (1 = no change)
-    float kd = 0.4f;          ///< specular mode: diffuse weight
-    float ks = 0.7f;          ///< specular mode: specular weight
-    float exponent = 75.0f;   ///< specular mode: Blinn-Phong exponent
+    float gain = 2.0f;       ///< diffuse gain, useful 1..10 (1 = no change)
+    float kd = 0.4f;         ///< specular mode: diffuse weight
+    float ks = 0.7f;         ///< specular mode: specular weight
+    float exponent = 75.0f;  ///< specular mode: Blinn-Phong exponent
 };
 
 /// Where relit pixels go: interleaved 3-channel rows, top row first.
@@ -58,11 +59,9 @@ void relight(const CoeffView& coeffs, Vec3 light, const RelightParams& params, R
              const Exec& exec = {});
 
 /// Convenience: relit 8-bit RGB image of a Ptm, the size of the Ptm.
-Image8 relight8(const Ptm& ptm, Vec3 light, const RelightParams& params = {},
-                                   const Exec& exec = {});
+Image8 relight8(const Ptm& ptm, Vec3 light, const RelightParams& params = {}, const Exec& exec = {});
 /// Convenience: relit float RGB image, w*h*3 floats.
-std::vector<float> relightFloat(const Ptm& ptm, Vec3 light, const RelightParams& params = {},
-                                const Exec& exec = {});
+std::vector<float> relightFloat(const Ptm& ptm, Vec3 light, const RelightParams& params = {}, const Exec& exec = {});
 
 /// Per-pixel surface normal, lambertianNormal of L (for RGB PTMs, of the luminance
 /// 0.299 R + 0.587 G + 0.114 B polynomial). Writes x,y,z floats per pixel (z,y,x when bgr).

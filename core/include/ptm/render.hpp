@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file render.hpp
 /// CPU rendering of a PTM texture mapped onto a 3D object (the paper's Figure 1), the reference for
@@ -13,9 +14,9 @@
 namespace ptm {
 
 struct SphereRender {
-    int size = 256;            ///< output is size x size pixels, the sphere fills it
-    float repeatU = 2.0f;      ///< texture repeats around the equator
-    float repeatV = 1.0f;      ///< texture repeats from pole to pole
+    int size = 256;                        ///< output is size x size pixels, the sphere fills it
+    float repeatU = 2.0f;                  ///< texture repeats around the equator
+    float repeatV = 1.0f;                  ///< texture repeats from pole to pole
     Vec3 background{0.12f, 0.12f, 0.13f};  ///< RGB in [0,1]
 };
 

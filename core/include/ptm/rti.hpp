@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file rti.hpp
 /// Reading, writing and relighting HSH .rti files (Universal RTI, hemispherical harmonics).
@@ -79,7 +80,6 @@ Image8 relightRti8(const Rti& rti, Vec3 light, const Exec& exec = {});
 /// malformed Rti.
 std::vector<float> relightRtiFloat(const Rti& rti, Vec3 light, const RelightParams& params, const Exec& exec = {});
 /// The 8-bit image of relightRtiFloat in `params.mode`: float * 255 rounded half up.
-Image8 relightRti8(const Rti& rti, Vec3 light, const RelightParams& params,
-                                      const Exec& exec = {});
+Image8 relightRti8(const Rti& rti, Vec3 light, const RelightParams& params, const Exec& exec = {});
 
 }  // namespace ptm

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Which SIMD level the hot kernels run at. A portable build carries its kernels compiled for
 // several levels and picks the best one the CPU supports when first used; the environment

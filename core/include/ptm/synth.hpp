@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file synth.hpp
 /// Reflectance texture synthesis: block quilting of a PTM in an orthonormal function space
@@ -34,16 +35,16 @@ enum class SearchMode {
 };
 
 struct SynthesisParams {
-    int block = 32;              ///< block size B (pixels, square)
-    int overlap = 0;             ///< overlap O between neighbouring blocks; 0 = round(B / 6), at least 1
-    double tolerance = 0.1;      ///< ε: pick among candidates with error <= (1 + ε) · best (0 = the best)
+    int block = 32;          ///< block size B (pixels, square)
+    int overlap = 0;         ///< overlap O between neighbouring blocks; 0 = round(B / 6), at least 1
+    double tolerance = 0.1;  ///< ε: pick among candidates with error <= (1 + ε) · best (0 = the best)
     SeamMode seam = SeamMode::Cut;
-    int feather = 0;             ///< cut seams: soften the cut over this many pixels (0 = hard cut)
+    int feather = 0;  ///< cut seams: soften the cut over this many pixels (0 = hard cut)
     SearchMode search = SearchMode::Fast;
     std::uint64_t seed = 0;
-    bool tileable = false;       ///< the output wraps around: copies of it tile without a seam
-    bool wrapExample = false;    ///< candidates may wrap around the example's edges (periodic examples)
-    FeatureOptions features;     ///< the space pixels are compared in (basis, colour weight, ...)
+    bool tileable = false;     ///< the output wraps around: copies of it tile without a seam
+    bool wrapExample = false;  ///< candidates may wrap around the example's edges (periodic examples)
+    FeatureOptions features;   ///< the space pixels are compared in (basis, colour weight, ...)
 
     /// Verbatim-copy prevention. The block that continues a neighbour's source position has an
     /// overlap error of ~0, so (1+ε)·best would collapse to it and the output would become long
@@ -56,7 +57,7 @@ struct SynthesisParams {
     int verbatimRadius = 1;
     double errorFloor = 0.02;
 
-    Exec exec;                   ///< threads, progress (per block) and cancellation
+    Exec exec;  ///< threads, progress (per block) and cancellation
 };
 
 /// One placed block: where it went, where it came from, and how it was merged. Enough to
@@ -109,7 +110,7 @@ struct SynthesisStats {
 };
 
 struct SynthesisResult {
-    Ptm ptm;          ///< same kind as the example; LRGB pixels are in the canonical split
+    Ptm ptm;  ///< same kind as the example; LRGB pixels are in the canonical split
     SynthesisMap map;
     SynthesisStats stats;
 };
@@ -133,8 +134,7 @@ struct RtiSynthesisResult {
 RtiSynthesisResult synthesize(const Rti& example, int width, int height, const SynthesisParams& params = {});
 
 /// Checks parameters without synthesizing (what synthesize() throws, it throws).
-void validateSynthesisParams(int exampleWidth, int exampleHeight, int width, int height,
-                             const SynthesisParams& params);
+void validateSynthesisParams(int exampleWidth, int exampleHeight, int width, int height, const SynthesisParams& params);
 
 /// Applies a map to any interleaved float image of the example's size (`channels` values per
 /// pixel, rows top first): with a recipe, repeats the exact merge (blends included), otherwise

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file web_rti.hpp
 /// The web RTI format that relight (CNR-ISTI) writes and OpenLIME displays: a folder with
@@ -35,13 +36,13 @@ struct WebRti {
     int width = 0, height = 0;
     WebType type = WebType::Ptm;
     WebColourspace colourspace = WebColourspace::Rgb;
-    WebLayout layout = WebLayout::Image;   ///< as read (publish chooses its own)
+    WebLayout layout = WebLayout::Image;  ///< as read (publish chooses its own)
     int nplanes = 0;
     std::array<int, 3> yccPlanes{0, 0, 0};  ///< mycc only
     std::vector<float> lights;              ///< x, y, z per light (rbf interpolates between them)
     int resolution = 0;                     ///< bilinear: side of the light grid
     float sigma = 0;
-    int quality = 0;                        ///< JPEG quality when info.json names it (0: unknown)
+    int quality = 0;  ///< JPEG quality when info.json names it (0: unknown)
     double pixelSizeInMM = 0;
     /// Per plane: stored value = (byte / 255 - bias) * scale; range: PCA basis quantisation.
     std::vector<float> scale, bias, range;
@@ -96,9 +97,9 @@ WebRti webFromRti(const Rti& rti);
 /// What publishWebRti writes.
 struct PublishOptions {
     WebLayout layout = WebLayout::Image;
-    int tileSize = 256;   ///< tiled layouts
-    int quality = 95;     ///< JPEG quality 1..100
-    bool normals = false; ///< also write normals (webNormals, as a plane_like image "normals")
+    int tileSize = 256;    ///< tiled layouts
+    int quality = 95;      ///< JPEG quality 1..100
+    bool normals = false;  ///< also write normals (webNormals, as a plane_like image "normals")
     /// Called with the staging folder before it replaces the destination: what an application
     /// adds to the publication (the viewer's index.html). Names it writes must be listed in
     /// `extraNames` so a later publication may replace them.

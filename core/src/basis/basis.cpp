@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "ptm/basis.hpp"
 
 #include <algorithm>
@@ -120,12 +121,14 @@ Ptm canonicalSplit(const Ptm& ptm, const Exec& exec) {
 
 Ptm boundedSplit(Ptm ptm, const Exec& exec) {
     if (ptm.kind() != Kind::Lrgb || ptm.empty()) return ptm;
-    detail::parallelFor(std::int64_t(ptm.pixelCount()), 1 << 14, Exec{exec.threads, {}}, [&](std::int64_t b, std::int64_t e) {
-        for (std::int64_t i = b; i < e; ++i) {
-            const float top = detail::colourPeak(ptm, std::size_t(i));
-            if (top > 0.0f && std::isfinite(top)) detail::splitAtColourPeak(ptm, std::size_t(i), top);
-        }
-    });
+    detail::parallelFor(std::int64_t(ptm.pixelCount()), 1 << 14, Exec{exec.threads, {}},
+                        [&](std::int64_t b, std::int64_t e) {
+                            for (std::int64_t i = b; i < e; ++i) {
+                                const float top = detail::colourPeak(ptm, std::size_t(i));
+                                if (top > 0.0f && std::isfinite(top))
+                                    detail::splitAtColourPeak(ptm, std::size_t(i), top);
+                            }
+                        });
     return ptm;
 }
 

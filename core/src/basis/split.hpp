@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The per-pixel step of the bounded LRGB split, shared by ptm::boundedSplit (synthesis output)
 // and the .ptm writer (colours above 1 brought into a byte's range).

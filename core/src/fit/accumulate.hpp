@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The fit's kernels (accumulate_kernels.cpp): the accumulation, the 8-pixel LRGB solve and the
 // trimmed fit's normal equations, one table per SIMD level.

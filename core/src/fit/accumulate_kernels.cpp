@@ -1,6 +1,7 @@
+// SPDX-License-Identifier: Apache-2.0
 // The fit's hot loops, compiled once per SIMD level (simd/simd.hpp; fit/accumulate.hpp): the
-// accumulation, the 8-pixel LRGB solve and the trimmed fit's normal equations. Built without FMA contraction, so every level rounds
-// alike: the sums, and the fit, are identical at every level.
+// accumulation, the 8-pixel LRGB solve and the trimmed fit's normal equations. Built without FMA contraction, so every
+// level rounds alike: the sums, and the fit, are identical at every level.
 
 #include <algorithm>
 #include <cstdint>

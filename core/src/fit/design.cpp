@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Light-set validation, the design matrix and its pseudo-inverse, sample conversion and the
 // per-pixel LRGB solve.
 #include <algorithm>
@@ -50,32 +51,31 @@ std::string lightName(std::size_t i, const Vec3& l) {
 
 std::vector<Vec3> checkLights(std::span<const Vec3> lights) {
     const std::size_t n = lights.size();
-    if (n < 6)
-        throw Error("a PTM needs at least 6 light directions, got " + std::to_string(n), {}, "lights");
+    if (n < 6) throw Error("a PTM needs at least 6 light directions, got " + std::to_string(n), {}, "lights");
     std::vector<Vec3> out(n);
     for (std::size_t i = 0; i < n; ++i) {
         const Vec3& l = lights[i];
-        if (!std::isfinite(l.x) || !std::isfinite(l.y) || !std::isfinite(l.z) ||
-            (l.x == 0 && l.y == 0 && l.z == 0))
+        if (!std::isfinite(l.x) || !std::isfinite(l.y) || !std::isfinite(l.z) || (l.x == 0 && l.y == 0 && l.z == 0))
             throw Error(lightName(i, l) + " is zero or not finite", {}, "lights");
         out[i] = normalized(l);
-        if (!(out[i].z > 0.0f))
-            throw Error(lightName(i, l) + " is not above the surface (z <= 0)", {}, "lights");
+        if (!(out[i].z > 0.0f)) throw Error(lightName(i, l) + " is not above the surface (z <= 0)", {}, "lights");
     }
     for (std::size_t i = 0; i < n; ++i)
         for (std::size_t j = i + 1; j < n; ++j) {
-            const double d = std::fabs(out[i].x - out[j].x) + std::fabs(out[i].y - out[j].y) +
-                             std::fabs(out[i].z - out[j].z);
+            const double d =
+                std::fabs(out[i].x - out[j].x) + std::fabs(out[i].y - out[j].y) + std::fabs(out[i].z - out[j].z);
             if (d < 1e-5)
-                throw Error("lights " + std::to_string(i) + " and " + std::to_string(j) +
-                                " are the same direction (duplicate)", {}, "lights");
+                throw Error(
+                    "lights " + std::to_string(i) + " and " + std::to_string(j) + " are the same direction (duplicate)",
+                    {}, "lights");
         }
     // Collinear projections: the (lu, lv) scatter has no spread across some line.
     double mu = 0, mv = 0;
     for (const auto& l : out) mu += l.x, mv += l.y;
     mu /= double(n), mv /= double(n);
     double suu = 0, svv = 0, suv = 0;
-    for (const auto& l : out) suu += (l.x - mu) * (l.x - mu), svv += (l.y - mv) * (l.y - mv), suv += (l.x - mu) * (l.y - mv);
+    for (const auto& l : out)
+        suu += (l.x - mu) * (l.x - mu), svv += (l.y - mv) * (l.y - mv), suv += (l.x - mu) * (l.y - mv);
     const double tr = suu + svv, det = suu * svv - suv * suv;
     const double minEig = tr / 2 - std::sqrt(std::max(0.0, tr * tr / 4 - det));
     if (minEig < 1e-8 * double(n))
@@ -235,8 +235,11 @@ Design makeDesign(std::span<const Vec3> lights) {
 }
 
 SampleConverter::SampleConverter(SampleType type, bool linearize)
-    : type_(type), linearize_(linearize),
-      rawScale_(type == SampleType::U8 ? 1.0f / 255.0f : type == SampleType::U16 ? 1.0f / 65535.0f : 1.0f) {
+    : type_(type),
+      linearize_(linearize),
+      rawScale_(type == SampleType::U8    ? 1.0f / 255.0f
+                : type == SampleType::U16 ? 1.0f / 65535.0f
+                                          : 1.0f) {
     if (type != SampleType::F32 && linearize) {
         const int n = type == SampleType::U8 ? 256 : 65536;
         lut_.resize(std::size_t(n));
@@ -269,25 +272,31 @@ void SampleConverter::load(const ImageView& v, int y, int x0, int count, float* 
     const float* lut = lut_.data();
     const float scale = scaled ? rawScale_ : 1.0f;
     switch (type_) {
-    case SampleType::U8: {
-        const auto* s = row + off;
-        if (lut) loadTyped(s, v.channels, bgr, count, dst, [lut](std::uint8_t b) { return lut[b]; });
-        else loadTyped(s, v.channels, bgr, count, dst, [scale](std::uint8_t b) { return float(b) * scale; });
-        break;
-    }
-    case SampleType::U16: {
-        const auto* s = reinterpret_cast<const std::uint16_t*>(row) + off;
-        if (lut) loadTyped(s, v.channels, bgr, count, dst, [lut](std::uint16_t b) { return lut[b]; });
-        else loadTyped(s, v.channels, bgr, count, dst, [scale](std::uint16_t b) { return float(b) * scale; });
-        break;
-    }
-    case SampleType::F32: {
-        const auto* s = reinterpret_cast<const float*>(row) + off;
-        if (linearize_)
-            loadTyped(s, v.channels, bgr, count, dst, [](float f) { return srgbToLinear(std::clamp(f, 0.0f, 1.0f)); });
-        else loadTyped(s, v.channels, bgr, count, dst, [](float f) { return f; });
-        break;
-    }
+        case SampleType::U8: {
+            const auto* s = row + off;
+            if (lut)
+                loadTyped(s, v.channels, bgr, count, dst, [lut](std::uint8_t b) { return lut[b]; });
+            else
+                loadTyped(s, v.channels, bgr, count, dst, [scale](std::uint8_t b) { return float(b) * scale; });
+            break;
+        }
+        case SampleType::U16: {
+            const auto* s = reinterpret_cast<const std::uint16_t*>(row) + off;
+            if (lut)
+                loadTyped(s, v.channels, bgr, count, dst, [lut](std::uint16_t b) { return lut[b]; });
+            else
+                loadTyped(s, v.channels, bgr, count, dst, [scale](std::uint16_t b) { return float(b) * scale; });
+            break;
+        }
+        case SampleType::F32: {
+            const auto* s = reinterpret_cast<const float*>(row) + off;
+            if (linearize_)
+                loadTyped(s, v.channels, bgr, count, dst,
+                          [](float f) { return srgbToLinear(std::clamp(f, 0.0f, 1.0f)); });
+            else
+                loadTyped(s, v.channels, bgr, count, dst, [](float f) { return f; });
+            break;
+        }
     }
 }
 

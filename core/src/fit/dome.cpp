@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // relight's .dome files (lights.hpp): reading, writing, and the lamps they give the fit.
 #include <cmath>
 #include <cstdio>
@@ -20,7 +21,9 @@ constexpr const char* kConfigurations[] = {"directional", "spherical", "lights3d
 struct Reader {
     const std::string& source;
 
-    [[noreturn]] void fail(const std::string& field, const std::string& what) const { throw Error(what, source, field); }
+    [[noreturn]] void fail(const std::string& field, const std::string& what) const {
+        throw Error(what, source, field);
+    }
 
     double number(const Value& v, const std::string& field) const {
         if (v.type != Value::Type::Number) fail(field, "expected a number");
@@ -49,8 +52,9 @@ struct Reader {
         for (std::size_t i = 0; i < v->array.size(); ++i) {
             const std::string field = std::string(key) + "[" + std::to_string(i) + "]";
             const Value& e = v->array[i];
-            if (e.type != Value::Type::Object) fail(field, "expected an object with members " + std::string(names, 1) + ", " +
-                                                               std::string(names + 1, 1) + ", " + std::string(names + 2, 1));
+            if (e.type != Value::Type::Object)
+                fail(field, "expected an object with members " + std::string(names, 1) + ", " +
+                                std::string(names + 1, 1) + ", " + std::string(names + 2, 1));
             double c[3];
             for (int k = 0; k < 3; ++k) {
                 const std::string name(names + k, 1);
@@ -108,7 +112,8 @@ Dome parseDome(std::string_view text, const std::string& source) {
     for (std::size_t i = 0; i < d.ledAdjust.size(); ++i)
         for (float g : d.ledAdjust[i])
             if (!(g > 0) || !std::isfinite(g))
-                r.fail(lightField("ledAdjust", i), "light " + std::to_string(i) + ": gains must be positive and finite");
+                r.fail(lightField("ledAdjust", i),
+                       "light " + std::to_string(i) + ": gains must be positive and finite");
     if (!std::isfinite(d.imageWidth) || !std::isfinite(d.domeDiameter) || !std::isfinite(d.verticalOffset))
         r.fail({}, "lengths must be finite");
     return d;
@@ -128,16 +133,16 @@ namespace {
 std::string triplesJson(const std::vector<Vec3>& v) {
     std::string s = "[";
     for (std::size_t i = 0; i < v.size(); ++i)
-        s += std::string(i ? ",\n" : "\n") + "        { \"x\": " + json::number(v[i].x) + ", \"y\": " + json::number(v[i].y) +
-             ", \"z\": " + json::number(v[i].z) + " }";
+        s += std::string(i ? ",\n" : "\n") + "        { \"x\": " + json::number(v[i].x) +
+             ", \"y\": " + json::number(v[i].y) + ", \"z\": " + json::number(v[i].z) + " }";
     return s + (v.empty() ? "]" : "\n    ]");
 }
 
 std::string gainsJson(const std::vector<std::array<float, 3>>& v) {
     std::string s = "[";
     for (std::size_t i = 0; i < v.size(); ++i)
-        s += std::string(i ? ",\n" : "\n") + "        { \"r\": " + json::number(v[i][0]) + ", \"g\": " +
-             json::number(v[i][1]) + ", \"b\": " + json::number(v[i][2]) + " }";
+        s += std::string(i ? ",\n" : "\n") + "        { \"r\": " + json::number(v[i][0]) +
+             ", \"g\": " + json::number(v[i][1]) + ", \"b\": " + json::number(v[i][2]) + " }";
     return s + (v.empty() ? "]" : "\n    ]");
 }
 
@@ -172,8 +177,9 @@ void writeDome(const std::string& path, const Dome& dome) {
 
 std::optional<NearLights> domeNearLights(const Dome& d, std::size_t count, const std::string& source) {
     const auto countError = [&](const char* field, std::size_t have) {
-        throw Error("the dome has " + std::to_string(have) + " lights but there are " + std::to_string(count) + " photos",
-                    source, field);
+        throw Error(
+            "the dome has " + std::to_string(have) + " lights but there are " + std::to_string(count) + " photos",
+            source, field);
     };
     if (!d.ledAdjust.empty() && d.ledAdjust.size() != count) countError("ledAdjust", d.ledAdjust.size());
     if (d.lightConfiguration == DomeLights::Directional) {

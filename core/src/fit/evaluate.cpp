@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Fit quality: relit PTM vs photos, per image, with closed-form leave-one-out (see fit.hpp).
 #include <algorithm>
 #include <cmath>
@@ -33,7 +34,8 @@ FitEvaluator::FitEvaluator(const Ptm& ptm, std::span<const Vec3> lights, const F
     im->opt = options;
     if (im->opt.gains.empty()) im->opt.gains.assign(std::size_t(im->n), 1.0f);
     if (int(im->opt.gains.size()) != im->n)
-        throw Error(std::to_string(im->opt.gains.size()) + " gains for " + std::to_string(im->n) + " images", {}, "gains");
+        throw Error(std::to_string(im->opt.gains.size()) + " gains for " + std::to_string(im->n) + " images", {},
+                    "gains");
     im->loo = leaveOneOut;
     im->wantImage = errorImage;
     im->w = ptm.width();
@@ -64,7 +66,8 @@ void FitEvaluator::add(int index, const ImageView& v, int y0) {
         throw Error("image index " + std::to_string(index) + " outside 0.." + std::to_string(im.n - 1));
     const std::string what = "image " + std::to_string(index);
     if (y0 < 0 || y0 + v.height > im.h)
-        throw Error(what + ": rows " + std::to_string(y0) + ".." + std::to_string(y0 + v.height) + " outside the image");
+        throw Error(what + ": rows " + std::to_string(y0) + ".." + std::to_string(y0 + v.height) +
+                    " outside the image");
     detail::checkView(v, im.w, v.height, what);
     for (int y = y0; y < y0 + v.height; ++y) {
         auto& s = im.seen[std::size_t(index) * im.h + y];
@@ -137,7 +140,8 @@ FitReport FitEvaluator::report() const {
     double total = 0, totalLoo = 0;
     for (int i = 0; i < im.n; ++i) {
         double s = 0, l = 0;
-        for (int y = 0; y < im.h; ++y) s += im.sse[std::size_t(i) * im.h + y], l += im.looSse[std::size_t(i) * im.h + y];
+        for (int y = 0; y < im.h; ++y)
+            s += im.sse[std::size_t(i) * im.h + y], l += im.looSse[std::size_t(i) * im.h + y];
         r.imageRmse.push_back(std::sqrt(s / samples));
         if (im.loo) r.leaveOneOutRmse.push_back(std::sqrt(l / samples));
         total += s, totalLoo += l;
@@ -146,7 +150,8 @@ FitReport FitEvaluator::report() const {
     if (im.loo) r.leaveOneOutTotal = std::sqrt(totalLoo / (samples * im.n));
     if (im.wantImage) {
         r.errorImage.resize(im.errorSum.size());
-        for (std::size_t q = 0; q < im.errorSum.size(); ++q) r.errorImage[q] = std::sqrt(im.errorSum[q] / (3.0f * im.n));
+        for (std::size_t q = 0; q < im.errorSum.size(); ++q)
+            r.errorImage[q] = std::sqrt(im.errorSum[q] / (3.0f * im.n));
     }
     return r;
 }

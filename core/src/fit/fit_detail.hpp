@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Internals of the fitter shared by fitting, evaluation and tests: the design matrix, sample
 // conversion to float, and the per-pixel LRGB solve.
@@ -60,9 +61,7 @@ private:
 };
 
 /// sRGB decoding of a value in [0,1].
-inline float srgbToLinear(float v) {
-    return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
-}
+inline float srgbToLinear(float v) { return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f); }
 
 // One copy per SIMD level: fit/accumulate_kernels.cpp instantiates lrgbSolve for 8 pixels.
 inline namespace PTMKIT_PER_LEVEL {
@@ -142,8 +141,8 @@ void lrgbSolve(const float* r, const float* meanRow, const T f[3][6], T out[9]) 
 
 /// LRGB from the per-channel fit F (F[c][k], gray: all three the same) of one pixel: the exact
 /// bilinear least-squares optimum (top right singular vector of R·F), split so that the
-/// colour's largest component is 1 (L carries the brightness). `r` = packed Cholesky factor of the (possibly weighted) Gram matrix.
-/// out = a0..a5, R, G, B.
+/// colour's largest component is 1 (L carries the brightness). `r` = packed Cholesky factor of the (possibly weighted)
+/// Gram matrix. out = a0..a5, R, G, B.
 void lrgbPixel(const float* r, const float* meanRow, const float f[3][6], float out[9]);
 
 /// Solves the 3x3 system m·x = b (Cramer's rule); false when |det m| < minDet.
@@ -194,7 +193,8 @@ inline void checkColourGains(std::span<const std::array<float, 3>> gains, int n)
     for (std::size_t i = 0; i < gains.size(); ++i)
         for (float g : gains[i])
             if (!(g > 0) || !std::isfinite(g))
-                throw Error("light " + std::to_string(i) + ": colour gains must be positive and finite", {}, "colourGains");
+                throw Error("light " + std::to_string(i) + ": colour gains must be positive and finite", {},
+                            "colourGains");
 }
 
 /// Fitters: records that rows [y0, y0 + rows) of image `index` arrived (`seen` is N × height);

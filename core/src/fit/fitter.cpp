@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The streaming least-squares fitter (see fit.hpp and docs/fitting.md).
 #include <algorithm>
 #include <atomic>
@@ -23,7 +24,7 @@ using detail::kValues;
 // 8 floats: the accumulators of the hot loop live in registers as these (GCC/Clang vector
 // extension; compiles to AVX/SSE/NEON or scalar code as the target allows).
 typedef float v8 __attribute__((vector_size(32)));
-constexpr int kBandPixels = 16384;   // pixels per band of the streaming accumulators
+constexpr int kBandPixels = 16384;  // pixels per band of the streaming accumulators
 
 v8 load8(const float* p) {
     v8 v;
@@ -40,11 +41,11 @@ struct Fitter::Impl {
     detail::Design design;
     std::vector<float> weights;  // 6 × N: pinv · gain, k-major (weights[k*N + i])
     std::array<std::optional<detail::SampleConverter>, 3> converters;
-    Ptm out;                          // allocated by the first add/addAll (see allocateOutput)
+    Ptm out;  // allocated by the first add/addAll (see allocateOutput)
     bool allocated = false;
     int bandRows = 1;
-    int channels = 0;                 // fixed by the first image added
-    std::vector<std::uint8_t> seen;   // N × height: row y of image i was added
+    int channels = 0;                // fixed by the first image added
+    std::vector<std::uint8_t> seen;  // N × height: row y of image i was added
     struct Band {
         std::vector<float> acc;  // (channels·6) planes of bandRows·width floats
         std::int64_t rowsDone = 0;
@@ -130,7 +131,8 @@ struct Fitter::Impl {
                 const int cc = nc == 3 && bgr ? 2 - c : c;
                 for (int k = 0; k < 6; ++k)
                     for (int q = 0; q < lanesN; ++q)
-                        g[cc][k][q] = acc[std::size_t(k) * kValues + std::size_t(p0 + q) * pixelStride + std::size_t(c) * channelStride];
+                        g[cc][k][q] = acc[std::size_t(k) * kValues + std::size_t(p0 + q) * pixelStride +
+                                          std::size_t(c) * channelStride];
             }
             v8 f[3][6];
             for (int c = 0; c < 3; ++c)
@@ -140,7 +142,8 @@ struct Fitter::Impl {
             const std::size_t plane = out.pixelCount();
             if (opt.kind == Kind::Rgb) {
                 for (int c = 0; c < 3; ++c)
-                    for (int k = 0; k < 6; ++k) std::memcpy(o + plane * std::size_t(rgbCoeffPlane(c, k)), &f[c][k], lanes);
+                    for (int k = 0; k < 6; ++k)
+                        std::memcpy(o + plane * std::size_t(rgbCoeffPlane(c, k)), &f[c][k], lanes);
             } else {
                 v8 l[9];
                 detail::accumulateKernels().lrgbSolve8(r, meanRow, f, l);
@@ -154,8 +157,15 @@ struct Fitter::Impl {
         const int nc = channels;
         std::vector<std::uint64_t> keys(static_cast<std::size_t>(n));
         std::iota(keys.begin(), keys.end(), std::uint64_t(0));
-        const detail::TrimmedBlock block{scratch, n, nc, opt.gains.data(), scale, opt.trimDark, opt.trimBright,
-                                         outer[0].data(), design.rows[0].data()};
+        const detail::TrimmedBlock block{scratch,
+                                         n,
+                                         nc,
+                                         opt.gains.data(),
+                                         scale,
+                                         opt.trimDark,
+                                         opt.trimBright,
+                                         outer[0].data(),
+                                         design.rows[0].data()};
         const detail::AccumulateKernels& kernels = detail::accumulateKernels();
         for (int p = 0; p < count; ++p) {
             double g[36], b[3][6];
@@ -170,7 +180,8 @@ struct Fitter::Impl {
                     for (int k = 0; k < 6; ++k) {
                         double s = 0;
                         for (int i = 0; i < n; ++i)
-                            s += double(weights[std::size_t(k) * n + i]) * scratch[(std::size_t(i) * nc + c) * kBlock + p];
+                            s += double(weights[std::size_t(k) * n + i]) *
+                                 scratch[(std::size_t(i) * nc + c) * kBlock + p];
                         f[c][k] = float(s * scale);
                     }
             } else {
@@ -269,25 +280,37 @@ struct Fitter::Impl {
                     if (!direct) {
                         loadPlanar(views, int(r), x0, count, conv, true, scratch.data());
                         for (int i = 0; i < n; ++i)
-                            src[std::size_t(i)] = reinterpret_cast<const std::uint8_t*>(scratch.data() + std::size_t(i) * nc * kBlock);
+                            src[std::size_t(i)] =
+                                reinterpret_cast<const std::uint8_t*>(scratch.data() + std::size_t(i) * nc * kBlock);
                         kernels.accumulateFloat(src.data(), n, w.data(), nc * kBlock, acc.data());
-                        solveBlock<1, kBlock>(acc.data(), count, false, x0, y0 + int(r), design.cholesky.data(), meanRowF.data());
+                        solveBlock<1, kBlock>(acc.data(), count, false, x0, y0 + int(r), design.cholesky.data(),
+                                              meanRowF.data());
                         continue;
                     }
-                    const std::ptrdiff_t blockBytes = std::ptrdiff_t(kBlock) * nc * std::ptrdiff_t(views[0].sampleBytes());
+                    const std::ptrdiff_t blockBytes =
+                        std::ptrdiff_t(kBlock) * nc * std::ptrdiff_t(views[0].sampleBytes());
                     for (int i = 0; i < n; ++i) {
                         const auto& v = views[std::size_t(i)];
-                        src[std::size_t(i)] = static_cast<const std::uint8_t*>(v.data) + std::ptrdiff_t(r) * v.stride() +
+                        src[std::size_t(i)] = static_cast<const std::uint8_t*>(v.data) +
+                                              std::ptrdiff_t(r) * v.stride() +
                                               std::ptrdiff_t(x0) * nc * std::ptrdiff_t(v.sampleBytes());
                         // N photos are N streams, more than the hardware prefetcher follows: fetch
                         // the block after next now (prefetches past the data are harmless).
-                        for (std::ptrdiff_t b = 0; b < blockBytes; b += 64) __builtin_prefetch(src[std::size_t(i)] + 2 * blockBytes + b);
+                        for (std::ptrdiff_t b = 0; b < blockBytes; b += 64)
+                            __builtin_prefetch(src[std::size_t(i)] + 2 * blockBytes + b);
                     }
-                    if (type == SampleType::U8) kernels.accumulateU8(src.data(), n, w.data(), count * nc, acc.data());
-                    else if (type == SampleType::U16) kernels.accumulateU16(src.data(), n, w.data(), count * nc, acc.data());
-                    else kernels.accumulateFloat(src.data(), n, w.data(), count * nc, acc.data());
-                    if (nc == 3) solveBlock<3, 1>(acc.data(), count, bgr, x0, y0 + int(r), design.cholesky.data(), meanRowF.data());
-                    else solveBlock<1, 1>(acc.data(), count, bgr, x0, y0 + int(r), design.cholesky.data(), meanRowF.data());
+                    if (type == SampleType::U8)
+                        kernels.accumulateU8(src.data(), n, w.data(), count * nc, acc.data());
+                    else if (type == SampleType::U16)
+                        kernels.accumulateU16(src.data(), n, w.data(), count * nc, acc.data());
+                    else
+                        kernels.accumulateFloat(src.data(), n, w.data(), count * nc, acc.data());
+                    if (nc == 3)
+                        solveBlock<3, 1>(acc.data(), count, bgr, x0, y0 + int(r), design.cholesky.data(),
+                                         meanRowF.data());
+                    else
+                        solveBlock<1, 1>(acc.data(), count, bgr, x0, y0 + int(r), design.cholesky.data(),
+                                         meanRowF.data());
                 }
         });
     }
@@ -330,7 +353,8 @@ struct Fitter::Impl {
             };
             std::vector<float> w(ends * 6 * n);
             std::vector<double> gram(ends * 21), meanRows(ends * 6);
-            std::vector<float> accA(std::size_t(6) * kValues), accB(std::size_t(6) * kValues), acc(std::size_t(6) * kValues);
+            std::vector<float> accA(std::size_t(6) * kValues), accB(std::size_t(6) * kValues),
+                acc(std::size_t(6) * kValues);
             std::vector<float> tValue(kValues);  // per sample value: its pixel's place in the stretch
             std::vector<float> scratch(direct ? 0 : std::size_t(n) * nc * seg);
             std::vector<const std::uint8_t*> src(std::size_t(n), nullptr);
@@ -338,14 +362,17 @@ struct Fitter::Impl {
                 const int y = y0 + int(r);
                 const int g = std::min(y / rowStep, (height - 1) / rowStep);
                 if (grid[0].index != g) {
-                    if (grid[1].index == g) std::swap(grid[0], grid[1]);
-                    else computeGridRow(grid[0], g);
+                    if (grid[1].index == g)
+                        std::swap(grid[0], grid[1]);
+                    else
+                        computeGridRow(grid[0], g);
                 }
                 if (grid[1].index != g + 1) computeGridRow(grid[1], g + 1);
                 const double ty = (y + 0.5 - gridY(g)) / (gridY(g + 1) - gridY(g));
                 const float tf = float(ty);
                 for (std::size_t q = 0; q < w.size(); ++q) w[q] = grid[0].w[q] + tf * (grid[1].w[q] - grid[0].w[q]);
-                for (std::size_t q = 0; q < gram.size(); ++q) gram[q] = grid[0].gram[q] + ty * (grid[1].gram[q] - grid[0].gram[q]);
+                for (std::size_t q = 0; q < gram.size(); ++q)
+                    gram[q] = grid[0].gram[q] + ty * (grid[1].gram[q] - grid[0].gram[q]);
                 for (std::size_t q = 0; q < meanRows.size(); ++q)
                     meanRows[q] = grid[0].meanRows[q] + ty * (grid[1].meanRows[q] - grid[0].meanRows[q]);
                 for (int s = 0; s < segments; ++s) {
@@ -358,7 +385,8 @@ struct Fitter::Impl {
                     if (direct) {
                         for (int i = 0; i < n; ++i) {
                             const auto& v = views[std::size_t(i)];
-                            src[std::size_t(i)] = static_cast<const std::uint8_t*>(v.data) + std::ptrdiff_t(r) * v.stride() +
+                            src[std::size_t(i)] = static_cast<const std::uint8_t*>(v.data) +
+                                                  std::ptrdiff_t(r) * v.stride() +
                                                   std::ptrdiff_t(xa) * nc * std::ptrdiff_t(sampleBytes);
                             // As in addAllUntrimmed: the stretch after next of every photo.
                             for (std::size_t b = 0; b < std::size_t(values) * sampleBytes; b += 64)
@@ -377,7 +405,8 @@ struct Fitter::Impl {
                             conv.load(views[std::size_t(i)], int(r), xa, count, dst, true);
                             applyColourGains(i, dst, count);
                             for (int c = 0; c < nc; ++c) std::fill(dst[c] + count, dst[c] + seg, 0.0f);
-                            src[std::size_t(i)] = reinterpret_cast<const std::uint8_t*>(scratch.data() + std::size_t(i) * nc * seg);
+                            src[std::size_t(i)] =
+                                reinterpret_cast<const std::uint8_t*>(scratch.data() + std::size_t(i) * nc * seg);
                         }
                         kernels.accumulateFloat(src.data(), n, wa, nc * seg, accA.data());
                         kernels.accumulateFloat(src.data(), n, wb, nc * seg, accB.data());
@@ -404,7 +433,8 @@ struct Fitter::Impl {
                                 const std::size_t from = std::size_t(p) * pixelStride + std::size_t(c) * channelStride;
                                 const float t = tValue[std::size_t(p * nc + c)];
                                 for (int k = 0; k < 6; ++k) {
-                                    const float a = accA[std::size_t(k) * kValues + from], b = accB[std::size_t(k) * kValues + from];
+                                    const float a = accA[std::size_t(k) * kValues + from],
+                                                b = accB[std::size_t(k) * kValues + from];
                                     acc[std::size_t(k) * kValues + std::size_t(p) * nc + c] = a + t * (b - a);
                                 }
                             }
@@ -417,26 +447,27 @@ struct Fitter::Impl {
                     float rr[21], meanRow[6];
                     if (!detail::cholesky6(g, rr, 1e-14)) std::copy(design.cholesky.begin(), design.cholesky.end(), rr);
                     for (int k = 0; k < 6; ++k)
-                        meanRow[k] = float(0.5 * (meanRows[std::size_t(s) * 6 + k] + meanRows[std::size_t(s + 1) * 6 + k]));
+                        meanRow[k] =
+                            float(0.5 * (meanRows[std::size_t(s) * 6 + k] + meanRows[std::size_t(s + 1) * 6 + k]));
                     const bool swap = direct && bgr;
-                    if (nc == 3) solveBlock<3, 1>(sums, count, swap, xa, y, rr, meanRow);
-                    else solveBlock<1, 1>(sums, count, swap, xa, y, rr, meanRow);
+                    if (nc == 3)
+                        solveBlock<3, 1>(sums, count, swap, xa, y, rr, meanRow);
+                    else
+                        solveBlock<1, 1>(sums, count, swap, xa, y, rr, meanRow);
                 }
             }
         });
     }
 
     void add(int index, const ImageView& v, int y0) {
-        if (near)
-            throw Error("a fit with near lights needs all samples of a pixel at once: use Fitter::addAll");
-        if (trimmed())
-            throw Error("a trimmed fit needs all samples of a pixel at once: use Fitter::addAll");
+        if (near) throw Error("a fit with near lights needs all samples of a pixel at once: use Fitter::addAll");
+        if (trimmed()) throw Error("a trimmed fit needs all samples of a pixel at once: use Fitter::addAll");
         if (index < 0 || index >= n)
             throw Error("image index " + std::to_string(index) + " outside 0.." + std::to_string(n - 1));
         const std::string what = "image " + std::to_string(index);
         if (y0 < 0 || y0 + v.height > height)
-            throw Error(what + ": rows " + std::to_string(y0) + ".." + std::to_string(y0 + v.height) +
-                        " outside the " + std::to_string(height) + "-row image");
+            throw Error(what + ": rows " + std::to_string(y0) + ".." + std::to_string(y0 + v.height) + " outside the " +
+                        std::to_string(height) + "-row image");
         detail::checkView(v, width, v.height, what);
         checkChannels(v, index);
         allocateOutput();
@@ -488,16 +519,17 @@ struct Fitter::Impl {
         Band& band = *bands[std::size_t(b)];
         const std::size_t bandPixels = std::size_t(bandRows) * width;
         const int bandStart = b * bandRows, bandEnd = std::min(height, bandStart + bandRows);
-        detail::parallelFor(bandEnd - bandStart, std::max(1, 4096 / width), opt.exec, [&](std::int64_t r0, std::int64_t r1) {
-            for (std::int64_t r = r0; r < r1; ++r)
-                for (int x = 0; x < width; ++x) {
-                    float f[3][6];
-                    for (int c = 0; c < channels; ++c)
-                        for (int k = 0; k < 6; ++k)
-                            f[c][k] = band.acc[std::size_t(c * 6 + k) * bandPixels + std::size_t(r) * width + x];
-                    writePixel(f, design.cholesky.data(), x, bandStart + int(r));
-                }
-        });
+        detail::parallelFor(
+            bandEnd - bandStart, std::max(1, 4096 / width), opt.exec, [&](std::int64_t r0, std::int64_t r1) {
+                for (std::int64_t r = r0; r < r1; ++r)
+                    for (int x = 0; x < width; ++x) {
+                        float f[3][6];
+                        for (int c = 0; c < channels; ++c)
+                            for (int k = 0; k < 6; ++k)
+                                f[c][k] = band.acc[std::size_t(c * 6 + k) * bandPixels + std::size_t(r) * width + x];
+                        writePixel(f, design.cholesky.data(), x, bandStart + int(r));
+                    }
+            });
         bands[std::size_t(b)].reset();  // frees the accumulators
     }
 };

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The streaming HSH fitter and its evaluator (see hsh_fit.hpp and docs/fitting.md, "HSH").
 //
 // The fitter runs in three steps, each its own part below:
@@ -144,10 +145,11 @@ std::vector<double> hshDesign(std::span<const Vec3> lights, int terms) {
 }
 
 void checkRows(int index, int n, int y0, int rows, int height) {
-    if (index < 0 || index >= n) throw Error("image index " + std::to_string(index) + " outside 0.." + std::to_string(n - 1));
+    if (index < 0 || index >= n)
+        throw Error("image index " + std::to_string(index) + " outside 0.." + std::to_string(n - 1));
     if (y0 < 0 || y0 + rows > height)
-        throw Error("image " + std::to_string(index) + ": rows " + std::to_string(y0) + ".." + std::to_string(y0 + rows) +
-                    " outside the " + std::to_string(height) + "-row image");
+        throw Error("image " + std::to_string(index) + ": rows " + std::to_string(y0) + ".." +
+                    std::to_string(y0 + rows) + " outside the " + std::to_string(height) + "-row image");
 }
 
 double sumInOrder(const std::vector<double>& parts) { return std::accumulate(parts.begin(), parts.end(), 0.0); }
@@ -180,15 +182,17 @@ double sumOfSquares(const std::uint8_t* src, SampleType type, int count) {
 // Which sorted positions of `count` values bound the range when a fraction `clip` is left out
 // at each end (the same positions for the sample and for every pixel).
 std::size_t lowPosition(double clip, std::size_t count) { return std::size_t(std::floor(clip * double(count - 1))); }
-std::size_t highPosition(double clip, std::size_t count) { return std::size_t(std::ceil((1 - clip) * double(count - 1))); }
+std::size_t highPosition(double clip, std::size_t count) {
+    return std::size_t(std::ceil((1 - clip) * double(count - 1)));
+}
 
 }  // namespace
 
 struct HshFitter::Impl {
     int width = 0, height = 0, n = 0, terms = 0;
     HshFitOptions opt;
-    std::vector<double> design;       // N × terms
-    int channels = 0;                 // fixed by the first image
+    std::vector<double> design;  // N × terms
+    int channels = 0;            // fixed by the first image
     // b = Aᵀ·I: plane (band·terms + t) of pixels() floats.
     std::vector<float, PlaneAllocator<float>> sums;
     // Σ|I|² of the samples each photo row contributed, N × height (trimmed fits: each row's
@@ -270,13 +274,16 @@ struct HshFitter::Impl {
                     int values, pixelStride, channelStride;
                     SampleType srcType = type;
                     if (direct) {
-                        const std::ptrdiff_t blockBytes = std::ptrdiff_t(kBlock) * nc * std::ptrdiff_t(views[0].sampleBytes());
+                        const std::ptrdiff_t blockBytes =
+                            std::ptrdiff_t(kBlock) * nc * std::ptrdiff_t(views[0].sampleBytes());
                         for (int j = 0; j < m; ++j) {
                             const auto& v = views[std::size_t(j)];
-                            src[std::size_t(j)] = static_cast<const std::uint8_t*>(v.data) + std::ptrdiff_t(r) * v.stride() +
+                            src[std::size_t(j)] = static_cast<const std::uint8_t*>(v.data) +
+                                                  std::ptrdiff_t(r) * v.stride() +
                                                   std::ptrdiff_t(x0) * nc * std::ptrdiff_t(v.sampleBytes());
                             // N photos are N streams, more than the hardware prefetcher follows.
-                            for (std::ptrdiff_t b = 0; b < blockBytes; b += 64) __builtin_prefetch(src[std::size_t(j)] + 2 * blockBytes + b);
+                            for (std::ptrdiff_t b = 0; b < blockBytes; b += 64)
+                                __builtin_prefetch(src[std::size_t(j)] + 2 * blockBytes + b);
                         }
                         values = count * nc, pixelStride = nc, channelStride = 1;
                     } else {
@@ -284,19 +291,24 @@ struct HshFitter::Impl {
                             float* base = scratch.data() + std::size_t(j) * nc * kBlock;
                             float* dst[3];
                             for (int c = 0; c < nc; ++c) dst[c] = base + std::size_t(c) * kBlock;
-                            converter(views[std::size_t(j)].type).load(views[std::size_t(j)], int(r), x0, count, dst, true);
+                            converter(views[std::size_t(j)].type)
+                                .load(views[std::size_t(j)], int(r), x0, count, dst, true);
                             for (int c = 0; c < nc; ++c) std::fill(dst[c] + count, dst[c] + kBlock, 0.0f);
                             src[std::size_t(j)] = reinterpret_cast<const std::uint8_t*>(base);
                         }
                         values = nc * kBlock, pixelStride = 1, channelStride = kBlock, srcType = SampleType::F32;
                     }
-                    for (int j = 0; j < m; ++j) rowSquares[std::size_t(j)] += sumOfSquares(src[std::size_t(j)], srcType, values);
+                    for (int j = 0; j < m; ++j)
+                        rowSquares[std::size_t(j)] += sumOfSquares(src[std::size_t(j)], srcType, values);
                     const std::size_t p0 = std::size_t(y0 + r) * width + std::size_t(x0);
                     for (int g = 0; g < groups; ++g) {
                         const float* wg = w.data() + std::size_t(g) * m * kKernelTerms;
-                        if (srcType == SampleType::U8) kernels.accumulateU8(src.data(), m, wg, values, acc.data());
-                        else if (srcType == SampleType::U16) kernels.accumulateU16(src.data(), m, wg, values, acc.data());
-                        else kernels.accumulateFloat(src.data(), m, wg, values, acc.data());
+                        if (srcType == SampleType::U8)
+                            kernels.accumulateU8(src.data(), m, wg, values, acc.data());
+                        else if (srcType == SampleType::U16)
+                            kernels.accumulateU16(src.data(), m, wg, values, acc.data());
+                        else
+                            kernels.accumulateFloat(src.data(), m, wg, values, acc.data());
                         for (int k = 0; k < kKernelTerms && g * kKernelTerms + k < terms; ++k) {
                             const int t = g * kKernelTerms + k;
                             const float* a = acc.data() + std::size_t(k) * kValues;
@@ -355,8 +367,10 @@ struct HshFitter::Impl {
         checkRows(index, n, y0, v.height, height);
         prepare(v, index, v.height);
         markRows(index, y0, v.height);
-        if (v.height > 0 && near) accumulateNear(v, index, y0);
-        else if (v.height > 0) accumulate({&v, 1}, {&index, 1}, y0);
+        if (v.height > 0 && near)
+            accumulateNear(v, index, y0);
+        else if (v.height > 0)
+            accumulate({&v, 1}, {&index, 1}, y0);
     }
 
     void addAll(std::span<const ImageView> views, int y0) {
@@ -394,7 +408,8 @@ struct HshFitter::Impl {
                     for (int i = 0; i < n; ++i) lum[std::size_t(i)] = sample(i, 0) + sample(i, 1) + sample(i, 2);
                     std::iota(order.begin(), order.end(), 0);
                     // Stable by index on ties, so the kept set is deterministic.
-                    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return lum[std::size_t(a)] < lum[std::size_t(b)]; });
+                    std::stable_sort(order.begin(), order.end(),
+                                     [&](int a, int b) { return lum[std::size_t(a)] < lum[std::size_t(b)]; });
                     std::uint64_t* bits = kept.data() + (row + x) * std::size_t(words);
                     for (int j = opt.trimDark; j < n - opt.trimBright; ++j) {
                         const int i = order[std::size_t(j)];
@@ -531,7 +546,8 @@ struct HshFitter::Impl {
                        std::vector<float>& bias) {
         scale.assign(std::size_t(terms), 0.0f), bias.assign(std::size_t(terms), 0.0f);
         for (int t = 0; t < terms; ++t) {
-            const auto begin = values.begin() + std::ptrdiff_t(std::size_t(t) * count), end = begin + std::ptrdiff_t(count);
+            const auto begin = values.begin() + std::ptrdiff_t(std::size_t(t) * count),
+                       end = begin + std::ptrdiff_t(count);
             const std::size_t lo = lowPosition(clip, count), hi = highPosition(clip, count);
             std::nth_element(begin, begin + std::ptrdiff_t(lo), end);
             const float vlo = begin[std::ptrdiff_t(lo)];
@@ -579,7 +595,8 @@ struct HshFitter::Impl {
             double x[kMaxTerms], r[kMaxTerms];
             for (int t = 0; t < T; ++t) {
                 // The nearest byte, halves up (std::nearbyint is a library call on the portable build).
-                const double v = std::clamp((c[band * T + t] - grid.bias[std::size_t(t)]) * grid.perUnit[std::size_t(t)], 0.0, 255.0);
+                const double v = std::clamp(
+                    (c[band * T + t] - grid.bias[std::size_t(t)]) * grid.perUnit[std::size_t(t)], 0.0, 255.0);
                 rounded[t] = byte[t] = int(v + 0.5);
                 x[t] = grid.value[std::size_t(t)][std::size_t(byte[t])];
             }
@@ -590,7 +607,8 @@ struct HshFitter::Impl {
                 for (int t = 0; t < T; ++t) {
                     // Only the step against the gradient can lower the error (G's diagonal is ≥ 0).
                     const int nb = byte[t] + (r[t] > 0 ? -1 : 1);
-                    if (nb < 0 || nb > 255 || std::abs(nb - rounded[t]) > 1 || !(grid.perUnit[std::size_t(t)] > 0)) continue;
+                    if (nb < 0 || nb > 255 || std::abs(nb - rounded[t]) > 1 || !(grid.perUnit[std::size_t(t)] > 0))
+                        continue;
                     const double d = grid.value[std::size_t(t)][std::size_t(nb)] - x[t];
                     if (2 * d * r[t] + d * d * g.a[std::size_t(t * T + t)] >= 0) continue;
                     byte[t] = nb, x[t] += d, moved = true;
@@ -614,8 +632,8 @@ struct HshFitter::Impl {
         double e = 0;
         std::int64_t k = begin;
         if (sharedGram()) {
-            const detail::HshGrid shared{terms, pixelAt(begin).gram->a.data(), grid.value[0].data(), grid.biasValues.data(),
-                                         grid.perUnit.data()};
+            const detail::HshGrid shared{terms, pixelAt(begin).gram->a.data(), grid.value[0].data(),
+                                         grid.biasValues.data(), grid.perUnit.data()};
             const detail::HshKernels& kernels = detail::hshKernels();
             for (; k + 4 <= end; k += 4) {
                 const double* b[4];
@@ -665,7 +683,8 @@ struct HshFitter::Impl {
                         solver.solve(sample[std::size_t(s)], int(j), ridges[j], c);
                         for (int band = 0; band < 3; ++band)
                             for (int t = 0; t < T; ++t)
-                                termMajor[std::size_t(t) * 3 * S + std::size_t(band) * S + std::size_t(s)] = float(c[band * T + t]);
+                                termMajor[std::size_t(t) * 3 * S + std::size_t(band) * S + std::size_t(s)] =
+                                    float(c[band * T + t]);
                     }
                 });
                 solvedRidge = j;
@@ -724,7 +743,8 @@ struct HshFitter::Impl {
         for (double margin = 2;; margin *= 8) {
             const bool last = margin > 1e6;
             auto position = [&](std::size_t needed) {
-                return std::min(sampleCount - 1, std::size_t(std::ceil(margin * double(needed) * double(S) / double(P))) + 32);
+                return std::min(sampleCount - 1,
+                                std::size_t(std::ceil(margin * double(needed) * double(S) / double(P))) + 32);
             };
             std::vector<float> below(static_cast<std::size_t>(T)), above(static_cast<std::size_t>(T));
             for (int t = 0; t < T; ++t) {
@@ -739,8 +759,10 @@ struct HshFitter::Impl {
             std::mutex tailsMutex;
             const bool firstPass = margin == 2;
             detail::parallelFor(std::int64_t(P), kPassGrain, opt.exec, [&](std::int64_t p0, std::int64_t p1) {
-                std::vector<std::vector<float>> localLows(static_cast<std::size_t>(T)), localHighs(static_cast<std::size_t>(T));
-                std::vector<std::size_t> localAtLow(static_cast<std::size_t>(T), 0), localAtHigh(static_cast<std::size_t>(T), 0);
+                std::vector<std::vector<float>> localLows(static_cast<std::size_t>(T)),
+                    localHighs(static_cast<std::size_t>(T));
+                std::vector<std::size_t> localAtLow(static_cast<std::size_t>(T), 0),
+                    localAtHigh(static_cast<std::size_t>(T), 0);
                 Pixel px;
                 MatK moment;
                 moment.size = T;
@@ -752,16 +774,22 @@ struct HshFitter::Impl {
                         lsSolver.solve(px, 0, 0.0, ls);
                         ef += error(px, c), el += error(px, ls);
                     } else if (firstPass) {
-                        if (T == 9) addMoment<9>(px.b, moment);
-                        else addMoment<4>(px.b, moment);
+                        if (T == 9)
+                            addMoment<9>(px.b, moment);
+                        else
+                            addMoment<4>(px.b, moment);
                     }
                     for (int band = 0; band < 3; ++band)
                         for (int t = 0; t < T; ++t) {
                             const float v = float(c[band * T + t]);
-                            if (v < below[std::size_t(t)]) localLows[std::size_t(t)].push_back(v);
-                            else if (v == below[std::size_t(t)]) ++localAtLow[std::size_t(t)];
-                            if (v > above[std::size_t(t)]) localHighs[std::size_t(t)].push_back(v);
-                            else if (v == above[std::size_t(t)]) ++localAtHigh[std::size_t(t)];
+                            if (v < below[std::size_t(t)])
+                                localLows[std::size_t(t)].push_back(v);
+                            else if (v == below[std::size_t(t)])
+                                ++localAtLow[std::size_t(t)];
+                            if (v > above[std::size_t(t)])
+                                localHighs[std::size_t(t)].push_back(v);
+                            else if (v == above[std::size_t(t)])
+                                ++localAtHigh[std::size_t(t)];
                         }
                 }
                 if (firstPass) {
@@ -770,9 +798,12 @@ struct HshFitter::Impl {
                 }
                 const std::lock_guard lock(tailsMutex);
                 for (int t = 0; t < T; ++t) {
-                    atLow[std::size_t(t)] += localAtLow[std::size_t(t)], atHigh[std::size_t(t)] += localAtHigh[std::size_t(t)];
-                    lows[std::size_t(t)].insert(lows[std::size_t(t)].end(), localLows[std::size_t(t)].begin(), localLows[std::size_t(t)].end());
-                    highs[std::size_t(t)].insert(highs[std::size_t(t)].end(), localHighs[std::size_t(t)].begin(), localHighs[std::size_t(t)].end());
+                    atLow[std::size_t(t)] += localAtLow[std::size_t(t)],
+                        atHigh[std::size_t(t)] += localAtHigh[std::size_t(t)];
+                    lows[std::size_t(t)].insert(lows[std::size_t(t)].end(), localLows[std::size_t(t)].begin(),
+                                                localLows[std::size_t(t)].end());
+                    highs[std::size_t(t)].insert(highs[std::size_t(t)].end(), localHighs[std::size_t(t)].begin(),
+                                                 localHighs[std::size_t(t)].end());
                 }
             });
             bool enough = true;
@@ -786,9 +817,11 @@ struct HshFitter::Impl {
                 auto& lo = lows[std::size_t(t)];
                 auto& hi = highs[std::size_t(t)];
                 float vlo = below[std::size_t(t)], vhi = above[std::size_t(t)];
-                if (lo.size() >= low) std::nth_element(lo.begin(), lo.begin() + std::ptrdiff_t(low - 1), lo.end()), vlo = lo[low - 1];
+                if (lo.size() >= low)
+                    std::nth_element(lo.begin(), lo.begin() + std::ptrdiff_t(low - 1), lo.end()), vlo = lo[low - 1];
                 if (hi.size() >= high)
-                    std::nth_element(hi.begin(), hi.begin() + std::ptrdiff_t(high - 1), hi.end(), std::greater<>()), vhi = hi[high - 1];
+                    std::nth_element(hi.begin(), hi.begin() + std::ptrdiff_t(high - 1), hi.end(), std::greater<>()),
+                        vhi = hi[high - 1];
                 bias[std::size_t(t)] = vlo;
                 scale[std::size_t(t)] = std::max(0.0f, vhi - vlo);
             }
@@ -835,7 +868,9 @@ struct HshFitter::Impl {
         });
         const double squareSum = sumInOrder(squares);
         const double samples = double(P) * 3 * (n - opt.trimDark - opt.trimBright);
-        auto rmse = [&](const std::vector<double>& parts) { return std::sqrt(std::max(0.0, sumInOrder(parts) + squareSum) / samples); };
+        auto rmse = [&](const std::vector<double>& parts) {
+            return std::sqrt(std::max(0.0, sumInOrder(parts) + squareSum) / samples);
+        };
         out.summary.ridge = ridges[bestRidge];
         out.summary.clip = bestClip;
         out.summary.writtenRmse = rmse(writtenParts);
@@ -928,7 +963,8 @@ HshEvaluator::HshEvaluator(const Rti& rti, std::span<const Vec3> lights, const H
         throw Error("HshEvaluator: not a valid HSH image");
     const std::vector<Vec3> checked = checkLights(lights);
     if (!options.gains.empty() && options.gains.size() != checked.size())
-        throw Error(std::to_string(options.gains.size()) + " gains for " + std::to_string(checked.size()) + " images", {}, "gains");
+        throw Error(std::to_string(options.gains.size()) + " gains for " + std::to_string(checked.size()) + " images",
+                    {}, "gains");
     auto impl = std::make_unique<Impl>(Impl{rti, options, {}, {}, {}, {}});
     if (impl->opt.gains.empty()) impl->opt.gains.assign(checked.size(), 1.0f);
     for (const auto& l : checked) impl->basis.push_back(hshBasis(l));
@@ -977,7 +1013,8 @@ FitReport HshEvaluator::report() const {
     const int n = int(im.basis.size()), hgt = im.rti.height;
     for (std::size_t k = 0; k < im.seen.size(); ++k)
         if (!im.seen[k])
-            throw Error("image " + std::to_string(k / hgt) + ": row " + std::to_string(k % hgt) + " was never evaluated");
+            throw Error("image " + std::to_string(k / hgt) + ": row " + std::to_string(k % hgt) +
+                        " was never evaluated");
     FitReport r;
     r.width = im.rti.width, r.height = hgt;
     const double perImage = double(im.rti.pixelCount()) * 3;

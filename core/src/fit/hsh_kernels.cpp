@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The HSH fitter's quantisation of four pixels at once, compiled once per SIMD level
 // (simd/simd.hpp; fit/hsh_kernels.hpp): 4 double lanes (one AVX register, two SSE ones), no FMA
 // contraction, so every level computes what the scalar path of hsh_fit.cpp computes.
@@ -72,8 +73,10 @@ void quantise4Fixed(const HshGrid& grid, const double* const* b, const double* c
 
 void quantise4(const HshGrid& grid, const double* const* b, const double* const* c, std::uint8_t* const* bytes,
                double* errors) {
-    if (grid.terms == 9) quantise4Fixed<9>(grid, b, c, bytes, errors);
-    else quantise4Fixed<4>(grid, b, c, bytes, errors);
+    if (grid.terms == 9)
+        quantise4Fixed<9>(grid, b, c, bytes, errors);
+    else
+        quantise4Fixed<4>(grid, b, c, bytes, errors);
 }
 
 }  // namespace

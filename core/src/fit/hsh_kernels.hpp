@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The HSH fitter's hot loop (hsh_kernels.cpp), one table per SIMD level: putting four pixels'
 // coefficients on the file's byte grid (hsh_fit.cpp, Impl::quantise). Double lanes without FMA
@@ -12,11 +13,11 @@ namespace ptm::detail {
 
 /// A term grid and the normal matrix the four pixels share.
 struct HshGrid {
-    int terms;             ///< 4 or 9
-    const double* gram;    ///< terms × terms, row-major: AᵀA
-    const double* value;   ///< terms × 256: each byte's value as the reader decodes it
-    const double* bias;    ///< per term
-    const double* perUnit; ///< per term: 255 / scale, 0 for an empty range
+    int terms;              ///< 4 or 9
+    const double* gram;     ///< terms × terms, row-major: AᵀA
+    const double* value;    ///< terms × 256: each byte's value as the reader decodes it
+    const double* bias;     ///< per term
+    const double* perUnit;  ///< per term: 255 / scale, 0 for an empty range
 };
 
 struct HshKernels {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // .lp light files: reading (with the quirks of files in circulation) and writing.
 #include <algorithm>
 #include <cmath>
@@ -54,14 +55,14 @@ std::vector<LightEntry> parseLp(std::string_view text, const std::string& source
     if (lines.empty()) throw Error("empty file: expected the number of lights on the first line", source, "count");
     double count = 0;
     if (!parseNumber(lines[0].second, count) || count != std::floor(count) || count < 1 || count > 1e6)
-        throw Error("line " + std::to_string(lines[0].first) + ": '" + std::string(lines[0].second) +
-                        "' is not a light count",
-                    source, "count");
+        throw Error(
+            "line " + std::to_string(lines[0].first) + ": '" + std::string(lines[0].second) + "' is not a light count",
+            source, "count");
     const std::size_t n = std::size_t(count);
     if (lines.size() - 1 != n)
-        throw Error("declares " + std::to_string(n) + " lights but has " + std::to_string(lines.size() - 1) +
-                        " light lines",
-                    source, "count");
+        throw Error(
+            "declares " + std::to_string(n) + " lights but has " + std::to_string(lines.size() - 1) + " light lines",
+            source, "count");
     std::vector<LightEntry> out;
     for (std::size_t i = 1; i <= n; ++i) {
         const auto [no, line] = lines[i];
@@ -78,8 +79,9 @@ std::vector<LightEntry> parseLp(std::string_view text, const std::string& source
                 throw Error(where + ": expected 'name x y z', got '" + std::string(line) + "'", source);
             if (!parseNumber(tok, v[k])) {
                 if (start == 0)  // the line's first token: a name followed by fewer than three numbers
-                    throw Error(where + ": expected 'name x y z' (a name and three numbers), got '" + std::string(line) + "'",
-                                source);
+                    throw Error(
+                        where + ": expected 'name x y z' (a name and three numbers), got '" + std::string(line) + "'",
+                        source);
                 throw Error(where + ": '" + std::string(tok) + "' is not a number", source, "xyz"[k] + std::string());
             }
             rest = trim(rest.substr(0, start));
@@ -122,7 +124,8 @@ std::vector<LightEntry> readLp(const std::string& path, bool requireFiles) {
         if (!found && requireFiles) {
             std::string tried;
             for (const auto& t : tries) tried += (tried.empty() ? "" : ", ") + t.string();
-            throw Error("light " + std::to_string(i) + ": photo '" + e.name + "' not found (tried " + tried + ")", path);
+            throw Error("light " + std::to_string(i) + ": photo '" + e.name + "' not found (tried " + tried + ")",
+                        path);
         }
     }
     return entries;

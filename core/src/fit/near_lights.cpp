@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Near lights: checks, per-pixel light directions and the per-point least-squares weights.
 #include "fit/near_lights.hpp"
 
@@ -24,8 +25,9 @@ std::string lampName(std::size_t i, const Vec3& p) {
 
 void checkNearLights(const NearLights& lights, std::size_t count, int width, int height) {
     if (lights.positions.size() != count)
-        throw Error(std::to_string(lights.positions.size()) + " lamp positions for " + std::to_string(count) + " photos",
-                    {}, "positions");
+        throw Error(
+            std::to_string(lights.positions.size()) + " lamp positions for " + std::to_string(count) + " photos", {},
+            "positions");
     if (!(lights.imageWidth > 0) || !std::isfinite(lights.imageWidth))
         throw Error("the image width must be positive and finite with lamp positions (got " +
                         std::to_string(lights.imageWidth) + ")",
@@ -36,9 +38,9 @@ void checkNearLights(const NearLights& lights, std::size_t count, int width, int
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
             throw Error(lampName(i, p) + " is not finite", {}, "positions");
         if (!(double(p.z) > lights.planeHeight))
-            throw Error(lampName(i, p) + " is at or below the object plane (z = " + std::to_string(lights.planeHeight) +
-                            ")",
-                        {}, "positions");
+            throw Error(
+                lampName(i, p) + " is at or below the object plane (z = " + std::to_string(lights.planeHeight) + ")",
+                {}, "positions");
     }
     if (width < 1 || height < 1) return;
     // The design must be usable everywhere; the directions change smoothly, so checking the

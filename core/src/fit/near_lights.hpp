@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Near lights inside the fitter (fit.hpp, NearLights): each pixel's own light direction and
 // intensity correction, and the least-squares weights that follow from them.

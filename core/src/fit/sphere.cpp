@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Light directions from a chrome sphere: circle from a mask, highlight detection, mirror
 // reflection (orthographic or perspective), and the diagnostic picture.
 #include <algorithm>
@@ -130,7 +131,8 @@ Highlight findHighlight(const ImageView& photo, const Circle& s, const SphereOpt
     h.threshold = median + 0.75 * (peak - median);
     if (peak - median < o.minContrast) {
         char buf[160];
-        std::snprintf(buf, sizeof buf, "no highlight: the brightest pixel is only %.3f above the sphere's median (< %.3f)",
+        std::snprintf(buf, sizeof buf,
+                      "no highlight: the brightest pixel is only %.3f above the sphere's median (< %.3f)",
                       peak - median, o.minContrast);
         h.reason = buf;
         return h;
@@ -153,7 +155,8 @@ Highlight findHighlight(const ImageView& photo, const Circle& s, const SphereOpt
             const int qx = q % bw, qy = q / bw;
             const double w = lum[std::size_t(y0 + qy) * photo.width + x0 + qx] - h.threshold + 1e-6;
             score += w, cx += w * (x0 + qx + 0.5), cy += w * (y0 + qy + 0.5), ++area;
-            const int nb[4] = {qx > 0 ? q - 1 : -1, qx + 1 < bw ? q + 1 : -1, qy > 0 ? q - bw : -1, qy + 1 < bh ? q + bw : -1};
+            const int nb[4] = {qx > 0 ? q - 1 : -1, qx + 1 < bw ? q + 1 : -1, qy > 0 ? q - bw : -1,
+                               qy + 1 < bh ? q + bw : -1};
             for (int m : nb)
                 if (m >= 0 && label[std::size_t(m)] < 0 && above(m)) label[std::size_t(m)] = start, stack.push_back(m);
         }

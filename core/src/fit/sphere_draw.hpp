@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The sphere diagnostics' drawing (sphere.cpp), shared by the one-sphere and several-sphere pictures.
 #include <span>

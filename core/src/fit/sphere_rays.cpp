@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Lamp positions from several chrome spheres (lights.hpp): the rays of each lamp's highlights and
 // their least-squares intersection, and a diagnostic picture of spheres, highlights and rays.
 #include <Eigen/Dense>
@@ -31,11 +32,13 @@ LightRay highlightRay(const Circle& s, double hx, double hy, int width, int heig
 
 std::vector<LampFromRays> lampsFromSpheres(std::span<const SphereHighlights> spheres, int width, int height,
                                            double imageWidth, double maxMiss) {
-    if (spheres.size() < 2) throw Error("lamp positions need at least 2 spheres, got " + std::to_string(spheres.size()));
+    if (spheres.size() < 2)
+        throw Error("lamp positions need at least 2 spheres, got " + std::to_string(spheres.size()));
     const std::size_t n = spheres[0].highlights.size();
     for (const auto& s : spheres)
         if (s.highlights.size() != n)
-            throw Error("the spheres have " + std::to_string(s.highlights.size()) + " and " + std::to_string(n) + " photos");
+            throw Error("the spheres have " + std::to_string(s.highlights.size()) + " and " + std::to_string(n) +
+                        " photos");
     std::vector<LampFromRays> out(n);
     for (std::size_t i = 0; i < n; ++i) {
         LampFromRays& lamp = out[i];
@@ -45,14 +48,16 @@ std::vector<LampFromRays> lampsFromSpheres(std::span<const SphereHighlights> sph
                 rays.push_back(highlightRay(s.circle, s.highlights[i].x, s.highlights[i].y, width, height, imageWidth));
         lamp.rays = int(rays.size());
         if (rays.size() < 2) {
-            lamp.reason = "its highlight was found on " + std::to_string(rays.size()) + " sphere(s); a position needs 2";
+            lamp.reason =
+                "its highlight was found on " + std::to_string(rays.size()) + " sphere(s); a position needs 2";
             continue;
         }
         // The point p minimising Σ |(I − uuᵀ)(p − o)|²: (Σ I − uuᵀ) p = Σ (I − uuᵀ) o.
         Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
         Eigen::Vector3d b = Eigen::Vector3d::Zero();
         for (const auto& r : rays) {
-            const Eigen::Vector3d u(r.direction[0], r.direction[1], r.direction[2]), o(r.origin[0], r.origin[1], r.origin[2]);
+            const Eigen::Vector3d u(r.direction[0], r.direction[1], r.direction[2]),
+                o(r.origin[0], r.origin[1], r.origin[2]);
             const Eigen::Matrix3d proj = Eigen::Matrix3d::Identity() - u * u.transpose();
             m += proj;
             b += proj * o;
@@ -69,7 +74,8 @@ std::vector<LampFromRays> lampsFromSpheres(std::span<const SphereHighlights> sph
         double miss = 0;
         bool behind = false;
         for (const auto& r : rays) {
-            const Eigen::Vector3d u(r.direction[0], r.direction[1], r.direction[2]), o(r.origin[0], r.origin[1], r.origin[2]);
+            const Eigen::Vector3d u(r.direction[0], r.direction[1], r.direction[2]),
+                o(r.origin[0], r.origin[1], r.origin[2]);
             const Eigen::Vector3d d = p - o;
             behind = behind || d.dot(u) <= 0;
             miss = std::max(miss, (d - d.dot(u) * u).norm());
@@ -77,8 +83,9 @@ std::vector<LampFromRays> lampsFromSpheres(std::span<const SphereHighlights> sph
         lamp.missDistance = miss;
         char buf[200];
         if (behind || !(p.z() > 0)) {
-            std::snprintf(buf, sizeof buf, "its rays meet at (%.4g, %.4g, %.4g), behind a sphere or below the object plane",
-                          p.x(), p.y(), p.z());
+            std::snprintf(buf, sizeof buf,
+                          "its rays meet at (%.4g, %.4g, %.4g), behind a sphere or below the object plane", p.x(),
+                          p.y(), p.z());
             lamp.reason = buf;
             continue;
         }
@@ -118,7 +125,8 @@ Image8 spheresDiagnostic(std::span<const ImageView> photos, std::span<const Sphe
             const auto& h = s.highlights[i];
             if (!h.found || !lamps[i].found) continue;
             // The ray's image: from the highlight toward the lamp's foot on the image plane.
-            const double lx = lamps[i].position.x / px + 0.5 * im.width, ly = 0.5 * im.height - lamps[i].position.y / px;
+            const double lx = lamps[i].position.x / px + 0.5 * im.width,
+                         ly = 0.5 * im.height - lamps[i].position.y / px;
             const double dx = lx - h.x, dy = ly - h.y, len = std::hypot(dx, dy);
             if (len < 1) continue;
             const int steps = int(std::min(len, 4.0 * (im.width + im.height)));

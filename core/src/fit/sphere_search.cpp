@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Finding the chrome sphere's circle without a mask: a gradient-directed circular Hough
 // transform on a robust maximum of the photos, candidates ranked by how much of their outline
 // is seen, refined by a least-squares circle fit.
@@ -149,7 +150,8 @@ Candidate houghSearch(const std::vector<Edge>& edges, int w, int h, int rMin, in
                     if (best[q].score >= 0 && std::hypot(best[q].x - c.x, best[q].y - c.y) < r / 4.0) slot = q;
                 if (best[slot].score >= s) continue;
                 best[slot] = c;
-                std::sort(best, best + kPerRadius, [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
+                std::sort(best, best + kPerRadius,
+                          [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
             }
         for (const Candidate& c : best)
             if (c.score > 0) candidates.push_back(c);
@@ -228,7 +230,8 @@ Circle findSphere(std::span<const ImageView> photos, const SphereSearch& options
     Candidate found = houghSearch(edgesOf(searched), searched.w, searched.h, sMin, sMax);
     found.x *= f, found.y *= f, found.r *= f;
     if (found.score < options.minCoverage)
-        throw Error("no sphere outline found (the best circle shows " + std::to_string(int(100 * std::max(0.0, found.score))) +
+        throw Error("no sphere outline found (the best circle shows " +
+                        std::to_string(int(100 * std::max(0.0, found.score))) +
                         "% of its outline); give a mask, a circle or a smaller search region",
                     {}, "sphere");
     const double band = std::max(3.0, 2.0 * f);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Internals shared by the .ptm readers and writers: payload layouts, byte <-> float
 // conversion (flipping the file's bottom-up rows to top-first), the JPEG plane codec.
@@ -41,8 +42,8 @@ inline int coefficientOf(Kind kind, int p) { return kind == Kind::Lrgb ? p : p %
 
 /// Converts the bytes of every plane (at payload + layout[p]) to float units in `out`,
 /// flipping rows, with the scale/bias of `info` for coefficient planes.
-void bytesToPlanes(const FileInfo& info, const std::uint8_t* payload, const std::vector<PlaneLayout>& layout,
-                   Ptm& out, const Exec& exec);
+void bytesToPlanes(const FileInfo& info, const std::uint8_t* payload, const std::vector<PlaneLayout>& layout, Ptm& out,
+                   const Exec& exec);
 
 /// Decodes the JPEG planes of a JPEG_LRGB / JPEG_RGB payload into `out`.
 void decodeJpegPayload(const PtmHeader& header, std::span<const std::uint8_t> payload, const std::string& name,
@@ -55,7 +56,8 @@ void decodeGrayJpeg(std::span<const std::uint8_t> stream, int width, int height,
                     const std::string& name, const std::string& what);
 /// Encodes width x height bytes (rows in the order given) as a baseline grayscale JPEG, with the
 /// standard table scaled to `quality`, or with one quantisation step `flatStep` > 0 for every frequency.
-std::vector<std::uint8_t> encodeGrayJpeg(const std::uint8_t* pixels, int width, int height, int quality, int flatStep = 0);
+std::vector<std::uint8_t> encodeGrayJpeg(const std::uint8_t* pixels, int width, int height, int quality,
+                                         int flatStep = 0);
 
 /// Everything a JPEG .ptm stores besides the header's first six lines, for building files
 /// (the writer, and tests/seeds that need prediction or side information).
@@ -105,7 +107,8 @@ inline ScaleBias planeScaleBias(Kind kind, int p, const std::array<ScaleBias, 6>
     return isColourPlane(kind, p) ? ScaleBias{} : sb[std::size_t(coefficientOf(kind, p))];
 }
 /// Rows y0 .. y0+rows-1 of plane p as bytes, bottom-up (file order) from dst, pixelStride apart.
-void planeRowsToBytes(const Ptm& ptm, int p, ScaleBias sb, int y0, int rows, std::uint8_t* dst, std::size_t pixelStride);
+void planeRowsToBytes(const Ptm& ptm, int p, ScaleBias sb, int y0, int rows, std::uint8_t* dst,
+                      std::size_t pixelStride);
 
 /// |C|² of LRGB pixel q as written (colours clamped to [0, 1]): how much an error in one of its
 /// coefficients shows when relit.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Whole-file reading and atomic writing (temporary file in the target folder + rename).
 #include <fcntl.h>
 #include <unistd.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Parsing and validation of the .ptm text header (docs/format.md, "Reading .ptm").
 #include <algorithm>
 #include <cstdlib>
@@ -37,8 +38,7 @@ FileFormat parseFormat(std::string_view token, const HeaderLines& in) {
         {"PTM_FORMAT_PTM_C_LUT", FileFormat::PtmCLut,
          "compressed lookup-table PTMs (PTM_FORMAT_PTM_C_LUT) are not supported"},
         {"PTM_FORMAT_JPEGLS_RGB", FileFormat::JpegLsRgb, "JPEG-LS PTMs (PTM_FORMAT_JPEGLS_RGB) are not supported"},
-        {"PTM_FORMAT_JPEGLS_LRGB", FileFormat::JpegLsLrgb,
-         "JPEG-LS PTMs (PTM_FORMAT_JPEGLS_LRGB) are not supported"},
+        {"PTM_FORMAT_JPEGLS_LRGB", FileFormat::JpegLsLrgb, "JPEG-LS PTMs (PTM_FORMAT_JPEGLS_LRGB) are not supported"},
     };
     for (const Entry& e : table)
         if (token == e.name) {
@@ -67,14 +67,14 @@ void parseJpegLines(HeaderLines& in, PtmHeader& h) {
     const auto quality = in.next("JPEG quality");
     in.expectCount(quality, 1, "JPEG quality", "number");
     // Informational only (decoding does not need it), so any integer is accepted.
-    h.info.jpegQuality = int(in.integer(quality[0], "JPEG quality", std::numeric_limits<int>::min(),
-                                        std::numeric_limits<int>::max()));
+    h.info.jpegQuality =
+        int(in.integer(quality[0], "JPEG quality", std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
 
     h.transform = intLine(in, "transform", un, -1000000, 1000000);
     for (int i = 0; i < n; ++i) {
         if (h.transform[i] == 2)
-            in.fail("transform", "plane " + std::to_string(i) +
-                                     " uses motion compensation (transform 2), which is not supported");
+            in.fail("transform",
+                    "plane " + std::to_string(i) + " uses motion compensation (transform 2), which is not supported");
         if (h.transform[i] != 0 && h.transform[i] != 1)
             in.fail("transform", "plane " + std::to_string(i) + " has transform " + std::to_string(h.transform[i]) +
                                      " (expected 0 = none or 1 = inversion)");
@@ -97,25 +97,26 @@ void parseJpegLines(HeaderLines& in, PtmHeader& h) {
                                      std::to_string(h.order[r]) + ", which is not decoded before it");
     }
 
-    h.compressedSize = intLine(in, "compressed size", un, std::numeric_limits<int>::min(),
-                               std::numeric_limits<int>::max());
-    h.sideSize = intLine(in, "side information size", un, std::numeric_limits<int>::min(),
-                         std::numeric_limits<int>::max());
+    h.compressedSize =
+        intLine(in, "compressed size", un, std::numeric_limits<int>::min(), std::numeric_limits<int>::max());
+    h.sideSize =
+        intLine(in, "side information size", un, std::numeric_limits<int>::min(), std::numeric_limits<int>::max());
     std::int64_t total = 0;
     for (int i = 0; i < n; ++i) {
         if (h.compressedSize[i] <= 0)
             in.fail("compressed size", "plane " + std::to_string(i) + " has size " +
                                            std::to_string(h.compressedSize[i]) + " (must be positive)");
         if (h.sideSize[i] < 0 || h.sideSize[i] % 5 != 0)
-            in.fail("side information size", "plane " + std::to_string(i) + " has " +
-                                                 std::to_string(h.sideSize[i]) +
+            in.fail("side information size", "plane " + std::to_string(i) + " has " + std::to_string(h.sideSize[i]) +
                                                  " bytes (must be a non-negative multiple of 5)");
         total += std::int64_t(h.compressedSize[i]) + h.sideSize[i];
     }
     const std::int64_t available = std::int64_t(in.remaining());
     if (total > available)
-        in.fail("compressed size", "the planes need " + std::to_string(total) + " bytes after the header but the "
-                                   "file has " + std::to_string(available) + " (truncated payload)");
+        in.fail("compressed size", "the planes need " + std::to_string(total) +
+                                       " bytes after the header but the "
+                                       "file has " +
+                                       std::to_string(available) + " (truncated payload)");
     // A baseline Huffman JPEG spends at least 2 bits on each 8x8 block (1-bit DC and EOB codes),
     // so a stream of S bytes holds at most 256*S pixels: refuse sizes the streams cannot hold
     // before allocating width x height planes.
@@ -181,9 +182,10 @@ PtmHeader detail::parsePtmHeaderPrefix(std::span<const std::uint8_t> bytes, std:
         h.info.scale[i] = in.finiteFloat(scales[i], "scale");
         // Biases outside 0..255 are tolerated; the cap keeps (byte - bias) * scale exact in float.
         h.info.bias[i] = int(in.integer(biases[i], "bias", -(1 << 24), 1 << 24));
-        const double largest = double(std::abs(h.info.scale[i])) * std::max(std::abs(h.info.bias[i]),
-                                                                             std::abs(255 - h.info.bias[i]));
-        if (largest > kMaxFileCoefficient) in.fail("scale", "scale " + quoted(scales[i]) + " gives coefficients too large for a float");
+        const double largest =
+            double(std::abs(h.info.scale[i])) * std::max(std::abs(h.info.bias[i]), std::abs(255 - h.info.bias[i]));
+        if (largest > kMaxFileCoefficient)
+            in.fail("scale", "scale " + quoted(scales[i]) + " gives coefficients too large for a float");
     }
 
     if (isJpegFormat(h.info.format)) {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // JPEG_LRGB / JPEG_RGB payloads: planes decoded independently (in parallel), then
 // prediction from reference planes in rank order, then side information.
 #include <memory>
@@ -38,8 +39,8 @@ void applySideInformation(std::uint8_t* plane, std::size_t n, const std::uint8_t
     }
 }
 
-void decodeJpegPayload(const PtmHeader& h, std::span<const std::uint8_t> payload, const std::string& name,
-                       Ptm& out, const Exec& exec) {
+void decodeJpegPayload(const PtmHeader& h, std::span<const std::uint8_t> payload, const std::string& name, Ptm& out,
+                       const Exec& exec) {
     const int n = jpegStreamCount(h.info.format);
     const std::size_t pixels = std::size_t(h.width) * std::size_t(h.height);
     // parsePtmHeader checked that every stream and its side information lie inside the payload.
@@ -80,8 +81,8 @@ void appendJpegPayload(const JpegPlaneSet& set, std::vector<std::uint8_t>& out) 
         for (const auto& b : blobs) sizes.push_back(int(b.size()));
         return sizes;
     };
-    for (const std::vector<int>& line : {set.transform, set.motionX, set.motionY, set.order, set.reference,
-                                         sizesOf(set.streams), sizesOf(set.side)})
+    for (const std::vector<int>& line :
+         {set.transform, set.motionX, set.motionY, set.order, set.reference, sizesOf(set.streams), sizesOf(set.side)})
         appendLine(out, line);
     for (std::size_t i = 0; i < set.streams.size(); ++i) {
         out.insert(out.end(), set.streams[i].begin(), set.streams[i].end());

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libjpeg wrappers for the grayscale planes of JPEG PTMs, and the error manager every JPEG codec
 // of the core installs (format/jpeg_errors.hpp: errors longjmp back, warnings are errors).
 #include <csetjmp>
@@ -38,8 +39,7 @@ namespace {
 constexpr std::size_t kMessageSize = JMSG_LENGTH_MAX + 64;
 
 // Only POD locals here: a longjmp out of libjpeg must not skip C++ destructors.
-bool decodeImpl(const std::uint8_t* data, std::size_t size, int width, int height, std::uint8_t* out,
-                char* message) {
+bool decodeImpl(const std::uint8_t* data, std::size_t size, int width, int height, std::uint8_t* out, char* message) {
     jpeg_decompress_struct cinfo;
     JpegErrorManager err;
     std::memset(&cinfo, 0, sizeof cinfo);

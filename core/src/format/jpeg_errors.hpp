@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The libjpeg error handling every JPEG codec of the core uses: error_exit must not return, so
 // it longjmps back to the caller's setjmp (never exits the process, never throws through C

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // JPEG_LRGB planes: how each of the nine planes is coded. Every choice is made by the error the
 // reader will see (each plane's decoded bytes weighted by how much they move the relit colour)
 // against the bytes it costs, at one exchange rate (a Lagrange multiplier) found so that the file
@@ -33,9 +34,12 @@ constexpr double kSampledBudgetMargin = 0.02;
 // Mean over light directions uniform on the upper hemisphere of b_j · b_k for the PTM basis
 // b = (lu², lv², lu·lv, lu, lv, 1): a viewer may relight from anywhere above the surface, and the
 // writer does not know the capture's lights. Odd moments vanish.
-constexpr double kHemisphereMoments[6][6] = {
-    {1.0 / 5, 1.0 / 15, 0, 0, 0, 1.0 / 3}, {1.0 / 15, 1.0 / 5, 0, 0, 0, 1.0 / 3}, {0, 0, 1.0 / 15, 0, 0, 0},
-    {0, 0, 0, 1.0 / 3, 0, 0},             {0, 0, 0, 0, 1.0 / 3, 0},             {1.0 / 3, 1.0 / 3, 0, 0, 0, 1}};
+constexpr double kHemisphereMoments[6][6] = {{1.0 / 5, 1.0 / 15, 0, 0, 0, 1.0 / 3},
+                                             {1.0 / 15, 1.0 / 5, 0, 0, 0, 1.0 / 3},
+                                             {0, 0, 1.0 / 15, 0, 0, 0},
+                                             {0, 0, 0, 1.0 / 3, 0, 0},
+                                             {0, 0, 0, 0, 1.0 / 3, 0},
+                                             {1.0 / 3, 1.0 / 3, 0, 0, 0, 1}};
 
 // How much a byte of error shows relit (squared 8-bit levels, averaged over the hemisphere's
 // lights, summed over the colour channels), per pixel in the file's raster, before the plane's own
@@ -75,7 +79,8 @@ struct PlaneTarget {
     std::vector<std::uint8_t> bytes;
     const Ptm* ptm = nullptr;
     int plane = 0;
-    double factor = 0, offset = 0, weightFactor = 0;  // value = x · factor + offset; weight = pixel weight · weightFactor
+    double factor = 0, offset = 0,
+           weightFactor = 0;  // value = x · factor + offset; weight = pixel weight · weightFactor
     const std::vector<float>* weights = nullptr;
     // The sampled rows, one after the other: the bytes, the exact values and the pixel weights.
     std::vector<std::uint8_t> sampleBytes;
@@ -172,7 +177,8 @@ Coded codeBytes(const std::vector<std::uint8_t>& target, const std::vector<std::
         stored[f] = std::uint8_t(std::clamp(int(target[f]) - predictorAt(ref, invert, f) + 128, 0, 255));
     JpegRoundTrip trip = jpegRoundTrip(std::move(stored), width, height, quantiser.quality, quantiser.flatStep);
     std::vector<std::uint8_t>& decoded = trip.bytes;  // reused: the stored bytes are no longer needed
-    for (std::size_t f = 0; f < n; ++f) decoded[f] = std::uint8_t(int(trip.decoded[f]) + predictorAt(ref, invert, f) - 128);
+    for (std::size_t f = 0; f < n; ++f)
+        decoded[f] = std::uint8_t(int(trip.decoded[f]) + predictorAt(ref, invert, f) - 128);
     return {std::move(trip.stream), std::move(decoded)};
 }
 
@@ -229,7 +235,8 @@ std::vector<std::size_t> allocate(const std::vector<std::vector<Trial>>& trials,
 
 // Side information for a plane: 5-byte records (big-endian index into the file's raster, then the
 // exact byte) for the pixels where fixing the byte lowers the error by more than 5 bytes' worth.
-std::vector<std::uint8_t> sideInformation(const PlaneTarget& t, const std::vector<std::uint8_t>& decoded, double lambda) {
+std::vector<std::uint8_t> sideInformation(const PlaneTarget& t, const std::vector<std::uint8_t>& decoded,
+                                          double lambda) {
     struct Fix {
         double gain;
         std::size_t f;
@@ -251,13 +258,14 @@ std::vector<std::uint8_t> sideInformation(const PlaneTarget& t, const std::vecto
         for (std::size_t i = 0; i < w; ++i)
             if (gains[i] > 5 * lambda) fixes.push_back({gains[i], f0 + i});
     }
-    std::sort(fixes.begin(), fixes.end(), [](const Fix& a, const Fix& b) { return a.gain > b.gain || (a.gain == b.gain && a.f < b.f); });
+    std::sort(fixes.begin(), fixes.end(),
+              [](const Fix& a, const Fix& b) { return a.gain > b.gain || (a.gain == b.gain && a.f < b.f); });
     std::vector<std::uint8_t> side;
     side.reserve(fixes.size() * 5);
     for (const Fix& fix : fixes) {
         const std::size_t f = fix.f;
-        const std::uint8_t record[5] = {std::uint8_t(f >> 24), std::uint8_t(f >> 16), std::uint8_t(f >> 8), std::uint8_t(f),
-                                        t.bytes[f]};
+        const std::uint8_t record[5] = {std::uint8_t(f >> 24), std::uint8_t(f >> 16), std::uint8_t(f >> 8),
+                                        std::uint8_t(f), t.bytes[f]};
         side.insert(side.end(), record, record + 5);
     }
     return side;
@@ -336,7 +344,8 @@ JpegPlaneSet encodeJpegPlanes(const Ptm& ptm, const std::array<ScaleBias, 6>& sb
             alone[p][i] = trialOf(targets[p], nullptr, false, qualities[i], sample);
         }
     });
-    const std::size_t nominal = std::size_t(std::find(qualities.begin(), qualities.end(), Quantiser{quality, 0}) - qualities.begin());
+    const std::size_t nominal =
+        std::size_t(std::find(qualities.begin(), qualities.end(), Quantiser{quality, 0}) - qualities.begin());
     double budget = 0, uniformError = 0;
     for (const auto& a : alone) budget += a[nominal].bytes, uniformError += a[nominal].error;
     // A sampled plane's bytes are estimated within ~1.5 % (measured on the shared captures and
@@ -386,7 +395,8 @@ JpegPlaneSet encodeJpegPlanes(const Ptm& ptm, const std::array<ScaleBias, 6>& sb
         }
     });
     std::sort(links.begin(), links.end(), [](const Link& a, const Link& b) {
-        return a.gain > b.gain || (a.gain == b.gain && (a.plane < b.plane || (a.plane == b.plane && a.reference < b.reference)));
+        return a.gain > b.gain ||
+               (a.gain == b.gain && (a.plane < b.plane || (a.plane == b.plane && a.reference < b.reference)));
     });
     std::vector<Coding> coding(kPlanes);
     std::vector<bool> isReference(kPlanes, false);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The writers' per-value passes, compiled once per SIMD level (simd/simd.hpp;
 // format/quantise_kernels.hpp). Each pass works on blocks of 8 values held in GCC/Clang vector
 // extensions (SSE, AVX or AVX-512 code as the level allows) with a scalar tail that rounds the
@@ -50,7 +51,9 @@ double laneSum(Doubles acc) {
 }
 
 // The writer's byte for x (file units after factor/offset): int(clamp(x·factor + offset) + 0.5).
-int byteOf(float x, double factor, double offset) { return int(std::clamp(double(x) * factor + offset, 0.0, 255.0) + 0.5); }
+int byteOf(float x, double factor, double offset) {
+    return int(std::clamp(double(x) * factor + offset, 0.0, 255.0) + 0.5);
+}
 Ints bytesOf(const float* x, double factor, double offset) {
     return __builtin_convertvector(clampLanes(loadAsDoubles(x) * factor + offset, 0.0, 255.0) + 0.5, Ints);
 }
@@ -127,7 +130,8 @@ double quantisationError(const float* xs, const float* weights, std::size_t n, f
     }
     double sum = laneSum(acc);
     for (; k < n; ++k) {
-        const double e = double(xs[k]) - double(units::coeffFromByte(byteOf(xs[k], factor, offset), scale, bias)) * 255.0;
+        const double e =
+            double(xs[k]) - double(units::coeffFromByte(byteOf(xs[k], factor, offset), scale, bias)) * 255.0;
         sum += double(weights[k]) * e * e;
     }
     return sum;
@@ -140,7 +144,8 @@ double byteError(const float* values, const std::uint8_t* bytes, const float* we
     for (; k + kLanes <= n; k += kLanes) {
         Bytes b;
         std::memcpy(&b, bytes + k, sizeof b);
-        const Doubles e = (loadAsDoubles(values + k) - decodedLanes(__builtin_convertvector(b, Ints), scale, bias)) * 255.0;
+        const Doubles e =
+            (loadAsDoubles(values + k) - decodedLanes(__builtin_convertvector(b, Ints), scale, bias)) * 255.0;
         acc += loadAsDoubles(weights + k) * e * e;
     }
     double sum = laneSum(acc);
@@ -178,7 +183,8 @@ Floats roundToNearest(Floats x) {
     return big < 4194304.0f ? rounded : x;  // 2^22
 }
 
-void rtiToBytes(const float* src, std::size_t n, float bias, float inverseScale, std::uint8_t* dst, std::size_t stride) {
+void rtiToBytes(const float* src, std::size_t n, float bias, float inverseScale, std::uint8_t* dst,
+                std::size_t stride) {
     std::size_t k = 0;
     const Floats zero{}, top = Floats{} + 255.0f;
     for (; k + kLanes <= n; k += kLanes) {
@@ -188,7 +194,8 @@ void rtiToBytes(const float* src, std::size_t n, float bias, float inverseScale,
         const Bytes b = narrow(__builtin_convertvector(v, Ints));
         for (std::size_t j = 0; j < kLanes; ++j) dst[(k + j) * stride] = b[j];
     }
-    for (; k < n; ++k) dst[k * stride] = std::uint8_t(std::clamp(std::nearbyint((src[k] - bias) * inverseScale), 0.0f, 255.0f));
+    for (; k < n; ++k)
+        dst[k * stride] = std::uint8_t(std::clamp(std::nearbyint((src[k] - bias) * inverseScale), 0.0f, 255.0f));
 }
 
 }  // namespace

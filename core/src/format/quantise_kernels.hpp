@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The writers' per-value passes (quantise_kernels.cpp), one table per SIMD level: float -> byte
 // quantisation, range scans and the written-error sums that choose each scale and bias
@@ -31,8 +32,8 @@ struct QuantiseKernels {
     double (*quantisationError)(const float* xs, const float* weights, std::size_t n, float scale, int bias);
     /// Σ weights[k] · ((values[k] − the value the reader decodes from bytes[k]) · 255)²: the
     /// error of bytes read back (a JPEG's decoded plane) against the plane written.
-    double (*byteError)(const float* values, const std::uint8_t* bytes, const float* weights, std::size_t n, float scale,
-                        int bias);
+    double (*byteError)(const float* values, const std::uint8_t* bytes, const float* weights, std::size_t n,
+                        float scale, int bias);
     /// out[k] = Σ_c clamp(c[k], 0, 1)², in double then rounded to float, for c = r, g, b.
     void (*colourWeights)(const float* r, const float* g, const float* b, std::size_t n, float* out);
     /// dst[k · stride] = clamp(nearbyint((src[k] − bias) · inverseScale), 0, 255) (the .rti writer's rounding).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Uncompressed payloads: plane layouts and the byte -> float conversion shared with the JPEG reader.
 #include <algorithm>
 
@@ -33,8 +34,8 @@ void convertRow(const std::uint8_t* src, std::size_t stride, float* dst, int w, 
 }
 }  // namespace
 
-void bytesToPlanes(const FileInfo& info, const std::uint8_t* payload, const std::vector<PlaneLayout>& layout,
-                   Ptm& out, const Exec& exec) {
+void bytesToPlanes(const FileInfo& info, const std::uint8_t* payload, const std::vector<PlaneLayout>& layout, Ptm& out,
+                   const Exec& exec) {
     const int w = out.width(), h = out.height(), planes = out.planes();
     const std::int64_t rows = std::int64_t(planes) * h;
     const std::int64_t grain = std::max<std::int64_t>(1, (1 << 16) / w);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // HSH .rti (Universal RTI) reading and relighting.
 #include "ptm/rti.hpp"
 
@@ -17,8 +18,8 @@ namespace ptm {
 namespace {
 
 float littleEndianFloat(const std::uint8_t* p) {
-    const std::uint32_t bits = std::uint32_t(p[0]) | (std::uint32_t(p[1]) << 8) | (std::uint32_t(p[2]) << 16) |
-                               (std::uint32_t(p[3]) << 24);
+    const std::uint32_t bits =
+        std::uint32_t(p[0]) | (std::uint32_t(p[1]) << 8) | (std::uint32_t(p[2]) << 16) | (std::uint32_t(p[3]) << 24);
     float f;
     std::memcpy(&f, &bits, sizeof f);
     return f;
@@ -68,8 +69,8 @@ Rti decodeRti(std::span<const std::uint8_t> bytes, const std::string& name) {
 
     const std::size_t header = in.position();
     const std::size_t tableBytes = 2 * 4 * std::size_t(r.terms);
-    const std::uint64_t payload = std::uint64_t(r.width) * std::uint64_t(r.height) * std::uint64_t(r.bands) *
-                                  std::uint64_t(r.terms);
+    const std::uint64_t payload =
+        std::uint64_t(r.width) * std::uint64_t(r.height) * std::uint64_t(r.bands) * std::uint64_t(r.terms);
     if (tableBytes + payload > in.remaining())
         in.fail("payload", "truncated: a " + std::to_string(r.width) + "x" + std::to_string(r.height) + " image of " +
                                std::to_string(r.bands) + " bands x " + std::to_string(r.terms) + " terms needs " +

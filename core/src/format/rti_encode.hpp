@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Internal: the parts of an HSH .rti that writers other than encodeRti assemble themselves (the
 // HSH fitter writes the pixel bytes it chose, never holding float coefficients).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Surface normals of an HSH image: the least-squares Lambertian normal of each pixel's function.
 #include <array>
 #include <cmath>
@@ -29,7 +30,8 @@ std::vector<double> normalProjection(int terms) {
         for (int i = 0; i < 3; ++i)
             for (int j = 0; j < 3; ++j) g[i][j] += v[i] * v[j];
     }
-    const double det = g[0][0] * (g[1][1] * g[2][2] - g[1][2] * g[2][1]) - g[0][1] * (g[1][0] * g[2][2] - g[1][2] * g[2][0]) +
+    const double det = g[0][0] * (g[1][1] * g[2][2] - g[1][2] * g[2][1]) -
+                       g[0][1] * (g[1][0] * g[2][2] - g[1][2] * g[2][0]) +
                        g[0][2] * (g[1][0] * g[2][1] - g[1][1] * g[2][0]);
     for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) {
@@ -69,7 +71,8 @@ std::vector<float> rtiNormals(const Rti& rti, const Exec& exec) {
             // brought onto it; a pixel black under every light faces the camera.
             n[2] = std::max(n[2], 0.0);
             const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-            for (int i = 0; i < 3; ++i) out[std::size_t(p) * 3 + i] = len > 1e-12 ? float(n[i] / len) : (i == 2 ? 1.0f : 0.0f);
+            for (int i = 0; i < 3; ++i)
+                out[std::size_t(p) * 3 + i] = len > 1e-12 ? float(n[i] / len) : (i == 2 ? 1.0f : 0.0f);
         }
     });
     return out;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // HSH .rti writing: the byte layout decodeRti (rti.cpp) and RTIViewer read.
 #include <algorithm>
 #include <cmath>
@@ -24,22 +25,24 @@ void checkGrid(int terms, std::span<const float> scale, std::span<const float> b
     for (int t = 0; t < terms; ++t)
         if (!std::isfinite(scale[t]) || !std::isfinite(bias[t]) || scale[t] < 0)
             throw Error("HSH term " + std::to_string(t) + ": scale must be finite and >= 0, bias finite");
-        else if (std::max(std::abs(double(bias[t])), std::abs(double(bias[t]) + scale[t])) > detail::kMaxFileCoefficient)
+        else if (std::max(std::abs(double(bias[t])), std::abs(double(bias[t]) + scale[t])) >
+                 detail::kMaxFileCoefficient)
             throw Error("HSH term " + std::to_string(t) + ": scale " + detail::shortNumber(scale[t]) + " and bias " +
                         detail::shortNumber(bias[t]) + " give coefficients too large for a float");
 }
 
 void checkRti(const Rti& rti) {
     if (rti.width < 1 || rti.height < 1 || rti.width > Ptm::kMaxDimension || rti.height > Ptm::kMaxDimension)
-        throw Error("HSH image size " + std::to_string(rti.width) + "x" + std::to_string(rti.height) + " is not in 1.." +
-                    std::to_string(Ptm::kMaxDimension));
+        throw Error("HSH image size " + std::to_string(rti.width) + "x" + std::to_string(rti.height) +
+                    " is not in 1.." + std::to_string(Ptm::kMaxDimension));
     if (rti.bands != 1 && rti.bands != 3)
         throw Error("an HSH .rti has 1 (gray) or 3 (R, G, B) colour bands, this one " + std::to_string(rti.bands));
     if (rti.terms != 1 && rti.terms != 4 && rti.terms != 9)
         throw Error(std::to_string(rti.terms) + " HSH terms: expected 1, 4 or 9 (order 1..3)");
     const std::size_t expected = rti.pixelCount() * std::size_t(rti.bands) * std::size_t(rti.terms);
     if (rti.coeffs.size() != expected)
-        throw Error("HSH coefficients: " + std::to_string(rti.coeffs.size()) + " values for " + std::to_string(expected));
+        throw Error("HSH coefficients: " + std::to_string(rti.coeffs.size()) + " values for " +
+                    std::to_string(expected));
     if (!rti.scale.empty() || !rti.bias.empty()) checkGrid(rti.terms, rti.scale, rti.bias);
     // The same bound decodeRti enforces on a file's grid: what we write must read back.
     static const char* bandNames[] = {"R", "G", "B"};
@@ -51,9 +54,10 @@ void checkRti(const Rti& rti) {
                     throw Error("HSH plane " + std::string(bandNames[b]) + ".h" + std::to_string(t) + " at pixel (" +
                                 std::to_string(k % std::size_t(rti.width)) + ", " +
                                 std::to_string(k / std::size_t(rti.width)) + ") holds " +
-                                (std::isfinite(p[k]) ? "a coefficient too large for the file (" + detail::shortNumber(p[k]) +
-                                                           ", beyond " + detail::shortNumber(detail::kMaxFileCoefficient) + ")"
-                                                     : std::string("a non-finite value")));
+                                (std::isfinite(p[k])
+                                     ? "a coefficient too large for the file (" + detail::shortNumber(p[k]) +
+                                           ", beyond " + detail::shortNumber(detail::kMaxFileCoefficient) + ")"
+                                     : std::string("a non-finite value")));
         }
 }
 
@@ -92,7 +96,9 @@ std::vector<std::uint8_t> encodeRti(const Rti& rti) {
                 // A zero extreme keeps the sign std::minmax_element gives it (the first smallest,
                 // the last largest value): the bias goes to the file as a float.
                 const float mn = r.lo == 0 ? *std::find(p, p + pixels, 0.0f) : r.lo;
-                const float mx = r.hi == 0 ? *std::find(std::make_reverse_iterator(p + pixels), std::make_reverse_iterator(p), 0.0f) : r.hi;
+                const float mx =
+                    r.hi == 0 ? *std::find(std::make_reverse_iterator(p + pixels), std::make_reverse_iterator(p), 0.0f)
+                              : r.hi;
                 lo = std::min(lo, mn), hi = std::max(hi, mx);
             }
             bias[t] = lo, scale[t] = hi - lo;

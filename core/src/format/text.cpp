@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "format/text.hpp"
 
 #include <algorithm>
@@ -76,8 +77,7 @@ void HeaderLines::expectCount(const std::vector<std::string_view>& tokens, std::
         fail(field, "expected " + std::to_string(count) + " " + what + ", found " + std::to_string(tokens.size()));
 }
 
-std::int64_t HeaderLines::integer(std::string_view token, const char* field, std::int64_t lo,
-                                  std::int64_t hi) const {
+std::int64_t HeaderLines::integer(std::string_view token, const char* field, std::int64_t lo, std::int64_t hi) const {
     std::string_view digits = token;
     if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);  // "+512" is tolerated
     std::int64_t value = 0;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Line-oriented parsing of the ASCII headers of .ptm and .rti files. A header is read line by
 // line so the binary payload starts exactly after the '\n' that ends the last header line

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // .ptm writing: scale/bias choice, quantisation, LRGB / RGB / JPEG_LRGB payloads.
 #include <algorithm>
 #include <charconv>
@@ -44,7 +45,8 @@ ScaleBias chooseScaleBias(double lo, double hi) {
     return {f, bias};
 }
 
-void planeRowsToBytes(const Ptm& ptm, int p, ScaleBias sb, int y0, int rows, std::uint8_t* dst, std::size_t pixelStride) {
+void planeRowsToBytes(const Ptm& ptm, int p, ScaleBias sb, int y0, int rows, std::uint8_t* dst,
+                      std::size_t pixelStride) {
     const int w = ptm.width();
     const bool colour = isColourPlane(ptm.kind(), p);
     const double factor = colour ? 255.0 : 255.0 / double(sb.scale);
@@ -78,14 +80,13 @@ void appendBaseHeader(const FileInfo& info, int width, int height, std::vector<s
 namespace {
 
 FileFormat resolveFormat(const Ptm& ptm, const WriteOptions& o) {
-    const FileFormat f = o.format != FileFormat::Unknown ? o.format
-                                                          : (ptm.kind() == Kind::Lrgb ? FileFormat::Lrgb
-                                                                                      : FileFormat::Rgb);
-    const bool ok = ptm.kind() == Kind::Lrgb ? (f == FileFormat::Lrgb || f == FileFormat::JpegLrgb)
-                                             : f == FileFormat::Rgb;
+    const FileFormat f =
+        o.format != FileFormat::Unknown ? o.format : (ptm.kind() == Kind::Lrgb ? FileFormat::Lrgb : FileFormat::Rgb);
+    const bool ok =
+        ptm.kind() == Kind::Lrgb ? (f == FileFormat::Lrgb || f == FileFormat::JpegLrgb) : f == FileFormat::Rgb;
     if (!ok)
-        throw Error(std::string("cannot write ") + (ptm.kind() == Kind::Lrgb ? "an LRGB" : "an RGB") +
-                        " PTM as " + fileFormatName(f) +
+        throw Error(std::string("cannot write ") + (ptm.kind() == Kind::Lrgb ? "an LRGB" : "an RGB") + " PTM as " +
+                        fileFormatName(f) +
                         " (writable: LRGB PTMs as PTM_FORMAT_LRGB or PTM_FORMAT_JPEG_LRGB, RGB PTMs as "
                         "PTM_FORMAT_RGB)",
                     {}, "format");
@@ -219,7 +220,8 @@ ScaleBias chooseMinimalError(const std::vector<float>& xs, const std::vector<flo
     // The value below which `fraction` of the weight lies.
     const auto quantile = [&](double fraction) {
         const auto it = std::lower_bound(cumulative.begin(), cumulative.end(), fraction * total);
-        return double(xs[order[std::size_t(std::min<std::ptrdiff_t>(it - cumulative.begin(), std::ptrdiff_t(xs.size()) - 1))]]);
+        return double(
+            xs[order[std::size_t(std::min<std::ptrdiff_t>(it - cumulative.begin(), std::ptrdiff_t(xs.size()) - 1))]]);
     };
     static constexpr double kTails[] = {0.0, 1e-6, 1e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2};
     double bestLo = lo, bestHi = hi;
@@ -280,12 +282,16 @@ double jpegPlaneError(const Ptm& ptm, int p, ScaleBias sb, int quality, const st
 std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality) {
     std::vector<PlaneRange> ranges(std::size_t(ptm.planes()));
     parallelFor(ptm.planes(), 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
-        for (std::int64_t p = begin; p < end; ++p) ranges[std::size_t(p)] = quantiseKernels().range(ptm.plane(int(p)), ptm.pixelCount());
+        for (std::int64_t p = begin; p < end; ++p)
+            ranges[std::size_t(p)] = quantiseKernels().range(ptm.plane(int(p)), ptm.pixelCount());
     });
     // The first pixel of plane p whose value fails `is`, for the messages.
-    const auto firstPixel = [&](int p, auto is) { return std::size_t(std::find_if(ptm.plane(p), ptm.plane(p) + ptm.pixelCount(), is) - ptm.plane(p)); };
+    const auto firstPixel = [&](int p, auto is) {
+        return std::size_t(std::find_if(ptm.plane(p), ptm.plane(p) + ptm.pixelCount(), is) - ptm.plane(p));
+    };
     const auto pixelName = [&](std::size_t i) {
-        return "pixel (" + std::to_string(i % std::size_t(ptm.width())) + ", " + std::to_string(i / std::size_t(ptm.width())) + ")";
+        return "pixel (" + std::to_string(i % std::size_t(ptm.width())) + ", " +
+               std::to_string(i / std::size_t(ptm.width())) + ")";
     };
     std::array<double, 6> lo, hi;
     lo.fill(0.0);
@@ -302,11 +308,14 @@ std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality) {
         hi[i] = std::max(hi[i], double(r.hi));
         // The reader accepts a scale only while scale · max(|bias|, |255 - bias|) (the largest
         // coefficient it can decode, file units) stays within kMaxFileCoefficient.
-        const ScaleBias full = chooseScaleBias(std::min(0.0, double(r.lo)) * 255.0, std::max(0.0, double(r.hi)) * 255.0);
+        const ScaleBias full =
+            chooseScaleBias(std::min(0.0, double(r.lo)) * 255.0, std::max(0.0, double(r.hi)) * 255.0);
         if (!(double(full.scale) * std::max(full.bias, 255 - full.bias) <= kMaxFileCoefficient)) {
-            const std::size_t extreme = firstPixel(p, [&](float v) { return std::fabs(v) == r.maxAbs; });  // the first largest |value|
-            throw Error("plane " + std::to_string(p) + ": coefficient " + std::to_string(ptm.plane(p)[extreme]) + " at " +
-                            pixelName(extreme) + " is too large for a .ptm scale (|value| must stay below about " +
+            const std::size_t extreme =
+                firstPixel(p, [&](float v) { return std::fabs(v) == r.maxAbs; });  // the first largest |value|
+            throw Error("plane " + std::to_string(p) + ": coefficient " + std::to_string(ptm.plane(p)[extreme]) +
+                            " at " + pixelName(extreme) +
+                            " is too large for a .ptm scale (|value| must stay below about " +
                             std::to_string(kMaxFileCoefficient / (2 * 255.0)) + ")",
                         {}, "coefficients");
         }
@@ -330,8 +339,9 @@ std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality) {
                     weights.push_back(colourWeight.empty() ? 1.0f : colourWeight[j]);
                 }
             }
-            const ScaleBias previous = readFromFile(ptm) ? ScaleBias{ptm.file.scale[std::size_t(i)], ptm.file.bias[std::size_t(i)]}
-                                                : ScaleBias{0.0f, 0};  // scale 0: not a candidate
+            const ScaleBias previous = readFromFile(ptm)
+                                           ? ScaleBias{ptm.file.scale[std::size_t(i)], ptm.file.bias[std::size_t(i)]}
+                                           : ScaleBias{0.0f, 0};  // scale 0: not a candidate
             const double l = lo[std::size_t(i)] * 255.0, h = hi[std::size_t(i)] * 255.0;
             const std::vector<std::size_t> order = ascendingOrder(xs);
             ScaleBias best = chooseMinimalError(xs, weights, order, l, h, previous);
@@ -402,7 +412,8 @@ void streamRawPayload(const Ptm& ptm, const PtmHeader& h, const std::array<Scale
     std::vector<Chunk> chunks;
     const std::vector<Section> sections = sectionsOf(rawLayout(h));
     for (const Section& sec : sections) {
-        const int rows = int(std::clamp<std::size_t>((std::size_t(1) << 20) / (std::size_t(w) * sec.stride), 1, std::size_t(height)));
+        const int rows = int(
+            std::clamp<std::size_t>((std::size_t(1) << 20) / (std::size_t(w) * sec.stride), 1, std::size_t(height)));
         for (int r = 0; r < height; r += rows) chunks.push_back({&sec, r, std::min(rows, height - r)});
     }
     constexpr int kRowsPerTask = 8;
@@ -507,8 +518,9 @@ std::vector<std::uint8_t> encodePrepared(const Ptm& ptm, const Prepared& prep, c
         return out;
     }
     out.reserve(out.size() + detail::rawPayloadBytes(prep.header));
-    detail::streamRawPayload(ptm, prep.header, prep.sb,
-                             [&](std::span<const std::uint8_t> bytes) { out.insert(out.end(), bytes.begin(), bytes.end()); });
+    detail::streamRawPayload(ptm, prep.header, prep.sb, [&](std::span<const std::uint8_t> bytes) {
+        out.insert(out.end(), bytes.begin(), bytes.end());
+    });
     return out;
 }
 

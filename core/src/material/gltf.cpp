@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // glTF 2.0 (JSON and binary .glb) for a material on a plane: plain text and bytes, no dependency.
 
 #include <cmath>
@@ -30,12 +31,14 @@ std::string base64(std::span<const std::uint8_t> bytes) {
 std::string quoted(const std::string& s) {
     std::string out = "\"";
     for (char c : s) {
-        if (c == '"' || c == '\\') out += '\\', out += c;
+        if (c == '"' || c == '\\')
+            out += '\\', out += c;
         else if (static_cast<unsigned char>(c) < 0x20) {
             char buf[8];
             std::snprintf(buf, sizeof buf, "\\u%04x", c);
             out += buf;
-        } else out += c;
+        } else
+            out += c;
     }
     return out + "\"";
 }
@@ -44,8 +47,7 @@ std::string quoted(const std::string& s) {
 struct Geometry {
     std::vector<std::uint8_t> bytes;
     float halfX = 0, halfZ = 0;
-    static constexpr std::size_t kPositions = 0, kNormals = 48, kTangents = 96, kUvs = 160, kIndices = 192,
-                                 kSize = 204;
+    static constexpr std::size_t kPositions = 0, kNormals = 48, kTangents = 96, kUvs = 160, kIndices = 192, kSize = 204;
 };
 
 Geometry planeGeometry(const GltfMaterial& m) {
@@ -102,8 +104,8 @@ std::string gltfJson(const GltfMaterial& m, const Geometry& g, const std::string
       << "{\"buffer\":0,\"byteOffset\":" << Geometry::kNormals << ",\"byteLength\":48,\"target\":34962},"
       << "{\"buffer\":0,\"byteOffset\":" << Geometry::kTangents << ",\"byteLength\":64,\"target\":34962},"
       << "{\"buffer\":0,\"byteOffset\":" << Geometry::kUvs << ",\"byteLength\":32,\"target\":34962},"
-      << "{\"buffer\":0,\"byteOffset\":" << Geometry::kIndices << ",\"byteLength\":12,\"target\":34963}"
-      << extraViews << "],"
+      << "{\"buffer\":0,\"byteOffset\":" << Geometry::kIndices << ",\"byteLength\":12,\"target\":34963}" << extraViews
+      << "],"
       << "\"buffers\":[" << buffer << "]}";
     return j.str();
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Least-squares integration of normals into a relief (docs/materials.md, "Height").
 //
 // The unknowns are one height per pixel; every pair of 4-neighbours is an equation "the step
@@ -32,7 +33,7 @@ constexpr int kMaxIterations = 100;
 constexpr double kTolerance = 1e-5;  // relative residual norm that ends the iterations
 constexpr int kRobustRounds = 3;
 constexpr int kRobustIterations = 15;  // per round, warm-started from the previous round
-constexpr int kMaxSide = 16384;      // the transforms are dense n x n matrices
+constexpr int kMaxSide = 16384;        // the transforms are dense n x n matrices
 
 // An orthonormal basis diagonalising the path (or cycle) Laplacian of n nodes, one vector per row,
 // and the eigenvalue of each.
@@ -58,19 +59,27 @@ Basis pathBasis(int n, bool periodic) {
         for (int i = 0; i < n; ++i) b.vectors(row, i) = scale * value(i);
         b.eigenvalues(row++) = 2 - 2 * std::cos(2 * pi * k / n);
     };
-    add(0, [](int) { return 1.0; }, std::sqrt(1.0 / n));
+    add(
+        0, [](int) { return 1.0; }, std::sqrt(1.0 / n));
     for (int k = 1; 2 * k < n; ++k) {
-        add(k, [&](int i) { return std::cos(2 * pi * k * i / n); }, std::sqrt(2.0 / n));
-        add(k, [&](int i) { return std::sin(2 * pi * k * i / n); }, std::sqrt(2.0 / n));
+        add(
+            k, [&](int i) { return std::cos(2 * pi * k * i / n); }, std::sqrt(2.0 / n));
+        add(
+            k, [&](int i) { return std::sin(2 * pi * k * i / n); }, std::sqrt(2.0 / n));
     }
-    if (n % 2 == 0) add(n / 2, [](int i) { return i % 2 ? -1.0 : 1.0; }, std::sqrt(1.0 / n));
+    if (n % 2 == 0)
+        add(
+            n / 2, [](int i) { return i % 2 ? -1.0 : 1.0; }, std::sqrt(1.0 / n));
     return b;
 }
 
 class Integrator {
 public:
     Integrator(int width, int height, bool periodic)
-        : w_(width), h_(height), periodic_(periodic), rows_(pathBasis(height, periodic)),
+        : w_(width),
+          h_(height),
+          periodic_(periodic),
+          rows_(pathBasis(height, periodic)),
           cols_(pathBasis(width, periodic)) {
         // Short periodic sides stay consistent with the Fourier basis: a cycle of 2 pixels has its edge
         // twice (eigenvalue 4), a cycle of 1 a self-loop that cancels out (eigenvalue 0).
@@ -97,13 +106,16 @@ public:
 
     // Horizontal edge e = (y, x) joins (y, x) and (y, x+1 mod w); vertical edge (y, x) joins (y, x)
     // and (y+1 mod h, x). Weighted Laplacian times z.
-    Eigen::VectorXd apply(const Eigen::VectorXd& z, const std::vector<double>& wh, const std::vector<double>& wv) const {
+    Eigen::VectorXd apply(const Eigen::VectorXd& z, const std::vector<double>& wh,
+                          const std::vector<double>& wv) const {
         Eigen::VectorXd out = Eigen::VectorXd::Zero(z.size());
-        forEachEdge([&](std::size_t i, std::size_t j, double weight) {
-            const double flux = weight * (z[j] - z[i]);
-            out[i] -= flux;
-            out[j] += flux;
-        }, wh, wv);
+        forEachEdge(
+            [&](std::size_t i, std::size_t j, double weight) {
+                const double flux = weight * (z[j] - z[i]);
+                out[i] -= flux;
+                out[j] += flux;
+            },
+            wh, wv);
         return out;
     }
 
@@ -116,8 +128,7 @@ public:
                 f(std::size_t(y) * w_ + x, std::size_t(y) * w_ + (x + 1) % w_, wh[e]);
         e = 0;
         for (int y = 0; y < vEdges(); ++y)
-            for (int x = 0; x < w_; ++x, ++e)
-                f(std::size_t(y) * w_ + x, std::size_t((y + 1) % h_) * w_ + x, wv[e]);
+            for (int x = 0; x < w_; ++x, ++e) f(std::size_t(y) * w_ + x, std::size_t((y + 1) % h_) * w_ + x, wv[e]);
     }
 
 private:
@@ -163,7 +174,8 @@ std::vector<float> integrateNormals(int width, int height, std::span<const float
         throw Error("height: sides up to " + std::to_string(kMaxSide) + " pixels", {}, "size");
     const std::size_t n = std::size_t(width) * height;
     if (normals.size() != 3 * n) throw Error("height: normals must hold 3 floats per pixel", {}, "normals");
-    if (!params.mask.empty() && params.mask.size() != n) throw Error("height: mask must hold one byte per pixel", {}, "mask");
+    if (!params.mask.empty() && params.mask.size() != n)
+        throw Error("height: mask must hold one byte per pixel", {}, "mask");
 
     // Pixels used: in the mask, with a finite normal.
     std::vector<std::uint8_t> used(n);
@@ -207,18 +219,21 @@ std::vector<float> integrateNormals(int width, int height, std::span<const float
         Eigen::VectorXd b = Eigen::VectorXd::Zero(Eigen::Index(n));
         std::size_t eh = 0, ev = 0;
         // forEachEdge visits horizontal edges then vertical ones: the counters follow it.
-        in.forEachEdge([&](std::size_t i, std::size_t j, double weight) {
-            const double g = eh < gh.size() ? gh[eh++] : gv[ev++];
-            b[i] -= weight * g;
-            b[j] += weight * g;
-        }, wh, wv);
+        in.forEachEdge(
+            [&](std::size_t i, std::size_t j, double weight) {
+                const double g = eh < gh.size() ? gh[eh++] : gv[ev++];
+                b[i] -= weight * g;
+                b[j] += weight * g;
+            },
+            wh, wv);
         return b;
     };
 
     std::vector<double> wh = base_h, wv = base_v;
     Eigen::VectorXd z = in.unitSolve(rightHandSide(wh, wv));  // exact when every weight is 1
     const bool uniform = usedCount == n;
-    if (!uniform) solveWeighted(in, wh, wv, rightHandSide(wh, wv), z, kMaxIterations, exec, 0.0, params.robust ? 0.3 : 1.0);
+    if (!uniform)
+        solveWeighted(in, wh, wv, rightHandSide(wh, wv), z, kMaxIterations, exec, 0.0, params.robust ? 0.3 : 1.0);
 
     if (params.robust) {
         // IRLS with Cauchy weights: an edge whose slope disagrees with the relief by c·sigma gets
@@ -228,23 +243,27 @@ std::vector<float> integrateNormals(int width, int height, std::span<const float
             residuals.clear();
             std::size_t eh = 0, ev = 0;
             std::vector<double> all;
-            in.forEachEdge([&](std::size_t i, std::size_t j, double weight) {
-                const double g = eh < gh.size() ? gh[eh++] : gv[ev++];
-                const double r = std::abs(z[j] - z[i] - g);
-                all.push_back(r);
-                if (weight > kOutsideWeight) residuals.push_back(r);
-            }, base_h, base_v);
+            in.forEachEdge(
+                [&](std::size_t i, std::size_t j, double weight) {
+                    const double g = eh < gh.size() ? gh[eh++] : gv[ev++];
+                    const double r = std::abs(z[j] - z[i] - g);
+                    all.push_back(r);
+                    if (weight > kOutsideWeight) residuals.push_back(r);
+                },
+                base_h, base_v);
             if (residuals.empty()) break;
             std::nth_element(residuals.begin(), residuals.begin() + residuals.size() / 2, residuals.end());
             const double sigma = std::max(1.4826 * residuals[residuals.size() / 2], 1e-4);
             const double c = 2.385 * sigma;  // Cauchy's 95 %-efficiency constant
             for (std::size_t e = 0; e < all.size(); ++e) {
                 const double weight = 1.0 / (1.0 + (all[e] / c) * (all[e] / c));
-                if (e < wh.size()) wh[e] = base_h[e] * weight;
-                else wv[e - wh.size()] = base_v[e - wh.size()] * weight;
+                if (e < wh.size())
+                    wh[e] = base_h[e] * weight;
+                else
+                    wv[e - wh.size()] = base_v[e - wh.size()] * weight;
             }
-            solveWeighted(in, wh, wv, rightHandSide(wh, wv), z, kRobustIterations, exec, 0.3 + 0.7 * round / kRobustRounds,
-                          0.3 + 0.7 * (round + 1) / kRobustRounds);
+            solveWeighted(in, wh, wv, rightHandSide(wh, wv), z, kRobustIterations, exec,
+                          0.3 + 0.7 * round / kRobustRounds, 0.3 + 0.7 * (round + 1) / kRobustRounds);
         }
     }
 
@@ -283,7 +302,8 @@ std::vector<std::uint8_t> encodeHeightPly(int width, int height, std::span<const
                                           std::span<const std::uint8_t> mask) {
     if (width < 1 || height < 1 || heights.size() != std::size_t(width) * height)
         throw Error("PLY mesh: heights must hold width*height floats", {}, "heights");
-    if (!mask.empty() && mask.size() != heights.size()) throw Error("PLY mesh: mask must hold one byte per pixel", {}, "mask");
+    if (!mask.empty() && mask.size() != heights.size())
+        throw Error("PLY mesh: mask must hold one byte per pixel", {}, "mask");
     if (step < 1) throw Error("PLY mesh: --step must be at least 1", {}, "step");
     auto samples = [step](int n) {
         std::vector<int> s;
@@ -304,11 +324,13 @@ std::vector<std::uint8_t> encodeHeightPly(int width, int height, std::span<const
             // Counter-clockwise seen from +z (y up: row r+1 is below row r).
             faces.insert(faces.end(), {v00, v10, v11, v00, v11, v01});
         }
-    const std::string header = "ply\nformat binary_little_endian 1.0\ncomment ptmkit relief, pixel units\n"
-                               "element vertex " + std::to_string(rows * cols) +
-                               "\nproperty float x\nproperty float y\nproperty float z\n"
-                               "element face " + std::to_string(faces.size() / 3) +
-                               "\nproperty list uchar int vertex_indices\nend_header\n";
+    const std::string header =
+        "ply\nformat binary_little_endian 1.0\ncomment ptmkit relief, pixel units\n"
+        "element vertex " +
+        std::to_string(rows * cols) +
+        "\nproperty float x\nproperty float y\nproperty float z\n"
+        "element face " +
+        std::to_string(faces.size() / 3) + "\nproperty list uchar int vertex_indices\nend_header\n";
     std::vector<std::uint8_t> out(header.begin(), header.end());
     out.reserve(out.size() + rows * cols * 12 + faces.size() / 3 * 13);
     auto put = [&out](const void* p, std::size_t size) {  // little-endian hosts (checked below)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The maps of a PTM as a PBR material (docs/materials.md).
 
 #include "ptm/material.hpp"
@@ -64,8 +65,10 @@ std::vector<float> reliefOcclusion(int width, int height, std::span<const float>
                 double tangent = 0;  // of the horizon's elevation
                 for (int t = 1; t <= radius; ++t) {
                     int sx = int(std::lround(x + t * dx)), sy = int(std::lround(y + t * dy));
-                    if (periodic) sx = (sx % width + width) % width, sy = (sy % height + height) % height;
-                    else if (sx < 0 || sy < 0 || sx >= width || sy >= height) break;
+                    if (periodic)
+                        sx = (sx % width + width) % width, sy = (sy % height + height) % height;
+                    else if (sx < 0 || sy < 0 || sx >= width || sy >= height)
+                        break;
                     tangent = std::max(tangent, (heights[std::size_t(sy) * width + sx] - h0) / t);
                 }
                 visible += 1 / (1 + tangent * tangent);  // cos² of the horizon's elevation
@@ -111,7 +114,8 @@ MaterialMaps computeSurfaceMaps(const Ptm& ptm, const Exec& exec) {
             const double e = lobeSharpness(a, nrm.x, nrm.y) / reference;
             maps.roughness[i] = float(std::clamp(1 / std::sqrt(std::max(e, 1.0)), 0.05, 1.0));
         }
-    if (!anyLight) throw Error("material: no pixel reflects light (an all-black PTM has no usable normals)", {}, "coefficients");
+    if (!anyLight)
+        throw Error("material: no pixel reflects light (an all-black PTM has no usable normals)", {}, "coefficients");
     return maps;
 }
 

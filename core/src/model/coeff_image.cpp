@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "ptm/coeff_image.hpp"
 
 #include <algorithm>
@@ -61,9 +62,9 @@ CoeffChannels findCoeffChannels(const std::vector<std::string>& names) {
                     {}, "channels");
     const int n = int(names.size());
     if (n != planeCount(Kind::Lrgb) && n != planeCount(Kind::Rgb))
-        throw Error("a coefficient image has 9 channels (LRGB: a0..a5,R,G,B) or 18 (RGB: R.a0..B.a5), not " +
-                        std::to_string(n),
-                    {}, "channels");
+        throw Error(
+            "a coefficient image has 9 channels (LRGB: a0..a5,R,G,B) or 18 (RGB: R.a0..B.a5), not " + std::to_string(n),
+            {}, "channels");
     CoeffChannels positional{n == planeCount(Kind::Lrgb) ? Kind::Lrgb : Kind::Rgb, std::vector<int>(std::size_t(n))};
     for (int p = 0; p < n; ++p) positional.order[std::size_t(p)] = p;
     return positional;
@@ -102,7 +103,8 @@ void interleaveRows(const Ptm& ptm, int y0, int y1, float* out, std::ptrdiff_t r
 }
 
 std::vector<std::string> rtiChannelNames(int bands, int terms) {
-    if (bands != 3) throw Error("RTI coefficient channels are named for 3 bands, not " + std::to_string(bands), {}, "bands");
+    if (bands != 3)
+        throw Error("RTI coefficient channels are named for 3 bands, not " + std::to_string(bands), {}, "bands");
     if (terms < 1) throw Error("an RTI has at least one term", {}, "terms");
     std::vector<std::string> names;
     for (const char* band : {"R", "G", "B"})
@@ -113,8 +115,9 @@ std::vector<std::string> rtiChannelNames(int bands, int terms) {
 RtiChannels findRtiChannels(const std::vector<std::string>& names) {
     const int n = int(names.size());
     if (n != 12 && n != 27)
-        throw Error("an HSH coefficient image has 12 channels (R.h0..B.h3) or 27 (R.h0..B.h8), not " + std::to_string(n),
-                    {}, "channels");
+        throw Error(
+            "an HSH coefficient image has 12 channels (R.h0..B.h3) or 27 (R.h0..B.h8), not " + std::to_string(n), {},
+            "channels");
     RtiChannels c{n / 3, std::vector<int>(std::size_t(n), -1)};
     const std::vector<std::string> want = rtiChannelNames(3, c.terms);
     std::string missing;

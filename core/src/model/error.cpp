@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "ptm/error.hpp"
 
 namespace ptm {
@@ -11,7 +12,9 @@ std::string compose(const std::string& message, const std::string& file, const s
 }  // namespace
 
 Error::Error(const std::string& message, std::string file, std::string field)
-    : std::runtime_error(compose(message, file, field)), file_(std::move(file)), field_(std::move(field)),
+    : std::runtime_error(compose(message, file, field)),
+      file_(std::move(file)),
+      field_(std::move(field)),
       reason_(message) {}
 
 }  // namespace ptm

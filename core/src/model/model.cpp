@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "ptm/model.hpp"
 
 #include <algorithm>
@@ -18,23 +19,32 @@ namespace ptm {
 
 Vec3 normalized(Vec3 v) {
     const double n = std::sqrt(double(v.x) * v.x + double(v.y) * v.y + double(v.z) * v.z);
-    if (!std::isfinite(n) || n == 0.0)
-        throw Error("light/normal vector must be finite and non-zero", {}, "direction");
+    if (!std::isfinite(n) || n == 0.0) throw Error("light/normal vector must be finite and non-zero", {}, "direction");
     return {float(v.x / n), float(v.y / n), float(v.z / n)};
 }
 
 const char* fileFormatName(FileFormat f) {
     switch (f) {
-        case FileFormat::Rgb: return "PTM_FORMAT_RGB";
-        case FileFormat::Lrgb: return "PTM_FORMAT_LRGB";
-        case FileFormat::Lum: return "PTM_FORMAT_LUM";
-        case FileFormat::JpegRgb: return "PTM_FORMAT_JPEG_RGB";
-        case FileFormat::JpegLrgb: return "PTM_FORMAT_JPEG_LRGB";
-        case FileFormat::PtmLut: return "PTM_FORMAT_PTM_LUT";
-        case FileFormat::PtmCLut: return "PTM_FORMAT_PTM_C_LUT";
-        case FileFormat::JpegLsRgb: return "PTM_FORMAT_JPEGLS_RGB";
-        case FileFormat::JpegLsLrgb: return "PTM_FORMAT_JPEGLS_LRGB";
-        case FileFormat::Unknown: break;
+        case FileFormat::Rgb:
+            return "PTM_FORMAT_RGB";
+        case FileFormat::Lrgb:
+            return "PTM_FORMAT_LRGB";
+        case FileFormat::Lum:
+            return "PTM_FORMAT_LUM";
+        case FileFormat::JpegRgb:
+            return "PTM_FORMAT_JPEG_RGB";
+        case FileFormat::JpegLrgb:
+            return "PTM_FORMAT_JPEG_LRGB";
+        case FileFormat::PtmLut:
+            return "PTM_FORMAT_PTM_LUT";
+        case FileFormat::PtmCLut:
+            return "PTM_FORMAT_PTM_C_LUT";
+        case FileFormat::JpegLsRgb:
+            return "PTM_FORMAT_JPEGLS_RGB";
+        case FileFormat::JpegLsLrgb:
+            return "PTM_FORMAT_JPEGLS_LRGB";
+        case FileFormat::Unknown:
+            break;
     }
     return "unknown";
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file plane_memory.hpp
 /// Internal: the memory of coefficient planes (Ptm's PlaneStorage and the synthesis buffers).
@@ -33,8 +34,10 @@ struct PlaneAllocator {
     /// Value-initialisation of a trivial type on zeroed memory: nothing to write.
     template <typename U>
     void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
-        if constexpr (std::is_trivially_default_constructible_v<U>) ::new (static_cast<void*>(p)) U;
-        else ::new (static_cast<void*>(p)) U();
+        if constexpr (std::is_trivially_default_constructible_v<U>)
+            ::new (static_cast<void*>(p)) U;
+        else
+            ::new (static_cast<void*>(p)) U();
     }
     template <typename U, typename... Args>
     void construct(U* p, Args&&... args) {

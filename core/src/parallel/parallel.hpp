@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The one helper every core loop uses for threads. Work [0, n) is cut into chunks of
 // `grain` items; chunk boundaries depend only on n and grain, never on the thread count,
@@ -19,8 +20,6 @@ void parallelFor(std::int64_t n, std::int64_t grain, const Exec& exec,
                  const std::function<void(std::int64_t begin, std::int64_t end)>& fn);
 
 /// Number of chunks parallelFor uses for (n, grain): index results per chunk with it.
-inline std::int64_t chunkCount(std::int64_t n, std::int64_t grain) {
-    return grain <= 0 ? 0 : (n + grain - 1) / grain;
-}
+inline std::int64_t chunkCount(std::int64_t n, std::int64_t grain) { return grain <= 0 ? 0 : (n + grain - 1) / grain; }
 
 }  // namespace ptm::detail

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Splitting packed interleaved pixels (an OpenCV CV_32FC(9) Mat, an 18-channel RGB PTM buffer)
 // into planar rows, so the interleaved view feeds the same row kernels as a planar Ptm.
@@ -24,7 +25,7 @@ namespace ptm::detail {
 /// An interleaved view whose pixels hold exactly their planes, in any order: pixelStride equals
 /// the plane count and the planes of a pixel are a permutation of its channels.
 struct PackedPixels {
-    const float* data = nullptr;   ///< channel 0 of pixel (0, 0)
+    const float* data = nullptr;    ///< channel 0 of pixel (0, 0)
     std::array<int, 18> channel{};  ///< channel[q] = the channel (0 .. planes) holding plane q
 };
 
@@ -176,7 +177,8 @@ template <int C, int... V>
 }
 
 template <int... C>
-[[gnu::always_inline]] inline void split9(const float* block, float* const* dst, int i, std::integer_sequence<int, C...>) {
+[[gnu::always_inline]] inline void split9(const float* block, float* const* dst, int i,
+                                          std::integer_sequence<int, C...>) {
     __m256 in[9];
     for (int k = 0; k < 9; ++k) in[k] = _mm256_loadu_ps(block + 8 * k);
     (_mm256_storeu_ps(dst[C] + i, channel9<C>(in, std::make_integer_sequence<int, 9>{})), ...);
@@ -198,7 +200,8 @@ void splitPixels(const float* src, int n, float* const* dst) {
     }
 #elif defined(__AVX2__)
     if constexpr (P == 9)
-        for (; i + 8 <= n; i += 8) split256::split9(src + std::ptrdiff_t(P) * i, dst, i, std::make_integer_sequence<int, 9>{});
+        for (; i + 8 <= n; i += 8)
+            split256::split9(src + std::ptrdiff_t(P) * i, dst, i, std::make_integer_sequence<int, 9>{});
 #endif
     for (; i < n; ++i)
         for (int c = 0; c < P; ++c) dst[c][i] = src[std::ptrdiff_t(P) * i + c];

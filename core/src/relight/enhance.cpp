@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Relighting in the enhancement modes (diffuse gain, specular, normals): per pixel, any view.
 // Not dispatched: per-pixel code around lambertianNormal and pow, which the compiler does not
 // vectorise at any level.
@@ -57,8 +58,7 @@ void shadePixel(const float* c, Kind kind, const Shading& s, float rgb[3]) {
 }  // namespace
 
 template <class T>
-void enhancedRows(const CoeffView& v, const Shading& s, const RgbBuffer<T>& out, const int slot[3], int y0,
-                  int y1) {
+void enhancedRows(const CoeffView& v, const Shading& s, const RgbBuffer<T>& out, const int slot[3], int y0, int y1) {
     float c[18], rgb[3];
     for (int y = y0; y < y1; ++y) {
         T* row = out.data + std::ptrdiff_t(y) * out.rowStride;

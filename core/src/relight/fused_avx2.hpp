@@ -1,12 +1,13 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The AVX2 and SSE4 kernels of the default mode for planar rows to 8-bit RGB: 16 pixels at a time
 // from the planes, relit and interleaved into 48 bytes in registers (the auto-vectorised row loop
 // stores its stride-3 bytes one by one, which made it instruction bound). Included only by
 // rows_kernels.cpp: avx2Blocks8 at the avx2 level, sse4Blocks8 at sse4 (the avx512 level has the
-// fused AVX-512 kernel; empty at scalar). PTMKIT_RELIGHT_BLOCKS8 names the one compiled. The arithmetic is lrgbRow's / rgbChannelRow's, operation for
-// operation (polyValue's products and left-to-right sums, colour * L, store()'s clamp and
-// rounding; vmaxps/vminps return their second operand for NaN, like clamp01's compares), so the
-// bytes equal the other paths'.
+// fused AVX-512 kernel; empty at scalar). PTMKIT_RELIGHT_BLOCKS8 names the one compiled. The arithmetic is lrgbRow's /
+// rgbChannelRow's, operation for operation (polyValue's products and left-to-right sums, colour * L, store()'s clamp
+// and rounding; vmaxps/vminps return their second operand for NaN, like clamp01's compares), so the bytes equal the
+// other paths'.
 
 #include <cstddef>
 #include <cstdint>
@@ -47,7 +48,8 @@ struct MonomialVectors8 {
 
 // polyValue on 8 pixels whose coefficients are a[0..6) at pixel offset i.
 [[gnu::always_inline]] inline __m256 polynomial8(const float* const* a, std::ptrdiff_t i, const MonomialVectors8& m) {
-    __m256 L = _mm256_add_ps(_mm256_mul_ps(_mm256_loadu_ps(a[0] + i), m.uu), _mm256_mul_ps(_mm256_loadu_ps(a[1] + i), m.vv));
+    __m256 L =
+        _mm256_add_ps(_mm256_mul_ps(_mm256_loadu_ps(a[0] + i), m.uu), _mm256_mul_ps(_mm256_loadu_ps(a[1] + i), m.vv));
     L = _mm256_add_ps(L, _mm256_mul_ps(_mm256_loadu_ps(a[2] + i), m.uv));
     L = _mm256_add_ps(L, _mm256_mul_ps(_mm256_loadu_ps(a[3] + i), m.u));
     L = _mm256_add_ps(L, _mm256_mul_ps(_mm256_loadu_ps(a[4] + i), m.v));
@@ -69,8 +71,8 @@ struct MonomialVectors8 {
 // R,G,B order; RGB the three colours' a0..a5), slot[k] the colour of output channel k.
 template <Kind K>
 void avx2Blocks8(const float* const* p, int blocks, const Monomials& m, const int slot[3], std::uint8_t* out) {
-    const MonomialVectors8 mono{_mm256_set1_ps(m.uu), _mm256_set1_ps(m.vv), _mm256_set1_ps(m.uv),
-                                _mm256_set1_ps(m.u), _mm256_set1_ps(m.v)};
+    const MonomialVectors8 mono{_mm256_set1_ps(m.uu), _mm256_set1_ps(m.vv), _mm256_set1_ps(m.uv), _mm256_set1_ps(m.u),
+                                _mm256_set1_ps(m.v)};
     // Each 128-bit lane holds 8 pixels (xy and z of kBytes24), so its tables twice.
     auto both = [](const std::int8_t* t) {
         const __m128i v = _mm_load_si128(reinterpret_cast<const __m128i*>(t));
@@ -122,7 +124,8 @@ void avx2Blocks8(const float* const* p, int blocks, const Monomials& m, const in
 
 template <Kind K>
 void sse4Blocks8(const float* const* p, int blocks, const Monomials& m, const int slot[3], std::uint8_t* out) {
-    const __m128 mono[5] = {_mm_set1_ps(m.uu), _mm_set1_ps(m.vv), _mm_set1_ps(m.uv), _mm_set1_ps(m.u), _mm_set1_ps(m.v)};
+    const __m128 mono[5] = {_mm_set1_ps(m.uu), _mm_set1_ps(m.vv), _mm_set1_ps(m.uv), _mm_set1_ps(m.u),
+                            _mm_set1_ps(m.v)};
     auto load = [](const std::int8_t* t) { return _mm_load_si128(reinterpret_cast<const __m128i*>(t)); };
     const __m128i firstXY = load(kBytes24.firstXY), firstZ = load(kBytes24.firstZ);
     const __m128i restXY = load(kBytes24.restXY), restZ = load(kBytes24.restZ);
@@ -143,8 +146,10 @@ void sse4Blocks8(const float* const* p, int blocks, const Monomials& m, const in
         for (int k = 0; k < 3; ++k) w[k] = _mm_packus_epi32(v[0][k], v[1][k]);
         const __m128i xy = _mm_packus_epi16(w[0], w[1]), z = _mm_packus_epi16(w[2], w[2]);
         std::uint8_t* o = out + std::ptrdiff_t(g) * 24;
-        _mm_storeu_si128(reinterpret_cast<__m128i*>(o), _mm_or_si128(_mm_shuffle_epi8(xy, firstXY), _mm_shuffle_epi8(z, firstZ)));
-        _mm_storel_epi64(reinterpret_cast<__m128i*>(o + 16), _mm_or_si128(_mm_shuffle_epi8(xy, restXY), _mm_shuffle_epi8(z, restZ)));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(o),
+                         _mm_or_si128(_mm_shuffle_epi8(xy, firstXY), _mm_shuffle_epi8(z, firstZ)));
+        _mm_storel_epi64(reinterpret_cast<__m128i*>(o + 16),
+                         _mm_or_si128(_mm_shuffle_epi8(xy, restXY), _mm_shuffle_epi8(z, restZ)));
     }
 }
 #define PTMKIT_RELIGHT_BLOCKS8 sse4Blocks8

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The fused AVX-512 kernel of the default mode: packed (and planar) pixels 16 at a time, split,
 // relit and interleaved in registers. Included only by rows_kernels.cpp, so it is compiled at
@@ -45,10 +46,10 @@ inline __m128i truncToBytes(__m512 a) { return _mm512_maskz_cvtepi32_epi8(kAll, 
 // the permute indices and the store offsets. With AVX512_VBMI, bytes take a shorter way: see
 // storeInterleaved.
 struct Interleave3Plan {
-    __m512i lane[3];           // X[k'] lane l <- pixel idx % 16 of o[0] (k' = 0), o[1] / o[2] (+16)
-    std::ptrdiff_t store[3];   // W[u] goes to output element store[u] = 16 ((u - t) mod 3)
+    __m512i lane[3];          // X[k'] lane l <- pixel idx % 16 of o[0] (k' = 0), o[1] / o[2] (+16)
+    std::ptrdiff_t store[3];  // W[u] goes to output element store[u] = 16 ((u - t) mod 3)
 #if defined(__AVX512VBMI__)
-    __m512i bytes;             // byte e of the output <- byte bytes[e] of (o0 o1 as words, o2 as dwords)
+    __m512i bytes;  // byte e of the output <- byte bytes[e] of (o0 o1 as words, o2 as dwords)
 #endif
 };
 Interleave3Plan makeInterleave3Plan(const int from[3]) {
@@ -138,8 +139,8 @@ template <class T, bool Stream = false>
     constexpr __mmask16 kThird[3] = {0x9249, 0x2492, 0x4924};
     for (int u = 0; u < 3; ++u) {
         // W[u] lane l from X[(u + l) % 3]: X[1] where l % 3 == (1 - u) % 3, X[2] where (2 - u) % 3.
-        const __m512 w = _mm512_mask_blend_ps(kThird[(5 - u) % 3],
-                                              _mm512_mask_blend_ps(kThird[(4 - u) % 3], p[0], p[1]), p[2]);
+        const __m512 w =
+            _mm512_mask_blend_ps(kThird[(5 - u) % 3], _mm512_mask_blend_ps(kThird[(4 - u) % 3], p[0], p[1]), p[2]);
         if constexpr (std::is_same_v<T, std::uint8_t>)
             _mm_storeu_si128(reinterpret_cast<__m128i*>(out + plan.store[u]), truncToBytes(w));
         else if constexpr (Stream)
@@ -179,8 +180,8 @@ template <class T, Kind K, int R, std::uintptr_t Prefetch, bool Planar = false, 
     // static: a plain constexpr local would be captured by the generic lambda below, making its
     // arrays variable-length ones on the stack (1.25x the module's relight time at 512^2).
     static constexpr int P = K == Kind::Lrgb ? 9 : 18;
-    const MonomialVectors mono{_mm512_set1_ps(m.uu), _mm512_set1_ps(m.vv), _mm512_set1_ps(m.uv),
-                               _mm512_set1_ps(m.u), _mm512_set1_ps(m.v)};
+    const MonomialVectors mono{_mm512_set1_ps(m.uu), _mm512_set1_ps(m.vv), _mm512_set1_ps(m.uv), _mm512_set1_ps(m.u),
+                               _mm512_set1_ps(m.v)};
     // N blocks of row r from block b, all computed before any is stored: in this order the
     // blocks' transposes and arithmetic overlap (GCC keeps the source order). Pairs, for single
     // LRGB rows of bytes: 7.7 -> 7.2 ns per packed block from L1 on Zen 5, 8.6 -> 7.8 µs for a

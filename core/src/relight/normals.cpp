@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Surface normals: the maximum of the luminance polynomial, refined by a Lambertian fit over the
 // lights facing it (docs/relighting.md, "Normal").
 
@@ -104,7 +105,7 @@ namespace {
 // x and y, so a polynomial symmetric about the axes gets a normal on them. An odd grid puts one
 // cell's centre on (0, 0) for the same reason.
 constexpr int kSpiralLights = 100, kDomeLights = 4 * kSpiralLights;
-constexpr int kGrid = 65;                // cells per side over [-1, 1]^2
+constexpr int kGrid = 65;  // cells per side over [-1, 1]^2
 constexpr int kLambertIterations = 5;
 
 struct FacingTable {
@@ -112,7 +113,8 @@ struct FacingTable {
     FacingTable() : m(std::size_t(kGrid) * kGrid * 18, 0.0f) {
         double lights[kDomeLights][3];
         for (int k = 0; k < kSpiralLights; ++k) {
-            const double elev = (20.0 + 60.0 * (k + 0.5) / kSpiralLights) * std::numbers::pi / 180, az = k * 2.399963229728653;
+            const double elev = (20.0 + 60.0 * (k + 0.5) / kSpiralLights) * std::numbers::pi / 180,
+                         az = k * 2.399963229728653;
             for (int mirror = 0; mirror < 4; ++mirror) {
                 double* l = lights[4 * k + mirror];
                 l[0] = (mirror & 1 ? -1 : 1) * std::cos(elev) * std::cos(az);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The plain reference of default relighting: per pixel, through CoeffView::at, one thread, no
 // tricks. Tests check the fast kernels against it; bench_relight times both in one run.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "ptm/reflectance.hpp"
 
 #include <algorithm>
@@ -12,7 +13,7 @@
 namespace ptm {
 
 ReflectanceFormat sniffReflectance(std::string_view s) {
-    if (s.substr(0, 3) == "\xEF\xBB\xBF") s.remove_prefix(3);  // both formats tolerate a UTF-8 BOM
+    if (s.substr(0, 3) == "\xEF\xBB\xBF") s.remove_prefix(3);     // both formats tolerate a UTF-8 BOM
     if (s.substr(0, 4) == "PTM_") return ReflectanceFormat::Ptm;  // the reader names an unknown version precisely
     while (!s.empty() && s.front() == '#') {
         const std::size_t eol = s.find('\n');
@@ -168,9 +169,13 @@ std::vector<std::string> Reflectance::coefficientChannelNames() const {
 }
 
 void Reflectance::coefficientRows(int y0, int y1, float* out, std::ptrdiff_t rowStride) const {
-    if (ptm_) interleaveRows(*ptm_, y0, y1, out, rowStride);
-    else if (!rti_) interleavePlanarRows(web_->planes.data(), web_->nplanes, web_->width, web_->height, y0, y1, out, rowStride);
-    else interleavePlanarRows(rti_->coeffs.data(), coefficientChannels(), rti_->width, rti_->height, y0, y1, out, rowStride);
+    if (ptm_)
+        interleaveRows(*ptm_, y0, y1, out, rowStride);
+    else if (!rti_)
+        interleavePlanarRows(web_->planes.data(), web_->nplanes, web_->width, web_->height, y0, y1, out, rowStride);
+    else
+        interleavePlanarRows(rti_->coeffs.data(), coefficientChannels(), rti_->width, rti_->height, y0, y1, out,
+                             rowStride);
 }
 
 }  // namespace ptm

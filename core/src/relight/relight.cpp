@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Relighting: the API, its checks and the choice of path (the default mode's row kernels are in
 // rows_kernels.cpp, compiled per SIMD level; the enhancement modes in enhance.cpp).
 
@@ -46,8 +47,7 @@ bool packedPixels(const CoeffView& v, PackedPixels& out) {
     if (v.pixelStride != planes) return false;
     int origin = 0;
     for (int q = 1; q < planes; ++q)
-        if (reinterpret_cast<std::uintptr_t>(v.base[q]) < reinterpret_cast<std::uintptr_t>(v.base[origin]))
-            origin = q;
+        if (reinterpret_cast<std::uintptr_t>(v.base[q]) < reinterpret_cast<std::uintptr_t>(v.base[origin])) origin = q;
     const std::uintptr_t lo = reinterpret_cast<std::uintptr_t>(v.base[origin]);
     std::uint32_t seen = 0;
     for (int q = 0; q < planes; ++q) {
@@ -88,8 +88,8 @@ void diffuseGainCoeffs(const float a[6], float nu, float nv, float g, float out[
     out[2] = g * a[2];
     out[3] = k * (2 * a[0] * nu + a[2] * nv) + a[3];
     out[4] = k * (2 * a[1] * nv + a[2] * nu) + a[4];
-    out[5] = k * (a[0] * nu * nu + a[1] * nv * nv + a[2] * nu * nv) + (a[3] - out[3]) * nu + (a[4] - out[4]) * nv +
-             a[5];
+    out[5] =
+        k * (a[0] * nu * nu + a[1] * nv * nv + a[2] * nu * nv) + (a[3] - out[3]) * nu + (a[4] - out[4]) * nv + a[5];
 }
 
 void checkParams(const RelightParams& p) {
@@ -105,7 +105,8 @@ void checkParams(const RelightParams& p) {
         case RelightMode::Default:
         case RelightMode::DiffuseGain:
         case RelightMode::Specular:
-        case RelightMode::Normals: return;
+        case RelightMode::Normals:
+            return;
     }
     throw Error("unknown relight mode " + std::to_string(int(p.mode)), {}, "mode");
 }
@@ -135,9 +136,8 @@ void relightAny(const CoeffView& v, Vec3 light, const RelightParams& params, con
     const int* slot = out.bgr ? bgrSlots : rgbSlots;
     const Monomials m = Monomials::of(s.lu, s.lv);
     if (params.mode != RelightMode::Default) {
-        parallelFor(v.height, rowGrain(v.width), exec, [&](std::int64_t y0, std::int64_t y1) {
-            enhancedRows(v, s, out, slot, int(y0), int(y1));
-        });
+        parallelFor(v.height, rowGrain(v.width), exec,
+                    [&](std::int64_t y0, std::int64_t y1) { enhancedRows(v, s, out, slot, int(y0), int(y1)); });
         return;
     }
     const RelightKernels& kernels = relightKernels();
@@ -148,8 +148,7 @@ void relightAny(const CoeffView& v, Vec3 light, const RelightParams& params, con
             return kernels.rowsFloat;
     }();
     const RowSchedule schedule = kernels.schedule(v);
-    const int workRows =
-        schedule.bands == 1 ? v.height : schedule.groups + v.height - schedule.bands * schedule.groups;
+    const int workRows = schedule.bands == 1 ? v.height : schedule.groups + v.height - schedule.bands * schedule.groups;
     parallelFor(workRows, std::max<std::int64_t>(1, rowGrain(v.width) / schedule.bands), exec,
                 [&](std::int64_t w0, std::int64_t w1) { rows(v, m, out, slot, schedule, int(w0), int(w1)); });
 }
@@ -157,8 +156,7 @@ void relightAny(const CoeffView& v, Vec3 light, const RelightParams& params, con
 }  // namespace
 }  // namespace detail
 
-void relight(const CoeffView& coeffs, Vec3 light, const RelightParams& params, RgbBuffer<float> out,
-             const Exec& exec) {
+void relight(const CoeffView& coeffs, Vec3 light, const RelightParams& params, RgbBuffer<float> out, const Exec& exec) {
     detail::relightAny(coeffs, light, params, out, exec);
 }
 

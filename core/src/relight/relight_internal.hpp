@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Internals of relighting shared by the relight sources, their tests and the benchmark.
 
@@ -106,8 +107,8 @@ struct RowSchedule {
 /// What the enhancement modes need besides the view (relight.cpp fills it).
 struct Shading {
     float lu, lv;
-    Vec3 half;           // Blinn-Phong half vector (specular mode)
-    bool highlight;      // false when the light is straight down (no half vector)
+    Vec3 half;       // Blinn-Phong half vector (specular mode)
+    bool highlight;  // false when the light is straight down (no half vector)
     RelightParams params;
 };
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The default mode's row kernels, compiled once per SIMD level (simd/simd.hpp): the contiguous
 // row loops (auto-vectorised for the level), the gather of strided views, the split of packed
 // ones and the fused kernels of the avx2 (fused_avx2.hpp) and avx512 (fused_avx512.hpp) levels. relight.cpp picks the
@@ -39,8 +40,7 @@ template <class T>
 void rgbChannelRow(int n, const Monomials m, const float* __restrict a0, const float* __restrict a1,
                    const float* __restrict a2, const float* __restrict a3, const float* __restrict a4,
                    const float* __restrict a5, T* __restrict out) {
-    for (int i = 0; i < n; ++i)
-        store(polyValue(m, a0[i], a1[i], a2[i], a3[i], a4[i], a5[i]), out[3 * i]);
+    for (int i = 0; i < n; ++i) store(polyValue(m, a0[i], a1[i], a2[i], a3[i], a4[i], a5[i]), out[3 * i]);
 }
 
 // p[0..planes) = the row's planes; `slot[k]` = which colour (0=R) goes to output channel k.
@@ -88,7 +88,6 @@ void gatherTile(const float* const* rows, std::ptrdiff_t pixelStride, int n, flo
     for (int i = 0; i < n; ++i)
         for (int q = 0; q < P; ++q) dst[q * kTile + i] = rows[q][std::ptrdiff_t(i) * pixelStride];
 }
-
 
 // Rows read in lockstep by the fused kernel when a packed view streams from memory.
 // A packed row is one input stream; the planar core reads nine (one per plane), each of which
@@ -220,7 +219,7 @@ void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out
 
 }  // namespace
 
-extern const RelightKernels kRelightKernels{scheduleOf, defaultRows<std::uint8_t>, defaultRows<float>,
-                                            splitPixels<9>, splitPixels<18>};
+extern const RelightKernels kRelightKernels{scheduleOf, defaultRows<std::uint8_t>, defaultRows<float>, splitPixels<9>,
+                                            splitPixels<18>};
 
 }  // namespace ptm::detail::PTMKIT_SIMD_NS

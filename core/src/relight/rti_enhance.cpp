@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // HSH .rti relighting in every mode: the enhancement modes defined as for PTMs (docs/relighting.md),
 // with the pixel's normal from rtiNormals and the tangent plane taken of the HSH function itself.
 

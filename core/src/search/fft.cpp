@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "search/fft.hpp"
 
 #include <bit>
@@ -13,7 +14,8 @@
 namespace ptm::detail {
 
 FftTile::FftTile(int n) : n_(n) {
-    if (n < 1 || !std::has_single_bit(unsigned(n))) throw Error("internal: FFT length must be a power of two", {}, "search");
+    if (n < 1 || !std::has_single_bit(unsigned(n)))
+        throw Error("internal: FFT length must be a power of two", {}, "search");
     const int bits = std::countr_zero(unsigned(n));
     bitReversed_.resize(std::size_t(n));
     for (int i = 0; i < n; ++i) {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Radix-2 complex FFTs of kFftLanes sequences at once, for the spectral search bound.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "search/search.hpp"
 
 #include <algorithm>
@@ -43,8 +44,12 @@ std::vector<Box> makeBoxes(const SearchQuery& q, int channels, int level) {
         const int parts = std::min(1 << level, length);
         for (int p = 0; p < parts; ++p) {
             const int a = p * length / parts, b = (p + 1) * length / parts;
-            Box box{alongX ? rc.x + a : rc.x, alongX ? rc.y : rc.y + a, alongX ? b - a : rc.w, alongX ? rc.h : b - a,
-                    0.0, std::vector<double>(std::size_t(channels), 0.0)};
+            Box box{alongX ? rc.x + a : rc.x,
+                    alongX ? rc.y : rc.y + a,
+                    alongX ? b - a : rc.w,
+                    alongX ? rc.h : b - a,
+                    0.0,
+                    std::vector<double>(std::size_t(channels), 0.0)};
             box.invArea = 1.0 / double(box.w * box.h);
             const int lx = box.x - rc.x, ly = box.y - rc.y;
             for (int c = 0; c < channels; ++c) {
@@ -81,7 +86,9 @@ void rowBounds(const SearchSource& src, const std::vector<Box>& boxes, int cy, d
         }
 }
 
-bool isExcluded(const SearchQuery& q, std::int64_t index) { return !q.excluded.empty() && q.excluded[std::size_t(index)]; }
+bool isExcluded(const SearchQuery& q, std::int64_t index) {
+    return !q.excluded.empty() && q.excluded[std::size_t(index)];
+}
 
 struct Chunk {
     double best = std::numeric_limits<double>::infinity();
@@ -99,7 +106,8 @@ SearchResult merge(const SearchQuery& q, std::vector<Chunk>& chunks, double best
     for (const Chunk& c : chunks) {
         for (const auto& [index, d] : c.survivors)
             if (d <= threshold) result.accepted.push_back(index);
-        for (int k = 0; k < kBoundLevels; ++k) stats.rejectedAtLevel[std::size_t(k)] += c.stats.rejectedAtLevel[std::size_t(k)];
+        for (int k = 0; k < kBoundLevels; ++k)
+            stats.rejectedAtLevel[std::size_t(k)] += c.stats.rejectedAtLevel[std::size_t(k)];
         stats.rejectedBySpectralBound += c.stats.rejectedBySpectralBound;
         stats.fullDistances += c.stats.fullDistances;
         stats.rejectedByPartialDistance += c.stats.rejectedByPartialDistance;
@@ -150,7 +158,8 @@ std::vector<std::pair<double, std::int32_t>> smallestBounds(const SearchQuery& q
 }
 
 void checkQuery(const SearchSource& src, const SearchQuery& q) {
-    if (q.target.size() != q.rects.size()) throw Error("internal: query targets do not match its rectangles", {}, "search");
+    if (q.target.size() != q.rects.size())
+        throw Error("internal: query targets do not match its rectangles", {}, "search");
     if (!q.excluded.empty() && std::int64_t(q.excluded.size()) != src.candidates())
         throw Error("internal: exclusion mask has the wrong size", {}, "search");
 }
@@ -230,8 +239,8 @@ double overlapDistance(const SearchSource& source, const QueryLayout& query, int
             // value is the same bit for bit wherever it is computed, and the compiler can keep
             // the lanes in one SIMD register instead of waiting on one long chain of additions.
             double lane[kLanes] = {};
-            kernels.squaredDifferences(plane + std::size_t(oy + rc.y) * img.width + ox + rc.x, std::size_t(img.width), tc,
-                                       rc.w, rc.h, lane);
+            kernels.squaredDifferences(plane + std::size_t(oy + rc.y) * img.width + ox + rc.x, std::size_t(img.width),
+                                       tc, rc.w, rc.h, lane);
             for (int k = 0; k < kLanes; ++k) total += lane[k];
             // Partial sums of non-negative terms only grow (rounding is monotone), so once past
             // the limit the full distance is too: stop early.
@@ -302,8 +311,8 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
     std::vector<double> seedDistances(seeds);
     parallelFor(std::int64_t(seeds), 1, Exec{exec.threads, {}}, [&](std::int64_t k0, std::int64_t k1) {
         for (std::int64_t k = k0; k < k1; ++k)
-            seedDistances[std::size_t(k)] =
-                overlapDistance(src, layout, smallest[std::size_t(k)].second % nx, smallest[std::size_t(k)].second / nx);
+            seedDistances[std::size_t(k)] = overlapDistance(src, layout, smallest[std::size_t(k)].second % nx,
+                                                            smallest[std::size_t(k)].second / nx);
     });
     const double seedDistance = *std::min_element(seedDistances.begin(), seedDistances.end());
     const double seedThreshold = q.threshold(seedDistance);
@@ -327,8 +336,9 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
             const std::uint8_t* rowExcluded = q.excluded.empty() ? nullptr : q.excluded.data() + rowStart;
             int considered = 0;  // candidates not excluded
             alive.resize(std::size_t(nx));
-            alive.resize(std::size_t(kernels.firstPass(bound0 + rowStart, rowExcluded, nx, spectral ? 1.0 : 1.0 - kBoundSlack,
-                                                       spectral ? rawLimit : threshold, alive.data(), considered)));
+            alive.resize(
+                std::size_t(kernels.firstPass(bound0 + rowStart, rowExcluded, nx, spectral ? 1.0 : 1.0 - kBoundSlack,
+                                              spectral ? rawLimit : threshold, alive.data(), considered)));
             const std::int64_t rejected = considered - std::int64_t(alive.size());
             (spectral ? ch.stats.rejectedBySpectralBound : ch.stats.rejectedAtLevel[0]) += rejected;
             // Each finer level over the candidates still alive: one vectorised sweep of the whole
@@ -347,8 +357,8 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
                 alive.swap(next);
             }
             for (const int cx : alive) {
-                if (refine && spectral->refine(spectralQuery, q.rects, bound0[std::size_t(rowStart + cx)], cx, int(cy)) >
-                                  rawLimit) {
+                if (refine && spectral->refine(spectralQuery, q.rects, bound0[std::size_t(rowStart + cx)], cx,
+                                               int(cy)) > rawLimit) {
                     ++ch.stats.rejectedBySpectralBound;
                     continue;
                 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Candidate search for block quilting: given what is already placed over a block's overlap,
 // find every example position whose overlap error is within the acceptance threshold.
@@ -61,7 +62,9 @@ public:
     std::int64_t candidates() const { return std::int64_t(candidatesX()) * candidatesY(); }
 
     /// Prefix sums of channel c: entry (y, x) (row stride stride()) sums the pixels above and left of it.
-    const double* prefix(int c) const { return prefix_.data() + std::size_t(c) * std::size_t(stride() * (image_.height + 1)); }
+    const double* prefix(int c) const {
+        return prefix_.data() + std::size_t(c) * std::size_t(stride() * (image_.height + 1));
+    }
     std::int64_t stride() const { return image_.width + 1; }
     /// Largest possible rounding error of one box sum of channel c from the prefix sums, or of a direct double sum of
     /// at most block² values of that channel: bounds are deflated by it so they stay safe.
@@ -84,8 +87,8 @@ struct SearchQuery {
     std::vector<std::vector<float>> target;  ///< target[rect][channel * area + row * w + col]
     /// Candidates to skip (verbatim rule): excluded[cy * candidatesX + cx] != 0. Empty = none.
     std::vector<std::uint8_t> excluded;
-    double tolerance = 0;    ///< ε
-    double floor = 0;        ///< absolute acceptance floor
+    double tolerance = 0;  ///< ε
+    double floor = 0;      ///< absolute acceptance floor
     /// The acceptance threshold for a best distance d.
     double threshold(double best) const { return std::max((1.0 + tolerance) * best, floor); }
 };
@@ -125,10 +128,8 @@ double overlapDistance(const SearchSource& source, const QueryLayout& query, int
                        double limit = std::numeric_limits<double>::infinity());
 
 /// Reference: the full distance of every candidate.
-SearchResult searchBrute(const SearchSource& source, const SearchQuery& query, const Exec& exec,
-                         SearchStats& stats);
+SearchResult searchBrute(const SearchSource& source, const SearchQuery& query, const Exec& exec, SearchStats& stats);
 /// Exact fast search; returns exactly what searchBrute returns.
-SearchResult searchFast(const SearchSource& source, const SearchQuery& query, const Exec& exec,
-                        SearchStats& stats);
+SearchResult searchFast(const SearchSource& source, const SearchQuery& query, const Exec& exec, SearchStats& stats);
 
 }  // namespace ptm::detail

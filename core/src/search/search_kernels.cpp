@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The synthesis search's hot loops, compiled once per SIMD level (simd/simd.hpp;
 // search/search_kernels.hpp). The same operations in the same order as the baseline code had
 // them, built without FMA contraction: every level computes the same values bit for bit.
@@ -299,7 +300,8 @@ void residueMinima(const double* bound, const std::uint8_t* excluded, std::int64
     else
         for (; i + K <= n; i += K)
             for (std::int64_t k = 0; k < K; ++k) low[k] = std::min(low[k], bound[i + k]);
-    for (std::int64_t k = 0; i + k < n; ++k) low[k] = std::min(low[k], excluded && excluded[i + k] ? kInf : bound[i + k]);
+    for (std::int64_t k = 0; i + k < n; ++k)
+        low[k] = std::min(low[k], excluded && excluded[i + k] ? kInf : bound[i + k]);
     std::memcpy(lowest, low, sizeof low);
 }
 
@@ -383,7 +385,8 @@ int firstPass(const double* bound, const std::uint8_t* excluded, int n, double f
         double scaled[kChunk];
         for (int k = 0; k < m; ++k) scaled[k] = bound[x0 + k] * factor;
         int kept = 0;
-        const int passed = gather<Test::NotAbove>(scaled, excluded ? excluded + x0 : nullptr, m, limit, alive + count, kept);
+        const int passed =
+            gather<Test::NotAbove>(scaled, excluded ? excluded + x0 : nullptr, m, limit, alive + count, kept);
         for (int k = 0; k < passed; ++k) alive[count + k] += x0;
         count += passed;
         considered += kept;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The synthesis search's hot loops (search_kernels.cpp), one table per SIMD level: the FFT
 // butterflies, the spectral bound's cross-spectrum products and the overlap distance's rows.

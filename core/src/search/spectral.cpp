@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "search/spectral.hpp"
 
 #include <algorithm>
@@ -15,7 +16,7 @@ namespace ptm::detail {
 namespace {
 
 constexpr int L = kFftLanes;
-constexpr double kUnit = DBL_EPSILON / 2;  // unit roundoff u
+constexpr double kUnit = DBL_EPSILON / 2;       // unit roundoff u
 constexpr double kFloatUnit = FLT_EPSILON / 2;  // of the stored spectra
 // FFT tiles per parallel chunk: fixed, so nothing depends on the thread count.
 constexpr std::int64_t kTileGrain = 2;  // tiles per chunk: small regions need fine chunks to share
@@ -75,7 +76,9 @@ struct Tile {
     std::unique_ptr<double[]> reData, imData;
     double *re, *im;
     explicit Tile(int n)
-        : reData(new double[std::size_t(n) * L]), imData(new double[std::size_t(n) * L]), re(reData.get()),
+        : reData(new double[std::size_t(n) * L]),
+          imData(new double[std::size_t(n) * L]),
+          re(reData.get()),
           im(imData.get()) {}
 };
 
@@ -156,9 +159,18 @@ bool SpectralIndex::fits(int width, int height) {
 }
 
 SpectralIndex::SpectralIndex(const FeatureImage& image, int block, const Exec& exec)
-    : width_(image.width), height_(image.height), channels_(image.channels), block_(block),
-      n1_(paddedLength(image.height)), n2_(paddedLength(image.width)), used_(0), pairs_(0),
-      candidatesX_(image.width - block + 1), candidatesY_(image.height - block + 1), rowsFft_(n1_), colsFft_(n2_),
+    : width_(image.width),
+      height_(image.height),
+      channels_(image.channels),
+      block_(block),
+      n1_(paddedLength(image.height)),
+      n2_(paddedLength(image.width)),
+      used_(0),
+      pairs_(0),
+      candidatesX_(image.width - block + 1),
+      candidatesY_(image.height - block + 1),
+      rowsFft_(n1_),
+      colsFft_(n2_),
       blockFft_(int(std::bit_ceil(unsigned(block)))) {
     for (int m = 1; m < n1_ && m <= blockFft_.size(); m *= 2) columnFfts_.emplace_back(m);
     const int C = channels_;
@@ -191,7 +203,8 @@ SpectralIndex::SpectralIndex(const FeatureImage& image, int block, const Exec& e
     const std::vector<double> values = symmetricEigen(cov, C, vectors);
     std::vector<int> order(static_cast<std::size_t>(C));
     for (int c = 0; c < C; ++c) order[std::size_t(c)] = c;
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return values[std::size_t(a)] > values[std::size_t(b)]; });
+    std::stable_sort(order.begin(), order.end(),
+                     [&](int a, int b) { return values[std::size_t(a)] > values[std::size_t(b)]; });
     double total = 0, carried = 0;
     for (double e : values) total += std::max(0.0, e);
     while (used_ < C && (used_ == 0 || carried < kSpectralEnergy * total))
@@ -212,7 +225,8 @@ SpectralIndex::SpectralIndex(const FeatureImage& image, int block, const Exec& e
     for (int i = 0; i < used_; ++i)
         for (int j = 0; j < used_; ++j) {
             double d = i == j ? -1.0 : 0.0;
-            for (int c = 0; c < C; ++c) d += rotation_[std::size_t(c) * used_ + i] * rotation_[std::size_t(c) * used_ + j];
+            for (int c = 0; c < C; ++c)
+                d += rotation_[std::size_t(c) * used_ + i] * rotation_[std::size_t(c) * used_ + j];
             defect += d * d;
         }
     rotationDefect_ = std::sqrt(defect) + gamma(C + 2) * used_;
@@ -229,7 +243,8 @@ SpectralIndex::SpectralIndex(const FeatureImage& image, int block, const Exec& e
             for (int j = 0; j < used_; ++j) {
                 double s = 0, a = 0;
                 for (int c = 0; c < C; ++c) {
-                    const double term = rotation_[std::size_t(c) * used_ + j] * (image.plane(c)[i] - mean_[std::size_t(c)]);
+                    const double term =
+                        rotation_[std::size_t(c) * used_ + j] * (image.plane(c)[i] - mean_[std::size_t(c)]);
                     s += term;
                     a += std::abs(term);
                 }
@@ -305,7 +320,8 @@ SpectralQuery SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std
     const double points = double(n1_) * n2_, root = std::sqrt(points);
     // The inverse along y transforms two Hermitian parts at once: its error is relative to
     // ‖H_A‖ + ‖H_B‖ <= √2·‖(H_A, H_B)‖, and forming them adds a few roundings (≤ 8u relative).
-    const double delta = (1 + std::sqrt(2.0) * rowsFft_.relativeError() + 8 * kUnit) * (1 + colsFft_.relativeError()) - 1;
+    const double delta =
+        (1 + std::sqrt(2.0) * rowsFft_.relativeError() + 8 * kUnit) * (1 + colsFft_.relativeError()) - 1;
     double productError = 0, productBound = 0, macTerms = 0;
     const std::size_t columnsSize = std::size_t(2) * B * n1_;  // per pair: forwardColumns' output
     columnsData.resize(columnsSize * std::size_t(fftPairs_));
@@ -350,9 +366,10 @@ SpectralQuery SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std
                         for (int j = j0; j < j1; ++j) {
                             double dot = 0, a = 0;
                             for (int c = 0; c < C; ++c) {
-                                const double term = rotation_[std::size_t(c) * used_ + j] *
-                                                    (target[r][std::size_t(c) * area + std::size_t(y) * rc.w + (x - rc.x)] -
-                                                     mean_[std::size_t(c)]);
+                                const double term =
+                                    rotation_[std::size_t(c) * used_ + j] *
+                                    (target[r][std::size_t(c) * area + std::size_t(y) * rc.w + (x - rc.x)] -
+                                     mean_[std::size_t(c)]);
                                 dot += term;
                                 a += std::abs(term);
                             }
@@ -370,8 +387,8 @@ SpectralQuery SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std
                     }
             }
             if (byFft)
-                forwardColumns(rowsFft_, prunedFft(rows), re, im, B, rows, B, columns + columnsSize * std::size_t(p), tile,
-                               tile + 1);
+                forwardColumns(rowsFft_, prunedFft(rows), re, im, B, rows, B, columns + columnsSize * std::size_t(p),
+                               tile, tile + 1);
         }
     });
     double t2 = 0, maxAbsRotation = 0;
@@ -421,7 +438,8 @@ SpectralQuery SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std
             for (int p = 0; p < fftPairs_; ++p) {
                 forwardRowsTile(colsFft_, pruned, columns + columnsSize * std::size_t(p), B, n1_, int(tile) * L, m, in,
                                 scratch.get());
-                const float* __restrict er = spectrum_.data() + pairSize() * std::size_t(p) + std::size_t(tile) * n2_ * L;
+                const float* __restrict er =
+                    spectrum_.data() + pairSize() * std::size_t(p) + std::size_t(tile) * n2_ * L;
                 const float* __restrict ei = er + pairSize() / 2;
                 kernels.crossSpectrum(m.re, m.im, er, ei, z.re, z.im, std::size_t(n2_) * L, p > 0);
             }
@@ -444,24 +462,24 @@ SpectralQuery SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std
     const double scale = 1.0 / points;  // a power of two: exact
     const double fixedMargin = t2Error + double(rects.size()) * energyGuard_ + 2 * crossError;
     const int tiles = nxPad / L;
-    parallelFor((tiles + 1) / 2, kTileGrain, Exec{exec.threads, {}}, [&, t2, scale, fixedMargin, e2](std::int64_t t0,
-                                                                                                   std::int64_t t1) {
-        Tile t(n1_);
-        const SearchKernels& kernels = searchKernels();
-        for (std::int64_t pair = t0; pair < t1; ++pair) {
-            const int xa = int(pair) * 2 * L, xb = xa + L;
-            const bool hasB = xb < nxPad;
-            // Written in bit-reversed order: the inverse then skips its permutation.
-            kernels.hermitianPair(half, halfIm, std::size_t(nxPad), n1_, xa, hasB ? xb : -1,
-                                  rowsFft_.plan().bitReversed, t.re, t.im);
-            rowsFft_.transformBitReversed(t.re, t.im, true);
-            kernels.rawValues(t.re, ny, std::min(L, nx - xa), e2 + xa, std::size_t(nxPad), t2, scale, fixedMargin,
-                              out + xa, std::size_t(nx));
-            if (hasB && xb < nx)
-                kernels.rawValues(t.im, ny, std::min(L, nx - xb), e2 + xb, std::size_t(nxPad), t2, scale, fixedMargin,
-                                  out + xb, std::size_t(nx));
-        }
-    });
+    parallelFor((tiles + 1) / 2, kTileGrain, Exec{exec.threads, {}},
+                [&, t2, scale, fixedMargin, e2](std::int64_t t0, std::int64_t t1) {
+                    Tile t(n1_);
+                    const SearchKernels& kernels = searchKernels();
+                    for (std::int64_t pair = t0; pair < t1; ++pair) {
+                        const int xa = int(pair) * 2 * L, xb = xa + L;
+                        const bool hasB = xb < nxPad;
+                        // Written in bit-reversed order: the inverse then skips its permutation.
+                        kernels.hermitianPair(half, halfIm, std::size_t(nxPad), n1_, xa, hasB ? xb : -1,
+                                              rowsFft_.plan().bitReversed, t.re, t.im);
+                        rowsFft_.transformBitReversed(t.re, t.im, true);
+                        kernels.rawValues(t.re, ny, std::min(L, nx - xa), e2 + xa, std::size_t(nxPad), t2, scale,
+                                          fixedMargin, out + xa, std::size_t(nx));
+                        if (hasB && xb < nx)
+                            kernels.rawValues(t.im, ny, std::min(L, nx - xb), e2 + xb, std::size_t(nxPad), t2, scale,
+                                              fixedMargin, out + xb, std::size_t(nx));
+                    }
+                });
     return {shift, maskPlanes + std::size_t(fftUsed_) * blockArea};
 }
 
@@ -492,8 +510,8 @@ std::shared_ptr<const std::vector<double>> SpectralIndex::candidateEnergy(const 
     });
     const std::lock_guard<std::mutex> lock(energyMutex_);
     // Keep the layouts of one output's blocks (a handful) within a memory budget; the oldest goes first.
-    const std::size_t keep = std::clamp<std::size_t>(kEnergyCacheBytes / (energy->size() * sizeof(double) + 1), 1,
-                                                     kEnergyCacheLayouts);
+    const std::size_t keep =
+        std::clamp<std::size_t>(kEnergyCacheBytes / (energy->size() * sizeof(double) + 1), 1, kEnergyCacheLayouts);
     while (energyCache_.size() >= keep) energyCache_.erase(energyCache_.begin());
     energyCache_.emplace_back(std::move(layout), energy);
     return energy;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The spectral lower bound of the fast search: the exact overlap distance restricted to the
 // example's few principal feature channels, for every candidate at once by FFT correlation.
@@ -82,32 +83,34 @@ public:
 
 private:
     int width_, height_, channels_, block_, n1_, n2_, used_, pairs_;
-    int fftPairs_ = 0, fftUsed_ = 0;     // the pairs (channels) correlated by FFT: the first ones
+    int fftPairs_ = 0, fftUsed_ = 0;  // the pairs (channels) correlated by FFT: the first ones
     int candidatesX_, candidatesY_;
-    FftTile rowsFft_, colsFft_;          // lengths n1 (along y) and n2 (along x)
-    FftTile blockFft_;                   // length bit_ceil(block): the query's pruned transform along x
-    std::vector<FftTile> columnFfts_;    // lengths 1, 2, 4, ... below n1 and up to bit_ceil(block)
+    FftTile rowsFft_, colsFft_;        // lengths n1 (along y) and n2 (along x)
+    FftTile blockFft_;                 // length bit_ceil(block): the query's pruned transform along x
+    std::vector<FftTile> columnFfts_;  // lengths 1, 2, 4, ... below n1 and up to bit_ceil(block)
     /// The pruned transform along y for columns whose first `rows` rows may be non-zero, or null
     /// (the full transform) when none is shorter than n1.
     const FftTile* prunedFft(int rows) const;
-    std::vector<double> mean_;           // the example's channel means: values are rotated centred
-    std::vector<double> rotation_;       // rotation_[c * used_ + j] = Q(c, j)
-    double rotationDefect_ = 0;          // ‖QᵀQ − I‖_F over the used columns: σ_max(Q)² <= 1 + it
-    double rotationError_ = 0;           // largest rounding error of one rotated example value
+    std::vector<double> mean_;      // the example's channel means: values are rotated centred
+    std::vector<double> rotation_;  // rotation_[c * used_ + j] = Q(c, j)
+    double rotationDefect_ = 0;     // ‖QᵀQ − I‖_F over the used columns: σ_max(Q)² <= 1 + it
+    double rotationError_ = 0;      // largest rounding error of one rotated example value
     // Per pair: [k1 tile][rev(k2)][lane] re, then im (k2 bit-reversed, as forwardRowsTile leaves
     // the query's spectra: the inverse along x then skips its permutation). Stored in float: every query streams all of
     // it, and the rounding adds only u_float·‖M‖·‖E‖ to the cross-correlation (in the bound's margin).
     std::vector<float, PlaneAllocator<float>> spectrum_;
-    std::vector<double> pairNorm1_, pairNorm2_;  // per pair: ‖e_p‖₁ and ‖e_p‖₂ of the packed plane
+    std::vector<double> pairNorm1_, pairNorm2_;           // per pair: ‖e_p‖₁ and ‖e_p‖₂ of the packed plane
     std::vector<double, PlaneAllocator<double>> direct_;  // the rotated example's channels fftUsed_ .. used_
-    std::vector<double, PlaneAllocator<double>> energyPrefix_;  // prefix sums of Σ_{j<fftUsed} (Qᵀe)_j², stride prefixStride()
-    double energyGuard_ = 0;             // bound on the rounding error of one box sum of energy
+    std::vector<double, PlaneAllocator<double>>
+        energyPrefix_;        // prefix sums of Σ_{j<fftUsed} (Qᵀe)_j², stride prefixStride()
+    double energyGuard_ = 0;  // bound on the rounding error of one box sum of energy
     /// Every candidate's Σ over `rects` of its box sums of energyPrefix_ ([y][x], x < whole tiles):
     /// it depends on the overlap's layout only, which repeats from block to block, so it is summed
     /// once per layout and cached (thread-safe; the same values as summing it per query).
     std::shared_ptr<const std::vector<double>> candidateEnergy(const std::vector<Rect>& rects, const Exec& exec) const;
     mutable std::mutex energyMutex_;
-    mutable std::vector<std::pair<std::vector<int>, std::shared_ptr<const std::vector<double>>>> energyCache_;  // (x, y, w, h per rect, energies)
+    mutable std::vector<std::pair<std::vector<int>, std::shared_ptr<const std::vector<double>>>>
+        energyCache_;  // (x, y, w, h per rect, energies)
 
     std::int64_t prefixStride() const { return width_ + 1 + kFftLanes; }  // padded for whole tiles
     std::size_t pairSize() const { return std::size_t(2) * std::size_t(n1_) * std::size_t(n2_); }

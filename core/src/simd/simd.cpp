@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // CPU detection, the PTMKIT_SIMD cap and the active level (see simd.hpp).
 #include "simd/simd.hpp"
 
@@ -67,7 +68,8 @@ Level capped() {
         if (!env || !*env) return top;
         for (int l = 0; l < kLevels; ++l)
             if (std::strcmp(env, kNames[l]) == 0) return Level(l) < top ? Level(l) : top;
-        std::fprintf(stderr, "ptmkit: warning: PTMKIT_SIMD=%s is not one of scalar, sse4, avx2, avx512: ignored\n", env);
+        std::fprintf(stderr, "ptmkit: warning: PTMKIT_SIMD=%s is not one of scalar, sse4, avx2, avx512: ignored\n",
+                     env);
         return top;
     }();
     return level;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The one run-time SIMD dispatch of ptmkit (see docs/relighting.md, "SIMD dispatch").
 //
@@ -39,6 +40,7 @@ public:
     ~ForceLevel();
     ForceLevel(const ForceLevel&) = delete;
     ForceLevel& operator=(const ForceLevel&) = delete;
+
 private:
     int previous_;
 };
@@ -56,16 +58,28 @@ const Table& select(const std::array<const Table*, kLevels>& tables) {
 // Declares `extern const Type name;` in each level namespace this build compiles, and
 // `std::array<const Type*, 4> name##Levels()` listing them for simd::select.
 #if defined(PTMKIT_SIMD_X86)
-#define PTMKIT_SIMD_TABLES(Type, name)                                                                      \
-    namespace scalar { extern const Type name; }                                                             \
-    namespace sse4 { extern const Type name; }                                                               \
-    namespace avx2 { extern const Type name; }                                                               \
-    namespace avx512 { extern const Type name; }                                                             \
-    inline std::array<const Type*, ::ptm::simd::kLevels> name##Levels() {                                     \
-        return {&scalar::name, &sse4::name, &avx2::name, &avx512::name};                                     \
+#define PTMKIT_SIMD_TABLES(Type, name)                                    \
+    namespace scalar {                                                    \
+    extern const Type name;                                               \
+    }                                                                     \
+    namespace sse4 {                                                      \
+    extern const Type name;                                               \
+    }                                                                     \
+    namespace avx2 {                                                      \
+    extern const Type name;                                               \
+    }                                                                     \
+    namespace avx512 {                                                    \
+    extern const Type name;                                               \
+    }                                                                     \
+    inline std::array<const Type*, ::ptm::simd::kLevels> name##Levels() { \
+        return {&scalar::name, &sse4::name, &avx2::name, &avx512::name};  \
     }
 #else
-#define PTMKIT_SIMD_TABLES(Type, name)                                                                      \
-    namespace scalar { extern const Type name; }                                                             \
-    inline std::array<const Type*, ::ptm::simd::kLevels> name##Levels() { return {&scalar::name, nullptr, nullptr, nullptr}; }
+#define PTMKIT_SIMD_TABLES(Type, name)                                    \
+    namespace scalar {                                                    \
+    extern const Type name;                                               \
+    }                                                                     \
+    inline std::array<const Type*, ::ptm::simd::kLevels> name##Levels() { \
+        return {&scalar::name, nullptr, nullptr, nullptr};                \
+    }
 #endif

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "synth/compose.hpp"
 
 #include <algorithm>
@@ -25,7 +26,8 @@ void checkMap(const SynthesisMap& m, int exampleW, int exampleH) {
                  " pixels");
         return;
     }
-    if (m.block < 1 || m.block > exampleW || m.block > exampleH) fail("block size " + std::to_string(m.block) + " is invalid");
+    if (m.block < 1 || m.block > exampleW || m.block > exampleH)
+        fail("block size " + std::to_string(m.block) + " is invalid");
     if (m.canvasWidth < m.width || m.canvasHeight < m.height ||
         std::int64_t(m.canvasWidth) * m.canvasHeight > (std::int64_t(1) << 28))
         fail("canvas " + std::to_string(m.canvasWidth) + "x" + std::to_string(m.canvasHeight) + " is invalid");
@@ -87,7 +89,8 @@ void crop(const Canvas& canvas, int width, int height, PlaneFn outPlane) {
     for (int c = 0; c < canvas.channels; ++c) {
         float* o = outPlane(c);
         const float* plane = canvas.data.data() + canvas.planeOffset(c);
-        for (int y = 0; y < height; ++y) std::copy_n(plane + std::size_t(y) * canvas.width, width, o + std::size_t(y) * width);
+        for (int y = 0; y < height; ++y)
+            std::copy_n(plane + std::size_t(y) * canvas.width, width, o + std::size_t(y) * width);
     }
 }
 
@@ -179,7 +182,8 @@ Ptm composeMap(const SynthesisMap& m, const Ptm& example, const Exec& exec, Synt
 
 std::vector<float> applySynthesisMap(const SynthesisMap& m, std::span<const float> image, int width, int height,
                                      int channels, const Exec& exec) {
-    if (channels < 1 || channels > 1024) throw Error("channel count must be in 1..1024, got " + std::to_string(channels), {}, "channels");
+    if (channels < 1 || channels > 1024)
+        throw Error("channel count must be in 1..1024, got " + std::to_string(channels), {}, "channels");
     if (width <= 0 || height <= 0 || image.size() != std::size_t(width) * height * channels)
         throw Error("image of " + std::to_string(image.size()) + " floats is not " + std::to_string(width) + "x" +
                         std::to_string(height) + "x" + std::to_string(channels),
@@ -200,8 +204,7 @@ std::vector<float> applySynthesisMap(const SynthesisMap& m, std::span<const floa
     const detail::Canvas canvas = detail::composeAll(m, detail::PlanarSource::of(planar), nullptr, exec);
     for (int y = 0; y < m.height; ++y)
         for (int x = 0; x < m.width; ++x)
-            for (int c = 0; c < channels; ++c)
-                out[(std::size_t(y) * m.width + x) * channels + c] = canvas.at(c, x, y);
+            for (int c = 0; c < channels; ++c) out[(std::size_t(y) * m.width + x) * channels + c] = canvas.at(c, x, y);
     return out;
 }
 

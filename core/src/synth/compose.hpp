@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Composing placed blocks onto a canvas: the one merge routine used both while synthesizing
 // (on features) and when a map is applied to another image (PTM planes, normal maps, ...), so

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The composition's blend, compiled once per SIMD level (simd/simd.hpp; synth/compose_kernels.hpp).
 
 #include "synth/compose_kernels.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The composition's blend (compose_kernels.cpp), one table per SIMD level. Built without FMA
 // contraction: w·s + (1 − w)·v rounds alike at every level, so the canvas is the same bytes.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Seams between a new block and what is already placed: the overlap rectangles, the
 // minimum-error boundary cut (dynamic programming) and the per-pixel merge weights.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Block quilting of a PTM in function space (see docs/synthesis.md).
 #include "ptm/synth.hpp"
 
@@ -62,7 +63,8 @@ FeatureImage extendPeriodically(const FeatureImage& f, int block) {
     for (int c = 0; c < f.channels; ++c)
         for (int y = 0; y < e.height; ++y)
             for (int x = 0; x < e.width; ++x)
-                e.plane(c)[std::size_t(y) * e.width + x] = f.plane(c)[std::size_t(y % f.height) * f.width + x % f.width];
+                e.plane(c)[std::size_t(y) * e.width + x] =
+                    f.plane(c)[std::size_t(y % f.height) * f.width + x % f.width];
     return e;
 }
 
@@ -90,20 +92,26 @@ double featureVariance(const FeatureImage& f) {
 struct Quilter {
     const SynthesisParams& params;
     int block, overlap, exampleW, exampleH;
-    FeatureImage features;            // the example's, unextended
-    detail::SearchSource source;      // extended when the example wraps
-    Canvas canvas;                    // features placed so far
+    FeatureImage features;        // the example's, unextended
+    detail::SearchSource source;  // extended when the example wraps
+    Canvas canvas;                // features placed so far
     std::vector<int> xs, ys;
-    double floorPerPixel = 0;         // errorFloor · σ²
+    double floorPerPixel = 0;  // errorFloor · σ²
     detail::SearchStats stats;
     double acceptedTotal = 0;
     int matchedBlocks = 0;  // blocks with an overlap to match (all but the first)
 
     Quilter(const SynthesisParams& p, FeatureImage f, int b, int o, std::vector<int> xo, std::vector<int> yo, int cw,
             int ch)
-        : params(p), block(b), overlap(o), exampleW(f.width), exampleH(f.height),
+        : params(p),
+          block(b),
+          overlap(o),
+          exampleW(f.width),
+          exampleH(f.height),
           source(p.wrapExample ? extendPeriodically(f, b) : f, b, p.exec),
-          canvas(cw, ch, f.channels), xs(std::move(xo)), ys(std::move(yo)) {
+          canvas(cw, ch, f.channels),
+          xs(std::move(xo)),
+          ys(std::move(yo)) {
         floorPerPixel = p.preventVerbatim ? p.errorFloor * featureVariance(f) : 0.0;
         features = std::move(f);
     }
@@ -203,7 +211,8 @@ struct Quilter {
                                                : detail::searchBrute(source, q, inner, stats);
         if (!q.rects.empty()) acceptedTotal += double(found.accepted.size()), ++matchedBlocks;
         const std::uint64_t blockIndex = std::uint64_t(j) * std::uint64_t(nx()) + std::uint64_t(i);
-        const std::int32_t pick = found.accepted[pickIndex(blockRandom(params.seed, blockIndex), found.accepted.size())];
+        const std::int32_t pick =
+            found.accepted[pickIndex(blockRandom(params.seed, blockIndex), found.accepted.size())];
         p.srcX = pick % source.candidatesX();
         p.srcY = pick / source.candidatesX();
         if (params.seam == SeamMode::Cut && !q.rects.empty())
@@ -226,10 +235,9 @@ void validateSynthesisParams(int exampleW, int exampleH, int width, int height, 
         fail("overlap", "overlap must be in 1.." + std::to_string(p.block - 1) + " (or 0 = block/6), got " +
                             std::to_string(p.overlap));
     if (width < p.block || height < p.block)
-        fail("size", "output " + std::to_string(width) + "x" + std::to_string(height) +
-                         " is smaller than one block (" + std::to_string(p.block) + ")");
-    if (width > Ptm::kMaxDimension || height > Ptm::kMaxDimension ||
-        std::int64_t(width) * height > kMaxOutputPixels)
+        fail("size", "output " + std::to_string(width) + "x" + std::to_string(height) + " is smaller than one block (" +
+                         std::to_string(p.block) + ")");
+    if (width > Ptm::kMaxDimension || height > Ptm::kMaxDimension || std::int64_t(width) * height > kMaxOutputPixels)
         fail("size", "output " + std::to_string(width) + "x" + std::to_string(height) + " exceeds the limit of " +
                          std::to_string(kMaxOutputPixels) + " pixels");
     if (!std::isfinite(p.tolerance) || p.tolerance < 0)
@@ -242,7 +250,8 @@ void validateSynthesisParams(int exampleW, int exampleH, int width, int height, 
     if (!std::isfinite(p.errorFloor) || p.errorFloor < 0)
         fail("errorFloor", "error floor must be a finite number >= 0, got " + std::to_string(p.errorFloor));
     if (!std::isfinite(p.features.colourWeight) || p.features.colourWeight < 0)
-        fail("colourWeight", "colour weight must be a finite number >= 0, got " + std::to_string(p.features.colourWeight));
+        fail("colourWeight",
+             "colour weight must be a finite number >= 0, got " + std::to_string(p.features.colourWeight));
 }
 
 namespace {

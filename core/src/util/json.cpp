@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The strict JSON reader (json.hpp): recursive descent with a depth limit, so hostile input can
 // neither recurse without bound nor allocate more than a small multiple of its own size.
 #include "util/json.hpp"
@@ -36,17 +37,21 @@ private:
     [[noreturn]] void fail(const std::string& what) const {
         int line = 1, column = 1;
         for (std::size_t i = 0; i < pos_ && i < t_.size(); ++i) {
-            if (t_[i] == '\n') ++line, column = 1;
-            else ++column;
+            if (t_[i] == '\n')
+                ++line, column = 1;
+            else
+                ++column;
         }
-        throw Error("JSON syntax error at line " + std::to_string(line) + ", column " + std::to_string(column) + ": " + what,
-                    source_);
+        throw Error(
+            "JSON syntax error at line " + std::to_string(line) + ", column " + std::to_string(column) + ": " + what,
+            source_);
     }
     void skipBom() {
         if (t_.substr(0, 3) == "\xEF\xBB\xBF") pos_ = 3;
     }
     void skipSpace() {
-        while (pos_ < t_.size() && (t_[pos_] == ' ' || t_[pos_] == '\t' || t_[pos_] == '\n' || t_[pos_] == '\r')) ++pos_;
+        while (pos_ < t_.size() && (t_[pos_] == ' ' || t_[pos_] == '\t' || t_[pos_] == '\n' || t_[pos_] == '\r'))
+            ++pos_;
     }
     char peek() const { return pos_ < t_.size() ? t_[pos_] : '\0'; }
     void expect(char c) {
@@ -62,16 +67,30 @@ private:
         if (depth > kMaxDepth) fail("nested deeper than " + std::to_string(kMaxDepth) + " levels");
         Value v;
         switch (peek()) {
-        case '{': object(v, depth); break;
-        case '[': array(v, depth); break;
-        case '"': v.type = Value::Type::String, v.string = string(); break;
-        case 't': literal("true"), v.type = Value::Type::Bool, v.boolean = true; break;
-        case 'f': literal("false"), v.type = Value::Type::Bool; break;
-        case 'n': literal("null"); break;
-        case '\0':
-            if (pos_ >= t_.size()) fail("unexpected end of the text");
-            fail("unexpected character");
-        default: v.type = Value::Type::Number, v.number = numberToken(); break;
+            case '{':
+                object(v, depth);
+                break;
+            case '[':
+                array(v, depth);
+                break;
+            case '"':
+                v.type = Value::Type::String, v.string = string();
+                break;
+            case 't':
+                literal("true"), v.type = Value::Type::Bool, v.boolean = true;
+                break;
+            case 'f':
+                literal("false"), v.type = Value::Type::Bool;
+                break;
+            case 'n':
+                literal("null");
+                break;
+            case '\0':
+                if (pos_ >= t_.size()) fail("unexpected end of the text");
+                fail("unexpected character");
+            default:
+                v.type = Value::Type::Number, v.number = numberToken();
+                break;
         }
         return v;
     }
@@ -133,10 +152,14 @@ private:
         for (int k = 0; k < 4; ++k) {
             const char c = t_[pos_++];
             u <<= 4;
-            if (c >= '0' && c <= '9') u |= unsigned(c - '0');
-            else if (c >= 'a' && c <= 'f') u |= unsigned(c - 'a' + 10);
-            else if (c >= 'A' && c <= 'F') u |= unsigned(c - 'A' + 10);
-            else fail("bad \\u escape");
+            if (c >= '0' && c <= '9')
+                u |= unsigned(c - '0');
+            else if (c >= 'a' && c <= 'f')
+                u |= unsigned(c - 'a' + 10);
+            else if (c >= 'A' && c <= 'F')
+                u |= unsigned(c - 'A' + 10);
+            else
+                fail("bad \\u escape");
         }
         return u;
     }
@@ -149,8 +172,8 @@ private:
         } else if (cp < 0x10000) {
             out += char(0xE0 | (cp >> 12)), out += char(0x80 | ((cp >> 6) & 0x3F)), out += char(0x80 | (cp & 0x3F));
         } else {
-            out += char(0xF0 | (cp >> 18)), out += char(0x80 | ((cp >> 12) & 0x3F)), out += char(0x80 | ((cp >> 6) & 0x3F)),
-                out += char(0x80 | (cp & 0x3F));
+            out += char(0xF0 | (cp >> 18)), out += char(0x80 | ((cp >> 12) & 0x3F)),
+                out += char(0x80 | ((cp >> 6) & 0x3F)), out += char(0x80 | (cp & 0x3F));
         }
     }
 
@@ -168,29 +191,46 @@ private:
             }
             if (pos_ >= t_.size()) fail("unterminated string");
             switch (t_[pos_++]) {
-            case '"': out += '"'; break;
-            case '\\': out += '\\'; break;
-            case '/': out += '/'; break;
-            case 'b': out += '\b'; break;
-            case 'f': out += '\f'; break;
-            case 'n': out += '\n'; break;
-            case 'r': out += '\r'; break;
-            case 't': out += '\t'; break;
-            case 'u': {
-                unsigned cp = hex4();
-                if (cp >= 0xD800 && cp < 0xDC00) {
-                    if (t_.substr(pos_, 2) != "\\u") fail("unpaired surrogate in a \\u escape");
-                    pos_ += 2;
-                    const unsigned lo = hex4();
-                    if (lo < 0xDC00 || lo >= 0xE000) fail("unpaired surrogate in a \\u escape");
-                    cp = 0x10000 + ((cp - 0xD800) << 10) + (lo - 0xDC00);
-                } else if (cp >= 0xDC00 && cp < 0xE000) {
-                    fail("unpaired surrogate in a \\u escape");
+                case '"':
+                    out += '"';
+                    break;
+                case '\\':
+                    out += '\\';
+                    break;
+                case '/':
+                    out += '/';
+                    break;
+                case 'b':
+                    out += '\b';
+                    break;
+                case 'f':
+                    out += '\f';
+                    break;
+                case 'n':
+                    out += '\n';
+                    break;
+                case 'r':
+                    out += '\r';
+                    break;
+                case 't':
+                    out += '\t';
+                    break;
+                case 'u': {
+                    unsigned cp = hex4();
+                    if (cp >= 0xD800 && cp < 0xDC00) {
+                        if (t_.substr(pos_, 2) != "\\u") fail("unpaired surrogate in a \\u escape");
+                        pos_ += 2;
+                        const unsigned lo = hex4();
+                        if (lo < 0xDC00 || lo >= 0xE000) fail("unpaired surrogate in a \\u escape");
+                        cp = 0x10000 + ((cp - 0xD800) << 10) + (lo - 0xDC00);
+                    } else if (cp >= 0xDC00 && cp < 0xE000) {
+                        fail("unpaired surrogate in a \\u escape");
+                    }
+                    appendUtf8(out, cp);
+                    break;
                 }
-                appendUtf8(out, cp);
-                break;
-            }
-            default: fail("bad escape in a string");
+                default:
+                    fail("bad escape in a string");
             }
         }
     }
@@ -204,8 +244,10 @@ private:
             return pos_ - d;
         };
         if (peek() == '-') ++pos_;
-        if (peek() == '0') ++pos_;
-        else if (digits() == 0) fail("unexpected character");
+        if (peek() == '0')
+            ++pos_;
+        else if (digits() == 0)
+            fail("unexpected character");
         if (peek() == '.') {
             ++pos_;
             if (digits() == 0) fail("a number needs digits after '.'");
@@ -239,16 +281,22 @@ std::string quote(std::string_view text) {
     std::string out = "\"";
     for (const char c : text) {
         const auto u = static_cast<unsigned char>(c);
-        if (c == '"') out += "\\\"";
-        else if (c == '\\') out += "\\\\";
-        else if (c == '\n') out += "\\n";
-        else if (c == '\r') out += "\\r";
-        else if (c == '\t') out += "\\t";
+        if (c == '"')
+            out += "\\\"";
+        else if (c == '\\')
+            out += "\\\\";
+        else if (c == '\n')
+            out += "\\n";
+        else if (c == '\r')
+            out += "\\r";
+        else if (c == '\t')
+            out += "\\t";
         else if (u < 0x20) {
             char buf[8];
             std::snprintf(buf, sizeof buf, "\\u%04x", u);
             out += buf;
-        } else out += c;
+        } else
+            out += c;
     }
     return out + "\"";
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A small strict JSON reader and writer (RFC 8259) for the small JSON files the core reads and
 // writes (relight's .dome, the web format's info.json and .tzi indexes): no comments, no trailing

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The web format's text files parsed from memory (the reader reads them from the folder; the
 // fuzzer feeds them directly). Each throws ptm::Error naming `file` and the field.

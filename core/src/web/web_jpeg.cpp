@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The web format's RGB plane JPEGs. Errors come back by longjmp (format/jpeg_errors.hpp): only
 // POD locals live in the functions that call setjmp, so the longjmp skips no destructor.
 #include "web/web_jpeg.hpp"
@@ -42,8 +43,8 @@ bool decodeImpl(const std::uint8_t* data, std::size_t size, int width, int heigh
         *gotH = int(cinfo.image_height);
         ok = true;
     } else if (int(cinfo.image_width) != width || int(cinfo.image_height) != height) {
-        std::snprintf(message, kMessage, "JPEG is %ux%u, expected %dx%d", cinfo.image_width, cinfo.image_height,
-                      width, height);
+        std::snprintf(message, kMessage, "JPEG is %ux%u, expected %dx%d", cinfo.image_width, cinfo.image_height, width,
+                      height);
     } else {
         cinfo.out_color_space = JCS_RGB;  // a grayscale JPEG is expanded to three equal channels
         cinfo.dct_method = JDCT_ISLOW;

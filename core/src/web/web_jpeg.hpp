@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // RGB JPEGs of the web format: three coefficient planes per image.
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Publishing a web RTI folder: per-plane quantisation, the tile pyramids, the JPEGs (encoded on
 // ptm::Exec's threads), info.json, and the staged folder renamed into place.
 #include <unistd.h>
@@ -62,8 +63,9 @@ void chooseQuantisation(const WebRti& web, const std::vector<const float*>& plan
             if (nan || !std::isfinite(lo) || !std::isfinite(hi))  // name the first bad pixel
                 for (std::size_t k = 0; k < n; ++k)
                     if (!std::isfinite(v[k]))
-                        throw Error("plane " + std::to_string(p) + " holds a non-finite value at pixel " +
-                                        std::to_string(k), {}, "planes");
+                        throw Error(
+                            "plane " + std::to_string(p) + " holds a non-finite value at pixel " + std::to_string(k),
+                            {}, "planes");
             std::vector<std::pair<float, float>> sample;  // (value, weight), sorted by value
             for (std::size_t k = 0; k < n; k += stride) {
                 float w = 1;
@@ -204,8 +206,9 @@ void quantise(const LevelPlanes& img, const float s[3], const float b[3], std::v
 }
 
 // The tiles of one level (row-major), each a JPEG, encoded on exec's threads.
-std::vector<std::vector<std::uint8_t>> encodeTiles(const std::vector<std::uint8_t>& bytes, const detail::PyramidLevel& L,
-                                                   int tileSize, int quality, const Exec& exec) {
+std::vector<std::vector<std::uint8_t>> encodeTiles(const std::vector<std::uint8_t>& bytes,
+                                                   const detail::PyramidLevel& L, int tileSize, int quality,
+                                                   const Exec& exec) {
     std::vector<std::vector<std::uint8_t>> tiles(std::size_t(L.tilesX) * L.tilesY);
     detail::parallelFor(std::int64_t(tiles.size()), 1, exec, [&](std::int64_t t0, std::int64_t t1) {
         for (std::int64_t t = t0; t < t1; ++t) {
@@ -285,8 +288,9 @@ void publish(const WebRti& web, const std::vector<const float*>& planes, const s
         throw Error("malformed web RTI (sizes disagree)", dir, "planes");
     const bool tiled = o.layout != WebLayout::Image;
     if (tiled && 2 * std::max(web.width, web.height) <= o.tileSize)
-        throw Error("the image fits in half a tile: OpenLIME counts no level; use --layout image or a smaller tile size",
-                    dir, "tileSize");
+        throw Error(
+            "the image fits in half a tile: OpenLIME counts no level; use --layout image or a smaller tile size", dir,
+            "tileSize");
     const fs::path dest(dir);
     checkDestination(dest, o);
 
@@ -338,8 +342,8 @@ void publish(const WebRti& web, const std::vector<const float*>& planes, const s
         for (int l = levels - 1; l >= 0; --l) {
             quantise(img, s, b, bytes, exec);
             if (!tiled) {
-                byLevel[0].push_back(detail::encodeRgbJpeg(bytes.data(), img.width, img.height,
-                                                           std::size_t(img.width) * 3, o.quality));
+                byLevel[0].push_back(
+                    detail::encodeRgbJpeg(bytes.data(), img.width, img.height, std::size_t(img.width) * 3, o.quality));
             } else {
                 byLevel[std::size_t(l)] = encodeTiles(bytes, pyramid[std::size_t(l)], o.tileSize, o.quality, exec);
                 if (l > 0) img = halve(img, coarse[std::size_t(l - 1)], exec);
@@ -349,50 +353,54 @@ void publish(const WebRti& web, const std::vector<const float*>& planes, const s
             for (auto& t : lv) tiles[std::size_t(j)].push_back(std::move(t));
 
         switch (o.layout) {
-        case WebLayout::Image: {
-            const fs::path p = out / (name + ".jpg");
-            std::ofstream f(p, std::ios::binary);
-            writeBytes(f, tiles[std::size_t(j)][0], p);
-            break;
-        }
-        case WebLayout::DeepZoom: {
-            writeText(out / (name + ".dzi"),
-                      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<Image xmlns=\"http://schemas.microsoft.com/deepzoom/2008\"\n"
-                      "  Format=\"jpg\"\n  Overlap=\"0\"\n  TileSize=\"" + std::to_string(o.tileSize) + "\">\n  <Size Width=\"" +
-                          std::to_string(web.width) + "\" Height=\"" + std::to_string(web.height) + "\"/>\n</Image>\n");
-            for (int l = 0; l < levels; ++l) {
-                const detail::PyramidLevel& L = pyramid[std::size_t(l)];
-                const fs::path ld = out / (name + "_files") / std::to_string(l);
-                fs::create_directories(ld);
-                for (int y = 0; y < L.tilesY; ++y)
-                    for (int x = 0; x < L.tilesX; ++x) {
-                        const fs::path p = ld / (std::to_string(x) + "_" + std::to_string(y) + ".jpg");
-                        std::ofstream f(p, std::ios::binary);
-                        writeBytes(f, tiles[std::size_t(j)][L.firstTile + std::size_t(y) * L.tilesX + x], p);
-                    }
+            case WebLayout::Image: {
+                const fs::path p = out / (name + ".jpg");
+                std::ofstream f(p, std::ios::binary);
+                writeBytes(f, tiles[std::size_t(j)][0], p);
+                break;
             }
-            break;
-        }
-        case WebLayout::TarZoom: {
-            const fs::path p = out / (name + ".tzb");
-            std::ofstream f(p, std::ios::binary);
-            std::string offsets = "0";
-            std::uint64_t at = 0;
-            for (const auto& t : tiles[std::size_t(j)]) {
-                writeBytes(f, t, p);
-                at += t.size();
-                offsets += ',';
-                offsets += std::to_string(at);
+            case WebLayout::DeepZoom: {
+                writeText(out / (name + ".dzi"),
+                          "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<Image "
+                          "xmlns=\"http://schemas.microsoft.com/deepzoom/2008\"\n"
+                          "  Format=\"jpg\"\n  Overlap=\"0\"\n  TileSize=\"" +
+                              std::to_string(o.tileSize) + "\">\n  <Size Width=\"" + std::to_string(web.width) +
+                              "\" Height=\"" + std::to_string(web.height) + "\"/>\n</Image>\n");
+                for (int l = 0; l < levels; ++l) {
+                    const detail::PyramidLevel& L = pyramid[std::size_t(l)];
+                    const fs::path ld = out / (name + "_files") / std::to_string(l);
+                    fs::create_directories(ld);
+                    for (int y = 0; y < L.tilesY; ++y)
+                        for (int x = 0; x < L.tilesX; ++x) {
+                            const fs::path p = ld / (std::to_string(x) + "_" + std::to_string(y) + ".jpg");
+                            std::ofstream f(p, std::ios::binary);
+                            writeBytes(f, tiles[std::size_t(j)][L.firstTile + std::size_t(y) * L.tilesX + x], p);
+                        }
+                }
+                break;
             }
-            f.close();
-            if (!f) throw Error("cannot write", p.string());
-            writeText(out / (name + ".tzi"), "{\"tilesize\": " + std::to_string(o.tileSize) +
-                                                 ", \"overlap\": 0, \"format\": \"jpg\", \"offsets\": [" + offsets +
-                                                 "], \"width\": " + std::to_string(web.width) + ", \"height\": " +
-                                                 std::to_string(web.height) + ", \"nlevels\": " + std::to_string(levels) + "}\n");
-            break;
-        }
-        case WebLayout::ITarZoom: break;  // written once every image is encoded
+            case WebLayout::TarZoom: {
+                const fs::path p = out / (name + ".tzb");
+                std::ofstream f(p, std::ios::binary);
+                std::string offsets = "0";
+                std::uint64_t at = 0;
+                for (const auto& t : tiles[std::size_t(j)]) {
+                    writeBytes(f, t, p);
+                    at += t.size();
+                    offsets += ',';
+                    offsets += std::to_string(at);
+                }
+                f.close();
+                if (!f) throw Error("cannot write", p.string());
+                writeText(out / (name + ".tzi"), "{\"tilesize\": " + std::to_string(o.tileSize) +
+                                                     ", \"overlap\": 0, \"format\": \"jpg\", \"offsets\": [" + offsets +
+                                                     "], \"width\": " + std::to_string(web.width) +
+                                                     ", \"height\": " + std::to_string(web.height) +
+                                                     ", \"nlevels\": " + std::to_string(levels) + "}\n");
+                break;
+            }
+            case WebLayout::ITarZoom:
+                break;  // written once every image is encoded
         }
         if (o.layout != WebLayout::ITarZoom) tiles[std::size_t(j)].clear();
     }
@@ -411,11 +419,12 @@ void publish(const WebRti& web, const std::vector<const float*>& planes, const s
             }
         f.close();
         if (!f) throw Error("cannot write", p.string());
-        writeText(out / "planes.tzi", "{\"tilesize\": " + std::to_string(o.tileSize) +
-                                          ", \"overlap\": 0, \"format\": \"jpg\", \"mode\": \"interleaved\", \"stride\": " +
-                                          std::to_string(images) + ", \"offsets\": [" + offsets + "], \"width\": " +
-                                          std::to_string(web.width) + ", \"height\": " + std::to_string(web.height) +
-                                          ", \"nlevels\": " + std::to_string(levels) + "}\n");
+        writeText(out / "planes.tzi",
+                  "{\"tilesize\": " + std::to_string(o.tileSize) +
+                      ", \"overlap\": 0, \"format\": \"jpg\", \"mode\": \"interleaved\", \"stride\": " +
+                      std::to_string(images) + ", \"offsets\": [" + offsets +
+                      "], \"width\": " + std::to_string(web.width) + ", \"height\": " + std::to_string(web.height) +
+                      ", \"nlevels\": " + std::to_string(levels) + "}\n");
     }
     writeText(out / "info.json", infoJson(web, scale, bias, o.quality, o.normals));
     if (o.addFiles) o.addFiles(out.string());
@@ -425,7 +434,8 @@ void publish(const WebRti& web, const std::vector<const float*>& planes, const s
 }  // namespace
 
 void publishWebRti(const WebRti& web, const std::string& dir, const PublishOptions& o, const Exec& exec) {
-    if (web.planes.size() != std::size_t(web.nplanes) * web.pixelCount() || web.scale.size() != std::size_t(web.nplanes))
+    if (web.planes.size() != std::size_t(web.nplanes) * web.pixelCount() ||
+        web.scale.size() != std::size_t(web.nplanes))
         throw Error("malformed web RTI (sizes disagree)", dir, "planes");
     std::vector<const float*> planes;
     for (int p = 0; p < web.nplanes; ++p) planes.push_back(web.plane(p));

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Reading a web RTI folder: info.json, then the JPEGs of whichever layout the folder holds.
 #include <algorithm>
 #include <cmath>
@@ -20,29 +21,42 @@ namespace ptm {
 
 const char* webTypeName(WebType t) {
     switch (t) {
-    case WebType::Ptm: return "ptm";
-    case WebType::Hsh: return "hsh";
-    case WebType::Sh: return "sh";
-    case WebType::Rbf: return "rbf";
-    case WebType::Bilinear: return "bilinear";
+        case WebType::Ptm:
+            return "ptm";
+        case WebType::Hsh:
+            return "hsh";
+        case WebType::Sh:
+            return "sh";
+        case WebType::Rbf:
+            return "rbf";
+        case WebType::Bilinear:
+            return "bilinear";
     }
     return "?";
 }
 const char* webColourspaceName(WebColourspace c) {
     switch (c) {
-    case WebColourspace::Rgb: return "rgb";
-    case WebColourspace::Lrgb: return "lrgb";
-    case WebColourspace::Mrgb: return "mrgb";
-    case WebColourspace::Mycc: return "mycc";
+        case WebColourspace::Rgb:
+            return "rgb";
+        case WebColourspace::Lrgb:
+            return "lrgb";
+        case WebColourspace::Mrgb:
+            return "mrgb";
+        case WebColourspace::Mycc:
+            return "mycc";
     }
     return "?";
 }
 const char* webLayoutName(WebLayout l) {
     switch (l) {
-    case WebLayout::Image: return "image";
-    case WebLayout::DeepZoom: return "deepzoom";
-    case WebLayout::TarZoom: return "tarzoom";
-    case WebLayout::ITarZoom: return "itarzoom";
+        case WebLayout::Image:
+            return "image";
+        case WebLayout::DeepZoom:
+            return "deepzoom";
+        case WebLayout::TarZoom:
+            return "tarzoom";
+        case WebLayout::ITarZoom:
+            return "itarzoom";
     }
     return "?";
 }
@@ -73,8 +87,9 @@ std::string readText(const fs::path& p, std::size_t maxBytes) {
     const auto size = fs::file_size(p, ec);
     if (ec) throw Error("cannot read: " + ec.message(), p.string());
     if (size > maxBytes)
-        throw Error("is " + std::to_string(size) + " bytes, more than the " + std::to_string(maxBytes) +
-                        " an index may have", p.string());
+        throw Error(
+            "is " + std::to_string(size) + " bytes, more than the " + std::to_string(maxBytes) + " an index may have",
+            p.string());
     const std::vector<std::uint8_t> bytes = readFileBytes(p.string());
     return std::string(bytes.begin(), bytes.end());
 }
@@ -117,7 +132,8 @@ int xmlAttribute(const std::string& text, const std::string& key, const std::str
     const std::string k = key + "=\"";
     std::size_t at = 0;
     while ((at = text.find(k, at)) != std::string::npos) {
-        if (at == 0 || text[at - 1] == ' ' || text[at - 1] == '\n' || text[at - 1] == '\t' || text[at - 1] == '\r') break;
+        if (at == 0 || text[at - 1] == ' ' || text[at - 1] == '\n' || text[at - 1] == '\t' || text[at - 1] == '\r')
+            break;
         ++at;
     }
     if (at == std::string::npos) throw Error("missing attribute", file, key);
@@ -159,8 +175,9 @@ void parseWebInfo(std::string_view text, const std::string& file, WebRti& w) {
     const bool pca = w.colourspace == WebColourspace::Mrgb || w.colourspace == WebColourspace::Mycc;
     const bool pcaType = w.type == WebType::Rbf || w.type == WebType::Bilinear;
     if (pca != pcaType)
-        throw Error(std::string("type ") + type + " does not go with colorspace " + cs +
-                        " (rbf and bilinear use mrgb or mycc)", file, "colorspace");
+        throw Error(
+            std::string("type ") + type + " does not go with colorspace " + cs + " (rbf and bilinear use mrgb or mycc)",
+            file, "colorspace");
 
     if (w.colourspace == WebColourspace::Mycc) {
         const std::vector<float> ycc = numbers(member(doc, "yccplanes", file), file, "yccplanes", 3);
@@ -232,14 +249,16 @@ DziIndex parseDzi(std::string_view view, const std::string& file) {
     const std::size_t end = text.find('"', fmt + 8);
     if (end == std::string::npos) throw Error("malformed attribute", file, "Format");
     d.format = text.substr(fmt + 8, end - fmt - 8);
-    if (d.format != "jpg" && d.format != "jpeg") throw Error("unsupported tile format '" + d.format + "'", file, "Format");
+    if (d.format != "jpg" && d.format != "jpeg")
+        throw Error("unsupported tile format '" + d.format + "'", file, "Format");
     d.tileSize = xmlAttribute(text, "TileSize", file);
     d.overlap = xmlAttribute(text, "Overlap", file);
     d.width = xmlAttribute(text, "Width", file);
     d.height = xmlAttribute(text, "Height", file);
     if (d.tileSize < 1 || d.tileSize > 1 << 14) throw Error("out of range", file, "TileSize");
     if (d.overlap > d.tileSize) throw Error("out of range", file, "Overlap");
-    if (d.width < 1 || d.width > kMaxSide || d.height < 1 || d.height > kMaxSide) throw Error("out of range", file, "Width");
+    if (d.width < 1 || d.width > kMaxSide || d.height < 1 || d.height > kMaxSide)
+        throw Error("out of range", file, "Width");
     return d;
 }
 
@@ -258,7 +277,8 @@ TziIndex parseTzi(std::string_view text, const std::string& file, std::uint64_t 
     if (interleaved) t.stride = integer(member(doc, "stride", file), file, "stride", 1, kMaxPlanes);
     if (t.stride < minStride)
         throw Error("stride " + std::to_string(t.stride) + " holds fewer than the " + std::to_string(minStride) +
-                        " JPEGs of nplanes", file, "stride");
+                        " JPEGs of nplanes",
+                    file, "stride");
     const std::size_t expected = webTileCount(levels) * std::size_t(t.stride) + 1;
     const Value& off = member(doc, "offsets", file);
     if (!off.isArray() || off.array.size() != expected)
@@ -270,8 +290,9 @@ TziIndex parseTzi(std::string_view text, const std::string& file, std::uint64_t 
         const std::uint64_t o = std::uint64_t(v.number);
         if (!t.offsets.empty() && o < t.offsets.back()) throw Error("not in increasing order", file, "offsets");
         if (o > size)
-            throw Error("offset " + std::to_string(o) + " is beyond the end of the .tzb (" + std::to_string(size) +
-                            " bytes)", file, "offsets");
+            throw Error(
+                "offset " + std::to_string(o) + " is beyond the end of the .tzb (" + std::to_string(size) + " bytes)",
+                file, "offsets");
         t.offsets.push_back(o);
     }
     return t;
@@ -316,14 +337,15 @@ public:
     void check(const WebRti& w) override {
         for (int j = 0; j < w.jpegCount(); ++j) {
             const fs::path p = dir_ / (planeName(j) + ".jpg");
-            requireFile(p, "nplanes " + std::to_string(w.nplanes) + " needs " + std::to_string(w.jpegCount()) +
-                               " JPEGs");
+            requireFile(p,
+                        "nplanes " + std::to_string(w.nplanes) + " needs " + std::to_string(w.jpegCount()) + " JPEGs");
             const std::vector<std::uint8_t> head = readRange(p, 0, std::min<std::uint64_t>(fs::file_size(p), 1 << 16));
             int jw = 0, jh = 0;
             detail::rgbJpegSize(head, jw, jh, p.string());
             if (jw != w.width || jh != w.height)
                 throw Error("is " + std::to_string(jw) + "x" + std::to_string(jh) + ", info.json says " +
-                                std::to_string(w.width) + "x" + std::to_string(w.height), p.string(), "width");
+                                std::to_string(w.width) + "x" + std::to_string(w.height),
+                            p.string(), "width");
         }
     }
     void read(const WebRti& w, int j, std::uint8_t* rgb, const Exec&) override {
@@ -381,12 +403,14 @@ public:
             requireFile(p, "deepzoom plane");
             const std::string file = p.string();
             const detail::DziIndex d = detail::parseDzi(readText(p, 1 << 16), file);
-            if (j == 0) suffix_ = d.format, checkGeometry(file, d.tileSize, d.overlap);
+            if (j == 0)
+                suffix_ = d.format, checkGeometry(file, d.tileSize, d.overlap);
             else if (d.format != suffix_ || d.tileSize != tileSize_ || d.overlap != overlap_)
                 throw Error("differs between planes", file, "TileSize");
             if (d.width != w.width || d.height != w.height)
                 throw Error("is " + std::to_string(d.width) + "x" + std::to_string(d.height) + ", info.json says " +
-                                std::to_string(w.width) + "x" + std::to_string(w.height), file, "Width");
+                                std::to_string(w.width) + "x" + std::to_string(w.height),
+                            file, "Width");
         }
         levels_ = detail::webPyramid(w.width, w.height, tileSize_, detail::webLevelCount(w.width, w.height, tileSize_));
         // Every tile of the finest level must be there before the planes are allocated.
@@ -430,13 +454,16 @@ public:
             TarIndex index;
             index.tzb = dir_ / (base + ".tzb");
             requireFile(index.tzb, "tiles of " + file);
-            detail::TziIndex t = detail::parseTzi(readText(tzi, 256u << 20), file, fs::file_size(index.tzb), interleaved_,
-                                                   interleaved_ ? w.jpegCount() : 1);
-            if (j == 0) checkGeometry(file, t.tileSize, t.overlap);
-            else if (t.tileSize != tileSize_ || t.overlap != overlap_) throw Error("differs between planes", file, "tilesize");
+            detail::TziIndex t = detail::parseTzi(readText(tzi, 256u << 20), file, fs::file_size(index.tzb),
+                                                  interleaved_, interleaved_ ? w.jpegCount() : 1);
+            if (j == 0)
+                checkGeometry(file, t.tileSize, t.overlap);
+            else if (t.tileSize != tileSize_ || t.overlap != overlap_)
+                throw Error("differs between planes", file, "tilesize");
             if (t.width != w.width || t.height != w.height)
                 throw Error("is " + std::to_string(t.width) + "x" + std::to_string(t.height) + ", info.json says " +
-                                std::to_string(w.width) + "x" + std::to_string(w.height), file, "width");
+                                std::to_string(w.width) + "x" + std::to_string(w.height),
+                            file, "width");
             if (j > 0 && t.levels != int(levels_.size())) throw Error("differs between planes", file, "nlevels");
             levels_ = detail::webPyramid(w.width, w.height, t.tileSize, t.levels);
             stride_ = t.stride;

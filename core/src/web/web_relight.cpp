@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Relighting a web RTI as OpenLIME's RTI shader does (its light weights, colour conversions),
 // and the exact maps between web RTIs and our Ptm / Rti.
 #include <algorithm>
@@ -41,13 +42,15 @@ std::vector<float> rbfWeights(const WebRti& web, const double l[3]) {
     const double eps = 8.0 / (num / den);
     std::vector<double> w(static_cast<std::size_t>(dims));
     double sum = 0;
-    for (int i = 0; i < dims; ++i) sum += w[std::size_t(i)] = std::exp(-eps * dist[std::size_t(i)] * dist[std::size_t(i)]);
+    for (int i = 0; i < dims; ++i)
+        sum += w[std::size_t(i)] = std::exp(-eps * dist[std::size_t(i)] * dist[std::size_t(i)]);
     std::vector<float> out(std::size_t(web.nplanes + 1) * 3, 0.0f);
     for (int p = 0; p <= web.nplanes; ++p)
         for (int k = 0; k < 3; ++k) {
             double acc = 0;
             for (int i = 0; i < dims; ++i)
-                acc += w[std::size_t(i)] / sum * web.basis[(std::size_t(p) * dims + std::size_t(i)) * 3 + std::size_t(k)];
+                acc +=
+                    w[std::size_t(i)] / sum * web.basis[(std::size_t(p) * dims + std::size_t(i)) * 3 + std::size_t(k)];
             out[std::size_t(3 * p + k)] = float(acc);
         }
     return out;
@@ -78,37 +81,44 @@ std::vector<float> bilinearWeights(const WebRti& web, const double l[3]) {
 // Weights for a light as OpenLIME's lightWeights receives it (x, y, z, no disc clamp).
 std::vector<float> weightsFor(const WebRti& web, const double l[3]) {
     switch (web.type) {
-    case WebType::Ptm: {
-        const double b[6] = {1.0, l[0], l[1], l[0] * l[0], l[0] * l[1], l[1] * l[1]};
-        return repeated(b, 6, web.nplanes);
-    }
-    case WebType::Hsh: {
-        const double pi = kViewerPi;
-        double phi = std::atan2(l[1], l[0]);
-        if (phi < 0) phi = 2 * pi + phi;
-        const double theta = std::min(std::acos(std::clamp(l[2], -1.0, 1.0)), pi / 2 - kHshMinElevation);
-        const double cp = std::cos(phi), ct = std::cos(theta), ct2 = ct * ct, st = std::sqrt(ct - ct2);
-        const double b[9] = {1.0 / std::sqrt(2 * pi),
-                             std::sqrt(6 / pi) * (cp * st),
-                             std::sqrt(3 / (2 * pi)) * (-1 + 2 * ct),
-                             std::sqrt(6 / pi) * (st * std::sin(phi)),
-                             std::sqrt(30 / pi) * (std::cos(2 * phi) * (-ct + ct2)),
-                             std::sqrt(30 / pi) * (cp * (-1 + 2 * ct) * st),
-                             std::sqrt(5 / (2 * pi)) * (1 - 6 * ct + 6 * ct2),
-                             std::sqrt(30 / pi) * ((-1 + 2 * ct) * st * std::sin(phi)),
-                             std::sqrt(30 / pi) * ((-ct + ct2) * std::sin(2 * phi))};
-        return repeated(b, 9, web.nplanes);
-    }
-    case WebType::Sh: {
-        const double pi = kViewerPi, A = 0.5 * std::sqrt(3.0 / pi), B = 0.5 * std::sqrt(15 / pi);
-        const double b[9] = {0.5 / std::sqrt(pi),      A * l[0],           A * l[2],
-                             A * l[1],                 B * l[0] * l[1],    B * l[0] * l[2],
-                             0.5 * std::sqrt(5 / pi) * (3 * l[2] * l[2] - 1), B * l[1] * l[2],
-                             0.5 * B * (l[1] * l[1] - l[0] * l[0])};
-        return repeated(b, 9, web.nplanes);
-    }
-    case WebType::Rbf: return rbfWeights(web, l);
-    case WebType::Bilinear: return bilinearWeights(web, l);
+        case WebType::Ptm: {
+            const double b[6] = {1.0, l[0], l[1], l[0] * l[0], l[0] * l[1], l[1] * l[1]};
+            return repeated(b, 6, web.nplanes);
+        }
+        case WebType::Hsh: {
+            const double pi = kViewerPi;
+            double phi = std::atan2(l[1], l[0]);
+            if (phi < 0) phi = 2 * pi + phi;
+            const double theta = std::min(std::acos(std::clamp(l[2], -1.0, 1.0)), pi / 2 - kHshMinElevation);
+            const double cp = std::cos(phi), ct = std::cos(theta), ct2 = ct * ct, st = std::sqrt(ct - ct2);
+            const double b[9] = {1.0 / std::sqrt(2 * pi),
+                                 std::sqrt(6 / pi) * (cp * st),
+                                 std::sqrt(3 / (2 * pi)) * (-1 + 2 * ct),
+                                 std::sqrt(6 / pi) * (st * std::sin(phi)),
+                                 std::sqrt(30 / pi) * (std::cos(2 * phi) * (-ct + ct2)),
+                                 std::sqrt(30 / pi) * (cp * (-1 + 2 * ct) * st),
+                                 std::sqrt(5 / (2 * pi)) * (1 - 6 * ct + 6 * ct2),
+                                 std::sqrt(30 / pi) * ((-1 + 2 * ct) * st * std::sin(phi)),
+                                 std::sqrt(30 / pi) * ((-ct + ct2) * std::sin(2 * phi))};
+            return repeated(b, 9, web.nplanes);
+        }
+        case WebType::Sh: {
+            const double pi = kViewerPi, A = 0.5 * std::sqrt(3.0 / pi), B = 0.5 * std::sqrt(15 / pi);
+            const double b[9] = {0.5 / std::sqrt(pi),
+                                 A * l[0],
+                                 A * l[2],
+                                 A * l[1],
+                                 B * l[0] * l[1],
+                                 B * l[0] * l[2],
+                                 0.5 * std::sqrt(5 / pi) * (3 * l[2] * l[2] - 1),
+                                 B * l[1] * l[2],
+                                 0.5 * B * (l[1] * l[1] - l[0] * l[0])};
+            return repeated(b, 9, web.nplanes);
+        }
+        case WebType::Rbf:
+            return rbfWeights(web, l);
+        case WebType::Bilinear:
+            return bilinearWeights(web, l);
     }
     return {};
 }
@@ -118,42 +128,44 @@ inline void renderPixel(const WebRti& web, const float* W, std::size_t k, std::s
     const float* v = web.planes.data() + k;  // plane p at v[p * n]
     const int np = web.nplanes;
     switch (web.colourspace) {
-    case WebColourspace::Rgb: {
-        float acc[3] = {0, 0, 0};
-        // The rgb shader weights plane p = 3j + c by channel c of base[j], which is W[p].
-        for (int p = 0; p < np; ++p) acc[p % 3] += W[p] * v[std::size_t(p) * n];
-        std::copy_n(acc, 3, rgb);
-        return;
-    }
-    case WebColourspace::Lrgb: {
-        float l = 0;
-        for (int i = 0; i + 3 < np; ++i) l += W[3 * i] * v[std::size_t(3 + i) * n];
-        for (int c = 0; c < 3; ++c) rgb[c] = l * v[std::size_t(c) * n];
-        return;
-    }
-    case WebColourspace::Mrgb: {
-        float acc[3] = {W[0], W[1], W[2]};
-        for (int p = 0; p < np; ++p) {
-            const float x = v[std::size_t(p) * n];
-            for (int c = 0; c < 3; ++c) acc[c] += W[3 * (p + 1) + c] * x;
+        case WebColourspace::Rgb: {
+            float acc[3] = {0, 0, 0};
+            // The rgb shader weights plane p = 3j + c by channel c of base[j], which is W[p].
+            for (int p = 0; p < np; ++p) acc[p % 3] += W[p] * v[std::size_t(p) * n];
+            std::copy_n(acc, 3, rgb);
+            return;
         }
-        std::copy_n(acc, 3, rgb);
-        return;
-    }
-    case WebColourspace::Mycc: {
-        float ycc[3] = {W[0], W[1], W[2]};
-        for (int p = 0; p < np; ++p) {
-            const float x = v[std::size_t(p) * n];
-            const int j = p / 3, c = p % 3;
-            // The first yccplanes[0] JPEGs carry the three channels, the rest luminance only.
-            if (j < web.yccPlanes[0]) ycc[c] += W[3 * (p + 1) + c] * x;
-            else ycc[0] += W[3 * (p + 1)] * x;
+        case WebColourspace::Lrgb: {
+            float l = 0;
+            for (int i = 0; i + 3 < np; ++i) l += W[3 * i] * v[std::size_t(3 + i) * n];
+            for (int c = 0; c < 3; ++c) rgb[c] = l * v[std::size_t(c) * n];
+            return;
         }
-        rgb[1] = ycc[0] + ycc[2] / 2;
-        rgb[2] = ycc[0] - ycc[2] / 2 - ycc[1] / 2;
-        rgb[0] = rgb[2] + ycc[1];
-        return;
-    }
+        case WebColourspace::Mrgb: {
+            float acc[3] = {W[0], W[1], W[2]};
+            for (int p = 0; p < np; ++p) {
+                const float x = v[std::size_t(p) * n];
+                for (int c = 0; c < 3; ++c) acc[c] += W[3 * (p + 1) + c] * x;
+            }
+            std::copy_n(acc, 3, rgb);
+            return;
+        }
+        case WebColourspace::Mycc: {
+            float ycc[3] = {W[0], W[1], W[2]};
+            for (int p = 0; p < np; ++p) {
+                const float x = v[std::size_t(p) * n];
+                const int j = p / 3, c = p % 3;
+                // The first yccplanes[0] JPEGs carry the three channels, the rest luminance only.
+                if (j < web.yccPlanes[0])
+                    ycc[c] += W[3 * (p + 1) + c] * x;
+                else
+                    ycc[0] += W[3 * (p + 1)] * x;
+            }
+            rgb[1] = ycc[0] + ycc[2] / 2;
+            rgb[2] = ycc[0] - ycc[2] / 2 - ycc[1] / 2;
+            rgb[0] = rgb[2] + ycc[1];
+            return;
+        }
     }
 }
 
@@ -230,8 +242,10 @@ std::vector<float> webNormals(const WebRti& web, const Exec& exec) {
             double v[3] = {0.8165 * m[0] - 0.8165 * m[1] - 1.6222e-08 * m[2],
                            0.4714 * m[0] + 0.4714 * m[1] - 0.94281 * m[2], 0.4714 * (m[0] + m[1] + m[2])};
             const double len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-            if (!(len > 0) || !std::isfinite(len)) v[0] = v[1] = 0, v[2] = 1;
-            else for (double& x : v) x /= len;
+            if (!(len > 0) || !std::isfinite(len))
+                v[0] = v[1] = 0, v[2] = 1;
+            else
+                for (double& x : v) x /= len;
             for (int c = 0; c < 3; ++c) out[k * 3 + std::size_t(c)] = float(v[c]);
         }
     });
@@ -255,7 +269,8 @@ Ptm webToPtm(const WebRti& w) {
     Ptm ptm(w.width, w.height, lrgb ? Kind::Lrgb : Kind::Rgb);
     const std::size_t n = w.pixelCount();
     for (int i = 0; i < 6; ++i) {
-        if (lrgb) std::copy_n(w.plane(3 + i), n, ptm.plane(kOurTerm[i]));
+        if (lrgb)
+            std::copy_n(w.plane(3 + i), n, ptm.plane(kOurTerm[i]));
         else
             for (int c = 0; c < 3; ++c) std::copy_n(w.plane(3 * i + c), n, ptm.plane(c * 6 + kOurTerm[i]));
     }
@@ -308,7 +323,8 @@ WebRti webFromPtm(const Ptm& ptm) {
     const bool lrgb = ptm.kind() == Kind::Lrgb;
     WebRti w = emptyWeb(ptm.width(), ptm.height(), WebType::Ptm, lrgb ? WebColourspace::Lrgb : WebColourspace::Rgb,
                         lrgb ? 9 : 18);
-    for (int p = 0; p < w.nplanes; ++p) std::copy_n(ptm.plane(webPlaneSource(ptm.kind(), p)), w.pixelCount(), w.plane(p));
+    for (int p = 0; p < w.nplanes; ++p)
+        std::copy_n(ptm.plane(webPlaneSource(ptm.kind(), p)), w.pixelCount(), w.plane(p));
     return w;
 }
 
@@ -318,8 +334,7 @@ WebRti webFromRti(const Rti& rti) {
     WebRti w = emptyWeb(rti.width, rti.height, WebType::Hsh, WebColourspace::Rgb, 3 * rti.terms);
     const std::size_t n = w.pixelCount();
     for (int c = 0; c < 3; ++c)
-        for (int t = 0; t < rti.terms; ++t)
-            std::copy_n(rti.plane(rti.bands == 3 ? c : 0, t), n, w.plane(3 * t + c));
+        for (int t = 0; t < rti.terms; ++t) std::copy_n(rti.plane(rti.bands == 3 ? c : 0, t), n, w.plane(3 * t + c));
     return w;
 }
 

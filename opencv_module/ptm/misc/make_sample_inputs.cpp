@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Generates small inputs for the samples' CTest runs (no real data needed):
 //   <out>/obj.<i>.png   a synthetic PTM relit under 12 lights (a capture folder)
 //   <out>/lights.lp     those lights (.lp: N, then "file x y z" lines)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Synthetic inputs shared by the module's tests and the generator of the samples' inputs
 // (misc/make_sample_inputs.cpp): a smooth PTM with a colour pattern, a 12-light rig, and a
 // rendered chrome sphere. Kept in the module, not in ptmkit_test_support (tests/support): the
@@ -38,7 +39,8 @@ inline cv::Mat syntheticCoeffs(cv::Size size, int channels, std::uint64_t seed =
                 for (int c = 0; c < 3; ++c) px[6 + c] = bgr[c];
             } else {
                 for (int c = 0; c < 3; ++c)
-                    for (int i = 0; i < 6; ++i) px[6 * c + i] = a[i] * bgr[c] * (1.0f + 0.1f * float(c) * float(i == 5));
+                    for (int i = 0; i < 6; ++i)
+                        px[6 * c + i] = a[i] * bgr[c] * (1.0f + 0.1f * float(c) * float(i == 5));
             }
         }
     }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shared by the module's benchmarks: each compares a cv::ptm function with the core call it
 // wraps, on the same data in the same run (report: the ratio of the two times).
 #pragma once

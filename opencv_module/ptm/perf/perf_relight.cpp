@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // relight through the module (CV_32FC(9) Mat -> BGR Mat) vs the core directly, same PTM, same
 // thread count, alternating in one loop. Two references:
 //  - Planar: the core on its own planar Ptm (its fastest input);
@@ -44,10 +45,9 @@ void relightRatio(benchmark::State& state, bool planar, ::ptm::Kind kind = ::ptm
     const int channels = ::ptm::planeCount(kind);
     int order[18];  // core plane -> Mat channel
     for (int q = 0; q < channels; ++q) order[q] = matChannel(kind, q);
-    const ::ptm::CoeffView view =
-        planar ? ::ptm::CoeffView::of(p.core)
-               : ::ptm::CoeffView::interleaved(p.mat.ptr<float>(), p.mat.cols, p.mat.rows, kind, channels,
-                                               p.mat.cols * channels, order);
+    const ::ptm::CoeffView view = planar ? ::ptm::CoeffView::of(p.core)
+                                         : ::ptm::CoeffView::interleaved(p.mat.ptr<float>(), p.mat.cols, p.mat.rows,
+                                                                         kind, channels, p.mat.cols * channels, order);
     const int depth = cv::DataType<T>::depth;
     cv::Mat coreOut(p.mat.size(), CV_MAKETYPE(depth, 3)), out;
     ::ptm::Exec exec;
@@ -78,9 +78,7 @@ void BM_RelightFloat_Planar(benchmark::State& state) { relightRatio<float>(state
 void BM_RelightFloat_SameLayout(benchmark::State& state) { relightRatio<float>(state, false); }
 // RGB PTMs (CV_32FC(18): a0..a5 of B, then of G, then of R), 8-bit output.
 void BM_Relight8Rgb_Planar(benchmark::State& state) { relightRatio<std::uint8_t>(state, true, ::ptm::Kind::Rgb); }
-void BM_Relight8Rgb_SameLayout(benchmark::State& state) {
-    relightRatio<std::uint8_t>(state, false, ::ptm::Kind::Rgb);
-}
+void BM_Relight8Rgb_SameLayout(benchmark::State& state) { relightRatio<std::uint8_t>(state, false, ::ptm::Kind::Rgb); }
 
 void BM_Relighter8_Planar(benchmark::State& state) {
     relightRatio<std::uint8_t>(state, true, ::ptm::Kind::Lrgb, ModuleCall::Relighter);

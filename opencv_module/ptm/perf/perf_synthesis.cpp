@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // synthesizePTM through the module (Mat in, Mat + CV_32FC2 map out) vs ptm::synthesize on the
 // planar core Ptm, same example, parameters and thread count, alternating in one loop.
 // Target: module <= 1.2x core.
@@ -23,7 +24,12 @@ void BM_Synthesis(benchmark::State& state) {
         [&] { cv::ptm::synthesizePTM(p.mat, cv::Size(output, output), result, params, map); });
 }
 
-BENCHMARK(BM_Synthesis)->Args({128, 256})->Args({256, 512})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+BENCHMARK(BM_Synthesis)
+    ->Args({128, 256})
+    ->Args({256, 512})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(5);
 
 }  // namespace
 }  // namespace opencv_perf

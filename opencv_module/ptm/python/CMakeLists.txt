@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The Python module `ptmkit`: cv::ptm for numpy/cv2 code (pybind11 glue, ptmkit_module.cpp), built for
 # the interpreter Python3_EXECUTABLE names. The top-level CMakeLists defaults it to Debian's
 # /usr/bin/python3 (the one python3-numpy / python3-opencv serve); -DPython3_EXECUTABLE=... picks another.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The Python module `ptmkit`: cv::ptm with the names, argument order, defaults and return values that
 // OpenCV's Python generator (modules/python/src2/gen2.py) gives `cv2.ptm` for the CV_EXPORTS_W API,
 // so code moves between the two unchanged. Thin glue: numpy <-> cv::Mat as cv2 converts them, one
@@ -75,20 +76,29 @@ cv::Mat toMat(const py::handle& obj, const char* name, py::object& keep) {
     const int rows = int(a.shape(0));
     const int cols = a.ndim() >= 2 ? int(a.shape(1)) : 1;
     const int channels = a.ndim() == 3 ? int(a.shape(2)) : 1;
-    const std::size_t step = rows > 1 ? std::size_t(a.strides(0)) : std::size_t(cols) * std::size_t(channels) * a.itemsize();
+    const std::size_t step =
+        rows > 1 ? std::size_t(a.strides(0)) : std::size_t(cols) * std::size_t(channels) * a.itemsize();
     return cv::Mat(rows, cols, CV_MAKETYPE(depth, channels), const_cast<void*>(a.data()), step);
 }
 
 py::dtype dtypeOf(int depth) {
     switch (depth) {
-        case CV_8U: return py::dtype::of<std::uint8_t>();
-        case CV_8S: return py::dtype::of<std::int8_t>();
-        case CV_16U: return py::dtype::of<std::uint16_t>();
-        case CV_16S: return py::dtype::of<std::int16_t>();
-        case CV_32S: return py::dtype::of<std::int32_t>();
-        case CV_32F: return py::dtype::of<float>();
-        case CV_64F: return py::dtype::of<double>();
-        default: throw std::logic_error("unexpected Mat depth " + std::to_string(depth));
+        case CV_8U:
+            return py::dtype::of<std::uint8_t>();
+        case CV_8S:
+            return py::dtype::of<std::int8_t>();
+        case CV_16U:
+            return py::dtype::of<std::uint16_t>();
+        case CV_16S:
+            return py::dtype::of<std::int16_t>();
+        case CV_32S:
+            return py::dtype::of<std::int32_t>();
+        case CV_32F:
+            return py::dtype::of<float>();
+        case CV_64F:
+            return py::dtype::of<double>();
+        default:
+            throw std::logic_error("unexpected Mat depth " + std::to_string(depth));
     }
 }
 
@@ -157,7 +167,8 @@ cv::Size toSize(const py::handle& obj) {
     } catch (const py::cast_error&) {
         throw py::type_error("size must be a (width, height) pair of integers");
     }
-    if (v.size() != 2) throw py::value_error("size must be (width, height), got " + std::to_string(v.size()) + " values");
+    if (v.size() != 2)
+        throw py::value_error("size must be (width, height), got " + std::to_string(v.size()) + " values");
     return {v[0], v[1]};
 }
 
@@ -281,8 +292,9 @@ PYBIND11_MODULE(ptmkit, m) {
             withoutGil([&] { cv::ptm::fitPTM(list, lights, out.mat, format, params); });
             return out.result();
         },
-        py::arg("images"), py::arg("lightDirs"), py::arg("coeffs") = py::none(), py::arg("format") = int(cv::ptm::PTM_LRGB),
-        py::arg("params") = FitParams(), "fitPTM(images, lightDirs[, coeffs[, format[, params]]]) -> coeffs");
+        py::arg("images"), py::arg("lightDirs"), py::arg("coeffs") = py::none(),
+        py::arg("format") = int(cv::ptm::PTM_LRGB), py::arg("params") = FitParams(),
+        "fitPTM(images, lightDirs[, coeffs[, format[, params]]]) -> coeffs");
 
     m.def(
         "relight",
@@ -295,9 +307,9 @@ PYBIND11_MODULE(ptmkit, m) {
             withoutGil([&] { cv::ptm::relight(c, l, out.mat, mode, ddepth, params); });
             return out.result();
         },
-        py::arg("coeffs"), py::arg("light"), py::arg("dst") = py::none(), py::arg("mode") = int(cv::ptm::RELIGHT_DEFAULT),
-        py::arg("ddepth") = int(CV_8U), py::arg("params") = RelightParams(),
-        "relight(coeffs, light[, dst[, mode[, ddepth[, params]]]]) -> dst");
+        py::arg("coeffs"), py::arg("light"), py::arg("dst") = py::none(),
+        py::arg("mode") = int(cv::ptm::RELIGHT_DEFAULT), py::arg("ddepth") = int(CV_8U),
+        py::arg("params") = RelightParams(), "relight(coeffs, light[, dst[, mode[, ddepth[, params]]]]) -> dst");
 
     m.def(
         "computeNormals",
@@ -378,7 +390,8 @@ PYBIND11_MODULE(ptmkit, m) {
             withoutGil([&] { cv::ptm::readLightPositions(path, imageFiles, out.mat); });
             return py::make_tuple(py::cast(imageFiles), out.result());
         },
-        py::arg("path"), py::arg("lightDirs") = py::none(), "readLightPositions(path[, lightDirs]) -> imageFiles, lightDirs");
+        py::arg("path"), py::arg("lightDirs") = py::none(),
+        "readLightPositions(path[, lightDirs]) -> imageFiles, lightDirs");
 
     // ---- Relighter (an Algorithm, held like cv2 holds it: by its cv::Ptr, a std::shared_ptr) ----
     using cv::ptm::Relighter;

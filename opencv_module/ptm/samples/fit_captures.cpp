@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Fits a PTM to a capture folder and writes it as a .ptm file.
 //
 //   example_ptm_fit_captures <folder> <out.ptm> --lights=<file.lp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Relights a .ptm file to PNG images: a ring of lights, or the lights given.
 //
 //   example_ptm_relight <in.ptm> <out folder> [--count=8] [--elevation=45] [--mode=default]

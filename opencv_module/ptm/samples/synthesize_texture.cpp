@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Synthesizes a larger (optionally tileable) PTM from an example .ptm.
 //
 //   example_ptm_synthesize_texture <example.ptm> <out.ptm> [--size=256] [--block=32] [--seed=0]
@@ -51,8 +52,10 @@ int main(int argc, char** argv) {
             std::istringstream in(crop);
             cv::Rect r;
             char c[3] = {};
-            if (!(in >> r.x >> c[0] >> r.y >> c[1] >> r.width >> c[2] >> r.height) || (r & cv::Rect(0, 0, example.cols, example.rows)) != r) {
-                std::cerr << "--crop must be x,y,w,h inside the " << example.cols << "x" << example.rows << " example\n";
+            if (!(in >> r.x >> c[0] >> r.y >> c[1] >> r.width >> c[2] >> r.height) ||
+                (r & cv::Rect(0, 0, example.cols, example.rows)) != r) {
+                std::cerr << "--crop must be x,y,w,h inside the " << example.cols << "x" << example.rows
+                          << " example\n";
                 return 2;
             }
             example = example(r);  // an ROI: no copy
@@ -73,8 +76,8 @@ int main(int argc, char** argv) {
             cv::repeat(img, 2, 2, tiled);
             if (!cv::imwrite(preview, tiled)) throw std::runtime_error("cannot write " + preview);
         }
-        std::cout << "synthesized " << size << "x" << size << " from " << example.cols << "x" << example.rows
-                  << " in " << timer.getTimeMilli() << " ms -> " << output << "\n";
+        std::cout << "synthesized " << size << "x" << size << " from " << example.cols << "x" << example.rows << " in "
+                  << timer.getTimeMilli() << " ms -> " << output << "\n";
         return 0;
     } catch (const std::exception& e) {
         std::cerr << "error: " << e.what() << "\n";

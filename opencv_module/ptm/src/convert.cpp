@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Mat <-> core conversions shared by every function of the module.
 
 #include "precomp.hpp"
@@ -37,8 +38,8 @@ void toMat(const core::Ptm& ptm, OutputArray dst) {
     CV_Assert(!ptm.empty());
     std::vector<Mat> channels(std::size_t(ptm.planes()));
     for (int c = 0; c < ptm.planes(); ++c)  // headers over the core's planes (read only)
-        channels[std::size_t(c)] = Mat(ptm.height(), ptm.width(), CV_32F,
-                                       const_cast<float*>(ptm.plane(planeOfChannel(ptm.kind(), c))));
+        channels[std::size_t(c)] =
+            Mat(ptm.height(), ptm.width(), CV_32F, const_cast<float*>(ptm.plane(planeOfChannel(ptm.kind(), c))));
     merge(channels, dst);
 }
 
@@ -49,9 +50,9 @@ std::vector<core::Vec3> lightsFromMat(InputArray lightDirs, const char* name) {
     if (l.depth() == CV_64F) l.convertTo(l, CV_32F);
     if (l.type() == CV_32FC3 && (l.cols == 1 || l.rows == 1)) l = l.reshape(1, int(l.total()));
     if (l.type() != CV_32FC1 || l.dims != 2 || l.cols != 3)
-        CV_Error(Error::StsBadArg, std::string(name) + " must be an N×3 CV_32F or CV_64F matrix (or N×1 3-channel), got " +
-                                       typeToString(l.type()) + " of " + std::to_string(l.rows) + "×" +
-                                       std::to_string(l.cols));
+        CV_Error(Error::StsBadArg,
+                 std::string(name) + " must be an N×3 CV_32F or CV_64F matrix (or N×1 3-channel), got " +
+                     typeToString(l.type()) + " of " + std::to_string(l.rows) + "×" + std::to_string(l.cols));
     std::vector<core::Vec3> lights(std::size_t(l.rows));
     for (int i = 0; i < l.rows; ++i) {
         const float* r = l.ptr<float>(i);
@@ -66,11 +67,18 @@ core::ImageView imageView(const Mat& image, const char* name) {
     CV_Check(image.channels(), image.channels() == 1 || image.channels() == 3, "images must have 1 or 3 channels");
     core::ImageView v;
     switch (image.depth()) {
-        case CV_8U: v.type = core::SampleType::U8; break;
-        case CV_16U: v.type = core::SampleType::U16; break;
-        case CV_32F: v.type = core::SampleType::F32; break;
-        default: CV_Error(Error::StsUnsupportedFormat, std::string(name) + ": depth must be CV_8U, CV_16U or CV_32F, got " +
-                                                           typeToString(image.type()));
+        case CV_8U:
+            v.type = core::SampleType::U8;
+            break;
+        case CV_16U:
+            v.type = core::SampleType::U16;
+            break;
+        case CV_32F:
+            v.type = core::SampleType::F32;
+            break;
+        default:
+            CV_Error(Error::StsUnsupportedFormat,
+                     std::string(name) + ": depth must be CV_8U, CV_16U or CV_32F, got " + typeToString(image.type()));
     }
     v.data = image.data;
     v.width = image.cols;
@@ -84,14 +92,14 @@ core::ImageView imageView(const Mat& image, const char* name) {
 std::vector<Mat> imageList(InputArrayOfArrays images, const char* name) {
     // A single Mat would be taken row by row by getMatVector: only sequences are accepted.
     const _InputArray::KindFlag kind = images.kind();
-    if (kind != _InputArray::STD_VECTOR_MAT && kind != _InputArray::STD_ARRAY_MAT && kind != _InputArray::STD_VECTOR_UMAT)
+    if (kind != _InputArray::STD_VECTOR_MAT && kind != _InputArray::STD_ARRAY_MAT &&
+        kind != _InputArray::STD_VECTOR_UMAT)
         CV_Error(Error::StsBadArg, std::string(name) + " must be a sequence of images (std::vector<Mat>)");
     if (images.empty()) CV_Error(Error::StsBadArg, std::string(name) + " is empty");
     std::vector<Mat> list;
     images.getMatVector(list);
     for (std::size_t i = 0; i < list.size(); ++i) {
-        if (list[i].empty())
-            CV_Error(Error::StsBadArg, std::string(name) + "[" + std::to_string(i) + "] is empty");
+        if (list[i].empty()) CV_Error(Error::StsBadArg, std::string(name) + "[" + std::to_string(i) + "] is empty");
         if (list[i].size() != list[0].size())
             CV_Error(Error::StsUnmatchedSizes, std::string(name) + "[" + std::to_string(i) + "] is " +
                                                    std::to_string(list[i].cols) + "×" + std::to_string(list[i].rows) +

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // fitPTM / estimateLightsFromSphere: the core's fitter over BGR Mats (no conversion of the
 // images: the core reads 8U/16U/32F BGR rows with any stride).
 
@@ -15,8 +16,8 @@ void fitPTM(InputArrayOfArrays images, InputArray lightDirs, OutputArray coeffs,
     CV_CheckGE(int(list.size()), 6, "fitPTM needs at least 6 images (one biquadratic has 6 coefficients)");
     const std::vector<core::Vec3> lights = detail::lightsFromMat(lightDirs, "fitPTM: lightDirs");
     if (lights.size() != list.size())
-        CV_Error(Error::StsUnmatchedSizes, "fitPTM: " + std::to_string(list.size()) + " images but " +
-                                               std::to_string(lights.size()) + " lights");
+        CV_Error(Error::StsUnmatchedSizes,
+                 "fitPTM: " + std::to_string(list.size()) + " images but " + std::to_string(lights.size()) + " lights");
     std::vector<core::ImageView> views;
     views.reserve(list.size());
     for (const Mat& m : list) views.push_back(detail::imageView(m, "fitPTM: images"));
@@ -31,7 +32,8 @@ void fitPTM(InputArrayOfArrays images, InputArray lightDirs, OutputArray coeffs,
         const core::NearLights near{lights, params.imageWidth, params.planeHeight};
         // Checked first, so a lamp below the plane is reported as such; the fitter then takes
         // the directions from the image centre (only their count matters with near lights).
-        detail::callCore(CV_PTM_HERE, [&] { core::checkNearLights(near, lights.size(), views[0].width, views[0].height); });
+        detail::callCore(CV_PTM_HERE,
+                         [&] { core::checkNearLights(near, lights.size(), views[0].width, views[0].height); });
         directions = core::nearLightDirections(near);
         options.nearLights = near;
     }

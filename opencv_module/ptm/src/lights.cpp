@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // estimateLightsFromSphere / readLightPositions: the core's chrome-sphere estimator and .lp
 // reader, with results as N×3 CV_32F Mats.
 
@@ -30,8 +31,8 @@ void estimateLightsFromSphere(InputArrayOfArrays sphereImages, InputArray sphere
     if (mask.empty()) CV_Error(Error::StsBadArg, "estimateLightsFromSphere: sphereMask is empty");
     CV_CheckTypeEQ(mask.type(), CV_8UC1, "estimateLightsFromSphere: sphereMask must be CV_8UC1");
     if (mask.size() != photos[0].size())
-        CV_Error(Error::StsUnmatchedSizes, "estimateLightsFromSphere: sphereMask is " + std::to_string(mask.cols) + "×" +
-                                               std::to_string(mask.rows) + ", the photos " +
+        CV_Error(Error::StsUnmatchedSizes, "estimateLightsFromSphere: sphereMask is " + std::to_string(mask.cols) +
+                                               "×" + std::to_string(mask.rows) + ", the photos " +
                                                std::to_string(photos[0].cols) + "×" + std::to_string(photos[0].rows));
     const core::ImageView maskView = detail::imageView(mask, "estimateLightsFromSphere: sphereMask");
     const core::Circle circle = detail::callCore(CV_PTM_HERE, [&] { return core::circleFromMask(maskView); });

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Private to the module: the conversions between cv::Mat and ptmkit core types, and the one
 // place core errors become cv::Exception. Every function of the module is "check arguments,
 // convert, one call into core, convert back".

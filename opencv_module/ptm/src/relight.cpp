@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // relight / computeNormals: the core's renderer over coefficient Mats, writing BGR rows in place
 // (no copy of the coefficients, no conversion of the output). Relighter: the same renderer over a
 // planar copy made once.
@@ -15,11 +16,16 @@ namespace {
 
 core::RelightMode coreMode(int mode) {
     switch (mode) {
-        case RELIGHT_DEFAULT: return core::RelightMode::Default;
-        case RELIGHT_DIFFUSE_GAIN: return core::RelightMode::DiffuseGain;
-        case RELIGHT_SPECULAR: return core::RelightMode::Specular;
-        case RELIGHT_NORMALS: return core::RelightMode::Normals;
-        default: CV_Error(Error::StsOutOfRange, "relight: unknown mode " + std::to_string(mode));
+        case RELIGHT_DEFAULT:
+            return core::RelightMode::Default;
+        case RELIGHT_DIFFUSE_GAIN:
+            return core::RelightMode::DiffuseGain;
+        case RELIGHT_SPECULAR:
+            return core::RelightMode::Specular;
+        case RELIGHT_NORMALS:
+            return core::RelightMode::Normals;
+        default:
+            CV_Error(Error::StsOutOfRange, "relight: unknown mode " + std::to_string(mode));
     }
 }
 
@@ -60,7 +66,8 @@ class RelighterImpl final : public Relighter {
 public:
     explicit RelighterImpl(core::Ptm ptm) : ptm_(std::move(ptm)) {}
 
-    void relight(const Vec3f& light, OutputArray dst, int mode, int ddepth, const RelightParams& params) const override {
+    void relight(const Vec3f& light, OutputArray dst, int mode, int ddepth,
+                 const RelightParams& params) const override {
         renderInto(CV_PTM_HERE, core::CoeffView::of(ptm_), Size(ptm_.width(), ptm_.height()), light, dst, mode, ddepth,
                    params);
     }
@@ -73,7 +80,8 @@ private:
 
 }  // namespace
 
-void relight(InputArray coeffs, const Vec3f& light, OutputArray dst, int mode, int ddepth, const RelightParams& params) {
+void relight(InputArray coeffs, const Vec3f& light, OutputArray dst, int mode, int ddepth,
+             const RelightParams& params) {
     const Mat src = coeffs.getMat();
     // dst never has the coefficients' type, so create() reallocates even when dst is coeffs
     // (src keeps the old buffer alive).

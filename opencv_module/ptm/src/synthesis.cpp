@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // synthesizePTM / applySynthesisMap: the core's quilting engine over coefficient Mats; the
 // source-coordinate map travels as a CV_32FC2 Mat.
 
@@ -16,7 +17,8 @@ namespace {
 // The cv enums are numbered like the core's, so a checked cast converts them.
 static_assert(int(core::SeamMode::Cut) == SEAM_CUT && int(core::SeamMode::Blend) == SEAM_BLEND, "seam");
 static_assert(int(core::SearchMode::Fast) == SEARCH_FAST && int(core::SearchMode::Brute) == SEARCH_BRUTE, "search");
-static_assert(int(core::FeatureSpace::Orthonormal) == FEATURE_ORTHONORMAL && int(core::FeatureSpace::Raw) == FEATURE_RAW &&
+static_assert(int(core::FeatureSpace::Orthonormal) == FEATURE_ORTHONORMAL &&
+                  int(core::FeatureSpace::Raw) == FEATURE_RAW &&
                   int(core::FeatureSpace::Appearance) == FEATURE_APPEARANCE,
               "featureSpace");
 static_assert(int(core::Basis::Legendre) == BASIS_LEGENDRE && int(core::Basis::Disk) == BASIS_DISK, "basis");
@@ -24,7 +26,8 @@ static_assert(int(core::Basis::Legendre) == BASIS_LEGENDRE && int(core::Basis::D
 template <class E>
 E enumValue(int value, int count, const char* field) {
     if (value < 0 || value >= count)
-        CV_Error(Error::StsOutOfRange, std::string("SynthesisParams::") + field + " has no value " + std::to_string(value));
+        CV_Error(Error::StsOutOfRange,
+                 std::string("SynthesisParams::") + field + " has no value " + std::to_string(value));
     return E(value);
 }
 
@@ -59,8 +62,8 @@ void synthesizePTM(InputArray example, Size size, OutputArray result, const Synt
     CV_CheckGT(size.height, 0, "synthesizePTM: size must be positive");
     const core::SynthesisParams p = coreParams(params);
     const core::SynthesisResult r = detail::callCore(CV_PTM_HERE, [&] {
-        return core::synthesize(core::toPtm(detail::coeffView(src, "synthesizePTM: example")), size.width,
-                                size.height, p);
+        return core::synthesize(core::toPtm(detail::coeffView(src, "synthesizePTM: example")), size.width, size.height,
+                                p);
     });
     detail::toMat(r.ptm, result);
     if (map.needed()) {
@@ -70,7 +73,8 @@ void synthesizePTM(InputArray example, Size size, OutputArray result, const Synt
             Vec2f* row = m.ptr<Vec2f>(y);
             const std::size_t base = std::size_t(y) * std::size_t(size.width);
             for (int x = 0; x < size.width; ++x)
-                row[x] = Vec2f(float(r.map.sourceX[base + std::size_t(x)]), float(r.map.sourceY[base + std::size_t(x)]));
+                row[x] =
+                    Vec2f(float(r.map.sourceX[base + std::size_t(x)]), float(r.map.sourceY[base + std::size_t(x)]));
         }
     }
 }
@@ -101,10 +105,10 @@ void applySynthesisMap(InputArray map, InputArray src, OutputArray dst) {
             const float sx = row[x][0], sy = row[x][1];
             if (!(sx >= 0 && sy >= 0 && sx < float(image.cols) && sy < float(image.rows)) || sx != std::floor(sx) ||
                 sy != std::floor(sy))
-                CV_Error(Error::StsOutOfRange, "applySynthesisMap: map(" + std::to_string(y) + ", " + std::to_string(x) +
-                                                   ") = (" + std::to_string(sx) + ", " + std::to_string(sy) +
-                                                   ") is not an integral pixel of the " + std::to_string(image.cols) +
-                                                   "×" + std::to_string(image.rows) + " src");
+                CV_Error(Error::StsOutOfRange,
+                         "applySynthesisMap: map(" + std::to_string(y) + ", " + std::to_string(x) + ") = (" +
+                             std::to_string(sx) + ", " + std::to_string(sy) + ") is not an integral pixel of the " +
+                             std::to_string(image.cols) + "×" + std::to_string(image.rows) + " src");
             sm.sourceX[std::size_t(y) * std::size_t(m.cols) + std::size_t(x)] = int(sx);
             sm.sourceY[std::size_t(y) * std::size_t(m.cols) + std::size_t(x)] = int(sy);
         }

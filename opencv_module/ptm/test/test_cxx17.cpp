@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The public headers compile as C++17 (OpenCV users build with either 17 or 20): CMake builds
 // this file alone with CXX_STANDARD 17 and checks the standard it got.
 
@@ -16,7 +17,8 @@ TEST(Ptm_Headers, usable_from_cxx17) {
     params.blockSize = 16;
     const cv::Vec3f light(0.0f, 0.0f, 1.0f);
     cv::Mat coeffs(8, 8, CV_32FC(9), cv::Scalar::all(0));
-    coeffs.forEach<cv::Vec<float, 9>>([](cv::Vec<float, 9>& px, const int*) { px[5] = 1, px[6] = px[7] = px[8] = 0.5f; });
+    coeffs.forEach<cv::Vec<float, 9>>(
+        [](cv::Vec<float, 9>& px, const int*) { px[5] = 1, px[6] = px[7] = px[8] = 0.5f; });
     cv::Mat img;
     cv::ptm::relight(coeffs, light, img);
     const auto [w, h] = std::pair{img.cols, img.rows};

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // fitPTM: recovery of known PTMs from rendered
 // images in every sample type, ROIs, errors.
 
@@ -59,9 +60,10 @@ TEST_P(Ptm_Fit, recovers_rendered_ptm) {
     for (int i = 0; i < lights.rows; i += 5) {
         Mat relit, input;
         ptm::relight(rgb, Vec3f(lights.ptr<float>(i)), relit, ptm::RELIGHT_DEFAULT, CV_32F);
-        images[std::size_t(i)].convertTo(input, CV_32F, CV_MAT_DEPTH(type) == CV_8U    ? 1.0 / 255
-                                                         : CV_MAT_DEPTH(type) == CV_16U ? 1.0 / 65535
-                                                                                        : 1.0);
+        images[std::size_t(i)].convertTo(input, CV_32F,
+                                         CV_MAT_DEPTH(type) == CV_8U    ? 1.0 / 255
+                                         : CV_MAT_DEPTH(type) == CV_16U ? 1.0 / 65535
+                                                                        : 1.0);
         if (gray != 0) cvtColor(input, input, COLOR_GRAY2BGR);
         EXPECT_LT(cv::norm(relit, input, NORM_INF), 2 * quant + 1e-4) << "light " << i;
     }

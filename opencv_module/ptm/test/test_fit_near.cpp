@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // fitPTM with near lights (FitParams::imageWidth): on the core tests' rendered dome capture the fit
 // with the lamps' positions removes the "spotlight" the directional fit leaves; positions in any unit;
 // bad geometry is a cv::Exception naming the light.
@@ -22,7 +23,10 @@ std::vector<Mat> bgrPhotos(const fittest::NearCapture& c) {
 Mat rows(const std::vector<::ptm::Vec3>& v, double scale) {
     Mat m(int(v.size()), 3, CV_64F);
     for (int i = 0; i < m.rows; ++i)
-        for (int k = 0; k < 3; ++k) m.at<double>(i, k) = scale * double(k == 0 ? v[std::size_t(i)].x : k == 1 ? v[std::size_t(i)].y : v[std::size_t(i)].z);
+        for (int k = 0; k < 3; ++k)
+            m.at<double>(i, k) = scale * double(k == 0   ? v[std::size_t(i)].x
+                                                : k == 1 ? v[std::size_t(i)].y
+                                                         : v[std::size_t(i)].z);
     return m;
 }
 
@@ -57,8 +61,9 @@ TEST(Ptm_FitNear, positions_beat_the_directions_from_the_centre) {
         widths.imageWidth = 1;
         ptm::fitPTM(photos, rows(c.lamps.positions, 1), nearWidths, format, widths);
         const double eDirectional = overheadRmse(directional, c), eNear = overheadRmse(nearMm, c);
-        std::printf("fitPTM %s relit (0,0,1): RMSE %.2f levels with the directions from the centre, %.2f with positions\n",
-                    format == ptm::PTM_RGB ? "RGB" : "LRGB", eDirectional, eNear);
+        std::printf(
+            "fitPTM %s relit (0,0,1): RMSE %.2f levels with the directions from the centre, %.2f with positions\n",
+            format == ptm::PTM_RGB ? "RGB" : "LRGB", eDirectional, eNear);
         EXPECT_GT(eDirectional, 6.0);
         EXPECT_LT(eNear, 3.0);
         // The unit does not matter, only positions relative to the image width.
@@ -85,8 +90,8 @@ TEST(Ptm_FitNear, bad_geometry_names_the_light) {
                   "object plane");
     ptm::FitParams negative;
     negative.imageWidth = -1;
-    expectCvError([&] { ptm::fitPTM(photos, rows(c.lamps.positions, 1), out, ptm::PTM_RGB, negative); }, Error::StsError,
-                  "imageWidth");
+    expectCvError([&] { ptm::fitPTM(photos, rows(c.lamps.positions, 1), out, ptm::PTM_RGB, negative); },
+                  Error::StsError, "imageWidth");
 }
 
 }  // namespace

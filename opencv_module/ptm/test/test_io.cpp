@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // readPTM / writePTM: real file, round trips of every writable variant, ROIs, errors.
 
 #include "test_precomp.hpp"
@@ -43,7 +44,8 @@ TEST_P(Ptm_WriteRead, round_trip_within_quantisation) {
         extractChannel(back, b, c);
         const bool colour = channels == 9 && c >= 6;
         const double step = colour ? 1.0 / 255 : double(header.info.scale[c % 6]) / 255;
-        const double lo = colour ? 0.0 : -header.info.bias[c % 6] * step, hi = colour ? 1.0 : (255 - header.info.bias[c % 6]) * step;
+        const double lo = colour ? 0.0 : -header.info.bias[c % 6] * step,
+                     hi = colour ? 1.0 : (255 - header.info.bias[c % 6]) * step;
         int clipped = 0;
         for (int y = 0; y < a.rows; ++y)
             for (int x = 0; x < a.cols; ++x) {
@@ -52,7 +54,8 @@ TEST_P(Ptm_WriteRead, round_trip_within_quantisation) {
                     ++clipped;
                     continue;
                 }
-                ASSERT_LE(std::abs(v - b.at<float>(y, x)), slack * step + 1e-6) << "channel " << c << " at " << Point(x, y);
+                ASSERT_LE(std::abs(v - b.at<float>(y, x)), slack * step + 1e-6)
+                    << "channel " << c << " at " << Point(x, y);
             }
         EXPECT_LE(clipped, a.rows * a.cols / 50) << "channel " << c;
     }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // estimateLightsFromSphere and readLightPositions: rendered spheres with known lights, the real
 // chrome captures (lights, then a fit of the rock), .lp files, errors.
 
@@ -59,8 +60,8 @@ TEST(Ptm_Lights, rejects_bad_arguments) {
     expectCvError([&] { ptm::estimateLightsFromSphere(photos, mask(Rect(0, 0, 90, 100)), out); },
                   Error::StsUnmatchedSizes, "sphereMask is 90×100");
     expectCvError([&] { ptm::estimateLightsFromSphere(photos, mask, out); }, Error::StsError, "sphereImages[1]");
-    expectCvError([&] { ptm::estimateLightsFromSphere(photos, Mat(size, CV_8UC1, Scalar(0)), out); },
-                  Error::StsError, "mask");
+    expectCvError([&] { ptm::estimateLightsFromSphere(photos, Mat(size, CV_8UC1, Scalar(0)), out); }, Error::StsError,
+                  "mask");
 }
 
 TEST(Ptm_Lights, read_lp_file) {
@@ -86,7 +87,8 @@ TEST(Ptm_Lights, real_capture_with_lights_from_chrome_sphere) {
     PTM_REQUIRE_DATA(chromeMask, "captures/chrome/chrome.mask.png");
     PTM_REQUIRE_DATA(rockDir, "captures/rock");
     const std::vector<Mat> chrome = readCapture("chrome"), rock = readCapture("rock");
-    for (int i = 0; i < 12; ++i) ASSERT_FALSE(chrome[std::size_t(i)].empty() || rock[std::size_t(i)].empty()) << "image " << i;
+    for (int i = 0; i < 12; ++i)
+        ASSERT_FALSE(chrome[std::size_t(i)].empty() || rock[std::size_t(i)].empty()) << "image " << i;
     const Mat mask = imread(chromeMask, IMREAD_GRAYSCALE);
     Mat lights;
     ptm::estimateLightsFromSphere(chrome, mask, lights);

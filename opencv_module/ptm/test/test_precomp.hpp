@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shared by the module's tests (contrib style: test_precomp.hpp + test_*.cpp). Inside an OpenCV
 // source build they run on OpenCV's ts (its own GoogleTest copy); standalone on GoogleTest.
 #pragma once
@@ -51,7 +52,8 @@ inline bool ptmDataRequired() {
 }
 
 inline std::string ptmMissingDataMessage(const std::string& relative) {
-    return "real test data '" + relative + "' not found: set PTMKIT_TEST_DATA to the shared data folder (e.g. ../shared/data)";
+    return "real test data '" + relative +
+           "' not found: set PTMKIT_TEST_DATA to the shared data folder (e.g. ../shared/data)";
 }
 
 /// Skips the running test with `message` (OpenCV's ts has no GTEST_SKIP: it reports a thrown
@@ -63,19 +65,20 @@ inline std::string ptmMissingDataMessage(const std::string& relative) {
 #endif
 
 /// Declares `var` = path of a data file, or skips the test visibly (fails it under PTMKIT_REQUIRE_DATA=1).
-#define PTM_REQUIRE_DATA(var, relative)                                                              \
-    const std::string var = ::opencv_test::ptmDataPath(relative);                                    \
-    if (!var.empty()) {                                                                              \
-    } else if (::opencv_test::ptmDataRequired())                                                     \
-        FAIL() << ::opencv_test::ptmMissingDataMessage(relative) << " (PTMKIT_REQUIRE_DATA=1)";      \
-    else                                                                                             \
+#define PTM_REQUIRE_DATA(var, relative)                                                         \
+    const std::string var = ::opencv_test::ptmDataPath(relative);                               \
+    if (!var.empty()) {                                                                         \
+    } else if (::opencv_test::ptmDataRequired())                                                \
+        FAIL() << ::opencv_test::ptmMissingDataMessage(relative) << " (PTMKIT_REQUIRE_DATA=1)"; \
+    else                                                                                        \
         PTM_SKIP_TEST(::opencv_test::ptmMissingDataMessage(relative))
 
 /// The 12 photos <name>.0.png .. <name>.11.png of a shared capture (empty Mats where missing).
 inline std::vector<Mat> readCapture(const std::string& name) {
     std::vector<Mat> photos;
     for (int i = 0; i < 12; ++i)
-        photos.push_back(imread(ptmDataPath("captures/" + name + "/" + name + "." + std::to_string(i) + ".png"), IMREAD_COLOR));
+        photos.push_back(
+            imread(ptmDataPath("captures/" + name + "/" + name + "." + std::to_string(i) + ".png"), IMREAD_COLOR));
     return photos;
 }
 

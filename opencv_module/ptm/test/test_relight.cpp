@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // relight / computeNormals against the core directly: same values, BGR order, ROIs, errors.
 
 #include "test_precomp.hpp"
@@ -150,10 +151,10 @@ TEST(Ptm_Relight, rejects_bad_arguments) {
     const Mat coeffs = syntheticCoeffs(Size(8, 8), 9);
     Mat dst;
     expectCvError([&] { ptm::relight(Mat(), Vec3f(0, 0, 1), dst); }, Error::StsBadArg, "empty");
-    expectCvError([&] { ptm::relight(Mat(8, 8, CV_32FC(6), Scalar::all(0)), Vec3f(0, 0, 1), dst); },
-                  Error::StsError, "channels");
-    expectCvError([&] { ptm::relight(Mat(8, 8, CV_64FC(9), Scalar::all(0)), Vec3f(0, 0, 1), dst); },
-                  Error::StsError, "CV_32F");
+    expectCvError([&] { ptm::relight(Mat(8, 8, CV_32FC(6), Scalar::all(0)), Vec3f(0, 0, 1), dst); }, Error::StsError,
+                  "channels");
+    expectCvError([&] { ptm::relight(Mat(8, 8, CV_64FC(9), Scalar::all(0)), Vec3f(0, 0, 1), dst); }, Error::StsError,
+                  "CV_32F");
     expectCvError([&] { ptm::relight(coeffs, Vec3f(0, 0, 1), dst, 17); }, Error::StsOutOfRange, "mode");
     expectCvError([&] { ptm::relight(coeffs, Vec3f(0, 0, 1), dst, ptm::RELIGHT_DEFAULT, CV_16U); }, Error::StsError,
                   "ddepth");

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Relighter (createRelighter): the same bytes as cv::ptm::relight for every mode, depth and PTM kind,
 // from several threads at once; its input checks.
 
@@ -111,8 +112,8 @@ TEST(Ptm_Relighter, rejects_bad_arguments) {
     expectCvError([&] { relighter->relight(Vec3f(0, 0, 0), dst); }, Error::StsError, "light");
     ptm::RelightParams bad;
     bad.exponent = -1;
-    expectCvError([&] { relighter->relight(Vec3f(0, 0, 1), dst, ptm::RELIGHT_SPECULAR, CV_8U, bad); },
-                  Error::StsError, "exponent");
+    expectCvError([&] { relighter->relight(Vec3f(0, 0, 1), dst, ptm::RELIGHT_SPECULAR, CV_8U, bad); }, Error::StsError,
+                  "exponent");
 }
 
 }  // namespace

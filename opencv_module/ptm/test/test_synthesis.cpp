@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // synthesizePTM / applySynthesisMap: shapes, the map's meaning, determinism, defaults, errors.
 
 #include "test_precomp.hpp"
@@ -177,7 +178,8 @@ TEST(Ptm_Synthesis, real_fit_roi_synthesis_file_relights_like_memory) {
     PTM_REQUIRE_DATA(chromeMask, "captures/chrome/chrome.mask.png");
     PTM_REQUIRE_DATA(rockDir, "captures/rock");
     const std::vector<Mat> chrome = readCapture("chrome"), rock = readCapture("rock");
-    for (int i = 0; i < 12; ++i) ASSERT_FALSE(chrome[std::size_t(i)].empty() || rock[std::size_t(i)].empty()) << "image " << i;
+    for (int i = 0; i < 12; ++i)
+        ASSERT_FALSE(chrome[std::size_t(i)].empty() || rock[std::size_t(i)].empty()) << "image " << i;
     Mat lights;
     ptm::estimateLightsFromSphere(chrome, imread(chromeMask, IMREAD_GRAYSCALE), lights);
     Mat coeffs;

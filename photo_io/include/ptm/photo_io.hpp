@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // ptmkit::photo_io (optional library, PTMKIT_WITH_PHOTO_IO): photos decoded for fitting.
 #include "ptm/photo_io/exif.hpp"

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # A user's project: only find_package(ptmkit) from an install prefix, nothing from the source tree.
 cmake_minimum_required(VERSION 3.20)
 project(ptmkit_consumer LANGUAGES CXX)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Consumer of an installed ptmkit: builds a PTM with the core, relights it, and (with the OpenCV
 // module) round-trips it through cv::ptm. Exit code 0 = everything matched.
 #include <cmath>
@@ -18,7 +19,8 @@
 #endif
 
 int main() {
-    static_assert(PTMKIT_VERSION_NUMBER == PTMKIT_VERSION_MAJOR * 10000 + PTMKIT_VERSION_MINOR * 100 + PTMKIT_VERSION_PATCH);
+    static_assert(PTMKIT_VERSION_NUMBER ==
+                  PTMKIT_VERSION_MAJOR * 10000 + PTMKIT_VERSION_MINOR * 100 + PTMKIT_VERSION_PATCH);
     if (std::strcmp(ptm::kVersionString, PTMKIT_EXPECTED_VERSION) != 0) {
         std::fprintf(stderr, "installed ptm/version.hpp says %s, the package %s\n", ptm::kVersionString,
                      PTMKIT_EXPECTED_VERSION);
@@ -43,7 +45,8 @@ int main() {
         const cv::Mat coeffs = cv::ptm::readPTM(file.string());
         cv::Mat img;
         cv::ptm::relight(coeffs, cv::Vec3f(0, 0, 1), img);
-        if (coeffs.type() != CV_32FC(9) || img.size() != cv::Size(8, 4) || img.at<cv::Vec3b>(2, 3) != cv::Vec3b::all(128)) {
+        if (coeffs.type() != CV_32FC(9) || img.size() != cv::Size(8, 4) ||
+            img.at<cv::Vec3b>(2, 3) != cv::Vec3b::all(128)) {
             std::fprintf(stderr, "cv::ptm round trip mismatch\n");
             return 1;
         }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "ptm_test/relief.hpp"
 
 #include <Eigen/Dense>
@@ -25,9 +26,12 @@ ReliefCapture reliefCapture(int width, int height, int lightCount, unsigned seed
         for (int dy = -reach; dy <= reach; ++dy)
             for (int dx = -reach; dx <= reach; ++dx) {
                 int x = int(std::floor(cx)) + dx, y = int(std::floor(cy)) + dy;
-                if (periodic) x = (x % width + width) % width, y = (y % height + height) % height;
-                else if (x < 0 || y < 0 || x >= width || y >= height) continue;
-                const double ex = std::floor(cx) + dx + 0.5 - cx, ey = std::floor(cy) + dy + 0.5 - cy;  // column/row offsets
+                if (periodic)
+                    x = (x % width + width) % width, y = (y % height + height) % height;
+                else if (x < 0 || y < 0 || x >= width || y >= height)
+                    continue;
+                const double ex = std::floor(cx) + dx + 0.5 - cx,
+                             ey = std::floor(cy) + dy + 0.5 - cy;  // column/row offsets
                 const double g = amp * std::exp(-(ex * ex + ey * ey) / (2 * s * s));
                 const std::size_t i = std::size_t(y) * width + x;
                 c.heights[i] += float(g);
@@ -39,34 +43,42 @@ ReliefCapture reliefCapture(int width, int height, int lightCount, unsigned seed
     c.albedo.resize(3 * n);
     for (std::size_t i = 0; i < n; ++i) {
         const double len = std::sqrt(gx[i] * gx[i] + gy[i] * gy[i] + 1);
-        c.normals[3 * i] = float(-gx[i] / len), c.normals[3 * i + 1] = float(-gy[i] / len), c.normals[3 * i + 2] = float(1 / len);
+        c.normals[3 * i] = float(-gx[i] / len), c.normals[3 * i + 1] = float(-gy[i] / len),
+                      c.normals[3 * i + 2] = float(1 / len);
         const double x = double(i % width) / width, y = double(i / width) / height, pi = std::numbers::pi;
         c.albedo[3 * i] = float(0.75 + 0.15 * std::sin(2 * pi * x));
         c.albedo[3 * i + 1] = float(0.55 + 0.2 * std::cos(2 * pi * y));
         c.albedo[3 * i + 2] = float(0.4 + 0.15 * std::sin(2 * pi * (x + y)));
     }
     for (int k = 0; k < lightCount; ++k) {
-        const double elev = (minElevation + (maxElevation - minElevation) * (k + 0.5) / lightCount) * std::numbers::pi / 180, az = k * 2.399963229728653;
-        c.lights.push_back({float(std::cos(elev) * std::cos(az)), float(std::cos(elev) * std::sin(az)), float(std::sin(elev))});
+        const double elev = (minElevation + (maxElevation - minElevation) * (k + 0.5) / lightCount) * std::numbers::pi /
+                            180,
+                     az = k * 2.399963229728653;
+        c.lights.push_back(
+            {float(std::cos(elev) * std::cos(az)), float(std::cos(elev) * std::sin(az)), float(std::sin(elev))});
     }
     for (const ptm::Vec3& l : c.lights) {
         std::vector<std::uint8_t> photo(3 * n);
         for (int y = 0; y < height; ++y)
             for (int x = 0; x < width; ++x) {
                 const std::size_t i = std::size_t(y) * width + x;
-                double shade = std::max(0.0, double(c.normals[3 * i] * l.x + c.normals[3 * i + 1] * l.y + c.normals[3 * i + 2] * l.z));
+                double shade = std::max(
+                    0.0, double(c.normals[3 * i] * l.x + c.normals[3 * i + 1] * l.y + c.normals[3 * i + 2] * l.z));
                 if (castShadows && shade > 0) {
                     // March towards the light: any higher point on the way hides it.
                     const double run = std::sqrt(l.x * l.x + l.y * l.y), rise = l.z / std::max(run, 1e-9);
                     for (double t = 1; t < 60 && shade > 0; t += 1) {
                         int sx = int(std::lround(x + t * l.x / run)), sy = int(std::lround(y - t * l.y / run));
-                        if (periodic) sx = (sx % width + width) % width, sy = (sy % height + height) % height;
-                        else if (sx < 0 || sy < 0 || sx >= width || sy >= height) break;
+                        if (periodic)
+                            sx = (sx % width + width) % width, sy = (sy % height + height) % height;
+                        else if (sx < 0 || sy < 0 || sx >= width || sy >= height)
+                            break;
                         if (c.heights[std::size_t(sy) * width + sx] > c.heights[i] + t * rise) shade = 0;
                     }
                 }
                 for (int ch = 0; ch < 3; ++ch)
-                    photo[3 * i + ch] = std::uint8_t(std::lround(std::clamp(c.albedo[3 * i + ch] * shade, 0.0, 1.0) * 255));
+                    photo[3 * i + ch] =
+                        std::uint8_t(std::lround(std::clamp(c.albedo[3 * i + ch] * shade, 0.0, 1.0) * 255));
             }
         c.photos.push_back(std::move(photo));
     }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "ptm_test/synthetic.hpp"
 
 #include <algorithm>
@@ -57,11 +58,22 @@ Ptm cheapRandomPtm(int w, int h, Kind kind) {
         const int i = kind == Kind::Lrgb && q >= 6 ? -1 : q % 6;
         float* d = p.plane(q);
         for (std::size_t k = 0; k < p.pixelCount(); ++k) switch (i) {
-                case 0: case 1: d[k] = next(-1.2f, 0.3f); break;
-                case 2: d[k] = next(-0.3f, 0.3f); break;
-                case 3: case 4: d[k] = next(-0.6f, 0.6f); break;
-                case 5: d[k] = next(0.2f, 1.4f); break;
-                default: d[k] = next(0.0f, 1.0f);
+                case 0:
+                case 1:
+                    d[k] = next(-1.2f, 0.3f);
+                    break;
+                case 2:
+                    d[k] = next(-0.3f, 0.3f);
+                    break;
+                case 3:
+                case 4:
+                    d[k] = next(-0.6f, 0.6f);
+                    break;
+                case 5:
+                    d[k] = next(0.2f, 1.4f);
+                    break;
+                default:
+                    d[k] = next(0.0f, 1.0f);
             }
     }
     return p;
@@ -117,8 +129,15 @@ Ptm domeLrgb(int w, int h) {
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const float u = (float(x) + 0.5f) / float(w), v = (float(y) + 0.5f) / float(h);
-            const float a[9] = {-0.35f + 0.1f * u, -0.3f - 0.1f * v, 0.15f * (u - v), 0.5f * (u - 0.5f),
-                                0.5f * (0.5f - v), 0.75f + 0.2f * u * v, u, v, 0.3f + 0.4f * u * v};
+            const float a[9] = {-0.35f + 0.1f * u,
+                                -0.3f - 0.1f * v,
+                                0.15f * (u - v),
+                                0.5f * (u - 0.5f),
+                                0.5f * (0.5f - v),
+                                0.75f + 0.2f * u * v,
+                                u,
+                                v,
+                                0.3f + 0.4f * u * v};
             for (int k = 0; k < 9; ++k) p.at(k, x, y) = a[k];
         }
     return p;

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # ptmkit_oiio_bridge: a small shared module that the ptmkit tool dlopen()s for EXR/TIFF, so the
 # tool itself never links OpenImageIO. Build tree: the module sits beside the ptmkit binary.
 # Install tree: <prefix>/${CMAKE_INSTALL_LIBDIR}/ptmkit/, found relative to the binary.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The OpenImageIO bridge module of the ptmkit tool (see ptmkit_oiio_bridge.h).
 #include "ptmkit_oiio_bridge.h"
 
@@ -41,8 +42,8 @@ extern "C" int ptmkit_oiio_encode(const char* path, const ptmkit_oiio_image* ima
         auto out = OIIO::ImageOutput::create(path, &proxy);
         if (!out) return fail(error, error_size, "no OpenImageIO writer for this file type: " + OIIO::geterror());
         if (!out->supports("ioproxy"))
-            return fail(error, error_size, std::string("the OpenImageIO ") + out->format_name() +
-                                               " writer cannot encode to memory");
+            return fail(error, error_size,
+                        std::string("the OpenImageIO ") + out->format_name() + " writer cannot encode to memory");
         OIIO::ImageSpec spec(image->width, image->height, image->channels, OIIO::TypeDesc::FLOAT);
         if (image->channel_names) {
             spec.channelnames.clear();
@@ -78,9 +79,9 @@ extern "C" int ptmkit_oiio_read(const char* path, std::size_t max_values, ptmkit
             return fail(error, error_size, "not a 2D image with at least one channel");
         const std::size_t values = std::size_t(spec.width) * std::size_t(spec.height) * std::size_t(spec.nchannels);
         if (values > max_values)
-            return fail(error, error_size, "image too large (" + std::to_string(spec.width) + "x" +
-                                               std::to_string(spec.height) + "x" + std::to_string(spec.nchannels) +
-                                               ")");
+            return fail(error, error_size,
+                        "image too large (" + std::to_string(spec.width) + "x" + std::to_string(spec.height) + "x" +
+                            std::to_string(spec.nchannels) + ")");
         std::vector<float> pixels(values);
         if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data()))
             return fail(error, error_size, lastError(in.get()));

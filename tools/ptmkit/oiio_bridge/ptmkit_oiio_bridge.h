@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 /* The C ABI between the ptmkit tool and its OpenImageIO bridge module.
  *
  * The tool does not link OpenImageIO (its start-up costs ~0.25 s and 261 shared libraries);
@@ -22,10 +23,10 @@ extern "C" {
 /* An interleaved float image, top row first, with named channels and string attributes. */
 typedef struct ptmkit_oiio_image {
     int width, height, channels;
-    float* pixels;                /* width * height * channels */
-    char** channel_names;         /* channels entries (may be NULL when writing: OIIO defaults) */
+    float* pixels;        /* width * height * channels */
+    char** channel_names; /* channels entries (may be NULL when writing: OIIO defaults) */
     int attribute_count;
-    char** attribute_keys;        /* attribute_count entries each */
+    char** attribute_keys; /* attribute_count entries each */
     char** attribute_values;
 } ptmkit_oiio_image;
 
@@ -33,13 +34,13 @@ PTMKIT_OIIO_API int ptmkit_oiio_abi(void);
 
 /* Encodes `image` as 32-bit float in the format named by the extension of `path` (only the name
  * is used: nothing is written). *bytes is malloc'ed; release with ptmkit_oiio_free_bytes. */
-PTMKIT_OIIO_API int ptmkit_oiio_encode(const char* path, const ptmkit_oiio_image* image, unsigned char** bytes, size_t* size,
-                       char* error, size_t error_size);
+PTMKIT_OIIO_API int ptmkit_oiio_encode(const char* path, const ptmkit_oiio_image* image, unsigned char** bytes,
+                                       size_t* size, char* error, size_t error_size);
 
 /* Reads a whole image as float (all channels, first subimage). Images over `max_values` floats
  * are refused before anything is allocated. Release with ptmkit_oiio_free_image. */
 PTMKIT_OIIO_API int ptmkit_oiio_read(const char* path, size_t max_values, ptmkit_oiio_image* image, char* error,
-                     size_t error_size);
+                                     size_t error_size);
 
 PTMKIT_OIIO_API void ptmkit_oiio_free_image(ptmkit_oiio_image* image);
 PTMKIT_OIIO_API void ptmkit_oiio_free_bytes(unsigned char* bytes);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "viewer/static_server.hpp"
 
 #include <arpa/inet.h>
@@ -35,8 +36,8 @@ std::vector<std::uint8_t> message(int status, const char* reason, const std::str
         const std::string text = std::to_string(status) + " " + reason + "\n";
         body.assign(text.begin(), text.end());
     }
-    std::string head = "HTTP/1.1 " + std::to_string(status) + " " + reason + "\r\n" + "Content-Type: " +
-                       contentType + "\r\nContent-Length: " + std::to_string(body.size()) +
+    std::string head = "HTTP/1.1 " + std::to_string(status) + " " + reason + "\r\n" + "Content-Type: " + contentType +
+                       "\r\nContent-Length: " + std::to_string(body.size()) +
                        "\r\nCache-Control: no-store\r\nConnection: close\r\n" + extraHeaders + "\r\n";
     std::vector<std::uint8_t> out(head.begin(), head.end());
     out.insert(out.end(), body.begin(), body.end());
@@ -222,7 +223,8 @@ void serveConnection(const std::string& root, const Overrides& overrides, int fd
     char buf[2048];
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(kReadTimeoutMs);
     while (head.find("\r\n\r\n") == std::string::npos && head.size() <= kMaxHead) {
-        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+        const auto left =
+            std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
         pollfd p{fd, POLLIN, 0};
         if (left.count() <= 0 || poll(&p, 1, int(left.count())) <= 0) return;  // silent or slow client: drop
         const ssize_t got = recv(fd, buf, sizeof buf, 0);
@@ -230,7 +232,8 @@ void serveConnection(const std::string& root, const Overrides& overrides, int fd
         head.append(buf, std::size_t(got));
     }
     const bool tooLarge = head.size() > kMaxHead;
-    const std::vector<std::uint8_t> out = tooLarge ? message(431, "Request Header Fields Too Large") : respond(root, head, overrides);
+    const std::vector<std::uint8_t> out =
+        tooLarge ? message(431, "Request Header Fields Too Large") : respond(root, head, overrides);
     for (std::size_t sent = 0; sent < out.size();) {
         const ssize_t n = send(fd, out.data() + sent, out.size() - sent, MSG_NOSIGNAL);
         if (n <= 0) {

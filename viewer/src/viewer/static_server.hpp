@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A minimal static HTTP/1.1 file server for the viewer folder, bound to 127.0.0.1 only.
 // GET only, one request per connection (Connection: close), request heads capped at 8 KiB,

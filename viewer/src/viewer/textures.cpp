@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "viewer/textures.hpp"
 
 #include <algorithm>
@@ -190,9 +191,9 @@ std::string metadataScript(const ViewerTextures& t, const std::string& sourceNam
                            const std::vector<std::string>& layerUrls, const std::string& normalsUrl,
                            const std::string& materialUrl) {
     if (layerUrls.size() != t.layers.size())
-        throw ptm::Error("expected " + std::to_string(t.layers.size()) + " layer URLs, got " +
-                             std::to_string(layerUrls.size()),
-                         {}, "layerUrls");
+        throw ptm::Error(
+            "expected " + std::to_string(t.layers.size()) + " layer URLs, got " + std::to_string(layerUrls.size()), {},
+            "layerUrls");
     std::string s = "// Written by `ptmkit view`: what the textures beside this file hold.\n";
     s += "window.PTM_VIEWER_DATA = {\n";
     s += "  \"source\": " + jsonString(sourceName) + ",\n";

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // What `ptmkit view` ships to the browser: the coefficient planes of a PTM or of an HSH .rti
 // packed three by three into 8-bit RGB texture layers, the CPU's normals as 16-bit RGB, and the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "viewer/web_page.hpp"
 
 #include <filesystem>
@@ -54,8 +55,6 @@ std::string writeWebViewerPage(const std::string& folder, const std::string& lay
     return path;
 }
 
-bool isWebViewerPage(const std::string& html) {
-    return html.substr(0, 1024).find(kGenerator) != std::string::npos;
-}
+bool isWebViewerPage(const std::string& html) { return html.substr(0, 1024).find(kGenerator) != std::string::npos; }
 
 }  // namespace ptmkit::viewer

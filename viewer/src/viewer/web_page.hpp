@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The 2D viewer page of a published web RTI folder (info.json + JPEG planes, as relight writes
 // them): one self-contained index.html, its scripts inlined, that reads the folder it is served

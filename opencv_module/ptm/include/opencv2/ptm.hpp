@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // This file is part of ptmkit's OpenCV module (cv::ptm), laid out like an opencv_contrib module.
 
 #ifndef OPENCV_PTM_HPP

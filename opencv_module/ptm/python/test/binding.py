@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The Python binding of cv::ptm the tests run against, chosen by PTMKIT_PYTHON_MODULE:
 
 - "ptmkit" (the default): the standalone module of this folder (pybind11, ptmkit_module.cpp);

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Installs only the Python component of the build into PREFIX, then imports ptmkit from
 # PREFIX/SUBDIR alone (-I: no user site, no PYTHONPATH from the environment) and relights with it.
 file(REMOVE_RECURSE ${PREFIX})

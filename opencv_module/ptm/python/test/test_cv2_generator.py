@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """OpenCV's own Python generator (modules/python/src2: hdr_parser.py, gen2.py) run on the module's public
 headers, and the binding under test (binding.py: ptmkit, or cv2.ptm) compared with what it generates:
 

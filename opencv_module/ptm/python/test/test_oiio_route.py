@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The second Python route: OpenImageIO's own binding (python3-openimageio) reads a PTM through ptmkit's
 plugin (OIIO_LIBRARY_PATH), relit on read, and gets the pixels ptmkit.relight gives (RGB vs BGR).
 Exits with 77 (CTest: skipped) when this interpreter has no OpenImageIO module.

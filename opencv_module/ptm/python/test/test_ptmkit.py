@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Tests of the Python module ptmkit (run by CTest with Debian's python3, numpy and cv2), on synthetic
 data so they always run; test_ptmkit_data.py has those on the shared real data. With
 PTMKIT_PYTHON_MODULE=cv2.ptm the same tests run against OpenCV's generated cv2.ptm (binding.py).

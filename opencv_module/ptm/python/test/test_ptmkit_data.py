@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Tests of the Python module ptmkit (or cv2.ptm: binding.py) on the shared real data ($PTMKIT_TEST_DATA).
 Without it the script says so and exits with 77, which CTest reports as a skipped test.
 """

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Fits a PTM to a capture folder, relights it and synthesizes a larger tileable texture from it,
 with the Python module ptmkit (the same calls run on cv2.ptm in an OpenCV build with the module).
 

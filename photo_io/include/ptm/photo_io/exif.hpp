@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // EXIF orientation: read from a JPEG's APP1 payload and applied to decoded pixels. TIFF's
 // orientation tag uses the same codes (EXIF took them from TIFF).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A capture folder: its photos, in the order a light file (.lp) lists them.
 

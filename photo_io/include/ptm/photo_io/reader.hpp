@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Photos decoded row by row for fitting and light calibration: JPEG (libjpeg, EXIF orientation
 // applied), PNG 8/16-bit (libpng), TIFF 8/16-bit and 32-bit float (libtiff, orientation tag

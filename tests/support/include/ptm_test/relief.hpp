@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file relief.hpp
 /// A rendered capture of a known relief (tests and benchmarks of normals and height): a
@@ -14,9 +15,9 @@ namespace ptm_test {
 
 struct ReliefCapture {
     int width = 0, height = 0;
-    std::vector<float> heights;   ///< w*h, pixel units, rows top first
-    std::vector<float> normals;   ///< w*h*3, the true unit normals (x right, y up)
-    std::vector<float> albedo;    ///< w*h*3
+    std::vector<float> heights;  ///< w*h, pixel units, rows top first
+    std::vector<float> normals;  ///< w*h*3, the true unit normals (x right, y up)
+    std::vector<float> albedo;   ///< w*h*3
     std::vector<ptm::Vec3> lights;
     std::vector<std::vector<std::uint8_t>> photos;  ///< per light, w*h*3 bytes: albedo * max(0, n.l)
 };

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file synthetic.hpp
 /// Synthetic PTMs and HSH files made in code, shared by every test suite and benchmark (library

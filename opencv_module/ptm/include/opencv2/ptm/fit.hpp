@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // This file is part of ptmkit's OpenCV module (cv::ptm).
 
 #ifndef OPENCV_PTM_FIT_HPP
@@ -36,16 +37,16 @@ optimum of the product model, the color scaled so that the mean of L over the li
 
 @param images N >= 6 images of the same size and type: 8U, 16U or 32F, 1 or 3 channels (BGR).
 @param lightDirs N×3 (or N×1 3-channel) `CV_32F` or `CV_64F`: row i is the light of image i (x right, y up,
-z toward the camera, z > 0), normalised here; with `params.imageWidth` > 0 the lamp's position. The lights must be well spread: not on one line or
-circle, no duplicates (else cv::Exception with the core's diagnosis).
+z toward the camera, z > 0), normalised here; with `params.imageWidth` > 0 the lamp's position. The lights must be well
+spread: not on one line or circle, no duplicates (else cv::Exception with the core's diagnosis).
 @param coeffs output `CV_32FC(9)` (#PTM_LRGB) or `CV_32FC(18)` (#PTM_RGB) coefficients.
 @param format #PTM_LRGB or #PTM_RGB. Gray images give a PTM whose B, G and R parts are equal.
 @param params light geometry: with `params.imageWidth` > 0 `lightDirs` are lamp positions (FitParams);
 a lamp at or below the object plane, or positions that leave some part of the image without a usable
 light set, is a cv::Exception naming the light.
 */
-CV_EXPORTS_W void fitPTM(InputArrayOfArrays images, InputArray lightDirs, OutputArray coeffs,
-                         int format = PTM_LRGB, const FitParams& params = FitParams());
+CV_EXPORTS_W void fitPTM(InputArrayOfArrays images, InputArray lightDirs, OutputArray coeffs, int format = PTM_LRGB,
+                         const FitParams& params = FitParams());
 
 //! @}
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // This file is part of ptmkit's OpenCV module (cv::ptm).
 
 #ifndef OPENCV_PTM_IO_HPP
@@ -42,8 +43,7 @@ The file is written atomically (a temporary file in the same folder, then a rena
 @return true. Every failure (bad arguments, a file that cannot be written) raises cv::Exception: the
 bool mirrors cv::imwrite so code written against it reads the same.
 */
-CV_EXPORTS_W bool writePTM(const String& path, InputArray coeffs, int fileFormat = PTM_FILE_AUTO,
-                           int jpegQuality = 95);
+CV_EXPORTS_W bool writePTM(const String& path, InputArray coeffs, int fileFormat = PTM_FILE_AUTO, int jpegQuality = 95);
 
 //! @}
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // This file is part of ptmkit's OpenCV module (cv::ptm).
 
 #ifndef OPENCV_PTM_LIGHTS_HPP
@@ -39,8 +40,7 @@ in the .lp file's folder.
 @param imageFiles the resolved paths of the N photos (they must exist).
 @param lightDirs N×3 `CV_32F` unit light directions, row i for imageFiles[i].
 */
-CV_EXPORTS_W void readLightPositions(const String& path, CV_OUT std::vector<String>& imageFiles,
-                                     OutputArray lightDirs);
+CV_EXPORTS_W void readLightPositions(const String& path, CV_OUT std::vector<String>& imageFiles, OutputArray lightDirs);
 
 //! @}
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // This file is part of ptmkit's OpenCV module (cv::ptm).
 
 #ifndef OPENCV_PTM_RELIGHT_HPP
@@ -13,10 +14,10 @@ namespace ptm {
 
 /// Rendering modes of relight (those of RTIViewer).
 enum RelightMode {
-    RELIGHT_DEFAULT = 0,    ///< color · L(lu, lv) for LRGB, L_c(lu, lv) per channel for RGB
-    RELIGHT_DIFFUSE_GAIN,   ///< Malzbender's diffuse gain @cite Malzbender2001 (RelightParams::gain)
-    RELIGHT_SPECULAR,       ///< Blinn-Phong highlight from the per-pixel normal (kd, ks, exponent)
-    RELIGHT_NORMALS,        ///< the normal map as a color image: B, G, R = (z + 1)/2, (y + 1)/2, (x + 1)/2
+    RELIGHT_DEFAULT = 0,   ///< color · L(lu, lv) for LRGB, L_c(lu, lv) per channel for RGB
+    RELIGHT_DIFFUSE_GAIN,  ///< Malzbender's diffuse gain @cite Malzbender2001 (RelightParams::gain)
+    RELIGHT_SPECULAR,      ///< Blinn-Phong highlight from the per-pixel normal (kd, ks, exponent)
+    RELIGHT_NORMALS,       ///< the normal map as a color image: B, G, R = (z + 1)/2, (y + 1)/2, (x + 1)/2
 };
 
 /// Parameters of the enhancement modes; every value must be finite, the exponent >= 0.
@@ -54,8 +55,8 @@ class CV_EXPORTS_W Relighter : public Algorithm {
 public:
     /** @brief Renders the prepared PTM under a light direction: the arguments and the result are
     those of cv::ptm::relight (without `coeffs`). */
-    CV_WRAP virtual void relight(const Vec3f& light, OutputArray dst, int mode = RELIGHT_DEFAULT,
-                                 int ddepth = CV_8U, const RelightParams& params = RelightParams()) const = 0;
+    CV_WRAP virtual void relight(const Vec3f& light, OutputArray dst, int mode = RELIGHT_DEFAULT, int ddepth = CV_8U,
+                                 const RelightParams& params = RelightParams()) const = 0;
 };
 
 /** @brief Prepares `coeffs` for repeated relighting (a copy: later changes to `coeffs` are not seen).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // This file is part of ptmkit's OpenCV module (cv::ptm).
 
 #ifndef OPENCV_PTM_SYNTHESIS_HPP
@@ -40,22 +41,35 @@ generator cannot read member initialisers).
 */
 struct CV_EXPORTS_W_SIMPLE SynthesisParams {
     CV_WRAP SynthesisParams()
-        : blockSize(32), overlap(0), tolerance(0.1), seam(SEAM_CUT), feather(0), search(SEARCH_FAST), seed(0),
-          tileable(false), wrapExample(false), featureSpace(FEATURE_ORTHONORMAL), basis(BASIS_LEGENDRE),
-          colorWeight(1.0), canonicalSplit(true), preventVerbatim(true), verbatimRadius(1), errorFloor(0.02) {}
-    CV_PROP_RW int blockSize;      ///< block size B (square blocks, pixels); default 32
-    CV_PROP_RW int overlap;        ///< overlap between blocks; 0 (default) = round(blockSize / 6), at least 1
-    CV_PROP_RW double tolerance;   ///< ε: pick at random among candidates with error <= (1+ε)·best; default 0.1
-    CV_PROP_RW int seam;           ///< a #SynthesisSeam; default SEAM_CUT
-    CV_PROP_RW int feather;        ///< SEAM_CUT: soften the cut over this many pixels (0, the default: hard)
-    CV_PROP_RW int search;         ///< a #SynthesisSearch; default SEARCH_FAST
+        : blockSize(32),
+          overlap(0),
+          tolerance(0.1),
+          seam(SEAM_CUT),
+          feather(0),
+          search(SEARCH_FAST),
+          seed(0),
+          tileable(false),
+          wrapExample(false),
+          featureSpace(FEATURE_ORTHONORMAL),
+          basis(BASIS_LEGENDRE),
+          colorWeight(1.0),
+          canonicalSplit(true),
+          preventVerbatim(true),
+          verbatimRadius(1),
+          errorFloor(0.02) {}
+    CV_PROP_RW int blockSize;     ///< block size B (square blocks, pixels); default 32
+    CV_PROP_RW int overlap;       ///< overlap between blocks; 0 (default) = round(blockSize / 6), at least 1
+    CV_PROP_RW double tolerance;  ///< ε: pick at random among candidates with error <= (1+ε)·best; default 0.1
+    CV_PROP_RW int seam;          ///< a #SynthesisSeam; default SEAM_CUT
+    CV_PROP_RW int feather;       ///< SEAM_CUT: soften the cut over this many pixels (0, the default: hard)
+    CV_PROP_RW int search;        ///< a #SynthesisSearch; default SEARCH_FAST
     /// Random seed; default 0. An `int`, the widest integer property OpenCV 4.6's Python converters
     /// read; negative values are used as their 64-bit two's complement.
     CV_PROP_RW int seed;
-    CV_PROP_RW bool tileable;      ///< the output wraps around: copies of it tile without a seam; default false
-    CV_PROP_RW bool wrapExample;   ///< candidate blocks may wrap around the example's edges; default false
-    CV_PROP_RW int featureSpace;   ///< a #SynthesisFeatureSpace; default FEATURE_ORTHONORMAL
-    CV_PROP_RW int basis;          ///< a #SynthesisBasis; default BASIS_LEGENDRE (the engine's, measured better)
+    CV_PROP_RW bool tileable;     ///< the output wraps around: copies of it tile without a seam; default false
+    CV_PROP_RW bool wrapExample;  ///< candidate blocks may wrap around the example's edges; default false
+    CV_PROP_RW int featureSpace;  ///< a #SynthesisFeatureSpace; default FEATURE_ORTHONORMAL
+    CV_PROP_RW int basis;         ///< a #SynthesisBasis; default BASIS_LEGENDRE (the engine's, measured better)
     /// Weight of the color part of LRGB features (1, the default: a color difference counts like the
     /// same difference of appearance under a uniform unit light).
     CV_PROP_RW double colorWeight;

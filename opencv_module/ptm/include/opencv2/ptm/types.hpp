@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // This file is part of ptmkit's OpenCV module (cv::ptm).
 
 #ifndef OPENCV_PTM_TYPES_HPP
