@@ -7,8 +7,9 @@ if(NOT TARGET ptmkit::photo_io)
   message(WARNING "ptmkit: ptmkit::photo_io is not built (PTMKIT_WITH_PHOTO_IO, libpng): the ptmkit tool is not built")
   return()
 endif()
-file(GLOB PTMKIT_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+file(GLOB PTMKIT_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
 add_executable(ptmkit ${PTMKIT_TOOL_SOURCES})
+target_include_directories(ptmkit PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # commands/ include the tool's headers by name
 target_link_libraries(ptmkit PRIVATE ptmkit::core ptmkit::photo_io ptmkit_warnings Threads::Threads JPEG::JPEG PNG::PNG
                       ${CMAKE_DL_LIBS})
 target_compile_definitions(ptmkit PRIVATE PTMKIT_HAVE_PNG=1)
