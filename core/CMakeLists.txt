@@ -9,6 +9,8 @@ add_library(ptmkit::core ALIAS ptmkit_core)
 # Relighting gives the same bytes on every machine and in every path (vector, scalar, reference):
 # no FMA contraction in its sources (the default loop is memory bound: FMA would gain little).
 file(GLOB PTMKIT_RELIGHT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/relight/*.cpp)
+list(APPEND PTMKIT_RELIGHT_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/rti/rti_relight.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/reflectance/reflectance.cpp)
 set_source_files_properties(${PTMKIT_RELIGHT_SOURCES} PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 # The fitter's 8-float vector helpers are internal and inlined: no vector crosses an ABI
 # boundary, so GCC's note that returning one changes the ABI without AVX (builds without
@@ -27,7 +29,7 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/synth/compose_kernel
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/format/quantise_kernels.cpp PROPERTIES COMPILE_OPTIONS
                             "-ffp-contract=off;-Wno-psabi")
 # The HSH fitter's quantisation: the same bytes at every level.
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/fit/hsh_kernels.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/rti/hsh_kernels.cpp PROPERTIES COMPILE_OPTIONS
                             "-ffp-contract=off;-Wno-psabi")
 set_target_properties(ptmkit_core PROPERTIES EXPORT_NAME core OUTPUT_NAME ptmkit_core)
 # ptm/version.hpp is generated from the project version, beside the other public headers once installed.

@@ -50,16 +50,16 @@ endfunction()
 # The readers: .ptm (text header, raw and JPEG payloads), .rti, and what they build on.
 ptmkit_fuzz_objects(ptmkit_fuzz_format
   ${_core}/format/file_io.cpp ${_core}/format/header.cpp ${_core}/format/jpeg.cpp ${_core}/format/jpeg_codec.cpp
-  ${_core}/format/jpeg_write.cpp ${_core}/format/raw.cpp ${_core}/format/read.cpp ${_core}/format/rti.cpp
-  ${_core}/format/rti_normals.cpp ${_core}/format/rti_write.cpp ${_core}/format/text.cpp ${_core}/format/write.cpp
-  ${_core}/format/quantise_kernels.cpp
-  ${_core}/model/coeff_image.cpp ${_core}/model/error.cpp ${_core}/model/model.cpp
-  ${_core}/parallel/parallel.cpp ${_core}/simd/simd.cpp ${_core}/fit/lp.cpp ${_core}/util/json.cpp)
+  ${_core}/format/jpeg_write.cpp ${_core}/format/raw.cpp ${_core}/format/read.cpp ${_core}/format/text.cpp
+  ${_core}/format/write.cpp ${_core}/format/quantise_kernels.cpp
+  ${_core}/rti/rti.cpp ${_core}/rti/rti_normals.cpp ${_core}/rti/rti_write.cpp
+  ${_core}/model/coeff_image.cpp ${_core}/model/error.cpp ${_core}/model/image.cpp ${_core}/model/model.cpp
+  ${_core}/parallel/parallel.cpp ${_core}/simd/simd.cpp ${_core}/lights/lp.cpp ${_core}/util/json.cpp)
 target_link_libraries(ptmkit_fuzz_format PUBLIC JPEG::JPEG Threads::Threads)
 # What follows a parse: relighting in every mode, normals (for PTMs and .rti files).
 ptmkit_fuzz_objects(ptmkit_fuzz_relight
-  ${_core}/relight/enhance.cpp ${_core}/relight/normals.cpp ${_core}/relight/reflectance.cpp
-  ${_core}/relight/relight.cpp ${_core}/relight/rti_enhance.cpp ${_core}/relight/rows_kernels.cpp)
+  ${_core}/relight/enhance.cpp ${_core}/relight/normals.cpp ${_core}/relight/relight.cpp
+  ${_core}/relight/rows_kernels.cpp ${_core}/rti/rti_relight.cpp ${_core}/reflectance/reflectance.cpp)
 # The web RTI folders (info.json, .dzi, .tzi/.tzb, the planes): the reflectance reader opens them,
 # so every target that relights links them too.
 ptmkit_fuzz_objects(ptmkit_fuzz_web
@@ -70,8 +70,7 @@ target_link_libraries(ptmkit_fuzz_web PUBLIC JPEG::JPEG)
 ptmkit_fuzz_objects(ptmkit_fuzz_photo_io
   ${_root}/photo_io/src/exif.cpp ${_root}/photo_io/src/folder.cpp ${_root}/photo_io/src/jpeg.cpp
   ${_root}/photo_io/src/pfm.cpp ${_root}/photo_io/src/png.cpp ${_root}/photo_io/src/pnm.cpp
-  ${_root}/photo_io/src/reader.cpp ${_root}/photo_io/src/tiff.cpp
-  ${_core}/fit/design.cpp)  # ImageView, which photo_io::Image returns
+  ${_root}/photo_io/src/reader.cpp ${_root}/photo_io/src/tiff.cpp)
 target_compile_definitions(ptmkit_fuzz_photo_io PRIVATE PTMKIT_HAVE_TIFF=1)
 target_include_directories(ptmkit_fuzz_photo_io PRIVATE ${_root}/photo_io/src)
 target_link_libraries(ptmkit_fuzz_photo_io PUBLIC JPEG::JPEG PNG::PNG TIFF::TIFF ZLIB::ZLIB)
@@ -81,8 +80,9 @@ target_link_libraries(ptmkit_fuzz_photo_io PUBLIC JPEG::JPEG PNG::PNG TIFF::TIFF
 set_source_files_properties(${_core}/format/quantise_kernels.cpp ${_core}/relight/rows_kernels.cpp PROPERTIES
                             COMPILE_DEFINITIONS PTMKIT_SIMD_NS=scalar
                             COMPILE_OPTIONS -Wno-psabi)  # 8-lane vectors passed without AVX: one copy, no ABI boundary
-set_source_files_properties(${_core}/relight/enhance.cpp ${_core}/relight/normals.cpp ${_core}/relight/reflectance.cpp
-                            ${_core}/relight/relight.cpp ${_core}/relight/rti_enhance.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+set_source_files_properties(${_core}/relight/enhance.cpp ${_core}/relight/normals.cpp ${_core}/relight/relight.cpp
+                            ${_core}/rti/rti_relight.cpp ${_core}/reflectance/reflectance.cpp PROPERTIES COMPILE_OPTIONS
+                            -ffp-contract=off)
 
 # Every fuzz target: ptmkit_fuzz_target(NAME SOURCE [OBJECT_LIBRARY...] [DEFINE name=value]).
 # fuzz/run runs each one listed in build/fuzz/targets.txt, with seeds from fuzz_make_seeds
@@ -126,7 +126,7 @@ else()
 endif()
 
 # relight's .dome files: the strict JSON reader and the dome's fields.
-ptmkit_fuzz_objects(ptmkit_fuzz_dome ${_core}/fit/dome.cpp)
+ptmkit_fuzz_objects(ptmkit_fuzz_dome ${_core}/lights/dome.cpp)
 ptmkit_fuzz_target(fuzz_dome fuzz_dome.cpp ptmkit_fuzz_dome ptmkit_fuzz_format)
 
 # The web format's info.json / .dzi / .tzi parsers (first byte of an input chooses the parser).

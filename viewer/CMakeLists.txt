@@ -37,8 +37,9 @@ add_library(ptmkit_viewer STATIC src/viewer/textures.cpp src/viewer/static_serve
             ${_assets_cpp} ${_assets2d_cpp})
 target_include_directories(ptmkit_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(ptmkit_viewer PUBLIC ptmkit::core PRIVATE ptmkit_warnings Threads::Threads)
-target_link_libraries(ptmkit PRIVATE ptmkit_viewer)
-target_compile_definitions(ptmkit PRIVATE PTMKIT_HAVE_VIEWER=1)  # enables tools/ptmkit/cmd_view.cpp
+# Enables `ptmkit view` (tools/ptmkit/commands/cmd_view.cpp) and the page publish adds (publish_extras.cpp).
+target_link_libraries(ptmkit_tool PUBLIC ptmkit_viewer)
+target_compile_definitions(ptmkit_tool PUBLIC PTMKIT_HAVE_VIEWER=1)
 
 if(NOT PTMKIT_BUILD_TESTS)
   return()

@@ -5,7 +5,7 @@
 //   FLAT     view=flat: texelFetch of level 0, one fragment per PTM pixel, light given directly
 // The relighting mirrors the core operation by operation, in float math — ptm::relight
 // (core/src/relight/relight.cpp) for PTMs, ptm::hshBasis and relightRtiFloat
-// (core/src/format/rti.cpp, core/src/relight/rti_enhance.cpp) for HSH — so the flat view
+// (core/src/rti/rti.cpp, core/src/rti/rti_relight.cpp) for HSH — so the flat view
 // reproduces the CPU's 8-bit output (see README: precision).
 (function (root) {
   "use strict";
@@ -109,7 +109,7 @@ float bandValue(Pixel p, int b, float h[9]) {
   return sum;
 }
 
-// The light above (lu, lv), kept a little inside the unit disc (rti_enhance.cpp: lightAbove).
+// The light above (lu, lv), kept a little inside the unit disc (rti_relight.cpp: lightAbove).
 vec3 lightAbove(float lu, float lv) {
   float r = sqrt(lu * lu + lv * lv), rMax = 1.0 - 2e-3;
   if (r > rMax) { lu *= rMax / r; lv *= rMax / r; }
@@ -117,7 +117,7 @@ vec3 lightAbove(float lu, float lv) {
 }
 
 // Diffuse gain of band b: g*f(l) + (1-g)*T(l), T the tangent plane of f over (lu, lv) at the
-// normal, its gradient by central differences of the basis (rti_enhance.cpp: tangentAt).
+// normal, its gradient by central differences of the basis (rti_relight.cpp: tangentAt).
 float gainBand(Pixel p, int b, float value, vec3 l) {
   const float d = 1e-3;
   vec3 n = lightAbove(p.n.x, p.n.y);

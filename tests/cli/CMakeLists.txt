@@ -29,15 +29,11 @@ if(TARGET ptmkit_oiio_bridge)
   set(_bridge "$<TARGET_FILE:ptmkit_oiio_bridge>")
 endif()
 
-# Coefficient EXR/TIFF writers against their reader and `ptmkit info` (a C++ suite built from the
-# tool's own sources: the tool has no library of its own).
-set(_tool_dir ${PROJECT_SOURCE_DIR}/tools/ptmkit)
-add_executable(test_ptmkit_coefficient_files test_coefficient_files.cpp ${_tool_dir}/inputs.cpp
-               ${_tool_dir}/image_save.cpp ${_tool_dir}/cli.cpp ${_tool_dir}/oiio_module.cpp)
-target_include_directories(test_ptmkit_coefficient_files PRIVATE ${_tool_dir})
-target_link_libraries(test_ptmkit_coefficient_files PRIVATE ptmkit_test_common PNG::PNG ${CMAKE_DL_LIBS})
-target_compile_definitions(test_ptmkit_coefficient_files PRIVATE PTMKIT_BIN_TO_LIB="${_bin_to_lib}"
-                           PTMKIT_TOOL="$<TARGET_FILE:ptmkit>")
+# Coefficient EXR/TIFF writers against their reader and `ptmkit info` (a C++ suite on the tool's
+# library, ptmkit_tool).
+add_executable(test_ptmkit_coefficient_files test_coefficient_files.cpp)
+target_link_libraries(test_ptmkit_coefficient_files PRIVATE ptmkit_tool ptmkit_test_common)
+target_compile_definitions(test_ptmkit_coefficient_files PRIVATE PTMKIT_TOOL="$<TARGET_FILE:ptmkit>")
 add_dependencies(test_ptmkit_coefficient_files ptmkit)
 add_test(NAME cli.coefficient_files COMMAND test_ptmkit_coefficient_files)
 set_tests_properties(cli.coefficient_files PROPERTIES LABELS cli)
@@ -51,29 +47,23 @@ if(NOT Python3_Interpreter_FOUND)
   return()
 endif()
 
-# test_cli.py: the commands that read PTMs; test_pipeline.py: the ones that make them (fit, lights,
-# synth, apply-map, demo, view) and the real-data pipeline.
-set(_suites usage info relight normals albedo convert formats atomic startup realdata height material)
-set(_pipeline_suites fit lights synth demo view pipeline_realdata)
-# test_safety.py: inputs are never outputs, corrupt photos, interrupted writes (docs/cli.md).
-set(_safety_suites safety safety_realdata interrupt interrupt_long)
-# test_web.py: ptmkit publish and the commands on web RTI folders.
-set(_web_suites web web_realdata)
-foreach(suite ${_suites} ${_pipeline_suites} ${_safety_suites} ${_web_suites})
-  set(_script test_cli.py)
-  if(suite IN_LIST _web_suites)
-    set(_script test_web.py)
-  elseif(suite IN_LIST _pipeline_suites)
-    set(_script test_pipeline.py)
-  elseif(suite IN_LIST _safety_suites)
-    set(_script test_safety.py)
-  endif()
-  add_test(NAME cli.${suite}
-    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/${_script} -v Test_${suite})
-  set_tests_properties(cli.${suite} PROPERTIES
-    FIXTURES_REQUIRED ptmkit_cli LABELS cli TIMEOUT 120
-    ENVIRONMENT "PTMKIT_BIN=$<TARGET_FILE:ptmkit>;PTMKIT_FIXTURES=${_fixture_dir};${PTMKIT_TEST_ENV};PTMKIT_BRIDGE_MODULE=${_bridge};PTMKIT_BIN_TO_LIB=${_bin_to_lib}"
-    SKIP_REGULAR_EXPRESSION "skipped 'PTMKIT_TEST_DATA")
+# One CTest test cli.<suite> per `class Test_<suite>` of the scripts, found here (a new command's
+# suite needs no line in this file): test_cli.py the commands that read PTMs; test_pipeline.py the
+# ones that make them (fit, lights, synth, apply-map, demo, view) and the real-data pipeline;
+# test_safety.py inputs that are never outputs, corrupt photos, interrupted writes (docs/cli.md);
+# test_web.py ptmkit publish and the commands on web RTI folders.
+foreach(_script test_cli.py test_pipeline.py test_safety.py test_web.py)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${_script})
+  file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/${_script} _classes REGEX "^class Test_[A-Za-z0-9_]+")
+  foreach(_class ${_classes})
+    string(REGEX REPLACE "^class Test_([A-Za-z0-9_]+).*" "\\1" suite "${_class}")
+    add_test(NAME cli.${suite}
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/${_script} -v Test_${suite})
+    set_tests_properties(cli.${suite} PROPERTIES
+      FIXTURES_REQUIRED ptmkit_cli LABELS cli TIMEOUT 120
+      ENVIRONMENT "PTMKIT_BIN=$<TARGET_FILE:ptmkit>;PTMKIT_FIXTURES=${_fixture_dir};${PTMKIT_TEST_ENV};PTMKIT_BRIDGE_MODULE=${_bridge};PTMKIT_BIN_TO_LIB=${_bin_to_lib}"
+      SKIP_REGULAR_EXPRESSION "skipped 'PTMKIT_TEST_DATA")
+  endforeach()
 endforeach()
 set_tests_properties(cli.interrupt_long PROPERTIES LABELS "cli;long" TIMEOUT 600)
 set_tests_properties(cli.web_realdata PROPERTIES TIMEOUT 300)  # refits of a 512² folder

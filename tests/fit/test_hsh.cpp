@@ -160,7 +160,7 @@ TEST(HshFit, StreamingAndThreadCountGiveIdenticalBytes) {
 }
 
 // finishFile writes the bytes finish() decodes, and the same at every SIMD level (the
-// quantisation kernel, fit/hsh_kernels.cpp, is built without FMA contraction) and thread count,
+// quantisation kernel, rti/hsh_kernels.cpp, is built without FMA contraction) and thread count,
 // on an image of two chunks of every pass.
 TEST(HshFit, FinishFileGivesTheSameBytesAtEverySimdLevel) {
     const HshCapture c = makeCapture(180, 100, 16, 9, 0.02, 7);

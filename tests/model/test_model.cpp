@@ -174,3 +174,21 @@ TEST(Parallel, PropagatesExceptionsAndCancels) {
     exec.progress = [](double f) { return f < 0.3; };
     EXPECT_THROW(detail::parallelFor(100, 1, exec, [](std::int64_t, std::int64_t) {}), Cancelled);
 }
+
+TEST(Model, LrgbToRgbKeepsTheReflectanceExactly) {
+    Ptm lrgb(5, 3, Kind::Lrgb);
+    for (int p = 0; p < lrgb.planes(); ++p)
+        for (std::size_t i = 0; i < lrgb.pixelCount(); ++i) lrgb.plane(p)[i] = 0.01f * float(p + 1) * float(i + 2);
+    lrgb.attributes["ptm:note"] = "kept";
+    lrgb.file.format = FileFormat::Lrgb;
+    const Ptm rgb = lrgbToRgb(lrgb);
+    ASSERT_EQ(rgb.kind(), Kind::Rgb);
+    EXPECT_EQ(rgb.attributes, lrgb.attributes);
+    EXPECT_NE(rgb.file.format, FileFormat::Lrgb);  // the LRGB file's facts do not describe it
+    for (int c = 0; c < 3; ++c)
+        for (int k = 0; k < 6; ++k)
+            for (std::size_t i = 0; i < lrgb.pixelCount(); ++i)
+                EXPECT_EQ(rgb.plane(rgbCoeffPlane(c, k))[i],
+                          lrgb.plane(lrgbColourPlane(c))[i] * lrgb.plane(lrgbCoeffPlane(k))[i]);
+    EXPECT_THROW(lrgbToRgb(rgb), Error);
+}

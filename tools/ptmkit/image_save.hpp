@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Writing result images (relit frames, normal maps, albedo, coefficient images) from the tool.
-// PNG / PPM / PFM are encoded here (libpng); EXR and TIFF go through the OpenImageIO bridge,
-// loaded on demand (oiio_module.hpp). Every file is written atomically: encoded to memory,
-// then ptm::writeFileAtomically.
+// PNG / PPM / PFM are encoded by ptmkit::photo_io (ptm/photo_io/writer.hpp); EXR and TIFF go through the OpenImageIO
+// bridge, loaded on demand (oiio_module.hpp). Every file is written atomically: encoded to memory, then
+// ptm::writeFileAtomically.
 
 #include <cstdint>
 #include <map>
@@ -35,11 +35,5 @@ void writeImage8(const std::string& path, int width, int height, int channels, c
 /// Writes float samples. PNG and PPM quantise clamp(v, 0, 1) to `integerBits` (8 or 16) bits,
 /// rounding half up; PFM/EXR/TIFF store the floats as they are (EXR/TIFF as 32-bit float).
 void writeImage(const std::string& path, const FloatImage& image, int integerBits = 8);
-
-/// PNG bytes of 8- or 16-bit samples (1..4 channels: gray, gray+alpha, RGB, RGBA).
-/// 16-bit samples are given host-endian. `text` becomes tEXt chunks (keyword -> Latin-1 text;
-/// keywords of 1..79 characters).
-std::vector<std::uint8_t> encodePng(int width, int height, int channels, int bits, const void* samples,
-                                    const std::map<std::string, std::string>& text = {});
 
 }  // namespace ptmkit

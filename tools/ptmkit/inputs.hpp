@@ -44,15 +44,6 @@ ptm::Rti loadRti(const std::string& path, const Args& args);
 /// (.exr/.tif; FilePlan has checked the extension).
 void savePtm(const std::string& path, const ptm::Ptm& ptm, const ptm::WriteOptions& options = {});
 
-/// The unclamped polynomial (ptm::evalPolynomial, so it rounds as the core's relighting does)
-/// whose a0 is plane `base`, at pixel index i: the core's relighting clamps; conversions and
-/// albedo need the raw value.
-inline float polynomialAt(const ptm::Ptm& p, int base, std::size_t i, float u, float v) {
-    float a[6];
-    for (int k = 0; k < 6; ++k) a[k] = p.plane(base + k)[i];
-    return ptm::evalPolynomial(a, u, v);
-}
-
 /// Throws ptm::Error naming `path` when its folder does not exist (checked before long work,
 /// so a typo in -o does not cost the whole computation).
 void checkOutputFolder(const std::string& path);

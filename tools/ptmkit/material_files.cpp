@@ -13,6 +13,7 @@
 #include "ptm/error.hpp"
 #include "ptm/file_io.hpp"
 #include "ptm/height.hpp"
+#include "ptm/photo_io/writer.hpp"
 #include "ptm/relight.hpp"
 
 namespace ptmkit {
@@ -62,7 +63,7 @@ std::vector<std::uint8_t> heightPng(int width, int height, const std::vector<flo
         std::snprintf(text, sizeof text, "%.9g", v);
         return std::string(text);
     };
-    return encodePng(
+    return ptm::photo_io::encodePng(
         width, height, 1, 16, samples.data(),
         {{"ptm:height_min", number(min)},
          {"ptm:height_max", number(min + range)},
@@ -85,7 +86,7 @@ std::vector<std::uint8_t> png8(int w, int h, int channels, const std::vector<flo
     std::vector<std::uint8_t> bytes(values.size());
     for (std::size_t i = 0; i < values.size(); ++i)
         bytes[i] = std::uint8_t(std::lround(std::clamp(double(map(values[i], i % channels)), 0.0, 1.0) * 255));
-    return encodePng(w, h, channels, 8, bytes.data());
+    return ptm::photo_io::encodePng(w, h, channels, 8, bytes.data());
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Relightable inputs of the tool: a PTM (.ptm or coefficient image) or an HSH .rti, as the core's
-// ptm::Reflectance. Commands that only render (relight, info, convert's fitting) go through this
+// ptm::Reflectance. Commands that only render (relight, info, convert's refits) go through this
 // so .rti works wherever it can; commands that need PTM coefficients (normals, albedo) use loadPtm().
 
 #include <cstdint>
@@ -24,18 +24,5 @@ ptm::Reflectance loadReflectance(const std::string& path, const Args& args);
 ReportValue describeRtiFile(const std::string& path, bool headerOnly);
 /// `ptmkit info` of a web RTI folder (its info.json and layout; the planes unless headerOnly).
 ReportValue describeWebRti(const std::string& path, bool headerOnly, const Args& args);
-
-/// Least-squares PTM of `kind` reproducing `source` over `lightCount` directions spread evenly
-/// over the unit disk of (lu, lv) (so the fit weighs the whole hemisphere of lights alike).
-/// Exact when `source` is a PTM polynomial of that kind.
-ptm::Ptm fitPtmTo(const ptm::Reflectance& source, ptm::Kind kind, int lightCount, const Args& args);
-
-/// RMS difference (in 0..255 levels) between the unclamped functions of `source` and `fit`
-/// under the same light directions as the fits: what a least-squares refit loses.
-double refitRmsError(const ptm::Reflectance& source, const ptm::Reflectance& fit, int lightCount);
-
-/// HSH of `order` (2 or 3) fitted to `source` over the same light directions (ptm::HshFitter:
-/// ridge and byte ranges chosen by the error of the file as written): the .rti file's bytes.
-std::vector<std::uint8_t> fitHshTo(const ptm::Reflectance& source, int order, int lightCount, const Args& args);
 
 }  // namespace ptmkit

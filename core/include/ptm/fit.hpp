@@ -3,7 +3,7 @@
 /// @file fit.hpp
 /// Fitting PTMs from photographs taken under known light directions (see docs/fitting.md).
 ///
-/// The core takes pixels, not files: photos are handed over as ImageView (8/16-bit or float,
+/// The core takes pixels, not files: photos are handed over as ImageView (ptm/image.hpp: 8/16-bit or float,
 /// gray or colour, RGB or BGR, any row stride), whole or as bands of rows.
 ///
 /// Model: per pixel the biquadratic L(lu,lv) = a0·lu² + a1·lv² + a2·lu·lv + a3·lu + a4·lv + a5.
@@ -24,36 +24,10 @@
 #include <vector>
 
 #include "ptm/exec.hpp"
+#include "ptm/image.hpp"
 #include "ptm/model.hpp"
 
 namespace ptm {
-
-/// Sample type of an image view.
-enum class SampleType { U8, U16, F32 };
-/// Channel order of 3-channel views (the OpenCV module passes BGR).
-enum class ChannelOrder { Rgb, Bgr };
-
-/// A read-only view of photo pixels. 8-bit samples map to [0,1] by /255, 16-bit by /65535,
-/// floats are taken as they are. Rows are top first, `rowStride` bytes apart.
-struct ImageView {
-    const void* data = nullptr;
-    int width = 0, height = 0;
-    int channels = 3;  ///< 1 (gray) or 3
-    SampleType type = SampleType::U8;
-    std::ptrdiff_t rowStride = 0;  ///< bytes between rows; 0 = packed
-    ChannelOrder order = ChannelOrder::Rgb;
-
-    /// Packed view helper.
-    static ImageView packed(const void* data, int width, int height, int channels, SampleType type,
-                            ChannelOrder order = ChannelOrder::Rgb);
-    /// Bytes per sample / per packed row.
-    std::size_t sampleBytes() const noexcept { return type == SampleType::U8 ? 1 : type == SampleType::U16 ? 2 : 4; }
-    std::ptrdiff_t stride() const noexcept {
-        return rowStride ? rowStride : std::ptrdiff_t(width) * channels * std::ptrdiff_t(sampleBytes());
-    }
-    /// Rows [y0, y0+rows) as a view.
-    ImageView rows(int y0, int rows) const;
-};
 
 /// Lamps near the object (a dome, a hand-held lamp): each photo's light is a point, so every pixel
 /// sees it from its own direction and at its own distance d. Coordinates: the object plane's

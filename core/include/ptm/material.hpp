@@ -39,6 +39,18 @@ MaterialMaps computeSurfaceMaps(const Ptm& ptm, const Exec& exec = {});
 /// light (an all-black PTM has no usable normals), and as integrateNormals for the mask.
 MaterialMaps computeMaterial(const Ptm& ptm, const MaterialParams& params = {}, const Exec& exec = {});
 
+/// How albedoMap takes each pixel's light-independent colour.
+enum class AlbedoMethod {
+    Peak,   ///< lit along its own normal: at the maximum of the luminance polynomial (polynomialNormal),
+            ///< where a matte pixel's L = albedo · (n·l) is the albedo; RGB evaluates every colour there
+    Mean,   ///< the mean over the unit disk of light directions: a0/4 + a1/4 + a5 per polynomial
+    Front,  ///< relit by a light at (0, 0, 1): keeps the relief's shading
+};
+
+/// A light-independent colour map (the "base colour" of engines, by the polynomial alone; the
+/// Lambertian fit of computeMaterial is the other): width*height RGB in [0, 1], rows top first.
+std::vector<float> albedoMap(const Ptm& ptm, AlbedoMethod method, const Exec& exec = {});
+
 /// Ambient occlusion of a relief (pixel units): per pixel, the cosine-weighted fraction of the
 /// sky above the horizon found along 16 directions within `radius` pixels.
 std::vector<float> reliefOcclusion(int width, int height, std::span<const float> heights, bool periodic,

@@ -160,6 +160,11 @@ Ptm toPtm(const CoeffView& v);
 /// attributes. Throws ptm::Error when the region is empty or not inside `p`.
 Ptm crop(const Ptm& p, int x, int y, int w, int h);
 
+/// The RGB PTM with the same reflectance as the LRGB `lrgb`: each colour's polynomial is its
+/// colour times the luminance polynomial (exact; the reverse has no exact answer). The attributes
+/// are kept, the file info is not (it described the LRGB file). Throws ptm::Error for an RGB input.
+Ptm lrgbToRgb(const Ptm& lrgb);
+
 /// Unit conversion between file bytes and float coefficients, in one place.
 namespace units {
 /// Float coefficient from a stored byte of coefficient i: (byte - bias) * scale / 255.

@@ -91,4 +91,24 @@ private:
     std::shared_ptr<const WebRti> web_;
 };
 
+/// Refits: one reflectance as another kind, fitted by least squares to its unclamped function
+/// (Reflectance::sample) under `lightCount` lights from refitLights. The fit streams the source
+/// in bands of rows; the result does not depend on exec.threads; exec.progress sees the bands.
+
+/// `count` directions spread evenly over the disk |(lu, lv)| ≤ 0.98 (a sunflower spiral; the rim
+/// itself would be grazing light), so every region of the light hemisphere weighs the same.
+std::vector<Vec3> refitLights(int count);
+
+/// The PTM of `kind` closest to `source` under the refit lights. Exact when `source` is a PTM
+/// polynomial of that kind. `source`'s attributes are not carried over.
+Ptm fitPtmTo(const Reflectance& source, Kind kind, int lightCount, const Exec& exec = {});
+
+/// The HSH of `order` (2 or 3) fitted to `source` under the refit lights (HshFitter: ridge and
+/// byte ranges chosen by the error of the file as written): the .rti file's bytes.
+std::vector<std::uint8_t> fitHshTo(const Reflectance& source, int order, int lightCount, const Exec& exec = {});
+
+/// The RMS difference, in 0..255 levels, between the unclamped functions of `source` and `fit`
+/// (of the same size) under the refit lights: what a refit loses.
+double refitRmsError(const Reflectance& source, const Reflectance& fit, int lightCount, const Exec& exec = {});
+
 }  // namespace ptm

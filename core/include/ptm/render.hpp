@@ -2,7 +2,8 @@
 #pragma once
 /// @file render.hpp
 /// CPU rendering of a PTM texture mapped onto a 3D object (the paper's Figure 1), the reference for
-/// the WebGL viewer and what `ptmkit demo` shows.
+/// the WebGL viewer and what `ptmkit demo` shows; and the demo's own capture, a procedural relief
+/// photographed under many lights.
 
 #include <cstdint>
 #include <vector>
@@ -32,5 +33,25 @@ Image8 renderSpherePtm(const Ptm& texture, Vec3 worldLight, const SphereRender& 
 /// baked in, like a photograph), then shaded by the sphere's geometry, max(0, N.L) / bakedLight.z.
 Image8 renderSphereConventional(const Ptm& texture, Vec3 bakedLight, Vec3 worldLight, const SphereRender& opts = {},
                                 const Exec& exec = {});
+
+/// A height field with an albedo, rows top first; heights in pixel units.
+struct Relief {
+    int width = 0, height = 0;
+    std::vector<float> heights;  ///< width * height
+    std::vector<float> albedo;   ///< width * height * 3, linear RGB in [0, 1]
+};
+
+/// Pebbles of varied size and colour on grainy sand, periodic (it tiles); `seed` makes another
+/// instance of the same material. Throws ptm::Error for an empty size.
+Relief pebbleRelief(int width, int height, std::uint32_t seed);
+
+/// `count` light directions over the hemisphere: a golden-angle spiral, elevations 20°..80°.
+std::vector<Vec3> spiralDomeLights(int count);
+
+/// The relief photographed by an orthographic camera on +z under a distant light (x right, y up):
+/// albedo · (ambient + max(0, n·l)), 0 where another part of the relief casts a shadow. 8-bit
+/// RGB, width * height * 3 bytes, rows top first; the same bytes at every thread count.
+std::vector<std::uint8_t> photographRelief(const Relief& relief, Vec3 light, float ambient = 0.04f,
+                                           const Exec& exec = {});
 
 }  // namespace ptm

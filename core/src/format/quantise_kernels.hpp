@@ -2,7 +2,7 @@
 #pragma once
 // The writers' per-value passes (quantise_kernels.cpp), one table per SIMD level: float -> byte
 // quantisation, range scans and the written-error sums that choose each scale and bias
-// (format/write.cpp, format/rti_write.cpp). Built without FMA contraction and summing in a fixed
+// (format/write.cpp, rti/rti_write.cpp). Built without FMA contraction and summing in a fixed
 // order of 8 lanes, so every level computes the same bytes and the same sums, hence the same
 // scales, biases and files.
 

@@ -181,4 +181,18 @@ Ptm crop(const Ptm& p, int x, int y, int w, int h) {
     return out;
 }
 
+Ptm lrgbToRgb(const Ptm& lrgb) {
+    if (lrgb.kind() != Kind::Lrgb) throw Error("lrgbToRgb: the PTM is RGB already", {}, "kind");
+    Ptm out(lrgb.width(), lrgb.height(), Kind::Rgb);
+    for (int c = 0; c < 3; ++c)
+        for (int k = 0; k < 6; ++k) {
+            const float* a = lrgb.plane(lrgbCoeffPlane(k));
+            const float* colour = lrgb.plane(lrgbColourPlane(c));
+            float* o = out.plane(rgbCoeffPlane(c, k));
+            for (std::size_t i = 0; i < lrgb.pixelCount(); ++i) o[i] = colour[i] * a[i];
+        }
+    out.attributes = lrgb.attributes;
+    return out;
+}
+
 }  // namespace ptm

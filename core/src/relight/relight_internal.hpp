@@ -11,10 +11,6 @@
 #include "ptm/relight.hpp"
 #include "simd/simd.hpp"
 
-namespace ptm {
-struct Rti;  // ptm/rti.hpp
-}
-
 namespace ptm::detail {
 
 /// The six monomials [lu^2, lv^2, lu lv, lu, lv, 1] of one light: constant for a whole image,
@@ -136,9 +132,5 @@ PTMKIT_SIMD_TABLES(RelightKernels, kRelightKernels)
 
 /// The table of the active level.
 inline const RelightKernels& relightKernels() { return simd::select(kRelightKernelsLevels()); }
-
-/// Throws ptm::Error unless `rti` can be relit: 1 or 3 bands of 1..9 terms, coefficients for
-/// every pixel (relightRtiFloat checks it in every mode before reading a plane).
-void checkRelightableRti(const Rti& rti);
 
 }  // namespace ptm::detail

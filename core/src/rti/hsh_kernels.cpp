@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: Apache-2.0
 // The HSH fitter's quantisation of four pixels at once, compiled once per SIMD level
-// (simd/simd.hpp; fit/hsh_kernels.hpp): 4 double lanes (one AVX register, two SSE ones), no FMA
+// (simd/simd.hpp; rti/hsh_kernels.hpp): 4 double lanes (one AVX register, two SSE ones), no FMA
 // contraction, so every level computes what the scalar path of hsh_fit.cpp computes.
 
 #include <algorithm>
 #include <cstdint>
 
-#include "fit/hsh_kernels.hpp"
+#include "rti/hsh_kernels.hpp"
 
 namespace ptm::detail::PTMKIT_SIMD_NS {
 namespace {

@@ -19,6 +19,7 @@
 #include "ptm/error.hpp"
 #include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
+#include "ptm/photo_io/writer.hpp"
 #include "ptm/rti.hpp"
 #include "ptm/web_rti.hpp"
 #include "viewer/static_server.hpp"
@@ -129,7 +130,7 @@ int runView(const Args& args) {
     std::vector<std::string> layerUrls;
     for (std::size_t l = 0; l < textures.layers.size(); ++l) {
         const std::string name = layerName(l);
-        auto png = encodePng(textures.width, textures.height, 3, 8, textures.layers[l].rgb.data());
+        auto png = ptm::photo_io::encodePng(textures.width, textures.height, 3, 8, textures.layers[l].rgb.data());
         if (inlineTextures) {
             layerUrls.push_back(viewer::pngDataUrl(png));
         } else {
@@ -137,7 +138,7 @@ int runView(const Args& args) {
             layerUrls.push_back(name);
         }
     }
-    auto normalsPng = encodePng(textures.width, textures.height, 3, 16, textures.normals.data());
+    auto normalsPng = ptm::photo_io::encodePng(textures.width, textures.height, 3, 16, textures.normals.data());
     std::string normalsUrl = "normals.png";
     if (inlineTextures)
         normalsUrl = viewer::pngDataUrl(normalsPng);
@@ -145,7 +146,7 @@ int runView(const Args& args) {
         writeBytes(out / normalsUrl, normalsPng);
     std::string materialUrl;  // base colour + roughness (RGBA), for the page's material view
     if (!textures.material.empty()) {
-        auto materialPng = encodePng(textures.width, textures.height, 4, 8, textures.material.data());
+        auto materialPng = ptm::photo_io::encodePng(textures.width, textures.height, 4, 8, textures.material.data());
         materialUrl = inlineTextures ? viewer::pngDataUrl(materialPng) : "material.png";
         if (!inlineTextures) writeBytes(out / materialUrl, materialPng);
     }

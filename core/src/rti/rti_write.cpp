@@ -8,7 +8,7 @@
 #include <string>
 
 #include "format/codec.hpp"
-#include "format/rti_encode.hpp"
+#include "rti/rti_internal.hpp"
 #include "format/quantise_kernels.hpp"
 #include "format/text.hpp"
 #include "ptm/error.hpp"

@@ -14,20 +14,6 @@
 namespace ptmkit {
 namespace {
 
-// LRGB -> RGB is exact: channel c's polynomial is colour_c times the luminance polynomial.
-ptm::Ptm lrgbToRgb(const ptm::Ptm& in) {
-    ptm::Ptm out(in.width(), in.height(), ptm::Kind::Rgb);
-    for (int c = 0; c < 3; ++c)
-        for (int k = 0; k < 6; ++k) {
-            const float* a = in.plane(ptm::lrgbCoeffPlane(k));
-            const float* colour = in.plane(ptm::lrgbColourPlane(c));
-            float* o = out.plane(ptm::rgbCoeffPlane(c, k));
-            for (std::size_t i = 0; i < in.pixelCount(); ++i) o[i] = colour[i] * a[i];
-        }
-    out.attributes = in.attributes;
-    return out;
-}
-
 struct Target {
     bool ptmFile = false;
     ptm::Kind kind = ptm::Kind::Lrgb;
@@ -74,11 +60,22 @@ Target decideTarget(const Args& args, const std::string& out, const ptm::FileInf
     return t;
 }
 
+// The core's refits, with a progress bar.
+ptm::Ptm fitPtmWithProgress(const ptm::Reflectance& source, ptm::Kind kind, int lights, const Args& args) {
+    Progress progress("fitting PTM", args.quiet());
+    return ptm::fitPtmTo(source, kind, lights, makeExec(args, &progress));
+}
+
+std::vector<std::uint8_t> fitHshWithProgress(const ptm::Reflectance& source, int order, int lights, const Args& args) {
+    Progress progress("fitting HSH", args.quiet());
+    return ptm::fitHshTo(source, order, lights, makeExec(args, &progress));
+}
+
 // A web RTI in a basis of its own reaches .ptm/.rti only by a refit: say what it loses.
 void reportRefit(const Args& args, const ptm::Reflectance& source, const ptm::Reflectance& fit, int lights) {
     if (!args.quiet())
         std::fprintf(stderr, "least-squares refit: RMS error %.3f (of 255) over %d lights\n",
-                     refitRmsError(source, fit, lights), lights);
+                     ptm::refitRmsError(source, fit, lights, makeExec(args)), lights);
 }
 
 // Any input -> HSH .rti: a fit to the input's function sampled under `lights` directions.
@@ -88,7 +85,7 @@ int convertToHsh(const Args& args, const std::string& in, const std::string& out
     const int order = args.getInt("order", 3);
     if (order != 2 && order != 3) throw UsageError("--order: 2 or 3");
     const ptm::Reflectance source = loadReflectance(in, args);
-    const std::vector<std::uint8_t> bytes = fitHshTo(source, order, lights, args);
+    const std::vector<std::uint8_t> bytes = fitHshWithProgress(source, order, lights, args);
     if (source.isWeb()) reportRefit(args, source, ptm::Reflectance::decode(bytes, out), lights);
     ptm::writeFileAtomically(out, bytes);
     return 0;
@@ -112,7 +109,7 @@ int runConvert(const Args& args) {
     if (hsh) {
         const Target t = decideTarget(args, out, nullptr, ptm::Kind::Rgb, true);
         const ptm::Reflectance source = loadReflectance(in, args);
-        result = fitPtmTo(source, t.kind, lights, args);
+        result = fitPtmWithProgress(source, t.kind, lights, args);
         if (source.isWeb()) reportRefit(args, source, ptm::Reflectance(result), lights);
         savePtm(out, result, t.write);
         return 0;
@@ -123,11 +120,11 @@ int runConvert(const Args& args) {
     if (t.kind == source.kind()) {
         result = std::move(source);
     } else if (t.kind == ptm::Kind::Rgb) {
-        result = lrgbToRgb(source);
+        result = ptm::lrgbToRgb(source);
     } else {
         // RGB -> LRGB has no exact answer: fit colour x luminance to the three polynomials.
         auto attributes = source.attributes;
-        result = fitPtmTo(ptm::Reflectance(std::move(source)), ptm::Kind::Lrgb, lights, args);
+        result = fitPtmWithProgress(ptm::Reflectance(std::move(source)), ptm::Kind::Lrgb, lights, args);
         result.attributes = attributes;
     }
     savePtm(out, result, t.write);

@@ -9,11 +9,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <future>
 #include <sstream>
 
 #include "cli.hpp"
-#include "demo_scene.hpp"
 #include "file_plan.hpp"
 #include "image_load.hpp"
 #include "image_save.hpp"
@@ -117,14 +115,11 @@ struct Capture {
     std::string description;
 };
 
-Capture renderCapture(int size, int lightCount, std::uint64_t seed) {
+Capture renderCapture(int size, int lightCount, std::uint64_t seed, const ptm::Exec& exec) {
     Capture c;
-    const demo::Relief relief = demo::makePebbles(size, size, std::uint32_t(seed));
-    c.lights = demo::domeLights(lightCount);
-    std::vector<std::future<std::vector<std::uint8_t>>> shots;
-    for (const auto& l : c.lights)
-        shots.push_back(std::async(std::launch::async, [&relief, l] { return demo::photograph(relief, l); }));
-    for (auto& s : shots) c.rendered.push_back(s.get());
+    const ptm::Relief relief = ptm::pebbleRelief(size, size, std::uint32_t(seed));
+    c.lights = ptm::spiralDomeLights(lightCount);
+    for (const auto& l : c.lights) c.rendered.push_back(ptm::photographRelief(relief, l, 0.04f, exec));
     for (const auto& p : c.rendered)
         c.views.push_back(ptm::ImageView::packed(p.data(), size, size, 3, ptm::SampleType::U8));
     c.description =
@@ -205,7 +200,8 @@ int runDemo(const Args& args) {
     // 1. The capture: the procedural material photographed under a dome of lights, or real photos.
     if (!quiet) std::fprintf(stderr, "ptmkit demo: writing to %s\n", out.string().c_str());
     Timer t;
-    Capture capture = args.get("capture") ? loadCapture(args, photos) : renderCapture(exampleSize, lightCount, seed);
+    Capture capture =
+        args.get("capture") ? loadCapture(args, photos) : renderCapture(exampleSize, lightCount, seed, exec);
     const int lightsUsed = int(capture.lights.size());
     const double captureSeconds = t.seconds();
     sheet.section("1. The capture", capture.description);

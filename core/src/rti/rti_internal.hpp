@@ -1,12 +1,21 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
-// Internal: the parts of an HSH .rti that writers other than encodeRti assemble themselves (the
-// HSH fitter writes the pixel bytes it chose, never holding float coefficients).
+// Internals of HSH .rti shared by the rti/ sources: the check every relight makes, and the parts
+// of a file that writers other than encodeRti assemble themselves (the HSH fitter writes the pixel
+// bytes it chose, never holding float coefficients).
 #include <cstdint>
 #include <span>
 #include <vector>
 
+namespace ptm {
+struct Rti;  // ptm/rti.hpp
+}
+
 namespace ptm::detail {
+
+/// Throws ptm::Error unless `rti` can be relit: 1 or 3 bands of 1..9 terms, coefficients for
+/// every pixel (relightRtiFloat checks it in every mode before reading a plane).
+void checkRelightableRti(const Rti& rti);
 
 /// The bytes of an .rti before its pixels: the header, then each term's scale and bias as
 /// floats. Checks the grid as encodeRti does (scale finite and ≥ 0, bias finite, every byte's

@@ -9,6 +9,7 @@
 #include "ptm/error.hpp"
 #include "ptm/rti.hpp"
 #include "relight/relight_internal.hpp"
+#include "rti/rti_internal.hpp"
 
 namespace ptm {
 namespace {

@@ -12,7 +12,7 @@
 #include "parallel/parallel.hpp"
 #include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
-#include "relight/relight_internal.hpp"
+#include "rti/rti_internal.hpp"
 
 namespace ptm {
 namespace {
@@ -30,8 +30,7 @@ std::int64_t rowGrain(int width) { return std::max<std::int64_t>(1, (1 << 16) / 
 
 }  // namespace
 
-// Here beside the reader rather than with the relighting modes: the default-mode relight in this
-// file needs it, and the reader-only builds (fuzz/) compile format/ without the relight folder.
+// Here beside the reader: the default-mode relight in this file needs it too.
 void detail::checkRelightableRti(const Rti& rti) {
     if ((rti.bands != 1 && rti.bands != 3) || rti.terms < 1 || rti.terms > 9 || rti.pixelCount() == 0 ||
         rti.coeffs.size() != rti.pixelCount() * std::size_t(rti.bands) * std::size_t(rti.terms))

@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <string>
 
-#include "fit/sphere_draw.hpp"
+#include "lights/sphere_draw.hpp"
 #include "ptm/error.hpp"
 #include "ptm/lights.hpp"
 

@@ -26,9 +26,9 @@
 
 #include "fit/accumulate.hpp"
 #include "fit/fit_detail.hpp"
-#include "fit/hsh_kernels.hpp"
+#include "rti/hsh_kernels.hpp"
 #include "fit/near_lights.hpp"
-#include "format/rti_encode.hpp"
+#include "rti/rti_internal.hpp"
 #include "model/plane_memory.hpp"
 #include "parallel/parallel.hpp"
 #include "ptm/error.hpp"

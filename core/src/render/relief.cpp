@@ -1,12 +1,15 @@
 // SPDX-License-Identifier: Apache-2.0
-#include "demo_scene.hpp"
-
+// The demo's capture (ptm/render.hpp): a procedural relief and its photographs under distant lights.
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
 
-namespace ptmkit::demo {
+#include "parallel/parallel.hpp"
+#include "ptm/error.hpp"
+#include "ptm/render.hpp"
+
+namespace ptm {
 namespace {
 
 float hash01(std::uint32_t x) {
@@ -41,7 +44,8 @@ struct Pebble {
 
 }  // namespace
 
-Relief makePebbles(int width, int height, std::uint32_t seed) {
+Relief pebbleRelief(int width, int height, std::uint32_t seed) {
+    if (width < 1 || height < 1) throw Error("pebbleRelief: the size must be at least 1 x 1", {}, "size");
     Relief r;
     r.width = width;
     r.height = height;
@@ -98,8 +102,8 @@ Relief makePebbles(int width, int height, std::uint32_t seed) {
     return r;
 }
 
-std::vector<ptm::Vec3> domeLights(int count) {
-    std::vector<ptm::Vec3> lights;
+std::vector<Vec3> spiralDomeLights(int count) {
+    std::vector<Vec3> lights;
     const float golden = std::numbers::pi_v<float> * (3.0f - std::sqrt(5.0f));
     const float deg = std::numbers::pi_v<float> / 180.0f;
     for (int i = 0; i < count; ++i) {
@@ -112,7 +116,10 @@ std::vector<ptm::Vec3> domeLights(int count) {
     return lights;
 }
 
-std::vector<std::uint8_t> photograph(const Relief& r, ptm::Vec3 light, float ambient) {
+std::vector<std::uint8_t> photographRelief(const Relief& r, Vec3 light, float ambient, const Exec& exec) {
+    if (r.width < 1 || r.height < 1 || r.heights.size() != std::size_t(r.width) * r.height ||
+        r.albedo.size() != r.heights.size() * 3)
+        throw Error("photographRelief: the heights and albedo do not match the size", {}, "relief");
     const int w = r.width, h = r.height;
     auto heightAt = [&](int x, int y) {
         x = ((x % w) + w) % w;
@@ -135,30 +142,32 @@ std::vector<std::uint8_t> photograph(const Relief& r, ptm::Vec3 light, float amb
     const float stepY = horizontal > 1e-6f ? -light.y / horizontal : 0.0f;
 
     std::vector<std::uint8_t> img(std::size_t(w) * h * 3);
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            const float dhdx = 0.5f * (heightAt(x + 1, y) - heightAt(x - 1, y));
-            const float dhdrow = 0.5f * (heightAt(x, y + 1) - heightAt(x, y - 1));
-            // Surface normal with y up: the height gradient along +y is -dh/drow.
-            float nx = -dhdx, ny = dhdrow, nz = 1.0f;
-            const float len = std::sqrt(nx * nx + ny * ny + nz * nz);
-            nx /= len, ny /= len, nz /= len;
-            float lit = std::max(0.0f, nx * light.x + ny * light.y + nz * light.z);
-            if (lit > 0.0f && horizontal > 1e-6f) {
-                const float h0 = heightAt(x, y);
-                for (float s = 1.0f; h0 + s * rise < maxHeight; s += 0.75f)
-                    if (heightBilinear(float(x) + s * stepX, float(y) + s * stepY) > h0 + s * rise + 0.05f) {
-                        lit = 0.0f;  // cast shadow
-                        break;
-                    }
+    detail::parallelFor(h, std::max(1, 16384 / w), exec, [&](std::int64_t y0, std::int64_t y1) {
+        for (int y = int(y0); y < int(y1); ++y)
+            for (int x = 0; x < w; ++x) {
+                const float dhdx = 0.5f * (heightAt(x + 1, y) - heightAt(x - 1, y));
+                const float dhdrow = 0.5f * (heightAt(x, y + 1) - heightAt(x, y - 1));
+                // Surface normal with y up: the height gradient along +y is -dh/drow.
+                float nx = -dhdx, ny = dhdrow, nz = 1.0f;
+                const float len = std::sqrt(nx * nx + ny * ny + nz * nz);
+                nx /= len, ny /= len, nz /= len;
+                float lit = std::max(0.0f, nx * light.x + ny * light.y + nz * light.z);
+                if (lit > 0.0f && horizontal > 1e-6f) {
+                    const float h0 = heightAt(x, y);
+                    for (float s = 1.0f; h0 + s * rise < maxHeight; s += 0.75f)
+                        if (heightBilinear(float(x) + s * stepX, float(y) + s * stepY) > h0 + s * rise + 0.05f) {
+                            lit = 0.0f;  // cast shadow
+                            break;
+                        }
+                }
+                const std::size_t i = std::size_t(y) * w + x;
+                for (int k = 0; k < 3; ++k) {
+                    const float v = r.albedo[i * 3 + k] * (ambient + lit);
+                    img[i * 3 + k] = std::uint8_t(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f);
+                }
             }
-            const std::size_t i = std::size_t(y) * w + x;
-            for (int k = 0; k < 3; ++k) {
-                const float v = r.albedo[i * 3 + k] * (ambient + lit);
-                img[i * 3 + k] = std::uint8_t(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f);
-            }
-        }
+    });
     return img;
 }
 
-}  // namespace ptmkit::demo
+}  // namespace ptm

@@ -8,7 +8,7 @@
 #include "fit/fit_detail.hpp"
 #include "ptm/error.hpp"
 #include "ptm/lights.hpp"
-#include "fit/sphere_draw.hpp"
+#include "lights/sphere_draw.hpp"
 
 namespace ptm {
 
