@@ -49,6 +49,27 @@ void bytesToPlanes(const FileInfo& info, const std::uint8_t* payload, const std:
 void decodeJpegPayload(const PtmHeader& header, std::span<const std::uint8_t> payload, const std::string& name,
                        Ptm& out, const Exec& exec);
 
+/// How encodeJpeg quantises and codes: the standard table scaled to `quality`, or one step
+/// `flatStep` > 0 for every frequency; optimised Huffman tables (a second pass) or the standard ones.
+struct JpegEncoding {
+    int quality = 90;
+    int flatStep = 0;
+    bool optimizeCoding = true;
+};
+/// The core's one JPEG encoder: width x height pixels of `components` bytes (1: grey; 3: RGB,
+/// coded as 4:4:4 YCbCr with the luminance table for every component), rows `rowStride` bytes
+/// apart, as a baseline JPEG (libjpeg's accurate integer DCT).
+std::vector<std::uint8_t> encodeJpeg(const std::uint8_t* pixels, int width, int height, std::size_t rowStride,
+                                     int components, const JpegEncoding& encoding);
+/// The core's one JPEG decoder: exactly width x height pixels of `components` bytes into `out`
+/// (1: a grayscale, baseline stream only; 3: RGB, a grayscale stream repeated). Throws
+/// ptm::Error "<name>: <what>: ..." for a corrupt stream, a libjpeg warning or another size.
+void decodeJpeg(std::span<const std::uint8_t> stream, int components, int width, int height, std::uint8_t* out,
+                const std::string& name, const std::string& what);
+/// The size of a JPEG from its header only (a stream of 1 or 3 components).
+void jpegSize(std::span<const std::uint8_t> stream, int& width, int& height, const std::string& name,
+              const std::string& what);
+
 /// Decodes one grayscale JPEG stream to exactly width x height bytes in `out` (libjpeg's
 /// accurate integer IDCT). Throws ptm::Error "<name>: <what>: ..." for a corrupt stream,
 /// a libjpeg warning, more than one component, non-baseline coding or another size.
