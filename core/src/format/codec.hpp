@@ -139,34 +139,28 @@ std::size_t fileIndexOf(const Ptm& ptm, std::size_t q);
 /// Weighted squared error (file units²) of pixel q of plane p when the reader gets `byte` there.
 double byteError(const Ptm& ptm, int p, ScaleBias sb, std::size_t q, std::uint8_t byte, float weight);
 
-/// A plane's bytes (file raster), its JPEG stream of some quality and what our reader decodes from it.
-struct JpegRoundTrip {
-    std::vector<std::uint8_t> bytes, stream, decoded;
-};
-JpegRoundTrip jpegRoundTrip(std::vector<std::uint8_t> bytes, int width, int height, int quality, int flatStep = 0);
-/// Plane p of `ptm` written with sb, then round-tripped.
-JpegRoundTrip jpegRoundTrip(const Ptm& ptm, int p, ScaleBias sb, int quality);
-
-/// The file rows (bottom-up raster) on which the JPEG writers estimate a plane's cost and error
-/// without coding the whole plane: whole 8-row block strips spread evenly (a JPEG codes a strip's
-/// blocks in raster order, so a strip costs about what it costs inside the plane), about
-/// 1/kJpegSampleFraction of the pixels and at least kJpegMinSamplePixels; every row when the plane
-/// is that small (jpeg_write.cpp).
+/// The pixels of a plane (file raster, rows bottom-up) on which the JPEG writers estimate its cost
+/// and error without coding it: patches of 8 rows by (up to) 64 columns, whole 8x8 blocks spread
+/// evenly over the plane, about 1/kJpegSampleFraction of its pixels and at least
+/// kJpegMinSamplePixels (jpeg_write.cpp). They form one image `width` pixels wide, patch below
+/// patch, which a JPEG codes as it codes them inside the plane (a patch's blocks in order); small
+/// planes are sampled whole, row by row.
 struct JpegSample {
-    std::vector<int> rows;  ///< file rows, increasing
-    double scale = 1;       ///< the plane's rows per sampled row
-    bool whole = true;      ///< every row, in order: estimates are the plane's own figures
+    struct Segment {
+        int row = 0, x = 0;  ///< the file row and first column of one row of the sample image
+    };
+    std::vector<Segment> segments;  ///< the sample image's rows
+    int width = 0;                  ///< pixels per segment
+    double scale = 1;               ///< the plane's pixels per sampled pixel
+    bool whole = true;              ///< every row, in order
 };
 JpegSample jpegSample(int width, int height);
-/// The sampled rows of a plane in the file's raster, one after the other.
+/// The sample image of a plane in the file's raster (`width` its row length).
 std::vector<std::uint8_t> sampleRows(const std::uint8_t* plane, int width, const JpegSample& sample);
-/// The bytes a plane's JPEG takes, estimated from `stream`, the JPEG of its sampled rows: the
-/// headers once, the entropy-coded data scaled to the whole plane.
-double estimatedJpegBytes(const std::vector<std::uint8_t>& stream, const JpegSample& sample);
 
 /// The planes of a JPEG_LRGB file of `ptm` written with the scales/biases `sb` at nominal quality
 /// `quality` (jpeg_write.cpp): per-plane qualities, prediction and side information chosen by
-/// measured error per byte within the bytes of a file of uniform quality `quality`.
+/// modelled error per byte (jpeg_model.hpp) within the bytes of a file of uniform quality `quality`.
 JpegPlaneSet encodeJpegPlanes(const Ptm& ptm, const std::array<ScaleBias, 6>& sb, int quality);
 
 /// Receives consecutive pieces of a file's bytes.

@@ -11,6 +11,7 @@
 
 #include "basis/split.hpp"
 #include "format/codec.hpp"
+#include "format/jpeg_model.hpp"
 #include "format/quantise_kernels.hpp"
 #include "format/text.hpp"
 #include "parallel/parallel.hpp"
@@ -127,27 +128,6 @@ float colourWeightOf(const Ptm& ptm, std::size_t q) {
     quantiseKernels().colourWeights(ptm.plane(6) + q, ptm.plane(7) + q, ptm.plane(8) + q, 1, &w);
     return w;
 }
-std::vector<float> colourWeightsOf(const Ptm& ptm) {
-    std::vector<float> w(ptm.pixelCount());
-    quantiseKernels().colourWeights(ptm.plane(6), ptm.plane(7), ptm.plane(8), w.size(), w.data());
-    return w;
-}
-
-JpegRoundTrip jpegRoundTrip(std::vector<std::uint8_t> bytes, int width, int height, int quality, int flatStep) {
-    JpegRoundTrip t;
-    t.bytes = std::move(bytes);
-    t.decoded.resize(t.bytes.size());
-    t.stream = encodeGrayJpeg(t.bytes.data(), width, height, quality, flatStep);
-    decodeGrayJpeg(t.stream, width, height, t.decoded.data(), "<memory>", "JPEG plane");
-    return t;
-}
-
-JpegRoundTrip jpegRoundTrip(const Ptm& ptm, int p, ScaleBias sb, int quality) {
-    std::vector<std::uint8_t> bytes(ptm.pixelCount());
-    planeToBytes(ptm, p, sb, bytes.data(), {0, 1});
-    return jpegRoundTrip(std::move(bytes), ptm.width(), ptm.height(), quality);
-}
-
 // Weighted squared error (file units²) of pixel q of plane p when the reader gets `byte` there.
 double byteError(const Ptm& ptm, int p, ScaleBias sb, std::size_t q, std::uint8_t byte, float weight) {
     const double e = (double(ptm.plane(p)[q]) - double(units::coeffFromByte(byte, sb.scale, sb.bias))) * 255.0;
@@ -256,22 +236,48 @@ ScaleBias chooseMinimalError(const std::vector<float>& xs, const std::vector<flo
     return best;
 }
 
-// Weighted squared error (file units²) of coefficient plane p written with sb as a JPEG of this
-// quality and decoded by our reader, estimated on the sampled rows (jpegSample).
-double jpegPlaneError(const Ptm& ptm, int p, ScaleBias sb, int quality, const std::vector<float>& weights) {
-    const JpegSample sample = jpegSample(ptm.width(), ptm.height());
+// The sampled rows (jpegSample) on which a coefficient's JPEG error is estimated, with the colour
+// weights of their pixels.
+struct JpegErrorSample {
+    JpegSample sample;
+    std::vector<float> weights;  // per sampled pixel, rows one after the other
+    double weightSum = 0;        // scaled to the whole plane
+};
+JpegErrorSample jpegErrorSample(const Ptm& ptm) {
+    JpegErrorSample s;
+    s.sample = jpegSample(ptm.width(), ptm.height());
     const std::size_t w = std::size_t(ptm.width()), h = std::size_t(ptm.height());
-    std::vector<std::uint8_t> bytes(sample.rows.size() * w);
-    for (std::size_t r = 0; r < sample.rows.size(); ++r)  // file row `row` is image row h - 1 - row
-        planeRowsToBytes(ptm, p, sb, int(h - 1 - std::size_t(sample.rows[r])), 1, bytes.data() + r * w, 1);
-    const JpegRoundTrip t = jpegRoundTrip(std::move(bytes), ptm.width(), int(sample.rows.size()), quality);
-    double sum = 0;
-    for (std::size_t r = 0; r < sample.rows.size(); ++r) {
-        const std::size_t y = h - 1 - std::size_t(sample.rows[r]);
-        sum += quantiseKernels().byteError(ptm.plane(p) + y * w, t.decoded.data() + r * w, weights.data() + y * w, w,
-                                           sb.scale, sb.bias);
+    const std::size_t sw = std::size_t(s.sample.width);
+    s.weights.resize(s.sample.segments.size() * sw);
+    for (std::size_t r = 0; r < s.sample.segments.size(); ++r) {  // file row `row` is image row h - 1 - row
+        const JpegSample::Segment& g = s.sample.segments[r];
+        const std::size_t q0 = (h - 1 - std::size_t(g.row)) * w + std::size_t(g.x);
+        quantiseKernels().colourWeights(ptm.plane(6) + q0, ptm.plane(7) + q0, ptm.plane(8) + q0, sw,
+                                        s.weights.data() + r * sw);
     }
-    return sum * sample.scale;
+    s.weightSum = std::accumulate(s.weights.begin(), s.weights.end(), 0.0) * s.sample.scale;
+    return s;
+}
+
+// Weighted squared error (file units²) of coefficient plane p written with sb as a JPEG of these
+// steps, estimated on the sampled rows: the bytes' own error exactly, the JPEG's by its model.
+double jpegPlaneError(const Ptm& ptm, int p, ScaleBias sb, const JpegSteps& steps, const JpegErrorSample& s) {
+    const std::size_t w = std::size_t(ptm.width()), h = std::size_t(ptm.height()), sw = std::size_t(s.sample.width),
+                      rows = s.sample.segments.size();
+    const QuantiseKernels& kernels = quantiseKernels();
+    std::vector<std::uint8_t> bytes(rows * sw);
+    double sum = 0;
+    for (std::size_t r = 0; r < rows; ++r) {
+        const JpegSample::Segment& g = s.sample.segments[r];
+        const float* x = ptm.plane(p) + (h - 1 - std::size_t(g.row)) * w + std::size_t(g.x);
+        std::uint8_t* b = bytes.data() + r * sw;
+        kernels.toBytes(x, sw, 255.0 / double(sb.scale), double(sb.bias), b, 1);  // as planeRowsToBytes
+        sum += kernels.byteError(x, b, s.weights.data() + r * sw, sw, sb.scale, sb.bias);
+    }
+    // A byte of JPEG error is `scale` file units.
+    const JpegEstimate e = estimateJpeg(jpegBlocks(bytes.data(), int(sw), int(rows), s.weights.data()), steps);
+    sum += e.error * double(sb.scale) * double(sb.scale);
+    return sum * s.sample.scale;
 }
 
 }  // namespace
@@ -322,12 +328,13 @@ std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality) {
     }
     // The judged pixels and their weights: an LRGB coefficient's error shows multiplied by the
     // pixel's colour (as written), so a black pixel's coefficients may be clipped freely.
+    const bool jpeg = jpegQuality > 0 && ptm.kind() == Kind::Lrgb;
     const std::size_t n = ptm.pixelCount(), stride = std::max<std::size_t>(1, (n + kJudgedPixels - 1) / kJudgedPixels);
-    std::vector<float> colourWeight, everyWeight;
+    std::vector<float> colourWeight;
     if (ptm.kind() == Kind::Lrgb)
         for (std::size_t q = 0; q < n; q += stride) colourWeight.push_back(colourWeightOf(ptm, q));
-    const bool jpeg = jpegQuality > 0 && ptm.kind() == Kind::Lrgb;
-    if (jpeg) everyWeight = colourWeightsOf(ptm);
+    const JpegErrorSample errorSample = jpeg ? jpegErrorSample(ptm) : JpegErrorSample{};
+    const JpegSteps steps = jpeg ? jpegSteps(jpegQuality, 0) : JpegSteps{};
     std::array<ScaleBias, 6> sb;
     parallelFor(6, 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
         for (std::int64_t i = begin; i < end; ++i) {
@@ -358,13 +365,13 @@ std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality) {
                     someXs.push_back(xs[k]), someWeights.push_back(weights[k]);
                 for (const std::size_t k : order)
                     if (k % 4 == 0) someOrder.push_back(k / 4);
-                double bestError = jpegPlaneError(ptm, int(i), best, jpegQuality, everyWeight);
-                const double allWeight = std::accumulate(everyWeight.begin(), everyWeight.end(), 0.0);
+                double bestError = jpegPlaneError(ptm, int(i), best, steps, errorSample);
+                const double allWeight = errorSample.weightSum;
                 for (int round = 0; round < 2 && allWeight > 0; ++round) {
                     const double noise = bestError / (allWeight * double(best.scale) * double(best.scale));
                     const ScaleBias candidate =
                         chooseMinimalError(someXs, someWeights, someOrder, l, h, previous, noise);
-                    const double e = jpegPlaneError(ptm, int(i), candidate, jpegQuality, everyWeight);
+                    const double e = jpegPlaneError(ptm, int(i), candidate, steps, errorSample);
                     if (!(e < bestError)) break;
                     best = candidate, bestError = e;
                 }
