@@ -145,6 +145,10 @@ namespace {
 // At most this many pixels judge the candidate ranges of a coefficient (a fixed stride, so the
 // choice does not depend on the thread count); the full range always stays a candidate.
 constexpr std::size_t kJudgedPixels = std::size_t(1) << 18;
+// For JPEG files, whose noise blurs the raw optimum, half as many: the range search is the
+// writer's largest cost below 1024² (measured on the shared captures: relit error within 1.19x of
+// the raw file's, files smaller, against 1.24x at 2^18 and 1.24-1.25x at 2^14-2^16).
+constexpr std::size_t kJpegJudgedPixels = std::size_t(1) << 17;
 
 // The indices of xs (finite) in ascending order of value, equal values by index: a stable radix
 // sort (4 passes of 8 bits) of the value's bits made to order as unsigned integers, several times
@@ -329,7 +333,8 @@ std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality) {
     // The judged pixels and their weights: an LRGB coefficient's error shows multiplied by the
     // pixel's colour (as written), so a black pixel's coefficients may be clipped freely.
     const bool jpeg = jpegQuality > 0 && ptm.kind() == Kind::Lrgb;
-    const std::size_t n = ptm.pixelCount(), stride = std::max<std::size_t>(1, (n + kJudgedPixels - 1) / kJudgedPixels);
+    const std::size_t judged = jpeg ? kJpegJudgedPixels : kJudgedPixels;
+    const std::size_t n = ptm.pixelCount(), stride = std::max<std::size_t>(1, (n + judged - 1) / judged);
     std::vector<float> colourWeight;
     if (ptm.kind() == Kind::Lrgb)
         for (std::size_t q = 0; q < n; q += stride) colourWeight.push_back(colourWeightOf(ptm, q));
