@@ -50,7 +50,8 @@ endfunction()
 # The readers: .ptm (text header, raw and JPEG payloads), .rti, and what they build on.
 ptmkit_fuzz_objects(ptmkit_fuzz_format
   ${_core}/format/file_io.cpp ${_core}/format/header.cpp ${_core}/format/jpeg.cpp ${_core}/format/jpeg_codec.cpp
-  ${_core}/format/jpeg_write.cpp ${_core}/format/raw.cpp ${_core}/format/read.cpp ${_core}/format/rti.cpp
+  ${_core}/format/jpeg_model.cpp ${_core}/format/jpeg_write.cpp ${_core}/format/raw.cpp ${_core}/format/read.cpp
+  ${_core}/format/rti.cpp
   ${_core}/format/rti_normals.cpp ${_core}/format/rti_write.cpp ${_core}/format/text.cpp ${_core}/format/write.cpp
   ${_core}/format/quantise_kernels.cpp
   ${_core}/model/coeff_image.cpp ${_core}/model/error.cpp ${_core}/model/model.cpp
