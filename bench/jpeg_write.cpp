@@ -15,14 +15,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
-#include <sys/resource.h>
 #include <unistd.h>
 
 #include "format/codec.hpp"
+#include "machine.hpp"
 #include "parallel/parallel.hpp"
 #include "ptm/format.hpp"
 #include "ptm/simd.hpp"
@@ -33,25 +32,11 @@
 
 namespace {
 
+using ptm::bench::cpuModel;
+using ptm::bench::cpuSeconds;
+using ptm::bench::loadAverage;
+
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
-// Process CPU seconds, all threads, user + system (page faults of fresh buffers land in system).
-double cpuNow() {
-    rusage u{};
-    getrusage(RUSAGE_SELF, &u);
-    return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-double loadAverage() {
-    std::ifstream in("/proc/loadavg");
-    double l = -1;
-    in >> l;
-    return l;
-}
-std::string cpuModel() {
-    std::ifstream in("/proc/cpuinfo");
-    for (std::string line; std::getline(in, line);)
-        if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-    return "unknown";
-}
 
 ptm::Ptm mirrored(const ptm::Ptm& src, int side) {
     ptm::Ptm out(side, side, src.kind());
@@ -86,9 +71,9 @@ struct Times {
 };
 template <class F>
 void timed(Times& t, F&& f) {
-    const double t0 = now(), c0 = cpuNow();
+    const double t0 = now(), c0 = cpuSeconds();
     f();
-    t.add(now() - t0, cpuNow() - c0);
+    t.add(now() - t0, cpuSeconds() - c0);
 }
 
 void row(const char* what, int side, const Times& writer, const Times& reference, std::size_t bytes) {

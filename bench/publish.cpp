@@ -19,12 +19,17 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include "machine.hpp"
 #include "ptm/model.hpp"
 #include "ptm/simd.hpp"
 #include "ptm/web_rti.hpp"
 #include "web/web_jpeg.hpp"
 
 namespace {
+
+using ptm::bench::cpuModel;
+using ptm::bench::cpuSeconds;
+using ptm::bench::loadAverage;
 
 using Clock = std::chrono::steady_clock;
 
@@ -47,27 +52,6 @@ ptm::Ptm makePtm(int w, int h) {
                 d[std::size_t(y) * w + x] = centre + 0.3f * sx[std::size_t(x)] * cy[std::size_t(y)] + noise();
     }
     return p;
-}
-
-// CPU seconds of the process (all threads): what the machine's other load does not inflate as much.
-double cpuSeconds() {
-    rusage u{};
-    getrusage(RUSAGE_SELF, &u);
-    return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-
-double loadAverage() {
-    std::ifstream in("/proc/loadavg");
-    double l = -1;
-    in >> l;
-    return l;
-}
-
-std::string cpuModel() {
-    std::ifstream in("/proc/cpuinfo");
-    for (std::string line; std::getline(in, line);)
-        if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-    return "unknown";
 }
 
 }  // namespace
