@@ -189,8 +189,15 @@ ScaleBias chooseMinimalError(const std::vector<float>& xs, const std::vector<flo
     ScaleBias best = chooseScaleBias(lo, hi);
     if (xs.empty()) return best;
     const double totalWeight = std::accumulate(weights.begin(), weights.end(), 0.0);
+    // The coordinate descent below meets the same scale and bias again (a round repeats the
+    // previous round's clipping at one end): each is summed over the values once.
+    std::vector<std::pair<ScaleBias, double>> seen;
     const auto errorOf = [&](ScaleBias sb) {
-        return quantisationError(xs, weights, sb) + noise * double(sb.scale) * double(sb.scale) * totalWeight;
+        for (const auto& [s, e] : seen)
+            if (s.scale == sb.scale && s.bias == sb.bias) return e;
+        const double e = quantisationError(xs, weights, sb) + noise * double(sb.scale) * double(sb.scale) * totalWeight;
+        seen.push_back({sb, e});
+        return e;
     };
     double bestError = errorOf(best);
     // The scale and bias of the file the values were read from (convert, a read-modify-write)
