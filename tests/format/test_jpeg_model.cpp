@@ -91,8 +91,9 @@ TEST(JpegModel, BytesErrorAndReconstructionFollowLibjpegOnATexturedPlane) {
     // 100 x 60: partial blocks at the right and bottom edges (padded by repetition).
     const std::vector<std::uint8_t> plane = texturedPlane(100, 60);
     for (const auto& [quality, step] : {std::pair{90, 0}, {75, 0}, {90, 2}, {90, 6}, {90, 16}}) {
-        const std::string what = "q" + std::to_string(quality) + " step " + std::to_string(step);
-        expectClose(compare(plane, 100, 60, quality, step), what.c_str());
+        char what[64];
+        std::snprintf(what, sizeof what, "q%d step %d", quality, step);
+        expectClose(compare(plane, 100, 60, quality, step), what);
     }
 }
 
@@ -107,8 +108,9 @@ TEST(JpegModel, BytesAndErrorFollowLibjpegOnTheTabletsPlanes) {
                                (plane < 6 ? p.file.bias[std::size_t(plane)] : 0) + 0.5),
                            0, 255));
         for (const int step : {0, 4, 12}) {
-            const std::string what = "tablet plane " + std::to_string(plane) + " step " + std::to_string(step);
-            expectClose(compare(bytes, p.width(), p.height(), 90, step), what.c_str());
+            char what[64];
+            std::snprintf(what, sizeof what, "tablet plane %d step %d", plane, step);
+            expectClose(compare(bytes, p.width(), p.height(), 90, step), what);
         }
     }
 }

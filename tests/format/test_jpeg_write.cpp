@@ -39,10 +39,18 @@ std::size_t uniformFileBytes(const Ptm& p, int quality) {
     return bytes;
 }
 
+// The planes' bytes of the file (streams and side information; the header lines aside).
+std::size_t planeBytes(const Ptm& p, int quality) {
+    const detail::JpegPlaneSet set = detail::encodeJpegPlanes(p, detail::chooseAll(p, quality), quality);
+    std::size_t bytes = 0;
+    for (std::size_t i = 0; i < set.streams.size(); ++i) bytes += set.streams[i].size() + set.side[i].size();
+    return bytes;
+}
+
 void expectNoLargerThanUniform(const Ptm& p, const char* what) {
     for (const int quality : {75, 90}) {
-        const std::size_t file = encodePtm(p, jpegOptions(quality)).size(), uniform = uniformFileBytes(p, quality);
-        std::printf("%s q%d: file %zu bytes, planes alone at q%d %zu bytes (%.3f)\n", what, quality, file, quality,
+        const std::size_t file = planeBytes(p, quality), uniform = uniformFileBytes(p, quality);
+        std::printf("%s q%d: planes %zu bytes, planes alone at q%d %zu bytes (%.3f)\n", what, quality, file, quality,
                     uniform, double(file) / double(uniform));
         EXPECT_LE(file, uniform) << what << " quality " << quality;
     }

@@ -442,9 +442,10 @@ JpegPlaneSet encodeJpegPlanes(const Ptm& ptm, const std::array<ScaleBias, 6>& sb
         std::size_t(std::find(qualities.begin(), qualities.end(), Quantiser{quality, 0}) - qualities.begin());
     double budget = 0, uniformError = 0;
     for (const auto& a : alone) budget += a[nominal].bytes, uniformError += a[nominal].error;
-    // The model's bytes are within ~2 % of libjpeg's (tests/format/test_jpeg_model.cpp), and a
-    // sample's within ~1.5 % of its plane's: aim that much lower, so the file stays within the
-    // nominal quality's size.
+    // The model's bytes are within ~2 % of libjpeg's (tests/format/test_jpeg_model.cpp), and the
+    // file's estimate from the sample within 0.1-2.3 % (tablet1.ptm mirrored out to 512²-2048²):
+    // aim 2 % lower, so the file stays within the nominal quality's size
+    // (tests/format/test_jpeg_write.cpp).
     budget *= 1 - kSampledBudgetMargin;
     double lambda = 0;
     const std::vector<std::size_t> pick = allocate(alone, budget, lambda);
@@ -530,7 +531,7 @@ JpegPlaneSet encodeJpegPlanes(const Ptm& ptm, const std::array<ScaleBias, 6>& sb
     const auto finishPlane = [&](std::size_t p, const Trial& trial, const std::vector<std::uint8_t>& modelled) {
         const Coding c = coding[p];
         const PlaneBytes* ref = c.reference >= 0 ? &final[std::size_t(c.reference)].decoded : nullptr;
-        const bool side = sideInformationPays(targets[p], modelled, lambda, trial.error, sample);
+        const bool side = !modelled.empty() && sideInformationPays(targets[p], modelled, lambda, trial.error, sample);
         final[p] = codePlane(targets[p], ref, c.invert, trial.quantiser, side || isReference[p]);
         set.side[p] = side ? sideInformation(targets[p], final[p].decoded, lambda) : std::vector<std::uint8_t>{};
         if (isReference[p])
@@ -579,17 +580,13 @@ JpegPlaneSet encodeJpegPlanes(const Ptm& ptm, const std::array<ScaleBias, 6>& sb
     }
 
     // Never worse than every plane alone at the nominal quality (the allocation is a convex-hull
-    // choice and could in principle land above it).
+    // choice and could in principle land above it): then exactly those planes, without side
+    // information, so the file is also no larger than theirs.
     if (!(total <= uniformError)) {
         coding.assign(kPlanes, Coding{});
         isReference.assign(kPlanes, false);
         parallelFor(kPlanes, 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
-            for (std::int64_t p = begin; p < end; ++p) {
-                const std::size_t q = std::size_t(p);
-                finishPlane(q, alone[q][nominal],
-                            modelledSample(targets[q], sampleCoding(targets[q], nullptr, false), nullptr, false,
-                                           Quantiser{quality, 0}));
-            }
+            for (std::int64_t p = begin; p < end; ++p) finishPlane(std::size_t(p), alone[std::size_t(p)][nominal], {});
         });
     }
 
