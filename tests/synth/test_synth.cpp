@@ -101,6 +101,73 @@ TEST(Synth, ThreadCountDoesNotChangeTheResult) {
     }
 }
 
+// With several threads, blocks that do not overlap are placed at once (in waves); one thread
+// places them in raster order. Overlaps above half the block make a block meet two or three
+// blocks of the row above (waves further apart); tileable outputs also meet across the wrap.
+struct ScheduleCase {
+    int block, overlap;
+    ptm::SeamMode seam;
+    int feather;
+    bool tile, wrap;
+    ptm::SearchMode search;
+    std::uint64_t seed;
+};
+
+class WavesMatchRasterOrder : public ::testing::TestWithParam<ScheduleCase> {};
+
+TEST_P(WavesMatchRasterOrder, SameBytesAtAnyThreadCount) {
+    const ScheduleCase c = GetParam();
+    SynthesisParams p;
+    p.block = c.block;
+    p.overlap = c.overlap;
+    p.seam = c.seam;
+    p.feather = c.feather;
+    p.tileable = c.tile;
+    p.wrapExample = c.wrap;
+    p.search = c.search;
+    p.seed = c.seed;
+    p.exec.threads = 1;
+    const auto raster = ptm::synthesize(example(), 75, 61, p);
+    for (const int threads : {2, 16}) {
+        p.exec.threads = threads;
+        const auto waves = ptm::synthesize(example(), 75, 61, p);
+        expectIdentical(raster, waves);
+        EXPECT_EQ(ptm::encodePtm(raster.ptm), ptm::encodePtm(waves.ptm)) << threads << " threads";
+        EXPECT_EQ(raster.stats.candidates, waves.stats.candidates);
+        EXPECT_EQ(raster.stats.fullDistanceFraction, waves.stats.fullDistanceFraction);
+        EXPECT_EQ(raster.stats.meanAccepted, waves.stats.meanAccepted);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, WavesMatchRasterOrder,
+    ::testing::Values(ScheduleCase{12, 3, ptm::SeamMode::Cut, 0, false, false, ptm::SearchMode::Fast, 1},
+                      ScheduleCase{12, 7, ptm::SeamMode::Cut, 0, false, false, ptm::SearchMode::Fast, 2},
+                      ScheduleCase{12, 10, ptm::SeamMode::Blend, 0, false, true, ptm::SearchMode::Fast, 3},
+                      ScheduleCase{12, 3, ptm::SeamMode::Cut, 2, true, false, ptm::SearchMode::Fast, 4},
+                      ScheduleCase{10, 5, ptm::SeamMode::Cut, 0, true, true, ptm::SearchMode::Fast, 5},
+                      ScheduleCase{16, 7, ptm::SeamMode::Blend, 0, true, false, ptm::SearchMode::Brute, 6},
+                      ScheduleCase{8, 2, ptm::SeamMode::Cut, 1, false, false, ptm::SearchMode::Brute, 7}));
+
+// Fast equals brute force at other block sizes and with several threads (waves).
+TEST(Synth, FastEqualsBruteAtOtherBlockSizes) {
+    for (const int block : {6, 16, 20}) {
+        for (const bool tile : {false, true}) {
+            SynthesisParams p;
+            p.block = block;
+            p.tileable = tile;
+            p.seed = std::uint64_t(block) * 2 + tile;
+            p.exec.threads = 2;
+            p.search = ptm::SearchMode::Brute;
+            const auto brute = ptm::synthesize(example(), 70, 58, p);
+            p.search = ptm::SearchMode::Fast;
+            const auto fast = ptm::synthesize(example(), 70, 58, p);
+            SCOPED_TRACE("block " + std::to_string(block) + (tile ? " tileable" : ""));
+            expectIdentical(brute, fast);
+        }
+    }
+}
+
 TEST(Synth, SeedSelectsTheResult) {
     const auto a = ptm::synthesize(example(), 64, 64, small(1));
     const auto b = ptm::synthesize(example(), 64, 64, small(1));
@@ -316,6 +383,20 @@ TEST(Synth, ParameterErrors) {
     expectParamError(100, 100, p, "overlap");
     p.overlap = -1;
     expectParamError(100, 100, p, "overlap");
+    // Tileable: the last block would overlap its neighbour and the first block by more than itself
+    // (searched, this once left no candidate to pick; now a parameter error).
+    p = small(0);
+    p.block = 10;
+    p.tileable = true;
+    for (const int overlap : {6, 7}) {
+        p.overlap = overlap;
+        for (const ptm::SearchMode search : {ptm::SearchMode::Fast, ptm::SearchMode::Brute}) {
+            p.search = search;
+            expectParamError(75, 61, p, "overlap");
+        }
+    }
+    p.overlap = 5;
+    EXPECT_EQ(ptm::synthesize(example(), 75, 61, p).ptm.width(), 75);
     p = small(0);
     expectParamError(11, 100, p, "size");
     expectParamError(1 << 17, 100, p, "size");

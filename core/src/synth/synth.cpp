@@ -88,6 +88,44 @@ double featureVariance(const FeatureImage& f) {
     return total;
 }
 
+// Per block origin along one axis, the origins whose block spans meet its own: on a line, or on
+// a circle of `size` (tileable outputs wrap).
+std::vector<std::vector<int>> overlappingOrigins(const std::vector<int>& origins, int block, int size, bool wraps) {
+    std::vector<std::vector<int>> meets(origins.size());
+    for (std::size_t a = 0; a < origins.size(); ++a)
+        for (std::size_t b = 0; b < origins.size(); ++b) {
+            const int d = origins[b] - origins[a];
+            const int ahead = wraps ? wrapIndex(d, size) : std::abs(d);
+            if (ahead < block || (wraps && size - ahead < block)) meets[a].push_back(int(b));
+        }
+    return meets;
+}
+
+// The placement schedule: a block joins the wave after the latest wave of the earlier blocks (in
+// raster order) it overlaps. Blocks of one wave do not overlap each other, and everything a block
+// reads (the canvas over its overlap, the placements of its neighbours, which overlap it) comes
+// from earlier waves: placed at once, each sees exactly what raster order shows it, and every
+// canvas pixel still receives its blocks in raster order. So the output is the same bytes.
+std::vector<std::vector<std::int32_t>> placementWaves(const std::vector<std::vector<int>>& alongX,
+                                                      const std::vector<std::vector<int>>& alongY) {
+    const std::size_t nx = alongX.size(), total = nx * alongY.size();
+    std::vector<int> waveOf(total, 0);
+    std::vector<std::vector<std::int32_t>> waves;
+    for (std::size_t b = 0; b < total; ++b) {
+        const std::size_t i = b % nx, j = b / nx;
+        int wave = 0;
+        for (const int jj : alongY[j])
+            for (const int ii : alongX[i]) {
+                const std::size_t earlier = std::size_t(jj) * nx + std::size_t(ii);
+                if (earlier < b) wave = std::max(wave, waveOf[earlier] + 1);
+            }
+        waveOf[b] = wave;
+        if (std::size_t(wave) >= waves.size()) waves.resize(std::size_t(wave) + 1);
+        waves[std::size_t(wave)].push_back(std::int32_t(b));
+    }
+    return waves;
+}
+
 // Everything one synthesis run works on.
 struct Quilter {
     const SynthesisParams& params;
@@ -97,9 +135,6 @@ struct Quilter {
     Canvas canvas;                // features placed so far
     std::vector<int> xs, ys;
     double floorPerPixel = 0;  // errorFloor · σ²
-    detail::SearchStats stats;
-    double acceptedTotal = 0;
-    int matchedBlocks = 0;  // blocks with an overlap to match (all but the first)
 
     Quilter(const SynthesisParams& p, FeatureImage f, int b, int o, std::vector<int> xo, std::vector<int> yo, int cw,
             int ch)
@@ -149,7 +184,8 @@ struct Quilter {
         return q;
     }
 
-    // Verbatim rule: exclude the candidates continuing an already placed neighbour's source offset.
+    // Verbatim rule: exclude the candidates continuing an already placed neighbour's source offset
+    // (placed = earlier in raster order; `placed` holds every block, valid below index i + j·nx).
     void excludeContinuations(detail::SearchQuery& q, int i, int j, const std::vector<BlockPlacement>& placed) const {
         if (!params.preventVerbatim) return;
         const int cxn = source.candidatesX(), cyn = source.candidatesY(), r = params.verbatimRadius;
@@ -168,7 +204,7 @@ struct Quilter {
                 }
                 if ((di == 0 && dj == 0) || ni < 0 || nj < 0 || ni >= nx() || nj >= ny()) continue;
                 const std::size_t n = std::size_t(nj) * nx() + ni;
-                if (n >= placed.size()) continue;  // not placed yet
+                if (n >= std::size_t(j) * nx() + i) continue;  // not placed yet
                 const BlockPlacement& nb = placed[n];
                 const int cx0 = nb.srcX + (xs[std::size_t(i)] - (nb.outX + shiftX));
                 const int cy0 = nb.srcY + (ys[std::size_t(j)] - (nb.outY + shiftY));
@@ -201,15 +237,19 @@ struct Quilter {
         return cost;
     }
 
-    BlockPlacement place(int i, int j, const std::vector<BlockPlacement>& placed) {
+    // Places block (i, j) given every earlier block that overlaps it (see quilt()); `accepted` gets
+    // the size of the set picked from, 0 for the first block (nothing to match).
+    BlockPlacement place(int i, int j, const std::vector<BlockPlacement>& placed, int threads,
+                         detail::SearchStats& stats, std::size_t& accepted) const {
         BlockPlacement p = geometry(i, j);
         detail::SearchQuery q = query(p);
         excludeContinuations(q, i, j, placed);
-        const Exec inner{params.exec.threads, {}};
+        const Exec inner{threads, {}};
         const detail::SearchResult found = params.search == SearchMode::Fast
                                                ? detail::searchFast(source, q, inner, stats)
                                                : detail::searchBrute(source, q, inner, stats);
-        if (!q.rects.empty()) acceptedTotal += double(found.accepted.size()), ++matchedBlocks;
+        accepted = q.rects.empty() ? 0 : found.accepted.size();
+        if (found.accepted.empty()) throw Error("internal: the search accepted no candidate", {}, "search");
         const std::uint64_t blockIndex = std::uint64_t(j) * std::uint64_t(nx()) + std::uint64_t(i);
         const std::int32_t pick =
             found.accepted[pickIndex(blockRandom(params.seed, blockIndex), found.accepted.size())];
@@ -240,6 +280,20 @@ void validateSynthesisParams(int exampleW, int exampleH, int width, int height, 
     if (width > Ptm::kMaxDimension || height > Ptm::kMaxDimension || std::int64_t(width) * height > kMaxOutputPixels)
         fail("size", "output " + std::to_string(width) + "x" + std::to_string(height) + " exceeds the limit of " +
                          std::to_string(kMaxOutputPixels) + " pixels");
+    if (p.tileable) {
+        // The last block of a tileable row overlaps its left neighbour and, across the wrap, the
+        // first block: both overlaps must fit in the block (small outputs with a large overlap).
+        const int step = p.block - effectiveOverlap(p);
+        for (const int size : {width, height}) {
+            const std::vector<int> o = blockOrigins(size, p.block, step, true);
+            const int last = o.back();
+            if (o.size() > 1 && (o[o.size() - 2] + p.block - last) + (last + p.block - size) > p.block)
+                fail("overlap", "overlap " + std::to_string(effectiveOverlap(p)) + " is too large for a tileable " +
+                                    std::to_string(width) + "x" + std::to_string(height) + " output with block " +
+                                    std::to_string(p.block) +
+                                    ": the last block's overlaps with its neighbours exceed the block");
+        }
+    }
     if (!std::isfinite(p.tolerance) || p.tolerance < 0)
         fail("tolerance", "tolerance must be a finite number >= 0, got " + std::to_string(p.tolerance));
     if (p.feather < 0 || p.feather > p.block)
@@ -289,27 +343,67 @@ Quilt quilt(FeatureImage features, int width, int height, const SynthesisParams&
     map.seam = params.seam;
     map.feather = params.feather;
 
+    // With several threads, blocks are placed wave by wave (placementWaves): those of one wave at
+    // once, each on one thread, and a wave of one block gives its search all the threads. One
+    // thread places them in raster order, one block per wave: the reference the waves match.
     const std::size_t total = xs.size() * ys.size();
-    for (int j = 0; j < q.ny(); ++j)
-        for (int i = 0; i < q.nx(); ++i) {
-            BlockPlacement p = q.place(i, j, map.blocks);
-            detail::composeBlock(p, block, detail::blockWeights(p, block, params.seam, params.feather),
-                                 detail::PlanarSource::of(q.features), q.canvas, nullptr);
-            map.blocks.push_back(std::move(p));
-            if (params.exec.progress && !params.exec.progress(double(map.blocks.size()) / double(total)))
-                throw Cancelled();
-        }
+    std::vector<std::vector<std::int32_t>> waves;
+    if (resolveThreads(params.exec.threads) > 1)
+        waves = placementWaves(overlappingOrigins(xs, block, canvasW, params.tileable),
+                               overlappingOrigins(ys, block, canvasH, params.tileable));
+    else
+        for (std::size_t b = 0; b < total; ++b) waves.push_back({std::int32_t(b)});
+    std::vector<BlockPlacement> placed(total);
+    std::vector<detail::SearchStats> blockStats(total);
+    std::vector<std::size_t> accepted(total, 0);
+    const detail::PlanarSource featureSource = detail::PlanarSource::of(q.features);
+    std::size_t done = 0;
+    for (const std::vector<std::int32_t>& wave : waves) {
+        const int searchThreads = wave.size() > 1 ? 1 : params.exec.threads;
+        detail::parallelFor(
+            std::int64_t(wave.size()), 1, Exec{params.exec.threads, {}}, [&](std::int64_t k0, std::int64_t k1) {
+                for (std::int64_t k = k0; k < k1; ++k) {
+                    const std::size_t b = std::size_t(wave[std::size_t(k)]);
+                    const int i = int(b % xs.size()), j = int(b / xs.size());
+                    BlockPlacement p = q.place(i, j, placed, searchThreads, blockStats[b], accepted[b]);
+                    detail::composeBlock(p, block, detail::blockWeights(p, block, params.seam, params.feather),
+                                         featureSource, q.canvas, nullptr);
+                    placed[b] = std::move(p);
+                }
+            });
+        // Progress per block, as raster order reports it; a cancel stops after the wave.
+        bool cancelled = false;
+        for (std::size_t k = 0; k < wave.size(); ++k)
+            if (params.exec.progress && !params.exec.progress(double(++done) / double(total))) cancelled = true;
+        if (cancelled) throw Cancelled();
+    }
+    map.blocks = std::move(placed);
+
+    // Counts summed in raster order (integers: any order gives the same).
+    detail::SearchStats searched;
+    double acceptedTotal = 0;
+    int matchedBlocks = 0;  // blocks with an overlap to match (all but the first)
+    for (std::size_t b = 0; b < total; ++b) {
+        const detail::SearchStats& st = blockStats[b];
+        searched.candidates += st.candidates;
+        searched.fullDistances += st.fullDistances;
+        searched.rejectedByPartialDistance += st.rejectedByPartialDistance;
+        searched.rejectedBySpectralBound += st.rejectedBySpectralBound;
+        for (std::size_t k = 0; k < searched.rejectedAtLevel.size(); ++k)
+            searched.rejectedAtLevel[k] += st.rejectedAtLevel[k];
+        if (accepted[b] > 0) acceptedTotal += double(accepted[b]), ++matchedBlocks;
+    }
 
     SynthesisStats& s = out.stats;
     s.blocks = int(total);
-    s.candidates = q.stats.candidates;
+    s.candidates = searched.candidates;
     if (params.search == SearchMode::Fast) {
-        for (std::int64_t r : q.stats.rejectedAtLevel) s.rejectedAtLevel.push_back(double(r) / double(s.candidates));
-        s.rejectedBySpectralBound = double(q.stats.rejectedBySpectralBound) / double(s.candidates);
+        for (std::int64_t r : searched.rejectedAtLevel) s.rejectedAtLevel.push_back(double(r) / double(s.candidates));
+        s.rejectedBySpectralBound = double(searched.rejectedBySpectralBound) / double(s.candidates);
     }
-    s.rejectedByPartialDistance = double(q.stats.rejectedByPartialDistance) / double(s.candidates);
-    s.fullDistanceFraction = double(q.stats.fullDistances) / double(s.candidates);
-    s.meanAccepted = q.matchedBlocks ? q.acceptedTotal / double(q.matchedBlocks) : 0.0;
+    s.rejectedByPartialDistance = double(searched.rejectedByPartialDistance) / double(s.candidates);
+    s.fullDistanceFraction = double(searched.fullDistances) / double(s.candidates);
+    s.meanAccepted = matchedBlocks ? acceptedTotal / double(matchedBlocks) : 0.0;
     s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return out;
 }
