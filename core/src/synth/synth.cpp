@@ -343,12 +343,12 @@ Quilt quilt(FeatureImage features, int width, int height, const SynthesisParams&
     map.seam = params.seam;
     map.feather = params.feather;
 
-    // With several threads, blocks are placed wave by wave (placementWaves): those of one wave at
-    // once, each on one thread, and a wave of one block gives its search all the threads. One
-    // thread places them in raster order, one block per wave: the reference the waves match.
+    // With several threads, blocks are placed wave by wave (placementWaves), those of one wave at
+    // once. One thread places them in raster order, one block per wave: the reference the waves match.
     const std::size_t total = xs.size() * ys.size();
+    const std::size_t threads = std::size_t(resolveThreads(params.exec.threads));
     std::vector<std::vector<std::int32_t>> waves;
-    if (resolveThreads(params.exec.threads) > 1)
+    if (threads > 1)
         waves = placementWaves(overlappingOrigins(xs, block, canvasW, params.tileable),
                                overlappingOrigins(ys, block, canvasH, params.tileable));
     else
@@ -357,20 +357,23 @@ Quilt quilt(FeatureImage features, int width, int height, const SynthesisParams&
     std::vector<detail::SearchStats> blockStats(total);
     std::vector<std::size_t> accepted(total, 0);
     const detail::PlanarSource featureSource = detail::PlanarSource::of(q.features);
+    const auto placeBlock = [&](std::size_t b, int searchThreads) {
+        const int i = int(b % xs.size()), j = int(b / xs.size());
+        BlockPlacement p = q.place(i, j, placed, searchThreads, blockStats[b], accepted[b]);
+        detail::composeBlock(p, block, detail::blockWeights(p, block, params.seam, params.feather), featureSource,
+                             q.canvas, nullptr);
+        placed[b] = std::move(p);
+    };
     std::size_t done = 0;
     for (const std::vector<std::int32_t>& wave : waves) {
-        const int searchThreads = wave.size() > 1 ? 1 : params.exec.threads;
-        detail::parallelFor(
-            std::int64_t(wave.size()), 1, Exec{params.exec.threads, {}}, [&](std::int64_t k0, std::int64_t k1) {
-                for (std::int64_t k = k0; k < k1; ++k) {
-                    const std::size_t b = std::size_t(wave[std::size_t(k)]);
-                    const int i = int(b % xs.size()), j = int(b / xs.size());
-                    BlockPlacement p = q.place(i, j, placed, searchThreads, blockStats[b], accepted[b]);
-                    detail::composeBlock(p, block, detail::blockWeights(p, block, params.seam, params.feather),
-                                         featureSource, q.canvas, nullptr);
-                    placed[b] = std::move(p);
-                }
-            });
+        // Whole rounds of one block per thread; the few left over one after the other, each
+        // searched with every thread (rather than one thread working while the others wait).
+        const std::size_t rounds = wave.size() / threads * threads;
+        detail::parallelFor(std::int64_t(rounds), 1, Exec{params.exec.threads, {}},
+                            [&](std::int64_t k0, std::int64_t k1) {
+                                for (std::int64_t k = k0; k < k1; ++k) placeBlock(std::size_t(wave[std::size_t(k)]), 1);
+                            });
+        for (std::size_t k = rounds; k < wave.size(); ++k) placeBlock(std::size_t(wave[k]), params.exec.threads);
         // Progress per block, as raster order reports it; a cancel stops after the wave.
         bool cancelled = false;
         for (std::size_t k = 0; k < wave.size(); ++k)
