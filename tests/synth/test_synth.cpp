@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <initializer_list>
 #include <set>
 
 #include "bumpy_ptm.hpp"
@@ -87,18 +88,26 @@ INSTANTIATE_TEST_SUITE_P(Cases, FastVsBrute,
                                            Case{64, 64, ptm::SeamMode::Cut, false, true, false, 5},
                                            Case{50, 66, ptm::SeamMode::Cut, true, false, false, 6}));
 
-TEST(Synth, ThreadCountDoesNotChangeTheResult) {
-    SynthesisParams p = small(9);
+// One thread's result (raster order) against other thread counts: the same bytes and statistics.
+void expectSameAtThreadCounts(SynthesisParams p, int w, int h, std::initializer_list<int> threadCounts) {
     p.exec.threads = 1;
-    const auto a = ptm::synthesize(example(), 64, 64, p);
-    for (const int threads : {3, 16}) {  // 16: more threads than cores and than most regions' chunks
+    const auto a = ptm::synthesize(example(), w, h, p);
+    for (const int threads : threadCounts) {
         p.exec.threads = threads;
-        const auto b = ptm::synthesize(example(), 64, 64, p);
+        const auto b = ptm::synthesize(example(), w, h, p);
         expectIdentical(a, b);
         EXPECT_EQ(ptm::encodePtm(a.ptm), ptm::encodePtm(b.ptm)) << threads << " threads";
         EXPECT_EQ(a.stats.rejectedAtLevel, b.stats.rejectedAtLevel);
         EXPECT_EQ(a.stats.rejectedBySpectralBound, b.stats.rejectedBySpectralBound);
+        EXPECT_EQ(a.stats.candidates, b.stats.candidates);
+        EXPECT_EQ(a.stats.fullDistanceFraction, b.stats.fullDistanceFraction);
+        EXPECT_EQ(a.stats.meanAccepted, b.stats.meanAccepted);
     }
+}
+
+TEST(Synth, ThreadCountDoesNotChangeTheResult) {
+    // 16: more threads than cores and than most regions' chunks
+    expectSameAtThreadCounts(small(9), 64, 64, {3, 16});
 }
 
 // With several threads, blocks that do not overlap are placed at once (in waves); one thread
@@ -126,17 +135,7 @@ TEST_P(WavesMatchRasterOrder, SameBytesAtAnyThreadCount) {
     p.wrapExample = c.wrap;
     p.search = c.search;
     p.seed = c.seed;
-    p.exec.threads = 1;
-    const auto raster = ptm::synthesize(example(), 75, 61, p);
-    for (const int threads : {2, 16}) {
-        p.exec.threads = threads;
-        const auto waves = ptm::synthesize(example(), 75, 61, p);
-        expectIdentical(raster, waves);
-        EXPECT_EQ(ptm::encodePtm(raster.ptm), ptm::encodePtm(waves.ptm)) << threads << " threads";
-        EXPECT_EQ(raster.stats.candidates, waves.stats.candidates);
-        EXPECT_EQ(raster.stats.fullDistanceFraction, waves.stats.fullDistanceFraction);
-        EXPECT_EQ(raster.stats.meanAccepted, waves.stats.meanAccepted);
-    }
+    expectSameAtThreadCounts(p, 75, 61, {2, 16});
 }
 
 INSTANTIATE_TEST_SUITE_P(
