@@ -117,6 +117,7 @@ struct SynthesisResult {
 
 /// Synthesizes a width x height PTM from `example`. Throws ptm::Error naming the parameter for
 /// bad parameters (block larger than the example, overlap >= block, output smaller than a
+/// block, a tileable output whose last block would overlap both neighbours by more than the
 /// block, non-finite tolerance, ...), ptm::Cancelled when the progress callback says stop.
 SynthesisResult synthesize(const Ptm& example, int width, int height, const SynthesisParams& params = {});
 
