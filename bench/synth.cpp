@@ -91,12 +91,15 @@ void BM_Synthesize(benchmark::State& state, std::string name, ptm::SearchMode se
     state.counters["peak_MiB"] = peakRssMiB();
 }
 
-// The example as a file in a scratch folder (written once), as the command reads it.
+// The scratch folder of the command benchmarks' files (removed at exit).
+std::filesystem::path scratchDir() { return std::filesystem::temp_directory_path() / "ptmkit_bench_synth"; }
+
+// The example as a file in the scratch folder (written once), as the command reads it.
 std::string exampleFile(const std::string& name) {
     static std::map<std::string, std::string> files;
     auto it = files.find(name);
     if (it != files.end()) return it->second;
-    const auto dir = std::filesystem::temp_directory_path() / "ptmkit_bench_synth";
+    const auto dir = scratchDir();
     std::filesystem::create_directories(dir);
     const std::string path = (dir / (name + ".ptm")).string();
     ptm::writePtm(path, example(name));
@@ -108,8 +111,7 @@ std::map<std::string, double> g_commandSeconds, g_commandCpu, g_commandBlocks;  
 // What `ptmkit synth EXAMPLE --size NxN --block B -o OUT` does: read, synthesize, write (ranges chosen).
 void BM_Command(benchmark::State& state, std::string name, ptm::SearchMode search, int out, int block) {
     const std::string in = exampleFile(name);
-    const std::string outPath =
-        (std::filesystem::temp_directory_path() / "ptmkit_bench_synth" / ("out_" + name + ".ptm")).string();
+    const std::string outPath = (scratchDir() / ("out_" + name + ".ptm")).string();
     ptm::SynthesisParams p;
     p.block = block;
     p.search = search;
@@ -194,6 +196,8 @@ int main(int argc, char** argv) {
     registerAll();
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
+    std::error_code ignored;
+    std::filesystem::remove_all(scratchDir(), ignored);
     for (const auto& [key, fast] : g_seconds) {
         const auto slash = key.rfind('/');
         if (key.substr(slash + 1) != "fast") continue;
