@@ -153,7 +153,8 @@ TEST(SimdLevels, SearchBookkeepingKernelsAgreeWithTheirDefinitionAtEveryLevel) {
 
 TEST(SimdLevels, SpectralRawValueKernelsAreIdenticalAtEveryLevel) {
     const auto tables = detail::kSearchKernelsLevels();
-    constexpr int L = detail::kFftLanes, n1 = 32, stride = 4 * L, rows = 29;
+    // rowTiles = n1 / L as the bound calls it: rows k with k mod 4 = 1 stand for their mirrors' conjugates.
+    constexpr int L = detail::kFftLanes, n1 = 32, stride = 4 * L, rows = 29, rowTiles = n1 / L;
     std::vector<double> half(std::size_t(n1) * stride), halfIm(half.size()), energy(std::size_t(rows) * stride);
     for (std::size_t i = 0; i < half.size(); ++i) {
         half[i] = std::sin(0.37 * double(i)) * 3.0;
@@ -166,7 +167,7 @@ TEST(SimdLevels, SpectralRawValueKernelsAreIdenticalAtEveryLevel) {
     auto run = [&](const detail::SearchKernels& k, int xb) {
         Result r{std::vector<double>(std::size_t(n1) * L), std::vector<double>(std::size_t(n1) * L),
                  std::vector<double>(std::size_t(rows) * 13, -7.0)};
-        k.hermitianPair(half.data(), halfIm.data(), stride, n1, L, xb, nullptr, r.re.data(), r.im.data());
+        k.hermitianPair(half.data(), halfIm.data(), stride, n1, rowTiles, L, xb, nullptr, r.re.data(), r.im.data());
         // 5 lanes of a tile into rows of 13: the other entries stay as they were
         k.rawValues(r.re.data(), rows, 5, energy.data() + 3, stride, 1.75, 1.0 / 1024, 1e-6, r.raw.data() + 2, 13);
         return r;
@@ -175,14 +176,22 @@ TEST(SimdLevels, SpectralRawValueKernelsAreIdenticalAtEveryLevel) {
         const Result scalar = run(*tables[0], xb);
         // the definitions, at the baseline
         for (int k = 0; k < n1; ++k) {
-            const std::size_t row = std::size_t(k) * stride, mirror = std::size_t((n1 - k) % n1) * stride;
+            // The stored rows (k mod rowTiles <= rowTiles / 2), and the others as their mirrors' conjugates.
+            auto value = [&](int row, int x, bool imaginary) {
+                const int t = row % rowTiles;
+                if (2 * t <= rowTiles) return (imaginary ? halfIm : half)[std::size_t(row) * stride + std::size_t(x)];
+                const int m = (n1 - row) % n1;
+                return imaginary ? -halfIm[std::size_t(m) * stride + std::size_t(x)]
+                                 : half[std::size_t(m) * stride + std::size_t(x)];
+            };
+            const int mirror = (n1 - k) % n1;
             for (int l = 0; l < L; ++l) {
-                const double ar = 0.5 * (half[row + L + l] + half[mirror + L + l]);
-                const double ai = 0.5 * (halfIm[row + L + l] - halfIm[mirror + L + l]);
-                const double br = xb < 0 ? 0.0 : 0.5 * (half[row + xb + l] + half[mirror + xb + l]);
-                const double bi = xb < 0 ? 0.0 : 0.5 * (halfIm[row + xb + l] - halfIm[mirror + xb + l]);
-                EXPECT_EQ(scalar.re[std::size_t(k) * L + l], ar - bi);
-                EXPECT_EQ(scalar.im[std::size_t(k) * L + l], ai + br);
+                const double ar = 0.5 * (value(k, L + l, false) + value(mirror, L + l, false));
+                const double ai = 0.5 * (value(k, L + l, true) - value(mirror, L + l, true));
+                const double br = xb < 0 ? 0.0 : 0.5 * (value(k, xb + l, false) + value(mirror, xb + l, false));
+                const double bi = xb < 0 ? 0.0 : 0.5 * (value(k, xb + l, true) - value(mirror, xb + l, true));
+                EXPECT_EQ(scalar.re[std::size_t(k) * L + l], ar - bi) << k;
+                EXPECT_EQ(scalar.im[std::size_t(k) * L + l], ai + br) << k;
             }
         }
         for (int y = 0; y < rows; ++y)
@@ -212,12 +221,45 @@ TEST(SimdLevels, SpectralRawValueKernelsAreIdenticalAtEveryLevel) {
         for (int l = 0; l < simd::kLevels; ++l) {
             if (!simd::supported(simd::Level(l))) continue;
             std::vector<double> re(std::size_t(n1) * L), im(re.size());
-            tables[std::size_t(l)]->hermitianPair(half.data(), halfIm.data(), stride, n1, L, xb, order.data(),
+            tables[std::size_t(l)]->hermitianPair(half.data(), halfIm.data(), stride, n1, rowTiles, L, xb, order.data(),
                                                   re.data(), im.data());
             for (int k = 0; k < n1; ++k)
                 for (int j = 0; j < L; ++j) {
                     EXPECT_EQ(re[std::size_t(order[std::size_t(k)]) * L + j], scalar.re[std::size_t(k) * L + j]);
                     EXPECT_EQ(im[std::size_t(order[std::size_t(k)]) * L + j], scalar.im[std::size_t(k) * L + j]);
+                }
+        }
+    }
+}
+
+TEST(SimdLevels, HermitianRowsKernelIsIdenticalAtEveryLevel) {
+    const auto tables = detail::kSearchKernelsLevels();
+    constexpr int L = detail::kFftLanes, n = 16;
+    std::vector<double> zr(std::size_t(n) * L), zi(zr.size()), mr(zr.size()), mi(zr.size());
+    for (std::size_t i = 0; i < zr.size(); ++i) {
+        zr[i] = std::sin(0.29 * double(i)) * 2.0;
+        zi[i] = std::cos(0.13 * double(i)) + 0.5;
+        mr[i] = std::sin(0.71 * double(i)) - 0.3;
+        mi[i] = std::cos(0.43 * double(i)) * 1.5;
+    }
+    std::vector<int> mirrorRow(static_cast<std::size_t>(n));
+    for (int r = 0; r < n; ++r) mirrorRow[std::size_t(r)] = (r * 5 + 3) % n;
+    for (const bool firstTile : {false, true}) {
+        SCOPED_TRACE(firstTile ? "first tile" : "other tiles");
+        for (int level = 0; level < simd::kLevels; ++level) {
+            if (!simd::supported(simd::Level(level))) continue;
+            SCOPED_TRACE(simd::name(simd::Level(level)));
+            std::vector<double> hr(zr.size(), -1.0), hi(zr.size(), -1.0);
+            tables[std::size_t(level)]->hermitianRows(zr.data(), zi.data(), mr.data(), mi.data(), mirrorRow.data(), n,
+                                                      firstTile, hr.data(), hi.data());
+            // The definition: (Z(k) + conj(Z(−k))) / 2, −k at mirrorRow[r] and the mirror lane.
+            for (int r = 0; r < n; ++r)
+                for (int l = 0; l < L; ++l) {
+                    const int m = firstTile ? (L - l) % L : L - 1 - l;
+                    const std::size_t at = std::size_t(r) * L + std::size_t(l),
+                                      from = std::size_t(mirrorRow[std::size_t(r)]) * L + std::size_t(m);
+                    EXPECT_EQ(hr[at], 0.5 * (zr[at] + mr[from])) << r << ' ' << l;
+                    EXPECT_EQ(hi[at], 0.5 * (zi[at] - mi[from])) << r << ' ' << l;
                 }
         }
     }

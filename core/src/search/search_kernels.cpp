@@ -71,6 +71,13 @@ Lanes load(const double* p) {
 void store(double* p, const Lanes& v) {
     for (int k = 0; k < kParts; ++k) std::memcpy(p + k * kNativeLanes, &v.part[k], sizeof(Native));
 }
+// The lanes in reverse order (a permutation: exact).
+Lanes reversed(const Lanes& a) {
+    Lanes r;
+    for (int k = 0; k < kParts; ++k)
+        for (int l = 0; l < kNativeLanes; ++l) r.part[k][l] = a.part[kParts - 1 - k][kNativeLanes - 1 - l];
+    return r;
+}
 Lanes broadcast(double x) {
     Lanes v;
     for (int k = 0; k < kParts; ++k)
@@ -254,19 +261,60 @@ void squaredDifferences(const float* plane, std::size_t stride, const float* tar
     std::memcpy(sums, lane, sizeof lane);
 }
 
-void hermitianPair(const double* half, const double* halfIm, std::size_t stride, int n1, int xa, int xb,
+void hermitianPair(const double* half, const double* halfIm, std::size_t stride, int n1, int rowTiles, int xa, int xb,
                    const int* order, double* re, double* im) {
     constexpr int L = kFftLanes;
     const Lanes h = broadcast(0.5), zero = broadcast(0.0);
     for (int k = 0; k < n1; ++k) {
-        const std::size_t row = std::size_t(k) * stride, mirror = std::size_t((n1 - k) & (n1 - 1)) * stride;
-        const Lanes ar = h * (load(half + row + xa) + load(half + mirror + xa));
-        const Lanes ai = h * (load(halfIm + row + xa) - load(halfIm + mirror + xa));
-        const Lanes br = xb >= 0 ? h * (load(half + row + xb) + load(half + mirror + xb)) : zero;
-        const Lanes bi = xb >= 0 ? h * (load(halfIm + row + xb) - load(halfIm + mirror + xb)) : zero;
+        const int t = k & (rowTiles - 1), mirrorK = (n1 - k) & (n1 - 1);
+        Lanes ar, ai, br = zero, bi = zero;
+        if (t == 0 || 2 * t == rowTiles) {  // both rows transformed: the Hermitian part
+            const std::size_t row = std::size_t(k) * stride, mirror = std::size_t(mirrorK) * stride;
+            ar = h * (load(half + row + xa) + load(half + mirror + xa));
+            ai = h * (load(halfIm + row + xa) - load(halfIm + mirror + xa));
+            if (xb >= 0) {
+                br = h * (load(half + row + xb) + load(half + mirror + xb));
+                bi = h * (load(halfIm + row + xb) - load(halfIm + mirror + xb));
+            }
+        } else {  // row k, or the conjugate of the transformed row −k: already Hermitian
+            const bool own = 2 * t < rowTiles;
+            const std::size_t row = std::size_t(own ? k : mirrorK) * stride;
+            ar = load(half + row + xa);
+            ai = own ? load(halfIm + row + xa) : -load(halfIm + row + xa);
+            if (xb >= 0) {
+                br = load(half + row + xb);
+                bi = own ? load(halfIm + row + xb) : -load(halfIm + row + xb);
+            }
+        }
         const std::size_t to = std::size_t(order ? order[k] : k) * L;
         store(re + to, ar - bi);
         store(im + to, ai + br);
+    }
+}
+
+void hermitianRows(const double* zr, const double* zi, const double* mr, const double* mi, const int* mirrorRow, int n,
+                   bool firstTile, double* hr, double* hi) {
+    constexpr int L = kFftLanes;
+    const Lanes h = broadcast(0.5);
+    for (int r = 0; r < n; ++r) {
+        const double* mre = mr + std::size_t(mirrorRow[r]) * L;
+        const double* mim = mi + std::size_t(mirrorRow[r]) * L;
+        Lanes re, im;
+        if (firstTile) {  // the mirror lane (L − l) mod L: one tile of the grid's, no need for speed
+            double a[L], b[L];
+            for (int l = 0; l < L; ++l) {
+                a[l] = mre[(L - l) & (L - 1)];
+                b[l] = mim[(L - l) & (L - 1)];
+            }
+            re = load(a);
+            im = load(b);
+        } else {  // the mirror lane L − 1 − l
+            re = reversed(load(mre));
+            im = reversed(load(mim));
+        }
+        const std::size_t at = std::size_t(r) * L;
+        store(hr + at, h * (load(zr + at) + re));
+        store(hi + at, h * (load(zi + at) - im));
     }
 }
 
@@ -402,7 +450,7 @@ int atMost(const double* bound, const std::uint8_t* excluded, int n, double cuto
 }  // namespace
 
 extern const SearchKernels kSearchKernels{fftTransform,  fftStages,          fftBitReverse, fftForwardPruned,
-                                          crossSpectrum, squaredDifferences, hermitianPair, rawValues,
-                                          residueMinima, firstPass,          atMost};
+                                          crossSpectrum, squaredDifferences, hermitianRows, hermitianPair,
+                                          rawValues,     residueMinima,      firstPass,     atMost};
 
 }  // namespace ptm::detail::PTMKIT_SIMD_NS

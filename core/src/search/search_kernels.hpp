@@ -36,12 +36,21 @@ struct SearchKernels {
     /// lane[x mod kLanes] += (e[y·stride + x] − t[y·w + x])² for x < w, y < h, in double, row by
     /// row (overlapDistance's sum over one rectangle and channel).
     void (*squaredDifferences)(const float* e, std::size_t stride, const float* t, int w, int h, double* lane);
+    /// The 2-D Hermitian part (Z(k) + conj(Z(−k))) / 2 of one frequency-row tile z, its mirror
+    /// frequencies −k read from tile m (z itself for a self-mirrored tile): row r's mirror is
+    /// mirrorRow[r] (n rows), lane l's is L − 1 − l, or (L − l) mod L with firstTile
+    /// (SpectralIndex's tile layout: lane l of tile t is frequency t + l·tiles along y).
+    void (*hermitianRows)(const double* zr, const double* zi, const double* mr, const double* mi, const int* mirrorRow,
+                          int n, bool firstTile, double* hr, double* hi);
     /// The spectral bound's inverse transform along y takes two candidate-column tiles at once:
     /// re + i·im = H_a + i·H_b over k < n1, H the Hermitian part (Y(k) + conj(Y(−k))) / 2 of the
     /// column tiles at xa and xb (xb < 0: zero) of the half-transformed rows (row k at k·stride),
-    /// element k at row order[k] (the transform's bit-reversal table; null: row k).
-    void (*hermitianPair)(const double* half, const double* halfIm, std::size_t stride, int n1, int xa, int xb,
-                          const int* order, double* re, double* im);
+    /// element k at row order[k] (the transform's bit-reversal table; null: row k). Of the rows
+    /// k with t = k mod rowTiles (SpectralIndex's row tiles) only those with 2t <= rowTiles are
+    /// stored: with 0 < 2t < rowTiles, Y(−k) = conj(Y(k)) and H = Y(k); with 2t > rowTiles,
+    /// H = conj(Y(−k)) (the same values as storing the conjugates and averaging).
+    void (*hermitianPair)(const double* half, const double* halfIm, std::size_t stride, int n1, int rowTiles, int xa,
+                          int xb, const int* order, double* re, double* im);
     /// The spectral bound's raw values of one candidate-column tile, y < rows, l < lanes:
     /// out[y·outStride + l] = t2 + e − 2·c − (margin + 4u·(t2 + |e| + 2·|c|)), c = cross[y·kFftLanes + l]·scale,
     /// e = energy[y·energyStride + l] (SpectralIndex::rawBounds).

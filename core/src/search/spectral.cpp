@@ -127,13 +127,15 @@ void forwardColumns(const FftTile& fft, const FftTile* pruned, const double* re,
     }
 }
 
-// Second half for the frequency rows k1 in [k0, k0 + L): transform along x of forwardColumns'
-// output (w columns, zero beyond), into tile t (row = rev(k2), the bit-reversed order the
-// inverse transform along x starts from; lane = k1 - k0). With `pruned` (an FftTile of length
+// Second half for the frequency rows k1 = tile + l·tiles, l < L (tiles = n1 / L: strided, so
+// that the mirror frequencies −k1 of a tile are one other tile's lanes reversed): transform
+// along x of forwardColumns' output (w columns, zero beyond), into tile t (row = rev(k2), the
+// bit-reversed order the inverse transform along x starts from; lane = l). With `pruned` (an FftTile of length
 // m >= w, m < n2) only m rows are transformed fully (FftTile::forwardPruned); `in` and
 // `scratch` then hold m and 2·m rows.
-void forwardRowsTile(const FftTile& fft, const FftTile* pruned, const double* columns, int w, int n1, int k0, Tile& t,
+void forwardRowsTile(const FftTile& fft, const FftTile* pruned, const double* columns, int w, int n1, int tile, Tile& t,
                      Tile& in, double* scratch) {
+    const int tiles = n1 / L;
     Tile& dst = pruned ? in : t;
     const std::size_t rows = std::size_t(pruned ? pruned->size() : fft.size()) * L;
     std::fill(dst.re + std::size_t(w) * L, dst.re + rows, 0.0);
@@ -141,8 +143,8 @@ void forwardRowsTile(const FftTile& fft, const FftTile* pruned, const double* co
     const double* colIm = columns + std::size_t(w) * n1;
     for (int x = 0; x < w; ++x)
         for (int l = 0; l < L; ++l) {
-            dst.re[std::size_t(x) * L + l] = columns[std::size_t(x) * n1 + k0 + l];
-            dst.im[std::size_t(x) * L + l] = colIm[std::size_t(x) * n1 + k0 + l];
+            dst.re[std::size_t(x) * L + l] = columns[std::size_t(x) * n1 + tile + std::size_t(l) * tiles];
+            dst.im[std::size_t(x) * L + l] = colIm[std::size_t(x) * n1 + tile + std::size_t(l) * tiles];
         }
     if (pruned) {
         fft.forwardPruned(in.re, in.im, *pruned, t.re, t.im, scratch, true);
@@ -173,6 +175,9 @@ SpectralIndex::SpectralIndex(const FeatureImage& image, int block, const Exec& e
       colsFft_(n2_),
       blockFft_(int(std::bit_ceil(unsigned(block)))) {
     for (int m = 1; m < n1_ && m <= blockFft_.size(); m *= 2) columnFfts_.emplace_back(m);
+    const int* reversed = colsFft_.plan().bitReversed;  // its own inverse
+    mirrorRow_.resize(std::size_t(n2_));
+    for (int r = 0; r < n2_; ++r) mirrorRow_[std::size_t(r)] = reversed[(n2_ - reversed[r]) & (n2_ - 1)];
     const int C = channels_;
     const std::size_t pixels = std::size_t(width_) * height_;
     // Principal channels: eigenvectors of the channel covariance, by decreasing variance.
@@ -295,7 +300,7 @@ SpectralIndex::SpectralIndex(const FeatureImage& image, int block, const Exec& e
         parallelFor(n1_ / L, kTileGrain, Exec{exec.threads, {}}, [&](std::int64_t t0, std::int64_t t1) {
             Tile t(n2_);
             for (std::int64_t tile = t0; tile < t1; ++tile) {
-                forwardRowsTile(colsFft_, nullptr, columns.data(), width_, n1_, int(tile) * L, t, t, nullptr);
+                forwardRowsTile(colsFft_, nullptr, columns.data(), width_, n1_, int(tile), t, t, nullptr);
                 std::copy(t.re, t.re + std::size_t(n2_) * L, out + std::size_t(tile) * n2_ * L);
                 std::copy(t.im, t.im + std::size_t(n2_) * L, out + pairSize() / 2 + std::size_t(tile) * n2_ * L);
             }
@@ -318,10 +323,13 @@ SpectralQuery SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std
     // Cross-correlation error bound (see the header): FFT errors relative to 2-norms, products
     // bounded with ‖M‖∞ <= ‖m‖₁, entries of the result by the 2-norm of its error.
     const double points = double(n1_) * n2_, root = std::sqrt(points);
-    // The inverse along y transforms two Hermitian parts at once: its error is relative to
-    // ‖H_A‖ + ‖H_B‖ <= √2·‖(H_A, H_B)‖, and forming them adds a few roundings (≤ 8u relative).
+    // The inverse along x transforms the 2-D Hermitian part of the product (‖H‖ <= ‖Z‖; forming
+    // it rounds once per entry: ≤ 2u relative, counted generously). The inverse along y
+    // transforms two Hermitian parts at once: its error is relative to ‖H_A‖ + ‖H_B‖ <=
+    // √2·‖(H_A, H_B)‖, and forming them adds a few roundings (≤ 8u relative).
     const double delta =
-        (1 + std::sqrt(2.0) * rowsFft_.relativeError() + 8 * kUnit) * (1 + colsFft_.relativeError()) - 1;
+        (1 + std::sqrt(2.0) * rowsFft_.relativeError() + 8 * kUnit) * (1 + colsFft_.relativeError()) * (1 + 2 * kUnit) -
+        1;
     double productError = 0, productBound = 0, macTerms = 0;
     const std::size_t columnsSize = std::size_t(2) * B * n1_;  // per pair: forwardColumns' output
     columnsData.resize(columnsSize * std::size_t(fftPairs_));
@@ -422,35 +430,51 @@ SpectralQuery SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std
     const double zError = productError + gamma(2 * fftPairs_ + 2) * std::sqrt(2.0) * macTerms;
     const double crossError = 2.0 * (zError * (1 + delta) + delta * productBound) / root;  // x2: safety
 
-    // Per frequency-row tile: Σ_p conj(M_p)·E_p, then the inverse transform along x.
-    // [k1][x] re, then im, x < nxPad (a whole number of tiles, <= n2); every entry is written
-    // below, so left uninitialised.
+    // Per frequency-row tile: Z = Σ_p conj(M_p)·E_p, then the inverse transform along x. Only the
+    // real part of the final inverse is wanted, which is the inverse of Z's 2-D Hermitian part
+    // H(k) = (Z(k) + conj(Z(−k))) / 2; the inverse along x of H's row −k1 is the conjugate of its
+    // row k1's, so only tiles 0 .. tiles/2 are transformed (with their mirror tiles' products)
+    // and the mirror rows are their conjugates (hermitianPair reads them so, from row −k1): half
+    // the row transforms. [k1][x] re, then im, x < nxPad (a whole number of tiles, <= n2); the
+    // transformed rows are written below, the mirror rows never read, so left uninitialised.
     const int nxPad = (nx + L - 1) / L * L;
     halfData.resize(std::max(halfData.size(), std::size_t(2) * n1_ * nxPad));
     double* half = halfData.data();
     double* halfIm = half + std::size_t(n1_) * nxPad;
-    parallelFor(n1_ / L, kTileGrain, Exec{exec.threads, {}}, [&](std::int64_t t0, std::int64_t t1) {
-        Tile m(n2_), z(n2_), in(blockFft_.size());
-        const FftTile* pruned = blockFft_.size() < n2_ ? &blockFft_ : nullptr;
-        const std::unique_ptr<double[]> scratch(new double[std::size_t(2) * blockFft_.size() * L]);
-        const SearchKernels& kernels = searchKernels();
-        for (std::int64_t tile = t0; tile < t1; ++tile) {
-            for (int p = 0; p < fftPairs_; ++p) {
-                forwardRowsTile(colsFft_, pruned, columns + columnsSize * std::size_t(p), B, n1_, int(tile) * L, m, in,
-                                scratch.get());
-                const float* __restrict er =
-                    spectrum_.data() + pairSize() * std::size_t(p) + std::size_t(tile) * n2_ * L;
-                const float* __restrict ei = er + pairSize() / 2;
-                kernels.crossSpectrum(m.re, m.im, er, ei, z.re, z.im, std::size_t(n2_) * L, p > 0);
-            }
-            colsFft_.transformBitReversed(z.re, z.im, true);  // z's rows are in bit-reversed order
-            for (int l = 0; l < L; ++l)
-                for (int x = 0; x < nxPad; ++x) {
-                    half[std::size_t(tile * L + l) * nxPad + x] = z.re[std::size_t(x) * L + l];
-                    halfIm[std::size_t(tile * L + l) * nxPad + x] = z.im[std::size_t(x) * L + l];
-                }
-        }
-    });
+    const int rowTiles = n1_ / L;
+    parallelFor(std::min(rowTiles, rowTiles / 2 + 1), kTileGrain, Exec{exec.threads, {}},
+                [&](std::int64_t t0, std::int64_t t1) {
+                    Tile m(n2_), z(n2_), zm(n2_), h(n2_), in(blockFft_.size());
+                    const FftTile* pruned = blockFft_.size() < n2_ ? &blockFft_ : nullptr;
+                    const std::unique_ptr<double[]> scratch(new double[std::size_t(2) * blockFft_.size() * L]);
+                    const SearchKernels& kernels = searchKernels();
+                    auto product = [&](int tile, Tile& dst) {
+                        for (int p = 0; p < fftPairs_; ++p) {
+                            forwardRowsTile(colsFft_, pruned, columns + columnsSize * std::size_t(p), B, n1_, tile, m,
+                                            in, scratch.get());
+                            const float* __restrict er =
+                                spectrum_.data() + pairSize() * std::size_t(p) + std::size_t(tile) * n2_ * L;
+                            const float* __restrict ei = er + pairSize() / 2;
+                            kernels.crossSpectrum(m.re, m.im, er, ei, dst.re, dst.im, std::size_t(n2_) * L, p > 0);
+                        }
+                    };
+                    for (std::int64_t tile = t0; tile < t1; ++tile) {
+                        const int mirror = int((rowTiles - tile) % rowTiles);
+                        product(int(tile), z);
+                        if (mirror != tile) product(mirror, zm);
+                        const Tile& mz = mirror != tile ? zm : z;
+                        kernels.hermitianRows(z.re, z.im, mz.re, mz.im, mirrorRow_.data(), n2_, tile == 0, h.re, h.im);
+                        colsFft_.transformBitReversed(h.re, h.im, true);  // h's rows are in bit-reversed order
+                        for (int l = 0; l < L; ++l) {
+                            double* re = half + std::size_t(tile + std::int64_t(l) * rowTiles) * nxPad;
+                            double* im = halfIm + std::size_t(tile + std::int64_t(l) * rowTiles) * nxPad;
+                            for (int x = 0; x < nxPad; ++x) {
+                                re[x] = h.re[std::size_t(x) * L + l];
+                                im[x] = h.im[std::size_t(x) * L + l];
+                            }
+                        }
+                    }
+                });
 
     // Per two candidate-column tiles A, B: the inverse transform along y, then the raw values.
     // Only the real part of the result is wanted, which is the transform of the Hermitian part
@@ -470,7 +494,7 @@ SpectralQuery SpectralIndex::rawBounds(const std::vector<Rect>& rects, const std
                         const int xa = int(pair) * 2 * L, xb = xa + L;
                         const bool hasB = xb < nxPad;
                         // Written in bit-reversed order: the inverse then skips its permutation.
-                        kernels.hermitianPair(half, halfIm, std::size_t(nxPad), n1_, xa, hasB ? xb : -1,
+                        kernels.hermitianPair(half, halfIm, std::size_t(nxPad), n1_, rowTiles, xa, hasB ? xb : -1,
                                               rowsFft_.plan().bitReversed, t.re, t.im);
                         rowsFft_.transformBitReversed(t.re, t.im, true);
                         kernels.rawValues(t.re, ny, std::min(L, nx - xa), e2 + xa, std::size_t(nxPad), t2, scale,

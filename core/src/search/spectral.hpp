@@ -88,6 +88,7 @@ private:
     FftTile rowsFft_, colsFft_;        // lengths n1 (along y) and n2 (along x)
     FftTile blockFft_;                 // length bit_ceil(block): the query's pruned transform along x
     std::vector<FftTile> columnFfts_;  // lengths 1, 2, 4, ... below n1 and up to bit_ceil(block)
+    std::vector<int> mirrorRow_;       // row of frequency −k2 in a tile stored at rev(k2)
     /// The pruned transform along y for columns whose first `rows` rows may be non-zero, or null
     /// (the full transform) when none is shorter than n1.
     const FftTile* prunedFft(int rows) const;
@@ -95,9 +96,10 @@ private:
     std::vector<double> rotation_;  // rotation_[c * used_ + j] = Q(c, j)
     double rotationDefect_ = 0;     // ‖QᵀQ − I‖_F over the used columns: σ_max(Q)² <= 1 + it
     double rotationError_ = 0;      // largest rounding error of one rotated example value
-    // Per pair: [k1 tile][rev(k2)][lane] re, then im (k2 bit-reversed, as forwardRowsTile leaves
-    // the query's spectra: the inverse along x then skips its permutation). Stored in float: every query streams all of
-    // it, and the rounding adds only u_float·‖M‖·‖E‖ to the cross-correlation (in the bound's margin).
+    // Per pair: [k1 tile][rev(k2)][lane] re, then im (lane l of tile t is k1 = t + l·n1/L; k2 bit-reversed, as
+    // forwardRowsTile leaves the query's spectra: the inverse along x then skips its permutation). Stored in float:
+    // every query streams all of it, and the rounding adds only u_float·‖M‖·‖E‖ to the cross-correlation (in the
+    // bound's margin).
     std::vector<float, PlaneAllocator<float>> spectrum_;
     std::vector<double> pairNorm1_, pairNorm2_;           // per pair: ‖e_p‖₁ and ‖e_p‖₂ of the packed plane
     std::vector<double, PlaneAllocator<double>> direct_;  // the rotated example's channels fftUsed_ .. used_
