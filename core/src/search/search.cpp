@@ -6,6 +6,7 @@
 #include <cfloat>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <string>
 
 #include "parallel/parallel.hpp"
@@ -328,6 +329,9 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
         // The spectral bound's direct channels, for the candidates its FFT part leaves.
         const bool refine = spectral && spectral->refines() && !q.rects.empty();
         std::vector<int> alive, next;
+        // The first pass writes into a buffer of the row's size, allocated once: resizing `alive`
+        // back to nx every row zero-filled it, though only ~0.4% of it survives.
+        const std::unique_ptr<int[]> passed(new int[std::size_t(nx)]);
         std::vector<double> rowBound(std::size_t(nx), 0.0);
         const SearchKernels& kernels = searchKernels();
         for (std::int64_t cy = y0; cy < y1; ++cy) {
@@ -335,10 +339,9 @@ SearchResult searchFast(const SearchSource& src, const SearchQuery& q, const Exe
             // The hot loop of the cascade: every candidate, ~0.4% survive.
             const std::uint8_t* rowExcluded = q.excluded.empty() ? nullptr : q.excluded.data() + rowStart;
             int considered = 0;  // candidates not excluded
-            alive.resize(std::size_t(nx));
-            alive.resize(
-                std::size_t(kernels.firstPass(bound0 + rowStart, rowExcluded, nx, spectral ? 1.0 : 1.0 - kBoundSlack,
-                                              spectral ? rawLimit : threshold, alive.data(), considered)));
+            const int count = kernels.firstPass(bound0 + rowStart, rowExcluded, nx, spectral ? 1.0 : 1.0 - kBoundSlack,
+                                                spectral ? rawLimit : threshold, passed.get(), considered);
+            alive.assign(passed.get(), passed.get() + count);
             const std::int64_t rejected = considered - std::int64_t(alive.size());
             (spectral ? ch.stats.rejectedBySpectralBound : ch.stats.rejectedAtLevel[0]) += rejected;
             // Each finer level over the candidates still alive: one vectorised sweep of the whole
