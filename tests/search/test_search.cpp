@@ -11,6 +11,8 @@
 #include <complex>
 #include <numbers>
 #include <random>
+#include <string>
+#include <utility>
 
 #include "ptm/error.hpp"
 #include "search/search.hpp"
@@ -326,6 +328,42 @@ TEST(Search, SpectralBoundIsBelowEveryDistanceAndTightOnCorrelatedChannels) {
             EXPECT_GT(boundSum, 0.9 * distanceSum);
         }
         EXPECT_GT(boundSum, 0.0);
+    }
+}
+
+// Padded heights of 8, 16 and 32 rows: 1, 2 and 4 frequency-row tiles, where the tiles that are
+// their own mirrors (the first, the middle one) make up all or half of the inverse along x.
+TEST(Search, SpectralBoundHoldsForEveryRowTileCount) {
+    for (const auto& [w, h] : std::vector<std::pair<int, int>>{{20, 7}, {9, 13}, {33, 27}, {70, 16}}) {
+        SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h));
+        ptm::FeatureImage img = randomImage(w, h, 9, std::uint32_t(20 + w), 0.0f, 0.05f);
+        const ptm::FeatureImage base = randomImage(w, h, 1, std::uint32_t(40 + h));
+        for (int c = 0; c < 9; ++c)
+            for (std::size_t i = 0; i < std::size_t(w) * h; ++i)
+                img.plane(c)[i] += float(c + 1) * 0.3f * base.plane(0)[i];
+        const int block = 6;
+        const Sources src(img, block);
+        const ptm::detail::SpectralIndex& index = *src.spectral.spectral();
+        SearchQuery q = lQuery(img, block, 2, w / 3, h / 4, 0.05f, 5);
+        const ptm::detail::QueryLayout layout(q, img.channels);
+        std::vector<double> raw(std::size_t(src.spectral.candidates()));
+        const ptm::detail::SpectralQuery sq = index.rawBounds(q.rects, q.target, {}, raw.data());
+        double boundSum = 0, distanceSum = 0;
+        for (int cy = 0; cy < src.spectral.candidatesY(); ++cy)
+            for (int cx = 0; cx < src.spectral.candidatesX(); ++cx) {
+                const double d = ptm::detail::overlapDistance(src.spectral, layout, cx, cy);
+                const double r0 = raw[std::size_t(cy) * src.spectral.candidatesX() + cx];
+                const double r = index.refines() ? index.refine(sq, q.rects, r0, cx, cy) : r0;
+                const double b = index.bound(r, sq.shift);
+                ASSERT_LE(b, d) << "candidate " << cx << ", " << cy;
+                boundSum += b;
+                distanceSum += d;
+            }
+        EXPECT_GT(boundSum, 0.9 * distanceSum);  // tight: the correlation's values are right, not just low
+        for (double tol : {0.0, 0.2}) {
+            q.tolerance = tol;
+            expectSame(src, q);
+        }
     }
 }
 
