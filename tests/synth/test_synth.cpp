@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <initializer_list>
 #include <set>
 
 #include "bumpy_ptm.hpp"
@@ -87,17 +88,82 @@ INSTANTIATE_TEST_SUITE_P(Cases, FastVsBrute,
                                            Case{64, 64, ptm::SeamMode::Cut, false, true, false, 5},
                                            Case{50, 66, ptm::SeamMode::Cut, true, false, false, 6}));
 
-TEST(Synth, ThreadCountDoesNotChangeTheResult) {
-    SynthesisParams p = small(9);
+// One thread's result (raster order) against other thread counts: the same bytes and statistics.
+void expectSameAtThreadCounts(SynthesisParams p, int w, int h, std::initializer_list<int> threadCounts) {
     p.exec.threads = 1;
-    const auto a = ptm::synthesize(example(), 64, 64, p);
-    for (const int threads : {3, 16}) {  // 16: more threads than cores and than most regions' chunks
+    const auto a = ptm::synthesize(example(), w, h, p);
+    for (const int threads : threadCounts) {
         p.exec.threads = threads;
-        const auto b = ptm::synthesize(example(), 64, 64, p);
+        const auto b = ptm::synthesize(example(), w, h, p);
         expectIdentical(a, b);
         EXPECT_EQ(ptm::encodePtm(a.ptm), ptm::encodePtm(b.ptm)) << threads << " threads";
         EXPECT_EQ(a.stats.rejectedAtLevel, b.stats.rejectedAtLevel);
         EXPECT_EQ(a.stats.rejectedBySpectralBound, b.stats.rejectedBySpectralBound);
+        EXPECT_EQ(a.stats.candidates, b.stats.candidates);
+        EXPECT_EQ(a.stats.fullDistanceFraction, b.stats.fullDistanceFraction);
+        EXPECT_EQ(a.stats.meanAccepted, b.stats.meanAccepted);
+    }
+}
+
+TEST(Synth, ThreadCountDoesNotChangeTheResult) {
+    // 16: more threads than cores and than most regions' chunks
+    expectSameAtThreadCounts(small(9), 64, 64, {3, 16});
+}
+
+// With several threads, blocks that do not overlap are placed at once (in waves); one thread
+// places them in raster order. Overlaps above half the block make a block meet two or three
+// blocks of the row above (waves further apart); tileable outputs also meet across the wrap.
+struct ScheduleCase {
+    int block, overlap;
+    ptm::SeamMode seam;
+    int feather;
+    bool tile, wrap;
+    ptm::SearchMode search;
+    std::uint64_t seed;
+};
+
+class WavesMatchRasterOrder : public ::testing::TestWithParam<ScheduleCase> {};
+
+TEST_P(WavesMatchRasterOrder, SameBytesAtAnyThreadCount) {
+    const ScheduleCase c = GetParam();
+    SynthesisParams p;
+    p.block = c.block;
+    p.overlap = c.overlap;
+    p.seam = c.seam;
+    p.feather = c.feather;
+    p.tileable = c.tile;
+    p.wrapExample = c.wrap;
+    p.search = c.search;
+    p.seed = c.seed;
+    expectSameAtThreadCounts(p, 75, 61, {2, 16});
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, WavesMatchRasterOrder,
+    ::testing::Values(ScheduleCase{12, 3, ptm::SeamMode::Cut, 0, false, false, ptm::SearchMode::Fast, 1},
+                      ScheduleCase{12, 7, ptm::SeamMode::Cut, 0, false, false, ptm::SearchMode::Fast, 2},
+                      ScheduleCase{12, 10, ptm::SeamMode::Blend, 0, false, true, ptm::SearchMode::Fast, 3},
+                      ScheduleCase{12, 3, ptm::SeamMode::Cut, 2, true, false, ptm::SearchMode::Fast, 4},
+                      ScheduleCase{10, 5, ptm::SeamMode::Cut, 0, true, true, ptm::SearchMode::Fast, 5},
+                      ScheduleCase{16, 7, ptm::SeamMode::Blend, 0, true, false, ptm::SearchMode::Brute, 6},
+                      ScheduleCase{8, 2, ptm::SeamMode::Cut, 1, false, false, ptm::SearchMode::Brute, 7}));
+
+// Fast equals brute force at other block sizes and with several threads (waves).
+TEST(Synth, FastEqualsBruteAtOtherBlockSizes) {
+    for (const int block : {6, 16, 20}) {
+        for (const bool tile : {false, true}) {
+            SynthesisParams p;
+            p.block = block;
+            p.tileable = tile;
+            p.seed = std::uint64_t(block) * 2 + tile;
+            p.exec.threads = 2;
+            p.search = ptm::SearchMode::Brute;
+            const auto brute = ptm::synthesize(example(), 70, 58, p);
+            p.search = ptm::SearchMode::Fast;
+            const auto fast = ptm::synthesize(example(), 70, 58, p);
+            SCOPED_TRACE("block " + std::to_string(block) + (tile ? " tileable" : ""));
+            expectIdentical(brute, fast);
+        }
     }
 }
 
@@ -316,6 +382,20 @@ TEST(Synth, ParameterErrors) {
     expectParamError(100, 100, p, "overlap");
     p.overlap = -1;
     expectParamError(100, 100, p, "overlap");
+    // Tileable: the last block would overlap its neighbour and the first block by more than itself
+    // (searched, this once left no candidate to pick; now a parameter error).
+    p = small(0);
+    p.block = 10;
+    p.tileable = true;
+    for (const int overlap : {6, 7}) {
+        p.overlap = overlap;
+        for (const ptm::SearchMode search : {ptm::SearchMode::Fast, ptm::SearchMode::Brute}) {
+            p.search = search;
+            expectParamError(75, 61, p, "overlap");
+        }
+    }
+    p.overlap = 5;
+    EXPECT_EQ(ptm::synthesize(example(), 75, 61, p).ptm.width(), 75);
     p = small(0);
     expectParamError(11, 100, p, "size");
     expectParamError(1 << 17, 100, p, "size");
