@@ -97,7 +97,7 @@ void timed(benchmark::State& s, Body&& body) {
 
 void BM_FitFast(benchmark::State& s) {
     const auto& p = megapixel();
-    ptm::FitOptions o;
+    ptm::FitParams o;
     o.kind = s.range(0) ? ptm::Kind::Rgb : ptm::Kind::Lrgb;
     o.exec.threads = 2;
     timed(s, [&] { benchmark::DoNotOptimize(ptm::fitPtm(p.views, p.lights, o)); });
@@ -105,7 +105,7 @@ void BM_FitFast(benchmark::State& s) {
 
 void BM_FitTrimmed(benchmark::State& s) {
     const auto& p = megapixel();
-    ptm::FitOptions o;
+    ptm::FitParams o;
     o.kind = ptm::Kind::Lrgb;
     o.trimDark = o.trimBright = int(s.range(0));
     o.exec.threads = 2;
@@ -151,7 +151,7 @@ double now() { return std::chrono::duration<double>(std::chrono::steady_clock::n
 int peak48mp() {
     const int w = 8000, h = 6000;
     const auto lights = lights50();
-    ptm::FitOptions o;
+    ptm::FitParams o;
     o.exec.threads = 2;
     ptm::Fitter f(w, h, lights, o);
     const int rows = 16;

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // JPEG_LRGB writing against libjpeg alone, same run: for each size, the whole writer
-// (encodePtm with WriteOptions{JpegLrgb, 90}: scale choice, plane choices, final planes, side
+// (encodePtm with WriteParams{JpegLrgb, 90}: scale choice, plane choices, final planes, side
 // information) against libjpeg encoding the very planes the writer stored, with the tables it
 // chose, 9 planes spread over the same threads. Target: the writer within 2x of libjpeg.
 //   bench_jpeg_write [sizes...] [--repeat N]     default sizes 512 1024 2048 4096 8192
@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
                 "jpeg cpu", "ratio", "file bytes", "planes");
     for (const int side : sizes) {
         const ptm::Ptm p = mirrored(base, side);
-        ptm::WriteOptions o;
+        ptm::WriteParams o;
         o.format = ptm::FileFormat::JpegLrgb;
         o.jpegQuality = 90;
         // What the writer stored: each plane's bytes (decoded from its stream) and its table.

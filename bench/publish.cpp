@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
 
     const std::filesystem::path dir =
         std::filesystem::temp_directory_path() / ("bench-publish-" + std::to_string(::getpid()));
-    ptm::PublishOptions o;
+    ptm::PublishParams o;
     o.layout = ptm::WebLayout::TarZoom;
     o.tileSize = 256;
     o.quality = kQuality;

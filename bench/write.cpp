@@ -160,7 +160,7 @@ void BM_QuantisationError(benchmark::State& state) {
 void encodeBench(benchmark::State& state, const ptm::Ptm& p, ptm::FileFormat format) {
     std::optional<ptm::simd::ForceLevel> force;
     if (state.range(0) == 1) force.emplace(ptm::simd::Level::Scalar);
-    ptm::WriteOptions o;
+    ptm::WriteParams o;
     o.format = format;
     o.jpegQuality = 90;
     for (auto _ : state) benchmark::DoNotOptimize(ptm::encodePtm(p, o).size());

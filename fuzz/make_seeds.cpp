@@ -48,7 +48,7 @@ void ptmSeeds(const fs::path& data) {
     const fs::path tablet = data / "ptm" / "tablet1.ptm";
     if (fs::exists(tablet)) {  // the real tablet, cropped, in its own format (JPEG LRGB) and raw
         const ptm::Ptm crop = ptm::crop(ptm::readPtm(tablet.string()), 240, 240, 16, 12);
-        ptm::WriteOptions o;
+        ptm::WriteParams o;
         o.format = ptm::FileFormat::JpegLrgb;
         put("fuzz_read_ptm", "tablet1_crop_jpeg.ptm", ptm::encodePtm(crop, o));
         put("fuzz_read_ptm", "tablet1_crop_raw.ptm", ptm::encodePtm(crop));

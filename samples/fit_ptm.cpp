@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
                              lp);
 
         const auto probe = ptm::photo_io::openImage(paths[0]);
-        ptm::FitOptions options;  // LRGB, 8-bit samples fitted as they are encoded
+        ptm::FitParams options;  // LRGB, 8-bit samples fitted as they are encoded
         ptm::Fitter fitter(probe->width(), probe->height(), lights, options);
         streamPhotos(paths, fitter.bandRows(),
                      [&](const std::vector<ptm::ImageView>& views, int y) { fitter.addAll(views, y); });

@@ -95,7 +95,7 @@ const char* modeName(ptm::RelightMode mode) {
     return "default";
 }
 
-void applyOption(ReadOptions& o, std::string_view key, std::string_view value) {
+void applyOption(ReadParams& o, std::string_view key, std::string_view value) {
     if (key.substr(0, kPrefix.size()) == kPrefix) key.remove_prefix(kPrefix.size());
     if (key == "light") {
         o.light = parseLight(key, value);
@@ -129,7 +129,7 @@ void applyOption(ReadOptions& o, std::string_view key, std::string_view value) {
     }
 }
 
-void applyConfig(ReadOptions& o, const OIIO::ImageSpec& config) {
+void applyConfig(ReadParams& o, const OIIO::ImageSpec& config) {
     for (const OIIO::ParamValue& p : config.extra_attribs) {
         const std::string name = p.name().string();
         if (name.compare(0, kPrefix.size(), kPrefix) != 0) continue;
@@ -139,7 +139,7 @@ void applyConfig(ReadOptions& o, const OIIO::ImageSpec& config) {
     }
 }
 
-void applyQuery(ReadOptions& o, std::string_view query) {
+void applyQuery(ReadParams& o, std::string_view query) {
     while (!query.empty()) {
         const std::size_t amp = query.find('&');
         const std::string_view item = query.substr(0, amp);

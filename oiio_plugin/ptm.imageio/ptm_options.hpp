@@ -16,7 +16,7 @@
 namespace ptmkit::oiio_ptm {
 
 /// What the reader produces.
-struct ReadOptions {
+struct ReadParams {
     ptm::Vec3 light{0, 0, 1};   ///< light direction, finite and non-zero (not normalised)
     ptm::RelightParams params;  ///< mode and its parameters
     bool coefficients = false;  ///< output the coefficient planes instead of a relit image
@@ -26,14 +26,14 @@ struct ReadOptions {
 /// Applies one option; `key` without the "ptm:" prefix ("light", "mode", "gain", "kd", "ks",
 /// "exponent", "output", "type"). Throws ptm::Error (field "ptm:<key>") for an unknown key or
 /// a bad value.
-void applyOption(ReadOptions& options, std::string_view key, std::string_view value);
+void applyOption(ReadParams& options, std::string_view key, std::string_view value);
 
 /// Applies every "ptm:*" attribute of an OIIO configuration spec (strings, or int/float values
 /// and arrays such as float[3] for the light). Other attributes are left to OIIO.
-void applyConfig(ReadOptions& options, const OIIO::ImageSpec& config);
+void applyConfig(ReadParams& options, const OIIO::ImageSpec& config);
 
 /// Applies "key=value&key=value" (keys with or without the "ptm:" prefix).
-void applyQuery(ReadOptions& options, std::string_view query);
+void applyQuery(ReadParams& options, std::string_view query);
 
 /// A file name split into the file and its query: "a.ptm?light=1,0,1" -> {"a.ptm", "light=1,0,1"}.
 /// A name that exists as a file, or has no '?', is all path (the query is empty).

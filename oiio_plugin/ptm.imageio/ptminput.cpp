@@ -72,7 +72,7 @@ int oiioThreads(int own) {
 }
 
 /// Attributes of a relit image: the light, the mode and its parameters.
-void describeRelit(const ReadOptions& o, OIIO::ImageSpec& spec) {
+void describeRelit(const ReadParams& o, OIIO::ImageSpec& spec) {
     spec.attribute("ptm:output", "relit");
     const ptm::Vec3 l = ptm::normalized(o.light);
     const float light[3] = {l.x, l.y, l.z};
@@ -93,7 +93,7 @@ void describeRelit(const ReadOptions& o, OIIO::ImageSpec& spec) {
 /// it. Immutable once built, except for the relit image made by the first read.
 class Source {
 public:
-    Source(ptm::Reflectance r, const ReadOptions& o) : texture_(std::move(r)), options_(o) {}
+    Source(ptm::Reflectance r, const ReadParams& o) : texture_(std::move(r)), options_(o) {}
 
     OIIO::ImageSpec spec() const {
         OIIO::ImageSpec spec;
@@ -151,7 +151,7 @@ public:
 
 private:
     ptm::Reflectance texture_;
-    ReadOptions options_;
+    ReadParams options_;
     // Filled once by the first read (call_once makes that safe from any thread), then read-only.
     mutable std::once_flag relitOnce_;
     mutable std::vector<float> relitFloat_;
@@ -247,7 +247,7 @@ bool PtmInput::open(const std::string& name, OIIO::ImageSpec& newspec, const OII
     const SplitName split = splitQueryName(name);
     try {
         // Query options override configuration hints: they are the more specific request.
-        ReadOptions options;
+        ReadParams options;
         applyConfig(options, config);
         applyQuery(options, split.query);
         if (io && io->mode() != OIIO::Filesystem::IOProxy::Read)

@@ -48,14 +48,14 @@ private:
     bool rti_ = false;  ///< writing an HSH .rti (by the name's extension), else a .ptm
     ptm::RtiChannels rtiChannels_;
     ptm::CoeffChannels channels_;
-    ptm::WriteOptions write_;
+    ptm::WriteParams write_;
     std::vector<std::vector<float>> rows_;  ///< one per scanline, filled as written (memory follows the data)
     std::vector<unsigned char> scratch_;
 };
 
 /// "jpeg", "jpeg:90" -> JPEG_LRGB; anything else (absent, "none", or what another format's
 /// metadata carried along, such as an EXR's "zip") -> uncompressed.
-void chooseFormat(const OIIO::ImageSpec& spec, ptm::Kind kind, ptm::WriteOptions& w) {
+void chooseFormat(const OIIO::ImageSpec& spec, ptm::Kind kind, ptm::WriteParams& w) {
     const auto [compression, quality] = spec.decode_compression_metadata("none", 95);
     if (OIIO::Strutil::iequals(compression, "jpeg")) {
         if (kind != ptm::Kind::Lrgb)

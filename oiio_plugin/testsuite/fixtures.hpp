@@ -61,12 +61,12 @@ inline void makeFixtures(const fs::path& dir) {
     const std::vector<std::uint8_t> lrgbBytes = ptm::encodePtm(lrgb);
     writeBytes(dir / "lrgb.ptm", lrgbBytes);
     ptm::writePtm((dir / "rgb.ptm").string(), syntheticRgb(20, 12));
-    ptm::WriteOptions jpeg;
+    ptm::WriteParams jpeg;
     jpeg.format = ptm::FileFormat::JpegLrgb;
     jpeg.jpegQuality = 90;
     const std::vector<std::uint8_t> jpegBytes = ptm::encodePtm(syntheticLrgb(32, 16), jpeg);
     writeBytes(dir / "jpeg.ptm", jpegBytes);
-    ptm::WriteOptions v11;
+    ptm::WriteParams v11;
     v11.version = "PTM_1.1";
     ptm::writePtm((dir / "v11.ptm").string(), syntheticLrgb(12, 8), v11);
     ptm::writePtm((dir / "big.ptm").string(), syntheticLrgb(128, 96));  // for the viewer test

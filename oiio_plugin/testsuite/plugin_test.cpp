@@ -143,7 +143,7 @@ TEST(Module, ExportsNothingElse) {
 // --- options -----------------------------------------------------------------------------------
 
 TEST(Options, ParsesEveryOption) {
-    ReadOptions o;
+    ReadParams o;
     applyQuery(o, "light=0.6,0.8&mode=diffuse-gain&gain=3.5&output=relit&type=float");
     EXPECT_FLOAT_EQ(o.light.x, 0.6f);
     EXPECT_FLOAT_EQ(o.light.y, 0.8f);
@@ -173,7 +173,7 @@ TEST(Options, RejectsBadValuesNamingTheOption) {
         {"output", "normals"}, {"type", "half"},   {"colour", "red"},
     };
     for (const auto& [key, value] : bad) {
-        ReadOptions o;
+        ReadParams o;
         try {
             applyOption(o, key, value);
             ADD_FAILURE() << key << "=" << value << " was accepted";
@@ -181,7 +181,7 @@ TEST(Options, RejectsBadValuesNamingTheOption) {
             EXPECT_EQ(e.field(), "ptm:" + key) << e.what();
         }
     }
-    ReadOptions o;
+    ReadParams o;
     EXPECT_THROW(applyQuery(o, "light"), ptm::Error);  // no '='
     EXPECT_NO_THROW(applyQuery(o, "&&light=0,0,1&"));  // empty items are harmless
 }
@@ -193,7 +193,7 @@ TEST(Options, ConfigAcceptsStringsAndNumbers) {
     c.attribute("ptm:gain", 4.0f);
     c.attribute("ptm:mode", "diffuse-gain");
     c.attribute("oiio:UnassociatedAlpha", 1);  // not ours: ignored
-    ReadOptions o;
+    ReadParams o;
     applyConfig(o, c);
     EXPECT_FLOAT_EQ(o.light.y, 0.2f);
     EXPECT_FLOAT_EQ(o.params.gain, 4.0f);

@@ -154,7 +154,7 @@ TEST(Features, RoundTripAllSpaces) {
         for (ptm::FeatureSpace space : {ptm::FeatureSpace::Orthonormal, ptm::FeatureSpace::Raw})
             for (Basis basis : {Basis::Legendre, Basis::Disk}) {
                 const ptm::Ptm p = randomPtm(7, 5, kind, 11);
-                ptm::FeatureOptions o;
+                ptm::FeatureParams o;
                 o.space = space;
                 o.basis = basis;
                 o.colourWeight = 0.7;
@@ -171,7 +171,7 @@ TEST(Features, ColourWeightScalesTheColourDistance) {
     p.at(5, 0, 0) = p.at(5, 1, 0) = 1.0f;
     p.at(6, 0, 0) = 0.2f;
     p.at(6, 1, 0) = 0.7f;
-    ptm::FeatureOptions o;
+    ptm::FeatureParams o;
     o.basis = Basis::Disk;
     o.colourWeight = 2.0;
     const ptm::FeatureImage f = ptm::toFeatures(p, o);
@@ -190,7 +190,7 @@ TEST(Features, CanonicalSplitGivesEqualVectorsForEqualAppearance) {
         for (int c = 6; c < 9; ++c) scaled.plane(c)[i] /= k;
     }
     for (ptm::FeatureSpace space : {ptm::FeatureSpace::Orthonormal, ptm::FeatureSpace::Appearance}) {
-        ptm::FeatureOptions o;
+        ptm::FeatureParams o;
         o.space = space;
         const ptm::FeatureImage f1 = ptm::toFeatures(p, o), f2 = ptm::toFeatures(scaled, o);
         for (std::size_t i = 0; i < f1.data.size(); ++i) ASSERT_NEAR(f1.data[i], f2.data[i], 1e-4) << i;
@@ -218,7 +218,7 @@ TEST(Features, AppearanceSpaceIsColourTimesFunction) {
     const float a[6] = {0.1f, -0.2f, 0.05f, 0.3f, -0.1f, 0.9f};
     for (int k = 0; k < 6; ++k) p.at(k, 0, 0) = a[k];
     p.at(6, 0, 0) = 0.8f, p.at(7, 0, 0) = 0.4f, p.at(8, 0, 0) = 0.2f;
-    ptm::FeatureOptions o;
+    ptm::FeatureParams o;
     o.space = ptm::FeatureSpace::Appearance;
     o.canonical = false;
     const ptm::FeatureImage f = ptm::toFeatures(p, o);
@@ -230,7 +230,7 @@ TEST(Features, AppearanceSpaceIsColourTimesFunction) {
 }
 
 TEST(Features, BadInputIsAnError) {
-    ptm::FeatureOptions o;
+    ptm::FeatureParams o;
     o.colourWeight = -1;
     EXPECT_THROW(ptm::toFeatures(randomPtm(2, 2, ptm::Kind::Lrgb, 1), o), ptm::Error);
     o.colourWeight = 1;

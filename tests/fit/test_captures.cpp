@@ -182,7 +182,7 @@ TEST(Captures, ObjectFitsReachTheLeastSquaresOptimum) {
         const auto photos = readSet(root + "/" + name, name);
         std::vector<ImageView> views;
         for (const auto& p : photos) views.push_back(p.view());
-        FitOptions o;
+        FitParams o;
         o.kind = Kind::Rgb;
         const Ptm rgb = fitPtm(views, lights, o);
         const FitReport rr = evaluateFit(rgb, views, lights, o);
@@ -326,7 +326,7 @@ Capture readCapture(const std::string& root, const std::string& name) {
     return c;
 }
 
-Ptm writtenAndReadBack(const Ptm& p, const WriteOptions& o = {}) { return decodePtm(encodePtm(p, o)); }
+Ptm writtenAndReadBack(const Ptm& p, const WriteParams& o = {}) { return decodePtm(encodePtm(p, o)); }
 
 std::string scales(const Ptm& p) {
     const PtmHeader h = parsePtmHeader(encodePtm(p));
@@ -352,7 +352,7 @@ TEST(Captures, WrittenLrgbIsWithinThreePercentOfTheQuantisedOptimum) {
         const auto& photos = capture.photos;
         const auto& views = capture.views;
         const auto& inside = capture.inside;
-        FitOptions o;
+        FitParams o;
         o.kind = Kind::Rgb;
         const Ptm rgb = fitPtm(views, lights, o);
         o.kind = Kind::Lrgb;
@@ -391,10 +391,10 @@ TEST(Captures, JpegLrgbAtQuality90IsWithinAQuarterOfTheRawFilesError) {
         "| capture | region | JPEG q90 | raw LRGB | ratio | JPEG bytes | encode s |\n|---|---|---|---|---|---|---|\n");
     for (const char* name : {"rock", "gray", "buddha"}) {
         const Capture c = readCapture(root, name);
-        FitOptions lrgbFit;
+        FitParams lrgbFit;
         lrgbFit.kind = Kind::Lrgb;
         const Ptm lrgb = fitPtm(c.views, lights, lrgbFit);
-        WriteOptions jpeg;
+        WriteParams jpeg;
         jpeg.format = FileFormat::JpegLrgb;
         jpeg.jpegQuality = 90;
         const auto start = std::chrono::steady_clock::now();
@@ -425,7 +425,7 @@ TEST(Captures, GraySphereNormalsOfTheFileAreTheModels) {
     const auto photos = readSet(root + "/gray", "gray");
     std::vector<ImageView> views;
     for (const auto& p : photos) views.push_back(p.view());
-    FitOptions o;
+    FitParams o;
     o.kind = Kind::Lrgb;
     const Ptm model = fitPtm(views, lights, o), file = writtenAndReadBack(model);
     const Circle c = circleFromMask(readPng(root + "/gray/gray.mask.png").view());

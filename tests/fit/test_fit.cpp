@@ -114,8 +114,8 @@ double alsPixelSse(const fittest::Capture& c, std::size_t q, const detail::Desig
     return sse;
 }
 
-FitOptions opts(Kind k, int threads = 2) {
-    FitOptions o;
+FitParams opts(Kind k, int threads = 2) {
+    FitParams o;
     o.kind = k;
     o.exec.threads = threads;
     return o;

@@ -63,8 +63,8 @@ HshCapture makeCapture(int w, int h, int n, int terms, double noise, unsigned se
     return c;
 }
 
-HshFitOptions orderOptions(int order) {
-    HshFitOptions o;
+HshFitParams orderParams(int order) {
+    HshFitParams o;
     o.order = order;
     return o;
 }
@@ -75,7 +75,7 @@ TEST(HshFit, RecoversKnownCoefficientsToTheByteGrid) {
     for (int order : {2, 3}) {
         const int terms = order == 2 ? 4 : 9;
         const HshCapture c = makeCapture(40, 30, 16, terms, 0.0, 1);
-        const HshFit fit = fitHsh(c.views(), c.lights, orderOptions(order));
+        const HshFit fit = fitHsh(c.views(), c.lights, orderParams(order));
         ASSERT_EQ(fit.rti.terms, terms);
         // Noise-free data: plain least squares is exact, so the ridge chosen is (nearly) none and
         // every coefficient lands within a byte step (plus the step refinement) of the truth.
@@ -98,7 +98,7 @@ TEST(HshFit, RecoversKnownCoefficientsToTheByteGrid) {
 
 TEST(HshFit, TheFileAsWrittenIsTheFitAndTheReferenceAgrees) {
     const HshCapture c = makeCapture(33, 21, 20, 9, 0.01, 2);
-    const HshFit fit = fitHsh(c.views(), c.lights, orderOptions(3));
+    const HshFit fit = fitHsh(c.views(), c.lights, orderParams(3));
     const auto dir = test::tempDir("hsh-roundtrip");
     const std::string path = (dir / "a.rti").string();
     writeRti(path, fit.rti);
@@ -124,7 +124,7 @@ TEST(HshFit, TheFileAsWrittenIsTheFitAndTheReferenceAgrees) {
                     worst, std::fabs(hshref::relight(ref, x, y, b, h) - relit[(std::size_t(y) * 33 + x) * 3 + b]));
     EXPECT_LT(worst, 1e-5);
     // The evaluator's error of the file against the photos matches the reference's.
-    HshEvaluator ev(back, c.lights, orderOptions(3));
+    HshEvaluator ev(back, c.lights, orderParams(3));
     const auto views = c.views();
     for (int i = 0; i < 20; ++i) ev.add(i, views[std::size_t(i)]);
     double sse = 0;
@@ -145,7 +145,7 @@ TEST(HshFit, TheFileAsWrittenIsTheFitAndTheReferenceAgrees) {
 TEST(HshFit, StreamingAndThreadCountGiveIdenticalBytes) {
     const HshCapture c = makeCapture(70, 45, 14, 9, 0.02, 3);
     const auto views = c.views();
-    HshFitOptions one = orderOptions(3), two = orderOptions(3);
+    HshFitParams one = orderParams(3), two = orderParams(3);
     one.exec.threads = 1, two.exec.threads = 2;
     const auto all = encodeRti(fitHsh(views, c.lights, one).rti);
     EXPECT_EQ(all, encodeRti(fitHsh(views, c.lights, two).rti));
@@ -168,14 +168,14 @@ TEST(HshFit, FinishFileGivesTheSameBytesAtEverySimdLevel) {
     for (int order : {2, 3}) {
         auto fileAt = [&](simd::Level level, int threads) {
             simd::ForceLevel force(level);
-            HshFitOptions opt = orderOptions(order);
+            HshFitParams opt = orderParams(order);
             opt.exec.threads = threads;
             HshFitter f(180, 100, c.lights, opt);
             f.addAll(views, 0);
             return f.finishFile();
         };
         const HshFitFile scalar = fileAt(simd::Level::Scalar, 1);
-        const HshFit decoded = fitHsh(views, c.lights, orderOptions(order));
+        const HshFit decoded = fitHsh(views, c.lights, orderParams(order));
         EXPECT_EQ(scalar.bytes, encodeRti(decoded.rti)) << order;
         EXPECT_EQ(scalar.summary.writtenRmse, decoded.summary.writtenRmse) << order;
         EXPECT_GT(scalar.summary.writtenRmse, scalar.summary.floatRmse * 0.999) << order;
@@ -193,7 +193,7 @@ TEST(HshFit, TrimmingRemovesHighlights) {
     // One saturated highlight per pixel, in a different photo for each pixel.
     for (std::size_t p = 0; p < 24 * 16; ++p)
         for (int b = 0; b < 3; ++b) c.images[p % 16][p * 3 + b] = 3.0f;
-    HshFitOptions plain = orderOptions(3), trimmed = orderOptions(3);
+    HshFitParams plain = orderParams(3), trimmed = orderParams(3);
     trimmed.trimBright = 1;
     auto coeffError = [&](const Rti& r) {
         double s = 0;
@@ -217,7 +217,7 @@ TEST(HshFit, BlackBackgroundsAndGrayPhotosGiveFiniteFiles) {
     for (int i = 0; i < 12; ++i) photos[std::size_t(i)][5] = std::uint8_t(10 * i);
     std::vector<ImageView> views;
     for (const auto& p : photos) views.push_back(ImageView::packed(p.data(), 16, 8, 1, SampleType::U8));
-    const HshFit fit = fitHsh(views, lights, orderOptions(3));
+    const HshFit fit = fitHsh(views, lights, orderParams(3));
     for (float v : fit.rti.coeffs) ASSERT_TRUE(std::isfinite(v));
     EXPECT_EQ(fit.rti.at(0, 0, 5, 0), fit.rti.at(2, 0, 5, 0));  // gray: the same in every band
     EXPECT_NO_THROW(encodeRti(fit.rti));
@@ -225,18 +225,18 @@ TEST(HshFit, BlackBackgroundsAndGrayPhotosGiveFiniteFiles) {
 
 TEST(HshFit, BadInputIsRejectedClearly) {
     const auto lights = fittest::spreadLights(12);
-    EXPECT_THROW(HshFitter(8, 8, lights, orderOptions(4)), Error);
-    EXPECT_THROW(HshFitter(8, 8, lights, orderOptions(1)), Error);
-    EXPECT_THROW(HshFitter(0, 8, lights, orderOptions(3)), Error);
-    HshFitOptions trim = orderOptions(3);
+    EXPECT_THROW(HshFitter(8, 8, lights, orderParams(4)), Error);
+    EXPECT_THROW(HshFitter(8, 8, lights, orderParams(1)), Error);
+    EXPECT_THROW(HshFitter(0, 8, lights, orderParams(3)), Error);
+    HshFitParams trim = orderParams(3);
     trim.trimDark = 2, trim.trimBright = 2;  // 8 left for 9 terms
     EXPECT_THROW(HshFitter(8, 8, lights, trim), Error);
     trim.trimDark = 1, trim.trimBright = 2;
     EXPECT_NO_THROW(HshFitter(8, 8, lights, trim));
-    HshFitOptions gains = orderOptions(2);
+    HshFitParams gains = orderParams(2);
     gains.gains = {1, 2};
     EXPECT_THROW(HshFitter(8, 8, lights, gains), Error);
-    HshFitOptions ridge = orderOptions(2);
+    HshFitParams ridge = orderParams(2);
     ridge.ridges = {0.1, -1};
     EXPECT_THROW(HshFitter(8, 8, lights, ridge), Error);
     ridge.ridges = {NAN};
@@ -244,7 +244,7 @@ TEST(HshFit, BadInputIsRejectedClearly) {
 
     std::vector<float> px(8 * 8 * 3, 0.5f);
     const ImageView v = ImageView::packed(px.data(), 8, 8, 3, SampleType::F32);
-    HshFitter f(8, 8, lights, orderOptions(3));
+    HshFitter f(8, 8, lights, orderParams(3));
     EXPECT_THROW(f.add(12, v), Error);
     EXPECT_THROW(f.add(0, v, 1), Error);  // past the bottom
     f.add(0, v);
@@ -252,7 +252,7 @@ TEST(HshFit, BadInputIsRejectedClearly) {
     EXPECT_THROW(f.finish(), Error);   // images 1..11 missing
     HshFitter t(8, 8, lights, trim);
     EXPECT_THROW(t.add(0, v), Error);  // trimmed: addAll only
-    EXPECT_THROW(fitHsh(std::vector<ImageView>(3, v), lights, orderOptions(3)), Error);
+    EXPECT_THROW(fitHsh(std::vector<ImageView>(3, v), lights, orderParams(3)), Error);
 }
 
 TEST(HshWrite, MalformedImagesAreRejectedAndLeaveNoFile) {
@@ -325,7 +325,7 @@ LambertianRelief fitLambertianRelief() {
         images.push_back(std::move(im));
     }
     for (const auto& im : images) views.push_back(ImageView::packed(im.data(), w, h, 3, SampleType::F32));
-    r.rti = fitHsh(views, lights, orderOptions(3)).rti;
+    r.rti = fitHsh(views, lights, orderParams(3)).rti;
     return r;
 }
 

@@ -115,7 +115,7 @@ TEST(HshCaptures, WrittenFilesMeetTheirTargets) {
         const double ptmRgb = leastSquaresRmse(o, biquad, 6);
         double written[2];
         for (int order : {2, 3}) {
-            ptm::HshFitOptions opt;
+            ptm::HshFitParams opt;
             opt.order = order;
             const ptm::HshFit fit = ptm::fitHsh(views, lights, opt);
             const std::string path = (dir / (name + std::to_string(order) + ".rti")).string();

@@ -19,13 +19,13 @@ using namespace ptm;
 
 namespace {
 
-HshFitOptions nearHsh(const fittest::NearCapture& c) {
-    HshFitOptions o;
+HshFitParams nearHsh(const fittest::NearCapture& c) {
+    HshFitParams o;
     o.nearLights = c.lamps;
     return o;
 }
 
-std::vector<std::uint8_t> fitBytes(const fittest::NearCapture& c, const HshFitOptions& o) {
+std::vector<std::uint8_t> fitBytes(const fittest::NearCapture& c, const HshFitParams& o) {
     HshFitter f(c.width, c.height, c.centreDirections, o);
     f.addAll(c.views(), 0);
     return f.finishFile().bytes;
@@ -93,9 +93,9 @@ TEST(HshNearLights, DistantLampsGiveTheDirectionalFit) {
     fittest::NearCapture far = c;
     for (auto& pos : far.lamps.positions) pos = {pos.x * 1e4f, pos.y * 1e4f, pos.z * 1e4f};
     for (int order : {2, 3}) {
-        HshFitOptions directional;
+        HshFitParams directional;
         directional.order = order;
-        HshFitOptions near = nearHsh(far);
+        HshFitParams near = nearHsh(far);
         near.order = order;
         const Rti d = decodeRti(fitBytes(c, directional)), n = decodeRti(fitBytes(far, near));
         ASSERT_EQ(d.coeffs.size(), n.coeffs.size());
@@ -115,7 +115,7 @@ TEST(HshNearLights, DistantLampsGiveTheDirectionalFit) {
 
 TEST(HshNearLights, StreamingAndThreadsGiveTheSameBytes) {
     const auto c = fittest::renderNearCapture(90, 50, fittest::spreadLights(20), 1.2);
-    HshFitOptions one = nearHsh(c), two = one;
+    HshFitParams one = nearHsh(c), two = one;
     one.exec.threads = 1, two.exec.threads = 2;
     const auto a = fitBytes(c, one);
     // Two threads, one photo at a time in bands of 16 rows.
@@ -130,7 +130,7 @@ TEST(HshNearLights, StreamingAndThreadsGiveTheSameBytes) {
 
 TEST(HshNearLights, BadInputIsAnError) {
     const auto c = fittest::renderNearCapture(32, 32, fittest::spreadLights(12), 1.5);
-    auto expectError = [&](HshFitOptions o, const std::string& part) {
+    auto expectError = [&](HshFitParams o, const std::string& part) {
         try {
             HshFitter f(32, 32, c.centreDirections, o);
             FAIL() << "accepted: " << part;
@@ -138,16 +138,16 @@ TEST(HshNearLights, BadInputIsAnError) {
             EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
         }
     };
-    HshFitOptions below = nearHsh(c);
+    HshFitParams below = nearHsh(c);
     below.nearLights->positions[4].z = -0.1f;
     expectError(below, "light 4");
-    HshFitOptions fewer = nearHsh(c);
+    HshFitParams fewer = nearHsh(c);
     fewer.nearLights->positions.pop_back();
     expectError(fewer, "11 lamp positions for 12");
-    HshFitOptions noWidth = nearHsh(c);
+    HshFitParams noWidth = nearHsh(c);
     noWidth.nearLights->imageWidth = 0;
     expectError(noWidth, "image width");
-    HshFitOptions trimmed = nearHsh(c);
+    HshFitParams trimmed = nearHsh(c);
     trimmed.trimDark = 1;
     expectError(trimmed, "trimmed");
 }

@@ -198,14 +198,14 @@ TEST(Sphere, LargePhotosAreSearchedAtAReducedScaleAndRefinedAtFullResolution) {
 TEST(Sphere, PerspectiveTendsToOrthographicAndCorrectsOffAxisSpheres) {
     const Circle c{300, 200, 50};
     const Vec3 ortho = reflectedLight(c, 320, 180, {});
-    SphereOptions far;
+    SphereParams far;
     far.focalLength = 1e6;
     const Vec3 p = reflectedLight(c, 320, 180, far, 600, 400);
     EXPECT_NEAR(p.x, ortho.x, 1e-3);
     EXPECT_NEAR(p.y, ortho.y, 1e-3);
     // A sphere off the axis seen by a wide lens: the highlight at its centre is not (0,0,1) but
     // the direction back along the viewing ray, toward the camera: (−200, 0, 500) normalised.
-    SphereOptions wide;
+    SphereParams wide;
     wide.focalLength = 500;
     const Circle side{500, 200, 50};
     const Vec3 q = reflectedLight(side, 500, 200, wide, 600, 400);

@@ -21,8 +21,8 @@ using namespace ptm;
 
 namespace {
 
-FitOptions nearOptions(const fittest::NearCapture& c, Kind kind) {
-    FitOptions o;
+FitParams nearParams(const fittest::NearCapture& c, Kind kind) {
+    FitParams o;
     o.kind = kind;
     o.nearLights = c.lamps;
     return o;
@@ -93,7 +93,7 @@ TEST(NearLights, RgbFitIsThePerPixelLeastSquaresFit) {
     // 200 px: stretches of 16 px at this lamp distance (the coarsest interpolation the fitter does
     // relative to the image), 45 lamps at 1.5 image widths.
     const auto c = fittest::renderNearCapture(200, 120, fittest::spreadLights(45), 1.5);
-    const Ptm p = fitPtm(c.views(), c.centreDirections, nearOptions(c, Kind::Rgb));
+    const Ptm p = fitPtm(c.views(), c.centreDirections, nearParams(c, Kind::Rgb));
     double worst = 0;
     for (int y = 0; y < c.height; y += 7)
         for (int x = 0; x < c.width; ++x) {
@@ -111,10 +111,10 @@ TEST(NearLights, DistantLampsGiveTheDirectionalFit) {
     fittest::NearCapture far = c;
     for (auto& pos : far.lamps.positions) pos = {pos.x * 1e4f, pos.y * 1e4f, pos.z * 1e4f};
     for (Kind kind : {Kind::Rgb, Kind::Lrgb}) {
-        FitOptions distant;
+        FitParams distant;
         distant.kind = kind;
         const Ptm d = fitPtm(c.views(), c.centreDirections, distant);
-        const Ptm n = fitPtm(c.views(), c.centreDirections, nearOptions(far, kind));
+        const Ptm n = fitPtm(c.views(), c.centreDirections, nearParams(far, kind));
         double worst = 0;
         for (std::size_t q = 0; q < d.data().size(); ++q)
             worst = std::max(worst, double(std::abs(d.data()[q] - n.data()[q])));
@@ -124,7 +124,7 @@ TEST(NearLights, DistantLampsGiveTheDirectionalFit) {
 
 TEST(NearLights, ResultsDoNotDependOnThreadsOrBands) {
     const auto c = fittest::renderNearCapture(150, 70, fittest::spreadLights(20), 1.2);
-    FitOptions one = nearOptions(c, Kind::Lrgb), two = one;
+    FitParams one = nearParams(c, Kind::Lrgb), two = one;
     one.exec.threads = 1, two.exec.threads = 2;
     const Ptm a = fitPtm(c.views(), c.centreDirections, one);
     Fitter f(c.width, c.height, c.centreDirections, two);
@@ -147,10 +147,10 @@ TEST(NearLights, DomeCaptureTargets) {
     const auto dirs = fittest::spreadLights(45);
     const auto c = fittest::renderNearCapture(w, h, dirs, 1.5);
     const auto distant = fittest::renderNearCapture(w, h, dirs, 0);
-    FitOptions plain;
+    FitParams plain;
     plain.kind = Kind::Rgb;
     const Ptm asDirectional = fitPtm(c.views(), c.centreDirections, plain);
-    const Ptm nearFit = fitPtm(c.views(), c.centreDirections, nearOptions(c, Kind::Rgb));
+    const Ptm nearFit = fitPtm(c.views(), c.centreDirections, nearParams(c, Kind::Rgb));
     const Ptm distantFit = fitPtm(distant.views(), distant.centreDirections, plain);
     const double eDirectional = medianNormalError(asDirectional, c), eNear = medianNormalError(nearFit, c),
                  eDistant = medianNormalError(distantFit, distant);
@@ -168,7 +168,7 @@ TEST(NearLights, DomeCaptureTargets) {
     EXPECT_LE(oNear.ringOverCentre, 1.03);
     EXPECT_LE(oNear.rmse, 5.0);
     // LRGB reaches them too.
-    const Ptm lrgb = fitPtm(c.views(), c.centreDirections, nearOptions(c, Kind::Lrgb));
+    const Ptm lrgb = fitPtm(c.views(), c.centreDirections, nearParams(c, Kind::Lrgb));
     EXPECT_LE(medianNormalError(lrgb, c), 3.0);
     EXPECT_LE(overhead(lrgb, c).rmse, 5.0);
 }
@@ -184,8 +184,8 @@ TEST(NearLights, ColourGainsMultiplyTheSamples) {
             tinted.photos[i][q] = std::uint8_t(std::lround(c.photos[i][q] / g[q % 3]));
         gains.push_back(g);
     }
-    const Ptm a = fitPtm(c.views(), c.centreDirections, nearOptions(c, Kind::Rgb));
-    FitOptions withGains = nearOptions(tinted, Kind::Rgb);
+    const Ptm a = fitPtm(c.views(), c.centreDirections, nearParams(c, Kind::Rgb));
+    FitParams withGains = nearParams(tinted, Kind::Rgb);
     withGains.colourGains = gains;
     const Ptm b = fitPtm(tinted.views(), c.centreDirections, withGains);
     double worst = 0;
@@ -194,7 +194,7 @@ TEST(NearLights, ColourGainsMultiplyTheSamples) {
     EXPECT_LT(worst, 0.03);  // the rounding of the tinted photos
     EXPECT_GT(worst, 0.0);
     // The same with distant lights, streamed one photo at a time (Fitter::add) and all at once.
-    FitOptions plain, plainGains;
+    FitParams plain, plainGains;
     plain.kind = plainGains.kind = Kind::Rgb;
     plainGains.colourGains = gains;
     const Ptm d = fitPtm(c.views(), c.centreDirections, plain);
@@ -211,7 +211,7 @@ TEST(NearLights, ColourGainsMultiplyTheSamples) {
 TEST(NearLights, BadInputIsAnErrorNamingTheLight) {
     const auto c = fittest::renderNearCapture(32, 32, fittest::spreadLights(10), 1.5);
     auto expectError = [&](NearLights lamps, const std::string& part) {
-        FitOptions o;
+        FitParams o;
         o.nearLights = lamps;
         try {
             Fitter f(32, 32, c.centreDirections, o);
@@ -230,7 +230,7 @@ TEST(NearLights, BadInputIsAnErrorNamingTheLight) {
     fewer.positions.pop_back();
     expectError(fewer, "9 lamp positions for 10");
     {
-        FitOptions o;
+        FitParams o;
         o.colourGains.assign(10, {1, 1, 1});
         o.colourGains[7][1] = -1;
         try {
@@ -242,7 +242,7 @@ TEST(NearLights, BadInputIsAnErrorNamingTheLight) {
     }
     // A lamp right above the image: seen from everywhere in it the set stays usable.
     NearLights trimmed = c.lamps;
-    FitOptions o;
+    FitParams o;
     o.nearLights = trimmed;
     o.trimDark = 1;
     EXPECT_THROW(Fitter(32, 32, c.centreDirections, o), Error);
@@ -323,9 +323,9 @@ TEST(NearLights, PositionsFromTwoSpheres) {
     const auto c = fittest::renderNearCapture(128, 96, dirs, radius);
     fittest::NearCapture estimated = c;
     for (std::size_t i = 0; i < lamps.size(); ++i) estimated.lamps.positions[i] = found[i].position;
-    const double eExact = medianNormalError(fitPtm(c.views(), c.centreDirections, nearOptions(c, Kind::Rgb)), c);
+    const double eExact = medianNormalError(fitPtm(c.views(), c.centreDirections, nearParams(c, Kind::Rgb)), c);
     const double eFound =
-        medianNormalError(fitPtm(c.views(), c.centreDirections, nearOptions(estimated, Kind::Rgb)), c);
+        medianNormalError(fitPtm(c.views(), c.centreDirections, nearParams(estimated, Kind::Rgb)), c);
     EXPECT_LE(std::abs(eFound - eExact), 0.3) << eFound << " vs " << eExact;
     // The diagnostic shows both spheres and the rays.
     std::vector<ImageView> views;

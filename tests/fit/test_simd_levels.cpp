@@ -19,7 +19,7 @@ namespace {
 std::vector<float> fitAt(simd::Level level, const std::vector<ImageView>& views, const std::vector<Vec3>& lights,
                          Kind kind, int trim = 0, int threads = 0) {
     simd::ForceLevel force(level);
-    FitOptions opt;
+    FitParams opt;
     opt.kind = kind;
     opt.trimDark = opt.trimBright = trim;
     if (threads > 0) opt.exec.threads = threads;

@@ -102,7 +102,7 @@ struct NamedFile {
 inline std::vector<NamedFile> sampleFiles() {
     std::vector<NamedFile> files;
     const Ptm lrgb = smoothPtm(8, 6, Kind::Lrgb), rgb = smoothPtm(8, 6, Kind::Rgb);
-    WriteOptions o;
+    WriteParams o;
     files.push_back({"lrgb12.ptm", encodePtm(lrgb, o)});
     o.version = "PTM_1.1";
     files.push_back({"lrgb11.ptm", encodePtm(lrgb, o)});

@@ -46,7 +46,7 @@ TEST(FileIo, AFailedEncodeLeavesTheOldFileAndNoTemporary) {
     const fs::path dir = tempDir("encode-fails");
     const std::string path = (dir / "a.ptm").string();
     writeFileAtomically(path, bytesOf("keep me"));
-    WriteOptions o;
+    WriteParams o;
     o.format = FileFormat::JpegLrgb;
     o.jpegQuality = 500;
     try {

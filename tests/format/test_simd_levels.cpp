@@ -182,9 +182,9 @@ TEST(SimdLevels, WrittenFilesAreIdenticalAtEveryLevel) {
     std::vector<std::vector<std::uint8_t>> reference;
     for (const simd::Level level : supportedLevels()) {
         simd::ForceLevel force(level);
-        WriteOptions jpeg;
+        WriteParams jpeg;
         jpeg.format = FileFormat::JpegLrgb;
-        WriteOptions v11;
+        WriteParams v11;
         v11.version = "PTM_1.1";
         const std::vector<std::vector<std::uint8_t>> files = {encodePtm(lrgb), encodePtm(lrgb, v11),
                                                               encodePtm(lrgb, jpeg), encodePtm(rgb), encodeRti(rti)};

@@ -111,7 +111,7 @@ TEST(Tablet, RoundTripsThroughLrgbAndJpegLrgb) {
             ASSERT_LE(std::abs(double(lrgb.plane(q)[k]) - p.plane(q)[k]), halfStep * 1.001) << q << " " << k;
     }
 
-    WriteOptions o;
+    WriteParams o;
     o.format = FileFormat::JpegLrgb;
     o.jpegQuality = 95;
     const Ptm jpeg = decodePtm(encodePtm(p, o));

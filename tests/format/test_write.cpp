@@ -85,7 +85,7 @@ TEST(Write, RoundTripsRawFormatsWithinHalfAQuantisationStep) {
                          Case{Kind::Rgb, FileFormat::Rgb, "PTM_1.2"}}) {
         SCOPED_TRACE(std::string(fileFormatName(c.format)) + " " + c.version);
         const Ptm p = smoothPtm(37, 23, c.kind);
-        WriteOptions o;
+        WriteParams o;
         o.format = c.format;
         o.version = c.version;
         const Bytes file = encodePtm(p, o);
@@ -214,7 +214,7 @@ TEST(Write, JpegLrgbRoundTripsWithinAStatedTolerance) {
     // so the tolerance is stated on the relit image: at quality 95 on smooth data, within 2x of
     // the raw LRGB file's own quantisation error, and every plane within 8 of its steps.
     const Ptm p = smoothPtm(64, 40, Kind::Lrgb, 3);
-    WriteOptions o;
+    WriteParams o;
     o.format = FileFormat::JpegLrgb;
     o.jpegQuality = 95;
     const Bytes file = encodePtm(p, o);
@@ -238,7 +238,7 @@ TEST(Write, JpegLrgbRoundTripsWithinAStatedTolerance) {
 
 TEST(WriteRejects, BadOptionsAndData) {
     const Ptm lrgb = smoothPtm(8, 4, Kind::Lrgb), rgb = smoothPtm(8, 4, Kind::Rgb);
-    auto expectError = [](const Ptm& p, WriteOptions o, const std::string& field, const std::string& problem) {
+    auto expectError = [](const Ptm& p, WriteParams o, const std::string& field, const std::string& problem) {
         try {
             encodePtm(p, o);
             ADD_FAILURE() << "no error for " << problem;
@@ -247,7 +247,7 @@ TEST(WriteRejects, BadOptionsAndData) {
             EXPECT_NE(std::string(e.what()).find(problem), std::string::npos) << e.what();
         }
     };
-    WriteOptions o;
+    WriteParams o;
     o.format = FileFormat::JpegLrgb;
     expectError(rgb, o, "format", "cannot write an RGB PTM as PTM_FORMAT_JPEG_LRGB");
     o.format = FileFormat::Rgb;

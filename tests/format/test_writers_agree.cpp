@@ -70,7 +70,7 @@ TEST(WritersAgree, PtmVariantsRefuseOrReadBackWithinTheStep) {
                         p.plane(q)[k] = lrgb && q >= 6 && !isBad(v) ? std::abs(v) / magnitude : v;
                     });
                 const bool bad = planted.plane >= 0 && isBad(p.plane(planted.plane)[planted.pixel]);
-                WriteOptions o;
+                WriteParams o;
                 o.format = format;
                 SCOPED_TRACE("seed " + std::to_string(seed) + " magnitude " + std::to_string(magnitude) + " format " +
                              std::to_string(int(format)));

@@ -27,8 +27,8 @@ struct Folder {
     ~Folder() { fs::remove_all(root); }
 };
 
-ptm::PublishOptions layout(ptm::WebLayout l, int tile = 64) {
-    ptm::PublishOptions o;
+ptm::PublishParams layout(ptm::WebLayout l, int tile = 64) {
+    ptm::PublishParams o;
     o.layout = l;
     o.tileSize = tile;
     return o;
@@ -185,7 +185,7 @@ TEST(WebPublish, FidelityOnRealPtm) {
     EXPECT_GE(worst, 40.0);
     std::uintmax_t bytes = 0;
     for (const auto& e : fs::directory_iterator(f.root / "tablet")) bytes += e.file_size();
-    ptm::WriteOptions o;
+    ptm::WriteParams o;
     o.format = ptm::FileFormat::JpegLrgb;
     o.jpegQuality = 95;
     const std::size_t ptmBytes = ptm::encodePtm(src, o).size();
@@ -214,7 +214,7 @@ TEST(WebPublish, RefusesForeignFoldersAndReplacesPublications) {
     EXPECT_FALSE(fs::exists(dest / "plane_0.tzb"));
 
     // A failure while publishing leaves the previous publication and nothing else.
-    ptm::PublishOptions failing;
+    ptm::PublishParams failing;
     failing.layout = ptm::WebLayout::DeepZoom;
     failing.tileSize = 32;
     failing.addFiles = [](const std::string& staging) {

@@ -31,7 +31,7 @@ ptm::Ptm lrgbToRgb(const ptm::Ptm& in) {
 struct Target {
     bool ptmFile = false;
     ptm::Kind kind = ptm::Kind::Lrgb;
-    ptm::WriteOptions write;
+    ptm::WriteParams write;
 };
 
 // Decides the output variant from the options and what the input was.

@@ -223,12 +223,12 @@ int runDemo(const Args& args) {
 
     // 2. Fit a PTM.
     t = Timer();
-    ptm::FitOptions fitOptions;
-    fitOptions.kind = ptm::Kind::Lrgb;
-    fitOptions.exec = exec;
-    const ptm::Ptm fitted = ptm::fitPtm(capture.views, capture.lights, fitOptions);
+    ptm::FitParams fitParams;
+    fitParams.kind = ptm::Kind::Lrgb;
+    fitParams.exec = exec;
+    const ptm::Ptm fitted = ptm::fitPtm(capture.views, capture.lights, fitParams);
     const double fitSeconds = t.seconds();
-    const ptm::FitReport report = ptm::evaluateFit(fitted, capture.views, capture.lights, fitOptions);
+    const ptm::FitReport report = ptm::evaluateFit(fitted, capture.views, capture.lights, fitParams);
     const ptm::Ptm example = exampleRegion(fitted, args, exampleSize);
     ptm::writePtm((out / "example.ptm").string(), example);
     char rmse[160];

@@ -255,14 +255,14 @@ void writeErrorImage(const std::string& path, const ptm::FitReport& r) {
 
 // --format hsh: an HSH .rti from the same stream of photos; --report judges the file as
 // written (read back), relit at each light.
-int fitHshFile(const Args& a, const Photos& photos, std::unique_ptr<Stack> stack, const ptm::FitOptions& ptmOptions,
+int fitHshFile(const Args& a, const Photos& photos, std::unique_ptr<Stack> stack, const ptm::FitParams& ptmParams,
                const std::string& out) {
-    ptm::HshFitOptions opt;
+    ptm::HshFitParams opt;
     opt.order = a.getInt("order", 3);
-    opt.trimDark = ptmOptions.trimDark, opt.trimBright = ptmOptions.trimBright;
-    opt.linearize = ptmOptions.linearize;
-    opt.gains = ptmOptions.gains;
-    opt.nearLights = ptmOptions.nearLights;
+    opt.trimDark = ptmParams.trimDark, opt.trimBright = ptmParams.trimBright;
+    opt.linearize = ptmParams.linearize;
+    opt.gains = ptmParams.gains;
+    opt.nearLights = ptmParams.nearLights;
     opt.exec.threads = a.threads();  // finish(), which chooses ridge and ranges, runs after the decoding
     const int w = stack->width(), h = stack->height(), n = int(photos.paths.size());
     ptm::HshFitter fitter(w, h, photos.lights, opt);
@@ -310,13 +310,13 @@ int runFit(const Args& a) {
     if (hsh && (a.has("jpeg") || a.has("leave-one-out")))
         throw UsageError("--jpeg and --leave-one-out apply to PTM fits, not --format hsh");
     if (hsh && a.getInt("order", 3) != 2 && a.getInt("order", 3) != 3) throw UsageError("--order: 2 or 3");
-    ptm::FitOptions opt;
+    ptm::FitParams opt;
     opt.kind = format == "rgb" ? ptm::Kind::Rgb : ptm::Kind::Lrgb;
     const int trim = a.getInt("trim", 0);
     opt.trimDark = a.getInt("trim-dark", trim);
     opt.trimBright = a.getInt("trim-bright", trim);
     opt.linearize = a.has("linear");
-    ptm::WriteOptions wopt;
+    ptm::WriteParams wopt;
     if (a.has("jpeg")) {
         if (opt.kind != ptm::Kind::Lrgb)
             throw UsageError("--jpeg writes PTM_FORMAT_JPEG_LRGB: use it with --format lrgb");

@@ -65,7 +65,7 @@ int runSpheres(const Args& a, const std::vector<SphereSpec>& specs) {
     if (!(imageWidth > 0)) throw UsageError("--image-width must be positive");
     const double maxMiss = a.getDouble("max-miss", 0.02);
     if (!(maxMiss > 0)) throw UsageError("--max-miss must be positive");
-    ptm::SphereOptions opt;
+    ptm::SphereParams opt;
     opt.minContrast = a.getDouble("min-contrast", opt.minContrast);
     if (!(opt.minContrast >= 0 && opt.minContrast <= 1)) throw UsageError("--min-contrast: a fraction in 0..1");
     FilePlan files;
@@ -178,7 +178,7 @@ int runLights(const Args& a) {
     FilePlan files;
     files.output(out, "-o", kLpOutput);
     if (diagnostic) files.output(*diagnostic, "--diagnostic", kImageOutput);
-    ptm::SphereOptions opt;
+    ptm::SphereParams opt;
     opt.focalLength = a.getDouble("focal", 0);
     if (opt.focalLength < 0) throw UsageError("--focal must be positive (pixels)");
     opt.minContrast = a.getDouble("min-contrast", opt.minContrast);

@@ -13,11 +13,11 @@ namespace ptmkit {
 
 /// The files an application adds to a publication: the hook the viewer's index.html uses.
 /// Empty by default; a build with the viewer fills it (see cmd_publish.cpp's run).
-ptm::PublishOptions publicationExtras(const Args& args);
+ptm::PublishParams publicationExtras(const Args& args);
 
 namespace {
 
-void publish(const std::string& in, const std::string& out, const ptm::PublishOptions& o, const Args& args) {
+void publish(const std::string& in, const std::string& out, const ptm::PublishParams& o, const Args& args) {
     const ptm::Exec exec = makeExec(args);
     switch (inputTypeFor(in)) {
         case InputType::Web:
@@ -34,7 +34,7 @@ void publish(const std::string& in, const std::string& out, const ptm::PublishOp
 int runPublish(const Args& args) {
     args.expectPositionals(1, "one input FILE");
     const std::string in = args.positionals()[0], out = args.require("out");
-    ptm::PublishOptions o = publicationExtras(args);
+    ptm::PublishParams o = publicationExtras(args);
     try {
         o.layout = ptm::webLayoutFromName(args.get("layout", "image"));
     } catch (const ptm::Error& e) {

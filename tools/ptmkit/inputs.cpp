@@ -120,7 +120,7 @@ void checkFiniteCoefficients(const ptm::Ptm& p, const std::string& path) {
 }
 }  // namespace
 
-void savePtm(const std::string& path, const ptm::Ptm& p, const ptm::WriteOptions& options) {
+void savePtm(const std::string& path, const ptm::Ptm& p, const ptm::WriteParams& options) {
     if (fileExtension(path) == "ptm") return ptm::writePtm(path, p, options);
     checkFiniteCoefficients(p, path);
     writeImage(path, toCoefficientImage(p));

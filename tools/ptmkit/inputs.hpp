@@ -42,7 +42,7 @@ ptm::Rti loadRti(const std::string& path, const Args& args);
 
 /// Writes a PTM by the output's extension: .ptm (with `options`), else a coefficient image
 /// (.exr/.tif; FilePlan has checked the extension).
-void savePtm(const std::string& path, const ptm::Ptm& ptm, const ptm::WriteOptions& options = {});
+void savePtm(const std::string& path, const ptm::Ptm& ptm, const ptm::WriteParams& options = {});
 
 /// The unclamped polynomial (ptm::evalPolynomial, so it rounds as the core's relighting does)
 /// whose a0 is plane `base`, at pixel index i: the core's relighting clamps; conversions and

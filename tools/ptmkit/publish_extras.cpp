@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // What the ptmkit tool adds to every web RTI publication besides the core's files. The viewer
-// adds its index.html here (ptm::PublishOptions::addFiles and extraNames): the 2D page, which
+// adds its index.html here (ptm::PublishParams::addFiles and extraNames): the 2D page, which
 // finds the layout from the planes written beside it.
 #include "cli.hpp"
 #include "ptm/web_rti.hpp"
@@ -10,8 +10,8 @@
 
 namespace ptmkit {
 
-ptm::PublishOptions publicationExtras(const Args&) {
-    ptm::PublishOptions o;
+ptm::PublishParams publicationExtras(const Args&) {
+    ptm::PublishParams o;
 #ifdef PTMKIT_HAVE_VIEWER
     o.addFiles = [](const std::string& stagingDir) { viewer::writeWebViewerPage(stagingDir); };
     o.extraNames = {"index.html"};

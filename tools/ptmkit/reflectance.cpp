@@ -84,14 +84,14 @@ auto fitTo(const ptm::Reflectance& source, int lightCount, const Args& args, con
 }  // namespace
 
 ptm::Ptm fitPtmTo(const ptm::Reflectance& source, ptm::Kind kind, int lightCount, const Args& args) {
-    return fitTo<ptm::Fitter, ptm::FitOptions>(
-        source, lightCount, args, "fitting PTM", [&](ptm::FitOptions& o) { o.kind = kind; },
+    return fitTo<ptm::Fitter, ptm::FitParams>(
+        source, lightCount, args, "fitting PTM", [&](ptm::FitParams& o) { o.kind = kind; },
         [](ptm::Fitter& f) { return f.finish(); });
 }
 
 std::vector<std::uint8_t> fitHshTo(const ptm::Reflectance& source, int order, int lightCount, const Args& args) {
-    return fitTo<ptm::HshFitter, ptm::HshFitOptions>(
-               source, lightCount, args, "fitting HSH", [&](ptm::HshFitOptions& o) { o.order = order; },
+    return fitTo<ptm::HshFitter, ptm::HshFitParams>(
+               source, lightCount, args, "fitting HSH", [&](ptm::HshFitParams& o) { o.order = order; },
                [](ptm::HshFitter& f) { return f.finishFile(); })
         .bytes;
 }

@@ -62,7 +62,7 @@ enum class FeatureSpace {
     Appearance,   ///< per colour channel the function RGB_c·L in the basis (18 values, LRGB and RGB)
 };
 
-struct FeatureOptions {
+struct FeatureParams {
     FeatureSpace space = FeatureSpace::Orthonormal;
     Basis basis = Basis::Legendre;  // measured slightly better than Disk (docs/synthesis.md)
     /// Weight of the colour part of LRGB features. The squared distance of two pixels is
@@ -88,13 +88,13 @@ struct FeatureImage {
 };
 
 /// Number of feature channels for a PTM kind: 9 (LRGB) or 18 (RGB, or the appearance space).
-int featureChannels(Kind kind, const FeatureOptions& options);
+int featureChannels(Kind kind, const FeatureParams& options);
 
 /// The feature image of a PTM.
-FeatureImage toFeatures(const Ptm& ptm, const FeatureOptions& options, const Exec& exec = {});
+FeatureImage toFeatures(const Ptm& ptm, const FeatureParams& options, const Exec& exec = {});
 /// Back to PTM coefficients (the exact inverse of toFeatures, up to the canonical split).
 /// Throws ptm::Error for the appearance space of LRGB (the product RGB·L cannot be split back
 /// uniquely) and for a channel count that does not match `kind`.
-Ptm fromFeatures(const FeatureImage& features, Kind kind, const FeatureOptions& options, const Exec& exec = {});
+Ptm fromFeatures(const FeatureImage& features, Kind kind, const FeatureParams& options, const Exec& exec = {});
 
 }  // namespace ptm

@@ -76,8 +76,8 @@ void checkNearLights(const NearLights& lights, std::size_t count, int width, int
 /// The direction of each lamp seen from the image centre (what a distant-light fit would use).
 std::vector<Vec3> nearLightDirections(const NearLights& lights);
 
-/// Fitting options.
-struct FitOptions {
+/// Fitting parameters.
+struct FitParams {
     Kind kind = Kind::Lrgb;
     /// Leave out, per pixel, the `trimDark` darkest and `trimBright` brightest samples (by
     /// luminance) — shadows and highlights — and fit the rest (weighted least squares, a 6×6
@@ -114,7 +114,7 @@ class Fitter {
 public:
     /// Validates everything before any work (ptm::Error): size, lights (checkLights), trim
     /// counts (N − trimDark − trimBright ≥ 6), gains size.
-    Fitter(int width, int height, std::span<const Vec3> lights, FitOptions options = {});
+    Fitter(int width, int height, std::span<const Vec3> lights, FitParams options = {});
     ~Fitter();
     Fitter(Fitter&&) noexcept;
     Fitter& operator=(Fitter&&) noexcept;
@@ -140,7 +140,7 @@ private:
 };
 
 /// One call: all images in memory (views[i] under lights[i]).
-Ptm fitPtm(std::span<const ImageView> images, std::span<const Vec3> lights, const FitOptions& options = {});
+Ptm fitPtm(std::span<const ImageView> images, std::span<const Vec3> lights, const FitParams& options = {});
 
 /// A pixel rectangle.
 struct Rect {
@@ -172,7 +172,7 @@ struct FitReport {
 /// correction. Needs N ≥ 7 and is not available for trimmed fits (their weights vary per pixel).
 class FitEvaluator {
 public:
-    FitEvaluator(const Ptm& ptm, std::span<const Vec3> lights, const FitOptions& options, bool leaveOneOut,
+    FitEvaluator(const Ptm& ptm, std::span<const Vec3> lights, const FitParams& options, bool leaveOneOut,
                  bool errorImage);
     ~FitEvaluator();
     FitEvaluator(const FitEvaluator&) = delete;
@@ -187,6 +187,6 @@ private:
 
 /// One call over in-memory images.
 FitReport evaluateFit(const Ptm& ptm, std::span<const ImageView> images, std::span<const Vec3> lights,
-                      const FitOptions& options, bool leaveOneOut = false, bool errorImage = false);
+                      const FitParams& options, bool leaveOneOut = false, bool errorImage = false);
 
 }  // namespace ptm

@@ -41,7 +41,7 @@ Ptm decodePtm(std::span<const std::uint8_t> bytes, const std::string& name = "<m
 Ptm readPtm(const std::string& path, const Exec& exec = {});
 
 /// How to write a PTM.
-struct WriteOptions {
+struct WriteParams {
     /// Rgb, Lrgb or JpegLrgb (LRGB PTMs: Lrgb or JpegLrgb; RGB PTMs: Rgb).
     /// Unknown = Lrgb for LRGB PTMs, Rgb for RGB PTMs. JpegLrgb requires a width that is a
     /// multiple of 4 (what JPEG PTM viewers accept); other widths are rejected.
@@ -54,8 +54,8 @@ struct WriteOptions {
 /// data so that the 8-bit quantisation error is smallest (range widened to include 0 so the
 /// bias stays in 0..255); colours are clamped to [0, 1]. Throws ptm::Error for non-finite
 /// coefficients, an unsupported format/kind combination or bad options.
-std::vector<std::uint8_t> encodePtm(const Ptm& ptm, const WriteOptions& options = {});
+std::vector<std::uint8_t> encodePtm(const Ptm& ptm, const WriteParams& options = {});
 /// Writes atomically: to a temporary file in the same folder, then rename. On failure
 /// nothing is left behind and ptm::Error is thrown.
-void writePtm(const std::string& path, const Ptm& ptm, const WriteOptions& options = {});
+void writePtm(const std::string& path, const Ptm& ptm, const WriteParams& options = {});
 }  // namespace ptm

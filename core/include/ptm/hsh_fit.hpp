@@ -24,10 +24,10 @@
 
 namespace ptm {
 
-/// HSH fitting options.
-struct HshFitOptions {
+/// HSH fitting parameters.
+struct HshFitParams {
     int order = 3;  ///< 2 (4 terms per band) or 3 (9 terms)
-    /// As FitOptions: leave out the darkest / brightest samples (by luminance) of each pixel.
+    /// As FitParams: leave out the darkest / brightest samples (by luminance) of each pixel.
     /// Needs HshFitter::addAll.
     int trimDark = 0, trimBright = 0;
     bool linearize = false;    ///< sRGB-decode samples before fitting
@@ -75,7 +75,7 @@ class HshFitter {
 public:
     /// Validates everything before any work (ptm::Error): size, order, lights (checkLights),
     /// near lights (checkNearLights), trim counts (N − trimDark − trimBright ≥ terms), gains, ridges (finite, ≥ 0).
-    HshFitter(int width, int height, std::span<const Vec3> lights, HshFitOptions options = {});
+    HshFitter(int width, int height, std::span<const Vec3> lights, HshFitParams options = {});
     ~HshFitter();
     HshFitter(HshFitter&&) noexcept;
     HshFitter& operator=(HshFitter&&) noexcept;
@@ -101,13 +101,13 @@ private:
 };
 
 /// One call: all images in memory.
-HshFit fitHsh(std::span<const ImageView> images, std::span<const Vec3> lights, const HshFitOptions& options = {});
+HshFit fitHsh(std::span<const ImageView> images, std::span<const Vec3> lights, const HshFitParams& options = {});
 
 /// Streams the photos against an HSH image relit (clamped to [0,1], as relightRtiFloat) at each
 /// light: the error of the file as written, in the fit's encoding and gains.
 class HshEvaluator {
 public:
-    HshEvaluator(const Rti& rti, std::span<const Vec3> lights, const HshFitOptions& options, bool errorImage = false);
+    HshEvaluator(const Rti& rti, std::span<const Vec3> lights, const HshFitParams& options, bool errorImage = false);
     ~HshEvaluator();
     HshEvaluator(const HshEvaluator&) = delete;
     HshEvaluator& operator=(const HshEvaluator&) = delete;

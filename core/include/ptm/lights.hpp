@@ -81,7 +81,7 @@ std::string formatDome(const Dome& dome);
 /// Writes formatDome atomically.
 void writeDome(const std::string& path, const Dome& dome);
 
-/// The lamps of a dome for the fit (FitOptions::nearLights), or nullopt for a directional dome.
+/// The lamps of a dome for the fit (FitParams::nearLights), or nullopt for a directional dome.
 /// `count` is the number of photos (the .lp's lights): a dome with another count, a missing or
 /// zero imageWidth or domeDiameter where they are needed, or a lamp at or below the object plane
 /// is a ptm::Error naming `source` and the light.
@@ -120,7 +120,7 @@ struct SphereSearch {
 Circle findSphere(std::span<const ImageView> photos, const SphereSearch& options = {});
 
 /// How highlights are found and turned into directions.
-struct SphereOptions {
+struct SphereParams {
     /// Focal length in pixels for the perspective model (principal point at the image centre);
     /// 0 = orthographic (viewer along +z everywhere).
     double focalLength = 0;
@@ -146,11 +146,11 @@ struct Highlight {
 /// it, the blob with the largest summed excess wins, centroid weighted by the excess. Rejects
 /// (found = false, reason set) low-contrast photos, oversized blobs and directions below the
 /// horizon.
-Highlight findHighlight(const ImageView& photo, const Circle& sphere, const SphereOptions& options = {});
+Highlight findHighlight(const ImageView& photo, const Circle& sphere, const SphereParams& options = {});
 
 /// Mirror reflection: the light direction whose highlight appears at pixel (hx, hy) of the
 /// sphere; `imageWidth/Height` locate the principal point for the perspective model.
-Vec3 reflectedLight(const Circle& sphere, double hx, double hy, const SphereOptions& options = {}, int imageWidth = 0,
+Vec3 reflectedLight(const Circle& sphere, double hx, double hy, const SphereParams& options = {}, int imageWidth = 0,
                     int imageHeight = 0);
 
 /// An 8-bit RGB picture for checking: the per-pixel maximum of the photos (dimmed), the circle

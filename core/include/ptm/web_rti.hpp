@@ -95,7 +95,7 @@ int webPlaneSource(Kind kind, int p);
 WebRti webFromRti(const Rti& rti);
 
 /// What publishWebRti writes.
-struct PublishOptions {
+struct PublishParams {
     WebLayout layout = WebLayout::Image;
     int tileSize = 256;    ///< tiled layouts
     int quality = 95;      ///< JPEG quality 1..100
@@ -111,9 +111,9 @@ struct PublishOptions {
 /// JPEG, per-plane scale/bias covering each plane's values, tiled pyramids from the float planes).
 /// The folder is built beside `dir` and renamed into place: never half written. Refuses (ptm::Error)
 /// a `dir` holding anything but a previous publication (its own names).
-void publishWebRti(const WebRti& web, const std::string& dir, const PublishOptions& options = {},
+void publishWebRti(const WebRti& web, const std::string& dir, const PublishParams& options = {},
                    const Exec& exec = {});
 /// publishWebRti(webFromPtm(ptm), ...) without copying the PTM's planes.
-void publishWebRti(const Ptm& ptm, const std::string& dir, const PublishOptions& options = {}, const Exec& exec = {});
+void publishWebRti(const Ptm& ptm, const std::string& dir, const PublishParams& options = {}, const Exec& exec = {});
 
 }  // namespace ptm

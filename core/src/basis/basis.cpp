@@ -132,11 +132,11 @@ Ptm boundedSplit(Ptm ptm, const Exec& exec) {
     return ptm;
 }
 
-int featureChannels(Kind kind, const FeatureOptions& options) {
+int featureChannels(Kind kind, const FeatureParams& options) {
     return (kind == Kind::Rgb || options.space == FeatureSpace::Appearance) ? 18 : 9;
 }
 
-FeatureImage toFeatures(const Ptm& input, const FeatureOptions& options, const Exec& exec) {
+FeatureImage toFeatures(const Ptm& input, const FeatureParams& options, const Exec& exec) {
     if (input.empty()) throw Error("empty PTM", {}, "features");
     if (!(options.colourWeight >= 0) || !std::isfinite(options.colourWeight))
         throw Error("colour weight must be a finite number >= 0, got " + std::to_string(options.colourWeight), {},
@@ -170,7 +170,7 @@ FeatureImage toFeatures(const Ptm& input, const FeatureOptions& options, const E
     return f;
 }
 
-Ptm fromFeatures(const FeatureImage& f, Kind kind, const FeatureOptions& options, const Exec& exec) {
+Ptm fromFeatures(const FeatureImage& f, Kind kind, const FeatureParams& options, const Exec& exec) {
     if (kind == Kind::Lrgb && options.space == FeatureSpace::Appearance)
         throw Error("the appearance space of an LRGB PTM cannot be converted back to LRGB coefficients", {},
                     "features");

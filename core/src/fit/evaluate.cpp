@@ -13,7 +13,7 @@ namespace ptm {
 
 struct FitEvaluator::Impl {
     const Ptm* ptm = nullptr;
-    FitOptions opt;
+    FitParams opt;
     detail::Design design;
     bool loo = false, wantImage = false;
     int n = 0, w = 0, h = 0;
@@ -22,7 +22,7 @@ struct FitEvaluator::Impl {
     std::vector<float> errorSum;      // per pixel, over images and channels
 };
 
-FitEvaluator::FitEvaluator(const Ptm& ptm, std::span<const Vec3> lights, const FitOptions& options, bool leaveOneOut,
+FitEvaluator::FitEvaluator(const Ptm& ptm, std::span<const Vec3> lights, const FitParams& options, bool leaveOneOut,
                            bool errorImage)
     : impl_(nullptr) {
     if (ptm.empty()) throw Error("cannot evaluate an empty PTM");
@@ -157,7 +157,7 @@ FitReport FitEvaluator::report() const {
 }
 
 FitReport evaluateFit(const Ptm& ptm, std::span<const ImageView> images, std::span<const Vec3> lights,
-                      const FitOptions& options, bool leaveOneOut, bool errorImage) {
+                      const FitParams& options, bool leaveOneOut, bool errorImage) {
     if (images.size() != lights.size())
         throw Error(std::to_string(images.size()) + " images for " + std::to_string(lights.size()) + " lights");
     FitEvaluator ev(ptm, lights, options, leaveOneOut, errorImage);

@@ -36,7 +36,7 @@ v8 load8(const float* p) {
 
 struct Fitter::Impl {
     int width = 0, height = 0, n = 0;
-    FitOptions opt;
+    FitParams opt;
     std::vector<Vec3> lights;
     detail::Design design;
     std::vector<float> weights;  // 6 × N: pinv · gain, k-major (weights[k*N + i])
@@ -54,7 +54,7 @@ struct Fitter::Impl {
     std::vector<std::array<double, 21>> outer;  // per image: packed AᵢᵀAᵢ (trimmed fits)
     std::atomic<std::int64_t> trimFallbacks{0};
     bool finished = false;
-    std::optional<detail::NearGeometry> near;  // lamps at finite distance (FitOptions::nearLights)
+    std::optional<detail::NearGeometry> near;  // lamps at finite distance (FitParams::nearLights)
     std::array<float, 6> meanRowF{};           // design.meanRow as floats
 
     bool trimmed() const { return opt.trimDark + opt.trimBright > 0; }
@@ -534,7 +534,7 @@ struct Fitter::Impl {
     }
 };
 
-Fitter::Fitter(int width, int height, std::span<const Vec3> lights, FitOptions options) : impl_(nullptr) {
+Fitter::Fitter(int width, int height, std::span<const Vec3> lights, FitParams options) : impl_(nullptr) {
     detail::checkFitSize(width, height);
     auto impl = std::make_unique<Impl>();
     impl->lights = checkLights(lights);
@@ -615,7 +615,7 @@ Ptm Fitter::finish() {
     return out;
 }
 
-Ptm fitPtm(std::span<const ImageView> images, std::span<const Vec3> lights, const FitOptions& options) {
+Ptm fitPtm(std::span<const ImageView> images, std::span<const Vec3> lights, const FitParams& options) {
     if (images.size() != lights.size())
         throw Error(std::to_string(images.size()) + " images for " + std::to_string(lights.size()) + " lights");
     if (images.empty()) throw Error("no images to fit");

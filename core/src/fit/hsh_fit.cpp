@@ -190,7 +190,7 @@ std::size_t highPosition(double clip, std::size_t count) {
 
 struct HshFitter::Impl {
     int width = 0, height = 0, n = 0, terms = 0;
-    HshFitOptions opt;
+    HshFitParams opt;
     std::vector<double> design;  // N × terms
     int channels = 0;            // fixed by the first image
     // b = Aᵀ·I: plane (band·terms + t) of pixels() floats.
@@ -202,7 +202,7 @@ struct HshFitter::Impl {
     int words = 0;                    // 64-bit words of `kept` per pixel
     std::vector<std::uint8_t> seen;   // N × height
     std::array<std::optional<detail::SampleConverter>, 3> converters;
-    std::optional<detail::NearGeometry> near;  // lamps at finite distance (HshFitOptions::nearLights)
+    std::optional<detail::NearGeometry> near;  // lamps at finite distance (HshFitParams::nearLights)
     bool finished = false;
 
     bool trimmed() const { return opt.trimDark + opt.trimBright > 0; }
@@ -881,7 +881,7 @@ struct HshFitter::Impl {
     }
 };
 
-HshFitter::HshFitter(int width, int height, std::span<const Vec3> lights, HshFitOptions options) : impl_(nullptr) {
+HshFitter::HshFitter(int width, int height, std::span<const Vec3> lights, HshFitParams options) : impl_(nullptr) {
     detail::checkFitSize(width, height);
     auto impl = std::make_unique<Impl>();
     impl->terms = termsOfOrder(options.order);
@@ -939,7 +939,7 @@ HshFit HshFitter::finish() {
     return out;
 }
 
-HshFit fitHsh(std::span<const ImageView> images, std::span<const Vec3> lights, const HshFitOptions& options) {
+HshFit fitHsh(std::span<const ImageView> images, std::span<const Vec3> lights, const HshFitParams& options) {
     if (images.size() != lights.size())
         throw Error(std::to_string(images.size()) + " images for " + std::to_string(lights.size()) + " lights");
     if (images.empty()) throw Error("no images to fit");
@@ -950,14 +950,14 @@ HshFit fitHsh(std::span<const ImageView> images, std::span<const Vec3> lights, c
 
 struct HshEvaluator::Impl {
     const Rti& rti;
-    HshFitOptions opt;
+    HshFitParams opt;
     std::vector<std::array<float, 9>> basis;  // per light
     std::vector<double> rowSse;               // N × height
     std::vector<float> errorSum;              // per pixel, if asked
     std::vector<std::uint8_t> seen;
 };
 
-HshEvaluator::HshEvaluator(const Rti& rti, std::span<const Vec3> lights, const HshFitOptions& options, bool errorImage)
+HshEvaluator::HshEvaluator(const Rti& rti, std::span<const Vec3> lights, const HshFitParams& options, bool errorImage)
     : impl_(nullptr) {
     if (rti.bands != 3 || rti.pixelCount() == 0 || rti.coeffs.size() != rti.pixelCount() * 3 * std::size_t(rti.terms))
         throw Error("HshEvaluator: not a valid HSH image");

@@ -65,7 +65,7 @@ Circle circleFromMask(const ImageView& mask) {
     return c;
 }
 
-Vec3 reflectedLight(const Circle& s, double hx, double hy, const SphereOptions& o, int imageWidth, int imageHeight) {
+Vec3 reflectedLight(const Circle& s, double hx, double hy, const SphereParams& o, int imageWidth, int imageHeight) {
     if (!(s.r > 0)) throw Error("sphere radius must be positive", {}, "circle");
     if (o.focalLength <= 0) {
         // Orthographic: normal from the position on the disc, viewer V = +z, L = 2(N·V)N − V.
@@ -100,7 +100,7 @@ Vec3 reflectedLight(const Circle& s, double hx, double hy, const SphereOptions& 
     return normalized({float(2 * nv * n[0] - view[0]), float(2 * nv * n[1] - view[1]), float(2 * nv * n[2] - view[2])});
 }
 
-Highlight findHighlight(const ImageView& photo, const Circle& s, const SphereOptions& o) {
+Highlight findHighlight(const ImageView& photo, const Circle& s, const SphereParams& o) {
     checkPhoto(photo, "sphere photo");
     Highlight h;
     if (s.x - s.r < -1 || s.y - s.r < -1 || s.x + s.r > photo.width + 1 || s.y + s.r > photo.height + 1 || s.r < 3) {

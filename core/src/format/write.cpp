@@ -79,7 +79,7 @@ void appendBaseHeader(const FileInfo& info, int width, int height, std::vector<s
 
 namespace {
 
-FileFormat resolveFormat(const Ptm& ptm, const WriteOptions& o) {
+FileFormat resolveFormat(const Ptm& ptm, const WriteParams& o) {
     const FileFormat f =
         o.format != FileFormat::Unknown ? o.format : (ptm.kind() == Kind::Lrgb ? FileFormat::Lrgb : FileFormat::Rgb);
     const bool ok =
@@ -93,7 +93,7 @@ FileFormat resolveFormat(const Ptm& ptm, const WriteOptions& o) {
     return f;
 }
 
-void checkOptions(const Ptm& ptm, FileFormat f, const WriteOptions& o) {
+void checkWriteParams(const Ptm& ptm, FileFormat f, const WriteParams& o) {
     if (ptm.empty()) throw Error("cannot write an empty PTM", {}, "size");
     if (o.version != "PTM_1.0" && o.version != "PTM_1.1" && o.version != "PTM_1.2")
         throw Error("version '" + o.version + "' is not PTM_1.0, PTM_1.1 or PTM_1.2", {}, "version");
@@ -492,10 +492,10 @@ std::optional<Ptm> coloursInRange(const Ptm& ptm) {
     return out;
 }
 
-Prepared prepare(const Ptm& given, const WriteOptions& options) {
+Prepared prepare(const Ptm& given, const WriteParams& options) {
     using namespace detail;
     const FileFormat format = resolveFormat(given, options);
-    checkOptions(given, format, options);
+    checkWriteParams(given, format, options);
     Prepared p;
     const int jpegQuality = format == FileFormat::JpegLrgb ? options.jpegQuality : 0;
     p.resplit = coloursInRange(given);
@@ -510,7 +510,7 @@ Prepared prepare(const Ptm& given, const WriteOptions& options) {
     return p;
 }
 
-std::vector<std::uint8_t> encodePrepared(const Ptm& ptm, const Prepared& prep, const WriteOptions& options) {
+std::vector<std::uint8_t> encodePrepared(const Ptm& ptm, const Prepared& prep, const WriteParams& options) {
     std::vector<std::uint8_t> out;
     detail::appendBaseHeader(prep.header.info, prep.header.width, prep.header.height, out);
     if (prep.header.info.format == FileFormat::JpegLrgb) {
@@ -526,12 +526,12 @@ std::vector<std::uint8_t> encodePrepared(const Ptm& ptm, const Prepared& prep, c
 
 }  // namespace
 
-std::vector<std::uint8_t> encodePtm(const Ptm& ptm, const WriteOptions& options) {
+std::vector<std::uint8_t> encodePtm(const Ptm& ptm, const WriteParams& options) {
     const Prepared prep = prepare(ptm, options);
     return encodePrepared(prep.source(ptm), prep, options);
 }
 
-void writePtm(const std::string& path, const Ptm& given, const WriteOptions& options) {
+void writePtm(const std::string& path, const Ptm& given, const WriteParams& options) {
     try {
         const Prepared prep = prepare(given, options);
         const Ptm& ptm = prep.source(given);

@@ -223,7 +223,7 @@ std::vector<std::vector<std::uint8_t>> encodeTiles(const std::vector<std::uint8_
 }
 
 // Refuses a destination holding anything but a previous publication.
-void checkDestination(const fs::path& dest, const PublishOptions& o) {
+void checkDestination(const fs::path& dest, const PublishParams& o) {
     std::error_code ec;
     if (!fs::exists(dest, ec)) return;
     if (!fs::is_directory(dest, ec)) throw Error("exists and is not a folder; refusing to replace it", dest.string());
@@ -281,7 +281,7 @@ namespace {
 
 // The publisher's body: `web`'s facts, its planes at `planes` (web.nplanes of them, full size).
 void publish(const WebRti& web, const std::vector<const float*>& planes, const std::string& dir,
-             const PublishOptions& o, const Exec& exec) {
+             const PublishParams& o, const Exec& exec) {
     if (o.quality < 1 || o.quality > 100) throw Error("JPEG quality must be in 1..100", {}, "quality");
     if (o.tileSize < 16 || o.tileSize > 8192) throw Error("tile size must be in 16..8192", {}, "tileSize");
     if (web.width < 1 || web.height < 1 || web.nplanes < 1 || planes.size() != std::size_t(web.nplanes))
@@ -433,7 +433,7 @@ void publish(const WebRti& web, const std::vector<const float*>& planes, const s
 
 }  // namespace
 
-void publishWebRti(const WebRti& web, const std::string& dir, const PublishOptions& o, const Exec& exec) {
+void publishWebRti(const WebRti& web, const std::string& dir, const PublishParams& o, const Exec& exec) {
     if (web.planes.size() != std::size_t(web.nplanes) * web.pixelCount() ||
         web.scale.size() != std::size_t(web.nplanes))
         throw Error("malformed web RTI (sizes disagree)", dir, "planes");
@@ -442,7 +442,7 @@ void publishWebRti(const WebRti& web, const std::string& dir, const PublishOptio
     publish(web, planes, dir, o, exec);
 }
 
-void publishWebRti(const Ptm& ptm, const std::string& dir, const PublishOptions& o, const Exec& exec) {
+void publishWebRti(const Ptm& ptm, const std::string& dir, const PublishParams& o, const Exec& exec) {
     // The facts of webFromPtm, with the PTM's own planes (no copy).
     WebRti meta = webFromPtm(Ptm(1, 1, ptm.kind()));
     meta.width = ptm.width();

@@ -21,7 +21,7 @@ void fitPTM(InputArrayOfArrays images, InputArray lightDirs, OutputArray coeffs,
     std::vector<core::ImageView> views;
     views.reserve(list.size());
     for (const Mat& m : list) views.push_back(detail::imageView(m, "fitPTM: images"));
-    core::FitOptions options;
+    core::FitParams options;
     options.kind = format == PTM_LRGB ? core::Kind::Lrgb : core::Kind::Rgb;
     options.exec = detail::exec();
     // Near lights: the rows are positions; the core's checks (checkNearLights) name the light.

@@ -18,7 +18,7 @@ Mat readPTM(const String& path) {
 bool writePTM(const String& path, InputArray coeffs, int fileFormat, int jpegQuality) {
     const Mat m = coeffs.getMat();
     const core::Kind kind = detail::coeffKind(m, "coeffs");
-    core::WriteOptions options;
+    core::WriteParams options;
     switch (fileFormat) {
         case PTM_FILE_AUTO:
             break;
