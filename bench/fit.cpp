@@ -98,7 +98,7 @@ void timed(benchmark::State& s, Body&& body) {
 void BM_FitFast(benchmark::State& s) {
     const auto& p = megapixel();
     ptm::FitParams o;
-    o.kind = s.range(0) ? ptm::Kind::Rgb : ptm::Kind::Lrgb;
+    o.kind = s.range(0) ? ptm::PtmFormat::Rgb : ptm::PtmFormat::Lrgb;
     o.exec.threads = 2;
     timed(s, [&] { benchmark::DoNotOptimize(ptm::fitPtm(p.views, p.lights, o)); });
 }
@@ -106,7 +106,7 @@ void BM_FitFast(benchmark::State& s) {
 void BM_FitTrimmed(benchmark::State& s) {
     const auto& p = megapixel();
     ptm::FitParams o;
-    o.kind = ptm::Kind::Lrgb;
+    o.kind = ptm::PtmFormat::Lrgb;
     o.trimDark = o.trimBright = int(s.range(0));
     o.exec.threads = 2;
     timed(s, [&] { benchmark::DoNotOptimize(ptm::fitPtm(p.views, p.lights, o)); });
@@ -119,7 +119,7 @@ void BM_FitReference(benchmark::State& s) {
     float meanRow[6];
     for (int k = 0; k < 6; ++k) meanRow[k] = float(d.meanRow[k]);
     timed(s, [&] {
-        ptm::Ptm out(p.w, p.h, s.range(0) ? ptm::Kind::Rgb : ptm::Kind::Lrgb);
+        ptm::Ptm out(p.w, p.h, s.range(0) ? ptm::PtmFormat::Rgb : ptm::PtmFormat::Lrgb);
         for (std::size_t q = 0; q < out.pixelCount(); ++q) {
             float f[3][6];
             for (int c = 0; c < 3; ++c)

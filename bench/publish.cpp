@@ -30,7 +30,7 @@ using Clock = std::chrono::steady_clock;
 
 // Fit-like coefficients: smooth separable patterns plus noise (an LCG: 48 MP x 9 must be quick to make).
 ptm::Ptm makePtm(int w, int h) {
-    ptm::Ptm p(w, h, ptm::Kind::Lrgb);
+    ptm::Ptm p(w, h, ptm::PtmFormat::Lrgb);
     std::uint32_t state = 1;
     auto noise = [&] {
         state = state * 1664525u + 1013904223u;

@@ -46,7 +46,7 @@ struct Input {
     CoeffView view;
 };
 
-const Input& input(Kind kind, bool interleaved) {
+const Input& input(PtmFormat kind, bool interleaved) {
     static Input cur;
     const std::string key = std::to_string(int(kind)) + (interleaved ? "i" : "p");
     if (cur.key == key) return cur;
@@ -68,7 +68,7 @@ const Input& input(Kind kind, bool interleaved) {
 }
 
 template <class T = std::uint8_t>
-void setCounters(benchmark::State& state, Kind kind) {
+void setCounters(benchmark::State& state, PtmFormat kind) {
     const double pixels = double(benchSize()) * benchSize();
     const double bytesPerPixel = 4.0 * planeCount(kind) + 3.0 * sizeof(T);  // float planes read + RGB written
     state.SetItemsProcessed(std::int64_t(state.iterations() * pixels));
@@ -78,7 +78,7 @@ void setCounters(benchmark::State& state, Kind kind) {
 }
 
 template <class T = std::uint8_t>
-void runFast(benchmark::State& state, Kind kind, bool interleaved) {
+void runFast(benchmark::State& state, PtmFormat kind, bool interleaved) {
     const Input& in = input(kind, interleaved);
     const int n = benchSize();
     std::vector<T> out(std::size_t(n) * n * 3, T(1));  // touched before timing
@@ -92,7 +92,7 @@ void runFast(benchmark::State& state, Kind kind, bool interleaved) {
     setCounters<T>(state, kind);
 }
 
-void runReference(benchmark::State& state, Kind kind) {
+void runReference(benchmark::State& state, PtmFormat kind) {
     const Input& in = input(kind, false);
     const int n = benchSize();
     std::vector<std::uint8_t> out(std::size_t(n) * n * 3, 1);
@@ -110,8 +110,8 @@ void runReference(benchmark::State& state, Kind kind) {
 // limit), in the relight's chunks of rows, from the same threads. Counters as for a relight, so
 // the ratio of read rates is the ratio of Mpx/s; bytes/s counts reads only.
 void BM_ReadBandwidth_Lrgb(benchmark::State& state) {
-    const Input& in = input(Kind::Lrgb, false);
-    const int n = benchSize(), planes = planeCount(Kind::Lrgb);
+    const Input& in = input(PtmFormat::Lrgb, false);
+    const int n = benchSize(), planes = planeCount(PtmFormat::Lrgb);
     const Exec exec{int(state.range(0)), {}};
     std::vector<std::uint32_t> sink(std::size_t(planes) * n);
     for (auto _ : state) {
@@ -133,14 +133,14 @@ void BM_ReadBandwidth_Lrgb(benchmark::State& state) {
     state.counters["Mpx/s"] = benchmark::Counter(state.iterations() * pixels / 1e6, benchmark::Counter::kIsRate);
 }
 
-void BM_Reference_Lrgb8(benchmark::State& s) { runReference(s, Kind::Lrgb); }
-void BM_Relight_Lrgb8(benchmark::State& s) { runFast(s, Kind::Lrgb, false); }
-void BM_Relight_Lrgb8_Interleaved(benchmark::State& s) { runFast(s, Kind::Lrgb, true); }
-void BM_Relight_LrgbFloat(benchmark::State& s) { runFast<float>(s, Kind::Lrgb, false); }
-void BM_Relight_LrgbFloat_Interleaved(benchmark::State& s) { runFast<float>(s, Kind::Lrgb, true); }
-void BM_Reference_Rgb8(benchmark::State& s) { runReference(s, Kind::Rgb); }
-void BM_Relight_Rgb8(benchmark::State& s) { runFast(s, Kind::Rgb, false); }
-void BM_Relight_Rgb8_Interleaved(benchmark::State& s) { runFast(s, Kind::Rgb, true); }
+void BM_Reference_Lrgb8(benchmark::State& s) { runReference(s, PtmFormat::Lrgb); }
+void BM_Relight_Lrgb8(benchmark::State& s) { runFast(s, PtmFormat::Lrgb, false); }
+void BM_Relight_Lrgb8_Interleaved(benchmark::State& s) { runFast(s, PtmFormat::Lrgb, true); }
+void BM_Relight_LrgbFloat(benchmark::State& s) { runFast<float>(s, PtmFormat::Lrgb, false); }
+void BM_Relight_LrgbFloat_Interleaved(benchmark::State& s) { runFast<float>(s, PtmFormat::Lrgb, true); }
+void BM_Reference_Rgb8(benchmark::State& s) { runReference(s, PtmFormat::Rgb); }
+void BM_Relight_Rgb8(benchmark::State& s) { runFast(s, PtmFormat::Rgb, false); }
+void BM_Relight_Rgb8_Interleaved(benchmark::State& s) { runFast(s, PtmFormat::Rgb, true); }
 
 // Registration order groups the runs by input, so each big input is built once.
 BENCHMARK(BM_Reference_Lrgb8)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();

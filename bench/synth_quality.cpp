@@ -179,7 +179,7 @@ void hshTable(const std::string& path, int outSize, const ptm::SynthesisParams& 
     rows.push_back(evaluate("(a) HSH coefficients", example, a.rti, a.map, a.stats.seconds));
     const ptm::Vec3 baked = ptm::normalized({-0.5f, 0.5f, 0.7f});
     const std::vector<float> rgb = ptm::relightRtiFloat(example, baked);
-    ptm::Ptm image(128, 128, ptm::Kind::Lrgb);
+    ptm::Ptm image(128, 128, ptm::PtmFormat::Lrgb);
     for (std::size_t i = 0; i < image.pixelCount(); ++i) {
         image.plane(5)[i] = 1.0f;
         for (int c = 0; c < 3; ++c) image.plane(6 + c)[i] = rgb[3 * i + c];
@@ -248,7 +248,7 @@ int main(int argc, char** argv) {
         // then carry the PTM along with that map and show it under every light.
         const ptm::Vec3 baked = ptm::normalized({-0.5f, 0.5f, 0.7f});
         const std::vector<float> rgb = ptm::relightFloat(example, baked);
-        ptm::Ptm image(example.width(), example.height(), ptm::Kind::Lrgb);
+        ptm::Ptm image(example.width(), example.height(), ptm::PtmFormat::Lrgb);
         for (std::size_t i = 0; i < image.pixelCount(); ++i) {
             image.plane(5)[i] = 1.0f;  // L ≡ 1: the features are the colour alone
             for (int c = 0; c < 3; ++c) image.plane(6 + c)[i] = rgb[3 * i + c];

@@ -28,7 +28,7 @@ constexpr int kSide = 2048;
 
 const ptm::Ptm& lrgb() {
     static const ptm::Ptm p = [] {
-        ptm::Ptm out(kSide, kSide, ptm::Kind::Lrgb);
+        ptm::Ptm out(kSide, kSide, ptm::PtmFormat::Lrgb);
         std::mt19937 rng(1);
         std::normal_distribution<float> noise(0.0f, 0.02f);
         for (int q = 0; q < out.planes(); ++q) {
@@ -47,7 +47,7 @@ const ptm::Ptm& lrgb() {
 
 const ptm::Ptm& rgb() {
     static const ptm::Ptm p = [] {
-        ptm::Ptm out(kSide, kSide, ptm::Kind::Rgb);
+        ptm::Ptm out(kSide, kSide, ptm::PtmFormat::Rgb);
         const ptm::Ptm& l = lrgb();
         for (int q = 0; q < out.planes(); ++q) std::copy(l.plane(q % 6), l.plane(q % 6) + l.pixelCount(), out.plane(q));
         return out;

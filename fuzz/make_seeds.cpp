@@ -329,8 +329,8 @@ void ptmCoeffImage(const std::string& name, const ptm::Ptm& p) {
 }
 
 void coeffSeeds(const fs::path& data) {
-    ptmCoeffImage("smooth_lrgb.exr", ptm::test::smoothPtm(8, 6, ptm::Kind::Lrgb));
-    ptmCoeffImage("smooth_rgb.tif", ptm::test::smoothPtm(6, 4, ptm::Kind::Rgb));
+    ptmCoeffImage("smooth_lrgb.exr", ptm::test::smoothPtm(8, 6, ptm::PtmFormat::Lrgb));
+    ptmCoeffImage("smooth_rgb.tif", ptm::test::smoothPtm(6, 4, ptm::PtmFormat::Rgb));
     const fs::path tablet = data / "ptm" / "tablet1.ptm";
     if (fs::exists(tablet))
         ptmCoeffImage("tablet1_crop.exr", ptm::crop(ptm::readPtm(tablet.string()), 240, 240, 12, 8));

@@ -112,7 +112,7 @@ public:
             const ptm::FileInfo& f = p->file;
             spec.attribute("ptm:format", ptm::fileFormatName(f.format));
             spec.attribute("ptm:version", f.version);
-            spec.attribute("ptm:kind", p->kind() == ptm::Kind::Lrgb ? "LRGB" : "RGB");
+            spec.attribute("ptm:kind", p->kind() == ptm::PtmFormat::Lrgb ? "LRGB" : "RGB");
             spec.attribute("ptm:scale", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 6), f.scale.data());
             spec.attribute("ptm:bias", OIIO::TypeDesc(OIIO::TypeDesc::INT, 6), f.bias.data());
             if (f.jpegQuality > 0) spec.attribute("ptm:jpegquality", f.jpegQuality);

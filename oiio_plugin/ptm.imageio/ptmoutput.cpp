@@ -55,16 +55,16 @@ private:
 
 /// "jpeg", "jpeg:90" -> JPEG_LRGB; anything else (absent, "none", or what another format's
 /// metadata carried along, such as an EXR's "zip") -> uncompressed.
-void chooseFormat(const OIIO::ImageSpec& spec, ptm::Kind kind, ptm::WriteParams& w) {
+void chooseFormat(const OIIO::ImageSpec& spec, ptm::PtmFormat kind, ptm::WriteParams& w) {
     const auto [compression, quality] = spec.decode_compression_metadata("none", 95);
     if (OIIO::Strutil::iequals(compression, "jpeg")) {
-        if (kind != ptm::Kind::Lrgb)
+        if (kind != ptm::PtmFormat::Lrgb)
             throw ptm::Error("JPEG compression is only written for LRGB PTMs (9 channels); write RGB PTMs uncompressed",
                              {}, "compression");
         w.format = ptm::FileFormat::JpegLrgb;
         w.jpegQuality = quality;
     } else {
-        w.format = kind == ptm::Kind::Lrgb ? ptm::FileFormat::Lrgb : ptm::FileFormat::Rgb;
+        w.format = kind == ptm::PtmFormat::Lrgb ? ptm::FileFormat::Lrgb : ptm::FileFormat::Rgb;
     }
     const std::string version = spec.get_string_attribute("ptm:version");
     if (!version.empty()) w.version = version;
@@ -90,7 +90,7 @@ bool PtmOutput::open(const std::string& name, const OIIO::ImageSpec& spec, OpenM
                         ")",
                     name, "channels");
             rtiChannels_ = ptm::findRtiChannels(spec.channelnames);
-        } else if (spec.nchannels < ptm::planeCount(ptm::Kind::Lrgb))
+        } else if (spec.nchannels < ptm::planeCount(ptm::PtmFormat::Lrgb))
             throw ptm::Error(
                 "writing a PTM needs a coefficient image (9 channels a0..a5,R,G,B or 18 R.a0..B.a5, "
                 "e.g. read with --iconfig ptm:output coefficients); this image has " +

@@ -677,7 +677,7 @@ TEST(Writer, AcceptsScanlinesInAnyOrderAndAnyType) {
     const ptm::Ptm p = test::syntheticLrgb(8, 4);
     auto out = OIIO::ImageOutput::create(file);
     OIIO::ImageSpec spec(8, 4, 9, OIIO::TypeHalf);  // converted to float by the writer
-    spec.channelnames = ptm::coeffChannelNames(ptm::Kind::Lrgb);
+    spec.channelnames = ptm::coeffChannelNames(ptm::PtmFormat::Lrgb);
     ASSERT_TRUE(out->open(file, spec));
     std::vector<float> row(8 * 9);
     for (int y : {3, 1, 0, 2}) {

@@ -133,24 +133,24 @@ TEST(Basis, DiskConstantFunction) {
     for (int k = 1; k < 6; ++k) EXPECT_NEAR(b[k], 0.0, 1e-12);
 }
 
-ptm::Ptm randomPtm(int w, int h, ptm::Kind kind, std::uint32_t seed) {
+ptm::Ptm randomPtm(int w, int h, ptm::PtmFormat kind, std::uint32_t seed) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> coeff(-0.5f, 0.5f), colour(0.05f, 1.0f), mean(0.3f, 1.5f);
     ptm::Ptm p(w, h, kind);
     for (std::size_t i = 0; i < p.pixelCount(); ++i) {
-        const int functions = kind == ptm::Kind::Rgb ? 3 : 1;
+        const int functions = kind == ptm::PtmFormat::Rgb ? 3 : 1;
         for (int f = 0; f < functions; ++f) {
             for (int k = 0; k < 5; ++k) p.plane(6 * f + k)[i] = coeff(rng);
             p.plane(6 * f + 5)[i] = mean(rng);
         }
-        if (kind == ptm::Kind::Lrgb)
+        if (kind == ptm::PtmFormat::Lrgb)
             for (int c = 0; c < 3; ++c) p.plane(6 + c)[i] = colour(rng);
     }
     return p;
 }
 
 TEST(Features, RoundTripAllSpaces) {
-    for (ptm::Kind kind : {ptm::Kind::Lrgb, ptm::Kind::Rgb})
+    for (ptm::PtmFormat kind : {ptm::PtmFormat::Lrgb, ptm::PtmFormat::Rgb})
         for (ptm::FeatureSpace space : {ptm::FeatureSpace::Orthonormal, ptm::FeatureSpace::Raw})
             for (Basis basis : {Basis::Legendre, Basis::Disk}) {
                 const ptm::Ptm p = randomPtm(7, 5, kind, 11);
@@ -167,7 +167,7 @@ TEST(Features, RoundTripAllSpaces) {
 }
 
 TEST(Features, ColourWeightScalesTheColourDistance) {
-    ptm::Ptm p(2, 1, ptm::Kind::Lrgb);
+    ptm::Ptm p(2, 1, ptm::PtmFormat::Lrgb);
     p.at(5, 0, 0) = p.at(5, 1, 0) = 1.0f;
     p.at(6, 0, 0) = 0.2f;
     p.at(6, 1, 0) = 0.7f;
@@ -180,7 +180,7 @@ TEST(Features, ColourWeightScalesTheColourDistance) {
 }
 
 TEST(Features, CanonicalSplitGivesEqualVectorsForEqualAppearance) {
-    ptm::Ptm p = randomPtm(6, 6, ptm::Kind::Lrgb, 5);
+    ptm::Ptm p = randomPtm(6, 6, ptm::PtmFormat::Lrgb, 5);
     ptm::Ptm scaled = p;
     std::mt19937 rng(9);
     std::uniform_real_distribution<float> s(0.3f, 3.0f);
@@ -205,7 +205,7 @@ TEST(Features, CanonicalSplitGivesEqualVectorsForEqualAppearance) {
 }
 
 TEST(Features, CanonicalSplitLeavesBlackPixelsAlone) {
-    ptm::Ptm p(1, 1, ptm::Kind::Lrgb);  // all zero: mean 0
+    ptm::Ptm p(1, 1, ptm::PtmFormat::Lrgb);  // all zero: mean 0
     p.at(6, 0, 0) = 0.5f;
     const ptm::Ptm c = ptm::canonicalSplit(p);
     for (int k = 0; k < 9; ++k) EXPECT_EQ(c.at(k, 0, 0), p.at(k, 0, 0));
@@ -214,7 +214,7 @@ TEST(Features, CanonicalSplitLeavesBlackPixelsAlone) {
 }
 
 TEST(Features, AppearanceSpaceIsColourTimesFunction) {
-    ptm::Ptm p(1, 1, ptm::Kind::Lrgb);
+    ptm::Ptm p(1, 1, ptm::PtmFormat::Lrgb);
     const float a[6] = {0.1f, -0.2f, 0.05f, 0.3f, -0.1f, 0.9f};
     for (int k = 0; k < 6; ++k) p.at(k, 0, 0) = a[k];
     p.at(6, 0, 0) = 0.8f, p.at(7, 0, 0) = 0.4f, p.at(8, 0, 0) = 0.2f;
@@ -226,18 +226,18 @@ TEST(Features, AppearanceSpaceIsColourTimesFunction) {
     const Coeffs b = ptm::toBasis(o.basis, Coeffs{a[0], a[1], a[2], a[3], a[4], a[5]});
     for (int c = 0; c < 3; ++c)
         for (int k = 0; k < 6; ++k) EXPECT_NEAR(f.plane(6 * c + k)[0], b[k] * p.at(6 + c, 0, 0), 1e-6);
-    EXPECT_THROW(ptm::fromFeatures(f, ptm::Kind::Lrgb, o), ptm::Error);
+    EXPECT_THROW(ptm::fromFeatures(f, ptm::PtmFormat::Lrgb, o), ptm::Error);
 }
 
 TEST(Features, BadInputIsAnError) {
     ptm::FeatureParams o;
     o.colourWeight = -1;
-    EXPECT_THROW(ptm::toFeatures(randomPtm(2, 2, ptm::Kind::Lrgb, 1), o), ptm::Error);
+    EXPECT_THROW(ptm::toFeatures(randomPtm(2, 2, ptm::PtmFormat::Lrgb, 1), o), ptm::Error);
     o.colourWeight = 1;
     EXPECT_THROW(ptm::toFeatures(ptm::Ptm{}, o), ptm::Error);
     ptm::FeatureImage wrong(2, 2, 5);
     try {
-        ptm::fromFeatures(wrong, ptm::Kind::Lrgb, o);
+        ptm::fromFeatures(wrong, ptm::PtmFormat::Lrgb, o);
         FAIL() << "expected ptm::Error";
     } catch (const ptm::Error& e) {
         EXPECT_NE(std::string(e.what()).find("5 channels"), std::string::npos) << e.what();

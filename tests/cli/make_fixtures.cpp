@@ -31,7 +31,7 @@ void fillDome(ptm::Ptm& p) {
             const float coeffs[6] = {-0.5f, -0.5f, 0.0f, a3, a4, 0.8f};
             const float colour[3] = {0.2f + 0.6f * float(x) / float(p.width() - 1), 0.5f,
                                      0.9f - 0.6f * float(y) / float(p.height() - 1)};
-            if (p.kind() == ptm::Kind::Lrgb) {
+            if (p.kind() == ptm::PtmFormat::Lrgb) {
                 for (int i = 0; i < 6; ++i) p.at(ptm::lrgbCoeffPlane(i), x, y) = coeffs[i];
                 for (int c = 0; c < 3; ++c) p.at(ptm::lrgbColourPlane(c), x, y) = colour[c];
             } else {
@@ -57,7 +57,7 @@ void fillTexture(ptm::Ptm& p) {
         }
 }
 
-void make(const std::string& path, int w, int h, ptm::Kind kind) {
+void make(const std::string& path, int w, int h, ptm::PtmFormat kind) {
     ptm::Ptm p(w, h, kind);
     fillDome(p);
     ptm::writePtm(path, p);
@@ -92,10 +92,10 @@ int main(int argc, char** argv) {
     }
     const std::string dir = argv[1];
     try {
-        make(dir + "/dome.ptm", 20, 16, ptm::Kind::Lrgb);
-        make(dir + "/dome_rgb.ptm", 20, 16, ptm::Kind::Rgb);
-        make(dir + "/odd.ptm", 18, 10, ptm::Kind::Lrgb);
-        ptm::Ptm texture(64, 64, ptm::Kind::Lrgb);
+        make(dir + "/dome.ptm", 20, 16, ptm::PtmFormat::Lrgb);
+        make(dir + "/dome_rgb.ptm", 20, 16, ptm::PtmFormat::Rgb);
+        make(dir + "/odd.ptm", 18, 10, ptm::PtmFormat::Lrgb);
+        ptm::Ptm texture(64, 64, ptm::PtmFormat::Lrgb);
         fillTexture(texture);
         ptm::writePtm(dir + "/texture.ptm", texture);
         photograph(texture, dir + "/capture");

@@ -51,7 +51,7 @@ TEST(CoefficientFiles, RefuseOrReadBackExactlyAndInfoHasFiniteStatistics) {
         std::mt19937 rng(seed);
         std::uniform_real_distribution<float> u(-1.0f, 1.0f);
         for (const float magnitude : {1e-6f, 1.0f, 1e8f, 1e25f, 1e30f})
-            for (const ptm::Kind kind : {ptm::Kind::Rgb, ptm::Kind::Lrgb})
+            for (const ptm::PtmFormat kind : {ptm::PtmFormat::Rgb, ptm::PtmFormat::Lrgb})
                 for (const char* ext : {"exr", "tif"}) {
                     ptm::Ptm p(5, 3, kind);
                     for (float& v : p.data()) v = magnitude * u(rng);

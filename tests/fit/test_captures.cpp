@@ -183,10 +183,10 @@ TEST(Captures, ObjectFitsReachTheLeastSquaresOptimum) {
         std::vector<ImageView> views;
         for (const auto& p : photos) views.push_back(p.view());
         FitParams o;
-        o.kind = Kind::Rgb;
+        o.kind = PtmFormat::Rgb;
         const Ptm rgb = fitPtm(views, lights, o);
         const FitReport rr = evaluateFit(rgb, views, lights, o);
-        o.kind = Kind::Lrgb;
+        o.kind = PtmFormat::Lrgb;
         const Ptm lrgb = fitPtm(views, lights, o);
         const FitReport lr = evaluateFit(lrgb, views, lights, o);
         // Reference RGB optimum: the residual of the projection, per pixel in double.
@@ -266,7 +266,7 @@ Ptm referenceLrgb(const std::vector<Photo>& photos, const std::vector<Vec3>& lig
     const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(n, 6);
     const Eigen::MatrixXd R = qr.matrixQR().topLeftCorner(6, 6).triangularView<Eigen::Upper>();
     const Eigen::VectorXd meanRow = A.colwise().mean();
-    Ptm out(w, h, Kind::Lrgb);
+    Ptm out(w, h, PtmFormat::Lrgb);
     Eigen::MatrixXd I(n, 3);
     for (std::size_t q = 0; q < out.pixelCount(); ++q) {
         for (int i = 0; i < n; ++i)
@@ -296,7 +296,7 @@ double relitRmse(const Ptm& p, const std::vector<Photo>& photos, const std::vect
             if (!mask.empty() && !mask[q]) continue;
             for (int c = 0; c < 3; ++c) {
                 double v = 0;
-                if (p.kind() == Kind::Lrgb) {
+                if (p.kind() == PtmFormat::Lrgb) {
                     for (int k = 0; k < 6; ++k) v += row[k] * p.plane(k)[q];
                     v *= p.plane(6 + c)[q];
                 } else {
@@ -353,9 +353,9 @@ TEST(Captures, WrittenLrgbIsWithinThreePercentOfTheQuantisedOptimum) {
         const auto& views = capture.views;
         const auto& inside = capture.inside;
         FitParams o;
-        o.kind = Kind::Rgb;
+        o.kind = PtmFormat::Rgb;
         const Ptm rgb = fitPtm(views, lights, o);
-        o.kind = Kind::Lrgb;
+        o.kind = PtmFormat::Lrgb;
         const Ptm lrgb = fitPtm(views, lights, o);
         const Ptm rgbFile = writtenAndReadBack(rgb), lrgbFile = writtenAndReadBack(lrgb);
         const Ptm refMean = writtenAndReadBack(referenceLrgb(photos, lights, true));
@@ -392,7 +392,7 @@ TEST(Captures, JpegLrgbAtQuality90IsWithinAQuarterOfTheRawFilesError) {
     for (const char* name : {"rock", "gray", "buddha"}) {
         const Capture c = readCapture(root, name);
         FitParams lrgbFit;
-        lrgbFit.kind = Kind::Lrgb;
+        lrgbFit.kind = PtmFormat::Lrgb;
         const Ptm lrgb = fitPtm(c.views, lights, lrgbFit);
         WriteParams jpeg;
         jpeg.format = FileFormat::JpegLrgb;
@@ -426,7 +426,7 @@ TEST(Captures, GraySphereNormalsOfTheFileAreTheModels) {
     std::vector<ImageView> views;
     for (const auto& p : photos) views.push_back(p.view());
     FitParams o;
-    o.kind = Kind::Lrgb;
+    o.kind = PtmFormat::Lrgb;
     const Ptm model = fitPtm(views, lights, o), file = writtenAndReadBack(model);
     const Circle c = circleFromMask(readPng(root + "/gray/gray.mask.png").view());
     std::vector<double> medians;

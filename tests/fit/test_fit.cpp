@@ -39,7 +39,7 @@ fittest::Capture fromRgbPtm(const Ptm& p, int n) {
 }
 
 Ptm randomRgbPtm(int w, int h, unsigned seed) {
-    Ptm p(w, h, Kind::Rgb);
+    Ptm p(w, h, PtmFormat::Rgb);
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> u(-0.5f, 0.5f);
     for (auto& v : p.data()) v = u(rng);
@@ -114,7 +114,7 @@ double alsPixelSse(const fittest::Capture& c, std::size_t q, const detail::Desig
     return sse;
 }
 
-FitParams opts(Kind k, int threads = 2) {
+FitParams opts(PtmFormat k, int threads = 2) {
     FitParams o;
     o.kind = k;
     o.exec.threads = threads;
@@ -126,8 +126,8 @@ FitParams opts(Kind k, int threads = 2) {
 TEST(Fit, RgbRecoversThePtmThatMadeTheImages) {
     const Ptm truth = randomRgbPtm(37, 11, 1);
     const auto cap = fromRgbPtm(truth, 9);
-    const Ptm fit = fitPtm(cap.views(), cap.lights, opts(Kind::Rgb));
-    ASSERT_EQ(fit.kind(), Kind::Rgb);
+    const Ptm fit = fitPtm(cap.views(), cap.lights, opts(PtmFormat::Rgb));
+    ASSERT_EQ(fit.kind(), PtmFormat::Rgb);
     double maxErr = 0;
     for (std::size_t i = 0; i < truth.data().size(); ++i)
         maxErr = std::max(maxErr, double(std::fabs(truth.data()[i] - fit.data()[i])));
@@ -156,7 +156,7 @@ TEST(Fit, LrgbReproducesAnLrgbModelExactlyAndItsColour) {
                 im[q * 3 + c] = truth[q][std::size_t(6 + c)] * float(biquad(truth[q].data(), l));
         cap.images.push_back(std::move(im));
     }
-    const Ptm fit = fitPtm(cap.views(), cap.lights, opts(Kind::Lrgb));
+    const Ptm fit = fitPtm(cap.views(), cap.lights, opts(PtmFormat::Lrgb));
     EXPECT_LT(std::sqrt(lrgbSse(fit, cap) / (12.0 * w * h * 3)), 1e-5);
     // The split: C is the mean colour scaled so its largest component is 1.
     for (std::size_t q = 0; q < truth.size(); ++q) {
@@ -171,7 +171,7 @@ TEST(Fit, LrgbReproducesAnLrgbModelExactlyAndItsColour) {
 TEST(Fit, LrgbIsTheBilinearOptimum) {
     // Noisy non-PTM data: the closed-form LRGB must match alternating least squares.
     const auto cap = fittest::lambertCapture(24, 12, 15, 0.02, 5);
-    const Ptm fit = fitPtm(cap.views(), cap.lights, opts(Kind::Lrgb));
+    const Ptm fit = fitPtm(cap.views(), cap.lights, opts(PtmFormat::Lrgb));
     const auto design = detail::makeDesign(checkLights(cap.lights));
     double als = 0;
     for (std::size_t q = 0; q < fit.pixelCount(); ++q) als += alsPixelSse(cap, q, design);
@@ -179,15 +179,15 @@ TEST(Fit, LrgbIsTheBilinearOptimum) {
     EXPECT_LE(ours, als * 1.001) << "closed form " << ours << " vs ALS " << als;
     EXPECT_GE(ours, als * 0.999);
     // ... and is never worse than a per-channel RGB fit by more than the rank-1 constraint allows.
-    const Ptm rgb = fitPtm(cap.views(), cap.lights, opts(Kind::Rgb));
-    const FitReport rr = evaluateFit(rgb, cap.views(), cap.lights, opts(Kind::Rgb));
+    const Ptm rgb = fitPtm(cap.views(), cap.lights, opts(PtmFormat::Rgb));
+    const FitReport rr = evaluateFit(rgb, cap.views(), cap.lights, opts(PtmFormat::Rgb));
     EXPECT_GE(ours / (15.0 * fit.pixelCount() * 3), rr.rmse * rr.rmse * 0.999);
 }
 
 TEST(Fit, StreamingMatchesInMemoryAndThreadsDoNotMatter) {
     const auto cap = fittest::lambertCapture(70, 300, 8, 0.01, 7);  // > 1 band of 16384 pixels
     const auto views = cap.views();
-    for (Kind k : {Kind::Lrgb, Kind::Rgb}) {
+    for (PtmFormat k : {PtmFormat::Lrgb, PtmFormat::Rgb}) {
         const Ptm a = fitPtm(views, cap.lights, opts(k, 1));
         for (const int threads : {2, 16}) {
             const Ptm b = fitPtm(views, cap.lights, opts(k, threads));
@@ -251,8 +251,8 @@ TEST(Fit, KernelPathsMatchTheDoubleProductAndThreadsDoNotMatter) {
             views.push_back(ImageView::packed(bytes.back().data(), w, h, c.channels, c.type,
                                               bgr ? ChannelOrder::Bgr : ChannelOrder::Rgb));
         }
-        const Ptm one = fitPtm(views, cap.lights, opts(Kind::Rgb, 1));
-        const Ptm three = fitPtm(views, cap.lights, opts(Kind::Rgb, 3));
+        const Ptm one = fitPtm(views, cap.lights, opts(PtmFormat::Rgb, 1));
+        const Ptm three = fitPtm(views, cap.lights, opts(PtmFormat::Rgb, 3));
         EXPECT_EQ(one.data(), three.data()) << c.name << ": thread count changed the result";
         double maxErr = 0;
         for (std::size_t p = 0; p < std::size_t(w) * h; ++p)
@@ -271,18 +271,18 @@ TEST(Fit, KernelPathsMatchTheDoubleProductAndThreadsDoNotMatter) {
 TEST(Fit, BlackPixelsGiveFiniteCoefficients) {
     fittest::Capture cap = fittest::lambertCapture(8, 4, 12, 0.0, 1);
     for (auto& im : cap.images) std::fill(im.begin(), im.begin() + 8 * 3, 0.0f);  // the first row is black
-    for (Kind k : {Kind::Lrgb, Kind::Rgb}) {
+    for (PtmFormat k : {PtmFormat::Lrgb, PtmFormat::Rgb}) {
         const Ptm fit = fitPtm(cap.views(), cap.lights, opts(k));
         for (float v : fit.data()) ASSERT_TRUE(std::isfinite(v));
         for (int x = 0; x < 8; ++x)
             for (int p = 0; p < fit.planes(); ++p)
-                EXPECT_EQ(fit.at(p, x, 0), k == Kind::Lrgb && p == 5 ? 1.0f : 0.0f) << "plane " << p;
+                EXPECT_EQ(fit.at(p, x, 0), k == PtmFormat::Lrgb && p == 5 ? 1.0f : 0.0f) << "plane " << p;
     }
 }
 
 TEST(Fit, SampleTypesStrideAndChannelOrder) {
     const auto cap = fittest::lambertCapture(20, 10, 10, 0.0, 2);
-    const Ptm ref = fitPtm(cap.views(), cap.lights, opts(Kind::Rgb));
+    const Ptm ref = fitPtm(cap.views(), cap.lights, opts(PtmFormat::Rgb));
     std::vector<std::vector<std::uint16_t>> u16;
     std::vector<std::vector<std::uint8_t>> bgr8;
     std::vector<ImageView> v16, v8;
@@ -306,8 +306,8 @@ TEST(Fit, SampleTypesStrideAndChannelOrder) {
         v.rowStride = stride;
         v8.push_back(v);
     }
-    const Ptm f16 = fitPtm(v16, cap.lights, opts(Kind::Rgb));
-    const Ptm f8 = fitPtm(v8, cap.lights, opts(Kind::Rgb));
+    const Ptm f16 = fitPtm(v16, cap.lights, opts(PtmFormat::Rgb));
+    const Ptm f8 = fitPtm(v8, cap.lights, opts(PtmFormat::Rgb));
     double e16 = 0, e8 = 0;
     for (std::size_t q = 0; q < ref.data().size(); ++q) {
         e16 = std::max(e16, double(std::fabs(f16.data()[q] - ref.data()[q])));
@@ -323,10 +323,10 @@ TEST(Fit, LinearizeDecodesSrgbAndIsRecorded) {
     fittest::Capture lin = cap;
     for (auto& im : lin.images)
         for (auto& v : im) v = detail::srgbToLinear(std::clamp(v, 0.0f, 1.0f));
-    auto o = opts(Kind::Rgb);
+    auto o = opts(PtmFormat::Rgb);
     o.linearize = true;
     const Ptm a = fitPtm(cap.views(), cap.lights, o);
-    const Ptm b = fitPtm(lin.views(), lin.lights, opts(Kind::Rgb));
+    const Ptm b = fitPtm(lin.views(), lin.lights, opts(PtmFormat::Rgb));
     for (std::size_t q = 0; q < a.data().size(); ++q) ASSERT_NEAR(a.data()[q], b.data()[q], 1e-5);
     EXPECT_EQ(a.attributes.at("ptm:colorspace"), "linear");
     // 8-bit through the LUT gives the same as the formula on the 8-bit values.
@@ -351,7 +351,7 @@ TEST(Fit, TrimmingRemovesHighlightsAndShadows) {
             if (lo != hi) cap.images[lo][q * 3 + c] -= 3.0f;
         }
     }
-    auto o = opts(Kind::Rgb);
+    auto o = opts(PtmFormat::Rgb);
     const Ptm plain = fitPtm(cap.views(), cap.lights, o);
     o.trimDark = 1, o.trimBright = 1;
     const Ptm trimmed = fitPtm(cap.views(), cap.lights, o);
@@ -367,7 +367,7 @@ TEST(Fit, TrimmingRemovesHighlightsAndShadows) {
     Fitter f(12, 6, cap.lights, o);
     EXPECT_THROW(f.add(0, cap.views()[0]), Error);
     // Trimmed LRGB runs the same solve with per-pixel weights.
-    o.kind = Kind::Lrgb;
+    o.kind = PtmFormat::Lrgb;
     const Ptm tl = fitPtm(cap.views(), cap.lights, o);
     for (float v : tl.data()) ASSERT_TRUE(std::isfinite(v));
 }
@@ -380,14 +380,14 @@ TEST(Fit, GainsUndoPerImageIntensity) {
         for (int y = 0; y < 4; ++y)
             for (int x = 0; x < 4; ++x)
                 for (int c = 0; c < 3; ++c) cap.images[i][(std::size_t(y) * 10 + x) * 3 + c] = 0.8f * cap.lights[i].z;
-    const Ptm ref = fitPtm(cap.views(), cap.lights, opts(Kind::Lrgb));
+    const Ptm ref = fitPtm(cap.views(), cap.lights, opts(PtmFormat::Lrgb));
     std::vector<double> means;
     for (std::size_t i = 0; i < cap.images.size(); ++i) {
         for (auto& v : cap.images[i]) v *= float(0.5 + 0.1 * double(i));  // the lamp flickers
         means.push_back(regionMean(cap.views()[i], patch));
     }
     const auto gains = gainsFromMeans(means, cap.lights);
-    auto o = opts(Kind::Lrgb);
+    auto o = opts(PtmFormat::Lrgb);
     o.gains = gains;
     const Ptm g = fitPtm(cap.views(), cap.lights, o);
     // Same up to the common level (mean flicker 0.9): the polynomial scales (it carries the
@@ -436,12 +436,12 @@ TEST(Fit, BadInputIsRejectedBeforeWork) {
     bad = views;
     bad[2].channels = 1;
     expectError([&] { fitPtm(bad, cap.lights); }, "image 2 has 1 channels");
-    Fitter f(6, 4, cap.lights, opts(Kind::Lrgb));
+    Fitter f(6, 4, cap.lights, opts(PtmFormat::Lrgb));
     f.add(0, views[0]);
     expectError([&] { f.add(0, views[0].rows(1, 2), 1); }, "row 1 added twice");
     expectError([&] { f.add(8, views[0]); }, "index 8");
     expectError([&] { f.finish(); }, "image 1: row 0 was never added");
-    auto o = opts(Kind::Lrgb);
+    auto o = opts(PtmFormat::Lrgb);
     o.trimDark = 2, o.trimBright = 1;
     expectError([&] { Fitter(6, 4, cap.lights, o); }, "fewer than 6");
 }
@@ -449,8 +449,8 @@ TEST(Fit, BadInputIsRejectedBeforeWork) {
 TEST(FitQuality, ReportMatchesDirectComputationAndLeaveOneOutIsExactForRgb) {
     const auto cap = fittest::lambertCapture(10, 6, 10, 0.02, 8);
     const auto views = cap.views();
-    const Ptm fit = fitPtm(views, cap.lights, opts(Kind::Rgb));
-    const FitReport r = evaluateFit(fit, views, cap.lights, opts(Kind::Rgb), true, true);
+    const Ptm fit = fitPtm(views, cap.lights, opts(PtmFormat::Rgb));
+    const FitReport r = evaluateFit(fit, views, cap.lights, opts(PtmFormat::Rgb), true, true);
     ASSERT_EQ(r.imageRmse.size(), 10u);
     ASSERT_EQ(r.errorImage.size(), 60u);
     double total = 0;
@@ -464,7 +464,7 @@ TEST(FitQuality, ReportMatchesDirectComputationAndLeaveOneOutIsExactForRgb) {
         std::vector<Vec3> l;
         for (int j = 0; j < 10; ++j)
             if (j != i) v.push_back(views[std::size_t(j)]), l.push_back(cap.lights[std::size_t(j)]);
-        const Ptm without = fitPtm(v, l, opts(Kind::Rgb));
+        const Ptm without = fitPtm(v, l, opts(PtmFormat::Rgb));
         const double looSse = rgbSse(without, cap.images[std::size_t(i)], cap.lights[std::size_t(i)]);
         EXPECT_NEAR(r.leaveOneOutRmse[std::size_t(i)], std::sqrt(looSse / 180), 1e-4 * (1 + std::sqrt(looSse / 180)));
         EXPECT_GT(r.leaveOneOutRmse[std::size_t(i)], r.imageRmse[std::size_t(i)]);
@@ -475,7 +475,7 @@ TEST(FitQuality, ReportMatchesDirectComputationAndLeaveOneOutIsExactForRgb) {
 TEST(FitQuality, LrgbLeaveOneOutIsCloseToARefit) {
     const auto cap = fittest::lambertCapture(12, 6, 12, 0.02, 9);
     const auto views = cap.views();
-    const auto o = opts(Kind::Lrgb);
+    const auto o = opts(PtmFormat::Lrgb);
     const FitReport r = evaluateFit(fitPtm(views, cap.lights, o), views, cap.lights, o, true);
     for (int i : {0, 5, 11}) {
         std::vector<ImageView> v;

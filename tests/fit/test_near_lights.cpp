@@ -21,7 +21,7 @@ using namespace ptm;
 
 namespace {
 
-FitParams nearParams(const fittest::NearCapture& c, Kind kind) {
+FitParams nearParams(const fittest::NearCapture& c, PtmFormat kind) {
     FitParams o;
     o.kind = kind;
     o.nearLights = c.lamps;
@@ -93,7 +93,7 @@ TEST(NearLights, RgbFitIsThePerPixelLeastSquaresFit) {
     // 200 px: stretches of 16 px at this lamp distance (the coarsest interpolation the fitter does
     // relative to the image), 45 lamps at 1.5 image widths.
     const auto c = fittest::renderNearCapture(200, 120, fittest::spreadLights(45), 1.5);
-    const Ptm p = fitPtm(c.views(), c.centreDirections, nearParams(c, Kind::Rgb));
+    const Ptm p = fitPtm(c.views(), c.centreDirections, nearParams(c, PtmFormat::Rgb));
     double worst = 0;
     for (int y = 0; y < c.height; y += 7)
         for (int x = 0; x < c.width; ++x) {
@@ -110,7 +110,7 @@ TEST(NearLights, DistantLampsGiveTheDirectionalFit) {
     const auto c = fittest::renderNearCapture(96, 64, fittest::spreadLights(30), 1.5);
     fittest::NearCapture far = c;
     for (auto& pos : far.lamps.positions) pos = {pos.x * 1e4f, pos.y * 1e4f, pos.z * 1e4f};
-    for (Kind kind : {Kind::Rgb, Kind::Lrgb}) {
+    for (PtmFormat kind : {PtmFormat::Rgb, PtmFormat::Lrgb}) {
         FitParams distant;
         distant.kind = kind;
         const Ptm d = fitPtm(c.views(), c.centreDirections, distant);
@@ -118,13 +118,13 @@ TEST(NearLights, DistantLampsGiveTheDirectionalFit) {
         double worst = 0;
         for (std::size_t q = 0; q < d.data().size(); ++q)
             worst = std::max(worst, double(std::abs(d.data()[q] - n.data()[q])));
-        EXPECT_LT(worst, 2e-4) << (kind == Kind::Rgb ? "RGB" : "LRGB");
+        EXPECT_LT(worst, 2e-4) << (kind == PtmFormat::Rgb ? "RGB" : "LRGB");
     }
 }
 
 TEST(NearLights, ResultsDoNotDependOnThreadsOrBands) {
     const auto c = fittest::renderNearCapture(150, 70, fittest::spreadLights(20), 1.2);
-    FitParams one = nearParams(c, Kind::Lrgb), two = one;
+    FitParams one = nearParams(c, PtmFormat::Lrgb), two = one;
     one.exec.threads = 1, two.exec.threads = 2;
     const Ptm a = fitPtm(c.views(), c.centreDirections, one);
     Fitter f(c.width, c.height, c.centreDirections, two);
@@ -148,9 +148,9 @@ TEST(NearLights, DomeCaptureTargets) {
     const auto c = fittest::renderNearCapture(w, h, dirs, 1.5);
     const auto distant = fittest::renderNearCapture(w, h, dirs, 0);
     FitParams plain;
-    plain.kind = Kind::Rgb;
+    plain.kind = PtmFormat::Rgb;
     const Ptm asDirectional = fitPtm(c.views(), c.centreDirections, plain);
-    const Ptm nearFit = fitPtm(c.views(), c.centreDirections, nearParams(c, Kind::Rgb));
+    const Ptm nearFit = fitPtm(c.views(), c.centreDirections, nearParams(c, PtmFormat::Rgb));
     const Ptm distantFit = fitPtm(distant.views(), distant.centreDirections, plain);
     const double eDirectional = medianNormalError(asDirectional, c), eNear = medianNormalError(nearFit, c),
                  eDistant = medianNormalError(distantFit, distant);
@@ -168,7 +168,7 @@ TEST(NearLights, DomeCaptureTargets) {
     EXPECT_LE(oNear.ringOverCentre, 1.03);
     EXPECT_LE(oNear.rmse, 5.0);
     // LRGB reaches them too.
-    const Ptm lrgb = fitPtm(c.views(), c.centreDirections, nearParams(c, Kind::Lrgb));
+    const Ptm lrgb = fitPtm(c.views(), c.centreDirections, nearParams(c, PtmFormat::Lrgb));
     EXPECT_LE(medianNormalError(lrgb, c), 3.0);
     EXPECT_LE(overhead(lrgb, c).rmse, 5.0);
 }
@@ -184,8 +184,8 @@ TEST(NearLights, ColourGainsMultiplyTheSamples) {
             tinted.photos[i][q] = std::uint8_t(std::lround(c.photos[i][q] / g[q % 3]));
         gains.push_back(g);
     }
-    const Ptm a = fitPtm(c.views(), c.centreDirections, nearParams(c, Kind::Rgb));
-    FitParams withGains = nearParams(tinted, Kind::Rgb);
+    const Ptm a = fitPtm(c.views(), c.centreDirections, nearParams(c, PtmFormat::Rgb));
+    FitParams withGains = nearParams(tinted, PtmFormat::Rgb);
     withGains.colourGains = gains;
     const Ptm b = fitPtm(tinted.views(), c.centreDirections, withGains);
     double worst = 0;
@@ -195,7 +195,7 @@ TEST(NearLights, ColourGainsMultiplyTheSamples) {
     EXPECT_GT(worst, 0.0);
     // The same with distant lights, streamed one photo at a time (Fitter::add) and all at once.
     FitParams plain, plainGains;
-    plain.kind = plainGains.kind = Kind::Rgb;
+    plain.kind = plainGains.kind = PtmFormat::Rgb;
     plainGains.colourGains = gains;
     const Ptm d = fitPtm(c.views(), c.centreDirections, plain);
     Fitter one(c.width, c.height, c.centreDirections, plainGains);
@@ -323,9 +323,9 @@ TEST(NearLights, PositionsFromTwoSpheres) {
     const auto c = fittest::renderNearCapture(128, 96, dirs, radius);
     fittest::NearCapture estimated = c;
     for (std::size_t i = 0; i < lamps.size(); ++i) estimated.lamps.positions[i] = found[i].position;
-    const double eExact = medianNormalError(fitPtm(c.views(), c.centreDirections, nearParams(c, Kind::Rgb)), c);
+    const double eExact = medianNormalError(fitPtm(c.views(), c.centreDirections, nearParams(c, PtmFormat::Rgb)), c);
     const double eFound =
-        medianNormalError(fitPtm(c.views(), c.centreDirections, nearParams(estimated, Kind::Rgb)), c);
+        medianNormalError(fitPtm(c.views(), c.centreDirections, nearParams(estimated, PtmFormat::Rgb)), c);
     EXPECT_LE(std::abs(eFound - eExact), 0.3) << eFound << " vs " << eExact;
     // The diagnostic shows both spheres and the rays.
     std::vector<ImageView> views;

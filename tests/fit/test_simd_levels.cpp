@@ -17,7 +17,7 @@ using namespace ptm;
 namespace {
 
 std::vector<float> fitAt(simd::Level level, const std::vector<ImageView>& views, const std::vector<Vec3>& lights,
-                         Kind kind, int trim = 0, int threads = 0) {
+                         PtmFormat kind, int trim = 0, int threads = 0) {
     simd::ForceLevel force(level);
     FitParams opt;
     opt.kind = kind;
@@ -50,7 +50,7 @@ TEST(SimdLevels, FitIsIdenticalAtEveryLevel) {
     std::vector<ImageView> f32v = c.views(), u8v, u16v;
     for (const auto& im : u8) u8v.push_back(ImageView::packed(im.data(), c.width, c.height, 3, SampleType::U8));
     for (const auto& im : u16) u16v.push_back(ImageView::packed(im.data(), c.width, c.height, 3, SampleType::U16));
-    for (Kind kind : {Kind::Lrgb, Kind::Rgb})
+    for (PtmFormat kind : {PtmFormat::Lrgb, PtmFormat::Rgb})
         for (const auto* views : {&u8v, &u16v, &f32v}) {
             const std::vector<float> scalar = fitAt(simd::Level::Scalar, *views, c.lights, kind);
             for (int l = 1; l < simd::kLevels; ++l) {
@@ -67,7 +67,7 @@ TEST(SimdLevels, TrimmedFitIsIdenticalAtEveryLevelAndThreadCount) {
     const auto u8 = convert<std::uint8_t>(c, 255.0f);
     std::vector<ImageView> u8v, f32v = c.views();
     for (const auto& im : u8) u8v.push_back(ImageView::packed(im.data(), c.width, c.height, 3, SampleType::U8));
-    for (Kind kind : {Kind::Lrgb, Kind::Rgb})
+    for (PtmFormat kind : {PtmFormat::Lrgb, PtmFormat::Rgb})
         for (const auto* views : {&u8v, &f32v}) {
             const std::vector<float> scalar = fitAt(simd::Level::Scalar, *views, c.lights, kind, 2);
             EXPECT_EQ(fitAt(simd::best(), *views, c.lights, kind, 2, 1),

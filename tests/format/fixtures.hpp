@@ -101,7 +101,7 @@ struct NamedFile {
 };
 inline std::vector<NamedFile> sampleFiles() {
     std::vector<NamedFile> files;
-    const Ptm lrgb = smoothPtm(8, 6, Kind::Lrgb), rgb = smoothPtm(8, 6, Kind::Rgb);
+    const Ptm lrgb = smoothPtm(8, 6, PtmFormat::Lrgb), rgb = smoothPtm(8, 6, PtmFormat::Rgb);
     WriteParams o;
     files.push_back({"lrgb12.ptm", encodePtm(lrgb, o)});
     o.version = "PTM_1.1";

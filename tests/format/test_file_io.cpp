@@ -23,7 +23,7 @@ std::size_t entriesIn(const fs::path& dir) {
 
 TEST(FileIo, WriteThenReadMatchesTheEncodedBytes) {
     const fs::path dir = tempDir("write-read");
-    const Ptm p = smoothPtm(12, 5, Kind::Rgb);
+    const Ptm p = smoothPtm(12, 5, PtmFormat::Rgb);
     const std::string path = (dir / "a.ptm").string();
     writePtm(path, p);
     EXPECT_EQ(readFileBytes(path), encodePtm(p));
@@ -50,7 +50,7 @@ TEST(FileIo, AFailedEncodeLeavesTheOldFileAndNoTemporary) {
     o.format = FileFormat::JpegLrgb;
     o.jpegQuality = 500;
     try {
-        writePtm(path, smoothPtm(8, 4, Kind::Lrgb), o);
+        writePtm(path, smoothPtm(8, 4, PtmFormat::Lrgb), o);
         ADD_FAILURE() << "quality 500 accepted";
     } catch (const Error& e) {
         EXPECT_EQ(e.file(), path);
@@ -65,7 +65,7 @@ TEST(FileIo, WritingIntoAMissingFolderFailsCleanly) {
     const fs::path dir = tempDir("missing-folder");
     const std::string path = (dir / "no" / "such" / "a.ptm").string();
     try {
-        writePtm(path, smoothPtm(8, 4, Kind::Lrgb));
+        writePtm(path, smoothPtm(8, 4, PtmFormat::Lrgb));
         ADD_FAILURE() << "wrote into a missing folder";
     } catch (const Error& e) {
         EXPECT_EQ(e.file(), path);

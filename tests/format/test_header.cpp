@@ -43,7 +43,7 @@ TEST(Header, ParsesFieldsAndRecordsWhatTheFileSaid) {
     const PtmHeader h = parsePtmHeader(file, "a.ptm");
     EXPECT_EQ(h.width, 3);
     EXPECT_EQ(h.height, 2);
-    EXPECT_EQ(h.kind, Kind::Lrgb);
+    EXPECT_EQ(h.kind, PtmFormat::Lrgb);
     EXPECT_EQ(h.info.version, "PTM_1.2");
     EXPECT_EQ(h.info.format, FileFormat::Lrgb);
     EXPECT_EQ(h.info.scale, (std::array<float, 6>{2, 2, 1.5f, 0.5f, -1, 0}));

@@ -58,7 +58,7 @@ TEST(Jpeg, BlockPlanesAreLosslessAtQuality100) {
 TEST(Jpeg, ReadsIndependentPlanesFlippedToTopFirst) {
     const JpegSpec s = independentPlanes();
     const Ptm p = decodePtm(jpegFile(s));
-    EXPECT_EQ(p.kind(), Kind::Lrgb);
+    EXPECT_EQ(p.kind(), PtmFormat::Lrgb);
     EXPECT_EQ(p.file.format, FileFormat::JpegLrgb);
     EXPECT_EQ(p.file.jpegQuality, 100);
     for (int i = 0; i < 9; ++i) expectPlaneEquals(p, i, s.stored[i]);
@@ -112,7 +112,7 @@ TEST(Jpeg, JpegRgbReadsEighteenStreamsAsRThenGThenB) {
     JpegSpec s = independentPlanes(18);
     s.format = "PTM_FORMAT_JPEG_RGB";
     const Ptm p = decodePtm(jpegFile(s));
-    EXPECT_EQ(p.kind(), Kind::Rgb);
+    EXPECT_EQ(p.kind(), PtmFormat::Rgb);
     for (int c = 0; c < 3; ++c)
         for (int i = 0; i < 6; ++i) expectPlaneEquals(p, rgbCoeffPlane(c, i), s.stored[std::size_t(6 * c + i)]);
 }

@@ -28,7 +28,7 @@ void expectLayout(const Ptm& p, const std::function<std::size_t(int, int, int)>&
 
 TEST(Raw, Lrgb12IsACoefficientBlockThenAColourBlockStoredBottomUp) {
     const Ptm p = decodePtm(rawFile("PTM_FORMAT_LRGB", W, H, 9));
-    EXPECT_EQ(p.kind(), Kind::Lrgb);
+    EXPECT_EQ(p.kind(), PtmFormat::Lrgb);
     expectLayout(p, [](int q, int x, int row) {
         const std::size_t pixel = std::size_t(row) * W + x;
         return q < 6 ? pixel * 6 + q : std::size_t(6 * W * H) + pixel * 3 + (q - 6);
@@ -45,7 +45,7 @@ TEST(Raw, Lrgb11And10AreInterleaved) {
 
 TEST(Raw, RgbIsThreeBlocksOfSixCoefficients) {
     const Ptm p = decodePtm(rawFile("PTM_FORMAT_RGB", W, H, 18));
-    EXPECT_EQ(p.kind(), Kind::Rgb);
+    EXPECT_EQ(p.kind(), PtmFormat::Rgb);
     EXPECT_EQ(p.file.format, FileFormat::Rgb);
     expectLayout(p, [](int q, int x, int row) {
         return std::size_t(q / 6) * 6 * W * H + (std::size_t(row) * W + x) * 6 + q % 6;

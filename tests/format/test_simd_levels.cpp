@@ -169,9 +169,9 @@ TEST(SimdLevels, ColourWeightsAreThePlainLoopsAtEveryLevel) {
 TEST(SimdLevels, WrittenFilesAreIdenticalAtEveryLevel) {
     // 132 x 70: a multiple of 4 (JPEG) but not of 8, with outliers that make clipping pay and
     // colours above 1 that the writer re-splits.
-    Ptm lrgb = smoothPtm(132, 70, Kind::Lrgb, 4);
+    Ptm lrgb = smoothPtm(132, 70, PtmFormat::Lrgb, 4);
     lrgb.at(0, 5, 5) = 9.0f, lrgb.at(3, 100, 60) = -7.0f, lrgb.at(7, 17, 33) = 1.6f;
-    Ptm rgb = smoothPtm(132, 70, Kind::Rgb, 6);
+    Ptm rgb = smoothPtm(132, 70, PtmFormat::Rgb, 6);
     rgb.at(2, 50, 10) = 5.0f;
     Rti rti;
     rti.width = 37, rti.height = 11, rti.bands = 3, rti.terms = 9;

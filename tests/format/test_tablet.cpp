@@ -73,7 +73,7 @@ TEST(Tablet, DecodesUprightWithUToTheRightAndVToTheTop) {
     PTMKIT_REQUIRE_DATA(path, "ptm/tablet1.ptm");
     const Ptm p = readPtm(path);
     ASSERT_EQ(p.width(), 512);
-    ASSERT_EQ(p.kind(), Kind::Lrgb);
+    ASSERT_EQ(p.kind(), PtmFormat::Lrgb);
     // The tablet is convex: its left rim faces left (brighter for lights at -u, so a3 < 0), its
     // right rim faces right (a3 > 0); the top rim faces up (a4 > 0), the bottom rim down.
     const double left = rimMean(p, 3, +1, false), right = rimMean(p, 3, -1, false);

@@ -19,8 +19,8 @@ namespace {
 // coefficients, 1/255 for colour), over the values inside the range the file can hold (the
 // writer may clip a few outliers; see WriterClipsOnlyWhenThatLowersTheTotalError).
 double maxErrorInSteps(const Ptm& a, const Ptm& b, int q) {
-    const bool colour = a.kind() == Kind::Lrgb && q >= 6;
-    const int i = a.kind() == Kind::Lrgb ? q : q % 6;
+    const bool colour = a.kind() == PtmFormat::Lrgb && q >= 6;
+    const int i = a.kind() == PtmFormat::Lrgb ? q : q % 6;
     const double step = colour ? 1.0 / 255 : double(b.file.scale[i]) / 255;
     const double lo = colour ? 0.0 : -b.file.bias[i] * step, hi = colour ? 1.0 : (255 - b.file.bias[i]) * step;
     double worst = 0;
@@ -77,12 +77,13 @@ TEST(ScaleBias, EveryValueOfTheRangeFitsAndTheStepIsNearlyMinimal) {
 
 TEST(Write, RoundTripsRawFormatsWithinHalfAQuantisationStep) {
     struct Case {
-        Kind kind;
+        PtmFormat kind;
         FileFormat format;
         const char* version;
     };
-    for (const Case c : {Case{Kind::Lrgb, FileFormat::Lrgb, "PTM_1.2"}, Case{Kind::Lrgb, FileFormat::Lrgb, "PTM_1.1"},
-                         Case{Kind::Rgb, FileFormat::Rgb, "PTM_1.2"}}) {
+    for (const Case c :
+         {Case{PtmFormat::Lrgb, FileFormat::Lrgb, "PTM_1.2"}, Case{PtmFormat::Lrgb, FileFormat::Lrgb, "PTM_1.1"},
+          Case{PtmFormat::Rgb, FileFormat::Rgb, "PTM_1.2"}}) {
         SCOPED_TRACE(std::string(fileFormatName(c.format)) + " " + c.version);
         const Ptm p = smoothPtm(37, 23, c.kind);
         WriteParams o;
@@ -104,7 +105,7 @@ TEST(Write, RoundTripsRawFormatsWithinHalfAQuantisationStep) {
 TEST(Write, WriterClipsOnlyWhenThatLowersTheTotalError) {
     // RGB, every value weighs the same: clipping one far outlier costs more than the coarser step
     // of 64² pixels, so the full range is kept and every value is within half a step.
-    Ptm p = smoothPtm(64, 64, Kind::Rgb);
+    Ptm p = smoothPtm(64, 64, PtmFormat::Rgb);
     p.plane(rgbCoeffPlane(1, 2))[100] = 40.0f;
     const Ptm back = decodePtm(encodePtm(p));
     EXPECT_NEAR(double(back.plane(rgbCoeffPlane(1, 2))[100]), 40.0, back.file.scale[2] / 255 * 0.501);
@@ -125,7 +126,7 @@ TEST(Write, WriterClipsOnlyWhenThatLowersTheTotalError) {
 }
 
 TEST(Write, RewritingAFileKeepsItsValuesExactly) {
-    const Ptm p = smoothPtm(40, 30, Kind::Lrgb);
+    const Ptm p = smoothPtm(40, 30, PtmFormat::Lrgb);
     const Ptm once = decodePtm(encodePtm(p));
     EXPECT_EQ(decodePtm(encodePtm(once)).data(), once.data());
 }
@@ -133,7 +134,7 @@ TEST(Write, RewritingAFileKeepsItsValuesExactly) {
 TEST(Write, LrgbCoefficientsOfBlackPixelsDoNotSetTheRange) {
     // A black pixel (colour 0) with a huge luminance relights to black whatever is stored: its
     // coefficients are clipped and the other pixels keep a fine step.
-    Ptm p = smoothPtm(32, 32, Kind::Lrgb);
+    Ptm p = smoothPtm(32, 32, PtmFormat::Lrgb);
     for (int k = 0; k < 6; ++k) p.plane(k)[7] = 120.0f;
     for (int c = 6; c < 9; ++c) p.plane(c)[7] = 0.0f;
     const Ptm back = decodePtm(encodePtm(p));
@@ -144,7 +145,7 @@ TEST(Write, LrgbCoefficientsOfBlackPixelsDoNotSetTheRange) {
 }
 
 TEST(Write, RangeExcludingZeroKeepsBiasInRangeAndValuesExact) {
-    Ptm p = smoothPtm(16, 8, Kind::Lrgb);
+    Ptm p = smoothPtm(16, 8, PtmFormat::Lrgb);
     for (std::size_t k = 0; k < p.pixelCount(); ++k) {
         p.plane(5)[k] = 0.5f + 0.4f * float(k) / float(p.pixelCount());   // [0.5, 0.9]: excludes 0
         p.plane(0)[k] = -0.9f + 0.4f * float(k) / float(p.pixelCount());  // [-0.9, -0.5]
@@ -157,7 +158,7 @@ TEST(Write, RangeExcludingZeroKeepsBiasInRangeAndValuesExact) {
 }
 
 TEST(Write, ConstantPlanesRoundTrip) {
-    Ptm p(8, 4, Kind::Lrgb);  // all zero
+    Ptm p(8, 4, PtmFormat::Lrgb);  // all zero
     std::fill(p.plane(5), p.plane(5) + p.pixelCount(), 0.75f);
     std::fill(p.plane(2), p.plane(2) + p.pixelCount(), -0.25f);
     const Ptm back = decodePtm(encodePtm(p));
@@ -166,7 +167,7 @@ TEST(Write, ConstantPlanesRoundTrip) {
 }
 
 TEST(Write, HeaderHasSeparateSizeLinesLfEndingsNoTrailingBlanksAndRowsBottomUp) {
-    Ptm p(4, 3, Kind::Lrgb);
+    Ptm p(4, 3, PtmFormat::Lrgb);
     p.at(6, 0, 0) = 1.0f;  // top-left red = 255: stored in the last file row
     const Bytes file = encodePtm(p);
     const PtmHeader h = parsePtmHeader(file);
@@ -180,7 +181,7 @@ TEST(Write, HeaderHasSeparateSizeLinesLfEndingsNoTrailingBlanksAndRowsBottomUp) 
 }
 
 TEST(Write, ColoursAreClampedToTheByteRange) {
-    Ptm p(4, 1, Kind::Lrgb);
+    Ptm p(4, 1, PtmFormat::Lrgb);
     p.at(6, 0, 0) = 1.7f;
     p.at(7, 0, 0) = -0.2f;
     const Ptm back = decodePtm(encodePtm(p));
@@ -213,7 +214,7 @@ TEST(Write, JpegLrgbRoundTripsWithinAStatedTolerance) {
     // The writer spends each plane's bytes where the relit error shows (per-plane quantisation),
     // so the tolerance is stated on the relit image: at quality 95 on smooth data, within 2x of
     // the raw LRGB file's own quantisation error, and every plane within 8 of its steps.
-    const Ptm p = smoothPtm(64, 40, Kind::Lrgb, 3);
+    const Ptm p = smoothPtm(64, 40, PtmFormat::Lrgb, 3);
     WriteParams o;
     o.format = FileFormat::JpegLrgb;
     o.jpegQuality = 95;
@@ -237,7 +238,7 @@ TEST(Write, JpegLrgbRoundTripsWithinAStatedTolerance) {
 }
 
 TEST(WriteRejects, BadOptionsAndData) {
-    const Ptm lrgb = smoothPtm(8, 4, Kind::Lrgb), rgb = smoothPtm(8, 4, Kind::Rgb);
+    const Ptm lrgb = smoothPtm(8, 4, PtmFormat::Lrgb), rgb = smoothPtm(8, 4, PtmFormat::Rgb);
     auto expectError = [](const Ptm& p, WriteParams o, const std::string& field, const std::string& problem) {
         try {
             encodePtm(p, o);
@@ -256,7 +257,7 @@ TEST(WriteRejects, BadOptionsAndData) {
     o.jpegQuality = 0;
     expectError(lrgb, o, "JPEG quality", "outside 1..100");
     o.jpegQuality = 90;
-    expectError(smoothPtm(10, 4, Kind::Lrgb), o, "width", "width 10 is not a multiple of 4");
+    expectError(smoothPtm(10, 4, PtmFormat::Lrgb), o, "width", "width 10 is not a multiple of 4");
     o = {};
     o.version = "PTM_2.0";
     expectError(lrgb, o, "version", "'PTM_2.0' is not PTM_1.0, PTM_1.1 or PTM_1.2");
@@ -270,7 +271,7 @@ TEST(Write, RefusesUnrepresentableCoefficientsNamingPlaneAndPixel) {
     // A coefficient whose scale a float cannot hold (the reader multiplies by it) and a NaN: both
     // refused before any byte is written, the message naming the plane and the pixel.
     for (const float bad : {1e30f, std::numeric_limits<float>::quiet_NaN(), -std::numeric_limits<float>::infinity()}) {
-        for (const Kind kind : {Kind::Lrgb, Kind::Rgb}) {
+        for (const PtmFormat kind : {PtmFormat::Lrgb, PtmFormat::Rgb}) {
             Ptm p = smoothPtm(8, 6, kind);
             p.at(3, 5, 2) = bad;
             try {
@@ -291,11 +292,11 @@ TEST(Write, RandomAndExtremeCoefficientsReadBackWithinTheStep) {
     std::mt19937 rng(11);
     std::uniform_real_distribution<float> u(-1.0f, 1.0f);
     for (const float magnitude : {1e-6f, 1e-2f, 1.0f, 1e3f, 1e8f, 1e25f}) {
-        for (const Kind kind : {Kind::Lrgb, Kind::Rgb}) {
+        for (const PtmFormat kind : {PtmFormat::Lrgb, PtmFormat::Rgb}) {
             Ptm p(16, 12, kind);
             for (int q = 0; q < p.planes(); ++q)
                 for (std::size_t k = 0; k < p.pixelCount(); ++k)
-                    p.plane(q)[k] = kind == Kind::Lrgb && q >= 6 ? std::abs(u(rng)) : magnitude * u(rng);
+                    p.plane(q)[k] = kind == PtmFormat::Lrgb && q >= 6 ? std::abs(u(rng)) : magnitude * u(rng);
             const Ptm back = decodePtm(encodePtm(p));
             for (const float v : back.data()) ASSERT_TRUE(std::isfinite(v)) << magnitude;
             for (int q = 0; q < p.planes(); ++q)

@@ -61,9 +61,9 @@ TEST(WritersAgree, PtmVariantsRefuseOrReadBackWithinTheStep) {
         std::mt19937 rng(seed);
         for (const float magnitude : kMagnitudes)
             for (const FileFormat format : {FileFormat::Rgb, FileFormat::Lrgb, FileFormat::JpegLrgb}) {
-                const Kind kind = format == FileFormat::Rgb ? Kind::Rgb : Kind::Lrgb;
+                const PtmFormat kind = format == FileFormat::Rgb ? PtmFormat::Rgb : PtmFormat::Lrgb;
                 Ptm p(16, 8, kind);
-                const bool lrgb = kind == Kind::Lrgb;
+                const bool lrgb = kind == PtmFormat::Lrgb;
                 const Planted planted =
                     fillRandom(rng, p.planes(), p.pixelCount(), magnitude, [&](int q, std::size_t k, float v) {
                         // LRGB colours are [0, 1] by definition (the writer clamps them).

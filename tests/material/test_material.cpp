@@ -81,14 +81,14 @@ TEST(Material, TileableInputGivesTileableMaps) {
 }
 
 TEST(Material, AllBlackPtmIsAnError) {
-    const ptm::Ptm black(8, 8, ptm::Kind::Lrgb);
+    const ptm::Ptm black(8, 8, ptm::PtmFormat::Lrgb);
     try {
         ptm::computeMaterial(black);
         ADD_FAILURE() << "an all-black PTM was accepted";
     } catch (const ptm::Error& e) {
         EXPECT_NE(std::string(e.what()).find("no pixel reflects light"), std::string::npos);
     }
-    const ptm::Ptm p = ptm_test::smoothPtm(8, 8, ptm::Kind::Lrgb);
+    const ptm::Ptm p = ptm_test::smoothPtm(8, 8, ptm::PtmFormat::Lrgb);
     const std::vector<std::uint8_t> none(64, 0);
     ptm::MaterialParams params;
     params.mask = none;

@@ -11,13 +11,13 @@
 using namespace ptm;
 
 TEST(CoeffImage, ChannelNamesFollowPlaneOrder) {
-    const auto lrgb = coeffChannelNames(Kind::Lrgb);
+    const auto lrgb = coeffChannelNames(PtmFormat::Lrgb);
     ASSERT_EQ(lrgb.size(), 9u);
     EXPECT_EQ(lrgb[0], "a0");
     EXPECT_EQ(lrgb[5], "a5");
     EXPECT_EQ(lrgb[lrgbColourPlane(0)], "R");
     EXPECT_EQ(lrgb[lrgbColourPlane(2)], "B");
-    const auto rgb = coeffChannelNames(Kind::Rgb);
+    const auto rgb = coeffChannelNames(PtmFormat::Rgb);
     ASSERT_EQ(rgb.size(), 18u);
     EXPECT_EQ(rgb[rgbCoeffPlane(0, 0)], "R.a0");
     EXPECT_EQ(rgb[rgbCoeffPlane(1, 3)], "G.a3");
@@ -27,24 +27,25 @@ TEST(CoeffImage, ChannelNamesFollowPlaneOrder) {
 TEST(CoeffImage, FindsNamedChannelsInAnyOrder) {
     const std::vector<std::string> names = {"B", "G", "R", "a5", "a4", "a3", "a2", "a1", "a0", "A"};
     const CoeffChannels c = findCoeffChannels(names);
-    EXPECT_EQ(c.kind, Kind::Lrgb);
+    EXPECT_EQ(c.kind, PtmFormat::Lrgb);
     ASSERT_EQ(c.order.size(), 9u);
-    for (std::size_t p = 0; p < 9; ++p) EXPECT_EQ(names[std::size_t(c.order[p])], coeffChannelNames(Kind::Lrgb)[p]);
+    for (std::size_t p = 0; p < 9; ++p)
+        EXPECT_EQ(names[std::size_t(c.order[p])], coeffChannelNames(PtmFormat::Lrgb)[p]);
 
-    std::vector<std::string> rgbNames = coeffChannelNames(Kind::Rgb);
+    std::vector<std::string> rgbNames = coeffChannelNames(PtmFormat::Rgb);
     std::reverse(rgbNames.begin(), rgbNames.end());
     rgbNames.push_back("A");
     const CoeffChannels r = findCoeffChannels(rgbNames);
-    EXPECT_EQ(r.kind, Kind::Rgb);
+    EXPECT_EQ(r.kind, PtmFormat::Rgb);
     for (std::size_t p = 0; p < 18; ++p) EXPECT_EQ(r.order[p], 17 - int(p));
 }
 
 TEST(CoeffImage, FallsBackToPositionWithoutNames) {
     const CoeffChannels c = findCoeffChannels({"c0", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "c8"});
-    EXPECT_EQ(c.kind, Kind::Lrgb);
+    EXPECT_EQ(c.kind, PtmFormat::Lrgb);
     for (int p = 0; p < 9; ++p) EXPECT_EQ(c.order[std::size_t(p)], p);
     const CoeffChannels r = findCoeffChannels(std::vector<std::string>(18, "x"));
-    EXPECT_EQ(r.kind, Kind::Rgb);
+    EXPECT_EQ(r.kind, PtmFormat::Rgb);
     EXPECT_EQ(r.order.size(), 18u);
 }
 
@@ -64,16 +65,16 @@ TEST(CoeffImage, PartialNamesAreRejectedNamingTheMissingChannel) {
             EXPECT_EQ(e.field(), "channels");
         }
     };
-    std::vector<std::string> lrgb = coeffChannelNames(Kind::Lrgb);
+    std::vector<std::string> lrgb = coeffChannelNames(PtmFormat::Lrgb);
     lrgb[4] = "L4";
     expectMissing(lrgb, "a4");
-    std::vector<std::string> rgb = coeffChannelNames(Kind::Rgb);
+    std::vector<std::string> rgb = coeffChannelNames(PtmFormat::Rgb);
     rgb[rgbCoeffPlane(1, 2)] = "G.x";
     expectMissing(rgb, "G.a2");
 }
 
 TEST(CoeffImage, SliceRowsOffsetsEveryPlane) {
-    Ptm p(2, 5, Kind::Lrgb);
+    Ptm p(2, 5, PtmFormat::Lrgb);
     for (std::size_t i = 0; i < p.data().size(); ++i) p.data()[i] = float(i);
     const CoeffView s = sliceRows(CoeffView::of(p), 2, 4);
     EXPECT_EQ(s.height, 2);
@@ -83,7 +84,7 @@ TEST(CoeffImage, SliceRowsOffsetsEveryPlane) {
 }
 
 TEST(CoeffImage, InterleaveRowsCopiesEveryPlane) {
-    Ptm p(3, 4, Kind::Rgb);
+    Ptm p(3, 4, PtmFormat::Rgb);
     for (int k = 0; k < p.planes(); ++k)
         for (int y = 0; y < 4; ++y)
             for (int x = 0; x < 3; ++x) p.at(k, x, y) = float(k * 100 + y * 10 + x);
@@ -101,17 +102,18 @@ TEST(CoeffImage, InterleaveRowsCopiesEveryPlane) {
 
 TEST(CoeffImage, InterleaveThenCopyRowsRoundTrips) {
     // The plugin's read (interleaveRows) and write (interleaved view + copyRows) paths are inverse.
-    Ptm p(4, 3, Kind::Lrgb);
+    Ptm p(4, 3, PtmFormat::Lrgb);
     for (std::size_t i = 0; i < p.data().size(); ++i) p.data()[i] = float(i) * 0.25f;
     std::vector<float> buf(4 * 3 * 9);
     interleaveRows(p, 0, 3, buf.data(), 4 * 9);
-    const CoeffChannels c = findCoeffChannels(coeffChannelNames(Kind::Lrgb));
-    Ptm back(4, 3, Kind::Lrgb);
+    const CoeffChannels c = findCoeffChannels(coeffChannelNames(PtmFormat::Lrgb));
+    Ptm back(4, 3, PtmFormat::Lrgb);
     for (int y = 0; y < 3; ++y)  // row by row, as scanlines arrive
-        copyRows(CoeffView::interleaved(buf.data() + y * 4 * 9, 4, 1, Kind::Lrgb, 9, 4 * 9, c.order.data()), back, y);
+        copyRows(CoeffView::interleaved(buf.data() + y * 4 * 9, 4, 1, PtmFormat::Lrgb, 9, 4 * 9, c.order.data()), back,
+                 y);
     EXPECT_EQ(back.data(), p.data());
-    EXPECT_THROW(copyRows(CoeffView::of(p), back, 1), Error);                     // rows do not fit
-    EXPECT_THROW(copyRows(CoeffView::of(Ptm(4, 1, Kind::Rgb)), back, 0), Error);  // other kind
+    EXPECT_THROW(copyRows(CoeffView::of(p), back, 1), Error);                          // rows do not fit
+    EXPECT_THROW(copyRows(CoeffView::of(Ptm(4, 1, PtmFormat::Rgb)), back, 0), Error);  // other kind
 }
 
 TEST(CoeffImage, InterleavesAnyPlanarData) {

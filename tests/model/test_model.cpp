@@ -14,7 +14,7 @@
 using namespace ptm;
 
 TEST(Model, ConstructsZeroedPlanes) {
-    Ptm p(5, 3, Kind::Rgb);
+    Ptm p(5, 3, PtmFormat::Rgb);
     EXPECT_EQ(p.planes(), 18);
     EXPECT_EQ(p.data().size(), 5u * 3u * 18u);
     EXPECT_EQ(std::accumulate(p.data().begin(), p.data().end(), 0.0f), 0.0f);
@@ -48,7 +48,7 @@ TEST(Model, PlaneStorageCopiesDeeplyAndMovesOut) {
         c = std::move(b);
         EXPECT_EQ(c.size(), n);
     }
-    Ptm p(3, 2, Kind::Lrgb);
+    Ptm p(3, 2, PtmFormat::Lrgb);
     p.at(4, 1, 1) = 2.0f;
     const Ptm q = p;
     EXPECT_EQ(q.at(4, 1, 1), 2.0f);
@@ -56,9 +56,9 @@ TEST(Model, PlaneStorageCopiesDeeplyAndMovesOut) {
 }
 
 TEST(Model, RejectsBadSizes) {
-    EXPECT_THROW(Ptm(0, 3, Kind::Lrgb), Error);
-    EXPECT_THROW(Ptm(3, -1, Kind::Lrgb), Error);
-    EXPECT_THROW(Ptm(Ptm::kMaxDimension + 1, 1, Kind::Lrgb), Error);
+    EXPECT_THROW(Ptm(0, 3, PtmFormat::Lrgb), Error);
+    EXPECT_THROW(Ptm(3, -1, PtmFormat::Lrgb), Error);
+    EXPECT_THROW(Ptm(Ptm::kMaxDimension + 1, 1, PtmFormat::Lrgb), Error);
 }
 
 TEST(Model, ErrorCarriesFileAndField) {
@@ -82,7 +82,7 @@ TEST(Model, InterleavedViewRoundTripsThroughToPtm) {
     for (std::size_t i = 0; i < buf.size(); ++i) buf[i] = float(i);
     // colour stored B,G,R as OpenCV does: plane 6 (R) is channel 8.
     const int order[9] = {0, 1, 2, 3, 4, 5, 8, 7, 6};
-    Ptm p = toPtm(CoeffView::interleaved(buf.data(), w, h, Kind::Lrgb, ch, w * ch, order));
+    Ptm p = toPtm(CoeffView::interleaved(buf.data(), w, h, PtmFormat::Lrgb, ch, w * ch, order));
     EXPECT_EQ(p.at(0, 1, 2), buf[(2 * w + 1) * ch + 0]);
     EXPECT_EQ(p.at(6, 1, 2), buf[(2 * w + 1) * ch + 8]);
     EXPECT_EQ(p.at(8, 3, 0), buf[(0 * w + 3) * ch + 6]);
@@ -90,7 +90,7 @@ TEST(Model, InterleavedViewRoundTripsThroughToPtm) {
 }
 
 TEST(Model, CropCopiesTheRegionAndChecksBounds) {
-    Ptm p(6, 4, Kind::Lrgb);
+    Ptm p(6, 4, PtmFormat::Lrgb);
     for (std::size_t i = 0; i < p.data().size(); ++i) p.data()[i] = float(i);
     p.attributes["ptm:colorspace"] = "sRGB";
     const Ptm c = crop(p, 2, 1, 3, 2);

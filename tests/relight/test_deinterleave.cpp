@@ -47,7 +47,7 @@ TEST(Deinterleave, SplitsNineAndEighteenChannels) {
 
 TEST(Deinterleave, RecognisesPermutedPackedPixels) {
     std::mt19937 rng(5);
-    for (Kind kind : {Kind::Lrgb, Kind::Rgb}) {
+    for (PtmFormat kind : {PtmFormat::Lrgb, PtmFormat::Rgb}) {
         const int planes = planeCount(kind);
         std::vector<float> data(std::size_t(4 * planes + 3) * 3);
         std::vector<int> order(static_cast<std::size_t>(planes));
@@ -64,13 +64,13 @@ TEST(Deinterleave, RecognisesPermutedPackedPixels) {
 }
 
 TEST(Deinterleave, RejectsViewsThatAreNotPacked) {
-    const Ptm p = ptm::test::randomPtm(5, 2, Kind::Lrgb, 1);
+    const Ptm p = ptm::test::randomPtm(5, 2, PtmFormat::Lrgb, 1);
     PackedPixels pk;
     EXPECT_FALSE(packedPixels(CoeffView::of(p), pk));  // planar
     // An extra (alpha) channel per pixel: the stride is not the plane count.
     EXPECT_FALSE(packedPixels(ptm::test::interleaveBgr(p, 1).view(p), pk));
     std::vector<float> data(9 * 10);
-    CoeffView v = CoeffView::interleaved(data.data(), 5, 2, Kind::Lrgb, 9, 45);
+    CoeffView v = CoeffView::interleaved(data.data(), 5, 2, PtmFormat::Lrgb, 9, 45);
     ASSERT_TRUE(packedPixels(v, pk));
     CoeffView twice = v;  // plane 8 reads channel 7 too: channel 8 is not covered
     twice.base[8] = twice.base[7];
@@ -83,7 +83,7 @@ TEST(Deinterleave, RejectsViewsThatAreNotPacked) {
 
 TEST(Deinterleave, FallbackViewsStillRelightLikePlanar) {
     // A stride-9 view whose planes do not form one block goes through the generic gather.
-    const Ptm p = ptm::test::randomPtm(70, 3, Kind::Lrgb, 9);
+    const Ptm p = ptm::test::randomPtm(70, 3, PtmFormat::Lrgb, 9);
     const auto il = ptm::test::interleaveBgr(p, 0, 0);
     std::vector<float> plane4(std::size_t(9) * 70 * 3);
     for (int y = 0; y < 3; ++y)
@@ -144,7 +144,7 @@ void poison(Ptm& p) {
 TEST(Deinterleave, PackedRelightEqualsPlanarForAnyOrderAndOutput) {
     // Widths with only a tail, only whole 16-pixel blocks, and both; any channel order.
     std::mt19937 rng(21);
-    for (Kind kind : {Kind::Lrgb, Kind::Rgb})
+    for (PtmFormat kind : {PtmFormat::Lrgb, PtmFormat::Rgb})
         for (int w : {5, 32, 53}) {
             Ptm p = ptm::test::randomPtm(w, 4, kind, unsigned(w));
             poison(p);
@@ -160,7 +160,7 @@ TEST(Deinterleave, FusedLrgbKernelEqualsPlanarForEveryColourOrder) {
     // order, odd and even heights, widths with and without a tail.
     for (int w : {16, 37, 64})
         for (int h : {3, 4}) {
-            Ptm p = ptm::test::randomPtm(w, h, Kind::Lrgb, unsigned(w * h));
+            Ptm p = ptm::test::randomPtm(w, h, PtmFormat::Lrgb, unsigned(w * h));
             poison(p);
             std::vector<int> order{0, 1, 2, 3, 4, 5, 6, 7, 8};
             do {
@@ -173,7 +173,7 @@ TEST(Deinterleave, FusedRgbKernelEqualsPlanarForEveryGroupOrder) {
     // Each colour's a0..a5 in one group of six channels (the OpenCV layout: groups B, G, R) takes
     // the fused kernel too: every group order, widths with and without a tail.
     for (int w : {16, 37, 64}) {
-        Ptm p = ptm::test::randomPtm(w, 3, Kind::Rgb, unsigned(w));
+        Ptm p = ptm::test::randomPtm(w, 3, PtmFormat::Rgb, unsigned(w));
         poison(p);
         std::array<int, 3> groups{0, 1, 2};
         do {
@@ -189,8 +189,8 @@ TEST(Deinterleave, FusedBandedRowsEqualPlanar) {
     // 1030 columns (a 6-pixel tail); 461 and 463 rows (LRGB), 233 and 235 (RGB) leave 1 and 3
     // rows after the bands. The OpenCV orders: colours (LRGB) or colour groups (RGB) as B, G, R.
     const int w = 1030;
-    for (Kind kind : {Kind::Lrgb, Kind::Rgb})
-        for (int h : kind == Kind::Lrgb ? std::vector<int>{461, 463} : std::vector<int>{233, 235}) {
+    for (PtmFormat kind : {PtmFormat::Lrgb, PtmFormat::Rgb})
+        for (int h : kind == PtmFormat::Lrgb ? std::vector<int>{461, 463} : std::vector<int>{233, 235}) {
             Ptm p = ptm::test::randomPtm(w, h, kind, unsigned(h));
             ASSERT_GT(std::size_t(w) * h * std::size_t(p.planes()) * sizeof(float), ptm::detail::kBandedBytes);
             ASSERT_NE(h % ptm::detail::kBands, 0);
@@ -203,8 +203,8 @@ TEST(Deinterleave, FusedBandedRowsEqualPlanar) {
 TEST(Deinterleave, FusedBandedRowsDoNotDependOnTheThreadCount) {
     // The bands' work rows are chunked like image rows: 1, 2 and 3 threads write the same bytes.
     const int w = 1030;
-    for (Kind kind : {Kind::Lrgb, Kind::Rgb}) {
-        const int h = kind == Kind::Lrgb ? 463 : 235;
+    for (PtmFormat kind : {PtmFormat::Lrgb, PtmFormat::Rgb}) {
+        const int h = kind == PtmFormat::Lrgb ? 463 : 235;
         const Ptm p = ptm::test::randomPtm(w, h, kind, 5);
         const ptm::test::Interleaved packed = ptm::test::interleaveBgr(p);
         const CoeffView v = packed.view(p);

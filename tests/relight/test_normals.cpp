@@ -110,7 +110,7 @@ TEST(Normals, AreTheConcavePeakOrTheLinearTermsPeak) {
 
 TEST(Normals, ComputeNormalsOverAView) {
     // computeNormals gives lambertianNormal per pixel (its accuracy: tests/material, relief tests).
-    Ptm p(2, 1, Kind::Lrgb);
+    Ptm p(2, 1, PtmFormat::Lrgb);
     const auto a = peakAt(0.3, -0.4), b = roundPeakAt(2, 0);
     for (int i = 0; i < 6; ++i) p.at(i, 0, 0) = a[i], p.at(i, 1, 0) = b[i];
     const auto n = computeNormals(p);
@@ -265,7 +265,7 @@ TEST(Enhance, SpecularRgbKind) {
 }
 
 TEST(Enhance, ResultsIndependentOfThreadCount) {
-    const Ptm p = ptm::test::randomPtm(300, 200, Kind::Rgb, 9);
+    const Ptm p = ptm::test::randomPtm(300, 200, PtmFormat::Rgb, 9);
     for (RelightMode mode : {RelightMode::DiffuseGain, RelightMode::Normals}) {
         RelightParams params;
         params.mode = mode;

@@ -21,7 +21,7 @@ namespace {
 std::string text(const test::Bytes& b, std::size_t n) { return std::string(b.begin(), b.begin() + std::ptrdiff_t(n)); }
 
 TEST(Reflectance, SniffsPtmAndRtiFromTheirFirstBytes) {
-    const test::Bytes ptmBytes = encodePtm(test::randomPtm(6, 4, Kind::Lrgb, 1));
+    const test::Bytes ptmBytes = encodePtm(test::randomPtm(6, 4, PtmFormat::Lrgb, 1));
     EXPECT_EQ(sniffReflectance(text(ptmBytes, 40)), ReflectanceFormat::Ptm);
     EXPECT_EQ(sniffReflectance("\xEF\xBB\xBFPTM_1.2\n"), ReflectanceFormat::Ptm);
     EXPECT_EQ(sniffReflectance(text(test::rtiFile(2, 2, 4), 30)), ReflectanceFormat::Rti);
@@ -33,7 +33,7 @@ TEST(Reflectance, SniffsPtmAndRtiFromTheirFirstBytes) {
 }
 
 TEST(Reflectance, APtmRelightsSamplesAndListsCoefficientsAsThePtmFunctionsDo) {
-    for (Kind kind : {Kind::Lrgb, Kind::Rgb}) {
+    for (PtmFormat kind : {PtmFormat::Lrgb, PtmFormat::Rgb}) {
         const Ptm p = decodePtm(encodePtm(test::randomPtm(7, 5, kind, 3)));
         const Reflectance r = Reflectance::decode(encodePtm(p), "x.ptm");
         ASSERT_TRUE(r.isPtm());
@@ -111,14 +111,14 @@ TEST(Reflectance, BadInputGivesErrorsNamingTheFile) {
     // Neither format's first bytes: the name's extension picks the reader, which says what is wrong.
     EXPECT_EQ(fileOf([] { Reflectance::decode(test::bytesOf("junk\n"), "junk.rti"); }), "junk.rti");
     EXPECT_EQ(fileOf([] { Reflectance::decode(test::bytesOf("junk\n"), "junk.ptm"); }), "junk.ptm");
-    const Reflectance r(test::randomPtm(3, 3, Kind::Lrgb, 2));
+    const Reflectance r(test::randomPtm(3, 3, PtmFormat::Lrgb, 2));
     std::vector<float> s(27);
     EXPECT_THROW(r.sample({0, 0, 1}, 2, 4, s.data()), Error);
     EXPECT_THROW(r.sample({0, 0, 1}, 1, 1, s.data()), Error);
 }
 
 TEST(Reflectance, CopiesShareTheTexture) {
-    const Reflectance a(test::randomPtm(3, 2, Kind::Rgb, 4));
+    const Reflectance a(test::randomPtm(3, 2, PtmFormat::Rgb, 4));
     const Reflectance b = a;
     EXPECT_EQ(a.ptm(), b.ptm());
     EXPECT_EQ(b.rti(), nullptr);

@@ -147,7 +147,7 @@ TEST(Relight, WritesBgrAndHonoursRowStride) {
 }
 
 TEST(Relight, MatchesTheReferenceLoop) {
-    for (Kind kind : {Kind::Lrgb, Kind::Rgb}) {
+    for (PtmFormat kind : {PtmFormat::Lrgb, PtmFormat::Rgb}) {
         const Ptm p = ptm::test::randomPtm(61, 17, kind, 7);
         for (Vec3 light : {Vec3{0, 0, 1}, Vec3{0.3f, -0.5f, 0.8f}, Vec3{-1, 0.2f, 0.1f}, Vec3{0.5f, 0.5f, -0.4f}}) {
             std::vector<std::uint8_t> ref(p.pixelCount() * 3);
@@ -165,9 +165,9 @@ TEST(Relight, StridedInterleavedViewEqualsPlanar) {
     // 1100 columns: 68 whole 16-pixel blocks and a 12-pixel tail on the packed path, several
     // scratch tiles (256 pixels) the last one partial otherwise; extra channels make the pixel
     // stride differ from the plane count (the generic gather).
-    for (auto [kind, w, h, extra] :
-         {std::tuple{Kind::Lrgb, 37, 23, 0}, std::tuple{Kind::Rgb, 37, 23, 0}, std::tuple{Kind::Lrgb, 1100, 3, 0},
-          std::tuple{Kind::Rgb, 1100, 2, 0}, std::tuple{Kind::Lrgb, 600, 2, 3}, std::tuple{Kind::Rgb, 29, 5, 1}}) {
+    for (auto [kind, w, h, extra] : {std::tuple{PtmFormat::Lrgb, 37, 23, 0}, std::tuple{PtmFormat::Rgb, 37, 23, 0},
+                                     std::tuple{PtmFormat::Lrgb, 1100, 3, 0}, std::tuple{PtmFormat::Rgb, 1100, 2, 0},
+                                     std::tuple{PtmFormat::Lrgb, 600, 2, 3}, std::tuple{PtmFormat::Rgb, 29, 5, 1}}) {
         const Ptm p = ptm::test::randomPtm(w, h, kind, 11);
         const auto il = ptm::test::interleaveBgr(p, extra);
         for (RelightMode mode :
@@ -192,7 +192,7 @@ TEST(Relight, StridedInterleavedViewEqualsPlanar) {
 
 TEST(Relight, ResultsIndependentOfThreadCount) {
     // 300 x 200: rowGrain(300) = 55 rows, so 4 chunks shared out differently by 1, 2, 3 threads.
-    for (Kind kind : {Kind::Lrgb, Kind::Rgb}) {
+    for (PtmFormat kind : {PtmFormat::Lrgb, PtmFormat::Rgb}) {
         const Ptm p = ptm::test::randomPtm(300, 200, kind, 3);
         for (RelightMode mode : {RelightMode::Default, RelightMode::Specular}) {
             RelightParams params;
@@ -206,7 +206,7 @@ TEST(Relight, ResultsIndependentOfThreadCount) {
 TEST(Relight, ReportsProgressAndCancels) {
     // One thread: progress comes from the calling thread after each of the 4 chunks, so the
     // calls are deterministic (with more threads a worker may take every chunk).
-    const Ptm p = ptm::test::randomPtm(300, 200, Kind::Lrgb, 5);
+    const Ptm p = ptm::test::randomPtm(300, 200, PtmFormat::Lrgb, 5);
     double last = 0;
     int calls = 0;
     relight8(p, {0, 0, 1}, {}, Exec{1, [&](double f) {
@@ -277,7 +277,7 @@ PackedView packGrouped(const Ptm& p, const std::array<int, 3>& colourOrder) {
     int order[18] = {0, 1, 2, 3, 4, 5};
     for (int c = 0; c < 3; ++c) {
         const int to = colourOrder[std::size_t(c)];
-        if (p.kind() == Kind::Lrgb)
+        if (p.kind() == PtmFormat::Lrgb)
             order[lrgbColourPlane(c)] = 6 + to;
         else
             for (int i = 0; i < 6; ++i) order[rgbCoeffPlane(c, i)] = 6 * to + i;
@@ -317,7 +317,7 @@ TEST(Relight, PackedViewEqualsTheReferenceLoopForEveryColourOrder) {
     // blocks (odd and even counts: bytes go out in pairs) and a tail; an odd height. (Finite
     // coefficients only: the reference loop lets NaN through where relight writes 0;
     // Deinterleave.* checks NaN against planar.)
-    for (Kind kind : {Kind::Lrgb, Kind::Rgb})
+    for (PtmFormat kind : {PtmFormat::Lrgb, PtmFormat::Rgb})
         for (int w : {1, 15, 16, 17, 47, 100}) {
             const Ptm p = ptm::test::randomPtm(w, 3, kind, unsigned(100 + w));
             std::array<int, 3> colourOrder{0, 1, 2};
@@ -325,7 +325,7 @@ TEST(Relight, PackedViewEqualsTheReferenceLoopForEveryColourOrder) {
                 const PackedView packed = packGrouped(p, colourOrder);
                 for (Vec3 light : {Vec3{0.3f, 0.4f, 0.866f}, Vec3{-0.7f, 0.1f, -0.2f}})
                     expectEqualsReference(packed.view, light,
-                                          std::string(kind == Kind::Lrgb ? "LRGB" : "RGB") + " width " +
+                                          std::string(kind == PtmFormat::Lrgb ? "LRGB" : "RGB") + " width " +
                                               std::to_string(w) + " order " + std::to_string(colourOrder[0]) +
                                               std::to_string(colourOrder[1]) + std::to_string(colourOrder[2]));
             } while (std::next_permutation(colourOrder.begin(), colourOrder.end()));
@@ -337,7 +337,7 @@ TEST(Relight, PackedViewRoundsEveryByteValueLikeTheReferenceLoop) {
     // every output position of a block, from colours just below, at and just above the rounding
     // boundaries (k + 0.5) / 255, plus values that clamp.
     const int w = 16 * 17, h = 3;
-    Ptm p(w, h, Kind::Lrgb);
+    Ptm p(w, h, PtmFormat::Lrgb);
     for (std::size_t i = 0; i < p.pixelCount(); ++i) {
         p.plane(5)[i] = 1.0f;
         for (int c = 0; c < 3; ++c) {
@@ -393,12 +393,12 @@ TEST(Relight, ExtremeProductsSaturateLikeTheReferenceLoop) {
     ASSERT_NE(values.size() % 2, 0u);  // coprime to 48: every value visits every position
     ASSERT_NE(values.size() % 3, 0u);
     const int w = 16 * 7 + 5, h = 2;
-    for (Kind kind : {Kind::Lrgb, Kind::Rgb}) {
+    for (PtmFormat kind : {PtmFormat::Lrgb, PtmFormat::Rgb}) {
         // The value of colour c: LRGB its colour times L = 1; RGB its polynomial, = a5.
-        auto valuePlane = [&](int c) { return kind == Kind::Lrgb ? lrgbColourPlane(c) : rgbCoeffPlane(c, 5); };
+        auto valuePlane = [&](int c) { return kind == PtmFormat::Lrgb ? lrgbColourPlane(c) : rgbCoeffPlane(c, 5); };
         Ptm p(w, h, kind);
         for (std::size_t i = 0; i < p.pixelCount(); ++i) {
-            if (kind == Kind::Lrgb) p.plane(5)[i] = 1.0f;
+            if (kind == PtmFormat::Lrgb) p.plane(5)[i] = 1.0f;
             for (int c = 0; c < 3; ++c) p.plane(valuePlane(c))[i] = values[(3 * i + std::size_t(c)) % values.size()];
         }
         expectEqualsReference(CoeffView::of(p), {0, 0, 1}, "planar extremes");
@@ -422,7 +422,7 @@ TEST(Relight, ExtremeProductsSaturateLikeTheReferenceLoop) {
 
 TEST(Relight, PlanarPtmEqualsTheReferenceLoopInBothColourOrders) {
     // A Ptm's own layout takes the same 16-pixel block kernel as the packed one, tails by the row loop.
-    for (Kind kind : {Kind::Lrgb, Kind::Rgb})
+    for (PtmFormat kind : {PtmFormat::Lrgb, PtmFormat::Rgb})
         for (int w : {1, 15, 16, 17, 47, 100}) {
             const Ptm p = ptm::test::randomPtm(w, 3, kind, unsigned(300 + w));
             for (Vec3 light : {Vec3{0.3f, 0.4f, 0.866f}, Vec3{-0.7f, 0.1f, -0.2f}})
@@ -434,7 +434,7 @@ TEST(Relight, StreamedFloatOutputEqualsTheReferenceLoop) {
     // Float output of a view beyond 16 MB (coefficients and output) into 64-byte aligned rows is
     // written with streaming stores, planar and packed alike; the values must not change.
     const int w = 1024, h = 400;
-    const Ptm p = ptm::test::randomPtm(w, h, Kind::Lrgb, 17);
+    const Ptm p = ptm::test::randomPtm(w, h, PtmFormat::Lrgb, 17);
     const PackedView packed = packGrouped(p, {2, 1, 0});
     const std::size_t n = std::size_t(w) * h * 3;
     std::vector<float> storage(n + 16);

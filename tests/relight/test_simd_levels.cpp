@@ -72,17 +72,17 @@ TEST(SimdLevels, LevelsAreOrderedAndScalarAlwaysRuns) {
 }
 
 TEST(SimdLevels, PlanarEqualsTheReferenceAtEveryLevel) {
-    for (Kind kind : {Kind::Lrgb, Kind::Rgb})
+    for (PtmFormat kind : {PtmFormat::Lrgb, PtmFormat::Rgb})
         for (int width : {1, 15, 16, 37, 250})
             for (bool bgr : {false, true}) {
                 const Ptm p = test::randomPtm(width, 9, kind, unsigned(width));
                 expectEveryLevelEqualsReference(CoeffView::of(p), bgr,
-                                                kind == Kind::Lrgb ? "planar lrgb" : "planar rgb");
+                                                kind == PtmFormat::Lrgb ? "planar lrgb" : "planar rgb");
             }
 }
 
 TEST(SimdLevels, PackedAndStridedEqualTheReferenceAtEveryLevel) {
-    for (Kind kind : {Kind::Lrgb, Kind::Rgb})
+    for (PtmFormat kind : {PtmFormat::Lrgb, PtmFormat::Rgb})
         for (int extra : {0, 1}) {  // 0: packed (split / fused), 1: an extra channel (gathered)
             const Ptm p = test::randomPtm(61, 7, kind, 3);
             const test::Interleaved in = test::interleaveBgr(p, extra);
@@ -94,7 +94,7 @@ TEST(SimdLevels, LargeViewsEqualTheReferenceAtEveryLevel) {
     // Beyond kBandedBytes: packed rows run in lockstep bands; float output of this size streams.
     const int w = 700, h = 701;
     ASSERT_GT(std::size_t(w) * h * 9 * sizeof(float), detail::kBandedBytes);
-    const Ptm p = test::randomPtm(w, h, Kind::Lrgb, 11);
+    const Ptm p = test::randomPtm(w, h, PtmFormat::Lrgb, 11);
     expectEveryLevelEqualsReference(CoeffView::of(p), false, "large planar");
     const test::Interleaved in = test::interleaveBgr(p, 0, 0);
     expectEveryLevelEqualsReference(in.view(p), true, "large packed");

@@ -12,7 +12,7 @@ namespace {
 
 /// Uniform LRGB PTM with luminance a0..a5 and grey colour.
 Ptm uniformPtm(const float a[6], float grey = 0.8f) {
-    Ptm p(8, 8, Kind::Lrgb);
+    Ptm p(8, 8, PtmFormat::Lrgb);
     for (int i = 0; i < 6; ++i)
         for (std::size_t k = 0; k < p.pixelCount(); ++k) p.plane(i)[k] = a[i];
     for (int c = 0; c < 3; ++c)

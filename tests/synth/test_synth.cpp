@@ -113,7 +113,7 @@ TEST(Synth, OutputHasTheRequestedSizeAndKind) {
     const auto r = ptm::synthesize(example(), 71, 59, small(0));
     EXPECT_EQ(r.ptm.width(), 71);
     EXPECT_EQ(r.ptm.height(), 59);
-    EXPECT_EQ(r.ptm.kind(), ptm::Kind::Lrgb);
+    EXPECT_EQ(r.ptm.kind(), ptm::PtmFormat::Lrgb);
     EXPECT_EQ(r.map.sourceX.size(), 71u * 59u);
     EXPECT_GT(r.stats.blocks, 1);
     EXPECT_GE(r.stats.meanAccepted, 1.0);
@@ -261,7 +261,7 @@ TEST(Synth, WithoutTheRuleContinuationsDominate) {
 }
 
 TEST(Synth, RgbPtmsAndOtherSpaces) {
-    ptm::Ptm rgb(40, 40, ptm::Kind::Rgb);
+    ptm::Ptm rgb(40, 40, ptm::PtmFormat::Rgb);
     const ptm::Ptm& l = example();
     for (int c = 0; c < 3; ++c)
         for (int k = 0; k < 6; ++k)
@@ -272,7 +272,7 @@ TEST(Synth, RgbPtmsAndOtherSpaces) {
     const auto brute = ptm::synthesize(rgb, 50, 50, p);
     p.search = ptm::SearchMode::Fast;
     const auto fast = ptm::synthesize(rgb, 50, 50, p);
-    EXPECT_EQ(fast.ptm.kind(), ptm::Kind::Rgb);
+    EXPECT_EQ(fast.ptm.kind(), ptm::PtmFormat::Rgb);
     expectIdentical(brute, fast);
     for (ptm::FeatureSpace space : {ptm::FeatureSpace::Raw, ptm::FeatureSpace::Appearance}) {
         p.features.space = space;

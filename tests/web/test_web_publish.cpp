@@ -42,7 +42,7 @@ const ptm::WebLayout kTiled[] = {ptm::WebLayout::DeepZoom, ptm::WebLayout::TarZo
 // reads back the same planes, and they relight like the source.
 TEST(WebPublish, EveryLayoutReadsBackTheSamePlanes) {
     Folder f;
-    const ptm::Ptm src = ptm_test::smoothPtm(300, 200, ptm::Kind::Lrgb);
+    const ptm::Ptm src = ptm_test::smoothPtm(300, 200, ptm::PtmFormat::Lrgb);
     const ptm::WebRti web = ptm::webFromPtm(src);
     ptm::publishWebRti(web, (f.root / "image").string(), layout(ptm::WebLayout::Image));
     const ptm::WebRti image = ptm::readWebRti((f.root / "image").string());
@@ -68,7 +68,7 @@ TEST(WebPublish, EveryLayoutReadsBackTheSamePlanes) {
 // A coarse level is the box-filtered image of the finer one (the models are linear).
 TEST(WebPublish, CoarseLevelsAreDownsampledCoefficients) {
     Folder f;
-    const ptm::WebRti web = ptm::webFromPtm(ptm_test::smoothPtm(256, 128, ptm::Kind::Rgb));
+    const ptm::WebRti web = ptm::webFromPtm(ptm_test::smoothPtm(256, 128, ptm::PtmFormat::Rgb));
     ptm::publishWebRti(web, (f.root / "dz").string(), layout(ptm::WebLayout::DeepZoom, 128));
     int w = 0, h = 0;
     const auto coarse = decodeJpeg(f.root / "dz/plane_0_files/0/0_0.jpg", w, h);
@@ -199,7 +199,7 @@ TEST(WebPublish, FidelityOnRealPtm) {
 
 TEST(WebPublish, RefusesForeignFoldersAndReplacesPublications) {
     Folder f;
-    const ptm::WebRti web = ptm::webFromPtm(ptm_test::smoothPtm(64, 48, ptm::Kind::Lrgb));
+    const ptm::WebRti web = ptm::webFromPtm(ptm_test::smoothPtm(64, 48, ptm::PtmFormat::Lrgb));
     const fs::path foreign = f.root / "photos";
     fs::create_directories(foreign);
     writeFile(foreign / "holiday.jpg", "precious");
@@ -256,7 +256,7 @@ void replaceIn(const fs::path& p, const std::string& from, const std::string& to
 
 TEST(WebPublish, BadTiledFolders) {
     Folder f;
-    const ptm::WebRti web = ptm::webFromPtm(ptm_test::smoothPtm(100, 70, ptm::Kind::Lrgb));
+    const ptm::WebRti web = ptm::webFromPtm(ptm_test::smoothPtm(100, 70, ptm::PtmFormat::Lrgb));
     auto fresh = [&](ptm::WebLayout l) {
         const fs::path dir = f.root / ptm::webLayoutName(l);
         fs::remove_all(dir);

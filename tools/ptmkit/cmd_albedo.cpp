@@ -18,7 +18,7 @@ void albedoOf(const ptm::Ptm& p, std::size_t i, bool peak, float u, float v, flo
         return peak ? polynomialAt(p, base, i, u, v)
                     : 0.25f * (p.plane(base)[i] + p.plane(base + 1)[i]) + p.plane(base + 5)[i];
     };
-    if (p.kind() == ptm::Kind::Lrgb) {
+    if (p.kind() == ptm::PtmFormat::Lrgb) {
         const float lum = value(0);
         for (int c = 0; c < 3; ++c) rgb[c] = p.plane(ptm::lrgbColourPlane(c))[i] * lum;
     } else {
@@ -54,10 +54,10 @@ int runAlbedo(const Args& args) {
             if (method == "peak") {
                 float a[6];  // the luminance polynomial (RGB: 0.299 R + 0.587 G + 0.114 B, as the core's)
                 for (int k = 0; k < 6; ++k)
-                    a[k] = p.kind() == ptm::Kind::Lrgb ? p.plane(k)[i]
-                                                       : 0.299f * p.plane(ptm::rgbCoeffPlane(0, k))[i] +
-                                                             0.587f * p.plane(ptm::rgbCoeffPlane(1, k))[i] +
-                                                             0.114f * p.plane(ptm::rgbCoeffPlane(2, k))[i];
+                    a[k] = p.kind() == ptm::PtmFormat::Lrgb ? p.plane(k)[i]
+                                                            : 0.299f * p.plane(ptm::rgbCoeffPlane(0, k))[i] +
+                                                                  0.587f * p.plane(ptm::rgbCoeffPlane(1, k))[i] +
+                                                                  0.114f * p.plane(ptm::rgbCoeffPlane(2, k))[i];
                 const ptm::Vec3 n = ptm::polynomialNormal(a);
                 u = n.x, v = n.y;
             }

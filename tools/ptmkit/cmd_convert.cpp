@@ -16,7 +16,7 @@ namespace {
 
 // LRGB -> RGB is exact: channel c's polynomial is colour_c times the luminance polynomial.
 ptm::Ptm lrgbToRgb(const ptm::Ptm& in) {
-    ptm::Ptm out(in.width(), in.height(), ptm::Kind::Rgb);
+    ptm::Ptm out(in.width(), in.height(), ptm::PtmFormat::Rgb);
     for (int c = 0; c < 3; ++c)
         for (int k = 0; k < 6; ++k) {
             const float* a = in.plane(ptm::lrgbCoeffPlane(k));
@@ -30,12 +30,12 @@ ptm::Ptm lrgbToRgb(const ptm::Ptm& in) {
 
 struct Target {
     bool ptmFile = false;
-    ptm::Kind kind = ptm::Kind::Lrgb;
+    ptm::PtmFormat kind = ptm::PtmFormat::Lrgb;
     ptm::WriteParams write;
 };
 
 // Decides the output variant from the options and what the input was.
-Target decideTarget(const Args& args, const std::string& out, const ptm::FileInfo* inputFile, ptm::Kind inputKind,
+Target decideTarget(const Args& args, const std::string& out, const ptm::FileInfo* inputFile, ptm::PtmFormat inputKind,
                     bool inputIsHsh) {
     Target t;
     t.ptmFile = fileExtension(out) == "ptm";  // else a coefficient .exr/.tif (FilePlan checked)
@@ -61,9 +61,9 @@ Target decideTarget(const Args& args, const std::string& out, const ptm::FileInf
     if (!t.ptmFile && (f == ptm::FileFormat::JpegLrgb || args.has("version")))
         throw UsageError("--jpeg, --format jpeg-lrgb and --version apply to .ptm outputs");
     // An HSH file has three independent colour functions: RGB keeps them unless asked otherwise.
-    t.kind = f == ptm::FileFormat::Unknown ? (inputIsHsh ? ptm::Kind::Rgb : inputKind)
-             : f == ptm::FileFormat::Rgb   ? ptm::Kind::Rgb
-                                           : ptm::Kind::Lrgb;
+    t.kind = f == ptm::FileFormat::Unknown ? (inputIsHsh ? ptm::PtmFormat::Rgb : inputKind)
+             : f == ptm::FileFormat::Rgb   ? ptm::PtmFormat::Rgb
+                                           : ptm::PtmFormat::Lrgb;
     t.write.format = f;
     t.write.jpegQuality = args.getInt("jpeg", inputFile && inputFile->jpegQuality > 0 ? inputFile->jpegQuality : 95);
     if (t.write.jpegQuality < 1 || t.write.jpegQuality > 100) throw UsageError("--jpeg: quality in 1..100");
@@ -110,7 +110,7 @@ int runConvert(const Args& args) {
 
     ptm::Ptm result;
     if (hsh) {
-        const Target t = decideTarget(args, out, nullptr, ptm::Kind::Rgb, true);
+        const Target t = decideTarget(args, out, nullptr, ptm::PtmFormat::Rgb, true);
         const ptm::Reflectance source = loadReflectance(in, args);
         result = fitPtmTo(source, t.kind, lights, args);
         if (source.isWeb()) reportRefit(args, source, ptm::Reflectance(result), lights);
@@ -122,12 +122,12 @@ int runConvert(const Args& args) {
     const Target t = decideTarget(args, out, fromPtmFile ? &source.file : nullptr, source.kind(), false);
     if (t.kind == source.kind()) {
         result = std::move(source);
-    } else if (t.kind == ptm::Kind::Rgb) {
+    } else if (t.kind == ptm::PtmFormat::Rgb) {
         result = lrgbToRgb(source);
     } else {
         // RGB -> LRGB has no exact answer: fit colour x luminance to the three polynomials.
         auto attributes = source.attributes;
-        result = fitPtmTo(ptm::Reflectance(std::move(source)), ptm::Kind::Lrgb, lights, args);
+        result = fitPtmTo(ptm::Reflectance(std::move(source)), ptm::PtmFormat::Lrgb, lights, args);
         result.attributes = attributes;
     }
     savePtm(out, result, t.write);

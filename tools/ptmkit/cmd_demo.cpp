@@ -224,7 +224,7 @@ int runDemo(const Args& args) {
     // 2. Fit a PTM.
     t = Timer();
     ptm::FitParams fitParams;
-    fitParams.kind = ptm::Kind::Lrgb;
+    fitParams.kind = ptm::PtmFormat::Lrgb;
     fitParams.exec = exec;
     const ptm::Ptm fitted = ptm::fitPtm(capture.views, capture.lights, fitParams);
     const double fitSeconds = t.seconds();

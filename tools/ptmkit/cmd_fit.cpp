@@ -200,18 +200,18 @@ void streamBands(Stack& stack, int threads, Progress* progress, Consume&& consum
 
 // The fit holds the PTM as floats and then its encoding: a photo set too large for this machine
 // is refused naming the memory it needs, not with a bare std::bad_alloc (or the OOM killer).
-double fitBytes(int w, int h, ptm::Kind kind) {
-    return double(w) * h * (kind == ptm::Kind::Rgb ? 18 : 9) * (sizeof(float) + 1);
+double fitBytes(int w, int h, ptm::PtmFormat kind) {
+    return double(w) * h * (kind == ptm::PtmFormat::Rgb ? 18 : 9) * (sizeof(float) + 1);
 }
 
-std::string fitMemoryMessage(int w, int h, ptm::Kind kind) {
+std::string fitMemoryMessage(int w, int h, ptm::PtmFormat kind) {
     char buf[160];
     std::snprintf(buf, sizeof buf, "a %dx%d %s fit needs about %.1f GiB of memory", w, h,
-                  kind == ptm::Kind::Rgb ? "RGB" : "LRGB", fitBytes(w, h, kind) / double(1 << 30));
+                  kind == ptm::PtmFormat::Rgb ? "RGB" : "LRGB", fitBytes(w, h, kind) / double(1 << 30));
     return buf;
 }
 
-void checkFitMemory(int w, int h, ptm::Kind kind, const std::string& photo) {
+void checkFitMemory(int w, int h, ptm::PtmFormat kind, const std::string& photo) {
     const double have = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE));
     if (have > 0 && fitBytes(w, h, kind) > have)
         throw ptm::Error(fitMemoryMessage(w, h, kind) + " (the size of this photo); this machine has " +
@@ -311,14 +311,14 @@ int runFit(const Args& a) {
         throw UsageError("--jpeg and --leave-one-out apply to PTM fits, not --format hsh");
     if (hsh && a.getInt("order", 3) != 2 && a.getInt("order", 3) != 3) throw UsageError("--order: 2 or 3");
     ptm::FitParams opt;
-    opt.kind = format == "rgb" ? ptm::Kind::Rgb : ptm::Kind::Lrgb;
+    opt.kind = format == "rgb" ? ptm::PtmFormat::Rgb : ptm::PtmFormat::Lrgb;
     const int trim = a.getInt("trim", 0);
     opt.trimDark = a.getInt("trim-dark", trim);
     opt.trimBright = a.getInt("trim-bright", trim);
     opt.linearize = a.has("linear");
     ptm::WriteParams wopt;
     if (a.has("jpeg")) {
-        if (opt.kind != ptm::Kind::Lrgb)
+        if (opt.kind != ptm::PtmFormat::Lrgb)
             throw UsageError("--jpeg writes PTM_FORMAT_JPEG_LRGB: use it with --format lrgb");
         wopt.format = ptm::FileFormat::JpegLrgb;
         wopt.jpegQuality = a.getInt("jpeg", 95);

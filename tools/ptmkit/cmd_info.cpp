@@ -15,7 +15,7 @@
 namespace ptmkit {
 namespace {
 
-const char* kindName(ptm::Kind k) { return k == ptm::Kind::Lrgb ? "LRGB" : "RGB"; }
+const char* kindName(ptm::PtmFormat k) { return k == ptm::PtmFormat::Lrgb ? "LRGB" : "RGB"; }
 
 void addHeader(ReportValue& r, const ptm::PtmHeader& h) {
     r.set("version", h.info.version);

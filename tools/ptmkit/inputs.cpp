@@ -38,7 +38,7 @@ FloatImage toCoefficientImage(const ptm::Ptm& p) {
         for (std::size_t i = 0; i < p.pixelCount(); ++i) img.pixels[i * img.channels + c] = plane[i];
     }
     img.attributes = p.attributes;
-    img.attributes["ptm:kind"] = p.kind() == ptm::Kind::Lrgb ? "LRGB" : "RGB";
+    img.attributes["ptm:kind"] = p.kind() == ptm::PtmFormat::Lrgb ? "LRGB" : "RGB";
     return img;
 }
 
@@ -48,13 +48,13 @@ ptm::Ptm fromCoefficientImage(const FloatImage& img, const std::string& path) {
         // Readers may reorder channels (OpenEXR stores them sorted by name): match by name.
         found = ptm::findCoeffChannels(img.channelNames);
         if (auto k = img.attributes.find("ptm:kind");
-            k != img.attributes.end() && k->second != (found.kind == ptm::Kind::Lrgb ? "LRGB" : "RGB"))
+            k != img.attributes.end() && k->second != (found.kind == ptm::PtmFormat::Lrgb ? "LRGB" : "RGB"))
             throw ptm::Error("attribute ptm:kind says " + k->second + " but the channels hold " +
-                             (found.kind == ptm::Kind::Lrgb ? "LRGB" : "RGB") + " coefficients");
+                             (found.kind == ptm::PtmFormat::Lrgb ? "LRGB" : "RGB") + " coefficients");
     } catch (const ptm::Error& e) {
         throw ptm::Error("not a coefficient image: " + std::string(e.what()), path);
     }
-    const ptm::Kind kind = found.kind;
+    const ptm::PtmFormat kind = found.kind;
     const std::vector<int>& source = found.order;
     ptm::Ptm out(img.width, img.height, kind);
     for (int p = 0; p < out.planes(); ++p) {

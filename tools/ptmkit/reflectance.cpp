@@ -83,7 +83,7 @@ auto fitTo(const ptm::Reflectance& source, int lightCount, const Args& args, con
 
 }  // namespace
 
-ptm::Ptm fitPtmTo(const ptm::Reflectance& source, ptm::Kind kind, int lightCount, const Args& args) {
+ptm::Ptm fitPtmTo(const ptm::Reflectance& source, ptm::PtmFormat kind, int lightCount, const Args& args) {
     return fitTo<ptm::Fitter, ptm::FitParams>(
         source, lightCount, args, "fitting PTM", [&](ptm::FitParams& o) { o.kind = kind; },
         [](ptm::Fitter& f) { return f.finish(); });

@@ -28,7 +28,7 @@ ReportValue describeWebRti(const std::string& path, bool headerOnly, const Args&
 /// Least-squares PTM of `kind` reproducing `source` over `lightCount` directions spread evenly
 /// over the unit disk of (lu, lv) (so the fit weighs the whole hemisphere of lights alike).
 /// Exact when `source` is a PTM polynomial of that kind.
-ptm::Ptm fitPtmTo(const ptm::Reflectance& source, ptm::Kind kind, int lightCount, const Args& args);
+ptm::Ptm fitPtmTo(const ptm::Reflectance& source, ptm::PtmFormat kind, int lightCount, const Args& args);
 
 /// RMS difference (in 0..255 levels) between the unclamped functions of `source` and `fit`
 /// under the same light directions as the fits: what a least-squares refit loses.

@@ -42,7 +42,7 @@ Normal reliefNormal(int x, int y) {
     return {-gx / len, -gy / len, 1 / len};
 }
 
-ptm::Ptm makeBumpy(int w, int h, ptm::Kind kind) {
+ptm::Ptm makeBumpy(int w, int h, ptm::PtmFormat kind) {
     ptm::Ptm p(w, h, kind);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
@@ -52,7 +52,7 @@ ptm::Ptm makeBumpy(int w, int h, ptm::Kind kind) {
                                 float(nu),         float(nv),         float(1.15 * nw)};
             const float colour[3] = {float(0.25 + 0.7 * x / w), float(0.25 + 0.7 * y / h),
                                      float(0.5 + 0.3 * std::sin(x * 0.2))};
-            if (kind == ptm::Kind::Lrgb) {
+            if (kind == ptm::PtmFormat::Lrgb) {
                 for (int i = 0; i < 6; ++i) p.at(ptm::lrgbCoeffPlane(i), x, y) = a[i];
                 for (int c = 0; c < 3; ++c) p.at(ptm::lrgbColourPlane(c), x, y) = colour[c];
             } else {
@@ -139,7 +139,7 @@ int main(int argc, char** argv) {
             }
             if (kind != "lrgb" && kind != "rgb") return usage();
             ptm::writePtm(a[1], makeBumpy(std::atoi(a[2].c_str()), std::atoi(a[3].c_str()),
-                                          kind == "lrgb" ? ptm::Kind::Lrgb : ptm::Kind::Rgb));
+                                          kind == "lrgb" ? ptm::PtmFormat::Lrgb : ptm::PtmFormat::Rgb));
             return 0;
         }
         if (a.size() == 5 && a[0] == "relight") {

@@ -28,13 +28,13 @@ using namespace ptmkit::viewer;
 
 namespace {
 
-ptm::Ptm randomPtm(int w, int h, ptm::Kind kind, unsigned seed) {
+ptm::Ptm randomPtm(int w, int h, ptm::PtmFormat kind, unsigned seed) {
     ptm::Ptm p(w, h, kind);
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> coeff(-0.8f, 1.2f), colour(0.0f, 1.0f);
     for (int q = 0; q < p.planes(); ++q)
         for (std::size_t k = 0; k < p.pixelCount(); ++k)
-            p.plane(q)[k] = (kind == ptm::Kind::Lrgb && q >= 6) ? colour(rng) : coeff(rng);
+            p.plane(q)[k] = (kind == ptm::PtmFormat::Lrgb && q >= 6) ? colour(rng) : coeff(rng);
     return p;
 }
 
@@ -68,7 +68,7 @@ struct TempDir {
 }  // namespace
 
 TEST(ViewerTextures, FilePtmsRoundTripExactly) {
-    for (ptm::Kind kind : {ptm::Kind::Lrgb, ptm::Kind::Rgb}) {
+    for (ptm::PtmFormat kind : {ptm::PtmFormat::Lrgb, ptm::PtmFormat::Rgb}) {
         // Through the file format: every plane then lies on the file's 8-bit lattice.
         const ptm::Ptm p = ptm::decodePtm(ptm::encodePtm(randomPtm(19, 7, kind, 1)));
         const ViewerTextures t = packTextures(p);
@@ -80,7 +80,7 @@ TEST(ViewerTextures, FilePtmsRoundTripExactly) {
 }
 
 TEST(ViewerTextures, ComputedPtmsAreQuantisedWithinHalfAStep) {
-    const ptm::Ptm p = randomPtm(16, 16, ptm::Kind::Lrgb, 2);
+    const ptm::Ptm p = randomPtm(16, 16, ptm::PtmFormat::Lrgb, 2);
     const ViewerTextures t = packTextures(p);
     EXPECT_GT(t.maxError, 0.0f);
     EXPECT_LE(t.maxError, 2.0f / 510.0f + 1e-6f);  // plane ranges are at most 2 wide
@@ -88,7 +88,7 @@ TEST(ViewerTextures, ComputedPtmsAreQuantisedWithinHalfAStep) {
 }
 
 TEST(ViewerTextures, NormalsAreTheCpuNormalsIn16Bits) {
-    const ptm::Ptm p = ptm::decodePtm(ptm::encodePtm(randomPtm(9, 5, ptm::Kind::Lrgb, 3)));
+    const ptm::Ptm p = ptm::decodePtm(ptm::encodePtm(randomPtm(9, 5, ptm::PtmFormat::Lrgb, 3)));
     const ViewerTextures t = packTextures(p);
     const std::vector<float> n = ptm::computeNormals(p);
     ASSERT_EQ(t.normals.size(), n.size());
@@ -99,7 +99,7 @@ TEST(ViewerTextures, NormalsAreTheCpuNormalsIn16Bits) {
 TEST(ViewerTextures, MaterialIsTheCoresSurfaceMapsIn8Bits) {
     // material.png: base colour RGB and roughness A of ptm::computeSurfaceMaps; an HSH image has none,
     // nor does a PTM that reflects no light; the metadata names it only when there is one.
-    const ptm::Ptm p = ptm::decodePtm(ptm::encodePtm(randomPtm(9, 5, ptm::Kind::Lrgb, 3)));
+    const ptm::Ptm p = ptm::decodePtm(ptm::encodePtm(randomPtm(9, 5, ptm::PtmFormat::Lrgb, 3)));
     const ViewerTextures t = packTextures(p);
     const ptm::MaterialMaps m = ptm::computeSurfaceMaps(p);
     ASSERT_EQ(t.material.size(), 4u * 9 * 5);
@@ -112,11 +112,11 @@ TEST(ViewerTextures, MaterialIsTheCoresSurfaceMapsIn8Bits) {
                   .find("\"material\": {\"url\": \"material.png\"}"),
               std::string::npos);
     EXPECT_EQ(metadataScript(t, "x.ptm", {"a", "b", "c"}, "n.png").find("material"), std::string::npos);
-    EXPECT_TRUE(packTextures(ptm::Ptm(4, 4, ptm::Kind::Lrgb)).material.empty());
+    EXPECT_TRUE(packTextures(ptm::Ptm(4, 4, ptm::PtmFormat::Lrgb)).material.empty());
 }
 
 TEST(ViewerTextures, RejectsNonFiniteAndEmpty) {
-    ptm::Ptm p = randomPtm(4, 4, ptm::Kind::Lrgb, 4);
+    ptm::Ptm p = randomPtm(4, 4, ptm::PtmFormat::Lrgb, 4);
     p.plane(2)[5] = std::nanf("");
     EXPECT_THROW(packTextures(p), ptm::Error);
     EXPECT_THROW(packTextures(ptm::Ptm{}), ptm::Error);
@@ -209,7 +209,7 @@ TEST(ViewerMetadata, DescribesHshBandsAndTerms) {
 }
 
 TEST(ViewerMetadata, DescribesLayersAndEscapesNames) {
-    const ViewerTextures t = packTextures(ptm::decodePtm(ptm::encodePtm(randomPtm(5, 3, ptm::Kind::Lrgb, 5))));
+    const ViewerTextures t = packTextures(ptm::decodePtm(ptm::encodePtm(randomPtm(5, 3, ptm::PtmFormat::Lrgb, 5))));
     const std::string s = metadataScript(t, "a \"b\"\\c</script>.ptm", {"l0.png", "l1.png", "l2.png"}, "n.png");
     EXPECT_NE(s.find("window.PTM_VIEWER_DATA = {"), std::string::npos);
     EXPECT_NE(s.find("\"width\": 5, \"height\": 3"), std::string::npos);

@@ -88,13 +88,13 @@ struct FeatureImage {
 };
 
 /// Number of feature channels for a PTM kind: 9 (LRGB) or 18 (RGB, or the appearance space).
-int featureChannels(Kind kind, const FeatureParams& options);
+int featureChannels(PtmFormat kind, const FeatureParams& options);
 
 /// The feature image of a PTM.
 FeatureImage toFeatures(const Ptm& ptm, const FeatureParams& options, const Exec& exec = {});
 /// Back to PTM coefficients (the exact inverse of toFeatures, up to the canonical split).
 /// Throws ptm::Error for the appearance space of LRGB (the product RGB·L cannot be split back
 /// uniquely) and for a channel count that does not match `kind`.
-Ptm fromFeatures(const FeatureImage& features, Kind kind, const FeatureParams& options, const Exec& exec = {});
+Ptm fromFeatures(const FeatureImage& features, PtmFormat kind, const FeatureParams& options, const Exec& exec = {});
 
 }  // namespace ptm

@@ -18,11 +18,11 @@
 namespace ptm {
 
 /// The channel names of a coefficient image of `kind`, in plane order (planeCount(kind) names).
-std::vector<std::string> coeffChannelNames(Kind kind);
+std::vector<std::string> coeffChannelNames(PtmFormat kind);
 
 /// Where the planes of a PTM sit among an image's channels.
 struct CoeffChannels {
-    Kind kind = Kind::Lrgb;
+    PtmFormat kind = PtmFormat::Lrgb;
     std::vector<int> order;  ///< order[p] = index of the channel holding plane p
 };
 

@@ -78,7 +78,7 @@ std::vector<Vec3> nearLightDirections(const NearLights& lights);
 
 /// Fitting parameters.
 struct FitParams {
-    Kind kind = Kind::Lrgb;
+    PtmFormat kind = PtmFormat::Lrgb;
     /// Leave out, per pixel, the `trimDark` darkest and `trimBright` brightest samples (by
     /// luminance) — shadows and highlights — and fit the rest (weighted least squares, a 6×6
     /// solve per pixel). Needs all N samples of a pixel at once: use Fitter::addAll.

@@ -21,7 +21,7 @@ namespace ptm {
 struct PtmHeader {
     FileInfo info;  ///< version, format, scale, bias, JPEG quality, header length
     int width = 0, height = 0;
-    Kind kind = Kind::Lrgb;
+    PtmFormat kind = PtmFormat::Lrgb;
     /// JPEG variants: per-plane transform, motion vectors, rank, reference, sizes.
     std::vector<int> transform, motionX, motionY, order, reference, compressedSize, sideSize;
 };

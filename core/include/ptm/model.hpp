@@ -27,14 +27,14 @@ struct Vec3 {
 /// Returns v / |v|; throws ptm::Error for a zero or non-finite vector.
 Vec3 normalized(Vec3 v);
 
-/// What each pixel holds.
-enum class Kind {
+/// What each pixel holds (the OpenCV module's PtmFormat: PTM_LRGB, PTM_RGB).
+enum class PtmFormat {
     Lrgb,  ///< one luminance polynomial a0..a5 + unscaled colour R,G,B: 9 planes
     Rgb,   ///< one polynomial per colour channel: 18 planes (R a0..a5, G a0..a5, B a0..a5)
 };
 
-/// Number of coefficient planes of a kind (9 or 18).
-constexpr int planeCount(Kind k) { return k == Kind::Lrgb ? 9 : 18; }
+/// Number of coefficient planes of a format (9 or 18).
+constexpr int planeCount(PtmFormat k) { return k == PtmFormat::Lrgb ? 9 : 18; }
 
 /// Plane indices. LRGB: a0..a5 are planes 0..5, colour R,G,B planes 6..8.
 constexpr int lrgbCoeffPlane(int i) { return i; }
@@ -101,14 +101,14 @@ public:
 
     Ptm() = default;
     /// Zero-initialised PTM. Throws ptm::Error when width/height are not in 1..kMaxDimension.
-    Ptm(int width, int height, Kind kind);
+    Ptm(int width, int height, PtmFormat kind);
 
     /// Largest width or height any reader or constructor accepts.
     static constexpr int kMaxDimension = 1 << 16;
 
     int width() const noexcept { return width_; }
     int height() const noexcept { return height_; }
-    Kind kind() const noexcept { return kind_; }
+    PtmFormat kind() const noexcept { return kind_; }
     bool empty() const noexcept { return width_ == 0; }
     int planes() const noexcept { return planeCount(kind_); }
     std::size_t pixelCount() const noexcept { return std::size_t(width_) * std::size_t(height_); }
@@ -130,7 +130,7 @@ public:
 
 private:
     int width_ = 0, height_ = 0;
-    Kind kind_ = Kind::Lrgb;
+    PtmFormat kind_ = PtmFormat::Lrgb;
     Storage data_;
 };
 
@@ -139,7 +139,7 @@ private:
 /// Plane p of pixel (x, y) is at base[p][y * rowStride + x * pixelStride].
 struct CoeffView {
     int width = 0, height = 0;
-    Kind kind = Kind::Lrgb;
+    PtmFormat kind = PtmFormat::Lrgb;
     std::array<const float*, 18> base{};
     std::ptrdiff_t pixelStride = 1;  ///< in floats
     std::ptrdiff_t rowStride = 0;    ///< in floats
@@ -148,7 +148,7 @@ struct CoeffView {
     static CoeffView of(const Ptm& p);
     /// A view of an interleaved buffer: `channels` floats per pixel, in the order of `order`
     /// (order[p] = the channel that holds plane p), rows `rowStride` floats apart.
-    static CoeffView interleaved(const float* data, int width, int height, Kind kind, int channels,
+    static CoeffView interleaved(const float* data, int width, int height, PtmFormat kind, int channels,
                                  std::ptrdiff_t rowStride, const int* order = nullptr);
     float at(int p, int x, int y) const noexcept { return base[p][y * rowStride + x * pixelStride]; }
 };

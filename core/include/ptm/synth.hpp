@@ -44,7 +44,7 @@ struct SynthesisParams {
     std::uint64_t seed = 0;
     bool tileable = false;     ///< the output wraps around: copies of it tile without a seam
     bool wrapExample = false;  ///< candidates may wrap around the example's edges (periodic examples)
-    FeatureParams features;   ///< the space pixels are compared in (basis, colour weight, ...)
+    FeatureParams features;    ///< the space pixels are compared in (basis, colour weight, ...)
 
     /// Verbatim-copy prevention. The block that continues a neighbour's source position has an
     /// overlap error of ~0, so (1+ε)·best would collapse to it and the output would become long

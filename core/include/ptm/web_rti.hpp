@@ -91,7 +91,7 @@ Rti webToRti(const WebRti& web);
 /// A web RTI holding `ptm` (type ptm, colourspace lrgb or rgb) or `rti` (type hsh, rgb; 3 bands).
 WebRti webFromPtm(const Ptm& ptm);
 /// The plane of a Ptm of `kind` that web plane p of webFromPtm holds.
-int webPlaneSource(Kind kind, int p);
+int webPlaneSource(PtmFormat kind, int p);
 WebRti webFromRti(const Rti& rti);
 
 /// What publishWebRti writes.
@@ -111,8 +111,7 @@ struct PublishParams {
 /// JPEG, per-plane scale/bias covering each plane's values, tiled pyramids from the float planes).
 /// The folder is built beside `dir` and renamed into place: never half written. Refuses (ptm::Error)
 /// a `dir` holding anything but a previous publication (its own names).
-void publishWebRti(const WebRti& web, const std::string& dir, const PublishParams& options = {},
-                   const Exec& exec = {});
+void publishWebRti(const WebRti& web, const std::string& dir, const PublishParams& options = {}, const Exec& exec = {});
 /// publishWebRti(webFromPtm(ptm), ...) without copying the PTM's planes.
 void publishWebRti(const Ptm& ptm, const std::string& dir, const PublishParams& options = {}, const Exec& exec = {});
 

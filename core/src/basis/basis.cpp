@@ -104,7 +104,7 @@ FeatureImage::FeatureImage(int w, int h, int c) : width(w), height(h), channels(
 
 Ptm canonicalSplit(const Ptm& ptm, const Exec& exec) {
     Ptm out = ptm;
-    if (ptm.kind() != Kind::Lrgb || ptm.empty()) return out;
+    if (ptm.kind() != PtmFormat::Lrgb || ptm.empty()) return out;
     const std::size_t n = ptm.pixelCount();
     detail::parallelFor(std::int64_t(n), 1 << 14, Exec{exec.threads, {}}, [&](std::int64_t b, std::int64_t e) {
         for (std::int64_t i = b; i < e; ++i) {
@@ -120,7 +120,7 @@ Ptm canonicalSplit(const Ptm& ptm, const Exec& exec) {
 }
 
 Ptm boundedSplit(Ptm ptm, const Exec& exec) {
-    if (ptm.kind() != Kind::Lrgb || ptm.empty()) return ptm;
+    if (ptm.kind() != PtmFormat::Lrgb || ptm.empty()) return ptm;
     detail::parallelFor(std::int64_t(ptm.pixelCount()), 1 << 14, Exec{exec.threads, {}},
                         [&](std::int64_t b, std::int64_t e) {
                             for (std::int64_t i = b; i < e; ++i) {
@@ -132,8 +132,8 @@ Ptm boundedSplit(Ptm ptm, const Exec& exec) {
     return ptm;
 }
 
-int featureChannels(Kind kind, const FeatureParams& options) {
-    return (kind == Kind::Rgb || options.space == FeatureSpace::Appearance) ? 18 : 9;
+int featureChannels(PtmFormat kind, const FeatureParams& options) {
+    return (kind == PtmFormat::Rgb || options.space == FeatureSpace::Appearance) ? 18 : 9;
 }
 
 FeatureImage toFeatures(const Ptm& input, const FeatureParams& options, const Exec& exec) {
@@ -146,7 +146,7 @@ FeatureImage toFeatures(const Ptm& input, const FeatureParams& options, const Ex
     FeatureImage f(ptm.width(), ptm.height(), channels);
     const Transform* t = options.space == FeatureSpace::Raw ? nullptr : &transform(options.basis);
     const float colourScale = float(std::sqrt(options.colourWeight * basisDomainArea(options.basis)));
-    const int functions = ptm.kind() == Kind::Rgb ? 3 : 1;
+    const int functions = ptm.kind() == PtmFormat::Rgb ? 3 : 1;
     const std::size_t n = ptm.pixelCount();
     detail::parallelFor(std::int64_t(n), 1 << 14, Exec{exec.threads, {}}, [&](std::int64_t b, std::int64_t e) {
         for (std::int64_t i = b; i < e; ++i) {
@@ -154,7 +154,7 @@ FeatureImage toFeatures(const Ptm& input, const FeatureParams& options, const Ex
                 std::array<double, 6> a;
                 for (int k = 0; k < 6; ++k) a[k] = ptm.plane(6 * fn + k)[i];
                 const std::array<double, 6> v = t ? mul(t->forward, a) : a;
-                if (ptm.kind() == Kind::Lrgb && options.space == FeatureSpace::Appearance) {
+                if (ptm.kind() == PtmFormat::Lrgb && options.space == FeatureSpace::Appearance) {
                     for (int c = 0; c < 3; ++c) {
                         const double rgb = ptm.plane(6 + c)[i];
                         for (int k = 0; k < 6; ++k) f.plane(6 * c + k)[i] = float(v[k] * rgb);
@@ -170,8 +170,8 @@ FeatureImage toFeatures(const Ptm& input, const FeatureParams& options, const Ex
     return f;
 }
 
-Ptm fromFeatures(const FeatureImage& f, Kind kind, const FeatureParams& options, const Exec& exec) {
-    if (kind == Kind::Lrgb && options.space == FeatureSpace::Appearance)
+Ptm fromFeatures(const FeatureImage& f, PtmFormat kind, const FeatureParams& options, const Exec& exec) {
+    if (kind == PtmFormat::Lrgb && options.space == FeatureSpace::Appearance)
         throw Error("the appearance space of an LRGB PTM cannot be converted back to LRGB coefficients", {},
                     "features");
     if (f.channels != featureChannels(kind, options))
@@ -181,9 +181,9 @@ Ptm fromFeatures(const FeatureImage& f, Kind kind, const FeatureParams& options,
     Ptm ptm(f.width, f.height, kind);
     const Transform* t = options.space == FeatureSpace::Raw ? nullptr : &transform(options.basis);
     const double colourScale = std::sqrt(options.colourWeight * basisDomainArea(options.basis));
-    if (kind == Kind::Lrgb && !(colourScale > 0))
+    if (kind == PtmFormat::Lrgb && !(colourScale > 0))
         throw Error("colour weight 0 loses the colour: features cannot be converted back", {}, "colourWeight");
-    const int functions = kind == Kind::Rgb ? 3 : 1;
+    const int functions = kind == PtmFormat::Rgb ? 3 : 1;
     detail::parallelFor(std::int64_t(ptm.pixelCount()), 1 << 14, Exec{exec.threads, {}},
                         [&](std::int64_t b, std::int64_t e) {
                             for (std::int64_t i = b; i < e; ++i) {
@@ -193,7 +193,7 @@ Ptm fromFeatures(const FeatureImage& f, Kind kind, const FeatureParams& options,
                                     const std::array<double, 6> a = t ? mul(t->back, v) : v;
                                     for (int k = 0; k < 6; ++k) ptm.plane(6 * fn + k)[i] = float(a[k]);
                                 }
-                                if (kind == Kind::Lrgb)
+                                if (kind == PtmFormat::Lrgb)
                                     for (int c = 0; c < 3; ++c)
                                         ptm.plane(6 + c)[i] = float(f.plane(6 + c)[i] / colourScale);
                             }

@@ -80,7 +80,7 @@ void FitEvaluator::add(int index, const ImageView& v, int y0) {
     const double hii = im.design.hat[std::size_t(index)];
     const float looGain = im.loo ? float(1.0 / (1.0 - hii)) : 1.0f;
     const Ptm& p = *im.ptm;
-    const bool lrgb = p.kind() == Kind::Lrgb;
+    const bool lrgb = p.kind() == PtmFormat::Lrgb;
     detail::parallelFor(v.height, std::max(1, 4096 / im.w), im.opt.exec, [&](std::int64_t r0, std::int64_t r1) {
         std::vector<float> buf(std::size_t(im.w) * 3);
         float* dst[3] = {buf.data(), buf.data() + im.w, buf.data() + 2 * im.w};

@@ -100,7 +100,7 @@ struct Fitter::Impl {
         const std::size_t p = std::size_t(y) * width + x;
         const std::size_t plane = out.pixelCount();
         float* o = out.data().data() + p;
-        if (opt.kind == Kind::Rgb) {
+        if (opt.kind == PtmFormat::Rgb) {
             for (int c = 0; c < 3; ++c)
                 for (int k = 0; k < 6; ++k) o[plane * std::size_t(rgbCoeffPlane(c, k))] = f[c][k];
             return;
@@ -140,7 +140,7 @@ struct Fitter::Impl {
             const std::size_t lanes = std::size_t(lanesN) * sizeof(float);
             float* o = out.data().data() + std::size_t(y) * width + x0 + p0;
             const std::size_t plane = out.pixelCount();
-            if (opt.kind == Kind::Rgb) {
+            if (opt.kind == PtmFormat::Rgb) {
                 for (int c = 0; c < 3; ++c)
                     for (int k = 0; k < 6; ++k)
                         std::memcpy(o + plane * std::size_t(rgbCoeffPlane(c, k)), &f[c][k], lanes);
@@ -603,9 +603,9 @@ Ptm Fitter::finish() {
                 throw Error("image " + std::to_string(i) + ": row " + std::to_string(y) + " was never added");
     im.finished = true;
     Ptm out = std::move(im.out);
-    out.file.format = im.opt.kind == Kind::Lrgb ? FileFormat::Lrgb : FileFormat::Rgb;
+    out.file.format = im.opt.kind == PtmFormat::Lrgb ? FileFormat::Lrgb : FileFormat::Rgb;
     out.attributes["ptm:colorspace"] = im.opt.linearize ? "linear" : "sRGB";
-    out.attributes["ptm:fitter"] = std::string("ptmkit ") + (im.opt.kind == Kind::Lrgb ? "LRGB" : "RGB") +
+    out.attributes["ptm:fitter"] = std::string("ptmkit ") + (im.opt.kind == PtmFormat::Lrgb ? "LRGB" : "RGB") +
                                    " least squares" +
                                    (im.trimmed() ? ", trimmed " + std::to_string(im.opt.trimDark) + " dark / " +
                                                        std::to_string(im.opt.trimBright) + " bright"

@@ -36,9 +36,9 @@ std::vector<PlaneLayout> rawLayout(const PtmHeader& header);
 std::uint64_t rawPayloadBytes(const PtmHeader& header);
 
 /// True when plane p of a PTM of this kind holds colour (LRGB planes 6..8) rather than a coefficient.
-inline bool isColourPlane(Kind kind, int p) { return kind == Kind::Lrgb && p >= 6; }
+inline bool isColourPlane(PtmFormat kind, int p) { return kind == PtmFormat::Lrgb && p >= 6; }
 /// The coefficient index a0..a5 of a coefficient plane p (its scale/bias slot); not for colour planes.
-inline int coefficientOf(Kind kind, int p) { return kind == Kind::Lrgb ? p : p % 6; }
+inline int coefficientOf(PtmFormat kind, int p) { return kind == PtmFormat::Lrgb ? p : p % 6; }
 
 /// Converts the bytes of every plane (at payload + layout[p]) to float units in `out`,
 /// flipping rows, with the scale/bias of `info` for coefficient planes.
@@ -103,7 +103,7 @@ std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality = 0);
 /// bottom-up). Coefficient planes use `sb`; colour planes store round(clamp(c, 0, 1) * 255).
 void planeToBytes(const Ptm& ptm, int p, ScaleBias sb, std::uint8_t* dst, PlaneLayout layout);
 /// The scale and bias plane p is quantised with: its coefficient's, or none for colour planes.
-inline ScaleBias planeScaleBias(Kind kind, int p, const std::array<ScaleBias, 6>& sb) {
+inline ScaleBias planeScaleBias(PtmFormat kind, int p, const std::array<ScaleBias, 6>& sb) {
     return isColourPlane(kind, p) ? ScaleBias{} : sb[std::size_t(coefficientOf(kind, p))];
 }
 /// Rows y0 .. y0+rows-1 of plane p as bytes, bottom-up (file order) from dst, pixelStride apart.

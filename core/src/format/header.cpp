@@ -159,7 +159,8 @@ PtmHeader detail::parsePtmHeaderPrefix(std::span<const std::uint8_t> bytes, std:
     const auto format = in.next("format");
     in.expectCount(format, 1, "format", "word");
     h.info.format = parseFormat(format[0], in);
-    h.kind = (h.info.format == FileFormat::Rgb || h.info.format == FileFormat::JpegRgb) ? Kind::Rgb : Kind::Lrgb;
+    h.kind =
+        (h.info.format == FileFormat::Rgb || h.info.format == FileFormat::JpegRgb) ? PtmFormat::Rgb : PtmFormat::Lrgb;
 
     // Width and height: on two lines, or both on one (the format note allows it).
     const auto dims = in.next("width");

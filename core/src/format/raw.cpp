@@ -10,7 +10,7 @@ namespace ptm::detail {
 std::vector<PlaneLayout> rawLayout(const PtmHeader& h) {
     const std::size_t pixels = std::size_t(h.width) * std::size_t(h.height);
     std::vector<PlaneLayout> layout(std::size_t(planeCount(h.kind)));
-    if (h.kind == Kind::Rgb) {
+    if (h.kind == PtmFormat::Rgb) {
         for (int p = 0; p < 18; ++p) layout[p] = {std::size_t(p / 6) * 6 * pixels + std::size_t(p % 6), 6};
     } else if (h.info.version == "PTM_1.2") {
         for (int p = 0; p < 6; ++p) layout[p] = {std::size_t(p), 6};

@@ -80,12 +80,13 @@ void appendBaseHeader(const FileInfo& info, int width, int height, std::vector<s
 namespace {
 
 FileFormat resolveFormat(const Ptm& ptm, const WriteParams& o) {
-    const FileFormat f =
-        o.format != FileFormat::Unknown ? o.format : (ptm.kind() == Kind::Lrgb ? FileFormat::Lrgb : FileFormat::Rgb);
+    const FileFormat f = o.format != FileFormat::Unknown
+                             ? o.format
+                             : (ptm.kind() == PtmFormat::Lrgb ? FileFormat::Lrgb : FileFormat::Rgb);
     const bool ok =
-        ptm.kind() == Kind::Lrgb ? (f == FileFormat::Lrgb || f == FileFormat::JpegLrgb) : f == FileFormat::Rgb;
+        ptm.kind() == PtmFormat::Lrgb ? (f == FileFormat::Lrgb || f == FileFormat::JpegLrgb) : f == FileFormat::Rgb;
     if (!ok)
-        throw Error(std::string("cannot write ") + (ptm.kind() == Kind::Lrgb ? "an LRGB" : "an RGB") + " PTM as " +
+        throw Error(std::string("cannot write ") + (ptm.kind() == PtmFormat::Lrgb ? "an LRGB" : "an RGB") + " PTM as " +
                         fileFormatName(f) +
                         " (writable: LRGB PTMs as PTM_FORMAT_LRGB or PTM_FORMAT_JPEG_LRGB, RGB PTMs as "
                         "PTM_FORMAT_RGB)",
@@ -324,9 +325,9 @@ std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality) {
     // pixel's colour (as written), so a black pixel's coefficients may be clipped freely.
     const std::size_t n = ptm.pixelCount(), stride = std::max<std::size_t>(1, (n + kJudgedPixels - 1) / kJudgedPixels);
     std::vector<float> colourWeight, everyWeight;
-    if (ptm.kind() == Kind::Lrgb)
+    if (ptm.kind() == PtmFormat::Lrgb)
         for (std::size_t q = 0; q < n; q += stride) colourWeight.push_back(colourWeightOf(ptm, q));
-    const bool jpeg = jpegQuality > 0 && ptm.kind() == Kind::Lrgb;
+    const bool jpeg = jpegQuality > 0 && ptm.kind() == PtmFormat::Lrgb;
     if (jpeg) everyWeight = colourWeightsOf(ptm);
     std::array<ScaleBias, 6> sb;
     parallelFor(6, 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
@@ -464,7 +465,7 @@ struct Prepared {
 // and L · max(C), which relights the same; clamping the colour would not. Other pixels keep their
 // split, so their coefficients read back as given. nullopt when no pixel changes.
 std::optional<Ptm> coloursInRange(const Ptm& ptm) {
-    if (ptm.kind() != Kind::Lrgb) return std::nullopt;
+    if (ptm.kind() != PtmFormat::Lrgb) return std::nullopt;
     // Non-finite values are left for chooseAll to report.
     const auto changes = [&](std::size_t q) {
         const float top = detail::colourPeak(ptm, q);

@@ -102,13 +102,13 @@ MaterialMaps computeSurfaceMaps(const Ptm& ptm, const Exec& exec) {
                 detail::lambertianVector(poly, nrm, g);
                 return std::clamp(g[0] * nrm.x + g[1] * nrm.y + g[2] * nrm.z, 0.0, 1.0);
             };
-            if (ptm.kind() == Kind::Lrgb) {
+            if (ptm.kind() == PtmFormat::Lrgb) {
                 const double lum = albedo(a);
                 for (int k = 0; k < 3; ++k) maps.baseColour[3 * i + k] = float(std::clamp(c[6 + k] * lum, 0.0, 1.0));
             } else {
                 for (int k = 0; k < 3; ++k) maps.baseColour[3 * i + k] = float(albedo(&c[6 * k]));
             }
-            const bool coloured = ptm.kind() == Kind::Rgb || c[6] + c[7] + c[8] > 0;
+            const bool coloured = ptm.kind() == PtmFormat::Rgb || c[6] + c[7] + c[8] > 0;
             anyLight = anyLight || (coloured && evalPolynomial(a, nrm.x, nrm.y) > 1e-3f);
             // Roughness: a lobe e times as sharp as a Lambertian one gives 1/sqrt(e).
             const double e = lobeSharpness(a, nrm.x, nrm.y) / reference;

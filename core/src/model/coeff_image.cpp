@@ -12,7 +12,7 @@ namespace {
 std::string rangeText(int y0, int y1) { return std::to_string(y0) + ".." + std::to_string(y1); }
 
 /// Fills order[p] with the channel named like plane p (or -1); returns how many were found.
-std::size_t matchNames(Kind kind, const std::vector<std::string>& names, std::vector<int>& order,
+std::size_t matchNames(PtmFormat kind, const std::vector<std::string>& names, std::vector<int>& order,
                        std::string& firstMissing) {
     const std::vector<std::string> expected = coeffChannelNames(kind);
     order.assign(expected.size(), -1);
@@ -31,11 +31,11 @@ std::size_t matchNames(Kind kind, const std::vector<std::string>& names, std::ve
 
 }  // namespace
 
-std::vector<std::string> coeffChannelNames(Kind kind) {
+std::vector<std::string> coeffChannelNames(PtmFormat kind) {
     static const char* const coeff[6] = {"a0", "a1", "a2", "a3", "a4", "a5"};
     static const char* const colour[3] = {"R", "G", "B"};
     std::vector<std::string> names;
-    if (kind == Kind::Lrgb) {
+    if (kind == PtmFormat::Lrgb) {
         names.assign(coeff, coeff + 6);
         names.insert(names.end(), colour, colour + 3);
     } else {
@@ -46,11 +46,11 @@ std::vector<std::string> coeffChannelNames(Kind kind) {
 }
 
 CoeffChannels findCoeffChannels(const std::vector<std::string>& names) {
-    CoeffChannels rgb{Kind::Rgb, {}}, lrgb{Kind::Lrgb, {}};
+    CoeffChannels rgb{PtmFormat::Rgb, {}}, lrgb{PtmFormat::Lrgb, {}};
     std::string missingRgb, missingLrgb;
-    const std::size_t foundRgb = matchNames(Kind::Rgb, names, rgb.order, missingRgb);
+    const std::size_t foundRgb = matchNames(PtmFormat::Rgb, names, rgb.order, missingRgb);
     if (foundRgb == rgb.order.size()) return rgb;
-    matchNames(Kind::Lrgb, names, lrgb.order, missingLrgb);
+    matchNames(PtmFormat::Lrgb, names, lrgb.order, missingLrgb);
     if (std::count(lrgb.order.begin(), lrgb.order.end(), -1) == 0) return lrgb;
     // Plain R, G, B channels are ordinary colour; only a0..a5 make an image a partial LRGB one.
     const bool someLrgbCoeff = std::any_of(lrgb.order.begin(), lrgb.order.begin() + 6, [](int c) { return c >= 0; });
@@ -61,11 +61,12 @@ CoeffChannels findCoeffChannels(const std::vector<std::string>& names) {
         throw Error("coefficient channel '" + missingLrgb + "' is missing (other a0..a5,R,G,B channels are present)",
                     {}, "channels");
     const int n = int(names.size());
-    if (n != planeCount(Kind::Lrgb) && n != planeCount(Kind::Rgb))
+    if (n != planeCount(PtmFormat::Lrgb) && n != planeCount(PtmFormat::Rgb))
         throw Error(
             "a coefficient image has 9 channels (LRGB: a0..a5,R,G,B) or 18 (RGB: R.a0..B.a5), not " + std::to_string(n),
             {}, "channels");
-    CoeffChannels positional{n == planeCount(Kind::Lrgb) ? Kind::Lrgb : Kind::Rgb, std::vector<int>(std::size_t(n))};
+    CoeffChannels positional{n == planeCount(PtmFormat::Lrgb) ? PtmFormat::Lrgb : PtmFormat::Rgb,
+                             std::vector<int>(std::size_t(n))};
     for (int p = 0; p < n; ++p) positional.order[std::size_t(p)] = p;
     return positional;
 }

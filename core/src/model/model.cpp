@@ -123,7 +123,7 @@ bool PlaneStorage::operator==(const PlaneStorage& other) const noexcept {
     return size_ == other.size_ && std::equal(begin(), end(), other.begin());
 }
 
-Ptm::Ptm(int width, int height, Kind kind) : width_(width), height_(height), kind_(kind) {
+Ptm::Ptm(int width, int height, PtmFormat kind) : width_(width), height_(height), kind_(kind) {
     if (width < 1 || height < 1 || width > kMaxDimension || height > kMaxDimension)
         throw Error("PTM size " + std::to_string(width) + "x" + std::to_string(height) + " is outside 1.." +
                         std::to_string(kMaxDimension),
@@ -143,7 +143,7 @@ CoeffView CoeffView::of(const Ptm& p) {
     return v;
 }
 
-CoeffView CoeffView::interleaved(const float* data, int width, int height, Kind kind, int channels,
+CoeffView CoeffView::interleaved(const float* data, int width, int height, PtmFormat kind, int channels,
                                  std::ptrdiff_t rowStride, const int* order) {
     if (channels < planeCount(kind)) throw Error("interleaved buffer has too few channels", {}, "channels");
     CoeffView v;

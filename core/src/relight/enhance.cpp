@@ -12,7 +12,7 @@ namespace ptm::detail {
 namespace {
 
 // rgb (in R,G,B order) of one pixel whose coefficients are c.
-void shadePixel(const float* c, Kind kind, const Shading& s, float rgb[3]) {
+void shadePixel(const float* c, PtmFormat kind, const Shading& s, float rgb[3]) {
     float a[6];
     normalPolynomial(c, kind, a);
     const Vec3 n = lambertianNormal(a);
@@ -24,7 +24,7 @@ void shadePixel(const float* c, Kind kind, const Shading& s, float rgb[3]) {
             return;
         case RelightMode::DiffuseGain: {
             float g[6];
-            if (kind == Kind::Lrgb) {
+            if (kind == PtmFormat::Lrgb) {
                 diffuseGainCoeffs(c, n.x, n.y, s.params.gain, g);
                 const float L = evalPolynomial(g, s.lu, s.lv);
                 for (int k = 0; k < 3; ++k) rgb[k] = c[6 + k] * L;
@@ -39,7 +39,7 @@ void shadePixel(const float* c, Kind kind, const Shading& s, float rgb[3]) {
         case RelightMode::Specular: {
             const float dot = n.x * s.half.x + n.y * s.half.y + n.z * s.half.z;
             const float spec = s.highlight ? s.params.ks * std::pow(std::max(0.0f, dot), s.params.exponent) : 0.0f;
-            if (kind == Kind::Lrgb) {
+            if (kind == PtmFormat::Lrgb) {
                 const float L = evalPolynomial(c, s.lu, s.lv);
                 for (int k = 0; k < 3; ++k) rgb[k] = (s.params.kd * c[6 + k] + spec) * L;
             } else {

@@ -69,7 +69,7 @@ struct MonomialVectors8 {
 
 // Pixels [0, 16 * blocks) of one row: p[q] the row's planes (LRGB a0..a5 then the colours in
 // R,G,B order; RGB the three colours' a0..a5), slot[k] the colour of output channel k.
-template <Kind K>
+template <PtmFormat K>
 void avx2Blocks8(const float* const* p, int blocks, const Monomials& m, const int slot[3], std::uint8_t* out) {
     const MonomialVectors8 mono{_mm256_set1_ps(m.uu), _mm256_set1_ps(m.vv), _mm256_set1_ps(m.uv), _mm256_set1_ps(m.u),
                                 _mm256_set1_ps(m.v)};
@@ -81,13 +81,13 @@ void avx2Blocks8(const float* const* p, int blocks, const Monomials& m, const in
     const __m256i firstXY = both(kBytes24.firstXY), firstZ = both(kBytes24.firstZ);
     const __m256i restXY = both(kBytes24.restXY), restZ = both(kBytes24.restZ);
     const float* const* colour[3];
-    for (int k = 0; k < 3; ++k) colour[k] = K == Kind::Lrgb ? p + 6 + slot[k] : p + 6 * slot[k];
+    for (int k = 0; k < 3; ++k) colour[k] = K == PtmFormat::Lrgb ? p + 6 + slot[k] : p + 6 * slot[k];
     for (int b = 0; b < blocks; ++b) {
         __m256i w[3];
         for (int half = 0; half < 2; ++half) {
             const std::ptrdiff_t i = std::ptrdiff_t(b) * 16 + 8 * half;
             __m256i v[3];
-            if constexpr (K == Kind::Lrgb) {
+            if constexpr (K == PtmFormat::Lrgb) {
                 const __m256 L = polynomial8(p, i, mono);
                 for (int k = 0; k < 3; ++k) v[k] = byteValues8(_mm256_mul_ps(_mm256_loadu_ps(*colour[k] + i), L));
             } else {
@@ -122,7 +122,7 @@ void avx2Blocks8(const float* const* p, int blocks, const Monomials& m, const in
     return _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(v, _mm_set1_ps(255.0f)), _mm_set1_ps(0.5f)));
 }
 
-template <Kind K>
+template <PtmFormat K>
 void sse4Blocks8(const float* const* p, int blocks, const Monomials& m, const int slot[3], std::uint8_t* out) {
     const __m128 mono[5] = {_mm_set1_ps(m.uu), _mm_set1_ps(m.vv), _mm_set1_ps(m.uv), _mm_set1_ps(m.u),
                             _mm_set1_ps(m.v)};
@@ -130,12 +130,12 @@ void sse4Blocks8(const float* const* p, int blocks, const Monomials& m, const in
     const __m128i firstXY = load(kBytes24.firstXY), firstZ = load(kBytes24.firstZ);
     const __m128i restXY = load(kBytes24.restXY), restZ = load(kBytes24.restZ);
     const float* const* colour[3];
-    for (int k = 0; k < 3; ++k) colour[k] = K == Kind::Lrgb ? p + 6 + slot[k] : p + 6 * slot[k];
+    for (int k = 0; k < 3; ++k) colour[k] = K == PtmFormat::Lrgb ? p + 6 + slot[k] : p + 6 * slot[k];
     for (int g = 0; g < 2 * blocks; ++g) {  // 8-pixel groups
         __m128i v[2][3];
         for (int half = 0; half < 2; ++half) {
             const std::ptrdiff_t i = std::ptrdiff_t(g) * 8 + 4 * half;
-            if constexpr (K == Kind::Lrgb) {
+            if constexpr (K == PtmFormat::Lrgb) {
                 const __m128 L = polynomial4(p, i, mono);
                 for (int k = 0; k < 3; ++k) v[half][k] = byteValues4(_mm_mul_ps(_mm_loadu_ps(*colour[k] + i), L));
             } else {

@@ -173,13 +173,13 @@ template <int First, int P>
 // time at 512^2).
 // With Planar, srcRows are instead the rows of the planes of one row (R = 1), a Ptm's own
 // layout: the same arithmetic and stores, so both layouts are rendered alike.
-template <class T, Kind K, int R, std::uintptr_t Prefetch, bool Planar = false, bool Stream = false>
+template <class T, PtmFormat K, int R, std::uintptr_t Prefetch, bool Planar = false, bool Stream = false>
 [[gnu::noinline]] void fusedBlocks(const float* const* srcRows, int blocks, const Monomials& m,
                                    const Interleave3Plan& plan, T* const* outRows) {
     static_assert(!Planar || R == 1);
     // static: a plain constexpr local would be captured by the generic lambda below, making its
     // arrays variable-length ones on the stack (1.25x the module's relight time at 512^2).
-    static constexpr int P = K == Kind::Lrgb ? 9 : 18;
+    static constexpr int P = K == PtmFormat::Lrgb ? 9 : 18;
     const MonomialVectors mono{_mm512_set1_ps(m.uu), _mm512_set1_ps(m.vv), _mm512_set1_ps(m.uv), _mm512_set1_ps(m.u),
                                _mm512_set1_ps(m.v)};
     // N blocks of row r from block b, all computed before any is stored: in this order the
@@ -188,7 +188,7 @@ template <class T, Kind K, int R, std::uintptr_t Prefetch, bool Planar = false, 
     // 128^2 relight through the module. Not for float output (its interleave needs more
     // registers: the module's 128^2 and 512^2 relights were 6% slower), nor for banded rows, which
     // stream from memory (module / planar core at 1024^2: 1.15 -> 1.26x), nor for RGB's 18 channels.
-    static constexpr int kPerStep = K == Kind::Lrgb && R == 1 && std::is_same_v<T, std::uint8_t> ? 2 : 1;
+    static constexpr int kPerStep = K == PtmFormat::Lrgb && R == 1 && std::is_same_v<T, std::uint8_t> ? 2 : 1;
     auto run = [&]<int N>(int r, int b) __attribute__((always_inline)) {
         T* const out = outRows[r] + std::ptrdiff_t(b) * 3 * 16;  // read before the stores, which may alias it
         __m512 c[N][P], x[N][3];  // per block its channels, then the values of its three colours
@@ -197,7 +197,7 @@ template <class T, Kind K, int R, std::uintptr_t Prefetch, bool Planar = false, 
                 for (int k = 0; k < P; ++k) c[n][k] = _mm512_loadu_ps(srcRows[k] + std::ptrdiff_t(b + n) * 16);
             else
                 split512::loadBlock<P, Prefetch>(srcRows[r] + std::ptrdiff_t(b + n) * P * 16, c[n]);
-            if constexpr (K == Kind::Lrgb) {
+            if constexpr (K == PtmFormat::Lrgb) {
                 const __m512 L = polynomial<0>(c[n], mono);
                 for (int k = 0; k < 3; ++k) x[n][k] = _mm512_mul_ps(c[n][6 + k], L);
             } else {
@@ -234,23 +234,23 @@ bool streams(const CoeffView& v, const RgbBuffer<T>& out) {
 
 // fusedBlocks with the kind and the streaming-store choice made at run time.
 template <class T, int R, std::uintptr_t Prefetch, bool Planar = false>
-void blocksOf(Kind kind, bool stream, const float* const* srcRows, int blocks, const Monomials& m,
+void blocksOf(PtmFormat kind, bool stream, const float* const* srcRows, int blocks, const Monomials& m,
               const Interleave3Plan& plan, T* const* outRows) {
-    auto withKind = [&]<Kind K>() {
+    auto withKind = [&]<PtmFormat K>() {
         if (stream)
             fusedBlocks<T, K, R, Prefetch, Planar, true>(srcRows, blocks, m, plan, outRows);
         else
             fusedBlocks<T, K, R, Prefetch, Planar, false>(srcRows, blocks, m, plan, outRows);
     };
-    if (kind == Kind::Lrgb)
-        withKind.template operator()<Kind::Lrgb>();
+    if (kind == PtmFormat::Lrgb)
+        withKind.template operator()<PtmFormat::Lrgb>();
     else
-        withKind.template operator()<Kind::Rgb>();
+        withKind.template operator()<PtmFormat::Rgb>();
 }
 
 // Whether the fused kernel takes a packed view: its coefficients grouped (see fusedBlocks).
-bool fusedLayout(Kind kind, const PackedPixels& packed) {
-    if (kind == Kind::Lrgb) {
+bool fusedLayout(PtmFormat kind, const PackedPixels& packed) {
+    if (kind == PtmFormat::Lrgb) {
         for (int q = 0; q < 6; ++q)
             if (packed.channel[q] != q) return false;
         return true;
@@ -266,10 +266,10 @@ bool fusedLayout(Kind kind, const PackedPixels& packed) {
 
 // For a fused layout, the plan's order: from[k] = the colour channel (LRGB, 0..2 for channels
 // 6..8) or channel group (RGB) that output channel k (colour slot[k]) takes.
-Interleave3Plan fusedPlan(Kind kind, const PackedPixels& packed, const int slot[3]) {
+Interleave3Plan fusedPlan(PtmFormat kind, const PackedPixels& packed, const int slot[3]) {
     int from[3];
     for (int k = 0; k < 3; ++k)
-        from[k] = kind == Kind::Lrgb ? packed.channel[6 + slot[k]] - 6 : packed.channel[6 * slot[k]] / 6;
+        from[k] = kind == PtmFormat::Lrgb ? packed.channel[6 + slot[k]] - 6 : packed.channel[6 * slot[k]] / 6;
     return makeInterleave3Plan(from);
 }
 

@@ -28,7 +28,7 @@ void relightReference(const CoeffView& v, Vec3 light, RgbBuffer<T> out) {
     for (int y = 0; y < v.height; ++y)
         for (int x = 0; x < v.width; ++x) {
             float rgb[3];
-            if (v.kind == Kind::Lrgb) {
+            if (v.kind == PtmFormat::Lrgb) {
                 const float L = poly(0, x, y);
                 for (int c = 0; c < 3; ++c) rgb[c] = v.at(lrgbColourPlane(c), x, y) * L;
             } else {

@@ -129,7 +129,7 @@ void Reflectance::sample(Vec3 light, int y0, int y1, float* o) const {
             return evalPolynomial(a, u, v);
         };
         for (std::size_t i = std::size_t(y0) * w, k = 0; i < std::size_t(y1) * w; ++i, k += 3) {
-            if (p.kind() == Kind::Lrgb) {
+            if (p.kind() == PtmFormat::Lrgb) {
                 const float lum = polynomial(0, i);
                 for (int c = 0; c < 3; ++c) o[k + c] = p.plane(lrgbColourPlane(c))[i] * lum;
             } else {

@@ -80,8 +80,8 @@ inline void loadPixel(const CoeffView& v, int x, int y, float* c) {
 }
 
 /// The polynomial normals are taken from: LRGB a0..a5, RGB the luminance polynomial.
-inline void normalPolynomial(const float* c, Kind kind, float a[6]) {
-    if (kind == Kind::Rgb)
+inline void normalPolynomial(const float* c, PtmFormat kind, float a[6]) {
+    if (kind == PtmFormat::Rgb)
         luminanceCoeffs(c, a);
     else
         for (int i = 0; i < 6; ++i) a[i] = c[i];

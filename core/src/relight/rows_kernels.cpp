@@ -45,8 +45,8 @@ void rgbChannelRow(int n, const Monomials m, const float* __restrict a0, const f
 
 // p[0..planes) = the row's planes; `slot[k]` = which colour (0=R) goes to output channel k.
 template <class T>
-void loopRow(Kind kind, int n, const Monomials& m, const float* const* p, const int slot[3], T* out) {
-    if (kind == Kind::Lrgb) {
+void loopRow(PtmFormat kind, int n, const Monomials& m, const float* const* p, const int slot[3], T* out) {
+    if (kind == PtmFormat::Lrgb) {
         lrgbRow(n, m, p[0], p[1], p[2], p[3], p[4], p[5], p[6 + slot[0]], p[6 + slot[1]], p[6 + slot[2]], out);
         return;
     }
@@ -59,15 +59,15 @@ void loopRow(Kind kind, int n, const Monomials& m, const float* const* p, const 
 // loopRow, except at the sse4 and avx2 levels for 8-bit output: whole 16-pixel blocks by
 // sse4Blocks8 / avx2Blocks8 (fused_avx2.hpp).
 template <class T>
-void defaultRow(Kind kind, int n, const Monomials& m, const float* const* p, const int slot[3], T* out) {
+void defaultRow(PtmFormat kind, int n, const Monomials& m, const float* const* p, const int slot[3], T* out) {
 #if defined(PTMKIT_RELIGHT_BLOCKS8)
     if constexpr (std::is_same_v<T, std::uint8_t>) {
         const int done = n / 16 * 16;
         if (done > 0) {
-            if (kind == Kind::Lrgb)
-                PTMKIT_RELIGHT_BLOCKS8<Kind::Lrgb>(p, done / 16, m, slot, out);
+            if (kind == PtmFormat::Lrgb)
+                PTMKIT_RELIGHT_BLOCKS8<PtmFormat::Lrgb>(p, done / 16, m, slot, out);
             else
-                PTMKIT_RELIGHT_BLOCKS8<Kind::Rgb>(p, done / 16, m, slot, out);
+                PTMKIT_RELIGHT_BLOCKS8<PtmFormat::Rgb>(p, done / 16, m, slot, out);
             if (done == n) return;
             const float* rest[18];
             for (int q = 0; q < planeCount(kind); ++q) rest[q] = p[q] + done;
@@ -166,13 +166,13 @@ void defaultRows(const CoeffView& v, const Monomials& m, const RgbBuffer<T>& out
         for (int x0 = from; x0 < v.width; x0 += kTile) {
             const int n = std::min(kTile, v.width - x0);
             const std::ptrdiff_t off = std::ptrdiff_t(y) * v.rowStride + std::ptrdiff_t(x0) * v.pixelStride;
-            if (isPacked && v.kind == Kind::Lrgb) {
+            if (isPacked && v.kind == PtmFormat::Lrgb) {
                 splitPixels<9>(packed.data + off, n, channelDst);
             } else if (isPacked) {
                 splitPixels<18>(packed.data + off, n, channelDst);
             } else {
                 for (int q = 0; q < planes; ++q) rows[q] = v.base[q] + off;
-                if (v.kind == Kind::Lrgb)
+                if (v.kind == PtmFormat::Lrgb)
                     gatherTile<9>(rows, v.pixelStride, n, scratch);
                 else
                     gatherTile<18>(rows, v.pixelStride, n, scratch);

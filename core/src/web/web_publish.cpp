@@ -280,8 +280,8 @@ private:
 namespace {
 
 // The publisher's body: `web`'s facts, its planes at `planes` (web.nplanes of them, full size).
-void publish(const WebRti& web, const std::vector<const float*>& planes, const std::string& dir,
-             const PublishParams& o, const Exec& exec) {
+void publish(const WebRti& web, const std::vector<const float*>& planes, const std::string& dir, const PublishParams& o,
+             const Exec& exec) {
     if (o.quality < 1 || o.quality > 100) throw Error("JPEG quality must be in 1..100", {}, "quality");
     if (o.tileSize < 16 || o.tileSize > 8192) throw Error("tile size must be in 16..8192", {}, "tileSize");
     if (web.width < 1 || web.height < 1 || web.nplanes < 1 || planes.size() != std::size_t(web.nplanes))

@@ -266,7 +266,7 @@ bool webIsPtm(const WebRti& w) {
 Ptm webToPtm(const WebRti& w) {
     if (!webIsPtm(w)) throw Error("this web RTI is not a PTM (type ptm, rgb or lrgb)", {}, "type");
     const bool lrgb = w.colourspace == WebColourspace::Lrgb;
-    Ptm ptm(w.width, w.height, lrgb ? Kind::Lrgb : Kind::Rgb);
+    Ptm ptm(w.width, w.height, lrgb ? PtmFormat::Lrgb : PtmFormat::Rgb);
     const std::size_t n = w.pixelCount();
     for (int i = 0; i < 6; ++i) {
         if (lrgb)
@@ -314,13 +314,13 @@ WebRti emptyWeb(int width, int height, WebType type, WebColourspace cs, int npla
 }
 }  // namespace
 
-int webPlaneSource(Kind kind, int p) {
-    if (kind == Kind::Lrgb) return p < 3 ? 6 + p : kOurTerm[p - 3];
+int webPlaneSource(PtmFormat kind, int p) {
+    if (kind == PtmFormat::Lrgb) return p < 3 ? 6 + p : kOurTerm[p - 3];
     return (p % 3) * 6 + kOurTerm[p / 3];
 }
 
 WebRti webFromPtm(const Ptm& ptm) {
-    const bool lrgb = ptm.kind() == Kind::Lrgb;
+    const bool lrgb = ptm.kind() == PtmFormat::Lrgb;
     WebRti w = emptyWeb(ptm.width(), ptm.height(), WebType::Ptm, lrgb ? WebColourspace::Lrgb : WebColourspace::Rgb,
                         lrgb ? 9 : 18);
     for (int p = 0; p < w.nplanes; ++p)

@@ -24,15 +24,15 @@ struct PtmPair {
 };
 
 /// Core plane -> Mat channel: LRGB a0..a5 then colours B,G,R; RGB the groups of B, G, R.
-inline int matChannel(::ptm::Kind kind, int plane) {
-    if (kind == ::ptm::Kind::Lrgb) return plane < 6 ? plane : 14 - plane;
+inline int matChannel(::ptm::PtmFormat kind, int plane) {
+    if (kind == ::ptm::PtmFormat::Lrgb) return plane < 6 ? plane : 14 - plane;
     return 6 * (2 - plane / 6) + plane % 6;
 }
 
 /// A size×size synthetic PTM (LRGB: 9 channels, RGB: 18) in both layouts. Both live in the
 /// core's plane memory (transparent huge pages from 4 MB on): with a plain heap Mat the
 /// comparison measured page sizes (TLB misses of 1024² inputs), not the module.
-inline PtmPair makePtmPair(int size, ::ptm::Kind kind = ::ptm::Kind::Lrgb) {
+inline PtmPair makePtmPair(int size, ::ptm::PtmFormat kind = ::ptm::PtmFormat::Lrgb) {
     PtmPair p;
     const int channels = ::ptm::planeCount(kind);
     const cv::Mat generated = cv::ptm::synthetic::syntheticCoeffs(cv::Size(size, size), channels, 3);

@@ -38,7 +38,7 @@ private:
 enum class ModuleCall { Function, Relighter };
 
 template <class T>
-void relightRatio(benchmark::State& state, bool planar, ::ptm::Kind kind = ::ptm::Kind::Lrgb,
+void relightRatio(benchmark::State& state, bool planar, ::ptm::PtmFormat kind = ::ptm::PtmFormat::Lrgb,
                   ModuleCall call = ModuleCall::Function) {
     const ThreadScope threads(int(state.range(1)));
     const PtmPair p = makePtmPair(int(state.range(0)), kind);
@@ -77,17 +77,19 @@ void BM_Relight8_SameLayout(benchmark::State& state) { relightRatio<std::uint8_t
 void BM_RelightFloat_Planar(benchmark::State& state) { relightRatio<float>(state, true); }
 void BM_RelightFloat_SameLayout(benchmark::State& state) { relightRatio<float>(state, false); }
 // RGB PTMs (CV_32FC(18): a0..a5 of B, then of G, then of R), 8-bit output.
-void BM_Relight8Rgb_Planar(benchmark::State& state) { relightRatio<std::uint8_t>(state, true, ::ptm::Kind::Rgb); }
-void BM_Relight8Rgb_SameLayout(benchmark::State& state) { relightRatio<std::uint8_t>(state, false, ::ptm::Kind::Rgb); }
+void BM_Relight8Rgb_Planar(benchmark::State& state) { relightRatio<std::uint8_t>(state, true, ::ptm::PtmFormat::Rgb); }
+void BM_Relight8Rgb_SameLayout(benchmark::State& state) {
+    relightRatio<std::uint8_t>(state, false, ::ptm::PtmFormat::Rgb);
+}
 
 void BM_Relighter8_Planar(benchmark::State& state) {
-    relightRatio<std::uint8_t>(state, true, ::ptm::Kind::Lrgb, ModuleCall::Relighter);
+    relightRatio<std::uint8_t>(state, true, ::ptm::PtmFormat::Lrgb, ModuleCall::Relighter);
 }
 void BM_RelighterFloat_Planar(benchmark::State& state) {
-    relightRatio<float>(state, true, ::ptm::Kind::Lrgb, ModuleCall::Relighter);
+    relightRatio<float>(state, true, ::ptm::PtmFormat::Lrgb, ModuleCall::Relighter);
 }
 void BM_Relighter8Rgb_Planar(benchmark::State& state) {
-    relightRatio<std::uint8_t>(state, true, ::ptm::Kind::Rgb, ModuleCall::Relighter);
+    relightRatio<std::uint8_t>(state, true, ::ptm::PtmFormat::Rgb, ModuleCall::Relighter);
 }
 
 void sizesAndThreads(benchmark::internal::Benchmark* b) {

@@ -10,22 +10,22 @@ namespace cv {
 namespace ptm {
 namespace detail {
 
-core::Kind coeffKind(const Mat& coeffs, const char* name) {
+core::PtmFormat coeffKind(const Mat& coeffs, const char* name) {
     if (coeffs.empty()) CV_Error(Error::StsBadArg, std::string(name) + " is empty");
     CV_CheckEQ(coeffs.dims, 2, "PTM coefficients must be a 2-D Mat");
     CV_CheckDepthEQ(coeffs.depth(), CV_32F, "PTM coefficients must be CV_32FC(9) (LRGB) or CV_32FC(18) (RGB)");
     CV_Check(coeffs.channels(), coeffs.channels() == 9 || coeffs.channels() == 18,
              "PTM coefficients must have 9 (LRGB: a0..a5, B, G, R) or 18 (RGB: a0..a5 of B, G, R) channels");
-    return coeffs.channels() == 9 ? core::Kind::Lrgb : core::Kind::Rgb;
+    return coeffs.channels() == 9 ? core::PtmFormat::Lrgb : core::PtmFormat::Rgb;
 }
 
-int planeOfChannel(core::Kind kind, int c) {
-    if (kind == core::Kind::Lrgb) return c < 6 ? c : 14 - c;  // B,G,R (6,7,8) <-> R,G,B
-    return 6 * (2 - c / 6) + c % 6;                           // blocks B,G,R <-> R,G,B
+int planeOfChannel(core::PtmFormat kind, int c) {
+    if (kind == core::PtmFormat::Lrgb) return c < 6 ? c : 14 - c;  // B,G,R (6,7,8) <-> R,G,B
+    return 6 * (2 - c / 6) + c % 6;                                // blocks B,G,R <-> R,G,B
 }
 
 core::CoeffView coeffView(const Mat& coeffs, const char* name) {
-    const core::Kind kind = coeffKind(coeffs, name);
+    const core::PtmFormat kind = coeffKind(coeffs, name);
     // Mats of CV_32F data always have float-aligned rows; a user-wrapped buffer might not.
     CV_Assert(coeffs.step[0] % sizeof(float) == 0);
     int order[18];

@@ -22,7 +22,7 @@ void fitPTM(InputArrayOfArrays images, InputArray lightDirs, OutputArray coeffs,
     views.reserve(list.size());
     for (const Mat& m : list) views.push_back(detail::imageView(m, "fitPTM: images"));
     core::FitParams options;
-    options.kind = format == PTM_LRGB ? core::Kind::Lrgb : core::Kind::Rgb;
+    options.kind = format == PTM_LRGB ? core::PtmFormat::Lrgb : core::PtmFormat::Rgb;
     options.exec = detail::exec();
     // Near lights: the rows are positions; the core's checks (checkNearLights) name the light.
     CV_Check(params.imageWidth, params.imageWidth >= 0 && std::isfinite(params.imageWidth),

@@ -17,7 +17,7 @@ Mat readPTM(const String& path) {
 
 bool writePTM(const String& path, InputArray coeffs, int fileFormat, int jpegQuality) {
     const Mat m = coeffs.getMat();
-    const core::Kind kind = detail::coeffKind(m, "coeffs");
+    const core::PtmFormat kind = detail::coeffKind(m, "coeffs");
     core::WriteParams options;
     switch (fileFormat) {
         case PTM_FILE_AUTO:
@@ -35,7 +35,7 @@ bool writePTM(const String& path, InputArray coeffs, int fileFormat, int jpegQua
             CV_Error(Error::StsOutOfRange, "writePTM: unknown fileFormat " + std::to_string(fileFormat));
     }
     const bool lrgbFile = fileFormat == PTM_FILE_LRGB || fileFormat == PTM_FILE_JPEG_LRGB;
-    if ((lrgbFile && kind != core::Kind::Lrgb) || (fileFormat == PTM_FILE_RGB && kind != core::Kind::Rgb))
+    if ((lrgbFile && kind != core::PtmFormat::Lrgb) || (fileFormat == PTM_FILE_RGB && kind != core::PtmFormat::Rgb))
         CV_Error(Error::StsBadArg,
                  "writePTM: " +
                      std::string(lrgbFile ? "LRGB file formats need CV_32FC(9)" : "PTM_FILE_RGB needs CV_32FC(18)") +

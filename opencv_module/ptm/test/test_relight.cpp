@@ -34,7 +34,7 @@ Mat matOf(const ::ptm::Ptm& p) {
 }
 
 /// A core PTM holding the synthetic coefficients.
-::ptm::Ptm corePtm(Size size, ::ptm::Kind kind) {
+::ptm::Ptm corePtm(Size size, ::ptm::PtmFormat kind) {
     const Mat m = syntheticCoeffs(size, ::ptm::planeCount(kind));
     ::ptm::Ptm p(size.width, size.height, kind);
     const int n = p.planes();
@@ -44,7 +44,7 @@ Mat matOf(const ::ptm::Ptm& p) {
     return p;
 }
 
-class Ptm_Relight : public ::testing::TestWithParam<std::tuple<::ptm::Kind, int>> {};
+class Ptm_Relight : public ::testing::TestWithParam<std::tuple<::ptm::PtmFormat, int>> {};
 
 TEST_P(Ptm_Relight, equals_core_in_bgr) {
     const auto [kind, mode] = GetParam();
@@ -60,7 +60,7 @@ TEST_P(Ptm_Relight, equals_core_in_bgr) {
 }
 
 INSTANTIATE_TEST_CASE_P(Ptm, Ptm_Relight,
-                        ::testing::Combine(::testing::Values(::ptm::Kind::Lrgb, ::ptm::Kind::Rgb),
+                        ::testing::Combine(::testing::Values(::ptm::PtmFormat::Lrgb, ::ptm::PtmFormat::Rgb),
                                            ::testing::Values(int(ptm::RELIGHT_DEFAULT), int(ptm::RELIGHT_DIFFUSE_GAIN),
                                                              int(ptm::RELIGHT_SPECULAR), int(ptm::RELIGHT_NORMALS))));
 
@@ -124,7 +124,7 @@ TEST(Ptm_Relight, roi_equals_roi_of_whole) {
 }
 
 TEST(Ptm_Normals, equal_core_in_xyz_order) {
-    for (const ::ptm::Kind kind : {::ptm::Kind::Lrgb, ::ptm::Kind::Rgb}) {
+    for (const ::ptm::PtmFormat kind : {::ptm::PtmFormat::Lrgb, ::ptm::PtmFormat::Rgb}) {
         const ::ptm::Ptm p = corePtm(Size(29, 19), kind);
         Mat normals;
         ptm::computeNormals(matOf(p), normals);

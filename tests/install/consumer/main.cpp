@@ -28,7 +28,7 @@ int main() {
     }
     try {
         // A flat grey LRGB PTM lit from the front: L = 1 everywhere -> colour 0.5 -> byte 128.
-        ptm::Ptm p(8, 4, ptm::Kind::Lrgb);
+        ptm::Ptm p(8, 4, ptm::PtmFormat::Lrgb);
         for (int y = 0; y < 4; ++y)
             for (int x = 0; x < 8; ++x) {
                 p.at(5, x, y) = 1.0f;

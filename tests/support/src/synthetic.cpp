@@ -8,17 +8,17 @@
 
 namespace ptm_test {
 
-using ptm::Kind;
 using ptm::Ptm;
+using ptm::PtmFormat;
 
-Ptm smoothPtm(int w, int h, Kind kind, unsigned seed) {
+Ptm smoothPtm(int w, int h, PtmFormat kind, unsigned seed) {
     Ptm p(w, h, kind);
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> phase(0.0f, 6.28f);
     for (int q = 0; q < p.planes(); ++q) {
         const float ph = phase(rng), fx = 2.0f + float(q % 3), fy = 1.0f + float(q % 4);
-        const bool colour = kind == Kind::Lrgb && q >= 6;
-        const int i = kind == Kind::Lrgb ? q : q % 6;
+        const bool colour = kind == PtmFormat::Lrgb && q >= 6;
+        const int i = kind == PtmFormat::Lrgb ? q : q % 6;
         const float centre = colour ? 0.5f : (i < 3 ? -0.3f : (i == 5 ? 0.5f : 0.0f));
         const float amp = colour ? 0.45f : 0.25f;
         for (int y = 0; y < h; ++y)
@@ -29,11 +29,11 @@ Ptm smoothPtm(int w, int h, Kind kind, unsigned seed) {
     return p;
 }
 
-Ptm randomPtm(int w, int h, Kind kind, unsigned seed) {
+Ptm randomPtm(int w, int h, PtmFormat kind, unsigned seed) {
     Ptm p(w, h, kind);
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> quad(-1.2f, 0.3f), lin(-0.6f, 0.6f), cst(0.2f, 1.4f), col(0.0f, 1.0f);
-    const int polys = kind == Kind::Lrgb ? 1 : 3;
+    const int polys = kind == PtmFormat::Lrgb ? 1 : 3;
     for (std::size_t i = 0; i < p.pixelCount(); ++i) {
         for (int k = 0; k < polys; ++k) {
             float* a[6];
@@ -41,13 +41,13 @@ Ptm randomPtm(int w, int h, Kind kind, unsigned seed) {
             *a[0] = quad(rng), *a[1] = quad(rng), *a[2] = lin(rng) * 0.5f;
             *a[3] = lin(rng), *a[4] = lin(rng), *a[5] = cst(rng);
         }
-        if (kind == Kind::Lrgb)
+        if (kind == PtmFormat::Lrgb)
             for (int c = 0; c < 3; ++c) p.plane(ptm::lrgbColourPlane(c))[i] = col(rng);
     }
     return p;
 }
 
-Ptm cheapRandomPtm(int w, int h, Kind kind) {
+Ptm cheapRandomPtm(int w, int h, PtmFormat kind) {
     Ptm p(w, h, kind);
     std::uint64_t s = 0x9E3779B97F4A7C15ull;  // a linear congruential generator
     auto next = [&](float lo, float hi) {
@@ -55,7 +55,7 @@ Ptm cheapRandomPtm(int w, int h, Kind kind) {
         return lo + (hi - lo) * float(s >> 40) * (1.0f / 16777216.0f);
     };
     for (int q = 0; q < p.planes(); ++q) {
-        const int i = kind == Kind::Lrgb && q >= 6 ? -1 : q % 6;
+        const int i = kind == PtmFormat::Lrgb && q >= 6 ? -1 : q % 6;
         float* d = p.plane(q);
         for (std::size_t k = 0; k < p.pixelCount(); ++k) switch (i) {
                 case 0:
@@ -99,7 +99,7 @@ Ptm bumpyPtm(int width, int height, std::uint32_t seed, int bumps, float radius)
     }
     // Fine grain, so no two regions are exactly alike (as in real captures).
     for (float& v : h) v += uniform(0.0f, 0.05f);
-    Ptm p(width, height, Kind::Lrgb);
+    Ptm p(width, height, PtmFormat::Lrgb);
     for (int y = 0; y < height; ++y)
         for (int x = 0; x < width; ++x) {
             auto at = [&](int xx, int yy) {
@@ -125,7 +125,7 @@ Ptm bumpyPtm(int width, int height, std::uint32_t seed, int bumps, float radius)
 }
 
 Ptm domeLrgb(int w, int h) {
-    Ptm p(w, h, Kind::Lrgb);
+    Ptm p(w, h, PtmFormat::Lrgb);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const float u = (float(x) + 0.5f) / float(w), v = (float(y) + 0.5f) / float(h);
@@ -145,7 +145,7 @@ Ptm domeLrgb(int w, int h) {
 
 Ptm domeRgb(int w, int h) {
     const Ptm l = domeLrgb(w, h);
-    Ptm p(w, h, Kind::Rgb);
+    Ptm p(w, h, PtmFormat::Rgb);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
             for (int c = 0; c < 3; ++c)
@@ -159,7 +159,7 @@ Interleaved interleaveBgr(const Ptm& p, int extra, int padding) {
     r.channels = p.planes() + extra;
     r.rowStride = std::ptrdiff_t(p.width()) * r.channels + padding;
     for (int q = 0; q < p.planes(); ++q)
-        r.order[q] = p.kind() == Kind::Lrgb ? (q < 6 ? q : 6 + (8 - q)) : 6 * (2 - q / 6) + q % 6;
+        r.order[q] = p.kind() == PtmFormat::Lrgb ? (q < 6 ? q : 6 + (8 - q)) : 6 * (2 - q / 6) + q % 6;
     r.data.assign(std::size_t(r.rowStride) * std::size_t(p.height()), -99.0f);  // padding is poison
     for (int y = 0; y < p.height(); ++y)
         for (int x = 0; x < p.width(); ++x)

@@ -22,7 +22,7 @@ struct Lattice {
 
 Lattice ptmLattice(const ptm::Ptm& p, int plane) {
     // The colour planes of an LRGB PTM are byte / 255; the others (byte - bias) * scale / 255.
-    const bool colour = p.kind() == ptm::Kind::Lrgb && plane >= 6;
+    const bool colour = p.kind() == ptm::PtmFormat::Lrgb && plane >= 6;
     const float scale = colour ? 1.0f : p.file.scale[plane % 6];
     const int bias = colour ? 0 : p.file.bias[plane % 6];
     Lattice lat;
@@ -153,7 +153,7 @@ ViewerTextures packTextures(const ptm::Rti& r, const ptm::Exec& exec) {
 
 std::string ViewerTextures::kindName() const {
     if (hshTerms > 0) return "hsh";
-    return kind == ptm::Kind::Lrgb ? "lrgb" : "rgb";
+    return kind == ptm::PtmFormat::Lrgb ? "lrgb" : "rgb";
 }
 
 namespace {

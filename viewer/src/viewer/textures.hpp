@@ -26,7 +26,7 @@ struct TextureLayer {
 /// Everything the viewer needs, before PNG encoding.
 struct ViewerTextures {
     int width = 0, height = 0;
-    ptm::Kind kind = ptm::Kind::Lrgb;  ///< for a PTM (hshTerms == 0)
+    ptm::PtmFormat kind = ptm::PtmFormat::Lrgb;  ///< for a PTM (hshTerms == 0)
     /// An HSH image: its bands (1 or 3) and terms (1, 4 or 9); planes in ptm::Rti order (band
     /// major), so layer l holds planes 3l, 3l+1, 3l+2. 0 for a PTM.
     int hshBands = 0, hshTerms = 0;

@@ -18,21 +18,21 @@ namespace ptm_test {
 
 /// A smooth, non-trivial PTM: every plane a different low-frequency pattern within realistic
 /// ranges (a0..a2 mostly negative, a5 around 0.5, colour in [0, 1]); mt19937 phases from `seed`.
-ptm::Ptm smoothPtm(int w, int h, ptm::Kind kind, unsigned seed = 1);
+ptm::Ptm smoothPtm(int w, int h, ptm::PtmFormat kind, unsigned seed = 1);
 
 /// Random coefficients shaped like real ones (a peaked L around 1, colours in [0, 1]) but wide
 /// enough that some pixels clamp at 0 and at 1 (mt19937 from `seed`, pixel after pixel).
-ptm::Ptm randomPtm(int w, int h, ptm::Kind kind, unsigned seed);
+ptm::Ptm randomPtm(int w, int h, ptm::PtmFormat kind, unsigned seed);
 
 /// The same distributions as randomPtm from a cheap generator, plane after plane: for the
 /// benchmarks' gigabyte inputs, where mt19937 would dominate the setup time.
-ptm::Ptm cheapRandomPtm(int w, int h, ptm::Kind kind);
+ptm::Ptm cheapRandomPtm(int w, int h, ptm::PtmFormat kind);
 
 /// A 1x1 PTM holding the given coefficients (9 for LRGB, 18 for RGB).
 template <std::size_t N>
 ptm::Ptm onePixel(const std::array<float, N>& c) {
     static_assert(N == 9 || N == 18);
-    ptm::Ptm p(1, 1, N == 9 ? ptm::Kind::Lrgb : ptm::Kind::Rgb);
+    ptm::Ptm p(1, 1, N == 9 ? ptm::PtmFormat::Lrgb : ptm::PtmFormat::Rgb);
     for (std::size_t i = 0; i < N; ++i) p.plane(int(i))[0] = c[i];
     return p;
 }
