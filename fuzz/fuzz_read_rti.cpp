@@ -26,9 +26,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                                 ptm::RelightMode::Normals}) {
             ptm::RelightParams params;
             params.mode = mode;
-            ptm::relightRtiFloat(row, {0.3f, -0.2f, 0.9f}, params, exec);
+            ptm::relightFloat(row, {0.3f, -0.2f, 0.9f}, params, exec);
         }
-        ptm::rtiNormals(row, exec);
+        ptm::computeNormals(row, exec);
     } catch (const ptm::Error&) {
     }
     return 0;

@@ -28,7 +28,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                 ptm::relightWebRows(w, {0.3f, -0.2f, 0.9f}, 0, 1, out);
                 ptm::Exec exec;
                 exec.threads = 1;
-                ptm::webNormals(w, exec);
+                ptm::computeNormals(w, exec);
                 break;
             }
             case 1:

@@ -4,7 +4,7 @@
 //   HSH      an HSH .rti: BANDS (1 or 3) x TERMS (1, 4 or 9) coefficients in LAYERS layers
 //   FLAT     view=flat: texelFetch of level 0, one fragment per PTM pixel, light given directly
 // The relighting mirrors the core operation by operation, in float math — ptm::relight
-// (core/src/relight/relight.cpp) for PTMs, ptm::hshBasis and relightRtiFloat
+// (core/src/relight/relight.cpp) for PTMs, ptm::hshBasis and relightFloat
 // (core/src/format/rti.cpp, core/src/relight/rti_enhance.cpp) for HSH — so the flat view
 // reproduces the CPU's 8-bit output (see README: precision).
 (function (root) {

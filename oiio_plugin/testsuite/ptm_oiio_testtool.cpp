@@ -70,9 +70,9 @@ void relight(const std::string& in, const std::string& lightText, const std::str
         w = r.width;
         h = r.height;
         if (asFloat)
-            floats = ptm::relightRtiFloat(r, light);
+            floats = ptm::relightFloat(r, light);
         else
-            bytes = ptm::relightRti8(r, light).pixels;
+            bytes = ptm::relight8(r, light).pixels;
     } else {
         const ptm::Ptm p = ptm::readPtm(in);
         w = p.width();

@@ -343,7 +343,7 @@ class Test_relight(Tmp):
         self.assertEqual(relit_png("--mode", "diffuse-gain", "--gain", "1"), base)  # gain 1 = default
         for mode, extra in (("diffuse-gain", ["--gain", "4"]), ("specular", ["--exponent", "20"]), ("normals", [])):
             self.assertNotEqual(relit_png("--mode", mode, *extra), base, mode)
-        # Normals mode shows (n+1)/2 of the same normals as `ptmkit normals` (rtiNormals).
+        # Normals mode shows (n+1)/2 of the same normals as `ptmkit normals` (computeNormals).
         normals = self.path("n.png")
         run("normals", rti, "-o", normals, check=0)
         shown, (_, _, _, bits, want) = relit_png("--mode", "normals"), read_png(normals)
@@ -811,7 +811,7 @@ class Test_realdata(RealData):
         for mode in ("diffuse-gain", "specular", "normals"):  # every mode on HSH
             run("relight", vase, "--light", "0.3,0.3", "--mode", mode, "-o", self.path(mode + ".png"), check=0)
             self.assertEqual(read_png(self.path(mode + ".png"))[:3], (320, 470, 3))
-        run("normals", vase, "-o", self.path("n.png"), check=0)  # HSH normals (rtiNormals)
+        run("normals", vase, "-o", self.path("n.png"), check=0)  # HSH normals (computeNormals)
         self.assertEqual(read_png(self.path("n.png"))[:3], (320, 470, 3))
         self.assertEqual(read_png(out)[:3], (320, 470, 3))
         conv = self.path("v.ptm")

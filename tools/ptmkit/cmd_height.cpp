@@ -33,7 +33,7 @@ int runHeight(const Args& args) {
     std::vector<float> normals;
     if (inputTypeFor(in) == InputType::Rti) {
         const ptm::Rti r = ptm::readRti(in);
-        w = r.width, h = r.height, normals = ptm::rtiNormals(r, exec);
+        w = r.width, h = r.height, normals = ptm::computeNormals(r, exec);
     } else {
         const ptm::Ptm p = loadPtm(in, args);
         w = p.width(), h = p.height(), normals = ptm::computeNormals(p, exec);

@@ -29,10 +29,10 @@ int runNormals(const Args& args) {
     if (inputTypeFor(in) == InputType::Web && !isHshInput(in)) {
         // A web RTI that is neither PTM nor HSH (sh, the PCA bases): its normals as OpenLIME estimates them.
         const ptm::Reflectance r = loadReflectance(in, args);
-        img = FloatImage{r.width(), r.height(), 3, r.normals(makeExec(args)), {"R", "G", "B"}, {}};
+        img = FloatImage{r.width(), r.height(), 3, r.computeNormals(makeExec(args)), {"R", "G", "B"}, {}};
     } else if (isHshInput(in)) {
         const ptm::Rti r = loadRti(in, args);
-        img = FloatImage{r.width, r.height, 3, ptm::rtiNormals(r, makeExec(args)), {"R", "G", "B"}, {}};
+        img = FloatImage{r.width, r.height, 3, ptm::computeNormals(r, makeExec(args)), {"R", "G", "B"}, {}};
     } else {
         const ptm::Ptm p = loadPtm(in, args);
         img = FloatImage{p.width(), p.height(), 3, ptm::computeNormals(p, makeExec(args)), {"R", "G", "B"}, {}};

@@ -4,7 +4,7 @@
 //   viewer_fixture make OUT.ptm WIDTH HEIGHT lrgb|rgb
 //   viewer_fixture make OUT.rti WIDTH HEIGHT hsh-BANDSxTERMS   (bands 1 or 3, terms 1, 4 or 9)
 //   viewer_fixture relight IN.ptm|IN.rti x,y,z default|diffuse-gain|specular|normals OUT.ppm
-// The reference is core's ptm::relight8 / ptm::relightRti8 on the image as read back from the
+// The reference is core's ptm::relight8 / ptm::relight8 on the image as read back from the
 // file: the very path `ptmkit relight` uses, written as binary PPM so the test needs no image
 // library.
 #include <cmath>
@@ -147,7 +147,7 @@ int main(int argc, char** argv) {
             params.mode = parseMode(a[3]);
             if (endsWith(a[1], ".rti")) {
                 const ptm::Rti r = ptm::readRti(a[1]);
-                writePpm(a[4], r.width, r.height, ptm::relightRti8(r, parseLight(a[2]), params).pixels);
+                writePpm(a[4], r.width, r.height, ptm::relight8(r, parseLight(a[2]), params).pixels);
                 return 0;
             }
             const ptm::Ptm p = ptm::readPtm(a[1]);

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// @file image.hpp
-/// The one 8-bit picture type of the core: what relight8, relightRti8, renderSphere* and
+/// The one 8-bit picture type of the core: what relight8 (PTM and Rti), renderSphere* and
 /// sphereDiagnostic return.
 
 #include <cstddef>

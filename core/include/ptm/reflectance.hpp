@@ -64,18 +64,18 @@ public:
     int width() const noexcept;
     int height() const noexcept;
 
-    /// The relit image, as relight8 / relightRti8 give it; for a web RTI in the default mode,
+    /// The relit image, as ptm::relight8 of the PTM or the Rti gives it; for a web RTI in the default mode,
     /// as OpenLIME shows it (relightWeb8). The enhancement modes need a PTM or an HSH RTI
     /// (a PCA web RTI has only the default mode and Normals); otherwise ptm::Error.
     Image8 relight8(Vec3 light, const RelightParams& params = {}, const Exec& exec = {}) const;
-    /// The relit float RGB image, w*h*3 in [0, 1], as relightFloat / relightRtiFloat give it.
+    /// The relit float RGB image, w*h*3 in [0, 1], as ptm::relightFloat of the PTM or the Rti gives it.
     std::vector<float> relightFloat(Vec3 light, const RelightParams& params = {}, const Exec& exec = {}) const;
     /// The unclamped RGB function of rows [y0, y1) under `light` into out[(y1 - y0) * width * 3]
     /// (what a fit to this texture must see, not its clipped rendering); a 1-band RTI repeats its
     /// band. Throws ptm::Error for rows outside 0..height.
     void sample(Vec3 light, int y0, int y1, float* out) const;
-    /// Per-pixel unit normals, w*h*3 floats: computeNormals or rtiNormals.
-    std::vector<float> normals(const Exec& exec = {}) const;
+    /// Per-pixel unit normals, w*h*3 floats: ptm::computeNormals of the PTM, RTI or web RTI.
+    std::vector<float> computeNormals(const Exec& exec = {}) const;
 
     /// The coefficient image (ptm/coeff_image.hpp): one float channel per plane, named
     /// coeffChannelNames(kind) for a PTM, rtiChannelNames(bands, terms) for a 3-band RTI.

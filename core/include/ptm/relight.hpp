@@ -39,12 +39,17 @@ struct RgbBuffer {
     bool bgr = false;              ///< write B,G,R instead of R,G,B (OpenCV)
 };
 
+/// A light's position in the polynomial's (lu, lv) plane.
+struct LightUV {
+    float lu = 0, lv = 0;
+};
+
 /// The (lu, lv) a light direction maps to: the normalised light's x and y; below the horizon
 /// (z < 0) the PTM paper's extrapolation (lu, lv) = normalise(x, y) * (1 - z), which leaves the
 /// unit disc continuously at z = 0. Straight down (x = y = 0, z < 0) has no azimuth; it is
 /// defined as the limit along +x: (lu, lv) = (2, 0). Throws ptm::Error (field "light") for a
 /// zero or non-finite light.
-void lightToUV(Vec3 light, float& lu, float& lv);
+LightUV lightToUV(Vec3 light);
 
 /// L(lu, lv) = a0 lu^2 + a1 lv^2 + a2 lu lv + a3 lu + a4 lv + a5.
 float evalPolynomial(const float a[6], float lu, float lv);

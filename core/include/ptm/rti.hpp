@@ -64,22 +64,17 @@ std::array<float, 9> hshBasis(Vec3 light);
 /// top row first: the least-squares Lambertian normal of the pixel's function (bands summed),
 /// sampled under 64 lights spread over the hemisphere — one 3 x terms matrix times the
 /// coefficients. Black pixels get (0, 0, 1).
-std::vector<float> rtiNormals(const Rti& rti, const Exec& exec = {});
+std::vector<float> computeNormals(const Rti& rti, const Exec& exec = {});
 
-/// Relit image, w*h*3 floats (R, G, B), each band clamp(sum_t value_t * H_t, 0, 1), top row first.
-std::vector<float> relightRtiFloat(const Rti& rti, Vec3 light, const Exec& exec = {});
-/// Relit 8-bit image: the float result * 255 rounded half up.
-Image8 relightRti8(const Rti& rti, Vec3 light, const Exec& exec = {});
-
-/// Relit image in `params.mode` (docs/relighting.md, "HSH .rti images"), w*h*3 floats, top row
-/// first, clamped to [0, 1] after the mode's arithmetic (a 1-band file repeats its band in R, G, B).
-/// Default: as above. DiffuseGain: per band g*f(l) + (1-g)*T(l), T the tangent plane of f over
-/// (lu, lv) at the rtiNormals normal. Specular: kd*f_c(l) + ks*max(0, n.H)^e * Y(l), H the
-/// Blinn-Phong half vector of l and the viewer (0, 0, 1), Y the luminance of the bands.
-/// Normals: (n + 1) / 2. Throws ptm::Error for bad parameters, a zero or non-finite light or a
-/// malformed Rti.
-std::vector<float> relightRtiFloat(const Rti& rti, Vec3 light, const RelightParams& params, const Exec& exec = {});
-/// The 8-bit image of relightRtiFloat in `params.mode`: float * 255 rounded half up.
-Image8 relightRti8(const Rti& rti, Vec3 light, const RelightParams& params, const Exec& exec = {});
+/// Relit image in `params.mode` (docs/relighting.md, "HSH .rti images"), w*h*3 floats (R, G, B),
+/// top row first, clamped to [0, 1] after the mode's arithmetic (a 1-band file repeats its band in
+/// R, G, B). Default: each band clamp(sum_t value_t * H_t, 0, 1). DiffuseGain: per band
+/// g*f(l) + (1-g)*T(l), T the tangent plane of f over (lu, lv) at the computeNormals normal.
+/// Specular: kd*f_c(l) + ks*max(0, n.H)^e * Y(l), H the Blinn-Phong half vector of l and the viewer
+/// (0, 0, 1), Y the luminance of the bands. Normals: (n + 1) / 2. Throws ptm::Error for bad
+/// parameters, a zero or non-finite light or a malformed Rti.
+std::vector<float> relightFloat(const Rti& rti, Vec3 light, const RelightParams& params = {}, const Exec& exec = {});
+/// The 8-bit image of relightFloat: float * 255 rounded half up.
+Image8 relight8(const Rti& rti, Vec3 light, const RelightParams& params = {}, const Exec& exec = {});
 
 }  // namespace ptm

@@ -80,7 +80,7 @@ void relightWebRows(const WebRti& web, Vec3 light, int y0, int y1, float* out);
 /// The relit image, clamp(v, 0, 1) * 255 rounded.
 Image8 relightWeb8(const WebRti& web, Vec3 light, const Exec& exec = {});
 /// Per-pixel unit normals (w*h*3) as OpenLIME estimates them: three fixed lights, mixed by its matrix.
-std::vector<float> webNormals(const WebRti& web, const Exec& exec = {});
+std::vector<float> computeNormals(const WebRti& web, const Exec& exec = {});
 
 /// The PTM a ptm-type web RTI in rgb/lrgb stores (same polynomial, our plane order), if any.
 bool webIsPtm(const WebRti& web);
@@ -99,7 +99,7 @@ struct PublishParams {
     WebLayout layout = WebLayout::Image;
     int tileSize = 256;    ///< tiled layouts
     int quality = 95;      ///< JPEG quality 1..100
-    bool normals = false;  ///< also write normals (webNormals, as a plane_like image "normals")
+    bool normals = false;  ///< also write normals (computeNormals, as a plane_like image "normals")
     /// Called with the staging folder before it replaces the destination: what an application
     /// adds to the publication (the viewer's index.html). Names it writes must be listed in
     /// `extraNames` so a later publication may replace them.

@@ -127,7 +127,7 @@ std::array<float, 9> hshBasis(Vec3 light) {
             float(std::sqrt(30 / pi) * s2p * (c * c - c))};
 }
 
-std::vector<float> relightRtiFloat(const Rti& rti, Vec3 light, const Exec& exec) {
+std::vector<float> detail::relightRtiDefault(const Rti& rti, Vec3 light, const Exec& exec) {
     detail::checkRelightableRti(rti);
     const std::array<float, 9> h = hshBasis(light);
     const std::size_t pixels = rti.pixelCount();
@@ -150,8 +150,8 @@ std::vector<float> relightRtiFloat(const Rti& rti, Vec3 light, const Exec& exec)
     return out;
 }
 
-Image8 relightRti8(const Rti& rti, Vec3 light, const Exec& exec) {
-    const std::vector<float> f = relightRtiFloat(rti, light, exec);
+Image8 relight8(const Rti& rti, Vec3 light, const RelightParams& params, const Exec& exec) {
+    const std::vector<float> f = relightFloat(rti, light, params, exec);
     Image8 out(rti.width, rti.height);
     detail::parallelFor(std::int64_t(f.size()), 1 << 16, exec, [&](std::int64_t begin, std::int64_t end) {
         for (std::int64_t k = begin; k < end; ++k) out.pixels[k] = std::uint8_t(f[k] * 255.0f + 0.5f);

@@ -52,10 +52,10 @@ std::vector<double> normalProjection(int terms) {
 
 }  // namespace
 
-std::vector<float> rtiNormals(const Rti& rti, const Exec& exec) {
+std::vector<float> computeNormals(const Rti& rti, const Exec& exec) {
     if (rti.bands < 1 || rti.terms < 1 || rti.terms > 9 || rti.pixelCount() == 0 ||
         rti.coeffs.size() != rti.pixelCount() * std::size_t(rti.bands) * std::size_t(rti.terms))
-        throw Error("rtiNormals: not a valid HSH image");
+        throw Error("computeNormals: not a valid HSH image");
     const std::vector<double> m = normalProjection(rti.terms);
     const std::size_t pixels = rti.pixelCount();
     std::vector<float> out(pixels * 3);

@@ -18,8 +18,7 @@ inline void referenceStore(float v, std::uint8_t& out) {
 
 template <class T>
 void relightReference(const CoeffView& v, Vec3 light, RgbBuffer<T> out) {
-    float lu = 0, lv = 0;
-    lightToUV(light, lu, lv);
+    const auto [lu, lv] = lightToUV(light);
     auto poly = [&](int first, int x, int y) {
         return v.at(first + 0, x, y) * (lu * lu) + v.at(first + 1, x, y) * (lv * lv) +
                v.at(first + 2, x, y) * (lu * lv) + v.at(first + 3, x, y) * lu + v.at(first + 4, x, y) * lv +

@@ -77,7 +77,7 @@ namespace {
 std::vector<float> webRelightFloat(const WebRti& w, Vec3 light, const RelightParams& params, const Exec& exec) {
     if (params.mode == RelightMode::Normals) {
         webLightWeights(w, light);  // validates the light, as the other formats do
-        std::vector<float> n = webNormals(w, exec);
+        std::vector<float> n = computeNormals(w, exec);
         for (float& v : n) v = (v + 1) * 0.5f;
         return n;
     }
@@ -104,12 +104,12 @@ Image8 Reflectance::relight8(Vec3 light, const RelightParams& params, const Exec
         for (std::size_t k = 0; k < f.size(); ++k) img.pixels[k] = std::uint8_t(f[k] * 255.0f + 0.5f);
         return img;
     }
-    return ptm_ ? ptm::relight8(*ptm_, light, params, exec) : relightRti8(*rti_, light, params, exec);
+    return ptm_ ? ptm::relight8(*ptm_, light, params, exec) : ptm::relight8(*rti_, light, params, exec);
 }
 
 std::vector<float> Reflectance::relightFloat(Vec3 light, const RelightParams& params, const Exec& exec) const {
     if (webRenders(web_, ptm_, rti_, params)) return webRelightFloat(*web_, light, params, exec);
-    return ptm_ ? ptm::relightFloat(*ptm_, light, params, exec) : relightRtiFloat(*rti_, light, params, exec);
+    return ptm_ ? ptm::relightFloat(*ptm_, light, params, exec) : ptm::relightFloat(*rti_, light, params, exec);
 }
 
 void Reflectance::sample(Vec3 light, int y0, int y1, float* o) const {
@@ -121,8 +121,7 @@ void Reflectance::sample(Vec3 light, int y0, int y1, float* o) const {
     const std::size_t w = std::size_t(width());
     if (ptm_) {
         const Ptm& p = *ptm_;
-        float u, v;
-        lightToUV(light, u, v);
+        const auto [u, v] = lightToUV(light);
         auto polynomial = [&](int base, std::size_t i) {
             float a[6];
             for (int k = 0; k < 6; ++k) a[k] = p.plane(base + k)[i];
@@ -150,9 +149,9 @@ void Reflectance::sample(Vec3 light, int y0, int y1, float* o) const {
     }
 }
 
-std::vector<float> Reflectance::normals(const Exec& exec) const {
-    if (web_ && !ptm_ && !rti_) return webNormals(*web_, exec);
-    return ptm_ ? computeNormals(*ptm_, exec) : rtiNormals(*rti_, exec);
+std::vector<float> Reflectance::computeNormals(const Exec& exec) const {
+    if (web_ && !ptm_ && !rti_) return ptm::computeNormals(*web_, exec);
+    return ptm_ ? ptm::computeNormals(*ptm_, exec) : ptm::computeNormals(*rti_, exec);
 }
 
 int Reflectance::coefficientChannels() const noexcept {

@@ -15,25 +15,16 @@
 
 namespace ptm {
 
-void lightToUV(Vec3 light, float& lu, float& lv) {
+LightUV lightToUV(Vec3 light) {
     if (!std::isfinite(light.x) || !std::isfinite(light.y) || !std::isfinite(light.z) ||
         (light.x == 0 && light.y == 0 && light.z == 0))
         throw Error("light direction must be finite and non-zero", {}, "light");
     const Vec3 l = normalized(light);
-    if (l.z >= 0) {
-        lu = l.x;
-        lv = l.y;
-        return;
-    }
+    if (l.z >= 0) return {l.x, l.y};
     const double r = std::hypot(double(l.x), double(l.y));
     const double s = 1.0 - double(l.z);
-    if (r == 0) {  // straight down: no azimuth, take the limit along +x
-        lu = float(s);
-        lv = 0;
-        return;
-    }
-    lu = float(l.x / r * s);
-    lv = float(l.y / r * s);
+    if (r == 0) return {float(s), 0.0f};  // straight down: no azimuth, take the limit along +x
+    return {float(l.x / r * s), float(l.y / r * s)};
 }
 
 float evalPolynomial(const float a[6], float lu, float lv) {
@@ -114,7 +105,9 @@ void checkParams(const RelightParams& p) {
 Shading makeShading(Vec3 light, const RelightParams& params) {
     checkParams(params);
     Shading s{};
-    lightToUV(light, s.lu, s.lv);
+    const LightUV uv = lightToUV(light);
+    s.lu = uv.lu;
+    s.lv = uv.lv;
     s.params = params;
     const Vec3 l = normalized(light);
     const double hx = l.x, hy = l.y, hz = double(l.z) + 1.0, hn = std::sqrt(hx * hx + hy * hy + hz * hz);

@@ -138,7 +138,9 @@ PTMKIT_SIMD_TABLES(RelightKernels, kRelightKernels)
 inline const RelightKernels& relightKernels() { return simd::select(kRelightKernelsLevels()); }
 
 /// Throws ptm::Error unless `rti` can be relit: 1 or 3 bands of 1..9 terms, coefficients for
-/// every pixel (relightRtiFloat checks it in every mode before reading a plane).
+/// every pixel (relightFloat checks it in every mode before reading a plane).
 void checkRelightableRti(const Rti& rti);
+/// relightFloat of an Rti in the default mode, once the light and parameters are checked.
+std::vector<float> relightRtiDefault(const Rti& rti, Vec3 light, const Exec& exec);
 
 }  // namespace ptm::detail

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // HSH .rti relighting in every mode: the enhancement modes defined as for PTMs (docs/relighting.md),
-// with the pixel's normal from rtiNormals and the tangent plane taken of the HSH function itself.
+// with the pixel's normal from computeNormals and the tangent plane taken of the HSH function itself.
 
 #include <algorithm>
 #include <cmath>
@@ -47,12 +47,12 @@ Tangent tangentAt(const Rti& rti, int band, std::size_t p, double nu, double nv)
 
 }  // namespace
 
-std::vector<float> relightRtiFloat(const Rti& rti, Vec3 light, const RelightParams& params, const Exec& exec) {
+std::vector<float> relightFloat(const Rti& rti, Vec3 light, const RelightParams& params, const Exec& exec) {
     const detail::Shading sh = detail::makeShading(light, params);  // validates params and light
-    if (params.mode == RelightMode::Default) return relightRtiFloat(rti, light, exec);
+    if (params.mode == RelightMode::Default) return detail::relightRtiDefault(rti, light, exec);
     detail::checkRelightableRti(rti);
     const Vec3 l = normalized(light);
-    const std::vector<float> normals = rtiNormals(rti, exec);
+    const std::vector<float> normals = computeNormals(rti, exec);
     const std::size_t pixels = rti.pixelCount();
     std::vector<float> out(pixels * 3);
     const std::array<float, 9> h = hshBasis(l);
@@ -87,13 +87,6 @@ std::vector<float> relightRtiFloat(const Rti& rti, Vec3 light, const RelightPara
             for (int k = 0; k < 3; ++k) out[p * 3 + k] = std::isnan(rgb[k]) ? 0.0f : std::clamp(rgb[k], 0.0f, 1.0f);
         }
     });
-    return out;
-}
-
-Image8 relightRti8(const Rti& rti, Vec3 light, const RelightParams& params, const Exec& exec) {
-    const std::vector<float> f = relightRtiFloat(rti, light, params, exec);
-    Image8 out(rti.width, rti.height);
-    for (std::size_t k = 0; k < f.size(); ++k) out.pixels[k] = std::uint8_t(f[k] * 255.0f + 0.5f);
     return out;
 }
 

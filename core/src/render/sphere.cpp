@@ -35,8 +35,7 @@ void sampleWrapped(const Ptm& t, float u, float v, float* out) {
 
 /// Relights one texel's coefficients with a light given in its tangent frame.
 void shadeTexel(const float* c, PtmFormat kind, Vec3 local, float rgb[3]) {
-    float lu, lv;
-    lightToUV(local, lu, lv);
+    const auto [lu, lv] = lightToUV(local);
     if (kind == PtmFormat::Lrgb) {
         const float L = evalPolynomial(c, lu, lv);
         for (int ch = 0; ch < 3; ++ch) rgb[ch] = c[6 + ch] * L;

@@ -300,10 +300,10 @@ void publish(const WebRti& web, const std::vector<const float*>& planes, const s
     const int images = jpegs + (o.normals ? 1 : 0);
     std::vector<float> normals;
     if (o.normals) {
-        WebRti copy = web;  // webNormals relights whole planes
+        WebRti copy = web;  // computeNormals relights whole planes
         copy.planes.resize(std::size_t(web.nplanes) * web.pixelCount());
         for (int p = 0; p < web.nplanes; ++p) std::copy_n(planes[std::size_t(p)], web.pixelCount(), copy.plane(p));
-        normals = webNormals(copy, exec);
+        normals = computeNormals(copy, exec);
         // Planar, as the levels are: x, y, z planes.
         std::vector<float> planar(normals.size());
         for (std::size_t k = 0; k < web.pixelCount(); ++k)

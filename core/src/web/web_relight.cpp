@@ -224,7 +224,7 @@ Image8 relightWeb8(const WebRti& web, Vec3 light, const Exec& exec) {
     return img;
 }
 
-std::vector<float> webNormals(const WebRti& web, const Exec& exec) {
+std::vector<float> computeNormals(const WebRti& web, const Exec& exec) {
     // OpenLIME's three lights and its matrix from their intensities to a normal.
     const double L[3][3] = {{0.612, 0.354, 0.707}, {-0.612, 0.354, 0.707}, {0, -0.707, 0.707}};
     std::vector<float> W[3];

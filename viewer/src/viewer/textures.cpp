@@ -147,7 +147,7 @@ ViewerTextures packTextures(const ptm::Rti& r, const ptm::Exec& exec) {
             packPlane(r.plane(band, term), n, lat, layer, k, t.maxError);
         }
     }
-    t.normals = packNormals(ptm::rtiNormals(r, exec));
+    t.normals = packNormals(ptm::computeNormals(r, exec));
     return t;
 }
 

@@ -47,7 +47,7 @@ struct ViewerTextures {
 /// Packs a PTM (normals from ptm::computeNormals on exec's threads). Throws ptm::Error for an
 /// empty PTM or non-finite coefficients.
 ViewerTextures packTextures(const ptm::Ptm& ptm, const ptm::Exec& exec = {});
-/// Packs an HSH image (normals from ptm::rtiNormals, what the core's enhancement modes use).
+/// Packs an HSH image (normals from ptm::computeNormals, what the core's enhancement modes use).
 /// Throws ptm::Error for a malformed image (1 or 3 bands of 1, 4 or 9 terms) or non-finite
 /// coefficients.
 ViewerTextures packTextures(const ptm::Rti& rti, const ptm::Exec& exec = {});
