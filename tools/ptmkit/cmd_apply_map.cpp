@@ -8,7 +8,7 @@
 
 #include "cli.hpp"
 #include "file_plan.hpp"
-#include "image_load.hpp"
+#include "ptm/photo_io.hpp"
 #include "image_save.hpp"
 #include "inputs.hpp"
 #include "oiio_module.hpp"
@@ -34,7 +34,7 @@ FloatImage readAnyImage(const std::string& path, int& bits) {
         bits = 0;
         return oiio::readImage(path);
     }
-    const Image img = loadImage(path);
+    const ptm::photo_io::Image img = ptm::photo_io::loadImage(path);
     FloatImage f{img.width,    img.height,
                  img.channels, std::vector<float>(std::size_t(img.width) * img.height * img.channels),
                  {},           {}};

@@ -10,6 +10,7 @@
 #include "ptm/error.hpp"
 #include "ptm/format.hpp"
 #include "ptm/web_rti.hpp"
+#include "ptm/file_io.hpp"
 
 namespace ptmkit {
 namespace {

@@ -15,7 +15,7 @@
 #include "cli.hpp"
 #include "demo_scene.hpp"
 #include "file_plan.hpp"
-#include "image_load.hpp"
+#include "ptm/photo_io.hpp"
 #include "image_save.hpp"
 #include "ptm/error.hpp"
 #include "ptm/fit.hpp"
@@ -113,7 +113,7 @@ struct Capture {
     std::vector<ptm::Vec3> lights;
     std::vector<ptm::ImageView> views;
     std::vector<std::vector<std::uint8_t>> rendered;  ///< pixels of a procedural capture
-    std::vector<Image> loaded;                        ///< pixels of a real capture
+    std::vector<ptm::photo_io::Image> loaded;         ///< pixels of a real capture
     std::string description;
 };
 
@@ -140,7 +140,7 @@ Capture loadCapture(const Args& args, const std::vector<ptm::LightEntry>& entrie
     Capture c;
     for (const ptm::LightEntry& e : entries) {
         c.lights.push_back(e.direction);
-        c.loaded.push_back(loadImage(e.path));
+        c.loaded.push_back(ptm::photo_io::loadImage(e.path));
     }
     for (const auto& img : c.loaded) c.views.push_back(img.view());
     c.description = "Real photographs: " + std::to_string(c.lights.size()) + " images listed in " + lp + " (" + dir +

@@ -7,7 +7,7 @@
 
 #include "cli.hpp"
 #include "file_plan.hpp"
-#include "image_load.hpp"
+#include "ptm/photo_io.hpp"
 #include "image_save.hpp"
 #include "inputs.hpp"
 #include "ptm/error.hpp"
@@ -74,7 +74,7 @@ int runSpheres(const Args& a, const std::vector<SphereSpec>& specs) {
     if (lpOut) files.output(*lpOut, "--lp", kLpOutput);
     std::vector<std::vector<std::string>> paths;
     for (const auto& s : specs) {
-        paths.push_back(listPhotos(s.dir));
+        paths.push_back(ptm::photo_io::listPhotos(s.dir));
         if (paths.back().empty()) throw ptm::Error("no photos found", s.dir);
         if (paths.back().size() != paths[0].size())
             throw ptm::Error("holds " + std::to_string(paths.back().size()) + " photos but " + specs[0].dir +
@@ -86,7 +86,7 @@ int runSpheres(const Args& a, const std::vector<SphereSpec>& specs) {
     }
     files.check();
     // Each folder decoded once (two spheres may share the photos).
-    std::map<std::string, std::vector<Image>> loaded;
+    std::map<std::string, std::vector<ptm::photo_io::Image>> loaded;
     std::vector<ptm::ImageView> allViews;
     std::vector<ptm::SphereHighlights> spheres;
     int w = 0, h = 0;
@@ -94,7 +94,7 @@ int runSpheres(const Args& a, const std::vector<SphereSpec>& specs) {
         auto& images = loaded[specs[k].dir];
         if (images.empty())
             for (const auto& p : paths[k]) {
-                images.push_back(loadImage(p));
+                images.push_back(ptm::photo_io::loadImage(p));
                 allViews.push_back(images.back().view());
             }
         if (k == 0) w = images[0].width, h = images[0].height;
@@ -105,7 +105,7 @@ int runSpheres(const Args& a, const std::vector<SphereSpec>& specs) {
         if (specs[k].circle) {
             s.circle = *specs[k].circle;
         } else if (!specs[k].mask.empty()) {
-            const Image mask = loadImage(specs[k].mask);
+            const ptm::photo_io::Image mask = ptm::photo_io::loadImage(specs[k].mask);
             if (mask.width != w || mask.height != h)
                 throw ptm::Error("the mask's size differs from the photos'", specs[k].mask);
             s.circle = ptm::circleFromMask(mask.view());
@@ -196,7 +196,8 @@ int runLights(const Args& a) {
         if (mask.empty() && !a.has("region"))
             for (const auto& e : std::filesystem::directory_iterator(dir)) {
                 const std::string name = e.path().filename().string();
-                if (isPhotoFile(name) && name.find("mask") != std::string::npos) mask = e.path().string();
+                if (ptm::photo_io::isPhotoFile(name) && name.find("mask") != std::string::npos)
+                    mask = e.path().string();
             }
         if (!mask.empty()) {
             files.input(mask, "mask");
@@ -213,20 +214,20 @@ int runLights(const Args& a) {
         search.region = {int(v[0]), int(v[1]), int(v[2]), int(v[3])};
     }
 
-    const auto paths = listPhotos(dir);
+    const auto paths = ptm::photo_io::listPhotos(dir);
     if (paths.empty()) throw ptm::Error("no photos found", dir);
     for (const auto& p : paths) files.input(p, "photo");
     files.check();
-    std::vector<Image> photos;
+    std::vector<ptm::photo_io::Image> photos;
     std::vector<ptm::ImageView> views;
     for (const auto& p : paths) {
-        photos.push_back(loadImage(p));
+        photos.push_back(ptm::photo_io::loadImage(p));
         views.push_back(photos.back().view());
         if (views.back().width != views[0].width || views.back().height != views[0].height)
             throw ptm::Error("size differs from " + paths[0], p);
     }
     if (!maskPath.empty()) {
-        const Image mask = loadImage(maskPath);
+        const ptm::photo_io::Image mask = ptm::photo_io::loadImage(maskPath);
         // One clear error instead of a "no highlight" line per photo.
         if (mask.width != views[0].width || mask.height != views[0].height)
             throw ptm::Error("the mask is " + std::to_string(mask.width) + "x" + std::to_string(mask.height) +

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // photo_io's fallback for formats it does not decode: any image OpenImageIO reads, as floats
 // (1 or 3 channels), through the bridge module dlopen()ed on first use.
-#include "image_load.hpp"
+#include "ptm/photo_io.hpp"
 
 #include "oiio_module.hpp"
 #include "ptm/error.hpp"
@@ -9,7 +9,7 @@
 namespace ptmkit {
 namespace {
 
-std::unique_ptr<ImageReader> openWithOiio(const std::string& path) {
+std::unique_ptr<ptm::photo_io::ImageReader> openWithOiio(const std::string& path) {
     FloatImage f = oiio::readImage(path);
     if (f.channels < 1) throw ptm::Error("image has no channels", path);
     const int c = f.channels >= 3 ? 3 : 1;

@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <set>
 
-#include "image_load.hpp"
+#include "ptm/photo_io.hpp"
 #include "image_save.hpp"
 #include "ptm/error.hpp"
 #include "ptm/file_io.hpp"
@@ -19,7 +19,7 @@ namespace ptmkit {
 namespace fs = std::filesystem;
 
 std::vector<std::uint8_t> loadMask(const std::string& path, int width, int height) {
-    const Image img = loadImage(path);
+    const ptm::photo_io::Image img = ptm::photo_io::loadImage(path);
     if (img.width != width || img.height != height)
         throw ptm::Error("mask is " + std::to_string(img.width) + "x" + std::to_string(img.height) + ", the input " +
                              std::to_string(width) + "x" + std::to_string(height),

@@ -11,8 +11,6 @@
 #include <vector>
 
 #include "ptm/exec.hpp"
-// The file helpers used to be declared here; included so code written against that still builds.
-#include "ptm/file_io.hpp"
 #include "ptm/model.hpp"
 
 namespace ptm {

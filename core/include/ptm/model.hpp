@@ -96,9 +96,6 @@ private:
 /// rows top-first), which is what the SIMD loops of relighting and synthesis want.
 class Ptm {
 public:
-    /// Plane storage: all planes, plane after plane.
-    using Storage = PlaneStorage;
-
     Ptm() = default;
     /// Zero-initialised PTM. Throws ptm::Error when width/height are not in 1..kMaxDimension.
     Ptm(int width, int height, PtmFormat kind);
@@ -120,8 +117,8 @@ public:
     float at(int p, int x, int y) const noexcept { return plane(p)[std::size_t(y) * width_ + x]; }
 
     /// All planes, plane after plane.
-    Storage& data() noexcept { return data_; }
-    const Storage& data() const noexcept { return data_; }
+    PlaneStorage& data() noexcept { return data_; }
+    const PlaneStorage& data() const noexcept { return data_; }
 
     /// What the file said (for PTMs that were read), or what a writer should prefer.
     FileInfo file;
@@ -131,7 +128,7 @@ public:
 private:
     int width_ = 0, height_ = 0;
     PtmFormat kind_ = PtmFormat::Lrgb;
-    Storage data_;
+    PlaneStorage data_;
 };
 
 /// A read-only view of coefficient planes with arbitrary strides, so glue layers can hand

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "format/codec.hpp"
+#include "ptm/file_io.hpp"
 
 namespace ptm {
 

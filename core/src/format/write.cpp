@@ -14,6 +14,7 @@
 #include "format/quantise_kernels.hpp"
 #include "format/text.hpp"
 #include "parallel/parallel.hpp"
+#include "ptm/file_io.hpp"
 
 namespace ptm {
 namespace detail {

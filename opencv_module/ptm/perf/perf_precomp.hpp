@@ -18,7 +18,7 @@ namespace opencv_perf {
 
 /// The same PTM as a Mat (module input) and as a planar core Ptm (core input).
 struct PtmPair {
-    ::ptm::Ptm::Storage matMemory;  ///< the Mat's pixels: the same kind of memory as the Ptm's
+    ::ptm::PlaneStorage matMemory;  ///< the Mat's pixels: the same kind of memory as the Ptm's
     cv::Mat mat;
     ::ptm::Ptm core;
 };
@@ -36,7 +36,7 @@ inline PtmPair makePtmPair(int size, ::ptm::PtmFormat kind = ::ptm::PtmFormat::L
     PtmPair p;
     const int channels = ::ptm::planeCount(kind);
     const cv::Mat generated = cv::ptm::synthetic::syntheticCoeffs(cv::Size(size, size), channels, 3);
-    p.matMemory = ::ptm::Ptm::Storage(generated.total() * std::size_t(channels));
+    p.matMemory = ::ptm::PlaneStorage(generated.total() * std::size_t(channels));
     p.mat = cv::Mat(generated.size(), generated.type(), p.matMemory.data());
     generated.copyTo(p.mat);
     p.core = ::ptm::Ptm(size, size, kind);
