@@ -17,7 +17,7 @@
 
 #include "cli.hpp"
 #include "file_plan.hpp"
-#include "image_load.hpp"
+#include "ptm/photo_io.hpp"
 #include "image_save.hpp"
 #include "inputs.hpp"
 #include "ptm/error.hpp"
@@ -25,6 +25,7 @@
 #include "ptm/format.hpp"
 #include "ptm/hsh_fit.hpp"
 #include "ptm/lights.hpp"
+#include "ptm/file_io.hpp"
 
 namespace ptmkit {
 namespace {
@@ -93,7 +94,7 @@ Photos gatherPhotos(const Args& a) {
         throw ptm::Error(e.reason(), lp, "lights");
     }
     if (!pos.empty()) {
-        p.paths = listPhotos(pos[0]);
+        p.paths = ptm::photo_io::listPhotos(pos[0]);
         if (p.paths.size() != entries.size())
             throw ptm::Error(pos[0] + " holds " + std::to_string(p.paths.size()) + " photos but " + lp + " has " +
                              std::to_string(entries.size()) + " lights");
@@ -106,9 +107,9 @@ Photos gatherPhotos(const Args& a) {
 class Stack {
 public:
     explicit Stack(const std::vector<std::string>& paths) {
-        for (const auto& p : paths) readers_.push_back(openImage(p));
+        for (const auto& p : paths) readers_.push_back(ptm::photo_io::openImage(p));
         const auto& r0 = *readers_[0];
-        auto layout = [](const ImageReader& r) {
+        auto layout = [](const ptm::photo_io::ImageReader& r) {
             return std::to_string(r.width()) + "x" + std::to_string(r.height()) + ", " + std::to_string(r.channels()) +
                    " channels, " + depthName(r.type());
         };
@@ -125,7 +126,7 @@ public:
     int width() const { return readers_[0]->width(); }
     int height() const { return readers_[0]->height(); }
     std::size_t size() const { return readers_.size(); }
-    ImageReader& reader(std::size_t i) { return *readers_[i]; }
+    ptm::photo_io::ImageReader& reader(std::size_t i) { return *readers_[i]; }
 
     // Buffers for `rows` rows of every photo.
     struct Band {
@@ -146,7 +147,7 @@ public:
     }
 
 private:
-    std::vector<std::unique_ptr<ImageReader>> readers_;
+    std::vector<std::unique_ptr<ptm::photo_io::ImageReader>> readers_;
 };
 
 // Runs over all bands: decoding band k+1 (one task per photo) overlaps consuming band k. Step k
@@ -258,11 +259,8 @@ void writeErrorImage(const std::string& path, const ptm::FitReport& r) {
 int fitHshFile(const Args& a, const Photos& photos, std::unique_ptr<Stack> stack, const ptm::FitParams& ptmParams,
                const std::string& out) {
     ptm::HshFitParams opt;
+    static_cast<ptm::FitSampleParams&>(opt) = ptmParams;  // trims, linearize, gains, near lights
     opt.order = a.getInt("order", 3);
-    opt.trimDark = ptmParams.trimDark, opt.trimBright = ptmParams.trimBright;
-    opt.linearize = ptmParams.linearize;
-    opt.gains = ptmParams.gains;
-    opt.nearLights = ptmParams.nearLights;
     opt.exec.threads = a.threads();  // finish(), which chooses ridge and ranges, runs after the decoding
     const int w = stack->width(), h = stack->height(), n = int(photos.paths.size());
     ptm::HshFitter fitter(w, h, photos.lights, opt);
@@ -367,7 +365,7 @@ int runFit(const Args& a) {
         const ptm::Rect r = parseRect(*patch);
         std::vector<double> means;
         for (const auto& p : photos.paths) {
-            auto rd = openImage(p);
+            auto rd = ptm::photo_io::openImage(p);
             if (r.x < 0 || r.y < 0 || r.x + r.width > w || r.y + r.height > h)
                 throw UsageError("--white-patch lies outside the " + std::to_string(w) + "x" + std::to_string(h) +
                                  " photos");

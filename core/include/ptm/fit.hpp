@@ -76,26 +76,31 @@ void checkNearLights(const NearLights& lights, std::size_t count, int width, int
 /// The direction of each lamp seen from the image centre (what a distant-light fit would use).
 std::vector<Vec3> nearLightDirections(const NearLights& lights);
 
-/// Fitting parameters.
-struct FitParams {
-    PtmFormat kind = PtmFormat::Lrgb;
+/// What the PTM fit (FitParams) and the HSH fit (HshFitParams, hsh_fit.hpp) share: which samples
+/// of a pixel count, how they are scaled, where the lamps are, and the execution.
+struct FitSampleParams {
     /// Leave out, per pixel, the `trimDark` darkest and `trimBright` brightest samples (by
-    /// luminance) — shadows and highlights — and fit the rest (weighted least squares, a 6×6
-    /// solve per pixel). Needs all N samples of a pixel at once: use Fitter::addAll.
+    /// luminance) — shadows and highlights — and fit the rest (weighted least squares, a
+    /// solve per pixel). Needs all N samples of a pixel at once: use Fitter::addAll (HshFitter::addAll).
     int trimDark = 0, trimBright = 0;
     /// Convert sRGB-encoded samples to linear light before fitting (default: fit the encoding).
     bool linearize = false;
     /// Optional per-image gain (size N or empty): sample i is multiplied by gain[i] (light
     /// intensity normalisation, see whitePatchGains).
     std::vector<float> gains;
+    /// Lamps at finite distance (see NearLights); empty = distant lights, the fitter's `lights`
+    /// directions for every pixel. With near lights, the fitter's `lights` only give the count.
+    std::optional<NearLights> nearLights;
+    Exec exec;
+};
+
+/// Fitting parameters of a PTM: the shared ones and the PTM's own.
+struct FitParams : FitSampleParams {
+    PtmFormat kind = PtmFormat::Lrgb;
     /// Optional per-image RGB gains (size N or empty; relight's ledAdjust: lamps of different
     /// colours): channel c of colour image i is multiplied by colourGains[i][c]. Gray images
     /// ignore them.
     std::vector<std::array<float, 3>> colourGains;
-    /// Lamps at finite distance (see NearLights); empty = distant lights, the Fitter's `lights`
-    /// directions for every pixel. With near lights, Fitter's `lights` only give the count.
-    std::optional<NearLights> nearLights;
-    Exec exec;
 };
 
 /// Checks that `lights` can determine a biquadratic: at least 6, finite, unit length after

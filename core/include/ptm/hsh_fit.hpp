@@ -24,23 +24,14 @@
 
 namespace ptm {
 
-/// HSH fitting parameters.
-struct HshFitParams {
+/// HSH fitting parameters: the ones shared with the PTM fit (FitSampleParams in fit.hpp: trims,
+/// linearize, gains, near lights, exec; near lights not with trimming here) and the HSH fit's own.
+struct HshFitParams : FitSampleParams {
     int order = 3;  ///< 2 (4 terms per band) or 3 (9 terms)
-    /// As FitParams: leave out the darkest / brightest samples (by luminance) of each pixel.
-    /// Needs HshFitter::addAll.
-    int trimDark = 0, trimBright = 0;
-    bool linearize = false;    ///< sRGB-decode samples before fitting
-    std::vector<float> gains;  ///< per-image gain (size N or empty)
     /// Candidate ridge strengths, relative to the mean diagonal of AᵀA (applied to every term
     /// but the constant H0). Empty: a default ladder from 0 to 0.1. The one giving the smallest
     /// written-file error is used.
     std::vector<double> ridges;
-    /// Lamps at finite distance (see NearLights in fit.hpp): each pixel is fitted with its own
-    /// light directions and (d/d₀)² intensity corrections. Empty = distant lights, the fitter's
-    /// `lights` for every pixel; with near lights those only give the count. Not with trimming.
-    std::optional<NearLights> nearLights;
-    Exec exec;
 };
 
 /// What the fitter chose and what it predicts for the written file (at the input lights,
@@ -103,7 +94,7 @@ private:
 /// One call: all images in memory.
 HshFit fitHsh(std::span<const ImageView> images, std::span<const Vec3> lights, const HshFitParams& options = {});
 
-/// Streams the photos against an HSH image relit (clamped to [0,1], as relightRtiFloat) at each
+/// Streams the photos against an HSH image relit (clamped to [0,1], as relightFloat) at each
 /// light: the error of the file as written, in the fit's encoding and gains.
 class HshEvaluator {
 public:
