@@ -22,6 +22,8 @@ pybind11_add_module(ptmkit_python MODULE ptmkit_module.cpp)
 set(ptmkit_python_dir ${CMAKE_CURRENT_BINARY_DIR}/site)   # the import folder of the build tree
 set_target_properties(ptmkit_python PROPERTIES OUTPUT_NAME ptmkit LIBRARY_OUTPUT_DIRECTORY ${ptmkit_python_dir})
 target_link_libraries(ptmkit_python PRIVATE opencv_ptm ptmkit_warnings)
+# params_fields.hpp: the parameter structs' field tables, shared with the module's sources.
+target_include_directories(ptmkit_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../src)
 install(TARGETS ptmkit_python LIBRARY DESTINATION ${PTMKIT_PYTHON_INSTALL_DIR} COMPONENT python)
 
 if(PTMKIT_BUILD_TESTS)

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "opencv2/ptm.hpp"
+#include "params_fields.hpp"
 
 namespace py = pybind11;
 
@@ -236,48 +237,28 @@ PYBIND11_MODULE(ptmkit, m) {
     PTMKIT_CONSTANT(BASIS_DISK);
 #undef PTMKIT_CONSTANT
 
-    // ---- parameter structs ----
-    using cv::ptm::RelightParams;
-    py::class_<RelightParams>(m, "RelightParams")
-        .def(py::init<>())
-        .def_readwrite("gain", &RelightParams::gain)
-        .def_readwrite("kd", &RelightParams::kd)
-        .def_readwrite("ks", &RelightParams::ks)
-        .def_readwrite("exponent", &RelightParams::exponent)
-        .def("__repr__", [](const RelightParams& p) {
-            return "ptmkit.RelightParams(gain=" + std::to_string(p.gain) + ", kd=" + std::to_string(p.kd) +
-                   ", ks=" + std::to_string(p.ks) + ", exponent=" + std::to_string(p.exponent) + ")";
-        });
-
+    // ---- parameter structs: their fields from the tables of params_fields.hpp ----
+#define PTMKIT_FIELD(field, ...) .def_readwrite(#field, &Params::field)
+#define PTMKIT_REPR_FIELD(field, ...) \
+    repr += std::string(repr.empty() ? "" : ", ") + #field "=" + py::str(py::cast(p.field)).cast<std::string>();
+#define PTMKIT_PARAMS_CLASS(Name, FIELDS)                                                                         \
+    {                                                                                                             \
+        using Params = cv::ptm::Name;                                                                             \
+        py::class_<Params>(m, #Name).def(py::init<>()) FIELDS(PTMKIT_FIELD).def("__repr__", [](const Params& p) { \
+            std::string repr;                                                                                     \
+            FIELDS(PTMKIT_REPR_FIELD)                                                                             \
+            return "ptmkit." #Name "(" + repr + ")";                                                              \
+        });                                                                                                       \
+    }
+    PTMKIT_PARAMS_CLASS(RelightParams, CV_PTM_RELIGHT_PARAMS_FIELDS)
+    PTMKIT_PARAMS_CLASS(FitParams, CV_PTM_FIT_PARAMS_FIELDS)
+    PTMKIT_PARAMS_CLASS(SynthesisParams, CV_PTM_SYNTHESIS_PARAMS_FIELDS)
+#undef PTMKIT_PARAMS_CLASS
+#undef PTMKIT_REPR_FIELD
+#undef PTMKIT_FIELD
     using cv::ptm::FitParams;
-    py::class_<FitParams>(m, "FitParams")
-        .def(py::init<>())
-        .def_readwrite("imageWidth", &FitParams::imageWidth)
-        .def_readwrite("planeHeight", &FitParams::planeHeight)
-        .def("__repr__", [](const FitParams& p) {
-            return "ptmkit.FitParams(imageWidth=" + std::to_string(p.imageWidth) +
-                   ", planeHeight=" + std::to_string(p.planeHeight) + ")";
-        });
-
+    using cv::ptm::RelightParams;
     using cv::ptm::SynthesisParams;
-    py::class_<SynthesisParams>(m, "SynthesisParams")
-        .def(py::init<>())
-        .def_readwrite("blockSize", &SynthesisParams::blockSize)
-        .def_readwrite("overlap", &SynthesisParams::overlap)
-        .def_readwrite("tolerance", &SynthesisParams::tolerance)
-        .def_readwrite("seam", &SynthesisParams::seam)
-        .def_readwrite("feather", &SynthesisParams::feather)
-        .def_readwrite("search", &SynthesisParams::search)
-        .def_readwrite("seed", &SynthesisParams::seed)
-        .def_readwrite("tileable", &SynthesisParams::tileable)
-        .def_readwrite("wrapExample", &SynthesisParams::wrapExample)
-        .def_readwrite("featureSpace", &SynthesisParams::featureSpace)
-        .def_readwrite("basis", &SynthesisParams::basis)
-        .def_readwrite("colorWeight", &SynthesisParams::colorWeight)
-        .def_readwrite("canonicalSplit", &SynthesisParams::canonicalSplit)
-        .def_readwrite("preventVerbatim", &SynthesisParams::preventVerbatim)
-        .def_readwrite("verbatimRadius", &SynthesisParams::verbatimRadius)
-        .def_readwrite("errorFloor", &SynthesisParams::errorFloor);
 
     // ---- functions (signatures as gen2.py writes them in cv2's docstrings) ----
     m.def(
@@ -361,12 +342,10 @@ PYBIND11_MODULE(ptmkit, m) {
         [](const std::string& path, const py::object& coeffs, int fileFormat, int jpegQuality) {
             py::object keep;
             const cv::Mat c = toMat(coeffs, "coeffs", keep);
-            bool written = false;
-            withoutGil([&] { written = cv::ptm::writePTM(path, c, fileFormat, jpegQuality); });
-            return written;
+            withoutGil([&] { cv::ptm::writePTM(path, c, fileFormat, jpegQuality); });
         },
         py::arg("path"), py::arg("coeffs"), py::arg("fileFormat") = int(cv::ptm::PTM_FILE_AUTO),
-        py::arg("jpegQuality") = 95, "writePTM(path, coeffs[, fileFormat[, jpegQuality]]) -> retval");
+        py::arg("jpegQuality") = 95, "writePTM(path, coeffs[, fileFormat[, jpegQuality]]) -> None");
 
     m.def(
         "estimateLightsFromSphere",

@@ -15,7 +15,7 @@ Mat readPTM(const String& path) {
     return coeffs;
 }
 
-bool writePTM(const String& path, InputArray coeffs, int fileFormat, int jpegQuality) {
+void writePTM(const String& path, InputArray coeffs, int fileFormat, int jpegQuality) {
     const Mat m = coeffs.getMat();
     const core::PtmFormat kind = detail::coeffKind(m, "coeffs");
     core::WriteParams options;
@@ -44,7 +44,6 @@ bool writePTM(const String& path, InputArray coeffs, int fileFormat, int jpegQua
     CV_CheckLE(jpegQuality, 100, "writePTM: jpegQuality must be in 1..100");
     options.jpegQuality = jpegQuality;
     detail::callCore(CV_PTM_HERE, [&] { core::writePtm(path, core::toPtm(detail::coeffView(m, "coeffs")), options); });
-    return true;
 }
 
 }  // namespace ptm

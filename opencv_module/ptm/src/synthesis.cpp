@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 
+#include "params_fields.hpp"
 #include "ptm/synth.hpp"
 
 namespace cv {
@@ -31,24 +32,23 @@ E enumValue(int value, int count, const char* field) {
     return E(value);
 }
 
+// The conversions CV_PTM_SYNTHESIS_PARAMS_FIELDS names, from a module field to its core member.
+template <class T>
+T asIs(T value, const char*) {
+    return value;
+}
+core::SeamMode seamMode(int value, const char* field) { return enumValue<core::SeamMode>(value, 2, field); }
+core::SearchMode searchMode(int value, const char* field) { return enumValue<core::SearchMode>(value, 2, field); }
+core::FeatureSpace featureSpace(int value, const char* field) { return enumValue<core::FeatureSpace>(value, 3, field); }
+core::Basis basis(int value, const char* field) { return enumValue<core::Basis>(value, 2, field); }
+// Negative seeds are used as their 64-bit two's complement.
+std::uint64_t seedBits(int value, const char*) { return std::uint64_t(std::int64_t(value)); }
+
 core::SynthesisParams coreParams(const SynthesisParams& p) {
     core::SynthesisParams c;
-    c.block = p.blockSize;
-    c.overlap = p.overlap;
-    c.tolerance = p.tolerance;
-    c.seam = enumValue<core::SeamMode>(p.seam, 2, "seam");
-    c.feather = p.feather;
-    c.search = enumValue<core::SearchMode>(p.search, 2, "search");
-    c.seed = std::uint64_t(std::int64_t(p.seed));  // negative seeds: their 64-bit two's complement
-    c.tileable = p.tileable;
-    c.wrapExample = p.wrapExample;
-    c.features.space = enumValue<core::FeatureSpace>(p.featureSpace, 3, "featureSpace");
-    c.features.basis = enumValue<core::Basis>(p.basis, 2, "basis");
-    c.features.colourWeight = p.colorWeight;
-    c.features.canonical = p.canonicalSplit;
-    c.preventVerbatim = p.preventVerbatim;
-    c.verbatimRadius = p.verbatimRadius;
-    c.errorFloor = p.errorFloor;
+#define CV_PTM_CONVERT_FIELD(field, member, convert) c.member = convert(p.field, #field);
+    CV_PTM_SYNTHESIS_PARAMS_FIELDS(CV_PTM_CONVERT_FIELD)
+#undef CV_PTM_CONVERT_FIELD
     c.exec = detail::exec();
     return c;
 }

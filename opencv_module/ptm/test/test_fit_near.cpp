@@ -10,7 +10,7 @@
 namespace opencv_test {
 namespace {
 
-std::vector<Mat> bgrPhotos(const fittest::NearCapture& c) {
+std::vector<Mat> bgrPhotos(const ::ptm::test::NearCapture& c) {
     std::vector<Mat> out;
     for (const auto& p : c.photos) {
         Mat bgr;
@@ -31,7 +31,7 @@ Mat rows(const std::vector<::ptm::Vec3>& v, double scale) {
 }
 
 /// Relit from (0,0,1) against the truth (exposure · albedo · n_z), RMSE in 8-bit levels.
-double overheadRmse(const Mat& coeffs, const fittest::NearCapture& c, double exposure = 0.62) {
+double overheadRmse(const Mat& coeffs, const ::ptm::test::NearCapture& c, double exposure = 0.62) {
     Mat relit;
     ptm::relight(coeffs, Vec3f(0, 0, 1), relit, ptm::RELIGHT_DEFAULT, CV_32F);
     double se = 0;
@@ -49,7 +49,7 @@ double overheadRmse(const Mat& coeffs, const fittest::NearCapture& c, double exp
 }
 
 TEST(Ptm_FitNear, positions_beat_the_directions_from_the_centre) {
-    const auto c = fittest::renderNearCapture(96, 96, fittest::spreadLights(30), 1.5);
+    const auto c = ::ptm::test::renderNearCapture(96, 96, ::ptm::test::spreadLights(30), 1.5);
     const std::vector<Mat> photos = bgrPhotos(c);
     for (int format : {ptm::PTM_RGB, ptm::PTM_LRGB}) {
         Mat directional, nearMm, nearWidths;
@@ -77,7 +77,7 @@ TEST(Ptm_FitNear, positions_beat_the_directions_from_the_centre) {
 }
 
 TEST(Ptm_FitNear, bad_geometry_names_the_light) {
-    const auto c = fittest::renderNearCapture(24, 16, fittest::spreadLights(10), 1.5);
+    const auto c = ::ptm::test::renderNearCapture(24, 16, ::ptm::test::spreadLights(10), 1.5);
     const std::vector<Mat> photos = bgrPhotos(c);
     ptm::FitParams p;
     p.imageWidth = 1;

@@ -28,7 +28,7 @@ TEST_P(Ptm_WriteRead, round_trip_within_quantisation) {
     const int channels = fileFormat == ptm::PTM_FILE_RGB ? 18 : 9;
     const Mat coeffs = syntheticCoeffs(Size(40, 24), channels);
     TempDir dir("write");
-    ASSERT_TRUE(ptm::writePTM(dir.file("a.ptm"), coeffs, fileFormat, 100));
+    ptm::writePTM(dir.file("a.ptm"), coeffs, fileFormat, 100);
     const Mat back = ptm::readPTM(dir.file("a.ptm"));
     ASSERT_EQ(back.type(), coeffs.type());
     ASSERT_EQ(back.size(), coeffs.size());
@@ -70,8 +70,8 @@ TEST(Ptm_Write, roi_writes_only_the_roi) {
     const Mat roi = big(Rect(5, 7, 30, 20));
     ASSERT_FALSE(roi.isContinuous());
     TempDir dir("roi");
-    ASSERT_TRUE(ptm::writePTM(dir.file("roi.ptm"), roi));
-    ASSERT_TRUE(ptm::writePTM(dir.file("copy.ptm"), roi.clone()));
+    ptm::writePTM(dir.file("roi.ptm"), roi);
+    ptm::writePTM(dir.file("copy.ptm"), roi.clone());
     const Mat a = ptm::readPTM(dir.file("roi.ptm")), b = ptm::readPTM(dir.file("copy.ptm"));
     ASSERT_EQ(a.size(), roi.size());
     EXPECT_EQ(maxAbsDiff(a, b), 0.0);

@@ -27,7 +27,7 @@ class OiioRoute(unittest.TestCase):
         with tempfile.TemporaryDirectory(prefix="ptmkit-oiio-") as tmp:
             for channels in (9, 18):
                 path = os.path.join(tmp, "t%d.ptm" % channels)
-                self.assertTrue(ptmkit.writePTM(path, synthetic_coeffs(24, 32, channels)))
+                ptmkit.writePTM(path, synthetic_coeffs(24, 32, channels))
                 config = oiio.ImageSpec()
                 config.attribute("ptm:light", "float[3]", (0.4, 0.5, 0.77))
                 buf = oiio.ImageBuf(path, 0, 0, config)

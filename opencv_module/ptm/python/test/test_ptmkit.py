@@ -17,6 +17,36 @@ import numpy as np
 from binding import BAD_TYPE, BAD_VALUE, NAME, error, ptmkit
 
 
+HEADERS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "include", "opencv2", "ptm")
+
+
+def header_params():
+    """{struct: [(field, C++ type, default)]} of the module's CV_EXPORTS_W_SIMPLE structs, read from the
+    public headers: the CV_PROP_RW lines in order, the defaults from the constructor's initialisers
+    (numbers, true/false, or a module constant such as SEAM_CUT)."""
+    import re
+    out = {}
+    for header in sorted(os.listdir(HEADERS)):
+        with open(os.path.join(HEADERS, header), encoding="utf-8") as f:
+            text = f.read()
+        for m in re.finditer(r"struct CV_EXPORTS_W_SIMPLE (\w+) \{(.*?)\n\};", text, re.S):
+            name, body = m.group(1), m.group(2)
+            init = re.search(r"CV_WRAP " + name + r"\(\)\s*:(.*?)\{\s*\}", body, re.S).group(1)
+            defaults = dict(re.findall(r"(\w+)\(([^()]*)\)", init))
+            fields = []
+            for ctype, field in re.findall(r"CV_PROP_RW (\w+) (\w+);", body):
+                text_value = defaults[field].rstrip("f")
+                if text_value in ("true", "false"):
+                    value = text_value == "true"
+                elif re.match(r"^-?[\d.]+$", text_value):
+                    value = float(text_value) if ctype in ("float", "double") else int(text_value)
+                else:
+                    value = getattr(ptmkit, text_value)
+                fields.append((field, ctype, value))
+            out[name] = fields
+    return out
+
+
 def synthetic_coeffs(h, w, channels=9, seed=1):
     """A smooth PTM (HxWx9 LRGB or HxWx18 RGB float32) that relights into [0, 1] for upper lights."""
     rng = np.random.default_rng(seed)
@@ -65,25 +95,33 @@ class Api(unittest.TestCase):
         for name, value in expected.items():
             self.assertEqual(getattr(ptmkit, name), value, name)
 
-    def test_params_have_the_cpp_fields_and_defaults(self):
+    def test_params_follow_the_header(self):
+        """Every parameter struct has exactly the header's CV_PROP_RW fields, with their types and the
+        constructor's defaults: read from opencv2/ptm/*.hpp, so Python cannot drift from C++."""
+        structs = header_params()
+        self.assertEqual(sorted(structs), ["FitParams", "RelightParams", "SynthesisParams"])
+        self.assertEqual(len(structs["SynthesisParams"]), 16)
+        for cls, fields in structs.items():
+            instance = getattr(ptmkit, cls)()
+            public = [n for n in dir(instance) if not n.startswith("_")]
+            self.assertEqual(sorted(public), sorted(name for name, _, _ in fields), cls)
+            for name, ctype, default in fields:
+                value = getattr(instance, name)
+                self.assertIs(type(value), {"int": int, "float": float, "double": float, "bool": bool}[ctype],
+                              "%s.%s" % (cls, name))
+                expected = np.float32(default) if ctype == "float" else default
+                self.assertEqual(value, expected, "%s.%s: default" % (cls, name))
+
+    def test_params_fields_are_writable(self):
         r = ptmkit.RelightParams()
-        self.assertEqual((r.gain, r.kd, r.ks, r.exponent), (2.0, np.float32(0.4), np.float32(0.7), 75.0))
         r.gain = 5
         self.assertEqual(r.gain, 5.0)
         s = ptmkit.SynthesisParams()
-        self.assertEqual((s.blockSize, s.overlap, s.tolerance, s.seam, s.feather, s.search, s.seed, s.tileable,
-                          s.wrapExample, s.featureSpace, s.basis, s.colorWeight, s.canonicalSplit,
-                          s.preventVerbatim, s.verbatimRadius, s.errorFloor),
-                         (32, 0, 0.1, ptmkit.SEAM_CUT, 0, ptmkit.SEARCH_FAST, 0, False, False,
-                          ptmkit.FEATURE_ORTHONORMAL, ptmkit.BASIS_LEGENDRE, 1.0, True, True, 1, 0.02))
         s.seed = -123456789
         self.assertEqual(s.seed, -123456789)
         with self.assertRaises(BAD_TYPE):
             s.seed = 2**40  # an int in C++: OpenCV 4.6's converters have no wider integer property
-
-    def test_fit_params_defaults(self):
         f = ptmkit.FitParams()
-        self.assertEqual((f.imageWidth, f.planeHeight), (0.0, 0.0))
         f.imageWidth = 200
         self.assertEqual(type(f.imageWidth), float)
 
@@ -324,7 +362,7 @@ class FitAndFiles(unittest.TestCase):
         for channels, fmt in ((9, ptmkit.PTM_FILE_AUTO), (18, ptmkit.PTM_FILE_RGB), (9, ptmkit.PTM_FILE_JPEG_LRGB)):
             coeffs = synthetic_coeffs(20, 32, channels)  # JPEG PTMs need widths of multiples of 4
             path = os.path.join(self.dir, "t%d_%d.ptm" % (channels, fmt))
-            self.assertIs(ptmkit.writePTM(path, coeffs[::-1, :], fmt, 90), True)
+            self.assertIsNone(ptmkit.writePTM(path, coeffs[::-1, :], fmt, 90))
             back = ptmkit.readPTM(path)
             self.assertEqual((back.shape, back.dtype), (coeffs.shape, np.float32))
             diff = np.abs(ptmkit.relight(back, (0.2, 0.1, 1)).astype(int) - ptmkit.relight(coeffs[::-1], (0.2, 0.1, 1)))

@@ -33,7 +33,8 @@ struct CV_EXPORTS_W_SIMPLE FitParams {
 
 Per pixel, the biquadratic is fitted by linear least squares (the design matrix depends only on the
 lights, so its pseudo-inverse is computed once). For LRGB, color and polynomial are the exact
-optimum of the product model, the color scaled so that the mean of L over the lights is 1.
+optimum of the product model, the color scaled so that its largest component is 1 and L carries the
+brightness (the core's bounded split: a dark pixel holds a small L, which 8-bit files quantise well).
 
 @param images N >= 6 images of the same size and type: 8U, 16U or 32F, 1 or 3 channels (BGR).
 @param lightDirs N×3 (or N×1 3-channel) `CV_32F` or `CV_64F`: row i is the light of image i (x right, y up,

@@ -20,7 +20,9 @@ enum PtmFileFormat {
     PTM_FILE_JPEG_LRGB = 3,  ///< JPEG-compressed LRGB planes (quality `jpegQuality`); needs CV_32FC(9)
 };
 
-/** @brief Reads an HP .ptm file (PTM_1.0/1.1/1.2: RGB, LRGB, JPEG_LRGB, JPEG_RGB, LUM).
+/** @brief Reads an HP .ptm file (PTM_1.0/1.1/1.2: RGB, LRGB, JPEG_LRGB, JPEG_RGB).
+
+LUM, LUT and JPEG-LS files are rejected as unsupported (cv::Exception naming the format), as by the core.
 
 @param path file name.
 @return the coefficients, top row first, in float units: `CV_32FC(9)` (a0..a5, B, G, R) for LRGB
@@ -40,10 +42,10 @@ The file is written atomically (a temporary file in the same folder, then a rena
 @param coeffs `CV_32FC(9)` or `CV_32FC(18)` coefficients, as returned by readPTM or fitPTM.
 @param fileFormat a #PtmFileFormat matching the coefficients' layout.
 @param jpegQuality 1..100, for PTM_FILE_JPEG_LRGB.
-@return true. Every failure (bad arguments, a file that cannot be written) raises cv::Exception: the
-bool mirrors cv::imwrite so code written against it reads the same.
+Unlike cv::imwrite, which returns false, every failure (bad arguments, a file that cannot be written)
+raises cv::Exception naming the file and the problem; there is no result to check.
 */
-CV_EXPORTS_W bool writePTM(const String& path, InputArray coeffs, int fileFormat = PTM_FILE_AUTO, int jpegQuality = 95);
+CV_EXPORTS_W void writePTM(const String& path, InputArray coeffs, int fileFormat = PTM_FILE_AUTO, int jpegQuality = 95);
 
 //! @}
 

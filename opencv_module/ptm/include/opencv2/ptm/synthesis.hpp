@@ -19,7 +19,8 @@ enum SynthesisSeam {
 };
 /// How candidate blocks are searched; both pick exactly the same blocks.
 enum SynthesisSearch {
-    SEARCH_FAST = 0,   ///< exact lower bounds (box sums) reject most candidates early
+    SEARCH_FAST = 0,   ///< exact lower bounds (the spectral bound; box sums for examples too large for it) reject most
+                       ///< candidates early
     SEARCH_BRUTE = 1,  ///< the reference: full distance of every candidate
 };
 /// The space pixels are compared in.
