@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
     }
     if (sizes.empty()) sizes = {512, 1024, 2048, 4096, 8192};
     const std::string tablet = ptm::bench::dataFile("ptm/tablet1.ptm");
-    const ptm::Ptm base = tablet.empty() ? ptm_test::bumpyPtm(512, 512, 2) : ptm::readPtm(tablet);
+    const ptm::Ptm base = tablet.empty() ? ::ptm::test::bumpyPtm(512, 512, 2) : ptm::readPtm(tablet);
     std::printf("simd %s, threads %d, source %s\n", ptm::simdSummary().c_str(), ptm::resolveThreads(0),
                 tablet.empty() ? "synthetic bumpy 512²" : "tablet1.ptm mirrored");
     std::printf("%6s %10s %10s %7s %10s %10s %7s %12s %10s\n", "size", "writer s", "libjpeg s", "ratio", "writer cpu",

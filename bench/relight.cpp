@@ -53,12 +53,12 @@ const Input& input(PtmFormat kind, bool interleaved) {
     cur = Input{};
     const int n = benchSize(), planes = planeCount(kind);
     // Plausible random pixels (some clamp) from the test-support library's cheap generator.
-    cur.planar = std::make_unique<Ptm>(ptm_test::cheapRandomPtm(n, n, kind));
+    cur.planar = std::make_unique<Ptm>(::ptm::test::cheapRandomPtm(n, n, kind));
     if (!interleaved) {
         cur.view = CoeffView::of(*cur.planar);
     } else {
         // OpenCV layout (colours B,G,R), rows packed; the planar copy is dropped.
-        ptm_test::Interleaved bgr = ptm_test::interleaveBgr(*cur.planar, 0, 0);
+        ::ptm::test::Interleaved bgr = ::ptm::test::interleaveBgr(*cur.planar, 0, 0);
         cur.planar.reset();
         cur.interleaved = std::move(bgr.data);
         cur.view = CoeffView::interleaved(cur.interleaved.data(), n, n, kind, planes, bgr.rowStride, bgr.order.data());

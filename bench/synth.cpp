@@ -29,9 +29,9 @@ const ptm::Ptm& example(const std::string& name) {
     auto it = cache.find(name);
     if (it != cache.end()) return it->second;
     ptm::Ptm p;
-    if (name == "synthetic128") p = ptm_test::bumpyPtm(128, 128, 1);
-    if (name == "synthetic256") p = ptm_test::bumpyPtm(256, 256, 1);
-    if (name == "synthetic512") p = ptm_test::bumpyPtm(512, 512, 2);
+    if (name == "synthetic128") p = ::ptm::test::bumpyPtm(128, 128, 1);
+    if (name == "synthetic256") p = ::ptm::test::bumpyPtm(256, 256, 1);
+    if (name == "synthetic512") p = ::ptm::test::bumpyPtm(512, 512, 2);
     if (name == "tablet256") p = ptm::bench::crop(ptm::readPtm(dataFile("ptm/tablet1.ptm")), 128, 128, 256, 256);
     if (name == "tablet512") p = ptm::readPtm(dataFile("ptm/tablet1.ptm"));
     return cache.emplace(name, std::move(p)).first->second;

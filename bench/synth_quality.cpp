@@ -59,7 +59,7 @@ ptm::FeatureImage relitPlanar(const ptm::Ptm& p, ptm::Vec3 light) {
     return planarRgb(ptm::relightFloat(p, light), p.width(), p.height());
 }
 ptm::FeatureImage relitPlanar(const ptm::Rti& r, ptm::Vec3 light) {
-    return planarRgb(ptm::relightRtiFloat(r, light), r.width, r.height);
+    return planarRgb(ptm::relightFloat(r, light), r.width, r.height);
 }
 
 // Per-pixel nearest-patch distances of patches of `from` (on a grid) among all patches of `in`.
@@ -178,7 +178,7 @@ void hshTable(const std::string& path, int outSize, const ptm::SynthesisParams& 
     const ptm::RtiSynthesisResult a = ptm::synthesize(example, outSize, outSize, base);
     rows.push_back(evaluate("(a) HSH coefficients", example, a.rti, a.map, a.stats.seconds));
     const ptm::Vec3 baked = ptm::normalized({-0.5f, 0.5f, 0.7f});
-    const std::vector<float> rgb = ptm::relightRtiFloat(example, baked);
+    const std::vector<float> rgb = ptm::relightFloat(example, baked);
     ptm::Ptm image(128, 128, ptm::PtmFormat::Lrgb);
     for (std::size_t i = 0; i < image.pixelCount(); ++i) {
         image.plane(5)[i] = 1.0f;
@@ -212,7 +212,7 @@ int main(int argc, char** argv) {
         example = ptm::bench::crop(ptm::readPtm(tablet), 192, 192, 128, 128);
         source = "tablet1.ptm crop 128x128 at (192,192)";
     } else {
-        example = ptm_test::bumpyPtm(128, 128, 4);
+        example = ::ptm::test::bumpyPtm(128, 128, 4);
         source = "synthetic bumpy PTM 128x128";
     }
     ptm::SynthesisParams base;

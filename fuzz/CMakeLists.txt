@@ -139,7 +139,8 @@ endforeach()
 
 # The seeds: the format tests' sample files (on the test-support library's PTMs), generated
 # photos, and crops of the real test data.
-add_executable(fuzz_make_seeds make_seeds.cpp ${_root}/tests/support/src/synthetic.cpp)
+add_executable(fuzz_make_seeds make_seeds.cpp ${_root}/tests/support/src/synthetic.cpp
+               ${_root}/tests/support/src/jpeg.cpp)
 target_link_libraries(fuzz_make_seeds PRIVATE ptmkit_fuzz_photo_io ptmkit_fuzz_format ptmkit_fuzz_relight ptmkit_fuzz_web)
 target_include_directories(fuzz_make_seeds PRIVATE ${_root}/tests/format ${_root}/tests/support/include)
 if(TARGET ptmkit_fuzz_oiio_bridge)

@@ -4,10 +4,9 @@
 // $PTMKIT_TEST_DATA: tablet1.ptm and vase.rti cropped, a capture photo cropped and re-encoded in
 // every codec and layout photo_io reads), so nothing derived from that data is committed.
 #include <cstddef>
-#include <cstdio>  // before jpeglib.h, which uses size_t and FILE
+#include <cstdio>
 #include <cstring>
 
-#include <jpeglib.h>
 #include <png.h>
 #include <tiffio.h>
 
@@ -23,6 +22,7 @@
 #include "ptm/lights.hpp"
 #include "ptm/photo_io/reader.hpp"
 #include "ptm/rti.hpp"
+#include "ptm_test/jpeg.hpp"
 #ifdef PTMKIT_FUZZ_WITH_OIIO
 #include "ptm/coeff_image.hpp"
 #include "ptmkit_oiio_bridge.h"
@@ -177,45 +177,11 @@ Bytes png(const Picture& p, int colour, int depth, bool interlace) {
     return outBytes;
 }
 
-Bytes exifApp1(int orientation) {
-    return {'E', 'x',  'i',  'f', 0,
-            0,   'I',  'I',  42,  0,
-            8,   0,    0,    0,   1,
-            0,   0x12, 0x01, 3,   0,
-            1,   0,    0,    0,   std::uint8_t(orientation),
-            0,   0,    0,    0,   0,
-            0,   0};
-}
-
 Bytes jpeg(const Picture& p, bool gray, bool progressive, int orientation) {
-    unsigned char* buffer = nullptr;
-    unsigned long size = 0;
-    jpeg_compress_struct c{};
-    jpeg_error_mgr err{};
-    c.err = jpeg_std_error(&err);
-    jpeg_create_compress(&c);
-    jpeg_mem_dest(&c, &buffer, &size);
-    c.image_width = JDIMENSION(p.w), c.image_height = JDIMENSION(p.h);
-    c.input_components = gray ? 1 : 3, c.in_color_space = gray ? JCS_GRAYSCALE : JCS_RGB;
-    jpeg_set_defaults(&c);
-    jpeg_set_quality(&c, 80, TRUE);
-    if (progressive) jpeg_simple_progression(&c);
-    jpeg_start_compress(&c, TRUE);
-    if (orientation > 1) {
-        const Bytes e = exifApp1(orientation);
-        jpeg_write_marker(&c, JPEG_APP0 + 1, e.data(), unsigned(e.size()));
-    }
-    const Bytes g = gray8(p);
-    for (int y = 0; y < p.h; ++y) {
-        JSAMPROW r =
-            const_cast<JSAMPLE*>(gray ? g.data() + std::size_t(y) * p.w : p.rgb8.data() + std::size_t(y) * p.w * 3);
-        jpeg_write_scanlines(&c, &r, 1);
-    }
-    jpeg_finish_compress(&c);
-    jpeg_destroy_compress(&c);
-    Bytes b(buffer, buffer + size);
-    std::free(buffer);
-    return b;
+    ptm::test::JpegParams params{.quality = 80, .progressive = progressive};
+    if (orientation > 1) params.appPayload = ptm::test::exifApp1(orientation);
+    return gray ? ptm::test::encodeJpeg(p.w, p.h, 1, gray8(p), params)
+                : ptm::test::encodeJpeg(p.w, p.h, 3, p.rgb8, params);
 }
 
 // A TIFF written straight into the corpus folder: 8/16-bit or float, gray or RGB, an orientation.

@@ -13,10 +13,10 @@ endif()
 
 if(PTMKIT_BUILD_TESTS)
   # Runs the samples on the real tablet when the shared data is present; skipped (exit 77) otherwise,
-  # failed under PTMKIT_REQUIRE_DATA=1 (tests/common/require_data.sh).
+  # failed under PTMKIT_REQUIRE_DATA=1 (tests/support/require_data.sh).
   # The folder is chosen when the test runs: $PTMKIT_TEST_DATA, else the configured one.
   set(tablet "\${PTMKIT_TEST_DATA:-${PTMKIT_TEST_DATA_DIR}}/ptm/tablet1.ptm")
-  set(require_data ${PROJECT_SOURCE_DIR}/tests/common/require_data.sh)
+  set(require_data ${PROJECT_SOURCE_DIR}/tests/support/require_data.sh)
   add_test(NAME sample_relight_ptm COMMAND sh -c "exec \"$0\" \"${tablet}\" \"$1\" \"${tablet}\" -0.5 0.5 0.7 \"$2\""
            ${require_data} $<TARGET_FILE:sample_relight_ptm> ${CMAKE_CURRENT_BINARY_DIR}/relit.ppm)
   add_test(NAME sample_synthesize_ptm COMMAND sh -c "exec \"$0\" \"${tablet}\" \"$1\" \"${tablet}\" 320 320 \"$2\" 3"

@@ -4,8 +4,9 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The suites' common link: GoogleTest, the core and the test support (tests/support: its headers
+# ptm_test/*.hpp, namespace ptm::test).
 add_library(ptmkit_test_common INTERFACE)
-target_include_directories(ptmkit_test_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(ptmkit_test_common INTERFACE GTest::gtest_main ptmkit::core ptmkit_test_support ptmkit_warnings
                       Threads::Threads)
 target_compile_definitions(ptmkit_test_common INTERFACE

@@ -49,7 +49,7 @@ include(GoogleTest)
 
 # Unit tests: texture packing (exact round trip), metadata, embedded assets, the HTTP server.
 add_executable(test_viewer tests/test_viewer.cpp)
-target_link_libraries(test_viewer PRIVATE ptmkit_viewer GTest::gtest_main ptmkit_warnings Threads::Threads)
+target_link_libraries(test_viewer PRIVATE ptmkit_viewer ptmkit_test_support GTest::gtest_main ptmkit_warnings Threads::Threads)
 gtest_discover_tests(test_viewer DISCOVERY_TIMEOUT 60 PROPERTIES LABELS viewer)
 
 # Browser tests: synthetic PTMs and their CPU relighting come from this helper.

@@ -21,7 +21,6 @@ target_link_libraries(test_oiio_plugin PRIVATE ptmkit_oiio_ptm ptmkit_test_suppo
                       Threads::Threads)
 target_compile_definitions(test_oiio_plugin PRIVATE PTMKIT_OIIO_MODULE="$<TARGET_FILE:ptm_imageio>"
                            PTMKIT_TEST_DATA_DEFAULT="${PTMKIT_TEST_DATA_DIR}")
-target_include_directories(test_oiio_plugin PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
 add_dependencies(test_oiio_plugin ptm_imageio)
 # No OIIO_LIBRARY_PATH: the in-process tests rely on registerPtmFormat() (and dlopen the module by path).
 gtest_discover_tests(test_oiio_plugin DISCOVERY_TIMEOUT 60

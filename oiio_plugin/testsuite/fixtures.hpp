@@ -22,19 +22,19 @@ namespace ptmkit::oiio_ptm::test {
 
 namespace fs = std::filesystem;
 
-/// A smooth LRGB PTM whose relit images change visibly with the light (ptm_test::domeLrgb).
-inline ptm::Ptm syntheticLrgb(int w, int h) { return ptm_test::domeLrgb(w, h); }
-/// An RGB PTM: the LRGB polynomial scaled per channel by the colour ramp (ptm_test::domeRgb).
-inline ptm::Ptm syntheticRgb(int w, int h) { return ptm_test::domeRgb(w, h); }
+/// A smooth LRGB PTM whose relit images change visibly with the light (::ptm::test::domeLrgb).
+inline ptm::Ptm syntheticLrgb(int w, int h) { return ::ptm::test::domeLrgb(w, h); }
+/// An RGB PTM: the LRGB polynomial scaled per channel by the colour ramp (::ptm::test::domeRgb).
+inline ptm::Ptm syntheticRgb(int w, int h) { return ::ptm::test::domeRgb(w, h); }
 
 /// A small HSH .rti written by hand (independent of the core's writer, which the plugin's own
 /// writing tests check against it): comment, type 3, "w h 3", "9 2 1", 9 scales, 9 biases, then
 /// per pixel, per band, per term one byte.
 inline std::vector<std::uint8_t> syntheticRti(int w, int h) {
-    ptm_test::RtiLayout l;
+    ::ptm::test::RtiLayout l;
     l.width = w, l.height = h;
     for (int t = 0; t < 9; ++t) l.scale.push_back(t == 0 ? 3.0f : 1.0f), l.bias.push_back(t == 0 ? 0.0f : -0.5f);
-    return ptm_test::rtiBytes(l, [&](int x, int y, int b, int t) {
+    return ::ptm::test::rtiBytes(l, [&](int x, int y, int b, int t) {
         return std::clamp(t == 0 ? 60 + 40 * b : 128 + (t % 2 ? 1 : -1) * (x * 90 / w - y * 50 / h), 0, 255);
     });
 }

@@ -31,7 +31,8 @@
 #include "ptm_imageio.hpp"
 #include "ptm_options.hpp"
 #include "register.hpp"
-#include "test_data.hpp"
+#include "ptm_test/test_data.hpp"
+#include "ptm_test/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace ptmkit::oiio_ptm;
@@ -201,7 +202,7 @@ TEST(Options, ConfigAcceptsStringsAndNumbers) {
 }
 
 TEST(Options, SplitsTheQueryOnlyWhenTheNameIsNotAFile) {
-    const fs::path dir = ptm::test::tempDir("split");
+    const ::ptm::test::TempDir dir("split");
     const std::string odd = (dir / "odd?name.ptm").string();
     test::writeBytes(odd, {'x'});
     EXPECT_EQ(splitQueryName(odd).path, odd);  // a real file named with '?'
@@ -289,7 +290,7 @@ TEST_F(Plugin, ReadsHshRti) {
     const ptm::Rti r = ptm::readRti(path("hsh.rti"));
     OIIO::ImageSpec spec;
     EXPECT_EQ(readAll<std::uint8_t>(path("hsh.rti") + "?light=0.4,0.2,0.8", {}, &spec),
-              ptm::relightRti8(r, {0.4f, 0.2f, 0.8f}).pixels);
+              ptm::relight8(r, {0.4f, 0.2f, 0.8f}).pixels);
     EXPECT_EQ(spec.get_string_attribute("ptm:format"), "RTI_HSH");
     EXPECT_EQ(spec.get_int_attribute("rti:terms"), 9);
     const auto coeffs = readAll<float>(path("hsh.rti") + "?output=coefficients", {}, &spec);
@@ -301,12 +302,12 @@ TEST_F(Plugin, ReadsHshRti) {
     spec3.mode = ptm::RelightMode::Specular;
     spec3.exponent = 20;
     EXPECT_EQ(readAll<std::uint8_t>(path("hsh.rti") + "?light=0.4,0.2,0.8&mode=specular&exponent=20", {}, &spec),
-              ptm::relightRti8(r, {0.4f, 0.2f, 0.8f}, spec3).pixels);
+              ptm::relight8(r, {0.4f, 0.2f, 0.8f}, spec3).pixels);
     EXPECT_EQ(spec.get_string_attribute("ptm:mode"), "specular");
     ptm::RelightParams normals;
     normals.mode = ptm::RelightMode::Normals;
     EXPECT_EQ(readAll<float>(path("hsh.rti") + "?mode=normals&type=float", {}, &spec),
-              ptm::relightRtiFloat(r, {0, 0, 1}, normals));
+              ptm::relightFloat(r, {0, 0, 1}, normals));
 }
 
 // --- reading from an IOProxy --------------------------------------------------------------------
@@ -556,7 +557,7 @@ float maxDifference(const ptm::Ptm& a, const ptm::Ptm& b) {
 }
 
 TEST(Writer, WritesLrgbRgbAndJpegThatTheCoreReadsBack) {
-    const fs::path dir = ptm::test::tempDir("writer");
+    const ::ptm::test::TempDir dir("writer");
     const ptm::Ptm lrgb = test::syntheticLrgb(16, 8), rgb = test::syntheticRgb(10, 6);
     ASSERT_TRUE(writeThroughPlugin((dir / "l.ptm").string(), lrgb));
     ASSERT_TRUE(writeThroughPlugin((dir / "r.ptm").string(), rgb, "", /*shuffle=*/true));
@@ -578,7 +579,7 @@ TEST(Writer, WritesLrgbRgbAndJpegThatTheCoreReadsBack) {
 
 TEST(Writer, RejectsWhatIsNotACoefficientImageAndLeavesNoFile) {
     registerPtmFormat();
-    const fs::path dir = ptm::test::tempDir("writer-reject");
+    const ::ptm::test::TempDir dir("writer-reject");
     const std::string file = (dir / "flat.ptm").string();
     auto out = OIIO::ImageOutput::create(file);
     ASSERT_TRUE(out);
@@ -627,7 +628,7 @@ bool writeRtiThroughPlugin(const std::string& file, const ptm::Rti& r, bool name
 }
 
 TEST(Writer, WritesHshRtiThatTheCoreReadsBack) {
-    const fs::path dir = ptm::test::tempDir("writer-rti");
+    const ::ptm::test::TempDir dir("writer-rti");
     const ptm::Rti r = ptm::decodeRti(test::syntheticRti(16, 10));
     for (const bool names : {true, false}) {
         const std::string file = (dir / (names ? "named.rti" : "plain.rti")).string();
@@ -648,7 +649,7 @@ TEST(Writer, WritesHshRtiThatTheCoreReadsBack) {
 
 TEST(Writer, RejectsWhatIsNotAnHshCoefficientImageAndLeavesNoFile) {
     registerPtmFormat();
-    const fs::path dir = ptm::test::tempDir("writer-rti-reject");
+    const ::ptm::test::TempDir dir("writer-rti-reject");
     const std::string file = (dir / "bad.rti").string();
     std::string error;
     // A PTM's coefficients are not an HSH image.
@@ -672,7 +673,7 @@ TEST(Writer, RejectsWhatIsNotAnHshCoefficientImageAndLeavesNoFile) {
 
 TEST(Writer, AcceptsScanlinesInAnyOrderAndAnyType) {
     registerPtmFormat();
-    const fs::path dir = ptm::test::tempDir("writer-order");
+    const ::ptm::test::TempDir dir("writer-order");
     const std::string file = (dir / "o.ptm").string();
     const ptm::Ptm p = test::syntheticLrgb(8, 4);
     auto out = OIIO::ImageOutput::create(file);

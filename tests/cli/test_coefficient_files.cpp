@@ -17,7 +17,7 @@
 #include "oiio_module.hpp"
 #include "ptm/coeff_image.hpp"
 #include "ptm/error.hpp"
-#include "temp_dir.hpp"
+#include "ptm_test/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 
@@ -43,7 +43,7 @@ TEST(CoefficientFiles, RefuseOrReadBackExactlyAndInfoHasFiniteStatistics) {
     } catch (const std::exception& e) {
         if (std::string(e.what()).find("bridge") != std::string::npos) GTEST_SKIP() << e.what();
     }
-    const ptmkit::test::TempDir dir("ptmkit_coefficient_files_");
+    const ::ptm::test::TempDir dir("coefficient_files");
     const float bad[] = {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
                          -std::numeric_limits<float>::infinity()};
     int cases = 0, refused = 0, written = 0, infoRuns = 0;

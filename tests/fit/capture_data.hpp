@@ -12,7 +12,7 @@
 #include "ptm/lights.hpp"
 #include "ptm/photo_io/reader.hpp"
 
-namespace capturetest {
+namespace ptm::test {
 
 struct Photo {
     int w = 0, h = 0;
@@ -56,5 +56,5 @@ inline ChromeLights chromeLights(const std::string& root) {
     return out;
 }
 
-}  // namespace capturetest
+}  // namespace ptm::test
 #endif

@@ -8,7 +8,7 @@
 
 #include "ptm/fit.hpp"
 
-namespace fittest {
+namespace ptm::test {
 
 /// n lights spread over the upper hemisphere (golden-angle spiral, elevations 25°..85°).
 inline std::vector<ptm::Vec3> spreadLights(int n) {
@@ -70,4 +70,4 @@ inline std::vector<std::uint8_t> toU8(const std::vector<float>& f) {
     return out;
 }
 
-}  // namespace fittest
+}  // namespace ptm::test

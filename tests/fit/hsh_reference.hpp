@@ -15,7 +15,7 @@
 
 #include "ptm/model.hpp"
 
-namespace hshref {
+namespace ptm::test {
 
 struct File {
     int width = 0, height = 0, bands = 0, terms = 0;
@@ -112,4 +112,4 @@ inline std::vector<double> leastSquares(const std::vector<double>& a, int rows, 
     return x;
 }
 
-}  // namespace hshref
+}  // namespace ptm::test

@@ -10,7 +10,7 @@
 #include "fit_helpers.hpp"
 #include "ptm/fit.hpp"
 
-namespace fittest {
+namespace ptm::test {
 
 struct NearCapture {
     int width = 0, height = 0;
@@ -91,4 +91,4 @@ inline NearCapture renderNearCapture(int w, int h, const std::vector<ptm::Vec3>&
     return c;
 }
 
-}  // namespace fittest
+}  // namespace ptm::test

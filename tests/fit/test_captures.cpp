@@ -19,10 +19,10 @@
 #include "ptm/lights.hpp"
 #include "ptm/relight.hpp"
 #include "capture_data.hpp"
-#include "test_data.hpp"
+#include "ptm_test/test_data.hpp"
 
 using namespace ptm;
-using namespace capturetest;
+using namespace ::ptm::test;
 
 namespace {
 

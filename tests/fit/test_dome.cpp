@@ -10,7 +10,7 @@
 
 #include "ptm/error.hpp"
 #include "ptm/lights.hpp"
-#include "temp_dir.hpp"
+#include "ptm_test/temp_dir.hpp"
 
 using namespace ptm;
 
@@ -90,7 +90,7 @@ TEST(Dome, WritesWhatItReads) {
     EXPECT_EQ(back.ledAdjust[1][2], 1.25f);
     EXPECT_NEAR(back.directions[0].z, d.directions[0].z, 1e-7);
     // Written atomically, read from the file.
-    ptmkit::test::TempDir dir("ptmkit_dome_");
+    ::ptm::test::TempDir dir("dome");
     const std::string path = (dir.path / "w.dome").string();
     writeDome(path, d);
     EXPECT_EQ(readDome(path).positions3d[1].z, 0.3f);

@@ -16,15 +16,15 @@
 #include "ptm/format.hpp"
 
 using namespace ptm;
-using fittest::biquad;
+using ::ptm::test::biquad;
 
 namespace {
 
 // Images rendered exactly from an RGB PTM with random coefficients.
-fittest::Capture fromRgbPtm(const Ptm& p, int n) {
-    fittest::Capture c;
+::ptm::test::Capture fromRgbPtm(const Ptm& p, int n) {
+    ::ptm::test::Capture c;
     c.width = p.width(), c.height = p.height();
-    c.lights = fittest::spreadLights(n);
+    c.lights = ::ptm::test::spreadLights(n);
     for (const auto& l : c.lights) {
         std::vector<float> im(p.pixelCount() * 3);
         for (std::size_t q = 0; q < p.pixelCount(); ++q)
@@ -49,7 +49,7 @@ Ptm randomRgbPtm(int w, int h, unsigned seed) {
 }
 
 // Sum of squared errors of an LRGB PTM relit at the capture's lights.
-double lrgbSse(const Ptm& p, const fittest::Capture& c) {
+double lrgbSse(const Ptm& p, const ::ptm::test::Capture& c) {
     double sse = 0;
     for (std::size_t i = 0; i < c.lights.size(); ++i)
         for (std::size_t q = 0; q < p.pixelCount(); ++q) {
@@ -78,7 +78,7 @@ double rgbSse(const Ptm& p, const std::vector<float>& image, const Vec3& l) {
 }
 
 // Reference: the bilinear LRGB optimum of one pixel by alternating least squares.
-double alsPixelSse(const fittest::Capture& c, std::size_t q, const detail::Design& d) {
+double alsPixelSse(const ::ptm::test::Capture& c, std::size_t q, const detail::Design& d) {
     const int n = int(c.lights.size());
     double col[3] = {0, 0, 0};
     for (int i = 0; i < n; ++i)
@@ -138,9 +138,9 @@ TEST(Fit, RgbRecoversThePtmThatMadeTheImages) {
 TEST(Fit, LrgbReproducesAnLrgbModelExactlyAndItsColour) {
     // Photos = colour · biquadratic: the LRGB fit must reproduce them and C ∝ the mean colour.
     const int w = 16, h = 8;
-    fittest::Capture cap;
+    ::ptm::test::Capture cap;
     cap.width = w, cap.height = h;
-    cap.lights = fittest::spreadLights(12);
+    cap.lights = ::ptm::test::spreadLights(12);
     std::mt19937 rng(3);
     std::uniform_real_distribution<float> u(-0.3f, 0.3f), cu(0.1f, 0.9f);
     std::vector<std::array<float, 9>> truth(std::size_t(w) * h);
@@ -170,7 +170,7 @@ TEST(Fit, LrgbReproducesAnLrgbModelExactlyAndItsColour) {
 
 TEST(Fit, LrgbIsTheBilinearOptimum) {
     // Noisy non-PTM data: the closed-form LRGB must match alternating least squares.
-    const auto cap = fittest::lambertCapture(24, 12, 15, 0.02, 5);
+    const auto cap = ::ptm::test::lambertCapture(24, 12, 15, 0.02, 5);
     const Ptm fit = fitPtm(cap.views(), cap.lights, opts(PtmFormat::Lrgb));
     const auto design = detail::makeDesign(checkLights(cap.lights));
     double als = 0;
@@ -185,7 +185,7 @@ TEST(Fit, LrgbIsTheBilinearOptimum) {
 }
 
 TEST(Fit, StreamingMatchesInMemoryAndThreadsDoNotMatter) {
-    const auto cap = fittest::lambertCapture(70, 300, 8, 0.01, 7);  // > 1 band of 16384 pixels
+    const auto cap = ::ptm::test::lambertCapture(70, 300, 8, 0.01, 7);  // > 1 band of 16384 pixels
     const auto views = cap.views();
     for (PtmFormat k : {PtmFormat::Lrgb, PtmFormat::Rgb}) {
         const Ptm a = fitPtm(views, cap.lights, opts(k, 1));
@@ -215,7 +215,7 @@ TEST(Fit, StreamingMatchesInMemoryAndThreadsDoNotMatter) {
 // product pinv·samples, at a width with full blocks and a ragged tail; and 1 vs 3 threads.
 TEST(Fit, KernelPathsMatchTheDoubleProductAndThreadsDoNotMatter) {
     const int w = 150, h = 5, n = 11;  // 150 = 2 blocks of 64 pixels + 22
-    const auto cap = fittest::lambertCapture(w, h, n, 0.02, 3);
+    const auto cap = ::ptm::test::lambertCapture(w, h, n, 0.02, 3);
     const auto design = detail::makeDesign(checkLights(cap.lights));
     struct Case {
         const char* name;
@@ -269,7 +269,7 @@ TEST(Fit, KernelPathsMatchTheDoubleProductAndThreadsDoNotMatter) {
 }
 
 TEST(Fit, BlackPixelsGiveFiniteCoefficients) {
-    fittest::Capture cap = fittest::lambertCapture(8, 4, 12, 0.0, 1);
+    ::ptm::test::Capture cap = ::ptm::test::lambertCapture(8, 4, 12, 0.0, 1);
     for (auto& im : cap.images) std::fill(im.begin(), im.begin() + 8 * 3, 0.0f);  // the first row is black
     for (PtmFormat k : {PtmFormat::Lrgb, PtmFormat::Rgb}) {
         const Ptm fit = fitPtm(cap.views(), cap.lights, opts(k));
@@ -281,7 +281,7 @@ TEST(Fit, BlackPixelsGiveFiniteCoefficients) {
 }
 
 TEST(Fit, SampleTypesStrideAndChannelOrder) {
-    const auto cap = fittest::lambertCapture(20, 10, 10, 0.0, 2);
+    const auto cap = ::ptm::test::lambertCapture(20, 10, 10, 0.0, 2);
     const Ptm ref = fitPtm(cap.views(), cap.lights, opts(PtmFormat::Rgb));
     std::vector<std::vector<std::uint16_t>> u16;
     std::vector<std::vector<std::uint8_t>> bgr8;
@@ -319,8 +319,8 @@ TEST(Fit, SampleTypesStrideAndChannelOrder) {
 }
 
 TEST(Fit, LinearizeDecodesSrgbAndIsRecorded) {
-    const auto cap = fittest::lambertCapture(6, 3, 8, 0.0, 4);
-    fittest::Capture lin = cap;
+    const auto cap = ::ptm::test::lambertCapture(6, 3, 8, 0.0, 4);
+    ::ptm::test::Capture lin = cap;
     for (auto& im : lin.images)
         for (auto& v : im) v = detail::srgbToLinear(std::clamp(v, 0.0f, 1.0f));
     auto o = opts(PtmFormat::Rgb);
@@ -373,7 +373,7 @@ TEST(Fit, TrimmingRemovesHighlightsAndShadows) {
 }
 
 TEST(Fit, GainsUndoPerImageIntensity) {
-    auto cap = fittest::lambertCapture(10, 10, 9, 0.0, 6);
+    auto cap = ::ptm::test::lambertCapture(10, 10, 9, 0.0, 6);
     // A flat white card in the corner: it reads 0.8·lz.
     const Rect patch{0, 0, 4, 4};
     for (std::size_t i = 0; i < cap.images.size(); ++i)
@@ -401,7 +401,7 @@ TEST(Fit, GainsUndoPerImageIntensity) {
 }
 
 TEST(Fit, BadInputIsRejectedBeforeWork) {
-    const auto good = fittest::spreadLights(8);
+    const auto good = ::ptm::test::spreadLights(8);
     auto expectError = [](auto&& fn, const char* needle) {
         try {
             fn();
@@ -427,7 +427,7 @@ TEST(Fit, BadInputIsRejectedBeforeWork) {
     zero[1] = {0, 0, 0};
     expectError([&] { checkLights(zero); }, "zero");
     // Images: count, size, channels, rows.
-    const auto cap = fittest::lambertCapture(6, 4, 8, 0.0, 1);
+    const auto cap = ::ptm::test::lambertCapture(6, 4, 8, 0.0, 1);
     auto views = cap.views();
     expectError([&] { fitPtm(std::span(views).first(7), cap.lights); }, "7 images for 8 lights");
     auto bad = views;
@@ -447,7 +447,7 @@ TEST(Fit, BadInputIsRejectedBeforeWork) {
 }
 
 TEST(FitQuality, ReportMatchesDirectComputationAndLeaveOneOutIsExactForRgb) {
-    const auto cap = fittest::lambertCapture(10, 6, 10, 0.02, 8);
+    const auto cap = ::ptm::test::lambertCapture(10, 6, 10, 0.02, 8);
     const auto views = cap.views();
     const Ptm fit = fitPtm(views, cap.lights, opts(PtmFormat::Rgb));
     const FitReport r = evaluateFit(fit, views, cap.lights, opts(PtmFormat::Rgb), true, true);
@@ -473,7 +473,7 @@ TEST(FitQuality, ReportMatchesDirectComputationAndLeaveOneOutIsExactForRgb) {
 }
 
 TEST(FitQuality, LrgbLeaveOneOutIsCloseToARefit) {
-    const auto cap = fittest::lambertCapture(12, 6, 12, 0.02, 9);
+    const auto cap = ::ptm::test::lambertCapture(12, 6, 12, 0.02, 9);
     const auto views = cap.views();
     const auto o = opts(PtmFormat::Lrgb);
     const FitReport r = evaluateFit(fitPtm(views, cap.lights, o), views, cap.lights, o, true);
@@ -497,6 +497,6 @@ TEST(FitQuality, LrgbLeaveOneOutIsCloseToARefit) {
         EXPECT_NEAR(r.leaveOneOutRmse[std::size_t(i)], exact, 0.1 * exact) << "image " << i;
     }
     // Six lights leave nothing to predict with.
-    const auto six = fittest::lambertCapture(4, 4, 6, 0.0, 1);
+    const auto six = ::ptm::test::lambertCapture(4, 4, 6, 0.0, 1);
     EXPECT_THROW(FitEvaluator(fitPtm(six.views(), six.lights, o), six.lights, o, true, false), Error);
 }

@@ -15,7 +15,8 @@
 #include "ptm/format.hpp"
 #include "ptm/hsh_fit.hpp"
 #include "simd/simd.hpp"
-#include "test_data.hpp"
+#include "ptm_test/test_data.hpp"
+#include "ptm_test/temp_dir.hpp"
 
 using namespace ptm;
 
@@ -38,7 +39,7 @@ struct HshCapture {
 HshCapture makeCapture(int w, int h, int n, int terms, double noise, unsigned seed) {
     HshCapture c;
     c.width = w, c.height = h, c.terms = terms;
-    c.lights = fittest::spreadLights(n);
+    c.lights = ::ptm::test::spreadLights(n);
     std::mt19937 rng(seed);
     std::normal_distribution<double> gauss(0.0, noise);
     c.truth.resize(std::size_t(w) * h * 3 * terms);
@@ -50,7 +51,7 @@ HshCapture makeCapture(int w, int h, int n, int terms, double noise, unsigned se
                         t == 0 ? 0.9 + 0.3 * std::sin(0.2 * x + b)
                                : 0.3 * std::sin(0.13 * x * (t + 1) + 0.17 * y + b + t) / (1 + t / 3.0);
     for (const auto& l : c.lights) {
-        const auto hb = hshref::basis(l);
+        const auto hb = ::ptm::test::basis(l);
         std::vector<float> im(std::size_t(w) * h * 3);
         for (std::size_t p = 0; p < std::size_t(w) * h; ++p)
             for (int b = 0; b < 3; ++b) {
@@ -99,7 +100,7 @@ TEST(HshFit, RecoversKnownCoefficientsToTheByteGrid) {
 TEST(HshFit, TheFileAsWrittenIsTheFitAndTheReferenceAgrees) {
     const HshCapture c = makeCapture(33, 21, 20, 9, 0.01, 2);
     const HshFit fit = fitHsh(c.views(), c.lights, orderParams(3));
-    const auto dir = test::tempDir("hsh-roundtrip");
+    const ::ptm::test::TempDir dir("hsh-roundtrip");
     const std::string path = (dir / "a.rti").string();
     writeRti(path, fit.rti);
     const Rti back = readRti(path);
@@ -112,16 +113,16 @@ TEST(HshFit, TheFileAsWrittenIsTheFitAndTheReferenceAgrees) {
     // Writing what was read gives the same bytes.
     writeRti((dir / "b.rti").string(), back);
     EXPECT_EQ(readFileBytes(path), readFileBytes((dir / "b.rti").string()));
-    // The reference reader and relighting see the same image as relightRtiFloat.
-    const hshref::File ref = hshref::read(path);
-    const auto relit = relightRtiFloat(back, c.lights[3]);
-    const auto h = hshref::basis(c.lights[3]);
+    // The reference reader and relighting see the same image as relightFloat.
+    const ::ptm::test::File ref = ::ptm::test::read(path);
+    const auto relit = relightFloat(back, c.lights[3]);
+    const auto h = ::ptm::test::basis(c.lights[3]);
     double worst = 0;
     for (int y = 0; y < 21; ++y)
         for (int x = 0; x < 33; ++x)
             for (int b = 0; b < 3; ++b)
                 worst = std::max(
-                    worst, std::fabs(hshref::relight(ref, x, y, b, h) - relit[(std::size_t(y) * 33 + x) * 3 + b]));
+                    worst, std::fabs(::ptm::test::relight(ref, x, y, b, h) - relit[(std::size_t(y) * 33 + x) * 3 + b]));
     EXPECT_LT(worst, 1e-5);
     // The evaluator's error of the file against the photos matches the reference's.
     HshEvaluator ev(back, c.lights, orderParams(3));
@@ -129,12 +130,12 @@ TEST(HshFit, TheFileAsWrittenIsTheFitAndTheReferenceAgrees) {
     for (int i = 0; i < 20; ++i) ev.add(i, views[std::size_t(i)]);
     double sse = 0;
     for (int i = 0; i < 20; ++i) {
-        const auto hi = hshref::basis(c.lights[std::size_t(i)]);
+        const auto hi = ::ptm::test::basis(c.lights[std::size_t(i)]);
         for (int y = 0; y < 21; ++y)
             for (int x = 0; x < 33; ++x)
                 for (int b = 0; b < 3; ++b) {
-                    const double e =
-                        hshref::relight(ref, x, y, b, hi) - c.images[std::size_t(i)][(std::size_t(y) * 33 + x) * 3 + b];
+                    const double e = ::ptm::test::relight(ref, x, y, b, hi) -
+                                     c.images[std::size_t(i)][(std::size_t(y) * 33 + x) * 3 + b];
                     sse += e * e;
                 }
     }
@@ -212,7 +213,7 @@ TEST(HshFit, TrimmingRemovesHighlights) {
 }
 
 TEST(HshFit, BlackBackgroundsAndGrayPhotosGiveFiniteFiles) {
-    const auto lights = fittest::spreadLights(12);
+    const auto lights = ::ptm::test::spreadLights(12);
     std::vector<std::vector<std::uint8_t>> photos(12, std::vector<std::uint8_t>(16 * 8, 0));
     for (int i = 0; i < 12; ++i) photos[std::size_t(i)][5] = std::uint8_t(10 * i);
     std::vector<ImageView> views;
@@ -224,7 +225,7 @@ TEST(HshFit, BlackBackgroundsAndGrayPhotosGiveFiniteFiles) {
 }
 
 TEST(HshFit, BadInputIsRejectedClearly) {
-    const auto lights = fittest::spreadLights(12);
+    const auto lights = ::ptm::test::spreadLights(12);
     EXPECT_THROW(HshFitter(8, 8, lights, orderParams(4)), Error);
     EXPECT_THROW(HshFitter(8, 8, lights, orderParams(1)), Error);
     EXPECT_THROW(HshFitter(0, 8, lights, orderParams(3)), Error);
@@ -276,7 +277,7 @@ TEST(HshWrite, MalformedImagesAreRejectedAndLeaveNoFile) {
     bad = r, bad.width = 0;
     EXPECT_THROW(encodeRti(bad), Error);
 
-    const auto dir = test::tempDir("hsh-write-bad");
+    const ::ptm::test::TempDir dir("hsh-write-bad");
     const std::string path = (dir / "x.rti").string();
     bad = r, bad.coeffs[3] = NAN;
     try {
@@ -306,7 +307,7 @@ struct LambertianRelief {
 LambertianRelief fitLambertianRelief() {
     LambertianRelief r;
     const int w = r.width, h = r.height;
-    const auto lights = fittest::spreadLights(30);
+    const auto lights = ::ptm::test::spreadLights(30);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const double tilt = 25.0 * M_PI / 180 * (x + 0.5) / w, az = 2 * M_PI * (y + 0.5) / h;
@@ -333,7 +334,7 @@ TEST(HshNormals, LambertianSurfacesGiveTheirNormals) {
     const LambertianRelief relief = fitLambertianRelief();
     const Rti& rti = relief.rti;
     const std::vector<Vec3>& truth = relief.normals;
-    const std::vector<float> n = rtiNormals(rti);
+    const std::vector<float> n = computeNormals(rti);
     double worst = 0;
     for (std::size_t p = 0; p < truth.size(); ++p) {
         const double dot = n[3 * p] * truth[p].x + n[3 * p + 1] * truth[p].y + n[3 * p + 2] * truth[p].z;
@@ -343,9 +344,9 @@ TEST(HshNormals, LambertianSurfacesGiveTheirNormals) {
     // Black pixels face the camera; a malformed image is refused.
     Rti black = rti;
     std::fill(black.coeffs.begin(), black.coeffs.end(), 0.0f);
-    EXPECT_EQ(rtiNormals(black)[2], 1.0f);
+    EXPECT_EQ(computeNormals(black)[2], 1.0f);
     black.coeffs.pop_back();
-    EXPECT_THROW(rtiNormals(black), Error);
+    EXPECT_THROW(computeNormals(black), Error);
 }
 
 // --- relighting a fitted HSH in the enhancement modes --------------------------------------------
@@ -364,10 +365,10 @@ TEST(HshModes, DiffuseGainOneIsTheDefaultRendering) {
     RelightParams p = modeParams(RelightMode::DiffuseGain);
     p.gain = 1;
     for (const Vec3 light : {Vec3{0, 0, 1}, Vec3{0.5f, -0.3f, 0.8f}, Vec3{-0.9f, 0.1f, 0.2f}}) {
-        const std::vector<float> gained = relightRtiFloat(rti, light, p), plain = relightRtiFloat(rti, light);
+        const std::vector<float> gained = relightFloat(rti, light, p), plain = relightFloat(rti, light);
         ASSERT_EQ(gained.size(), plain.size());
         for (std::size_t k = 0; k < plain.size(); ++k) ASSERT_NEAR(gained[k], plain[k], 1e-6f) << k;
-        EXPECT_EQ(relightRti8(rti, light, p).pixels, relightRti8(rti, light).pixels);
+        EXPECT_EQ(relight8(rti, light, p).pixels, relight8(rti, light).pixels);
     }
 }
 
@@ -380,11 +381,9 @@ TEST(HshModes, DiffuseGainSteepensTheFalloffAwayFromTheNormal) {
     p.gain = 3;
     const std::size_t px = std::size_t(8) * relief.width + 20;  // a pixel tilted ~21°
     const Vec3 n = relief.normals[px];
-    const std::vector<float> atNormal = relightRtiFloat(relief.rti, n, p),
-                             plainAtNormal = relightRtiFloat(relief.rti, n);
+    const std::vector<float> atNormal = relightFloat(relief.rti, n, p), plainAtNormal = relightFloat(relief.rti, n);
     const Vec3 oblique = normalized({n.x + 0.5f, n.y - 0.3f, n.z});
-    const std::vector<float> gained = relightRtiFloat(relief.rti, oblique, p),
-                             plain = relightRtiFloat(relief.rti, oblique);
+    const std::vector<float> gained = relightFloat(relief.rti, oblique, p), plain = relightFloat(relief.rti, oblique);
     const double cosine = n.x * oblique.x + n.y * oblique.y + n.z * oblique.z;
     for (int b = 0; b < 3; ++b) {
         const double albedo = LambertianRelief::albedo(b);
@@ -402,7 +401,7 @@ TEST(HshModes, DiffuseGainKeepsTheTangentPlaneAtTheNormal) {
     const LambertianRelief relief = fitLambertianRelief();
     Rti rti = relief.rti;
     for (std::size_t k = 0; k < rti.pixelCount(); ++k) rti.coeffs[5 * rti.pixelCount() + k] += 0.1f;  // R, H5
-    const std::vector<float> normals = rtiNormals(rti);
+    const std::vector<float> normals = computeNormals(rti);
     RelightParams p = modeParams(RelightMode::DiffuseGain);
     p.gain = 2;
     const std::size_t px = std::size_t(5) * relief.width + 12;
@@ -411,26 +410,26 @@ TEST(HshModes, DiffuseGainKeepsTheTangentPlaneAtTheNormal) {
     auto above = [](double u, double v) { return Vec3{float(u), float(v), float(std::sqrt(1 - u * u - v * v))}; };
     const Vec3 lo = above(n[0] - d, n[1]), hi = above(n[0] + d, n[1]);
     const auto tangent = [&](Vec3 l, int b) {
-        const float out = relightRtiFloat(rti, l, p)[px * 3 + b], f = relightRtiFloat(rti, l)[px * 3 + b];
+        const float out = relightFloat(rti, l, p)[px * 3 + b], f = relightFloat(rti, l)[px * 3 + b];
         EXPECT_TRUE(out > 0 && out < 1 && f > 0 && f < 1) << "unclamped " << out << " " << f;
         return (out - p.gain * f) / (1 - p.gain);
     };
     const double change = tangent(hi, 0) - tangent(lo, 0);
-    const double want = relightRtiFloat(rti, hi)[px * 3] - relightRtiFloat(rti, lo)[px * 3];
+    const double want = relightFloat(rti, hi)[px * 3] - relightFloat(rti, lo)[px * 3];
     EXPECT_GT(std::abs(want), 0.015);  // 0.0197: the plane is far from flat
     EXPECT_NEAR(change, want, 2e-3);
 }
 
 TEST(HshModes, SpecularHighlightWhereTheNormalReflectsTheLight) {
     const LambertianRelief relief = fitLambertianRelief();
-    const std::vector<float> normals = rtiNormals(relief.rti);
+    const std::vector<float> normals = computeNormals(relief.rti);
     RelightParams p = modeParams(RelightMode::Specular);
     p.kd = 0;  // the highlight alone: ks·max(0, n·H)^e·Y
     const std::size_t px = std::size_t(4) * relief.width + 18;
     const float* n = &normals[px * 3];
     // The viewer (0, 0, 1) mirrored about the HSH normal: H = n there.
     const Vec3 light{2 * n[2] * n[0], 2 * n[2] * n[1], 2 * n[2] * n[2] - 1};
-    const std::vector<float> spec = relightRtiFloat(relief.rti, light, p), plain = relightRtiFloat(relief.rti, light);
+    const std::vector<float> spec = relightFloat(relief.rti, light, p), plain = relightFloat(relief.rti, light);
     for (int b = 0; b < 3; ++b) EXPECT_NEAR(spec[px * 3 + b], p.ks * luminance(&plain[px * 3]), 1e-4) << b;
     // The highlight is sharpest there: the pixel with the largest highlight/luminance ratio has
     // (within the fit's accuracy) the true normal that reflects the light.
@@ -449,21 +448,21 @@ TEST(HshModes, SpecularHighlightWhereTheNormalReflectsTheLight) {
     const std::size_t flat = 0;  // tilted ~0.5°: n·H ≈ cos 19°, and 0.95^75 ≈ 0.015
     EXPECT_LT(spec[flat * 3], 0.03 * p.ks * luminance(&plain[flat * 3]));
     p.kd = 0.4f;
-    const std::vector<float> mixed = relightRtiFloat(relief.rti, light, p);
+    const std::vector<float> mixed = relightFloat(relief.rti, light, p);
     EXPECT_NEAR(mixed[flat * 3 + 1], 0.4 * plain[flat * 3 + 1] + spec[flat * 3 + 1], 1e-5);
     // Straight down there is no half vector and no highlight.
     p.kd = 0;
-    for (float v : relightRtiFloat(relief.rti, {0, 0, -1}, p)) ASSERT_EQ(v, 0.0f);
+    for (float v : relightFloat(relief.rti, {0, 0, -1}, p)) ASSERT_EQ(v, 0.0f);
 }
 
 TEST(HshModes, NormalsModeShowsRtiNormals) {
     const Rti rti = fitLambertianRelief().rti;
-    const std::vector<float> n = rtiNormals(rti);
-    const std::vector<float> shown = relightRtiFloat(rti, {0.3f, 0.2f, 0.9f}, modeParams(RelightMode::Normals));
+    const std::vector<float> n = computeNormals(rti);
+    const std::vector<float> shown = relightFloat(rti, {0.3f, 0.2f, 0.9f}, modeParams(RelightMode::Normals));
     ASSERT_EQ(shown.size(), n.size());
     for (std::size_t k = 0; k < n.size(); ++k) ASSERT_EQ(shown[k], (n[k] + 1) * 0.5f) << k;
     // The light is ignored.
-    EXPECT_EQ(relightRtiFloat(rti, {-0.7f, 0.1f, 0.2f}, modeParams(RelightMode::Normals)), shown);
+    EXPECT_EQ(relightFloat(rti, {-0.7f, 0.1f, 0.2f}, modeParams(RelightMode::Normals)), shown);
 }
 
 TEST(HshModes, ResultsDoNotDependOnThreadsAndBytesRoundTheFloats) {
@@ -471,9 +470,9 @@ TEST(HshModes, ResultsDoNotDependOnThreadsAndBytesRoundTheFloats) {
     Exec one, two;
     one.threads = 1, two.threads = 2;
     for (const RelightMode mode : {RelightMode::DiffuseGain, RelightMode::Specular, RelightMode::Normals}) {
-        const std::vector<float> f = relightRtiFloat(rti, {0.4f, -0.2f, 0.8f}, modeParams(mode), one);
-        EXPECT_EQ(f, relightRtiFloat(rti, {0.4f, -0.2f, 0.8f}, modeParams(mode), two));
-        const std::vector<std::uint8_t> b = relightRti8(rti, {0.4f, -0.2f, 0.8f}, modeParams(mode), two).pixels;
+        const std::vector<float> f = relightFloat(rti, {0.4f, -0.2f, 0.8f}, modeParams(mode), one);
+        EXPECT_EQ(f, relightFloat(rti, {0.4f, -0.2f, 0.8f}, modeParams(mode), two));
+        const std::vector<std::uint8_t> b = relight8(rti, {0.4f, -0.2f, 0.8f}, modeParams(mode), two).pixels;
         ASSERT_EQ(b.size(), f.size());
         for (std::size_t k = 0; k < f.size(); ++k) ASSERT_EQ(b[k], std::uint8_t(f[k] * 255.0f + 0.5f)) << k;
     }
@@ -483,23 +482,23 @@ TEST(HshModes, BadInputIsRefused) {
     Rti rti = fitLambertianRelief().rti;
     RelightParams p = modeParams(RelightMode::Specular);
     p.exponent = -1;
-    EXPECT_THROW(relightRtiFloat(rti, {0, 0, 1}, p), Error);
+    EXPECT_THROW(relightFloat(rti, {0, 0, 1}, p), Error);
     p = modeParams(RelightMode::DiffuseGain);
     p.gain = std::nanf("");
-    EXPECT_THROW(relightRtiFloat(rti, {0, 0, 1}, p), Error);
+    EXPECT_THROW(relightFloat(rti, {0, 0, 1}, p), Error);
     p = modeParams(RelightMode::Default);
     p.ks = INFINITY;
-    EXPECT_THROW(relightRti8(rti, {0, 0, 1}, p), Error);  // checked in the default mode too
+    EXPECT_THROW(relight8(rti, {0, 0, 1}, p), Error);  // checked in the default mode too
     p = modeParams(RelightMode(42));
-    EXPECT_THROW(relightRtiFloat(rti, {0, 0, 1}, p), Error);
+    EXPECT_THROW(relightFloat(rti, {0, 0, 1}, p), Error);
     for (const RelightMode mode : {RelightMode::DiffuseGain, RelightMode::Specular, RelightMode::Normals}) {
-        EXPECT_THROW(relightRtiFloat(rti, {0, 0, 0}, modeParams(mode)), Error);
-        EXPECT_THROW(relightRtiFloat(rti, {NAN, 0, 1}, modeParams(mode)), Error);
+        EXPECT_THROW(relightFloat(rti, {0, 0, 0}, modeParams(mode)), Error);
+        EXPECT_THROW(relightFloat(rti, {NAN, 0, 1}, modeParams(mode)), Error);
     }
     Rti broken = rti;
     broken.coeffs.pop_back();
-    EXPECT_THROW(relightRtiFloat(broken, {0, 0, 1}, modeParams(RelightMode::Specular)), Error);
+    EXPECT_THROW(relightFloat(broken, {0, 0, 1}, modeParams(RelightMode::Specular)), Error);
     broken = rti;
     broken.bands = 2;
-    EXPECT_THROW(relightRtiFloat(broken, {0, 0, 1}, modeParams(RelightMode::Normals)), Error);
+    EXPECT_THROW(relightFloat(broken, {0, 0, 1}, modeParams(RelightMode::Normals)), Error);
 }

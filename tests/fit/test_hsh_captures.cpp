@@ -13,9 +13,10 @@
 #include "capture_data.hpp"
 #include "hsh_reference.hpp"
 #include "ptm/hsh_fit.hpp"
-#include "test_data.hpp"
+#include "ptm_test/test_data.hpp"
+#include "ptm_test/temp_dir.hpp"
 
-using namespace capturetest;
+using namespace ::ptm::test;
 
 namespace {
 
@@ -25,7 +26,7 @@ std::vector<double> pseudoInverse(const std::vector<double>& a, int rows, int co
     for (int i = 0; i < rows; ++i) {
         std::vector<double> e(std::size_t(rows), 0.0);
         e[std::size_t(i)] = 1;
-        const auto x = hshref::leastSquares(a, rows, cols, e);
+        const auto x = ::ptm::test::leastSquares(a, rows, cols, e);
         for (int k = 0; k < cols; ++k) p[std::size_t(k) * rows + i] = x[std::size_t(k)];
     }
     return p;
@@ -72,14 +73,14 @@ double leastSquaresRmse(const Object& o, const std::vector<double>& a, int cols,
 
 // RMSE (8-bit levels) in the mask of the written file, relit by the reference implementation.
 double fileRmse(const Object& o, const std::string& path, const std::vector<ptm::Vec3>& lights) {
-    const hshref::File f = hshref::read(path);
+    const ::ptm::test::File f = ::ptm::test::read(path);
     double sse = 0;
     for (std::size_t i = 0; i < lights.size(); ++i) {
-        const auto h = hshref::basis(lights[i]);
+        const auto h = ::ptm::test::basis(lights[i]);
         for (std::size_t q : o.inside)
             for (int c = 0; c < 3; ++c) {
-                const double e =
-                    hshref::relight(f, int(q % f.width), int(q / f.width), c, h) * 255 - o.photos[i].rgb[q * 3 + c];
+                const double e = ::ptm::test::relight(f, int(q % f.width), int(q / f.width), c, h) * 255 -
+                                 o.photos[i].rgb[q * 3 + c];
                 sse += e * e;
             }
     }
@@ -93,13 +94,13 @@ TEST(HshCaptures, WrittenFilesMeetTheirTargets) {
     const auto lights = chromeLights(root).lights;
     std::vector<double> hsh4, hsh9, biquad;
     for (const auto& l : lights) {
-        const auto h = hshref::basis(l);
+        const auto h = ::ptm::test::basis(l);
         hsh4.insert(hsh4.end(), h.begin(), h.begin() + 4);
         hsh9.insert(hsh9.end(), h.begin(), h.end());
         const double u = l.x, v = l.y;
         biquad.insert(biquad.end(), {u * u, v * v, u * v, u, v, 1.0});
     }
-    const auto dir = ptm::test::tempDir("hsh-captures");
+    const ::ptm::test::TempDir dir("hsh-captures");
     for (const std::string name : {"rock", "gray", "buddha"}) {
         const Object o = readObject(root, name);
         std::vector<ptm::ImageView> views;

@@ -19,13 +19,13 @@ using namespace ptm;
 
 namespace {
 
-HshFitParams nearHsh(const fittest::NearCapture& c) {
+HshFitParams nearHsh(const ::ptm::test::NearCapture& c) {
     HshFitParams o;
     o.nearLights = c.lamps;
     return o;
 }
 
-std::vector<std::uint8_t> fitBytes(const fittest::NearCapture& c, const HshFitParams& o) {
+std::vector<std::uint8_t> fitBytes(const ::ptm::test::NearCapture& c, const HshFitParams& o) {
     HshFitter f(c.width, c.height, c.centreDirections, o);
     f.addAll(c.views(), 0);
     return f.finishFile().bytes;
@@ -37,9 +37,9 @@ std::vector<std::uint8_t> fitBytes(const fittest::NearCapture& c, const HshFitPa
 struct Relit {
     double rmse, ringOverCentre;
 };
-Relit relitAgainstTruth(const Rti& rti, const fittest::NearCapture& c, Vec3 light, double exposure = 0.62) {
+Relit relitAgainstTruth(const Rti& rti, const ::ptm::test::NearCapture& c, Vec3 light, double exposure = 0.62) {
     const Vec3 l = normalized(light);
-    const auto img = relightRtiFloat(rti, l);
+    const auto img = relightFloat(rti, l);
     double se = 0, ring = 0, centre = 0;
     int ringN = 0, centreN = 0;
     for (int y = 0; y < c.height; ++y)
@@ -66,9 +66,9 @@ Relit relitAgainstTruth(const Rti& rti, const fittest::NearCapture& c, Vec3 ligh
 // The rendered stand-in for the held-out dome capture (issue 26): 45 lamps at 1.5 image widths.
 TEST(HshNearLights, DomeCaptureAsGoodAsDistantLights) {
     const int w = 160, h = 160;
-    const auto dirs = fittest::spreadLights(45);
-    const auto c = fittest::renderNearCapture(w, h, dirs, 1.5);
-    const auto distant = fittest::renderNearCapture(w, h, dirs, 0);
+    const auto dirs = ::ptm::test::spreadLights(45);
+    const auto c = ::ptm::test::renderNearCapture(w, h, dirs, 1.5);
+    const auto distant = ::ptm::test::renderNearCapture(w, h, dirs, 0);
     const Rti asDirectional = decodeRti(fitBytes(c, {}));
     const Rti nearFit = decodeRti(fitBytes(c, nearHsh(c)));
     const Rti distantFit = decodeRti(fitBytes(distant, {}));
@@ -89,8 +89,8 @@ TEST(HshNearLights, DomeCaptureAsGoodAsDistantLights) {
 }
 
 TEST(HshNearLights, DistantLampsGiveTheDirectionalFit) {
-    const auto c = fittest::renderNearCapture(64, 48, fittest::spreadLights(24), 1.5);
-    fittest::NearCapture far = c;
+    const auto c = ::ptm::test::renderNearCapture(64, 48, ::ptm::test::spreadLights(24), 1.5);
+    ::ptm::test::NearCapture far = c;
     for (auto& pos : far.lamps.positions) pos = {pos.x * 1e4f, pos.y * 1e4f, pos.z * 1e4f};
     for (int order : {2, 3}) {
         HshFitParams directional;
@@ -106,7 +106,7 @@ TEST(HshNearLights, DistantLampsGiveTheDirectionalFit) {
         for (float s : d.scale) step = std::max(step, double(s) / 255);
         EXPECT_LE(worst, 1.01 * step) << "order " << order;
         // Relit, the two files agree to a fraction of a level.
-        const auto a = relightRtiFloat(d, {0.3f, 0.2f, 0.93f}), b = relightRtiFloat(n, {0.3f, 0.2f, 0.93f});
+        const auto a = relightFloat(d, {0.3f, 0.2f, 0.93f}), b = relightFloat(n, {0.3f, 0.2f, 0.93f});
         double se = 0;
         for (std::size_t q = 0; q < a.size(); ++q) se += double(a[q] - b[q]) * (a[q] - b[q]);
         EXPECT_LT(std::sqrt(se / double(a.size())) * 255, 0.5) << "order " << order;
@@ -114,7 +114,7 @@ TEST(HshNearLights, DistantLampsGiveTheDirectionalFit) {
 }
 
 TEST(HshNearLights, StreamingAndThreadsGiveTheSameBytes) {
-    const auto c = fittest::renderNearCapture(90, 50, fittest::spreadLights(20), 1.2);
+    const auto c = ::ptm::test::renderNearCapture(90, 50, ::ptm::test::spreadLights(20), 1.2);
     HshFitParams one = nearHsh(c), two = one;
     one.exec.threads = 1, two.exec.threads = 2;
     const auto a = fitBytes(c, one);
@@ -129,7 +129,7 @@ TEST(HshNearLights, StreamingAndThreadsGiveTheSameBytes) {
 }
 
 TEST(HshNearLights, BadInputIsAnError) {
-    const auto c = fittest::renderNearCapture(32, 32, fittest::spreadLights(12), 1.5);
+    const auto c = ::ptm::test::renderNearCapture(32, 32, ::ptm::test::spreadLights(12), 1.5);
     auto expectError = [&](HshFitParams o, const std::string& part) {
         try {
             HshFitter f(32, 32, c.centreDirections, o);

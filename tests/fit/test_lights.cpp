@@ -9,7 +9,8 @@
 
 #include "ptm/error.hpp"
 #include "ptm/lights.hpp"
-#include "test_data.hpp"
+#include "ptm_test/test_data.hpp"
+#include "ptm_test/temp_dir.hpp"
 
 using namespace ptm;
 
@@ -50,7 +51,7 @@ TEST(Lp, ErrorsNameTheLineAndProblem) {
 }
 
 TEST(Lp, ResolvesRelativeAndWindowsPathsAndReportsMissingFiles) {
-    const auto dir = ptm::test::tempDir("fit_lp");
+    const ::ptm::test::TempDir dir("fit_lp");
     std::filesystem::create_directories(dir / "sub");
     writeText(dir / "sub" / "a b.jpg", "x");
     writeText(dir / "IMG_2.JPG", "x");

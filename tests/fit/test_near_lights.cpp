@@ -21,7 +21,7 @@ using namespace ptm;
 
 namespace {
 
-FitParams nearParams(const fittest::NearCapture& c, PtmFormat kind) {
+FitParams nearParams(const ::ptm::test::NearCapture& c, PtmFormat kind) {
     FitParams o;
     o.kind = kind;
     o.nearLights = c.lamps;
@@ -33,7 +33,7 @@ double angleDeg(const Vec3& a, const Vec3& b) {
     return std::acos(d) * 180 / M_PI;
 }
 
-double medianNormalError(const Ptm& p, const fittest::NearCapture& c) {
+double medianNormalError(const Ptm& p, const ::ptm::test::NearCapture& c) {
     const auto n = computeNormals(p);
     std::vector<double> err;
     for (std::size_t q = 0; q < c.normals.size(); ++q)
@@ -48,7 +48,7 @@ double medianNormalError(const Ptm& p, const fittest::NearCapture& c) {
 struct Overhead {
     double rmse, ringOverCentre;
 };
-Overhead overhead(const Ptm& p, const fittest::NearCapture& c, double exposure = 0.62) {
+Overhead overhead(const Ptm& p, const ::ptm::test::NearCapture& c, double exposure = 0.62) {
     const auto img = relightFloat(p, {0, 0, 1});
     double se = 0, ring = 0, centre = 0;
     int ringN = 0, centreN = 0;
@@ -70,7 +70,7 @@ Overhead overhead(const Ptm& p, const fittest::NearCapture& c, double exposure =
 }
 
 // The per-pixel least-squares fit with the exact directions and corrections (Eigen, double).
-std::vector<double> referenceRgb(const fittest::NearCapture& c, int x, int y) {
+std::vector<double> referenceRgb(const ::ptm::test::NearCapture& c, int x, int y) {
     const detail::NearGeometry g(c.lamps, c.width, c.height);
     const int n = g.lightCount();
     Eigen::MatrixXd a(n, 6), b(n, 3);
@@ -92,7 +92,7 @@ std::vector<double> referenceRgb(const fittest::NearCapture& c, int x, int y) {
 TEST(NearLights, RgbFitIsThePerPixelLeastSquaresFit) {
     // 200 px: stretches of 16 px at this lamp distance (the coarsest interpolation the fitter does
     // relative to the image), 45 lamps at 1.5 image widths.
-    const auto c = fittest::renderNearCapture(200, 120, fittest::spreadLights(45), 1.5);
+    const auto c = ::ptm::test::renderNearCapture(200, 120, ::ptm::test::spreadLights(45), 1.5);
     const Ptm p = fitPtm(c.views(), c.centreDirections, nearParams(c, PtmFormat::Rgb));
     double worst = 0;
     for (int y = 0; y < c.height; y += 7)
@@ -107,8 +107,8 @@ TEST(NearLights, RgbFitIsThePerPixelLeastSquaresFit) {
 }
 
 TEST(NearLights, DistantLampsGiveTheDirectionalFit) {
-    const auto c = fittest::renderNearCapture(96, 64, fittest::spreadLights(30), 1.5);
-    fittest::NearCapture far = c;
+    const auto c = ::ptm::test::renderNearCapture(96, 64, ::ptm::test::spreadLights(30), 1.5);
+    ::ptm::test::NearCapture far = c;
     for (auto& pos : far.lamps.positions) pos = {pos.x * 1e4f, pos.y * 1e4f, pos.z * 1e4f};
     for (PtmFormat kind : {PtmFormat::Rgb, PtmFormat::Lrgb}) {
         FitParams distant;
@@ -123,7 +123,7 @@ TEST(NearLights, DistantLampsGiveTheDirectionalFit) {
 }
 
 TEST(NearLights, ResultsDoNotDependOnThreadsOrBands) {
-    const auto c = fittest::renderNearCapture(150, 70, fittest::spreadLights(20), 1.2);
+    const auto c = ::ptm::test::renderNearCapture(150, 70, ::ptm::test::spreadLights(20), 1.2);
     FitParams one = nearParams(c, PtmFormat::Lrgb), two = one;
     one.exec.threads = 1, two.exec.threads = 2;
     const Ptm a = fitPtm(c.views(), c.centreDirections, one);
@@ -144,9 +144,9 @@ TEST(NearLights, ResultsDoNotDependOnThreadsOrBands) {
 // the same surface under distant lights.
 TEST(NearLights, DomeCaptureTargets) {
     const int w = 192, h = 192;
-    const auto dirs = fittest::spreadLights(45);
-    const auto c = fittest::renderNearCapture(w, h, dirs, 1.5);
-    const auto distant = fittest::renderNearCapture(w, h, dirs, 0);
+    const auto dirs = ::ptm::test::spreadLights(45);
+    const auto c = ::ptm::test::renderNearCapture(w, h, dirs, 1.5);
+    const auto distant = ::ptm::test::renderNearCapture(w, h, dirs, 0);
     FitParams plain;
     plain.kind = PtmFormat::Rgb;
     const Ptm asDirectional = fitPtm(c.views(), c.centreDirections, plain);
@@ -174,9 +174,9 @@ TEST(NearLights, DomeCaptureTargets) {
 }
 
 TEST(NearLights, ColourGainsMultiplyTheSamples) {
-    const auto c = fittest::renderNearCapture(64, 48, fittest::spreadLights(12), 1.5);
+    const auto c = ::ptm::test::renderNearCapture(64, 48, ::ptm::test::spreadLights(12), 1.5);
     // Photo i tinted by 1/g_i per channel, with gains g_i that undo it.
-    fittest::NearCapture tinted = c;
+    ::ptm::test::NearCapture tinted = c;
     std::vector<std::array<float, 3>> gains;
     for (std::size_t i = 0; i < c.photos.size(); ++i) {
         const std::array<float, 3> g = {1.0f + 0.02f * float(i % 5), 1.0f, 1.25f - 0.03f * float(i % 4)};
@@ -209,7 +209,7 @@ TEST(NearLights, ColourGainsMultiplyTheSamples) {
 }
 
 TEST(NearLights, BadInputIsAnErrorNamingTheLight) {
-    const auto c = fittest::renderNearCapture(32, 32, fittest::spreadLights(10), 1.5);
+    const auto c = ::ptm::test::renderNearCapture(32, 32, ::ptm::test::spreadLights(10), 1.5);
     auto expectError = [&](NearLights lamps, const std::string& part) {
         FitParams o;
         o.nearLights = lamps;
@@ -285,7 +285,7 @@ void drawChromeSphere(std::vector<std::uint8_t>& im, int w, int h, const Circle&
 TEST(NearLights, PositionsFromTwoSpheres) {
     const int w = 600, h = 400;
     const Circle a{110, 200, 90}, b{490, 210, 90};
-    const auto dirs = fittest::spreadLights(24);
+    const auto dirs = ::ptm::test::spreadLights(24);
     const double radius = 1.5;
     std::vector<std::vector<std::uint8_t>> photos;
     std::vector<Vec3> lamps;
@@ -320,8 +320,8 @@ TEST(NearLights, PositionsFromTwoSpheres) {
     EXPECT_LE(worstDistance, 0.01);
     EXPECT_LE(worstAngle, 0.5);
     // Fitting a capture with the positions found is as good as with the exact ones.
-    const auto c = fittest::renderNearCapture(128, 96, dirs, radius);
-    fittest::NearCapture estimated = c;
+    const auto c = ::ptm::test::renderNearCapture(128, 96, dirs, radius);
+    ::ptm::test::NearCapture estimated = c;
     for (std::size_t i = 0; i < lamps.size(); ++i) estimated.lamps.positions[i] = found[i].position;
     const double eExact = medianNormalError(fitPtm(c.views(), c.centreDirections, nearParams(c, PtmFormat::Rgb)), c);
     const double eFound =
@@ -343,7 +343,7 @@ TEST(NearLights, PositionsFromTwoSpheres) {
 TEST(NearLights, RaysThatDoNotMeetAreReportedPerLight) {
     const int w = 600, h = 400;
     const Circle a{110, 200, 90}, b{490, 210, 90};
-    const auto dirs = fittest::spreadLights(8);
+    const auto dirs = ::ptm::test::spreadLights(8);
     std::vector<SphereHighlights> spheres(2);
     spheres[0].circle = a, spheres[1].circle = b;
     for (std::size_t i = 0; i < dirs.size(); ++i) {

@@ -30,7 +30,7 @@ std::vector<float> fitAt(simd::Level level, const std::vector<ImageView>& views,
 }
 
 template <class T>
-std::vector<std::vector<T>> convert(const fittest::Capture& c, float scale) {
+std::vector<std::vector<T>> convert(const ::ptm::test::Capture& c, float scale) {
     std::vector<std::vector<T>> out;
     for (const auto& im : c.images) {
         std::vector<T> v(im.size());
@@ -44,7 +44,7 @@ std::vector<std::vector<T>> convert(const fittest::Capture& c, float scale) {
 
 TEST(SimdLevels, FitIsIdenticalAtEveryLevel) {
     // 83 pixels wide: full 64-pixel blocks and a tail shorter than 16 values.
-    const fittest::Capture c = fittest::lambertCapture(83, 5, 17, 0.01, 4);
+    const ::ptm::test::Capture c = ::ptm::test::lambertCapture(83, 5, 17, 0.01, 4);
     const auto u8 = convert<std::uint8_t>(c, 255.0f);
     const auto u16 = convert<std::uint16_t>(c, 65535.0f);
     std::vector<ImageView> f32v = c.views(), u8v, u16v;
@@ -63,7 +63,7 @@ TEST(SimdLevels, FitIsIdenticalAtEveryLevel) {
 
 TEST(SimdLevels, TrimmedFitIsIdenticalAtEveryLevelAndThreadCount) {
     // 17 lights: the photos kept differ from pixel to pixel (noise), including ties of 8-bit samples.
-    const fittest::Capture c = fittest::lambertCapture(83, 5, 17, 0.02, 4);
+    const ::ptm::test::Capture c = ::ptm::test::lambertCapture(83, 5, 17, 0.02, 4);
     const auto u8 = convert<std::uint8_t>(c, 255.0f);
     std::vector<ImageView> u8v, f32v = c.views();
     for (const auto& im : u8) u8v.push_back(ImageView::packed(im.data(), c.width, c.height, 3, SampleType::U8));

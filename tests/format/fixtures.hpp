@@ -23,7 +23,7 @@ inline Bytes concat(Bytes a, const Bytes& b) {
     return a;
 }
 
-using ptm_test::smoothPtm;
+using ::ptm::test::smoothPtm;
 
 /// The six header lines of a .ptm with scale 1 and bias 0 (byte b -> coefficient b/255).
 inline std::string baseHeader(const std::string& format, int w, int h, const std::string& version = "PTM_1.2") {
@@ -83,15 +83,15 @@ inline Bytes jpegFile(const JpegSpec& s) {
 /// Float value a byte stands for in files made by baseHeader (scale 1, bias 0).
 inline float unit(int byte) { return units::coeffFromByte(byte, 1.0f, 0); }
 
-inline void appendFloat(Bytes& b, float f) { ptm_test::appendFloatLE(b, f); }
+inline void appendFloat(Bytes& b, float f) { ::ptm::test::appendFloatLE(b, f); }
 
 /// A w x h HSH .rti with 3 bands and `terms` terms (default header: #HSH1.2 comment, CRLF);
 /// scale of term t = 1 + t, bias = -t/2; byte of (pixel k, band b, term t) = (k*31 + b*7 + t*3) mod 256.
 inline Bytes rtiFile(int w, int h, int terms, const std::string& header = {}) {
-    ptm_test::RtiLayout l;
+    ::ptm::test::RtiLayout l;
     l.width = w, l.height = h, l.terms = terms, l.header = header;
     for (int t = 0; t < terms; ++t) l.scale.push_back(1.0f + float(t)), l.bias.push_back(-0.5f * float(t));
-    return ptm_test::rtiBytes(l, [&](int x, int y, int band, int t) { return (y * w + x) * 31 + band * 7 + t * 3; });
+    return ::ptm::test::rtiBytes(l, [&](int x, int y, int band, int t) { return (y * w + x) * 31 + band * 7 + t * 3; });
 }
 
 /// A small valid file of every variant the reader decodes (also the fuzzer's seed corpus).

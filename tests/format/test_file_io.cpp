@@ -9,7 +9,9 @@
 
 #include "fixtures.hpp"
 #include "ptm/error.hpp"
-#include "test_data.hpp"
+#include "ptm_test/test_data.hpp"
+#include "ptm/file_io.hpp"
+#include "ptm_test/temp_dir.hpp"
 
 using namespace ptm;
 using namespace ptm::test;
@@ -22,7 +24,7 @@ std::size_t entriesIn(const fs::path& dir) {
 }  // namespace
 
 TEST(FileIo, WriteThenReadMatchesTheEncodedBytes) {
-    const fs::path dir = tempDir("write-read");
+    const ::ptm::test::TempDir dir("write-read");
     const Ptm p = smoothPtm(12, 5, PtmFormat::Rgb);
     const std::string path = (dir / "a.ptm").string();
     writePtm(path, p);
@@ -33,7 +35,7 @@ TEST(FileIo, WriteThenReadMatchesTheEncodedBytes) {
 }
 
 TEST(FileIo, ReplacesAnExistingFile) {
-    const fs::path dir = tempDir("replace");
+    const ::ptm::test::TempDir dir("replace");
     const std::string path = (dir / "a.ptm").string();
     writeFileAtomically(path, bytesOf("old contents that are longer"));
     writeFileAtomically(path, bytesOf("new"));
@@ -43,7 +45,7 @@ TEST(FileIo, ReplacesAnExistingFile) {
 }
 
 TEST(FileIo, AFailedEncodeLeavesTheOldFileAndNoTemporary) {
-    const fs::path dir = tempDir("encode-fails");
+    const ::ptm::test::TempDir dir("encode-fails");
     const std::string path = (dir / "a.ptm").string();
     writeFileAtomically(path, bytesOf("keep me"));
     WriteParams o;
@@ -62,7 +64,7 @@ TEST(FileIo, AFailedEncodeLeavesTheOldFileAndNoTemporary) {
 }
 
 TEST(FileIo, WritingIntoAMissingFolderFailsCleanly) {
-    const fs::path dir = tempDir("missing-folder");
+    const ::ptm::test::TempDir dir("missing-folder");
     const std::string path = (dir / "no" / "such" / "a.ptm").string();
     try {
         writePtm(path, smoothPtm(8, 4, PtmFormat::Lrgb));
@@ -76,7 +78,7 @@ TEST(FileIo, WritingIntoAMissingFolderFailsCleanly) {
 }
 
 TEST(FileIo, ReadErrorsNameTheFile) {
-    const fs::path dir = tempDir("read-errors");
+    const ::ptm::test::TempDir dir("read-errors");
     const std::string missing = (dir / "missing.ptm").string();
     try {
         readPtm(missing);
@@ -100,7 +102,7 @@ TEST(FileIo, ReadErrorsNameTheFile) {
 TEST(FileIo, ReadPtmHeaderReadsOnlyTheHeader) {
     // A 65536² LRGB file declares 38.6 GB of payload: created sparse, so only a reader that
     // stops after the header (and checks the payload against the file size) can answer.
-    const fs::path dir = tempDir("header-only");
+    const ::ptm::test::TempDir dir("header-only");
     const std::string path = (dir / "huge.ptm").string();
     const std::string header = "PTM_1.2\nPTM_FORMAT_LRGB\n65536\n65536\n1 1 1 1 1 1\n0 0 0 0 0 0\n";
     const std::uint64_t total = header.size() + std::uint64_t(65536) * 65536 * 9;
@@ -129,7 +131,7 @@ TEST(FileIo, ReadPtmHeaderReadsOnlyTheHeader) {
 TEST(FileIo, ReadPtmHeaderFollowsAHeaderLongerThanItsFirstRead) {
     // Blank lines between header lines are allowed; 300000 of them put the header's end far
     // past the first bytes read, so the reader has to read further.
-    const fs::path dir = tempDir("long-header");
+    const ::ptm::test::TempDir dir("long-header");
     const std::string path = (dir / "blank-lines.ptm").string();
     const std::string header =
         "PTM_1.2\n" + std::string(300000, '\n') + "PTM_FORMAT_LRGB\n1\n1\n1 1 1 1 1 1\n0 0 0 0 0 0\n";
@@ -145,7 +147,7 @@ TEST(FileIo, ReadPtmHeaderFollowsAHeaderLongerThanItsFirstRead) {
 // thread at arbitrary moments of writes. Whatever moment it hits, no temporary file stays and the
 // target holds either its earlier bytes or the complete new ones.
 TEST(FileIo, PendingTemporaryFilesRemovedAtAnyMomentLeaveNothing) {
-    const fs::path dir = tempDir("pending");
+    const ::ptm::test::TempDir dir("pending");
     const std::string path = (dir / "a.bin").string();
     const std::vector<std::uint8_t> earlier = bytesOf("earlier"), next(std::size_t(1) << 20, 7);
     // The target exists before the remover starts: with the remover spinning on the other core,

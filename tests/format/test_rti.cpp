@@ -9,7 +9,7 @@
 #include "fixtures.hpp"
 #include "ptm/error.hpp"
 #include "ptm/rti.hpp"
-#include "test_data.hpp"
+#include "ptm_test/test_data.hpp"
 
 using namespace ptm;
 using namespace ptm::test;
@@ -70,8 +70,8 @@ TEST(Rti, BasisMatchesTheFormulaAndRelightsByIt) {
     EXPECT_NEAR(h[8], std::sqrt(30 / pi) * std::sin(2 * phi) * (c * c - c), 1e-6);
 
     const Rti r = decodeRti(rtiFile(4, 3, 9));
-    const std::vector<float> f = relightRtiFloat(r, light);
-    const std::vector<std::uint8_t> b8 = relightRti8(r, light).pixels;
+    const std::vector<float> f = relightFloat(r, light);
+    const std::vector<std::uint8_t> b8 = relight8(r, light).pixels;
     for (int k = 0; k < 12; ++k)
         for (int band = 0; band < 3; ++band) {
             double sum = 0;
@@ -102,8 +102,8 @@ TEST(Rti, GrayImagesRepeatTheirBandInRgbInEveryModeAndRoundTrip) {
          {RelightMode::Default, RelightMode::DiffuseGain, RelightMode::Specular, RelightMode::Normals}) {
         RelightParams p;
         p.mode = mode;
-        const std::vector<float> g = relightRtiFloat(gray, {0.3f, -0.2f, 0.9f}, p),
-                                 c = relightRtiFloat(rgb, {0.3f, -0.2f, 0.9f}, p);
+        const std::vector<float> g = relightFloat(gray, {0.3f, -0.2f, 0.9f}, p),
+                                 c = relightFloat(rgb, {0.3f, -0.2f, 0.9f}, p);
         ASSERT_EQ(g.size(), c.size());
         double lit = 0;
         for (std::size_t k = 0; k < g.size(); ++k) {
@@ -115,7 +115,7 @@ TEST(Rti, GrayImagesRepeatTheirBandInRgbInEveryModeAndRoundTrip) {
         }
         EXPECT_GT(lit / double(g.size()), 0.005) << "mode " << int(mode);  // not all black
     }
-    EXPECT_EQ(relightRti8(gray, {0, 0, 1}), relightRti8(rgb, {0, 0, 1}));
+    EXPECT_EQ(relight8(gray, {0, 0, 1}), relight8(rgb, {0, 0, 1}));
     // Written and read back as a 1-band file ("width height 1").
     const std::vector<std::uint8_t> bytes = encodeRti(gray);
     EXPECT_NE(std::string(bytes.begin(), bytes.begin() + 20).find("\n5 3 1\n"), std::string::npos);
@@ -127,10 +127,10 @@ TEST(Rti, GrayImagesRepeatTheirBandInRgbInEveryModeAndRoundTrip) {
     // Malformed images are refused in the default mode as in the others.
     Rti broken = gray;
     broken.coeffs.pop_back();
-    EXPECT_THROW(relightRtiFloat(broken, {0, 0, 1}), Error);
+    EXPECT_THROW(relightFloat(broken, {0, 0, 1}), Error);
     broken = rgb;
     broken.bands = 2;
-    EXPECT_THROW(relightRti8(broken, {0, 0, 1}), Error);
+    EXPECT_THROW(relight8(broken, {0, 0, 1}), Error);
 }
 
 TEST(RtiRejects, BadHeadersAndSizes) {
@@ -204,8 +204,8 @@ TEST(Vase, DecodesTheRealFile) {
     EXPECT_EQ(r.terms, 9);
     Exec one;
     one.threads = 1;
-    const std::vector<std::uint8_t> lit = relightRti8(r, {0, 0, 1}, one).pixels;
-    EXPECT_EQ(lit, relightRti8(r, {0, 0, 1}).pixels);  // any thread count
+    const std::vector<std::uint8_t> lit = relight8(r, {0, 0, 1}, one).pixels;
+    EXPECT_EQ(lit, relight8(r, {0, 0, 1}).pixels);  // any thread count
     // The vase is a turquoise glazed object on a black background: the centre column is lit,
     // G > B > R (hue about 160 degrees); the top-left corner is background. That is the file's
     // own colour: band 0 is red in every reader of the format we know (docs/format.md).

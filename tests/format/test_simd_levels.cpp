@@ -18,7 +18,7 @@
 #include "ptm/format.hpp"
 #include "ptm/rti.hpp"
 #include "simd/simd.hpp"
-#include "simd_levels.hpp"
+#include "ptm_test/simd_levels.hpp"
 
 using namespace ptm;
 using namespace ptm::test;

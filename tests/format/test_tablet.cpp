@@ -7,7 +7,7 @@
 
 #include "fixtures.hpp"
 #include "ptm/format.hpp"
-#include "test_data.hpp"
+#include "ptm_test/test_data.hpp"
 
 using namespace ptm;
 

@@ -20,30 +20,30 @@ using ptm::HeightParams;
 using ptm::integrateNormals;
 
 TEST(Height, TrueNormalsGiveTheRelief) {
-    const auto cap = ptm_test::reliefCapture(80, 60, 0, 3);
+    const auto cap = ::ptm::test::reliefCapture(80, 60, 0, 3);
     const auto z = integrateNormals(cap.width, cap.height, cap.normals);
-    const auto e = ptm_test::reliefError(cap.width, cap.height, cap.heights, z);
+    const auto e = ::ptm::test::reliefError(cap.width, cap.height, cap.heights, z);
     EXPECT_GT(e.correlation, 0.999);
     EXPECT_LT(e.rmsFraction, 0.03);  // the discretisation of the slopes
 }
 
 TEST(Height, PeriodicReliefWithPeriodicBorders) {
-    const auto cap = ptm_test::reliefCapture(96, 80, 0, 4, true);
+    const auto cap = ::ptm::test::reliefCapture(96, 80, 0, 4, true);
     HeightParams p;
     p.periodic = true;
     const auto z = integrateNormals(cap.width, cap.height, cap.normals, p);
-    const auto e = ptm_test::reliefError(cap.width, cap.height, cap.heights, z);
+    const auto e = ::ptm::test::reliefError(cap.width, cap.height, cap.heights, z);
     EXPECT_LT(e.rmsFraction, 0.03);
     EXPECT_LE(ptm::seamStepRatio(cap.width, cap.height, 1, z), 1.5);
     EXPECT_LE(ptm::seamStepRatio(cap.width, cap.height, 3, cap.normals), 1.5);
     // The same relief without wrap-around has real borders: still the relief, but not tileable
     // in general for a non-periodic one.
-    const auto open = ptm_test::reliefCapture(96, 80, 0, 4, false);
+    const auto open = ::ptm::test::reliefCapture(96, 80, 0, 4, false);
     EXPECT_GT(ptm::seamStepRatio(open.width, open.height, 3, open.normals), 1.5);
 }
 
 TEST(Height, MaskedPixelsDoNotCount) {
-    auto cap = ptm_test::reliefCapture(64, 64, 0, 5);
+    auto cap = ::ptm::test::reliefCapture(64, 64, 0, 5);
     std::vector<std::uint8_t> mask(cap.heights.size(), 1);
     std::mt19937 rng(1);
     std::uniform_real_distribution<float> d(-1, 1);
@@ -63,14 +63,14 @@ TEST(Height, MaskedPixelsDoNotCount) {
     for (std::size_t i = 0; i < mask.size(); ++i)
         if (mask[i]) t.push_back(cap.heights[i]), zm.push_back(z[i]), zu.push_back(unmasked[i]);
     auto err = [&](const std::vector<float>& e) {  // 1-row "image": a best-fit line along the list
-        return ptm_test::reliefError(int(t.size()), 1, t, e).rmsFraction;
+        return ::ptm::test::reliefError(int(t.size()), 1, t, e).rmsFraction;
     };
     EXPECT_LT(err(zm), 0.06);
     EXPECT_GT(err(zu), 2 * err(zm));
 }
 
 TEST(Height, RobustVariantResistsOutliers) {
-    auto cap = ptm_test::reliefCapture(64, 64, 0, 6);
+    auto cap = ::ptm::test::reliefCapture(64, 64, 0, 6);
     std::mt19937 rng(2);
     std::uniform_int_distribution<std::size_t> pick(0, cap.heights.size() - 1);
     for (int k = 0; k < 200; ++k) {  // 5 % of the pixels: shadow- or highlight-like wrong normals
@@ -81,8 +81,8 @@ TEST(Height, RobustVariantResistsOutliers) {
     HeightParams p;
     p.robust = true;
     const auto robust = integrateNormals(64, 64, cap.normals, p);
-    const double ePlain = ptm_test::reliefError(64, 64, cap.heights, plain).rmsFraction;
-    const double eRobust = ptm_test::reliefError(64, 64, cap.heights, robust).rmsFraction;
+    const double ePlain = ::ptm::test::reliefError(64, 64, cap.heights, plain).rmsFraction;
+    const double eRobust = ::ptm::test::reliefError(64, 64, cap.heights, robust).rmsFraction;
     EXPECT_LT(eRobust, 0.5 * ePlain) << ePlain << " " << eRobust;
     EXPECT_LT(eRobust, 0.08);
 }
@@ -91,7 +91,7 @@ TEST(Height, TinyImagesAndDeterminism) {
     const std::vector<float> up(3 * 1, 0.0f);
     std::vector<float> one{0, 0, 1};
     EXPECT_EQ(integrateNormals(1, 1, one), std::vector<float>{0.0f});
-    const auto cap = ptm_test::reliefCapture(33, 17, 0, 8);
+    const auto cap = ::ptm::test::reliefCapture(33, 17, 0, 8);
     HeightParams p;
     p.robust = true;
     EXPECT_EQ(integrateNormals(33, 17, cap.normals, p, ptm::Exec{1, {}}),
@@ -126,7 +126,7 @@ TEST(Height, BadInput) {
     std::vector<float> nan(3 * 4, std::nanf(""));
     EXPECT_THROW(integrateNormals(2, 2, nan), ptm::Error);  // no usable normal
     ptm::Exec cancel{1, [](double) { return false; }};
-    const auto cap = ptm_test::reliefCapture(16, 16, 0, 9);
+    const auto cap = ::ptm::test::reliefCapture(16, 16, 0, 9);
     p = {};
     p.robust = true;
     EXPECT_THROW(integrateNormals(16, 16, cap.normals, p, cancel), ptm::Cancelled);
@@ -167,12 +167,12 @@ class NormalsRelief : public ::testing::TestWithParam<ReliefCase> {};
 
 TEST_P(NormalsRelief, IntegratedNormalsMeetTheTargets) {
     const ReliefCase c = GetParam();
-    const auto cap = ptm_test::reliefCapture(96, 96, 45, 7, false, c.castShadows, c.minElevation, c.maxElevation);
+    const auto cap = ::ptm::test::reliefCapture(96, 96, 45, 7, false, c.castShadows, c.minElevation, c.maxElevation);
     std::vector<ptm::ImageView> views;
     for (const auto& photo : cap.photos)
         views.push_back(ptm::ImageView::packed(photo.data(), 96, 96, 3, ptm::SampleType::U8));
     const ptm::Ptm p = ptm::fitPtm(views, cap.lights);
-    const auto e = ptm_test::reliefError(96, 96, cap.heights, integrateNormals(96, 96, ptm::computeNormals(p)));
+    const auto e = ::ptm::test::reliefError(96, 96, cap.heights, integrateNormals(96, 96, ptm::computeNormals(p)));
     EXPECT_GE(e.correlation, 0.98);
     EXPECT_LE(e.rmsFraction, 0.15);
     std::vector<float> peak(3 * 96 * 96);
@@ -182,7 +182,7 @@ TEST_P(NormalsRelief, IntegratedNormalsMeetTheTargets) {
         const ptm::Vec3 n = ptm::polynomialNormal(a);
         peak[3 * i] = n.x, peak[3 * i + 1] = n.y, peak[3 * i + 2] = n.z;
     }
-    const auto ePeak = ptm_test::reliefError(96, 96, cap.heights, integrateNormals(96, 96, peak));
+    const auto ePeak = ::ptm::test::reliefError(96, 96, cap.heights, integrateNormals(96, 96, peak));
     EXPECT_GT(ePeak.rmsFraction, e.rmsFraction + 0.05);
     std::printf("relief error: lambertianNormal corr %.4f rms %.3f; polynomialNormal corr %.4f rms %.3f\n",
                 e.correlation, e.rmsFraction, ePeak.correlation, ePeak.rmsFraction);

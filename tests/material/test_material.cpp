@@ -17,7 +17,7 @@
 
 namespace {
 
-ptm::Ptm fitted(const ptm_test::ReliefCapture& cap) {
+ptm::Ptm fitted(const ::ptm::test::ReliefCapture& cap) {
     std::vector<ptm::ImageView> views;
     for (const auto& photo : cap.photos)
         views.push_back(ptm::ImageView::packed(photo.data(), cap.width, cap.height, 3, ptm::SampleType::U8));
@@ -25,7 +25,7 @@ ptm::Ptm fitted(const ptm_test::ReliefCapture& cap) {
 }
 
 TEST(Material, MapsOfARenderedLambertianRelief) {
-    const auto cap = ptm_test::reliefCapture(64, 64, 45, 11);
+    const auto cap = ::ptm::test::reliefCapture(64, 64, 45, 11);
     const ptm::Ptm p = fitted(cap);
     const ptm::MaterialMaps m = ptm::computeMaterial(p);
     ASSERT_EQ(m.baseColour.size(), 3u * 64 * 64);
@@ -44,14 +44,14 @@ TEST(Material, MapsOfARenderedLambertianRelief) {
     for (float r : m.roughness) roughness += r;
     EXPECT_GT(roughness / double(m.roughness.size()), 0.85);  // matte
     for (float o : m.occlusion) ASSERT_TRUE(o >= 0 && o <= 1);
-    const auto e = ptm_test::reliefError(64, 64, cap.heights, m.heights);
+    const auto e = ::ptm::test::reliefError(64, 64, cap.heights, m.heights);
     EXPECT_GT(e.correlation, 0.98);
 }
 
 TEST(Material, SharperLobesAreSmoother) {
     // A pixel facing up, its lobe 1 - s (u² + v²): the sharper (larger s), the lower the roughness.
     auto roughnessOf = [](float s) {
-        const ptm::Ptm p = ptm_test::onePixel(std::array<float, 9>{-s, -s, 0, 0, 0, 1, 0.5f, 0.5f, 0.5f});
+        const ptm::Ptm p = ::ptm::test::onePixel(std::array<float, 9>{-s, -s, 0, 0, 0, 1, 0.5f, 0.5f, 0.5f});
         return ptm::computeMaterial(p).roughness[0];
     };
     EXPECT_GT(roughnessOf(0.5f), 0.95f);
@@ -71,7 +71,7 @@ TEST(Material, OcclusionOfAPit) {
 }
 
 TEST(Material, TileableInputGivesTileableMaps) {
-    const auto cap = ptm_test::reliefCapture(96, 80, 45, 12, true);
+    const auto cap = ::ptm::test::reliefCapture(96, 80, 45, 12, true);
     ptm::MaterialParams params;
     params.periodic = true;
     const ptm::MaterialMaps m = ptm::computeMaterial(fitted(cap), params);
@@ -88,7 +88,7 @@ TEST(Material, AllBlackPtmIsAnError) {
     } catch (const ptm::Error& e) {
         EXPECT_NE(std::string(e.what()).find("no pixel reflects light"), std::string::npos);
     }
-    const ptm::Ptm p = ptm_test::smoothPtm(8, 8, ptm::PtmFormat::Lrgb);
+    const ptm::Ptm p = ::ptm::test::smoothPtm(8, 8, ptm::PtmFormat::Lrgb);
     const std::vector<std::uint8_t> none(64, 0);
     ptm::MaterialParams params;
     params.mask = none;
@@ -148,7 +148,7 @@ namespace {
 TEST(Material, SynthesizedTileGivesTileableMaps) {
     // A --tile synthesis wraps; its maps (periodic height and occlusion) wrap too: the step across
     // the seam within 1.5 x the mean step inside, for every map.
-    const ptm::Ptm example = ptm_test::bumpyPtm(64, 64, 5);
+    const ptm::Ptm example = ::ptm::test::bumpyPtm(64, 64, 5);
     ptm::SynthesisParams sp;
     sp.block = 24;
     sp.tileable = true;

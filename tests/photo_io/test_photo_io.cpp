@@ -4,7 +4,6 @@
 // corrupt JPEG/PNG data, PFM, the EXIF parser / orientation transform themselves, the fallback
 // opener and the folder listing. Files are written to a temporary folder.
 #include <gtest/gtest.h>
-#include <jpeglib.h>
 #include <png.h>
 #ifdef PTMKIT_HAVE_TIFF
 #include <tiffio.h>
@@ -28,16 +27,19 @@
 
 #include "ptm/error.hpp"
 #include "ptm/photo_io.hpp"
-#include "temp_dir.hpp"
+#include "ptm_test/jpeg.hpp"
+#include "ptm_test/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using ptm::photo_io::loadImage;
+using ptm::test::encodeJpeg;
+using ptm::test::exifApp1;
 
 namespace {
 
 // A per-process scratch folder, removed at exit.
 fs::path tempDir() {
-    static const ptmkit::test::TempDir d("ptmkit_photo_io_");
+    static const ::ptm::test::TempDir d("photo_io");
     return d.path;
 }
 
@@ -51,41 +53,6 @@ void writeBytes(const fs::path& p, const std::string& header, const std::vector<
 std::vector<std::uint8_t> positions() { return {1, 2, 3, 11, 12, 13}; }
 
 // The EXIF APP1 payload "Exif\0\0" + a little-endian TIFF header with one Orientation entry.
-std::vector<std::uint8_t> exifPayload(int orientation) {
-    std::vector<std::uint8_t> e = {'E',
-                                   'x',
-                                   'i',
-                                   'f',
-                                   0,
-                                   0,
-                                   'I',
-                                   'I',
-                                   42,
-                                   0,
-                                   8,
-                                   0,
-                                   0,
-                                   0,  // IFD0 at offset 8
-                                   1,
-                                   0,  // one entry
-                                   0x12,
-                                   0x01,
-                                   3,
-                                   0,
-                                   1,
-                                   0,
-                                   0,
-                                   0,  // 0x0112 SHORT ×1
-                                   std::uint8_t(orientation),
-                                   0,
-                                   0,
-                                   0,  // value
-                                   0,
-                                   0,
-                                   0,
-                                   0};  // no next IFD
-    return e;
-}
 
 }  // namespace
 
@@ -117,7 +84,7 @@ TEST(PhotoIo, PnmEightAndSixteenBitAndMaxvalScaling) {
 }
 
 TEST(PhotoIo, ExifOrientationParserAndTransform) {
-    const auto e6 = exifPayload(6);
+    const auto e6 = exifApp1(6);
     EXPECT_EQ(ptm::photo_io::exifOrientation(e6.data(), e6.size()), 6);
     EXPECT_EQ(ptm::photo_io::exifOrientation(e6.data(), 10), 1) << "truncated payload: no orientation";
     const std::uint8_t notExif[] = {'J', 'F', 'I', 'F', 0, 0};
@@ -138,33 +105,6 @@ TEST(PhotoIo, ExifOrientationParserAndTransform) {
 }
 
 namespace {
-// A baseline JPEG of gray (components 1) or RGB samples, with an optional APP1 payload.
-std::vector<std::uint8_t> encodeJpeg(int w, int h, int components, const std::vector<std::uint8_t>& samples,
-                                     const std::vector<std::uint8_t>& app1 = {}, int marker = JPEG_APP0 + 1) {
-    unsigned char* buffer = nullptr;
-    unsigned long size = 0;
-    jpeg_compress_struct c{};
-    jpeg_error_mgr err{};
-    c.err = jpeg_std_error(&err);
-    jpeg_create_compress(&c);
-    jpeg_mem_dest(&c, &buffer, &size);
-    c.image_width = JDIMENSION(w), c.image_height = JDIMENSION(h), c.input_components = components;
-    c.in_color_space = components == 1 ? JCS_GRAYSCALE : JCS_RGB;
-    jpeg_set_defaults(&c);
-    jpeg_set_quality(&c, 100, TRUE);
-    jpeg_start_compress(&c, TRUE);
-    if (!app1.empty()) jpeg_write_marker(&c, marker, app1.data(), unsigned(app1.size()));
-    for (int y = 0; y < h; ++y) {
-        JSAMPROW r = const_cast<JSAMPLE*>(samples.data() + std::size_t(y) * w * components);
-        jpeg_write_scanlines(&c, &r, 1);
-    }
-    jpeg_finish_compress(&c);
-    jpeg_destroy_compress(&c);
-    std::vector<std::uint8_t> out(buffer, buffer + size);
-    std::free(buffer);
-    return out;
-}
-
 // An 8-bit RGB PNG (libpng's simplified writer).
 std::vector<std::uint8_t> encodePng(int w, int h, const std::vector<std::uint8_t>& rgb) {
     png_image img{};
@@ -196,7 +136,7 @@ TEST(PhotoIo, JpegExifOrientationIsApplied) {
     std::vector<std::uint8_t> samples(std::size_t(w) * h);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) samples[std::size_t(y) * w + x] = x < w / 2 ? 0 : 255;
-    writeBytes(p, "", encodeJpeg(w, h, 1, samples, exifPayload(6)));
+    writeBytes(p, "", encodeJpeg(w, h, 1, samples, {.appPayload = exifApp1(6)}));
     const auto im = loadImage(p.string());
     ASSERT_EQ(im.width, h);
     ASSERT_EQ(im.height, w);
@@ -236,7 +176,8 @@ TEST(PhotoIo, JpegReadAcrossInputBufferBoundaries) {
     for (std::size_t i = 0; i < samples.size(); ++i) samples[i] = std::uint8_t((i * 2654435761u) >> 11);
     const fs::path plain = tempDir() / "plain.jpg", padded = tempDir() / "padded.jpg";
     writeBytes(plain, "", encodeJpeg(w, h, 3, samples));
-    writeBytes(padded, "", encodeJpeg(w, h, 3, samples, std::vector<std::uint8_t>(65533, 0x5a), JPEG_APP0 + 2));
+    writeBytes(padded, "",
+               encodeJpeg(w, h, 3, samples, {.appPayload = std::vector<std::uint8_t>(65533, 0x5a), .appMarker = 2}));
     ASSERT_GT(fs::file_size(padded), 64u * 1024u);
     const auto a = loadImage(plain.string()), b = loadImage(padded.string());
     EXPECT_EQ(b.width, w);
@@ -484,30 +425,6 @@ std::vector<std::uint8_t> withJpegSize(std::vector<std::uint8_t> jpeg, std::uint
     return jpeg;
 }
 
-std::vector<std::uint8_t> progressiveJpeg(int w, int h) {
-    unsigned char* buffer = nullptr;
-    unsigned long size = 0;
-    jpeg_compress_struct c{};
-    jpeg_error_mgr err{};
-    c.err = jpeg_std_error(&err);
-    jpeg_create_compress(&c);
-    jpeg_mem_dest(&c, &buffer, &size);
-    c.image_width = JDIMENSION(w), c.image_height = JDIMENSION(h), c.input_components = 3, c.in_color_space = JCS_RGB;
-    jpeg_set_defaults(&c);
-    jpeg_simple_progression(&c);
-    jpeg_start_compress(&c, TRUE);
-    std::vector<JSAMPLE> row(std::size_t(w) * 3, 90);
-    for (int y = 0; y < h; ++y) {
-        JSAMPROW r = row.data();
-        jpeg_write_scanlines(&c, &r, 1);
-    }
-    jpeg_finish_compress(&c);
-    jpeg_destroy_compress(&c);
-    std::vector<std::uint8_t> out(buffer, buffer + size);
-    std::free(buffer);
-    return out;
-}
-
 // Bytes the allocator holds now (0 where it cannot say, as under ASan).
 std::size_t heapInUse() {
 #if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
@@ -526,11 +443,11 @@ TEST(PhotoIoBadInput, ExifIfdOffsetNearTwoToThe32IsIgnored) {
     // The IFD0 offset 0xFFFFFFFE passed the old 32-bit bound check (ifd + 2 wrapped to 0) and
     // read 4 GB past the payload: a 663-byte JPEG crashed `fit` and `lights`.
     for (const std::uint32_t ifd : {0xFFFFFFFEu, 0xFFFFFFFFu, 0xFFFFFFF0u}) {
-        std::vector<std::uint8_t> e = exifPayload(6);
+        std::vector<std::uint8_t> e = exifApp1(6);
         for (int i = 0; i < 4; ++i) e[10 + std::size_t(i)] = std::uint8_t(ifd >> (8 * i));
         EXPECT_EQ(ptm::photo_io::exifOrientation(e.data(), e.size()), 1) << ifd;
         const fs::path p = tempDir() / "exif_overflow.jpg";
-        writeBytes(p, "", encodeJpeg(8, 8, 1, std::vector<std::uint8_t>(64, 128), e));
+        writeBytes(p, "", encodeJpeg(8, 8, 1, std::vector<std::uint8_t>(64, 128), {.appPayload = e}));
         const auto im = loadImage(p.string());
         EXPECT_EQ(im.width, 8);
     }
@@ -592,11 +509,15 @@ TEST(PhotoIoBadInput, TinyJpegDeclaringAHugeRotatedPictureIsRefusedCheaply) {
     const fs::path p = tempDir() / "huge_rotated.jpg";
     writeBytes(
         p, "",
-        withJpegSize(encodeJpeg(16, 16, 3, std::vector<std::uint8_t>(16 * 16 * 3, 7), exifPayload(6)), 20000, 20000));
+        withJpegSize(encodeJpeg(16, 16, 3, std::vector<std::uint8_t>(16 * 16 * 3, 7), {.appPayload = exifApp1(6)}),
+                     20000, 20000));
     expectRefusedCheaply(p, "corrupt JPEG");
     // Progressive: libjpeg holds every coefficient (2.4 GB here) before the first row.
     const fs::path q = tempDir() / "huge_progressive.jpg";
-    writeBytes(q, "", withJpegSize(progressiveJpeg(16, 16), 20000, 20000));
+    writeBytes(q, "",
+               withJpegSize(encodeJpeg(16, 16, 3, std::vector<std::uint8_t>(16 * 16 * 3, 90),
+                                       {.quality = 75, .progressive = true}),
+                            20000, 20000));
     expectRefusedCheaply(q, "corrupt JPEG");
 }
 

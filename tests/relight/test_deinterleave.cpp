@@ -15,7 +15,7 @@
 #include "ptm/relight.hpp"
 #include "relight/deinterleave.hpp"
 #include "relight/relight_internal.hpp"
-#include "relight_test_util.hpp"
+#include "ptm_test/synthetic.hpp"
 
 using namespace ptm;
 using ptm::detail::PackedPixels;

@@ -13,8 +13,8 @@
 #include "ptm/format.hpp"
 #include "ptm/relight.hpp"
 #include "relight/relight_internal.hpp"
-#include "relight_test_util.hpp"
-#include "test_data.hpp"
+#include "ptm_test/synthetic.hpp"
+#include "ptm_test/test_data.hpp"
 
 using namespace ptm;
 using ptm::test::onePixel;

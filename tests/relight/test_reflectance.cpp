@@ -13,7 +13,7 @@
 #include "ptm/reflectance.hpp"
 #include "ptm/relight.hpp"
 #include "ptm/rti.hpp"
-#include "relight_test_util.hpp"
+#include "ptm_test/synthetic.hpp"
 
 namespace ptm {
 namespace {
@@ -45,7 +45,7 @@ TEST(Reflectance, APtmRelightsSamplesAndListsCoefficientsAsThePtmFunctionsDo) {
         const Vec3 light{0.3f, -0.2f, 0.9f};
         EXPECT_EQ(r.relight8(light, spec), relight8(p, light, spec));
         EXPECT_EQ(r.relightFloat(light), relightFloat(p, light));
-        EXPECT_EQ(r.normals(), computeNormals(p));
+        EXPECT_EQ(r.computeNormals(), computeNormals(p));
         EXPECT_EQ(r.coefficientChannels(), p.planes());
         EXPECT_EQ(r.coefficientChannelNames(), coeffChannelNames(kind));
         std::vector<float> rows(std::size_t(7) * 2 * p.planes());
@@ -78,9 +78,9 @@ TEST(Reflectance, AnRtiRelightsSamplesAndListsCoefficientsAsTheRtiFunctionsDo) {
     RelightParams gain;
     gain.mode = RelightMode::DiffuseGain;
     const Vec3 light{-0.4f, 0.1f, 0.8f};
-    EXPECT_EQ(r.relight8(light, gain), relightRti8(rti, light, gain));
-    EXPECT_EQ(r.relightFloat(light), relightRtiFloat(rti, light, RelightParams{}));
-    EXPECT_EQ(r.normals(), rtiNormals(rti));
+    EXPECT_EQ(r.relight8(light, gain), relight8(rti, light, gain));
+    EXPECT_EQ(r.relightFloat(light), relightFloat(rti, light, RelightParams{}));
+    EXPECT_EQ(r.computeNormals(), computeNormals(rti));
     EXPECT_EQ(r.coefficientChannels(), 27);
     EXPECT_EQ(r.coefficientChannelNames(), rtiChannelNames(3, 9));
     std::vector<float> s(std::size_t(4) * 3 * 3);

@@ -15,7 +15,7 @@
 #include "ptm/error.hpp"
 #include "ptm/relight.hpp"
 #include "relight/reference.hpp"
-#include "relight_test_util.hpp"
+#include "ptm_test/synthetic.hpp"
 
 using namespace ptm;
 using ptm::test::onePixel;
@@ -33,39 +33,34 @@ std::vector<std::uint8_t> relightOne8(const Ptm& p, Vec3 light, const RelightPar
 }  // namespace
 
 TEST(LightToUV, NormalisesAboveTheHorizon) {
-    float lu = 0, lv = 0;
-    lightToUV({3, 0, 4}, lu, lv);
-    EXPECT_FLOAT_EQ(lu, 0.6f);
-    EXPECT_FLOAT_EQ(lv, 0.0f);
-    lightToUV({0, -2, 0}, lu, lv);  // on the horizon: the unit circle
-    EXPECT_FLOAT_EQ(lu, 0.0f);
-    EXPECT_FLOAT_EQ(lv, -1.0f);
+    const LightUV above = lightToUV({3, 0, 4});
+    EXPECT_FLOAT_EQ(above.lu, 0.6f);
+    EXPECT_FLOAT_EQ(above.lv, 0.0f);
+    const LightUV horizon = lightToUV({0, -2, 0});  // on the horizon: the unit circle
+    EXPECT_FLOAT_EQ(horizon.lu, 0.0f);
+    EXPECT_FLOAT_EQ(horizon.lv, -1.0f);
 }
 
 TEST(LightToUV, ExtrapolatesBelowTheHorizon) {
-    float lu = 0, lv = 0;
-    lightToUV({3, 4, -5}, lu, lv);  // z = -1/sqrt(2): radius 1 + 1/sqrt(2) along (0.6, 0.8)
+    const LightUV below = lightToUV({3, 4, -5});  // z = -1/sqrt(2): radius 1 + 1/sqrt(2) along (0.6, 0.8)
     const float r = 1.0f + std::sqrt(0.5f);
-    EXPECT_NEAR(lu, 0.6f * r, 1e-6f);
-    EXPECT_NEAR(lv, 0.8f * r, 1e-6f);
+    EXPECT_NEAR(below.lu, 0.6f * r, 1e-6f);
+    EXPECT_NEAR(below.lv, 0.8f * r, 1e-6f);
     // Continuous across z = 0.
-    float au = 0, av = 0, bu = 0, bv = 0;
-    lightToUV({1, 1, 1e-4f}, au, av);
-    lightToUV({1, 1, -1e-4f}, bu, bv);
-    EXPECT_NEAR(au, bu, 2e-4f);
-    EXPECT_NEAR(av, bv, 2e-4f);
+    const LightUV a = lightToUV({1, 1, 1e-4f}), b = lightToUV({1, 1, -1e-4f});
+    EXPECT_NEAR(a.lu, b.lu, 2e-4f);
+    EXPECT_NEAR(a.lv, b.lv, 2e-4f);
     // Straight down: the documented limit along +x.
-    lightToUV({0, 0, -7}, lu, lv);
-    EXPECT_FLOAT_EQ(lu, 2.0f);
-    EXPECT_FLOAT_EQ(lv, 0.0f);
+    const LightUV down = lightToUV({0, 0, -7});
+    EXPECT_FLOAT_EQ(down.lu, 2.0f);
+    EXPECT_FLOAT_EQ(down.lv, 0.0f);
 }
 
 TEST(LightToUV, RejectsZeroAndNonFinite) {
-    float lu = 0, lv = 0;
     const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
     for (Vec3 bad : {Vec3{0, 0, 0}, Vec3{nan, 0, 1}, Vec3{0, inf, 1}, Vec3{0, 0, -inf}}) {
         try {
-            lightToUV(bad, lu, lv);
+            (void)lightToUV(bad);
             ADD_FAILURE() << "accepted a bad light";
         } catch (const Error& e) {
             EXPECT_EQ(e.field(), "light");

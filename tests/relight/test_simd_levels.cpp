@@ -13,9 +13,9 @@
 #include "ptm/simd.hpp"
 #include "relight/reference.hpp"
 #include "relight/relight_internal.hpp"
-#include "relight_test_util.hpp"
+#include "ptm_test/synthetic.hpp"
 #include "simd/simd.hpp"
-#include "simd_levels.hpp"
+#include "ptm_test/simd_levels.hpp"
 
 using namespace ptm;
 using ptm::test::supportedLevels;

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "bumpy_ptm.hpp"
+#include "ptm_test/synthetic.hpp"
 #include "ptm/format.hpp"
 #include "ptm/synth.hpp"
 #include "search/search.hpp"
@@ -53,7 +53,7 @@ void expectSame(const Output& a, const Output& b, const char* what) {
 }  // namespace
 
 TEST(SimdLevels, SynthesisIsIdenticalAtEveryLevelAndToBruteForce) {
-    const Ptm example = test::bumpyPtm(64, 56, 3, 0, 4.0f);
+    const Ptm example = ::ptm::test::bumpyPtm(64, 56, 3, 0, 4.0f);
     for (const bool tileable : {false, true}) {
         const Output brute = synthesizeAt(simd::Level::Scalar, example, SearchMode::Brute, tileable);
         const Output scalar = synthesizeAt(simd::Level::Scalar, example, SearchMode::Fast, tileable);

@@ -9,19 +9,19 @@
 #include <cstring>
 #include <set>
 
-#include "bumpy_ptm.hpp"
+#include "ptm_test/synthetic.hpp"
 #include "ptm/error.hpp"
 #include "ptm/format.hpp"
 #include "ptm/synth.hpp"
 #include "search/search.hpp"
-#include "test_data.hpp"
+#include "ptm_test/test_data.hpp"
 
 namespace {
 
 using ptm::SynthesisParams;
 
 const ptm::Ptm& example() {
-    static const ptm::Ptm p = ptm::test::bumpyPtm(48, 40, 3, 0, 4.0f);
+    static const ptm::Ptm p = ::ptm::test::bumpyPtm(48, 40, 3, 0, 4.0f);
     return p;
 }
 

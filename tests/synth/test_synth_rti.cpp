@@ -9,7 +9,8 @@
 #include "ptm/error.hpp"
 #include "ptm/format.hpp"
 #include "ptm/synth.hpp"
-#include "test_data.hpp"
+#include "ptm_test/test_data.hpp"
+#include "ptm_test/temp_dir.hpp"
 
 using namespace ptm;
 
@@ -94,7 +95,7 @@ TEST(SynthRti, CutSeamsCopyExamplePixelsAndTheFileIsLossless) {
         for (int c = 0; c < 27; ++c) ASSERT_EQ(applied[i * 27 + c], r.rti.coeffs[std::size_t(c) * n + i]);
     // The output keeps the example's byte grid: written and read back unchanged.
     EXPECT_EQ(r.rti.scale, ex.scale);
-    const auto dir = test::tempDir("synth-rti");
+    const ::ptm::test::TempDir dir("synth-rti");
     writeRti((dir / "o.rti").string(), r.rti);
     EXPECT_EQ(readRti((dir / "o.rti").string()).coeffs, r.rti.coeffs);
     std::filesystem::remove_all(dir);

@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-namespace web_test {
+namespace ptm::test {
 
 struct ReferenceFolder {
     int width = 0, height = 0, nplanes = 0, resolution = 0, ny0 = 0;
@@ -234,4 +234,4 @@ inline std::vector<std::uint8_t> referenceRelight(const ReferenceFolder& f, doub
     return out;
 }
 
-}  // namespace web_test
+}  // namespace ptm::test

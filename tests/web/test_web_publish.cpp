@@ -14,17 +14,17 @@
 #include "ptm/relight.hpp"
 #include "ptm/web_rti.hpp"
 #include "ptm_test/synthetic.hpp"
-#include "test_data.hpp"
+#include "ptm_test/test_data.hpp"
 #include "web_helpers.hpp"
+#include "ptm_test/temp_dir.hpp"
 
 namespace fs = std::filesystem;
-using namespace web_test;
+using namespace ::ptm::test;
 
 namespace {
 
 struct Folder {
-    fs::path root = ptm::test::tempDir("web-publish");
-    ~Folder() { fs::remove_all(root); }
+    ptm::test::TempDir root{"web-publish"};
 };
 
 ptm::PublishParams layout(ptm::WebLayout l, int tile = 64) {
@@ -42,7 +42,7 @@ const ptm::WebLayout kTiled[] = {ptm::WebLayout::DeepZoom, ptm::WebLayout::TarZo
 // reads back the same planes, and they relight like the source.
 TEST(WebPublish, EveryLayoutReadsBackTheSamePlanes) {
     Folder f;
-    const ptm::Ptm src = ptm_test::smoothPtm(300, 200, ptm::PtmFormat::Lrgb);
+    const ptm::Ptm src = ::ptm::test::smoothPtm(300, 200, ptm::PtmFormat::Lrgb);
     const ptm::WebRti web = ptm::webFromPtm(src);
     ptm::publishWebRti(web, (f.root / "image").string(), layout(ptm::WebLayout::Image));
     const ptm::WebRti image = ptm::readWebRti((f.root / "image").string());
@@ -68,7 +68,7 @@ TEST(WebPublish, EveryLayoutReadsBackTheSamePlanes) {
 // A coarse level is the box-filtered image of the finer one (the models are linear).
 TEST(WebPublish, CoarseLevelsAreDownsampledCoefficients) {
     Folder f;
-    const ptm::WebRti web = ptm::webFromPtm(ptm_test::smoothPtm(256, 128, ptm::PtmFormat::Rgb));
+    const ptm::WebRti web = ptm::webFromPtm(::ptm::test::smoothPtm(256, 128, ptm::PtmFormat::Rgb));
     ptm::publishWebRti(web, (f.root / "dz").string(), layout(ptm::WebLayout::DeepZoom, 128));
     int w = 0, h = 0;
     const auto coarse = decodeJpeg(f.root / "dz/plane_0_files/0/0_0.jpg", w, h);
@@ -199,7 +199,7 @@ TEST(WebPublish, FidelityOnRealPtm) {
 
 TEST(WebPublish, RefusesForeignFoldersAndReplacesPublications) {
     Folder f;
-    const ptm::WebRti web = ptm::webFromPtm(ptm_test::smoothPtm(64, 48, ptm::PtmFormat::Lrgb));
+    const ptm::WebRti web = ptm::webFromPtm(::ptm::test::smoothPtm(64, 48, ptm::PtmFormat::Lrgb));
     const fs::path foreign = f.root / "photos";
     fs::create_directories(foreign);
     writeFile(foreign / "holiday.jpg", "precious");
@@ -256,7 +256,7 @@ void replaceIn(const fs::path& p, const std::string& from, const std::string& to
 
 TEST(WebPublish, BadTiledFolders) {
     Folder f;
-    const ptm::WebRti web = ptm::webFromPtm(ptm_test::smoothPtm(100, 70, ptm::PtmFormat::Lrgb));
+    const ptm::WebRti web = ptm::webFromPtm(::ptm::test::smoothPtm(100, 70, ptm::PtmFormat::Lrgb));
     auto fresh = [&](ptm::WebLayout l) {
         const fs::path dir = f.root / ptm::webLayoutName(l);
         fs::remove_all(dir);
@@ -331,7 +331,7 @@ TEST(WebPublish, PcaReflectanceModes) {
     ptm::RelightParams p;
     p.mode = ptm::RelightMode::Normals;
     const ptm::Image8 n = r.relight8({0, 0, 1}, p);
-    const std::vector<float> normals = ptm::webNormals(w);
+    const std::vector<float> normals = ptm::computeNormals(w);
     for (std::size_t k = 0; k < normals.size(); ++k) ASSERT_NEAR(n.pixels[k], (normals[k] + 1) * 0.5f * 255, 0.51);
     p.mode = ptm::RelightMode::Specular;
     try {

@@ -10,12 +10,13 @@
 #include "ptm/reflectance.hpp"
 #include "ptm/relight.hpp"
 #include "ptm/web_rti.hpp"
-#include "test_data.hpp"
+#include "ptm_test/test_data.hpp"
 #include "util/json.hpp"
 #include "web_helpers.hpp"
+#include "ptm_test/temp_dir.hpp"
 
 namespace fs = std::filesystem;
-using namespace web_test;
+using namespace ::ptm::test;
 
 namespace {
 
@@ -69,8 +70,7 @@ TEST(WebRead, HshFolderMapsOntoRti) {
     const ptm::WebRti w = ptm::readWebRti(dir);
     const ptm::Rti r = ptm::webToRti(w);
     for (auto [x, y] : sixteenLights())
-        EXPECT_LE(maxDifference(ptm::relightRti8(r, lightOf(x, y)).pixels, ptm::relightWeb8(w, lightOf(x, y)).pixels),
-                  1);
+        EXPECT_LE(maxDifference(ptm::relight8(r, lightOf(x, y)).pixels, ptm::relightWeb8(w, lightOf(x, y)).pixels), 1);
 }
 
 TEST(WebRead, ModesAndNormalsOfRealFolders) {
@@ -79,7 +79,7 @@ TEST(WebRead, ModesAndNormalsOfRealFolders) {
     ptm::RelightParams p;
     p.mode = ptm::RelightMode::Specular;
     EXPECT_EQ(r.relight8({0.2f, 0.1f, 0.97f}, p).pixels.size(), 512u * 512 * 3);
-    const std::vector<float> n = r.normals();
+    const std::vector<float> n = r.computeNormals();
     ASSERT_EQ(n.size(), 512u * 512 * 3);
     for (std::size_t i = 0; i < n.size(); i += 3)
         ASSERT_NEAR(n[i] * n[i] + n[i + 1] * n[i + 1] + n[i + 2] * n[i + 2], 1.0f, 1e-3f);
@@ -109,14 +109,13 @@ namespace {
 
 // A copy of a real folder whose info.json the test rewrites.
 struct BadFolder {
-    fs::path dir;
-    explicit BadFolder(const std::string& from, const std::string& name) : dir(ptm::test::tempDir(name)) {
+    ptm::test::TempDir dir;
+    explicit BadFolder(const std::string& from, const std::string& name) : dir(name) {
         for (const auto& e : fs::directory_iterator(from)) fs::copy_file(e.path(), dir / e.path().filename());
         fs::permissions(dir, fs::perms::owner_all, fs::perm_options::add);
         for (const auto& e : fs::directory_iterator(dir))
             fs::permissions(e.path(), fs::perms::owner_write, fs::perm_options::add);
     }
-    ~BadFolder() { fs::remove_all(dir); }
     void edit(const std::string& from, const std::string& to) {
         std::string s = readFile(dir / "info.json");
         const std::size_t at = s.find(from);

@@ -12,7 +12,7 @@
 
 #include "ptm/image.hpp"
 
-namespace web_test {
+namespace ptm::test {
 
 inline int maxDifference(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b) {
     int m = 0;
@@ -52,4 +52,4 @@ inline ptm::Vec3 lightOf(double x, double y) {
     return {float(x), float(y), float(std::sqrt(std::max(0.0, 1 - x * x - y * y)))};
 }
 
-}  // namespace web_test
+}  // namespace ptm::test

@@ -22,6 +22,7 @@
 #include "viewer/static_server.hpp"
 #include "viewer/textures.hpp"
 #include "viewer/web_page.hpp"
+#include "ptm_test/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace ptmkit::viewer;
@@ -52,18 +53,6 @@ float worstDecodeError(const ptm::Ptm& p, const ViewerTextures& t) {
             worst = std::max(worst, std::abs(decoded(t, q, k) - p.plane(q)[k]));
     return worst;
 }
-
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        path = fs::temp_directory_path() / ("ptmkit_viewer_test_" + std::to_string(getpid()) + "_" +
-                                            std::to_string(reinterpret_cast<std::uintptr_t>(this)));
-        fs::create_directories(path);
-        path = fs::canonical(path);
-    }
-    ~TempDir() { fs::remove_all(path); }
-    void write(const std::string& name, const std::string& text) const { std::ofstream(path / name) << text; }
-};
 
 }  // namespace
 
@@ -174,8 +163,8 @@ TEST(ViewerTextures, HshFilesRoundTripOnTheirPerTermScaleAndBias) {
                 for (std::size_t i = 0; i < r.pixelCount(); ++i) ASSERT_EQ(layer.rgb[i * 3 + std::size_t(q % 3)], 0);
             }
         }
-        // The normals are the core's (rtiNormals, what the enhancement modes use).
-        const std::vector<float> n = ptm::rtiNormals(r);
+        // The normals are the core's (computeNormals, what the enhancement modes use).
+        const std::vector<float> n = ptm::computeNormals(r);
         ASSERT_EQ(t.normals.size(), n.size());
         for (std::size_t k = 0; k < n.size(); ++k) ASSERT_NEAR(t.normals[k] / 65535.0 * 2 - 1, n[k], 1.01 / 65535);
     }
@@ -239,7 +228,7 @@ TEST(ViewerAssets, PageAndEveryScriptItLoadsAreEmbedded) {
 }
 
 TEST(ViewerServer, ResolvesOnlyPathsInsideTheFolder) {
-    TempDir dir;
+    const ptm::test::TempDir dir("viewer");
     dir.write("index.html", "<html>");
     dir.write("a b.js", "x");
     fs::create_directories(dir.path / "sub");
@@ -260,7 +249,7 @@ TEST(ViewerServer, ResolvesOnlyPathsInsideTheFolder) {
 }
 
 TEST(ViewerServer, AnswersGetOnlyWithTheFile) {
-    TempDir dir;
+    const ptm::test::TempDir dir("viewer");
     dir.write("index.html", "<html>hello</html>");
     fs::create_directories(dir.path / "sub");
     const std::string root = dir.path.string();
@@ -282,7 +271,7 @@ TEST(ViewerServer, AnswersGetOnlyWithTheFile) {
 }
 
 TEST(ViewerServer, AnswersByteRanges) {
-    TempDir dir;
+    const ptm::test::TempDir dir("viewer");
     dir.write("tiles.tzb", "0123456789");
     const std::string root = dir.path.string();
     auto get = [&](const std::string& range) {
@@ -309,7 +298,7 @@ TEST(ViewerServer, AnswersByteRanges) {
 }
 
 TEST(ViewerServer, AnswersOverridesFromMemory) {
-    TempDir dir;
+    const ptm::test::TempDir dir("viewer");
     dir.write("index.html", "on disk");
     dir.write("a.jpg", "jpeg");
     const std::string root = dir.path.string();
@@ -342,7 +331,7 @@ TEST(WebPage, InlinesItsScriptsAndNamesTheLayout) {
 }
 
 TEST(WebPage, DetectsTheLayoutAndWritesIndexHtml) {
-    TempDir dir;
+    const ptm::test::TempDir dir("viewer");
     EXPECT_EQ(webLayoutOf(dir.path.string()), "image");
     dir.write("plane_0.dzi", "x");
     EXPECT_EQ(webLayoutOf(dir.path.string()), "deepzoom");
@@ -384,7 +373,7 @@ std::string exchange(int port, const std::string& request) {
 }  // namespace
 
 TEST(ViewerServer, ServesOverTcpUntilStopped) {
-    TempDir dir;
+    const ptm::test::TempDir dir("viewer");
     dir.write("index.html", "page");
     StaticServer server(dir.path.string(), 0);
     ASSERT_GT(server.port(), 0);
@@ -402,6 +391,6 @@ TEST(ViewerServer, ServesOverTcpUntilStopped) {
 
 TEST(ViewerServer, RejectsBadFoldersAndPorts) {
     EXPECT_THROW(StaticServer("/nonexistent/folder", 0), ptm::Error);
-    TempDir dir;
+    const ptm::test::TempDir dir("viewer");
     EXPECT_THROW(StaticServer(dir.path.string(), 70000), ptm::Error);
 }

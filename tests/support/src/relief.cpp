@@ -7,7 +7,7 @@
 #include <numbers>
 #include <random>
 
-namespace ptm_test {
+namespace ptm::test {
 
 ReliefCapture reliefCapture(int width, int height, int lightCount, unsigned seed, bool periodic, bool castShadows,
                             double minElevation, double maxElevation) {
@@ -102,4 +102,4 @@ ReliefError reliefError(int width, int height, std::span<const float> truth, std
     return r;
 }
 
-}  // namespace ptm_test
+}  // namespace ptm::test

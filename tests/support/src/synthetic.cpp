@@ -6,7 +6,7 @@
 #include <cstring>
 #include <random>
 
-namespace ptm_test {
+namespace ptm::test {
 
 using ptm::Ptm;
 using ptm::PtmFormat;
@@ -179,4 +179,4 @@ std::string rtiHeader(const RtiLayout& l) {
            std::to_string(l.bands) + "\r\n" + std::to_string(l.terms) + " 2 1\r\n";
 }
 
-}  // namespace ptm_test
+}  // namespace ptm::test

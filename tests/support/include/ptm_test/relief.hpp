@@ -11,7 +11,7 @@
 
 #include "ptm/model.hpp"
 
-namespace ptm_test {
+namespace ptm::test {
 
 struct ReliefCapture {
     int width = 0, height = 0;
@@ -37,4 +37,4 @@ struct ReliefError {
 };
 ReliefError reliefError(int width, int height, std::span<const float> truth, std::span<const float> estimate);
 
-}  // namespace ptm_test
+}  // namespace ptm::test

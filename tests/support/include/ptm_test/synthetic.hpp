@@ -14,7 +14,7 @@
 
 #include "ptm/model.hpp"
 
-namespace ptm_test {
+namespace ptm::test {
 
 /// A smooth, non-trivial PTM: every plane a different low-frequency pattern within realistic
 /// ranges (a0..a2 mostly negative, a5 around 0.5, colour in [0, 1]); mt19937 phases from `seed`.
@@ -94,4 +94,4 @@ std::vector<std::uint8_t> rtiBytes(const RtiLayout& l, ByteAt&& byteAt) {
     return out;
 }
 
-}  // namespace ptm_test
+}  // namespace ptm::test

@@ -33,16 +33,6 @@ inline std::string dataPath(const std::string& relative) {
     return std::filesystem::exists(p) ? p.string() : std::string{};
 }
 
-/// A fresh temporary folder for one test.
-inline std::filesystem::path tempDir(const std::string& name) {
-    auto p = std::filesystem::temp_directory_path() /
-             ("ptmkit-test-" + name + "-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "-" +
-              std::to_string(reinterpret_cast<std::uintptr_t>(&name) & 0xffff));
-    std::filesystem::remove_all(p);
-    std::filesystem::create_directories(p);
-    return p;
-}
-
 }  // namespace ptm::test
 
 /// Declares `const std::string var` = path of the data file, or skips the test visibly (fails it
