@@ -204,7 +204,7 @@ TEST(Vase, DecodesTheRealFile) {
     EXPECT_EQ(r.terms, 9);
     Exec one;
     one.threads = 1;
-    const std::vector<std::uint8_t> lit = relight8(r, {0, 0, 1}, one).pixels;
+    const std::vector<std::uint8_t> lit = relight8(r, {0, 0, 1}, {}, one).pixels;
     EXPECT_EQ(lit, relight8(r, {0, 0, 1}).pixels);  // any thread count
     // The vase is a turquoise glazed object on a black background: the centre column is lit,
     // G > B > R (hue about 160 degrees); the top-left corner is background. That is the file's

@@ -10,7 +10,7 @@ namespace cv {
 namespace ptm {
 namespace detail {
 
-core::PtmFormat coeffKind(const Mat& coeffs, const char* name) {
+core::PtmFormat coeffFormat(const Mat& coeffs, const char* name) {
     if (coeffs.empty()) CV_Error(Error::StsBadArg, std::string(name) + " is empty");
     CV_CheckEQ(coeffs.dims, 2, "PTM coefficients must be a 2-D Mat");
     CV_CheckDepthEQ(coeffs.depth(), CV_32F, "PTM coefficients must be CV_32FC(9) (LRGB) or CV_32FC(18) (RGB)");
@@ -25,7 +25,7 @@ int planeOfChannel(core::PtmFormat kind, int c) {
 }
 
 core::CoeffView coeffView(const Mat& coeffs, const char* name) {
-    const core::PtmFormat kind = coeffKind(coeffs, name);
+    const core::PtmFormat kind = coeffFormat(coeffs, name);
     // Mats of CV_32F data always have float-aligned rows; a user-wrapped buffer might not.
     CV_Assert(coeffs.step[0] % sizeof(float) == 0);
     int order[18];

@@ -17,7 +17,7 @@ Mat readPTM(const String& path) {
 
 void writePTM(const String& path, InputArray coeffs, int fileFormat, int jpegQuality) {
     const Mat m = coeffs.getMat();
-    const core::PtmFormat kind = detail::coeffKind(m, "coeffs");
+    const core::PtmFormat kind = detail::coeffFormat(m, "coeffs");
     core::WriteParams options;
     switch (fileFormat) {
         case PTM_FILE_AUTO:

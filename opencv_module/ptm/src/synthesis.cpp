@@ -57,7 +57,7 @@ core::SynthesisParams coreParams(const SynthesisParams& p) {
 
 void synthesizePTM(InputArray example, Size size, OutputArray result, const SynthesisParams& params, OutputArray map) {
     const Mat src = example.getMat();
-    detail::coeffKind(src, "synthesizePTM: example");
+    detail::coeffFormat(src, "synthesizePTM: example");
     CV_CheckGT(size.width, 0, "synthesizePTM: size must be positive");
     CV_CheckGT(size.height, 0, "synthesizePTM: size must be positive");
     const core::SynthesisParams p = coreParams(params);

@@ -36,7 +36,7 @@ public:
     TempDir& operator=(const TempDir&) = delete;
 
     operator const std::filesystem::path&() const noexcept { return path; }
-    std::filesystem::path operator/(const std::string& name) const { return path / name; }
+    std::filesystem::path operator/(const std::filesystem::path& name) const { return path / name; }
     /// The full name of `name` in the folder, as a string.
     std::string file(const std::string& name) const { return (path / name).string(); }
     std::string string() const { return path.string(); }
