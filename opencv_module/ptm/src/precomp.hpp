@@ -40,7 +40,7 @@ auto callCore(const Where& where, F&& f) -> decltype(f()) {
     }
 }
 
-/// Checks that `coeffs` is a non-empty 2-D CV_32FC(9) or CV_32FC(18) Mat; returns its kind.
+/// Checks that `coeffs` is a non-empty 2-D CV_32FC(9) or CV_32FC(18) Mat; returns its PtmFormat.
 core::PtmFormat coeffFormat(const Mat& coeffs, const char* name);
 /// A no-copy view of a coefficient Mat (any ROI): Mat channel c holds core plane planeOfChannel(c).
 core::CoeffView coeffView(const Mat& coeffs, const char* name);
