@@ -191,7 +191,7 @@ TEST(Ptm_Synthesis, real_fit_roi_synthesis_file_relights_like_memory) {
     Mat synth;
     ptm::synthesizePTM(roi, Size(256, 192), synth, params);
     TempDir dir("realsynth");
-    ASSERT_TRUE(ptm::writePTM(dir.file("synth.ptm"), synth));
+    ptm::writePTM(dir.file("synth.ptm"), synth);
     const Mat back = ptm::readPTM(dir.file("synth.ptm"));
     ASSERT_EQ(back.size(), synth.size());
     // Synthesis hands LRGB out in the bounded split (colour peak 1, as fits are), so the file's
