@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // The JPEG writers against libjpeg-turbo alone, same run, per size:
-//  - .ptm JPEG_LRGB: the whole writer (encodePtm with WriteOptions{JpegLrgb, 90}: scale choice,
+//  - .ptm JPEG_LRGB: the whole writer (encodePtm with WriteParams{JpegLrgb, 90}: scale choice,
 //    plane choices, final planes, side information) against libjpeg encoding the very planes the
 //    writer stored, with the tables it chose, the 9 planes spread over the same threads;
 //  - web planes: publishWebRti in the image layout (quality 95, to a folder on disk) against libjpeg
@@ -99,7 +99,7 @@ int main(int argc, char** argv) {
     }
     if (sizes.empty()) sizes = {512, 1024, 2048, 4096, 8192};
     const std::string tablet = ptm::bench::dataFile("ptm/tablet1.ptm");
-    const ptm::Ptm base = tablet.empty() ? ptm_test::bumpyPtm(512, 512, 2) : ptm::readPtm(tablet);
+    const ptm::Ptm base = tablet.empty() ? ::ptm::test::bumpyPtm(512, 512, 2) : ptm::readPtm(tablet);
     ptm::Exec exec;
     exec.threads = 0;  // all cores, as the writers' own parallel loops use
     std::printf("cpu %s; simd %s; threads %d; source %s; load average %.2f\n", cpuModel().c_str(),
@@ -112,7 +112,7 @@ int main(int argc, char** argv) {
     for (const int side : sizes) {
         const ptm::Ptm p = mirrored(base, side);
         {
-            ptm::WriteOptions o;
+            ptm::WriteParams o;
             o.format = ptm::FileFormat::JpegLrgb;
             o.jpegQuality = 90;
             // What the writer stored: each plane's bytes (decoded from its stream) and its table.
@@ -139,7 +139,7 @@ int main(int argc, char** argv) {
             row(".ptm q90", side, writer, reference, fileBytes);
         }
         if (web) {
-            ptm::PublishOptions o;
+            ptm::PublishParams o;
             o.layout = ptm::WebLayout::Image;
             o.quality = 95;
             std::filesystem::remove_all(dir);

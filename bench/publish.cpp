@@ -35,7 +35,7 @@ using Clock = std::chrono::steady_clock;
 
 // Fit-like coefficients: smooth separable patterns plus noise (an LCG: 48 MP x 9 must be quick to make).
 ptm::Ptm makePtm(int w, int h) {
-    ptm::Ptm p(w, h, ptm::Kind::Lrgb);
+    ptm::Ptm p(w, h, ptm::PtmFormat::Lrgb);
     std::uint32_t state = 1;
     auto noise = [&] {
         state = state * 1664525u + 1013904223u;
@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
 
     const std::filesystem::path dir =
         std::filesystem::temp_directory_path() / ("bench-publish-" + std::to_string(::getpid()));
-    ptm::PublishOptions o;
+    ptm::PublishParams o;
     o.layout = ptm::WebLayout::TarZoom;
     o.tileSize = 256;
     o.quality = kQuality;

@@ -28,7 +28,7 @@ constexpr int kSide = 2048;
 
 const ptm::Ptm& lrgb() {
     static const ptm::Ptm p = [] {
-        ptm::Ptm out(kSide, kSide, ptm::Kind::Lrgb);
+        ptm::Ptm out(kSide, kSide, ptm::PtmFormat::Lrgb);
         std::mt19937 rng(1);
         std::normal_distribution<float> noise(0.0f, 0.02f);
         for (int q = 0; q < out.planes(); ++q) {
@@ -47,7 +47,7 @@ const ptm::Ptm& lrgb() {
 
 const ptm::Ptm& rgb() {
     static const ptm::Ptm p = [] {
-        ptm::Ptm out(kSide, kSide, ptm::Kind::Rgb);
+        ptm::Ptm out(kSide, kSide, ptm::PtmFormat::Rgb);
         const ptm::Ptm& l = lrgb();
         for (int q = 0; q < out.planes(); ++q) std::copy(l.plane(q % 6), l.plane(q % 6) + l.pixelCount(), out.plane(q));
         return out;
@@ -160,7 +160,7 @@ void BM_QuantisationError(benchmark::State& state) {
 void encodeBench(benchmark::State& state, const ptm::Ptm& p, ptm::FileFormat format) {
     std::optional<ptm::simd::ForceLevel> force;
     if (state.range(0) == 1) force.emplace(ptm::simd::Level::Scalar);
-    ptm::WriteOptions o;
+    ptm::WriteParams o;
     o.format = format;
     o.jpegQuality = 90;
     for (auto _ : state) benchmark::DoNotOptimize(ptm::encodePtm(p, o).size());

@@ -17,7 +17,7 @@
 #include "oiio_module.hpp"
 #include "ptm/coeff_image.hpp"
 #include "ptm/error.hpp"
-#include "temp_dir.hpp"
+#include "ptm_test/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 
@@ -43,7 +43,7 @@ TEST(CoefficientFiles, RefuseOrReadBackExactlyAndInfoHasFiniteStatistics) {
     } catch (const std::exception& e) {
         if (std::string(e.what()).find("bridge") != std::string::npos) GTEST_SKIP() << e.what();
     }
-    const ptmkit::test::TempDir dir("ptmkit_coefficient_files_");
+    const ::ptm::test::TempDir dir("coefficient_files");
     const float bad[] = {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
                          -std::numeric_limits<float>::infinity()};
     int cases = 0, refused = 0, written = 0, infoRuns = 0;
@@ -51,7 +51,7 @@ TEST(CoefficientFiles, RefuseOrReadBackExactlyAndInfoHasFiniteStatistics) {
         std::mt19937 rng(seed);
         std::uniform_real_distribution<float> u(-1.0f, 1.0f);
         for (const float magnitude : {1e-6f, 1.0f, 1e8f, 1e25f, 1e30f})
-            for (const ptm::Kind kind : {ptm::Kind::Rgb, ptm::Kind::Lrgb})
+            for (const ptm::PtmFormat kind : {ptm::PtmFormat::Rgb, ptm::PtmFormat::Lrgb})
                 for (const char* ext : {"exr", "tif"}) {
                     ptm::Ptm p(5, 3, kind);
                     for (float& v : p.data()) v = magnitude * u(rng);

@@ -19,10 +19,10 @@
 #include "ptm/lights.hpp"
 #include "ptm/relight.hpp"
 #include "capture_data.hpp"
-#include "test_data.hpp"
+#include "ptm_test/test_data.hpp"
 
 using namespace ptm;
-using namespace capturetest;
+using namespace ::ptm::test;
 
 namespace {
 
@@ -182,11 +182,11 @@ TEST(Captures, ObjectFitsReachTheLeastSquaresOptimum) {
         const auto photos = readSet(root + "/" + name, name);
         std::vector<ImageView> views;
         for (const auto& p : photos) views.push_back(p.view());
-        FitOptions o;
-        o.kind = Kind::Rgb;
+        FitParams o;
+        o.kind = PtmFormat::Rgb;
         const Ptm rgb = fitPtm(views, lights, o);
         const FitReport rr = evaluateFit(rgb, views, lights, o);
-        o.kind = Kind::Lrgb;
+        o.kind = PtmFormat::Lrgb;
         const Ptm lrgb = fitPtm(views, lights, o);
         const FitReport lr = evaluateFit(lrgb, views, lights, o);
         // Reference RGB optimum: the residual of the projection, per pixel in double.
@@ -266,7 +266,7 @@ Ptm referenceLrgb(const std::vector<Photo>& photos, const std::vector<Vec3>& lig
     const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(n, 6);
     const Eigen::MatrixXd R = qr.matrixQR().topLeftCorner(6, 6).triangularView<Eigen::Upper>();
     const Eigen::VectorXd meanRow = A.colwise().mean();
-    Ptm out(w, h, Kind::Lrgb);
+    Ptm out(w, h, PtmFormat::Lrgb);
     Eigen::MatrixXd I(n, 3);
     for (std::size_t q = 0; q < out.pixelCount(); ++q) {
         for (int i = 0; i < n; ++i)
@@ -296,7 +296,7 @@ double relitRmse(const Ptm& p, const std::vector<Photo>& photos, const std::vect
             if (!mask.empty() && !mask[q]) continue;
             for (int c = 0; c < 3; ++c) {
                 double v = 0;
-                if (p.kind() == Kind::Lrgb) {
+                if (p.kind() == PtmFormat::Lrgb) {
                     for (int k = 0; k < 6; ++k) v += row[k] * p.plane(k)[q];
                     v *= p.plane(6 + c)[q];
                 } else {
@@ -326,7 +326,7 @@ Capture readCapture(const std::string& root, const std::string& name) {
     return c;
 }
 
-Ptm writtenAndReadBack(const Ptm& p, const WriteOptions& o = {}) { return decodePtm(encodePtm(p, o)); }
+Ptm writtenAndReadBack(const Ptm& p, const WriteParams& o = {}) { return decodePtm(encodePtm(p, o)); }
 
 std::string scales(const Ptm& p) {
     const PtmHeader h = parsePtmHeader(encodePtm(p));
@@ -352,10 +352,10 @@ TEST(Captures, WrittenLrgbIsWithinThreePercentOfTheQuantisedOptimum) {
         const auto& photos = capture.photos;
         const auto& views = capture.views;
         const auto& inside = capture.inside;
-        FitOptions o;
-        o.kind = Kind::Rgb;
+        FitParams o;
+        o.kind = PtmFormat::Rgb;
         const Ptm rgb = fitPtm(views, lights, o);
-        o.kind = Kind::Lrgb;
+        o.kind = PtmFormat::Lrgb;
         const Ptm lrgb = fitPtm(views, lights, o);
         const Ptm rgbFile = writtenAndReadBack(rgb), lrgbFile = writtenAndReadBack(lrgb);
         const Ptm refMean = writtenAndReadBack(referenceLrgb(photos, lights, true));
@@ -391,10 +391,10 @@ TEST(Captures, JpegLrgbAtQuality90IsWithinAQuarterOfTheRawFilesError) {
         "| capture | region | JPEG q90 | raw LRGB | ratio | JPEG bytes | encode s |\n|---|---|---|---|---|---|---|\n");
     for (const char* name : {"rock", "gray", "buddha"}) {
         const Capture c = readCapture(root, name);
-        FitOptions lrgbFit;
-        lrgbFit.kind = Kind::Lrgb;
+        FitParams lrgbFit;
+        lrgbFit.kind = PtmFormat::Lrgb;
         const Ptm lrgb = fitPtm(c.views, lights, lrgbFit);
-        WriteOptions jpeg;
+        WriteParams jpeg;
         jpeg.format = FileFormat::JpegLrgb;
         jpeg.jpegQuality = 90;
         const auto start = std::chrono::steady_clock::now();
@@ -425,8 +425,8 @@ TEST(Captures, GraySphereNormalsOfTheFileAreTheModels) {
     const auto photos = readSet(root + "/gray", "gray");
     std::vector<ImageView> views;
     for (const auto& p : photos) views.push_back(p.view());
-    FitOptions o;
-    o.kind = Kind::Lrgb;
+    FitParams o;
+    o.kind = PtmFormat::Lrgb;
     const Ptm model = fitPtm(views, lights, o), file = writtenAndReadBack(model);
     const Circle c = circleFromMask(readPng(root + "/gray/gray.mask.png").view());
     std::vector<double> medians;

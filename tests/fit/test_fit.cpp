@@ -16,15 +16,15 @@
 #include "ptm/format.hpp"
 
 using namespace ptm;
-using fittest::biquad;
+using ::ptm::test::biquad;
 
 namespace {
 
 // Images rendered exactly from an RGB PTM with random coefficients.
-fittest::Capture fromRgbPtm(const Ptm& p, int n) {
-    fittest::Capture c;
+::ptm::test::Capture fromRgbPtm(const Ptm& p, int n) {
+    ::ptm::test::Capture c;
     c.width = p.width(), c.height = p.height();
-    c.lights = fittest::spreadLights(n);
+    c.lights = ::ptm::test::spreadLights(n);
     for (const auto& l : c.lights) {
         std::vector<float> im(p.pixelCount() * 3);
         for (std::size_t q = 0; q < p.pixelCount(); ++q)
@@ -39,7 +39,7 @@ fittest::Capture fromRgbPtm(const Ptm& p, int n) {
 }
 
 Ptm randomRgbPtm(int w, int h, unsigned seed) {
-    Ptm p(w, h, Kind::Rgb);
+    Ptm p(w, h, PtmFormat::Rgb);
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> u(-0.5f, 0.5f);
     for (auto& v : p.data()) v = u(rng);
@@ -49,7 +49,7 @@ Ptm randomRgbPtm(int w, int h, unsigned seed) {
 }
 
 // Sum of squared errors of an LRGB PTM relit at the capture's lights.
-double lrgbSse(const Ptm& p, const fittest::Capture& c) {
+double lrgbSse(const Ptm& p, const ::ptm::test::Capture& c) {
     double sse = 0;
     for (std::size_t i = 0; i < c.lights.size(); ++i)
         for (std::size_t q = 0; q < p.pixelCount(); ++q) {
@@ -78,7 +78,7 @@ double rgbSse(const Ptm& p, const std::vector<float>& image, const Vec3& l) {
 }
 
 // Reference: the bilinear LRGB optimum of one pixel by alternating least squares.
-double alsPixelSse(const fittest::Capture& c, std::size_t q, const detail::Design& d) {
+double alsPixelSse(const ::ptm::test::Capture& c, std::size_t q, const detail::Design& d) {
     const int n = int(c.lights.size());
     double col[3] = {0, 0, 0};
     for (int i = 0; i < n; ++i)
@@ -114,8 +114,8 @@ double alsPixelSse(const fittest::Capture& c, std::size_t q, const detail::Desig
     return sse;
 }
 
-FitOptions opts(Kind k, int threads = 2) {
-    FitOptions o;
+FitParams opts(PtmFormat k, int threads = 2) {
+    FitParams o;
     o.kind = k;
     o.exec.threads = threads;
     return o;
@@ -126,8 +126,8 @@ FitOptions opts(Kind k, int threads = 2) {
 TEST(Fit, RgbRecoversThePtmThatMadeTheImages) {
     const Ptm truth = randomRgbPtm(37, 11, 1);
     const auto cap = fromRgbPtm(truth, 9);
-    const Ptm fit = fitPtm(cap.views(), cap.lights, opts(Kind::Rgb));
-    ASSERT_EQ(fit.kind(), Kind::Rgb);
+    const Ptm fit = fitPtm(cap.views(), cap.lights, opts(PtmFormat::Rgb));
+    ASSERT_EQ(fit.kind(), PtmFormat::Rgb);
     double maxErr = 0;
     for (std::size_t i = 0; i < truth.data().size(); ++i)
         maxErr = std::max(maxErr, double(std::fabs(truth.data()[i] - fit.data()[i])));
@@ -138,9 +138,9 @@ TEST(Fit, RgbRecoversThePtmThatMadeTheImages) {
 TEST(Fit, LrgbReproducesAnLrgbModelExactlyAndItsColour) {
     // Photos = colour · biquadratic: the LRGB fit must reproduce them and C ∝ the mean colour.
     const int w = 16, h = 8;
-    fittest::Capture cap;
+    ::ptm::test::Capture cap;
     cap.width = w, cap.height = h;
-    cap.lights = fittest::spreadLights(12);
+    cap.lights = ::ptm::test::spreadLights(12);
     std::mt19937 rng(3);
     std::uniform_real_distribution<float> u(-0.3f, 0.3f), cu(0.1f, 0.9f);
     std::vector<std::array<float, 9>> truth(std::size_t(w) * h);
@@ -156,7 +156,7 @@ TEST(Fit, LrgbReproducesAnLrgbModelExactlyAndItsColour) {
                 im[q * 3 + c] = truth[q][std::size_t(6 + c)] * float(biquad(truth[q].data(), l));
         cap.images.push_back(std::move(im));
     }
-    const Ptm fit = fitPtm(cap.views(), cap.lights, opts(Kind::Lrgb));
+    const Ptm fit = fitPtm(cap.views(), cap.lights, opts(PtmFormat::Lrgb));
     EXPECT_LT(std::sqrt(lrgbSse(fit, cap) / (12.0 * w * h * 3)), 1e-5);
     // The split: C is the mean colour scaled so its largest component is 1.
     for (std::size_t q = 0; q < truth.size(); ++q) {
@@ -170,8 +170,8 @@ TEST(Fit, LrgbReproducesAnLrgbModelExactlyAndItsColour) {
 
 TEST(Fit, LrgbIsTheBilinearOptimum) {
     // Noisy non-PTM data: the closed-form LRGB must match alternating least squares.
-    const auto cap = fittest::lambertCapture(24, 12, 15, 0.02, 5);
-    const Ptm fit = fitPtm(cap.views(), cap.lights, opts(Kind::Lrgb));
+    const auto cap = ::ptm::test::lambertCapture(24, 12, 15, 0.02, 5);
+    const Ptm fit = fitPtm(cap.views(), cap.lights, opts(PtmFormat::Lrgb));
     const auto design = detail::makeDesign(checkLights(cap.lights));
     double als = 0;
     for (std::size_t q = 0; q < fit.pixelCount(); ++q) als += alsPixelSse(cap, q, design);
@@ -179,15 +179,15 @@ TEST(Fit, LrgbIsTheBilinearOptimum) {
     EXPECT_LE(ours, als * 1.001) << "closed form " << ours << " vs ALS " << als;
     EXPECT_GE(ours, als * 0.999);
     // ... and is never worse than a per-channel RGB fit by more than the rank-1 constraint allows.
-    const Ptm rgb = fitPtm(cap.views(), cap.lights, opts(Kind::Rgb));
-    const FitReport rr = evaluateFit(rgb, cap.views(), cap.lights, opts(Kind::Rgb));
+    const Ptm rgb = fitPtm(cap.views(), cap.lights, opts(PtmFormat::Rgb));
+    const FitReport rr = evaluateFit(rgb, cap.views(), cap.lights, opts(PtmFormat::Rgb));
     EXPECT_GE(ours / (15.0 * fit.pixelCount() * 3), rr.rmse * rr.rmse * 0.999);
 }
 
 TEST(Fit, StreamingMatchesInMemoryAndThreadsDoNotMatter) {
-    const auto cap = fittest::lambertCapture(70, 300, 8, 0.01, 7);  // > 1 band of 16384 pixels
+    const auto cap = ::ptm::test::lambertCapture(70, 300, 8, 0.01, 7);  // > 1 band of 16384 pixels
     const auto views = cap.views();
-    for (Kind k : {Kind::Lrgb, Kind::Rgb}) {
+    for (PtmFormat k : {PtmFormat::Lrgb, PtmFormat::Rgb}) {
         const Ptm a = fitPtm(views, cap.lights, opts(k, 1));
         for (const int threads : {2, 16}) {
             const Ptm b = fitPtm(views, cap.lights, opts(k, threads));
@@ -215,7 +215,7 @@ TEST(Fit, StreamingMatchesInMemoryAndThreadsDoNotMatter) {
 // product pinv·samples, at a width with full blocks and a ragged tail; and 1 vs 3 threads.
 TEST(Fit, KernelPathsMatchTheDoubleProductAndThreadsDoNotMatter) {
     const int w = 150, h = 5, n = 11;  // 150 = 2 blocks of 64 pixels + 22
-    const auto cap = fittest::lambertCapture(w, h, n, 0.02, 3);
+    const auto cap = ::ptm::test::lambertCapture(w, h, n, 0.02, 3);
     const auto design = detail::makeDesign(checkLights(cap.lights));
     struct Case {
         const char* name;
@@ -251,8 +251,8 @@ TEST(Fit, KernelPathsMatchTheDoubleProductAndThreadsDoNotMatter) {
             views.push_back(ImageView::packed(bytes.back().data(), w, h, c.channels, c.type,
                                               bgr ? ChannelOrder::Bgr : ChannelOrder::Rgb));
         }
-        const Ptm one = fitPtm(views, cap.lights, opts(Kind::Rgb, 1));
-        const Ptm three = fitPtm(views, cap.lights, opts(Kind::Rgb, 3));
+        const Ptm one = fitPtm(views, cap.lights, opts(PtmFormat::Rgb, 1));
+        const Ptm three = fitPtm(views, cap.lights, opts(PtmFormat::Rgb, 3));
         EXPECT_EQ(one.data(), three.data()) << c.name << ": thread count changed the result";
         double maxErr = 0;
         for (std::size_t p = 0; p < std::size_t(w) * h; ++p)
@@ -269,20 +269,20 @@ TEST(Fit, KernelPathsMatchTheDoubleProductAndThreadsDoNotMatter) {
 }
 
 TEST(Fit, BlackPixelsGiveFiniteCoefficients) {
-    fittest::Capture cap = fittest::lambertCapture(8, 4, 12, 0.0, 1);
+    ::ptm::test::Capture cap = ::ptm::test::lambertCapture(8, 4, 12, 0.0, 1);
     for (auto& im : cap.images) std::fill(im.begin(), im.begin() + 8 * 3, 0.0f);  // the first row is black
-    for (Kind k : {Kind::Lrgb, Kind::Rgb}) {
+    for (PtmFormat k : {PtmFormat::Lrgb, PtmFormat::Rgb}) {
         const Ptm fit = fitPtm(cap.views(), cap.lights, opts(k));
         for (float v : fit.data()) ASSERT_TRUE(std::isfinite(v));
         for (int x = 0; x < 8; ++x)
             for (int p = 0; p < fit.planes(); ++p)
-                EXPECT_EQ(fit.at(p, x, 0), k == Kind::Lrgb && p == 5 ? 1.0f : 0.0f) << "plane " << p;
+                EXPECT_EQ(fit.at(p, x, 0), k == PtmFormat::Lrgb && p == 5 ? 1.0f : 0.0f) << "plane " << p;
     }
 }
 
 TEST(Fit, SampleTypesStrideAndChannelOrder) {
-    const auto cap = fittest::lambertCapture(20, 10, 10, 0.0, 2);
-    const Ptm ref = fitPtm(cap.views(), cap.lights, opts(Kind::Rgb));
+    const auto cap = ::ptm::test::lambertCapture(20, 10, 10, 0.0, 2);
+    const Ptm ref = fitPtm(cap.views(), cap.lights, opts(PtmFormat::Rgb));
     std::vector<std::vector<std::uint16_t>> u16;
     std::vector<std::vector<std::uint8_t>> bgr8;
     std::vector<ImageView> v16, v8;
@@ -306,8 +306,8 @@ TEST(Fit, SampleTypesStrideAndChannelOrder) {
         v.rowStride = stride;
         v8.push_back(v);
     }
-    const Ptm f16 = fitPtm(v16, cap.lights, opts(Kind::Rgb));
-    const Ptm f8 = fitPtm(v8, cap.lights, opts(Kind::Rgb));
+    const Ptm f16 = fitPtm(v16, cap.lights, opts(PtmFormat::Rgb));
+    const Ptm f8 = fitPtm(v8, cap.lights, opts(PtmFormat::Rgb));
     double e16 = 0, e8 = 0;
     for (std::size_t q = 0; q < ref.data().size(); ++q) {
         e16 = std::max(e16, double(std::fabs(f16.data()[q] - ref.data()[q])));
@@ -319,14 +319,14 @@ TEST(Fit, SampleTypesStrideAndChannelOrder) {
 }
 
 TEST(Fit, LinearizeDecodesSrgbAndIsRecorded) {
-    const auto cap = fittest::lambertCapture(6, 3, 8, 0.0, 4);
-    fittest::Capture lin = cap;
+    const auto cap = ::ptm::test::lambertCapture(6, 3, 8, 0.0, 4);
+    ::ptm::test::Capture lin = cap;
     for (auto& im : lin.images)
         for (auto& v : im) v = detail::srgbToLinear(std::clamp(v, 0.0f, 1.0f));
-    auto o = opts(Kind::Rgb);
+    auto o = opts(PtmFormat::Rgb);
     o.linearize = true;
     const Ptm a = fitPtm(cap.views(), cap.lights, o);
-    const Ptm b = fitPtm(lin.views(), lin.lights, opts(Kind::Rgb));
+    const Ptm b = fitPtm(lin.views(), lin.lights, opts(PtmFormat::Rgb));
     for (std::size_t q = 0; q < a.data().size(); ++q) ASSERT_NEAR(a.data()[q], b.data()[q], 1e-5);
     EXPECT_EQ(a.attributes.at("ptm:colorspace"), "linear");
     // 8-bit through the LUT gives the same as the formula on the 8-bit values.
@@ -351,7 +351,7 @@ TEST(Fit, TrimmingRemovesHighlightsAndShadows) {
             if (lo != hi) cap.images[lo][q * 3 + c] -= 3.0f;
         }
     }
-    auto o = opts(Kind::Rgb);
+    auto o = opts(PtmFormat::Rgb);
     const Ptm plain = fitPtm(cap.views(), cap.lights, o);
     o.trimDark = 1, o.trimBright = 1;
     const Ptm trimmed = fitPtm(cap.views(), cap.lights, o);
@@ -367,27 +367,27 @@ TEST(Fit, TrimmingRemovesHighlightsAndShadows) {
     Fitter f(12, 6, cap.lights, o);
     EXPECT_THROW(f.add(0, cap.views()[0]), Error);
     // Trimmed LRGB runs the same solve with per-pixel weights.
-    o.kind = Kind::Lrgb;
+    o.kind = PtmFormat::Lrgb;
     const Ptm tl = fitPtm(cap.views(), cap.lights, o);
     for (float v : tl.data()) ASSERT_TRUE(std::isfinite(v));
 }
 
 TEST(Fit, GainsUndoPerImageIntensity) {
-    auto cap = fittest::lambertCapture(10, 10, 9, 0.0, 6);
+    auto cap = ::ptm::test::lambertCapture(10, 10, 9, 0.0, 6);
     // A flat white card in the corner: it reads 0.8·lz.
     const Rect patch{0, 0, 4, 4};
     for (std::size_t i = 0; i < cap.images.size(); ++i)
         for (int y = 0; y < 4; ++y)
             for (int x = 0; x < 4; ++x)
                 for (int c = 0; c < 3; ++c) cap.images[i][(std::size_t(y) * 10 + x) * 3 + c] = 0.8f * cap.lights[i].z;
-    const Ptm ref = fitPtm(cap.views(), cap.lights, opts(Kind::Lrgb));
+    const Ptm ref = fitPtm(cap.views(), cap.lights, opts(PtmFormat::Lrgb));
     std::vector<double> means;
     for (std::size_t i = 0; i < cap.images.size(); ++i) {
         for (auto& v : cap.images[i]) v *= float(0.5 + 0.1 * double(i));  // the lamp flickers
         means.push_back(regionMean(cap.views()[i], patch));
     }
     const auto gains = gainsFromMeans(means, cap.lights);
-    auto o = opts(Kind::Lrgb);
+    auto o = opts(PtmFormat::Lrgb);
     o.gains = gains;
     const Ptm g = fitPtm(cap.views(), cap.lights, o);
     // Same up to the common level (mean flicker 0.9): the polynomial scales (it carries the
@@ -401,7 +401,7 @@ TEST(Fit, GainsUndoPerImageIntensity) {
 }
 
 TEST(Fit, BadInputIsRejectedBeforeWork) {
-    const auto good = fittest::spreadLights(8);
+    const auto good = ::ptm::test::spreadLights(8);
     auto expectError = [](auto&& fn, const char* needle) {
         try {
             fn();
@@ -427,7 +427,7 @@ TEST(Fit, BadInputIsRejectedBeforeWork) {
     zero[1] = {0, 0, 0};
     expectError([&] { checkLights(zero); }, "zero");
     // Images: count, size, channels, rows.
-    const auto cap = fittest::lambertCapture(6, 4, 8, 0.0, 1);
+    const auto cap = ::ptm::test::lambertCapture(6, 4, 8, 0.0, 1);
     auto views = cap.views();
     expectError([&] { fitPtm(std::span(views).first(7), cap.lights); }, "7 images for 8 lights");
     auto bad = views;
@@ -436,21 +436,21 @@ TEST(Fit, BadInputIsRejectedBeforeWork) {
     bad = views;
     bad[2].channels = 1;
     expectError([&] { fitPtm(bad, cap.lights); }, "image 2 has 1 channels");
-    Fitter f(6, 4, cap.lights, opts(Kind::Lrgb));
+    Fitter f(6, 4, cap.lights, opts(PtmFormat::Lrgb));
     f.add(0, views[0]);
     expectError([&] { f.add(0, views[0].rows(1, 2), 1); }, "row 1 added twice");
     expectError([&] { f.add(8, views[0]); }, "index 8");
     expectError([&] { f.finish(); }, "image 1: row 0 was never added");
-    auto o = opts(Kind::Lrgb);
+    auto o = opts(PtmFormat::Lrgb);
     o.trimDark = 2, o.trimBright = 1;
     expectError([&] { Fitter(6, 4, cap.lights, o); }, "fewer than 6");
 }
 
 TEST(FitQuality, ReportMatchesDirectComputationAndLeaveOneOutIsExactForRgb) {
-    const auto cap = fittest::lambertCapture(10, 6, 10, 0.02, 8);
+    const auto cap = ::ptm::test::lambertCapture(10, 6, 10, 0.02, 8);
     const auto views = cap.views();
-    const Ptm fit = fitPtm(views, cap.lights, opts(Kind::Rgb));
-    const FitReport r = evaluateFit(fit, views, cap.lights, opts(Kind::Rgb), true, true);
+    const Ptm fit = fitPtm(views, cap.lights, opts(PtmFormat::Rgb));
+    const FitReport r = evaluateFit(fit, views, cap.lights, opts(PtmFormat::Rgb), true, true);
     ASSERT_EQ(r.imageRmse.size(), 10u);
     ASSERT_EQ(r.errorImage.size(), 60u);
     double total = 0;
@@ -464,7 +464,7 @@ TEST(FitQuality, ReportMatchesDirectComputationAndLeaveOneOutIsExactForRgb) {
         std::vector<Vec3> l;
         for (int j = 0; j < 10; ++j)
             if (j != i) v.push_back(views[std::size_t(j)]), l.push_back(cap.lights[std::size_t(j)]);
-        const Ptm without = fitPtm(v, l, opts(Kind::Rgb));
+        const Ptm without = fitPtm(v, l, opts(PtmFormat::Rgb));
         const double looSse = rgbSse(without, cap.images[std::size_t(i)], cap.lights[std::size_t(i)]);
         EXPECT_NEAR(r.leaveOneOutRmse[std::size_t(i)], std::sqrt(looSse / 180), 1e-4 * (1 + std::sqrt(looSse / 180)));
         EXPECT_GT(r.leaveOneOutRmse[std::size_t(i)], r.imageRmse[std::size_t(i)]);
@@ -473,9 +473,9 @@ TEST(FitQuality, ReportMatchesDirectComputationAndLeaveOneOutIsExactForRgb) {
 }
 
 TEST(FitQuality, LrgbLeaveOneOutIsCloseToARefit) {
-    const auto cap = fittest::lambertCapture(12, 6, 12, 0.02, 9);
+    const auto cap = ::ptm::test::lambertCapture(12, 6, 12, 0.02, 9);
     const auto views = cap.views();
-    const auto o = opts(Kind::Lrgb);
+    const auto o = opts(PtmFormat::Lrgb);
     const FitReport r = evaluateFit(fitPtm(views, cap.lights, o), views, cap.lights, o, true);
     for (int i : {0, 5, 11}) {
         std::vector<ImageView> v;
@@ -497,6 +497,6 @@ TEST(FitQuality, LrgbLeaveOneOutIsCloseToARefit) {
         EXPECT_NEAR(r.leaveOneOutRmse[std::size_t(i)], exact, 0.1 * exact) << "image " << i;
     }
     // Six lights leave nothing to predict with.
-    const auto six = fittest::lambertCapture(4, 4, 6, 0.0, 1);
+    const auto six = ::ptm::test::lambertCapture(4, 4, 6, 0.0, 1);
     EXPECT_THROW(FitEvaluator(fitPtm(six.views(), six.lights, o), six.lights, o, true, false), Error);
 }

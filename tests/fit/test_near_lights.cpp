@@ -21,8 +21,8 @@ using namespace ptm;
 
 namespace {
 
-FitOptions nearOptions(const fittest::NearCapture& c, Kind kind) {
-    FitOptions o;
+FitParams nearParams(const ::ptm::test::NearCapture& c, PtmFormat kind) {
+    FitParams o;
     o.kind = kind;
     o.nearLights = c.lamps;
     return o;
@@ -33,7 +33,7 @@ double angleDeg(const Vec3& a, const Vec3& b) {
     return std::acos(d) * 180 / M_PI;
 }
 
-double medianNormalError(const Ptm& p, const fittest::NearCapture& c) {
+double medianNormalError(const Ptm& p, const ::ptm::test::NearCapture& c) {
     const auto n = computeNormals(p);
     std::vector<double> err;
     for (std::size_t q = 0; q < c.normals.size(); ++q)
@@ -48,7 +48,7 @@ double medianNormalError(const Ptm& p, const fittest::NearCapture& c) {
 struct Overhead {
     double rmse, ringOverCentre;
 };
-Overhead overhead(const Ptm& p, const fittest::NearCapture& c, double exposure = 0.62) {
+Overhead overhead(const Ptm& p, const ::ptm::test::NearCapture& c, double exposure = 0.62) {
     const auto img = relightFloat(p, {0, 0, 1});
     double se = 0, ring = 0, centre = 0;
     int ringN = 0, centreN = 0;
@@ -70,7 +70,7 @@ Overhead overhead(const Ptm& p, const fittest::NearCapture& c, double exposure =
 }
 
 // The per-pixel least-squares fit with the exact directions and corrections (Eigen, double).
-std::vector<double> referenceRgb(const fittest::NearCapture& c, int x, int y) {
+std::vector<double> referenceRgb(const ::ptm::test::NearCapture& c, int x, int y) {
     const detail::NearGeometry g(c.lamps, c.width, c.height);
     const int n = g.lightCount();
     Eigen::MatrixXd a(n, 6), b(n, 3);
@@ -92,8 +92,8 @@ std::vector<double> referenceRgb(const fittest::NearCapture& c, int x, int y) {
 TEST(NearLights, RgbFitIsThePerPixelLeastSquaresFit) {
     // 200 px: stretches of 16 px at this lamp distance (the coarsest interpolation the fitter does
     // relative to the image), 45 lamps at 1.5 image widths.
-    const auto c = fittest::renderNearCapture(200, 120, fittest::spreadLights(45), 1.5);
-    const Ptm p = fitPtm(c.views(), c.centreDirections, nearOptions(c, Kind::Rgb));
+    const auto c = ::ptm::test::renderNearCapture(200, 120, ::ptm::test::spreadLights(45), 1.5);
+    const Ptm p = fitPtm(c.views(), c.centreDirections, nearParams(c, PtmFormat::Rgb));
     double worst = 0;
     for (int y = 0; y < c.height; y += 7)
         for (int x = 0; x < c.width; ++x) {
@@ -107,24 +107,24 @@ TEST(NearLights, RgbFitIsThePerPixelLeastSquaresFit) {
 }
 
 TEST(NearLights, DistantLampsGiveTheDirectionalFit) {
-    const auto c = fittest::renderNearCapture(96, 64, fittest::spreadLights(30), 1.5);
-    fittest::NearCapture far = c;
+    const auto c = ::ptm::test::renderNearCapture(96, 64, ::ptm::test::spreadLights(30), 1.5);
+    ::ptm::test::NearCapture far = c;
     for (auto& pos : far.lamps.positions) pos = {pos.x * 1e4f, pos.y * 1e4f, pos.z * 1e4f};
-    for (Kind kind : {Kind::Rgb, Kind::Lrgb}) {
-        FitOptions distant;
+    for (PtmFormat kind : {PtmFormat::Rgb, PtmFormat::Lrgb}) {
+        FitParams distant;
         distant.kind = kind;
         const Ptm d = fitPtm(c.views(), c.centreDirections, distant);
-        const Ptm n = fitPtm(c.views(), c.centreDirections, nearOptions(far, kind));
+        const Ptm n = fitPtm(c.views(), c.centreDirections, nearParams(far, kind));
         double worst = 0;
         for (std::size_t q = 0; q < d.data().size(); ++q)
             worst = std::max(worst, double(std::abs(d.data()[q] - n.data()[q])));
-        EXPECT_LT(worst, 2e-4) << (kind == Kind::Rgb ? "RGB" : "LRGB");
+        EXPECT_LT(worst, 2e-4) << (kind == PtmFormat::Rgb ? "RGB" : "LRGB");
     }
 }
 
 TEST(NearLights, ResultsDoNotDependOnThreadsOrBands) {
-    const auto c = fittest::renderNearCapture(150, 70, fittest::spreadLights(20), 1.2);
-    FitOptions one = nearOptions(c, Kind::Lrgb), two = one;
+    const auto c = ::ptm::test::renderNearCapture(150, 70, ::ptm::test::spreadLights(20), 1.2);
+    FitParams one = nearParams(c, PtmFormat::Lrgb), two = one;
     one.exec.threads = 1, two.exec.threads = 2;
     const Ptm a = fitPtm(c.views(), c.centreDirections, one);
     Fitter f(c.width, c.height, c.centreDirections, two);
@@ -144,13 +144,13 @@ TEST(NearLights, ResultsDoNotDependOnThreadsOrBands) {
 // the same surface under distant lights.
 TEST(NearLights, DomeCaptureTargets) {
     const int w = 192, h = 192;
-    const auto dirs = fittest::spreadLights(45);
-    const auto c = fittest::renderNearCapture(w, h, dirs, 1.5);
-    const auto distant = fittest::renderNearCapture(w, h, dirs, 0);
-    FitOptions plain;
-    plain.kind = Kind::Rgb;
+    const auto dirs = ::ptm::test::spreadLights(45);
+    const auto c = ::ptm::test::renderNearCapture(w, h, dirs, 1.5);
+    const auto distant = ::ptm::test::renderNearCapture(w, h, dirs, 0);
+    FitParams plain;
+    plain.kind = PtmFormat::Rgb;
     const Ptm asDirectional = fitPtm(c.views(), c.centreDirections, plain);
-    const Ptm nearFit = fitPtm(c.views(), c.centreDirections, nearOptions(c, Kind::Rgb));
+    const Ptm nearFit = fitPtm(c.views(), c.centreDirections, nearParams(c, PtmFormat::Rgb));
     const Ptm distantFit = fitPtm(distant.views(), distant.centreDirections, plain);
     const double eDirectional = medianNormalError(asDirectional, c), eNear = medianNormalError(nearFit, c),
                  eDistant = medianNormalError(distantFit, distant);
@@ -168,15 +168,15 @@ TEST(NearLights, DomeCaptureTargets) {
     EXPECT_LE(oNear.ringOverCentre, 1.03);
     EXPECT_LE(oNear.rmse, 5.0);
     // LRGB reaches them too.
-    const Ptm lrgb = fitPtm(c.views(), c.centreDirections, nearOptions(c, Kind::Lrgb));
+    const Ptm lrgb = fitPtm(c.views(), c.centreDirections, nearParams(c, PtmFormat::Lrgb));
     EXPECT_LE(medianNormalError(lrgb, c), 3.0);
     EXPECT_LE(overhead(lrgb, c).rmse, 5.0);
 }
 
 TEST(NearLights, ColourGainsMultiplyTheSamples) {
-    const auto c = fittest::renderNearCapture(64, 48, fittest::spreadLights(12), 1.5);
+    const auto c = ::ptm::test::renderNearCapture(64, 48, ::ptm::test::spreadLights(12), 1.5);
     // Photo i tinted by 1/g_i per channel, with gains g_i that undo it.
-    fittest::NearCapture tinted = c;
+    ::ptm::test::NearCapture tinted = c;
     std::vector<std::array<float, 3>> gains;
     for (std::size_t i = 0; i < c.photos.size(); ++i) {
         const std::array<float, 3> g = {1.0f + 0.02f * float(i % 5), 1.0f, 1.25f - 0.03f * float(i % 4)};
@@ -184,8 +184,8 @@ TEST(NearLights, ColourGainsMultiplyTheSamples) {
             tinted.photos[i][q] = std::uint8_t(std::lround(c.photos[i][q] / g[q % 3]));
         gains.push_back(g);
     }
-    const Ptm a = fitPtm(c.views(), c.centreDirections, nearOptions(c, Kind::Rgb));
-    FitOptions withGains = nearOptions(tinted, Kind::Rgb);
+    const Ptm a = fitPtm(c.views(), c.centreDirections, nearParams(c, PtmFormat::Rgb));
+    FitParams withGains = nearParams(tinted, PtmFormat::Rgb);
     withGains.colourGains = gains;
     const Ptm b = fitPtm(tinted.views(), c.centreDirections, withGains);
     double worst = 0;
@@ -194,8 +194,8 @@ TEST(NearLights, ColourGainsMultiplyTheSamples) {
     EXPECT_LT(worst, 0.03);  // the rounding of the tinted photos
     EXPECT_GT(worst, 0.0);
     // The same with distant lights, streamed one photo at a time (Fitter::add) and all at once.
-    FitOptions plain, plainGains;
-    plain.kind = plainGains.kind = Kind::Rgb;
+    FitParams plain, plainGains;
+    plain.kind = plainGains.kind = PtmFormat::Rgb;
     plainGains.colourGains = gains;
     const Ptm d = fitPtm(c.views(), c.centreDirections, plain);
     Fitter one(c.width, c.height, c.centreDirections, plainGains);
@@ -209,9 +209,9 @@ TEST(NearLights, ColourGainsMultiplyTheSamples) {
 }
 
 TEST(NearLights, BadInputIsAnErrorNamingTheLight) {
-    const auto c = fittest::renderNearCapture(32, 32, fittest::spreadLights(10), 1.5);
+    const auto c = ::ptm::test::renderNearCapture(32, 32, ::ptm::test::spreadLights(10), 1.5);
     auto expectError = [&](NearLights lamps, const std::string& part) {
-        FitOptions o;
+        FitParams o;
         o.nearLights = lamps;
         try {
             Fitter f(32, 32, c.centreDirections, o);
@@ -230,7 +230,7 @@ TEST(NearLights, BadInputIsAnErrorNamingTheLight) {
     fewer.positions.pop_back();
     expectError(fewer, "9 lamp positions for 10");
     {
-        FitOptions o;
+        FitParams o;
         o.colourGains.assign(10, {1, 1, 1});
         o.colourGains[7][1] = -1;
         try {
@@ -242,7 +242,7 @@ TEST(NearLights, BadInputIsAnErrorNamingTheLight) {
     }
     // A lamp right above the image: seen from everywhere in it the set stays usable.
     NearLights trimmed = c.lamps;
-    FitOptions o;
+    FitParams o;
     o.nearLights = trimmed;
     o.trimDark = 1;
     EXPECT_THROW(Fitter(32, 32, c.centreDirections, o), Error);
@@ -285,7 +285,7 @@ void drawChromeSphere(std::vector<std::uint8_t>& im, int w, int h, const Circle&
 TEST(NearLights, PositionsFromTwoSpheres) {
     const int w = 600, h = 400;
     const Circle a{110, 200, 90}, b{490, 210, 90};
-    const auto dirs = fittest::spreadLights(24);
+    const auto dirs = ::ptm::test::spreadLights(24);
     const double radius = 1.5;
     std::vector<std::vector<std::uint8_t>> photos;
     std::vector<Vec3> lamps;
@@ -320,12 +320,12 @@ TEST(NearLights, PositionsFromTwoSpheres) {
     EXPECT_LE(worstDistance, 0.01);
     EXPECT_LE(worstAngle, 0.5);
     // Fitting a capture with the positions found is as good as with the exact ones.
-    const auto c = fittest::renderNearCapture(128, 96, dirs, radius);
-    fittest::NearCapture estimated = c;
+    const auto c = ::ptm::test::renderNearCapture(128, 96, dirs, radius);
+    ::ptm::test::NearCapture estimated = c;
     for (std::size_t i = 0; i < lamps.size(); ++i) estimated.lamps.positions[i] = found[i].position;
-    const double eExact = medianNormalError(fitPtm(c.views(), c.centreDirections, nearOptions(c, Kind::Rgb)), c);
+    const double eExact = medianNormalError(fitPtm(c.views(), c.centreDirections, nearParams(c, PtmFormat::Rgb)), c);
     const double eFound =
-        medianNormalError(fitPtm(c.views(), c.centreDirections, nearOptions(estimated, Kind::Rgb)), c);
+        medianNormalError(fitPtm(c.views(), c.centreDirections, nearParams(estimated, PtmFormat::Rgb)), c);
     EXPECT_LE(std::abs(eFound - eExact), 0.3) << eFound << " vs " << eExact;
     // The diagnostic shows both spheres and the rays.
     std::vector<ImageView> views;
@@ -343,7 +343,7 @@ TEST(NearLights, PositionsFromTwoSpheres) {
 TEST(NearLights, RaysThatDoNotMeetAreReportedPerLight) {
     const int w = 600, h = 400;
     const Circle a{110, 200, 90}, b{490, 210, 90};
-    const auto dirs = fittest::spreadLights(8);
+    const auto dirs = ::ptm::test::spreadLights(8);
     std::vector<SphereHighlights> spheres(2);
     spheres[0].circle = a, spheres[1].circle = b;
     for (std::size_t i = 0; i < dirs.size(); ++i) {

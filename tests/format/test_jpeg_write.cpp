@@ -19,8 +19,8 @@ using namespace ptm;
 
 namespace {
 
-WriteOptions jpegOptions(int quality) {
-    WriteOptions o;
+WriteParams jpegOptions(int quality) {
+    WriteParams o;
     o.format = FileFormat::JpegLrgb;
     o.jpegQuality = quality;
     return o;
@@ -59,8 +59,8 @@ void expectNoLargerThanUniform(const Ptm& p, const char* what) {
 }  // namespace
 
 TEST(JpegWrite, FileIsNoLargerThanThePlanesAloneAtTheNominalQuality) {
-    expectNoLargerThanUniform(ptm_test::bumpyPtm(256, 192, 3), "bumpy 256x192");
-    expectNoLargerThanUniform(ptm_test::smoothPtm(1024, 512, Kind::Lrgb, 2), "smooth 1024x512");  // sampled
+    expectNoLargerThanUniform(::ptm::test::bumpyPtm(256, 192, 3), "bumpy 256x192");
+    expectNoLargerThanUniform(::ptm::test::smoothPtm(1024, 512, PtmFormat::Lrgb, 2), "smooth 1024x512");  // sampled
 }
 
 TEST(JpegWrite, TabletFileIsNoLargerThanThePlanesAloneAtTheNominalQuality) {
@@ -71,7 +71,7 @@ TEST(JpegWrite, TabletFileIsNoLargerThanThePlanesAloneAtTheNominalQuality) {
 TEST(JpegWrite, BytesDoNotDependOnScheduling) {
     // Several writers at once leave the shared pool busy, so each runs its planes on its own
     // thread in another order: the bytes must be those of a lone writer.
-    const Ptm p = ptm_test::bumpyPtm(512, 256, 5);
+    const Ptm p = ::ptm::test::bumpyPtm(512, 256, 5);
     const std::vector<std::uint8_t> alone = encodePtm(p, jpegOptions(90));
     std::vector<std::vector<std::uint8_t>> together(4);
     std::vector<std::thread> writers;
@@ -81,11 +81,11 @@ TEST(JpegWrite, BytesDoNotDependOnScheduling) {
 }
 
 TEST(JpegWrite, AFailedWriteLeavesThePreviousFile) {
-    const ptmkit::test::TempDir dir("ptmkit-jpeg-write-");
+    const ::ptm::test::TempDir dir("ptmkit-jpeg-write-");
     const std::string path = (dir.path / "out.ptm").string();
-    writePtm(path, ptm_test::bumpyPtm(64, 32, 1), jpegOptions(90));
+    writePtm(path, ::ptm::test::bumpyPtm(64, 32, 1), jpegOptions(90));
     const std::vector<std::uint8_t> before = readFileBytes(path);
-    Ptm bad = ptm_test::bumpyPtm(64, 32, 2);
+    Ptm bad = ::ptm::test::bumpyPtm(64, 32, 2);
     bad.plane(3)[100] = std::nanf("");
     EXPECT_THROW(writePtm(path, bad, jpegOptions(90)), Error);
     EXPECT_EQ(readFileBytes(path), before);

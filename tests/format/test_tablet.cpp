@@ -7,7 +7,7 @@
 
 #include "fixtures.hpp"
 #include "ptm/format.hpp"
-#include "test_data.hpp"
+#include "ptm_test/test_data.hpp"
 
 using namespace ptm;
 
@@ -73,7 +73,7 @@ TEST(Tablet, DecodesUprightWithUToTheRightAndVToTheTop) {
     PTMKIT_REQUIRE_DATA(path, "ptm/tablet1.ptm");
     const Ptm p = readPtm(path);
     ASSERT_EQ(p.width(), 512);
-    ASSERT_EQ(p.kind(), Kind::Lrgb);
+    ASSERT_EQ(p.kind(), PtmFormat::Lrgb);
     // The tablet is convex: its left rim faces left (brighter for lights at -u, so a3 < 0), its
     // right rim faces right (a3 > 0); the top rim faces up (a4 > 0), the bottom rim down.
     const double left = rimMean(p, 3, +1, false), right = rimMean(p, 3, -1, false);
@@ -111,7 +111,7 @@ TEST(Tablet, RoundTripsThroughLrgbAndJpegLrgb) {
             ASSERT_LE(std::abs(double(lrgb.plane(q)[k]) - p.plane(q)[k]), halfStep * 1.001) << q << " " << k;
     }
 
-    WriteOptions o;
+    WriteParams o;
     o.format = FileFormat::JpegLrgb;
     o.jpegQuality = 95;
     const Ptm jpeg = decodePtm(encodePtm(p, o));

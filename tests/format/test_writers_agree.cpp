@@ -61,16 +61,16 @@ TEST(WritersAgree, PtmVariantsRefuseOrReadBackWithinTheStep) {
         std::mt19937 rng(seed);
         for (const float magnitude : kMagnitudes)
             for (const FileFormat format : {FileFormat::Rgb, FileFormat::Lrgb, FileFormat::JpegLrgb}) {
-                const Kind kind = format == FileFormat::Rgb ? Kind::Rgb : Kind::Lrgb;
+                const PtmFormat kind = format == FileFormat::Rgb ? PtmFormat::Rgb : PtmFormat::Lrgb;
                 Ptm p(16, 8, kind);
-                const bool lrgb = kind == Kind::Lrgb;
+                const bool lrgb = kind == PtmFormat::Lrgb;
                 const Planted planted =
                     fillRandom(rng, p.planes(), p.pixelCount(), magnitude, [&](int q, std::size_t k, float v) {
                         // LRGB colours are [0, 1] by definition (the writer clamps them).
                         p.plane(q)[k] = lrgb && q >= 6 && !isBad(v) ? std::abs(v) / magnitude : v;
                     });
                 const bool bad = planted.plane >= 0 && isBad(p.plane(planted.plane)[planted.pixel]);
-                WriteOptions o;
+                WriteParams o;
                 o.format = format;
                 SCOPED_TRACE("seed " + std::to_string(seed) + " magnitude " + std::to_string(magnitude) + " format " +
                              std::to_string(int(format)));

@@ -14,7 +14,7 @@
 namespace {
 
 using ptm::AlbedoMethod;
-using ptm::Kind;
+using ptm::PtmFormat;
 
 // A dome-shaped luminance peaking at (0.2, -0.1) with value 0.8: L = 0.8 - (u - 0.2)² - (v + 0.1)².
 constexpr std::array<float, 6> kDome{-1.0f, -1.0f, 0.0f, 0.4f, -0.2f, 0.8f - 0.04f - 0.01f};
@@ -23,7 +23,7 @@ TEST(Albedo, PeakIsTheLuminanceMaximumTimesTheColour) {
     std::array<float, 9> c{};
     std::copy(kDome.begin(), kDome.end(), c.begin());
     c[6] = 0.5f, c[7] = 1.0f, c[8] = 0.25f;
-    const std::vector<float> rgb = ptm::albedoMap(ptm_test::onePixel(c), AlbedoMethod::Peak);
+    const std::vector<float> rgb = ptm::albedoMap(::ptm::test::onePixel(c), AlbedoMethod::Peak);
     ASSERT_EQ(rgb.size(), 3u);
     EXPECT_NEAR(rgb[0], 0.5f * 0.8f, 1e-5f);
     EXPECT_NEAR(rgb[1], 1.0f * 0.8f, 1e-5f);
@@ -34,7 +34,7 @@ TEST(Albedo, MeanIsTheAverageOverTheDiskOfLights) {
     std::array<float, 9> c{};
     std::copy(kDome.begin(), kDome.end(), c.begin());
     c[6] = c[7] = c[8] = 1.0f;
-    const float mean = ptm::albedoMap(ptm_test::onePixel(c), AlbedoMethod::Mean)[0];
+    const float mean = ptm::albedoMap(::ptm::test::onePixel(c), AlbedoMethod::Mean)[0];
     // The polynomial's average over the unit disk, by a fine grid of the disk.
     double sum = 0;
     int n = 0;
@@ -53,14 +53,14 @@ TEST(Albedo, RgbEvaluatesEveryColourAtTheLuminancePeak) {
     std::array<float, 18> c{};
     for (int k = 0; k < 6; ++k) c[k] = c[12 + k] = kDome[k];
     c[6 + 5] = 0.3f;
-    const std::vector<float> rgb = ptm::albedoMap(ptm_test::onePixel(c), AlbedoMethod::Peak);
+    const std::vector<float> rgb = ptm::albedoMap(::ptm::test::onePixel(c), AlbedoMethod::Peak);
     EXPECT_NEAR(rgb[0], 0.8f, 1e-4f);
     EXPECT_NEAR(rgb[1], 0.3f, 1e-6f);
     EXPECT_NEAR(rgb[2], 0.8f, 1e-4f);
 }
 
 TEST(Albedo, FrontIsTheClampedFrontalRelight) {
-    const ptm::Ptm p = ptm_test::randomPtm(17, 11, Kind::Lrgb, 5);
+    const ptm::Ptm p = ::ptm::test::randomPtm(17, 11, PtmFormat::Lrgb, 5);
     const std::vector<float> front = ptm::albedoMap(p, AlbedoMethod::Front);
     const std::vector<float> relit = ptm::relightFloat(p, {0, 0, 1});
     ASSERT_EQ(front.size(), relit.size());
@@ -68,9 +68,9 @@ TEST(Albedo, FrontIsTheClampedFrontalRelight) {
 }
 
 TEST(Albedo, ValuesAreClampedAndIndependentOfThreads) {
-    for (Kind kind : {Kind::Lrgb, Kind::Rgb})
+    for (PtmFormat kind : {PtmFormat::Lrgb, PtmFormat::Rgb})
         for (AlbedoMethod method : {AlbedoMethod::Peak, AlbedoMethod::Mean, AlbedoMethod::Front}) {
-            const ptm::Ptm p = ptm_test::randomPtm(101, 230, kind, 9);  // clamps at 0 and at 1 somewhere
+            const ptm::Ptm p = ::ptm::test::randomPtm(101, 230, kind, 9);  // clamps at 0 and at 1 somewhere
             const std::vector<float> one = ptm::albedoMap(p, method, ptm::Exec{1, {}});
             EXPECT_EQ(one, ptm::albedoMap(p, method, ptm::Exec{3, {}}));
             ASSERT_EQ(one.size(), p.pixelCount() * 3);

@@ -40,8 +40,8 @@ TEST(Refit, LightsAreUnitDirectionsSpreadInsideTheDisk) {
 }
 
 TEST(Refit, APtmRefitsToItsOwnKindExactly) {
-    for (Kind kind : {Kind::Lrgb, Kind::Rgb}) {
-        const Ptm source = ptm_test::smoothPtm(13, 9, kind, 4);
+    for (PtmFormat kind : {PtmFormat::Lrgb, PtmFormat::Rgb}) {
+        const Ptm source = ::ptm::test::smoothPtm(13, 9, kind, 4);
         const Ptm fit = fitPtmTo(Reflectance(source), kind, 64);
         ASSERT_EQ(fit.kind(), kind);
         ASSERT_EQ(fit.width(), 13);
@@ -49,30 +49,30 @@ TEST(Refit, APtmRefitsToItsOwnKindExactly) {
         // The same function; RGB also the same planes (LRGB's split of colour and luminance
         // is the fitter's own: its colour's largest component is 1).
         EXPECT_LT(refitRmsError(Reflectance(source), Reflectance(fit), 64), 0.05);
-        if (kind == Kind::Rgb) {
+        if (kind == PtmFormat::Rgb) {
             EXPECT_LT(largestPlaneDifference(source, fit), 2e-3f);
         }
     }
 }
 
 TEST(Refit, LrgbToRgbByFitMatchesTheExactConversion) {
-    const Ptm lrgb = ptm_test::smoothPtm(11, 7, Kind::Lrgb, 2);
-    const Ptm fit = fitPtmTo(Reflectance(lrgb), Kind::Rgb, 100);
+    const Ptm lrgb = ::ptm::test::smoothPtm(11, 7, PtmFormat::Lrgb, 2);
+    const Ptm fit = fitPtmTo(Reflectance(lrgb), PtmFormat::Rgb, 100);
     EXPECT_LT(largestPlaneDifference(lrgbToRgb(lrgb), fit), 2e-3f);
 }
 
 TEST(Refit, ErrorMeasuresWhatTheFitLoses) {
-    const Ptm a = ptm_test::smoothPtm(9, 6, Kind::Rgb, 1);
+    const Ptm a = ::ptm::test::smoothPtm(9, 6, PtmFormat::Rgb, 1);
     EXPECT_EQ(refitRmsError(Reflectance(a), Reflectance(a), 50), 0.0);
     Ptm b = a;
     for (std::size_t i = 0; i < b.pixelCount(); ++i) b.plane(rgbCoeffPlane(1, 5))[i] += 2.0f / 255.0f;  // G + 2 levels
     // Only G (a third of the values) moves, by 2 levels everywhere: RMS 2 / sqrt(3).
     EXPECT_NEAR(refitRmsError(Reflectance(a), Reflectance(b), 50), 2.0 / std::sqrt(3.0), 1e-3);
-    EXPECT_THROW(refitRmsError(Reflectance(a), Reflectance(ptm_test::smoothPtm(9, 5, Kind::Rgb, 1)), 50), Error);
+    EXPECT_THROW(refitRmsError(Reflectance(a), Reflectance(::ptm::test::smoothPtm(9, 5, PtmFormat::Rgb, 1)), 50), Error);
 }
 
 TEST(Refit, HshOfAPtmReadsBackAsAnRtiThatFollowsIt) {
-    const Ptm source = ptm_test::smoothPtm(12, 8, Kind::Rgb, 3);
+    const Ptm source = ::ptm::test::smoothPtm(12, 8, PtmFormat::Rgb, 3);
     double rms[2];
     for (int order : {2, 3}) {
         const Rti rti = decodeRti(fitHshTo(Reflectance(source), order, 100), "refit.rti");
@@ -89,9 +89,9 @@ TEST(Refit, HshOfAPtmReadsBackAsAnRtiThatFollowsIt) {
 }
 
 TEST(Refit, ResultsDoNotDependOnTheThreadCount) {
-    const Ptm source = ptm_test::randomPtm(37, 29, Kind::Rgb, 8);
-    const Ptm one = fitPtmTo(Reflectance(source), Kind::Lrgb, 80, Exec{1, {}});
-    const Ptm three = fitPtmTo(Reflectance(source), Kind::Lrgb, 80, Exec{3, {}});
+    const Ptm source = ::ptm::test::randomPtm(37, 29, PtmFormat::Rgb, 8);
+    const Ptm one = fitPtmTo(Reflectance(source), PtmFormat::Lrgb, 80, Exec{1, {}});
+    const Ptm three = fitPtmTo(Reflectance(source), PtmFormat::Lrgb, 80, Exec{3, {}});
     EXPECT_EQ(largestPlaneDifference(one, three), 0.0f);
     EXPECT_EQ(fitHshTo(Reflectance(source), 2, 60, Exec{1, {}}), fitHshTo(Reflectance(source), 2, 60, Exec{3, {}}));
     EXPECT_EQ(refitRmsError(Reflectance(source), Reflectance(one), 60, Exec{1, {}}),
@@ -99,15 +99,15 @@ TEST(Refit, ResultsDoNotDependOnTheThreadCount) {
 }
 
 TEST(Refit, ProgressReachesTheEndAndCanCancel) {
-    const Ptm source = ptm_test::smoothPtm(8, 300, Kind::Lrgb, 5);
+    const Ptm source = ::ptm::test::smoothPtm(8, 300, PtmFormat::Lrgb, 5);
     double last = 0;
-    fitPtmTo(Reflectance(source), Kind::Lrgb, 40, Exec{1, [&](double f) {
+    fitPtmTo(Reflectance(source), PtmFormat::Lrgb, 40, Exec{1, [&](double f) {
                                                            EXPECT_GE(f, last);
                                                            last = f;
                                                            return true;
                                                        }});
     EXPECT_EQ(last, 1.0);
-    EXPECT_THROW(fitPtmTo(Reflectance(source), Kind::Lrgb, 40, Exec{1, [](double) { return false; }}), Cancelled);
+    EXPECT_THROW(fitPtmTo(Reflectance(source), PtmFormat::Lrgb, 40, Exec{1, [](double) { return false; }}), Cancelled);
 }
 
 }  // namespace

@@ -13,7 +13,7 @@
 #include "ptm/reflectance.hpp"
 #include "ptm/relight.hpp"
 #include "ptm/rti.hpp"
-#include "relight_test_util.hpp"
+#include "ptm_test/synthetic.hpp"
 
 namespace ptm {
 namespace {
@@ -21,7 +21,7 @@ namespace {
 std::string text(const test::Bytes& b, std::size_t n) { return std::string(b.begin(), b.begin() + std::ptrdiff_t(n)); }
 
 TEST(Reflectance, SniffsPtmAndRtiFromTheirFirstBytes) {
-    const test::Bytes ptmBytes = encodePtm(test::randomPtm(6, 4, Kind::Lrgb, 1));
+    const test::Bytes ptmBytes = encodePtm(test::randomPtm(6, 4, PtmFormat::Lrgb, 1));
     EXPECT_EQ(sniffReflectance(text(ptmBytes, 40)), ReflectanceFormat::Ptm);
     EXPECT_EQ(sniffReflectance("\xEF\xBB\xBFPTM_1.2\n"), ReflectanceFormat::Ptm);
     EXPECT_EQ(sniffReflectance(text(test::rtiFile(2, 2, 4), 30)), ReflectanceFormat::Rti);
@@ -33,7 +33,7 @@ TEST(Reflectance, SniffsPtmAndRtiFromTheirFirstBytes) {
 }
 
 TEST(Reflectance, APtmRelightsSamplesAndListsCoefficientsAsThePtmFunctionsDo) {
-    for (Kind kind : {Kind::Lrgb, Kind::Rgb}) {
+    for (PtmFormat kind : {PtmFormat::Lrgb, PtmFormat::Rgb}) {
         const Ptm p = decodePtm(encodePtm(test::randomPtm(7, 5, kind, 3)));
         const Reflectance r = Reflectance::decode(encodePtm(p), "x.ptm");
         ASSERT_TRUE(r.isPtm());
@@ -45,7 +45,7 @@ TEST(Reflectance, APtmRelightsSamplesAndListsCoefficientsAsThePtmFunctionsDo) {
         const Vec3 light{0.3f, -0.2f, 0.9f};
         EXPECT_EQ(r.relight8(light, spec), relight8(p, light, spec));
         EXPECT_EQ(r.relightFloat(light), relightFloat(p, light));
-        EXPECT_EQ(r.normals(), computeNormals(p));
+        EXPECT_EQ(r.computeNormals(), computeNormals(p));
         EXPECT_EQ(r.coefficientChannels(), p.planes());
         EXPECT_EQ(r.coefficientChannelNames(), coeffChannelNames(kind));
         std::vector<float> rows(std::size_t(7) * 2 * p.planes());
@@ -78,9 +78,9 @@ TEST(Reflectance, AnRtiRelightsSamplesAndListsCoefficientsAsTheRtiFunctionsDo) {
     RelightParams gain;
     gain.mode = RelightMode::DiffuseGain;
     const Vec3 light{-0.4f, 0.1f, 0.8f};
-    EXPECT_EQ(r.relight8(light, gain), relightRti8(rti, light, gain));
-    EXPECT_EQ(r.relightFloat(light), relightRtiFloat(rti, light, RelightParams{}));
-    EXPECT_EQ(r.normals(), rtiNormals(rti));
+    EXPECT_EQ(r.relight8(light, gain), relight8(rti, light, gain));
+    EXPECT_EQ(r.relightFloat(light), relightFloat(rti, light, RelightParams{}));
+    EXPECT_EQ(r.computeNormals(), computeNormals(rti));
     EXPECT_EQ(r.coefficientChannels(), 27);
     EXPECT_EQ(r.coefficientChannelNames(), rtiChannelNames(3, 9));
     std::vector<float> s(std::size_t(4) * 3 * 3);
@@ -111,14 +111,14 @@ TEST(Reflectance, BadInputGivesErrorsNamingTheFile) {
     // Neither format's first bytes: the name's extension picks the reader, which says what is wrong.
     EXPECT_EQ(fileOf([] { Reflectance::decode(test::bytesOf("junk\n"), "junk.rti"); }), "junk.rti");
     EXPECT_EQ(fileOf([] { Reflectance::decode(test::bytesOf("junk\n"), "junk.ptm"); }), "junk.ptm");
-    const Reflectance r(test::randomPtm(3, 3, Kind::Lrgb, 2));
+    const Reflectance r(test::randomPtm(3, 3, PtmFormat::Lrgb, 2));
     std::vector<float> s(27);
     EXPECT_THROW(r.sample({0, 0, 1}, 2, 4, s.data()), Error);
     EXPECT_THROW(r.sample({0, 0, 1}, 1, 1, s.data()), Error);
 }
 
 TEST(Reflectance, CopiesShareTheTexture) {
-    const Reflectance a(test::randomPtm(3, 2, Kind::Rgb, 4));
+    const Reflectance a(test::randomPtm(3, 2, PtmFormat::Rgb, 4));
     const Reflectance b = a;
     EXPECT_EQ(a.ptm(), b.ptm());
     EXPECT_EQ(b.rti(), nullptr);

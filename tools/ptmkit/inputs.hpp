@@ -42,7 +42,7 @@ ptm::Rti loadRti(const std::string& path, const Args& args);
 
 /// Writes a PTM by the output's extension: .ptm (with `options`), else a coefficient image
 /// (.exr/.tif; FilePlan has checked the extension).
-void savePtm(const std::string& path, const ptm::Ptm& ptm, const ptm::WriteOptions& options = {});
+void savePtm(const std::string& path, const ptm::Ptm& ptm, const ptm::WriteParams& options = {});
 
 /// Throws ptm::Error naming `path` when its folder does not exist (checked before long work,
 /// so a typo in -o does not cost the whole computation).

@@ -4,7 +4,7 @@
 //   viewer_fixture make OUT.ptm WIDTH HEIGHT lrgb|rgb
 //   viewer_fixture make OUT.rti WIDTH HEIGHT hsh-BANDSxTERMS   (bands 1 or 3, terms 1, 4 or 9)
 //   viewer_fixture relight IN.ptm|IN.rti x,y,z default|diffuse-gain|specular|normals OUT.ppm
-// The reference is core's ptm::relight8 / ptm::relightRti8 on the image as read back from the
+// The reference is core's ptm::relight8 / ptm::relight8 on the image as read back from the
 // file: the very path `ptmkit relight` uses, written as binary PPM so the test needs no image
 // library.
 #include <cmath>
@@ -42,7 +42,7 @@ Normal reliefNormal(int x, int y) {
     return {-gx / len, -gy / len, 1 / len};
 }
 
-ptm::Ptm makeBumpy(int w, int h, ptm::Kind kind) {
+ptm::Ptm makeBumpy(int w, int h, ptm::PtmFormat kind) {
     ptm::Ptm p(w, h, kind);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
@@ -52,7 +52,7 @@ ptm::Ptm makeBumpy(int w, int h, ptm::Kind kind) {
                                 float(nu),         float(nv),         float(1.15 * nw)};
             const float colour[3] = {float(0.25 + 0.7 * x / w), float(0.25 + 0.7 * y / h),
                                      float(0.5 + 0.3 * std::sin(x * 0.2))};
-            if (kind == ptm::Kind::Lrgb) {
+            if (kind == ptm::PtmFormat::Lrgb) {
                 for (int i = 0; i < 6; ++i) p.at(ptm::lrgbCoeffPlane(i), x, y) = a[i];
                 for (int c = 0; c < 3; ++c) p.at(ptm::lrgbColourPlane(c), x, y) = colour[c];
             } else {
@@ -139,7 +139,7 @@ int main(int argc, char** argv) {
             }
             if (kind != "lrgb" && kind != "rgb") return usage();
             ptm::writePtm(a[1], makeBumpy(std::atoi(a[2].c_str()), std::atoi(a[3].c_str()),
-                                          kind == "lrgb" ? ptm::Kind::Lrgb : ptm::Kind::Rgb));
+                                          kind == "lrgb" ? ptm::PtmFormat::Lrgb : ptm::PtmFormat::Rgb));
             return 0;
         }
         if (a.size() == 5 && a[0] == "relight") {
@@ -147,7 +147,7 @@ int main(int argc, char** argv) {
             params.mode = parseMode(a[3]);
             if (endsWith(a[1], ".rti")) {
                 const ptm::Rti r = ptm::readRti(a[1]);
-                writePpm(a[4], r.width, r.height, ptm::relightRti8(r, parseLight(a[2]), params).pixels);
+                writePpm(a[4], r.width, r.height, ptm::relight8(r, parseLight(a[2]), params).pixels);
                 return 0;
             }
             const ptm::Ptm p = ptm::readPtm(a[1]);

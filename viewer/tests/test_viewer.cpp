@@ -22,19 +22,20 @@
 #include "viewer/static_server.hpp"
 #include "viewer/textures.hpp"
 #include "viewer/web_page.hpp"
+#include "ptm_test/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace ptmkit::viewer;
 
 namespace {
 
-ptm::Ptm randomPtm(int w, int h, ptm::Kind kind, unsigned seed) {
+ptm::Ptm randomPtm(int w, int h, ptm::PtmFormat kind, unsigned seed) {
     ptm::Ptm p(w, h, kind);
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> coeff(-0.8f, 1.2f), colour(0.0f, 1.0f);
     for (int q = 0; q < p.planes(); ++q)
         for (std::size_t k = 0; k < p.pixelCount(); ++k)
-            p.plane(q)[k] = (kind == ptm::Kind::Lrgb && q >= 6) ? colour(rng) : coeff(rng);
+            p.plane(q)[k] = (kind == ptm::PtmFormat::Lrgb && q >= 6) ? colour(rng) : coeff(rng);
     return p;
 }
 
@@ -53,22 +54,10 @@ float worstDecodeError(const ptm::Ptm& p, const ViewerTextures& t) {
     return worst;
 }
 
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        path = fs::temp_directory_path() / ("ptmkit_viewer_test_" + std::to_string(getpid()) + "_" +
-                                            std::to_string(reinterpret_cast<std::uintptr_t>(this)));
-        fs::create_directories(path);
-        path = fs::canonical(path);
-    }
-    ~TempDir() { fs::remove_all(path); }
-    void write(const std::string& name, const std::string& text) const { std::ofstream(path / name) << text; }
-};
-
 }  // namespace
 
 TEST(ViewerTextures, FilePtmsRoundTripExactly) {
-    for (ptm::Kind kind : {ptm::Kind::Lrgb, ptm::Kind::Rgb}) {
+    for (ptm::PtmFormat kind : {ptm::PtmFormat::Lrgb, ptm::PtmFormat::Rgb}) {
         // Through the file format: every plane then lies on the file's 8-bit lattice.
         const ptm::Ptm p = ptm::decodePtm(ptm::encodePtm(randomPtm(19, 7, kind, 1)));
         const ViewerTextures t = packTextures(p);
@@ -80,7 +69,7 @@ TEST(ViewerTextures, FilePtmsRoundTripExactly) {
 }
 
 TEST(ViewerTextures, ComputedPtmsAreQuantisedWithinHalfAStep) {
-    const ptm::Ptm p = randomPtm(16, 16, ptm::Kind::Lrgb, 2);
+    const ptm::Ptm p = randomPtm(16, 16, ptm::PtmFormat::Lrgb, 2);
     const ViewerTextures t = packTextures(p);
     EXPECT_GT(t.maxError, 0.0f);
     EXPECT_LE(t.maxError, 2.0f / 510.0f + 1e-6f);  // plane ranges are at most 2 wide
@@ -88,7 +77,7 @@ TEST(ViewerTextures, ComputedPtmsAreQuantisedWithinHalfAStep) {
 }
 
 TEST(ViewerTextures, NormalsAreTheCpuNormalsIn16Bits) {
-    const ptm::Ptm p = ptm::decodePtm(ptm::encodePtm(randomPtm(9, 5, ptm::Kind::Lrgb, 3)));
+    const ptm::Ptm p = ptm::decodePtm(ptm::encodePtm(randomPtm(9, 5, ptm::PtmFormat::Lrgb, 3)));
     const ViewerTextures t = packTextures(p);
     const std::vector<float> n = ptm::computeNormals(p);
     ASSERT_EQ(t.normals.size(), n.size());
@@ -99,7 +88,7 @@ TEST(ViewerTextures, NormalsAreTheCpuNormalsIn16Bits) {
 TEST(ViewerTextures, MaterialIsTheCoresSurfaceMapsIn8Bits) {
     // material.png: base colour RGB and roughness A of ptm::computeSurfaceMaps; an HSH image has none,
     // nor does a PTM that reflects no light; the metadata names it only when there is one.
-    const ptm::Ptm p = ptm::decodePtm(ptm::encodePtm(randomPtm(9, 5, ptm::Kind::Lrgb, 3)));
+    const ptm::Ptm p = ptm::decodePtm(ptm::encodePtm(randomPtm(9, 5, ptm::PtmFormat::Lrgb, 3)));
     const ViewerTextures t = packTextures(p);
     const ptm::MaterialMaps m = ptm::computeSurfaceMaps(p);
     ASSERT_EQ(t.material.size(), 4u * 9 * 5);
@@ -112,11 +101,11 @@ TEST(ViewerTextures, MaterialIsTheCoresSurfaceMapsIn8Bits) {
                   .find("\"material\": {\"url\": \"material.png\"}"),
               std::string::npos);
     EXPECT_EQ(metadataScript(t, "x.ptm", {"a", "b", "c"}, "n.png").find("material"), std::string::npos);
-    EXPECT_TRUE(packTextures(ptm::Ptm(4, 4, ptm::Kind::Lrgb)).material.empty());
+    EXPECT_TRUE(packTextures(ptm::Ptm(4, 4, ptm::PtmFormat::Lrgb)).material.empty());
 }
 
 TEST(ViewerTextures, RejectsNonFiniteAndEmpty) {
-    ptm::Ptm p = randomPtm(4, 4, ptm::Kind::Lrgb, 4);
+    ptm::Ptm p = randomPtm(4, 4, ptm::PtmFormat::Lrgb, 4);
     p.plane(2)[5] = std::nanf("");
     EXPECT_THROW(packTextures(p), ptm::Error);
     EXPECT_THROW(packTextures(ptm::Ptm{}), ptm::Error);
@@ -174,8 +163,8 @@ TEST(ViewerTextures, HshFilesRoundTripOnTheirPerTermScaleAndBias) {
                 for (std::size_t i = 0; i < r.pixelCount(); ++i) ASSERT_EQ(layer.rgb[i * 3 + std::size_t(q % 3)], 0);
             }
         }
-        // The normals are the core's (rtiNormals, what the enhancement modes use).
-        const std::vector<float> n = ptm::rtiNormals(r);
+        // The normals are the core's (computeNormals, what the enhancement modes use).
+        const std::vector<float> n = ptm::computeNormals(r);
         ASSERT_EQ(t.normals.size(), n.size());
         for (std::size_t k = 0; k < n.size(); ++k) ASSERT_NEAR(t.normals[k] / 65535.0 * 2 - 1, n[k], 1.01 / 65535);
     }
@@ -209,7 +198,7 @@ TEST(ViewerMetadata, DescribesHshBandsAndTerms) {
 }
 
 TEST(ViewerMetadata, DescribesLayersAndEscapesNames) {
-    const ViewerTextures t = packTextures(ptm::decodePtm(ptm::encodePtm(randomPtm(5, 3, ptm::Kind::Lrgb, 5))));
+    const ViewerTextures t = packTextures(ptm::decodePtm(ptm::encodePtm(randomPtm(5, 3, ptm::PtmFormat::Lrgb, 5))));
     const std::string s = metadataScript(t, "a \"b\"\\c</script>.ptm", {"l0.png", "l1.png", "l2.png"}, "n.png");
     EXPECT_NE(s.find("window.PTM_VIEWER_DATA = {"), std::string::npos);
     EXPECT_NE(s.find("\"width\": 5, \"height\": 3"), std::string::npos);
@@ -239,7 +228,7 @@ TEST(ViewerAssets, PageAndEveryScriptItLoadsAreEmbedded) {
 }
 
 TEST(ViewerServer, ResolvesOnlyPathsInsideTheFolder) {
-    TempDir dir;
+    const ptm::test::TempDir dir("viewer");
     dir.write("index.html", "<html>");
     dir.write("a b.js", "x");
     fs::create_directories(dir.path / "sub");
@@ -260,7 +249,7 @@ TEST(ViewerServer, ResolvesOnlyPathsInsideTheFolder) {
 }
 
 TEST(ViewerServer, AnswersGetOnlyWithTheFile) {
-    TempDir dir;
+    const ptm::test::TempDir dir("viewer");
     dir.write("index.html", "<html>hello</html>");
     fs::create_directories(dir.path / "sub");
     const std::string root = dir.path.string();
@@ -282,7 +271,7 @@ TEST(ViewerServer, AnswersGetOnlyWithTheFile) {
 }
 
 TEST(ViewerServer, AnswersByteRanges) {
-    TempDir dir;
+    const ptm::test::TempDir dir("viewer");
     dir.write("tiles.tzb", "0123456789");
     const std::string root = dir.path.string();
     auto get = [&](const std::string& range) {
@@ -309,7 +298,7 @@ TEST(ViewerServer, AnswersByteRanges) {
 }
 
 TEST(ViewerServer, AnswersOverridesFromMemory) {
-    TempDir dir;
+    const ptm::test::TempDir dir("viewer");
     dir.write("index.html", "on disk");
     dir.write("a.jpg", "jpeg");
     const std::string root = dir.path.string();
@@ -342,7 +331,7 @@ TEST(WebPage, InlinesItsScriptsAndNamesTheLayout) {
 }
 
 TEST(WebPage, DetectsTheLayoutAndWritesIndexHtml) {
-    TempDir dir;
+    const ptm::test::TempDir dir("viewer");
     EXPECT_EQ(webLayoutOf(dir.path.string()), "image");
     dir.write("plane_0.dzi", "x");
     EXPECT_EQ(webLayoutOf(dir.path.string()), "deepzoom");
@@ -384,7 +373,7 @@ std::string exchange(int port, const std::string& request) {
 }  // namespace
 
 TEST(ViewerServer, ServesOverTcpUntilStopped) {
-    TempDir dir;
+    const ptm::test::TempDir dir("viewer");
     dir.write("index.html", "page");
     StaticServer server(dir.path.string(), 0);
     ASSERT_GT(server.port(), 0);
@@ -402,6 +391,6 @@ TEST(ViewerServer, ServesOverTcpUntilStopped) {
 
 TEST(ViewerServer, RejectsBadFoldersAndPorts) {
     EXPECT_THROW(StaticServer("/nonexistent/folder", 0), ptm::Error);
-    TempDir dir;
+    const ptm::test::TempDir dir("viewer");
     EXPECT_THROW(StaticServer(dir.path.string(), 70000), ptm::Error);
 }

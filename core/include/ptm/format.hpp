@@ -11,8 +11,6 @@
 #include <vector>
 
 #include "ptm/exec.hpp"
-// The file helpers used to be declared here; included so code written against that still builds.
-#include "ptm/file_io.hpp"
 #include "ptm/model.hpp"
 
 namespace ptm {
@@ -21,7 +19,7 @@ namespace ptm {
 struct PtmHeader {
     FileInfo info;  ///< version, format, scale, bias, JPEG quality, header length
     int width = 0, height = 0;
-    Kind kind = Kind::Lrgb;
+    PtmFormat kind = PtmFormat::Lrgb;
     /// JPEG variants: per-plane transform, motion vectors, rank, reference, sizes.
     std::vector<int> transform, motionX, motionY, order, reference, compressedSize, sideSize;
 };
@@ -41,7 +39,7 @@ Ptm decodePtm(std::span<const std::uint8_t> bytes, const std::string& name = "<m
 Ptm readPtm(const std::string& path, const Exec& exec = {});
 
 /// How to write a PTM.
-struct WriteOptions {
+struct WriteParams {
     /// Rgb, Lrgb or JpegLrgb (LRGB PTMs: Lrgb or JpegLrgb; RGB PTMs: Rgb).
     /// Unknown = Lrgb for LRGB PTMs, Rgb for RGB PTMs. JpegLrgb requires a width that is a
     /// multiple of 4 (what JPEG PTM viewers accept); other widths are rejected.
@@ -54,8 +52,8 @@ struct WriteOptions {
 /// data so that the 8-bit quantisation error is smallest (range widened to include 0 so the
 /// bias stays in 0..255); colours are clamped to [0, 1]. Throws ptm::Error for non-finite
 /// coefficients, an unsupported format/kind combination or bad options.
-std::vector<std::uint8_t> encodePtm(const Ptm& ptm, const WriteOptions& options = {});
+std::vector<std::uint8_t> encodePtm(const Ptm& ptm, const WriteParams& options = {});
 /// Writes atomically: to a temporary file in the same folder, then rename. On failure
 /// nothing is left behind and ptm::Error is thrown.
-void writePtm(const std::string& path, const Ptm& ptm, const WriteOptions& options = {});
+void writePtm(const std::string& path, const Ptm& ptm, const WriteParams& options = {});
 }  // namespace ptm

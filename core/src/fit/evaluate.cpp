@@ -13,7 +13,7 @@ namespace ptm {
 
 struct FitEvaluator::Impl {
     const Ptm* ptm = nullptr;
-    FitOptions opt;
+    FitParams opt;
     detail::Design design;
     bool loo = false, wantImage = false;
     int n = 0, w = 0, h = 0;
@@ -22,7 +22,7 @@ struct FitEvaluator::Impl {
     std::vector<float> errorSum;      // per pixel, over images and channels
 };
 
-FitEvaluator::FitEvaluator(const Ptm& ptm, std::span<const Vec3> lights, const FitOptions& options, bool leaveOneOut,
+FitEvaluator::FitEvaluator(const Ptm& ptm, std::span<const Vec3> lights, const FitParams& options, bool leaveOneOut,
                            bool errorImage)
     : impl_(nullptr) {
     if (ptm.empty()) throw Error("cannot evaluate an empty PTM");
@@ -80,7 +80,7 @@ void FitEvaluator::add(int index, const ImageView& v, int y0) {
     const double hii = im.design.hat[std::size_t(index)];
     const float looGain = im.loo ? float(1.0 / (1.0 - hii)) : 1.0f;
     const Ptm& p = *im.ptm;
-    const bool lrgb = p.kind() == Kind::Lrgb;
+    const bool lrgb = p.kind() == PtmFormat::Lrgb;
     detail::parallelFor(v.height, std::max(1, 4096 / im.w), im.opt.exec, [&](std::int64_t r0, std::int64_t r1) {
         std::vector<float> buf(std::size_t(im.w) * 3);
         float* dst[3] = {buf.data(), buf.data() + im.w, buf.data() + 2 * im.w};
@@ -157,7 +157,7 @@ FitReport FitEvaluator::report() const {
 }
 
 FitReport evaluateFit(const Ptm& ptm, std::span<const ImageView> images, std::span<const Vec3> lights,
-                      const FitOptions& options, bool leaveOneOut, bool errorImage) {
+                      const FitParams& options, bool leaveOneOut, bool errorImage) {
     if (images.size() != lights.size())
         throw Error(std::to_string(images.size()) + " images for " + std::to_string(lights.size()) + " lights");
     FitEvaluator ev(ptm, lights, options, leaveOneOut, errorImage);

@@ -36,7 +36,7 @@ v8 load8(const float* p) {
 
 struct Fitter::Impl {
     int width = 0, height = 0, n = 0;
-    FitOptions opt;
+    FitParams opt;
     std::vector<Vec3> lights;
     detail::Design design;
     std::vector<float> weights;  // 6 × N: pinv · gain, k-major (weights[k*N + i])
@@ -54,7 +54,7 @@ struct Fitter::Impl {
     std::vector<std::array<double, 21>> outer;  // per image: packed AᵢᵀAᵢ (trimmed fits)
     std::atomic<std::int64_t> trimFallbacks{0};
     bool finished = false;
-    std::optional<detail::NearGeometry> near;  // lamps at finite distance (FitOptions::nearLights)
+    std::optional<detail::NearGeometry> near;  // lamps at finite distance (FitParams::nearLights)
     std::array<float, 6> meanRowF{};           // design.meanRow as floats
 
     bool trimmed() const { return opt.trimDark + opt.trimBright > 0; }
@@ -100,7 +100,7 @@ struct Fitter::Impl {
         const std::size_t p = std::size_t(y) * width + x;
         const std::size_t plane = out.pixelCount();
         float* o = out.data().data() + p;
-        if (opt.kind == Kind::Rgb) {
+        if (opt.kind == PtmFormat::Rgb) {
             for (int c = 0; c < 3; ++c)
                 for (int k = 0; k < 6; ++k) o[plane * std::size_t(rgbCoeffPlane(c, k))] = f[c][k];
             return;
@@ -140,7 +140,7 @@ struct Fitter::Impl {
             const std::size_t lanes = std::size_t(lanesN) * sizeof(float);
             float* o = out.data().data() + std::size_t(y) * width + x0 + p0;
             const std::size_t plane = out.pixelCount();
-            if (opt.kind == Kind::Rgb) {
+            if (opt.kind == PtmFormat::Rgb) {
                 for (int c = 0; c < 3; ++c)
                     for (int k = 0; k < 6; ++k)
                         std::memcpy(o + plane * std::size_t(rgbCoeffPlane(c, k)), &f[c][k], lanes);
@@ -534,7 +534,7 @@ struct Fitter::Impl {
     }
 };
 
-Fitter::Fitter(int width, int height, std::span<const Vec3> lights, FitOptions options) : impl_(nullptr) {
+Fitter::Fitter(int width, int height, std::span<const Vec3> lights, FitParams options) : impl_(nullptr) {
     detail::checkFitSize(width, height);
     auto impl = std::make_unique<Impl>();
     impl->lights = checkLights(lights);
@@ -603,9 +603,9 @@ Ptm Fitter::finish() {
                 throw Error("image " + std::to_string(i) + ": row " + std::to_string(y) + " was never added");
     im.finished = true;
     Ptm out = std::move(im.out);
-    out.file.format = im.opt.kind == Kind::Lrgb ? FileFormat::Lrgb : FileFormat::Rgb;
+    out.file.format = im.opt.kind == PtmFormat::Lrgb ? FileFormat::Lrgb : FileFormat::Rgb;
     out.attributes["ptm:colorspace"] = im.opt.linearize ? "linear" : "sRGB";
-    out.attributes["ptm:fitter"] = std::string("ptmkit ") + (im.opt.kind == Kind::Lrgb ? "LRGB" : "RGB") +
+    out.attributes["ptm:fitter"] = std::string("ptmkit ") + (im.opt.kind == PtmFormat::Lrgb ? "LRGB" : "RGB") +
                                    " least squares" +
                                    (im.trimmed() ? ", trimmed " + std::to_string(im.opt.trimDark) + " dark / " +
                                                        std::to_string(im.opt.trimBright) + " bright"
@@ -615,7 +615,7 @@ Ptm Fitter::finish() {
     return out;
 }
 
-Ptm fitPtm(std::span<const ImageView> images, std::span<const Vec3> lights, const FitOptions& options) {
+Ptm fitPtm(std::span<const ImageView> images, std::span<const Vec3> lights, const FitParams& options) {
     if (images.size() != lights.size())
         throw Error(std::to_string(images.size()) + " images for " + std::to_string(lights.size()) + " lights");
     if (images.empty()) throw Error("no images to fit");

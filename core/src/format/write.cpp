@@ -80,13 +80,13 @@ void appendBaseHeader(const FileInfo& info, int width, int height, std::vector<s
 
 namespace {
 
-FileFormat resolveFormat(const Ptm& ptm, const WriteOptions& o) {
+FileFormat resolveFormat(const Ptm& ptm, const WriteParams& o) {
     const FileFormat f =
-        o.format != FileFormat::Unknown ? o.format : (ptm.kind() == Kind::Lrgb ? FileFormat::Lrgb : FileFormat::Rgb);
+        o.format != FileFormat::Unknown ? o.format : (ptm.kind() == PtmFormat::Lrgb ? FileFormat::Lrgb : FileFormat::Rgb);
     const bool ok =
-        ptm.kind() == Kind::Lrgb ? (f == FileFormat::Lrgb || f == FileFormat::JpegLrgb) : f == FileFormat::Rgb;
+        ptm.kind() == PtmFormat::Lrgb ? (f == FileFormat::Lrgb || f == FileFormat::JpegLrgb) : f == FileFormat::Rgb;
     if (!ok)
-        throw Error(std::string("cannot write ") + (ptm.kind() == Kind::Lrgb ? "an LRGB" : "an RGB") + " PTM as " +
+        throw Error(std::string("cannot write ") + (ptm.kind() == PtmFormat::Lrgb ? "an LRGB" : "an RGB") + " PTM as " +
                         fileFormatName(f) +
                         " (writable: LRGB PTMs as PTM_FORMAT_LRGB or PTM_FORMAT_JPEG_LRGB, RGB PTMs as "
                         "PTM_FORMAT_RGB)",
@@ -94,7 +94,7 @@ FileFormat resolveFormat(const Ptm& ptm, const WriteOptions& o) {
     return f;
 }
 
-void checkOptions(const Ptm& ptm, FileFormat f, const WriteOptions& o) {
+void checkWriteParams(const Ptm& ptm, FileFormat f, const WriteParams& o) {
     if (ptm.empty()) throw Error("cannot write an empty PTM", {}, "size");
     if (o.version != "PTM_1.0" && o.version != "PTM_1.1" && o.version != "PTM_1.2")
         throw Error("version '" + o.version + "' is not PTM_1.0, PTM_1.1 or PTM_1.2", {}, "version");
@@ -339,11 +339,11 @@ std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality) {
     }
     // The judged pixels and their weights: an LRGB coefficient's error shows multiplied by the
     // pixel's colour (as written), so a black pixel's coefficients may be clipped freely.
-    const bool jpeg = jpegQuality > 0 && ptm.kind() == Kind::Lrgb;
+    const bool jpeg = jpegQuality > 0 && ptm.kind() == PtmFormat::Lrgb;
     const std::size_t judged = jpeg ? kJpegJudgedPixels : kJudgedPixels;
     const std::size_t n = ptm.pixelCount(), stride = std::max<std::size_t>(1, (n + judged - 1) / judged);
     std::vector<float> colourWeight;
-    if (ptm.kind() == Kind::Lrgb)
+    if (ptm.kind() == PtmFormat::Lrgb)
         for (std::size_t q = 0; q < n; q += stride) colourWeight.push_back(colourWeightOf(ptm, q));
     const JpegErrorSample errorSample = jpeg ? jpegErrorSample(ptm) : JpegErrorSample{};
     const JpegSteps steps = jpeg ? jpegSteps(jpegQuality, 0) : JpegSteps{};
@@ -483,7 +483,7 @@ struct Prepared {
 // and L · max(C), which relights the same; clamping the colour would not. Other pixels keep their
 // split, so their coefficients read back as given. nullopt when no pixel changes.
 std::optional<Ptm> coloursInRange(const Ptm& ptm) {
-    if (ptm.kind() != Kind::Lrgb) return std::nullopt;
+    if (ptm.kind() != PtmFormat::Lrgb) return std::nullopt;
     // Non-finite values are left for chooseAll to report.
     const auto changes = [&](std::size_t q) {
         const float top = detail::colourPeak(ptm, q);
@@ -511,10 +511,10 @@ std::optional<Ptm> coloursInRange(const Ptm& ptm) {
     return out;
 }
 
-Prepared prepare(const Ptm& given, const WriteOptions& options) {
+Prepared prepare(const Ptm& given, const WriteParams& options) {
     using namespace detail;
     const FileFormat format = resolveFormat(given, options);
-    checkOptions(given, format, options);
+    checkWriteParams(given, format, options);
     Prepared p;
     const int jpegQuality = format == FileFormat::JpegLrgb ? options.jpegQuality : 0;
     p.resplit = coloursInRange(given);
@@ -529,7 +529,7 @@ Prepared prepare(const Ptm& given, const WriteOptions& options) {
     return p;
 }
 
-std::vector<std::uint8_t> encodePrepared(const Ptm& ptm, const Prepared& prep, const WriteOptions& options) {
+std::vector<std::uint8_t> encodePrepared(const Ptm& ptm, const Prepared& prep, const WriteParams& options) {
     std::vector<std::uint8_t> out;
     detail::appendBaseHeader(prep.header.info, prep.header.width, prep.header.height, out);
     if (prep.header.info.format == FileFormat::JpegLrgb) {
@@ -545,12 +545,12 @@ std::vector<std::uint8_t> encodePrepared(const Ptm& ptm, const Prepared& prep, c
 
 }  // namespace
 
-std::vector<std::uint8_t> encodePtm(const Ptm& ptm, const WriteOptions& options) {
+std::vector<std::uint8_t> encodePtm(const Ptm& ptm, const WriteParams& options) {
     const Prepared prep = prepare(ptm, options);
     return encodePrepared(prep.source(ptm), prep, options);
 }
 
-void writePtm(const std::string& path, const Ptm& given, const WriteOptions& options) {
+void writePtm(const std::string& path, const Ptm& given, const WriteParams& options) {
     try {
         const Prepared prep = prepare(given, options);
         const Ptm& ptm = prep.source(given);

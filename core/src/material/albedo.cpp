@@ -35,7 +35,7 @@ std::vector<float> albedoMap(const Ptm& ptm, AlbedoMethod method, const Exec& ex
                         return method == AlbedoMethod::Peak ? evalPolynomial(a, u, v) : 0.25f * (a[0] + a[1]) + a[5];
                     };
                     float* out = &rgb[3 * (std::size_t(y) * width + x)];
-                    if (ptm.kind() == Kind::Lrgb) {
+                    if (ptm.kind() == PtmFormat::Lrgb) {
                         const float l = value(c);
                         for (int k = 0; k < 3; ++k) out[k] = c[lrgbColourPlane(k)] * l;
                     } else {

@@ -73,12 +73,12 @@ Fitter fedFitter(const Reflectance& source, int lightCount, const Exec& exec, Co
 
 }  // namespace
 
-Ptm fitPtmTo(const Reflectance& source, Kind kind, int lightCount, const Exec& exec) {
-    return fedFitter<Fitter, FitOptions>(source, lightCount, exec, [&](FitOptions& o) { o.kind = kind; }).finish();
+Ptm fitPtmTo(const Reflectance& source, PtmFormat kind, int lightCount, const Exec& exec) {
+    return fedFitter<Fitter, FitParams>(source, lightCount, exec, [&](FitParams& o) { o.kind = kind; }).finish();
 }
 
 std::vector<std::uint8_t> fitHshTo(const Reflectance& source, int order, int lightCount, const Exec& exec) {
-    return fedFitter<HshFitter, HshFitOptions>(source, lightCount, exec, [&](HshFitOptions& o) { o.order = order; })
+    return fedFitter<HshFitter, HshFitParams>(source, lightCount, exec, [&](HshFitParams& o) { o.order = order; })
         .finishFile()
         .bytes;
 }

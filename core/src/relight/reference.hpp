@@ -18,8 +18,7 @@ inline void referenceStore(float v, std::uint8_t& out) {
 
 template <class T>
 void relightReference(const CoeffView& v, Vec3 light, RgbBuffer<T> out) {
-    float lu = 0, lv = 0;
-    lightToUV(light, lu, lv);
+    const auto [lu, lv] = lightToUV(light);
     auto poly = [&](int first, int x, int y) {
         return v.at(first + 0, x, y) * (lu * lu) + v.at(first + 1, x, y) * (lv * lv) +
                v.at(first + 2, x, y) * (lu * lv) + v.at(first + 3, x, y) * lu + v.at(first + 4, x, y) * lv +
@@ -28,7 +27,7 @@ void relightReference(const CoeffView& v, Vec3 light, RgbBuffer<T> out) {
     for (int y = 0; y < v.height; ++y)
         for (int x = 0; x < v.width; ++x) {
             float rgb[3];
-            if (v.kind == Kind::Lrgb) {
+            if (v.kind == PtmFormat::Lrgb) {
                 const float L = poly(0, x, y);
                 for (int c = 0; c < 3; ++c) rgb[c] = v.at(lrgbColourPlane(c), x, y) * L;
             } else {

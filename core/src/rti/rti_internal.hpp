@@ -7,6 +7,9 @@
 #include <span>
 #include <vector>
 
+#include "ptm/exec.hpp"
+#include "ptm/model.hpp"
+
 namespace ptm {
 struct Rti;  // ptm/rti.hpp
 }
@@ -14,8 +17,11 @@ struct Rti;  // ptm/rti.hpp
 namespace ptm::detail {
 
 /// Throws ptm::Error unless `rti` can be relit: 1 or 3 bands of 1..9 terms, coefficients for
-/// every pixel (relightRtiFloat checks it in every mode before reading a plane).
+/// every pixel (relightFloat checks it in every mode before reading a plane).
 void checkRelightableRti(const Rti& rti);
+
+/// relightFloat of an Rti in the default mode, once the light and parameters are checked.
+std::vector<float> relightRtiDefault(const Rti& rti, Vec3 light, const Exec& exec);
 
 /// The bytes of an .rti before its pixels: the header, then each term's scale and bias as
 /// floats. Checks the grid as encodeRti does (scale finite and ≥ 0, bias finite, every byte's

@@ -16,12 +16,12 @@ namespace {
 
 struct Target {
     bool ptmFile = false;
-    ptm::Kind kind = ptm::Kind::Lrgb;
-    ptm::WriteOptions write;
+    ptm::PtmFormat kind = ptm::PtmFormat::Lrgb;
+    ptm::WriteParams write;
 };
 
 // Decides the output variant from the options and what the input was.
-Target decideTarget(const Args& args, const std::string& out, const ptm::FileInfo* inputFile, ptm::Kind inputKind,
+Target decideTarget(const Args& args, const std::string& out, const ptm::FileInfo* inputFile, ptm::PtmFormat inputKind,
                     bool inputIsHsh) {
     Target t;
     t.ptmFile = fileExtension(out) == "ptm";  // else a coefficient .exr/.tif (FilePlan checked)
@@ -47,9 +47,9 @@ Target decideTarget(const Args& args, const std::string& out, const ptm::FileInf
     if (!t.ptmFile && (f == ptm::FileFormat::JpegLrgb || args.has("version")))
         throw UsageError("--jpeg, --format jpeg-lrgb and --version apply to .ptm outputs");
     // An HSH file has three independent colour functions: RGB keeps them unless asked otherwise.
-    t.kind = f == ptm::FileFormat::Unknown ? (inputIsHsh ? ptm::Kind::Rgb : inputKind)
-             : f == ptm::FileFormat::Rgb   ? ptm::Kind::Rgb
-                                           : ptm::Kind::Lrgb;
+    t.kind = f == ptm::FileFormat::Unknown ? (inputIsHsh ? ptm::PtmFormat::Rgb : inputKind)
+             : f == ptm::FileFormat::Rgb   ? ptm::PtmFormat::Rgb
+                                           : ptm::PtmFormat::Lrgb;
     t.write.format = f;
     t.write.jpegQuality = args.getInt("jpeg", inputFile && inputFile->jpegQuality > 0 ? inputFile->jpegQuality : 95);
     if (t.write.jpegQuality < 1 || t.write.jpegQuality > 100) throw UsageError("--jpeg: quality in 1..100");
@@ -61,7 +61,7 @@ Target decideTarget(const Args& args, const std::string& out, const ptm::FileInf
 }
 
 // The core's refits, with a progress bar.
-ptm::Ptm fitPtmWithProgress(const ptm::Reflectance& source, ptm::Kind kind, int lights, const Args& args) {
+ptm::Ptm fitPtmWithProgress(const ptm::Reflectance& source, ptm::PtmFormat kind, int lights, const Args& args) {
     Progress progress("fitting PTM", args.quiet());
     return ptm::fitPtmTo(source, kind, lights, makeExec(args, &progress));
 }
@@ -107,7 +107,7 @@ int runConvert(const Args& args) {
 
     ptm::Ptm result;
     if (hsh) {
-        const Target t = decideTarget(args, out, nullptr, ptm::Kind::Rgb, true);
+        const Target t = decideTarget(args, out, nullptr, ptm::PtmFormat::Rgb, true);
         const ptm::Reflectance source = loadReflectance(in, args);
         result = fitPtmWithProgress(source, t.kind, lights, args);
         if (source.isWeb()) reportRefit(args, source, ptm::Reflectance(result), lights);
@@ -119,12 +119,12 @@ int runConvert(const Args& args) {
     const Target t = decideTarget(args, out, fromPtmFile ? &source.file : nullptr, source.kind(), false);
     if (t.kind == source.kind()) {
         result = std::move(source);
-    } else if (t.kind == ptm::Kind::Rgb) {
+    } else if (t.kind == ptm::PtmFormat::Rgb) {
         result = ptm::lrgbToRgb(source);
     } else {
         // RGB -> LRGB has no exact answer: fit colour x luminance to the three polynomials.
         auto attributes = source.attributes;
-        result = fitPtmWithProgress(ptm::Reflectance(std::move(source)), ptm::Kind::Lrgb, lights, args);
+        result = fitPtmWithProgress(ptm::Reflectance(std::move(source)), ptm::PtmFormat::Lrgb, lights, args);
         result.attributes = attributes;
     }
     savePtm(out, result, t.write);

@@ -13,7 +13,7 @@
 
 #include "cli.hpp"
 #include "file_plan.hpp"
-#include "image_load.hpp"
+#include "ptm/photo_io.hpp"
 #include "image_save.hpp"
 #include "ptm/error.hpp"
 #include "ptm/fit.hpp"
@@ -111,7 +111,7 @@ struct Capture {
     std::vector<ptm::Vec3> lights;
     std::vector<ptm::ImageView> views;
     std::vector<std::vector<std::uint8_t>> rendered;  ///< pixels of a procedural capture
-    std::vector<Image> loaded;                        ///< pixels of a real capture
+    std::vector<ptm::photo_io::Image> loaded;         ///< pixels of a real capture
     std::string description;
 };
 
@@ -135,7 +135,7 @@ Capture loadCapture(const Args& args, const std::vector<ptm::LightEntry>& entrie
     Capture c;
     for (const ptm::LightEntry& e : entries) {
         c.lights.push_back(e.direction);
-        c.loaded.push_back(loadImage(e.path));
+        c.loaded.push_back(ptm::photo_io::loadImage(e.path));
     }
     for (const auto& img : c.loaded) c.views.push_back(img.view());
     c.description = "Real photographs: " + std::to_string(c.lights.size()) + " images listed in " + lp + " (" + dir +
@@ -219,12 +219,12 @@ int runDemo(const Args& args) {
 
     // 2. Fit a PTM.
     t = Timer();
-    ptm::FitOptions fitOptions;
-    fitOptions.kind = ptm::Kind::Lrgb;
-    fitOptions.exec = exec;
-    const ptm::Ptm fitted = ptm::fitPtm(capture.views, capture.lights, fitOptions);
+    ptm::FitParams fitParams;
+    fitParams.kind = ptm::PtmFormat::Lrgb;
+    fitParams.exec = exec;
+    const ptm::Ptm fitted = ptm::fitPtm(capture.views, capture.lights, fitParams);
     const double fitSeconds = t.seconds();
-    const ptm::FitReport report = ptm::evaluateFit(fitted, capture.views, capture.lights, fitOptions);
+    const ptm::FitReport report = ptm::evaluateFit(fitted, capture.views, capture.lights, fitParams);
     const ptm::Ptm example = exampleRegion(fitted, args, exampleSize);
     ptm::writePtm((out / "example.ptm").string(), example);
     char rmse[160];

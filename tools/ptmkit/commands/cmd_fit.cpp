@@ -17,7 +17,7 @@
 
 #include "cli.hpp"
 #include "file_plan.hpp"
-#include "image_load.hpp"
+#include "ptm/photo_io.hpp"
 #include "image_save.hpp"
 #include "inputs.hpp"
 #include "ptm/error.hpp"
@@ -25,6 +25,7 @@
 #include "ptm/format.hpp"
 #include "ptm/hsh_fit.hpp"
 #include "ptm/lights.hpp"
+#include "ptm/file_io.hpp"
 
 namespace ptmkit {
 namespace {
@@ -93,7 +94,7 @@ Photos gatherPhotos(const Args& a) {
         throw ptm::Error(e.reason(), lp, "lights");
     }
     if (!pos.empty()) {
-        p.paths = listPhotos(pos[0]);
+        p.paths = ptm::photo_io::listPhotos(pos[0]);
         if (p.paths.size() != entries.size())
             throw ptm::Error(pos[0] + " holds " + std::to_string(p.paths.size()) + " photos but " + lp + " has " +
                              std::to_string(entries.size()) + " lights");
@@ -106,9 +107,9 @@ Photos gatherPhotos(const Args& a) {
 class Stack {
 public:
     explicit Stack(const std::vector<std::string>& paths) {
-        for (const auto& p : paths) readers_.push_back(openImage(p));
+        for (const auto& p : paths) readers_.push_back(ptm::photo_io::openImage(p));
         const auto& r0 = *readers_[0];
-        auto layout = [](const ImageReader& r) {
+        auto layout = [](const ptm::photo_io::ImageReader& r) {
             return std::to_string(r.width()) + "x" + std::to_string(r.height()) + ", " + std::to_string(r.channels()) +
                    " channels, " + depthName(r.type());
         };
@@ -125,7 +126,7 @@ public:
     int width() const { return readers_[0]->width(); }
     int height() const { return readers_[0]->height(); }
     std::size_t size() const { return readers_.size(); }
-    ImageReader& reader(std::size_t i) { return *readers_[i]; }
+    ptm::photo_io::ImageReader& reader(std::size_t i) { return *readers_[i]; }
 
     // Buffers for `rows` rows of every photo.
     struct Band {
@@ -146,7 +147,7 @@ public:
     }
 
 private:
-    std::vector<std::unique_ptr<ImageReader>> readers_;
+    std::vector<std::unique_ptr<ptm::photo_io::ImageReader>> readers_;
 };
 
 // Runs over all bands: decoding band k+1 (one task per photo) overlaps consuming band k. Step k
@@ -200,18 +201,18 @@ void streamBands(Stack& stack, int threads, Progress* progress, Consume&& consum
 
 // The fit holds the PTM as floats and then its encoding: a photo set too large for this machine
 // is refused naming the memory it needs, not with a bare std::bad_alloc (or the OOM killer).
-double fitBytes(int w, int h, ptm::Kind kind) {
-    return double(w) * h * (kind == ptm::Kind::Rgb ? 18 : 9) * (sizeof(float) + 1);
+double fitBytes(int w, int h, ptm::PtmFormat kind) {
+    return double(w) * h * (kind == ptm::PtmFormat::Rgb ? 18 : 9) * (sizeof(float) + 1);
 }
 
-std::string fitMemoryMessage(int w, int h, ptm::Kind kind) {
+std::string fitMemoryMessage(int w, int h, ptm::PtmFormat kind) {
     char buf[160];
     std::snprintf(buf, sizeof buf, "a %dx%d %s fit needs about %.1f GiB of memory", w, h,
-                  kind == ptm::Kind::Rgb ? "RGB" : "LRGB", fitBytes(w, h, kind) / double(1 << 30));
+                  kind == ptm::PtmFormat::Rgb ? "RGB" : "LRGB", fitBytes(w, h, kind) / double(1 << 30));
     return buf;
 }
 
-void checkFitMemory(int w, int h, ptm::Kind kind, const std::string& photo) {
+void checkFitMemory(int w, int h, ptm::PtmFormat kind, const std::string& photo) {
     const double have = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE));
     if (have > 0 && fitBytes(w, h, kind) > have)
         throw ptm::Error(fitMemoryMessage(w, h, kind) + " (the size of this photo); this machine has " +
@@ -255,14 +256,11 @@ void writeErrorImage(const std::string& path, const ptm::FitReport& r) {
 
 // --format hsh: an HSH .rti from the same stream of photos; --report judges the file as
 // written (read back), relit at each light.
-int fitHshFile(const Args& a, const Photos& photos, std::unique_ptr<Stack> stack, const ptm::FitOptions& ptmOptions,
+int fitHshFile(const Args& a, const Photos& photos, std::unique_ptr<Stack> stack, const ptm::FitParams& ptmParams,
                const std::string& out) {
-    ptm::HshFitOptions opt;
+    ptm::HshFitParams opt;
+    static_cast<ptm::FitSampleParams&>(opt) = ptmParams;  // trims, linearize, gains, near lights
     opt.order = a.getInt("order", 3);
-    opt.trimDark = ptmOptions.trimDark, opt.trimBright = ptmOptions.trimBright;
-    opt.linearize = ptmOptions.linearize;
-    opt.gains = ptmOptions.gains;
-    opt.nearLights = ptmOptions.nearLights;
     opt.exec.threads = a.threads();  // finish(), which chooses ridge and ranges, runs after the decoding
     const int w = stack->width(), h = stack->height(), n = int(photos.paths.size());
     ptm::HshFitter fitter(w, h, photos.lights, opt);
@@ -310,15 +308,15 @@ int runFit(const Args& a) {
     if (hsh && (a.has("jpeg") || a.has("leave-one-out")))
         throw UsageError("--jpeg and --leave-one-out apply to PTM fits, not --format hsh");
     if (hsh && a.getInt("order", 3) != 2 && a.getInt("order", 3) != 3) throw UsageError("--order: 2 or 3");
-    ptm::FitOptions opt;
-    opt.kind = format == "rgb" ? ptm::Kind::Rgb : ptm::Kind::Lrgb;
+    ptm::FitParams opt;
+    opt.kind = format == "rgb" ? ptm::PtmFormat::Rgb : ptm::PtmFormat::Lrgb;
     const int trim = a.getInt("trim", 0);
     opt.trimDark = a.getInt("trim-dark", trim);
     opt.trimBright = a.getInt("trim-bright", trim);
     opt.linearize = a.has("linear");
-    ptm::WriteOptions wopt;
+    ptm::WriteParams wopt;
     if (a.has("jpeg")) {
-        if (opt.kind != ptm::Kind::Lrgb)
+        if (opt.kind != ptm::PtmFormat::Lrgb)
             throw UsageError("--jpeg writes PTM_FORMAT_JPEG_LRGB: use it with --format lrgb");
         wopt.format = ptm::FileFormat::JpegLrgb;
         wopt.jpegQuality = a.getInt("jpeg", 95);
@@ -367,7 +365,7 @@ int runFit(const Args& a) {
         const ptm::Rect r = parseRect(*patch);
         std::vector<double> means;
         for (const auto& p : photos.paths) {
-            auto rd = openImage(p);
+            auto rd = ptm::photo_io::openImage(p);
             if (r.x < 0 || r.y < 0 || r.x + r.width > w || r.y + r.height > h)
                 throw UsageError("--white-patch lies outside the " + std::to_string(w) + "x" + std::to_string(h) +
                                  " photos");
