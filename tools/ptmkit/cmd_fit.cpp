@@ -266,19 +266,17 @@ int fitHshFile(const Args& a, const Photos& photos, std::unique_ptr<Stack> stack
     opt.exec.threads = a.threads();  // finish(), which chooses ridge and ranges, runs after the decoding
     const int w = stack->width(), h = stack->height(), n = int(photos.paths.size());
     ptm::HshFitter fitter(w, h, photos.lights, opt);
-    ptm::HshFitFile fit;  // the file's bytes: the coefficients are never held as floats
+    ptm::HshFitSummary fit;  // the file is written as its bytes are made: never held whole
     {
         Progress progress("fitting HSH to " + std::to_string(n) + " photos", a.quiet());
         streamBands(*stack, a.threads(), &progress,
                     [&](const std::vector<ptm::ImageView>& views, int y) { fitter.addAll(views, y); });
         stack.reset();
-        fit = fitter.finishFile();
+        fit = fitter.finishFile(out);
     }
-    ptm::writeFileAtomically(out, fit.bytes);
-    fit.bytes = {};
     if (!a.quiet())
         std::fprintf(stderr, "fit: %d photos %dx%d -> %s (HSH order %d, ridge %g, %s samples)\n", n, w, h, out.c_str(),
-                     opt.order, fit.summary.ridge, opt.linearize ? "linear" : "sRGB");
+                     opt.order, fit.ridge, opt.linearize ? "linear" : "sRGB");
     const auto errorImage = a.get("error-image");
     if (!a.has("report") && !errorImage) return 0;
     const ptm::Rti written = ptm::readRti(out);

@@ -17,6 +17,7 @@
 
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "ptm/fit.hpp"
@@ -66,11 +67,15 @@ struct HshFitFile {
     HshFitSummary summary;
 };
 
-/// Streaming HSH fitter, the same calling pattern as ptm::Fitter. Memory: 3·terms floats per
-/// pixel (the normal-equation sums Aᵀ·I; plus N bits per pixel with trimming), independent of N,
-/// then the output: finishFile() writes the file's bytes (3·terms per pixel) straight from the
-/// sums, finish() decodes them into an Rti as well. The ridge and the byte ranges are chosen on
-/// a sample of the pixels; the ranges are then taken over every pixel at the chosen ridge.
+/// Streaming HSH fitter, the same calling pattern as ptm::Fitter. Memory: the normal-equation
+/// sums Aᵀ·I, 3·terms values per pixel independent of N: 16-bit for 8- and 16-bit photos (kept
+/// in a whitened form whose rounding adds at most 0.012 levels of 255 in quadrature to the RMS
+/// error at the input lights of a least-squares fit, for unit gains), floats for 32-bit float photos and near lights;
+/// plus N bits per pixel with trimming. finishFile(path) streams the file's bytes to disk (nothing more held),
+/// finishFile() returns them (3·terms per pixel), finish() decodes them into an Rti as well. The
+/// ridge and the byte ranges are chosen on a sample of the pixels; the ranges are then taken over
+/// every pixel at the chosen ridge. The bytes never depend on the thread count or on how the
+/// rows arrive.
 class HshFitter {
 public:
     /// Validates everything before any work (ptm::Error): size, order, lights (checkLights),
@@ -94,6 +99,8 @@ public:
     /// As finish(), but returns the .rti file's bytes rather than the decoded coefficients (a
     /// quarter of their memory): write them with writeFileAtomically.
     HshFitFile finishFile();
+    /// As finishFile(), but writes the .rti to `path` (atomically) as its bytes are made.
+    HshFitSummary finishFile(const std::string& path);
 
 private:
     struct Impl;

@@ -28,6 +28,7 @@
 #include "fit/fit_detail.hpp"
 #include "fit/hsh_kernels.hpp"
 #include "fit/near_lights.hpp"
+#include "format/codec.hpp"
 #include "format/rti_encode.hpp"
 #include "model/plane_memory.hpp"
 #include "parallel/parallel.hpp"
@@ -103,6 +104,8 @@ constexpr double kClips[] = {0, 1e-5, 1e-4, 1e-3};
 constexpr std::size_t kSelectionPixels = 1 << 15;
 // Keeps a ridge-0 solve defined where the kept lights of a trimmed pixel are degenerate.
 constexpr double kJitter = 1e-9;
+// Pixels loaded and solved together in the passes over every pixel.
+constexpr int kRun = 64;
 // Pixels per chunk of the passes over every pixel in finish() (fixed: results per chunk are
 // summed in chunk order, whatever the thread count).
 constexpr std::int64_t kPassGrain = 1 << 14;
@@ -193,8 +196,25 @@ struct HshFitter::Impl {
     HshFitOptions opt;
     std::vector<double> design;  // N × terms
     int channels = 0;            // fixed by the first image
-    // b = Aᵀ·I: plane (band·terms + t) of pixels() floats.
+    // b = Aᵀ·I, plane (band·terms + t) of pixels() values, in one of two forms chosen by the
+    // first image (`compact`):
+    //  - floats `sums` (32-bit float samples, which have no bound; near lights, whose design
+    //    differs per pixel);
+    //  - `packed`, 16-bit: u = L⁻¹·b with AᵀA = L·Lᵀ (Cholesky), in steps of `unit`. Then
+    //    |u|² = IᵀA(AᵀA)⁻¹AᵀI ≤ |I|² ≤ Σ gain² (a projection of samples in [0, 1]; trimmed pixels
+    //    zero the samples they leave out, the same bound), so 16 bits hold every u, and the
+    //    rounding moves a fit's error at the input lights by |δu|² ≤ terms·(unit/2)² per pixel
+    //    and band. The photos are accumulated straight into u (weights L⁻¹·aᵢ / unit) and each
+    //    row is rounded once, when its last photo is added: until then it waits in `openRows`
+    //    as floats, so the bytes are the same however the rows arrive.
+    bool compact = false, storageChosen = false;
     std::vector<float, PlaneAllocator<float>> sums;
+    std::vector<std::int16_t, PlaneAllocator<std::int16_t>> packed;
+    MatK cholesky;                             // L
+    double unit = 0;                           // the value of one step of `packed`
+    std::vector<double> whitenedDesign;        // N × terms: L⁻¹·aᵢ / unit
+    std::vector<std::vector<float>> openRows;  // per row, while some photos have not added it
+    std::vector<int> rowPhotos;                // per row: photos added
     // Σ|I|² of the samples each photo row contributed, N × height (trimmed fits: each row's
     // kept samples of all photos, in image 0's entries). Only the reported errors need it.
     std::vector<double> squares;
@@ -213,7 +233,40 @@ struct HshFitter::Impl {
     bool sharedGram() const { return !trimmed() && !near; }
     std::size_t pixels() const { return std::size_t(width) * std::size_t(height); }
     float& sum(std::size_t p, int band, int t) { return sums[std::size_t(band * terms + t) * pixels() + p]; }
-    float sum(std::size_t p, int band, int t) const { return sums[std::size_t(band * terms + t) * pixels() + p]; }
+    // The rows the photos accumulate into: floats of plane `plane` of row y, either the sums
+    // themselves or (compact) the row's staging, `stage` (plane-major rows of `width`).
+    float* planeRow(float* stage, int plane, std::size_t y) {
+        return stage ? stage + std::size_t(plane) * std::size_t(width)
+                     : sums.data() + std::size_t(plane) * pixels() + y * std::size_t(width);
+    }
+    // Compact: the floats row y accumulates into during this call (`local` when the call brings
+    // its last photos and it had none before).
+    float* stageFor(std::size_t y, std::vector<float>& local) {
+        if (!compact) return nullptr;
+        const std::size_t size = std::size_t(3 * terms) * std::size_t(width);
+        auto& open = openRows[y];
+        if (open.empty() && rowPhotos[y] == n) {
+            local.assign(size, 0.0f);
+            return local.data();
+        }
+        if (open.empty()) open.assign(size, 0.0f);
+        return open.data();
+    }
+    // A whitened sum, in steps, to the nearest step (halves away from zero).
+    static std::int16_t toStep(float v) {
+        v = std::clamp(v, -32767.0f, 32767.0f);
+        return std::int16_t(v < 0 ? v - 0.5f : v + 0.5f);
+    }
+    // Compact: row y's staging rounded into `packed` once all photos are in.
+    void closeRow(std::size_t y, const float* stage) {
+        if (!compact || rowPhotos[y] != n) return;
+        for (int plane = 0; plane < 3 * terms; ++plane) {
+            const float* src = stage + std::size_t(plane) * std::size_t(width);
+            std::int16_t* dst = packed.data() + std::size_t(plane) * pixels() + y * std::size_t(width);
+            for (int x = 0; x < width; ++x) dst[x] = toStep(src[x]);
+        }
+        openRows[y] = {};
+    }
 
     const detail::SampleConverter& converter(SampleType t) {
         auto& c = converters[std::size_t(t)];
@@ -227,11 +280,64 @@ struct HshFitter::Impl {
         if (v.channels != channels)
             throw Error("image " + std::to_string(index) + " has " + std::to_string(v.channels) +
                         " channels, the first image had " + std::to_string(channels));
-        if (sums.empty()) sums.resize(pixels() * 3 * std::size_t(terms));
+        if (!storageChosen) {
+            storageChosen = true;
+            compact = compact && v.type != SampleType::F32;
+            if (compact)
+                packed.resize(pixels() * 3 * std::size_t(terms)), openRows.resize(std::size_t(height));
+            else
+                sums.resize(pixels() * 3 * std::size_t(terms));
+        }
+        if (compact && v.type == SampleType::F32)
+            throw Error("image " + std::to_string(index) +
+                        ": 32-bit float samples after integer ones (give every photo one sample type)");
         if (trimmed() && kept.empty()) kept.assign(pixels() * std::size_t(words), 0);
     }
 
-    void markRows(int index, int y0, int rows) { detail::markRows(seen, height, index, y0, rows); }
+    void markRows(int index, int y0, int rows) {
+        detail::markRows(seen, height, index, y0, rows);
+        for (int y = y0; y < y0 + rows; ++y) ++rowPhotos[std::size_t(y)];
+    }
+    // The design rows the photos are accumulated with (see `packed`).
+    const std::vector<double>& accumulationDesign() const { return compact ? whitenedDesign : design; }
+
+    // The 16-bit form of the sums (see `packed`): L, the step and the whitened design; false
+    // (floats) if AᵀA is not positive definite in double.
+    void chooseCompactForm() {
+        MatK g;
+        g.size = terms;
+        for (int i = 0; i < n; ++i) g.addOuter(design.data() + std::size_t(i) * terms);
+        MatK l;
+        l.size = terms;
+        for (int j = 0; j < terms; ++j) {
+            double d = g(j, j);
+            for (int k = 0; k < j; ++k) d -= l(j, k) * l(j, k);
+            if (!(d > 0)) return;
+            l(j, j) = std::sqrt(d);
+            for (int i = j + 1; i < terms; ++i) {
+                double s = g(i, j);
+                for (int k = 0; k < j; ++k) s -= l(i, k) * l(j, k);
+                l(i, j) = s / l(j, j);
+            }
+        }
+        double bound = 0;  // |u| ≤ |I| ≤ sqrt(Σ gain²)
+        for (float gain : opt.gains) bound += double(gain) * gain;
+        // Margin for the float accumulation's rounding; closeRow clamps at ±32767 in any case.
+        unit = std::sqrt(bound) / 32000.0;
+        whitenedDesign.assign(design.size(), 0.0);
+        for (int i = 0; i < n; ++i) {  // forward substitution: L·w = aᵢ
+            const double* a = design.data() + std::size_t(i) * terms;
+            double* w = whitenedDesign.data() + std::size_t(i) * terms;
+            for (int t = 0; t < terms; ++t) {
+                double s = a[t];
+                for (int k = 0; k < t; ++k) s -= l(t, k) * w[k];
+                w[t] = s / l(t, t);
+            }
+            for (int t = 0; t < terms; ++t) w[t] /= unit;
+        }
+        cholesky = l;
+        compact = true;
+    }
 
     // ---- accumulation ----
 
@@ -256,7 +362,7 @@ struct HshFitter::Impl {
             const float gain = opt.gains[std::size_t(i)];
             for (int t = 0; t < terms; ++t)
                 w[(std::size_t(t / kKernelTerms) * m + j) * kKernelTerms + std::size_t(t % kKernelTerms)] =
-                    float(design[std::size_t(i) * terms + t]) * gain * scale;
+                    float(accumulationDesign()[std::size_t(i) * terms + t]) * gain * scale;
             // A gray sample stands for three equal bands.
             squareScale[std::size_t(j)] = double(gain) * gain * double(scale) * scale * (nc == 1 ? 3 : 1);
         }
@@ -267,7 +373,21 @@ struct HshFitter::Impl {
             std::vector<float> scratch(direct ? 0 : std::size_t(m) * nc * kBlock);
             std::vector<const std::uint8_t*> src(std::size_t(m), nullptr);
             std::vector<double> rowSquares(static_cast<std::size_t>(m));
+            std::vector<float> local;
             for (std::int64_t r = r0; r < r1; ++r) {
+                const std::size_t y = std::size_t(y0 + r);
+                // A row that gets all its photos in this call is rounded straight from the kernel's sums.
+                const bool straight = compact && openRows[y].empty() && rowPhotos[y] == n;
+                float* stage = straight ? nullptr : stageFor(y, local);
+                auto store = [&](int plane, int x0, int count, const float* a, int stride) {
+                    if (straight) {
+                        std::int16_t* d = packed.data() + std::size_t(plane) * P + y * std::size_t(width) + x0;
+                        for (int q = 0; q < count; ++q) d[q] = toStep(a[q * stride]);
+                    } else {
+                        float* d = planeRow(stage, plane, y) + x0;
+                        for (int q = 0; q < count; ++q) d[q] += a[q * stride];
+                    }
+                };
                 std::fill(rowSquares.begin(), rowSquares.end(), 0.0);
                 for (int x0 = 0; x0 < width; x0 += kBlock) {
                     const int count = std::min(kBlock, width - x0);
@@ -300,7 +420,6 @@ struct HshFitter::Impl {
                     }
                     for (int j = 0; j < m; ++j)
                         rowSquares[std::size_t(j)] += sumOfSquares(src[std::size_t(j)], srcType, values);
-                    const std::size_t p0 = std::size_t(y0 + r) * width + std::size_t(x0);
                     for (int g = 0; g < groups; ++g) {
                         const float* wg = w.data() + std::size_t(g) * m * kKernelTerms;
                         if (srcType == SampleType::U8)
@@ -314,20 +433,17 @@ struct HshFitter::Impl {
                             const float* a = acc.data() + std::size_t(k) * kValues;
                             for (int c = 0; c < nc; ++c) {
                                 const int band = nc == 3 && bgr && direct ? 2 - c : c;
-                                float* dst = sums.data() + std::size_t(band * terms + t) * P + p0;
-                                for (int q = 0; q < count; ++q) dst[q] += a[q * pixelStride + c * channelStride];
+                                store(band * terms + t, x0, count, a + c * channelStride, pixelStride);
                             }
                             if (nc == 1)
-                                for (int band = 1; band < 3; ++band) {
-                                    float* dst = sums.data() + std::size_t(band * terms + t) * P + p0;
-                                    for (int q = 0; q < count; ++q) dst[q] += a[q * pixelStride];
-                                }
+                                for (int band = 1; band < 3; ++band) store(band * terms + t, x0, count, a, pixelStride);
                         }
                     }
                 }
                 for (int j = 0; j < m; ++j)
                     squares[std::size_t(images[std::size_t(j)]) * height + std::size_t(y0 + r)] =
                         rowSquares[std::size_t(j)] * squareScale[std::size_t(j)];
+                if (stage) closeRow(y, stage);
             }
         });
     }
@@ -395,7 +511,10 @@ struct HshFitter::Impl {
             std::vector<float> buf(std::size_t(3) * n * width);  // [image][band][x]
             std::vector<float> lum(static_cast<std::size_t>(n));
             std::vector<int> order(static_cast<std::size_t>(n));
+            std::vector<float> local;
+            const std::vector<double>& weights = accumulationDesign();
             for (std::int64_t r = r0; r < r1; ++r) {
+                float* stage = stageFor(std::size_t(y0 + r), local);
                 for (int i = 0; i < n; ++i) {
                     float* base = buf.data() + std::size_t(3 * i) * width;
                     float* dst[3] = {base, base + width, base + 2 * width};
@@ -414,15 +533,17 @@ struct HshFitter::Impl {
                     for (int j = opt.trimDark; j < n - opt.trimBright; ++j) {
                         const int i = order[std::size_t(j)];
                         bits[i / 64] |= std::uint64_t(1) << (i % 64);
-                        const double* a = design.data() + std::size_t(i) * terms;
+                        const double* a = weights.data() + std::size_t(i) * terms;
                         for (int c = 0; c < 3; ++c) {
                             const float v = sample(i, c);
-                            for (int t = 0; t < terms; ++t) sum(row + x, c, t) += float(a[t]) * v;
+                            for (int t = 0; t < terms; ++t)
+                                planeRow(stage, c * terms + t, std::size_t(y0 + r))[x] += float(a[t]) * v;
                             rowSquares += double(v) * v;
                         }
                     }
                 }
                 squares[std::size_t(y0 + r)] = rowSquares;
+                closeRow(std::size_t(y0 + r), stage);
             }
         });
     }
@@ -470,8 +591,21 @@ struct HshFitter::Impl {
         MatK own;  // trimmed fits
     };
     void load(std::size_t p, const MatK& shared, Pixel& px) const {
-        for (int band = 0; band < 3; ++band)
-            for (int t = 0; t < terms; ++t) px.b[band * terms + t] = sum(p, band, t);
+        const std::size_t P = pixels();
+        if (compact) {
+            for (int band = 0; band < 3; ++band) {
+                double u[kMaxTerms];
+                for (int k = 0; k < terms; ++k) u[k] = packed[std::size_t(band * terms + k) * P + p] * unit;
+                for (int t = 0; t < terms; ++t) {  // b = L·u
+                    double s = 0;
+                    for (int k = 0; k <= t; ++k) s += cholesky(t, k) * u[k];
+                    px.b[band * terms + t] = s;
+                }
+            }
+        } else {
+            for (int band = 0; band < 3; ++band)
+                for (int t = 0; t < terms; ++t) px.b[band * terms + t] = sums[std::size_t(band * terms + t) * P + p];
+        }
         px.gram = &gramOf(p, shared, px.own);
     }
 
@@ -517,6 +651,50 @@ struct HshFitter::Impl {
             return form;
         }
     };
+
+    // Pixels [p0, p0 + count), count ≤ kRun: their statistics (px) and coefficients at ridge
+    // `ridgeIndex` (3·terms per pixel in c), as load() and Solver::solve give them. A compact fit
+    // with a shared matrix computes them plane by plane across the pixels (the same products
+    // summed in the same order, so the same values, in loops the compiler vectorises).
+    void loadAndSolve(std::size_t p0, int count, const Solver& solver, std::size_t ridgeIndex, double ridge, Pixel* px,
+                      double* c) const {
+        if (!compact || !sharedGram()) {
+            for (int q = 0; q < count; ++q) {
+                load(p0 + std::size_t(q), solver.gram, px[q]);
+                solver.solve(px[q], int(ridgeIndex), ridge, c + std::size_t(q) * 3 * terms);
+            }
+            return;
+        }
+        const int T = terms;
+        const std::size_t P = pixels();
+        const MatK& inv = solver.inverses[ridgeIndex];
+        double u[kMaxTerms][kRun], b[kMaxTerms][kRun], x[kMaxTerms][kRun];
+        for (int band = 0; band < 3; ++band) {
+            for (int k = 0; k < T; ++k) {
+                const std::int16_t* src = packed.data() + std::size_t(band * T + k) * P + p0;
+                for (int q = 0; q < count; ++q) u[k][q] = src[q] * unit;
+            }
+            for (int t = 0; t < T; ++t) {  // b = L·u
+                std::fill(b[t], b[t] + count, 0.0);
+                for (int k = 0; k <= t; ++k) {
+                    const double l = cholesky(t, k);
+                    for (int q = 0; q < count; ++q) b[t][q] += l * u[k][q];
+                }
+            }
+            for (int i = 0; i < T; ++i) std::fill(x[i], x[i] + count, 0.0);
+            for (int j = 0; j < T; ++j)  // x = M·b, column by column as MatK::applyFixed
+                for (int i = 0; i < T; ++i) {
+                    const double m = inv.a[std::size_t(j * T + i)];
+                    for (int q = 0; q < count; ++q) x[i][q] += m * b[j][q];
+                }
+            for (int q = 0; q < count; ++q)
+                for (int t = 0; t < T; ++t) {
+                    px[q].b[band * T + t] = b[t][q];
+                    c[std::size_t(q) * 3 * T + std::size_t(band * T + t)] = x[t][q];
+                }
+        }
+        for (int q = 0; q < count; ++q) px[q].gram = &solver.gram;
+    }
 
     // moment += b·bᵀ over the three bands (the upper triangle).
     template <int N>
@@ -651,7 +829,8 @@ struct HshFitter::Impl {
 
     // ---- finish ----
 
-    HshFitFile finishFile() {
+    // The fit: ridge, ranges, then the file's bytes in order, a batch of pixels at a time, to `sink`.
+    HshFitSummary finish(const detail::ByteSink& sink) {
         for (int i = 0; i < n; ++i)
             for (int y = 0; y < height; ++y)
                 if (!seen[std::size_t(i) * height + y])
@@ -763,13 +942,18 @@ struct HshFitter::Impl {
                     localHighs(static_cast<std::size_t>(T));
                 std::vector<std::size_t> localAtLow(static_cast<std::size_t>(T), 0),
                     localAtHigh(static_cast<std::size_t>(T), 0);
-                Pixel px;
+                std::vector<Pixel> run(kRun);
+                std::vector<double> coeffs(std::size_t(kRun) * perPixel);
                 MatK moment;
                 moment.size = T;
-                double c[3 * kMaxTerms], ls[3 * kMaxTerms], ef = 0, el = 0;
+                double ls[3 * kMaxTerms], ef = 0, el = 0;
                 for (std::int64_t p = p0; p < p1; ++p) {
-                    load(std::size_t(p), solver.gram, px);
-                    solver.solve(px, int(bestRidge), ridges[bestRidge], c);
+                    const std::size_t k = std::size_t((p - p0) % kRun);
+                    if (k == 0)
+                        loadAndSolve(std::size_t(p), int(std::min<std::int64_t>(kRun, p1 - p)), solver, bestRidge,
+                                     ridges[bestRidge], run.data(), coeffs.data());
+                    const Pixel& px = run[k];
+                    const double* c = coeffs.data() + k * std::size_t(perPixel);
                     if (firstPass && !sharedGram()) {
                         lsSolver.solve(px, 0, 0.0, ls);
                         ef += error(px, c), el += error(px, ls);
@@ -840,43 +1024,46 @@ struct HshFitter::Impl {
             }
         }
 
-        // Each pixel onto the grid (quantise), its bytes straight into the file.
-        HshFitFile out;
-        out.bytes = detail::rtiPrefix(width, height, 3, T, scale, bias);
+        // Each pixel onto the grid (quantise), its bytes straight into the file, a batch of
+        // chunks at a time (the chunks the same whatever the batches: batches are whole chunks).
+        sink(detail::rtiPrefix(width, height, 3, T, scale, bias));
         const Grid grid(std::move(scale), std::move(bias));
-        const std::size_t start = out.bytes.size();
-        out.bytes.resize(start + P * std::size_t(perPixel));
         std::vector<double> writtenParts(passChunks, 0.0);
-        constexpr std::int64_t kRun = 64;  // pixels loaded and solved before they are quantised
-        detail::parallelFor(std::int64_t(P), kPassGrain, opt.exec, [&](std::int64_t p0, std::int64_t p1) {
-            std::vector<Pixel> px(kRun);
-            std::vector<double> c(std::size_t(kRun) * perPixel);
-            double e = 0;
-            for (std::int64_t r0 = p0; r0 < p1; r0 += kRun) {
-                const std::int64_t r1 = std::min(p1, r0 + kRun);
-                for (std::int64_t p = r0; p < r1; ++p) {
-                    Pixel& x = px[std::size_t(p - r0)];
-                    load(std::size_t(p), solver.gram, x);
-                    solver.solve(x, int(bestRidge), ridges[bestRidge], c.data() + std::size_t(p - r0) * perPixel);
+        constexpr std::int64_t kBatch = 16 * kPassGrain;
+        std::vector<std::uint8_t> batch;
+        for (std::int64_t b0 = 0; b0 < std::int64_t(P); b0 += kBatch) {
+            const std::int64_t b1 = std::min(std::int64_t(P), b0 + kBatch);
+            batch.resize(std::size_t(b1 - b0) * std::size_t(perPixel));
+            detail::parallelFor(b1 - b0, kPassGrain, opt.exec, [&](std::int64_t q0, std::int64_t q1) {
+                const std::int64_t p0 = b0 + q0, p1 = b0 + q1;
+                std::vector<Pixel> px(kRun);
+                std::vector<double> c(std::size_t(kRun) * perPixel);
+                double e = 0;
+                for (std::int64_t r0 = p0; r0 < p1; r0 += kRun) {
+                    const std::int64_t r1 = std::min(p1, r0 + kRun);
+                    loadAndSolve(std::size_t(r0), int(r1 - r0), solver, bestRidge, ridges[bestRidge], px.data(),
+                                 c.data());
+                    e += quantiseRun(
+                        r0, r1, grid, [&](std::int64_t k) -> const Pixel& { return px[std::size_t(k - r0)]; },
+                        [&](std::int64_t k) { return c.data() + std::size_t(k - r0) * perPixel; },
+                        [&](std::int64_t k) { return batch.data() + std::size_t(k - b0) * perPixel; });
                 }
-                e += quantiseRun(
-                    r0, r1, grid, [&](std::int64_t k) -> const Pixel& { return px[std::size_t(k - r0)]; },
-                    [&](std::int64_t k) { return c.data() + std::size_t(k - r0) * perPixel; },
-                    [&](std::int64_t k) { return out.bytes.data() + start + std::size_t(k) * perPixel; });
-            }
-            writtenParts[std::size_t(p0 / kPassGrain)] = e;
-        });
+                writtenParts[std::size_t(p0 / kPassGrain)] = e;
+            });
+            sink(batch);
+        }
         const double squareSum = sumInOrder(squares);
         const double samples = double(P) * 3 * (n - opt.trimDark - opt.trimBright);
         auto rmse = [&](const std::vector<double>& parts) {
             return std::sqrt(std::max(0.0, sumInOrder(parts) + squareSum) / samples);
         };
-        out.summary.ridge = ridges[bestRidge];
-        out.summary.clip = bestClip;
-        out.summary.writtenRmse = rmse(writtenParts);
-        out.summary.floatRmse = rmse(floatParts);
-        out.summary.leastSquaresRmse = rmse(lsParts);
-        sums = {}, kept = {};
+        HshFitSummary out;
+        out.ridge = ridges[bestRidge];
+        out.clip = bestClip;
+        out.writtenRmse = rmse(writtenParts);
+        out.floatRmse = rmse(floatParts);
+        out.leastSquaresRmse = rmse(lsParts);
+        sums = {}, packed = {}, kept = {};
         return out;
     }
 };
@@ -906,6 +1093,8 @@ HshFitter::HshFitter(int width, int height, std::span<const Vec3> lights, HshFit
         directions = checkLights(nearLightDirections(*impl->opt.nearLights));
     }
     impl->design = hshDesign(directions, impl->terms);
+    if (!impl->near) impl->chooseCompactForm();
+    impl->rowPhotos.assign(std::size_t(height), 0);
     impl->words = (n + 63) / 64;
     impl->seen.assign(std::size_t(n) * height, 0);
     impl->squares.assign(std::size_t(n) * height, 0.0);
@@ -929,7 +1118,18 @@ void HshFitter::addAll(std::span<const ImageView> views, int y0) {
 }
 HshFitFile HshFitter::finishFile() {
     if (!impl_ || impl_->finished) throw Error("HshFitter::finish called twice");
-    return impl_->finishFile();
+    HshFitFile out;
+    out.summary = impl_->finish([&](std::span<const std::uint8_t> bytes) {
+        if (out.bytes.empty()) out.bytes.reserve(bytes.size() + impl_->pixels() * 3 * std::size_t(impl_->terms));
+        out.bytes.insert(out.bytes.end(), bytes.begin(), bytes.end());
+    });
+    return out;
+}
+HshFitSummary HshFitter::finishFile(const std::string& path) {
+    if (!impl_ || impl_->finished) throw Error("HshFitter::finish called twice");
+    HshFitSummary summary;
+    detail::writeFileAtomically(path, [&](const detail::ByteSink& sink) { summary = impl_->finish(sink); });
+    return summary;
 }
 HshFit HshFitter::finish() {
     HshFitFile file = finishFile();
