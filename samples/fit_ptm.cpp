@@ -5,7 +5,7 @@
 // .lp's lights in order. The photos are decoded a band of rows at a time, so memory stays near the
 // output PTM's size, and the error printed is that of the file as written, read back.
 #include <cstdio>
-#include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -14,34 +14,6 @@
 #include "ptm/format.hpp"
 #include "ptm/lights.hpp"
 #include "ptm/photo_io.hpp"
-
-namespace {
-
-// Streams every photo band by band into `add(views, y0)`: each view holds rows [y0, y0 + rows).
-template <typename Add>
-void streamPhotos(const std::vector<std::string>& paths, int bandRows, Add&& add) {
-    std::vector<std::unique_ptr<ptm::photo_io::ImageReader>> readers;
-    for (const auto& p : paths) readers.push_back(ptm::photo_io::openImage(p));
-    const auto& first = *readers[0];
-    for (const auto& r : readers)
-        if (r->width() != first.width() || r->height() != first.height() || r->channels() != first.channels() ||
-            r->type() != first.type())
-            throw ptm::Error("differs in size, channels or depth from " + first.path(), r->path());
-    std::vector<std::vector<std::uint8_t>> band(readers.size());
-    std::vector<ptm::ImageView> views(readers.size());
-    for (int y = 0; y < first.height(); y += bandRows) {
-        const int rows = std::min(bandRows, first.height() - y);
-        for (std::size_t i = 0; i < readers.size(); ++i) {
-            auto& r = *readers[i];
-            band[i].resize(r.rowBytes() * std::size_t(bandRows));
-            r.readRows(band[i].data(), rows);
-            views[i] = ptm::ImageView::packed(band[i].data(), r.width(), rows, r.channels(), r.type());
-        }
-        add(views, y);
-    }
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
     if (argc != 3 && argc != 4) {
@@ -59,19 +31,25 @@ int main(int argc, char** argv) {
             throw ptm::Error(std::to_string(paths.size()) + " photos for " + std::to_string(lights.size()) + " lights",
                              lp);
 
-        const auto probe = ptm::photo_io::openImage(paths[0]);
+        ptm::photo_io::PhotoStack photos(paths);
         ptm::FitOptions options;  // LRGB, 8-bit samples fitted as they are encoded
-        ptm::Fitter fitter(probe->width(), probe->height(), lights, options);
-        streamPhotos(paths, fitter.bandRows(),
-                     [&](const std::vector<ptm::ImageView>& views, int y) { fitter.addAll(views, y); });
+        ptm::Fitter fitter(photos.width(), photos.height(), lights, options);
+        ptm::Exec exec;  // all hardware threads decode; the fit consumes one band at a time
+        ptm::photo_io::streamPhotos(
+            photos, exec, [&](std::span<const ptm::ImageView> views, int y) { fitter.addAll(views, y); },
+            fitter.bandRows());
         ptm::writePtm(out, fitter.finish());
 
         // The file as a viewer reads it, relit at each light against its photo.
         const ptm::Ptm written = ptm::readPtm(out);
         ptm::FitEvaluator evaluator(written, lights, options, false, false);
-        streamPhotos(paths, fitter.bandRows(), [&](const std::vector<ptm::ImageView>& views, int y) {
-            for (std::size_t i = 0; i < views.size(); ++i) evaluator.add(int(i), views[i], y);
-        });
+        ptm::photo_io::PhotoStack again(paths);  // a second pass reads the photos again
+        ptm::photo_io::streamPhotos(
+            again, exec,
+            [&](std::span<const ptm::ImageView> views, int y) {
+                for (std::size_t i = 0; i < views.size(); ++i) evaluator.add(int(i), views[i], y);
+            },
+            fitter.bandRows());
         const ptm::FitReport report = evaluator.report();
         std::printf("%zu photos %dx%d -> %s\n", paths.size(), written.width(), written.height(), out.c_str());
         std::printf("file RMSE: %.3f levels (of 255)\n", report.rmse * 255);

@@ -6,14 +6,11 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
+#include <span>
 #include <algorithm>
-#include <atomic>
-#include <barrier>
-#include <exception>
 #include <memory>
-#include <mutex>
 #include <optional>
-#include <thread>
 
 #include "cli.hpp"
 #include "file_plan.hpp"
@@ -28,8 +25,6 @@
 
 namespace ptmkit {
 namespace {
-
-constexpr int kDecodeRows = 16;  // rows decoded per photo and step (two such bands in flight)
 
 struct Photos {
     std::string lp;
@@ -102,100 +97,16 @@ Photos gatherPhotos(const Args& a) {
     return p;
 }
 
-// All photos open at once, decoded a band at a time (parallel over photos).
-class Stack {
-public:
-    explicit Stack(const std::vector<std::string>& paths) {
-        for (const auto& p : paths) readers_.push_back(openImage(p));
-        const auto& r0 = *readers_[0];
-        auto layout = [](const ImageReader& r) {
-            return std::to_string(r.width()) + "x" + std::to_string(r.height()) + ", " + std::to_string(r.channels()) +
-                   " channels, " + depthName(r.type());
-        };
-        for (const auto& r : readers_)
-            if (r->width() != r0.width() || r->height() != r0.height() || r->channels() != r0.channels() ||
-                r->type() != r0.type())
-                throw ptm::Error(layout(*r) + ": differs from " + r0.path() + " (" + layout(r0) +
-                                     "; all photos need the same size, channels and sample depth)",
-                                 r->path());
-    }
-    static std::string depthName(ptm::SampleType t) {
-        return t == ptm::SampleType::U8 ? "8-bit" : t == ptm::SampleType::U16 ? "16-bit" : "32-bit float";
-    }
-    int width() const { return readers_[0]->width(); }
-    int height() const { return readers_[0]->height(); }
-    std::size_t size() const { return readers_.size(); }
-    ImageReader& reader(std::size_t i) { return *readers_[i]; }
+using ptm::photo_io::PhotoStack;
 
-    // Buffers for `rows` rows of every photo.
-    struct Band {
-        std::vector<std::vector<std::uint8_t>> data;
-        std::vector<ptm::ImageView> views;
-    };
-    Band makeBand() const {
-        Band b;
-        for (const auto& r : readers_) b.data.emplace_back(r->rowBytes() * kDecodeRows);
-        b.views.resize(readers_.size());  // here, not in decode(), which runs on several threads
-        return b;
-    }
-    // Decodes the next `rows` rows of photo i into band b.
-    void decode(Band& b, std::size_t i, int rows) {
-        auto& r = *readers_[i];
-        r.readRows(b.data[i].data(), rows);
-        b.views[i] = ptm::ImageView::packed(b.data[i].data(), r.width(), rows, r.channels(), r.type());
-    }
-
-private:
-    std::vector<std::unique_ptr<ImageReader>> readers_;
-};
-
-// Runs over all bands: decoding band k+1 (one task per photo) overlaps consuming band k. Step k
-// holds task 0, consuming band k-1, and tasks 1..n, decoding band k; the `threads` workers take
-// tasks in order (so the consumer starts first) and meet at a barrier between steps. The workers
-// live for the whole stream: no thread is started per band.
-template <typename Consume>
-void streamBands(Stack& stack, int threads, Progress* progress, Consume&& consume) {
-    Stack::Band bands[2] = {stack.makeBand(), stack.makeBand()};
-    const int h = stack.height(), n = int(stack.size());
-    const int bandCount = (h + kDecodeRows - 1) / kDecodeRows;
-    const int t = std::max(1, std::min(n + 1, threads > 0 ? threads : int(std::thread::hardware_concurrency())));
-    auto rowsOf = [&](int band) { return std::min(kDecodeRows, h - band * kDecodeRows); };
-    int step = 0;
-    bool stop = false;  // written by the barrier's completion only, so every worker sees the same value
-    std::atomic<int> nextTask{0};
-    std::atomic<bool> failed{false};
-    std::exception_ptr error;
-    std::mutex errorLock;
-    std::barrier stepDone(t, [&]() noexcept {
-        ++step;
-        stop = step > bandCount || failed;
-        nextTask.store(0, std::memory_order_relaxed);
-        if (progress && !failed) progress->update(double(std::min(h, step * kDecodeRows)) / h);
-    });
-    auto work = [&] {
-        while (!stop) {
-            const int k = step;
-            for (int i; (i = nextTask.fetch_add(1, std::memory_order_relaxed)) <= n && !failed;) {
-                try {
-                    if (i == 0) {
-                        if (k > 0) consume(bands[(k - 1) % 2].views, (k - 1) * kDecodeRows);
-                    } else if (k < bandCount) {
-                        stack.decode(bands[k % 2], std::size_t(i - 1), rowsOf(k));
-                    }
-                } catch (...) {
-                    std::lock_guard<std::mutex> lock(errorLock);
-                    if (!error) error = std::current_exception();
-                    failed = true;
-                }
-            }
-            stepDone.arrive_and_wait();
-        }
-    };
-    std::vector<std::thread> pool;
-    for (int k = 1; k < t; ++k) pool.emplace_back(work);
-    work();
-    for (auto& th : pool) th.join();
-    if (error) std::rethrow_exception(error);
+// The photos streamed band by band (photo_io::streamPhotos) on the --threads workers, feeding
+// the progress bar.
+void streamBands(PhotoStack& stack, int threads, Progress& progress,
+                 const std::function<void(std::span<const ptm::ImageView>, int)>& consume) {
+    ptm::Exec exec;
+    exec.threads = threads;
+    exec.progress = progress.callback();
+    ptm::photo_io::streamPhotos(stack, exec, consume);
 }
 
 // The fit holds the PTM as floats and then its encoding: a photo set too large for this machine
@@ -255,8 +166,8 @@ void writeErrorImage(const std::string& path, const ptm::FitReport& r) {
 
 // --format hsh: an HSH .rti from the same stream of photos; --report judges the file as
 // written (read back), relit at each light.
-int fitHshFile(const Args& a, const Photos& photos, std::unique_ptr<Stack> stack, const ptm::FitOptions& ptmOptions,
-               const std::string& out) {
+int fitHshFile(const Args& a, const Photos& photos, std::unique_ptr<PhotoStack> stack,
+               const ptm::FitOptions& ptmOptions, const std::string& out) {
     ptm::HshFitOptions opt;
     opt.order = a.getInt("order", 3);
     opt.trimDark = ptmOptions.trimDark, opt.trimBright = ptmOptions.trimBright;
@@ -269,8 +180,8 @@ int fitHshFile(const Args& a, const Photos& photos, std::unique_ptr<Stack> stack
     ptm::HshFitSummary fit;  // the file is written as its bytes are made: never held whole
     {
         Progress progress("fitting HSH to " + std::to_string(n) + " photos", a.quiet());
-        streamBands(*stack, a.threads(), &progress,
-                    [&](const std::vector<ptm::ImageView>& views, int y) { fitter.addAll(views, y); });
+        streamBands(*stack, a.threads(), progress,
+                    [&](std::span<const ptm::ImageView> views, int y) { fitter.addAll(views, y); });
         stack.reset();
         fit = fitter.finishFile(out);
     }
@@ -281,10 +192,10 @@ int fitHshFile(const Args& a, const Photos& photos, std::unique_ptr<Stack> stack
     if (!a.has("report") && !errorImage) return 0;
     const ptm::Rti written = ptm::readRti(out);
     ptm::HshEvaluator evaluator(written, photos.lights, opt, bool(errorImage));
-    Stack again(photos.paths);
+    PhotoStack again(photos.paths);
     {
         Progress progress("evaluating", a.quiet());
-        streamBands(again, a.threads(), &progress, [&](const std::vector<ptm::ImageView>& views, int y) {
+        streamBands(again, a.threads(), progress, [&](std::span<const ptm::ImageView> views, int y) {
             for (int i = 0; i < n; ++i) evaluator.add(i, views[std::size_t(i)], y);
         });
     }
@@ -349,7 +260,7 @@ int runFit(const Args& a) {
                          " dark and " + std::to_string(opt.trimBright) + " bright samples of " +
                          std::to_string(lightCount) + " leaves fewer than the 6 a PTM needs");
     opt.exec.threads = 1;  // the fit runs beside the decoders, which use the threads
-    std::unique_ptr<Stack> stack = std::make_unique<Stack>(photos.paths);
+    std::unique_ptr<PhotoStack> stack = std::make_unique<PhotoStack>(photos.paths);
     const int w = stack->width(), h = stack->height(), n = int(photos.paths.size());
     checkFitMemory(w, h, opt.kind, photos.paths[0]);
     if (near) {
@@ -381,8 +292,8 @@ int runFit(const Args& a) {
     try {
         ptm::Fitter fitter(w, h, photos.lights, opt);
         Progress progress("fitting " + std::to_string(n) + " photos", a.quiet());
-        streamBands(*stack, a.threads(), &progress,
-                    [&](const std::vector<ptm::ImageView>& views, int y) { fitter.addAll(views, y); });
+        streamBands(*stack, a.threads(), progress,
+                    [&](std::span<const ptm::ImageView> views, int y) { fitter.addAll(views, y); });
         ptm = fitter.finish();
     } catch (const std::bad_alloc&) {
         throw ptm::Error(fitMemoryMessage(w, h, opt.kind) + ": out of memory", photos.paths[0]);
@@ -400,10 +311,10 @@ int runFit(const Args& a) {
     const ptm::Ptm written = loadPtm(out, a);
     ptm::FitEvaluator fileEvaluator(written, photos.lights, opt, loo, bool(errorImage));
     ptm::FitEvaluator modelEvaluator(ptm, photos.lights, opt, loo, false);
-    Stack again(photos.paths);
+    PhotoStack again(photos.paths);
     {
         Progress progress("evaluating", a.quiet());
-        streamBands(again, a.threads(), &progress, [&](const std::vector<ptm::ImageView>& views, int y) {
+        streamBands(again, a.threads(), progress, [&](std::span<const ptm::ImageView> views, int y) {
             for (int i = 0; i < n; ++i) {
                 fileEvaluator.add(i, views[std::size_t(i)], y);
                 if (report) modelEvaluator.add(i, views[std::size_t(i)], y);

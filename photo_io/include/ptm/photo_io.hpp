@@ -4,3 +4,4 @@
 #include "ptm/photo_io/exif.hpp"
 #include "ptm/photo_io/folder.hpp"
 #include "ptm/photo_io/reader.hpp"
+#include "ptm/photo_io/stream.hpp"
