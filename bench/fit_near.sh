@@ -8,39 +8,12 @@
 # Defaults: build/release, /tmp/ptmkit_fit_jpegs, 5 runs; PTMKIT_SIMD defaults to avx2 here.
 # Prints each run's wall and CPU seconds (user + sys) for both, the ratios and their
 # min/median/max. The CPU-time ratio is the one a loaded machine disturbs less.
-set -euo pipefail
-ROOT=$(cd "$(dirname "$0")/.." && pwd)
-BUILD=$(cd "${1:-$ROOT/build/release}" && pwd)
-DIR=${2:-/tmp/ptmkit_fit_jpegs}
-RUNS=${3:-5}
+DEFAULT_RUNS=5
+source "$(dirname "$0")/lib/fit_photos.sh" "$@"
 export PTMKIT_SIMD=${PTMKIT_SIMD:-avx2}
-PTMKIT=$BUILD/tools/ptmkit/ptmkit
-BENCH_FIT=$BUILD/bench/bench_fit
-[[ -x $PTMKIT ]] || { echo "$PTMKIT not built" >&2; exit 2; }
-if [[ ! -f $DIR/lights.lp || ! -f $DIR/photo_49.jpg ]]; then
-  [[ -x $BENCH_FIT ]] || { echo "$BENCH_FIT not built (needed to make the photos)" >&2; exit 2; }
-  "$BENCH_FIT" --make-jpegs "$DIR" >/dev/null
-fi
-OUT=$(mktemp -d)
-trap 'rm -rf "$OUT"' EXIT
 
-timed() {
-  local t user sys
-  t=$( { TIMEFORMAT='%R %U %S'; time "$@" >/dev/null 2>"$OUT/stderr"; } 2>&1 ) || { cat "$OUT/stderr" >&2; exit 1; }
-  read -r WALL user sys <<<"$t"
-  CPU=$(awk -v u="$user" -v s="$sys" 'BEGIN { print u + s }')
-}
-ratio() { awk -v a="$1" -v b="$2" 'BEGIN { print a / b }'; }
-summary() {
-  local sorted
-  sorted=$(printf "%s\n" "$@" | sort -g)
-  printf "min %.2fx  median %.2fx  max %.2fx" "$(echo "$sorted" | head -1)" \
-    "$(echo "$sorted" | sed -n "$((($# + 1) / 2))p")" "$(echo "$sorted" | tail -1)"
-}
-
-echo "cpu: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores"
-echo "ptmkit $("$PTMKIT" --version | grep simd)   PTMKIT_SIMD=$PTMKIT_SIMD"
-echo "photos: $DIR ($(ls "$DIR"/photo_*.jpg | wc -l) JPEGs)   load: $(cut -d' ' -f1-3 /proc/loadavg)"
+print_machine
+print_simd
 walls=() cpus=()
 printf "%4s %10s %10s %10s %10s %7s %7s\n" run directional cpu near cpu wall cpu
 for ((i = 1; i <= RUNS; ++i)); do
@@ -51,4 +24,4 @@ for ((i = 1; i <= RUNS; ++i)); do
   printf "%4d %9.3fs %9.3fs %9.3fs %9.3fs %6.2fx %6.2fx\n" "$i" "$d_wall" "$d_cpu" "$WALL" "$CPU" "${walls[-1]}" "${cpus[-1]}"
 done
 echo "near/directional wall: $(summary "${walls[@]}")"
-echo "near/directional cpu:  $(summary "${cpus[@]}")   (load after: $(cut -d' ' -f1-3 /proc/loadavg))"
+echo "near/directional cpu:  $(summary "${cpus[@]}")   (load after: $(load))"

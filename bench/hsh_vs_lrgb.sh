@@ -9,46 +9,23 @@
 # Prints each run's wall time, CPU seconds (user + sys) and peak resident memory (GNU time's
 # maximum RSS) for the three fits, the HSH/LRGB ratios, then their medians per level. The CPU-time
 # ratio is the one a loaded machine disturbs less.
-set -euo pipefail
-ROOT=$(cd "$(dirname "$0")/.." && pwd)
-BUILD=$(cd "${1:-$ROOT/build/release}" && pwd)
-DIR=${2:-/tmp/ptmkit_fit_jpegs}
-RUNS=${3:-3}
+DEFAULT_RUNS=3
+source "$(dirname "$0")/lib/fit_photos.sh" "$@"
 LEVELS=${4:-avx2 best}
-PTMKIT=$BUILD/tools/ptmkit/ptmkit
-BENCH_FIT=$BUILD/bench/bench_fit
-[[ -x /usr/bin/time ]] || { echo "/usr/bin/time not found (Debian: time)" >&2; exit 2; }
-[[ -x $PTMKIT ]] || { echo "$PTMKIT not built" >&2; exit 2; }
-if [[ ! -f $DIR/lights.lp || ! -f $DIR/photo_49.jpg ]]; then
-  [[ -x $BENCH_FIT ]] || { echo "$BENCH_FIT not built (needed to make the photos)" >&2; exit 2; }
-  "$BENCH_FIT" --make-jpegs "$DIR" >/dev/null
-fi
-OUT=$(mktemp -d)
-trap 'rm -rf "$OUT"' EXIT
 
-# Runs a fit under GNU time: WALL and CPU seconds, PEAK MB.
-timed() {
-  /usr/bin/time -f '%e %U %S %M' -o "$OUT/time" "$PTMKIT" fit "$DIR" --lp "$DIR/lights.lp" --threads 2 --quiet "$@" \
-    >/dev/null 2>"$OUT/stderr" || { cat "$OUT/stderr" >&2; exit 1; }
-  local user sys kb
-  read -r WALL user sys kb <"$OUT/time"
-  CPU=$(awk -v u="$user" -v s="$sys" 'BEGIN { print u + s }')
-  PEAK=$((kb / 1024))
-}
-ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", a / b }'; }
-median() { printf "%s\n" "$@" | sort -g | sed -n "$((($# + 1) / 2))p"; }
+# A fit of the photos under GNU time: WALL, CPU seconds, PEAK MB.
+fit() { timed_peak "$PTMKIT" fit "$DIR" --lp "$DIR/lights.lp" --threads 2 --quiet "$@"; }
 
-echo "cpu: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores"
-echo "photos: $DIR ($(ls "$DIR"/photo_*.jpg | wc -l) JPEGs)   load: $(cut -d' ' -f1-3 /proc/loadavg)"
+print_machine
 for level in $LEVELS; do
   if [[ $level == best ]]; then unset PTMKIT_SIMD; else export PTMKIT_SIMD=$level; fi
-  echo "ptmkit $("$PTMKIT" --version | grep simd)   PTMKIT_SIMD=${PTMKIT_SIMD:-(unset)}"
+  print_simd
   printf "%4s %22s %22s %22s %13s %13s\n" run "lrgb wall/cpu/MB" "hsh2 wall/cpu/MB" "hsh3 wall/cpu/MB" "hsh2/lrgb" "hsh3/lrgb"
   w2=() c2=() w3=() c3=() m2=() m3=()
   for ((i = 1; i <= RUNS; ++i)); do
-    timed --format lrgb -o "$OUT/out.ptm"; lw=$WALL lc=$CPU lm=$PEAK
-    timed --format hsh --order 2 -o "$OUT/out2.rti"; hw2=$WALL hc2=$CPU hm2=$PEAK
-    timed --format hsh --order 3 -o "$OUT/out3.rti"; hw3=$WALL hc3=$CPU hm3=$PEAK
+    fit --format lrgb -o "$OUT/out.ptm"; lw=$WALL lc=$CPU lm=$PEAK
+    fit --format hsh --order 2 -o "$OUT/out2.rti"; hw2=$WALL hc2=$CPU hm2=$PEAK
+    fit --format hsh --order 3 -o "$OUT/out3.rti"; hw3=$WALL hc3=$CPU hm3=$PEAK
     w2+=("$(ratio "$hw2" "$lw")") c2+=("$(ratio "$hc2" "$lc")") w3+=("$(ratio "$hw3" "$lw")") c3+=("$(ratio "$hc3" "$lc")")
     m2+=("$hm2") m3+=("$hm3")
     printf "%4d %8.2fs %6.2fs %5dM %8.2fs %6.2fs %5dM %8.2fs %6.2fs %5dM %5sx %5sx %5sx %5sx\n" "$i" "$lw" "$lc" "$lm" \
@@ -56,5 +33,5 @@ for level in $LEVELS; do
   done
   echo "median hsh2/lrgb: wall $(median "${w2[@]}")x cpu $(median "${c2[@]}")x peak $(median "${m2[@]}") MB;" \
        "hsh3/lrgb: wall $(median "${w3[@]}")x cpu $(median "${c3[@]}")x peak $(median "${m3[@]}") MB" \
-       "  (load after: $(cut -d' ' -f1-3 /proc/loadavg))"
+       "  (load after: $(load))"
 done
