@@ -810,8 +810,13 @@ struct HshFitter::Impl {
         double e = 0;
         std::int64_t k = begin;
         if (sharedGram()) {
-            const detail::HshGrid shared{terms, pixelAt(begin).gram->a.data(), grid.value[0].data(),
-                                         grid.biasValues.data(), grid.perUnit.data()};
+            const detail::HshGrid shared{terms,
+                                         pixelAt(begin).gram->a.data(),
+
+                                         grid.biasValues.data(),
+                                         grid.perUnit.data(),
+                                         grid.scale.data(),
+                                         grid.bias.data()};
             const detail::HshKernels& kernels = detail::hshKernels();
             for (; k + 4 <= end; k += 4) {
                 const double* b[4];

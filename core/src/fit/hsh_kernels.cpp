@@ -13,6 +13,15 @@ namespace {
 
 typedef double v4 __attribute__((vector_size(32)));
 typedef long long m4 __attribute__((vector_size(32)));  // lane masks
+typedef float f4 __attribute__((vector_size(16)));
+typedef int i4 __attribute__((vector_size(16)));
+
+// Byte k's value on term t's grid, four lanes: the float arithmetic of the reader (and of the
+// fitter's table), so the same values.
+inline v4 gridValue(const HshGrid& grid, int t, v4 k) {
+    const f4 kf = __builtin_convertvector(__builtin_convertvector(k, i4), f4);
+    return __builtin_convertvector(kf / 255.0f * grid.scale[t] + grid.floatBias[t], v4);
+}
 
 template <int T>
 void quantise4Fixed(const HshGrid& grid, const double* const* b, const double* const* c, std::uint8_t* const* bytes,
@@ -23,14 +32,14 @@ void quantise4Fixed(const HshGrid& grid, const double* const* b, const double* c
     for (int band = 0; band < 3; ++band) {
         v4 byte[T], rounded[T], x[T], r[T], bb[T];
         for (int t = 0; t < T; ++t) {
-            const double* value = grid.value + 256 * t;
-            for (int q = 0; q < 4; ++q) {
-                // The nearest byte, halves up.
-                const double v = std::clamp((c[q][band * T + t] - grid.bias[t]) * grid.perUnit[t], 0.0, 255.0);
-                const int k = int(v + 0.5);
-                byte[t][q] = k, x[t][q] = value[k];
-                bb[t][q] = b[q][band * T + t];
-            }
+            const int i = band * T + t;
+            const v4 ct = {c[0][i], c[1][i], c[2][i], c[3][i]};
+            bb[t] = v4{b[0][i], b[1][i], b[2][i], b[3][i]};
+            // The nearest byte, halves up (v + 0.5 ≥ 0.5: truncation is the floor).
+            v4 v = (ct - grid.bias[t]) * grid.perUnit[t];
+            v = v < 0 ? zero : v > 255 ? zero + 255 : v;
+            byte[t] = __builtin_convertvector(__builtin_convertvector(v + 0.5, i4), v4);
+            x[t] = gridValue(grid, t, byte[t]);
             rounded[t] = byte[t];
         }
         for (int i = 0; i < T; ++i) {  // r = G·x − b, the half-gradient
@@ -45,11 +54,8 @@ void quantise4Fixed(const HshGrid& grid, const double* const* b, const double* c
                 // Only the step against the gradient can lower the error (G's diagonal is ≥ 0).
                 const v4 nb = byte[t] + (r[t] > 0 ? -one : one);
                 const m4 valid = (nb >= 0) & (nb <= 255) & (nb - rounded[t] <= 1) & (rounded[t] - nb <= 1);
-                const double* value = grid.value + 256 * t;
-                const v4 index = nb < 0 ? zero : nb > 255 ? zero + 255 : nb;  // in the table, used where valid
-                v4 d;
-                for (int q = 0; q < 4; ++q) d[q] = value[int(index[q])];
-                d -= x[t];
+                const v4 index = nb < 0 ? zero : nb > 255 ? zero + 255 : nb;  // on the grid, used where valid
+                v4 d = gridValue(grid, t, index) - x[t];
                 const m4 take = valid & (2 * d * r[t] + d * d * g[t * T + t] < 0);
                 if (!(take[0] | take[1] | take[2] | take[3])) continue;
                 d = take ? d : zero;

@@ -15,15 +15,18 @@ namespace ptm::detail {
 struct HshGrid {
     int terms;              ///< 4 or 9
     const double* gram;     ///< terms × terms, row-major: AᵀA
-    const double* value;    ///< terms × 256: each byte's value as the reader decodes it
     const double* bias;     ///< per term
     const double* perUnit;  ///< per term: 255 / scale, 0 for an empty range
+    /// Per term, as floats: byte k decodes to double(float(k) / 255 · scale + bias), as the
+    /// reader computes it (in lanes here, not looked up).
+    const float* scale;
+    const float* floatBias;
 };
 
 struct HshKernels {
     /// For q < 4: pixel q's bytes (3 bands × terms, band-major; to bytes[q] unless null) for its
     /// coefficients c[q], each rounded to its nearest grid step and then moved by at most one step
-    /// where that lowers cᵀGc − 2cᵀb (b[q]: its Aᵀ·I), in up to 4 sweeps; errors[q] = that sum.
+    /// where that lowers cᵀGc − 2cᵀb (b[q]: its Aᵀ·I), in up to 2 sweeps; errors[q] = that sum.
     void (*quantise4)(const HshGrid& grid, const double* const* b, const double* const* c, std::uint8_t* const* bytes,
                       double* errors);
 };
