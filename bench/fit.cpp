@@ -2,8 +2,10 @@
 // Fitting speed and memory.
 //   bench_fit                       Google Benchmark: fast fit vs the per-pixel reference loop,
 //                                   LRGB/RGB, trimmed, on 50 synthetic 8-bit photos of 1 MP.
-//   bench_fit --peak48mp            streams 50 generated photos of 8000×6000 through the
-//                                   band-by-band fitter and prints the peak RSS.
+//   bench_fit --peak48mp [hsh2|hsh3]
+//                                   streams 50 generated photos of 8000×6000 through the
+//                                   band-by-band fitter (LRGB, or HSH of order 2/3 written to a
+//                                   file) and prints the peak RSS.
 //   bench_fit --make-jpegs DIR [--smooth]
 //                                   writes 50 JPEG photos of 2048×2048 under 50 lights and
 //                                   lights.lp, for timing `ptmkit fit`: camera-like photos (a
@@ -28,6 +30,7 @@
 #include <vector>
 
 #include "fit/fit_detail.hpp"
+#include "ptm/hsh_fit.hpp"
 #include "ptm/fit.hpp"
 #include "ptm/lights.hpp"
 #include "ptm/simd.hpp"
@@ -147,6 +150,41 @@ BENCHMARK(BM_FitReference)->Arg(0)->Arg(1)->ArgName("rgb")->Unit(benchmark::kMil
 BENCHMARK(BM_FitTrimmed)->Arg(2)->ArgName("trim")->Unit(benchmark::kMillisecond)->UseRealTime();
 
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+// As peak48mp, through the HSH fitter of order 2 or 3, the .rti streamed to a file as
+// `ptmkit fit --format hsh` writes it (removed afterwards).
+int peak48mpHsh(int order) {
+    const int w = 8000, h = 6000;
+    const auto lights = lights50();
+    ptm::HshFitOptions o;
+    o.order = order;
+    o.exec.threads = 2;
+    ptm::HshFitter f(w, h, lights, o);
+    const int rows = 16;
+    std::vector<std::vector<std::uint8_t>> band(50, std::vector<std::uint8_t>(std::size_t(w) * rows * 3));
+    const double t0 = now();
+    for (int y = 0; y < h; y += rows) {
+        const int r = std::min(rows, h - y);
+        std::vector<ptm::ImageView> views;
+        for (int i = 0; i < 50; ++i) {
+            renderRows(band[std::size_t(i)].data(), w, y, r, lights[std::size_t(i)]);
+            views.push_back(ptm::ImageView::packed(band[std::size_t(i)].data(), w, r, 3, ptm::SampleType::U8));
+        }
+        f.addAll(views, y);
+    }
+    const double t1 = now();
+    const std::string path = (std::filesystem::temp_directory_path() / "bench_fit_48mp.rti").string();
+    const ptm::HshFitSummary s = f.finishFile(path);
+    const double bytes = double(std::filesystem::file_size(path));
+    std::filesystem::remove(path);
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    std::printf(
+        "48 MP x 50 photos, HSH order %d, band-by-band: %.1f s (incl. rendering the photos; finish %.1f s), "
+        "peak RSS %.0f MB (the .rti file: %.0f MB; ridge %g)\n",
+        order, now() - t0, now() - t1, ru.ru_maxrss / 1024.0, bytes / 1e6, s.ridge);
+    return 0;
+}
 
 int peak48mp() {
     const int w = 8000, h = 6000;
@@ -304,7 +342,11 @@ int decodeOnly(const std::string& dir) {
 int main(int argc, char** argv) {
     if (argc >= 2 && std::strncmp(argv[1], "--benchmark", 11) != 0)
         std::printf("simd: %s\n", ptm::simdSummary().c_str());
-    if (argc >= 2 && std::strcmp(argv[1], "--peak48mp") == 0) return peak48mp();
+    if (argc >= 2 && std::strcmp(argv[1], "--peak48mp") == 0) {
+        if (argc >= 3 && std::strcmp(argv[2], "hsh2") == 0) return peak48mpHsh(2);
+        if (argc >= 3 && std::strcmp(argv[2], "hsh3") == 0) return peak48mpHsh(3);
+        return peak48mp();
+    }
     if (argc >= 3 && std::strcmp(argv[1], "--make-jpegs") == 0)
         return makeJpegs(argv[2], argc >= 4 && std::strcmp(argv[3], "--smooth") == 0);
     if (argc >= 3 && std::strcmp(argv[1], "--decode") == 0) return decodeOnly(argv[2]);
