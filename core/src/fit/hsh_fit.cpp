@@ -255,7 +255,7 @@ struct HshFitter::Impl {
     // A whitened sum, in steps, to the nearest step (halves away from zero).
     static std::int16_t toStep(float v) {
         v = std::clamp(v, -32767.0f, 32767.0f);
-        return std::int16_t(v < 0 ? v - 0.5f : v + 0.5f);
+        return std::int16_t(v + std::copysign(0.5f, v));  // branch-free, so the loops vectorise
     }
     // Compact: row y's staging rounded into `packed` once all photos are in.
     void closeRow(std::size_t y, const float* stage) {
@@ -431,6 +431,24 @@ struct HshFitter::Impl {
                         for (int k = 0; k < kKernelTerms && g * kKernelTerms + k < terms; ++k) {
                             const int t = g * kKernelTerms + k;
                             const float* a = acc.data() + std::size_t(k) * kValues;
+                            if (straight && nc == 3 && pixelStride == 3 && channelStride == 1) {
+                                // Interleaved RGB sums to three planes in one loop (stride-3 loads vectorise).
+                                auto plane = [&](int c) {
+                                    const int band = bgr && direct ? 2 - c : c;
+                                    return packed.data() + std::size_t(band * terms + t) * P + y * std::size_t(width) +
+                                           std::size_t(x0);
+                                };
+                                std::int16_t* __restrict d0 = plane(0);
+                                std::int16_t* __restrict d1 = plane(1);
+                                std::int16_t* __restrict d2 = plane(2);
+                                const float* __restrict in = a;
+                                for (int q = 0; q < count; ++q) {
+                                    d0[q] = toStep(in[3 * q]);
+                                    d1[q] = toStep(in[3 * q + 1]);
+                                    d2[q] = toStep(in[3 * q + 2]);
+                                }
+                                continue;
+                            }
                             for (int c = 0; c < nc; ++c) {
                                 const int band = nc == 3 && bgr && direct ? 2 - c : c;
                                 store(band * terms + t, x0, count, a + c * channelStride, pixelStride);
