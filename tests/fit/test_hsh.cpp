@@ -159,6 +159,80 @@ TEST(HshFit, StreamingAndThreadCountGiveIdenticalBytes) {
     EXPECT_EQ(encodeRti(fitHsh(views, c.lights, one).rti), encodeRti(fitHsh(views, c.lights, two).rti));
 }
 
+// The capture as 8-bit photos (what cameras give, and what the fitter keeps as 16-bit whitened
+// sums) and as floats holding exactly the same samples (kept as float sums).
+struct ByteCapture {
+    std::vector<std::vector<std::uint8_t>> bytes;
+    std::vector<std::vector<float>> floats;
+    std::vector<ImageView> byteViews, floatViews;
+};
+ByteCapture toBytes(const HshCapture& c) {
+    ByteCapture b;
+    for (const auto& im : c.images) {
+        auto& out = b.bytes.emplace_back(im.size());
+        auto& f = b.floats.emplace_back(im.size());
+        for (std::size_t k = 0; k < im.size(); ++k) {
+            out[k] = std::uint8_t(std::lround(std::clamp(double(im[k]), 0.0, 1.0) * 255));
+            f[k] = float(out[k]) / 255.0f;
+        }
+    }
+    for (std::size_t i = 0; i < b.bytes.size(); ++i) {
+        b.byteViews.push_back(ImageView::packed(b.bytes[i].data(), c.width, c.height, 3, SampleType::U8));
+        b.floatViews.push_back(ImageView::packed(b.floats[i].data(), c.width, c.height, 3, SampleType::F32));
+    }
+    return b;
+}
+
+TEST(HshFit, SixteenBitSumsGiveIdenticalBytesForEveryThreadCountAndRowOrder) {
+    const HshCapture c = makeCapture(70, 45, 14, 9, 0.02, 5);
+    const ByteCapture b = toBytes(c);
+    for (int order : {2, 3}) {
+        HshFitOptions one = orderOptions(order), two = orderOptions(order);
+        one.exec.threads = 1, two.exec.threads = 2;
+        const auto all = encodeRti(fitHsh(b.byteViews, c.lights, one).rti);
+        EXPECT_EQ(all, encodeRti(fitHsh(b.byteViews, c.lights, two).rti));
+        // Photo by photo, bands of 9 rows (each row waits in float staging for its last photo).
+        HshFitter bands(70, 45, c.lights, two);
+        for (int y = 0; y < 45; y += 9)
+            for (int i = 0; i < 14; ++i) bands.add(i, b.byteViews[std::size_t(i)].rows(y, std::min(9, 45 - y)), y);
+        EXPECT_EQ(all, encodeRti(bands.finish().rti)) << "order " << order;
+        // Whole photos one after the other.
+        HshFitter photos(70, 45, c.lights, one);
+        for (int i = 0; i < 14; ++i) photos.add(i, b.byteViews[std::size_t(i)]);
+        EXPECT_EQ(all, encodeRti(photos.finish().rti)) << "order " << order;
+        one.trimBright = two.trimBright = 1;
+        EXPECT_EQ(encodeRti(fitHsh(b.byteViews, c.lights, one).rti), encodeRti(fitHsh(b.byteViews, c.lights, two).rti));
+    }
+}
+
+// The 16-bit sums' rounding is bounded (at most 0.012 levels of 255 in quadrature on a
+// least-squares fit's error at the input lights): the same samples through float sums give
+// files of the same error, relit against the photos, and the same predicted errors.
+TEST(HshFit, SixteenBitSumsAreWithinTheirBoundOfFloatSums) {
+    const HshCapture c = makeCapture(64, 48, 16, 9, 0.01, 7);
+    const ByteCapture b = toBytes(c);
+    for (int order : {2, 3}) {
+        HshFitOptions opt = orderOptions(order);
+        opt.ridges = {0.0, 1e-3};
+        const HshFit packed = fitHsh(b.byteViews, c.lights, opt), floats = fitHsh(b.floatViews, c.lights, opt);
+        EXPECT_NEAR(packed.summary.leastSquaresRmse, floats.summary.leastSquaresRmse,
+                    2e-3 * floats.summary.leastSquaresRmse)
+            << "order " << order;
+        EXPECT_NEAR(packed.summary.floatRmse, floats.summary.floatRmse, 2e-3 * floats.summary.floatRmse);
+        auto written = [&](const Rti& rti) {
+            HshEvaluator ev(rti, c.lights, opt);
+            for (int i = 0; i < 16; ++i) ev.add(i, b.floatViews[std::size_t(i)]);
+            return ev.report().rmse * 255;
+        };
+        const double wp = written(packed.rti), wf = written(floats.rti);
+        EXPECT_NEAR(wp, wf, 0.01 * wf) << "order " << order << ": written files " << wp << " vs " << wf << " levels";
+    }
+    // An integer photo after float ones is fine (float sums); a float photo after integer ones is not.
+    HshFitter f(64, 48, c.lights, orderOptions(3));
+    f.add(0, b.byteViews[0]);
+    EXPECT_THROW(f.add(1, b.floatViews[1]), Error);
+}
+
 // finishFile writes the bytes finish() decodes, and the same at every SIMD level (the
 // quantisation kernel, fit/hsh_kernels.cpp, is built without FMA contraction) and thread count,
 // on an image of two chunks of every pass.

@@ -74,8 +74,8 @@ struct HshFitFile {
 /// plus N bits per pixel with trimming. finishFile(path) streams the file's bytes to disk (nothing more held),
 /// finishFile() returns them (3·terms per pixel), finish() decodes them into an Rti as well. The
 /// ridge and the byte ranges are chosen on a sample of the pixels; the ranges are then taken over
-/// every pixel at the chosen ridge. The bytes never depend on the thread count or on how the
-/// rows arrive.
+/// every pixel at the chosen ridge. The bytes never depend on the thread count, nor on whether rows
+/// come whole or band by band, through add() (photos of a row in index order) or addAll().
 class HshFitter {
 public:
     /// Validates everything before any work (ptm::Error): size, order, lights (checkLights),
