@@ -151,18 +151,14 @@ BENCHMARK(BM_FitTrimmed)->Arg(2)->ArgName("trim")->Unit(benchmark::kMillisecond)
 
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
-// As peak48mp, through the HSH fitter of order 2 or 3, the .rti streamed to a file as
-// `ptmkit fit --format hsh` writes it (removed afterwards).
-int peak48mpHsh(int order) {
-    const int w = 8000, h = 6000;
-    const auto lights = lights50();
-    ptm::HshFitOptions o;
-    o.order = order;
-    o.exec.threads = 2;
-    ptm::HshFitter f(w, h, lights, o);
-    const int rows = 16;
+constexpr int k48Width = 8000, k48Height = 6000;
+
+// 50 photos of 8000×6000 under lights50(), generated on the fly 16 rows at a time into
+// fitter.addAll (no photo is ever whole in memory).
+template <typename Fitter>
+void stream48mp(Fitter& fitter, const std::vector<ptm::Vec3>& lights) {
+    const int w = k48Width, h = k48Height, rows = 16;
     std::vector<std::vector<std::uint8_t>> band(50, std::vector<std::uint8_t>(std::size_t(w) * rows * 3));
-    const double t0 = now();
     for (int y = 0; y < h; y += rows) {
         const int r = std::min(rows, h - y);
         std::vector<ptm::ImageView> views;
@@ -170,47 +166,50 @@ int peak48mpHsh(int order) {
             renderRows(band[std::size_t(i)].data(), w, y, r, lights[std::size_t(i)]);
             views.push_back(ptm::ImageView::packed(band[std::size_t(i)].data(), w, r, 3, ptm::SampleType::U8));
         }
-        f.addAll(views, y);
+        fitter.addAll(views, y);
     }
+}
+
+double peakRssMb() {
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    return double(ru.ru_maxrss) / 1024.0;
+}
+
+// As peak48mp, through the HSH fitter of order 2 or 3, the .rti streamed to a file as
+// `ptmkit fit --format hsh` writes it (removed afterwards).
+int peak48mpHsh(int order) {
+    const auto lights = lights50();
+    ptm::HshFitOptions o;
+    o.order = order;
+    o.exec.threads = 2;
+    ptm::HshFitter f(k48Width, k48Height, lights, o);
+    const double t0 = now();
+    stream48mp(f, lights);
     const double t1 = now();
     const std::string path = (std::filesystem::temp_directory_path() / "bench_fit_48mp.rti").string();
     const ptm::HshFitSummary s = f.finishFile(path);
     const double bytes = double(std::filesystem::file_size(path));
     std::filesystem::remove(path);
-    rusage ru{};
-    getrusage(RUSAGE_SELF, &ru);
     std::printf(
         "48 MP x 50 photos, HSH order %d, band-by-band: %.1f s (incl. rendering the photos; finish %.1f s), "
         "peak RSS %.0f MB (the .rti file: %.0f MB; ridge %g)\n",
-        order, now() - t0, now() - t1, ru.ru_maxrss / 1024.0, bytes / 1e6, s.ridge);
+        order, now() - t0, now() - t1, peakRssMb(), bytes / 1e6, s.ridge);
     return 0;
 }
 
 int peak48mp() {
-    const int w = 8000, h = 6000;
     const auto lights = lights50();
     ptm::FitOptions o;
     o.exec.threads = 2;
-    ptm::Fitter f(w, h, lights, o);
-    const int rows = 16;
-    std::vector<std::vector<std::uint8_t>> band(50, std::vector<std::uint8_t>(std::size_t(w) * rows * 3));
+    ptm::Fitter f(k48Width, k48Height, lights, o);
     const double t0 = now();
-    for (int y = 0; y < h; y += rows) {
-        const int r = std::min(rows, h - y);
-        std::vector<ptm::ImageView> views;
-        for (int i = 0; i < 50; ++i) {
-            renderRows(band[std::size_t(i)].data(), w, y, r, lights[std::size_t(i)]);  // generated on the fly
-            views.push_back(ptm::ImageView::packed(band[std::size_t(i)].data(), w, r, 3, ptm::SampleType::U8));
-        }
-        f.addAll(views, y);
-    }
+    stream48mp(f, lights);
     const ptm::Ptm p = f.finish();
-    rusage ru{};
-    getrusage(RUSAGE_SELF, &ru);
     std::printf(
         "48 MP x 50 photos, LRGB, band-by-band: %.1f s (incl. rendering the photos), peak RSS %.0f MB "
         "(output PTM alone: %.0f MB)\n",
-        now() - t0, ru.ru_maxrss / 1024.0, p.data().size() * 4.0 / 1e6);
+        now() - t0, peakRssMb(), p.data().size() * 4.0 / 1e6);
     return 0;
 }
 
