@@ -6,11 +6,12 @@
 //                (Impl::gramOf: shared by all pixels, or rebuilt from the samples a trimmed pixel
 //                kept, or, with near lights, from the pixel's own light directions);
 //   accumulation the photos' samples into the per-pixel sums b = Aᵀ·I (planar, one plane per
-//                band and term) through the PTM fitter's SIMD kernels, and Σ|I|² per photo row;
+//                band and term; 16-bit and whitened for integer photos, see Impl::packed)
+//                through the PTM fitter's SIMD kernels, and Σ|I|² per photo row;
 //   finish       ridge and clip chosen on a sample of pixels by the error of the bytes as
 //                written; then one pass over every pixel for the term ranges at that ridge
 //                (the clipped tails, exact, among the values beyond thresholds the sample gives)
-//                and one that writes each pixel's bytes of the file.
+//                and one that hands each pixel's bytes to the file, a batch at a time.
 #include "ptm/hsh_fit.hpp"
 
 #include <algorithm>
