@@ -106,7 +106,7 @@ constexpr std::size_t kSelectionPixels = 1 << 15;
 // Keeps a ridge-0 solve defined where the kept lights of a trimmed pixel are degenerate.
 constexpr double kJitter = 1e-9;
 // Pixels loaded and solved together in the passes over every pixel.
-constexpr int kRun = 64;
+constexpr int kRun = detail::kHshRun;
 // Pixels per chunk of the passes over every pixel in finish() (fixed: results per chunk are
 // summed in chunk order, whatever the thread count).
 constexpr std::int64_t kPassGrain = 1 << 14;
@@ -609,6 +609,7 @@ struct HshFitter::Impl {
         const MatK* gram;
         MatK own;  // trimmed fits
     };
+    static_assert(sizeof(Pixel) % sizeof(double) == 0, "loadAndSolve strides over Pixel::b in doubles");
     void load(std::size_t p, const MatK& shared, Pixel& px) const {
         const std::size_t P = pixels();
         if (compact) {
@@ -673,8 +674,8 @@ struct HshFitter::Impl {
 
     // Pixels [p0, p0 + count), count ≤ kRun: their statistics (px) and coefficients at ridge
     // `ridgeIndex` (3·terms per pixel in c), as load() and Solver::solve give them. A compact fit
-    // with a shared matrix computes them plane by plane across the pixels (the same products
-    // summed in the same order, so the same values, in loops the compiler vectorises).
+    // with a shared matrix computes them plane by plane across the pixels (the kernel solveRun:
+    // the same products summed in the same order, so the same values, in vector loops).
     void loadAndSolve(std::size_t p0, int count, const Solver& solver, std::size_t ridgeIndex, double ridge, Pixel* px,
                       double* c) const {
         if (!compact || !sharedGram()) {
@@ -686,31 +687,21 @@ struct HshFitter::Impl {
         }
         const int T = terms;
         const std::size_t P = pixels();
-        const MatK& inv = solver.inverses[ridgeIndex];
-        double u[kMaxTerms][kRun], b[kMaxTerms][kRun], x[kMaxTerms][kRun];
+        const detail::HshKernels& kernels = detail::hshKernels();
         for (int band = 0; band < 3; ++band) {
-            for (int k = 0; k < T; ++k) {
-                const std::int16_t* src = packed.data() + std::size_t(band * T + k) * P + p0;
-                for (int q = 0; q < count; ++q) u[k][q] = src[q] * unit;
-            }
-            for (int t = 0; t < T; ++t) {  // b = L·u
-                std::fill(b[t], b[t] + count, 0.0);
-                for (int k = 0; k <= t; ++k) {
-                    const double l = cholesky(t, k);
-                    for (int q = 0; q < count; ++q) b[t][q] += l * u[k][q];
-                }
-            }
-            for (int i = 0; i < T; ++i) std::fill(x[i], x[i] + count, 0.0);
-            for (int j = 0; j < T; ++j)  // x = M·b, column by column as MatK::applyFixed
-                for (int i = 0; i < T; ++i) {
-                    const double m = inv.a[std::size_t(j * T + i)];
-                    for (int q = 0; q < count; ++q) x[i][q] += m * b[j][q];
-                }
-            for (int q = 0; q < count; ++q)
-                for (int t = 0; t < T; ++t) {
-                    px[q].b[band * T + t] = b[t][q];
-                    c[std::size_t(q) * 3 * T + std::size_t(band * T + t)] = x[t][q];
-                }
+            const std::int16_t* planes[kMaxTerms];
+            for (int k = 0; k < T; ++k) planes[k] = packed.data() + std::size_t(band * T + k) * P + p0;
+            const detail::HshSolveRun run{T,
+                                          count,
+                                          planes,
+                                          unit,
+                                          cholesky.a.data(),
+                                          solver.inverses[ridgeIndex].a.data(),
+                                          px[0].b + band * T,
+                                          c + band * T,
+                                          sizeof(Pixel) / sizeof(double),
+                                          std::size_t(3 * T)};
+            kernels.solveRun(run);
         }
         for (int q = 0; q < count; ++q) px[q].gram = &solver.gram;
     }

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// The HSH fitter's quantisation of four pixels at once, compiled once per SIMD level
+// The HSH fitter's solves of a run of pixels and quantisation of four pixels at once, compiled once per SIMD level
 // (simd/simd.hpp; fit/hsh_kernels.hpp): 4 double lanes (one AVX register, two SSE ones), no FMA
 // contraction, so every level computes what the scalar path of hsh_fit.cpp computes.
 
@@ -85,8 +85,34 @@ void quantise4(const HshGrid& grid, const double* const* b, const double* const*
         quantise4Fixed<4>(grid, b, c, bytes, errors);
 }
 
+void solveRun(const HshSolveRun& run) {
+    const int T = run.terms, count = run.count;
+    double u[9][kHshRun], b[9][kHshRun], x[9][kHshRun];
+    for (int k = 0; k < T; ++k)
+        for (int q = 0; q < count; ++q) u[k][q] = run.planes[k][q] * run.unit;
+    for (int t = 0; t < T; ++t) {  // b = L·u
+        for (int q = 0; q < count; ++q) b[t][q] = 0;
+        for (int k = 0; k <= t; ++k) {
+            const double l = run.cholesky[t * T + k];
+            for (int q = 0; q < count; ++q) b[t][q] += l * u[k][q];
+        }
+    }
+    for (int i = 0; i < T; ++i)
+        for (int q = 0; q < count; ++q) x[i][q] = 0;
+    for (int j = 0; j < T; ++j)  // x = M·b, column by column as MatK::applyFixed
+        for (int i = 0; i < T; ++i) {
+            const double m = run.inverse[j * T + i];
+            for (int q = 0; q < count; ++q) x[i][q] += m * b[j][q];
+        }
+    for (int q = 0; q < count; ++q)
+        for (int t = 0; t < T; ++t) {
+            run.b[std::size_t(q) * run.bStride + std::size_t(t)] = b[t][q];
+            run.c[std::size_t(q) * run.cStride + std::size_t(t)] = x[t][q];
+        }
+}
+
 }  // namespace
 
-extern const HshKernels kHshKernels{quantise4};
+extern const HshKernels kHshKernels{solveRun, quantise4};
 
 }  // namespace ptm::detail::PTMKIT_SIMD_NS

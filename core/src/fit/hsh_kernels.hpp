@@ -5,6 +5,7 @@
 // contraction, each lane the same arithmetic as the scalar quantise, so every level writes the
 // same bytes and sums the same errors.
 
+#include <cstddef>
 #include <cstdint>
 
 #include "simd/simd.hpp"
@@ -23,7 +24,25 @@ struct HshGrid {
     const float* floatBias;
 };
 
+/// One band of a run of pixels of a fit whose sums are 16-bit whitened values (hsh_fit.cpp,
+/// Impl::packed) and whose normal matrix is shared.
+struct HshSolveRun {
+    int terms;                          ///< 4 or 9
+    int count;                          ///< pixels, at most kHshRun
+    const std::int16_t* const* planes;  ///< per term: the band's plane at the run's first pixel
+    double unit;                        ///< the value of one step
+    const double* cholesky;             ///< terms × terms, row-major: L (AᵀA = L·Lᵀ)
+    const double* inverse;              ///< terms × terms: the ridge fit's M (read as MatK::applyFixed)
+    double* b;                          ///< out: b of pixel q at b + q·stride (terms values)
+    double* c;                          ///< out: coefficients of pixel q at c + q·stride
+    std::size_t bStride, cStride;       ///< in doubles
+};
+inline constexpr int kHshRun = 64;
+
 struct HshKernels {
+    /// b = L·u and c = M·b for the run, plane by plane across its pixels: the products summed in
+    /// the order the fitter's scalar code sums them, so the same values at every level.
+    void (*solveRun)(const HshSolveRun& run);
     /// For q < 4: pixel q's bytes (3 bands × terms, band-major; to bytes[q] unless null) for its
     /// coefficients c[q], each rounded to its nearest grid step and then moved by at most one step
     /// where that lowers cᵀGc − 2cᵀb (b[q]: its Aᵀ·I), in up to 2 sweeps; errors[q] = that sum.
