@@ -203,6 +203,20 @@ TEST(HshFit, SixteenBitSumsGiveIdenticalBytesForEveryThreadCountAndRowOrder) {
         one.trimBright = two.trimBright = 1;
         EXPECT_EQ(encodeRti(fitHsh(b.byteViews, c.lights, one).rti), encodeRti(fitHsh(b.byteViews, c.lights, two).rti));
     }
+    // Gray photos: the fit of RGB photos whose three channels are that gray.
+    std::vector<std::vector<std::uint8_t>> gray, rgb;
+    std::vector<ImageView> grayViews, rgbViews;
+    for (const auto& im : b.bytes) {
+        auto& g = gray.emplace_back(im.size() / 3);
+        auto& r = rgb.emplace_back(im.size());
+        for (std::size_t p = 0; p < g.size(); ++p) g[p] = im[3 * p + 1], r[3 * p] = r[3 * p + 1] = r[3 * p + 2] = g[p];
+    }
+    for (std::size_t i = 0; i < gray.size(); ++i) {
+        grayViews.push_back(ImageView::packed(gray[i].data(), 70, 45, 1, SampleType::U8));
+        rgbViews.push_back(ImageView::packed(rgb[i].data(), 70, 45, 3, SampleType::U8));
+    }
+    EXPECT_EQ(encodeRti(fitHsh(grayViews, c.lights, orderOptions(3)).rti),
+              encodeRti(fitHsh(rgbViews, c.lights, orderOptions(3)).rti));
 }
 
 // The 16-bit sums' rounding is bounded (at most 0.012 levels of 255 in quadrature on a
