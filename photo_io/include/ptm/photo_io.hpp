@@ -4,4 +4,5 @@
 #include "ptm/photo_io/exif.hpp"
 #include "ptm/photo_io/folder.hpp"
 #include "ptm/photo_io/reader.hpp"
+#include "ptm/photo_io/stream.hpp"
 #include "ptm/photo_io/writer.hpp"
