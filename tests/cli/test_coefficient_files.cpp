@@ -4,14 +4,21 @@
 // exactly (float channels), and `ptmkit info` on the file succeeds with finite statistics.
 // The core's writers are held to the same rule in tests/format/test_writers_agree.cpp.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "inputs.hpp"
 #include "oiio_module.hpp"
@@ -35,14 +42,113 @@ int runTool(const std::string& arguments, std::string& output) {
     return ::pclose(pipe);
 }
 
-}  // namespace
-
-TEST(CoefficientFiles, RefuseOrReadBackExactlyAndInfoHasFiniteStatistics) {
+bool bridgeMissing(std::string& why) {
     try {
         ptmkit::oiio::readImage("/nonexistent.exr");
     } catch (const std::exception& e) {
-        if (std::string(e.what()).find("bridge") != std::string::npos) GTEST_SKIP() << e.what();
+        why = e.what();
+        return why.find("bridge") != std::string::npos;
     }
+    return false;
+}
+
+using Bytes = std::vector<unsigned char>;
+
+void putLe(Bytes& b, std::uint64_t value, int size) {
+    for (int i = 0; i < size; ++i) b.push_back(static_cast<unsigned char>(value >> (8 * i)));
+}
+
+// A little-endian TIFF of one float channel, width x height pixels in a single tile of tile x
+// tile pixels (tile 0: a single strip), with `payload` zero bytes of pixel data.
+Bytes floatTiff(std::uint32_t width, std::uint32_t height, std::uint32_t tile, int compression, std::uint32_t payload) {
+    struct Entry {
+        std::uint16_t tag, type;
+        std::uint32_t value;
+    };
+    const std::uint16_t kShort = 3, kLong = 4;
+    std::vector<Entry> entries = {
+        {256, kLong, width}, {257, kLong, height}, {258, kShort, 32}, {259, kShort, std::uint32_t(compression)},
+        {262, kShort, 1},    {277, kShort, 1},     {284, kShort, 1},  {339, kShort, 3}};
+    const std::uint16_t offsetsTag = tile ? 324 : 273;
+    if (tile)
+        entries.insert(entries.end(), {{322, kLong, tile}, {323, kLong, tile}, {324, kLong, 0}, {325, kLong, payload}});
+    else
+        entries.insert(entries.end(), {{273, kLong, 0}, {278, kLong, height}, {279, kLong, payload}});
+    std::sort(entries.begin(), entries.end(), [](const Entry& x, const Entry& y) { return x.tag < y.tag; });
+    for (Entry& e : entries)  // the pixel data follows the header and the one directory
+        if (e.tag == offsetsTag) e.value = 8 + 2 + 12 * std::uint32_t(entries.size()) + 4;
+    Bytes b = {'I', 'I', 42, 0};
+    putLe(b, 8, 4);
+    putLe(b, entries.size(), 2);
+    for (const Entry& e : entries) {
+        putLe(b, e.tag, 2), putLe(b, e.type, 2), putLe(b, 1, 4);
+        putLe(b, e.value, e.type == kShort ? 2 : 4);
+        if (e.type == kShort) putLe(b, 0, 2);
+    }
+    putLe(b, 0, 4);
+    b.resize(b.size() + payload);
+    return b;
+}
+
+// A tiled OpenEXR file of 8 x 8 float B, G, R pixels, ZIP-compressed, in tiles of tile x tile
+// pixels: header, offset table, one tile chunk of a few bytes.
+Bytes tiledExr(std::uint32_t tile) {
+    Bytes b = {0x76, 0x2f, 0x31, 0x01};
+    putLe(b, 2 | 0x200, 4);  // version 2, single-part tiled
+    const auto attribute = [&b](const std::string& name, const std::string& type, const Bytes& value) {
+        b.insert(b.end(), name.begin(), name.end()), b.push_back(0);
+        b.insert(b.end(), type.begin(), type.end()), b.push_back(0);
+        putLe(b, value.size(), 4);
+        b.insert(b.end(), value.begin(), value.end());
+    };
+    const auto le = [](std::initializer_list<std::pair<std::uint64_t, int>> fields) {
+        Bytes v;
+        for (const auto& [value, size] : fields) putLe(v, value, size);
+        return v;
+    };
+    Bytes channels;
+    for (const char* name : {"B", "G", "R"}) {
+        channels.insert(channels.end(), name, name + 2);
+        const Bytes fields = le({{2, 4}, {0, 4}, {1, 4}, {1, 4}});  // FLOAT, pLinear + reserved, sampling 1 x 1
+        channels.insert(channels.end(), fields.begin(), fields.end());
+    }
+    channels.push_back(0);
+    const Bytes window = le({{0, 4}, {0, 4}, {7, 4}, {7, 4}});
+    attribute("channels", "chlist", channels);
+    attribute("compression", "compression", {3});  // ZIP
+    attribute("dataWindow", "box2i", window);
+    attribute("displayWindow", "box2i", window);
+    attribute("lineOrder", "lineOrder", {0});
+    attribute("pixelAspectRatio", "float", le({{0x3f800000, 4}}));
+    attribute("screenWindowCenter", "v2f", le({{0, 8}}));
+    attribute("screenWindowWidth", "float", le({{0x3f800000, 4}}));
+    attribute("tiles", "tiledesc", le({{tile, 4}, {tile, 4}, {0, 1}}));
+    b.push_back(0);
+    putLe(b, b.size() + 8, 8);  // the one tile's offset
+    const Bytes chunk = le({{0, 4}, {0, 4}, {0, 4}, {0, 4}, {8, 4}, {0, 8}});
+    b.insert(b.end(), chunk.begin(), chunk.end());
+    return b;
+}
+
+void writeBytes(const fs::path& path, const Bytes& bytes) {
+    std::ofstream(path, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+}
+
+// This process's resident memory in KB, now ("VmRSS") or at its peak ("VmHWM").
+long residentKb(const char* field) {
+    std::ifstream status("/proc/self/status");
+    for (std::string line; std::getline(status, line);)
+        if (line.rfind(field, 0) == 0) return std::stol(line.substr(std::strlen(field) + 1));
+    return -1;
+}
+// Restarts the peak ("VmHWM") from the current resident size (Linux 4.0's clear_refs "5").
+bool resetPeakResident() { return bool(std::ofstream("/proc/self/clear_refs") << "5"); }
+
+}  // namespace
+
+TEST(CoefficientFiles, RefuseOrReadBackExactlyAndInfoHasFiniteStatistics) {
+    if (std::string why; bridgeMissing(why)) GTEST_SKIP() << why;
     const ptmkit::test::TempDir dir("ptmkit_coefficient_files_");
     const float bad[] = {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
                          -std::numeric_limits<float>::infinity()};
@@ -101,4 +207,53 @@ TEST(CoefficientFiles, RefuseOrReadBackExactlyAndInfoHasFiniteStatistics) {
     EXPECT_GT(refused, 0);
     EXPECT_GT(written, 0);
     EXPECT_GT(infoRuns, 0);
+}
+
+// Tiny files whose headers declare gigabytes (in tiles, in one strip, uncompressed) are refused
+// with an error naming the file, before OpenImageIO allocates: reading one raises this process's
+// resident memory by under 64 MB (OpenImageIO 2.4 zero-filled a 16384 x 16384 tile of a 1.6 KB
+// TIFF: 6 GB). An honest image over the size always tried still loads.
+TEST(CoefficientFiles, HugeDeclaredSizesRefusedBeforeAllocating) {
+    if (std::string why; bridgeMissing(why)) GTEST_SKIP() << why;
+    const ptmkit::test::TempDir dir("ptmkit_coefficient_sizes_");
+    struct Case {
+        std::string name;
+        Bytes bytes;
+        std::string expected;
+    };
+    const std::vector<Case> cases = {
+        {"tiles.tif", floatTiff(8, 8, 16384, 8, 16), "tiles: a corrupt header"},
+        {"tiles.exr", tiledExr(8192), "tiles: a corrupt header"},
+        {"uncompressed.tif", floatTiff(20000, 20000, 0, 1, 64), "of uncompressed pixels, the file holds"},
+        {"deflate.tif", floatTiff(16000, 16000, 0, 8, 64), "times the file's"},
+    };
+    for (const Case& c : cases) {
+        const fs::path path = dir.path / c.name;
+        writeBytes(path, c.bytes);
+        ASSERT_LT(fs::file_size(path), 1024u) << c.name;
+        const bool measured = resetPeakResident();
+        const long before = residentKb("VmRSS:");
+        std::string message = "no error";
+        try {
+            ptmkit::oiio::readImage(path.string());
+        } catch (const ptm::Error& e) {
+            message = e.what();
+        }
+        EXPECT_NE(message.find(path.string()), std::string::npos) << message;
+        EXPECT_NE(message.find(c.expected), std::string::npos) << message;
+        if (measured)
+            EXPECT_LT(residentKb("VmHWM:") - before, 64 * 1024) << c.name << ": resident " << before << " KB before";
+        else
+            ADD_FAILURE() << "cannot reset the peak resident memory (/proc/self/clear_refs): memory not measured";
+    }
+
+    // 2000 x 1000 x 9 floats (72 MB) of smooth coefficients: over the size always tried, compressed
+    // far less than the ratio refused. Read back exactly.
+    ptm::Ptm large(2000, 1000, ptm::Kind::Lrgb);
+    for (std::size_t i = 0; i < large.data().size(); ++i) large.data()[i] = float(i % 1999) * 0.001f;
+    const fs::path largePath = dir.path / "large.exr";
+    ptmkit::savePtm(largePath.string(), large);
+    const ptm::Ptm back = ptmkit::fromCoefficientImage(ptmkit::oiio::readImage(largePath.string()), largePath.string());
+    ASSERT_EQ(back.data().size(), large.data().size());
+    EXPECT_TRUE(std::equal(back.data().begin(), back.data().end(), large.data().begin()));
 }

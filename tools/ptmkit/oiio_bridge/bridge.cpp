@@ -5,6 +5,10 @@
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -28,6 +32,113 @@ char* duplicate(const std::string& s) {
 std::string lastError(const OIIO::ImageInput* in) {
     std::string e = in ? in->geterror() : OIIO::geterror();
     return e.empty() ? "unknown OpenImageIO error" : e;
+}
+
+// What a header declares is checked against the file before OpenImageIO allocates for it: a
+// mutated 1.6 KB TIFF declaring 16384 x 16384 tiles makes OpenImageIO 2.4 allocate and zero-fill
+// 6 GB for its first tile. Up to kAlwaysTried bytes any declaration is cheap enough to try.
+constexpr std::uint64_t kAlwaysTried = std::uint64_t(64) << 20;
+// A compressed image larger than this many times its file is taken for a corrupt header
+// (deflate, the usual EXR and TIFF codec, cannot exceed 1032:1).
+constexpr std::uint64_t kMaxCompressionRatio = 10000;
+// Subimages and MIP levels looked at: a coefficient image has one.
+constexpr int kMaxLevels = 256;
+// Rows decoded per call: the output grows as rows are decoded, not from the header's sizes.
+constexpr std::uint64_t kRowsChunkBytes = std::uint64_t(16) << 20;
+
+std::string megabytes(std::uint64_t bytes) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.1f MB", double(bytes) / double(1 << 20));
+    return text;
+}
+
+std::string dimensions(const OIIO::ImageSpec& spec) {
+    return std::to_string(spec.width) + "x" + std::to_string(spec.height) + "x" + std::to_string(spec.nchannels);
+}
+
+// Header fields multiply past 64 bits: sizes saturate instead of wrapping.
+std::uint64_t saturatingAdd(std::uint64_t a, std::uint64_t b) { return a > UINT64_MAX - b ? UINT64_MAX : a + b; }
+std::uint64_t saturatingMul(std::uint64_t a, std::uint64_t b) {
+    std::uint64_t product;
+    return __builtin_mul_overflow(a, b, &product) ? UINT64_MAX : product;
+}
+
+std::uint64_t physicalMemory() {
+    const long pages = sysconf(_SC_PHYS_PAGES), pageSize = sysconf(_SC_PAGESIZE);
+    return pages > 0 && pageSize > 0 ? std::uint64_t(pages) * std::uint64_t(pageSize) : UINT64_MAX;
+}
+
+// Why the sizes `in`'s header declares (every subimage and MIP level, and the tile or TIFF strip
+// OpenImageIO decodes at once) cannot be what a file of `fileBytes` holds; empty when they can.
+// Leaves `in` at subimage 0, level 0.
+std::string implausibleSizes(OIIO::ImageInput& in, std::uint64_t fileBytes) {
+    std::uint64_t declared = 0;
+    bool uncompressed = true;
+    int levels = 0;
+    for (int subimage = 0; in.seek_subimage(subimage, 0); ++subimage) {
+        for (int level = 0; in.seek_subimage(subimage, level); ++level) {
+            if (++levels > kMaxLevels)
+                return "more than " + std::to_string(kMaxLevels) + " subimages and MIP levels declared";
+            const OIIO::ImageSpec& spec = in.spec();
+            const std::string where = "subimage " + std::to_string(subimage) + " level " + std::to_string(level);
+            if (spec.deep) return "deep data (" + where + ") is not a coefficient image";
+            const std::uint64_t bytes = spec.image_bytes(true);
+            // The unit OpenImageIO allocates and decodes at once, whatever part of it the image covers.
+            std::uint64_t unit = spec.tile_width ? spec.tile_bytes(true) : 0;
+            const int rowsPerStrip = spec.get_int_attribute("tiff:RowsPerStrip", 0);
+            if (!spec.tile_width && rowsPerStrip > spec.height)
+                unit = saturatingMul(spec.scanline_bytes(true), std::uint64_t(rowsPerStrip));
+            if (unit > std::max(kAlwaysTried, bytes))
+                return where + " declares " + dimensions(spec) + " pixels decoded in " + megabytes(unit) +
+                       (spec.tile_width ? " tiles" : " strips") + ": a corrupt header";
+            const std::string codec =
+                spec.get_string_attribute("compression");  // absent: nothing known, the ratio applies
+            uncompressed = uncompressed && codec.substr(0, codec.find(':')) == "none";
+            declared = saturatingAdd(declared, bytes);
+        }
+    }
+    in.seek_subimage(0, 0);
+    if (declared <= kAlwaysTried) return {};
+    if (uncompressed && declared > fileBytes)
+        return "the header declares " + megabytes(declared) + " of uncompressed pixels, the file holds " +
+               std::to_string(fileBytes) + " bytes";
+    if (declared / kMaxCompressionRatio > fileBytes)
+        return "the header declares " + megabytes(declared) + " of pixels, over " +
+               std::to_string(kMaxCompressionRatio) + " times the file's " + std::to_string(fileBytes) +
+               " bytes: a corrupt header";
+    return {};
+}
+
+using FloatBuffer = std::unique_ptr<float, decltype(&std::free)>;
+
+// Subimage 0 as float, read a few rows (or one row of tiles) at a time into a buffer that grows
+// with the rows decoded: a header whose pixels are missing fails before its size is allocated.
+bool readRows(OIIO::ImageInput& in, const OIIO::ImageSpec& spec, FloatBuffer& pixels) {
+    const std::uint64_t rowValues = std::uint64_t(spec.width) * std::uint64_t(spec.nchannels);
+    const std::uint64_t total = rowValues * std::uint64_t(spec.height);
+    int rowsPerRead =
+        int(std::clamp<std::uint64_t>(kRowsChunkBytes / (rowValues * sizeof(float)), 1, std::uint64_t(spec.height)));
+    if (spec.tile_width) rowsPerRead = std::max(1, rowsPerRead / spec.tile_height) * spec.tile_height;
+    std::uint64_t capacity = 0;
+    for (int y = 0; y < spec.height; y += rowsPerRead) {
+        const int rows = std::min(rowsPerRead, spec.height - y);
+        const std::uint64_t needed = std::uint64_t(y + rows) * rowValues;
+        if (needed > capacity) {
+            capacity = std::min(total, std::max(needed, 2 * capacity));
+            float* grown = static_cast<float*>(std::realloc(pixels.get(), capacity * sizeof(float)));
+            if (!grown) return false;
+            (void)pixels.release();
+            pixels.reset(grown);
+        }
+        float* at = pixels.get() + std::uint64_t(y) * rowValues;
+        const bool ok = spec.tile_width
+                            ? in.read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y + y, spec.y + y + rows, spec.z,
+                                            spec.z + 1, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, at)
+                            : in.read_scanlines(0, 0, spec.y + y, spec.y + y + rows, spec.z, 0, spec.nchannels,
+                                                OIIO::TypeDesc::FLOAT, at);
+        if (!ok) return false;
+    }
+    return true;
 }
 
 }  // namespace
@@ -74,32 +185,36 @@ extern "C" int ptmkit_oiio_read(const char* path, std::size_t max_values, ptmkit
     try {
         auto in = OIIO::ImageInput::open(path);
         if (!in) return fail(error, error_size, lastError(nullptr));
-        const OIIO::ImageSpec& spec = in->spec();
+        const std::string implausible = implausibleSizes(*in, OIIO::Filesystem::file_size(path));
+        if (!implausible.empty()) return fail(error, error_size, implausible);
+        const OIIO::ImageSpec spec = in->spec();
         if (spec.width < 1 || spec.height < 1 || spec.nchannels < 1 || spec.depth != 1)
             return fail(error, error_size, "not a 2D image with at least one channel");
         const std::size_t values = std::size_t(spec.width) * std::size_t(spec.height) * std::size_t(spec.nchannels);
-        if (values > max_values)
+        if (values > max_values) return fail(error, error_size, "image too large (" + dimensions(spec) + ")");
+        if (values * sizeof(float) > physicalMemory())
             return fail(error, error_size,
-                        "image too large (" + std::to_string(spec.width) + "x" + std::to_string(spec.height) + "x" +
-                            std::to_string(spec.nchannels) + ")");
-        std::vector<float> pixels(values);
-        if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data()))
-            return fail(error, error_size, lastError(in.get()));
+                        "the image (" + dimensions(spec) + ") needs " + megabytes(values * sizeof(float)) +
+                            " as float, more than this machine's " + megabytes(physicalMemory()) + " of memory");
+        FloatBuffer pixels(nullptr, &std::free);
+        if (!readRows(*in, spec, pixels)) {
+            const std::string e = in->geterror();
+            return fail(error, error_size, e.empty() ? "out of memory" : e);
+        }
         image->width = spec.width;
         image->height = spec.height;
         image->channels = spec.nchannels;
-        image->pixels = static_cast<float*>(std::malloc(values * sizeof(float)));
+        image->pixels = pixels.release();
         image->channel_names = static_cast<char**>(std::calloc(std::size_t(spec.nchannels), sizeof(char*)));
         std::vector<std::pair<std::string, std::string>> attributes;
         for (const auto& p : spec.extra_attribs)
             if (p.type() == OIIO::TypeDesc::STRING) attributes.emplace_back(p.name().string(), p.get_string());
         image->attribute_keys = static_cast<char**>(std::calloc(attributes.size() + 1, sizeof(char*)));
         image->attribute_values = static_cast<char**>(std::calloc(attributes.size() + 1, sizeof(char*)));
-        if (!image->pixels || !image->channel_names || !image->attribute_keys || !image->attribute_values) {
+        if (!image->channel_names || !image->attribute_keys || !image->attribute_values) {
             ptmkit_oiio_free_image(image);
             return fail(error, error_size, "out of memory");
         }
-        std::memcpy(image->pixels, pixels.data(), values * sizeof(float));
         for (int c = 0; c < spec.nchannels; ++c) image->channel_names[c] = duplicate(spec.channel_name(c));
         image->attribute_count = int(attributes.size());
         for (std::size_t i = 0; i < attributes.size(); ++i) {
