@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -68,6 +69,76 @@ std::uint64_t physicalMemory() {
     return pages > 0 && pageSize > 0 ? std::uint64_t(pages) * std::uint64_t(pageSize) : UINT64_MAX;
 }
 
+// Why a unit OpenImageIO or OpenEXR allocates and decodes at once (a tile, a TIFF strip) is no
+// part of a real image: larger than both kAlwaysTried and its image. Empty when it is not.
+std::string unitProblem(const std::string& where, const std::string& pixels, std::uint64_t unitBytes,
+                        std::uint64_t imageBytes, const char* unit) {
+    if (unitBytes <= std::max(kAlwaysTried, imageBytes)) return {};
+    return where + " declares " + pixels + " pixels decoded in " + megabytes(unitBytes) + " " + unit +
+           ": a corrupt header";
+}
+
+// The tiles an OpenEXR file's headers declare (every part), read before OpenImageIO opens it:
+// OpenEXR allocates its tile buffers when it opens the file, before OpenImageIO reports the spec
+// (a 426-byte file declaring 8192 x 8192 tiles of three float channels: 768 MB, and seconds
+// under ASan). Fields it cannot find are left to OpenEXR to report.
+std::string exrTileProblem(const char* path) {
+    std::vector<char> head(std::size_t(1) << 20);
+    std::ifstream file(path, std::ios::binary);
+    file.read(head.data(), std::streamsize(head.size()));
+    const std::size_t size = std::size_t(file.gcount());
+    const auto u32 = [&](std::size_t at) {
+        std::uint32_t v = 0;
+        for (int i = 3; i >= 0; --i) v = v << 8 | std::uint8_t(head[at + std::size_t(i)]);
+        return v;
+    };
+    if (size < 8 || u32(0) != 20000630) return {};  // not OpenEXR's magic number
+    const bool multipart = u32(4) & 0x1000;
+    std::size_t at = 8;
+    // A NUL-terminated name at `at`, moved past; empty when there is none before the end.
+    const auto name = [&]() -> std::string {
+        const auto end = std::find(head.begin() + std::ptrdiff_t(at), head.begin() + std::ptrdiff_t(size), '\0');
+        if (end == head.begin() + std::ptrdiff_t(size)) return {};
+        std::string n(head.begin() + std::ptrdiff_t(at), end);
+        at = std::size_t(end - head.begin()) + 1;
+        return n;
+    };
+    for (int part = 0; part < kMaxLevels && at < size; ++part) {
+        std::uint64_t pixelBytes = 0, tileWidth = 0, tileHeight = 0, width = 0, height = 0;
+        int channels = 0;
+        for (std::string attribute = name(); !attribute.empty(); attribute = name()) {
+            const std::string type = name();
+            if (type.empty() || at + 4 > size) return {};
+            const std::uint32_t length = u32(at);
+            at += 4;
+            if (length > size - at) return {};
+            if (type == "chlist")
+                for (std::size_t c = at; c < at + length && head[c] != '\0'; c += 16, ++channels) {
+                    c = std::size_t(std::find(head.begin() + std::ptrdiff_t(c),
+                                              head.begin() + std::ptrdiff_t(at + length), '\0') -
+                                    head.begin()) +
+                        1;
+                    if (c + 16 > at + length) return {};
+                    pixelBytes += u32(c) == 1 ? 2 : 4;  // HALF; UINT and FLOAT
+                }
+            else if (type == "tiledesc" && length >= 9)
+                tileWidth = u32(at), tileHeight = u32(at + 4);
+            else if (attribute == "dataWindow" && type == "box2i" && length == 16) {
+                width = std::uint64_t(std::int64_t(std::int32_t(u32(at + 8))) - std::int32_t(u32(at)) + 1);
+                height = std::uint64_t(std::int64_t(std::int32_t(u32(at + 12))) - std::int32_t(u32(at + 4)) + 1);
+            }
+            at += length;
+        }
+        const std::uint64_t tileBytes = saturatingMul(saturatingMul(tileWidth, tileHeight), pixelBytes);
+        const std::string problem =
+            unitProblem("part " + std::to_string(part),
+                        std::to_string(width) + "x" + std::to_string(height) + "x" + std::to_string(channels),
+                        tileBytes, saturatingMul(saturatingMul(width, height), pixelBytes), "tiles");
+        if (!problem.empty() || !multipart || (at < size && head[at] == '\0')) return problem;
+    }
+    return {};
+}
+
 // Why the sizes `in`'s header declares (every subimage and MIP level, and the tile or TIFF strip
 // OpenImageIO decodes at once) cannot be what a file of `fileBytes` holds; empty when they can.
 // Leaves `in` at subimage 0, level 0.
@@ -88,9 +159,10 @@ std::string implausibleSizes(OIIO::ImageInput& in, std::uint64_t fileBytes) {
             const int rowsPerStrip = spec.get_int_attribute("tiff:RowsPerStrip", 0);
             if (!spec.tile_width && rowsPerStrip > spec.height)
                 unit = saturatingMul(spec.scanline_bytes(true), std::uint64_t(rowsPerStrip));
-            if (unit > std::max(kAlwaysTried, bytes))
-                return where + " declares " + dimensions(spec) + " pixels decoded in " + megabytes(unit) +
-                       (spec.tile_width ? " tiles" : " strips") + ": a corrupt header";
+            if (std::string problem =
+                    unitProblem(where, dimensions(spec), unit, bytes, spec.tile_width ? "tiles" : "strips");
+                !problem.empty())
+                return problem;
             const std::string codec =
                 spec.get_string_attribute("compression");  // absent: nothing known, the ratio applies
             uncompressed = uncompressed && codec.substr(0, codec.find(':')) == "none";
@@ -183,6 +255,7 @@ extern "C" int ptmkit_oiio_read(const char* path, std::size_t max_values, ptmkit
                                 std::size_t error_size) {
     std::memset(image, 0, sizeof *image);
     try {
+        if (const std::string problem = exrTileProblem(path); !problem.empty()) return fail(error, error_size, problem);
         auto in = OIIO::ImageInput::open(path);
         if (!in) return fail(error, error_size, lastError(nullptr));
         const std::string implausible = implausibleSizes(*in, OIIO::Filesystem::file_size(path));
