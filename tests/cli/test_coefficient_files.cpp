@@ -130,6 +130,14 @@ Bytes tiledExr(std::uint32_t tile) {
     return b;
 }
 
+// `exr` with the length of its lineOrder attribute replaced (OpenEXR allocates it before reading).
+Bytes withLineOrderLength(Bytes exr, std::uint32_t length) {
+    const std::string key = std::string("lineOrder") + '\0' + "lineOrder" + '\0';
+    const auto at = std::search(exr.begin(), exr.end(), key.begin(), key.end()) + std::ptrdiff_t(key.size());
+    for (int i = 0; i < 4; ++i) at[i] = static_cast<unsigned char>(length >> (8 * i));
+    return exr;
+}
+
 void writeBytes(const fs::path& path, const Bytes& bytes) {
     std::ofstream(path, std::ios::binary)
         .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
@@ -209,7 +217,8 @@ TEST(CoefficientFiles, RefuseOrReadBackExactlyAndInfoHasFiniteStatistics) {
     EXPECT_GT(infoRuns, 0);
 }
 
-// Tiny files whose headers declare gigabytes (in tiles, in one strip, uncompressed) are refused
+// Tiny files whose headers declare gigabytes (in tiles, in one strip, uncompressed, an EXR
+// attribute's length) are refused
 // with an error naming the file, before OpenImageIO allocates: reading one raises this process's
 // resident memory by under 64 MB (OpenImageIO 2.4 zero-filled a 16384 x 16384 tile of a 1.6 KB
 // TIFF: 6 GB). An honest image over the size always tried still loads.
@@ -224,6 +233,8 @@ TEST(CoefficientFiles, HugeDeclaredSizesRefusedBeforeAllocating) {
     const std::vector<Case> cases = {
         {"tiles.tif", floatTiff(8, 8, 16384, 8, 16), "tiles: a corrupt header"},
         {"tiles.exr", tiledExr(8192), "tiles: a corrupt header"},
+        {"attribute.exr", withLineOrderLength(tiledExr(64), 0x60000000),
+         "attribute lineOrder declares 1610612736 bytes"},
         {"uncompressed.tif", floatTiff(20000, 20000, 0, 1, 64), "of uncompressed pixels, the file holds"},
         {"deflate.tif", floatTiff(16000, 16000, 0, 8, 64), "times the file's"},
     };

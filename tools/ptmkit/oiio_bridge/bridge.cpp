@@ -78,15 +78,16 @@ std::string unitProblem(const std::string& where, const std::string& pixels, std
            ": a corrupt header";
 }
 
-// The tiles an OpenEXR file's headers declare (every part), read before OpenImageIO opens it:
-// OpenEXR allocates its tile buffers when it opens the file, before OpenImageIO reports the spec
-// (a 426-byte file declaring 8192 x 8192 tiles of three float channels: 768 MB, and seconds
-// under ASan). Fields it cannot find are left to OpenEXR to report.
-std::string exrTileProblem(const char* path) {
+// What an OpenEXR file's headers (every part) declare, read before OpenImageIO opens it: OpenEXR
+// allocates each attribute's value from its declared length and its tile buffers from the tile
+// sizes when it opens the file (a 426-byte file declaring 8192 x 8192 tiles of three float
+// channels: 768 MB, and seconds under ASan). Fields it cannot find are left to OpenEXR to report.
+std::string exrHeaderProblem(const char* path) {
     std::vector<char> head(std::size_t(1) << 20);
     std::ifstream file(path, std::ios::binary);
     file.read(head.data(), std::streamsize(head.size()));
     const std::size_t size = std::size_t(file.gcount());
+    const std::uint64_t fileBytes = OIIO::Filesystem::file_size(path);
     const auto u32 = [&](std::size_t at) {
         std::uint32_t v = 0;
         for (int i = 3; i >= 0; --i) v = v << 8 | std::uint8_t(head[at + std::size_t(i)]);
@@ -111,7 +112,10 @@ std::string exrTileProblem(const char* path) {
             if (type.empty() || at + 4 > size) return {};
             const std::uint32_t length = u32(at);
             at += 4;
-            if (length > size - at) return {};
+            if (length > fileBytes - at)
+                return "attribute " + attribute + " declares " + std::to_string(length) + " bytes, the file holds " +
+                       std::to_string(fileBytes);
+            if (length > size - at) return {};  // a header past the bytes read: OpenEXR checks it
             if (type == "chlist")
                 for (std::size_t c = at; c < at + length && head[c] != '\0'; c += 16, ++channels) {
                     c = std::size_t(std::find(head.begin() + std::ptrdiff_t(c),
@@ -255,7 +259,8 @@ extern "C" int ptmkit_oiio_read(const char* path, std::size_t max_values, ptmkit
                                 std::size_t error_size) {
     std::memset(image, 0, sizeof *image);
     try {
-        if (const std::string problem = exrTileProblem(path); !problem.empty()) return fail(error, error_size, problem);
+        if (const std::string problem = exrHeaderProblem(path); !problem.empty())
+            return fail(error, error_size, problem);
         auto in = OIIO::ImageInput::open(path);
         if (!in) return fail(error, error_size, lastError(nullptr));
         const std::string implausible = implausibleSizes(*in, OIIO::Filesystem::file_size(path));
