@@ -96,10 +96,13 @@ std::string exrHeaderProblem(const char* path) {
     if (size < 8 || u32(0) != 20000630) return {};  // not OpenEXR's magic number
     const bool multipart = u32(4) & 0x1000;
     std::size_t at = 8;
-    // A NUL-terminated name at `at`, moved past; empty when there is none before the end.
+    // The NUL-terminated name at `at`, moved past (empty, `at` at the end, when none ends in the bytes read).
     const auto name = [&]() -> std::string {
         const auto end = std::find(head.begin() + std::ptrdiff_t(at), head.begin() + std::ptrdiff_t(size), '\0');
-        if (end == head.begin() + std::ptrdiff_t(size)) return {};
+        if (end == head.begin() + std::ptrdiff_t(size)) {
+            at = size;  // no more fields
+            return {};
+        }
         std::string n(head.begin() + std::ptrdiff_t(at), end);
         at = std::size_t(end - head.begin()) + 1;
         return n;
@@ -109,7 +112,7 @@ std::string exrHeaderProblem(const char* path) {
         int channels = 0;
         for (std::string attribute = name(); !attribute.empty(); attribute = name()) {
             const std::string type = name();
-            if (type.empty() || at + 4 > size) return {};
+            if (at + 4 > size) return {};  // an empty type is still a type: OpenEXR reads its length
             const std::uint32_t length = u32(at);
             at += 4;
             if (length > fileBytes - at)
