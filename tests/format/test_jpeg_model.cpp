@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "../common/test_data.hpp"
+#include "ptm_test/test_data.hpp"
 #include "format/codec.hpp"
 #include "format/jpeg_model.hpp"
 #include "ptm/format.hpp"

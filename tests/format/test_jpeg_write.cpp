@@ -9,9 +9,10 @@
 #include <filesystem>
 #include <thread>
 
-#include "../common/temp_dir.hpp"
-#include "../common/test_data.hpp"
+#include "ptm_test/temp_dir.hpp"
+#include "ptm_test/test_data.hpp"
 #include "format/codec.hpp"
+#include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
 #include "ptm_test/synthetic.hpp"
 

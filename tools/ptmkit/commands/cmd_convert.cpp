@@ -8,6 +8,7 @@
 #include "inputs.hpp"
 #include "reflectance.hpp"
 #include "ptm/error.hpp"
+#include "ptm/file_io.hpp"
 #include "ptm/format.hpp"
 #include "ptm/web_rti.hpp"
 
