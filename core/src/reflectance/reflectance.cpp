@@ -121,7 +121,8 @@ void Reflectance::sample(Vec3 light, int y0, int y1, float* o) const {
     const std::size_t w = std::size_t(width());
     if (ptm_) {
         const Ptm& p = *ptm_;
-        const auto [u, v] = lightToUV(light);
+        const LightUV uv = lightToUV(light);
+        const float u = uv.lu, v = uv.lv;  // not a structured binding: clang 14 cannot capture one in a lambda
         auto polynomial = [&](int base, std::size_t i) {
             float a[6];
             for (int k = 0; k < 6; ++k) a[k] = p.plane(base + k)[i];

@@ -18,7 +18,8 @@ inline void referenceStore(float v, std::uint8_t& out) {
 
 template <class T>
 void relightReference(const CoeffView& v, Vec3 light, RgbBuffer<T> out) {
-    const auto [lu, lv] = lightToUV(light);
+    const LightUV lulv = lightToUV(light);
+    const float lu = lulv.lu, lv = lulv.lv;
     auto poly = [&](int first, int x, int y) {
         return v.at(first + 0, x, y) * (lu * lu) + v.at(first + 1, x, y) * (lv * lv) +
                v.at(first + 2, x, y) * (lu * lv) + v.at(first + 3, x, y) * lu + v.at(first + 4, x, y) * lv +

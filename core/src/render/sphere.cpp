@@ -35,7 +35,8 @@ void sampleWrapped(const Ptm& t, float u, float v, float* out) {
 
 /// Relights one texel's coefficients with a light given in its tangent frame.
 void shadeTexel(const float* c, PtmFormat kind, Vec3 local, float rgb[3]) {
-    const auto [lu, lv] = lightToUV(local);
+    const LightUV lulv = lightToUV(local);
+    const float lu = lulv.lu, lv = lulv.lv;
     if (kind == PtmFormat::Lrgb) {
         const float L = evalPolynomial(c, lu, lv);
         for (int ch = 0; ch < 3; ++ch) rgb[ch] = c[6 + ch] * L;

@@ -91,4 +91,13 @@ std::vector<float> relightFloat(const Rti& rti, Vec3 light, const RelightParams&
     return out;
 }
 
+Image8 relight8(const Rti& rti, Vec3 light, const RelightParams& params, const Exec& exec) {
+    const std::vector<float> f = relightFloat(rti, light, params, exec);
+    Image8 out(rti.width, rti.height);
+    detail::parallelFor(std::int64_t(f.size()), 1 << 16, exec, [&](std::int64_t begin, std::int64_t end) {
+        for (std::int64_t k = begin; k < end; ++k) out.pixels[k] = std::uint8_t(f[k] * 255.0f + 0.5f);
+    });
+    return out;
+}
+
 }  // namespace ptm
