@@ -2,7 +2,7 @@
 #pragma once
 /// @file image.hpp
 /// The core's two picture types, one per role: Image8, the 8-bit RGB picture every rendering
-/// returns (relight8, relight8, renderSphere*, sphereDiagnostic), and ImageView, a view of any
+/// returns (relight8 of a PTM or an Rti, relightWeb8, renderSphere*, sphereDiagnostic), and ImageView, a view of any
 /// photo's pixels that fitting and light calibration read. Decoding and encoding image files is
 /// ptmkit::photo_io's (ptm/photo_io.hpp); the core reads no image file.
 
