@@ -9,9 +9,6 @@
 #include <tiffio.h>
 #endif
 #include <malloc.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
 #include <zlib.h>
 
 #include <cstdio>
@@ -27,13 +24,16 @@
 
 #include "ptm/error.hpp"
 #include "ptm/photo_io.hpp"
+#include "ptm_test/child_run.hpp"
 #include "ptm_test/jpeg.hpp"
 #include "ptm_test/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using ptm::photo_io::loadImage;
+using ptm::test::ChildRun;
 using ptm::test::encodeJpeg;
 using ptm::test::exifApp1;
+using ptm::test::runInChild;
 
 namespace {
 
@@ -334,60 +334,17 @@ TEST(PhotoIo, FolderListsPhotosInNaturalOrderWithoutMasks) {
 // ---- Bad input: the EXIF offset overflow, leaks on refusal, memory bounded by the file.
 namespace {
 
-// What a forked child did: the ptm::Error message it caught (or why it has none) and its peak
-// resident memory. The child measures one open alone, whatever earlier tests left in this process.
-struct ChildRun {
-    std::string message;
-    bool threw = false, crashed = false;
-    long peakKb = 0;
-};
-ChildRun inChild(const std::function<void()>& f, rlim_t addressLimit = 0) {
-    int fds[2];
-    if (pipe(fds) != 0) return {"pipe failed", false, true, 0};
-    const pid_t pid = fork();
-    if (pid == 0) {
-        close(fds[0]);
-        if (addressLimit) {
-            const rlimit lim{addressLimit, addressLimit};
-            setrlimit(RLIMIT_AS, &lim);
-        }
-        int code = 2;
-        std::string msg = "no error";
-        try {
-            f();
-        } catch (const ptm::Error& e) {
-            msg = e.what(), code = 0;
-        } catch (const std::exception& e) {
-            msg = std::string("not a ptm::Error: ") + e.what(), code = 3;
-        }
-        if (write(fds[1], msg.data(), msg.size()) < 0) code = 4;
-        _exit(code);
-    }
-    close(fds[1]);
-    ChildRun run;
-    char buf[512];
-    for (ssize_t n; (n = read(fds[0], buf, sizeof buf)) > 0;) run.message.append(buf, std::size_t(n));
-    close(fds[0]);
-    int status = 0;
-    rusage usage{};
-    wait4(pid, &status, 0, &usage);
-    run.crashed = !WIFEXITED(status);
-    run.threw = WIFEXITED(status) && WEXITSTATUS(status) == 0;
-    run.peakKb = usage.ru_maxrss;
-    return run;
-}
-
 // A file declaring a huge picture is refused with an error naming it, taking little more memory
 // than a child that does nothing (before the fix: gigabytes, zero-filled before the first row).
 void expectRefusedCheaply(const fs::path& p, const std::string& expected) {
-    const ChildRun idle = inChild([] { throw ptm::Error("idle"); });
-    const ChildRun run = inChild([&] { loadImage(p.string()); });
+    const long idlePeakKb = ptm::test::idleChildPeakKb();
+    const ChildRun run = runInChild([&] { loadImage(p.string()); });
     ASSERT_FALSE(run.crashed) << p;
     EXPECT_TRUE(run.threw) << p << ": " << run.message;
     EXPECT_NE(run.message.find(p.filename().string()), std::string::npos) << run.message;
     EXPECT_NE(run.message.find(expected), std::string::npos) << run.message;
-    EXPECT_LT(run.peakKb - idle.peakKb, 64 * 1024)
-        << p << ": peak " << run.peakKb << " KB, idle child " << idle.peakKb << " KB";
+    EXPECT_LT(run.peakKb - idlePeakKb, 64 * 1024)
+        << p << ": peak " << run.peakKb << " KB, idle child " << idlePeakKb << " KB";
 }
 
 void putU32(std::vector<std::uint8_t>& v, std::size_t at, std::uint32_t x) {
@@ -609,10 +566,7 @@ TEST(PhotoIoBadInput, AnHonestPictureTooLargeForMemoryNamesTheFile) {
         png_destroy_write_struct(&png, &info);
         std::fclose(f);
     }
-    long pages = 0;
-    std::ifstream("/proc/self/statm") >> pages;
-    const rlim_t limit = rlim_t(pages) * rlim_t(sysconf(_SC_PAGESIZE)) + (rlim_t(32) << 20);
-    const ChildRun run = inChild([&] { loadImage(p.string()); }, limit);
+    const ChildRun run = runInChild([&] { loadImage(p.string()); }, std::size_t(32) << 20);
     ASSERT_FALSE(run.crashed);
     EXPECT_TRUE(run.threw) << run.message;
     EXPECT_NE(run.message.find("large_honest.png"), std::string::npos) << run.message;

@@ -103,6 +103,36 @@ TEST(WebJson, StrictGrammar) {
         EXPECT_THROW(parse(bad, "t"), ptm::Error) << bad;
     std::string deep(100, '[');
     EXPECT_THROW(parse(deep + std::string(100, ']'), "t"), ptm::Error);
+    // Numbers alone are held as doubles; a non-number after them turns them back into Values.
+    const auto numbers = parse("[1, 2.5, -3]", "t");
+    EXPECT_TRUE(numbers.array.empty());
+    EXPECT_EQ(numbers.numbers, (std::vector<double>{1, 2.5, -3}));
+    EXPECT_EQ(numbers.size(), 3u);
+    const auto mixed = parse("[1, 2.5, \"x\", 4]", "t");
+    ASSERT_EQ(mixed.array.size(), 4u);
+    EXPECT_TRUE(mixed.numbers.empty());
+    EXPECT_EQ(mixed.array[1].number, 2.5);
+    EXPECT_EQ(mixed.array[3].number, 4);
+    // Any count of numbers; at most 131072 other values (empty objects, members, strings).
+    std::string lots = "[0";
+    for (int i = 0; i < 1000000; ++i) lots += ",0";
+    EXPECT_EQ(parse(lots + "]", "t").size(), 1000001u);
+    const std::string ones[] = {"{}", "\"\"", "null", "[]"};
+    for (const std::string& one : ones) {
+        std::string many = "[" + one;
+        for (int i = 0; i < 131072; ++i) many += "," + one;
+        try {
+            parse(many + "]", "t");
+            ADD_FAILURE() << one;
+        } catch (const ptm::Error& e) {
+            EXPECT_NE(std::string(e.what()).find("more than 131072 values outside arrays of numbers"),
+                      std::string::npos)
+                << e.what();
+        }
+    }
+    std::string members = "{\"k0\": 0";
+    for (int i = 1; i < 140000; ++i) members += ", \"k" + std::to_string(i) + "\": 0";
+    EXPECT_THROW(parse(members + "}", "t"), ptm::Error);
 }
 
 namespace {

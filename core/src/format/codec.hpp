@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <new>
 #include <span>
 #include <string>
 #include <vector>
@@ -17,6 +18,17 @@
 #include "ptm/format.hpp"
 
 namespace ptm::detail {
+
+/// make(), an allocation of `bytes` for `what`, or a ptm::Error naming `source` when memory cannot
+/// hold it: an honest file too large for this machine gets a message, not a bare std::bad_alloc.
+template <typename Make>
+auto allocateOrRefuse(Make make, std::uint64_t bytes, const std::string& what, const std::string& source) {
+    try {
+        return make();
+    } catch (const std::bad_alloc&) {
+        throw Error(what + " (" + std::to_string(bytes >> 20) + " MB) does not fit in memory", source);
+    }
+}
 
 bool isJpegFormat(FileFormat f);
 /// Number of JPEG streams of a JPEG format (9 or 18).

@@ -49,12 +49,12 @@ struct Reader {
         const Value* v = root.find(key);
         if (!v || v->type == Value::Type::Null) return out;
         if (v->type != Value::Type::Array) fail(key, "expected an array");
-        for (std::size_t i = 0; i < v->array.size(); ++i) {
+        for (std::size_t i = 0; i < v->size(); ++i) {
             const std::string field = std::string(key) + "[" + std::to_string(i) + "]";
-            const Value& e = v->array[i];
-            if (e.type != Value::Type::Object)
+            if (i >= v->array.size() || v->array[i].type != Value::Type::Object)  // numbers alone are in v->numbers
                 fail(field, "expected an object with members " + std::string(names, 1) + ", " +
                                 std::string(names + 1, 1) + ", " + std::string(names + 2, 1));
+            const Value& e = v->array[i];
             double c[3];
             for (int k = 0; k < 3; ++k) {
                 const std::string name(names + k, 1);

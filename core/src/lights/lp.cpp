@@ -98,6 +98,11 @@ std::vector<LightEntry> parseLp(std::string_view text, const std::string& source
 }
 
 std::vector<LightEntry> readLp(const std::string& path, bool requireFiles) {
+    // A light a line of a few dozen bytes: 64 MB is a million lights many times over.
+    constexpr std::uintmax_t kMaxLpBytes = std::uintmax_t(64) << 20;
+    std::error_code ec;
+    if (const auto size = fs::file_size(path, ec); !ec && size > kMaxLpBytes)
+        throw Error(std::to_string(size) + " bytes is too large for an .lp file (at most 64 MB)", path);
     const auto bytes = readFileBytes(path);
     auto entries = parseLp(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), path);
     const fs::path dir = fs::path(path).parent_path();

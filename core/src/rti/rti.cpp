@@ -94,7 +94,8 @@ Rti decodeRti(std::span<const std::uint8_t> bytes, const std::string& name) {
     r.bias = bias;
     const std::uint8_t* src = bytes.data() + header + tableBytes;
     const std::size_t pixels = r.pixelCount(), perPixel = std::size_t(r.bands) * std::size_t(r.terms);
-    r.coeffs.resize(pixels * perPixel);
+    detail::allocateOrRefuse([&] { r.coeffs.resize(pixels * perPixel); }, 4 * std::uint64_t(pixels * perPixel),
+                             "a " + std::to_string(r.width) + "x" + std::to_string(r.height) + " HSH image", name);
     detail::parallelFor(r.height, rowGrain(r.width * int(perPixel)), Exec{}, [&](std::int64_t y0, std::int64_t y1) {
         for (std::size_t k = std::size_t(y0) * r.width; k < std::size_t(y1) * r.width; ++k)
             for (std::size_t j = 0; j < perPixel; ++j) {

@@ -15,6 +15,16 @@ namespace ptm::detail::json {
 namespace {
 
 constexpr int kMaxDepth = 64;
+// Values other than the numbers of number arrays cost a Value each (over 100 bytes): three bytes
+// of "{}," would cost 40 times the text. The files read hold a few thousand at most (a .dome's
+// lights), so a bound keeps any text's tree small; number arrays cost 8 bytes a number.
+constexpr std::size_t kMaxValues = std::size_t(1) << 17;
+
+Value numberValue(double x) {
+    Value v;
+    v.type = Value::Type::Number, v.number = x;
+    return v;
+}
 
 class Parser {
 public:
@@ -33,6 +43,12 @@ private:
     std::string_view t_;
     const std::string& source_;
     std::size_t pos_ = 0;
+    std::size_t values_ = 0;  // Values made, but numbers of number arrays
+
+    void countValues(std::size_t n) {
+        values_ += n;
+        if (values_ > kMaxValues) fail("more than " + std::to_string(kMaxValues) + " values outside arrays of numbers");
+    }
 
     [[noreturn]] void fail(const std::string& what) const {
         int line = 1, column = 1;
@@ -66,6 +82,7 @@ private:
     Value value(int depth) {
         if (depth > kMaxDepth) fail("nested deeper than " + std::to_string(kMaxDepth) + " levels");
         Value v;
+        if (const char c = peek(); c != '-' && (c < '0' || c > '9')) countValues(1);  // not a number
         switch (peek()) {
             case '{':
                 object(v, depth);
@@ -107,6 +124,7 @@ private:
         for (;;) {
             skipSpace();
             if (peek() != '"') fail("expected a member name in quotes");
+            countValues(1);  // a member's key and place, whatever its value
             std::string key = string();
             if (!seen.insert(key).second) fail("duplicate member \"" + key + "\"");
             skipSpace();
@@ -114,7 +132,7 @@ private:
             skipSpace();
             Value member = value(depth + 1);
             v.keys.push_back(std::move(key));
-            v.members.push_back(std::move(member));
+            v.array.push_back(std::move(member));
             skipSpace();
             if (peek() == ',') {
                 ++pos_;
@@ -135,7 +153,18 @@ private:
         }
         for (;;) {
             skipSpace();
-            v.array.push_back(value(depth + 1));
+            Value element = value(depth + 1);
+            if (element.isNumber() && v.array.empty()) {
+                v.numbers.push_back(element.number);
+            } else {
+                if (!v.numbers.empty()) {  // not numbers alone after all: numbers become Values
+                    countValues(v.numbers.size());
+                    v.array.reserve(v.numbers.size() + 1);
+                    for (const double x : v.numbers) v.array.push_back(numberValue(x));
+                    v.numbers = {};
+                }
+                v.array.push_back(std::move(element));
+            }
             skipSpace();
             if (peek() == ',') {
                 ++pos_;
@@ -271,7 +300,7 @@ private:
 
 const Value* Value::find(std::string_view key) const {
     for (std::size_t i = 0; i < keys.size(); ++i)
-        if (keys[i] == key) return &members[i];
+        if (keys[i] == key) return &array[i];
     return nullptr;
 }
 

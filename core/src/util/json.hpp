@@ -5,6 +5,7 @@
 // commas, no NaN/Infinity, no duplicate keys, depth and size bounded, numbers as doubles.
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -12,19 +13,22 @@
 namespace ptm::detail::json {
 
 struct Value {
-    enum class Type { Null, Bool, Number, String, Array, Object };
+    enum class Type : std::uint8_t { Null, Bool, Number, String, Array, Object };
     Type type = Type::Null;
     bool boolean = false;
     double number = 0;
     std::string string;
+    /// An array's elements, or an object's member values (keys[i] names array[i], keys unique, in
+    /// the file's order). An array of numbers alone holds them in `numbers` instead, 8 bytes each
+    /// rather than a Value each: the long arrays (tile offsets, bases) are numbers.
     std::vector<Value> array;
-    /// Members in the file's order (keys unique): keys[i] names members[i]. (Two vectors: a
-    /// vector of pairs would hold the incomplete Value.)
+    std::vector<double> numbers;
     std::vector<std::string> keys;
-    std::vector<Value> members;
 
     /// The member named `key` of an object, or nullptr (also for non-objects).
     const Value* find(std::string_view key) const;
+    /// An array's length, whichever vector holds it.
+    std::size_t size() const { return array.size() + numbers.size(); }
     bool isNumber() const { return type == Type::Number; }
     bool isArray() const { return type == Type::Array; }
     bool isObject() const { return type == Type::Object; }

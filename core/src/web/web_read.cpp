@@ -6,6 +6,7 @@
 #include <fstream>
 #include <limits>
 
+#include "format/codec.hpp"
 #include "parallel/parallel.hpp"
 #include "ptm/error.hpp"
 #include "ptm/file_io.hpp"
@@ -108,14 +109,14 @@ int integer(const Value& v, const std::string& file, const std::string& field, i
 
 std::vector<float> numbers(const Value& v, const std::string& file, const std::string& field, std::size_t count) {
     if (!v.isArray()) throw Error("must be an array of numbers", file, field);
-    if (count != std::size_t(-1) && v.array.size() != count)
-        throw Error("has " + std::to_string(v.array.size()) + " values, expected " + std::to_string(count), file,
-                    field);
+    if (count != std::size_t(-1) && v.size() != count)
+        throw Error("has " + std::to_string(v.size()) + " values, expected " + std::to_string(count), file, field);
+    if (!v.array.empty()) throw Error("holds a non-number", file, field);
     std::vector<float> out;
-    out.reserve(v.array.size());
-    for (const Value& x : v.array) {
-        if (!x.isNumber() || !std::isfinite(float(x.number))) throw Error("holds a non-number", file, field);
-        out.push_back(float(x.number));
+    out.reserve(v.numbers.size());
+    for (const double x : v.numbers) {
+        if (!std::isfinite(float(x))) throw Error("holds a non-number", file, field);
+        out.push_back(float(x));
     }
     return out;
 }
@@ -281,13 +282,14 @@ TziIndex parseTzi(std::string_view text, const std::string& file, std::uint64_t 
                     file, "stride");
     const std::size_t expected = webTileCount(levels) * std::size_t(t.stride) + 1;
     const Value& off = member(doc, "offsets", file);
-    if (!off.isArray() || off.array.size() != expected)
+    if (!off.isArray() || off.size() != expected)
         throw Error("must hold " + std::to_string(expected) + " offsets (tiles + 1)", file, "offsets");
+    if (!off.array.empty()) throw Error("holds a non-offset", file, "offsets");
     t.offsets.reserve(expected);
-    for (const Value& v : off.array) {
-        if (!v.isNumber() || v.number < 0 || v.number != std::floor(v.number) || v.number > 1e18)
+    for (const double number : off.numbers) {
+        if (number < 0 || number != std::floor(number) || number > 1e18)
             throw Error("holds a non-offset", file, "offsets");
-        const std::uint64_t o = std::uint64_t(v.number);
+        const std::uint64_t o = std::uint64_t(number);
         if (!t.offsets.empty() && o < t.offsets.back()) throw Error("not in increasing order", file, "offsets");
         if (o > size)
             throw Error(
@@ -547,10 +549,17 @@ WebRti readWebRtiInfo(const std::string& path) {
 WebRti readWebRti(const std::string& path, const Exec& exec) {
     std::unique_ptr<PlaneSource> source;
     WebRti w = readInfo(path, source);
-
+    std::vector<std::uint8_t> rgb;
     const std::size_t n = w.pixelCount();
-    w.planes.assign(std::size_t(w.nplanes) * n, 0.0f);
-    std::vector<std::uint8_t> rgb(n * 3);
+    detail::allocateOrRefuse(
+        [&] {
+            w.planes.assign(std::size_t(w.nplanes) * n, 0.0f);
+            rgb.resize(n * 3);
+        },
+        (4 * std::uint64_t(w.nplanes) + 3) * n,
+        "a " + std::to_string(w.width) + "x" + std::to_string(w.height) + " web RTI of " + std::to_string(w.nplanes) +
+            " planes",
+        path);
     for (int j = 0; j < w.jpegCount(); ++j) {
         source->read(w, j, rgb.data(), exec);
         for (int c = 0; c < 3 && 3 * j + c < w.nplanes; ++c) {
