@@ -153,7 +153,7 @@ TEST(ReaderMemory, DomeAtTheSizeLimitOrNestedDeep) {
     }
 }
 
-// info.json at 8 MB: numbers cost 8 bytes each (a few times the text), anything else is bounded.
+// info.json of 4 MB: numbers cost 8 bytes each (a few times the text), anything else is bounded.
 TEST(ReaderMemory, WebInfoJsonOfManyValues) {
     const ptm::test::TempDir dir("web-json-memory");
     const ptm::Ptm ptm = ptm::test::smoothPtm(16, 16, ptm::PtmFormat::Lrgb);
@@ -162,7 +162,7 @@ TEST(ReaderMemory, WebInfoJsonOfManyValues) {
     const std::string info = readText(folder / "info.json");
     for (const std::string one : {"0", "{}"}) {
         std::string values = "\"padding\": [" + one;
-        while (values.size() < (8 << 20)) values += "," + one;
+        while (values.size() < (4 << 20)) values += "," + one;
         writeText(folder / "info.json", replaced(info, R"(^\s*\{)", "{" + values + "],"));
         SCOPED_TRACE(one);
         const long idleKb = ptm::test::idleChildPeakKb();
@@ -172,7 +172,7 @@ TEST(ReaderMemory, WebInfoJsonOfManyValues) {
             EXPECT_EQ(run.message, "no error") << "an unknown field of numbers is read (and ignored)";
         else
             EXPECT_NE(run.message.find("more than 131072 values"), std::string::npos) << run.message;
-        EXPECT_LT(run.peakKb - idleKb, 8 * 8 * 1024) << "8 MB of text: peak " << run.peakKb << " KB";
+        EXPECT_LT(run.peakKb - idleKb, kCheapKb) << "4 MB of text: peak " << run.peakKb << " KB, idle child " << idleKb;
     }
 }
 
@@ -248,7 +248,8 @@ TEST(ReaderMemory, HonestFilesTooLargeForMemoryNameTheFile) {
     }
 }
 
-// A published 2048² LRGB folder (151 MB of float planes) read where 64 MB more can be mapped.
+// A published 2048² LRGB folder (156 MB of float planes and decoded pixels) read where only 64 MB
+// more can be mapped.
 TEST(ReaderMemory, WebFolderTooLargeForMemoryNamesTheFolder) {
     if (!ptm::test::addressLimitAvailable())
         GTEST_SKIP() << "AddressSanitizer: the address space cannot be capped, so memory cannot run out here";
