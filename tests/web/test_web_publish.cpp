@@ -3,6 +3,7 @@
 // OpenLIME reference, the fidelity target on a real PTM, safe replacement, bad tiled folders.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <random>
@@ -345,4 +346,87 @@ TEST(WebPublish, PcaReflectanceModes) {
     ptm::relightWebRows(w, {0.3f, 0.3f, 0.9f}, 5, 6, direct.data());
     EXPECT_EQ(row, direct);
     EXPECT_THROW(ptm::relightWebRows(w, {0, 0, 0}, 0, 1, direct.data()), ptm::Error);
+}
+
+namespace {
+
+// The range the publisher must choose for a plane of weights 1, found the obvious way: the whole
+// sample sorted, every candidate's cost summed over every sampled value.
+std::pair<float, float> referenceRange(const float* v, std::size_t n) {
+    const std::size_t stride = std::max<std::size_t>(1, n / (1 << 16));
+    std::vector<float> sample;
+    for (std::size_t k = 0; k < n; k += stride) sample.push_back(v[k]);
+    std::sort(sample.begin(), sample.end());
+    const float lo = *std::min_element(v, v + n), hi = *std::max_element(v, v + n);
+    const std::size_t m = sample.size();
+    auto cost = [&](float a, float b) {
+        const double step = double(b - a) / 255;
+        double e = step * step * (1.0 / 12 + 1) * double(m);
+        for (const float x : sample) {
+            const double d = x < a ? double(a - x) : x > b ? double(x - b) : 0.0;
+            e += d * d;
+        }
+        return e;
+    };
+    std::pair<float, float> best{lo, hi};
+    double bestCost = cost(lo, hi);
+    for (const double q : {1e-5, 1e-4, 1e-3, 3e-3, 1e-2}) {
+        const std::size_t t = std::size_t(q * double(m));
+        if (t == 0 || 2 * t >= m || !(sample[m - 1 - t] > sample[t])) continue;
+        if (const double e = cost(sample[t], sample[m - 1 - t]); e < bestCost)
+            bestCost = e, best = {sample[t], sample[m - 1 - t]};
+    }
+    return best;
+}
+
+}  // namespace
+
+// The publisher sorts only the tails of each plane's sample (a histogram finds them): on planes
+// whose values are uniform, skewed, tied, narrow with outliers or nearly constant it chooses the
+// ranges the whole sorted sample gives.
+TEST(WebPublish, RangesAreThoseOfTheWholeSortedSample) {
+    Folder f;
+    for (const int side : {300, 700}) {  // every pixel sampled; every 7th
+        ptm::Ptm p(side, side, ptm::PtmFormat::Rgb);
+        const std::size_t n = p.pixelCount();
+        std::mt19937 rng{static_cast<unsigned>(side)};
+        std::uniform_real_distribution<float> uniform(-1, 1);
+        std::exponential_distribution<float> exponential(3);
+        for (int plane = 0; plane < p.planes(); ++plane) {
+            float* v = p.plane(plane);
+            for (std::size_t k = 0; k < n; ++k) {
+                switch (plane % 6) {
+                    case 0:
+                        v[k] = uniform(rng);
+                        break;
+                    case 1:
+                        v[k] = k % 20000 == 7 ? 40.0f * uniform(rng) : 0.25f;
+                        break;  // constant, outliers
+                    case 2:
+                        v[k] = exponential(rng);
+                        break;
+                    case 3:
+                        v[k] = -exponential(rng) * exponential(rng);
+                        break;
+                    case 4:
+                        v[k] = float(int(4 * uniform(rng))) / 3;
+                        break;  // seven values, tied
+                    default:
+                        v[k] = k % 200 == 0 ? 50 * uniform(rng) : 0.01f * uniform(rng);
+                        break;
+                }
+            }
+        }
+        const fs::path dir = f.root / ("ranges" + std::to_string(side));
+        ptm::publishWebRti(p, dir.string());
+        const ptm::WebRti web = ptm::webFromPtm(p);
+        const ptm::WebRti back = ptm::readWebRtiInfo(dir.string());
+        ASSERT_EQ(back.scale.size(), std::size_t(web.nplanes));
+        for (int q = 0; q < web.nplanes; ++q) {
+            const auto [lo, hi] = referenceRange(web.plane(q), n);
+            const float scale = hi > lo ? hi - lo : 1.0f;
+            EXPECT_FLOAT_EQ(back.scale[std::size_t(q)], scale) << "plane " << q << ", " << side << "²";
+            EXPECT_NEAR(back.bias[std::size_t(q)], -lo / scale, 1e-6) << "plane " << q << ", " << side << "²";
+        }
+    }
 }

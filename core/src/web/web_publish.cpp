@@ -4,11 +4,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 
+#include "format/quantise_kernels.hpp"
 #include "parallel/parallel.hpp"
 #include "ptm/error.hpp"
 #include "ptm/web_rti.hpp"
@@ -38,6 +41,49 @@ void writeBytes(std::ofstream& out, const std::vector<std::uint8_t>& b, const fs
     if (!out) throw Error("cannot write", p.string());
 }
 
+// The largest share of a plane's sampled values a range may leave outside it, at each end.
+constexpr double kMaxClipped = 1e-2;
+
+// Rearranges `sample` (values in [lo, hi]) so that its first and last `tail` elements are those of
+// the sorted sample, in order, the rest in no order. A histogram of the values finds the bins that
+// hold the tails and only their elements are sorted: sorting (or selecting in) the whole sample
+// was most of the publisher's time at 512².
+void sortTails(std::vector<std::pair<float, float>>& sample, std::size_t tail, float lo, float hi) {
+    constexpr int kBins = 1024;
+    const std::size_t m = sample.size();
+    if (2 * tail >= m || !(hi > lo)) {
+        std::sort(sample.begin(), sample.end());
+        return;
+    }
+    const double perValue = kBins / (double(hi) - double(lo));
+    std::vector<std::uint16_t> bins(m);
+    std::array<std::size_t, kBins> count{};
+    for (std::size_t k = 0; k < m; ++k) {
+        // Monotone in the value, so a lower bin holds only lower values.
+        bins[k] = std::uint16_t(std::min(kBins - 1, int((double(sample[k].first) - double(lo)) * perValue)));
+        ++count[bins[k]];
+    }
+    int lowBin = 0, highBin = kBins - 1;
+    for (std::size_t c = count[0]; c < tail;) c += count[++lowBin];
+    for (std::size_t c = count[kBins - 1]; c < tail;) c += count[--highBin];
+    if (lowBin >= highBin) {  // the tails share a bin: a narrow distribution
+        std::sort(sample.begin(), sample.end());
+        return;
+    }
+    std::vector<std::pair<float, float>> ordered;
+    ordered.reserve(m);
+    for (std::size_t k = 0; k < m; ++k)
+        if (bins[k] <= lowBin) ordered.push_back(sample[k]);
+    std::sort(ordered.begin(), ordered.end());
+    for (std::size_t k = 0; k < m; ++k)
+        if (bins[k] > lowBin && bins[k] < highBin) ordered.push_back(sample[k]);
+    const std::size_t highStart = ordered.size();
+    for (std::size_t k = 0; k < m; ++k)
+        if (bins[k] >= highBin) ordered.push_back(sample[k]);
+    std::sort(ordered.begin() + std::ptrdiff_t(highStart), ordered.end());
+    sample.swap(ordered);
+}
+
 // Scale and bias of each plane: the [lo, hi] mapped onto bytes 0..255 that minimises the plane's
 // written error as it shows when relit, estimated on a fixed sample of pixels: values outside are
 // clipped (squared distance), values inside cost the byte step² · (1/12 + 1) (rounding, and about
@@ -53,20 +99,17 @@ void chooseQuantisation(const WebRti& web, const std::vector<const float*>& plan
     detail::parallelFor(std::int64_t(planes.size()), 1, exec, [&](std::int64_t p0, std::int64_t p1) {
         for (std::size_t p = std::size_t(p0); p < std::size_t(p1); ++p) {
             const float* v = planes[p];
-            float lo = v[0], hi = v[0];
-            bool nan = false;
-            for (std::size_t k = 0; k < n; ++k) {
-                lo = std::min(lo, v[k]);
-                hi = std::max(hi, v[k]);
-                nan |= v[k] != v[k];
-            }
-            if (nan || !std::isfinite(lo) || !std::isfinite(hi))  // name the first bad pixel
+            const detail::PlaneRange range = detail::quantiseKernels().range(v, n);
+            if (!range.finite)  // name the first bad pixel
                 for (std::size_t k = 0; k < n; ++k)
                     if (!std::isfinite(v[k]))
                         throw Error(
                             "plane " + std::to_string(p) + " holds a non-finite value at pixel " + std::to_string(k),
                             {}, "planes");
-            std::vector<std::pair<float, float>> sample;  // (value, weight), sorted by value
+            const float lo = range.lo, hi = range.hi;
+            std::vector<std::pair<float, float>> sample;  // (value, weight)
+            sample.reserve(n / stride + 1);
+            double totalWeight = 0;
             for (std::size_t k = 0; k < n; k += stride) {
                 float w = 1;
                 if (lrgb && p >= 3) {
@@ -74,28 +117,33 @@ void chooseQuantisation(const WebRti& web, const std::vector<const float*>& plan
                     for (int c = 0; c < 3; ++c) w += planes[std::size_t(c)][k] * planes[std::size_t(c)][k] / 3;
                 }
                 sample.emplace_back(v[k], w);
+                totalWeight += w;
             }
-            std::sort(sample.begin(), sample.end());
-            double totalWeight = 0;
-            for (const auto& [x, w] : sample) totalWeight += w;
+            // The candidates clip at most 1 % at each end, and a value inside a range costs only the
+            // step: the two tails alone, in order, decide both.
             const std::size_t m = sample.size();
-            auto cost = [&](float a, float b) {
+            sortTails(sample, std::size_t(kMaxClipped * double(m)) + 1, lo, hi);
+            auto cost = [&](float a, float b, std::size_t clipped) {
                 const double step = double(b - a) / 255;
                 double e = step * step * (1.0 / 12 + 1) * totalWeight;
-                for (const auto& [x, w] : sample) {
-                    const double d = x < a ? double(a - x) : x > b ? double(x - b) : 0.0;
-                    e += w * d * d;
+                for (std::size_t k = 0; k < clipped; ++k) {  // the low tail, then the high one
+                    const auto [x, w] = sample[k];
+                    e += x < a ? w * double(a - x) * double(a - x) : 0.0;
+                }
+                for (std::size_t k = m - clipped; k < m; ++k) {
+                    const auto [x, w] = sample[k];
+                    e += x > b ? w * double(x - b) * double(x - b) : 0.0;
                 }
                 return e;
             };
             float bestLo = lo, bestHi = hi;
-            double best = cost(lo, hi);
-            for (double q : {1e-5, 1e-4, 1e-3, 3e-3, 1e-2}) {
+            double best = cost(lo, hi, 0);
+            for (double q : {1e-5, 1e-4, 1e-3, 3e-3, kMaxClipped}) {
                 const std::size_t t = std::size_t(q * double(m));
                 if (t == 0 || 2 * t >= m) continue;
                 const float a = sample[t].first, b = sample[m - 1 - t].first;
                 if (!(b > a)) continue;
-                if (const double e = cost(a, b); e < best) best = e, bestLo = a, bestHi = b;
+                if (const double e = cost(a, b, t); e < best) best = e, bestLo = a, bestHi = b;
             }
             const float s = bestHi > bestLo ? bestHi - bestLo : 1.0f;
             scale[p] = s;
