@@ -369,36 +369,51 @@ void publish(const WebRti& web, const std::vector<const float*>& planes, const s
     // Reused by every image: the bytes of a level and the float planes of each coarser level.
     std::vector<std::uint8_t> bytes;
     std::vector<std::vector<float>> coarse(static_cast<std::size_t>(levels));
-    for (int j = 0; j < images; ++j) {
-        const bool isNormals = j == jpegs;
-        const std::string name = isNormals ? "normals" : "plane_" + std::to_string(j);
-        LevelPlanes img;
-        img.width = web.width;
-        img.height = web.height;
-        float s[3] = {1, 1, 1}, b[3] = {0, 0, 0};
+    // Image j's channels and their ranges (three planes, or the normals' x, y, z).
+    struct ImageSource {
+        LevelPlanes planes;
+        float scale[3] = {1, 1, 1}, bias[3] = {0, 0, 0};
+    };
+    const auto imageSource = [&](int j) {
+        ImageSource src;
+        src.planes.width = web.width;
+        src.planes.height = web.height;
         for (int c = 0; c < 3; ++c) {
             const int p = 3 * j + c;
-            if (isNormals) {
-                s[c] = 2.0f, b[c] = 0.5f;  // (n + 1) / 2 onto 0..255
-                img.channel[c] = normals.data() + std::size_t(c) * web.pixelCount();
+            if (j == jpegs) {
+                src.scale[c] = 2.0f, src.bias[c] = 0.5f;  // (n + 1) / 2 onto 0..255
+                src.planes.channel[c] = normals.data() + std::size_t(c) * web.pixelCount();
             } else if (p < web.nplanes) {
-                s[c] = scale[std::size_t(p)], b[c] = bias[std::size_t(p)];
-                img.channel[c] = planes[std::size_t(p)];
+                src.scale[c] = scale[std::size_t(p)], src.bias[c] = bias[std::size_t(p)];
+                src.planes.channel[c] = planes[std::size_t(p)];
             }
         }
-        std::vector<std::vector<std::vector<std::uint8_t>>> byLevel(static_cast<std::size_t>(levels));
-        for (int l = levels - 1; l >= 0; --l) {
-            quantise(img, s, b, bytes, exec);
-            if (!tiled) {
-                byLevel[0].push_back(
-                    detail::encodeRgbJpeg(bytes.data(), img.width, img.height, std::size_t(img.width) * 3, o.quality));
-            } else {
+        return src;
+    };
+    if (!tiled)  // one JPEG per image, which libjpeg codes on one thread: the images side by side
+        detail::parallelFor(images, 1, exec, [&](std::int64_t j0, std::int64_t j1) {
+            std::vector<std::uint8_t> own;
+            for (std::int64_t j = j0; j < j1; ++j) {
+                const ImageSource src = imageSource(int(j));
+                quantise(src.planes, src.scale, src.bias, own, Exec{1, {}});
+                tiles[std::size_t(j)].push_back(
+                    detail::encodeRgbJpeg(own.data(), web.width, web.height, std::size_t(web.width) * 3, o.quality));
+            }
+        });
+    for (int j = 0; j < images; ++j) {
+        const std::string name = j == jpegs ? "normals" : "plane_" + std::to_string(j);
+        if (tiled) {
+            ImageSource src = imageSource(j);
+            LevelPlanes& img = src.planes;
+            std::vector<std::vector<std::vector<std::uint8_t>>> byLevel(static_cast<std::size_t>(levels));
+            for (int l = levels - 1; l >= 0; --l) {
+                quantise(img, src.scale, src.bias, bytes, exec);
                 byLevel[std::size_t(l)] = encodeTiles(bytes, pyramid[std::size_t(l)], o.tileSize, o.quality, exec);
                 if (l > 0) img = halve(img, coarse[std::size_t(l - 1)], exec);
             }
+            for (auto& lv : byLevel)
+                for (auto& t : lv) tiles[std::size_t(j)].push_back(std::move(t));
         }
-        for (auto& lv : byLevel)
-            for (auto& t : lv) tiles[std::size_t(j)].push_back(std::move(t));
 
         switch (o.layout) {
             case WebLayout::Image: {
