@@ -190,6 +190,17 @@ std::string implausibleSizes(OIIO::ImageInput& in, std::uint64_t fileBytes) {
 
 using FloatBuffer = std::unique_ptr<float, decltype(&std::free)>;
 
+// OpenImageIO's read_scanlines converts through a buffer of whole chunks: at least 256 rows (its
+// "read_chunk") rounded up to a multiple of the TIFF strip (64 rows when none), however few rows
+// are asked for. A 631-byte EXR 196609 pixels wide made it allocate 2.4 GB to read 3 rows.
+std::uint64_t conversionChunkBytes(const OIIO::ImageSpec& spec) {
+    const std::uint64_t row = spec.scanline_bytes(true);
+    const std::uint64_t strip = std::uint64_t(std::max(1, spec.get_int_attribute("tiff:RowsPerStrip", 64)));
+    std::uint64_t rows = std::max<std::uint64_t>((std::uint64_t(1) << 26) / std::max<std::uint64_t>(row, 1), 256);
+    rows = saturatingMul((rows + strip - 1) / strip, strip);
+    return saturatingMul(rows, row);
+}
+
 // Subimage 0 as float, read a few rows (or one row of tiles) at a time into a buffer that grows
 // with the rows decoded: a header whose pixels are missing fails before its size is allocated.
 bool readRows(OIIO::ImageInput& in, const OIIO::ImageSpec& spec, FloatBuffer& pixels) {
@@ -198,6 +209,9 @@ bool readRows(OIIO::ImageInput& in, const OIIO::ImageSpec& spec, FloatBuffer& pi
     int rowsPerRead =
         int(std::clamp<std::uint64_t>(kRowsChunkBytes / (rowValues * sizeof(float)), 1, std::uint64_t(spec.height)));
     if (spec.tile_width) rowsPerRead = std::max(1, rowsPerRead / spec.tile_height) * spec.tile_height;
+    // Rows whose conversion chunk would be large are read one at a time (read_scanline's buffer
+    // is one row).
+    const bool rowByRow = !spec.tile_width && conversionChunkBytes(spec) > kAlwaysTried;
     std::uint64_t capacity = 0;
     for (int y = 0; y < spec.height; y += rowsPerRead) {
         const int rows = std::min(rowsPerRead, spec.height - y);
@@ -210,6 +224,12 @@ bool readRows(OIIO::ImageInput& in, const OIIO::ImageSpec& spec, FloatBuffer& pi
             pixels.reset(grown);
         }
         float* at = pixels.get() + std::uint64_t(y) * rowValues;
+        if (rowByRow) {
+            for (int r = 0; r < rows; ++r)
+                if (!in.read_scanline(spec.y + y + r, spec.z, OIIO::TypeDesc::FLOAT, at + std::uint64_t(r) * rowValues))
+                    return false;
+            continue;
+        }
         const bool ok = spec.tile_width
                             ? in.read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y + y, spec.y + y + rows, spec.z,
                                             spec.z + 1, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, at)
