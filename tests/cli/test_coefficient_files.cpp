@@ -24,6 +24,7 @@
 #include "oiio_module.hpp"
 #include "ptm/coeff_image.hpp"
 #include "ptm/error.hpp"
+#include "ptm_test/child_run.hpp"
 #include "ptm_test/temp_dir.hpp"
 
 namespace fs = std::filesystem;
@@ -90,11 +91,13 @@ Bytes floatTiff(std::uint32_t width, std::uint32_t height, std::uint32_t tile, i
     return b;
 }
 
-// A tiled OpenEXR file of 8 x 8 float B, G, R pixels, ZIP-compressed, in tiles of tile x tile
-// pixels: header, offset table, one tile chunk of a few bytes.
-Bytes tiledExr(std::uint32_t tile) {
+// An OpenEXR file of width x height B, G, R pixels (FLOAT, or HALF), in tiles of tile x tile
+// pixels or (tile 0) in scanlines, `compression` (OpenEXR's code: 0 NONE, 3 ZIP): header, an offset
+// table of one chunk, that chunk of a few bytes. Its pixels are missing beyond the first chunk.
+Bytes exrFile(std::uint32_t width, std::uint32_t height, std::uint32_t tile, bool half = false,
+              std::uint8_t compression = 3) {
     Bytes b = {0x76, 0x2f, 0x31, 0x01};
-    putLe(b, 2 | 0x200, 4);  // version 2, single-part tiled
+    putLe(b, 2 | (tile ? 0x200 : 0), 4);  // version 2, single part, tiled or scanlines
     const auto attribute = [&b](const std::string& name, const std::string& type, const Bytes& value) {
         b.insert(b.end(), name.begin(), name.end()), b.push_back(0);
         b.insert(b.end(), type.begin(), type.end()), b.push_back(0);
@@ -109,24 +112,33 @@ Bytes tiledExr(std::uint32_t tile) {
     Bytes channels;
     for (const char* name : {"B", "G", "R"}) {
         channels.insert(channels.end(), name, name + 2);
-        const Bytes fields = le({{2, 4}, {0, 4}, {1, 4}, {1, 4}});  // FLOAT, pLinear + reserved, sampling 1 x 1
+        const Bytes fields = le({{half ? 1u : 2u, 4}, {0, 4}, {1, 4}, {1, 4}});  // type, pLinear + reserved, 1 x 1
         channels.insert(channels.end(), fields.begin(), fields.end());
     }
     channels.push_back(0);
-    const Bytes window = le({{0, 4}, {0, 4}, {7, 4}, {7, 4}});
+    const Bytes window = le({{0, 4}, {0, 4}, {width - 1, 4}, {height - 1, 4}});
     attribute("channels", "chlist", channels);
-    attribute("compression", "compression", {3});  // ZIP
+    attribute("compression", "compression", {compression});
     attribute("dataWindow", "box2i", window);
     attribute("displayWindow", "box2i", window);
     attribute("lineOrder", "lineOrder", {0});
     attribute("pixelAspectRatio", "float", le({{0x3f800000, 4}}));
     attribute("screenWindowCenter", "v2f", le({{0, 8}}));
     attribute("screenWindowWidth", "float", le({{0x3f800000, 4}}));
-    attribute("tiles", "tiledesc", le({{tile, 4}, {tile, 4}, {0, 1}}));
+    if (tile) attribute("tiles", "tiledesc", le({{tile, 4}, {tile, 4}, {0, 1}}));
     b.push_back(0);
-    putLe(b, b.size() + 8, 8);  // the one tile's offset
-    const Bytes chunk = le({{0, 4}, {0, 4}, {0, 4}, {0, 4}, {8, 4}, {0, 8}});
-    b.insert(b.end(), chunk.begin(), chunk.end());
+    // One tile, or every chunk of scanlines (NONE codes 1 line a chunk, ZIP 16), each of 8 bytes.
+    const std::uint32_t lines = compression == 3 ? 16 : 1;
+    const std::uint32_t chunks = tile ? 1 : (height + lines - 1) / lines;
+    const std::size_t chunkBytes = tile ? 16 + 4 + 8 : 4 + 4 + 8;
+    const std::size_t first = b.size() + 8 * std::size_t(chunks);
+    for (std::uint32_t k = 0; k < chunks; ++k) putLe(b, first + k * chunkBytes, 8);
+    for (std::uint32_t k = 0; k < chunks; ++k) {
+        // A tile: its coordinates and level (4 × 4 bytes); a scanline chunk: its first row.
+        const Bytes chunk =
+            tile ? le({{0, 4}, {0, 4}, {0, 4}, {0, 4}, {8, 4}, {0, 8}}) : le({{k * lines, 4}, {8, 4}, {0, 8}});
+        b.insert(b.end(), chunk.begin(), chunk.end());
+    }
     return b;
 }
 
@@ -232,8 +244,10 @@ TEST(CoefficientFiles, HugeDeclaredSizesRefusedBeforeAllocating) {
     };
     const std::vector<Case> cases = {
         {"tiles.tif", floatTiff(8, 8, 16384, 8, 16), "tiles: a corrupt header"},
-        {"tiles.exr", tiledExr(8192), "tiles: a corrupt header"},
-        {"attribute.exr", withLineOrderLength(tiledExr(64), 0x60000000),
+        {"tiles.exr", exrFile(8, 8, 8192), "tiles: a corrupt header"},
+        // 3 rows of 400000 pixels: OpenEXR allocates a ZIP chunk of 16 rows (77 MB) when it opens it.
+        {"chunks.exr", exrFile(400000, 3, 0), "scanline chunks: a corrupt header"},
+        {"attribute.exr", withLineOrderLength(exrFile(8, 8, 64), 0x60000000),
          "attribute lineOrder declares 1610612736 bytes"},
         {"uncompressed.tif", floatTiff(20000, 20000, 0, 1, 64), "of uncompressed pixels, the file holds"},
         {"deflate.tif", floatTiff(16000, 16000, 0, 8, 64), "times the file's"},
@@ -267,4 +281,35 @@ TEST(CoefficientFiles, HugeDeclaredSizesRefusedBeforeAllocating) {
     const ptm::Ptm back = ptmkit::fromCoefficientImage(ptmkit::oiio::readImage(largePath.string()), largePath.string());
     ASSERT_EQ(back.data().size(), large.data().size());
     EXPECT_TRUE(std::equal(back.data().begin(), back.data().end(), large.data().begin()));
+}
+
+// Rows so wide that OpenImageIO's conversion buffer (at least 256 rows, whatever is asked for)
+// would take gigabytes: 3 HALF rows of a million pixels, 18 MB of image, made read_scanlines
+// allocate 1.5 GB (a 631-byte EXR found by the fuzz campaign: 2.4 GB). `ptmkit info` under a
+// 1200 MB address-space limit (`ulimit -v`; a process, since a forked child of this one would wait
+// on OpenImageIO's threads) refuses the file with an error naming it, not std::bad_alloc.
+TEST(CoefficientFiles, WideRowsAreReadWithoutAWholeChunkBuffer) {
+    if (std::string why; bridgeMissing(why)) GTEST_SKIP() << why;
+    if (!::ptm::test::addressLimitAvailable())
+        GTEST_SKIP() << "AddressSanitizer: the address space cannot be capped, so memory cannot run out here";
+    const ::ptm::test::TempDir dir("ptmkit_coefficient_wide_rows_");
+    const std::string limited = "-c 'ulimit -v 1228800 && exec \"$0\" \"$@\"' " PTMKIT_TOOL;
+    const fs::path small = dir.path / "small.exr", wide = dir.path / "wide_rows.exr";
+    ptmkit::savePtm(small.string(), ptm::Ptm(64, 64, ptm::PtmFormat::Lrgb));
+    writeBytes(wide, exrFile(1000000, 3, 0, true, 0));
+    const auto run = [&](const fs::path& path, std::string& output) {
+        const std::string command = "sh " + limited + " info " + path.string() + " 2>&1";
+        FILE* pipe = ::popen(command.c_str(), "r");
+        if (!pipe) return -1;
+        char buffer[4096];
+        output.clear();
+        while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) output.append(buffer, n);
+        return ::pclose(pipe);
+    };
+    std::string output;
+    if (run(small, output) != 0) GTEST_SKIP() << "the tool needs more than 1200 MB of address space here: " << output;
+    EXPECT_NE(run(wide, output), 0) << output;
+    EXPECT_NE(output.find(wide.string()), std::string::npos) << output;
+    EXPECT_EQ(output.find("bad_alloc"), std::string::npos) << output;
+    EXPECT_EQ(output.find("out of memory"), std::string::npos) << output;
 }

@@ -78,10 +78,19 @@ std::string unitProblem(const std::string& where, const std::string& pixels, std
            ": a corrupt header";
 }
 
+// The scanlines an OpenEXR compression codes together (OpenEXR allocates a chunk's worth of the
+// data window's width when it opens a file): NONE, RLE, ZIPS 1; ZIP, PXR24 16; PIZ, B44, B44A,
+// DWAA 32; DWAB 256. An unknown code is OpenEXR's to refuse.
+std::uint64_t exrLinesPerChunk(std::uint8_t compression) {
+    static constexpr std::uint64_t kLines[] = {1, 1, 1, 16, 32, 16, 32, 32, 32, 256};
+    return compression < std::size(kLines) ? kLines[compression] : 1;
+}
+
 // What an OpenEXR file's headers (every part) declare, read before OpenImageIO opens it: OpenEXR
 // allocates each attribute's value from its declared length and its tile buffers from the tile
 // sizes when it opens the file (a 426-byte file declaring 8192 x 8192 tiles of three float
-// channels: 768 MB, and seconds under ASan). Fields it cannot find are left to OpenEXR to report.
+// channels: 768 MB, and seconds under ASan; a 631-byte one 196609 pixels wide, 151 MB for a ZIP
+// chunk of 16 lines of 3 rows). Fields it cannot find are left to OpenEXR to report.
 std::string exrHeaderProblem(const char* path) {
     std::vector<char> head(std::size_t(1) << 20);
     std::ifstream file(path, std::ios::binary);
@@ -108,7 +117,7 @@ std::string exrHeaderProblem(const char* path) {
         return n;
     };
     for (int part = 0; part < kMaxLevels && at < size; ++part) {
-        std::uint64_t pixelBytes = 0, tileWidth = 0, tileHeight = 0, width = 0, height = 0;
+        std::uint64_t pixelBytes = 0, tileWidth = 0, tileHeight = 0, width = 0, height = 0, chunkLines = 1;
         int channels = 0;
         for (std::string attribute = name(); !attribute.empty(); attribute = name()) {
             const std::string type = name();
@@ -130,17 +139,22 @@ std::string exrHeaderProblem(const char* path) {
                 }
             else if (type == "tiledesc" && length >= 9)
                 tileWidth = u32(at), tileHeight = u32(at + 4);
+            else if (type == "compression" && length == 1)
+                chunkLines = exrLinesPerChunk(std::uint8_t(head[at]));
             else if (attribute == "dataWindow" && type == "box2i" && length == 16) {
                 width = std::uint64_t(std::int64_t(std::int32_t(u32(at + 8))) - std::int32_t(u32(at)) + 1);
                 height = std::uint64_t(std::int64_t(std::int32_t(u32(at + 12))) - std::int32_t(u32(at + 4)) + 1);
             }
             at += length;
         }
-        const std::uint64_t tileBytes = saturatingMul(saturatingMul(tileWidth, tileHeight), pixelBytes);
-        const std::string problem =
-            unitProblem("part " + std::to_string(part),
-                        std::to_string(width) + "x" + std::to_string(height) + "x" + std::to_string(channels),
-                        tileBytes, saturatingMul(saturatingMul(width, height), pixelBytes), "tiles");
+        // OpenEXR's buffer for one tile, or for one chunk of scanlines of the data window's width.
+        const bool tiled = tileWidth > 0;
+        const std::uint64_t unitBytes = tiled ? saturatingMul(saturatingMul(tileWidth, tileHeight), pixelBytes)
+                                              : saturatingMul(saturatingMul(chunkLines, width), pixelBytes);
+        const std::string problem = unitProblem(
+            "part " + std::to_string(part),
+            std::to_string(width) + "x" + std::to_string(height) + "x" + std::to_string(channels), unitBytes,
+            saturatingMul(saturatingMul(width, height), pixelBytes), tiled ? "tiles" : "scanline chunks");
         if (!problem.empty() || !multipart || (at < size && head[at] == '\0')) return problem;
     }
     return {};
