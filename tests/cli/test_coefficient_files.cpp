@@ -150,6 +150,20 @@ Bytes withLineOrderLength(Bytes exr, std::uint32_t length) {
     return exr;
 }
 
+// `exr` (exrFile's B, G, R channels) with its channel list declared 18 bytes short, followed by a
+// string attribute of 1.8 GB. OpenEXR reads a channel list to its end whatever its length says,
+// then the string, which it allocates: a parse by the declared lengths never sees it (a 467-byte
+// mutation the fuzz campaign found made OpenEXR take 2.1 GB and 8 s).
+Bytes withShortChannelList(Bytes exr) {
+    const std::string key = std::string("channels") + '\0' + "chlist" + '\0';
+    const auto at = std::search(exr.begin(), exr.end(), key.begin(), key.end()) + std::ptrdiff_t(key.size());
+    const std::size_t length = std::size_t(at[0]) | std::size_t(at[1]) << 8;
+    at[0] = static_cast<unsigned char>(length - 18);
+    const std::string notes = std::string("notes") + '\0' + "string" + '\0' + std::string("\x00\x00\x00\x70", 4);
+    exr.insert(at + 4 + std::ptrdiff_t(length), notes.begin(), notes.end());
+    return exr;
+}
+
 void writeBytes(const fs::path& path, const Bytes& bytes) {
     std::ofstream(path, std::ios::binary)
         .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
@@ -247,6 +261,7 @@ TEST(CoefficientFiles, HugeDeclaredSizesRefusedBeforeAllocating) {
         {"tiles.exr", exrFile(8, 8, 8192), "tiles: a corrupt header"},
         // 3 rows of 400000 pixels: OpenEXR allocates a ZIP chunk of 16 rows (77 MB) when it opens it.
         {"chunks.exr", exrFile(400000, 3, 0), "scanline chunks: a corrupt header"},
+        {"drift.exr", withShortChannelList(exrFile(8, 8, 64)), "attribute notes declares 1879048192 bytes"},
         {"attribute.exr", withLineOrderLength(exrFile(8, 8, 64), 0x60000000),
          "attribute lineOrder declares 1610612736 bytes"},
         {"uncompressed.tif", floatTiff(20000, 20000, 0, 1, 64), "of uncompressed pixels, the file holds"},

@@ -86,6 +86,39 @@ std::uint64_t exrLinesPerChunk(std::uint8_t compression) {
     return compression < std::size(kLines) ? kLines[compression] : 1;
 }
 
+// The bytes OpenEXR reads for a value of a fixed-size attribute type (0 for the others: strings,
+// vectors and unknown types are read to their declared length, channel lists and previews by
+// their contents).
+std::size_t exrFixedValueBytes(const std::string& type) {
+    static const std::pair<const char*, std::size_t> kFixed[] = {{"box2i", 16},
+                                                                 {"box2f", 16},
+                                                                 {"chromaticities", 32},
+                                                                 {"compression", 1},
+                                                                 {"deepImageState", 1},
+                                                                 {"double", 8},
+                                                                 {"envmap", 1},
+                                                                 {"float", 4},
+                                                                 {"int", 4},
+                                                                 {"keycode", 28},
+                                                                 {"lineOrder", 1},
+                                                                 {"m33f", 36},
+                                                                 {"m33d", 72},
+                                                                 {"m44f", 64},
+                                                                 {"m44d", 128},
+                                                                 {"rational", 8},
+                                                                 {"tiledesc", 9},
+                                                                 {"timecode", 8},
+                                                                 {"v2i", 8},
+                                                                 {"v2f", 8},
+                                                                 {"v2d", 16},
+                                                                 {"v3i", 12},
+                                                                 {"v3f", 12},
+                                                                 {"v3d", 24}};
+    for (const auto& [name, bytes] : kFixed)
+        if (type == name) return bytes;
+    return 0;
+}
+
 // What an OpenEXR file's headers (every part) declare, read before OpenImageIO opens it: OpenEXR
 // allocates each attribute's value from its declared length and its tile buffers from the tile
 // sizes when it opens the file (a 426-byte file declaring 8192 x 8192 tiles of three float
@@ -128,24 +161,43 @@ std::string exrHeaderProblem(const char* path) {
                 return "attribute " + attribute + " declares " + std::to_string(length) + " bytes, the file holds " +
                        std::to_string(fileBytes);
             if (length > size - at) return {};  // a header past the bytes read: OpenEXR checks it
-            if (type == "chlist")
-                for (std::size_t c = at; c < at + length && head[c] != '\0'; c += 16, ++channels) {
-                    c = std::size_t(std::find(head.begin() + std::ptrdiff_t(c),
-                                              head.begin() + std::ptrdiff_t(at + length), '\0') -
-                                    head.begin()) +
+            // OpenEXR reads a value by its type, not its declared length, and the next attribute
+            // from where that ended: a channel list runs to its empty name, fixed types have their
+            // own sizes. A parse by the lengths drifts from OpenEXR's on a mutated file (which then
+            // read a 2 GB string attribute that this parse never saw).
+            std::size_t value = length;
+            if (type == "chlist") {
+                std::size_t c = at;
+                for (; c < size && head[c] != '\0'; c += 16, ++channels) {
+                    c = std::size_t(
+                            std::find(head.begin() + std::ptrdiff_t(c), head.begin() + std::ptrdiff_t(size), '\0') -
+                            head.begin()) +
                         1;
-                    if (c + 16 > at + length) return {};
+                    if (c + 16 > size) return {};
                     pixelBytes += u32(c) == 1 ? 2 : 4;  // HALF; UINT and FLOAT
                 }
-            else if (type == "tiledesc" && length >= 9)
-                tileWidth = u32(at), tileHeight = u32(at + 4);
-            else if (type == "compression" && length == 1)
-                chunkLines = exrLinesPerChunk(std::uint8_t(head[at]));
-            else if (attribute == "dataWindow" && type == "box2i" && length == 16) {
-                width = std::uint64_t(std::int64_t(std::int32_t(u32(at + 8))) - std::int32_t(u32(at)) + 1);
-                height = std::uint64_t(std::int64_t(std::int32_t(u32(at + 12))) - std::int32_t(u32(at + 4)) + 1);
+                if (c >= size) return {};
+                value = c + 1 - at;
+            } else if (const std::size_t fixed = exrFixedValueBytes(type)) {
+                value = fixed;
+                if (at + value > size) return {};
+                if (type == "tiledesc") tileWidth = u32(at), tileHeight = u32(at + 4);
+                if (type == "compression") chunkLines = exrLinesPerChunk(std::uint8_t(head[at]));
+                if (attribute == "dataWindow" && type == "box2i") {
+                    width = std::uint64_t(std::int64_t(std::int32_t(u32(at + 8))) - std::int32_t(u32(at)) + 1);
+                    height = std::uint64_t(std::int64_t(std::int32_t(u32(at + 12))) - std::int32_t(u32(at + 4)) + 1);
+                }
+            } else if (type == "preview") {  // width, height, then 4 bytes a pixel, allocated first
+                if (at + 8 > size) return {};
+                const std::uint64_t previewBytes = saturatingMul(saturatingMul(u32(at), u32(at + 4)), 4);
+                if (previewBytes > fileBytes)
+                    return "attribute " + attribute + " declares a " + std::to_string(u32(at)) + "x" +
+                           std::to_string(u32(at + 4)) + " preview, the file holds " + std::to_string(fileBytes) +
+                           " bytes";
+                value = std::size_t(8 + previewBytes);
+                if (at + value > size) return {};
             }
-            at += length;
+            at += value;
         }
         // OpenEXR's buffer for one tile, or for one chunk of scanlines of the data window's width.
         const bool tiled = tileWidth > 0;
