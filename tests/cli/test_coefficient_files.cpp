@@ -32,8 +32,9 @@ namespace fs = std::filesystem;
 namespace {
 
 // Runs the built tool; returns its exit status and its output.
-int runTool(const std::string& arguments, std::string& output) {
-    std::string command = PTMKIT_TOOL;
+// `shell` is put before the tool's name in the shell command (a `ulimit` for the tool alone).
+int runTool(const std::string& arguments, std::string& output, const std::string& shell = {}) {
+    std::string command = shell + PTMKIT_TOOL;
     command.append(" ").append(arguments).append(" 2>&1");
     FILE* pipe = ::popen(command.c_str(), "r");
     if (!pipe) return -1;
@@ -308,22 +309,14 @@ TEST(CoefficientFiles, WideRowsAreReadWithoutAWholeChunkBuffer) {
     if (!::ptm::test::addressLimitAvailable())
         GTEST_SKIP() << "AddressSanitizer: the address space cannot be capped, so memory cannot run out here";
     const ::ptm::test::TempDir dir("ptmkit_coefficient_wide_rows_");
-    const std::string limited = "-c 'ulimit -v 1228800 && exec \"$0\" \"$@\"' " PTMKIT_TOOL;
+    const std::string limited = "ulimit -v 1228800 && exec ";
     const fs::path small = dir.path / "small.exr", wide = dir.path / "wide_rows.exr";
     ptmkit::savePtm(small.string(), ptm::Ptm(64, 64, ptm::PtmFormat::Lrgb));
     writeBytes(wide, exrFile(1000000, 3, 0, true, 0));
-    const auto run = [&](const fs::path& path, std::string& output) {
-        const std::string command = "sh " + limited + " info " + path.string() + " 2>&1";
-        FILE* pipe = ::popen(command.c_str(), "r");
-        if (!pipe) return -1;
-        char buffer[4096];
-        output.clear();
-        while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) output.append(buffer, n);
-        return ::pclose(pipe);
-    };
     std::string output;
-    if (run(small, output) != 0) GTEST_SKIP() << "the tool needs more than 1200 MB of address space here: " << output;
-    EXPECT_NE(run(wide, output), 0) << output;
+    if (runTool("info " + small.string(), output, limited) != 0)
+        GTEST_SKIP() << "the tool needs more than 1200 MB of address space here: " << output;
+    EXPECT_NE(runTool("info " + wide.string(), output, limited), 0) << output;
     EXPECT_NE(output.find(wide.string()), std::string::npos) << output;
     EXPECT_EQ(output.find("bad_alloc"), std::string::npos) << output;
     EXPECT_EQ(output.find("out of memory"), std::string::npos) << output;
