@@ -10,7 +10,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <new>
 #include <limits>
 
 #include "ptm/error.hpp"
@@ -37,11 +36,7 @@ std::vector<std::uint8_t> readFilePrefix(const std::string& path, std::size_t ma
     fileSize = std::uint64_t(size);
     const std::size_t n = std::size_t(std::min<std::uint64_t>(fileSize, maxBytes));
     std::vector<std::uint8_t> bytes;
-    try {
-        bytes.resize(n);
-    } catch (const std::bad_alloc&) {
-        throw Error("the file (" + std::to_string(n >> 20) + " MB) does not fit in memory", path);
-    }
+    allocateOrRefuse([&] { bytes.resize(n); }, n, "the file", path);
     in.seekg(0);
     if (n > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(n))) throw Error("read error", path);
     return bytes;
