@@ -228,7 +228,7 @@ struct HshFitter::Impl {
 
     bool trimmed() const { return opt.trimDark + opt.trimBright > 0; }
     // Every pixel has the same normal matrix AᵀA (one set of lights, all samples kept): the
-    // solves share inverses, the errors come from moments, four pixels quantise at once. A fit
+    // solves share inverses, the errors come from moments, eight pixels quantise at once. A fit
     // whose design differs per pixel (trimming; near lights) says false here and supplies its
     // matrix through gramOf.
     bool sharedGram() const { return !trimmed() && !near; }
@@ -714,6 +714,33 @@ struct HshFitter::Impl {
                 for (int j = i; j < N; ++j) moment.a[std::size_t(i * N + j)] += b[band * N + i] * b[band * N + j];
     }
 
+    // Compact sums: Σ b·bᵀ over pixels [p0, p1) and the three bands, from the exact integer
+    // moment of the steps u (b = unit·L·u): the products and their sums are whole numbers below
+    // 2⁵³, so the kernel may add them in any order and the result is the same.
+    MatK stepMoment(std::int64_t p0, std::int64_t p1) const {
+        const int T = terms;
+        MatK su;
+        su.size = T;
+        const std::int16_t* planes[kMaxTerms];
+        for (int band = 0; band < 3; ++band) {
+            for (int k = 0; k < T; ++k)
+                planes[k] = packed.data() + std::size_t(band * T + k) * pixels() + std::size_t(p0);
+            detail::hshKernels().stepMoment(planes, T, std::size_t(p1 - p0), su.a.data());
+        }
+        for (int i = 0; i < T; ++i)
+            for (int j = 0; j < i; ++j) su(i, j) = su(j, i);
+        MatK m;  // unit²·L·Su·Lᵀ, upper triangle as addMoment leaves it
+        m.size = T;
+        for (int i = 0; i < T; ++i)
+            for (int j = i; j < T; ++j) {
+                double s = 0;
+                for (int k = 0; k <= i; ++k)
+                    for (int l = 0; l <= j; ++l) s += cholesky(i, k) * su(k, l) * cholesky(j, l);
+                m(i, j) = s * unit * unit;
+            }
+        return m;
+    }
+
     // Squared error at the pixel's samples of coefficients c (3 × terms) but for Σ|I|²:
     // cᵀGc − 2cᵀb per band.
     double error(const Pixel& px, const double* c) const {
@@ -813,7 +840,7 @@ struct HshFitter::Impl {
     }
 
     // The written-file error of pixels [begin, end) of `pixels` (their coefficients c), summed in
-    // order; bytes of pixel k to bytes(k) unless null. Four at a time where the matrix is shared.
+    // order; bytes of pixel k to bytes(k) unless null. kHshQuantiseLanes at a time where the matrix is shared.
     template <typename PixelAt, typename CoeffsAt, typename BytesAt>
     double quantiseRun(std::int64_t begin, std::int64_t end, const Grid& grid, PixelAt pixelAt, CoeffsAt coeffsAt,
                        BytesAt bytesAt) const {
@@ -828,13 +855,14 @@ struct HshFitter::Impl {
                                          grid.scale.data(),
                                          grid.bias.data()};
             const detail::HshKernels& kernels = detail::hshKernels();
-            for (; k + 4 <= end; k += 4) {
-                const double* b[4];
-                const double* c[4];
-                std::uint8_t* bytes[4];
-                for (int q = 0; q < 4; ++q) b[q] = pixelAt(k + q).b, c[q] = coeffsAt(k + q), bytes[q] = bytesAt(k + q);
-                double errors[4];
-                kernels.quantise4(shared, b, c, bytes, errors);
+            constexpr int L = detail::kHshQuantiseLanes;
+            for (; k + L <= end; k += L) {
+                const double* b[L];
+                const double* c[L];
+                std::uint8_t* bytes[L];
+                for (int q = 0; q < L; ++q) b[q] = pixelAt(k + q).b, c[q] = coeffsAt(k + q), bytes[q] = bytesAt(k + q);
+                double errors[L];
+                kernels.quantiseLanes(shared, b, c, bytes, errors);
                 for (double err : errors) e += err;
             }
         }
@@ -946,6 +974,11 @@ struct HshFitter::Impl {
                 below[std::size_t(t)] = last ? INFINITY : v[position(low)];
                 above[std::size_t(t)] = last ? -INFINITY : v[sampleCount - 1 - position(high)];
             }
+            // The thresholds of each of a pixel's values (band-major, term i mod T).
+            std::vector<float> belowAll(static_cast<std::size_t>(perPixel)), aboveAll(belowAll.size());
+            for (std::size_t i = 0; i < belowAll.size(); ++i)
+                belowAll[i] = below[i % std::size_t(T)], aboveAll[i] = above[i % std::size_t(T)];
+            const detail::HshKernels& kernels = detail::hshKernels();
             // Values strictly beyond each threshold, and how many equal it (a flat background
             // puts many pixels on one value: counted, not collected).
             std::vector<std::vector<float>> lows(static_cast<std::size_t>(T)), highs(static_cast<std::size_t>(T));
@@ -962,6 +995,8 @@ struct HshFitter::Impl {
                 MatK moment;
                 moment.size = T;
                 double ls[3 * kMaxTerms], ef = 0, el = 0;
+                // Values on a threshold in pixels with none beyond, per band and term.
+                std::vector<std::uint32_t> atLowAll(belowAll.size(), 0), atHighAll(belowAll.size(), 0);
                 for (std::int64_t p = p0; p < p1; ++p) {
                     const std::size_t k = std::size_t((p - p0) % kRun);
                     if (k == 0)
@@ -972,12 +1007,16 @@ struct HshFitter::Impl {
                     if (firstPass && !sharedGram()) {
                         lsSolver.solve(px, 0, 0.0, ls);
                         ef += error(px, c), el += error(px, ls);
-                    } else if (firstPass) {
+                    } else if (firstPass && !compact) {
                         if (T == 9)
                             addMoment<9>(px.b, moment);
                         else
                             addMoment<4>(px.b, moment);
                     }
+                    // Most pixels have no value in any tail: one vector test of all of a pixel's first.
+                    if (!kernels.tailTest(c, belowAll.data(), aboveAll.data(), std::size_t(perPixel), atLowAll.data(),
+                                          atHighAll.data()))
+                        continue;
                     for (int band = 0; band < 3; ++band)
                         for (int t = 0; t < T; ++t) {
                             const float v = float(c[band * T + t]);
@@ -992,9 +1031,12 @@ struct HshFitter::Impl {
                         }
                 }
                 if (firstPass) {
+                    if (sharedGram() && compact) moment = stepMoment(p0, p1);
                     if (sharedGram()) moments[std::size_t(p0 / kPassGrain)] = moment;
                     floatParts[std::size_t(p0 / kPassGrain)] = ef, lsParts[std::size_t(p0 / kPassGrain)] = el;
                 }
+                for (std::size_t i = 0; i < atLowAll.size(); ++i)
+                    localAtLow[i % std::size_t(T)] += atLowAll[i], localAtHigh[i % std::size_t(T)] += atHighAll[i];
                 const std::lock_guard lock(tailsMutex);
                 for (int t = 0; t < T; ++t) {
                     atLow[std::size_t(t)] += localAtLow[std::size_t(t)],

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// The HSH fitter's solves of a run of pixels and quantisation of four pixels at once, compiled once per SIMD level
+// The HSH fitter's solves of a run of pixels and quantisation of eight pixels at once, compiled once per SIMD level
 // (simd/simd.hpp; rti/hsh_kernels.hpp): 4 double lanes (one AVX register, two SSE ones), no FMA
 // contraction, so every level computes what the scalar path of hsh_fit.cpp computes.
 
@@ -16,73 +16,121 @@ typedef long long m4 __attribute__((vector_size(32)));  // lane masks
 typedef float f4 __attribute__((vector_size(16)));
 typedef int i4 __attribute__((vector_size(16)));
 
+// k / 255 in float for a byte k, as the reader computes it, without a division: the double
+// product rounded to float is the correctly rounded quotient for every byte (checked below, at
+// compile time), so the values are the same.
+constexpr double kPerByte = 1.0 / 255.0;
+constexpr bool byteFractionsExact() {
+    for (int k = 0; k < 256; ++k)
+        if (float(double(k) * kPerByte) != float(k) / 255.0f) return false;
+    return true;
+}
+static_assert(byteFractionsExact(), "k/255 from a double product must equal the float quotient");
+
 // Byte k's value on term t's grid, four lanes: the float arithmetic of the reader (and of the
 // fitter's table), so the same values.
 inline v4 gridValue(const HshGrid& grid, int t, v4 k) {
-    const f4 kf = __builtin_convertvector(__builtin_convertvector(k, i4), f4);
-    return __builtin_convertvector(kf / 255.0f * grid.scale[t] + grid.floatBias[t], v4);
+    const f4 fraction = __builtin_convertvector(k * kPerByte, f4);
+    return __builtin_convertvector(fraction * grid.scale[t] + grid.floatBias[t], v4);
 }
 
+// Four pixels (one group of lanes) of one band: their state during the descent. A byte stays
+// within one step of its rounding, so the grid values it can take are read once, up front
+// (`below`, `at`, `above`): the sweeps' dependency chain (gradient → step → gradient) then holds
+// no conversion or division.
 template <int T>
-void quantise4Fixed(const HshGrid& grid, const double* const* b, const double* const* c, std::uint8_t* const* bytes,
-                    double* errors) {
-    const double* g = grid.gram;
+struct BandLanes {
+    v4 byte[T], rounded[T], x[T], r[T], bb[T], below[T], at[T], above[T];
+    m4 moved;
+};
+
+template <int T>
+void startBand(const HshGrid& grid, int band, const double* const* b, const double* const* c, BandLanes<T>& s) {
     const v4 zero = {0, 0, 0, 0}, one = zero + 1;
-    for (int q = 0; q < 4; ++q) errors[q] = 0;
-    for (int band = 0; band < 3; ++band) {
-        v4 byte[T], rounded[T], x[T], r[T], bb[T];
-        for (int t = 0; t < T; ++t) {
-            const int i = band * T + t;
-            const v4 ct = {c[0][i], c[1][i], c[2][i], c[3][i]};
-            bb[t] = v4{b[0][i], b[1][i], b[2][i], b[3][i]};
-            // The nearest byte, halves up (v + 0.5 ≥ 0.5: truncation is the floor).
-            v4 v = (ct - grid.bias[t]) * grid.perUnit[t];
-            v = v < 0 ? zero : v > 255 ? zero + 255 : v;
-            byte[t] = __builtin_convertvector(__builtin_convertvector(v + 0.5, i4), v4);
-            x[t] = gridValue(grid, t, byte[t]);
-            rounded[t] = byte[t];
-        }
-        for (int i = 0; i < T; ++i) {  // r = G·x − b, the half-gradient
-            v4 s = zero;
-            for (int j = 0; j < T; ++j) s += g[i * T + j] * x[j];
-            r[i] = s - bb[i];
-        }
-        for (int sweep = 0; sweep < 2; ++sweep) {
-            m4 moved = {0, 0, 0, 0};
-            for (int t = 0; t < T; ++t) {
-                if (!(grid.perUnit[t] > 0)) continue;
-                // Only the step against the gradient can lower the error (G's diagonal is ≥ 0).
-                const v4 nb = byte[t] + (r[t] > 0 ? -one : one);
-                const m4 valid = (nb >= 0) & (nb <= 255) & (nb - rounded[t] <= 1) & (rounded[t] - nb <= 1);
-                const v4 index = nb < 0 ? zero : nb > 255 ? zero + 255 : nb;  // on the grid, used where valid
-                v4 d = gridValue(grid, t, index) - x[t];
-                const m4 take = valid & (2 * d * r[t] + d * d * g[t * T + t] < 0);
-                if (!(take[0] | take[1] | take[2] | take[3])) continue;
-                d = take ? d : zero;
-                byte[t] = take ? nb : byte[t];
-                x[t] += d;
-                for (int k = 0; k < T; ++k) r[k] += d * g[k * T + t];
-                moved |= take;
-            }
-            // A lane that stopped sweeps on without moving until all have: its result is the same.
-            if (!(moved[0] | moved[1] | moved[2] | moved[3])) break;
-        }
-        for (int q = 0; q < 4; ++q) {
-            double e = 0;  // xᵀGx − 2xᵀb with r = Gx − b
-            for (int t = 0; t < T; ++t) e += x[t][q] * (r[t][q] - bb[t][q]);
-            errors[q] += e;
-            if (bytes[q])
-                for (int t = 0; t < T; ++t) bytes[q][band * T + t] = std::uint8_t(byte[t][q]);
-        }
+    for (int t = 0; t < T; ++t) {
+        const int i = band * T + t;
+        const v4 ct = {c[0][i], c[1][i], c[2][i], c[3][i]};
+        s.bb[t] = v4{b[0][i], b[1][i], b[2][i], b[3][i]};
+        // The nearest byte, halves up (v + 0.5 ≥ 0.5: truncation is the floor).
+        v4 v = (ct - grid.bias[t]) * grid.perUnit[t];
+        v = v < 0 ? zero : v > 255 ? zero + 255 : v;
+        s.rounded[t] = s.byte[t] = __builtin_convertvector(__builtin_convertvector(v + 0.5, i4), v4);
+        s.x[t] = s.at[t] = gridValue(grid, t, s.byte[t]);
+        // Off the grid's ends the value is never taken (the step is not valid there).
+        s.below[t] = gridValue(grid, t, s.byte[t] > 0 ? s.byte[t] - one : zero);
+        s.above[t] = gridValue(grid, t, s.byte[t] < 255 ? s.byte[t] + one : zero + 255);
+    }
+    for (int i = 0; i < T; ++i) {  // r = G·x − b, the half-gradient
+        v4 sum = zero;
+        for (int j = 0; j < T; ++j) sum += grid.gram[i * T + j] * s.x[j];
+        s.r[i] = sum - s.bb[i];
     }
 }
 
-void quantise4(const HshGrid& grid, const double* const* b, const double* const* c, std::uint8_t* const* bytes,
-               double* errors) {
+// One coordinate step of term t for a group: the step against the gradient where it is on the
+// grid, within one step of the rounding and lowers the error.
+template <int T>
+inline void stepTerm(const HshGrid& grid, int t, BandLanes<T>& s) {
+    const double* g = grid.gram;
+    const v4 zero = {0, 0, 0, 0}, one = zero + 1;
+    const v4 nb = s.byte[t] + (s.r[t] > 0 ? -one : one);
+    const m4 valid = (nb >= 0) & (nb <= 255) & (nb - s.rounded[t] <= 1) & (s.rounded[t] - nb <= 1);
+    const v4 value = nb < s.rounded[t] ? s.below[t] : nb > s.rounded[t] ? s.above[t] : s.at[t];
+    v4 d = value - s.x[t];
+    const m4 take = valid & (2 * d * s.r[t] + d * d * g[t * T + t] < 0);
+    if (!(take[0] | take[1] | take[2] | take[3])) return;
+    d = take ? d : zero;
+    s.byte[t] = take ? nb : s.byte[t];
+    s.x[t] += d;
+    for (int k = 0; k < T; ++k) s.r[k] += d * g[k * T + t];
+    s.moved |= take;
+}
+
+// Adds the band's error, xᵀGx − 2xᵀb with r = Gx − b, to each lane's and stores the bytes.
+template <int T>
+void finishBand(int band, const BandLanes<T>& s, std::uint8_t* const* bytes, v4& errors) {
+    v4 e = {0, 0, 0, 0};
+    for (int t = 0; t < T; ++t) e += s.x[t] * (s.r[t] - s.bb[t]);
+    errors += e;
+    for (int q = 0; q < 4; ++q)
+        if (bytes[q])
+            for (int t = 0; t < T; ++t) bytes[q][band * T + t] = std::uint8_t(s.byte[t][q]);
+}
+
+// kGroups groups of four pixels side by side: their descents are independent chains, so the
+// core overlaps them (one group alone waits on each step's latency).
+constexpr int kGroups = kHshQuantiseLanes / 4;
+
+template <int T>
+void quantiseFixed(const HshGrid& grid, const double* const* b, const double* const* c, std::uint8_t* const* bytes,
+                   double* errors) {
+    v4 sums[kGroups] = {};
+    for (int band = 0; band < 3; ++band) {
+        BandLanes<T> s[kGroups];
+        for (int k = 0; k < kGroups; ++k) startBand<T>(grid, band, b + 4 * k, c + 4 * k, s[k]);
+        for (int sweep = 0; sweep < 2; ++sweep) {
+            for (auto& group : s) group.moved = m4{0, 0, 0, 0};
+            for (int t = 0; t < T; ++t) {
+                if (!(grid.perUnit[t] > 0)) continue;
+                for (auto& group : s) stepTerm<T>(grid, t, group);
+            }
+            // A lane that stopped sweeps on without moving until all have: its result is the same.
+            m4 any = {0, 0, 0, 0};
+            for (const auto& group : s) any |= group.moved;
+            if (!(any[0] | any[1] | any[2] | any[3])) break;
+        }
+        for (int k = 0; k < kGroups; ++k) finishBand<T>(band, s[k], bytes + 4 * k, sums[k]);
+    }
+    for (int k = 0; k < kGroups; ++k)
+        for (int q = 0; q < 4; ++q) errors[4 * k + q] = sums[k][q];
+}
+
+void quantiseLanes(const HshGrid& grid, const double* const* b, const double* const* c, std::uint8_t* const* bytes,
+                   double* errors) {
     if (grid.terms == 9)
-        quantise4Fixed<9>(grid, b, c, bytes, errors);
+        quantiseFixed<9>(grid, b, c, bytes, errors);
     else
-        quantise4Fixed<4>(grid, b, c, bytes, errors);
+        quantiseFixed<4>(grid, b, c, bytes, errors);
 }
 
 void solveRun(const HshSolveRun& run) {
@@ -111,8 +159,59 @@ void solveRun(const HshSolveRun& run) {
         }
 }
 
+void stepMoment(const std::int16_t* const* planes, int terms, std::size_t count, double* moment) {
+    constexpr std::size_t kPiece = 256;
+    double u[9][kPiece];
+    for (std::size_t p0 = 0; p0 < count; p0 += kPiece) {
+        const std::size_t n = std::min(kPiece, count - p0);
+        for (int k = 0; k < terms; ++k)
+            for (std::size_t q = 0; q < n; ++q) u[k][q] = planes[k][p0 + q];
+        for (int i = 0; i < terms; ++i)
+            for (int j = i; j < terms; ++j) {
+                v4 s = {0, 0, 0, 0};
+                std::size_t q = 0;
+                for (; q + 4 <= n; q += 4) {
+                    v4 a, b;
+                    __builtin_memcpy(&a, &u[i][q], sizeof a);
+                    __builtin_memcpy(&b, &u[j][q], sizeof b);
+                    s += a * b;
+                }
+                double total = s[0] + s[1] + s[2] + s[3];
+                for (; q < n; ++q) total += u[i][q] * u[j][q];
+                moment[i * terms + j] += total;
+            }
+    }
+}
+
+bool tailTest(const double* values, const float* below, const float* above, std::size_t count, std::uint32_t* atLow,
+              std::uint32_t* atHigh) {
+    i4 beyond = {0, 0, 0, 0};
+    std::size_t k = 0;
+    for (; k + 4 <= count; k += 4) {
+        v4 v;
+        f4 lo, hi;
+        __builtin_memcpy(&v, values + k, sizeof v);
+        __builtin_memcpy(&lo, below + k, sizeof lo);
+        __builtin_memcpy(&hi, above + k, sizeof hi);
+        const f4 f = __builtin_convertvector(v, f4);
+        beyond |= (f < lo) | (f > hi) | (f != f);
+    }
+    bool any = beyond[0] | beyond[1] | beyond[2] | beyond[3];
+    for (std::size_t j = k; j < count; ++j) {
+        const float f = float(values[j]);
+        any |= f < below[j] || f > above[j] || f != f;
+    }
+    if (any) return true;
+    for (std::size_t j = 0; j < count; ++j) {
+        const float f = float(values[j]);
+        atLow[j] += f == below[j];
+        atHigh[j] += f == above[j];
+    }
+    return false;
+}
+
 }  // namespace
 
-extern const HshKernels kHshKernels{solveRun, quantise4};
+extern const HshKernels kHshKernels{solveRun, quantiseLanes, stepMoment, tailTest};
 
 }  // namespace ptm::detail::PTMKIT_SIMD_NS

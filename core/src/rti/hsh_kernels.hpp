@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
-// The HSH fitter's hot loop (hsh_kernels.cpp), one table per SIMD level: putting four pixels'
+// The HSH fitter's hot loop (hsh_kernels.cpp), one table per SIMD level: putting eight pixels'
 // coefficients on the file's byte grid (hsh_fit.cpp, Impl::quantise). Double lanes without FMA
 // contraction, each lane the same arithmetic as the scalar quantise, so every level writes the
 // same bytes and sums the same errors.
@@ -12,7 +12,7 @@
 
 namespace ptm::detail {
 
-/// A term grid and the normal matrix the four pixels share.
+/// A term grid and the normal matrix the pixels share.
 struct HshGrid {
     int terms;              ///< 4 or 9
     const double* gram;     ///< terms × terms, row-major: AᵀA
@@ -38,16 +38,25 @@ struct HshSolveRun {
     std::size_t bStride, cStride;       ///< in doubles
 };
 inline constexpr int kHshRun = 64;
+/// Pixels quantised per call (HshKernels::quantiseLanes).
+inline constexpr int kHshQuantiseLanes = 8;
 
 struct HshKernels {
     /// b = L·u and c = M·b for the run, plane by plane across its pixels: the products summed in
     /// the order the fitter's scalar code sums them, so the same values at every level.
     void (*solveRun)(const HshSolveRun& run);
-    /// For q < 4: pixel q's bytes (3 bands × terms, band-major; to bytes[q] unless null) for its
+    /// For q < kHshQuantiseLanes: pixel q's bytes (3 bands × terms, band-major; to bytes[q] unless null) for its
     /// coefficients c[q], each rounded to its nearest grid step and then moved by at most one step
     /// where that lowers cᵀGc − 2cᵀb (b[q]: its Aᵀ·I), in up to 2 sweeps; errors[q] = that sum.
-    void (*quantise4)(const HshGrid& grid, const double* const* b, const double* const* c, std::uint8_t* const* bytes,
-                      double* errors);
+    void (*quantiseLanes)(const HshGrid& grid, const double* const* b, const double* const* c,
+                          std::uint8_t* const* bytes, double* errors);
+    /// moment[i·terms + j] += Σ_p planes[i][p]·planes[j][p] over p < count for i ≤ j (exact: the
+    /// caller keeps the sums below 2⁵³).
+    void (*stepMoment)(const std::int16_t* const* planes, int terms, std::size_t count, double* moment);
+    /// Whether some float(values[k]), k < count, is < below[k], > above[k] or NaN; if none is,
+    /// adds to atLow[k] and atHigh[k] whether it equals below[k] and above[k].
+    bool (*tailTest)(const double* values, const float* below, const float* above, std::size_t count,
+                     std::uint32_t* atLow, std::uint32_t* atHigh);
 };
 PTMKIT_SIMD_TABLES(HshKernels, kHshKernels)
 
