@@ -32,6 +32,10 @@ struct TrimmedBlock {
 };
 struct AccumulateKernels {
     AccumulateFn accumulateU8, accumulateU16, accumulateFloat;
+    /// The same for the first three sums only (k < 3; w keeps 6 weights per photo), by sample type.
+    struct {
+        AccumulateFn u8, u16, f32;
+    } accumulateThree;
     /// lrgbSolve<Floats8> (fit_detail.hpp): 8 pixels' LRGB from their per-channel fits.
     void (*lrgbSolve8)(const float* r, const float* meanRow, const Floats8 f[3][6], Floats8 out[9]);
     /// The normal equations of pixel p of a trimmed block without its trimDark darkest and

@@ -55,20 +55,21 @@ v8 load8As(const T* p) {
 // stored (RGBRGB… or planar scratch), converting to float on the fly: 6 FMAs per sample value,
 // 16 values × 6 sums in registers while all N photos stream through. values ≤ kValues.
 // src[i] = the bytes of photo i's first sample of the block, holding samples of type T.
-template <typename T>
+// Sums = 3 computes only the first three (an HSH fit's ninth term: 6 + 3), each the same as above.
+template <typename T, int Sums = 6>
 void accumulate(const std::uint8_t* const* src, int n, const float* w, int values, float* acc) {
     auto at = [src](int i) { return reinterpret_cast<const T*>(src[i]); };
     auto step = [&](int j, auto load) {
-        v8 a[6][2] = {};
+        v8 a[Sums][2] = {};
         for (int i = 0; i < n; ++i) {
             const v8 s0 = load(i, j), s1 = load(i, j + 8);
             const float* wi = w + 6 * i;
-            for (int k = 0; k < 6; ++k) {
+            for (int k = 0; k < Sums; ++k) {
                 a[k][0] += wi[k] * s0;
                 a[k][1] += wi[k] * s1;
             }
         }
-        for (int k = 0; k < 6; ++k) {
+        for (int k = 0; k < Sums; ++k) {
             std::memcpy(acc + k * kValues + j, &a[k][0], sizeof(v8));
             std::memcpy(acc + k * kValues + j + 8, &a[k][1], sizeof(v8));
         }
@@ -138,7 +139,12 @@ void trimmedNormalEquations(const TrimmedBlock& block, int p, std::uint64_t* key
 
 }  // namespace
 
-extern const AccumulateKernels kAccumulateKernels{accumulate<std::uint8_t>, accumulate<std::uint16_t>,
-                                                  accumulate<float>, lrgbSolve8, trimmedNormalEquations};
+extern const AccumulateKernels kAccumulateKernels{
+    accumulate<std::uint8_t>,
+    accumulate<std::uint16_t>,
+    accumulate<float>,
+    {accumulate<std::uint8_t, 3>, accumulate<std::uint16_t, 3>, accumulate<float, 3>},
+    lrgbSolve8,
+    trimmedNormalEquations};
 
 }  // namespace ptm::detail::PTMKIT_SIMD_NS

@@ -20,6 +20,7 @@
 #include <cstring>
 #include <memory>
 #include <functional>
+#include <future>
 #include <mutex>
 #include <numeric>
 #include <optional>
@@ -423,12 +424,16 @@ struct HshFitter::Impl {
                         rowSquares[std::size_t(j)] += sumOfSquares(src[std::size_t(j)], srcType, values);
                     for (int g = 0; g < groups; ++g) {
                         const float* wg = w.data() + std::size_t(g) * m * kKernelTerms;
+                        const bool three = terms - g * kKernelTerms <= 3;  // order 3's last group: 9 = 6 + 3
                         if (srcType == SampleType::U8)
-                            kernels.accumulateU8(src.data(), m, wg, values, acc.data());
+                            (three ? kernels.accumulateThree.u8 : kernels.accumulateU8)(src.data(), m, wg, values,
+                                                                                        acc.data());
                         else if (srcType == SampleType::U16)
-                            kernels.accumulateU16(src.data(), m, wg, values, acc.data());
+                            (three ? kernels.accumulateThree.u16 : kernels.accumulateU16)(src.data(), m, wg, values,
+                                                                                          acc.data());
                         else
-                            kernels.accumulateFloat(src.data(), m, wg, values, acc.data());
+                            (three ? kernels.accumulateThree.f32 : kernels.accumulateFloat)(src.data(), m, wg, values,
+                                                                                            acc.data());
                         for (int k = 0; k < kKernelTerms && g * kKernelTerms + k < terms; ++k) {
                             const int t = g * kKernelTerms + k;
                             const float* a = acc.data() + std::size_t(k) * kValues;
@@ -756,21 +761,23 @@ struct HshFitter::Impl {
     }
 
     // Per term [lo, hi] of `values` (term-major blocks of `count` values each) with a fraction
-    // `clip` left out at each end.
-    static void ranges(std::vector<float> values, std::size_t count, int terms, double clip, std::vector<float>& scale,
-                       std::vector<float>& bias) {
+    // `clip` left out at each end; the terms side by side.
+    static void ranges(const std::vector<float>& values, std::size_t count, int terms, double clip,
+                       std::vector<float>& scale, std::vector<float>& bias, const Exec& exec) {
         scale.assign(std::size_t(terms), 0.0f), bias.assign(std::size_t(terms), 0.0f);
-        for (int t = 0; t < terms; ++t) {
-            const auto begin = values.begin() + std::ptrdiff_t(std::size_t(t) * count),
-                       end = begin + std::ptrdiff_t(count);
-            const std::size_t lo = lowPosition(clip, count), hi = highPosition(clip, count);
-            std::nth_element(begin, begin + std::ptrdiff_t(lo), end);
-            const float vlo = begin[std::ptrdiff_t(lo)];
-            std::nth_element(begin, begin + std::ptrdiff_t(hi), end);
-            const float vhi = begin[std::ptrdiff_t(hi)];
-            bias[std::size_t(t)] = vlo;
-            scale[std::size_t(t)] = std::max(0.0f, vhi - vlo);
-        }
+        detail::parallelFor(terms, 1, exec, [&](std::int64_t t0, std::int64_t t1) {
+            for (std::int64_t t = t0; t < t1; ++t) {
+                const auto first = values.begin() + std::ptrdiff_t(std::size_t(t) * count);
+                std::vector<float> term(first, first + std::ptrdiff_t(count));
+                const std::size_t lo = lowPosition(clip, count), hi = highPosition(clip, count);
+                std::nth_element(term.begin(), term.begin() + std::ptrdiff_t(lo), term.end());
+                const float vlo = term[lo];
+                std::nth_element(term.begin(), term.begin() + std::ptrdiff_t(hi), term.end());
+                const float vhi = term[hi];
+                bias[std::size_t(t)] = vlo;
+                scale[std::size_t(t)] = std::max(0.0f, vhi - vlo);
+            }
+        });
     }
 
     // The byte-grid values (3 × terms) written for the float coefficients c of a pixel: each
@@ -912,7 +919,7 @@ struct HshFitter::Impl {
                 solvedRidge = j;
             }
             std::vector<float> scale, bias;
-            ranges(termMajor, 3 * S, T, clip, scale, bias);
+            ranges(termMajor, 3 * S, T, clip, scale, bias, opt.exec);
             const Grid grid(std::move(scale), std::move(bias));
             std::vector<double> parts(chunks, 0.0);
             detail::parallelFor(std::int64_t(S), grain, opt.exec, [&](std::int64_t s0, std::int64_t s1) {
@@ -956,7 +963,10 @@ struct HshFitter::Impl {
                 for (int band = 0; band < 3; ++band)
                     for (int t = 0; t < T; ++t) sampleValues[std::size_t(t)].push_back(float(c[band * T + t]));
             }
-            for (auto& v : sampleValues) std::sort(v.begin(), v.end());
+            detail::parallelFor(T, 1, opt.exec, [&](std::int64_t t0, std::int64_t t1) {
+                for (std::int64_t t = t0; t < t1; ++t)
+                    std::sort(sampleValues[std::size_t(t)].begin(), sampleValues[std::size_t(t)].end());
+            });
         }
         const std::size_t passChunks = std::size_t(detail::chunkCount(std::int64_t(P), kPassGrain));
         std::vector<double> floatParts(passChunks, 0.0), lsParts(passChunks, 0.0);
@@ -1087,9 +1097,12 @@ struct HshFitter::Impl {
         const Grid grid(std::move(scale), std::move(bias));
         std::vector<double> writtenParts(passChunks, 0.0);
         constexpr std::int64_t kBatch = 16 * kPassGrain;
-        std::vector<std::uint8_t> batch;
+        // Two batches: the file takes one (on its own thread) while the next is computed.
+        std::array<std::vector<std::uint8_t>, 2> batches;
+        std::future<void> writing;
         for (std::int64_t b0 = 0; b0 < std::int64_t(P); b0 += kBatch) {
             const std::int64_t b1 = std::min(std::int64_t(P), b0 + kBatch);
+            auto& batch = batches[std::size_t(b0 / kBatch % 2)];
             batch.resize(std::size_t(b1 - b0) * std::size_t(perPixel));
             detail::parallelFor(b1 - b0, kPassGrain, opt.exec, [&](std::int64_t q0, std::int64_t q1) {
                 const std::int64_t p0 = b0 + q0, p1 = b0 + q1;
@@ -1107,8 +1120,10 @@ struct HshFitter::Impl {
                 }
                 writtenParts[std::size_t(p0 / kPassGrain)] = e;
             });
-            sink(batch);
+            if (writing.valid()) writing.get();  // in order, and its errors here
+            writing = std::async(std::launch::async, [&sink, &batch] { sink(batch); });
         }
+        if (writing.valid()) writing.get();
         const double squareSum = sumInOrder(squares);
         const double samples = double(P) * 3 * (n - opt.trimDark - opt.trimBright);
         auto rmse = [&](const std::vector<double>& parts) {

@@ -108,16 +108,24 @@ void quantiseFixed(const HshGrid& grid, const double* const* b, const double* co
     for (int band = 0; band < 3; ++band) {
         BandLanes<T> s[kGroups];
         for (int k = 0; k < kGroups; ++k) startBand<T>(grid, band, b + 4 * k, c + 4 * k, s[k]);
+        // A group none of whose lanes moved in a sweep is done: the next sweep would find the
+        // same state and move nothing.
+        bool sweeping[kGroups];
+        for (bool& on : sweeping) on = true;
         for (int sweep = 0; sweep < 2; ++sweep) {
             for (auto& group : s) group.moved = m4{0, 0, 0, 0};
             for (int t = 0; t < T; ++t) {
                 if (!(grid.perUnit[t] > 0)) continue;
-                for (auto& group : s) stepTerm<T>(grid, t, group);
+                for (int k = 0; k < kGroups; ++k)
+                    if (sweeping[k]) stepTerm<T>(grid, t, s[k]);
             }
-            // A lane that stopped sweeps on without moving until all have: its result is the same.
-            m4 any = {0, 0, 0, 0};
-            for (const auto& group : s) any |= group.moved;
-            if (!(any[0] | any[1] | any[2] | any[3])) break;
+            bool any = false;
+            for (int k = 0; k < kGroups; ++k) {
+                const m4 m = s[k].moved;
+                sweeping[k] = sweeping[k] && (m[0] | m[1] | m[2] | m[3]);
+                any = any || sweeping[k];
+            }
+            if (!any) break;
         }
         for (int k = 0; k < kGroups; ++k) finishBand<T>(band, s[k], bytes + 4 * k, sums[k]);
     }
