@@ -35,18 +35,23 @@ inline v4 gridValue(const HshGrid& grid, int t, v4 k) {
 }
 
 // Four pixels (one group of lanes) of one band: their state during the descent. A byte stays
-// within one step of its rounding, so the grid values it can take are read once, up front
-// (`below`, `at`, `above`): the sweeps' dependency chain (gradient → step → gradient) then holds
-// no conversion or division.
+// within one step of its rounding (offset −1, 0 or +1), so the grid values it can take are read
+// once, up front, and each lane keeps the value a step down and a step up would reach (NaN where
+// that step is not allowed: off the grid or two steps from the rounding, so its test fails). The
+// sweeps' dependency chain (gradient → step → gradient) then holds no conversion or division.
 template <int T>
 struct BandLanes {
-    v4 byte[T], rounded[T], x[T], r[T], bb[T], below[T], at[T], above[T];
+    v4 rounded[T], offset[T], x[T], r[T], bb[T];
+    v4 at[T], below[T], above[T];  // values of rounded, rounded − 1 and rounded + 1 (or NaN)
+    v4 down[T], up[T];             // the values a step down and up would reach from the offset
     m4 moved;
 };
 
+constexpr double kNotAllowed = __builtin_nan("");
+
 template <int T>
 void startBand(const HshGrid& grid, int band, const double* const* b, const double* const* c, BandLanes<T>& s) {
-    const v4 zero = {0, 0, 0, 0}, one = zero + 1;
+    const v4 zero = {0, 0, 0, 0}, one = zero + 1, none = zero + kNotAllowed;
     for (int t = 0; t < T; ++t) {
         const int i = band * T + t;
         const v4 ct = {c[0][i], c[1][i], c[2][i], c[3][i]};
@@ -54,11 +59,13 @@ void startBand(const HshGrid& grid, int band, const double* const* b, const doub
         // The nearest byte, halves up (v + 0.5 ≥ 0.5: truncation is the floor).
         v4 v = (ct - grid.bias[t]) * grid.perUnit[t];
         v = v < 0 ? zero : v > 255 ? zero + 255 : v;
-        s.rounded[t] = s.byte[t] = __builtin_convertvector(__builtin_convertvector(v + 0.5, i4), v4);
-        s.x[t] = s.at[t] = gridValue(grid, t, s.byte[t]);
-        // Off the grid's ends the value is never taken (the step is not valid there).
-        s.below[t] = gridValue(grid, t, s.byte[t] > 0 ? s.byte[t] - one : zero);
-        s.above[t] = gridValue(grid, t, s.byte[t] < 255 ? s.byte[t] + one : zero + 255);
+        const v4 k = __builtin_convertvector(__builtin_convertvector(v + 0.5, i4), v4);
+        s.rounded[t] = k;
+        s.offset[t] = zero;
+        s.x[t] = s.at[t] = gridValue(grid, t, k);
+        s.below[t] = k > 0 ? gridValue(grid, t, k - one) : none;
+        s.above[t] = k < 255 ? gridValue(grid, t, k + one) : none;
+        s.down[t] = s.below[t], s.up[t] = s.above[t];
     }
     for (int i = 0; i < T; ++i) {  // r = G·x − b, the half-gradient
         v4 sum = zero;
@@ -67,20 +74,21 @@ void startBand(const HshGrid& grid, int band, const double* const* b, const doub
     }
 }
 
-// One coordinate step of term t for a group: the step against the gradient where it is on the
-// grid, within one step of the rounding and lowers the error.
+// One coordinate step of term t for a group: the step against the gradient where it is allowed
+// and lowers the error.
 template <int T>
 inline void stepTerm(const HshGrid& grid, int t, BandLanes<T>& s) {
     const double* g = grid.gram;
-    const v4 zero = {0, 0, 0, 0}, one = zero + 1;
-    const v4 nb = s.byte[t] + (s.r[t] > 0 ? -one : one);
-    const m4 valid = (nb >= 0) & (nb <= 255) & (nb - s.rounded[t] <= 1) & (s.rounded[t] - nb <= 1);
-    const v4 value = nb < s.rounded[t] ? s.below[t] : nb > s.rounded[t] ? s.above[t] : s.at[t];
-    v4 d = value - s.x[t];
-    const m4 take = valid & (2 * d * s.r[t] + d * d * g[t * T + t] < 0);
+    const v4 zero = {0, 0, 0, 0}, one = zero + 1, none = zero + kNotAllowed;
+    const m4 downward = s.r[t] > 0;
+    v4 d = (downward ? s.down[t] : s.up[t]) - s.x[t];
+    const m4 take = 2 * d * s.r[t] + d * d * g[t * T + t] < 0;  // false for NaN
     if (!(take[0] | take[1] | take[2] | take[3])) return;
     d = take ? d : zero;
-    s.byte[t] = take ? nb : s.byte[t];
+    const v4 o = s.offset[t] + (take ? (downward ? -one : one) : zero);
+    s.offset[t] = o;
+    s.down[t] = o > 0 ? s.at[t] : o < 0 ? none : s.below[t];
+    s.up[t] = o < 0 ? s.at[t] : o > 0 ? none : s.above[t];
     s.x[t] += d;
     for (int k = 0; k < T; ++k) s.r[k] += d * g[k * T + t];
     s.moved |= take;
@@ -94,7 +102,7 @@ void finishBand(int band, const BandLanes<T>& s, std::uint8_t* const* bytes, v4&
     errors += e;
     for (int q = 0; q < 4; ++q)
         if (bytes[q])
-            for (int t = 0; t < T; ++t) bytes[q][band * T + t] = std::uint8_t(s.byte[t][q]);
+            for (int t = 0; t < T; ++t) bytes[q][band * T + t] = std::uint8_t(s.rounded[t][q] + s.offset[t][q]);
 }
 
 // kGroups groups of four pixels side by side: their descents are independent chains, so the
