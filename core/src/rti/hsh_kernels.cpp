@@ -6,6 +6,10 @@
 #include <algorithm>
 #include <cstdint>
 
+#ifdef __AVX__
+#include <immintrin.h>
+#endif
+
 #include "rti/hsh_kernels.hpp"
 
 namespace ptm::detail::PTMKIT_SIMD_NS {
@@ -15,6 +19,16 @@ typedef double v4 __attribute__((vector_size(32)));
 typedef long long m4 __attribute__((vector_size(32)));  // lane masks
 typedef float f4 __attribute__((vector_size(16)));
 typedef int i4 __attribute__((vector_size(16)));
+
+// Whether any lane of a mask is set (one test instruction where AVX has it).
+inline bool anyLane(m4 m) {
+#ifdef __AVX__
+    const __m256i bits = __m256i(m);
+    return !_mm256_testz_si256(bits, bits);
+#else
+    return (m[0] | m[1]) | (m[2] | m[3]);
+#endif
+}
 
 // k / 255 in float for a byte k, as the reader computes it, without a division: the double
 // product rounded to float is the correctly rounded quotient for every byte (checked below, at
@@ -83,7 +97,7 @@ inline void stepTerm(const HshGrid& grid, int t, BandLanes<T>& s) {
     const m4 downward = s.r[t] > 0;
     v4 d = (downward ? s.down[t] : s.up[t]) - s.x[t];
     const m4 take = 2 * d * s.r[t] + d * d * g[t * T + t] < 0;  // false for NaN
-    if (!(take[0] | take[1] | take[2] | take[3])) return;
+    if (!anyLane(take)) return;
     d = take ? d : zero;
     const v4 o = s.offset[t] + (take ? (downward ? -one : one) : zero);
     s.offset[t] = o;
@@ -130,7 +144,7 @@ void quantiseFixed(const HshGrid& grid, const double* const* b, const double* co
             bool any = false;
             for (int k = 0; k < kGroups; ++k) {
                 const m4 m = s[k].moved;
-                sweeping[k] = sweeping[k] && (m[0] | m[1] | m[2] | m[3]);
+                sweeping[k] = sweeping[k] && anyLane(m);
                 any = any || sweeping[k];
             }
             if (!any) break;
@@ -152,8 +166,12 @@ void quantiseLanes(const HshGrid& grid, const double* const* b, const double* co
 void solveRun(const HshSolveRun& run) {
     const int T = run.terms, count = run.count;
     double u[9][kHshRun], b[9][kHshRun], x[9][kHshRun];
-    for (int k = 0; k < T; ++k)
+    for (int k = 0; k < T; ++k) {
+        // A band's terms are 4 or 9 planes read side by side, more streams than the hardware
+        // prefetcher follows: ask for the runs ahead.
+        for (int ahead = 2 * kHshRun; ahead < 4 * kHshRun; ahead += 32) __builtin_prefetch(run.planes[k] + ahead);
         for (int q = 0; q < count; ++q) u[k][q] = run.planes[k][q] * run.unit;
+    }
     for (int t = 0; t < T; ++t) {  // b = L·u
         for (int q = 0; q < count; ++q) b[t][q] = 0;
         for (int k = 0; k <= t; ++k) {
