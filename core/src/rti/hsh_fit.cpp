@@ -254,18 +254,13 @@ struct HshFitter::Impl {
         if (open.empty()) open.assign(size, 0.0f);
         return open.data();
     }
-    // A whitened sum, in steps, to the nearest step (halves away from zero).
-    static std::int16_t toStep(float v) {
-        v = std::clamp(v, -32767.0f, 32767.0f);
-        return std::int16_t(v + std::copysign(0.5f, v));  // branch-free, so the loops vectorise
-    }
     // Compact: row y's staging rounded into `packed` once all photos are in.
     void closeRow(std::size_t y, const float* stage) {
         if (!compact || rowPhotos[y] != n) return;
         for (int plane = 0; plane < 3 * terms; ++plane) {
             const float* src = stage + std::size_t(plane) * std::size_t(width);
             std::int16_t* dst = packed.data() + std::size_t(plane) * pixels() + y * std::size_t(width);
-            for (int x = 0; x < width; ++x) dst[x] = toStep(src[x]);
+            detail::hshKernels().toSteps(src, 1, width, dst);
         }
         openRows[y] = {};
     }
@@ -369,6 +364,7 @@ struct HshFitter::Impl {
             squareScale[std::size_t(j)] = double(gain) * gain * double(scale) * scale * (nc == 1 ? 3 : 1);
         }
         const detail::AccumulateKernels& kernels = detail::accumulateKernels();
+        const detail::HshKernels& hsh = detail::hshKernels();
         const std::size_t P = pixels();
         detail::parallelFor(rows, rowGrain(width), opt.exec, [&](std::int64_t r0, std::int64_t r1) {
             std::vector<float> acc(std::size_t(kKernelTerms) * kValues);
@@ -384,7 +380,7 @@ struct HshFitter::Impl {
                 auto store = [&](int plane, int x0, int count, const float* a, int stride) {
                     if (straight) {
                         std::int16_t* d = packed.data() + std::size_t(plane) * P + y * std::size_t(width) + x0;
-                        for (int q = 0; q < count; ++q) d[q] = toStep(a[q * stride]);
+                        hsh.toSteps(a, stride, count, d);
                     } else {
                         float* d = planeRow(stage, plane, y) + x0;
                         for (int q = 0; q < count; ++q) d[q] += a[q * stride];
@@ -437,24 +433,6 @@ struct HshFitter::Impl {
                         for (int k = 0; k < kKernelTerms && g * kKernelTerms + k < terms; ++k) {
                             const int t = g * kKernelTerms + k;
                             const float* a = acc.data() + std::size_t(k) * kValues;
-                            if (straight && nc == 3 && pixelStride == 3 && channelStride == 1) {
-                                // Interleaved RGB sums to three planes in one loop (stride-3 loads vectorise).
-                                auto plane = [&](int c) {
-                                    const int band = bgr && direct ? 2 - c : c;
-                                    return packed.data() + std::size_t(band * terms + t) * P + y * std::size_t(width) +
-                                           std::size_t(x0);
-                                };
-                                std::int16_t* __restrict d0 = plane(0);
-                                std::int16_t* __restrict d1 = plane(1);
-                                std::int16_t* __restrict d2 = plane(2);
-                                const float* __restrict in = a;
-                                for (int q = 0; q < count; ++q) {
-                                    d0[q] = toStep(in[3 * q]);
-                                    d1[q] = toStep(in[3 * q + 1]);
-                                    d2[q] = toStep(in[3 * q + 2]);
-                                }
-                                continue;
-                            }
                             for (int c = 0; c < nc; ++c) {
                                 const int band = nc == 3 && bgr && direct ? 2 - c : c;
                                 store(band * terms + t, x0, count, a + c * channelStride, pixelStride);

@@ -193,6 +193,17 @@ void solveRun(const HshSolveRun& run) {
         }
 }
 
+template <int Stride>
+void toStepsStrided(const float* __restrict in, int count, std::int16_t* __restrict out) {
+    for (int q = 0; q < count; ++q) out[q] = toStep(in[q * Stride]);
+}
+
+void toSteps(const float* in, int stride, int count, std::int16_t* out) {
+    if (stride == 1) return toStepsStrided<1>(in, count, out);
+    if (stride == 3) return toStepsStrided<3>(in, count, out);
+    for (int q = 0; q < count; ++q) out[q] = toStep(in[q * stride]);
+}
+
 void stepMoment(const std::int16_t* const* planes, int terms, std::size_t count, double* moment) {
     constexpr std::size_t kPiece = 256;
     double u[9][kPiece];
@@ -246,6 +257,6 @@ bool tailTest(const double* values, const float* below, const float* above, std:
 
 }  // namespace
 
-extern const HshKernels kHshKernels{solveRun, quantiseLanes, stepMoment, tailTest};
+extern const HshKernels kHshKernels{solveRun, quantiseLanes, toSteps, stepMoment, tailTest};
 
 }  // namespace ptm::detail::PTMKIT_SIMD_NS

@@ -41,6 +41,13 @@ inline constexpr int kHshRun = 64;
 /// Pixels quantised per call (HshKernels::quantiseLanes).
 inline constexpr int kHshQuantiseLanes = 8;
 
+/// A whitened sum to the nearest step of the 16-bit form (hsh_fit.cpp, Impl::packed): clamped
+/// to ±32767, halves away from zero.
+inline std::int16_t toStep(float v) {
+    v = v < -32767.0f ? -32767.0f : v > 32767.0f ? 32767.0f : v;
+    return std::int16_t(v + __builtin_copysignf(0.5f, v));
+}
+
 struct HshKernels {
     /// b = L·u and c = M·b for the run, plane by plane across its pixels: the products summed in
     /// the order the fitter's scalar code sums them, so the same values at every level.
@@ -50,6 +57,8 @@ struct HshKernels {
     /// where that lowers cᵀGc − 2cᵀb (b[q]: its Aᵀ·I), in up to 2 sweeps; errors[q] = that sum.
     void (*quantiseLanes)(const HshGrid& grid, const double* const* b, const double* const* c,
                           std::uint8_t* const* bytes, double* errors);
+    /// out[q] = toStep(in[q·stride]) for q < count (stride 1 and 3 run as vector loops).
+    void (*toSteps)(const float* in, int stride, int count, std::int16_t* out);
     /// moment[i·terms + j] += Σ_p planes[i][p]·planes[j][p] over p < count for i ≤ j (exact: the
     /// caller keeps the sums below 2⁵³).
     void (*stepMoment)(const std::int16_t* const* planes, int terms, std::size_t count, double* moment);
