@@ -24,6 +24,7 @@
 #include <mutex>
 #include <numeric>
 #include <optional>
+#include <span>
 #include <string>
 
 #include "fit/accumulate.hpp"
@@ -189,6 +190,30 @@ double sumOfSquares(const std::uint8_t* src, SampleType type, int count) {
 std::size_t lowPosition(double clip, std::size_t count) { return std::size_t(std::floor(clip * double(count - 1))); }
 std::size_t highPosition(double clip, std::size_t count) {
     return std::size_t(std::ceil((1 - clip) * double(count - 1)));
+}
+
+// The value at sorted position `position` of `values`. Near either end (the clipped tails of a
+// range) through a heap of the few values beyond it, which most values pass with one comparison;
+// else nth_element on a copy.
+float valueAtPosition(std::span<const float> values, std::size_t position) {
+    const std::size_t n = values.size(), fromTop = n - 1 - position;
+    if (std::min(position, fromTop) >= n / 16) {
+        std::vector<float> copy(values.begin(), values.end());
+        std::nth_element(copy.begin(), copy.begin() + std::ptrdiff_t(position), copy.end());
+        return copy[position];
+    }
+    auto tail = [&](std::size_t kept, auto before) {  // the kept values first in `before` order
+        std::vector<float> heap(values.begin(), values.begin() + std::ptrdiff_t(kept));
+        std::make_heap(heap.begin(), heap.end(), before);
+        for (std::size_t i = kept; i < n; ++i)
+            if (before(values[i], heap.front())) {
+                std::pop_heap(heap.begin(), heap.end(), before);
+                heap.back() = values[i];
+                std::push_heap(heap.begin(), heap.end(), before);
+            }
+        return heap.front();
+    };
+    return position <= fromTop ? tail(position + 1, std::less<>()) : tail(fromTop + 1, std::greater<>());
 }
 
 }  // namespace
@@ -745,13 +770,9 @@ struct HshFitter::Impl {
         scale.assign(std::size_t(terms), 0.0f), bias.assign(std::size_t(terms), 0.0f);
         detail::parallelFor(terms, 1, exec, [&](std::int64_t t0, std::int64_t t1) {
             for (std::int64_t t = t0; t < t1; ++t) {
-                const auto first = values.begin() + std::ptrdiff_t(std::size_t(t) * count);
-                std::vector<float> term(first, first + std::ptrdiff_t(count));
-                const std::size_t lo = lowPosition(clip, count), hi = highPosition(clip, count);
-                std::nth_element(term.begin(), term.begin() + std::ptrdiff_t(lo), term.end());
-                const float vlo = term[lo];
-                std::nth_element(term.begin(), term.begin() + std::ptrdiff_t(hi), term.end());
-                const float vhi = term[hi];
+                const std::span<const float> term(values.data() + std::size_t(t) * count, count);
+                const float vlo = valueAtPosition(term, lowPosition(clip, count));
+                const float vhi = valueAtPosition(term, highPosition(clip, count));
                 bias[std::size_t(t)] = vlo;
                 scale[std::size_t(t)] = std::max(0.0f, vhi - vlo);
             }
