@@ -684,8 +684,9 @@ struct HshFitter::Impl {
     // `ridgeIndex` (3·terms per pixel in c), as load() and Solver::solve give them. A compact fit
     // with a shared matrix computes them plane by plane across the pixels (the kernel solveRun:
     // the same products summed in the same order, so the same values, in vector loops).
+    // stepMoments: where the run's Σ u·uᵀ is added (compact, shared matrix), or null.
     void loadAndSolve(std::size_t p0, int count, const Solver& solver, std::size_t ridgeIndex, double ridge, Pixel* px,
-                      double* c) const {
+                      double* c, double* stepMoments = nullptr) const {
         if (!compact || !sharedGram()) {
             for (int q = 0; q < count; ++q) {
                 load(p0 + std::size_t(q), solver.gram, px[q]);
@@ -708,7 +709,8 @@ struct HshFitter::Impl {
                                           px[0].b + band * T,
                                           c + band * T,
                                           sizeof(Pixel) / sizeof(double),
-                                          std::size_t(3 * T)};
+                                          std::size_t(3 * T),
+                                          stepMoments};
             kernels.solveRun(run);
         }
         for (int q = 0; q < count; ++q) px[q].gram = &solver.gram;
@@ -722,19 +724,11 @@ struct HshFitter::Impl {
                 for (int j = i; j < N; ++j) moment.a[std::size_t(i * N + j)] += b[band * N + i] * b[band * N + j];
     }
 
-    // Compact sums: Σ b·bᵀ over pixels [p0, p1) and the three bands, from the exact integer
-    // moment of the steps u (b = unit·L·u): the products and their sums are whole numbers below
-    // 2⁵³, so the kernel may add them in any order and the result is the same.
-    MatK stepMoment(std::int64_t p0, std::int64_t p1) const {
+    // Compact sums: Σ b·bᵀ from `su`, the integer moment Σ u·uᵀ of the steps u (b = unit·L·u)
+    // that solveRun sums (upper triangle): whole numbers below 2⁵³ per chunk, so exact in any
+    // order.
+    MatK momentOfSteps(MatK su) const {
         const int T = terms;
-        MatK su;
-        su.size = T;
-        const std::int16_t* planes[kMaxTerms];
-        for (int band = 0; band < 3; ++band) {
-            for (int k = 0; k < T; ++k)
-                planes[k] = packed.data() + std::size_t(band * T + k) * pixels() + std::size_t(p0);
-            detail::hshKernels().stepMoment(planes, T, std::size_t(p1 - p0), su.a.data());
-        }
         for (int i = 0; i < T; ++i)
             for (int j = 0; j < i; ++j) su(i, j) = su(j, i);
         MatK m;  // unit²·L·Su·Lᵀ, upper triangle as addMoment leaves it
@@ -1001,8 +995,8 @@ struct HshFitter::Impl {
                     localAtHigh(static_cast<std::size_t>(T), 0);
                 std::vector<Pixel> run(kRun);
                 std::vector<double> coeffs(std::size_t(kRun) * perPixel);
-                MatK moment;
-                moment.size = T;
+                MatK moment, stepSums;
+                moment.size = stepSums.size = T;
                 double ls[3 * kMaxTerms], ef = 0, el = 0;
                 // Values on a threshold in pixels with none beyond, per band and term.
                 std::vector<std::uint32_t> atLowAll(belowAll.size(), 0), atHighAll(belowAll.size(), 0);
@@ -1010,7 +1004,8 @@ struct HshFitter::Impl {
                     const std::size_t k = std::size_t((p - p0) % kRun);
                     if (k == 0)
                         loadAndSolve(std::size_t(p), int(std::min<std::int64_t>(kRun, p1 - p)), solver, bestRidge,
-                                     ridges[bestRidge], run.data(), coeffs.data());
+                                     ridges[bestRidge], run.data(), coeffs.data(),
+                                     firstPass && compact && sharedGram() ? stepSums.a.data() : nullptr);
                     const Pixel& px = run[k];
                     const double* c = coeffs.data() + k * std::size_t(perPixel);
                     if (firstPass && !sharedGram()) {
@@ -1040,7 +1035,7 @@ struct HshFitter::Impl {
                         }
                 }
                 if (firstPass) {
-                    if (sharedGram() && compact) moment = stepMoment(p0, p1);
+                    if (sharedGram() && compact) moment = momentOfSteps(stepSums);
                     if (sharedGram()) moments[std::size_t(p0 / kPassGrain)] = moment;
                     floatParts[std::size_t(p0 / kPassGrain)] = ef, lsParts[std::size_t(p0 / kPassGrain)] = el;
                 }

@@ -172,6 +172,26 @@ void solveRun(const HshSolveRun& run) {
         for (int ahead = 2 * kHshRun; ahead < 4 * kHshRun; ahead += 32) __builtin_prefetch(run.planes[k] + ahead);
         for (int q = 0; q < count; ++q) u[k][q] = run.planes[k][q] * run.unit;
     }
+    if (run.stepMoments) {
+        // Whole numbers (products below 2³⁰), so the lanes' sums are exact in any order.
+        alignas(32) double w[9][kHshRun];
+        const int padded = (count + 3) & ~3;
+        for (int k = 0; k < T; ++k) {
+            for (int q = 0; q < count; ++q) w[k][q] = run.planes[k][q];
+            for (int q = count; q < padded; ++q) w[k][q] = 0;
+        }
+        for (int i = 0; i < T; ++i)
+            for (int j = i; j < T; ++j) {
+                v4 sum = {0, 0, 0, 0};
+                for (int q = 0; q < padded; q += 4) {
+                    v4 a, b;
+                    __builtin_memcpy(&a, &w[i][q], sizeof a);
+                    __builtin_memcpy(&b, &w[j][q], sizeof b);
+                    sum += a * b;
+                }
+                run.stepMoments[i * T + j] += (sum[0] + sum[1]) + (sum[2] + sum[3]);
+            }
+    }
     for (int t = 0; t < T; ++t) {  // b = L·u
         for (int q = 0; q < count; ++q) b[t][q] = 0;
         for (int k = 0; k <= t; ++k) {
@@ -204,30 +224,6 @@ void toSteps(const float* in, int stride, int count, std::int16_t* out) {
     for (int q = 0; q < count; ++q) out[q] = toStep(in[q * stride]);
 }
 
-void stepMoment(const std::int16_t* const* planes, int terms, std::size_t count, double* moment) {
-    constexpr std::size_t kPiece = 256;
-    double u[9][kPiece];
-    for (std::size_t p0 = 0; p0 < count; p0 += kPiece) {
-        const std::size_t n = std::min(kPiece, count - p0);
-        for (int k = 0; k < terms; ++k)
-            for (std::size_t q = 0; q < n; ++q) u[k][q] = planes[k][p0 + q];
-        for (int i = 0; i < terms; ++i)
-            for (int j = i; j < terms; ++j) {
-                v4 s = {0, 0, 0, 0};
-                std::size_t q = 0;
-                for (; q + 4 <= n; q += 4) {
-                    v4 a, b;
-                    __builtin_memcpy(&a, &u[i][q], sizeof a);
-                    __builtin_memcpy(&b, &u[j][q], sizeof b);
-                    s += a * b;
-                }
-                double total = s[0] + s[1] + s[2] + s[3];
-                for (; q < n; ++q) total += u[i][q] * u[j][q];
-                moment[i * terms + j] += total;
-            }
-    }
-}
-
 bool tailTest(const double* values, const float* below, const float* above, std::size_t count, std::uint32_t* atLow,
               std::uint32_t* atHigh) {
     i4 beyond = {0, 0, 0, 0};
@@ -257,6 +253,6 @@ bool tailTest(const double* values, const float* below, const float* above, std:
 
 }  // namespace
 
-extern const HshKernels kHshKernels{solveRun, quantiseLanes, toSteps, stepMoment, tailTest};
+extern const HshKernels kHshKernels{solveRun, quantiseLanes, toSteps, tailTest};
 
 }  // namespace ptm::detail::PTMKIT_SIMD_NS

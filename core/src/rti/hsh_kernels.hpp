@@ -36,6 +36,9 @@ struct HshSolveRun {
     double* b;                          ///< out: b of pixel q at b + q·stride (terms values)
     double* c;                          ///< out: coefficients of pixel q at c + q·stride
     std::size_t bStride, cStride;       ///< in doubles
+    /// Unless null: adds Σ_q u_i·u_j (u the run's steps) to stepMoments[i·terms + j], i ≤ j,
+    /// exactly (whole numbers; the caller keeps the sums below 2⁵³).
+    double* stepMoments;
 };
 inline constexpr int kHshRun = 64;
 /// Pixels quantised per call (HshKernels::quantiseLanes).
@@ -59,9 +62,6 @@ struct HshKernels {
                           std::uint8_t* const* bytes, double* errors);
     /// out[q] = toStep(in[q·stride]) for q < count (stride 1 and 3 run as vector loops).
     void (*toSteps)(const float* in, int stride, int count, std::int16_t* out);
-    /// moment[i·terms + j] += Σ_p planes[i][p]·planes[j][p] over p < count for i ≤ j (exact: the
-    /// caller keeps the sums below 2⁵³).
-    void (*stepMoment)(const std::int16_t* const* planes, int terms, std::size_t count, double* moment);
     /// Whether some float(values[k]), k < count, is < below[k], > above[k] or NaN; if none is,
     /// adds to atLow[k] and atHigh[k] whether it equals below[k] and above[k].
     bool (*tailTest)(const double* values, const float* below, const float* above, std::size_t count,
