@@ -684,7 +684,8 @@ struct HshFitter::Impl {
     // `ridgeIndex` (3·terms per pixel in c), as load() and Solver::solve give them. A compact fit
     // with a shared matrix computes them plane by plane across the pixels (the kernel solveRun:
     // the same products summed in the same order, so the same values, in vector loops).
-    // stepMoments: where the run's Σ u·uᵀ is added (compact, shared matrix), or null.
+    // stepMoments: where the run's Σ u·uᵀ is added (compact, shared matrix), or null. px may be
+    // null for a compact fit with a shared matrix: the coefficients alone.
     void loadAndSolve(std::size_t p0, int count, const Solver& solver, std::size_t ridgeIndex, double ridge, Pixel* px,
                       double* c, double* stepMoments = nullptr) const {
         if (!compact || !sharedGram()) {
@@ -706,14 +707,15 @@ struct HshFitter::Impl {
                                           unit,
                                           cholesky.a.data(),
                                           solver.inverses[ridgeIndex].a.data(),
-                                          px[0].b + band * T,
+                                          px ? px[0].b + band * T : nullptr,
                                           c + band * T,
                                           sizeof(Pixel) / sizeof(double),
                                           std::size_t(3 * T),
                                           stepMoments};
             kernels.solveRun(run);
         }
-        for (int q = 0; q < count; ++q) px[q].gram = &solver.gram;
+        if (px)
+            for (int q = 0; q < count; ++q) px[q].gram = &solver.gram;
     }
 
     // moment += b·bᵀ over the three bands (the upper triangle).
@@ -995,6 +997,8 @@ struct HshFitter::Impl {
                     localAtHigh(static_cast<std::size_t>(T), 0);
                 std::vector<Pixel> run(kRun);
                 std::vector<double> coeffs(std::size_t(kRun) * perPixel);
+                // The pixels' statistics are needed only for float or per-pixel sums.
+                const bool coefficientsOnly = compact && sharedGram();
                 MatK moment, stepSums;
                 moment.size = stepSums.size = T;
                 double ls[3 * kMaxTerms], ef = 0, el = 0;
@@ -1004,9 +1008,9 @@ struct HshFitter::Impl {
                     const std::size_t k = std::size_t((p - p0) % kRun);
                     if (k == 0)
                         loadAndSolve(std::size_t(p), int(std::min<std::int64_t>(kRun, p1 - p)), solver, bestRidge,
-                                     ridges[bestRidge], run.data(), coeffs.data(),
+                                     ridges[bestRidge], coefficientsOnly ? nullptr : run.data(), coeffs.data(),
                                      firstPass && compact && sharedGram() ? stepSums.a.data() : nullptr);
-                    const Pixel& px = run[k];
+                    const Pixel& px = run[k];  // unset where coefficientsOnly
                     const double* c = coeffs.data() + k * std::size_t(perPixel);
                     if (firstPass && !sharedGram()) {
                         lsSolver.solve(px, 0, 0.0, ls);

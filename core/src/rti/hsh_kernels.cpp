@@ -207,10 +207,10 @@ void solveRun(const HshSolveRun& run) {
             for (int q = 0; q < count; ++q) x[i][q] += m * b[j][q];
         }
     for (int q = 0; q < count; ++q)
-        for (int t = 0; t < T; ++t) {
-            run.b[std::size_t(q) * run.bStride + std::size_t(t)] = b[t][q];
-            run.c[std::size_t(q) * run.cStride + std::size_t(t)] = x[t][q];
-        }
+        for (int t = 0; t < T; ++t) run.c[std::size_t(q) * run.cStride + std::size_t(t)] = x[t][q];
+    if (run.b)
+        for (int q = 0; q < count; ++q)
+            for (int t = 0; t < T; ++t) run.b[std::size_t(q) * run.bStride + std::size_t(t)] = b[t][q];
 }
 
 template <int Stride>

@@ -33,7 +33,7 @@ struct HshSolveRun {
     double unit;                        ///< the value of one step
     const double* cholesky;             ///< terms × terms, row-major: L (AᵀA = L·Lᵀ)
     const double* inverse;              ///< terms × terms: the ridge fit's M (read as MatK::applyFixed)
-    double* b;                          ///< out: b of pixel q at b + q·stride (terms values)
+    double* b;                          ///< out: b of pixel q at b + q·stride (terms values), unless null
     double* c;                          ///< out: coefficients of pixel q at c + q·stride
     std::size_t bStride, cStride;       ///< in doubles
     /// Unless null: adds Σ_q u_i·u_j (u the run's steps) to stepMoments[i·terms + j], i ≤ j,
