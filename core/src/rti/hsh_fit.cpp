@@ -684,6 +684,24 @@ struct HshFitter::Impl {
     // `ridgeIndex` (3·terms per pixel in c), as load() and Solver::solve give them. A compact fit
     // with a shared matrix computes them plane by plane across the pixels (the kernel solveRun:
     // the same products summed in the same order, so the same values, in vector loops).
+    // The solve of one band of pixels [p0, p0 + count) of a compact fit with a shared matrix
+    // (planes: its term planes' storage); b and c pixel-major as loadAndSolve gives them.
+    detail::HshSolveRun solveRunOf(int band, std::size_t p0, int count, const Solver& solver, std::size_t ridgeIndex,
+                                   const std::int16_t** planes, double* b, double* c, double* stepMoments) const {
+        for (int k = 0; k < terms; ++k) planes[k] = packed.data() + std::size_t(band * terms + k) * pixels() + p0;
+        return {terms,
+                count,
+                planes,
+                unit,
+                cholesky.a.data(),
+                solver.inverses[ridgeIndex].a.data(),
+                b,
+                c,
+                sizeof(Pixel) / sizeof(double),
+                std::size_t(3 * terms),
+                stepMoments};
+    }
+
     // stepMoments: where the run's Σ u·uᵀ is added (compact, shared matrix), or null. px may be
     // null for a compact fit with a shared matrix: the coefficients alone.
     void loadAndSolve(std::size_t p0, int count, const Solver& solver, std::size_t ridgeIndex, double ridge, Pixel* px,
@@ -696,23 +714,10 @@ struct HshFitter::Impl {
             return;
         }
         const int T = terms;
-        const std::size_t P = pixels();
-        const detail::HshKernels& kernels = detail::hshKernels();
         for (int band = 0; band < 3; ++band) {
             const std::int16_t* planes[kMaxTerms];
-            for (int k = 0; k < T; ++k) planes[k] = packed.data() + std::size_t(band * T + k) * P + p0;
-            const detail::HshSolveRun run{T,
-                                          count,
-                                          planes,
-                                          unit,
-                                          cholesky.a.data(),
-                                          solver.inverses[ridgeIndex].a.data(),
-                                          px ? px[0].b + band * T : nullptr,
-                                          c + band * T,
-                                          sizeof(Pixel) / sizeof(double),
-                                          std::size_t(3 * T),
-                                          stepMoments};
-            kernels.solveRun(run);
+            detail::hshKernels().solveRun(solveRunOf(band, p0, count, solver, ridgeIndex, planes,
+                                                     px ? px[0].b + band * T : nullptr, c + band * T, stepMoments));
         }
         if (px)
             for (int q = 0; q < count; ++q) px[q].gram = &solver.gram;
@@ -789,6 +794,10 @@ struct HshFitter::Impl {
         std::vector<std::array<double, 256>> value;
         std::vector<double> perUnit;     // 255 / scale, 0 for an empty range
         std::vector<double> biasValues;  // bias in double, for the kernel
+        // The kernels' view of the grid with normal matrix `gram`.
+        detail::HshGrid lanes(int terms, const double* gram) const {
+            return {terms, gram, biasValues.data(), perUnit.data(), scale.data(), bias.data()};
+        }
         Grid(std::vector<float> s, std::vector<float> b) : scale(std::move(s)), bias(std::move(b)) {
             for (std::size_t t = 0; t < scale.size(); ++t) {
                 auto& v = value.emplace_back();
@@ -849,13 +858,7 @@ struct HshFitter::Impl {
         double e = 0;
         std::int64_t k = begin;
         if (sharedGram()) {
-            const detail::HshGrid shared{terms,
-                                         pixelAt(begin).gram->a.data(),
-
-                                         grid.biasValues.data(),
-                                         grid.perUnit.data(),
-                                         grid.scale.data(),
-                                         grid.bias.data()};
+            const detail::HshGrid shared = grid.lanes(terms, pixelAt(begin).gram->a.data());
             const detail::HshKernels& kernels = detail::hshKernels();
             constexpr int L = detail::kHshQuantiseLanes;
             for (; k + L <= end; k += L) {
@@ -1093,6 +1096,7 @@ struct HshFitter::Impl {
         // chunks at a time (the chunks the same whatever the batches: batches are whole chunks).
         sink(detail::rtiPrefix(width, height, 3, T, scale, bias));
         const Grid grid(std::move(scale), std::move(bias));
+        const detail::HshGrid lanes = grid.lanes(T, solver.gram.a.data());
         std::vector<double> writtenParts(passChunks, 0.0);
         constexpr std::int64_t kBatch = 16 * kPassGrain;
         // Two batches: the file takes one (on its own thread) while the next is computed.
@@ -1109,6 +1113,19 @@ struct HshFitter::Impl {
                 double e = 0;
                 for (std::int64_t r0 = p0; r0 < p1; r0 += kRun) {
                     const std::int64_t r1 = std::min(p1, r0 + kRun);
+                    if (compact && sharedGram()) {  // solved and quantised in one kernel, plane by plane
+                        std::uint8_t* bytes = batch.data() + std::size_t(r0 - b0) * perPixel;
+                        double errors[kRun] = {};
+                        for (int band = 0; band < 3; ++band) {
+                            const std::int16_t* planes[kMaxTerms];
+                            detail::hshKernels().solveQuantiseRun(
+                                solveRunOf(band, std::size_t(r0), int(r1 - r0), solver, bestRidge, planes, nullptr,
+                                           nullptr, nullptr),
+                                lanes, band, bytes, std::size_t(perPixel), errors);
+                        }
+                        for (std::int64_t q = 0; q < r1 - r0; ++q) e += errors[q];
+                        continue;
+                    }
                     loadAndSolve(std::size_t(r0), int(r1 - r0), solver, bestRidge, ridges[bestRidge], px.data(),
                                  c.data());
                     e += quantiseRun(

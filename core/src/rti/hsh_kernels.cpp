@@ -63,15 +63,14 @@ struct BandLanes {
 
 constexpr double kNotAllowed = __builtin_nan("");
 
+// A group's start from its lanes' coefficients c and sums b of the band, term by term.
 template <int T>
-void startBand(const HshGrid& grid, int band, const double* const* b, const double* const* c, BandLanes<T>& s) {
+void startBand(const HshGrid& grid, const v4* c, const v4* b, BandLanes<T>& s) {
     const v4 zero = {0, 0, 0, 0}, one = zero + 1, none = zero + kNotAllowed;
     for (int t = 0; t < T; ++t) {
-        const int i = band * T + t;
-        const v4 ct = {c[0][i], c[1][i], c[2][i], c[3][i]};
-        s.bb[t] = v4{b[0][i], b[1][i], b[2][i], b[3][i]};
+        s.bb[t] = b[t];
         // The nearest byte, halves up (v + 0.5 ≥ 0.5: truncation is the floor).
-        v4 v = (ct - grid.bias[t]) * grid.perUnit[t];
+        v4 v = (c[t] - grid.bias[t]) * grid.perUnit[t];
         v = v < 0 ? zero : v > 255 ? zero + 255 : v;
         const v4 k = __builtin_convertvector(__builtin_convertvector(v + 0.5, i4), v4);
         s.rounded[t] = k;
@@ -123,34 +122,54 @@ void finishBand(int band, const BandLanes<T>& s, std::uint8_t* const* bytes, v4&
 // core overlaps them (one group alone waits on each step's latency).
 constexpr int kGroups = kHshQuantiseLanes / 4;
 
+// One band of kGroups groups: started from their lanes' coefficients and sums (cb(k, c, b)
+// fills group k's), descended, their errors added to sums[k] and their bytes stored.
+template <int T, typename LoadGroup>
+void quantiseBand(const HshGrid& grid, int band, LoadGroup cb, std::uint8_t* const* bytes, v4* sums) {
+    BandLanes<T> s[kGroups];
+    for (int k = 0; k < kGroups; ++k) {
+        v4 c[T], b[T];
+        cb(k, c, b);
+        startBand<T>(grid, c, b, s[k]);
+    }
+    // A group none of whose lanes moved in a sweep is done: the next sweep would find the
+    // same state and move nothing.
+    bool sweeping[kGroups];
+    for (bool& on : sweeping) on = true;
+    for (int sweep = 0; sweep < 2; ++sweep) {
+        for (auto& group : s) group.moved = m4{0, 0, 0, 0};
+        for (int t = 0; t < T; ++t) {
+            if (!(grid.perUnit[t] > 0)) continue;
+            for (int k = 0; k < kGroups; ++k)
+                if (sweeping[k]) stepTerm<T>(grid, t, s[k]);
+        }
+        bool any = false;
+        for (int k = 0; k < kGroups; ++k) {
+            sweeping[k] = sweeping[k] && anyLane(s[k].moved);
+            any = any || sweeping[k];
+        }
+        if (!any) break;
+    }
+    for (int k = 0; k < kGroups; ++k) finishBand<T>(band, s[k], bytes + 4 * k, sums[k]);
+}
+
 template <int T>
 void quantiseFixed(const HshGrid& grid, const double* const* b, const double* const* c, std::uint8_t* const* bytes,
                    double* errors) {
     v4 sums[kGroups] = {};
-    for (int band = 0; band < 3; ++band) {
-        BandLanes<T> s[kGroups];
-        for (int k = 0; k < kGroups; ++k) startBand<T>(grid, band, b + 4 * k, c + 4 * k, s[k]);
-        // A group none of whose lanes moved in a sweep is done: the next sweep would find the
-        // same state and move nothing.
-        bool sweeping[kGroups];
-        for (bool& on : sweeping) on = true;
-        for (int sweep = 0; sweep < 2; ++sweep) {
-            for (auto& group : s) group.moved = m4{0, 0, 0, 0};
-            for (int t = 0; t < T; ++t) {
-                if (!(grid.perUnit[t] > 0)) continue;
-                for (int k = 0; k < kGroups; ++k)
-                    if (sweeping[k]) stepTerm<T>(grid, t, s[k]);
-            }
-            bool any = false;
-            for (int k = 0; k < kGroups; ++k) {
-                const m4 m = s[k].moved;
-                sweeping[k] = sweeping[k] && anyLane(m);
-                any = any || sweeping[k];
-            }
-            if (!any) break;
-        }
-        for (int k = 0; k < kGroups; ++k) finishBand<T>(band, s[k], bytes + 4 * k, sums[k]);
-    }
+    for (int band = 0; band < 3; ++band)
+        quantiseBand<T>(
+            grid, band,
+            [&](int k, v4* ct, v4* bt) {
+                const double* const* cg = c + 4 * k;
+                const double* const* bg = b + 4 * k;
+                for (int t = 0; t < T; ++t) {
+                    const int i = band * T + t;
+                    ct[t] = v4{cg[0][i], cg[1][i], cg[2][i], cg[3][i]};
+                    bt[t] = v4{bg[0][i], bg[1][i], bg[2][i], bg[3][i]};
+                }
+            },
+            bytes, sums);
     for (int k = 0; k < kGroups; ++k)
         for (int q = 0; q < 4; ++q) errors[4 * k + q] = sums[k][q];
 }
@@ -163,9 +182,10 @@ void quantiseLanes(const HshGrid& grid, const double* const* b, const double* co
         quantiseFixed<4>(grid, b, c, bytes, errors);
 }
 
-void solveRun(const HshSolveRun& run) {
+// The run's b = L·u and c = M·b, plane by plane (b[t][q], x[t][q]), and its step moment if asked.
+void solvePlanar(const HshSolveRun& run, double (&b)[9][kHshRun], double (&x)[9][kHshRun]) {
     const int T = run.terms, count = run.count;
-    double u[9][kHshRun], b[9][kHshRun], x[9][kHshRun];
+    double u[9][kHshRun];
     for (int k = 0; k < T; ++k) {
         // A band's terms are 4 or 9 planes read side by side, more streams than the hardware
         // prefetcher follows: ask for the runs ahead.
@@ -206,6 +226,12 @@ void solveRun(const HshSolveRun& run) {
             const double m = run.inverse[j * T + i];
             for (int q = 0; q < count; ++q) x[i][q] += m * b[j][q];
         }
+}
+
+void solveRun(const HshSolveRun& run) {
+    const int T = run.terms, count = run.count;
+    double b[9][kHshRun], x[9][kHshRun];
+    solvePlanar(run, b, x);
     for (int q = 0; q < count; ++q)
         for (int t = 0; t < T; ++t) run.c[std::size_t(q) * run.cStride + std::size_t(t)] = x[t][q];
     if (run.b)
@@ -213,9 +239,65 @@ void solveRun(const HshSolveRun& run) {
             for (int t = 0; t < T; ++t) run.b[std::size_t(q) * run.bStride + std::size_t(t)] = b[t][q];
 }
 
+// The run solved and quantised without leaving the kernel: groups load their lanes straight from
+// the planes (padded with zeros to whole groups, whose bytes are not stored).
+template <int T>
+void solveQuantiseFixed(const HshSolveRun& run, const HshGrid& grid, int band, std::uint8_t* bytes,
+                        std::size_t byteStride, double* errors) {
+    alignas(32) double b[9][kHshRun], x[9][kHshRun];
+    solvePlanar(run, b, x);
+    const int count = run.count, padded = (count + kHshQuantiseLanes - 1) / kHshQuantiseLanes * kHshQuantiseLanes;
+    for (int t = 0; t < T; ++t)
+        for (int q = count; q < padded; ++q) b[t][q] = x[t][q] = 0;
+    for (int q0 = 0; q0 < padded; q0 += kHshQuantiseLanes) {
+        std::uint8_t* out[kHshQuantiseLanes];
+        for (int q = 0; q < kHshQuantiseLanes; ++q)
+            out[q] = q0 + q < count ? bytes + std::size_t(q0 + q) * byteStride : nullptr;
+        v4 sums[kGroups];
+        __builtin_memcpy(sums, errors + q0, sizeof sums);
+        quantiseBand<T>(
+            grid, band,
+            [&](int k, v4* ct, v4* bt) {
+                for (int t = 0; t < T; ++t) {
+                    __builtin_memcpy(&ct[t], &x[t][q0 + 4 * k], sizeof(v4));
+                    __builtin_memcpy(&bt[t], &b[t][q0 + 4 * k], sizeof(v4));
+                }
+            },
+            out, sums);
+        __builtin_memcpy(errors + q0, sums, sizeof sums);
+    }
+}
+
+void solveQuantiseRun(const HshSolveRun& run, const HshGrid& grid, int band, std::uint8_t* bytes,
+                      std::size_t byteStride, double* errors) {
+    if (grid.terms == 9)
+        solveQuantiseFixed<9>(run, grid, band, bytes, byteStride, errors);
+    else
+        solveQuantiseFixed<4>(run, grid, band, bytes, byteStride, errors);
+}
+
+// toStep of 8 lanes (the same operations: clamp, add the signed half, truncate).
 template <int Stride>
 void toStepsStrided(const float* __restrict in, int count, std::int16_t* __restrict out) {
-    for (int q = 0; q < count; ++q) out[q] = toStep(in[q * Stride]);
+    typedef float f8 __attribute__((vector_size(32)));
+    typedef std::int32_t i8 __attribute__((vector_size(32)));
+    typedef std::int16_t s8 __attribute__((vector_size(16)));
+    const f8 lo = f8{} - 32767.0f, hi = f8{} + 32767.0f;
+    const i8 sign = i8{} + std::int32_t(0x80000000u), half = (i8)(f8{} + 0.5f);
+    int q = 0;
+    for (; q + 8 <= count; q += 8) {
+        f8 v;
+        if constexpr (Stride == 1)
+            __builtin_memcpy(&v, in + q, sizeof v);
+        else
+            for (int l = 0; l < 8; ++l) v[l] = in[(q + l) * Stride];
+        v = v < lo ? lo : v;
+        v = v > hi ? hi : v;
+        const f8 signedHalf = (f8)(((i8)v & sign) | half);
+        const s8 steps = __builtin_convertvector(__builtin_convertvector(v + signedHalf, i8), s8);
+        __builtin_memcpy(out + q, &steps, sizeof steps);
+    }
+    for (; q < count; ++q) out[q] = toStep(in[q * Stride]);
 }
 
 void toSteps(const float* in, int stride, int count, std::int16_t* out) {
@@ -253,6 +335,6 @@ bool tailTest(const double* values, const float* below, const float* above, std:
 
 }  // namespace
 
-extern const HshKernels kHshKernels{solveRun, quantiseLanes, toSteps, tailTest};
+extern const HshKernels kHshKernels{solveRun, quantiseLanes, solveQuantiseRun, toSteps, tailTest};
 
 }  // namespace ptm::detail::PTMKIT_SIMD_NS

@@ -60,6 +60,11 @@ struct HshKernels {
     /// where that lowers cᵀGc − 2cᵀb (b[q]: its Aᵀ·I), in up to 2 sweeps; errors[q] = that sum.
     void (*quantiseLanes)(const HshGrid& grid, const double* const* b, const double* const* c,
                           std::uint8_t* const* bytes, double* errors);
+    /// One band of a run solved as solveRun solves it (run.b and run.c unused) and quantised as
+    /// quantiseLanes quantises, the pixel's bytes at bytes + q·byteStride (band·terms + t), its
+    /// error added to errors[q]; errors holds kHshRun values (beyond count: scratch).
+    void (*solveQuantiseRun)(const HshSolveRun& run, const HshGrid& grid, int band, std::uint8_t* bytes,
+                             std::size_t byteStride, double* errors);
     /// out[q] = toStep(in[q·stride]) for q < count (stride 1 and 3 run as vector loops).
     void (*toSteps)(const float* in, int stride, int count, std::int16_t* out);
     /// Whether some float(values[k]), k < count, is < below[k], > above[k] or NaN; if none is,
