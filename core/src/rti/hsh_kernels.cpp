@@ -182,6 +182,30 @@ void quantiseLanes(const HshGrid& grid, const double* const* b, const double* co
         quantiseFixed<4>(grid, b, c, bytes, errors);
 }
 
+// b = L·u and x = M·b (MatK::applyFixed's order) for lanes [0, padded), four at a time with
+// every term of the four in registers; each sum in the order of the per-pixel code.
+template <int T>
+void solveLanes(const HshSolveRun& run, const double (&u)[9][kHshRun], int padded, double (&b)[9][kHshRun],
+                double (&x)[9][kHshRun]) {
+    const double* l = run.cholesky;
+    const double* m = run.inverse;
+    for (int q = 0; q < padded; q += 4) {
+        v4 uq[T], bq[T];
+        for (int k = 0; k < T; ++k) __builtin_memcpy(&uq[k], &u[k][q], sizeof(v4));
+        for (int t = 0; t < T; ++t) {
+            v4 sum = {0, 0, 0, 0};
+            for (int k = 0; k <= t; ++k) sum += l[t * T + k] * uq[k];
+            bq[t] = sum;
+            __builtin_memcpy(&b[t][q], &sum, sizeof sum);
+        }
+        for (int i = 0; i < T; ++i) {
+            v4 sum = {0, 0, 0, 0};
+            for (int j = 0; j < T; ++j) sum += m[j * T + i] * bq[j];
+            __builtin_memcpy(&x[i][q], &sum, sizeof sum);
+        }
+    }
+}
+
 // The run's b = L·u and c = M·b, plane by plane (b[t][q], x[t][q]), and its step moment if asked.
 void solvePlanar(const HshSolveRun& run, double (&b)[9][kHshRun], double (&x)[9][kHshRun]) {
     const int T = run.terms, count = run.count;
@@ -212,20 +236,13 @@ void solvePlanar(const HshSolveRun& run, double (&b)[9][kHshRun], double (&x)[9]
                 run.stepMoments[i * T + j] += (sum[0] + sum[1]) + (sum[2] + sum[3]);
             }
     }
-    for (int t = 0; t < T; ++t) {  // b = L·u
-        for (int q = 0; q < count; ++q) b[t][q] = 0;
-        for (int k = 0; k <= t; ++k) {
-            const double l = run.cholesky[t * T + k];
-            for (int q = 0; q < count; ++q) b[t][q] += l * u[k][q];
-        }
-    }
-    for (int i = 0; i < T; ++i)
-        for (int q = 0; q < count; ++q) x[i][q] = 0;
-    for (int j = 0; j < T; ++j)  // x = M·b, column by column as MatK::applyFixed
-        for (int i = 0; i < T; ++i) {
-            const double m = run.inverse[j * T + i];
-            for (int q = 0; q < count; ++q) x[i][q] += m * b[j][q];
-        }
+    const int padded = (count + 3) & ~3;
+    for (int k = 0; k < T; ++k)
+        for (int q = count; q < padded; ++q) u[k][q] = 0;
+    if (T == 9)
+        solveLanes<9>(run, u, padded, b, x);
+    else
+        solveLanes<4>(run, u, padded, b, x);
 }
 
 void solveRun(const HshSolveRun& run) {
