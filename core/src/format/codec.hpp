@@ -126,11 +126,15 @@ bool readFromFile(const Ptm& ptm);
 /// Squared error (file units²) of writing the values xs (file units) with sb and reading them
 /// back, each weighted by weights[i].
 double quantisationError(std::span<const float> xs, std::span<const float> weights, ScaleBias sb);
+/// How chooseAll searches JPEG_LRGB ranges: from the tails of the judged values' order, with exact
+/// sums only where its model of the rounding error cannot decide (what the writer uses), or by a
+/// whole sort and exact sums at every candidate (the reference the first must agree with).
+enum class RangeSearch { Tails, FullSort };
 /// The scale and bias of each coefficient a .ptm of `ptm` is written with: those minimising the
 /// written file's error (weighted by colour for LRGB), clipping outliers when that lowers it;
-/// jpegQuality > 0: for JPEG_LRGB planes of that quality, by measured round trips.
+/// jpegQuality > 0: for JPEG_LRGB planes of that quality, confirmed by the JPEG model on a sample.
 /// Throws ptm::Error naming the plane and pixel for non-finite or unrepresentably large values.
-std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality = 0);
+std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality = 0, RangeSearch search = RangeSearch::Tails);
 
 /// Quantises plane `p` of `ptm` (float units, top row first) into dst + layout (rows
 /// bottom-up). Coefficient planes use `sb`; colour planes store round(clamp(c, 0, 1) * 255).

@@ -8,6 +8,7 @@
 #include <limits>
 #include <numeric>
 #include <optional>
+#include <tuple>
 
 #include "basis/split.hpp"
 #include "format/codec.hpp"
@@ -81,8 +82,9 @@ void appendBaseHeader(const FileInfo& info, int width, int height, std::vector<s
 namespace {
 
 FileFormat resolveFormat(const Ptm& ptm, const WriteParams& o) {
-    const FileFormat f =
-        o.format != FileFormat::Unknown ? o.format : (ptm.kind() == PtmFormat::Lrgb ? FileFormat::Lrgb : FileFormat::Rgb);
+    const FileFormat f = o.format != FileFormat::Unknown
+                             ? o.format
+                             : (ptm.kind() == PtmFormat::Lrgb ? FileFormat::Lrgb : FileFormat::Rgb);
     const bool ok =
         ptm.kind() == PtmFormat::Lrgb ? (f == FileFormat::Lrgb || f == FileFormat::JpegLrgb) : f == FileFormat::Rgb;
     if (!ok)
@@ -150,20 +152,22 @@ constexpr std::size_t kJudgedPixels = std::size_t(1) << 18;
 // the raw file's, files smaller, against 1.24x at 2^18 and 1.24-1.25x at 2^14-2^16).
 constexpr std::size_t kJpegJudgedPixels = std::size_t(1) << 17;
 
+// A value's bits made to order as unsigned integers (-0 and +0 equal).
+std::uint32_t orderKey(float v) {
+    const float x = v == 0 ? 0.0f : v;
+    std::uint32_t bits;
+    std::memcpy(&bits, &x, sizeof bits);
+    return bits & 0x80000000u ? ~bits : bits | 0x80000000u;
+}
+
 // The indices of xs (finite) in ascending order of value, equal values by index: a stable radix
-// sort (4 passes of 8 bits) of the value's bits made to order as unsigned integers, several times
-// faster than the comparison sort of 64-bit (value, index) keys it replaced, with the same order.
+// sort (4 passes of 8 bits) of orderKey, several times faster than the comparison sort of 64-bit
+// (value, index) keys it replaced, with the same order.
 std::vector<std::size_t> ascendingOrder(const std::vector<float>& xs) {
     static_assert(3 * kJudgedPixels < (std::uint64_t(1) << 32), "an index must fit 32 bits");
     const std::size_t n = xs.size();
     std::vector<std::uint32_t> keys(n), index(n), keys2(n), index2(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        const float x = xs[i] == 0 ? 0.0f : xs[i];  // -0 and +0 are equal: ordered by index alone
-        std::uint32_t bits;
-        std::memcpy(&bits, &x, sizeof bits);
-        keys[i] = bits & 0x80000000u ? ~bits : bits | 0x80000000u;
-        index[i] = std::uint32_t(i);
-    }
+    for (std::size_t i = 0; i < n; ++i) keys[i] = orderKey(xs[i]), index[i] = std::uint32_t(i);
     for (int shift = 0; shift < 32; shift += 8) {
         std::size_t start[257] = {};
         for (std::size_t i = 0; i < n; ++i) ++start[(keys[i] >> shift & 0xFFu) + 1];
@@ -175,6 +179,31 @@ std::vector<std::size_t> ascendingOrder(const std::vector<float>& xs) {
         keys.swap(keys2), index.swap(index2);
     }
     return std::vector<std::size_t>(index.begin(), index.end());
+}
+
+// The clippings the range search tries: shares of the weight clipped at one end.
+constexpr double kTails[] = {0.0, 1e-6, 1e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2};
+
+// Coordinate descent over the clipping at either end, which trades against the step almost
+// separately: consider(l, h) for the full range and each clipped quantile at one end, the other
+// end held at the best so far (bestLo, bestHi, which consider updates). lowAt(t) is the value
+// below which the share t of the weight lies, highAt(t) the value above which it lies.
+template <class LowAt, class HighAt, class Consider>
+void clippingDescent(double lo, double hi, const LowAt& lowAt, const HighAt& highAt, const Consider& consider,
+                     const double& bestLo, const double& bestHi) {
+    for (int round = 0; round < 2; ++round) {
+        const double fixedLo = bestLo;
+        for (double t : kTails) consider(fixedLo, t == 0 ? hi : highAt(t));
+        const double fixedHi = bestHi;
+        for (double t : kTails) consider(t == 0 ? lo : lowAt(t), fixedHi);
+    }
+}
+
+bool sameRange(ScaleBias a, ScaleBias b) { return a.scale == b.scale && a.bias == b.bias; }
+
+// Whether `previous` is a range a file was read with (scale 0: none).
+bool isPreviousRange(ScaleBias previous) {
+    return std::isfinite(previous.scale) && previous.scale > 0 && previous.bias >= 0 && previous.bias <= 255;
 }
 
 // The scale and bias of one coefficient that minimise the written file's error over the judged
@@ -194,7 +223,7 @@ ScaleBias chooseMinimalError(const std::vector<float>& xs, const std::vector<flo
     std::vector<std::pair<ScaleBias, double>> seen;
     const auto errorOf = [&](ScaleBias sb) {
         for (const auto& [s, e] : seen)
-            if (s.scale == sb.scale && s.bias == sb.bias) return e;
+            if (sameRange(s, sb)) return e;
         const double e = quantisationError(xs, weights, sb) + noise * double(sb.scale) * double(sb.scale) * totalWeight;
         seen.push_back({sb, e});
         return e;
@@ -202,7 +231,7 @@ ScaleBias chooseMinimalError(const std::vector<float>& xs, const std::vector<flo
     double bestError = errorOf(best);
     // The scale and bias of the file the values were read from (convert, a read-modify-write)
     // reproduce them exactly when they are still on its grid.
-    if (std::isfinite(previous.scale) && previous.scale > 0 && previous.bias >= 0 && previous.bias <= 255)
+    if (isPreviousRange(previous))
         if (const double e = errorOf(previous); e < bestError) best = previous, bestError = e;
     std::vector<double> cumulative(xs.size());
     double total = 0;
@@ -214,7 +243,6 @@ ScaleBias chooseMinimalError(const std::vector<float>& xs, const std::vector<flo
         return double(
             xs[order[std::size_t(std::min<std::ptrdiff_t>(it - cumulative.begin(), std::ptrdiff_t(xs.size()) - 1))]]);
     };
-    static constexpr double kTails[] = {0.0, 1e-6, 1e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2};
     double bestLo = lo, bestHi = hi;
     // Clipping may lower the total, but never by more than one step where it shows: a pixel's
     // clipped value, times sqrt(weight) (its colour, for LRGB), stays within one step of the value.
@@ -237,13 +265,153 @@ ScaleBias chooseMinimalError(const std::vector<float>& xs, const std::vector<flo
         const double e = errorOf(sb);
         if (e < bestError) best = sb, bestError = e, bestLo = l, bestHi = h;
     };
-    // Coordinate descent: the clipping at either end trades against the step almost separately.
-    for (int round = 0; round < 2; ++round) {
-        const double fixedLo = bestLo;
-        for (double t : kTails) consider(fixedLo, t == 0 ? hi : quantile(1 - t));
-        const double fixedHi = bestHi;
-        for (double t : kTails) consider(t == 0 ? lo : quantile(t), fixedHi);
+    clippingDescent(
+        lo, hi, quantile, [&](double t) { return quantile(1 - t); }, consider, bestLo, bestHi);
+    return best;
+}
+
+// The judged values nearest either end of their order, enough at each end to hold the largest
+// share of the weight kTails clips, with their running weights: all the range search under JPEG
+// noise needs of the order. Found by a histogram of the values' top 16 bits and a sort of the few
+// values in the end buckets, not a sort of them all (a whole sort was the writer's largest cost
+// below 2048²).
+// How close two candidates' modelled errors must be for their exact sums to decide: the model's
+// rounding term is off by well under this on the shared captures and tablet1.ptm.
+constexpr double kModelMargin = 0.05;
+
+struct ValueTails {
+    struct End {
+        std::vector<float> values, weights;  // from the end inwards
+        std::vector<double> running;         // Σ weight up to and including each value
+    };
+    End low, high;     // low: ascending, equal values by index; high: descending, equal values by index from the last
+    double total = 0;  // Σ weight, in index order
+    // About every 16th value outside the end buckets (which no candidate clips), scattered by a hash
+    // of the index: a fixed stride would alias with the judged pixels' own stride and the image's
+    // structure. Their rounding error per weight stands for every unclipped value's.
+    std::vector<float> middleValues, middleWeights;
+    double middleWeight = 0;
+};
+ValueTails valueTails(const std::vector<float>& xs, const std::vector<float>& weights) {
+    constexpr int kShift = 16;
+    constexpr std::size_t kBuckets = std::size_t(1) << (32 - kShift);
+    const std::size_t n = xs.size();
+    std::vector<double> bucketWeight(kBuckets, 0.0);
+    ValueTails t;
+    for (std::size_t i = 0; i < n; ++i) {
+        bucketWeight[orderKey(xs[i]) >> kShift] += double(weights[i]);
+        t.total += double(weights[i]);
     }
+    // The buckets' sums round differently from the tails' running sums: a margin far above that.
+    const double wanted = kTails[std::size(kTails) - 1] * t.total * (1 + 1e-6);
+    std::size_t lowEnd = 0, highStart = kBuckets;
+    for (double sum = 0; lowEnd < kBuckets && !(sum > wanted);) sum += bucketWeight[lowEnd++];
+    for (double sum = 0; highStart > 0 && !(sum > wanted);) sum += bucketWeight[--highStart];
+    const std::uint64_t lowKeys = std::uint64_t(lowEnd) << kShift, highKeys = std::uint64_t(highStart) << kShift;
+    std::vector<std::uint64_t> low, high;  // the key, then the index
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::uint64_t key = orderKey(xs[i]);
+        if (key < lowKeys) low.push_back(key << 32 | i);
+        if (key >= highKeys) high.push_back(key << 32 | i);
+        if (key >= lowKeys && key < highKeys && std::uint32_t(i * 0x9E3779B1u) >> 28 == 0) {
+            t.middleValues.push_back(xs[i]);
+            t.middleWeights.push_back(weights[i]);
+            t.middleWeight += double(weights[i]);
+        }
+    }
+    std::sort(low.begin(), low.end());
+    std::sort(high.begin(), high.end(), std::greater<>());
+    for (const auto& [keysOfEnd, end] : {std::pair{&low, &t.low}, std::pair{&high, &t.high}}) {
+        double sum = 0;
+        for (const std::uint64_t key : *keysOfEnd) {
+            const std::size_t i = std::size_t(key & 0xFFFFFFFFu);
+            end->values.push_back(xs[i]);
+            end->weights.push_back(weights[i]);
+            end->running.push_back(sum += double(weights[i]));
+        }
+    }
+    return t;
+}
+
+// The range chooseMinimalError chooses, from the tails alone where that decides: each candidate's
+// error is first modelled, the values it clips summed exactly and every other value's rounding
+// error taken as its mean over the step (step²/12 times its weight), which costs only the values it
+// clips. Only when a candidate's modelled error is within kModelMargin of the best's are both summed
+// exactly over the judged values (`exactError`, cached), as chooseMinimalError sums every candidate;
+// the file's previous range (whose values may lie on its grid, where the model does not hold) is
+// always compared exactly. The quantiles: the value at which the running weight from the low end
+// reaches t of the total, or from the high end exceeds it.
+template <class ExactError>
+ScaleBias chooseFromTails(const ValueTails& tails, double lo, double hi, ScaleBias previous, double noise,
+                          const ExactError& exactError) {
+    const double total = tails.total;
+    ScaleBias best = chooseScaleBias(lo, hi);
+    const auto lowAt = [&](double t) {
+        const ValueTails::End& e = tails.low;
+        const auto it = std::lower_bound(e.running.begin(), e.running.end(), t * total);
+        return double(e.values[std::size_t(
+            std::min<std::ptrdiff_t>(it - e.running.begin(), std::ptrdiff_t(e.values.size()) - 1))]);
+    };
+    const auto highAt = [&](double t) {
+        const ValueTails::End& e = tails.high;
+        const auto it = std::upper_bound(e.running.begin(), e.running.end(), t * total);
+        return double(e.values[std::size_t(
+            std::min<std::ptrdiff_t>(it - e.running.begin(), std::ptrdiff_t(e.values.size()) - 1))]);
+    };
+    // Calls f(value, weight) for the values below `below` and above `above`: those the range clips.
+    const auto forClipped = [&](double below, double above, auto f) {
+        const ValueTails::End &l = tails.low, &h = tails.high;
+        for (std::size_t k = 0; k < l.values.size() && double(l.values[k]) < below; ++k)
+            f(below - double(l.values[k]), double(l.weights[k]));
+        for (std::size_t k = 0; k < h.values.size() && double(h.values[k]) > above; ++k)
+            f(double(h.values[k]) - above, double(h.weights[k]));
+    };
+    const auto errorOf = [&](ScaleBias sb) {
+        const double step = double(sb.scale), below = -double(sb.bias) * step, above = (255.0 - double(sb.bias)) * step;
+        double clipped = 0, clippedWeight = 0;
+        forClipped(below, above, [&](double d, double w) { clipped += w * d * d, clippedWeight += w; });
+        const double rounding =
+            tails.middleWeight > 0 ? quantisationError(tails.middleValues, tails.middleWeights, sb) / tails.middleWeight
+                                   : step * step / 12;
+        const double unclipped = (total - clippedWeight) * rounding;
+        return std::pair{clipped + unclipped + noise * step * step * total, unclipped};
+    };
+    // As chooseMinimalError: without JPEG noise, no clipped pixel may move more than one step where it shows.
+    const auto keepsEveryPixel = [&](ScaleBias sb) {
+        if (noise > 0) return true;
+        const double step = double(sb.scale), below = -double(sb.bias) * step, above = (255.0 - double(sb.bias)) * step;
+        bool keeps = true;
+        forClipped(below, above, [&](double d, double w) { keeps = keeps && !(std::sqrt(w) * d > step); });
+        return keeps;
+    };
+    std::vector<std::pair<ScaleBias, double>> seen;  // exact sums
+    const auto exactOf = [&](ScaleBias sb) {
+        for (const auto& [r, e] : seen)
+            if (sameRange(r, sb)) return e;
+        const double e = exactError(sb);
+        seen.push_back({sb, e});
+        return e;
+    };
+    auto [bestModel, bestRounding] = errorOf(best);
+    double bestLo = lo, bestHi = hi;
+    bool bestIsPrevious = false;
+    if (isPreviousRange(previous) && !sameRange(previous, best) && exactOf(previous) < exactOf(best)) {
+        best = previous, bestIsPrevious = true;
+        std::tie(bestModel, bestRounding) = errorOf(previous);
+    }
+    if (!(total > 0)) return best;
+    const auto consider = [&](double l, double h) {
+        if (!(h >= l)) return;
+        const ScaleBias sb = chooseScaleBias(l, h);
+        if (sameRange(sb, best) || !keepsEveryPixel(sb)) return;
+        const auto [e, rounding] = errorOf(sb);
+        // Only the rounding terms are modelled: the exact sums decide when they could.
+        const bool close =
+            bestIsPrevious || std::fabs(e - bestModel) <= kModelMargin * std::max(rounding, bestRounding);
+        if (close ? exactOf(sb) < exactOf(best) : e < bestModel)
+            best = sb, bestModel = e, bestRounding = rounding, bestLo = l, bestHi = h, bestIsPrevious = false;
+    };
+    clippingDescent(lo, hi, lowAt, highAt, consider, bestLo, bestHi);
     return best;
 }
 
@@ -296,7 +464,7 @@ double jpegPlaneError(const Ptm& ptm, int p, ScaleBias sb, const JpegSteps& step
 // Per coefficient (RGB: all three channels share the 6 scales and biases), the scale and bias
 // that minimise the written file's error; rejects non-finite values and ranges whose scale a
 // float cannot hold, naming the plane and pixel.
-std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality) {
+std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality, RangeSearch search) {
     std::vector<PlaneRange> ranges(std::size_t(ptm.planes()));
     parallelFor(ptm.planes(), 1, Exec{}, [&](std::int64_t begin, std::int64_t end) {
         for (std::int64_t p = begin; p < end; ++p)
@@ -362,31 +530,52 @@ std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality) {
                                            ? ScaleBias{ptm.file.scale[std::size_t(i)], ptm.file.bias[std::size_t(i)]}
                                            : ScaleBias{0.0f, 0};  // scale 0: not a candidate
             const double l = lo[std::size_t(i)] * 255.0, h = hi[std::size_t(i)] * 255.0;
-            const std::vector<std::size_t> order = ascendingOrder(xs);
-            ScaleBias best = chooseMinimalError(xs, weights, order, l, h, previous);
-            if (jpeg) {
-                // JPEG adds noise of roughly fixed variance in bytes, so its error grows with the
-                // step: a tighter range (more clipping) pays more than for raw bytes. The noise is
-                // measured by a round trip, the range re-chosen under that model, and the choice
-                // kept only when a round trip confirms it lowers the error.
-                // The re-choices judge every 4th judged value: they only propose candidates,
-                // which a round trip then accepts or rejects.
-                std::vector<float> someXs, someWeights;
-                std::vector<std::size_t> someOrder;
-                for (std::size_t k = 0; k < xs.size(); k += 4)
-                    someXs.push_back(xs[k]), someWeights.push_back(weights[k]);
+            if (!jpeg) {
+                sb[std::size_t(i)] = chooseMinimalError(xs, weights, ascendingOrder(xs), l, h, previous);
+                continue;
+            }
+            // JPEG adds noise of roughly fixed variance in bytes, so its error grows with the
+            // step: a tighter range (more clipping) pays more than for raw bytes. The noise is
+            // measured by the JPEG model on the sample, the range re-chosen under that noise, and
+            // the choice kept only when the model confirms it lowers the error. The re-choices
+            // judge every 4th judged value: they only propose candidates (re-choices on all of them
+            // clip more, which the model accepts on its sample, but the relit error of the shared
+            // captures rose from 1.15-1.19x to 1.31-1.35x of the raw file's: tests/fit Captures.JpegLrgb*).
+            std::vector<float> someXs, someWeights;
+            for (std::size_t k = 0; k < xs.size(); k += 4) someXs.push_back(xs[k]), someWeights.push_back(weights[k]);
+            ScaleBias best;
+            std::function<ScaleBias(double)> rechoose;
+            ValueTails tails, someTails;
+            std::vector<std::size_t> someOrder;
+            if (search == RangeSearch::Tails) {
+                tails = valueTails(xs, weights);
+                someTails = valueTails(someXs, someWeights);
+                best = chooseFromTails(tails, l, h, previous, 0,
+                                       [&](ScaleBias r) { return quantisationError(xs, weights, r); });
+                rechoose = [&](double noise) {
+                    return chooseFromTails(someTails, l, h, previous, noise, [&](ScaleBias r) {
+                        return quantisationError(someXs, someWeights, r) +
+                               noise * double(r.scale) * double(r.scale) * someTails.total;
+                    });
+                };
+            } else {
+                const std::vector<std::size_t> order = ascendingOrder(xs);
                 for (const std::size_t k : order)
                     if (k % 4 == 0) someOrder.push_back(k / 4);
-                double bestError = jpegPlaneError(ptm, int(i), best, steps, errorSample);
-                const double allWeight = errorSample.weightSum;
-                for (int round = 0; round < 2 && allWeight > 0; ++round) {
-                    const double noise = bestError / (allWeight * double(best.scale) * double(best.scale));
-                    const ScaleBias candidate =
-                        chooseMinimalError(someXs, someWeights, someOrder, l, h, previous, noise);
-                    const double e = jpegPlaneError(ptm, int(i), candidate, steps, errorSample);
-                    if (!(e < bestError)) break;
-                    best = candidate, bestError = e;
-                }
+                best = chooseMinimalError(xs, weights, order, l, h, previous);
+                rechoose = [&](double noise) {
+                    return chooseMinimalError(someXs, someWeights, someOrder, l, h, previous, noise);
+                };
+            }
+            double bestError = jpegPlaneError(ptm, int(i), best, steps, errorSample);
+            const double allWeight = errorSample.weightSum;
+            for (int round = 0; round < 2 && allWeight > 0; ++round) {
+                const double noise = bestError / (allWeight * double(best.scale) * double(best.scale));
+                const ScaleBias candidate = rechoose(noise);
+                if (sameRange(candidate, best)) break;  // its error would be the same
+                const double e = jpegPlaneError(ptm, int(i), candidate, steps, errorSample);
+                if (!(e < bestError)) break;
+                best = candidate, bestError = e;
             }
             sb[std::size_t(i)] = best;
         }
