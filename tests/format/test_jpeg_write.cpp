@@ -57,7 +57,59 @@ void expectNoLargerThanUniform(const Ptm& p, const char* what) {
     }
 }
 
+// The writer's range search (from the tails of the order, exact sums only where its model cannot
+// decide) chooses every coefficient's scale and bias exactly as the whole sort with exact sums at
+// every candidate, at two qualities.
+void expectRangesOfTheFullSort(const Ptm& p, const char* what) {
+    for (const int quality : {90, 75}) {
+        const std::array<detail::ScaleBias, 6> fast = detail::chooseAll(p, quality),
+                                               reference = detail::chooseAll(p, quality, detail::RangeSearch::FullSort);
+        for (std::size_t i = 0; i < 6; ++i) {
+            EXPECT_EQ(fast[i].scale, reference[i].scale) << what << " quality " << quality << " coefficient " << i;
+            EXPECT_EQ(fast[i].bias, reference[i].bias) << what << " quality " << quality << " coefficient " << i;
+        }
+    }
+}
+
+// p tiled out to side x side by mirroring: each value repeated, as a synthesis or a padded scan holds them.
+Ptm mirrored(const Ptm& p, int side) {
+    Ptm out(side, side, p.kind());
+    const auto fold = [](int i, int n) { return i % (2 * n) < n ? i % (2 * n) : 2 * n - 1 - i % (2 * n); };
+    for (int c = 0; c < p.planes(); ++c)
+        for (int y = 0; y < side; ++y)
+            for (int x = 0; x < side; ++x) out.at(c, x, y) = p.at(c, fold(x, p.width()), fold(y, p.height()));
+    return out;
+}
+
 }  // namespace
+
+TEST(JpegWrite, RangeSearchChoosesAsTheFullSort) {
+    expectRangesOfTheFullSort(::ptm::test::bumpyPtm(256, 192, 3), "bumpy 256x192");
+    expectRangesOfTheFullSort(::ptm::test::smoothPtm(1024, 512, PtmFormat::Lrgb, 2), "smooth 1024x512");
+    // Outliers at both ends of every coefficient, black pixels (weight 0, clipped freely) and a
+    // coefficient that is 0 on half the image: the tails and the rounding model's hard cases.
+    Ptm odd = ::ptm::test::bumpyPtm(320, 240, 7);
+    for (int y = 0; y < odd.height(); ++y)
+        for (int x = 0; x < odd.width(); ++x) {
+            if (x < odd.width() / 2) odd.at(2, x, y) = 0.0f;
+            if ((x * 7 + y * 13) % 97 == 0)
+                for (int c = 6; c < 9; ++c) odd.at(c, x, y) = 0.0f;
+            if ((x * 31 + y * 17) % 1013 == 0)
+                for (int c = 0; c < 6; ++c) odd.at(c, x, y) = (x + y) % 2 ? 3.0f : -2.5f;
+        }
+    expectRangesOfTheFullSort(odd, "bumpy 320x240 with outliers, black pixels and zeros");
+    // Read back from a file: its scale and bias are candidates, and its values lie on their grid.
+    expectRangesOfTheFullSort(decodePtm(encodePtm(odd, WriteParams{})), "the same as a raw file");
+    expectRangesOfTheFullSort(decodePtm(encodePtm(odd, jpegOptions(90))), "the same as a JPEG file");
+}
+
+TEST(JpegWrite, TabletRangeSearchChoosesAsTheFullSort) {
+    PTMKIT_REQUIRE_DATA(path, "ptm/tablet1.ptm");
+    const Ptm tablet = readPtm(path);
+    expectRangesOfTheFullSort(tablet, "tablet1.ptm");
+    expectRangesOfTheFullSort(mirrored(tablet, 1024), "tablet1.ptm mirrored to 1024x1024");
+    expectRangesOfTheFullSort(decodePtm(encodePtm(tablet, jpegOptions(90))), "tablet1.ptm as JPEG_LRGB");
+}
 
 TEST(JpegWrite, FileIsNoLargerThanThePlanesAloneAtTheNominalQuality) {
     expectNoLargerThanUniform(::ptm::test::bumpyPtm(256, 192, 3), "bumpy 256x192");
