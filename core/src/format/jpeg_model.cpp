@@ -17,14 +17,27 @@
 namespace ptm::detail {
 namespace {
 
+// A row of 8 floats: the transforms' loops over one index as whole-row operations (SSE or AVX
+// code), each lane's sum still in ascending order of the other index, as a scalar loop sums it
+// (the same results). Rows pass between functions by reference only (no vector ABI).
+typedef float Row __attribute__((vector_size(8 * sizeof(float))));
+const Row& load(Row& r, const float* p) {
+    std::memcpy(&r, p, sizeof r);
+    return r;
+}
+void store(const Row& r, float* p) { std::memcpy(p, &r, sizeof r); }
+
 struct Tables {
-    float dct[8][8];  // dct[u][x] = C(u) / 2 · cos((2x + 1) u π / 16): JPEG's orthonormal DCT
-    int zigzag[64];   // zigzag index -> natural index (row · 8 + column)
+    float dct[8][8];         // dct[u][x] = C(u) / 2 · cos((2x + 1) u π / 16): JPEG's orthonormal DCT
+    float transposed[8][8];  // transposed[x][u] = dct[u][x]
+    int zigzag[64];          // zigzag index -> natural index (row · 8 + column)
     Tables() {
         const double pi = std::acos(-1.0);
         for (int u = 0; u < 8; ++u)
-            for (int x = 0; x < 8; ++x)
+            for (int x = 0; x < 8; ++x) {
                 dct[u][x] = float((u == 0 ? std::sqrt(0.5) : 1.0) / 2 * std::cos((2 * x + 1) * u * pi / 16));
+                transposed[x][u] = dct[u][x];
+            }
         int k = 0;
         for (int s = 0; s < 15; ++s)  // anti-diagonals, alternating direction, starting rightwards
             for (int i = 0; i <= s; ++i) {
@@ -111,21 +124,20 @@ JpegBlocks jpegBlocks(const std::uint8_t* pixels, int width, int rows, const flo
                     if (weights) weight += double(weights[i]);
                 }
             }
-            for (int u = 0; u < 8; ++u)  // columns: rowsDone[u][x] = Σ_y dct[u][y] · block[y][x]
-                for (int x = 0; x < 8; ++x) {
-                    float s = 0;
-                    for (int y = 0; y < 8; ++y) s += t.dct[u][y] * block[y][x];
-                    rowsDone[u][x] = s;
-                }
+            Row r;
+            for (int u = 0; u < 8; ++u) {  // columns: rowsDone[u][x] = Σ_y dct[u][y] · block[y][x]
+                Row sum{};
+                for (int y = 0; y < 8; ++y) sum += t.dct[u][y] * load(r, block[y]);
+                store(sum, rowsDone[u]);
+            }
             const std::size_t index = std::size_t(by) * std::size_t(b.blocksX) + std::size_t(bx);
             float* out = b.coefficients.data() + index * 64;
             float natural[64];
-            for (int u = 0; u < 8; ++u)
-                for (int v = 0; v < 8; ++v) {
-                    float s = 0;
-                    for (int x = 0; x < 8; ++x) s += rowsDone[u][x] * t.dct[v][x];
-                    natural[u * 8 + v] = s;
-                }
+            for (int u = 0; u < 8; ++u) {  // rows: natural[u][v] = Σ_x rowsDone[u][x] · dct[v][x]
+                Row sum{};
+                for (int x = 0; x < 8; ++x) sum += rowsDone[u][x] * load(r, t.transposed[x]);
+                store(sum, natural + u * 8);
+            }
             for (int k = 0; k < 64; ++k) out[k] = natural[t.zigzag[k]];
             if (weights) b.weights[index] = float(weight / 64);
         }
@@ -192,19 +204,19 @@ void reconstructJpeg(const JpegBlocks& blocks, const JpegSteps& steps, std::uint
                 const float scaled = c[k] / s;
                 natural[t.zigzag[k]] = float(int(scaled + (scaled >= 0 ? 0.5f : -0.5f))) * s;
             }
-            for (int y = 0; y < 8; ++y)  // columnsDone[y][v] = Σ_u dct[u][y] · F[u][v]
-                for (int v = 0; v < 8; ++v) {
-                    float s = 0;
-                    for (int u = 0; u < 8; ++u) s += t.dct[u][y] * natural[u * 8 + v];
-                    columnsDone[y][v] = s;
-                }
-            for (int y = 0; y < 8 && by * 8 + y < blocks.rows; ++y)
-                for (int x = 0; x < 8 && bx * 8 + x < blocks.width; ++x) {
-                    float s = 128.0f;
-                    for (int v = 0; v < 8; ++v) s += columnsDone[y][v] * t.dct[v][x];
-                    out[std::size_t(by * 8 + y) * std::size_t(blocks.width) + std::size_t(bx * 8 + x)] =
-                        std::uint8_t(std::clamp(int(s + 0.5f), 0, 255));
-                }
+            Row r;
+            for (int y = 0; y < 8; ++y) {  // columnsDone[y][v] = Σ_u dct[u][y] · F[u][v]
+                Row sum{};
+                for (int u = 0; u < 8; ++u) sum += t.dct[u][y] * load(r, natural + u * 8);
+                store(sum, columnsDone[y]);
+            }
+            const int rows = std::min(8, blocks.rows - by * 8), columns = std::min(8, blocks.width - bx * 8);
+            for (int y = 0; y < rows; ++y) {  // pixels[y][x] = 128 + Σ_v columnsDone[y][v] · dct[v][x]
+                Row sum = Row{} + 128.0f;
+                for (int v = 0; v < 8; ++v) sum += columnsDone[y][v] * load(r, t.dct[v]);
+                std::uint8_t* row = out + std::size_t(by * 8 + y) * std::size_t(blocks.width) + std::size_t(bx * 8);
+                for (int x = 0; x < columns; ++x) row[x] = std::uint8_t(std::clamp(int(sum[x] + 0.5f), 0, 255));
+            }
         }
 }
 
