@@ -147,9 +147,6 @@ inline ScaleBias planeScaleBias(PtmFormat kind, int p, const std::array<ScaleBia
 void planeRowsToBytes(const Ptm& ptm, int p, ScaleBias sb, int y0, int rows, std::uint8_t* dst,
                       std::size_t pixelStride);
 
-/// |C|² of LRGB pixel q as written (colours clamped to [0, 1]): how much an error in one of its
-/// coefficients shows when relit.
-float colourWeightOf(const Ptm& ptm, std::size_t q);
 /// Index in the file's raster (rows bottom-up) of the Ptm's pixel q.
 std::size_t fileIndexOf(const Ptm& ptm, std::size_t q);
 /// Weighted squared error (file units²) of pixel q of plane p when the reader gets `byte` there.

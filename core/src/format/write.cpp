@@ -124,12 +124,6 @@ double quantisationError(std::span<const float> xs, std::span<const float> weigh
     return quantiseKernels().quantisationError(xs.data(), weights.data(), xs.size(), sb.scale, sb.bias);
 }
 
-// |C|² per pixel as written (LRGB): how much a coefficient's error shows when relit.
-float colourWeightOf(const Ptm& ptm, std::size_t q) {
-    float w;
-    quantiseKernels().colourWeights(ptm.plane(6) + q, ptm.plane(7) + q, ptm.plane(8) + q, 1, &w);
-    return w;
-}
 // Weighted squared error (file units²) of pixel q of plane p when the reader gets `byte` there.
 double byteError(const Ptm& ptm, int p, ScaleBias sb, std::size_t q, std::uint8_t byte, float weight) {
     const double e = (double(ptm.plane(p)[q]) - double(units::coeffFromByte(byte, sb.scale, sb.bias))) * 255.0;
@@ -154,7 +148,7 @@ constexpr std::size_t kJpegJudgedPixels = std::size_t(1) << 17;
 
 // A value's bits made to order as unsigned integers (-0 and +0 equal).
 std::uint32_t orderKey(float v) {
-    const float x = v == 0 ? 0.0f : v;
+    const float x = v + 0.0f;  // -0 + 0 is +0 (round to nearest), every other value unchanged
     std::uint32_t bits;
     std::memcpy(&bits, &x, sizeof bits);
     return bits & 0x80000000u ? ~bits : bits | 0x80000000u;
@@ -510,9 +504,16 @@ std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality, RangeSearch 
     const bool jpeg = jpegQuality > 0 && ptm.kind() == PtmFormat::Lrgb;
     const std::size_t judged = jpeg ? kJpegJudgedPixels : kJudgedPixels;
     const std::size_t n = ptm.pixelCount(), stride = std::max<std::size_t>(1, (n + judged - 1) / judged);
+    const std::size_t judgedCount = (n + stride - 1) / stride;
     std::vector<float> colourWeight;
-    if (ptm.kind() == PtmFormat::Lrgb)
-        for (std::size_t q = 0; q < n; q += stride) colourWeight.push_back(colourWeightOf(ptm, q));
+    if (ptm.kind() == PtmFormat::Lrgb) {  // the judged pixels' colours side by side, then one pass
+        std::vector<float> colours(3 * judgedCount);
+        for (int c = 0; c < 3; ++c)
+            for (std::size_t q = 0, j = 0; q < n; q += stride, ++j) colours[c * judgedCount + j] = ptm.plane(6 + c)[q];
+        colourWeight.resize(judgedCount);
+        quantiseKernels().colourWeights(colours.data(), colours.data() + judgedCount, colours.data() + 2 * judgedCount,
+                                        judgedCount, colourWeight.data());
+    }
     const JpegErrorSample errorSample = jpeg ? jpegErrorSample(ptm) : JpegErrorSample{};
     const JpegSteps steps = jpeg ? jpegSteps(jpegQuality, 0) : JpegSteps{};
     std::array<ScaleBias, 6> sb;
@@ -521,10 +522,13 @@ std::array<ScaleBias, 6> chooseAll(const Ptm& ptm, int jpegQuality, RangeSearch 
             std::vector<float> xs, weights;
             for (int p = 0; p < ptm.planes(); ++p) {
                 if (isColourPlane(ptm.kind(), p) || coefficientOf(ptm.kind(), p) != int(i)) continue;
-                for (std::size_t q = 0, j = 0; q < n; q += stride, ++j) {
-                    xs.push_back(ptm.plane(p)[q] * 255.0f);
-                    weights.push_back(colourWeight.empty() ? 1.0f : colourWeight[j]);
-                }
+                const std::size_t at = xs.size();
+                xs.resize(at + judgedCount);
+                for (std::size_t q = 0, j = at; q < n; q += stride, ++j) xs[j] = ptm.plane(p)[q] * 255.0f;
+                if (colourWeight.empty())
+                    weights.resize(at + judgedCount, 1.0f);
+                else
+                    weights.insert(weights.end(), colourWeight.begin(), colourWeight.end());
             }
             const ScaleBias previous = readFromFile(ptm)
                                            ? ScaleBias{ptm.file.scale[std::size_t(i)], ptm.file.bias[std::size_t(i)]}
