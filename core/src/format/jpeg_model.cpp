@@ -11,6 +11,9 @@
 #include <queue>
 
 #include <jpeglib.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "format/jpeg_errors.hpp"
 
@@ -73,6 +76,26 @@ double huffmanBits(const std::uint64_t* counts, int symbols, int& used) {
         heap.push(a + b);
     }
     return bits;
+}
+
+// Bit k set where q[k] != 0.
+std::uint64_t nonzeroMask(const int* q) {
+#if defined(__SSE2__)
+    // 16 values at a time: packed to 16 then 8 bits (saturating, so non-zero stays non-zero).
+    std::uint64_t mask = 0;
+    for (int k = 0; k < 64; k += 16) {
+        __m128i v[4];
+        std::memcpy(v, q + k, sizeof v);
+        const __m128i bytes = _mm_packs_epi16(_mm_packs_epi32(v[0], v[1]), _mm_packs_epi32(v[2], v[3]));
+        const unsigned zero = unsigned(_mm_movemask_epi8(_mm_cmpeq_epi8(bytes, _mm_setzero_si128())));
+        mask |= std::uint64_t(~zero & 0xFFFFu) << k;
+    }
+    return mask;
+#else
+    std::uint64_t mask = 0;
+    for (int k = 0; k < 64; ++k) mask |= std::uint64_t(q[k] != 0) << k;
+    return mask;
+#endif
 }
 
 }  // namespace
@@ -155,15 +178,16 @@ JpegEstimate estimateJpeg(const JpegBlocks& blocks, const JpegSteps& steps) {
     for (std::size_t b = 0; b < count; ++b) {
         const float* c = blocks.coefficients.data() + b * 64;
         int q[64];
-        float blockError = 0;
-        std::uint64_t nonzero = 0;
-        for (int k = 0; k < 64; ++k) {  // a loop the compiler vectorises
+        float squares[64];
+        for (int k = 0; k < 64; ++k) {  // a loop the compiler vectorises (no sum in it)
             const float scaled = c[k] * inverse[k];
             q[k] = int(scaled + (scaled >= 0 ? 0.5f : -0.5f));
             const float e = c[k] - float(q[k]) * step[k];
-            blockError += e * e;
+            squares[k] = e * e;
         }
-        for (int k = 1; k < 64; ++k) nonzero |= std::uint64_t(q[k] != 0) << k;
+        float blockError = 0;
+        for (int k = 0; k < 64; ++k) blockError += squares[k];  // in order: the sum does not depend on the build
+        std::uint64_t nonzero = nonzeroMask(q) & ~std::uint64_t(1);  // the AC coefficients
         // The decoder rounds its pixels to integers: about 1/12 more per pixel (uniform rounding).
         error += double(blocks.weights[b]) * (double(blockError) + 64.0 / 12);
         const int size = category(q[0] - previousDc);
