@@ -280,7 +280,7 @@ struct ValueTails {
     };
     End low, high;     // low: ascending, equal values by index; high: descending, equal values by index from the last
     double total = 0;  // Σ weight, in index order
-    // About every 16th value outside the end buckets (which no candidate clips), scattered by a hash
+    // About every 32nd value outside the end buckets (which no candidate clips), scattered by a hash
     // of the index: a fixed stride would alias with the judged pixels' own stride and the image's
     // structure. Their rounding error per weight stands for every unclipped value's.
     std::vector<float> middleValues, middleWeights;
@@ -307,7 +307,7 @@ ValueTails valueTails(const std::vector<float>& xs, const std::vector<float>& we
         const std::uint64_t key = orderKey(xs[i]);
         if (key < lowKeys) low.push_back(key << 32 | i);
         if (key >= highKeys) high.push_back(key << 32 | i);
-        if (key >= lowKeys && key < highKeys && std::uint32_t(i * 0x9E3779B1u) >> 28 == 0) {
+        if (key >= lowKeys && key < highKeys && std::uint32_t(i * 0x9E3779B1u) >> 27 == 0) {
             t.middleValues.push_back(xs[i]);
             t.middleWeights.push_back(weights[i]);
             t.middleWeight += double(weights[i]);
