@@ -36,13 +36,37 @@ Floats loadFloats(const float* p) {
 
 Doubles loadAsDoubles(const float* p) { return __builtin_convertvector(loadFloats(p), Doubles); }
 
-Doubles broadcast(double x) { return Doubles{} + x; }
+[[maybe_unused]] Doubles broadcast(double x) { return Doubles{} + x; }
 
-// std::clamp(v, lo, hi) lane by lane, with its comparisons (so NaN passes through alike).
+// std::clamp(v, lo, hi) lane by lane, with its comparisons (so NaN passes through alike). GCC
+// splits `v < l ? l : v` on 8 doubles into scalar compares below AVX-512; the native compares and
+// blends do the same per lane (an ordered compare is false for NaN, which then stays).
 Doubles clampLanes(Doubles v, double lo, double hi) {
+#if defined(__AVX__) && !defined(__AVX512F__)
+    __m256d half[2];
+    std::memcpy(half, &v, sizeof v);
+    const __m256d l = _mm256_set1_pd(lo), h = _mm256_set1_pd(hi);
+    for (__m256d& x : half) {
+        x = _mm256_blendv_pd(x, l, _mm256_cmp_pd(x, l, _CMP_LT_OQ));
+        x = _mm256_blendv_pd(x, h, _mm256_cmp_pd(h, x, _CMP_LT_OQ));
+    }
+    std::memcpy(&v, half, sizeof v);
+    return v;
+#elif defined(__SSE4_1__) && !defined(__AVX512F__)
+    __m128d quarter[4];
+    std::memcpy(quarter, &v, sizeof v);
+    const __m128d l = _mm_set1_pd(lo), h = _mm_set1_pd(hi);
+    for (__m128d& x : quarter) {
+        x = _mm_blendv_pd(x, l, _mm_cmplt_pd(x, l));
+        x = _mm_blendv_pd(x, h, _mm_cmplt_pd(h, x));
+    }
+    std::memcpy(&v, quarter, sizeof v);
+    return v;
+#else
     const Doubles l = broadcast(lo), h = broadcast(hi);
     v = v < l ? l : v;
     return h < v ? h : v;
+#endif
 }
 
 // Adds the 8 lanes in a fixed order.
