@@ -186,7 +186,7 @@ JpegEstimate estimateJpeg(const JpegBlocks& blocks, const JpegSteps& steps) {
             squares[k] = e * e;
         }
         float blockError = 0;
-        for (int k = 0; k < 64; ++k) blockError += squares[k];  // in order: the sum does not depend on the build
+        for (int k = 0; k < 64; ++k) blockError += squares[k];       // in order: the sum does not depend on the build
         std::uint64_t nonzero = nonzeroMask(q) & ~std::uint64_t(1);  // the AC coefficients
         // The decoder rounds its pixels to integers: about 1/12 more per pixel (uniform rounding).
         error += double(blocks.weights[b]) * (double(blockError) + 64.0 / 12);
@@ -218,16 +218,18 @@ JpegEstimate estimateJpeg(const JpegBlocks& blocks, const JpegSteps& steps) {
 
 void reconstructJpeg(const JpegBlocks& blocks, const JpegSteps& steps, std::uint8_t* out) {
     const Tables& t = tables();
+    float step[64];
+    for (int k = 0; k < 64; ++k) step[k] = float(steps[std::size_t(k)]);
     for (int by = 0; by < blocks.blocksY; ++by)
         for (int bx = 0; bx < blocks.blocksX; ++bx) {
             const std::size_t index = std::size_t(by) * std::size_t(blocks.blocksX) + std::size_t(bx);
             const float* c = blocks.coefficients.data() + index * 64;
-            float natural[64], columnsDone[8][8];
-            for (int k = 0; k < 64; ++k) {
-                const float s = float(steps[std::size_t(k)]);
-                const float scaled = c[k] / s;
-                natural[t.zigzag[k]] = float(int(scaled + (scaled >= 0 ? 0.5f : -0.5f))) * s;
+            float dequantised[64], natural[64], columnsDone[8][8];
+            for (int k = 0; k < 64; ++k) {  // vectorised; then reordered
+                const float scaled = c[k] / step[k];
+                dequantised[k] = float(int(scaled + (scaled >= 0 ? 0.5f : -0.5f))) * step[k];
             }
+            for (int k = 0; k < 64; ++k) natural[t.zigzag[k]] = dequantised[k];
             Row r;
             for (int y = 0; y < 8; ++y) {  // columnsDone[y][v] = Σ_u dct[u][y] · F[u][v]
                 Row sum{};
