@@ -20,9 +20,11 @@
 #include <cstring>
 #include <memory>
 #include <functional>
+#include <future>
 #include <mutex>
 #include <numeric>
 #include <optional>
+#include <span>
 #include <string>
 
 #include "fit/accumulate.hpp"
@@ -190,6 +192,30 @@ std::size_t highPosition(double clip, std::size_t count) {
     return std::size_t(std::ceil((1 - clip) * double(count - 1)));
 }
 
+// The value at sorted position `position` of `values`. Near either end (the clipped tails of a
+// range) through a heap of the few values beyond it, which most values pass with one comparison;
+// else nth_element on a copy.
+float valueAtPosition(std::span<const float> values, std::size_t position) {
+    const std::size_t n = values.size(), fromTop = n - 1 - position;
+    if (std::min(position, fromTop) >= n / 16) {
+        std::vector<float> copy(values.begin(), values.end());
+        std::nth_element(copy.begin(), copy.begin() + std::ptrdiff_t(position), copy.end());
+        return copy[position];
+    }
+    auto tail = [&](std::size_t kept, auto before) {  // the kept values first in `before` order
+        std::vector<float> heap(values.begin(), values.begin() + std::ptrdiff_t(kept));
+        std::make_heap(heap.begin(), heap.end(), before);
+        for (std::size_t i = kept; i < n; ++i)
+            if (before(values[i], heap.front())) {
+                std::pop_heap(heap.begin(), heap.end(), before);
+                heap.back() = values[i];
+                std::push_heap(heap.begin(), heap.end(), before);
+            }
+        return heap.front();
+    };
+    return position <= fromTop ? tail(position + 1, std::less<>()) : tail(fromTop + 1, std::greater<>());
+}
+
 }  // namespace
 
 struct HshFitter::Impl {
@@ -228,7 +254,7 @@ struct HshFitter::Impl {
 
     bool trimmed() const { return opt.trimDark + opt.trimBright > 0; }
     // Every pixel has the same normal matrix AᵀA (one set of lights, all samples kept): the
-    // solves share inverses, the errors come from moments, four pixels quantise at once. A fit
+    // solves share inverses, the errors come from moments, eight pixels quantise at once. A fit
     // whose design differs per pixel (trimming; near lights) says false here and supplies its
     // matrix through gramOf.
     bool sharedGram() const { return !trimmed() && !near; }
@@ -253,18 +279,13 @@ struct HshFitter::Impl {
         if (open.empty()) open.assign(size, 0.0f);
         return open.data();
     }
-    // A whitened sum, in steps, to the nearest step (halves away from zero).
-    static std::int16_t toStep(float v) {
-        v = std::clamp(v, -32767.0f, 32767.0f);
-        return std::int16_t(v + std::copysign(0.5f, v));  // branch-free, so the loops vectorise
-    }
     // Compact: row y's staging rounded into `packed` once all photos are in.
     void closeRow(std::size_t y, const float* stage) {
         if (!compact || rowPhotos[y] != n) return;
         for (int plane = 0; plane < 3 * terms; ++plane) {
             const float* src = stage + std::size_t(plane) * std::size_t(width);
             std::int16_t* dst = packed.data() + std::size_t(plane) * pixels() + y * std::size_t(width);
-            for (int x = 0; x < width; ++x) dst[x] = toStep(src[x]);
+            detail::hshKernels().toSteps(src, 1, width, dst);
         }
         openRows[y] = {};
     }
@@ -368,6 +389,7 @@ struct HshFitter::Impl {
             squareScale[std::size_t(j)] = double(gain) * gain * double(scale) * scale * (nc == 1 ? 3 : 1);
         }
         const detail::AccumulateKernels& kernels = detail::accumulateKernels();
+        const detail::HshKernels& hsh = detail::hshKernels();
         const std::size_t P = pixels();
         detail::parallelFor(rows, rowGrain(width), opt.exec, [&](std::int64_t r0, std::int64_t r1) {
             std::vector<float> acc(std::size_t(kKernelTerms) * kValues);
@@ -383,7 +405,7 @@ struct HshFitter::Impl {
                 auto store = [&](int plane, int x0, int count, const float* a, int stride) {
                     if (straight) {
                         std::int16_t* d = packed.data() + std::size_t(plane) * P + y * std::size_t(width) + x0;
-                        for (int q = 0; q < count; ++q) d[q] = toStep(a[q * stride]);
+                        hsh.toSteps(a, stride, count, d);
                     } else {
                         float* d = planeRow(stage, plane, y) + x0;
                         for (int q = 0; q < count; ++q) d[q] += a[q * stride];
@@ -423,33 +445,19 @@ struct HshFitter::Impl {
                         rowSquares[std::size_t(j)] += sumOfSquares(src[std::size_t(j)], srcType, values);
                     for (int g = 0; g < groups; ++g) {
                         const float* wg = w.data() + std::size_t(g) * m * kKernelTerms;
+                        const bool three = terms - g * kKernelTerms <= 3;  // order 3's last group: 9 = 6 + 3
                         if (srcType == SampleType::U8)
-                            kernels.accumulateU8(src.data(), m, wg, values, acc.data());
+                            (three ? kernels.accumulateThree.u8 : kernels.accumulateU8)(src.data(), m, wg, values,
+                                                                                        acc.data());
                         else if (srcType == SampleType::U16)
-                            kernels.accumulateU16(src.data(), m, wg, values, acc.data());
+                            (three ? kernels.accumulateThree.u16 : kernels.accumulateU16)(src.data(), m, wg, values,
+                                                                                          acc.data());
                         else
-                            kernels.accumulateFloat(src.data(), m, wg, values, acc.data());
+                            (three ? kernels.accumulateThree.f32 : kernels.accumulateFloat)(src.data(), m, wg, values,
+                                                                                            acc.data());
                         for (int k = 0; k < kKernelTerms && g * kKernelTerms + k < terms; ++k) {
                             const int t = g * kKernelTerms + k;
                             const float* a = acc.data() + std::size_t(k) * kValues;
-                            if (straight && nc == 3 && pixelStride == 3 && channelStride == 1) {
-                                // Interleaved RGB sums to three planes in one loop (stride-3 loads vectorise).
-                                auto plane = [&](int c) {
-                                    const int band = bgr && direct ? 2 - c : c;
-                                    return packed.data() + std::size_t(band * terms + t) * P + y * std::size_t(width) +
-                                           std::size_t(x0);
-                                };
-                                std::int16_t* __restrict d0 = plane(0);
-                                std::int16_t* __restrict d1 = plane(1);
-                                std::int16_t* __restrict d2 = plane(2);
-                                const float* __restrict in = a;
-                                for (int q = 0; q < count; ++q) {
-                                    d0[q] = toStep(in[3 * q]);
-                                    d1[q] = toStep(in[3 * q + 1]);
-                                    d2[q] = toStep(in[3 * q + 2]);
-                                }
-                                continue;
-                            }
                             for (int c = 0; c < nc; ++c) {
                                 const int band = nc == 3 && bgr && direct ? 2 - c : c;
                                 store(band * terms + t, x0, count, a + c * channelStride, pixelStride);
@@ -676,8 +684,28 @@ struct HshFitter::Impl {
     // `ridgeIndex` (3·terms per pixel in c), as load() and Solver::solve give them. A compact fit
     // with a shared matrix computes them plane by plane across the pixels (the kernel solveRun:
     // the same products summed in the same order, so the same values, in vector loops).
+    // The solve of one band of pixels [p0, p0 + count) of a compact fit with a shared matrix
+    // (planes: its term planes' storage); b and c pixel-major as loadAndSolve gives them.
+    detail::HshSolveRun solveRunOf(int band, std::size_t p0, int count, const Solver& solver, std::size_t ridgeIndex,
+                                   const std::int16_t** planes, double* b, double* c, double* stepMoments) const {
+        for (int k = 0; k < terms; ++k) planes[k] = packed.data() + std::size_t(band * terms + k) * pixels() + p0;
+        return {terms,
+                count,
+                planes,
+                unit,
+                cholesky.a.data(),
+                solver.inverses[ridgeIndex].a.data(),
+                b,
+                c,
+                sizeof(Pixel) / sizeof(double),
+                std::size_t(3 * terms),
+                stepMoments};
+    }
+
+    // stepMoments: where the run's Σ u·uᵀ is added (compact, shared matrix), or null. px may be
+    // null for a compact fit with a shared matrix: the coefficients alone.
     void loadAndSolve(std::size_t p0, int count, const Solver& solver, std::size_t ridgeIndex, double ridge, Pixel* px,
-                      double* c) const {
+                      double* c, double* stepMoments = nullptr) const {
         if (!compact || !sharedGram()) {
             for (int q = 0; q < count; ++q) {
                 load(p0 + std::size_t(q), solver.gram, px[q]);
@@ -686,24 +714,13 @@ struct HshFitter::Impl {
             return;
         }
         const int T = terms;
-        const std::size_t P = pixels();
-        const detail::HshKernels& kernels = detail::hshKernels();
         for (int band = 0; band < 3; ++band) {
             const std::int16_t* planes[kMaxTerms];
-            for (int k = 0; k < T; ++k) planes[k] = packed.data() + std::size_t(band * T + k) * P + p0;
-            const detail::HshSolveRun run{T,
-                                          count,
-                                          planes,
-                                          unit,
-                                          cholesky.a.data(),
-                                          solver.inverses[ridgeIndex].a.data(),
-                                          px[0].b + band * T,
-                                          c + band * T,
-                                          sizeof(Pixel) / sizeof(double),
-                                          std::size_t(3 * T)};
-            kernels.solveRun(run);
+            detail::hshKernels().solveRun(solveRunOf(band, p0, count, solver, ridgeIndex, planes,
+                                                     px ? px[0].b + band * T : nullptr, c + band * T, stepMoments));
         }
-        for (int q = 0; q < count; ++q) px[q].gram = &solver.gram;
+        if (px)
+            for (int q = 0; q < count; ++q) px[q].gram = &solver.gram;
     }
 
     // moment += b·bᵀ over the three bands (the upper triangle).
@@ -712,6 +729,25 @@ struct HshFitter::Impl {
         for (int band = 0; band < 3; ++band)
             for (int i = 0; i < N; ++i)
                 for (int j = i; j < N; ++j) moment.a[std::size_t(i * N + j)] += b[band * N + i] * b[band * N + j];
+    }
+
+    // Compact sums: Σ b·bᵀ from `su`, the integer moment Σ u·uᵀ of the steps u (b = unit·L·u)
+    // that solveRun sums (upper triangle): whole numbers below 2⁵³ per chunk, so exact in any
+    // order.
+    MatK momentOfSteps(MatK su) const {
+        const int T = terms;
+        for (int i = 0; i < T; ++i)
+            for (int j = 0; j < i; ++j) su(i, j) = su(j, i);
+        MatK m;  // unit²·L·Su·Lᵀ, upper triangle as addMoment leaves it
+        m.size = T;
+        for (int i = 0; i < T; ++i)
+            for (int j = i; j < T; ++j) {
+                double s = 0;
+                for (int k = 0; k <= i; ++k)
+                    for (int l = 0; l <= j; ++l) s += cholesky(i, k) * su(k, l) * cholesky(j, l);
+                m(i, j) = s * unit * unit;
+            }
+        return m;
     }
 
     // Squared error at the pixel's samples of coefficients c (3 × terms) but for Σ|I|²:
@@ -729,21 +765,19 @@ struct HshFitter::Impl {
     }
 
     // Per term [lo, hi] of `values` (term-major blocks of `count` values each) with a fraction
-    // `clip` left out at each end.
-    static void ranges(std::vector<float> values, std::size_t count, int terms, double clip, std::vector<float>& scale,
-                       std::vector<float>& bias) {
+    // `clip` left out at each end; the terms side by side.
+    static void ranges(const std::vector<float>& values, std::size_t count, int terms, double clip,
+                       std::vector<float>& scale, std::vector<float>& bias, const Exec& exec) {
         scale.assign(std::size_t(terms), 0.0f), bias.assign(std::size_t(terms), 0.0f);
-        for (int t = 0; t < terms; ++t) {
-            const auto begin = values.begin() + std::ptrdiff_t(std::size_t(t) * count),
-                       end = begin + std::ptrdiff_t(count);
-            const std::size_t lo = lowPosition(clip, count), hi = highPosition(clip, count);
-            std::nth_element(begin, begin + std::ptrdiff_t(lo), end);
-            const float vlo = begin[std::ptrdiff_t(lo)];
-            std::nth_element(begin, begin + std::ptrdiff_t(hi), end);
-            const float vhi = begin[std::ptrdiff_t(hi)];
-            bias[std::size_t(t)] = vlo;
-            scale[std::size_t(t)] = std::max(0.0f, vhi - vlo);
-        }
+        detail::parallelFor(terms, 1, exec, [&](std::int64_t t0, std::int64_t t1) {
+            for (std::int64_t t = t0; t < t1; ++t) {
+                const std::span<const float> term(values.data() + std::size_t(t) * count, count);
+                const float vlo = valueAtPosition(term, lowPosition(clip, count));
+                const float vhi = valueAtPosition(term, highPosition(clip, count));
+                bias[std::size_t(t)] = vlo;
+                scale[std::size_t(t)] = std::max(0.0f, vhi - vlo);
+            }
+        });
     }
 
     // The byte-grid values (3 × terms) written for the float coefficients c of a pixel: each
@@ -760,6 +794,10 @@ struct HshFitter::Impl {
         std::vector<std::array<double, 256>> value;
         std::vector<double> perUnit;     // 255 / scale, 0 for an empty range
         std::vector<double> biasValues;  // bias in double, for the kernel
+        // The kernels' view of the grid with normal matrix `gram`.
+        detail::HshGrid lanes(int terms, const double* gram) const {
+            return {terms, gram, biasValues.data(), perUnit.data(), scale.data(), bias.data()};
+        }
         Grid(std::vector<float> s, std::vector<float> b) : scale(std::move(s)), bias(std::move(b)) {
             for (std::size_t t = 0; t < scale.size(); ++t) {
                 auto& v = value.emplace_back();
@@ -813,28 +851,23 @@ struct HshFitter::Impl {
     }
 
     // The written-file error of pixels [begin, end) of `pixels` (their coefficients c), summed in
-    // order; bytes of pixel k to bytes(k) unless null. Four at a time where the matrix is shared.
+    // order; bytes of pixel k to bytes(k) unless null. kHshQuantiseLanes at a time where the matrix is shared.
     template <typename PixelAt, typename CoeffsAt, typename BytesAt>
     double quantiseRun(std::int64_t begin, std::int64_t end, const Grid& grid, PixelAt pixelAt, CoeffsAt coeffsAt,
                        BytesAt bytesAt) const {
         double e = 0;
         std::int64_t k = begin;
         if (sharedGram()) {
-            const detail::HshGrid shared{terms,
-                                         pixelAt(begin).gram->a.data(),
-
-                                         grid.biasValues.data(),
-                                         grid.perUnit.data(),
-                                         grid.scale.data(),
-                                         grid.bias.data()};
+            const detail::HshGrid shared = grid.lanes(terms, pixelAt(begin).gram->a.data());
             const detail::HshKernels& kernels = detail::hshKernels();
-            for (; k + 4 <= end; k += 4) {
-                const double* b[4];
-                const double* c[4];
-                std::uint8_t* bytes[4];
-                for (int q = 0; q < 4; ++q) b[q] = pixelAt(k + q).b, c[q] = coeffsAt(k + q), bytes[q] = bytesAt(k + q);
-                double errors[4];
-                kernels.quantise4(shared, b, c, bytes, errors);
+            constexpr int L = detail::kHshQuantiseLanes;
+            for (; k + L <= end; k += L) {
+                const double* b[L];
+                const double* c[L];
+                std::uint8_t* bytes[L];
+                for (int q = 0; q < L; ++q) b[q] = pixelAt(k + q).b, c[q] = coeffsAt(k + q), bytes[q] = bytesAt(k + q);
+                double errors[L];
+                kernels.quantiseLanes(shared, b, c, bytes, errors);
                 for (double err : errors) e += err;
             }
         }
@@ -884,7 +917,7 @@ struct HshFitter::Impl {
                 solvedRidge = j;
             }
             std::vector<float> scale, bias;
-            ranges(termMajor, 3 * S, T, clip, scale, bias);
+            ranges(termMajor, 3 * S, T, clip, scale, bias, opt.exec);
             const Grid grid(std::move(scale), std::move(bias));
             std::vector<double> parts(chunks, 0.0);
             detail::parallelFor(std::int64_t(S), grain, opt.exec, [&](std::int64_t s0, std::int64_t s1) {
@@ -928,7 +961,10 @@ struct HshFitter::Impl {
                 for (int band = 0; band < 3; ++band)
                     for (int t = 0; t < T; ++t) sampleValues[std::size_t(t)].push_back(float(c[band * T + t]));
             }
-            for (auto& v : sampleValues) std::sort(v.begin(), v.end());
+            detail::parallelFor(T, 1, opt.exec, [&](std::int64_t t0, std::int64_t t1) {
+                for (std::int64_t t = t0; t < t1; ++t)
+                    std::sort(sampleValues[std::size_t(t)].begin(), sampleValues[std::size_t(t)].end());
+            });
         }
         const std::size_t passChunks = std::size_t(detail::chunkCount(std::int64_t(P), kPassGrain));
         std::vector<double> floatParts(passChunks, 0.0), lsParts(passChunks, 0.0);
@@ -946,6 +982,11 @@ struct HshFitter::Impl {
                 below[std::size_t(t)] = last ? INFINITY : v[position(low)];
                 above[std::size_t(t)] = last ? -INFINITY : v[sampleCount - 1 - position(high)];
             }
+            // The thresholds of each of a pixel's values (band-major, term i mod T).
+            std::vector<float> belowAll(static_cast<std::size_t>(perPixel)), aboveAll(belowAll.size());
+            for (std::size_t i = 0; i < belowAll.size(); ++i)
+                belowAll[i] = below[i % std::size_t(T)], aboveAll[i] = above[i % std::size_t(T)];
+            const detail::HshKernels& kernels = detail::hshKernels();
             // Values strictly beyond each threshold, and how many equal it (a flat background
             // puts many pixels on one value: counted, not collected).
             std::vector<std::vector<float>> lows(static_cast<std::size_t>(T)), highs(static_cast<std::size_t>(T));
@@ -959,25 +1000,34 @@ struct HshFitter::Impl {
                     localAtHigh(static_cast<std::size_t>(T), 0);
                 std::vector<Pixel> run(kRun);
                 std::vector<double> coeffs(std::size_t(kRun) * perPixel);
-                MatK moment;
-                moment.size = T;
+                // The pixels' statistics are needed only for float or per-pixel sums.
+                const bool coefficientsOnly = compact && sharedGram();
+                MatK moment, stepSums;
+                moment.size = stepSums.size = T;
                 double ls[3 * kMaxTerms], ef = 0, el = 0;
+                // Values on a threshold in pixels with none beyond, per band and term.
+                std::vector<std::uint32_t> atLowAll(belowAll.size(), 0), atHighAll(belowAll.size(), 0);
                 for (std::int64_t p = p0; p < p1; ++p) {
                     const std::size_t k = std::size_t((p - p0) % kRun);
                     if (k == 0)
                         loadAndSolve(std::size_t(p), int(std::min<std::int64_t>(kRun, p1 - p)), solver, bestRidge,
-                                     ridges[bestRidge], run.data(), coeffs.data());
-                    const Pixel& px = run[k];
+                                     ridges[bestRidge], coefficientsOnly ? nullptr : run.data(), coeffs.data(),
+                                     firstPass && compact && sharedGram() ? stepSums.a.data() : nullptr);
+                    const Pixel& px = run[k];  // unset where coefficientsOnly
                     const double* c = coeffs.data() + k * std::size_t(perPixel);
                     if (firstPass && !sharedGram()) {
                         lsSolver.solve(px, 0, 0.0, ls);
                         ef += error(px, c), el += error(px, ls);
-                    } else if (firstPass) {
+                    } else if (firstPass && !compact) {
                         if (T == 9)
                             addMoment<9>(px.b, moment);
                         else
                             addMoment<4>(px.b, moment);
                     }
+                    // Most pixels have no value in any tail: one vector test of all of a pixel's first.
+                    if (!kernels.tailTest(c, belowAll.data(), aboveAll.data(), std::size_t(perPixel), atLowAll.data(),
+                                          atHighAll.data()))
+                        continue;
                     for (int band = 0; band < 3; ++band)
                         for (int t = 0; t < T; ++t) {
                             const float v = float(c[band * T + t]);
@@ -992,9 +1042,12 @@ struct HshFitter::Impl {
                         }
                 }
                 if (firstPass) {
+                    if (sharedGram() && compact) moment = momentOfSteps(stepSums);
                     if (sharedGram()) moments[std::size_t(p0 / kPassGrain)] = moment;
                     floatParts[std::size_t(p0 / kPassGrain)] = ef, lsParts[std::size_t(p0 / kPassGrain)] = el;
                 }
+                for (std::size_t i = 0; i < atLowAll.size(); ++i)
+                    localAtLow[i % std::size_t(T)] += atLowAll[i], localAtHigh[i % std::size_t(T)] += atHighAll[i];
                 const std::lock_guard lock(tailsMutex);
                 for (int t = 0; t < T; ++t) {
                     atLow[std::size_t(t)] += localAtLow[std::size_t(t)],
@@ -1043,11 +1096,15 @@ struct HshFitter::Impl {
         // chunks at a time (the chunks the same whatever the batches: batches are whole chunks).
         sink(detail::rtiPrefix(width, height, 3, T, scale, bias));
         const Grid grid(std::move(scale), std::move(bias));
+        const detail::HshGrid lanes = grid.lanes(T, solver.gram.a.data());
         std::vector<double> writtenParts(passChunks, 0.0);
         constexpr std::int64_t kBatch = 16 * kPassGrain;
-        std::vector<std::uint8_t> batch;
+        // Two batches: the file takes one (on its own thread) while the next is computed.
+        std::array<std::vector<std::uint8_t>, 2> batches;
+        std::future<void> writing;
         for (std::int64_t b0 = 0; b0 < std::int64_t(P); b0 += kBatch) {
             const std::int64_t b1 = std::min(std::int64_t(P), b0 + kBatch);
+            auto& batch = batches[std::size_t(b0 / kBatch % 2)];
             batch.resize(std::size_t(b1 - b0) * std::size_t(perPixel));
             detail::parallelFor(b1 - b0, kPassGrain, opt.exec, [&](std::int64_t q0, std::int64_t q1) {
                 const std::int64_t p0 = b0 + q0, p1 = b0 + q1;
@@ -1056,6 +1113,19 @@ struct HshFitter::Impl {
                 double e = 0;
                 for (std::int64_t r0 = p0; r0 < p1; r0 += kRun) {
                     const std::int64_t r1 = std::min(p1, r0 + kRun);
+                    if (compact && sharedGram()) {  // solved and quantised in one kernel, plane by plane
+                        std::uint8_t* bytes = batch.data() + std::size_t(r0 - b0) * perPixel;
+                        double errors[kRun] = {};
+                        for (int band = 0; band < 3; ++band) {
+                            const std::int16_t* planes[kMaxTerms];
+                            detail::hshKernels().solveQuantiseRun(
+                                solveRunOf(band, std::size_t(r0), int(r1 - r0), solver, bestRidge, planes, nullptr,
+                                           nullptr, nullptr),
+                                lanes, band, bytes, std::size_t(perPixel), errors);
+                        }
+                        for (std::int64_t q = 0; q < r1 - r0; ++q) e += errors[q];
+                        continue;
+                    }
                     loadAndSolve(std::size_t(r0), int(r1 - r0), solver, bestRidge, ridges[bestRidge], px.data(),
                                  c.data());
                     e += quantiseRun(
@@ -1065,8 +1135,10 @@ struct HshFitter::Impl {
                 }
                 writtenParts[std::size_t(p0 / kPassGrain)] = e;
             });
-            sink(batch);
+            if (writing.valid()) writing.get();  // in order, and its errors here
+            writing = std::async(std::launch::async, [&sink, &batch] { sink(batch); });
         }
+        if (writing.valid()) writing.get();
         const double squareSum = sumInOrder(squares);
         const double samples = double(P) * 3 * (n - opt.trimDark - opt.trimBright);
         auto rmse = [&](const std::vector<double>& parts) {
