@@ -264,15 +264,15 @@ ScaleBias chooseMinimalError(const std::vector<float>& xs, const std::vector<flo
     return best;
 }
 
+// How close two candidates' modelled errors must be, as a share of the larger modelled rounding
+// term, for their exact sums to decide (the smallest margin at which every tested PTM gets the full
+// sort's choices: tests/format/test_jpeg_write.cpp; 0.01 and 0.02 do not).
+constexpr double kModelMargin = 0.05;
+
 // The judged values nearest either end of their order, enough at each end to hold the largest
 // share of the weight kTails clips, with their running weights: all the range search under JPEG
 // noise needs of the order. Found by a histogram of the values' top 16 bits and a sort of the few
-// values in the end buckets, not a sort of them all (a whole sort was the writer's largest cost
-// below 2048²).
-// How close two candidates' modelled errors must be for their exact sums to decide: the model's
-// rounding term is off by well under this on the shared captures and tablet1.ptm.
-constexpr double kModelMargin = 0.05;
-
+// values in the end buckets, not a sort of them all.
 struct ValueTails {
     struct End {
         std::vector<float> values, weights;  // from the end inwards
@@ -327,14 +327,14 @@ ValueTails valueTails(const std::vector<float>& xs, const std::vector<float>& we
     return t;
 }
 
-// The range chooseMinimalError chooses, from the tails alone where that decides: each candidate's
-// error is first modelled, the values it clips summed exactly and every other value's rounding
-// error taken as its mean over the step (step²/12 times its weight), which costs only the values it
-// clips. Only when a candidate's modelled error is within kModelMargin of the best's are both summed
-// exactly over the judged values (`exactError`, cached), as chooseMinimalError sums every candidate;
-// the file's previous range (whose values may lie on its grid, where the model does not hold) is
-// always compared exactly. The quantiles: the value at which the running weight from the low end
-// reaches t of the total, or from the high end exceeds it.
+// The range chooseMinimalError chooses, from the tails where that decides: each candidate's error
+// is first modelled, the values it clips summed exactly and every other value's rounding error
+// taken at the middle values' rate per weight (a sample far smaller than the judged values). Only
+// when two candidates' modelled errors differ by less than kModelMargin of their rounding term are
+// both summed exactly over the judged values (`exactError`, cached), as chooseMinimalError sums every
+// candidate; against the file's previous range (whose values may lie on its grid, where the model
+// does not hold) every comparison is exact. The quantiles: the value at which the running weight
+// from the low end reaches t of the total, or from the high end exceeds it.
 template <class ExactError>
 ScaleBias chooseFromTails(const ValueTails& tails, double lo, double hi, ScaleBias previous, double noise,
                           const ExactError& exactError) {
