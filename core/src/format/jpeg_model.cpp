@@ -11,20 +11,36 @@
 #include <queue>
 
 #include <jpeglib.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "format/jpeg_errors.hpp"
 
 namespace ptm::detail {
 namespace {
 
+// A row of 8 floats: the transforms' loops over one index as whole-row operations (SSE or AVX
+// code), each lane's sum still in ascending order of the other index, as a scalar loop sums it
+// (the same results). Rows pass between functions by reference only (no vector ABI).
+typedef float Row __attribute__((vector_size(8 * sizeof(float))));
+const Row& load(Row& r, const float* p) {
+    std::memcpy(&r, p, sizeof r);
+    return r;
+}
+void store(const Row& r, float* p) { std::memcpy(p, &r, sizeof r); }
+
 struct Tables {
-    float dct[8][8];  // dct[u][x] = C(u) / 2 · cos((2x + 1) u π / 16): JPEG's orthonormal DCT
-    int zigzag[64];   // zigzag index -> natural index (row · 8 + column)
+    float dct[8][8];         // dct[u][x] = C(u) / 2 · cos((2x + 1) u π / 16): JPEG's orthonormal DCT
+    float transposed[8][8];  // transposed[x][u] = dct[u][x]
+    int zigzag[64];          // zigzag index -> natural index (row · 8 + column)
     Tables() {
         const double pi = std::acos(-1.0);
         for (int u = 0; u < 8; ++u)
-            for (int x = 0; x < 8; ++x)
+            for (int x = 0; x < 8; ++x) {
                 dct[u][x] = float((u == 0 ? std::sqrt(0.5) : 1.0) / 2 * std::cos((2 * x + 1) * u * pi / 16));
+                transposed[x][u] = dct[u][x];
+            }
         int k = 0;
         for (int s = 0; s < 15; ++s)  // anti-diagonals, alternating direction, starting rightwards
             for (int i = 0; i <= s; ++i) {
@@ -60,6 +76,26 @@ double huffmanBits(const std::uint64_t* counts, int symbols, int& used) {
         heap.push(a + b);
     }
     return bits;
+}
+
+// Bit k set where q[k] != 0.
+std::uint64_t nonzeroMask(const int* q) {
+#if defined(__SSE2__)
+    // 16 values at a time: packed to 16 then 8 bits (saturating, so non-zero stays non-zero).
+    std::uint64_t mask = 0;
+    for (int k = 0; k < 64; k += 16) {
+        __m128i v[4];
+        std::memcpy(v, q + k, sizeof v);
+        const __m128i bytes = _mm_packs_epi16(_mm_packs_epi32(v[0], v[1]), _mm_packs_epi32(v[2], v[3]));
+        const unsigned zero = unsigned(_mm_movemask_epi8(_mm_cmpeq_epi8(bytes, _mm_setzero_si128())));
+        mask |= std::uint64_t(~zero & 0xFFFFu) << k;
+    }
+    return mask;
+#else
+    std::uint64_t mask = 0;
+    for (int k = 0; k < 64; ++k) mask |= std::uint64_t(q[k] != 0) << k;
+    return mask;
+#endif
 }
 
 }  // namespace
@@ -111,21 +147,20 @@ JpegBlocks jpegBlocks(const std::uint8_t* pixels, int width, int rows, const flo
                     if (weights) weight += double(weights[i]);
                 }
             }
-            for (int u = 0; u < 8; ++u)  // columns: rowsDone[u][x] = Σ_y dct[u][y] · block[y][x]
-                for (int x = 0; x < 8; ++x) {
-                    float s = 0;
-                    for (int y = 0; y < 8; ++y) s += t.dct[u][y] * block[y][x];
-                    rowsDone[u][x] = s;
-                }
+            Row r;
+            for (int u = 0; u < 8; ++u) {  // columns: rowsDone[u][x] = Σ_y dct[u][y] · block[y][x]
+                Row sum{};
+                for (int y = 0; y < 8; ++y) sum += t.dct[u][y] * load(r, block[y]);
+                store(sum, rowsDone[u]);
+            }
             const std::size_t index = std::size_t(by) * std::size_t(b.blocksX) + std::size_t(bx);
             float* out = b.coefficients.data() + index * 64;
             float natural[64];
-            for (int u = 0; u < 8; ++u)
-                for (int v = 0; v < 8; ++v) {
-                    float s = 0;
-                    for (int x = 0; x < 8; ++x) s += rowsDone[u][x] * t.dct[v][x];
-                    natural[u * 8 + v] = s;
-                }
+            for (int u = 0; u < 8; ++u) {  // rows: natural[u][v] = Σ_x rowsDone[u][x] · dct[v][x]
+                Row sum{};
+                for (int x = 0; x < 8; ++x) sum += rowsDone[u][x] * load(r, t.transposed[x]);
+                store(sum, natural + u * 8);
+            }
             for (int k = 0; k < 64; ++k) out[k] = natural[t.zigzag[k]];
             if (weights) b.weights[index] = float(weight / 64);
         }
@@ -143,15 +178,16 @@ JpegEstimate estimateJpeg(const JpegBlocks& blocks, const JpegSteps& steps) {
     for (std::size_t b = 0; b < count; ++b) {
         const float* c = blocks.coefficients.data() + b * 64;
         int q[64];
-        float blockError = 0;
-        std::uint64_t nonzero = 0;
-        for (int k = 0; k < 64; ++k) {  // a loop the compiler vectorises
+        float squares[64];
+        for (int k = 0; k < 64; ++k) {  // a loop the compiler vectorises (no sum in it)
             const float scaled = c[k] * inverse[k];
             q[k] = int(scaled + (scaled >= 0 ? 0.5f : -0.5f));
             const float e = c[k] - float(q[k]) * step[k];
-            blockError += e * e;
+            squares[k] = e * e;
         }
-        for (int k = 1; k < 64; ++k) nonzero |= std::uint64_t(q[k] != 0) << k;
+        float blockError = 0;
+        for (int k = 0; k < 64; ++k) blockError += squares[k];       // in order: the sum does not depend on the build
+        std::uint64_t nonzero = nonzeroMask(q) & ~std::uint64_t(1);  // the AC coefficients
         // The decoder rounds its pixels to integers: about 1/12 more per pixel (uniform rounding).
         error += double(blocks.weights[b]) * (double(blockError) + 64.0 / 12);
         const int size = category(q[0] - previousDc);
@@ -182,29 +218,31 @@ JpegEstimate estimateJpeg(const JpegBlocks& blocks, const JpegSteps& steps) {
 
 void reconstructJpeg(const JpegBlocks& blocks, const JpegSteps& steps, std::uint8_t* out) {
     const Tables& t = tables();
+    float step[64];
+    for (int k = 0; k < 64; ++k) step[k] = float(steps[std::size_t(k)]);
     for (int by = 0; by < blocks.blocksY; ++by)
         for (int bx = 0; bx < blocks.blocksX; ++bx) {
             const std::size_t index = std::size_t(by) * std::size_t(blocks.blocksX) + std::size_t(bx);
             const float* c = blocks.coefficients.data() + index * 64;
-            float natural[64], columnsDone[8][8];
-            for (int k = 0; k < 64; ++k) {
-                const float s = float(steps[std::size_t(k)]);
-                const float scaled = c[k] / s;
-                natural[t.zigzag[k]] = float(int(scaled + (scaled >= 0 ? 0.5f : -0.5f))) * s;
+            float dequantised[64], natural[64], columnsDone[8][8];
+            for (int k = 0; k < 64; ++k) {  // vectorised; then reordered
+                const float scaled = c[k] / step[k];
+                dequantised[k] = float(int(scaled + (scaled >= 0 ? 0.5f : -0.5f))) * step[k];
             }
-            for (int y = 0; y < 8; ++y)  // columnsDone[y][v] = Σ_u dct[u][y] · F[u][v]
-                for (int v = 0; v < 8; ++v) {
-                    float s = 0;
-                    for (int u = 0; u < 8; ++u) s += t.dct[u][y] * natural[u * 8 + v];
-                    columnsDone[y][v] = s;
-                }
-            for (int y = 0; y < 8 && by * 8 + y < blocks.rows; ++y)
-                for (int x = 0; x < 8 && bx * 8 + x < blocks.width; ++x) {
-                    float s = 128.0f;
-                    for (int v = 0; v < 8; ++v) s += columnsDone[y][v] * t.dct[v][x];
-                    out[std::size_t(by * 8 + y) * std::size_t(blocks.width) + std::size_t(bx * 8 + x)] =
-                        std::uint8_t(std::clamp(int(s + 0.5f), 0, 255));
-                }
+            for (int k = 0; k < 64; ++k) natural[t.zigzag[k]] = dequantised[k];
+            Row r;
+            for (int y = 0; y < 8; ++y) {  // columnsDone[y][v] = Σ_u dct[u][y] · F[u][v]
+                Row sum{};
+                for (int u = 0; u < 8; ++u) sum += t.dct[u][y] * load(r, natural + u * 8);
+                store(sum, columnsDone[y]);
+            }
+            const int rows = std::min(8, blocks.rows - by * 8), columns = std::min(8, blocks.width - bx * 8);
+            for (int y = 0; y < rows; ++y) {  // pixels[y][x] = 128 + Σ_v columnsDone[y][v] · dct[v][x]
+                Row sum = Row{} + 128.0f;
+                for (int v = 0; v < 8; ++v) sum += columnsDone[y][v] * load(r, t.dct[v]);
+                std::uint8_t* row = out + std::size_t(by * 8 + y) * std::size_t(blocks.width) + std::size_t(bx * 8);
+                for (int x = 0; x < columns; ++x) row[x] = std::uint8_t(std::clamp(int(sum[x] + 0.5f), 0, 255));
+            }
         }
 }
 
