@@ -1000,20 +1000,44 @@ struct HshFitter::Impl {
                     localAtHigh(static_cast<std::size_t>(T), 0);
                 std::vector<Pixel> run(kRun);
                 std::vector<double> coeffs(std::size_t(kRun) * perPixel);
-                // The pixels' statistics are needed only for float or per-pixel sums.
+                // Pixels' statistics are needed only for float or per-pixel sums; without them a
+                // run is solved and tested plane by plane.
                 const bool coefficientsOnly = compact && sharedGram();
                 MatK moment, stepSums;
                 moment.size = stepSums.size = T;
                 double ls[3 * kMaxTerms], ef = 0, el = 0;
-                // Values on a threshold in pixels with none beyond, per band and term.
+                // Values on a threshold, per band and term (per term: the runs' kernel).
                 std::vector<std::uint32_t> atLowAll(belowAll.size(), 0), atHighAll(belowAll.size(), 0);
-                for (std::int64_t p = p0; p < p1; ++p) {
+                auto collect = [&](int t, float v) {  // a value beyond a threshold
+                    if (v < below[std::size_t(t)]) localLows[std::size_t(t)].push_back(v);
+                    if (v > above[std::size_t(t)]) localHighs[std::size_t(t)].push_back(v);
+                };
+                for (std::int64_t r0 = p0; coefficientsOnly && r0 < p1; r0 += kRun) {
+                    // One kernel per band: solve, count the values on a threshold, mark the pixels
+                    // holding one beyond; those alone are read value by value.
+                    const int count = int(std::min<std::int64_t>(kRun, p1 - r0));
+                    std::uint64_t beyond = 0;
+                    for (int band = 0; band < 3; ++band) {
+                        const std::int16_t* planes[kMaxTerms];
+                        beyond |=
+                            kernels.solveTailsRun(solveRunOf(band, std::size_t(r0), count, solver, bestRidge, planes,
+                                                             nullptr, nullptr, firstPass ? stepSums.a.data() : nullptr),
+                                                  below.data(), above.data(), atLowAll.data(), atHighAll.data(),
+                                                  coeffs.data() + std::size_t(band * T) * kRun);
+                    }
+                    for (; beyond; beyond &= beyond - 1) {
+                        const int q = __builtin_ctzll(beyond);
+                        for (int band = 0; band < 3; ++band)
+                            for (int t = 0; t < T; ++t)
+                                collect(t, float(coeffs[(std::size_t(band * T + t)) * kRun + std::size_t(q)]));
+                    }
+                }
+                for (std::int64_t p = p0; !coefficientsOnly && p < p1; ++p) {
                     const std::size_t k = std::size_t((p - p0) % kRun);
                     if (k == 0)
                         loadAndSolve(std::size_t(p), int(std::min<std::int64_t>(kRun, p1 - p)), solver, bestRidge,
-                                     ridges[bestRidge], coefficientsOnly ? nullptr : run.data(), coeffs.data(),
-                                     firstPass && compact && sharedGram() ? stepSums.a.data() : nullptr);
-                    const Pixel& px = run[k];  // unset where coefficientsOnly
+                                     ridges[bestRidge], run.data(), coeffs.data());
+                    const Pixel& px = run[k];
                     const double* c = coeffs.data() + k * std::size_t(perPixel);
                     if (firstPass && !sharedGram()) {
                         lsSolver.solve(px, 0, 0.0, ls);
@@ -1024,22 +1048,11 @@ struct HshFitter::Impl {
                         else
                             addMoment<4>(px.b, moment);
                     }
-                    // Most pixels have no value in any tail: one vector test of all of a pixel's first.
+                    // Most pixels have no value beyond: one test of all of a pixel's values first.
                     if (!kernels.tailTest(c, belowAll.data(), aboveAll.data(), std::size_t(perPixel), atLowAll.data(),
                                           atHighAll.data()))
                         continue;
-                    for (int band = 0; band < 3; ++band)
-                        for (int t = 0; t < T; ++t) {
-                            const float v = float(c[band * T + t]);
-                            if (v < below[std::size_t(t)])
-                                localLows[std::size_t(t)].push_back(v);
-                            else if (v == below[std::size_t(t)])
-                                ++localAtLow[std::size_t(t)];
-                            if (v > above[std::size_t(t)])
-                                localHighs[std::size_t(t)].push_back(v);
-                            else if (v == above[std::size_t(t)])
-                                ++localAtHigh[std::size_t(t)];
-                        }
+                    for (int i = 0; i < perPixel; ++i) collect(i % T, float(c[i]));
                 }
                 if (firstPass) {
                     if (sharedGram() && compact) moment = momentOfSteps(stepSums);

@@ -325,33 +325,52 @@ void toSteps(const float* in, int stride, int count, std::int16_t* out) {
 
 bool tailTest(const double* values, const float* below, const float* above, std::size_t count, std::uint32_t* atLow,
               std::uint32_t* atHigh) {
-    i4 beyond = {0, 0, 0, 0};
-    std::size_t k = 0;
-    for (; k + 4 <= count; k += 4) {
-        v4 v;
-        f4 lo, hi;
-        __builtin_memcpy(&v, values + k, sizeof v);
-        __builtin_memcpy(&lo, below + k, sizeof lo);
-        __builtin_memcpy(&hi, above + k, sizeof hi);
-        const f4 f = __builtin_convertvector(v, f4);
-        beyond |= (f < lo) | (f > hi) | (f != f);
-    }
-    bool any = beyond[0] | beyond[1] | beyond[2] | beyond[3];
-    for (std::size_t j = k; j < count; ++j) {
-        const float f = float(values[j]);
-        any |= f < below[j] || f > above[j] || f != f;
-    }
-    if (any) return true;
+    bool any = false;
     for (std::size_t j = 0; j < count; ++j) {
         const float f = float(values[j]);
+        any |= (f < below[j]) | (f > above[j]) | (f != f);
         atLow[j] += f == below[j];
         atHigh[j] += f == above[j];
     }
-    return false;
+    return any;
+}
+
+// Lanes l < 4 of a mask as bits l.
+inline std::uint64_t laneBits(i4 m) { return std::uint64_t((m[0] & 1) | (m[1] & 2) | (m[2] & 4) | (m[3] & 8)); }
+
+static_assert(kHshRun <= 64, "solveTailsRun marks a run's pixels in 64 bits");
+
+std::uint64_t solveTailsRun(const HshSolveRun& run, const float* below, const float* above, std::uint32_t* atLow,
+                            std::uint32_t* atHigh, double* c) {
+    alignas(32) double b[9][kHshRun], x[9][kHshRun];
+    solvePlanar(run, b, x);
+    const int count = run.count, whole = count & ~3;
+    std::uint64_t beyond = 0;
+    for (int t = 0; t < run.terms; ++t) {
+        const f4 lo = f4{} + below[t], hi = f4{} + above[t];
+        i4 equalLow = {0, 0, 0, 0}, equalHigh = {0, 0, 0, 0};  // minus the counts, per lane
+        for (int q = 0; q < whole; q += 4) {
+            v4 v;
+            __builtin_memcpy(&v, &x[t][q], sizeof v);
+            const f4 f = __builtin_convertvector(v, f4);
+            beyond |= laneBits((f < lo) | (f > hi) | (f != f)) << q;
+            equalLow += f == lo, equalHigh += f == hi;
+        }
+        std::uint32_t nLow = std::uint32_t(-(equalLow[0] + equalLow[1] + equalLow[2] + equalLow[3]));
+        std::uint32_t nHigh = std::uint32_t(-(equalHigh[0] + equalHigh[1] + equalHigh[2] + equalHigh[3]));
+        for (int q = whole; q < count; ++q) {
+            const float f = float(x[t][q]);
+            if (f < below[t] || f > above[t] || f != f) beyond |= std::uint64_t(1) << q;
+            nLow += f == below[t], nHigh += f == above[t];
+        }
+        atLow[t] += nLow, atHigh[t] += nHigh;
+        __builtin_memcpy(c + std::size_t(t) * kHshRun, x[t], std::size_t(count) * sizeof(double));
+    }
+    return beyond;
 }
 
 }  // namespace
 
-extern const HshKernels kHshKernels{solveRun, quantiseLanes, solveQuantiseRun, toSteps, tailTest};
+extern const HshKernels kHshKernels{solveRun, quantiseLanes, solveQuantiseRun, toSteps, tailTest, solveTailsRun};
 
 }  // namespace ptm::detail::PTMKIT_SIMD_NS

@@ -67,10 +67,16 @@ struct HshKernels {
                              std::size_t byteStride, double* errors);
     /// out[q] = toStep(in[q·stride]) for q < count (stride 1 and 3 run as vector loops).
     void (*toSteps)(const float* in, int stride, int count, std::int16_t* out);
-    /// Whether some float(values[k]), k < count, is < below[k], > above[k] or NaN; if none is,
-    /// adds to atLow[k] and atHigh[k] whether it equals below[k] and above[k].
+    /// Whether some float(values[k]), k < count, is < below[k], > above[k] or NaN; adds to
+    /// atLow[k] and atHigh[k] whether it equals below[k] and above[k].
     bool (*tailTest)(const double* values, const float* below, const float* above, std::size_t count,
                      std::uint32_t* atLow, std::uint32_t* atHigh);
+    /// One band of a run solved as solveRun solves it (run.b and run.c unused), its coefficients
+    /// planar at c (term t's at c + t·kHshRun), and tested as tailTest tests them against
+    /// below[t] and above[t] (counts per term): bit q of the result is set if pixel q has a value
+    /// beyond.
+    std::uint64_t (*solveTailsRun)(const HshSolveRun& run, const float* below, const float* above, std::uint32_t* atLow,
+                                   std::uint32_t* atHigh, double* c);
 };
 PTMKIT_SIMD_TABLES(HshKernels, kHshKernels)
 
