@@ -192,9 +192,12 @@ std::size_t highPosition(double clip, std::size_t count) {
     return std::size_t(std::ceil((1 - clip) * double(count - 1)));
 }
 
-// The value at sorted position `position` of `values`. Near either end (the clipped tails of a
-// range) through a heap of the few values beyond it, which most values pass with one comparison;
-// else nth_element on a copy.
+}  // namespace
+
+namespace detail {
+
+// Near either end (the clipped tails of a range) through a heap of the few values beyond the
+// position, which most values pass with one comparison; else nth_element on a copy.
 float valueAtPosition(std::span<const float> values, std::size_t position) {
     const std::size_t n = values.size(), fromTop = n - 1 - position;
     if (std::min(position, fromTop) >= n / 16) {
@@ -216,7 +219,7 @@ float valueAtPosition(std::span<const float> values, std::size_t position) {
     return position <= fromTop ? tail(position + 1, std::less<>()) : tail(fromTop + 1, std::greater<>());
 }
 
-}  // namespace
+}  // namespace detail
 
 struct HshFitter::Impl {
     int width = 0, height = 0, n = 0, terms = 0;
@@ -772,8 +775,8 @@ struct HshFitter::Impl {
         detail::parallelFor(terms, 1, exec, [&](std::int64_t t0, std::int64_t t1) {
             for (std::int64_t t = t0; t < t1; ++t) {
                 const std::span<const float> term(values.data() + std::size_t(t) * count, count);
-                const float vlo = valueAtPosition(term, lowPosition(clip, count));
-                const float vhi = valueAtPosition(term, highPosition(clip, count));
+                const float vlo = detail::valueAtPosition(term, lowPosition(clip, count));
+                const float vhi = detail::valueAtPosition(term, highPosition(clip, count));
                 bias[std::size_t(t)] = vlo;
                 scale[std::size_t(t)] = std::max(0.0f, vhi - vlo);
             }

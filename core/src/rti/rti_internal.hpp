@@ -30,4 +30,8 @@ std::vector<float> relightRtiDefault(const Rti& rti, Vec3 light, const Exec& exe
 std::vector<std::uint8_t> rtiPrefix(int width, int height, int bands, int terms, std::span<const float> scale,
                                     std::span<const float> bias);
 
+/// The value at sorted position `position` (< values.size()) of `values`, as nth_element gives
+/// it (the HSH fitter's clipped term ranges).
+float valueAtPosition(std::span<const float> values, std::size_t position);
+
 }  // namespace ptm::detail
