@@ -689,9 +689,12 @@ struct HshFitter::Impl {
     // the same products summed in the same order, so the same values, in vector loops).
     // The solve of one band of pixels [p0, p0 + count) of a compact fit with a shared matrix
     // (planes: its term planes' storage); b and c pixel-major as loadAndSolve gives them.
+    // steps: planes of planeSize values (the sums, or the sample's gathered from them).
     detail::HshSolveRun solveRunOf(int band, std::size_t p0, int count, const Solver& solver, std::size_t ridgeIndex,
-                                   const std::int16_t** planes, double* b, double* c, double* stepMoments) const {
-        for (int k = 0; k < terms; ++k) planes[k] = packed.data() + std::size_t(band * terms + k) * pixels() + p0;
+                                   const std::int16_t** planes, double* b, double* c, double* stepMoments,
+                                   const std::int16_t* steps = nullptr, std::size_t planeSize = 0) const {
+        if (!steps) steps = packed.data(), planeSize = pixels();
+        for (int k = 0; k < terms; ++k) planes[k] = steps + std::size_t(band * terms + k) * planeSize + p0;
         return {terms,
                 count,
                 planes,
@@ -898,36 +901,81 @@ struct HshFitter::Impl {
         // Selection on the sample pixels, by the error as written: every ridge at a middle clip
         // fraction, then every clip fraction at the best ridge, then that ridge's neighbours at
         // the best clip (the two interact little; the full grid costs three times as much).
-        std::vector<Pixel> sample(S);
+        // Compact sums with a shared matrix: the sample's steps are gathered into planes of S
+        // values, which the kernels solve and quantise as they do the image's runs (the same
+        // values as the per-pixel path, which the other fits take).
+        const bool sampleRuns = compact && sharedGram();
+        std::vector<std::int16_t> sampleSteps(sampleRuns ? std::size_t(perPixel) * S : 0);
+        std::vector<Pixel> sample(sampleRuns ? 0 : S);
         detail::parallelFor(std::int64_t(S), grain, opt.exec, [&](std::int64_t s0, std::int64_t s1) {
-            for (std::int64_t s = s0; s < s1; ++s) load(std::size_t(s) * step, solver.gram, sample[std::size_t(s)]);
+            for (std::int64_t s = s0; s < s1; ++s)
+                if (sampleRuns)
+                    for (int plane = 0; plane < perPixel; ++plane)
+                        sampleSteps[std::size_t(plane) * S + std::size_t(s)] =
+                            packed[std::size_t(plane) * P + std::size_t(s) * step];
+                else
+                    load(std::size_t(s) * step, solver.gram, sample[std::size_t(s)]);
         });
+        // Runs of sample pixels [r0, r1) within [s0, s1), for the kernels.
+        auto sampleRunsOf = [](std::int64_t s0, std::int64_t s1, auto each) {
+            for (std::int64_t r0 = s0; r0 < s1; r0 += kRun) each(r0, int(std::min<std::int64_t>(kRun, s1 - r0)));
+        };
+        auto sampleRun = [&](int band, std::int64_t r0, int count, std::size_t j, const std::int16_t** planes,
+                             double* c) {
+            return solveRunOf(band, std::size_t(r0), count, solver, j, planes, nullptr, c ? c + band * T : nullptr,
+                              nullptr, sampleSteps.data(), S);
+        };
         std::vector<double> coeffs(S * std::size_t(perPixel));
         std::vector<float> termMajor(S * 3 * std::size_t(T));
         std::size_t solvedRidge = ridges.size();
-        auto writtenError = [&](std::size_t j, double clip) {
-            if (solvedRidge != j) {
-                detail::parallelFor(std::int64_t(S), grain, opt.exec, [&](std::int64_t s0, std::int64_t s1) {
-                    for (std::int64_t s = s0; s < s1; ++s) {
-                        double* c = coeffs.data() + std::size_t(s) * perPixel;
-                        solver.solve(sample[std::size_t(s)], int(j), ridges[j], c);
+        // The sample's coefficients at ridge j, pixel-major (coeffs) and term-major (termMajor).
+        auto solveSample = [&](std::size_t j) {
+            if (solvedRidge == j) return;
+            detail::parallelFor(std::int64_t(S), grain, opt.exec, [&](std::int64_t s0, std::int64_t s1) {
+                if (sampleRuns)
+                    sampleRunsOf(s0, s1, [&](std::int64_t r0, int count) {
+                        const std::int16_t* planes[kMaxTerms];
                         for (int band = 0; band < 3; ++band)
-                            for (int t = 0; t < T; ++t)
-                                termMajor[std::size_t(t) * 3 * S + std::size_t(band) * S + std::size_t(s)] =
-                                    float(c[band * T + t]);
-                    }
-                });
-                solvedRidge = j;
-            }
+                            detail::hshKernels().solveRun(
+                                sampleRun(band, r0, count, j, planes, coeffs.data() + std::size_t(r0) * perPixel));
+                    });
+                for (std::int64_t s = s0; s < s1; ++s) {
+                    double* c = coeffs.data() + std::size_t(s) * perPixel;
+                    if (!sampleRuns) solver.solve(sample[std::size_t(s)], int(j), ridges[j], c);
+                    for (int band = 0; band < 3; ++band)
+                        for (int t = 0; t < T; ++t)
+                            termMajor[std::size_t(t) * 3 * S + std::size_t(band) * S + std::size_t(s)] =
+                                float(c[band * T + t]);
+                }
+            });
+            solvedRidge = j;
+        };
+        auto writtenError = [&](std::size_t j, double clip) {
+            solveSample(j);
             std::vector<float> scale, bias;
             ranges(termMajor, 3 * S, T, clip, scale, bias, opt.exec);
             const Grid grid(std::move(scale), std::move(bias));
+            const detail::HshGrid lanes = grid.lanes(T, solver.gram.a.data());
             std::vector<double> parts(chunks, 0.0);
             detail::parallelFor(std::int64_t(S), grain, opt.exec, [&](std::int64_t s0, std::int64_t s1) {
-                parts[std::size_t(s0 / grain)] = quantiseRun(
-                    s0, s1, grid, [&](std::int64_t k) -> const Pixel& { return sample[std::size_t(k)]; },
-                    [&](std::int64_t k) { return coeffs.data() + std::size_t(k) * perPixel; },
-                    [](std::int64_t) -> std::uint8_t* { return nullptr; });
+                if (!sampleRuns) {
+                    parts[std::size_t(s0 / grain)] = quantiseRun(
+                        s0, s1, grid, [&](std::int64_t k) -> const Pixel& { return sample[std::size_t(k)]; },
+                        [&](std::int64_t k) { return coeffs.data() + std::size_t(k) * perPixel; },
+                        [](std::int64_t) -> std::uint8_t* { return nullptr; });
+                    return;
+                }
+                double e = 0;
+                std::vector<std::uint8_t> bytes(std::size_t(kRun) * perPixel);  // not kept
+                sampleRunsOf(s0, s1, [&](std::int64_t r0, int count) {
+                    double errors[kRun] = {};
+                    const std::int16_t* planes[kMaxTerms];
+                    for (int band = 0; band < 3; ++band)
+                        detail::hshKernels().solveQuantiseRun(sampleRun(band, r0, count, j, planes, nullptr), lanes,
+                                                              band, bytes.data(), std::size_t(perPixel), errors);
+                    for (int q = 0; q < count; ++q) e += errors[q];
+                });
+                parts[std::size_t(s0 / grain)] = e;
             });
             return sumInOrder(parts);
         };
@@ -943,7 +991,6 @@ struct HshFitter::Impl {
         for (std::size_t j : {centre - 1, centre + 1})
             if (j < ridges.size() && bestClip != kClips[2])
                 if (const double e = writtenError(j, bestClip); e < bestError) bestError = e, bestRidge = j;
-        sample = {}, coeffs = {}, termMajor = {};
 
         // Every pixel at the chosen ridge: each term's range over all pixels and bands (its
         // clipped tails, exact), and the float errors of that fit and of plain least squares.
@@ -955,20 +1002,15 @@ struct HshFitter::Impl {
         const std::size_t count = 3 * P, sampleCount = 3 * S;
         const std::size_t low = lowPosition(bestClip, count) + 1, high = count - highPosition(bestClip, count);
         std::vector<std::vector<float>> sampleValues(static_cast<std::size_t>(T));
-        {
-            Pixel px;
-            double c[3 * kMaxTerms];
-            for (std::size_t k = 0; k < S; ++k) {
-                load(k * step, solver.gram, px);
-                solver.solve(px, int(bestRidge), ridges[bestRidge], c);
-                for (int band = 0; band < 3; ++band)
-                    for (int t = 0; t < T; ++t) sampleValues[std::size_t(t)].push_back(float(c[band * T + t]));
+        solveSample(bestRidge);
+        detail::parallelFor(T, 1, opt.exec, [&](std::int64_t t0, std::int64_t t1) {
+            for (std::int64_t t = t0; t < t1; ++t) {
+                const auto first = termMajor.begin() + std::ptrdiff_t(std::size_t(t) * sampleCount);
+                sampleValues[std::size_t(t)].assign(first, first + std::ptrdiff_t(sampleCount));
+                std::sort(sampleValues[std::size_t(t)].begin(), sampleValues[std::size_t(t)].end());
             }
-            detail::parallelFor(T, 1, opt.exec, [&](std::int64_t t0, std::int64_t t1) {
-                for (std::int64_t t = t0; t < t1; ++t)
-                    std::sort(sampleValues[std::size_t(t)].begin(), sampleValues[std::size_t(t)].end());
-            });
-        }
+        });
+        sample = {}, sampleSteps = {}, coeffs = {}, termMajor = {};
         const std::size_t passChunks = std::size_t(detail::chunkCount(std::int64_t(P), kPassGrain));
         std::vector<double> floatParts(passChunks, 0.0), lsParts(passChunks, 0.0);
         std::vector<MatK> moments(sharedGram() ? passChunks : 0);  // Σ b·bᵀ per chunk
