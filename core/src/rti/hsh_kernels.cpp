@@ -182,26 +182,37 @@ void quantiseLanes(const HshGrid& grid, const double* const* b, const double* co
         quantiseFixed<4>(grid, b, c, bytes, errors);
 }
 
-// b = L·u and x = M·b (MatK::applyFixed's order) for lanes [0, padded), four at a time with
-// every term of the four in registers; each sum in the order of the per-pixel code.
+// b = L·u and x = M·b (MatK::applyFixed's order) for lanes [0, padded), padded a multiple of 8,
+// eight at a time with every term in registers; each sum in the order of the per-pixel code.
 template <int T>
 void solveLanes(const HshSolveRun& run, const double (&u)[9][kHshRun], int padded, double (&b)[9][kHshRun],
                 double (&x)[9][kHshRun]) {
     const double* l = run.cholesky;
     const double* m = run.inverse;
-    for (int q = 0; q < padded; q += 4) {
-        v4 uq[T], bq[T];
-        for (int k = 0; k < T; ++k) __builtin_memcpy(&uq[k], &u[k][q], sizeof(v4));
+    // Two groups of four lanes per pass: each broadcast coefficient serves both.
+    constexpr int G = 2;
+    for (int q0 = 0; q0 < padded; q0 += 4 * G) {
+        v4 uq[G][T], bq[G][T];
+        for (int g = 0; g < G; ++g)
+            for (int k = 0; k < T; ++k) __builtin_memcpy(&uq[g][k], &u[k][q0 + 4 * g], sizeof(v4));
         for (int t = 0; t < T; ++t) {
-            v4 sum = {0, 0, 0, 0};
-            for (int k = 0; k <= t; ++k) sum += l[t * T + k] * uq[k];
-            bq[t] = sum;
-            __builtin_memcpy(&b[t][q], &sum, sizeof sum);
+            v4 sum[G] = {};
+            for (int k = 0; k <= t; ++k) {
+                const double lk = l[t * T + k];
+                for (int g = 0; g < G; ++g) sum[g] += lk * uq[g][k];
+            }
+            for (int g = 0; g < G; ++g) {
+                bq[g][t] = sum[g];
+                __builtin_memcpy(&b[t][q0 + 4 * g], &sum[g], sizeof(v4));
+            }
         }
         for (int i = 0; i < T; ++i) {
-            v4 sum = {0, 0, 0, 0};
-            for (int j = 0; j < T; ++j) sum += m[j * T + i] * bq[j];
-            __builtin_memcpy(&x[i][q], &sum, sizeof sum);
+            v4 sum[G] = {};
+            for (int j = 0; j < T; ++j) {
+                const double mj = m[j * T + i];
+                for (int g = 0; g < G; ++g) sum[g] += mj * bq[g][j];
+            }
+            for (int g = 0; g < G; ++g) __builtin_memcpy(&x[i][q0 + 4 * g], &sum[g], sizeof(v4));
         }
     }
 }
@@ -236,7 +247,7 @@ void solvePlanar(const HshSolveRun& run, double (&b)[9][kHshRun], double (&x)[9]
                 run.stepMoments[i * T + j] += (sum[0] + sum[1]) + (sum[2] + sum[3]);
             }
     }
-    const int padded = (count + 3) & ~3;
+    const int padded = (count + 7) & ~7;  // whole pairs of groups for solveLanes
     for (int k = 0; k < T; ++k)
         for (int q = count; q < padded; ++q) u[k][q] = 0;
     if (T == 9)
@@ -339,6 +350,7 @@ bool tailTest(const double* values, const float* below, const float* above, std:
 inline std::uint64_t laneBits(i4 m) { return std::uint64_t((m[0] & 1) | (m[1] & 2) | (m[2] & 4) | (m[3] & 8)); }
 
 static_assert(kHshRun <= 64, "solveTailsRun marks a run's pixels in 64 bits");
+static_assert(kHshRun % 8 == 0, "solveLanes pads a run to whole pairs of groups");
 
 std::uint64_t solveTailsRun(const HshSolveRun& run, const float* below, const float* above, std::uint32_t* atLow,
                             std::uint32_t* atHigh, double* c) {
