@@ -63,7 +63,8 @@ struct BandLanes {
 
 constexpr double kNotAllowed = __builtin_nan("");
 
-// A group's start from its lanes' coefficients c and sums b of the band, term by term.
+// A group's start from its lanes' coefficients c and sums b of the band, term by term (its
+// gradient follows in quantiseBand, for all groups at once).
 template <int T>
 void startBand(const HshGrid& grid, const v4* c, const v4* b, BandLanes<T>& s) {
     const v4 zero = {0, 0, 0, 0}, one = zero + 1, none = zero + kNotAllowed;
@@ -79,11 +80,6 @@ void startBand(const HshGrid& grid, const v4* c, const v4* b, BandLanes<T>& s) {
         s.below[t] = k > 0 ? gridValue(grid, t, k - one) : none;
         s.above[t] = k < 255 ? gridValue(grid, t, k + one) : none;
         s.down[t] = s.below[t], s.up[t] = s.above[t];
-    }
-    for (int i = 0; i < T; ++i) {  // r = G·x − b, the half-gradient
-        v4 sum = zero;
-        for (int j = 0; j < T; ++j) sum += grid.gram[i * T + j] * s.x[j];
-        s.r[i] = sum - s.bb[i];
     }
 }
 
@@ -131,6 +127,14 @@ void quantiseBand(const HshGrid& grid, int band, LoadGroup cb, std::uint8_t* con
         v4 c[T], b[T];
         cb(k, c, b);
         startBand<T>(grid, c, b, s[k]);
+    }
+    for (int i = 0; i < T; ++i) {  // r = G·x − b, the half-gradient; each entry of G serves every group
+        v4 sum[kGroups] = {};
+        for (int j = 0; j < T; ++j) {
+            const double g = grid.gram[i * T + j];
+            for (int k = 0; k < kGroups; ++k) sum[k] += g * s[k].x[j];
+        }
+        for (int k = 0; k < kGroups; ++k) s[k].r[i] = sum[k] - s[k].bb[i];
     }
     // A group none of whose lanes moved in a sweep is done: the next sweep would find the
     // same state and move nothing.
