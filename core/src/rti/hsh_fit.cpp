@@ -1001,16 +1001,28 @@ struct HshFitter::Impl {
         const Solver lsSolver(*this, {0.0});
         const std::size_t count = 3 * P, sampleCount = 3 * S;
         const std::size_t low = lowPosition(bestClip, count) + 1, high = count - highPosition(bestClip, count);
-        std::vector<std::vector<float>> sampleValues(static_cast<std::size_t>(T));
-        solveSample(bestRidge);
-        detail::parallelFor(T, 1, opt.exec, [&](std::int64_t t0, std::int64_t t1) {
-            for (std::int64_t t = t0; t < t1; ++t) {
-                const auto first = termMajor.begin() + std::ptrdiff_t(std::size_t(t) * sampleCount);
-                sampleValues[std::size_t(t)].assign(first, first + std::ptrdiff_t(sampleCount));
-                std::sort(sampleValues[std::size_t(t)].begin(), sampleValues[std::size_t(t)].end());
+        // The thresholds come from S pixels spread over the image, one at a varying place in each
+        // step: the selection's every step-th pixel covers only a few columns when the step
+        // divides the width (2048 wide: 16 columns), and its tails say little about the image's
+        // (a term's threshold then let a sixth of all values through, measured).
+        sample = {}, sampleSteps = {}, coeffs = {}, termMajor = {};
+        std::vector<std::vector<float>> sampleValues(static_cast<std::size_t>(T), std::vector<float>(sampleCount));
+        detail::parallelFor(std::int64_t(S), grain, opt.exec, [&](std::int64_t s0, std::int64_t s1) {
+            Pixel px;
+            double c[3 * kMaxTerms];
+            for (std::int64_t s = s0; s < s1; ++s) {
+                const std::size_t at = std::size_t(s) * step + std::size_t(s) * 40503u % step;
+                load(std::min(at, P - 1), solver.gram, px);
+                solver.solve(px, int(bestRidge), ridges[bestRidge], c);
+                for (int band = 0; band < 3; ++band)
+                    for (int t = 0; t < T; ++t)
+                        sampleValues[std::size_t(t)][std::size_t(band) * S + std::size_t(s)] = float(c[band * T + t]);
             }
         });
-        sample = {}, sampleSteps = {}, coeffs = {}, termMajor = {};
+        detail::parallelFor(T, 1, opt.exec, [&](std::int64_t t0, std::int64_t t1) {
+            for (std::int64_t t = t0; t < t1; ++t)
+                std::sort(sampleValues[std::size_t(t)].begin(), sampleValues[std::size_t(t)].end());
+        });
         const std::size_t passChunks = std::size_t(detail::chunkCount(std::int64_t(P), kPassGrain));
         std::vector<double> floatParts(passChunks, 0.0), lsParts(passChunks, 0.0);
         std::vector<MatK> moments(sharedGram() ? passChunks : 0);  // Σ b·bᵀ per chunk

@@ -187,12 +187,14 @@ void quantiseLanes(const HshGrid& grid, const double* const* b, const double* co
 }
 
 // b = L·u and x = M·b (MatK::applyFixed's order) for lanes [0, padded), padded a multiple of 8,
-// eight at a time with every term in registers; each sum in the order of the per-pixel code.
+// with AVX eight at a time with every term in registers; each sum in the order of the per-pixel
+// code.
 template <int T>
 void solveLanes(const HshSolveRun& run, const double (&u)[9][kHshRun], int padded, double (&b)[9][kHshRun],
                 double (&x)[9][kHshRun]) {
     const double* l = run.cholesky;
     const double* m = run.inverse;
+#ifdef __AVX__
     // Two groups of four lanes per pass: each broadcast coefficient serves both.
     constexpr int G = 2;
     for (int q0 = 0; q0 < padded; q0 += 4 * G) {
@@ -219,6 +221,19 @@ void solveLanes(const HshSolveRun& run, const double (&u)[9][kHshRun], int padde
             for (int g = 0; g < G; ++g) __builtin_memcpy(&x[i][q0 + 4 * g], &sum[g], sizeof(v4));
         }
     }
+#else
+    // Without AVX a v4 is two registers and held terms spill: plane by plane over the lanes.
+    for (int t = 0; t < T; ++t) {
+        for (int q = 0; q < padded; ++q) b[t][q] = 0;
+        for (int k = 0; k <= t; ++k)
+            for (int q = 0; q < padded; ++q) b[t][q] += l[t * T + k] * u[k][q];
+    }
+    for (int i = 0; i < T; ++i)
+        for (int q = 0; q < padded; ++q) x[i][q] = 0;
+    for (int j = 0; j < T; ++j)
+        for (int i = 0; i < T; ++i)
+            for (int q = 0; q < padded; ++q) x[i][q] += m[j * T + i] * b[j][q];
+#endif
 }
 
 // The run's b = L·u and c = M·b, plane by plane (b[t][q], x[t][q]), and its step moment if asked.
