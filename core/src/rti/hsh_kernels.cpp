@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// The HSH fitter's solves of a run of pixels and quantisation of eight pixels at once, compiled once per SIMD level
-// (simd/simd.hpp; rti/hsh_kernels.hpp): 4 double lanes (one AVX register, two SSE ones), no FMA
-// contraction, so every level computes what the scalar path of hsh_fit.cpp computes.
+// The HSH fitter's kernels (rti/hsh_kernels.hpp), compiled once per SIMD level (simd/simd.hpp):
+// 4 double lanes (one AVX register, two SSE ones), no FMA contraction, so every level computes
+// what the scalar path of hsh_fit.cpp computes.
 
 #include <algorithm>
 #include <cstdint>

@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
-// The HSH fitter's hot loop (hsh_kernels.cpp), one table per SIMD level: putting eight pixels'
-// coefficients on the file's byte grid (hsh_fit.cpp, Impl::quantise). Double lanes without FMA
-// contraction, each lane the same arithmetic as the scalar quantise, so every level writes the
-// same bytes and sums the same errors.
+// The HSH fitter's hot loops (hsh_kernels.cpp), one table per SIMD level: solving a run of pixels
+// from their 16-bit sums, putting eight pixels' coefficients on the file's byte grid (hsh_fit.cpp,
+// Impl::quantise), both fused over a run for the write pass, the range pass's tail test and the
+// sums' rounding to steps. Double lanes without FMA contraction, each lane the same arithmetic as
+// the scalar code, so every level writes the same bytes and sums the same errors.
 
 #include <cstddef>
 #include <cstdint>
