@@ -386,7 +386,8 @@ ScaleBias chooseFromTails(const ValueTails& tails, double lo, double hi, ScaleBi
         seen.push_back({sb, e});
         return e;
     };
-    auto [bestModel, bestRounding] = errorOf(best);
+    double bestModel, bestRounding;  // not a structured binding: the lambda below captures them
+    std::tie(bestModel, bestRounding) = errorOf(best);
     double bestLo = lo, bestHi = hi;
     bool bestIsPrevious = false;
     if (isPreviousRange(previous) && !sameRange(previous, best) && exactOf(previous) < exactOf(best)) {
