@@ -683,10 +683,6 @@ struct HshFitter::Impl {
         }
     };
 
-    // Pixels [p0, p0 + count), count ≤ kRun: their statistics (px) and coefficients at ridge
-    // `ridgeIndex` (3·terms per pixel in c), as load() and Solver::solve give them. A compact fit
-    // with a shared matrix computes them plane by plane across the pixels (the kernel solveRun:
-    // the same products summed in the same order, so the same values, in vector loops).
     // The solve of one band of pixels [p0, p0 + count) of a compact fit with a shared matrix
     // (planes: its term planes' storage); b and c pixel-major as loadAndSolve gives them.
     // steps: planes of planeSize values (the sums, or the sample's gathered from them).
@@ -708,10 +704,12 @@ struct HshFitter::Impl {
                 stepMoments};
     }
 
-    // stepMoments: where the run's Σ u·uᵀ is added (compact, shared matrix), or null. px may be
-    // null for a compact fit with a shared matrix: the coefficients alone.
+    // Pixels [p0, p0 + count), count ≤ kRun: their statistics (px) and coefficients at ridge
+    // `ridgeIndex` (3·terms per pixel in c), as load() and Solver::solve give them. A compact fit
+    // with a shared matrix computes them plane by plane across the pixels (the kernel solveRun:
+    // the same products summed in the same order, so the same values, in vector loops).
     void loadAndSolve(std::size_t p0, int count, const Solver& solver, std::size_t ridgeIndex, double ridge, Pixel* px,
-                      double* c, double* stepMoments = nullptr) const {
+                      double* c) const {
         if (!compact || !sharedGram()) {
             for (int q = 0; q < count; ++q) {
                 load(p0 + std::size_t(q), solver.gram, px[q]);
@@ -722,11 +720,10 @@ struct HshFitter::Impl {
         const int T = terms;
         for (int band = 0; band < 3; ++band) {
             const std::int16_t* planes[kMaxTerms];
-            detail::hshKernels().solveRun(solveRunOf(band, p0, count, solver, ridgeIndex, planes,
-                                                     px ? px[0].b + band * T : nullptr, c + band * T, stepMoments));
+            detail::hshKernels().solveRun(
+                solveRunOf(band, p0, count, solver, ridgeIndex, planes, px[0].b + band * T, c + band * T, nullptr));
         }
-        if (px)
-            for (int q = 0; q < count; ++q) px[q].gram = &solver.gram;
+        for (int q = 0; q < count; ++q) px[q].gram = &solver.gram;
     }
 
     // moment += b·bᵀ over the three bands (the upper triangle).
@@ -735,6 +732,24 @@ struct HshFitter::Impl {
         for (int band = 0; band < 3; ++band)
             for (int i = 0; i < N; ++i)
                 for (int j = i; j < N; ++j) moment.a[std::size_t(i * N + j)] += b[band * N + i] * b[band * N + j];
+    }
+
+    // Pixels [r0, r0 + count) of a compact fit with a shared matrix solved and quantised by the
+    // kernel, band by band, their bytes (3·terms each) to `bytes`; returns their error summed in
+    // pixel order. steps, planeSize: as solveRunOf.
+    double solveAndQuantise(std::size_t r0, int count, const Solver& solver, std::size_t ridgeIndex,
+                            const detail::HshGrid& lanes, std::uint8_t* bytes, const std::int16_t* steps = nullptr,
+                            std::size_t planeSize = 0) const {
+        double errors[kRun] = {};
+        for (int band = 0; band < 3; ++band) {
+            const std::int16_t* planes[kMaxTerms];
+            detail::hshKernels().solveQuantiseRun(
+                solveRunOf(band, r0, count, solver, ridgeIndex, planes, nullptr, nullptr, nullptr, steps, planeSize),
+                lanes, band, bytes, std::size_t(3 * terms), errors);
+        }
+        double e = 0;
+        for (int q = 0; q < count; ++q) e += errors[q];
+        return e;
     }
 
     // Compact sums: Σ b·bᵀ from `su`, the integer moment Σ u·uᵀ of the steps u (b = unit·L·u)
@@ -920,11 +935,6 @@ struct HshFitter::Impl {
         auto sampleRunsOf = [](std::int64_t s0, std::int64_t s1, auto each) {
             for (std::int64_t r0 = s0; r0 < s1; r0 += kRun) each(r0, int(std::min<std::int64_t>(kRun, s1 - r0)));
         };
-        auto sampleRun = [&](int band, std::int64_t r0, int count, std::size_t j, const std::int16_t** planes,
-                             double* c) {
-            return solveRunOf(band, std::size_t(r0), count, solver, j, planes, nullptr, c ? c + band * T : nullptr,
-                              nullptr, sampleSteps.data(), S);
-        };
         std::vector<double> coeffs(S * std::size_t(perPixel));
         std::vector<float> termMajor(S * 3 * std::size_t(T));
         std::size_t solvedRidge = ridges.size();
@@ -936,8 +946,9 @@ struct HshFitter::Impl {
                     sampleRunsOf(s0, s1, [&](std::int64_t r0, int count) {
                         const std::int16_t* planes[kMaxTerms];
                         for (int band = 0; band < 3; ++band)
-                            detail::hshKernels().solveRun(
-                                sampleRun(band, r0, count, j, planes, coeffs.data() + std::size_t(r0) * perPixel));
+                            detail::hshKernels().solveRun(solveRunOf(
+                                band, std::size_t(r0), count, solver, j, planes, nullptr,
+                                coeffs.data() + std::size_t(r0) * perPixel + band * T, nullptr, sampleSteps.data(), S));
                     });
                 for (std::int64_t s = s0; s < s1; ++s) {
                     double* c = coeffs.data() + std::size_t(s) * perPixel;
@@ -968,12 +979,8 @@ struct HshFitter::Impl {
                 double e = 0;
                 std::vector<std::uint8_t> bytes(std::size_t(kRun) * perPixel);  // not kept
                 sampleRunsOf(s0, s1, [&](std::int64_t r0, int count) {
-                    double errors[kRun] = {};
-                    const std::int16_t* planes[kMaxTerms];
-                    for (int band = 0; band < 3; ++band)
-                        detail::hshKernels().solveQuantiseRun(sampleRun(band, r0, count, j, planes, nullptr), lanes,
-                                                              band, bytes.data(), std::size_t(perPixel), errors);
-                    for (int q = 0; q < count; ++q) e += errors[q];
+                    e +=
+                        solveAndQuantise(std::size_t(r0), count, solver, j, lanes, bytes.data(), sampleSteps.data(), S);
                 });
                 parts[std::size_t(s0 / grain)] = e;
             });
@@ -1055,11 +1062,11 @@ struct HshFitter::Impl {
                     localHighs(static_cast<std::size_t>(T));
                 std::vector<std::size_t> localAtLow(static_cast<std::size_t>(T), 0),
                     localAtHigh(static_cast<std::size_t>(T), 0);
-                std::vector<Pixel> run(kRun);
-                std::vector<double> coeffs(std::size_t(kRun) * perPixel);
                 // Pixels' statistics are needed only for float or per-pixel sums; without them a
                 // run is solved and tested plane by plane.
                 const bool coefficientsOnly = compact && sharedGram();
+                std::vector<Pixel> run(coefficientsOnly ? 0 : kRun);
+                std::vector<double> coeffs(std::size_t(kRun) * perPixel);
                 MatK moment, stepSums;
                 moment.size = stepSums.size = T;
                 double ls[3 * kMaxTerms], ef = 0, el = 0;
@@ -1184,16 +1191,8 @@ struct HshFitter::Impl {
                 for (std::int64_t r0 = p0; r0 < p1; r0 += kRun) {
                     const std::int64_t r1 = std::min(p1, r0 + kRun);
                     if (compact && sharedGram()) {  // solved and quantised in one kernel, plane by plane
-                        std::uint8_t* bytes = batch.data() + std::size_t(r0 - b0) * perPixel;
-                        double errors[kRun] = {};
-                        for (int band = 0; band < 3; ++band) {
-                            const std::int16_t* planes[kMaxTerms];
-                            detail::hshKernels().solveQuantiseRun(
-                                solveRunOf(band, std::size_t(r0), int(r1 - r0), solver, bestRidge, planes, nullptr,
-                                           nullptr, nullptr),
-                                lanes, band, bytes, std::size_t(perPixel), errors);
-                        }
-                        for (std::int64_t q = 0; q < r1 - r0; ++q) e += errors[q];
+                        e += solveAndQuantise(std::size_t(r0), int(r1 - r0), solver, bestRidge, lanes,
+                                              batch.data() + std::size_t(r0 - b0) * perPixel);
                         continue;
                     }
                     loadAndSolve(std::size_t(r0), int(r1 - r0), solver, bestRidge, ridges[bestRidge], px.data(),
